@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages Wurster needs to build and test. Idempotent; run as root
+# (or with sudo). Network steps are retried because mirrors are sometimes slow.
+set -euo pipefail
+PKGS=(
+  build-essential cmake ninja-build pkg-config
+  libzmq3-dev cppzmq-dev            # transport
+  libprotobuf-dev protobuf-compiler # messages
+  libeigen3-dev                     # physics kernels
+  libhdf5-dev                       # run output
+  libyaml-cpp-dev                   # config files (line numbers in errors)
+  libgtest-dev                      # tests
+  python3 python3-h5py python3-numpy # test helpers that read output like a user would
+)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PKGS[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+for attempt in 1 2 3; do
+  if timeout 600 $SUDO apt-get update -q && timeout 1200 $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"; then
+    echo "install-deps: installed ${missing[*]}"
+    exit 0
+  fi
+  echo "install-deps: attempt $attempt failed, retrying in 10 s" >&2
+  sleep 10
+done
+echo "install-deps: could not install: ${missing[*]}" >&2
+exit 1

@@ -1,0 +1,57 @@
+#pragma once
+// Protocol-level helpers around the generated wurster.v1 messages: the version, names,
+// and validation of every payload's array lengths against its declared counts.
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "wurster/v1/wurster.pb.h"
+
+namespace wurster::messages {
+
+/// Version of the wire protocol this build speaks (Envelope.protocol_version).
+inline constexpr std::uint32_t kProtocolVersion = 1;
+
+/// Largest per-message array count accepted (particles or cells); guards against a
+/// corrupt count making the receiver reserve absurd memory.
+inline constexpr std::uint64_t kMaxCount = 100'000'000;
+
+/// A message that breaks the protocol; field() names the offending field path.
+class ProtocolError : public std::runtime_error {
+ public:
+  ProtocolError(const std::string& field, const std::string& message);
+  /// Offending field path, e.g. "particle_state.position".
+  [[nodiscard]] const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// Lower-case process name of a role: "coupler", "dem-node", "cfd-node", "drying-node".
+[[nodiscard]] std::string role_name(v1::Role role);
+
+/// Name of the payload case of an envelope, e.g. "particle_state", or "none".
+[[nodiscard]] std::string payload_name(const v1::Envelope& env);
+
+/// Throws ProtocolError if the envelope's protocol version differs from ours; the message
+/// names both versions and the sender.
+void check_version(const v1::Envelope& env);
+
+/// Validates the payload: every array has the length its declared count implies, counts
+/// are within kMaxCount, grids are well formed. Throws ProtocolError naming the field.
+void validate(const v1::Envelope& env);
+
+/// Validators for single payloads (used by validate and directly in tests).
+void validate(const v1::ParticleState& m, const std::string& path = "particle_state");
+void validate(const v1::GridDescriptor& m, const std::string& path = "grid");
+void validate(const v1::GasFields& m, const std::string& path = "gas_fields");
+void validate(const v1::DemAdvance& m, const std::string& path = "dem_advance");
+void validate(const v1::CfdAdvance& m, const std::string& path = "cfd_advance");
+void validate(const v1::DryingAdvance& m, const std::string& path = "drying_advance");
+void validate(const v1::DryingState& m, const std::string& path = "drying_state");
+
+/// Number of cells of a (validated) grid.
+[[nodiscard]] std::uint64_t cell_count(const v1::GridDescriptor& grid);
+
+}  // namespace wurster::messages

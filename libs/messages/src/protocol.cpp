@@ -1,0 +1,247 @@
+#include "wurster/messages/protocol.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace wurster::messages {
+
+ProtocolError::ProtocolError(const std::string& field, const std::string& message)
+    : std::runtime_error(field + ": " + message), field_(field) {}
+
+std::string role_name(v1::Role role) {
+  switch (role) {
+    case v1::ROLE_COUPLER:
+      return "coupler";
+    case v1::ROLE_DEM:
+      return "dem-node";
+    case v1::ROLE_CFD:
+      return "cfd-node";
+    case v1::ROLE_DRYING:
+      return "drying-node";
+    default:
+      return "unknown-role(" + std::to_string(static_cast<int>(role)) + ")";
+  }
+}
+
+std::string payload_name(const v1::Envelope& env) {
+  if (env.payload_case() == v1::Envelope::PAYLOAD_NOT_SET) {
+    return "none";
+  }
+  const auto* field = v1::Envelope::descriptor()->FindFieldByNumber(env.payload_case());
+  return field != nullptr ? field->name() : "unknown";
+}
+
+void check_version(const v1::Envelope& env) {
+  if (env.protocol_version() != kProtocolVersion) {
+    std::ostringstream os;
+    os << "protocol version mismatch: " << (env.sender_name().empty() ? "peer" : env.sender_name())
+       << " speaks wurster.v1 protocol version " << env.protocol_version()
+       << ", this build speaks version " << kProtocolVersion
+       << "; rebuild both sides from the same release";
+    throw ProtocolError("envelope.protocol_version", os.str());
+  }
+}
+
+namespace {
+
+void check_count(std::uint64_t count, const std::string& path) {
+  if (count > kMaxCount) {
+    throw ProtocolError(path, "declared count " + std::to_string(count) + " exceeds the limit " +
+                                  std::to_string(kMaxCount));
+  }
+}
+
+// A repeated field must hold exactly per_item * count values.
+template <typename Repeated>
+void check_len(const Repeated& field, std::uint64_t count, std::uint64_t per_item,
+               const std::string& path, const char* count_name) {
+  const auto have = static_cast<std::uint64_t>(field.size());
+  const std::uint64_t want = per_item * count;
+  if (have != want) {
+    std::ostringstream os;
+    os << "has " << have << " values, expected " << want << " (" << (per_item == 1 ? "" : "3 x ")
+       << count_name << " = " << (per_item == 1 ? "" : "3 x ") << count << ")"
+       << (have < want ? ": array truncated" : ": array oversized");
+    throw ProtocolError(path, os.str());
+  }
+}
+
+// Optional arrays may be empty (absent) or complete.
+template <typename Repeated>
+void check_len_optional(const Repeated& field, std::uint64_t count, std::uint64_t per_item,
+                        const std::string& path, const char* count_name) {
+  if (field.size() != 0) {
+    check_len(field, count, per_item, path, count_name);
+  }
+}
+
+template <typename Repeated>
+void check_finite(const Repeated& field, const std::string& path) {
+  for (int i = 0; i < field.size(); ++i) {
+    if (!std::isfinite(field.Get(i))) {
+      throw ProtocolError(path, "value " + std::to_string(i) + " is not finite");
+    }
+  }
+}
+
+}  // namespace
+
+void validate(const v1::ParticleState& m, const std::string& path) {
+  check_count(m.count(), path + ".count");
+  check_len(m.id(), m.count(), 1, path + ".id", "count");
+  check_len(m.position(), m.count(), 3, path + ".position", "count");
+  check_len(m.velocity(), m.count(), 3, path + ".velocity", "count");
+  check_len(m.diameter(), m.count(), 1, path + ".diameter", "count");
+  check_len(m.density(), m.count(), 1, path + ".density", "count");
+  check_len_optional(m.angular_velocity(), m.count(), 3, path + ".angular_velocity", "count");
+  check_finite(m.position(), path + ".position");
+  check_finite(m.velocity(), path + ".velocity");
+  for (int i = 0; i < m.diameter_size(); ++i) {
+    if (!(m.diameter(i) > 0.0)) {
+      throw ProtocolError(path + ".diameter",
+                          "particle " + std::to_string(i) + " has non-positive diameter");
+    }
+  }
+}
+
+void validate(const v1::GridDescriptor& m, const std::string& path) {
+  if (m.lower_size() != 3) {
+    throw ProtocolError(path + ".lower", "has " + std::to_string(m.lower_size()) +
+                                             " values, expected 3");
+  }
+  if (m.upper_size() != 3) {
+    throw ProtocolError(path + ".upper", "has " + std::to_string(m.upper_size()) +
+                                             " values, expected 3");
+  }
+  if (m.cells_size() != 3) {
+    throw ProtocolError(path + ".cells", "has " + std::to_string(m.cells_size()) +
+                                             " values, expected 3");
+  }
+  std::uint64_t n = 1;
+  for (int d = 0; d < 3; ++d) {
+    if (!(m.upper(d) > m.lower(d))) {
+      throw ProtocolError(path + ".upper", "upper must exceed lower in every direction");
+    }
+    if (m.cells(d) < 1) {
+      throw ProtocolError(path + ".cells", "every direction needs at least one cell");
+    }
+    n *= m.cells(d);
+  }
+  check_count(n, path + ".cells");
+}
+
+std::uint64_t cell_count(const v1::GridDescriptor& grid) {
+  return static_cast<std::uint64_t>(grid.cells(0)) * grid.cells(1) * grid.cells(2);
+}
+
+void validate(const v1::GasFields& m, const std::string& path) {
+  validate(m.grid(), path + ".grid");
+  const std::uint64_t n = cell_count(m.grid());
+  check_len(m.velocity(), n, 3, path + ".velocity", "cells");
+  check_len(m.pressure_gradient(), n, 3, path + ".pressure_gradient", "cells");
+  check_len(m.temperature(), n, 1, path + ".temperature", "cells");
+  check_len(m.vapour_fraction(), n, 1, path + ".vapour_fraction", "cells");
+  check_finite(m.velocity(), path + ".velocity");
+  if (!(m.density() > 0.0)) {
+    throw ProtocolError(path + ".density", "must be > 0");
+  }
+  if (!(m.viscosity() > 0.0)) {
+    throw ProtocolError(path + ".viscosity", "must be > 0");
+  }
+}
+
+void validate(const v1::DemAdvance& m, const std::string& path) {
+  if (!(m.dt_dem() > 0.0)) {
+    throw ProtocolError(path + ".dt_dem", "must be > 0");
+  }
+  if (m.substeps() < 1) {
+    throw ProtocolError(path + ".substeps", "must be >= 1");
+  }
+  check_count(m.count(), path + ".count");
+  check_len(m.id(), m.count(), 1, path + ".id", "count");
+  check_len(m.force(), m.count(), 3, path + ".force", "count");
+  check_len_optional(m.force_end(), m.count(), 3, path + ".force_end", "count");
+  check_finite(m.force(), path + ".force");
+}
+
+void validate(const v1::CfdAdvance& m, const std::string& path) {
+  if (!(m.dt() > 0.0)) {
+    throw ProtocolError(path + ".dt", "must be > 0");
+  }
+  validate(m.grid(), path + ".grid");
+  const std::uint64_t n = cell_count(m.grid());
+  check_len(m.gas_fraction(), n, 1, path + ".gas_fraction", "cells");
+  check_len(m.drag_implicit(), n, 1, path + ".drag_implicit", "cells");
+  check_len(m.drag_explicit(), n, 3, path + ".drag_explicit", "cells");
+  check_len_optional(m.heat_source(), n, 1, path + ".heat_source", "cells");
+  check_len_optional(m.vapour_source(), n, 1, path + ".vapour_source", "cells");
+}
+
+void validate(const v1::DryingAdvance& m, const std::string& path) {
+  if (!(m.dt() > 0.0)) {
+    throw ProtocolError(path + ".dt", "must be > 0");
+  }
+  check_count(m.count(), path + ".count");
+  const auto n = static_cast<std::uint64_t>(m.count());
+  check_len(m.id(), n, 1, path + ".id", "count");
+  check_len(m.diameter(), n, 1, path + ".diameter", "count");
+  check_len(m.gas_temperature(), n, 1, path + ".gas_temperature", "count");
+  check_len(m.vapour_fraction(), n, 1, path + ".vapour_fraction", "count");
+  check_len(m.gas_fraction(), n, 1, path + ".gas_fraction", "count");
+  check_len(m.reynolds(), n, 1, path + ".reynolds", "count");
+  check_len(m.spray_flux(), n, 1, path + ".spray_flux", "count");
+  check_len(m.density(), n, 1, path + ".density", "count");
+}
+
+void validate(const v1::DryingState& m, const std::string& path) {
+  check_count(m.count(), path + ".count");
+  const auto n = static_cast<std::uint64_t>(m.count());
+  check_len(m.id(), n, 1, path + ".id", "count");
+  check_len(m.temperature(), n, 1, path + ".temperature", "count");
+  check_len(m.liquid_mass(), n, 1, path + ".liquid_mass", "count");
+  check_len(m.coating_mass(), n, 1, path + ".coating_mass", "count");
+  check_len(m.heat_to_gas(), n, 1, path + ".heat_to_gas", "count");
+  check_len(m.vapour_to_gas(), n, 1, path + ".vapour_to_gas", "count");
+}
+
+void validate(const v1::Envelope& env) {
+  check_version(env);
+  if (env.sender_role() == v1::ROLE_UNSPECIFIED) {
+    throw ProtocolError("envelope.sender_role", "is ROLE_UNSPECIFIED");
+  }
+  switch (env.payload_case()) {
+    case v1::Envelope::kReady:
+      if (env.ready().has_particles()) {
+        validate(env.ready().particles(), "ready.particles");
+      } else if (env.ready().has_gas()) {
+        validate(env.ready().gas(), "ready.gas");
+      } else if (env.ready().has_drying()) {
+        validate(env.ready().drying(), "ready.drying");
+      }
+      break;
+    case v1::Envelope::kDemAdvance:
+      validate(env.dem_advance());
+      break;
+    case v1::Envelope::kParticleState:
+      validate(env.particle_state());
+      break;
+    case v1::Envelope::kCfdAdvance:
+      validate(env.cfd_advance());
+      break;
+    case v1::Envelope::kGasFields:
+      validate(env.gas_fields());
+      break;
+    case v1::Envelope::kDryingAdvance:
+      validate(env.drying_advance());
+      break;
+    case v1::Envelope::kDryingState:
+      validate(env.drying_state());
+      break;
+    case v1::Envelope::PAYLOAD_NOT_SET:
+      throw ProtocolError("envelope.payload", "no payload set");
+    default:
+      break;
+  }
+}
+
+}  // namespace wurster::messages

@@ -1,0 +1,139 @@
+// Protocol validation: versions and array lengths are checked and refusals name the field.
+#include <gtest/gtest.h>
+
+#include "wurster/messages/protocol.hpp"
+
+namespace wm = wurster::messages;
+namespace v1 = wurster::v1;
+
+namespace {
+
+v1::ParticleState make_state(std::uint32_t n) {
+  v1::ParticleState s;
+  s.set_count(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    s.add_id(i);
+    s.add_diameter(1e-3);
+    s.add_density(1500);
+    for (int d = 0; d < 3; ++d) {
+      s.add_position(0.0);
+      s.add_velocity(0.0);
+    }
+  }
+  return s;
+}
+
+std::string field_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const wm::ProtocolError& e) {
+    return e.field() + " | " + e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST(Protocol, ValidStatePasses) { EXPECT_NO_THROW(wm::validate(make_state(5))); }
+
+TEST(Protocol, TruncatedPositionIsRefusedNamingField) {
+  auto s = make_state(4);
+  s.mutable_position()->RemoveLast();
+  const auto msg = field_of([&] { wm::validate(s); });
+  EXPECT_NE(msg.find("particle_state.position |"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("has 11 values, expected 12"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
+}
+
+TEST(Protocol, OversizedIdIsRefusedNamingField) {
+  auto s = make_state(4);
+  s.add_id(99);
+  const auto msg = field_of([&] { wm::validate(s); });
+  EXPECT_NE(msg.find("particle_state.id |"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("oversized"), std::string::npos) << msg;
+}
+
+TEST(Protocol, AbsurdCountIsRefused) {
+  v1::ParticleState s;
+  s.set_count(4'000'000'000U);
+  const auto msg = field_of([&] { wm::validate(s); });
+  EXPECT_NE(msg.find("particle_state.count"), std::string::npos) << msg;
+}
+
+TEST(Protocol, DemAdvanceForceLength) {
+  v1::DemAdvance a;
+  a.set_dt_dem(1e-5);
+  a.set_substeps(10);
+  a.set_count(2);
+  a.add_id(0);
+  a.add_id(1);
+  for (int i = 0; i < 5; ++i) {
+    a.add_force(0.0);
+  }
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("dem_advance.force |"), std::string::npos);
+  a.add_force(0.0);
+  EXPECT_NO_THROW(wm::validate(a));
+}
+
+TEST(Protocol, GasFieldsChecksAgainstGridCells) {
+  v1::GasFields g;
+  auto* grid = g.mutable_grid();
+  for (int d = 0; d < 3; ++d) {
+    grid->add_lower(0.0);
+    grid->add_upper(1.0);
+    grid->add_cells(2);
+  }
+  g.set_density(1.2);
+  g.set_viscosity(1.8e-5);
+  for (int i = 0; i < 8; ++i) {
+    g.add_temperature(293);
+    g.add_vapour_fraction(0);
+    for (int d = 0; d < 3; ++d) {
+      g.add_velocity(0);
+      g.add_pressure_gradient(0);
+    }
+  }
+  EXPECT_NO_THROW(wm::validate(g));
+  g.add_temperature(1);
+  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.temperature |"),
+            std::string::npos);
+}
+
+TEST(Protocol, BadGridIsRefused) {
+  v1::GridDescriptor grid;
+  grid.add_lower(0);
+  grid.add_lower(0);
+  EXPECT_NE(field_of([&] { wm::validate(grid); }).find("grid.lower"), std::string::npos);
+}
+
+TEST(Protocol, VersionMismatchNamesBothVersions) {
+  v1::Envelope env;
+  env.set_protocol_version(wm::kProtocolVersion + 6);
+  env.set_sender_name("dem-node");
+  const auto msg = field_of([&] { wm::check_version(env); });
+  EXPECT_NE(msg.find("version " + std::to_string(wm::kProtocolVersion + 6)), std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("this build speaks version " + std::to_string(wm::kProtocolVersion)),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("dem-node"), std::string::npos) << msg;
+}
+
+TEST(Protocol, EnvelopeDispatchesToPayload) {
+  v1::Envelope env;
+  env.set_protocol_version(wm::kProtocolVersion);
+  env.set_sender_role(v1::ROLE_DEM);
+  *env.mutable_particle_state() = make_state(3);
+  EXPECT_NO_THROW(wm::validate(env));
+  env.mutable_particle_state()->mutable_velocity()->RemoveLast();
+  EXPECT_NE(field_of([&] { wm::validate(env); }).find("particle_state.velocity"),
+            std::string::npos);
+  EXPECT_EQ(wm::payload_name(env), "particle_state");
+}
+
+TEST(Protocol, RoleNames) {
+  EXPECT_EQ(wm::role_name(v1::ROLE_DEM), "dem-node");
+  EXPECT_EQ(wm::role_name(v1::ROLE_CFD), "cfd-node");
+  EXPECT_EQ(wm::role_name(v1::ROLE_DRYING), "drying-node");
+  EXPECT_EQ(wm::role_name(v1::ROLE_COUPLER), "coupler");
+}

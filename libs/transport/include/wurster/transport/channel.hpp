@@ -1,0 +1,120 @@
+#pragma once
+// Message channels between the coupler and the nodes.
+//
+// The coupler owns a HubChannel (it binds an endpoint); each node owns a NodeChannel (it
+// connects). Both sides heartbeat from a background thread, so a peer that crashes or
+// hangs (SIGSTOP, deadlock in its I/O) is reported as PeerLost within heartbeat_timeout,
+// whatever the application thread is doing. Every receive takes a deadline. Received
+// envelopes are version-checked and validated (array lengths against counts) before they
+// reach the application: a bad message throws messages::ProtocolError naming the field.
+// ZeroMQ is an implementation detail of the .cpp files; it never appears here.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "wurster/v1/wurster.pb.h"
+
+namespace wurster::transport {
+
+/// Transport failure (cannot bind/connect, socket error); message names the endpoint.
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A peer stopped sending anything (no heartbeat) for longer than heartbeat_timeout, or
+/// never appeared within connect_timeout.
+class PeerLost : public TransportError {
+ public:
+  PeerLost(std::string peer_id, std::string peer_name, std::uint64_t last_step,
+           double silent_s, const std::string& message);
+  /// Opaque routing id of the peer (hub side) or "coupler" (node side).
+  [[nodiscard]] const std::string& peer_id() const { return peer_id_; }
+  /// Process name the peer gave in its messages, e.g. "dem-node", or "" if never heard.
+  [[nodiscard]] const std::string& peer_name() const { return peer_name_; }
+  /// Last coupling step the peer reported complete.
+  [[nodiscard]] std::uint64_t last_step() const { return last_step_; }
+  /// Seconds since the peer was last heard.
+  [[nodiscard]] double silent_s() const { return silent_s_; }
+
+ private:
+  std::string peer_id_;
+  std::string peer_name_;
+  std::uint64_t last_step_;
+  double silent_s_;
+};
+
+/// Settings common to both ends.
+struct ChannelOptions {
+  v1::Role role = v1::ROLE_UNSPECIFIED;  ///< role of this process (stamped on every send)
+  std::string name;                      ///< process name, e.g. "dem-node"
+  double heartbeat_interval_s = 0.2;     ///< how often to send a heartbeat
+  double heartbeat_timeout_s = 2.0;      ///< silence after which a peer is lost
+  double connect_timeout_s = 30.0;       ///< node side: first contact must come within this
+  std::uint32_t protocol_version = 0;    ///< 0: this build's; other values only to test refusals
+};
+
+/// Node side: one connection to the coupler.
+class NodeChannel {
+ public:
+  virtual ~NodeChannel() = default;
+  /// Sends an envelope; protocol_version, sender_role and sender_name are filled in.
+  virtual void send(v1::Envelope env) = 0;
+  /// Next application message within `timeout`, or nullopt on timeout. Throws PeerLost if
+  /// the coupler went silent, messages::ProtocolError for an invalid message.
+  virtual std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) = 0;
+  /// Step reported in this side's heartbeats.
+  virtual void set_last_step(std::uint64_t step) = 0;
+};
+
+/// A message received by the hub, with the peer that sent it.
+struct Incoming {
+  std::string peer;   ///< opaque routing id; pass back to send()
+  v1::Envelope env;   ///< validated envelope
+};
+
+/// Coupler side: any number of peers.
+class HubChannel {
+ public:
+  virtual ~HubChannel() = default;
+  /// Sends an envelope to one peer (stamped like NodeChannel::send). Throws PeerLost if the
+  /// peer is not connected.
+  virtual void send(const std::string& peer, v1::Envelope env) = 0;
+  /// Next application message from any peer within `timeout`, or nullopt. Throws PeerLost
+  /// when a peer that has been heard goes silent; ProtocolError for an invalid message
+  /// (the offending peer is then available from last_bad_peer()).
+  virtual std::optional<Incoming> recv(std::chrono::milliseconds timeout) = 0;
+  /// Stops liveness tracking of a peer (after an orderly goodbye).
+  virtual void forget(const std::string& peer) = 0;
+  /// Step reported in this side's heartbeats.
+  virtual void set_last_step(std::uint64_t step) = 0;
+  /// The endpoint actually bound (a tcp port of 0 or * resolved to the real port).
+  [[nodiscard]] virtual std::string endpoint() const = 0;
+  /// Peer whose message failed validation in the last recv, or "".
+  [[nodiscard]] virtual std::string last_bad_peer() const = 0;
+};
+
+/// Binds a ZeroMQ hub at endpoint ("tcp://*:5555", "tcp://127.0.0.1:0", "ipc:///tmp/x").
+[[nodiscard]] std::unique_ptr<HubChannel> bind_hub(const std::string& endpoint,
+                                                   const ChannelOptions& options);
+/// Connects a ZeroMQ node channel to a hub's endpoint.
+[[nodiscard]] std::unique_ptr<NodeChannel> connect_node(const std::string& endpoint,
+                                                        const ChannelOptions& options);
+
+/// In-process hub and nodes for tests: same semantics (validation, PeerLost when the other
+/// side is destroyed), no sockets, no threads.
+struct InprocNetwork {
+  std::unique_ptr<HubChannel> hub;                  ///< the coupler's side
+  std::vector<std::unique_ptr<NodeChannel>> nodes;  ///< one per requested node
+};
+/// Builds a hub and `node_count` connected nodes.
+[[nodiscard]] InprocNetwork make_inproc_network(std::size_t node_count,
+                                                const ChannelOptions& hub_options,
+                                                const std::vector<ChannelOptions>& node_options);
+
+}  // namespace wurster::transport

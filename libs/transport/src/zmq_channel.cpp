@@ -1,0 +1,456 @@
+// ZeroMQ implementation of the channels. Each channel owns a context, an I/O thread that
+// holds the network socket (ROUTER on the hub, DEALER on a node), and an inproc PAIR that
+// joins the I/O thread to the application thread. The I/O thread forwards messages without
+// parsing them, sends heartbeats and tracks when each peer was last heard; it reports a
+// silent peer to the application as a 'lost' event. Keeping heartbeats off the
+// application thread is what lets a node spend seconds in a DEM step without being
+// declared dead, while a SIGSTOPped or crashed process still is.
+#include <atomic>
+#include <cstring>
+#include <map>
+#include <sstream>
+#include <thread>
+#include <zmq.hpp>
+
+#include "wurster/messages/protocol.hpp"
+#include "wurster/transport/channel.hpp"
+
+namespace wurster::transport {
+
+PeerLost::PeerLost(std::string peer_id, std::string peer_name, std::uint64_t last_step,
+                   double silent_s, const std::string& message)
+    : TransportError(message),
+      peer_id_(std::move(peer_id)),
+      peer_name_(std::move(peer_name)),
+      last_step_(last_step),
+      silent_s_(silent_s) {}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Wire frame kinds (first frame after the routing id).
+constexpr char kKindMessage = 'M';
+constexpr char kKindHeartbeat = 'H';
+// Frames between the I/O thread and the application thread.
+constexpr char kCtlSend = 'S';
+constexpr char kCtlQuit = 'Q';
+constexpr char kCtlMessage = 'M';
+constexpr char kCtlLost = 'L';
+constexpr char kCtlForget = 'F';
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::string inproc_name() {
+  static std::atomic<int> counter{0};
+  std::ostringstream os;
+  os << "inproc://wurster-io-" << counter.fetch_add(1);
+  return os.str();
+}
+
+zmq::message_t frame_of(char c) { return zmq::message_t(&c, 1); }
+
+zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
+
+void stamp(v1::Envelope& env, const ChannelOptions& o) {
+  env.set_protocol_version(o.protocol_version != 0 ? o.protocol_version : messages::kProtocolVersion);
+  env.set_sender_role(o.role);
+  env.set_sender_name(o.name);
+}
+
+std::string heartbeat_bytes(const ChannelOptions& o, std::uint64_t last_step) {
+  v1::Envelope env;
+  stamp(env, o);
+  env.set_step(last_step);
+  env.mutable_heartbeat()->set_last_step(last_step);
+  return env.SerializeAsString();
+}
+
+// Receives all parts of a multipart message.
+std::vector<zmq::message_t> recv_parts(zmq::socket_t& s) {
+  std::vector<zmq::message_t> parts;
+  while (true) {
+    zmq::message_t m;
+    if (!s.recv(m, zmq::recv_flags::none)) {
+      break;
+    }
+    const bool more = m.more();
+    parts.push_back(std::move(m));
+    if (!more) {
+      break;
+    }
+  }
+  return parts;
+}
+
+void send_parts(zmq::socket_t& s, std::vector<zmq::message_t>& parts) {
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    s.send(parts[i], i + 1 < parts.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
+  }
+}
+
+// Liveness record of one peer.
+struct PeerInfo {
+  Clock::time_point last_seen;
+  std::string name;
+  std::uint64_t last_step = 0;
+  bool reported = false;
+};
+
+// Application-side parse of a message frame: version check, then validation.
+v1::Envelope parse_envelope(const zmq::message_t& payload) {
+  v1::Envelope env;
+  if (!env.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
+    throw messages::ProtocolError("envelope", "not a valid wurster.v1.Envelope (" +
+                                                  std::to_string(payload.size()) + " bytes)");
+  }
+  messages::validate(env);
+  return env;
+}
+
+// ----------------------------------------------------------------------------------------
+class ZmqHub final : public HubChannel {
+ public:
+  ZmqHub(const std::string& endpoint, const ChannelOptions& options)
+      : options_(options), app_(ctx_, zmq::socket_type::pair) {
+    const std::string pipe = inproc_name();
+    app_.bind(pipe);
+    zmq::socket_t net(ctx_, zmq::socket_type::router);
+    net.set(zmq::sockopt::router_mandatory, 1);
+    net.set(zmq::sockopt::linger, 1000);
+    net.set(zmq::sockopt::sndhwm, 0);
+    net.set(zmq::sockopt::rcvhwm, 0);
+    try {
+      net.bind(endpoint);
+    } catch (const zmq::error_t& e) {
+      throw TransportError("cannot bind coupler endpoint '" + endpoint + "': " + e.what());
+    }
+    endpoint_ = net.get(zmq::sockopt::last_endpoint);
+    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
+    io_side.connect(pipe);
+    io_ = std::thread([this, n = std::move(net), s = std::move(io_side)]() mutable {
+      run_io(n, s);
+    });
+  }
+
+  ~ZmqHub() override {
+    try {
+      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
+    } catch (...) {
+      // The I/O thread is gone already; nothing to stop.
+    }
+    if (io_.joinable()) {
+      io_.join();
+    }
+  }
+
+  void send(const std::string& peer, v1::Envelope env) override {
+    stamp(env, options_);
+    std::vector<zmq::message_t> parts;
+    parts.push_back(frame_of(kCtlSend));
+    parts.push_back(frame_of(peer));
+    parts.emplace_back(env.ByteSizeLong());
+    env.SerializeToArray(parts.back().data(), static_cast<int>(parts.back().size()));
+    send_parts(app_, parts);
+  }
+
+  std::optional<Incoming> recv(std::chrono::milliseconds timeout) override {
+    last_bad_peer_.clear();
+    zmq::pollitem_t item{app_.handle(), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, timeout) == 0) {
+      return std::nullopt;
+    }
+    auto parts = recv_parts(app_);
+    const char kind = *static_cast<const char*>(parts.at(0).data());
+    std::string peer(static_cast<const char*>(parts.at(1).data()), parts.at(1).size());
+    if (kind == kCtlLost) {
+      v1::Envelope info;
+      info.ParseFromArray(parts.at(2).data(), static_cast<int>(parts.at(2).size()));
+      const double silent = info.time();
+      const std::string name = info.sender_name().empty() ? "a node" : info.sender_name();
+      std::ostringstream os;
+      os << name << " stopped responding: no message or heartbeat for " << silent
+         << " s (limit " << options_.heartbeat_timeout_s << " s); its last completed step was "
+         << info.step();
+      throw PeerLost(peer, info.sender_name(), info.step(), silent, os.str());
+    }
+    try {
+      return Incoming{peer, parse_envelope(parts.at(2))};
+    } catch (const messages::ProtocolError&) {
+      last_bad_peer_ = peer;
+      throw;
+    }
+  }
+
+  void forget(const std::string& peer) override {
+    std::vector<zmq::message_t> parts;
+    parts.push_back(frame_of(kCtlForget));
+    parts.push_back(frame_of(peer));
+    send_parts(app_, parts);
+  }
+
+  void set_last_step(std::uint64_t step) override { last_step_.store(step); }
+  [[nodiscard]] std::string endpoint() const override { return endpoint_; }
+  [[nodiscard]] std::string last_bad_peer() const override { return last_bad_peer_; }
+
+ private:
+  void run_io(zmq::socket_t& net, zmq::socket_t& app) {
+    std::map<std::string, PeerInfo> peers;
+    const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_s);
+    auto next_beat = Clock::now();
+    while (true) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_beat -
+                                                                              Clock::now());
+      zmq::pollitem_t items[] = {{net.handle(), 0, ZMQ_POLLIN, 0},
+                                 {app.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
+      if ((items[0].revents & ZMQ_POLLIN) != 0) {
+        auto parts = recv_parts(net);  // [id][kind][payload]
+        if (parts.size() == 3) {
+          std::string id(static_cast<const char*>(parts[0].data()), parts[0].size());
+          auto& info = peers[id];
+          info.last_seen = Clock::now();
+          const char kind = *static_cast<const char*>(parts[1].data());
+          if (kind == kKindHeartbeat) {
+            v1::Envelope hb;
+            if (hb.ParseFromArray(parts[2].data(), static_cast<int>(parts[2].size()))) {
+              info.name = hb.sender_name();
+              info.last_step = hb.heartbeat().last_step();
+            }
+          } else {
+            std::vector<zmq::message_t> out;
+            out.push_back(frame_of(kCtlMessage));
+            out.push_back(std::move(parts[0]));
+            out.push_back(std::move(parts[2]));
+            send_parts(app, out);
+          }
+        }
+      }
+      if ((items[1].revents & ZMQ_POLLIN) != 0) {
+        auto parts = recv_parts(app);
+        const char kind = *static_cast<const char*>(parts.at(0).data());
+        if (kind == kCtlQuit) {
+          return;
+        }
+        if (kind == kCtlForget) {
+          peers.erase(std::string(static_cast<const char*>(parts.at(1).data()),
+                                  parts.at(1).size()));
+        } else if (kind == kCtlSend) {
+          std::string id(static_cast<const char*>(parts.at(1).data()), parts.at(1).size());
+          std::vector<zmq::message_t> out;
+          out.push_back(std::move(parts[1]));
+          out.push_back(frame_of(kKindMessage));
+          out.push_back(std::move(parts[2]));
+          try {
+            send_parts(net, out);
+          } catch (const zmq::error_t&) {
+            // Unroutable: the peer is gone. Report it as lost right away.
+            auto& info = peers[id];
+            info.last_seen = Clock::now() - std::chrono::hours(1);
+          }
+        }
+      }
+      const auto now = Clock::now();
+      for (auto& [id, info] : peers) {
+        const double silent = seconds_since(info.last_seen);
+        if (!info.reported && silent > options_.heartbeat_timeout_s) {
+          info.reported = true;
+          v1::Envelope lost;
+          lost.set_sender_name(info.name);
+          lost.set_step(info.last_step);
+          lost.set_time(silent > 3600 ? 0.0 : silent);
+          std::vector<zmq::message_t> out;
+          out.push_back(frame_of(kCtlLost));
+          out.push_back(frame_of(id));
+          out.push_back(frame_of(lost.SerializeAsString()));
+          send_parts(app, out);
+        }
+      }
+      if (now >= next_beat) {
+        next_beat = now + std::chrono::duration_cast<Clock::duration>(interval);
+        const std::string beat = heartbeat_bytes(options_, last_step_.load());
+        for (auto& [id, info] : peers) {
+          if (info.reported) {
+            continue;
+          }
+          std::vector<zmq::message_t> out;
+          out.push_back(frame_of(id));
+          out.push_back(frame_of(kKindHeartbeat));
+          out.push_back(frame_of(beat));
+          try {
+            send_parts(net, out);
+          } catch (const zmq::error_t&) {
+            info.last_seen = Clock::now() - std::chrono::hours(1);
+          }
+        }
+      }
+    }
+  }
+
+  ChannelOptions options_;
+  zmq::context_t ctx_;
+  zmq::socket_t app_;
+  std::thread io_;
+  std::string endpoint_;
+  std::atomic<std::uint64_t> last_step_{0};
+  std::string last_bad_peer_;
+};
+
+// ----------------------------------------------------------------------------------------
+class ZmqNode final : public NodeChannel {
+ public:
+  ZmqNode(const std::string& endpoint, const ChannelOptions& options)
+      : options_(options), app_(ctx_, zmq::socket_type::pair) {
+    const std::string pipe = inproc_name();
+    app_.bind(pipe);
+    zmq::socket_t net(ctx_, zmq::socket_type::dealer);
+    net.set(zmq::sockopt::linger, 1000);
+    net.set(zmq::sockopt::sndhwm, 0);
+    net.set(zmq::sockopt::rcvhwm, 0);
+    try {
+      net.connect(endpoint);
+    } catch (const zmq::error_t& e) {
+      throw TransportError("cannot connect to coupler endpoint '" + endpoint + "': " + e.what());
+    }
+    endpoint_ = endpoint;
+    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
+    io_side.connect(pipe);
+    io_ = std::thread([this, n = std::move(net), s = std::move(io_side)]() mutable {
+      run_io(n, s);
+    });
+  }
+
+  ~ZmqNode() override {
+    try {
+      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
+    } catch (...) {
+      // The I/O thread is gone already.
+    }
+    if (io_.joinable()) {
+      io_.join();
+    }
+  }
+
+  void send(v1::Envelope env) override {
+    stamp(env, options_);
+    std::vector<zmq::message_t> parts;
+    parts.push_back(frame_of(kCtlSend));
+    parts.emplace_back(env.ByteSizeLong());
+    env.SerializeToArray(parts.back().data(), static_cast<int>(parts.back().size()));
+    send_parts(app_, parts);
+  }
+
+  std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
+    zmq::pollitem_t item{app_.handle(), 0, ZMQ_POLLIN, 0};
+    if (zmq::poll(&item, 1, timeout) == 0) {
+      return std::nullopt;
+    }
+    auto parts = recv_parts(app_);
+    const char kind = *static_cast<const char*>(parts.at(0).data());
+    if (kind == kCtlLost) {
+      v1::Envelope info;
+      info.ParseFromArray(parts.at(1).data(), static_cast<int>(parts.at(1).size()));
+      std::ostringstream os;
+      if (info.step() == 0 && info.sender_name().empty()) {
+        os << "no coupler answered at " << endpoint_ << " within " << options_.connect_timeout_s
+           << " s";
+      } else {
+        os << "the coupler stopped responding: no message or heartbeat for " << info.time()
+           << " s (limit " << options_.heartbeat_timeout_s << " s)";
+      }
+      throw PeerLost("coupler", info.sender_name(), info.step(), info.time(), os.str());
+    }
+    return parse_envelope(parts.at(1));
+  }
+
+  void set_last_step(std::uint64_t step) override { last_step_.store(step); }
+
+ private:
+  void run_io(zmq::socket_t& net, zmq::socket_t& app) {
+    PeerInfo coupler;
+    coupler.last_seen = Clock::now();
+    bool heard = false;
+    const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_s);
+    auto next_beat = Clock::now();
+    while (true) {
+      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_beat -
+                                                                              Clock::now());
+      zmq::pollitem_t items[] = {{net.handle(), 0, ZMQ_POLLIN, 0},
+                                 {app.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
+      if ((items[0].revents & ZMQ_POLLIN) != 0) {
+        auto parts = recv_parts(net);  // [kind][payload]
+        if (parts.size() == 2) {
+          heard = true;
+          coupler.last_seen = Clock::now();
+          const char kind = *static_cast<const char*>(parts[0].data());
+          if (kind == kKindHeartbeat) {
+            v1::Envelope hb;
+            if (hb.ParseFromArray(parts[1].data(), static_cast<int>(parts[1].size()))) {
+              coupler.name = hb.sender_name();
+              coupler.last_step = hb.heartbeat().last_step();
+            }
+          } else {
+            std::vector<zmq::message_t> out;
+            out.push_back(frame_of(kCtlMessage));
+            out.push_back(std::move(parts[1]));
+            send_parts(app, out);
+          }
+        }
+      }
+      if ((items[1].revents & ZMQ_POLLIN) != 0) {
+        auto parts = recv_parts(app);
+        const char kind = *static_cast<const char*>(parts.at(0).data());
+        if (kind == kCtlQuit) {
+          return;
+        }
+        std::vector<zmq::message_t> out;
+        out.push_back(frame_of(kKindMessage));
+        out.push_back(std::move(parts.at(1)));
+        send_parts(net, out);
+      }
+      const double limit = heard ? options_.heartbeat_timeout_s : options_.connect_timeout_s;
+      const double silent = seconds_since(coupler.last_seen);
+      if (!coupler.reported && silent > limit) {
+        coupler.reported = true;
+        v1::Envelope lost;
+        lost.set_sender_name(heard ? (coupler.name.empty() ? "coupler" : coupler.name) : "");
+        lost.set_step(coupler.last_step);
+        lost.set_time(silent);
+        std::vector<zmq::message_t> out;
+        out.push_back(frame_of(kCtlLost));
+        out.push_back(frame_of(lost.SerializeAsString()));
+        send_parts(app, out);
+      }
+      if (Clock::now() >= next_beat) {
+        next_beat = Clock::now() + std::chrono::duration_cast<Clock::duration>(interval);
+        std::vector<zmq::message_t> out;
+        out.push_back(frame_of(kKindHeartbeat));
+        out.push_back(frame_of(heartbeat_bytes(options_, last_step_.load())));
+        send_parts(net, out);
+      }
+    }
+  }
+
+  ChannelOptions options_;
+  zmq::context_t ctx_;
+  zmq::socket_t app_;
+  std::thread io_;
+  std::string endpoint_;
+  std::atomic<std::uint64_t> last_step_{0};
+};
+
+}  // namespace
+
+std::unique_ptr<HubChannel> bind_hub(const std::string& endpoint, const ChannelOptions& options) {
+  return std::make_unique<ZmqHub>(endpoint, options);
+}
+
+std::unique_ptr<NodeChannel> connect_node(const std::string& endpoint,
+                                          const ChannelOptions& options) {
+  return std::make_unique<ZmqNode>(endpoint, options);
+}
+
+}  // namespace wurster::transport

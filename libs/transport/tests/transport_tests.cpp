@@ -1,0 +1,212 @@
+// Channels: round trips over tcp, ipc and in-process; liveness through heartbeats; refusal
+// of invalid messages. Waits use deadlines on conditions, never bare sleeps, except where
+// a test must keep the application thread idle on purpose (heartbeats run regardless).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include "wurster/messages/protocol.hpp"
+#include "wurster/transport/channel.hpp"
+
+namespace wt = wurster::transport;
+namespace v1 = wurster::v1;
+using namespace std::chrono_literals;
+
+namespace {
+
+wt::ChannelOptions opts(v1::Role role, const std::string& name, double timeout = 1.0) {
+  wt::ChannelOptions o;
+  o.role = role;
+  o.name = name;
+  o.heartbeat_interval_s = 0.05;
+  o.heartbeat_timeout_s = timeout;
+  o.connect_timeout_s = 2.0;
+  return o;
+}
+
+v1::Envelope hello() {
+  v1::Envelope env;
+  env.mutable_hello()->set_role(v1::ROLE_DEM);
+  return env;
+}
+
+v1::Envelope state(std::uint32_t n) {
+  v1::Envelope env;
+  auto* s = env.mutable_particle_state();
+  s->set_count(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    s->add_id(i);
+    s->add_diameter(1e-3);
+    s->add_density(1500);
+    for (int d = 0; d < 3; ++d) {
+      s->add_position(0.1 * i + d);
+      s->add_velocity(-1.0 * d);
+    }
+  }
+  return env;
+}
+
+// Receives on the hub until a message arrives or the deadline passes.
+std::optional<wt::Incoming> hub_recv(wt::HubChannel& hub, std::chrono::milliseconds within) {
+  return hub.recv(within);
+}
+
+void round_trip(const std::string& endpoint) {
+  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  auto in = hub_recv(*hub, 3000ms);
+  ASSERT_TRUE(in.has_value());
+  EXPECT_EQ(in->env.sender_name(), "dem-node");
+  EXPECT_EQ(in->env.protocol_version(), wurster::messages::kProtocolVersion);
+  ASSERT_TRUE(in->env.has_hello());
+  hub->send(in->peer, state(1000));
+  auto back = node->recv(3000ms);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_TRUE(back->has_particle_state());
+  EXPECT_EQ(back->particle_state().count(), 1000U);
+  EXPECT_DOUBLE_EQ(back->particle_state().position(3 * 999 + 2), 0.1 * 999 + 2);
+  EXPECT_EQ(back->sender_name(), "coupler");
+}
+
+}  // namespace
+
+TEST(Transport, RoundTripTcp) { round_trip("tcp://127.0.0.1:0"); }
+
+TEST(Transport, RoundTripIpc) {
+  round_trip("ipc:///tmp/wurster-test-" + std::to_string(getpid()) + ".sock");
+}
+
+TEST(Transport, RecvTimesOutWithNothingToRead) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler"));
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_FALSE(hub->recv(100ms).has_value());
+  EXPECT_GE(std::chrono::steady_clock::now() - t0, 90ms);
+}
+
+TEST(Transport, HeartbeatsKeepBusyPeersAlive) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 0.5));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  // Neither application thread touches its channel for 3x the timeout: a busy solver.
+  std::this_thread::sleep_for(1500ms);
+  EXPECT_NO_THROW(EXPECT_FALSE(hub->recv(10ms).has_value()));
+  EXPECT_NO_THROW(EXPECT_FALSE(node->recv(10ms).has_value()));
+}
+
+TEST(Transport, HubReportsDeadNodeByNameAndStep) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 0.5));
+  node->set_last_step(42);
+  node->send(hello());
+  ASSERT_TRUE(hub->recv(3000ms).has_value());
+  std::this_thread::sleep_for(200ms);  // let a heartbeat carrying step 42 arrive
+  node.reset();
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    while (std::chrono::steady_clock::now() - t0 < 5s) {
+      hub->recv(100ms);
+    }
+    FAIL() << "no PeerLost within 5 s";
+  } catch (const wt::PeerLost& e) {
+    EXPECT_EQ(e.peer_name(), "dem-node");
+    EXPECT_EQ(e.last_step(), 42U);
+    EXPECT_NE(std::string(e.what()).find("dem-node stopped responding"), std::string::npos)
+        << e.what();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  }
+}
+
+TEST(Transport, NodeReportsDeadCoupler) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 0.5));
+  node->send(hello());
+  ASSERT_TRUE(hub->recv(3000ms).has_value());
+  std::this_thread::sleep_for(100ms);
+  hub.reset();
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(
+      {
+        while (std::chrono::steady_clock::now() - t0 < 5s) {
+          node->recv(100ms);
+        }
+      },
+      wt::PeerLost);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+}
+
+TEST(Transport, NodeGivesUpWhenNoCouplerAnswers) {
+  auto o = opts(v1::ROLE_DEM, "dem-node", 0.5);
+  o.connect_timeout_s = 0.5;
+  auto node = wt::connect_node("tcp://127.0.0.1:1", o);
+  try {
+    for (int i = 0; i < 50; ++i) {
+      node->recv(100ms);
+    }
+    FAIL() << "no PeerLost";
+  } catch (const wt::PeerLost& e) {
+    EXPECT_NE(std::string(e.what()).find("no coupler answered at tcp://127.0.0.1:1"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Transport, TruncatedArrayIsRefusedNamingField) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  auto bad = state(10);
+  bad.mutable_particle_state()->mutable_position()->RemoveLast();
+  node->send(bad);
+  try {
+    hub->recv(3000ms);
+    FAIL() << "accepted a truncated array";
+  } catch (const wurster::messages::ProtocolError& e) {
+    EXPECT_EQ(e.field(), "particle_state.position");
+    EXPECT_FALSE(hub->last_bad_peer().empty());
+  }
+}
+
+TEST(Transport, OtherProtocolVersionIsRefusedNamingBoth) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler"));
+  auto o = opts(v1::ROLE_DEM, "dem-node");
+  o.protocol_version = 7;
+  auto node = wt::connect_node(hub->endpoint(), o);
+  node->send(hello());
+  try {
+    hub->recv(3000ms);
+    FAIL() << "accepted version 7";
+  } catch (const wurster::messages::ProtocolError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("version 7"), std::string::npos) << what;
+    EXPECT_NE(what.find("this build speaks version 1"), std::string::npos) << what;
+  }
+}
+
+TEST(Transport, InprocBehavesLikeSockets) {
+  auto net = wt::make_inproc_network(2, opts(v1::ROLE_COUPLER, "coupler"),
+                                     {opts(v1::ROLE_DEM, "dem-node"), opts(v1::ROLE_CFD, "cfd-node")});
+  net.nodes[1]->send(hello());
+  auto in = net.hub->recv(100ms);
+  ASSERT_TRUE(in.has_value());
+  EXPECT_EQ(in->env.sender_name(), "cfd-node");
+  net.hub->send(in->peer, state(3));
+  auto back = net.nodes[1]->recv(100ms);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->particle_state().count(), 3U);
+  auto bad = state(2);
+  bad.mutable_particle_state()->mutable_id()->Add(5);
+  net.nodes[0]->send(bad);
+  EXPECT_THROW(net.hub->recv(100ms), wurster::messages::ProtocolError);
+  net.nodes[0]->set_last_step(9);
+  net.nodes[0].reset();
+  try {
+    net.hub->recv(100ms);
+    FAIL();
+  } catch (const wt::PeerLost& e) {
+    EXPECT_EQ(e.peer_name(), "dem-node");
+    EXPECT_EQ(e.last_step(), 9U);
+  }
+}

@@ -1,1 +1,16 @@
-# placeholder
+# coupler: grid, exchange kernels (Eigen + drag), the run loop, and the executable.
+add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp)
+target_include_directories(wurster_exchange PUBLIC include)
+target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag PRIVATE wurster_warnings)
+
+add_library(wurster_coupler STATIC src/coupler.cpp)
+target_link_libraries(wurster_coupler
+  PUBLIC wurster_exchange wurster_transport wurster_config
+  PRIVATE wurster_messages wurster_io wurster_warnings)
+
+add_executable(coupler src/main.cpp)
+target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_warnings)
+
+add_executable(coupler_tests tests/coupler_tests.cpp)
+target_link_libraries(coupler_tests PRIVATE wurster_exchange GTest::gtest_main wurster_warnings)
+gtest_discover_tests(coupler_tests)

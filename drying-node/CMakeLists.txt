@@ -1,1 +1,11 @@
-# placeholder
+# drying-node: per-particle thermal model (std only) and the executable.
+add_library(wurster_drying STATIC src/lumped_heat.cpp)
+target_include_directories(wurster_drying PUBLIC include)
+target_link_libraries(wurster_drying PRIVATE wurster_warnings)
+
+add_executable(drying-node src/main.cpp)
+target_link_libraries(drying-node PRIVATE wurster_drying wurster_node wurster_messages wurster_warnings)
+
+add_executable(drying_tests tests/drying_tests.cpp)
+target_link_libraries(drying_tests PRIVATE wurster_drying GTest::gtest_main wurster_warnings)
+gtest_discover_tests(drying_tests)

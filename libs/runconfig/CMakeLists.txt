@@ -1,1 +1,4 @@
-# placeholder
+# The run-config schema shared by the launcher and every node.
+add_library(wurster_runconfig STATIC src/run_schema.cpp)
+target_include_directories(wurster_runconfig PUBLIC include)
+target_link_libraries(wurster_runconfig PUBLIC wurster_config PRIVATE wurster_drag wurster_warnings)

@@ -1,0 +1,63 @@
+#pragma once
+// Gas-solver backends, chosen by name (cfd.backend). A backend owns the gas on the
+// coupling grid: it takes the particle-side fields of CfdAdvance and returns GasFields.
+//
+// What a new backend must implement (see README "Adding a backend"):
+//   * init(cfg): build from the run config, return the initial GasFields on the coupling
+//     grid given by grid.lower/upper/cells (cell-centred, x fastest).
+//   * advance(request): advance request.dt with the gas fraction and the implicit/explicit
+//     drag terms (and heat/vapour sources if present) and return the new GasFields.
+//   * register a factory in register_builtin_backends() under its name, and add the name
+//     to the cfd.backend choices in libs/runconfig.
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "wurster/config/schema.hpp"
+#include "wurster/v1/wurster.pb.h"
+
+namespace wurster::cfd {
+
+/// One gas solver.
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  /// Builds the state; returns the initial fields.
+  virtual v1::GasFields init(const config::Config& cfg) = 0;
+  /// Advances one coupling step.
+  virtual v1::GasFields advance(const v1::CfdAdvance& request) = 0;
+};
+
+/// Name-to-factory registry of backends.
+class BackendRegistry {
+ public:
+  using Factory = std::function<std::unique_ptr<Backend>()>;
+  /// Adds a backend; a duplicate name is a bug (std::logic_error).
+  void add(const std::string& name, Factory factory);
+  /// Builds a backend; an unknown name throws std::invalid_argument listing the valid ones.
+  [[nodiscard]] std::unique_ptr<Backend> create(const std::string& name) const;
+  /// Comma-separated names.
+  [[nodiscard]] std::string names() const;
+
+ private:
+  std::map<std::string, Factory> factories_;
+};
+
+/// Registers "prescribed".
+void register_builtin_backends(BackendRegistry& registry);
+
+/// Analytic gas fields (no solve): uniform velocity, or laminar Poiseuille flow in a pipe
+/// along z centred on x = y = 0. The pressure gradient is the one that drives that flow
+/// plus hydrostatics: grad p = rho g (+ (0, 0, -8 mu U_mean / R^2) for the pipe).
+class PrescribedBackend final : public Backend {
+ public:
+  v1::GasFields init(const config::Config& cfg) override;
+  v1::GasFields advance(const v1::CfdAdvance& request) override;
+
+ private:
+  v1::GasFields fields_;
+};
+
+}  // namespace wurster::cfd

@@ -1,0 +1,89 @@
+#include "wurster/cfd/backend.hpp"
+
+#include <stdexcept>
+
+namespace wurster::cfd {
+
+void BackendRegistry::add(const std::string& name, Factory factory) {
+  if (!factories_.emplace(name, std::move(factory)).second) {
+    throw std::logic_error("cfd backend '" + name + "' registered twice");
+  }
+}
+
+std::unique_ptr<Backend> BackendRegistry::create(const std::string& name) const {
+  const auto it = factories_.find(name);
+  if (it == factories_.end()) {
+    throw std::invalid_argument("unknown cfd backend '" + name + "'; valid: " + names());
+  }
+  return it->second();
+}
+
+std::string BackendRegistry::names() const {
+  std::string out;
+  for (const auto& [name, f] : factories_) {
+    out += (out.empty() ? "" : ", ") + name;
+  }
+  return out;
+}
+
+void register_builtin_backends(BackendRegistry& registry) {
+  registry.add("prescribed", [] { return std::make_unique<PrescribedBackend>(); });
+}
+
+v1::GasFields PrescribedBackend::init(const config::Config& cfg) {
+  const auto lo = cfg.get_vec3("grid.lower");
+  const auto hi = cfg.get_vec3("grid.upper");
+  const auto n = cfg.get_int3("grid.cells");
+  const auto g = cfg.get_vec3("gravity");
+  const double rho = cfg.get_double("gas.density");
+  const double mu = cfg.get_double("gas.viscosity");
+  auto* grid = fields_.mutable_grid();
+  for (int d = 0; d < 3; ++d) {
+    grid->add_lower(lo[d]);
+    grid->add_upper(hi[d]);
+    grid->add_cells(static_cast<std::uint32_t>(n[d]));
+  }
+  fields_.set_density(rho);
+  fields_.set_viscosity(mu);
+  const std::string profile = cfg.get_string("cfd.prescribed.profile");
+  const auto u = cfg.get_vec3("cfd.prescribed.velocity");
+  const double u_mean = cfg.get_double("cfd.prescribed.mean_velocity");
+  const double radius = cfg.get_double("cfd.prescribed.pipe_radius");
+  const double temperature = cfg.get_double("cfd.prescribed.temperature");
+  const double vapour = cfg.get_double("cfd.prescribed.vapour_fraction");
+  const double h[3] = {(hi[0] - lo[0]) / static_cast<double>(n[0]),
+                       (hi[1] - lo[1]) / static_cast<double>(n[1]),
+                       (hi[2] - lo[2]) / static_cast<double>(n[2])};
+  for (std::int64_t k = 0; k < n[2]; ++k) {
+    for (std::int64_t j = 0; j < n[1]; ++j) {
+      for (std::int64_t i = 0; i < n[0]; ++i) {
+        const double x = lo[0] + (static_cast<double>(i) + 0.5) * h[0];
+        const double y = lo[1] + (static_cast<double>(j) + 0.5) * h[1];
+        double vel[3] = {u[0], u[1], u[2]};
+        double dpdz_flow = 0.0;
+        if (profile == "pipe_poiseuille") {
+          // Hagen-Poiseuille: u_z = 2 U_mean (1 - r^2/R^2) inside, 0 outside;
+          // dp/dz = -8 mu U_mean / R^2 drives it.
+          const double r2 = (x * x + y * y) / (radius * radius);
+          vel[0] = vel[1] = 0.0;
+          vel[2] = r2 < 1.0 ? 2.0 * u_mean * (1.0 - r2) : 0.0;
+          dpdz_flow = -8.0 * mu * u_mean / (radius * radius);
+        }
+        for (int d = 0; d < 3; ++d) {
+          fields_.add_velocity(vel[d]);
+          fields_.add_pressure_gradient(rho * g[d] + (d == 2 ? dpdz_flow : 0.0));
+        }
+        fields_.add_temperature(temperature);
+        fields_.add_vapour_fraction(vapour);
+      }
+    }
+  }
+  return fields_;
+}
+
+v1::GasFields PrescribedBackend::advance(const v1::CfdAdvance& /*request*/) {
+  // Prescribed flow does not respond to the particles (one-way coupling by design).
+  return fields_;
+}
+
+}  // namespace wurster::cfd

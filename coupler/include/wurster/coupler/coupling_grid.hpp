@@ -1,0 +1,46 @@
+#pragma once
+// The coupling grid ("particle mesh"): uniform Cartesian cells, cell (i,j,k) at flat index
+// i + nx*(j + ny*k). Gas fields live at cell centres. Eigen and std only.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <span>
+
+namespace wurster::coupler {
+
+/// Uniform grid geometry and the particle<->grid operations on it.
+class CouplingGrid {
+ public:
+  /// Grid spanning [lower, upper] with `cells` cells per direction (each >= 1).
+  CouplingGrid(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
+               const std::array<std::uint32_t, 3>& cells);
+
+  /// Number of cells.
+  [[nodiscard]] std::size_t size() const { return n_[0] * n_[1] * n_[2]; }
+  /// Cell volume, m3.
+  [[nodiscard]] double cell_volume() const { return h_.prod(); }
+  /// Cells per direction.
+  [[nodiscard]] const std::array<std::size_t, 3>& cells() const { return n_; }
+  [[nodiscard]] const Eigen::Vector3d& lower() const { return lo_; }
+  [[nodiscard]] const Eigen::Vector3d& upper() const { return hi_; }
+  [[nodiscard]] const Eigen::Vector3d& spacing() const { return h_; }
+
+  /// Flat index of the cell holding x, or nullopt if x is outside the grid. A point on
+  /// the upper face belongs to the last cell.
+  [[nodiscard]] std::optional<std::size_t> cell_of(const Eigen::Vector3d& x) const;
+
+  /// Trilinear interpolation of a cell-centred field with `components` values per cell
+  /// (interleaved) at point x; writes `components` values to out. Between the outermost
+  /// cell centres and the grid faces the field is held at its boundary-cell value (the
+  /// interpolation weights are limited to the grid, the field values are not altered).
+  void interpolate(std::span<const double> field, int components, const Eigen::Vector3d& x,
+                   std::span<double> out) const;
+
+ private:
+  Eigen::Vector3d lo_, hi_, h_;
+  std::array<std::size_t, 3> n_;
+};
+
+}  // namespace wurster::coupler

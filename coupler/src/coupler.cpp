@@ -1,0 +1,436 @@
+#include "wurster/coupler/coupler.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "wurster/coupler/exchange.hpp"
+#include "wurster/drag/drag_law.hpp"
+#include "wurster/io/particle_writer.hpp"
+#include "wurster/messages/protocol.hpp"
+
+namespace wurster::coupler {
+
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kOk = 0, kFailure = 1, kPeerLost = 3, kInterrupted = 130;
+
+/// A node failed or broke the protocol: carries the process name, its step, the exit code.
+struct RunFailure {
+  std::string process;
+  std::uint64_t step;
+  std::string message;
+  int code;
+};
+
+struct Interrupted {};
+
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+drag::Params drag_params(const config::Config& cfg, const drag::DragRegistry& reg,
+                         const std::string& model) {
+  drag::Params p;
+  if (const auto* e = reg.find(model)) {
+    for (const auto& spec : e->params) {
+      p[spec.name] = cfg.get_double("coupling.drag." + model + "." + spec.name);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+struct Coupler::Impl {
+  const config::Config& cfg;
+  transport::HubChannel& hub;
+  std::string run_dir;
+  std::string run_id;
+  StatusSink status;
+  Timings timings;
+
+  std::map<v1::Role, std::string> peers;  // role -> routing id
+  std::map<std::string, std::string> names;
+  std::uint64_t step = 0;
+  double time = 0.0;
+
+  v1::ParticleState particles;
+  v1::GasFields gas;
+  v1::DryingState drying;
+  std::unique_ptr<CouplingGrid> grid;
+  std::unique_ptr<drag::DragLaw> drag_law;
+  std::unique_ptr<io::ParticleWriter> writer;
+
+  Impl(const config::Config& c, transport::HubChannel& h, std::string dir, std::string id,
+       StatusSink s)
+      : cfg(c), hub(h), run_dir(std::move(dir)), run_id(std::move(id)), status(std::move(s)) {}
+
+  [[nodiscard]] std::string name_of(const std::string& peer) const {
+    const auto it = names.find(peer);
+    return it == names.end() ? "unknown process" : it->second;
+  }
+
+  v1::Envelope header() const {
+    v1::Envelope env;
+    env.set_run_id(run_id);
+    env.set_step(step);
+    env.set_time(time);
+    return env;
+  }
+
+  void send(v1::Role role, v1::Envelope env) { hub.send(peers.at(role), std::move(env)); }
+
+  // Tells every connected node to stop now (error) or to finish (shutdown).
+  void broadcast_stop(const std::string& reason, bool error) noexcept {
+    for (const auto& [role, peer] : peers) {
+      try {
+        v1::Envelope env = header();
+        if (error) {
+          env.mutable_error()->set_code(v1::Error::CODE_PEER_LOST);
+          env.mutable_error()->set_message(reason);
+        } else {
+          env.mutable_shutdown()->set_reason(reason);
+        }
+        hub.send(peer, std::move(env));
+      } catch (...) {
+        // A peer that is gone cannot be told; its heartbeat loss is already reported.
+      }
+    }
+  }
+
+  // Receives one message; translates transport and protocol failures into RunFailure.
+  std::optional<transport::Incoming> recv_checked(const std::atomic<bool>& stop) {
+    if (stop.load()) {
+      throw Interrupted{};
+    }
+    try {
+      auto in = hub.recv(100ms);
+      if (in && in->env.has_error()) {
+        const std::string who =
+            in->env.sender_name().empty() ? name_of(in->peer) : in->env.sender_name();
+        throw RunFailure{who, in->env.step(), in->env.error().message(), kFailure};
+      }
+      return in;
+    } catch (const transport::PeerLost& e) {
+      throw RunFailure{e.peer_name().empty() ? name_of(e.peer_id()) : e.peer_name(),
+                       e.last_step(), e.what(), kPeerLost};
+    } catch (const messages::ProtocolError& e) {
+      const std::string bad = hub.last_bad_peer();
+      const std::string who = name_of(bad);
+      if (!bad.empty()) {
+        v1::Envelope env = header();
+        env.mutable_error()->set_code(e.field() == "envelope.protocol_version"
+                                          ? v1::Error::CODE_VERSION_MISMATCH
+                                          : v1::Error::CODE_BAD_MESSAGE);
+        env.mutable_error()->set_message(std::string("coupler refused the message: ") +
+                                         e.what());
+        env.mutable_error()->set_field(e.field());
+        try {
+          hub.send(bad, std::move(env));
+        } catch (...) {
+          // Already gone.
+        }
+      }
+      throw RunFailure{who, step, std::string("message refused: ") + e.what(), kFailure};
+    }
+  }
+
+  // Waits for a reply of `role` with the given payload.
+  v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
+                     const std::atomic<bool>& stop) {
+    const std::string& peer = peers.at(role);
+    while (true) {
+      auto in = recv_checked(stop);
+      if (!in) {
+        continue;
+      }
+      if (in->peer != peer || in->env.payload_case() != expected) {
+        throw RunFailure{name_of(in->peer), in->env.step(),
+                         "unexpected " + messages::payload_name(in->env) + " message while " +
+                             "waiting for " + messages::role_name(role),
+                         kFailure};
+      }
+      return std::move(in->env);
+    }
+  }
+
+  void handshake(const std::atomic<bool>& stop) {
+    std::set<v1::Role> expected{v1::ROLE_DEM, v1::ROLE_CFD};
+    if (cfg.get_bool("drying.enabled")) {
+      expected.insert(v1::ROLE_DRYING);
+    }
+    const auto deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(cfg.get_double("run.connect_timeout")));
+    while (peers.size() < expected.size()) {
+      if (Clock::now() > deadline) {
+        std::string missing;
+        for (auto r : expected) {
+          if (peers.count(r) == 0) {
+            missing += (missing.empty() ? "" : ", ") + messages::role_name(r);
+          }
+        }
+        throw RunFailure{missing, 0,
+                         "did not connect within run.connect_timeout = " +
+                             std::to_string(cfg.get_double("run.connect_timeout")) + " s",
+                         kPeerLost};
+      }
+      auto in = recv_checked(stop);
+      if (!in) {
+        continue;
+      }
+      if (!in->env.has_hello()) {
+        throw RunFailure{in->env.sender_name(), 0,
+                         "sent " + messages::payload_name(in->env) + " before hello", kFailure};
+      }
+      const v1::Role role = in->env.hello().role();
+      const std::string name = messages::role_name(role);
+      v1::Envelope reply = header();
+      if (expected.count(role) == 0 || peers.count(role) != 0) {
+        const std::string why = expected.count(role) == 0
+                                    ? name + " is not enabled in this run"
+                                    : "a " + name + " is already connected";
+        reply.mutable_error()->set_code(v1::Error::CODE_ROLE_REFUSED);
+        reply.mutable_error()->set_message("coupler refused " + name + ": " + why);
+        hub.send(in->peer, std::move(reply));
+        std::cerr << "[coupler] refused " << name << " (pid " << in->env.hello().pid()
+                  << "): " << why << "\n";
+        continue;
+      }
+      peers[role] = in->peer;
+      names[in->peer] = in->env.sender_name().empty() ? name : in->env.sender_name();
+      std::cerr << "[coupler] " << names[in->peer] << " connected (pid " << in->env.hello().pid()
+                << " on " << in->env.hello().host() << ")\n";
+      auto* w = reply.mutable_welcome();
+      w->set_config_yaml(cfg.to_yaml());
+      w->set_heartbeat_interval(cfg.get_double("run.heartbeat_interval"));
+      w->set_heartbeat_timeout(cfg.get_double("run.heartbeat_timeout"));
+      hub.send(in->peer, std::move(reply));
+    }
+    // Ready from everyone, with their initial data.
+    for (const auto role : expected) {
+      auto env = await(role, v1::Envelope::kReady, stop);
+      if (role == v1::ROLE_DEM) {
+        if (!env.ready().has_particles()) {
+          throw RunFailure{"dem-node", 0, "ready without initial particles", kFailure};
+        }
+        particles = env.ready().particles();
+      } else if (role == v1::ROLE_CFD) {
+        if (!env.ready().has_gas()) {
+          throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
+        }
+        gas = env.ready().gas();
+      }
+    }
+    const auto& g = gas.grid();
+    grid = std::make_unique<CouplingGrid>(Eigen::Vector3d(g.lower(0), g.lower(1), g.lower(2)),
+                                          Eigen::Vector3d(g.upper(0), g.upper(1), g.upper(2)),
+                                          std::array<std::uint32_t, 3>{g.cells(0), g.cells(1),
+                                                                       g.cells(2)});
+  }
+
+  void write_frame() {
+    const auto t0 = Clock::now();
+    io::ParticleFrame f;
+    f.time = time;
+    f.step = step;
+    const auto n = static_cast<std::size_t>(particles.count());
+    f.id = {particles.id().data(), n};
+    f.position = {particles.position().data(), 3 * n};
+    f.velocity = {particles.velocity().data(), 3 * n};
+    f.diameter = {particles.diameter().data(), n};
+    std::vector<double> temperature;
+    if (cfg.get_bool("drying.enabled")) {
+      // Drying state is keyed by id; align with the particle order.
+      std::map<std::uint64_t, double> t_of;
+      for (int i = 0; i < drying.id_size(); ++i) {
+        t_of[drying.id(i)] = drying.temperature(i);
+      }
+      const double t_init = cfg.get_double("drying.initial_temperature");
+      temperature.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto it = t_of.find(particles.id(static_cast<int>(i)));
+        temperature[i] = it == t_of.end() ? t_init : it->second;
+      }
+      f.extras.emplace_back(temperature);
+    }
+    writer->write(f);
+    timings.output += seconds(Clock::now() - t0);
+  }
+
+  int run(const std::atomic<bool>& stop) {
+    const auto run_start = Clock::now();
+    try {
+      handshake(stop);
+      drag::DragRegistry reg;
+      drag::register_builtin_drag_laws(reg);
+      const std::string model = cfg.get_string("coupling.drag.model");
+      drag_law = reg.create(model, drag_params(cfg, reg, model));
+      std::vector<io::ExtraField> extras;
+      const bool drying_on = cfg.get_bool("drying.enabled");
+      if (drying_on) {
+        extras.push_back({"temperature", "K", "pellet temperature (drying-node)"});
+      }
+      writer = std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
+
+      const double dt = cfg.get_double("run.coupling_dt");
+      const double end = cfg.get_double("run.end_time");
+      const auto substeps = static_cast<std::uint32_t>(cfg.get_int("dem.substeps"));
+      const double out_dt = cfg.get_double("run.output_interval");
+      const double min_eps = cfg.get_double("coupling.min_gas_fraction");
+      const auto n_steps = static_cast<std::uint64_t>(std::llround(std::ceil(end / dt - 1e-9)));
+      std::uint64_t frames = 0;
+      write_frame();
+      ++frames;
+      status("progress step=0 time=0 end=" + std::to_string(end));
+      std::size_t warned_clamp = 0;
+      while (step < n_steps) {
+        auto t0 = Clock::now();
+        const auto n = static_cast<std::size_t>(particles.count());
+        ParticleView pv{{particles.id().data(), n},
+                        {particles.position().data(), 3 * n},
+                        {particles.velocity().data(), 3 * n},
+                        {particles.diameter().data(), n}};
+        GasView gv{{gas.velocity().data(), static_cast<std::size_t>(gas.velocity_size())},
+                   {gas.pressure_gradient().data(),
+                    static_cast<std::size_t>(gas.pressure_gradient_size())},
+                   {gas.temperature().data(), static_cast<std::size_t>(gas.temperature_size())},
+                   gas.density(),
+                   gas.viscosity()};
+        CellFields cells;
+        std::vector<double> force(3 * n), kp(n), re(n), tg(n);
+        try {
+          map_gas_fraction(*grid, pv, min_eps, cells);
+          compute_forces(*grid, pv, gv, *drag_law, cells, force, kp, re, tg);
+        } catch (const std::exception& e) {
+          throw RunFailure{"coupler", step, e.what(), kFailure};
+        }
+        if (cells.clamped_cells > warned_clamp) {
+          warned_clamp = cells.clamped_cells;
+          std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
+                    << " cells had gas fraction below coupling.min_gas_fraction (lowest "
+                    << cells.min_gas_fraction << ") and were raised to it\n";
+        }
+        // Drying environment is taken at the start of the step, like the drag.
+        v1::Envelope dry_req = header();
+        if (drying_on) {
+          auto* a = dry_req.mutable_drying_advance();
+          a->set_dt(dt);
+          a->set_count(static_cast<std::uint32_t>(n));
+          a->mutable_id()->CopyFrom(particles.id());
+          a->mutable_diameter()->CopyFrom(particles.diameter());
+          a->mutable_density()->CopyFrom(particles.density());
+          a->mutable_gas_temperature()->Assign(tg.begin(), tg.end());
+          a->mutable_reynolds()->Assign(re.begin(), re.end());
+          a->mutable_vapour_fraction()->Resize(static_cast<int>(n), 0.0);
+          a->mutable_spray_flux()->Resize(static_cast<int>(n), 0.0);
+          for (std::size_t i = 0; i < n; ++i) {
+            const Eigen::Vector3d x(particles.position(static_cast<int>(3 * i)),
+                                    particles.position(static_cast<int>(3 * i + 1)),
+                                    particles.position(static_cast<int>(3 * i + 2)));
+            a->add_gas_fraction(cells.gas_fraction[*grid->cell_of(x)]);
+          }
+        }
+        timings.exchange += seconds(Clock::now() - t0);
+
+        // 1. DEM
+        t0 = Clock::now();
+        v1::Envelope dem_req = header();
+        auto* da = dem_req.mutable_dem_advance();
+        da->set_dt_dem(dt / substeps);
+        da->set_substeps(substeps);
+        da->set_count(static_cast<std::uint32_t>(n));
+        da->mutable_id()->CopyFrom(particles.id());
+        da->mutable_force()->Assign(force.begin(), force.end());
+        send(v1::ROLE_DEM, std::move(dem_req));
+        auto dem_reply = await(v1::ROLE_DEM, v1::Envelope::kParticleState, stop);
+        timings.dem += seconds(Clock::now() - t0);
+
+        // 2. CFD
+        t0 = Clock::now();
+        v1::Envelope cfd_req = header();
+        auto* ca = cfd_req.mutable_cfd_advance();
+        ca->set_dt(dt);
+        *ca->mutable_grid() = gas.grid();
+        ca->mutable_gas_fraction()->Assign(cells.gas_fraction.begin(), cells.gas_fraction.end());
+        ca->mutable_drag_implicit()->Assign(cells.drag_implicit.begin(), cells.drag_implicit.end());
+        ca->mutable_drag_explicit()->Assign(cells.drag_explicit.begin(), cells.drag_explicit.end());
+        send(v1::ROLE_CFD, std::move(cfd_req));
+        auto cfd_reply = await(v1::ROLE_CFD, v1::Envelope::kGasFields, stop);
+        timings.cfd += seconds(Clock::now() - t0);
+
+        // 3. Drying
+        if (drying_on) {
+          t0 = Clock::now();
+          send(v1::ROLE_DRYING, std::move(dry_req));
+          auto dry_reply = await(v1::ROLE_DRYING, v1::Envelope::kDryingState, stop);
+          drying = std::move(*dry_reply.mutable_drying_state());
+          timings.drying += seconds(Clock::now() - t0);
+        }
+
+        particles = std::move(*dem_reply.mutable_particle_state());
+        gas = std::move(*cfd_reply.mutable_gas_fields());
+        ++step;
+        time = static_cast<double>(step) * dt;
+        hub.set_last_step(step);
+        if (out_dt <= 0.0 || time >= static_cast<double>(frames) * out_dt - 1e-9 * dt ||
+            step == n_steps) {
+          write_frame();
+          ++frames;
+        }
+        std::ostringstream os;
+        os.precision(9);
+        os << "progress step=" << step << " time=" << time << " end=" << end;
+        status(os.str());
+      }
+      writer->close();
+      broadcast_stop("end time reached", false);
+      timings.total = seconds(Clock::now() - run_start);
+      std::ostringstream os;
+      os.precision(9);
+      os << "done step=" << step << " time=" << time;
+      status(os.str());
+      return kOk;
+    } catch (const RunFailure& f) {
+      std::ostringstream os;
+      os << f.process << " failed at step " << f.step << ": " << f.message;
+      std::cerr << "[coupler] error: " << os.str() << "\n";
+      status("failed process=" + f.process + " step=" + std::to_string(f.step) +
+             " message=" + f.message);
+      broadcast_stop("run stopped: " + os.str(), true);
+      if (writer) {
+        writer->close();
+      }
+      timings.total = seconds(Clock::now() - run_start);
+      return f.code;
+    } catch (const Interrupted&) {
+      std::cerr << "[coupler] interrupted at step " << step << " (t = " << time
+                << " s); shutting down\n";
+      broadcast_stop("interrupted", false);
+      if (writer) {
+        writer->close();
+      }
+      status("interrupted step=" + std::to_string(step));
+      timings.total = seconds(Clock::now() - run_start);
+      return kInterrupted;
+    }
+  }
+};
+
+Coupler::Coupler(const config::Config& cfg, transport::HubChannel& hub, std::string run_dir,
+                 std::string run_id, StatusSink status)
+    : impl_(std::make_unique<Impl>(cfg, hub, std::move(run_dir), std::move(run_id),
+                                   std::move(status))) {}
+
+Coupler::~Coupler() = default;
+
+int Coupler::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
+
+const Timings& Coupler::timings() const { return impl_->timings; }
+
+}  // namespace wurster::coupler

@@ -1,0 +1,65 @@
+#include "wurster/coupler/coupling_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace wurster::coupler {
+
+CouplingGrid::CouplingGrid(const Eigen::Vector3d& lower, const Eigen::Vector3d& upper,
+                           const std::array<std::uint32_t, 3>& cells)
+    : lo_(lower), hi_(upper) {
+  for (int d = 0; d < 3; ++d) {
+    if (cells[d] < 1 || !(upper[d] > lower[d])) {
+      throw std::invalid_argument("coupling grid needs upper > lower and >= 1 cell per direction");
+    }
+    n_[d] = cells[d];
+    h_[d] = (upper[d] - lower[d]) / static_cast<double>(cells[d]);
+  }
+}
+
+std::optional<std::size_t> CouplingGrid::cell_of(const Eigen::Vector3d& x) const {
+  std::size_t idx[3];
+  for (int d = 0; d < 3; ++d) {
+    if (x[d] < lo_[d] || x[d] > hi_[d] || !std::isfinite(x[d])) {
+      return std::nullopt;
+    }
+    const auto i = static_cast<std::size_t>((x[d] - lo_[d]) / h_[d]);
+    idx[d] = std::min(i, n_[d] - 1);
+  }
+  return idx[0] + n_[0] * (idx[1] + n_[1] * idx[2]);
+}
+
+void CouplingGrid::interpolate(std::span<const double> field, int components,
+                               const Eigen::Vector3d& x, std::span<double> out) const {
+  std::size_t i0[3], i1[3];
+  double w[3];
+  for (int d = 0; d < 3; ++d) {
+    // Position in units of cells, measured from the first cell centre.
+    const double s = (x[d] - lo_[d]) / h_[d] - 0.5;
+    const double smax = static_cast<double>(n_[d] - 1);
+    const double sc = std::clamp(s, 0.0, smax);
+    const auto base = static_cast<std::size_t>(std::floor(sc));
+    i0[d] = std::min(base, n_[d] - 1);
+    i1[d] = std::min(i0[d] + 1, n_[d] - 1);
+    w[d] = sc - static_cast<double>(i0[d]);
+  }
+  const auto c = static_cast<std::size_t>(components);
+  for (std::size_t k = 0; k < c; ++k) {
+    out[k] = 0.0;
+  }
+  for (int corner = 0; corner < 8; ++corner) {
+    const std::size_t ix = (corner & 1) != 0 ? i1[0] : i0[0];
+    const std::size_t iy = (corner & 2) != 0 ? i1[1] : i0[1];
+    const std::size_t iz = (corner & 4) != 0 ? i1[2] : i0[2];
+    const double wt = ((corner & 1) != 0 ? w[0] : 1.0 - w[0]) *
+                      ((corner & 2) != 0 ? w[1] : 1.0 - w[1]) *
+                      ((corner & 4) != 0 ? w[2] : 1.0 - w[2]);
+    const std::size_t cell = ix + n_[0] * (iy + n_[1] * iz);
+    for (std::size_t k = 0; k < c; ++k) {
+      out[k] += wt * field[c * cell + k];
+    }
+  }
+}
+
+}  // namespace wurster::coupler

@@ -1,0 +1,112 @@
+// coupler: owns the run clock and the exchange. Started by `wurster run`, or by hand:
+//   coupler --config run.yaml --bind tcp://*:5555 --run-dir runs/x
+// then start each node with --connect tcp://HOST:5555.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+
+#include "wurster/coupler/coupler.hpp"
+#include "wurster/runconfig/run_schema.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int /*sig*/) { g_stop.store(true); }
+
+void usage(std::ostream& os) {
+  os << "usage: coupler --config FILE --bind ENDPOINT [--run-dir DIR] [--run-id ID]\n"
+        "               [--status-fd FD]\n"
+        "Binds ENDPOINT (tcp://*:5555, tcp://127.0.0.1:0, ipc:///tmp/w.sock), waits for the\n"
+        "nodes the config enables, runs to run.end_time, writes DIR/particles.h5 + .xmf.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string config_path, bind, run_dir = ".", run_id;
+  int status_fd = -1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--help" || a == "-h") {
+      usage(std::cout);
+      return 0;
+    }
+    if (!has_value) {
+      std::cerr << "coupler: " << a << " needs a value (see --help)\n";
+      return 2;
+    }
+    if (a == "--config") {
+      config_path = argv[++i];
+    } else if (a == "--bind") {
+      bind = argv[++i];
+    } else if (a == "--run-dir") {
+      run_dir = argv[++i];
+    } else if (a == "--run-id") {
+      run_id = argv[++i];
+    } else if (a == "--status-fd") {
+      status_fd = std::atoi(argv[++i]);
+    } else {
+      std::cerr << "coupler: unknown option '" << a << "' (see --help)\n";
+      return 2;
+    }
+  }
+  if (config_path.empty() || bind.empty()) {
+    std::cerr << "coupler: --config and --bind are required (see --help)\n";
+    return 2;
+  }
+  if (run_id.empty()) {
+    std::random_device rd;
+    run_id = "run-" + std::to_string(rd());
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  FILE* status_file = status_fd >= 0 ? fdopen(status_fd, "w") : nullptr;
+  auto status = [&](const std::string& line) {
+    if (status_file != nullptr) {
+      std::fprintf(status_file, "%s\n", line.c_str());
+      std::fflush(status_file);
+    }
+  };
+  try {
+    const auto cfg = wurster::runconfig::load_run_config(config_path);
+    std::filesystem::create_directories(run_dir);
+    wurster::transport::ChannelOptions opt;
+    opt.role = wurster::v1::ROLE_COUPLER;
+    opt.name = "coupler";
+    opt.heartbeat_interval_s = cfg.get_double("run.heartbeat_interval");
+    opt.heartbeat_timeout_s = cfg.get_double("run.heartbeat_timeout");
+    auto hub = wurster::transport::bind_hub(bind, opt);
+    std::cerr << "[coupler] run " << run_id << " listening on " << hub->endpoint() << "\n";
+    wurster::coupler::Coupler coupler(cfg, *hub, run_dir, run_id, status);
+    const int rc = coupler.run(g_stop);
+    const auto& t = coupler.timings();
+    std::ofstream csv(std::filesystem::path(run_dir) / "timings.csv");
+    csv << "part,wall_s\n"
+        << "dem," << t.dem << "\ncfd," << t.cfd << "\ndrying," << t.drying << "\nexchange,"
+        << t.exchange << "\noutput," << t.output << "\ntotal," << t.total << "\n";
+    std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
+              << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
+              << t.output << ")\n";
+    return rc;
+  } catch (const wurster::config::ConfigError& e) {
+    std::cerr << "[coupler] config error: " << e.what() << "\n";
+    status(std::string("failed process=coupler step=0 message=config error: ") + e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "[coupler] error: " << e.what() << "\n";
+    status(std::string("failed process=coupler step=0 message=") + e.what());
+    return 1;
+  }
+}

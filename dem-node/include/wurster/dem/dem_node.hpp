@@ -1,0 +1,31 @@
+#pragma once
+// dem-node's protocol side: builds a DemSolver from the run config and serves
+// DemAdvance requests with ParticleState replies.
+
+#include <memory>
+
+#include "wurster/dem/dem_solver.hpp"
+#include "wurster/node/node_runtime.hpp"
+
+namespace wurster::dem {
+
+/// Builds the solver and its initial particles from a validated run config.
+[[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
+
+/// Fills a ParticleState message from the solver.
+void fill_state(const DemSolver& solver, v1::ParticleState& out);
+
+/// NodeLogic of the dem-node.
+class DemNode final : public node::NodeLogic {
+ public:
+  [[nodiscard]] v1::Role role() const override { return v1::ROLE_DEM; }
+  [[nodiscard]] std::vector<std::string> capabilities() const override;
+  v1::Ready init(const config::Config& cfg) override;
+  v1::Envelope handle(const v1::Envelope& request) override;
+
+ private:
+  std::unique_ptr<DemSolver> solver_;
+  double dt_ = 0.0;
+};
+
+}  // namespace wurster::dem

@@ -1,0 +1,636 @@
+#include "wurster/launcher/launcher.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+
+#include "wurster/config/schema.hpp"
+#include "wurster/runconfig/run_schema.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wurster::launcher {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitOk = 0, kExitFailure = 1, kExitUsage = 2, kExitInterrupted = 130;
+// How long processes get to stop after being told to, before SIGKILL. Heartbeat loss (2 s by
+// default) plus this grace keeps every stop under the 5 s the run promises.
+constexpr double kGraceS = 2.0;
+
+std::atomic<int> g_signals{0};
+void on_signal(int /*sig*/) { g_signals.fetch_add(1); }
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool running = false;
+  int status = 0;  // waitpid status once exited
+  fs::path log;
+};
+
+std::string describe_exit(int status) {
+  std::ostringstream os;
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    os << "was killed by signal " << sig << " (" << sigabbrev_np(sig) << ")";
+  } else if (WIFEXITED(status)) {
+    os << "exited with code " << WEXITSTATUS(status);
+  } else {
+    os << "ended with status " << status;
+  }
+  return os.str();
+}
+
+bool exited_ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+
+std::string tail_of(const fs::path& file, std::size_t lines) {
+  std::ifstream in(file);
+  std::vector<std::string> all;
+  for (std::string l; std::getline(in, l);) {
+    all.push_back(l);
+  }
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i) {
+    out += "    " + all[i] + "\n";
+  }
+  return out;
+}
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  fs::rename(tmp, path);
+}
+
+// Starts one process in its own process group (so the terminal's Ctrl-C reaches only the
+// launcher, which then stops the run in order), dying with the launcher (PDEATHSIG).
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int keep_fd) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    setpgid(0, 0);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) {
+      _exit(127);  // the launcher died between fork and prctl
+    }
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) {
+      dup2(devnull, STDIN_FILENO);
+      close(devnull);
+    }
+    // Close everything except stdio and the status pipe.
+    for (int f = 3; f < 1024; ++f) {
+      if (f != keep_fd) {
+        close(f);
+      }
+    }
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    std::vector<char*> args;
+    for (const auto& a : argv) {
+      args.push_back(const_cast<char*>(a.c_str()));
+    }
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot start %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  return pid;
+}
+
+std::string format_duration(double s) {
+  std::ostringstream os;
+  if (s < 0 || !std::isfinite(s)) {
+    return "?";
+  }
+  if (s < 100) {
+    os << std::fixed << std::setprecision(1) << s << " s";
+  } else if (s < 6000) {
+    os << static_cast<int>(s / 60) << " min " << static_cast<int>(s) % 60 << " s";
+  } else {
+    os << std::fixed << std::setprecision(1) << s / 3600 << " h";
+  }
+  return os.str();
+}
+
+// Key=value fields of a status line.
+std::map<std::string, std::string> fields_of(const std::string& line) {
+  std::map<std::string, std::string> f;
+  std::istringstream in(line);
+  std::string word;
+  in >> word;
+  f["kind"] = word;
+  const auto msg = line.find(" message=");
+  const std::string head = msg == std::string::npos ? line : line.substr(0, msg);
+  std::istringstream hs(head);
+  hs >> word;
+  while (hs >> word) {
+    const auto eq = word.find('=');
+    if (eq != std::string::npos) {
+      f[word.substr(0, eq)] = word.substr(eq + 1);
+    }
+  }
+  if (msg != std::string::npos) {
+    f["message"] = line.substr(msg + 9);
+  }
+  return f;
+}
+
+class Run {
+ public:
+  Run(const RunOptions& o, config::Config cfg, fs::path dir)
+      : o_(o), cfg_(std::move(cfg)), dir_(std::move(dir)), log_(dir_ / "run.log") {}
+
+  void say(const std::string& line) {
+    clear_progress();
+    std::cerr << "[wurster] " << line << "\n";
+    log_ << line << "\n";
+    log_.flush();
+  }
+
+  int execute() {
+    const fs::path logs = dir_ / "logs";
+    fs::create_directories(logs);
+    const fs::path resolved = dir_ / "config.resolved.yaml";
+    write_atomically(resolved, cfg_.to_yaml());
+    std::string endpoint = cfg_.get_string("run.endpoint");
+    std::string connect = endpoint;
+    if (endpoint == "auto") {
+      std::random_device rd;
+      endpoint = "ipc:///tmp/wurster-" + std::to_string(getpid()) + "-" +
+                 std::to_string(rd() % 100000) + ".sock";
+      connect = endpoint;
+      ipc_path_ = endpoint.substr(6);
+    } else if (endpoint.rfind("tcp://*:", 0) == 0 || endpoint.rfind("tcp://0.0.0.0:", 0) == 0) {
+      connect = "tcp://127.0.0.1:" + endpoint.substr(endpoint.rfind(':') + 1);
+    }
+    int pipe_fd[2];
+    if (pipe(pipe_fd) != 0) {
+      throw std::runtime_error("cannot create status pipe");
+    }
+    fcntl(pipe_fd[0], F_SETFD, FD_CLOEXEC);
+    const std::string bin = o_.bin_dir;
+    const std::string run_id = cfg_.get_string("run.name") + "-" + std::to_string(getpid());
+    start("coupler",
+          {bin + "/coupler", "--config", resolved.string(), "--bind", endpoint, "--run-dir",
+           dir_.string(), "--run-id", run_id, "--status-fd", std::to_string(pipe_fd[1])},
+          logs, pipe_fd[1]);
+    close(pipe_fd[1]);
+    status_fd_ = pipe_fd[0];
+    const std::vector<std::string> hb = {
+        "--heartbeat-interval", std::to_string(cfg_.get_double("run.heartbeat_interval")),
+        "--heartbeat-timeout", std::to_string(cfg_.get_double("run.heartbeat_timeout")),
+        "--connect-timeout", std::to_string(cfg_.get_double("run.connect_timeout"))};
+    auto node_args = [&](const std::string& name) {
+      std::vector<std::string> a{bin + "/" + name, "--connect", connect};
+      a.insert(a.end(), hb.begin(), hb.end());
+      return a;
+    };
+    start("dem-node", node_args("dem-node"), logs, -1);
+    start("cfd-node", node_args("cfd-node"), logs, -1);
+    if (cfg_.get_bool("drying.enabled")) {
+      start("drying-node", node_args("drying-node"), logs, -1);
+    }
+    std::string names;
+    for (const auto& c : children_) {
+      names += (names.empty() ? "" : ", ") + c.name + " (pid " + std::to_string(c.pid) + ")";
+    }
+    say("run directory " + dir_.string() + "; started " + names);
+    const int rc = monitor();
+    if (!ipc_path_.empty()) {
+      fs::remove(ipc_path_);
+    }
+    return rc;
+  }
+
+ private:
+  void start(const std::string& name, const std::vector<std::string>& argv, const fs::path& logs,
+             int keep_fd) {
+    Child c;
+    c.name = name;
+    c.log = logs / (name + ".log");
+    c.pid = spawn(argv, c.log, keep_fd);
+    c.running = true;
+    children_.push_back(c);
+  }
+
+  // Reaps exited children; returns the first one that ended since the last call, if any.
+  Child* reap() {
+    for (auto& c : children_) {
+      if (!c.running) {
+        continue;
+      }
+      int st = 0;
+      const pid_t r = waitpid(c.pid, &st, WNOHANG);
+      if (r == c.pid) {
+        c.running = false;
+        c.status = st;
+        return &c;
+      }
+    }
+    return nullptr;
+  }
+
+  bool any_running() const {
+    for (const auto& c : children_) {
+      if (c.running) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  void signal_all(int sig) {
+    for (const auto& c : children_) {
+      if (c.running) {
+        kill(c.pid, sig);
+        if (sig == SIGTERM) {
+          kill(c.pid, SIGCONT);  // a stopped (hung) process only sees SIGTERM once resumed
+        }
+      }
+    }
+  }
+
+  // Waits up to `seconds` for every child to exit, then SIGKILLs the rest.
+  void stop_all(double seconds, bool term_first) {
+    if (term_first) {
+      signal_all(SIGTERM);
+    }
+    const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                             std::chrono::duration<double>(seconds));
+    while (any_running() && Clock::now() < deadline) {
+      read_status(20);
+      while (reap() != nullptr) {
+      }
+    }
+    for (auto& c : children_) {
+      if (c.running) {
+        say(c.name + " did not stop within " + format_duration(seconds) + "; killing it");
+        kill(c.pid, SIGKILL);
+        int st = 0;
+        waitpid(c.pid, &st, 0);
+        c.running = false;
+        c.status = st;
+      }
+    }
+  }
+
+  void read_status(int timeout_ms) {
+    if (status_fd_ < 0) {
+      poll(nullptr, 0, timeout_ms);
+      return;
+    }
+    pollfd p{status_fd_, POLLIN, 0};
+    if (poll(&p, 1, timeout_ms) <= 0) {
+      return;
+    }
+    char buf[4096];
+    const ssize_t n = read(status_fd_, buf, sizeof(buf));
+    if (n <= 0) {
+      close(status_fd_);
+      status_fd_ = -1;
+      return;
+    }
+    pending_.append(buf, static_cast<std::size_t>(n));
+    for (auto nl = pending_.find('\n'); nl != std::string::npos; nl = pending_.find('\n')) {
+      handle_status(pending_.substr(0, nl));
+      pending_.erase(0, nl + 1);
+    }
+  }
+
+  void handle_status(const std::string& line) {
+    auto f = fields_of(line);
+    if (f["kind"] == "progress") {
+      step_ = std::stoull(f["step"]);
+      time_ = std::stod(f["time"]);
+      end_ = std::stod(f["end"]);
+      if (step_ == 0) {
+        started_ = Clock::now();
+      }
+      show_progress(false);
+    } else if (f["kind"] == "failed") {
+      failure_ = f["process"] + " failed at step " + f["step"] + ": " + f["message"];
+      failed_process_ = f["process"];
+    } else if (f["kind"] == "done") {
+      done_ = true;
+    }
+  }
+
+  void show_progress(bool force) {
+    const bool tty = o_.progress == 1 || (o_.progress == -1 && isatty(STDERR_FILENO) != 0);
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - started_).count();
+    const double since = std::chrono::duration<double>(now - last_progress_).count();
+    if (!force && since < (tty ? 0.25 : 5.0)) {
+      return;
+    }
+    last_progress_ = now;
+    const double rate = wall > 0 ? static_cast<double>(step_) / wall : 0.0;
+    const double eta = time_ > 0 ? wall * (end_ - time_) / time_ : -1;
+    std::ostringstream os;
+    os << "t = " << std::setprecision(4) << std::fixed << time_ << " / " << end_ << " s ("
+       << std::setprecision(0) << (end_ > 0 ? 100.0 * time_ / end_ : 0) << " %), step " << step_
+       << ", wall " << format_duration(wall) << ", " << std::setprecision(1) << rate
+       << " steps/s, ETA " << format_duration(eta);
+    if (tty) {
+      std::cerr << "\r\033[K[wurster] " << os.str() << std::flush;
+      progress_shown_ = true;
+    } else {
+      std::cerr << "[wurster] " << os.str() << "\n";
+    }
+    log_ << os.str() << "\n";
+  }
+
+  void clear_progress() {
+    if (progress_shown_) {
+      std::cerr << "\r\033[K";
+      progress_shown_ = false;
+    }
+  }
+
+  std::string last_step_text() const {
+    std::ostringstream os;
+    os << "last completed coupling step " << step_ << " (t = " << time_ << " s)";
+    return os.str();
+  }
+
+  int monitor() {
+    started_ = Clock::now();
+    bool interrupted = false;
+    while (true) {
+      read_status(50);
+      if (g_signals.load() > 0 && !interrupted) {
+        interrupted = true;
+        say("interrupt received: asking the coupler to stop cleanly (press Ctrl-C again to "
+            "kill all processes)");
+        for (const auto& c : children_) {
+          if (c.name == "coupler" && c.running) {
+            kill(c.pid, SIGINT);
+          }
+        }
+        interrupt_at_ = Clock::now();
+      }
+      if (interrupted && (g_signals.load() > 1 ||
+                          Clock::now() - interrupt_at_ > std::chrono::seconds(10))) {
+        say("stopping all processes now");
+        signal_all(SIGKILL);
+        stop_all(1.0, false);
+        return kExitInterrupted;
+      }
+      Child* ended = reap();
+      if (ended == nullptr) {
+        if (!any_running()) {
+          break;
+        }
+        continue;
+      }
+      if (ended->name == "coupler" && exited_ok(ended->status)) {
+        // Normal end: nodes received Shutdown and exit on their own.
+        stop_all(5.0, false);
+        break;
+      }
+      if (ended->name == "coupler" && interrupted) {
+        stop_all(kGraceS, true);
+        say("run interrupted at " + last_step_text() + "; output files are closed and readable");
+        return kExitInterrupted;
+      }
+      // Anything else is a failure: name the process, stop the others.
+      read_status(50);  // pick up the coupler's verdict if it has one
+      std::string why = ended->name + " (pid " + std::to_string(ended->pid) + ") " +
+                        describe_exit(ended->status);
+      if (ended->name == "coupler" && !failure_.empty()) {
+        why = failure_ + "; coupler " + describe_exit(ended->status);
+      }
+      say("error: " + why + "; " + last_step_text() + "; stopping the other processes");
+      const auto t0 = Clock::now();
+      stop_all(kGraceS, true);
+      say("all processes stopped " +
+          format_duration(std::chrono::duration<double>(Clock::now() - t0).count()) +
+          " after the failure was seen");
+      const Child* culprit = ended;
+      if (!failed_process_.empty()) {
+        for (const auto& c : children_) {
+          if (c.name == failed_process_) {
+            culprit = &c;
+          }
+        }
+      }
+      const std::string tail = tail_of(culprit->log, 8);
+      if (!tail.empty()) {
+        say("last lines of " + culprit->log.string() + ":\n" + tail);
+      }
+      return kExitFailure;
+    }
+    // Everyone has exited: success only if all exited 0.
+    clear_progress();
+    bool ok = true;
+    for (const auto& c : children_) {
+      if (!exited_ok(c.status)) {
+        ok = false;
+        say("error: " + c.name + " " + describe_exit(c.status) + " at the end of the run");
+      }
+    }
+    if (ok && done_) {
+      show_progress(true);
+      clear_progress();
+      say("finished: " + last_step_text() + " in " +
+          format_duration(std::chrono::duration<double>(Clock::now() - started_).count()) +
+          "; output in " + dir_.string());
+      return kExitOk;
+    }
+    if (ok) {
+      say("error: processes exited without the coupler reporting the end of the run");
+    }
+    return kExitFailure;
+  }
+
+  const RunOptions& o_;
+  config::Config cfg_;
+  fs::path dir_;
+  std::ofstream log_;
+  std::vector<Child> children_;
+  int status_fd_ = -1;
+  std::string pending_;
+  std::string ipc_path_;
+  std::uint64_t step_ = 0;
+  double time_ = 0, end_ = 0;
+  bool done_ = false;
+  bool progress_shown_ = false;
+  std::string failure_, failed_process_;
+  Clock::time_point started_ = Clock::now(), last_progress_{}, interrupt_at_{};
+};
+
+config::Config load_with_overrides(const std::string& path,
+                                   const std::vector<std::string>& overrides) {
+  auto cfg = config::Config::load_file(path, runconfig::run_schema());
+  for (const auto& kv : overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) {
+      throw config::ConfigError("--set " + kv + ": expected KEY=VALUE");
+    }
+    cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+  }
+  runconfig::check_cross_keys(cfg);
+  return cfg;
+}
+
+std::string self_dir() {
+  std::error_code ec;
+  const auto exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? "." : exe.parent_path().string();
+}
+
+void usage(std::ostream& os) {
+  os << "usage: wurster run CONFIG [--output DIR] [--overwrite] [--set KEY=VALUE]...\n"
+        "                   [--progress | --no-progress]\n"
+        "       wurster check CONFIG [--set KEY=VALUE]...\n"
+        "       wurster config-reference [--format text|markdown]\n"
+        "       wurster --version\n"
+        "\n"
+        "run               start the coupler and the nodes the config enables, show progress,\n"
+        "                  write the run directory (default runs/<run.name>)\n"
+        "check             validate a config and print it resolved (every key)\n"
+        "config-reference  print every config key with type, unit, default and doc\n";
+}
+
+}  // namespace
+
+int run(const RunOptions& options) {
+  config::Config cfg = load_with_overrides(options.config_path, options.overrides);
+  const fs::path dir = options.output_dir.empty()
+                           ? fs::path("runs") / cfg.get_string("run.name")
+                           : fs::path(options.output_dir);
+  if (fs::exists(dir) && !fs::is_empty(dir)) {
+    if (!options.overwrite) {
+      std::cerr << "wurster: run directory " << dir.string()
+                << " exists and is not empty; choose another with --output DIR or replace it "
+                   "with --overwrite\n";
+      return kExitUsage;
+    }
+    fs::remove_all(dir);
+  }
+  fs::create_directories(dir);
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+  Run r(options, std::move(cfg), dir);
+  return r.execute();
+}
+
+int main_entry(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    usage(args.empty() ? std::cerr : std::cout);
+    return args.empty() ? kExitUsage : kExitOk;
+  }
+  if (args[0] == "--version") {
+    std::cout << "wurster 0.1.0 (protocol wurster.v1)\n";
+    return kExitOk;
+  }
+  const std::string cmd = args[0];
+  try {
+    if (cmd == "config-reference") {
+      std::string format = "text";
+      for (std::size_t i = 1; i < args.size(); ++i) {
+        if (args[i] == "--format" && i + 1 < args.size()) {
+          format = args[++i];
+        } else {
+          std::cerr << "wurster config-reference: unknown option '" << args[i] << "'\n";
+          return kExitUsage;
+        }
+      }
+      runconfig::run_schema().print_reference(std::cout, format);
+      return kExitOk;
+    }
+    if (cmd != "run" && cmd != "check") {
+      std::cerr << "wurster: unknown command '" << cmd << "'; valid: run, check, config-reference\n";
+      return kExitUsage;
+    }
+    RunOptions o;
+    o.bin_dir = self_dir();
+    for (std::size_t i = 1; i < args.size(); ++i) {
+      const std::string& a = args[i];
+      auto value = [&]() -> std::string {
+        if (i + 1 >= args.size()) {
+          throw std::invalid_argument(a + " needs a value");
+        }
+        return args[++i];
+      };
+      if (a == "--output") {
+        o.output_dir = value();
+      } else if (a == "--overwrite") {
+        o.overwrite = true;
+      } else if (a == "--set") {
+        o.overrides.push_back(value());
+      } else if (a == "--progress") {
+        o.progress = 1;
+      } else if (a == "--no-progress") {
+        o.progress = 0;
+      } else if (!a.empty() && a[0] == '-') {
+        throw std::invalid_argument("unknown option '" + a + "' (see wurster --help)");
+      } else if (o.config_path.empty()) {
+        o.config_path = a;
+      } else {
+        throw std::invalid_argument("unexpected argument '" + a + "'");
+      }
+    }
+    if (o.config_path.empty()) {
+      throw std::invalid_argument(cmd + " needs a CONFIG file");
+    }
+    if (cmd == "check") {
+      const auto cfg = load_with_overrides(o.config_path, o.overrides);
+      std::cout << cfg.to_yaml();
+      std::cerr << "wurster: " << o.config_path << " is valid\n";
+      return kExitOk;
+    }
+    return run(o);
+  } catch (const config::ConfigError& e) {
+    std::cerr << "wurster: config error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "wurster: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "wurster: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace wurster::launcher

@@ -1,0 +1,63 @@
+#pragma once
+// What every node process shares: command line, handshake, request loop, heartbeats,
+// clean stop on SIGINT/SIGTERM, exit codes. A node implements NodeLogic; its main() is
+// one call to run_node().
+
+#include <atomic>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "wurster/config/schema.hpp"
+#include "wurster/transport/channel.hpp"
+#include "wurster/v1/wurster.pb.h"
+
+namespace wurster::node {
+
+/// Exit codes shared by all Wurster processes.
+enum ExitCode : int {
+  kExitOk = 0,           ///< finished (Shutdown received / end time reached)
+  kExitFailure = 1,      ///< the work failed (error message printed)
+  kExitUsage = 2,        ///< bad command line or config
+  kExitPeerLost = 3,     ///< another process crashed or hung
+  kExitInterrupted = 130 ///< stopped by SIGINT/SIGTERM
+};
+
+/// A request the node cannot serve (bad ids, inconsistent sizes); sent back as Error.
+class NodeError : public std::runtime_error {
+ public:
+  NodeError(std::string field, const std::string& message)
+      : std::runtime_error(message), field_(std::move(field)) {}
+  /// Offending field path, or "".
+  [[nodiscard]] const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// The part of a node that differs between roles.
+class NodeLogic {
+ public:
+  virtual ~NodeLogic() = default;
+  /// Role this node plays.
+  [[nodiscard]] virtual v1::Role role() const = 0;
+  /// Capabilities announced in Hello, e.g. "backend:prescribed".
+  [[nodiscard]] virtual std::vector<std::string> capabilities() const = 0;
+  /// Builds the node's state from the run config; returns its initial data.
+  virtual v1::Ready init(const config::Config& cfg) = 0;
+  /// Serves one advance request; returns the reply (payload only; header filled by caller).
+  virtual v1::Envelope handle(const v1::Envelope& request) = 0;
+};
+
+/// Serves requests on an open channel until Shutdown (returns kExitOk), a lost coupler
+/// (kExitPeerLost), an error (kExitFailure) or `stop` becoming true (kExitInterrupted).
+/// Performs the handshake first. Messages go to stderr prefixed with the node name.
+int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& name,
+          const std::atomic<bool>& stop, double connect_timeout_s = 30.0);
+
+/// Full main(): parses `--connect ENDPOINT` (required), `--name`, `--heartbeat-interval S`,
+/// `--heartbeat-timeout S`, `--connect-timeout S`, `--help`; installs SIGINT/SIGTERM
+/// handlers; connects and serves.
+int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default_name);
+
+}  // namespace wurster::node

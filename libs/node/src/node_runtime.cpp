@@ -1,0 +1,216 @@
+#include "wurster/node/node_runtime.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <iostream>
+
+#include "wurster/messages/protocol.hpp"
+#include "wurster/runconfig/run_schema.hpp"
+
+namespace wurster::node {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::atomic<bool> g_stop{false};
+
+void on_signal(int /*sig*/) { g_stop.store(true); }
+
+void send_error(transport::NodeChannel& ch, v1::Error::Code code, const std::string& msg,
+                const std::string& field, std::uint64_t step) {
+  v1::Envelope env;
+  env.set_step(step);
+  auto* e = env.mutable_error();
+  e->set_code(code);
+  e->set_message(msg);
+  e->set_field(field);
+  ch.send(std::move(env));
+}
+
+std::string host_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof(buf) - 1) != 0) {
+    return "unknown";
+  }
+  return buf;
+}
+
+}  // namespace
+
+int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& name,
+          const std::atomic<bool>& stop, double connect_timeout_s) {
+  const std::string tag = "[" + name + "] ";
+  std::uint64_t step = 0;
+  try {
+    v1::Envelope hello;
+    auto* h = hello.mutable_hello();
+    h->set_role(logic.role());
+    for (const auto& c : logic.capabilities()) {
+      h->add_capabilities(c);
+    }
+    h->set_host(host_name());
+    h->set_pid(static_cast<std::int32_t>(getpid()));
+    h->set_rank(0);
+    h->set_rank_count(1);
+    channel.send(std::move(hello));
+
+    // Handshake: Welcome with the config, or an Error refusing us.
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>(connect_timeout_s));
+    std::optional<v1::Envelope> welcome;
+    while (!welcome) {
+      if (stop.load()) {
+        return kExitInterrupted;
+      }
+      if (std::chrono::steady_clock::now() > deadline) {
+        std::cerr << tag << "error: no welcome from the coupler within " << connect_timeout_s
+                  << " s\n";
+        return kExitPeerLost;
+      }
+      welcome = channel.recv(100ms);
+    }
+    if (welcome->has_error()) {
+      std::cerr << tag << "refused by the coupler: " << welcome->error().message() << "\n";
+      return kExitFailure;
+    }
+    if (!welcome->has_welcome()) {
+      std::cerr << tag << "error: expected welcome from the coupler, got "
+                << messages::payload_name(*welcome) << "\n";
+      return kExitFailure;
+    }
+    config::Config cfg = runconfig::parse_run_config(welcome->welcome().config_yaml());
+    v1::Envelope ready;
+    try {
+      *ready.mutable_ready() = logic.init(cfg);
+    } catch (const config::ConfigError& e) {
+      send_error(channel, v1::Error::CODE_CONFIG, name + ": " + e.what(), "", 0);
+      std::cerr << tag << "config error: " << e.what() << "\n";
+      return kExitUsage;
+    }
+    channel.send(std::move(ready));
+
+    while (true) {
+      if (stop.load()) {
+        send_error(channel, v1::Error::CODE_INTERNAL, name + " was interrupted (signal)", "",
+                   step);
+        std::cerr << tag << "interrupted at step " << step << "\n";
+        return kExitInterrupted;
+      }
+      auto req = channel.recv(100ms);
+      if (!req) {
+        continue;
+      }
+      if (req->has_shutdown()) {
+        std::cerr << tag << "shutdown after step " << step << ": " << req->shutdown().reason()
+                  << "\n";
+        return kExitOk;
+      }
+      if (req->has_error()) {
+        std::cerr << tag << "the coupler stopped the run: " << req->error().message() << "\n";
+        return kExitFailure;
+      }
+      try {
+        v1::Envelope reply = logic.handle(*req);
+        step = req->step();
+        reply.set_step(step);
+        reply.set_time(req->time());
+        reply.set_run_id(req->run_id());
+        channel.send(std::move(reply));
+        channel.set_last_step(step);
+      } catch (const NodeError& e) {
+        send_error(channel, v1::Error::CODE_BAD_MESSAGE, name + ": " + e.what(), e.field(),
+                   req->step());
+        std::cerr << tag << "error at step " << req->step() << ": " << e.what() << "\n";
+        return kExitFailure;
+      }
+    }
+  } catch (const transport::PeerLost& e) {
+    std::cerr << tag << "error: " << e.what() << "; stopping\n";
+    return kExitPeerLost;
+  } catch (const messages::ProtocolError& e) {
+    send_error(channel, v1::Error::CODE_BAD_MESSAGE, name + " refused a message: " + e.what(),
+               e.field(), step);
+    std::cerr << tag << "error: refused a message from the coupler: " << e.what() << "\n";
+    return kExitFailure;
+  } catch (const config::ConfigError& e) {
+    std::cerr << tag << "config error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    try {
+      send_error(channel, v1::Error::CODE_INTERNAL, name + " failed: " + e.what(), "", step);
+    } catch (...) {
+      // The channel itself is broken; the coupler will see the heartbeat stop.
+    }
+    std::cerr << tag << "error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default_name) {
+  transport::ChannelOptions opt;
+  opt.role = logic.role();
+  opt.name = default_name;
+  std::string endpoint;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* what) -> std::string {
+      if (i + 1 >= argc) {
+        throw std::invalid_argument(a + " needs " + what);
+      }
+      return argv[++i];
+    };
+    try {
+      if (a == "--connect") {
+        endpoint = value("an endpoint, e.g. tcp://host:5555");
+      } else if (a == "--name") {
+        opt.name = value("a name");
+      } else if (a == "--heartbeat-interval") {
+        opt.heartbeat_interval_s = std::stod(value("seconds"));
+      } else if (a == "--heartbeat-timeout") {
+        opt.heartbeat_timeout_s = std::stod(value("seconds"));
+      } else if (a == "--connect-timeout") {
+        opt.connect_timeout_s = std::stod(value("seconds"));
+      } else if (a == "--protocol-version") {
+        // Hidden: pretend to be another protocol version (tests of the refusal).
+        opt.protocol_version = static_cast<std::uint32_t>(std::stoul(value("a number")));
+      } else if (a == "--help" || a == "-h") {
+        std::cout << "usage: " << default_name
+                  << " --connect ENDPOINT [--name NAME] [--heartbeat-interval S]\n"
+                     "       [--heartbeat-timeout S] [--connect-timeout S]\n"
+                     "Connects to a Wurster coupler (started by `wurster run`, or by hand with\n"
+                     "`coupler --config FILE --bind ENDPOINT`) and serves it until shutdown.\n";
+        return kExitOk;
+      } else {
+        throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+      }
+    } catch (const std::invalid_argument& e) {
+      std::cerr << default_name << ": " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::out_of_range& e) {
+      std::cerr << default_name << ": value of " << a << " out of range\n";
+      return kExitUsage;
+    }
+  }
+  if (endpoint.empty()) {
+    std::cerr << default_name << ": --connect ENDPOINT is required (see --help)\n";
+    return kExitUsage;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    auto channel = transport::connect_node(endpoint, opt);
+    return serve(*channel, logic, opt.name, g_stop, opt.connect_timeout_s);
+  } catch (const transport::TransportError& e) {
+    std::cerr << "[" << opt.name << "] error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace wurster::node

@@ -1,0 +1,27 @@
+#pragma once
+// The schema of a Wurster run config: every key of every process, in one place, so the
+// launcher validates the whole file before anything starts and `wurster config-reference`
+// prints one reference. Each node reads its own section from the same validated Config.
+
+#include "wurster/config/schema.hpp"
+
+namespace wurster::runconfig {
+
+/// Builds the full run schema (run, gas, grid, dem, cfd, coupling, drying sections).
+[[nodiscard]] config::Schema build_run_schema();
+
+/// The schema, built once (thread-safe static).
+[[nodiscard]] const config::Schema& run_schema();
+
+/// Checks that depend on several keys (e.g. grid upper > lower, particles inside the grid)
+/// and throws config::ConfigError naming the keys involved.
+void check_cross_keys(const config::Config& cfg);
+
+/// Loads a run config file: schema validation, then check_cross_keys.
+[[nodiscard]] config::Config load_run_config(const std::string& path);
+
+/// Parses resolved YAML (as sent in Welcome) against the run schema.
+[[nodiscard]] config::Config parse_run_config(const std::string& yaml,
+                                              const std::string& source = "<welcome>");
+
+}  // namespace wurster::runconfig

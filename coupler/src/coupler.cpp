@@ -1,5 +1,6 @@
 #include "wurster/coupler/coupler.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -167,16 +168,18 @@ struct Coupler::Impl {
     const auto deadline =
         Clock::now() + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(cfg.get_double("run.connect_timeout")));
-    while (peers.size() < expected.size()) {
+    // Hellos and readies interleave: a fast node may be ready before a slow one says hello.
+    std::set<v1::Role> ready;
+    while (ready.size() < expected.size()) {
       if (Clock::now() > deadline) {
         std::string missing;
         for (auto r : expected) {
-          if (peers.count(r) == 0) {
+          if (ready.count(r) == 0) {
             missing += (missing.empty() ? "" : ", ") + messages::role_name(r);
           }
         }
         throw RunFailure{missing, 0,
-                         "did not connect within run.connect_timeout = " +
+                         "did not connect and get ready within run.connect_timeout = " +
                              std::to_string(cfg.get_double("run.connect_timeout")) + " s",
                          kPeerLost};
       }
@@ -184,9 +187,20 @@ struct Coupler::Impl {
       if (!in) {
         continue;
       }
+      if (in->env.has_ready()) {
+        const auto it = std::find_if(peers.begin(), peers.end(),
+                                     [&](const auto& kv) { return kv.second == in->peer; });
+        if (it == peers.end()) {
+          throw RunFailure{in->env.sender_name(), 0, "sent ready before hello", kFailure};
+        }
+        accept_ready(it->first, in->env);
+        ready.insert(it->first);
+        continue;
+      }
       if (!in->env.has_hello()) {
         throw RunFailure{in->env.sender_name(), 0,
-                         "sent " + messages::payload_name(in->env) + " before hello", kFailure};
+                         "sent " + messages::payload_name(in->env) + " during the handshake",
+                         kFailure};
       }
       const v1::Role role = in->env.hello().role();
       const std::string name = messages::role_name(role);
@@ -198,6 +212,7 @@ struct Coupler::Impl {
         reply.mutable_error()->set_code(v1::Error::CODE_ROLE_REFUSED);
         reply.mutable_error()->set_message("coupler refused " + name + ": " + why);
         hub.send(in->peer, std::move(reply));
+        hub.forget(in->peer);
         std::cerr << "[coupler] refused " << name << " (pid " << in->env.hello().pid()
                   << "): " << why << "\n";
         continue;
@@ -212,26 +227,25 @@ struct Coupler::Impl {
       w->set_heartbeat_timeout(cfg.get_double("run.heartbeat_timeout"));
       hub.send(in->peer, std::move(reply));
     }
-    // Ready from everyone, with their initial data.
-    for (const auto role : expected) {
-      auto env = await(role, v1::Envelope::kReady, stop);
-      if (role == v1::ROLE_DEM) {
-        if (!env.ready().has_particles()) {
-          throw RunFailure{"dem-node", 0, "ready without initial particles", kFailure};
-        }
-        particles = env.ready().particles();
-      } else if (role == v1::ROLE_CFD) {
-        if (!env.ready().has_gas()) {
-          throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
-        }
-        gas = env.ready().gas();
-      }
-    }
     const auto& g = gas.grid();
     grid = std::make_unique<CouplingGrid>(Eigen::Vector3d(g.lower(0), g.lower(1), g.lower(2)),
                                           Eigen::Vector3d(g.upper(0), g.upper(1), g.upper(2)),
                                           std::array<std::uint32_t, 3>{g.cells(0), g.cells(1),
                                                                        g.cells(2)});
+  }
+
+  void accept_ready(v1::Role role, const v1::Envelope& env) {
+    if (role == v1::ROLE_DEM) {
+      if (!env.ready().has_particles()) {
+        throw RunFailure{"dem-node", 0, "ready without initial particles", kFailure};
+      }
+      particles = env.ready().particles();
+    } else if (role == v1::ROLE_CFD) {
+      if (!env.ready().has_gas()) {
+        throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
+      }
+      gas = env.ready().gas();
+    }
   }
 
   void write_frame() {

@@ -27,11 +27,11 @@ TEST(CouplingGrid, CellOfAndBounds) {
 TEST(CouplingGrid, TrilinearIsExactForLinearFields) {
   const auto g = grid();
   std::vector<double> f(g.size());
-  for (std::size_t k = 0; k < 6; ++k) {
-    for (std::size_t j = 0; j < 5; ++j) {
-      for (std::size_t i = 0; i < 4; ++i) {
+  for (int k = 0; k < 6; ++k) {
+    for (int j = 0; j < 5; ++j) {
+      for (int i = 0; i < 4; ++i) {
         const double x = (i + 0.5) * 0.25, y = (j + 0.5) * 0.4, z = (k + 0.5) * 0.5;
-        f[i + 4 * (j + 5 * k)] = 1 + 2 * x - 3 * y + 0.5 * z;
+        f[static_cast<std::size_t>(i + 4 * (j + 5 * k))] = 1 + 2 * x - 3 * y + 0.5 * z;
       }
     }
   }

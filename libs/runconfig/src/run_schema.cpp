@@ -75,8 +75,7 @@ void add_dem(Schema& s) {
       .min_exclusive = true;
   s.add_double("dem.particle.poisson_ratio", 0.3, "", "Poisson's ratio of the pellets", 0.0, 0.5);
   s.add_bool("dem.floor.enabled", true, "Rigid horizontal plane wall (the floor)");
-  s.add_double("dem.floor.z", 0.0, "m", "Height of the floor plane").when =
-      config::When{"dem.floor.enabled", "true"};
+  s.add_double("dem.floor.z", 0.0, "m", "Height of the floor plane");
   s.add_double("dem.floor.restitution", 0.6, "",
                "Particle-wall coefficient of restitution (Tsuji damping), e in (0, 1]", 0.0, 1.0)
       .min_exclusive = true;
@@ -131,16 +130,12 @@ void add_coupling(Schema& s) {
 
 void add_drying(Schema& s) {
   s.add_bool("drying.enabled", false, "Start the drying-node and exchange heat with the particles");
-  const config::When on{"drying.enabled", "true"};
   s.add_choice("drying.model", "lumped_heat", {"lumped_heat"},
                "Per-particle model: lumped_heat = pellet temperature from convective heat "
-               "transfer (Ranz-Marshall), no liquid yet")
-      .when = on;
-  s.add_double("drying.initial_temperature", 293.15, "K", "Initial pellet temperature", 0.0).when =
-      on;
+               "transfer (Ranz-Marshall), no liquid yet");
+  s.add_double("drying.initial_temperature", 293.15, "K", "Initial pellet temperature", 0.0);
   s.add_double("drying.heat_capacity", 1250.0, "J/(kg K)",
-               "Pellet specific heat capacity (MCC, order of magnitude; not confirmed)", 0.0)
-      .when = on;
+               "Pellet specific heat capacity (MCC, order of magnitude; not confirmed)", 0.0);
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 // silent peer to the application as a 'lost' event. Keeping heartbeats off the
 // application thread is what lets a node spend seconds in a DEM step without being
 // declared dead, while a SIGSTOPped or crashed process still is.
+#include <pthread.h>
+
 #include <atomic>
+#include <csignal>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -38,6 +41,28 @@ constexpr char kCtlQuit = 'Q';
 constexpr char kCtlMessage = 'M';
 constexpr char kCtlLost = 'L';
 constexpr char kCtlForget = 'F';
+
+// Signals are for the application thread (it checks its stop flag); the I/O thread must
+// not be interrupted by them.
+void block_signals() {
+  sigset_t all;
+  sigfillset(&all);
+  pthread_sigmask(SIG_BLOCK, &all, nullptr);
+}
+
+// Polls one socket; a signal arriving during the wait counts as a timeout, so the caller
+// gets to look at its stop flag.
+bool poll_in(zmq::socket_t& s, std::chrono::milliseconds timeout) {
+  zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
+  try {
+    return zmq::poll(&item, 1, timeout) > 0;
+  } catch (const zmq::error_t& e) {
+    if (e.num() == EINTR) {
+      return false;
+    }
+    throw;
+  }
+}
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
@@ -158,8 +183,7 @@ class ZmqHub final : public HubChannel {
 
   std::optional<Incoming> recv(std::chrono::milliseconds timeout) override {
     last_bad_peer_.clear();
-    zmq::pollitem_t item{app_.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, timeout) == 0) {
+    if (!poll_in(app_, timeout)) {
       return std::nullopt;
     }
     auto parts = recv_parts(app_);
@@ -197,6 +221,7 @@ class ZmqHub final : public HubChannel {
 
  private:
   void run_io(zmq::socket_t& net, zmq::socket_t& app) {
+    block_signals();
     std::map<std::string, PeerInfo> peers;
     const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_s);
     auto next_beat = Clock::now();
@@ -343,8 +368,7 @@ class ZmqNode final : public NodeChannel {
   }
 
   std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
-    zmq::pollitem_t item{app_.handle(), 0, ZMQ_POLLIN, 0};
-    if (zmq::poll(&item, 1, timeout) == 0) {
+    if (!poll_in(app_, timeout)) {
       return std::nullopt;
     }
     auto parts = recv_parts(app_);
@@ -369,6 +393,7 @@ class ZmqNode final : public NodeChannel {
 
  private:
   void run_io(zmq::socket_t& net, zmq::socket_t& app) {
+    block_signals();
     PeerInfo coupler;
     coupler.last_seen = Clock::now();
     bool heard = false;

@@ -57,7 +57,8 @@ struct KeySpec {
 /// The set of keys a config may contain. Order of addition is the order printed.
 class Schema {
  public:
-  /// Adds a key; throws std::logic_error if the path is already present (a bug).
+  /// Adds a key; throws std::logic_error if the path is already present, is malformed or
+  /// clashes with a section (a bug). The reference stays valid until the next add.
   KeySpec& add(KeySpec spec);
   // Convenience builders. Bounds: min/max inclusive unless min_exclusive is set on the
   // returned KeySpec.
@@ -73,6 +74,11 @@ class Schema {
                     std::string doc);
   KeySpec& add_int3(std::string path, std::array<std::int64_t, 3> def, std::string unit,
                     std::string doc, std::optional<double> min = {});
+
+  /// Checks the schema itself (defaults of the right type and in range, `when` naming a
+  /// choice key and one of its choices, no cycles); throws std::logic_error (a bug).
+  /// Config::parse calls it, so specs edited through add()'s reference are checked too.
+  void validate() const;
 
   /// Looks a key up; nullptr if absent.
   [[nodiscard]] const KeySpec* find(const std::string& path) const;
@@ -91,7 +97,8 @@ class Schema {
 /// A validated config: every schema key has a value (given or default).
 class Config {
  public:
-  /// Parses and validates YAML text. `source_name` (usually the file path) starts each
+  /// Parses and validates YAML text. The Config keeps a pointer to `schema`, which must
+  /// outlive it. `source_name` (usually the file path) starts each
   /// error message: "<source>:<line>: <key path>: <problem>".
   static Config parse(const std::string& yaml_text, const Schema& schema,
                       const std::string& source_name = "<config>");
@@ -107,11 +114,14 @@ class Config {
   [[nodiscard]] const std::string& get_string(const std::string& path) const;
   [[nodiscard]] std::array<double, 3> get_vec3(const std::string& path) const;
   [[nodiscard]] std::array<std::int64_t, 3> get_int3(const std::string& path) const;
+  /// The value in force for any key, whatever its type (std::logic_error if unknown).
+  [[nodiscard]] const Value& value(const std::string& path) const;
   /// True when the file set the key (false: default in force).
   [[nodiscard]] bool was_set(const std::string& path) const;
 
   /// Overrides one value after loading (command-line `--set key=value`); validated like a
-  /// file value, errors name the key and "<override>".
+  /// file value, errors name the key and "<override>". Conditions are checked against the
+  /// values in force, so set a choice before the keys it enables. On error nothing changes.
   void set_from_string(const std::string& path, const std::string& value_text);
 
   /// The resolved config as YAML: every key with its value in force, nested by path,

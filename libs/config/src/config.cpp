@@ -1,0 +1,600 @@
+// Config: loading YAML against a Schema, typed access, overrides and to_yaml().
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <initializer_list>
+#include <limits>
+#include <memory>
+#include <sstream>
+#include <system_error>
+
+#include "key_tree.hpp"
+#include "value_text.hpp"
+#include "wurster/config/schema.hpp"
+
+namespace wurster::config {
+
+namespace {
+
+using detail::join_path;
+
+const std::string kOverrideSource = "<override>";
+
+[[noreturn]] void fail(const std::string& source, int line, const std::string& path,
+                       const std::string& problem) {
+  std::string msg = source + ":" + std::to_string(line) + ": ";
+  if (!path.empty()) msg += path + ": ";
+  throw ConfigError(msg + problem);
+}
+
+// Where a value sits: errors about it name this source, key path and (fallback) line.
+struct Site {
+  const std::string& source;
+  const std::string& path;
+  int key_line;
+
+  [[noreturn]] void fail_at(int line, const std::string& problem) const {
+    fail(source, line, path, problem);
+  }
+
+  // yaml-cpp marks an empty value ("dt:") at the start of the next token, often the next
+  // line, so a null node takes the line of its key.
+  int line_of(const YAML::Node& node) const {
+    if (node.IsNull() || node.Mark().is_null()) return key_line;
+    return node.Mark().line + 1;
+  }
+};
+
+// How a node reads in a message: "'abc'", "a list", "a map" or "no value".
+std::string describe(const YAML::Node& node) {
+  if (node.IsMap()) return "a map";
+  if (node.IsSequence()) return "a list";
+  if (!node.IsScalar()) return "no value";
+  return "'" + node.Scalar() + "'";
+}
+
+// Quoted scalars are strings in YAML; yaml-cpp tags them "!" (plain ones get "?").
+bool is_quoted(const YAML::Node& node) { return node.Tag() == "!"; }
+
+std::optional<double> parse_double(std::string_view text) {
+  std::string_view body = text;
+  bool negative = false;
+  if (!body.empty() && (body.front() == '+' || body.front() == '-')) {
+    negative = body.front() == '-';
+    body.remove_prefix(1);
+  }
+  if (body == ".inf" || body == ".Inf" || body == ".INF") {
+    const double inf = std::numeric_limits<double>::infinity();
+    return negative ? -inf : inf;
+  }
+  // from_chars also takes "inf", "nan" and "infinity", which YAML does not; a number
+  // starts with a digit or with '.' and a digit.
+  const bool starts_like_number =
+      !body.empty() && ((body[0] >= '0' && body[0] <= '9') ||
+                        (body[0] == '.' && body.size() > 1 && body[1] >= '0' && body[1] <= '9'));
+  if (!starts_like_number) return std::nullopt;
+  double value = 0;
+  const auto res = std::from_chars(body.data(), body.data() + body.size(), value);
+  if (res.ec != std::errc{} || res.ptr != body.data() + body.size()) return std::nullopt;
+  return negative ? -value : value;
+}
+
+std::optional<std::int64_t> parse_int(std::string_view text) {
+  // from_chars takes a '-' but not a '+'.
+  if (text.size() > 1 && text.front() == '+' && text[1] != '-') text.remove_prefix(1);
+  std::int64_t value = 0;
+  const auto res = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (res.ec != std::errc{} || res.ptr != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+// Reads one number for a double (or vec3 component) key; `what` prefixes the problem
+// ("element 1: ") for list components.
+double read_double(const YAML::Node& node, const Site& site, const std::string& what) {
+  const std::string expected = what + "expected a number (double), got ";
+  if (!node.IsScalar()) site.fail_at(site.line_of(node), expected + describe(node));
+  if (is_quoted(node)) {
+    site.fail_at(site.line_of(node),
+                 expected + describe(node) + " (a quoted string; " + "remove the quotes)");
+  }
+  const auto value = parse_double(node.Scalar());
+  if (!value) site.fail_at(site.line_of(node), expected + describe(node));
+  return *value;
+}
+
+std::int64_t read_int(const YAML::Node& node, const Site& site, const std::string& what) {
+  const std::string expected = what + "expected an integer, got ";
+  if (!node.IsScalar()) site.fail_at(site.line_of(node), expected + describe(node));
+  if (is_quoted(node)) {
+    site.fail_at(site.line_of(node),
+                 expected + describe(node) + " (a quoted string; " + "remove the quotes)");
+  }
+  const auto value = parse_int(node.Scalar());
+  if (!value) {
+    // Tell an overflow apart from text that is no integer at all.
+    const bool digits_only = parse_double(node.Scalar()).has_value() &&
+                             node.Scalar().find_first_of(".eE") == std::string::npos;
+    site.fail_at(site.line_of(node),
+                 expected + describe(node) + (digits_only ? " (outside the 64-bit range)" : ""));
+  }
+  return *value;
+}
+
+template <typename T, typename ReadOne>
+std::array<T, 3> read_triple(const YAML::Node& node, const Site& site, const char* noun,
+                             ReadOne read_one) {
+  const std::string expected = std::string("expected a list of 3 ") + noun + ", got ";
+  if (!node.IsSequence()) {
+    const std::string hint = node.IsScalar() ? " (write it as [x, y, z])" : "";
+    site.fail_at(site.line_of(node), expected + describe(node) + hint);
+  }
+  if (node.size() != 3) {
+    site.fail_at(site.line_of(node), expected + std::to_string(node.size()) +
+                                         (node.size() == 1 ? " value" : " values"));
+  }
+  std::array<T, 3> out{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    out[i] = read_one(node[i], site, "element " + std::to_string(i) + ": ");
+  }
+  return out;
+}
+
+// Converts a node to the key's type, or throws a ConfigError saying what was expected.
+Value read_value(const KeySpec& spec, const YAML::Node& node, const Site& site) {
+  const int line = site.line_of(node);
+  switch (spec.type) {
+    case KeyType::kBool: {
+      // Only the two YAML 1.2 words: "yes"/"on" are too easy to write by accident.
+      if (node.IsScalar() && !is_quoted(node)) {
+        if (node.Scalar() == "true") return true;
+        if (node.Scalar() == "false") return false;
+      }
+      site.fail_at(line, "expected true or false, got " + describe(node));
+    }
+    case KeyType::kInt:
+      return read_int(node, site, "");
+    case KeyType::kDouble:
+      return read_double(node, site, "");
+    case KeyType::kString:
+      if (!node.IsScalar()) {
+        const std::string hint = node.IsNull() ? " (write \"\" for an empty string)" : "";
+        site.fail_at(line, "expected a string, got " + describe(node) + hint);
+      }
+      return node.Scalar();
+    case KeyType::kChoice: {
+      if (!node.IsScalar()) {
+        site.fail_at(line, "expected a model name (one of: " + detail::join_names(spec.choices) +
+                               "), got " + describe(node));
+      }
+      const std::string& name = node.Scalar();
+      if (std::find(spec.choices.begin(), spec.choices.end(), name) != spec.choices.end()) {
+        return name;
+      }
+      std::string problem =
+          "unknown model '" + name + "'; valid: " + detail::join_names(spec.choices);
+      if (const auto best = detail::closest_name(name, spec.choices)) {
+        problem += " (did you mean '" + *best + "'?)";
+      }
+      site.fail_at(line, problem);
+    }
+    case KeyType::kVec3:
+      return read_triple<double>(node, site, "numbers", read_double);
+    case KeyType::kInt3:
+      return read_triple<std::int64_t>(node, site, "integers", read_int);
+  }
+  throw std::logic_error("config: unhandled key type");
+}
+
+// Throws when a numeric value is outside the key's bounds; each component of a triple
+// is checked on its own.
+void check_range(const KeySpec& spec, const Value& value, const Site& site, int line) {
+  if (!spec.min && !spec.max) return;
+  std::vector<double> parts;
+  std::visit(
+      [&](const auto& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, std::int64_t> || std::is_same_v<T, double>) {
+          parts.push_back(static_cast<double>(x));
+        } else if constexpr (std::is_same_v<T, std::array<double, 3>> ||
+                             std::is_same_v<T, std::array<std::int64_t, 3>>) {
+          for (const auto c : x) parts.push_back(static_cast<double>(c));
+        }
+      },
+      value);
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const double x = parts[i];
+    const bool ok = (!spec.min || (spec.min_exclusive ? x > *spec.min : x >= *spec.min)) &&
+                    (!spec.max || x <= *spec.max);
+    if (ok) continue;
+    std::string bound = detail::range_text(spec);
+    if (spec.min && spec.max) bound = "in " + bound;
+    if (!spec.unit.empty()) bound += " " + spec.unit;
+    const std::string where = parts.size() > 1 ? "element " + std::to_string(i) + ": " : "";
+    const std::string text = std::holds_alternative<std::int64_t>(value) ||
+                                     std::holds_alternative<std::array<std::int64_t, 3>>(value)
+                                 ? std::to_string(static_cast<std::int64_t>(x))
+                                 : detail::format_double(x);
+    site.fail_at(line, where + "value " + text + " is out of range: must be " + bound);
+  }
+}
+
+// The first unmet `when` on the chain above `spec` (the root cause when conditions nest),
+// or nothing when the key applies under `values`.
+struct Unmet {
+  const When* when;
+  const std::string* actual;
+};
+
+std::optional<Unmet> unmet_condition(const Schema& schema,
+                                     const std::map<std::string, Value>& values,
+                                     const KeySpec& spec) {
+  if (!spec.when) return std::nullopt;
+  const KeySpec& gate = *schema.find(spec.when->path);
+  if (auto above = unmet_condition(schema, values, gate)) return above;
+  const auto& actual = std::get<std::string>(values.at(gate.path));
+  if (actual != spec.when->equals) return Unmet{&*spec.when, &actual};
+  return std::nullopt;
+}
+
+std::string condition_problem(const std::string& path, const Unmet& unmet) {
+  return "key '" + path + "' applies only when " + unmet.when->path + " is '" + unmet.when->equals +
+         "' (it is '" + *unmet.actual + "')";
+}
+
+// Walks one YAML map of the file: `prefix` is its section path ("" at the top). Values
+// go into `values`; `lines` records the line of each key the file sets.
+void read_section(const YAML::Node& map, const std::string& prefix, const Schema& schema,
+                  const std::string& source, std::map<std::string, Value>& values,
+                  std::map<std::string, int>& lines) {
+  std::map<std::string, int> seen;  // key name -> line, to catch duplicates
+  for (const auto& entry : map) {
+    // Copies: Node is a handle, and the iterator's pair is a temporary.
+    const YAML::Node key = entry.first;
+    const YAML::Node node = entry.second;
+    const int key_line = key.Mark().is_null() ? 1 : key.Mark().line + 1;
+    if (!key.IsScalar()) {
+      fail(source, key_line, prefix,
+           "keys must be plain names, got " + describe(key) + " as a key");
+    }
+    const std::string& name = key.Scalar();
+    const std::string path = join_path(prefix, name);
+    // yaml-cpp keeps both entries of a repeated key; YAML forbids it, so do we.
+    if (const auto [first, fresh] = seen.emplace(name, key_line); !fresh) {
+      fail(source, key_line, path,
+           "duplicate key '" + name + "' (first given at line " + std::to_string(first->second) +
+               ")");
+    }
+    // A dotted name ("dem.dt: 1") would bypass the nesting and its duplicate check.
+    if (name.find('.') != std::string::npos) {
+      fail(source, key_line, path, detail::unknown_key_problem(schema, prefix, name));
+    }
+    const Site site{source, path, key_line};
+    if (const KeySpec* spec = schema.find(path)) {
+      if (node.IsMap()) {
+        site.fail_at(site.line_of(node),
+                     std::string("expected a ") + detail::type_name(spec->type) +
+                         " value, got a map; '" + path + "' is a key, not a section");
+      }
+      Value value = read_value(*spec, node, site);
+      check_range(*spec, value, site, site.line_of(node));
+      values[path] = std::move(value);
+      lines[path] = key_line;
+    } else if (detail::is_section(schema, path)) {
+      if (node.IsMap()) {
+        read_section(node, path, schema, source, values, lines);
+      } else if (!node.IsNull()) {  // "dem:" with nothing under it sets nothing
+        site.fail_at(site.line_of(node), "expected a section (a map of keys: " +
+                                             detail::join_names(detail::child_names(schema, path)) +
+                                             "), got " + (node.IsScalar() ? "the value " : "") +
+                                             describe(node));
+      }
+    } else {
+      fail(source, key_line, path, detail::unknown_key_problem(schema, prefix, name));
+    }
+  }
+}
+
+// The Config's schema, or a logic_error for a default-constructed Config.
+const Schema& require_schema(const Schema* schema) {
+  if (schema == nullptr) throw std::logic_error("config: Config used before parse()/load_file()");
+  return *schema;
+}
+
+const KeySpec& require_key(const Schema* schema, const std::string& path,
+                           std::initializer_list<KeyType> types) {
+  const KeySpec* spec = require_schema(schema).find(path);
+  if (spec == nullptr) throw std::logic_error("config: no key '" + path + "' in the schema");
+  if (types.size() > 0 && std::find(types.begin(), types.end(), spec->type) == types.end()) {
+    throw std::logic_error("config: key '" + path + "' is a " + detail::type_name(spec->type));
+  }
+  return *spec;
+}
+
+// --- to_yaml ---------------------------------------------------------------------------
+
+// The schema as a tree in order of first appearance, so sections print nested even when
+// the schema interleaves them.
+struct TreeNode {
+  std::string name;
+  const KeySpec* spec = nullptr;  // set for a value key, null for a section
+  std::vector<TreeNode> children;
+};
+
+TreeNode build_tree(const Schema& schema) {
+  TreeNode root;
+  for (const auto& spec : schema.keys()) {
+    TreeNode* node = &root;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t dot = spec.path.find('.', start);
+      const std::string name = spec.path.substr(start, dot - start);
+      auto child = std::find_if(node->children.begin(), node->children.end(),
+                                [&](const TreeNode& c) { return c.name == name; });
+      if (child == node->children.end()) {
+        node->children.push_back(TreeNode{name, nullptr, {}});
+        child = node->children.end() - 1;
+      }
+      node = &*child;
+      if (dot == std::string::npos) break;
+      start = dot + 1;
+    }
+    node->spec = &spec;
+  }
+  return root;
+}
+
+std::string key_comment(const KeySpec& spec) {
+  std::string text;
+  auto append = [&](const std::string& part) {
+    if (part.empty()) return;
+    if (!text.empty()) text += "; ";
+    text += part;
+  };
+  std::string doc = spec.doc;
+  std::replace(doc.begin(), doc.end(), '\n', ' ');
+  append((spec.unit.empty() ? "" : "[" + spec.unit + "] ") + doc);
+  append(spec.type == KeyType::kChoice ? "one of: " + detail::join_names(spec.choices)
+                                       : detail::range_text(spec));
+  if (spec.when) append("when " + detail::when_text(*spec.when));
+  return text;
+}
+
+class YamlWriter {
+ public:
+  YamlWriter(const Schema& schema, const std::map<std::string, Value>& values)
+      : schema_(schema), values_(values) {}
+
+  void write(std::ostream& os, const TreeNode& section, const std::string& prefix,
+             std::size_t depth) const {
+    const std::string indent(2 * depth, ' ');
+    // Left parts first, so the comments of one section line up.
+    std::vector<std::string> heads;
+    std::size_t width = 0;
+    for (const auto& child : section.children) {
+      const std::string path = join_path(prefix, child.name);
+      std::string head =
+          indent + (any_active(child) ? "" : "# ") + detail::yaml_string(child.name) + ":";
+      if (child.spec != nullptr) head += " " + detail::format_value(values_.at(path));
+      width = std::max(width, head.size());
+      heads.push_back(std::move(head));
+    }
+    for (std::size_t i = 0; i < section.children.size(); ++i) {
+      const TreeNode& child = section.children[i];
+      if (child.spec == nullptr) {
+        os << heads[i] << '\n';
+        write(os, child, join_path(prefix, child.name), depth + 1);
+        continue;
+      }
+      const std::string comment = key_comment(*child.spec);
+      os << heads[i];
+      if (!comment.empty()) os << std::string(width - heads[i].size() + 2, ' ') << "# " << comment;
+      os << '\n';
+    }
+  }
+
+ private:
+  // Keys whose condition fails are written commented out: they hold their defaults, and
+  // setting them would be an error when the text is read back.
+  bool any_active(const TreeNode& node) const {
+    if (node.spec != nullptr) return !unmet_condition(schema_, values_, *node.spec);
+    return std::any_of(node.children.begin(), node.children.end(),
+                       [&](const TreeNode& c) { return any_active(c); });
+  }
+
+  const Schema& schema_;
+  const std::map<std::string, Value>& values_;
+};
+
+}  // namespace
+
+Config Config::parse(const std::string& yaml_text, const Schema& schema,
+                     const std::string& source_name) {
+  schema.validate();
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(yaml_text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 1 : e.mark.line + 1;
+    const std::string column =
+        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
+    fail(source_name, line, "", "YAML syntax error: " + e.msg + column);
+  }
+  if (docs.size() > 1) {
+    fail(source_name, docs[1].Mark().is_null() ? 1 : docs[1].Mark().line + 1, "",
+         "expected one YAML document, found " + std::to_string(docs.size()));
+  }
+
+  Config config;
+  config.schema_ = &schema;
+  for (const auto& spec : schema.keys()) {
+    config.values_[spec.path] = spec.default_value;
+    config.set_[spec.path] = false;
+  }
+  if (docs.empty() || docs[0].IsNull()) return config;  // empty file: all defaults
+  const YAML::Node& root = docs[0];
+  if (!root.IsMap()) {
+    fail(source_name, root.Mark().line + 1, "",
+         "the top level must be a map of sections and keys, got " + describe(root));
+  }
+
+  std::map<std::string, int> lines;
+  read_section(root, "", schema, source_name, config.values_, lines);
+  for (const auto& [path, line] : lines) config.set_[path] = true;
+
+  // Conditions are checked once every value is in, so a choice may come after the keys
+  // it enables. The earliest offending line is reported, as a reader would meet it.
+  const std::pair<const std::string, int>* worst = nullptr;
+  std::optional<Unmet> worst_unmet;
+  for (const auto& entry : lines) {
+    const auto unmet = unmet_condition(schema, config.values_, *schema.find(entry.first));
+    if (unmet && (worst == nullptr || entry.second < worst->second)) {
+      worst = &entry;
+      worst_unmet = unmet;
+    }
+  }
+  if (worst != nullptr) {
+    fail(source_name, worst->second, worst->first, condition_problem(worst->first, *worst_unmet));
+  }
+  return config;
+}
+
+Config Config::load_file(const std::string& path, const Schema& schema) {
+  // C stdio rather than ifstream: fopen and fread set errno, which names the reason.
+  errno = 0;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
+  auto cannot_read = [&path]() {
+    const int err = errno != 0 ? errno : EIO;
+    throw ConfigError("cannot read config file '" + path +
+                      "': " + std::error_code(err, std::generic_category()).message());
+  };
+  if (!file) cannot_read();
+  std::string text;
+  char buf[1 << 14];
+  for (;;) {
+    const std::size_t n = std::fread(buf, 1, sizeof buf, file.get());
+    text.append(buf, n);
+    if (n < sizeof buf) break;
+  }
+  if (std::ferror(file.get()) != 0) cannot_read();
+  return parse(text, schema, path);
+}
+
+bool Config::get_bool(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kBool});
+  return std::get<bool>(values_.at(path));
+}
+
+std::int64_t Config::get_int(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kInt});
+  return std::get<std::int64_t>(values_.at(path));
+}
+
+double Config::get_double(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kDouble});
+  return std::get<double>(values_.at(path));
+}
+
+const std::string& Config::get_string(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kString, KeyType::kChoice});
+  return std::get<std::string>(values_.at(path));
+}
+
+std::array<double, 3> Config::get_vec3(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kVec3});
+  return std::get<std::array<double, 3>>(values_.at(path));
+}
+
+std::array<std::int64_t, 3> Config::get_int3(const std::string& path) const {
+  require_key(schema_, path, {KeyType::kInt3});
+  return std::get<std::array<std::int64_t, 3>>(values_.at(path));
+}
+
+const Value& Config::value(const std::string& path) const {
+  require_key(schema_, path, {});
+  return values_.at(path);
+}
+
+bool Config::was_set(const std::string& path) const {
+  require_key(schema_, path, {});
+  return set_.at(path);
+}
+
+void Config::set_from_string(const std::string& path, const std::string& value_text) {
+  const Schema& schema = require_schema(schema_);
+  const KeySpec* spec = schema.find(path);
+  if (spec == nullptr) {
+    if (!path.empty() && detail::is_section(schema, path)) {
+      fail(kOverrideSource, 1, path,
+           "'" + path + "' is a section, not a key; its keys: " +
+               detail::join_names(detail::child_names(schema, path)));
+    }
+    // Name the first segment that leaves the schema, as the file loader would.
+    std::string prefix;
+    std::size_t start = 0;
+    for (;;) {
+      const std::size_t dot = path.find('.', start);
+      const std::string name = path.substr(start, dot - start);
+      const std::string here = join_path(prefix, name);
+      if (schema.find(here) != nullptr) {  // a value key with more path below it
+        const std::string below = path.substr(dot + 1, path.find('.', dot + 1) - dot - 1);
+        fail(kOverrideSource, 1, join_path(here, below),
+             detail::unknown_key_problem(schema, here, below));
+      }
+      if (dot == std::string::npos || !detail::is_section(schema, here)) {
+        fail(kOverrideSource, 1, here, detail::unknown_key_problem(schema, prefix, name));
+      }
+      prefix = here;
+      start = dot + 1;
+    }
+  }
+
+  YAML::Node node;
+  try {
+    node = YAML::Load(value_text);
+  } catch (const YAML::Exception& e) {
+    fail(kOverrideSource, 1, path, "YAML syntax error in '" + value_text + "': " + e.msg);
+  }
+  const Site site{kOverrideSource, path, 1};
+  if (node.IsMap()) {
+    site.fail_at(1,
+                 std::string("expected a ") + detail::type_name(spec->type) + " value, got a map");
+  }
+  Value value = read_value(*spec, node, site);
+  check_range(*spec, value, site, 1);
+
+  // Validate on a copy so a rejected override leaves the Config as it was.
+  std::map<std::string, Value> staged = values_;
+  staged[path] = value;
+  if (const auto unmet = unmet_condition(schema, staged, *spec)) {
+    fail(kOverrideSource, 1, path, condition_problem(path, *unmet));
+  }
+  if (spec->type == KeyType::kChoice) {
+    for (const auto& other : schema.keys()) {
+      if (!set_.at(other.path) || other.path == path) continue;
+      if (const auto unmet = unmet_condition(schema, staged, other)) {
+        fail(kOverrideSource, 1, path,
+             "setting it to '" + std::get<std::string>(value) + "' would leave key '" + other.path +
+                 "' set, but " + condition_problem(other.path, *unmet));
+      }
+    }
+  }
+  values_[path] = std::move(value);
+  set_[path] = true;
+}
+
+std::string Config::to_yaml() const {
+  const Schema& schema = require_schema(schema_);
+  std::ostringstream os;
+  os << "# Resolved configuration: every key with the value in force.\n"
+     << "# Keys commented out do not apply under the choices made; they show defaults.\n";
+  YamlWriter(schema, values_).write(os, build_tree(schema), "", 0);
+  return os.str();
+}
+
+}  // namespace wurster::config

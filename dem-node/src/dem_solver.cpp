@@ -87,10 +87,12 @@ Eigen::Vector3d DemSolver::floor_force(std::size_t i) const {
   // Rigid wall: 1/E* = (1 - nu^2)/E (physics.md 2.1); R* = R, m* = m.
   const double e_eff = s_.youngs_modulus / (1.0 - s_.poisson_ratio * s_.poisson_ratio);
   const double k_hertz = 4.0 / 3.0 * e_eff * std::sqrt(r);
-  // Tsuji et al. (1992): F_n = K delta^(3/2) - eta d(delta)/dt, eta = alpha sqrt(m K) delta^(1/4).
+  // Tsuji et al. (1992): repulsive F_n = K delta^(3/2) + eta d(delta)/dt (damping opposes the
+  // overlap rate), eta = alpha sqrt(m K) delta^(1/4); physics.md 2.3 writes it with the
+  // opposite sign convention for F_n.
   const double eta = floor_alpha_ * std::sqrt(m_[i] * k_hertz) * std::pow(overlap, 0.25);
   const double overlap_rate = -v_[i].z();
-  const double fn = k_hertz * std::pow(overlap, 1.5) - eta * overlap_rate;
+  const double fn = k_hertz * std::pow(overlap, 1.5) + eta * overlap_rate;
   return Eigen::Vector3d(0.0, 0.0, fn);
 }
 

@@ -11,8 +11,8 @@ using wurster::drying::LumpedHeat;
 
 TEST(Drying, RanzMarshallStagnantLimitIsTwo) {
   EXPECT_DOUBLE_EQ(wurster::drying::nusselt_ranz_marshall(0.0, 0.71), 2.0);
-  // Re = 100, Pr = 0.711: 2 + 0.6 * 10 * 0.8928 = 7.357 (hand calculation, 4 digits).
-  EXPECT_NEAR(wurster::drying::nusselt_ranz_marshall(100.0, 0.711), 7.357, 5e-4);
+  // Re = 100, Pr = 0.711: 2 + 0.6 * 10 * 0.8925 = 7.355 (hand calculation, 4 digits).
+  EXPECT_NEAR(wurster::drying::nusselt_ranz_marshall(100.0, 0.711), 7.355, 5e-4);
 }
 
 TEST(Drying, PelletApproachesGasTemperatureExponentially) {

@@ -373,6 +373,7 @@ class Run {
       std::cerr << "[wurster] " << os.str() << "\n";
     }
     log_ << os.str() << "\n";
+    log_.flush();
   }
 
   void clear_progress() {
@@ -429,11 +430,19 @@ class Run {
         return kExitInterrupted;
       }
       // Anything else is a failure: name the process, stop the others.
-      read_status(50);  // pick up the coupler's verdict if it has one
+      // A node that exited on its own (not by a signal) usually did so because the coupler
+      // told it the run had failed elsewhere: wait briefly for the coupler's verdict, which
+      // names the process that really failed.
+      const auto verdict_deadline = Clock::now() + std::chrono::seconds(1);
+      while (failure_.empty() && status_fd_ >= 0 && !WIFSIGNALED(ended->status) &&
+             Clock::now() < verdict_deadline) {
+        read_status(20);
+      }
+      read_status(0);
       std::string why = ended->name + " (pid " + std::to_string(ended->pid) + ") " +
                         describe_exit(ended->status);
-      if (ended->name == "coupler" && !failure_.empty()) {
-        why = failure_ + "; coupler " + describe_exit(ended->status);
+      if (!failure_.empty() && (ended->name == "coupler" || !WIFSIGNALED(ended->status))) {
+        why = failure_ + "; " + ended->name + " " + describe_exit(ended->status);
       }
       say("error: " + why + "; " + last_step_text() + "; stopping the other processes");
       const auto t0 = Clock::now();

@@ -1,0 +1,108 @@
+"""Helpers for the integration tests: they start the real executables as a user would,
+on loopback or ipc endpoints of their own, and wait on conditions with deadlines."""
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+BIN = os.environ.get("WURSTER_BIN", "")
+SOURCE = os.environ.get("WURSTER_SOURCE", os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
+
+
+def exe(name):
+    path = os.path.join(BIN, name)
+    if not os.path.exists(path):
+        sys.exit(f"missing executable {path}; set WURSTER_BIN")
+    return path
+
+
+def config(name):
+    return os.path.join(SOURCE, "configs", name)
+
+
+def fail(msg):
+    print("FAIL:", msg)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+    print("ok:", msg)
+
+
+def wait_until(pred, timeout, what, poll=0.02):
+    """Waits until pred() is true; fails naming `what` after `timeout` seconds."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        value = pred()
+        if value:
+            return value
+        time.sleep(poll)
+    fail(f"timed out after {timeout} s waiting for {what}")
+
+
+def tmpdir(prefix):
+    return tempfile.mkdtemp(prefix=f"wurster-{prefix}-")
+
+
+def start_run(cfg, out, *sets, extra=()):
+    args = [exe("wurster"), "run", cfg, "--output", out, "--overwrite", "--no-progress"]
+    for s in sets:
+        args += ["--set", s]
+    args += list(extra)
+    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
+def started_pids(out):
+    """Process ids the launcher wrote to run.log: {name: pid}."""
+    try:
+        with open(os.path.join(out, "run.log")) as f:
+            text = f.read()
+    except OSError:
+        return {}
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"([a-z-]+) \(pid (\d+)\)", text)}
+
+
+def progress_step(out):
+    """Last coupling step the launcher logged as progress, or -1."""
+    try:
+        with open(os.path.join(out, "run.log")) as f:
+            steps = re.findall(r"step (\d+),", f.read())
+    except OSError:
+        return -1
+    return int(steps[-1]) if steps else -1
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # A zombie is dead for our purposes (its parent has not reaped it yet).
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split(") ")[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def read_h5(out):
+    """Opens particles.h5 like a user would (h5py) and returns (times, velocity rows)."""
+    import h5py  # Debian's python3-h5py
+    with h5py.File(os.path.join(out, "particles.h5"), "r") as f:
+        times = f["frames/time"][:]
+        counts = f["frames/count"][:]
+        offsets = f["frames/offset"][:]
+        vel = f["particles/velocity"][:]
+        pos = f["particles/position"][:]
+    return times, counts, offsets, vel, pos
+
+
+def xmf_frames(out):
+    with open(os.path.join(out, "particles.xmf")) as f:
+        return len(re.findall(r"<Time Value=", f.read()))

@@ -1,1 +1,3 @@
-# placeholder
+# Benchmarks (not tests): run by hand or by bench/run-benchmarks.sh.
+add_executable(exchange_bench exchange_bench.cpp)
+target_link_libraries(exchange_bench PRIVATE wurster_transport wurster_warnings)

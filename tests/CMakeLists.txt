@@ -1,1 +1,49 @@
-# placeholder
+# Integration tests: real processes on loopback/ipc, driven by Python scripts that read the
+# output with h5py as a user would. Debian's python3 (with python3-h5py) is required.
+find_program(WURSTER_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+execute_process(COMMAND ${WURSTER_PYTHON} -c "import h5py, numpy"
+                RESULT_VARIABLE _h5py_missing OUTPUT_QUIET ERROR_QUIET)
+if(_h5py_missing)
+  message(FATAL_ERROR "${WURSTER_PYTHON} cannot import h5py/numpy: run scripts/install-deps.sh")
+endif()
+
+set(_it ${CMAKE_CURRENT_SOURCE_DIR}/integration)
+set(_env "WURSTER_BIN=${CMAKE_BINARY_DIR}/bin;WURSTER_SOURCE=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+set(_exes wurster coupler dem-node cfd-node drying-node)
+
+function(wurster_py_test name)
+  cmake_parse_arguments(T "SERIAL" "TIMEOUT" "ARGS" ${ARGN})
+  add_test(NAME ${name} COMMAND ${WURSTER_PYTHON} ${T_ARGS})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${_env}" TIMEOUT ${T_TIMEOUT} LABELS integration)
+  if(T_SERIAL)
+    # Timing assertions (stop within 5 s) must not compete with other tests for the 2 cores.
+    set_tests_properties(${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+
+wurster_py_test(integration.terminal_velocity TIMEOUT 300 ARGS ${_it}/test_terminal_velocity.py)
+wurster_py_test(integration.processes_by_hand ARGS ${_it}/test_protocol.py)
+foreach(proc coupler dem-node cfd-node drying-node)
+  wurster_py_test(integration.sigkill.${proc} SERIAL ARGS ${_it}/test_faults.py kill ${proc})
+endforeach()
+foreach(proc dem-node cfd-node drying-node)
+  wurster_py_test(integration.sigstop.${proc} SERIAL ARGS ${_it}/test_faults.py hang ${proc})
+endforeach()
+wurster_py_test(integration.ctrl_c SERIAL ARGS ${_it}/test_faults.py interrupt)
+
+# One test per invalid config, matching its `# expect:` lines.
+file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)
+foreach(f ${_invalid})
+  get_filename_component(stem ${f} NAME_WE)
+  wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
+endforeach()
+
+# Every shipped config must validate.
+file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)
+foreach(f ${_presets})
+  get_filename_component(stem ${f} NAME_WE)
+  add_test(NAME config.${stem}.validates COMMAND wurster check ${f})
+endforeach()

@@ -122,7 +122,8 @@ struct Coupler::Impl {
                        e.last_step(), e.what(), kPeerLost};
     } catch (const messages::ProtocolError& e) {
       const std::string bad = hub.last_bad_peer();
-      const std::string who = name_of(bad);
+      // A node refused during its hello has no name yet; say what it was doing.
+      const std::string who = names.count(bad) != 0 ? names.at(bad) : "a connecting node";
       if (!bad.empty()) {
         v1::Envelope env = header();
         env.mutable_error()->set_code(e.field() == "envelope.protocol_version"

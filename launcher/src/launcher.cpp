@@ -424,6 +424,17 @@ class Run {
         stop_all(5.0, false);
         break;
       }
+      if (ended->name != "coupler" && exited_ok(ended->status)) {
+        // A node that finished cleanly is only fine if the coupler ended the run (it sends
+        // Shutdown just before it exits itself).
+        const auto deadline = Clock::now() + std::chrono::seconds(2);
+        while (!done_ && !interrupted && status_fd_ >= 0 && Clock::now() < deadline) {
+          read_status(20);
+        }
+        if (done_ || interrupted) {
+          continue;
+        }
+      }
       if (ended->name == "coupler" && interrupted) {
         stop_all(kGraceS, true);
         say("run interrupted at " + last_step_text() + "; output files are closed and readable");

@@ -115,15 +115,15 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
       }
       try {
         v1::Envelope reply = logic.handle(*req);
-        step = req->step();
-        reply.set_step(step);
+        reply.set_step(req->step());
+        step = req->step() + 1;  // steps completed, as the coupler counts them
         reply.set_time(req->time());
         reply.set_run_id(req->run_id());
         channel.send(std::move(reply));
         channel.set_last_step(step);
       } catch (const NodeError& e) {
         send_error(channel, v1::Error::CODE_BAD_MESSAGE, name + ": " + e.what(), e.field(),
-                   req->step());
+                   req->step());  // the step it failed in
         std::cerr << tag << "error at step " << req->step() << ": " << e.what() << "\n";
         return kExitFailure;
       }

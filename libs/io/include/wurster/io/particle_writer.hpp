@@ -18,6 +18,26 @@
 // describe exactly the frames that are complete, and a run stopped at any point leaves
 // them readable. The XDMF is a temporal collection of Polyvertex grids referencing
 // hyperslabs of the .h5 datasets.
+//
+// Crash safety. HDF5 1.10 promises a consistent file after a crash only in SWMR mode, so
+// the file is created with the 1.10 format (H5Pset_libver_bounds latest) and switched to
+// SWMR writing (H5Fstart_swmr_write) once every dataset exists. Consequences:
+//   * readers need HDF5 >= 1.10;
+//   * while the writer runs, and after it is killed, the file opens only with
+//     H5F_ACC_RDONLY | H5F_ACC_SWMR_READ (h5py: File(path, "r", swmr=True)); plain
+//     readers (ParaView) can open it once close() ran, or after clear_write_flags()
+//     (recovery.hpp) on a killed writer's file;
+//   * each frame is written as: /particles rows, flush, /frames entries, flush, .xmf.
+//     So rows of a frame are on disk before /frames points at them. A writer killed in
+//     the middle of a frame can leave extra /particles rows and, if killed between the
+//     /frames datasets, /frames datasets of unequal length: the complete frames are the
+//     first min(extent of /frames/*) ones, and the .xmf lists no more than that.
+// Flushes go to the operating system, not to the disk (no fsync of the .h5): a killed
+// process loses nothing flushed, a power cut may.
+//
+// Names. stem and extra names may use letters, digits and "_-.+", must not start with
+// "." and extras must not repeat or be one of id/position/velocity/diameter; otherwise
+// the constructor throws std::invalid_argument.
 
 #include <cstdint>
 #include <memory>
@@ -26,13 +46,9 @@
 #include <string>
 #include <vector>
 
-namespace wurster::io {
+#include "wurster/io/io_error.hpp"
 
-/// I/O failure (cannot create, write or flush a file); message names the file.
-class IoError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace wurster::io {
 
 /// One frame of particle data; spans must have the sizes documented on each member.
 struct ParticleFrame {
@@ -64,6 +80,8 @@ class ParticleWriter {
 
   /// Appends one frame; throws std::invalid_argument naming the member if a span has the
   /// wrong size, IoError if writing fails. Flushes the .h5 and rewrites the .xmf.
+  /// After an IoError the writer refuses further frames (IoError); after close() write
+  /// throws std::logic_error.
   void write(const ParticleFrame& frame);
   /// Flushes and closes (also done by the destructor). Idempotent.
   void close();
@@ -71,6 +89,8 @@ class ParticleWriter {
   [[nodiscard]] std::uint64_t frames() const;
   /// Path of the .h5 file.
   [[nodiscard]] const std::string& h5_path() const;
+  /// Path of the .xmf file.
+  [[nodiscard]] const std::string& xmf_path() const;
 
  private:
   struct Impl;

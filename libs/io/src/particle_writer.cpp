@@ -1,0 +1,311 @@
+#include "wurster/io/particle_writer.hpp"
+
+#include <array>
+#include <cstddef>
+#include <set>
+#include <string_view>
+#include <utility>
+
+#include "h5_util.hpp"
+
+namespace wurster::io {
+namespace {
+
+using detail::AppendableDataset;
+using detail::check_status;
+
+// 64Ki rows per chunk: 512 KiB for a scalar and 1.5 MiB for a vector column. Large enough
+// that a 1e5-particle frame touches two or three chunks per dataset and the chunk index
+// stays small over thousands of frames; small enough that reading one frame back (e.g.
+// ParaView showing one time step) reads little beyond that frame.
+constexpr hsize_t kRowsPerChunk = 65536;
+// Cache room for this many chunks per column, so a frame's partially written first and
+// last chunks stay in memory until the next frame completes them.
+constexpr std::size_t kCachedChunks = 4;
+// /frames grows one entry per frame; 1024 entries (8 KiB) per chunk.
+constexpr hsize_t kFramesPerChunk = 1024;
+constexpr std::size_t kFrameCacheBytes = 64 * 1024;
+
+constexpr std::array<std::string_view, 4> kReservedNames{"id", "position", "velocity",
+                                                         "diameter"};
+
+void validate_names(const std::string& stem, const std::vector<ExtraField>& extras) {
+  if (!detail::is_valid_name(stem)) {
+    throw std::invalid_argument("ParticleWriter: stem '" + stem +
+                                "' must be non-empty, use only letters, digits and \"_-.+\" "
+                                "and not start with '.'");
+  }
+  std::set<std::string> seen(kReservedNames.begin(), kReservedNames.end());
+  for (std::size_t i = 0; i < extras.size(); ++i) {
+    const std::string& name = extras[i].name;
+    const std::string label = "ParticleWriter: extras[" + std::to_string(i) + "].name '" + name;
+    if (!detail::is_valid_name(name)) {
+      throw std::invalid_argument(label +
+                                  "' must be non-empty, use only letters, digits and \"_-.+\" "
+                                  "and not start with '.'");
+    }
+    if (!seen.insert(name).second) {
+      throw std::invalid_argument(label +
+                                  "' repeats a name already used under /particles (id, "
+                                  "position, velocity, diameter or an earlier extra)");
+    }
+  }
+}
+
+void check_size(std::size_t got, std::size_t expected, const std::string& member,
+                const std::string& expectation) {
+  if (got != expected) {
+    throw std::invalid_argument("ParticleWriter::write: ParticleFrame::" + member + " has " +
+                                std::to_string(got) + " values, expected " + expectation +
+                                " = " + std::to_string(expected));
+  }
+}
+
+}  // namespace
+
+struct ParticleWriter::Impl {
+  /// What the .xmf needs to know about one written frame.
+  struct FrameRecord {
+    double time = 0.0;
+    std::uint64_t offset = 0;
+    std::uint64_t count = 0;
+  };
+
+  std::string h5_path;
+  std::string xmf_path;
+  std::string h5_name;  // file name only: the .xmf refers to it relative to itself
+  std::vector<ExtraField> extras;
+  detail::Handle file;
+  AppendableDataset time;
+  AppendableDataset step;
+  AppendableDataset offset;
+  AppendableDataset count;
+  AppendableDataset id;
+  AppendableDataset position;
+  AppendableDataset velocity;
+  AppendableDataset diameter;
+  std::vector<AppendableDataset> extra_columns;
+  std::vector<FrameRecord> records;
+  bool closed = false;
+  bool failed = false;
+
+  void flush() {
+    check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path);
+  }
+  void append_slab(std::string& out, const std::string& indent, const char* dataset,
+                   bool vector, const char* number_type, const std::string& offset_text,
+                   const std::string& count_text, const std::string& rows_text) const;
+  void append_attribute(std::string& out, const char* dataset, const char* kind,
+                        bool vector, const char* number_type, const std::string& offset_text,
+                        const std::string& count_text, const std::string& rows_text) const;
+  [[nodiscard]] std::string xmf_text() const;
+};
+
+void ParticleWriter::Impl::append_slab(std::string& out, const std::string& indent,
+                                       const char* dataset, bool vector,
+                                       const char* number_type, const std::string& offset_text,
+                                       const std::string& count_text,
+                                       const std::string& rows_text) const {
+  // HyperSlab: the first child holds start / stride / count per dimension, the second is
+  // the whole dataset. Dimensions of the whole dataset are its extent when the .xmf is
+  // written; a reader selects only the slab.
+  const std::string suffix = vector ? " 3" : "";
+  out += indent + "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + count_text + suffix +
+         "\" Type=\"HyperSlab\">\n";
+  if (vector) {
+    out += indent + "  <DataItem Dimensions=\"3 2\" Format=\"XML\">" + offset_text + " 0 1 1 " +
+           count_text + " 3</DataItem>\n";
+  } else {
+    out += indent + "  <DataItem Dimensions=\"3 1\" Format=\"XML\">" + offset_text + " 1 " +
+           count_text + "</DataItem>\n";
+  }
+  out += indent + "  <DataItem Dimensions=\"" + rows_text + suffix + "\" NumberType=\"" +
+         number_type + "\" Precision=\"8\" Format=\"HDF\">" + h5_name + ":/particles/" +
+         dataset + "</DataItem>\n";
+  out += indent + "</DataItem>\n";
+}
+
+void ParticleWriter::Impl::append_attribute(std::string& out, const char* dataset,
+                                            const char* kind, bool vector,
+                                            const char* number_type,
+                                            const std::string& offset_text,
+                                            const std::string& count_text,
+                                            const std::string& rows_text) const {
+  out += "        <Attribute Name=\"";
+  out += dataset;
+  out += "\" AttributeType=\"";
+  out += kind;
+  out += "\" Center=\"Node\">\n";
+  append_slab(out, "          ", dataset, vector, number_type, offset_text, count_text,
+              rows_text);
+  out += "        </Attribute>\n";
+}
+
+std::string ParticleWriter::Impl::xmf_text() const {
+  const std::string rows_text = std::to_string(id.rows());
+  std::string out;
+  out.reserve(512 + records.size() * (2200 + 400 * extras.size()));
+  out +=
+      "<?xml version=\"1.0\" ?>\n"
+      "<Xdmf Version=\"3.0\">\n"
+      "  <Domain>\n"
+      "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const FrameRecord& r = records[i];
+    const std::string offset_text = std::to_string(r.offset);
+    const std::string count_text = std::to_string(r.count);
+    out += "      <Grid Name=\"frame_" + std::to_string(i) + "\" GridType=\"Uniform\">\n";
+    out += "        <Time Value=\"" + detail::format_double(r.time) + "\"/>\n";
+    out += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + count_text +
+           "\" NodesPerElement=\"1\"/>\n";
+    out += "        <Geometry GeometryType=\"XYZ\">\n";
+    append_slab(out, "          ", "position", true, "Float", offset_text, count_text,
+                rows_text);
+    out += "        </Geometry>\n";
+    append_attribute(out, "id", "Scalar", false, "UInt", offset_text, count_text, rows_text);
+    append_attribute(out, "velocity", "Vector", true, "Float", offset_text, count_text,
+                     rows_text);
+    append_attribute(out, "diameter", "Scalar", false, "Float", offset_text, count_text,
+                     rows_text);
+    for (const ExtraField& e : extras) {
+      append_attribute(out, e.name.c_str(), "Scalar", false, "Float", offset_text, count_text,
+                       rows_text);
+    }
+    out += "      </Grid>\n";
+  }
+  out +=
+      "    </Grid>\n"
+      "  </Domain>\n"
+      "</Xdmf>\n";
+  return out;
+}
+
+ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
+                               std::vector<ExtraField> extras)
+    : impl_(std::make_unique<Impl>()) {
+  validate_names(stem, extras);
+  Impl& m = *impl_;
+  m.h5_name = stem + ".h5";
+  m.h5_path = detail::join_path(dir, m.h5_name);
+  m.xmf_path = detail::join_path(dir, stem + ".xmf");
+  m.extras = std::move(extras);
+
+  const detail::QuietErrors quiet;
+  m.file = detail::create_file(m.h5_path);
+  const hid_t f = m.file.get();
+  const std::string& p = m.h5_path;
+  check_status(detail::create_group(f, "frames", p).close(), "cannot create group frames in", p);
+  check_status(detail::create_group(f, "particles", p).close(),
+               "cannot create group particles in", p);
+
+  const hid_t f64 = H5T_IEEE_F64LE;
+  const hid_t u64 = H5T_STD_U64LE;
+  const hid_t mf64 = H5T_NATIVE_DOUBLE;
+  const hid_t mu64 = H5T_NATIVE_UINT64;
+  const std::vector<hsize_t> frame_chunk{kFramesPerChunk};
+  const std::vector<hsize_t> scalar_chunk{kRowsPerChunk};
+  const std::vector<hsize_t> vector_chunk{kRowsPerChunk, 3};
+  const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
+  const std::size_t vector_cache = 3 * scalar_cache;
+
+  m.time = AppendableDataset(f, "/frames/time", f64, mf64, {}, frame_chunk, kFrameCacheBytes,
+                             "s", "simulation time of each frame", p);
+  m.step = AppendableDataset(f, "/frames/step", u64, mu64, {}, frame_chunk, kFrameCacheBytes, "",
+                             "coupling step of each frame", p);
+  m.offset = AppendableDataset(f, "/frames/offset", u64, mu64, {}, frame_chunk, kFrameCacheBytes,
+                               "", "first row of each frame in /particles/*", p);
+  m.count = AppendableDataset(f, "/frames/count", u64, mu64, {}, frame_chunk, kFrameCacheBytes,
+                              "", "rows (particles) of each frame in /particles/*", p);
+  m.id = AppendableDataset(f, "/particles/id", u64, mu64, {}, scalar_chunk, scalar_cache, "",
+                           "particle id, stable across frames", p);
+  m.position = AppendableDataset(f, "/particles/position", f64, mf64, {3}, vector_chunk,
+                                 vector_cache, "m", "particle centre x y z", p);
+  m.velocity = AppendableDataset(f, "/particles/velocity", f64, mf64, {3}, vector_chunk,
+                                 vector_cache, "m/s", "particle velocity x y z", p);
+  m.diameter = AppendableDataset(f, "/particles/diameter", f64, mf64, {}, scalar_chunk,
+                                 scalar_cache, "m", "particle diameter", p);
+  for (const ExtraField& e : m.extras) {
+    m.extra_columns.emplace_back(f, "/particles/" + e.name, f64, mf64, std::vector<hsize_t>{},
+                                 scalar_chunk, scalar_cache, e.unit, e.doc, p);
+  }
+  // Every object exists now; SWMR mode forbids creating more. See the crash-safety note in
+  // the header for why the file runs in SWMR mode.
+  check_status(H5Fstart_swmr_write(f), "cannot start SWMR writing of", p);
+  detail::write_file_atomically(m.xmf_path, m.xmf_text());
+}
+
+ParticleWriter::~ParticleWriter() {
+  try {
+    close();
+  } catch (...) {
+    // A destructor must not throw; call close() to see the error.
+  }
+}
+
+void ParticleWriter::write(const ParticleFrame& frame) {
+  Impl& m = *impl_;
+  if (m.closed) throw std::logic_error("ParticleWriter::write after close of '" + m.h5_path + "'");
+  if (m.failed) {
+    throw IoError("ParticleWriter::write: an earlier write to '" + m.h5_path +
+                  "' failed; the writer accepts no more frames");
+  }
+  const std::size_t n = frame.id.size();
+  check_size(frame.position.size(), 3 * n, "position", "3 * id.size()");
+  check_size(frame.velocity.size(), 3 * n, "velocity", "3 * id.size()");
+  check_size(frame.diameter.size(), n, "diameter", "id.size()");
+  check_size(frame.extras.size(), m.extras.size(), "extras", "the number of declared extras");
+  for (std::size_t i = 0; i < m.extras.size(); ++i) {
+    check_size(frame.extras[i].size(), n,
+               "extras[" + std::to_string(i) + "] ('" + m.extras[i].name + "')", "id.size()");
+  }
+
+  const detail::QuietErrors quiet;
+  try {
+    const std::string& p = m.h5_path;
+    const std::uint64_t first_row = m.id.rows();
+    m.id.append(frame.id.data(), n, p);
+    m.position.append(frame.position.data(), n, p);
+    m.velocity.append(frame.velocity.data(), n, p);
+    m.diameter.append(frame.diameter.data(), n, p);
+    for (std::size_t i = 0; i < m.extras.size(); ++i) {
+      m.extra_columns[i].append(frame.extras[i].data(), n, p);
+    }
+    // Rows reach the file before /frames refers to them (see header).
+    m.flush();
+    const std::uint64_t count = n;
+    m.time.append(&frame.time, 1, p);
+    m.step.append(&frame.step, 1, p);
+    m.offset.append(&first_row, 1, p);
+    m.count.append(&count, 1, p);
+    m.flush();
+    m.records.push_back({frame.time, first_row, count});
+    detail::write_file_atomically(m.xmf_path, m.xmf_text());
+  } catch (...) {
+    // The datasets may now disagree with each other; appending more would hide that.
+    m.failed = true;
+    throw;
+  }
+}
+
+void ParticleWriter::close() {
+  Impl& m = *impl_;
+  if (m.closed) return;
+  m.closed = true;
+  const detail::QuietErrors quiet;
+  const std::string& p = m.h5_path;
+  for (AppendableDataset* d : {&m.time, &m.step, &m.offset, &m.count, &m.id, &m.position,
+                               &m.velocity, &m.diameter}) {
+    d->close(p);
+  }
+  for (AppendableDataset& d : m.extra_columns) d.close(p);
+  // Closing writes the final metadata and clears the SWMR "open for write" marks.
+  check_status(m.file.close(), "cannot close", p);
+}
+
+std::uint64_t ParticleWriter::frames() const { return impl_->records.size(); }
+
+const std::string& ParticleWriter::h5_path() const { return impl_->h5_path; }
+
+const std::string& ParticleWriter::xmf_path() const { return impl_->xmf_path; }
+
+}  // namespace wurster::io

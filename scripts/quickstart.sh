@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Installs the build dependencies, builds, and runs the default coupled case
+# (configs/default.yaml: coupler + dem-node + cfd-node + drying-node). Extra arguments go to
+# `wurster run`, e.g. `--output runs/mine`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+cmake --preset default
+cmake --build --preset default -j"$(nproc)"
+./build/bin/wurster run configs/default.yaml --overwrite "$@"

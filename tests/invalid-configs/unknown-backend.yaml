@@ -1,0 +1,4 @@
+# expect: unknown-backend.yaml:4: cfd.backend
+# expect: valid: prescribed
+cfd:
+  backend: openfoam

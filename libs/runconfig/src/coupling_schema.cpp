@@ -1,0 +1,37 @@
+// Config keys of the coupling section.
+#include "sections.hpp"
+#include "wurster/drag/drag_law.hpp"
+
+namespace wurster::runconfig::sections {
+
+using config::Schema;
+
+void add_coupling(Schema& s) {
+  drag::DragRegistry registry;
+  drag::register_builtin_drag_laws(registry);
+  std::vector<std::string> names;
+  for (const auto& e : registry.entries()) {
+    names.push_back(e.name);
+  }
+  s.add_choice("coupling.drag.model", "schiller_naumann", names,
+               "Drag law (see `wurster-drag --list`); parameters in coupling.drag.<model>.*");
+  for (const auto& e : registry.entries()) {
+    for (const auto& p : e.params) {
+      s.add_double("coupling.drag." + e.name + "." + p.name, p.default_value, p.unit, p.doc, p.min,
+                   p.max)
+          .when = config::When{"coupling.drag.model", e.name};
+    }
+  }
+  s.add_choice("coupling.mapping", "pcm", {"pcm"},
+               "Particle-to-grid mapping of solids volume and drag: pcm = particle centre cell");
+  s.add_choice("coupling.interpolation", "trilinear", {"trilinear"},
+               "Grid-to-particle interpolation of gas fields");
+  s.add_double("coupling.min_gas_fraction", 0.0, "",
+               "If > 0, cell gas fractions below it are raised to it (and logged); 0 = never clamp "
+               "and stop with an error if a cell overfills",
+               0.0, 0.99);
+}
+
+void check_coupling(const config::Config& /*cfg*/) {}
+
+}  // namespace wurster::runconfig::sections

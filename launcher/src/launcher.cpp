@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "wurster/config/schema.hpp"
+#include "wurster/io/recovery.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace fs = std::filesystem;
@@ -383,6 +384,28 @@ class Run {
     }
   }
 
+  // A coupler killed while its HDF5 files were open leaves their "open for write" mark set;
+  // clear it so that any reader (ParaView, h5py) opens what was flushed before the crash.
+  void recover_output() {
+    for (const auto& c : children_) {
+      if (c.name != "coupler" || exited_ok(c.status) || !WIFSIGNALED(c.status)) {
+        continue;
+      }
+      for (const auto& entry : fs::directory_iterator(dir_)) {
+        if (entry.path().extension() != ".h5") {
+          continue;
+        }
+        try {
+          io::clear_write_flags(entry.path().string());
+          say("cleared the write mark the killed coupler left on " + entry.path().string() +
+              "; every frame flushed before the crash is readable");
+        } catch (const std::exception& e) {
+          say("could not recover " + entry.path().string() + ": " + e.what());
+        }
+      }
+    }
+  }
+
   std::string last_step_text() const {
     std::ostringstream os;
     os << "last completed coupling step " << step_ << " (t = " << time_ << " s)";
@@ -461,6 +484,7 @@ class Run {
       say("all processes stopped " +
           format_duration(std::chrono::duration<double>(Clock::now() - t0).count()) +
           " after the failure was seen");
+      recover_output();
       const Child* culprit = ended;
       if (!failed_process_.empty()) {
         for (const auto& c : children_) {

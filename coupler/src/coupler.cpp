@@ -66,6 +66,9 @@ struct Coupler::Impl {
   std::unique_ptr<CouplingGrid> grid;
   std::unique_ptr<drag::DragLaw> drag_law;
   std::unique_ptr<io::ParticleWriter> writer;
+  MappingOptions mapping;
+  bool parallel = false;
+  std::size_t warned_clamp = 0;
 
   Impl(const config::Config& c, transport::HubChannel& h, std::string dir, std::string id,
        StatusSink s)
@@ -235,6 +238,63 @@ struct Coupler::Impl {
                                                                        g.cells(2)});
   }
 
+  // Particles -> weights -> gas fraction and drag terms per cell, forces per particle.
+  void exchange(const ParticleView& pv, const GasView& gv, double min_eps, ParticleWeights& w,
+                CellFields& cells, std::span<double> force, std::span<double> kp,
+                std::span<double> re, std::span<double> tg) {
+    try {
+      w = map_particles(*grid, pv, mapping);
+      map_gas_fraction(*grid, pv, w, min_eps, cells);
+      compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg);
+    } catch (const std::exception& e) {
+      throw RunFailure{"coupler", step, e.what(), kFailure};
+    }
+    if (cells.clamped_cells > warned_clamp) {
+      warned_clamp = cells.clamped_cells;
+      std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
+                << " cells had gas fraction below coupling.min_gas_fraction (lowest "
+                << cells.min_gas_fraction << ") and were raised to it\n";
+    }
+  }
+
+  v1::Envelope cfd_request(const CellFields& cells, double dt) const {
+    v1::Envelope env = header();
+    auto* ca = env.mutable_cfd_advance();
+    ca->set_dt(dt);
+    *ca->mutable_grid() = gas.grid();
+    ca->mutable_gas_fraction()->Assign(cells.gas_fraction.begin(), cells.gas_fraction.end());
+    ca->mutable_drag_implicit()->Assign(cells.drag_implicit.begin(), cells.drag_implicit.end());
+    ca->mutable_drag_explicit()->Assign(cells.drag_explicit.begin(), cells.drag_explicit.end());
+    return env;
+  }
+
+  // Waits for one reply from each listed role, in whatever order they come.
+  std::map<v1::Role, v1::Envelope> await_all(
+      const std::vector<std::pair<v1::Role, v1::Envelope::PayloadCase>>& want,
+      const std::atomic<bool>& stop) {
+    std::map<v1::Role, v1::Envelope> got;
+    while (got.size() < want.size()) {
+      auto in = recv_checked(stop);
+      if (!in) {
+        continue;
+      }
+      bool matched = false;
+      for (const auto& [role, payload] : want) {
+        if (peers.at(role) == in->peer && in->env.payload_case() == payload &&
+            got.count(role) == 0) {
+          got[role] = std::move(in->env);
+          matched = true;
+          break;
+        }
+      }
+      if (!matched) {
+        throw RunFailure{name_of(in->peer), in->env.step(),
+                         "unexpected " + messages::payload_name(in->env) + " message", kFailure};
+      }
+    }
+    return got;
+  }
+
   void accept_ready(v1::Role role, const v1::Envelope& env) {
     if (role == v1::ROLE_DEM) {
       if (!env.ready().has_particles()) {
@@ -286,6 +346,10 @@ struct Coupler::Impl {
       drag::register_builtin_drag_laws(reg);
       const std::string model = cfg.get_string("coupling.drag.model");
       drag_law = reg.create(model, drag_params(cfg, reg, model));
+      mapping.kind = mapping_kind(cfg.get_string("coupling.mapping"));
+      mapping.divided_k = static_cast<int>(cfg.get_int("coupling.divided.resolution"));
+      mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
+      parallel = cfg.get_string("run.scheme") == "parallel";
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");
       if (drying_on) {
@@ -303,7 +367,6 @@ struct Coupler::Impl {
       write_frame();
       ++frames;
       status("progress step=0 time=0 end=" + std::to_string(end));
-      std::size_t warned_clamp = 0;
       while (step < n_steps) {
         auto t0 = Clock::now();
         const auto n = static_cast<std::size_t>(particles.count());
@@ -319,18 +382,8 @@ struct Coupler::Impl {
                    gas.viscosity()};
         CellFields cells;
         std::vector<double> force(3 * n), kp(n), re(n), tg(n);
-        try {
-          map_gas_fraction(*grid, pv, min_eps, cells);
-          compute_forces(*grid, pv, gv, *drag_law, cells, force, kp, re, tg);
-        } catch (const std::exception& e) {
-          throw RunFailure{"coupler", step, e.what(), kFailure};
-        }
-        if (cells.clamped_cells > warned_clamp) {
-          warned_clamp = cells.clamped_cells;
-          std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
-                    << " cells had gas fraction below coupling.min_gas_fraction (lowest "
-                    << cells.min_gas_fraction << ") and were raised to it\n";
-        }
+        ParticleWeights weights;
+        exchange(pv, gv, min_eps, weights, cells, force, kp, re, tg);
         // Drying environment is taken at the start of the step, like the drag.
         v1::Envelope dry_req = header();
         if (drying_on) {
@@ -345,15 +398,16 @@ struct Coupler::Impl {
           a->mutable_vapour_fraction()->Resize(static_cast<int>(n), 0.0);
           a->mutable_spray_flux()->Resize(static_cast<int>(n), 0.0);
           for (std::size_t i = 0; i < n; ++i) {
-            const Eigen::Vector3d x(particles.position(static_cast<int>(3 * i)),
-                                    particles.position(static_cast<int>(3 * i + 1)),
-                                    particles.position(static_cast<int>(3 * i + 2)));
-            a->add_gas_fraction(cells.gas_fraction[*grid->cell_of(x)]);
+            double eps = 0.0;  // the same weighted cell average the drag law saw
+            for (std::size_t k = weights.offset[i]; k < weights.offset[i + 1]; ++k) {
+              eps += weights.weight[k] * cells.gas_fraction[weights.cell[k]];
+            }
+            a->add_gas_fraction(eps);
           }
         }
         timings.exchange += seconds(Clock::now() - t0);
 
-        // 1. DEM
+        // 1. DEM (and in the parallel scheme, CFD at the same time on the same data)
         t0 = Clock::now();
         v1::Envelope dem_req = header();
         auto* da = dem_req.mutable_dem_advance();
@@ -363,21 +417,34 @@ struct Coupler::Impl {
         da->mutable_id()->CopyFrom(particles.id());
         da->mutable_force()->Assign(force.begin(), force.end());
         send(v1::ROLE_DEM, std::move(dem_req));
-        auto dem_reply = await(v1::ROLE_DEM, v1::Envelope::kParticleState, stop);
-        timings.dem += seconds(Clock::now() - t0);
-
-        // 2. CFD
-        t0 = Clock::now();
-        v1::Envelope cfd_req = header();
-        auto* ca = cfd_req.mutable_cfd_advance();
-        ca->set_dt(dt);
-        *ca->mutable_grid() = gas.grid();
-        ca->mutable_gas_fraction()->Assign(cells.gas_fraction.begin(), cells.gas_fraction.end());
-        ca->mutable_drag_implicit()->Assign(cells.drag_implicit.begin(), cells.drag_implicit.end());
-        ca->mutable_drag_explicit()->Assign(cells.drag_explicit.begin(), cells.drag_explicit.end());
-        send(v1::ROLE_CFD, std::move(cfd_req));
-        auto cfd_reply = await(v1::ROLE_CFD, v1::Envelope::kGasFields, stop);
-        timings.cfd += seconds(Clock::now() - t0);
+        v1::Envelope dem_reply, cfd_reply;
+        if (parallel) {
+          send(v1::ROLE_CFD, cfd_request(cells, dt));
+          auto both = await_all({{v1::ROLE_DEM, v1::Envelope::kParticleState},
+                                 {v1::ROLE_CFD, v1::Envelope::kGasFields}},
+                                stop);
+          dem_reply = std::move(both[v1::ROLE_DEM]);
+          cfd_reply = std::move(both[v1::ROLE_CFD]);
+          timings.dem += seconds(Clock::now() - t0);
+        } else {
+          dem_reply = await(v1::ROLE_DEM, v1::Envelope::kParticleState, stop);
+          timings.dem += seconds(Clock::now() - t0);
+          // 2. CFD sees the particles after this step's DEM advance (sequential scheme).
+          t0 = Clock::now();
+          const auto& np = dem_reply.particle_state();
+          const auto m = static_cast<std::size_t>(np.count());
+          ParticleView after{{np.id().data(), m},
+                             {np.position().data(), 3 * m},
+                             {np.velocity().data(), 3 * m},
+                             {np.diameter().data(), m}};
+          std::vector<double> f2(3 * m), kp2(m), re2(m), tg2(m);
+          exchange(after, gv, min_eps, weights, cells, f2, kp2, re2, tg2);
+          timings.exchange += seconds(Clock::now() - t0);
+          t0 = Clock::now();
+          send(v1::ROLE_CFD, cfd_request(cells, dt));
+          cfd_reply = await(v1::ROLE_CFD, v1::Envelope::kGasFields, stop);
+          timings.cfd += seconds(Clock::now() - t0);
+        }
 
         // 3. Drying
         if (drying_on) {

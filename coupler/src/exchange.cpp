@@ -1,5 +1,6 @@
 #include "wurster/coupler/exchange.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -9,23 +10,133 @@ namespace wurster::coupler {
 
 namespace {
 
-std::size_t cell_or_throw(const CouplingGrid& grid, const ParticleView& p, std::size_t i) {
-  const Eigen::Vector3d x(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
-  const auto c = grid.cell_of(x);
-  if (!c) {
-    std::ostringstream os;
-    os << "particle " << p.id[i] << " at (" << x.x() << ", " << x.y() << ", " << x.z()
-       << ") m left the coupling grid [" << grid.lower().transpose() << "] - ["
-       << grid.upper().transpose() << "] m; enlarge grid.lower/grid.upper or add walls";
-    throw std::runtime_error(os.str());
+Eigen::Vector3d centre(const ParticleView& p, std::size_t i) {
+  return {p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]};
+}
+
+[[noreturn]] void outside(const CouplingGrid& grid, const ParticleView& p, std::size_t i) {
+  const Eigen::Vector3d x = centre(p, i);
+  std::ostringstream os;
+  os << "particle " << p.id[i] << " at (" << x.x() << ", " << x.y() << ", " << x.z()
+     << ") m left the coupling grid [" << grid.lower().transpose() << "] - ["
+     << grid.upper().transpose() << "] m; enlarge grid.lower/grid.upper or add walls";
+  throw std::runtime_error(os.str());
+}
+
+// Clamps a point into the grid box (satellite points of a particle near the boundary).
+Eigen::Vector3d into_grid(const CouplingGrid& grid, Eigen::Vector3d x) {
+  for (int d = 0; d < 3; ++d) {
+    x[d] = std::clamp(x[d], grid.lower()[d], grid.upper()[d]);
   }
-  return *c;
+  return x;
 }
 
 }  // namespace
 
-void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, double min_gas_fraction,
-                      CellFields& out) {
+MappingOptions::Kind mapping_kind(const std::string& name) {
+  if (name == "pcm") {
+    return MappingOptions::Kind::kPcm;
+  }
+  if (name == "divided") {
+    return MappingOptions::Kind::kDivided;
+  }
+  if (name == "gaussian") {
+    return MappingOptions::Kind::kGaussian;
+  }
+  throw std::invalid_argument("unknown mapping '" + name + "'; valid: pcm, divided, gaussian");
+}
+
+ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
+                              const MappingOptions& options) {
+  ParticleWeights w;
+  const std::size_t n = p.size();
+  w.offset.reserve(n + 1);
+  w.offset.push_back(0);
+  w.cell.reserve(n);
+  w.weight.reserve(n);
+  std::vector<std::pair<std::size_t, double>> scratch;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d x = centre(p, i);
+    const auto home = grid.cell_of(x);
+    if (!home) {
+      outside(grid, p, i);
+    }
+    scratch.clear();
+    switch (options.kind) {
+      case MappingOptions::Kind::kPcm:
+        scratch.emplace_back(*home, 1.0);
+        break;
+      case MappingOptions::Kind::kDivided: {
+        // Sub-cube centres inside the sphere, equal weights; points past the grid faces
+        // are held at the face (their volume stays in the boundary cell).
+        const int k = options.divided_k;
+        const double r = 0.5 * p.diameter[i];
+        const double h = 2.0 * r / k;
+        for (int a = 0; a < k; ++a) {
+          for (int b = 0; b < k; ++b) {
+            for (int c = 0; c < k; ++c) {
+              const Eigen::Vector3d off(-r + (a + 0.5) * h, -r + (b + 0.5) * h,
+                                        -r + (c + 0.5) * h);
+              if (off.squaredNorm() <= r * r) {
+                scratch.emplace_back(*grid.cell_of(into_grid(grid, x + off)), 1.0);
+              }
+            }
+          }
+        }
+        break;
+      }
+      case MappingOptions::Kind::kGaussian: {
+        const double s = options.sigma;
+        const auto& hcell = grid.spacing();
+        const auto& nc = grid.cells();
+        std::size_t lo[3], hi[3];
+        for (int d = 0; d < 3; ++d) {
+          const double a = (x[d] - 3 * s - grid.lower()[d]) / hcell[d];
+          const double b = (x[d] + 3 * s - grid.lower()[d]) / hcell[d];
+          lo[d] = static_cast<std::size_t>(std::clamp(std::floor(a), 0.0, double(nc[d] - 1)));
+          hi[d] = static_cast<std::size_t>(std::clamp(std::floor(b), 0.0, double(nc[d] - 1)));
+        }
+        for (std::size_t kz = lo[2]; kz <= hi[2]; ++kz) {
+          for (std::size_t ky = lo[1]; ky <= hi[1]; ++ky) {
+            for (std::size_t kx = lo[0]; kx <= hi[0]; ++kx) {
+              const Eigen::Vector3d c(grid.lower()[0] + (double(kx) + 0.5) * hcell[0],
+                                      grid.lower()[1] + (double(ky) + 0.5) * hcell[1],
+                                      grid.lower()[2] + (double(kz) + 0.5) * hcell[2]);
+              const double q = (c - x).squaredNorm() / (2 * s * s);
+              if (q <= 4.5) {  // within 3 sigma
+                scratch.emplace_back(kx + nc[0] * (ky + nc[1] * kz), std::exp(-q));
+              }
+            }
+          }
+        }
+        if (scratch.empty()) {
+          scratch.emplace_back(*home, 1.0);  // kernel narrower than a cell: all in the home cell
+        }
+        break;
+      }
+    }
+    double total = 0;
+    for (const auto& e : scratch) {
+      total += e.second;
+    }
+    // Merge repeated cells so each particle lists a cell once.
+    std::sort(scratch.begin(), scratch.end());
+    for (std::size_t k = 0; k < scratch.size();) {
+      const std::size_t cell = scratch[k].first;
+      double sum = 0;
+      for (; k < scratch.size() && scratch[k].first == cell; ++k) {
+        sum += scratch[k].second;
+      }
+      w.cell.push_back(cell);
+      w.weight.push_back(sum / total);
+    }
+    w.offset.push_back(w.cell.size());
+  }
+  return w;
+}
+
+void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                      double min_gas_fraction, CellFields& out) {
   const std::size_t nc = grid.size();
   out.gas_fraction.assign(nc, 0.0);
   out.drag_implicit.assign(nc, 0.0);
@@ -33,7 +144,10 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, double mi
   out.clamped_cells = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double d = p.diameter[i];
-    out.gas_fraction[cell_or_throw(grid, p, i)] += std::numbers::pi * d * d * d / 6.0;
+    const double vp = std::numbers::pi * d * d * d / 6.0;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      out.gas_fraction[w.cell[k]] += w.weight[k] * vp;
+    }
   }
   const double vc = grid.cell_volume();
   out.min_gas_fraction = 1.0;
@@ -46,8 +160,8 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, double mi
     } else if (eps <= 0.0) {
       std::ostringstream os;
       os << "coupling cell " << c << " holds more particle volume than its own volume (gas "
-         << "fraction " << eps << "); use larger coupling cells (grid.cells) or set "
-         << "coupling.min_gas_fraction";
+         << "fraction " << eps << "); use larger coupling cells (grid.cells), a smoothing "
+         << "mapping, or set coupling.min_gas_fraction";
       throw std::runtime_error(os.str());
     } else {
       out.gas_fraction[c] = eps;
@@ -55,34 +169,43 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, double mi
   }
 }
 
-void compute_forces(const CouplingGrid& grid, const ParticleView& p, const GasView& gas,
-                    const drag::DragLaw& law, CellFields& cells, std::span<double> force,
-                    std::span<double> k_p, std::span<double> reynolds,
+void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                    const GasView& gas, const drag::DragLaw& law, CellFields& cells,
+                    std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature) {
   const double vc = grid.cell_volume();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3d x(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    const Eigen::Vector3d x = centre(p, i);
     const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-    const std::size_t c = cell_or_throw(grid, p, i);
     double u[3], gp[3];
     grid.interpolate(gas.velocity, 3, x, u);
     grid.interpolate(gas.pressure_gradient, 3, x, gp);
+    double eps = 0.0;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
+    }
     const Eigen::Vector3d slip = Eigen::Vector3d(u[0], u[1], u[2]) - v;
     const double d = p.diameter[i];
     const double vp = std::numbers::pi * d * d * d / 6.0;
     drag::DragInput in;
-    in.gas_fraction = cells.gas_fraction[c];
+    in.gas_fraction = std::min(eps, 1.0);  // round-off of a weighted mean of values <= 1
     in.slip_speed = slip.norm();
     in.diameter = d;
     in.gas_density = gas.density;
     in.gas_viscosity = gas.viscosity;
     const double kp = law.evaluate(in).k_p;
     const Eigen::Vector3d f = kp * slip - vp * Eigen::Vector3d(gp[0], gp[1], gp[2]);
-    for (int k = 0; k < 3; ++k) {
-      force[3 * i + k] = f[k];
-      cells.drag_explicit[3 * c + k] += kp * v[k] / vc;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      const double share = w.weight[k] * kp / vc;
+      cells.drag_implicit[c] += share;
+      for (int j = 0; j < 3; ++j) {
+        cells.drag_explicit[3 * c + j] += share * v[j];
+      }
     }
-    cells.drag_implicit[c] += kp / vc;
+    for (int j = 0; j < 3; ++j) {
+      force[3 * i + j] = f[j];
+    }
     k_p[i] = kp;
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
     if (!gas.temperature.empty()) {

@@ -2,6 +2,7 @@
 // and drag across cells, and the refusal of particles outside the grid.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "wurster/coupler/exchange.hpp"
@@ -53,7 +54,7 @@ TEST(Exchange, SolidVolumeIsConservedAcrossCells) {
   }
   ParticleView p{id, pos, vel, dia};
   CellFields cells;
-  wurster::coupler::map_gas_fraction(g, p, 0.0, cells);
+  wurster::coupler::map_gas_fraction(g, p, wurster::coupler::map_particles(g, p, {}), 0.0, cells);
   double solid = 0, expected = 0;
   for (double eps : cells.gas_fraction) {
     solid += (1 - eps) * g.cell_volume();
@@ -69,9 +70,9 @@ TEST(Exchange, ParticleOutsideGridIsNamed) {
   const auto g = grid();
   std::vector<std::uint64_t> id{17};
   std::vector<double> pos{5, 0, 0}, vel{0, 0, 0}, dia{0.01};
-  CellFields cells;
   try {
-    wurster::coupler::map_gas_fraction(g, {id, pos, vel, dia}, 0.0, cells);
+    const ParticleView pv{id, pos, vel, dia};
+    (void)wurster::coupler::map_particles(g, pv, {});
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("particle 17"), std::string::npos) << e.what();
@@ -83,9 +84,10 @@ TEST(Exchange, OverfullCellIsAnErrorUnlessClampIsConfigured) {
   std::vector<std::uint64_t> id{0};
   std::vector<double> pos{0.005, 0.005, 0.005}, vel{0, 0, 0}, dia{0.02};
   CellFields cells;
-  EXPECT_THROW(wurster::coupler::map_gas_fraction(g, {id, pos, vel, dia}, 0.0, cells),
-               std::runtime_error);
-  wurster::coupler::map_gas_fraction(g, {id, pos, vel, dia}, 0.3, cells);
+  const ParticleView pv{id, pos, vel, dia};
+  const auto w = wurster::coupler::map_particles(g, pv, {});
+  EXPECT_THROW(wurster::coupler::map_gas_fraction(g, pv, w, 0.0, cells), std::runtime_error);
+  wurster::coupler::map_gas_fraction(g, pv, w, 0.3, cells);
   EXPECT_EQ(cells.clamped_cells, 1U);
   EXPECT_DOUBLE_EQ(cells.gas_fraction[0], 0.3);
 }
@@ -106,9 +108,10 @@ TEST(Exchange, DragSumsMatchParticleForces) {
   }
   GasView gas{u, gp, t, 1.2, 1.8e-5};
   CellFields cells;
-  wurster::coupler::map_gas_fraction(g, p, 0.0, cells);
+  const auto w = wurster::coupler::map_particles(g, p, {});
+  wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
   std::vector<double> f(9), kp(3), re(3), tg(3);
-  wurster::coupler::compute_forces(g, p, gas, *law, cells, f, kp, re, tg);
+  wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
   // Momentum given by the gas = sum over cells of V_cell (A u - B); with uniform u this is
   // sum_i K_p (u - v_i), which equals the sum of the drag forces (no pressure gradient).
   double fz = 0, cell_z = 0;
@@ -120,4 +123,122 @@ TEST(Exchange, DragSumsMatchParticleForces) {
   }
   EXPECT_NEAR(fz, cell_z, 1e-15 * std::abs(fz) + 1e-18);
   EXPECT_DOUBLE_EQ(tg[2], 300.0);
+}
+
+namespace {
+
+using wurster::coupler::MappingOptions;
+
+// A cloud of particles, some straddling cell faces and some touching the grid boundary.
+struct Cloud {
+  std::vector<std::uint64_t> id;
+  std::vector<double> pos, vel, dia;
+  ParticleView view() const { return {id, pos, vel, dia}; }
+};
+
+Cloud cloud() {
+  Cloud c;
+  for (int i = 0; i < 40; ++i) {
+    c.id.push_back(static_cast<std::uint64_t>(i));
+    // Deterministic scatter over the box [0,1]x[0,2]x[0,3], first few on the faces.
+    const double t = 0.618033988749895 * (i + 1);
+    c.pos.insert(c.pos.end(), {i < 3 ? 0.0 : t - std::floor(t), 2.0 * std::fmod(1.7 * t, 1.0),
+                               i == 1 ? 3.0 : 3.0 * std::fmod(2.3 * t, 1.0)});
+    c.vel.insert(c.vel.end(), {0.1 * i, -0.2, 0.05 * i});
+    c.dia.push_back(0.05 + 0.002 * i);
+  }
+  return c;
+}
+
+MappingOptions options(MappingOptions::Kind k) {
+  MappingOptions o;
+  o.kind = k;
+  o.sigma = 0.1;
+  return o;
+}
+
+}  // namespace
+
+class MappingConservation : public ::testing::TestWithParam<MappingOptions::Kind> {};
+
+TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
+  const auto g = grid();
+  const Cloud c = cloud();
+  const auto p = c.view();
+  const auto w = wurster::coupler::map_particles(g, p, options(GetParam()));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double sum = 0;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      sum += w.weight[k];
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-14) << "particle " << i;  // normalised weights: round-off only
+  }
+  CellFields cells;
+  wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+  double solid = 0, expected = 0;
+  for (double eps : cells.gas_fraction) {
+    solid += (1 - eps) * g.cell_volume();
+  }
+  for (double d : c.dia) {
+    expected += std::numbers::pi * d * d * d / 6;
+  }
+  EXPECT_NEAR(solid, expected, 1e-13 * expected + 1e-16);
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  std::vector<double> u(3 * g.size(), 0.0), gp(3 * g.size(), 0.0);
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    u[3 * k + 2] = 2.0;  // uniform gas velocity: cell momentum = sum of particle drag
+  }
+  GasView gas{u, gp, {}, 1.2, 1.8e-5};
+  std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size());
+  wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
+  for (int j = 0; j < 3; ++j) {
+    double fp = 0, fc = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      fp += f[3 * i + j];
+    }
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      fc += g.cell_volume() * (cells.drag_implicit[k] * u[3 * k + j] - cells.drag_explicit[3 * k + j]);
+    }
+    EXPECT_NEAR(fp, fc, 1e-12 * (std::abs(fp) + 1e-12)) << "component " << j;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllMappings, MappingConservation,
+                         ::testing::Values(MappingOptions::Kind::kPcm,
+                                           MappingOptions::Kind::kDivided,
+                                           MappingOptions::Kind::kGaussian));
+
+TEST(Mapping, DividedSplitsAParticleOnACellFaceInHalves) {
+  const CouplingGrid g({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
+  std::vector<std::uint64_t> id{0};
+  std::vector<double> pos{1.0, 0.5, 0.5}, vel{0, 0, 0}, dia{0.4};
+  MappingOptions o;
+  o.kind = MappingOptions::Kind::kDivided;
+  o.divided_k = 6;  // even: no satellite point lies on the face itself
+  const auto w = wurster::coupler::map_particles(g, {id, pos, vel, dia}, o);
+  ASSERT_EQ(w.cell.size(), 2U);
+  // Symmetric satellite set about the face: exactly half each (round-off).
+  EXPECT_NEAR(w.weight[0], 0.5, 1e-15);
+  EXPECT_NEAR(w.weight[1], 0.5, 1e-15);
+}
+
+TEST(Mapping, GaussianWeightsAreSymmetricAboutACellCentre) {
+  const CouplingGrid g({0, 0, 0}, {5, 5, 5}, {5, 5, 5});
+  std::vector<std::uint64_t> id{0};
+  std::vector<double> pos{2.5, 2.5, 2.5}, vel{0, 0, 0}, dia{0.1};
+  MappingOptions o;
+  o.kind = MappingOptions::Kind::kGaussian;
+  o.sigma = 0.8;
+  const auto w = wurster::coupler::map_particles(g, {id, pos, vel, dia}, o);
+  double west = 0, east = 0, centre = 0;
+  for (std::size_t k = 0; k < w.cell.size(); ++k) {
+    if (w.cell[k] == 12 + 25 * 2) centre = w.weight[k];
+    if (w.cell[k] == 11 + 25 * 2) west = w.weight[k];
+    if (w.cell[k] == 13 + 25 * 2) east = w.weight[k];
+  }
+  EXPECT_DOUBLE_EQ(west, east);
+  // Neighbour / centre = exp(-h^2 / (2 sigma^2)) with h = 1, sigma = 0.8.
+  EXPECT_NEAR(west / centre, std::exp(-1.0 / (2 * 0.64)), 1e-14);
 }

@@ -28,10 +28,13 @@ vt = terminal_velocity(d, rho_p, rho, mu)
 # physics.md 5.2 table gives 7.95 m/s (3 digits) for these values: cross-check the reference.
 h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.4f} m/s matches physics.md 7.95")
 
-for label, gas_w in (("still air", 0.0), ("upward flow 5 m/s", 5.0)):
+runs = {}
+for label, gas_w, extra in (("still air", 0.0, []), ("upward flow 5 m/s", 5.0, []),
+                            ("upward flow 5 m/s, parallel scheme, divided mapping", 5.0,
+                             ["run.scheme=parallel", "coupling.mapping=divided"])):
     out = h.tmpdir("tv")
     p = h.start_run(h.config("terminal-velocity.yaml"), out, "run.end_time=6.0",
-                    f"cfd.prescribed.velocity=[0, 0, {gas_w}]")
+                    f"cfd.prescribed.velocity=[0, 0, {gas_w}]", *extra)
     log, _ = p.communicate(timeout=300)
     print(log)
     h.check(p.returncode == 0, f"{label}: run exited 0")
@@ -48,3 +51,10 @@ for label, gas_w in (("still air", 0.0), ("upward flow 5 m/s", 5.0)):
     h.check(abs(vz[-1] - vz[-11]) < 5e-4 * vt, f"{label}: velocity has settled")
     h.check(h.xmf_frames(out) == len(times), f"{label}: XDMF lists every HDF5 frame")
 
+    runs[label] = vel
+
+# With a prescribed (one-way) gas the schemes differ only in which particle data the CFD
+# receives, which it ignores; a single particle is alone in its cell with any mapping. So
+# the trajectories must agree exactly: a check that the parallel path loses nothing.
+a, b = runs["upward flow 5 m/s"], runs["upward flow 5 m/s, parallel scheme, divided mapping"]
+h.check(a.shape == b.shape and (a == b).all(), "parallel scheme reproduces the sequential trajectory")

@@ -22,8 +22,17 @@ void add_coupling(Schema& s) {
           .when = config::When{"coupling.drag.model", e.name};
     }
   }
-  s.add_choice("coupling.mapping", "pcm", {"pcm"},
-               "Particle-to-grid mapping of solids volume and drag: pcm = particle centre cell");
+  s.add_choice("coupling.mapping", "pcm", {"pcm", "divided", "gaussian"},
+               "Particle-to-grid mapping of solids volume and drag: pcm = particle centre cell, "
+               "divided = satellite points inside the sphere, gaussian = smoothing kernel");
+  s.add_int("coupling.divided.resolution", 5, "",
+            "Sub-cubes per direction of the divided mapping (satellite points: those of k^3 "
+            "inside the sphere)",
+            2.0, 20.0)
+      .when = config::When{"coupling.mapping", "divided"};
+  s.add_double("coupling.gaussian.sigma", 3.5e-3, "m",
+               "Standard deviation of the Gaussian mapping kernel (about 2 particle diameters)", 0.0)
+      .when = config::When{"coupling.mapping", "gaussian"};
   s.add_choice("coupling.interpolation", "trilinear", {"trilinear"},
                "Grid-to-particle interpolation of gas fields");
   s.add_double("coupling.min_gas_fraction", 0.0, "",

@@ -28,8 +28,9 @@ void add_run(Schema& s) {
                "Silence after which a process counts as crashed or hung", 0.01, 600.0);
   s.add_double("run.connect_timeout", 30.0, "s",
                "Time the coupler waits for every enabled node to say hello", 0.1, 3600.0);
-  s.add_choice("run.scheme", "sequential", {"sequential"},
-               "Coupling scheme: sequential = DEM, then CFD, then drying, each step");
+  s.add_choice("run.scheme", "sequential", {"sequential", "parallel"},
+               "Coupling scheme: sequential = DEM, then CFD on the new particles, then drying; "
+               "parallel = DEM and CFD at the same time on the previous step's exchange");
 }
 
 void add_gas(Schema& s) {

@@ -1,6 +1,18 @@
 #pragma once
 // Per-step exchange kernels: gas fields -> per-particle forces, and particles -> per-cell
 // coupling fields. Model A of physics.md 1.0: F_i = K_p (u - v_i) - V_p grad p.
+//
+// Particle-to-grid mapping is chosen by name (coupling.mapping):
+//   pcm      - the whole particle volume goes to the cell holding its centre;
+//   divided  - the sphere is cut into k^3 sub-cubes of its bounding cube, those whose
+//              centres lie inside it kept as equal-volume satellite points, each mapped to
+//              its own cell (the "divided" or satellite-point method);
+//   gaussian - a Gaussian kernel of standard deviation sigma over the cells within 3 sigma,
+//              weights normalised over the cells inside the grid.
+// Weights of a particle always sum to exactly 1 (up to round-off), so solid volume and drag
+// momentum are conserved by construction, near the grid boundary too. The gas fraction a
+// particle sees is the same weighted average of its cells, and its drag terms go back to
+// the cells with the same weights, so the two directions are consistent.
 
 #include <cstdint>
 #include <span>
@@ -18,17 +30,41 @@ struct ParticleView {
   std::span<const double> position;   ///< [3n] m
   std::span<const double> velocity;   ///< [3n] m/s
   std::span<const double> diameter;   ///< [n] m
-  std::size_t size() const { return id.size(); }
+  [[nodiscard]] std::size_t size() const { return id.size(); }
 };
 
 /// Gas fields on the coupling grid (views into the message).
 struct GasView {
   std::span<const double> velocity;           ///< [3 ncell] m/s
   std::span<const double> pressure_gradient;  ///< [3 ncell] Pa/m
-  std::span<const double> temperature;        ///< [ncell] K
+  std::span<const double> temperature;        ///< [ncell] K (may be empty)
   double density = 0;                         ///< kg/m3
   double viscosity = 0;                       ///< Pa s
 };
+
+/// Which particle-to-grid mapping, and its parameters.
+struct MappingOptions {
+  enum class Kind { kPcm, kDivided, kGaussian };
+  Kind kind = Kind::kPcm;   ///< method
+  int divided_k = 5;        ///< sub-cubes per direction for `divided` (k^3 candidates)
+  double sigma = 0.0;       ///< Gaussian standard deviation, m (`gaussian`)
+};
+
+/// Parses a mapping name ("pcm", "divided", "gaussian"); std::invalid_argument lists them.
+[[nodiscard]] MappingOptions::Kind mapping_kind(const std::string& name);
+
+/// Cell weights of every particle, in compressed rows: particle i owns entries
+/// [offset[i], offset[i+1]) of cell/weight.
+struct ParticleWeights {
+  std::vector<std::size_t> offset;  ///< [n + 1]
+  std::vector<std::size_t> cell;    ///< flat cell index
+  std::vector<double> weight;       ///< share of the particle, sums to 1 per particle
+};
+
+/// Computes the weights. Throws std::runtime_error naming a particle whose centre is
+/// outside the grid.
+[[nodiscard]] ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
+                                            const MappingOptions& options);
 
 /// Cell fields built from the particles (what cfd-node needs).
 struct CellFields {
@@ -39,19 +75,19 @@ struct CellFields {
   double min_gas_fraction = 1.0;      ///< smallest value before any clamp
 };
 
-/// Solid volume fraction per cell by particle-centre mapping (PCM): each particle's whole
-/// volume goes to the cell holding its centre. Throws std::runtime_error naming a particle
-/// outside the grid, or (if min_gas_fraction == 0) a cell whose gas fraction is <= 0.
-/// With min_gas_fraction > 0 such cells are raised to it and counted in clamped_cells.
-void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, double min_gas_fraction,
-                      CellFields& out);
+/// Gas fraction per cell from the weights. If min_gas_fraction == 0 a cell whose gas
+/// fraction is <= 0 is an error (std::runtime_error naming the cell); with
+/// min_gas_fraction > 0 such cells are raised to it and counted in clamped_cells.
+void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                      double min_gas_fraction, CellFields& out);
 
-/// Per-particle gas-to-particle force and its drag coefficient. Uses the gas fraction of
-/// the particle's cell (PCM, consistent with map_gas_fraction). Writes force [3n] and
-/// k_p [n]; then accumulates drag_implicit / drag_explicit into `cells` by PCM.
-void compute_forces(const CouplingGrid& grid, const ParticleView& p, const GasView& gas,
-                    const drag::DragLaw& law, CellFields& cells, std::span<double> force,
-                    std::span<double> k_p, std::span<double> reynolds,
+/// Per-particle gas-to-particle force: writes force [3n], k_p [n], the slip Reynolds number
+/// eps rho d w / mu [n] and the gas temperature at the particle [n] (if the gas has one),
+/// then adds the drag terms of every particle into `cells` (drag_implicit / drag_explicit)
+/// with the same weights.
+void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                    const GasView& gas, const drag::DragLaw& law, CellFields& cells,
+                    std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature);
 
 }  // namespace wurster::coupler

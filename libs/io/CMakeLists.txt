@@ -16,5 +16,6 @@ add_executable(io_tests tests/io_tests.cpp)
 target_link_libraries(io_tests PRIVATE wurster_io HDF5::HDF5 GTest::gtest_main
                                        wurster_warnings)
 # Run in the build tree; the tests make their own folders under the system temp folder.
-# The "io." prefix lets `ctest -R io` select exactly these tests.
+# Select them with `ctest -R '^io\.'` or `ctest -L '^io$'` (both take regexes): a bare
+# `-R io` also matches other folders' tests whose names contain "io" (integration.*, ...).
 gtest_discover_tests(io_tests TEST_PREFIX "io." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS io)

@@ -19,15 +19,19 @@ using detail::check_status;
 // enough that reading a slice of one frame reads little else.
 constexpr std::size_t kTargetChunkBytes = std::size_t{1} << 20;
 constexpr hsize_t kFramesPerChunk = 1024;
-constexpr std::size_t kFrameCacheBytes = 64 * 1024;
+constexpr std::size_t kFrameCacheBytes = std::size_t{64} * 1024;
 
 // Largest divisor of `n` that is at most `limit` (and at least 1). Chunk extents that
 // divide the grid mean no chunk hangs over the edge, so every chunk of a frame is fully
 // overwritten and HDF5 writes it directly instead of filling it first.
 hsize_t largest_divisor_at_most(hsize_t n, hsize_t limit) {
-  if (limit >= n) return n;
+  if (limit >= n) {
+    return n;
+  }
   for (hsize_t d = limit; d > 1; --d) {
-    if (n % d == 0) return d;
+    if (n % d == 0) {
+      return d;
+    }
   }
   return 1;
 }
@@ -48,7 +52,9 @@ std::vector<hsize_t> field_chunk(const std::array<std::size_t, 3>& cells, int co
     cy = largest_divisor_at_most(ny, std::max<hsize_t>(1, kTargetChunkBytes / row_bytes));
   }
   std::vector<hsize_t> chunk{1, cz, cy, nx};
-  if (components == 3) chunk.push_back(3);
+  if (components == 3) {
+    chunk.push_back(3);
+  }
   return chunk;
 }
 
@@ -63,13 +69,15 @@ void validate(const std::string& stem, const std::array<std::size_t, 3>& cells,
   }
   for (std::size_t a = 0; a < 3; ++a) {
     const std::string axis(1, kAxis[a]);
-    if (cells[a] == 0) throw std::invalid_argument("GridWriter: cells[" + axis + "] is 0");
+    if (cells[a] == 0) {
+      throw std::invalid_argument("GridWriter: cells[" + axis + "] is 0");
+    }
     if (!std::isfinite(lower[a])) {
       throw std::invalid_argument("GridWriter: lower[" + axis + "] is not finite");
     }
     if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0) {
-      throw std::invalid_argument("GridWriter: spacing[" + axis + "] = " +
-                                  detail::format_double(spacing[a]) +
+      throw std::invalid_argument("GridWriter: spacing[" + axis +
+                                  "] = " + detail::format_double(spacing[a]) +
                                   " must be positive and finite");
     }
   }
@@ -82,7 +90,9 @@ void validate(const std::string& stem, const std::array<std::size_t, 3>& cells,
                                   ": name must be non-empty, use only letters, digits and "
                                   "\"_-.+\" and not start with '.'");
     }
-    if (!seen.insert(f.name).second) throw std::invalid_argument(label + ": name repeats");
+    if (!seen.insert(f.name).second) {
+      throw std::invalid_argument(label + ": name repeats");
+    }
     if (f.components != 1 && f.components != 3) {
       throw std::invalid_argument(label + ": components = " + std::to_string(f.components) +
                                   ", must be 1 or 3");
@@ -109,9 +119,7 @@ struct GridWriter::Impl {
   bool closed = false;
   bool failed = false;
 
-  void flush() {
-    check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path);
-  }
+  void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
   [[nodiscard]] std::string xmf_text() const;
 };
 
@@ -122,9 +130,8 @@ std::string GridWriter::Impl::xmf_text() const {
   const std::string frames_text = std::to_string(times.size());
   // XDMF lists CoRectMesh dimensions, origin and spacing slowest axis first: z y x.
   const std::string topology = "        <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" +
-                               std::to_string(cells[2] + 1) + " " +
-                               std::to_string(cells[1] + 1) + " " +
-                               std::to_string(cells[0] + 1) + "\"/>\n";
+                               std::to_string(cells[2] + 1) + " " + std::to_string(cells[1] + 1) +
+                               " " + std::to_string(cells[0] + 1) + "\"/>\n";
   const std::string geometry =
       "        <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
       "          <DataItem Name=\"Origin\" Dimensions=\"3\" NumberType=\"Float\" "
@@ -141,8 +148,7 @@ std::string GridWriter::Impl::xmf_text() const {
   const std::string zyx = nz + " " + ny + " " + nx;
 
   std::string out;
-  out.reserve(512 + times.size() * (topology.size() + geometry.size() + 200 +
-                                    fields.size() * 600));
+  out.reserve(512 + times.size() * (topology.size() + geometry.size() + 200 + fields.size() * 600));
   out +=
       "<?xml version=\"1.0\" ?>\n"
       "<Xdmf Version=\"3.0\">\n"
@@ -150,30 +156,28 @@ std::string GridWriter::Impl::xmf_text() const {
       "    <Grid Name=\"gas\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (std::size_t t = 0; t < times.size(); ++t) {
     const std::string frame = std::to_string(t);
-    out += "      <Grid Name=\"frame_" + frame + "\" GridType=\"Uniform\">\n";
-    out += "        <Time Value=\"" + detail::format_double(times[t]) + "\"/>\n";
-    out += topology;
-    out += geometry;
+    detail::append(out, "      <Grid Name=\"frame_", frame, "\" GridType=\"Uniform\">\n",
+                   "        <Time Value=\"", detail::format_double(times[t]), "\"/>\n", topology,
+                   geometry);
     for (const GridField& f : fields) {
       const bool vector = f.components == 3;
-      const std::string tail = vector ? " 3" : "";
-      out += "        <Attribute Name=\"" + f.name + "\" AttributeType=\"" +
-             (vector ? "Vector" : "Scalar") + "\" Center=\"Cell\">\n";
-      out += "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"" + zyx + tail +
-             "\" Type=\"HyperSlab\">\n";
+      const char* tail = vector ? " 3" : "";
+      detail::append(out, "        <Attribute Name=\"", f.name, "\" AttributeType=\"",
+                     vector ? "Vector" : "Scalar", "\" Center=\"Cell\">\n",
+                     "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"", zyx, tail,
+                     "\" Type=\"HyperSlab\">\n");
       // start / stride / count over [T, nz, ny, nx(, 3)]: frame t, everything in it.
       if (vector) {
-        out += "            <DataItem Dimensions=\"3 5\" Format=\"XML\">" + frame +
-               " 0 0 0 0 1 1 1 1 1 1 " + zyx + " 3</DataItem>\n";
+        detail::append(out, "            <DataItem Dimensions=\"3 5\" Format=\"XML\">", frame,
+                       " 0 0 0 0 1 1 1 1 1 1 ", zyx, " 3</DataItem>\n");
       } else {
-        out += "            <DataItem Dimensions=\"3 4\" Format=\"XML\">" + frame +
-               " 0 0 0 1 1 1 1 1 " + zyx + "</DataItem>\n";
+        detail::append(out, "            <DataItem Dimensions=\"3 4\" Format=\"XML\">", frame,
+                       " 0 0 0 1 1 1 1 1 ", zyx, "</DataItem>\n");
       }
-      out += "            <DataItem Dimensions=\"" + frames_text + " " + zyx + tail +
-             "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" + h5_name +
-             ":/fields/" + f.name + "</DataItem>\n";
-      out += "          </DataItem>\n";
-      out += "        </Attribute>\n";
+      detail::append(out, "            <DataItem Dimensions=\"", frames_text, " ", zyx, tail,
+                     "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", h5_name,
+                     ":/fields/", f.name, "</DataItem>\n", "          </DataItem>\n",
+                     "        </Attribute>\n");
     }
     out += "      </Grid>\n";
   }
@@ -205,27 +209,28 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
   const std::string& p = m.h5_path;
   // The grid description rides on the root group so the .h5 is self-contained.
   const std::array<std::uint64_t, 3> cells64{cells[0], cells[1], cells[2]};
-  detail::write_array_attribute(f, "cells", H5T_STD_U64LE, H5T_NATIVE_UINT64, cells64.data(), 3,
+  detail::write_array_attribute(f, "cells", H5T_STD_U64LE, H5T_NATIVE_UINT64, cells64.data(), 3, p);
+  detail::write_array_attribute(f, "lower", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, lower.data(), 3, p);
+  detail::write_array_attribute(f, "spacing", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, spacing.data(), 3,
                                 p);
-  detail::write_array_attribute(f, "lower", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, lower.data(), 3,
-                                p);
-  detail::write_array_attribute(f, "spacing", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, spacing.data(),
-                                3, p);
   check_status(detail::create_group(f, "frames", p).close(), "cannot create group frames in", p);
   check_status(detail::create_group(f, "fields", p).close(), "cannot create group fields in", p);
 
   const std::vector<hsize_t> frame_chunk{kFramesPerChunk};
-  m.time = AppendableDataset(f, "/frames/time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {},
-                             frame_chunk, kFrameCacheBytes, "s", "simulation time of each frame",
-                             p);
+  m.time = AppendableDataset(f, "/frames/time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, frame_chunk,
+                             kFrameCacheBytes, "s", "simulation time of each frame", p);
   m.step = AppendableDataset(f, "/frames/step", H5T_STD_U64LE, H5T_NATIVE_UINT64, {}, frame_chunk,
                              kFrameCacheBytes, "", "coupling step of each frame", p);
   for (const GridField& field : m.fields) {
     std::vector<hsize_t> tail{cells[2], cells[1], cells[0]};
-    if (field.components == 3) tail.push_back(3);
+    if (field.components == 3) {
+      tail.push_back(3);
+    }
     const std::vector<hsize_t> chunk = field_chunk(cells, field.components);
     std::size_t chunk_bytes = sizeof(double);
-    for (const hsize_t c : chunk) chunk_bytes *= c;
+    for (const hsize_t c : chunk) {
+      chunk_bytes *= c;
+    }
     // Frames are written whole, so one chunk of cache is enough; HDF5 bypasses the cache
     // for fully written chunks anyway.
     m.columns.emplace_back(f, "/fields/" + field.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
@@ -245,35 +250,37 @@ GridWriter::~GridWriter() {
   }
 }
 
-void GridWriter::write(double time, std::uint64_t step,
-                       std::vector<std::span<const double>> data) {
+void GridWriter::write(double time, std::uint64_t step, std::vector<std::span<const double>> data) {
   Impl& m = *impl_;
-  if (m.closed) throw std::logic_error("GridWriter::write after close of '" + m.h5_path + "'");
+  if (m.closed) {
+    throw std::logic_error("GridWriter::write after close of '" + m.h5_path + "'");
+  }
   if (m.failed) {
     throw IoError("GridWriter::write: an earlier write to '" + m.h5_path +
                   "' failed; the writer accepts no more frames");
   }
   if (data.size() != m.fields.size()) {
-    throw std::invalid_argument("GridWriter::write: data has " + std::to_string(data.size()) +
-                                " spans, expected one per field = " +
-                                std::to_string(m.fields.size()));
+    throw std::invalid_argument(
+        "GridWriter::write: data has " + std::to_string(data.size()) +
+        " spans, expected one per field = " + std::to_string(m.fields.size()));
   }
   for (std::size_t i = 0; i < data.size(); ++i) {
     const GridField& f = m.fields[i];
     const std::size_t expected = m.cell_count * static_cast<std::size_t>(f.components);
     if (data[i].size() != expected) {
-      throw std::invalid_argument("GridWriter::write: data[" + std::to_string(i) + "] ('" +
-                                  f.name + "') has " + std::to_string(data[i].size()) +
-                                  " values, expected " + std::to_string(f.components) + " * " +
-                                  std::to_string(m.cell_count) + " cells = " +
-                                  std::to_string(expected));
+      throw std::invalid_argument(
+          "GridWriter::write: data[" + std::to_string(i) + "] ('" + f.name + "') has " +
+          std::to_string(data[i].size()) + " values, expected " + std::to_string(f.components) +
+          " * " + std::to_string(m.cell_count) + " cells = " + std::to_string(expected));
     }
   }
 
   const detail::QuietErrors quiet;
   try {
     const std::string& p = m.h5_path;
-    for (std::size_t i = 0; i < data.size(); ++i) m.columns[i].append(data[i].data(), 1, p);
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      m.columns[i].append(data[i].data(), 1, p);
+    }
     // Field data reach the file before /frames counts the frame (see header).
     m.flush();
     m.time.append(&time, 1, p);
@@ -290,13 +297,17 @@ void GridWriter::write(double time, std::uint64_t step,
 
 void GridWriter::close() {
   Impl& m = *impl_;
-  if (m.closed) return;
+  if (m.closed) {
+    return;
+  }
   m.closed = true;
   const detail::QuietErrors quiet;
   const std::string& p = m.h5_path;
   m.time.close(p);
   m.step.close(p);
-  for (AppendableDataset& d : m.columns) d.close(p);
+  for (AppendableDataset& d : m.columns) {
+    d.close(p);
+  }
   // Closing writes the final metadata and clears the SWMR "open for write" marks.
   check_status(m.file.close(), "cannot close", p);
 }

@@ -6,7 +6,6 @@
 #include <array>
 #include <cerrno>
 #include <charconv>
-#include <cstdio>
 #include <filesystem>
 #include <system_error>
 
@@ -22,7 +21,9 @@ constexpr hsize_t kPageBytes = 4096;
 // Collects the descriptions of an HDF5 error stack, innermost (the root cause) first.
 herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* client) {
   auto* messages = static_cast<std::vector<std::string>*>(client);
-  if (err->desc != nullptr && messages->size() < 4) messages->emplace_back(err->desc);
+  if (err->desc != nullptr && messages->size() < 4) {
+    messages->emplace_back(err->desc);
+  }
   return 0;
 }
 
@@ -32,8 +33,16 @@ std::string take_error_stack() {
   H5Eclear2(H5E_DEFAULT);
   std::string text;
   for (const std::string& m : messages) {
-    if (!text.empty()) text += "; ";
+    if (!text.empty()) {
+      text += "; ";
+    }
     text += m;
+  }
+  // Some HDF5 messages embed ctime() output with its newline; keep the message one line.
+  for (char& c : text) {
+    if (c == '\n') {
+      c = ' ';
+    }
   }
   return text;
 }
@@ -67,12 +76,16 @@ void fail(const std::string& what, const std::string& path) {
 }
 
 hid_t check_id(hid_t id, const std::string& what, const std::string& path) {
-  if (id < 0) fail(what, path);
+  if (id < 0) {
+    fail(what, path);
+  }
   return id;
 }
 
 void check_status(herr_t status, const std::string& what, const std::string& path) {
-  if (status < 0) fail(what, path);
+  if (status < 0) {
+    fail(what, path);
+  }
 }
 
 Handle create_file(const std::string& path) {
@@ -100,8 +113,7 @@ Handle create_file(const std::string& path) {
 
 Handle create_group(hid_t loc, const char* name, const std::string& path) {
   return Handle(check_id(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                         std::string("cannot create group ") + name + " in",
-                         path),
+                         std::string("cannot create group ") + name + " in", path),
                 H5Gclose);
 }
 
@@ -125,9 +137,9 @@ void write_array_attribute(hid_t obj, const char* name, hid_t file_type, hid_t m
                            const void* values, hsize_t count, const std::string& path) {
   const std::string what = std::string("cannot write attribute \"") + name + "\" in";
   Handle space(check_id(H5Screate_simple(1, &count, nullptr), what, path), H5Sclose);
-  Handle attr(check_id(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                       what, path),
-              H5Aclose);
+  Handle attr(
+      check_id(H5Acreate2(obj, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), what, path),
+      H5Aclose);
   check_status(H5Awrite(attr.get(), mem_type, values), what, path);
   check_status(attr.close(), what, path);
 }
@@ -163,7 +175,9 @@ AppendableDataset::AppendableDataset(hid_t loc, const std::string& name, hid_t f
 }
 
 void AppendableDataset::append(const void* data, hsize_t rows, const std::string& path) {
-  if (rows == 0) return;
+  if (rows == 0) {
+    return;
+  }
   const std::string what = "cannot append to " + name_ + " in";
   std::vector<hsize_t> dims{rows_ + rows};
   std::vector<hsize_t> start{rows_};
@@ -177,25 +191,30 @@ void AppendableDataset::append(const void* data, hsize_t rows, const std::string
   check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr,
                                    count.data(), nullptr),
                what, path);
-  Handle mem_space(check_id(H5Screate_simple(rank, count.data(), nullptr), what, path),
-                   H5Sclose);
-  check_status(H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(),
-                        H5P_DEFAULT, data),
-               what, path);
+  Handle mem_space(check_id(H5Screate_simple(rank, count.data(), nullptr), what, path), H5Sclose);
+  check_status(
+      H5Dwrite(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, data),
+      what, path);
   rows_ += rows;
 }
 
 void AppendableDataset::close(const std::string& path) {
-  if (!dataset_.valid()) return;
+  if (!dataset_.valid()) {
+    return;
+  }
   check_status(dataset_.close(), "cannot close dataset " + name_ + " in", path);
 }
 
 bool is_valid_name(std::string_view name) {
-  if (name.empty() || name.front() == '.') return false;
+  if (name.empty() || name.front() == '.') {
+    return false;
+  }
   for (const char c : name) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                     c == '_' || c == '-' || c == '.' || c == '+';
-    if (!ok) return false;
+    if (!ok) {
+      return false;
+    }
   }
   return true;
 }
@@ -209,19 +228,25 @@ std::string format_double(double value) {
 void write_file_atomically(const std::string& path, std::string_view text) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail_errno("cannot create", tmp, errno);
+  if (fd < 0) {
+    fail_errno("cannot create", tmp, errno);
+  }
   std::size_t done = 0;
   while (done < text.size()) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR) {
+        continue;
+      }
       abandon(fd, tmp, "cannot write");
     }
     done += static_cast<std::size_t>(n);
   }
   // Without the fsync a crash of the machine after the rename could leave an empty file
   // under the final name on some file systems.
-  if (::fsync(fd) != 0) abandon(fd, tmp, "cannot fsync");
+  if (::fsync(fd) != 0) {
+    abandon(fd, tmp, "cannot fsync");
+  }
   if (::close(fd) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());

@@ -44,13 +44,17 @@ class Handle {
   [[nodiscard]] bool valid() const { return id_ >= 0; }
   /// Releases the identifier, ignoring failure (for destructors and error paths).
   void reset() noexcept {
-    if (id_ >= 0 && closer_ != nullptr) closer_(id_);
+    if (id_ >= 0 && closer_ != nullptr) {
+      closer_(id_);
+    }
     id_ = H5I_INVALID_HID;
   }
   /// Releases the identifier and returns the close status, so callers can report it.
   herr_t close() noexcept {
     herr_t status = 0;
-    if (id_ >= 0 && closer_ != nullptr) status = closer_(id_);
+    if (id_ >= 0 && closer_ != nullptr) {
+      status = closer_(id_);
+    }
     id_ = H5I_INVALID_HID;
     return status;
   }
@@ -88,7 +92,7 @@ Handle create_group(hid_t loc, const char* name, const std::string& path);
 /// Writes a scalar fixed-length string attribute on `obj`.
 void write_string_attribute(hid_t obj, const char* name, const std::string& value,
                             const std::string& path);
-/// Writes a 1-D attribute of `values.size()` elements of memory type `mem_type` and file
+/// Writes a 1-D attribute of `count` elements of memory type `mem_type` and file
 /// type `file_type` on `obj`.
 void write_array_attribute(hid_t obj, const char* name, hid_t file_type, hid_t mem_type,
                            const void* values, hsize_t count, const std::string& path);
@@ -126,6 +130,13 @@ class AppendableDataset {
 /// digits and "_-.+", not starting with ".". Keeps HDF5 paths and the XDMF
 /// "file.h5:/group/name" references unambiguous without any escaping.
 bool is_valid_name(std::string_view name);
+
+/// Appends every piece to `out` without building temporaries (the XDMF text is rebuilt
+/// each frame and grows with the number of frames).
+template <class... Pieces>
+void append(std::string& out, const Pieces&... pieces) {
+  ((out += pieces), ...);
+}
 
 /// Shortest decimal text that reads back as exactly `value`.
 std::string format_double(double value);

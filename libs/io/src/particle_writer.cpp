@@ -24,10 +24,9 @@ constexpr hsize_t kRowsPerChunk = 65536;
 constexpr std::size_t kCachedChunks = 4;
 // /frames grows one entry per frame; 1024 entries (8 KiB) per chunk.
 constexpr hsize_t kFramesPerChunk = 1024;
-constexpr std::size_t kFrameCacheBytes = 64 * 1024;
+constexpr std::size_t kFrameCacheBytes = std::size_t{64} * 1024;
 
-constexpr std::array<std::string_view, 4> kReservedNames{"id", "position", "velocity",
-                                                         "diameter"};
+constexpr std::array<std::string_view, 4> kReservedNames{"id", "position", "velocity", "diameter"};
 
 void validate_names(const std::string& stem, const std::vector<ExtraField>& extras) {
   if (!detail::is_valid_name(stem)) {
@@ -56,8 +55,8 @@ void check_size(std::size_t got, std::size_t expected, const std::string& member
                 const std::string& expectation) {
   if (got != expected) {
     throw std::invalid_argument("ParticleWriter::write: ParticleFrame::" + member + " has " +
-                                std::to_string(got) + " values, expected " + expectation +
-                                " = " + std::to_string(expected));
+                                std::to_string(got) + " values, expected " + expectation + " = " +
+                                std::to_string(expected));
   }
 }
 
@@ -89,55 +88,47 @@ struct ParticleWriter::Impl {
   bool closed = false;
   bool failed = false;
 
-  void flush() {
-    check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path);
-  }
-  void append_slab(std::string& out, const std::string& indent, const char* dataset,
-                   bool vector, const char* number_type, const std::string& offset_text,
+  void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
+  void append_slab(std::string& out, const std::string& indent, const char* dataset, bool vector,
+                   const char* number_type, const std::string& offset_text,
                    const std::string& count_text, const std::string& rows_text) const;
-  void append_attribute(std::string& out, const char* dataset, const char* kind,
-                        bool vector, const char* number_type, const std::string& offset_text,
+  void append_attribute(std::string& out, const char* dataset, const char* kind, bool vector,
+                        const char* number_type, const std::string& offset_text,
                         const std::string& count_text, const std::string& rows_text) const;
   [[nodiscard]] std::string xmf_text() const;
 };
 
 void ParticleWriter::Impl::append_slab(std::string& out, const std::string& indent,
-                                       const char* dataset, bool vector,
-                                       const char* number_type, const std::string& offset_text,
+                                       const char* dataset, bool vector, const char* number_type,
+                                       const std::string& offset_text,
                                        const std::string& count_text,
                                        const std::string& rows_text) const {
   // HyperSlab: the first child holds start / stride / count per dimension, the second is
   // the whole dataset. Dimensions of the whole dataset are its extent when the .xmf is
   // written; a reader selects only the slab.
-  const std::string suffix = vector ? " 3" : "";
-  out += indent + "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + count_text + suffix +
-         "\" Type=\"HyperSlab\">\n";
+  const char* suffix = vector ? " 3" : "";
+  detail::append(out, indent, "<DataItem ItemType=\"HyperSlab\" Dimensions=\"", count_text, suffix,
+                 "\" Type=\"HyperSlab\">\n");
   if (vector) {
-    out += indent + "  <DataItem Dimensions=\"3 2\" Format=\"XML\">" + offset_text + " 0 1 1 " +
-           count_text + " 3</DataItem>\n";
+    detail::append(out, indent, "  <DataItem Dimensions=\"3 2\" Format=\"XML\">", offset_text,
+                   " 0 1 1 ", count_text, " 3</DataItem>\n");
   } else {
-    out += indent + "  <DataItem Dimensions=\"3 1\" Format=\"XML\">" + offset_text + " 1 " +
-           count_text + "</DataItem>\n";
+    detail::append(out, indent, "  <DataItem Dimensions=\"3 1\" Format=\"XML\">", offset_text,
+                   " 1 ", count_text, "</DataItem>\n");
   }
-  out += indent + "  <DataItem Dimensions=\"" + rows_text + suffix + "\" NumberType=\"" +
-         number_type + "\" Precision=\"8\" Format=\"HDF\">" + h5_name + ":/particles/" +
-         dataset + "</DataItem>\n";
-  out += indent + "</DataItem>\n";
+  detail::append(out, indent, "  <DataItem Dimensions=\"", rows_text, suffix, "\" NumberType=\"",
+                 number_type, "\" Precision=\"8\" Format=\"HDF\">", h5_name, ":/particles/",
+                 dataset, "</DataItem>\n", indent, "</DataItem>\n");
 }
 
-void ParticleWriter::Impl::append_attribute(std::string& out, const char* dataset,
-                                            const char* kind, bool vector,
-                                            const char* number_type,
+void ParticleWriter::Impl::append_attribute(std::string& out, const char* dataset, const char* kind,
+                                            bool vector, const char* number_type,
                                             const std::string& offset_text,
                                             const std::string& count_text,
                                             const std::string& rows_text) const {
-  out += "        <Attribute Name=\"";
-  out += dataset;
-  out += "\" AttributeType=\"";
-  out += kind;
-  out += "\" Center=\"Node\">\n";
-  append_slab(out, "          ", dataset, vector, number_type, offset_text, count_text,
-              rows_text);
+  detail::append(out, "        <Attribute Name=\"", dataset, "\" AttributeType=\"", kind,
+                 "\" Center=\"Node\">\n");
+  append_slab(out, "          ", dataset, vector, number_type, offset_text, count_text, rows_text);
   out += "        </Attribute>\n";
 }
 
@@ -154,19 +145,16 @@ std::string ParticleWriter::Impl::xmf_text() const {
     const FrameRecord& r = records[i];
     const std::string offset_text = std::to_string(r.offset);
     const std::string count_text = std::to_string(r.count);
-    out += "      <Grid Name=\"frame_" + std::to_string(i) + "\" GridType=\"Uniform\">\n";
-    out += "        <Time Value=\"" + detail::format_double(r.time) + "\"/>\n";
-    out += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + count_text +
-           "\" NodesPerElement=\"1\"/>\n";
-    out += "        <Geometry GeometryType=\"XYZ\">\n";
-    append_slab(out, "          ", "position", true, "Float", offset_text, count_text,
-                rows_text);
+    detail::append(out, "      <Grid Name=\"frame_", std::to_string(i),
+                   "\" GridType=\"Uniform\">\n", "        <Time Value=\"",
+                   detail::format_double(r.time), "\"/>\n",
+                   "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"", count_text,
+                   "\" NodesPerElement=\"1\"/>\n", "        <Geometry GeometryType=\"XYZ\">\n");
+    append_slab(out, "          ", "position", true, "Float", offset_text, count_text, rows_text);
     out += "        </Geometry>\n";
     append_attribute(out, "id", "Scalar", false, "UInt", offset_text, count_text, rows_text);
-    append_attribute(out, "velocity", "Vector", true, "Float", offset_text, count_text,
-                     rows_text);
-    append_attribute(out, "diameter", "Scalar", false, "Float", offset_text, count_text,
-                     rows_text);
+    append_attribute(out, "velocity", "Vector", true, "Float", offset_text, count_text, rows_text);
+    append_attribute(out, "diameter", "Scalar", false, "Float", offset_text, count_text, rows_text);
     for (const ExtraField& e : extras) {
       append_attribute(out, e.name.c_str(), "Scalar", false, "Float", offset_text, count_text,
                        rows_text);
@@ -195,8 +183,8 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   const hid_t f = m.file.get();
   const std::string& p = m.h5_path;
   check_status(detail::create_group(f, "frames", p).close(), "cannot create group frames in", p);
-  check_status(detail::create_group(f, "particles", p).close(),
-               "cannot create group particles in", p);
+  check_status(detail::create_group(f, "particles", p).close(), "cannot create group particles in",
+               p);
 
   const hid_t f64 = H5T_IEEE_F64LE;
   const hid_t u64 = H5T_STD_U64LE;
@@ -208,14 +196,14 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
   const std::size_t vector_cache = 3 * scalar_cache;
 
-  m.time = AppendableDataset(f, "/frames/time", f64, mf64, {}, frame_chunk, kFrameCacheBytes,
-                             "s", "simulation time of each frame", p);
+  m.time = AppendableDataset(f, "/frames/time", f64, mf64, {}, frame_chunk, kFrameCacheBytes, "s",
+                             "simulation time of each frame", p);
   m.step = AppendableDataset(f, "/frames/step", u64, mu64, {}, frame_chunk, kFrameCacheBytes, "",
                              "coupling step of each frame", p);
   m.offset = AppendableDataset(f, "/frames/offset", u64, mu64, {}, frame_chunk, kFrameCacheBytes,
                                "", "first row of each frame in /particles/*", p);
-  m.count = AppendableDataset(f, "/frames/count", u64, mu64, {}, frame_chunk, kFrameCacheBytes,
-                              "", "rows (particles) of each frame in /particles/*", p);
+  m.count = AppendableDataset(f, "/frames/count", u64, mu64, {}, frame_chunk, kFrameCacheBytes, "",
+                              "rows (particles) of each frame in /particles/*", p);
   m.id = AppendableDataset(f, "/particles/id", u64, mu64, {}, scalar_chunk, scalar_cache, "",
                            "particle id, stable across frames", p);
   m.position = AppendableDataset(f, "/particles/position", f64, mf64, {3}, vector_chunk,
@@ -244,7 +232,9 @@ ParticleWriter::~ParticleWriter() {
 
 void ParticleWriter::write(const ParticleFrame& frame) {
   Impl& m = *impl_;
-  if (m.closed) throw std::logic_error("ParticleWriter::write after close of '" + m.h5_path + "'");
+  if (m.closed) {
+    throw std::logic_error("ParticleWriter::write after close of '" + m.h5_path + "'");
+  }
   if (m.failed) {
     throw IoError("ParticleWriter::write: an earlier write to '" + m.h5_path +
                   "' failed; the writer accepts no more frames");
@@ -289,15 +279,19 @@ void ParticleWriter::write(const ParticleFrame& frame) {
 
 void ParticleWriter::close() {
   Impl& m = *impl_;
-  if (m.closed) return;
+  if (m.closed) {
+    return;
+  }
   m.closed = true;
   const detail::QuietErrors quiet;
   const std::string& p = m.h5_path;
-  for (AppendableDataset* d : {&m.time, &m.step, &m.offset, &m.count, &m.id, &m.position,
-                               &m.velocity, &m.diameter}) {
+  for (AppendableDataset* d :
+       {&m.time, &m.step, &m.offset, &m.count, &m.id, &m.position, &m.velocity, &m.diameter}) {
     d->close(p);
   }
-  for (AppendableDataset& d : m.extra_columns) d.close(p);
+  for (AppendableDataset& d : m.extra_columns) {
+    d.close(p);
+  }
   // Closing writes the final metadata and clears the SWMR "open for write" marks.
   check_status(m.file.close(), "cannot close", p);
 }

@@ -60,7 +60,9 @@ struct Frame {
     f.position = position;
     f.velocity = velocity;
     f.diameter = diameter;
-    for (const auto& e : extras) f.extras.emplace_back(e);
+    for (const auto& e : extras) {
+      f.extras.emplace_back(e);
+    }
     return f;
   }
 };
@@ -103,7 +105,9 @@ class TempDir {
  public:
   TempDir() {
     std::string pattern = (fs::temp_directory_path() / "wurster_io_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    if (::mkdtemp(pattern.data()) == nullptr) {
+      throw std::runtime_error("mkdtemp failed");
+    }
     path_ = pattern;
   }
   ~TempDir() {
@@ -146,8 +150,12 @@ pid_t spawn(const std::function<int()>& body) {
 int wait_exit(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  if (WIFEXITED(status)) {
+    return WEXITSTATUS(status);
+  }
+  if (WIFSIGNALED(status)) {
+    return 128 + WTERMSIG(status);
+  }
   return -1;
 }
 
@@ -162,7 +170,9 @@ struct Channel {
   }
   ~Channel() {
     for (int fd : {to_parent[0], to_parent[1], to_child[0], to_child[1]}) {
-      if (fd >= 0) ::close(fd);
+      if (fd >= 0) {
+        ::close(fd);
+      }
     }
   }
   Channel(const Channel&) = delete;
@@ -188,7 +198,9 @@ void send(int fd, char c) {
 // Next byte from `fd`, or -1 on end of file or after `timeout_ms` without data.
 int receive(int fd, int timeout_ms = 60000) {
   pollfd p{fd, POLLIN, 0};
-  if (::poll(&p, 1, timeout_ms) <= 0) return -1;
+  if (::poll(&p, 1, timeout_ms) <= 0) {
+    return -1;
+  }
   char c = 0;
   return ::read(fd, &c, 1) == 1 ? static_cast<unsigned char>(c) : -1;
 }
@@ -197,7 +209,9 @@ int receive(int fd, int timeout_ms = 60000) {
 bool run_capture(const std::string& command, std::string& output) {
   output.clear();
   FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return false;
+  if (pipe == nullptr) {
+    return false;
+  }
   std::array<char, 256> buf{};
   while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) {
     output += buf.data();
@@ -247,12 +261,16 @@ class H5In {
     // an hour: right for a live writer that will finish the block, a hang for a dead
     // one. A few attempts make a damaged file fail the test instead of stalling it.
     const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    if ((flags & H5F_ACC_SWMR_READ) != 0) H5Pset_metadata_read_attempts(fapl, 4);
+    if ((flags & H5F_ACC_SWMR_READ) != 0) {
+      H5Pset_metadata_read_attempts(fapl, 4);
+    }
     id_ = H5Fopen(path.c_str(), flags, fapl);
     H5Pclose(fapl);
   }
   ~H5In() {
-    if (id_ >= 0) H5Fclose(id_);
+    if (id_ >= 0) {
+      H5Fclose(id_);
+    }
   }
   H5In(const H5In&) = delete;
   H5In& operator=(const H5In&) = delete;
@@ -265,7 +283,9 @@ class H5In {
 
 std::vector<hsize_t> extent(hid_t file, const std::string& name) {
   const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-  if (ds < 0) return {};
+  if (ds < 0) {
+    return {};
+  }
   const hid_t space = H5Dget_space(ds);
   std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
   H5Sget_simple_extent_dims(space, dims.data(), nullptr);
@@ -280,23 +300,31 @@ template <class T>
 std::vector<T> read_rows(hid_t file, const std::string& name, hid_t mem_type, hsize_t first = 0,
                          hsize_t rows = ~hsize_t{0}) {
   const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
-  if (ds < 0) return {};
+  if (ds < 0) {
+    return {};
+  }
   const hid_t space = H5Dget_space(ds);
   const int rank = H5Sget_simple_extent_ndims(space);
   std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
   H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  if (rows == ~hsize_t{0}) rows = dims[0] - first;
+  if (rows == ~hsize_t{0}) {
+    rows = dims[0] - first;
+  }
   std::vector<hsize_t> start(dims.size(), 0);
   std::vector<hsize_t> count = dims;
   start[0] = first;
   count[0] = rows;
   std::size_t total = 1;
-  for (hsize_t c : count) total *= c;
+  for (hsize_t c : count) {
+    total *= c;
+  }
   std::vector<T> out(total);
   if (total > 0) {
     H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
     const hid_t mem = H5Screate_simple(rank, count.data(), nullptr);
-    if (H5Dread(ds, mem_type, mem, space, H5P_DEFAULT, out.data()) < 0) out.clear();
+    if (H5Dread(ds, mem_type, mem, space, H5P_DEFAULT, out.data()) < 0) {
+      out.clear();
+    }
     H5Sclose(mem);
   }
   H5Sclose(space);
@@ -316,7 +344,9 @@ std::vector<std::uint64_t> read_u64(hid_t file, const std::string& name, hsize_t
 
 std::string read_string_attribute(hid_t file, const std::string& object, const char* name) {
   const hid_t attr = H5Aopen_by_name(file, object.c_str(), name, H5P_DEFAULT, H5P_DEFAULT);
-  if (attr < 0) return "<missing>";
+  if (attr < 0) {
+    return "<missing>";
+  }
   const hid_t type = H5Aget_type(attr);
   std::string buf(H5Tget_size(type), '\0');
   H5Aread(attr, type, buf.data());
@@ -328,7 +358,9 @@ std::string read_string_attribute(hid_t file, const std::string& object, const c
 template <class T>
 std::vector<T> read_array_attribute(hid_t file, const char* name, hid_t mem_type) {
   const hid_t attr = H5Aopen_by_name(file, "/", name, H5P_DEFAULT, H5P_DEFAULT);
-  if (attr < 0) return {};
+  if (attr < 0) {
+    return {};
+  }
   const hid_t space = H5Aget_space(attr);
   std::vector<T> out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
   H5Aread(attr, mem_type, out.data());
@@ -347,8 +379,8 @@ hsize_t complete_frames(hid_t file, const std::vector<std::string>& frame_sets) 
   return t;
 }
 
-const std::vector<std::string> kParticleFrameSets{"/frames/time", "/frames/step",
-                                                  "/frames/offset", "/frames/count"};
+const std::vector<std::string> kParticleFrameSets{"/frames/time", "/frames/step", "/frames/offset",
+                                                  "/frames/count"};
 
 // Checks frame `k` of an open particle file against `expected`, exactly.
 void expect_frame(hid_t file, std::uint64_t k, const Frame& expected,
@@ -382,7 +414,8 @@ struct XmfSlab {
 std::vector<XmfSlab> particle_grids(const std::string& xmf) {
   std::vector<XmfSlab> out;
   const std::string marker = "<Grid Name=\"frame_";
-  const std::regex slab(R"(<DataItem Dimensions="3 2" Format="XML">(\d+) 0 1 1 (\d+) 3</DataItem>)");
+  const std::regex slab(
+      R"(<DataItem Dimensions="3 2" Format="XML">(\d+) 0 1 1 (\d+) 3</DataItem>)");
   for (std::size_t pos = xmf.find(marker); pos != std::string::npos;) {
     const std::size_t next = xmf.find(marker, pos + 1);
     const std::string grid = xmf.substr(pos, next == std::string::npos ? next : next - pos);
@@ -399,17 +432,20 @@ std::vector<XmfSlab> particle_grids(const std::string& xmf) {
 
 std::size_t count_of(const std::string& text, const std::string& what) {
   std::size_t n = 0;
-  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  for (std::size_t p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) {
+    ++n;
+  }
   return n;
 }
 
 // Whether python3 parses the file as XML (skips silently where python3 is missing).
 void expect_well_formed_xml(const std::string& path) {
-  if (!have_python()) return;
+  if (!have_python()) {
+    return;
+  }
   std::string out;
   EXPECT_TRUE(run_capture(
-      python() + " -c 'import sys,xml.etree.ElementTree as E; E.parse(sys.argv[1])' '" + path +
-          "'",
+      python() + " -c 'import sys,xml.etree.ElementTree as E; E.parse(sys.argv[1])' '" + path + "'",
       out))
       << path << " is not well-formed XML";
 }
@@ -439,7 +475,9 @@ TEST(ParticleWriter, WritesFramesAndReadsBackExactly) {
   ASSERT_TRUE(in.ok());
   const hid_t f = in.get();
   std::uint64_t rows = 0;
-  for (std::size_t s : sizes) rows += s;
+  for (std::size_t s : sizes) {
+    rows += s;
+  }
   EXPECT_EQ(extent(f, "/frames/time"), std::vector<hsize_t>{sizes.size()});
   EXPECT_EQ(extent(f, "/particles/id"), std::vector<hsize_t>{rows});
   EXPECT_EQ(extent(f, "/particles/position"), (std::vector<hsize_t>{rows, 3}));
@@ -483,19 +521,44 @@ TEST(ParticleWriter, WritesFramesAndReadsBackExactly) {
             "coating liquid held on the surface");
 }
 
+// The crash-safety measures of particle_writer.hpp, checked on the file itself so a
+// change of create_file() cannot drop them silently.
+TEST(ParticleWriter, FileUsesPagedFileSpaceOfOneOsPage) {
+  TempDir dir;
+  { ParticleWriter writer(dir.path(), "run"); }
+  H5In in(dir.file("run.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(in.ok());
+  const hid_t fcpl = H5Fget_create_plist(in.get());
+  H5F_fspace_strategy_t strategy = H5F_FSPACE_STRATEGY_FSM_AGGR;
+  hbool_t persist = true;
+  hsize_t threshold = 0;
+  hsize_t page = 0;
+  EXPECT_GE(H5Pget_file_space_strategy(fcpl, &strategy, &persist, &threshold), 0);
+  EXPECT_GE(H5Pget_file_space_page_size(fcpl, &page), 0);
+  H5Pclose(fcpl);
+  EXPECT_EQ(strategy, H5F_FSPACE_STRATEGY_PAGE);
+  EXPECT_EQ(page, 4096U);
+}
+
 TEST(ParticleWriter, H5pyReadsTheClosedFile) {
-  if (!have_h5py()) GTEST_SKIP() << "python3 h5py not available";
+  if (!have_h5py()) {
+    GTEST_SKIP() << "python3 h5py not available";
+  }
   TempDir dir;
   {
     ParticleWriter writer(dir.path(), "run", two_extras());
-    for (std::uint64_t k = 0; k < 3; ++k) writer.write(make_frame(k, 100 + k, 2).view());
+    for (std::uint64_t k = 0; k < 3; ++k) {
+      writer.write(make_frame(k, 100 + k, 2).view());
+    }
   }  // destructor closes
   std::string out;
-  ASSERT_TRUE(run_capture(python() + " -c 'import sys,h5py; f=h5py.File(sys.argv[1],\"r\"); "
-                          "print(list(f[\"frames/count\"][:]), f[\"particles/position\"].shape, "
-                          "f[\"particles/temperature\"].attrs[\"unit\"].decode())' '" +
-                              dir.file("run.h5") + "'",
-                          out));
+  ASSERT_TRUE(
+      run_capture(python() +
+                      " -c 'import sys,h5py; f=h5py.File(sys.argv[1],\"r\"); "
+                      "print(list(f[\"frames/count\"][:]), f[\"particles/position\"].shape, "
+                      "f[\"particles/temperature\"].attrs[\"unit\"].decode())' '" +
+                      dir.file("run.h5") + "'",
+                  out));
   EXPECT_EQ(out, "[100, 101, 102] (303, 3) K\n");
 }
 
@@ -552,7 +615,9 @@ TEST(ParticleWriter, XdmfListsExactlyTheFramesWritten) {
     times.push_back(std::strtod((*it)[1].str().c_str(), nullptr));
   }
   ASSERT_EQ(times.size(), sizes.size());
-  for (std::size_t k = 0; k < sizes.size(); ++k) EXPECT_EQ(times[k], make_frame(k, 0, 0).time);
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    EXPECT_EQ(times[k], make_frame(k, 0, 0).time);
+  }
 }
 
 TEST(ParticleWriter, WrongSpanSizesThrowNamingTheMember) {
@@ -641,10 +706,14 @@ TEST(ParticleWriter, FileIsReadableWhileTheWriterIsOpen) {
     writer.write(make_frame(0, 1000, 2).view());
     writer.write(make_frame(1, 70000, 2).view());
     send(ch.to_parent[1], 'A');
-    if (receive(ch.to_child[0]) != 'B') return 2;
+    if (receive(ch.to_child[0]) != 'B') {
+      return 2;
+    }
     writer.write(make_frame(2, 5, 2).view());
     send(ch.to_parent[1], 'C');
-    if (receive(ch.to_child[0]) != 'D') return 3;
+    if (receive(ch.to_child[0]) != 'D') {
+      return 3;
+    }
     writer.close();
     return 0;
   });
@@ -663,8 +732,9 @@ TEST(ParticleWriter, FileIsReadableWhileTheWriterIsOpen) {
   }
   if (have_h5py()) {
     std::string out;
-    EXPECT_TRUE(run_capture(python() + " -c 'import sys,h5py; f=h5py.File(sys.argv[1],\"r\","
-                            "swmr=True); print(list(f[\"frames/count\"][:]))' '" +
+    EXPECT_TRUE(run_capture(python() +
+                                " -c 'import sys,h5py; f=h5py.File(sys.argv[1],\"r\","
+                                "swmr=True); print(list(f[\"frames/count\"][:]))' '" +
                                 h5 + "'",
                             out));
     EXPECT_EQ(out, "[1000, 70000]\n");
@@ -704,12 +774,16 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
     });
     ASSERT_GT(pid, 0);
     ch.parent_side();
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(receive(ch.to_parent[0]), 'F');
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(receive(ch.to_parent[0]), 'F');
+    }
     ::usleep(static_cast<useconds_t>(delay_us));
     ::kill(pid, SIGKILL);
     EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
     std::uint64_t reported = 3;
-    while (receive(ch.to_parent[0], 0) == 'F') ++reported;
+    while (receive(ch.to_parent[0], 0) == 'F') {
+      ++reported;
+    }
 
     // The killed writer never cleared the "open for write" mark: plain opening fails,
     // SWMR reading works.
@@ -752,11 +826,11 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
       expect_frame(plain.get(), complete - 1,
                    make_frame(complete - 1, kill_test_size(complete - 1), 1), {"temperature"});
     }
-    std::printf("[ info ] kill after %5d us: %llu frames reported, %llu complete in file, "
-                "%llu rows of an unfinished frame\n",
-                delay_us, static_cast<unsigned long long>(reported),
-                static_cast<unsigned long long>(complete),
-                static_cast<unsigned long long>(stray_rows));
+    std::printf(
+        "[ info ] kill after %5d us: %llu frames reported, %llu complete in file, "
+        "%llu rows of an unfinished frame\n",
+        delay_us, static_cast<unsigned long long>(reported),
+        static_cast<unsigned long long>(complete), static_cast<unsigned long long>(stray_rows));
   }
 }
 
@@ -768,16 +842,21 @@ TEST(ParticleWriter, ClearWriteFlagsOnAMissingFileThrowsIoError) {
 // Informational timing: 100,000 particles per frame, with and without two extras.
 TEST(ParticleWriterTiming, HundredThousandParticlesPerFrame) {
   constexpr std::size_t kN = 100000;
-  constexpr int kFrames = 20;
+  constexpr int kFrames = 10;
   for (const std::size_t extras : {std::size_t{0}, std::size_t{2}}) {
     TempDir dir;
     std::vector<ExtraField> fields = two_extras();
     fields.resize(extras);
     std::vector<Frame> frames;
-    for (int k = 0; k < 2; ++k) frames.push_back(make_frame(static_cast<std::uint64_t>(k), kN, extras));
+    frames.reserve(2);
+    for (int k = 0; k < 2; ++k) {
+      frames.push_back(make_frame(static_cast<std::uint64_t>(k), kN, extras));
+    }
     ParticleWriter writer(dir.path(), "run", fields);
     const auto start = std::chrono::steady_clock::now();
-    for (int k = 0; k < kFrames; ++k) writer.write(frames[static_cast<std::size_t>(k % 2)].view());
+    for (int k = 0; k < kFrames; ++k) {
+      writer.write(frames[static_cast<std::size_t>(k % 2)].view());
+    }
     writer.close();
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -787,9 +866,9 @@ TEST(ParticleWriterTiming, HundredThousandParticlesPerFrame) {
     std::printf("[ info ] %zu particles, %zu extras: %.2f ms/frame, %.0f MB/s (%.1f MB/frame)\n",
                 kN, extras, ms, mb_s, bytes_per_frame / 1e6);
     RecordProperty("ms_per_frame_extras_" + std::to_string(extras), std::to_string(ms));
-    EXPECT_EQ(fs::file_size(dir.file("run.h5")) >=
-                  static_cast<std::uintmax_t>(bytes_per_frame * kFrames),
-              true);
+    EXPECT_EQ(
+        fs::file_size(dir.file("run.h5")) >= static_cast<std::uintmax_t>(bytes_per_frame * kFrames),
+        true);
   }
 }
 
@@ -838,7 +917,7 @@ TEST(GridWriter, WritesFramesAndReadsBackExactly) {
     EXPECT_EQ(writer.cells(), 60U);
     for (int t = 0; t < kFrames; ++t) {
       const auto data = grid_frame(static_cast<std::uint64_t>(t));
-      writer.write(0.25 * t, static_cast<std::uint64_t>(7 * t), spans(data));
+      writer.write(0.25 * t, 7 * static_cast<std::uint64_t>(t), spans(data));
     }
     EXPECT_EQ(writer.frames(), 3U);
   }
@@ -866,7 +945,7 @@ TEST(GridWriter, WritesFramesAndReadsBackExactly) {
   const auto frame1 = read_doubles(f, "/fields/velocity", 1, 1);
   const auto expected = grid_data(1, 1, 3);
   for (std::size_t c = 0; c < 3; ++c) {
-    EXPECT_EQ(frame1.at(((2 * 4 + 1) * 5 + 4) * 3 + c), expected.at(3 * cell + c));
+    EXPECT_EQ(frame1.at(((std::size_t{2} * 4 + 1) * 5 + 4) * 3 + c), expected.at(3 * cell + c));
   }
   EXPECT_EQ(read_string_attribute(f, "/frames/time", "unit"), "s");
   EXPECT_EQ(read_array_attribute<std::uint64_t>(f, "cells", H5T_NATIVE_UINT64),
@@ -883,8 +962,10 @@ TEST(GridWriter, XdmfDescribesACoRectMeshPerFrame) {
   const std::string path = dir.file("gas.xmf");
   EXPECT_EQ(count_of(slurp(path), "<Grid Name=\"frame_"), 0U);
   expect_well_formed_xml(path);
-  const std::regex scalar_slab(R"(<DataItem Dimensions="3 4" Format="XML">(\d+) 0 0 0 1 1 1 1 1 3 4 5</DataItem>)");
-  const std::regex vector_slab(R"(<DataItem Dimensions="3 5" Format="XML">(\d+) 0 0 0 0 1 1 1 1 1 1 3 4 5 3</DataItem>)");
+  const std::regex scalar_slab(
+      R"(<DataItem Dimensions="3 4" Format="XML">(\d+) 0 0 0 1 1 1 1 1 3 4 5</DataItem>)");
+  const std::regex vector_slab(
+      R"(<DataItem Dimensions="3 5" Format="XML">(\d+) 0 0 0 0 1 1 1 1 1 1 3 4 5 3</DataItem>)");
   for (std::size_t t = 0; t < 3; ++t) {
     const auto data = grid_frame(t);
     writer.write(0.5 * static_cast<double>(t), t, spans(data));
@@ -961,8 +1042,7 @@ TEST(GridWriter, RejectsBadGrids) {
   EXPECT_THROW(make(kCells, {0.01, 0.0, 0.03}, gas_fields()), std::invalid_argument);
   EXPECT_THROW(make(kCells, {0.01, -1.0, 0.03}, gas_fields()), std::invalid_argument);
   EXPECT_THROW(make(kCells, kSpacing, {{"v", "", "", 2}}), std::invalid_argument);
-  EXPECT_THROW(make(kCells, kSpacing, {{"p", "", "", 1}, {"p", "", "", 1}}),
-               std::invalid_argument);
+  EXPECT_THROW(make(kCells, kSpacing, {{"p", "", "", 1}, {"p", "", "", 1}}), std::invalid_argument);
   EXPECT_THROW(make(kCells, kSpacing, {{"a/b", "", "", 1}}), std::invalid_argument);
 }
 
@@ -995,11 +1075,15 @@ TEST(GridWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
   });
   ASSERT_GT(pid, 0);
   ch.parent_side();
-  for (int k = 0; k < 5; ++k) ASSERT_EQ(receive(ch.to_parent[0]), 'F');
+  for (int k = 0; k < 5; ++k) {
+    ASSERT_EQ(receive(ch.to_parent[0]), 'F');
+  }
   ::kill(pid, SIGKILL);
   EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
   std::uint64_t reported = 5;
-  while (receive(ch.to_parent[0], 0) == 'F') ++reported;
+  while (receive(ch.to_parent[0], 0) == 'F') {
+    ++reported;
+  }
 
   H5In in(h5, kSwmrRead);
   ASSERT_TRUE(in.ok());

@@ -5,16 +5,19 @@
 // silent peer to the application as a 'lost' event. Keeping heartbeats off the
 // application thread is what lets a node spend seconds in a DEM step without being
 // declared dead, while a SIGSTOPped or crashed process still is.
+#include <malloc.h>
 #include <pthread.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstring>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <thread>
 #include <zmq.hpp>
 
+#include "frames.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/transport/channel.hpp"
 
@@ -124,13 +127,10 @@ struct PeerInfo {
   bool reported = false;
 };
 
-// Application-side parse of a message frame: version check, then validation.
-v1::Envelope parse_envelope(const zmq::message_t& payload) {
-  v1::Envelope env;
-  if (!env.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
-    throw messages::ProtocolError("envelope", "not a valid wurster.v1.Envelope (" +
-                                                  std::to_string(payload.size()) + " bytes)");
-  }
+// Application-side rebuild of a message from its frames: arrays back in place, version
+// check, then validation of every array against its count.
+v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t first) {
+  v1::Envelope env = detail::decode(frames, first);
   messages::validate(env);
   return env;
 }
@@ -176,8 +176,9 @@ class ZmqHub final : public HubChannel {
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kCtlSend));
     parts.push_back(frame_of(peer));
-    parts.emplace_back(env.ByteSizeLong());
-    env.SerializeToArray(parts.back().data(), static_cast<int>(parts.back().size()));
+    for (auto& f : detail::encode(std::move(env))) {
+      parts.push_back(std::move(f));
+    }
     send_parts(app_, parts);
   }
 
@@ -201,7 +202,7 @@ class ZmqHub final : public HubChannel {
       throw PeerLost(peer, info.sender_name(), info.step(), silent, os.str());
     }
     try {
-      return Incoming{peer, parse_envelope(parts.at(2))};
+      return Incoming{peer, parse_envelope(parts, 2)};
     } catch (const messages::ProtocolError&) {
       last_bad_peer_ = peer;
       throw;
@@ -232,8 +233,8 @@ class ZmqHub final : public HubChannel {
                                  {app.handle(), 0, ZMQ_POLLIN, 0}};
       zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
       if ((items[0].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(net);  // [id][kind][payload]
-        if (parts.size() == 3) {
+        auto parts = recv_parts(net);  // [id][kind][payload...]
+        if (parts.size() >= 3) {
           std::string id(static_cast<const char*>(parts[0].data()), parts[0].size());
           auto& info = peers[id];
           info.last_seen = Clock::now();
@@ -248,7 +249,9 @@ class ZmqHub final : public HubChannel {
             std::vector<zmq::message_t> out;
             out.push_back(frame_of(kCtlMessage));
             out.push_back(std::move(parts[0]));
-            out.push_back(std::move(parts[2]));
+            for (std::size_t k = 2; k < parts.size(); ++k) {
+              out.push_back(std::move(parts[k]));
+            }
             send_parts(app, out);
           }
         }
@@ -267,7 +270,9 @@ class ZmqHub final : public HubChannel {
           std::vector<zmq::message_t> out;
           out.push_back(std::move(parts[1]));
           out.push_back(frame_of(kKindMessage));
-          out.push_back(std::move(parts[2]));
+          for (std::size_t k = 2; k < parts.size(); ++k) {
+            out.push_back(std::move(parts[k]));
+          }
           try {
             send_parts(net, out);
           } catch (const zmq::error_t&) {
@@ -362,8 +367,9 @@ class ZmqNode final : public NodeChannel {
     stamp(env, options_);
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kCtlSend));
-    parts.emplace_back(env.ByteSizeLong());
-    env.SerializeToArray(parts.back().data(), static_cast<int>(parts.back().size()));
+    for (auto& f : detail::encode(std::move(env))) {
+      parts.push_back(std::move(f));
+    }
     send_parts(app_, parts);
   }
 
@@ -386,7 +392,7 @@ class ZmqNode final : public NodeChannel {
       }
       throw PeerLost("coupler", info.sender_name(), info.step(), info.time(), os.str());
     }
-    return parse_envelope(parts.at(1));
+    return parse_envelope(parts, 1);
   }
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
@@ -406,8 +412,8 @@ class ZmqNode final : public NodeChannel {
                                  {app.handle(), 0, ZMQ_POLLIN, 0}};
       zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
       if ((items[0].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(net);  // [kind][payload]
-        if (parts.size() == 2) {
+        auto parts = recv_parts(net);  // [kind][payload...]
+        if (parts.size() >= 2) {
           heard = true;
           coupler.last_seen = Clock::now();
           const char kind = *static_cast<const char*>(parts[0].data());
@@ -420,7 +426,9 @@ class ZmqNode final : public NodeChannel {
           } else {
             std::vector<zmq::message_t> out;
             out.push_back(frame_of(kCtlMessage));
-            out.push_back(std::move(parts[1]));
+            for (std::size_t k = 1; k < parts.size(); ++k) {
+              out.push_back(std::move(parts[k]));
+            }
             send_parts(app, out);
           }
         }
@@ -433,7 +441,9 @@ class ZmqNode final : public NodeChannel {
         }
         std::vector<zmq::message_t> out;
         out.push_back(frame_of(kKindMessage));
-        out.push_back(std::move(parts.at(1)));
+        for (std::size_t k = 1; k < parts.size(); ++k) {
+          out.push_back(std::move(parts[k]));
+        }
         send_parts(net, out);
       }
       const double limit = heard ? options_.heartbeat_timeout_s : options_.connect_timeout_s;
@@ -467,14 +477,28 @@ class ZmqNode final : public NodeChannel {
   std::atomic<std::uint64_t> last_step_{0};
 };
 
+// Messages of 1e5 particles are megabytes. glibc serves such blocks with mmap and returns
+// them on free, so every message paid for fresh zeroed pages: measured 38 ms of page faults
+// per 6.7 MB round trip against 0.8 ms with the blocks kept in the heap. Every process that
+// opens a channel therefore keeps large blocks in its heap for reuse.
+void keep_large_blocks_in_heap() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 512 << 20);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  });
+}
+
 }  // namespace
 
 std::unique_ptr<HubChannel> bind_hub(const std::string& endpoint, const ChannelOptions& options) {
+  keep_large_blocks_in_heap();
   return std::make_unique<ZmqHub>(endpoint, options);
 }
 
 std::unique_ptr<NodeChannel> connect_node(const std::string& endpoint,
                                           const ChannelOptions& options) {
+  keep_large_blocks_in_heap();
   return std::make_unique<ZmqNode>(endpoint, options);
 }
 

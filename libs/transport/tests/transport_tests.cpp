@@ -210,3 +210,43 @@ TEST(Transport, InprocBehavesLikeSockets) {
     EXPECT_EQ(e.last_step(), 9U);
   }
 }
+
+// Raw array frames: what the wire carries for large arrays.
+#include "frames.hpp"
+
+TEST(Frames, LargeArraysTravelAsRawFramesAndComeBackIntact) {
+  auto env = state(1000);
+  env.set_protocol_version(wurster::messages::kProtocolVersion);
+  env.set_sender_role(v1::ROLE_DEM);
+  const auto original = env;
+  auto frames = wt::detail::encode(env);
+  // header, manifest, then id, position, velocity, diameter, density
+  ASSERT_EQ(frames.size(), 7U);
+  EXPECT_LT(frames[0].size(), 100U);  // the header no longer carries the arrays
+  const auto back = wt::detail::decode(frames, 0);
+  EXPECT_EQ(back.SerializeAsString(), original.SerializeAsString());
+}
+
+TEST(Frames, SmallArraysStayInTheHeader) {
+  auto frames = wt::detail::encode(state(10));
+  EXPECT_EQ(frames.size(), 2U);
+}
+
+TEST(Frames, TruncatedRawFrameIsRefusedNamingField) {
+  auto frames = wt::detail::encode(state(1000));
+  // Frame 3 is the position array (3000 doubles); drop its last value.
+  frames[3] = zmq::message_t(frames[3].data(), frames[3].size() - sizeof(double));
+  try {
+    (void)wt::detail::decode(frames, 0);
+    FAIL() << "accepted a truncated raw frame";
+  } catch (const wurster::messages::ProtocolError& e) {
+    EXPECT_EQ(e.field(), "particle_state.position") << e.what();
+    EXPECT_NE(std::string(e.what()).find("declared 3000 values"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Frames, MissingRawFrameIsRefused) {
+  auto frames = wt::detail::encode(state(1000));
+  frames.pop_back();
+  EXPECT_THROW((void)wt::detail::decode(frames, 0), wurster::messages::ProtocolError);
+}

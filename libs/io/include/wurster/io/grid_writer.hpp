@@ -17,9 +17,10 @@
 // Center="Cell" attributes are hyperslabs of /fields/<name>. The .h5 path in it is just
 // the file name, so the run folder can be moved.
 //
-// Flushing, atomic .xmf rewrite, SWMR mode and what a killed writer leaves are as for
-// ParticleWriter (particle_writer.hpp): per frame the /fields are written and flushed
-// before /frames, and the complete frames are the first min(extent of /frames/*).
+// Flushing, atomic .xmf rewrite, SWMR mode, paged file space and what a killed writer
+// leaves are as for ParticleWriter (particle_writer.hpp): per frame the /fields are
+// written and flushed before /frames, and the complete frames are the first
+// min(extent of /frames/*).
 // Field names and stem follow the same rules as particle extras: letters, digits "_-.+",
 // not starting with ".", no repeats.
 
@@ -37,14 +38,14 @@ namespace wurster::io {
 
 /// Declares one field written on the grid.
 struct GridField {
-  std::string name;     ///< dataset name under /fields
-  std::string unit;     ///< SI unit
-  std::string doc;      ///< one-line description
-  int components = 1;   ///< 1 (scalar) or 3 (vector, xyz interleaved per cell)
+  std::string name;    ///< dataset name under /fields
+  std::string unit;    ///< SI unit
+  std::string doc;     ///< one-line description
+  int components = 1;  ///< 1 (scalar) or 3 (vector, xyz interleaved per cell)
 };
 
 /// Appends frames of cell-centred fields to <dir>/<stem>.h5 and keeps <dir>/<stem>.xmf in
-/// step with it.
+/// step with it. Not thread-safe: use one writer from one thread at a time.
 class GridWriter {
  public:
   /// Creates (truncates) the files for a grid of cells[0] x cells[1] x cells[2] cells whose

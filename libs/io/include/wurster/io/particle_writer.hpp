@@ -19,21 +19,35 @@
 // them readable. The XDMF is a temporal collection of Polyvertex grids referencing
 // hyperslabs of the .h5 datasets.
 //
-// Crash safety. HDF5 1.10 promises a consistent file after a crash only in SWMR mode, so
-// the file is created with the 1.10 format (H5Pset_libver_bounds latest) and switched to
-// SWMR writing (H5Fstart_swmr_write) once every dataset exists. Consequences:
-//   * readers need HDF5 >= 1.10;
+// Crash safety (the writing process killed, SIGKILL included). HDF5 1.10 promises
+// nothing for a file whose writer dies; two measures keep every flushed frame readable:
+//   * SWMR. The file uses the 1.10 format (H5Pset_libver_bounds latest) and switches to
+//     SWMR writing (H5Fstart_swmr_write) once every dataset exists, so HDF5 orders its
+//     metadata writes such that the file on disk is consistent at every moment.
+//   * Paged file space, 4 KiB pages (H5Pset_file_space_strategy PAGE). SWMR assumes each
+//     write() lands whole, but a SIGKILL can stop a write() between two pages of the
+//     page cache. Without paging, some chunk-index blocks straddle page boundaries; one
+//     kill in about 700 tore one (checksum failure: frames flushed long before became
+//     unreadable). With paging every metadata block under 4 KiB lies inside one page
+//     (strace: no metadata write crosses a 4 KiB boundary; 1300 kills, none torn). Larger blocks
+//     appear only when a dataset passes about 8000 chunks (5e8 particle rows); those are
+//     not covered by this argument.
+// Not covered: power loss or an operating-system crash. The .h5 is flushed to the OS,
+// never fsynced (the .xmf is).
+// Consequences for readers:
+//   * they need HDF5 >= 1.10;
 //   * while the writer runs, and after it is killed, the file opens only with
-//     H5F_ACC_RDONLY | H5F_ACC_SWMR_READ (h5py: File(path, "r", swmr=True)); plain
+//     H5F_ACC_RDONLY | H5F_ACC_SWMR_READ (h5py: File(path, "r", swmr=True)). Plain
 //     readers (ParaView) can open it once close() ran, or after clear_write_flags()
-//     (recovery.hpp) on a killed writer's file;
+//     (recovery.hpp) on a killed writer's file. A SWMR reader retries a block that fails
+//     its checksum with doubling sleeps, 100 times by default: on a damaged file it
+//     hangs for hours (set H5Pset_metadata_read_attempts to a few); a plain reader fails
+//     at once;
 //   * each frame is written as: /particles rows, flush, /frames entries, flush, .xmf.
 //     So rows of a frame are on disk before /frames points at them. A writer killed in
 //     the middle of a frame can leave extra /particles rows and, if killed between the
 //     /frames datasets, /frames datasets of unequal length: the complete frames are the
 //     first min(extent of /frames/*) ones, and the .xmf lists no more than that.
-// Flushes go to the operating system, not to the disk (no fsync of the .h5): a killed
-// process loses nothing flushed, a power cut may.
 //
 // Names. stem and extra names may use letters, digits and "_-.+", must not start with
 // "." and extras must not repeat or be one of id/position/velocity/diameter; otherwise
@@ -52,12 +66,12 @@ namespace wurster::io {
 
 /// One frame of particle data; spans must have the sizes documented on each member.
 struct ParticleFrame {
-  double time = 0.0;                  ///< simulation time, s
-  std::uint64_t step = 0;             ///< coupling step index
-  std::span<const std::uint64_t> id;  ///< [n]
-  std::span<const double> position;   ///< [3n], xyz interleaved, m
-  std::span<const double> velocity;   ///< [3n], m/s
-  std::span<const double> diameter;   ///< [n], m
+  double time = 0.0;                            ///< simulation time, s
+  std::uint64_t step = 0;                       ///< coupling step index
+  std::span<const std::uint64_t> id;            ///< [n]
+  std::span<const double> position;             ///< [3n], xyz interleaved, m
+  std::span<const double> velocity;             ///< [3n], m/s
+  std::span<const double> diameter;             ///< [n], m
   std::vector<std::span<const double>> extras;  ///< one [n] span per declared extra, in order
 };
 
@@ -68,7 +82,8 @@ struct ExtraField {
   std::string doc;   ///< one-line description
 };
 
-/// Appends frames to <dir>/<stem>.h5 and keeps <dir>/<stem>.xmf in step with it.
+/// Appends frames to <dir>/<stem>.h5 and keeps <dir>/<stem>.xmf in step with it. Not
+/// thread-safe: use one writer from one thread at a time.
 class ParticleWriter {
  public:
   /// Creates (truncates) the files. Throws IoError naming the path on failure.

@@ -1,5 +1,5 @@
 # The run-config schema shared by the launcher and every node.
 add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/cfd_schema.cpp
-  src/coupling_schema.cpp src/drying_schema.cpp)
+  src/coupling_schema.cpp src/drying_schema.cpp src/geometry_schema.cpp)
 target_include_directories(wurster_runconfig PUBLIC include)
 target_link_libraries(wurster_runconfig PUBLIC wurster_config PRIVATE wurster_drag wurster_warnings)

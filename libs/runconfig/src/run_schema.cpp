@@ -65,6 +65,7 @@ config::Schema build_run_schema() {
   add_cfd(s);
   add_coupling(s);
   add_drying(s);
+  add_geometry(s);
   return s;
 }
 
@@ -94,6 +95,7 @@ void check_cross_keys(const config::Config& cfg) {
   sections::check_cfd(cfg);
   sections::check_coupling(cfg);
   sections::check_drying(cfg);
+  sections::check_geometry(cfg);
 }
 
 config::Config load_run_config(const std::string& path) {

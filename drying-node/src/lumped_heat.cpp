@@ -6,17 +6,13 @@
 
 namespace wurster::drying {
 
-double nusselt_ranz_marshall(double reynolds, double prandtl) {
-  return 2.0 + 0.6 * std::sqrt(reynolds) * std::cbrt(prandtl);
-}
-
 LumpedHeat::LumpedHeat(GasProperties gas, double heat_capacity, double initial_temperature)
     : gas_(gas), cp_(heat_capacity), t0_(initial_temperature) {}
 
 void LumpedHeat::advance(double dt, std::span<const std::uint64_t> ids,
                          std::span<const double> diameter, std::span<const double> density,
-                         std::span<const double> gas_temperature,
-                         std::span<const double> reynolds, std::span<double> heat_to_gas) {
+                         std::span<const double> gas_temperature, std::span<const double> reynolds,
+                         std::span<double> heat_to_gas) {
   const std::size_t n = ids.size();
   if (diameter.size() != n || density.size() != n || gas_temperature.size() != n ||
       reynolds.size() != n || heat_to_gas.size() != n) {

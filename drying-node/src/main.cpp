@@ -1,27 +1,94 @@
-// drying-node: per-particle heat (and later liquid and coating) state. See --help.
+// drying-node: per-particle heat, liquid and coating state. See --help.
+//
+// Coupled: `drying-node --connect ENDPOINT` serves DryingAdvance -> DryingState for the
+// model drying.model names (lumped_heat or film).
+// Drying only: `drying-node --standalone CONFIG [--out FILE.csv] [--set key=value]...`
+// integrates the pellets of the config's lattice, fixed in place, in the prescribed gas of
+// cfd.prescribed (temperature, vapour fraction, velocity = slip velocity), with the spray
+// cone applied to their positions, and writes a CSV of the pellet states.
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
 #include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
 
+#include "wurster/config/schema.hpp"
+#include "wurster/drying/film_drying.hpp"
 #include "wurster/drying/lumped_heat.hpp"
+#include "wurster/drying/spray.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/node_runtime.hpp"
+#include "wurster/runconfig/run_schema.hpp"
 
 namespace {
 
 namespace v1 = wurster::v1;
+namespace dry = wurster::drying;
+
+dry::FilmParameters film_parameters(const wurster::config::Config& cfg) {
+  dry::FilmParameters p;
+  p.solvent = dry::Solvent::by_name(cfg.get_string("drying.film.solvent"));
+  p.correlation = dry::transfer_correlation_by_name(cfg.get_string("drying.film.transfer"));
+  p.ranz_marshall_coefficient = cfg.get_double("drying.film.ranz_marshall.coefficient");
+  p.pressure = cfg.get_double("drying.film.pressure");
+  p.core_heat_capacity = cfg.get_double("drying.heat_capacity");
+  p.polymer_heat_capacity = cfg.get_double("drying.film.polymer_heat_capacity");
+  p.polymer_density = cfg.get_double("drying.film.polymer_density");
+  p.isotherm.k = cfg.get_double("drying.film.isotherm_k");
+  p.isotherm.n = cfg.get_double("drying.film.isotherm_n");
+  p.isotherm.critical_activity = cfg.get_double("drying.film.critical_activity");
+  p.initial_temperature = cfg.get_double("drying.initial_temperature");
+  p.initial_liquid = cfg.get_double("drying.film.initial_liquid");
+  p.initial_coating = cfg.get_double("drying.film.initial_coating");
+  p.polymer_fraction = cfg.get_double("drying.spray.polymer_fraction");
+  p.spray_temperature = cfg.get_double("drying.spray.temperature");
+  return p;
+}
+
+dry::SprayModel spray_model(const wurster::config::Config& cfg) {
+  dry::SprayCone cone;
+  cone.apex = cfg.get_vec3("drying.spray.nozzle");
+  cone.axis = cfg.get_vec3("drying.spray.axis");
+  cone.height = cfg.get_double("drying.spray.cone_height");
+  cone.half_angle = cfg.get_double("drying.spray.cone_half_angle") * std::numbers::pi / 180.0;
+  return dry::SprayModel(
+      cone,
+      cfg.get_bool("drying.spray.shielding") ? dry::Shielding::kRayCast : dry::Shielding::kNone,
+      static_cast<int>(cfg.get_int("drying.spray.resolution")));
+}
+
+/// Spray rate of the config, kg/s of solution.
+double spray_rate(const wurster::config::Config& cfg) {
+  return cfg.get_double("drying.spray.rate") * 1e-3 / 60.0;  // g/min -> kg/s
+}
 
 class DryingNode final : public wurster::node::NodeLogic {
  public:
   [[nodiscard]] v1::Role role() const override { return v1::ROLE_DRYING; }
   [[nodiscard]] std::vector<std::string> capabilities() const override {
-    return {"model:lumped_heat"};
+    return {"model:lumped_heat", "model:film"};
   }
   v1::Ready init(const wurster::config::Config& cfg) override {
-    wurster::drying::GasProperties gas;
-    gas.conductivity = cfg.get_double("gas.conductivity");
-    gas.heat_capacity = cfg.get_double("gas.heat_capacity");
-    gas.viscosity = cfg.get_double("gas.viscosity");
-    model_ = std::make_unique<wurster::drying::LumpedHeat>(
-        gas, cfg.get_double("drying.heat_capacity"), cfg.get_double("drying.initial_temperature"));
+    const std::string& model = cfg.get_string("drying.model");
+    if (model == "film") {
+      film_ = std::make_unique<dry::FilmDrying>(film_parameters(cfg));
+      if (spray_rate(cfg) > 0.0) {
+        // DryingAdvance carries no particle positions yet, so the spray cone cannot be
+        // applied here; the coupler's spray_flux (zeros for now) is what is deposited.
+        std::cerr << "[drying-node] drying.spray.rate is set, but the coupler sends no particle "
+                     "positions yet: spray is applied only as the coupler's spray_flux\n";
+      }
+    } else {
+      wurster::drying::GasProperties gas;
+      gas.conductivity = cfg.get_double("gas.conductivity");
+      gas.heat_capacity = cfg.get_double("gas.heat_capacity");
+      gas.viscosity = cfg.get_double("gas.viscosity");
+      lumped_ = std::make_unique<dry::LumpedHeat>(gas, cfg.get_double("drying.heat_capacity"),
+                                                  cfg.get_double("drying.initial_temperature"));
+    }
     v1::Ready ready;
     ready.mutable_drying()->set_count(0);
     return ready;
@@ -39,25 +106,186 @@ class DryingNode final : public wurster::node::NodeLogic {
     s->set_count(a.count());
     s->mutable_id()->CopyFrom(a.id());
     s->mutable_heat_to_gas()->Resize(static_cast<int>(n), 0.0);
-    model_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n}, {a.density().data(), n},
-                    {a.gas_temperature().data(), n}, {a.reynolds().data(), n},
-                    {s->mutable_heat_to_gas()->mutable_data(), n});
-    for (std::size_t i = 0; i < n; ++i) {
-      s->add_temperature(model_->temperature(a.id(static_cast<int>(i))));
-      s->add_liquid_mass(0.0);
-      s->add_coating_mass(0.0);
-      s->add_vapour_to_gas(0.0);
+    s->mutable_vapour_to_gas()->Resize(static_cast<int>(n), 0.0);
+    try {
+      if (film_) {
+        handle_film(a, n, s);
+      } else {
+        lumped_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n},
+                         {a.density().data(), n}, {a.gas_temperature().data(), n},
+                         {a.reynolds().data(), n}, {s->mutable_heat_to_gas()->mutable_data(), n});
+        for (std::size_t i = 0; i < n; ++i) {
+          s->add_temperature(lumped_->temperature(a.id(static_cast<int>(i))));
+          s->add_liquid_mass(0.0);
+          s->add_coating_mass(0.0);
+        }
+      }
+    } catch (const std::invalid_argument& e) {
+      throw wurster::node::NodeError("drying_advance", e.what());
     }
     return reply;
   }
 
  private:
-  std::unique_ptr<wurster::drying::LumpedHeat> model_;
+  void handle_film(const v1::DryingAdvance& a, std::size_t n, v1::DryingState* s) {
+    // Absent per-particle arrays (older coupler) mean: dry gas, dilute, no spray.
+    std::vector<double> zeros(n, 0.0), ones(n, 1.0);
+    auto field = [n](const google::protobuf::RepeatedField<double>& f,
+                     const std::vector<double>& fallback) -> std::span<const double> {
+      return f.size() == 0 && n > 0
+                 ? std::span<const double>(fallback)
+                 : std::span<const double>(f.data(), static_cast<std::size_t>(f.size()));
+    };
+    film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n}, {a.density().data(), n},
+                   {a.gas_temperature().data(), n}, field(a.vapour_fraction(), zeros),
+                   field(a.gas_fraction(), ones), {a.reynolds().data(), n},
+                   field(a.spray_flux(), zeros), {s->mutable_heat_to_gas()->mutable_data(), n},
+                   {s->mutable_vapour_to_gas()->mutable_data(), n}, {});
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& st = film_->state(a.id(static_cast<int>(i)));
+      s->add_temperature(st.temperature);
+      s->add_liquid_mass(st.solvent_mass);
+      s->add_coating_mass(st.polymer_mass);
+    }
+  }
+
+  std::unique_ptr<dry::LumpedHeat> lumped_;
+  std::unique_ptr<dry::FilmDrying> film_;
 };
+
+constexpr const char* kStandaloneHelp =
+    "usage: drying-node --standalone CONFIG [--out FILE.csv] [--set key=value]...\n"
+    "Drying only: the pellets of dem.insertion.lattice, fixed in place, in the gas of\n"
+    "cfd.prescribed (temperature, vapour_fraction; the gas velocity is the slip velocity),\n"
+    "sprayed by the cone of drying.spray, with drying.model film, for run.end_time in steps\n"
+    "of run.coupling_dt. Writes one CSV row per pellet every run.output_interval (default\n"
+    "file: drying.csv) and prints the solvent and energy balances.\n";
+
+int standalone(int argc, char** argv) {
+  std::string config_path, out_path = "drying.csv";
+  std::vector<std::string> sets;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << kStandaloneHelp;
+      return 0;
+    }
+    if ((arg == "--out" || arg == "--set") && i + 1 < argc) {
+      (arg == "--out" ? out_path : sets.emplace_back()) = argv[++i];
+    } else if (config_path.empty() && arg.rfind("--", 0) != 0) {
+      config_path = arg;
+    } else {
+      std::cerr << "drying-node: unexpected argument '" << arg << "'\n" << kStandaloneHelp;
+      return wurster::node::kExitUsage;
+    }
+  }
+  if (config_path.empty()) {
+    std::cerr << kStandaloneHelp;
+    return wurster::node::kExitUsage;
+  }
+  try {
+    auto cfg = wurster::runconfig::load_run_config(config_path);
+    for (const auto& kv : sets) {
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos)
+        throw wurster::config::ConfigError("--set " + kv + ": want key=value");
+      cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+    }
+    wurster::runconfig::check_cross_keys(cfg);
+    if (cfg.get_string("drying.model") != "film") {
+      throw wurster::config::ConfigError("drying.model: standalone mode needs 'film'");
+    }
+    // Pellets on the insertion lattice.
+    const auto count = cfg.get_int3("dem.insertion.lattice.count");
+    const auto origin = cfg.get_vec3("dem.insertion.lattice.origin");
+    const auto spacing = cfg.get_vec3("dem.insertion.lattice.spacing");
+    const double d = cfg.get_double("dem.particle.diameter");
+    const double rho_p = cfg.get_double("dem.particle.density");
+    std::vector<std::uint64_t> ids;
+    std::vector<double> pos;
+    for (std::int64_t k = 0; k < count[2]; ++k)
+      for (std::int64_t j = 0; j < count[1]; ++j)
+        for (std::int64_t i = 0; i < count[0]; ++i) {
+          ids.push_back(ids.size());
+          pos.push_back(origin[0] + static_cast<double>(i) * spacing[0]);
+          pos.push_back(origin[1] + static_cast<double>(j) * spacing[1]);
+          pos.push_back(origin[2] + static_cast<double>(k) * spacing[2]);
+        }
+    const std::size_t n = ids.size();
+    std::vector<double> diam(n, d), dens(n, rho_p);
+    // Prescribed gas; pellets at rest, so the slip speed is the gas speed.
+    const auto u = cfg.get_vec3("cfd.prescribed.velocity");
+    const double w = cfg.get_string("cfd.prescribed.profile") == "uniform"
+                         ? std::hypot(u[0], u[1], u[2])
+                         : cfg.get_double("cfd.prescribed.mean_velocity");
+    const double re = cfg.get_double("gas.density") * d * w / cfg.get_double("gas.viscosity");
+    std::vector<double> tg(n, cfg.get_double("cfd.prescribed.temperature"));
+    std::vector<double> yv(n, cfg.get_double("cfd.prescribed.vapour_fraction"));
+    std::vector<double> eps(n, 1.0), rey(n, re);
+    const auto spray = spray_model(cfg).distribute(spray_rate(cfg), pos, diam);
+    std::cerr << "[drying-node] standalone: " << n << " pellets, " << spray.receivers
+              << " in the spray cone, " << spray.deposited * 6e4 << " g/min deposited, "
+              << spray.overspray * 6e4 << " g/min overspray, Re_s = " << re << "\n";
+
+    dry::FilmDrying model(film_parameters(cfg));
+    const double dt = cfg.get_double("run.coupling_dt");
+    const double end = cfg.get_double("run.end_time");
+    const double every = cfg.get_double("run.output_interval");
+    std::ofstream csv(out_path);
+    if (!csv) throw std::runtime_error("cannot write " + out_path);
+    csv << "time_s,id,x_m,y_m,z_m,temperature_K,solvent_kg,coating_kg,film_thickness_m,"
+           "spray_kg_s,heat_to_gas_W,vapour_to_gas_kg_s\n";
+    csv.precision(10);
+    std::vector<double> q(n), mv(n);
+    model.ensure(ids, diam, dens);
+    const auto steps = static_cast<std::int64_t>(std::llround(end / dt));
+    double next_out = 0.0;
+    for (std::int64_t step = 0; step <= steps; ++step) {
+      const double t = static_cast<double>(step) * dt;
+      if (step > 0) {
+        model.advance(dt, ids, diam, dens, tg, yv, eps, rey, spray.rate, q, mv, {});
+      }
+      if (step == 0 || t + 0.5 * dt >= next_out || step == steps) {
+        for (std::size_t i = 0; i < n; ++i) {
+          const auto& st = model.state(ids[i]);
+          csv << t << ',' << ids[i] << ',' << pos[3 * i] << ',' << pos[3 * i + 1] << ','
+              << pos[3 * i + 2] << ',' << st.temperature << ',' << st.solvent_mass << ','
+              << st.polymer_mass << ',' << dry::film_thickness(model.parameters(), st) << ','
+              << spray.rate[i] << ',' << q[i] << ',' << mv[i] << '\n';
+        }
+        next_out = t + every;
+      }
+    }
+    const auto& tot = model.totals();
+    double solvent = 0.0, energy = 0.0;
+    for (const auto& [id, st] : model.states()) {
+      solvent += st.solvent_mass;
+      energy += dry::pellet_enthalpy(model.parameters(), st);
+    }
+    const double solvent_in = tot.initial_solvent + tot.sprayed_solvent;
+    const double energy_in = tot.initial_enthalpy + tot.spray_enthalpy;
+    std::cerr << "[drying-node] standalone: solvent on pellets " << solvent << " kg + vapour "
+              << tot.vapour << " kg = " << solvent + tot.vapour << " kg; initial + sprayed "
+              << solvent_in << " kg\n"
+              << "[drying-node] standalone: pellet enthalpy " << energy << " J + vapour "
+              << tot.vapour_enthalpy << " J + heat to gas " << tot.heat_to_gas
+              << " J = " << energy + tot.vapour_enthalpy + tot.heat_to_gas
+              << " J; initial + sprayed " << energy_in << " J\n"
+              << "[drying-node] standalone: wrote " << out_path << "\n";
+    return 0;
+  } catch (const wurster::config::ConfigError& e) {
+    std::cerr << "drying-node: " << e.what() << "\n";
+    return wurster::node::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "drying-node: " << e.what() << "\n";
+    return wurster::node::kExitFailure;
+  }
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "--standalone") == 0) return standalone(argc, argv);
   DryingNode node;
   return wurster::node::run_node(argc, argv, node, "drying-node");
 }

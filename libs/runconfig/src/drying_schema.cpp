@@ -1,4 +1,7 @@
 // Config keys of the drying section.
+#include <cmath>
+#include <string>
+
 #include "sections.hpp"
 
 namespace wurster::runconfig::sections {
@@ -7,14 +10,101 @@ using config::Schema;
 
 void add_drying(Schema& s) {
   s.add_bool("drying.enabled", false, "Start the drying-node and exchange heat with the particles");
-  s.add_choice("drying.model", "lumped_heat", {"lumped_heat"},
+  s.add_choice("drying.model", "lumped_heat", {"lumped_heat", "film"},
                "Per-particle model: lumped_heat = pellet temperature from convective heat "
-               "transfer (Ranz-Marshall), no liquid yet");
+               "transfer (Ranz-Marshall), no liquid; film = spray wetting, two-stage film "
+               "drying and coating growth (physics.md 0 and 4)");
   s.add_double("drying.initial_temperature", 293.15, "K", "Initial pellet temperature", 0.0);
   s.add_double("drying.heat_capacity", 1250.0, "J/(kg K)",
                "Pellet specific heat capacity (MCC, order of magnitude; not confirmed)", 0.0);
+
+  // --- film model (physics.md 0 "Drying of a pellet", 4.1-4.6) ---
+  const config::When film{"drying.model", "film"};
+  auto positive = [&film](config::KeySpec& k) {
+    k.min_exclusive = true;
+    k.when = film;
+  };
+  s.add_choice("drying.film.solvent", "water", {"water", "ethanol"},
+               "Solvent of the sprayed solution and of the pellet film (property set of "
+               "physics.md 4.3-4.5)")
+      .when = film;
+  s.add_choice("drying.film.transfer", "gunn", {"gunn", "ranz_marshall"},
+               "Nusselt and Sherwood correlation: gunn = Gunn (1978), uses the gas fraction "
+               "(physics.md 4.1); ranz_marshall = Ranz-Marshall (1952) (4.2)")
+      .when = film;
+  s.add_double("drying.film.ranz_marshall.coefficient", 0.6, "",
+               "Coefficient c of Nu = 2 + c Re^1/2 Pr^1/3 (0.6 classic; CFDEM allows up to 1.8)",
+               0.0, 1.8)
+      .when = config::When{"drying.film.transfer", "ranz_marshall"};
+  positive(s.add_double("drying.film.pressure", 101325.0, "Pa",
+                        "Gas pressure for air density, vapour partial pressure and diffusivity",
+                        0.0));
+  positive(s.add_double(
+      "drying.film.isotherm_k", 11.6, "",
+      "Sorption isotherm a = 1 - exp(-k X^N) of the film polymer, X kg solvent per kg polymer: "
+      "k (default HPMC-like order of magnitude, X = 0.06 at 50 % RH; not fitted)",
+      0.0));
+  positive(s.add_double("drying.film.isotherm_n", 1.0, "", "Sorption isotherm exponent N (fit it)",
+                        0.0));
+  s.add_double("drying.film.critical_activity", 0.99, "",
+               "Isotherm activity above which the film holds free liquid (stage 1, saturated "
+               "surface); below it stage 2, falling rate",
+               0.0, 1.0)
+      .when = film;
+  s.add_double("drying.film.initial_liquid", 0.0, "kg/kg",
+               "Solvent on each pellet at the start, per kg of dry core", 0.0)
+      .when = film;
+  s.add_double("drying.film.initial_coating", 0.0, "kg/kg",
+               "Polymer (coating) on each pellet at the start, per kg of dry core", 0.0)
+      .when = film;
+  s.add_double("drying.film.polymer_density", 1300.0, "kg/m3",
+               "Density of the dry film polymer, for the film thickness (HPMC ~1300; not "
+               "confirmed)",
+               0.0)
+      .when = film;
+  s.add_double("drying.film.polymer_heat_capacity", 1500.0, "J/(kg K)",
+               "Specific heat of the film polymer (order of magnitude; not confirmed)", 0.0)
+      .when = film;
+
+  // --- spray zone (wurster-cases.md 1, 5, 6) ---
+  s.add_double("drying.spray.rate", 0.0, "g/min",
+               "Spray rate of solution (0: no spray); the LAB CC runs use 10-18 g/min", 0.0)
+      .when = film;
+  s.add_double("drying.spray.polymer_fraction", 0.06, "",
+               "Polymer mass fraction of the sprayed solution (6 % HPMC or EC/HPC)", 0.0, 1.0)
+      .when = film;
+  s.add_double("drying.spray.temperature", 293.15, "K",
+               "Temperature of the solution arriving on a pellet", 0.0)
+      .when = film;
+  s.add_vec3("drying.spray.nozzle", {0.0, 0.0, 0.0}, "m",
+             "Nozzle position, the apex of the spray cone (centre of the distributor)")
+      .when = film;
+  s.add_vec3("drying.spray.axis", {0.0, 0.0, 1.0}, "", "Spray direction (normalised on use)").when =
+      film;
+  positive(s.add_double("drying.spray.cone_height", 0.045, "m",
+                        "Height of the spray cone along its axis (wurster-cases.md 1)", 0.0));
+  positive(s.add_double("drying.spray.cone_half_angle", 30.0, "deg",
+                        "Half-angle of the spray cone (wurster-cases.md 1)", 0.0, 80.0));
+  s.add_bool("drying.spray.shielding", true,
+             "Pellets nearer the nozzle on the same ray intercept first (angular-bin ray "
+             "casting); false: each pellet gets flux x projected area")
+      .when = film;
+  s.add_int("drying.spray.resolution", 400, "",
+            "Ray-casting bins across the cone's diameter (bins ~ resolution^2 pi/4)", 8.0, 4000.0)
+      .when = film;
 }
 
-void check_drying(const config::Config& /*cfg*/) {}
+void check_drying(const config::Config& cfg) {
+  if (cfg.get_string("drying.model") != "film") return;
+  const auto axis = cfg.get_vec3("drying.spray.axis");
+  if (!(std::hypot(axis[0], axis[1], axis[2]) > 0.0)) {
+    throw config::ConfigError("drying.spray.axis: must not be the zero vector");
+  }
+  const double a_c = cfg.get_double("drying.film.critical_activity");
+  if (!(a_c > 0.0 && a_c < 1.0)) {
+    throw config::ConfigError("drying.film.critical_activity: " + std::to_string(a_c) +
+                              " must lie strictly between 0 and 1");
+  }
+}
 
 }  // namespace wurster::runconfig::sections

@@ -13,10 +13,9 @@
 #include <unordered_map>
 #include <vector>
 
-namespace wurster::drying {
+#include "wurster/drying/transfer.hpp"
 
-/// Ranz-Marshall Nusselt number (physics.md 4.2).
-[[nodiscard]] double nusselt_ranz_marshall(double reynolds, double prandtl);
+namespace wurster::drying {
 
 /// Gas properties the model needs.
 struct GasProperties {

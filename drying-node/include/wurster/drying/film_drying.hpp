@@ -1,0 +1,219 @@
+#pragma once
+// Film drying model of a coated pellet (physics.md section 0, "Drying of a pellet"), per
+// particle keyed by id.
+//
+// State of a pellet: solvent mass m_s, deposited polymer (coating) mass m_c, temperature T;
+// the dry core mass m_0 and diameter d come from the particle. Sprayed solution spreads at
+// once as an even film (the study's assumption); the polymer stays when the solvent leaves.
+//
+//   evaporation  mdot = A_p k_m (M_v / R) (a p_sat(T)/T - p_v,g/T_g)   (kg/s, > 0 evaporates)
+//   energy       C dT/dt = h A_p (T_g - T) - L(T) mdot,   C = m_0 c_0 + m_c c_c + m_s c_l
+//   solvent      dm_s/dt = -mdot
+// with A_p = pi d^2 (the DEM diameter: the film is thin), h = Nu k/d, k_m = Sh D/d; Nu and Sh
+// from Gunn (physics.md 4.1, default) or Ranz-Marshall (4.2) with Pr = c_p mu/k and
+// Sc = mu/(rho D); air properties (4.6) and D (4.5) at the film temperature (T + T_g)/2 and
+// the pressure P, as in physics.md 4.7's table. Dilute vapour: no Stefan-flow correction.
+//
+// Surface activity a (the stage of drying), with the moisture of the film X = m_s/m_c:
+//   stage 1 (saturated surface): a = 1 when m_c = 0 (a liquid film on a bare core) or
+//                                X >= X_c;
+//   stage 2 (falling rate):      a = f(X) = 1 - exp(-k X^N), the sorption isotherm of the
+//                                polymer (the study writes 100 f with relative humidity in
+//                                percent), k and N fitted;
+// X_c is where the isotherm reaches the critical activity a_c (default 0.99): the film holds
+// free liquid above it. A bare core with no liquid neither evaporates nor sorbs; it takes
+// dew (condensation) only where the gas is supersaturated at the pellet temperature.
+//
+// Energy bookkeeping. Enthalpy of a pellet E = C (T - T_ref), T_ref = 273.15 K (liquid
+// solvent at 0 degC has zero enthalpy, the psychrometric convention). Vapour leaving the
+// pellet carries h_v(T) = c_l (T - T_ref) + L(T), which gives the energy equation above.
+// Over a step: E_new = E_old + E_spray - H_vapour - Q_gas exactly, where Q_gas (heat to the
+// gas, convective) is computed as that residual, so the gas receives to round-off what the
+// pellets give: heat_to_gas [W] into its sensible energy and vapour_to_gas [kg/s] carrying
+// vapour_enthalpy_to_gas [W] (reference liquid at 0 degC).
+//
+// Integration (stiff-stable, error-controlled): per pellet and coupling step, sub-steps of
+// the linearly implicit (Rosenbrock-)Euler method on (T, m_s) with the analytic Jacobian of
+// mdot and of the convective term (coefficients h, k_m frozen over a sub-step), which is
+// L-stable, so a pellet whose thermal or drying time is far below the step relaxes without
+// oscillation. Each sub-step is taken as one step of h and two of h/2; their difference
+// estimates the local error; the two-half-step result is kept when the error is within the
+// tolerances, and h adapts (factor 0.9 sqrt(tol/err), limited to [0.2, 4]). A sub-step that
+// would take more solvent than there is evaporates exactly what there is, with the
+// temperature from the energy equation for that mass (backward Euler in the convective
+// term), so a pellet can dry out within one step.
+
+#include <cstdint>
+#include <span>
+#include <unordered_map>
+
+#include "wurster/drying/properties.hpp"
+#include "wurster/drying/transfer.hpp"
+
+namespace wurster::drying {
+
+/// Reference temperature of the enthalpies, K (liquid solvent at 0 degC).
+inline constexpr double kReferenceTemperature = kZeroCelsius;
+
+/// Sorption isotherm of the film polymer, a = f(X) = 1 - exp(-k X^N), X kg solvent per kg
+/// polymer; stage 1 (a = 1) above X_c, where f(X_c) = critical_activity.
+struct Isotherm {
+  double k = 11.6;  ///< defaults: HPMC-like order of magnitude (X ~ 0.06 at 50 % RH), not fitted
+  double n = 1.0;
+  double critical_activity = 0.99;
+
+  /// X_c = (-ln(1 - a_c)/k)^(1/N).
+  [[nodiscard]] double critical_moisture() const;
+  /// f(X) (no stage-1 switch).
+  [[nodiscard]] double activity(double moisture) const;
+  /// df/dX.
+  [[nodiscard]] double activity_slope(double moisture) const;
+  /// X at which f(X) = a (the equilibrium moisture in gas of relative saturation a < 1).
+  [[nodiscard]] double equilibrium_moisture(double activity) const;
+};
+
+struct FilmParameters {
+  Solvent solvent{Solvent::Kind::kWater};
+  TransferCorrelation correlation = TransferCorrelation::kGunn;
+  double ranz_marshall_coefficient = 0.6;
+  double pressure = kAtmosphere;          ///< Pa
+  double core_heat_capacity = 1250.0;     ///< J/(kg K) of the dry core (MCC)
+  double polymer_heat_capacity = 1500.0;  ///< J/(kg K)
+  double polymer_density = 1300.0;        ///< kg/m3 (film thickness only)
+  Isotherm isotherm;
+  double initial_temperature = 293.15;  ///< K
+  double initial_liquid = 0.0;          ///< kg solvent per kg of dry core
+  double initial_coating = 0.0;         ///< kg polymer per kg of dry core
+  double polymer_fraction = 0.06;       ///< polymer mass fraction of the sprayed solution
+  double spray_temperature = 293.15;    ///< K of the solution arriving on a pellet
+  /// Sub-step error control: |dT| error per sub-step, K (0.1 mK: far below the 0.2 K
+  /// wet-bulb check and the mK the gas side resolves).
+  double temperature_tolerance = 1e-4;
+  /// Solvent error per sub-step, relative to the solvent mass (1e-4: a hundredth of the 1 %
+  /// the stage-1 rate check allows) ...
+  double mass_tolerance = 1e-4;
+  /// ... plus this fraction of the core mass as an absolute floor (a film 1e-10 of the core
+  /// is far below a single droplet: 1e-15 kg for a 1.75 mm pellet).
+  double mass_floor = 1e-10;
+  /// Most sub-steps per pellet and step; beyond it the last one is accepted and counted.
+  int max_substeps = 100000;
+};
+
+/// One pellet.
+struct PelletState {
+  double temperature = 293.15;  ///< K
+  double solvent_mass = 0.0;    ///< kg
+  double polymer_mass = 0.0;    ///< kg (the coating)
+  double core_mass = 0.0;       ///< kg of the dry core (from diameter and density)
+  double diameter = 0.0;        ///< m of the core
+  double substep = 0.0;         ///< last accepted sub-step, s (0: none yet)
+};
+
+/// What one pellet did over a step (rates are step averages).
+struct PelletExchange {
+  double heat_to_gas = 0.0;             ///< W, convective heat into the gas
+  double vapour_to_gas = 0.0;           ///< kg/s, evaporation (negative: condensation)
+  double vapour_enthalpy_to_gas = 0.0;  ///< W, enthalpy the vapour carries (ref. liquid 0 degC)
+  double spray_enthalpy = 0.0;          ///< J brought by the sprayed solution
+  int substeps = 0;
+  bool capped = false;  ///< max_substeps reached
+};
+
+/// Gas a pellet sees during a step (held fixed over it).
+struct GasSeen {
+  double temperature = 293.15;   ///< K
+  double vapour_fraction = 0.0;  ///< kg vapour per kg gas
+  double gas_fraction = 1.0;
+  double reynolds = 0.0;  ///< Re_s = eps rho d w / mu
+};
+
+/// Transfer coefficients of a pellet at temperature T in gas `g` (properties at the film
+/// temperature): exposed so that tests and studies use exactly the model's own numbers.
+struct Coefficients {
+  double h = 0.0;    ///< W/(m2 K)
+  double k_m = 0.0;  ///< m/s
+  double nusselt = 0.0;
+  double sherwood = 0.0;
+  double vapour_pressure_gas = 0.0;  ///< Pa, p_v of the gas
+};
+[[nodiscard]] Coefficients transfer_coefficients(const FilmParameters& p, double diameter,
+                                                 double temperature, const GasSeen& g);
+
+/// Surface activity of a pellet (stage 1: 1; stage 2: f(X)); see the file comment.
+[[nodiscard]] double surface_activity(const FilmParameters& p, const PelletState& s);
+
+/// Evaporation rate mdot, kg/s, at the pellet's state (no limit by the solvent present).
+[[nodiscard]] double evaporation_rate(const FilmParameters& p, const PelletState& s,
+                                      const GasSeen& g);
+
+/// Enthalpy of a pellet, J (reference T_ref).
+[[nodiscard]] double pellet_enthalpy(const FilmParameters& p, const PelletState& s);
+
+/// Specific enthalpy of the vapour released at T, J/kg: c_l (T - T_ref) + L(T).
+[[nodiscard]] double vapour_enthalpy(const FilmParameters& p, double temperature);
+
+/// Film thickness, m: the shell of solvent and polymer volume around the core,
+/// ((d^3 + 6 V/pi)^(1/3) - d)/2.
+[[nodiscard]] double film_thickness(const FilmParameters& p, const PelletState& s);
+
+/// Deposits `solution` kg of sprayed solution (polymer fraction from p) at the spray
+/// temperature, mixing enthalpies; returns the enthalpy brought, J.
+double deposit_solution(const FilmParameters& p, PelletState& s, double solution);
+
+/// Advances one pellet over dt in gas g (no spray): the error-controlled implicit
+/// integration of the file comment.
+PelletExchange advance_pellet(const FilmParameters& p, PelletState& s, const GasSeen& g, double dt);
+
+/// Running totals over all pellets and steps (J, kg), for balances.
+struct FilmTotals {
+  double sprayed_solvent = 0.0;
+  double sprayed_polymer = 0.0;
+  double spray_enthalpy = 0.0;
+  double vapour = 0.0;
+  double vapour_enthalpy = 0.0;
+  double heat_to_gas = 0.0;
+  double initial_solvent = 0.0;  ///< solvent of pellets when first seen
+  double initial_polymer = 0.0;
+  double initial_enthalpy = 0.0;
+  std::uint64_t capped_steps = 0;
+};
+
+/// The per-particle model behind drying-node's "film" choice.
+class FilmDrying {
+ public:
+  explicit FilmDrying(FilmParameters p);
+
+  /// One coupling step for the listed particles. spray_flux: kg/s of solution reaching each
+  /// particle (deposited at the start of the step). Ids seen for the first time start from
+  /// the initial state of the parameters. Outputs per particle (step averages): heat_to_gas
+  /// W, vapour_to_gas kg/s, vapour_enthalpy_to_gas W (may be empty to skip).
+  void advance(double dt, std::span<const std::uint64_t> ids, std::span<const double> diameter,
+               std::span<const double> density, std::span<const double> gas_temperature,
+               std::span<const double> vapour_fraction, std::span<const double> gas_fraction,
+               std::span<const double> reynolds, std::span<const double> spray_flux,
+               std::span<double> heat_to_gas, std::span<double> vapour_to_gas,
+               std::span<double> vapour_enthalpy_to_gas);
+
+  /// Creates the state of particles not seen yet (initial state of the parameters), without
+  /// advancing anything.
+  void ensure(std::span<const std::uint64_t> ids, std::span<const double> diameter,
+              std::span<const double> density);
+
+  /// State of a particle (std::out_of_range if never seen).
+  [[nodiscard]] const PelletState& state(std::uint64_t id) const;
+  [[nodiscard]] bool has(std::uint64_t id) const { return states_.contains(id); }
+  [[nodiscard]] const std::unordered_map<std::uint64_t, PelletState>& states() const {
+    return states_;
+  }
+  [[nodiscard]] const FilmTotals& totals() const { return totals_; }
+  [[nodiscard]] const FilmParameters& parameters() const { return p_; }
+
+ private:
+  PelletState& pellet(std::uint64_t id, double diameter, double density);
+
+  FilmParameters p_;
+  std::unordered_map<std::uint64_t, PelletState> states_;
+  FilmTotals totals_;
+};
+
+}  // namespace wurster::drying

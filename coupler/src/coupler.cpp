@@ -319,20 +319,29 @@ struct Coupler::Impl {
     f.position = {particles.position().data(), 3 * n};
     f.velocity = {particles.velocity().data(), 3 * n};
     f.diameter = {particles.diameter().data(), n};
-    std::vector<double> temperature;
+    std::vector<std::vector<double>> columns;
     if (cfg.get_bool("drying.enabled")) {
-      // Drying state is keyed by id; align with the particle order.
-      std::map<std::uint64_t, double> t_of;
+      // Drying state is keyed by id; align it with the particle order. Before the first
+      // drying step (frame 0) the columns hold the initial temperature and zeros.
+      std::map<std::uint64_t, int> row_of;
       for (int i = 0; i < drying.id_size(); ++i) {
-        t_of[drying.id(i)] = drying.temperature(i);
+        row_of[drying.id(i)] = i;
       }
       const double t_init = cfg.get_double("drying.initial_temperature");
-      temperature.resize(n);
+      const google::protobuf::RepeatedField<double>* src[] = {
+          &drying.temperature(), &drying.liquid_mass(), &drying.coating_mass(),
+          &drying.film_thickness()};
+      columns.assign(4, std::vector<double>(n, 0.0));
       for (std::size_t i = 0; i < n; ++i) {
-        const auto it = t_of.find(particles.id(static_cast<int>(i)));
-        temperature[i] = it == t_of.end() ? t_init : it->second;
+        const auto it = row_of.find(particles.id(static_cast<int>(i)));
+        for (std::size_t c = 0; c < 4; ++c) {
+          const bool have = it != row_of.end() && src[c]->size() > it->second;
+          columns[c][i] = have ? src[c]->Get(it->second) : (c == 0 ? t_init : 0.0);
+        }
       }
-      f.extras.emplace_back(temperature);
+      for (const auto& col : columns) {
+        f.extras.emplace_back(col);
+      }
     }
     writer->write(f);
     timings.output += seconds(Clock::now() - t0);
@@ -354,6 +363,9 @@ struct Coupler::Impl {
       const bool drying_on = cfg.get_bool("drying.enabled");
       if (drying_on) {
         extras.push_back({"temperature", "K", "pellet temperature (drying-node)"});
+        extras.push_back({"liquid_mass", "kg", "solvent on the pellet (drying-node)"});
+        extras.push_back({"coating_mass", "kg", "deposited polymer, the coating (drying-node)"});
+        extras.push_back({"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
       }
       writer = std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
 
@@ -393,6 +405,7 @@ struct Coupler::Impl {
           a->mutable_id()->CopyFrom(particles.id());
           a->mutable_diameter()->CopyFrom(particles.diameter());
           a->mutable_density()->CopyFrom(particles.density());
+          a->mutable_position()->CopyFrom(particles.position());
           a->mutable_gas_temperature()->Assign(tg.begin(), tg.end());
           a->mutable_reynolds()->Assign(re.begin(), re.end());
           a->mutable_vapour_fraction()->Resize(static_cast<int>(n), 0.0);

@@ -75,12 +75,8 @@ class DryingNode final : public wurster::node::NodeLogic {
     const std::string& model = cfg.get_string("drying.model");
     if (model == "film") {
       film_ = std::make_unique<dry::FilmDrying>(film_parameters(cfg));
-      if (spray_rate(cfg) > 0.0) {
-        // DryingAdvance carries no particle positions yet, so the spray cone cannot be
-        // applied here; the coupler's spray_flux (zeros for now) is what is deposited.
-        std::cerr << "[drying-node] drying.spray.rate is set, but the coupler sends no particle "
-                     "positions yet: spray is applied only as the coupler's spray_flux\n";
-      }
+      spray_ = std::make_unique<dry::SprayModel>(spray_model(cfg));
+      spray_rate_ = spray_rate(cfg);
     } else {
       wurster::drying::GasProperties gas;
       gas.conductivity = cfg.get_double("gas.conductivity");
@@ -136,21 +132,44 @@ class DryingNode final : public wurster::node::NodeLogic {
                  ? std::span<const double>(fallback)
                  : std::span<const double>(f.data(), static_cast<std::size_t>(f.size()));
     };
+    // Spray: the coupler's per-particle spray_flux plus this node's own spray cone, applied
+    // to the particle positions when the coupler sends them.
+    std::vector<double> spray(n, 0.0);
+    if (a.spray_flux_size() != 0) {
+      std::copy(a.spray_flux().begin(), a.spray_flux().end(), spray.begin());
+    }
+    double overspray = 0.0;
+    if (spray_rate_ > 0.0 && a.position_size() != 0) {
+      const auto dep = spray_->distribute(
+          spray_rate_, {a.position().data(), static_cast<std::size_t>(a.position_size())},
+          {a.diameter().data(), n});
+      for (std::size_t i = 0; i < n; ++i) {
+        spray[i] += dep.rate[i];
+      }
+      overspray = dep.overspray;
+    }
+    s->mutable_vapour_enthalpy_to_gas()->Resize(static_cast<int>(n), 0.0);
     film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n}, {a.density().data(), n},
                    {a.gas_temperature().data(), n}, field(a.vapour_fraction(), zeros),
-                   field(a.gas_fraction(), ones), {a.reynolds().data(), n},
-                   field(a.spray_flux(), zeros), {s->mutable_heat_to_gas()->mutable_data(), n},
-                   {s->mutable_vapour_to_gas()->mutable_data(), n}, {});
+                   field(a.gas_fraction(), ones), {a.reynolds().data(), n}, spray,
+                   {s->mutable_heat_to_gas()->mutable_data(), n},
+                   {s->mutable_vapour_to_gas()->mutable_data(), n},
+                   {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n});
     for (std::size_t i = 0; i < n; ++i) {
       const auto& st = film_->state(a.id(static_cast<int>(i)));
       s->add_temperature(st.temperature);
       s->add_liquid_mass(st.solvent_mass);
       s->add_coating_mass(st.polymer_mass);
+      s->add_film_thickness(dry::film_thickness(film_->parameters(), st));
+      s->add_spray_received(spray[i]);
     }
+    s->set_overspray(overspray);
   }
 
   std::unique_ptr<dry::LumpedHeat> lumped_;
   std::unique_ptr<dry::FilmDrying> film_;
+  std::unique_ptr<dry::SprayModel> spray_;
+  double spray_rate_ = 0.0;  // kg/s of solution
 };
 
 constexpr const char* kStandaloneHelp =

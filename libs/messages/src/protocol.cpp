@@ -191,6 +191,7 @@ void validate(const v1::DryingAdvance& m, const std::string& path) {
   check_len(m.reynolds(), n, 1, path + ".reynolds", "count");
   check_len(m.spray_flux(), n, 1, path + ".spray_flux", "count");
   check_len(m.density(), n, 1, path + ".density", "count");
+  check_len_optional(m.position(), n, 3, path + ".position", "count");
 }
 
 void validate(const v1::DryingState& m, const std::string& path) {
@@ -202,6 +203,9 @@ void validate(const v1::DryingState& m, const std::string& path) {
   check_len(m.coating_mass(), n, 1, path + ".coating_mass", "count");
   check_len(m.heat_to_gas(), n, 1, path + ".heat_to_gas", "count");
   check_len(m.vapour_to_gas(), n, 1, path + ".vapour_to_gas", "count");
+  check_len_optional(m.vapour_enthalpy_to_gas(), n, 1, path + ".vapour_enthalpy_to_gas", "count");
+  check_len_optional(m.film_thickness(), n, 1, path + ".film_thickness", "count");
+  check_len_optional(m.spray_received(), n, 1, path + ".spray_received", "count");
 }
 
 void validate(const v1::Envelope& env) {

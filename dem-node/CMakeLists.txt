@@ -1,15 +1,30 @@
-# dem-node: DEM kernel (Eigen + std only), its protocol side, and the executable.
+# dem-node: DEM kernel (Eigen + OpenMP + std only), its protocol side, and the executable.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# Contact sub-model names and the combination rule (std only): the config schema links it
+# to list and check the same names as the kernel.
+add_library(wurster_dem_models STATIC src/contact_models.cpp)
+target_include_directories(wurster_dem_models PUBLIC include)
+target_link_libraries(wurster_dem_models PRIVATE wurster_warnings)
+
+# The kernel needs only the geometry contract header (geometry::Surface), not its library.
 add_library(wurster_dem_kernel STATIC src/dem_solver.cpp)
-target_include_directories(wurster_dem_kernel PUBLIC include)
-target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen PRIVATE wurster_warnings)
+target_include_directories(wurster_dem_kernel PUBLIC include
+  ${PROJECT_SOURCE_DIR}/libs/geometry/include)
+target_compile_definitions(wurster_dem_kernel PUBLIC EIGEN_DONT_PARALLELIZE)
+target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
+  PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
 add_library(wurster_dem_node STATIC src/dem_node.cpp)
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
   PRIVATE wurster_warnings)
 
-add_executable(dem-node src/main.cpp)
-target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_warnings)
+# Standalone mode writes particles itself: HDF5 output (wurster_io) is linked here only.
+add_executable(dem-node src/main.cpp src/standalone.cpp)
+target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurster_io
+  wurster_warnings)
 
 add_executable(dem_tests tests/dem_tests.cpp)
-target_link_libraries(dem_tests PRIVATE wurster_dem_kernel GTest::gtest_main wurster_warnings)
+target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
+  GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

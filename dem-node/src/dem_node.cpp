@@ -1,19 +1,59 @@
 #include "wurster/dem/dem_node.hpp"
 
+#include <cmath>
 #include <iostream>
 #include <sstream>
 
 namespace wurster::dem {
 
-std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
+DemSettings make_settings(const config::Config& cfg) {
   DemSettings s;
   const auto g = cfg.get_vec3("gravity");
   s.gravity = Eigen::Vector3d(g[0], g[1], g[2]);
-  s.youngs_modulus = cfg.get_double("dem.particle.youngs_modulus");
-  s.poisson_ratio = cfg.get_double("dem.particle.poisson_ratio");
+  s.particle = Material{cfg.get_double("dem.particle.youngs_modulus"),
+                        cfg.get_double("dem.particle.poisson_ratio"), false};
+  if (cfg.get_string("dem.wall.model") == "elastic") {
+    s.wall = Material{cfg.get_double("dem.wall.elastic.youngs_modulus"),
+                      cfg.get_double("dem.wall.elastic.poisson_ratio"), false};
+  } else {
+    s.wall = Material{0.0, 0.0, true};
+  }
+  auto pair = [&](const std::string& base) {
+    return PairCoefficients{cfg.get_double(base + ".restitution"), cfg.get_double(base + ".friction"),
+                            cfg.get_double(base + ".rolling_friction")};
+  };
+  s.particle_particle = pair("dem.contact.particle_particle");
+  s.particle_wall = pair("dem.contact.particle_wall");
+  // dem.floor.restitution is the older name of the particle-wall restitution (check_dem
+  // refuses the two set to different values).
+  if (cfg.was_set("dem.floor.restitution") && !cfg.was_set("dem.contact.particle_wall.restitution")) {
+    s.particle_wall.restitution = cfg.get_double("dem.floor.restitution");
+  }
+  try {
+    s.law.models = resolve_contact_models(
+        cfg.get_string("dem.contact.normal"), cfg.get_string("dem.contact.damping"),
+        cfg.get_string("dem.contact.tangential"), cfg.get_string("dem.contact.rolling"));
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(e.what());
+  }
+  if (s.law.models.normal == NormalModel::kLinear) {
+    s.law.linear_stiffness = cfg.get_double("dem.contact.linear.stiffness");
+    s.law.linear_tangential_ratio = cfg.get_double("dem.contact.linear.tangential_ratio");
+  }
   s.floor.enabled = cfg.get_bool("dem.floor.enabled");
   s.floor.height = cfg.get_double("dem.floor.z");
-  s.floor.restitution = cfg.get_double("dem.floor.restitution");
+  s.box.enabled = cfg.get_bool("dem.box.enabled");
+  const auto bl = cfg.get_vec3("dem.box.lower");
+  const auto bu = cfg.get_vec3("dem.box.upper");
+  s.box.lower = Eigen::Vector3d(bl[0], bl[1], bl[2]);
+  s.box.upper = Eigen::Vector3d(bu[0], bu[1], bu[2]);
+  s.skin = cfg.get_double("dem.neighbor.skin");
+  s.threads = static_cast<int>(cfg.get_int("dem.threads"));
+  return s;
+}
+
+std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
+  const DemSettings s = make_settings(cfg);
   auto solver = std::make_unique<DemSolver>(s);
   const auto n = cfg.get_int3("dem.insertion.lattice.count");
   const auto o = cfg.get_vec3("dem.insertion.lattice.origin");
@@ -61,28 +101,34 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out) {
   out.mutable_density()->Assign(solver.densities().begin(), solver.densities().end());
 }
 
+double check_time_step(const DemSolver& solver, const config::Config& cfg) {
+  const double coupling_dt = cfg.get_double("run.coupling_dt");
+  const double dt = coupling_dt / static_cast<double>(cfg.get_int("dem.substeps"));
+  const auto c = solver.check_time_step(dt, cfg.get_double("dem.max_impact_speed"));
+  if (c.refuse) {
+    // Smallest substep count that meets both limits (0.5 Rayleigh, 5 steps per contact).
+    const double limit = std::min(0.5 * c.rayleigh, c.hertz / 5.0);
+    std::ostringstream os;
+    os << "dem.substeps: " << c.message << " (run.coupling_dt / dem.substeps); raise "
+       << "dem.substeps to at least " << static_cast<long long>(std::ceil(coupling_dt / limit));
+    throw config::ConfigError(os.str());
+  }
+  if (c.warn) {
+    std::cerr << "[dem-node] warning: " << c.message << "\n";
+  }
+  return dt;
+}
+
 std::vector<std::string> DemNode::capabilities() const {
-  return {"wall:plane", "contact:hertz-tsuji-normal", "integrator:velocity-verlet",
-          "force:time-interpolation"};
+  return {"wall:plane", "wall:surface", "contact:hertz", "contact:linear", "damping:tsuji",
+          "damping:linear_viscous", "tangential:history", "rolling:cdt", "rolling:epsd",
+          "integrator:velocity-verlet", "force:time-interpolation", "threads:deterministic"};
 }
 
 v1::Ready DemNode::init(const config::Config& cfg) {
   solver_ = make_solver(cfg);
   dt_ = cfg.get_double("run.coupling_dt") / static_cast<double>(cfg.get_int("dem.substeps"));
-  const double rec = solver_->recommended_dt();
-  if (dt_ > 2.5 * rec) {
-    // More than half the Rayleigh time: contacts would be resolved by a handful of steps.
-    std::ostringstream os;
-    os << "dem.substeps: DEM step " << dt_ << " s (run.coupling_dt / dem.substeps) exceeds 0.5 "
-       << "of the Rayleigh time " << rec / 0.2
-       << " s; raise dem.substeps to at least "
-       << static_cast<long long>(std::ceil(cfg.get_double("run.coupling_dt") / rec));
-    throw config::ConfigError(os.str());
-  }
-  if (dt_ > rec) {
-    std::cerr << "[dem-node] warning: DEM step " << dt_ << " s is above 0.2 of the Rayleigh time ("
-              << rec << " s)\n";
-  }
+  check_time_step(*solver_, cfg);
   v1::Ready ready;
   fill_state(*solver_, *ready.mutable_particles());
   return ready;

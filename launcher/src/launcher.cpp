@@ -120,6 +120,11 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int keep_
     }
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
+    // OpenMP threads that spin at barriers starve each other when the cores are shared
+    // (measured: 2 threads at 0.2-0.7 M particle-steps/s spinning, 6.1 M passive, on 2
+    // busy cores). libgomp reads this at load time, so it is set here for the children;
+    // a user's own setting wins.
+    setenv("OMP_WAIT_POLICY", "passive", 0);
     std::vector<char*> args;
     for (const auto& a : argv) {
       args.push_back(const_cast<char*>(a.c_str()));

@@ -2,4 +2,6 @@
 add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/cfd_schema.cpp
   src/coupling_schema.cpp src/drying_schema.cpp src/geometry_schema.cpp)
 target_include_directories(wurster_runconfig PUBLIC include)
-target_link_libraries(wurster_runconfig PUBLIC wurster_config PRIVATE wurster_drag wurster_warnings)
+# wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer.
+target_link_libraries(wurster_runconfig PUBLIC wurster_config
+  PRIVATE wurster_drag wurster_dem_models wurster_warnings)

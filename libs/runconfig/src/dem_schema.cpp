@@ -1,8 +1,11 @@
 // Config keys of the dem section.
 #include <algorithm>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "sections.hpp"
+#include "wurster/dem/contact_models.hpp"
 
 namespace wurster::runconfig::sections {
 
@@ -33,7 +36,80 @@ void add_dem(Schema& s) {
   s.add_bool("dem.floor.enabled", true, "Rigid horizontal plane wall (the floor)");
   s.add_double("dem.floor.z", 0.0, "m", "Height of the floor plane");
   s.add_double("dem.floor.restitution", 0.6, "",
-               "Particle-wall coefficient of restitution (Tsuji damping), e in (0, 1]", 0.0, 1.0)
+               "Alias of dem.contact.particle_wall.restitution (kept for older configs), e in "
+               "(0, 1]", 0.0, 1.0)
+      .min_exclusive = true;
+
+  // Contact law: one named sub-model per slot (dem-node/include/wurster/dem/contact_models.hpp).
+  const auto& reg = dem::builtin_contact_models();
+  auto docs = [&](dem::SubModelKind kind, const char* what) {
+    std::string d = what;
+    for (const auto& m : reg.models(kind)) {
+      d += "; " + m.name + " = " + m.doc;
+    }
+    return d;
+  };
+  s.add_choice("dem.contact.normal", "hertz", reg.names(dem::SubModelKind::kNormal),
+               docs(dem::SubModelKind::kNormal, "Normal elastic force"));
+  s.add_choice("dem.contact.damping", "tsuji", reg.names(dem::SubModelKind::kDamping),
+               docs(dem::SubModelKind::kDamping, "Normal and tangential dissipation from e"));
+  s.add_choice("dem.contact.tangential", "history", reg.names(dem::SubModelKind::kTangential),
+               docs(dem::SubModelKind::kTangential, "Tangential (friction) force"));
+  s.add_choice("dem.contact.rolling", "none", reg.names(dem::SubModelKind::kRolling),
+               docs(dem::SubModelKind::kRolling, "Rolling resistance torque"));
+  {
+    auto& k = s.add_double("dem.contact.linear.stiffness", 1e3, "N/m",
+                           "Normal spring constant k_n of the linear model", 0.0);
+    k.min_exclusive = true;
+    k.when = config::When{"dem.contact.normal", "linear"};
+  }
+  s.add_double("dem.contact.linear.tangential_ratio", 2.0 / 7.0, "",
+               "k_t / k_n of the linear model (2/7: equal normal and tangential periods for "
+               "solid spheres)", 0.0)
+      .when = config::When{"dem.contact.normal", "linear"};
+  // Defaults: the MCC set of physics.md 7 (ACCES granudrum, LIGGGHTS Hertz + history + CDT).
+  struct Pair {
+    const char* key;
+    const char* what;
+    double e, mu, mu_r;
+  };
+  for (const Pair& p : {Pair{"particle_particle", "between two pellets", 0.85, 0.38, 0.45},
+                        Pair{"particle_wall", "between a pellet and a wall", 0.6, 0.6, 0.45}}) {
+    const std::string base = std::string("dem.contact.") + p.key + ".";
+    s.add_double(base + "restitution", p.e, "",
+                 std::string("Coefficient of restitution ") + p.what + ", e in (0, 1]", 0.0, 1.0)
+        .min_exclusive = true;
+    s.add_double(base + "friction", p.mu, "",
+                 std::string("Sliding friction coefficient mu_s ") + p.what, 0.0);
+    s.add_double(base + "rolling_friction", p.mu_r, "",
+                 std::string("Rolling friction coefficient mu_r ") + p.what +
+                     " (used by rolling cdt and epsd)",
+                 0.0);
+  }
+  s.add_choice("dem.wall.model", "rigid", {"rigid", "elastic"},
+               "Wall material: rigid = infinitely stiff (drops out of E*), elastic = the "
+               "modulus and Poisson ratio below");
+  {
+    auto& k = s.add_double("dem.wall.elastic.youngs_modulus", 1e7, "Pa",
+                           "Young's modulus of the walls", 0.0);
+    k.min_exclusive = true;
+    k.when = config::When{"dem.wall.model", "elastic"};
+  }
+  s.add_double("dem.wall.elastic.poisson_ratio", 0.3, "", "Poisson's ratio of the walls", 0.0, 0.5)
+      .when = config::When{"dem.wall.model", "elastic"};
+  s.add_bool("dem.box.enabled", false,
+             "Four rigid vertical side walls at x and y = dem.box.lower/upper (a box on the floor)");
+  s.add_vec3("dem.box.lower", {-0.05, -0.05, 0.0}, "m", "Lower corner of the box (z unused)");
+  s.add_vec3("dem.box.upper", {0.05, 0.05, 0.0}, "m", "Upper corner of the box (z unused)");
+  s.add_double("dem.neighbor.skin", 2.5e-4, "m",
+               "Verlet skin: pairs closer than R_i + R_j + skin are listed; the list is rebuilt "
+               "when a particle moved more than skin/2",
+               0.0);
+  s.add_int("dem.threads", 0, "", "Threads of the DEM force loop (0 = all cores); results do "
+            "not depend on it", 0.0, 4096.0);
+  s.add_double("dem.max_impact_speed", 5.0, "m/s",
+               "Largest relative impact speed expected, for the Hertz contact-time check of the "
+               "DEM step (physics.md 2.7)", 0.0)
       .min_exclusive = true;
 }
 
@@ -65,6 +141,41 @@ void check_dem(const config::Config& cfg) {
          << " m) overlaps the floor at dem.floor.z = " << zf << " m";
       throw config::ConfigError(os.str());
     }
+  }
+  if (cfg.get_bool("dem.box.enabled")) {
+    const auto bl = cfg.get_vec3("dem.box.lower");
+    const auto bu = cfg.get_vec3("dem.box.upper");
+    const double r = 0.5 * cfg.get_double("dem.particle.diameter");
+    for (int d = 0; d < 2; ++d) {
+      const double first = std::min(o[d], o[d] + static_cast<double>(n[d] - 1) * sp[d]);
+      const double last = std::max(o[d], o[d] + static_cast<double>(n[d] - 1) * sp[d]);
+      if (!(bu[d] > bl[d]) || first - r < bl[d] || last + r > bu[d]) {
+        std::ostringstream os;
+        os << "dem.box: particles span " << axis[d] << " in [" << first - r << ", " << last + r
+           << "] m, not inside the box [" << bl[d] << ", " << bu[d]
+           << "] m (dem.box.lower/dem.box.upper)";
+        throw config::ConfigError(os.str());
+      }
+    }
+  }
+  try {
+    (void)dem::resolve_contact_models(cfg.get_string("dem.contact.normal"),
+                                      cfg.get_string("dem.contact.damping"),
+                                      cfg.get_string("dem.contact.tangential"),
+                                      cfg.get_string("dem.contact.rolling"));
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(e.what());
+  }
+  // dem.floor.restitution predates the particle-wall pair and stays as its alias.
+  if (cfg.was_set("dem.floor.restitution") && cfg.was_set("dem.contact.particle_wall.restitution") &&
+      cfg.get_double("dem.floor.restitution") !=
+          cfg.get_double("dem.contact.particle_wall.restitution")) {
+    std::ostringstream os;
+    os << "dem.floor.restitution: " << cfg.get_double("dem.floor.restitution")
+       << " contradicts dem.contact.particle_wall.restitution "
+       << cfg.get_double("dem.contact.particle_wall.restitution")
+       << " (the floor is a wall: set only dem.contact.particle_wall.restitution)";
+    throw config::ConfigError(os.str());
   }
 }
 

@@ -9,6 +9,13 @@
 
 namespace wurster::dem {
 
+/// Solver settings from a validated run config (ConfigError for a bad model combination).
+[[nodiscard]] DemSettings make_settings(const config::Config& cfg);
+
+/// Checks run.coupling_dt / dem.substeps against the Rayleigh and Hertz times: throws
+/// ConfigError with the numbers when refused, prints a warning when marginal; returns dt.
+double check_time_step(const DemSolver& solver, const config::Config& cfg);
+
 /// Builds the solver and its initial particles from a validated run config.
 [[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
 

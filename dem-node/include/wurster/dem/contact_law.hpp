@@ -1,0 +1,191 @@
+#pragma once
+// The soft-sphere contact law, composed of the sub-models of contact_models.hpp, for one
+// contact between particle i and a body j (another particle or a wall). Stateless except
+// for the per-contact history the caller stores with the contact. Eigen and std only.
+//
+// Conventions: n is the unit normal from j to i; overlap delta > 0; v_rel is the velocity
+// of i's contact point minus j's, v_rel = v_i - v_j - (R_i w_i + R_j w_j) x n (the contact
+// point of i is at -R_i n from its centre); the returned force acts on i (j gets -force).
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+
+#include "wurster/dem/contact_models.hpp"
+
+namespace wurster::dem {
+
+/// Elastic properties of one material.
+struct Material {
+  double youngs_modulus = 1e7;  ///< Pa
+  double poisson_ratio = 0.3;   ///< -
+  bool rigid = false;           ///< infinitely stiff (walls): drops out of E* and G*
+};
+
+/// Interaction coefficients of a pair of materials.
+struct PairCoefficients {
+  double restitution = 0.6;      ///< normal coefficient of restitution e in (0, 1]
+  double friction = 0.3;         ///< sliding friction mu_s >= 0
+  double rolling_friction = 0.0;  ///< rolling friction mu_r >= 0 (cdt, epsd)
+};
+
+/// Everything the contact law needs for one pair of materials, precomputed.
+struct MaterialPair {
+  double e_eff = 0.0;         ///< E*, Pa (physics.md 2.1)
+  double g_eff = 0.0;         ///< G*, Pa (physics.md 2.1)
+  double damping_coeff = 0.0;  ///< alpha (tsuji) or 2|ln e|/sqrt(ln^2 e + pi^2) (linear_viscous)
+  double friction = 0.0;      ///< mu_s
+  double rolling_friction = 0.0;  ///< mu_r
+  double linear_kn = 0.0;     ///< k_n of the linear model, N/m
+  double linear_kt_ratio = 0.0;  ///< k_t / k_n of the linear model
+};
+
+/// Sub-models and the parameters of the linear spring.
+struct ContactLawSettings {
+  ContactModels models;                 ///< the four sub-models
+  double linear_stiffness = 1e3;        ///< linear: k_n, N/m
+  double linear_tangential_ratio = 2.0 / 7.0;  ///< linear: k_t / k_n
+};
+
+/// Restitution coefficient of an isolated contact of normal model `normal` with damping
+/// coefficient c (alpha of Tsuji, 2 zeta of the linear dashpot), the total force clipped at
+/// zero when `clipped`: integrates the dimensionless y'' = -y^p - c y^q y' (hertz: p = 3/2,
+/// q = 1/4, physics.md 2.3; linear: p = 1, q = 0) with RK4 from y = 0, y' = 1 to y = 0.
+[[nodiscard]] double restitution_of_damping(NormalModel normal, double c, bool clipped);
+
+/// Damping coefficient that gives restitution e (in (0, 1]) for the clipped law of
+/// evaluate_contact, by bisection on restitution_of_damping (|e error| < 1e-5).
+[[nodiscard]] double damping_for_restitution(NormalModel normal, double e);
+
+/// Builds the pair of materials a and b (either may be rigid, not both) with coefficients c.
+/// Throws std::invalid_argument for e outside (0, 1], negative mu or two rigid bodies.
+[[nodiscard]] MaterialPair make_material_pair(const Material& a, const Material& b,
+                                              const PairCoefficients& c,
+                                              const ContactLawSettings& law);
+
+/// State carried by one contact from step to step (zero when the contact is new).
+struct ContactHistory {
+  Eigen::Vector3d shear = Eigen::Vector3d::Zero();    ///< tangential spring xi, m (physics.md 2.4)
+  Eigen::Vector3d rolling = Eigen::Vector3d::Zero();  ///< epsd spring torque M_r, N m
+};
+
+/// Geometry and kinematics of one contact.
+struct ContactKinematics {
+  Eigen::Vector3d n;       ///< unit normal from j to i
+  double overlap = 0.0;    ///< delta > 0, m
+  Eigen::Vector3d v_rel;   ///< contact-point velocity of i relative to j, m/s
+  Eigen::Vector3d w_rel;   ///< w_i - w_j, rad/s (rolling)
+  double r_eff = 0.0;      ///< R*, m
+  double m_eff = 0.0;      ///< m*, kg
+  double r_i = 0.0;        ///< lever arm of i (its radius), m
+  double r_j = 0.0;        ///< lever arm of j (its radius; 0 for a wall), m
+};
+
+/// Force on i and torques on i and j of one contact.
+struct ContactResult {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();     ///< on i, N (j gets -force)
+  Eigen::Vector3d torque_i = Eigen::Vector3d::Zero();  ///< on i, N m
+  Eigen::Vector3d torque_j = Eigen::Vector3d::Zero();  ///< on j, N m
+  double overlap = 0.0;                                ///< delta of the contact (0: not touching), m
+};
+
+/// Contact force of the law with sub-models N (normal) and R (rolling); damping and
+/// tangential are run-time flags (cheap, well-predicted branches). Updates `h` by one step
+/// of dt (dt = 0 re-evaluates without advancing the springs).
+template <NormalModel N, RollingModel R>
+inline ContactResult evaluate_contact(const ContactKinematics& c, const MaterialPair& p,
+                                   bool damped, bool tangential, double dt, ContactHistory& h) {
+  ContactResult out;
+  const Eigen::Vector3d& n = c.n;
+  double f_el = 0.0;      // elastic normal force
+  double k_n = 0.0;       // secant normal stiffness F_el / delta (epsd)
+  double k_t = 0.0;       // tangential stiffness
+  double tangent_s = 0.0;  // tangent normal stiffness S_n (tangential damping)
+  double eta_n = 0.0;     // normal damping coefficient
+  if constexpr (N == NormalModel::kHertz) {
+    // physics.md 2.2 (Hertz; LIGGGHTS normal_model_hertz.h): with s = sqrt(R* delta),
+    // k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
+    const double s = std::sqrt(c.r_eff * c.overlap);
+    k_n = 4.0 / 3.0 * p.e_eff * s;
+    tangent_s = 2.0 * p.e_eff * s;
+    k_t = 8.0 * p.g_eff * s;
+    f_el = k_n * c.overlap;
+    // Tsuji et al. 1992 (physics.md 2.3): eta = alpha sqrt(m* K) delta^1/4 = alpha sqrt(m* k_n).
+    if (damped) {
+      eta_n = p.damping_coeff * std::sqrt(c.m_eff * k_n);
+    }
+  } else {
+    // Linear spring-dashpot (Cundall & Strack 1979): F = k_n delta + eta d(delta)/dt with
+    // eta = 2 zeta sqrt(m* k_n), zeta = |ln e| / sqrt(ln^2 e + pi^2) (exact e).
+    k_n = p.linear_kn;
+    tangent_s = k_n;
+    k_t = p.linear_kt_ratio * k_n;
+    f_el = k_n * c.overlap;
+    if (damped) {
+      eta_n = p.damping_coeff * std::sqrt(c.m_eff * k_n);
+    }
+  }
+  const double vn = c.v_rel.dot(n);  // < 0 while approaching
+  const Eigen::Vector3d v_t = c.v_rel - vn * n;
+  // Damping opposes the overlap rate d(delta)/dt = -vn. A tensile total force is clipped to
+  // zero (LIGGGHTS limitForce): touching spheres cannot pull, and the Coulomb limit then sees
+  // the same normal impulse that sets e (Chung & Ooi tests 6 and 8 need that). The damping
+  // coefficient is calibrated for the clipped law (damping_for_restitution), so e is exact.
+  const double f_n = std::max(f_el - eta_n * vn, 0.0);
+  out.overlap = c.overlap;
+  out.force = f_n * n;
+  if (tangential) {
+    // physics.md 2.4 steps 1-4 (LIGGGHTS tangential_model_history.h), except that the
+    // Coulomb test uses the trial force with its damping term (as LAMMPS gran/*/history):
+    // testing the spring alone lets -gamma_t v_t exceed mu |F_n| early in a contact, where
+    // the Tsuji normal damping dominates F_n, which overshoots Chung & Ooi test 6 by 12 %.
+    h.shear += v_t * dt;
+    h.shear -= h.shear.dot(n) * n;
+    const double limit = p.friction * std::abs(f_n);
+    // Tangential damping of LIGGGHTS, gamma_t = gamma_n sqrt(S_t / S_n) (physics.md 2.3).
+    const double gamma_t = damped ? eta_n * std::sqrt(k_t / tangent_s) : 0.0;
+    Eigen::Vector3d f_t = -k_t * h.shear - gamma_t * v_t;
+    const double trial = f_t.norm();
+    if (trial > limit) {
+      // Sliding: Coulomb force along the trial force; the spring keeps the matching
+      // displacement xi = -F_t / k_t (physics.md 2.4 step 4), no damping.
+      f_t *= limit / trial;
+      h.shear = f_t * (-1.0 / k_t);
+    }
+    out.force += f_t;
+    // Contact point of i is -R_i n from its centre, of j is +R_j n from its: both torques
+    // are -R n x F_t (j feels -F_t at the mirrored lever).
+    const Eigen::Vector3d nxf = n.cross(f_t);
+    out.torque_i = -c.r_i * nxf;
+    out.torque_j = -c.r_j * nxf;
+  }
+  if constexpr (R != RollingModel::kNone) {
+    const double m_max = p.rolling_friction * c.r_eff * f_el;
+    const Eigen::Vector3d w_t = c.w_rel - c.w_rel.dot(n) * n;
+    Eigen::Vector3d m_r = Eigen::Vector3d::Zero();
+    if constexpr (R == RollingModel::kCdt) {
+      // physics.md 2.5 (LIGGGHTS rolling_model_cdt.h): M = -mu_r R* F_el w/|w|, tangential w.
+      const double w = w_t.norm();
+      // Below 1e-12 rad/s the direction is round-off: no torque rather than a random one.
+      if (w > 1e-12) {
+        m_r = (-m_max / w) * w_t;
+      }
+    } else {
+      // Ai et al. 2011 eq. 13-15: M += -k_r w_t dt, k_r = 2.25 k_n (mu_r R*)^2, |M| <= M_max.
+      const double k_r = 2.25 * k_n * (p.rolling_friction * c.r_eff) * (p.rolling_friction * c.r_eff);
+      h.rolling -= h.rolling.dot(n) * n;
+      h.rolling -= (k_r * dt) * w_t;
+      const double mag = h.rolling.norm();
+      if (mag > m_max) {
+        h.rolling *= m_max / mag;
+      }
+      m_r = h.rolling;
+    }
+    out.torque_i += m_r;
+    out.torque_j -= m_r;
+  }
+  return out;
+}
+
+}  // namespace wurster::dem

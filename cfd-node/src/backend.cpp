@@ -1,5 +1,7 @@
 #include "wurster/cfd/backend.hpp"
 
+#include "wurster/cfd/fv_backend.hpp"
+
 #include <stdexcept>
 
 namespace wurster::cfd {
@@ -28,6 +30,7 @@ std::string BackendRegistry::names() const {
 
 void register_builtin_backends(BackendRegistry& registry) {
   registry.add("prescribed", [] { return std::make_unique<PrescribedBackend>(); });
+  registry.add("fv", [] { return std::make_unique<FvBackend>(); });
 }
 
 v1::GasFields PrescribedBackend::init(const config::Config& cfg) {

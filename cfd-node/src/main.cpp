@@ -1,26 +1,39 @@
 // cfd-node: the gas solver process; backend chosen by cfd.backend. See `cfd-node --help`.
+// `cfd-node --standalone CONFIG --output DIR` runs the backend alone (no particles: eps = 1,
+// no drag) to run.end_time and writes the gas fields to DIR/gas.h5 + gas.xmf.
+#include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <span>
+#include <string>
 
 #include "wurster/cfd/backend.hpp"
+#include "wurster/io/grid_writer.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/node_runtime.hpp"
+#include "wurster/runconfig/run_schema.hpp"
 
 namespace {
+
+std::unique_ptr<wurster::cfd::Backend> make_backend(const wurster::config::Config& cfg) {
+  wurster::cfd::BackendRegistry registry;
+  wurster::cfd::register_builtin_backends(registry);
+  try {
+    return registry.create(cfg.get_string("cfd.backend"));
+  } catch (const std::invalid_argument& e) {
+    throw wurster::config::ConfigError(std::string("cfd.backend: ") + e.what());
+  }
+}
 
 class CfdNode final : public wurster::node::NodeLogic {
  public:
   [[nodiscard]] wurster::v1::Role role() const override { return wurster::v1::ROLE_CFD; }
   [[nodiscard]] std::vector<std::string> capabilities() const override {
-    return {"backend:prescribed", "grid:uniform-cartesian"};
+    return {"backend:prescribed", "backend:fv", "grid:uniform-cartesian"};
   }
   wurster::v1::Ready init(const wurster::config::Config& cfg) override {
-    wurster::cfd::BackendRegistry registry;
-    wurster::cfd::register_builtin_backends(registry);
-    try {
-      backend_ = registry.create(cfg.get_string("cfd.backend"));
-    } catch (const std::invalid_argument& e) {
-      throw wurster::config::ConfigError(std::string("cfd.backend: ") + e.what());
-    }
+    backend_ = make_backend(cfg);
     wurster::v1::Ready ready;
     *ready.mutable_gas() = backend_->init(cfg);
     grid_ = ready.gas().grid();
@@ -41,7 +54,11 @@ class CfdNode final : public wurster::node::NodeLogic {
       }
     }
     wurster::v1::Envelope reply;
-    *reply.mutable_gas_fields() = backend_->advance(request.cfd_advance());
+    try {
+      *reply.mutable_gas_fields() = backend_->advance(request.cfd_advance());
+    } catch (const std::invalid_argument& e) {
+      throw wurster::node::NodeError("cfd_advance", e.what());
+    }
     return reply;
   }
 
@@ -50,9 +67,99 @@ class CfdNode final : public wurster::node::NodeLogic {
   wurster::v1::GridDescriptor grid_;
 };
 
+void write_frame(wurster::io::GridWriter& w, const wurster::v1::GasFields& f, double t,
+                 std::uint64_t step) {
+  w.write(t, step,
+          {std::span<const double>(f.velocity().data(), static_cast<std::size_t>(f.velocity_size())),
+           std::span<const double>(f.pressure_gradient().data(),
+                                   static_cast<std::size_t>(f.pressure_gradient_size())),
+           std::span<const double>(f.temperature().data(), static_cast<std::size_t>(f.temperature_size())),
+           std::span<const double>(f.vapour_fraction().data(),
+                                   static_cast<std::size_t>(f.vapour_fraction_size()))});
+}
+
+int run_standalone(const std::string& config_path, const std::string& out_dir) {
+  try {
+    const auto cfg = wurster::runconfig::load_run_config(config_path);
+    auto backend = make_backend(cfg);
+    auto fields = backend->init(cfg);
+    const auto& grid = fields.grid();
+    std::array<std::size_t, 3> cells{};
+    std::array<double, 3> lower{};
+    std::array<double, 3> spacing{};
+    std::size_t ncell = 1;
+    for (int d = 0; d < 3; ++d) {
+      cells[d] = grid.cells(d);
+      lower[d] = grid.lower(d);
+      spacing[d] = (grid.upper(d) - grid.lower(d)) / static_cast<double>(grid.cells(d));
+      ncell *= cells[d];
+    }
+    std::filesystem::create_directories(out_dir);
+    wurster::io::GridWriter writer(
+        out_dir, "gas", cells, lower, spacing,
+        {{"velocity", "m/s", "interstitial gas velocity", 3},
+         {"pressure_gradient", "Pa/m", "gas pressure gradient (hydrostatic included)", 3},
+         {"temperature", "K", "gas temperature", 1},
+         {"vapour_fraction", "", "vapour mass fraction", 1}});
+    const double end = cfg.get_double("run.end_time");
+    const double dt = cfg.get_double("run.coupling_dt");
+    const double out_dt = cfg.get_double("run.output_interval");
+    write_frame(writer, fields, 0.0, 0);
+    wurster::v1::CfdAdvance req;
+    req.set_dt(dt);
+    *req.mutable_grid() = grid;
+    req.mutable_gas_fraction()->Resize(static_cast<int>(ncell), 1.0);
+    req.mutable_drag_implicit()->Resize(static_cast<int>(ncell), 0.0);
+    req.mutable_drag_explicit()->Resize(static_cast<int>(3 * ncell), 0.0);
+    const auto steps = static_cast<std::uint64_t>(std::llround(end / dt));
+    double next_out = out_dt;
+    for (std::uint64_t s = 1; s <= steps; ++s) {
+      fields = backend->advance(req);
+      const double t = static_cast<double>(s) * dt;
+      if (t >= next_out - 1e-9 * dt || s == steps) {
+        write_frame(writer, fields, t, s);
+        next_out += out_dt;
+        std::cerr << "cfd-node: t = " << t << " s\n";
+      }
+    }
+    writer.close();
+    std::cout << backend->summary();
+    std::cout << "cfd-node: wrote " << writer.h5_path() << "\n";
+    return wurster::node::kExitOk;
+  } catch (const wurster::config::ConfigError& e) {
+    std::cerr << "cfd-node: " << e.what() << "\n";
+    return wurster::node::kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "cfd-node: " << e.what() << "\n";
+    return wurster::node::kExitFailure;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--standalone") == 0) {
+      std::string config;
+      std::string output;
+      for (int j = 1; j < argc; ++j) {
+        const std::string a = argv[j];
+        if (a == "--standalone" && j + 1 < argc) {
+          config = argv[++j];
+        } else if (a == "--output" && j + 1 < argc) {
+          output = argv[++j];
+        } else {
+          std::cerr << "cfd-node: usage: cfd-node --standalone CONFIG --output DIR\n";
+          return wurster::node::kExitUsage;
+        }
+      }
+      if (config.empty() || output.empty()) {
+        std::cerr << "cfd-node: usage: cfd-node --standalone CONFIG --output DIR\n";
+        return wurster::node::kExitUsage;
+      }
+      return run_standalone(config, output);
+    }
+  }
   CfdNode node;
   return wurster::node::run_node(argc, argv, node, "cfd-node");
 }

@@ -5,9 +5,75 @@ namespace wurster::runconfig::sections {
 
 using config::Schema;
 
+namespace {
+
+// cfd.fv.*: the finite-volume backend (cfd-node/include/wurster/cfd/fv_solver.hpp).
+void add_cfd_fv(Schema& s) {
+  const config::When fv{"cfd.backend", "fv"};
+  auto& courant = s.add_double("cfd.fv.courant", 0.5, "",
+                               "Courant limit of a substep, sum over x y z of |u| dt / h", 0.0, 1.0);
+  courant.min_exclusive = true;
+  courant.when = fv;
+  auto& diff = s.add_double("cfd.fv.diffusion_number", 0.05, "",
+                            "Limit of nu dt / h_min^2 per substep (explicit viscous stress; "
+                            "stable below about 0.08)",
+                            0.0, 0.08);
+  diff.min_exclusive = true;
+  diff.when = fv;
+  s.add_choice("cfd.fv.convection", "limited", {"limited", "central"},
+               "Momentum convection: limited = upwind-biased van Leer TVD, central = 2nd-order "
+               "central (for resolved laminar flow)")
+      .when = fv;
+  s.add_choice("cfd.fv.pressure_preconditioner", "jacobi", {"jacobi", "incomplete_cholesky"},
+               "Preconditioner of the conjugate-gradient pressure solver (jacobi measured "
+               "faster per step than Eigen's incomplete Cholesky: cfd-node/README.md)")
+      .when = fv;
+  auto& tol = s.add_double("cfd.fv.pressure_tolerance", 1e-8, "",
+                           "Pressure-solver residual relative to the face-flux norm", 0.0, 1e-2);
+  tol.min_exclusive = true;
+  tol.when = fv;
+  s.add_int("cfd.fv.pressure_max_iterations", 2000, "", "Iteration cap of the pressure solver", 1.0)
+      .when = fv;
+  s.add_double("cfd.fv.temperature", 293.15, "K",
+               "Gas temperature (uniform; scalar transport not implemented yet)", 0.0)
+      .when = fv;
+  s.add_double("cfd.fv.vapour_fraction", 0.0, "", "Vapour mass fraction of the gas (uniform)", 0.0,
+               1.0)
+      .when = fv;
+  s.add_double("cfd.fv.vessel_radius", 0.0, "m",
+               "Cells whose centre lies further than this from the axis x = y = 0 are solid "
+               "(0: no vessel wall inside the grid box)",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.tube.radius", 0.0, "m",
+               "Radius of the zero-thickness Wurster tube wall around x = y = 0 (0: no tube)", 0.0)
+      .when = fv;
+  s.add_double("cfd.fv.tube.z0", 0.015, "m", "Lower edge of the tube (partition gap above z = 0)")
+      .when = fv;
+  s.add_double("cfd.fv.tube.z1", 0.165, "m", "Upper edge of the tube").when = fv;
+  for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
+    const std::string base = std::string("cfd.fv.") + name + ".";
+    s.add_double(base + "flow_rate", 0.0, "m3/h",
+                 "Volumetric gas flow entering through this bottom-face region (0: unused)", 0.0)
+        .when = fv;
+    s.add_double(base + "inner_radius", 0.0, "m",
+                 "Bottom-face cells whose centre is at least this far from the axis belong to it",
+                 0.0)
+        .when = fv;
+    s.add_double(base + "outer_radius", 10.0, "m",
+                 "... and closer than this (the default covers the whole bottom face); a face "
+                 "already in a lower-numbered inlet stays there",
+                 0.0)
+        .when = fv;
+  }
+}
+
+}  // namespace
+
 void add_cfd(Schema& s) {
-  s.add_choice("cfd.backend", "prescribed", {"prescribed"},
-               "Gas solver backend: prescribed = analytic gas field (no solve)");
+  s.add_choice("cfd.backend", "prescribed", {"prescribed", "fv"},
+               "Gas solver backend: prescribed = analytic gas field (no solve), fv = "
+               "finite-volume solver of the volume-averaged gas equations");
   const config::When prescribed{"cfd.backend", "prescribed"};
   s.add_choice("cfd.prescribed.profile", "uniform", {"uniform", "pipe_poiseuille"},
                "Prescribed velocity: uniform, or laminar pipe flow along z around x = y = 0")
@@ -24,8 +90,21 @@ void add_cfd(Schema& s) {
   s.add_double("cfd.prescribed.vapour_fraction", 0.0, "", "Vapour mass fraction of the gas", 0.0,
                1.0)
       .when = prescribed;
+  add_cfd_fv(s);
 }
 
-void check_cfd(const config::Config& /*cfg*/) {}
+void check_cfd(const config::Config& cfg) {
+  if (cfg.get_string("cfd.backend") != "fv") return;
+  for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
+    const std::string base = std::string("cfd.fv.") + name + ".";
+    if (cfg.get_double(base + "outer_radius") <= cfg.get_double(base + "inner_radius")) {
+      throw config::ConfigError(base + "outer_radius must exceed " + base + "inner_radius");
+    }
+  }
+  if (cfg.get_double("cfd.fv.tube.radius") > 0.0 &&
+      cfg.get_double("cfd.fv.tube.z1") <= cfg.get_double("cfd.fv.tube.z0")) {
+    throw config::ConfigError("cfd.fv.tube.z1 must exceed cfd.fv.tube.z0");
+  }
+}
 
 }  // namespace wurster::runconfig::sections

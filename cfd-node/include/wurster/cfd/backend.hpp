@@ -28,6 +28,9 @@ class Backend {
   virtual v1::GasFields init(const config::Config& cfg) = 0;
   /// Advances one coupling step.
   virtual v1::GasFields advance(const v1::CfdAdvance& request) = 0;
+  /// Human-readable diagnostics of the current state (flow split, pressure drop, solver
+  /// cost); empty when the backend has none.
+  [[nodiscard]] virtual std::string summary() const { return {}; }
 };
 
 /// Name-to-factory registry of backends.
@@ -45,7 +48,7 @@ class BackendRegistry {
   std::map<std::string, Factory> factories_;
 };
 
-/// Registers "prescribed".
+/// Registers "prescribed" and "fv".
 void register_builtin_backends(BackendRegistry& registry);
 
 /// Analytic gas fields (no solve): uniform velocity, or laminar Poiseuille flow in a pipe

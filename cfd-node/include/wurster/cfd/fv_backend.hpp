@@ -1,0 +1,43 @@
+#pragma once
+// The "fv" backend: adapts wurster.v1 messages to the finite-volume kernel (fv_solver.hpp),
+// which knows nothing of protobuf. Config block cfd.fv.* (libs/runconfig/src/cfd_schema.cpp).
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "wurster/cfd/backend.hpp"
+#include "wurster/cfd/fv_solver.hpp"
+
+namespace wurster::cfd {
+
+/// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*).
+[[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg);
+
+/// Finite-volume gas on the coupling grid; temperature and vapour fraction are held at
+/// cfd.fv.temperature / cfd.fv.vapour_fraction (their transport is not implemented yet).
+class FvBackend final : public Backend {
+ public:
+  v1::GasFields init(const config::Config& cfg) override;
+  v1::GasFields advance(const v1::CfdAdvance& request) override;
+  [[nodiscard]] std::string summary() const override;
+
+ private:
+  v1::GasFields fields() const;
+
+  std::unique_ptr<FvSolver> solver_;
+  v1::GridDescriptor grid_;
+  double temperature_ = 293.15;
+  double vapour_ = 0.0;
+  double tube_radius_ = 0.0;
+  double tube_z0_ = 0.0;
+  double tube_z1_ = 0.0;
+  bool first_advance_ = true;
+  long substeps_ = 0;
+  long cg_iterations_ = 0;
+  int max_cg_iterations_ = 0;
+  double max_mass_residual_ = 0.0;
+  double solve_seconds_ = 0.0;
+};
+
+}  // namespace wurster::cfd

@@ -1,0 +1,210 @@
+#pragma once
+// Finite-volume solver of the volume-averaged incompressible gas equations
+// (physics.md section 0, "model A" of section 1.0):
+//
+//   d(eps)/dt + div(eps u) = 0
+//   rho [d(eps u)/dt + div(eps u u)] = -eps grad p + div(eps tau) + eps rho g
+//                                      - beta u + f_exp,      tau = mu (grad u + grad u^T)
+//
+// with beta = sum K_p / V_cell (implicit coefficient) and f_exp = sum K_p v_p / V_cell.
+//
+// Method (see cfd-node/README.md for why):
+//   * staggered (MAC) uniform Cartesian grid: pressure and eps in cells, each velocity
+//     component on the faces normal to it; no Rhie-Chow needed, the discrete divergence
+//     of the discrete gradient is the compact 7-point operator, and a blocked face is
+//     simply a face whose velocity is held at zero;
+//   * incremental pressure-correction projection, BDF2 in time (variable step), the
+//     convective and viscous terms extrapolated (second order), drag point-implicit and
+//     folded into the projection coefficient so stiff drag (dense beds) is stable;
+//   * central or TVD (van Leer) convection; full stress tensor, central;
+//   * pressure equation div(eps^2/a grad phi) = div(eps u*) + D(eps)/Dt solved with
+//     Eigen's ConjugateGradient (incomplete-Cholesky or Jacobi preconditioner).
+// Depends on Eigen and std only.
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wurster/cfd/blocking.hpp"
+
+namespace wurster::cfd {
+
+/// Kind of one of the six sides of the box.
+enum class SideType {
+  kWall,      ///< no slip; inlet patches may open parts of it
+  kPeriodic,  ///< periodic with the opposite side (both sides must say so)
+  kOutlet,    ///< fixed pressure (hydrostatic, zero at the outlet's centre), zero gradient
+};
+
+/// Convection scheme of the momentum equation.
+enum class ConvectionScheme {
+  kCentral,  ///< second-order central (energy-conserving, unbounded at high cell Re)
+  kLimited,  ///< upwind-biased with the van Leer limiter (TVD, second order where smooth)
+};
+
+/// Pressure-solver preconditioner.
+enum class PressurePreconditioner { kIncompleteCholesky, kJacobi };
+
+/// A velocity inlet on part of a side: the faces of `side` whose centre lies at a distance
+/// in [inner_radius, outer_radius) from the axis through `centre` (along the side normal).
+struct InletPatch {
+  int side = 4;               ///< 0..5 = x-, x+, y-, y+, z-, z+
+  double flow_rate = 0.0;     ///< volumetric gas flow into the box, m3/s (> 0 inwards)
+  double inner_radius = 0.0;  ///< m
+  double outer_radius = 1e300;///< m
+  std::array<double, 2> centre{0.0, 0.0};  ///< axis position in the two tangential coords
+};
+
+/// Everything that defines a solver instance.
+struct FvSetup {
+  std::array<int, 3> cells{8, 8, 8};           ///< cells in x, y, z
+  std::array<double, 3> lower{0.0, 0.0, 0.0};  ///< lower corner, m
+  std::array<double, 3> upper{1.0, 1.0, 1.0};  ///< upper corner, m
+  std::array<SideType, 6> sides{SideType::kWall, SideType::kWall, SideType::kWall,
+                                SideType::kWall, SideType::kWall, SideType::kOutlet};
+  std::vector<InletPatch> inlets;                ///< velocity inlets on wall sides
+  std::shared_ptr<const BlockingGeometry> blocking;  ///< solids inside the box (may be null)
+  double density = 1.2041;                       ///< kg/m3
+  double viscosity = 1.813e-5;                   ///< Pa s
+  std::array<double, 3> gravity{0.0, 0.0, -9.81};///< body acceleration, m/s2
+  double courant = 0.5;                          ///< max sum_d |u_d| dt / h_d per substep
+  double diffusion_number = 0.05;                ///< max nu dt / h_min^2 (explicit stress)
+  ConvectionScheme convection = ConvectionScheme::kLimited;  ///< momentum convection
+  PressurePreconditioner preconditioner = PressurePreconditioner::kJacobi;
+  double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
+  int pressure_max_iterations = 2000;            ///< CG iteration cap
+};
+
+/// Statistics of the last step (or of the last advance(): sums and maxima).
+struct FvStats {
+  int substeps = 0;                 ///< substeps taken
+  long pressure_iterations = 0;     ///< CG iterations, summed
+  int max_pressure_iterations = 0;  ///< largest CG count of one substep
+  double pressure_error = 0.0;      ///< largest relative CG residual
+  double mass_residual = 0.0;       ///< largest |D(eps)/Dt V + sum of face fluxes|, m3/s
+  double dt = 0.0;                  ///< last substep, s
+};
+
+/// The solver. Faces of direction d are indexed over (n_d + 1) x n_e x n_f, x fastest.
+class FvSolver {
+ public:
+  /// Builds the grid, the blocked cells and faces and the inlets; gas at rest, eps = 1,
+  /// hydrostatic pressure. Throws std::invalid_argument for an inconsistent setup.
+  explicit FvSolver(FvSetup setup);
+
+  /// Advances by `dt` in substeps limited by the Courant and diffusion numbers. `eps_end`
+  /// is the gas fraction at the end (cells; empty: unchanged), linearly interpolated in
+  /// time over the substeps; `beta` (cells, kg m-3 s-1) and `f_explicit` (3 per cell,
+  /// N/m3) are held over dt (empty: zero).
+  FvStats advance(double dt, const std::vector<double>& eps_end,
+                  const std::vector<double>& beta, const std::vector<double>& f_explicit);
+  /// One step of exactly dt with the gas fraction eps_new at its end (same conventions).
+  FvStats step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
+               const std::vector<double>& f_explicit);
+  /// Largest stable substep for the current velocity.
+  [[nodiscard]] double max_stable_dt() const;
+
+  /// Sets the gas fraction now (no d(eps)/dt contribution: history reset to it).
+  void set_gas_fraction(const std::vector<double>& eps);
+  /// Sets face velocities (interstitial) from a function of position and component; the
+  /// history is reset (the next step starts first order). Blocked faces stay zero.
+  template <class F>
+  void set_velocity(F&& f) {
+    for (int d = 0; d < 3; ++d) {
+      for (std::size_t q = 0; q < u_[d].size(); ++q) {
+        if (face_type_[d][q] == kFaceFixed) continue;
+        u_[d][q] = f(face_centre(d, q), d);
+      }
+    }
+    sync_periodic_faces();
+    reset_history();
+  }
+
+  /// Number of cells.
+  [[nodiscard]] std::size_t cell_count() const { return ncell_; }
+  /// Number of faces normal to d.
+  [[nodiscard]] std::size_t face_count(int d) const { return u_[d].size(); }
+  /// Cell index of (i, j, k).
+  [[nodiscard]] std::size_t cell(int i, int j, int k) const;
+  /// Face index of the d-face at (i, j, k) (index along d from 0 to n_d).
+  [[nodiscard]] std::size_t face(int d, int i, int j, int k) const;
+  /// Centre of cell c, m.
+  [[nodiscard]] Point3 cell_centre(std::size_t c) const;
+  /// Centre of d-face q, m.
+  [[nodiscard]] Point3 face_centre(int d, std::size_t q) const;
+  /// Cell size along d, m.
+  [[nodiscard]] double spacing(int d) const { return h_[d]; }
+  /// Cells along d.
+  [[nodiscard]] int cells(int d) const { return n_[d]; }
+  /// True when cell c holds gas.
+  [[nodiscard]] bool cell_open(std::size_t c) const { return open_[c] != 0; }
+  /// True when d-face q carries a prescribed velocity (wall, blocked or inlet).
+  [[nodiscard]] bool face_fixed(int d, std::size_t q) const {
+    return face_type_[d][q] == kFaceFixed;
+  }
+
+  /// Interstitial face velocity of direction d, m/s.
+  [[nodiscard]] const std::vector<double>& face_velocity(int d) const { return u_[d]; }
+  /// Superficial face velocity eps_f u of direction d, m/s.
+  [[nodiscard]] std::vector<double> superficial_velocity(int d) const;
+  /// Cell pressure, Pa (includes the hydrostatic part; zero at the outlet centre).
+  [[nodiscard]] const std::vector<double>& pressure() const { return p_; }
+  /// Gas fraction in the cells (at the current time).
+  [[nodiscard]] const std::vector<double>& gas_fraction() const { return eps_; }
+  /// Cell-centred interstitial velocity, 3 per cell (x fastest); zero in solid cells.
+  [[nodiscard]] std::vector<double> cell_velocity() const;
+  /// Cell-centred pressure gradient, 3 per cell, Pa/m.
+  [[nodiscard]] std::vector<double> cell_pressure_gradient() const;
+  /// Simulated time, s.
+  [[nodiscard]] double time() const { return time_; }
+  /// Volumetric gas flow through all inlets, m3/s.
+  [[nodiscard]] double inflow() const;
+  /// The setup in force.
+  [[nodiscard]] const FvSetup& setup() const { return setup_; }
+
+ private:
+  enum FaceType : std::uint8_t { kFaceUnknown = 0, kFaceFixed = 1, kFaceOutlet = 2, kFaceAlias = 3 };
+
+  void build_topology();
+  void build_inlets();
+  void reset_history();
+  void sync_periodic_faces();
+  void apply_inlets(const std::vector<double>& eps);
+  void face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const;
+  void explicit_terms(std::array<std::vector<double>, 3>& out) const;
+  double momentum_flux_balance(int d, const std::array<int, 3>& f) const;
+  [[nodiscard]] long wrap(int d, long i) const;
+  [[nodiscard]] bool in_cells(int d, long i) const;
+  [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
+  void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
+                      std::vector<double>& phi, FvStats& stats);
+  double continuity_residual(const std::vector<double>& deps_dt) const;
+
+  FvSetup setup_;
+  std::array<int, 3> n_{};
+  std::array<double, 3> h_{};
+  std::array<bool, 3> periodic_{};
+  std::size_t ncell_ = 0;
+  std::vector<std::uint8_t> open_;
+  std::array<std::vector<std::uint8_t>, 3> face_type_;
+  std::array<std::vector<double>, 3> u_;        // interstitial, current
+  std::array<std::vector<double>, 3> epsf_;     // face gas fraction, current
+  std::array<std::vector<double>, 3> U_old_;    // superficial eps_f u at n-1
+  std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
+  std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
+  std::vector<double> p_;
+  std::vector<double> eps_, eps_old_;
+  double dt_old_ = 0.0;
+  bool have_history_ = false;
+  double time_ = 0.0;
+  Point3 outlet_ref_{};
+  bool has_outlet_ = false;
+
+  struct PressureCache;
+  std::shared_ptr<PressureCache> pcache_;
+};
+
+}  // namespace wurster::cfd

@@ -1,0 +1,185 @@
+#include "wurster/cfd/fv_backend.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace wurster::cfd {
+
+namespace {
+
+constexpr double kM3PerHour = 1.0 / 3600.0;  // m3/s per m3/h
+
+}  // namespace
+
+FvSetup fv_setup_from_config(const config::Config& cfg) {
+  FvSetup s;
+  const auto lo = cfg.get_vec3("grid.lower");
+  const auto hi = cfg.get_vec3("grid.upper");
+  const auto n = cfg.get_int3("grid.cells");
+  for (int d = 0; d < 3; ++d) {
+    s.cells[d] = static_cast<int>(n[d]);
+    s.lower[d] = lo[d];
+    s.upper[d] = hi[d];
+  }
+  // Bottom: wall opened by the inlets; top: fixed-pressure outlet; sides: no-slip walls.
+  s.sides = {SideType::kWall, SideType::kWall, SideType::kWall,
+             SideType::kWall, SideType::kWall, SideType::kOutlet};
+  s.density = cfg.get_double("gas.density");
+  s.viscosity = cfg.get_double("gas.viscosity");
+  s.gravity = cfg.get_vec3("gravity");
+  s.courant = cfg.get_double("cfd.fv.courant");
+  s.diffusion_number = cfg.get_double("cfd.fv.diffusion_number");
+  s.convection = cfg.get_string("cfd.fv.convection") == "central" ? ConvectionScheme::kCentral
+                                                                  : ConvectionScheme::kLimited;
+  s.preconditioner = cfg.get_string("cfd.fv.pressure_preconditioner") == "jacobi"
+                         ? PressurePreconditioner::kJacobi
+                         : PressurePreconditioner::kIncompleteCholesky;
+  s.pressure_tolerance = cfg.get_double("cfd.fv.pressure_tolerance");
+  s.pressure_max_iterations = static_cast<int>(cfg.get_int("cfd.fv.pressure_max_iterations"));
+  for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
+    const std::string base = std::string("cfd.fv.") + name + ".";
+    const double q = cfg.get_double(base + "flow_rate");
+    if (q == 0.0) continue;
+    InletPatch in;
+    in.side = 4;
+    in.flow_rate = q * kM3PerHour;
+    in.inner_radius = cfg.get_double(base + "inner_radius");
+    in.outer_radius = cfg.get_double(base + "outer_radius");
+    s.inlets.push_back(in);
+  }
+  const double vessel = cfg.get_double("cfd.fv.vessel_radius");
+  std::vector<TubeShell> tubes;
+  const double rt = cfg.get_double("cfd.fv.tube.radius");
+  if (rt > 0.0) tubes.push_back({rt, cfg.get_double("cfd.fv.tube.z0"), cfg.get_double("cfd.fv.tube.z1")});
+  if (vessel > 0.0 || !tubes.empty()) {
+    s.blocking = std::make_shared<CylinderBlocking>(vessel, std::move(tubes));
+  }
+  return s;
+}
+
+v1::GasFields FvBackend::init(const config::Config& cfg) {
+  try {
+    solver_ = std::make_unique<FvSolver>(fv_setup_from_config(cfg));
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(std::string("cfd.fv: ") + e.what());
+  }
+  const auto lo = cfg.get_vec3("grid.lower");
+  const auto hi = cfg.get_vec3("grid.upper");
+  const auto n = cfg.get_int3("grid.cells");
+  for (int d = 0; d < 3; ++d) {
+    grid_.add_lower(lo[d]);
+    grid_.add_upper(hi[d]);
+    grid_.add_cells(static_cast<std::uint32_t>(n[d]));
+  }
+  temperature_ = cfg.get_double("cfd.fv.temperature");
+  vapour_ = cfg.get_double("cfd.fv.vapour_fraction");
+  tube_radius_ = cfg.get_double("cfd.fv.tube.radius");
+  tube_z0_ = cfg.get_double("cfd.fv.tube.z0");
+  tube_z1_ = cfg.get_double("cfd.fv.tube.z1");
+  return fields();
+}
+
+v1::GasFields FvBackend::fields() const {
+  v1::GasFields f;
+  *f.mutable_grid() = grid_;
+  f.set_density(solver_->setup().density);
+  f.set_viscosity(solver_->setup().viscosity);
+  const auto u = solver_->cell_velocity();
+  const auto gp = solver_->cell_pressure_gradient();
+  f.mutable_velocity()->Assign(u.begin(), u.end());
+  f.mutable_pressure_gradient()->Assign(gp.begin(), gp.end());
+  const int nc = static_cast<int>(solver_->cell_count());
+  f.mutable_temperature()->Resize(nc, temperature_);
+  f.mutable_vapour_fraction()->Resize(nc, vapour_);
+  return f;
+}
+
+v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
+  const std::size_t nc = solver_->cell_count();
+  auto check = [](const char* name, int size, std::size_t want) {
+    if (size != 0 && static_cast<std::size_t>(size) != want) {
+      throw std::invalid_argument(std::string("cfd_advance.") + name + ": " + std::to_string(size) +
+                                  " values, expected " + std::to_string(want));
+    }
+  };
+  check("gas_fraction", request.gas_fraction_size(), nc);
+  check("drag_implicit", request.drag_implicit_size(), nc);
+  check("drag_explicit", request.drag_explicit_size(), 3 * nc);
+  std::vector<double> eps(request.gas_fraction().begin(), request.gas_fraction().end());
+  // A mapped gas fraction of (near) zero would make the face coefficients singular; the
+  // densest random packing has eps ~ 0.36, so the floor only guards against mapping noise.
+  for (auto& e : eps) e = std::clamp(e, 0.05, 1.0);
+  const std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
+  const std::vector<double> fx(request.drag_explicit().begin(), request.drag_explicit().end());
+  if (first_advance_ && !eps.empty()) {
+    // The first mapped packing is the initial state, not a change of eps over one step.
+    solver_->set_gas_fraction(eps);
+  }
+  first_advance_ = false;
+  const auto t0 = std::chrono::steady_clock::now();
+  const FvStats st = solver_->advance(request.dt(), eps, beta, fx);
+  solve_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  substeps_ += st.substeps;
+  cg_iterations_ += st.pressure_iterations;
+  max_cg_iterations_ = std::max(max_cg_iterations_, st.max_pressure_iterations);
+  max_mass_residual_ = std::max(max_mass_residual_, st.mass_residual);
+  return fields();
+}
+
+std::string FvBackend::summary() const {
+  std::ostringstream os;
+  const auto& s = solver_->setup();
+  const double q_in = solver_->inflow();
+  os << "fv: t = " << solver_->time() << " s, " << substeps_ << " substeps, "
+     << solver_->cell_count() << " cells";
+  if (substeps_ > 0 && solve_seconds_ > 0.0) {
+    os << ", " << static_cast<double>(substeps_) * static_cast<double>(solver_->cell_count()) / solve_seconds_
+       << " cell-steps/s, " << static_cast<double>(cg_iterations_) / static_cast<double>(substeps_)
+       << " CG iterations/substep (max " << max_cg_iterations_ << ")";
+  }
+  os << "\nfv: inflow " << q_in * 3600.0 << " m3/h, max continuity residual " << max_mass_residual_
+     << " m3/s\n";
+  // Pressure drop: mean pressure of the lowest open cells minus the outlet pressure, less
+  // the hydrostatic head, rho g (z_out - z).
+  const auto& p = solver_->pressure();
+  double sum = 0.0;
+  int cnt = 0;
+  const double z_out = s.upper[2];
+  for (int j = 0; j < solver_->cells(1); ++j) {
+    for (int i = 0; i < solver_->cells(0); ++i) {
+      const std::size_t c = solver_->cell(i, j, 0);
+      if (!solver_->cell_open(c)) continue;
+      const double z = solver_->cell_centre(c)[2];
+      sum += p[c] - s.density * s.gravity[2] * (z - z_out);
+      ++cnt;
+    }
+  }
+  if (cnt > 0) os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
+  if (tube_radius_ > 0.0) {
+    // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
+    const double zm = 0.5 * (tube_z0_ + tube_z1_);
+    const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))), 0,
+                             solver_->cells(2));
+    const auto W = solver_->superficial_velocity(2);
+    const double area = solver_->spacing(0) * solver_->spacing(1);
+    double q_tube = 0.0, q_out = 0.0;
+    for (int j = 0; j < solver_->cells(1); ++j) {
+      for (int i = 0; i < solver_->cells(0); ++i) {
+        const std::size_t q = solver_->face(2, i, j, k);
+        const auto x = solver_->face_centre(2, q);
+        const double flow = W[q] * area;
+        (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
+      }
+    }
+    const double tot = q_tube + q_out;
+    os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube " << q_tube * 3600.0
+       << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
+    if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
+    os << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace wurster::cfd

@@ -1,0 +1,909 @@
+#include "wurster/cfd/fv_solver.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace wurster::cfd {
+
+namespace {
+
+/// van Leer-limited correction to the upwind value (van Leer 1974, J. Comput. Phys. 14:361):
+/// phi_f = phi_U + 0.5 psi(r) (phi_D - phi_U), psi = (r + |r|)/(1 + |r|),
+/// r = (phi_U - phi_UU)/(phi_D - phi_U); written as the harmonic mean of the two slopes.
+double van_leer_face(double uu, double u, double d) {
+  const double a = u - uu;
+  const double b = d - u;
+  if (a * b <= 0.0) return u;
+  return u + a * b / (a + b);
+}
+
+}  // namespace
+
+struct FvSolver::PressureCache {
+  std::vector<double> k;  // coefficients the matrix was built from (to detect changes)
+  std::vector<long> row_of_cell;
+  std::vector<std::size_t> cell_of_row;
+  Eigen::SparseMatrix<double> a;
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                           Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>>
+      cg_ic;
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                           Eigen::DiagonalPreconditioner<double>>
+      cg_jacobi;
+  bool ready = false;
+};
+
+FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
+  for (int d = 0; d < 3; ++d) {
+    n_[d] = setup_.cells[d];
+    if (n_[d] < 1) throw std::invalid_argument("fv: cells must be >= 1 in every direction");
+    if (!(setup_.upper[d] > setup_.lower[d])) {
+      throw std::invalid_argument("fv: upper corner must exceed the lower corner");
+    }
+    h_[d] = (setup_.upper[d] - setup_.lower[d]) / static_cast<double>(n_[d]);
+    const bool lo = setup_.sides[2 * d] == SideType::kPeriodic;
+    const bool hi = setup_.sides[2 * d + 1] == SideType::kPeriodic;
+    if (lo != hi) throw std::invalid_argument("fv: a periodic side needs a periodic opposite side");
+    periodic_[d] = lo;
+  }
+  if (!(setup_.density > 0.0) || !(setup_.viscosity >= 0.0)) {
+    throw std::invalid_argument("fv: density must be > 0 and viscosity >= 0");
+  }
+  ncell_ = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  build_topology();
+  build_inlets();
+  eps_.assign(ncell_, 1.0);
+  eps_old_ = eps_;
+  face_eps(eps_, epsf_);
+  p_.assign(ncell_, 0.0);
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    const auto x = cell_centre(c);
+    double p = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      if (!periodic_[d]) p += setup_.density * setup_.gravity[d] * (x[d] - outlet_ref_[d]);
+    }
+    p_[c] = p;
+  }
+  apply_inlets(eps_);
+  reset_history();
+  pcache_ = std::make_shared<PressureCache>();
+}
+
+std::size_t FvSolver::cell(int i, int j, int k) const {
+  return static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) *
+                                           (static_cast<std::size_t>(j) +
+                                            static_cast<std::size_t>(n_[1]) * k);
+}
+
+std::size_t FvSolver::face(int d, int i, int j, int k) const {
+  const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+  const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+  return static_cast<std::size_t>(i) + nx * (static_cast<std::size_t>(j) + ny * k);
+}
+
+Point3 FvSolver::cell_centre(std::size_t c) const {
+  const std::size_t nx = static_cast<std::size_t>(n_[0]);
+  const std::size_t ny = static_cast<std::size_t>(n_[1]);
+  const std::size_t idx[3] = {c % nx, (c / nx) % ny, c / (nx * ny)};
+  Point3 x{};
+  for (int d = 0; d < 3; ++d) {
+    x[d] = setup_.lower[d] + (static_cast<double>(idx[d]) + 0.5) * h_[d];
+  }
+  return x;
+}
+
+Point3 FvSolver::face_centre(int d, std::size_t q) const {
+  const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+  const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+  const std::size_t idx[3] = {q % nx, (q / nx) % ny, q / (nx * ny)};
+  Point3 x{};
+  for (int e = 0; e < 3; ++e) {
+    const double off = (e == d) ? 0.0 : 0.5;
+    x[e] = setup_.lower[e] + (static_cast<double>(idx[e]) + off) * h_[e];
+  }
+  return x;
+}
+
+long FvSolver::wrap(int d, long i) const {
+  const long n = n_[d];
+  return ((i % n) + n) % n;
+}
+
+bool FvSolver::in_cells(int d, long i) const { return periodic_[d] || (i >= 0 && i < n_[d]); }
+
+void FvSolver::build_topology() {
+  open_.assign(ncell_, 1);
+  if (setup_.blocking) {
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (setup_.blocking->blocks_cell(cell_centre(c))) open_[c] = 0;
+    }
+  }
+  has_outlet_ = false;
+  for (int s = 0; s < 6; ++s) {
+    if (setup_.sides[s] == SideType::kOutlet && !has_outlet_) {
+      has_outlet_ = true;
+      const int d = s / 2;
+      for (int e = 0; e < 3; ++e) {
+        outlet_ref_[e] = 0.5 * (setup_.lower[e] + setup_.upper[e]);
+      }
+      outlet_ref_[d] = (s % 2 == 0) ? setup_.lower[d] : setup_.upper[d];
+    }
+  }
+  if (!has_outlet_) {
+    for (int e = 0; e < 3; ++e) outlet_ref_[e] = 0.5 * (setup_.lower[e] + setup_.upper[e]);
+  }
+  for (int d = 0; d < 3; ++d) {
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    const std::size_t nf = static_cast<std::size_t>(fn[0]) * fn[1] * fn[2];
+    face_type_[d].assign(nf, kFaceFixed);
+    u_[d].assign(nf, 0.0);
+    inlet_U_[d].assign(nf, 0.0);
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::array<int, 3> f{i, j, k};
+          const std::size_t q = face(d, i, j, k);
+          const int m = f[d];
+          std::array<int, 3> cm = f;
+          std::array<int, 3> cp = f;
+          cm[d] = m - 1;
+          if (periodic_[d]) {
+            if (m == n_[d]) {
+              face_type_[d][q] = kFaceAlias;
+              continue;
+            }
+            cm[d] = static_cast<int>(wrap(d, m - 1));
+          } else if (m == 0 || m == n_[d]) {
+            const int side = 2 * d + (m == n_[d] ? 1 : 0);
+            std::array<int, 3> ci = f;
+            ci[d] = (m == 0) ? 0 : n_[d] - 1;
+            const bool open = open_[cell(ci[0], ci[1], ci[2])] != 0;
+            face_type_[d][q] =
+                (open && setup_.sides[side] == SideType::kOutlet) ? kFaceOutlet : kFaceFixed;
+            continue;
+          }
+          const std::size_t a = cell(cm[0], cm[1], cm[2]);
+          const std::size_t b = cell(cp[0], cp[1], cp[2]);
+          bool blocked = open_[a] == 0 || open_[b] == 0;
+          const bool wrapped = periodic_[d] && m == 0;
+          if (!blocked && setup_.blocking && !wrapped) {
+            blocked = setup_.blocking->blocks_segment(cell_centre(a), cell_centre(b));
+          }
+          face_type_[d][q] = blocked ? kFaceFixed : kFaceUnknown;
+        }
+      }
+    }
+  }
+}
+
+void FvSolver::build_inlets() {
+  std::array<std::vector<std::uint8_t>, 3> taken;
+  for (int d = 0; d < 3; ++d) taken[d].assign(u_[d].size(), 0);
+  for (std::size_t ip = 0; ip < setup_.inlets.size(); ++ip) {
+    const auto& in = setup_.inlets[ip];
+    if (in.side < 0 || in.side > 5 || setup_.sides[in.side] != SideType::kWall) {
+      throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
+                                  " must lie on a wall side");
+    }
+    const int d = in.side / 2;
+    const int e1 = (d + 1) % 3;
+    const int e2 = (d + 2) % 3;
+    const int m = (in.side % 2 == 0) ? 0 : n_[d];
+    std::vector<std::size_t> faces;
+    double area = 0.0;
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      const auto x = face_centre(d, q);
+      const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+      const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+      const long idx[3] = {static_cast<long>(q % nx), static_cast<long>((q / nx) % ny),
+                           static_cast<long>(q / (nx * ny))};
+      if (idx[d] != m || taken[d][q]) continue;
+      std::array<int, 3> ci{static_cast<int>(idx[0]), static_cast<int>(idx[1]),
+                            static_cast<int>(idx[2])};
+      ci[d] = (m == 0) ? 0 : n_[d] - 1;
+      if (!open_[cell(ci[0], ci[1], ci[2])]) continue;
+      const double r = std::hypot(x[e1] - in.centre[0], x[e2] - in.centre[1]);
+      if (r < in.inner_radius || r >= in.outer_radius) continue;
+      faces.push_back(q);
+      area += h_[e1] * h_[e2];
+    }
+    if (faces.empty()) {
+      if (in.flow_rate != 0.0) {
+        throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
+                                    " covers no open face of the grid (region too small?)");
+      }
+      continue;
+    }
+    const double sign = (in.side % 2 == 0) ? 1.0 : -1.0;
+    for (const auto q : faces) {
+      taken[d][q] = 1;
+      inlet_U_[d][q] = sign * in.flow_rate / area;
+    }
+  }
+}
+
+double FvSolver::inflow() const {
+  double q = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const int e1 = (d + 1) % 3;
+    const int e2 = (d + 2) % 3;
+    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    for (std::size_t f = 0; f < u_[d].size(); ++f) {
+      if (inlet_U_[d][f] == 0.0) continue;
+      const std::size_t idx[3] = {f % nx, (f / nx) % ny, f / (nx * ny)};
+      const double sign = idx[d] == 0 ? 1.0 : -1.0;
+      q += sign * inlet_U_[d][f] * h_[e1] * h_[e2];
+    }
+  }
+  return q;
+}
+
+void FvSolver::face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const {
+  for (int d = 0; d < 3; ++d) {
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    out[d].assign(u_[d].size(), 1.0);
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          std::array<int, 3> cm{i, j, k};
+          std::array<int, 3> cp{i, j, k};
+          cm[d] -= 1;
+          double sum = 0.0;
+          int cnt = 0;
+          for (auto* cc : {&cm, &cp}) {
+            auto& c = *cc;
+            if (periodic_[d]) c[d] = static_cast<int>(wrap(d, c[d]));
+            if (c[d] < 0 || c[d] >= n_[d]) continue;
+            const std::size_t ic = cell(c[0], c[1], c[2]);
+            if (!open_[ic]) continue;
+            sum += eps[ic];
+            ++cnt;
+          }
+          if (cnt > 0) out[d][face(d, i, j, k)] = sum / cnt;
+        }
+      }
+    }
+  }
+}
+
+void FvSolver::reset_history() {
+  for (int d = 0; d < 3; ++d) {
+    U_old_[d].assign(u_[d].size(), 0.0);
+    N_old_[d].assign(u_[d].size(), 0.0);
+  }
+  eps_old_ = eps_;
+  have_history_ = false;
+  dt_old_ = 0.0;
+}
+
+void FvSolver::sync_periodic_faces() {
+  for (int d = 0; d < 3; ++d) {
+    if (!periodic_[d]) continue;
+    for (int k = 0; k < n_[2] + (d == 2); ++k) {
+      for (int j = 0; j < n_[1] + (d == 1); ++j) {
+        for (int i = 0; i < n_[0] + (d == 0); ++i) {
+          std::array<int, 3> f{i, j, k};
+          if (f[d] != n_[d]) continue;
+          std::array<int, 3> g = f;
+          g[d] = 0;
+          u_[d][face(d, i, j, k)] = u_[d][face(d, g[0], g[1], g[2])];
+        }
+      }
+    }
+  }
+}
+
+void FvSolver::set_gas_fraction(const std::vector<double>& eps) {
+  if (eps.size() != ncell_) throw std::invalid_argument("fv: gas fraction size != cells");
+  for (std::size_t c = 0; c < ncell_; ++c) eps_[c] = open_[c] ? eps[c] : 1.0;
+  face_eps(eps_, epsf_);
+  apply_inlets(eps_);
+  reset_history();
+}
+
+void FvSolver::apply_inlets(const std::vector<double>& eps) {
+  std::array<std::vector<double>, 3> ef;
+  face_eps(eps, ef);
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      if (inlet_U_[d][q] != 0.0) u_[d][q] = inlet_U_[d][q] / ef[d][q];
+    }
+  }
+}
+
+double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
+  for (int e = 0; e < 3; ++e) {
+    if (periodic_[e]) {
+      f[e] = wrap(e, f[e]);
+    } else {
+      const long hi = (e == d) ? n_[e] : n_[e] - 1;
+      if (f[e] < 0 || f[e] > hi) {
+        valid = false;
+        return 0.0;
+      }
+    }
+  }
+  valid = true;
+  return u_[d][face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2]))];
+}
+
+double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const {
+  // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
+  // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T) (physics.md 0).
+  const double rho = setup_.density;
+  const double mu = setup_.viscosity;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
+  const std::array<long, 3> fl{f[0], f[1], f[2]};
+  bool ok = false;
+  const double uf = velocity_at(d, fl, ok);
+  const double ef = epsf_[d][face(d, f[0], f[1], f[2])];
+  double net = 0.0;  // outflow of momentum per unit volume (convective - viscous)
+  // Normal direction: fluxes at the centres of the two cells either side.
+  for (int s = -1; s <= 1; s += 2) {
+    std::array<long, 3> c = fl;
+    c[d] = (s < 0) ? fl[d] - 1 : fl[d];
+    double conv = 0.0;
+    double visc = 0.0;
+    if (in_cells(d, c[d])) {
+      std::array<long, 3> fa = c;   // lower d-face of that cell
+      std::array<long, 3> fb = c;
+      fb[d] += 1;                   // upper d-face
+      bool va = false;
+      bool vb = false;
+      const double ua = velocity_at(d, fa, va);
+      const double ub = velocity_at(d, fb, vb);
+      std::array<long, 3> cw = c;
+      cw[d] = wrap(d, c[d]);
+      const std::size_t ic = cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      const std::size_t qa = face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      std::array<long, 3> cwb = cw;
+      cwb[d] += 1;
+      const std::size_t qb = face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2]));
+      const double Uc = 0.5 * (epsf_[d][qa] * ua + epsf_[d][qb] * ub);
+      double uc = 0.5 * (ua + ub);
+      if (limited) {
+        bool vf = false;
+        if (Uc >= 0.0) {
+          std::array<long, 3> g = fa;
+          g[d] -= 1;
+          const double uu = velocity_at(d, g, vf);
+          uc = vf ? van_leer_face(uu, ua, ub) : ua;
+        } else {
+          std::array<long, 3> g = fb;
+          g[d] += 1;
+          const double uu = velocity_at(d, g, vf);
+          uc = vf ? van_leer_face(uu, ub, ua) : ub;
+        }
+      }
+      conv = rho * Uc * uc;
+      visc = 2.0 * mu * eps_[ic] * (ub - ua) / h_[d];
+    } else {
+      // Outside the box (outlet face): zero normal gradient.
+      conv = rho * ef * uf * uf;
+    }
+    net += s * (conv - visc) / h_[d];
+  }
+  // Tangential directions: fluxes at the edges between this face and its neighbours.
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    for (int s = -1; s <= 1; s += 2) {
+      // The two e-faces that transport across this edge: cells fl[d]-1 and fl[d] along d,
+      // e-face index fl[e] + (s > 0).
+      double Ue = 0.0;
+      int nU = 0;
+      bool wall = false;
+      double ue_c[2] = {0.0, 0.0};
+      bool ue_v[2] = {false, false};
+      double eps_sum = 0.0;
+      int eps_n = 0;
+      for (int t = 0; t < 2; ++t) {
+        std::array<long, 3> g = fl;
+        g[d] = fl[d] - 1 + t;
+        g[e] = fl[e] + (s > 0 ? 1 : 0);
+        if (!in_cells(d, g[d])) continue;
+        bool v = false;
+        const double ue = velocity_at(e, g, v);
+        if (!v) continue;
+        std::array<long, 3> gw = g;
+        for (int a = 0; a < 3; ++a) {
+          if (periodic_[a]) gw[a] = wrap(a, gw[a]);
+        }
+        const std::size_t qe = face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
+        if (face_type_[e][qe] == kFaceFixed) wall = true;
+        ue_c[t] = ue;
+        ue_v[t] = true;
+        Ue += epsf_[e][qe] * ue;
+        ++nU;
+        // cells around the edge for eps
+        for (int r = 0; r < 2; ++r) {
+          std::array<long, 3> cc = g;
+          cc[e] = g[e] - 1 + r;
+          if (!in_cells(e, cc[e])) continue;
+          for (int a = 0; a < 3; ++a) {
+            if (periodic_[a]) cc[a] = wrap(a, cc[a]);
+          }
+          const std::size_t ic = cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
+          if (!open_[ic]) continue;
+          eps_sum += eps_[ic];
+          ++eps_n;
+        }
+      }
+      if (nU > 0) Ue /= nU;
+      const double eps_e = eps_n > 0 ? eps_sum / eps_n : 1.0;
+      const double dued = (ue_v[0] && ue_v[1]) ? (ue_c[1] - ue_c[0]) / h_[d] : 0.0;
+      std::array<long, 3> nb = fl;
+      nb[e] += s;
+      bool vn = false;
+      const double un = velocity_at(d, nb, vn);
+      double conv = 0.0;
+      double grad = 0.0;  // d u_d / d x_e at the edge
+      if (wall) {
+        // No slip: u_d = 0 on the edge, half a cell away.
+        grad = s * (0.0 - uf) / (0.5 * h_[e]);
+      } else if (!vn) {
+        // Beyond an outlet side: zero gradient.
+        conv = rho * Ue * uf;
+      } else {
+        double uedge = 0.5 * (uf + un);
+        if (limited) {
+          bool vf = false;
+          if (Ue * s >= 0.0) {
+            std::array<long, 3> g = fl;
+            g[e] -= s;
+            const double uu = velocity_at(d, g, vf);
+            uedge = vf ? van_leer_face(uu, uf, un) : uf;
+          } else {
+            std::array<long, 3> g = fl;
+            g[e] += 2 * s;
+            const double uu = velocity_at(d, g, vf);
+            uedge = vf ? van_leer_face(uu, un, uf) : un;
+          }
+        }
+        conv = rho * Ue * uedge;
+        grad = s * (un - uf) / h_[e];
+      }
+      const double tau = mu * eps_e * (grad + dued);
+      net += s * (conv - tau) / h_[e];
+    }
+  }
+  return -net;
+}
+
+void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out) const {
+  for (int d = 0; d < 3; ++d) {
+    out[d].assign(u_[d].size(), 0.0);
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::size_t q = face(d, i, j, k);
+          const auto t = face_type_[d][q];
+          if (t != kFaceUnknown && t != kFaceOutlet) continue;
+          out[d][q] = momentum_flux_balance(d, {i, j, k});
+        }
+      }
+    }
+  }
+}
+
+double FvSolver::max_stable_dt() const {
+  double rate = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    double umax = 0.0;
+    for (const double v : u_[d]) umax = std::max(umax, std::abs(v));
+    rate += umax / h_[d];
+  }
+  const double hmin = std::min({h_[0], h_[1], h_[2]});
+  const double nu = setup_.viscosity / setup_.density;
+  double dt = std::numeric_limits<double>::infinity();
+  if (rate > 0.0) dt = setup_.courant / rate;
+  if (nu > 0.0) dt = std::min(dt, setup_.diffusion_number * hmin * hmin / nu);
+  return dt;
+}
+
+FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
+                          const std::vector<double>& beta, const std::vector<double>& f_explicit) {
+  if (!(dt > 0.0)) throw std::invalid_argument("fv: advance needs dt > 0");
+  const double dt_max = max_stable_dt();
+  const auto n = static_cast<long>(std::max(1.0, std::ceil(dt / dt_max * (1.0 - 1e-12))));
+  const double sub = dt / static_cast<double>(n);
+  const std::vector<double> eps0 = eps_;
+  std::vector<double> eps_s(ncell_);
+  FvStats total;
+  for (long s = 1; s <= n; ++s) {
+    const std::vector<double>* e = &eps_s;
+    if (eps_end.empty()) {
+      e = &eps_end;
+    } else {
+      const double w = static_cast<double>(s) / static_cast<double>(n);
+      for (std::size_t c = 0; c < ncell_; ++c) eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]);
+    }
+    const FvStats st = step(sub, *e, beta, f_explicit);
+    total.substeps += 1;
+    total.pressure_iterations += st.pressure_iterations;
+    total.max_pressure_iterations = std::max(total.max_pressure_iterations, st.max_pressure_iterations);
+    total.pressure_error = std::max(total.pressure_error, st.pressure_error);
+    total.mass_residual = std::max(total.mass_residual, st.mass_residual);
+    total.dt = sub;
+  }
+  return total;
+}
+
+FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
+                       const std::vector<double>& f_explicit) {
+  if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
+  if (!eps_new.empty() && eps_new.size() != ncell_) throw std::invalid_argument("fv: gas fraction size != cells");
+  if (!beta.empty() && beta.size() != ncell_) throw std::invalid_argument("fv: beta size != cells");
+  if (!f_explicit.empty() && f_explicit.size() != 3 * ncell_) {
+    throw std::invalid_argument("fv: explicit drag size != 3 x cells");
+  }
+  FvStats stats;
+  const double rho = setup_.density;
+  std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (!open_[c]) eps1[c] = 1.0;
+  }
+  // Variable-step BDF2: d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt, w = dt/dt_old;
+  // explicit terms extrapolated as (1 + w) N^n - w N^{n-1}. First step: BDF1.
+  double a0 = 1.0, a1 = -1.0, a2 = 0.0, x0 = 1.0, x1 = 0.0;
+  if (have_history_) {
+    const double w = dt / dt_old_;
+    a0 = (1.0 + 2.0 * w) / (1.0 + w);
+    a1 = -(1.0 + w);
+    a2 = w * w / (1.0 + w);
+    x0 = 1.0 + w;
+    x1 = -w;
+  }
+  std::array<std::vector<double>, 3> N;
+  explicit_terms(N);
+  std::array<std::vector<double>, 3> ef1;
+  face_eps(eps1, ef1);
+  std::array<std::vector<double>, 3> U_n;
+  for (int d = 0; d < 3; ++d) {
+    U_n[d].resize(u_[d].size());
+    for (std::size_t q = 0; q < u_[d].size(); ++q) U_n[d][q] = epsf_[d][q] * u_[d][q];
+  }
+  apply_inlets(eps1);
+  // Predictor, face by face.
+  std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
+  for (int d = 0; d < 3; ++d) {
+    coef[d].assign(u_[d].size(), 0.0);
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::size_t q = face(d, i, j, k);
+          const auto t = face_type_[d][q];
+          if (t != kFaceUnknown && t != kFaceOutlet) continue;
+          std::array<int, 3> cm{i, j, k};
+          std::array<int, 3> cp{i, j, k};
+          cm[d] -= 1;
+          if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
+          const bool has_m = cm[d] >= 0;
+          const bool has_p = cp[d] < n_[d];
+          const std::size_t im = has_m ? cell(cm[0], cm[1], cm[2]) : 0;
+          const std::size_t ip = has_p ? cell(cp[0], cp[1], cp[2]) : 0;
+          double grad_p = 0.0;
+          double b = 0.0;
+          double fx = 0.0;
+          if (has_m && has_p) {
+            grad_p = (p_[ip] - p_[im]) / h_[d];
+            if (!beta.empty()) b = 0.5 * (beta[im] + beta[ip]);
+            if (!f_explicit.empty()) fx = 0.5 * (f_explicit[3 * im + d] + f_explicit[3 * ip + d]);
+          } else {
+            const std::size_t ic = has_m ? im : ip;
+            const auto x = face_centre(d, q);
+            double pout = 0.0;
+            for (int e = 0; e < 3; ++e) {
+              if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
+            }
+            grad_p = has_m ? (pout - p_[ic]) / (0.5 * h_[d]) : (p_[ic] - pout) / (0.5 * h_[d]);
+            if (!beta.empty()) b = beta[ic];
+            if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
+          }
+          const double e1 = ef1[d][q];
+          const double a = a0 * e1 * rho / dt + b;
+          const double rhs = -(a1 * U_n[d][q] + a2 * U_old_[d][q]) * rho / dt - e1 * grad_p +
+                             e1 * rho * setup_.gravity[d] + fx + x0 * N[d][q] + x1 * N_old_[d][q];
+          u_[d][q] = rhs / a;
+          coef[d][q] = e1 / a;
+        }
+      }
+    }
+  }
+  sync_periodic_faces();
+  // Pressure equation (projection): sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
+  const double vol = h_[0] * h_[1] * h_[2];
+  std::vector<double> deps(ncell_);
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    deps[c] = (a0 * eps1[c] + a1 * eps_[c] + a2 * eps_old_[c]) / dt;
+  }
+  std::array<std::vector<double>, 3> kf;
+  for (int d = 0; d < 3; ++d) {
+    kf[d].assign(u_[d].size(), 0.0);
+    const double fac = vol / (h_[d] * h_[d]);
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      const auto t = face_type_[d][q];
+      if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
+      if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
+    }
+  }
+  // Right-hand side: minus the continuity residual of the predicted velocity.
+  std::vector<double> rhs(ncell_, 0.0);
+  for (int d = 0; d < 3; ++d) {
+    const double area = vol / h_[d];
+    for (int k = 0; k < n_[2]; ++k) {
+      for (int j = 0; j < n_[1]; ++j) {
+        for (int i = 0; i < n_[0]; ++i) {
+          const std::size_t c = cell(i, j, k);
+          if (!open_[c]) continue;
+          std::array<int, 3> f{i, j, k};
+          const std::size_t qa = face(d, f[0], f[1], f[2]);
+          f[d] += 1;
+          const std::size_t qb = face(d, f[0], f[1], f[2]);
+          rhs[c] -= area * (ef1[d][qb] * u_[d][qb] - ef1[d][qa] * u_[d][qa]);
+        }
+      }
+    }
+  }
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (open_[c]) rhs[c] -= vol * deps[c];
+  }
+  std::vector<double> phi(ncell_, 0.0);
+  solve_pressure(rhs, kf, phi, stats);
+  // Correction.
+  for (int d = 0; d < 3; ++d) {
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::size_t q = face(d, i, j, k);
+          const auto t = face_type_[d][q];
+          if (t != kFaceUnknown && t != kFaceOutlet) continue;
+          std::array<int, 3> cm{i, j, k};
+          std::array<int, 3> cp{i, j, k};
+          cm[d] -= 1;
+          if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
+          const bool has_m = cm[d] >= 0;
+          const bool has_p = cp[d] < n_[d];
+          double g = 0.0;
+          if (has_m && has_p) {
+            g = (phi[cell(cp[0], cp[1], cp[2])] - phi[cell(cm[0], cm[1], cm[2])]) / h_[d];
+          } else if (has_m) {
+            g = (0.0 - phi[cell(cm[0], cm[1], cm[2])]) / (0.5 * h_[d]);
+          } else {
+            g = (phi[cell(cp[0], cp[1], cp[2])] - 0.0) / (0.5 * h_[d]);
+          }
+          u_[d][q] -= coef[d][q] * g;
+        }
+      }
+    }
+  }
+  sync_periodic_faces();
+  for (std::size_t c = 0; c < ncell_; ++c) p_[c] += phi[c];
+  // History.
+  for (int d = 0; d < 3; ++d) {
+    U_old_[d] = std::move(U_n[d]);
+    N_old_[d] = std::move(N[d]);
+  }
+  eps_old_ = eps_;
+  eps_ = eps1;
+  epsf_ = ef1;
+  dt_old_ = dt;
+  have_history_ = true;
+  time_ += dt;
+  stats.substeps = 1;
+  stats.dt = dt;
+  stats.mass_residual = continuity_residual(deps);
+  return stats;
+}
+
+double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
+  // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
+  const double vol = h_[0] * h_[1] * h_[2];
+  double worst = 0.0;
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) continue;
+        double r = vol * deps_dt[c];
+        for (int d = 0; d < 3; ++d) {
+          std::array<int, 3> f{i, j, k};
+          const std::size_t qa = face(d, f[0], f[1], f[2]);
+          f[d] += 1;
+          const std::size_t qb = face(d, f[0], f[1], f[2]);
+          r += vol / h_[d] * (epsf_[d][qb] * u_[d][qb] - epsf_[d][qa] * u_[d][qa]);
+        }
+        worst = std::max(worst, std::abs(r));
+      }
+    }
+  }
+  return worst;
+}
+
+void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
+                              std::vector<double>& phi, FvStats& stats) {
+  auto& pc = *pcache_;
+  std::vector<double> kflat;
+  kflat.reserve(k[0].size() + k[1].size() + k[2].size());
+  for (int d = 0; d < 3; ++d) kflat.insert(kflat.end(), k[d].begin(), k[d].end());
+  const bool ic = setup_.preconditioner == PressurePreconditioner::kIncompleteCholesky;
+  if (!pc.ready || kflat != pc.k) {
+    pc.row_of_cell.assign(ncell_, -1);
+    pc.cell_of_row.clear();
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (open_[c]) {
+        pc.row_of_cell[c] = static_cast<long>(pc.cell_of_row.size());
+        pc.cell_of_row.push_back(c);
+      }
+    }
+    const auto nrow = static_cast<Eigen::Index>(pc.cell_of_row.size());
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(static_cast<std::size_t>(nrow) * 7);
+    std::vector<double> diag(pc.cell_of_row.size(), 0.0);
+    for (int d = 0; d < 3; ++d) {
+      std::array<int, 3> fn = n_;
+      fn[d] += 1;
+      for (int kk = 0; kk < fn[2]; ++kk) {
+        for (int j = 0; j < fn[1]; ++j) {
+          for (int i = 0; i < fn[0]; ++i) {
+            const std::size_t q = face(d, i, j, kk);
+            const double kv = k[d][q];
+            if (kv == 0.0) continue;
+            std::array<int, 3> cm{i, j, kk};
+            std::array<int, 3> cp{i, j, kk};
+            cm[d] -= 1;
+            if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
+            const bool has_m = cm[d] >= 0;
+            const bool has_p = cp[d] < n_[d];
+            const long rm = has_m ? pc.row_of_cell[cell(cm[0], cm[1], cm[2])] : -1;
+            const long rp = has_p ? pc.row_of_cell[cell(cp[0], cp[1], cp[2])] : -1;
+            if (rm >= 0 && rp >= 0) {
+              if (rm == rp) continue;  // periodic with one cell: no coupling
+              diag[static_cast<std::size_t>(rm)] += kv;
+              diag[static_cast<std::size_t>(rp)] += kv;
+              trip.emplace_back(rm, rp, -kv);
+              trip.emplace_back(rp, rm, -kv);
+            } else {
+              diag[static_cast<std::size_t>(rm >= 0 ? rm : rp)] += kv;  // outlet: phi = 0 outside
+            }
+          }
+        }
+      }
+    }
+    if (!has_outlet_ && !diag.empty()) {
+      // Pure Neumann/periodic: phi is fixed up to a constant; pinning one cell selects it.
+      diag[0] += diag[0] > 0.0 ? diag[0] : 1.0;
+    }
+    for (std::size_t r = 0; r < diag.size(); ++r) {
+      const double v = diag[r] > 0.0 ? diag[r] : 1.0;  // isolated cell: phi = 0
+      trip.emplace_back(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(r), v);
+    }
+    pc.a.resize(nrow, nrow);
+    pc.a.setFromTriplets(trip.begin(), trip.end());
+    if (ic) {
+      pc.cg_ic.compute(pc.a);
+    } else {
+      pc.cg_jacobi.compute(pc.a);
+    }
+    pc.k = std::move(kflat);
+    pc.ready = true;
+  }
+  const auto nrow = static_cast<Eigen::Index>(pc.cell_of_row.size());
+  Eigen::VectorXd b(nrow);
+  for (Eigen::Index r = 0; r < nrow; ++r) b[r] = rhs[pc.cell_of_row[static_cast<std::size_t>(r)]];
+  if (!has_outlet_ && nrow > 0) b.array() -= b.mean();  // compatibility of the Neumann problem
+  const double bn = b.norm();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(nrow);
+  if (bn > 0.0) {
+    // Relative tolerance against the flux scale, so that a nearly converged flow (tiny
+    // rhs) is not solved to round-off every step: |r| <= tol * (|flux| + |V deps|).
+    double scale = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const double area = h_[0] * h_[1] * h_[2] / h_[d];
+      for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
+    }
+    scale = std::sqrt(scale);
+    const double tol = std::min(0.1, std::max(setup_.pressure_tolerance,
+                                              setup_.pressure_tolerance * scale / bn));
+    if (ic) {
+      pc.cg_ic.setTolerance(tol);
+      pc.cg_ic.setMaxIterations(setup_.pressure_max_iterations);
+      x = pc.cg_ic.solve(b);
+      stats.pressure_iterations = pc.cg_ic.iterations();
+      stats.pressure_error = pc.cg_ic.error();
+    } else {
+      pc.cg_jacobi.setTolerance(tol);
+      pc.cg_jacobi.setMaxIterations(setup_.pressure_max_iterations);
+      x = pc.cg_jacobi.solve(b);
+      stats.pressure_iterations = pc.cg_jacobi.iterations();
+      stats.pressure_error = pc.cg_jacobi.error();
+    }
+  }
+  stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
+  for (Eigen::Index r = 0; r < nrow; ++r) phi[pc.cell_of_row[static_cast<std::size_t>(r)]] = x[r];
+}
+
+std::vector<double> FvSolver::superficial_velocity(int d) const {
+  std::vector<double> out(u_[d].size());
+  for (std::size_t q = 0; q < out.size(); ++q) out[q] = epsf_[d][q] * u_[d][q];
+  return out;
+}
+
+std::vector<double> FvSolver::cell_velocity() const {
+  std::vector<double> out(3 * ncell_, 0.0);
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) continue;
+        for (int d = 0; d < 3; ++d) {
+          std::array<int, 3> f{i, j, k};
+          const double a = u_[d][face(d, f[0], f[1], f[2])];
+          f[d] += 1;
+          const double b = u_[d][face(d, f[0], f[1], f[2])];
+          out[3 * c + d] = 0.5 * (a + b);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<double> FvSolver::cell_pressure_gradient() const {
+  std::vector<double> out(3 * ncell_, 0.0);
+  const double rho = setup_.density;
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) continue;
+        for (int d = 0; d < 3; ++d) {
+          double sum = 0.0;
+          int cnt = 0;
+          for (int s = 0; s < 2; ++s) {
+            std::array<int, 3> f{i, j, k};
+            f[d] += s;
+            const std::size_t q = face(d, f[0], f[1], f[2]);
+            const auto t = face_type_[d][q];
+            if (t == kFaceFixed) continue;
+            std::array<int, 3> cm = f;
+            cm[d] -= 1;
+            if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
+            std::array<int, 3> cp = f;
+            if (periodic_[d]) cp[d] = static_cast<int>(wrap(d, cp[d]));
+            const bool has_m = cm[d] >= 0;
+            const bool has_p = cp[d] < n_[d];
+            if (has_m && has_p) {
+              sum += (p_[cell(cp[0], cp[1], cp[2])] - p_[cell(cm[0], cm[1], cm[2])]) / h_[d];
+            } else {
+              const auto x = face_centre(d, q);
+              double pout = 0.0;
+              for (int e = 0; e < 3; ++e) {
+                if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
+              }
+              sum += has_m ? (pout - p_[c]) / (0.5 * h_[d]) : (p_[c] - pout) / (0.5 * h_[d]);
+            }
+            ++cnt;
+          }
+          out[3 * c + d] = cnt > 0 ? sum / cnt : 0.0;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace wurster::cfd

@@ -254,8 +254,14 @@ class Run {
     children_.push_back(c);
   }
 
-  // Reaps exited children; returns the first one that ended since the last call, if any.
+  // Reaps every exited child; returns the one to blame among those that ended since the
+  // last call, if any. When several ended at once (a node crashed and the coupler stopped
+  // because of it), the one killed by a signal comes first, then a node, then the coupler.
   Child* reap() {
+    Child* best = nullptr;
+    auto rank = [](const Child& c) {
+      return WIFSIGNALED(c.status) ? 0 : (c.name != "coupler" ? 1 : 2);
+    };
     for (auto& c : children_) {
       if (!c.running) {
         continue;
@@ -265,10 +271,12 @@ class Run {
       if (r == c.pid) {
         c.running = false;
         c.status = st;
-        return &c;
+        if (best == nullptr || rank(c) < rank(*best)) {
+          best = &c;
+        }
       }
     }
-    return nullptr;
+    return best;
   }
 
   bool any_running() const {

@@ -1,0 +1,278 @@
+#include "wurster/analysis/cli.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <filesystem>
+#include <iostream>
+
+#include "wurster/analysis/analyzer.hpp"
+#include "wurster/analysis/errors.hpp"
+#include "wurster/analysis/liggghts_reader.hpp"
+#include "wurster/analysis/locator.hpp"
+#include "wurster/analysis/params.hpp"
+#include "wurster/analysis/pept_reader.hpp"
+#include "wurster/analysis/report.hpp"
+#include "wurster/analysis/run_reader.hpp"
+
+namespace wurster::analysis {
+namespace {
+
+constexpr const char* kUsage =
+    "usage:\n"
+    "  wurster-analyze analyze INPUT --out DIR [--format auto|run|pept|liggghts] [--label NAME]\n"
+    "                  [--config FILE.yaml] [--set key=value]...\n"
+    "  wurster-analyze compare --out DIR [--config FILE.yaml] [--set key=value]... "
+    "[LABEL=]INPUT...\n"
+    "  wurster-analyze locate LOR_FILE --out LOCATIONS.csv [--config FILE.yaml] [--set "
+    "key=value]...\n"
+    "  wurster-analyze params\n"
+    "INPUT: a Wurster run directory (or its particles.h5), a PEPT location file, or LIGGGHTS\n"
+    "dump file(s) (a file, or a directory of them).\n"
+    "Exit codes: 0 done, 1 failure, 2 usage, parameter or input error.\n";
+
+class UsageError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+struct Options {
+  std::string command;
+  std::vector<std::string> positional;
+  std::string out;
+  std::string format = "auto";
+  std::string label;
+  AnalysisParams params;
+};
+
+Options parse(const std::vector<std::string>& args) {
+  Options o;
+  if (args.empty()) {
+    throw UsageError("no command given");
+  }
+  o.command = args[0];
+  std::vector<std::string> sets;
+  std::vector<std::string> configs;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= args.size()) {
+        throw UsageError(a + ": needs a value");
+      }
+      return args[++i];
+    };
+    if (a == "--out") {
+      o.out = value();
+    } else if (a == "--format") {
+      o.format = value();
+      if (o.format != "auto" && o.format != "run" && o.format != "pept" && o.format != "liggghts") {
+        throw UsageError("--format: '" + o.format + "' is not one of auto, run, pept, liggghts");
+      }
+    } else if (a == "--label") {
+      o.label = value();
+    } else if (a == "--config") {
+      configs.push_back(value());
+    } else if (a == "--set") {
+      sets.push_back(value());
+    } else if (a.starts_with("--")) {
+      throw UsageError("unknown option '" + a + "'");
+    } else {
+      o.positional.push_back(a);
+    }
+  }
+  // Files first, then --set, so the command line wins.
+  for (const auto& c : configs) {
+    apply_yaml_file(o.params, c);
+  }
+  for (const auto& s : sets) {
+    apply_setting(o.params, s);
+  }
+  validate(o.params);
+  return o;
+}
+
+struct Analysed {
+  AnalysisResult result;
+  Report report;
+};
+
+Analysed analyse(const std::string& input, const std::string& format_in, const std::string& label,
+                 const AnalysisParams& params, std::ostream& out) {
+  namespace fs = std::filesystem;
+  std::string format = format_in;
+  if (!fs::exists(input)) {
+    throw InputError(input + ": no such file or directory");
+  }
+  if (format == "auto") {
+    if (fs::is_directory(input)) {
+      format = fs::exists(fs::path(input) / "particles.h5") ? "run" : "liggghts";
+    } else if (input.ends_with(".h5")) {
+      format = "run";
+    } else {
+      format = is_liggghts_dump(input) ? "liggghts" : "pept";
+    }
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  Analysed a;
+  std::vector<std::string> notes;
+  double bed = params.geometry.bed_surface;
+  if (format == "run") {
+    if (params.geometry.bed_surface_auto) {
+      // Pre-pass over about 50 frames spread over the run.
+      BedSurfaceEstimator est(params.geometry);
+      const RunInfo probe = read_run(
+          input, [](const FrameView&) {}, std::uint64_t{1} << 62);
+      read_run(
+          input, [&](const FrameView& f) { est.add_frame(f); },
+          std::max<std::uint64_t>(1, probe.frames / 50));
+      bed = est.estimate();
+      notes.push_back("bed surface derived from the solids fraction: " + std::to_string(1e3 * bed) +
+                      " mm");
+    }
+    Analyzer analyzer(params, bed);
+    const RunInfo info = read_run(input, [&](const FrameView& f) { analyzer.add_frame(f); });
+    if (info.frames == 0) {
+      throw InputError(info.path + ": no complete frames");
+    }
+    a.result = analyzer.finish();
+  } else if (format == "liggghts") {
+    if (params.geometry.bed_surface_auto) {
+      BedSurfaceEstimator est(params.geometry);
+      read_liggghts(input, params.liggghts, [&](const FrameView& f) { est.add_frame(f); });
+      bed = est.estimate();
+      notes.push_back("bed surface derived from the solids fraction: " + std::to_string(1e3 * bed) +
+                      " mm");
+    }
+    Analyzer analyzer(params, bed);
+    if (read_liggghts(input, params.liggghts, [&](const FrameView& f) { analyzer.add_frame(f); }) ==
+        0) {
+      throw InputError(input + ": no snapshots");
+    }
+    a.result = analyzer.finish();
+  } else {
+    if (params.geometry.bed_surface_auto) {
+      throw InputError(
+          "geometry.bed_surface_mm = auto needs a simulation run (solids fraction); give a "
+          "height for PEPT data");
+    }
+    Track track = read_pept_locations(input, params.pept);
+    notes.push_back(std::to_string(track.lines_read) + " location lines read, " +
+                    std::to_string(track.dropped_error) + " dropped by pept.max_error_mm");
+    if (params.pept.resample > 0.0) {
+      track = resample(track, params.pept.resample, params.detection.max_gap);
+    }
+    Analyzer analyzer(params, bed);
+    feed_track(track, params.pept.diameter, params.detection.max_gap, analyzer);
+    a.result = analyzer.finish();
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string name = label.empty() ? fs::path(input).filename().string() : label;
+  a.report = build_report(a.result, params, name, input, format);
+  a.report.notes = notes;
+  out << name << ": " << a.result.frames << " frames, " << a.result.samples << " samples, "
+      << a.result.particles.size() << " particle(s), " << a.result.cycles.size() << " cycles ("
+      << a.report.classes.front().ideal_cycles << " ideal), read and analysed in " << seconds
+      << " s\n";
+  return a;
+}
+
+int command_analyze(const Options& o, std::ostream& out) {
+  if (o.positional.size() != 1) {
+    throw UsageError("analyze: needs exactly one INPUT");
+  }
+  if (o.out.empty()) {
+    throw UsageError("analyze: --out DIR is required");
+  }
+  Analysed a = analyse(o.positional[0], o.format, o.label, o.params, out);
+  const auto files = write_report(a.report, a.result, o.params, o.out);
+  const auto& ct = a.report.classes.front().find("cycle_time", "all")->summary;
+  out << "cycle time: mean " << ct.mean << " s, std " << ct.std << " s, RSD " << ct.rsd
+      << " (n = " << ct.n << ")\n";
+  out << "report: " << (std::filesystem::path(o.out) / "index.html").string() << " ("
+      << files.size() << " files)\n";
+  return 0;
+}
+
+int command_compare(const Options& o, std::ostream& out) {
+  if (o.positional.size() < 2) {
+    throw UsageError("compare: needs at least two inputs");
+  }
+  if (o.out.empty()) {
+    throw UsageError("compare: --out DIR is required");
+  }
+  std::vector<Report> reports;
+  for (const auto& p : o.positional) {
+    std::string label;
+    std::string input = p;
+    const auto eq = p.find('=');
+    if (eq != std::string::npos && !std::filesystem::exists(p)) {
+      label = p.substr(0, eq);
+      input = p.substr(eq + 1);
+    }
+    Analysed a = analyse(input, o.format, label, o.params, out);
+    std::string sub = a.report.label;
+    for (char& c : sub) {
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
+        c = '_';
+      }
+    }
+    write_report(a.report, a.result, o.params, (std::filesystem::path(o.out) / sub).string());
+    reports.push_back(std::move(a.report));
+  }
+  write_comparison(reports, o.out);
+  out << "comparison: " << (std::filesystem::path(o.out) / "index.html").string() << "\n";
+  return 0;
+}
+
+int command_locate(const Options& o, std::ostream& out) {
+  if (o.positional.size() != 1) {
+    throw UsageError("locate: needs exactly one LOR_FILE");
+  }
+  if (o.out.empty()) {
+    throw UsageError("locate: --out FILE is required");
+  }
+  const auto lors = read_lors(o.positional[0], o.params.locator);
+  const auto locations = locate(lors, o.params.locator);
+  write_locations(o.out, locations);
+  out << lors.size() << " lines of response -> " << locations.size() << " locations in " << o.out
+      << "\n";
+  return 0;
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  try {
+    if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
+      out << kUsage;
+      return 0;
+    }
+    const Options o = parse(args);
+    if (o.command == "analyze") {
+      return command_analyze(o, out);
+    }
+    if (o.command == "compare") {
+      return command_compare(o, out);
+    }
+    if (o.command == "locate") {
+      return command_locate(o, out);
+    }
+    if (o.command == "params") {
+      write_param_reference(out);
+      return 0;
+    }
+    throw UsageError("unknown command '" + o.command + "'");
+  } catch (const UsageError& e) {
+    err << "wurster-analyze: " << e.what() << "\n" << kUsage;
+    return 2;
+  } catch (const InputError& e) {
+    err << "wurster-analyze: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    err << "wurster-analyze: failed: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace wurster::analysis

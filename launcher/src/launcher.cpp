@@ -514,6 +514,11 @@ class Run {
     }
     // Everyone has exited: success only if all exited 0.
     clear_progress();
+    if (interrupted) {
+      // The coupler and the nodes may all have ended within one poll of each other.
+      say("run interrupted at " + last_step_text() + "; output files are closed and readable");
+      return kExitInterrupted;
+    }
     bool ok = true;
     for (const auto& c : children_) {
       if (!exited_ok(c.status)) {

@@ -1,7 +1,9 @@
 # Quickstart: 216 MCC pellets (1.75 mm) released in a 50 mm tube of hot air (60 degC) with a
 # laminar pipe profile (mean 5 m/s, centre 10 m/s). Near the axis the gas is faster than the
 # pellets' terminal velocity (7.95 m/s) and carries them up; near the wall they fall to the
-# floor. The drying-node heats each pellet from the air it sees.
+# floor. A nozzle at the centre of the floor sprays 18 g/min of 6 % HPMC in water into a
+# 45 mm cone (LAB CC drying runs); the drying-node wets, heats and dries each pellet from
+# the air it sees, and the polymer left behind is the coating.
 # First slice of the physics: no particle-particle contacts yet (dem-node issue), so pellets
 # resting on the floor may overlap each other.
 run:
@@ -31,4 +33,7 @@ coupling:
   drag: {model: schiller_naumann}
 drying:
   enabled: true
+  model: film
   initial_temperature: 293.15
+  film: {solvent: water}
+  spray: {rate: 18.0, polymer_fraction: 0.06}

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Installs the build dependencies, builds, and runs the default coupled case
 # (configs/default.yaml: coupler + dem-node + cfd-node + drying-node). Extra arguments go to
-# `wurster run`, e.g. `--output runs/mine`.
+# `wurster run`, e.g. `--set run.end_time=1.0`. Ends with the analysis report.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake --preset default
 cmake --build --preset default -j"$(nproc)"
-./build/bin/wurster run configs/default.yaml --overwrite "$@"
+./build/bin/wurster run configs/default.yaml --overwrite --output runs/quickstart "$@"
+./build/bin/wurster-analyze analyze runs/quickstart --out runs/quickstart/report
+echo "ParaView: runs/quickstart/particles.xmf   report: runs/quickstart/report/index.html"

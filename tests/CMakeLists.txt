@@ -26,6 +26,7 @@ endfunction()
 
 wurster_py_test(integration.terminal_velocity TIMEOUT 300 ARGS ${_it}/test_terminal_velocity.py)
 wurster_py_test(integration.processes_by_hand ARGS ${_it}/test_protocol.py)
+wurster_py_test(integration.drying_balance ARGS ${_it}/test_drying_balance.py)
 foreach(proc coupler dem-node cfd-node drying-node)
   wurster_py_test(integration.sigkill.${proc} SERIAL ARGS ${_it}/test_faults.py kill ${proc})
 endforeach()

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -309,7 +312,69 @@ struct Coupler::Impl {
     }
   }
 
+  // Running totals of what the drying-node reports, so that the run's solvent balance can
+  // be checked from outside: solvent sprayed onto pellets + initial liquid = liquid now +
+  // vapour released. Written to balances.csv with every output frame.
+  struct DryingTotals {
+    double sprayed = 0, overspray = 0, deposited = 0, vapour = 0, heat_to_gas = 0;
+    double initial_liquid = -1;  // < 0 until computed from the first particles
+  } dry_totals;
+  std::unique_ptr<std::ofstream> balances;
+
+  void account_drying(double dt) {
+    if (dry_totals.initial_liquid < 0) {
+      const double x0 = cfg.get_string("drying.model") == "film"
+                            ? cfg.get_double("drying.film.initial_liquid")
+                            : 0.0;
+      dry_totals.initial_liquid = 0;
+      for (int i = 0; i < particles.diameter_size(); ++i) {
+        const double d = particles.diameter(i);
+        dry_totals.initial_liquid += x0 * particles.density(i) * std::numbers::pi * d * d * d / 6;
+      }
+    }
+    for (int i = 0; i < drying.spray_received_size(); ++i) {
+      dry_totals.deposited += drying.spray_received(i) * dt;
+    }
+    for (int i = 0; i < drying.vapour_to_gas_size(); ++i) {
+      dry_totals.vapour += drying.vapour_to_gas(i) * dt;
+      dry_totals.heat_to_gas += drying.heat_to_gas(i) * dt;
+    }
+    dry_totals.overspray += drying.overspray() * dt;
+    dry_totals.sprayed = dry_totals.deposited + dry_totals.overspray;
+  }
+
+  void write_balances() {
+    if (!cfg.get_bool("drying.enabled")) {
+      return;
+    }
+    if (!balances) {
+      balances = std::make_unique<std::ofstream>(std::filesystem::path(run_dir) / "balances.csv");
+      *balances << "time_s,solution_sprayed_kg,overspray_kg,solution_deposited_kg,"
+                   "solvent_deposited_kg,initial_liquid_kg,liquid_on_pellets_kg,"
+                   "coating_on_pellets_kg,vapour_released_kg,heat_to_gas_J,"
+                   "solvent_residual_kg\n";
+      balances->precision(17);
+    }
+    double liquid = 0, coating = 0;
+    for (int i = 0; i < drying.liquid_mass_size(); ++i) {
+      liquid += drying.liquid_mass(i);
+      coating += drying.coating_mass(i);
+    }
+    const double w = cfg.get_string("drying.model") == "film"
+                         ? cfg.get_double("drying.spray.polymer_fraction")
+                         : 0.0;
+    const double solvent_in = dry_totals.deposited * (1 - w);
+    const double init = std::max(dry_totals.initial_liquid, 0.0);
+    const double residual = (init + solvent_in) - (liquid + dry_totals.vapour);
+    *balances << time << ',' << dry_totals.sprayed << ',' << dry_totals.overspray << ','
+              << dry_totals.deposited << ',' << solvent_in << ',' << init << ',' << liquid << ','
+              << coating << ',' << dry_totals.vapour << ',' << dry_totals.heat_to_gas << ','
+              << residual << '\n';
+    balances->flush();
+  }
+
   void write_frame() {
+    write_balances();
     const auto t0 = Clock::now();
     io::ParticleFrame f;
     f.time = time;
@@ -466,6 +531,7 @@ struct Coupler::Impl {
           auto dry_reply = await(v1::ROLE_DRYING, v1::Envelope::kDryingState, stop);
           drying = std::move(*dry_reply.mutable_drying_state());
           timings.drying += seconds(Clock::now() - t0);
+          account_drying(dt);
         }
 
         particles = std::move(*dem_reply.mutable_particle_state());

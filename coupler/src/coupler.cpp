@@ -13,6 +13,7 @@
 
 #include "wurster/coupler/exchange.hpp"
 #include "wurster/drag/drag_law.hpp"
+#include "wurster/io/grid_writer.hpp"
 #include "wurster/io/particle_writer.hpp"
 #include "wurster/messages/protocol.hpp"
 
@@ -69,6 +70,8 @@ struct Coupler::Impl {
   std::unique_ptr<CouplingGrid> grid;
   std::unique_ptr<drag::DragLaw> drag_law;
   std::unique_ptr<io::ParticleWriter> writer;
+  std::unique_ptr<io::GridWriter> gas_writer;
+  std::vector<double> last_gas_fraction;  // of the most recent mapping, for output
   MappingOptions mapping;
   bool parallel = false;
   std::size_t warned_clamp = 0;
@@ -252,6 +255,7 @@ struct Coupler::Impl {
     } catch (const std::exception& e) {
       throw RunFailure{"coupler", step, e.what(), kFailure};
     }
+    last_gas_fraction = cells.gas_fraction;
     if (cells.clamped_cells > warned_clamp) {
       warned_clamp = cells.clamped_cells;
       std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
@@ -373,6 +377,29 @@ struct Coupler::Impl {
     balances->flush();
   }
 
+  // Gas fields on the coupling grid, as the cfd-node reported them, plus the gas fraction
+  // the coupler mapped: gas.h5 + gas.xmf beside the particles.
+  void write_gas_frame() {
+    if (last_gas_fraction.empty()) {
+      const auto n = static_cast<std::size_t>(particles.count());
+      const ParticleView pv{{particles.id().data(), n},
+                            {particles.position().data(), 3 * n},
+                            {particles.velocity().data(), 3 * n},
+                            {particles.diameter().data(), n}};
+      CellFields cells;
+      map_gas_fraction(*grid, pv, map_particles(*grid, pv, mapping),
+                       cfg.get_double("coupling.min_gas_fraction"), cells);
+      last_gas_fraction = cells.gas_fraction;
+    }
+    auto span_of = [](const google::protobuf::RepeatedField<double>& f) {
+      return std::span<const double>(f.data(), static_cast<std::size_t>(f.size()));
+    };
+    gas_writer->write(time, step,
+                      {span_of(gas.velocity()), span_of(gas.pressure_gradient()),
+                       std::span<const double>(last_gas_fraction), span_of(gas.temperature()),
+                       span_of(gas.vapour_fraction())});
+  }
+
   void write_frame() {
     write_balances();
     const auto t0 = Clock::now();
@@ -409,6 +436,7 @@ struct Coupler::Impl {
       }
     }
     writer->write(f);
+    write_gas_frame();
     timings.output += seconds(Clock::now() - t0);
   }
 
@@ -433,6 +461,17 @@ struct Coupler::Impl {
         extras.push_back({"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
       }
       writer = std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
+      const auto& n3 = grid->cells();
+      gas_writer = std::make_unique<io::GridWriter>(
+          run_dir, "gas", std::array<std::size_t, 3>{n3[0], n3[1], n3[2]},
+          std::array<double, 3>{grid->lower()[0], grid->lower()[1], grid->lower()[2]},
+          std::array<double, 3>{grid->spacing()[0], grid->spacing()[1], grid->spacing()[2]},
+          std::vector<io::GridField>{
+              {"velocity", "m/s", "interstitial gas velocity (cfd-node)", 3},
+              {"pressure_gradient", "Pa/m", "gas pressure gradient (cfd-node)", 3},
+              {"gas_fraction", "", "gas volume fraction mapped from the particles (coupler)", 1},
+              {"temperature", "K", "gas temperature (cfd-node)", 1},
+              {"vapour_fraction", "", "vapour mass fraction of the gas (cfd-node)", 1}});
 
       const double dt = cfg.get_double("run.coupling_dt");
       const double end = cfg.get_double("run.end_time");
@@ -550,6 +589,7 @@ struct Coupler::Impl {
         status(os.str());
       }
       writer->close();
+      gas_writer->close();
       broadcast_stop("end time reached", false);
       timings.total = seconds(Clock::now() - run_start);
       std::ostringstream os;
@@ -567,6 +607,9 @@ struct Coupler::Impl {
       if (writer) {
         writer->close();
       }
+      if (gas_writer) {
+        gas_writer->close();
+      }
       timings.total = seconds(Clock::now() - run_start);
       return f.code;
     } catch (const Interrupted&) {
@@ -575,6 +618,9 @@ struct Coupler::Impl {
       broadcast_stop("interrupted", false);
       if (writer) {
         writer->close();
+      }
+      if (gas_writer) {
+        gas_writer->close();
       }
       status("interrupted step=" + std::to_string(step));
       timings.total = seconds(Clock::now() - run_start);

@@ -28,6 +28,7 @@ wurster_py_test(integration.terminal_velocity TIMEOUT 300 ARGS ${_it}/test_termi
 wurster_py_test(integration.processes_by_hand ARGS ${_it}/test_protocol.py)
 wurster_py_test(integration.drying_balance ARGS ${_it}/test_drying_balance.py)
 wurster_py_test(integration.packed_bed_ergun TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
+wurster_py_test(integration.fluidized_bed_weight TIMEOUT 900 ARGS ${_it}/test_fluidized_bed.py)
 foreach(proc coupler dem-node cfd-node drying-node)
   wurster_py_test(integration.sigkill.${proc} SERIAL ARGS ${_it}/test_faults.py kill ${proc})
 endforeach()

@@ -72,6 +72,9 @@ struct Coupler::Impl {
   std::unique_ptr<io::ParticleWriter> writer;
   std::unique_ptr<io::GridWriter> gas_writer;
   std::vector<double> last_gas_fraction;  // of the most recent mapping, for output
+  std::vector<double> drag_only;          // drag part of the forces of the last exchange
+  MomentumExchange last_exchange;         // third-law sums of the last exchange
+  std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
   bool parallel = false;
   std::size_t warned_clamp = 0;
@@ -251,11 +254,14 @@ struct Coupler::Impl {
     try {
       w = map_particles(*grid, pv, mapping);
       map_gas_fraction(*grid, pv, w, min_eps, cells);
-      compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg);
+      drag_only.resize(force.size());
+      compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg,
+                     mapping.interpolate_with_weights, drag_only);
     } catch (const std::exception& e) {
       throw RunFailure{"coupler", step, e.what(), kFailure};
     }
     last_gas_fraction = cells.gas_fraction;
+    last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
     if (cells.clamped_cells > warned_clamp) {
       warned_clamp = cells.clamped_cells;
       std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
@@ -400,8 +406,27 @@ struct Coupler::Impl {
                        span_of(gas.vapour_fraction())});
   }
 
+  // Newton's third law, per output frame: drag on the particles against the momentum the
+  // gas gives up through the cell terms (equal to round-off with coupling.interpolation =
+  // mapping; trilinear interpolation of u makes them differ by the interpolation error).
+  void write_exchange() {
+    if (!exchange_csv) {
+      exchange_csv =
+          std::make_unique<std::ofstream>(std::filesystem::path(run_dir) / "exchange.csv");
+      *exchange_csv << "time_s,drag_on_particles_x_N,drag_on_particles_y_N,"
+                       "drag_on_particles_z_N,from_gas_x_N,from_gas_y_N,from_gas_z_N\n";
+      exchange_csv->precision(17);
+    }
+    const auto& m = last_exchange;
+    *exchange_csv << time << ',' << m.on_particles[0] << ',' << m.on_particles[1] << ','
+                  << m.on_particles[2] << ',' << m.from_gas[0] << ',' << m.from_gas[1] << ','
+                  << m.from_gas[2] << '\n';
+    exchange_csv->flush();
+  }
+
   void write_frame() {
     write_balances();
+    write_exchange();
     const auto t0 = Clock::now();
     io::ParticleFrame f;
     f.time = time;
@@ -451,6 +476,7 @@ struct Coupler::Impl {
       mapping.kind = mapping_kind(cfg.get_string("coupling.mapping"));
       mapping.divided_k = static_cast<int>(cfg.get_int("coupling.divided.resolution"));
       mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
+      mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
       parallel = cfg.get_string("run.scheme") == "parallel";
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");

@@ -172,14 +172,24 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
-                    std::span<double> gas_temperature) {
+                    std::span<double> gas_temperature, bool interpolate_with_weights,
+                    std::span<double> drag_force) {
   const double vc = grid.cell_volume();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Eigen::Vector3d x = centre(p, i);
     const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-    double u[3], gp[3];
-    grid.interpolate(gas.velocity, 3, x, u);
-    grid.interpolate(gas.pressure_gradient, 3, x, gp);
+    double u[3] = {0, 0, 0}, gp[3] = {0, 0, 0};
+    if (interpolate_with_weights) {
+      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+        for (int j = 0; j < 3; ++j) {
+          u[j] += w.weight[k] * gas.velocity[3 * w.cell[k] + j];
+          gp[j] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + j];
+        }
+      }
+    } else {
+      grid.interpolate(gas.velocity, 3, x, u);
+      grid.interpolate(gas.pressure_gradient, 3, x, gp);
+    }
     double eps = 0.0;
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
       eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
@@ -205,6 +215,9 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     }
     for (int j = 0; j < 3; ++j) {
       force[3 * i + j] = f[j];
+      if (!drag_force.empty()) {
+        drag_force[3 * i + j] = kp * slip[j];
+      }
     }
     k_p[i] = kp;
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
@@ -214,6 +227,24 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
       gas_temperature[i] = t;
     }
   }
+}
+
+MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,
+                                   const CellFields& cells, std::span<const double> drag_force) {
+  MomentumExchange m;
+  for (std::size_t i = 0; i < drag_force.size() / 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      m.on_particles[j] += drag_force[3 * i + j];
+    }
+  }
+  const double vc = grid.cell_volume();
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    for (int j = 0; j < 3; ++j) {
+      m.from_gas[j] +=
+          vc * (cells.drag_implicit[c] * gas.velocity[3 * c + j] - cells.drag_explicit[3 * c + j]);
+    }
+  }
+  return m;
 }
 
 }  // namespace wurster::coupler

@@ -242,3 +242,34 @@ TEST(Mapping, GaussianWeightsAreSymmetricAboutACellCentre) {
   // Neighbour / centre = exp(-h^2 / (2 sigma^2)) with h = 1, sigma = 0.8.
   EXPECT_NEAR(west / centre, std::exp(-1.0 / (2 * 0.64)), 1e-14);
 }
+
+TEST(Exchange, ThirdLawHoldsExactlyWithMappingInterpolation) {
+  // A sheared gas (u_z varies in x): with the particles' own mapping weights the drag they
+  // receive equals what the cell terms take from the gas, to round-off; with trilinear
+  // interpolation the two differ by the interpolation error (checked to be non-zero, so the
+  // first assertion is not trivially true).
+  const auto g = grid();
+  const Cloud c = cloud();
+  const auto p = c.view();
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  std::vector<double> u(3 * g.size(), 0.0), gp(3 * g.size(), 0.0);
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    u[3 * k + 2] = 1.0 + 3.0 * static_cast<double>(k % 4);
+  }
+  GasView gas{u, gp, {}, 1.2, 1.8e-5};
+  double gap[2] = {0, 0};
+  for (int mode = 0; mode < 2; ++mode) {
+    const auto w = wurster::coupler::map_particles(g, p, options(MappingOptions::Kind::kDivided));
+    CellFields cells;
+    wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+    std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()),
+        drag(3 * p.size());
+    wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg, mode == 1, drag);
+    const auto m = wurster::coupler::momentum_exchange(g, gas, cells, drag);
+    gap[mode] = std::abs(m.on_particles[2] - m.from_gas[2]) / std::abs(m.on_particles[2]);
+  }
+  EXPECT_LT(gap[1], 1e-13);  // round-off of sums over 40 particles
+  EXPECT_GT(gap[0], 1e-6);
+}

@@ -16,10 +16,10 @@ d, rho, mu = 1.75e-3, 1.2041, 1.813e-5
 eps = 1 - math.pi / 6
 area = 0.028 ** 2
 cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "packed-bed.yaml")
-for u_sup in (0.1, 0.3, 0.6):
+for u_sup, interp in ((0.1, "trilinear"), (0.3, "mapping"), (0.6, "trilinear")):
     q = u_sup * area * 3600  # m3/h
     out = h.tmpdir("bed")
-    p = h.start_run(cfg, out, f"cfd.fv.inlet_1.flow_rate={q}")
+    p = h.start_run(cfg, out, f"cfd.fv.inlet_1.flow_rate={q}", f"coupling.interpolation={interp}")
     log, _ = p.communicate(timeout=300)
     if p.returncode != 0:
         print(log)
@@ -38,3 +38,13 @@ for u_sup in (0.1, 0.3, 0.6):
     err = abs(dpdz - ergun) / ergun
     print(f"U = {u_sup} m/s: -dp/dz = {dpdz:.2f} Pa/m, Ergun {ergun:.2f} Pa/m, error {100 * err:.3f} %")
     h.check(err < 0.02, f"U = {u_sup} m/s: bed pressure gradient within 2 % of Ergun")
+    if interp == "mapping":
+        # Newton's third law every output frame: with the particles' own mapping weights as
+        # the grid-to-particle interpolation, the drag on the particles equals the momentum
+        # the gas gives up through the cell terms, to round-off (sums over 10,240 particles).
+        import csv
+        with open(os.path.join(out, "exchange.csv")) as f:
+            rows = list(csv.DictReader(f))[1:]  # frame 0 precedes the first exchange
+        worst = max(abs(float(r["drag_on_particles_z_N"]) - float(r["from_gas_z_N"]))
+                    / abs(float(r["from_gas_z_N"])) for r in rows)
+        h.check(worst < 1e-12, f"third law: particle drag = gas momentum loss to {worst:.1e} (relative)")

@@ -33,8 +33,10 @@ void add_coupling(Schema& s) {
   s.add_double("coupling.gaussian.sigma", 3.5e-3, "m",
                "Standard deviation of the Gaussian mapping kernel (about 2 particle diameters)", 0.0)
       .when = config::When{"coupling.mapping", "gaussian"};
-  s.add_choice("coupling.interpolation", "trilinear", {"trilinear"},
-               "Grid-to-particle interpolation of gas fields");
+  s.add_choice("coupling.interpolation", "trilinear", {"trilinear", "mapping"},
+               "Grid-to-particle interpolation of gas velocity and pressure gradient: trilinear "
+               "between cell centres, or mapping = the particle's own mapping weights (then the "
+               "momentum the gas loses equals what the particles gain, to round-off)");
   s.add_double("coupling.min_gas_fraction", 0.0, "",
                "If > 0, cell gas fractions below it are raised to it (and logged); 0 = never clamp "
                "and stop with an error if a cell overfills",

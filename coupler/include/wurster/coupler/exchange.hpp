@@ -14,6 +14,7 @@
 // particle sees is the same weighted average of its cells, and its drag terms go back to
 // the cells with the same weights, so the two directions are consistent.
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -48,6 +49,10 @@ struct MappingOptions {
   Kind kind = Kind::kPcm;   ///< method
   int divided_k = 5;        ///< sub-cubes per direction for `divided` (k^3 candidates)
   double sigma = 0.0;       ///< Gaussian standard deviation, m (`gaussian`)
+  /// Gas velocity and pressure gradient at a particle: false = trilinear between cell
+  /// centres; true = the particle's mapping weights (the transpose of the particle-to-grid
+  /// map, which makes the exchange exactly momentum-conserving).
+  bool interpolate_with_weights = false;
 };
 
 /// Parses a mapping name ("pcm", "divided", "gaussian"); std::invalid_argument lists them.
@@ -84,10 +89,23 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 /// Per-particle gas-to-particle force: writes force [3n], k_p [n], the slip Reynolds number
 /// eps rho d w / mu [n] and the gas temperature at the particle [n] (if the gas has one),
 /// then adds the drag terms of every particle into `cells` (drag_implicit / drag_explicit)
-/// with the same weights.
+/// with the same weights. If `drag_force` is not empty it receives the drag part of the force,
+/// K_p (u - v) [3n], without the pressure-gradient force.
 void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
-                    std::span<double> gas_temperature);
+                    std::span<double> gas_temperature, bool interpolate_with_weights = false,
+                    std::span<double> drag_force = {});
+
+/// Newton's third law check of one exchange: the drag the particles receive,
+/// sum_i K_p,i (u(x_i) - v_i), and the momentum the gas gives up through the cell terms,
+/// sum_c V_c (drag_implicit_c u_c - drag_explicit_c), N each (xyz).
+struct MomentumExchange {
+  std::array<double, 3> on_particles{};  ///< N
+  std::array<double, 3> from_gas{};      ///< N
+};
+[[nodiscard]] MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,
+                                                 const CellFields& cells,
+                                                 std::span<const double> drag_force);
 
 }  // namespace wurster::coupler

@@ -1,5 +1,7 @@
 #include "wurster/cfd/fv_backend.hpp"
 
+#include "wurster/cfd/geometry_blocking.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -38,6 +40,14 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
                          : PressurePreconditioner::kIncompleteCholesky;
   s.pressure_tolerance = cfg.get_double("cfd.fv.pressure_tolerance");
   s.pressure_max_iterations = static_cast<int>(cfg.get_int("cfd.fv.pressure_max_iterations"));
+  s.transport_scalars = cfg.get_bool("cfd.fv.transport_scalars");
+  s.heat_capacity = cfg.get_double("gas.heat_capacity");
+  s.conductivity = cfg.get_double("gas.conductivity");
+  s.vapour_diffusivity = cfg.get_double("cfd.fv.vapour_diffusivity");
+  s.initial_temperature = cfg.get_double("cfd.fv.temperature");
+  s.initial_vapour_fraction = cfg.get_double("cfd.fv.vapour_fraction");
+  s.inlet_temperature = cfg.get_double("cfd.fv.inlet_temperature");
+  s.inlet_vapour_fraction = cfg.get_double("cfd.fv.inlet_vapour_fraction");
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";
     const double q = cfg.get_double(base + "flow_rate");
@@ -56,6 +66,9 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   if (vessel > 0.0 || !tubes.empty()) {
     s.blocking = std::make_shared<CylinderBlocking>(vessel, std::move(tubes));
   }
+  // geometry.vessel (libs/geometry): cells outside the vessel solid, faces crossed by a
+  // wall (the Wurster tube) blocked; the cylinder keys above still apply on top of it.
+  if (auto g = geometry_blocking_from_config(cfg, s.blocking)) s.blocking = std::move(g);
   return s;
 }
 
@@ -73,8 +86,6 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
     grid_.add_upper(hi[d]);
     grid_.add_cells(static_cast<std::uint32_t>(n[d]));
   }
-  temperature_ = cfg.get_double("cfd.fv.temperature");
-  vapour_ = cfg.get_double("cfd.fv.vapour_fraction");
   tube_radius_ = cfg.get_double("cfd.fv.tube.radius");
   tube_z0_ = cfg.get_double("cfd.fv.tube.z0");
   tube_z1_ = cfg.get_double("cfd.fv.tube.z1");
@@ -90,9 +101,10 @@ v1::GasFields FvBackend::fields() const {
   const auto gp = solver_->cell_pressure_gradient();
   f.mutable_velocity()->Assign(u.begin(), u.end());
   f.mutable_pressure_gradient()->Assign(gp.begin(), gp.end());
-  const int nc = static_cast<int>(solver_->cell_count());
-  f.mutable_temperature()->Resize(nc, temperature_);
-  f.mutable_vapour_fraction()->Resize(nc, vapour_);
+  const auto& T = solver_->temperature();
+  const auto& Y = solver_->vapour_fraction();
+  f.mutable_temperature()->Assign(T.begin(), T.end());
+  f.mutable_vapour_fraction()->Assign(Y.begin(), Y.end());
   return f;
 }
 
@@ -107,6 +119,13 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   check("gas_fraction", request.gas_fraction_size(), nc);
   check("drag_implicit", request.drag_implicit_size(), nc);
   check("drag_explicit", request.drag_explicit_size(), 3 * nc);
+  check("heat_source", request.heat_source_size(), nc);
+  check("vapour_source", request.vapour_source_size(), nc);
+  // Sources in W/m3 and kg m-3 s-1 per cell, held over the step; the kernel adds them to
+  // the open cells and counts them in its balance (scalar_balance()).
+  solver_->set_scalar_sources(
+      std::vector<double>(request.heat_source().begin(), request.heat_source().end()),
+      std::vector<double>(request.vapour_source().begin(), request.vapour_source().end()));
   std::vector<double> eps(request.gas_fraction().begin(), request.gas_fraction().end());
   // A mapped gas fraction of (near) zero would make the face coefficients singular; the
   // densest random packing has eps ~ 0.36, so the floor only guards against mapping noise.
@@ -141,6 +160,12 @@ std::string FvBackend::summary() const {
   }
   os << "\nfv: inflow " << q_in * 3600.0 << " m3/h, max continuity residual " << max_mass_residual_
      << " m3/s\n";
+  if (s.transport_scalars) {
+    const auto& b = solver_->scalar_balance();
+    os << "fv: scalars: heat content " << solver_->heat_content() << " J, sources " << b.heat_source
+       << " J, outflow " << b.heat_outflow << " J; vapour content " << solver_->vapour_content()
+       << " kg, sources " << b.vapour_source << " kg, outflow " << b.vapour_outflow << " kg\n";
+  }
   // Pressure drop: mean pressure of the lowest open cells minus the outlet pressure, less
   // the hydrostatic head, rho g (z_out - z).
   const auto& p = solver_->pressure();

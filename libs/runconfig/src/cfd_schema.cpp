@@ -35,10 +35,27 @@ void add_cfd_fv(Schema& s) {
   s.add_int("cfd.fv.pressure_max_iterations", 2000, "", "Iteration cap of the pressure solver", 1.0)
       .when = fv;
   s.add_double("cfd.fv.temperature", 293.15, "K",
-               "Gas temperature (uniform; scalar transport not implemented yet)", 0.0)
+               "Initial gas temperature (uniform); transported from there when "
+               "cfd.fv.transport_scalars",
+               0.0)
       .when = fv;
-  s.add_double("cfd.fv.vapour_fraction", 0.0, "", "Vapour mass fraction of the gas (uniform)", 0.0,
-               1.0)
+  s.add_double("cfd.fv.vapour_fraction", 0.0, "",
+               "Initial vapour mass fraction of the gas (uniform), kg vapour / kg gas", 0.0, 1.0)
+      .when = fv;
+  s.add_bool("cfd.fv.transport_scalars", true,
+             "Transport gas temperature and vapour fraction (convection, diffusion, the "
+             "heat_source / vapour_source of the coupler); false: held at their initial values")
+      .when = fv;
+  s.add_double("cfd.fv.inlet_temperature", 293.15, "K", "Temperature of the gas entering at every inlet",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.inlet_vapour_fraction", 0.0, "",
+               "Vapour mass fraction of the gas entering at every inlet (humidity)", 0.0, 1.0)
+      .when = fv;
+  s.add_double("cfd.fv.vapour_diffusivity", 2.6e-5, "m2/s",
+               "Binary diffusivity D_AB of the vapour in the gas (water in air at 298 K: "
+               "0.26 cm2/s, Cussler, Diffusion, table 5.1-1)",
+               0.0)
       .when = fv;
   s.add_double("cfd.fv.vessel_radius", 0.0, "m",
                "Cells whose centre lies further than this from the axis x = y = 0 are solid "

@@ -14,8 +14,9 @@ namespace wurster::cfd {
 /// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*).
 [[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg);
 
-/// Finite-volume gas on the coupling grid; temperature and vapour fraction are held at
-/// cfd.fv.temperature / cfd.fv.vapour_fraction (their transport is not implemented yet).
+/// Finite-volume gas on the coupling grid; temperature and vapour fraction transported
+/// from cfd.fv.temperature / cfd.fv.vapour_fraction with the CfdAdvance heat and vapour
+/// sources (cfd.fv.transport_scalars).
 class FvBackend final : public Backend {
  public:
   v1::GasFields init(const config::Config& cfg) override;
@@ -27,8 +28,6 @@ class FvBackend final : public Backend {
 
   std::unique_ptr<FvSolver> solver_;
   v1::GridDescriptor grid_;
-  double temperature_ = 293.15;
-  double vapour_ = 0.0;
   double tube_radius_ = 0.0;
   double tube_z0_ = 0.0;
   double tube_z1_ = 0.0;

@@ -76,6 +76,29 @@ struct FvSetup {
   PressurePreconditioner preconditioner = PressurePreconditioner::kJacobi;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
+  // Scalar transport (physics.md section 0, "gas-side transport"): gas temperature T and
+  // vapour mass fraction Y,
+  //   d(eps rho c_p T)/dt + div(eps rho c_p u T) = div(eps lambda grad T) + Q      [W/m3]
+  //   d(eps rho Y)/dt     + div(eps rho u Y)     = div(eps rho D_AB grad Y) + S    [kg/m3/s]
+  // conservative, van Leer-limited convection, SSP-RK2 (Heun) sub-cycled so each stage
+  // is bounded; inlets carry the inlet values, outlets zero gradient, walls adiabatic.
+  bool transport_scalars = false;                ///< false: T and Y stay at their initial values
+  double heat_capacity = 1007.0;                 ///< gas c_p, J/(kg K)
+  double conductivity = 0.0257;                  ///< gas lambda, W/(m K)
+  double vapour_diffusivity = 2.6e-5;            ///< D_AB, m2/s
+  double initial_temperature = 293.15;           ///< K
+  double initial_vapour_fraction = 0.0;          ///< kg/kg
+  double inlet_temperature = 293.15;             ///< K, carried in by every inlet
+  double inlet_vapour_fraction = 0.0;            ///< kg/kg, carried in by every inlet
+};
+
+/// Running totals of the scalar balances since construction (or reset_scalar_balance()).
+struct ScalarBalance {
+  double heat_source = 0.0;      ///< integral of Q dV dt, J
+  double heat_outflow = 0.0;     ///< net enthalpy rho c_p T U.n A dt leaving through the boundary, J
+  double vapour_source = 0.0;    ///< integral of S dV dt, kg
+  double vapour_outflow = 0.0;   ///< net vapour leaving through the boundary, kg
+  long scalar_substeps = 0;      ///< SSP-RK2 sub-cycles taken
 };
 
 /// Statistics of the last step (or of the last advance(): sums and maxima).
@@ -104,6 +127,22 @@ class FvSolver {
   /// One step of exactly dt with the gas fraction eps_new at its end (same conventions).
   FvStats step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
                const std::vector<double>& f_explicit);
+  /// Per-cell heat source Q (W/m3) and vapour source S (kg m-3 s-1) held until the next
+  /// call (empty: zero). Used only with transport_scalars.
+  void set_scalar_sources(std::vector<double> heat, std::vector<double> vapour);
+  /// Sets T and Y in every cell (empty: unchanged).
+  void set_scalars(const std::vector<double>& temperature, const std::vector<double>& vapour);
+  /// Cell temperature, K (solid cells: initial value).
+  [[nodiscard]] const std::vector<double>& temperature() const { return T_; }
+  /// Cell vapour mass fraction, kg/kg.
+  [[nodiscard]] const std::vector<double>& vapour_fraction() const { return Y_; }
+  /// Enthalpy sum eps rho c_p T V over the open cells, J (eps: the transport's own gas
+  /// fraction, advanced by the same face fluxes so constants are preserved exactly).
+  [[nodiscard]] double heat_content() const;
+  /// Vapour mass sum eps rho Y V over the open cells, kg.
+  [[nodiscard]] double vapour_content() const;
+  /// Running totals of sources and boundary outflow.
+  [[nodiscard]] const ScalarBalance& scalar_balance() const { return balance_; }
   /// Largest stable substep for the current velocity.
   [[nodiscard]] double max_stable_dt() const;
 
@@ -182,6 +221,10 @@ class FvSolver {
   void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
                       std::vector<double>& phi, FvStats& stats);
   double continuity_residual(const std::vector<double>& deps_dt) const;
+  void transport(double dt);
+  void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
+                    const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
+                    std::vector<double>& rY, double& outT, double& outY) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};
@@ -202,6 +245,11 @@ class FvSolver {
   double time_ = 0.0;
   Point3 outlet_ref_{};
   bool has_outlet_ = false;
+
+  std::vector<double> T_, Y_;        // cell temperature and vapour fraction
+  std::vector<double> eps_sc_;       // gas fraction of the scalar transport (see heat_content)
+  std::vector<double> heat_src_, vap_src_;
+  ScalarBalance balance_;
 
   struct PressureCache;
   std::shared_ptr<PressureCache> pcache_;

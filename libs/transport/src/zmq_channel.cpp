@@ -135,41 +135,73 @@ v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t fir
   return env;
 }
 
+// What both channel ends share: a context, the application's end of the pipe to the I/O
+// thread, and the I/O thread itself, told to quit and joined by stop().
+class IoPipe {
+ public:
+  IoPipe() : app_(ctx_, zmq::socket_type::pair), name_(inproc_name()) { app_.bind(name_); }
+  ~IoPipe() { stop(); }
+  IoPipe(const IoPipe&) = delete;
+  IoPipe& operator=(const IoPipe&) = delete;
+
+  /// Network socket of the given type with the settings both ends use.
+  zmq::socket_t network_socket(zmq::socket_type type) {
+    zmq::socket_t net(ctx_, type);
+    net.set(zmq::sockopt::linger, 1000);  // let a final Shutdown or Error reach the peer
+    net.set(zmq::sockopt::sndhwm, 0);
+    net.set(zmq::sockopt::rcvhwm, 0);
+    return net;
+  }
+
+  /// Starts the I/O thread: run(net, io_side) owns both sockets from then on.
+  template <typename Run>
+  void start(zmq::socket_t net, Run run) {
+    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
+    io_side.connect(name_);
+    io_ = std::thread([run, n = std::move(net), s = std::move(io_side)]() mutable { run(n, s); });
+  }
+
+  /// Tells the I/O thread to quit and waits for it. Idempotent.
+  void stop() {
+    if (!io_.joinable()) {
+      return;
+    }
+    try {
+      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
+    } catch (...) {
+      // The I/O thread is gone already; nothing to stop.
+    }
+    io_.join();
+  }
+
+  /// The application's end of the pipe.
+  zmq::socket_t& app() { return app_; }
+
+ private:
+  zmq::context_t ctx_;
+  zmq::socket_t app_;
+  std::string name_;
+  std::thread io_;
+};
+
 // ----------------------------------------------------------------------------------------
 class ZmqHub final : public HubChannel {
  public:
   ZmqHub(const std::string& endpoint, const ChannelOptions& options)
-      : options_(options), app_(ctx_, zmq::socket_type::pair) {
-    const std::string pipe = inproc_name();
-    app_.bind(pipe);
-    zmq::socket_t net(ctx_, zmq::socket_type::router);
+      : options_(options), app_(pipe_.app()) {
+    zmq::socket_t net = pipe_.network_socket(zmq::socket_type::router);
     net.set(zmq::sockopt::router_mandatory, 1);
-    net.set(zmq::sockopt::linger, 1000);
-    net.set(zmq::sockopt::sndhwm, 0);
-    net.set(zmq::sockopt::rcvhwm, 0);
     try {
       net.bind(endpoint);
     } catch (const zmq::error_t& e) {
       throw TransportError("cannot bind coupler endpoint '" + endpoint + "': " + e.what());
     }
     endpoint_ = net.get(zmq::sockopt::last_endpoint);
-    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
-    io_side.connect(pipe);
-    io_ = std::thread([this, n = std::move(net), s = std::move(io_side)]() mutable {
-      run_io(n, s);
-    });
+    pipe_.start(std::move(net), [this](zmq::socket_t& n, zmq::socket_t& io) { run_io(n, io); });
   }
 
-  ~ZmqHub() override {
-    try {
-      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
-    } catch (...) {
-      // The I/O thread is gone already; nothing to stop.
-    }
-    if (io_.joinable()) {
-      io_.join();
-    }
-  }
+  // The I/O thread uses the members below; it must end before they do.
+  ~ZmqHub() override { pipe_.stop(); }
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);
@@ -320,9 +352,8 @@ class ZmqHub final : public HubChannel {
   }
 
   ChannelOptions options_;
-  zmq::context_t ctx_;
-  zmq::socket_t app_;
-  std::thread io_;
+  IoPipe pipe_;
+  zmq::socket_t& app_;  // pipe_'s application end
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   std::string last_bad_peer_;
@@ -332,36 +363,19 @@ class ZmqHub final : public HubChannel {
 class ZmqNode final : public NodeChannel {
  public:
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
-      : options_(options), app_(ctx_, zmq::socket_type::pair) {
-    const std::string pipe = inproc_name();
-    app_.bind(pipe);
-    zmq::socket_t net(ctx_, zmq::socket_type::dealer);
-    net.set(zmq::sockopt::linger, 1000);
-    net.set(zmq::sockopt::sndhwm, 0);
-    net.set(zmq::sockopt::rcvhwm, 0);
+      : options_(options), app_(pipe_.app()) {
+    zmq::socket_t net = pipe_.network_socket(zmq::socket_type::dealer);
     try {
       net.connect(endpoint);
     } catch (const zmq::error_t& e) {
       throw TransportError("cannot connect to coupler endpoint '" + endpoint + "': " + e.what());
     }
     endpoint_ = endpoint;
-    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
-    io_side.connect(pipe);
-    io_ = std::thread([this, n = std::move(net), s = std::move(io_side)]() mutable {
-      run_io(n, s);
-    });
+    pipe_.start(std::move(net), [this](zmq::socket_t& n, zmq::socket_t& io) { run_io(n, io); });
   }
 
-  ~ZmqNode() override {
-    try {
-      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
-    } catch (...) {
-      // The I/O thread is gone already.
-    }
-    if (io_.joinable()) {
-      io_.join();
-    }
-  }
+  // The I/O thread uses the members below; it must end before they do.
+  ~ZmqNode() override { pipe_.stop(); }
 
   void send(v1::Envelope env) override {
     stamp(env, options_);
@@ -470,9 +484,8 @@ class ZmqNode final : public NodeChannel {
   }
 
   ChannelOptions options_;
-  zmq::context_t ctx_;
-  zmq::socket_t app_;
-  std::thread io_;
+  IoPipe pipe_;
+  zmq::socket_t& app_;  // pipe_'s application end
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
 };

@@ -16,3 +16,9 @@ target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
 add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
 gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
+
+# GeometryBlocking (backend layer: libs/geometry behind the kernel's BlockingGeometry).
+add_executable(cfd_geometry_tests tests/geometry_blocking_tests.cpp)
+target_link_libraries(cfd_geometry_tests PRIVATE wurster_cfd wurster_runconfig GTest::gtest_main
+  wurster_warnings)
+gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)

@@ -1,6 +1,7 @@
 #include "wurster/cfd/fv_backend.hpp"
 
 #include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -89,6 +90,15 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
   tube_radius_ = cfg.get_double("cfd.fv.tube.radius");
   tube_z0_ = cfg.get_double("cfd.fv.tube.z0");
   tube_z1_ = cfg.get_double("cfd.fv.tube.z1");
+  if (tube_radius_ <= 0.0) {
+    // The split report follows the configured coater's tube (external radius D_t/2, from
+    // the partition gap H_p to H_p + H_t) when the cylinder keys give none.
+    if (const auto vp = geometry::vessel_params(cfg)) {
+      tube_radius_ = 0.5 * vp->d_t;
+      tube_z0_ = vp->h_p;
+      tube_z1_ = vp->h_p + vp->h_t;
+    }
+  }
   return fields();
 }
 

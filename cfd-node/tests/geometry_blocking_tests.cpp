@@ -1,0 +1,137 @@
+// The libs/geometry vessel behind the fv kernel's BlockingGeometry (GeometryBlocking).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <algorithm>
+#include <memory>
+#include <vector>
+
+#include "wurster/cfd/fv_backend.hpp"
+#include "wurster/cfd/fv_solver.hpp"
+#include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/geometry/vessel.hpp"
+#include "wurster/runconfig/run_schema.hpp"
+
+namespace wc = wurster::cfd;
+namespace wg = wurster::geometry;
+
+namespace {
+
+std::shared_ptr<const wc::GeometryBlocking> strea1_flat() {
+  wg::Strea1Params p;
+  p.distributor = wg::Distributor::kFlat;
+  return std::make_shared<wc::GeometryBlocking>(std::make_shared<const wg::Vessel>(wg::build_strea1(p)));
+}
+
+TEST(CfdGeometryBlocking, Strea1CellsAndTubeFaces) {
+  const auto b = strea1_flat();
+  // Inside the cone just above the plate (D_c = 114 mm), outside it, in the chamber.
+  EXPECT_FALSE(b->blocks_cell({0.0, 0.0, 0.05}));
+  EXPECT_FALSE(b->blocks_cell({0.05, 0.0, 0.005}));
+  EXPECT_TRUE(b->blocks_cell({0.07, 0.0, 0.005}));
+  EXPECT_FALSE(b->blocks_cell({0.11, 0.0, 0.35}));
+  EXPECT_TRUE(b->blocks_cell({0.13, 0.0, 0.35}));
+  // The tube wall at r = 25 mm from H_p = 15 mm to 165 mm blocks radial segments there only.
+  EXPECT_TRUE(b->blocks_segment({0.02, 0.0, 0.08}, {0.03, 0.0, 0.08}));
+  EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.005}, {0.03, 0.0, 0.005}));  // partition gap
+  EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.20}, {0.03, 0.0, 0.20}));    // above the tube
+  EXPECT_FALSE(b->blocks_segment({0.01, 0.0, 0.08}, {0.015, 0.0, 0.08}));
+  EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.08}, {0.02, 0.0, 0.09}));    // along the wall
+}
+
+TEST(CfdGeometryBlocking, Strea1FlowConservesMassAndBlocksTube) {
+  wc::FvSetup s;
+  s.cells = {12, 12, 20};
+  s.lower = {-0.06, -0.06, 0.0};
+  s.upper = {0.06, 0.06, 0.2};
+  s.blocking = strea1_flat();
+  s.inlets.push_back({4, 40.0 / 3600.0, 0.0, 0.026, {0.0, 0.0}});
+  s.inlets.push_back({4, 30.0 / 3600.0, 0.026, 1.0, {0.0, 0.0}});
+  s.pressure_tolerance = 1e-12;
+  wc::FvSolver solver(s);
+  std::size_t solid = 0;
+  for (std::size_t c = 0; c < solver.cell_count(); ++c) solid += solver.cell_open(c) ? 0 : 1;
+  std::size_t tube_faces = 0;
+  for (int d = 0; d < 2; ++d) {
+    for (int k = 0; k < solver.cells(2); ++k) {
+      for (int j = 0; j < solver.cells(1); ++j) {
+        for (int i = 1; i < solver.cells(d); ++i) {
+          const std::size_t q = d == 0 ? solver.face(0, i, j, k) : solver.face(1, j, i, k);
+          const auto x = solver.face_centre(d, q);
+          const double r = std::hypot(x[0], x[1]);
+          if (solver.face_fixed(d, q) && r < 0.04 && x[2] > 0.015 && x[2] < 0.165) ++tube_faces;
+        }
+      }
+    }
+  }
+  double worst = 0.0;
+  for (int n = 0; n < 10; ++n) worst = std::max(worst, solver.advance(2e-3, {}, {}, {}).mass_residual);
+  std::printf("strea1 (flat) blocking: %zu solid cells of %zu, %zu tube faces blocked; max continuity "
+              "residual %.2e m3/s\n",
+              solid, solver.cell_count(), tube_faces, worst);
+  EXPECT_GT(solid, 0u);
+  EXPECT_GT(tube_faces, 0u);
+  // Same bound as the cylinder case (pressure solve to 1e-12 of the flux norm).
+  EXPECT_LT(worst, 1e-10 * solver.inflow());
+  for (int d = 0; d < 3; ++d) {
+    const auto& u = solver.face_velocity(d);
+    for (std::size_t f = 0; f < u.size(); ++f) {
+      if (solver.face_fixed(d, f) && std::hypot(solver.face_centre(d, f)[0], solver.face_centre(d, f)[1]) < 0.04 &&
+          d < 2) {
+        EXPECT_EQ(u[f], 0.0);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The fv backend from a run config: geometry.vessel builds GeometryBlocking, the
+// CfdAdvance heat and vapour sources reach the transported fields of the reply.
+TEST(CfdFvBackend, VesselConfigAndScalarSourcesThroughMessages) {
+  const auto cfg = wurster::runconfig::parse_run_config(R"(
+geometry: {vessel: strea1, strea1: {distributor: flat, closed_top: false}}
+grid: {lower: [-0.125, -0.125, 0.0], upper: [0.125, 0.125, 0.40], cells: [10, 10, 16]}
+cfd:
+  backend: fv
+  fv:
+    temperature: 300.0
+    inlet_temperature: 300.0
+    inlet_1: {flow_rate: 40.0, inner_radius: 0.0, outer_radius: 0.026}
+    inlet_2: {flow_rate: 30.0, inner_radius: 0.026, outer_radius: 0.057}
+)", "<test>");
+  wc::FvBackend backend;
+  const auto f0 = backend.init(cfg);
+  const int nc = f0.temperature_size();
+  ASSERT_EQ(nc, 10 * 10 * 16);
+  wurster::v1::CfdAdvance req;
+  req.set_dt(1e-3);
+  // 1 MW/m3 and 1 kg/m3/s in every cell: over 1 ms, dT = 1e3 / (rho c_p) ~ 0.82 K where
+  // the gas is at rest, less where the inlets flush; never below the initial 300 K.
+  for (int c = 0; c < nc; ++c) {
+    req.add_heat_source(1e6);
+    req.add_vapour_source(1.0);
+  }
+  const auto f1 = backend.advance(req);
+  ASSERT_EQ(f1.temperature_size(), nc);
+  ASSERT_EQ(f1.vapour_fraction_size(), nc);
+  double tmin = 1e9, tmax = 0.0, ymax = 0.0;
+  for (int c = 0; c < nc; ++c) {
+    tmin = std::min(tmin, f1.temperature(c));
+    tmax = std::max(tmax, f1.temperature(c));
+    ymax = std::max(ymax, f1.vapour_fraction(c));
+  }
+  std::printf("fv backend, strea1 vessel: T in [%.4f, %.4f] K after 1 ms of 1 MW/m3, Y max %.3e\n",
+              tmin, tmax, ymax);
+  const double dT = 1e6 * 1e-3 / (cfg.get_double("gas.density") * cfg.get_double("gas.heat_capacity"));
+  EXPECT_GE(tmin, 300.0 - 1e-9);           // bounded below by the initial and inlet 300 K
+  EXPECT_NEAR(tmax, 300.0 + dT, 1e-6 * dT);  // at rest (solid-wall corners): the full rate
+  EXPECT_NEAR(ymax, 1e-3 / cfg.get_double("gas.density"), 1e-9);
+  EXPECT_NE(backend.summary().find("tube fraction"), std::string::npos);  // tube from the vessel
+}
+
+}  // namespace

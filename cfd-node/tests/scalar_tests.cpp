@@ -1,0 +1,247 @@
+// Verification of the gas-side scalar transport of the finite-volume kernel (temperature T
+// and vapour mass fraction Y; physics.md section 0, "gas-side transport with the exchange
+// terms"). Each test prints what it measured.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <vector>
+
+#include "wurster/cfd/blocking.hpp"
+#include "wurster/cfd/fv_solver.hpp"
+
+namespace wc = wurster::cfd;
+
+namespace {
+
+
+// 1D periodic advection-diffusion of a Gaussian, u uniform, diffusivity k:
+//   phi = phi0 + A sigma / s exp(-(x - x0 - u t)^2 / (2 s^2)),  s^2 = sigma^2 + 2 k t,
+// summed over the periodic images (exact solution of phi_t + u phi_x = k phi_xx).
+double gaussian(double x, double t, double u, double k) {
+  const double sigma = 0.05, x0 = 0.3, amp = 10.0, phi0 = 300.0;
+  const double s2 = sigma * sigma + 2.0 * k * t;
+  double v = 0.0;
+  for (int img = -2; img <= 2; ++img) {
+    const double dx = x - x0 - u * t + img;
+    v += std::exp(-dx * dx / (2.0 * s2));
+  }
+  return phi0 + amp * sigma / std::sqrt(s2) * v;
+}
+
+wc::FvSetup periodic_line(int n, double k) {
+  wc::FvSetup s;
+  s.cells = {n, 1, 1};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {1.0, 1.0 / n, 1.0 / n};
+  s.sides.fill(wc::SideType::kPeriodic);
+  s.gravity = {0.0, 0.0, 0.0};
+  s.density = 1.0;
+  s.viscosity = 1e-6;
+  s.courant = 0.5;
+  s.transport_scalars = true;
+  s.heat_capacity = 1.0;
+  s.conductivity = k;  // thermal diffusivity lambda / (rho c_p) = k
+  s.vapour_diffusivity = k;
+  return s;
+}
+
+// L1 error of T (cell-centre values against the exact solution at the centres: the
+// difference to cell averages is O(h^2), consistent with a second-order scheme).
+double gaussian_error(int n, double k) {
+  const double u = 1.0, t_end = 0.4;
+  wc::FvSolver solver(periodic_line(n, k));
+  solver.set_velocity([&](const wc::Point3&, int d) { return d == 0 ? u : 0.0; });
+  std::vector<double> T0(solver.cell_count());
+  for (std::size_t c = 0; c < T0.size(); ++c) T0[c] = gaussian(solver.cell_centre(c)[0], 0.0, u, k);
+  solver.set_scalars(T0, {});
+  solver.advance(t_end, {}, {}, {});
+  double err = 0.0;
+  for (std::size_t c = 0; c < T0.size(); ++c) {
+    err += std::abs(solver.temperature()[c] - gaussian(solver.cell_centre(c)[0], t_end, u, k));
+  }
+  return err / static_cast<double>(n);
+}
+
+TEST(FvScalar, GaussianAdvectionDiffusionOrder) {
+  // Cell Peclet u h / k = 20 .. 2.5 at k = 1e-3: convection-dominated, the limiter active.
+  const double k = 1e-3;
+  const int ns[4] = {50, 100, 200, 400};
+  double e[4];
+  for (int i = 0; i < 4; ++i) e[i] = gaussian_error(ns[i], k);
+  std::printf("scalar Gaussian advection-diffusion (van Leer, SSP-RK2), L1 error of 10 K peak:\n");
+  for (int i = 0; i < 4; ++i) {
+    std::printf("  n = %3d: %.3e K", ns[i], e[i]);
+    if (i > 0) std::printf("  order %.2f", std::log2(e[i - 1] / e[i]));
+    std::printf("\n");
+  }
+  // TVD limiters clip smooth extrema to first order locally (Sweby 1984), which costs
+  // little in L1 once the peak is resolved; measured 1.89, 2.04, 2.12: require 1.9 on the
+  // two finer pairs.
+  EXPECT_GT(std::log2(e[1] / e[2]), 1.9);
+  EXPECT_GT(std::log2(e[2] / e[3]), 1.9);
+  EXPECT_LT(e[3], 5e-3);
+}
+
+TEST(FvScalar, StepStaysBounded1D) {
+  // Pure advection of a step 0..1 in Y (no diffusion): TVD keeps it within [0, 1].
+  wc::FvSetup s = periodic_line(100, 0.0);
+  wc::FvSolver solver(s);
+  solver.set_velocity([&](const wc::Point3&, int d) { return d == 0 ? 1.0 : 0.0; });
+  std::vector<double> Y(solver.cell_count());
+  for (std::size_t c = 0; c < Y.size(); ++c) {
+    const double x = solver.cell_centre(c)[0];
+    Y[c] = (x > 0.2 && x < 0.5) ? 1.0 : 0.0;
+  }
+  solver.set_scalars({}, Y);
+  double lo = 1.0, hi = 0.0;
+  for (int n = 0; n < 50; ++n) {
+    solver.advance(0.02, {}, {}, {});
+    for (const double y : solver.vapour_fraction()) {
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+  }
+  std::printf("step advection, 1 s: min %.3e max 1 + %.3e\n", lo, hi - 1.0);
+  // Bounds to round-off (the update is a convex combination; 1e-14 allows a few ulps).
+  EXPECT_GE(lo, -1e-14);
+  EXPECT_LE(hi, 1.0 + 1e-14);
+}
+
+// The coater-like case of the mass-conservation test: vessel, tube, two inlets, a gas
+// fraction varying in space and time, drag.
+wc::FvSetup vessel_case() {
+  wc::FvSetup s;
+  s.cells = {10, 10, 14};
+  s.lower = {-0.05, -0.05, 0.0};
+  s.upper = {0.05, 0.05, 0.14};
+  s.blocking = std::make_shared<wc::CylinderBlocking>(
+      0.048, std::vector<wc::TubeShell>{{0.021, 0.02, 0.10}});
+  s.inlets.push_back({4, 40.0 / 3600.0, 0.0, 0.021, {0.0, 0.0}});
+  s.inlets.push_back({4, 30.0 / 3600.0, 0.021, 1.0, {0.0, 0.0}});
+  s.pressure_tolerance = 1e-12;
+  s.transport_scalars = true;
+  s.inlet_temperature = 330.0;
+  s.inlet_vapour_fraction = 0.002;
+  return s;
+}
+
+void vessel_eps(const wc::FvSolver& solver, double t, std::vector<double>& eps, std::vector<double>& beta,
+                std::vector<double>& fx) {
+  for (std::size_t c = 0; c < solver.cell_count(); ++c) {
+    const auto x = solver.cell_centre(c);
+    eps[c] = 0.7 + 0.2 * std::sin(60.0 * x[0] + 40.0 * x[2] + 200.0 * t) * std::cos(50.0 * x[1]);
+    beta[c] = 2000.0 * (1.0 - eps[c]);
+    fx[3 * c + 2] = 0.1 * beta[c];
+  }
+}
+
+TEST(FvScalar, BoundedInVesselWithVaryingGasFraction) {
+  wc::FvSolver solver(vessel_case());
+  const std::size_t nc = solver.cell_count();
+  std::vector<double> eps(nc), beta(nc), fx(3 * nc, 0.0), T(nc), Y(nc);
+  vessel_eps(solver, 0.0, eps, beta, fx);
+  solver.set_gas_fraction(eps);
+  for (std::size_t c = 0; c < nc; ++c) {
+    const auto x = solver.cell_centre(c);
+    T[c] = 300.0 + 50.0 * (0.5 + 0.5 * std::sin(300.0 * x[0] * x[1] + 90.0 * x[2]));
+    Y[c] = (x[2] > 0.07) ? 0.01 : 0.0;
+  }
+  solver.set_scalars(T, Y);
+  double tlo = 1e9, thi = 0.0, ylo = 1.0, yhi = 0.0;
+  for (int n = 1; n <= 15; ++n) {
+    vessel_eps(solver, n * 2e-3, eps, beta, fx);
+    solver.advance(2e-3, eps, beta, fx);
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (!solver.cell_open(c)) continue;
+      tlo = std::min(tlo, solver.temperature()[c]);
+      thi = std::max(thi, solver.temperature()[c]);
+      ylo = std::min(ylo, solver.vapour_fraction()[c]);
+      yhi = std::max(yhi, solver.vapour_fraction()[c]);
+    }
+  }
+  std::printf("bounded transport in vessel, eps(x, t): T in [%.12f, %.12f] (bounds 300, 350), "
+              "Y in [%.3e, %.3e] (bounds 0, 0.01); %ld sub-cycles\n",
+              tlo, thi, ylo, yhi, solver.scalar_balance().scalar_substeps);
+  // Convex-combination update: bounds hold to round-off (1e-12 relative, a few ulps of 350 K
+  // accumulated over ~100 sub-cycles).
+  EXPECT_GE(tlo, 300.0 - 1e-12 * 350.0);
+  EXPECT_LE(thi, 350.0 + 1e-12 * 350.0);
+  EXPECT_GE(ylo, -1e-14);
+  EXPECT_LE(yhi, 0.01 + 1e-14);
+}
+
+TEST(FvScalar, ContentChangesBySourcesMinusOutflow) {
+  wc::FvSolver solver(vessel_case());
+  const std::size_t nc = solver.cell_count();
+  std::vector<double> eps(nc), beta(nc), fx(3 * nc, 0.0), Q(nc), S(nc);
+  vessel_eps(solver, 0.0, eps, beta, fx);
+  solver.set_gas_fraction(eps);
+  for (std::size_t c = 0; c < nc; ++c) {
+    const auto x = solver.cell_centre(c);
+    // Non-uniform sources, both signs (a cooling/condensing patch and a heating one).
+    Q[c] = 2e5 * std::sin(80.0 * x[0]) * std::cos(30.0 * x[2]) + 5e4;
+    S[c] = 0.5 * std::cos(70.0 * x[1]) * std::sin(40.0 * x[2]) + 0.1;
+  }
+  solver.set_scalar_sources(Q, S);
+  const double h0 = solver.heat_content(), m0 = solver.vapour_content();
+  double worst_h = 0.0, worst_m = 0.0;
+  for (int n = 1; n <= 15; ++n) {
+    vessel_eps(solver, n * 2e-3, eps, beta, fx);
+    solver.advance(2e-3, eps, beta, fx);
+    const auto& b = solver.scalar_balance();
+    worst_h = std::max(worst_h, std::abs(solver.heat_content() - h0 - (b.heat_source - b.heat_outflow)));
+    worst_m = std::max(worst_m, std::abs(solver.vapour_content() - m0 - (b.vapour_source - b.vapour_outflow)));
+  }
+  const auto& b = solver.scalar_balance();
+  std::printf("scalar balance over 0.03 s: heat content %.6e J, source %.6e J, outflow %.6e J, "
+              "max imbalance %.3e J\n",
+              solver.heat_content(), b.heat_source, b.heat_outflow, worst_h);
+  std::printf("                             vapour content %.6e kg, source %.6e kg, outflow %.6e kg, "
+              "max imbalance %.3e kg\n",
+              solver.vapour_content(), b.vapour_source, b.vapour_outflow, worst_m);
+  EXPECT_GT(std::abs(b.heat_source), 1.0);
+  EXPECT_GT(std::abs(b.heat_outflow), 1.0);
+  // Conservative update: the only error is round-off in summing ~1,400 cells x ~100
+  // sub-cycles of a content ~ 1e2 J: 1e-12 of the content.
+  EXPECT_LT(worst_h, 1e-12 * solver.heat_content());
+  EXPECT_LT(worst_m, 1e-12 * std::max(solver.vapour_content(), b.vapour_source));
+}
+
+TEST(FvScalar, UniformSourceHeatsClosedBox) {
+  wc::FvSetup s;
+  s.cells = {6, 6, 6};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {0.06, 0.06, 0.06};
+  s.sides.fill(wc::SideType::kWall);
+  s.gravity = {0.0, 0.0, 0.0};
+  s.transport_scalars = true;
+  for (const double e : {1.0, 0.6}) {
+    wc::FvSolver solver(s);
+    const std::size_t nc = solver.cell_count();
+    solver.set_gas_fraction(std::vector<double>(nc, e));
+    const double Q = 1000.0, S = 0.01;
+    solver.set_scalar_sources(std::vector<double>(nc, Q), std::vector<double>(nc, S));
+    solver.advance(1.0, {}, {}, {});
+    const double dT = Q * 1.0 / (e * s.density * s.heat_capacity);
+    const double dY = S * 1.0 / (e * s.density);
+    double eT = 0.0, eY = 0.0;
+    const double got = solver.temperature()[0] - s.initial_temperature;
+    for (std::size_t c = 0; c < nc; ++c) {
+      eT = std::max(eT, std::abs(solver.temperature()[c] - s.initial_temperature - dT));
+      eY = std::max(eY, std::abs(solver.vapour_fraction()[c] - dY));
+    }
+    std::printf("closed box, eps = %.1f: dT = %.6f K (exact Q t/(eps rho c_p) = %.6f), max error %.2e K; "
+                "dY max error %.2e\n",
+                e, got, dT, eT, eY);
+    // At rest the update is a sum of equal increments: round-off of 293 K over the
+    // sub-cycles, 1e-11 K.
+    EXPECT_LT(eT, 1e-11);
+    EXPECT_LT(eY, 1e-14);
+  }
+}
+
+}  // namespace

@@ -15,16 +15,18 @@ target_compile_definitions(wurster_dem_kernel PUBLIC EIGEN_DONT_PARALLELIZE)
 target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
-add_library(wurster_dem_node STATIC src/dem_node.cpp)
+# Protocol side, insertion (fill, bed files) and the vessel from the config: the geometry
+# library (config part) and HDF5 (bed files, private) are linked here, not to the kernel.
+add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp)
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
-  PRIVATE wurster_warnings)
+  wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 
 # Standalone mode writes particles itself: HDF5 output (wurster_io) is linked here only.
 add_executable(dem-node src/main.cpp src/standalone.cpp)
 target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurster_io
   wurster_warnings)
 
-add_executable(dem_tests tests/dem_tests.cpp)
+add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp)
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
-  GTest::gtest_main wurster_warnings)
+  wurster_io GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

@@ -1,8 +1,12 @@
 #include "wurster/dem/dem_node.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
+
+#include "wurster/dem/bed_file.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 
 namespace wurster::dem {
 
@@ -40,9 +44,12 @@ DemSettings make_settings(const config::Config& cfg) {
     s.law.linear_stiffness = cfg.get_double("dem.contact.linear.stiffness");
     s.law.linear_tangential_ratio = cfg.get_double("dem.contact.linear.tangential_ratio");
   }
-  s.floor.enabled = cfg.get_bool("dem.floor.enabled");
+  // A vessel brings its own base and side walls (check_dem refuses floor or box set true
+  // with a vessel), so the default floor plane is off then.
+  const bool vessel = cfg.get_string("geometry.vessel") != "none";
+  s.floor.enabled = cfg.get_bool("dem.floor.enabled") && !vessel;
   s.floor.height = cfg.get_double("dem.floor.z");
-  s.box.enabled = cfg.get_bool("dem.box.enabled");
+  s.box.enabled = cfg.get_bool("dem.box.enabled") && !vessel;
   const auto bl = cfg.get_vec3("dem.box.lower");
   const auto bu = cfg.get_vec3("dem.box.upper");
   s.box.lower = Eigen::Vector3d(bl[0], bl[1], bl[2]);
@@ -52,9 +59,31 @@ DemSettings make_settings(const config::Config& cfg) {
   return s;
 }
 
-std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
-  const DemSettings s = make_settings(cfg);
-  auto solver = std::make_unique<DemSolver>(s);
+std::shared_ptr<const geometry::Vessel> make_vessel(const config::Config& cfg) {
+  if (cfg.get_string("geometry.vessel") == "none") {
+    return nullptr;
+  }
+  try {
+    return std::make_shared<const geometry::Vessel>(geometry::build_vessel(cfg));
+  } catch (const geometry::GeometryError& e) {
+    throw config::ConfigError(e.what());
+  }
+}
+
+void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::Vessel>& vessel) {
+  if (!vessel) {
+    return;
+  }
+  for (const auto& surface : vessel->surfaces()) {
+    // Aliasing constructor: the wall shares ownership of the whole vessel, which owns it.
+    solver.add_wall(std::shared_ptr<geometry::Surface>(
+        std::const_pointer_cast<geometry::Vessel>(vessel), surface.get()));
+  }
+}
+
+namespace {
+
+void add_lattice(DemSolver& solver, const config::Config& cfg) {
   const auto n = cfg.get_int3("dem.insertion.lattice.count");
   const auto o = cfg.get_vec3("dem.insertion.lattice.origin");
   const auto sp = cfg.get_vec3("dem.insertion.lattice.spacing");
@@ -76,9 +105,164 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
         const Eigen::Vector3d x(o[0] + static_cast<double>(i) * sp[0],
                                 o[1] + static_cast<double>(j) * sp[1],
                                 o[2] + static_cast<double>(k) * sp[2]);
-        solver->add_particle(id++, x, Eigen::Vector3d(v[0], v[1], v[2]), d, rho);
+        solver.add_particle(id++, x, Eigen::Vector3d(v[0], v[1], v[2]), d, rho);
       }
     }
+  }
+}
+
+void add_bed_file(DemSolver& solver, const config::Config& cfg) {
+  const std::string path = cfg.get_string("dem.insertion.bed_file.path");
+  Bed bed;
+  try {
+    bed = read_last_frame(path);
+  } catch (const BedFileError& e) {
+    throw config::ConfigError(e.what());
+  }
+  const double rho = cfg.get_double("dem.particle.density");
+  for (std::size_t i = 0; i < bed.id.size(); ++i) {
+    const Eigen::Vector3d x(bed.position[3 * i], bed.position[3 * i + 1], bed.position[3 * i + 2]);
+    const Eigen::Vector3d v(bed.velocity[3 * i], bed.velocity[3 * i + 1], bed.velocity[3 * i + 2]);
+    try {
+      solver.add_particle(bed.id[i], x, v, bed.diameter[i], rho);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError("dem.insertion.bed_file.path: " + path + ": " + e.what());
+    }
+  }
+}
+
+}  // namespace
+
+SizeDistribution size_distribution(const config::Config& cfg) {
+  SizeDistribution dist;
+  const std::string m = cfg.get_string("dem.insertion.size.model");
+  const std::string b = "dem.insertion.size." + m + ".";
+  dist.diameter = cfg.get_double("dem.particle.diameter");
+  try {
+    if (m == "monodisperse") {
+      dist.model = SizeModel::kMonodisperse;
+    } else if (m == "mixture" || m == "table") {
+      dist.model = m == "mixture" ? SizeModel::kMixture : SizeModel::kTable;
+      dist.diameters = parse_number_list(cfg.get_string(b + "diameters"), b + "diameters");
+      dist.mass_fractions =
+          parse_number_list(cfg.get_string(b + "mass_fractions"), b + "mass_fractions");
+    } else {
+      dist.model = m == "normal" ? SizeModel::kNormal : SizeModel::kLognormal;
+      dist.mean = cfg.get_double(b + "mean");
+      dist.std = cfg.get_double(b + "std");
+      dist.min = cfg.get_double(b + "min");
+      dist.max = cfg.get_double(b + "max");
+    }
+    dist.validate();
+  } catch (const InsertionError& e) {
+    throw config::ConfigError(e.what());
+  }
+  return dist;
+}
+
+FillRegion fill_region(const config::Config& cfg, const std::shared_ptr<const geometry::Vessel>& vessel) {
+  if (cfg.get_string("dem.insertion.fill.region") == "box") {
+    const auto l = cfg.get_vec3("dem.insertion.fill.box.lower");
+    const auto u = cfg.get_vec3("dem.insertion.fill.box.upper");
+    FillRegion r = box_region(Eigen::Vector3d(l[0], l[1], l[2]), Eigen::Vector3d(u[0], u[1], u[2]));
+    if (vessel) {
+      // The box inside a vessel: the spheres must also clear its walls.
+      auto in_box = r.fits;
+      r.fits = [in_box, vessel](const Eigen::Vector3d& x, double rad) {
+        return in_box(x, rad) && clear_of_walls(*vessel, x, rad);
+      };
+    }
+    return r;
+  }
+  if (!vessel) {
+    throw config::ConfigError("dem.insertion.fill.region: 'vessel' needs a geometry.vessel");
+  }
+  const double z0 = cfg.get_double("dem.insertion.fill.vessel.z_min");
+  const double z1 = cfg.get_double("dem.insertion.fill.vessel.z_max");
+  FillRegion r;
+  r.name = "vessel";
+  r.lower = vessel->lower.cwiseMax(Eigen::Vector3d(-1e3, -1e3, z0));
+  r.upper = vessel->upper.cwiseMin(Eigen::Vector3d(1e3, 1e3, z1));
+  r.lower.z() = std::max(r.lower.z(), z0);
+  r.upper.z() = std::min(r.upper.z(), z1);
+  if (!(r.upper.array() > r.lower.array()).all()) {
+    std::ostringstream os;
+    os << "dem.insertion.fill.vessel: z in [" << z0 << ", " << z1
+       << "] m does not meet the vessel (z in [" << vessel->lower.z() << ", " << vessel->upper.z()
+       << "] m)";
+    throw config::ConfigError(os.str());
+  }
+  r.fits = [vessel, z0, z1](const Eigen::Vector3d& x, double rad) {
+    return x.z() - rad >= z0 && x.z() + rad <= z1 && clear_of_walls(*vessel, x, rad);
+  };
+  // Volume of the region between the heights: midpoint rule on a 100^3 grid of the box,
+  // an error of order the wall area times a cell (about 1 % here), enough for the
+  // capacity check (the RSA limit itself is approached only asymptotically).
+  const int k = 100;
+  const Eigen::Vector3d h = (r.upper - r.lower) / k;
+  std::size_t inside = 0;
+  for (int iz = 0; iz < k; ++iz) {
+    for (int iy = 0; iy < k; ++iy) {
+      for (int ix = 0; ix < k; ++ix) {
+        const Eigen::Vector3d x = r.lower + Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5).cwiseProduct(h);
+        inside += vessel->contains(x) ? 1 : 0;
+      }
+    }
+  }
+  r.volume = static_cast<double>(inside) * h.prod();
+  return r;
+}
+
+bool clear_of_walls(const geometry::Vessel& vessel, const Eigen::Vector3d& x, double radius) {
+  if (!vessel.contains(x)) {
+    return false;
+  }
+  thread_local std::vector<geometry::SurfaceContact> hits;
+  hits.clear();
+  vessel.contacts(x, radius, hits);
+  return std::none_of(hits.begin(), hits.end(), [&](const geometry::SurfaceContact& c) {
+    return c.inside_solid || c.distance < radius;
+  });
+}
+
+namespace {
+
+void add_fill(DemSolver& solver, const config::Config& cfg,
+              const std::shared_ptr<const geometry::Vessel>& vessel) {
+  const SizeDistribution dist = size_distribution(cfg);
+  const FillRegion region = fill_region(cfg, vessel);
+  const double rho = cfg.get_double("dem.particle.density");
+  Rng rng(static_cast<std::uint64_t>(cfg.get_int("dem.insertion.seed")));
+  try {
+    const std::vector<double> d =
+        cfg.get_string("dem.insertion.fill.target") == "mass"
+            ? draw_diameters_for_mass(dist, rho, cfg.get_double("dem.insertion.fill.mass"), rng)
+            : draw_diameters(dist, static_cast<std::size_t>(cfg.get_int("dem.insertion.fill.count")), rng);
+    const Placement p = place_random(d, region, rng,
+                                     static_cast<std::uint64_t>(cfg.get_int("dem.insertion.fill.max_attempts")));
+    const auto v = cfg.get_vec3("dem.insertion.velocity");
+    for (std::size_t i = 0; i < p.position.size(); ++i) {
+      solver.add_particle(i, p.position[i], Eigen::Vector3d(v[0], v[1], v[2]), p.diameter[i], rho);
+    }
+  } catch (const InsertionError& e) {
+    throw config::ConfigError(e.what());
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
+  const DemSettings s = make_settings(cfg);
+  auto solver = std::make_unique<DemSolver>(s);
+  const auto vessel = make_vessel(cfg);
+  add_vessel_walls(*solver, vessel);
+  const std::string model = cfg.get_string("dem.insertion.model");
+  if (model == "fill") {
+    add_fill(*solver, cfg, vessel);
+  } else if (model == "bed_file") {
+    add_bed_file(*solver, cfg);
+  } else {
+    add_lattice(*solver, cfg);
   }
   return solver;
 }

@@ -1,5 +1,6 @@
 #include "wurster/dem/standalone.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -77,8 +78,16 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
         const double wall = std::chrono::duration<double>(now - t_last).count();
         const double rate = static_cast<double>((k - done_last) * substeps * solver->size()) /
                             std::max(wall, 1e-9);
+        double vmax = 0.0, ke = 0.0;
+        for (std::size_t i = 0; i < solver->size(); ++i) {
+          const double v2 = solver->velocities()[i].squaredNorm();
+          vmax = std::max(vmax, v2);
+          ke += 0.5 * solver->masses()[i] * v2;
+        }
         std::cout << "[dem-node] t = " << solver->time() << " s, contacts "
-                  << solver->particle_contacts() << ", " << rate << " particle-steps/s\n";
+                  << solver->particle_contacts() << ", max speed " << std::sqrt(vmax)
+                  << " m/s, kinetic energy " << ke << " J, " << rate << " particle-steps/s, wall "
+                  << std::chrono::duration<double>(now - t0).count() << " s" << std::endl;
         t_last = now;
         done_last = k;
         write_frame(writer, *solver, k);

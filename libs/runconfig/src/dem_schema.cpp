@@ -1,5 +1,7 @@
 // Config keys of the dem section.
 #include <algorithm>
+#include <cmath>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -11,11 +13,186 @@ namespace wurster::runconfig::sections {
 
 using config::Schema;
 
+namespace {
+
+// dem.insertion.fill.*, dem.insertion.size.*, dem.insertion.bed_file.* (dem-node/src/insertion.cpp).
+void add_insertion(Schema& s) {
+  const config::When fill{"dem.insertion.model", "fill"};
+  s.add_int("dem.insertion.seed", 1, "",
+            "Seed of the insertion's random numbers (std::mt19937_64): the same seed gives "
+            "bitwise the same bed", 0.0)
+      .when = fill;
+  s.add_choice("dem.insertion.fill.region", "box", {"box", "vessel"},
+               "Region filled: box = dem.insertion.fill.box.lower/upper; vessel = the inside of "
+               "the geometry.vessel between dem.insertion.fill.vessel.z_min and z_max")
+      .when = fill;
+  const config::When box{"dem.insertion.fill.region", "box"};
+  const config::When vessel{"dem.insertion.fill.region", "vessel"};
+  s.add_vec3("dem.insertion.fill.box.lower", {-0.01, -0.01, 0.0}, "m",
+             "Lower corner of the fill box (particles lie wholly inside)")
+      .when = box;
+  s.add_vec3("dem.insertion.fill.box.upper", {0.01, 0.01, 0.02}, "m", "Upper corner of the fill box")
+      .when = box;
+  s.add_double("dem.insertion.fill.vessel.z_min", 0.0, "m",
+               "Lowest height of the filled part of the vessel (particles lie wholly above)")
+      .when = vessel;
+  s.add_double("dem.insertion.fill.vessel.z_max", 0.1, "m",
+               "Highest height of the filled part of the vessel (particles lie wholly below)")
+      .when = vessel;
+  s.add_choice("dem.insertion.fill.target", "mass", {"mass", "count"},
+               "What is inserted: mass = particles until their total mass reaches "
+               "dem.insertion.fill.mass (within one particle); count = dem.insertion.fill.count "
+               "particles")
+      .when = fill;
+  {
+    auto& k = s.add_double("dem.insertion.fill.mass", 0.01, "kg", "Total particle mass to insert", 0.0);
+    k.min_exclusive = true;
+    k.when = config::When{"dem.insertion.fill.target", "mass"};
+  }
+  s.add_int("dem.insertion.fill.count", 100, "", "Number of particles to insert", 1.0, 1e9)
+      .when = config::When{"dem.insertion.fill.target", "count"};
+  s.add_int("dem.insertion.fill.max_attempts", 20000, "",
+            "Random positions tried per particle before the region is declared full", 1.0, 1e9)
+      .when = fill;
+  s.add_choice("dem.insertion.size.model", "monodisperse",
+               {"monodisperse", "mixture", "normal", "lognormal", "table"},
+               "Diameter distribution: monodisperse = dem.particle.diameter; mixture = discrete "
+               "components by mass fraction; normal / lognormal = by number, with mean, std and "
+               "truncation [min, max]; table = size classes (diameter, mass fraction)")
+      .when = fill;
+  const config::When mixture{"dem.insertion.size.model", "mixture"};
+  const config::When table{"dem.insertion.size.model", "table"};
+  s.add_string("dem.insertion.size.mixture.diameters", "1.749e-3, 2.665e-3",
+               "Component diameters, m, comma-separated")
+      .when = mixture;
+  s.add_string("dem.insertion.size.mixture.mass_fractions", "0.5, 0.5",
+               "Mass fraction of each component, comma-separated (normalised to sum 1)")
+      .when = mixture;
+  s.add_string("dem.insertion.size.table.diameters", "1.6e-3, 1.75e-3, 1.9e-3",
+               "Class diameters, m, comma-separated")
+      .when = table;
+  s.add_string("dem.insertion.size.table.mass_fractions", "0.25, 0.5, 0.25",
+               "Mass fraction of each class, comma-separated (normalised to sum 1)")
+      .when = table;
+  for (const char* m : {"normal", "lognormal"}) {
+    const config::When w{"dem.insertion.size.model", m};
+    const std::string b = std::string("dem.insertion.size.") + m + ".";
+    auto& mean = s.add_double(b + "mean", 1.75e-3, "m", "Number-mean diameter", 0.0);
+    mean.min_exclusive = true;
+    mean.when = w;
+    s.add_double(b + "std", 1.0e-4, "m", "Standard deviation of the diameter (by number)", 0.0)
+        .when = w;
+    auto& lo = s.add_double(b + "min", 1.0e-3, "m", "Truncation: smallest diameter drawn", 0.0);
+    lo.min_exclusive = true;
+    lo.when = w;
+    s.add_double(b + "max", 3.0e-3, "m", "Truncation: largest diameter drawn", 0.0).when = w;
+  }
+  s.add_string("dem.insertion.bed_file.path", "particles.h5",
+               "particles.h5 (dem-node --standalone or a coupled run) whose last frame is the "
+               "initial bed: id, position, velocity, diameter; density from dem.particle.density")
+      .when = config::When{"dem.insertion.model", "bed_file"};
+}
+
+// Comma-separated positive numbers (the mixture and table lists).
+std::vector<double> number_list(const config::Config& cfg, const std::string& key) {
+  std::vector<double> out;
+  std::stringstream ss(cfg.get_string(key));
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    const bool rest_blank = item.find_first_not_of(" \t", used) == std::string::npos;
+    if (used == 0 || !rest_blank || !(v > 0.0) || !std::isfinite(v)) {
+      throw config::ConfigError(key + ": '" + item + "' is not a positive number (expected a "
+                                "comma-separated list, e.g. \"1.749e-3, 2.665e-3\")");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) {
+    throw config::ConfigError(key + ": empty list");
+  }
+  return out;
+}
+
+void check_insertion(const config::Config& cfg) {
+  if (cfg.get_string("dem.insertion.model") != "fill") {
+    return;
+  }
+  const std::string size = cfg.get_string("dem.insertion.size.model");
+  if (size == "mixture" || size == "table") {
+    const std::string b = "dem.insertion.size." + size + ".";
+    const auto d = number_list(cfg, b + "diameters");
+    const auto w = number_list(cfg, b + "mass_fractions");
+    if (d.size() != w.size()) {
+      std::ostringstream os;
+      os << b << "mass_fractions: " << w.size() << " fractions for " << d.size() << " diameters";
+      throw config::ConfigError(os.str());
+    }
+  } else if (size == "normal" || size == "lognormal") {
+    const std::string b = "dem.insertion.size." + size + ".";
+    const double lo = cfg.get_double(b + "min"), hi = cfg.get_double(b + "max");
+    const double mean = cfg.get_double(b + "mean");
+    if (!(hi > lo)) {
+      std::ostringstream os;
+      os << b << "max: " << hi << " m is not above " << b << "min " << lo << " m";
+      throw config::ConfigError(os.str());
+    }
+    if (size == "lognormal" && !(cfg.get_double(b + "std") > 0.0)) {
+      throw config::ConfigError(b + "std: must be > 0 for a lognormal distribution");
+    }
+    if (cfg.get_double(b + "std") == 0.0 && !(mean >= lo && mean <= hi)) {
+      throw config::ConfigError(b + "mean: outside [min, max] with std 0");
+    }
+  }
+  if (cfg.get_string("dem.insertion.fill.region") == "box") {
+    const auto bl = cfg.get_vec3("dem.insertion.fill.box.lower");
+    const auto bu = cfg.get_vec3("dem.insertion.fill.box.upper");
+    const auto gl = cfg.get_vec3("grid.lower");
+    const auto gu = cfg.get_vec3("grid.upper");
+    for (int a = 0; a < 3; ++a) {
+      if (!(bu[a] > bl[a])) {
+        std::ostringstream os;
+        os << "dem.insertion.fill.box.upper: " << "xyz"[a] << " = " << bu[a]
+           << " m is not above dem.insertion.fill.box.lower " << bl[a] << " m";
+        throw config::ConfigError(os.str());
+      }
+      // As for the lattice: every particle starts inside the grid, or it has no gas to feel.
+      if (bl[a] < gl[a] || bu[a] > gu[a]) {
+        std::ostringstream os;
+        os << "dem.insertion.fill.box: spans " << "xyz"[a] << " in [" << bl[a] << ", " << bu[a]
+           << "] m, outside the grid [" << gl[a] << ", " << gu[a] << "] m (grid.lower/grid.upper)";
+        throw config::ConfigError(os.str());
+      }
+    }
+  } else {
+    if (cfg.get_string("geometry.vessel") == "none") {
+      throw config::ConfigError(
+          "dem.insertion.fill.region: 'vessel' needs a geometry.vessel (it is 'none')");
+    }
+    if (!(cfg.get_double("dem.insertion.fill.vessel.z_max") >
+          cfg.get_double("dem.insertion.fill.vessel.z_min"))) {
+      throw config::ConfigError(
+          "dem.insertion.fill.vessel.z_max: not above dem.insertion.fill.vessel.z_min");
+    }
+  }
+}
+
+}  // namespace
+
 void add_dem(Schema& s) {
   s.add_int("dem.substeps", 10, "", "DEM time steps per coupling step (dt_dem = coupling_dt / substeps)",
             1.0, 1e7);
-  s.add_choice("dem.insertion.model", "lattice", {"lattice"},
-               "How the initial particles are placed: lattice = a regular block");
+  s.add_choice("dem.insertion.model", "lattice", {"lattice", "fill", "bed_file"},
+               "How the initial particles are placed: lattice = a regular block of "
+               "dem.particle.diameter; fill = random non-overlapping placement in a region of "
+               "a target mass or count, diameters from dem.insertion.size; bed_file = the last "
+               "frame of a particles.h5 (a settled bed)");
+  add_insertion(s);
   s.add_int3("dem.insertion.lattice.count", {1, 1, 1}, "", "Particles along x, y, z", 1.0)
       .when = config::When{"dem.insertion.model", "lattice"};
   s.add_vec3("dem.insertion.lattice.origin", {0.0, 0.0, 0.1}, "m",
@@ -113,7 +290,29 @@ void add_dem(Schema& s) {
       .min_exclusive = true;
 }
 
+void check_lattice(const config::Config& cfg);
+void check_contact(const config::Config& cfg);
+
 void check_dem(const config::Config& cfg) {
+  check_insertion(cfg);
+  // With a vessel its base is the floor and its walls the sides: the plane floor at z = 0
+  // would add a second contact under every pellet on the base, so it is off unless set.
+  if (cfg.get_string("geometry.vessel") != "none") {
+    for (const char* k : {"dem.floor.enabled", "dem.box.enabled"}) {
+      if (cfg.was_set(k) && cfg.get_bool(k)) {
+        throw config::ConfigError(std::string(k) + ": true together with geometry.vessel = " +
+                                  cfg.get_string("geometry.vessel") +
+                                  " (the vessel has its own walls; remove the key)");
+      }
+    }
+  }
+  if (cfg.get_string("dem.insertion.model") == "lattice") {
+    check_lattice(cfg);
+  }
+  check_contact(cfg);
+}
+
+void check_lattice(const config::Config& cfg) {
   const auto lo = cfg.get_vec3("grid.lower");
   const auto hi = cfg.get_vec3("grid.upper");
   const char* axis = "xyz";
@@ -158,6 +357,9 @@ void check_dem(const config::Config& cfg) {
       }
     }
   }
+}
+
+void check_contact(const config::Config& cfg) {
   try {
     (void)dem::resolve_contact_models(cfg.get_string("dem.contact.normal"),
                                       cfg.get_string("dem.contact.damping"),

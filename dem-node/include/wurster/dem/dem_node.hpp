@@ -5,6 +5,8 @@
 #include <memory>
 
 #include "wurster/dem/dem_solver.hpp"
+#include "wurster/dem/insertion.hpp"
+#include "wurster/geometry/surface.hpp"
 #include "wurster/node/node_runtime.hpp"
 
 namespace wurster::dem {
@@ -16,7 +18,27 @@ namespace wurster::dem {
 /// ConfigError with the numbers when refused, prints a warning when marginal; returns dt.
 double check_time_step(const DemSolver& solver, const config::Config& cfg);
 
-/// Builds the solver and its initial particles from a validated run config.
+/// The vessel of geometry.* (build_vessel), or nullptr for geometry.vessel = none;
+/// ConfigError for impossible dimensions or a bad STL.
+[[nodiscard]] std::shared_ptr<const geometry::Vessel> make_vessel(const config::Config& cfg);
+
+/// Gives every surface of the vessel to the solver as a wall (particle-wall pair).
+void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::Vessel>& vessel);
+
+/// True when a sphere of `radius` at x is inside the vessel and touches none of its walls.
+[[nodiscard]] bool clear_of_walls(const geometry::Vessel& vessel, const Eigen::Vector3d& x,
+                                  double radius);
+
+/// dem.insertion.size.* as a distribution (ConfigError for a bad one).
+[[nodiscard]] SizeDistribution size_distribution(const config::Config& cfg);
+
+/// dem.insertion.fill.region: the box, or the vessel between z_min and z_max.
+[[nodiscard]] FillRegion fill_region(const config::Config& cfg,
+                                     const std::shared_ptr<const geometry::Vessel>& vessel);
+
+/// Builds the solver, its walls (dem.floor, dem.box, or the geometry.vessel) and its
+/// initial particles (dem.insertion.model lattice, fill or bed_file) from a validated run
+/// config. ConfigError when the insertion cannot be done (the message says why).
 [[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
 
 /// Fills a ParticleState message from the solver.

@@ -119,12 +119,37 @@ void send_parts(zmq::socket_t& s, std::vector<zmq::message_t>& parts) {
   }
 }
 
+// First byte of a frame: the frame kind of the wire or of the pipe.
+char kind_of(const zmq::message_t& m) { return *static_cast<const char*>(m.data()); }
+
+// A frame's bytes as a string (routing ids).
+std::string text_of(const zmq::message_t& m) {
+  return {static_cast<const char*>(m.data()), m.size()};
+}
+
+// Moves parts[from..] to the end of out: the payload frames travel untouched.
+void append_frames(std::vector<zmq::message_t>& out, std::vector<zmq::message_t>& parts,
+                   std::size_t from) {
+  for (std::size_t k = from; k < parts.size(); ++k) {
+    out.push_back(std::move(parts[k]));
+  }
+}
+
 // Liveness record of one peer.
 struct PeerInfo {
   Clock::time_point last_seen;
   std::string name;
   std::uint64_t last_step = 0;
   bool reported = false;
+
+  /// Records the sender name and last step of a heartbeat payload.
+  void note_heartbeat(const zmq::message_t& payload) {
+    v1::Envelope hb;
+    if (hb.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
+      name = hb.sender_name();
+      last_step = hb.heartbeat().last_step();
+    }
+  }
 };
 
 // Application-side rebuild of a message from its frames: arrays back in place, version
@@ -220,8 +245,8 @@ class ZmqHub final : public HubChannel {
       return std::nullopt;
     }
     auto parts = recv_parts(app_);
-    const char kind = *static_cast<const char*>(parts.at(0).data());
-    std::string peer(static_cast<const char*>(parts.at(1).data()), parts.at(1).size());
+    const char kind = kind_of(parts.at(0));
+    const std::string peer = text_of(parts.at(1));
     if (kind == kCtlLost) {
       v1::Envelope info;
       info.ParseFromArray(parts.at(2).data(), static_cast<int>(parts.at(2).size()));
@@ -267,44 +292,33 @@ class ZmqHub final : public HubChannel {
       if ((items[0].revents & ZMQ_POLLIN) != 0) {
         auto parts = recv_parts(net);  // [id][kind][payload...]
         if (parts.size() >= 3) {
-          std::string id(static_cast<const char*>(parts[0].data()), parts[0].size());
-          auto& info = peers[id];
+          auto& info = peers[text_of(parts[0])];
           info.last_seen = Clock::now();
-          const char kind = *static_cast<const char*>(parts[1].data());
-          if (kind == kKindHeartbeat) {
-            v1::Envelope hb;
-            if (hb.ParseFromArray(parts[2].data(), static_cast<int>(parts[2].size()))) {
-              info.name = hb.sender_name();
-              info.last_step = hb.heartbeat().last_step();
-            }
+          if (kind_of(parts[1]) == kKindHeartbeat) {
+            info.note_heartbeat(parts[2]);
           } else {
             std::vector<zmq::message_t> out;
             out.push_back(frame_of(kCtlMessage));
             out.push_back(std::move(parts[0]));
-            for (std::size_t k = 2; k < parts.size(); ++k) {
-              out.push_back(std::move(parts[k]));
-            }
+            append_frames(out, parts, 2);
             send_parts(app, out);
           }
         }
       }
       if ((items[1].revents & ZMQ_POLLIN) != 0) {
         auto parts = recv_parts(app);
-        const char kind = *static_cast<const char*>(parts.at(0).data());
+        const char kind = kind_of(parts.at(0));
         if (kind == kCtlQuit) {
           return;
         }
         if (kind == kCtlForget) {
-          peers.erase(std::string(static_cast<const char*>(parts.at(1).data()),
-                                  parts.at(1).size()));
+          peers.erase(text_of(parts.at(1)));
         } else if (kind == kCtlSend) {
-          std::string id(static_cast<const char*>(parts.at(1).data()), parts.at(1).size());
+          const std::string id = text_of(parts.at(1));
           std::vector<zmq::message_t> out;
           out.push_back(std::move(parts[1]));
           out.push_back(frame_of(kKindMessage));
-          for (std::size_t k = 2; k < parts.size(); ++k) {
-            out.push_back(std::move(parts[k]));
-          }
+          append_frames(out, parts, 2);
           try {
             send_parts(net, out);
           } catch (const zmq::error_t&) {
@@ -392,7 +406,7 @@ class ZmqNode final : public NodeChannel {
       return std::nullopt;
     }
     auto parts = recv_parts(app_);
-    const char kind = *static_cast<const char*>(parts.at(0).data());
+    const char kind = kind_of(parts.at(0));
     if (kind == kCtlLost) {
       v1::Envelope info;
       info.ParseFromArray(parts.at(1).data(), static_cast<int>(parts.at(1).size()));
@@ -430,34 +444,24 @@ class ZmqNode final : public NodeChannel {
         if (parts.size() >= 2) {
           heard = true;
           coupler.last_seen = Clock::now();
-          const char kind = *static_cast<const char*>(parts[0].data());
-          if (kind == kKindHeartbeat) {
-            v1::Envelope hb;
-            if (hb.ParseFromArray(parts[1].data(), static_cast<int>(parts[1].size()))) {
-              coupler.name = hb.sender_name();
-              coupler.last_step = hb.heartbeat().last_step();
-            }
+          if (kind_of(parts[0]) == kKindHeartbeat) {
+            coupler.note_heartbeat(parts[1]);
           } else {
             std::vector<zmq::message_t> out;
             out.push_back(frame_of(kCtlMessage));
-            for (std::size_t k = 1; k < parts.size(); ++k) {
-              out.push_back(std::move(parts[k]));
-            }
+            append_frames(out, parts, 1);
             send_parts(app, out);
           }
         }
       }
       if ((items[1].revents & ZMQ_POLLIN) != 0) {
         auto parts = recv_parts(app);
-        const char kind = *static_cast<const char*>(parts.at(0).data());
-        if (kind == kCtlQuit) {
+        if (kind_of(parts.at(0)) == kCtlQuit) {
           return;
         }
         std::vector<zmq::message_t> out;
         out.push_back(frame_of(kKindMessage));
-        for (std::size_t k = 1; k < parts.size(); ++k) {
-          out.push_back(std::move(parts[k]));
-        }
+        append_frames(out, parts, 1);
         send_parts(net, out);
       }
       const double limit = heard ? options_.heartbeat_timeout_s : options_.connect_timeout_s;

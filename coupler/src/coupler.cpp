@@ -157,20 +157,7 @@ struct Coupler::Impl {
   // Waits for a reply of `role` with the given payload.
   v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
                      const std::atomic<bool>& stop) {
-    const std::string& peer = peers.at(role);
-    while (true) {
-      auto in = recv_checked(stop);
-      if (!in) {
-        continue;
-      }
-      if (in->peer != peer || in->env.payload_case() != expected) {
-        throw RunFailure{name_of(in->peer), in->env.step(),
-                         "unexpected " + messages::payload_name(in->env) + " message while " +
-                             "waiting for " + messages::role_name(role),
-                         kFailure};
-      }
-      return std::move(in->env);
-    }
+    return std::move(await_all({{role, expected}}, stop)[role]);
   }
 
   void handshake(const std::atomic<bool>& stop) {
@@ -301,8 +288,14 @@ struct Coupler::Impl {
         }
       }
       if (!matched) {
+        std::string waiting;
+        for (const auto& [role, payload] : want) {
+          waiting += (waiting.empty() ? "" : " and ") + messages::role_name(role);
+        }
         throw RunFailure{name_of(in->peer), in->env.step(),
-                         "unexpected " + messages::payload_name(in->env) + " message", kFailure};
+                         "unexpected " + messages::payload_name(in->env) +
+                             " message while waiting for " + waiting,
+                         kFailure};
       }
     }
     return got;

@@ -210,6 +210,7 @@ int standalone(int argc, char** argv) {
         throw wurster::config::ConfigError("--set " + kv + ": want key=value");
       cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
     }
+    wurster::runconfig::apply_implied_values(cfg);
     wurster::runconfig::check_cross_keys(cfg);
     if (cfg.get_string("drying.model") != "film") {
       throw wurster::config::ConfigError("drying.model: standalone mode needs 'film'");

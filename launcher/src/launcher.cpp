@@ -566,6 +566,7 @@ config::Config load_with_overrides(const std::string& path,
     }
     cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
   }
+  runconfig::apply_implied_values(cfg);
   runconfig::check_cross_keys(cfg);
   return cfg;
 }

@@ -103,3 +103,16 @@ TEST(GeometryConfig, StlVesselFromFile) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.stl: cannot open STL file"), std::string::npos);
   }
 }
+
+// Every node parses the launcher's resolved config, in which every key counts as set: a
+// vessel config must survive that round trip (the plane floor is off because the file did
+// not ask for it), while a file that does set the floor with a vessel is still refused.
+TEST(GeometryConfig, VesselConfigSurvivesResolvedRoundTrip) {
+  const auto cfg = wurster::runconfig::parse_run_config("geometry: {vessel: strea1}\n", "test.yaml");
+  EXPECT_FALSE(cfg.get_bool("dem.floor.enabled"));
+  const auto again = wurster::runconfig::parse_run_config(cfg.to_yaml(), "<welcome>");
+  EXPECT_FALSE(again.get_bool("dem.floor.enabled"));
+  EXPECT_NE(config_error("geometry: {vessel: strea1}\ndem: {floor: {enabled: true}}\n")
+                .find("dem.floor.enabled: true together with geometry.vessel = strea1"),
+            std::string::npos);
+}

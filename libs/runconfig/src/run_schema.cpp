@@ -98,14 +98,25 @@ void check_cross_keys(const config::Config& cfg) {
   sections::check_geometry(cfg);
 }
 
+// Values that follow from others, made explicit so the resolved config (which every node
+// parses, with every key "set") says what is in force: with a vessel its base is the floor,
+// so the plane floor is off unless the file set it (check_dem refuses that combination).
+void apply_implied_values(config::Config& cfg) {
+  if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {
+    cfg.set_from_string("dem.floor.enabled", "false");
+  }
+}
+
 config::Config load_run_config(const std::string& path) {
   auto cfg = config::Config::load_file(path, run_schema());
+  apply_implied_values(cfg);
   check_cross_keys(cfg);
   return cfg;
 }
 
 config::Config parse_run_config(const std::string& yaml, const std::string& source) {
   auto cfg = config::Config::parse(yaml, run_schema(), source);
+  apply_implied_values(cfg);
   check_cross_keys(cfg);
   return cfg;
 }

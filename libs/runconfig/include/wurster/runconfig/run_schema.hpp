@@ -17,6 +17,11 @@ namespace wurster::runconfig {
 /// and throws config::ConfigError naming the keys involved.
 void check_cross_keys(const config::Config& cfg);
 
+/// Makes values that follow from other keys explicit, so the resolved config states what is
+/// in force (with a vessel, dem.floor.enabled is false unless the file set it). Call after
+/// the --set overrides and before check_cross_keys; load/parse_run_config call it.
+void apply_implied_values(config::Config& cfg);
+
 /// Loads a run config file: schema validation, then check_cross_keys.
 [[nodiscard]] config::Config load_run_config(const std::string& path);
 

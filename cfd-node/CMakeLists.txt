@@ -4,10 +4,11 @@ add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/blocking.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen PRIVATE wurster_warnings)
 
-add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/geometry_blocking.cpp)
+add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/geometry_blocking.cpp
+  src/fv_checkpoint.cpp)
 target_include_directories(wurster_cfd PUBLIC include)
 target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_config wurster_proto
-  wurster_geometry_config PRIVATE wurster_warnings)
+  wurster_geometry_config PRIVATE wurster_checkpoint wurster_warnings)
 
 add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages

@@ -17,7 +17,8 @@ target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
 
 # Protocol side, insertion (fill, bed files) and the vessel from the config: the geometry
 # library (config part) and HDF5 (bed files, private) are linked here, not to the kernel.
-add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp)
+add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp
+  src/dem_checkpoint.cpp)
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 

@@ -4,7 +4,7 @@ add_library(wurster_drying STATIC src/lumped_heat.cpp src/properties.cpp src/tra
 target_include_directories(wurster_drying PUBLIC include)
 target_link_libraries(wurster_drying PRIVATE wurster_warnings)
 
-add_executable(drying-node src/main.cpp)
+add_executable(drying-node src/main.cpp src/drying_checkpoint.cpp)
 target_link_libraries(drying-node PRIVATE wurster_drying wurster_node wurster_messages wurster_runconfig
   wurster_warnings)
 

@@ -36,6 +36,10 @@ foreach(proc dem-node cfd-node drying-node)
   wurster_py_test(integration.sigstop.${proc} SERIAL ARGS ${_it}/test_faults.py hang ${proc})
 endforeach()
 wurster_py_test(integration.ctrl_c SERIAL ARGS ${_it}/test_faults.py interrupt)
+# Kill-and-restart: SIGKILL at seeded random moments, --restart until done, outputs bitwise
+# equal to an uninterrupted run (settling bed + fv + drying; and the quickstart).
+wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py bed 1 4)
+wurster_py_test(integration.restart.quickstart TIMEOUT 300 ARGS ${_it}/test_restart.py quickstart 3 3)
 
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)

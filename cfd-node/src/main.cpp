@@ -61,6 +61,19 @@ class CfdNode final : public wurster::node::NodeLogic {
     }
     return reply;
   }
+  std::vector<std::string> checkpoint(const std::string& dir) override {
+    backend_->save_state((std::filesystem::path(dir) / "cfd.state").string());
+    return {"cfd.state"};
+  }
+  wurster::v1::Ready restore(const std::string& dir) override {
+    wurster::v1::Ready ready;
+    try {
+      *ready.mutable_gas() = backend_->load_state((std::filesystem::path(dir) / "cfd.state").string());
+    } catch (const std::logic_error& e) {
+      throw wurster::node::NodeError("welcome.restart_directory", e.what());
+    }
+    return ready;
+  }
 
  private:
   std::unique_ptr<wurster::cfd::Backend> backend_;

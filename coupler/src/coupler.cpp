@@ -16,6 +16,7 @@
 #include "wurster/io/grid_writer.hpp"
 #include "wurster/io/particle_writer.hpp"
 #include "wurster/messages/protocol.hpp"
+#include "wurster/node/checkpoint.hpp"
 
 namespace wurster::coupler {
 
@@ -78,6 +79,12 @@ struct Coupler::Impl {
   MappingOptions mapping;
   bool parallel = false;
   std::size_t warned_clamp = 0;
+  std::uint64_t frames = 0;  // output frames written
+  std::string restart_dir;   // checkpoint folder to continue from ("" = fresh run)
+  struct Saved {             // what coupler.state holds beyond the clock (restart only)
+    std::uint64_t particle_frames = 0, gas_frames = 0, exchange_bytes = 0, balances_bytes = 0;
+    std::string particles, gas;
+  } saved;
 
   Impl(const config::Config& c, transport::HubChannel& h, std::string dir, std::string id,
        StatusSink s)
@@ -225,6 +232,9 @@ struct Coupler::Impl {
       w->set_config_yaml(cfg.to_yaml());
       w->set_heartbeat_interval(cfg.get_double("run.heartbeat_interval"));
       w->set_heartbeat_timeout(cfg.get_double("run.heartbeat_timeout"));
+      if (!restart_dir.empty()) {
+        w->set_restart_directory(restart_dir);
+      }
       hub.send(in->peer, std::move(reply));
     }
     const auto& g = gas.grid();
@@ -458,9 +468,181 @@ struct Coupler::Impl {
     timings.output += seconds(Clock::now() - t0);
   }
 
+
+  // --- checkpoints (node/checkpoint.hpp) ------------------------------------------------
+
+  // Coupling steps between checkpoints (0: none), from run.checkpoint_interval.
+  std::uint64_t checkpoint_steps(double dt) const {
+    const double every = cfg.get_double("run.checkpoint_interval");
+    if (every <= 0.0) {
+      return 0;
+    }
+    return std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(every / dt)));
+  }
+
+  static std::uint64_t file_bytes(const std::filesystem::path& p) {
+    std::error_code ec;
+    const auto n = std::filesystem::file_size(p, ec);
+    return ec ? 0 : static_cast<std::uint64_t>(n);
+  }
+
+  // Every node writes its state into the folder, then the coupler writes its own and the
+  // manifest, last: the checkpoint exists only once all of it does.
+  void write_checkpoint(const std::atomic<bool>& stop) {
+    const auto t0 = Clock::now();
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::absolute(node::checkpoint_dir(run_dir, step));
+    std::vector<node::ManifestEntry> files;
+    try {
+      std::error_code ec;
+      fs::remove_all(dir, ec);  // left by a run that died while writing this step
+      fs::create_directories(dir);
+      node::fsync_directory(dir.parent_path());
+    } catch (const std::exception& e) {
+      throw RunFailure{"coupler", step, std::string("cannot create checkpoint folder: ") + e.what(),
+                       kFailure};
+    }
+    std::vector<std::pair<v1::Role, v1::Envelope::PayloadCase>> want;
+    for (const auto& [role, peer] : peers) {
+      v1::Envelope env = header();
+      env.mutable_checkpoint()->set_directory(dir.string());
+      send(role, std::move(env));
+      want.emplace_back(role, v1::Envelope::kCheckpointDone);
+    }
+    auto done = await_all(want, stop);
+    try {
+      for (auto& [role, env] : done) {
+        for (const auto& f : env.checkpoint_done().files()) {
+          files.push_back(node::describe_file(dir, f));
+        }
+      }
+      node::StateWriter w;
+      w.add_u64("step", step);
+      w.add("time", time);
+      w.add_u64("frames", frames);
+      w.add_u64("particle_frames", writer->frames());
+      w.add_u64("gas_frames", gas_writer->frames());
+      w.add_u64("exchange_bytes", file_bytes(fs::path(run_dir) / "exchange.csv"));
+      w.add_u64("balances_bytes", balances ? file_bytes(fs::path(run_dir) / "balances.csv") : 0);
+      w.add_u64("warned_clamp", warned_clamp);
+      const auto& d = dry_totals;
+      w.add("dry_totals", std::vector<double>{d.sprayed, d.overspray, d.deposited, d.vapour,
+                                              d.heat_to_gas, d.initial_liquid});
+      w.add("timings", std::vector<double>{timings.dem, timings.cfd, timings.drying,
+                                           timings.exchange, timings.output,
+                                           timings.checkpoint + seconds(Clock::now() - t0),
+                                           seconds(Clock::now() - run_start_) + total_before_});
+      w.add_bytes("particles", particles.SerializeAsString());
+      w.add_bytes("gas", gas.SerializeAsString());
+      w.add_bytes("drying", drying.SerializeAsString());
+      w.commit(dir / "coupler.state");
+      files.push_back(node::describe_file(dir, "coupler.state"));
+      node::write_manifest(dir, step, time, files);
+      node::prune_checkpoints(run_dir,
+                              static_cast<std::size_t>(cfg.get_int("run.checkpoint_keep")));
+    } catch (const node::CheckpointError& e) {
+      throw RunFailure{"coupler", step, std::string("cannot write the checkpoint: ") + e.what(),
+                       kFailure};
+    }
+    timings.checkpoint += seconds(Clock::now() - t0);
+    status("checkpoint step=" + std::to_string(step) + " dir=" + dir.string());
+  }
+
+  // Restart: the clock, the output bookkeeping and the last exchanged state.
+  void read_coupler_state() {
+    try {
+      const node::StateReader r(std::filesystem::path(restart_dir) / "coupler.state");
+      step = r.scalar_u64("step");
+      time = r.scalar("time");
+      frames = r.scalar_u64("frames");
+      saved.particle_frames = r.scalar_u64("particle_frames");
+      saved.gas_frames = r.scalar_u64("gas_frames");
+      saved.exchange_bytes = r.scalar_u64("exchange_bytes");
+      saved.balances_bytes = r.scalar_u64("balances_bytes");
+      warned_clamp = static_cast<std::size_t>(r.scalar_u64("warned_clamp"));
+      const auto d = r.f64("dry_totals");
+      if (d.size() != 6) {
+        throw node::CheckpointError("coupler.state: dry_totals has " + std::to_string(d.size()) +
+                                    " values, expected 6");
+      }
+      dry_totals.sprayed = d[0];
+      dry_totals.overspray = d[1];
+      dry_totals.deposited = d[2];
+      dry_totals.vapour = d[3];
+      dry_totals.heat_to_gas = d[4];
+      dry_totals.initial_liquid = d[5];
+      const auto t = r.f64("timings");
+      if (t.size() == 7) {
+        timings.dem = t[0];
+        timings.cfd = t[1];
+        timings.drying = t[2];
+        timings.exchange = t[3];
+        timings.output = t[4];
+        timings.checkpoint = t[5];
+        total_before_ = t[6];
+      }
+      saved.particles = r.bytes("particles");
+      saved.gas = r.bytes("gas");
+      if (!drying.ParseFromString(r.bytes("drying"))) {
+        throw node::CheckpointError("coupler.state: drying state does not parse");
+      }
+      hub.set_last_step(step);
+      std::cerr << "[coupler] restarting from " << restart_dir << " (step " << step << ", t = "
+                << time << " s)\n";
+    } catch (const node::CheckpointError& e) {
+      throw RunFailure{"coupler", step, std::string("cannot restart: ") + e.what(), kFailure};
+    }
+  }
+
+  // The nodes restored their own state; it must be the one the coupler saved with it.
+  void check_restored_state() {
+    if (particles.SerializeAsString() != saved.particles) {
+      throw RunFailure{"dem-node", step,
+                       "the restored particles differ from those of the coupler's checkpoint "
+                       "(checkpoint files from different runs?)",
+                       kFailure};
+    }
+    if (gas.SerializeAsString() != saved.gas) {
+      throw RunFailure{"cfd-node", step,
+                       "the restored gas fields differ from those of the coupler's checkpoint",
+                       kFailure};
+    }
+  }
+
+  // CSV outputs back to their length at the checkpoint; later rows belong to steps that
+  // will be computed again.
+  void cut_csv_files() {
+    namespace fs = std::filesystem;
+    auto cut = [&](const char* name, std::uint64_t bytes, std::unique_ptr<std::ofstream>& out) {
+      const fs::path p = fs::path(run_dir) / name;
+      if (bytes == 0) {
+        std::error_code ec;
+        fs::remove(p, ec);  // created after the checkpoint: written afresh
+        return;
+      }
+      if (file_bytes(p) < bytes) {
+        throw RunFailure{"coupler", step,
+                         std::string("cannot restart: ") + p.string() + " is shorter than at the checkpoint",
+                         kFailure};
+      }
+      fs::resize_file(p, bytes);
+      out = std::make_unique<std::ofstream>(p, std::ios::app);
+      out->precision(17);
+    };
+    cut("exchange.csv", saved.exchange_bytes, exchange_csv);
+    cut("balances.csv", saved.balances_bytes, balances);
+  }
+
+  Clock::time_point run_start_ = Clock::now();
+  double total_before_ = 0.0;  // wall time of the run before the restart, s
+
   int run(const std::atomic<bool>& stop) {
     const auto run_start = Clock::now();
+    run_start_ = run_start;
     try {
+      if (!restart_dir.empty()) {
+        read_coupler_state();
+      }
       handshake(stop);
       drag::DragRegistry reg;
       drag::register_builtin_drag_laws(reg);
@@ -479,18 +661,30 @@ struct Coupler::Impl {
         extras.push_back({"coating_mass", "kg", "deposited polymer, the coating (drying-node)"});
         extras.push_back({"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
       }
-      writer = std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
+      const bool resume = !restart_dir.empty();
+      if (resume) {
+        check_restored_state();
+        cut_csv_files();
+      }
+      writer = resume ? std::make_unique<io::ParticleWriter>(
+                            run_dir, "particles", extras,
+                            io::ParticleWriter::Resume{saved.particle_frames})
+                      : std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
       const auto& n3 = grid->cells();
-      gas_writer = std::make_unique<io::GridWriter>(
-          run_dir, "gas", std::array<std::size_t, 3>{n3[0], n3[1], n3[2]},
-          std::array<double, 3>{grid->lower()[0], grid->lower()[1], grid->lower()[2]},
-          std::array<double, 3>{grid->spacing()[0], grid->spacing()[1], grid->spacing()[2]},
-          std::vector<io::GridField>{
-              {"velocity", "m/s", "interstitial gas velocity (cfd-node)", 3},
-              {"pressure_gradient", "Pa/m", "gas pressure gradient (cfd-node)", 3},
-              {"gas_fraction", "", "gas volume fraction mapped from the particles (coupler)", 1},
-              {"temperature", "K", "gas temperature (cfd-node)", 1},
-              {"vapour_fraction", "", "vapour mass fraction of the gas (cfd-node)", 1}});
+      const std::array<std::size_t, 3> gas_cells{n3[0], n3[1], n3[2]};
+      const std::array<double, 3> gas_lower{grid->lower()[0], grid->lower()[1], grid->lower()[2]};
+      const std::array<double, 3> gas_h{grid->spacing()[0], grid->spacing()[1], grid->spacing()[2]};
+      std::vector<io::GridField> gas_fields{
+          {"velocity", "m/s", "interstitial gas velocity (cfd-node)", 3},
+          {"pressure_gradient", "Pa/m", "gas pressure gradient (cfd-node)", 3},
+          {"gas_fraction", "", "gas volume fraction mapped from the particles (coupler)", 1},
+          {"temperature", "K", "gas temperature (cfd-node)", 1},
+          {"vapour_fraction", "", "vapour mass fraction of the gas (cfd-node)", 1}};
+      gas_writer = resume ? std::make_unique<io::GridWriter>(
+                                run_dir, "gas", gas_cells, gas_lower, gas_h, std::move(gas_fields),
+                                io::GridWriter::Resume{saved.gas_frames})
+                          : std::make_unique<io::GridWriter>(run_dir, "gas", gas_cells, gas_lower,
+                                                             gas_h, std::move(gas_fields));
 
       const double dt = cfg.get_double("run.coupling_dt");
       const double end = cfg.get_double("run.end_time");
@@ -498,10 +692,18 @@ struct Coupler::Impl {
       const double out_dt = cfg.get_double("run.output_interval");
       const double min_eps = cfg.get_double("coupling.min_gas_fraction");
       const auto n_steps = static_cast<std::uint64_t>(std::llround(std::ceil(end / dt - 1e-9)));
-      std::uint64_t frames = 0;
-      write_frame();
-      ++frames;
-      status("progress step=0 time=0 end=" + std::to_string(end));
+      const std::uint64_t checkpoint_every = checkpoint_steps(dt);
+      if (resume) {
+        std::ostringstream os;
+        os.precision(9);
+        os << "progress step=" << step << " time=" << time << " end=" << end;
+        status(os.str());
+        status("restarted step=" + std::to_string(step));
+      } else {
+        write_frame();
+        ++frames;
+        status("progress step=0 time=0 end=" + std::to_string(end));
+      }
       while (step < n_steps) {
         auto t0 = Clock::now();
         const auto n = static_cast<std::size_t>(particles.count());
@@ -602,6 +804,9 @@ struct Coupler::Impl {
           write_frame();
           ++frames;
         }
+        if (checkpoint_every > 0 && step % checkpoint_every == 0 && step < n_steps) {
+          write_checkpoint(stop);
+        }
         std::ostringstream os;
         os.precision(9);
         os << "progress step=" << step << " time=" << time << " end=" << end;
@@ -610,7 +815,7 @@ struct Coupler::Impl {
       writer->close();
       gas_writer->close();
       broadcast_stop("end time reached", false);
-      timings.total = seconds(Clock::now() - run_start);
+      timings.total = seconds(Clock::now() - run_start) + total_before_;
       std::ostringstream os;
       os.precision(9);
       os << "done step=" << step << " time=" << time;
@@ -629,7 +834,7 @@ struct Coupler::Impl {
       if (gas_writer) {
         gas_writer->close();
       }
-      timings.total = seconds(Clock::now() - run_start);
+      timings.total = seconds(Clock::now() - run_start) + total_before_;
       return f.code;
     } catch (const Interrupted&) {
       std::cerr << "[coupler] interrupted at step " << step << " (t = " << time
@@ -642,7 +847,7 @@ struct Coupler::Impl {
         gas_writer->close();
       }
       status("interrupted step=" + std::to_string(step));
-      timings.total = seconds(Clock::now() - run_start);
+      timings.total = seconds(Clock::now() - run_start) + total_before_;
       return kInterrupted;
     }
   }
@@ -656,6 +861,8 @@ Coupler::Coupler(const config::Config& cfg, transport::HubChannel& hub, std::str
 Coupler::~Coupler() = default;
 
 int Coupler::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
+
+void Coupler::set_restart(std::string dir) { impl_->restart_dir = std::move(dir); }
 
 const Timings& Coupler::timings() const { return impl_->timings; }
 

@@ -21,7 +21,7 @@ void on_signal(int /*sig*/) { g_stop.store(true); }
 
 void usage(std::ostream& os) {
   os << "usage: coupler --config FILE --bind ENDPOINT [--run-dir DIR] [--run-id ID]\n"
-        "               [--status-fd FD]\n"
+        "               [--status-fd FD] [--restart-from CHECKPOINT_DIR]\n"
         "Binds ENDPOINT (tcp://*:5555, tcp://127.0.0.1:0, ipc:///tmp/w.sock), waits for the\n"
         "nodes the config enables, runs to run.end_time, writes DIR/particles.h5 + .xmf.\n";
 }
@@ -29,7 +29,7 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, bind, run_dir = ".", run_id;
+  std::string config_path, bind, run_dir = ".", run_id, restart_from;
   int status_fd = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -50,6 +50,8 @@ int main(int argc, char** argv) {
       run_dir = argv[++i];
     } else if (a == "--run-id") {
       run_id = argv[++i];
+    } else if (a == "--restart-from") {
+      restart_from = argv[++i];
     } else if (a == "--status-fd") {
       status_fd = std::atoi(argv[++i]);
     } else {
@@ -90,12 +92,16 @@ int main(int argc, char** argv) {
     auto hub = wurster::transport::bind_hub(bind, opt);
     std::cerr << "[coupler] run " << run_id << " listening on " << hub->endpoint() << "\n";
     wurster::coupler::Coupler coupler(cfg, *hub, run_dir, run_id, status);
+    if (!restart_from.empty()) {
+      coupler.set_restart(restart_from);
+    }
     const int rc = coupler.run(g_stop);
     const auto& t = coupler.timings();
     std::ofstream csv(std::filesystem::path(run_dir) / "timings.csv");
     csv << "part,wall_s\n"
         << "dem," << t.dem << "\ncfd," << t.cfd << "\ndrying," << t.drying << "\nexchange,"
-        << t.exchange << "\noutput," << t.output << "\ntotal," << t.total << "\n";
+        << t.exchange << "\noutput," << t.output << "\ncheckpoint," << t.checkpoint << "\ntotal,"
+        << t.total << "\n";
     std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
               << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
               << t.output << ")\n";

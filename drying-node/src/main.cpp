@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "wurster/config/schema.hpp"
+#include "wurster/drying/drying_checkpoint.hpp"
 #include "wurster/drying/film_drying.hpp"
 #include "wurster/drying/lumped_heat.hpp"
 #include "wurster/drying/spray.hpp"
@@ -120,6 +121,26 @@ class DryingNode final : public wurster::node::NodeLogic {
       throw wurster::node::NodeError("drying_advance", e.what());
     }
     return reply;
+  }
+  std::vector<std::string> checkpoint(const std::string& dir) override {
+    const std::string file = dir + "/drying.state";
+    if (film_) {
+      dry::save_film_state(*film_, file);
+    } else {
+      dry::save_lumped_state(*lumped_, file);
+    }
+    return {"drying.state"};
+  }
+  v1::Ready restore(const std::string& dir) override {
+    const std::string file = dir + "/drying.state";
+    if (film_) {
+      dry::load_film_state(*film_, file);
+    } else {
+      dry::load_lumped_state(*lumped_, file);
+    }
+    v1::Ready ready;
+    ready.mutable_drying()->set_count(0);
+    return ready;
   }
 
  private:

@@ -17,10 +17,12 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 
 #include "wurster/config/schema.hpp"
 #include "wurster/io/recovery.hpp"
+#include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace fs = std::filesystem;
@@ -178,8 +180,12 @@ std::map<std::string, std::string> fields_of(const std::string& line) {
 
 class Run {
  public:
-  Run(const RunOptions& o, config::Config cfg, fs::path dir)
-      : o_(o), cfg_(std::move(cfg)), dir_(std::move(dir)), log_(dir_ / "run.log") {}
+  Run(const RunOptions& o, config::Config cfg, fs::path dir, std::string restart_from = {})
+      : o_(o),
+        cfg_(std::move(cfg)),
+        dir_(std::move(dir)),
+        log_(dir_ / "run.log", std::ios::app),
+        restart_from_(std::move(restart_from)) {}
 
   void say(const std::string& line) {
     clear_progress();
@@ -211,10 +217,13 @@ class Run {
     fcntl(pipe_fd[0], F_SETFD, FD_CLOEXEC);
     const std::string bin = o_.bin_dir;
     const std::string run_id = cfg_.get_string("run.name") + "-" + std::to_string(getpid());
-    start("coupler",
-          {bin + "/coupler", "--config", resolved.string(), "--bind", endpoint, "--run-dir",
-           dir_.string(), "--run-id", run_id, "--status-fd", std::to_string(pipe_fd[1])},
-          logs, pipe_fd[1]);
+    std::vector<std::string> coupler_args{
+        bin + "/coupler", "--config", resolved.string(), "--bind",      endpoint,
+        "--run-dir",      dir_.string(), "--run-id", run_id, "--status-fd", std::to_string(pipe_fd[1])};
+    if (!restart_from_.empty()) {
+      coupler_args.insert(coupler_args.end(), {"--restart-from", restart_from_});
+    }
+    start("coupler", coupler_args, logs, pipe_fd[1]);
     close(pipe_fd[1]);
     status_fd_ = pipe_fd[0];
     const std::vector<std::string> hb = {
@@ -352,10 +361,20 @@ class Run {
       step_ = std::stoull(f["step"]);
       time_ = std::stod(f["time"]);
       end_ = std::stod(f["end"]);
-      if (step_ == 0) {
+      if (!seen_progress_) {
+        // The first step of this process (0, or the checkpoint's on a restart): rates and
+        // the ETA count from here.
+        seen_progress_ = true;
+        first_step_ = step_;
+        first_time_ = time_;
         started_ = Clock::now();
       }
       show_progress(false);
+    } else if (f["kind"] == "checkpoint") {
+      log_ << "checkpoint after step " << f["step"] << " in " << f["dir"] << "\n";
+      log_.flush();
+    } else if (f["kind"] == "restarted") {
+      say("restarted from the checkpoint of step " + f["step"]);
     } else if (f["kind"] == "failed") {
       failure_ = f["process"] + " failed at step " + f["step"] + ": " + f["message"];
       failed_process_ = f["process"];
@@ -373,8 +392,8 @@ class Run {
       return;
     }
     last_progress_ = now;
-    const double rate = wall > 0 ? static_cast<double>(step_) / wall : 0.0;
-    const double eta = time_ > 0 ? wall * (end_ - time_) / time_ : -1;
+    const double rate = wall > 0 ? static_cast<double>(step_ - first_step_) / wall : 0.0;
+    const double eta = time_ > first_time_ ? wall * (end_ - time_) / (time_ - first_time_) : -1;
     std::ostringstream os;
     os << "t = " << std::setprecision(4) << std::fixed << time_ << " / " << end_ << " s ("
        << std::setprecision(0) << (end_ > 0 ? 100.0 * time_ / end_ : 0) << " %), step " << step_
@@ -552,6 +571,10 @@ class Run {
   double time_ = 0, end_ = 0;
   bool done_ = false;
   bool progress_shown_ = false;
+  std::string restart_from_;
+  bool seen_progress_ = false;
+  std::uint64_t first_step_ = 0;
+  double first_time_ = 0;
   std::string failure_, failed_process_;
   Clock::time_point started_ = Clock::now(), last_progress_{}, interrupt_at_{};
 };
@@ -571,6 +594,67 @@ config::Config load_with_overrides(const std::string& path,
   return cfg;
 }
 
+// Keys that may differ between a run and its restart: they change nothing that is
+// computed (the end time only extends or shortens the run).
+bool may_differ_on_restart(const std::string& key) {
+  static const std::set<std::string> keys{
+      "run.end_time",          "run.checkpoint_interval", "run.checkpoint_keep",
+      "run.endpoint",          "run.heartbeat_interval",  "run.heartbeat_timeout",
+      "run.connect_timeout",   "dem.threads"};
+  return keys.count(key) != 0;
+}
+
+// --restart: the run directory must hold a run of the same config; finds its latest
+// complete checkpoint (restart_from stays empty without one: the run starts over, its
+// outputs removed, logs kept).
+int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string& restart_from) {
+  const fs::path resolved = dir / "config.resolved.yaml";
+  if (!fs::exists(resolved)) {
+    std::cerr << "wurster: --restart: " << dir.string()
+              << " holds no run (no config.resolved.yaml); start it without --restart\n";
+    return kExitUsage;
+  }
+  const auto before = config::Config::load_file(resolved.string(), runconfig::run_schema());
+  std::string diffs;
+  for (const auto& spec : runconfig::run_schema().keys()) {
+    if (before.value(spec.path) != cfg.value(spec.path) && !may_differ_on_restart(spec.path)) {
+      diffs += "\n  " + spec.path;
+    }
+  }
+  if (!diffs.empty()) {
+    std::cerr << "wurster: --restart: the config differs from the one of the run in "
+              << dir.string() << " (" << resolved.string() << ") in:" << diffs
+              << "\nrestart with the same config (only run.end_time, the checkpoint, "
+                 "heartbeat and endpoint keys and dem.threads may change)\n";
+    return kExitUsage;
+  }
+  std::vector<std::string> skipped;
+  const auto found = node::latest_checkpoint(dir, &skipped);
+  std::ofstream log(dir / "run.log", std::ios::app);
+  for (const auto& s : skipped) {
+    std::cerr << "[wurster] skipping incomplete checkpoint " << s << "\n";
+    log << "skipping incomplete checkpoint " << s << "\n";
+  }
+  if (found) {
+    restart_from = fs::absolute(found->dir).string();
+    std::cerr << "[wurster] restarting from the checkpoint of step " << found->step << " (t = "
+              << found->time << " s) in " << restart_from << "\n";
+    log << "restart from the checkpoint of step " << found->step << " in " << restart_from << "\n";
+    return kExitOk;
+  }
+  std::cerr << "[wurster] no complete checkpoint in " << dir.string()
+            << ": starting the run from the beginning\n";
+  log << "restart: no complete checkpoint; the run starts from the beginning\n";
+  for (const char* name : {"particles.h5", "particles.xmf", "gas.h5", "gas.xmf", "exchange.csv",
+                           "balances.csv", "timings.csv"}) {
+    std::error_code ec;
+    fs::remove(dir / name, ec);
+  }
+  std::error_code ec;
+  fs::remove_all(dir / "checkpoints", ec);
+  return kExitOk;
+}
+
 std::string self_dir() {
   std::error_code ec;
   const auto exe = fs::read_symlink("/proc/self/exe", ec);
@@ -578,14 +662,16 @@ std::string self_dir() {
 }
 
 void usage(std::ostream& os) {
-  os << "usage: wurster run CONFIG [--output DIR] [--overwrite] [--set KEY=VALUE]...\n"
+  os << "usage: wurster run CONFIG [--output DIR] [--overwrite | --restart] [--set KEY=VALUE]...\n"
         "                   [--progress | --no-progress]\n"
         "       wurster check CONFIG [--set KEY=VALUE]...\n"
         "       wurster config-reference [--format text|markdown]\n"
         "       wurster --version\n"
         "\n"
         "run               start the coupler and the nodes the config enables, show progress,\n"
-        "                  write the run directory (default runs/<run.name>)\n"
+        "                  write the run directory (default runs/<run.name>); --restart\n"
+        "                  continues a stopped run there from its latest complete checkpoint\n"
+        "                  (run.checkpoint_interval)\n"
         "check             validate a config and print it resolved (every key)\n"
         "config-reference  print every config key with type, unit, default and doc\n";
 }
@@ -597,7 +683,17 @@ int run(const RunOptions& options) {
   const fs::path dir = options.output_dir.empty()
                            ? fs::path("runs") / cfg.get_string("run.name")
                            : fs::path(options.output_dir);
-  if (fs::exists(dir) && !fs::is_empty(dir)) {
+  std::string restart_from;
+  if (options.restart) {
+    if (options.overwrite) {
+      std::cerr << "wurster: --restart and --overwrite exclude each other\n";
+      return kExitUsage;
+    }
+    const int rc = prepare_restart(cfg, dir, restart_from);
+    if (rc != kExitOk) {
+      return rc;
+    }
+  } else if (fs::exists(dir) && !fs::is_empty(dir)) {
     if (!options.overwrite) {
       std::cerr << "wurster: run directory " << dir.string()
                 << " exists and is not empty; choose another with --output DIR or replace it "
@@ -613,7 +709,7 @@ int run(const RunOptions& options) {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-  Run r(options, std::move(cfg), dir);
+  Run r(options, std::move(cfg), dir, restart_from);
   return r.execute();
 }
 
@@ -660,6 +756,8 @@ int main_entry(int argc, char** argv) {
         o.output_dir = value();
       } else if (a == "--overwrite") {
         o.overwrite = true;
+      } else if (a == "--restart") {
+        o.restart = true;
       } else if (a == "--set") {
         o.overrides.push_back(value());
       } else if (a == "--progress") {

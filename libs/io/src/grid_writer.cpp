@@ -242,6 +242,51 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
   detail::write_file_atomically(m.xmf_path, m.xmf_text());
 }
 
+GridWriter::GridWriter(const std::string& dir, const std::string& stem,
+                       std::array<std::size_t, 3> cells, std::array<double, 3> lower,
+                       std::array<double, 3> spacing, std::vector<GridField> fields, Resume resume)
+    : impl_(std::make_unique<Impl>()) {
+  validate(stem, cells, lower, spacing, fields);
+  Impl& m = *impl_;
+  m.h5_name = stem + ".h5";
+  m.h5_path = detail::join_path(dir, m.h5_name);
+  m.xmf_path = detail::join_path(dir, stem + ".xmf");
+  m.cells = cells;
+  m.lower = lower;
+  m.spacing = spacing;
+  m.cell_count = cells[0] * cells[1] * cells[2];
+  m.fields = std::move(fields);
+  const detail::QuietErrors quiet;
+  m.file = detail::open_file_for_resume(m.h5_path);
+  const hid_t f = m.file.get();
+  const std::string& p = m.h5_path;
+  const hsize_t k = resume.keep_frames;
+  m.time = AppendableDataset::open_existing(f, "/frames/time", H5T_NATIVE_DOUBLE, {},
+                                            kFrameCacheBytes, k, p);
+  m.step = AppendableDataset::open_existing(f, "/frames/step", H5T_NATIVE_UINT64, {},
+                                            kFrameCacheBytes, k, p);
+  m.times.resize(k);
+  m.time.read(0, k, m.times.data(), p);
+  for (const GridField& field : m.fields) {
+    std::vector<hsize_t> tail{cells[2], cells[1], cells[0]};
+    if (field.components == 3) {
+      tail.push_back(3);
+    }
+    const std::vector<hsize_t> chunk = field_chunk(cells, field.components);
+    std::size_t chunk_bytes = sizeof(double);
+    for (const hsize_t c : chunk) {
+      chunk_bytes *= c;
+    }
+    m.columns.push_back(AppendableDataset::open_existing(f, "/fields/" + field.name,
+                                                         H5T_NATIVE_DOUBLE, std::move(tail),
+                                                         std::max(chunk_bytes, kTargetChunkBytes),
+                                                         k, p));
+  }
+  m.flush();
+  check_status(H5Fstart_swmr_write(f), "cannot start SWMR writing of", p);
+  detail::write_file_atomically(m.xmf_path, m.xmf_text());
+}
+
 GridWriter::~GridWriter() {
   try {
     close();

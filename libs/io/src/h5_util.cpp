@@ -111,6 +111,22 @@ Handle create_file(const std::string& path) {
                 H5Fclose);
 }
 
+Handle open_file_for_resume(const std::string& path) {
+  Handle fapl(check_id(H5Pcreate(H5P_FILE_ACCESS), "cannot create file access list for", path),
+              H5Pclose);
+  check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST),
+               "cannot select the HDF5 1.10 format for", path);
+  // The property h5clear -s sets (see recovery.cpp): a killed writer's mark is cleared.
+  hbool_t clear = true;
+  if (H5Pexist(fapl.get(), "clear_status_flags") > 0) {
+    check_status(H5Pset(fapl.get(), "clear_status_flags", &clear),
+                 "cannot request clearing write flags of", path);
+  }
+  return Handle(check_id(H5Fopen(path.c_str(), H5F_ACC_RDWR, fapl.get()),
+                         "cannot open for appending (restart)", path),
+                H5Fclose);
+}
+
 Handle create_group(hid_t loc, const char* name, const std::string& path) {
   return Handle(check_id(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                          std::string("cannot create group ") + name + " in", path),
@@ -172,6 +188,63 @@ AppendableDataset::AppendableDataset(hid_t loc, const std::string& name, hid_t f
                     H5Dclose);
   write_string_attribute(dataset_.get(), "unit", unit, path);
   write_string_attribute(dataset_.get(), "doc", doc, path);
+}
+
+hsize_t AppendableDataset::extent_of(hid_t loc, const std::string& name, const std::string& path) {
+  const std::string what = "cannot open dataset " + name + " in";
+  Handle ds(check_id(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), what, path), H5Dclose);
+  Handle space(check_id(H5Dget_space(ds.get()), what, path), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1) {
+    fail(what, path);
+  }
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  check_status(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr), what, path);
+  return dims[0];
+}
+
+AppendableDataset AppendableDataset::open_existing(hid_t loc, const std::string& name,
+                                                   hid_t mem_type, std::vector<hsize_t> tail,
+                                                   std::size_t cache_bytes, hsize_t keep_rows,
+                                                   const std::string& path) {
+  AppendableDataset d;
+  d.mem_type_ = mem_type;
+  d.tail_ = std::move(tail);
+  d.name_ = name;
+  const std::string what = "cannot reopen dataset " + name + " in";
+  Handle dapl(check_id(H5Pcreate(H5P_DATASET_ACCESS), what, path), H5Pclose);
+  check_status(H5Pset_chunk_cache(dapl.get(), 521, cache_bytes, 1.0), what, path);
+  d.dataset_ = Handle(check_id(H5Dopen2(loc, name.c_str(), dapl.get()), what, path), H5Dclose);
+  const hsize_t have = extent_of(loc, name, path);
+  if (have < keep_rows) {
+    throw IoError("cannot resume '" + path + "': " + name + " has " + std::to_string(have) +
+                  " rows, the checkpoint needs " + std::to_string(keep_rows));
+  }
+  std::vector<hsize_t> dims{keep_rows};
+  dims.insert(dims.end(), d.tail_.begin(), d.tail_.end());
+  check_status(H5Dset_extent(d.dataset_.get(), dims.data()), "cannot cut " + name + " in", path);
+  d.rows_ = keep_rows;
+  return d;
+}
+
+void AppendableDataset::read(hsize_t start, hsize_t rows, void* out, const std::string& path) const {
+  if (rows == 0) {
+    return;
+  }
+  const std::string what = "cannot read " + name_ + " in";
+  std::vector<hsize_t> first{start};
+  std::vector<hsize_t> count{rows};
+  first.resize(tail_.size() + 1, 0);
+  count.insert(count.end(), tail_.begin(), tail_.end());
+  Handle file_space(check_id(H5Dget_space(dataset_.get()), what, path), H5Sclose);
+  check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, first.data(), nullptr,
+                                   count.data(), nullptr),
+               what, path);
+  Handle mem_space(check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                            what, path),
+                   H5Sclose);
+  check_status(H5Dread(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, out),
+               what, path);
 }
 
 void AppendableDataset::append(const void* data, hsize_t rows, const std::string& path) {

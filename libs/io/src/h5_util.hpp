@@ -87,6 +87,9 @@ void check_status(herr_t status, const std::string& what, const std::string& pat
 
 /// Creates `path` (truncating) in the 1.10 format so SWMR writing can be started later.
 Handle create_file(const std::string& path);
+/// Opens an existing file written by create_file() for appending (a restart): clears
+/// the "open for write" marks a killed writer left (see recovery.hpp), in the 1.10 format.
+Handle open_file_for_resume(const std::string& path);
 /// Creates group `name` in `loc`.
 Handle create_group(hid_t loc, const char* name, const std::string& path);
 /// Writes a scalar fixed-length string attribute on `obj`.
@@ -108,6 +111,16 @@ class AppendableDataset {
                     std::size_t cache_bytes, const std::string& unit, const std::string& doc,
                     const std::string& path);
 
+  /// Opens the existing dataset `name` in `loc` and cuts it to its first `keep_rows`
+  /// rows (IoError if it has fewer); appends then continue after them.
+  static AppendableDataset open_existing(hid_t loc, const std::string& name, hid_t mem_type,
+                                         std::vector<hsize_t> tail, std::size_t cache_bytes,
+                                         hsize_t keep_rows, const std::string& path);
+  /// Rows in the file now (the extent of the first dimension).
+  [[nodiscard]] static hsize_t extent_of(hid_t loc, const std::string& name,
+                                         const std::string& path);
+  /// Reads rows [start, start + rows) into `out` (rows * prod(tail) elements).
+  void read(hsize_t start, hsize_t rows, void* out, const std::string& path) const;
   /// Extends by `rows` rows and writes them from `data` (rows * prod(tail) elements of the
   /// memory type). Does nothing for zero rows.
   void append(const void* data, hsize_t rows, const std::string& path);

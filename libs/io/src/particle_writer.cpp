@@ -89,6 +89,13 @@ struct ParticleWriter::Impl {
   bool failed = false;
 
   void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
+  // After reopening for a restart: the cut reaches the file, SWMR writing starts, the
+  // .xmf lists the kept frames.
+  void start_resumed() {
+    flush();
+    check_status(H5Fstart_swmr_write(file.get()), "cannot start SWMR writing of", h5_path);
+    detail::write_file_atomically(xmf_path, xmf_text());
+  }
   void append_slab(std::string& out, const std::string& indent, const char* dataset, bool vector,
                    const char* number_type, const std::string& offset_text,
                    const std::string& count_text, const std::string& rows_text) const;
@@ -220,6 +227,54 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   // the header for why the file runs in SWMR mode.
   check_status(H5Fstart_swmr_write(f), "cannot start SWMR writing of", p);
   detail::write_file_atomically(m.xmf_path, m.xmf_text());
+}
+
+ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
+                               std::vector<ExtraField> extras, Resume resume)
+    : impl_(std::make_unique<Impl>()) {
+  validate_names(stem, extras);
+  Impl& m = *impl_;
+  m.h5_name = stem + ".h5";
+  m.h5_path = detail::join_path(dir, m.h5_name);
+  m.xmf_path = detail::join_path(dir, stem + ".xmf");
+  m.extras = std::move(extras);
+  const detail::QuietErrors quiet;
+  m.file = detail::open_file_for_resume(m.h5_path);
+  const hid_t f = m.file.get();
+  const std::string& p = m.h5_path;
+  const hsize_t k = resume.keep_frames;
+  const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
+  const std::size_t vector_cache = 3 * scalar_cache;
+  m.time = AppendableDataset::open_existing(f, "/frames/time", H5T_NATIVE_DOUBLE, {},
+                                            kFrameCacheBytes, k, p);
+  m.step = AppendableDataset::open_existing(f, "/frames/step", H5T_NATIVE_UINT64, {},
+                                            kFrameCacheBytes, k, p);
+  m.offset = AppendableDataset::open_existing(f, "/frames/offset", H5T_NATIVE_UINT64, {},
+                                              kFrameCacheBytes, k, p);
+  m.count = AppendableDataset::open_existing(f, "/frames/count", H5T_NATIVE_UINT64, {},
+                                             kFrameCacheBytes, k, p);
+  std::vector<double> times(k);
+  std::vector<std::uint64_t> offsets(k), counts(k);
+  m.time.read(0, k, times.data(), p);
+  m.offset.read(0, k, offsets.data(), p);
+  m.count.read(0, k, counts.data(), p);
+  const hsize_t rows = k == 0 ? 0 : offsets[k - 1] + counts[k - 1];
+  for (hsize_t i = 0; i < k; ++i) {
+    m.records.push_back({times[i], offsets[i], counts[i]});
+  }
+  m.id = AppendableDataset::open_existing(f, "/particles/id", H5T_NATIVE_UINT64, {}, scalar_cache,
+                                          rows, p);
+  m.position = AppendableDataset::open_existing(f, "/particles/position", H5T_NATIVE_DOUBLE, {3},
+                                                vector_cache, rows, p);
+  m.velocity = AppendableDataset::open_existing(f, "/particles/velocity", H5T_NATIVE_DOUBLE, {3},
+                                                vector_cache, rows, p);
+  m.diameter = AppendableDataset::open_existing(f, "/particles/diameter", H5T_NATIVE_DOUBLE, {},
+                                                scalar_cache, rows, p);
+  for (const ExtraField& e : m.extras) {
+    m.extra_columns.push_back(AppendableDataset::open_existing(
+        f, "/particles/" + e.name, H5T_NATIVE_DOUBLE, {}, scalar_cache, rows, p));
+  }
+  m.start_resumed();
 }
 
 ParticleWriter::~ParticleWriter() {

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "wurster/messages/protocol.hpp"
+#include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace wurster::node {
@@ -39,6 +40,14 @@ std::string host_name() {
 }
 
 }  // namespace
+
+std::vector<std::string> NodeLogic::checkpoint(const std::string& /*dir*/) {
+  throw NodeError("checkpoint", "this node cannot write checkpoints");
+}
+
+v1::Ready NodeLogic::restore(const std::string& /*dir*/) {
+  throw NodeError("welcome.restart_directory", "this node cannot restore checkpoints");
+}
 
 int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& name,
           const std::atomic<bool>& stop, double connect_timeout_s) {
@@ -86,10 +95,26 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
     v1::Envelope ready;
     try {
       *ready.mutable_ready() = logic.init(cfg);
+      const std::string& restart = welcome->welcome().restart_directory();
+      if (!restart.empty()) {
+        *ready.mutable_ready() = logic.restore(restart);
+        step = welcome->step();
+        std::cerr << tag << "restored the state of step " << step << " from " << restart << "\n";
+      }
     } catch (const config::ConfigError& e) {
       send_error(channel, v1::Error::CODE_CONFIG, name + ": " + e.what(), "", 0);
       std::cerr << tag << "config error: " << e.what() << "\n";
       return kExitUsage;
+    } catch (const CheckpointError& e) {
+      send_error(channel, v1::Error::CODE_INTERNAL, name + ": cannot restore: " + e.what(), "",
+                 welcome->step());
+      std::cerr << tag << "cannot restore: " << e.what() << "\n";
+      return kExitFailure;
+    } catch (const NodeError& e) {
+      send_error(channel, v1::Error::CODE_INTERNAL, name + ": cannot restore: " + e.what(),
+                 e.field(), welcome->step());
+      std::cerr << tag << "cannot restore: " << e.what() << "\n";
+      return kExitFailure;
     }
     channel.send(std::move(ready));
 
@@ -112,6 +137,27 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
       if (req->has_error()) {
         std::cerr << tag << "the coupler stopped the run: " << req->error().message() << "\n";
         return kExitFailure;
+      }
+      if (req->has_checkpoint()) {
+        try {
+          const auto files = logic.checkpoint(req->checkpoint().directory());
+          v1::Envelope reply;
+          for (const auto& f : files) {
+            reply.mutable_checkpoint_done()->add_files(f);
+          }
+          reply.set_step(req->step());
+          reply.set_time(req->time());
+          reply.set_run_id(req->run_id());
+          channel.send(std::move(reply));
+        } catch (const std::exception& e) {
+          send_error(channel, v1::Error::CODE_INTERNAL,
+                     name + ": cannot write the checkpoint: " + e.what(), "checkpoint",
+                     req->step());
+          std::cerr << tag << "cannot write the checkpoint of step " << req->step() << ": "
+                    << e.what() << "\n";
+          return kExitFailure;
+        }
+        continue;
       }
       try {
         v1::Envelope reply = logic.handle(*req);

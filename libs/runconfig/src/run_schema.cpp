@@ -28,6 +28,14 @@ void add_run(Schema& s) {
                "Silence after which a process counts as crashed or hung", 0.01, 600.0);
   s.add_double("run.connect_timeout", 30.0, "s",
                "Time the coupler waits for every enabled node to say hello", 0.1, 3600.0);
+  s.add_double("run.checkpoint_interval", 0.0, "s",
+               "Simulated time between checkpoints (every process saves its state; "
+               "`wurster run --restart` continues from the latest); 0: no checkpoints",
+               0.0);
+  s.add_int("run.checkpoint_keep", 2, "",
+            "Complete checkpoints kept in <run dir>/checkpoints (older ones are removed)", 1.0);
+  s.add_string("run.description", "",
+               "Free text: what the run is, e.g. the source row of a preset");
   s.add_choice("run.scheme", "sequential", {"sequential", "parallel"},
                "Coupling scheme: sequential = DEM, then CFD on the new particles, then drying; "
                "parallel = DEM and CFD at the same time on the previous step's exchange");

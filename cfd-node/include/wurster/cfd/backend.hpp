@@ -31,6 +31,12 @@ class Backend {
   /// Human-readable diagnostics of the current state (flow split, pressure drop, solver
   /// cost); empty when the backend has none.
   [[nodiscard]] virtual std::string summary() const { return {}; }
+  /// Writes the whole state to `file` atomically, for a checkpoint (fv_checkpoint.cpp).
+  /// Default: std::logic_error (the backend cannot checkpoint).
+  virtual void save_state(const std::string& file) const;
+  /// Replaces the state (after init() from the same config) by the one save_state wrote;
+  /// returns the fields of the restored state.
+  virtual v1::GasFields load_state(const std::string& file);
 };
 
 /// Name-to-factory registry of backends.
@@ -58,6 +64,9 @@ class PrescribedBackend final : public Backend {
  public:
   v1::GasFields init(const config::Config& cfg) override;
   v1::GasFields advance(const v1::CfdAdvance& request) override;
+  /// Stateless (the fields never change): the file only marks the backend.
+  void save_state(const std::string& file) const override;
+  v1::GasFields load_state(const std::string& file) override;
 
  private:
   v1::GasFields fields_;

@@ -205,6 +205,7 @@ class FvSolver {
   [[nodiscard]] const FvSetup& setup() const { return setup_; }
 
  private:
+  friend struct FvStateAccess;  // checkpoint save/restore (cfd-node/src/fv_checkpoint.cpp)
   enum FaceType : std::uint8_t { kFaceUnknown = 0, kFaceFixed = 1, kFaceOutlet = 2, kFaceAlias = 3 };
 
   void build_topology();

@@ -23,6 +23,7 @@ using StatusSink = std::function<void(const std::string& line)>;
 /// Wall time spent per part of the step, s.
 struct Timings {
   double dem = 0, cfd = 0, drying = 0, exchange = 0, output = 0, total = 0;
+  double checkpoint = 0;  ///< writing checkpoints (all processes), s
 };
 
 /// One run of the coupler.
@@ -34,6 +35,10 @@ class Coupler {
   ~Coupler();
   Coupler(const Coupler&) = delete;
   Coupler& operator=(const Coupler&) = delete;
+
+  /// Restart: continue from the complete checkpoint in folder `dir` (the nodes restore
+  /// their state from it, the outputs are cut back to it). Call before run().
+  void set_restart(std::string dir);
 
   /// Runs to the end time. Returns an ExitCode of node_runtime.hpp: 0 done, 1 failure,
   /// 3 a node lost, 130 stopped by `stop`.

@@ -51,6 +51,9 @@ class DemNode final : public node::NodeLogic {
   [[nodiscard]] std::vector<std::string> capabilities() const override;
   v1::Ready init(const config::Config& cfg) override;
   v1::Envelope handle(const v1::Envelope& request) override;
+  /// dem.state in the checkpoint folder (dem_checkpoint.cpp).
+  std::vector<std::string> checkpoint(const std::string& dir) override;
+  v1::Ready restore(const std::string& dir) override;
 
  private:
   std::unique_ptr<DemSolver> solver_;

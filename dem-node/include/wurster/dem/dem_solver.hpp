@@ -152,6 +152,7 @@ class DemSolver {
   [[nodiscard]] const DemSettings& settings() const { return s_; }
 
  private:
+  friend struct DemStateAccess;  // checkpoint save/restore (dem-node/src/dem_checkpoint.cpp)
   void build_neighbours();
   void compute_forces(double dt_history);
   template <NormalModel N, RollingModel R>

@@ -209,6 +209,7 @@ class FilmDrying {
   [[nodiscard]] const FilmParameters& parameters() const { return p_; }
 
  private:
+  friend struct DryingStateAccess;  // checkpoint save/restore (drying-node/src/drying_checkpoint.cpp)
   PelletState& pellet(std::uint64_t id, double diameter, double density);
 
   FilmParameters p_;

@@ -15,6 +15,8 @@ struct RunOptions {
   std::vector<std::string> overrides;   ///< "key=value" applied after the file
   std::string bin_dir;                  ///< where coupler and node executables live
   int progress = -1;                    ///< 1 on, 0 off, -1 auto (on when stderr is a tty)
+  bool restart = false;                 ///< continue the run in output_dir from its latest
+                                        ///< complete checkpoint (from the start if none)
 };
 
 /// Runs a whole coupled simulation; returns the process exit code (0 only when every

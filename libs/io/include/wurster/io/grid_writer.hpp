@@ -55,6 +55,16 @@ class GridWriter {
   GridWriter(const std::string& dir, const std::string& stem, std::array<std::size_t, 3> cells,
              std::array<double, 3> lower, std::array<double, 3> spacing,
              std::vector<GridField> fields);
+  /// Restart of a run: reopen what an earlier writer wrote and keep its first
+  /// `keep_frames` frames.
+  struct Resume {
+    std::uint64_t keep_frames = 0;
+  };
+  /// Reopens <dir>/<stem>.h5 for the same grid and fields (clearing a killed writer's
+  /// mark), cuts it to the kept frames and continues after them; rewrites the .xmf.
+  GridWriter(const std::string& dir, const std::string& stem, std::array<std::size_t, 3> cells,
+             std::array<double, 3> lower, std::array<double, 3> spacing,
+             std::vector<GridField> fields, Resume resume);
   ~GridWriter();
   GridWriter(const GridWriter&) = delete;
   GridWriter& operator=(const GridWriter&) = delete;

@@ -89,6 +89,16 @@ class ParticleWriter {
   /// Creates (truncates) the files. Throws IoError naming the path on failure.
   ParticleWriter(const std::string& dir, const std::string& stem,
                  std::vector<ExtraField> extras = {});
+  /// Restart of a run: reopen what an earlier writer wrote and keep its first
+  /// `keep_frames` frames (later ones, and rows of a frame cut short, are cut off).
+  struct Resume {
+    std::uint64_t keep_frames = 0;
+  };
+  /// Reopens <dir>/<stem>.h5 (clearing a killed writer's mark) with the same extras and
+  /// continues after the kept frames; rewrites the .xmf. IoError if the file has fewer
+  /// frames or lacks a dataset.
+  ParticleWriter(const std::string& dir, const std::string& stem, std::vector<ExtraField> extras,
+                 Resume resume);
   ~ParticleWriter();
   ParticleWriter(const ParticleWriter&) = delete;
   ParticleWriter& operator=(const ParticleWriter&) = delete;

@@ -47,6 +47,13 @@ class NodeLogic {
   virtual v1::Ready init(const config::Config& cfg) = 0;
   /// Serves one advance request; returns the reply (payload only; header filled by caller).
   virtual v1::Envelope handle(const v1::Envelope& request) = 0;
+  /// Writes the node's whole state into the existing checkpoint folder `dir`, each file
+  /// atomically (node::StateWriter); returns the file names. Default: NodeError (the
+  /// node cannot checkpoint).
+  virtual std::vector<std::string> checkpoint(const std::string& dir);
+  /// Called after init() on a restart: replaces the state by the one checkpoint() saved
+  /// in `dir` and returns the Ready of the restored state. Default: NodeError.
+  virtual v1::Ready restore(const std::string& dir);
 };
 
 /// Serves requests on an open channel until Shutdown (returns kExitOk), a lost coupler

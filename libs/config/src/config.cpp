@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <initializer_list>
 #include <limits>
 #include <memory>
@@ -250,7 +251,7 @@ std::string condition_problem(const std::string& path, const Unmet& unmet) {
 // go into `values`; `lines` records the line of each key the file sets.
 void read_section(const YAML::Node& map, const std::string& prefix, const Schema& schema,
                   const std::string& source, std::map<std::string, Value>& values,
-                  std::map<std::string, int>& lines) {
+                  std::map<std::string, int>& lines, bool skip_extends = false) {
   std::map<std::string, int> seen;  // key name -> line, to catch duplicates
   for (const auto& entry : map) {
     // Copies: Node is a handle, and the iterator's pair is a temporary.
@@ -262,6 +263,7 @@ void read_section(const YAML::Node& map, const std::string& prefix, const Schema
            "keys must be plain names, got " + describe(key) + " as a key");
     }
     const std::string& name = key.Scalar();
+    if (skip_extends && prefix.empty() && name == "extends") continue;  // read by load_layers
     const std::string path = join_path(prefix, name);
     // yaml-cpp keeps both entries of a repeated key; YAML forbids it, so do we.
     if (const auto [first, fresh] = seen.emplace(name, key_line); !fresh) {
@@ -297,6 +299,107 @@ void read_section(const YAML::Node& map, const std::string& prefix, const Schema
       fail(source, key_line, path, detail::unknown_key_problem(schema, prefix, name));
     }
   }
+}
+
+// --- extends: one file building on another ----------------------------------------------
+
+// The values one file sets, with the line of each.
+struct Layer {
+  std::string source;
+  std::map<std::string, Value> values;
+  std::map<std::string, int> lines;
+};
+
+std::vector<YAML::Node> load_documents(const std::string& text, const std::string& source) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::Exception& e) {
+    const int line = e.mark.is_null() ? 1 : e.mark.line + 1;
+    const std::string column =
+        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
+    fail(source, line, "", "YAML syntax error: " + e.msg + column);
+  }
+  if (docs.size() > 1) {
+    fail(source, docs[1].Mark().is_null() ? 1 : docs[1].Mark().line + 1, "",
+         "expected one YAML document, found " + std::to_string(docs.size()));
+  }
+  return docs;
+}
+
+std::string read_text_file(const std::string& path, const std::string& source, int line,
+                           const std::string& key) {
+  errno = 0;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
+                                                       &std::fclose);
+  auto cannot_read = [&]() {
+    const int err = errno != 0 ? errno : EIO;
+    const std::string why = std::error_code(err, std::generic_category()).message();
+    if (source.empty()) {
+      throw ConfigError("cannot read config file '" + path + "': " + why);
+    }
+    fail(source, line, key, "cannot read '" + path + "': " + why);
+  };
+  if (!file) cannot_read();
+  std::string text;
+  char buf[1 << 14];
+  for (;;) {
+    const std::size_t n = std::fread(buf, 1, sizeof buf, file.get());
+    text.append(buf, n);
+    if (n < sizeof buf) break;
+  }
+  if (std::ferror(file.get()) != 0) cannot_read();
+  return text;
+}
+
+// Reads `text` (from `source`, whose relative `extends` paths start at `base_dir`) and the
+// files it extends, base first, into `layers`. `chain` holds the files being read, to
+// refuse a cycle.
+void load_layers(const std::string& text, const std::string& source,
+                 const std::filesystem::path& base_dir, const Schema& schema,
+                 std::vector<std::string>& chain, std::vector<Layer>& layers) {
+  const auto docs = load_documents(text, source);
+  if (docs.empty() || docs[0].IsNull()) {
+    layers.push_back(Layer{source, {}, {}});
+    return;
+  }
+  const YAML::Node& root = docs[0];
+  if (!root.IsMap()) {
+    fail(source, root.Mark().line + 1, "",
+         "the top level must be a map of sections and keys, got " + describe(root));
+  }
+  for (const auto& entry : root) {
+    const YAML::Node key = entry.first;
+    if (!key.IsScalar() || key.Scalar() != "extends") continue;
+    const YAML::Node value = entry.second;
+    const int line = key.Mark().is_null() ? 1 : key.Mark().line + 1;
+    if (!value.IsScalar() || value.Scalar().empty()) {
+      fail(source, line, "extends",
+           "expected the path of the config file this one builds on (relative to this file), "
+           "got " + describe(value));
+    }
+    std::filesystem::path base = value.Scalar();
+    if (base.is_relative()) base = base_dir / base;
+    std::error_code ec;
+    const std::filesystem::path canon = std::filesystem::weakly_canonical(base, ec);
+    const std::string id = ec ? base.lexically_normal().string() : canon.string();
+    if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
+      std::string cycle;
+      for (const auto& c : chain) cycle += c + " -> ";
+      fail(source, line, "extends", "refused: the files extend each other in a cycle (" + cycle +
+                                        id + ")");
+    }
+    if (chain.size() >= 32) {
+      fail(source, line, "extends", "more than 32 files deep; is this intended?");
+    }
+    const std::string base_text = read_text_file(base.string(), source, line, "extends");
+    chain.push_back(id);
+    load_layers(base_text, base.string(), base.parent_path(), schema, chain, layers);
+    chain.pop_back();
+  }
+  Layer layer{source, {}, {}};
+  read_section(root, "", schema, source, layer.values, layer.lines, /*skip_extends=*/true);
+  layers.push_back(std::move(layer));
 }
 
 // The Config's schema, or a logic_error for a default-constructed Config.
@@ -414,20 +517,17 @@ class YamlWriter {
 
 Config Config::parse(const std::string& yaml_text, const Schema& schema,
                      const std::string& source_name) {
+  std::vector<std::string> chain;
+  return parse_layers(yaml_text, schema, source_name, std::filesystem::current_path(), chain);
+}
+
+Config Config::parse_layers(const std::string& yaml_text, const Schema& schema,
+                            const std::string& source_name,
+                            const std::filesystem::path& base_dir,
+                            std::vector<std::string>& chain) {
   schema.validate();
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(yaml_text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.is_null() ? 1 : e.mark.line + 1;
-    const std::string column =
-        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
-    fail(source_name, line, "", "YAML syntax error: " + e.msg + column);
-  }
-  if (docs.size() > 1) {
-    fail(source_name, docs[1].Mark().is_null() ? 1 : docs[1].Mark().line + 1, "",
-         "expected one YAML document, found " + std::to_string(docs.size()));
-  }
+  std::vector<Layer> layers;
+  load_layers(yaml_text, source_name, base_dir, schema, chain, layers);
 
   Config config;
   config.schema_ = &schema;
@@ -435,54 +535,61 @@ Config Config::parse(const std::string& yaml_text, const Schema& schema,
     config.values_[spec.path] = spec.default_value;
     config.set_[spec.path] = false;
   }
-  if (docs.empty() || docs[0].IsNull()) return config;  // empty file: all defaults
-  const YAML::Node& root = docs[0];
-  if (!root.IsMap()) {
-    fail(source_name, root.Mark().line + 1, "",
-         "the top level must be a map of sections and keys, got " + describe(root));
+  // Merged key by key, base first: a later file's value replaces an earlier one's.
+  struct Origin {
+    std::size_t layer;
+    int line;
+  };
+  std::map<std::string, Origin> origin;
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    for (const auto& [path, value] : layers[l].values) {
+      config.values_[path] = value;
+      origin[path] = Origin{l, layers[l].lines.at(path)};
+    }
   }
-
-  std::map<std::string, int> lines;
-  read_section(root, "", schema, source_name, config.values_, lines);
-  for (const auto& [path, line] : lines) config.set_[path] = true;
-
   // Conditions are checked once every value is in, so a choice may come after the keys
-  // it enables. The earliest offending line is reported, as a reader would meet it.
-  const std::pair<const std::string, int>* worst = nullptr;
+  // it enables. A key a base file set whose model a later file changed no longer applies
+  // and falls back to its default; any other unmet condition is an error, the first one
+  // (by file, then line) reported, as a reader would meet it.
+  for (bool dropped = true; dropped;) {
+    dropped = false;
+    for (auto it = origin.begin(); it != origin.end();) {
+      const auto unmet = unmet_condition(schema, config.values_, *schema.find(it->first));
+      const auto gate = unmet ? origin.find(unmet->when->path) : origin.end();
+      if (unmet && gate != origin.end() && gate->second.layer > it->second.layer) {
+        config.values_[it->first] = schema.find(it->first)->default_value;
+        it = origin.erase(it);
+        dropped = true;
+      } else {
+        ++it;
+      }
+    }
+  }
+  const std::pair<const std::string, Origin>* worst = nullptr;
   std::optional<Unmet> worst_unmet;
-  for (const auto& entry : lines) {
+  for (const auto& entry : origin) {
     const auto unmet = unmet_condition(schema, config.values_, *schema.find(entry.first));
-    if (unmet && (worst == nullptr || entry.second < worst->second)) {
+    if (unmet && (worst == nullptr || entry.second.layer < worst->second.layer ||
+                  (entry.second.layer == worst->second.layer &&
+                   entry.second.line < worst->second.line))) {
       worst = &entry;
       worst_unmet = unmet;
     }
   }
   if (worst != nullptr) {
-    fail(source_name, worst->second, worst->first, condition_problem(worst->first, *worst_unmet));
+    fail(layers[worst->second.layer].source, worst->second.line, worst->first,
+         condition_problem(worst->first, *worst_unmet));
   }
+  for (const auto& entry : origin) config.set_[entry.first] = true;
   return config;
 }
 
 Config Config::load_file(const std::string& path, const Schema& schema) {
-  // C stdio rather than ifstream: fopen and fread set errno, which names the reason.
-  errno = 0;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
-                                                       &std::fclose);
-  auto cannot_read = [&path]() {
-    const int err = errno != 0 ? errno : EIO;
-    throw ConfigError("cannot read config file '" + path +
-                      "': " + std::error_code(err, std::generic_category()).message());
-  };
-  if (!file) cannot_read();
-  std::string text;
-  char buf[1 << 14];
-  for (;;) {
-    const std::size_t n = std::fread(buf, 1, sizeof buf, file.get());
-    text.append(buf, n);
-    if (n < sizeof buf) break;
-  }
-  if (std::ferror(file.get()) != 0) cannot_read();
-  return parse(text, schema, path);
+  const std::string text = read_text_file(path, "", 0, "");
+  std::error_code ec;
+  const std::filesystem::path canon = std::filesystem::weakly_canonical(path, ec);
+  std::vector<std::string> chain{ec ? path : canon.string()};
+  return parse_layers(text, schema, path, std::filesystem::path(path).parent_path(), chain);
 }
 
 bool Config::get_bool(const std::string& path) const {

@@ -431,6 +431,81 @@ TEST_F(ConfigFileTest, DirectoryIsNotAFile) {
   }
 }
 
+// --- extends ----------------------------------------------------------------------------
+
+std::string load_error(const std::string& path, const Schema& schema) {
+  try {
+    (void)Config::load_file(path, schema);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST_F(ConfigFileTest, ExtendsMergesKeyByKey) {
+  std::filesystem::create_directories(dir_ / "presets");
+  write("base.yaml", "run:\n  name: base\n  end_time: 2\ndem:\n  particles: 7\n  floor: {z: 0.5}\n");
+  const std::string child =
+      write("presets/child.yaml", "extends: ../base.yaml\nrun: {name: child}\ndem:\n  floor: {restitution: 0.9}\n");
+  const Config c = Config::load_file(child, schema_);
+  EXPECT_EQ(c.get_string("run.name"), "child");       // overridden
+  EXPECT_EQ(c.get_double("run.end_time"), 2.0);       // inherited
+  EXPECT_EQ(c.get_int("dem.particles"), 7);           // inherited
+  EXPECT_EQ(c.get_double("dem.floor.z"), 0.5);        // sibling of an overridden key kept
+  EXPECT_EQ(c.get_double("dem.floor.restitution"), 0.9);
+  EXPECT_TRUE(c.was_set("dem.particles"));
+  EXPECT_FALSE(c.was_set("dem.dt"));
+}
+
+TEST_F(ConfigFileTest, ExtendsChains) {
+  write("a.yaml", "dem: {particles: 1}\nrun: {end_time: 3}\n");
+  write("b.yaml", "extends: a.yaml\ndem: {particles: 2}\n");
+  const std::string c = write("c.yaml", "extends: b.yaml\nrun: {name: c}\n");
+  const Config cfg = Config::load_file(c, schema_);
+  EXPECT_EQ(cfg.get_int("dem.particles"), 2);
+  EXPECT_EQ(cfg.get_double("run.end_time"), 3.0);
+}
+
+TEST_F(ConfigFileTest, ExtendsErrorNamesTheFileAndLineOfTheBadValue) {
+  const std::string base = write("base.yaml", "run:\n  name: x\ndem:\n  particles: many\n");
+  const std::string child = write("child.yaml", "extends: base.yaml\nrun: {end_time: 1}\n");
+  const std::string msg = load_error(child, schema_);
+  EXPECT_EQ(msg.rfind(base + ":4: dem.particles: expected an integer", 0), 0U) << msg;
+  const std::string child2 = write("child2.yaml", "extends: base2.yaml\n\ndem: {particles: 0}\n");
+  write("base2.yaml", "run: {name: y}\n");
+  EXPECT_CONTAINS(load_error(child2, schema_), child2 + ":3: dem.particles: value 0 is out of range");
+}
+
+TEST_F(ConfigFileTest, ExtendsRefusesCycles) {
+  write("a.yaml", "extends: b.yaml\n");
+  write("b.yaml", "extends: c.yaml\n");
+  const std::string c = write("c.yaml", "extends: a.yaml\n");
+  const std::string msg = load_error(c, schema_);
+  EXPECT_CONTAINS(msg, "extends: refused: the files extend each other in a cycle");
+  EXPECT_CONTAINS(msg, ":1: extends");
+  const std::string self = write("self.yaml", "extends: self.yaml\n");
+  EXPECT_CONTAINS(load_error(self, schema_), "cycle");
+}
+
+TEST_F(ConfigFileTest, ExtendsMissingOrBadBase) {
+  const std::string child = write("child.yaml", "run: {name: z}\nextends: nowhere.yaml\n");
+  EXPECT_CONTAINS(load_error(child, schema_),
+                  child + ":2: extends: cannot read '" + (dir_ / "nowhere.yaml").string());
+  const std::string list = write("list.yaml", "extends: [a.yaml]\n");
+  EXPECT_CONTAINS(load_error(list, schema_), list + ":1: extends: expected the path");
+}
+
+TEST_F(ConfigFileTest, ExtendsModelSwitchDropsTheBaseModelKeys) {
+  write("base.yaml", "cfd:\n  backend: fv\n  fv: {cells: [2, 2, 2]}\n");
+  const std::string child = write("child.yaml", "extends: base.yaml\ncfd: {backend: prescribed}\n");
+  const Config c = Config::load_file(child, schema_);
+  EXPECT_EQ(c.get_string("cfd.backend"), "prescribed");
+  EXPECT_FALSE(c.was_set("cfd.fv.cells"));
+  // A key the same file sets under a model it does not choose is still an error.
+  const std::string bad = write("bad.yaml", "extends: base.yaml\ncfd:\n  backend: prescribed\n  fv: {cells: [3, 3, 3]}\n");
+  EXPECT_CONTAINS(load_error(bad, schema_), bad + ":4: cfd.fv.cells: key 'cfd.fv.cells' applies only when");
+}
+
 // --- to_yaml ----------------------------------------------------------------------------
 
 void expect_same_values(const Config& a, const Config& b, const Schema& schema) {

@@ -11,6 +11,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <iosfwd>
 #include <map>
 #include <optional>
@@ -103,6 +104,12 @@ class Config {
   static Config parse(const std::string& yaml_text, const Schema& schema,
                       const std::string& source_name = "<config>");
   /// Reads and validates a file; a missing or unreadable file is a ConfigError.
+  ///
+  /// A file may build on another: a top-level `extends: PATH` (relative to the file)
+  /// reads PATH first (which may itself extend another), then this file's keys replace
+  /// its values key by key. A key a base file set under a model (a `when` condition) that
+  /// a later file switched to another model no longer applies and keeps its default.
+  /// Errors name the file and line of the offending value; a cycle of files is refused.
   static Config load_file(const std::string& path, const Schema& schema);
 
   /// Typed getters; the path must be in the schema with that type (else std::logic_error,
@@ -129,6 +136,10 @@ class Config {
   [[nodiscard]] std::string to_yaml() const;
 
  private:
+  static Config parse_layers(const std::string& yaml_text, const Schema& schema,
+                             const std::string& source_name,
+                             const std::filesystem::path& base_dir,
+                             std::vector<std::string>& chain);
   const Schema* schema_ = nullptr;
   std::map<std::string, Value> values_;
   std::map<std::string, bool> set_;

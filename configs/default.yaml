@@ -11,6 +11,7 @@ run:
   end_time: 0.5
   coupling_dt: 1.0e-3
   output_interval: 0.01
+  checkpoint_interval: 0.1   # a stopped run continues with: wurster run ... --restart
 gas:
   density: 1.0595       # air at 60 degC (physics.md 4.6)
   viscosity: 1.999e-5

@@ -126,9 +126,9 @@ struct FoundCheckpoint {
 [[nodiscard]] std::optional<FoundCheckpoint> latest_checkpoint(
     const std::filesystem::path& run_dir, std::vector<std::string>* skipped = nullptr);
 
-/// Removes every checkpoint folder except the `keep` newest complete ones and any newer
-/// than those (incomplete ones being written). The manifest of a folder goes first, so a
-/// removal cut short leaves no folder that looks complete but lacks files.
+/// Removes every checkpoint folder except the `keep` newest complete ones (incomplete ones
+/// too: call it only when no checkpoint is being written). The manifest of a folder goes
+/// first, so a removal cut short leaves no folder that looks complete but lacks files.
 void prune_checkpoints(const std::filesystem::path& run_dir, std::size_t keep);
 
 }  // namespace wurster::node

@@ -1,0 +1,13 @@
+# Source: wurster-cases.md section 3, row 8: gap 15 mm, batch 200 g, tube 150 mm,
+#   1749 um - g, 2665 um 200 g, tracer 2665 um, fluidization 80.3 m3/h, atomization 4.32 m3/h.
+extends: base.yaml
+run:
+  name: strea1-run-08
+  description: "STREA-1 run 8: gap 15 mm, 200 g of 2665 um, tube 150 mm, 80.3 / 4.32 m3/h"
+dem:
+  particle: {diameter: 2.665e-3}
+cfd:
+  fv:
+    inlet_1: {flow_rate: 4.32}                   # atomization
+    inlet_2: {flow_rate: 46.7346}               # 0.582 x 80.3
+    inlet_3: {flow_rate: 33.5654}               # 0.418 x 80.3

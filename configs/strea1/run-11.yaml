@@ -1,0 +1,16 @@
+# Source: wurster-cases.md section 3, row 11: gap 15 mm, batch 200 g, tube 150 mm,
+#   1749 um 100 g, 2665 um 100 g, tracer 1749 um, fluidization 80.3 m3/h, atomization 4.32 m3/h.
+extends: base.yaml
+run:
+  name: strea1-run-11
+  description: "STREA-1 run 11: gap 15 mm, 100 g of 1749 um + 100 g of 2665 um, tube 150 mm, 80.3 / 4.32 m3/h"
+dem:
+  insertion:
+    size:
+      model: mixture
+      mixture: {diameters: "1.749e-3, 2.665e-3", mass_fractions: "0.5, 0.5"}
+cfd:
+  fv:
+    inlet_1: {flow_rate: 4.32}                   # atomization
+    inlet_2: {flow_rate: 46.7346}               # 0.582 x 80.3
+    inlet_3: {flow_rate: 33.5654}               # 0.418 x 80.3

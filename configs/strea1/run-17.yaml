@@ -1,0 +1,9 @@
+# Source: wurster-cases.md section 3, row 17: gap 15 mm, batch 200 g, tube 150 mm,
+#   1749 um 200 g, 2665 um - g, tracer 1749 um, fluidization 73.3 m3/h, atomization 2.49 m3/h.
+extends: base.yaml
+run:
+  name: strea1-run-17
+  description: "STREA-1 run 17: gap 15 mm, 200 g of 1749 um, tube 150 mm, 73.3 / 2.49 m3/h"
+cfd:
+  fv:
+    inlet_1: {flow_rate: 2.49}                   # atomization

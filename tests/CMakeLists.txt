@@ -40,6 +40,7 @@ wurster_py_test(integration.ctrl_c SERIAL ARGS ${_it}/test_faults.py interrupt)
 # equal to an uninterrupted run (settling bed + fv + drying; and the quickstart).
 wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py bed 1 4)
 wurster_py_test(integration.restart.quickstart TIMEOUT 300 ARGS ${_it}/test_restart.py quickstart 3 3)
+wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)
@@ -53,4 +54,26 @@ file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)
 foreach(f ${_presets})
   get_filename_component(stem ${f} NAME_WE)
   add_test(NAME config.${stem}.validates COMMAND wurster check ${f})
+endforeach()
+# Presets in folders (configs/strea1, configs/labcc): config.<folder>.<stem>.validates.
+file(GLOB _nested CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*/*.yaml)
+foreach(f ${_nested})
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/configs ${f})
+  string(REGEX REPLACE "\\.yaml$" "" rel ${rel})
+  string(REPLACE "/" "." name ${rel})
+  add_test(NAME config.${name}.validates COMMAND wurster check ${f})
+endforeach()
+# Each STREA-1 run and LAB CC coating preset runs a few coupling steps with its own
+# particles and geometry (test_presets.py). Runs 10, 12 and 14 are the simulations of runs
+# 9, 11 and 13 (they differ only in the tracer), so they are validated, not run again.
+file(GLOB _runs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/strea1/run-*.yaml
+     ${CMAKE_SOURCE_DIR}/configs/labcc/coating-*.yaml)
+foreach(f ${_runs})
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/configs ${f})
+  if(rel MATCHES "run-1[024]\\.yaml$")
+    continue()
+  endif()
+  string(REGEX REPLACE "\\.yaml$" "" name ${rel})
+  string(REPLACE "/" "." name ${name})
+  wurster_py_test(integration.preset.${name} TIMEOUT 900 ARGS ${_it}/test_presets.py ${rel})
 endforeach()

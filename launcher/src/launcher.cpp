@@ -20,6 +20,7 @@
 #include <set>
 #include <sstream>
 
+#include "sweep.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/io/recovery.hpp"
 #include "wurster/node/checkpoint.hpp"
@@ -665,6 +666,9 @@ void usage(std::ostream& os) {
   os << "usage: wurster run CONFIG [--output DIR] [--overwrite | --restart] [--set KEY=VALUE]...\n"
         "                   [--progress | --no-progress]\n"
         "       wurster check CONFIG [--set KEY=VALUE]...\n"
+        "       wurster sweep PRESET... --output DIR [--parallel N] [--set KEY=VALUE]...\n"
+        "                     [--vary KEY=V1,V2,...] [--restart] [--no-compare]\n"
+        "                     [--analyze-arg ARG]...\n"
         "       wurster config-reference [--format text|markdown]\n"
         "       wurster --version\n"
         "\n"
@@ -673,6 +677,9 @@ void usage(std::ostream& os) {
         "                  continues a stopped run there from its latest complete checkpoint\n"
         "                  (run.checkpoint_interval)\n"
         "check             validate a config and print it resolved (every key)\n"
+        "sweep             run a family (each PRESET, times each value of the --vary key), N\n"
+        "                  at a time, into DIR/<run.name>[-key-value]; then DIR/sweep.csv and\n"
+        "                  the comparison report DIR/compare (wurster-analyze compare)\n"
         "config-reference  print every config key with type, unit, default and doc\n";
 }
 
@@ -738,8 +745,56 @@ int main_entry(int argc, char** argv) {
       runconfig::run_schema().print_reference(std::cout, format);
       return kExitOk;
     }
+    if (cmd == "sweep") {
+      SweepOptions so;
+      so.self_exe = self_dir() + "/wurster";
+      for (std::size_t i = 1; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+          if (i + 1 >= args.size()) {
+            throw std::invalid_argument(a + " needs a value");
+          }
+          return args[++i];
+        };
+        if (a == "--output") {
+          so.output_dir = value();
+        } else if (a == "--parallel") {
+          const std::string v = value();
+          try {
+            so.parallel = std::stoi(v);
+          } catch (const std::exception&) {
+            throw std::invalid_argument("--parallel " + v + ": expected a whole number >= 1");
+          }
+        } else if (a == "--set") {
+          so.overrides.push_back(value());
+        } else if (a == "--vary") {
+          if (!so.vary.empty()) {
+            throw std::invalid_argument("--vary may be given once");
+          }
+          so.vary = value();
+        } else if (a == "--restart") {
+          so.restart = true;
+        } else if (a == "--no-compare") {
+          so.compare = false;
+        } else if (a == "--analyze-arg") {
+          so.analyze_args.push_back(value());
+        } else if (!a.empty() && a[0] == '-') {
+          throw std::invalid_argument("unknown option '" + a + "' (see wurster --help)");
+        } else {
+          so.presets.push_back(a);
+        }
+      }
+      return sweep(so, [](const std::string& path, const std::vector<std::string>& sets) {
+        try {
+          return load_with_overrides(path, sets);
+        } catch (const config::ConfigError& e) {
+          throw config::ConfigError(path + ": " + e.what());
+        }
+      });
+    }
     if (cmd != "run" && cmd != "check") {
-      std::cerr << "wurster: unknown command '" << cmd << "'; valid: run, check, config-reference\n";
+      std::cerr << "wurster: unknown command '" << cmd
+                << "'; valid: run, check, sweep, config-reference\n";
       return kExitUsage;
     }
     RunOptions o;

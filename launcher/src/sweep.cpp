@@ -1,0 +1,253 @@
+// `wurster sweep`: a family of runs (presets, and/or one key over a list of values), one
+// after another or N side by side, each a whole `wurster run` in its own folder, then one
+// comparison report across them (`wurster-analyze compare`).
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "sweep.hpp"
+#include "wurster/config/schema.hpp"
+
+namespace fs = std::filesystem;
+
+namespace wurster::launcher {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Member {
+  std::string label;                  // folder name under the sweep's output
+  std::string preset;                 // config file
+  std::vector<std::string> overrides; // the sweep's --set plus this member's --vary value
+  pid_t pid = -1;
+  int status = -1;
+  double wall = 0;
+  Clock::time_point started{};
+};
+
+std::string safe_name(std::string s) {
+  for (char& c : s) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
+      c = '_';
+    }
+  }
+  return s;
+}
+
+std::vector<std::string> split_values(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  for (std::string v; std::getline(ss, v, ',');) {
+    const auto a = v.find_first_not_of(' ');
+    const auto b = v.find_last_not_of(' ');
+    if (a != std::string::npos) {
+      out.push_back(v.substr(a, b - a + 1));
+    }
+  }
+  return out;
+}
+
+pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) {
+    throw std::runtime_error(std::string("fork failed: ") + std::strerror(errno));
+  }
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) {
+      _exit(127);
+    }
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    std::vector<char*> args;
+    for (const auto& a : argv) {
+      args.push_back(const_cast<char*>(a.c_str()));
+    }
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    std::fprintf(stderr, "cannot start %s: %s\n", args[0], std::strerror(errno));
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string describe(int status) {
+  if (WIFEXITED(status)) {
+    return WEXITSTATUS(status) == 0 ? "finished" : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
+  }
+  if (WIFSIGNALED(status)) {
+    return std::string("killed by signal ") + std::to_string(WTERMSIG(status));
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+int sweep(const SweepOptions& o, const LoadConfig& load) {
+  if (o.presets.empty()) {
+    std::cerr << "wurster sweep: needs at least one PRESET (see wurster --help)\n";
+    return 2;
+  }
+  if (o.output_dir.empty()) {
+    std::cerr << "wurster sweep: --output DIR is required\n";
+    return 2;
+  }
+  if (o.parallel < 1) {
+    std::cerr << "wurster sweep: --parallel must be >= 1\n";
+    return 2;
+  }
+  // The members: every preset, times every value of the --vary key (if any).
+  std::string vary_key;
+  std::vector<std::string> values{""};
+  if (!o.vary.empty()) {
+    const auto eq = o.vary.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::cerr << "wurster sweep: --vary " << o.vary << ": expected KEY=V1,V2,...\n";
+      return 2;
+    }
+    vary_key = o.vary.substr(0, eq);
+    values = split_values(o.vary.substr(eq + 1));
+    if (values.empty()) {
+      std::cerr << "wurster sweep: --vary " << o.vary << ": no values\n";
+      return 2;
+    }
+  }
+  std::vector<Member> members;
+  std::map<std::string, int> seen;
+  for (const auto& preset : o.presets) {
+    for (const auto& v : values) {
+      Member m;
+      m.preset = preset;
+      m.overrides = o.overrides;
+      if (!vary_key.empty()) {
+        m.overrides.push_back(vary_key + "=" + v);
+      }
+      // Every member must be a valid run before anything starts (errors name the
+      // preset, the key and the value).
+      config::Config cfg = load(preset, m.overrides);
+      std::string label = cfg.get_string("run.name");
+      if (!vary_key.empty()) {
+        label += "-" + vary_key.substr(vary_key.rfind('.') + 1) + "-" + v;
+      }
+      label = safe_name(label);
+      if (seen[label]++ > 0) {
+        label += "-" + std::to_string(seen[label]);
+      }
+      m.label = label;
+      members.push_back(std::move(m));
+    }
+  }
+  const fs::path out = o.output_dir;
+  fs::create_directories(out);
+  std::ofstream log(out / "sweep.log", std::ios::app);
+  auto say = [&](const std::string& line) {
+    std::cerr << "[wurster sweep] " << line << "\n";
+    log << line << "\n";
+    log.flush();
+  };
+  say("sweep of " + std::to_string(members.size()) + " runs, " + std::to_string(o.parallel) +
+      " at a time, in " + out.string());
+
+  std::size_t next = 0, running = 0, done = 0;
+  while (done < members.size()) {
+    while (running < static_cast<std::size_t>(o.parallel) && next < members.size()) {
+      Member& m = members[next++];
+      const fs::path dir = out / m.label;
+      std::vector<std::string> argv{o.self_exe, "run", m.preset, "--output", dir.string(),
+                                    "--no-progress"};
+      // --restart continues members that have a run folder (from their latest checkpoint)
+      // and starts the others afresh.
+      argv.push_back(o.restart && fs::exists(dir / "config.resolved.yaml") ? "--restart" : "--overwrite");
+      for (const auto& kv : m.overrides) {
+        argv.insert(argv.end(), {"--set", kv});
+      }
+      m.started = Clock::now();
+      m.pid = start_child(argv, out / (m.label + ".log"));
+      ++running;
+      say("started " + m.label + " (" + m.preset + (m.overrides.empty() ? "" : ", " + [&] {
+            std::string s;
+            for (const auto& kv : m.overrides) s += (s.empty() ? "" : " ") + kv;
+            return s;
+          }()) + ")");
+    }
+    int st = 0;
+    const pid_t pid = waitpid(-1, &st, 0);
+    if (pid < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      break;
+    }
+    for (Member& m : members) {
+      if (m.pid == pid) {
+        m.status = st;
+        m.wall = std::chrono::duration<double>(Clock::now() - m.started).count();
+        --running;
+        ++done;
+        std::ostringstream os;
+        os << m.label << " " << describe(st) << " after " << std::fixed << std::setprecision(1)
+           << m.wall << " s (log: " << (out / (m.label + ".log")).string() << ")";
+        say(os.str());
+      }
+    }
+  }
+  // Summary table.
+  std::ofstream csv(out / "sweep.csv");
+  csv << "label,preset,overrides,outcome,wall_s,run_dir\n";
+  std::vector<std::string> ok;
+  for (const Member& m : members) {
+    std::string ov;
+    for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
+    csv << m.label << "," << m.preset << ",\"" << ov << "\"," << describe(m.status) << ","
+        << m.wall << "," << (out / m.label).string() << "\n";
+    if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
+      ok.push_back(m.label);
+    }
+  }
+  csv.close();
+  int rc = ok.size() == members.size() ? 0 : 1;
+  if (!o.compare) {
+    return rc;
+  }
+  if (ok.size() < 2) {
+    say("fewer than two runs finished: no comparison report");
+    return 1;
+  }
+  const fs::path analyze = fs::path(o.self_exe).parent_path() / "wurster-analyze";
+  std::vector<std::string> argv{analyze.string(), "compare", "--out", (out / "compare").string()};
+  for (const auto& a : o.analyze_args) {
+    argv.push_back(a);
+  }
+  for (const auto& label : ok) {
+    argv.push_back(label + "=" + (out / label).string());
+  }
+  const pid_t pid = start_child(argv, out / "compare.log");
+  int st = 0;
+  waitpid(pid, &st, 0);
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
+    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    return 1;
+  }
+  say("comparison report: " + (out / "compare" / "index.html").string() + "; table: " +
+      (out / "sweep.csv").string());
+  return rc;
+}
+
+}  // namespace wurster::launcher

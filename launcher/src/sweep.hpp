@@ -1,0 +1,31 @@
+#pragma once
+// `wurster sweep` (sweep.cpp): runs a family of presets and writes a comparison report.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wurster/config/schema.hpp"
+
+namespace wurster::launcher {
+
+struct SweepOptions {
+  std::vector<std::string> presets;      ///< config files, one run each (times --vary values)
+  std::string output_dir;                ///< one folder per run below it, plus compare/
+  int parallel = 1;                      ///< runs side by side
+  std::vector<std::string> overrides;    ///< --set KEY=VALUE for every run
+  std::string vary;                      ///< KEY=V1,V2,...: one run per value ("" = none)
+  bool restart = false;                  ///< continue members from their checkpoints
+  bool compare = true;                   ///< run wurster-analyze compare at the end
+  std::vector<std::string> analyze_args; ///< extra arguments of wurster-analyze compare
+  std::string self_exe;                  ///< path of the wurster executable
+};
+
+/// Loads one member's config (preset + overrides), throwing ConfigError when invalid.
+using LoadConfig =
+    std::function<config::Config(const std::string&, const std::vector<std::string>&)>;
+
+/// Runs the sweep; 0 when every run and the comparison succeeded, 1 otherwise, 2 usage.
+int sweep(const SweepOptions& options, const LoadConfig& load);
+
+}  // namespace wurster::launcher

@@ -106,3 +106,12 @@ def read_h5(out):
 def xmf_frames(out):
     with open(os.path.join(out, "particles.xmf")) as f:
         return len(re.findall(r"<Time Value=", f.read()))
+
+
+def xmf_frames_or_zero(out, stem="particles"):
+    """Frames the writer's .xmf lists now (0 before it exists); it is replaced atomically."""
+    try:
+        with open(os.path.join(out, stem + ".xmf")) as f:
+            return len(re.findall(r"<Time Value=", f.read()))
+    except OSError:
+        return 0

@@ -9,6 +9,7 @@ so any difference is a bug in the checkpoint or the output cut-back.
 Usage: test_restart.py CASE [SEED] [KILLS]
   CASE bed:        tests/integration/configs/restart-bed.yaml (settling bed with contacts,
                    fv gas with scalars, film drying with spray);
+  CASE bed-parallel: the same in the parallel coupling scheme;
   CASE quickstart: configs/default.yaml shortened (prescribed gas, drying on).
 The kill moments are drawn from random.Random(SEED) as fractions of the uninterrupted
 run's wall time, so they fall before, between and during checkpoints; every process of
@@ -29,11 +30,13 @@ kills = int(sys.argv[3]) if len(sys.argv) > 3 else 4
 here = os.path.dirname(os.path.abspath(__file__))
 if case == "bed":
     cfg, sets = os.path.join(here, "configs", "restart-bed.yaml"), []
+elif case == "bed-parallel":  # the same with DEM and CFD side by side (run.scheme)
+    cfg, sets = os.path.join(here, "configs", "restart-bed.yaml"), ["run.scheme=parallel"]
 elif case == "quickstart":
     cfg = h.config("default.yaml")
     sets = ["run.end_time=0.25", "run.checkpoint_interval=0.02"]
 else:
-    sys.exit(f"unknown case {case}; valid: bed, quickstart")
+    sys.exit(f"unknown case {case}; valid: bed, bed-parallel, quickstart")
 
 
 def launch(out, restart):
@@ -116,36 +119,44 @@ h.check(p.returncode == 0, f"uninterrupted {case} run exited 0 ({wall:.1f} s)\n{
 want = outputs(ref)
 h.check(len(want) >= 10, f"the reference run wrote {len(want)} datasets and tables")
 
-# 2. The same run killed at random moments, restarted until it finishes.
+# 2. The same run killed at random moments, restarted until it finishes. Each kill comes
+# at a seeded random output frame later than the previous kill's (read from particles.xmf,
+# rewritten after every frame), plus a random fraction of a frame's wall time, so kills
+# land anywhere: before the first checkpoint, between, during a checkpoint or a frame,
+# during a restart's start-up; and their number does not depend on the machine's speed.
 rng = random.Random(seed)
 out = h.tmpdir(f"restart-kill-{case}")
+total = len(steps(ref, "particles"))
+frame_wall = wall / total
 restart = False
-done, killed, segments, resumed = False, 0, 0, 0
+done, killed, segments, last_kill_frame = False, 0, 0, 0
 while not done:
     p = launch(out, restart)
     segments += 1
-    if killed < kills:
-        # 5 %..70 % of a whole run's wall time after this segment started (a restart
-        # also spends about a second starting its processes).
-        delay = rng.uniform(0.05, 0.7) * wall
-        try:
-            log, _ = p.communicate(timeout=delay)
-            done = True
-        except subprocess.TimeoutExpired:
+    room = total - 1 - last_kill_frame
+    if killed < kills and room > 0:
+        target = last_kill_frame + 1 + rng.randrange(max(1, room // (kills - killed)))
+        jitter = rng.uniform(0.0, frame_wall)
+        while p.poll() is None and h.xmf_frames_or_zero(out) < target:
+            time.sleep(0.005)
+        if p.poll() is None:
+            time.sleep(jitter)
+        if p.poll() is None:
+            last_kill_frame = max(target, h.xmf_frames_or_zero(out))
             n = kill_run(p)
             killed += 1
-            print(f"segment {segments}: killed {n} processes after {delay:.2f} s")
-    else:
-        log, _ = p.communicate(timeout=600)
-        done = True
-    if done:
-        h.check(p.returncode == 0, f"segment {segments} finished the run (exit 0)\n{log[-2000:]}")
-    restart = True
+            print(f"segment {segments}: killed {n} processes at frame {last_kill_frame} of {total} "
+                  f"(+{jitter:.3f} s)")
+            restart = True
+            continue
+    log, _ = p.communicate(timeout=600)
+    h.check(p.returncode == 0, f"segment {segments} finished the run (exit 0)\n{log[-2000:]}")
+    done = True
 with open(os.path.join(out, "run.log")) as f:
     runlog = f.read()
 resumed = runlog.count("restart from the checkpoint of step")
 print(f"{killed} kills, {segments} segments, {resumed} resumed from a checkpoint")
-h.check(killed >= min(kills, 2), f"the run was killed {killed} times")
+h.check(killed == min(kills, total - 2), f"the run was killed {killed} times")
 h.check(resumed >= 1, "at least one restart continued from a checkpoint (not from the start)")
 
 # 3. Same outputs, bit for bit; every frame once.

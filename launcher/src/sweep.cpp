@@ -27,6 +27,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_signal(int /*sig*/) { g_interrupted = 1; }
+
 struct Member {
   std::string label;                  // folder name under the sweep's output
   std::string preset;                 // config file
@@ -165,9 +168,32 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
   say("sweep of " + std::to_string(members.size()) + " runs, " + std::to_string(o.parallel) +
       " at a time, in " + out.string());
 
+  // Ctrl-C reaches every member's launcher too (same process group): each stops its run
+  // cleanly; the sweep starts no more members, waits for them and exits 130. A SIGTERM
+  // sent to the sweep alone is passed on as SIGINT.
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  bool forwarded = false;
   std::size_t next = 0, running = 0, done = 0;
   while (done < members.size()) {
-    while (running < static_cast<std::size_t>(o.parallel) && next < members.size()) {
+    if (g_interrupted != 0 && !forwarded) {
+      forwarded = true;
+      say("interrupted: stopping the running members (they keep their checkpoints; continue "
+          "with --restart)");
+      for (const Member& m : members) {
+        if (m.pid > 0 && m.status == -1) {
+          kill(m.pid, SIGINT);
+        }
+      }
+    }
+    if (g_interrupted != 0 && running == 0) {
+      break;
+    }
+    while (g_interrupted == 0 && running < static_cast<std::size_t>(o.parallel) &&
+           next < members.size()) {
       Member& m = members[next++];
       const fs::path dir = out / m.label;
       std::vector<std::string> argv{o.self_exe, "run", m.preset, "--output", dir.string(),
@@ -215,7 +241,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
   for (const Member& m : members) {
     std::string ov;
     for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
-    csv << m.label << "," << m.preset << ",\"" << ov << "\"," << describe(m.status) << ","
+    csv << m.label << "," << m.preset << ",\"" << ov << "\","
+        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << ","
         << m.wall << "," << (out / m.label).string() << "\n";
     if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
       ok.push_back(m.label);
@@ -223,6 +250,11 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
   }
   csv.close();
   int rc = ok.size() == members.size() ? 0 : 1;
+  if (g_interrupted != 0) {
+    say("sweep interrupted after " + std::to_string(ok.size()) + " of " +
+        std::to_string(members.size()) + " runs; table: " + (out / "sweep.csv").string());
+    return 130;
+  }
   if (!o.compare) {
     return rc;
   }

@@ -3,7 +3,8 @@ of values, two at a time, then one comparison report across them. The family her
 quickstart (configs/default.yaml) at two pellet densities, cut to 0.05 s; the test checks
 that each member ran in its own folder with its own value, that the table lists every
 member, and that wurster-analyze compare wrote a report naming them. A bad value in the
-family must be refused before anything starts (exit 2, no run folder)."""
+family must be refused before anything starts (exit 2, no run folder). Ctrl-C stops the
+family cleanly and --restart continues it from the members' checkpoints."""
 import csv
 import os
 import subprocess
@@ -37,3 +38,33 @@ print(p.stderr[-1000:])
 h.check(p.returncode == 2 and "dem.particle.density" in p.stderr and "-3" in p.stderr,
         "a bad value in the family is refused naming the key and the value (exit 2)")
 h.check(not any(os.scandir(bad)), "nothing was started for the refused family")
+
+# Ctrl-C (SIGINT to the sweep's process group) stops every running member cleanly, starts
+# no more, exits 130; `--restart` then continues the stopped members from their
+# checkpoints and runs the one never started.
+import signal
+import time
+intr = h.tmpdir("sweep-int")
+args = [h.exe("wurster"), "sweep", h.config("default.yaml"), "--output", intr, "--parallel", "2",
+        "--set", "run.end_time=0.4", "--set", "run.checkpoint_interval=0.02",
+        "--vary", "dem.particle.density=1400,1600,1800"]
+p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                     start_new_session=True)
+first = os.path.join(intr, "quickstart-density-1400")
+h.wait_until(lambda: os.path.isdir(os.path.join(first, "checkpoints")) and
+             any(os.path.exists(os.path.join(first, "checkpoints", c, "MANIFEST"))
+                 for c in os.listdir(os.path.join(first, "checkpoints"))),
+             120, "a checkpoint of the first member")
+os.killpg(p.pid, signal.SIGINT)
+log, _ = p.communicate(timeout=60)
+print(log[-1500:])
+h.check(p.returncode == 130, "the interrupted sweep exited 130")
+with open(os.path.join(intr, "sweep.csv")) as f:
+    rows = {r["label"]: r["outcome"] for r in csv.DictReader(f)}
+h.check(rows["quickstart-density-1800"] == "not started", "no member was started after Ctrl-C")
+p = subprocess.run(args + ["--restart"], capture_output=True, text=True, timeout=600)
+print(p.stderr[-1500:])
+h.check(p.returncode == 0, "sweep --restart finished the family")
+with open(os.path.join(first, "run.log")) as f:
+    h.check("restart from the checkpoint of step" in f.read(),
+            "the stopped member continued from its checkpoint")

@@ -37,9 +37,11 @@ foreach(proc dem-node cfd-node drying-node)
 endforeach()
 wurster_py_test(integration.ctrl_c SERIAL ARGS ${_it}/test_faults.py interrupt)
 # Kill-and-restart: SIGKILL at seeded random moments, --restart until done, outputs bitwise
-# equal to an uninterrupted run (settling bed + fv + drying; and the quickstart).
+# equal to an uninterrupted run (settling bed + fv + drying; a mixture poured into the
+# STREA-1 vessel; and the quickstart).
 wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py bed 1 4)
 wurster_py_test(integration.restart.quickstart TIMEOUT 300 ARGS ${_it}/test_restart.py quickstart 3 3)
+wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 
 # One test per invalid config, matching its `# expect:` lines.

@@ -10,6 +10,8 @@ Usage: test_restart.py CASE [SEED] [KILLS]
   CASE bed:        tests/integration/configs/restart-bed.yaml (settling bed with contacts,
                    fv gas with scalars, film drying with spray);
   CASE bed-parallel: the same in the parallel coupling scheme;
+  CASE vessel:     tests/integration/configs/restart-vessel.yaml (a mixture poured into the
+                   STREA-1 vessel: wall contacts on its surfaces and the tube);
   CASE quickstart: configs/default.yaml shortened (prescribed gas, drying on).
 The kill moments are drawn from random.Random(SEED) as fractions of the uninterrupted
 run's wall time, so they fall before, between and during checkpoints; every process of
@@ -32,11 +34,13 @@ if case == "bed":
     cfg, sets = os.path.join(here, "configs", "restart-bed.yaml"), []
 elif case == "bed-parallel":  # the same with DEM and CFD side by side (run.scheme)
     cfg, sets = os.path.join(here, "configs", "restart-bed.yaml"), ["run.scheme=parallel"]
+elif case == "vessel":  # pellets of two sizes dropped into the STREA-1 bowl (mesh walls)
+    cfg, sets = os.path.join(here, "configs", "restart-vessel.yaml"), []
 elif case == "quickstart":
     cfg = h.config("default.yaml")
     sets = ["run.end_time=0.25", "run.checkpoint_interval=0.02"]
 else:
-    sys.exit(f"unknown case {case}; valid: bed, bed-parallel, quickstart")
+    sys.exit(f"unknown case {case}; valid: bed, bed-parallel, vessel, quickstart")
 
 
 def launch(out, restart):

@@ -1,5 +1,5 @@
 # coupler: grid, exchange kernels (Eigen + drag), the run loop, and the executable.
-add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp)
+add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/coating.cpp)
 target_include_directories(wurster_exchange PUBLIC include)
 target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag PRIVATE wurster_warnings)
 

@@ -99,6 +99,8 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
       tube_z1_ = vp->h_p + vp->h_t;
     }
   }
+  initial_heat_ = solver_->sensible_heat_content();
+  initial_vapour_ = solver_->vapour_content();
   return fields();
 }
 
@@ -115,6 +117,30 @@ v1::GasFields FvBackend::fields() const {
   const auto& Y = solver_->vapour_fraction();
   f.mutable_temperature()->Assign(T.begin(), T.end());
   f.mutable_vapour_fraction()->Assign(Y.begin(), Y.end());
+  if (exchange_on_) {
+    const auto te = solver_->exchange_temperature();
+    const auto ye = solver_->exchange_vapour_fraction();
+    f.mutable_exchange_temperature()->Assign(te.begin(), te.end());
+    f.mutable_exchange_vapour_fraction()->Assign(ye.begin(), ye.end());
+  }
+  if (solver_->setup().transport_scalars) {
+    const auto& b = solver_->scalar_balance();
+    auto* g = f.mutable_balance();
+    g->set_reference_temperature(solver_->setup().enthalpy_reference_temperature);
+    g->set_heat_content(solver_->sensible_heat_content());
+    g->set_vapour_content(solver_->vapour_content());
+    g->set_gas_mass(solver_->gas_mass());
+    g->set_inlet_heat(b.inlet_heat);
+    g->set_outlet_heat(b.outlet_heat);
+    g->set_inlet_vapour(b.inlet_vapour);
+    g->set_outlet_vapour(b.outlet_vapour);
+    g->set_exchange_heat(b.exchange_heat);
+    g->set_exchange_vapour(b.exchange_vapour);
+    g->set_source_heat(b.heat_source);
+    g->set_source_vapour(b.vapour_source);
+    g->set_initial_heat_content(initial_heat_);
+    g->set_initial_vapour_content(initial_vapour_);
+  }
   return f;
 }
 
@@ -131,6 +157,33 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   check("drag_explicit", request.drag_explicit_size(), 3 * nc);
   check("heat_source", request.heat_source_size(), nc);
   check("vapour_source", request.vapour_source_size(), nc);
+  check("heat_implicit", request.heat_implicit_size(), nc);
+  check("heat_explicit", request.heat_explicit_size(), nc);
+  check("vapour_implicit", request.vapour_implicit_size(), nc);
+  check("vapour_explicit", request.vapour_explicit_size(), nc);
+  check("vapour_enthalpy_implicit", request.vapour_enthalpy_implicit_size(), nc);
+  check("vapour_enthalpy_explicit", request.vapour_enthalpy_explicit_size(), nc);
+  {
+    // Implicit exchange (FvSolver::exchange), solved exactly in every substep; the time
+    // means of T and Y it used go back in GasFields.exchange_*.
+    auto vec = [](const google::protobuf::RepeatedField<double>& r) {
+      return std::vector<double>(r.begin(), r.end());
+    };
+    ScalarExchange x;
+    x.heat_implicit = vec(request.heat_implicit());
+    x.heat_explicit = vec(request.heat_explicit());
+    x.vapour_implicit = vec(request.vapour_implicit());
+    x.vapour_explicit = vec(request.vapour_explicit());
+    x.enthalpy_implicit = vec(request.vapour_enthalpy_implicit());
+    x.enthalpy_explicit = vec(request.vapour_enthalpy_explicit());
+    exchange_on_ = !x.heat_implicit.empty() || !x.vapour_implicit.empty();
+    if (exchange_on_ && !solver_->setup().transport_scalars) {
+      throw std::invalid_argument(
+          "cfd_advance: implicit heat/vapour exchange needs cfd.fv.transport_scalars = true");
+    }
+    solver_->set_scalar_exchange(std::move(x));
+    solver_->reset_exchange_means();
+  }
   // Sources in W/m3 and kg m-3 s-1 per cell, held over the step; the kernel adds them to
   // the open cells and counts them in its balance (scalar_balance()).
   solver_->set_scalar_sources(
@@ -145,6 +198,10 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   if (first_advance_ && !eps.empty()) {
     // The first mapped packing is the initial state, not a change of eps over one step.
     solver_->set_gas_fraction(eps);
+    // The balance starts from the contents with this packing (set_gas_fraction changes the
+    // gas volume without any flux).
+    initial_heat_ = solver_->sensible_heat_content();
+    initial_vapour_ = solver_->vapour_content();
   }
   first_advance_ = false;
   const auto t0 = std::chrono::steady_clock::now();

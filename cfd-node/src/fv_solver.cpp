@@ -929,6 +929,68 @@ void FvSolver::set_scalar_sources(std::vector<double> heat, std::vector<double> 
   vap_src_ = std::move(vapour);
 }
 
+void FvSolver::set_scalar_exchange(ScalarExchange x) {
+  for (const auto* v : {&x.heat_implicit, &x.heat_explicit, &x.vapour_implicit, &x.vapour_explicit,
+                        &x.enthalpy_implicit, &x.enthalpy_explicit}) {
+    if (!v->empty() && v->size() != ncell_) {
+      throw std::invalid_argument("fv: exchange coefficients: " + std::to_string(v->size()) +
+                                  " values, expected one per cell (" + std::to_string(ncell_) + ")");
+    }
+  }
+  if (x.heat_implicit.empty() != x.heat_explicit.empty() ||
+      x.vapour_implicit.empty() != x.vapour_explicit.empty() ||
+      x.enthalpy_implicit.empty() != x.enthalpy_explicit.empty()) {
+    throw std::invalid_argument("fv: exchange coefficients come in implicit/explicit pairs");
+  }
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    for (const double a : *v) {
+      if (!(a >= 0.0)) throw std::invalid_argument("fv: implicit exchange coefficient < 0 or NaN");
+    }
+  }
+  exchange_ = std::move(x);
+  if (exch_T_sum_.size() != ncell_) reset_exchange_means();
+}
+
+void FvSolver::reset_exchange_means() {
+  exch_T_sum_.assign(ncell_, 0.0);
+  exch_Y_sum_.assign(ncell_, 0.0);
+  exch_time_ = 0.0;
+}
+
+std::vector<double> FvSolver::exchange_temperature() const {
+  std::vector<double> out(T_);
+  if (exch_time_ > 0.0) {
+    for (std::size_t c = 0; c < ncell_; ++c) out[c] = exch_T_sum_[c] / exch_time_;
+  }
+  return out;
+}
+
+std::vector<double> FvSolver::exchange_vapour_fraction() const {
+  std::vector<double> out(Y_);
+  if (exch_time_ > 0.0) {
+    for (std::size_t c = 0; c < ncell_; ++c) out[c] = exch_Y_sum_[c] / exch_time_;
+  }
+  return out;
+}
+
+double FvSolver::sensible_heat_content() const {
+  const double vol = h_[0] * h_[1] * h_[2];
+  double sum = 0.0;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (open_[c]) sum += eps_sc_[c] * (T_[c] - setup_.enthalpy_reference_temperature);
+  }
+  return sum * vol * setup_.density * setup_.heat_capacity;
+}
+
+double FvSolver::gas_mass() const {
+  const double vol = h_[0] * h_[1] * h_[2];
+  double sum = 0.0;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (open_[c]) sum += eps_sc_[c];
+  }
+  return sum * vol * setup_.density;
+}
+
 void FvSolver::set_scalars(const std::vector<double>& temperature, const std::vector<double>& vapour) {
   if (!temperature.empty()) {
     if (temperature.size() != ncell_) throw std::invalid_argument("fv: temperature size != cells");
@@ -965,15 +1027,15 @@ double FvSolver::vapour_content() const {
 // cells only (walls, blocked faces, inlets and outlets adiabatic / zero gradient).
 void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                             const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                            std::vector<double>& rY, double& outT, double& outY) const {
+                            std::vector<double>& rY, BoundaryFlux& out) const {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
   const double kT = setup_.conductivity / (rho * setup_.heat_capacity);  // thermal diffusivity
   const double kY = setup_.vapour_diffusivity;
+  const double t_ref = setup_.enthalpy_reference_temperature;
   rT.assign(ncell_, 0.0);
   rY.assign(ncell_, 0.0);
-  outT = 0.0;
-  outY = 0.0;
+  out = BoundaryFlux{};
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
     std::array<int, 3> fn = n_;
@@ -1046,8 +1108,15 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
           const double sgn = upper ? 1.0 : -1.0;  // outward
           rT[ci] -= sgn * fT;
           rY[ci] -= sgn * fY;
-          outT += sgn * fT;
-          outY += sgn * fY;
+          out.out_T += sgn * fT;
+          out.out_Y += sgn * fY;
+          if (inlet) {
+            out.inlet_T -= sgn * flux * (Tf - t_ref);
+            out.inlet_Y -= sgn * fY;
+          } else {
+            out.outlet_T += sgn * flux * (Tf - t_ref);
+            out.outlet_Y += sgn * fY;
+          }
         }
       }
     }
@@ -1113,7 +1182,7 @@ void FvSolver::transport(double dt) {
   const double ds = dt / m;
   const double cT = rho * setup_.heat_capacity;
   std::vector<double> rT, rY, T1(ncell_), Y1(ncell_), e1(ncell_);
-  double oT0 = 0.0, oY0 = 0.0, oT1 = 0.0, oY1 = 0.0;
+  BoundaryFlux b0, b1;
   double src_heat = 0.0, src_vap = 0.0;
   for (std::size_t c = 0; c < ncell_; ++c) {
     if (!open_[c]) continue;
@@ -1121,7 +1190,7 @@ void FvSolver::transport(double dt) {
     if (!vap_src_.empty()) src_vap += vap_src_[c];
   }
   for (int s = 0; s < m; ++s) {
-    scalar_rates(T_, Y_, F, rT, rY, oT0, oY0);
+    scalar_rates(T_, Y_, F, rT, rY, b0);
     for (std::size_t c = 0; c < ncell_; ++c) {
       if (!open_[c]) {
         T1[c] = T_[c];
@@ -1135,19 +1204,84 @@ void FvSolver::transport(double dt) {
     }
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
     std::vector<double> rT1, rY1;
-    scalar_rates(T1, Y1, F, rT1, rY1, oT1, oY1);
+    scalar_rates(T1, Y1, F, rT1, rY1, b1);
     for (std::size_t c = 0; c < ncell_; ++c) {
       if (!open_[c]) continue;
       T_[c] = 0.5 * (eps_sc_[c] * T_[c] + e1[c] * T1[c] + ds * rT1[c] / vol) / e1[c];
       Y_[c] = 0.5 * (eps_sc_[c] * Y_[c] + e1[c] * Y1[c] + ds * rY1[c] / vol) / e1[c];
       eps_sc_[c] = e1[c];
     }
-    balance_.heat_outflow += 0.5 * ds * (oT0 + oT1) * cT;
-    balance_.vapour_outflow += 0.5 * ds * (oY0 + oY1) * rho;
+    balance_.heat_outflow += 0.5 * ds * (b0.out_T + b1.out_T) * cT;
+    balance_.vapour_outflow += 0.5 * ds * (b0.out_Y + b1.out_Y) * rho;
+    balance_.inlet_heat += 0.5 * ds * (b0.inlet_T + b1.inlet_T) * cT;
+    balance_.outlet_heat += 0.5 * ds * (b0.outlet_T + b1.outlet_T) * cT;
+    balance_.inlet_vapour += 0.5 * ds * (b0.inlet_Y + b1.inlet_Y) * rho;
+    balance_.outlet_vapour += 0.5 * ds * (b0.outlet_Y + b1.outlet_Y) * rho;
     balance_.heat_source += ds * src_heat * vol;
     balance_.vapour_source += ds * src_vap * vol;
     ++balance_.scalar_substeps;
   }
+  exchange(dt);
+}
+
+// Implicit gas-particle exchange over dt, split from the transport (Lie splitting: the
+// transport of this substep first, then the exchange with the face fluxes off). Per open
+// cell, with C = eps rho c_p (J m-3 K-1) and a, b the ScalarExchange coefficients,
+//   C dT/dt = b - a T   has the exact solution   T(t) = T* + (T0 - T*) exp(-a t / C),
+// T* = b/a. Its time mean over dt is  T-bar = T* + (T0 - T*) phi(x),  x = a dt / C,
+// phi(x) = (1 - e^-x)/x (phi(0) = 1), and the heat the gas takes is exactly
+//   Q = V dt (b - a T-bar),   T1 = T0 + Q / (C V),
+// which is the exact solution for any a dt / C (no stability limit: a dense wet bed relaxes
+// the gas in ~1 ms against a 2 ms coupling step, and T1 lands between T0 and T* whatever x).
+// The same for the vapour with eps rho in place of C. The sensible enthalpy the vapour
+// brings, e = e_b - e_a Y, is then added with the same Y-bar: E = V dt (e_b - e_a Y-bar).
+// Every per-particle amount the coupler hands back is w hA (T_s - T-bar) dt (and likewise),
+// so the particles' totals equal Q, the vapour and E to round-off.
+void FvSolver::exchange(double dt) {
+  const ScalarExchange& x = exchange_;
+  const bool heat = !x.heat_implicit.empty();
+  const bool vap = !x.vapour_implicit.empty();
+  if (!heat && !vap) return;
+  const double vol = h_[0] * h_[1] * h_[2];
+  const double rho = setup_.density;
+  const double cp = setup_.heat_capacity;
+  auto relax = [dt](double y0, double a, double b, double cap, double& mean) {
+    // Returns b - a mean (the source, per m3) and sets the time mean.
+    if (!(a > 0.0)) {
+      mean = y0;
+      return b;
+    }
+    const double r = a * dt / cap;
+    const double phi = r > 1e-12 ? -std::expm1(-r) / r : 1.0 - 0.5 * r;
+    const double star = b / a;
+    mean = star + (y0 - star) * phi;
+    return b - a * mean;
+  };
+  double q_sum = 0.0, s_sum = 0.0;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (!open_[c]) continue;
+    const double e = eps_sc_[c];
+    double t_mean = T_[c], y_mean = Y_[c];
+    double q = 0.0, sv = 0.0;
+    if (vap) {
+      sv = relax(Y_[c], x.vapour_implicit[c], x.vapour_explicit[c], e * rho, y_mean);
+      Y_[c] += dt * sv / (e * rho);
+    }
+    if (heat) {
+      q = relax(T_[c], x.heat_implicit[c], x.heat_explicit[c], e * rho * cp, t_mean);
+    }
+    if (vap && !x.enthalpy_implicit.empty()) {
+      q += x.enthalpy_explicit[c] - x.enthalpy_implicit[c] * y_mean;
+    }
+    T_[c] += dt * q / (e * rho * cp);
+    exch_T_sum_[c] += dt * t_mean;
+    exch_Y_sum_[c] += dt * y_mean;
+    q_sum += q;
+    s_sum += sv;
+  }
+  exch_time_ += dt;
+  balance_.exchange_heat += dt * q_sum * vol;
+  balance_.exchange_vapour += dt * s_sum * vol;
 }
 
 }  // namespace wurster::cfd

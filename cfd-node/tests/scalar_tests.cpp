@@ -245,3 +245,132 @@ TEST(FvScalar, UniformSourceHeatsClosedBox) {
 }
 
 }  // namespace
+
+// --- implicit gas-particle exchange (FvSolver::exchange) ----------------------------------
+
+TEST(FvScalarExchange, StiffRelaxationIsExactInAClosedBox) {
+  // Gas at rest in a closed box, every cell exchanging with "pellets" at T_s = 300 K (heat)
+  // and Y_s = 0.02 (vapour). The exact solution is the exponential; relaxation times from
+  // 1 ms (dense wet bed: eps rho c_p / sum hA = 0.6 * 1.2 * 1007 / 7e5) down to 1 us, with a
+  // 2 ms step: an explicit source overshoots for dt > 2 tau (the 188 K of the first
+  // attempt), the exact update must not.
+  wc::FvSetup s;
+  s.cells = {4, 4, 4};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {0.028, 0.028, 0.028};
+  s.sides.fill(wc::SideType::kWall);
+  s.gravity = {0.0, 0.0, 0.0};
+  s.transport_scalars = true;
+  s.initial_temperature = 348.15;
+  s.initial_vapour_fraction = 0.001;
+  const double eps = 0.6, dt = 2e-3, ts = 300.0, ys = 0.02;
+  for (const double tau : {1e-3, 1e-4, 1e-6}) {
+    wc::FvSolver solver(s);
+    const std::size_t nc = solver.cell_count();
+    solver.set_gas_fraction(std::vector<double>(nc, eps));
+    const double cap = eps * s.density * s.heat_capacity;
+    const double a = cap / tau, aY = eps * s.density / tau;
+    const double e_sens = 1.0e4;  // J/kg, sensible enthalpy the vapour brings
+    wc::ScalarExchange x;
+    x.heat_implicit.assign(nc, a);
+    x.heat_explicit.assign(nc, a * ts);
+    x.vapour_implicit.assign(nc, aY);
+    x.vapour_explicit.assign(nc, aY * ys);
+    x.enthalpy_implicit.assign(nc, aY * e_sens);
+    x.enthalpy_explicit.assign(nc, aY * ys * e_sens);
+    solver.set_scalar_exchange(x);
+    solver.reset_exchange_means();
+    const double h0 = solver.sensible_heat_content(), m0 = solver.vapour_content();
+    solver.advance(dt, {}, {}, {});
+    const double r = dt / tau;
+    const double y_exact = ys + (s.initial_vapour_fraction - ys) * std::exp(-r);
+    const double y_mean = ys + (s.initial_vapour_fraction - ys) * (-std::expm1(-r) / r);
+    // Heat: exponential to T_s, plus the vapour's enthalpy aY e (ys - Y-bar) dt / cap.
+    const double t_exact = ts + (s.initial_temperature - ts) * std::exp(-r) +
+                           aY * e_sens * (ys - y_mean) * dt / cap;
+    const double t_mean = ts + (s.initial_temperature - ts) * (-std::expm1(-r) / r);
+    double et = 0.0, ey = 0.0, emt = 0.0;
+    const auto tm = solver.exchange_temperature();
+    for (std::size_t c = 0; c < nc; ++c) {
+      et = std::max(et, std::abs(solver.temperature()[c] - t_exact));
+      ey = std::max(ey, std::abs(solver.vapour_fraction()[c] - y_exact));
+      emt = std::max(emt, std::abs(tm[c] - t_mean));
+    }
+    const auto& b = solver.scalar_balance();
+    const double dh = solver.sensible_heat_content() - h0, dm = solver.vapour_content() - m0;
+    std::printf("exchange, tau = %.0e s, dt = 2 ms: T %.9f K (exact %.9f), Y %.9f (exact %.9f); "
+                "heat %.6e J vs exchanged %.6e J, vapour %.6e vs %.6e kg\n",
+                tau, solver.temperature()[0], t_exact, solver.vapour_fraction()[0], y_exact, dh,
+                b.exchange_heat, dm, b.exchange_vapour);
+    // Exact formula evaluated twice in different order: round-off of ~350 K (1e-12 K).
+    EXPECT_LT(et, 1e-9);
+    EXPECT_LT(ey, 1e-14);
+    EXPECT_LT(emt, 1e-9);
+    // The exchanged amounts are the content changes (closed box, at rest): round-off.
+    EXPECT_NEAR(dh, b.exchange_heat, 1e-12 * std::abs(h0));
+    EXPECT_NEAR(dm, b.exchange_vapour, 1e-12 * m0 + 1e-18);
+    // Never past the target (no overshoot): the vapour-enthalpy term is a small positive
+    // addition, so T stays within [T_s, T0 + that].
+    EXPECT_GE(solver.temperature()[0], ts - 1e-9);
+  }
+}
+
+TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
+  // The vessel case with flow, a varying gas fraction and a stiff, non-uniform exchange:
+  //   sensible content change = inlet - outlet + exchanged   (J, relative to T_ref)
+  //   vapour content change   = inlet - outlet + exchanged   (kg)
+  wc::FvSolver solver(vessel_case());
+  const std::size_t nc = solver.cell_count();
+  std::vector<double> eps(nc), beta(nc), fx(3 * nc, 0.0);
+  vessel_eps(solver, 0.0, eps, beta, fx);
+  solver.set_gas_fraction(eps);
+  wc::ScalarExchange x;
+  for (auto* v : {&x.heat_implicit, &x.heat_explicit, &x.vapour_implicit, &x.vapour_explicit,
+                  &x.enthalpy_implicit, &x.enthalpy_explicit}) {
+    v->assign(nc, 0.0);
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    const auto p = solver.cell_centre(c);
+    if (p[2] > 0.08) continue;  // a "bed" in the lower part only
+    const double a = 1e6 * (1.0 + 0.5 * std::sin(90.0 * p[0]));  // tau ~ 1 ms
+    const double ts = 300.0 + 10.0 * std::cos(70.0 * p[1]);
+    x.heat_implicit[c] = a;
+    x.heat_explicit[c] = a * ts;
+    x.vapour_implicit[c] = a / 1000.0;
+    x.vapour_explicit[c] = a / 1000.0 * 0.03;
+    x.enthalpy_implicit[c] = a / 1000.0 * 5e4;
+    x.enthalpy_explicit[c] = a / 1000.0 * 0.03 * 5e4;
+  }
+  solver.set_scalar_exchange(x);
+  const double h0 = solver.sensible_heat_content(), m0 = solver.vapour_content();
+  double worst_h = 0.0, worst_m = 0.0, tlo = 1e9, thi = 0.0;
+  for (int n = 1; n <= 15; ++n) {
+    vessel_eps(solver, n * 2e-3, eps, beta, fx);
+    solver.advance(2e-3, eps, beta, fx);
+    const auto& b = solver.scalar_balance();
+    worst_h = std::max(worst_h, std::abs(solver.sensible_heat_content() - h0 -
+                                         (b.inlet_heat - b.outlet_heat + b.exchange_heat)));
+    worst_m = std::max(worst_m, std::abs(solver.vapour_content() - m0 -
+                                         (b.inlet_vapour - b.outlet_vapour + b.exchange_vapour)));
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (!solver.cell_open(c)) continue;
+      tlo = std::min(tlo, solver.temperature()[c]);
+      thi = std::max(thi, solver.temperature()[c]);
+    }
+  }
+  const auto& b = solver.scalar_balance();
+  std::printf("exchange in the vessel over 0.03 s: sensible content %.6e J, inlet %.6e J, outlet "
+              "%.6e J, exchanged %.6e J, max imbalance %.3e J; vapour exchanged %.6e kg, max "
+              "imbalance %.3e kg; T in [%.4f, %.4f] K\n",
+              solver.sensible_heat_content(), b.inlet_heat, b.outlet_heat, b.exchange_heat, worst_h,
+              b.exchange_vapour, worst_m, tlo, thi);
+  EXPECT_GT(std::abs(b.exchange_heat), 1.0);  // a real exchange (~1e2 J), either sign
+  EXPECT_GT(b.exchange_vapour, 1e-7);
+  // Round-off of sums over ~1,400 cells x ~100 sub-cycles, as in ContentChangesBy...
+  EXPECT_LT(worst_h, 1e-12 * (std::abs(h0) + std::abs(b.inlet_heat)));
+  EXPECT_LT(worst_m, 1e-12 * std::max(m0, b.inlet_vapour));
+  // Bounded: initial 293.15 K, inlet 330 K, surfaces 290-310 K, plus the vapour's sensible
+  // enthalpy 5e4 J/kg x dY (<= 0.03) / c_p < 1.5 K.
+  EXPECT_GE(tlo, 290.0 - 1e-9);
+  EXPECT_LE(thi, 330.0 + 1.5);
+}

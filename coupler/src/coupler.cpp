@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "wurster/coupler/coating.hpp"
 #include "wurster/coupler/exchange.hpp"
 #include "wurster/drag/drag_law.hpp"
 #include "wurster/io/grid_writer.hpp"
@@ -78,6 +79,15 @@ struct Coupler::Impl {
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
   bool parallel = false;
+  // Implicit heat/vapour exchange (drying film model with the fv gas; exchange.hpp): the
+  // particles and weights of the last mapping sent to cfd-node, their conductances from the
+  // last DryingState, the cell coefficients, and what each particle gave the gas.
+  bool implicit_exchange = false;
+  std::vector<std::uint64_t> heat_ids;
+  ParticleWeights heat_weights;
+  std::vector<double> heat_ha, heat_ts, heat_g, heat_ys, heat_e;
+  HeatCellFields heat_cells;
+  std::map<std::uint64_t, std::pair<double, double>> imposed;  // id -> (W, kg/s) into the gas
   std::size_t warned_clamp = 0;
   std::uint64_t frames = 0;  // output frames written
   std::string restart_dir;   // checkpoint folder to continue from ("" = fresh run)
@@ -259,11 +269,68 @@ struct Coupler::Impl {
     }
     last_gas_fraction = cells.gas_fraction;
     last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    if (implicit_exchange) {
+      map_heat(pv, w);
+    }
     if (cells.clamped_cells > warned_clamp) {
       warned_clamp = cells.clamped_cells;
       std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
                 << " cells had gas fraction below coupling.min_gas_fraction (lowest "
                 << cells.min_gas_fraction << ") and were raised to it\n";
+    }
+  }
+
+  // Conductances of the particles of this mapping (by id from the last DryingState; zero
+  // for a particle the drying-node has not reported yet) -> cell coefficients.
+  void map_heat(const ParticleView& pv, const ParticleWeights& w) {
+    std::map<std::uint64_t, int> row;
+    if (drying.heat_conductance_size() == drying.id_size()) {
+      for (int i = 0; i < drying.id_size(); ++i) row[drying.id(i)] = i;
+    }
+    const std::size_t n = pv.size();
+    heat_ids.assign(pv.id.begin(), pv.id.end());
+    heat_weights = w;
+    for (auto* v : {&heat_ha, &heat_ts, &heat_g, &heat_ys, &heat_e}) v->assign(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto it = row.find(pv.id[i]);
+      if (it == row.end()) continue;
+      heat_ha[i] = drying.heat_conductance(it->second);
+      heat_ts[i] = drying.surface_temperature(it->second);
+      heat_g[i] = drying.mass_conductance(it->second);
+      heat_ys[i] = drying.surface_vapour_fraction(it->second);
+      heat_e[i] = drying.vapour_enthalpy(it->second);
+    }
+    try {
+      map_heat_exchange(*grid, w, {heat_ha, heat_ts, heat_g, heat_ys, heat_e}, heat_cells);
+    } catch (const std::exception& e) {
+      throw RunFailure{"coupler", step, e.what(), kFailure};
+    }
+  }
+
+  // After cfd-node solved the exchange: what each particle gave the gas, keyed by id.
+  void distribute_heat(const v1::GasFields& g) {
+    const std::size_t n = heat_ids.size();
+    std::vector<double> q(n), m(n);
+    try {
+      distribute_heat_exchange(
+          heat_weights, {heat_ha, heat_ts, heat_g, heat_ys, heat_e},
+          {g.exchange_temperature().data(), static_cast<std::size_t>(g.exchange_temperature_size())},
+          {g.exchange_vapour_fraction().data(),
+           static_cast<std::size_t>(g.exchange_vapour_fraction_size())},
+          q, m);
+    } catch (const std::exception& e) {
+      throw RunFailure{"cfd-node", step, e.what(), kFailure};
+    }
+    imposed.clear();
+    for (std::size_t i = 0; i < n; ++i) imposed[heat_ids[i]] = {q[i], m[i]};
+  }
+
+  void impose_exchange(v1::DryingAdvance& a) const {
+    a.set_exchange_imposed(true);
+    for (int i = 0; i < a.id_size(); ++i) {
+      const auto it = imposed.find(a.id(i));
+      a.add_heat_exchanged(it == imposed.end() ? 0.0 : it->second.first);
+      a.add_vapour_exchanged(it == imposed.end() ? 0.0 : it->second.second);
     }
   }
 
@@ -275,6 +342,17 @@ struct Coupler::Impl {
     ca->mutable_gas_fraction()->Assign(cells.gas_fraction.begin(), cells.gas_fraction.end());
     ca->mutable_drag_implicit()->Assign(cells.drag_implicit.begin(), cells.drag_implicit.end());
     ca->mutable_drag_explicit()->Assign(cells.drag_explicit.begin(), cells.drag_explicit.end());
+    if (implicit_exchange) {
+      const auto& h = heat_cells;
+      ca->mutable_heat_implicit()->Assign(h.heat_implicit.begin(), h.heat_implicit.end());
+      ca->mutable_heat_explicit()->Assign(h.heat_explicit.begin(), h.heat_explicit.end());
+      ca->mutable_vapour_implicit()->Assign(h.vapour_implicit.begin(), h.vapour_implicit.end());
+      ca->mutable_vapour_explicit()->Assign(h.vapour_explicit.begin(), h.vapour_explicit.end());
+      ca->mutable_vapour_enthalpy_implicit()->Assign(h.enthalpy_implicit.begin(),
+                                                     h.enthalpy_implicit.end());
+      ca->mutable_vapour_enthalpy_explicit()->Assign(h.enthalpy_explicit.begin(),
+                                                     h.enthalpy_explicit.end());
+    }
     return env;
   }
 
@@ -330,9 +408,11 @@ struct Coupler::Impl {
   // vapour released. Written to balances.csv with every output frame.
   struct DryingTotals {
     double sprayed = 0, overspray = 0, deposited = 0, vapour = 0, heat_to_gas = 0;
+    double vapour_enthalpy = 0, spray_enthalpy = 0;
     double initial_liquid = -1;  // < 0 until computed from the first particles
   } dry_totals;
   std::unique_ptr<std::ofstream> balances;
+  bool with_gas_balance = false;  // cfd-node reports a GasBalance (fv with scalars)
 
   void account_drying(double dt) {
     if (dry_totals.initial_liquid < 0) {
@@ -352,6 +432,10 @@ struct Coupler::Impl {
       dry_totals.vapour += drying.vapour_to_gas(i) * dt;
       dry_totals.heat_to_gas += drying.heat_to_gas(i) * dt;
     }
+    for (int i = 0; i < drying.vapour_enthalpy_to_gas_size(); ++i) {
+      dry_totals.vapour_enthalpy += drying.vapour_enthalpy_to_gas(i) * dt;
+    }
+    dry_totals.spray_enthalpy += drying.spray_enthalpy() * dt;
     dry_totals.overspray += drying.overspray() * dt;
     dry_totals.sprayed = dry_totals.deposited + dry_totals.overspray;
   }
@@ -365,7 +449,26 @@ struct Coupler::Impl {
       *balances << "time_s,solution_sprayed_kg,overspray_kg,solution_deposited_kg,"
                    "solvent_deposited_kg,initial_liquid_kg,liquid_on_pellets_kg,"
                    "coating_on_pellets_kg,vapour_released_kg,heat_to_gas_J,"
-                   "solvent_residual_kg\n";
+                   "solvent_residual_kg";
+      if (gas.has_balance()) {
+        with_gas_balance = true;
+        // Global balances with the gas (fv with scalars): the gas side from cfd-node's
+        // GasBalance, as changes since the start; vapour in the gas counted at the
+        // drying-node's vapour_reference_enthalpy h_r per kg. Solvent:
+        //   initial liquid + solvent deposited + vapour in through the inlets
+        //     = liquid on pellets + (gas vapour - initial) + vapour out through the outlets
+        // Energy (J, reference 0 degC liquid / T_ref gas):
+        //   pellets' initial enthalpy + spray enthalpy + inlet enthalpy
+        //     = pellets' enthalpy + gas enthalpy change + outlet enthalpy
+        // with inlet/outlet enthalpy = sensible + h_r x vapour.
+        *balances << ",gas_vapour_change_kg,inlet_vapour_kg,outlet_vapour_kg,"
+                     "gas_exchange_vapour_kg,global_solvent_residual_kg,"
+                     "pellet_initial_enthalpy_J,pellet_enthalpy_J,spray_enthalpy_J,"
+                     "vapour_enthalpy_released_J,gas_sensible_change_J,gas_latent_change_J,"
+                     "inlet_enthalpy_J,outlet_enthalpy_J,gas_exchange_heat_J,"
+                     "vapour_reference_enthalpy_J_kg,global_energy_residual_J";
+      }
+      *balances << "\n";
       balances->precision(17);
     }
     double liquid = 0, coating = 0;
@@ -382,8 +485,76 @@ struct Coupler::Impl {
     *balances << time << ',' << dry_totals.sprayed << ',' << dry_totals.overspray << ','
               << dry_totals.deposited << ',' << solvent_in << ',' << init << ',' << liquid << ','
               << coating << ',' << dry_totals.vapour << ',' << dry_totals.heat_to_gas << ','
-              << residual << '\n';
+              << residual;
+    if (with_gas_balance) {
+      const auto& g = gas.balance();
+      const double hr = drying.vapour_reference_enthalpy();
+      const double dvap = g.vapour_content() - g.initial_vapour_content();
+      const double inlet_v = g.inlet_vapour();
+      const double outlet_v = g.outlet_vapour();
+      const double solvent_residual =
+          (init + solvent_in + inlet_v) - (liquid + dvap + outlet_v);
+      const double dsens = g.heat_content() - g.initial_heat_content();
+      const double inlet_h = g.inlet_heat() + hr * inlet_v;
+      const double outlet_h = g.outlet_heat() + hr * outlet_v;
+      const double e_in = drying.initial_enthalpy() + dry_totals.spray_enthalpy + inlet_h;
+      const double e_now = drying.pellet_enthalpy() + dsens + hr * dvap + outlet_h;
+      *balances << ',' << dvap << ',' << inlet_v << ',' << outlet_v << ','
+                << g.exchange_vapour() << ',' << solvent_residual << ','
+                << drying.initial_enthalpy() << ',' << drying.pellet_enthalpy() << ','
+                << dry_totals.spray_enthalpy << ',' << dry_totals.vapour_enthalpy << ','
+                << dsens << ',' << hr * dvap << ',' << inlet_h << ',' << outlet_h << ','
+                << g.exchange_heat() << ',' << hr << ',' << e_in - e_now;
+    }
+    *balances << '\n';
     balances->flush();
+  }
+
+  // Coating per size class (coating.hpp) at every output frame: coating.csv. Growth rate of
+  // the mean dry thickness since the first frame and its ratio to the smallest class's.
+  std::unique_ptr<std::ofstream> coating_csv;
+  std::map<std::size_t, std::pair<double, double>> coating_start;  // class -> (time, mean l)
+  void write_coating() {
+    if (!cfg.get_bool("drying.enabled") || cfg.get_string("drying.model") != "film") return;
+    if (!coating_csv) {
+      coating_csv = std::make_unique<std::ofstream>(std::filesystem::path(run_dir) / "coating.csv");
+      *coating_csv << "time_s,class,diameter_min_m,diameter_max_m,count,coating_mass_mean_kg,"
+                      "thickness_mean_m,thickness_std_m,thickness_cv,growth_rate_m_s,"
+                      "growth_rate_ratio\n";
+      coating_csv->precision(10);
+    }
+    // Coating by particle id from the last DryingState (zero before the first).
+    std::map<std::uint64_t, double> by_id;
+    for (int i = 0; i < drying.id_size() && i < drying.coating_mass_size(); ++i) {
+      by_id[drying.id(i)] = drying.coating_mass(i);
+    }
+    const auto n = static_cast<std::size_t>(particles.count());
+    std::vector<double> d(n), mc(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      d[i] = particles.diameter(static_cast<int>(i));
+      const auto it = by_id.find(particles.id(static_cast<int>(i)));
+      if (it != by_id.end()) mc[i] = it->second;
+    }
+    if (n == 0 || drying.id_size() == 0) return;  // no drying state before the first step
+    const double threshold = cfg.get_double("drying.coating.size_threshold");
+    std::vector<double> edges;
+    if (threshold > 0.0) edges.push_back(threshold);
+    const auto cls = coating_classes(d, mc, cfg.get_double("drying.film.polymer_density"), edges);
+    std::vector<double> rate(cls.size(), 0.0);
+    for (std::size_t k = 0; k < cls.size(); ++k) {
+      auto [it, fresh] = coating_start.try_emplace(k, time, cls[k].thickness_mean);
+      if (!fresh && time > it->second.first) {
+        rate[k] = (cls[k].thickness_mean - it->second.second) / (time - it->second.first);
+      }
+    }
+    for (std::size_t k = 0; k < cls.size(); ++k) {
+      const auto& c = cls[k];
+      *coating_csv << time << ',' << k << ',' << c.diameter_min << ',' << c.diameter_max << ','
+                   << c.count << ',' << c.coating_mass_mean << ',' << c.thickness_mean << ','
+                   << c.thickness_std << ',' << c.thickness_cv << ',' << rate[k] << ','
+                   << (rate[0] != 0.0 ? rate[k] / rate[0] : 0.0) << '\n';
+    }
+    coating_csv->flush();
   }
 
   // Gas fields on the coupling grid, as the cfd-node reported them, plus the gas fraction
@@ -429,6 +600,7 @@ struct Coupler::Impl {
 
   void write_frame() {
     write_balances();
+    write_coating();
     write_exchange();
     const auto t0 = Clock::now();
     io::ParticleFrame f;
@@ -653,6 +825,10 @@ struct Coupler::Impl {
       mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
       mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
       parallel = cfg.get_string("run.scheme") == "parallel";
+      implicit_exchange = cfg.get_bool("drying.enabled") &&
+                          cfg.get_string("drying.model") == "film" &&
+                          cfg.get_string("cfd.backend") == "fv" &&
+                          cfg.get_bool("cfd.fv.transport_scalars");
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");
       if (drying_on) {
@@ -734,6 +910,15 @@ struct Coupler::Impl {
           a->mutable_gas_temperature()->Assign(tg.begin(), tg.end());
           a->mutable_reynolds()->Assign(re.begin(), re.end());
           a->mutable_vapour_fraction()->Resize(static_cast<int>(n), 0.0);
+          if (gas.vapour_fraction_size() == static_cast<int>(grid->size())) {
+            // Interpolated like the temperature (compute_forces).
+            const std::span<const double> y(gas.vapour_fraction().data(), grid->size());
+            for (std::size_t i = 0; i < n; ++i) {
+              const Eigen::Vector3d x(pv.position[3 * i], pv.position[3 * i + 1],
+                                      pv.position[3 * i + 2]);
+              grid->interpolate(y, 1, x, {a->mutable_vapour_fraction()->mutable_data() + i, 1});
+            }
+          }
           a->mutable_spray_flux()->Resize(static_cast<int>(n), 0.0);
           for (std::size_t i = 0; i < n; ++i) {
             double eps = 0.0;  // the same weighted cell average the drag law saw
@@ -787,6 +972,10 @@ struct Coupler::Impl {
         // 3. Drying
         if (drying_on) {
           t0 = Clock::now();
+          if (implicit_exchange) {
+            distribute_heat(cfd_reply.gas_fields());
+            impose_exchange(*dry_req.mutable_drying_advance());
+          }
           send(v1::ROLE_DRYING, std::move(dry_req));
           auto dry_reply = await(v1::ROLE_DRYING, v1::Envelope::kDryingState, stop);
           drying = std::move(*dry_reply.mutable_drying_state());

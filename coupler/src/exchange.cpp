@@ -247,4 +247,74 @@ MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,
   return m;
 }
 
+void map_heat_exchange(const CouplingGrid& grid, const ParticleWeights& w,
+                       const ParticleTransfer& t, HeatCellFields& out) {
+  const std::size_t n = w.offset.empty() ? 0 : w.offset.size() - 1;
+  auto need = [n](std::size_t size, const char* name, bool optional) {
+    if (size != n && !(optional && size == 0)) {
+      throw std::invalid_argument(std::string("heat exchange: ") + name + " has " +
+                                  std::to_string(size) + " values, expected " +
+                                  std::to_string(n) + " (one per particle)");
+    }
+  };
+  need(t.heat_conductance.size(), "heat_conductance", false);
+  need(t.surface_temperature.size(), "surface_temperature", false);
+  need(t.mass_conductance.size(), "mass_conductance", false);
+  need(t.surface_vapour_fraction.size(), "surface_vapour_fraction", false);
+  need(t.vapour_enthalpy.size(), "vapour_enthalpy", true);
+  const std::size_t nc = grid.size();
+  for (auto* v : {&out.heat_implicit, &out.heat_explicit, &out.vapour_implicit,
+                  &out.vapour_explicit, &out.enthalpy_implicit, &out.enthalpy_explicit}) {
+    v->assign(nc, 0.0);
+  }
+  const double inv_v = 1.0 / grid.cell_volume();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ha = t.heat_conductance[i];
+    const double g = t.mass_conductance[i];
+    if (!(ha >= 0.0) || !(g >= 0.0)) {
+      throw std::invalid_argument("heat exchange: particle index " + std::to_string(i) +
+                                  " has a negative or NaN conductance (hA " + std::to_string(ha) +
+                                  " W/K, G " + std::to_string(g) + " kg/s)");
+    }
+    const double ts = t.surface_temperature[i];
+    const double ys = t.surface_vapour_fraction[i];
+    const double e = t.vapour_enthalpy.empty() ? 0.0 : t.vapour_enthalpy[i];
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      const double wh = w.weight[k] * ha * inv_v;
+      const double wg = w.weight[k] * g * inv_v;
+      out.heat_implicit[c] += wh;
+      out.heat_explicit[c] += wh * ts;
+      out.vapour_implicit[c] += wg;
+      out.vapour_explicit[c] += wg * ys;
+      out.enthalpy_implicit[c] += wg * e;
+      out.enthalpy_explicit[c] += wg * ys * e;
+    }
+  }
+}
+
+void distribute_heat_exchange(const ParticleWeights& w, const ParticleTransfer& t,
+                              std::span<const double> exchange_temperature,
+                              std::span<const double> exchange_vapour_fraction,
+                              std::span<double> heat, std::span<double> vapour) {
+  const std::size_t n = w.offset.empty() ? 0 : w.offset.size() - 1;
+  if (heat.size() != n || vapour.size() != n) {
+    throw std::invalid_argument("heat exchange: output arrays differ from the particle count");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    double q = 0.0, m = 0.0;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      if (c >= exchange_temperature.size() || c >= exchange_vapour_fraction.size()) {
+        throw std::invalid_argument("heat exchange: cfd-node returned no exchange means for cell " +
+                                    std::to_string(c));
+      }
+      q += w.weight[k] * (t.surface_temperature[i] - exchange_temperature[c]);
+      m += w.weight[k] * (t.surface_vapour_fraction[i] - exchange_vapour_fraction[c]);
+    }
+    heat[i] = t.heat_conductance[i] * q;
+    vapour[i] = t.mass_conductance[i] * m;
+  }
+}
+
 }  // namespace wurster::coupler

@@ -273,3 +273,95 @@ TEST(Exchange, ThirdLawHoldsExactlyWithMappingInterpolation) {
   EXPECT_LT(gap[1], 1e-13);  // round-off of sums over 40 particles
   EXPECT_GT(gap[0], 1e-6);
 }
+
+TEST(HeatExchange, ParticleAmountsSumToTheCellAmounts) {
+  // The cell coefficients and the per-particle amounts use the same weights, so for any cell
+  // means T-bar, Y-bar the particles' heat and vapour sum to what the cells took,
+  // sum_c V (b - a T-bar) and sum_c V (b_Y - a_Y Y-bar), to round-off; for every mapping.
+  const auto g = grid();
+  const Cloud c = cloud();
+  const auto p = c.view();
+  const std::size_t n = p.size();
+  std::vector<double> ha(n), ts(n), gm(n), ys(n), e(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ha[i] = 1e-3 * (1.0 + 0.1 * static_cast<double>(i));
+    ts[i] = 300.0 + static_cast<double>(i % 7);
+    gm[i] = 5e-7 * (1.0 + 0.05 * static_cast<double>(i));
+    ys[i] = 0.02 + 0.001 * static_cast<double>(i % 5);
+    e[i] = 1e4 * static_cast<double>(i % 3);
+  }
+  std::vector<double> tbar(g.size()), ybar(g.size());
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    tbar[k] = 320.0 + std::sin(static_cast<double>(k));
+    ybar[k] = 0.01 + 0.005 * std::cos(static_cast<double>(k));
+  }
+  for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
+                          MappingOptions::Kind::kGaussian}) {
+    const auto w = wurster::coupler::map_particles(g, p, options(kind));
+    const wurster::coupler::ParticleTransfer t{ha, ts, gm, ys, e};
+    wurster::coupler::HeatCellFields cells;
+    wurster::coupler::map_heat_exchange(g, w, t, cells);
+    std::vector<double> q(n), m(n);
+    wurster::coupler::distribute_heat_exchange(w, t, tbar, ybar, q, m);
+    double q_cells = 0, m_cells = 0, e_cells = 0, q_part = 0, m_part = 0, e_part = 0, q_abs = 0;
+    const double v = g.cell_volume();
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      q_cells += v * (cells.heat_explicit[k] - cells.heat_implicit[k] * tbar[k]);
+      m_cells += v * (cells.vapour_explicit[k] - cells.vapour_implicit[k] * ybar[k]);
+      e_cells += v * (cells.enthalpy_explicit[k] - cells.enthalpy_implicit[k] * ybar[k]);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      q_part += q[i];
+      m_part += m[i];
+      e_part += m[i] * e[i];
+      q_abs += ha[i] * 320.0;
+    }
+    // Sums of ~100 terms of size hA T ~ 0.3 W whose total is ~1e-2 W: round-off of 1e-14 q_abs.
+    EXPECT_NEAR(q_part, q_cells, 1e-14 * q_abs) << static_cast<int>(kind);
+    EXPECT_NEAR(m_part, m_cells, 1e-14 * 5e-7 * 40 * 0.03) << static_cast<int>(kind);
+    EXPECT_NEAR(e_part, e_cells, 1e-14 * 5e-7 * 40 * 0.03 * 2e4) << static_cast<int>(kind);
+    EXPECT_GT(std::abs(q_part), 1e-3);
+  }
+  // A negative conductance is refused, naming the particle.
+  ha[3] = -1.0;
+  const auto w = wurster::coupler::map_particles(g, p, options(MappingOptions::Kind::kPcm));
+  wurster::coupler::HeatCellFields cells;
+  EXPECT_THROW(wurster::coupler::map_heat_exchange(g, w, {ha, ts, gm, ys, e}, cells),
+               std::invalid_argument);
+}
+
+#include "wurster/coupler/coating.hpp"
+
+TEST(Coating, ThicknessAndClassStatisticsByHand) {
+  // The shell formula against the cube root written out (1 mg of polymer on a 1.8 mm core).
+  const double d = 1.8e-3, rho = 1300.0, m = 1e-6;
+  const double v = m / rho;
+  const double exact = 0.5 * (std::cbrt(d * d * d + 6.0 * v / std::numbers::pi) - d);
+  EXPECT_NEAR(wurster::coupler::coating_thickness(d, m, rho), exact, 1e-15);
+  EXPECT_EQ(wurster::coupler::coating_thickness(d, 0.0, rho), 0.0);
+  // Two classes by distinct diameter; the small one with thicknesses l, 3l (mean 2l, std l,
+  // CV 0.5) built by choosing the masses.
+  auto mass_for = [&](double dd, double l) {
+    return rho * std::numbers::pi / 6.0 * (std::pow(dd + 2 * l, 3) - dd * dd * dd);
+  };
+  const double l = 1e-5;
+  const std::vector<double> dia{1.8e-3, 2.6e-3, 1.8e-3, 2.6e-3};
+  const std::vector<double> mc{mass_for(1.8e-3, l), mass_for(2.6e-3, 2 * l), mass_for(1.8e-3, 3 * l),
+                               mass_for(2.6e-3, 2 * l)};
+  const auto cls = wurster::coupler::coating_classes(dia, mc, rho, {});
+  ASSERT_EQ(cls.size(), 2U);
+  EXPECT_EQ(cls[0].count, 2U);
+  EXPECT_NEAR(cls[0].thickness_mean, 2 * l, 1e-15);
+  EXPECT_NEAR(cls[0].thickness_std, l, 1e-15);
+  EXPECT_NEAR(cls[0].thickness_cv, 0.5, 1e-9);
+  EXPECT_NEAR(cls[1].thickness_mean, 2 * l, 1e-15);
+  EXPECT_NEAR(cls[1].thickness_cv, 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(cls[1].diameter_min, 2.6e-3);
+  // With an edge at 2.2 mm: the same two classes.
+  const std::vector<double> edges{2.2e-3};
+  const auto by_edge = wurster::coupler::coating_classes(dia, mc, rho, edges);
+  ASSERT_EQ(by_edge.size(), 2U);
+  EXPECT_EQ(by_edge[1].count, 2U);
+  EXPECT_THROW((void)wurster::coupler::coating_classes(dia, std::vector<double>(3, 0.0), rho, {}),
+               std::invalid_argument);
+}

@@ -214,6 +214,84 @@ PelletExchange advance_pellet(const FilmParameters& p, PelletState& s, const Gas
   return ex;
 }
 
+ExchangeCoefficients exchange_coefficients(const FilmParameters& p, const PelletState& s,
+                                           const GasSeen& g, double dt) {
+  ExchangeCoefficients e;
+  const double d = s.diameter;
+  const double area = kPi * d * d;
+  const Coefficients c = transfer_coefficients(p, d, s.temperature, g);
+  e.heat_conductance = c.h * area;
+  e.surface_temperature = s.temperature;
+  e.vapour_enthalpy = vapour_enthalpy(p, s.temperature);
+  // rho_v(Y) = p_v(Y) M_v / (R T_g) and its slope at Y_0 (partial_pressure's mole fraction
+  // x = (Y/M_v) / (Y/M_v + (1-Y)/M_air), dx/dY = 1/(M_v M_air (Y/M_v + (1-Y)/M_air)^2)).
+  const double mv = p.solvent.molar_mass();
+  const double y0 = std::clamp(g.vapour_fraction, 0.0, 1.0);
+  const double nsum = y0 / mv + (1.0 - y0) / kAirMolarMass;
+  const double drho_dy =
+      p.pressure / (mv * kAirMolarMass * nsum * nsum) * mv / (kGasConstant * g.temperature);
+  const double rho_v0 = c.vapour_pressure_gas * mv / (kGasConstant * g.temperature);
+  const double t = s.temperature;
+  const double psat = p.solvent.vapour_pressure(t);
+  const double rho_vs = surface_activity(p, s) * psat * mv / (kGasConstant * t);
+  // Held >= 0 so that the gas, relaxing towards a mean of the Y_s, stays >= 0 (a dry
+  // sorbing film has a = 0 and Y_s = -rho_v0/rho' + Y_0 <= 0; 0 instead changes its uptake
+  // G (Y_s - Y_0) by the curvature of rho_v(Y), ~ Y_0 (M_air/M_v - 1) relative).
+  e.surface_vapour_fraction = std::max(y0 + (rho_vs - rho_v0) / drho_dy, 0.0);
+  double g_eff = area * c.k_m * drho_dy;
+  const bool stage2 =
+      s.polymer_mass > 0.0 && s.solvent_mass / s.polymer_mass < p.isotherm.critical_moisture();
+  if (stage2) {
+    const double x = std::max(s.solvent_mass / s.polymer_mass, 1e-12);
+    const double slope = psat * mv / (kGasConstant * t) * p.isotherm.activity_slope(x) /
+                         s.polymer_mass / drho_dy;  // dY_s/dm_s, 1/kg
+    g_eff /= 1.0 + g_eff * dt * slope;
+  }
+  if (e.surface_vapour_fraction > 0.0) {
+    g_eff = std::min(g_eff, s.solvent_mass / (e.surface_vapour_fraction * dt));
+  }
+  e.mass_conductance = g_eff;
+  return e;
+}
+
+double wet_bulb_temperature(const FilmParameters& p, double diameter, const GasSeen& g) {
+  PelletState s;
+  s.diameter = diameter;
+  s.solvent_mass = 1.0;  // stage 1 (no polymer: a = 1)
+  auto residual = [&](double t) {
+    s.temperature = t;
+    const Coefficients c = transfer_coefficients(p, diameter, t, g);
+    return c.h * (g.temperature - t) - p.solvent.latent_heat(t) * evaporation_rate(p, s, g) /
+                                           (kPi * diameter * diameter);
+  };
+  double lo = 150.0, hi = g.temperature;
+  // residual > 0 below the wet bulb (convection wins), <= 0 at the gas temperature.
+  if (!(residual(lo) > 0.0) || !(residual(hi) <= 0.0)) {
+    throw std::invalid_argument("wet bulb: no root between 150 K and the gas temperature " +
+                                std::to_string(g.temperature) + " K");
+  }
+  for (int i = 0; i < 200 && hi - lo > 1e-12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (residual(mid) > 0.0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat,
+                              double vapour, double dt) {
+  const double e_old = pellet_enthalpy(p, s);
+  const double taken = vapour * dt;
+  double clamped = 0.0;
+  s.solvent_mass -= taken;
+  if (s.solvent_mass < 0.0) {
+    clamped = -s.solvent_mass;
+    s.solvent_mass = 0.0;
+  }
+  const double e_new = e_old - (heat + vapour * s.exchange_vapour_enthalpy) * dt;
+  s.temperature = kReferenceTemperature + e_new / heat_capacity(p, s);
+  return clamped;
+}
+
 FilmDrying::FilmDrying(FilmParameters p) : p_(std::move(p)) {
   if (!(p_.isotherm.k > 0.0) || !(p_.isotherm.n > 0.0) || !(p_.isotherm.critical_activity > 0.0) ||
       !(p_.isotherm.critical_activity < 1.0)) {
@@ -316,6 +394,58 @@ void FilmDrying::advance(double dt, std::span<const std::uint64_t> ids,
     if (!heat_to_gas.empty()) heat_to_gas[i] = ex.heat_to_gas;
     if (!vapour_to_gas.empty()) vapour_to_gas[i] = ex.vapour_to_gas;
     if (!vapour_enthalpy_to_gas.empty()) vapour_enthalpy_to_gas[i] = ex.vapour_enthalpy_to_gas;
+  }
+}
+
+void FilmDrying::advance_imposed(double dt, std::span<const std::uint64_t> ids,
+                                 std::span<const double> diameter, std::span<const double> density,
+                                 std::span<const double> gas_temperature,
+                                 std::span<const double> vapour_fraction,
+                                 std::span<const double> gas_fraction,
+                                 std::span<const double> reynolds,
+                                 std::span<const double> spray_flux,
+                                 std::span<const double> heat_exchanged,
+                                 std::span<const double> vapour_exchanged,
+                                 std::span<double> vapour_enthalpy_to_gas,
+                                 std::span<ExchangeCoefficients> coefficients) {
+  const std::size_t n = ids.size();
+  auto check = [n](std::size_t size, const char* name, bool optional) {
+    if (size != n && !(optional && size == 0)) {
+      throw std::invalid_argument(std::string("drying array '") + name + "' has " +
+                                  std::to_string(size) + " entries, expected " + std::to_string(n) +
+                                  " (the id count)");
+    }
+  };
+  check(diameter.size(), "diameter", false);
+  check(density.size(), "density", false);
+  check(gas_temperature.size(), "gas_temperature", false);
+  check(vapour_fraction.size(), "vapour_fraction", false);
+  check(gas_fraction.size(), "gas_fraction", false);
+  check(reynolds.size(), "reynolds", false);
+  check(spray_flux.size(), "spray_flux", true);
+  check(heat_exchanged.size(), "heat_exchanged", false);
+  check(vapour_exchanged.size(), "vapour_exchanged", false);
+  check(vapour_enthalpy_to_gas.size(), "vapour_enthalpy_to_gas", true);
+  check(coefficients.size(), "coefficients", true);
+  if (!(dt > 0.0)) throw std::invalid_argument("drying step dt must be > 0");
+  for (std::size_t i = 0; i < n; ++i) {
+    PelletState& s = pellet(ids[i], diameter[i], density[i]);
+    const double hv = vapour_exchanged[i] * s.exchange_vapour_enthalpy;
+    totals_.clamped_solvent += apply_imposed_exchange(p_, s, heat_exchanged[i], vapour_exchanged[i], dt);
+    totals_.vapour += vapour_exchanged[i] * dt;
+    totals_.vapour_enthalpy += hv * dt;
+    totals_.heat_to_gas += heat_exchanged[i] * dt;
+    if (!vapour_enthalpy_to_gas.empty()) vapour_enthalpy_to_gas[i] = hv;
+    if (!spray_flux.empty() && spray_flux[i] > 0.0) {
+      const double solution = spray_flux[i] * dt;
+      totals_.spray_enthalpy += deposit_solution(p_, s, solution);
+      totals_.sprayed_polymer += solution * p_.polymer_fraction;
+      totals_.sprayed_solvent += solution - solution * p_.polymer_fraction;
+    }
+    const GasSeen g{gas_temperature[i], vapour_fraction[i], gas_fraction[i], reynolds[i]};
+    const ExchangeCoefficients e = exchange_coefficients(p_, s, g, dt);
+    s.exchange_vapour_enthalpy = e.vapour_enthalpy;
+    if (!coefficients.empty()) coefficients[i] = e;
   }
 }
 

@@ -78,6 +78,19 @@ class DryingNode final : public wurster::node::NodeLogic {
       film_ = std::make_unique<dry::FilmDrying>(film_parameters(cfg));
       spray_ = std::make_unique<dry::SprayModel>(spray_model(cfg));
       spray_rate_ = spray_rate(cfg);
+      // Vapour in the gas is counted at h_v(T_r) per kg (coupler balance; the fv gas has a
+      // fixed mass and c_p, so the vapour adds no mass that would carry sensible heat). Its
+      // error in the gas temperature is c_p,v (T_gas - T_r) per kg of vapour added; T_r =
+      // the wet-bulb temperature of the inlet air (Nu = Sh = 2, physics.md 4.7), where wet
+      // pellets and the gas leaving them tend, makes it small where the evaporation is.
+      {
+        const dry::GasSeen inlet{cfg.get_double("cfd.fv.inlet_temperature"),
+                                 cfg.get_double("cfd.fv.inlet_vapour_fraction"), 1.0, 0.0};
+        vapour_reference_temperature_ = dry::wet_bulb_temperature(
+            film_->parameters(), cfg.get_double("dem.particle.diameter"), inlet);
+        std::cerr << "[drying-node] vapour in the gas counted at h_v(" << vapour_reference_temperature_
+                  << " K), the wet bulb of the inlet air\n";
+      }
     } else {
       wurster::drying::GasProperties gas;
       gas.conductivity = cfg.get_double("gas.conductivity");
@@ -170,12 +183,40 @@ class DryingNode final : public wurster::node::NodeLogic {
       overspray = dep.overspray;
     }
     s->mutable_vapour_enthalpy_to_gas()->Resize(static_cast<int>(n), 0.0);
-    film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n}, {a.density().data(), n},
-                   {a.gas_temperature().data(), n}, field(a.vapour_fraction(), zeros),
-                   field(a.gas_fraction(), ones), {a.reynolds().data(), n}, spray,
-                   {s->mutable_heat_to_gas()->mutable_data(), n},
-                   {s->mutable_vapour_to_gas()->mutable_data(), n},
-                   {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n});
+    const double spray_enthalpy_before = film_->totals().spray_enthalpy;
+    if (a.exchange_imposed()) {
+      // Implicit exchange (film_drying.hpp): apply what the gas received, hand out the
+      // conductances for the next step.
+      std::vector<dry::ExchangeCoefficients> coef(n);
+      film_->advance_imposed(a.dt(), {a.id().data(), n}, {a.diameter().data(), n},
+                             {a.density().data(), n}, {a.gas_temperature().data(), n},
+                             field(a.vapour_fraction(), zeros), field(a.gas_fraction(), ones),
+                             {a.reynolds().data(), n}, spray, field(a.heat_exchanged(), zeros),
+                             field(a.vapour_exchanged(), zeros),
+                             {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n}, coef);
+      const double h_ref = dry::vapour_enthalpy(film_->parameters(), vapour_reference_temperature_);
+      s->set_vapour_reference_enthalpy(h_ref);
+      for (std::size_t i = 0; i < n; ++i) {
+        const int k = static_cast<int>(i);
+        s->set_heat_to_gas(k, a.heat_exchanged_size() != 0 ? a.heat_exchanged(k) : 0.0);
+        s->set_vapour_to_gas(k, a.vapour_exchanged_size() != 0 ? a.vapour_exchanged(k) : 0.0);
+        s->add_heat_conductance(coef[i].heat_conductance);
+        s->add_surface_temperature(coef[i].surface_temperature);
+        s->add_mass_conductance(coef[i].mass_conductance);
+        s->add_surface_vapour_fraction(coef[i].surface_vapour_fraction);
+        s->add_vapour_enthalpy(coef[i].vapour_enthalpy - h_ref);
+      }
+    } else {
+      film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n},
+                     {a.density().data(), n}, {a.gas_temperature().data(), n},
+                     field(a.vapour_fraction(), zeros), field(a.gas_fraction(), ones),
+                     {a.reynolds().data(), n}, spray,
+                     {s->mutable_heat_to_gas()->mutable_data(), n},
+                     {s->mutable_vapour_to_gas()->mutable_data(), n},
+                     {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n});
+    }
+    s->set_spray_enthalpy((film_->totals().spray_enthalpy - spray_enthalpy_before) / a.dt());
+    double enthalpy = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const auto& st = film_->state(a.id(static_cast<int>(i)));
       s->add_temperature(st.temperature);
@@ -183,7 +224,10 @@ class DryingNode final : public wurster::node::NodeLogic {
       s->add_coating_mass(st.polymer_mass);
       s->add_film_thickness(dry::film_thickness(film_->parameters(), st));
       s->add_spray_received(spray[i]);
+      enthalpy += dry::pellet_enthalpy(film_->parameters(), st);
     }
+    s->set_pellet_enthalpy(enthalpy);
+    s->set_initial_enthalpy(film_->totals().initial_enthalpy);
     s->set_overspray(overspray);
   }
 
@@ -191,6 +235,7 @@ class DryingNode final : public wurster::node::NodeLogic {
   std::unique_ptr<dry::FilmDrying> film_;
   std::unique_ptr<dry::SprayModel> spray_;
   double spray_rate_ = 0.0;  // kg/s of solution
+  double vapour_reference_temperature_ = dry::kReferenceTemperature;  // K
 };
 
 constexpr const char* kStandaloneHelp =

@@ -393,6 +393,116 @@ TEST(DryingFilm, PelletDriesOutWithinOneStep) {
   EXPECT_EQ(s.vapour_total, 0.0);
 }
 
+// --- implicit exchange (film_drying.hpp): the coefficients a pellet hands to the gas -----
+
+// Runs one pellet through advance_imposed in a gas that does not change (an infinite
+// reservoir standing in for cfd-node): the imposed amounts are Q = hA (T_s - T_g),
+// M = G (Y_s - Y_g) from the coefficients of the previous step.
+struct ImposedRun {
+  dry::PelletState state;
+  double vapour_total = 0.0, heat_total = 0.0, vapour_h_total = 0.0, min_solvent = 1.0;
+};
+ImposedRun run_imposed(const dry::FilmParameters& p, const dry::GasSeen& g, double dt, int steps,
+                       double spray = 0.0) {
+  dry::FilmDrying model(p);
+  const std::uint64_t id = 7;
+  const double d = kD, rho = kRho;
+  dry::ExchangeCoefficients c;  // zero before the first step
+  ImposedRun r;
+  for (int k = 0; k < steps; ++k) {
+    const double q = c.heat_conductance * (c.surface_temperature - g.temperature);
+    const double m = c.mass_conductance * (c.surface_vapour_fraction - g.vapour_fraction);
+    double hv = 0.0;
+    const double sp = k == 0 ? spray : 0.0;
+    model.advance_imposed(dt, {&id, 1}, {&d, 1}, {&rho, 1}, {&g.temperature, 1},
+                          {&g.vapour_fraction, 1}, {&g.gas_fraction, 1}, {&g.reynolds, 1},
+                          {&sp, 1}, {&q, 1}, {&m, 1}, {&hv, 1}, {&c, 1});
+    r.vapour_total += m * dt;
+    r.heat_total += q * dt;
+    r.vapour_h_total += hv * dt;
+    r.min_solvent = std::min(r.min_solvent, model.state(id).solvent_mass);
+  }
+  r.state = model.state(id);
+  // Round-off of m_s - (m_s / (Y_s dt)) Y_s dt when the cap takes the last of the film.
+  EXPECT_LE(model.totals().clamped_solvent, 1e-24);
+  return r;
+}
+
+TEST(DryingImposed, CoefficientsReproduceTheModelRatesAtTheGasSeen) {
+  // G (Y_s - Y_0) is the model's mdot at the gas it saw (the linearisation is about Y_0),
+  // and hA (T_s - T_g) its convective heat, in stage 1 and stage 2.
+  for (const double y0 : {0.0, 0.01, 0.05}) {
+    for (const double x : {2.0, 0.02}) {  // stage 1 (X > X_c = 0.397), stage 2
+      dry::FilmParameters p;
+      dry::PelletState s;
+      s.diameter = kD;
+      s.core_mass = core_mass();
+      s.temperature = 305.0;
+      s.polymer_mass = 1e-3 * s.core_mass;
+      s.solvent_mass = x * s.polymer_mass;
+      const dry::GasSeen g{333.15, y0, 0.6, 40.0};
+      // dt tiny: no backward-Euler damping of G in stage 2 (G dt dY_s/dm_s ~ 1e-13 here),
+      // no solvent cap.
+      const auto c = dry::exchange_coefficients(p, s, g, 1e-18);
+      const double mdot = dry::evaporation_rate(p, s, g);
+      const auto tc = dry::transfer_coefficients(p, kD, s.temperature, g);
+      EXPECT_NEAR(c.mass_conductance * (c.surface_vapour_fraction - y0), mdot,
+                  1e-12 * std::abs(mdot))
+          << y0 << " " << x;
+      EXPECT_DOUBLE_EQ(c.heat_conductance, tc.h * std::numbers::pi * kD * kD);
+      EXPECT_DOUBLE_EQ(c.vapour_enthalpy, dry::vapour_enthalpy(p, s.temperature));
+    }
+  }
+}
+
+TEST(DryingImposed, WetPelletSettlesAtTheSameWetBulb) {
+  // With the gas held fixed, the explicit pellet side of the implicit exchange must find the
+  // model's wet bulb (its fixed point is the same balance h (T_g - T) = L mdot; the
+  // linearised vapour density is exact at Y_0, and the vapour carries c_l (T - T_ref) + L).
+  for (const auto& row : kWetBulbTable) {
+    dry::FilmParameters p;
+    const dry::GasSeen g{row.t_gas_c + kC, row.humidity / (1.0 + row.humidity), 1.0, 0.0};
+    const double target = model_wet_bulb(p, g);
+    // The node's own bisection (used for the vapour reference) finds the same root.
+    EXPECT_NEAR(dry::wet_bulb_temperature(p, kD, g), target, 1e-9);
+    p.initial_temperature = target + 3.0;
+    p.initial_liquid = 0.4;
+    // 2 ms steps (the coupling step) for 100 s: 5-10 relaxation times of 10-20 s.
+    const ImposedRun r = run_imposed(p, g, 2e-3, 50000);
+    std::printf("[imposed wet bulb] T_g %.0f C, Y %.3f: %.4f C (model balance %.4f C)\n",
+                row.t_gas_c, row.humidity, r.state.temperature - kC, target - kC);
+    // The 0.2 K; the e^-5 of the 3 K start offset leaves < 0.03 K.
+    EXPECT_NEAR(r.state.temperature, target, 0.05) << row.t_gas_c;
+  }
+}
+
+TEST(DryingImposed, ConservesExactlyAndNeverTakesMoreSolventThanThere) {
+  // A thin film sprayed on a bare core in hot dry air dries out within a few 2 ms steps: the
+  // cap G <= m_s / (Y_s dt) must keep the solvent >= 0 without clamping, and pellet energy
+  // and solvent change by exactly what was imposed.
+  dry::FilmParameters p;
+  p.initial_temperature = 300.0;
+  const dry::GasSeen g{80 + kC, 0.0, 0.7, 200.0};
+  const double spray = 2e-8 / 2e-3;  // 20 ng of solution in the first step
+  dry::FilmDrying ref(p);
+  const ImposedRun r = run_imposed(p, g, 2e-3, 200, spray);
+  const double solvent_in = 2e-8 * (1.0 - p.polymer_fraction);
+  std::printf("[imposed dry-out] solvent left %.3e kg of %.3e, min %.3e\n", r.state.solvent_mass,
+              solvent_in, r.min_solvent);
+  EXPECT_GE(r.min_solvent, 0.0);
+  EXPECT_NEAR(r.vapour_total + r.state.solvent_mass, solvent_in, 1e-15 * solvent_in);
+  EXPECT_LT(r.state.solvent_mass, 1e-3 * solvent_in);  // stage 2 leaves the isotherm's share
+  // Energy: E_end = E_0 + E_spray - heat - vapour enthalpy (round-off of 5 mJ/K x 27 K).
+  dry::PelletState s0;
+  s0.core_mass = core_mass();
+  s0.temperature = 300.0;
+  const double e0 = dry::pellet_enthalpy(p, s0);
+  dry::PelletState sp = s0;
+  const double e_spray = dry::deposit_solution(p, sp, 2e-8);
+  EXPECT_NEAR(dry::pellet_enthalpy(p, r.state), e0 + e_spray - r.heat_total - r.vapour_h_total,
+              1e-12 * e0);
+}
+
 TEST(DryingFilm, SprayDepositsPolymerAndBalancesClose) {
   // Several pellets in different gases, sprayed unevenly, over stage 1 and 2: solvent and
   // energy close to round-off, and the polymer is exactly what was sprayed.

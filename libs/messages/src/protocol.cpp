@@ -141,6 +141,9 @@ void validate(const v1::GasFields& m, const std::string& path) {
   check_len(m.pressure_gradient(), n, 3, path + ".pressure_gradient", "cells");
   check_len(m.temperature(), n, 1, path + ".temperature", "cells");
   check_len(m.vapour_fraction(), n, 1, path + ".vapour_fraction", "cells");
+  check_len_optional(m.exchange_temperature(), n, 1, path + ".exchange_temperature", "cells");
+  check_len_optional(m.exchange_vapour_fraction(), n, 1, path + ".exchange_vapour_fraction",
+                     "cells");
   check_finite(m.velocity(), path + ".velocity");
   if (!(m.density() > 0.0)) {
     throw ProtocolError(path + ".density", "must be > 0");
@@ -175,6 +178,12 @@ void validate(const v1::CfdAdvance& m, const std::string& path) {
   check_len(m.drag_explicit(), n, 3, path + ".drag_explicit", "cells");
   check_len_optional(m.heat_source(), n, 1, path + ".heat_source", "cells");
   check_len_optional(m.vapour_source(), n, 1, path + ".vapour_source", "cells");
+  check_len_optional(m.heat_implicit(), n, 1, path + ".heat_implicit", "cells");
+  check_len_optional(m.heat_explicit(), n, 1, path + ".heat_explicit", "cells");
+  check_len_optional(m.vapour_implicit(), n, 1, path + ".vapour_implicit", "cells");
+  check_len_optional(m.vapour_explicit(), n, 1, path + ".vapour_explicit", "cells");
+  check_len_optional(m.vapour_enthalpy_implicit(), n, 1, path + ".vapour_enthalpy_implicit", "cells");
+  check_len_optional(m.vapour_enthalpy_explicit(), n, 1, path + ".vapour_enthalpy_explicit", "cells");
 }
 
 void validate(const v1::DryingAdvance& m, const std::string& path) {
@@ -192,6 +201,8 @@ void validate(const v1::DryingAdvance& m, const std::string& path) {
   check_len(m.spray_flux(), n, 1, path + ".spray_flux", "count");
   check_len(m.density(), n, 1, path + ".density", "count");
   check_len_optional(m.position(), n, 3, path + ".position", "count");
+  check_len_optional(m.heat_exchanged(), n, 1, path + ".heat_exchanged", "count");
+  check_len_optional(m.vapour_exchanged(), n, 1, path + ".vapour_exchanged", "count");
 }
 
 void validate(const v1::DryingState& m, const std::string& path) {
@@ -206,6 +217,11 @@ void validate(const v1::DryingState& m, const std::string& path) {
   check_len_optional(m.vapour_enthalpy_to_gas(), n, 1, path + ".vapour_enthalpy_to_gas", "count");
   check_len_optional(m.film_thickness(), n, 1, path + ".film_thickness", "count");
   check_len_optional(m.spray_received(), n, 1, path + ".spray_received", "count");
+  check_len_optional(m.heat_conductance(), n, 1, path + ".heat_conductance", "count");
+  check_len_optional(m.surface_temperature(), n, 1, path + ".surface_temperature", "count");
+  check_len_optional(m.mass_conductance(), n, 1, path + ".mass_conductance", "count");
+  check_len_optional(m.surface_vapour_fraction(), n, 1, path + ".surface_vapour_fraction", "count");
+  check_len_optional(m.vapour_enthalpy(), n, 1, path + ".vapour_enthalpy", "count");
 }
 
 void validate(const v1::Envelope& env) {

@@ -92,6 +92,12 @@ void add_drying(Schema& s) {
   s.add_int("drying.spray.resolution", 400, "",
             "Ray-casting bins across the cone's diameter (bins ~ resolution^2 pi/4)", 8.0, 4000.0)
       .when = film;
+  s.add_double("drying.coating.size_threshold", 0.0, "m",
+               "Size classes of coating.csv: 0 = one class per distinct pellet diameter; > 0 = "
+               "two classes, smaller / not smaller than this diameter (wurster-cases.md 4: the "
+               "small/large threshold of the LAB CC mixtures lies between 2.0 and 2.5 mm)",
+               0.0)
+      .when = film;
 }
 
 void check_drying(const config::Config& cfg) {

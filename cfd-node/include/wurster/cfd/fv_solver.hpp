@@ -90,6 +90,20 @@ struct FvSetup {
   double initial_vapour_fraction = 0.0;          ///< kg/kg
   double inlet_temperature = 293.15;             ///< K, carried in by every inlet
   double inlet_vapour_fraction = 0.0;            ///< kg/kg, carried in by every inlet
+  /// T_ref of the sensible enthalpies in ScalarBalance's boundary terms and
+  /// sensible_heat_content(), K (0 degC, the drying model's reference).
+  double enthalpy_reference_temperature = 273.15;
+};
+
+/// Implicit gas-particle exchange per cell (W/m3 and kg m-3 s-1), held until the next call:
+///   heat to the gas  q = heat_explicit - heat_implicit T
+///   vapour           s = vapour_explicit - vapour_implicit Y
+///   sensible enthalpy the vapour brings  e = enthalpy_explicit - enthalpy_implicit Y
+/// Each vector is empty (no exchange) or one value per cell. See FvSolver::exchange.
+struct ScalarExchange {
+  std::vector<double> heat_implicit, heat_explicit;      // W m-3 K-1, W m-3
+  std::vector<double> vapour_implicit, vapour_explicit;  // kg m-3 s-1 (per unit Y), kg m-3 s-1
+  std::vector<double> enthalpy_implicit, enthalpy_explicit;  // W m-3 (per unit Y), W m-3
 };
 
 /// Running totals of the scalar balances since construction (or reset_scalar_balance()).
@@ -99,6 +113,13 @@ struct ScalarBalance {
   double vapour_source = 0.0;    ///< integral of S dV dt, kg
   double vapour_outflow = 0.0;   ///< net vapour leaving through the boundary, kg
   long scalar_substeps = 0;      ///< SSP-RK2 sub-cycles taken
+  // Boundary terms split by kind, sensible enthalpy rho c_p (T - T_ref) (T_ref of FvSetup):
+  double inlet_heat = 0.0;       ///< J in through inlet faces (net)
+  double outlet_heat = 0.0;      ///< J out through outlet faces (net; backflow counts negative)
+  double inlet_vapour = 0.0;     ///< kg in through inlet faces
+  double outlet_vapour = 0.0;    ///< kg out through outlet faces
+  double exchange_heat = 0.0;    ///< J given to the gas by the implicit exchange (q + e)
+  double exchange_vapour = 0.0;  ///< kg given to the gas by the implicit exchange
 };
 
 /// Statistics of the last step (or of the last advance(): sums and maxima).
@@ -130,6 +151,19 @@ class FvSolver {
   /// Per-cell heat source Q (W/m3) and vapour source S (kg m-3 s-1) held until the next
   /// call (empty: zero). Used only with transport_scalars.
   void set_scalar_sources(std::vector<double> heat, std::vector<double> vapour);
+  /// Coefficients of the implicit exchange (ScalarExchange), held until the next call; only
+  /// with transport_scalars. Throws std::invalid_argument for a vector of the wrong size.
+  void set_scalar_exchange(ScalarExchange exchange);
+  /// Restarts the time means of exchange_temperature() / exchange_vapour_fraction().
+  void reset_exchange_means();
+  /// Per cell, the time mean since reset_exchange_means() of the T (K) and Y the exchange
+  /// used (T-bar, Y-bar of FvSolver::exchange); the cell value where no time has passed.
+  [[nodiscard]] std::vector<double> exchange_temperature() const;
+  [[nodiscard]] std::vector<double> exchange_vapour_fraction() const;
+  /// Sensible enthalpy sum eps rho c_p (T - T_ref) V over the open cells, J.
+  [[nodiscard]] double sensible_heat_content() const;
+  /// Gas mass sum eps rho V over the open cells, kg.
+  [[nodiscard]] double gas_mass() const;
   /// Sets T and Y in every cell (empty: unchanged).
   void set_scalars(const std::vector<double>& temperature, const std::vector<double>& vapour);
   /// Cell temperature, K (solid cells: initial value).
@@ -223,9 +257,16 @@ class FvSolver {
                       std::vector<double>& phi, FvStats& stats);
   double continuity_residual(const std::vector<double>& deps_dt) const;
   void transport(double dt);
+  void exchange(double dt);
+  /// Boundary fluxes of one evaluation of scalar_rates (phi m3/s; heat relative to T_ref).
+  struct BoundaryFlux {
+    double out_T = 0.0, out_Y = 0.0;                 // net, all boundary faces, absolute T
+    double inlet_T = 0.0, inlet_Y = 0.0;             // into the domain through inlet faces
+    double outlet_T = 0.0, outlet_Y = 0.0;           // out through the other boundary faces
+  };
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                    std::vector<double>& rY, double& outT, double& outY) const;
+                    std::vector<double>& rY, BoundaryFlux& out) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};
@@ -250,6 +291,9 @@ class FvSolver {
   std::vector<double> T_, Y_;        // cell temperature and vapour fraction
   std::vector<double> eps_sc_;       // gas fraction of the scalar transport (see heat_content)
   std::vector<double> heat_src_, vap_src_;
+  ScalarExchange exchange_;
+  std::vector<double> exch_T_sum_, exch_Y_sum_;  // sum over exchange steps of dt T-bar, dt Y-bar
+  double exch_time_ = 0.0;                         // sum of those dt
   ScalarBalance balance_;
 
   struct PressureCache;

@@ -108,4 +108,48 @@ struct MomentumExchange {
                                                  const CellFields& cells,
                                                  std::span<const double> drag_force);
 
+// --- Heat and vapour (drying, film model): the implicit exchange --------------------------
+//
+// Each particle i hands out (drying-node, film_drying.hpp) conductances held over the step:
+// heat h A_i (W/K) towards its surface temperature T_s,i, vapour G_i (kg/s per unit mass
+// fraction) towards Y_s,i, and the vapour's sensible enthalpy e_i (J/kg, relative to the
+// gas reference). With the drag's mapping weights w_ic the cell coefficients are
+//   heat_implicit_c = sum_i w_ic hA_i / V,      heat_explicit_c = sum_i w_ic hA_i T_s,i / V
+//   vapour_implicit_c = sum_i w_ic G_i / V,     vapour_explicit_c = sum_i w_ic G_i Y_s,i / V
+//   enthalpy_implicit_c = sum_i w_ic G_i e_i / V, enthalpy_explicit_c = sum_i w_ic G_i Y_s,i e_i / V
+// cfd-node solves its cells exactly with them (FvSolver::exchange) and returns the time
+// means T-bar_c, Y-bar_c it used; each particle then gave the gas
+//   Q_i = sum_c w_ic hA_i (T_s,i - T-bar_c),   M_i = sum_c w_ic G_i (Y_s,i - Y-bar_c)
+// (W, kg/s), whose sums over the particles are the cells' V (b - a T-bar) and
+// V (b_Y - a_Y Y-bar) exactly (up to round-off): the gas and the particles exchange the
+// same heat and vapour. The vapour's sensible enthalpy is M_i e_i on both sides.
+
+/// Per-particle conductances, in the order of the particles of the weights (views).
+struct ParticleTransfer {
+  std::span<const double> heat_conductance;         ///< [n] W/K
+  std::span<const double> surface_temperature;      ///< [n] K
+  std::span<const double> mass_conductance;         ///< [n] kg/s
+  std::span<const double> surface_vapour_fraction;  ///< [n] kg/kg
+  std::span<const double> vapour_enthalpy;          ///< [n] J/kg (may be empty: zero)
+};
+
+/// Cell coefficients of the implicit exchange (CfdAdvance.heat_* / vapour_*).
+struct HeatCellFields {
+  std::vector<double> heat_implicit, heat_explicit;          ///< [ncell] W m-3 K-1, W m-3
+  std::vector<double> vapour_implicit, vapour_explicit;      ///< [ncell] kg m-3 s-1
+  std::vector<double> enthalpy_implicit, enthalpy_explicit;  ///< [ncell] W m-3
+};
+
+/// Maps the conductances to the cells with the weights. Throws std::invalid_argument for
+/// arrays of the wrong length or a negative/NaN conductance (naming the particle index).
+void map_heat_exchange(const CouplingGrid& grid, const ParticleWeights& w,
+                       const ParticleTransfer& t, HeatCellFields& out);
+
+/// What each particle gave the gas over the step, from the cell means cfd-node returned:
+/// heat [n] W and vapour [n] kg/s (see above).
+void distribute_heat_exchange(const ParticleWeights& w, const ParticleTransfer& t,
+                              std::span<const double> exchange_temperature,
+                              std::span<const double> exchange_vapour_fraction,
+                              std::span<double> heat, std::span<double> vapour);
+
 }  // namespace wurster::coupler

@@ -107,6 +107,9 @@ struct PelletState {
   double core_mass = 0.0;       ///< kg of the dry core (from diameter and density)
   double diameter = 0.0;        ///< m of the core
   double substep = 0.0;         ///< last accepted sub-step, s (0: none yet)
+  /// h_v(T_s) of the exchange coefficients last handed out (implicit exchange), J/kg: the
+  /// enthalpy the vapour of the next imposed exchange carries off the pellet.
+  double exchange_vapour_enthalpy = 0.0;
 };
 
 /// What one pellet did over a step (rates are step averages).
@@ -164,6 +167,53 @@ double deposit_solution(const FilmParameters& p, PelletState& s, double solution
 /// integration of the file comment.
 PelletExchange advance_pellet(const FilmParameters& p, PelletState& s, const GasSeen& g, double dt);
 
+// --- Implicit exchange with a gas that is solved elsewhere (coupled to cfd-node fv) -------
+//
+// The gas is the stiff side of the exchange (thermal relaxation eps rho c_p V / sum h A
+// ~ 1 ms in a dense wet bed, shorter than the 2 ms coupling step); the pellets are slow
+// (C / h A ~ seconds). So each step the pellet hands out linear conductances at its state,
+// held over the step,
+//   heat into the gas    Q_i = h A (T_s - T_g)                      (W)
+//   vapour into the gas  M_i = G (Y_s - Y_g)                        (kg/s)
+// the gas solves its cells with them exactly (cfd-node fv: exponential relaxation), and the
+// pellet then applies exactly what the gas received (apply_imposed_exchange):
+//   m_s' = m_s - M_i dt,   E' = E - (Q_i + M_i h_v(T_s)) dt,   T' = T_ref + E'/C(m_s', m_c)
+// so heat and solvent are conserved to round-off between gas and pellets.
+// G and Y_s reproduce this model's mdot (file comment) at the gas state the pellet saw,
+// Y_0, by linearising the vapour density of the gas in its mass fraction:
+//   rho_v(Y) = p_v(Y) M_v / (R T_g),   rho' = d rho_v / dY at Y_0 (partial_pressure),
+//   G = A_p k_m rho',   Y_s = Y_0 + (a p_sat(T) M_v / (R T) - rho_v(Y_0)) / rho'.
+// Pellet-side stability: in stage 2 the surface activity falls as the film dries; the
+// moisture is treated backward-Euler (linearised): with s = dY_s/dm_s >= 0,
+//   G_eff = G / (1 + G dt s)
+// and, because the gas Y stays >= 0 (bounded transport), M_i dt <= G_eff Y_s dt, so capping
+// G_eff <= m_s / (Y_s dt) (Y_s > 0) means no pellet gives more solvent than it holds. (A bare
+// core without liquid therefore gets G = 0: no dew on dry bare cores in this mode.) The
+// pellet's own T and m_s are explicit over the step (error ~ dt / (C/hA) ~ 1e-3).
+
+/// Conductances a pellet hands out for the next step (see above).
+struct ExchangeCoefficients {
+  double heat_conductance = 0.0;         ///< h A_p, W/K
+  double surface_temperature = 0.0;      ///< T_s = T of the pellet, K
+  double mass_conductance = 0.0;         ///< G_eff, kg/s per unit mass fraction
+  double surface_vapour_fraction = 0.0;  ///< Y_s, kg/kg
+  double vapour_enthalpy = 0.0;          ///< h_v(T_s), J/kg (reference liquid at 0 degC)
+};
+[[nodiscard]] ExchangeCoefficients exchange_coefficients(const FilmParameters& p,
+                                                         const PelletState& s, const GasSeen& g,
+                                                         double dt);
+
+/// Wet-bulb temperature of a saturated pellet of diameter d in gas g, K: the root of the
+/// model's own balance h (T_g - T) = L(T) mdot(T) (physics.md 4.7), by bisection.
+[[nodiscard]] double wet_bulb_temperature(const FilmParameters& p, double diameter,
+                                          const GasSeen& g);
+
+/// Applies an imposed exchange over dt: heat W and vapour kg/s into the gas, the vapour
+/// carrying s.exchange_vapour_enthalpy; returns the solvent that round-off would have taken
+/// below zero (kg, clamped, >= 0; counted in the totals).
+double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat,
+                              double vapour, double dt);
+
 /// Running totals over all pellets and steps (J, kg), for balances.
 struct FilmTotals {
   double sprayed_solvent = 0.0;
@@ -176,6 +226,7 @@ struct FilmTotals {
   double initial_polymer = 0.0;
   double initial_enthalpy = 0.0;
   std::uint64_t capped_steps = 0;
+  double clamped_solvent = 0.0;  ///< kg of solvent round-off took below zero (imposed mode)
 };
 
 /// The per-particle model behind drying-node's "film" choice.
@@ -193,6 +244,21 @@ class FilmDrying {
                std::span<const double> reynolds, std::span<const double> spray_flux,
                std::span<double> heat_to_gas, std::span<double> vapour_to_gas,
                std::span<double> vapour_enthalpy_to_gas);
+
+  /// One coupling step with the exchange imposed by the gas solver (see above): per
+  /// particle, applies heat_exchanged W and vapour_exchanged kg/s (what the gas received
+  /// from the coefficients this model handed out last step), then deposits spray_flux, then
+  /// computes the coefficients for the next step in the gas seen. Outputs per particle
+  /// (may be empty): the vapour enthalpy carried off, W, and the new coefficients.
+  void advance_imposed(double dt, std::span<const std::uint64_t> ids,
+                       std::span<const double> diameter, std::span<const double> density,
+                       std::span<const double> gas_temperature,
+                       std::span<const double> vapour_fraction,
+                       std::span<const double> gas_fraction, std::span<const double> reynolds,
+                       std::span<const double> spray_flux, std::span<const double> heat_exchanged,
+                       std::span<const double> vapour_exchanged,
+                       std::span<double> vapour_enthalpy_to_gas,
+                       std::span<ExchangeCoefficients> coefficients);
 
   /// Creates the state of particles not seen yet (initial state of the parameters), without
   /// advancing anything.

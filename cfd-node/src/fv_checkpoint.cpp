@@ -36,6 +36,12 @@ struct FvStateAccess {
     w.add("balance", std::vector<double>{b.heat_source, b.heat_outflow, b.vapour_source,
                                          b.vapour_outflow});
     w.add_u64("scalar_substeps", static_cast<std::uint64_t>(b.scalar_substeps));
+    // Boundary/exchange terms of the balance and the exchange's time means (drying).
+    w.add("balance_exchange", std::vector<double>{b.inlet_heat, b.outlet_heat, b.inlet_vapour,
+                                                  b.outlet_vapour, b.exchange_heat,
+                                                  b.exchange_vapour, s.exch_time_});
+    w.add("exchange_T_sum", s.exch_T_sum_);
+    w.add("exchange_Y_sum", s.exch_Y_sum_);
   }
 
   static void load(FvSolver& s, const node::StateReader& r) {
@@ -75,6 +81,22 @@ struct FvStateAccess {
     s.balance_.vapour_source = b[2];
     s.balance_.vapour_outflow = b[3];
     s.balance_.scalar_substeps = static_cast<long>(r.scalar_u64("scalar_substeps"));
+    if (r.has("balance_exchange")) {
+      const auto x = r.f64("balance_exchange");
+      if (x.size() != 7) {
+        throw node::CheckpointError("fv state '" + r.path() + "': balance_exchange has " +
+                                    std::to_string(x.size()) + " values, expected 7");
+      }
+      s.balance_.inlet_heat = x[0];
+      s.balance_.outlet_heat = x[1];
+      s.balance_.inlet_vapour = x[2];
+      s.balance_.outlet_vapour = x[3];
+      s.balance_.exchange_heat = x[4];
+      s.balance_.exchange_vapour = x[5];
+      s.exch_time_ = x[6];
+      s.exch_T_sum_ = r.f64("exchange_T_sum");
+      s.exch_Y_sum_ = r.f64("exchange_Y_sum");
+    }
   }
 };
 
@@ -106,6 +128,8 @@ void FvBackend::save_state(const std::string& file) const {
   w.add_bytes("backend", "fv");
   FvStateAccess::save(*solver_, w);
   w.add_u64("first_advance", first_advance_ ? 1 : 0);
+  w.add_u64("exchange_on", exchange_on_ ? 1 : 0);
+  w.add("initial_contents", std::vector<double>{initial_heat_, initial_vapour_});
   w.add("counters", std::vector<double>{static_cast<double>(substeps_),
                                         static_cast<double>(cg_iterations_),
                                         static_cast<double>(max_cg_iterations_),
@@ -121,6 +145,14 @@ v1::GasFields FvBackend::load_state(const std::string& file) {
   }
   FvStateAccess::load(*solver_, r);
   first_advance_ = r.scalar_u64("first_advance") != 0;
+  if (r.has("exchange_on")) {
+    exchange_on_ = r.scalar_u64("exchange_on") != 0;
+    const auto c0 = r.f64("initial_contents");
+    if (c0.size() == 2) {
+      initial_heat_ = c0[0];
+      initial_vapour_ = c0[1];
+    }
+  }
   const auto c = r.f64("counters");
   if (c.size() == 5) {
     substeps_ = static_cast<long>(c[0]);

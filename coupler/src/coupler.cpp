@@ -92,7 +92,8 @@ struct Coupler::Impl {
   std::uint64_t frames = 0;  // output frames written
   std::string restart_dir;   // checkpoint folder to continue from ("" = fresh run)
   struct Saved {             // what coupler.state holds beyond the clock (restart only)
-    std::uint64_t particle_frames = 0, gas_frames = 0, exchange_bytes = 0, balances_bytes = 0;
+    std::uint64_t particle_frames = 0, gas_frames = 0, exchange_bytes = 0, balances_bytes = 0,
+                  coating_bytes = 0;
     std::string particles, gas;
   } saved;
 
@@ -413,6 +414,10 @@ struct Coupler::Impl {
   } dry_totals;
   std::unique_ptr<std::ofstream> balances;
   bool with_gas_balance = false;  // cfd-node reports a GasBalance (fv with scalars)
+  void set_gas_balance_columns() {
+    with_gas_balance =
+        cfg.get_string("cfd.backend") == "fv" && cfg.get_bool("cfd.fv.transport_scalars");
+  }
 
   void account_drying(double dt) {
     if (dry_totals.initial_liquid < 0) {
@@ -450,8 +455,7 @@ struct Coupler::Impl {
                    "solvent_deposited_kg,initial_liquid_kg,liquid_on_pellets_kg,"
                    "coating_on_pellets_kg,vapour_released_kg,heat_to_gas_J,"
                    "solvent_residual_kg";
-      if (gas.has_balance()) {
-        with_gas_balance = true;
+      if (with_gas_balance) {
         // Global balances with the gas (fv with scalars): the gas side from cfd-node's
         // GasBalance, as changes since the start; vapour in the gas counted at the
         // drying-node's vapour_reference_enthalpy h_r per kg. Solvent:
@@ -697,6 +701,16 @@ struct Coupler::Impl {
       w.add_u64("exchange_bytes", file_bytes(fs::path(run_dir) / "exchange.csv"));
       w.add_u64("balances_bytes", balances ? file_bytes(fs::path(run_dir) / "balances.csv") : 0);
       w.add_u64("warned_clamp", warned_clamp);
+      w.add("dry_totals_energy",
+            std::vector<double>{dry_totals.vapour_enthalpy, dry_totals.spray_enthalpy});
+      w.add_u64("coating_bytes", coating_csv ? file_bytes(fs::path(run_dir) / "coating.csv") : 0);
+      {
+        std::vector<double> cs;
+        for (const auto& [k, v] : coating_start) {
+          cs.insert(cs.end(), {static_cast<double>(k), v.first, v.second});
+        }
+        w.add("coating_start", cs);
+      }
       const auto& d = dry_totals;
       w.add("dry_totals", std::vector<double>{d.sprayed, d.overspray, d.deposited, d.vapour,
                                               d.heat_to_gas, d.initial_liquid});
@@ -743,6 +757,20 @@ struct Coupler::Impl {
       dry_totals.vapour = d[3];
       dry_totals.heat_to_gas = d[4];
       dry_totals.initial_liquid = d[5];
+      if (r.has("dry_totals_energy")) {
+        const auto e = r.f64("dry_totals_energy");
+        if (e.size() != 2) {
+          throw node::CheckpointError("coupler.state: dry_totals_energy has " +
+                                      std::to_string(e.size()) + " values, expected 2");
+        }
+        dry_totals.vapour_enthalpy = e[0];
+        dry_totals.spray_enthalpy = e[1];
+        saved.coating_bytes = r.scalar_u64("coating_bytes");
+        const auto cs = r.f64("coating_start");
+        for (std::size_t i = 0; i + 2 < cs.size(); i += 3) {
+          coating_start[static_cast<std::size_t>(cs[i])] = {cs[i + 1], cs[i + 2]};
+        }
+      }
       const auto t = r.f64("timings");
       if (t.size() == 7) {
         timings.dem = t[0];
@@ -803,6 +831,8 @@ struct Coupler::Impl {
     };
     cut("exchange.csv", saved.exchange_bytes, exchange_csv);
     cut("balances.csv", saved.balances_bytes, balances);
+    cut("coating.csv", saved.coating_bytes, coating_csv);
+    if (coating_csv) coating_csv->precision(10);
   }
 
   Clock::time_point run_start_ = Clock::now();
@@ -825,6 +855,7 @@ struct Coupler::Impl {
       mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
       mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
       parallel = cfg.get_string("run.scheme") == "parallel";
+      set_gas_balance_columns();
       implicit_exchange = cfg.get_bool("drying.enabled") &&
                           cfg.get_string("drying.model") == "film" &&
                           cfg.get_string("cfd.backend") == "fv" &&

@@ -29,6 +29,11 @@ struct DryingStateAccess {
                                         t.vapour, t.vapour_enthalpy, t.heat_to_gas,
                                         t.initial_solvent, t.initial_polymer, t.initial_enthalpy});
     w.add_u64("capped_steps", t.capped_steps);
+    // Implicit exchange: the vapour enthalpy each pellet handed out with its coefficients.
+    std::vector<double> hv(ids.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) hv[i] = m.states_.at(ids[i]).exchange_vapour_enthalpy;
+    w.add("exchange_vapour_enthalpy", hv);
+    w.add("clamped_solvent", std::vector<double>{t.clamped_solvent});
   }
 
   static void load(FilmDrying& m, const node::StateReader& r) {
@@ -64,6 +69,16 @@ struct DryingStateAccess {
     tt.initial_polymer = t[7];
     tt.initial_enthalpy = t[8];
     tt.capped_steps = r.scalar_u64("capped_steps");
+    if (r.has("exchange_vapour_enthalpy")) {
+      const auto hv = r.f64("exchange_vapour_enthalpy");
+      const auto cl = r.f64("clamped_solvent");
+      if (hv.size() != ids.size() || cl.size() != 1) {
+        throw node::CheckpointError("drying state '" + r.path() +
+                                    "': exchange arrays of wrong length");
+      }
+      for (std::size_t i = 0; i < ids.size(); ++i) m.states_.at(ids[i]).exchange_vapour_enthalpy = hv[i];
+      tt.clamped_solvent = cl[0];
+    }
   }
 
   static void save(const LumpedHeat& m, node::StateWriter& w) {

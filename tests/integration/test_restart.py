@@ -99,7 +99,7 @@ def outputs(out):
                 if isinstance(obj, h5py.Dataset):
                     data[f"{stem}.h5:/{name}"] = (obj.dtype.str, obj.shape, obj[()].tobytes())
             f.visititems(visit)
-    for name in ("exchange.csv", "balances.csv"):
+    for name in ("exchange.csv", "balances.csv", "coating.csv"):
         path = os.path.join(out, name)
         if os.path.exists(path):
             with open(path, "rb") as f:

@@ -69,8 +69,11 @@ endforeach()
 # Each STREA-1 run and LAB CC coating preset runs a few coupling steps with its own
 # particles and geometry (test_presets.py). Runs 10, 12 and 14 are the simulations of runs
 # 9, 11 and 13 (they differ only in the tracer), so they are validated, not run again.
+# Of the LAB CC drying presets, runs 1 (2.6 mm) and 8 (1.8 mm, pure water) run; the others
+# differ from them only in air flow, air temperature or spray rate, so they are validated.
 file(GLOB _runs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/strea1/run-*.yaml
-     ${CMAKE_SOURCE_DIR}/configs/labcc/coating-*.yaml)
+     ${CMAKE_SOURCE_DIR}/configs/labcc/coating-*.yaml
+     ${CMAKE_SOURCE_DIR}/configs/labcc/drying-[18].yaml)
 foreach(f ${_runs})
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/configs ${f})
   if(rel MATCHES "run-1[024]\\.yaml$")

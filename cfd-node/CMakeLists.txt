@@ -1,8 +1,9 @@
 # cfd-node: the finite-volume gas kernel (Eigen + std only), gas backends chosen by name
 # (protobuf side), and the executable.
-add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/blocking.cpp)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_multigrid.cpp src/blocking.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
-target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen PRIVATE wurster_warnings)
+target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)
 
 add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/geometry_blocking.cpp
   src/fv_checkpoint.cpp)
@@ -23,3 +24,7 @@ add_executable(cfd_geometry_tests tests/geometry_blocking_tests.cpp)
 target_link_libraries(cfd_geometry_tests PRIVATE wurster_cfd wurster_runconfig GTest::gtest_main
   wurster_warnings)
 gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
+
+# Cost per cell-step on a lid-driven cavity (the case of bench/run-openfoam-comparison.sh).
+add_executable(fv_cavity_bench bench/fv_cavity_bench.cpp)
+target_link_libraries(fv_cavity_bench PRIVATE wurster_cfd_kernel wurster_warnings)

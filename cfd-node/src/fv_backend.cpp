@@ -36,9 +36,11 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   s.diffusion_number = cfg.get_double("cfd.fv.diffusion_number");
   s.convection = cfg.get_string("cfd.fv.convection") == "central" ? ConvectionScheme::kCentral
                                                                   : ConvectionScheme::kLimited;
-  s.preconditioner = cfg.get_string("cfd.fv.pressure_preconditioner") == "jacobi"
-                         ? PressurePreconditioner::kJacobi
-                         : PressurePreconditioner::kIncompleteCholesky;
+  const std::string pc = cfg.get_string("cfd.fv.pressure_preconditioner");
+  s.preconditioner = pc == "jacobi"                ? PressurePreconditioner::kJacobi
+                     : pc == "incomplete_cholesky" ? PressurePreconditioner::kIncompleteCholesky
+                                                   : PressurePreconditioner::kMultigrid;
+  s.threads = static_cast<int>(cfg.get_int("cfd.fv.threads"));
   s.pressure_tolerance = cfg.get_double("cfd.fv.pressure_tolerance");
   s.pressure_max_iterations = static_cast<int>(cfg.get_int("cfd.fv.pressure_max_iterations"));
   s.transport_scalars = cfg.get_bool("cfd.fv.transport_scalars");

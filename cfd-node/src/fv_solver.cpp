@@ -1,5 +1,7 @@
 #include "wurster/cfd/fv_solver.hpp"
 
+#include <omp.h>
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <algorithm>
@@ -7,6 +9,8 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "wurster/cfd/fv_multigrid.hpp"
 
 namespace wurster::cfd {
 
@@ -35,6 +39,8 @@ struct FvSolver::PressureCache {
   Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                            Eigen::DiagonalPreconditioner<double>>
       cg_jacobi;
+  MultigridPcg mg;
+  std::vector<double> mg_b, mg_x;
   bool ready = false;
 };
 
@@ -55,6 +61,30 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
     throw std::invalid_argument("fv: density must be > 0 and viscosity >= 0");
   }
   ncell_ = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
+  threads_ = setup_.threads > 0 ? setup_.threads : omp_get_num_procs();
+  for (int sd = 0; sd < 6; ++sd) {
+    const auto& w = setup_.wall_velocity[static_cast<std::size_t>(sd)];
+    const bool moving = w[0] != 0.0 || w[1] != 0.0 || w[2] != 0.0;
+    if (!moving) continue;
+    if (setup_.sides[static_cast<std::size_t>(sd)] != SideType::kWall) {
+      throw std::invalid_argument("fv: wall velocity on side " + std::to_string(sd) + " which is not a wall");
+    }
+    if (w[static_cast<std::size_t>(sd / 2)] != 0.0) {
+      throw std::invalid_argument("fv: wall velocity of side " + std::to_string(sd) +
+                                  " must be tangential (normal component 0)");
+    }
+    for (const auto& in : setup_.inlets) {
+      if (in.side == sd) throw std::invalid_argument("fv: a moving wall side cannot carry an inlet");
+    }
+  }
+  for (int e = 0; e < 3; ++e) {
+    cstride_[e] = e == 0 ? 1 : (e == 1 ? n_[0] : static_cast<long>(n_[0]) * n_[1]);
+  }
+  for (int d = 0; d < 3; ++d) {
+    std::array<long, 3> fn{n_[0], n_[1], n_[2]};
+    fn[d] += 1;
+    fstride_[d] = {1, fn[0], fn[0] * fn[1]};
+  }
   build_topology();
   build_inlets();
   eps_.assign(ncell_, 1.0);
@@ -71,6 +101,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   }
   apply_inlets(eps_);
   reset_history();
+  build_regular();
   pcache_ = std::make_shared<PressureCache>();
   if (setup_.transport_scalars &&
       (!(setup_.heat_capacity > 0.0) || !(setup_.conductivity >= 0.0) ||
@@ -258,6 +289,7 @@ void FvSolver::face_eps(const std::vector<double>& eps, std::array<std::vector<d
     std::array<int, 3> fn = n_;
     fn[d] += 1;
     out[d].assign(u_[d].size(), 1.0);
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -321,6 +353,10 @@ void FvSolver::set_gas_fraction(const std::vector<double>& eps) {
 void FvSolver::apply_inlets(const std::vector<double>& eps) {
   std::array<std::vector<double>, 3> ef;
   face_eps(eps, ef);
+  apply_inlets_faces(ef);
+}
+
+void FvSolver::apply_inlets_faces(const std::array<std::vector<double>, 3>& ef) {
   for (int d = 0; d < 3; ++d) {
     for (std::size_t q = 0; q < u_[d].size(); ++q) {
       if (inlet_U_[d][q] != 0.0) u_[d][q] = inlet_U_[d][q] / ef[d][q];
@@ -455,8 +491,15 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const
       double conv = 0.0;
       double grad = 0.0;  // d u_d / d x_e at the edge
       if (wall) {
-        // No slip: u_d = 0 on the edge, half a cell away.
-        grad = s * (0.0 - uf) / (0.5 * h_[e]);
+        // No slip: u_d = the wall's velocity on the edge, half a cell away (zero except on
+        // a moving side of the box, FvSetup::wall_velocity).
+        double uw = 0.0;
+        const long ge = fl[e] + (s > 0 ? 1 : 0);
+        if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
+          uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
+                                   [static_cast<std::size_t>(d)];
+        }
+        grad = s * (uw - uf) / (0.5 * h_[e]);
       } else if (!vn) {
         // Beyond an outlet side: zero gradient.
         conv = rho * Ue * uf;
@@ -486,18 +529,128 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const
   return -net;
 }
 
+// Faces whose whole momentum stencil lies inside the box (no wrap), with no wall or
+// blocked face among the tangential faces that transport across its edges: there every
+// branch of momentum_flux_balance takes its interior case, and momentum_flux_regular
+// evaluates the same expressions in the same order from precomputed strides (bitwise the
+// same result, several times faster).
+void FvSolver::build_regular() {
+  for (int d = 0; d < 3; ++d) {
+    regular_[d].assign(u_[d].size(), 0);
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::array<int, 3> f{i, j, k};
+          const std::size_t q = face(d, i, j, k);
+          if (face_type_[d][q] != kFaceUnknown) continue;
+          bool ok = f[d] >= 2 && f[d] <= n_[d] - 2;
+          for (int e = 0; e < 3 && ok; ++e) {
+            if (e == d) continue;
+            ok = f[e] >= 2 && f[e] <= n_[e] - 3;
+            for (int s = 0; s < 2 && ok; ++s) {
+              for (int t = 0; t < 2 && ok; ++t) {
+                std::array<int, 3> g = f;
+                g[d] = f[d] - 1 + t;
+                g[e] = f[e] + s;
+                ok = face_type_[e][face(e, g[0], g[1], g[2])] != kFaceFixed;
+              }
+            }
+          }
+          regular_[d][q] = ok ? 1 : 0;
+        }
+      }
+    }
+  }
+}
+
+double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const {
+  const double rho = setup_.density;
+  const double mu = setup_.viscosity;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
+  const double* u = u_[d].data();
+  const double* ef = epsf_[d].data();
+  const long sd = fstride_[d][d];
+  std::array<int, 3> cl = f;  // the cell below the face along d
+  cl[d] -= 1;
+  const std::size_t c_lo = cell(cl[0], cl[1], cl[2]);
+  const auto qi = static_cast<long>(face(d, f[0], f[1], f[2]));
+  const double uf = u[qi];
+  double net = 0.0;
+  for (int s = -1; s <= 1; s += 2) {
+    const long qa = s < 0 ? qi - sd : qi;
+    const long qb = qa + sd;
+    const std::size_t ic = s < 0 ? c_lo : c_lo + static_cast<std::size_t>(cstride_[d]);
+    const double ua = u[qa];
+    const double ub = u[qb];
+    const double Uc = 0.5 * (ef[qa] * ua + ef[qb] * ub);
+    double uc = 0.5 * (ua + ub);
+    if (limited) {
+      uc = Uc >= 0.0 ? van_leer_face(u[qa - sd], ua, ub) : van_leer_face(u[qb + sd], ub, ua);
+    }
+    const double conv = rho * Uc * uc;
+    const double visc = 2.0 * mu * eps_[ic] * (ub - ua) / h_[d];
+    net += s * (conv - visc) / h_[d];
+  }
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    const double* ue = u_[e].data();
+    const double* efe = epsf_[e].data();
+    const long se = fstride_[d][e];  // d-face stride along e
+    const auto& es = fstride_[e];    // e-face strides
+    const long ce = cstride_[e];
+    const auto qe_lo = static_cast<long>(face(e, cl[0], cl[1], cl[2]));  // e-face index f[e] of the lower cell
+    for (int s = -1; s <= 1; s += 2) {
+      // The two e-faces transporting across the edge (cells f[d]-1 and f[d] along d).
+      const long qe0 = qe_lo + (s > 0 ? es[e] : 0);
+      const long qe1 = qe0 + es[d];
+      const double ue0 = ue[qe0];
+      const double ue1 = ue[qe1];
+      double Ue = efe[qe0] * ue0;
+      Ue += efe[qe1] * ue1;
+      Ue /= 2;
+      // The four cells around the edge, in the order of momentum_flux_balance.
+      const long c0 = static_cast<long>(c_lo) + (s > 0 ? 0 : -ce);
+      double eps_sum = 0.0;
+      eps_sum += eps_[static_cast<std::size_t>(c0)];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + ce)];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d])];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
+      const double eps_e = eps_sum / 4;
+      const double dued = (ue1 - ue0) / h_[d];
+      const double un = u[qi + s * se];
+      double uedge = 0.5 * (uf + un);
+      if (limited) {
+        uedge = Ue * s >= 0.0 ? van_leer_face(u[qi - s * se], uf, un)
+                              : van_leer_face(u[qi + 2 * s * se], un, uf);
+      }
+      const double conv = rho * Ue * uedge;
+      const double grad = s * (un - uf) / h_[e];
+      const double tau = mu * eps_e * (grad + dued);
+      net += s * (conv - tau) / h_[e];
+    }
+  }
+  return -net;
+}
+
 void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out) const {
   for (int d = 0; d < 3; ++d) {
     out[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
           const std::size_t q = face(d, i, j, k);
           const auto t = face_type_[d][q];
           if (t != kFaceUnknown && t != kFaceOutlet) continue;
-          out[d][q] = momentum_flux_balance(d, {i, j, k});
+          if (regular_[d][q] && setup_.momentum_fast_path) {
+            out[d][q] = momentum_flux_regular(d, {i, j, k});
+          } else {
+            out[d][q] = momentum_flux_balance(d, {i, j, k});
+          }
         }
       }
     }
@@ -581,13 +734,14 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
     U_n[d].resize(u_[d].size());
     for (std::size_t q = 0; q < u_[d].size(); ++q) U_n[d][q] = epsf_[d][q] * u_[d][q];
   }
-  apply_inlets(eps1);
+  apply_inlets_faces(ef1);
   // Predictor, face by face.
   std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
   for (int d = 0; d < 3; ++d) {
     coef[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -651,6 +805,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
   std::vector<double> rhs(ncell_, 0.0);
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int k = 0; k < n_[2]; ++k) {
       for (int j = 0; j < n_[1]; ++j) {
         for (int i = 0; i < n_[0]; ++i) {
@@ -674,6 +829,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
   for (int d = 0; d < 3; ++d) {
     std::array<int, 3> fn = n_;
     fn[d] += 1;
+#pragma omp parallel for schedule(static) num_threads(threads_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -723,6 +879,7 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
   double worst = 0.0;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : worst)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -750,6 +907,74 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<s
   kflat.reserve(k[0].size() + k[1].size() + k[2].size());
   for (int d = 0; d < 3; ++d) kflat.insert(kflat.end(), k[d].begin(), k[d].end());
   const bool ic = setup_.preconditioner == PressurePreconditioner::kIncompleteCholesky;
+  if (setup_.preconditioner == PressurePreconditioner::kMultigrid) {
+    if (!pc.ready || kflat != pc.k) {
+      std::vector<double> extra(ncell_, 0.0);
+      if (!has_outlet_) {
+        // Pure Neumann/periodic: pin the first open cell with its own diagonal, as below.
+        for (std::size_t c = 0; c < ncell_; ++c) {
+          if (!open_[c]) continue;
+          double dsum = 0.0;
+          const std::size_t idx[3] = {c % static_cast<std::size_t>(n_[0]),
+                                      (c / static_cast<std::size_t>(n_[0])) % static_cast<std::size_t>(n_[1]),
+                                      c / (static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]))};
+          for (int d = 0; d < 3; ++d) {
+            std::array<int, 3> f{static_cast<int>(idx[0]), static_cast<int>(idx[1]), static_cast<int>(idx[2])};
+            dsum += k[d][face(d, f[0], f[1], f[2])];
+            f[d] += 1;
+            if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
+            dsum += k[d][face(d, f[0], f[1], f[2])];
+          }
+          extra[c] = dsum > 0.0 ? dsum : 1.0;
+          break;
+        }
+      }
+      pc.mg.setup(n_, periodic_, k, std::move(extra), open_, threads_);
+      pc.k = std::move(kflat);
+      pc.ready = true;
+    }
+    auto& b = pc.mg_b;
+    b.assign(ncell_, 0.0);
+    double mean = 0.0;
+    std::size_t nopen = 0;
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (!open_[c]) continue;
+      b[c] = rhs[c];
+      mean += rhs[c];
+      ++nopen;
+    }
+    if (!has_outlet_ && nopen > 0) {
+      mean /= static_cast<double>(nopen);
+      for (std::size_t c = 0; c < ncell_; ++c) {
+        if (open_[c]) b[c] -= mean;
+      }
+    }
+    double bn = 0.0;
+    for (const double v : b) bn += v * v;
+    bn = std::sqrt(bn);
+    auto& x = pc.mg_x;
+    x.assign(ncell_, 0.0);
+    stats.pressure_iterations = 0;
+    stats.pressure_error = 0.0;
+    if (bn > 0.0) {
+      double scale = 0.0;
+      for (int d = 0; d < 3; ++d) {
+        const double area = h_[0] * h_[1] * h_[2] / h_[d];
+        for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
+      }
+      scale = std::sqrt(scale);
+      const double tol = std::min(0.1, std::max(setup_.pressure_tolerance,
+                                                setup_.pressure_tolerance * scale / bn));
+      const auto st = pc.mg.solve(b, x, tol, setup_.pressure_max_iterations);
+      stats.pressure_iterations = st.iterations;
+      stats.pressure_error = st.relative_residual;
+    }
+    stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (open_[c]) phi[c] = x[c];
+    }
+    return;
+  }
   if (!pc.ready || kflat != pc.k) {
     pc.row_of_cell.assign(ncell_, -1);
     pc.cell_of_row.clear();

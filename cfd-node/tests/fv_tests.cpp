@@ -292,3 +292,100 @@ TEST(FvBlocking, TubeShellBlocksCrossingFacesOnly) {
 }
 
 }  // namespace
+
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Solver internals: the multigrid-preconditioned pressure solve against Jacobi-CG, thread
+// independence, the interior momentum kernel against the general routine, a moving wall.
+struct VesselRun {
+  std::array<std::vector<double>, 3> u;
+  std::vector<double> p;
+  long cg = 0;
+};
+
+VesselRun run_vessel(wc::PressurePreconditioner pc, int threads, bool fast) {
+  wc::FvSetup s;
+  s.cells = {12, 12, 16};
+  s.lower = {-0.05, -0.05, 0.0};
+  s.upper = {0.05, 0.05, 0.14};
+  s.blocking = std::make_shared<wc::CylinderBlocking>(
+      0.048, std::vector<wc::TubeShell>{{0.021, 0.02, 0.10}});
+  s.inlets.push_back({4, 40.0 / 3600.0, 0.0, 0.021, {0.0, 0.0}});
+  s.inlets.push_back({4, 30.0 / 3600.0, 0.021, 1.0, {0.0, 0.0}});
+  s.pressure_tolerance = 1e-12;
+  s.preconditioner = pc;
+  s.threads = threads;
+  s.momentum_fast_path = fast;
+  wc::FvSolver solver(s);
+  const std::size_t nc = solver.cell_count();
+  std::vector<double> eps(nc), beta(nc), fx(3 * nc, 0.0);
+  VesselRun r;
+  for (int n = 1; n <= 3; ++n) {
+    const double t = n * 1e-3;
+    for (std::size_t c = 0; c < nc; ++c) {
+      const auto x = solver.cell_centre(c);
+      eps[c] = 0.7 + 0.2 * std::sin(60.0 * x[0] + 40.0 * x[2] + 200.0 * t) * std::cos(50.0 * x[1]);
+      beta[c] = 2000.0 * (1.0 - eps[c]);
+      fx[3 * c + 2] = 0.1 * beta[c];
+    }
+    r.cg += solver.advance(1e-3, eps, beta, fx).pressure_iterations;
+  }
+  for (int d = 0; d < 3; ++d) r.u[d] = solver.face_velocity(d);
+  r.p = solver.pressure();
+  return r;
+}
+
+}  // namespace
+
+TEST(FvSolverInternals, MultigridAgreesWithJacobiAndThreadsAreBitwiseEqual) {
+  const auto mg1 = run_vessel(wc::PressurePreconditioner::kMultigrid, 1, true);
+  const auto mg2 = run_vessel(wc::PressurePreconditioner::kMultigrid, 2, true);
+  const auto jac = run_vessel(wc::PressurePreconditioner::kJacobi, 1, true);
+  const auto gen = run_vessel(wc::PressurePreconditioner::kMultigrid, 1, false);
+  double du = 0.0, umax = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < mg1.u[d].size(); ++q) {
+      du = std::max(du, std::abs(mg1.u[d][q] - jac.u[d][q]));
+      umax = std::max(umax, std::abs(jac.u[d][q]));
+    }
+    // Deterministic: fixed-block dot products, disjoint writes (fv_multigrid.hpp).
+    EXPECT_EQ(mg1.u[d], mg2.u[d]) << "direction " << d;
+    // Same arithmetic in the interior kernel as in the general routine.
+    EXPECT_EQ(mg1.u[d], gen.u[d]) << "direction " << d;
+  }
+  EXPECT_EQ(mg1.p, mg2.p);
+  std::printf("vessel, 3 steps: CG iterations multigrid %ld, Jacobi %ld; max |u_mg - u_jacobi| = %.2e m/s "
+              "of max |u| %.2f m/s\n",
+              mg1.cg, jac.cg, du, umax);
+  // Both solve to 1e-12 of the flux norm: they may differ by a few solver tolerances.
+  EXPECT_LT(du, 1e-8 * umax);
+  EXPECT_LT(mg1.cg * 4, jac.cg);  // the point of the multigrid: far fewer iterations
+}
+
+TEST(FvSolverInternals, PlaneCouetteFlowFromAMovingWall) {
+  // Periodic in x and y, no-slip z = 0 at rest, z = H moving at U along x: u = U z / H
+  // exactly (the discrete profile of a linear solution is exact for the central stress).
+  wc::FvSetup s;
+  s.cells = {1, 1, 6};
+  s.upper = {0.1, 0.1, 1.0};
+  s.sides = {wc::SideType::kPeriodic, wc::SideType::kPeriodic, wc::SideType::kPeriodic,
+             wc::SideType::kPeriodic, wc::SideType::kWall,     wc::SideType::kWall};
+  s.wall_velocity[5] = {2.0, 0.0, 0.0};
+  s.density = 1.0;
+  s.viscosity = 1.0;
+  s.gravity = {0.0, 0.0, 0.0};
+  wc::FvSolver solver(s);
+  while (solver.time() < 1.5) solver.advance(0.05, {}, {}, {});
+  double err = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    err = std::max(err, std::abs(solver.face_velocity(0)[solver.face(0, 0, 0, k)] - 2.0 * (k + 0.5) / 6.0));
+  }
+  std::printf("plane Couette: max |u - U z/H| = %.2e m/s (U = 2)\n", err);
+  // The linear profile is exact on the grid; what remains is the start-up transient, whose
+  // slowest mode decays as exp(-pi^2 nu t / H^2) = 3.7e-7 at t = 1.5 s (amplitude < U).
+  EXPECT_LT(err, 2.0 * 1e-6);
+  wc::FvSetup bad = s;
+  bad.wall_velocity[5] = {0.0, 0.0, 1.0};
+  EXPECT_THROW(wc::FvSolver{bad}, std::invalid_argument);
+}

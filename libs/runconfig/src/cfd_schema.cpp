@@ -24,9 +24,15 @@ void add_cfd_fv(Schema& s) {
                "Momentum convection: limited = upwind-biased van Leer TVD, central = 2nd-order "
                "central (for resolved laminar flow)")
       .when = fv;
-  s.add_choice("cfd.fv.pressure_preconditioner", "jacobi", {"jacobi", "incomplete_cholesky"},
-               "Preconditioner of the conjugate-gradient pressure solver (jacobi measured "
-               "faster per step than Eigen's incomplete Cholesky: cfd-node/README.md)")
+  s.add_choice("cfd.fv.pressure_preconditioner", "multigrid", {"multigrid", "jacobi", "incomplete_cholesky"},
+               "Preconditioner of the conjugate-gradient pressure solver: multigrid = one "
+               "geometric V-cycle (blocked faces kept on every level), jacobi / "
+               "incomplete_cholesky = Eigen's (slower: cfd-node/README.md)")
+      .when = fv;
+  s.add_int("cfd.fv.threads", 0, "",
+            "OpenMP threads of the fv momentum and pressure loops (0 = all cores); results are "
+            "bitwise the same for any count",
+            0.0, 1024.0)
       .when = fv;
   auto& tol = s.add_double("cfd.fv.pressure_tolerance", 1e-8, "",
                            "Pressure-solver residual relative to the face-flux norm", 0.0, 1e-2);

@@ -45,8 +45,12 @@ enum class ConvectionScheme {
   kLimited,  ///< upwind-biased with the van Leer limiter (TVD, second order where smooth)
 };
 
-/// Pressure-solver preconditioner.
-enum class PressurePreconditioner { kIncompleteCholesky, kJacobi };
+/// Pressure-solver preconditioner of the conjugate-gradient solver.
+enum class PressurePreconditioner {
+  kIncompleteCholesky,  ///< Eigen's incomplete Cholesky
+  kJacobi,              ///< diagonal (Eigen)
+  kMultigrid,           ///< one geometric-multigrid V-cycle (fv_multigrid.hpp)
+};
 
 /// A velocity inlet on part of a side: the faces of `side` whose centre lies at a distance
 /// in [inner_radius, outer_radius) from the axis through `centre` (along the side normal).
@@ -73,7 +77,17 @@ struct FvSetup {
   double courant = 0.5;                          ///< max sum_d |u_d| dt / h_d per substep
   double diffusion_number = 0.05;                ///< max nu dt / h_min^2 (explicit stress)
   ConvectionScheme convection = ConvectionScheme::kLimited;  ///< momentum convection
-  PressurePreconditioner preconditioner = PressurePreconditioner::kJacobi;
+  PressurePreconditioner preconditioner = PressurePreconditioner::kMultigrid;
+  /// Tangential velocity of each wall side (0..5 = x-, x+, y-, y+, z-, z+), m/s: a moving
+  /// wall (lid-driven cavity). The component normal to the side must be zero, and a moving
+  /// side may carry no inlet.
+  std::array<std::array<double, 3>, 6> wall_velocity{};
+  /// OpenMP threads of the momentum, pressure and scalar loops (0: all cores). Results are
+  /// bitwise the same for any count.
+  int threads = 0;
+  /// Use the stride-based interior momentum kernel where a face's stencil allows it
+  /// (false: the general routine everywhere; for the test that they agree bitwise).
+  bool momentum_fast_path = true;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
   // Scalar transport (physics.md section 0, "gas-side transport"): gas temperature T and
@@ -243,13 +257,16 @@ class FvSolver {
   enum FaceType : std::uint8_t { kFaceUnknown = 0, kFaceFixed = 1, kFaceOutlet = 2, kFaceAlias = 3 };
 
   void build_topology();
+  void build_regular();
   void build_inlets();
   void reset_history();
   void sync_periodic_faces();
   void apply_inlets(const std::vector<double>& eps);
+  void apply_inlets_faces(const std::array<std::vector<double>, 3>& ef);
   void face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const;
   void explicit_terms(std::array<std::vector<double>, 3>& out) const;
   double momentum_flux_balance(int d, const std::array<int, 3>& f) const;
+  double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
   [[nodiscard]] long wrap(int d, long i) const;
   [[nodiscard]] bool in_cells(int d, long i) const;
   [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
@@ -275,6 +292,12 @@ class FvSolver {
   std::size_t ncell_ = 0;
   std::vector<std::uint8_t> open_;
   std::array<std::vector<std::uint8_t>, 3> face_type_;
+  // 1 where the momentum stencil of a face lies inside the box, away from walls and
+  // blocked faces (momentum_flux_regular: same arithmetic as the general routine).
+  std::array<std::vector<std::uint8_t>, 3> regular_;
+  std::array<std::array<long, 3>, 3> fstride_{};  // face-array stride along e of d-faces
+  std::array<long, 3> cstride_{};                 // cell-array stride along e
+  int threads_ = 1;
   std::array<std::vector<double>, 3> u_;        // interstitial, current
   std::array<std::vector<double>, 3> epsf_;     // face gas fraction, current
   std::array<std::vector<double>, 3> U_old_;    // superficial eps_f u at n-1

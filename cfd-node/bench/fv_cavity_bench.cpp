@@ -1,0 +1,130 @@
+// Lid-driven cavity for the per-cell-step cost of the fv kernel: unit cube, all sides
+// no-slip walls, the top (z = 1) moving at 1 m/s along x, rho = 1, nu from --nu (default
+// 1e-3, Re = 1000), started from rest, fixed step dt = courant h / U_lid. The same case as
+// the OpenFOAM half of run-openfoam-comparison.sh (icoFoam, same grid, dt, nu).
+//   fv_cavity_bench --cells N --steps S [--threads T] [--courant C] [--nu NU]
+//                   [--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky]
+// Prints one line per step (wall s, CPU s of the process, CG iterations) and a summary
+// line "summary: ..." with the mean wall and CPU time per step (steps 2..S, the first
+// step's projection from rest excluded as OpenFOAM's start-up is) per million cells.
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "wurster/cfd/fv_solver.hpp"
+
+namespace wc = wurster::cfd;
+
+namespace {
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+[[noreturn]] void usage() {
+  std::fprintf(stderr,
+               "usage: fv_cavity_bench --cells N --steps S [--threads T] [--courant C] [--nu NU] "
+               "[--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky]\n");
+  std::exit(2);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int n = 32;
+  int steps = 10;
+  int threads = 1;
+  double courant = 0.5;
+  double nu = 1e-3;
+  double tol = 1e-6;
+  std::string precond = "multigrid";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) usage();
+    const char* v = argv[++i];
+    if (a == "--cells") {
+      n = std::atoi(v);
+    } else if (a == "--steps") {
+      steps = std::atoi(v);
+    } else if (a == "--threads") {
+      threads = std::atoi(v);
+    } else if (a == "--courant") {
+      courant = std::atof(v);
+    } else if (a == "--nu") {
+      nu = std::atof(v);
+    } else if (a == "--tol") {
+      tol = std::atof(v);
+    } else if (a == "--precond") {
+      precond = v;
+    } else {
+      usage();
+    }
+  }
+  if (n < 4 || steps < 2 || threads < 1 || !(courant > 0.0) || !(nu > 0.0)) usage();
+  wc::FvSetup s;
+  s.cells = {n, n, n};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {1.0, 1.0, 1.0};
+  s.sides.fill(wc::SideType::kWall);
+  s.wall_velocity[5] = {1.0, 0.0, 0.0};
+  s.density = 1.0;
+  s.viscosity = nu;
+  s.gravity = {0.0, 0.0, 0.0};
+  s.convection = wc::ConvectionScheme::kLimited;
+  s.pressure_tolerance = tol;
+  s.pressure_max_iterations = 5000;
+  s.threads = threads;
+  if (precond == "multigrid") {
+    s.preconditioner = wc::PressurePreconditioner::kMultigrid;
+  } else if (precond == "jacobi") {
+    s.preconditioner = wc::PressurePreconditioner::kJacobi;
+  } else if (precond == "incomplete_cholesky") {
+    s.preconditioner = wc::PressurePreconditioner::kIncompleteCholesky;
+  } else {
+    usage();
+  }
+  const double h = 1.0 / n;
+  const double dt = courant * h / 1.0;
+  std::printf("cavity: %d^3 cells, dt %.6g s (Courant %.3g on the lid speed), nu %.3g, "
+              "nu dt / h^2 %.4f, threads %d, pressure %s tol %.1e\n",
+              n, dt, courant, nu, nu * dt / (h * h), threads, precond.c_str(), tol);
+  wc::FvSolver solver(s);
+  const double cells = static_cast<double>(solver.cell_count());
+  double wall_sum = 0.0;
+  double cpu_sum = 0.0;
+  long cg_sum = 0;
+  for (int st = 1; st <= steps; ++st) {
+    const auto w0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_seconds();
+    const auto stats = solver.step(dt, {}, {}, {});
+    const double cpu = cpu_seconds() - c0;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    std::printf("step %d: wall %.4f s, cpu %.4f s, CG %ld, rel. residual %.2e, continuity %.2e m3/s\n", st,
+                wall, cpu, stats.pressure_iterations, stats.pressure_error, stats.mass_residual);
+    std::fflush(stdout);
+    if (st > 1) {
+      wall_sum += wall;
+      cpu_sum += cpu;
+      cg_sum += stats.pressure_iterations;
+    }
+  }
+  const double m = steps - 1;
+  // u_x on the vertical centre line (cells nearest x = y = 0.5), for a look against OpenFOAM.
+  const auto& ux = solver.face_velocity(0);
+  std::printf("u_x(z) at x = 0.5, y = %.4f:", (n / 2 + 0.5) * h);
+  for (int k = n / 8; k < n; k += n / 8) std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
+  std::printf("\n");
+  std::printf("summary: code fv cells %d threads %d steps %d wall_per_step %.5f cpu_per_step %.5f "
+              "wall_per_step_per_Mcell %.5f cpu_per_step_per_Mcell %.5f cell_steps_per_s %.0f "
+              "cg_per_step %.1f\n",
+              n, threads, steps - 1, wall_sum / m, cpu_sum / m, wall_sum / m / (cells * 1e-6),
+              cpu_sum / m / (cells * 1e-6), cells * m / wall_sum, static_cast<double>(cg_sum) / m);
+  return 0;
+}

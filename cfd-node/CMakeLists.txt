@@ -1,7 +1,8 @@
 # cfd-node: the finite-volume gas kernel (Eigen + std only), gas backends chosen by name
 # (protobuf side), and the executable.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_multigrid.cpp src/blocking.cpp)
+add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_multigrid.cpp src/blocking.cpp
+  src/porous_screen.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)
 
@@ -15,7 +16,7 @@ add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
   wurster_runconfig wurster_io wurster_warnings)
 
-add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp)
+add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
 gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
 

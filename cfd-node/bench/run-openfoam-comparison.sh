@@ -67,7 +67,7 @@ B
   end=$(awk "BEGIN{printf \"%.12g\", $st*$dt}")
   { hdr dictionary controlDict; cat <<B
 application icoFoam; startFrom startTime; startTime 0; stopAt endTime; endTime $end;
-deltaT $dt; writeControl timeStep; writeInterval $st; purgeWrite 0; writeFormat binary;
+deltaT $dt; writeControl timeStep; writeInterval $st; purgeWrite 0; writeFormat ascii;
 writePrecision 8; writeCompression off; timeFormat general; timePrecision 10;
 runTimeModifiable false;
 B
@@ -129,6 +129,7 @@ for n in $sizes; do
       if ($i == "cpu_per_step_per_Mcell") cm = $(i+1) } print w, c, wm, cm }' "$work/fv.log")
     echo "fv,$n,$np,$steps,$w,$c,$wm,$cm" >> "$csv"
     eval "fv_${n}_${np}=$wm"
+    eval "fvcpu_${n}_${np}=$cm"
 
     echo "== OpenFOAM icoFoam $n^3, $np core(s)" | tee -a "$txt"
     case="$work/of$n-$np"
@@ -145,7 +146,23 @@ for n in $sizes; do
     echo "openfoam,$n,$np,$steps,$w,$c,$wm,$cm" >> "$csv"
     echo "OpenFOAM: wall_per_step $w cpu_per_step $c wall_per_step_per_Mcell $wm cpu_per_step_per_Mcell $cm" | tee -a "$txt"
     fvv="fv_${n}_${np}"
-    echo "ratio OpenFOAM / fv, wall per cell-step, $n^3, $np core(s): $(awk "BEGIN{printf \"%.3f\", $wm / ${!fvv}}")" | tee -a "$txt"
+    fvc="fvcpu_${n}_${np}"
+    echo "ratio OpenFOAM / fv per cell-step, $n^3, $np core(s): wall $(awk "BEGIN{printf \"%.3f\", $wm / ${!fvv}}"), CPU $(awk "BEGIN{printf \"%.3f\", $cm / ${!fvc}}")" | tee -a "$txt"
+    if [ "$np" = 1 ]; then
+      # The same centre-line samples as fv_cavity_bench prints: u_x at x = 0.5 (mean of the
+      # two cells either side), y = (n/2 + 0.5) h, z = (k + 0.5) h, k = n/8, 2n/8, ...
+      last="$(cd "$case" && ls -d [0-9]* | sort -g | tail -1)"
+      awk -v n="$n" 'BEGIN { inlist = 0; c = -1 }
+        inlist == 0 && /^internalField/ { inlist = 1; next }
+        inlist == 1 && /^\(/ { inlist = 2; next }
+        inlist == 2 && /^\)/ { inlist = 3 }
+        inlist == 2 { c++; gsub(/[()]/, ""); split($0, v, " "); ux[c] = v[1] }
+        END { j = int(n / 2); printf "OpenFOAM u_x(z) at x = 0.5, y = %.4f:", (j + 0.5) / n;
+              for (k = int(n / 8); k < n; k += int(n / 8)) {
+                a = ux[(n / 2 - 1) + n * (j + n * k)]; b = ux[(n / 2) + n * (j + n * k)];
+                printf " z=%.3f %.5f", (k + 0.5) / n, 0.5 * (a + b) } printf "\n" }' \
+        "$case/$last/U" | tee -a "$txt"
+    fi
     rm -rf "$case"
   done
 done

@@ -1,6 +1,7 @@
 #include "wurster/cfd/fv_backend.hpp"
 
 #include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/cfd/porous_screen.hpp"
 #include "wurster/geometry/vessel_config.hpp"
 
 #include <algorithm>
@@ -13,8 +14,64 @@ namespace wurster::cfd {
 namespace {
 
 constexpr double kM3PerHour = 1.0 / 3600.0;  // m3/s per m3/h
+constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
+
+DistributorInlets distributor_inlets(const config::Config& cfg, const geometry::VesselParams& vp) {
+  DistributorInlets out;
+  const auto lo = cfg.get_vec3("grid.lower");
+  const auto hi = cfg.get_vec3("grid.upper");
+  const auto n = cfg.get_int3("grid.cells");
+  const double hx = (hi[0] - lo[0]) / static_cast<double>(n[0]);
+  const double hy = (hi[1] - lo[1]) / static_cast<double>(n[1]);
+  const double hz = (hi[2] - lo[2]) / static_cast<double>(n[2]);
+  // Nozzle: the bottom faces within D_n/2 of the axis; when the orifice is smaller than a
+  // cell (5 mm in 7.8 mm cells) no face centre lies inside it, and the faces nearest the
+  // axis take it (four around the axis on an even grid): same flow, larger area.
+  double r_near = 1e300;
+  for (long j = 0; j < n[1]; ++j) {
+    for (long i = 0; i < n[0]; ++i) {
+      const double x = lo[0] + (static_cast<double>(i) + 0.5) * hx;
+      const double y = lo[1] + (static_cast<double>(j) + 0.5) * hy;
+      r_near = std::min(r_near, std::hypot(x, y));
+    }
+  }
+  out.nozzle_radius = std::max(0.5 * vp.d_n, r_near * (1.0 + 1e-9));
+  const double q_fl = cfg.get_double("cfd.fv.distributor.fluidization_flow") * kM3PerHour;
+  const double f_c = cfg.get_double("cfd.fv.distributor.central_fraction");
+  const double q_at = cfg.get_double("cfd.fv.distributor.atomization_flow") * kM3PerHour;
+  InletPatch noz;
+  noz.side = 4;
+  noz.flow_rate = q_at;
+  noz.outer_radius = out.nozzle_radius;
+  InletPatch base;  // the open central base, D_i .. D_b (bowl) / the plate inside D_b (flat)
+  base.side = 4;
+  base.on_solid_surface = true;
+  base.flow_rate = f_c * q_fl;
+  base.inner_radius = out.nozzle_radius;
+  const bool bowl = vp.distributor == geometry::Distributor::kBowl;
+  const double r_b = 0.5 * (bowl ? vp.d_b : vp.d_b > 0.0 ? vp.d_b : vp.d_t);
+  base.outer_radius = r_b;
+  base.z_max = 0.5 * hz;  // the base is the flat plate at z = 0
+  InletPatch ring;  // the orifice ring D_b .. D_c: the bowl's sloped wall or the flat annulus
+  ring.side = 4;
+  ring.on_solid_surface = true;
+  ring.flow_rate = (1.0 - f_c) * q_fl;
+  ring.inner_radius = r_b;
+  ring.outer_radius = 0.5 * vp.d_c;
+  ring.z_max = (bowl ? vp.h_d : 0.0) + 0.5 * hz;
+  if (q_at > 0.0) out.inlets.push_back(noz);
+  if (base.flow_rate > 0.0) out.inlets.push_back(base);
+  if (ring.flow_rate > 0.0) out.inlets.push_back(ring);
+  // True (not staircase) area of the ring: the frustum's lateral area for the bowl.
+  const double r_c = 0.5 * vp.d_c;
+  out.ring_area = bowl ? kPi * (r_b + r_c) * std::hypot(r_c - r_b, vp.h_d) : kPi * (r_c * r_c - r_b * r_b);
+  out.ring_flow = ring.flow_rate;
+  out.base_flow = base.flow_rate;
+  out.screen_radius = r_c;
+  return out;
+}
 
 FvSetup fv_setup_from_config(const config::Config& cfg) {
   FvSetup s;
@@ -51,6 +108,12 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   s.initial_vapour_fraction = cfg.get_double("cfd.fv.vapour_fraction");
   s.inlet_temperature = cfg.get_double("cfd.fv.inlet_temperature");
   s.inlet_vapour_fraction = cfg.get_double("cfd.fv.inlet_vapour_fraction");
+  if (cfg.get_bool("cfd.fv.distributor.enabled")) {
+    const auto vp = geometry::vessel_params(cfg);
+    if (!vp) throw config::ConfigError("cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc");
+    const auto d = distributor_inlets(cfg, *vp);
+    s.inlets = d.inlets;
+  }
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";
     const double q = cfg.get_double(base + "flow_rate");
@@ -88,6 +151,32 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
     grid_.add_lower(lo[d]);
     grid_.add_upper(hi[d]);
     grid_.add_cells(static_cast<std::uint32_t>(n[d]));
+  }
+  distributor_ = cfg.get_bool("cfd.fv.distributor.enabled");
+  if (distributor_) {
+    dist_ = distributor_inlets(cfg, *geometry::vessel_params(cfg));
+    plate_open_area_ = cfg.get_double("cfd.fv.distributor.open_area_fraction");
+    if (!(plate_open_area_ > 0.0 && plate_open_area_ < 1.0)) {
+      throw config::ConfigError("cfd.fv.distributor.open_area_fraction: must be in (0, 1), got " +
+                                std::to_string(plate_open_area_));
+    }
+  }
+  if (cfg.get_bool("cfd.fv.screen.enabled")) {
+    screen_alpha_ = cfg.get_double("cfd.fv.screen.open_area_fraction");
+    screen_aperture_ = cfg.get_double("cfd.fv.screen.aperture");
+    for (int k = 0; k < solver_->cells(2); ++k) {
+      for (int j = 0; j < solver_->cells(1); ++j) {
+        for (int i = 0; i < solver_->cells(0); ++i) {
+          const std::size_t c = solver_->cell(i, j, k);
+          if (!solver_->cell_open(c)) continue;
+          if (k > 0 && solver_->cell_open(solver_->cell(i, j, k - 1))) continue;
+          const auto x = solver_->cell_centre(c);
+          const double r = std::hypot(x[0], x[1]);
+          if (r < dist_.nozzle_radius || r >= dist_.screen_radius) continue;
+          screen_cells_.push_back(c);
+        }
+      }
+    }
   }
   tube_radius_ = cfg.get_double("cfd.fv.tube.radius");
   tube_z0_ = cfg.get_double("cfd.fv.tube.z0");
@@ -195,7 +284,23 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   // A mapped gas fraction of (near) zero would make the face coefficients singular; the
   // densest random packing has eps ~ 0.36, so the floor only guards against mapping noise.
   for (auto& e : eps) e = std::clamp(e, 0.05, 1.0);
-  const std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
+  std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
+  if (!screen_cells_.empty()) {
+    // Screen as a porous zone one cell high (physics.md 6): sink (K/dz) 1/2 rho |U| U on
+    // the superficial velocity U = eps u, i.e. an implicit coefficient
+    // beta = (K/dz) 1/2 rho |U| eps on u, with |U| and K(Re) from the current field
+    // (lagged by one coupling step; constant over its substeps).
+    if (beta.empty()) beta.assign(nc, 0.0);
+    const auto u = solver_->cell_velocity();
+    const auto& e = solver_->gas_fraction();
+    const auto& st = solver_->setup();
+    const double dz = solver_->spacing(2);
+    for (const auto c : screen_cells_) {
+      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] + u[3 * c + 2] * u[3 * c + 2]);
+      const double K = screen_loss_coefficient(U, screen_alpha_, screen_aperture_, st.density, st.viscosity);
+      beta[c] += K / dz * 0.5 * st.density * U * e[c];
+    }
+  }
   const std::vector<double> fx(request.drag_explicit().begin(), request.drag_explicit().end());
   if (first_advance_ && !eps.empty()) {
     // The first mapped packing is the initial state, not a change of eps over one step.
@@ -251,6 +356,48 @@ std::string FvBackend::summary() const {
     }
   }
   if (cnt > 0) os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
+  if (distributor_) {
+    const double rho = s.density;
+    const double K_plate = perforated_plate_loss_coefficient(plate_open_area_);
+    const double U_ring = dist_.ring_flow / dist_.ring_area;
+    os << "fv: distributor: central base " << dist_.base_flow * 3600.0 << " m3/h, orifice ring "
+       << dist_.ring_flow * 3600.0 << " m3/h (true area " << dist_.ring_area * 1e6 << " mm2, approach "
+       << U_ring << " m/s); nozzle faces within r = " << dist_.nozzle_radius * 1e3 << " mm\n";
+    os << "fv: inlet faces (area, mm2):";
+    for (std::size_t i = 0; i < s.inlets.size(); ++i) {
+      const auto& in = s.inlets[i];
+      os << " [" << in.inner_radius * 1e3 << ", " << std::min(in.outer_radius, 1e3) * 1e3 << ") mm "
+         << (in.on_solid_surface ? "surface " : "bottom ") << solver_->inlet_area(i) * 1e6;
+    }
+    os << "\n";
+    os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area " << plate_open_area_
+       << ", K = " << K_plate << "): " << K_plate * 0.5 * rho * U_ring * U_ring
+       << " Pa, to add below the ring (the orifices are not resolved)\n";
+  }
+  if (!screen_cells_.empty()) {
+    // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
+    // boundary, so report K 1/2 rho U^2 at the layer's mean superficial speed, and the
+    // measured mean dp between the screen cells and the cells just above them.
+    const auto u = solver_->cell_velocity();
+    const auto& e = solver_->gas_fraction();
+    double usum = 0.0, dpsum = 0.0;
+    int cnt2 = 0;
+    const int nx = solver_->cells(0), ny = solver_->cells(1);
+    for (const auto c : screen_cells_) {
+      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] + u[3 * c + 2] * u[3 * c + 2]);
+      usum += U;
+      const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+      if (above < solver_->cell_count() && solver_->cell_open(above)) {
+        dpsum += p[c] - p[above] + s.density * s.gravity[2] * solver_->spacing(2);
+        ++cnt2;
+      }
+    }
+    const double Um = usum / static_cast<double>(screen_cells_.size());
+    const double K = screen_loss_coefficient(Um, screen_alpha_, screen_aperture_, s.density, s.viscosity);
+    os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
+       << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um << " Pa; mean p(screen cell) - p(above) "
+       << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+  }
   if (tube_radius_ > 0.0) {
     // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
     const double zm = 0.5 * (tube_z0_ + tube_z1_);

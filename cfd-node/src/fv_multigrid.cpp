@@ -97,7 +97,7 @@ inline double neighbour_sum(const MgLevel& L, const RowCoupling& rc, const doubl
 double MultigridPcg::dot(const std::vector<double>& a, const std::vector<double>& b) const {
   const std::size_t n = a.size();
   double part[kDotBlocks];
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
   for (int blk = 0; blk < kDotBlocks; ++blk) {
     const std::size_t lo = n * static_cast<std::size_t>(blk) / kDotBlocks;
     const std::size_t hi = n * static_cast<std::size_t>(blk + 1) / kDotBlocks;
@@ -116,7 +116,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   const int ny = L.n[1];
   const int nz = L.n[2];
   y.resize(L.cells());
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
@@ -151,7 +151,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   for (int sw = 0; sw < sweeps; ++sw) {
     for (int half = 0; half < 2; ++half) {
       const int colour = reverse ? 1 - half : half;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.red_black)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
       for (int kk = 0; kk < nz; ++kk) {
         const int k = reverse ? nz - 1 - kk : kk;
         for (int jj = 0; jj < ny; ++jj) {
@@ -246,8 +246,9 @@ void MultigridPcg::build_coarse(const MgLevel& f, MgLevel& c) const {
 
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
                          std::array<std::vector<double>, 3> w, std::vector<double> extra,
-                         std::vector<std::uint8_t> active, int threads) {
+                         std::vector<std::uint8_t> active, int threads, std::size_t parallel_min_cells) {
   threads_ = std::max(1, threads);
+  par_min_ = parallel_min_cells;
   levels_.clear();
   MgLevel fine;
   fine.n = n;
@@ -411,7 +412,7 @@ void MultigridPcg::vcycle(std::size_t l) {
   }
   vcycle(l + 1);
   // Prolongation (piecewise constant, P) to the active cells.
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
   for (int k = 0; k < L.n[2]; ++k) {
     for (int j = 0; j < ny; ++j) {
       const std::size_t c0 = static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) +
@@ -464,7 +465,7 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     const double pq = dot(p_, q_);
     if (!(pq > 0.0)) break;
     const double alpha = rz / pq;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
     for (long c = 0; c < static_cast<long>(n); ++c) {
       x[static_cast<std::size_t>(c)] += alpha * p_[static_cast<std::size_t>(c)];
       r_[static_cast<std::size_t>(c)] -= alpha * q_[static_cast<std::size_t>(c)];
@@ -476,7 +477,7 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     const double rz_new = dot(r_, z_);
     const double beta = rz_new / rz;
     rz = rz_new;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
     for (long c = 0; c < static_cast<long>(n); ++c) {
       p_[static_cast<std::size_t>(c)] = z_[static_cast<std::size_t>(c)] + beta * p_[static_cast<std::size_t>(c)];
     }

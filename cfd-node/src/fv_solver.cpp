@@ -62,6 +62,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   }
   ncell_ = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
   threads_ = setup_.threads > 0 ? setup_.threads : omp_get_num_procs();
+  parallel_ = threads_ > 1 && ncell_ >= static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells));
   for (int sd = 0; sd < 6; ++sd) {
     const auto& w = setup_.wall_velocity[static_cast<std::size_t>(sd)];
     const bool moving = w[0] != 0.0 || w[1] != 0.0 || w[2] != 0.0;
@@ -236,7 +237,27 @@ void FvSolver::build_inlets() {
     const int m = (in.side % 2 == 0) ? 0 : n_[d];
     std::vector<std::size_t> faces;
     double area = 0.0;
-    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+    if (in.on_solid_surface) {
+      if (in.side != 4) {
+        throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
+                                    ": on_solid_surface needs side 4 (upward-facing surfaces)");
+      }
+      for (int k = 0; k < n_[2]; ++k) {
+        for (int j = 0; j < n_[1]; ++j) {
+          for (int i = 0; i < n_[0]; ++i) {
+            const std::size_t q = face(2, i, j, k);
+            if (taken[2][q] || !open_[cell(i, j, k)]) continue;
+            if (k > 0 && open_[cell(i, j, k - 1)]) continue;
+            const auto x = face_centre(2, q);
+            const double r = std::hypot(x[0] - in.centre[0], x[1] - in.centre[1]);
+            if (r < in.inner_radius || r >= in.outer_radius || x[2] > in.z_max) continue;
+            faces.push_back(q);
+            area += h_[0] * h_[1];
+          }
+        }
+      }
+    }
+    for (std::size_t q = 0; q < u_[d].size() && !in.on_solid_surface; ++q) {
       const auto x = face_centre(d, q);
       const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
       const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
@@ -252,6 +273,7 @@ void FvSolver::build_inlets() {
       faces.push_back(q);
       area += h_[e1] * h_[e2];
     }
+    inlet_area_.push_back(area);
     if (faces.empty()) {
       if (in.flow_rate != 0.0) {
         throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
@@ -263,6 +285,9 @@ void FvSolver::build_inlets() {
     for (const auto q : faces) {
       taken[d][q] = 1;
       inlet_U_[d][q] = sign * in.flow_rate / area;
+      if (face_type_[d][q] != kFaceFixed) {
+        throw std::logic_error("fv: inlet face is not a fixed face");  // cannot happen
+      }
     }
   }
 }
@@ -276,8 +301,11 @@ double FvSolver::inflow() const {
     const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
     for (std::size_t f = 0; f < u_[d].size(); ++f) {
       if (inlet_U_[d][f] == 0.0) continue;
-      const std::size_t idx[3] = {f % nx, (f / nx) % ny, f / (nx * ny)};
-      const double sign = idx[d] == 0 ? 1.0 : -1.0;
+      // Into the domain: along +d when the cell on the upper side is the open one.
+      std::array<int, 3> up{static_cast<int>(f % nx), static_cast<int>((f / nx) % ny),
+                            static_cast<int>(f / (nx * ny))};
+      const bool upper_open = up[d] < n_[d] && open_[cell(up[0], up[1], up[2])] != 0;
+      const double sign = upper_open ? 1.0 : -1.0;
       q += sign * inlet_U_[d][f] * h_[e1] * h_[e2];
     }
   }
@@ -289,7 +317,7 @@ void FvSolver::face_eps(const std::vector<double>& eps, std::array<std::vector<d
     std::array<int, 3> fn = n_;
     fn[d] += 1;
     out[d].assign(u_[d].size(), 1.0);
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -499,7 +527,14 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const
           uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
                                    [static_cast<std::size_t>(d)];
         }
-        grad = s * (uw - uf) / (0.5 * h_[e]);
+        double dist = 0.5 * h_[e];
+        if (!wall_frac_[d].empty()) {
+          const int rank = (e < d ? e : e - 1);
+          const auto it = wall_frac_[d].find(4 * face(d, f[0], f[1], f[2]) +
+                                             static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
+          if (it != wall_frac_[d].end()) dist = it->second * h_[e];
+        }
+        grad = s * (uw - uf) / dist;
       } else if (!vn) {
         // Beyond an outlet side: zero gradient.
         conv = rho * Ue * uf;
@@ -559,6 +594,35 @@ void FvSolver::build_regular() {
             }
           }
           regular_[d][q] = ok ? 1 : 0;
+          if (ok || !setup_.wall_distance_correction || !setup_.blocking) continue;
+          // Tangential edges where momentum_flux_balance sees a wall: the true distance.
+          int rank = 0;
+          for (int e = 0; e < 3; ++e) {
+            if (e == d) continue;
+            for (int s = -1; s <= 1; s += 2) {
+              const int ne = f[e] + s;
+              bool inside = periodic_[e] || (ne >= 0 && ne < n_[e]);
+              bool wall = false;
+              for (int t = 0; t < 2 && inside; ++t) {
+                std::array<int, 3> g = f;
+                g[d] = f[d] - 1 + t;
+                g[e] = f[e] + (s > 0 ? 1 : 0);
+                if (g[d] < 0 || g[d] >= n_[d]) continue;
+                if (face_type_[e][face(e, g[0], g[1], g[2])] == kFaceFixed) wall = true;
+              }
+              if (inside && wall && !periodic_[e]) {
+                const Point3 a = face_centre(d, q);
+                Point3 b = a;
+                b[e] += s * h_[e];
+                const double frac = setup_.blocking->wall_fraction(a, b);
+                if (frac != 0.5) {
+                  wall_frac_[d][4 * q + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0))] =
+                      std::max(0.25, frac);
+                }
+              }
+            }
+            ++rank;
+          }
         }
       }
     }
@@ -639,7 +703,7 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out) const {
     out[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -741,7 +805,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
     coef[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -805,7 +869,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
   std::vector<double> rhs(ncell_, 0.0);
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
     for (int k = 0; k < n_[2]; ++k) {
       for (int j = 0; j < n_[1]; ++j) {
         for (int i = 0; i < n_[0]; ++i) {
@@ -829,7 +893,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
   for (int d = 0; d < 3; ++d) {
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -879,7 +943,7 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
   double worst = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : worst)
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : worst) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -929,7 +993,8 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<s
           break;
         }
       }
-      pc.mg.setup(n_, periodic_, k, std::move(extra), open_, threads_);
+      pc.mg.setup(n_, periodic_, k, std::move(extra), open_, threads_,
+                  static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells)));
       pc.k = std::move(kflat);
       pc.ready = true;
     }

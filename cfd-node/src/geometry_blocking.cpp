@@ -25,6 +25,20 @@ bool GeometryBlocking::blocks_segment(const Point3& a, const Point3& b) const {
   return false;
 }
 
+double GeometryBlocking::wall_fraction(const Point3& a, const Point3& b) const {
+  const Eigen::Vector3d ea(a[0], a[1], a[2]);
+  const Eigen::Vector3d eb(b[0], b[1], b[2]);
+  if (!vessel_->contains(ea) || vessel_->contains(eb)) {
+    return extra_ ? extra_->wall_fraction(a, b) : 0.5;
+  }
+  double lo = 0.0, hi = 1.0;  // contains at lo, not at hi
+  for (int it = 0; it < 20; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (vessel_->contains(ea + mid * (eb - ea)) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 std::shared_ptr<const BlockingGeometry> geometry_blocking_from_config(
     const config::Config& cfg, std::shared_ptr<const BlockingGeometry> extra) {
   if (cfg.get_string("geometry.vessel") == "none") return nullptr;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <span>
+#include <sstream>
 #include <string>
 
 #include "wurster/cfd/backend.hpp"
@@ -133,6 +134,15 @@ int run_standalone(const std::string& config_path, const std::string& out_dir) {
         write_frame(writer, fields, t, s);
         next_out += out_dt;
         std::cerr << "cfd-node: t = " << t << " s\n";
+        // The summary's flow-split and pressure lines at every output time, so the approach
+        // to a steady state can be read from the log.
+        std::istringstream sum(backend->summary());
+        for (std::string line; std::getline(sum, line);) {
+          if (line.find("fv: at z") == 0 || line.find("pressure drop") != std::string::npos ||
+              line.find("fv: screen") == 0) {
+            std::cerr << "  t = " << t << " s " << line << "\n";
+          }
+        }
       }
     }
     writer.close();

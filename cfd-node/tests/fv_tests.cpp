@@ -10,6 +10,7 @@
 
 #include "wurster/cfd/blocking.hpp"
 #include "wurster/cfd/fv_solver.hpp"
+#include "wurster/cfd/porous_screen.hpp"
 
 namespace wc = wurster::cfd;
 
@@ -316,6 +317,7 @@ VesselRun run_vessel(wc::PressurePreconditioner pc, int threads, bool fast) {
   s.pressure_tolerance = 1e-12;
   s.preconditioner = pc;
   s.threads = threads;
+  s.parallel_min_cells = 0;  // threads on every loop and level, however small
   s.momentum_fast_path = fast;
   wc::FvSolver solver(s);
   const std::size_t nc = solver.cell_count();
@@ -388,4 +390,40 @@ TEST(FvSolverInternals, PlaneCouetteFlowFromAMovingWall) {
   wc::FvSetup bad = s;
   bad.wall_velocity[5] = {0.0, 0.0, 1.0};
   EXPECT_THROW(wc::FvSolver{bad}, std::invalid_argument);
+}
+
+TEST(FvScreen, BlevinsCoefficientsAndTheLayerPressureDrop) {
+  // physics.md 6: beta(Re) table, linear in between, constant outside; K = beta (1-a^2)/a^2.
+  EXPECT_DOUBLE_EQ(wc::screen_beta(10.0), 1.30);
+  EXPECT_DOUBLE_EQ(wc::screen_beta(20.0), 1.30);
+  EXPECT_NEAR(wc::screen_beta(25.0), 1.20, 1e-12);
+  EXPECT_NEAR(wc::screen_beta(150.0), 0.65, 1e-12);
+  EXPECT_DOUBLE_EQ(wc::screen_beta(1000.0), 0.52);
+  // STREA-1 screen, a = 0.36, D_s = 0.25 mm, air, U = 1 m/s: Re = 0.25e-3 1.2041 / (0.36
+  // 1.813e-5) = 46.12, beta = 0.95 - 0.12 (6.12/20) = 0.9133, K = 0.9133 x 6.7160 = 6.134.
+  const double re = 0.25e-3 * 1.0 * 1.2041 / (0.36 * 1.813e-5);
+  const double beta = 0.95 + (re - 40.0) / 20.0 * (0.83 - 0.95);
+  EXPECT_NEAR(wc::screen_loss_coefficient(1.0, 0.36, 0.25e-3, 1.2041, 1.813e-5),
+              beta * (1.0 - 0.36 * 0.36) / (0.36 * 0.36), 1e-12);
+  EXPECT_NEAR(wc::perforated_plate_loss_coefficient(0.04), (0.5 * 0.96 + (1.0 - 0.0016)) / 0.0016, 1e-9);
+  EXPECT_THROW((void)wc::screen_loss_coefficient(1.0, 1.0, 1e-3, 1.0, 1e-5), std::invalid_argument);
+  // The zone as the backend applies it (beta = K/dz 1/2 rho |U| in one cell layer) in a
+  // column with uniform inflow U: the steady pressure drop across it is K 1/2 rho U^2.
+  wc::FvSetup s;
+  s.cells = {1, 1, 20};
+  s.upper = {0.01, 0.01, 0.2};
+  s.sides = {wc::SideType::kPeriodic, wc::SideType::kPeriodic, wc::SideType::kPeriodic,
+             wc::SideType::kPeriodic, wc::SideType::kWall,     wc::SideType::kOutlet};
+  const double U = 1.0;
+  s.inlets.push_back({4, U * 1e-4, 0.0, 1e300, {0.0, 0.0}});
+  s.gravity = {0.0, 0.0, 0.0};
+  wc::FvSolver solver(s);
+  const double K = wc::screen_loss_coefficient(U, 0.36, 0.25e-3, s.density, s.viscosity);
+  std::vector<double> beta_cells(solver.cell_count(), 0.0);
+  beta_cells[5] = K / solver.spacing(2) * 0.5 * s.density * U;
+  for (int n = 0; n < 20; ++n) solver.advance(1e-3, {}, beta_cells, {});
+  const double dp = solver.pressure()[4] - solver.pressure()[6];
+  std::printf("screen layer: dp = %.6f Pa, K 1/2 rho U^2 = %.6f Pa (K = %.4f)\n", dp,
+              K * 0.5 * s.density * U * U, K);
+  EXPECT_NEAR(dp, K * 0.5 * s.density * U * U, 1e-9 * K);
 }

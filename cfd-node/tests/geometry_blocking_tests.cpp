@@ -12,6 +12,7 @@
 #include "wurster/cfd/fv_solver.hpp"
 #include "wurster/cfd/geometry_blocking.hpp"
 #include "wurster/geometry/vessel.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace wc = wurster::cfd;
@@ -132,6 +133,77 @@ cfd:
   EXPECT_NEAR(tmax, 300.0 + dT, 1e-6 * dT);  // at rest (solid-wall corners): the full rate
   EXPECT_NEAR(ymax, 1e-3 / cfg.get_double("gas.density"), 1e-9);
   EXPECT_NE(backend.summary().find("tube fraction"), std::string::npos);  // tube from the vessel
+}
+
+TEST(CfdFvBackend, BowlDistributorInletsOnTheStaircaseAndScreen) {
+  // STREA-1 bowl: central base (r < D_b/2 = 26 mm) at z = 0, the orifice ring on the sloped
+  // bowl wall (26 .. 57 mm, rising to H_d = 17 mm), entering through the tops of the solid
+  // cells under the slope; the nozzle at the axis.
+  const auto cfg = wurster::runconfig::parse_run_config(R"(
+geometry: {vessel: strea1, strea1: {distributor: bowl, closed_top: false}}
+grid: {lower: [-0.125, -0.125, 0.0], upper: [0.125, 0.125, 0.40], cells: [32, 32, 51]}
+cfd:
+  backend: fv
+  fv:
+    transport_scalars: false
+    distributor: {enabled: true, fluidization_flow: 73.3, central_fraction: 0.6, atomization_flow: 3.5}
+    screen: {enabled: true}
+)", "<test>");
+  const auto vp = wurster::geometry::vessel_params(cfg);
+  ASSERT_TRUE(vp.has_value());
+  const auto d = wc::distributor_inlets(cfg, *vp);
+  ASSERT_EQ(d.inlets.size(), 3u);
+  wc::FvSolver solver(wc::fv_setup_from_config(cfg));
+  // Flows exact whatever the staircase's area: Q_in = 73.3 + 3.5 m3/h.
+  EXPECT_NEAR(solver.inflow() * 3600.0, 76.8, 1e-9);
+  // Every ring face: an upward face with solid (or the box bottom) below, open above,
+  // within the ring's radii and on or under the bowl rim; some above z = 0 (the slope).
+  const auto& w = solver.face_velocity(2);
+  int ring_faces = 0, raised = 0;
+  const double h = solver.spacing(2);
+  for (std::size_t q = 0; q < w.size(); ++q) {
+    const auto x = solver.face_centre(2, q);
+    const double r = std::hypot(x[0], x[1]);
+    if (w[q] <= 0.0 || r < 0.026) continue;
+    ++ring_faces;
+    EXPECT_TRUE(solver.face_fixed(2, q));
+    EXPECT_LT(r, 0.057);
+    EXPECT_LE(x[2], 0.017 + 0.5 * h);
+    if (x[2] > 0.0) ++raised;
+  }
+  std::printf("bowl distributor, 7.8 mm cells: %d ring faces (%d above z = 0), staircase area %.0f mm2 "
+              "(true sloped area %.0f mm2, horizontal projection %.0f mm2), base %.0f mm2, nozzle %.0f mm2\n",
+              ring_faces, raised, solver.inlet_area(2) * 1e6, d.ring_area * 1e6,
+              3.14159265358979 * (0.057 * 0.057 - 0.026 * 0.026) * 1e6, solver.inlet_area(1) * 1e6,
+              solver.inlet_area(0) * 1e6);
+  EXPECT_GT(raised, 0);
+  // The staircase's upward faces cover the ring's horizontal projection to within the
+  // cells cut by its two circles (one cell ring of 7.8 mm each side: < 50 %).
+  EXPECT_NEAR(solver.inlet_area(2), 3.14159265358979 * (0.057 * 0.057 - 0.026 * 0.026),
+              0.5 * 3.14159265358979 * (0.057 * 0.057 - 0.026 * 0.026));
+  // Through the backend with the screen: the first open layer above the distributor.
+  wc::FvBackend backend;
+  backend.init(cfg);
+  wurster::v1::CfdAdvance req;
+  req.set_dt(1e-3);
+  backend.advance(req);
+  backend.advance(req);
+  const auto sum = backend.summary();
+  std::printf("%s", sum.c_str());
+  EXPECT_NE(sum.find("fv: screen: "), std::string::npos);
+  EXPECT_NE(sum.find("orifice ring 29.32"), std::string::npos);  // 0.4 x 73.3 m3/h
+}
+
+TEST(CfdFvBackend, DistributorNeedsAVesselAndNoManualInlets) {
+  auto bad = [](const char* text) {
+    return [text] { (void)wurster::runconfig::parse_run_config(text, "<test>"); };
+  };
+  EXPECT_THROW(bad("cfd: {backend: fv, fv: {distributor: {enabled: true}}}\n")(), wurster::config::ConfigError);
+  EXPECT_THROW(bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {distributor: {enabled: true}, "
+                   "inlet_1: {flow_rate: 1.0}}}\n")(),
+               wurster::config::ConfigError);
+  EXPECT_THROW(bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {screen: {enabled: true}}}\n")(),
+               wurster::config::ConfigError);
 }
 
 }  // namespace

@@ -74,6 +74,39 @@ void add_cfd_fv(Schema& s) {
   s.add_double("cfd.fv.tube.z0", 0.015, "m", "Lower edge of the tube (partition gap above z = 0)")
       .when = fv;
   s.add_double("cfd.fv.tube.z1", 0.165, "m", "Upper edge of the tube").when = fv;
+  // The distributor of geometry.vessel as inlets (wurster-cases.md section 1).
+  s.add_bool("cfd.fv.distributor.enabled", false,
+             "Inlets from the vessel's distributor (geometry.vessel strea1 / lab_cc): nozzle, "
+             "open central base D_i..D_b, orifice ring D_b..D_c (on the sloped bowl: the tops "
+             "of its blocked-cell staircase); inlet_1..3 must then be unused")
+      .when = fv;
+  s.add_double("cfd.fv.distributor.fluidization_flow", 73.3, "m3/h",
+               "Fluidization air through the distributor (STREA-1 run 2: 73.3)", 0.0)
+      .when = fv;
+  s.add_double("cfd.fv.distributor.central_fraction", 0.582, "",
+               "Fraction of the fluidization air entering through the open central base "
+               "(single-phase estimate 0.529-0.635, wurster-cases.md section 1)",
+               0.0, 1.0)
+      .when = fv;
+  s.add_double("cfd.fv.distributor.atomization_flow", 3.50, "m3/h",
+               "Atomization air through the nozzle orifice D_n at the centre (STREA-1 run 2: 3.50)",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.distributor.open_area_fraction", 0.04, "",
+               "Open-area fraction of the orifice ring (~4 %): its perforated-plate loss is "
+               "reported (the orifices are far below the cell size, so the ring enters as a "
+               "uniform superficial velocity)",
+               0.0, 1.0)
+      .when = fv;
+  s.add_bool("cfd.fv.screen.enabled", false,
+             "Wire-mesh screen over the distributor as a porous zone: the first open cell layer "
+             "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U (physics.md 6)")
+      .when = fv;
+  s.add_double("cfd.fv.screen.open_area_fraction", 0.36, "", "Open-area fraction (porosity) of the screen",
+               0.05, 0.8)
+      .when = fv;
+  s.add_double("cfd.fv.screen.aperture", 0.25e-3, "m", "Aperture width of the screen (Re length)", 0.0)
+      .when = fv;
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";
     s.add_double(base + "flow_rate", 0.0, "m3/h",
@@ -123,6 +156,23 @@ void check_cfd(const config::Config& cfg) {
     if (cfg.get_double(base + "outer_radius") <= cfg.get_double(base + "inner_radius")) {
       throw config::ConfigError(base + "outer_radius must exceed " + base + "inner_radius");
     }
+  }
+  if (cfg.get_bool("cfd.fv.distributor.enabled")) {
+    const std::string v = cfg.get_string("geometry.vessel");
+    if (v != "strea1" && v != "lab_cc") {
+      throw config::ConfigError("cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc, got '" +
+                                v + "'");
+    }
+    for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
+      const std::string key = std::string("cfd.fv.") + name + ".flow_rate";
+      if (cfg.get_double(key) != 0.0) {
+        throw config::ConfigError(key + ": must be 0 with cfd.fv.distributor.enabled (the "
+                                  "distributor defines the inlets)");
+      }
+    }
+  }
+  if (cfg.get_bool("cfd.fv.screen.enabled") && !cfg.get_bool("cfd.fv.distributor.enabled")) {
+    throw config::ConfigError("cfd.fv.screen.enabled: needs cfd.fv.distributor.enabled (the screen lies on it)");
   }
   if (cfg.get_double("cfd.fv.tube.radius") > 0.0 &&
       cfg.get_double("cfd.fv.tube.z1") <= cfg.get_double("cfd.fv.tube.z0")) {

@@ -22,6 +22,14 @@ class BlockingGeometry {
   /// True when a thin wall crosses the segment between the centres of two adjacent cells,
   /// so the face between them carries no flow.
   [[nodiscard]] virtual bool blocks_segment(const Point3& a, const Point3& b) const = 0;
+  /// Where the surface of the solid region crosses the segment from a (in the gas) to b,
+  /// as a fraction of its length in (0, 1]; 0.5 (the staircase value: the wall on the
+  /// face between the cells) when b is not in the solid or the shape does not say.
+  [[nodiscard]] virtual double wall_fraction(const Point3& a, const Point3& b) const {
+    (void)a;
+    (void)b;
+    return 0.5;
+  }
 };
 
 /// A zero-thickness vertical cylindrical shell r = radius (axis x = y = 0), z0 <= z <= z1.
@@ -39,6 +47,8 @@ class CylinderBlocking final : public BlockingGeometry {
   CylinderBlocking(double vessel_radius, std::vector<TubeShell> tubes);
   [[nodiscard]] bool blocks_cell(const Point3& centre) const override;
   [[nodiscard]] bool blocks_segment(const Point3& a, const Point3& b) const override;
+  /// Exact crossing of the cylinder r = vessel_radius.
+  [[nodiscard]] double wall_fraction(const Point3& a, const Point3& b) const override;
 
  private:
   double vessel_radius_;

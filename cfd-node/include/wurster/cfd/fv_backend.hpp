@@ -8,8 +8,22 @@
 
 #include "wurster/cfd/backend.hpp"
 #include "wurster/cfd/fv_solver.hpp"
+#include "wurster/geometry/vessel.hpp"
 
 namespace wurster::cfd {
+
+/// The distributor of a Wurster vessel as fv inlets (cfd.fv.distributor.*).
+struct DistributorInlets {
+  std::vector<InletPatch> inlets;  ///< nozzle, central base, orifice ring (those with flow)
+  double nozzle_radius = 0.0;      ///< m, radius that selects the nozzle's bottom faces
+  double ring_area = 0.0;          ///< m2, true area of the orifice ring (sloped for a bowl)
+  double ring_flow = 0.0;          ///< m3/s through the ring
+  double base_flow = 0.0;          ///< m3/s through the central base
+  double screen_radius = 0.0;      ///< m, the screen covers the distributor inside this radius
+};
+/// Inlets of the vessel's distributor for the grid of `cfg` (grid.*, cfd.fv.distributor.*).
+[[nodiscard]] DistributorInlets distributor_inlets(const config::Config& cfg,
+                                                   const geometry::VesselParams& vp);
 
 /// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*).
 [[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg);
@@ -41,6 +55,13 @@ class FvBackend final : public Backend {
   int max_cg_iterations_ = 0;
   double max_mass_residual_ = 0.0;
   double solve_seconds_ = 0.0;
+  // Distributor and screen (cfd.fv.distributor.*, cfd.fv.screen.*).
+  bool distributor_ = false;
+  DistributorInlets dist_;
+  double plate_open_area_ = 0.0;
+  std::vector<std::size_t> screen_cells_;  // first open cell layer above the distributor
+  double screen_alpha_ = 0.0;
+  double screen_aperture_ = 0.0;
 };
 
 }  // namespace wurster::cfd

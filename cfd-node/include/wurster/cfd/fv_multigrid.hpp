@@ -62,7 +62,7 @@ class MultigridPcg {
   /// inconsistent sizes.
   void setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
              std::array<std::vector<double>, 3> w, std::vector<double> extra,
-             std::vector<std::uint8_t> active, int threads);
+             std::vector<std::uint8_t> active, int threads, std::size_t parallel_min_cells = 32768);
   /// Solves A x = b to |r| <= tol |b| (x: initial guess in, solution out).
   MgSolveStats solve(const std::vector<double>& b, std::vector<double>& x, double tol,
                      int max_iterations);
@@ -87,6 +87,7 @@ class MultigridPcg {
   std::vector<long> coarse_row_;    // row of each coarsest cell (-1: inactive)
   int coarse_rows_ = 0;
   int threads_ = 1;
+  std::size_t par_min_ = 32768;  // loops over fewer cells run on one thread
   std::vector<double> r_, z_, p_, q_;  // CG work vectors
 };
 

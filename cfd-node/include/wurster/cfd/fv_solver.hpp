@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
@@ -60,6 +61,13 @@ struct InletPatch {
   double inner_radius = 0.0;  ///< m
   double outer_radius = 1e300;///< m
   std::array<double, 2> centre{0.0, 0.0};  ///< axis position in the two tangential coords
+  /// side 4 only: instead of the grid's bottom face, every upward-facing z-face whose lower
+  /// neighbour is solid or outside the box and whose upper cell is open (the top of a
+  /// blocked-cell staircase, e.g. a sloped bowl distributor; the box bottom included),
+  /// with its centre in the radius range and at most z_max high. Flow enters upwards,
+  /// uniform superficial velocity over the selected faces.
+  bool on_solid_surface = false;
+  double z_max = 1e300;  ///< m, upper limit of the selected faces (on_solid_surface)
 };
 
 /// Everything that defines a solver instance.
@@ -85,9 +93,16 @@ struct FvSetup {
   /// OpenMP threads of the momentum, pressure and scalar loops (0: all cores). Results are
   /// bitwise the same for any count.
   int threads = 0;
+  /// Loops over fewer cells than this run on one thread (a fork/join costs more than the
+  /// work there, much more on a loaded machine); the multigrid applies it per level.
+  int parallel_min_cells = 32768;
   /// Use the stride-based interior momentum kernel where a face's stencil allows it
   /// (false: the general routine everywhere; for the test that they agree bitwise).
   bool momentum_fast_path = true;
+  /// Viscous stress at a solid cell's wall from the true wall distance
+  /// (BlockingGeometry::wall_fraction along the line to the neighbouring velocity point,
+  /// clamped to >= h/4 for the explicit stress) instead of the staircase's h/2.
+  bool wall_distance_correction = true;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
   // Scalar transport (physics.md section 0, "gas-side transport"): gas temperature T and
@@ -249,6 +264,10 @@ class FvSolver {
   [[nodiscard]] double time() const { return time_; }
   /// Volumetric gas flow through all inlets, m3/s.
   [[nodiscard]] double inflow() const;
+  /// Area of the faces that inlet i (FvSetup::inlets order) took, m2 (0: none).
+  [[nodiscard]] double inlet_area(std::size_t i) const {
+    return i < inlet_area_.size() ? inlet_area_[i] : 0.0;
+  }
   /// The setup in force.
   [[nodiscard]] const FvSetup& setup() const { return setup_; }
 
@@ -298,11 +317,16 @@ class FvSolver {
   std::array<std::array<long, 3>, 3> fstride_{};  // face-array stride along e of d-faces
   std::array<long, 3> cstride_{};                 // cell-array stride along e
   int threads_ = 1;
+  bool parallel_ = false;
+  // Wall distance / (h_e) at the tangential edges of faces next to a curved solid wall,
+  // key 4 q + 2 (rank of e among the tangential directions) + (s > 0); absent: 0.5.
+  std::array<std::unordered_map<std::size_t, double>, 3> wall_frac_;
   std::array<std::vector<double>, 3> u_;        // interstitial, current
   std::array<std::vector<double>, 3> epsf_;     // face gas fraction, current
   std::array<std::vector<double>, 3> U_old_;    // superficial eps_f u at n-1
   std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
   std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
+  std::vector<double> inlet_area_;              // area taken by each inlet, m2
   std::vector<double> p_;
   std::vector<double> eps_, eps_old_;
   double dt_old_ = 0.0;

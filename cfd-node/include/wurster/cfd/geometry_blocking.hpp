@@ -21,6 +21,8 @@ class GeometryBlocking final : public BlockingGeometry {
                    std::shared_ptr<const BlockingGeometry> extra = nullptr);
   [[nodiscard]] bool blocks_cell(const Point3& centre) const override;
   [[nodiscard]] bool blocks_segment(const Point3& a, const Point3& b) const override;
+  /// Crossing of the boundary of Vessel::contains by bisection (to 1e-6 of the segment).
+  [[nodiscard]] double wall_fraction(const Point3& a, const Point3& b) const override;
   [[nodiscard]] const geometry::Vessel& vessel() const { return *vessel_; }
 
  private:

@@ -408,7 +408,7 @@ double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
   return u_[d][face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2]))];
 }
 
-double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const {
+double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, double* wall_implicit) const {
   // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
   // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T) (physics.md 0).
   const double rho = setup_.density;
@@ -532,7 +532,18 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f) const
           const int rank = (e < d ? e : e - 1);
           const auto it = wall_frac_[d].find(4 * face(d, f[0], f[1], f[2]) +
                                              static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
-          if (it != wall_frac_[d].end()) dist = it->second * h_[e];
+          if (it != wall_frac_[d].end()) {
+            dist = it->second * h_[e];
+            if (wall_implicit != nullptr) {
+              // -mu eps_e u_d / (dist h_e), the face's own velocity, goes to the implicit
+              // side (FvSolver::step); only the wall's velocity stays explicit.
+              *wall_implicit += mu * eps_e / (dist * h_[e]);
+              grad = s * uw / dist;
+              const double tau = mu * eps_e * (grad + dued);
+              net += s * (conv - tau) / h_[e];
+              continue;
+            }
+          }
         }
         grad = s * (uw - uf) / dist;
       } else if (!vn) {
@@ -601,8 +612,8 @@ void FvSolver::build_regular() {
             if (e == d) continue;
             for (int s = -1; s <= 1; s += 2) {
               const int ne = f[e] + s;
-              bool inside = periodic_[e] || (ne >= 0 && ne < n_[e]);
-              bool wall = false;
+              const bool inside = periodic_[e] || (ne >= 0 && ne < n_[e]);
+              bool wall = !inside;  // beyond a box side: its wall, unless a solid comes first
               for (int t = 0; t < 2 && inside; ++t) {
                 std::array<int, 3> g = f;
                 g[d] = f[d] - 1 + t;
@@ -610,14 +621,14 @@ void FvSolver::build_regular() {
                 if (g[d] < 0 || g[d] >= n_[d]) continue;
                 if (face_type_[e][face(e, g[0], g[1], g[2])] == kFaceFixed) wall = true;
               }
-              if (inside && wall && !periodic_[e]) {
+              if (wall && !periodic_[e]) {
                 const Point3 a = face_centre(d, q);
                 Point3 b = a;
                 b[e] += s * h_[e];
                 const double frac = setup_.blocking->wall_fraction(a, b);
-                if (frac != 0.5) {
+                if (frac != 0.5 && (inside || frac < 0.5)) {
                   wall_frac_[d][4 * q + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0))] =
-                      std::max(0.25, frac);
+                      std::max(1e-3, frac);  // the wall term is implicit: only / 0 guarded
                 }
               }
             }
@@ -698,9 +709,15 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
   return -net;
 }
 
-void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out) const {
+void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
+                              std::array<std::vector<double>, 3>* wall_implicit) const {
   for (int d = 0; d < 3; ++d) {
     out[d].assign(u_[d].size(), 0.0);
+    double* imp = nullptr;
+    if (wall_implicit != nullptr) {
+      (*wall_implicit)[d].assign(wall_frac_[d].empty() ? 0 : u_[d].size(), 0.0);
+      if (!wall_frac_[d].empty()) imp = (*wall_implicit)[d].data();
+    }
     std::array<int, 3> fn = n_;
     fn[d] += 1;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
@@ -713,7 +730,7 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out) const {
           if (regular_[d][q] && setup_.momentum_fast_path) {
             out[d][q] = momentum_flux_regular(d, {i, j, k});
           } else {
-            out[d][q] = momentum_flux_balance(d, {i, j, k});
+            out[d][q] = momentum_flux_balance(d, {i, j, k}, imp != nullptr ? imp + q : nullptr);
           }
         }
       }
@@ -790,7 +807,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
     x1 = -w;
   }
   std::array<std::vector<double>, 3> N;
-  explicit_terms(N);
+  std::array<std::vector<double>, 3> wimp;  // implicit wall-stress coefficients (wall distance)
+  explicit_terms(N, &wimp);
   std::array<std::vector<double>, 3> ef1;
   face_eps(eps1, ef1);
   std::array<std::vector<double>, 3> U_n;
@@ -839,7 +857,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
             if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
           }
           const double e1 = ef1[d][q];
-          const double a = a0 * e1 * rho / dt + b;
+          const double a = a0 * e1 * rho / dt + b + (wimp[d].empty() ? 0.0 : wimp[d][q]);
           const double rhs = -(a1 * U_n[d][q] + a2 * U_old_[d][q]) * rho / dt - e1 * grad_p +
                              e1 * rho * setup_.gravity[d] + fx + x0 * N[d][q] + x1 * N_old_[d][q];
           u_[d][q] = rhs / a;

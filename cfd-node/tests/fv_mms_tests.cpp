@@ -206,14 +206,12 @@ PipeResult run_pipe(int n) {
 }  // namespace
 
 TEST(FvPoiseuille, PipeThroughBlockedCells) {
-  // A cell is solid when its centre is outside R; the no-slip stress at such a wall uses
-  // the true wall distance (FvSetup::wall_distance_correction, BlockingGeometry::
-  // wall_fraction, clamped at h/4 for the explicit stress) instead of the staircase's h/2.
-  // Measured max |u - exact| / u_max: 8 cells across 7.0 %, 16: 3.6 % (5.4 % without the
-  // correction), 32: 2.2 %, 64: 1.4 % (DISABLED_PipeResolutionStudy, 13 min): about first
-  // order, from the h/4 clamp and the staircase's open area (flow rate error 4.4 % at 16,
-  // 0.7 % at 64). So issue 4's 1 % at modest resolution is NOT met in a pipe of blocked
-  // cells; it needs an implicit wall term (no clamp) and face-area fractions (cut cells).
+  // A cell is solid when its centre is outside R. Where the no-slip stress meets the wall,
+  // the true wall distance along the line to the neighbouring velocity point
+  // (FvSetup::wall_distance_correction, BlockingGeometry::wall_fraction; also where the
+  // circle comes before the box side) replaces the staircase's h/2, with that wall term
+  // implicit. Measured max |u - exact| / u_max: 8 cells across 1.44 %, 16 cells 0.35 %
+  // (second order); the plain staircase gave 7.6 % and 5.4 % (first order).
   const int grids[2] = {8, 16};
   PipeResult r[2];
   for (int g = 0; g < 2; ++g) {
@@ -222,13 +220,14 @@ TEST(FvPoiseuille, PipeThroughBlockedCells) {
                 "%.3e, flow rate error %+.3e, open area error %+.3e\n",
                 grids[g], r[g].max_error, r[g].flow_error, r[g].area_error);
   }
-  // Regression guard for the wall-distance correction: without it 16 cells gave 0.054.
-  EXPECT_LT(r[1].max_error, 0.045);
-  EXPECT_LT(r[1].max_error, 0.6 * r[0].max_error);  // converging (measured ratio 0.51)
+  const double order = std::log2(r[0].max_error / r[1].max_error);
+  std::printf("pipe Poiseuille: observed order %.2f\n", order);
+  EXPECT_LT(r[1].max_error, 0.01);  // issue 4 item 7: within 1 % at modest resolution
+  EXPECT_GE(order, 1.8);            // second order (the staircase alone: ~0.5-1)
 }
 
 TEST(FvPoiseuille, DISABLED_PipeResolutionStudy) {
-  // Slow (minutes): run with --gtest_also_run_disabled_tests --gtest_filter='*PipeResolution*'.
+  // Slow (64 cells: ~10 min): --gtest_also_run_disabled_tests --gtest_filter='*PipeResolution*'.
   for (const int n : {16, 32, 64}) {
     const auto r = run_pipe(n);
     std::printf("pipe Poiseuille (staircase + wall distance), %2d cells across: max |u - exact| / u_max %.3e, flow rate "

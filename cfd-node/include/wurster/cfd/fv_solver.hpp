@@ -100,8 +100,8 @@ struct FvSetup {
   /// (false: the general routine everywhere; for the test that they agree bitwise).
   bool momentum_fast_path = true;
   /// Viscous stress at a solid cell's wall from the true wall distance
-  /// (BlockingGeometry::wall_fraction along the line to the neighbouring velocity point,
-  /// clamped to >= h/4 for the explicit stress) instead of the staircase's h/2.
+  /// (BlockingGeometry::wall_fraction along the line to the neighbouring velocity point)
+  /// instead of the staircase's h/2; that wall term is implicit (any distance is stable).
   bool wall_distance_correction = true;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
@@ -283,8 +283,9 @@ class FvSolver {
   void apply_inlets(const std::vector<double>& eps);
   void apply_inlets_faces(const std::array<std::vector<double>, 3>& ef);
   void face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const;
-  void explicit_terms(std::array<std::vector<double>, 3>& out) const;
-  double momentum_flux_balance(int d, const std::array<int, 3>& f) const;
+  void explicit_terms(std::array<std::vector<double>, 3>& out,
+                      std::array<std::vector<double>, 3>* wall_implicit = nullptr) const;
+  double momentum_flux_balance(int d, const std::array<int, 3>& f, double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
   [[nodiscard]] long wrap(int d, long i) const;
   [[nodiscard]] bool in_cells(int d, long i) const;

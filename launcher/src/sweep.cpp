@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -145,6 +146,12 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
       // Every member must be a valid run before anything starts (errors name the
       // preset, the key and the value).
       config::Config cfg = load(preset, m.overrides);
+      // N members side by side share the cores: each DEM gets its share unless the preset
+      // or --set says otherwise (results do not depend on dem.threads).
+      if (o.parallel > 1 && !cfg.was_set("dem.threads")) {
+        const long cores = std::max(1L, sysconf(_SC_NPROCESSORS_ONLN));
+        m.overrides.push_back("dem.threads=" + std::to_string(std::max(1L, cores / o.parallel)));
+      }
       std::string label = cfg.get_string("run.name");
       if (!vary_key.empty()) {
         label += "-" + vary_key.substr(vary_key.rfind('.') + 1) + "-" + v;

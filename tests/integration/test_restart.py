@@ -182,5 +182,8 @@ for stem in ("particles", "gas"):
 with open(os.path.join(out, "timings.csv")) as f:
     parts = [line.split(",")[0] for line in f.read().split()[1:]]
 h.check("checkpoint" in parts and "total" in parts, "timings.csv has its rows (checkpoint, total)")
-ck = os.listdir(os.path.join(out, "checkpoints"))
-h.check(len(ck) <= 2, f"old checkpoints pruned (run.checkpoint_keep = 2): {sorted(ck)}")
+# Complete checkpoints beyond run.checkpoint_keep are pruned; a folder whose removal a
+# kill cut short has lost its MANIFEST first, so it does not count (the next prune removes it).
+ck = sorted(c for c in os.listdir(os.path.join(out, "checkpoints"))
+            if os.path.exists(os.path.join(out, "checkpoints", c, "MANIFEST")))
+h.check(len(ck) <= 2, f"old checkpoints pruned (run.checkpoint_keep = 2): {ck}")

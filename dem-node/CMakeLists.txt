@@ -12,6 +12,10 @@ add_library(wurster_dem_kernel STATIC src/dem_solver.cpp)
 target_include_directories(wurster_dem_kernel PUBLIC include
   ${PROJECT_SOURCE_DIR}/libs/geometry/include)
 target_compile_definitions(wurster_dem_kernel PUBLIC EIGEN_DONT_PARALLELIZE)
+# The contact loop is small fixed-size Eigen arithmetic: at -O2 GCC leaves Eigen's
+# assignment loops out of line (a call per 3-vector operation, ~20 % of the step in perf);
+# -O3 inlines them. Later flags win, so this overrides the build type's -O2 for the kernel.
+target_compile_options(wurster_dem_kernel PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O3>)
 target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
@@ -27,7 +31,7 @@ add_executable(dem-node src/main.cpp src/standalone.cpp)
 target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurster_io
   wurster_warnings)
 
-add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp)
+add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp)
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
   wurster_io GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

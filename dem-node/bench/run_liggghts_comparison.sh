@@ -114,6 +114,7 @@ dem:
   floor: {enabled: true, z: 0.0}
   box: {enabled: true, lower: [-$W, -$W, 0.0], upper: [$W, $W, 0.0]}
   neighbor: {skin: $WURSTER_SKIN}
+  write_state: false
   contact:
     normal: hertz
     damping: tsuji

@@ -30,160 +30,128 @@ std::vector<Eigen::Vector3d> vec3(const std::vector<double>& f, std::size_t n,
   return out;
 }
 
-template <class T>
-std::vector<std::uint64_t> as_u64(const std::vector<T>& v) {
-  return std::vector<std::uint64_t>(v.begin(), v.end());
+std::vector<double> flat(const std::vector<PairSpring>& v, bool rolling) {
+  std::vector<double> out(3 * v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    for (int d = 0; d < 3; ++d) {
+      out[3 * k + static_cast<std::size_t>(d)] = rolling ? v[k].rolling[d] : v[k].shear[d];
+    }
+  }
+  return out;
 }
+
+std::vector<double> flat(const std::vector<WallSpring>& v, bool rolling) {
+  std::vector<double> out(3 * v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    for (int d = 0; d < 3; ++d) {
+      out[3 * k + static_cast<std::size_t>(d)] = rolling ? v[k].rolling[d] : v[k].shear[d];
+    }
+  }
+  return out;
+}
+
+// Format 2: the solver's DemState (dem_state.hpp) through its public state()/restore(),
+// so the kernel's internal layout (neighbour list, wall candidates) is free to change.
+constexpr double kFormat = 2.0;
 
 }  // namespace
 
-struct DemStateAccess {
-  static void save(const DemSolver& s, node::StateWriter& w) {
-    w.add("format", 1.0);
-    w.add("id", std::span<const std::uint64_t>(s.id_));
-    w.add("position", flat(s.x_));
-    w.add("velocity", flat(s.v_));
-    w.add("angular_velocity", flat(s.w_));
-    w.add("contact_force", flat(s.fc_));
-    w.add("contact_torque", flat(s.tc_));
-    w.add("wall_force", flat(s.fw_));
-    w.add("position_at_build", flat(s.x_built_));
-    w.add("diameter", std::span<const double>(s.d_));
-    w.add("density", std::span<const double>(s.rho_));
-    w.add("mass", std::span<const double>(s.m_));
-    w.add("inertia", std::span<const double>(s.inertia_));
-    w.add("time", s.time_);
-    w.add("max_diameter", s.max_diameter_);
-    w.add_u64("builds", s.builds_);
-    w.add_u64("flags", (s.forces_valid_ ? 1U : 0U) | (s.rebuild_needed_ ? 2U : 0U) |
-                           (s.interpolate_ ? 4U : 0U) | (s.parallel_ ? 8U : 0U));
-    w.add("row_start", as_u64(s.row_start_));
-    w.add("pair_j", as_u64(s.pair_j_));
-    w.add("rev_start", as_u64(s.rev_start_));
-    w.add("rev_pair", as_u64(s.rev_pair_));
-    std::vector<double> hist(6 * s.pair_hist_.size());
-    for (std::size_t p = 0; p < s.pair_hist_.size(); ++p) {
-      for (int d = 0; d < 3; ++d) {
-        hist[6 * p + static_cast<std::size_t>(d)] = s.pair_hist_[p].shear[d];
-        hist[6 * p + 3 + static_cast<std::size_t>(d)] = s.pair_hist_[p].rolling[d];
-      }
-    }
-    w.add("pair_history", hist);
-    std::vector<std::uint64_t> slot_keys(2 * s.wall_slots_.size());
-    std::vector<double> slot_hist(6 * s.wall_slots_.size());
-    for (std::size_t k = 0; k < s.wall_slots_.size(); ++k) {
-      const auto& sl = s.wall_slots_[k];
-      slot_keys[2 * k] = static_cast<std::uint64_t>(static_cast<std::int64_t>(sl.wall));
-      slot_keys[2 * k + 1] = static_cast<std::uint64_t>(static_cast<std::int64_t>(sl.part));
-      for (int d = 0; d < 3; ++d) {
-        slot_hist[6 * k + static_cast<std::size_t>(d)] = sl.history.shear[d];
-        slot_hist[6 * k + 3 + static_cast<std::size_t>(d)] = sl.history.rolling[d];
-      }
-    }
-    w.add("wall_slot_keys", slot_keys);
-    w.add("wall_slot_history", slot_hist);
-    w.add_u64("wall_count", s.walls_.size());
-  }
-
-  static void load(DemSolver& s, const node::StateReader& r) {
-    const std::string& path = r.path();
-    auto bad = [&](const std::string& what) {
-      throw node::CheckpointError("DEM state '" + path + "': " + what);
-    };
-    if (r.scalar("format") != 1.0) {
-      bad("unknown format version");
-    }
-    if (r.scalar_u64("wall_count") != s.walls_.size()) {
-      bad("saved with " + std::to_string(r.scalar_u64("wall_count")) + " walls, the config gives " +
-          std::to_string(s.walls_.size()) + " (was the geometry changed?)");
-    }
-    const auto id = r.u64("id");
-    const std::size_t n = id.size();
-    s.id_ = id;
-    s.x_ = vec3(r.f64("position"), n, "position", path);
-    s.v_ = vec3(r.f64("velocity"), n, "velocity", path);
-    s.w_ = vec3(r.f64("angular_velocity"), n, "angular_velocity", path);
-    s.fc_ = vec3(r.f64("contact_force"), n, "contact_force", path);
-    s.tc_ = vec3(r.f64("contact_torque"), n, "contact_torque", path);
-    s.fw_ = vec3(r.f64("wall_force"), n, "wall_force", path);
-    s.x_built_ = vec3(r.f64("position_at_build"), n, "position_at_build", path);
-    s.d_ = r.f64("diameter");
-    s.rho_ = r.f64("density");
-    s.m_ = r.f64("mass");
-    s.inertia_ = r.f64("inertia");
-    for (const auto* v : {&s.d_, &s.rho_, &s.m_, &s.inertia_}) {
-      if (v->size() != n) {
-        bad("per-particle arrays of unequal length");
-      }
-    }
-    const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
-    s.a_.assign(n, zero);
-    s.alpha_.assign(n, zero);
-    s.f_ext_.assign(n, zero);
-    s.f_ext_end_.assign(n, zero);
-    s.index_.clear();
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!s.index_.emplace(id[i], i).second) {
-        bad("duplicate particle id " + std::to_string(id[i]));
-      }
-    }
-    s.time_ = r.scalar("time");
-    s.max_diameter_ = r.scalar("max_diameter");
-    s.builds_ = r.scalar_u64("builds");
-    const auto flags = r.scalar_u64("flags");
-    s.forces_valid_ = (flags & 1U) != 0;
-    s.rebuild_needed_ = (flags & 2U) != 0;
-    s.interpolate_ = (flags & 4U) != 0;
-    s.parallel_ = s.threads_ > 1 && n >= 1000;  // as build_neighbours() decides it
-    const auto rs = r.u64("row_start");
-    const auto pj = r.u64("pair_j");
-    const auto rvs = r.u64("rev_start");
-    const auto rvp = r.u64("rev_pair");
-    s.row_start_.assign(rs.begin(), rs.end());
-    s.pair_j_.assign(pj.begin(), pj.end());
-    s.rev_start_.assign(rvs.begin(), rvs.end());
-    s.rev_pair_.assign(rvp.begin(), rvp.end());
-    const std::size_t np = s.pair_j_.size();
-    if ((!s.row_start_.empty() && (s.row_start_.size() != n + 1 || s.row_start_.back() != np)) ||
-        s.rev_pair_.size() != np || (!s.rev_start_.empty() && s.rev_start_.size() != n + 1)) {
-      bad("neighbour list does not match the particle count");
-    }
-    const auto hist = r.f64("pair_history");
-    if (hist.size() != 6 * np) {
-      bad("pair_history does not match the neighbour list");
-    }
-    s.pair_hist_.assign(np, ContactHistory{});
-    for (std::size_t p = 0; p < np; ++p) {
-      s.pair_hist_[p].shear = Eigen::Vector3d(hist[6 * p], hist[6 * p + 1], hist[6 * p + 2]);
-      s.pair_hist_[p].rolling = Eigen::Vector3d(hist[6 * p + 3], hist[6 * p + 4], hist[6 * p + 5]);
-    }
-    s.pair_out_.assign(np, ContactResult{});
-    const auto keys = r.u64("wall_slot_keys");
-    const auto sh = r.f64("wall_slot_history");
-    const std::size_t ns = n * DemSolver::kWallSlots;
-    if (keys.size() != 2 * ns || sh.size() != 6 * ns) {
-      bad("wall contact slots do not match the particle count");
-    }
-    s.wall_slots_.assign(ns, DemSolver::WallSlot{});
-    for (std::size_t k = 0; k < ns; ++k) {
-      auto& sl = s.wall_slots_[k];
-      sl.wall = static_cast<std::int32_t>(static_cast<std::int64_t>(keys[2 * k]));
-      sl.part = static_cast<std::int32_t>(static_cast<std::int64_t>(keys[2 * k + 1]));
-      sl.history.shear = Eigen::Vector3d(sh[6 * k], sh[6 * k + 1], sh[6 * k + 2]);
-      sl.history.rolling = Eigen::Vector3d(sh[6 * k + 3], sh[6 * k + 4], sh[6 * k + 5]);
-    }
-  }
-};
-
 void save_dem_state(const DemSolver& solver, const std::filesystem::path& file) {
+  const DemState st = solver.state();
   node::StateWriter w;
-  DemStateAccess::save(solver, w);
+  w.add("format", kFormat);
+  w.add("time", st.time);
+  w.add_u64("builds", st.builds);
+  w.add("id", std::span<const std::uint64_t>(st.id));
+  w.add("position", flat(st.position));
+  w.add("velocity", flat(st.velocity));
+  w.add("angular_velocity", flat(st.angular_velocity));
+  w.add("diameter", std::span<const double>(st.diameter));
+  w.add("density", std::span<const double>(st.density));
+  w.add("contact_force", flat(st.force));
+  w.add("contact_torque", flat(st.torque));
+  w.add("wall_force", flat(st.wall_force));
+  w.add("position_at_build", flat(st.position_at_build));
+  std::vector<std::uint64_t> pair_ids(2 * st.pairs.size());
+  for (std::size_t k = 0; k < st.pairs.size(); ++k) {
+    pair_ids[2 * k] = st.pairs[k].id_a;
+    pair_ids[2 * k + 1] = st.pairs[k].id_b;
+  }
+  w.add("pair_ids", pair_ids);
+  w.add("pair_shear", flat(st.pairs, false));
+  w.add("pair_rolling", flat(st.pairs, true));
+  std::vector<std::uint64_t> wall_keys(3 * st.walls.size());
+  for (std::size_t k = 0; k < st.walls.size(); ++k) {
+    wall_keys[3 * k] = st.walls[k].id;
+    wall_keys[3 * k + 1] = static_cast<std::uint64_t>(static_cast<std::int64_t>(st.walls[k].wall));
+    wall_keys[3 * k + 2] = static_cast<std::uint64_t>(static_cast<std::int64_t>(st.walls[k].part));
+  }
+  w.add("wall_keys", wall_keys);
+  w.add("wall_shear", flat(st.walls, false));
+  w.add("wall_rolling", flat(st.walls, true));
+  std::string names;
+  for (const auto& n : st.wall_names) {
+    names += n + '\n';
+  }
+  w.add_bytes("wall_names", names);
   w.commit(file);
 }
 
 void load_dem_state(DemSolver& solver, const std::filesystem::path& file) {
   const node::StateReader r(file);
-  DemStateAccess::load(solver, r);
+  const std::string& path = r.path();
+  auto bad = [&](const std::string& what) {
+    throw node::CheckpointError("DEM state '" + path + "': " + what);
+  };
+  if (r.scalar("format") != kFormat) {
+    bad("format " + std::to_string(r.scalar("format")) + ", this dem-node reads format 2");
+  }
+  DemState st;
+  st.time = r.scalar("time");
+  st.builds = r.scalar_u64("builds");
+  st.id = r.u64("id");
+  const std::size_t n = st.id.size();
+  st.position = vec3(r.f64("position"), n, "position", path);
+  st.velocity = vec3(r.f64("velocity"), n, "velocity", path);
+  st.angular_velocity = vec3(r.f64("angular_velocity"), n, "angular_velocity", path);
+  st.diameter = r.f64("diameter");
+  st.density = r.f64("density");
+  auto optional3 = [&](const char* name) {
+    const auto f = r.f64(name);
+    return vec3(f, f.empty() ? 0 : n, name, path);
+  };
+  st.force = optional3("contact_force");
+  st.torque = optional3("contact_torque");
+  st.wall_force = optional3("wall_force");
+  st.position_at_build = optional3("position_at_build");
+  const auto pair_ids = r.u64("pair_ids");
+  const std::size_t m = pair_ids.size() / 2;
+  const auto ps = vec3(r.f64("pair_shear"), m, "pair_shear", path);
+  const auto pr = vec3(r.f64("pair_rolling"), m, "pair_rolling", path);
+  for (std::size_t k = 0; k < m; ++k) {
+    st.pairs.push_back(PairSpring{pair_ids[2 * k], pair_ids[2 * k + 1], ps[k], pr[k]});
+  }
+  const auto keys = r.u64("wall_keys");
+  const std::size_t kw = keys.size() / 3;
+  const auto ws = vec3(r.f64("wall_shear"), kw, "wall_shear", path);
+  const auto wr = vec3(r.f64("wall_rolling"), kw, "wall_rolling", path);
+  for (std::size_t k = 0; k < kw; ++k) {
+    st.walls.push_back(WallSpring{keys[3 * k],
+                                  static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 1])),
+                                  static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 2])),
+                                  ws[k], wr[k]});
+  }
+  const std::string names = r.bytes("wall_names");
+  std::size_t start = 0;
+  for (std::size_t e = names.find('\n'); e != std::string::npos; e = names.find('\n', start)) {
+    st.wall_names.push_back(names.substr(start, e - start));
+    start = e + 1;
+  }
+  try {
+    solver.restore(st);
+  } catch (const std::invalid_argument& e) {
+    bad(e.what());
+  }
 }
 
 }  // namespace wurster::dem

@@ -55,6 +55,7 @@ DemSettings make_settings(const config::Config& cfg) {
   s.box.lower = Eigen::Vector3d(bl[0], bl[1], bl[2]);
   s.box.upper = Eigen::Vector3d(bu[0], bu[1], bu[2]);
   s.skin = cfg.get_double("dem.neighbor.skin");
+  s.sort_interval = static_cast<int>(cfg.get_int("dem.neighbor.sort_interval"));
   s.threads = static_cast<int>(cfg.get_int("dem.threads"));
   return s;
 }
@@ -76,8 +77,10 @@ void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::V
   }
   for (const auto& surface : vessel->surfaces()) {
     // Aliasing constructor: the wall shares ownership of the whole vessel, which owns it.
+    // Vessel walls from the config never move (no motion keys): static.
     solver.add_wall(std::shared_ptr<geometry::Surface>(
-        std::const_pointer_cast<geometry::Vessel>(vessel), surface.get()));
+                        std::const_pointer_cast<geometry::Vessel>(vessel), surface.get()),
+                    true);
   }
 }
 
@@ -113,12 +116,65 @@ void add_lattice(DemSolver& solver, const config::Config& cfg) {
 
 void add_bed_file(DemSolver& solver, const config::Config& cfg) {
   const std::string path = cfg.get_string("dem.insertion.bed_file.path");
+  const std::string key = "dem.insertion.bed_file.path: ";
+  bool state_file = false;
+  try {
+    state_file = is_state_file(path);
+  } catch (const BedFileError& e) {
+    throw config::ConfigError(key + e.what());
+  }
+  if (state_file) {
+    // The complete state (bed_file.hpp): spin, forces and springs come back, so the bed
+    // continues without a jolt. A new run starts at t = 0 from it.
+    DemState st;
+    try {
+      st = read_state_file(path);
+    } catch (const BedFileError& e) {
+      throw config::ConfigError(key + e.what());
+    }
+    st.time = 0.0;
+    const DemSettings& s = solver.settings();
+    auto same_pair = [](const PairCoefficients& a, const PairCoefficients& b) {
+      return a.restitution == b.restitution && a.friction == b.friction &&
+             a.rolling_friction == b.rolling_friction;
+    };
+    const bool same_law =
+        st.particle.youngs_modulus == s.particle.youngs_modulus &&
+        st.particle.poisson_ratio == s.particle.poisson_ratio && st.wall.rigid == s.wall.rigid &&
+        (st.wall.rigid || (st.wall.youngs_modulus == s.wall.youngs_modulus &&
+                           st.wall.poisson_ratio == s.wall.poisson_ratio)) &&
+        same_pair(st.particle_particle, s.particle_particle) &&
+        same_pair(st.particle_wall, s.particle_wall) &&
+        st.models.normal == s.law.models.normal && st.models.damping == s.law.models.damping &&
+        st.models.tangential == s.law.models.tangential && st.models.rolling == s.law.models.rolling;
+    if (!same_law) {
+      // Springs carry over; the forces are evaluated again with this run's law.
+      std::cerr << "[dem-node] note: " << path << " was written with other contact settings "
+                << "(e pp/pw " << st.particle_particle.restitution << "/"
+                << st.particle_wall.restitution << ", mu pp/pw " << st.particle_particle.friction
+                << "/" << st.particle_wall.friction << "); its forces are recomputed with "
+                << "this run's contact law\n";
+      st.force.clear();
+      st.torque.clear();
+      st.wall_force.clear();
+    }
+    try {
+      solver.restore(st);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(key + path + ": " + e.what());
+    }
+    return;
+  }
   Bed bed;
   try {
     bed = read_last_frame(path);
   } catch (const BedFileError& e) {
     throw config::ConfigError(e.what());
   }
+  // A particles.h5 frame holds positions and velocities only.
+  std::cerr << "[dem-node] note: " << path << " is a particles.h5 (no angular velocities or "
+            << "contact springs): pellets start without spin and with relaxed springs; a "
+            << "dem_state.h5 (written at the end of a standalone run) continues exactly\n";
   const double rho = cfg.get_double("dem.particle.density");
   for (std::size_t i = 0; i < bed.id.size(); ++i) {
     const Eigen::Vector3d x(bed.position[3 * i], bed.position[3 * i + 1], bed.position[3 * i + 2]);

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace wurster::dem {
 
@@ -159,6 +160,11 @@ MaterialPair make_material_pair(const Material& a, const Material& b, const Pair
   p.rolling_friction = c.rolling_friction;
   p.linear_kn = law.linear_stiffness;
   p.linear_kt_ratio = law.linear_tangential_ratio;
+  p.hertz_kn = 4.0 / 3.0 * p.e_eff;
+  p.hertz_kt = 8.0 * p.g_eff;
+  p.tangential_damping_ratio = law.models.normal == NormalModel::kHertz
+                                   ? std::sqrt(p.hertz_kt / (2.0 * p.e_eff))
+                                   : std::sqrt(p.linear_kt_ratio);
   if (!(c.restitution > 0.0 && c.restitution <= 1.0)) {
     throw std::invalid_argument("restitution " + std::to_string(c.restitution) +
                                 " is outside (0, 1]");
@@ -177,38 +183,92 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
   if (!(s_.skin >= 0.0)) {
     throw std::invalid_argument("neighbour skin must be >= 0");
   }
+  if (s_.sort_interval < 0) {
+    throw std::invalid_argument("sort interval must be >= 0");
+  }
   threads_ = s_.threads > 0 ? s_.threads : omp_get_num_procs();
   if (s_.floor.enabled) {
     add_wall(std::make_shared<HalfSpace>("floor", Eigen::Vector3d(0, 0, s_.floor.height),
-                                         Eigen::Vector3d::UnitZ()));
+                                         Eigen::Vector3d::UnitZ()),
+             true);
   }
   if (s_.box.enabled) {
     const char* names[2][2] = {{"box_x_lower", "box_x_upper"}, {"box_y_lower", "box_y_upper"}};
     for (int a = 0; a < 2; ++a) {
       Eigen::Vector3d n = Eigen::Vector3d::Zero();
       n[a] = 1.0;
-      add_wall(std::make_shared<HalfSpace>(names[a][0], s_.box.lower, n));
-      add_wall(std::make_shared<HalfSpace>(names[a][1], s_.box.upper, -n));
+      add_wall(std::make_shared<HalfSpace>(names[a][0], s_.box.lower, n), true);
+      add_wall(std::make_shared<HalfSpace>(names[a][1], s_.box.upper, -n), true);
     }
   }
+}
+
+namespace {
+/// Fibonacci hashing of a particle id into a table of 2^bits slots.
+inline std::size_t id_hash(std::uint64_t id, std::size_t mask) {
+  return static_cast<std::size_t>((id * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+}
+}  // namespace
+
+std::size_t DemSolver::find_index(std::uint64_t id) const {
+  if (id_table_.empty()) {
+    return static_cast<std::size_t>(-1);
+  }
+  const std::size_t mask = id_table_.size() - 1;
+  for (std::size_t h = id_hash(id, mask);; h = (h + 1) & mask) {
+    const std::uint32_t k = id_table_[h];
+    if (k == kEmpty) {
+      return static_cast<std::size_t>(-1);
+    }
+    if (id_[k] == id) {
+      return k;
+    }
+  }
+}
+
+void DemSolver::insert_index(std::uint64_t id, std::size_t index) {
+  // Keep the load at most 1/2 (short probes); rehash into a table twice the size.
+  if (2 * (index + 1) > id_table_.size()) {
+    std::size_t cap = 16;
+    while (cap < 4 * (index + 1)) {
+      cap *= 2;
+    }
+    id_table_.assign(cap, kEmpty);
+    for (std::size_t k = 0; k < index; ++k) {
+      insert_index(id_[k], k);
+    }
+  }
+  const std::size_t mask = id_table_.size() - 1;
+  std::size_t h = id_hash(id, mask);
+  while (id_table_[h] != kEmpty) {
+    h = (h + 1) & mask;
+  }
+  id_table_[h] = static_cast<std::uint32_t>(index);
 }
 
 void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
                              const Eigen::Vector3d& velocity, double diameter, double density,
                              const Eigen::Vector3d& angular_velocity) {
-  if (!index_.emplace(id, id_.size()).second) {
+  if (find_index(id) != static_cast<std::size_t>(-1)) {
     throw std::invalid_argument("duplicate particle id " + std::to_string(id));
   }
-  if (id_.size() >= std::size_t{0xffffffffu}) {
-    throw std::invalid_argument("more than 2^32 - 1 particles");
+  if (id_.size() >= std::size_t{0xfffffffeu}) {
+    throw std::invalid_argument("more than 2^32 - 2 particles");
   }
   const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
   id_.push_back(id);
+  insert_index(id, id_.size() - 1);
   x_.push_back(position);
   v_.push_back(velocity);
   w_.push_back(angular_velocity);
-  for (auto* arr : {&a_, &alpha_, &f_ext_, &f_ext_end_, &fc_, &tc_, &fw_}) {
+  for (auto* arr : {&fc_, &tc_, &fw_}) {
     arr->push_back(zero);
+  }
+  if (!f_ext_.empty()) {
+    f_ext_.push_back(zero);
+  }
+  if (!f_ext_end_.empty()) {
+    f_ext_end_.push_back(zero);
   }
   x_built_.push_back(position);
   d_.push_back(diameter);
@@ -218,14 +278,15 @@ void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
   // Solid sphere: I = 2/5 m R^2.
   inertia_.push_back(0.4 * m * 0.25 * diameter * diameter);
   max_diameter_ = std::max(max_diameter_, diameter);
-  wall_slots_.resize(id_.size() * kWallSlots);
   forces_valid_ = false;
   rebuild_needed_ = true;
 }
 
-void DemSolver::add_wall(std::shared_ptr<geometry::Surface> wall) {
+void DemSolver::add_wall(std::shared_ptr<geometry::Surface> wall, bool is_static) {
   walls_.push_back(std::move(wall));
+  wall_static_.push_back(is_static ? 1 : 0);
   forces_valid_ = false;
+  rebuild_needed_ = true;  // the wall candidates of every particle change
 }
 
 void DemSolver::set_external_forces(std::span<const std::uint64_t> ids,
@@ -236,25 +297,133 @@ void DemSolver::set_external_forces(std::span<const std::uint64_t> ids,
   }
   std::vector<std::size_t> idx(ids.size());
   for (std::size_t k = 0; k < ids.size(); ++k) {
-    const auto it = index_.find(ids[k]);
-    if (it == index_.end()) {
+    idx[k] = find_index(ids[k]);
+    if (idx[k] == static_cast<std::size_t>(-1)) {
       throw std::invalid_argument("unknown particle id " + std::to_string(ids[k]));
     }
-    idx[k] = it->second;
   }
-  for (auto& f : f_ext_) {
-    f.setZero();
-  }
-  for (auto& f : f_ext_end_) {
-    f.setZero();
-  }
+  f_ext_.assign(id_.size(), Eigen::Vector3d::Zero());
   interpolate_ = !force_end.empty();
+  if (interpolate_) {
+    f_ext_end_.assign(id_.size(), Eigen::Vector3d::Zero());
+  } else {
+    f_ext_end_.clear();
+    f_ext_end_.shrink_to_fit();
+  }
   for (std::size_t k = 0; k < ids.size(); ++k) {
     f_ext_[idx[k]] = Eigen::Vector3d(force[3 * k], force[3 * k + 1], force[3 * k + 2]);
     if (interpolate_) {
       f_ext_end_[idx[k]] =
           Eigen::Vector3d(force_end[3 * k], force_end[3 * k + 1], force_end[3 * k + 2]);
     }
+  }
+}
+
+void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
+  // order[new] = old. Per-particle arrays are gathered; the pairs and wall candidates of
+  // the old list are renumbered (a pair whose ends swap order gets its springs negated:
+  // they are kept from the first particle's side) so their histories carry over.
+  const std::size_t n = order.size();
+  std::vector<std::uint32_t> inv(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    inv[order[k]] = static_cast<std::uint32_t>(k);
+  }
+  auto gather = [&](auto& arr) {
+    if (arr.empty()) {
+      return;
+    }
+    std::remove_reference_t<decltype(arr)> out(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      out[k] = arr[order[k]];
+    }
+    arr.swap(out);
+  };
+  gather(id_);
+  gather(x_);
+  gather(v_);
+  gather(w_);
+  gather(fc_);
+  gather(tc_);
+  gather(fw_);
+  gather(f_ext_);
+  gather(f_ext_end_);
+  gather(x_built_);
+  gather(d_);
+  gather(rho_);
+  gather(m_);
+  gather(inertia_);
+  id_table_.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    insert_index(id_[k], k);
+  }
+  const bool rolling = !pair_rolling_.empty();
+  if (!row_start_.empty()) {
+    // Old pairs in new numbering, each with the smaller index first.
+    const std::size_t np = pair_j_.size();
+    std::vector<std::uint32_t> count(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        ++count[std::min(inv[i], inv[pair_j_[p]]) + 1];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      count[i + 1] += count[i];
+    }
+    std::vector<std::uint32_t> j_new(np);
+    std::vector<Eigen::Vector3d> shear_new(np), rolling_new(rolling ? np : 0);
+    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        const std::uint32_t a = inv[i], b = inv[pair_j_[p]];
+        const double sign = a < b ? 1.0 : -1.0;
+        const std::uint32_t q = fill[std::min(a, b)]++;
+        j_new[q] = std::max(a, b);
+        shear_new[q] = sign * pair_shear_[p];
+        if (rolling) {
+          rolling_new[q] = sign * pair_rolling_[p];
+        }
+      }
+    }
+    // Rows sorted by j (the carry-over in build_neighbours merges sorted rows).
+    std::vector<std::uint32_t> perm;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t b = count[i], e = count[i + 1];
+      perm.resize(e - b);
+      for (std::uint32_t k = b; k < e; ++k) {
+        perm[k - b] = k;
+      }
+      std::sort(perm.begin(), perm.end(), [&](std::uint32_t x, std::uint32_t y) { return j_new[x] < j_new[y]; });
+      std::vector<std::uint32_t> tj(perm.size());
+      std::vector<Eigen::Vector3d> ts(perm.size()), tr(rolling ? perm.size() : 0);
+      for (std::size_t k = 0; k < perm.size(); ++k) {
+        tj[k] = j_new[perm[k]];
+        ts[k] = shear_new[perm[k]];
+        if (rolling) {
+          tr[k] = rolling_new[perm[k]];
+        }
+      }
+      std::copy(tj.begin(), tj.end(), j_new.begin() + b);
+      std::copy(ts.begin(), ts.end(), shear_new.begin() + b);
+      if (rolling) {
+        std::copy(tr.begin(), tr.end(), rolling_new.begin() + b);
+      }
+    }
+    row_start_ = std::move(count);
+    pair_j_ = std::move(j_new);
+    pair_shear_ = std::move(shear_new);
+    pair_rolling_ = std::move(rolling_new);
+  }
+  if (!wall_start_.empty()) {
+    std::vector<std::uint32_t> start(n + 1, 0);
+    std::vector<WallCandidate> cand(wall_cand_.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t o = order[k];
+      start[k + 1] = start[k] + (wall_start_[o + 1] - wall_start_[o]);
+      std::copy(wall_cand_.begin() + wall_start_[o], wall_cand_.begin() + wall_start_[o + 1],
+                cand.begin() + start[k]);
+    }
+    wall_start_ = std::move(start);
+    wall_cand_ = std::move(cand);
   }
 }
 
@@ -296,170 +465,302 @@ void DemSolver::build_neighbours() {
   }
   const std::int64_t nx = nc[0], ny = nc[1], nz = nc[2];
   const auto ncell = static_cast<std::size_t>(nx * ny * nz);
-  std::vector<std::int64_t> cell_of(n);
+  std::vector<std::uint32_t> cell_of(n);
   auto coord = [&](std::size_t i, int a) {
     const auto c = static_cast<std::int64_t>((x_[i][a] - lo[a]) * inv[a]);
     return std::clamp<std::int64_t>(c, 0, nc[static_cast<std::size_t>(a)] - 1);
   };
-  std::vector<std::size_t> cell_start(ncell + 1, 0);
+  std::vector<std::uint32_t> cell_start(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = (coord(i, 2) * ny + coord(i, 1)) * nx + coord(i, 0);
-    ++cell_start[static_cast<std::size_t>(cell_of[i]) + 1];
+    cell_of[i] = static_cast<std::uint32_t>((coord(i, 2) * ny + coord(i, 1)) * nx + coord(i, 0));
+    ++cell_start[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) {
     cell_start[c + 1] += cell_start[c];
   }
   std::vector<std::uint32_t> cell_items(n);
   {
-    std::vector<std::size_t> fill(cell_start.begin(), cell_start.end() - 1);
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
-      cell_items[fill[static_cast<std::size_t>(cell_of[i])]++] = static_cast<std::uint32_t>(i);
+      cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
     }
+  }
+  if (s_.sort_interval > 0 && builds_ % static_cast<std::uint64_t>(s_.sort_interval) == 0) {
+    // Particles in cell order (stable within a cell): the cell lists become 0..n-1.
+    reorder(cell_items);
+    std::vector<std::uint32_t> c2(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      c2[k] = cell_of[cell_items[k]];
+      cell_items[k] = static_cast<std::uint32_t>(k);
+    }
+    cell_of.swap(c2);
   }
   // Visits every j > i within R_i + R_j + skin of i; two passes (count, fill) keep the CSR
   // layout independent of the thread count.
   auto visit = [&](std::size_t i, auto&& emit) {
-    const std::int64_t cx = cell_of[i] % nx, cy = (cell_of[i] / nx) % ny, cz = cell_of[i] / (nx * ny);
+    const std::int64_t ci = cell_of[i];
+    const std::int64_t cx = ci % nx, cy = (ci / nx) % ny, cz = ci / (nx * ny);
     const double ri = 0.5 * d_[i];
+    const Eigen::Vector3d xi = x_[i];
     for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z) {
       for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
-        for (std::int64_t x = std::max<std::int64_t>(cx - 1, 0); x <= std::min(cx + 1, nx - 1); ++x) {
-          const auto c = static_cast<std::size_t>((z * ny + y) * nx + x);
-          for (std::size_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
-            const std::uint32_t j = cell_items[k];
-            if (j <= i) {
-              continue;
-            }
-            const double reach = ri + 0.5 * d_[j] + s_.skin;
-            if ((x_[j] - x_[i]).squaredNorm() < reach * reach) {
-              emit(j);
-            }
+        const auto row = (z * ny + y) * nx;
+        const std::size_t x0 = static_cast<std::size_t>(row + std::max<std::int64_t>(cx - 1, 0));
+        const std::size_t x1 = static_cast<std::size_t>(row + std::min(cx + 1, nx - 1));
+        // Cells x0..x1 of one row are contiguous in cell_items.
+        for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
+          const std::uint32_t j = cell_items[k];
+          if (j <= i) {
+            continue;
+          }
+          const double reach = ri + 0.5 * d_[j] + s_.skin;
+          if ((x_[j] - xi).squaredNorm() < reach * reach) {
+            emit(j);
           }
         }
       }
     }
   };
-  std::vector<std::size_t> row_start(n + 1, 0);
+  const bool rolling = s_.law.models.rolling == RollingModel::kEpsd;
   const auto sn = static_cast<std::int64_t>(n);
+  // The stored results of the old list are recomputed at the next evaluation: free them.
+  out_ = {};
+  pair_slot_ = {};
+  std::vector<std::uint32_t> row_start(n + 1, 0);
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
-    std::size_t count = 0;
+    std::uint32_t count = 0;
     visit(i, [&](std::uint32_t) { ++count; });
     row_start[i + 1] = count;
   }
+  std::size_t total = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    row_start[i + 1] += row_start[i];
+    total += row_start[i + 1];
+    if (total >= std::size_t{0xffffffffu}) {
+      throw std::runtime_error("more than 2^32 - 1 neighbour pairs");
+    }
+    row_start[i + 1] = static_cast<std::uint32_t>(total);
   }
-  std::vector<std::uint32_t> pair_j(row_start[n]);
-  std::vector<ContactHistory> hist(row_start[n]);
-  const std::size_t old_rows = row_start_.empty() ? 0 : row_start_.size() - 1;
+  std::vector<std::uint32_t> pair_j(total);
+  std::vector<Eigen::Vector3d> shear(total, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> roll(rolling ? total : 0, Eigen::Vector3d::Zero());
+  const bool carry = row_start_.size() == n + 1;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
-    std::size_t p = row_start[i];
+    std::uint32_t p = row_start[i];
     visit(i, [&](std::uint32_t j) { pair_j[p++] = j; });
-    std::sort(pair_j.begin() + static_cast<std::ptrdiff_t>(row_start[i]),
-              pair_j.begin() + static_cast<std::ptrdiff_t>(row_start[i + 1]));
-    // Carry the history of pairs that were already listed (both rows sorted by j).
-    if (i < old_rows) {
-      std::size_t q = row_start_[i];
-      for (std::size_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+    std::sort(pair_j.begin() + row_start[i], pair_j.begin() + row_start[i + 1]);
+    // Carry the springs of pairs that were already listed (both rows sorted by j).
+    if (carry) {
+      std::uint32_t q = row_start_[i];
+      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
         while (q < row_start_[i + 1] && pair_j_[q] < pair_j[k]) {
           ++q;
         }
         if (q < row_start_[i + 1] && pair_j_[q] == pair_j[k]) {
-          hist[k] = pair_hist_[q];
+          shear[k] = pair_shear_[q];
+          if (rolling) {
+            roll[k] = pair_rolling_[q];
+          }
         }
       }
     }
   }
   row_start_ = std::move(row_start);
   pair_j_ = std::move(pair_j);
-  pair_hist_ = std::move(hist);
-  pair_out_.assign(pair_j_.size(), ContactResult{});
-  // Reverse index in increasing pair order, so each particle sums in a fixed order.
-  rev_start_.assign(n + 1, 0);
-  for (const auto j : pair_j_) {
-    ++rev_start_[j + 1];
+  pair_shear_ = std::move(shear);
+  pair_rolling_ = std::move(roll);
+  // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
+  const std::size_t nb = parallel_ ? static_cast<std::size_t>(threads_) : 1;
+  block_start_.assign(nb + 1, 0);
+  for (std::size_t b = 0; b <= nb; ++b) {
+    block_start_[b] = static_cast<std::uint32_t>(n * b / nb);
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    rev_start_[i + 1] += rev_start_[i];
-  }
-  rev_pair_.resize(pair_j_.size());
-  {
-    std::vector<std::size_t> fill(rev_start_.begin(), rev_start_.end() - 1);
-    for (std::size_t p = 0; p < pair_j_.size(); ++p) {
-      rev_pair_[fill[pair_j_[p]]++] = p;
+  std::vector<std::uint32_t> block_lo(n);  // first row of each particle's block
+  for (std::size_t b = 0; b < nb; ++b) {
+    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i) {
+      block_lo[i] = block_start_[b];
     }
   }
+  out_start_.assign(n + 1, 0);
+  std::vector<char> mixed(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      if (i < block_lo[pair_j_[p]]) {
+        mixed[pair_j_[p]] = 1;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      out_start_[pair_j_[p] + 1] += mixed[pair_j_[p]];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out_start_[i + 1] += out_start_[i];
+  }
+  pair_slot_.assign(pair_j_.size(), kDirect);
+  {
+    std::vector<std::uint32_t> fill(out_start_.begin(), out_start_.end() - 1);
+    for (std::uint32_t p = 0; p < pair_j_.size(); ++p) {
+      if (mixed[pair_j_[p]] != 0) {
+        pair_slot_[p] = fill[pair_j_[p]]++;
+      }
+    }
+  }
+  out_.resize(out_start_[n]);
+  gf_.assign(n, Eigen::Vector3d::Zero());
+  gt_.assign(n, Eigen::Vector3d::Zero());
+  // Wall candidates, same two passes; slots of walls that stay candidates carry over.
+  const std::size_t nw = walls_.size();
+  std::vector<std::uint32_t> wall_start(n + 1, 0);
+  auto near_wall = [&](std::size_t i, std::size_t w) {
+    return wall_static_[w] == 0 || walls_[w]->nearest(x_[i], 0.5 * d_[i] + s_.skin).has_value();
+  };
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t count = 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      count += near_wall(i, w) ? 1 : 0;
+    }
+    wall_start[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    wall_start[i + 1] += wall_start[i];
+  }
+  std::vector<WallCandidate> cand(wall_start[n]);
+  const bool carry_walls = wall_start_.size() == n + 1;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t p = wall_start[i];
+    std::uint32_t q = carry_walls ? wall_start_[i] : 0;
+    const std::uint32_t q_end = carry_walls ? wall_start_[i + 1] : 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      if (!near_wall(i, w)) {
+        continue;
+      }
+      const auto wi = static_cast<std::int32_t>(w);
+      while (q < q_end && wall_cand_[q].wall < wi) {
+        ++q;
+      }
+      if (q < q_end && wall_cand_[q].wall == wi) {
+        cand[p] = wall_cand_[q];
+      } else {
+        cand[p] = WallCandidate{};
+        cand[p].wall = wi;
+      }
+      ++p;
+    }
+  }
+  wall_start_ = std::move(wall_start);
+  wall_cand_ = std::move(cand);
   x_built_ = x_;
   rebuild_needed_ = false;
   ++builds_;
 }
 
 template <NormalModel N, RollingModel R>
-void DemSolver::compute_forces_impl(double dt_history) {
+void DemSolver::compute_forces_impl(double dt_history, double kick, bool drift, double fraction) {
   const auto sn = static_cast<std::int64_t>(id_.size());
   const bool damped = s_.law.models.damping != DampingModel::kNone;
   const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
-  // Pass 1: each pair once, by the thread that owns its first particle.
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-  for (std::int64_t si = 0; si < sn; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    const double ri = 0.5 * d_[i];
-    for (std::size_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
-      const std::size_t j = pair_j_[p];
-      const double rj = 0.5 * d_[j];
-      const Eigen::Vector3d dx = x_[i] - x_[j];
-      const double dist2 = dx.squaredNorm();
-      const double reach = ri + rj;
-      if (dist2 >= reach * reach) {
-        // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4 step 5).
-        pair_out_[p] = ContactResult{};
-        pair_hist_[p] = ContactHistory{};
-        continue;
-      }
-      const double dist = std::sqrt(dist2);
-      ContactKinematics c;
-      // Coincident centres have no normal: pick +z rather than divide by zero.
-      c.n = dist > 0.0 ? Eigen::Vector3d(dx / dist) : Eigen::Vector3d::UnitZ();
-      c.overlap = reach - dist;
-      c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
-      c.w_rel = w_[i] - w_[j];
-      c.r_eff = ri * rj / reach;
-      c.m_eff = m_[i] * m_[j] / (m_[i] + m_[j]);
-      c.r_i = ri;
-      c.r_j = rj;
-      pair_out_[p] = evaluate_contact<N, R>(c, pp_, damped, tangential, dt_history, pair_hist_[p]);
-    }
-  }
-  // Pass 2: each particle sums its pairs (as i, then as j, in pair order) and its walls.
-  const std::size_t nw = walls_.size();
-#pragma omp parallel num_threads(threads_) if (parallel_)
+  const bool epsd = R == RollingModel::kEpsd;
+  const bool external = !f_ext_.empty();
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  std::size_t contacts = 0;
+  int moved = 0;
+#pragma omp parallel num_threads(threads_) if (parallel_) reduction(+ : contacts) reduction(max : moved)
   {
+    // Pass 1: each pair once, by the thread that owns the block of its first particle;
+    // i sums its own row at once, what j gets goes to j's accumulator or to out_.
+    Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
+    const std::size_t nb = block_start_.size() - 1;
+    const auto nth = static_cast<std::size_t>(omp_get_num_threads());
+    for (std::size_t blk = static_cast<std::size_t>(omp_get_thread_num()); blk < nb; blk += nth) {
+      const std::uint32_t end = block_start_[blk + 1];
+      for (std::uint32_t i = block_start_[blk]; i < end; ++i) {
+        const double ri = 0.5 * d_[i];
+        const Eigen::Vector3d xi = x_[i], vi = v_[i], wi = w_[i];
+        const double mi = m_[i];
+        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
+        for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+          const std::size_t j = pair_j_[p];
+          const double rj = 0.5 * d_[j];
+          const Eigen::Vector3d dx = xi - x_[j];
+          const double dist2 = dx.squaredNorm();
+          const double reach = ri + rj;
+          const std::uint32_t slot = pair_slot_[p];
+          if (dist2 >= reach * reach) {
+            // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
+            // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+            pair_shear_[p].setZero();
+            if (epsd) {
+              pair_rolling_[p].setZero();
+            }
+            if (slot != kDirect) {
+              out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+            }
+            continue;
+          }
+          const double dist = std::sqrt(dist2);
+          ContactKinematics c;
+          // Coincident centres have no normal: pick +z rather than divide by zero.
+          c.n = dist > 0.0 ? Eigen::Vector3d(dx * (1.0 / dist)) : Eigen::Vector3d::UnitZ();
+          c.overlap = reach - dist;
+          contacts += c.overlap > 0.0 ? 1 : 0;
+          c.v_rel = vi - v_[j] - (ri * wi + rj * w_[j]).cross(c.n);
+          c.w_rel = wi - w_[j];
+          // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+          c.r_eff = ri == rj ? 0.5 * ri : ri * rj / reach;
+          c.m_eff = mi == m_[j] ? 0.5 * mi : mi * m_[j] / (mi + m_[j]);
+          c.r_i = ri;
+          c.r_j = rj;
+          const ContactResult o = evaluate_contact<N, R>(
+              c, pp_, damped, tangential, dt_history, pair_shear_[p],
+              epsd ? pair_rolling_[p] : no_rolling);
+          f += o.force;
+          t += o.torque_i;
+          if (slot == kDirect) {
+            gf_[j] -= o.force;
+            gt_[j] += o.torque_j;
+          } else {
+            out_[slot] = PairOut{o.force, o.torque_j};
+          }
+        }
+        fc_[i] = f;
+        tc_[i] = t;
+      }
+    }
+#pragma omp barrier
+    // Pass 2: each particle adds what it gets as j (in pair order) and its walls; then,
+    // when asked, the closing half kick of this step and the opening half kick and drift
+    // of the next (velocity Verlet), so the particles are swept once per step.
     std::vector<geometry::SurfaceContact> hits;
-    WallSlot fresh[kWallSlots];
 #pragma omp for schedule(static)
     for (std::int64_t si = 0; si < sn; ++si) {
       const auto i = static_cast<std::size_t>(si);
-      Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-      for (std::size_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
-        f += pair_out_[p].force;
-        t += pair_out_[p].torque_i;
+      Eigen::Vector3d gf = gf_[i], gt = gt_[i];
+      if (out_start_[i + 1] > out_start_[i]) {
+        for (std::uint32_t k = out_start_[i]; k < out_start_[i + 1]; ++k) {
+          gf -= out_[k].force;
+          gt += out_[k].torque_j;
+        }
       }
-      for (std::size_t k = rev_start_[i]; k < rev_start_[i + 1]; ++k) {
-        const auto& o = pair_out_[rev_pair_[k]];
-        f -= o.force;
-        t += o.torque_j;
-      }
+      gf_[i].setZero();
+      gt_[i].setZero();
+      Eigen::Vector3d f = fc_[i] + gf, t = tc_[i] + gt;
       Eigen::Vector3d fw = Eigen::Vector3d::Zero();
       const double ri = 0.5 * d_[i];
-      WallSlot* slots = &wall_slots_[i * kWallSlots];
-      std::size_t used = 0;
-      for (std::size_t w = 0; w < nw; ++w) {
+      for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+        WallCandidate& cand = wall_cand_[q];
         hits.clear();
-        walls_[w]->contacts(x_[i], ri, hits);
+        walls_[static_cast<std::size_t>(cand.wall)]->contacts(x_[i], ri, hits);
+        WallSlot fresh[kWallSlots];
+        std::size_t used = 0;
         for (const auto& hit : hits) {
           // Inside a solid wall (thin tube) the centre is past the surface (surface.hpp).
           const double overlap = hit.inside_solid ? ri + hit.distance : ri - hit.distance;
@@ -468,8 +769,8 @@ void DemSolver::compute_forces_impl(double dt_history) {
           }
           ContactHistory h;
           for (std::size_t k = 0; k < kWallSlots; ++k) {
-            if (slots[k].wall == static_cast<std::int32_t>(w) && slots[k].part == hit.part) {
-              h = slots[k].history;
+            if (cand.slot[k].used && cand.slot[k].part == hit.part) {
+              h = cand.slot[k].history;
               break;
             }
           }
@@ -485,95 +786,294 @@ void DemSolver::compute_forces_impl(double dt_history) {
           const auto o = evaluate_contact<N, R>(c, pw_, damped, tangential, dt_history, h);
           fw += o.force;
           t += o.torque_i;
-          // More than kWallSlots simultaneous wall contacts: the extra ones restart their
-          // springs each step (a sphere touches at most 3 faces of a corner).
+          // More than kWallSlots simultaneous contacts with one wall: the extra ones restart
+          // their springs each step (a sphere touches at most 3 faces of a corner).
           if (used < kWallSlots) {
-            fresh[used++] = WallSlot{static_cast<std::int32_t>(w), hit.part, h};
+            fresh[used++] = WallSlot{hit.part, true, h};
           }
         }
-      }
-      for (std::size_t k = 0; k < kWallSlots; ++k) {
-        slots[k] = k < used ? fresh[k] : WallSlot{};
+        for (std::size_t k = 0; k < kWallSlots; ++k) {
+          cand.slot[k] = k < used ? fresh[k] : WallSlot{};
+        }
       }
       fw_[i] = fw;
       fc_[i] = f + fw;
       tc_[i] = t;
+      if (kick > 0.0) {
+        Eigen::Vector3d fi = fc_[i];
+        if (external) {
+          fi = f_ext_[i] + fc_[i];
+          if (interpolate_) {
+            fi += fraction * (f_ext_end_[i] - f_ext_[i]);
+          }
+        }
+        const Eigen::Vector3d a = s_.gravity + fi / m_[i];
+        const Eigen::Vector3d alpha = tc_[i] / inertia_[i];
+        v_[i] += kick * a;
+        w_[i] += kick * alpha;
+        if (drift) {
+          v_[i] += kick * a;
+          w_[i] += kick * alpha;
+          x_[i] += (2.0 * kick) * v_[i];
+          if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+            moved = 1;
+          }
+        }
+      }
     }
   }
+  contacts_ = contacts;
+  moved_ = moved != 0;
 }
 
-void DemSolver::compute_forces(double dt_history) {
+void DemSolver::compute_forces(double dt_history, double kick, bool drift, double fraction) {
   const auto& m = s_.law.models;
   if (m.normal == NormalModel::kHertz) {
     switch (m.rolling) {
-      case RollingModel::kNone: compute_forces_impl<NormalModel::kHertz, RollingModel::kNone>(dt_history); break;
-      case RollingModel::kCdt: compute_forces_impl<NormalModel::kHertz, RollingModel::kCdt>(dt_history); break;
-      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt_history); break;
+      case RollingModel::kNone: compute_forces_impl<NormalModel::kHertz, RollingModel::kNone>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kCdt: compute_forces_impl<NormalModel::kHertz, RollingModel::kCdt>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt_history, kick, drift, fraction); break;
     }
   } else {
     switch (m.rolling) {
-      case RollingModel::kNone: compute_forces_impl<NormalModel::kLinear, RollingModel::kNone>(dt_history); break;
-      case RollingModel::kCdt: compute_forces_impl<NormalModel::kLinear, RollingModel::kCdt>(dt_history); break;
-      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt_history); break;
+      case RollingModel::kNone: compute_forces_impl<NormalModel::kLinear, RollingModel::kNone>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kCdt: compute_forces_impl<NormalModel::kLinear, RollingModel::kCdt>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt_history, kick, drift, fraction); break;
     }
   }
   forces_valid_ = true;
 }
 
-void DemSolver::update_accelerations(double fraction) {
-  const auto sn = static_cast<std::int64_t>(id_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-  for (std::int64_t si = 0; si < sn; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    Eigen::Vector3d f = f_ext_[i] + fc_[i];
-    if (interpolate_) {
-      f += fraction * (f_ext_end_[i] - f_ext_[i]);
-    }
-    a_[i] = s_.gravity + f / m_[i];
-    alpha_[i] = tc_[i] / inertia_[i];
-  }
-}
-
 void DemSolver::advance(double dt, std::uint32_t substeps) {
+  if (substeps == 0) {
+    return;
+  }
   if (!forces_valid_ || rebuild_needed_) {
     if (rebuild_needed_) {
       build_neighbours();
     }
     // Forces of the current state without advancing the springs (no time has passed).
-    compute_forces(0.0);
+    compute_forces(0.0, 0.0, false, 0.0);
   }
-  update_accelerations(0.0);
   const auto sn = static_cast<std::int64_t>(id_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
-  for (std::uint32_t k = 0; k < substeps; ++k) {
-    // Velocity Verlet: half kick, drift; damping and the tangential springs then see the
-    // half-step velocities.
-    int moved = 0;
+  const double h = 0.5 * dt;
+  const bool external = !f_ext_.empty();
+  // Velocity Verlet: half kick, drift; damping and the tangential springs then see the
+  // half-step velocities. The opening half kick and drift of the first step are done here,
+  // those of later steps together with the closing half kick of the step before.
+  int moved = 0;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_) reduction(max : moved)
-    for (std::int64_t si = 0; si < sn; ++si) {
-      const auto i = static_cast<std::size_t>(si);
-      v_[i] += 0.5 * dt * a_[i];
-      w_[i] += 0.5 * dt * alpha_[i];
-      x_[i] += dt * v_[i];
-      if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
-        moved = 1;
-      }
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    Eigen::Vector3d fi = fc_[i];
+    if (external) {
+      fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
     }
+    v_[i] += h * (s_.gravity + fi / m_[i]);
+    w_[i] += h * (tc_[i] / inertia_[i]);
+    x_[i] += dt * v_[i];
+    if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+      moved = 1;
+    }
+  }
+  moved_ = moved != 0;
+  for (std::uint32_t k = 0; k < substeps; ++k) {
     for (auto& wall : walls_) {
       wall->advance(dt);
     }
-    if (moved != 0) {
+    if (moved_) {
       build_neighbours();
     }
-    compute_forces(dt);
-    update_accelerations(static_cast<double>(k + 1) / substeps);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-    for (std::int64_t si = 0; si < sn; ++si) {
-      const auto i = static_cast<std::size_t>(si);
-      v_[i] += 0.5 * dt * a_[i];
-      w_[i] += 0.5 * dt * alpha_[i];
-    }
+    const bool last = k + 1 == substeps;
+    compute_forces(dt, h, !last, static_cast<double>(k + 1) / substeps);
     time_ += dt;
+  }
+}
+
+DemState DemSolver::state() const {
+  DemState st;
+  const std::size_t n = id_.size();
+  st.time = time_;
+  st.id = id_;
+  st.position = x_;
+  st.velocity = v_;
+  st.angular_velocity = w_;
+  st.diameter = d_;
+  st.density = rho_;
+  // Forces of the last evaluation; zeros when none was made yet (restore then recomputes).
+  st.force = fc_;
+  st.torque = tc_;
+  st.wall_force = fw_;
+  if (!forces_valid_) {
+    st.force.clear();
+    st.torque.clear();
+    st.wall_force.clear();
+  }
+  if (row_start_.size() == n + 1) {
+    st.position_at_build = x_built_;
+  }
+  st.builds = builds_;
+  const bool rolling = !pair_rolling_.empty();
+  if (row_start_.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        const Eigen::Vector3d r = rolling ? pair_rolling_[p] : Eigen::Vector3d::Zero();
+        if (pair_shear_[p] != Eigen::Vector3d::Zero() || r != Eigen::Vector3d::Zero()) {
+          st.pairs.push_back(PairSpring{id_[i], id_[pair_j_[p]], pair_shear_[p], r});
+        }
+      }
+    }
+  }
+  if (wall_start_.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+        for (const auto& slot : wall_cand_[q].slot) {
+          if (slot.used) {
+            st.walls.push_back(WallSpring{id_[i], wall_cand_[q].wall, slot.part,
+                                          slot.history.shear, slot.history.rolling});
+          }
+        }
+      }
+    }
+  }
+  for (const auto& w : walls_) {
+    st.wall_names.push_back(w->name());
+  }
+  st.particle = s_.particle;
+  st.wall = s_.wall;
+  st.particle_particle = s_.particle_particle;
+  st.particle_wall = s_.particle_wall;
+  st.models = s_.law.models;
+  return st;
+}
+
+void DemSolver::restore(const DemState& st) {
+  const std::size_t n = st.id.size();
+  auto check = [&](std::size_t size, std::size_t want, const char* what) {
+    if (size != want) {
+      throw std::invalid_argument(std::string("DEM state: ") + what + " has " +
+                                  std::to_string(size) + " entries, expected " +
+                                  std::to_string(want));
+    }
+  };
+  check(st.position.size(), n, "position");
+  check(st.velocity.size(), n, "velocity");
+  check(st.angular_velocity.size(), n, "angular_velocity");
+  check(st.diameter.size(), n, "diameter");
+  check(st.density.size(), n, "density");
+  const bool forces = !st.force.empty();
+  if (forces) {
+    check(st.force.size(), n, "force");
+    check(st.torque.size(), n, "torque");
+    check(st.wall_force.size(), n, "wall_force");
+  }
+  if (!st.walls.empty() || !st.wall_names.empty()) {
+    std::vector<std::string> names;
+    for (const auto& w : walls_) {
+      names.push_back(w->name());
+    }
+    if (names != st.wall_names) {
+      auto join = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (const auto& x : v) {
+          s += (s.empty() ? "" : ", ") + x;
+        }
+        return "[" + s + "]";
+      };
+      throw std::invalid_argument("DEM state: its walls " + join(st.wall_names) +
+                                  " are not this solver's walls " + join(names) +
+                                  " (the wall contact springs would attach to other walls)");
+    }
+  }
+  const bool at_build = !st.position_at_build.empty();
+  if (at_build) {
+    check(st.position_at_build.size(), n, "position_at_build");
+  }
+  // Whatever the solver held is replaced (a solver built from a config has its inserted
+  // particles already).
+  for (auto* v : {&x_, &v_, &w_, &fc_, &tc_, &fw_, &f_ext_, &f_ext_end_, &x_built_, &gf_, &gt_,
+                  &pair_shear_, &pair_rolling_}) {
+    v->clear();
+  }
+  for (auto* v : {&d_, &rho_, &m_, &inertia_}) {
+    v->clear();
+  }
+  for (auto* v : {&id_table_, &row_start_, &pair_j_, &pair_slot_, &out_start_, &block_start_,
+                  &wall_start_}) {
+    v->clear();
+  }
+  id_.clear();
+  out_.clear();
+  wall_cand_.clear();
+  interpolate_ = false;
+  max_diameter_ = 0.0;
+  contacts_ = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    add_particle(st.id[i], st.position[i], st.velocity[i], st.diameter[i], st.density[i],
+                 st.angular_velocity[i]);
+  }
+  time_ = st.time;
+  // The list as the saved solver built it (from the positions at its last build, so the
+  // next rebuild comes at the same step), in the state's order (no reordering now: the
+  // forces below are indexed by it); then the springs of every listed contact.
+  if (at_build) {
+    x_ = st.position_at_build;
+  }
+  const int sort = s_.sort_interval;
+  s_.sort_interval = 0;
+  build_neighbours();
+  s_.sort_interval = sort;
+  if (at_build) {
+    x_ = st.position;
+    x_built_ = st.position_at_build;
+  }
+  builds_ = at_build ? st.builds : st.builds + 1;
+  const bool rolling = !pair_rolling_.empty();
+  for (const auto& ps : st.pairs) {
+    const std::size_t a = find_index(ps.id_a), b = find_index(ps.id_b);
+    if (a == static_cast<std::size_t>(-1) || b == static_cast<std::size_t>(-1)) {
+      throw std::invalid_argument("DEM state: a contact names unknown particle id " +
+                                  std::to_string(a == static_cast<std::size_t>(-1) ? ps.id_a : ps.id_b));
+    }
+    const std::size_t i = std::min(a, b), j = std::max(a, b);
+    const double sign = a < b ? 1.0 : -1.0;
+    const auto first = pair_j_.begin() + row_start_[i], last = pair_j_.begin() + row_start_[i + 1];
+    const auto it = std::lower_bound(first, last, static_cast<std::uint32_t>(j));
+    if (it == last || *it != j) {
+      // Farther apart than R_i + R_j + skin: not in contact, nothing to carry.
+      continue;
+    }
+    const auto p = static_cast<std::size_t>(it - pair_j_.begin());
+    pair_shear_[p] = sign * ps.shear;
+    if (rolling) {
+      pair_rolling_[p] = sign * ps.rolling;
+    }
+  }
+  for (const auto& ws : st.walls) {
+    const std::size_t i = find_index(ws.id);
+    if (i == static_cast<std::size_t>(-1)) {
+      throw std::invalid_argument("DEM state: a wall contact names unknown particle id " +
+                                  std::to_string(ws.id));
+    }
+    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+      WallCandidate& c = wall_cand_[q];
+      if (c.wall != ws.wall) {
+        continue;
+      }
+      for (auto& slot : c.slot) {
+        if (!slot.used) {
+          slot = WallSlot{ws.part, true, ContactHistory{ws.shear, ws.rolling}};
+          break;
+        }
+      }
+    }
+  }
+  if (forces) {
+    fc_ = st.force;
+    tc_ = st.torque;
+    fw_ = st.wall_force;
+    forces_valid_ = true;
   }
 }
 
@@ -630,15 +1130,5 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
 }
 
 Eigen::Vector3d DemSolver::wall_force(std::size_t i) const { return fw_[i]; }
-
-std::size_t DemSolver::particle_contacts() const {
-  std::size_t n = 0;
-  for (const auto& o : pair_out_) {
-    if (o.overlap > 0.0) {
-      ++n;
-    }
-  }
-  return n;
-}
 
 }  // namespace wurster::dem

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "wurster/dem/bed_file.hpp"
 #include "wurster/dem/dem_node.hpp"
 #include "wurster/io/particle_writer.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -98,6 +99,12 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
     std::cout << "[dem-node] done: " << wall << " s wall, " << total / wall
               << " particle-steps/s, " << solver->neighbour_builds() << " neighbour builds\n";
     writer.close();
+    // The complete final state, for beds that continue without a jolt and restarts.
+    if (cfg.get_bool("dem.write_state")) {
+      const auto state = (std::filesystem::path(output_dir) / "dem_state.h5").string();
+      save_bed_file(state, *solver, steps);
+      std::cout << "[dem-node] state: " << state << "\n";
+    }
   } catch (const std::exception& e) {
     std::cerr << "[dem-node] " << e.what() << "\n";
     return 1;

@@ -88,8 +88,10 @@ void add_insertion(Schema& s) {
     s.add_double(b + "max", 3.0e-3, "m", "Truncation: largest diameter drawn", 0.0).when = w;
   }
   s.add_string("dem.insertion.bed_file.path", "particles.h5",
-               "particles.h5 (dem-node --standalone or a coupled run) whose last frame is the "
-               "initial bed: id, position, velocity, diameter; density from dem.particle.density")
+               "Initial bed: a dem_state.h5 (complete state of a standalone run: spin, forces and "
+               "contact springs too, so it continues without a jolt) or a particles.h5 whose "
+               "last frame gives id, position, velocity, diameter (density from "
+               "dem.particle.density, no spin, relaxed springs)")
       .when = config::When{"dem.insertion.model", "bed_file"};
 }
 
@@ -190,8 +192,8 @@ void add_dem(Schema& s) {
   s.add_choice("dem.insertion.model", "lattice", {"lattice", "fill", "bed_file"},
                "How the initial particles are placed: lattice = a regular block of "
                "dem.particle.diameter; fill = random non-overlapping placement in a region of "
-               "a target mass or count, diameters from dem.insertion.size; bed_file = the last "
-               "frame of a particles.h5 (a settled bed)");
+               "a target mass or count, diameters from dem.insertion.size; bed_file = a saved "
+               "bed (dem_state.h5, or the last frame of a particles.h5)");
   add_insertion(s);
   s.add_int3("dem.insertion.lattice.count", {1, 1, 1}, "", "Particles along x, y, z", 1.0)
       .when = config::When{"dem.insertion.model", "lattice"};
@@ -282,6 +284,13 @@ void add_dem(Schema& s) {
                "Verlet skin: pairs closer than R_i + R_j + skin are listed; the list is rebuilt "
                "when a particle moved more than skin/2",
                0.0);
+  s.add_bool("dem.write_state", true,
+             "dem-node --standalone: write the complete final state (dem_state.h5: spin, forces, "
+             "contact springs) next to particles.h5, for beds and restarts");
+  s.add_int("dem.neighbor.sort_interval", 0, "",
+            "Reorder the particles by neighbour cell every this many neighbour-list builds "
+            "(0 = never): faster for large beds inserted in random order; changes only the "
+            "storage order of the output and the summation order of the forces", 0.0, 1e9);
   s.add_int("dem.threads", 0, "", "Threads of the DEM force loop (0 = all cores); results do "
             "not depend on it", 0.0, 4096.0);
   s.add_double("dem.max_impact_speed", 5.0, "m/s",

@@ -39,6 +39,12 @@ struct MaterialPair {
   double rolling_friction = 0.0;  ///< mu_r
   double linear_kn = 0.0;     ///< k_n of the linear model, N/m
   double linear_kt_ratio = 0.0;  ///< k_t / k_n of the linear model
+  // Derived once (make_material_pair) so the contact loop has no constant sqrt/pow:
+  double hertz_kn = 0.0;      ///< 4/3 E*: Hertz k_n = hertz_kn sqrt(R* delta), Pa
+  double hertz_kt = 0.0;      ///< 8 G*: Mindlin k_t = hertz_kt sqrt(R* delta), Pa
+  /// sqrt(k_t / S_n), S_n the tangent normal stiffness: sqrt(4 G*/E*) (hertz, both
+  /// stiffnesses scale with sqrt(R* delta)) or sqrt(k_t/k_n) (linear); gamma_t = gamma_n x this.
+  double tangential_damping_ratio = 0.0;
 };
 
 /// Sub-models and the parameters of the linear spring.
@@ -91,25 +97,27 @@ struct ContactResult {
 };
 
 /// Contact force of the law with sub-models N (normal) and R (rolling); damping and
-/// tangential are run-time flags (cheap, well-predicted branches). Updates `h` by one step
-/// of dt (dt = 0 re-evaluates without advancing the springs).
+/// tangential are run-time flags (cheap, well-predicted branches). Updates the contact's
+/// springs (`shear`, and `rolling` for epsd; others leave it untouched) by one step of dt
+/// (dt = 0 re-evaluates without advancing them).
 template <NormalModel N, RollingModel R>
-inline ContactResult evaluate_contact(const ContactKinematics& c, const MaterialPair& p,
-                                   bool damped, bool tangential, double dt, ContactHistory& h) {
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const ContactKinematics& c,
+                                                             const MaterialPair& p, bool damped,
+                                                             bool tangential, double dt,
+                                                             Eigen::Vector3d& shear,
+                                                             Eigen::Vector3d& rolling) {
   ContactResult out;
   const Eigen::Vector3d& n = c.n;
   double f_el = 0.0;      // elastic normal force
   double k_n = 0.0;       // secant normal stiffness F_el / delta (epsd)
   double k_t = 0.0;       // tangential stiffness
-  double tangent_s = 0.0;  // tangent normal stiffness S_n (tangential damping)
   double eta_n = 0.0;     // normal damping coefficient
   if constexpr (N == NormalModel::kHertz) {
     // physics.md 2.2 (Hertz; LIGGGHTS normal_model_hertz.h): with s = sqrt(R* delta),
     // k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
     const double s = std::sqrt(c.r_eff * c.overlap);
-    k_n = 4.0 / 3.0 * p.e_eff * s;
-    tangent_s = 2.0 * p.e_eff * s;
-    k_t = 8.0 * p.g_eff * s;
+    k_n = p.hertz_kn * s;
+    k_t = p.hertz_kt * s;
     f_el = k_n * c.overlap;
     // Tsuji et al. 1992 (physics.md 2.3): eta = alpha sqrt(m* K) delta^1/4 = alpha sqrt(m* k_n).
     if (damped) {
@@ -119,7 +127,6 @@ inline ContactResult evaluate_contact(const ContactKinematics& c, const Material
     // Linear spring-dashpot (Cundall & Strack 1979): F = k_n delta + eta d(delta)/dt with
     // eta = 2 zeta sqrt(m* k_n), zeta = |ln e| / sqrt(ln^2 e + pi^2) (exact e).
     k_n = p.linear_kn;
-    tangent_s = k_n;
     k_t = p.linear_kt_ratio * k_n;
     f_el = k_n * c.overlap;
     if (damped) {
@@ -140,18 +147,18 @@ inline ContactResult evaluate_contact(const ContactKinematics& c, const Material
     // Coulomb test uses the trial force with its damping term (as LAMMPS gran/*/history):
     // testing the spring alone lets -gamma_t v_t exceed mu |F_n| early in a contact, where
     // the Tsuji normal damping dominates F_n, which overshoots Chung & Ooi test 6 by 12 %.
-    h.shear += v_t * dt;
-    h.shear -= h.shear.dot(n) * n;
-    const double limit = p.friction * std::abs(f_n);
+    shear += v_t * dt;
+    shear -= shear.dot(n) * n;
+    const double limit = p.friction * f_n;  // f_n >= 0
     // Tangential damping of LIGGGHTS, gamma_t = gamma_n sqrt(S_t / S_n) (physics.md 2.3).
-    const double gamma_t = damped ? eta_n * std::sqrt(k_t / tangent_s) : 0.0;
-    Eigen::Vector3d f_t = -k_t * h.shear - gamma_t * v_t;
-    const double trial = f_t.norm();
-    if (trial > limit) {
+    const double gamma_t = eta_n * p.tangential_damping_ratio;
+    Eigen::Vector3d f_t = -k_t * shear - gamma_t * v_t;
+    const double trial2 = f_t.squaredNorm();
+    if (trial2 > limit * limit) {
       // Sliding: Coulomb force along the trial force; the spring keeps the matching
       // displacement xi = -F_t / k_t (physics.md 2.4 step 4), no damping.
-      f_t *= limit / trial;
-      h.shear = f_t * (-1.0 / k_t);
+      f_t *= limit / std::sqrt(trial2);
+      shear = f_t * (-1.0 / k_t);
     }
     out.force += f_t;
     // Contact point of i is -R_i n from its centre, of j is +R_j n from its: both torques
@@ -166,26 +173,35 @@ inline ContactResult evaluate_contact(const ContactKinematics& c, const Material
     Eigen::Vector3d m_r = Eigen::Vector3d::Zero();
     if constexpr (R == RollingModel::kCdt) {
       // physics.md 2.5 (LIGGGHTS rolling_model_cdt.h): M = -mu_r R* F_el w/|w|, tangential w.
-      const double w = w_t.norm();
+      const double w2 = w_t.squaredNorm();
       // Below 1e-12 rad/s the direction is round-off: no torque rather than a random one.
-      if (w > 1e-12) {
-        m_r = (-m_max / w) * w_t;
+      if (w2 > 1e-24) {
+        m_r = (-m_max / std::sqrt(w2)) * w_t;
       }
     } else {
       // Ai et al. 2011 eq. 13-15: M += -k_r w_t dt, k_r = 2.25 k_n (mu_r R*)^2, |M| <= M_max.
       const double k_r = 2.25 * k_n * (p.rolling_friction * c.r_eff) * (p.rolling_friction * c.r_eff);
-      h.rolling -= h.rolling.dot(n) * n;
-      h.rolling -= (k_r * dt) * w_t;
-      const double mag = h.rolling.norm();
-      if (mag > m_max) {
-        h.rolling *= m_max / mag;
+      rolling -= rolling.dot(n) * n;
+      rolling -= (k_r * dt) * w_t;
+      const double mag2 = rolling.squaredNorm();
+      if (mag2 > m_max * m_max) {
+        rolling *= m_max / std::sqrt(mag2);
       }
-      m_r = h.rolling;
+      m_r = rolling;
     }
     out.torque_i += m_r;
     out.torque_j -= m_r;
   }
   return out;
+}
+
+/// The same with the springs of a ContactHistory.
+template <NormalModel N, RollingModel R>
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const ContactKinematics& c,
+                                                             const MaterialPair& p, bool damped,
+                                                             bool tangential, double dt,
+                                                             ContactHistory& h) {
+  return evaluate_contact<N, R>(c, p, damped, tangential, dt, h.shear, h.rolling);
 }
 
 }  // namespace wurster::dem

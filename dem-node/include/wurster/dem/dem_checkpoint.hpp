@@ -1,13 +1,9 @@
 #pragma once
-// The DEM state of a checkpoint: everything DemSolver::advance reads from one call to the
-// next, bit for bit, so that a restored solver continues exactly as the saved one would
-// have: particles (id, position, velocity, spin, diameter, density, mass, inertia), the
-// contact forces and torques of the last evaluation (advance reuses them), the Verlet
-// list with each pair's history and the positions at its build (the next rebuild comes at
-// the same step), the wall contact slots with their histories, the clock and counters.
-// Not saved: the last per-pair results (recomputed in every force evaluation; only
-// particle_contacts() reads them between steps) and moving-wall state (the vessel walls
-// of geometry.* are static).
+// The DEM state of a checkpoint: DemSolver::state() (dem_state.hpp: particles with spin,
+// the contact forces of the last evaluation, every contact's springs, the positions at the
+// last neighbour build) in a node::StateWriter file, so that a restored solver continues
+// exactly as the saved one would have (DemSolver::restore). The HDF5 bed files of
+// bed_file.hpp hold the same DemState.
 
 #include <filesystem>
 
@@ -20,7 +16,8 @@ namespace wurster::dem {
 void save_dem_state(const DemSolver& solver, const std::filesystem::path& file);
 
 /// Replaces the solver's particles and contact state by those of a state file. The walls
-/// and settings stay those the solver was built with (from the same config).
+/// and settings stay those the solver was built with (from the same config; the walls are
+/// checked by name).
 void load_dem_state(DemSolver& solver, const std::filesystem::path& file);
 
 }  // namespace wurster::dem

@@ -22,10 +22,10 @@
 #include <memory>
 #include <span>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "wurster/dem/contact_law.hpp"
+#include "wurster/dem/dem_state.hpp"
 #include "wurster/geometry/surface.hpp"
 
 namespace wurster::dem {
@@ -72,6 +72,10 @@ struct DemSettings {
   Floor floor;                               ///< optional floor plane (a wall)
   Box box;                                   ///< optional side walls
   double skin = 2.5e-4;                      ///< Verlet skin, m (>= 0)
+  /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
+  /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
+  /// the result differs from an unsorted run only by the summation order of the forces.
+  int sort_interval = 0;
   int threads = 1;                           ///< OpenMP threads; 0 = all cores
 };
 
@@ -98,7 +102,9 @@ class DemSolver {
                     const Eigen::Vector3d& angular_velocity = Eigen::Vector3d::Zero());
 
   /// Adds a wall (particle-wall material pair); the solver advances moving walls.
-  void add_wall(std::shared_ptr<geometry::Surface> wall);
+  /// `is_static`: the wall never moves (its advance() does nothing), so only particles
+  /// near it at a neighbour build are checked against it until the next build.
+  void add_wall(std::shared_ptr<geometry::Surface> wall, bool is_static = false);
 
   /// Sets the external force of each listed particle (N), held until the next call.
   /// Throws std::invalid_argument naming the first unknown id. Particles not listed keep
@@ -141,7 +147,7 @@ class DemSolver {
   /// Total contact torque on particle i at the last evaluation, N m.
   [[nodiscard]] Eigen::Vector3d contact_torque(std::size_t i) const { return tc_[i]; }
   /// Particle pairs overlapping at the last force evaluation.
-  [[nodiscard]] std::size_t particle_contacts() const;
+  [[nodiscard]] std::size_t particle_contacts() const { return contacts_; }
   /// Pairs in the Verlet list.
   [[nodiscard]] std::size_t neighbour_pairs() const { return pair_j_.size(); }
   /// Neighbour-list builds so far.
@@ -151,13 +157,24 @@ class DemSolver {
   /// Settings in force.
   [[nodiscard]] const DemSettings& settings() const { return s_; }
 
+  /// The complete state (dem_state.hpp): particles, forces of the last evaluation, springs
+  /// of every contact. Its `step` is 0 (the caller's counter; save_bed_file sets it).
+  [[nodiscard]] DemState state() const;
+  /// Restores a state into a solver that has its walls (the same, by name, if the state
+  /// has wall contacts), replacing its particles: the run then continues as if it had not
+  /// stopped, bitwise (the list is rebuilt from the positions at the saved last build). The law and materials are this solver's; a
+  /// state without forces gets them evaluated at the first advance. Throws
+  /// std::invalid_argument naming what does not fit.
+  void restore(const DemState& state);
+
  private:
-  friend struct DemStateAccess;  // checkpoint save/restore (dem-node/src/dem_checkpoint.cpp)
   void build_neighbours();
-  void compute_forces(double dt_history);
+  void compute_forces(double dt_history, double kick, bool drift, double fraction);
   template <NormalModel N, RollingModel R>
-  void compute_forces_impl(double dt_history);
-  void update_accelerations(double fraction);
+  void compute_forces_impl(double dt_history, double kick, bool drift, double fraction);
+  [[nodiscard]] std::size_t find_index(std::uint64_t id) const;  // npos if unknown
+  void insert_index(std::uint64_t id, std::size_t index);
+  void reorder(const std::vector<std::uint32_t>& order);
 
   DemSettings s_;
   MaterialPair pp_, pw_;
@@ -165,33 +182,58 @@ class DemSolver {
   bool parallel_ = false;  // threads_ > 1 and enough particles to be worth it
   double time_ = 0.0;
   std::vector<std::shared_ptr<geometry::Surface>> walls_;
-  // Per particle.
+  std::vector<char> wall_static_;  // per wall: shape and pose never change
+  // Per particle. External forces are allocated by the first set_external_forces.
   std::vector<std::uint64_t> id_;
-  std::vector<Eigen::Vector3d> x_, v_, w_, a_, alpha_, f_ext_, f_ext_end_, fc_, tc_, fw_;
+  std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;
   std::vector<Eigen::Vector3d> x_built_;  // positions at the last neighbour build
   std::vector<double> d_, rho_, m_, inertia_;
-  std::unordered_map<std::uint64_t, std::size_t> index_;
+  // id -> index: open addressing, power-of-two table of indices (kEmpty = free), load <= 1/2.
+  static constexpr std::uint32_t kEmpty = 0xffffffffu;
+  std::vector<std::uint32_t> id_table_;
   bool interpolate_ = false;
   bool forces_valid_ = false;
   bool rebuild_needed_ = true;
   double max_diameter_ = 0.0;
   std::uint64_t builds_ = 0;
-  // Verlet list of pairs (i, j > i), rows by i sorted by j (CSR), with the history and
-  // the last result of each pair; reverse index: for each j the pairs (i < j) naming it.
-  std::vector<std::size_t> row_start_;
+  std::size_t contacts_ = 0;  // touching pairs at the last force evaluation
+  bool moved_ = false;        // a particle moved more than skin/2 since the last build
+  // Verlet list of pairs (i, j > i), rows by i sorted by j (CSR), with the springs of each
+  // pair (rolling only for epsd). Threads own fixed blocks of rows (block_start_). What a
+  // pair gives j is added at once to j's accumulator (gf_, gt_) when j is in the same block
+  // as every row that names it; otherwise ("mixed" j, near a block boundary) it is stored
+  // in out_ at pair_slot_ and j sums its stored entries in increasing i. Either way j's
+  // accumulator is the same sequence of additions in increasing i, so the result does not
+  // depend on the thread count.
+  struct PairOut {
+    Eigen::Vector3d force;     // on i (j gets -force)
+    Eigen::Vector3d torque_j;  // on j
+  };
+  static constexpr std::uint32_t kDirect = 0xffffffffu;
+  std::vector<std::uint32_t> row_start_;
   std::vector<std::uint32_t> pair_j_;
-  std::vector<ContactHistory> pair_hist_;
-  std::vector<ContactResult> pair_out_;
-  std::vector<std::size_t> rev_start_, rev_pair_;
-  // Particle-wall contacts of each particle: up to kWallSlots, keyed by (wall, part) so a
-  // sphere touching two faces of one mesh keeps two histories.
+  std::vector<Eigen::Vector3d> pair_shear_, pair_rolling_;
+  std::vector<std::uint32_t> pair_slot_;   // kDirect or index in out_
+  std::vector<std::uint32_t> out_start_;   // per particle: its stored entries in out_
+  std::vector<PairOut> out_;
+  std::vector<Eigen::Vector3d> gf_, gt_;   // per particle: sum of what it gets as j
+  std::vector<std::uint32_t> block_start_;  // row blocks, one per thread
+  // Walls each particle may touch until the next build: static walls within R + skin at
+  // the build (it moves less than skin/2 in between), every moving wall. Each candidate
+  // keeps up to kWallSlots contact histories, keyed by SurfaceContact::part, so a sphere
+  // touching two faces of one mesh keeps two. CSR by particle, sorted by wall.
   struct WallSlot {
-    std::int32_t wall = -1;  // index in walls_, -1 = free
-    std::int32_t part = -1;  // SurfaceContact::part
+    std::int32_t part = -1;
+    bool used = false;
     ContactHistory history;
   };
   static constexpr std::size_t kWallSlots = 4;
-  std::vector<WallSlot> wall_slots_;  // [particle * kWallSlots + k]
+  struct WallCandidate {
+    std::int32_t wall = -1;  // index in walls_
+    WallSlot slot[kWallSlots];
+  };
+  std::vector<std::uint32_t> wall_start_;
+  std::vector<WallCandidate> wall_cand_;
 };
 
 }  // namespace wurster::dem

@@ -1,0 +1,216 @@
+// DEM state files (bed_file.hpp): a run saved and restored continues bitwise as if it had
+// not stopped; without the springs it would not (so the comparison can fail); bad files
+// and solvers that do not fit are refused with messages naming the cause.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "wurster/dem/bed_file.hpp"
+#include "wurster/dem/dem_node.hpp"
+#include "wurster/dem/dem_solver.hpp"
+#include "wurster/runconfig/run_schema.hpp"
+
+using Eigen::Vector3d;
+using wurster::dem::DemSettings;
+using wurster::dem::DemSolver;
+using wurster::dem::DemState;
+using wurster::dem::RollingModel;
+
+namespace {
+
+// A box of floor and side walls with a jittered 10 x 10 x 10 lattice (2.1 mm) of 1.75-2.05 mm
+// spheres with random velocities up to ~1 m/s: many particle and wall contacts, sliding and rolling (epsd).
+DemSettings box_settings(int threads) {
+  DemSettings s;
+  s.particle = {1e7, 0.3, false};
+  s.law.models.rolling = RollingModel::kEpsd;
+  s.particle_particle = {0.85, 0.38, 0.2};
+  s.particle_wall = {0.6, 0.6, 0.2};
+  s.floor = {true, 0.0};
+  s.box = {true, Vector3d(-0.0115, -0.0115, 0), Vector3d(0.0115, 0.0115, 0)};
+  s.threads = threads;
+  return s;
+}
+
+void fill(DemSolver& dem) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uint64_t id = 100;
+  for (int k = 0; k < 10; ++k) {
+    for (int j = 0; j < 10; ++j) {
+      for (int i = 0; i < 10; ++i) {
+        const Vector3d x = 2.1e-3 * Vector3d(i - 4.5, j - 4.5, k + 0.6) +
+                           5e-5 * Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+        dem.add_particle(id, x, Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 1.0),
+                         1.75e-3 + 3.0e-4 * u(rng), 1500);
+        id += 3;
+      }
+    }
+  }
+}
+
+std::string temp_path(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          (name + "_" + std::to_string(::getpid()) + ".h5"))
+      .string();
+}
+
+std::size_t differing(const DemSolver& a, const DemSolver& b) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    n += a.ids()[i] != b.ids()[i] || a.positions()[i] != b.positions()[i] ||
+         a.velocities()[i] != b.velocities()[i] ||
+         a.angular_velocities()[i] != b.angular_velocities()[i];
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(DemState, SavedAndRestoredRunContinuesBitwise) {
+  const double dt = 2e-6;
+  DemSolver whole(box_settings(1));
+  fill(whole);
+  whole.advance(dt, 2000);
+  // The same run stopped half-way, saved, loaded into a new solver (2 threads) and resumed.
+  DemSolver first(box_settings(1));
+  fill(first);
+  first.advance(dt, 1000);
+  const auto path = temp_path("dem_state");
+  wurster::dem::save_bed_file(path, first, 42);
+  const DemState saved = first.state();
+  std::printf("[State] %zu pair springs, %zu wall springs\n", saved.pairs.size(), saved.walls.size());
+  // The state is worth testing: springs of particle and wall contacts (a granular gas, so
+  // some 10 % of the pellets touch at one moment; the control below shows they matter).
+  EXPECT_GT(saved.pairs.size(), 50u);
+  EXPECT_GT(saved.walls.size(), 10u);
+  DemSolver resumed(box_settings(2));
+  EXPECT_EQ(wurster::dem::load_bed_file(path, resumed), 42u);
+  EXPECT_EQ(resumed.time(), first.time());
+  resumed.advance(dt, 1000);
+  EXPECT_EQ(differing(whole, resumed), 0u);
+  // Control: the same restart without the springs (what a positions-and-velocities bed
+  // gives) ends elsewhere, so the comparison above can fail.
+  DemState bare = saved;
+  bare.pairs.clear();
+  bare.walls.clear();
+  DemSolver no_springs(box_settings(1));
+  no_springs.restore(bare);
+  no_springs.advance(dt, 1000);
+  EXPECT_GT(differing(whole, no_springs), 100u);
+  std::filesystem::remove(path);
+}
+
+TEST(DemState, FileRoundTripKeepsEveryField) {
+  DemSolver dem(box_settings(1));
+  fill(dem);
+  dem.advance(2e-6, 1000);
+  const auto path = temp_path("dem_state_rt");
+  wurster::dem::save_bed_file(path, dem, 7);
+  EXPECT_TRUE(wurster::dem::is_state_file(path));
+  const DemState a = dem.state();
+  const DemState b = wurster::dem::read_state_file(path);
+  EXPECT_EQ(b.step, 7u);
+  EXPECT_EQ(b.time, a.time);
+  EXPECT_EQ(b.id, a.id);
+  EXPECT_EQ(b.position, a.position);
+  EXPECT_EQ(b.velocity, a.velocity);
+  EXPECT_EQ(b.angular_velocity, a.angular_velocity);
+  EXPECT_EQ(b.diameter, a.diameter);
+  EXPECT_EQ(b.density, a.density);
+  EXPECT_EQ(b.force, a.force);
+  EXPECT_EQ(b.torque, a.torque);
+  EXPECT_EQ(b.wall_force, a.wall_force);
+  EXPECT_EQ(b.wall_names, a.wall_names);
+  ASSERT_EQ(b.pairs.size(), a.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+    EXPECT_EQ(b.pairs[k].id_a, a.pairs[k].id_a);
+    EXPECT_EQ(b.pairs[k].id_b, a.pairs[k].id_b);
+    EXPECT_EQ(b.pairs[k].shear, a.pairs[k].shear);
+    EXPECT_EQ(b.pairs[k].rolling, a.pairs[k].rolling);
+  }
+  ASSERT_EQ(b.walls.size(), a.walls.size());
+  for (std::size_t k = 0; k < a.walls.size(); ++k) {
+    EXPECT_EQ(b.walls[k].id, a.walls[k].id);
+    EXPECT_EQ(b.walls[k].wall, a.walls[k].wall);
+    EXPECT_EQ(b.walls[k].part, a.walls[k].part);
+    EXPECT_EQ(b.walls[k].shear, a.walls[k].shear);
+  }
+  EXPECT_EQ(b.particle_particle.restitution, 0.85);
+  EXPECT_EQ(b.models.rolling, RollingModel::kEpsd);
+  // No temporary file is left next to it.
+  std::size_t others = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+    others += e.path().string().rfind(path + ".tmp", 0) == 0;
+  }
+  EXPECT_EQ(others, 0u);
+  std::filesystem::remove(path);
+}
+
+TEST(DemState, MismatchesAndBadFilesAreRefusedWithTheCause) {
+  DemSolver dem(box_settings(1));
+  fill(dem);
+  dem.advance(2e-6, 200);
+  const auto path = temp_path("dem_state_bad");
+  wurster::dem::save_bed_file(path, dem, 1);
+  auto message = [](auto&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  // Other walls: the wall springs would attach to the wrong surfaces.
+  DemSettings no_box = box_settings(1);
+  no_box.box.enabled = false;
+  DemSolver other(no_box);
+  EXPECT_NE(message([&] { (void)wurster::dem::load_bed_file(path, other); })
+                .find("its walls [floor, box_x_lower, box_x_upper, box_y_lower, box_y_upper] are "
+                      "not this solver's walls [floor]"),
+            std::string::npos);
+  // A solver that has particles gets them replaced.
+  dem.advance(2e-6, 10);
+  (void)wurster::dem::load_bed_file(path, dem);
+  EXPECT_EQ(dem.positions(), wurster::dem::read_state_file(path).position);
+  EXPECT_NE(message([] { (void)wurster::dem::read_state_file("/nonexistent/state.h5"); })
+                .find("DEM state file /nonexistent/state.h5: cannot open"),
+            std::string::npos);
+  std::filesystem::remove(path);
+}
+
+TEST(DemState, BedFileInsertionRestoresSpinAndSprings) {
+  // dem.insertion.bed_file with a state file: the bed comes back with its angular
+  // velocities and springs (and starts the new run at t = 0).
+  const auto cfg_text = [](const std::string& insertion) {
+    return "dem: {floor: {enabled: true}, box: {enabled: true, lower: [-0.0115, -0.0115, 0.0],"
+           " upper: [0.0115, 0.0115, 0.0]}, contact: {rolling: epsd},\n"
+           " insertion: " + insertion + "}\n";
+  };
+  auto parse = [](const std::string& yaml) {
+    auto cfg = wurster::runconfig::parse_run_config(yaml, "test.yaml");
+    wurster::runconfig::check_cross_keys(cfg);
+    return cfg;
+  };
+  auto src = wurster::dem::make_solver(parse(cfg_text(
+      "{model: fill, seed: 3, velocity: [0.0, 0.0, -0.5], fill: {region: box, box: {lower: "
+      "[-0.011, -0.011, 0.0], upper: [0.011, 0.011, 0.02]}, target: count, count: 800}}")));
+  src->advance(2e-6, 5000);
+  const auto path = temp_path("dem_state_bed");
+  wurster::dem::save_bed_file(path, *src, 0);
+  const auto bed = wurster::dem::make_solver(parse(cfg_text(
+      "{model: bed_file, bed_file: {path: \"" + path + "\"}}")));
+  EXPECT_EQ(bed->time(), 0.0);
+  ASSERT_EQ(bed->size(), src->size());
+  EXPECT_EQ(bed->angular_velocities(), src->angular_velocities());
+  const DemState a = src->state(), b = bed->state();
+  std::printf("[BedFile] %zu pair springs, %zu wall springs\n", a.pairs.size(), a.walls.size());
+  EXPECT_GT(a.pairs.size(), 100u);
+  EXPECT_EQ(b.pairs.size(), a.pairs.size());
+  EXPECT_EQ(b.walls.size(), a.walls.size());
+  std::filesystem::remove(path);
+}

@@ -142,11 +142,12 @@ run_wurster() {
   local l=$(load1)
   OMP_NUM_THREADS=$cores OMP_WAIT_POLICY=passive /usr/bin/time -v -o "$log.time" \
     "$dem" --standalone "$cfg" --output "$work/wurster-$tag-c$cores-r$rep" > "$log" 2>&1
-  # Interval lines after the first (settling) one are the timed window.
+  # Interval lines after the first (settling) one are the timed window ("... R particle-steps/s,
+# wall W s").
   awk -v n="$np" -v settle="$SETTLE" -v rss="$(rss_of "$log.time")" -v l="$l" -v cores="$cores" -v rep="$rep" \
       -v skin="$WURSTER_SKIN" -v timed="$TIMED" '
-    /particle-steps\/s$/ && /t = / { k++; if (k == 1) next;
-      for (f = 1; f <= NF; f++) { if ($f == "contacts") c = $(f+1); if ($f == "particle-steps/s") r = $(f-1) }
+    /particle-steps\/s/ && /t = / { k++; if (k == 1) next;
+      for (f = 1; f <= NF; f++) { if ($f == "contacts") c = $(f+1); if ($f ~ /^particle-steps\/s,?$/) r = $(f-1) }
       sub(",", "", c); wall += n*settle / r; last_c = c }
     END { rate = n*timed / wall;
       printf "wurster,%d,%d,%d,%s,%d,%d,%.3f,%.0f,%s,%d,%.0f,%s\n", n, cores, rep, skin, settle, timed, wall, rate, last_c, rss, rss*1024/n, l }' \

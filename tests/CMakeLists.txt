@@ -25,6 +25,7 @@ function(wurster_py_test name)
 endfunction()
 
 wurster_py_test(integration.terminal_velocity TIMEOUT 300 ARGS ${_it}/test_terminal_velocity.py)
+wurster_py_test(integration.terminal_velocity_fv TIMEOUT 600 ARGS ${_it}/test_terminal_velocity_fv.py)
 wurster_py_test(integration.processes_by_hand ARGS ${_it}/test_protocol.py)
 wurster_py_test(integration.drying_balance ARGS ${_it}/test_drying_balance.py)
 wurster_py_test(integration.drying_gas ARGS ${_it}/test_drying_gas.py)

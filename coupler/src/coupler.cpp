@@ -88,6 +88,7 @@ struct Coupler::Impl {
   std::vector<double> heat_ha, heat_ts, heat_g, heat_ys, heat_e;
   HeatCellFields heat_cells;
   std::map<std::uint64_t, std::pair<double, double>> imposed;  // id -> (W, kg/s) into the gas
+  bool one_way = false;  // coupling.feedback = one_way: the gas does not feel the particles
   std::size_t warned_clamp = 0;
   std::uint64_t frames = 0;  // output frames written
   std::string restart_dir;   // checkpoint folder to continue from ("" = fresh run)
@@ -340,6 +341,14 @@ struct Coupler::Impl {
     auto* ca = env.mutable_cfd_advance();
     ca->set_dt(dt);
     *ca->mutable_grid() = gas.grid();
+    if (one_way) {
+      // One-way coupling: the gas sees no particles (eps = 1, no drag).
+      const auto nc = static_cast<int>(cells.gas_fraction.size());
+      ca->mutable_gas_fraction()->Resize(nc, 1.0);
+      ca->mutable_drag_implicit()->Resize(nc, 0.0);
+      ca->mutable_drag_explicit()->Resize(3 * nc, 0.0);
+      return env;
+    }
     ca->mutable_gas_fraction()->Assign(cells.gas_fraction.begin(), cells.gas_fraction.end());
     ca->mutable_drag_implicit()->Assign(cells.drag_implicit.begin(), cells.drag_implicit.end());
     ca->mutable_drag_explicit()->Assign(cells.drag_explicit.begin(), cells.drag_explicit.end());
@@ -860,6 +869,7 @@ struct Coupler::Impl {
                           cfg.get_string("drying.model") == "film" &&
                           cfg.get_string("cfd.backend") == "fv" &&
                           cfg.get_bool("cfd.fv.transport_scalars");
+      one_way = cfg.get_string("coupling.feedback") == "one_way";
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");
       if (drying_on) {

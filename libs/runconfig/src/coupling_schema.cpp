@@ -37,6 +37,10 @@ void add_coupling(Schema& s) {
                "Grid-to-particle interpolation of gas velocity and pressure gradient: trilinear "
                "between cell centres, or mapping = the particle's own mapping weights (then the "
                "momentum the gas loses equals what the particles gain, to round-off)");
+  s.add_choice("coupling.feedback", "two_way", {"two_way", "one_way"},
+               "two_way = the gas feels the particles (gas fraction and drag sent to cfd-node); "
+               "one_way = it does not (dilute limit; also measures a particle's self-induced "
+               "gas velocity error against the two_way run)");
   s.add_double("coupling.min_gas_fraction", 0.0, "",
                "If > 0, cell gas fractions below it are raised to it (and logged); 0 = never clamp "
                "and stop with an error if a cell overfills",

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "wurster/coupler/coating.hpp"
+#include "wurster/cfd/fv_backend.hpp"
 #include "wurster/coupler/exchange.hpp"
 #include "wurster/drag/drag_law.hpp"
 #include "wurster/io/grid_writer.hpp"
@@ -78,6 +79,8 @@ struct Coupler::Impl {
   MomentumExchange last_exchange;         // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
+  Coarsening coarsening;                  // coupling.coarsening: coarse coupling grid
+  std::unique_ptr<CouplingGrid> coarse;   // null when the coupling grid is the fluid grid
   bool parallel = false;
   // Implicit heat/vapour exchange (drying film model with the fv gas; exchange.hpp): the
   // particles and weights of the last mapping sent to cfd-node, their conductances from the
@@ -261,11 +264,27 @@ struct Coupler::Impl {
                 CellFields& cells, std::span<double> force, std::span<double> kp,
                 std::span<double> re, std::span<double> tg) {
     try {
-      w = map_particles(*grid, pv, mapping);
+      w = weights_of(pv);
       map_gas_fraction(*grid, pv, w, min_eps, cells);
       drag_only.resize(force.size());
+      // With a coarse coupling grid, trilinear interpolation of the gas runs on the gas
+      // averaged over each coarse cell (the fluid cells can be smaller than a particle).
+      std::vector<double> cu, cgp, ct;
+      GasView coarse_gas = gv;
+      const bool on_coarse = coarse && !mapping.interpolate_with_weights;
+      if (on_coarse) {
+        restrict_to_coarse(*grid, *coarse, coarsening, gv.velocity, 3, cu);
+        restrict_to_coarse(*grid, *coarse, coarsening, gv.pressure_gradient, 3, cgp);
+        if (!gv.temperature.empty()) {
+          restrict_to_coarse(*grid, *coarse, coarsening, gv.temperature, 1, ct);
+        }
+        coarse_gas.velocity = cu;
+        coarse_gas.pressure_gradient = cgp;
+        coarse_gas.temperature = ct;
+      }
       compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg,
-                     mapping.interpolate_with_weights, drag_only);
+                     mapping.interpolate_with_weights, drag_only,
+                     on_coarse ? coarse.get() : nullptr, on_coarse ? &coarse_gas : nullptr);
     } catch (const std::exception& e) {
       throw RunFailure{"coupler", step, e.what(), kFailure};
     }
@@ -334,6 +353,57 @@ struct Coupler::Impl {
       a.add_heat_exchanged(it == imposed.end() ? 0.0 : it->second.first);
       a.add_vapour_exchanged(it == imposed.end() ? 0.0 : it->second.second);
     }
+  }
+
+  // Fluid-grid weights of the particles: the mapping on the coupling grid, spread over the
+  // fluid cells when the coupling grid is coarser (coupling.coarsening).
+  ParticleWeights weights_of(const ParticleView& pv) const {
+    return coarse ? map_particles_coarse(*grid, *coarse, pv, mapping, coarsening)
+                  : map_particles(*grid, pv, mapping);
+  }
+
+  // coupling.coarsening: the coarse coupling grid, and the fluid cells and walls of the
+  // fv solver (the same blocking code as cfd-node) so no share lands in a solid cell or
+  // across the tube wall.
+  void setup_coarsening() {
+    const auto f = cfg.get_int3("coupling.coarsening");
+    coarsening.factor = {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
+                         static_cast<std::uint32_t>(f[2])};
+    if (!coarsening.active()) {
+      return;
+    }
+    try {
+      coarse = std::make_unique<CouplingGrid>(coarsen(*grid, coarsening.factor));
+    } catch (const std::invalid_argument& e) {
+      throw RunFailure{"coupler", 0, e.what(), kFailure};
+    }
+    coarsening.weighting = cfg.get_string("coupling.coarse_weighting") == "length_scale"
+                               ? Coarsening::Weighting::kLengthScale
+                               : Coarsening::Weighting::kUniform;
+    if (cfg.get_string("cfd.backend") != "fv") {
+      return;  // no walls inside the gas box
+    }
+    const auto blocking = cfd::fv_setup_from_config(cfg).blocking;
+    if (!blocking) {
+      return;
+    }
+    coarsening.open.assign(grid->size(), 1);
+    const auto& n = grid->cells();
+    for (std::size_t c = 0; c < grid->size(); ++c) {
+      const std::size_t idx[3] = {c % n[0], (c / n[0]) % n[1], c / (n[0] * n[1])};
+      cfd::Point3 x{};
+      for (int d = 0; d < 3; ++d) {
+        x[d] = grid->lower()[d] + (static_cast<double>(idx[d]) + 0.5) * grid->spacing()[d];
+      }
+      coarsening.open[c] = blocking->blocks_cell(x) ? 0 : 1;
+    }
+    coarsening.wall_between = [blocking](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return blocking->blocks_segment({a[0], a[1], a[2]}, {b[0], b[1], b[2]});
+    };
+    std::cerr << "[coupler] coupling grid " << coarse->cells()[0] << " x " << coarse->cells()[1]
+              << " x " << coarse->cells()[2] << " cells (fluid grid coarsened by "
+              << coarsening.factor[0] << " x " << coarsening.factor[1] << " x "
+              << coarsening.factor[2] << ")\n";
   }
 
   v1::Envelope cfd_request(const CellFields& cells, double dt) const {
@@ -580,7 +650,7 @@ struct Coupler::Impl {
                             {particles.velocity().data(), 3 * n},
                             {particles.diameter().data(), n}};
       CellFields cells;
-      map_gas_fraction(*grid, pv, map_particles(*grid, pv, mapping),
+      map_gas_fraction(*grid, pv, weights_of(pv),
                        cfg.get_double("coupling.min_gas_fraction"), cells);
       last_gas_fraction = cells.gas_fraction;
     }
@@ -870,6 +940,7 @@ struct Coupler::Impl {
                           cfg.get_string("cfd.backend") == "fv" &&
                           cfg.get_bool("cfd.fv.transport_scalars");
       one_way = cfg.get_string("coupling.feedback") == "one_way";
+      setup_coarsening();
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");
       if (drying_on) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -135,6 +136,188 @@ ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
   return w;
 }
 
+CouplingGrid coarsen(const CouplingGrid& fine, const std::array<std::uint32_t, 3>& factor) {
+  std::array<std::uint32_t, 3> n{};
+  static const char* axis[] = {"x", "y", "z"};
+  for (int d = 0; d < 3; ++d) {
+    const auto nf = static_cast<std::uint32_t>(fine.cells()[d]);
+    if (factor[d] < 1 || nf % factor[d] != 0) {
+      std::ostringstream os;
+      os << "coupling.coarsening: factor " << factor[d] << " in " << axis[d]
+         << " does not divide the " << nf << " fluid cells of grid.cells (allowed: a divisor "
+         << "of each grid.cells entry)";
+      throw std::invalid_argument(os.str());
+    }
+    n[d] = nf / factor[d];
+  }
+  return {fine.lower(), fine.upper(), n};
+}
+
+namespace {
+
+// Fluid cells of coarse cell `cc`, appended to out.
+void fine_cells_of(const CouplingGrid& fine, const CouplingGrid& coarse, const Coarsening& c,
+                   std::size_t cc, std::vector<std::size_t>& out) {
+  const auto& nc = coarse.cells();
+  const auto& nf = fine.cells();
+  const std::size_t ci = cc % nc[0], cj = (cc / nc[0]) % nc[1], ck = cc / (nc[0] * nc[1]);
+  for (std::size_t k = ck * c.factor[2]; k < (ck + 1) * c.factor[2]; ++k) {
+    for (std::size_t j = cj * c.factor[1]; j < (cj + 1) * c.factor[1]; ++j) {
+      for (std::size_t i = ci * c.factor[0]; i < (ci + 1) * c.factor[0]; ++i) {
+        out.push_back(i + nf[0] * (j + nf[1] * k));
+      }
+    }
+  }
+}
+
+Eigen::Vector3d cell_centre(const CouplingGrid& g, std::size_t cell) {
+  const auto& n = g.cells();
+  const std::size_t idx[3] = {cell % n[0], (cell / n[0]) % n[1], cell / (n[0] * n[1])};
+  Eigen::Vector3d x;
+  for (int d = 0; d < 3; ++d) {
+    x[d] = g.lower()[d] + (static_cast<double>(idx[d]) + 0.5) * g.spacing()[d];
+  }
+  return x;
+}
+
+bool is_open(const Coarsening& c, std::size_t fine_cell) {
+  return c.open.empty() || c.open[fine_cell] != 0;
+}
+
+}  // namespace
+
+ParticleWeights map_particles_coarse(const CouplingGrid& fine, const CouplingGrid& coarse,
+                                     const ParticleView& p, const MappingOptions& options,
+                                     const Coarsening& c) {
+  const ParticleWeights wc = map_particles(coarse, p, options);
+  // Coarse cells that a wall cuts: some open fluid cell is separated from the first open one.
+  std::vector<std::uint8_t> cut(coarse.size(), 0);
+  std::vector<std::size_t> cells;
+  if (c.wall_between) {
+    for (std::size_t cc = 0; cc < coarse.size(); ++cc) {
+      cells.clear();
+      fine_cells_of(fine, coarse, c, cc, cells);
+      const std::size_t* ref = nullptr;
+      for (const auto& f : cells) {
+        if (!is_open(c, f)) continue;
+        if (ref == nullptr) {
+          ref = &f;
+        } else if (c.wall_between(cell_centre(fine, *ref), cell_centre(fine, f))) {
+          cut[cc] = 1;
+          break;
+        }
+      }
+    }
+  }
+  const Eigen::Vector3d& L = coarse.spacing();
+  ParticleWeights w;
+  w.offset.reserve(p.size() + 1);
+  w.offset.push_back(0);
+  std::vector<std::pair<std::size_t, double>> scratch;
+  std::vector<double> share;
+  // First open fluid cell of each coarse cell: its representative for the wall test of
+  // coarse cells that no wall cuts (the whole cell lies on one side).
+  std::vector<std::size_t> rep(coarse.size(), SIZE_MAX);
+  if (c.wall_between) {
+    for (std::size_t cc = 0; cc < coarse.size(); ++cc) {
+      cells.clear();
+      fine_cells_of(fine, coarse, c, cc, cells);
+      for (const auto f : cells) {
+        if (is_open(c, f)) {
+          rep[cc] = f;
+          break;
+        }
+      }
+    }
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3d x = centre(p, i);
+    const std::size_t home_coarse = *coarse.cell_of(x);  // map_particles checked x is inside
+    scratch.clear();
+    // Spreads `weight` over the fluid cells of coarse cell cc; false if no cell qualifies.
+    // ignore_walls: the last resort (open cells regardless of walls).
+    auto spread = [&](std::size_t cc, double weight, bool ignore_walls) {
+      cells.clear();
+      fine_cells_of(fine, coarse, c, cc, cells);
+      if (!ignore_walls && c.wall_between && cut[cc] == 0 && cc != home_coarse &&
+          rep[cc] != SIZE_MAX && c.wall_between(x, cell_centre(fine, rep[cc]))) {
+        return false;  // the whole coarse cell lies beyond a wall
+      }
+      share.assign(cells.size(), 0.0);
+      double total = 0.0;
+      // Pass 0: the configured weighting; pass 1: uniform (the length-scale kernel is zero
+      // on every cell of a share more than one coupling length away).
+      for (int pass = 0; pass < 2 && total <= 0.0; ++pass) {
+        for (std::size_t m = 0; m < cells.size(); ++m) {
+          const std::size_t f = cells[m];
+          double wf = 0.0;
+          if (is_open(c, f)) {
+            const Eigen::Vector3d xf = cell_centre(fine, f);
+            if (ignore_walls || cut[cc] == 0 || !c.wall_between(x, xf)) {
+              wf = 1.0;
+              if (pass == 0 && c.weighting == Coarsening::Weighting::kLengthScale) {
+                for (int d = 0; d < 3; ++d) {
+                  wf *= std::max(0.0, 1.0 - std::abs(xf[d] - x[d]) / L[d]);
+                }
+              }
+            }
+          }
+          share[m] = wf;
+          total += wf;
+        }
+      }
+      if (total <= 0.0) return false;
+      for (std::size_t m = 0; m < cells.size(); ++m) {
+        if (share[m] > 0.0) scratch.emplace_back(cells[m], weight * share[m] / total);
+      }
+      return true;
+    };
+    double rerouted = 0.0;  // shares that found no cell in their coarse cell
+    for (std::size_t k = wc.offset[i]; k < wc.offset[i + 1]; ++k) {
+      if (!spread(wc.cell[k], wc.weight[k], false)) rerouted += wc.weight[k];
+    }
+    if (rerouted > 0.0 && !spread(home_coarse, rerouted, false) &&
+        !spread(home_coarse, rerouted, true)) {
+      // Not a single open fluid cell in the particle's coarse cell: its own fluid cell.
+      scratch.emplace_back(*fine.cell_of(x), rerouted);
+    }
+    std::sort(scratch.begin(), scratch.end());
+    double sum = 0.0;
+    for (const auto& e : scratch) sum += e.second;
+    for (std::size_t k = 0; k < scratch.size();) {
+      const std::size_t cell = scratch[k].first;
+      double v = 0;
+      for (; k < scratch.size() && scratch[k].first == cell; ++k) v += scratch[k].second;
+      w.cell.push_back(cell);
+      w.weight.push_back(v / sum);  // renormalised: the coarse weights sum to 1 up to round-off
+    }
+    w.offset.push_back(w.cell.size());
+  }
+  return w;
+}
+
+void restrict_to_coarse(const CouplingGrid& fine, const CouplingGrid& coarse, const Coarsening& c,
+                        std::span<const double> fine_field, int components,
+                        std::vector<double>& out) {
+  const auto nc = static_cast<std::size_t>(components);
+  out.assign(nc * coarse.size(), 0.0);
+  std::vector<double> count(coarse.size(), 0.0);
+  const auto& n = fine.cells();
+  for (std::size_t f = 0; f < fine.size(); ++f) {
+    if (!is_open(c, f)) continue;
+    const std::size_t i = f % n[0], j = (f / n[0]) % n[1], k = f / (n[0] * n[1]);
+    const std::size_t cc = i / c.factor[0] +
+                           coarse.cells()[0] * (j / c.factor[1] + coarse.cells()[1] * (k / c.factor[2]));
+    for (std::size_t m = 0; m < nc; ++m) out[nc * cc + m] += fine_field[nc * f + m];
+    count[cc] += 1.0;
+  }
+  for (std::size_t cc = 0; cc < coarse.size(); ++cc) {
+    if (count[cc] > 0.0) {
+      for (std::size_t m = 0; m < nc; ++m) out[nc * cc + m] /= count[cc];
+    }
+  }
+}
+
 void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                       double min_gas_fraction, CellFields& out) {
   const std::size_t nc = grid.size();
@@ -173,7 +356,10 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature, bool interpolate_with_weights,
-                    std::span<double> drag_force) {
+                    std::span<double> drag_force, const CouplingGrid* interp_grid,
+                    const GasView* interp_gas) {
+  const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
+  const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Eigen::Vector3d x = centre(p, i);
@@ -187,8 +373,8 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
         }
       }
     } else {
-      grid.interpolate(gas.velocity, 3, x, u);
-      grid.interpolate(gas.pressure_gradient, 3, x, gp);
+      ig.interpolate(igas.velocity, 3, x, u);
+      ig.interpolate(igas.pressure_gradient, 3, x, gp);
     }
     double eps = 0.0;
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
@@ -221,9 +407,9 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     }
     k_p[i] = kp;
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
-    if (!gas.temperature.empty()) {
+    if (!igas.temperature.empty()) {
       double t = 0;
-      grid.interpolate(gas.temperature, 1, x, {&t, 1});
+      ig.interpolate(igas.temperature, 1, x, {&t, 1});
       gas_temperature[i] = t;
     }
   }

@@ -365,3 +365,194 @@ TEST(Coating, ThicknessAndClassStatisticsByHand) {
   EXPECT_THROW((void)wurster::coupler::coating_classes(dia, std::vector<double>(3, 0.0), rho, {}),
                std::invalid_argument);
 }
+
+// ---- Coupling grid coarser than the fluid grid -------------------------------------------
+namespace {
+
+using wurster::coupler::Coarsening;
+
+// A small coater cross-section on a fluid grid of 24 x 24 x 12 cells over [-1.2, 1.2]^2 x
+// [0, 1.2] (h = 0.1): cells whose centre lies beyond r = 1.1 are solid (the vessel wall),
+// and a zero-thickness tube wall r = 0.5 for 0.3 < z < 0.9 separates the inside from the
+// annulus; the coupling grid groups 3 x 3 x 3 fluid cells (L = 0.3), so coarse cells
+// straddle both the vessel wall and the tube.
+constexpr double kTube = 0.5, kVessel = 1.1;
+CouplingGrid fluid() { return CouplingGrid({-1.2, -1.2, 0}, {1.2, 1.2, 1.2}, {24, 24, 12}); }
+
+bool tube_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  // Either point at the tube's height and the two on opposite sides of r = kTube (a
+  // segment that passes over the edge counts too: conservative, only inside cut cells).
+  const bool za = a.z() > 0.3 && a.z() < 0.9, zb = b.z() > 0.3 && b.z() < 0.9;
+  return (za || zb) && ((std::hypot(a.x(), a.y()) < kTube) != (std::hypot(b.x(), b.y()) < kTube));
+}
+
+Coarsening coater(Coarsening::Weighting wt) {
+  const auto f = fluid();
+  Coarsening c;
+  c.factor = {3, 3, 3};
+  c.weighting = wt;
+  c.open.assign(f.size(), 1);
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    const double x = -1.2 + (static_cast<double>(k % 24) + 0.5) * 0.1;
+    const double y = -1.2 + (static_cast<double>((k / 24) % 24) + 0.5) * 0.1;
+    if (std::hypot(x, y) > kVessel) c.open[k] = 0;
+  }
+  c.wall_between = tube_between;
+  return c;
+}
+
+// Particles inside the vessel, many within a diameter of the tube wall or the vessel wall.
+Cloud coater_cloud() {
+  Cloud c;
+  for (int i = 0; i < 120; ++i) {
+    const double t = 0.618033988749895 * (i + 1);
+    const double r = i % 3 == 0 ? kTube + (std::fmod(3.1 * t, 1.0) - 0.5) * 0.08  // at the tube
+                     : i % 3 == 1 ? kVessel - 0.02 - 0.05 * std::fmod(1.3 * t, 1.0)  // at the wall
+                                  : 1.05 * std::fmod(1.7 * t, 1.0);
+    const double a = 2 * std::numbers::pi * std::fmod(t, 1.0);
+    c.id.push_back(static_cast<std::uint64_t>(i));
+    c.pos.insert(c.pos.end(), {r * std::cos(a), r * std::sin(a), 0.05 + 1.1 * std::fmod(2.3 * t, 1.0)});
+    c.vel.insert(c.vel.end(), {0.1 * std::sin(a), -0.2, 0.5 - 0.01 * i});
+    c.dia.push_back(0.03 + 0.0002 * i);
+  }
+  return c;
+}
+
+struct CoarseCase {
+  MappingOptions::Kind kind;
+  Coarsening::Weighting weighting;
+};
+
+}  // namespace
+
+class CoarseConservation : public ::testing::TestWithParam<CoarseCase> {};
+
+TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTube) {
+  const auto f = fluid();
+  const auto c = coater(GetParam().weighting);
+  const auto coarse = wurster::coupler::coarsen(f, c.factor);
+  ASSERT_EQ(coarse.cells()[0], 8U);
+  const Cloud cl = coater_cloud();
+  const auto p = cl.view();
+  auto o = options(GetParam().kind);
+  o.sigma = 0.2;
+  o.interpolate_with_weights = true;
+  const auto w = wurster::coupler::map_particles_coarse(f, coarse, p, o, c);
+  std::size_t straddling = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double sum = 0;
+    const Eigen::Vector3d x(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    const bool inside = std::hypot(x.x(), x.y()) < kTube;
+    bool tube_cell = false;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      sum += w.weight[k];
+      EXPECT_EQ(c.open[w.cell[k]], 1) << "particle " << i << " put volume into a solid cell";
+      const std::size_t cell = w.cell[k];
+      const Eigen::Vector3d xc(-1.2 + (double(cell % 24) + 0.5) * 0.1,
+                               -1.2 + (double((cell / 24) % 24) + 0.5) * 0.1,
+                               (double(cell / 576) + 0.5) * 0.1);
+      if (xc.z() > 0.3 && xc.z() < 0.9 && x.z() > 0.3 && x.z() < 0.9) {
+        // Nothing crosses the tube wall between particle centre and cell centre.
+        EXPECT_EQ(std::hypot(xc.x(), xc.y()) < kTube, inside)
+            << "particle " << i << " at r = " << std::hypot(x.x(), x.y()) << " reached a cell across the tube";
+        tube_cell = true;
+      }
+    }
+    straddling += tube_cell && std::abs(std::hypot(x.x(), x.y()) - kTube) < 0.05;
+    EXPECT_NEAR(sum, 1.0, 1e-14) << "particle " << i;
+  }
+  EXPECT_GT(straddling, 10U);  // the case does test the tube wall
+  CellFields cells;
+  wurster::coupler::map_gas_fraction(f, p, w, 0.0, cells);
+  double solid = 0, expected = 0;
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    solid += (1 - cells.gas_fraction[k]) * f.cell_volume();
+    if (c.open[k] == 0) {
+      EXPECT_EQ(cells.gas_fraction[k], 1.0);
+    }
+  }
+  for (double d : cl.dia) expected += std::numbers::pi * d * d * d / 6;
+  EXPECT_NEAR(solid, expected, 1e-13 * expected);  // round-off of sums over 6,912 cells
+  // A sheared, non-uniform gas, so a wrong weight would show up in the momentum sums.
+  std::vector<double> u(3 * f.size()), gp(3 * f.size(), 0.0);
+  for (std::size_t k = 0; k < f.size(); ++k) {
+    u[3 * k] = 0.3 * static_cast<double>(k % 7);
+    u[3 * k + 1] = -0.1 * static_cast<double>(k % 5);
+    u[3 * k + 2] = 1.0 + 0.2 * static_cast<double>(k % 24);
+  }
+  GasView gas{u, gp, {}, 1.2, 1.8e-5};
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  std::vector<double> fo(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()), drag(3 * p.size());
+  wurster::coupler::compute_forces(f, p, w, gas, *law, cells, fo, kp, re, tg, true, drag);
+  const auto m = wurster::coupler::momentum_exchange(f, gas, cells, drag);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(m.on_particles[j], m.from_gas[j], 1e-12 * std::abs(m.on_particles[j]))
+        << "component " << j;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllMappingsAndWeightings, CoarseConservation,
+    ::testing::Values(CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kUniform},
+                      CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kLengthScale},
+                      CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kUniform},
+                      CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kLengthScale},
+                      CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kUniform},
+                      CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kLengthScale}));
+
+TEST(Coarse, UniformWeightingGivesEveryOpenFluidCellTheCoarseSolidFraction) {
+  // One particle in the middle of a coarse cell of 2 x 2 x 2 fluid cells, one of them solid:
+  // the 7 open ones share its volume equally (solid fraction V_p / 7 V_f each).
+  const CouplingGrid f({0, 0, 0}, {4, 4, 4}, {4, 4, 4});
+  Coarsening c;
+  c.factor = {2, 2, 2};
+  c.open.assign(f.size(), 1);
+  c.open[0] = 0;
+  const auto coarse = wurster::coupler::coarsen(f, c.factor);
+  std::vector<std::uint64_t> id{0};
+  std::vector<double> pos{1.0, 1.0, 1.0}, vel{0, 0, 0}, dia{0.5};
+  const ParticleView p{id, pos, vel, dia};
+  const auto w = wurster::coupler::map_particles_coarse(f, coarse, p, {}, c);
+  ASSERT_EQ(w.cell.size(), 7U);
+  for (double x : w.weight) EXPECT_NEAR(x, 1.0 / 7.0, 1e-15);
+  // Length-scale weighting: the particle moved toward the corner cell 1 + 4 * 0 gets more
+  // there than in the opposite corner (hat of half-width L = 2).
+  c.weighting = Coarsening::Weighting::kLengthScale;
+  std::vector<double> pos2{1.9, 0.1, 0.1};
+  const auto w2 = wurster::coupler::map_particles_coarse(f, coarse, {id, pos2, vel, dia}, {}, c);
+  double near = 0, far = 0;
+  for (std::size_t k = 0; k < w2.cell.size(); ++k) {
+    if (w2.cell[k] == 1) near = w2.weight[k];            // centre (1.5, 0.5, 0.5)
+    if (w2.cell[k] == 0 + 4 * (1 + 4 * 1)) far = w2.weight[k];  // centre (0.5, 1.5, 1.5)
+  }
+  // Hat weights prod (1 - |dx| / 2): near (0.8 0.8 0.8), far (0.3 0.3 0.3).
+  EXPECT_NEAR(near / far, std::pow(0.8 / 0.3, 3), 1e-12);
+}
+
+TEST(Coarse, FactorMustDivideTheFluidCells) {
+  try {
+    (void)wurster::coupler::coarsen(fluid(), {5, 3, 3});
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("coupling.coarsening"), std::string::npos) << m;
+    EXPECT_NE(m.find("24"), std::string::npos) << m;
+  }
+}
+
+TEST(Coarse, RestrictionAveragesTheOpenFluidCells) {
+  const CouplingGrid f({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
+  Coarsening c;
+  c.factor = {2, 1, 1};
+  c.open = {1, 1};
+  const auto coarse = wurster::coupler::coarsen(f, c.factor);
+  std::vector<double> out;
+  const std::vector<double> field{1.0, 3.0};
+  wurster::coupler::restrict_to_coarse(f, coarse, c, field, 1, out);
+  EXPECT_DOUBLE_EQ(out[0], 2.0);
+  c.open = {0, 1};
+  wurster::coupler::restrict_to_coarse(f, coarse, c, field, 1, out);
+  EXPECT_DOUBLE_EQ(out[0], 3.0);
+}

@@ -37,6 +37,15 @@ void add_coupling(Schema& s) {
                "Grid-to-particle interpolation of gas velocity and pressure gradient: trilinear "
                "between cell centres, or mapping = the particle's own mapping weights (then the "
                "momentum the gas loses equals what the particles gain, to round-off)");
+  s.add_int3("coupling.coarsening", {1, 1, 1}, "",
+             "Fluid cells (grid.cells) per coupling cell in x, y, z: the coupling grid (particle "
+             "mesh) is the fluid grid coarsened by these integer factors, each a divisor of its "
+             "grid.cells entry; [1, 1, 1] = the fluid grid itself",
+             1.0);
+  s.add_choice("coupling.coarse_weighting", "uniform", {"uniform", "length_scale"},
+               "How a coupling cell's share of a particle is spread over its fluid cells: uniform "
+               "= by volume, length_scale = by volume times a hat of one coupling-cell width "
+               "around the particle; solid cells and cells across a wall get none");
   s.add_choice("coupling.feedback", "two_way", {"two_way", "one_way"},
                "two_way = the gas feels the particles (gas fraction and drag sent to cfd-node); "
                "one_way = it does not (dilute limit; also measures a particle's self-induced "
@@ -47,6 +56,17 @@ void add_coupling(Schema& s) {
                0.0, 0.99);
 }
 
-void check_coupling(const config::Config& /*cfg*/) {}
+void check_coupling(const config::Config& cfg) {
+  const auto f = cfg.get_int3("coupling.coarsening");
+  const auto n = cfg.get_int3("grid.cells");
+  static const char* axis[] = {"x", "y", "z"};
+  for (int d = 0; d < 3; ++d) {
+    if (n[d] % f[d] != 0) {
+      throw config::ConfigError("coupling.coarsening: " + std::to_string(f[d]) + " in " + axis[d] +
+                                " does not divide grid.cells " + std::to_string(n[d]) +
+                                " (allowed: a divisor of each grid.cells entry)");
+    }
+  }
+}
 
 }  // namespace wurster::runconfig::sections

@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -71,6 +72,49 @@ struct ParticleWeights {
 [[nodiscard]] ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
                                             const MappingOptions& options);
 
+/// A coupling grid coarser than the fluid grid (the reference study's "particle mesh"):
+/// the fluid grid's cells grouped `factor` per direction. A particle is mapped to the coarse
+/// cells with the configured mapping; each coarse share is then spread over the open fluid
+/// cells of that coarse cell, so every kernel below runs on the fluid grid with weights that
+/// still sum to 1 per particle (solid volume and drag momentum conserved to round-off).
+/// Spreading inside a coarse cell (`weighting`):
+///   uniform      - in proportion to the fluid-cell volume: every open fluid cell of a coarse
+///                  cell gets the coarse cell's solid fraction and drag per volume;
+///   length_scale - in proportion to volume times the hat kernel of the coupling length
+///                  scale L (the coarse cell width) centred on the particle,
+///                  prod_d max(0, 1 - |x_f,d - x_p,d| / L_d), so the share stays near the
+///                  particle while being smoothed over the coupling length.
+/// Fluid cells that are solid (`open` = 0) get nothing, and a fluid cell separated from the
+/// particle centre by a wall (`wall_between`, e.g. the Wurster tube, tested only in coarse
+/// cells that a wall cuts) gets nothing either. A share that would find no cell that way
+/// goes to the open cells of its coarse cell regardless of walls, and failing that to the
+/// particle's own fluid cell, so nothing is ever lost.
+struct Coarsening {
+  enum class Weighting { kUniform, kLengthScale };
+  std::array<std::uint32_t, 3> factor{1, 1, 1};  ///< fluid cells per coarse cell, per direction
+  Weighting weighting = Weighting::kUniform;
+  std::vector<std::uint8_t> open;  ///< [fluid cells] 1 = gas, 0 = solid; empty = all gas
+  /// True when a wall separates the two points (may be empty: no thin walls).
+  std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)> wall_between;
+  [[nodiscard]] bool active() const { return factor[0] * factor[1] * factor[2] > 1; }
+};
+
+/// The coarse grid of `fine` (same box); std::invalid_argument unless every factor >= 1
+/// divides the fluid cell count of its direction (the message names both).
+[[nodiscard]] CouplingGrid coarsen(const CouplingGrid& fine, const std::array<std::uint32_t, 3>& factor);
+
+/// Fluid-grid weights of every particle: the mapping on `coarse`, spread as described at
+/// Coarsening. `coarse` must be coarsen(fine, c.factor).
+[[nodiscard]] ParticleWeights map_particles_coarse(const CouplingGrid& fine, const CouplingGrid& coarse,
+                                                   const ParticleView& p, const MappingOptions& options,
+                                                   const Coarsening& c);
+
+/// A fluid-grid field averaged over the open fluid cells of each coarse cell (a coarse cell
+/// with none gets 0), `components` values per cell, for the trilinear interpolation of the
+/// gas at the particles on the coarse grid.
+void restrict_to_coarse(const CouplingGrid& fine, const CouplingGrid& coarse, const Coarsening& c,
+                        std::span<const double> fine_field, int components, std::vector<double>& out);
+
 /// Cell fields built from the particles (what cfd-node needs).
 struct CellFields {
   std::vector<double> gas_fraction;   ///< [ncell]
@@ -90,12 +134,15 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 /// eps rho d w / mu [n] and the gas temperature at the particle [n] (if the gas has one),
 /// then adds the drag terms of every particle into `cells` (drag_implicit / drag_explicit)
 /// with the same weights. If `drag_force` is not empty it receives the drag part of the force,
-/// K_p (u - v) [3n], without the pressure-gradient force.
+/// K_p (u - v) [3n], without the pressure-gradient force. With `interp_grid` and `interp_gas`
+/// (a coarse coupling grid and the gas restricted to it) the trilinear interpolation of the
+/// gas at the particles runs on them; the weights and cell terms stay on `grid`.
 void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature, bool interpolate_with_weights = false,
-                    std::span<double> drag_force = {});
+                    std::span<double> drag_force = {}, const CouplingGrid* interp_grid = nullptr,
+                    const GasView* interp_gas = nullptr);
 
 /// Newton's third law check of one exchange: the drag the particles receive,
 /// sum_i K_p,i (u(x_i) - v_i), and the momentum the gas gives up through the cell terms,

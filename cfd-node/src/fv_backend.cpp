@@ -125,6 +125,10 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
     in.outer_radius = cfg.get_double(base + "outer_radius");
     s.inlets.push_back(in);
   }
+  s.inlet_ramp.up_time = cfg.get_double("cfd.fv.ramp.up_time");
+  s.inlet_ramp.hold_time = cfg.get_double("cfd.fv.ramp.hold_time");
+  s.inlet_ramp.down_time = cfg.get_double("cfd.fv.ramp.down_time");
+  s.inlet_ramp.start_fraction = cfg.get_double("cfd.fv.ramp.start_fraction");
   const double vessel = cfg.get_double("cfd.fv.vessel_radius");
   std::vector<TubeShell> tubes;
   const double rt = cfg.get_double("cfd.fv.tube.radius");

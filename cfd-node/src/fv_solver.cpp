@@ -100,6 +100,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
     }
     p_[c] = p;
   }
+  inlet_scale_ = setup_.inlet_ramp.scale(0.0);
   apply_inlets(eps_);
   reset_history();
   build_regular();
@@ -306,7 +307,7 @@ double FvSolver::inflow() const {
                             static_cast<int>(f / (nx * ny))};
       const bool upper_open = up[d] < n_[d] && open_[cell(up[0], up[1], up[2])] != 0;
       const double sign = upper_open ? 1.0 : -1.0;
-      q += sign * inlet_U_[d][f] * h_[e1] * h_[e2];
+      q += sign * inlet_scale_ * inlet_U_[d][f] * h_[e1] * h_[e2];
     }
   }
   return q;
@@ -387,7 +388,7 @@ void FvSolver::apply_inlets(const std::vector<double>& eps) {
 void FvSolver::apply_inlets_faces(const std::array<std::vector<double>, 3>& ef) {
   for (int d = 0; d < 3; ++d) {
     for (std::size_t q = 0; q < u_[d].size(); ++q) {
-      if (inlet_U_[d][q] != 0.0) u_[d][q] = inlet_U_[d][q] / ef[d][q];
+      if (inlet_U_[d][q] != 0.0) u_[d][q] = inlet_scale_ * inlet_U_[d][q] / ef[d][q];
     }
   }
 }
@@ -816,6 +817,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
     U_n[d].resize(u_[d].size());
     for (std::size_t q = 0; q < u_[d].size(); ++q) U_n[d][q] = epsf_[d][q] * u_[d][q];
   }
+  inlet_scale_ = setup_.inlet_ramp.scale(time_ + dt);
   apply_inlets_faces(ef1);
   // Predictor, face by face.
   std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)

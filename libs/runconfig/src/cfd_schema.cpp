@@ -107,6 +107,21 @@ void add_cfd_fv(Schema& s) {
       .when = fv;
   s.add_double("cfd.fv.screen.aperture", 0.25e-3, "m", "Aperture width of the screen (Re length)", 0.0)
       .when = fv;
+  s.add_double("cfd.fv.ramp.up_time", 0.0, "s",
+               "Inlet ramp: every inlet's flow rises linearly from start_fraction to its "
+               "flow_rate over this time (0: no ramp, constant flow)",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.ramp.hold_time", 0.0, "s", "Inlet ramp: time held at full flow", 0.0)
+      .when = fv;
+  s.add_double("cfd.fv.ramp.down_time", 0.0, "s",
+               "Inlet ramp: time to fall back to start_fraction after the hold (0: stay at full flow)",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.ramp.start_fraction", 0.0, "",
+               "Inlet ramp: flow at the start and after the ramp down, as a fraction of flow_rate",
+               0.0, 1.0)
+      .when = fv;
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";
     s.add_double(base + "flow_rate", 0.0, "m3/h",

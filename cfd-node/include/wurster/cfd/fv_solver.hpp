@@ -70,6 +70,27 @@ struct InletPatch {
   double z_max = 1e300;  ///< m, upper limit of the selected faces (on_solid_surface)
 };
 
+/// Time-dependent inlet flow (a pressure-drop curve, U_mf by a velocity ramp): every inlet's
+/// flow_rate is multiplied by scale(t), which rises linearly from start_fraction at t = 0
+/// to 1 at up_time, holds for hold_time, falls linearly back to start_fraction over
+/// down_time and stays there. up_time = 0: no ramp (scale 1 throughout).
+struct InletRamp {
+  double up_time = 0.0;         ///< s
+  double hold_time = 0.0;       ///< s
+  double down_time = 0.0;       ///< s
+  double start_fraction = 0.0;  ///< flow at t = 0 (and after the ramp down) / flow_rate
+  [[nodiscard]] double scale(double t) const {
+    if (up_time <= 0.0) return 1.0;
+    const double f0 = start_fraction;
+    if (t < up_time) return f0 + (1.0 - f0) * t / up_time;
+    if (t < up_time + hold_time || down_time <= 0.0) return 1.0;
+    if (t < up_time + hold_time + down_time) {
+      return 1.0 - (1.0 - f0) * (t - up_time - hold_time) / down_time;
+    }
+    return f0;
+  }
+};
+
 /// Everything that defines a solver instance.
 struct FvSetup {
   std::array<int, 3> cells{8, 8, 8};           ///< cells in x, y, z
@@ -78,6 +99,7 @@ struct FvSetup {
   std::array<SideType, 6> sides{SideType::kWall, SideType::kWall, SideType::kWall,
                                 SideType::kWall, SideType::kWall, SideType::kOutlet};
   std::vector<InletPatch> inlets;                ///< velocity inlets on wall sides
+  InletRamp inlet_ramp;                          ///< time-dependent scale of every inlet
   std::shared_ptr<const BlockingGeometry> blocking;  ///< solids inside the box (may be null)
   double density = 1.2041;                       ///< kg/m3
   double viscosity = 1.813e-5;                   ///< Pa s
@@ -328,6 +350,7 @@ class FvSolver {
   std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
   std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
   std::vector<double> inlet_area_;              // area taken by each inlet, m2
+  double inlet_scale_ = 1.0;                    // setup_.inlet_ramp at the current step
   std::vector<double> p_;
   std::vector<double> eps_, eps_old_;
   double dt_old_ = 0.0;

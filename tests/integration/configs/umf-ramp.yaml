@@ -1,0 +1,34 @@
+# Minimum fluidization velocity from a pressure-drop curve (issue 5, coupled verification):
+# a bed of 2,560 pellets (1.75 mm, 1500 kg/m3) in a 28 mm square duct, through the real
+# processes with fv; the inlet flow ramps from 0 up to 1.2 m/s superficial (Wen-Yu U_mf:
+# 0.688 m/s, physics.md 5.1), holds, and ramps back down to 0 (cfd.fv.ramp). The pellets
+# start on a loose cubic lattice; fluidizing and settling again gives the random packing
+# that the falling branch of the curve measures. test_umf_ramp.py reads U_mf from it.
+run:
+  name: umf-ramp
+  end_time: 1.0
+  coupling_dt: 1.0e-4
+  output_interval: 0.005
+gas: {density: 1.2041, viscosity: 1.813e-5}
+grid:
+  lower: [-0.014, -0.014, 0.0]
+  upper: [0.014, 0.014, 0.14]
+  cells: [4, 4, 20]
+dem:
+  substeps: 10
+  insertion:
+    model: lattice
+    lattice:
+      count: [16, 16, 10]
+      origin: [-0.013125, -0.013125, 0.000875]
+      spacing: [1.75e-3, 1.75e-3, 1.75e-3]
+  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  floor: {enabled: true, z: 0.0}
+  box: {enabled: true, lower: [-0.014, -0.014, 0.0], upper: [0.014, 0.014, 0.14]}
+cfd:
+  backend: fv
+  fv:
+    inlet_1: {flow_rate: 3.38688}
+    ramp: {up_time: 0.3, hold_time: 0.2, down_time: 0.5}
+coupling:
+  drag: {model: gidaspow}

@@ -10,3 +10,9 @@ export WURSTER_BIN="$build/bin" WURSTER_SOURCE="$here/.."
 /usr/bin/python3 "$here/../tests/integration/test_packed_bed.py"
 # One pellet with fv: the self-induced gas velocity error against the cell size (table).
 /usr/bin/python3 "$here/../tests/integration/test_terminal_velocity_fv.py" sweep
+# U_mf from the pressure-drop curve of a ramp up and down, full beds and slower ramp.
+/usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0 full
+# 48,000-pellet bubbling bed: breakdown of a coupling step (logs/coupler.log, timings.csv).
+out=$(mktemp -d /tmp/wurster-bubbling-48k-XXXXXX)
+"$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress
+grep '\[coupler\] \(breakdown\|coupler work\)' "$out/logs/coupler.log"

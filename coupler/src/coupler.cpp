@@ -92,6 +92,10 @@ struct Coupler::Impl {
   HeatCellFields heat_cells;
   std::map<std::uint64_t, std::pair<double, double>> imposed;  // id -> (W, kg/s) into the gas
   bool one_way = false;  // coupling.feedback = one_way: the gas does not feel the particles
+  // coupling.drag_time_interpolation: the gas of the previous coupling step (velocity,
+  // pressure gradient), to extrapolate the gas to the end of the step.
+  bool drag_time_interpolation = false;
+  std::vector<double> prev_velocity, prev_gradient;
   std::size_t warned_clamp = 0;
   std::uint64_t frames = 0;  // output frames written
   std::string restart_dir;   // checkpoint folder to continue from ("" = fresh run)
@@ -263,9 +267,13 @@ struct Coupler::Impl {
   void exchange(const ParticleView& pv, const GasView& gv, double min_eps, ParticleWeights& w,
                 CellFields& cells, std::span<double> force, std::span<double> kp,
                 std::span<double> re, std::span<double> tg) {
+    const auto t_map = Clock::now();
+    auto t_drag = t_map;
     try {
       w = weights_of(pv);
       map_gas_fraction(*grid, pv, w, min_eps, cells);
+      t_drag = Clock::now();
+      timings.mapping += seconds(t_drag - t_map);
       drag_only.resize(force.size());
       // With a coarse coupling grid, trilinear interpolation of the gas runs on the gas
       // averaged over each coarse cell (the fluid cells can be smaller than a particle).
@@ -290,6 +298,7 @@ struct Coupler::Impl {
     }
     last_gas_fraction = cells.gas_fraction;
     last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    timings.drag += seconds(Clock::now() - t_drag);
     if (implicit_exchange) {
       map_heat(pv, w);
     }
@@ -353,6 +362,86 @@ struct Coupler::Impl {
       a.add_heat_exchanged(it == imposed.end() ? 0.0 : it->second.first);
       a.add_vapour_exchanged(it == imposed.end() ? 0.0 : it->second.second);
     }
+  }
+
+  // Sequential scheme, after the DEM step: the particles mapped again where they are now,
+  // with the K_p each felt during the step (its coefficient at the start of the step: the
+  // gas then takes back exactly the coefficient the particles saw) and its new velocity.
+  // Saves the second drag-law evaluation and interpolation of every step.
+  void remap_cells(const ParticleView& pv, const GasView& gv, double min_eps,
+                   std::span<const double> kp, ParticleWeights& w, CellFields& cells) {
+    const auto t_map = Clock::now();
+    auto t_drag = t_map;
+    try {
+      w = weights_of(pv);
+      map_gas_fraction(*grid, pv, w, min_eps, cells);
+      t_drag = Clock::now();
+      timings.mapping += seconds(t_drag - t_map);
+      drag_only.resize(3 * pv.size());
+      std::vector<double> cu;
+      GasView coarse_gas = gv;
+      const bool on_coarse = coarse && !mapping.interpolate_with_weights;
+      if (on_coarse) {
+        restrict_to_coarse(*grid, *coarse, coarsening, gv.velocity, 3, cu);
+        coarse_gas.velocity = cu;
+      }
+      add_cell_terms(*grid, pv, w, kp, gv, cells, mapping.interpolate_with_weights, drag_only,
+                     on_coarse ? coarse.get() : nullptr, on_coarse ? &coarse_gas : nullptr);
+    } catch (const std::exception& e) {
+      throw RunFailure{"coupler", step, e.what(), kFailure};
+    }
+    last_gas_fraction = cells.gas_fraction;
+    last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    timings.drag += seconds(Clock::now() - t_drag);
+    if (implicit_exchange) {
+      map_heat(pv, w);  // the heat exchange uses the weights sent to cfd-node
+    }
+    if (cells.clamped_cells > warned_clamp) {
+      warned_clamp = cells.clamped_cells;
+      std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
+                << " cells had gas fraction below coupling.min_gas_fraction (lowest "
+                << cells.min_gas_fraction << ") and were raised to it\n";
+    }
+  }
+
+  // coupling.drag_time_interpolation: the gas-to-particle force at the end of the coming
+  // step, from the gas extrapolated linearly in time from the last two coupling steps,
+  // u(t + dt) = 2 u(t) - u(t - dt) (the same for grad p), with the particles where they are
+  // now; dem-node interpolates linearly between force and force_end over its substeps.
+  // Empty on the first step (one gas field only): then the force is held.
+  std::vector<double> force_at_end(const ParticleView& pv, const GasView& gv,
+                                   const CellFields& cells, const ParticleWeights& w) {
+    if (prev_velocity.size() != gv.velocity.size()) {
+      return {};
+    }
+    std::vector<double> u(gv.velocity.size()), gp(gv.pressure_gradient.size());
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      u[k] = 2.0 * gv.velocity[k] - prev_velocity[k];
+      gp[k] = 2.0 * gv.pressure_gradient[k] - prev_gradient[k];
+    }
+    GasView ext = gv;
+    ext.velocity = u;
+    ext.pressure_gradient = gp;
+    ext.temperature = {};
+    CellFields scratch;  // the cell terms of this evaluation are not sent
+    scratch.gas_fraction = cells.gas_fraction;
+    scratch.drag_implicit.assign(cells.drag_implicit.size(), 0.0);
+    scratch.drag_explicit.assign(cells.drag_explicit.size(), 0.0);
+    const std::size_t n = pv.size();
+    std::vector<double> f(3 * n), kp(n), re(n), tg(n);
+    std::vector<double> cu, cgp;
+    GasView coarse_gas = ext;
+    const bool on_coarse = coarse && !mapping.interpolate_with_weights;
+    if (on_coarse) {
+      restrict_to_coarse(*grid, *coarse, coarsening, ext.velocity, 3, cu);
+      restrict_to_coarse(*grid, *coarse, coarsening, ext.pressure_gradient, 3, cgp);
+      coarse_gas.velocity = cu;
+      coarse_gas.pressure_gradient = cgp;
+    }
+    compute_forces(*grid, pv, w, ext, *drag_law, scratch, f, kp, re, tg,
+                   mapping.interpolate_with_weights, {}, on_coarse ? coarse.get() : nullptr,
+                   on_coarse ? &coarse_gas : nullptr);
+    return f;
   }
 
   // Fluid-grid weights of the particles: the mapping on the coupling grid, spread over the
@@ -940,6 +1029,7 @@ struct Coupler::Impl {
                           cfg.get_string("cfd.backend") == "fv" &&
                           cfg.get_bool("cfd.fv.transport_scalars");
       one_way = cfg.get_string("coupling.feedback") == "one_way";
+      drag_time_interpolation = cfg.get_bool("coupling.drag_time_interpolation");
       setup_coarsening();
       std::vector<io::ExtraField> extras;
       const bool drying_on = cfg.get_bool("drying.enabled");
@@ -1005,6 +1095,9 @@ struct Coupler::Impl {
                    {gas.temperature().data(), static_cast<std::size_t>(gas.temperature_size())},
                    gas.density(),
                    gas.viscosity()};
+        if (!drying_on) {
+          gv.temperature = {};  // only the drying-node needs the gas temperature at a pellet
+        }
         CellFields cells;
         std::vector<double> force(3 * n), kp(n), re(n), tg(n);
         ParticleWeights weights;
@@ -1051,6 +1144,14 @@ struct Coupler::Impl {
         da->set_count(static_cast<std::uint32_t>(n));
         da->mutable_id()->CopyFrom(particles.id());
         da->mutable_force()->Assign(force.begin(), force.end());
+        if (drag_time_interpolation) {
+          const auto t_end = Clock::now();
+          const auto fe = force_at_end(pv, gv, cells, weights);
+          if (!fe.empty()) {
+            da->mutable_force_end()->Assign(fe.begin(), fe.end());
+          }
+          timings.exchange += seconds(Clock::now() - t_end);
+        }
         send(v1::ROLE_DEM, std::move(dem_req));
         v1::Envelope dem_reply, cfd_reply;
         if (parallel) {
@@ -1061,9 +1162,12 @@ struct Coupler::Impl {
           dem_reply = std::move(both[v1::ROLE_DEM]);
           cfd_reply = std::move(both[v1::ROLE_CFD]);
           timings.dem += seconds(Clock::now() - t0);
+          // Both computed at once: the round trip covers the slower of the two.
+          timings.dem_busy += std::max(dem_reply.busy_seconds(), cfd_reply.busy_seconds());
         } else {
           dem_reply = await(v1::ROLE_DEM, v1::Envelope::kParticleState, stop);
           timings.dem += seconds(Clock::now() - t0);
+          timings.dem_busy += dem_reply.busy_seconds();
           // 2. CFD sees the particles after this step's DEM advance (sequential scheme).
           t0 = Clock::now();
           const auto& np = dem_reply.particle_state();
@@ -1072,13 +1176,20 @@ struct Coupler::Impl {
                              {np.position().data(), 3 * m},
                              {np.velocity().data(), 3 * m},
                              {np.diameter().data(), m}};
-          std::vector<double> f2(3 * m), kp2(m), re2(m), tg2(m);
-          exchange(after, gv, min_eps, weights, cells, f2, kp2, re2, tg2);
+          const bool same_particles =
+              m == n && std::equal(np.id().begin(), np.id().end(), particles.id().begin());
+          if (same_particles) {
+            remap_cells(after, gv, min_eps, kp, weights, cells);
+          } else {
+            std::vector<double> f2(3 * m), kp2(m), re2(m), tg2(m);
+            exchange(after, gv, min_eps, weights, cells, f2, kp2, re2, tg2);
+          }
           timings.exchange += seconds(Clock::now() - t0);
           t0 = Clock::now();
           send(v1::ROLE_CFD, cfd_request(cells, dt));
           cfd_reply = await(v1::ROLE_CFD, v1::Envelope::kGasFields, stop);
           timings.cfd += seconds(Clock::now() - t0);
+          timings.cfd_busy += cfd_reply.busy_seconds();
         }
 
         // 3. Drying
@@ -1092,10 +1203,16 @@ struct Coupler::Impl {
           auto dry_reply = await(v1::ROLE_DRYING, v1::Envelope::kDryingState, stop);
           drying = std::move(*dry_reply.mutable_drying_state());
           timings.drying += seconds(Clock::now() - t0);
+          timings.drying_busy += dry_reply.busy_seconds();
           account_drying(dt);
         }
 
+        ++timings.steps;
         particles = std::move(*dem_reply.mutable_particle_state());
+        if (drag_time_interpolation) {
+          prev_velocity.assign(gas.velocity().begin(), gas.velocity().end());
+          prev_gradient.assign(gas.pressure_gradient().begin(), gas.pressure_gradient().end());
+        }
         gas = std::move(*cfd_reply.mutable_gas_fields());
         ++step;
         time = static_cast<double>(step) * dt;
@@ -1153,6 +1270,35 @@ struct Coupler::Impl {
     }
   }
 };
+
+void log_breakdown(const Timings& t, std::ostream& os) {
+  // The coupling steps' wall time: the round trips plus the coupler's exchange work
+  // (output and checkpoints are outside the step and listed apart).
+  const double step = t.dem + t.cfd + t.drying + t.exchange;
+  if (step <= 0.0 || t.steps == 0) {
+    return;
+  }
+  const double transport =
+      std::max(0.0, t.dem - t.dem_busy) + std::max(0.0, t.cfd - t.cfd_busy) +
+      std::max(0.0, t.drying - t.drying_busy);
+  const double packing = std::max(0.0, t.exchange - t.mapping - t.drag);
+  const double coupler = t.exchange + transport;
+  auto part = [&](const char* name, double v) {
+    std::ostringstream p;
+    p.precision(4);
+    p << name << ' ' << v << " s (" << 100.0 * v / step << " %)";
+    return p.str();
+  };
+  os << "[coupler] breakdown of " << t.steps << " coupling steps, " << step << " s ("
+     << 1e3 * step / static_cast<double>(t.steps) << " ms/step): " << part("DEM", t.dem_busy)
+     << ", " << part("CFD", t.cfd_busy) << ", " << part("drying", t.drying_busy) << ", "
+     << part("mapping", t.mapping) << ", " << part("drag", t.drag) << ", "
+     << part("message packing", packing) << ", " << part("transport", transport)
+     << "; output " << t.output << " s and checkpoints " << t.checkpoint
+     << " s outside the steps\n";
+  os << "[coupler] coupler work + exchanges (mapping, drag, packing, transport): "
+     << 100.0 * coupler / step << " % of the coupling steps' wall time\n";
+}
 
 Coupler::Coupler(const config::Config& cfg, transport::HubChannel& hub, std::string run_dir,
                  std::string run_id, StatusSink status)

@@ -415,6 +415,39 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
   }
 }
 
+void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                    std::span<const double> k_p, const GasView& gas, CellFields& cells,
+                    bool interpolate_with_weights, std::span<double> drag_force,
+                    const CouplingGrid* interp_grid, const GasView* interp_gas) {
+  const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
+  const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
+  const double vc = grid.cell_volume();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v[3] = {p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]};
+    double u[3] = {0, 0, 0};
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      const double share = w.weight[k] * k_p[i] / vc;
+      cells.drag_implicit[c] += share;
+      for (int j = 0; j < 3; ++j) {
+        cells.drag_explicit[3 * c + j] += share * v[j];
+        if (interpolate_with_weights) {
+          u[j] += w.weight[k] * gas.velocity[3 * c + j];
+        }
+      }
+    }
+    if (drag_force.empty()) {
+      continue;
+    }
+    if (!interpolate_with_weights) {
+      ig.interpolate(igas.velocity, 3, centre(p, i), u);
+    }
+    for (int j = 0; j < 3; ++j) {
+      drag_force[3 * i + j] = k_p[i] * (u[j] - v[j]);
+    }
+  }
+}
+
 MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,
                                    const CellFields& cells, std::span<const double> drag_force) {
   MomentumExchange m;

@@ -101,7 +101,10 @@ int main(int argc, char** argv) {
     csv << "part,wall_s\n"
         << "dem," << t.dem << "\ncfd," << t.cfd << "\ndrying," << t.drying << "\nexchange,"
         << t.exchange << "\noutput," << t.output << "\ncheckpoint," << t.checkpoint << "\ntotal,"
-        << t.total << "\n";
+        << t.total << "\n"
+        << "mapping," << t.mapping << "\ndrag," << t.drag << "\ndem_busy," << t.dem_busy
+        << "\ncfd_busy," << t.cfd_busy << "\ndrying_busy," << t.drying_busy << "\n";
+    wurster::coupler::log_breakdown(t, std::cerr);
     std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
               << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
               << t.output << ")\n";

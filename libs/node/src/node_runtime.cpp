@@ -160,7 +160,11 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
         continue;
       }
       try {
+        const auto busy_start = std::chrono::steady_clock::now();
         v1::Envelope reply = logic.handle(*req);
+        reply.set_busy_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                             busy_start)
+                                   .count());
         reply.set_step(req->step());
         step = req->step() + 1;  // steps completed, as the coupler counts them
         reply.set_time(req->time());

@@ -46,6 +46,10 @@ void add_coupling(Schema& s) {
                "How a coupling cell's share of a particle is spread over its fluid cells: uniform "
                "= by volume, length_scale = by volume times a hat of one coupling-cell width "
                "around the particle; solid cells and cells across a wall get none");
+  s.add_bool("coupling.drag_time_interpolation", false,
+             "Interpolate the gas-to-particle force linearly over the DEM substeps, from its "
+             "value at the start of the coupling step to the one with the gas extrapolated to "
+             "the end (2 u(t) - u(t - dt)); false = held constant over the step");
   s.add_choice("coupling.feedback", "two_way", {"two_way", "one_way"},
                "two_way = the gas feels the particles (gas fraction and drag sent to cfd-node); "
                "one_way = it does not (dilute limit; also measures a particle's self-induced "

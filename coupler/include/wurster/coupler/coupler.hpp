@@ -6,7 +6,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <string>
 
@@ -24,7 +26,19 @@ using StatusSink = std::function<void(const std::string& line)>;
 struct Timings {
   double dem = 0, cfd = 0, drying = 0, exchange = 0, output = 0, total = 0;
   double checkpoint = 0;  ///< writing checkpoints (all processes), s
+  // Parts of the above (the performance breakdown of issue 5): `exchange` holds mapping
+  // (particles to cells, gas fraction) and drag (forces and cell terms), the rest of it is
+  // packing messages; dem/cfd/drying hold the round trips, of which the nodes report
+  // *_busy as their own computing (Envelope.busy_seconds); the remainder is transport.
+  double mapping = 0, drag = 0;
+  double dem_busy = 0, cfd_busy = 0, drying_busy = 0;
+  std::uint64_t steps = 0;  ///< coupling steps timed
 };
+
+/// Writes the performance breakdown of the coupling steps (DEM, CFD, drying computing in
+/// the nodes; mapping, drag and message packing in the coupler; transport = round trips
+/// less the nodes' computing) and the share of coupler work + exchanges, one line each.
+void log_breakdown(const Timings& t, std::ostream& os);
 
 /// One run of the coupler.
 class Coupler {

@@ -144,6 +144,16 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
                     std::span<double> drag_force = {}, const CouplingGrid* interp_grid = nullptr,
                     const GasView* interp_gas = nullptr);
 
+/// The cell terms of particles whose K_p is already known (the sequential scheme maps the
+/// particles again after the DEM step, with the K_p they felt during it): adds
+/// w K_p / V_cell to drag_implicit and w K_p v / V_cell to drag_explicit. If `drag_force` is
+/// not empty it receives K_p (u(x) - v), u interpolated as compute_forces does, for the
+/// third-law check against these cell terms.
+void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                    std::span<const double> k_p, const GasView& gas, CellFields& cells,
+                    bool interpolate_with_weights, std::span<double> drag_force,
+                    const CouplingGrid* interp_grid = nullptr, const GasView* interp_gas = nullptr);
+
 /// Newton's third law check of one exchange: the drag the particles receive,
 /// sum_i K_p,i (u(x_i) - v_i), and the momentum the gas gives up through the cell terms,
 /// sum_c V_c (drag_implicit_c u_c - drag_explicit_c), N each (xyz).

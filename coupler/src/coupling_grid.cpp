@@ -30,6 +30,28 @@ std::optional<std::size_t> CouplingGrid::cell_of(const Eigen::Vector3d& x) const
   return idx[0] + n_[0] * (idx[1] + n_[1] * idx[2]);
 }
 
+namespace {
+
+// The eight corner weights and cells of a trilinear stencil, then the weighted sum with the
+// component count known at compile time: accumulating in registers (not in `out`, which may
+// alias the field) is what makes this fast (it was the coupler's hottest loop).
+template <int C>
+void blend(std::span<const double> field, const std::size_t (&cell)[8], const double (&wt)[8],
+           std::span<double> out) {
+  double acc[C] = {};
+  for (int corner = 0; corner < 8; ++corner) {
+    const double* f = field.data() + C * cell[corner];
+    for (int k = 0; k < C; ++k) {
+      acc[k] += wt[corner] * f[k];
+    }
+  }
+  for (int k = 0; k < C; ++k) {
+    out[static_cast<std::size_t>(k)] = acc[k];
+  }
+}
+
+}  // namespace
+
 void CouplingGrid::interpolate(std::span<const double> field, int components,
                                const Eigen::Vector3d& x, std::span<double> out) const {
   std::size_t i0[3], i1[3];
@@ -39,25 +61,34 @@ void CouplingGrid::interpolate(std::span<const double> field, int components,
     const double s = (x[d] - lo_[d]) / h_[d] - 0.5;
     const double smax = static_cast<double>(n_[d] - 1);
     const double sc = std::clamp(s, 0.0, smax);
-    const auto base = static_cast<std::size_t>(std::floor(sc));
+    const auto base = static_cast<std::size_t>(sc);  // sc >= 0: truncation is floor
     i0[d] = std::min(base, n_[d] - 1);
     i1[d] = std::min(i0[d] + 1, n_[d] - 1);
     w[d] = sc - static_cast<double>(i0[d]);
   }
-  const auto c = static_cast<std::size_t>(components);
-  for (std::size_t k = 0; k < c; ++k) {
-    out[k] = 0.0;
-  }
+  std::size_t cell[8];
+  double wt[8];
   for (int corner = 0; corner < 8; ++corner) {
     const std::size_t ix = (corner & 1) != 0 ? i1[0] : i0[0];
     const std::size_t iy = (corner & 2) != 0 ? i1[1] : i0[1];
     const std::size_t iz = (corner & 4) != 0 ? i1[2] : i0[2];
-    const double wt = ((corner & 1) != 0 ? w[0] : 1.0 - w[0]) *
-                      ((corner & 2) != 0 ? w[1] : 1.0 - w[1]) *
-                      ((corner & 4) != 0 ? w[2] : 1.0 - w[2]);
-    const std::size_t cell = ix + n_[0] * (iy + n_[1] * iz);
+    wt[corner] = ((corner & 1) != 0 ? w[0] : 1.0 - w[0]) *
+                 ((corner & 2) != 0 ? w[1] : 1.0 - w[1]) *
+                 ((corner & 4) != 0 ? w[2] : 1.0 - w[2]);
+    cell[corner] = ix + n_[0] * (iy + n_[1] * iz);
+  }
+  if (components == 3) {
+    blend<3>(field, cell, wt, out);
+  } else if (components == 1) {
+    blend<1>(field, cell, wt, out);
+  } else {
+    const auto c = static_cast<std::size_t>(components);
     for (std::size_t k = 0; k < c; ++k) {
-      out[k] += wt * field[c * cell + k];
+      double acc = 0.0;
+      for (int corner = 0; corner < 8; ++corner) {
+        acc += wt[corner] * field[c * cell[corner] + k];
+      }
+      out[k] = acc;
     }
   }
 }

@@ -347,6 +347,27 @@ void FilmDrying::ensure(std::span<const std::uint64_t> ids, std::span<const doub
   for (std::size_t i = 0; i < ids.size(); ++i) pellet(ids[i], diameter[i], density[i]);
 }
 
+namespace {
+
+// A per-pellet array must have one entry per id (or none, when optional).
+void check_array_length(std::size_t size, std::size_t n, const char* name, bool optional) {
+  if (size != n && !(optional && size == 0)) {
+    throw std::invalid_argument(std::string("drying array '") + name + "' has " +
+                                std::to_string(size) + " entries, expected " + std::to_string(n) +
+                                " (the id count)");
+  }
+}
+
+// Deposits `solution` kg of spray on the pellet and books it (mass and enthalpy) in the totals.
+void spray_onto(const FilmParameters& p, PelletState& s, double solution, FilmTotals& t) {
+  const double e = deposit_solution(p, s, solution);
+  t.sprayed_polymer += solution * p.polymer_fraction;
+  t.sprayed_solvent += solution - solution * p.polymer_fraction;
+  t.spray_enthalpy += e;
+}
+
+}  // namespace
+
 void FilmDrying::advance(double dt, std::span<const std::uint64_t> ids,
                          std::span<const double> diameter, std::span<const double> density,
                          std::span<const double> gas_temperature,
@@ -357,11 +378,7 @@ void FilmDrying::advance(double dt, std::span<const std::uint64_t> ids,
                          std::span<double> vapour_enthalpy_to_gas) {
   const std::size_t n = ids.size();
   auto check = [n](std::size_t size, const char* name, bool optional) {
-    if (size != n && !(optional && size == 0)) {
-      throw std::invalid_argument(std::string("drying array '") + name + "' has " +
-                                  std::to_string(size) + " entries, expected " + std::to_string(n) +
-                                  " (the id count)");
-    }
+    check_array_length(size, n, name, optional);
   };
   check(diameter.size(), "diameter", false);
   check(density.size(), "density", false);
@@ -377,13 +394,8 @@ void FilmDrying::advance(double dt, std::span<const std::uint64_t> ids,
 
   for (std::size_t i = 0; i < n; ++i) {
     PelletState& s = pellet(ids[i], diameter[i], density[i]);
-    double e_spray = 0.0;
     if (!spray_flux.empty() && spray_flux[i] > 0.0) {
-      const double solution = spray_flux[i] * dt;
-      e_spray = deposit_solution(p_, s, solution);
-      totals_.sprayed_polymer += solution * p_.polymer_fraction;
-      totals_.sprayed_solvent += solution - solution * p_.polymer_fraction;
-      totals_.spray_enthalpy += e_spray;
+      spray_onto(p_, s, spray_flux[i] * dt, totals_);
     }
     const GasSeen g{gas_temperature[i], vapour_fraction[i], gas_fraction[i], reynolds[i]};
     const PelletExchange ex = advance_pellet(p_, s, g, dt);
@@ -410,11 +422,7 @@ void FilmDrying::advance_imposed(double dt, std::span<const std::uint64_t> ids,
                                  std::span<ExchangeCoefficients> coefficients) {
   const std::size_t n = ids.size();
   auto check = [n](std::size_t size, const char* name, bool optional) {
-    if (size != n && !(optional && size == 0)) {
-      throw std::invalid_argument(std::string("drying array '") + name + "' has " +
-                                  std::to_string(size) + " entries, expected " + std::to_string(n) +
-                                  " (the id count)");
-    }
+    check_array_length(size, n, name, optional);
   };
   check(diameter.size(), "diameter", false);
   check(density.size(), "density", false);
@@ -437,10 +445,7 @@ void FilmDrying::advance_imposed(double dt, std::span<const std::uint64_t> ids,
     totals_.heat_to_gas += heat_exchanged[i] * dt;
     if (!vapour_enthalpy_to_gas.empty()) vapour_enthalpy_to_gas[i] = hv;
     if (!spray_flux.empty() && spray_flux[i] > 0.0) {
-      const double solution = spray_flux[i] * dt;
-      totals_.spray_enthalpy += deposit_solution(p_, s, solution);
-      totals_.sprayed_polymer += solution * p_.polymer_fraction;
-      totals_.sprayed_solvent += solution - solution * p_.polymer_fraction;
+      spray_onto(p_, s, spray_flux[i] * dt, totals_);
     }
     const GasSeen g{gas_temperature[i], vapour_fraction[i], gas_fraction[i], reynolds[i]};
     const ExchangeCoefficients e = exchange_coefficients(p_, s, g, dt);

@@ -1,7 +1,9 @@
 """Helpers for the integration tests: they start the real executables as a user would,
 on loopback or ipc endpoints of their own, and wait on conditions with deadlines."""
+import atexit
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,7 +26,35 @@ def config(name):
     return os.path.join(SOURCE, "configs", name)
 
 
+_failed = False
+_tmpdirs = []
+
+
+def _note_uncaught(kind, value, tb):
+    global _failed
+    _failed = True
+    sys.__excepthook__(kind, value, tb)
+
+
+sys.excepthook = _note_uncaught
+
+
+@atexit.register
+def _remove_tmpdirs():
+    """Run directories of a passing test are removed: a full suite writes several GB (every
+    run writes HDF5 fields and checkpoints) and CI machines have little disk. A failing test
+    keeps its directories for inspection, as does WURSTER_KEEP_TMP=1."""
+    if _failed or os.environ.get("WURSTER_KEEP_TMP"):
+        if _tmpdirs:
+            print("kept run directories:", " ".join(_tmpdirs))
+        return
+    for d in _tmpdirs:
+        shutil.rmtree(d, ignore_errors=True)
+
+
 def fail(msg):
+    global _failed
+    _failed = True
     print("FAIL:", msg)
     sys.exit(1)
 
@@ -47,7 +77,9 @@ def wait_until(pred, timeout, what, poll=0.02):
 
 
 def tmpdir(prefix):
-    return tempfile.mkdtemp(prefix=f"wurster-{prefix}-")
+    d = tempfile.mkdtemp(prefix=f"wurster-{prefix}-")
+    _tmpdirs.append(d)
+    return d
 
 
 def start_run(cfg, out, *sets, extra=()):

@@ -18,13 +18,17 @@ target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
 
 add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
-gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
+# Passive OpenMP waits: with spinning threads a 2-thread test next to another test on a
+# 2-core machine ran 8x slower (33 s instead of 4 s at load 15).
+gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
+  PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 # GeometryBlocking (backend layer: libs/geometry behind the kernel's BlockingGeometry).
 add_executable(cfd_geometry_tests tests/geometry_blocking_tests.cpp)
 target_link_libraries(cfd_geometry_tests PRIVATE wurster_cfd wurster_runconfig GTest::gtest_main
   wurster_warnings)
-gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
+  PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 # Cost per cell-step on a lid-driven cavity (the case of bench/run-openfoam-comparison.sh).
 add_executable(fv_cavity_bench bench/fv_cavity_bench.cpp)

@@ -312,8 +312,8 @@ VesselRun run_vessel(wc::PressurePreconditioner pc, int threads, bool fast) {
   s.upper = {0.05, 0.05, 0.14};
   s.blocking = std::make_shared<wc::CylinderBlocking>(
       0.048, std::vector<wc::TubeShell>{{0.021, 0.02, 0.10}});
-  s.inlets.push_back({4, 40.0 / 3600.0, 0.0, 0.021, {0.0, 0.0}});
-  s.inlets.push_back({4, 30.0 / 3600.0, 0.021, 1.0, {0.0, 0.0}});
+  s.inlets.push_back({4, 10.0 / 3600.0, 0.0, 0.021, {0.0, 0.0}});  // slow: few substeps
+  s.inlets.push_back({4, 7.5 / 3600.0, 0.021, 1.0, {0.0, 0.0}});
   s.pressure_tolerance = 1e-12;
   s.preconditioner = pc;
   s.threads = threads;

@@ -10,7 +10,7 @@ PKGS=(
   libhdf5-dev                       # run output
   libyaml-cpp-dev                   # config files (line numbers in errors)
   libgtest-dev                      # tests
-  python3 python3-h5py python3-numpy # test helpers that read output like a user would
+  python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -42,8 +42,29 @@ struct Options {
   std::string out;
   std::string format = "auto";
   std::string label;
-  AnalysisParams params;
+  AnalysisParams params;               // defaults, then --config files, then --set
+  std::vector<std::string> configs;    // kept to rebuild the parameters per run directory
+  std::vector<std::string> sets;
 };
+
+// The parameters for one input: for a simulation run directory its own vessel
+// (config.resolved.yaml) comes first, then --config files and --set as for every input.
+AnalysisParams params_for(const Options& o, const std::string& input, std::string* note) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
+  const fs::path resolved = dir / "config.resolved.yaml";
+  if (!fs::exists(resolved) || !fs::exists(dir / "particles.h5")) return o.params;
+  AnalysisParams p;
+  *note = apply_run_geometry(p, resolved.string());
+  if (note->empty()) return o.params;
+  for (const auto& c : o.configs) apply_yaml_file(p, c);
+  for (const auto& s : o.sets) apply_setting(p, s);
+  validate(p);
+  *note += p.geometry.bed_surface_auto
+               ? std::string("; bed surface from the solids fraction")
+               : "; bed surface " + std::to_string(1e3 * p.geometry.bed_surface) + " mm";
+  return p;
+}
 
 Options parse(const std::vector<std::string>& args) {
   Options o;
@@ -88,6 +109,8 @@ Options parse(const std::vector<std::string>& args) {
     apply_setting(o.params, s);
   }
   validate(o.params);
+  o.configs = configs;
+  o.sets = sets;
   return o;
 }
 
@@ -97,7 +120,8 @@ struct Analysed {
 };
 
 Analysed analyse(const std::string& input, const std::string& format_in, const std::string& label,
-                 const AnalysisParams& params, std::ostream& out) {
+                 const AnalysisParams& params, std::ostream& out,
+                 const std::vector<std::string>& notes_in = {}) {
   namespace fs = std::filesystem;
   std::string format = format_in;
   if (!fs::exists(input)) {
@@ -114,7 +138,7 @@ Analysed analyse(const std::string& input, const std::string& format_in, const s
   }
   const auto t0 = std::chrono::steady_clock::now();
   Analysed a;
-  std::vector<std::string> notes;
+  std::vector<std::string> notes = notes_in;
   double bed = params.geometry.bed_surface;
   if (format == "run") {
     if (params.geometry.bed_surface_auto) {
@@ -184,8 +208,12 @@ int command_analyze(const Options& o, std::ostream& out) {
   if (o.out.empty()) {
     throw UsageError("analyze: --out DIR is required");
   }
-  Analysed a = analyse(o.positional[0], o.format, o.label, o.params, out);
-  const auto files = write_report(a.report, a.result, o.params, o.out);
+  std::string note;
+  const AnalysisParams params = params_for(o, o.positional[0], &note);
+  if (!note.empty()) out << note << "\n";
+  Analysed a = analyse(o.positional[0], o.format, o.label, params, out,
+                       note.empty() ? std::vector<std::string>{} : std::vector<std::string>{note});
+  const auto files = write_report(a.report, a.result, params, o.out);
   const auto& ct = a.report.classes.front().find("cycle_time", "all")->summary;
   out << "cycle time: mean " << ct.mean << " s, std " << ct.std << " s, RSD " << ct.rsd
       << " (n = " << ct.n << ")\n";
@@ -210,14 +238,18 @@ int command_compare(const Options& o, std::ostream& out) {
       label = p.substr(0, eq);
       input = p.substr(eq + 1);
     }
-    Analysed a = analyse(input, o.format, label, o.params, out);
+    std::string note;
+    const AnalysisParams params = params_for(o, input, &note);
+    if (!note.empty()) out << note << "\n";
+    Analysed a = analyse(input, o.format, label, params, out,
+                         note.empty() ? std::vector<std::string>{} : std::vector<std::string>{note});
     std::string sub = a.report.label;
     for (char& c : sub) {
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
         c = '_';
       }
     }
-    write_report(a.report, a.result, o.params, (std::filesystem::path(o.out) / sub).string());
+    write_report(a.report, a.result, params, (std::filesystem::path(o.out) / sub).string());
     reports.push_back(std::move(a.report));
   }
   write_comparison(reports, o.out);

@@ -608,6 +608,61 @@ void apply_yaml_file(AnalysisParams& params, const std::string& path) {
   apply_node(params, root, "", path);
 }
 
+std::string apply_run_geometry(AnalysisParams& params, const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw InputError(path + ": cannot open the run's resolved configuration");
+  } catch (const YAML::Exception& e) {
+    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  const YAML::Node geometry = root["geometry"];
+  if (!geometry || !geometry.IsMap() || !geometry["vessel"]) return "";
+  const std::string vessel = geometry["vessel"].as<std::string>();
+  if (vessel != "strea1" && vessel != "lab_cc") return "";
+  const YAML::Node v = geometry[vessel];
+  if (!v || !v.IsMap()) {
+    throw InputError(path + ": geometry." + vessel + ": missing (a resolved configuration lists every key)");
+  }
+  auto length = [&](const char* key) {
+    const YAML::Node n = v[key];
+    if (!n) {
+      throw InputError(path + ": geometry." + vessel + "." + key +
+                       ": missing (a resolved configuration lists every key)");
+    }
+    try {
+      const double x = n.as<double>();
+      if (!(x >= 0.0) || !std::isfinite(x)) throw YAML::Exception(n.Mark(), "negative");
+      return x;
+    } catch (const YAML::Exception&) {
+      throw InputError(path + ": geometry." + vessel + "." + key + ": '" + n.Scalar() +
+                       "' is not a length >= 0 in m");
+    }
+  };
+  auto& g = params.geometry;
+  g.tube_diameter = length("d_t");
+  g.gap = length("h_p");
+  g.tube_length = length("h_t");
+  g.spray_height = length("spray_height");
+  g.spray_half_angle = length("spray_half_angle") * std::numbers::pi / 180.0;
+  g.vessel_bottom_diameter = length("d_c");
+  g.vessel_top_diameter = length("d_e");
+  g.cone_height = length("h_c");
+  g.bed_surface_auto = true;
+  const YAML::Node drying = root["drying"];
+  if (drying && drying["enabled"] && drying["enabled"].as<std::string>() == "true" &&
+      drying["spray"] && drying["spray"]["nozzle"] && drying["spray"]["nozzle"].IsSequence() &&
+      drying["spray"]["nozzle"].size() == 3) {
+    for (std::size_t i = 0; i < 3; ++i) g.nozzle[i] = drying["spray"]["nozzle"][i].as<double>();
+  }
+  std::ostringstream note;
+  note << "vessel from " << path << ": " << vessel << ", tube " << 1e3 * g.tube_diameter
+       << " mm x " << 1e3 * g.tube_length << " mm at a " << 1e3 * g.gap << " mm gap, spray cone "
+       << 1e3 * g.spray_height << " mm";
+  return note.str();
+}
+
 void write_param_reference(std::ostream& out) {
   const AnalysisParams defaults;
   out << "| key | unit | default | doc |\n|---|---|---|---|\n";

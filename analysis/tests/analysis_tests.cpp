@@ -587,6 +587,44 @@ TEST(Params, YamlAndSetAgreeAndErrorsNameTheKey) {
   EXPECT_NE(ref.str().find("`geometry.tube_diameter_mm` | mm | `50`"), std::string::npos);
 }
 
+// A run directory's own vessel (config.resolved.yaml of `wurster run`) sets the regions;
+// a config without a vessel changes nothing; a damaged value is named.
+TEST(Params, RunGeometryFromTheResolvedConfig) {
+  const auto dir = temp_dir("rungeom");
+  write_file(dir / "config.resolved.yaml",
+             "geometry:\n  vessel: strea1  # comment\n  strea1:\n    d_e: 0.125\n    d_t: 0.025\n"
+             "    d_c: 0.057\n    h_c: 0.11\n    h_t: 0.075\n    h_p: 0.01\n"
+             "    spray_height: 0.025\n    spray_half_angle: 20\n"
+             "drying:\n  enabled: true\n  spray:\n    nozzle: [0, 0, 0.002]\n");
+  wa::AnalysisParams p;
+  const std::string note = wa::apply_run_geometry(p, (dir / "config.resolved.yaml").string());
+  EXPECT_NE(note.find("tube 25 mm x 75 mm at a 10 mm gap"), std::string::npos) << note;
+  EXPECT_DOUBLE_EQ(p.geometry.tube_diameter, 0.025);
+  EXPECT_DOUBLE_EQ(p.geometry.gap, 0.010);
+  EXPECT_DOUBLE_EQ(p.geometry.tube_length, 0.075);
+  EXPECT_DOUBLE_EQ(p.geometry.spray_height, 0.025);
+  EXPECT_NEAR(p.geometry.spray_half_angle, 20.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_DOUBLE_EQ(p.geometry.vessel_bottom_diameter, 0.057);
+  EXPECT_DOUBLE_EQ(p.geometry.vessel_top_diameter, 0.125);
+  EXPECT_DOUBLE_EQ(p.geometry.cone_height, 0.11);
+  EXPECT_DOUBLE_EQ(p.geometry.nozzle[2], 0.002);
+  EXPECT_TRUE(p.geometry.bed_surface_auto);
+  write_file(dir / "none.yaml", "geometry: {vessel: none}\n");
+  wa::AnalysisParams q;
+  EXPECT_EQ(wa::apply_run_geometry(q, (dir / "none.yaml").string()), "");
+  EXPECT_DOUBLE_EQ(q.geometry.tube_diameter, wa::AnalysisParams{}.geometry.tube_diameter);
+  write_file(dir / "bad.yaml", "geometry:\n  vessel: lab_cc\n  lab_cc: {d_t: wide}\n");
+  try {
+    (void)wa::apply_run_geometry(q, (dir / "bad.yaml").string());
+    FAIL();
+  } catch (const wa::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("geometry.lab_cc.d_t: 'wide' is not a length"),
+              std::string::npos)
+        << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(BedSurface, EstimatedFromThePackedAnnulus) {
   // A packed annulus (solids fraction ~0.6) of 2 mm spheres from z = 0 to 50 mm.
   wa::GeometryParams g;

@@ -1,7 +1,9 @@
 // The geometry.* config section and build_vessel: one description for DEM, CFD, analysis.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <thread>
 
 #include "wurster/geometry/mesh.hpp"
 #include "wurster/geometry/vessel_config.hpp"
@@ -115,4 +117,22 @@ TEST(GeometryConfig, VesselConfigSurvivesResolvedRoundTrip) {
   EXPECT_NE(config_error("geometry: {vessel: strea1}\ndem: {floor: {enabled: true}}\n")
                 .find("dem.floor.enabled: true together with geometry.vessel = strea1"),
             std::string::npos);
+}
+
+// The parallel scheme runs DEM and fv at once: unless the file gives a thread count, each
+// gets half of the cores (and the resolved config says so); a file's own count is kept.
+TEST(RunConfig, ParallelSchemeSplitsTheCores) {
+  namespace rc = wurster::runconfig;
+  const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
+  const auto cfg = rc::parse_run_config("run: {scheme: parallel}\ncfd: {backend: fv}\n", "t.yaml");
+  EXPECT_EQ(cfg.get_int("dem.threads"), std::max(1L, cores / 2));
+  EXPECT_EQ(cfg.get_int("cfd.fv.threads"), std::max(1L, cores - cores / 2));
+  const auto again = rc::parse_run_config(cfg.to_yaml(), "<welcome>");
+  EXPECT_EQ(again.get_int("dem.threads"), cfg.get_int("dem.threads"));
+  const auto own = rc::parse_run_config(
+      "run: {scheme: parallel}\ncfd: {backend: fv}\ndem: {threads: 3}\n", "t.yaml");
+  EXPECT_EQ(own.get_int("dem.threads"), 3);
+  EXPECT_EQ(own.get_int("cfd.fv.threads"), 0);
+  const auto seq = rc::parse_run_config("cfd: {backend: fv}\n", "t.yaml");
+  EXPECT_EQ(seq.get_int("dem.threads"), 0);
 }

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs the build dependencies, builds, and runs the default coupled case
-# (configs/default.yaml: coupler + dem-node + cfd-node + drying-node). Extra arguments go to
-# `wurster run`, e.g. `--set run.end_time=1.0`. Ends with the analysis report.
+# (configs/default.yaml: a half-scale Wurster coater, coupler + dem-node + cfd-node +
+# drying-node, 3 s simulated, a few minutes on 2 cores). Extra arguments go to
+# `wurster run`, e.g. `--set run.end_time=10`. Ends with the analysis report (the vessel
+# is taken from the run's config.resolved.yaml).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -9,4 +11,4 @@ cmake --preset default
 cmake --build --preset default -j"$(nproc)"
 ./build/bin/wurster run configs/default.yaml --overwrite --output runs/quickstart "$@"
 ./build/bin/wurster-analyze analyze runs/quickstart --out runs/quickstart/report
-echo "ParaView: runs/quickstart/particles.xmf   report: runs/quickstart/report/index.html"
+echo "ParaView: runs/quickstart/particles.xmf and gas.xmf   report: runs/quickstart/report/index.html"

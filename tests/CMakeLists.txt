@@ -50,9 +50,9 @@ endforeach()
 wurster_py_test(integration.ctrl_c SERIAL ARGS ${_it}/test_faults.py interrupt)
 # Kill-and-restart: SIGKILL at seeded random moments, --restart until done, outputs bitwise
 # equal to an uninterrupted run (settling bed + fv + drying; a mixture poured into the
-# STREA-1 vessel; and the quickstart).
+# STREA-1 vessel; and the prescribed-gas tube with spray, the first quickstart).
 wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py bed 1 4)
-wurster_py_test(integration.restart.quickstart TIMEOUT 300 ARGS ${_it}/test_restart.py quickstart 3 3)
+wurster_py_test(integration.restart.tube_spray TIMEOUT 300 ARGS ${_it}/test_restart.py tube-spray 3 3)
 wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 
@@ -62,6 +62,10 @@ foreach(f ${_invalid})
   get_filename_component(stem ${f} NAME_WE)
   wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
 endforeach()
+
+# The quickstart (configs/default.yaml) starts, writes a complete run directory, and the
+# analysis reads its vessel (cut to 0.05 s; the full run is the README's).
+wurster_py_test(integration.quickstart TIMEOUT 600 ARGS ${_it}/test_quickstart.py)
 
 # Every shipped config must validate.
 file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)

@@ -26,6 +26,11 @@ def config(name):
     return os.path.join(SOURCE, "configs", name)
 
 
+def test_config(name):
+    """A config of the tests themselves (tests/integration/configs)."""
+    return os.path.join(SOURCE, "tests", "integration", "configs", name)
+
+
 _failed = False
 _tmpdirs = []
 

@@ -1,4 +1,4 @@
-"""Spray and drying through the real processes (configs/default.yaml: film model, 18 g/min
+"""Spray and drying through the real processes (tests/integration/configs/tube-spray.yaml: film model, 18 g/min
 of 6 % HPMC in water): the solution sprayed equals the spray rate times the time, all of
 it lands on pellets or is counted as overspray, and the solvent balance closes:
 initial liquid + solvent deposited = liquid on pellets + vapour released. The coating
@@ -11,7 +11,7 @@ import os
 import harness as h
 
 out = h.tmpdir("drying")
-p = h.start_run(h.config("default.yaml"), out, "run.end_time=0.3")
+p = h.start_run(h.test_config("tube-spray.yaml"), out, "run.end_time=0.3")
 log, _ = p.communicate(timeout=300)
 print(log)
 h.check(p.returncode == 0, "coupled drying run exited 0")
@@ -19,7 +19,7 @@ with open(os.path.join(out, "balances.csv")) as f:
     rows = list(csv.DictReader(f))
 last = {k: float(v) for k, v in rows[-1].items()}
 t = last["time_s"]
-rate = 18e-3 / 60  # kg/s of solution, drying.spray.rate in configs/default.yaml
+rate = 18e-3 / 60  # kg/s of solution, drying.spray.rate in tube-spray.yaml
 h.check(abs(last["solution_sprayed_kg"] - rate * t) < 1e-9 * rate * t,
         f"sprayed {last['solution_sprayed_kg']:.6e} kg = rate x time {rate * t:.6e} kg")
 h.check(last["solution_deposited_kg"] > 0, f"pellets received {last['solution_deposited_kg']:.3e} kg")

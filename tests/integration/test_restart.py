@@ -12,7 +12,7 @@ Usage: test_restart.py CASE [SEED] [KILLS]
   CASE bed-parallel: the same in the parallel coupling scheme;
   CASE vessel:     tests/integration/configs/restart-vessel.yaml (a mixture poured into the
                    STREA-1 vessel: wall contacts on its surfaces and the tube);
-  CASE quickstart: configs/default.yaml shortened (prescribed gas, drying on).
+  CASE tube-spray: tests/integration/configs/tube-spray.yaml (the former quickstart) shortened (prescribed gas, drying on).
 The kill moments are drawn from random.Random(SEED) as fractions of the uninterrupted
 run's wall time, so they fall before, between and during checkpoints; every process of
 the run (the launcher and its four children, each in its own process group) gets
@@ -36,11 +36,11 @@ elif case == "bed-parallel":  # the same with DEM and CFD side by side (run.sche
     cfg, sets = os.path.join(here, "configs", "restart-bed.yaml"), ["run.scheme=parallel"]
 elif case == "vessel":  # pellets of two sizes dropped into the STREA-1 bowl (mesh walls)
     cfg, sets = os.path.join(here, "configs", "restart-vessel.yaml"), []
-elif case == "quickstart":
-    cfg = h.config("default.yaml")
+elif case == "tube-spray":
+    cfg = h.test_config("tube-spray.yaml")
     sets = ["run.end_time=0.25", "run.checkpoint_interval=0.02"]
 else:
-    sys.exit(f"unknown case {case}; valid: bed, bed-parallel, vessel, quickstart")
+    sys.exit(f"unknown case {case}; valid: bed, bed-parallel, vessel, tube-spray")
 
 
 def launch(out, restart):

@@ -1,13 +1,13 @@
-# Quickstart: 216 MCC pellets (1.75 mm) released in a 50 mm tube of hot air (60 degC) with a
+# Test case (the quickstart of the first sessions): 216 MCC pellets (1.75 mm) released in a 50 mm tube of hot air (60 degC) with a
 # laminar pipe profile (mean 5 m/s, centre 10 m/s). Near the axis the gas is faster than the
 # pellets' terminal velocity (7.95 m/s) and carries them up; near the wall they fall to the
 # floor. A nozzle at the centre of the floor sprays 18 g/min of 6 % HPMC in water into a
 # 45 mm cone (LAB CC drying runs); the drying-node wets, heats and dries each pellet from
 # the air it sees, and the polymer left behind is the coating.
-# First slice of the physics: no particle-particle contacts yet (dem-node issue), so pellets
-# resting on the floor may overlap each other.
+# Particle-particle contacts are on (the DEM default), so pellets resting on the floor pile up;
+# the gas is prescribed, not solved: a cheap case for restart, sweep and drying-balance tests.
 run:
-  name: quickstart
+  name: tube-spray
   end_time: 0.5
   coupling_dt: 1.0e-3
   output_interval: 0.01

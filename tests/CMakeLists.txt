@@ -63,6 +63,10 @@ foreach(f ${_invalid})
   wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
 endforeach()
 
+# A poured monodisperse bed settles to a solids fraction of 0.58-0.64 (issue 3, dem-node
+# standalone, 3,500 spheres).
+wurster_py_test(integration.poured_packing TIMEOUT 600 ARGS ${_it}/test_poured_packing.py)
+
 # The quickstart (configs/default.yaml) starts, writes a complete run directory, and the
 # analysis reads its vessel (cut to 0.05 s; the full run is the README's).
 wurster_py_test(integration.quickstart TIMEOUT 600 ARGS ${_it}/test_quickstart.py)

@@ -5,14 +5,14 @@
 # liquid in the PEPT runs, so drying is off). Each run-NN.yaml extends this file and
 # overrides only what its row changes (gap, batch, tube, sizes, air flows).
 #
-# Vessel: geometry.vessel strea1 (libs/geometry, dimensions of wurster-cases.md section 1),
-# with the distributor taken FLAT: the fv inlets must lie on the grid's bottom face (the
-# bowl's sloped orifice ring is the cfd-node's open item; cfd-node/examples/
-# strea1-air-vessel.yaml makes the same choice). Top open (the outlet of the gas).
-# Inlets: 58.2 % of the fluidization air through the central base under the tube (r 6..26
-# mm; middle of the 52.9-63.5 % single-phase estimate of section 1), the rest through the
-# orifice annulus (r 26..57 mm), the atomization air through the nozzle (r < 6 mm: on 7.8
-# mm cells the four faces around the axis). For another split, change the three flows.
+# Vessel: geometry.vessel strea1 (libs/geometry, dimensions of wurster-cases.md section 1)
+# with its bowl distributor; top open (the outlet of the gas). The air enters through the
+# distributor of the vessel (cfd.fv.distributor, as configs/strea1/air-only.yaml): the
+# atomization air through the nozzle, 58.2 % of the fluidization air through the flat
+# central base under the tube (D_i..D_b; the middle of the 52.9-63.5 % single-phase
+# estimate of section 1) and the rest through the bowl's sloped orifice ring (D_b..D_c),
+# with the wire-mesh screen over it as a porous layer. For another split, change
+# cfd.fv.distributor.central_fraction; the runs change the two flows.
 # Pellets: inserted by fill (random, no overlaps, seeded) in the vessel above the bed
 # region and poured into the bowl by gravity at the start of the run; material as the
 # STREA-1 settle preset (physics.md section 7, MCC: e 0.85 / 0.6, mu_s 0.38 / 0.6, mu_r
@@ -34,7 +34,7 @@ gas:
 geometry:
   vessel: strea1
   strea1:
-    distributor: flat
+    distributor: bowl
     closed_top: false
     h_p: 0.015
     h_t: 0.150
@@ -44,6 +44,7 @@ grid:
   cells: [32, 32, 51]
 dem:
   substeps: 100
+  neighbor: {skin: 5.0e-4}   # pellets reach several m/s in the tube: a wider skin than the default rebuilds less often
   insertion:
     model: fill
     seed: 2015
@@ -67,9 +68,16 @@ cfd:
     courant: 0.5
     convection: limited
     transport_scalars: false   # ambient air, no heating, no liquid
-    inlet_1: {flow_rate: 3.50, inner_radius: 0.0, outer_radius: 0.006}       # atomization
-    inlet_2: {flow_rate: 42.6606, inner_radius: 0.006, outer_radius: 0.026}   # 0.582 x 73.3
-    inlet_3: {flow_rate: 30.6394, inner_radius: 0.026, outer_radius: 0.057}   # 0.418 x 73.3
+    distributor:
+      enabled: true
+      fluidization_flow: 73.3
+      central_fraction: 0.582
+      atomization_flow: 3.50
+      open_area_fraction: 0.04
+    screen:
+      enabled: true
+      open_area_fraction: 0.36
+      aperture: 2.5e-4
 coupling:
   drag: {model: gidaspow}
 drying:

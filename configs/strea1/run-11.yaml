@@ -11,6 +11,4 @@ dem:
       mixture: {diameters: "1.749e-3, 2.665e-3", mass_fractions: "0.5, 0.5"}
 cfd:
   fv:
-    inlet_1: {flow_rate: 4.32}                   # atomization
-    inlet_2: {flow_rate: 46.7346}               # 0.582 x 80.3
-    inlet_3: {flow_rate: 33.5654}               # 0.418 x 80.3
+    distributor: {fluidization_flow: 80.3, atomization_flow: 4.32}

@@ -6,5 +6,4 @@ run:
   description: "STREA-1 run 15: gap 15 mm, 200 g of 1749 um, tube 150 mm, 65.8 / 3.5 m3/h"
 cfd:
   fv:
-    inlet_2: {flow_rate: 38.2956}               # 0.582 x 65.8
-    inlet_3: {flow_rate: 27.5044}               # 0.418 x 65.8
+    distributor: {fluidization_flow: 65.8}

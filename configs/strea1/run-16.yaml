@@ -6,5 +6,4 @@ run:
   description: "STREA-1 run 16: gap 15 mm, 200 g of 1749 um, tube 150 mm, 80.3 / 3.5 m3/h"
 cfd:
   fv:
-    inlet_2: {flow_rate: 46.7346}               # 0.582 x 80.3
-    inlet_3: {flow_rate: 33.5654}               # 0.418 x 80.3
+    distributor: {fluidization_flow: 80.3}

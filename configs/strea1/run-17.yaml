@@ -6,4 +6,4 @@ run:
   description: "STREA-1 run 17: gap 15 mm, 200 g of 1749 um, tube 150 mm, 73.3 / 2.49 m3/h"
 cfd:
   fv:
-    inlet_1: {flow_rate: 2.49}                   # atomization
+    distributor: {atomization_flow: 2.49}

@@ -6,4 +6,4 @@ run:
   description: "STREA-1 run 18: gap 15 mm, 200 g of 1749 um, tube 150 mm, 73.3 / 4.54 m3/h"
 cfd:
   fv:
-    inlet_1: {flow_rate: 4.54}                   # atomization
+    distributor: {atomization_flow: 4.54}

@@ -397,6 +397,43 @@ TEST(ChungOoi, Test7TwoSpheresEqualContactPointVelocity) {
   }
 }
 
+TEST(ChungOoi, Test8UnequalSpheresSlidingBranch) {
+  // Sphere 1 (R1 = 0.1 m) at 0.2 m/s with spin w_z hits sphere 2 at rest (R2 = 0.5 m, rho2 =
+  // 1000 rho1, PySPH's set-up), e = 0.5, mu = 0.4; Al alloy and nylon (physics.md 3, test
+  // 8). With the contact-point speed v_ct = R1 w and x = 3.5 mu (1+e) v_n / v_ct, the
+  // impulse slides throughout for x <= 1 and beta_t = -v_ct'/v_ct = x - 1, whatever the
+  // masses (3.5 = 1 + 5/2 (m*/m1 + m*/m2) for any two solid spheres). Cases A and B of the
+  // paper differ only beyond the sliding branch (x > 1, digitised curves), not tested here.
+  // Tolerance: 1 % of the incoming contact-point speed, as test 6.
+  struct Material {
+    double e_mod, nu, rho, t_c;  // t_c: Hertz contact time at 0.2 m/s, for the step
+  };
+  const double mu = 0.4, e = 0.5, vn = 0.2, r1 = 0.1, r2 = 0.5;
+  for (const Material mat : {Material{7.0e10, 0.30, 2699, 1.0e-3}, Material{2.5e9, 0.40, 1000, 3.0e-3}}) {
+    for (double x : {0.187, 0.5, 0.8}) {
+      auto s = material(mat.e_mod, mat.nu);
+      s.particle_particle = {e, mu, 0.0};
+      const double vct = 3.5 * mu * (1 + e) * vn / x;
+      const double dt = mat.t_c / 2000;
+      DemSolver dem(s);
+      const double gap = vn * 2 * dt;
+      dem.add_particle(0, {0, 0, 0}, {vn, 0, 0}, 2 * r1, mat.rho, {0, 0, vct / r1});
+      dem.add_particle(1, {r1 + r2 + gap, 0, 0}, {0, 0, 0}, 2 * r2, 1000 * mat.rho, {0, 0, 0});
+      const auto r = run_collision(
+          dem, dt,
+          [&](const DemSolver& d) { return r1 + r2 - (d.positions()[1] - d.positions()[0]).norm(); },
+          [](const DemSolver& d) { return d.velocities()[0].x() - d.velocities()[1].x(); },
+          [](const DemSolver& d) { return d.contact_force(1).norm(); });
+      // Contact-point velocity along y: sphere 1's point at +R1 x, sphere 2's at -R2 x.
+      const double vct_out = (r.v[0].y() + r1 * r.w[0].z()) - (r.v[1].y() - r2 * r.w[1].z());
+      const double beta = -vct_out / vct;
+      EXPECT_NEAR(beta, x - 1, 0.01) << "E = " << mat.e_mod << ", x = " << x;
+      std::printf("[ChungOoi8] E=%.2g x=%.3f: beta_t %.4f (formula %.4f), contact %.3g s\n",
+                  mat.e_mod, x, beta, x - 1, r.contact_time);
+    }
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // Other contact models
 

@@ -52,8 +52,7 @@ void blend(std::span<const double> field, const std::size_t (&cell)[8], const do
 
 }  // namespace
 
-void CouplingGrid::interpolate(std::span<const double> field, int components,
-                               const Eigen::Vector3d& x, std::span<double> out) const {
+void CouplingGrid::corners(const Eigen::Vector3d& x, std::size_t (&cell)[8], double (&wt)[8]) const {
   std::size_t i0[3], i1[3];
   double w[3];
   for (int d = 0; d < 3; ++d) {
@@ -66,8 +65,6 @@ void CouplingGrid::interpolate(std::span<const double> field, int components,
     i1[d] = std::min(i0[d] + 1, n_[d] - 1);
     w[d] = sc - static_cast<double>(i0[d]);
   }
-  std::size_t cell[8];
-  double wt[8];
   for (int corner = 0; corner < 8; ++corner) {
     const std::size_t ix = (corner & 1) != 0 ? i1[0] : i0[0];
     const std::size_t iy = (corner & 2) != 0 ? i1[1] : i0[1];
@@ -77,6 +74,13 @@ void CouplingGrid::interpolate(std::span<const double> field, int components,
                  ((corner & 4) != 0 ? w[2] : 1.0 - w[2]);
     cell[corner] = ix + n_[0] * (iy + n_[1] * iz);
   }
+}
+
+void CouplingGrid::interpolate(std::span<const double> field, int components,
+                               const Eigen::Vector3d& x, std::span<double> out) const {
+  std::size_t cell[8];
+  double wt[8];
+  corners(x, cell, wt);
   if (components == 3) {
     blend<3>(field, cell, wt, out);
   } else if (components == 1) {
@@ -91,6 +95,17 @@ void CouplingGrid::interpolate(std::span<const double> field, int components,
       out[k] = acc;
     }
   }
+}
+
+void CouplingGrid::interpolate3(const Eigen::Vector3d& x, std::span<const double> a, double* out_a,
+                                std::span<const double> b, double* out_b,
+                                std::span<const double> scalar, double* out_scalar) const {
+  std::size_t cell[8];
+  double wt[8];
+  corners(x, cell, wt);
+  blend<3>(a, cell, wt, {out_a, 3});
+  blend<3>(b, cell, wt, {out_b, 3});
+  if (!scalar.empty()) blend<1>(scalar, cell, wt, {out_scalar, 1});
 }
 
 }  // namespace wurster::coupler

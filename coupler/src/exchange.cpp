@@ -361,7 +361,13 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  // Pass 1, per particle and in parallel (each writes only its own entries): interpolation,
+  // drag law, force. Pass 2, serial in particle order: the cell sums, so that they and
+  // every result are bitwise the same for any thread count.
+  const auto n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t si = 0; si < n; ++si) {
+    const auto i = static_cast<std::size_t>(si);
     const Eigen::Vector3d x = centre(p, i);
     const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
     double u[3] = {0, 0, 0}, gp[3] = {0, 0, 0};
@@ -372,9 +378,12 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
           gp[j] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + j];
         }
       }
-    } else {
-      ig.interpolate(igas.velocity, 3, x, u);
-      ig.interpolate(igas.pressure_gradient, 3, x, gp);
+    }
+    double t_gas = 0.0;
+    if (!interpolate_with_weights) {
+      ig.interpolate3(x, igas.velocity, u, igas.pressure_gradient, gp, igas.temperature, &t_gas);
+    } else if (!igas.temperature.empty()) {
+      ig.interpolate(igas.temperature, 1, x, {&t_gas, 1});
     }
     double eps = 0.0;
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
@@ -391,14 +400,6 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     in.gas_viscosity = gas.viscosity;
     const double kp = law.evaluate(in).k_p;
     const Eigen::Vector3d f = kp * slip - vp * Eigen::Vector3d(gp[0], gp[1], gp[2]);
-    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-      const std::size_t c = w.cell[k];
-      const double share = w.weight[k] * kp / vc;
-      cells.drag_implicit[c] += share;
-      for (int j = 0; j < 3; ++j) {
-        cells.drag_explicit[3 * c + j] += share * v[j];
-      }
-    }
     for (int j = 0; j < 3; ++j) {
       force[3 * i + j] = f[j];
       if (!drag_force.empty()) {
@@ -407,10 +408,17 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     }
     k_p[i] = kp;
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
-    if (!igas.temperature.empty()) {
-      double t = 0;
-      ig.interpolate(igas.temperature, 1, x, {&t, 1});
-      gas_temperature[i] = t;
+    if (!igas.temperature.empty()) gas_temperature[i] = t_gas;
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double kp = k_p[i];
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      const double share = w.weight[k] * kp / vc;
+      cells.drag_implicit[c] += share;
+      for (int j = 0; j < 3; ++j) {
+        cells.drag_explicit[3 * c + j] += share * p.velocity[3 * i + j];
+      }
     }
   }
 }

@@ -1,9 +1,13 @@
 // Coupling grid and exchange kernels: interpolation exactness, conservation of solid volume
 // and drag across cells, and the refusal of particles outside the grid.
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <tuple>
+#include <vector>
 
 #include "wurster/coupler/exchange.hpp"
 
@@ -555,4 +559,58 @@ TEST(Coarse, RestrictionAveragesTheOpenFluidCells) {
   c.open = {0, 1};
   wurster::coupler::restrict_to_coarse(f, coarse, c, field, 1, out);
   EXPECT_DOUBLE_EQ(out[0], 3.0);
+}
+
+// compute_forces evaluates the particles in parallel and sums the cells serially: forces,
+// K_p and the cell terms are bitwise the same for 1 and 3 threads (5,000 random particles,
+// a sheared gas field, Gidaspow on both sides of its switch).
+TEST(Exchange, ForcesAreBitwiseTheSameForAnyThreadCount) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  const std::size_t n = 5000;
+  std::vector<std::uint64_t> id(n);
+  std::vector<double> pos(3 * n), vel(3 * n), dia(n);
+  std::uint64_t s = 12345;
+  auto uniform = [&s]() {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) * (1.0 / 9007199254740992.0);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    id[i] = i;
+    pos[3 * i] = 0.05 * uniform();
+    pos[3 * i + 1] = 0.05 * uniform();
+    pos[3 * i + 2] = 0.1 * uniform() * uniform();  // denser near the bottom
+    for (int j = 0; j < 3; ++j) vel[3 * i + j] = uniform() - 0.5;
+    dia[i] = 1.5e-3 + 1e-3 * uniform();
+  }
+  ParticleView p{id, pos, vel, dia};
+  std::vector<double> u(3 * g.size()), gp(3 * g.size()), t(g.size(), 300.0);
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    u[3 * c + 2] = 1.0 + 0.1 * static_cast<double>(c % 7);
+    u[3 * c] = 0.05 * static_cast<double>(c % 3);
+    gp[3 * c + 2] = -100.0 - static_cast<double>(c % 5);
+  }
+  GasView gas{u, gp, t, 1.2, 1.8e-5};
+  const auto w = wurster::coupler::map_particles(g, p, {});
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    CellFields cells;
+    wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+    std::vector<double> f(3 * n), kp(n), re(n), tg(n);
+    wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
+    return std::make_tuple(f, kp, cells.drag_implicit, cells.drag_explicit);
+  };
+  const auto one = run(1);
+  const auto three = run(3);
+  EXPECT_TRUE(std::get<0>(one) == std::get<0>(three));
+  EXPECT_TRUE(std::get<1>(one) == std::get<1>(three));
+  EXPECT_TRUE(std::get<2>(one) == std::get<2>(three));
+  EXPECT_TRUE(std::get<3>(one) == std::get<3>(three));
+  double eps_min = 1.0;
+  CellFields cells;
+  wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+  for (double e : cells.gas_fraction) eps_min = std::min(eps_min, e);
+  EXPECT_LT(eps_min, 0.8);  // the dense cells take Gidaspow's Ergun branch
 }

@@ -38,7 +38,18 @@ class CouplingGrid {
   void interpolate(std::span<const double> field, int components, const Eigen::Vector3d& x,
                    std::span<double> out) const;
 
+  /// The same interpolation for several fields at one point: the eight corner cells and
+  /// weights are found once (the coupler's hottest loop interpolates gas velocity,
+  /// pressure gradient and temperature at every particle). Each pair is a field with 3
+  /// values per cell and its output, then `scalar` (1 value per cell, may be empty) and
+  /// its output; bitwise the same results as separate interpolate() calls.
+  void interpolate3(const Eigen::Vector3d& x, std::span<const double> a, double* out_a,
+                    std::span<const double> b, double* out_b, std::span<const double> scalar,
+                    double* out_scalar) const;
+
  private:
+  void corners(const Eigen::Vector3d& x, std::size_t (&cell)[8], double (&wt)[8]) const;
+
   Eigen::Vector3d lo_, hi_, h_;
   std::array<std::size_t, 3> n_;
 };

@@ -6,7 +6,8 @@
 # overrides only what its row changes (gap, batch, tube, sizes, air flows).
 #
 # Vessel: geometry.vessel strea1 (libs/geometry, dimensions of wurster-cases.md section 1)
-# with its bowl distributor; top open (the outlet of the gas). The air enters through the
+# with its bowl distributor; the top is the outlet filter (a wall for the pellets, the
+# outlet for the gas: from a settled bed, the start-up burst throws pellets 0.4 m high). The air enters through the
 # distributor of the vessel (cfd.fv.distributor, as configs/strea1/air-only.yaml): the
 # atomization air through the nozzle, 58.2 % of the fluidization air through the flat
 # central base under the tube (D_i..D_b; the middle of the 52.9-63.5 % single-phase
@@ -35,7 +36,7 @@ geometry:
   vessel: strea1
   strea1:
     distributor: bowl
-    closed_top: false
+    closed_top: true   # the outlet filter keeps the pellets in (the gas leaves through it)
     h_p: 0.015
     h_t: 0.150
 grid:

@@ -31,7 +31,8 @@ add_executable(dem-node src/main.cpp src/standalone.cpp)
 target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurster_io
   wurster_warnings)
 
-add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp)
+add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp
+                         tests/wall_motion_tests.cpp)
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
   wurster_io GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

@@ -54,6 +54,12 @@ DemSettings make_settings(const config::Config& cfg) {
   const auto bu = cfg.get_vec3("dem.box.upper");
   s.box.lower = Eigen::Vector3d(bl[0], bl[1], bl[2]);
   s.box.upper = Eigen::Vector3d(bu[0], bu[1], bu[2]);
+  s.floor.amplitude = cfg.get_double("dem.floor.oscillation.amplitude");
+  s.floor.frequency = cfg.get_double("dem.floor.oscillation.frequency");
+  s.cylinder.enabled = cfg.get_bool("dem.cylinder.enabled") && !vessel;
+  s.cylinder.radius = cfg.get_double("dem.cylinder.radius");
+  const auto cc = cfg.get_vec3("dem.cylinder.center");
+  s.cylinder.center = Eigen::Vector3d(cc[0], cc[1], cc[2]);
   s.skin = cfg.get_double("dem.neighbor.skin");
   s.sort_interval = static_cast<int>(cfg.get_int("dem.neighbor.sort_interval"));
   s.threads = static_cast<int>(cfg.get_int("dem.threads"));
@@ -221,6 +227,29 @@ FillRegion fill_region(const config::Config& cfg, const std::shared_ptr<const ge
     const auto l = cfg.get_vec3("dem.insertion.fill.box.lower");
     const auto u = cfg.get_vec3("dem.insertion.fill.box.upper");
     FillRegion r = box_region(Eigen::Vector3d(l[0], l[1], l[2]), Eigen::Vector3d(u[0], u[1], u[2]));
+    if (cfg.get_bool("dem.cylinder.enabled") && !vessel) {
+      // The box inside the cylinder wall: spheres wholly inside the cylinder too; the
+      // volume (for the capacity check) of the intersection by the midpoint rule on a
+      // 200 x 200 grid of the box's cross-section (error ~ perimeter x cell, < 1 %).
+      const double rc = cfg.get_double("dem.cylinder.radius");
+      const auto c3 = cfg.get_vec3("dem.cylinder.center");
+      const double cx = c3[0], cy = c3[1];
+      auto in_box = r.fits;
+      r.fits = [in_box, rc, cx, cy](const Eigen::Vector3d& x, double rad) {
+        return in_box(x, rad) && std::hypot(x.x() - cx, x.y() - cy) + rad <= rc;
+      };
+      const int k = 200;
+      std::size_t inside = 0;
+      for (int iy = 0; iy < k; ++iy) {
+        for (int ix = 0; ix < k; ++ix) {
+          const double x = l[0] + (ix + 0.5) * (u[0] - l[0]) / k;
+          const double y = l[1] + (iy + 0.5) * (u[1] - l[1]) / k;
+          inside += std::hypot(x - cx, y - cy) <= rc ? 1 : 0;
+        }
+      }
+      r.volume *= static_cast<double>(inside) / (k * k);
+      r.name = "box inside the cylinder";
+    }
     if (vessel) {
       // The box inside a vessel: the spheres must also clear its walls.
       auto in_box = r.fits;

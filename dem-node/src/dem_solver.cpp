@@ -45,7 +45,74 @@ class HalfSpace final : public geometry::Surface {
   std::string name_;
 };
 
+/// A vertical cylinder wall of radius R about the vertical axis through (cx, cy), particles
+/// inside: the distance of a centre at horizontal radius rho is R - rho; one that sank past
+/// the wall is pushed back inward, never through (like HalfSpace).
+class InnerCylinder final : public geometry::Surface {
+ public:
+  InnerCylinder(std::string name, const Eigen::Vector3d& center, double radius)
+      : cx_(center.x()), cy_(center.y()), r_(radius), name_(std::move(name)) {}
+  [[nodiscard]] const std::string& name() const override { return name_; }
+  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(const Eigen::Vector3d& x,
+                                                                double max_distance) const override {
+    const double dx = x.x() - cx_, dy = x.y() - cy_;
+    const double rho = std::sqrt(dx * dx + dy * dy);
+    const double d = r_ - rho;
+    if (d > max_distance || !(rho > 0.0)) {
+      return std::nullopt;
+    }
+    geometry::SurfaceContact c;
+    c.normal = Eigen::Vector3d(-dx / rho, -dy / rho, 0.0);  // from the wall inward
+    c.point = Eigen::Vector3d(cx_ + dx * (r_ / rho), cy_ + dy * (r_ / rho), x.z());
+    c.distance = std::max(d, 0.0);
+    return c;
+  }
+  [[nodiscard]] bool crosses(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override {
+    auto rho = [&](const Eigen::Vector3d& p) { return std::hypot(p.x() - cx_, p.y() - cy_); };
+    return (rho(a) - r_) * (rho(b) - r_) <= 0.0;
+  }
+
+ private:
+  double cx_, cy_, r_;
+  std::string name_;
+};
+
 }  // namespace
+
+/// The floor plane z = z0 + A sin(2 pi f t), moving with dz/dt = 2 pi f A cos(2 pi f t):
+/// the solver sets t (set_time) to the time its positions are at before each force
+/// evaluation, so the floor follows the solver clock exactly (also after a restore).
+class OscillatingFloor final : public geometry::Surface {
+ public:
+  OscillatingFloor(double z0, double amplitude, double frequency)
+      : z0_(z0), a_(amplitude), w_(2.0 * std::numbers::pi * frequency) {}
+  [[nodiscard]] const std::string& name() const override { return name_; }
+  void set_time(double t) {
+    z_ = z0_ + a_ * std::sin(w_ * t);
+    vz_ = a_ * w_ * std::cos(w_ * t);
+  }
+  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(const Eigen::Vector3d& x,
+                                                                double max_distance) const override {
+    const double d = x.z() - z_;
+    if (d > max_distance) {
+      return std::nullopt;
+    }
+    geometry::SurfaceContact c;
+    c.point = Eigen::Vector3d(x.x(), x.y(), z_);
+    c.normal = Eigen::Vector3d::UnitZ();
+    c.distance = std::max(d, 0.0);
+    c.velocity = Eigen::Vector3d(0.0, 0.0, vz_);
+    return c;
+  }
+  [[nodiscard]] bool crosses(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override {
+    return (a.z() - z_) * (b.z() - z_) <= 0.0;
+  }
+
+ private:
+  double z0_, a_, w_;
+  double z_ = z0_, vz_ = 0.0;
+  std::string name_ = "floor";  // the same name as the fixed floor (state files match)
+};
 
 double tsuji_alpha(double restitution) {
   if (!(restitution > 0.0 && restitution <= 1.0)) {
@@ -187,7 +254,22 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
     throw std::invalid_argument("sort interval must be >= 0");
   }
   threads_ = s_.threads > 0 ? s_.threads : omp_get_num_procs();
-  if (s_.floor.enabled) {
+  if (!(s_.floor.amplitude >= 0.0) || (s_.floor.amplitude > 0.0 && !(s_.floor.frequency > 0.0))) {
+    throw std::invalid_argument("floor oscillation: amplitude must be >= 0 and, when > 0, "
+                                "the frequency > 0");
+  }
+  if (s_.cylinder.enabled && !(s_.cylinder.radius > 0.0)) {
+    throw std::invalid_argument("cylinder wall: radius must be > 0");
+  }
+  if (s_.floor.enabled && s_.floor.amplitude > 0.0) {
+    auto f = std::make_shared<OscillatingFloor>(s_.floor.height, s_.floor.amplitude,
+                                                s_.floor.frequency);
+    f->set_time(0.0);
+    floor_ = f.get();
+    // It moves, but only within [z0 - A, z0 + A]: a candidate test with a margin of 2 A.
+    add_wall(std::move(f), true);
+    wall_margin_.back() = 2.0 * s_.floor.amplitude;
+  } else if (s_.floor.enabled) {
     add_wall(std::make_shared<HalfSpace>("floor", Eigen::Vector3d(0, 0, s_.floor.height),
                                          Eigen::Vector3d::UnitZ()),
              true);
@@ -200,6 +282,10 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
       add_wall(std::make_shared<HalfSpace>(names[a][0], s_.box.lower, n), true);
       add_wall(std::make_shared<HalfSpace>(names[a][1], s_.box.upper, -n), true);
     }
+  }
+  if (s_.cylinder.enabled) {
+    add_wall(std::make_shared<InnerCylinder>("cylinder", s_.cylinder.center, s_.cylinder.radius),
+             true);
   }
 }
 
@@ -285,6 +371,7 @@ void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
 void DemSolver::add_wall(std::shared_ptr<geometry::Surface> wall, bool is_static) {
   walls_.push_back(std::move(wall));
   wall_static_.push_back(is_static ? 1 : 0);
+  wall_margin_.push_back(0.0);
   forces_valid_ = false;
   rebuild_needed_ = true;  // the wall candidates of every particle change
 }
@@ -617,7 +704,8 @@ void DemSolver::build_neighbours() {
   const std::size_t nw = walls_.size();
   std::vector<std::uint32_t> wall_start(n + 1, 0);
   auto near_wall = [&](std::size_t i, std::size_t w) {
-    return wall_static_[w] == 0 || walls_[w]->nearest(x_[i], 0.5 * d_[i] + s_.skin).has_value();
+    return wall_static_[w] == 0 ||
+           walls_[w]->nearest(x_[i], 0.5 * d_[i] + s_.skin + wall_margin_[w]).has_value();
   };
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
   for (std::int64_t si = 0; si < sn; ++si) {
@@ -848,6 +936,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   if (substeps == 0) {
     return;
   }
+  if (floor_ != nullptr) {
+    floor_->set_time(time_);
+  }
   if (!forces_valid_ || rebuild_needed_) {
     if (rebuild_needed_) {
       build_neighbours();
@@ -881,6 +972,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   for (std::uint32_t k = 0; k < substeps; ++k) {
     for (auto& wall : walls_) {
       wall->advance(dt);
+    }
+    if (floor_ != nullptr) {
+      floor_->set_time(time_ + dt);  // the positions of this evaluation are at time_ + dt
     }
     if (moved_) {
       build_neighbours();
@@ -1014,6 +1108,9 @@ void DemSolver::restore(const DemState& st) {
                  st.angular_velocity[i]);
   }
   time_ = st.time;
+  if (floor_ != nullptr) {
+    floor_->set_time(time_);
+  }
   // The list as the saved solver built it (from the positions at its last build, so the
   // next rebuild comes at the same step), in the state's order (no reordering now: the
   // forces below are indexed by it); then the springs of every listed contact.

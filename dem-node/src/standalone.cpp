@@ -89,9 +89,10 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
                   << solver->particle_contacts() << ", max speed " << std::sqrt(vmax)
                   << " m/s, kinetic energy " << ke << " J, " << rate << " particle-steps/s, wall "
                   << std::chrono::duration<double>(now - t0).count() << " s" << std::endl;
-        t_last = now;
         done_last = k;
         write_frame(writer, *solver, k);
+        // The next interval's rate counts its steps only, not this frame's writing.
+        t_last = std::chrono::steady_clock::now();
       }
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -280,6 +280,21 @@ void add_dem(Schema& s) {
              "Four rigid vertical side walls at x and y = dem.box.lower/upper (a box on the floor)");
   s.add_vec3("dem.box.lower", {-0.05, -0.05, 0.0}, "m", "Lower corner of the box (z unused)");
   s.add_vec3("dem.box.upper", {0.05, 0.05, 0.0}, "m", "Upper corner of the box (z unused)");
+  s.add_double("dem.floor.oscillation.amplitude", 0.0, "m",
+               "Vertical oscillation of the floor, z(t) = dem.floor.z + A sin(2 pi f t) at the "
+               "run time t (a vibrating floor); 0 = fixed",
+               0.0);
+  s.add_double("dem.floor.oscillation.frequency", 50.0, "Hz",
+               "Frequency f of the floor oscillation (used when the amplitude is > 0)", 0.0)
+      .min_exclusive = true;
+  s.add_bool("dem.cylinder.enabled", false,
+             "Rigid vertical cylinder wall of radius dem.cylinder.radius about the vertical axis "
+             "through dem.cylinder.center, particles inside (a cylinder on the floor)");
+  s.add_double("dem.cylinder.radius", 0.057, "m",
+               "Radius of the cylinder wall (0.057: the STREA-1 bottom diameter of 114 mm)", 0.0)
+      .min_exclusive = true;
+  s.add_vec3("dem.cylinder.center", {0.0, 0.0, 0.0}, "m",
+             "A point on the cylinder's vertical axis (z unused)");
   s.add_double("dem.neighbor.skin", 2.5e-4, "m",
                "Verlet skin: pairs closer than R_i + R_j + skin are listed; the list is rebuilt "
                "when a particle moved more than skin/2",
@@ -300,6 +315,7 @@ void add_dem(Schema& s) {
 }
 
 void check_lattice(const config::Config& cfg);
+void check_cylinder_lattice(const config::Config& cfg);
 void check_contact(const config::Config& cfg);
 
 void check_dem(const config::Config& cfg) {
@@ -307,7 +323,7 @@ void check_dem(const config::Config& cfg) {
   // With a vessel its base is the floor and its walls the sides: the plane floor at z = 0
   // would add a second contact under every pellet on the base, so it is off unless set.
   if (cfg.get_string("geometry.vessel") != "none") {
-    for (const char* k : {"dem.floor.enabled", "dem.box.enabled"}) {
+    for (const char* k : {"dem.floor.enabled", "dem.box.enabled", "dem.cylinder.enabled"}) {
       if (cfg.was_set(k) && cfg.get_bool(k)) {
         throw config::ConfigError(std::string(k) + ": true together with geometry.vessel = " +
                                   cfg.get_string("geometry.vessel") +
@@ -317,6 +333,7 @@ void check_dem(const config::Config& cfg) {
   }
   if (cfg.get_string("dem.insertion.model") == "lattice") {
     check_lattice(cfg);
+    check_cylinder_lattice(cfg);
   }
   check_contact(cfg);
 }
@@ -368,7 +385,39 @@ void check_lattice(const config::Config& cfg) {
   }
 }
 
+void check_cylinder_lattice(const config::Config& cfg) {
+  if (!cfg.get_bool("dem.cylinder.enabled")) {
+    return;
+  }
+  const auto n = cfg.get_int3("dem.insertion.lattice.count");
+  const auto o = cfg.get_vec3("dem.insertion.lattice.origin");
+  const auto sp = cfg.get_vec3("dem.insertion.lattice.spacing");
+  const auto c = cfg.get_vec3("dem.cylinder.center");
+  const double rc = cfg.get_double("dem.cylinder.radius");
+  const double r = 0.5 * cfg.get_double("dem.particle.diameter");
+  // The lattice's xy footprint is a rectangle: its corners are its farthest points.
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b) {
+      const double x = o[0] + a * static_cast<double>(n[0] - 1) * sp[0];
+      const double y = o[1] + b * static_cast<double>(n[1] - 1) * sp[1];
+      if (std::hypot(x - c[0], y - c[1]) + r > rc) {
+        std::ostringstream os;
+        os << "dem.insertion.lattice: the particle at (" << x << ", " << y
+           << ") m is not inside the cylinder wall of radius " << rc << " m (dem.cylinder)";
+        throw config::ConfigError(os.str());
+      }
+    }
+  }
+}
+
 void check_contact(const config::Config& cfg) {
+  if (cfg.get_double("dem.floor.oscillation.amplitude") > 0.0 &&
+      !cfg.get_bool("dem.floor.enabled")) {
+    std::ostringstream os;
+    os << "dem.floor.oscillation.amplitude: " << cfg.get_double("dem.floor.oscillation.amplitude")
+       << " m with dem.floor.enabled false (only the plane floor can oscillate)";
+    throw config::ConfigError(os.str());
+  }
   try {
     (void)dem::resolve_contact_models(cfg.get_string("dem.contact.normal"),
                                       cfg.get_string("dem.contact.damping"),

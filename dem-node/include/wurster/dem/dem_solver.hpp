@@ -47,10 +47,22 @@ namespace wurster::dem {
 /// t_c = 2.86827 (m*^2 / (R* E*^2 v))^(1/5).
 [[nodiscard]] double hertz_contact_time(double m_eff, double r_eff, double e_eff, double v);
 
-/// A horizontal rigid plane z = height, particles above it.
+/// A horizontal rigid plane z = height, particles above it. With amplitude A > 0 it
+/// oscillates vertically, z(t) = height + A sin(2 pi f t) at the solver time t (a
+/// vibrating floor; the same motion as LIGGGHTS' move/mesh wiggle started at t = 0).
 struct Floor {
-  bool enabled = false;  ///< no floor when false
-  double height = 0.0;   ///< m
+  bool enabled = false;    ///< no floor when false
+  double height = 0.0;     ///< m
+  double amplitude = 0.0;  ///< A, m (>= 0; 0: a fixed floor)
+  double frequency = 0.0;  ///< f, Hz (> 0 when amplitude > 0)
+};
+
+/// A vertical rigid cylinder wall of radius `radius` about the vertical axis through
+/// (center.x, center.y), particles inside it (LIGGGHTS' zcylinder primitive).
+struct Cylinder {
+  bool enabled = false;                             ///< no cylinder wall when false
+  double radius = 0.057;                            ///< m
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< m (z unused)
 };
 
 /// Four vertical side walls x = lower.x, upper.x and y = lower.y, upper.y (a box with the
@@ -71,6 +83,7 @@ struct DemSettings {
   ContactLawSettings law;                    ///< sub-models and linear-spring parameters
   Floor floor;                               ///< optional floor plane (a wall)
   Box box;                                   ///< optional side walls
+  Cylinder cylinder;                         ///< optional vertical cylinder wall
   double skin = 2.5e-4;                      ///< Verlet skin, m (>= 0)
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
@@ -89,6 +102,8 @@ struct TimeStepCheck {
   bool warn = false;            ///< dt > 0.2 Rayleigh or fewer than 20 steps per contact
   std::string message;          ///< the numbers, for a warning or an error
 };
+
+class OscillatingFloor;  // dem_solver.cpp
 
 /// Particle arrays (structure of arrays), walls, contacts and the integrator.
 class DemSolver {
@@ -183,6 +198,11 @@ class DemSolver {
   double time_ = 0.0;
   std::vector<std::shared_ptr<geometry::Surface>> walls_;
   std::vector<char> wall_static_;  // per wall: shape and pose never change
+  // Per wall: extra distance of the candidate test at a build. A "static" wall that moves
+  // within a known range (the oscillating floor, 2 A) is a candidate of every particle
+  // within R + skin + margin of where it is at the build.
+  std::vector<double> wall_margin_;
+  OscillatingFloor* floor_ = nullptr;  // the vibrating floor (owned by walls_), if any
   // Per particle. External forces are allocated by the first set_external_forces.
   std::vector<std::uint64_t> id_;
   std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;

@@ -16,6 +16,9 @@ target_compile_definitions(wurster_dem_kernel PUBLIC EIGEN_DONT_PARALLELIZE)
 # assignment loops out of line (a call per 3-vector operation, ~20 % of the step in perf);
 # -O3 inlines them. Later flags win, so this overrides the build type's -O2 for the kernel.
 target_compile_options(wurster_dem_kernel PRIVATE $<$<CONFIG:RelWithDebInfo,Release>:-O3>)
+# std::sqrt without the errno branch (the kernel never reads errno): one sqrtsd, and the
+# batched square roots of the pair loop can be vectorised (sqrtpd). No change in results.
+target_compile_options(wurster_dem_kernel PRIVATE -fno-math-errno)
 target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 

@@ -766,6 +766,13 @@ void DemSolver::compute_forces_impl(double dt_history, double kick, bool drift, 
     // Pass 1: each pair once, by the thread that owns the block of its first particle;
     // i sums its own row at once, what j gets goes to j's accumulator or to out_.
     Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
+    // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
+    constexpr std::uint32_t kBatch = 16;
+    alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch],
+        brj[kBatch], breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch],
+        bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch];
+    std::uint32_t bp[kBatch], bj[kBatch];
+    std::uint32_t apart[kBatch];
     const std::size_t nb = block_start_.size() - 1;
     const auto nth = static_cast<std::size_t>(omp_get_num_threads());
     for (std::size_t blk = static_cast<std::size_t>(omp_get_thread_num()); blk < nb; blk += nth) {
@@ -775,48 +782,97 @@ void DemSolver::compute_forces_impl(double dt_history, double kick, bool drift, 
         const Eigen::Vector3d xi = x_[i], vi = v_[i], wi = w_[i];
         const double mi = m_[i];
         Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
-          const std::size_t j = pair_j_[p];
-          const double rj = 0.5 * d_[j];
-          const Eigen::Vector3d dx = xi - x_[j];
-          const double dist2 = dx.squaredNorm();
-          const double reach = ri + rj;
-          const std::uint32_t slot = pair_slot_[p];
-          if (dist2 >= reach * reach) {
+        // The row in batches of kBatch pairs, in two phases. Phase A: the geometry and the
+        // normal terms of every pair, without branches (their square roots are independent,
+        // so they overlap in the pipeline), and the touching pairs listed in order. Phase B:
+        // the velocity-dependent rest of the law for the touching pairs only. The operations
+        // and their order per pair are those of evaluate_contact, so the result is the same
+        // as one loop over the pairs, bitwise.
+        for (std::uint32_t p0 = row_start_[i]; p0 < row_start_[i + 1]; p0 += kBatch) {
+          const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, row_start_[i + 1]);
+          std::uint32_t n_touch = 0, n_apart = 0;
+          // A1: distances; the touching pairs are packed into the batch arrays in order.
+          for (std::uint32_t p = p0; p < p1; ++p) {
+            const std::uint32_t j = pair_j_[p];
+            const double rj = 0.5 * d_[j];
+            const Eigen::Vector3d dx = xi - x_[j];
+            const double dist2 = dx.squaredNorm();
+            const double reach = ri + rj;
+            const bool touching = dist2 < reach * reach;
+            const std::uint32_t k = n_touch;
+            bx[k] = dx.x();
+            by[k] = dx.y();
+            bz[k] = dx.z();
+            bd2[k] = dist2;
+            breach[k] = reach;
+            brj[k] = rj;
+            // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+            breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
+            const double mj = m_[j];
+            bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+            bp[k] = p;
+            bj[k] = j;
+            apart[n_apart] = p;
+            n_touch += touching ? 1 : 0;
+            n_apart += touching ? 0 : 1;
+          }
+          // A2: the square roots and the normal terms, no branches (two pairs per SSE2
+          // instruction where the compiler vectorises it).
+          for (std::uint32_t k = 0; k < n_touch; ++k) {
+            const double dist = std::sqrt(bd2[k]);
+            bdist[k] = dist;
+            binv[k] = 1.0 / dist;
+            // A touching pair by the squared test has reach - dist >= 0 but for round-off.
+            bov[k] = std::max(breach[k] - dist, 0.0);
+          }
+          for (std::uint32_t k = 0; k < n_touch; ++k) {
+            const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
+            bkn[k] = nt.k_n;
+            bkt[k] = nt.k_t;
+            bfel[k] = nt.f_el;
+            beta[k] = nt.eta_n;
+          }
+          for (std::uint32_t k = 0; k < n_apart; ++k) {
             // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
             // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+            const std::uint32_t p = apart[k];
             pair_shear_[p].setZero();
             if (epsd) {
               pair_rolling_[p].setZero();
             }
+            const std::uint32_t slot = pair_slot_[p];
             if (slot != kDirect) {
               out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
             }
-            continue;
           }
-          const double dist = std::sqrt(dist2);
-          ContactKinematics c;
-          // Coincident centres have no normal: pick +z rather than divide by zero.
-          c.n = dist > 0.0 ? Eigen::Vector3d(dx * (1.0 / dist)) : Eigen::Vector3d::UnitZ();
-          c.overlap = reach - dist;
-          contacts += c.overlap > 0.0 ? 1 : 0;
-          c.v_rel = vi - v_[j] - (ri * wi + rj * w_[j]).cross(c.n);
-          c.w_rel = wi - w_[j];
-          // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
-          c.r_eff = ri == rj ? 0.5 * ri : ri * rj / reach;
-          c.m_eff = mi == m_[j] ? 0.5 * mi : mi * m_[j] / (mi + m_[j]);
-          c.r_i = ri;
-          c.r_j = rj;
-          const ContactResult o = evaluate_contact<N, R>(
-              c, pp_, damped, tangential, dt_history, pair_shear_[p],
-              epsd ? pair_rolling_[p] : no_rolling);
-          f += o.force;
-          t += o.torque_i;
-          if (slot == kDirect) {
-            gf_[j] -= o.force;
-            gt_[j] += o.torque_j;
-          } else {
-            out_[slot] = PairOut{o.force, o.torque_j};
+          for (std::uint32_t k = 0; k < n_touch; ++k) {
+            const std::uint32_t p = bp[k], j = bj[k];
+            const double rj = brj[k];
+            ContactKinematics c;
+            // Coincident centres have no normal: pick +z rather than divide by zero.
+            c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
+                                 : Eigen::Vector3d::UnitZ();
+            c.overlap = bov[k];
+            contacts += c.overlap > 0.0 ? 1 : 0;
+            c.v_rel = vi - v_[j] - (ri * wi + rj * w_[j]).cross(c.n);
+            c.w_rel = wi - w_[j];
+            c.r_eff = breff[k];
+            c.m_eff = bmeff[k];
+            c.r_i = ri;
+            c.r_j = rj;
+            const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
+            const ContactResult o = contact_response<N, R>(
+                c, terms, pp_, tangential, dt_history, pair_shear_[p],
+                epsd ? pair_rolling_[p] : no_rolling);
+            f += o.force;
+            t += o.torque_i;
+            const std::uint32_t slot = pair_slot_[p];
+            if (slot == kDirect) {
+              gf_[j] -= o.force;
+              gt_[j] += o.torque_j;
+            } else {
+              out_[slot] = PairOut{o.force, o.torque_j};
+            }
           }
         }
         fc_[i] = f;

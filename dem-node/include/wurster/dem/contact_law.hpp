@@ -96,43 +96,59 @@ struct ContactResult {
   double overlap = 0.0;                                ///< delta of the contact (0: not touching), m
 };
 
-/// Contact force of the law with sub-models N (normal) and R (rolling); damping and
-/// tangential are run-time flags (cheap, well-predicted branches). Updates the contact's
-/// springs (`shear`, and `rolling` for epsd; others leave it untouched) by one step of dt
-/// (dt = 0 re-evaluates without advancing them).
+/// The normal stiffnesses and damping of one contact, which depend on the overlap and the
+/// pair only (not on the velocities): computed apart so the particle loop can evaluate
+/// them for a batch of pairs first (their square roots then overlap in the pipeline).
+struct NormalTerms {
+  double k_n = 0.0;    ///< secant normal stiffness F_el / delta, N/m
+  double k_t = 0.0;    ///< tangential stiffness, N/m
+  double f_el = 0.0;   ///< elastic normal force, N
+  double eta_n = 0.0;  ///< normal damping coefficient, kg/s
+};
+
+/// NormalTerms of a contact of overlap delta > 0 with R* and m* (model N).
+template <NormalModel N>
+[[gnu::always_inline]] inline NormalTerms normal_terms(double overlap, double r_eff, double m_eff,
+                                                       const MaterialPair& p, bool damped) {
+  NormalTerms t;
+  if constexpr (N == NormalModel::kHertz) {
+    // physics.md 2.2 (Hertz; LIGGGHTS normal_model_hertz.h): with s = sqrt(R* delta),
+    // k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
+    const double s = std::sqrt(r_eff * overlap);
+    t.k_n = p.hertz_kn * s;
+    t.k_t = p.hertz_kt * s;
+    t.f_el = t.k_n * overlap;
+    // Tsuji et al. 1992 (physics.md 2.3): eta = alpha sqrt(m* K) delta^1/4 = alpha sqrt(m* k_n).
+    if (damped) {
+      t.eta_n = p.damping_coeff * std::sqrt(m_eff * t.k_n);
+    }
+  } else {
+    // Linear spring-dashpot (Cundall & Strack 1979): F = k_n delta + eta d(delta)/dt with
+    // eta = 2 zeta sqrt(m* k_n), zeta = |ln e| / sqrt(ln^2 e + pi^2) (exact e).
+    t.k_n = p.linear_kn;
+    t.k_t = p.linear_kt_ratio * t.k_n;
+    t.f_el = t.k_n * overlap;
+    if (damped) {
+      t.eta_n = p.damping_coeff * std::sqrt(m_eff * t.k_n);
+    }
+  }
+  return t;
+}
+
+/// The contact force for given NormalTerms (see evaluate_contact).
 template <NormalModel N, RollingModel R>
-[[gnu::always_inline]] inline ContactResult evaluate_contact(const ContactKinematics& c,
-                                                             const MaterialPair& p, bool damped,
+[[gnu::always_inline]] inline ContactResult contact_response(const ContactKinematics& c,
+                                                             const NormalTerms& terms,
+                                                             const MaterialPair& p,
                                                              bool tangential, double dt,
                                                              Eigen::Vector3d& shear,
                                                              Eigen::Vector3d& rolling) {
   ContactResult out;
   const Eigen::Vector3d& n = c.n;
-  double f_el = 0.0;      // elastic normal force
-  double k_n = 0.0;       // secant normal stiffness F_el / delta (epsd)
-  double k_t = 0.0;       // tangential stiffness
-  double eta_n = 0.0;     // normal damping coefficient
-  if constexpr (N == NormalModel::kHertz) {
-    // physics.md 2.2 (Hertz; LIGGGHTS normal_model_hertz.h): with s = sqrt(R* delta),
-    // k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
-    const double s = std::sqrt(c.r_eff * c.overlap);
-    k_n = p.hertz_kn * s;
-    k_t = p.hertz_kt * s;
-    f_el = k_n * c.overlap;
-    // Tsuji et al. 1992 (physics.md 2.3): eta = alpha sqrt(m* K) delta^1/4 = alpha sqrt(m* k_n).
-    if (damped) {
-      eta_n = p.damping_coeff * std::sqrt(c.m_eff * k_n);
-    }
-  } else {
-    // Linear spring-dashpot (Cundall & Strack 1979): F = k_n delta + eta d(delta)/dt with
-    // eta = 2 zeta sqrt(m* k_n), zeta = |ln e| / sqrt(ln^2 e + pi^2) (exact e).
-    k_n = p.linear_kn;
-    k_t = p.linear_kt_ratio * k_n;
-    f_el = k_n * c.overlap;
-    if (damped) {
-      eta_n = p.damping_coeff * std::sqrt(c.m_eff * k_n);
-    }
-  }
+  const double f_el = terms.f_el;
+  const double k_n = terms.k_n;
+  const double k_t = terms.k_t;
+  const double eta_n = terms.eta_n;
   const double vn = c.v_rel.dot(n);  // < 0 while approaching
   const Eigen::Vector3d v_t = c.v_rel - vn * n;
   // Damping opposes the overlap rate d(delta)/dt = -vn. A tensile total force is clipped to
@@ -193,6 +209,20 @@ template <NormalModel N, RollingModel R>
     out.torque_j -= m_r;
   }
   return out;
+}
+
+/// Contact force of the law with sub-models N (normal) and R (rolling); damping and
+/// tangential are run-time flags (cheap, well-predicted branches). Updates the contact's
+/// springs (`shear`, and `rolling` for epsd; others leave it untouched) by one step of dt
+/// (dt = 0 re-evaluates without advancing them).
+template <NormalModel N, RollingModel R>
+[[gnu::always_inline]] inline ContactResult evaluate_contact(const ContactKinematics& c,
+                                                             const MaterialPair& p, bool damped,
+                                                             bool tangential, double dt,
+                                                             Eigen::Vector3d& shear,
+                                                             Eigen::Vector3d& rolling) {
+  return contact_response<N, R>(c, normal_terms<N>(c.overlap, c.r_eff, c.m_eff, p, damped), p,
+                                tangential, dt, shear, rolling);
 }
 
 /// The same with the springs of a ContactHistory.

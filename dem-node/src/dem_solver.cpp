@@ -657,6 +657,12 @@ void DemSolver::build_neighbours() {
   }
   row_start_ = std::move(row_start);
   pair_j_ = std::move(pair_j);
+  // The first particle of each pair (the pair loop runs over pairs, not rows).
+  pair_i_.resize(pair_j_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fill(pair_i_.begin() + row_start_[i], pair_i_.begin() + row_start_[i + 1],
+              static_cast<std::uint32_t>(i));
+  }
   pair_shear_ = std::move(shear);
   pair_rolling_ = std::move(roll);
   // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
@@ -770,113 +776,110 @@ void DemSolver::compute_forces_impl(double dt_history, double kick, bool drift, 
     constexpr std::uint32_t kBatch = 16;
     alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch],
         brj[kBatch], breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch],
-        bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch];
-    std::uint32_t bp[kBatch], bj[kBatch];
+        bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
+    std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
     std::uint32_t apart[kBatch];
     const std::size_t nb = block_start_.size() - 1;
     const auto nth = static_cast<std::size_t>(omp_get_num_threads());
     for (std::size_t blk = static_cast<std::size_t>(omp_get_thread_num()); blk < nb; blk += nth) {
-      const std::uint32_t end = block_start_[blk + 1];
-      for (std::uint32_t i = block_start_[blk]; i < end; ++i) {
-        const double ri = 0.5 * d_[i];
-        const Eigen::Vector3d xi = x_[i], vi = v_[i], wi = w_[i];
-        const double mi = m_[i];
-        Eigen::Vector3d f = Eigen::Vector3d::Zero(), t = Eigen::Vector3d::Zero();
-        // The row in batches of kBatch pairs, in two phases. Phase A: the geometry and the
-        // normal terms of every pair, without branches (their square roots are independent,
-        // so they overlap in the pipeline), and the touching pairs listed in order. Phase B:
-        // the velocity-dependent rest of the law for the touching pairs only. The operations
-        // and their order per pair are those of evaluate_contact, so the result is the same
-        // as one loop over the pairs, bitwise.
-        for (std::uint32_t p0 = row_start_[i]; p0 < row_start_[i + 1]; p0 += kBatch) {
-          const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, row_start_[i + 1]);
-          std::uint32_t n_touch = 0, n_apart = 0;
-          // A1: distances; the touching pairs are packed into the batch arrays in order.
-          for (std::uint32_t p = p0; p < p1; ++p) {
-            const std::uint32_t j = pair_j_[p];
-            const double rj = 0.5 * d_[j];
-            const Eigen::Vector3d dx = xi - x_[j];
-            const double dist2 = dx.squaredNorm();
-            const double reach = ri + rj;
-            const bool touching = dist2 < reach * reach;
-            const std::uint32_t k = n_touch;
-            bx[k] = dx.x();
-            by[k] = dx.y();
-            bz[k] = dx.z();
-            bd2[k] = dist2;
-            breach[k] = reach;
-            brj[k] = rj;
-            // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
-            breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
-            const double mj = m_[j];
-            bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
-            bp[k] = p;
-            bj[k] = j;
-            apart[n_apart] = p;
-            n_touch += touching ? 1 : 0;
-            n_apart += touching ? 0 : 1;
+      // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
+      // pairs across row ends (loops of a fixed length, no branch per row), in phases.
+      // A1: the distances; the touching pairs are packed into the batch arrays in order.
+      // A2: their square roots and normal terms, without branches (vectorised, and the
+      // roots of different pairs overlap in the pipeline). B: the velocity-dependent rest of
+      // the law. Each pair's operations are those of evaluate_contact, and what i gets is
+      // added to fc_[i] (zeroed first) in pair order, the sum a loop over i's row gives:
+      // the result is bitwise that of one loop over the pairs.
+      for (std::uint32_t i = block_start_[blk]; i < block_start_[blk + 1]; ++i) {
+        fc_[i].setZero();
+        tc_[i].setZero();
+      }
+      const std::uint32_t pend = row_start_[block_start_[blk + 1]];
+      for (std::uint32_t p0 = row_start_[block_start_[blk]]; p0 < pend; p0 += kBatch) {
+        const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, pend);
+        std::uint32_t n_touch = 0, n_apart = 0;
+        for (std::uint32_t p = p0; p < p1; ++p) {
+          const std::uint32_t i = pair_i_[p], j = pair_j_[p];
+          const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
+          const Eigen::Vector3d dx = x_[i] - x_[j];
+          const double dist2 = dx.squaredNorm();
+          const double reach = ri + rj;
+          const bool touching = dist2 < reach * reach;
+          const std::uint32_t k = n_touch;
+          bx[k] = dx.x();
+          by[k] = dx.y();
+          bz[k] = dx.z();
+          bd2[k] = dist2;
+          breach[k] = reach;
+          bri[k] = ri;
+          brj[k] = rj;
+          // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+          breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
+          const double mi = m_[i], mj = m_[j];
+          bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+          bp[k] = p;
+          bi[k] = i;
+          bj[k] = j;
+          apart[n_apart] = p;
+          n_touch += touching ? 1 : 0;
+          n_apart += touching ? 0 : 1;
+        }
+        for (std::uint32_t k = 0; k < n_apart; ++k) {
+          // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
+          // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+          const std::uint32_t p = apart[k];
+          pair_shear_[p].setZero();
+          if (epsd) {
+            pair_rolling_[p].setZero();
           }
-          // A2: the square roots and the normal terms, no branches (two pairs per SSE2
-          // instruction where the compiler vectorises it).
-          for (std::uint32_t k = 0; k < n_touch; ++k) {
-            const double dist = std::sqrt(bd2[k]);
-            bdist[k] = dist;
-            binv[k] = 1.0 / dist;
-            // A touching pair by the squared test has reach - dist >= 0 but for round-off.
-            bov[k] = std::max(breach[k] - dist, 0.0);
-          }
-          for (std::uint32_t k = 0; k < n_touch; ++k) {
-            const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
-            bkn[k] = nt.k_n;
-            bkt[k] = nt.k_t;
-            bfel[k] = nt.f_el;
-            beta[k] = nt.eta_n;
-          }
-          for (std::uint32_t k = 0; k < n_apart; ++k) {
-            // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
-            // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
-            const std::uint32_t p = apart[k];
-            pair_shear_[p].setZero();
-            if (epsd) {
-              pair_rolling_[p].setZero();
-            }
-            const std::uint32_t slot = pair_slot_[p];
-            if (slot != kDirect) {
-              out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-            }
-          }
-          for (std::uint32_t k = 0; k < n_touch; ++k) {
-            const std::uint32_t p = bp[k], j = bj[k];
-            const double rj = brj[k];
-            ContactKinematics c;
-            // Coincident centres have no normal: pick +z rather than divide by zero.
-            c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
-                                 : Eigen::Vector3d::UnitZ();
-            c.overlap = bov[k];
-            contacts += c.overlap > 0.0 ? 1 : 0;
-            c.v_rel = vi - v_[j] - (ri * wi + rj * w_[j]).cross(c.n);
-            c.w_rel = wi - w_[j];
-            c.r_eff = breff[k];
-            c.m_eff = bmeff[k];
-            c.r_i = ri;
-            c.r_j = rj;
-            const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
-            const ContactResult o = contact_response<N, R>(
-                c, terms, pp_, tangential, dt_history, pair_shear_[p],
-                epsd ? pair_rolling_[p] : no_rolling);
-            f += o.force;
-            t += o.torque_i;
-            const std::uint32_t slot = pair_slot_[p];
-            if (slot == kDirect) {
-              gf_[j] -= o.force;
-              gt_[j] += o.torque_j;
-            } else {
-              out_[slot] = PairOut{o.force, o.torque_j};
-            }
+          const std::uint32_t slot = pair_slot_[p];
+          if (slot != kDirect) {
+            out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
           }
         }
-        fc_[i] = f;
-        tc_[i] = t;
+        for (std::uint32_t k = 0; k < n_touch; ++k) {
+          const double dist = std::sqrt(bd2[k]);
+          bdist[k] = dist;
+          binv[k] = 1.0 / dist;
+          // A touching pair by the squared test has reach - dist >= 0 but for round-off.
+          bov[k] = std::max(breach[k] - dist, 0.0);
+        }
+        for (std::uint32_t k = 0; k < n_touch; ++k) {
+          const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
+          bkn[k] = nt.k_n;
+          bkt[k] = nt.k_t;
+          bfel[k] = nt.f_el;
+          beta[k] = nt.eta_n;
+        }
+        for (std::uint32_t k = 0; k < n_touch; ++k) {
+          const std::uint32_t p = bp[k], i = bi[k], j = bj[k];
+          const double ri = bri[k], rj = brj[k];
+          ContactKinematics c;
+          // Coincident centres have no normal: pick +z rather than divide by zero.
+          c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
+                               : Eigen::Vector3d::UnitZ();
+          c.overlap = bov[k];
+          contacts += c.overlap > 0.0 ? 1 : 0;
+          c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
+          c.w_rel = w_[i] - w_[j];
+          c.r_eff = breff[k];
+          c.m_eff = bmeff[k];
+          c.r_i = ri;
+          c.r_j = rj;
+          const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
+          const ContactResult o = contact_response<N, R>(
+              c, terms, pp_, tangential, dt_history, pair_shear_[p],
+              epsd ? pair_rolling_[p] : no_rolling);
+          fc_[i] += o.force;
+          tc_[i] += o.torque_i;
+          const std::uint32_t slot = pair_slot_[p];
+          if (slot == kDirect) {
+            gf_[j] -= o.force;
+            gt_[j] += o.torque_j;
+          } else {
+            out_[slot] = PairOut{o.force, o.torque_j};
+          }
+        }
       }
     }
 #pragma omp barrier
@@ -1149,7 +1152,7 @@ void DemSolver::restore(const DemState& st) {
   for (auto* v : {&d_, &rho_, &m_, &inertia_}) {
     v->clear();
   }
-  for (auto* v : {&id_table_, &row_start_, &pair_j_, &pair_slot_, &out_start_, &block_start_,
+  for (auto* v : {&id_table_, &row_start_, &pair_i_, &pair_j_, &pair_slot_, &out_start_, &block_start_,
                   &wall_start_}) {
     v->clear();
   }

@@ -231,6 +231,7 @@ class DemSolver {
   };
   static constexpr std::uint32_t kDirect = 0xffffffffu;
   std::vector<std::uint32_t> row_start_;
+  std::vector<std::uint32_t> pair_i_;  // first particle of each pair (row of the CSR)
   std::vector<std::uint32_t> pair_j_;
   std::vector<Eigen::Vector3d> pair_shear_, pair_rolling_;
   std::vector<std::uint32_t> pair_slot_;   // kDirect or index in out_

@@ -14,7 +14,7 @@ export WURSTER_BIN="$build/bin" WURSTER_SOURCE="$here/.."
 /usr/bin/python3 "$here/../tests/integration/test_terminal_velocity_fv.py" sweep
 # U_mf from the pressure-drop curve of a ramp up and down, slower ramp than CI's.
 UMF_ONLY=all /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0 ||
-  echo "U_mf check failed (the 2.65 mm bed is known to: test_umf_ramp.py)"
+  echo "U_mf check failed (both beds are known to, +20-30 % of Wen-Yu: test_umf_ramp.py)"
 # 48,000-pellet bubbling bed: breakdown of a coupling step (logs/coupler.log, timings.csv).
 out=$(mktemp -d /tmp/wurster-bubbling-48k-XXXXXX)
 "$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress

@@ -845,7 +845,11 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
           double fx = 0.0;
           if (has_m && has_p) {
             grad_p = (p_[ip] - p_[im]) / h_[d];
-            if (!beta.empty()) b = 0.5 * (beta[im] + beta[ip]);
+            if (!beta.empty()) {
+              b = setup_.flux_consistent_drag
+                      ? 0.5 * ef1[d][q] * (beta[im] / eps1[im] + beta[ip] / eps1[ip])
+                      : 0.5 * (beta[im] + beta[ip]);
+            }
             if (!f_explicit.empty()) fx = 0.5 * (f_explicit[3 * im + d] + f_explicit[3 * ip + d]);
           } else {
             const std::size_t ic = has_m ? im : ip;
@@ -855,7 +859,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
               if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
             }
             grad_p = has_m ? (pout - p_[ic]) / (0.5 * h_[d]) : (p_[ic] - pout) / (0.5 * h_[d]);
-            if (!beta.empty()) b = beta[ic];
+            if (!beta.empty()) b = setup_.flux_consistent_drag ? ef1[d][q] * beta[ic] / eps1[ic] : beta[ic];
             if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
           }
           const double e1 = ef1[d][q];
@@ -1171,10 +1175,12 @@ std::vector<double> FvSolver::cell_velocity() const {
         if (!open_[c]) continue;
         for (int d = 0; d < 3; ++d) {
           std::array<int, 3> f{i, j, k};
-          const double a = u_[d][face(d, f[0], f[1], f[2])];
+          const std::size_t qa = face(d, f[0], f[1], f[2]);
           f[d] += 1;
-          const double b = u_[d][face(d, f[0], f[1], f[2])];
-          out[3 * c + d] = 0.5 * (a + b);
+          const std::size_t qb = face(d, f[0], f[1], f[2]);
+          out[3 * c + d] = setup_.flux_consistent_drag
+                               ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
+                               : 0.5 * (u_[d][qa] + u_[d][qb]);
         }
       }
     }

@@ -230,6 +230,98 @@ TEST(FvPackedBed, ErgunPressureDrop) {
 }
 
 // ---------------------------------------------------------------------------------------
+// (4b) A packed bed with a surface inside the column: eps 1 in cells 0-1, 0.4 in cells
+// 2-6 (the bed), 0.7 in cell 7 (the bed surface cuts the cell) and 1 above; Ergun beta
+// in each bed cell for the steady through-flow U. In steady 1D flow continuity makes the
+// superficial velocity U in every cell, so the interstitial velocity of cell c is U /
+// eps_c. With FvSetup::flux_consistent_drag (the default) the cell velocity the coupler
+// hands to the particles is exactly that, in the packed cell under the surface too; the
+// old arithmetic mean of the face velocities gives (U/0.4 + U/0.55)/2 = 0.86 U/0.4 there
+// (14 % too little slip, so a settled bed's top cell layer carries too little of its
+// weight and the bed fluidizes late: tests/integration/test_umf_ramp.py). The drag the
+// gas feels on the faces must equal what the particles get, sum_c beta_c u_c V
+// (Newton's third law, to the steady-state convergence).
+double bed_surface_run(bool flux, std::vector<double>& uc, double& gas_drag, double& particle_drag,
+                       double& dp_bed) {
+  const double rho = 1.2041, mu = 1.813e-5, d = 1.75e-3, U = 0.5, h = 0.005, area = 0.01 * 0.01;
+  wc::FvSetup s;
+  s.cells = {1, 1, 16};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {0.01, 0.01, 16 * h};
+  s.sides = {wc::SideType::kPeriodic, wc::SideType::kPeriodic, wc::SideType::kPeriodic,
+             wc::SideType::kPeriodic, wc::SideType::kWall,     wc::SideType::kOutlet};
+  s.density = rho;
+  s.viscosity = mu;
+  s.inlets.push_back({4, U * area, 0.0, 1e300, {0.0, 0.0}});
+  s.pressure_tolerance = 1e-12;
+  s.flux_consistent_drag = flux;
+  wc::FvSolver solver(s);
+  std::vector<double> eps(16, 1.0), beta(16, 0.0);
+  for (int k = 2; k <= 6; ++k) eps[k] = 0.4;
+  eps[7] = 0.7;
+  for (int k = 2; k <= 7; ++k) {
+    const double phi = 1.0 - eps[k];
+    beta[k] = 150.0 * phi * phi * mu / (eps[k] * d * d) + 1.75 * phi * rho * (U / eps[k]) / d;  // 1.2
+  }
+  solver.set_gas_fraction(eps);
+  for (int i = 0; i < 100; ++i) solver.advance(1e-3, {}, beta, {});
+  const auto u = solver.cell_velocity();
+  uc.assign(16, 0.0);
+  const double vol = area * h;
+  particle_drag = 0.0;
+  for (int k = 0; k < 16; ++k) {
+    uc[k] = u[3 * static_cast<std::size_t>(k) + 2];
+    particle_drag += beta[k] * uc[k] * vol;
+  }
+  // The gas side: on every interior z-face in the steady state, eps_f (-dp/dz + rho g) V is
+  // the drag the gas gives up there (no convection or stress in uniform 1D flow).
+  const auto& p = solver.pressure();
+  const auto& uf = solver.face_velocity(2);
+  const auto Uf = solver.superficial_velocity(2);
+  gas_drag = 0.0;
+  for (int k = 1; k < 16; ++k) {
+    const std::size_t q = solver.face(2, 0, 0, k);
+    const double ef = Uf[q] / uf[q];
+    gas_drag += ef * (-(p[k] - p[k - 1]) / h + rho * s.gravity[2]) * vol;
+  }
+  // Frictional pressure drop from the centre of cell 1 to the centre of cell 9 (the whole
+  // bed), and its exact 1D value: half-cells in series, each -dp/dz = beta U / eps^2.
+  dp_bed = -(p[9] - p[1]) + rho * s.gravity[2] * 8 * h;
+  double exact = 0.0;
+  for (int k = 2; k <= 7; ++k) exact += beta[k] * U / (eps[k] * eps[k]) * h;
+  return exact;
+}
+
+TEST(FvPackedBed, BedSurfaceInterstitialVelocityAndThirdLaw) {
+  const double U = 0.5;
+  const double eps[16] = {1, 1, 0.4, 0.4, 0.4, 0.4, 0.4, 0.7, 1, 1, 1, 1, 1, 1, 1, 1};
+  std::vector<double> uc;
+  double gas = 0.0, part = 0.0, dp = 0.0;
+  const double exact = bed_surface_run(true, uc, gas, part, dp);
+  double worst = 0.0;
+  for (int k = 0; k < 16; ++k) worst = std::max(worst, std::abs(uc[k] * eps[k] / U - 1.0));
+  std::printf("flux-consistent: worst |u_c eps_c / U - 1| = %.2e (cell 6 under the surface: %.6f "
+              "m/s, U/eps %.6f); gas drag %.9e N, particles %.9e N; bed dp %.3f Pa, exact 1D %.3f Pa "
+              "(%+.1f %%)\n",
+              worst, uc[6], U / 0.4, gas, part, dp, exact, 100 * (dp / exact - 1));
+  // Steady state reached to ~1e-12 (relaxation time rho eps / beta ~ 1e-5 s << 0.1 s run).
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(std::abs(gas / part - 1.0), 1e-9);
+  std::vector<double> uc_a;
+  double gas_a = 0.0, part_a = 0.0, dp_a = 0.0;
+  bed_surface_run(false, uc_a, gas_a, part_a, dp_a);
+  std::printf("arithmetic: cell 6 %.6f m/s (%.1f %% of U/eps); gas drag %.9e N, particles %.9e N; "
+              "bed dp %.3f Pa (%+.1f %% of exact)\n",
+              uc_a[6], 100 * uc_a[6] * 0.4 / U, gas_a, part_a, dp_a, 100 * (dp_a / exact - 1));
+  // The old weighting: also conservative, but the packed cell under the surface sees less
+  // slip than U / eps (what this test exists to catch), and the bed's pressure drop is
+  // further from the exact 1D value than with the flux-consistent weighting.
+  EXPECT_LT(std::abs(gas_a / part_a - 1.0), 1e-9);
+  EXPECT_LT(uc_a[6] * 0.4 / U, 0.9);
+  EXPECT_LT(std::abs(dp / exact - 1.0), std::abs(dp_a / exact - 1.0));
+}
+
+// ---------------------------------------------------------------------------------------
 // (5) Mass conservation: a coater-like box (solid cells outside a cylinder, a thin tube
 // wall, two inlets, an outlet), a non-uniform gas fraction changing in time and drag.
 TEST(FvMassConservation, EveryStepToSolverTolerance) {

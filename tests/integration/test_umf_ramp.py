@@ -3,23 +3,42 @@ drop across the bed against the superficial velocity, through the real processes
 (configs/umf-ramp.yaml), must give U_mf within 15 % of Wen-Yu (physics.md 5.1, computed
 here) for 1.75 mm and 2.65 mm pellets.
 
-Reading U_mf (the usual way, Kunii & Levenspiel ch. 3): on the falling branch the bed
-settles into a random packing; the packed part of that branch (pressure drop below 70 % of
-the bed's buoyant weight over the area, W) is fitted with the Ergun form a U + b U^2, and
-U_mf is where the fit reaches W. The rising branch starts from the loose cubic lattice
-(eps 0.48, Ergun U_mf 40 % higher), so it is printed, not tested; so is the pressure drop
-during the hold, which slugs in this narrow duct (the fluidized-bed test checks the weight).
-Why 15 %: the issue's limit. Wen-Yu is Ergun with eps_mf ~ 0.40; in these coarse 7 mm
-coupling cells and a 16-diameter duct the packing the bed settles into decides U_mf
-(Ergun: 0.62 / 0.69 / 0.76 m/s at eps 0.38 / 0.40 / 0.42 for 1.75 mm).
-Measured (loaded 2-core machine, CI ramp 0.3/0.2/0.5 s): 1.75 mm: U_mf 0.653 m/s against
-Wen-Yu 0.688 (-5.1 %). 2.65 mm: FAILS, 1.65-1.81 m/s against 0.973 (+70 % in a 28 mm duct,
-+86 % in 42 mm; divided mapping +76 %, coupling grid coarsened to 14 mm +122 %): its packed
-falling branch has the pressure drop of Ergun at eps ~ 0.50 instead of ~0.40, i.e. the
-settled bed of 2.65 mm pellets in 7 mm fluid cells (2.6 d) is far too permeable. Not
-resolved; CI runs the 1.75 mm case only.
+The pellets start as a random fill and settle at the low flow of the ramp's start; the bed
+must then really fluidize in the hold (checked: the bed expanded by more than two
+diameters, and the mean pressure drop of the hold is within 35 % of the buoyant weight
+over the area, W), so that the falling
+branch measures the random packing the bed settles into. (A cubic lattice exactly as wide
+as the duct, the earlier start, rose as one crystal piston until its layers crossed a
+7 mm cell face, hovered there through the hold without fluidizing, and its falling branch
+measured the lattice again; a single slug spike in the fit once gave -5.1 % for it.)
+
+Reading U_mf (the usual way, Kunii & Levenspiel ch. 3): the packed part of the falling
+branch - the frames after the last one in which the bed still moved (99th-percentile pellet
+speed >= 1 cm/s; a pressure criterion alone let single slug dips of a fluidized frame far
+below W into the fit) - is fitted with the Ergun form a U + b U^2, and U_mf is where the
+fit reaches W. Printed beside it: the rising branch (from the fill's settled packing) and
+Ergun's U_mf for the bed's own mean gas fraction (from the settled bed's height), which
+separates the coupling's error from the packing's.
+Why 15 %: the issue's limit. Why 35 % for the hold: the hold is 0.14 s of a slugging bed
+whose pressure drop has a standard deviation of ~26 % of W and a period of ~0.05 s
+(measured; test_fluidized_bed.py saw 20 %), so ~3 periods give a standard error of ~15 %
+and single holds measured 98-140 Pa for W = 134.7 Pa: 35 % is ~2.3 standard errors. It is a
+sanity check only (the lattice piston gave +33 %; the expansion check is what caught it).
+Measured (CI ramp 0.3/0.2/0.5 s, loaded 2-core machine, 2026-12-12), 1.75 mm, 28 mm duct,
+7 mm cells: U_mf 0.877 m/s, +27.5 % of Wen-Yu (0.688), +2.5 % of Ergun for the settled bed
+(mean gas fraction 0.446: its core is at 0.38-0.40, the walls, floor and surface are
+looser); hold 111 Pa for W 134.7 Pa. With the old arithmetic drag weighting on the faces
+(cfd.fv.drag_face_weighting = arithmetic) +39 %. Other beds, same code: 3.5 mm cells in z
++22 %, a 42 mm duct +21 %, a 32 mm deep bed (5,120 pellets) +20 %, particle-weight
+interpolation +26 %: the coupling now follows Ergun for the packing it has, and the
+shallow, narrow beds pack looser than Wen-Yu's eps_mf ~ 0.40. FAILS the 15 %.
+2.65 mm, 42 mm duct (UMF_ONLY=2.65): U_mf 1.160 m/s, +19.2 % of Wen-Yu (0.973); the
+settled bed is only 6.3 diameters deep (16.7 mm), mean gas fraction 0.480, Ergun for it
+1.309 m/s (-11.3 %); hold 93.8 Pa for W 127.9 Pa. (From the lattice it was +70-86 %: that
+lattice did not fluidize either.) FAILS the 15 %.
 Usage: test_umf_ramp.py [UP HOLD DOWN] (s; default the short CI ramp 0.3 0.2 0.5;
-bench/run-coupled-verification.sh runs 1.0 0.5 2.0). UMF_ONLY=1.75 (default), 2.65 or all; UMF_SET="key=value;..." adds --set options."""
+bench/run-coupled-verification.sh runs 1.0 0.5 2.0). UMF_ONLY=1.75 (default), 2.65 or all;
+UMF_SET="key=value;..." adds --set options."""
 import math
 import os
 import sys
@@ -40,32 +59,40 @@ def wen_yu(d):
     return (math.sqrt(33.7 ** 2 + 0.0408 * ar) - 33.7) * mu / (rho * d)
 
 
+def ergun_umf(d, eps, weight, bed_height):
+    """U where Ergun's pressure drop over the bed (physics.md 5.3) reaches the weight."""
+    lo, hi = 0.0, 20.0
+    for _ in range(100):
+        u = 0.5 * (lo + hi)
+        dp = (150 * mu * (1 - eps) ** 2 / (eps ** 3 * d * d) * u
+              + 1.75 * rho * (1 - eps) / (eps ** 3 * d) * u * u) * bed_height
+        lo, hi = (lo, u) if dp > weight else (u, hi)
+    return 0.5 * (lo + hi)
+
+
 cases = {
-    # d: (lattice count, top superficial velocity m/s, duct side m); beds of about 18 mm
-    # (shallower beds slug as one piston and leave no packed falling branch); ducts of 16
-    # diameters (28 mm, 42 mm for 2.65 mm: in a 28 mm duct the 2.65 mm bed bypasses along
-    # the walls, and U_mf came out 70 % high)
-    1.75e-3: ((16, 16, 10), 1.2, 0.028),
-    2.65e-3: ((15, 15, 7), 1.7, 0.042),
+    # d: (pellets, top superficial velocity m/s, duct side m); beds of about 16 mm settled
+    # in ducts of 16 diameters (28 mm; 42 mm for 2.65 mm)
+    1.75e-3: (2560, 1.2, 0.028),
+    2.65e-3: (1575, 1.7, 0.042),
 }
-# CI runs the 1.75 mm bed; the 2.65 mm one does not pass yet (see above) and runs in the
-# benchmark script (UMF_ONLY=all).
+# CI runs the 1.75 mm bed; the 2.65 mm one runs in the benchmark script (UMF_ONLY=all).
 only = os.environ.get("UMF_ONLY", "1.75")
-for d, ((nx, ny, nz), u_top, side) in cases.items():
+for d, (n, u_top, side) in cases.items():
     if only != "all" and abs(float(only) - 1000 * d) > 1e-9:
         continue
     area = side * side
     ncell = round(side / hz)
     label = f"d = {1000 * d:.2f} mm"
-    n = nx * ny * nz
-    weight = n * rho_p * math.pi * d ** 3 / 6 * g * (1 - rho / rho_p) / area
-    origin = -(nx - 1) * d / 2
+    vp = math.pi * d ** 3 / 6
+    weight = n * rho_p * vp * g * (1 - rho / rho_p) / area
     out = h.tmpdir("umf")
     p = h.start_run(cfg, out, f"grid.lower=[{-side / 2}, {-side / 2}, 0]", f"grid.upper=[{side / 2}, {side / 2}, {height}]",
                     f"grid.cells=[{ncell}, {ncell}, 20]", f"dem.box.lower=[{-side / 2}, {-side / 2}, 0]",
-                    f"dem.box.upper=[{side / 2}, {side / 2}, {height}]", f"dem.particle.diameter={d}", f"dem.insertion.lattice.count=[{nx}, {ny}, {nz}]",
-                    f"dem.insertion.lattice.origin=[{origin}, {origin}, {d / 2}]",
-                    f"dem.insertion.lattice.spacing=[{d}, {d}, {d}]",
+                    f"dem.box.upper=[{side / 2}, {side / 2}, {height}]", f"dem.particle.diameter={d}",
+                    f"dem.insertion.fill.box.lower=[{-side / 2}, {-side / 2}, 0]",
+                    f"dem.insertion.fill.box.upper=[{side / 2}, {side / 2}, 0.045]",
+                    f"dem.insertion.fill.count={n}",
                     f"cfd.fv.inlet_1.flow_rate={u_top * area * 3600}",
                     f"cfd.fv.ramp.up_time={up}", f"cfd.fv.ramp.hold_time={hold}",
                     f"cfd.fv.ramp.down_time={down}", f"run.end_time={up + hold + down}",
@@ -76,25 +103,47 @@ for d, ((nx, ny, nz), u_top, side) in cases.items():
     with h5py.File(os.path.join(out, "gas.h5"), "r") as f:
         t = f["frames/time"][:]
         gp = f["fields/pressure_gradient"][:, :, :, :, 2]
+    with h5py.File(os.path.join(out, "particles.h5"), "r") as f:
+        off, cnt, pos = f["frames/offset"][:], f["frames/count"][:], f["particles/position"]
+        top = np.array([np.percentile(pos[o:o + c, 2], 99) for o, c in zip(off, cnt)])
+        vel = f["particles/velocity"]
+        speed = np.array([np.percentile(np.linalg.norm(vel[o:o + c], axis=1), 99) for o, c in zip(off, cnt)])
+        z_end = pos[off[-1]:off[-1] + cnt[-1], 2]
     dp = -(gp.mean(axis=(2, 3)) * hz).sum(axis=1) - rho * g * height
     # Superficial velocity of each frame from the ramp (cfd.fv.ramp, start fraction 0; the
     # solver applies the scale at the end of each substep, within 1e-4 s of the frame time).
     u = np.where(t < up, u_top * t / up,
                  np.where(t < up + hold, u_top, u_top * np.clip(1 - (t - up - hold) / down, 0, 1)))
     rising, falling = t <= up, t >= up + hold
-    plateau = dp[(t > up + 0.3 * hold) & (t < up + hold)].mean()
-    packed = falling & (dp < 0.7 * weight) & (u > 0.02)
-    h.check(packed.sum() >= 10, f"{label}: {packed.sum()} packed points on the falling branch")
+    in_hold = (t > up + 0.3 * hold) & (t < up + hold)
+    plateau = dp[in_hold].mean()
+    settled_top = top[-1]
+    h.check(abs(plateau - weight) < 0.35 * weight,
+            f"{label}: fluidized in the hold: mean pressure drop {plateau:.1f} Pa, W {weight:.1f} Pa (within 35 %)")
+    h.check(top[in_hold].max() > settled_top + 2 * d,
+            f"{label}: the bed expanded in the hold (99th-percentile pellet height up to "
+            f"{1000 * top[in_hold].max():.1f} mm, settled {1000 * settled_top:.1f} mm)")
+    moving = np.flatnonzero(falling & (speed >= 0.01))
+    t_def = t[moving[-1]] if len(moving) else up + hold
+    packed = falling & (t > t_def) & (u > 0.02)
+    h.check(packed.sum() >= 10, f"{label}: {packed.sum()} packed points on the falling branch "
+            f"(the bed came to rest below U = {u[t == t_def][0]:.3f} m/s)")
     a, b = np.linalg.lstsq(np.stack([u[packed], u[packed] ** 2], axis=1), dp[packed], rcond=None)[0]
     umf = (-a + math.sqrt(a * a + 4 * b * weight)) / (2 * b) if b > 0 else weight / a
     pr = rising & (dp < 0.7 * weight) & (u > 0.02)
     ar_, br_ = np.linalg.lstsq(np.stack([u[pr], u[pr] ** 2], axis=1), dp[pr], rcond=None)[0]
     umf_up = (-ar_ + math.sqrt(ar_ * ar_ + 4 * br_ * weight)) / (2 * br_) if br_ > 0 else weight / ar_
+    # The settled bed's own mean gas fraction: pellets' volume over the area times the
+    # height of the 99th-percentile pellet centre plus a radius.
+    bed_h = np.percentile(z_end, 99) + d / 2
+    eps_bed = 1 - n * vp / (area * bed_h)
+    ergun_bed = ergun_umf(d, eps_bed, weight, bed_h)
     ref = wen_yu(d)
     err = (umf - ref) / ref
     print(f"{label}: {n} pellets, W = {weight:.1f} Pa, fluidized plateau {plateau:.1f} Pa; "
           f"U_mf falling branch {umf:.3f} m/s, rising branch {umf_up:.3f} m/s, Wen-Yu {ref:.3f} m/s, "
-          f"error {100 * err:+.1f} %")
+          f"error {100 * err:+.1f} %; settled bed {1000 * bed_h:.1f} mm, mean gas fraction "
+          f"{eps_bed:.3f}, Ergun U_mf for it {ergun_bed:.3f} m/s (falling branch {100 * (umf / ergun_bed - 1):+.1f} % of it)")
     for tt, uu, pp in zip(t[::10], u[::10], dp[::10]):
         print(f"  t {tt:.3f} s  U {uu:.3f} m/s  dp {pp:.1f} Pa")
     h.check(abs(err) < 0.15, f"{label}: U_mf within 15 % of Wen-Yu")

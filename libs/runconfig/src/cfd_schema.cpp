@@ -29,6 +29,12 @@ void add_cfd_fv(Schema& s) {
                "geometric V-cycle (blocked faces kept on every level), jacobi / "
                "incomplete_cholesky = Eigen's (slower: cfd-node/README.md)")
       .when = fv;
+  s.add_choice("cfd.fv.drag_face_weighting", "flux", {"flux", "arithmetic"},
+               "Interphase drag on the staggered grid: flux = a cell's gas velocity is its mean "
+               "face flux over its own gas fraction and the faces take beta eps_f / eps_cell "
+               "(true interstitial velocity under a bed surface; exact third law); arithmetic = "
+               "plain means of face velocities and cell beta (same where eps is uniform)")
+      .when = fv;
   s.add_int("cfd.fv.threads", 0, "",
             "OpenMP threads of the fv momentum and pressure loops (0 = all cores); results are "
             "bitwise the same for any count",

@@ -2,8 +2,12 @@
 # a bed of 2,560 pellets (1.75 mm, 1500 kg/m3) in a 28 mm square duct, through the real
 # processes with fv; the inlet flow ramps from 0 up to 1.2 m/s superficial (Wen-Yu U_mf:
 # 0.688 m/s, physics.md 5.1), holds, and ramps back down to 0 (cfd.fv.ramp). The pellets
-# start on a loose cubic lattice; fluidizing and settling again gives the random packing
-# that the falling branch of the curve measures. test_umf_ramp.py reads U_mf from it.
+# start as a random fill (not a lattice: a cubic lattice exactly as wide as the duct, with
+# its layers in step with the 7 mm cells, rose as one crystal piston until a layer crossed
+# a cell face, then hovered there for the whole hold, never fluidized, and left a
+# falling branch that measured the lattice again); they settle during the first ~0.1 s
+# at low flow, fluidize in the hold and settle again into the random packing that the
+# falling branch of the curve measures. test_umf_ramp.py reads U_mf from it.
 run:
   name: umf-ramp
   end_time: 1.0
@@ -17,11 +21,13 @@ grid:
 dem:
   substeps: 10
   insertion:
-    model: lattice
-    lattice:
-      count: [16, 16, 10]
-      origin: [-0.013125, -0.013125, 0.000875]
-      spacing: [1.75e-3, 1.75e-3, 1.75e-3]
+    model: fill
+    seed: 1
+    fill:
+      region: box
+      box: {lower: [-0.014, -0.014, 0.0], upper: [0.014, 0.014, 0.045]}
+      target: count
+      count: 2560
   particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
   floor: {enabled: true, z: 0.0}
   box: {enabled: true, lower: [-0.014, -0.014, 0.0], upper: [0.014, 0.014, 0.14]}

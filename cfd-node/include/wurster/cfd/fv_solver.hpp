@@ -125,6 +125,16 @@ struct FvSetup {
   /// (BlockingGeometry::wall_fraction along the line to the neighbouring velocity point)
   /// instead of the staircase's h/2; that wall term is implicit (any distance is stable).
   bool wall_distance_correction = true;
+  /// How the cell drag coefficients (beta = sum K_p / V_cell) act on a face, and which
+  /// cell-centred gas velocity the particles see (cell_velocity). true ("flux"): the
+  /// velocity of cell c is its mean face flux over its own gas fraction,
+  ///   u_c = (eps_f- u_f- + eps_f+ u_f+) / (2 eps_c),
+  /// and a face takes b_f = eps_f (beta_a / eps_a + beta_b / eps_b) / 2, so that
+  /// sum_f b_f u_f = sum_c beta_c u_c (the gas loses what the particles gain) and a packed
+  /// cell under the bed surface sees its true interstitial velocity U / eps_c. false
+  /// ("arithmetic"): u_c = (u_f- + u_f+) / 2 and b_f = (beta_a + beta_b) / 2. Both are the
+  /// same where eps is uniform.
+  bool flux_consistent_drag = true;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
   // Scalar transport (physics.md section 0, "gas-side transport"): gas temperature T and

@@ -31,11 +31,13 @@ looser); hold 111 Pa for W 134.7 Pa. With the old arithmetic drag weighting on t
 (cfd.fv.drag_face_weighting = arithmetic) +39 %. Other beds, same code: 3.5 mm cells in z
 +22 %, a 42 mm duct +21 %, a 32 mm deep bed (5,120 pellets) +20 %, particle-weight
 interpolation +26 %: the coupling now follows Ergun for the packing it has, and the
-shallow, narrow beds pack looser than Wen-Yu's eps_mf ~ 0.40. FAILS the 15 %.
+shallow, narrow beds pack looser than Wen-Yu's eps_mf ~ 0.40. FAILS the 15 %. The bench
+ramp (1.0/0.5/2.0 s): 0.851 m/s, +23.7 % of Wen-Yu, -0.3 % of Ergun for its packing (0.445).
 2.65 mm, 42 mm duct (UMF_ONLY=2.65): U_mf 1.160 m/s, +19.2 % of Wen-Yu (0.973); the
 settled bed is only 6.3 diameters deep (16.7 mm), mean gas fraction 0.480, Ergun for it
-1.309 m/s (-11.3 %); hold 93.8 Pa for W 127.9 Pa. (From the lattice it was +70-86 %: that
-lattice did not fluidize either.) FAILS the 15 %.
+1.309 m/s (-11.3 %); hold 93.8 Pa for W 127.9 Pa. (From the old lattice start, with the
+arithmetic weighting, +70-86 %; whether that lattice fluidized was not re-checked.) FAILS
+the 15 %.
 Usage: test_umf_ramp.py [UP HOLD DOWN] (s; default the short CI ramp 0.3 0.2 0.5;
 bench/run-coupled-verification.sh runs 1.0 0.5 2.0). UMF_ONLY=1.75 (default), 2.65 or all;
 UMF_SET="key=value;..." adds --set options."""

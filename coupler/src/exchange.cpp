@@ -352,6 +352,27 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
   }
 }
 
+namespace {
+
+// The implicit and explicit drag terms of the cells, sum(K_p)/V and sum(K_p v_p)/V, in
+// particle order (serial: the sums are bitwise the same however K_p was computed).
+void add_drag_to_cells(const ParticleView& p, const ParticleWeights& w,
+                       std::span<const double> k_p, double vc, CellFields& cells) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double kp = k_p[i];
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      const std::size_t c = w.cell[k];
+      const double share = w.weight[k] * kp / vc;
+      cells.drag_implicit[c] += share;
+      for (int j = 0; j < 3; ++j) {
+        cells.drag_explicit[3 * c + j] += share * p.velocity[3 * i + j];
+      }
+    }
+  }
+}
+
+}  // namespace
+
 void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
@@ -410,17 +431,7 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
     if (!igas.temperature.empty()) gas_temperature[i] = t_gas;
   }
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const double kp = k_p[i];
-    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-      const std::size_t c = w.cell[k];
-      const double share = w.weight[k] * kp / vc;
-      cells.drag_implicit[c] += share;
-      for (int j = 0; j < 3; ++j) {
-        cells.drag_explicit[3 * c + j] += share * p.velocity[3 * i + j];
-      }
-    }
-  }
+  add_drag_to_cells(p, w, k_p, vc, cells);
 }
 
 void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
@@ -429,25 +440,20 @@ void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const Parti
                     const CouplingGrid* interp_grid, const GasView* interp_gas) {
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
-  const double vc = grid.cell_volume();
+  add_drag_to_cells(p, w, k_p, grid.cell_volume(), cells);
+  if (drag_force.empty()) {
+    return;
+  }
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double v[3] = {p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]};
     double u[3] = {0, 0, 0};
-    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-      const std::size_t c = w.cell[k];
-      const double share = w.weight[k] * k_p[i] / vc;
-      cells.drag_implicit[c] += share;
-      for (int j = 0; j < 3; ++j) {
-        cells.drag_explicit[3 * c + j] += share * v[j];
-        if (interpolate_with_weights) {
-          u[j] += w.weight[k] * gas.velocity[3 * c + j];
+    if (interpolate_with_weights) {
+      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+        for (int j = 0; j < 3; ++j) {
+          u[j] += w.weight[k] * gas.velocity[3 * w.cell[k] + j];
         }
       }
-    }
-    if (drag_force.empty()) {
-      continue;
-    }
-    if (!interpolate_with_weights) {
+    } else {
       ig.interpolate(igas.velocity, 3, centre(p, i), u);
     }
     for (int j = 0; j < 3; ++j) {

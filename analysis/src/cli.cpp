@@ -117,6 +117,7 @@ Options parse(const std::vector<std::string>& args) {
 struct Analysed {
   AnalysisResult result;
   Report report;
+  AnalysisParams params;  // what was used (a run directory's vessel, then --config, --set)
 };
 
 Analysed analyse(const std::string& input, const std::string& format_in, const std::string& label,
@@ -201,6 +202,19 @@ Analysed analyse(const std::string& input, const std::string& format_in, const s
   return a;
 }
 
+// One input with its own parameters (params_for), the vessel note printed and kept in the
+// report.
+Analysed analyse_input(const Options& o, const std::string& input, const std::string& label,
+                       std::ostream& out) {
+  std::string note;
+  AnalysisParams params = params_for(o, input, &note);
+  if (!note.empty()) out << note << "\n";
+  Analysed a = analyse(input, o.format, label, params, out,
+                       note.empty() ? std::vector<std::string>{} : std::vector<std::string>{note});
+  a.params = std::move(params);
+  return a;
+}
+
 int command_analyze(const Options& o, std::ostream& out) {
   if (o.positional.size() != 1) {
     throw UsageError("analyze: needs exactly one INPUT");
@@ -208,12 +222,8 @@ int command_analyze(const Options& o, std::ostream& out) {
   if (o.out.empty()) {
     throw UsageError("analyze: --out DIR is required");
   }
-  std::string note;
-  const AnalysisParams params = params_for(o, o.positional[0], &note);
-  if (!note.empty()) out << note << "\n";
-  Analysed a = analyse(o.positional[0], o.format, o.label, params, out,
-                       note.empty() ? std::vector<std::string>{} : std::vector<std::string>{note});
-  const auto files = write_report(a.report, a.result, params, o.out);
+  Analysed a = analyse_input(o, o.positional[0], o.label, out);
+  const auto files = write_report(a.report, a.result, a.params, o.out);
   const auto& ct = a.report.classes.front().find("cycle_time", "all")->summary;
   out << "cycle time: mean " << ct.mean << " s, std " << ct.std << " s, RSD " << ct.rsd
       << " (n = " << ct.n << ")\n";
@@ -238,18 +248,14 @@ int command_compare(const Options& o, std::ostream& out) {
       label = p.substr(0, eq);
       input = p.substr(eq + 1);
     }
-    std::string note;
-    const AnalysisParams params = params_for(o, input, &note);
-    if (!note.empty()) out << note << "\n";
-    Analysed a = analyse(input, o.format, label, params, out,
-                         note.empty() ? std::vector<std::string>{} : std::vector<std::string>{note});
+    Analysed a = analyse_input(o, input, label, out);
     std::string sub = a.report.label;
     for (char& c : sub) {
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.') {
         c = '_';
       }
     }
-    write_report(a.report, a.result, params, (std::filesystem::path(o.out) / sub).string());
+    write_report(a.report, a.result, a.params, (std::filesystem::path(o.out) / sub).string());
     reports.push_back(std::move(a.report));
   }
   write_comparison(reports, o.out);

@@ -590,15 +590,23 @@ void apply_setting(AnalysisParams& params, const std::string& key_equals_value) 
   find_spec(trim(key_equals_value.substr(0, eq))).set(params, key_equals_value.substr(eq + 1));
 }
 
-void apply_yaml_file(AnalysisParams& params, const std::string& path) {
-  YAML::Node root;
+namespace {
+
+// Parses a YAML file; an unreadable file is named as `what`, a syntax error by its line.
+YAML::Node load_yaml(const std::string& path, const std::string& what) {
   try {
-    root = YAML::LoadFile(path);
+    return YAML::LoadFile(path);
   } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open the parameter file");
+    throw InputError(path + ": cannot open " + what);
   } catch (const YAML::Exception& e) {
     throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
+}
+
+}  // namespace
+
+void apply_yaml_file(AnalysisParams& params, const std::string& path) {
+  const YAML::Node root = load_yaml(path, "the parameter file");
   if (root.IsNull()) {
     return;
   }
@@ -609,14 +617,7 @@ void apply_yaml_file(AnalysisParams& params, const std::string& path) {
 }
 
 std::string apply_run_geometry(AnalysisParams& params, const std::string& path) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw InputError(path + ": cannot open the run's resolved configuration");
-  } catch (const YAML::Exception& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+  const YAML::Node root = load_yaml(path, "the run's resolved configuration");
   const YAML::Node geometry = root["geometry"];
   if (!geometry || !geometry.IsMap() || !geometry["vessel"]) return "";
   const std::string vessel = geometry["vessel"].as<std::string>();

@@ -37,6 +37,9 @@ constexpr int kExitOk = 0, kExitFailure = 1, kExitUsage = 2, kExitInterrupted = 
 // How long processes get to stop after being told to, before SIGKILL. Heartbeat loss (2 s by
 // default) plus this grace keeps every stop under the 5 s the run promises.
 constexpr double kGraceS = 2.0;
+// How long the nodes get to act on the coupler's Shutdown on their own after an interrupted
+// run's coupler has exited; the 5 s promise holds with this plus kGraceS.
+constexpr double kShutdownWaitS = 1.5;
 
 std::atomic<int> g_signals{0};
 void on_signal(int /*sig*/) { g_signals.fetch_add(1); }
@@ -309,11 +312,8 @@ class Run {
     }
   }
 
-  // Waits up to `seconds` for every child to exit, then SIGKILLs the rest.
-  void stop_all(double seconds, bool term_first) {
-    if (term_first) {
-      signal_all(SIGTERM);
-    }
+  // Waits up to `seconds` for every child to exit on its own.
+  void wait_all(double seconds) {
     const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                              std::chrono::duration<double>(seconds));
     while (any_running() && Clock::now() < deadline) {
@@ -321,6 +321,14 @@ class Run {
       while (reap() != nullptr) {
       }
     }
+  }
+
+  // Waits up to `seconds` for every child to exit, then SIGKILLs the rest.
+  void stop_all(double seconds, bool term_first) {
+    if (term_first) {
+      signal_all(SIGTERM);
+    }
+    wait_all(seconds);
     for (auto& c : children_) {
       if (c.running) {
         say(c.name + " did not stop within " + format_duration(seconds) + "; killing it");
@@ -492,6 +500,13 @@ class Run {
         }
       }
       if (ended->name == "coupler" && interrupted) {
+        if (WIFEXITED(ended->status) && (WEXITSTATUS(ended->status) == 0 ||
+                                           WEXITSTATUS(ended->status) == kExitInterrupted)) {
+          // The coupler sent Shutdown before it exited: let the nodes read it and close
+          // their output themselves before anyone is signalled (a SIGTERM that arrives
+          // first would make a node report an interruption instead of a clean stop).
+          wait_all(kShutdownWaitS);
+        }
         stop_all(kGraceS, true);
         say("run interrupted at " + last_step_text() + "; output files are closed and readable");
         return kExitInterrupted;

@@ -120,6 +120,13 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
 
     while (true) {
       if (stop.load()) {
+        // A Shutdown already waiting (the coupler ended the run as the signal came) is a
+        // clean stop, not an interruption.
+        if (auto pending = channel.recv(0ms); pending && pending->has_shutdown()) {
+          std::cerr << tag << "shutdown after step " << step << ": "
+                    << pending->shutdown().reason() << "\n";
+          return kExitOk;
+        }
         send_error(channel, v1::Error::CODE_INTERNAL, name + " was interrupted (signal)", "",
                    step);
         std::cerr << tag << "interrupted at step " << step << "\n";

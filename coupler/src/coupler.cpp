@@ -76,6 +76,17 @@ struct Coupler::Impl {
   std::unique_ptr<io::GridWriter> gas_writer;
   std::vector<double> last_gas_fraction;  // of the most recent mapping, for output
   std::vector<double> drag_only;          // drag part of the forces of the last exchange
+  // The sequential scheme maps the particles after the DEM step (remap_cells); the next
+  // step starts from exactly those particles, so its exchange reuses that mapping (weights,
+  // gas fraction) instead of computing it again. Valid for the step number it was made for.
+  struct Mapping {
+    std::int64_t for_step = -1;
+    ParticleWeights weights;
+    CellFields cells;  // gas fraction, clamp counts; drag terms are rebuilt
+  } reusable;
+  // Whether an output frame follows the current step (its exchange.csv row needs the
+  // third-law sums of the step's last mapping).
+  bool third_law_due = true;
   MomentumExchange last_exchange;         // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
@@ -270,8 +281,18 @@ struct Coupler::Impl {
     const auto t_map = Clock::now();
     auto t_drag = t_map;
     try {
-      w = weights_of(pv);
-      map_gas_fraction(*grid, pv, w, min_eps, cells);
+      if (reusable.for_step == static_cast<std::int64_t>(step) &&
+          reusable.cells.gas_fraction.size() == grid->size() &&
+          reusable.weights.offset.size() == pv.size() + 1) {
+        w = std::move(reusable.weights);
+        cells = std::move(reusable.cells);
+        cells.drag_implicit.assign(grid->size(), 0.0);
+        cells.drag_explicit.assign(3 * grid->size(), 0.0);
+      } else {
+        w = weights_of(pv);
+        map_gas_fraction(*grid, pv, w, min_eps, cells);
+      }
+      reusable.for_step = -1;
       t_drag = Clock::now();
       timings.mapping += seconds(t_drag - t_map);
       drag_only.resize(force.size());
@@ -373,14 +394,22 @@ struct Coupler::Impl {
     const auto t_map = Clock::now();
     auto t_drag = t_map;
     try {
+      reusable.for_step = -1;
       w = weights_of(pv);
       map_gas_fraction(*grid, pv, w, min_eps, cells);
+      reusable.weights = w;
+      reusable.cells.gas_fraction = cells.gas_fraction;
+      reusable.cells.clamped_cells = cells.clamped_cells;
+      reusable.cells.min_gas_fraction = cells.min_gas_fraction;
+      reusable.for_step = static_cast<std::int64_t>(step) + 1;
       t_drag = Clock::now();
       timings.mapping += seconds(t_drag - t_map);
-      drag_only.resize(3 * pv.size());
+      // The third-law sums (drag_only: the gas interpolated at every particle) are only
+      // written with an output frame (exchange.csv): computed when one follows this step.
+      drag_only.resize(third_law_due ? 3 * pv.size() : 0);
       std::vector<double> cu;
       GasView coarse_gas = gv;
-      const bool on_coarse = coarse && !mapping.interpolate_with_weights;
+      const bool on_coarse = coarse && !mapping.interpolate_with_weights && third_law_due;
       if (on_coarse) {
         restrict_to_coarse(*grid, *coarse, coarsening, gv.velocity, 3, cu);
         coarse_gas.velocity = cu;
@@ -391,7 +420,9 @@ struct Coupler::Impl {
       throw RunFailure{"coupler", step, e.what(), kFailure};
     }
     last_gas_fraction = cells.gas_fraction;
-    last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    if (third_law_due) {
+      last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    }
     timings.drag += seconds(Clock::now() - t_drag);
     if (implicit_exchange) {
       map_heat(pv, w);  // the heat exchange uses the weights sent to cfd-node
@@ -1082,6 +1113,12 @@ struct Coupler::Impl {
         ++frames;
         status("progress step=0 time=0 end=" + std::to_string(end));
       }
+      // Whether a frame is written once `after` steps are complete.
+      const auto frame_due = [&](std::uint64_t after) {
+        const double t_after = static_cast<double>(after) * dt;
+        return out_dt <= 0.0 || t_after >= static_cast<double>(frames) * out_dt - 1e-9 * dt ||
+               after == n_steps;
+      };
       while (step < n_steps) {
         auto t0 = Clock::now();
         const auto n = static_cast<std::size_t>(particles.count());
@@ -1179,6 +1216,7 @@ struct Coupler::Impl {
           const bool same_particles =
               m == n && std::equal(np.id().begin(), np.id().end(), particles.id().begin());
           if (same_particles) {
+            third_law_due = frame_due(step + 1);
             remap_cells(after, gv, min_eps, kp, weights, cells);
           } else {
             std::vector<double> f2(3 * m), kp2(m), re2(m), tg2(m);
@@ -1217,8 +1255,7 @@ struct Coupler::Impl {
         ++step;
         time = static_cast<double>(step) * dt;
         hub.set_last_step(step);
-        if (out_dt <= 0.0 || time >= static_cast<double>(frames) * out_dt - 1e-9 * dt ||
-            step == n_steps) {
+        if (frame_due(step)) {
           write_frame();
           ++frames;
         }

@@ -38,15 +38,22 @@ namespace {
 template <int C>
 void blend(std::span<const double> field, const std::size_t (&cell)[8], const double (&wt)[8],
            std::span<double> out) {
-  double acc[C] = {};
+  // Scalar accumulators, corners in order 0..7 (the summation order of the tests' reference).
+  double a0 = 0.0, a1 = 0.0, a2 = 0.0;
+  const double* base = field.data();
+#pragma GCC unroll 8
   for (int corner = 0; corner < 8; ++corner) {
-    const double* f = field.data() + C * cell[corner];
-    for (int k = 0; k < C; ++k) {
-      acc[k] += wt[corner] * f[k];
+    const double* f = base + C * cell[corner];
+    a0 += wt[corner] * f[0];
+    if constexpr (C > 1) {
+      a1 += wt[corner] * f[1];
+      a2 += wt[corner] * f[2];
     }
   }
-  for (int k = 0; k < C; ++k) {
-    out[static_cast<std::size_t>(k)] = acc[k];
+  out[0] = a0;
+  if constexpr (C > 1) {
+    out[1] = a1;
+    out[2] = a2;
   }
 }
 
@@ -65,14 +72,16 @@ void CouplingGrid::corners(const Eigen::Vector3d& x, std::size_t (&cell)[8], dou
     i1[d] = std::min(i0[d] + 1, n_[d] - 1);
     w[d] = sc - static_cast<double>(i0[d]);
   }
+  const double ax[2] = {1.0 - w[0], w[0]}, ay[2] = {1.0 - w[1], w[1]},
+               az[2] = {1.0 - w[2], w[2]};
+  const std::size_t cx[2] = {i0[0], i1[0]}, cy[2] = {n_[0] * i0[1], n_[0] * i1[1]},
+                    cz[2] = {n_[0] * n_[1] * i0[2], n_[0] * n_[1] * i1[2]};
+  // Unrolled (the corner bits become constants): weights multiplied x, y, z in that order.
+#pragma GCC unroll 8
   for (int corner = 0; corner < 8; ++corner) {
-    const std::size_t ix = (corner & 1) != 0 ? i1[0] : i0[0];
-    const std::size_t iy = (corner & 2) != 0 ? i1[1] : i0[1];
-    const std::size_t iz = (corner & 4) != 0 ? i1[2] : i0[2];
-    wt[corner] = ((corner & 1) != 0 ? w[0] : 1.0 - w[0]) *
-                 ((corner & 2) != 0 ? w[1] : 1.0 - w[1]) *
-                 ((corner & 4) != 0 ? w[2] : 1.0 - w[2]);
-    cell[corner] = ix + n_[0] * (iy + n_[1] * iz);
+    const int bx = corner & 1, by = (corner >> 1) & 1, bz = (corner >> 2) & 1;
+    wt[corner] = ax[bx] * ay[by] * az[bz];
+    cell[corner] = cx[bx] + cy[by] + cz[bz];
   }
 }
 

@@ -51,6 +51,29 @@ ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
                               const MappingOptions& options) {
   ParticleWeights w;
   const std::size_t n = p.size();
+  if (options.kind == MappingOptions::Kind::kPcm) {
+    // One cell per particle: rows of length 1, filled in parallel.
+    w.offset.resize(n + 1);
+    w.cell.resize(n);
+    w.weight.assign(n, 1.0);
+    w.offset[0] = 0;
+    const auto sn = static_cast<std::int64_t>(n);
+    std::int64_t first_outside = sn;
+#pragma omp parallel for schedule(static) reduction(min : first_outside)
+    for (std::int64_t si = 0; si < sn; ++si) {
+      const auto i = static_cast<std::size_t>(si);
+      const auto home = grid.cell_of(centre(p, i));
+      w.offset[i + 1] = i + 1;
+      w.cell[i] = home.value_or(0);
+      if (!home) {
+        first_outside = std::min(first_outside, si);
+      }
+    }
+    if (first_outside < sn) {
+      outside(grid, p, static_cast<std::size_t>(first_outside));
+    }
+    return w;
+  }
   w.offset.reserve(n + 1);
   w.offset.push_back(0);
   w.cell.reserve(n);
@@ -444,7 +467,11 @@ void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const Parti
   if (drag_force.empty()) {
     return;
   }
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  // Per particle and in parallel (each writes only its own entries).
+  const auto n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::int64_t si = 0; si < n; ++si) {
+    const auto i = static_cast<std::size_t>(si);
     const double v[3] = {p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]};
     double u[3] = {0, 0, 0};
     if (interpolate_with_weights) {

@@ -192,6 +192,25 @@ struct Coupler::Impl {
   }
 
   // Waits for a reply of `role` with the given payload.
+  // A ParticleState with properties_unchanged gets id, diameter and density from the
+  // previous state of the dem-node (`particles`, always the last one it sent).
+  void complete_state(v1::ParticleState& s, std::uint64_t at_step) const {
+    if (!s.properties_unchanged()) {
+      return;
+    }
+    if (particles.count() != s.count() || particles.id_size() != static_cast<int>(s.count())) {
+      throw RunFailure{"dem-node", at_step,
+                       "particle_state.properties_unchanged is set for " +
+                           std::to_string(s.count()) + " particles, but its previous state had " +
+                           std::to_string(particles.count()),
+                       kFailure};
+    }
+    *s.mutable_id() = particles.id();
+    *s.mutable_diameter() = particles.diameter();
+    *s.mutable_density() = particles.density();
+    s.clear_properties_unchanged();
+  }
+
   v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
                      const std::atomic<bool>& stop) {
     return std::move(await_all({{role, expected}}, stop)[role]);
@@ -571,6 +590,9 @@ struct Coupler::Impl {
         if (peers.at(role) == in->peer && in->env.payload_case() == payload &&
             got.count(role) == 0) {
           got[role] = std::move(in->env);
+          if (payload == v1::Envelope::kParticleState) {
+            complete_state(*got[role].mutable_particle_state(), got[role].step());
+          }
           matched = true;
           break;
         }
@@ -1179,7 +1201,7 @@ struct Coupler::Impl {
         da->set_dt_dem(dt / substeps);
         da->set_substeps(substeps);
         da->set_count(static_cast<std::uint32_t>(n));
-        da->mutable_id()->CopyFrom(particles.id());
+        da->set_ids_as_last_state(true);  // the forces follow `particles`, its last state
         da->mutable_force()->Assign(force.begin(), force.end());
         if (drag_time_interpolation) {
           const auto t_end = Clock::now();

@@ -168,7 +168,7 @@ std::vector<std::string> DemNode::checkpoint(const std::string& dir) {
 v1::Ready DemNode::restore(const std::string& dir) {
   load_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
   v1::Ready ready;
-  fill_state(*solver_, *ready.mutable_particles());
+  fill_sent_state(*ready.mutable_particles(), true);
   return ready;
 }
 

@@ -352,10 +352,16 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
   return solver;
 }
 
-void fill_state(const DemSolver& solver, v1::ParticleState& out) {
+void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties) {
   const auto n = solver.size();
   out.set_count(static_cast<std::uint32_t>(n));
-  out.mutable_id()->Assign(solver.ids().begin(), solver.ids().end());
+  if (with_properties) {
+    out.mutable_id()->Assign(solver.ids().begin(), solver.ids().end());
+    out.mutable_diameter()->Assign(solver.diameters().begin(), solver.diameters().end());
+    out.mutable_density()->Assign(solver.densities().begin(), solver.densities().end());
+  } else {
+    out.set_properties_unchanged(true);
+  }
   auto* pos = out.mutable_position();
   auto* vel = out.mutable_velocity();
   pos->Reserve(static_cast<int>(3 * n));
@@ -366,8 +372,24 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out) {
       vel->AddAlreadyReserved(solver.velocities()[i][d]);
     }
   }
-  out.mutable_diameter()->Assign(solver.diameters().begin(), solver.diameters().end());
-  out.mutable_density()->Assign(solver.densities().begin(), solver.densities().end());
+}
+
+void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full) {
+  const auto& ids = solver_->ids();
+  const auto& d = solver_->diameters();
+  const auto& rho = solver_->densities();
+  const bool unchanged = !always_full && !sent_ids_.empty() &&
+                         std::equal(ids.begin(), ids.end(), sent_ids_.begin(), sent_ids_.end()) &&
+                         std::equal(d.begin(), d.end(), sent_diameter_.begin(),
+                                    sent_diameter_.end()) &&
+                         std::equal(rho.begin(), rho.end(), sent_density_.begin(),
+                                    sent_density_.end());
+  fill_state(*solver_, out, !unchanged);
+  if (!unchanged) {
+    sent_ids_.assign(ids.begin(), ids.end());
+    sent_diameter_.assign(d.begin(), d.end());
+    sent_density_.assign(rho.begin(), rho.end());
+  }
 }
 
 double check_time_step(const DemSolver& solver, const config::Config& cfg) {
@@ -399,7 +421,7 @@ v1::Ready DemNode::init(const config::Config& cfg) {
   dt_ = cfg.get_double("run.coupling_dt") / static_cast<double>(cfg.get_int("dem.substeps"));
   check_time_step(*solver_, cfg);
   v1::Ready ready;
-  fill_state(*solver_, *ready.mutable_particles());
+  fill_sent_state(*ready.mutable_particles(), true);
   return ready;
 }
 
@@ -410,8 +432,19 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
                                                   " payload other than dem_advance");
   }
   const auto& a = request.dem_advance();
+  std::span<const std::uint64_t> ids{a.id().data(), static_cast<std::size_t>(a.id_size())};
+  if (a.ids_as_last_state()) {
+    // The forces follow the order of the state this node sent last.
+    if (sent_ids_.size() != a.count()) {
+      throw node::NodeError("dem_advance.ids_as_last_state",
+                            "set for " + std::to_string(a.count()) +
+                                " particles, but the last state this node sent had " +
+                                std::to_string(sent_ids_.size()));
+    }
+    ids = sent_ids_;
+  }
   try {
-    solver_->set_external_forces({a.id().data(), static_cast<std::size_t>(a.id_size())},
+    solver_->set_external_forces(ids,
                                  {a.force().data(), static_cast<std::size_t>(a.force_size())},
                                  {a.force_end().data(), static_cast<std::size_t>(a.force_end_size())});
   } catch (const std::invalid_argument& e) {
@@ -419,7 +452,7 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
   }
   solver_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
-  fill_state(*solver_, *reply.mutable_particle_state());
+  fill_sent_state(*reply.mutable_particle_state(), false);
   return reply;
 }
 

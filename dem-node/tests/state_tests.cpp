@@ -214,3 +214,50 @@ TEST(DemState, BedFileInsertionRestoresSpinAndSprings) {
   EXPECT_EQ(b.walls.size(), a.walls.size());
   std::filesystem::remove(path);
 }
+
+TEST(DemNodeProtocol, StateLeavesOutUnchangedPropertiesAndForcesFollowItsOrder) {
+  // Protocol version 2: Ready carries everything; a later state whose ids, diameters and
+  // densities did not change leaves them out (properties_unchanged), and forces sent with
+  // ids_as_last_state apply in the order of that state.
+  auto cfg = wurster::runconfig::parse_run_config(
+      "run: {coupling_dt: 1.0e-4}\n"
+      "dem: {substeps: 10, insertion: {model: lattice, lattice: {count: [2, 2, 1], origin: "
+      "[0.0, 0.0, 0.01], spacing: [0.004, 0.004, 0.004]}}}\n",
+      "test.yaml");
+  wurster::runconfig::check_cross_keys(cfg);
+  wurster::dem::DemNode node;
+  const auto ready = node.init(cfg);
+  ASSERT_EQ(ready.particles().count(), 4u);
+  EXPECT_FALSE(ready.particles().properties_unchanged());
+  EXPECT_EQ(ready.particles().id_size(), 4);
+  EXPECT_EQ(ready.particles().diameter_size(), 4);
+  wurster::v1::Envelope req;
+  auto* a = req.mutable_dem_advance();
+  a->set_dt_dem(1e-5);
+  a->set_substeps(10);
+  a->set_count(4);
+  a->set_ids_as_last_state(true);
+  for (int i = 0; i < 4; ++i) {  // an upward force on the third particle of the state only
+    for (int d = 0; d < 3; ++d) a->add_force(i == 2 && d == 2 ? 1.0 : 0.0);
+  }
+  const auto reply = node.handle(req);
+  const auto& s = reply.particle_state();
+  EXPECT_TRUE(s.properties_unchanged());
+  EXPECT_EQ(s.id_size(), 0);
+  EXPECT_EQ(s.diameter_size(), 0);
+  EXPECT_EQ(s.density_size(), 0);
+  ASSERT_EQ(s.velocity_size(), 12);
+  // 1 N on a 1.75 mm, 1500 kg/m3 pellet (4.21e-6 kg) for 1e-4 s: +23.8 m/s (g: -1e-3 m/s).
+  EXPECT_GT(s.velocity(3 * 2 + 2), 10.0);
+  for (int i : {0, 1, 3}) EXPECT_LT(s.velocity(3 * i + 2), 0.0) << i;
+  a->set_count(3);
+  a->mutable_force()->Truncate(9);
+  try {
+    (void)node.handle(req);
+    FAIL() << "accepted ids_as_last_state with another count";
+  } catch (const wurster::node::NodeError& e) {
+    EXPECT_EQ(e.field(), "dem_advance.ids_as_last_state");
+    EXPECT_NE(std::string(e.what()).find("last state this node sent had 4"), std::string::npos)
+        << e.what();
+  }
+}

@@ -54,13 +54,13 @@ port = free_port()
 ep = f"tcp://127.0.0.1:{port}"
 procs = {"coupler": start([h.exe("coupler"), "--config", cfg, "--bind", f"tcp://127.0.0.1:{port}",
                            "--run-dir", os.path.join(d, "run2")])}
-procs["dem-node"] = start([h.exe("dem-node"), "--connect", ep, "--protocol-version", "2"])
+procs["dem-node"] = start([h.exe("dem-node"), "--connect", ep, "--protocol-version", "9"])
 procs["cfd-node"] = start([h.exe("cfd-node"), "--connect", ep])
 res = collect(procs)
 for name, (log, rc) in res.items():
     print(f"--- {name} rc={rc}\n{log}")
     h.check(rc != 0, f"{name} exits non-zero after the refusal")
-both = "speaks wurster.v1 protocol version 2, this build speaks version 1"
+both = "speaks wurster.v1 protocol version 9, this build speaks version 2"
 h.check(both in res["coupler"][0], "coupler names both versions")
 h.check(both in res["dem-node"][0] and "refused" in res["dem-node"][0],
         "the refused node is told why, with both versions")

@@ -88,11 +88,24 @@ void check_finite(const Repeated& field, const std::string& path) {
 
 void validate(const v1::ParticleState& m, const std::string& path) {
   check_count(m.count(), path + ".count");
-  check_len(m.id(), m.count(), 1, path + ".id", "count");
+  if (m.properties_unchanged()) {
+    // Filled in by the receiver from the previous state (expand_particle_state).
+    for (const auto* f : {&m.diameter(), &m.density()}) {
+      if (!f->empty()) {
+        throw ProtocolError(path + (f == &m.diameter() ? ".diameter" : ".density"),
+                            "must be empty when properties_unchanged is set");
+      }
+    }
+    if (!m.id().empty()) {
+      throw ProtocolError(path + ".id", "must be empty when properties_unchanged is set");
+    }
+  } else {
+    check_len(m.id(), m.count(), 1, path + ".id", "count");
+    check_len(m.diameter(), m.count(), 1, path + ".diameter", "count");
+    check_len(m.density(), m.count(), 1, path + ".density", "count");
+  }
   check_len(m.position(), m.count(), 3, path + ".position", "count");
   check_len(m.velocity(), m.count(), 3, path + ".velocity", "count");
-  check_len(m.diameter(), m.count(), 1, path + ".diameter", "count");
-  check_len(m.density(), m.count(), 1, path + ".density", "count");
   check_len_optional(m.angular_velocity(), m.count(), 3, path + ".angular_velocity", "count");
   check_finite(m.position(), path + ".position");
   check_finite(m.velocity(), path + ".velocity");
@@ -161,7 +174,13 @@ void validate(const v1::DemAdvance& m, const std::string& path) {
     throw ProtocolError(path + ".substeps", "must be >= 1");
   }
   check_count(m.count(), path + ".count");
-  check_len(m.id(), m.count(), 1, path + ".id", "count");
+  if (m.ids_as_last_state()) {
+    if (!m.id().empty()) {
+      throw ProtocolError(path + ".id", "must be empty when ids_as_last_state is set");
+    }
+  } else {
+    check_len(m.id(), m.count(), 1, path + ".id", "count");
+  }
   check_len(m.force(), m.count(), 3, path + ".force", "count");
   check_len_optional(m.force_end(), m.count(), 3, path + ".force_end", "count");
   check_finite(m.force(), path + ".force");

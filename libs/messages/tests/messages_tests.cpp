@@ -75,6 +75,43 @@ TEST(Protocol, DemAdvanceForceLength) {
   EXPECT_NO_THROW(wm::validate(a));
 }
 
+// Protocol version 2: a state whose id, diameter and density are unchanged leaves them out,
+// and forces in the order of the last state leave out their ids; the flag and the arrays
+// must agree.
+TEST(Protocol, PropertiesUnchangedStateLeavesThemOut) {
+  auto s = make_state(3);
+  s.clear_id();
+  s.clear_diameter();
+  s.clear_density();
+  EXPECT_NE(field_of([&] { wm::validate(s); }).find("particle_state.id |"), std::string::npos);
+  s.set_properties_unchanged(true);
+  EXPECT_NO_THROW(wm::validate(s));
+  s.add_diameter(1e-3);
+  const auto msg = field_of([&] { wm::validate(s); });
+  EXPECT_NE(msg.find("particle_state.diameter | "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("must be empty when properties_unchanged is set"), std::string::npos) << msg;
+  s.mutable_position()->RemoveLast();  // positions are always checked
+  s.clear_diameter();
+  EXPECT_NE(field_of([&] { wm::validate(s); }).find("particle_state.position |"),
+            std::string::npos);
+}
+
+TEST(Protocol, DemAdvanceIdsAsLastState) {
+  v1::DemAdvance a;
+  a.set_dt_dem(1e-5);
+  a.set_substeps(10);
+  a.set_count(2);
+  for (int i = 0; i < 6; ++i) {
+    a.add_force(0.0);
+  }
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("dem_advance.id |"), std::string::npos);
+  a.set_ids_as_last_state(true);
+  EXPECT_NO_THROW(wm::validate(a));
+  a.add_id(0);
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("must be empty when ids_as_last_state"),
+            std::string::npos);
+}
+
 TEST(Protocol, GasFieldsChecksAgainstGridCells) {
   v1::GasFields g;
   auto* grid = g.mutable_grid();

@@ -181,7 +181,10 @@ TEST(Transport, OtherProtocolVersionIsRefusedNamingBoth) {
   } catch (const wurster::messages::ProtocolError& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("version 7"), std::string::npos) << what;
-    EXPECT_NE(what.find("this build speaks version 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("this build speaks version " +
+                        std::to_string(wurster::messages::kProtocolVersion)),
+              std::string::npos)
+        << what;
   }
 }
 

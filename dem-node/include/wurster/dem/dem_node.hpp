@@ -41,8 +41,9 @@ void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::V
 /// config. ConfigError when the insertion cannot be done (the message says why).
 [[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
 
-/// Fills a ParticleState message from the solver.
-void fill_state(const DemSolver& solver, v1::ParticleState& out);
+/// Fills a ParticleState message from the solver; without properties, id, diameter and
+/// density are left empty and properties_unchanged is set.
+void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties = true);
 
 /// NodeLogic of the dem-node.
 class DemNode final : public node::NodeLogic {
@@ -56,8 +57,15 @@ class DemNode final : public node::NodeLogic {
   v1::Ready restore(const std::string& dir) override;
 
  private:
+  /// The state to send: without id, diameter and density when they equal those of the
+  /// last state sent (protocol version 2), unless always_full (Ready).
+  void fill_sent_state(v1::ParticleState& out, bool always_full);
+
   std::unique_ptr<DemSolver> solver_;
   double dt_ = 0.0;
+  // id, diameter and density of the last state sent to the coupler.
+  std::vector<std::uint64_t> sent_ids_;
+  std::vector<double> sent_diameter_, sent_density_;
 };
 
 }  // namespace wurster::dem

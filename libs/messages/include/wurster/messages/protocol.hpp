@@ -11,7 +11,7 @@
 namespace wurster::messages {
 
 /// Version of the wire protocol this build speaks (Envelope.protocol_version).
-inline constexpr std::uint32_t kProtocolVersion = 1;
+inline constexpr std::uint32_t kProtocolVersion = 2;  // 2: properties_unchanged, ids_as_last_state
 
 /// Largest per-message array count accepted (particles or cells); guards against a
 /// corrupt count making the receiver reserve absurd memory.

@@ -935,10 +935,15 @@ struct Coupler::Impl {
       const auto& d = dry_totals;
       w.add("dry_totals", std::vector<double>{d.sprayed, d.overspray, d.deposited, d.vapour,
                                               d.heat_to_gas, d.initial_liquid});
+      // The totals, then the breakdown's parts and the step count they cover, so a
+      // restarted run's breakdown spans all its segments consistently.
       w.add("timings", std::vector<double>{timings.dem, timings.cfd, timings.drying,
                                            timings.exchange, timings.output,
                                            timings.checkpoint + seconds(Clock::now() - t0),
-                                           seconds(Clock::now() - run_start_) + total_before_});
+                                           seconds(Clock::now() - run_start_) + total_before_,
+                                           timings.mapping, timings.drag, timings.dem_busy,
+                                           timings.cfd_busy, timings.drying_busy,
+                                           static_cast<double>(timings.steps)});
       w.add_bytes("particles", particles.SerializeAsString());
       w.add_bytes("gas", gas.SerializeAsString());
       w.add_bytes("drying", drying.SerializeAsString());
@@ -993,11 +998,24 @@ struct Coupler::Impl {
         }
       }
       const auto t = r.f64("timings");
-      if (t.size() == 7) {
+      if (t.size() == 13) {
+        timings.mapping = t[7];
+        timings.drag = t[8];
+        timings.dem_busy = t[9];
+        timings.cfd_busy = t[10];
+        timings.drying_busy = t[11];
+        timings.steps = static_cast<std::uint64_t>(t[12]);
+      }
+      if (t.size() == 13) {
         timings.dem = t[0];
         timings.cfd = t[1];
         timings.drying = t[2];
         timings.exchange = t[3];
+      }
+      if (t.size() == 7 || t.size() == 13) {
+        // (A checkpoint of 7 values predates the breakdown's parts: the round trips then
+        // count from the restart, like the breakdown; output, checkpoints and the total
+        // span the whole run.)
         timings.output = t[4];
         timings.checkpoint = t[5];
         total_before_ = t[6];

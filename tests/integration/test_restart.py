@@ -182,6 +182,15 @@ for stem in ("particles", "gas"):
 with open(os.path.join(out, "timings.csv")) as f:
     parts = [line.split(",")[0] for line in f.read().split()[1:]]
 h.check("checkpoint" in parts and "total" in parts, "timings.csv has its rows (checkpoint, total)")
+# The step breakdown of the last segment covers the whole run: its parts come back with the
+# checkpoint, so the step count is the run's and transport (round trips less the nodes'
+# computing) is not negative.
+with open(os.path.join(out, "logs", "coupler.log")) as f:
+    lines = [l for l in f.read().splitlines() if "] breakdown of " in l]
+n_run = steps(ref, "particles")[-1]
+h.check(bool(lines) and f"breakdown of {n_run} coupling steps" in lines[-1],
+        f"the final breakdown covers all {n_run} steps: {lines[-1][:90] if lines else 'none'}")
+h.check(bool(lines) and "transport -" not in lines[-1], "the breakdown's transport is not negative")
 # Complete checkpoints beyond run.checkpoint_keep are pruned; a folder whose removal a
 # kill cut short has lost its MANIFEST first, so it does not count (the next prune removes it).
 ck = sorted(c for c in os.listdir(os.path.join(out, "checkpoints"))

@@ -87,6 +87,7 @@ struct Coupler::Impl {
   // Whether an output frame follows the current step (its exchange.csv row needs the
   // third-law sums of the step's last mapping).
   bool third_law_due = true;
+  std::vector<double> step_force, step_kp, step_re, step_tg;  // per-particle results of a step
   MomentumExchange last_exchange;         // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
@@ -294,9 +295,12 @@ struct Coupler::Impl {
   }
 
   // Particles -> weights -> gas fraction and drag terms per cell, forces per particle.
+  // Without cell_terms (the sequential scheme's start of a step, whose cells are mapped
+  // again after the DEM step before cfd-node sees them) only the forces are computed: no
+  // drag terms in the cells, no third-law sums.
   void exchange(const ParticleView& pv, const GasView& gv, double min_eps, ParticleWeights& w,
                 CellFields& cells, std::span<double> force, std::span<double> kp,
-                std::span<double> re, std::span<double> tg) {
+                std::span<double> re, std::span<double> tg, bool cell_terms = true) {
     const auto t_map = Clock::now();
     auto t_drag = t_map;
     try {
@@ -330,14 +334,20 @@ struct Coupler::Impl {
         coarse_gas.pressure_gradient = cgp;
         coarse_gas.temperature = ct;
       }
+      if (!cell_terms) {
+        drag_only.clear();
+      }
       compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg,
                      mapping.interpolate_with_weights, drag_only,
-                     on_coarse ? coarse.get() : nullptr, on_coarse ? &coarse_gas : nullptr);
+                     on_coarse ? coarse.get() : nullptr, on_coarse ? &coarse_gas : nullptr,
+                     cell_terms);
     } catch (const std::exception& e) {
       throw RunFailure{"coupler", step, e.what(), kFailure};
     }
     last_gas_fraction = cells.gas_fraction;
-    last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    if (cell_terms) {
+      last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
+    }
     timings.drag += seconds(Clock::now() - t_drag);
     if (implicit_exchange) {
       map_heat(pv, w);
@@ -1176,9 +1186,17 @@ struct Coupler::Impl {
           gv.temperature = {};  // only the drying-node needs the gas temperature at a pellet
         }
         CellFields cells;
-        std::vector<double> force(3 * n), kp(n), re(n), tg(n);
+        // Reused from step to step (every entry is written by the exchange).
+        auto& force = step_force;
+        auto& kp = step_kp;
+        auto& re = step_re;
+        auto& tg = step_tg;
+        force.resize(3 * n);
+        kp.resize(n);
+        re.resize(n);
+        tg.resize(n);
         ParticleWeights weights;
-        exchange(pv, gv, min_eps, weights, cells, force, kp, re, tg);
+        exchange(pv, gv, min_eps, weights, cells, force, kp, re, tg, /*cell_terms=*/parallel);
         // Drying environment is taken at the start of the step, like the drag.
         v1::Envelope dry_req = header();
         if (drying_on) {

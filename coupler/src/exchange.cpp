@@ -401,7 +401,7 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature, bool interpolate_with_weights,
                     std::span<double> drag_force, const CouplingGrid* interp_grid,
-                    const GasView* interp_gas) {
+                    const GasView* interp_gas, bool cell_terms) {
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();
@@ -454,7 +454,9 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
     reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
     if (!igas.temperature.empty()) gas_temperature[i] = t_gas;
   }
-  add_drag_to_cells(p, w, k_p, vc, cells);
+  if (cell_terms) {
+    add_drag_to_cells(p, w, k_p, vc, cells);
+  }
 }
 
 void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,

@@ -136,13 +136,14 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 /// with the same weights. If `drag_force` is not empty it receives the drag part of the force,
 /// K_p (u - v) [3n], without the pressure-gradient force. With `interp_grid` and `interp_gas`
 /// (a coarse coupling grid and the gas restricted to it) the trilinear interpolation of the
-/// gas at the particles runs on them; the weights and cell terms stay on `grid`.
+/// gas at the particles runs on them; the weights and cell terms stay on `grid`. With
+/// cell_terms false the cells' drag terms are left alone (forces only).
 void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                     const GasView& gas, const drag::DragLaw& law, CellFields& cells,
                     std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
                     std::span<double> gas_temperature, bool interpolate_with_weights = false,
                     std::span<double> drag_force = {}, const CouplingGrid* interp_grid = nullptr,
-                    const GasView* interp_gas = nullptr);
+                    const GasView* interp_gas = nullptr, bool cell_terms = true);
 
 /// The cell terms of particles whose K_p is already known (the sequential scheme maps the
 /// particles again after the DEM step, with the K_p they felt during it): adds

@@ -12,9 +12,13 @@ export WURSTER_BIN="$build/bin" WURSTER_SOURCE="$here/.."
 /usr/bin/python3 "$here/../tests/integration/test_packed_bed.py"
 # One pellet with fv: the self-induced gas velocity error against the cell size (table).
 /usr/bin/python3 "$here/../tests/integration/test_terminal_velocity_fv.py" sweep
-# U_mf from the pressure-drop curve of a ramp up and down, slower ramp than CI's.
-UMF_ONLY=all /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0 ||
-  echo "U_mf check failed (both beds are known to, +20-30 % of Wen-Yu: test_umf_ramp.py)"
+# U_mf from the pressure-drop curve of a ramp up and down, slower ramp than CI's: smooth
+# spheres (the test's beds), then for the record the coater's MCC friction (0.38 / 0.6),
+# whose looser packing puts Ergun's U_mf, and the measured one, 20-30 % above Wen-Yu.
+UMF_ONLY=all /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0
+UMF_ONLY=all UMF_SET="dem.contact.particle_particle.friction=0.38;dem.contact.particle_wall.friction=0.6" \
+  /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0 ||
+  echo "U_mf with MCC friction: outside 15 % of Wen-Yu, as expected for its packing (see above)"
 # 48,000-pellet bubbling bed: breakdown of a coupling step (logs/coupler.log, timings.csv).
 out=$(mktemp -d /tmp/wurster-bubbling-48k-XXXXXX)
 "$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress

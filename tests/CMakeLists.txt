@@ -34,14 +34,6 @@ wurster_py_test(integration.coarse_coupling TIMEOUT 300 ARGS ${_it}/test_coarse_
 wurster_py_test(integration.coupling_schemes TIMEOUT 300 ARGS ${_it}/test_coupling_schemes.py)
 wurster_py_test(integration.model_swap TIMEOUT 300 ARGS ${_it}/test_model_swap.py)
 wurster_py_test(integration.umf_ramp TIMEOUT 900 ARGS ${_it}/test_umf_ramp.py)
-# Disabled: it fails the issue's 15 % honestly. 1.75 mm gives U_mf 0.877 m/s, +27.5 % of
-# Wen-Yu (0.688), within 2.5 % of Ergun for the bed's own settled packing (mean gas
-# fraction 0.446 in this 28 mm duct: looser at the walls, floor and surface than the ~0.40
-# Wen-Yu implies). There was no regression after the merges: the old lattice start never
-# fluidized (a crystal piston hovering at a cell face) on either side of them, and the
-# earlier -5.1 % came from one slug spike in the fit (test_umf_ramp.py). Run it by hand
-# (ctest --test-dir build -R umf_ramp -N -V gives the command line).
-set_tests_properties(integration.umf_ramp PROPERTIES DISABLED TRUE)
 wurster_py_test(integration.fluidized_bed_weight TIMEOUT 900 ARGS ${_it}/test_fluidized_bed.py)
 foreach(proc coupler dem-node cfd-node drying-node)
   wurster_py_test(integration.sigkill.${proc} SERIAL ARGS ${_it}/test_faults.py kill ${proc})

@@ -24,20 +24,23 @@ whose pressure drop has a standard deviation of ~26 % of W and a period of ~0.05
 (measured; test_fluidized_bed.py saw 20 %), so ~3 periods give a standard error of ~15 %
 and single holds measured 98-140 Pa for W = 134.7 Pa: 35 % is ~2.3 standard errors. It is a
 sanity check only (the lattice piston gave +33 %; the expansion check is what caught it).
-Measured (CI ramp 0.3/0.2/0.5 s, loaded 2-core machine, 2026-12-12), 1.75 mm, 28 mm duct,
-7 mm cells: U_mf 0.877 m/s, +27.5 % of Wen-Yu (0.688), +2.5 % of Ergun for the settled bed
-(mean gas fraction 0.446: its core is at 0.38-0.40, the walls, floor and surface are
-looser); hold 111 Pa for W 134.7 Pa. With the old arithmetic drag weighting on the faces
-(cfd.fv.drag_face_weighting = arithmetic) +39 %. Other beds, same code: 3.5 mm cells in z
-+22 %, a 42 mm duct +21 %, a 32 mm deep bed (5,120 pellets) +20 %, particle-weight
-interpolation +26 %: the coupling now follows Ergun for the packing it has, and the
-shallow, narrow beds pack looser than Wen-Yu's eps_mf ~ 0.40. FAILS the 15 %. The bench
-ramp (1.0/0.5/2.0 s): 0.851 m/s, +23.7 % of Wen-Yu, -0.3 % of Ergun for its packing (0.445).
-2.65 mm, 42 mm duct (UMF_ONLY=2.65): U_mf 1.160 m/s, +19.2 % of Wen-Yu (0.973); the
-settled bed is only 6.3 diameters deep (16.7 mm), mean gas fraction 0.480, Ergun for it
-1.309 m/s (-11.3 %); hold 93.8 Pa for W 127.9 Pa. (From the old lattice start, with the
-arithmetic weighting, +70-86 %; whether that lattice fluidized was not re-checked.) FAILS
-the 15 %.
+The pellets are smooth spheres (friction 0.1 pellet-pellet and pellet-wall, set in
+configs/umf-ramp.yaml), as in the U_mf data behind Wen-Yu, whose constants imply a gas
+fraction at minimum fluidization of about 0.38-0.42 for spheres (1/eps^3 = 14 and
+(1 - eps)/eps^3 = 11). Measured 2026-12-12 (CI ramp, loaded 2-core machine): 1.75 mm, 28 mm
+duct, 7 mm cells: U_mf 0.774 m/s, +12.5 % of Wen-Yu (0.688), -0.5 % of Ergun for the settled
+bed (mean gas fraction 0.425); hold 108 Pa for W 134.7 Pa. 2.65 mm, 42 mm duct
+(UMF_ONLY=2.65): 1.054 m/s, +8.2 % of Wen-Yu (0.973); the settled bed is only 6 diameters
+deep, so its mean gas fraction from the height (0.452) is uncertain by a few hundredths and
+Ergun for it (1.180 m/s, -10.7 %) is only indicative; hold 88 Pa for W 127.9 Pa.
+With the coater's MCC friction (0.38 pellet-pellet, 0.6 pellet-wall: the defaults,
+UMF_SET="dem.contact.particle_particle.friction=0.38;dem.contact.particle_wall.friction=0.6")
+the same 1.75 mm bed settles looser, mean gas fraction 0.446, and gives 0.877 m/s: +27.5 %
+of Wen-Yu but +2.5 % of Ergun for that packing (2.65 mm: +19.2 %); the bench ramp
+(1.0/0.5/2.0 s) gave +23.7 % and -0.3 %. So the coupling follows Ergun for the packing the
+bed has, and the 15 % of the issue holds for the beds Wen-Yu describes. (Earlier builds:
+the arithmetic drag weighting on the faces, cfd.fv.drag_face_weighting = arithmetic, gave
++39 % for the MCC bed; 3.5 mm cells in z +22 %, a 42 mm duct +21 %, a 32 mm deep bed +20 %.)
 Usage: test_umf_ramp.py [UP HOLD DOWN] (s; default the short CI ramp 0.3 0.2 0.5;
 bench/run-coupled-verification.sh runs 1.0 0.5 2.0). UMF_ONLY=1.75 (default), 2.65 or all;
 UMF_SET="key=value;..." adds --set options."""

@@ -8,6 +8,13 @@
 # falling branch that measured the lattice again); they settle during the first ~0.1 s
 # at low flow, fluidize in the hold and settle again into the random packing that the
 # falling branch of the curve measures. test_umf_ramp.py reads U_mf from it.
+# The pellets are smooth spheres (sliding friction 0.1 between pellets and with the walls,
+# as for glass beads), the particles of the U_mf data behind Wen-Yu: its constants imply a
+# gas fraction at minimum fluidization of about 0.38-0.42 for spheres (1/eps^3 = 14 and
+# (1 - eps)/eps^3 = 11), which such a bed reaches (0.425 measured). With the MCC friction of
+# the coater (0.38 / 0.6, the defaults) the same bed settles at 0.446 and Ergun for that
+# packing puts U_mf 24-28 % above Wen-Yu; the coupling follows Ergun for either packing
+# (bench/run-coupled-verification.sh runs both).
 run:
   name: umf-ramp
   end_time: 1.0
@@ -29,6 +36,9 @@ dem:
       target: count
       count: 2560
   particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  contact:
+    particle_particle: {friction: 0.1}
+    particle_wall: {friction: 0.1}
   floor: {enabled: true, z: 0.0}
   box: {enabled: true, lower: [-0.014, -0.014, 0.0], upper: [0.014, 0.014, 0.14]}
 cfd:

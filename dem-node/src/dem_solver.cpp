@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <optional>
 #include <cmath>
 #include <numbers>
@@ -514,6 +516,32 @@ void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
   }
 }
 
+namespace {
+/// Boundaries (nb + 1 of them, from 0 to n) of nb consecutive ranges of [0, n) with about
+/// equal sums of weight(i) >= 0: range b starts at the first i whose preceding sum reaches
+/// b/nb of the total.
+template <class Weight>
+std::vector<std::uint32_t> split_by_work(std::size_t n, std::size_t nb, Weight weight) {
+  std::vector<std::uint32_t> start(nb + 1, static_cast<std::uint32_t>(n));
+  start[0] = 0;
+  if (nb > 1) {
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      total += weight(i);
+    }
+    double sum = 0.0;
+    std::size_t b = 1;
+    for (std::size_t i = 0; i < n && b < nb; ++i) {
+      while (b < nb && sum >= total * static_cast<double>(b) / static_cast<double>(nb)) {
+        start[b++] = static_cast<std::uint32_t>(i);
+      }
+      sum += weight(i);
+    }
+  }
+  return start;
+}
+}  // namespace
+
 void DemSolver::build_neighbours() {
   const std::size_t n = id_.size();
   // Below ~1000 particles a step takes microseconds and thread start-up would dominate.
@@ -550,7 +578,18 @@ void DemSolver::build_neighbours() {
     const double size = (hi[a] - lo[a]) / static_cast<double>(nc[static_cast<std::size_t>(a)]);
     inv[a] = size > 0.0 ? 1.0 / size : 0.0;
   }
-  const std::int64_t nx = nc[0], ny = nc[1], nz = nc[2];
+  // Axes of the cell index from the fastest to the slowest varying: the one with the most
+  // cells slowest (ties in x, y, z order). Sorted particles then lie in slabs across the
+  // longest extent, and so do the row blocks of the threads, with the smallest faces
+  // between them (a shallow bed is cut vertically, not into layers): fewer pairs across a
+  // block boundary, whose data moves between the cores every step.
+  std::array<int, 3> ax{0, 1, 2};
+  std::stable_sort(ax.begin(), ax.end(), [&](int a, int b) {
+    return nc[static_cast<std::size_t>(a)] < nc[static_cast<std::size_t>(b)];
+  });
+  const std::int64_t nx = nc[static_cast<std::size_t>(ax[0])];
+  const std::int64_t ny = nc[static_cast<std::size_t>(ax[1])];
+  const std::int64_t nz = nc[static_cast<std::size_t>(ax[2])];
   const auto ncell = static_cast<std::size_t>(nx * ny * nz);
   std::vector<std::uint32_t> cell_of(n);
   auto coord = [&](std::size_t i, int a) {
@@ -559,7 +598,7 @@ void DemSolver::build_neighbours() {
   };
   std::vector<std::uint32_t> cell_start(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = static_cast<std::uint32_t>((coord(i, 2) * ny + coord(i, 1)) * nx + coord(i, 0));
+    cell_of[i] = static_cast<std::uint32_t>((coord(i, ax[2]) * ny + coord(i, ax[1])) * nx + coord(i, ax[0]));
     ++cell_start[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) {
@@ -667,10 +706,15 @@ void DemSolver::build_neighbours() {
   pair_rolling_ = std::move(roll);
   // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
   const std::size_t nb = parallel_ ? static_cast<std::size_t>(threads_) : 1;
-  block_start_.assign(nb + 1, 0);
-  for (std::size_t b = 0; b <= nb; ++b) {
-    block_start_[b] = static_cast<std::uint32_t>(n * b / nb);
-  }
+  // Blocks of about equal numbers of listed pairs rather than of rows: in a bed the rows
+  // differ (the floor layer is dense, the surface sparse) and the slowest block sets the
+  // step. Per-thread CPU times of the pair pass on the settled 48k cylinder bed were equal
+  // within 1 % this way (touching and apart pairs cost about the same: the loads of j's
+  // state dominate); 7 % apart with equal rows. Any block boundaries give the same result
+  // (see dem_solver.hpp), so this changes the speed only.
+  block_start_ = split_by_work(n, nb, [&](std::size_t i) {
+    return static_cast<double>(row_start_[i + 1] - row_start_[i]);
+  });
   std::vector<std::uint32_t> block_lo(n);  // first row of each particle's block
   for (std::size_t b = 0; b < nb; ++b) {
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i) {
@@ -752,243 +796,374 @@ void DemSolver::build_neighbours() {
   }
   wall_start_ = std::move(wall_start);
   wall_cand_ = std::move(cand);
+  // Particle-pass ranges: equal numbers of particles (this pass is bound by the particle
+  // arrays; a floor or cylinder wall candidate added no measurable time per particle).
+  part_start_.assign(nb + 1, 0);
+  for (std::size_t b = 0; b <= nb; ++b) {
+    part_start_[b] = static_cast<std::uint32_t>(n * b / nb);
+  }
   x_built_ = x_;
   rebuild_needed_ = false;
   ++builds_;
 }
 
+namespace {
+
+/// A barrier for the threads of one OpenMP team that spins for a short while before it
+/// sleeps. OpenMP's own barrier under OMP_WAIT_POLICY=passive (which the launcher sets, so
+/// that spinning threads do not starve other processes on a loaded machine) sleeps at
+/// once: measured on the 2-core VM with 2 threads and nothing else running, ~5 us per
+/// empty barrier (a futex wake-up each time) against ~0.3 us for this one, and a step has
+/// two. A thread that arrives early polls for up to kSpinNs (longer than the usual
+/// imbalance of a step), then waits on the futex (std::atomic::wait), so a thread whose
+/// partner was preempted wastes at most kSpinNs per barrier.
+class SpinBarrier {
+ public:
+  void reset(int threads) {
+    n_ = static_cast<unsigned>(threads);
+    arrived_.store(0, std::memory_order_relaxed);
+  }
+  void wait() {
+    if (n_ <= 1) {
+      return;
+    }
+    const unsigned phase = phase_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == n_) {
+      // The last one in: reset the count before the others can leave and arrive again.
+      arrived_.store(0, std::memory_order_relaxed);
+      phase_.store(phase + 1, std::memory_order_release);
+      phase_.notify_all();
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    for (unsigned k = 1;; ++k) {
+      if (phase_.load(std::memory_order_acquire) != phase) {
+        return;
+      }
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+      if ((k & 127u) == 0 && std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(kSpinNs)) {
+        break;
+      }
+    }
+    for (unsigned p = phase; p == phase; p = phase_.load(std::memory_order_acquire)) {
+      phase_.wait(phase, std::memory_order_acquire);
+    }
+  }
+
+ private:
+  static constexpr long kSpinNs = 100'000;
+  unsigned n_ = 1;
+  alignas(64) std::atomic<unsigned> arrived_{0};
+  alignas(64) std::atomic<unsigned> phase_{0};
+};
+
+}  // namespace
+
 template <NormalModel N, RollingModel R>
-void DemSolver::compute_forces_impl(double dt_history, double kick, bool drift, double fraction) {
-  const auto sn = static_cast<std::int64_t>(id_.size());
+void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& contacts) {
   const bool damped = s_.law.models.damping != DampingModel::kNone;
   const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
   const bool epsd = R == RollingModel::kEpsd;
-  const bool external = !f_ext_.empty();
-  const double half_skin2 = 0.25 * s_.skin * s_.skin;
-  std::size_t contacts = 0;
-  int moved = 0;
-#pragma omp parallel num_threads(threads_) if (parallel_) reduction(+ : contacts) reduction(max : moved)
-  {
-    // Pass 1: each pair once, by the thread that owns the block of its first particle;
-    // i sums its own row at once, what j gets goes to j's accumulator or to out_.
-    Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
-    // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
-    constexpr std::uint32_t kBatch = 16;
-    alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch],
-        brj[kBatch], breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch],
-        bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
-    std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
-    std::uint32_t apart[kBatch];
-    const std::size_t nb = block_start_.size() - 1;
-    const auto nth = static_cast<std::size_t>(omp_get_num_threads());
-    for (std::size_t blk = static_cast<std::size_t>(omp_get_thread_num()); blk < nb; blk += nth) {
-      // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
-      // pairs across row ends (loops of a fixed length, no branch per row), in phases.
-      // A1: the distances; the touching pairs are packed into the batch arrays in order.
-      // A2: their square roots and normal terms, without branches (vectorised, and the
-      // roots of different pairs overlap in the pipeline). B: the velocity-dependent rest of
-      // the law. Each pair's operations are those of evaluate_contact, and what i gets is
-      // added to fc_[i] (zeroed first) in pair order, the sum a loop over i's row gives:
-      // the result is bitwise that of one loop over the pairs.
-      for (std::uint32_t i = block_start_[blk]; i < block_start_[blk + 1]; ++i) {
-        fc_[i].setZero();
-        tc_[i].setZero();
+  // Each pair once, by the thread that owns the block of its first particle; i sums its
+  // own row at once, what j gets goes to j's accumulator or to out_.
+  Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
+  // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
+  constexpr std::uint32_t kBatch = 16;
+  alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch],
+      brj[kBatch], breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch],
+      bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
+  std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
+  std::uint32_t apart[kBatch];
+  // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
+  // pairs across row ends (loops of a fixed length, no branch per row), in phases.
+  // A1: the distances; the touching pairs are packed into the batch arrays in order.
+  // A2: their square roots and normal terms, without branches (vectorised, and the
+  // roots of different pairs overlap in the pipeline). B: the velocity-dependent rest of
+  // the law. Each pair's operations are those of evaluate_contact, and what i gets is
+  // added to fc_[i] (zeroed first) in pair order, the sum a loop over i's row gives:
+  // the result is bitwise that of one loop over the pairs.
+  for (std::uint32_t i = block_start_[blk]; i < block_start_[blk + 1]; ++i) {
+    fc_[i].setZero();
+    tc_[i].setZero();
+  }
+  const std::uint32_t pend = row_start_[block_start_[blk + 1]];
+  for (std::uint32_t p0 = row_start_[block_start_[blk]]; p0 < pend; p0 += kBatch) {
+    const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, pend);
+    std::uint32_t n_touch = 0, n_apart = 0;
+    for (std::uint32_t p = p0; p < p1; ++p) {
+      const std::uint32_t i = pair_i_[p], j = pair_j_[p];
+      const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
+      const Eigen::Vector3d dx = x_[i] - x_[j];
+      const double dist2 = dx.squaredNorm();
+      const double reach = ri + rj;
+      const bool touching = dist2 < reach * reach;
+      const std::uint32_t k = n_touch;
+      bx[k] = dx.x();
+      by[k] = dx.y();
+      bz[k] = dx.z();
+      bd2[k] = dist2;
+      breach[k] = reach;
+      bri[k] = ri;
+      brj[k] = rj;
+      // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+      breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
+      const double mi = m_[i], mj = m_[j];
+      bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+      bp[k] = p;
+      bi[k] = i;
+      bj[k] = j;
+      apart[n_apart] = p;
+      n_touch += touching ? 1 : 0;
+      n_apart += touching ? 0 : 1;
+    }
+    for (std::uint32_t k = 0; k < n_apart; ++k) {
+      // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
+      // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+      const std::uint32_t p = apart[k];
+      pair_shear_[p].setZero();
+      if (epsd) {
+        pair_rolling_[p].setZero();
       }
-      const std::uint32_t pend = row_start_[block_start_[blk + 1]];
-      for (std::uint32_t p0 = row_start_[block_start_[blk]]; p0 < pend; p0 += kBatch) {
-        const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, pend);
-        std::uint32_t n_touch = 0, n_apart = 0;
-        for (std::uint32_t p = p0; p < p1; ++p) {
-          const std::uint32_t i = pair_i_[p], j = pair_j_[p];
-          const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
-          const Eigen::Vector3d dx = x_[i] - x_[j];
-          const double dist2 = dx.squaredNorm();
-          const double reach = ri + rj;
-          const bool touching = dist2 < reach * reach;
-          const std::uint32_t k = n_touch;
-          bx[k] = dx.x();
-          by[k] = dx.y();
-          bz[k] = dx.z();
-          bd2[k] = dist2;
-          breach[k] = reach;
-          bri[k] = ri;
-          brj[k] = rj;
-          // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
-          breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
-          const double mi = m_[i], mj = m_[j];
-          bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
-          bp[k] = p;
-          bi[k] = i;
-          bj[k] = j;
-          apart[n_apart] = p;
-          n_touch += touching ? 1 : 0;
-          n_apart += touching ? 0 : 1;
-        }
-        for (std::uint32_t k = 0; k < n_apart; ++k) {
-          // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
-          // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
-          const std::uint32_t p = apart[k];
-          pair_shear_[p].setZero();
-          if (epsd) {
-            pair_rolling_[p].setZero();
-          }
-          const std::uint32_t slot = pair_slot_[p];
-          if (slot != kDirect) {
-            out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-          }
-        }
-        for (std::uint32_t k = 0; k < n_touch; ++k) {
-          const double dist = std::sqrt(bd2[k]);
-          bdist[k] = dist;
-          binv[k] = 1.0 / dist;
-          // A touching pair by the squared test has reach - dist >= 0 but for round-off.
-          bov[k] = std::max(breach[k] - dist, 0.0);
-        }
-        for (std::uint32_t k = 0; k < n_touch; ++k) {
-          const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
-          bkn[k] = nt.k_n;
-          bkt[k] = nt.k_t;
-          bfel[k] = nt.f_el;
-          beta[k] = nt.eta_n;
-        }
-        for (std::uint32_t k = 0; k < n_touch; ++k) {
-          const std::uint32_t p = bp[k], i = bi[k], j = bj[k];
-          const double ri = bri[k], rj = brj[k];
-          ContactKinematics c;
-          // Coincident centres have no normal: pick +z rather than divide by zero.
-          c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
-                               : Eigen::Vector3d::UnitZ();
-          c.overlap = bov[k];
-          contacts += c.overlap > 0.0 ? 1 : 0;
-          c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
-          c.w_rel = w_[i] - w_[j];
-          c.r_eff = breff[k];
-          c.m_eff = bmeff[k];
-          c.r_i = ri;
-          c.r_j = rj;
-          const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
-          const ContactResult o = contact_response<N, R>(
-              c, terms, pp_, tangential, dt_history, pair_shear_[p],
-              epsd ? pair_rolling_[p] : no_rolling);
-          fc_[i] += o.force;
-          tc_[i] += o.torque_i;
-          const std::uint32_t slot = pair_slot_[p];
-          if (slot == kDirect) {
-            gf_[j] -= o.force;
-            gt_[j] += o.torque_j;
-          } else {
-            out_[slot] = PairOut{o.force, o.torque_j};
-          }
-        }
+      const std::uint32_t slot = pair_slot_[p];
+      if (slot != kDirect) {
+        out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       }
     }
-#pragma omp barrier
-    // Pass 2: each particle adds what it gets as j (in pair order) and its walls; then,
-    // when asked, the closing half kick of this step and the opening half kick and drift
-    // of the next (velocity Verlet), so the particles are swept once per step.
-    std::vector<geometry::SurfaceContact> hits;
-#pragma omp for schedule(static)
-    for (std::int64_t si = 0; si < sn; ++si) {
-      const auto i = static_cast<std::size_t>(si);
-      Eigen::Vector3d gf = gf_[i], gt = gt_[i];
-      if (out_start_[i + 1] > out_start_[i]) {
-        for (std::uint32_t k = out_start_[i]; k < out_start_[i + 1]; ++k) {
-          gf -= out_[k].force;
-          gt += out_[k].torque_j;
-        }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const double dist = std::sqrt(bd2[k]);
+      bdist[k] = dist;
+      binv[k] = 1.0 / dist;
+      // A touching pair by the squared test has reach - dist >= 0 but for round-off.
+      bov[k] = std::max(breach[k] - dist, 0.0);
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
+      bkn[k] = nt.k_n;
+      bkt[k] = nt.k_t;
+      bfel[k] = nt.f_el;
+      beta[k] = nt.eta_n;
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const std::uint32_t p = bp[k], i = bi[k], j = bj[k];
+      const double ri = bri[k], rj = brj[k];
+      ContactKinematics c;
+      // Coincident centres have no normal: pick +z rather than divide by zero.
+      c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
+                           : Eigen::Vector3d::UnitZ();
+      c.overlap = bov[k];
+      contacts += c.overlap > 0.0 ? 1 : 0;
+      c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
+      c.w_rel = w_[i] - w_[j];
+      c.r_eff = breff[k];
+      c.m_eff = bmeff[k];
+      c.r_i = ri;
+      c.r_j = rj;
+      const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
+      const ContactResult o = contact_response<N, R>(
+          c, terms, pp_, tangential, dt_history, pair_shear_[p],
+          epsd ? pair_rolling_[p] : no_rolling);
+      fc_[i] += o.force;
+      tc_[i] += o.torque_i;
+      const std::uint32_t slot = pair_slot_[p];
+      if (slot == kDirect) {
+        gf_[j] -= o.force;
+        gt_[j] += o.torque_j;
+      } else {
+        out_[slot] = PairOut{o.force, o.torque_j};
       }
-      gf_[i].setZero();
-      gt_[i].setZero();
-      Eigen::Vector3d f = fc_[i] + gf, t = tc_[i] + gt;
-      Eigen::Vector3d fw = Eigen::Vector3d::Zero();
-      const double ri = 0.5 * d_[i];
-      for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
-        WallCandidate& cand = wall_cand_[q];
-        hits.clear();
-        walls_[static_cast<std::size_t>(cand.wall)]->contacts(x_[i], ri, hits);
-        WallSlot fresh[kWallSlots];
-        std::size_t used = 0;
-        for (const auto& hit : hits) {
-          // Inside a solid wall (thin tube) the centre is past the surface (surface.hpp).
-          const double overlap = hit.inside_solid ? ri + hit.distance : ri - hit.distance;
-          if (!(overlap > 0.0)) {
-            continue;
-          }
-          ContactHistory h;
-          for (std::size_t k = 0; k < kWallSlots; ++k) {
-            if (cand.slot[k].used && cand.slot[k].part == hit.part) {
-              h = cand.slot[k].history;
-              break;
-            }
-          }
-          ContactKinematics c;
-          c.n = hit.normal;
-          c.overlap = overlap;
-          c.v_rel = v_[i] - ri * w_[i].cross(c.n) - hit.velocity;
-          c.w_rel = w_[i];
-          c.r_eff = ri;
-          c.m_eff = m_[i];
-          c.r_i = ri;
-          c.r_j = 0.0;
-          const auto o = evaluate_contact<N, R>(c, pw_, damped, tangential, dt_history, h);
-          fw += o.force;
-          t += o.torque_i;
-          // More than kWallSlots simultaneous contacts with one wall: the extra ones restart
-          // their springs each step (a sphere touches at most 3 faces of a corner).
-          if (used < kWallSlots) {
-            fresh[used++] = WallSlot{hit.part, true, h};
-          }
+    }
+  }
+}
+
+template <NormalModel N, RollingModel R>
+void DemSolver::particle_pass(std::size_t part, double dt_history, double kick, bool drift,
+                              double fraction, std::vector<geometry::SurfaceContact>& hits,
+                              int& moved) {
+  const bool damped = s_.law.models.damping != DampingModel::kNone;
+  const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
+  const bool external = !f_ext_.empty();
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  // Each particle adds what it gets as j (in pair order) and its walls; then, when asked,
+  // the closing half kick of this step and the opening half kick and drift of the next
+  // (velocity Verlet), so the particles are swept once per step.
+  for (std::uint32_t i = part_start_[part]; i < part_start_[part + 1]; ++i) {
+    Eigen::Vector3d gf = gf_[i], gt = gt_[i];
+    if (out_start_[i + 1] > out_start_[i]) {
+      for (std::uint32_t k = out_start_[i]; k < out_start_[i + 1]; ++k) {
+        gf -= out_[k].force;
+        gt += out_[k].torque_j;
+      }
+    }
+    gf_[i].setZero();
+    gt_[i].setZero();
+    Eigen::Vector3d f = fc_[i] + gf, t = tc_[i] + gt;
+    Eigen::Vector3d fw = Eigen::Vector3d::Zero();
+    const double ri = 0.5 * d_[i];
+    for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
+      WallCandidate& cand = wall_cand_[q];
+      hits.clear();
+      walls_[static_cast<std::size_t>(cand.wall)]->contacts(x_[i], ri, hits);
+      WallSlot fresh[kWallSlots];
+      std::size_t used = 0;
+      for (const auto& hit : hits) {
+        // Inside a solid wall (thin tube) the centre is past the surface (surface.hpp).
+        const double overlap = hit.inside_solid ? ri + hit.distance : ri - hit.distance;
+        if (!(overlap > 0.0)) {
+          continue;
         }
+        ContactHistory h;
         for (std::size_t k = 0; k < kWallSlots; ++k) {
-          cand.slot[k] = k < used ? fresh[k] : WallSlot{};
-        }
-      }
-      fw_[i] = fw;
-      fc_[i] = f + fw;
-      tc_[i] = t;
-      if (kick > 0.0) {
-        Eigen::Vector3d fi = fc_[i];
-        if (external) {
-          fi = f_ext_[i] + fc_[i];
-          if (interpolate_) {
-            fi += fraction * (f_ext_end_[i] - f_ext_[i]);
+          if (cand.slot[k].used && cand.slot[k].part == hit.part) {
+            h = cand.slot[k].history;
+            break;
           }
         }
-        const Eigen::Vector3d a = s_.gravity + fi / m_[i];
-        const Eigen::Vector3d alpha = tc_[i] / inertia_[i];
+        ContactKinematics c;
+        c.n = hit.normal;
+        c.overlap = overlap;
+        c.v_rel = v_[i] - ri * w_[i].cross(c.n) - hit.velocity;
+        c.w_rel = w_[i];
+        c.r_eff = ri;
+        c.m_eff = m_[i];
+        c.r_i = ri;
+        c.r_j = 0.0;
+        const auto o = evaluate_contact<N, R>(c, pw_, damped, tangential, dt_history, h);
+        fw += o.force;
+        t += o.torque_i;
+        // More than kWallSlots simultaneous contacts with one wall: the extra ones restart
+        // their springs each step (a sphere touches at most 3 faces of a corner).
+        if (used < kWallSlots) {
+          fresh[used++] = WallSlot{hit.part, true, h};
+        }
+      }
+      for (std::size_t k = 0; k < kWallSlots; ++k) {
+        cand.slot[k] = k < used ? fresh[k] : WallSlot{};
+      }
+    }
+    fw_[i] = fw;
+    fc_[i] = f + fw;
+    tc_[i] = t;
+    if (kick > 0.0) {
+      Eigen::Vector3d fi = fc_[i];
+      if (external) {
+        fi = f_ext_[i] + fc_[i];
+        if (interpolate_) {
+          fi += fraction * (f_ext_end_[i] - f_ext_[i]);
+        }
+      }
+      const Eigen::Vector3d a = s_.gravity + fi / m_[i];
+      const Eigen::Vector3d alpha = tc_[i] / inertia_[i];
+      v_[i] += kick * a;
+      w_[i] += kick * alpha;
+      if (drift) {
         v_[i] += kick * a;
         w_[i] += kick * alpha;
-        if (drift) {
-          v_[i] += kick * a;
-          w_[i] += kick * alpha;
-          x_[i] += (2.0 * kick) * v_[i];
-          if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
-            moved = 1;
-          }
+        x_[i] += (2.0 * kick) * v_[i];
+        if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+          moved = 1;
         }
       }
     }
   }
-  contacts_ = contacts;
-  moved_ = moved != 0;
 }
 
-void DemSolver::compute_forces(double dt_history, double kick, bool drift, double fraction) {
+void DemSolver::advance_walls(double dt) {
+  for (auto& wall : walls_) {
+    wall->advance(dt);
+  }
+  if (floor_ != nullptr) {
+    floor_->set_time(time_ + dt);  // the positions of the next evaluation are at time_ + dt
+  }
+}
+
+template <NormalModel N, RollingModel R>
+std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t substeps,
+                                    bool evaluate_only) {
+  // One parallel region for all the steps until the next list build: per step a barrier
+  // between the pair pass and the particle pass, and one after it, instead of a region
+  // (fork and join) per step. Step s: forces at the current positions, the closing half
+  // kick, and unless s is the last, the opening half kick and drift of step s + 1.
+  const double dt_history = evaluate_only ? 0.0 : dt;
+  const double kick = evaluate_only ? 0.0 : 0.5 * dt;
+  const std::size_t nb = block_start_.size() - 1;
+  struct alignas(64) Tally {
+    std::size_t contacts = 0;
+    int moved = 0;
+  };
+  std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
+  SpinBarrier barrier;
+  std::uint32_t next = k;
+#pragma omp parallel num_threads(threads_) if (parallel_)
+  {
+#pragma omp single
+    barrier.reset(omp_get_num_threads());
+    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nth = static_cast<std::size_t>(omp_get_num_threads());
+    std::vector<geometry::SurfaceContact> hits;
+    for (std::uint32_t s = k;; ++s) {
+      const bool last = evaluate_only || s + 1 == substeps;
+      std::size_t contacts = 0;
+      int moved = 0;
+      for (std::size_t blk = tid; blk < nb; blk += nth) {
+        pair_pass<N, R>(blk, dt_history, contacts);
+      }
+      barrier.wait();
+      const double fraction = evaluate_only ? 0.0 : static_cast<double>(s + 1) / substeps;
+      for (std::size_t part = tid; part < nb; part += nth) {
+        particle_pass<N, R>(part, dt_history, kick, !last, fraction, hits, moved);
+      }
+      tally[tid] = Tally{contacts, moved};
+      barrier.wait();
+      // Every thread reads the same tallies, so all leave at the same step.
+      bool any_moved = false;
+      for (std::size_t t = 0; t < nth; ++t) {
+        any_moved = any_moved || tally[t].moved != 0;
+      }
+      if (tid == 0) {
+        std::size_t total = 0;
+        for (std::size_t t = 0; t < nth; ++t) {
+          total += tally[t].contacts;
+        }
+        contacts_ = total;
+        moved_ = any_moved;
+        if (!evaluate_only) {
+          time_ += dt;
+          if (!last) {
+            // The walls of step s + 1 (read by the particle pass, after the next barrier).
+            advance_walls(dt);
+          }
+        }
+        next = s + 1;
+      }
+      if (last || any_moved) {
+        break;
+      }
+    }
+  }
+  return next;
+}
+
+std::uint32_t DemSolver::steps(double dt, std::uint32_t k, std::uint32_t substeps,
+                               bool evaluate_only) {
   const auto& m = s_.law.models;
+  std::uint32_t next = k;
   if (m.normal == NormalModel::kHertz) {
     switch (m.rolling) {
-      case RollingModel::kNone: compute_forces_impl<NormalModel::kHertz, RollingModel::kNone>(dt_history, kick, drift, fraction); break;
-      case RollingModel::kCdt: compute_forces_impl<NormalModel::kHertz, RollingModel::kCdt>(dt_history, kick, drift, fraction); break;
-      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kNone: next = steps_impl<NormalModel::kHertz, RollingModel::kNone>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kCdt: next = steps_impl<NormalModel::kHertz, RollingModel::kCdt>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kEpsd: next = steps_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt, k, substeps, evaluate_only); break;
     }
   } else {
     switch (m.rolling) {
-      case RollingModel::kNone: compute_forces_impl<NormalModel::kLinear, RollingModel::kNone>(dt_history, kick, drift, fraction); break;
-      case RollingModel::kCdt: compute_forces_impl<NormalModel::kLinear, RollingModel::kCdt>(dt_history, kick, drift, fraction); break;
-      case RollingModel::kEpsd: compute_forces_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt_history, kick, drift, fraction); break;
+      case RollingModel::kNone: next = steps_impl<NormalModel::kLinear, RollingModel::kNone>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kCdt: next = steps_impl<NormalModel::kLinear, RollingModel::kCdt>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kEpsd: next = steps_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt, k, substeps, evaluate_only); break;
     }
   }
   forces_valid_ = true;
+  return next;
 }
 
 void DemSolver::advance(double dt, std::uint32_t substeps) {
@@ -1003,7 +1178,7 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
       build_neighbours();
     }
     // Forces of the current state without advancing the springs (no time has passed).
-    compute_forces(0.0, 0.0, false, 0.0);
+    steps(0.0, 0, 1, true);
   }
   const auto sn = static_cast<std::int64_t>(id_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
@@ -1028,19 +1203,12 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     }
   }
   moved_ = moved != 0;
-  for (std::uint32_t k = 0; k < substeps; ++k) {
-    for (auto& wall : walls_) {
-      wall->advance(dt);
-    }
-    if (floor_ != nullptr) {
-      floor_->set_time(time_ + dt);  // the positions of this evaluation are at time_ + dt
-    }
+  advance_walls(dt);
+  for (std::uint32_t k = 0; k < substeps;) {
     if (moved_) {
       build_neighbours();
     }
-    const bool last = k + 1 == substeps;
-    compute_forces(dt, h, !last, static_cast<double>(k + 1) / substeps);
-    time_ += dt;
+    k = steps(dt, k, substeps, false);
   }
 }
 
@@ -1152,7 +1320,7 @@ void DemSolver::restore(const DemState& st) {
   for (auto* v : {&d_, &rho_, &m_, &inertia_}) {
     v->clear();
   }
-  for (auto* v : {&id_table_, &row_start_, &pair_i_, &pair_j_, &pair_slot_, &out_start_, &block_start_,
+  for (auto* v : {&id_table_, &row_start_, &pair_i_, &pair_j_, &pair_slot_, &out_start_, &block_start_, &part_start_,
                   &wall_start_}) {
     v->clear();
   }

@@ -1,5 +1,7 @@
 // dem-node: the particle solver process. See `dem-node --help`; `dem-node --standalone
 // CONFIG --output DIR` runs a pure DEM case without a coupler.
+#include <malloc.h>
+
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -8,6 +10,13 @@
 #include "wurster/dem/standalone.hpp"
 
 int main(int argc, char** argv) {
+  // Keep freed large blocks in the heap for reuse (as every process that opens a channel
+  // does, libs/transport): glibc otherwise serves blocks over 128 kB with mmap and returns
+  // them on free, so each neighbour-list build (~9 MB of arrays at 48k pellets) faulted
+  // fresh zeroed pages, ~11 us a page on the 2-core VM: ~25 ms per build, 3-5 % of a
+  // settled-bed run, serial (the faults do not get faster with threads).
+  mallopt(M_MMAP_THRESHOLD, 512 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--standalone") == 0) {
       std::string config, output;

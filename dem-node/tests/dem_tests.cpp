@@ -621,28 +621,35 @@ TEST(Dem, ContactHistorySurvivesNeighbourRebuilds) {
 }
 
 TEST(Dem, ResultsAreBitwiseIdenticalForOneAndManyThreads) {
-  // Dense random polydisperse bed with walls, friction and EPSD rolling, 1000 steps.
+  // Dense random polydisperse bed with walls, friction and EPSD rolling, 1000 steps, in
+  // the insertion order and with the particles reordered by cell every 2nd list build.
   // Exact equality: each particle sums its contacts in a fixed order whatever the threads.
-  auto run = [](int threads) {
-    auto dem = std::make_unique<DemSolver>(bed_settings(threads, RollingModel::kEpsd));
-    fill_box(*dem, 10, 2.3e-3, 1.75e-3, 2.67e-3, 0.5, 3);
-    dem->advance(2e-6, 1000);
-    return dem;
-  };
-  const auto one = run(1);
-  for (int threads : {2, 3}) {
-    const auto many = run(threads);
-    ASSERT_EQ(many->threads(), threads);
-    std::size_t differ = 0;
-    for (std::size_t i = 0; i < one->size(); ++i) {
-      differ += one->positions()[i] != many->positions()[i] ||
-                one->velocities()[i] != many->velocities()[i] ||
-                one->angular_velocities()[i] != many->angular_velocities()[i];
+  for (int sort : {0, 2}) {
+    auto run = [sort](int threads) {
+      auto s = bed_settings(threads, RollingModel::kEpsd);
+      s.sort_interval = sort;
+      auto dem = std::make_unique<DemSolver>(s);
+      fill_box(*dem, 10, 2.3e-3, 1.75e-3, 2.67e-3, 0.5, 3);
+      dem->advance(2e-6, 1000);
+      return dem;
+    };
+    const auto one = run(1);
+    EXPECT_GT(one->neighbour_builds(), 2u);  // rebuilds (and reorderings) happened
+    for (int threads : {2, 3}) {
+      const auto many = run(threads);
+      ASSERT_EQ(many->threads(), threads);
+      ASSERT_EQ(many->ids(), one->ids());
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < one->size(); ++i) {
+        differ += one->positions()[i] != many->positions()[i] ||
+                  one->velocities()[i] != many->velocities()[i] ||
+                  one->angular_velocities()[i] != many->angular_velocities()[i];
+      }
+      EXPECT_EQ(differ, 0u) << threads << " threads, sort interval " << sort;
     }
-    EXPECT_EQ(differ, 0u) << threads << " threads";
+    // Dense: on the 2.3 mm lattice of up to 2.67 mm spheres most neighbours still touch.
+    EXPECT_GT(one->particle_contacts(), 500u);
   }
-  // Dense: on the 2.3 mm lattice of up to 2.67 mm spheres most neighbours still touch.
-  EXPECT_GT(one->particle_contacts(), 500u);
 }
 
 TEST(Dem, EnergyIsConservedOverThousandElasticCollisions) {

@@ -13,7 +13,9 @@
 // and is carried over to the new list at each rebuild.
 // Threads (OpenMP): each pair is computed once by the thread owning its first particle and
 // stored with the pair; each particle then sums its own pairs in a fixed order. No atomics,
-// so the result is bitwise the same for any thread count.
+// so the result is bitwise the same for any thread count. The steps between two list
+// builds run in one parallel region, two barriers a step (after the pairs, after the
+// particles); the threads' row blocks hold equal numbers of listed pairs.
 // Integration: velocity Verlet for translation and rotation, one force evaluation per step.
 // Depends on Eigen, OpenMP and the standard library only.
 
@@ -184,9 +186,21 @@ class DemSolver {
 
  private:
   void build_neighbours();
-  void compute_forces(double dt_history, double kick, bool drift, double fraction);
+  // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
+  // until a particle moved more than skin/2 or the last step; returns the next k.
+  // evaluate_only: one force evaluation without advancing anything (springs included).
+  std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <NormalModel N, RollingModel R>
-  void compute_forces_impl(double dt_history, double kick, bool drift, double fraction);
+  std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
+  // The pair pass of row block `blk`, and the particle pass (pair sums as j, walls,
+  // integration) of particle range `part`, of one step.
+  template <NormalModel N, RollingModel R>
+  void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
+  template <NormalModel N, RollingModel R>
+  void particle_pass(std::size_t part, double dt_history, double kick, bool drift, double fraction,
+                     std::vector<geometry::SurfaceContact>& hits, int& moved);
+  // Moves the walls by dt and sets the vibrating floor to the time of the next evaluation.
+  void advance_walls(double dt);
   [[nodiscard]] std::size_t find_index(std::uint64_t id) const;  // npos if unknown
   void insert_index(std::uint64_t id, std::size_t index);
   void reorder(const std::vector<std::uint32_t>& order);
@@ -238,7 +252,8 @@ class DemSolver {
   std::vector<std::uint32_t> out_start_;   // per particle: its stored entries in out_
   std::vector<PairOut> out_;
   std::vector<Eigen::Vector3d> gf_, gt_;   // per particle: sum of what it gets as j
-  std::vector<std::uint32_t> block_start_;  // row blocks, one per thread
+  std::vector<std::uint32_t> block_start_;  // row blocks of the pair pass, one per thread
+  std::vector<std::uint32_t> part_start_;   // particle ranges of the particle pass, one per thread
   // Walls each particle may touch until the next build: static walls within R + skin at
   // the build (it moves less than skin/2 in between), every moving wall. Each candidate
   // keeps up to kWallSlots contact histories, keyed by SurfaceContact::part, so a sphere

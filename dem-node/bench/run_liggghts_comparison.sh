@@ -29,8 +29,13 @@
 #   REPEATS [2]      (best of REPEATS is reported)
 #   WARM [1000] TIMED [2000]     cylinder windows (steps; multiples of 100, TIMED of WARM)
 #   AMP [3.0e-4] FREQ [50]       vibrating floor (m, Hz)
+#   WARM_<size> TIMED_<size>     per-size windows [WARM_192k 500, TIMED_192k 1000]
+#   WINDOWS_<size>               cylinder windows of a size [dense agitated; WINDOWS_192k dense]
 #   SETTLE_TIME [auto]           cylinder settling time, s (auto: 2 sqrt(2 H / g) + 0.05 s
 #                                for the poured height H: 0.15 s at 12k, 0.24 s at 48k)
+#   STACK_SIZES [192k]           cylinder sizes built as STACK_COPIES = N/48000 copies of
+#                                the settled 48k bed stacked, then settled
+#                                STACK_SETTLE_TIME [0.2] s, instead of poured
 #   SETTLE [1000]                lattice: untimed steps (TIMED must be a multiple of it)
 #   SKINS [1e-4 2.5e-4 5e-4]   (LIGGGHTS skins tried at the first size, 1 core, on the
 #                               first case's first window; best kept)
@@ -61,6 +66,15 @@ TIMED="${TIMED:-2000}"
 AMP="${AMP:-3.0e-4}"
 FREQ="${FREQ:-50}"
 SETTLE_TIME="${SETTLE_TIME:-}"
+STACK_SIZES="${STACK_SIZES:-192k}"
+# Windows of a size (WARM_<size>, TIMED_<size>; the others use WARM and TIMED): the 192k
+# windows are half as long (0.5 + 1 x 10^3 steps, still 1.9e8 timed particle-steps).
+WARM_192k="${WARM_192k:-500}"
+TIMED_192k="${TIMED_192k:-1000}"
+# Cylinder windows of a size (WINDOWS_<size>, default "dense agitated"): at 192k the dense
+# one only (the agitated window is one floor period, 2000 steps, at the other sizes).
+WINDOWS_192k="${WINDOWS_192k:-dense}"
+STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.2}"
 SKINS="${SKINS:-1e-4 2.5e-4 5e-4}"
 WURSTER_SKIN="${WURSTER_SKIN:-2.5e-4}"
 OUT="${OUT:-$here/results}"
@@ -250,16 +264,58 @@ YAML
 }
 
 # Pours and settles N pellets (dem-node, 2 threads, not timed); writes the bed for both codes.
+# STACK_SIZES (sizes built by stacking, default 192k): instead of pouring, STACK_COPIES
+# copies of the settled 48k bed are stacked, each lifted by the depth of the one below
+# plus a diameter (same pellets, same x-y positions, so the copies do not overlap; the
+# layer above falls at most that gap onto the rough surface below), and settled for
+# STACK_SETTLE_TIME s: the 192k pour (0.43 s of a 184 mm column) costs ~9 min of the
+# untimed settling, the stack ~4 min after the 48k bed (which is settled anyway).
 cylinder_settle() {
   local tag=$1 np=$2
-  # Random placement at a solids fraction of 0.3 (well below the RSA limit of ~0.38, so
-  # placement is quick) in the cylinder from z = 0 to H, falling at 0.3 m/s.
-  local h=$(awk -v n="$np" -v d="$d" -v r="$R" 'BEGIN{pi=atan2(0,-1); printf "%.6f", n*pi*d^3/6 / (0.3*pi*r*r) + d}')
-  local t=${SETTLE_TIME:-$(awk -v h="$h" 'BEGIN{printf "%.2f", 2*sqrt(2*h/9.81) + 0.05}')}
-  local top=$(awk -v h="$h" 'BEGIN{printf "%.4f", h + 0.05}')
+  local stacked=0
+  [[ " $STACK_SIZES " == *" $tag "* ]] && stacked=1
+  local h t top
+  if (( stacked )); then
+    (( np % 48000 == 0 )) || { echo "stacking needs a multiple of 48000 pellets, not $np" >&2; exit 2; }
+    local copies=$((np / 48000))
+    [[ -s "$work/settle-48k/particles.h5" ]] || cylinder_settle 48k 48000
+    t=$STACK_SETTLE_TIME
+    echo "== cylinder $tag: stacking $copies copies of the settled 48k bed, settling $t s (dem-node, 2 threads, not timed)"
+    h=$("$PY" - "$work/settle-48k/particles.h5" "$work/stack-$tag.h5" "$copies" "$d" <<'PY'
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r"); k = int(sys.argv[3]); d = float(sys.argv[4])
+c = f["frames/count"][-1]; o = f["frames/offset"][-1]
+x = f["particles/position"][o:o + c]; v = f["particles/velocity"][o:o + c]; dia = f["particles/diameter"][o:o + c]
+lift = x[:, 2].max() - x[:, 2].min() + d   # a copy's depth (centres) + one diameter
+xs = np.concatenate([x + [0.0, 0.0, m * lift] for m in range(k)])
+with h5py.File(sys.argv[2], "w") as g:   # the particles.h5 layout (libs/io particle_writer.hpp), one frame
+    g["frames/time"] = np.array([0.0]); g["frames/step"] = np.array([0], dtype=np.uint64)
+    g["frames/offset"] = np.array([0], dtype=np.uint64); g["frames/count"] = np.array([k * c], dtype=np.uint64)
+    g["particles/id"] = np.arange(1, k * c + 1, dtype=np.uint64)
+    g["particles/position"] = xs; g["particles/velocity"] = np.concatenate([v] * k)
+    g["particles/diameter"] = np.concatenate([dia] * k)
+print(f"{xs[:, 2].max() + d:.6f}")
+PY
+)
+    top=$(awk -v h="$h" 'BEGIN{printf "%.4f", h + 0.05}')
+  else
+    # Random placement at a solids fraction of 0.3 (well below the RSA limit of ~0.38, so
+    # placement is quick) in the cylinder from z = 0 to H, falling at 0.3 m/s.
+    h=$(awk -v n="$np" -v d="$d" -v r="$R" 'BEGIN{pi=atan2(0,-1); printf "%.6f", n*pi*d^3/6 / (0.3*pi*r*r) + d}')
+    t=${SETTLE_TIME:-$(awk -v h="$h" 'BEGIN{printf "%.2f", 2*sqrt(2*h/9.81) + 0.05}')}
+    top=$(awk -v h="$h" 'BEGIN{printf "%.4f", h + 0.05}')
+    echo "== cylinder $tag: pouring $np pellets from H = $h m, settling $t s (dem-node, 2 threads, not timed)"
+  fi
   echo "$top" > "$work/top-$tag"
   { cylinder_yaml "cylinder-settle-$tag" "$t" "$(awk -v t="$t" 'BEGIN{printf "%.3f", t/3}')" "$top"
-    cat <<YAML
+    if (( stacked )); then
+      cat <<YAML
+  threads: 2
+  write_state: false
+  insertion: {model: bed_file, bed_file: {path: $work/stack-$tag.h5}}
+YAML
+    else
+      cat <<YAML
   threads: 2
   write_state: false
   insertion:
@@ -268,8 +324,8 @@ cylinder_settle() {
     velocity: [0.0, 0.0, -0.3]
     fill: {region: box, target: count, count: $np, box: {lower: [-$R, -$R, 0.0], upper: [$R, $R, $h]}}
 YAML
+    fi
   } > "$work/cylinder-settle-$tag.yaml"
-  echo "== cylinder $tag: pouring $np pellets from H = $h m, settling $t s (dem-node, 2 threads, not timed)"
   local s0=$SECONDS
   OMP_NUM_THREADS=2 OMP_WAIT_POLICY=passive "$dem" --standalone "$work/cylinder-settle-$tag.yaml" \
     --output "$work/settle-$tag" > "$work/cylinder-settle-$tag.log" 2>&1 ||
@@ -335,7 +391,11 @@ echo "== cases: $CASES; sizes: $SIZES; cores: $CORES; repeats: $REPEATS; dt 1e-5
 echo "== lattice: settle $SETTLE + timed $TIMED steps; cylinder: warm $WARM + timed $TIMED steps per window, floor A = $AMP m at $FREQ Hz"
 
 best_skin="${LIGGGHTS_SKIN:-}"
+WARM_ALL=$WARM TIMED_ALL=$TIMED
 for size in $SIZES; do
+  wv="WARM_$size" tv="TIMED_$size"
+  WARM=${!wv:-$WARM_ALL} TIMED=${!tv:-$TIMED_ALL}
+  (( WARM % 100 == 0 && TIMED % WARM == 0 )) || { echo "$size: WARM must be a multiple of 100 and TIMED of WARM" >&2; exit 2; }
   for cs in $CASES; do
     if [[ $cs == lattice ]]; then
       n=$(nxy_of "$size")
@@ -343,7 +403,8 @@ for size in $SIZES; do
       wins="box"
     else
       cylinder_settle "$size" "$(count_of "$size")"
-      wins="dense agitated"
+      wv="WINDOWS_$size"
+      wins=${!wv:-dense agitated}
     fi
     for win in $wins; do
       if [[ -z "$best_skin" ]]; then
@@ -373,7 +434,7 @@ for size in $SIZES; do
 done
 
 # Keep the logs and configs, drop the bulky outputs (particles.h5, data files).
-rm -rf "$work"/settle-*/ "$work"/lattice-*.data "$work"/bed-*.data
+rm -rf "$work"/settle-*/ "$work"/lattice-*.data "$work"/bed-*.data "$work"/stack-*.h5
 
 # Summary: best of the repeats (skin-scan rows, repeat 0, count only at the chosen skin).
 echo

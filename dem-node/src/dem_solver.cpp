@@ -1053,8 +1053,10 @@ void DemSolver::particle_pass(std::size_t part, double dt_history, double kick, 
           fi += fraction * (f_ext_end_[i] - f_ext_[i]);
         }
       }
-      const Eigen::Vector3d a = s_.gravity + fi / m_[i];
-      const Eigen::Vector3d alpha = tc_[i] / inertia_[i];
+      // One division each for 1/m and 1/I, then products (a vector divided by a scalar
+      // is a division per component).
+      const Eigen::Vector3d a = s_.gravity + fi * (1.0 / m_[i]);
+      const Eigen::Vector3d alpha = tc_[i] * (1.0 / inertia_[i]);
       v_[i] += kick * a;
       w_[i] += kick * alpha;
       if (drift) {
@@ -1195,8 +1197,8 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     if (external) {
       fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
     }
-    v_[i] += h * (s_.gravity + fi / m_[i]);
-    w_[i] += h * (tc_[i] / inertia_[i]);
+    v_[i] += h * (s_.gravity + fi * (1.0 / m_[i]));  // as in particle_pass
+    w_[i] += h * (tc_[i] * (1.0 / inertia_[i]));
     x_[i] += dt * v_[i];
     if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
       moved = 1;

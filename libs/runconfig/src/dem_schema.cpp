@@ -302,10 +302,11 @@ void add_dem(Schema& s) {
   s.add_bool("dem.write_state", true,
              "dem-node --standalone: write the complete final state (dem_state.h5: spin, forces, "
              "contact springs) next to particles.h5, for beds and restarts");
-  s.add_int("dem.neighbor.sort_interval", 0, "",
+  s.add_int("dem.neighbor.sort_interval", 20, "",
             "Reorder the particles by neighbour cell every this many neighbour-list builds "
-            "(0 = never): faster for large beds inserted in random order; changes only the "
-            "storage order of the output and the summation order of the forces", 0.0, 1e9);
+            "(0 = never): neighbours close in memory, faster for beds inserted or mixed in "
+            "random order; changes only the storage order of the output and the summation "
+            "order of the forces", 0.0, 1e9);
   s.add_int("dem.threads", 0, "", "Threads of the DEM force loop (0 = all cores); results do "
             "not depend on it", 0.0, 4096.0);
   s.add_double("dem.max_impact_speed", 5.0, "m/s",

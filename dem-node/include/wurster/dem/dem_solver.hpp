@@ -90,7 +90,7 @@ struct DemSettings {
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.
-  int sort_interval = 0;
+  int sort_interval = 0;  // (the run config, dem.neighbor.sort_interval, defaults to 20)
   int threads = 1;                           ///< OpenMP threads; 0 = all cores
 };
 

@@ -1005,6 +1005,15 @@ void DemSolver::particle_pass(std::size_t part, double dt_history, double kick, 
       WallCandidate& cand = wall_cand_[q];
       hits.clear();
       walls_[static_cast<std::size_t>(cand.wall)]->contacts(x_[i], ri, hits);
+      if (hits.empty()) {
+        // Not touching (most candidates): only springs in use are reset.
+        for (auto& slot : cand.slot) {
+          if (slot.used) {
+            slot = WallSlot{};
+          }
+        }
+        continue;
+      }
       WallSlot fresh[kWallSlots];
       std::size_t used = 0;
       for (const auto& hit : hits) {

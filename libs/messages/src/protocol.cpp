@@ -75,6 +75,14 @@ void check_len_optional(const Repeated& field, std::uint64_t count, std::uint64_
   }
 }
 
+// An array that a flag of its message says was left out must be empty.
+template <typename Repeated>
+void check_left_out(const Repeated& field, const std::string& path, const char* flag) {
+  if (field.size() != 0) {
+    throw ProtocolError(path, std::string("must be empty when ") + flag + " is set");
+  }
+}
+
 template <typename Repeated>
 void check_finite(const Repeated& field, const std::string& path) {
   for (int i = 0; i < field.size(); ++i) {
@@ -89,16 +97,10 @@ void check_finite(const Repeated& field, const std::string& path) {
 void validate(const v1::ParticleState& m, const std::string& path) {
   check_count(m.count(), path + ".count");
   if (m.properties_unchanged()) {
-    // Filled in by the receiver from the previous state (expand_particle_state).
-    for (const auto* f : {&m.diameter(), &m.density()}) {
-      if (!f->empty()) {
-        throw ProtocolError(path + (f == &m.diameter() ? ".diameter" : ".density"),
-                            "must be empty when properties_unchanged is set");
-      }
-    }
-    if (!m.id().empty()) {
-      throw ProtocolError(path + ".id", "must be empty when properties_unchanged is set");
-    }
+    // The receiver fills them in from the previous state (the coupler's complete_state).
+    check_left_out(m.id(), path + ".id", "properties_unchanged");
+    check_left_out(m.diameter(), path + ".diameter", "properties_unchanged");
+    check_left_out(m.density(), path + ".density", "properties_unchanged");
   } else {
     check_len(m.id(), m.count(), 1, path + ".id", "count");
     check_len(m.diameter(), m.count(), 1, path + ".diameter", "count");
@@ -175,9 +177,7 @@ void validate(const v1::DemAdvance& m, const std::string& path) {
   }
   check_count(m.count(), path + ".count");
   if (m.ids_as_last_state()) {
-    if (!m.id().empty()) {
-      throw ProtocolError(path + ".id", "must be empty when ids_as_last_state is set");
-    }
+    check_left_out(m.id(), path + ".id", "ids_as_last_state");
   } else {
     check_len(m.id(), m.count(), 1, path + ".id", "count");
   }

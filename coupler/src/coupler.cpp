@@ -84,9 +84,6 @@ struct Coupler::Impl {
     ParticleWeights weights;
     CellFields cells;  // gas fraction, clamp counts; drag terms are rebuilt
   } reusable;
-  // Whether an output frame follows the current step (its exchange.csv row needs the
-  // third-law sums of the step's last mapping).
-  bool third_law_due = true;
   std::vector<double> step_force, step_kp, step_re, step_tg;  // per-particle results of a step
   MomentumExchange last_exchange;         // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
@@ -192,7 +189,6 @@ struct Coupler::Impl {
     }
   }
 
-  // Waits for a reply of `role` with the given payload.
   // A ParticleState with properties_unchanged gets id, diameter and density from the
   // previous state of the dem-node (`particles`, always the last one it sent).
   void complete_state(v1::ParticleState& s, std::uint64_t at_step) const {
@@ -212,6 +208,7 @@ struct Coupler::Impl {
     s.clear_properties_unchanged();
   }
 
+  // Waits for a reply of `role` with the given payload.
   v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
                      const std::atomic<bool>& stop) {
     return std::move(await_all({{role, expected}}, stop)[role]);
@@ -349,7 +346,8 @@ struct Coupler::Impl {
       last_exchange = momentum_exchange(*grid, gv, cells, drag_only);
     }
     timings.drag += seconds(Clock::now() - t_drag);
-    if (implicit_exchange) {
+    // Without cell_terms remap_cells maps the heat, with the weights sent to cfd-node.
+    if (implicit_exchange && cell_terms) {
       map_heat(pv, w);
     }
     if (cells.clamped_cells > warned_clamp) {
@@ -418,8 +416,11 @@ struct Coupler::Impl {
   // with the K_p each felt during the step (its coefficient at the start of the step: the
   // gas then takes back exactly the coefficient the particles saw) and its new velocity.
   // Saves the second drag-law evaluation and interpolation of every step.
+  // third_law_due: an output frame follows this step, and its exchange.csv row needs the
+  // third-law sums of this mapping.
   void remap_cells(const ParticleView& pv, const GasView& gv, double min_eps,
-                   std::span<const double> kp, ParticleWeights& w, CellFields& cells) {
+                   std::span<const double> kp, ParticleWeights& w, CellFields& cells,
+                   bool third_law_due) {
     const auto t_map = Clock::now();
     auto t_drag = t_map;
     try {
@@ -1015,8 +1016,6 @@ struct Coupler::Impl {
         timings.cfd_busy = t[10];
         timings.drying_busy = t[11];
         timings.steps = static_cast<std::uint64_t>(t[12]);
-      }
-      if (t.size() == 13) {
         timings.dem = t[0];
         timings.cfd = t[1];
         timings.drying = t[2];
@@ -1274,8 +1273,7 @@ struct Coupler::Impl {
           const bool same_particles =
               m == n && std::equal(np.id().begin(), np.id().end(), particles.id().begin());
           if (same_particles) {
-            third_law_due = frame_due(step + 1);
-            remap_cells(after, gv, min_eps, kp, weights, cells);
+            remap_cells(after, gv, min_eps, kp, weights, cells, frame_due(step + 1));
           } else {
             std::vector<double> f2(3 * m), kp2(m), re2(m), tg2(m);
             exchange(after, gv, min_eps, weights, cells, f2, kp2, re2, tg2);

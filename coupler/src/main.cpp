@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
     opt.name = "coupler";
     opt.heartbeat_interval_s = cfg.get_double("run.heartbeat_interval");
     opt.heartbeat_timeout_s = cfg.get_double("run.heartbeat_timeout");
+    opt.shared_memory = cfg.get_bool("run.shared_memory");
     auto hub = wurster::transport::bind_hub(bind, opt);
     std::cerr << "[coupler] run " << run_id << " listening on " << hub->endpoint() << "\n";
     wurster::coupler::Coupler coupler(cfg, *hub, run_dir, run_id, status);
@@ -105,6 +106,10 @@ int main(int argc, char** argv) {
         << "mapping," << t.mapping << "\ndrag," << t.drag << "\ndem_busy," << t.dem_busy
         << "\ncfd_busy," << t.cfd_busy << "\ndrying_busy," << t.drying_busy << "\n";
     wurster::coupler::log_breakdown(t, std::cerr);
+    const auto ts = hub->stats();
+    std::cerr << "[coupler] large arrays sent: " << 1e-6 * static_cast<double>(ts.bytes_shared)
+              << " MB through shared memory, " << 1e-6 * static_cast<double>(ts.bytes_framed)
+              << " MB through the socket\n";
     std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
               << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
               << t.output << ")\n";

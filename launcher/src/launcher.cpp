@@ -237,6 +237,9 @@ class Run {
     auto node_args = [&](const std::string& name) {
       std::vector<std::string> a{bin + "/" + name, "--connect", connect};
       a.insert(a.end(), hb.begin(), hb.end());
+      if (!cfg_.get_bool("run.shared_memory")) {
+        a.emplace_back("--no-shared-memory");
+      }
       return a;
     };
     start("dem-node", node_args("dem-node"), logs, -1);
@@ -616,7 +619,7 @@ bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
       "run.end_time",          "run.checkpoint_interval", "run.checkpoint_keep",
       "run.endpoint",          "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout",   "dem.threads"};
+      "run.connect_timeout",   "run.shared_memory",       "dem.threads"};
   return keys.count(key) != 0;
 }
 

@@ -229,6 +229,8 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
         opt.heartbeat_interval_s = std::stod(value("seconds"));
       } else if (a == "--heartbeat-timeout") {
         opt.heartbeat_timeout_s = std::stod(value("seconds"));
+      } else if (a == "--no-shared-memory") {
+        opt.shared_memory = false;
       } else if (a == "--connect-timeout") {
         opt.connect_timeout_s = std::stod(value("seconds"));
       } else if (a == "--protocol-version") {
@@ -237,7 +239,7 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
       } else if (a == "--help" || a == "-h") {
         std::cout << "usage: " << default_name
                   << " --connect ENDPOINT [--name NAME] [--heartbeat-interval S]\n"
-                     "       [--heartbeat-timeout S] [--connect-timeout S]\n"
+                     "       [--heartbeat-timeout S] [--connect-timeout S] [--no-shared-memory]\n"
                      "Connects to a Wurster coupler (started by `wurster run`, or by hand with\n"
                      "`coupler --config FILE --bind ENDPOINT`) and serves it until shutdown.\n";
         return kExitOk;

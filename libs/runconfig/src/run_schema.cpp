@@ -28,6 +28,10 @@ void add_run(Schema& s) {
                1e-3, 10.0);
   s.add_double("run.heartbeat_timeout", 2.0, "s",
                "Silence after which a process counts as crashed or hung", 0.01, 600.0);
+  s.add_bool("run.shared_memory", true,
+             "Large arrays between processes on one host go through shared memory (the "
+             "socket carries headers; falls back to the socket by itself where a peer cannot "
+             "map it); false: everything through the socket");
   s.add_double("run.connect_timeout", 30.0, "s",
                "Time the coupler waits for every enabled node to say hello", 0.1, 3600.0);
   s.add_double("run.checkpoint_interval", 0.0, "s",

@@ -27,10 +27,28 @@ struct Entry {
   std::vector<std::int32_t> path;  // field numbers from the envelope down to the array
   ElementType type;
   std::uint64_t count;
+  std::uint64_t offset;  // in the sender's shared segment, or kInFrame
+};
+
+// Entry::offset of an array that travels as its own frame.
+constexpr std::uint64_t kInFrame = ~std::uint64_t{0};
+
+// A large array found in the envelope, still in place.
+struct Found {
+  Entry entry;
+  gp::Message* msg;
+  const gp::FieldDescriptor* field;
+  const void* data;
+  std::size_t bytes;
 };
 
 void put(std::string& out, const void* p, std::size_t n) {
   out.append(static_cast<const char*>(p), n);
+}
+
+template <typename T>
+void put(std::string& out, const T& v) {
+  put(out, &v, sizeof(T));
 }
 
 template <typename T>
@@ -44,9 +62,8 @@ T take(const char*& p, const char* end, const char* what) {
   return v;
 }
 
-// Moves large arrays of `msg` (and of its set sub-messages) into frames.
-void extract(gp::Message& msg, std::vector<std::int32_t>& path, std::vector<Entry>& entries,
-             std::vector<zmq::message_t>& raws) {
+// Lists the large arrays of `msg` and of its set sub-messages.
+void find_arrays(gp::Message& msg, std::vector<std::int32_t>& path, std::vector<Found>& found) {
   const gp::Descriptor* d = msg.GetDescriptor();
   const gp::Reflection* r = msg.GetReflection();
   for (int i = 0; i < d->field_count(); ++i) {
@@ -57,43 +74,82 @@ void extract(gp::Message& msg, std::vector<std::int32_t>& path, std::vector<Entr
         continue;
       }
       path.push_back(f->number());
+      const auto count = static_cast<std::uint64_t>(n);
       if (f->cpp_type() == gp::FieldDescriptor::CPPTYPE_DOUBLE) {
-        const auto& rf = r->GetRepeatedField<double>(msg, f);
-        raws.emplace_back(rf.data(), sizeof(double) * static_cast<std::size_t>(n));
-        entries.push_back({path, kDouble, static_cast<std::uint64_t>(n)});
-        r->ClearField(&msg, f);
+        found.push_back({{path, kDouble, count, kInFrame}, &msg, f,
+                         r->GetRepeatedField<double>(msg, f).data(), sizeof(double) * count});
       } else if (f->cpp_type() == gp::FieldDescriptor::CPPTYPE_UINT64) {
-        const auto& rf = r->GetRepeatedField<std::uint64_t>(msg, f);
-        raws.emplace_back(rf.data(), sizeof(std::uint64_t) * static_cast<std::size_t>(n));
-        entries.push_back({path, kUint64, static_cast<std::uint64_t>(n)});
-        r->ClearField(&msg, f);
+        found.push_back({{path, kUint64, count, kInFrame}, &msg, f,
+                         r->GetRepeatedField<std::uint64_t>(msg, f).data(),
+                         sizeof(std::uint64_t) * count});
       }
       path.pop_back();
     } else if (f->cpp_type() == gp::FieldDescriptor::CPPTYPE_MESSAGE && r->HasField(msg, f)) {
       path.push_back(f->number());
-      extract(*r->MutableMessage(&msg, f), path, entries, raws);
+      find_arrays(*r->MutableMessage(&msg, f), path, found);
       path.pop_back();
     }
   }
 }
 
+// Arrays start on cache lines in the segment.
+std::size_t aligned(std::size_t bytes) { return (bytes + 63) / 64 * 64; }
+
 }  // namespace
 
-std::vector<zmq::message_t> encode(v1::Envelope env) {
-  std::vector<Entry> entries;
-  std::vector<zmq::message_t> raws;
+std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link) {
+  std::vector<Found> found;
   std::vector<std::int32_t> path;
-  extract(env, path, entries, raws);
-  std::string manifest;
-  const auto count = static_cast<std::uint32_t>(entries.size());
-  put(manifest, &count, sizeof(count));
-  for (const auto& e : entries) {
-    const auto depth = static_cast<std::uint32_t>(e.path.size());
-    put(manifest, &depth, sizeof(depth));
-    put(manifest, e.path.data(), sizeof(std::int32_t) * e.path.size());
-    put(manifest, &e.type, sizeof(e.type));
-    put(manifest, &e.count, sizeof(e.count));
+  find_arrays(env, path, found);
+  std::size_t total = 0;
+  for (const auto& a : found) {
+    total += aligned(a.bytes);
   }
+  const bool sharing = link != nullptr && link->enabled;
+  std::byte* area = sharing && total > 0 ? link->out.reserve(total) : nullptr;
+  std::uint64_t seq = 0;
+  std::vector<zmq::message_t> raws;
+  if (area != nullptr) {
+    std::size_t at = 0;
+    for (auto& a : found) {
+      std::memcpy(area + at, a.data, a.bytes);
+      a.entry.offset = at;
+      at += aligned(a.bytes);
+    }
+    seq = link->out.commit();
+    link->bytes_shared += total;
+  } else {
+    raws.reserve(found.size());
+    for (const auto& a : found) {
+      raws.emplace_back(a.data, a.bytes);
+    }
+    if (link != nullptr) {
+      link->bytes_framed += total;
+    }
+  }
+  for (const auto& a : found) {
+    a.msg->GetReflection()->ClearField(a.msg, a.field);
+  }
+  std::string manifest;
+  put(manifest, static_cast<std::uint32_t>(found.size()));
+  for (const auto& a : found) {
+    const auto& e = a.entry;
+    put(manifest, static_cast<std::uint32_t>(e.path.size()));
+    put(manifest, e.path.data(), sizeof(std::int32_t) * e.path.size());
+    put(manifest, e.type);
+    put(manifest, e.count);
+    put(manifest, e.offset);
+  }
+  // The sender's segment on offer, the sequence number of this message's arrays in it (0:
+  // none there), and the acknowledgement of the receiver's segment.
+  const SegmentRef ref = sharing ? link->out.ref() : SegmentRef{};
+  put(manifest, ref.pid);
+  put(manifest, ref.fd);
+  put(manifest, ref.token);
+  put(manifest, ref.size);
+  put(manifest, seq);
+  put(manifest, sharing ? link->in.ack_token() : std::uint64_t{0});
+  put(manifest, sharing ? link->in.ack_seq() : std::uint64_t{0});
   std::vector<zmq::message_t> frames;
   frames.reserve(2 + raws.size());
   frames.emplace_back(env.ByteSizeLong());
@@ -105,7 +161,7 @@ std::vector<zmq::message_t> encode(v1::Envelope env) {
   return frames;
 }
 
-v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first) {
+v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, SharedLink* link) {
   if (frames.size() < first + 2) {
     throw messages::ProtocolError("envelope", "message has no header and manifest frames");
   }
@@ -119,11 +175,20 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first) {
   const char* p = static_cast<const char*>(man.data());
   const char* end = p + man.size();
   const auto count = take<std::uint32_t>(p, end, "entry count");
-  if (frames.size() != first + 2 + count) {
+  if (count > 64) {
     throw messages::ProtocolError("envelope.raw_manifest",
-                                  "declares " + std::to_string(count) + " raw arrays, message has " +
-                                      std::to_string(frames.size() - first - 2));
+                                  "declares " + std::to_string(count) + " arrays (at most 64)");
   }
+  struct Target {
+    std::string name;
+    gp::Message* msg;
+    const gp::FieldDescriptor* field;
+    ElementType type;
+    std::uint64_t n;
+    std::uint64_t offset;
+  };
+  std::vector<Target> targets;
+  std::size_t framed = 0;
   for (std::uint32_t k = 0; k < count; ++k) {
     const auto depth = take<std::uint32_t>(p, end, "path depth");
     if (depth == 0 || depth > 8) {
@@ -150,32 +215,85 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first) {
     }
     const auto type = take<std::uint32_t>(p, end, "element type");
     const auto n = take<std::uint64_t>(p, end, "element count");
-    const auto& raw = frames[first + 2 + k];
-    const std::size_t elem = type == kDouble ? sizeof(double) : sizeof(std::uint64_t);
+    const auto offset = take<std::uint64_t>(p, end, "array offset");
     if (!f->is_repeated() ||
         (type == kDouble && f->cpp_type() != gp::FieldDescriptor::CPPTYPE_DOUBLE) ||
         (type == kUint64 && f->cpp_type() != gp::FieldDescriptor::CPPTYPE_UINT64) ||
         (type != kDouble && type != kUint64)) {
       throw messages::ProtocolError(name, "raw array type does not match the field");
     }
-    if (n > messages::kMaxCount * 3 || raw.size() != n * elem) {
-      throw messages::ProtocolError(name, "raw array frame has " + std::to_string(raw.size()) +
-                                              " bytes, declared " + std::to_string(n) +
-                                              " values of " + std::to_string(elem) + " bytes");
+    if (n > messages::kMaxCount * 3) {
+      throw messages::ProtocolError(name, "raw array declares " + std::to_string(n) +
+                                              " values (at most " +
+                                              std::to_string(messages::kMaxCount * 3) + ")");
     }
-    const gp::Reflection* r = msg->GetReflection();
-    if (type == kDouble) {
-      auto* rf = r->MutableRepeatedField<double>(msg, f);
-      rf->Reserve(static_cast<int>(n));
-      std::memcpy(rf->AddNAlreadyReserved(static_cast<int>(n)), raw.data(), raw.size());
-    } else {
-      auto* rf = r->MutableRepeatedField<std::uint64_t>(msg, f);
-      rf->Reserve(static_cast<int>(n));
-      std::memcpy(rf->AddNAlreadyReserved(static_cast<int>(n)), raw.data(), raw.size());
+    if (offset == kInFrame) {
+      ++framed;
     }
+    targets.push_back({name, msg, f, static_cast<ElementType>(type), n, offset});
   }
+  SegmentRef ref;
+  ref.pid = take<std::uint32_t>(p, end, "segment pid");
+  ref.fd = take<std::int32_t>(p, end, "segment fd");
+  ref.token = take<std::uint64_t>(p, end, "segment token");
+  ref.size = take<std::uint64_t>(p, end, "segment size");
+  const auto seq = take<std::uint64_t>(p, end, "segment sequence");
+  const auto ack_token = take<std::uint64_t>(p, end, "acknowledged token");
+  const auto ack_seq = take<std::uint64_t>(p, end, "acknowledged sequence");
   if (p != end) {
     throw messages::ProtocolError("envelope.raw_manifest", "has trailing bytes");
+  }
+  if (frames.size() != first + 2 + framed) {
+    throw messages::ProtocolError("envelope.raw_manifest",
+                                  "declares " + std::to_string(framed) + " raw array frames, message has " +
+                                      std::to_string(frames.size() - first - 2));
+  }
+  const bool sharing = link != nullptr && link->enabled;
+  if (sharing) {
+    link->out.acknowledge(ack_token, ack_seq);
+  }
+  const std::byte* shared = sharing ? link->in.attach(ref) : nullptr;
+  std::size_t next_frame = first + 2;
+  for (const auto& t : targets) {
+    const std::size_t elem = t.type == kDouble ? sizeof(double) : sizeof(std::uint64_t);
+    const std::size_t bytes = t.n * elem;
+    const void* src = nullptr;
+    if (t.offset == kInFrame) {
+      const auto& raw = frames[next_frame++];
+      if (raw.size() != bytes) {
+        throw messages::ProtocolError(t.name, "raw array frame has " + std::to_string(raw.size()) +
+                                                  " bytes, declared " + std::to_string(t.n) +
+                                                  " values of " + std::to_string(elem) + " bytes");
+      }
+      src = raw.data();
+    } else {
+      if (shared == nullptr || seq == 0) {
+        throw messages::ProtocolError(
+            t.name, "lies in a shared-memory segment this process has not mapped (token " +
+                        std::to_string(ref.token) + ", sequence " + std::to_string(seq) + ")");
+      }
+      if (t.offset > link->in.size() || bytes > link->in.size() - t.offset) {
+        throw messages::ProtocolError(
+            t.name, "shared-memory array of " + std::to_string(bytes) + " bytes at offset " +
+                        std::to_string(t.offset) + " runs past the segment's " +
+                        std::to_string(link->in.size()) + " bytes");
+      }
+      src = shared + t.offset;
+    }
+    const gp::Reflection* r = t.msg->GetReflection();
+    const int n = static_cast<int>(t.n);
+    if (t.type == kDouble) {
+      auto* rf = r->MutableRepeatedField<double>(t.msg, t.field);
+      rf->Reserve(n);
+      std::memcpy(rf->AddNAlreadyReserved(n), src, bytes);
+    } else {
+      auto* rf = r->MutableRepeatedField<std::uint64_t>(t.msg, t.field);
+      rf->Reserve(n);
+      std::memcpy(rf->AddNAlreadyReserved(n), src, bytes);
+    }
+  }
+  if (sharing && seq != 0) {
+    link->in.consumed(seq);
   }
   return env;
 }

@@ -154,8 +154,9 @@ struct PeerInfo {
 
 // Application-side rebuild of a message from its frames: arrays back in place, version
 // check, then validation of every array against its count.
-v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t first) {
-  v1::Envelope env = detail::decode(frames, first);
+v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t first,
+                            detail::SharedLink& link) {
+  v1::Envelope env = detail::decode(frames, first, &link);
   messages::validate(env);
   return env;
 }
@@ -233,7 +234,7 @@ class ZmqHub final : public HubChannel {
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kCtlSend));
     parts.push_back(frame_of(peer));
-    for (auto& f : detail::encode(std::move(env))) {
+    for (auto& f : detail::encode(std::move(env), &link(peer))) {
       parts.push_back(std::move(f));
     }
     send_parts(app_, parts);
@@ -259,7 +260,7 @@ class ZmqHub final : public HubChannel {
       throw PeerLost(peer, info.sender_name(), info.step(), silent, os.str());
     }
     try {
-      return Incoming{peer, parse_envelope(parts, 2)};
+      return Incoming{peer, parse_envelope(parts, 2, link(peer))};
     } catch (const messages::ProtocolError&) {
       last_bad_peer_ = peer;
       throw;
@@ -267,6 +268,11 @@ class ZmqHub final : public HubChannel {
   }
 
   void forget(const std::string& peer) override {
+    if (const auto it = links_.find(peer); it != links_.end()) {
+      forgotten_.bytes_shared += it->second.bytes_shared;
+      forgotten_.bytes_framed += it->second.bytes_framed;
+      links_.erase(it);
+    }
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kCtlForget));
     parts.push_back(frame_of(peer));
@@ -276,8 +282,25 @@ class ZmqHub final : public HubChannel {
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
   [[nodiscard]] std::string endpoint() const override { return endpoint_; }
   [[nodiscard]] std::string last_bad_peer() const override { return last_bad_peer_; }
+  [[nodiscard]] TransportStats stats() const override {
+    TransportStats s = forgotten_;
+    for (const auto& [peer, l] : links_) {
+      s.bytes_shared += l.bytes_shared;
+      s.bytes_framed += l.bytes_framed;
+    }
+    return s;
+  }
 
  private:
+  // The shared-memory link to a peer (application thread only).
+  detail::SharedLink& link(const std::string& peer) {
+    auto [it, fresh] = links_.try_emplace(peer);
+    if (fresh) {
+      it->second.enabled = options_.shared_memory;
+    }
+    return it->second;
+  }
+
   void run_io(zmq::socket_t& net, zmq::socket_t& app) {
     block_signals();
     std::map<std::string, PeerInfo> peers;
@@ -371,6 +394,8 @@ class ZmqHub final : public HubChannel {
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   std::string last_bad_peer_;
+  std::map<std::string, detail::SharedLink> links_;
+  TransportStats forgotten_;  // what went to peers forgotten since
 };
 
 // ----------------------------------------------------------------------------------------
@@ -378,6 +403,7 @@ class ZmqNode final : public NodeChannel {
  public:
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
       : options_(options), app_(pipe_.app()) {
+    link_.enabled = options_.shared_memory;
     zmq::socket_t net = pipe_.network_socket(zmq::socket_type::dealer);
     try {
       net.connect(endpoint);
@@ -395,7 +421,7 @@ class ZmqNode final : public NodeChannel {
     stamp(env, options_);
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kCtlSend));
-    for (auto& f : detail::encode(std::move(env))) {
+    for (auto& f : detail::encode(std::move(env), &link_)) {
       parts.push_back(std::move(f));
     }
     send_parts(app_, parts);
@@ -420,10 +446,13 @@ class ZmqNode final : public NodeChannel {
       }
       throw PeerLost("coupler", info.sender_name(), info.step(), info.time(), os.str());
     }
-    return parse_envelope(parts, 1);
+    return parse_envelope(parts, 1, link_);
   }
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
+  [[nodiscard]] TransportStats stats() const override {
+    return {link_.bytes_shared, link_.bytes_framed};
+  }
 
  private:
   void run_io(zmq::socket_t& net, zmq::socket_t& app) {
@@ -492,6 +521,7 @@ class ZmqNode final : public NodeChannel {
   zmq::socket_t& app_;  // pipe_'s application end
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
+  detail::SharedLink link_;  // application thread only
 };
 
 // Messages of 1e5 particles are megabytes. glibc serves such blocks with mmap and returns

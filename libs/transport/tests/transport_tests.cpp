@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <thread>
 
 #include "wurster/messages/protocol.hpp"
@@ -252,4 +253,215 @@ TEST(Frames, MissingRawFrameIsRefused) {
   auto frames = wt::detail::encode(state(1000));
   frames.pop_back();
   EXPECT_THROW((void)wt::detail::decode(frames, 0), wurster::messages::ProtocolError);
+}
+
+// ---- Same-host shared-memory path (shared_segment.hpp) --------------------------------
+
+namespace {
+
+v1::Envelope stamped_state(std::uint32_t n) {
+  auto env = state(n);
+  env.set_protocol_version(wurster::messages::kProtocolVersion);
+  env.set_sender_role(v1::ROLE_DEM);
+  return env;
+}
+
+// One direction a -> b, then an empty-array reply b -> a that carries b's acknowledgement.
+v1::Envelope pass(wt::detail::SharedLink& a, wt::detail::SharedLink& b, v1::Envelope env,
+                  std::size_t* frame_count = nullptr, bool reply = true) {
+  auto frames = wt::detail::encode(std::move(env), &a);
+  if (frame_count != nullptr) {
+    *frame_count = frames.size();
+  }
+  auto got = wt::detail::decode(frames, 0, &b);
+  if (reply) {
+    auto back = wt::detail::encode(hello(), &b);
+    (void)wt::detail::decode(back, 0, &a);
+  }
+  return got;
+}
+
+}  // namespace
+
+TEST(SharedArrays, ArraysMoveToTheSegmentOnceThePeerAcknowledgedIt) {
+  wt::detail::SharedLink a, b;
+  const auto original = stamped_state(1000);
+  std::size_t frames = 0;
+  // First message: the segment is offered, not yet known to be readable: frames.
+  auto got = pass(a, b, original, &frames);
+  EXPECT_EQ(frames, 7U);
+  EXPECT_EQ(got.SerializeAsString(), original.SerializeAsString());
+  EXPECT_EQ(a.bytes_shared, 0U);
+  // b acknowledged the segment in its reply: from now on only header and manifest travel.
+  for (int k = 0; k < 3; ++k) {
+    got = pass(a, b, original, &frames);
+    EXPECT_EQ(frames, 2U) << "message " << k;
+    EXPECT_EQ(got.SerializeAsString(), original.SerializeAsString()) << "message " << k;
+  }
+  // id, diameter, density: 1000 x 8 B; position, velocity: 3000 x 8 B (cache-line aligned).
+  EXPECT_EQ(a.bytes_shared, 3U * (3U * 8000U + 2U * 24000U));
+}
+
+TEST(SharedArrays, SegmentIsNotReusedBeforeThePeerCopiedTheLastMessageOut) {
+  wt::detail::SharedLink a, b;
+  (void)pass(a, b, stamped_state(1000));  // offer + acknowledgement
+  auto first = wt::detail::encode(stamped_state(1000), &a);
+  EXPECT_EQ(first.size(), 2U);  // in the segment
+  // No reply yet: b may still be reading, so the next message goes as frames, intact.
+  auto second_env = stamped_state(1000);
+  second_env.mutable_particle_state()->set_position(0, 42.0);
+  auto second = wt::detail::encode(second_env, &a);
+  EXPECT_EQ(second.size(), 7U);
+  const auto got1 = wt::detail::decode(first, 0, &b);
+  const auto got2 = wt::detail::decode(second, 0, &b);
+  EXPECT_EQ(got1.particle_state().position(0), 0.0);
+  EXPECT_EQ(got2.particle_state().position(0), 42.0);
+}
+
+TEST(SharedArrays, LargerMessageReplacesTheSegmentAfterANewAcknowledgement) {
+  wt::detail::SharedLink a, b;
+  (void)pass(a, b, stamped_state(1000));
+  std::size_t frames = 0;
+  (void)pass(a, b, stamped_state(1000), &frames);
+  EXPECT_EQ(frames, 2U);
+  const auto big = stamped_state(5000);
+  auto got = pass(a, b, big, &frames);
+  EXPECT_EQ(frames, 7U);  // a new segment, offered
+  EXPECT_EQ(got.SerializeAsString(), big.SerializeAsString());
+  got = pass(a, b, big, &frames);
+  EXPECT_EQ(frames, 2U);
+  EXPECT_EQ(got.SerializeAsString(), big.SerializeAsString());
+}
+
+TEST(SharedArrays, PeerWithoutSharedMemoryGetsFramesOnly) {
+  wt::detail::SharedLink a, b;
+  b.enabled = false;  // e.g. run.shared_memory: false on that side
+  std::size_t frames = 0;
+  for (int k = 0; k < 3; ++k) {
+    const auto original = stamped_state(1000);
+    const auto got = pass(a, b, original, &frames);
+    EXPECT_EQ(frames, 7U);
+    EXPECT_EQ(got.SerializeAsString(), original.SerializeAsString());
+  }
+  EXPECT_EQ(a.bytes_shared, 0U);
+  EXPECT_GT(a.bytes_framed, 0U);
+}
+
+namespace {
+
+// Byte position of the first manifest entry's offset (a depth-2 path: particle_state.id).
+constexpr std::size_t kFirstOffsetAt = 4 + 4 + 2 * 4 + 4 + 8;
+
+void patch_first_offset(std::vector<zmq::message_t>& frames, std::uint64_t offset) {
+  std::string man(static_cast<const char*>(frames[1].data()), frames[1].size());
+  std::memcpy(man.data() + kFirstOffsetAt, &offset, sizeof(offset));
+  frames[1] = zmq::message_t(man.data(), man.size());
+}
+
+}  // namespace
+
+TEST(SharedArrays, ArrayPastTheSegmentIsRefusedNamingTheField) {
+  wt::detail::SharedLink a, b;
+  (void)pass(a, b, stamped_state(1000));
+  auto frames = wt::detail::encode(stamped_state(1000), &a);
+  ASSERT_EQ(frames.size(), 2U);
+  patch_first_offset(frames, std::uint64_t{1} << 40);
+  try {
+    (void)wt::detail::decode(frames, 0, &b);
+    FAIL() << "accepted an array past the end of the segment";
+  } catch (const wurster::messages::ProtocolError& e) {
+    EXPECT_EQ(e.field(), "particle_state.id") << e.what();
+    EXPECT_NE(std::string(e.what()).find("runs past the segment"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SharedArrays, ArrayInASegmentTheReceiverCannotReadIsRefused) {
+  wt::detail::SharedLink a, b, stranger;
+  (void)pass(a, b, stamped_state(1000));
+  auto frames = wt::detail::encode(stamped_state(1000), &a);
+  ASSERT_EQ(frames.size(), 2U);
+  // A receiver that never mapped a's segment (here: sharing off) cannot take the message.
+  stranger.enabled = false;
+  try {
+    (void)wt::detail::decode(frames, 0, &stranger);
+    FAIL() << "accepted an array from an unmapped segment";
+  } catch (const wurster::messages::ProtocolError& e) {
+    EXPECT_EQ(e.field(), "particle_state.id") << e.what();
+    EXPECT_NE(std::string(e.what()).find("has not mapped"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SharedArrays, ForeignDescriptorIsNotMapped) {
+  // A descriptor naming a process that does not exist here (another host): not mapped, and
+  // nothing acknowledged, so its sender keeps to frames.
+  wt::detail::SegmentReader r;
+  wt::detail::SegmentRef ref;
+  ref.pid = 0x7ffffff0;
+  ref.fd = 3;
+  ref.token = 12345;
+  ref.size = 4096;
+  EXPECT_EQ(r.attach(ref), nullptr);
+  EXPECT_EQ(r.ack_token(), 0U);
+  // The token of a segment that exists but under another token (reused fd): refused too.
+  wt::detail::SegmentWriter w;
+  (void)w.reserve(1000);  // creates the segment
+  auto real = w.ref();
+  ASSERT_NE(real.token, 0U);
+  real.token ^= 1;
+  EXPECT_EQ(r.attach(real), nullptr);
+  EXPECT_EQ(r.ack_token(), 0U);
+}
+
+namespace {
+
+void shared_round_trips(bool sharing, wt::TransportStats& hub_stats, wt::TransportStats& node_stats) {
+  const std::string ep = "ipc:///tmp/wurster-test-shm-" + std::to_string(getpid()) + ".sock";
+  auto ho = opts(v1::ROLE_COUPLER, "coupler");
+  auto no = opts(v1::ROLE_DEM, "dem-node");
+  ho.shared_memory = sharing;
+  no.shared_memory = sharing;
+  auto hub = wt::bind_hub(ep, ho);
+  auto node = wt::connect_node(hub->endpoint(), no);
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    auto env = state(2000);
+    env.mutable_particle_state()->set_position(7, 1.0 + k);
+    hub->send(in->peer, env);
+    auto got = node->recv(3000ms);
+    ASSERT_TRUE(got.has_value());
+    ASSERT_EQ(got->particle_state().count(), 2000U);
+    EXPECT_EQ(got->particle_state().position(7), 1.0 + k);
+    EXPECT_DOUBLE_EQ(got->particle_state().position(3 * 1999 + 2), 0.1 * 1999 + 2);
+    node->send(std::move(*got));  // echo
+    auto back = hub->recv(3000ms);
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(back->env.particle_state().position(7), 1.0 + k);
+    EXPECT_EQ(back->env.particle_state().id(1999), 1999U);
+  }
+  hub_stats = hub->stats();
+  node_stats = node->stats();
+}
+
+}  // namespace
+
+TEST(SharedArrays, ChannelsOnOneHostUseTheSegment) {
+  wt::TransportStats hub_stats, node_stats;
+  shared_round_trips(true, hub_stats, node_stats);
+  // 4 messages each way of 2000 particles (72 B each: id, position, velocity, diameter,
+  // density); the first each way offers the segment and goes as frames, the others share it.
+  EXPECT_EQ(hub_stats.bytes_framed, 2000U * 72U);
+  EXPECT_EQ(node_stats.bytes_framed, 2000U * 72U);
+  EXPECT_EQ(hub_stats.bytes_shared, 3U * 2000U * 72U);
+  EXPECT_EQ(node_stats.bytes_shared, 3U * 2000U * 72U);
+}
+
+TEST(SharedArrays, ChannelsWithSharedMemoryOffUseFramesOnly) {
+  wt::TransportStats hub_stats, node_stats;
+  shared_round_trips(false, hub_stats, node_stats);
+  EXPECT_EQ(hub_stats.bytes_shared, 0U);
+  EXPECT_EQ(node_stats.bytes_shared, 0U);
+  EXPECT_EQ(hub_stats.bytes_framed, 4U * 2000U * 72U);
+  EXPECT_EQ(node_stats.bytes_framed, 4U * 2000U * 72U);
 }

@@ -57,6 +57,15 @@ struct ChannelOptions {
   double heartbeat_timeout_s = 2.0;      ///< silence after which a peer is lost
   double connect_timeout_s = 30.0;       ///< node side: first contact must come within this
   std::uint32_t protocol_version = 0;    ///< 0: this build's; other values only to test refusals
+  /// Offer a shared-memory segment for large arrays and read the peer's: used only once the
+  /// peer has shown it can read it (same host, same PID namespace); frames otherwise.
+  bool shared_memory = true;
+};
+
+/// What the large arrays of the sent messages went through, in bytes.
+struct TransportStats {
+  std::uint64_t bytes_shared = 0;  ///< through a shared-memory segment
+  std::uint64_t bytes_framed = 0;  ///< as socket frames
 };
 
 /// Node side: one connection to the coupler.
@@ -70,6 +79,8 @@ class NodeChannel {
   virtual std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) = 0;
   /// Step reported in this side's heartbeats.
   virtual void set_last_step(std::uint64_t step) = 0;
+  /// Bytes of large arrays sent so far, by path.
+  [[nodiscard]] virtual TransportStats stats() const { return {}; }
 };
 
 /// A message received by the hub, with the peer that sent it.
@@ -97,6 +108,8 @@ class HubChannel {
   [[nodiscard]] virtual std::string endpoint() const = 0;
   /// Peer whose message failed validation in the last recv, or "".
   [[nodiscard]] virtual std::string last_bad_peer() const = 0;
+  /// Bytes of large arrays sent so far (to all peers), by path.
+  [[nodiscard]] virtual TransportStats stats() const { return {}; }
 };
 
 /// Binds a ZeroMQ hub at endpoint ("tcp://*:5555", "tcp://127.0.0.1:0", "ipc:///tmp/x").

@@ -1,0 +1,112 @@
+#pragma once
+// Same-host path for the large arrays of a message: a shared-memory segment per direction
+// of a connection, the socket carrying only the header and where in the segment each array
+// lies.
+//
+// Why: the state of 48,000 particles is 2-3 MB a message; through ZeroMQ's ipc transport it
+// moves at ~2.5 GB/s (two kernel copies and 8 KB reads), which made the transport ~10 % of
+// a coupling step of the 48k bubbling bed. A memcpy into and out of a shared page moves the
+// same bytes ~10x faster.
+//
+// How it stays safe without locks or shared atomics:
+//  - The sender's segment is an anonymous memfd. Its descriptor (pid, fd number, a random
+//    64-bit token, size) travels in every manifest; the receiver opens /proc/PID/fd/FD, maps
+//    it read-only and checks the token written at the segment's head. A receiver on another
+//    host, in another PID namespace or without access fails that check and simply never
+//    acknowledges the segment.
+//  - Every manifest also acknowledges the peer's segment: the token this side mapped and the
+//    sequence number of the last message whose arrays it has copied out. A sender writes
+//    into its segment only when the peer has acknowledged the segment's token and every
+//    message written into it; otherwise the arrays travel as frames, as before. So a segment
+//    is never overwritten while its reader may still be reading, and a peer that cannot map
+//    it costs nothing but the fallback.
+//  - Nothing is left behind: the memfd has no name; it is freed when the last process that
+//    maps it ends, however it ends.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace wurster::transport::detail {
+
+/// A sender's segment as a manifest describes it (all zero: none offered).
+struct SegmentRef {
+  std::uint32_t pid = 0;
+  std::int32_t fd = -1;
+  std::uint64_t token = 0;
+  std::uint64_t size = 0;  ///< bytes of the data area
+};
+
+/// The sending half of one direction: owns the segment, tracks the peer's acknowledgements.
+class SegmentWriter {
+ public:
+  SegmentWriter() = default;
+  ~SegmentWriter();
+  SegmentWriter(const SegmentWriter&) = delete;
+  SegmentWriter& operator=(const SegmentWriter&) = delete;
+
+  /// Data area of at least `bytes` that may be written now, or nullptr (the arrays then go
+  /// as frames): the peer has not acknowledged the segment or some message in it yet, or the
+  /// segment had to be replaced by a larger one (which the peer must acknowledge first).
+  std::byte* reserve(std::size_t bytes);
+  /// Sequence number of the message whose arrays were just written into reserve()'s area.
+  std::uint64_t commit();
+  /// The segment to offer in a manifest (zeros before the first reserve()).
+  [[nodiscard]] SegmentRef ref() const;
+  /// The peer's acknowledgement from one of its manifests.
+  void acknowledge(std::uint64_t token, std::uint64_t seq);
+
+ private:
+  void release();
+  int fd_ = -1;
+  std::byte* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+  std::uint64_t token_ = 0;
+  std::uint64_t written_ = 0;  // sequence number of the last message written
+  std::uint64_t acked_ = 0;    // last one the peer says it copied out
+  bool peer_maps_ = false;     // the peer acknowledged token_
+  bool unavailable_ = false;   // memfd_create or mmap failed here: frames only
+};
+
+/// The receiving half of one direction: the mapping of the peer's segment.
+class SegmentReader {
+ public:
+  SegmentReader() = default;
+  ~SegmentReader();
+  SegmentReader(const SegmentReader&) = delete;
+  SegmentReader& operator=(const SegmentReader&) = delete;
+
+  /// Looks at the peer's offered segment: maps it if it is new and readable here. Returns
+  /// the data area, or nullptr if it cannot be read from this process.
+  const std::byte* attach(const SegmentRef& ref);
+  /// Bytes of the mapped data area (0 when none).
+  [[nodiscard]] std::size_t size() const { return data_bytes_; }
+  /// Records that the arrays of message `seq` were copied out.
+  void consumed(std::uint64_t seq) { consumed_ = seq; }
+  /// What to acknowledge to the peer: the token mapped (0: none) and the last seq consumed.
+  [[nodiscard]] std::uint64_t ack_token() const { return token_; }
+  [[nodiscard]] std::uint64_t ack_seq() const { return consumed_; }
+
+ private:
+  void release();
+  const std::byte* map_ = nullptr;
+  std::size_t map_bytes_ = 0;
+  std::size_t data_bytes_ = 0;
+  std::uint64_t token_ = 0;
+  std::uint64_t consumed_ = 0;
+  std::uint64_t refused_token_ = 0;  // a segment that failed to map: not retried
+};
+
+/// Both directions of one connection, and what travelled which way.
+struct SharedLink {
+  bool enabled = true;  ///< false: offer no segment and map none (frames only)
+  SegmentWriter out;
+  SegmentReader in;
+  std::uint64_t bytes_shared = 0;  ///< array bytes sent through the segment
+  std::uint64_t bytes_framed = 0;  ///< array bytes sent as frames
+};
+
+/// Bytes before the data area of a segment (magic, token; one cache line).
+inline constexpr std::size_t kSegmentHeader = 64;
+
+}  // namespace wurster::transport::detail

@@ -1,8 +1,12 @@
 // Exchange benchmark: round-trips the state of N particles (id, position, velocity,
 // diameter, density: 64 bytes each) between two processes through the real transport
 // (ZeroMQ over ipc and tcp loopback, protobuf envelope, validation on receipt), and reports
-// ms per exchange and MB/s beside a plain memcpy of the same bytes.
-//   exchange_bench [--particles N] [--iterations K] [--csv FILE]
+// ms per exchange and MB/s beside a plain memcpy of the same bytes; with the same-host
+// shared-memory path for the arrays (the default) and without it (frames only).
+// --busy-ms B: the echoing process computes (spins) B ms before each reply, like a node
+// advancing its solver; the reported round trip has B taken off, so it is the transport's
+// share as the coupler measures it (round trip minus the node's busy time).
+//   exchange_bench [--particles N] [--iterations K] [--busy-ms B] [--csv FILE]
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -41,16 +45,17 @@ v1::Envelope make_state(std::uint32_t n) {
   return env;
 }
 
-wt::ChannelOptions opts(v1::Role role, const char* name) {
+wt::ChannelOptions opts(v1::Role role, const char* name, bool shared) {
   wt::ChannelOptions o;
   o.role = role;
   o.name = name;
+  o.shared_memory = shared;
   return o;
 }
 
-// Child: echoes every particle_state back until shutdown.
-int echo_node(const std::string& endpoint) {
-  auto node = wt::connect_node(endpoint, opts(v1::ROLE_DEM, "bench-node"));
+// Child: echoes every particle_state back until shutdown, after `busy_ms` of spinning.
+int echo_node(const std::string& endpoint, bool shared, double busy_ms) {
+  auto node = wt::connect_node(endpoint, opts(v1::ROLE_DEM, "bench-node", shared));
   v1::Envelope hello;
   hello.mutable_hello()->set_role(v1::ROLE_DEM);
   node->send(hello);
@@ -58,6 +63,9 @@ int echo_node(const std::string& endpoint) {
     auto m = node->recv(10s);
     if (!m || m->has_shutdown()) {
       return 0;
+    }
+    const auto until = Clock::now() + std::chrono::duration<double, std::milli>(busy_ms);
+    while (Clock::now() < until) {
     }
     node->send(std::move(*m));
   }
@@ -73,12 +81,13 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-Result run(const std::string& endpoint, std::uint32_t n, int iterations) {
-  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "bench-hub"));
+Result run(const std::string& endpoint, bool shared, std::uint32_t n, int iterations,
+           double busy_ms) {
+  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "bench-hub", shared));
   const std::string ep = hub->endpoint();
   const pid_t pid = fork();
   if (pid == 0) {
-    _exit(echo_node(ep));
+    _exit(echo_node(ep, shared, busy_ms));
   }
   auto hello = hub->recv(10s);
   if (!hello) {
@@ -97,7 +106,7 @@ Result run(const std::string& endpoint, std::uint32_t n, int iterations) {
       throw std::runtime_error("bad echo");
     }
     if (k >= 2) {  // the first two warm up allocators and connections
-      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count() - busy_ms);
     }
   }
   v1::Envelope bye;
@@ -130,6 +139,7 @@ Result run(const std::string& endpoint, std::uint32_t n, int iterations) {
 int main(int argc, char** argv) {
   std::uint32_t n = 100'000;
   int iterations = 30;
+  double busy_ms = 0.0;
   std::string csv;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
@@ -139,8 +149,11 @@ int main(int argc, char** argv) {
       iterations = std::stoi(argv[i + 1]);
     } else if (a == "--csv") {
       csv = argv[i + 1];
+    } else if (a == "--busy-ms") {
+      busy_ms = std::stod(argv[i + 1]);
     } else {
-      std::cerr << "usage: exchange_bench [--particles N] [--iterations K] [--csv FILE]\n";
+      std::cerr << "usage: exchange_bench [--particles N] [--iterations K] [--busy-ms B] "
+                   "[--csv FILE]\n";
       return 2;
     }
   }
@@ -151,8 +164,16 @@ int main(int argc, char** argv) {
            "memcpy_ms,memcpy_mb_per_s,ratio_to_memcpy\n";
   }
   const std::string ipc = "ipc:///tmp/wurster-bench-" + std::to_string(getpid()) + ".sock";
-  for (const auto& [label, ep] : {std::pair{"ipc", ipc}, std::pair{"tcp", std::string("tcp://127.0.0.1:0")}}) {
-    const Result r = run(ep, n, iterations);
+  struct Case {
+    const char* label;
+    std::string endpoint;
+    bool shared;
+  };
+  const Case cases[] = {{"ipc, shared memory", ipc, true},
+                        {"ipc, frames only", ipc, false},
+                        {"tcp, frames only", "tcp://127.0.0.1:0", false}};
+  for (const auto& [label, ep, shared] : cases) {
+    const Result r = run(ep, shared, n, iterations, busy_ms);
     std::cout << std::fixed << std::setprecision(2) << label << ": " << n << " particles, "
               << static_cast<double>(r.bytes) / 1e6 << " MB per message; round trip " << r.ms_mean << " ms (median, min "
               << r.ms_min << "), " << r.mb_per_s << " MB/s; memcpy of the same bytes there and back "

@@ -84,7 +84,9 @@ struct Coupler::Impl {
     ParticleWeights weights;
     CellFields cells;  // gas fraction, clamp counts; drag terms are rebuilt
   } reusable;
-  std::vector<double> step_force, step_kp, step_re, step_tg;  // per-particle results of a step
+  std::vector<double> step_kp, step_re, step_tg;  // per-particle results of a step
+  // complete_state moved the unchanged properties of `particles` into the step's new state.
+  bool carried_properties = false;
   MomentumExchange last_exchange;         // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
@@ -191,7 +193,11 @@ struct Coupler::Impl {
 
   // A ParticleState with properties_unchanged gets id, diameter and density from the
   // previous state of the dem-node (`particles`, always the last one it sent).
-  void complete_state(v1::ParticleState& s, std::uint64_t at_step) const {
+  // The properties are moved (swapped), not copied, out of `particles` (a 48k bed: 1.15 MB a
+  // step saved); `particles` is reassigned from this state at the end of the step, and until
+  // then nothing reads its id, diameter or density: carried_properties tells the step that
+  // the particles are the same ones.
+  void complete_state(v1::ParticleState& s, std::uint64_t at_step) {
     if (!s.properties_unchanged()) {
       return;
     }
@@ -202,10 +208,11 @@ struct Coupler::Impl {
                            std::to_string(particles.count()),
                        kFailure};
     }
-    *s.mutable_id() = particles.id();
-    *s.mutable_diameter() = particles.diameter();
-    *s.mutable_density() = particles.density();
+    s.mutable_id()->Swap(particles.mutable_id());
+    s.mutable_diameter()->Swap(particles.mutable_diameter());
+    s.mutable_density()->Swap(particles.mutable_density());
     s.clear_properties_unchanged();
+    carried_properties = true;
   }
 
   // Waits for a reply of `role` with the given payload.
@@ -1185,12 +1192,16 @@ struct Coupler::Impl {
           gv.temperature = {};  // only the drying-node needs the gas temperature at a pellet
         }
         CellFields cells;
+        // The forces are computed straight into the DemAdvance (no copy of 3n doubles).
+        v1::Envelope dem_req = header();
+        auto* da = dem_req.mutable_dem_advance();
+        da->mutable_force()->Reserve(static_cast<int>(3 * n));
+        const std::span<double> force(da->mutable_force()->AddNAlreadyReserved(static_cast<int>(3 * n)),
+                                      3 * n);
         // Reused from step to step (every entry is written by the exchange).
-        auto& force = step_force;
         auto& kp = step_kp;
         auto& re = step_re;
         auto& tg = step_tg;
-        force.resize(3 * n);
         kp.resize(n);
         re.resize(n);
         tg.resize(n);
@@ -1231,13 +1242,11 @@ struct Coupler::Impl {
 
         // 1. DEM (and in the parallel scheme, CFD at the same time on the same data)
         t0 = Clock::now();
-        v1::Envelope dem_req = header();
-        auto* da = dem_req.mutable_dem_advance();
         da->set_dt_dem(dt / substeps);
         da->set_substeps(substeps);
         da->set_count(static_cast<std::uint32_t>(n));
         da->set_ids_as_last_state(true);  // the forces follow `particles`, its last state
-        da->mutable_force()->Assign(force.begin(), force.end());
+        carried_properties = false;
         if (drag_time_interpolation) {
           const auto t_end = Clock::now();
           const auto fe = force_at_end(pv, gv, cells, weights);
@@ -1271,7 +1280,8 @@ struct Coupler::Impl {
                              {np.velocity().data(), 3 * m},
                              {np.diameter().data(), m}};
           const bool same_particles =
-              m == n && std::equal(np.id().begin(), np.id().end(), particles.id().begin());
+              carried_properties ||
+              (m == n && std::equal(np.id().begin(), np.id().end(), particles.id().begin()));
           if (same_particles) {
             remap_cells(after, gv, min_eps, kp, weights, cells, frame_due(step + 1));
           } else {

@@ -1,5 +1,6 @@
 // The built-in drag laws: thin DragLaw wrappers over the kernels, and their registry entries.
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -11,17 +12,26 @@ namespace wurster::drag {
 
 namespace {
 
-/// Common evaluate(): validate the input, get k = K_p / V_p from the kernel, convert under
-/// model A (beta = phi k, K_p = V_p k).
+/// Common evaluate(): validate the input, get k = K_p / V_p from the kernel (Law::k_over_vp,
+/// called without a virtual dispatch), convert under model A (beta = phi k, K_p = V_p k).
+/// evaluate_batch does the same per state, the validation hoisted over the batch.
+template <class Law>
 class KernelLaw : public DragLaw {
  public:
   [[nodiscard]] DragResult evaluate(const DragInput& in) const final {
     validate(in);
-    return result_from_k(in, k_over_vp(in));
+    return result_from_k(in, law().k_over_vp(in));
+  }
+  void evaluate_batch(std::span<const DragInput> in, std::span<DragResult> out) const final {
+    detail::check_batch_sizes(in.size(), out.size());
+    validate(in);
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      out[i] = result_from_k(in[i], law().k_over_vp(in[i]));
+    }
   }
 
- protected:
-  [[nodiscard]] virtual double k_over_vp(const DragInput& in) const = 0;
+ private:
+  [[nodiscard]] const Law& law() const { return static_cast<const Law&>(*this); }
 };
 
 /// A 0/1 switch stored as a double in the parameter block.
@@ -34,126 +44,118 @@ bool flag(const Params& p, const std::string& model, const std::string& key) {
   return v == 1.0;
 }
 
-class SchillerNaumann final : public KernelLaw {
+class SchillerNaumann final : public KernelLaw<SchillerNaumann> {
  public:
   [[nodiscard]] std::string_view name() const override { return "schiller_naumann"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::schiller_naumann(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::schiller_naumann(in); }
 };
 
-class Ergun final : public KernelLaw {
+class Ergun final : public KernelLaw<Ergun> {
  public:
   explicit Ergun(double sphericity) : sphericity_(sphericity) {}
   [[nodiscard]] std::string_view name() const override { return "ergun"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const {
     return kernel::ergun(in, sphericity_);
   }
+
+ private:
   double sphericity_;
 };
 
-class WenYu final : public KernelLaw {
+class WenYu final : public KernelLaw<WenYu> {
  public:
   [[nodiscard]] std::string_view name() const override { return "wen_yu"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::wen_yu(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::wen_yu(in); }
 };
 
-class Gidaspow final : public KernelLaw {
+class Gidaspow final : public KernelLaw<Gidaspow> {
  public:
   Gidaspow(double switch_gas_fraction, bool blend, double sphericity)
       : switch_gas_fraction_(switch_gas_fraction), blend_(blend), sphericity_(sphericity) {}
   [[nodiscard]] std::string_view name() const override { return "gidaspow"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const {
     return kernel::gidaspow(in, switch_gas_fraction_, blend_, sphericity_);
   }
+
+ private:
   double switch_gas_fraction_;
   bool blend_;
   double sphericity_;
 };
 
-class MinErgunWenYu final : public KernelLaw {
+class MinErgunWenYu final : public KernelLaw<MinErgunWenYu> {
  public:
   [[nodiscard]] std::string_view name() const override { return "min"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::min_ergun_wen_yu(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::min_ergun_wen_yu(in); }
 };
 
-class SyamlalOBrien final : public KernelLaw {
+class SyamlalOBrien final : public KernelLaw<SyamlalOBrien> {
  public:
   SyamlalOBrien(double c1, double d1) : c1_(c1), d1_(d1) {}
   [[nodiscard]] std::string_view name() const override { return "syamlal_obrien"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const {
     return kernel::syamlal_obrien(in, c1_, d1_);
   }
+
+ private:
   double c1_;
   double d1_;
 };
 
-class DiFelice final : public KernelLaw {
+class DiFelice final : public KernelLaw<DiFelice> {
  public:
   explicit DiFelice(SingleSphereCd cd) : cd_(cd) {}
   [[nodiscard]] std::string_view name() const override { return "di_felice"; }
 
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::di_felice(in, cd_); }
+
  private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::di_felice(in, cd_);
-  }
   SingleSphereCd cd_;
 };
 
-class KochHill final : public KernelLaw {
+class KochHill final : public KernelLaw<KochHill> {
  public:
   [[nodiscard]] std::string_view name() const override { return "koch_hill"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::koch_hill(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::koch_hill(in); }
 };
 
-class HillKochLadd final : public KernelLaw {
+class HillKochLadd final : public KernelLaw<HillKochLadd> {
  public:
   [[nodiscard]] std::string_view name() const override { return "hill_koch_ladd"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::hill_koch_ladd(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::hill_koch_ladd(in); }
 };
 
-class Beetstra final : public KernelLaw {
+class Beetstra final : public KernelLaw<Beetstra> {
  public:
   [[nodiscard]] std::string_view name() const override { return "beetstra"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::beetstra(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::beetstra(in); }
 };
 
-class Tang final : public KernelLaw {
+class Tang final : public KernelLaw<Tang> {
  public:
   [[nodiscard]] std::string_view name() const override { return "tang"; }
 
- private:
-  [[nodiscard]] double k_over_vp(const DragInput& in) const override {
-    return kernel::tang(in);
-  }
+  /// k = K_p / V_p (KernelLaw calls it directly).
+  [[nodiscard]] double k_over_vp(const DragInput& in) const { return kernel::tang(in); }
 };
 
 ParamSpec sphericity_spec(const std::string& where) {

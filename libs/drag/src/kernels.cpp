@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -45,8 +46,21 @@ void validate(const DragInput& in) {
   }
 }
 
-double particle_volume(double diameter) {
-  return std::numbers::pi * diameter * diameter * diameter / 6.0;
+void validate(std::span<const DragInput> in) {
+  // The same conditions as validate(const DragInput&), combined without branches (a value
+  // that is not finite fails `x < inf`, as NaN fails every comparison); the first failing
+  // input then throws its own message.
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  bool ok = true;
+  for (const DragInput& x : in) {
+    ok &= (x.gas_fraction > 0.0) & (x.gas_fraction <= 1.0) & (x.diameter > 0.0) &
+          (x.diameter < inf) & (x.gas_density > 0.0) & (x.gas_density < inf) &
+          (x.gas_viscosity > 0.0) & (x.gas_viscosity < inf) & (x.slip_speed >= 0.0) &
+          (x.slip_speed < inf);
+  }
+  if (!ok) {
+    for (const DragInput& x : in) validate(x);
+  }
 }
 
 double reynolds_interstitial(const DragInput& in) {
@@ -55,11 +69,6 @@ double reynolds_interstitial(const DragInput& in) {
 
 double reynolds_superficial(const DragInput& in) {
   return in.gas_fraction * reynolds_interstitial(in);
-}
-
-DragResult result_from_k(const DragInput& in, double k) {
-  const double phi = 1.0 - in.gas_fraction;
-  return DragResult{phi * k, particle_volume(in.diameter) * k};
 }
 
 double cd_schiller_naumann(double re) {

@@ -27,6 +27,20 @@ std::string param_names(const DragRegistry::Entry& entry) {
 
 }  // namespace
 
+void detail::check_batch_sizes(std::size_t inputs, std::size_t outputs) {
+  if (inputs != outputs) {
+    throw std::invalid_argument("drag evaluate_batch: " + std::to_string(inputs) +
+                                " inputs but room for " + std::to_string(outputs) + " results");
+  }
+}
+
+void DragLaw::evaluate_batch(std::span<const DragInput> in, std::span<DragResult> out) const {
+  detail::check_batch_sizes(in.size(), out.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    out[i] = evaluate(in[i]);
+  }
+}
+
 void DragRegistry::add(Entry entry) {
   if (entry.name.empty() || entry.factory == nullptr) {
     throw std::logic_error("drag registry: entry needs a name and a factory");

@@ -4,10 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -321,6 +324,79 @@ TEST(Registry, RejectsInputsOutOfDomainNamingThem) {
       EXPECT_NE(msg.find(c.value), std::string::npos) << entry.name << ": " << msg;
     }
   }
+}
+
+// evaluate_batch (the coupler's per-particle loop) is bitwise evaluate per state, for every
+// registered law and the non-default switches (Gidaspow blend, Di Felice with Schiller-
+// Naumann C_D, sphericity): states over both sides of every branch switch of the reference
+// test above, w = 0, eps = 1 and three diameters.
+TEST(Registry, BatchIsBitwiseThePerStateEvaluation) {
+  std::vector<wd::DragInput> in;
+  for (double eps : {0.36, 0.42, 0.6, 0.75, 0.79999, 0.8, 0.80001, 0.83, 0.85, 0.9, 0.995, 1.0}) {
+    for (double w : {0.0, 0.05, 1.0, 7.95, 12.0}) {
+      for (double d : {0.5e-3, kD, 2.65e-3}) in.push_back(air(eps, w, d));
+    }
+  }
+  std::vector<std::pair<std::string, wd::Params>> laws;
+  for (const auto& entry : registry().entries()) laws.emplace_back(entry.name, wd::Params{});
+  laws.emplace_back("gidaspow", wd::Params{{"blend", 1.0}});
+  laws.emplace_back("gidaspow", wd::Params{{"sphericity", 0.8}, {"switch_gas_fraction", 0.7}});
+  laws.emplace_back("di_felice", wd::Params{{"cd_schiller_naumann", 1.0}});
+  laws.emplace_back("ergun", wd::Params{{"sphericity", 0.9}});
+  for (const auto& [name, params] : laws) {
+    const auto law = registry().create(name, params);
+    std::vector<wd::DragResult> out(in.size(), wd::DragResult{-1.0, -1.0});
+    law->evaluate_batch(in, out);
+    for (std::size_t i = 0; i < in.size(); ++i) {
+      const auto one = law->evaluate(in[i]);
+      // Bitwise: the same operations on the same values (== would also take -0 for +0).
+      EXPECT_EQ(std::memcmp(&one.beta, &out[i].beta, sizeof(double)), 0)
+          << name << " state " << i << ": " << one.beta << " vs " << out[i].beta;
+      EXPECT_EQ(std::memcmp(&one.k_p, &out[i].k_p, sizeof(double)), 0)
+          << name << " state " << i << ": " << one.k_p << " vs " << out[i].k_p;
+    }
+  }
+}
+
+// A batch refuses its first input outside the domain with evaluate's message for that input,
+// and a result span of the wrong size; a law without its own batch (the default, a loop over
+// evaluate) does the same.
+TEST(Registry, BatchRejectsItsFirstBadInputAsEvaluateDoes) {
+  struct Halving final : wd::DragLaw {  // any law that relies on the default evaluate_batch
+    [[nodiscard]] std::string_view name() const override { return "halving"; }
+    [[nodiscard]] wd::DragResult evaluate(const wd::DragInput& in) const override {
+      wd::validate(in);
+      return {0.5 * in.slip_speed, in.gas_fraction};
+    }
+  };
+  std::vector<wd::DragInput> in(12, air(0.6, 1.0));
+  in[5].slip_speed = -0.25;
+  in[9].gas_fraction = 1.5;
+  std::vector<wd::DragResult> out(in.size());
+  std::vector<std::unique_ptr<wd::DragLaw>> laws;
+  for (const auto& entry : registry().entries()) laws.push_back(registry().create(entry.name));
+  laws.push_back(std::make_unique<Halving>());
+  for (const auto& law : laws) {
+    const std::string first = message_of([&] { (void)law->evaluate(in[5]); });
+    ASSERT_NE(first.find("slip_speed"), std::string::npos) << first;
+    EXPECT_EQ(message_of([&] { law->evaluate_batch(in, out); }), first) << law->name();
+    const std::string second = message_of([&] { (void)law->evaluate(in[9]); });
+    EXPECT_EQ(message_of([&] {
+                law->evaluate_batch(std::span(in).subspan(6), std::span(out).subspan(6));
+              }),
+              second)
+        << law->name();
+    std::vector<wd::DragResult> short_out(3);
+    const std::string size =
+        message_of([&] { law->evaluate_batch(std::span(in).first(4), short_out); });
+    EXPECT_NE(size.find("4 inputs but room for 3"), std::string::npos)
+        << law->name() << ": " << size;
+  }
+  const std::vector<wd::DragInput> good(3, air(0.7, 2.0));
+  std::vector<wd::DragResult> r(3);
+  Halving{}.evaluate_batch(good, r);
+  EXPECT_EQ(r[2].beta, 1.0);
+  EXPECT_EQ(r[2].k_p, 0.7);
 }
 
 TEST(Registry, ListsModelsInOrderWithDocsAndSaneParameterBlocks) {

@@ -10,6 +10,7 @@
 
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -49,6 +50,12 @@ class DragLaw {
   [[nodiscard]] virtual std::string_view name() const = 0;
   /// Coefficients at one state.
   [[nodiscard]] virtual DragResult evaluate(const DragInput& in) const = 0;
+  /// Coefficients at many states (the coupler's per-particle loop): out[i] is bitwise what
+  /// evaluate(in[i]) returns. An input outside its domain throws what evaluate throws for
+  /// the first such input (in index order); out is then unspecified. in and out differ in
+  /// size: std::invalid_argument. This default calls evaluate per state; the built-in laws
+  /// check the whole batch first and then evaluate it without a virtual call per state.
+  virtual void evaluate_batch(std::span<const DragInput> in, std::span<DragResult> out) const;
 };
 
 /// Parameter values by name (missing ones take the declared default).

@@ -19,6 +19,9 @@
 // any per-particle form under model A once beta_cell = sum K_p / V_cell, so it cannot pick
 // one. Batches here are monodisperse: use beetstra (1.10).
 
+#include <numbers>
+#include <span>
+
 #include "wurster/drag/drag_law.hpp"
 
 namespace wurster::drag {
@@ -27,15 +30,24 @@ namespace wurster::drag {
 /// gas_fraction in (0, 1], diameter > 0, gas_density > 0, gas_viscosity > 0,
 /// slip_speed >= 0; all finite.
 void validate(const DragInput& in);
+/// validate() of every input, in order: throws what it throws for the first one outside
+/// its domain. The common case (all valid) is one branch-free pass.
+void validate(std::span<const DragInput> in);
 
 /// V_p = pi d^3 / 6.
-[[nodiscard]] double particle_volume(double diameter);
+[[nodiscard]] inline double particle_volume(double diameter) {
+  return std::numbers::pi * diameter * diameter * diameter / 6.0;
+}
 /// Re_i = rho d w / mu (interstitial, no voidage).
 [[nodiscard]] double reynolds_interstitial(const DragInput& in);
 /// Re_s = eps rho d w / mu (superficial).
 [[nodiscard]] double reynolds_superficial(const DragInput& in);
-/// beta = phi k and K_p = V_p k (model A) from k = K_p / V_p.
-[[nodiscard]] DragResult result_from_k(const DragInput& in, double k);
+/// beta = phi k and K_p = V_p k (model A) from k = K_p / V_p (inline: the coupler's batch
+/// loop calls it per particle).
+[[nodiscard]] inline DragResult result_from_k(const DragInput& in, double k) {
+  const double phi = 1.0 - in.gas_fraction;
+  return DragResult{phi * k, particle_volume(in.diameter) * k};
+}
 
 /// Single-sphere C_D used inside a voidage law.
 enum class SingleSphereCd {

@@ -10,24 +10,15 @@ CouplingGrid::CouplingGrid(const Eigen::Vector3d& lower, const Eigen::Vector3d& 
                            const std::array<std::uint32_t, 3>& cells)
     : lo_(lower), hi_(upper) {
   for (int d = 0; d < 3; ++d) {
-    if (cells[d] < 1 || !(upper[d] > lower[d])) {
-      throw std::invalid_argument("coupling grid needs upper > lower and >= 1 cell per direction");
+    if (cells[d] < 1 || !(upper[d] > lower[d]) || !std::isfinite(lower[d]) ||
+        !std::isfinite(upper[d])) {
+      throw std::invalid_argument(
+          "coupling grid needs finite upper > lower and >= 1 cell per direction");
     }
     n_[d] = cells[d];
     h_[d] = (upper[d] - lower[d]) / static_cast<double>(cells[d]);
+    smax_[d] = static_cast<double>(n_[d] - 1);
   }
-}
-
-std::optional<std::size_t> CouplingGrid::cell_of(const Eigen::Vector3d& x) const {
-  std::size_t idx[3];
-  for (int d = 0; d < 3; ++d) {
-    if (x[d] < lo_[d] || x[d] > hi_[d] || !std::isfinite(x[d])) {
-      return std::nullopt;
-    }
-    const auto i = static_cast<std::size_t>((x[d] - lo_[d]) / h_[d]);
-    idx[d] = std::min(i, n_[d] - 1);
-  }
-  return idx[0] + n_[0] * (idx[1] + n_[1] * idx[2]);
 }
 
 namespace {
@@ -58,32 +49,6 @@ void blend(std::span<const double> field, const std::size_t (&cell)[8], const do
 }
 
 }  // namespace
-
-void CouplingGrid::corners(const Eigen::Vector3d& x, std::size_t (&cell)[8], double (&wt)[8]) const {
-  std::size_t i0[3], i1[3];
-  double w[3];
-  for (int d = 0; d < 3; ++d) {
-    // Position in units of cells, measured from the first cell centre.
-    const double s = (x[d] - lo_[d]) / h_[d] - 0.5;
-    const double smax = static_cast<double>(n_[d] - 1);
-    const double sc = std::clamp(s, 0.0, smax);
-    const auto base = static_cast<std::size_t>(sc);  // sc >= 0: truncation is floor
-    i0[d] = std::min(base, n_[d] - 1);
-    i1[d] = std::min(i0[d] + 1, n_[d] - 1);
-    w[d] = sc - static_cast<double>(i0[d]);
-  }
-  const double ax[2] = {1.0 - w[0], w[0]}, ay[2] = {1.0 - w[1], w[1]},
-               az[2] = {1.0 - w[2], w[2]};
-  const std::size_t cx[2] = {i0[0], i1[0]}, cy[2] = {n_[0] * i0[1], n_[0] * i1[1]},
-                    cz[2] = {n_[0] * n_[1] * i0[2], n_[0] * n_[1] * i1[2]};
-  // Unrolled (the corner bits become constants): weights multiplied x, y, z in that order.
-#pragma GCC unroll 8
-  for (int corner = 0; corner < 8; ++corner) {
-    const int bx = corner & 1, by = (corner >> 1) & 1, bz = (corner >> 2) & 1;
-    wt[corner] = ax[bx] * ay[by] * az[bz];
-    cell[corner] = cx[bx] + cy[by] + cz[bz];
-  }
-}
 
 void CouplingGrid::interpolate(std::span<const double> field, int components,
                                const Eigen::Vector3d& x, std::span<double> out) const {

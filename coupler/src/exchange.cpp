@@ -1,11 +1,18 @@
 #include "wurster/coupler/exchange.hpp"
 
+#include <omp.h>
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace wurster::coupler {
 
@@ -34,6 +41,48 @@ Eigen::Vector3d into_grid(const CouplingGrid& grid, Eigen::Vector3d x) {
 
 }  // namespace
 
+void place_worker_threads() {
+  if (omp_in_parallel() != 0) return;
+  const int team = omp_get_max_threads();
+  if (team < 2) return;
+  static std::mutex mutex;
+  static std::vector<int> cpus;           // the process's CPUs, in order
+  static std::vector<pthread_t> workers;  // OpenMP threads 1 .. team - 1
+  static int placed_for = -1;             // the master's CPU they were placed for
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) != 0) return;
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &set)) cpus.push_back(c);
+    }
+  }
+  if (cpus.size() < static_cast<std::size_t>(team)) return;
+  if (workers.size() != static_cast<std::size_t>(team - 1)) {
+    // libgomp keeps its pool threads, in thread-number order, from one region to the next.
+    workers.assign(static_cast<std::size_t>(team - 1), pthread_t{});
+#pragma omp parallel num_threads(team)
+    {
+      const int t = omp_get_thread_num();
+      if (t > 0) workers[static_cast<std::size_t>(t - 1)] = pthread_self();
+    }
+    placed_for = -1;
+  }
+  const int here = sched_getcpu();
+  if (here < 0 || here == placed_for) return;
+  std::size_t k = 0;
+  for (const pthread_t worker : workers) {
+    if (cpus[k] == here) ++k;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpus[k], &one);
+    ++k;
+    (void)pthread_setaffinity_np(worker, sizeof one, &one);  // a refusal only costs speed
+  }
+  placed_for = here;
+}
+
 MappingOptions::Kind mapping_kind(const std::string& name) {
   if (name == "pcm") {
     return MappingOptions::Kind::kPcm;
@@ -50,21 +99,30 @@ MappingOptions::Kind mapping_kind(const std::string& name) {
 ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
                               const MappingOptions& options) {
   ParticleWeights w;
+  map_particles(grid, p, options, w);
+  return w;
+}
+
+void map_particles(const CouplingGrid& grid, const ParticleView& p, const MappingOptions& options,
+                   ParticleWeights& out) {
   const std::size_t n = p.size();
   if (options.kind == MappingOptions::Kind::kPcm) {
-    // One cell per particle: rows of length 1, filled in parallel.
-    w.offset.resize(n + 1);
-    w.cell.resize(n);
-    w.weight.assign(n, 1.0);
-    w.offset[0] = 0;
+    // One cell per particle: rows of length 1, filled in parallel (every entry is written,
+    // so storage of the right size is reused as it is).
+    out.offset.resize(n + 1);
+    out.cell.resize(n);
+    out.weight.resize(n);
+    out.offset[0] = 0;
     const auto sn = static_cast<std::int64_t>(n);
     std::int64_t first_outside = sn;
+    place_worker_threads();
 #pragma omp parallel for schedule(static) reduction(min : first_outside)
     for (std::int64_t si = 0; si < sn; ++si) {
       const auto i = static_cast<std::size_t>(si);
       const auto home = grid.cell_of(centre(p, i));
-      w.offset[i + 1] = i + 1;
-      w.cell[i] = home.value_or(0);
+      out.offset[i + 1] = i + 1;
+      out.cell[i] = home.value_or(0);
+      out.weight[i] = 1.0;
       if (!home) {
         first_outside = std::min(first_outside, si);
       }
@@ -72,8 +130,9 @@ ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
     if (first_outside < sn) {
       outside(grid, p, static_cast<std::size_t>(first_outside));
     }
-    return w;
+    return;
   }
+  ParticleWeights w;
   w.offset.reserve(n + 1);
   w.offset.push_back(0);
   w.cell.reserve(n);
@@ -156,7 +215,7 @@ ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
     }
     w.offset.push_back(w.cell.size());
   }
-  return w;
+  out = std::move(w);
 }
 
 CouplingGrid coarsen(const CouplingGrid& fine, const std::array<std::uint32_t, 3>& factor) {
@@ -348,13 +407,25 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
   out.drag_implicit.assign(nc, 0.0);
   out.drag_explicit.assign(3 * nc, 0.0);
   out.clamped_cells = 0;
+  // In particle order, as `gas_fraction[cell] += share`; while consecutive entries hit the
+  // same cell (the particles come sorted by position) its sum stays in a register: the same
+  // additions in the same order, without a store and reload between them.
+  std::size_t run = SIZE_MAX;
+  double sum = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double d = p.diameter[i];
     const double vp = std::numbers::pi * d * d * d / 6.0;
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-      out.gas_fraction[w.cell[k]] += w.weight[k] * vp;
+      const std::size_t c = w.cell[k];
+      if (c != run) {
+        if (run != SIZE_MAX) out.gas_fraction[run] = sum;
+        run = c;
+        sum = out.gas_fraction[c];
+      }
+      sum += w.weight[k] * vp;
     }
   }
+  if (run != SIZE_MAX) out.gas_fraction[run] = sum;
   const double vc = grid.cell_volume();
   out.min_gas_fraction = 1.0;
   for (std::size_t c = 0; c < nc; ++c) {
@@ -378,21 +449,49 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 namespace {
 
 // The implicit and explicit drag terms of the cells, sum(K_p)/V and sum(K_p v_p)/V, in
-// particle order (serial: the sums are bitwise the same however K_p was computed).
+// particle order (serial: the sums are bitwise the same however K_p was computed). As in
+// map_gas_fraction, a run of entries in one cell is summed in registers (the same additions
+// in the same order).
 void add_drag_to_cells(const ParticleView& p, const ParticleWeights& w,
                        std::span<const double> k_p, double vc, CellFields& cells) {
+  std::size_t run = SIZE_MAX;
+  double a = 0.0, e0 = 0.0, e1 = 0.0, e2 = 0.0;
+  auto store = [&] {
+    if (run == SIZE_MAX) return;
+    cells.drag_implicit[run] = a;
+    cells.drag_explicit[3 * run] = e0;
+    cells.drag_explicit[3 * run + 1] = e1;
+    cells.drag_explicit[3 * run + 2] = e2;
+  };
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double kp = k_p[i];
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
       const std::size_t c = w.cell[k];
-      const double share = w.weight[k] * kp / vc;
-      cells.drag_implicit[c] += share;
-      for (int j = 0; j < 3; ++j) {
-        cells.drag_explicit[3 * c + j] += share * p.velocity[3 * i + j];
+      if (c != run) {
+        store();
+        run = c;
+        a = cells.drag_implicit[c];
+        e0 = cells.drag_explicit[3 * c];
+        e1 = cells.drag_explicit[3 * c + 1];
+        e2 = cells.drag_explicit[3 * c + 2];
       }
+      const double share = w.weight[k] * kp / vc;
+      a += share;
+      e0 += share * p.velocity[3 * i];
+      e1 += share * p.velocity[3 * i + 1];
+      e2 += share * p.velocity[3 * i + 2];
     }
   }
+  store();
 }
+
+}  // namespace
+
+namespace {
+
+// Particles per drag-law batch in compute_forces (one virtual call and one validation pass
+// each; the block's inputs stay in L1).
+constexpr std::int64_t kForceBlock = 64;
 
 }  // namespace
 
@@ -405,54 +504,114 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();
-  // Pass 1, per particle and in parallel (each writes only its own entries): interpolation,
-  // drag law, force. Pass 2, serial in particle order: the cell sums, so that they and
-  // every result are bitwise the same for any thread count.
+  const bool has_t = !igas.temperature.empty();
+  // The gas the trilinear interpolation reads, interleaved per cell (u, grad p, T or 0, 0):
+  // each stencil corner is one gather of adjacent values, and the sums run side by side
+  // (the same sums as interpolate3's, so bitwise the same).
+  std::vector<double> packed;
+  if (!interpolate_with_weights) {
+    packed.assign(8 * ig.size(), 0.0);
+    for (std::size_t c = 0; c < ig.size(); ++c) {
+      for (std::size_t j = 0; j < 3; ++j) {
+        packed[8 * c + j] = igas.velocity[3 * c + j];
+        packed[8 * c + 3 + j] = igas.pressure_gradient[3 * c + j];
+      }
+      if (has_t) packed[8 * c + 6] = igas.temperature[c];
+    }
+  }
+  // Pass 1, per block of particles and in parallel (each writes only its own entries):
+  // interpolation, the drag law on the whole block, forces. Pass 2, serial in particle
+  // order: the cell sums, so that they and every result are bitwise the same for any
+  // thread count. An input the drag law refuses is reported for the lowest such block,
+  // after the parallel loop (an exception may not leave an OpenMP region).
   const auto n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static)
-  for (std::int64_t si = 0; si < n; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    const Eigen::Vector3d x = centre(p, i);
-    const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-    double u[3] = {0, 0, 0}, gp[3] = {0, 0, 0};
-    if (interpolate_with_weights) {
-      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-        for (int j = 0; j < 3; ++j) {
-          u[j] += w.weight[k] * gas.velocity[3 * w.cell[k] + j];
-          gp[j] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + j];
+  const std::int64_t blocks = (n + kForceBlock - 1) / kForceBlock;
+  std::int64_t failed_block = blocks;
+  std::string failure;
+  place_worker_threads();
+#pragma omp parallel
+  {
+    std::array<drag::DragInput, kForceBlock> in;
+    std::array<drag::DragResult, kForceBlock> out;
+    std::array<Eigen::Vector3d, kForceBlock> slip, grad_p;
+    // Dynamic: a worker that starts late takes fewer blocks (results do not depend on who
+    // computes a block).
+#pragma omp for schedule(dynamic, 4)
+    for (std::int64_t b = 0; b < blocks; ++b) {
+      const std::int64_t first = b * kForceBlock;
+      const auto m = static_cast<std::size_t>(std::min(kForceBlock, n - first));
+      for (std::size_t j = 0; j < m; ++j) {
+        const auto i = static_cast<std::size_t>(first) + j;
+        const Eigen::Vector3d x = centre(p, i);
+        const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
+        double g[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // u, grad p, T, pad
+        if (interpolate_with_weights) {
+          for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+            for (std::size_t c = 0; c < 3; ++c) {
+              g[c] += w.weight[k] * gas.velocity[3 * w.cell[k] + c];
+              g[3 + c] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + c];
+            }
+          }
+          if (has_t) ig.interpolate(igas.temperature, 1, x, {&g[6], 1});
+        } else {
+          ig.interpolate8(x, packed.data(), g);
         }
+        double eps = 0.0;
+        for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+          eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
+        }
+        slip[j] = Eigen::Vector3d(g[0], g[1], g[2]) - v;
+        grad_p[j] = Eigen::Vector3d(g[3], g[4], g[5]);
+        drag::DragInput& d = in[j];
+        d.gas_fraction = std::min(eps, 1.0);  // round-off of a weighted mean of values <= 1
+        d.slip_speed = slip[j].norm();
+        d.diameter = p.diameter[i];
+        d.gas_density = gas.density;
+        d.gas_viscosity = gas.viscosity;
+        if (has_t) gas_temperature[i] = g[6];
+      }
+      try {
+        law.evaluate_batch({in.data(), m}, {out.data(), m});
+      } catch (const std::exception& e) {
+        // The first refused particle of the block, named (evaluate throws the same message).
+        std::size_t j = 0;
+        std::string what = e.what();
+        for (; j < m; ++j) {
+          try {
+            (void)law.evaluate(in[j]);
+          } catch (const std::exception& ej) {
+            what = ej.what();
+            break;
+          }
+        }
+        const std::size_t i = static_cast<std::size_t>(first) + std::min(j, m - 1);
+#pragma omp critical(wurster_compute_forces_failure)
+        if (b < failed_block) {
+          failed_block = b;
+          failure = "drag law '" + std::string(law.name()) + "' at particle " +
+                    std::to_string(p.id[i]) + ": " + what;
+        }
+        continue;
+      }
+      for (std::size_t j = 0; j < m; ++j) {
+        const auto i = static_cast<std::size_t>(first) + j;
+        const double d = p.diameter[i];
+        const double vp = std::numbers::pi * d * d * d / 6.0;
+        const double kp = out[j].k_p;
+        const Eigen::Vector3d f = kp * slip[j] - vp * grad_p[j];
+        for (int c = 0; c < 3; ++c) {
+          force[3 * i + c] = f[c];
+          if (!drag_force.empty()) {
+            drag_force[3 * i + c] = kp * slip[j][c];
+          }
+        }
+        k_p[i] = kp;
+        reynolds[i] = in[j].gas_fraction * gas.density * d * in[j].slip_speed / gas.viscosity;
       }
     }
-    double t_gas = 0.0;
-    if (!interpolate_with_weights) {
-      ig.interpolate3(x, igas.velocity, u, igas.pressure_gradient, gp, igas.temperature, &t_gas);
-    } else if (!igas.temperature.empty()) {
-      ig.interpolate(igas.temperature, 1, x, {&t_gas, 1});
-    }
-    double eps = 0.0;
-    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-      eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
-    }
-    const Eigen::Vector3d slip = Eigen::Vector3d(u[0], u[1], u[2]) - v;
-    const double d = p.diameter[i];
-    const double vp = std::numbers::pi * d * d * d / 6.0;
-    drag::DragInput in;
-    in.gas_fraction = std::min(eps, 1.0);  // round-off of a weighted mean of values <= 1
-    in.slip_speed = slip.norm();
-    in.diameter = d;
-    in.gas_density = gas.density;
-    in.gas_viscosity = gas.viscosity;
-    const double kp = law.evaluate(in).k_p;
-    const Eigen::Vector3d f = kp * slip - vp * Eigen::Vector3d(gp[0], gp[1], gp[2]);
-    for (int j = 0; j < 3; ++j) {
-      force[3 * i + j] = f[j];
-      if (!drag_force.empty()) {
-        drag_force[3 * i + j] = kp * slip[j];
-      }
-    }
-    k_p[i] = kp;
-    reynolds[i] = in.gas_fraction * gas.density * d * in.slip_speed / gas.viscosity;
-    if (!igas.temperature.empty()) gas_temperature[i] = t_gas;
+  }
+  if (failed_block < blocks) {
+    throw std::invalid_argument(failure);
   }
   if (cell_terms) {
     add_drag_to_cells(p, w, k_p, vc, cells);
@@ -471,6 +630,7 @@ void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const Parti
   }
   // Per particle and in parallel (each writes only its own entries).
   const auto n = static_cast<std::int64_t>(p.size());
+  place_worker_threads();
 #pragma omp parallel for schedule(static)
   for (std::int64_t si = 0; si < n; ++si) {
     const auto i = static_cast<std::size_t>(si);

@@ -2,10 +2,17 @@
 // and drag across cells, and the refusal of particles outside the grid.
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -613,4 +620,313 @@ TEST(Exchange, ForcesAreBitwiseTheSameForAnyThreadCount) {
   wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
   for (double e : cells.gas_fraction) eps_min = std::min(eps_min, e);
   EXPECT_LT(eps_min, 0.8);  // the dense cells take Gidaspow's Ergun branch
+}
+
+namespace {
+
+// A random bed on a 5 x 5 x 10 grid of 1 cm cells (denser near the bottom, so Gidaspow sees
+// both of its branches), in random order or sorted by cell as dem-node leaves the particles.
+Cloud random_bed(const CouplingGrid& g, std::size_t n, std::uint64_t seed, bool sorted) {
+  Cloud c;
+  std::uint64_t s = seed;
+  auto uniform = [&s]() {
+    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(s >> 11) * (1.0 / 9007199254740992.0);
+  };
+  std::vector<std::array<double, 7>> rows(n);
+  for (auto& r : rows) {
+    r = {0.05 * uniform(), 0.05 * uniform(), 0.1 * uniform() * uniform(), uniform() - 0.5,
+         uniform() - 0.5,  uniform() - 0.5,  1.5e-3 + 1e-3 * uniform()};
+  }
+  if (sorted) {
+    std::stable_sort(rows.begin(), rows.end(), [&g](const auto& a, const auto& b) {
+      return *g.cell_of({a[0], a[1], a[2]}) < *g.cell_of({b[0], b[1], b[2]});
+    });
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    c.id.push_back(1000 + i);
+    c.pos.insert(c.pos.end(), {rows[i][0], rows[i][1], rows[i][2]});
+    c.vel.insert(c.vel.end(), {rows[i][3], rows[i][4], rows[i][5]});
+    c.dia.push_back(rows[i][6]);
+  }
+  return c;
+}
+
+// A sheared gas with a pressure gradient and a temperature field on g.
+struct Gas {
+  std::vector<double> u, gp, t;
+  GasView view(bool with_temperature) const {
+    return {u, gp, with_temperature ? std::span<const double>(t) : std::span<const double>(), 1.2,
+            1.8e-5};
+  }
+};
+
+Gas sheared_gas(const CouplingGrid& g) {
+  Gas gas;
+  gas.u.resize(3 * g.size());
+  gas.gp.resize(3 * g.size());
+  gas.t.resize(g.size());
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    gas.u[3 * c] = 0.05 * static_cast<double>(c % 3) - 0.02;
+    gas.u[3 * c + 1] = -0.03 * static_cast<double>(c % 4);
+    gas.u[3 * c + 2] = 1.0 + 0.1 * static_cast<double>(c % 7);
+    gas.gp[3 * c] = 3.0 * static_cast<double>(c % 5);
+    gas.gp[3 * c + 1] = -2.0 * static_cast<double>(c % 6);
+    gas.gp[3 * c + 2] = -100.0 - static_cast<double>(c % 5);
+    gas.t[c] = 300.0 + 0.7 * static_cast<double>(c % 11);
+  }
+  return gas;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+}  // namespace
+
+// compute_forces against the per-particle definition written out plainly (the trilinear
+// interpolate() of each field, the weighted gas fraction, DragLaw::evaluate, model A's force):
+// bitwise the same for 1, 2 and 3 threads, random and cell-sorted order, with and without
+// a gas temperature, trilinear and mapping-weight interpolation, pcm and gaussian weights.
+// The batched drag law, the interleaved gas and the blocked loop must change no bit.
+TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const Gas gas = sheared_gas(g);
+  const std::size_t n = 3001;  // not a multiple of any block size
+  for (const bool sorted : {false, true}) {
+    const Cloud cl = random_bed(g, n, sorted ? 77 : 78, sorted);
+    const auto p = cl.view();
+    for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kGaussian}) {
+      MappingOptions o;
+      o.kind = kind;
+      o.sigma = 4e-3;
+      const auto w = wurster::coupler::map_particles(g, p, o);
+      CellFields cells;
+      wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+      for (const bool with_t : {true, false}) {
+        const GasView gv = gas.view(with_t);
+        for (const bool by_weights : {false, true}) {
+          for (const char* name : {"gidaspow", "wen_yu", "beetstra"}) {
+            const auto law = reg.create(name);
+            // The definition, particle by particle.
+            std::vector<double> f0(3 * n), kp0(n), re0(n), t0(n, -1.0), d0(3 * n);
+            for (std::size_t i = 0; i < n; ++i) {
+              const Eigen::Vector3d x(p.position[3 * i], p.position[3 * i + 1],
+                                      p.position[3 * i + 2]);
+              const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1],
+                                      p.velocity[3 * i + 2]);
+              double u[3] = {0, 0, 0}, gp[3] = {0, 0, 0}, t = 0;
+              if (by_weights) {
+                for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+                  for (std::size_t j = 0; j < 3; ++j) {
+                    u[j] += w.weight[k] * gv.velocity[3 * w.cell[k] + j];
+                    gp[j] += w.weight[k] * gv.pressure_gradient[3 * w.cell[k] + j];
+                  }
+                }
+              } else {
+                g.interpolate(gv.velocity, 3, x, u);
+                g.interpolate(gv.pressure_gradient, 3, x, gp);
+              }
+              if (with_t) g.interpolate(gv.temperature, 1, x, {&t, 1});
+              double eps = 0;
+              for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+                eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
+              }
+              const Eigen::Vector3d slip = Eigen::Vector3d(u[0], u[1], u[2]) - v;
+              const double d = p.diameter[i];
+              wurster::drag::DragInput in;
+              in.gas_fraction = std::min(eps, 1.0);
+              in.slip_speed = slip.norm();
+              in.diameter = d;
+              in.gas_density = gv.density;
+              in.gas_viscosity = gv.viscosity;
+              const double k = law->evaluate(in).k_p;
+              const Eigen::Vector3d fi = k * slip - std::numbers::pi * d * d * d / 6.0 *
+                                                        Eigen::Vector3d(gp[0], gp[1], gp[2]);
+              for (std::size_t j = 0; j < 3; ++j) {
+                f0[3 * i + j] = fi[j];
+                d0[3 * i + j] = k * slip[j];
+              }
+              kp0[i] = k;
+              re0[i] = in.gas_fraction * gv.density * d * in.slip_speed / gv.viscosity;
+              if (with_t) t0[i] = t;
+            }
+            for (const int threads : {1, 2, 3}) {
+              omp_set_num_threads(threads);
+              std::vector<double> f(3 * n), kp(n), re(n), t(n, -1.0), drag(3 * n);
+              CellFields c2 = cells;
+              wurster::coupler::compute_forces(g, p, w, gv, *law, c2, f, kp, re, t, by_weights,
+                                               drag);
+              const std::string where =
+                  std::string(name) + (sorted ? " sorted" : " random") +
+                  (with_t ? " with T" : " no T") + (by_weights ? " weights" : " trilinear") +
+                  (kind == MappingOptions::Kind::kPcm ? " pcm" : " gaussian") + ", " +
+                  std::to_string(threads) + " threads";
+              EXPECT_TRUE(same_bits(f, f0)) << where;
+              EXPECT_TRUE(same_bits(kp, kp0)) << where;
+              EXPECT_TRUE(same_bits(re, re0)) << where;
+              EXPECT_TRUE(same_bits(t, t0)) << where;
+              EXPECT_TRUE(same_bits(drag, d0)) << where;
+            }
+          }
+        }
+      }
+    }
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// A state the drag law refuses (here a NaN particle velocity, so a NaN slip) is reported as
+// an exception naming the law and the particle, the lowest such particle for any thread count
+// (before, the exception left an OpenMP region and ended the process).
+TEST(Exchange, RefusedDragInputNamesTheParticle) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  Cloud cl = random_bed(g, 2000, 5, true);
+  cl.vel[3 * 1500 + 1] = std::numeric_limits<double>::quiet_NaN();
+  cl.vel[3 * 700 + 2] = std::numeric_limits<double>::quiet_NaN();
+  const auto p = cl.view();
+  const auto w = wurster::coupler::map_particles(g, p, {});
+  CellFields cells;
+  wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+  const Gas gas = sheared_gas(g);
+  for (const int threads : {1, 3}) {
+    omp_set_num_threads(threads);
+    std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), t(p.size());
+    try {
+      wurster::coupler::compute_forces(g, p, w, gas.view(true), *law, cells, f, kp, re, t);
+      ADD_FAILURE() << "no exception, " << threads << " threads";
+    } catch (const std::invalid_argument& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("drag law 'gidaspow' at particle 1700: "), std::string::npos) << msg;
+      EXPECT_NE(msg.find("slip_speed = nan"), std::string::npos) << msg;
+    }
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// The OpenMP workers of the kernels are bound, each to its own CPU other than the one the
+// master is on when the kernels are called (see place_worker_threads).
+TEST(Threads, WorkersAreKeptOffTheMastersCpu) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "one CPU: nothing to place";
+  omp_set_num_threads(2);
+  int master = -1;
+  for (int attempt = 0; attempt < 20; ++attempt) {  // the master may move during the call
+    const int before = sched_getcpu();
+    wurster::coupler::place_worker_threads();
+    if (sched_getcpu() == before) {
+      master = before;
+      break;
+    }
+  }
+  ASSERT_GE(master, 0);
+  int worker_cpus = -1, worker_cpu = -1;
+#pragma omp parallel num_threads(2)
+  {
+    if (omp_get_thread_num() == 1) {
+      cpu_set_t mine;
+      CPU_ZERO(&mine);
+      if (pthread_getaffinity_np(pthread_self(), sizeof mine, &mine) == 0) {
+        worker_cpus = CPU_COUNT(&mine);
+        for (int c = 0; c < CPU_SETSIZE; ++c) {
+          if (CPU_ISSET(c, &mine)) worker_cpu = c;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(worker_cpus, 1);
+  EXPECT_NE(worker_cpu, master);
+  EXPECT_TRUE(CPU_ISSET(worker_cpu, &all));
+  omp_set_num_threads(omp_get_num_procs());
+}
+
+// The cell sums (gas fraction, drag terms of compute_forces and add_cell_terms) against the
+// plain scatter in particle order, `cell[c] += share` entry by entry: bitwise the same, on
+// sorted beds (long runs of one cell, summed in registers) and random ones, for every
+// mapping, starting from non-zero cell terms (add_cell_terms adds to what is there).
+TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  const auto law = reg.create("gidaspow");
+  const Gas gas = sheared_gas(g);
+  for (const bool sorted : {true, false}) {
+    const Cloud cl = random_bed(g, 2500, 31, sorted);
+    const auto p = cl.view();
+    for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
+                            MappingOptions::Kind::kGaussian}) {
+      MappingOptions o;
+      o.kind = kind;
+      o.divided_k = 3;
+      o.sigma = 4e-3;
+      const auto w = wurster::coupler::map_particles(g, p, o);
+      const double vc = g.cell_volume();
+      std::vector<double> solid(g.size(), 0.0);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        const double d = p.diameter[i];
+        for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+          solid[w.cell[k]] += w.weight[k] * (std::numbers::pi * d * d * d / 6.0);
+        }
+      }
+      std::vector<double> eps(g.size());
+      for (std::size_t c = 0; c < g.size(); ++c) eps[c] = 1.0 - solid[c] / vc;
+      CellFields cells;
+      wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
+      const std::string where = std::string(sorted ? "sorted" : "random") + " mapping " +
+                                std::to_string(static_cast<int>(kind));
+      EXPECT_TRUE(same_bits(cells.gas_fraction, eps)) << where;
+      std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), t(p.size());
+      wurster::coupler::compute_forces(g, p, w, gas.view(false), *law, cells, f, kp, re, t);
+      // The definition of the drag terms, from start values a0, e0.
+      auto scatter = [&](std::vector<double> a, std::vector<double> e) {
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+            const std::size_t c = w.cell[k];
+            const double share = w.weight[k] * kp[i] / vc;
+            a[c] += share;
+            for (std::size_t j = 0; j < 3; ++j) e[3 * c + j] += share * p.velocity[3 * i + j];
+          }
+        }
+        return std::make_pair(a, e);
+      };
+      const auto fresh =
+          scatter(std::vector<double>(g.size(), 0.0), std::vector<double>(3 * g.size(), 0.0));
+      EXPECT_TRUE(same_bits(cells.drag_implicit, fresh.first)) << where;
+      EXPECT_TRUE(same_bits(cells.drag_explicit, fresh.second)) << where;
+      // add_cell_terms on top of those: the same scatter again from them.
+      const auto twice = scatter(fresh.first, fresh.second);
+      wurster::coupler::add_cell_terms(g, p, w, kp, gas.view(false), cells, false, {});
+      EXPECT_TRUE(same_bits(cells.drag_implicit, twice.first)) << where;
+      EXPECT_TRUE(same_bits(cells.drag_explicit, twice.second)) << where;
+    }
+  }
+}
+
+// map_particles into reused storage gives what a fresh call gives, for every mapping, also
+// after a different mapping or particle count left the storage in another shape.
+TEST(Mapping, WeightsIntoReusedStorageEqualFreshOnes) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  wurster::coupler::ParticleWeights reused;
+  for (const std::size_t n : {700, 700, 300, 900}) {
+    const Cloud cl = random_bed(g, n, n, true);
+    for (const auto kind : {MappingOptions::Kind::kGaussian, MappingOptions::Kind::kPcm,
+                            MappingOptions::Kind::kDivided, MappingOptions::Kind::kPcm}) {
+      MappingOptions o;
+      o.kind = kind;
+      o.divided_k = 3;
+      o.sigma = 4e-3;
+      const auto fresh = wurster::coupler::map_particles(g, cl.view(), o);
+      wurster::coupler::map_particles(g, cl.view(), o, reused);
+      EXPECT_EQ(reused.offset, fresh.offset) << n;
+      EXPECT_EQ(reused.cell, fresh.cell) << n;
+      EXPECT_TRUE(same_bits(reused.weight, fresh.weight)) << n;
+    }
+  }
 }

@@ -3,6 +3,7 @@
 // i + nx*(j + ny*k). Gas fields live at cell centres. Eigen and std only.
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -29,7 +30,20 @@ class CouplingGrid {
 
   /// Flat index of the cell holding x, or nullopt if x is outside the grid. A point on
   /// the upper face belongs to the last cell.
-  [[nodiscard]] std::optional<std::size_t> cell_of(const Eigen::Vector3d& x) const;
+  [[nodiscard]] std::optional<std::size_t> cell_of(const Eigen::Vector3d& x) const {
+    // Inline (the pcm mapping calls it per particle). Written as !(lo <= x <= hi): NaN is
+    // outside, and so is +-inf (the box is finite).
+    bool inside = true;
+    for (int d = 0; d < 3; ++d) inside &= (x[d] >= lo_[d]) & (x[d] <= hi_[d]);
+    if (!inside) return std::nullopt;
+    std::size_t idx[3];
+    for (int d = 0; d < 3; ++d) {
+      // >= 0 and finite: int64 truncation is floor, as the size_t one (without its branches).
+      const auto i = static_cast<std::int64_t>((x[d] - lo_[d]) / h_[d]);
+      idx[d] = std::min(static_cast<std::size_t>(i), n_[d] - 1);
+    }
+    return idx[0] + n_[0] * (idx[1] + n_[1] * idx[2]);
+  }
 
   /// Trilinear interpolation of a cell-centred field with `components` values per cell
   /// (interleaved) at point x; writes `components` values to out. Between the outermost
@@ -47,11 +61,70 @@ class CouplingGrid {
                     std::span<const double> b, double* out_b, std::span<const double> scalar,
                     double* out_scalar) const;
 
+  /// The same interpolation of a field with 8 values per cell (interleaved), all 8 at once:
+  /// bitwise what interpolate(field, 8, x, out) gives. For compute_forces, which interleaves
+  /// gas velocity, pressure gradient and temperature (and a pad) so that each of the eight
+  /// corners is one gather of a cache line; the values are summed in pairs (two-lane
+  /// vectors: each lane is the same product and sum, corners in order 0..7 from 0, as
+  /// interpolate()'s). Inline, so the per-particle loop around it keeps several particles
+  /// in flight.
+  [[gnu::always_inline]] void interpolate8(const Eigen::Vector3d& x, const double* field,
+                                           double* out) const {
+    using Pair = double __attribute__((vector_size(16)));
+    std::size_t cell[8];
+    double wt[8];
+    corners(x, cell, wt);
+    Pair acc[4] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+#pragma GCC unroll 8
+    for (int corner = 0; corner < 8; ++corner) {
+      const double* f = field + 8 * cell[corner];
+      const Pair wc = {wt[corner], wt[corner]};
+#pragma GCC unroll 4
+      for (int k = 0; k < 4; ++k) {
+        Pair v;
+        __builtin_memcpy(&v, f + 2 * k, sizeof v);
+        acc[k] += wc * v;
+      }
+    }
+#pragma GCC unroll 4
+    for (int k = 0; k < 4; ++k) {
+      out[2 * k] = acc[k][0];
+      out[2 * k + 1] = acc[k][1];
+    }
+  }
+
  private:
-  void corners(const Eigen::Vector3d& x, std::size_t (&cell)[8], double (&wt)[8]) const;
+  /// The eight cells and weights of the trilinear stencil at x (always inlined: the hot
+  /// loops). The conversions go through int64 (0 <= sc <= n - 1 < 2^53: the same values as
+  /// size_t, without the unsigned-conversion branches).
+  [[gnu::always_inline]] void corners(const Eigen::Vector3d& x, std::size_t (&cell)[8],
+                                      double (&wt)[8]) const {
+    std::size_t i0[3], i1[3];
+    double w[3];
+    for (int d = 0; d < 3; ++d) {
+      // Position in units of cells, measured from the first cell centre.
+      const double s = (x[d] - lo_[d]) / h_[d] - 0.5;
+      const double sc = std::clamp(s, 0.0, smax_[d]);
+      const auto base = static_cast<std::int64_t>(sc);  // sc >= 0: truncation is floor
+      i0[d] = std::min(static_cast<std::size_t>(base), n_[d] - 1);
+      i1[d] = std::min(i0[d] + 1, n_[d] - 1);
+      w[d] = sc - static_cast<double>(static_cast<std::int64_t>(i0[d]));
+    }
+    const double ax[2] = {1.0 - w[0], w[0]}, ay[2] = {1.0 - w[1], w[1]}, az[2] = {1.0 - w[2], w[2]};
+    const std::size_t cx[2] = {i0[0], i1[0]}, cy[2] = {n_[0] * i0[1], n_[0] * i1[1]},
+                      cz[2] = {n_[0] * n_[1] * i0[2], n_[0] * n_[1] * i1[2]};
+    // Unrolled (the corner bits become constants): weights multiplied x, y, z in that order.
+#pragma GCC unroll 8
+    for (int corner = 0; corner < 8; ++corner) {
+      const int bx = corner & 1, by = (corner >> 1) & 1, bz = (corner >> 2) & 1;
+      wt[corner] = ax[bx] * ay[by] * az[bz];
+      cell[corner] = cx[bx] + cy[by] + cz[bz];
+    }
+  }
 
   Eigen::Vector3d lo_, hi_, h_;
   std::array<std::size_t, 3> n_;
+  std::array<double, 3> smax_;  ///< n_ - 1 per direction, as a double
 };
 
 }  // namespace wurster::coupler

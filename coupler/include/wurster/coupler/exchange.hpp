@@ -44,6 +44,16 @@ struct GasView {
   double viscosity = 0;                       ///< Pa s
 };
 
+/// Keeps the OpenMP worker threads of the kernels below off the CPU the calling thread (the
+/// team's master) is on: worker t is bound to the t-th other CPU of the process's affinity
+/// mask, re-bound only when the master has moved. Called by the kernels before their parallel
+/// loops; does nothing with one thread, inside a parallel region, or with fewer CPUs than
+/// threads. Why: this machine's scheduler wakes a sleeping worker on the waker's CPU and
+/// leaves it queued there while the other CPU idles (measured in the bubbling-48k run: the
+/// worker of compute_forces waited 0.94 ms behind the master, the whole parallel half), and
+/// binding the master too (OMP_PROC_BIND) would bind every thread it creates later.
+void place_worker_threads();
+
 /// Which particle-to-grid mapping, and its parameters.
 struct MappingOptions {
   enum class Kind { kPcm, kDivided, kGaussian };
@@ -71,6 +81,10 @@ struct ParticleWeights {
 /// outside the grid.
 [[nodiscard]] ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
                                             const MappingOptions& options);
+/// The same weights written into `out`, whose storage is reused (the coupler maps ~50k
+/// particles every step: no allocation and no zero-filling of fresh arrays for pcm).
+void map_particles(const CouplingGrid& grid, const ParticleView& p, const MappingOptions& options,
+                   ParticleWeights& out);
 
 /// A coupling grid coarser than the fluid grid (the reference study's "particle mesh"):
 /// the fluid grid's cells grouped `factor` per direction. A particle is mapped to the coarse

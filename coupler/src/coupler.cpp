@@ -322,7 +322,7 @@ struct Coupler::Impl {
       reusable.for_step = -1;
       t_drag = Clock::now();
       timings.mapping += seconds(t_drag - t_map);
-      drag_only.resize(force.size());
+      drag_only.resize(cell_terms ? force.size() : 0);  // (no zero-filling of unused room)
       // With a coarse coupling grid, trilinear interpolation of the gas runs on the gas
       // averaged over each coarse cell (the fluid cells can be smaller than a particle).
       std::vector<double> cu, cgp, ct;
@@ -337,9 +337,6 @@ struct Coupler::Impl {
         coarse_gas.velocity = cu;
         coarse_gas.pressure_gradient = cgp;
         coarse_gas.temperature = ct;
-      }
-      if (!cell_terms) {
-        drag_only.clear();
       }
       compute_forces(*grid, pv, w, gv, *drag_law, cells, force, kp, re, tg,
                      mapping.interpolate_with_weights, drag_only,
@@ -432,9 +429,8 @@ struct Coupler::Impl {
     auto t_drag = t_map;
     try {
       reusable.for_step = -1;
-      w = weights_of(pv);
+      weights_into(pv, w);  // w holds the step's first mapping: its storage is reused
       map_gas_fraction(*grid, pv, w, min_eps, cells);
-      reusable.weights = w;
       reusable.cells.gas_fraction = cells.gas_fraction;
       reusable.cells.clamped_cells = cells.clamped_cells;
       reusable.cells.min_gas_fraction = cells.min_gas_fraction;
@@ -464,6 +460,8 @@ struct Coupler::Impl {
     if (implicit_exchange) {
       map_heat(pv, w);  // the heat exchange uses the weights sent to cfd-node
     }
+    // The next step's start takes them over (the caller does not read w after this).
+    reusable.weights = std::move(w);
     if (cells.clamped_cells > warned_clamp) {
       warned_clamp = cells.clamped_cells;
       std::cerr << "[coupler] step " << step << ": " << cells.clamped_cells
@@ -517,6 +515,14 @@ struct Coupler::Impl {
   ParticleWeights weights_of(const ParticleView& pv) const {
     return coarse ? map_particles_coarse(*grid, *coarse, pv, mapping, coarsening)
                   : map_particles(*grid, pv, mapping);
+  }
+  // The same into w, reusing its storage where the mapping can.
+  void weights_into(const ParticleView& pv, ParticleWeights& w) const {
+    if (coarse) {
+      w = map_particles_coarse(*grid, *coarse, pv, mapping, coarsening);
+    } else {
+      map_particles(*grid, pv, mapping, w);
+    }
   }
 
   // coupling.coarsening: the coarse coupling grid, and the fluid cells and walls of the

@@ -505,18 +505,19 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();
   const bool has_t = !igas.temperature.empty();
-  // The gas the trilinear interpolation reads, interleaved per cell (u, grad p, T or 0, 0):
-  // each stencil corner is one gather of adjacent values, and the sums run side by side
-  // (the same sums as interpolate3's, so bitwise the same).
+  // The gas the trilinear interpolation reads, interleaved per cell (u, grad p, and T and a
+  // pad if there is a temperature): each stencil corner is one gather of adjacent values,
+  // and the sums run side by side (the same sums as interpolate3's, so bitwise the same).
   std::vector<double> packed;
+  const std::size_t stride = has_t ? 8 : 6;
   if (!interpolate_with_weights) {
-    packed.assign(8 * ig.size(), 0.0);
+    packed.assign(stride * ig.size(), 0.0);
     for (std::size_t c = 0; c < ig.size(); ++c) {
       for (std::size_t j = 0; j < 3; ++j) {
-        packed[8 * c + j] = igas.velocity[3 * c + j];
-        packed[8 * c + 3 + j] = igas.pressure_gradient[3 * c + j];
+        packed[stride * c + j] = igas.velocity[3 * c + j];
+        packed[stride * c + 3 + j] = igas.pressure_gradient[3 * c + j];
       }
-      if (has_t) packed[8 * c + 6] = igas.temperature[c];
+      if (has_t) packed[stride * c + 6] = igas.temperature[c];
     }
   }
   // Pass 1, per block of particles and in parallel (each writes only its own entries):
@@ -553,8 +554,10 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
             }
           }
           if (has_t) ig.interpolate(igas.temperature, 1, x, {&g[6], 1});
+        } else if (has_t) {
+          ig.interpolate_pairs<4>(x, packed.data(), g);
         } else {
-          ig.interpolate8(x, packed.data(), g);
+          ig.interpolate_pairs<3>(x, packed.data(), g);
         }
         double eps = 0.0;
         for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
@@ -593,10 +596,14 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
         }
         continue;
       }
+      double d_last = -1.0, vp = 0.0;  // V_p of the last diameter (beds are monodisperse)
       for (std::size_t j = 0; j < m; ++j) {
         const auto i = static_cast<std::size_t>(first) + j;
         const double d = p.diameter[i];
-        const double vp = std::numbers::pi * d * d * d / 6.0;
+        if (d != d_last) {
+          vp = std::numbers::pi * d * d * d / 6.0;
+          d_last = d;
+        }
         const double kp = out[j].k_p;
         const Eigen::Vector3d f = kp * slip[j] - vp * grad_p[j];
         for (int c = 0; c < 3; ++c) {

@@ -25,8 +25,13 @@ class KernelLaw : public DragLaw {
   void evaluate_batch(std::span<const DragInput> in, std::span<DragResult> out) const final {
     detail::check_batch_sizes(in.size(), out.size());
     validate(in);
+    double d_last = -1.0, vp = 0.0;  // V_p of the last diameter (beds are monodisperse)
     for (std::size_t i = 0; i < in.size(); ++i) {
-      out[i] = result_from_k(in[i], law().k_over_vp(in[i]));
+      if (in[i].diameter != d_last) {
+        d_last = in[i].diameter;
+        vp = particle_volume(d_last);
+      }
+      out[i] = result_from_k(in[i], law().k_over_vp(in[i]), vp);
     }
   }
 

@@ -329,12 +329,19 @@ TEST(Registry, RejectsInputsOutOfDomainNamingThem) {
 // evaluate_batch (the coupler's per-particle loop) is bitwise evaluate per state, for every
 // registered law and the non-default switches (Gidaspow blend, Di Felice with Schiller-
 // Naumann C_D, sphericity): states over both sides of every branch switch of the reference
-// test above, w = 0, eps = 1 and three diameters.
+// test above, w = 0, eps = 1 and three diameters, changing from state to state and in runs.
 TEST(Registry, BatchIsBitwiseThePerStateEvaluation) {
   std::vector<wd::DragInput> in;
   for (double eps : {0.36, 0.42, 0.6, 0.75, 0.79999, 0.8, 0.80001, 0.83, 0.85, 0.9, 0.995, 1.0}) {
     for (double w : {0.0, 0.05, 1.0, 7.95, 12.0}) {
       for (double d : {0.5e-3, kD, 2.65e-3}) in.push_back(air(eps, w, d));
+    }
+  }
+  // The same states again with runs of one diameter (the batch keeps V_p of the last one).
+  const std::size_t first_pass = in.size();
+  for (double d : {0.5e-3, kD, 2.65e-3}) {
+    for (std::size_t i = 0; i < first_pass; ++i) {
+      if (in[i].diameter == d) in.push_back(in[i]);
     }
   }
   std::vector<std::pair<std::string, wd::Params>> laws;

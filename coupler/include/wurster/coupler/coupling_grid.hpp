@@ -61,33 +61,36 @@ class CouplingGrid {
                     std::span<const double> b, double* out_b, std::span<const double> scalar,
                     double* out_scalar) const;
 
-  /// The same interpolation of a field with 8 values per cell (interleaved), all 8 at once:
-  /// bitwise what interpolate(field, 8, x, out) gives. For compute_forces, which interleaves
-  /// gas velocity, pressure gradient and temperature (and a pad) so that each of the eight
-  /// corners is one gather of a cache line; the values are summed in pairs (two-lane
-  /// vectors: each lane is the same product and sum, corners in order 0..7 from 0, as
-  /// interpolate()'s). Inline, so the per-particle loop around it keeps several particles
-  /// in flight.
-  [[gnu::always_inline]] void interpolate8(const Eigen::Vector3d& x, const double* field,
-                                           double* out) const {
+  /// The same interpolation of a field with 2P values per cell (interleaved), all at once:
+  /// bitwise what interpolate(field, 2P, x, out) gives. For compute_forces, which interleaves
+  /// gas velocity, pressure gradient and the temperature (P = 3 without it, 4 with it and a
+  /// pad) so that each of the eight corners is one gather of adjacent values; the values are
+  /// summed in pairs (two-lane vectors: each lane is the same product and sum, corners in
+  /// order 0..7 from 0, as interpolate()'s). Inline, so the per-particle loop around it
+  /// keeps several particles in flight.
+  template <int P>
+  [[gnu::always_inline]] void interpolate_pairs(const Eigen::Vector3d& x, const double* field,
+                                                double* out) const {
     using Pair = double __attribute__((vector_size(16)));
     std::size_t cell[8];
     double wt[8];
     corners(x, cell, wt);
-    Pair acc[4] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    Pair acc[P];
+#pragma GCC unroll 4
+    for (int k = 0; k < P; ++k) acc[k] = Pair{0.0, 0.0};
 #pragma GCC unroll 8
     for (int corner = 0; corner < 8; ++corner) {
-      const double* f = field + 8 * cell[corner];
+      const double* f = field + 2 * P * cell[corner];
       const Pair wc = {wt[corner], wt[corner]};
 #pragma GCC unroll 4
-      for (int k = 0; k < 4; ++k) {
+      for (int k = 0; k < P; ++k) {
         Pair v;
         __builtin_memcpy(&v, f + 2 * k, sizeof v);
         acc[k] += wc * v;
       }
     }
 #pragma GCC unroll 4
-    for (int k = 0; k < 4; ++k) {
+    for (int k = 0; k < P; ++k) {
       out[2 * k] = acc[k][0];
       out[2 * k + 1] = acc[k][1];
     }

@@ -42,11 +42,15 @@ void validate(std::span<const DragInput> in);
 [[nodiscard]] double reynolds_interstitial(const DragInput& in);
 /// Re_s = eps rho d w / mu (superficial).
 [[nodiscard]] double reynolds_superficial(const DragInput& in);
-/// beta = phi k and K_p = V_p k (model A) from k = K_p / V_p (inline: the coupler's batch
-/// loop calls it per particle).
-[[nodiscard]] inline DragResult result_from_k(const DragInput& in, double k) {
+/// beta = phi k and K_p = V_p k (model A) from k = K_p / V_p and V_p (inline: the coupler's
+/// batch loop calls it per particle).
+[[nodiscard]] inline DragResult result_from_k(const DragInput& in, double k, double vp) {
   const double phi = 1.0 - in.gas_fraction;
-  return DragResult{phi * k, particle_volume(in.diameter) * k};
+  return DragResult{phi * k, vp * k};
+}
+/// The same with vp = particle_volume(in.diameter).
+[[nodiscard]] inline DragResult result_from_k(const DragInput& in, double k) {
+  return result_from_k(in, k, particle_volume(in.diameter));
 }
 
 /// Single-sphere C_D used inside a voidage law.

@@ -31,14 +31,6 @@ Eigen::Vector3d centre(const ParticleView& p, std::size_t i) {
   throw std::runtime_error(os.str());
 }
 
-// Clamps a point into the grid box (satellite points of a particle near the boundary).
-Eigen::Vector3d into_grid(const CouplingGrid& grid, Eigen::Vector3d x) {
-  for (int d = 0; d < 3; ++d) {
-    x[d] = std::clamp(x[d], grid.lower()[d], grid.upper()[d]);
-  }
-  return x;
-}
-
 }  // namespace
 
 void place_worker_threads() {
@@ -132,90 +124,155 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
     }
     return;
   }
-  ParticleWeights w;
-  w.offset.reserve(n + 1);
-  w.offset.push_back(0);
-  w.cell.reserve(n);
-  w.weight.reserve(n);
-  std::vector<std::pair<std::size_t, double>> scratch;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d x = centre(p, i);
-    const auto home = grid.cell_of(x);
-    if (!home) {
-      outside(grid, p, i);
-    }
-    scratch.clear();
-    switch (options.kind) {
-      case MappingOptions::Kind::kPcm:
-        scratch.emplace_back(*home, 1.0);
-        break;
-      case MappingOptions::Kind::kDivided: {
-        // Sub-cube centres inside the sphere, equal weights; points past the grid faces
-        // are held at the face (their volume stays in the boundary cell).
-        const int k = options.divided_k;
-        const double r = 0.5 * p.diameter[i];
-        const double h = 2.0 * r / k;
-        for (int a = 0; a < k; ++a) {
-          for (int b = 0; b < k; ++b) {
-            for (int c = 0; c < k; ++c) {
-              const Eigen::Vector3d off(-r + (a + 0.5) * h, -r + (b + 0.5) * h,
-                                        -r + (c + 0.5) * h);
-              if (off.squaredNorm() <= r * r) {
-                scratch.emplace_back(*grid.cell_of(into_grid(grid, x + off)), 1.0);
+  // Other mappings: a particle's row depends on it alone, so the rows are computed in
+  // parallel over contiguous chunks of particles, each into its own buffer, and joined in
+  // chunk order: the same rows as one loop over the particles, for any thread count.
+  struct Chunk {
+    std::vector<std::size_t> length, cell;
+    std::vector<double> weight;
+  };
+  const auto sn = static_cast<std::int64_t>(n);
+  const std::int64_t chunks = std::min<std::int64_t>(sn, 8 * omp_get_max_threads());
+  std::vector<Chunk> parts(static_cast<std::size_t>(std::max<std::int64_t>(chunks, 0)));
+  std::int64_t first_outside = sn;
+  place_worker_threads();
+#pragma omp parallel
+  {
+    std::vector<std::pair<std::size_t, double>> scratch;
+    std::vector<double> axis_off;         // divided: offsets along x, y, z
+    std::vector<std::size_t> axis_index;  // divided: their cell indices per axis
+#pragma omp for schedule(dynamic, 1) reduction(min : first_outside)
+    for (std::int64_t ch = 0; ch < chunks; ++ch) {
+      Chunk& part = parts[static_cast<std::size_t>(ch)];
+      const auto begin = static_cast<std::size_t>(ch * sn / chunks);
+      const auto end = static_cast<std::size_t>((ch + 1) * sn / chunks);
+      for (std::size_t i = begin; i < end; ++i) {
+        const Eigen::Vector3d x = centre(p, i);
+        const auto home = grid.cell_of(x);
+        if (!home) {
+          first_outside = std::min(first_outside, static_cast<std::int64_t>(i));
+          break;  // the chunk's first; earlier chunks report theirs
+        }
+        scratch.clear();
+        switch (options.kind) {
+          case MappingOptions::Kind::kPcm:
+            scratch.emplace_back(*home, 1.0);
+            break;
+          case MappingOptions::Kind::kDivided: {
+            // Sub-cube centres inside the sphere, equal weights; points past the grid faces
+            // are held at the face (their volume stays in the boundary cell). Each point adds
+            // 1 to its cell's entry (counts are exact in a double, so the sums and weights
+            // are those of one entry per point, without sorting ~k^3/2 entries).
+            // A point's coordinate along an axis depends on its index along that axis only, so
+            // the k offsets and cell indices of each axis are found once (3k divisions, not
+            // 3 per point); the same values as cell_of(x + off held inside the box).
+            const int k = options.divided_k;
+            const double r = 0.5 * p.diameter[i];
+            const double h = 2.0 * r / k;
+            const auto uk = static_cast<std::size_t>(k);
+            axis_off.resize(3 * uk);
+            axis_index.resize(3 * uk);
+            for (int d = 0; d < 3; ++d) {
+              for (int a = 0; a < k; ++a) {
+                const double o = -r + (a + 0.5) * h;
+                const double xc = std::clamp(x[d] + o, grid.lower()[d], grid.upper()[d]);
+                axis_off[uk * d + a] = o;
+                axis_index[uk * d + a] = grid.index_along(d, xc);
               }
             }
-          }
-        }
-        break;
-      }
-      case MappingOptions::Kind::kGaussian: {
-        const double s = options.sigma;
-        const auto& hcell = grid.spacing();
-        const auto& nc = grid.cells();
-        std::size_t lo[3], hi[3];
-        for (int d = 0; d < 3; ++d) {
-          const double a = (x[d] - 3 * s - grid.lower()[d]) / hcell[d];
-          const double b = (x[d] + 3 * s - grid.lower()[d]) / hcell[d];
-          lo[d] = static_cast<std::size_t>(std::clamp(std::floor(a), 0.0, double(nc[d] - 1)));
-          hi[d] = static_cast<std::size_t>(std::clamp(std::floor(b), 0.0, double(nc[d] - 1)));
-        }
-        for (std::size_t kz = lo[2]; kz <= hi[2]; ++kz) {
-          for (std::size_t ky = lo[1]; ky <= hi[1]; ++ky) {
-            for (std::size_t kx = lo[0]; kx <= hi[0]; ++kx) {
-              const Eigen::Vector3d c(grid.lower()[0] + (double(kx) + 0.5) * hcell[0],
-                                      grid.lower()[1] + (double(ky) + 0.5) * hcell[1],
-                                      grid.lower()[2] + (double(kz) + 0.5) * hcell[2]);
-              const double q = (c - x).squaredNorm() / (2 * s * s);
-              if (q <= 4.5) {  // within 3 sigma
-                scratch.emplace_back(kx + nc[0] * (ky + nc[1] * kz), std::exp(-q));
+            const std::size_t nx = grid.cells()[0], ny = grid.cells()[1];
+            for (std::size_t a = 0; a < uk; ++a) {
+              for (std::size_t b = 0; b < uk; ++b) {
+                for (std::size_t c = 0; c < uk; ++c) {
+                  const Eigen::Vector3d off(axis_off[a], axis_off[uk + b], axis_off[2 * uk + c]);
+                  if (off.squaredNorm() <= r * r) {
+                    const std::size_t cell =
+                        axis_index[a] + nx * (axis_index[uk + b] + ny * axis_index[2 * uk + c]);
+                    auto e = scratch.rbegin();
+                    while (e != scratch.rend() && e->first != cell) ++e;
+                    if (e != scratch.rend()) {
+                      e->second += 1.0;
+                    } else {
+                      scratch.emplace_back(cell, 1.0);
+                    }
+                  }
+                }
               }
             }
+            break;
+          }
+          case MappingOptions::Kind::kGaussian: {
+            const double s = options.sigma;
+            const auto& hcell = grid.spacing();
+            const auto& nc = grid.cells();
+            std::size_t lo[3], hi[3];
+            for (int d = 0; d < 3; ++d) {
+              const double a = (x[d] - 3 * s - grid.lower()[d]) / hcell[d];
+              const double b = (x[d] + 3 * s - grid.lower()[d]) / hcell[d];
+              lo[d] = static_cast<std::size_t>(std::clamp(std::floor(a), 0.0, double(nc[d] - 1)));
+              hi[d] = static_cast<std::size_t>(std::clamp(std::floor(b), 0.0, double(nc[d] - 1)));
+            }
+            for (std::size_t kz = lo[2]; kz <= hi[2]; ++kz) {
+              for (std::size_t ky = lo[1]; ky <= hi[1]; ++ky) {
+                for (std::size_t kx = lo[0]; kx <= hi[0]; ++kx) {
+                  const Eigen::Vector3d c(grid.lower()[0] + (double(kx) + 0.5) * hcell[0],
+                                          grid.lower()[1] + (double(ky) + 0.5) * hcell[1],
+                                          grid.lower()[2] + (double(kz) + 0.5) * hcell[2]);
+                  const double q = (c - x).squaredNorm() / (2 * s * s);
+                  if (q <= 4.5) {  // within 3 sigma
+                    scratch.emplace_back(kx + nc[0] * (ky + nc[1] * kz), std::exp(-q));
+                  }
+                }
+              }
+            }
+            if (scratch.empty()) {
+              scratch.emplace_back(*home,
+                                   1.0);  // kernel narrower than a cell: all in the home cell
+            }
+            break;
           }
         }
-        if (scratch.empty()) {
-          scratch.emplace_back(*home, 1.0);  // kernel narrower than a cell: all in the home cell
+        double total = 0;
+        for (const auto& e : scratch) {
+          total += e.second;
         }
-        break;
+        // Merge repeated cells so each particle lists a cell once.
+        const std::size_t row_start = part.cell.size();
+        std::sort(scratch.begin(), scratch.end());
+        for (std::size_t k = 0; k < scratch.size();) {
+          const std::size_t cell = scratch[k].first;
+          double sum = 0;
+          for (; k < scratch.size() && scratch[k].first == cell; ++k) {
+            sum += scratch[k].second;
+          }
+          part.cell.push_back(cell);
+          part.weight.push_back(sum / total);
+        }
+        part.length.push_back(part.cell.size() - row_start);
       }
     }
-    double total = 0;
-    for (const auto& e : scratch) {
-      total += e.second;
-    }
-    // Merge repeated cells so each particle lists a cell once.
-    std::sort(scratch.begin(), scratch.end());
-    for (std::size_t k = 0; k < scratch.size();) {
-      const std::size_t cell = scratch[k].first;
-      double sum = 0;
-      for (; k < scratch.size() && scratch[k].first == cell; ++k) {
-        sum += scratch[k].second;
-      }
-      w.cell.push_back(cell);
-      w.weight.push_back(sum / total);
-    }
-    w.offset.push_back(w.cell.size());
   }
-  out = std::move(w);
+  if (first_outside < sn) {
+    outside(grid, p, static_cast<std::size_t>(first_outside));
+  }
+  std::size_t total_entries = 0;
+  for (const auto& part : parts) total_entries += part.cell.size();
+  out.offset.resize(n + 1);
+  out.cell.resize(total_entries);
+  out.weight.resize(total_entries);
+  out.offset[0] = 0;
+  std::size_t row = 0, at = 0;
+  for (const auto& part : parts) {
+    for (const std::size_t len : part.length) {
+      out.offset[row + 1] = out.offset[row] + len;
+      ++row;
+    }
+    std::copy(part.cell.begin(), part.cell.end(),
+              out.cell.begin() + static_cast<std::ptrdiff_t>(at));
+    std::copy(part.weight.begin(), part.weight.end(),
+              out.weight.begin() + static_cast<std::ptrdiff_t>(at));
+    at += part.cell.size();
+  }
 }
 
 CouplingGrid coarsen(const CouplingGrid& fine, const std::array<std::uint32_t, 3>& factor) {

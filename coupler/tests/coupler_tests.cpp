@@ -816,6 +816,11 @@ TEST(Threads, WorkersAreKeptOffTheMastersCpu) {
   CPU_ZERO(&all);
   ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
   if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "one CPU: nothing to place";
+  // Where threads may not be bound at all (a sandbox refusing sched_setaffinity), the
+  // placement is a no-op by design; this checks that binding works here first.
+  if (pthread_setaffinity_np(pthread_self(), sizeof all, &all) != 0) {
+    GTEST_SKIP() << "this process may not bind threads";
+  }
   omp_set_num_threads(2);
   int master = -1;
   for (int attempt = 0; attempt < 20; ++attempt) {  // the master may move during the call
@@ -929,4 +934,40 @@ TEST(Mapping, WeightsIntoReusedStorageEqualFreshOnes) {
       EXPECT_TRUE(same_bits(reused.weight, fresh.weight)) << n;
     }
   }
+}
+
+// The divided and gaussian weights are computed in parallel chunks: the same rows for 1, 2
+// and 3 threads, and a particle outside the grid is the lowest such one for any count.
+TEST(Mapping, WeightsAreBitwiseTheSameForAnyThreadCount) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  Cloud cl = random_bed(g, 1999, 11, false);
+  for (const auto kind : {MappingOptions::Kind::kDivided, MappingOptions::Kind::kGaussian}) {
+    MappingOptions o;
+    o.kind = kind;
+    o.divided_k = 4;
+    o.sigma = 5e-3;
+    omp_set_num_threads(1);
+    const auto one = wurster::coupler::map_particles(g, cl.view(), o);
+    ASSERT_GT(one.cell.size(), one.offset.size());  // several cells per particle
+    for (const int threads : {2, 3}) {
+      omp_set_num_threads(threads);
+      const auto many = wurster::coupler::map_particles(g, cl.view(), o);
+      EXPECT_EQ(many.offset, one.offset) << threads;
+      EXPECT_EQ(many.cell, one.cell) << threads;
+      EXPECT_TRUE(same_bits(many.weight, one.weight)) << threads;
+    }
+    Cloud out = cl;
+    out.pos[3 * 1500] = 0.07;  // two particles outside the grid: the lower one is named
+    out.pos[3 * 400 + 2] = -0.01;
+    for (const int threads : {1, 3}) {
+      omp_set_num_threads(threads);
+      try {
+        (void)wurster::coupler::map_particles(g, out.view(), o);
+        ADD_FAILURE() << "no error, " << threads << " threads";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("particle 1400 at"), std::string::npos) << e.what();
+      }
+    }
+  }
+  omp_set_num_threads(omp_get_num_procs());
 }

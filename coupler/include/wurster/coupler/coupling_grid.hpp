@@ -36,13 +36,15 @@ class CouplingGrid {
     bool inside = true;
     for (int d = 0; d < 3; ++d) inside &= (x[d] >= lo_[d]) & (x[d] <= hi_[d]);
     if (!inside) return std::nullopt;
-    std::size_t idx[3];
-    for (int d = 0; d < 3; ++d) {
-      // >= 0 and finite: int64 truncation is floor, as the size_t one (without its branches).
-      const auto i = static_cast<std::int64_t>((x[d] - lo_[d]) / h_[d]);
-      idx[d] = std::min(static_cast<std::size_t>(i), n_[d] - 1);
-    }
-    return idx[0] + n_[0] * (idx[1] + n_[1] * idx[2]);
+    return index_along(0, x[0]) + n_[0] * (index_along(1, x[1]) + n_[1] * index_along(2, x[2]));
+  }
+
+  /// The cell index along direction d of a coordinate inside [lower, upper] (what cell_of
+  /// combines; the upper face belongs to the last cell).
+  [[nodiscard]] std::size_t index_along(int d, double x) const {
+    // >= 0 and finite: int64 truncation is floor, as the size_t one (without its branches).
+    const auto i = static_cast<std::int64_t>((x - lo_[d]) / h_[d]);
+    return std::min(static_cast<std::size_t>(i), n_[d] - 1);
   }
 
   /// Trilinear interpolation of a cell-centred field with `components` values per cell

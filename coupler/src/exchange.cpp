@@ -108,7 +108,9 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
     const auto sn = static_cast<std::int64_t>(n);
     std::int64_t first_outside = sn;
     place_worker_threads();
-#pragma omp parallel for schedule(static) reduction(min : first_outside)
+    // Dynamic chunks: a worker that wakes late (tens of microseconds on this VM) takes fewer
+    // (every entry is its own particle's, whoever computes it).
+#pragma omp parallel for schedule(dynamic, 2048) reduction(min : first_outside)
     for (std::int64_t si = 0; si < sn; ++si) {
       const auto i = static_cast<std::size_t>(si);
       const auto home = grid.cell_of(centre(p, i));

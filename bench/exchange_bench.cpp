@@ -166,13 +166,14 @@ int main(int argc, char** argv) {
   const std::string ipc = "ipc:///tmp/wurster-bench-" + std::to_string(getpid()) + ".sock";
   struct Case {
     const char* label;
+    const char* csv_label;  // no commas
     std::string endpoint;
     bool shared;
   };
-  const Case cases[] = {{"ipc, shared memory", ipc, true},
-                        {"ipc, frames only", ipc, false},
-                        {"tcp, frames only", "tcp://127.0.0.1:0", false}};
-  for (const auto& [label, ep, shared] : cases) {
+  const Case cases[] = {{"ipc, shared memory", "ipc_shared_memory", ipc, true},
+                        {"ipc, frames only", "ipc_frames", ipc, false},
+                        {"tcp, frames only", "tcp_frames", "tcp://127.0.0.1:0", false}};
+  for (const auto& [label, csv_label, ep, shared] : cases) {
     const Result r = run(ep, shared, n, iterations, busy_ms);
     std::cout << std::fixed << std::setprecision(2) << label << ": " << n << " particles, "
               << static_cast<double>(r.bytes) / 1e6 << " MB per message; round trip " << r.ms_mean << " ms (median, min "
@@ -181,7 +182,7 @@ int main(int argc, char** argv) {
               << r.memcpy_mb_per_s << " MB/s); transport/memcpy time ratio " << std::setprecision(1)
               << r.ms_mean / r.memcpy_ms << "\n";
     if (out) {
-      out << label << "," << n << "," << r.bytes << "," << r.ms_mean << "," << r.ms_min << ","
+      out << csv_label << "," << n << "," << r.bytes << "," << r.ms_mean << "," << r.ms_min << ","
           << r.mb_per_s << "," << r.memcpy_ms << "," << r.memcpy_mb_per_s << ","
           << r.ms_mean / r.memcpy_ms << "\n";
     }

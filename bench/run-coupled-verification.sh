@@ -19,7 +19,20 @@ UMF_ONLY=all /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 
 UMF_ONLY=all UMF_SET="dem.contact.particle_particle.friction=0.38;dem.contact.particle_wall.friction=0.6" \
   /usr/bin/python3 "$here/../tests/integration/test_umf_ramp.py" 1.0 0.5 2.0 ||
   echo "U_mf with MCC friction: outside 15 % of Wen-Yu, as expected for its packing (see above)"
-# 48,000-pellet bubbling bed: breakdown of a coupling step (logs/coupler.log, timings.csv).
+# 48,000-pellet bubbling bed: breakdown of a coupling step (logs/coupler.log, timings.csv),
+# at 10, 15, 20 and 25 DEM steps per exchange (the coupler's cost is fixed per exchange), and
+# at 10 without the shared-memory path for the arrays.
 out=$(mktemp -d /tmp/wurster-bubbling-48k-XXXXXX)
-"$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress
-grep '\[coupler\] \(breakdown\|coupler work\)' "$out/logs/coupler.log"
+for n in 10 15 20 25; do
+  dt=$(awk -v n="$n" 'BEGIN { printf "%g", n * 1e-5 }')
+  end=$(awk -v n="$n" 'BEGIN { printf "%g", n * 3e-3 }')
+  echo "== coupling every $dt s ($n DEM steps), 300 coupling steps"
+  "$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress \
+    --set run.coupling_dt="$dt" --set dem.substeps="$n" --set run.end_time="$end"
+  grep '\[coupler\] \(breakdown\|coupler work\|large arrays\)' "$out/logs/coupler.log"
+done
+echo "== coupling every 1e-4 s (10 DEM steps), run.shared_memory false"
+"$build/bin/wurster" run "$here/bubbling-48k.yaml" --output "$out" --overwrite --no-progress \
+  --set run.shared_memory=false
+grep '\[coupler\] \(breakdown\|coupler work\|large arrays\)' "$out/logs/coupler.log"
+rm -rf "$out"

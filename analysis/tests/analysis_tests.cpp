@@ -2,6 +2,8 @@
 // with known crossings, jitter, PEPT text input and its errors, HDF5 run input, the
 // locator, statistics, growth model and parameters.
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <unistd.h>
 
 #include <cmath>
@@ -35,11 +37,28 @@ namespace {
 // of them stay below 1e-7 s.
 constexpr double kTimeTol = 1e-7;
 
+// Scratch directories of this test process, removed when it ends (kept with
+// WURSTER_KEEP_TMP set, as the integration tests do).
+struct ScratchDirs {
+  std::vector<std::filesystem::path> dirs;
+  ~ScratchDirs() {
+    if (std::getenv("WURSTER_KEEP_TMP") != nullptr) {
+      return;
+    }
+    for (const auto& d : dirs) {
+      std::error_code ec;
+      std::filesystem::remove_all(d, ec);
+    }
+  }
+};
+
 std::filesystem::path temp_dir(const std::string& name) {
+  static ScratchDirs scratch;
   auto dir = std::filesystem::temp_directory_path() /
              ("wurster_analysis_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  scratch.dirs.push_back(dir);
   return dir;
 }
 

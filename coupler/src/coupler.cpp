@@ -316,7 +316,7 @@ struct Coupler::Impl {
         cells.drag_implicit.assign(grid->size(), 0.0);
         cells.drag_explicit.assign(3 * grid->size(), 0.0);
       } else {
-        w = weights_of(pv);
+        weights_into(pv, w);
         map_gas_fraction(*grid, pv, w, min_eps, cells);
       }
       reusable.for_step = -1;
@@ -510,19 +510,20 @@ struct Coupler::Impl {
     return f;
   }
 
-  // Fluid-grid weights of the particles: the mapping on the coupling grid, spread over the
-  // fluid cells when the coupling grid is coarser (coupling.coarsening).
-  ParticleWeights weights_of(const ParticleView& pv) const {
-    return coarse ? map_particles_coarse(*grid, *coarse, pv, mapping, coarsening)
-                  : map_particles(*grid, pv, mapping);
-  }
-  // The same into w, reusing its storage where the mapping can.
+  // Fluid-grid weights of the particles into w (its storage reused where the mapping can):
+  // the mapping on the coupling grid, spread over the fluid cells when the coupling grid is
+  // coarser (coupling.coarsening).
   void weights_into(const ParticleView& pv, ParticleWeights& w) const {
     if (coarse) {
       w = map_particles_coarse(*grid, *coarse, pv, mapping, coarsening);
     } else {
       map_particles(*grid, pv, mapping, w);
     }
+  }
+  ParticleWeights weights_of(const ParticleView& pv) const {
+    ParticleWeights w;
+    weights_into(pv, w);
+    return w;
   }
 
   // coupling.coarsening: the coarse coupling grid, and the fluid cells and walls of the

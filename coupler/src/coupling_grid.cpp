@@ -71,15 +71,4 @@ void CouplingGrid::interpolate(std::span<const double> field, int components,
   }
 }
 
-void CouplingGrid::interpolate3(const Eigen::Vector3d& x, std::span<const double> a, double* out_a,
-                                std::span<const double> b, double* out_b,
-                                std::span<const double> scalar, double* out_scalar) const {
-  std::size_t cell[8];
-  double wt[8];
-  corners(x, cell, wt);
-  blend<3>(a, cell, wt, {out_a, 3});
-  blend<3>(b, cell, wt, {out_b, 3});
-  if (!scalar.empty()) blend<1>(scalar, cell, wt, {out_scalar, 1});
-}
-
 }  // namespace wurster::coupler

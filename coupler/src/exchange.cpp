@@ -566,7 +566,7 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
   const bool has_t = !igas.temperature.empty();
   // The gas the trilinear interpolation reads, interleaved per cell (u, grad p, and T and a
   // pad if there is a temperature): each stencil corner is one gather of adjacent values,
-  // and the sums run side by side (the same sums as interpolate3's, so bitwise the same).
+  // and the sums run side by side (the same sums as interpolate()'s, so bitwise the same).
   std::vector<double> packed;
   const std::size_t stride = has_t ? 8 : 6;
   if (!interpolate_with_weights) {

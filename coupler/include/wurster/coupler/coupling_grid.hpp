@@ -54,15 +54,6 @@ class CouplingGrid {
   void interpolate(std::span<const double> field, int components, const Eigen::Vector3d& x,
                    std::span<double> out) const;
 
-  /// The same interpolation for several fields at one point: the eight corner cells and
-  /// weights are found once (the coupler's hottest loop interpolates gas velocity,
-  /// pressure gradient and temperature at every particle). Each pair is a field with 3
-  /// values per cell and its output, then `scalar` (1 value per cell, may be empty) and
-  /// its output; bitwise the same results as separate interpolate() calls.
-  void interpolate3(const Eigen::Vector3d& x, std::span<const double> a, double* out_a,
-                    std::span<const double> b, double* out_b, std::span<const double> scalar,
-                    double* out_scalar) const;
-
   /// The same interpolation of a field with 2P values per cell (interleaved), all at once:
   /// bitwise what interpolate(field, 2P, x, out) gives. For compute_forces, which interleaves
   /// gas velocity, pressure gradient and the temperature (P = 3 without it, 4 with it and a

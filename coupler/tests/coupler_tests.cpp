@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,13 @@ using wurster::coupler::ParticleView;
 
 namespace {
 CouplingGrid grid() { return CouplingGrid({0, 0, 0}, {1, 2, 3}, {4, 5, 6}); }
+
+// A built-in drag law by name, with its default parameters.
+std::unique_ptr<wurster::drag::DragLaw> builtin_law(const std::string& name) {
+  wurster::drag::DragRegistry reg;
+  wurster::drag::register_builtin_drag_laws(reg);
+  return reg.create(name);
+}
 }  // namespace
 
 TEST(CouplingGrid, CellOfAndBounds) {
@@ -105,9 +113,7 @@ TEST(Exchange, OverfullCellIsAnErrorUnlessClampIsConfigured) {
 
 TEST(Exchange, DragSumsMatchParticleForces) {
   const auto g = grid();
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("schiller_naumann");
+  const auto law = builtin_law("schiller_naumann");
   std::vector<std::uint64_t> id{0, 1, 2};
   std::vector<double> pos{0.1, 0.1, 0.1, 0.12, 0.1, 0.1, 0.9, 1.9, 2.9};
   std::vector<double> vel{0, 0, -1, 0, 0, -2, 1, 0, 0};
@@ -194,9 +200,7 @@ TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
     expected += std::numbers::pi * d * d * d / 6;
   }
   EXPECT_NEAR(solid, expected, 1e-13 * expected + 1e-16);
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   std::vector<double> u(3 * g.size(), 0.0), gp(3 * g.size(), 0.0);
   for (std::size_t k = 0; k < g.size(); ++k) {
     u[3 * k + 2] = 2.0;  // uniform gas velocity: cell momentum = sum of particle drag
@@ -262,9 +266,7 @@ TEST(Exchange, ThirdLawHoldsExactlyWithMappingInterpolation) {
   const auto g = grid();
   const Cloud c = cloud();
   const auto p = c.view();
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   std::vector<double> u(3 * g.size(), 0.0), gp(3 * g.size(), 0.0);
   for (std::size_t k = 0; k < g.size(); ++k) {
     u[3 * k + 2] = 1.0 + 3.0 * static_cast<double>(k % 4);
@@ -492,9 +494,7 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
     u[3 * k + 2] = 1.0 + 0.2 * static_cast<double>(k % 24);
   }
   GasView gas{u, gp, {}, 1.2, 1.8e-5};
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   std::vector<double> fo(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()), drag(3 * p.size());
   wurster::coupler::compute_forces(f, p, w, gas, *law, cells, fo, kp, re, tg, true, drag);
   const auto m = wurster::coupler::momentum_exchange(f, gas, cells, drag);
@@ -573,9 +573,7 @@ TEST(Coarse, RestrictionAveragesTheOpenFluidCells) {
 // a sheared gas field, Gidaspow on both sides of its switch).
 TEST(Exchange, ForcesAreBitwiseTheSameForAnyThreadCount) {
   const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   const std::size_t n = 5000;
   std::vector<std::uint64_t> id(n);
   std::vector<double> pos(3 * n), vel(3 * n), dia(n);
@@ -783,9 +781,7 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
 // (before, the exception left an OpenMP region and ended the process).
 TEST(Exchange, RefusedDragInputNamesTheParticle) {
   const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   Cloud cl = random_bed(g, 2000, 5, true);
   cl.vel[3 * 1500 + 1] = std::numeric_limits<double>::quiet_NaN();
   cl.vel[3 * 700 + 2] = std::numeric_limits<double>::quiet_NaN();
@@ -858,9 +854,7 @@ TEST(Threads, WorkersAreKeptOffTheMastersCpu) {
 // mapping, starting from non-zero cell terms (add_cell_terms adds to what is there).
 TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
   const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
-  wurster::drag::DragRegistry reg;
-  wurster::drag::register_builtin_drag_laws(reg);
-  const auto law = reg.create("gidaspow");
+  const auto law = builtin_law("gidaspow");
   const Gas gas = sheared_gas(g);
   for (const bool sorted : {true, false}) {
     const Cloud cl = random_bed(g, 2500, 31, sorted);

@@ -218,6 +218,22 @@ TEST(Transport, InprocBehavesLikeSockets) {
 // Raw array frames: what the wire carries for large arrays.
 #include "frames.hpp"
 
+namespace {
+
+// decode must refuse `frames` with a ProtocolError naming `field` and saying `says`.
+void expect_refused(std::vector<zmq::message_t>& frames, wt::detail::SharedLink* link,
+                    const std::string& field, const std::string& says) {
+  try {
+    (void)wt::detail::decode(frames, 0, link);
+    FAIL() << "accepted a message that should be refused (" << says << ")";
+  } catch (const wurster::messages::ProtocolError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+    EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+
 TEST(Frames, LargeArraysTravelAsRawFramesAndComeBackIntact) {
   auto env = state(1000);
   env.set_protocol_version(wurster::messages::kProtocolVersion);
@@ -240,13 +256,7 @@ TEST(Frames, TruncatedRawFrameIsRefusedNamingField) {
   auto frames = wt::detail::encode(state(1000));
   // Frame 3 is the position array (3000 doubles); drop its last value.
   frames[3] = zmq::message_t(frames[3].data(), frames[3].size() - sizeof(double));
-  try {
-    (void)wt::detail::decode(frames, 0);
-    FAIL() << "accepted a truncated raw frame";
-  } catch (const wurster::messages::ProtocolError& e) {
-    EXPECT_EQ(e.field(), "particle_state.position") << e.what();
-    EXPECT_NE(std::string(e.what()).find("declared 3000 values"), std::string::npos) << e.what();
-  }
+  expect_refused(frames, nullptr, "particle_state.position", "declared 3000 values");
 }
 
 TEST(Frames, MissingRawFrameIsRefused) {
@@ -366,13 +376,7 @@ TEST(SharedArrays, ArrayPastTheSegmentIsRefusedNamingTheField) {
   auto frames = wt::detail::encode(stamped_state(1000), &a);
   ASSERT_EQ(frames.size(), 2U);
   patch_first_offset(frames, std::uint64_t{1} << 40);
-  try {
-    (void)wt::detail::decode(frames, 0, &b);
-    FAIL() << "accepted an array past the end of the segment";
-  } catch (const wurster::messages::ProtocolError& e) {
-    EXPECT_EQ(e.field(), "particle_state.id") << e.what();
-    EXPECT_NE(std::string(e.what()).find("runs past the segment"), std::string::npos) << e.what();
-  }
+  expect_refused(frames, &b, "particle_state.id", "runs past the segment");
 }
 
 TEST(SharedArrays, ArrayInASegmentTheReceiverCannotReadIsRefused) {
@@ -382,13 +386,7 @@ TEST(SharedArrays, ArrayInASegmentTheReceiverCannotReadIsRefused) {
   ASSERT_EQ(frames.size(), 2U);
   // A receiver that never mapped a's segment (here: sharing off) cannot take the message.
   stranger.enabled = false;
-  try {
-    (void)wt::detail::decode(frames, 0, &stranger);
-    FAIL() << "accepted an array from an unmapped segment";
-  } catch (const wurster::messages::ProtocolError& e) {
-    EXPECT_EQ(e.field(), "particle_state.id") << e.what();
-    EXPECT_NE(std::string(e.what()).find("has not mapped"), std::string::npos) << e.what();
-  }
+  expect_refused(frames, &stranger, "particle_state.id", "has not mapped");
 }
 
 TEST(SharedArrays, ForeignDescriptorIsNotMapped) {

@@ -321,20 +321,30 @@ void GridWriter::write(double time, std::uint64_t step, std::vector<std::span<co
   }
 
   const detail::QuietErrors quiet;
+  bool listed = false, counted = false;  // the frame is in times / in /frames on disk
   try {
     const std::string& p = m.h5_path;
     for (std::size_t i = 0; i < data.size(); ++i) {
       m.columns[i].append(data[i].data(), 1, p);
     }
-    // Field data reach the file before /frames counts the frame (see header).
+    // Field data reach the file before /frames counts the frame (see header); the .xmf
+    // listing it is staged before and renamed into place right after /frames is flushed,
+    // as in ParticleWriter::write.
     m.flush();
+    m.times.push_back(time);
+    listed = true;
+    detail::stage_file(m.xmf_path, m.xmf_text());
     m.time.append(&time, 1, p);
     m.step.append(&step, 1, p);
     m.flush();
-    m.times.push_back(time);
-    detail::write_file_atomically(m.xmf_path, m.xmf_text());
+    counted = true;
+    detail::commit_file(m.xmf_path);
   } catch (...) {
     // The datasets may now disagree with each other; appending more would hide that.
+    detail::discard_file(m.xmf_path);
+    if (listed && !counted) {
+      m.times.pop_back();  // frames() counts what /frames holds
+    }
     m.failed = true;
     throw;
   }

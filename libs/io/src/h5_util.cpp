@@ -299,6 +299,11 @@ std::string format_double(double value) {
 }
 
 void write_file_atomically(const std::string& path, std::string_view text) {
+  stage_file(path, text);
+  commit_file(path);
+}
+
+void stage_file(const std::string& path, std::string_view text) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
@@ -325,6 +330,10 @@ void write_file_atomically(const std::string& path, std::string_view text) {
     ::unlink(tmp.c_str());
     fail_errno("cannot close", tmp, err);
   }
+}
+
+void commit_file(const std::string& path) {
+  const std::string tmp = path + ".tmp";
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     ::unlink(tmp.c_str());
@@ -333,6 +342,8 @@ void write_file_atomically(const std::string& path, std::string_view text) {
   // The folder is not fsynced: after a power cut the rename may be lost, which leaves the
   // previous, still consistent .xmf, and the .h5 it describes is not fsynced either.
 }
+
+void discard_file(const std::string& path) noexcept { ::unlink((path + ".tmp").c_str()); }
 
 std::string join_path(const std::string& dir, const std::string& file) {
   return (std::filesystem::path(dir) / file).string();

@@ -159,6 +159,14 @@ std::string format_double(double value);
 /// renames it over `path`. Throws IoError naming the path.
 void write_file_atomically(const std::string& path, std::string_view text);
 
+/// The same in two stages, for a file that must change at one moment with another:
+/// stage_file writes and fsyncs "<path>.tmp" (the slow part); commit_file renames it over
+/// `path` (one system call); discard_file removes a staged file that is not to be
+/// committed. Throw IoError naming the path (discard_file does not throw).
+void stage_file(const std::string& path, std::string_view text);
+void commit_file(const std::string& path);
+void discard_file(const std::string& path) noexcept;
+
 /// Joins folder and file name.
 std::string join_path(const std::string& dir, const std::string& file);
 

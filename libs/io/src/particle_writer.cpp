@@ -305,6 +305,7 @@ void ParticleWriter::write(const ParticleFrame& frame) {
   }
 
   const detail::QuietErrors quiet;
+  bool listed = false, counted = false;  // the frame is in records / in /frames on disk
   try {
     const std::string& p = m.h5_path;
     const std::uint64_t first_row = m.id.rows();
@@ -315,18 +316,28 @@ void ParticleWriter::write(const ParticleFrame& frame) {
     for (std::size_t i = 0; i < m.extras.size(); ++i) {
       m.extra_columns[i].append(frame.extras[i].data(), n, p);
     }
-    // Rows reach the file before /frames refers to them (see header).
+    // Rows reach the file before /frames refers to them (see header). The .xmf listing
+    // the new frame is staged (written, fsynced) before /frames counts it and renamed into
+    // place right after: a kill between the /frames flush and the rename (the only moment
+    // the two files disagree) hits a window of one system call, not of an fsync.
     m.flush();
     const std::uint64_t count = n;
+    m.records.push_back({frame.time, first_row, count});
+    listed = true;
+    detail::stage_file(m.xmf_path, m.xmf_text());
     m.time.append(&frame.time, 1, p);
     m.step.append(&frame.step, 1, p);
     m.offset.append(&first_row, 1, p);
     m.count.append(&count, 1, p);
     m.flush();
-    m.records.push_back({frame.time, first_row, count});
-    detail::write_file_atomically(m.xmf_path, m.xmf_text());
+    counted = true;
+    detail::commit_file(m.xmf_path);
   } catch (...) {
     // The datasets may now disagree with each other; appending more would hide that.
+    detail::discard_file(m.xmf_path);
+    if (listed && !counted) {
+      m.records.pop_back();  // frames() counts what /frames holds
+    }
     m.failed = true;
     throw;
   }

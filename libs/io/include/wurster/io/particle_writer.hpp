@@ -14,9 +14,9 @@
 //                                                 "temperature", "liquid_mass"), declared
 //                                                 at open
 // Each dataset has attributes "unit" and "doc". After every frame the file is flushed and
-// <stem>.xmf is rewritten atomically (temp file + rename), so at any moment both files
-// describe exactly the frames that are complete, and a run stopped at any point leaves
-// them readable. The XDMF is a temporal collection of Polyvertex grids referencing
+// <stem>.xmf is rewritten atomically (temp file + rename), so both files describe exactly
+// the frames that are complete (but for the one rename after the flush that completes a
+// frame), and a run stopped at any point leaves them readable. The XDMF is a temporal collection of Polyvertex grids referencing
 // hyperslabs of the .h5 datasets.
 //
 // Crash safety (the writing process killed, SIGKILL included). HDF5 1.10 promises
@@ -43,8 +43,11 @@
 //     its checksum with doubling sleeps, 100 times by default: on a damaged file it
 //     hangs for hours (set H5Pset_metadata_read_attempts to a few); a plain reader fails
 //     at once;
-//   * each frame is written as: /particles rows, flush, /frames entries, flush, .xmf.
-//     So rows of a frame are on disk before /frames points at them. A writer killed in
+//   * each frame is written as: /particles rows, flush, the .xmf listing it staged
+//     (<stem>.xmf.tmp written and fsynced), /frames entries, flush, the staged .xmf renamed
+//     over <stem>.xmf. So rows of a frame are on disk before /frames or the .xmf point at
+//     them, and the two disagree only during that rename (a writer killed after the flush
+//     and before the rename leaves the previous .xmf, one frame short of /frames). A writer killed in
 //     the middle of a frame can leave extra /particles rows and, if killed between the
 //     /frames datasets, /frames datasets of unequal length: the complete frames are the
 //     first min(extent of /frames/*) ones, and the .xmf lists no more than that.

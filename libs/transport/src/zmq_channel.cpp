@@ -1,16 +1,31 @@
-// ZeroMQ implementation of the channels. Each channel owns a context, an I/O thread that
-// holds the network socket (ROUTER on the hub, DEALER on a node), and an inproc PAIR that
-// joins the I/O thread to the application thread. The I/O thread forwards messages without
-// parsing them, sends heartbeats and tracks when each peer was last heard; it reports a
-// silent peer to the application as a 'lost' event. Keeping heartbeats off the
-// application thread is what lets a node spend seconds in a DEM step without being
+// ZeroMQ implementation of the channels. Each channel owns a context, the network socket
+// (ROUTER on the hub, DEALER on a node) and a liveness thread. The application thread
+// sends and receives on the socket itself: a message costs no hop through another thread
+// of this process (measured on the 48k bubbling bench: 0.1 ms of wake-up per message on a
+// 2-vCPU VM). The liveness thread sends heartbeats, drains the socket while the
+// application thread is busy elsewhere (so the peer's heartbeats are heard during a long
+// DEM step) and reports a peer that went silent as a 'lost' event. Keeping heartbeats off
+// the application thread is what lets a node spend seconds in a DEM step without being
 // declared dead, while a SIGSTOPped or crashed process still is.
+//
+// The two threads take turns on the socket under one mutex (a ZeroMQ socket may be used
+// by several threads one at a time, with a full barrier between them). Every locked
+// section ends with the socket drained (received until EAGAIN) into a queue, so the next
+// message to arrive signals the socket's file descriptor afresh: an application thread
+// waits with poll() on that descriptor and on an eventfd the liveness thread writes when
+// it queued something itself, and never on the socket.
 #include <malloc.h>
+#include <poll.h>
 #include <pthread.h>
+#include <sys/eventfd.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <condition_variable>
 #include <csignal>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -38,44 +53,17 @@ using Clock = std::chrono::steady_clock;
 // Wire frame kinds (first frame after the routing id).
 constexpr char kKindMessage = 'M';
 constexpr char kKindHeartbeat = 'H';
-// Frames between the I/O thread and the application thread.
-constexpr char kCtlSend = 'S';
-constexpr char kCtlQuit = 'Q';
-constexpr char kCtlMessage = 'M';
-constexpr char kCtlLost = 'L';
-constexpr char kCtlForget = 'F';
 
-// Signals are for the application thread (it checks its stop flag); the I/O thread must
-// not be interrupted by them.
+// Signals are for the application thread (it checks its stop flag); the liveness thread
+// must not be interrupted by them.
 void block_signals() {
   sigset_t all;
   sigfillset(&all);
   pthread_sigmask(SIG_BLOCK, &all, nullptr);
 }
 
-// Polls one socket; a signal arriving during the wait counts as a timeout, so the caller
-// gets to look at its stop flag.
-bool poll_in(zmq::socket_t& s, std::chrono::milliseconds timeout) {
-  zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
-  try {
-    return zmq::poll(&item, 1, timeout) > 0;
-  } catch (const zmq::error_t& e) {
-    if (e.num() == EINTR) {
-      return false;
-    }
-    throw;
-  }
-}
-
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-std::string inproc_name() {
-  static std::atomic<int> counter{0};
-  std::ostringstream os;
-  os << "inproc://wurster-io-" << counter.fetch_add(1);
-  return os.str();
 }
 
 zmq::message_t frame_of(char c) { return zmq::message_t(&c, 1); }
@@ -96,43 +84,18 @@ std::string heartbeat_bytes(const ChannelOptions& o, std::uint64_t last_step) {
   return env.SerializeAsString();
 }
 
-// Receives all parts of a multipart message.
-std::vector<zmq::message_t> recv_parts(zmq::socket_t& s) {
-  std::vector<zmq::message_t> parts;
-  while (true) {
-    zmq::message_t m;
-    if (!s.recv(m, zmq::recv_flags::none)) {
-      break;
-    }
-    const bool more = m.more();
-    parts.push_back(std::move(m));
-    if (!more) {
-      break;
-    }
-  }
-  return parts;
-}
-
 void send_parts(zmq::socket_t& s, std::vector<zmq::message_t>& parts) {
   for (std::size_t i = 0; i < parts.size(); ++i) {
     s.send(parts[i], i + 1 < parts.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
   }
 }
 
-// First byte of a frame: the frame kind of the wire or of the pipe.
+// First byte of a frame: the frame kind on the wire.
 char kind_of(const zmq::message_t& m) { return *static_cast<const char*>(m.data()); }
 
 // A frame's bytes as a string (routing ids).
 std::string text_of(const zmq::message_t& m) {
   return {static_cast<const char*>(m.data()), m.size()};
-}
-
-// Moves parts[from..] to the end of out: the payload frames travel untouched.
-void append_frames(std::vector<zmq::message_t>& out, std::vector<zmq::message_t>& parts,
-                   std::size_t from) {
-  for (std::size_t k = from; k < parts.size(); ++k) {
-    out.push_back(std::move(parts[k]));
-  }
 }
 
 // Liveness record of one peer.
@@ -161,61 +124,174 @@ v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t fir
   return env;
 }
 
-// What both channel ends share: a context, the application's end of the pipe to the I/O
-// thread, and the I/O thread itself, told to quit and joined by stop().
-class IoPipe {
+// What the socket delivered for the application: a message (frames from its header on),
+// or a lost peer (the peer's name, last step and silence).
+struct Event {
+  bool lost = false;
+  std::string peer;  // routing id (hub side)
+  std::vector<zmq::message_t> frames;
+  std::string name;
+  std::uint64_t last_step = 0;
+  double silent_s = 0.0;
+};
+
+// What both channel ends share: a context, the network socket with its mutex, the queue
+// of events for the application thread, the eventfd that wakes it, and the liveness
+// thread, told to quit and joined by stop().
+class SharedSocket {
  public:
-  IoPipe() : app_(ctx_, zmq::socket_type::pair), name_(inproc_name()) { app_.bind(name_); }
-  ~IoPipe() { stop(); }
-  IoPipe(const IoPipe&) = delete;
-  IoPipe& operator=(const IoPipe&) = delete;
+  explicit SharedSocket(zmq::socket_type type) : net_(ctx_, type) {
+    net_.set(zmq::sockopt::linger, 1000);  // let a final Shutdown or Error reach the peer
+    net_.set(zmq::sockopt::sndhwm, 0);
+    net_.set(zmq::sockopt::rcvhwm, 0);
+    wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+    if (wake_fd_ < 0) {
+      throw TransportError(std::string("cannot create an eventfd: ") + std::strerror(errno));
+    }
+    socket_fd_ = net_.get(zmq::sockopt::fd);
+  }
+  ~SharedSocket() {
+    stop();
+    ::close(wake_fd_);
+  }
+  SharedSocket(const SharedSocket&) = delete;
+  SharedSocket& operator=(const SharedSocket&) = delete;
 
-  /// Network socket of the given type with the settings both ends use.
-  zmq::socket_t network_socket(zmq::socket_type type) {
-    zmq::socket_t net(ctx_, type);
-    net.set(zmq::sockopt::linger, 1000);  // let a final Shutdown or Error reach the peer
-    net.set(zmq::sockopt::sndhwm, 0);
-    net.set(zmq::sockopt::rcvhwm, 0);
-    return net;
+  /// The socket; only with mutex() held (or before start()).
+  zmq::socket_t& net() { return net_; }
+  std::mutex& mutex() { return mutex_; }
+
+  /// Starts the liveness thread: tick() every `interval` (called without the mutex held).
+  template <typename Tick>
+  void start(std::chrono::duration<double> interval, Tick tick) {
+    const auto step = std::chrono::duration_cast<Clock::duration>(interval);
+    thread_ = std::thread([this, step, tick]() mutable {
+      block_signals();
+      auto next = Clock::now();
+      std::unique_lock<std::mutex> q(quit_mutex_);
+      while (!quit_) {
+        if (quit_cv_.wait_until(q, next, [this] { return quit_; })) {
+          return;
+        }
+        next = Clock::now() + step;
+        q.unlock();
+        if (tick()) {
+          wake();
+        }
+        q.lock();
+      }
+    });
   }
 
-  /// Starts the I/O thread: run(net, io_side) owns both sockets from then on.
-  template <typename Run>
-  void start(zmq::socket_t net, Run run) {
-    zmq::socket_t io_side(ctx_, zmq::socket_type::pair);
-    io_side.connect(name_);
-    io_ = std::thread([run, n = std::move(net), s = std::move(io_side)]() mutable { run(n, s); });
-  }
-
-  /// Tells the I/O thread to quit and waits for it. Idempotent.
+  /// Tells the liveness thread to quit and waits for it. Idempotent.
   void stop() {
-    if (!io_.joinable()) {
+    if (!thread_.joinable()) {
       return;
     }
-    try {
-      app_.send(frame_of(kCtlQuit), zmq::send_flags::none);
-    } catch (...) {
-      // The I/O thread is gone already; nothing to stop.
+    {
+      std::lock_guard<std::mutex> q(quit_mutex_);
+      quit_ = true;
     }
-    io_.join();
+    quit_cv_.notify_all();
+    thread_.join();
   }
 
-  /// The application's end of the pipe.
-  zmq::socket_t& app() { return app_; }
+  /// Receives whatever the socket holds, without waiting; mutex() held. Each message's
+  /// parts go to on_message(parts). Ends with the socket's pending commands processed, so
+  /// that its descriptor signals the next arrival.
+  template <typename OnMessage>
+  void drain(OnMessage on_message) {
+    while (true) {
+      std::vector<zmq::message_t> parts;
+      zmq::message_t m;
+      if (!net_.recv(m, zmq::recv_flags::dontwait)) {
+        break;
+      }
+      bool more = m.more();
+      parts.push_back(std::move(m));
+      while (more) {
+        zmq::message_t next;
+        (void)net_.recv(next, zmq::recv_flags::none);  // the rest of a message is there
+        more = next.more();
+        parts.push_back(std::move(next));
+      }
+      on_message(parts);
+    }
+    (void)net_.get(zmq::sockopt::events);
+  }
+
+  enum class Wait { kReady, kTimeout, kInterrupted };
+
+  /// Waits (mutex() not held) until the socket may have something or the liveness thread
+  /// queued an event, at most `timeout`.
+  Wait wait(Clock::duration timeout) {
+    pollfd fds[2] = {{socket_fd_, POLLIN, 0}, {wake_fd_, POLLIN, 0}};
+    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(timeout).count();
+    const int r = ::poll(fds, 2, static_cast<int>(std::max<std::int64_t>(0, ms)));
+    if (r < 0) {
+      if (errno == EINTR) {
+        return Wait::kInterrupted;
+      }
+      throw TransportError(std::string("poll failed: ") + std::strerror(errno));
+    }
+    if ((fds[1].revents & POLLIN) != 0) {
+      std::uint64_t v = 0;
+      (void)!::read(wake_fd_, &v, sizeof v);
+    }
+    return r == 0 ? Wait::kTimeout : Wait::kReady;
+  }
+
+  /// Wakes an application thread in wait().
+  void wake() {
+    const std::uint64_t one = 1;
+    (void)!::write(wake_fd_, &one, sizeof one);
+  }
 
  private:
   zmq::context_t ctx_;
-  zmq::socket_t app_;
-  std::string name_;
-  std::thread io_;
+  zmq::socket_t net_;
+  std::mutex mutex_;
+  int socket_fd_ = -1;
+  int wake_fd_ = -1;
+  std::thread thread_;
+  std::mutex quit_mutex_;
+  std::condition_variable quit_cv_;
+  bool quit_ = false;
 };
+
+// The application thread's receive loop of both ends: takes the first queued event,
+// draining the socket first; waits for more until the deadline. nullopt on timeout or on a
+// signal (the caller then looks at its stop flag).
+template <typename Check>
+std::optional<Event> next_event(SharedSocket& sock, std::deque<Event>& queue,
+                                std::chrono::milliseconds timeout, Check check) {
+  const auto deadline = Clock::now() + timeout;
+  while (true) {
+    {
+      std::lock_guard<std::mutex> lock(sock.mutex());
+      check();  // drains the socket, looks for lost peers
+      if (!queue.empty()) {
+        Event e = std::move(queue.front());
+        queue.pop_front();
+        return e;
+      }
+    }
+    const auto now = Clock::now();
+    if (now >= deadline) {
+      return std::nullopt;
+    }
+    if (sock.wait(deadline - now) == SharedSocket::Wait::kInterrupted) {
+      return std::nullopt;
+    }
+  }
+}
 
 // ----------------------------------------------------------------------------------------
 class ZmqHub final : public HubChannel {
  public:
   ZmqHub(const std::string& endpoint, const ChannelOptions& options)
-      : options_(options), app_(pipe_.app()) {
-    zmq::socket_t net = pipe_.network_socket(zmq::socket_type::router);
+      : options_(options), sock_(zmq::socket_type::router) {
+    zmq::socket_t& net = sock_.net();
     net.set(zmq::sockopt::router_mandatory, 1);
     try {
       net.bind(endpoint);
@@ -223,46 +299,54 @@ class ZmqHub final : public HubChannel {
       throw TransportError("cannot bind coupler endpoint '" + endpoint + "': " + e.what());
     }
     endpoint_ = net.get(zmq::sockopt::last_endpoint);
-    pipe_.start(std::move(net), [this](zmq::socket_t& n, zmq::socket_t& io) { run_io(n, io); });
+    sock_.start(std::chrono::duration<double>(options_.heartbeat_interval_s), [this] {
+      std::lock_guard<std::mutex> lock(sock_.mutex());
+      check();
+      beat();
+      check();
+      return !queue_.empty();
+    });
   }
 
-  // The I/O thread uses the members below; it must end before they do.
-  ~ZmqHub() override { pipe_.stop(); }
+  // The liveness thread uses the members below; it must end before they do.
+  ~ZmqHub() override { sock_.stop(); }
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);
     std::vector<zmq::message_t> parts;
-    parts.push_back(frame_of(kCtlSend));
     parts.push_back(frame_of(peer));
+    parts.push_back(frame_of(kKindMessage));
     for (auto& f : detail::encode(std::move(env), &link(peer))) {
       parts.push_back(std::move(f));
     }
-    send_parts(app_, parts);
+    std::lock_guard<std::mutex> lock(sock_.mutex());
+    try {
+      send_parts(sock_.net(), parts);
+    } catch (const zmq::error_t&) {
+      // Unroutable: the peer is gone. Reported as lost by the next check.
+      peers_[peer].last_seen = Clock::now() - std::chrono::hours(1);
+    }
+    check();
   }
 
   std::optional<Incoming> recv(std::chrono::milliseconds timeout) override {
     last_bad_peer_.clear();
-    if (!poll_in(app_, timeout)) {
+    auto e = next_event(sock_, queue_, timeout, [this] { check(); });
+    if (!e) {
       return std::nullopt;
     }
-    auto parts = recv_parts(app_);
-    const char kind = kind_of(parts.at(0));
-    const std::string peer = text_of(parts.at(1));
-    if (kind == kCtlLost) {
-      v1::Envelope info;
-      info.ParseFromArray(parts.at(2).data(), static_cast<int>(parts.at(2).size()));
-      const double silent = info.time();
-      const std::string name = info.sender_name().empty() ? "a node" : info.sender_name();
+    if (e->lost) {
+      const std::string name = e->name.empty() ? "a node" : e->name;
       std::ostringstream os;
-      os << name << " stopped responding: no message or heartbeat for " << silent
+      os << name << " stopped responding: no message or heartbeat for " << e->silent_s
          << " s (limit " << options_.heartbeat_timeout_s << " s); its last completed step was "
-         << info.step();
-      throw PeerLost(peer, info.sender_name(), info.step(), silent, os.str());
+         << e->last_step;
+      throw PeerLost(e->peer, e->name, e->last_step, e->silent_s, os.str());
     }
     try {
-      return Incoming{peer, parse_envelope(parts, 2, link(peer))};
+      return Incoming{e->peer, parse_envelope(e->frames, 0, link(e->peer))};
     } catch (const messages::ProtocolError&) {
-      last_bad_peer_ = peer;
+      last_bad_peer_ = e->peer;
       throw;
     }
   }
@@ -273,10 +357,8 @@ class ZmqHub final : public HubChannel {
       forgotten_.bytes_framed += it->second.bytes_framed;
       links_.erase(it);
     }
-    std::vector<zmq::message_t> parts;
-    parts.push_back(frame_of(kCtlForget));
-    parts.push_back(frame_of(peer));
-    send_parts(app_, parts);
+    std::lock_guard<std::mutex> lock(sock_.mutex());
+    peers_.erase(peer);
   }
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
@@ -301,152 +383,129 @@ class ZmqHub final : public HubChannel {
     return it->second;
   }
 
-  void run_io(zmq::socket_t& net, zmq::socket_t& app) {
-    block_signals();
-    std::map<std::string, PeerInfo> peers;
-    const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_s);
-    auto next_beat = Clock::now();
-    while (true) {
-      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_beat -
-                                                                              Clock::now());
-      zmq::pollitem_t items[] = {{net.handle(), 0, ZMQ_POLLIN, 0},
-                                 {app.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
-      if ((items[0].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(net);  // [id][kind][payload...]
-        if (parts.size() >= 3) {
-          auto& info = peers[text_of(parts[0])];
-          info.last_seen = Clock::now();
-          if (kind_of(parts[1]) == kKindHeartbeat) {
-            info.note_heartbeat(parts[2]);
-          } else {
-            std::vector<zmq::message_t> out;
-            out.push_back(frame_of(kCtlMessage));
-            out.push_back(std::move(parts[0]));
-            append_frames(out, parts, 2);
-            send_parts(app, out);
-          }
-        }
+  // With the socket's mutex held: drains the socket into the queue and reports peers
+  // silent for longer than the timeout.
+  void check() {
+    sock_.drain([this](std::vector<zmq::message_t>& parts) {  // [id][kind][payload...]
+      if (parts.size() < 3) {
+        return;
       }
-      if ((items[1].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(app);
-        const char kind = kind_of(parts.at(0));
-        if (kind == kCtlQuit) {
-          return;
-        }
-        if (kind == kCtlForget) {
-          peers.erase(text_of(parts.at(1)));
-        } else if (kind == kCtlSend) {
-          const std::string id = text_of(parts.at(1));
-          std::vector<zmq::message_t> out;
-          out.push_back(std::move(parts[1]));
-          out.push_back(frame_of(kKindMessage));
-          append_frames(out, parts, 2);
-          try {
-            send_parts(net, out);
-          } catch (const zmq::error_t&) {
-            // Unroutable: the peer is gone. Report it as lost right away.
-            auto& info = peers[id];
-            info.last_seen = Clock::now() - std::chrono::hours(1);
-          }
-        }
+      const std::string id = text_of(parts[0]);
+      auto& info = peers_[id];
+      info.last_seen = Clock::now();
+      if (kind_of(parts[1]) == kKindHeartbeat) {
+        info.note_heartbeat(parts[2]);
+        return;
       }
-      const auto now = Clock::now();
-      for (auto& [id, info] : peers) {
-        const double silent = seconds_since(info.last_seen);
-        if (!info.reported && silent > options_.heartbeat_timeout_s) {
-          info.reported = true;
-          v1::Envelope lost;
-          lost.set_sender_name(info.name);
-          lost.set_step(info.last_step);
-          lost.set_time(silent > 3600 ? 0.0 : silent);
-          std::vector<zmq::message_t> out;
-          out.push_back(frame_of(kCtlLost));
-          out.push_back(frame_of(id));
-          out.push_back(frame_of(lost.SerializeAsString()));
-          send_parts(app, out);
-        }
+      Event e;
+      e.peer = id;
+      for (std::size_t k = 2; k < parts.size(); ++k) {
+        e.frames.push_back(std::move(parts[k]));
       }
-      if (now >= next_beat) {
-        next_beat = now + std::chrono::duration_cast<Clock::duration>(interval);
-        const std::string beat = heartbeat_bytes(options_, last_step_.load());
-        for (auto& [id, info] : peers) {
-          if (info.reported) {
-            continue;
-          }
-          std::vector<zmq::message_t> out;
-          out.push_back(frame_of(id));
-          out.push_back(frame_of(kKindHeartbeat));
-          out.push_back(frame_of(beat));
-          try {
-            send_parts(net, out);
-          } catch (const zmq::error_t&) {
-            info.last_seen = Clock::now() - std::chrono::hours(1);
-          }
-        }
+      queue_.push_back(std::move(e));
+    });
+    for (auto& [id, info] : peers_) {
+      const double silent = seconds_since(info.last_seen);
+      if (!info.reported && silent > options_.heartbeat_timeout_s) {
+        info.reported = true;
+        Event e;
+        e.lost = true;
+        e.peer = id;
+        e.name = info.name;
+        e.last_step = info.last_step;
+        e.silent_s = silent > 3600 ? 0.0 : silent;
+        queue_.push_back(std::move(e));
+      }
+    }
+  }
+
+  // With the socket's mutex held: a heartbeat to every peer still alive.
+  void beat() {
+    const std::string beat = heartbeat_bytes(options_, last_step_.load());
+    for (auto& [id, info] : peers_) {
+      if (info.reported) {
+        continue;
+      }
+      std::vector<zmq::message_t> out;
+      out.push_back(frame_of(id));
+      out.push_back(frame_of(kKindHeartbeat));
+      out.push_back(frame_of(beat));
+      try {
+        send_parts(sock_.net(), out);
+      } catch (const zmq::error_t&) {
+        info.last_seen = Clock::now() - std::chrono::hours(1);
       }
     }
   }
 
   ChannelOptions options_;
-  IoPipe pipe_;
-  zmq::socket_t& app_;  // pipe_'s application end
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   std::string last_bad_peer_;
-  std::map<std::string, detail::SharedLink> links_;
+  std::map<std::string, detail::SharedLink> links_;  // application thread only
   TransportStats forgotten_;  // what went to peers forgotten since
+  std::map<std::string, PeerInfo> peers_;  // with the socket's mutex held
+  std::deque<Event> queue_;                // with the socket's mutex held
+  SharedSocket sock_;  // last: its liveness thread ends before the members above do
 };
 
 // ----------------------------------------------------------------------------------------
 class ZmqNode final : public NodeChannel {
  public:
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
-      : options_(options), app_(pipe_.app()) {
+      : options_(options), sock_(zmq::socket_type::dealer) {
     link_.enabled = options_.shared_memory;
-    zmq::socket_t net = pipe_.network_socket(zmq::socket_type::dealer);
     try {
-      net.connect(endpoint);
+      sock_.net().connect(endpoint);
     } catch (const zmq::error_t& e) {
       throw TransportError("cannot connect to coupler endpoint '" + endpoint + "': " + e.what());
     }
     endpoint_ = endpoint;
-    pipe_.start(std::move(net), [this](zmq::socket_t& n, zmq::socket_t& io) { run_io(n, io); });
+    coupler_.last_seen = Clock::now();
+    sock_.start(std::chrono::duration<double>(options_.heartbeat_interval_s), [this] {
+      std::lock_guard<std::mutex> lock(sock_.mutex());
+      check();
+      std::vector<zmq::message_t> out;
+      out.push_back(frame_of(kKindHeartbeat));
+      out.push_back(frame_of(heartbeat_bytes(options_, last_step_.load())));
+      send_parts(sock_.net(), out);
+      check();
+      return !queue_.empty();
+    });
   }
 
-  // The I/O thread uses the members below; it must end before they do.
-  ~ZmqNode() override { pipe_.stop(); }
+  // The liveness thread uses the members below; it must end before they do.
+  ~ZmqNode() override { sock_.stop(); }
 
   void send(v1::Envelope env) override {
     stamp(env, options_);
     std::vector<zmq::message_t> parts;
-    parts.push_back(frame_of(kCtlSend));
+    parts.push_back(frame_of(kKindMessage));
     for (auto& f : detail::encode(std::move(env), &link_)) {
       parts.push_back(std::move(f));
     }
-    send_parts(app_, parts);
+    std::lock_guard<std::mutex> lock(sock_.mutex());
+    send_parts(sock_.net(), parts);
+    check();
   }
 
   std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
-    if (!poll_in(app_, timeout)) {
+    auto e = next_event(sock_, queue_, timeout, [this] { check(); });
+    if (!e) {
       return std::nullopt;
     }
-    auto parts = recv_parts(app_);
-    const char kind = kind_of(parts.at(0));
-    if (kind == kCtlLost) {
-      v1::Envelope info;
-      info.ParseFromArray(parts.at(1).data(), static_cast<int>(parts.at(1).size()));
+    if (e->lost) {
       std::ostringstream os;
-      if (info.step() == 0 && info.sender_name().empty()) {
+      if (e->last_step == 0 && e->name.empty()) {
         os << "no coupler answered at " << endpoint_ << " within " << options_.connect_timeout_s
            << " s";
       } else {
-        os << "the coupler stopped responding: no message or heartbeat for " << info.time()
+        os << "the coupler stopped responding: no message or heartbeat for " << e->silent_s
            << " s (limit " << options_.heartbeat_timeout_s << " s)";
       }
-      throw PeerLost("coupler", info.sender_name(), info.step(), info.time(), os.str());
+      throw PeerLost("coupler", e->name, e->last_step, e->silent_s, os.str());
     }
-    return parse_envelope(parts, 1, link_);
+    return parse_envelope(e->frames, 0, link_);
   }
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
@@ -455,73 +514,46 @@ class ZmqNode final : public NodeChannel {
   }
 
  private:
-  void run_io(zmq::socket_t& net, zmq::socket_t& app) {
-    block_signals();
-    PeerInfo coupler;
-    coupler.last_seen = Clock::now();
-    bool heard = false;
-    const auto interval = std::chrono::duration<double>(options_.heartbeat_interval_s);
-    auto next_beat = Clock::now();
-    while (true) {
-      const auto wait = std::chrono::duration_cast<std::chrono::milliseconds>(next_beat -
-                                                                              Clock::now());
-      zmq::pollitem_t items[] = {{net.handle(), 0, ZMQ_POLLIN, 0},
-                                 {app.handle(), 0, ZMQ_POLLIN, 0}};
-      zmq::poll(items, 2, std::max(wait, std::chrono::milliseconds(0)));
-      if ((items[0].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(net);  // [kind][payload...]
-        if (parts.size() >= 2) {
-          heard = true;
-          coupler.last_seen = Clock::now();
-          if (kind_of(parts[0]) == kKindHeartbeat) {
-            coupler.note_heartbeat(parts[1]);
-          } else {
-            std::vector<zmq::message_t> out;
-            out.push_back(frame_of(kCtlMessage));
-            append_frames(out, parts, 1);
-            send_parts(app, out);
-          }
-        }
+  // With the socket's mutex held: drains the socket into the queue and reports a coupler
+  // silent for longer than the timeout (or never heard within the connect timeout).
+  void check() {
+    sock_.drain([this](std::vector<zmq::message_t>& parts) {  // [kind][payload...]
+      if (parts.size() < 2) {
+        return;
       }
-      if ((items[1].revents & ZMQ_POLLIN) != 0) {
-        auto parts = recv_parts(app);
-        if (kind_of(parts.at(0)) == kCtlQuit) {
-          return;
-        }
-        std::vector<zmq::message_t> out;
-        out.push_back(frame_of(kKindMessage));
-        append_frames(out, parts, 1);
-        send_parts(net, out);
+      heard_ = true;
+      coupler_.last_seen = Clock::now();
+      if (kind_of(parts[0]) == kKindHeartbeat) {
+        coupler_.note_heartbeat(parts[1]);
+        return;
       }
-      const double limit = heard ? options_.heartbeat_timeout_s : options_.connect_timeout_s;
-      const double silent = seconds_since(coupler.last_seen);
-      if (!coupler.reported && silent > limit) {
-        coupler.reported = true;
-        v1::Envelope lost;
-        lost.set_sender_name(heard ? (coupler.name.empty() ? "coupler" : coupler.name) : "");
-        lost.set_step(coupler.last_step);
-        lost.set_time(silent);
-        std::vector<zmq::message_t> out;
-        out.push_back(frame_of(kCtlLost));
-        out.push_back(frame_of(lost.SerializeAsString()));
-        send_parts(app, out);
+      Event e;
+      for (std::size_t k = 1; k < parts.size(); ++k) {
+        e.frames.push_back(std::move(parts[k]));
       }
-      if (Clock::now() >= next_beat) {
-        next_beat = Clock::now() + std::chrono::duration_cast<Clock::duration>(interval);
-        std::vector<zmq::message_t> out;
-        out.push_back(frame_of(kKindHeartbeat));
-        out.push_back(frame_of(heartbeat_bytes(options_, last_step_.load())));
-        send_parts(net, out);
-      }
+      queue_.push_back(std::move(e));
+    });
+    const double limit = heard_ ? options_.heartbeat_timeout_s : options_.connect_timeout_s;
+    const double silent = seconds_since(coupler_.last_seen);
+    if (!coupler_.reported && silent > limit) {
+      coupler_.reported = true;
+      Event e;
+      e.lost = true;
+      e.name = heard_ ? (coupler_.name.empty() ? "coupler" : coupler_.name) : "";
+      e.last_step = coupler_.last_step;
+      e.silent_s = silent;
+      queue_.push_back(std::move(e));
     }
   }
 
   ChannelOptions options_;
-  IoPipe pipe_;
-  zmq::socket_t& app_;  // pipe_'s application end
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   detail::SharedLink link_;  // application thread only
+  PeerInfo coupler_;         // with the socket's mutex held
+  bool heard_ = false;       // with the socket's mutex held
+  std::deque<Event> queue_;  // with the socket's mutex held
+  SharedSocket sock_;  // last: its liveness thread ends before the members above do
 };
 
 // Messages of 1e5 particles are megabytes. glibc serves such blocks with mmap and returns

@@ -1,6 +1,9 @@
 #include "wurster/messages/protocol.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 
 namespace wurster::messages {
@@ -85,9 +88,34 @@ void check_left_out(const Repeated& field, const std::string& path, const char* 
 
 template <typename Repeated>
 void check_finite(const Repeated& field, const std::string& path) {
-  for (int i = 0; i < field.size(); ++i) {
-    if (!std::isfinite(field.Get(i))) {
-      throw ProtocolError(path, "value " + std::to_string(i) + " is not finite");
+  // Branch-free over blocks (a value is finite unless its exponent bits are all set), then
+  // the first bad value of a block named: the arrays are megabytes per message, and the
+  // early-exit loop of isfinite() ran at a third of the cache bandwidth.
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  constexpr int kBlock = 512;
+  const double* v = field.data();
+  const int n = field.size();
+  for (int b = 0; b < n; b += kBlock) {
+    const int e = std::min(n, b + kBlock);
+    std::uint64_t bad = 0;
+    auto scan = [&](int len) {
+      for (int k = 0; k < len; ++k) {
+        std::uint64_t bits;
+        std::memcpy(&bits, v + b + k, sizeof bits);
+        bad |= static_cast<std::uint64_t>((bits & kExponent) == kExponent);
+      }
+    };
+    if (e - b == kBlock) {
+      scan(kBlock);  // a constant trip count: vectorised at -O2
+    } else {
+      scan(e - b);
+    }
+    if (bad != 0) {
+      for (int i = b; i < e; ++i) {
+        if (!std::isfinite(v[i])) {
+          throw ProtocolError(path, "value " + std::to_string(i) + " is not finite");
+        }
+      }
     }
   }
 }

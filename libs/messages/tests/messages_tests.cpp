@@ -1,6 +1,9 @@
 // Protocol validation: versions and array lengths are checked and refusals name the field.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "wurster/messages/protocol.hpp"
 
 namespace wm = wurster::messages;
@@ -173,4 +176,43 @@ TEST(Protocol, RoleNames) {
   EXPECT_EQ(wm::role_name(v1::ROLE_CFD), "cfd-node");
   EXPECT_EQ(wm::role_name(v1::ROLE_DRYING), "drying-node");
   EXPECT_EQ(wm::role_name(v1::ROLE_COUPLER), "coupler");
+}
+
+// A value that is not finite is refused naming the array and its index, wherever it lies:
+// in the first block of the scan, a later one, or the last value of a short final block;
+// the largest finite double passes.
+TEST(Protocol, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
+  const std::uint32_t n = 700;  // 2100 values: blocks of 512 and a short last one
+  const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity(),
+                        -std::numeric_limits<double>::infinity()};
+  for (const int at : {0, 511, 512, 1500, 3 * 700 - 1}) {
+    for (const double value : bad) {
+      auto s = make_state(n);
+      s.set_position(at, value);
+      const auto msg = field_of([&] { wm::validate(s); });
+      EXPECT_NE(msg.find("particle_state.position | particle_state.position: value " +
+                         std::to_string(at) + " is not finite"),
+                std::string::npos)
+          << msg;
+      auto v = make_state(n);
+      v.set_velocity(at, value);
+      EXPECT_NE(field_of([&] { wm::validate(v); })
+                    .find("velocity: value " + std::to_string(at) + " is not finite"),
+                std::string::npos);
+    }
+  }
+  auto s = make_state(n);
+  s.set_position(5, std::numeric_limits<double>::max());
+  s.set_velocity(7, -std::numeric_limits<double>::max());
+  s.set_velocity(8, std::numeric_limits<double>::denorm_min());
+  EXPECT_NO_THROW(wm::validate(s));
+  v1::DemAdvance a;
+  a.set_dt_dem(1e-5);
+  a.set_substeps(10);
+  a.set_count(n);
+  for (std::uint32_t i = 0; i < n; ++i) a.add_id(i);
+  for (std::uint32_t i = 0; i < 3 * n; ++i) a.add_force(1.0);
+  a.set_force(1000, std::nan(""));
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("force: value 1000 is not finite"),
+            std::string::npos);
 }

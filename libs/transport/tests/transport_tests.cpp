@@ -98,6 +98,53 @@ TEST(Transport, HeartbeatsKeepBusyPeersAlive) {
   EXPECT_NO_THROW(EXPECT_FALSE(node->recv(10ms).has_value()));
 }
 
+// The application thread receives on the socket itself: a reply waited for arrives at once,
+// not at the liveness thread's next tick (10 s here). A message the liveness thread took
+// off the socket while the application was busy is handed over at the next recv, without
+// waiting for its timeout.
+TEST(Transport, MessagesReachAWaitingReceiverWithoutWaitingForAHeartbeatTick) {
+  auto slow = [](v1::Role role, const std::string& name) {
+    auto o = opts(role, name, 60.0);
+    o.heartbeat_interval_s = 10.0;
+    return o;
+  };
+  const std::string endpoint = "ipc:///tmp/wurster-test-tick-" + std::to_string(getpid()) + ".sock";
+  auto hub = wt::bind_hub(endpoint, slow(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), slow(v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  for (int k = 0; k < 20; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::thread reply([&] {
+      std::this_thread::sleep_for(5ms);  // the hub is in recv when it comes
+      node->send(hello());
+    });
+    auto got = hub->recv(5000ms);
+    reply.join();
+    ASSERT_TRUE(got.has_value());
+    // 1 s: far above a message's milliseconds, far below the 10 s tick.
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 1000ms) << "message " << k;
+  }
+}
+
+TEST(Transport, MessageDrainedByTheLivenessThreadIsHandedOverAtTheNextRecv) {
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 5.0));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 5.0));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  hub->send(in->peer, state(1000));
+  // The node's application is busy for several ticks (50 ms): its liveness thread drains.
+  std::this_thread::sleep_for(300ms);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto got = node->recv(5000ms);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->particle_state().count(), 1000U);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 1000ms);
+  EXPECT_FALSE(node->recv(0ms).has_value());
+}
+
 TEST(Transport, HubReportsDeadNodeByNameAndStep) {
   auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5));
   auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 0.5));

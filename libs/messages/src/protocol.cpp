@@ -87,42 +87,24 @@ void check_left_out(const Repeated& field, const std::string& path, const char* 
 }
 
 template <typename Repeated>
-void check_finite(const Repeated& field, const std::string& path) {
-  // Branch-free over blocks (a value is finite unless its exponent bits are all set), then
-  // the first bad value of a block named: the arrays are megabytes per message, and the
-  // early-exit loop of isfinite() ran at a third of the cache bandwidth.
-  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
-  constexpr int kBlock = 512;
+void check_finite(const Repeated& field, const std::string& path,
+                  std::span<const double* const> finite) {
   const double* v = field.data();
-  const int n = field.size();
-  for (int b = 0; b < n; b += kBlock) {
-    const int e = std::min(n, b + kBlock);
-    std::uint64_t bad = 0;
-    auto scan = [&](int len) {
-      for (int k = 0; k < len; ++k) {
-        std::uint64_t bits;
-        std::memcpy(&bits, v + b + k, sizeof bits);
-        bad |= static_cast<std::uint64_t>((bits & kExponent) == kExponent);
-      }
-    };
-    if (e - b == kBlock) {
-      scan(kBlock);  // a constant trip count: vectorised at -O2
-    } else {
-      scan(e - b);
-    }
-    if (bad != 0) {
-      for (int i = b; i < e; ++i) {
-        if (!std::isfinite(v[i])) {
-          throw ProtocolError(path, "value " + std::to_string(i) + " is not finite");
-        }
-      }
+  const auto n = static_cast<std::size_t>(field.size());
+  if (n == 0 || std::find(finite.begin(), finite.end(), v) != finite.end() || all_finite(v, n)) {
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) {
+      throw ProtocolError(path, "value " + std::to_string(i) + " is not finite");
     }
   }
 }
 
 }  // namespace
 
-void validate(const v1::ParticleState& m, const std::string& path) {
+void validate(const v1::ParticleState& m, const std::string& path,
+              std::span<const double* const> finite) {
   check_count(m.count(), path + ".count");
   if (m.properties_unchanged()) {
     // The receiver fills them in from the previous state (the coupler's complete_state).
@@ -137,8 +119,8 @@ void validate(const v1::ParticleState& m, const std::string& path) {
   check_len(m.position(), m.count(), 3, path + ".position", "count");
   check_len(m.velocity(), m.count(), 3, path + ".velocity", "count");
   check_len_optional(m.angular_velocity(), m.count(), 3, path + ".angular_velocity", "count");
-  check_finite(m.position(), path + ".position");
-  check_finite(m.velocity(), path + ".velocity");
+  check_finite(m.position(), path + ".position", finite);
+  check_finite(m.velocity(), path + ".velocity", finite);
   for (int i = 0; i < m.diameter_size(); ++i) {
     if (!(m.diameter(i) > 0.0)) {
       throw ProtocolError(path + ".diameter",
@@ -177,7 +159,8 @@ std::uint64_t cell_count(const v1::GridDescriptor& grid) {
   return static_cast<std::uint64_t>(grid.cells(0)) * grid.cells(1) * grid.cells(2);
 }
 
-void validate(const v1::GasFields& m, const std::string& path) {
+void validate(const v1::GasFields& m, const std::string& path,
+              std::span<const double* const> finite) {
   validate(m.grid(), path + ".grid");
   const std::uint64_t n = cell_count(m.grid());
   check_len(m.velocity(), n, 3, path + ".velocity", "cells");
@@ -187,7 +170,7 @@ void validate(const v1::GasFields& m, const std::string& path) {
   check_len_optional(m.exchange_temperature(), n, 1, path + ".exchange_temperature", "cells");
   check_len_optional(m.exchange_vapour_fraction(), n, 1, path + ".exchange_vapour_fraction",
                      "cells");
-  check_finite(m.velocity(), path + ".velocity");
+  check_finite(m.velocity(), path + ".velocity", finite);
   if (!(m.density() > 0.0)) {
     throw ProtocolError(path + ".density", "must be > 0");
   }
@@ -196,7 +179,8 @@ void validate(const v1::GasFields& m, const std::string& path) {
   }
 }
 
-void validate(const v1::DemAdvance& m, const std::string& path) {
+void validate(const v1::DemAdvance& m, const std::string& path,
+              std::span<const double* const> finite) {
   if (!(m.dt_dem() > 0.0)) {
     throw ProtocolError(path + ".dt_dem", "must be > 0");
   }
@@ -211,7 +195,7 @@ void validate(const v1::DemAdvance& m, const std::string& path) {
   }
   check_len(m.force(), m.count(), 3, path + ".force", "count");
   check_len_optional(m.force_end(), m.count(), 3, path + ".force_end", "count");
-  check_finite(m.force(), path + ".force");
+  check_finite(m.force(), path + ".force", finite);
 }
 
 void validate(const v1::CfdAdvance& m, const std::string& path) {
@@ -271,7 +255,37 @@ void validate(const v1::DryingState& m, const std::string& path) {
   check_len_optional(m.vapour_enthalpy(), n, 1, path + ".vapour_enthalpy", "count");
 }
 
-void validate(const v1::Envelope& env) {
+bool all_finite(const double* values, std::size_t n) {
+  // A double is NaN or infinite iff its 11 exponent bits are all set; adding one unit of
+  // the exponent to the masked bits then carries into the sign bit. Four accumulators of
+  // two lanes (SSE2 has no 64-bit compare), OR-ed at the end: no branch per value.
+  using Lanes = std::uint64_t __attribute__((vector_size(16)));
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  constexpr std::uint64_t kUnit = 0x0010000000000000ULL;
+  Lanes a0 = {0, 0}, a1 = a0, a2 = a0, a3 = a0;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    Lanes b0, b1, b2, b3;
+    std::memcpy(&b0, values + i, sizeof b0);
+    std::memcpy(&b1, values + i + 2, sizeof b1);
+    std::memcpy(&b2, values + i + 4, sizeof b2);
+    std::memcpy(&b3, values + i + 6, sizeof b3);
+    a0 |= (b0 & kExponent) + kUnit;
+    a1 |= (b1 & kExponent) + kUnit;
+    a2 |= (b2 & kExponent) + kUnit;
+    a3 |= (b3 & kExponent) + kUnit;
+  }
+  const Lanes a = a0 | a1 | a2 | a3;
+  std::uint64_t acc = a[0] | a[1];
+  for (; i < n; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, values + i, sizeof bits);
+    acc |= (bits & kExponent) + kUnit;
+  }
+  return (acc >> 63) == 0;
+}
+
+void validate(const v1::Envelope& env, std::span<const double* const> finite) {
   check_version(env);
   if (env.sender_role() == v1::ROLE_UNSPECIFIED) {
     throw ProtocolError("envelope.sender_role", "is ROLE_UNSPECIFIED");
@@ -279,24 +293,24 @@ void validate(const v1::Envelope& env) {
   switch (env.payload_case()) {
     case v1::Envelope::kReady:
       if (env.ready().has_particles()) {
-        validate(env.ready().particles(), "ready.particles");
+        validate(env.ready().particles(), "ready.particles", finite);
       } else if (env.ready().has_gas()) {
-        validate(env.ready().gas(), "ready.gas");
+        validate(env.ready().gas(), "ready.gas", finite);
       } else if (env.ready().has_drying()) {
         validate(env.ready().drying(), "ready.drying");
       }
       break;
     case v1::Envelope::kDemAdvance:
-      validate(env.dem_advance());
+      validate(env.dem_advance(), "dem_advance", finite);
       break;
     case v1::Envelope::kParticleState:
-      validate(env.particle_state());
+      validate(env.particle_state(), "particle_state", finite);
       break;
     case v1::Envelope::kCfdAdvance:
       validate(env.cfd_advance());
       break;
     case v1::Envelope::kGasFields:
-      validate(env.gas_fields());
+      validate(env.gas_fields(), "gas_fields", finite);
       break;
     case v1::Envelope::kDryingAdvance:
       validate(env.drying_advance());

@@ -1,5 +1,6 @@
 #include "frames.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -161,7 +162,8 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link) {
   return frames;
 }
 
-v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, SharedLink* link) {
+v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, SharedLink* link,
+                    std::vector<const double*>* finite) {
   if (frames.size() < first + 2) {
     throw messages::ProtocolError("envelope", "message has no header and manifest frames");
   }
@@ -285,7 +287,19 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
     if (t.type == kDouble) {
       auto* rf = r->MutableRepeatedField<double>(t.msg, t.field);
       rf->Reserve(n);
-      std::memcpy(rf->AddNAlreadyReserved(n), src, bytes);
+      double* dst = rf->AddNAlreadyReserved(n);
+      // Copied in blocks that stay in L1, each checked finite right after: saves the
+      // validator a second pass over megabytes (it still names the first bad value).
+      constexpr std::size_t kBlock = 2048;
+      bool finite_all = true;
+      for (std::size_t at = 0; at < t.n; at += kBlock) {
+        const std::size_t m = std::min<std::size_t>(kBlock, t.n - at);
+        std::memcpy(dst + at, static_cast<const double*>(src) + at, m * sizeof(double));
+        finite_all = messages::all_finite(dst + at, m) && finite_all;
+      }
+      if (finite_all && finite != nullptr) {
+        finite->push_back(dst);
+      }
     } else {
       auto* rf = r->MutableRepeatedField<std::uint64_t>(t.msg, t.field);
       rf->Reserve(n);

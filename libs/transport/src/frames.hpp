@@ -32,7 +32,10 @@ inline constexpr int kRawThreshold = 256;
 /// not match its declared count, or an array said to be in the peer's shared segment cannot
 /// be read from it. With `link`, takes the peer's acknowledgement and offered segment.
 /// Does not validate the payload itself.
+/// `finite`, if given, receives the data pointers of the arrays checked finite while they
+/// were copied in (for messages::validate, which then does not scan them again).
 [[nodiscard]] v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first,
-                                  SharedLink* link = nullptr);
+                                  SharedLink* link = nullptr,
+                                  std::vector<const double*>* finite = nullptr);
 
 }  // namespace wurster::transport::detail

@@ -119,8 +119,9 @@ struct PeerInfo {
 // check, then validation of every array against its count.
 v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t first,
                             detail::SharedLink& link) {
-  v1::Envelope env = detail::decode(frames, first, &link);
-  messages::validate(env);
+  std::vector<const double*> finite;
+  v1::Envelope env = detail::decode(frames, first, &link, &finite);
+  messages::validate(env, finite);
   return env;
 }
 

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <thread>
 
 #include "wurster/messages/protocol.hpp"
@@ -215,6 +217,45 @@ TEST(Transport, TruncatedArrayIsRefusedNamingField) {
     EXPECT_EQ(e.field(), "particle_state.position");
     EXPECT_FALSE(hub->last_bad_peer().empty());
   }
+}
+
+// The receiver checks the arrays finite while it copies them in (frames and shared memory
+// alike); a NaN or infinity is still refused naming the field and the value's index, in a
+// message well past the first (the shared-memory path) as in the first (frames).
+TEST(Transport, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
+  const std::string endpoint = "ipc:///tmp/wurster-test-nan-" + std::to_string(getpid()) + ".sock";
+  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity()};
+  for (int round = 0; round < 6; ++round) {
+    // Round trips with good states first, so that later ones go through the segment.
+    hub->send(in->peer, state(3000));
+    ASSERT_TRUE(node->recv(3000ms).has_value());
+    auto s = state(3000);
+    if (round % 2 == 1) {
+      const int at = 1000 * round + 7;
+      s.mutable_particle_state()->set_velocity(at, bad[(round / 2) % 2]);
+      node->send(s);
+      try {
+        hub->recv(3000ms);
+        FAIL() << "accepted a value that is not finite (round " << round << ")";
+      } catch (const wurster::messages::ProtocolError& e) {
+        EXPECT_EQ(e.field(), "particle_state.velocity");
+        EXPECT_NE(std::string(e.what()).find("value " + std::to_string(at) + " is not finite"),
+                  std::string::npos)
+            << e.what();
+      }
+    } else {
+      node->send(s);
+      auto ok = hub->recv(3000ms);
+      ASSERT_TRUE(ok.has_value());
+      EXPECT_EQ(ok->env.particle_state().count(), 3000U);
+    }
+  }
+  EXPECT_GT(node->stats().bytes_shared, 0U);  // later rounds went through the segment
 }
 
 TEST(Transport, OtherProtocolVersionIsRefusedNamingBoth) {

@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <stdexcept>
+#include <cstddef>
+#include <span>
 #include <string>
 
 #include "wurster/v1/wurster.pb.h"
@@ -40,13 +42,21 @@ void check_version(const v1::Envelope& env);
 
 /// Validates the payload: every array has the length its declared count implies, counts
 /// are within kMaxCount, grids are well formed. Throws ProtocolError naming the field.
-void validate(const v1::Envelope& env);
+/// `finite`: arrays (by their data pointer) whose values the caller has already checked
+/// with all_finite, e.g. the transport while it copied them in; they are not scanned again.
+void validate(const v1::Envelope& env, std::span<const double* const> finite = {});
+
+/// True if no value is NaN or infinite (a branch-free scan, vectorised).
+[[nodiscard]] bool all_finite(const double* values, std::size_t n);
 
 /// Validators for single payloads (used by validate and directly in tests).
-void validate(const v1::ParticleState& m, const std::string& path = "particle_state");
+void validate(const v1::ParticleState& m, const std::string& path = "particle_state",
+              std::span<const double* const> finite = {});
 void validate(const v1::GridDescriptor& m, const std::string& path = "grid");
-void validate(const v1::GasFields& m, const std::string& path = "gas_fields");
-void validate(const v1::DemAdvance& m, const std::string& path = "dem_advance");
+void validate(const v1::GasFields& m, const std::string& path = "gas_fields",
+              std::span<const double* const> finite = {});
+void validate(const v1::DemAdvance& m, const std::string& path = "dem_advance",
+              std::span<const double* const> finite = {});
 void validate(const v1::CfdAdvance& m, const std::string& path = "cfd_advance");
 void validate(const v1::DryingAdvance& m, const std::string& path = "drying_advance");
 void validate(const v1::DryingState& m, const std::string& path = "drying_state");

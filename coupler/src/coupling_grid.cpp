@@ -17,6 +17,7 @@ CouplingGrid::CouplingGrid(const Eigen::Vector3d& lower, const Eigen::Vector3d& 
     }
     n_[d] = cells[d];
     h_[d] = (upper[d] - lower[d]) / static_cast<double>(cells[d]);
+    inv_h_[d] = 1.0 / h_[d];
     smax_[d] = static_cast<double>(n_[d] - 1);
   }
 }

@@ -1199,12 +1199,11 @@ struct Coupler::Impl {
           gv.temperature = {};  // only the drying-node needs the gas temperature at a pellet
         }
         CellFields cells;
-        // The forces are computed straight into the DemAdvance (no copy of 3n doubles).
+        // The forces are computed straight into the memory dem-node copies them from (the
+        // channel's shared segment on one host): sending them copies nothing.
         v1::Envelope dem_req = header();
         auto* da = dem_req.mutable_dem_advance();
-        da->mutable_force()->Reserve(static_cast<int>(3 * n));
-        const std::span<double> force(da->mutable_force()->AddNAlreadyReserved(static_cast<int>(3 * n)),
-                                      3 * n);
+        const std::span<double> force = hub.place(peers.at(v1::ROLE_DEM), "dem_advance.force", 3 * n);
         // Reused from step to step (every entry is written by the exchange).
         auto& kp = step_kp;
         auto& re = step_re;

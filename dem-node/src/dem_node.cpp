@@ -352,7 +352,8 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
   return solver;
 }
 
-void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties) {
+void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
+                transport::NodeChannel* channel) {
   const auto n = solver.size();
   out.set_count(static_cast<std::uint32_t>(n));
   if (with_properties) {
@@ -362,19 +363,29 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_prope
   } else {
     out.set_properties_unchanged(true);
   }
-  auto* pos = out.mutable_position();
-  auto* vel = out.mutable_velocity();
-  pos->Reserve(static_cast<int>(3 * n));
-  vel->Reserve(static_cast<int>(3 * n));
+  // Into the channel's room for the reply's arrays (the coupler copies them from there:
+  // no copy at send), or into the message.
+  std::span<double> pos, vel;
+  if (channel != nullptr) {
+    pos = channel->place("particle_state.position", 3 * n);
+    vel = channel->place("particle_state.velocity", 3 * n);
+  } else {
+    out.mutable_position()->Resize(static_cast<int>(3 * n), 0.0);
+    out.mutable_velocity()->Resize(static_cast<int>(3 * n), 0.0);
+    pos = {out.mutable_position()->mutable_data(), 3 * n};
+    vel = {out.mutable_velocity()->mutable_data(), 3 * n};
+  }
+  const auto& x = solver.positions();
+  const auto& v = solver.velocities();
   for (std::size_t i = 0; i < n; ++i) {
     for (int d = 0; d < 3; ++d) {
-      pos->AddAlreadyReserved(solver.positions()[i][d]);
-      vel->AddAlreadyReserved(solver.velocities()[i][d]);
+      pos[3 * i + d] = x[i][d];
+      vel[3 * i + d] = v[i][d];
     }
   }
 }
 
-void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full) {
+void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool placing) {
   const auto& ids = solver_->ids();
   const auto& d = solver_->diameters();
   const auto& rho = solver_->densities();
@@ -384,7 +395,7 @@ void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full) {
                                     sent_diameter_.end()) &&
                          std::equal(rho.begin(), rho.end(), sent_density_.begin(),
                                     sent_density_.end());
-  fill_state(*solver_, out, !unchanged);
+  fill_state(*solver_, out, !unchanged, placing ? reply_channel : nullptr);
   if (!unchanged) {
     sent_ids_.assign(ids.begin(), ids.end());
     sent_diameter_.assign(d.begin(), d.end());
@@ -452,7 +463,7 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
   }
   solver_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
-  fill_sent_state(*reply.mutable_particle_state(), false);
+  fill_sent_state(*reply.mutable_particle_state(), false, /*placing=*/true);
   return reply;
 }
 

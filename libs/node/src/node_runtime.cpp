@@ -53,6 +53,11 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
           const std::atomic<bool>& stop, double connect_timeout_s) {
   const std::string tag = "[" + name + "] ";
   std::uint64_t step = 0;
+  struct ReplyChannel {  // the logic may place its reply's arrays while serve() serves
+    NodeLogic& logic;
+    ReplyChannel(NodeLogic& l, transport::NodeChannel& c) : logic(l) { logic.reply_channel = &c; }
+    ~ReplyChannel() { logic.reply_channel = nullptr; }
+  } reply_channel{logic, channel};
   try {
     v1::Envelope hello;
     auto* h = hello.mutable_hello();

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 
 #include "wurster/messages/protocol.hpp"
@@ -98,7 +99,107 @@ std::size_t aligned(std::size_t bytes) { return (bytes + 63) / 64 * 64; }
 
 }  // namespace
 
-std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link) {
+namespace {
+
+// The field a placed path names, and its parent message in `env` (created on the way when
+// `create`; nullptr if absent otherwise).
+gp::RepeatedField<double>* placed_field(gp::Message& env, const std::vector<std::int32_t>& path,
+                                        bool create) {
+  gp::Message* msg = &env;
+  for (std::size_t level = 0; level + 1 < path.size(); ++level) {
+    const gp::FieldDescriptor* f = msg->GetDescriptor()->FindFieldByNumber(path[level]);
+    if (!create && !msg->GetReflection()->HasField(*msg, f)) {
+      return nullptr;
+    }
+    msg = msg->GetReflection()->MutableMessage(msg, f);
+  }
+  const gp::FieldDescriptor* f = msg->GetDescriptor()->FindFieldByNumber(path.back());
+  return msg->GetReflection()->MutableRepeatedField<double>(msg, f);
+}
+
+}  // namespace
+
+std::span<double> place(Placements& p, SharedLink* link, const std::string& field,
+                        std::size_t count) {
+  Placed entry;
+  const gp::Descriptor* d = v1::Envelope::descriptor();
+  const gp::FieldDescriptor* f = nullptr;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t dot = field.find('.', from);
+    const std::string name = field.substr(from, dot == std::string::npos ? dot : dot - from);
+    f = d == nullptr ? nullptr : d->FindFieldByName(name);
+    if (f == nullptr) {
+      throw std::invalid_argument("place: '" + field + "' names no field of wurster.v1.Envelope");
+    }
+    entry.path.push_back(f->number());
+    if (dot == std::string::npos) {
+      break;
+    }
+    if (f->is_repeated() || f->cpp_type() != gp::FieldDescriptor::CPPTYPE_MESSAGE) {
+      throw std::invalid_argument("place: '" + field + "': " + name + " is not a sub-message");
+    }
+    d = f->message_type();
+    from = dot + 1;
+  }
+  if (!f->is_repeated() || f->cpp_type() != gp::FieldDescriptor::CPPTYPE_DOUBLE) {
+    throw std::invalid_argument("place: '" + field + "' is not a repeated double field");
+  }
+  entry.count = count;
+  const std::size_t bytes = count * sizeof(double);
+  std::byte* area = nullptr;
+  if (link != nullptr && link->enabled && bytes > 0) {
+    const std::size_t end = p.segment_end + bytes;
+    // With arrays placed in it already the segment must not be replaced (reserve() would
+    // unmap them): only what fits it now goes there.
+    if (p.segment_end == 0 || end <= link->out.capacity()) {
+      area = link->out.reserve(end);
+    }
+  }
+  if (area != nullptr) {
+    entry.in_segment = true;
+    entry.offset = p.segment_end;
+    p.segment_end += aligned(bytes);
+    p.pending.push_back(std::move(entry));
+    return {reinterpret_cast<double*>(area + p.pending.back().offset), count};
+  }
+  entry.heap.resize(count);
+  p.pending.push_back(std::move(entry));
+  return p.pending.back().heap;
+}
+
+std::vector<Placed> attach_placed(v1::Envelope& env, Placements& p) {
+  std::vector<Placed> in_segment;
+  for (auto& pl : p.pending) {
+    const gp::FieldDescriptor* top = env.GetDescriptor()->FindFieldByNumber(pl.path.front());
+    if (pl.path.size() > 1 && !env.GetReflection()->HasField(env, top)) {
+      continue;  // placed for a message this is not
+    }
+    auto* rf = placed_field(env, pl.path, true);
+    if (!rf->empty()) {
+      throw std::logic_error("a placed array's field is also filled in the envelope");
+    }
+    if (pl.in_segment) {
+      in_segment.push_back(std::move(pl));
+    } else {
+      rf->Reserve(static_cast<int>(pl.count));
+      std::memcpy(rf->AddNAlreadyReserved(static_cast<int>(pl.count)), pl.heap.data(),
+                  pl.count * sizeof(double));
+    }
+  }
+  p.pending.clear();
+  p.segment_end = 0;
+  return in_segment;
+}
+
+std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link, Placements* placed) {
+  const bool sharing = link != nullptr && link->enabled;
+  std::vector<Placed> in_place;
+  std::size_t start = 0;  // the placed arrays' bytes at the head of the segment
+  if (placed != nullptr) {
+    start = placed->segment_end;
+    in_place = attach_placed(env, *placed);
+  }
   std::vector<Found> found;
   std::vector<std::int32_t> path;
   find_arrays(env, path, found);
@@ -106,20 +207,32 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link) {
   for (const auto& a : found) {
     total += aligned(a.bytes);
   }
-  const bool sharing = link != nullptr && link->enabled;
-  std::byte* area = sharing && total > 0 ? link->out.reserve(total) : nullptr;
+  std::byte* area = nullptr;
+  if (sharing && total > 0) {
+    if (in_place.empty()) {
+      area = link->out.reserve(total);
+    } else if (start + total <= link->out.capacity()) {
+      area = link->out.reserve(start + total);  // free since place(): the same area
+    }
+  }
   std::uint64_t seq = 0;
   std::vector<zmq::message_t> raws;
+  if (!in_place.empty() && area == nullptr) {
+    // The placed arrays are in the segment; the others go as frames.
+    seq = link->out.commit();
+    link->bytes_shared += start;
+  }
   if (area != nullptr) {
-    std::size_t at = 0;
+    std::size_t at = in_place.empty() ? 0 : start;
     for (auto& a : found) {
       std::memcpy(area + at, a.data, a.bytes);
       a.entry.offset = at;
       at += aligned(a.bytes);
     }
     seq = link->out.commit();
-    link->bytes_shared += total;
-  } else {
+    link->bytes_shared += total + (in_place.empty() ? 0 : start);
+  }
+  if (area == nullptr) {
     raws.reserve(found.size());
     for (const auto& a : found) {
       raws.emplace_back(a.data, a.bytes);
@@ -132,14 +245,19 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link) {
     a.msg->GetReflection()->ClearField(a.msg, a.field);
   }
   std::string manifest;
-  put(manifest, static_cast<std::uint32_t>(found.size()));
-  for (const auto& a : found) {
-    const auto& e = a.entry;
+  put(manifest, static_cast<std::uint32_t>(found.size() + in_place.size()));
+  auto put_entry = [&](const Entry& e) {
     put(manifest, static_cast<std::uint32_t>(e.path.size()));
     put(manifest, e.path.data(), sizeof(std::int32_t) * e.path.size());
     put(manifest, e.type);
     put(manifest, e.count);
     put(manifest, e.offset);
+  };
+  for (const auto& pl : in_place) {
+    put_entry({pl.path, kDouble, pl.count, pl.offset});
+  }
+  for (const auto& a : found) {
+    put_entry(a.entry);
   }
   // The sender's segment on offer, the sequence number of this message's arrays in it (0:
   // none there), and the acknowledgement of the receiver's segment.

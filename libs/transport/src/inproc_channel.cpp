@@ -2,8 +2,10 @@
 // reported to the other as PeerLost, as a crashed process would be over ZeroMQ.
 #include <condition_variable>
 #include <deque>
+#include <map>
 #include <mutex>
 
+#include "frames.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/transport/channel.hpp"
 
@@ -55,6 +57,7 @@ class InprocHub final : public HubChannel {
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);
+    (void)detail::attach_placed(env, placements_[peer]);  // (no segment: all in memory)
     const std::size_t i = std::stoul(peer);
     std::lock_guard lock(shared_->mutex);
     if (i >= shared_->node_alive.size() || !shared_->node_alive[i]) {
@@ -90,6 +93,11 @@ class InprocHub final : public HubChannel {
     return Incoming{peer, std::move(ev.env)};
   }
 
+  std::span<double> place(const std::string& peer, const std::string& field,
+                          std::size_t count) override {
+    return detail::place(placements_[peer], nullptr, field, count);
+  }
+
   void forget(const std::string& /*peer*/) override {}
   void set_last_step(std::uint64_t step) override {
     std::lock_guard lock(shared_->mutex);
@@ -102,6 +110,7 @@ class InprocHub final : public HubChannel {
   std::shared_ptr<Shared> shared_;
   ChannelOptions options_;
   std::string last_bad_peer_;
+  std::map<std::string, detail::Placements> placements_;
 };
 
 class InprocNode final : public NodeChannel {
@@ -117,6 +126,7 @@ class InprocNode final : public NodeChannel {
 
   void send(v1::Envelope env) override {
     stamp(env, options_);
+    (void)detail::attach_placed(env, placements_);  // (no segment: all in memory)
     std::lock_guard lock(shared_->mutex);
     shared_->hub_queue.push_back(Event{false, index_, std::move(env)});
     shared_->cv.notify_all();
@@ -138,6 +148,10 @@ class InprocNode final : public NodeChannel {
     return std::move(ev.env);
   }
 
+  std::span<double> place(const std::string& field, std::size_t count) override {
+    return detail::place(placements_, nullptr, field, count);
+  }
+
   void set_last_step(std::uint64_t step) override {
     std::lock_guard lock(shared_->mutex);
     shared_->node_steps[index_] = step;
@@ -147,6 +161,7 @@ class InprocNode final : public NodeChannel {
   std::shared_ptr<Shared> shared_;
   std::size_t index_;
   ChannelOptions options_;
+  detail::Placements placements_;
 };
 
 }  // namespace

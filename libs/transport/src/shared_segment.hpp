@@ -29,6 +29,9 @@
 
 namespace wurster::transport::detail {
 
+/// Bytes before the data area of a segment (magic, token; one cache line).
+inline constexpr std::size_t kSegmentHeader = 64;
+
 /// A sender's segment as a manifest describes it (all zero: none offered).
 struct SegmentRef {
   std::uint32_t pid = 0;
@@ -49,6 +52,8 @@ class SegmentWriter {
   /// as frames): the peer has not acknowledged the segment or some message in it yet, or the
   /// segment had to be replaced by a larger one (which the peer must acknowledge first).
   std::byte* reserve(std::size_t bytes);
+  /// Bytes of the current data area (0 before the first segment).
+  [[nodiscard]] std::size_t capacity() const { return map_ == nullptr ? 0 : map_bytes_ - kSegmentHeader; }
   /// Sequence number of the message whose arrays were just written into reserve()'s area.
   std::uint64_t commit();
   /// The segment to offer in a manifest (zeros before the first reserve()).
@@ -105,8 +110,5 @@ struct SharedLink {
   std::uint64_t bytes_shared = 0;  ///< array bytes sent through the segment
   std::uint64_t bytes_framed = 0;  ///< array bytes sent as frames
 };
-
-/// Bytes before the data area of a segment (magic, token; one cache line).
-inline constexpr std::size_t kSegmentHeader = 64;
 
 }  // namespace wurster::transport::detail

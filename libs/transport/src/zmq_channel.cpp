@@ -317,7 +317,7 @@ class ZmqHub final : public HubChannel {
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(peer));
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : detail::encode(std::move(env), &link(peer))) {
+    for (auto& f : detail::encode(std::move(env), &link(peer), &placements_[peer])) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -352,7 +352,13 @@ class ZmqHub final : public HubChannel {
     }
   }
 
+  std::span<double> place(const std::string& peer, const std::string& field,
+                          std::size_t count) override {
+    return detail::place(placements_[peer], &link(peer), field, count);
+  }
+
   void forget(const std::string& peer) override {
+    placements_.erase(peer);
     if (const auto it = links_.find(peer); it != links_.end()) {
       forgotten_.bytes_shared += it->second.bytes_shared;
       forgotten_.bytes_framed += it->second.bytes_framed;
@@ -444,6 +450,7 @@ class ZmqHub final : public HubChannel {
   std::atomic<std::uint64_t> last_step_{0};
   std::string last_bad_peer_;
   std::map<std::string, detail::SharedLink> links_;  // application thread only
+  std::map<std::string, detail::Placements> placements_;  // application thread only
   TransportStats forgotten_;  // what went to peers forgotten since
   std::map<std::string, PeerInfo> peers_;  // with the socket's mutex held
   std::deque<Event> queue_;                // with the socket's mutex held
@@ -482,7 +489,7 @@ class ZmqNode final : public NodeChannel {
     stamp(env, options_);
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : detail::encode(std::move(env), &link_)) {
+    for (auto& f : detail::encode(std::move(env), &link_, &placements_)) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -507,6 +514,10 @@ class ZmqNode final : public NodeChannel {
       throw PeerLost("coupler", e->name, e->last_step, e->silent_s, os.str());
     }
     return parse_envelope(e->frames, 0, link_);
+  }
+
+  std::span<double> place(const std::string& field, std::size_t count) override {
+    return detail::place(placements_, &link_, field, count);
   }
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
@@ -551,6 +562,7 @@ class ZmqNode final : public NodeChannel {
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   detail::SharedLink link_;  // application thread only
+  detail::Placements placements_;  // application thread only
   PeerInfo coupler_;         // with the socket's mutex held
   bool heard_ = false;       // with the socket's mutex held
   std::deque<Event> queue_;  // with the socket's mutex held

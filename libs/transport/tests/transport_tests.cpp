@@ -551,3 +551,112 @@ TEST(SharedArrays, ChannelsWithSharedMemoryOffUseFramesOnly) {
   EXPECT_EQ(hub_stats.bytes_framed, 4U * 2000U * 72U);
   EXPECT_EQ(node_stats.bytes_framed, 4U * 2000U * 72U);
 }
+
+// ---- Arrays placed by their producer (place()): written where the peer reads them.
+namespace {
+
+// A DemAdvance of n particles whose forces are placed, with its ids in the envelope.
+void send_placed_forces(wt::HubChannel& hub, const std::string& peer, std::uint32_t n,
+                        double tag) {
+  v1::Envelope env;
+  auto* a = env.mutable_dem_advance();
+  a->set_dt_dem(1e-5);
+  a->set_substeps(10);
+  a->set_count(n);
+  for (std::uint32_t i = 0; i < n; ++i) a->add_id(i);
+  const auto f = hub.place(peer, "dem_advance.force", 3 * n);
+  ASSERT_EQ(f.size(), 3U * n);
+  for (std::size_t k = 0; k < f.size(); ++k) f[k] = tag + 1e-3 * static_cast<double>(k);
+  hub.send(peer, std::move(env));
+}
+
+void expect_forces(const v1::Envelope& got, std::uint32_t n, double tag) {
+  ASSERT_TRUE(got.has_dem_advance());
+  const auto& a = got.dem_advance();
+  ASSERT_EQ(a.force_size(), static_cast<int>(3 * n));
+  ASSERT_EQ(a.id_size(), static_cast<int>(n));
+  for (std::uint32_t k = 0; k < 3 * n; ++k) {
+    ASSERT_EQ(a.force(static_cast<int>(k)), tag + 1e-3 * static_cast<double>(k)) << k;
+  }
+  EXPECT_EQ(a.id(static_cast<int>(n - 1)), n - 1);
+}
+
+}  // namespace
+
+// The first messages go as frames (the segment is not acknowledged yet): the placed values
+// are copied into the field at send. Once the peer maps the segment, the placed array is in
+// it and only the ids are copied there; every message arrives with the same values.
+TEST(SharedArrays, PlacedArraysArriveIntactAndLieInTheSegmentOnceItIsMapped) {
+  const std::string ep = "ipc:///tmp/wurster-test-place-" + std::to_string(getpid()) + ".sock";
+  auto hub = wt::bind_hub(ep, opts(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  const std::uint32_t n = 2000;
+  std::uint64_t shared_before = 0;
+  for (int k = 0; k < 5; ++k) {
+    shared_before = hub->stats().bytes_shared;
+    const auto framed_before = hub->stats().bytes_framed;
+    send_placed_forces(*hub, in->peer, n, 10.0 * k);
+    auto got = node->recv(3000ms);
+    ASSERT_TRUE(got.has_value());
+    expect_forces(*got, n, 10.0 * k);
+    node->send(hello());  // the reply acknowledges the segment and the message
+    ASSERT_TRUE(hub->recv(3000ms).has_value());
+    if (k == 0) {
+      EXPECT_EQ(hub->stats().bytes_framed - framed_before, 4U * 8U * n);  // ids + forces
+    }
+    if (k >= 2) {  // placed 3n doubles + the ids (64-byte aligned), all in the segment
+      EXPECT_EQ(hub->stats().bytes_shared - shared_before, 3U * 8U * n + 8U * n);
+      EXPECT_EQ(hub->stats().bytes_framed, framed_before);
+    }
+  }
+}
+
+// Placed for a message the next one is not: dropped, and the one after is unaffected. A
+// field that is no repeated double is refused naming it; so is a placed field also filled.
+TEST(SharedArrays, PlacementsAreCheckedAndDroppedWithAnotherMessage) {
+  auto net = wt::make_inproc_network(1, opts(v1::ROLE_COUPLER, "coupler"),
+                                     {opts(v1::ROLE_DEM, "dem-node")});
+  auto& hub = *net.hub;
+  auto& node = *net.nodes[0];
+  node.send(hello());
+  auto in = hub.recv(1000ms);
+  ASSERT_TRUE(in.has_value());
+  (void)hub.place(in->peer, "dem_advance.force", 30);
+  hub.send(in->peer, hello());
+  auto got = node.recv(1000ms);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_TRUE(got->has_hello());
+  EXPECT_FALSE(got->has_dem_advance());
+  send_placed_forces(hub, in->peer, 10, 3.0);
+  got = node.recv(1000ms);
+  ASSERT_TRUE(got.has_value());
+  expect_forces(*got, 10, 3.0);
+  for (const char* bad : {"dem_advance.forces", "dem_advance.id", "dem_advance", "nothing.at.all",
+                          "dem_advance.dt_dem.x"}) {
+    try {
+      (void)hub.place(in->peer, bad, 3);
+      ADD_FAILURE() << "placed " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("'") + bad + "'"), std::string::npos)
+          << e.what();
+    }
+  }
+  v1::Envelope twice;
+  twice.mutable_dem_advance()->add_force(1.0);
+  (void)hub.place(in->peer, "dem_advance.force", 3);
+  EXPECT_THROW(hub.send(in->peer, std::move(twice)), std::logic_error);
+  // From a node: its state's position placed, through a real channel.
+  auto& n2 = node;
+  auto s = state(100);
+  s.mutable_particle_state()->clear_position();
+  const auto pos = n2.place("particle_state.position", 300);
+  for (std::size_t k = 0; k < pos.size(); ++k) pos[k] = static_cast<double>(k);
+  n2.send(std::move(s));
+  auto back = hub.recv(1000ms);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->env.particle_state().position_size(), 300);
+  EXPECT_EQ(back->env.particle_state().position(299), 299.0);
+}

@@ -43,7 +43,10 @@ void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::V
 
 /// Fills a ParticleState message from the solver; without properties, id, diameter and
 /// density are left empty and properties_unchanged is set.
-void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties = true);
+/// With `channel`, position and velocity go into its place() room for the next message
+/// (left out of `out`).
+void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties = true,
+                transport::NodeChannel* channel = nullptr);
 
 /// NodeLogic of the dem-node.
 class DemNode final : public node::NodeLogic {
@@ -59,7 +62,8 @@ class DemNode final : public node::NodeLogic {
  private:
   /// The state to send: without id, diameter and density when they equal those of the
   /// last state sent (protocol version 2), unless always_full (Ready).
-  void fill_sent_state(v1::ParticleState& out, bool always_full);
+  /// placing: a step's reply, whose arrays go into reply_channel's room when there is one.
+  void fill_sent_state(v1::ParticleState& out, bool always_full, bool placing = false);
 
   std::unique_ptr<DemSolver> solver_;
   double dt_ = 0.0;

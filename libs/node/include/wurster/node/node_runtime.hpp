@@ -54,6 +54,11 @@ class NodeLogic {
   /// Called after init() on a restart: replaces the state by the one checkpoint() saved
   /// in `dir` and returns the Ready of the restored state. Default: NodeError.
   virtual v1::Ready restore(const std::string& dir);
+
+  /// The channel the replies of handle() go out on, set by serve() while it serves (null
+  /// when handle() is called directly, as in tests): handle() may write the large arrays of
+  /// its reply straight into its place() room, so that sending copies nothing.
+  transport::NodeChannel* reply_channel = nullptr;
 };
 
 /// Serves requests on an open channel until Shutdown (returns kExitOk), a lost coupler

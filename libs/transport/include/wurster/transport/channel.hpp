@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -74,6 +75,13 @@ class NodeChannel {
   virtual ~NodeChannel() = default;
   /// Sends an envelope; protocol_version, sender_role and sender_name are filled in.
   virtual void send(v1::Envelope env) = 0;
+  /// Room for the `count` values of a repeated double field of the next message sent
+  /// (`field`: its path from the envelope, e.g. "particle_state.position"; the field itself
+  /// is left empty in the envelope), valid until that send(). On one host it is the memory
+  /// the peer copies the arrays from, so that send() copies nothing; otherwise send() puts
+  /// the values into the field. Dropped if the next message has no such field. Throws
+  /// std::invalid_argument if `field` is no repeated double field.
+  virtual std::span<double> place(const std::string& field, std::size_t count) = 0;
   /// Next application message within `timeout`, or nullopt on timeout. Throws PeerLost if
   /// the coupler went silent, messages::ProtocolError for an invalid message.
   virtual std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) = 0;
@@ -96,6 +104,9 @@ class HubChannel {
   /// Sends an envelope to one peer (stamped like NodeChannel::send). Throws PeerLost if the
   /// peer is not connected.
   virtual void send(const std::string& peer, v1::Envelope env) = 0;
+  /// NodeChannel::place for the next message to `peer`.
+  virtual std::span<double> place(const std::string& peer, const std::string& field,
+                                  std::size_t count) = 0;
   /// Next application message from any peer within `timeout`, or nullopt. Throws PeerLost
   /// when a peer that has been heard goes silent; ProtocolError for an invalid message
   /// (the offending peer is then available from last_bad_peer()).

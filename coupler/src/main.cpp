@@ -109,7 +109,9 @@ int main(int argc, char** argv) {
     const auto ts = hub->stats();
     std::cerr << "[coupler] large arrays sent: " << 1e-6 * static_cast<double>(ts.bytes_shared)
               << " MB through shared memory, " << 1e-6 * static_cast<double>(ts.bytes_framed)
-              << " MB through the socket\n";
+              << " MB through the socket; messages sent: " << ts.messages_shared
+              << " through shared memory (mailbox), " << ts.messages_socket
+              << " through the socket\n";
     std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
               << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
               << t.output << ")\n";

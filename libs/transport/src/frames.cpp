@@ -245,6 +245,7 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link, Placement
     a.msg->GetReflection()->ClearField(a.msg, a.field);
   }
   std::string manifest;
+  put(manifest, link != nullptr ? ++link->sent : std::uint64_t{0});  // this message's number
   put(manifest, static_cast<std::uint32_t>(found.size() + in_place.size()));
   auto put_entry = [&](const Entry& e) {
     put(manifest, static_cast<std::uint32_t>(e.path.size()));
@@ -269,6 +270,10 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link, Placement
   put(manifest, seq);
   put(manifest, sharing ? link->in.ack_token() : std::uint64_t{0});
   put(manifest, sharing ? link->in.ack_seq() : std::uint64_t{0});
+  // The last of the peer's messages received here, and this side's doorbell.
+  put(manifest, link != nullptr ? link->to_ack : std::uint64_t{0});
+  put(manifest, sharing ? link->own_pid : std::uint32_t{0});
+  put(manifest, sharing ? static_cast<std::int32_t>(link->own_doorbell) : std::int32_t{-1});
   std::vector<zmq::message_t> frames;
   frames.reserve(2 + raws.size());
   frames.emplace_back(env.ByteSizeLong());
@@ -294,6 +299,7 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
   const auto& man = frames[first + 1];
   const char* p = static_cast<const char*>(man.data());
   const char* end = p + man.size();
+  (void)take<std::uint64_t>(p, end, "message number");  // (ordering: message_number())
   const auto count = take<std::uint32_t>(p, end, "entry count");
   if (count > 64) {
     throw messages::ProtocolError("envelope.raw_manifest",
@@ -360,6 +366,9 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
   const auto seq = take<std::uint64_t>(p, end, "segment sequence");
   const auto ack_token = take<std::uint64_t>(p, end, "acknowledged token");
   const auto ack_seq = take<std::uint64_t>(p, end, "acknowledged sequence");
+  const auto ack_message = take<std::uint64_t>(p, end, "acknowledged message");
+  const auto doorbell_pid = take<std::uint32_t>(p, end, "doorbell pid");
+  const auto doorbell_fd = take<std::int32_t>(p, end, "doorbell fd");
   if (p != end) {
     throw messages::ProtocolError("envelope.raw_manifest", "has trailing bytes");
   }
@@ -372,7 +381,13 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
   if (sharing) {
     link->out.acknowledge(ack_token, ack_seq);
   }
+  if (link != nullptr) {
+    link->acked = std::max(link->acked, ack_message);
+  }
   const std::byte* shared = sharing ? link->in.attach(ref) : nullptr;
+  if (sharing) {
+    (void)link->open_peer_doorbell(doorbell_pid, doorbell_fd);
+  }
   std::size_t next_frame = first + 2;
   for (const auto& t : targets) {
     const std::size_t elem = t.type == kDouble ? sizeof(double) : sizeof(std::uint64_t);
@@ -428,6 +443,14 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
     link->in.consumed(seq);
   }
   return env;
+}
+
+std::uint64_t message_number(const zmq::message_t& manifest) {
+  std::uint64_t n = 0;
+  if (manifest.size() >= sizeof n) {
+    std::memcpy(&n, manifest.data(), sizeof n);
+  }
+  return n;
 }
 
 }  // namespace wurster::transport::detail

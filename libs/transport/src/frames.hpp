@@ -69,4 +69,8 @@ std::vector<Placed> attach_placed(v1::Envelope& env, Placements& p);
                                   SharedLink* link = nullptr,
                                   std::vector<const double*>* finite = nullptr);
 
+/// The sender's number of a message (per direction, from 1), from its manifest frame; 0 if
+/// the frame is too short to hold one.
+[[nodiscard]] std::uint64_t message_number(const zmq::message_t& manifest);
+
 }  // namespace wurster::transport::detail

@@ -160,7 +160,39 @@ const std::byte* SegmentReader::attach(const SegmentRef& ref) {
   data_bytes_ = ref.size;
   token_ = ref.token;
   consumed_ = 0;
+  pid_ = ref.pid;
   return map_ + kSegmentHeader;
+}
+
+SharedLink::~SharedLink() {
+  if (peer_doorbell >= 0) {
+    close(peer_doorbell);
+  }
+}
+
+bool SharedLink::open_peer_doorbell(std::uint32_t pid, std::int32_t fd) {
+  if (!enabled || pid == 0 || fd < 0 || in.base() == nullptr || pid != in.pid()) {
+    return peer_doorbell >= 0;
+  }
+  if (pid == peer_doorbell_pid && fd == peer_doorbell_fd) {
+    return peer_doorbell >= 0;
+  }
+  if (peer_doorbell >= 0) {
+    close(peer_doorbell);
+    peer_doorbell = -1;
+  }
+  peer_doorbell_pid = pid;
+  peer_doorbell_fd = fd;
+  // Only a pipe (the peer's wake-up pipe) is opened, for writing; anything else is left
+  // alone.
+  const std::string path = "/proc/" + std::to_string(pid) + "/fd/" + std::to_string(fd);
+  char target[64] = {};
+  const ssize_t n = readlink(path.c_str(), target, sizeof target - 1);
+  if (n <= 0 || std::string(target, static_cast<std::size_t>(n)).rfind("pipe:[", 0) != 0) {
+    return false;
+  }
+  peer_doorbell = open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+  return peer_doorbell >= 0;
 }
 
 }  // namespace wurster::transport::detail

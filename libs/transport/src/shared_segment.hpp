@@ -29,8 +29,17 @@
 
 namespace wurster::transport::detail {
 
-/// Bytes before the data area of a segment (magic, token; one cache line).
-inline constexpr std::size_t kSegmentHeader = 64;
+/// Bytes before the data area of a segment: magic and token (the first cache line), then
+/// the mailbox (kMailbox...).
+inline constexpr std::size_t kSegmentHeader = 65536;
+
+/// The mailbox in a segment's header: the header and manifest frames of one message, so
+/// that on one host a message whose arrays are in the segment needs no socket at all.
+/// At kMailboxSeq the message's sequence number (published last, with release order), then
+/// the two frames' lengths, then their bytes from kMailboxData.
+inline constexpr std::size_t kMailboxSeq = 64;
+inline constexpr std::size_t kMailboxData = 128;
+inline constexpr std::size_t kMailboxCapacity = kSegmentHeader - kMailboxData;
 
 /// A sender's segment as a manifest describes it (all zero: none offered).
 struct SegmentRef {
@@ -52,6 +61,10 @@ class SegmentWriter {
   /// as frames): the peer has not acknowledged the segment or some message in it yet, or the
   /// segment had to be replaced by a larger one (which the peer must acknowledge first).
   std::byte* reserve(std::size_t bytes);
+  /// The segment's first byte (nullptr before the first segment), for its mailbox.
+  [[nodiscard]] std::byte* base() const { return map_; }
+  /// The peer has mapped the current segment.
+  [[nodiscard]] bool peer_maps() const { return map_ != nullptr && peer_maps_; }
   /// Bytes of the current data area (0 before the first segment).
   [[nodiscard]] std::size_t capacity() const { return map_ == nullptr ? 0 : map_bytes_ - kSegmentHeader; }
   /// Sequence number of the message whose arrays were just written into reserve()'s area.
@@ -86,6 +99,9 @@ class SegmentReader {
   const std::byte* attach(const SegmentRef& ref);
   /// Bytes of the mapped data area (0 when none).
   [[nodiscard]] std::size_t size() const { return data_bytes_; }
+  /// The mapped segment's first byte (nullptr when none), for its mailbox, and its owner.
+  [[nodiscard]] const std::byte* base() const { return map_; }
+  [[nodiscard]] std::uint32_t pid() const { return pid_; }
   /// Records that the arrays of message `seq` were copied out.
   void consumed(std::uint64_t seq) { consumed_ = seq; }
   /// What to acknowledge to the peer: the token mapped (0: none) and the last seq consumed.
@@ -100,15 +116,49 @@ class SegmentReader {
   std::uint64_t token_ = 0;
   std::uint64_t consumed_ = 0;
   std::uint64_t refused_token_ = 0;  // a segment that failed to map: not retried
+  std::uint32_t pid_ = 0;
 };
 
 /// Both directions of one connection, and what travelled which way.
 struct SharedLink {
+  SharedLink() = default;
+  ~SharedLink();
+  SharedLink(const SharedLink&) = delete;
+  SharedLink& operator=(const SharedLink&) = delete;
+
   bool enabled = true;  ///< false: offer no segment and map none (frames only)
   SegmentWriter out;
   SegmentReader in;
   std::uint64_t bytes_shared = 0;  ///< array bytes sent through the segment
   std::uint64_t bytes_framed = 0;  ///< array bytes sent as frames
+  std::uint64_t messages_mailed = 0;  ///< messages sent through the segment's mailbox
+  std::uint64_t messages_socket = 0;  ///< messages sent through the socket
+
+  // Messages are numbered per direction (in every manifest) so that the two paths keep
+  // their order: a sender uses the mailbox only when the peer has acknowledged receiving
+  // every earlier message (none is in flight on the socket then).
+  std::uint64_t sent = 0;      ///< number of the last message sent
+  std::uint64_t acked = 0;     ///< the peer's acknowledgement: last of ours it received
+  std::uint64_t to_ack = 0;    ///< last of the peer's received here (set before encode)
+  std::uint64_t mail_seen = 0; ///< number of the last message read from the peer's mailbox
+
+  // The doorbells: this side's wake-up pipe (offered in the manifests; writing it wakes
+  // this side's application thread) and the peer's, opened through /proc once the peer's
+  // segment (the same pid) proved readable.
+  std::uint32_t own_pid = 0;
+  int own_doorbell = -1;
+  int peer_doorbell = -1;
+  std::uint32_t peer_doorbell_pid = 0;
+  std::int32_t peer_doorbell_fd = -1;
+
+  /// Opens the peer's doorbell (pid, fd) if offered, new, and of the process whose segment
+  /// this side has mapped; false if there is none to ring.
+  bool open_peer_doorbell(std::uint32_t pid, std::int32_t fd);
+  /// The next message may go through the mailbox (the caller still checks that all its
+  /// arrays went into the segment and that its frames fit).
+  [[nodiscard]] bool mailbox_usable() const {
+    return enabled && peer_doorbell >= 0 && out.peer_maps() && acked == sent;
+  }
 };
 
 }  // namespace wurster::transport::detail

@@ -12,12 +12,20 @@
 // by several threads one at a time, with a full barrier between them). Every locked
 // section ends with the socket drained (received until EAGAIN) into a queue, so the next
 // message to arrive signals the socket's file descriptor afresh: an application thread
-// waits with poll() on that descriptor and on an eventfd the liveness thread writes when
-// it queued something itself, and never on the socket.
+// waits with poll() on that descriptor and on a wake-up pipe the liveness thread writes
+// when it queued something itself, and never on the socket.
+//
+// On one host, once each side has mapped the other's shared segment (shared_segment.hpp),
+// a message whose arrays all went into the segment is posted whole in the segment's
+// mailbox and the peer's wake-up pipe (opened through /proc/PID/fd) is rung: the message
+// crosses no socket and no ZeroMQ I/O thread (the two thread wake-ups of every socket
+// message cost 50-150 us on the 2-vCPU VM of the benchmarks). A sender posts there only
+// when the peer has acknowledged receiving every earlier message, so nothing can be
+// overtaken; heartbeats, the handshake, and everything between hosts stay on ZeroMQ.
 #include <malloc.h>
 #include <poll.h>
 #include <pthread.h>
-#include <sys/eventfd.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -103,6 +111,7 @@ struct PeerInfo {
   Clock::time_point last_seen;
   std::string name;
   std::uint64_t last_step = 0;
+  std::uint64_t received = 0;  // number of the peer's last message taken in (mailbox or socket)
   bool reported = false;
 
   /// Records the sender name and last step of a heartbeat payload.
@@ -137,7 +146,7 @@ struct Event {
 };
 
 // What both channel ends share: a context, the network socket with its mutex, the queue
-// of events for the application thread, the eventfd that wakes it, and the liveness
+// of events for the application thread, the pipe that wakes it, and the liveness
 // thread, told to quit and joined by stop().
 class SharedSocket {
  public:
@@ -145,15 +154,20 @@ class SharedSocket {
     net_.set(zmq::sockopt::linger, 1000);  // let a final Shutdown or Error reach the peer
     net_.set(zmq::sockopt::sndhwm, 0);
     net_.set(zmq::sockopt::rcvhwm, 0);
-    wake_fd_ = ::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
-    if (wake_fd_ < 0) {
-      throw TransportError(std::string("cannot create an eventfd: ") + std::strerror(errno));
+    // A pipe, not an eventfd: a peer on this host can open it through /proc/PID/fd (an
+    // eventfd cannot be reopened that way) and ring it after posting in its mailbox.
+    int ends[2] = {-1, -1};
+    if (::pipe2(ends, O_NONBLOCK | O_CLOEXEC) != 0) {
+      throw TransportError(std::string("cannot create a pipe: ") + std::strerror(errno));
     }
+    wake_fd_ = ends[0];
+    wake_write_fd_ = ends[1];
     socket_fd_ = net_.get(zmq::sockopt::fd);
   }
   ~SharedSocket() {
     stop();
     ::close(wake_fd_);
+    ::close(wake_write_fd_);
   }
   SharedSocket(const SharedSocket&) = delete;
   SharedSocket& operator=(const SharedSocket&) = delete;
@@ -236,16 +250,21 @@ class SharedSocket {
       throw TransportError(std::string("poll failed: ") + std::strerror(errno));
     }
     if ((fds[1].revents & POLLIN) != 0) {
-      std::uint64_t v = 0;
-      (void)!::read(wake_fd_, &v, sizeof v);
+      char bytes[256];
+      while (::read(wake_fd_, bytes, sizeof bytes) > 0) {
+      }
     }
     return r == 0 ? Wait::kTimeout : Wait::kReady;
   }
 
-  /// Wakes an application thread in wait().
+  /// The pipe wait() watches (its read end): what a peer on this host rings after posting
+  /// a message in its mailbox.
+  [[nodiscard]] int wake_fd() const { return wake_fd_; }
+
+  /// Wakes an application thread in wait() (a full pipe is awake already).
   void wake() {
-    const std::uint64_t one = 1;
-    (void)!::write(wake_fd_, &one, sizeof one);
+    const char one = 1;
+    (void)!::write(wake_write_fd_, &one, 1);
   }
 
  private:
@@ -253,7 +272,8 @@ class SharedSocket {
   zmq::socket_t net_;
   std::mutex mutex_;
   int socket_fd_ = -1;
-  int wake_fd_ = -1;
+  int wake_fd_ = -1;        // the wake-up pipe's read end
+  int wake_write_fd_ = -1;  // and its write end
   std::thread thread_;
   std::mutex quit_mutex_;
   std::condition_variable quit_cv_;
@@ -287,6 +307,68 @@ std::optional<Event> next_event(SharedSocket& sock, std::deque<Event>& queue,
   }
 }
 
+// Posts a message (its header and manifest frames; its arrays are in the segment already)
+// in the link's mailbox and rings the peer's doorbell; false if it does not fit.
+bool post_in_mailbox(detail::SharedLink& link, const std::vector<zmq::message_t>& frames) {
+  const std::uint64_t h = frames[0].size(), m = frames[1].size();
+  if (h + m > detail::kMailboxCapacity) {
+    return false;
+  }
+  std::byte* b = link.out.base();
+  std::memcpy(b + detail::kMailboxSeq + 8, &h, sizeof h);
+  std::memcpy(b + detail::kMailboxSeq + 16, &m, sizeof m);
+  std::memcpy(b + detail::kMailboxData, frames[0].data(), h);
+  std::memcpy(b + detail::kMailboxData + h, frames[1].data(), m);
+  __atomic_store_n(reinterpret_cast<std::uint64_t*>(b + detail::kMailboxSeq),
+                   detail::message_number(frames[1]), __ATOMIC_RELEASE);
+  const char one = 1;
+  (void)!::write(link.peer_doorbell, &one, 1);  // (a full pipe: the peer is awake already)
+  ++link.messages_mailed;
+  return true;
+}
+
+// A message the peer posted in its mailbox since the last look (its header and manifest
+// frames, copied out), or nullopt.
+std::optional<std::vector<zmq::message_t>> take_from_mailbox(detail::SharedLink& link,
+                                                             std::uint64_t& number) {
+  const std::byte* b = link.in.base();
+  if (b == nullptr) {
+    return std::nullopt;
+  }
+  number = __atomic_load_n(reinterpret_cast<const std::uint64_t*>(b + detail::kMailboxSeq),
+                           __ATOMIC_ACQUIRE);
+  if (number <= link.mail_seen) {
+    return std::nullopt;
+  }
+  link.mail_seen = number;
+  std::uint64_t h = 0, m = 0;
+  std::memcpy(&h, b + detail::kMailboxSeq + 8, sizeof h);
+  std::memcpy(&m, b + detail::kMailboxSeq + 16, sizeof m);
+  std::vector<zmq::message_t> frames;
+  if (h > detail::kMailboxCapacity || m > detail::kMailboxCapacity - h) {
+    frames.emplace_back();  // refused by decode as a malformed message
+    frames.emplace_back();
+    return frames;
+  }
+  frames.emplace_back(b + detail::kMailboxData, h);
+  frames.emplace_back(b + detail::kMailboxData + h, m);
+  return frames;
+}
+
+// Puts a message taken from a mailbox into the queue before any later message of the same
+// peer that the socket delivered already (the socket may carry a later one while the
+// mailbox's waited to be read).
+void queue_in_order(std::deque<Event>& queue, Event e, std::uint64_t number) {
+  auto it = queue.begin();
+  for (; it != queue.end(); ++it) {
+    if (!it->lost && it->peer == e.peer && it->frames.size() >= 2 &&
+        detail::message_number(it->frames[1]) > number) {
+      break;
+    }
+  }
+  queue.insert(it, std::move(e));
+}
+
 // ----------------------------------------------------------------------------------------
 class ZmqHub final : public HubChannel {
  public:
@@ -314,10 +396,23 @@ class ZmqHub final : public HubChannel {
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);
+    auto& l = link(peer);
+    {
+      std::lock_guard<std::mutex> lock(sock_.mutex());
+      if (const auto it = peers_.find(peer); it != peers_.end()) {
+        l.to_ack = it->second.received;
+      }
+    }
+    const bool mail = l.mailbox_usable();
+    auto frames = detail::encode(std::move(env), &l, &placements_[peer]);
+    if (mail && frames.size() == 2 && post_in_mailbox(l, frames)) {
+      return;
+    }
+    ++l.messages_socket;
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(peer));
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : detail::encode(std::move(env), &link(peer), &placements_[peer])) {
+    for (auto& f : frames) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -332,7 +427,10 @@ class ZmqHub final : public HubChannel {
 
   std::optional<Incoming> recv(std::chrono::milliseconds timeout) override {
     last_bad_peer_.clear();
-    auto e = next_event(sock_, queue_, timeout, [this] { check(); });
+    auto e = next_event(sock_, queue_, timeout, [this] {
+      check();
+      read_mailboxes();
+    });
     if (!e) {
       return std::nullopt;
     }
@@ -362,6 +460,8 @@ class ZmqHub final : public HubChannel {
     if (const auto it = links_.find(peer); it != links_.end()) {
       forgotten_.bytes_shared += it->second.bytes_shared;
       forgotten_.bytes_framed += it->second.bytes_framed;
+      forgotten_.messages_shared += it->second.messages_mailed;
+      forgotten_.messages_socket += it->second.messages_socket;
       links_.erase(it);
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -376,6 +476,8 @@ class ZmqHub final : public HubChannel {
     for (const auto& [peer, l] : links_) {
       s.bytes_shared += l.bytes_shared;
       s.bytes_framed += l.bytes_framed;
+      s.messages_shared += l.messages_mailed;
+      s.messages_socket += l.messages_socket;
     }
     return s;
   }
@@ -386,8 +488,28 @@ class ZmqHub final : public HubChannel {
     auto [it, fresh] = links_.try_emplace(peer);
     if (fresh) {
       it->second.enabled = options_.shared_memory;
+      it->second.own_pid = static_cast<std::uint32_t>(getpid());
+      it->second.own_doorbell = sock_.wake_fd();
     }
     return it->second;
+  }
+
+  // Application thread, with the socket's mutex held: the messages the peers posted in
+  // their mailboxes, into the queue.
+  void read_mailboxes() {
+    for (auto& [peer, l] : links_) {
+      std::uint64_t number = 0;
+      while (auto frames = take_from_mailbox(l, number)) {
+        if (const auto it = peers_.find(peer); it != peers_.end()) {
+          it->second.last_seen = Clock::now();
+          it->second.received = std::max(it->second.received, number);
+        }
+        Event e;
+        e.peer = peer;
+        e.frames = std::move(*frames);
+        queue_in_order(queue_, std::move(e), number);
+      }
+    }
   }
 
   // With the socket's mutex held: drains the socket into the queue and reports peers
@@ -403,6 +525,9 @@ class ZmqHub final : public HubChannel {
       if (kind_of(parts[1]) == kKindHeartbeat) {
         info.note_heartbeat(parts[2]);
         return;
+      }
+      if (parts.size() >= 4) {
+        info.received = std::max(info.received, detail::message_number(parts[3]));
       }
       Event e;
       e.peer = id;
@@ -463,6 +588,8 @@ class ZmqNode final : public NodeChannel {
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
       : options_(options), sock_(zmq::socket_type::dealer) {
     link_.enabled = options_.shared_memory;
+    link_.own_pid = static_cast<std::uint32_t>(getpid());
+    link_.own_doorbell = sock_.wake_fd();
     try {
       sock_.net().connect(endpoint);
     } catch (const zmq::error_t& e) {
@@ -487,9 +614,19 @@ class ZmqNode final : public NodeChannel {
 
   void send(v1::Envelope env) override {
     stamp(env, options_);
+    {
+      std::lock_guard<std::mutex> lock(sock_.mutex());
+      link_.to_ack = coupler_.received;
+    }
+    const bool mail = link_.mailbox_usable();
+    auto frames = detail::encode(std::move(env), &link_, &placements_);
+    if (mail && frames.size() == 2 && post_in_mailbox(link_, frames)) {
+      return;
+    }
+    ++link_.messages_socket;
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : detail::encode(std::move(env), &link_, &placements_)) {
+    for (auto& f : frames) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -498,7 +635,18 @@ class ZmqNode final : public NodeChannel {
   }
 
   std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
-    auto e = next_event(sock_, queue_, timeout, [this] { check(); });
+    auto e = next_event(sock_, queue_, timeout, [this] {
+      check();
+      std::uint64_t number = 0;
+      while (auto frames = take_from_mailbox(link_, number)) {
+        heard_ = true;
+        coupler_.last_seen = Clock::now();
+        coupler_.received = std::max(coupler_.received, number);
+        Event m;
+        m.frames = std::move(*frames);
+        queue_in_order(queue_, std::move(m), number);
+      }
+    });
     if (!e) {
       return std::nullopt;
     }
@@ -522,7 +670,7 @@ class ZmqNode final : public NodeChannel {
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
   [[nodiscard]] TransportStats stats() const override {
-    return {link_.bytes_shared, link_.bytes_framed};
+    return {link_.bytes_shared, link_.bytes_framed, link_.messages_mailed, link_.messages_socket};
   }
 
  private:
@@ -538,6 +686,9 @@ class ZmqNode final : public NodeChannel {
       if (kind_of(parts[0]) == kKindHeartbeat) {
         coupler_.note_heartbeat(parts[1]);
         return;
+      }
+      if (parts.size() >= 3) {
+        coupler_.received = std::max(coupler_.received, detail::message_number(parts[2]));
       }
       Event e;
       for (std::size_t k = 1; k < parts.size(); ++k) {

@@ -447,8 +447,9 @@ TEST(SharedArrays, PeerWithoutSharedMemoryGetsFramesOnly) {
 
 namespace {
 
-// Byte position of the first manifest entry's offset (a depth-2 path: particle_state.id).
-constexpr std::size_t kFirstOffsetAt = 4 + 4 + 2 * 4 + 4 + 8;
+// Byte position of the first manifest entry's offset (after the message number and the
+// entry count; a depth-2 path: particle_state.id).
+constexpr std::size_t kFirstOffsetAt = 8 + 4 + 4 + 2 * 4 + 4 + 8;
 
 void patch_first_offset(std::vector<zmq::message_t>& frames, std::uint64_t offset) {
   std::string man(static_cast<const char*>(frames[1].data()), frames[1].size());
@@ -659,4 +660,71 @@ TEST(SharedArrays, PlacementsAreCheckedAndDroppedWithAnotherMessage) {
   ASSERT_TRUE(back.has_value());
   ASSERT_EQ(back->env.particle_state().position_size(), 300);
   EXPECT_EQ(back->env.particle_state().position(299), 299.0);
+}
+
+// ---- The mailbox: on one host, a message whose arrays are in the segment travels with its
+// header in the segment too, and the peer is woken through its eventfd (no socket).
+namespace {
+
+v1::Envelope numbered_state(std::uint32_t n, double tag) {
+  auto env = state(n);
+  env.mutable_particle_state()->set_position(0, tag);
+  env.set_step(static_cast<std::uint64_t>(tag));
+  return env;
+}
+
+}  // namespace
+
+// Lockstep round trips move to the mailboxes once both sides mapped each other's segment;
+// messages sent while the peer has not acknowledged the last go through the socket, and
+// all arrive in the order sent, whichever way each came.
+TEST(SharedArrays, MailboxCarriesLockstepMessagesAndOrderIsKeptAcrossBothPaths) {
+  const std::string ep = "ipc:///tmp/wurster-test-mail-" + std::to_string(getpid()) + ".sock";
+  auto hub = wt::bind_hub(ep, opts(v1::ROLE_COUPLER, "coupler"));
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  for (int k = 1; k <= 6; ++k) {
+    hub->send(in->peer, numbered_state(500, k));
+    auto got = node->recv(3000ms);
+    ASSERT_TRUE(got.has_value());
+    EXPECT_EQ(got->particle_state().position(0), k);
+    node->send(numbered_state(500, -k));
+    auto back = hub->recv(3000ms);
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(back->env.particle_state().position(0), -k);
+  }
+  const auto h = hub->stats(), n = node->stats();
+  EXPECT_GE(h.messages_shared, 3U);  // the first ones offer and acknowledge the segments
+  EXPECT_GE(n.messages_shared, 3U);
+  // A burst: only the first may use the mailbox (the node has acknowledged nothing since).
+  for (int k = 10; k < 16; ++k) {
+    hub->send(in->peer, numbered_state(500, k));
+  }
+  const auto burst = hub->stats();
+  EXPECT_LE(burst.messages_shared - h.messages_shared, 1U);
+  EXPECT_GE(burst.messages_socket - h.messages_socket, 5U);
+  for (int k = 10; k < 16; ++k) {
+    auto got = node->recv(3000ms);
+    ASSERT_TRUE(got.has_value());
+    EXPECT_EQ(got->step(), static_cast<std::uint64_t>(k)) << "out of order";
+    EXPECT_EQ(got->particle_state().position(0), k);
+  }
+  // The node's reply acknowledges them all: lockstep is back on the mailbox.
+  node->send(numbered_state(500, -1));
+  ASSERT_TRUE(hub->recv(3000ms).has_value());
+  hub->send(in->peer, numbered_state(500, 99));
+  auto got = node->recv(3000ms);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_EQ(got->step(), 99U);
+  EXPECT_EQ(hub->stats().messages_shared, burst.messages_shared + 1);
+}
+
+TEST(SharedArrays, NoMailboxWithSharedMemoryOff) {
+  wt::TransportStats hub_stats, node_stats;
+  shared_round_trips(false, hub_stats, node_stats);
+  EXPECT_EQ(hub_stats.messages_shared, 0U);
+  EXPECT_EQ(node_stats.messages_shared, 0U);
+  EXPECT_GE(hub_stats.messages_socket, 4U);
 }

@@ -67,6 +67,8 @@ struct ChannelOptions {
 struct TransportStats {
   std::uint64_t bytes_shared = 0;  ///< through a shared-memory segment
   std::uint64_t bytes_framed = 0;  ///< as socket frames
+  std::uint64_t messages_shared = 0;  ///< messages sent through a segment's mailbox
+  std::uint64_t messages_socket = 0;  ///< messages sent through the socket
 };
 
 /// Node side: one connection to the coupler.

@@ -131,16 +131,16 @@ void validate(const v1::ParticleState& m, const std::string& path,
 
 void validate(const v1::GridDescriptor& m, const std::string& path) {
   if (m.lower_size() != 3) {
-    throw ProtocolError(path + ".lower", "has " + std::to_string(m.lower_size()) +
-                                             " values, expected 3");
+    throw ProtocolError(path + ".lower",
+                        "has " + std::to_string(m.lower_size()) + " values, expected 3");
   }
   if (m.upper_size() != 3) {
-    throw ProtocolError(path + ".upper", "has " + std::to_string(m.upper_size()) +
-                                             " values, expected 3");
+    throw ProtocolError(path + ".upper",
+                        "has " + std::to_string(m.upper_size()) + " values, expected 3");
   }
   if (m.cells_size() != 3) {
-    throw ProtocolError(path + ".cells", "has " + std::to_string(m.cells_size()) +
-                                             " values, expected 3");
+    throw ProtocolError(path + ".cells",
+                        "has " + std::to_string(m.cells_size()) + " values, expected 3");
   }
   std::uint64_t n = 1;
   for (int d = 0; d < 3; ++d) {
@@ -213,8 +213,10 @@ void validate(const v1::CfdAdvance& m, const std::string& path) {
   check_len_optional(m.heat_explicit(), n, 1, path + ".heat_explicit", "cells");
   check_len_optional(m.vapour_implicit(), n, 1, path + ".vapour_implicit", "cells");
   check_len_optional(m.vapour_explicit(), n, 1, path + ".vapour_explicit", "cells");
-  check_len_optional(m.vapour_enthalpy_implicit(), n, 1, path + ".vapour_enthalpy_implicit", "cells");
-  check_len_optional(m.vapour_enthalpy_explicit(), n, 1, path + ".vapour_enthalpy_explicit", "cells");
+  check_len_optional(m.vapour_enthalpy_implicit(), n, 1, path + ".vapour_enthalpy_implicit",
+                     "cells");
+  check_len_optional(m.vapour_enthalpy_explicit(), n, 1, path + ".vapour_enthalpy_explicit",
+                     "cells");
 }
 
 void validate(const v1::DryingAdvance& m, const std::string& path) {

@@ -128,12 +128,11 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
         // A Shutdown already waiting (the coupler ended the run as the signal came) is a
         // clean stop, not an interruption.
         if (auto pending = channel.recv(0ms); pending && pending->has_shutdown()) {
-          std::cerr << tag << "shutdown after step " << step << ": "
-                    << pending->shutdown().reason() << "\n";
+          std::cerr << tag << "shutdown after step " << step << ": " << pending->shutdown().reason()
+                    << "\n";
           return kExitOk;
         }
-        send_error(channel, v1::Error::CODE_INTERNAL, name + " was interrupted (signal)", "",
-                   step);
+        send_error(channel, v1::Error::CODE_INTERNAL, name + " was interrupted (signal)", "", step);
         std::cerr << tag << "interrupted at step " << step << "\n";
         return kExitInterrupted;
       }
@@ -174,9 +173,8 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
       try {
         const auto busy_start = std::chrono::steady_clock::now();
         v1::Envelope reply = logic.handle(*req);
-        reply.set_busy_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                             busy_start)
-                                   .count());
+        reply.set_busy_seconds(
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - busy_start).count());
         reply.set_step(req->step());
         step = req->step() + 1;  // steps completed, as the coupler counts them
         reply.set_time(req->time());

@@ -78,10 +78,15 @@ void find_arrays(gp::Message& msg, std::vector<std::int32_t>& path, std::vector<
       path.push_back(f->number());
       const auto count = static_cast<std::uint64_t>(n);
       if (f->cpp_type() == gp::FieldDescriptor::CPPTYPE_DOUBLE) {
-        found.push_back({{path, kDouble, count, kInFrame}, &msg, f,
-                         r->GetRepeatedField<double>(msg, f).data(), sizeof(double) * count});
+        found.push_back({{path, kDouble, count, kInFrame},
+                         &msg,
+                         f,
+                         r->GetRepeatedField<double>(msg, f).data(),
+                         sizeof(double) * count});
       } else if (f->cpp_type() == gp::FieldDescriptor::CPPTYPE_UINT64) {
-        found.push_back({{path, kUint64, count, kInFrame}, &msg, f,
+        found.push_back({{path, kUint64, count, kInFrame},
+                         &msg,
+                         f,
                          r->GetRepeatedField<std::uint64_t>(msg, f).data(),
                          sizeof(std::uint64_t) * count});
       }
@@ -327,9 +332,9 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
       const auto number = take<std::int32_t>(p, end, "path");
       f = msg->GetDescriptor()->FindFieldByNumber(number);
       if (f == nullptr) {
-        throw messages::ProtocolError("envelope.raw_manifest",
-                                      "unknown field number " + std::to_string(number) + " in " +
-                                          msg->GetDescriptor()->name());
+        throw messages::ProtocolError("envelope.raw_manifest", "unknown field number " +
+                                                                   std::to_string(number) + " in " +
+                                                                   msg->GetDescriptor()->name());
       }
       name += (name.empty() ? "" : ".") + f->name();
       if (level + 1 < depth) {
@@ -374,7 +379,8 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
   }
   if (frames.size() != first + 2 + framed) {
     throw messages::ProtocolError("envelope.raw_manifest",
-                                  "declares " + std::to_string(framed) + " raw array frames, message has " +
+                                  "declares " + std::to_string(framed) +
+                                      " raw array frames, message has " +
                                       std::to_string(frames.size() - first - 2));
   }
   const bool sharing = link != nullptr && link->enabled;
@@ -408,10 +414,10 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
                         std::to_string(ref.token) + ", sequence " + std::to_string(seq) + ")");
       }
       if (t.offset > link->in.size() || bytes > link->in.size() - t.offset) {
-        throw messages::ProtocolError(
-            t.name, "shared-memory array of " + std::to_string(bytes) + " bytes at offset " +
-                        std::to_string(t.offset) + " runs past the segment's " +
-                        std::to_string(link->in.size()) + " bytes");
+        throw messages::ProtocolError(t.name, "shared-memory array of " + std::to_string(bytes) +
+                                                  " bytes at offset " + std::to_string(t.offset) +
+                                                  " runs past the segment's " +
+                                                  std::to_string(link->in.size()) + " bytes");
       }
       src = shared + t.offset;
     }

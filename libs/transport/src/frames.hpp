@@ -11,11 +11,10 @@
 // With a SharedLink (same host, shared_segment.hpp) the arrays go through the sender's
 // shared-memory segment instead of frames whenever the peer has shown it can read it.
 
-#include <zmq.hpp>
-
 #include <span>
 #include <string>
 #include <vector>
+#include <zmq.hpp>
 
 #include "shared_segment.hpp"
 #include "wurster/v1/wurster.pb.h"
@@ -29,7 +28,7 @@ inline constexpr int kRawThreshold = 256;
 struct Placed {
   std::vector<std::int32_t> path;  ///< field numbers from the envelope down
   std::uint64_t count = 0;
-  bool in_segment = false;    ///< at `offset` in the sender's segment; else in `heap`
+  bool in_segment = false;  ///< at `offset` in the sender's segment; else in `heap`
   std::uint64_t offset = 0;
   std::vector<double> heap;
 };

@@ -31,7 +31,8 @@ struct Shared {
 };
 
 void stamp(v1::Envelope& env, const ChannelOptions& o) {
-  env.set_protocol_version(o.protocol_version != 0 ? o.protocol_version : messages::kProtocolVersion);
+  env.set_protocol_version(o.protocol_version != 0 ? o.protocol_version
+                                                   : messages::kProtocolVersion);
   env.set_sender_role(o.role);
   env.set_sender_name(o.name);
 }
@@ -80,8 +81,9 @@ class InprocHub final : public HubChannel {
     if (ev.lost) {
       const auto& name = shared_->node_names[ev.from];
       throw PeerLost(peer, name, shared_->node_steps[ev.from], 0.0,
-                     name + " stopped responding (in-process channel closed); its last "
-                            "completed step was " +
+                     name +
+                         " stopped responding (in-process channel closed); its last "
+                         "completed step was " +
                          std::to_string(shared_->node_steps[ev.from]));
     }
     try {

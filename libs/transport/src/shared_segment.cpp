@@ -21,8 +21,8 @@ constexpr std::uint64_t kMaxSegment = 1ULL << 36;
 std::uint64_t fresh_token() {
   static std::mt19937_64 rng([] {
     std::random_device rd;
-    const auto t = static_cast<std::uint64_t>(
-        std::chrono::steady_clock::now().time_since_epoch().count());
+    const auto t =
+        static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
     return (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ t ^
            (static_cast<std::uint64_t>(getpid()) << 17);
   }());

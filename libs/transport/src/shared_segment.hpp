@@ -66,7 +66,9 @@ class SegmentWriter {
   /// The peer has mapped the current segment.
   [[nodiscard]] bool peer_maps() const { return map_ != nullptr && peer_maps_; }
   /// Bytes of the current data area (0 before the first segment).
-  [[nodiscard]] std::size_t capacity() const { return map_ == nullptr ? 0 : map_bytes_ - kSegmentHeader; }
+  [[nodiscard]] std::size_t capacity() const {
+    return map_ == nullptr ? 0 : map_bytes_ - kSegmentHeader;
+  }
   /// Sequence number of the message whose arrays were just written into reserve()'s area.
   std::uint64_t commit();
   /// The segment to offer in a manifest (zeros before the first reserve()).
@@ -129,18 +131,18 @@ struct SharedLink {
   bool enabled = true;  ///< false: offer no segment and map none (frames only)
   SegmentWriter out;
   SegmentReader in;
-  std::uint64_t bytes_shared = 0;  ///< array bytes sent through the segment
-  std::uint64_t bytes_framed = 0;  ///< array bytes sent as frames
+  std::uint64_t bytes_shared = 0;     ///< array bytes sent through the segment
+  std::uint64_t bytes_framed = 0;     ///< array bytes sent as frames
   std::uint64_t messages_mailed = 0;  ///< messages sent through the segment's mailbox
   std::uint64_t messages_socket = 0;  ///< messages sent through the socket
 
   // Messages are numbered per direction (in every manifest) so that the two paths keep
   // their order: a sender uses the mailbox only when the peer has acknowledged receiving
   // every earlier message (none is in flight on the socket then).
-  std::uint64_t sent = 0;      ///< number of the last message sent
-  std::uint64_t acked = 0;     ///< the peer's acknowledgement: last of ours it received
-  std::uint64_t to_ack = 0;    ///< last of the peer's received here (set before encode)
-  std::uint64_t mail_seen = 0; ///< number of the last message read from the peer's mailbox
+  std::uint64_t sent = 0;       ///< number of the last message sent
+  std::uint64_t acked = 0;      ///< the peer's acknowledgement: last of ours it received
+  std::uint64_t to_ack = 0;     ///< last of the peer's received here (set before encode)
+  std::uint64_t mail_seen = 0;  ///< number of the last message read from the peer's mailbox
 
   // The doorbells: this side's wake-up pipe (offered in the manifests; writing it wakes
   // this side's application thread) and the peer's, opened through /proc once the peer's

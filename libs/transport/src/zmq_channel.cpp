@@ -22,10 +22,10 @@
 // message cost 50-150 us on the 2-vCPU VM of the benchmarks). A sender posts there only
 // when the peer has acknowledged receiving every earlier message, so nothing can be
 // overtaken; heartbeats, the handshake, and everything between hosts stay on ZeroMQ.
+#include <fcntl.h>
 #include <malloc.h>
 #include <poll.h>
 #include <pthread.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -79,7 +79,8 @@ zmq::message_t frame_of(char c) { return zmq::message_t(&c, 1); }
 zmq::message_t frame_of(const std::string& s) { return zmq::message_t(s.data(), s.size()); }
 
 void stamp(v1::Envelope& env, const ChannelOptions& o) {
-  env.set_protocol_version(o.protocol_version != 0 ? o.protocol_version : messages::kProtocolVersion);
+  env.set_protocol_version(o.protocol_version != 0 ? o.protocol_version
+                                                   : messages::kProtocolVersion);
   env.set_sender_role(o.role);
   env.set_sender_name(o.name);
 }
@@ -144,6 +145,26 @@ struct Event {
   std::uint64_t last_step = 0;
   double silent_s = 0.0;
 };
+
+// A message off the socket, parts[kind_at] its kind frame: the peer was heard; a heartbeat
+// updates its record, anything else is returned for the queue (its frames from the header
+// on) and counts as received.
+std::optional<Event> take_message(std::vector<zmq::message_t>& parts, std::size_t kind_at,
+                                  PeerInfo& peer) {
+  peer.last_seen = Clock::now();
+  if (kind_of(parts[kind_at]) == kKindHeartbeat) {
+    peer.note_heartbeat(parts[kind_at + 1]);
+    return std::nullopt;
+  }
+  if (parts.size() >= kind_at + 3) {
+    peer.received = std::max(peer.received, detail::message_number(parts[kind_at + 2]));
+  }
+  Event e;
+  for (std::size_t k = kind_at + 1; k < parts.size(); ++k) {
+    e.frames.push_back(std::move(parts[k]));
+  }
+  return e;
+}
 
 // What both channel ends share: a context, the network socket with its mutex, the queue
 // of events for the application thread, the pipe that wakes it, and the liveness
@@ -520,21 +541,10 @@ class ZmqHub final : public HubChannel {
         return;
       }
       const std::string id = text_of(parts[0]);
-      auto& info = peers_[id];
-      info.last_seen = Clock::now();
-      if (kind_of(parts[1]) == kKindHeartbeat) {
-        info.note_heartbeat(parts[2]);
-        return;
+      if (auto e = take_message(parts, 1, peers_[id])) {
+        e->peer = id;
+        queue_.push_back(std::move(*e));
       }
-      if (parts.size() >= 4) {
-        info.received = std::max(info.received, detail::message_number(parts[3]));
-      }
-      Event e;
-      e.peer = id;
-      for (std::size_t k = 2; k < parts.size(); ++k) {
-        e.frames.push_back(std::move(parts[k]));
-      }
-      queue_.push_back(std::move(e));
     });
     for (auto& [id, info] : peers_) {
       const double silent = seconds_since(info.last_seen);
@@ -574,11 +584,11 @@ class ZmqHub final : public HubChannel {
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
   std::string last_bad_peer_;
-  std::map<std::string, detail::SharedLink> links_;  // application thread only
+  std::map<std::string, detail::SharedLink> links_;       // application thread only
   std::map<std::string, detail::Placements> placements_;  // application thread only
-  TransportStats forgotten_;  // what went to peers forgotten since
-  std::map<std::string, PeerInfo> peers_;  // with the socket's mutex held
-  std::deque<Event> queue_;                // with the socket's mutex held
+  TransportStats forgotten_;                              // what went to peers forgotten since
+  std::map<std::string, PeerInfo> peers_;                 // with the socket's mutex held
+  std::deque<Event> queue_;                               // with the socket's mutex held
   SharedSocket sock_;  // last: its liveness thread ends before the members above do
 };
 
@@ -682,19 +692,9 @@ class ZmqNode final : public NodeChannel {
         return;
       }
       heard_ = true;
-      coupler_.last_seen = Clock::now();
-      if (kind_of(parts[0]) == kKindHeartbeat) {
-        coupler_.note_heartbeat(parts[1]);
-        return;
+      if (auto e = take_message(parts, 0, coupler_)) {
+        queue_.push_back(std::move(*e));
       }
-      if (parts.size() >= 3) {
-        coupler_.received = std::max(coupler_.received, detail::message_number(parts[2]));
-      }
-      Event e;
-      for (std::size_t k = 1; k < parts.size(); ++k) {
-        e.frames.push_back(std::move(parts[k]));
-      }
-      queue_.push_back(std::move(e));
     });
     const double limit = heard_ ? options_.heartbeat_timeout_s : options_.connect_timeout_s;
     const double silent = seconds_since(coupler_.last_seen);
@@ -712,12 +712,12 @@ class ZmqNode final : public NodeChannel {
   ChannelOptions options_;
   std::string endpoint_;
   std::atomic<std::uint64_t> last_step_{0};
-  detail::SharedLink link_;  // application thread only
+  detail::SharedLink link_;        // application thread only
   detail::Placements placements_;  // application thread only
-  PeerInfo coupler_;         // with the socket's mutex held
-  bool heard_ = false;       // with the socket's mutex held
-  std::deque<Event> queue_;  // with the socket's mutex held
-  SharedSocket sock_;  // last: its liveness thread ends before the members above do
+  PeerInfo coupler_;               // with the socket's mutex held
+  bool heard_ = false;             // with the socket's mutex held
+  std::deque<Event> queue_;        // with the socket's mutex held
+  SharedSocket sock_;              // last: its liveness thread ends before the members above do
 };
 
 // Messages of 1e5 particles are megabytes. glibc serves such blocks with mmap and returns

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <stdexcept>
 #include <thread>
 
 #include "wurster/messages/protocol.hpp"
@@ -50,6 +52,27 @@ v1::Envelope state(std::uint32_t n) {
   return env;
 }
 
+// A hub and a node connected on `endpoint`, the node's hello received by the hub.
+struct Connected {
+  std::unique_ptr<wt::HubChannel> hub;
+  std::unique_ptr<wt::NodeChannel> node;
+  std::string peer;  ///< the node as the hub addresses it
+};
+
+Connected connected(const std::string& endpoint, const wt::ChannelOptions& hub_options,
+                    const wt::ChannelOptions& node_options) {
+  Connected c;
+  c.hub = wt::bind_hub(endpoint, hub_options);
+  c.node = wt::connect_node(c.hub->endpoint(), node_options);
+  c.node->send(hello());
+  auto in = c.hub->recv(3000ms);
+  if (!in.has_value()) {
+    throw std::runtime_error("the hub got no hello from the node within 3 s");
+  }
+  c.peer = in->peer;
+  return c;
+}
+
 // Receives on the hub until a message arrives or the deadline passes.
 std::optional<wt::Incoming> hub_recv(wt::HubChannel& hub, std::chrono::milliseconds within) {
   return hub.recv(within);
@@ -89,11 +112,10 @@ TEST(Transport, RecvTimesOutWithNothingToRead) {
 }
 
 TEST(Transport, HeartbeatsKeepBusyPeersAlive) {
-  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5));
-  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 0.5));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 0.5),
+                     opts(v1::ROLE_DEM, "dem-node", 0.5));
+  auto& hub = p.hub;
+  auto& node = p.node;
   // Neither application thread touches its channel for 3x the timeout: a busy solver.
   std::this_thread::sleep_for(1500ms);
   EXPECT_NO_THROW(EXPECT_FALSE(hub->recv(10ms).has_value()));
@@ -111,11 +133,9 @@ TEST(Transport, MessagesReachAWaitingReceiverWithoutWaitingForAHeartbeatTick) {
     return o;
   };
   const std::string endpoint = "ipc:///tmp/wurster-test-tick-" + std::to_string(getpid()) + ".sock";
-  auto hub = wt::bind_hub(endpoint, slow(v1::ROLE_COUPLER, "coupler"));
-  auto node = wt::connect_node(hub->endpoint(), slow(v1::ROLE_DEM, "dem-node"));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected(endpoint, slow(v1::ROLE_COUPLER, "coupler"), slow(v1::ROLE_DEM, "dem-node"));
+  auto& hub = p.hub;
+  auto& node = p.node;
   for (int k = 0; k < 20; ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     std::thread reply([&] {
@@ -131,12 +151,11 @@ TEST(Transport, MessagesReachAWaitingReceiverWithoutWaitingForAHeartbeatTick) {
 }
 
 TEST(Transport, MessageDrainedByTheLivenessThreadIsHandedOverAtTheNextRecv) {
-  auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 5.0));
-  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node", 5.0));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
-  hub->send(in->peer, state(1000));
+  auto p = connected("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler", 5.0),
+                     opts(v1::ROLE_DEM, "dem-node", 5.0));
+  auto& hub = p.hub;
+  auto& node = p.node;
+  hub->send(p.peer, state(1000));
   // The node's application is busy for several ticks (50 ms): its liveness thread drains.
   std::this_thread::sleep_for(300ms);
   const auto t0 = std::chrono::steady_clock::now();
@@ -224,15 +243,13 @@ TEST(Transport, TruncatedArrayIsRefusedNamingField) {
 // message well past the first (the shared-memory path) as in the first (frames).
 TEST(Transport, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
   const std::string endpoint = "ipc:///tmp/wurster-test-nan-" + std::to_string(getpid()) + ".sock";
-  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "coupler"));
-  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected(endpoint, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  auto& hub = p.hub;
+  auto& node = p.node;
   const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity()};
   for (int round = 0; round < 6; ++round) {
     // Round trips with good states first, so that later ones go through the segment.
-    hub->send(in->peer, state(3000));
+    hub->send(p.peer, state(3000));
     ASSERT_TRUE(node->recv(3000ms).has_value());
     auto s = state(3000);
     if (round % 2 == 1) {
@@ -278,8 +295,9 @@ TEST(Transport, OtherProtocolVersionIsRefusedNamingBoth) {
 }
 
 TEST(Transport, InprocBehavesLikeSockets) {
-  auto net = wt::make_inproc_network(2, opts(v1::ROLE_COUPLER, "coupler"),
-                                     {opts(v1::ROLE_DEM, "dem-node"), opts(v1::ROLE_CFD, "cfd-node")});
+  auto net =
+      wt::make_inproc_network(2, opts(v1::ROLE_COUPLER, "coupler"),
+                              {opts(v1::ROLE_DEM, "dem-node"), opts(v1::ROLE_CFD, "cfd-node")});
   net.nodes[1]->send(hello());
   auto in = net.hub->recv(100ms);
   ASSERT_TRUE(in.has_value());
@@ -501,21 +519,20 @@ TEST(SharedArrays, ForeignDescriptorIsNotMapped) {
 
 namespace {
 
-void shared_round_trips(bool sharing, wt::TransportStats& hub_stats, wt::TransportStats& node_stats) {
+void shared_round_trips(bool sharing, wt::TransportStats& hub_stats,
+                        wt::TransportStats& node_stats) {
   const std::string ep = "ipc:///tmp/wurster-test-shm-" + std::to_string(getpid()) + ".sock";
   auto ho = opts(v1::ROLE_COUPLER, "coupler");
   auto no = opts(v1::ROLE_DEM, "dem-node");
   ho.shared_memory = sharing;
   no.shared_memory = sharing;
-  auto hub = wt::bind_hub(ep, ho);
-  auto node = wt::connect_node(hub->endpoint(), no);
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected(ep, ho, no);
+  auto& hub = p.hub;
+  auto& node = p.node;
   for (std::uint32_t k = 0; k < 4; ++k) {
     auto env = state(2000);
     env.mutable_particle_state()->set_position(7, 1.0 + k);
-    hub->send(in->peer, env);
+    hub->send(p.peer, env);
     auto got = node->recv(3000ms);
     ASSERT_TRUE(got.has_value());
     ASSERT_EQ(got->particle_state().count(), 2000U);
@@ -557,8 +574,7 @@ TEST(SharedArrays, ChannelsWithSharedMemoryOffUseFramesOnly) {
 namespace {
 
 // A DemAdvance of n particles whose forces are placed, with its ids in the envelope.
-void send_placed_forces(wt::HubChannel& hub, const std::string& peer, std::uint32_t n,
-                        double tag) {
+void send_placed_forces(wt::HubChannel& hub, const std::string& peer, std::uint32_t n, double tag) {
   v1::Envelope env;
   auto* a = env.mutable_dem_advance();
   a->set_dt_dem(1e-5);
@@ -589,17 +605,15 @@ void expect_forces(const v1::Envelope& got, std::uint32_t n, double tag) {
 // it and only the ids are copied there; every message arrives with the same values.
 TEST(SharedArrays, PlacedArraysArriveIntactAndLieInTheSegmentOnceItIsMapped) {
   const std::string ep = "ipc:///tmp/wurster-test-place-" + std::to_string(getpid()) + ".sock";
-  auto hub = wt::bind_hub(ep, opts(v1::ROLE_COUPLER, "coupler"));
-  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected(ep, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  auto& hub = p.hub;
+  auto& node = p.node;
   const std::uint32_t n = 2000;
   std::uint64_t shared_before = 0;
   for (int k = 0; k < 5; ++k) {
     shared_before = hub->stats().bytes_shared;
     const auto framed_before = hub->stats().bytes_framed;
-    send_placed_forces(*hub, in->peer, n, 10.0 * k);
+    send_placed_forces(*hub, p.peer, n, 10.0 * k);
     auto got = node->recv(3000ms);
     ASSERT_TRUE(got.has_value());
     expect_forces(*got, n, 10.0 * k);
@@ -680,13 +694,11 @@ v1::Envelope numbered_state(std::uint32_t n, double tag) {
 // all arrive in the order sent, whichever way each came.
 TEST(SharedArrays, MailboxCarriesLockstepMessagesAndOrderIsKeptAcrossBothPaths) {
   const std::string ep = "ipc:///tmp/wurster-test-mail-" + std::to_string(getpid()) + ".sock";
-  auto hub = wt::bind_hub(ep, opts(v1::ROLE_COUPLER, "coupler"));
-  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
-  node->send(hello());
-  auto in = hub->recv(3000ms);
-  ASSERT_TRUE(in.has_value());
+  auto p = connected(ep, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  auto& hub = p.hub;
+  auto& node = p.node;
   for (int k = 1; k <= 6; ++k) {
-    hub->send(in->peer, numbered_state(500, k));
+    hub->send(p.peer, numbered_state(500, k));
     auto got = node->recv(3000ms);
     ASSERT_TRUE(got.has_value());
     EXPECT_EQ(got->particle_state().position(0), k);
@@ -700,7 +712,7 @@ TEST(SharedArrays, MailboxCarriesLockstepMessagesAndOrderIsKeptAcrossBothPaths) 
   EXPECT_GE(n.messages_shared, 3U);
   // A burst: only the first may use the mailbox (the node has acknowledged nothing since).
   for (int k = 10; k < 16; ++k) {
-    hub->send(in->peer, numbered_state(500, k));
+    hub->send(p.peer, numbered_state(500, k));
   }
   const auto burst = hub->stats();
   EXPECT_LE(burst.messages_shared - h.messages_shared, 1U);
@@ -714,7 +726,7 @@ TEST(SharedArrays, MailboxCarriesLockstepMessagesAndOrderIsKeptAcrossBothPaths) 
   // The node's reply acknowledges them all: lockstep is back on the mailbox.
   node->send(numbered_state(500, -1));
   ASSERT_TRUE(hub->recv(3000ms).has_value());
-  hub->send(in->peer, numbered_state(500, 99));
+  hub->send(p.peer, numbered_state(500, 99));
   auto got = node->recv(3000ms);
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->step(), 99U);

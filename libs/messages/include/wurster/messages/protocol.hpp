@@ -2,10 +2,10 @@
 // Protocol-level helpers around the generated wurster.v1 messages: the version, names,
 // and validation of every payload's array lengths against its declared counts.
 
-#include <cstdint>
-#include <stdexcept>
 #include <cstddef>
+#include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <string>
 
 #include "wurster/v1/wurster.pb.h"

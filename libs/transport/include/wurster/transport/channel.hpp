@@ -32,8 +32,8 @@ class TransportError : public std::runtime_error {
 /// never appeared within connect_timeout.
 class PeerLost : public TransportError {
  public:
-  PeerLost(std::string peer_id, std::string peer_name, std::uint64_t last_step,
-           double silent_s, const std::string& message);
+  PeerLost(std::string peer_id, std::string peer_name, std::uint64_t last_step, double silent_s,
+           const std::string& message);
   /// Opaque routing id of the peer (hub side) or "coupler" (node side).
   [[nodiscard]] const std::string& peer_id() const { return peer_id_; }
   /// Process name the peer gave in its messages, e.g. "dem-node", or "" if never heard.
@@ -65,8 +65,8 @@ struct ChannelOptions {
 
 /// What the large arrays of the sent messages went through, in bytes.
 struct TransportStats {
-  std::uint64_t bytes_shared = 0;  ///< through a shared-memory segment
-  std::uint64_t bytes_framed = 0;  ///< as socket frames
+  std::uint64_t bytes_shared = 0;     ///< through a shared-memory segment
+  std::uint64_t bytes_framed = 0;     ///< as socket frames
   std::uint64_t messages_shared = 0;  ///< messages sent through a segment's mailbox
   std::uint64_t messages_socket = 0;  ///< messages sent through the socket
 };
@@ -95,8 +95,8 @@ class NodeChannel {
 
 /// A message received by the hub, with the peer that sent it.
 struct Incoming {
-  std::string peer;   ///< opaque routing id; pass back to send()
-  v1::Envelope env;   ///< validated envelope
+  std::string peer;  ///< opaque routing id; pass back to send()
+  v1::Envelope env;  ///< validated envelope
 };
 
 /// Coupler side: any number of peers.

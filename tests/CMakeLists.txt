@@ -33,6 +33,7 @@ wurster_py_test(integration.packed_bed_ergun TIMEOUT 300 ARGS ${_it}/test_packed
 wurster_py_test(integration.coarse_coupling TIMEOUT 300 ARGS ${_it}/test_coarse_coupling.py)
 wurster_py_test(integration.coupling_schemes TIMEOUT 300 ARGS ${_it}/test_coupling_schemes.py)
 wurster_py_test(integration.shared_memory TIMEOUT 300 ARGS ${_it}/test_shared_memory.py)
+wurster_py_test(integration.stale_sockets TIMEOUT 120 ARGS ${_it}/test_stale_sockets.py)
 wurster_py_test(integration.model_swap TIMEOUT 300 ARGS ${_it}/test_model_swap.py)
 wurster_py_test(integration.umf_ramp TIMEOUT 900 ARGS ${_it}/test_umf_ramp.py)
 wurster_py_test(integration.fluidized_bed_weight TIMEOUT 900 ARGS ${_it}/test_fluidized_bed.py)

@@ -9,7 +9,9 @@
 
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +32,37 @@ namespace fs = std::filesystem;
 
 namespace wurster::launcher {
 namespace {
+
+// The ipc sockets of runs whose launcher was killed (SIGKILL, the OOM killer: nothing runs
+// to remove them) pile up in /tmp. A start removes those named wurster-PID-N.sock whose
+// PID is no running process and that are older than a minute (a run's nodes connect within
+// seconds of the bind, so even a PID of another namespace sharing /tmp is safe). Returns
+// how many it removed.
+int remove_stale_sockets(const fs::path& dir) {
+  int removed = 0;
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    unsigned long pid = 0, n = 0;
+    int used = 0;
+    if (std::sscanf(name.c_str(), "wurster-%lu-%lu.sock%n", &pid, &n, &used) != 2 ||
+        used != static_cast<int>(name.size()) || pid == 0) {
+      continue;
+    }
+    std::error_code e2;
+    if (!entry.is_socket(e2) || now - entry.last_write_time(e2) < std::chrono::minutes(1)) {
+      continue;
+    }
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) {
+      continue;  // alive (or not ours to judge)
+    }
+    if (fs::remove(entry.path(), e2)) {
+      ++removed;
+    }
+  }
+  return removed;
+}
 
 using Clock = std::chrono::steady_clock;
 
@@ -206,6 +239,9 @@ class Run {
     std::string endpoint = cfg_.get_string("run.endpoint");
     std::string connect = endpoint;
     if (endpoint == "auto") {
+      if (const int stale = remove_stale_sockets("/tmp"); stale > 0) {
+        say("removed " + std::to_string(stale) + " socket(s) in /tmp left by killed runs");
+      }
       std::random_device rd;
       endpoint = "ipc:///tmp/wurster-" + std::to_string(getpid()) + "-" +
                  std::to_string(rd() % 100000) + ".sock";

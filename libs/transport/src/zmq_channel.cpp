@@ -413,7 +413,14 @@ class ZmqHub final : public HubChannel {
   }
 
   // The liveness thread uses the members below; it must end before they do.
-  ~ZmqHub() override { sock_.stop(); }
+  // ZeroMQ leaves an ipc endpoint's socket file behind when the socket closes: the hub
+  // that bound it removes it (connections made already are not affected).
+  ~ZmqHub() override {
+    sock_.stop();
+    if (endpoint_.rfind("ipc://", 0) == 0 && endpoint_.size() > 6 && endpoint_[6] != '@') {
+      ::unlink(endpoint_.c_str() + 6);
+    }
+  }
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);

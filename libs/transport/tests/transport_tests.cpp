@@ -104,6 +104,17 @@ TEST(Transport, RoundTripIpc) {
   round_trip("ipc:///tmp/wurster-test-" + std::to_string(getpid()) + ".sock");
 }
 
+// The hub removes its ipc endpoint's socket file when it closes (ZeroMQ leaves it).
+TEST(Transport, HubRemovesItsIpcSocketFile) {
+  const std::string path = "/tmp/wurster-test-unlink-" + std::to_string(getpid()) + ".sock";
+  {
+    auto p = connected("ipc://" + path, opts(v1::ROLE_COUPLER, "coupler"),
+                       opts(v1::ROLE_DEM, "dem-node"));
+    EXPECT_EQ(access(path.c_str(), F_OK), 0) << "bound, the file exists";
+  }
+  EXPECT_NE(access(path.c_str(), F_OK), 0) << "closed, the file is gone";
+}
+
 TEST(Transport, RecvTimesOutWithNothingToRead) {
   auto hub = wt::bind_hub("tcp://127.0.0.1:0", opts(v1::ROLE_COUPLER, "coupler"));
   const auto t0 = std::chrono::steady_clock::now();

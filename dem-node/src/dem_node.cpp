@@ -370,10 +370,11 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_prope
     pos = channel->place("particle_state.position", 3 * n);
     vel = channel->place("particle_state.velocity", 3 * n);
   } else {
-    out.mutable_position()->Resize(static_cast<int>(3 * n), 0.0);
-    out.mutable_velocity()->Resize(static_cast<int>(3 * n), 0.0);
-    pos = {out.mutable_position()->mutable_data(), 3 * n};
-    vel = {out.mutable_velocity()->mutable_data(), 3 * n};
+    const int m = static_cast<int>(3 * n);  // every value is written below
+    out.mutable_position()->Reserve(m);
+    out.mutable_velocity()->Reserve(m);
+    pos = {out.mutable_position()->AddNAlreadyReserved(m), 3 * n};
+    vel = {out.mutable_velocity()->AddNAlreadyReserved(m), 3 * n};
   }
   const auto& x = solver.positions();
   const auto& v = solver.velocities();

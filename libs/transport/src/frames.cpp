@@ -106,16 +106,11 @@ std::size_t aligned(std::size_t bytes) { return (bytes + 63) / 64 * 64; }
 
 namespace {
 
-// The field a placed path names, and its parent message in `env` (created on the way when
-// `create`; nullptr if absent otherwise).
-gp::RepeatedField<double>* placed_field(gp::Message& env, const std::vector<std::int32_t>& path,
-                                        bool create) {
+// The field a placed path names in `env` (its parent messages created on the way).
+gp::RepeatedField<double>* placed_field(gp::Message& env, const std::vector<std::int32_t>& path) {
   gp::Message* msg = &env;
   for (std::size_t level = 0; level + 1 < path.size(); ++level) {
     const gp::FieldDescriptor* f = msg->GetDescriptor()->FindFieldByNumber(path[level]);
-    if (!create && !msg->GetReflection()->HasField(*msg, f)) {
-      return nullptr;
-    }
     msg = msg->GetReflection()->MutableMessage(msg, f);
   }
   const gp::FieldDescriptor* f = msg->GetDescriptor()->FindFieldByNumber(path.back());
@@ -180,7 +175,7 @@ std::vector<Placed> attach_placed(v1::Envelope& env, Placements& p) {
     if (pl.path.size() > 1 && !env.GetReflection()->HasField(env, top)) {
       continue;  // placed for a message this is not
     }
-    auto* rf = placed_field(env, pl.path, true);
+    auto* rf = placed_field(env, pl.path);
     if (!rf->empty()) {
       throw std::logic_error("a placed array's field is also filled in the envelope");
     }
@@ -220,24 +215,24 @@ std::vector<zmq::message_t> encode(v1::Envelope env, SharedLink* link, Placement
       area = link->out.reserve(start + total);  // free since place(): the same area
     }
   }
+  // The placed arrays in the segment take its head (placements dropped with another
+  // message took none of this one's).
+  const std::size_t head = in_place.empty() ? 0 : start;
   std::uint64_t seq = 0;
   std::vector<zmq::message_t> raws;
-  if (!in_place.empty() && area == nullptr) {
-    // The placed arrays are in the segment; the others go as frames.
-    seq = link->out.commit();
-    link->bytes_shared += start;
-  }
   if (area != nullptr) {
-    std::size_t at = in_place.empty() ? 0 : start;
+    std::size_t at = head;
     for (auto& a : found) {
       std::memcpy(area + at, a.data, a.bytes);
       a.entry.offset = at;
       at += aligned(a.bytes);
     }
-    seq = link->out.commit();
-    link->bytes_shared += total + (in_place.empty() ? 0 : start);
   }
-  if (area == nullptr) {
+  if (area != nullptr || !in_place.empty()) {
+    seq = link->out.commit();
+    link->bytes_shared += head + (area != nullptr ? total : 0);
+  }
+  if (area == nullptr) {  // the arrays not placed go as frames
     raws.reserve(found.size());
     for (const auto& a : found) {
       raws.emplace_back(a.data, a.bytes);

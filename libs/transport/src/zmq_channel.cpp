@@ -127,10 +127,9 @@ struct PeerInfo {
 
 // Application-side rebuild of a message from its frames: arrays back in place, version
 // check, then validation of every array against its count.
-v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, std::size_t first,
-                            detail::SharedLink& link) {
+v1::Envelope parse_envelope(std::vector<zmq::message_t>& frames, detail::SharedLink& link) {
   std::vector<const double*> finite;
-  v1::Envelope env = detail::decode(frames, first, &link, &finite);
+  v1::Envelope env = detail::decode(frames, 0, &link, &finite);
   messages::validate(env, finite);
   return env;
 }
@@ -390,6 +389,59 @@ void queue_in_order(std::deque<Event>& queue, Event e, std::uint64_t number) {
   queue.insert(it, std::move(e));
 }
 
+// The application thread, with the socket's mutex held: the messages the peer posted in
+// its mailbox, into the queue (`peer`: the hub's routing id, "" on a node); the peer counts
+// as heard and as having sent them. True if there was one.
+bool take_mailbox_messages(detail::SharedLink& link, const std::string& peer, PeerInfo* info,
+                           std::deque<Event>& queue) {
+  bool any = false;
+  std::uint64_t number = 0;
+  while (auto frames = take_from_mailbox(link, number)) {
+    any = true;
+    if (info != nullptr) {
+      info->last_seen = Clock::now();
+      info->received = std::max(info->received, number);
+    }
+    Event e;
+    e.peer = peer;
+    e.frames = std::move(*frames);
+    queue_in_order(queue, std::move(e), number);
+  }
+  return any;
+}
+
+// The send side of both ends: encodes `env` for `link` (acknowledging the peer's messages
+// up to `to_ack`) and posts it in the mailbox when it may go there; otherwise returns its
+// frames for the socket.
+std::optional<std::vector<zmq::message_t>> encode_or_post(detail::SharedLink& link,
+                                                          detail::Placements& placed,
+                                                          v1::Envelope env, std::uint64_t to_ack) {
+  link.to_ack = to_ack;
+  const bool mail = link.mailbox_usable();
+  auto frames = detail::encode(std::move(env), &link, &placed);
+  if (mail && frames.size() == 2 && post_in_mailbox(link, frames)) {
+    return std::nullopt;
+  }
+  ++link.messages_socket;
+  return frames;
+}
+
+// A link of this channel end: shared memory as configured, this side's wake-up pipe as
+// its doorbell.
+void set_up_link(detail::SharedLink& link, bool shared_memory, int wake_fd) {
+  link.enabled = shared_memory;
+  link.own_pid = static_cast<std::uint32_t>(getpid());
+  link.own_doorbell = wake_fd;
+}
+
+// What travelled through a link, added to `s`.
+void add_stats(TransportStats& s, const detail::SharedLink& link) {
+  s.bytes_shared += link.bytes_shared;
+  s.bytes_framed += link.bytes_framed;
+  s.messages_shared += link.messages_mailed;
+  s.messages_socket += link.messages_socket;
+}
+
 // ----------------------------------------------------------------------------------------
 class ZmqHub final : public HubChannel {
  public:
@@ -424,23 +476,21 @@ class ZmqHub final : public HubChannel {
 
   void send(const std::string& peer, v1::Envelope env) override {
     stamp(env, options_);
-    auto& l = link(peer);
+    std::uint64_t to_ack = 0;
     {
       std::lock_guard<std::mutex> lock(sock_.mutex());
       if (const auto it = peers_.find(peer); it != peers_.end()) {
-        l.to_ack = it->second.received;
+        to_ack = it->second.received;
       }
     }
-    const bool mail = l.mailbox_usable();
-    auto frames = detail::encode(std::move(env), &l, &placements_[peer]);
-    if (mail && frames.size() == 2 && post_in_mailbox(l, frames)) {
-      return;
+    auto frames = encode_or_post(link(peer), placements_[peer], std::move(env), to_ack);
+    if (!frames) {
+      return;  // posted in the mailbox
     }
-    ++l.messages_socket;
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(peer));
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : frames) {
+    for (auto& f : *frames) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -471,7 +521,7 @@ class ZmqHub final : public HubChannel {
       throw PeerLost(e->peer, e->name, e->last_step, e->silent_s, os.str());
     }
     try {
-      return Incoming{e->peer, parse_envelope(e->frames, 0, link(e->peer))};
+      return Incoming{e->peer, parse_envelope(e->frames, link(e->peer))};
     } catch (const messages::ProtocolError&) {
       last_bad_peer_ = e->peer;
       throw;
@@ -486,10 +536,7 @@ class ZmqHub final : public HubChannel {
   void forget(const std::string& peer) override {
     placements_.erase(peer);
     if (const auto it = links_.find(peer); it != links_.end()) {
-      forgotten_.bytes_shared += it->second.bytes_shared;
-      forgotten_.bytes_framed += it->second.bytes_framed;
-      forgotten_.messages_shared += it->second.messages_mailed;
-      forgotten_.messages_socket += it->second.messages_socket;
+      add_stats(forgotten_, it->second);
       links_.erase(it);
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -502,10 +549,7 @@ class ZmqHub final : public HubChannel {
   [[nodiscard]] TransportStats stats() const override {
     TransportStats s = forgotten_;
     for (const auto& [peer, l] : links_) {
-      s.bytes_shared += l.bytes_shared;
-      s.bytes_framed += l.bytes_framed;
-      s.messages_shared += l.messages_mailed;
-      s.messages_socket += l.messages_socket;
+      add_stats(s, l);
     }
     return s;
   }
@@ -515,9 +559,7 @@ class ZmqHub final : public HubChannel {
   detail::SharedLink& link(const std::string& peer) {
     auto [it, fresh] = links_.try_emplace(peer);
     if (fresh) {
-      it->second.enabled = options_.shared_memory;
-      it->second.own_pid = static_cast<std::uint32_t>(getpid());
-      it->second.own_doorbell = sock_.wake_fd();
+      set_up_link(it->second, options_.shared_memory, sock_.wake_fd());
     }
     return it->second;
   }
@@ -526,17 +568,8 @@ class ZmqHub final : public HubChannel {
   // their mailboxes, into the queue.
   void read_mailboxes() {
     for (auto& [peer, l] : links_) {
-      std::uint64_t number = 0;
-      while (auto frames = take_from_mailbox(l, number)) {
-        if (const auto it = peers_.find(peer); it != peers_.end()) {
-          it->second.last_seen = Clock::now();
-          it->second.received = std::max(it->second.received, number);
-        }
-        Event e;
-        e.peer = peer;
-        e.frames = std::move(*frames);
-        queue_in_order(queue_, std::move(e), number);
-      }
+      const auto it = peers_.find(peer);
+      (void)take_mailbox_messages(l, peer, it != peers_.end() ? &it->second : nullptr, queue_);
     }
   }
 
@@ -604,9 +637,7 @@ class ZmqNode final : public NodeChannel {
  public:
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
       : options_(options), sock_(zmq::socket_type::dealer) {
-    link_.enabled = options_.shared_memory;
-    link_.own_pid = static_cast<std::uint32_t>(getpid());
-    link_.own_doorbell = sock_.wake_fd();
+    set_up_link(link_, options_.shared_memory, sock_.wake_fd());
     try {
       sock_.net().connect(endpoint);
     } catch (const zmq::error_t& e) {
@@ -631,19 +662,18 @@ class ZmqNode final : public NodeChannel {
 
   void send(v1::Envelope env) override {
     stamp(env, options_);
+    std::uint64_t to_ack = 0;
     {
       std::lock_guard<std::mutex> lock(sock_.mutex());
-      link_.to_ack = coupler_.received;
+      to_ack = coupler_.received;
     }
-    const bool mail = link_.mailbox_usable();
-    auto frames = detail::encode(std::move(env), &link_, &placements_);
-    if (mail && frames.size() == 2 && post_in_mailbox(link_, frames)) {
-      return;
+    auto frames = encode_or_post(link_, placements_, std::move(env), to_ack);
+    if (!frames) {
+      return;  // posted in the mailbox
     }
-    ++link_.messages_socket;
     std::vector<zmq::message_t> parts;
     parts.push_back(frame_of(kKindMessage));
-    for (auto& f : frames) {
+    for (auto& f : *frames) {
       parts.push_back(std::move(f));
     }
     std::lock_guard<std::mutex> lock(sock_.mutex());
@@ -654,15 +684,7 @@ class ZmqNode final : public NodeChannel {
   std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
     auto e = next_event(sock_, queue_, timeout, [this] {
       check();
-      std::uint64_t number = 0;
-      while (auto frames = take_from_mailbox(link_, number)) {
-        heard_ = true;
-        coupler_.last_seen = Clock::now();
-        coupler_.received = std::max(coupler_.received, number);
-        Event m;
-        m.frames = std::move(*frames);
-        queue_in_order(queue_, std::move(m), number);
-      }
+      heard_ = take_mailbox_messages(link_, "", &coupler_, queue_) || heard_;
     });
     if (!e) {
       return std::nullopt;
@@ -678,7 +700,7 @@ class ZmqNode final : public NodeChannel {
       }
       throw PeerLost("coupler", e->name, e->last_step, e->silent_s, os.str());
     }
-    return parse_envelope(e->frames, 0, link_);
+    return parse_envelope(e->frames, link_);
   }
 
   std::span<double> place(const std::string& field, std::size_t count) override {
@@ -687,7 +709,9 @@ class ZmqNode final : public NodeChannel {
 
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
   [[nodiscard]] TransportStats stats() const override {
-    return {link_.bytes_shared, link_.bytes_framed, link_.messages_mailed, link_.messages_socket};
+    TransportStats s;
+    add_stats(s, link_);
+    return s;
   }
 
  private:

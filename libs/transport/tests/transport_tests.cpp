@@ -52,6 +52,12 @@ v1::Envelope state(std::uint32_t n) {
   return env;
 }
 
+// The socket file of an ipc endpoint of this test process, and the endpoint.
+std::string ipc_path(const std::string& tag) {
+  return "/tmp/wurster-test-" + tag + "-" + std::to_string(getpid()) + ".sock";
+}
+std::string ipc(const std::string& tag) { return "ipc://" + ipc_path(tag); }
+
 // A hub and a node connected on `endpoint`, the node's hello received by the hub.
 struct Connected {
   std::unique_ptr<wt::HubChannel> hub;
@@ -59,8 +65,9 @@ struct Connected {
   std::string peer;  ///< the node as the hub addresses it
 };
 
-Connected connected(const std::string& endpoint, const wt::ChannelOptions& hub_options,
-                    const wt::ChannelOptions& node_options) {
+Connected connected(const std::string& endpoint,
+                    const wt::ChannelOptions& hub_options = opts(v1::ROLE_COUPLER, "coupler"),
+                    const wt::ChannelOptions& node_options = opts(v1::ROLE_DEM, "dem-node")) {
   Connected c;
   c.hub = wt::bind_hub(endpoint, hub_options);
   c.node = wt::connect_node(c.hub->endpoint(), node_options);
@@ -100,16 +107,13 @@ void round_trip(const std::string& endpoint) {
 
 TEST(Transport, RoundTripTcp) { round_trip("tcp://127.0.0.1:0"); }
 
-TEST(Transport, RoundTripIpc) {
-  round_trip("ipc:///tmp/wurster-test-" + std::to_string(getpid()) + ".sock");
-}
+TEST(Transport, RoundTripIpc) { round_trip(ipc("round-trip")); }
 
 // The hub removes its ipc endpoint's socket file when it closes (ZeroMQ leaves it).
 TEST(Transport, HubRemovesItsIpcSocketFile) {
-  const std::string path = "/tmp/wurster-test-unlink-" + std::to_string(getpid()) + ".sock";
+  const std::string path = ipc_path("unlink");
   {
-    auto p = connected("ipc://" + path, opts(v1::ROLE_COUPLER, "coupler"),
-                       opts(v1::ROLE_DEM, "dem-node"));
+    auto p = connected("ipc://" + path);
     EXPECT_EQ(access(path.c_str(), F_OK), 0) << "bound, the file exists";
   }
   EXPECT_NE(access(path.c_str(), F_OK), 0) << "closed, the file is gone";
@@ -143,7 +147,7 @@ TEST(Transport, MessagesReachAWaitingReceiverWithoutWaitingForAHeartbeatTick) {
     o.heartbeat_interval_s = 10.0;
     return o;
   };
-  const std::string endpoint = "ipc:///tmp/wurster-test-tick-" + std::to_string(getpid()) + ".sock";
+  const std::string endpoint = ipc("tick");
   auto p = connected(endpoint, slow(v1::ROLE_COUPLER, "coupler"), slow(v1::ROLE_DEM, "dem-node"));
   auto& hub = p.hub;
   auto& node = p.node;
@@ -253,8 +257,8 @@ TEST(Transport, TruncatedArrayIsRefusedNamingField) {
 // alike); a NaN or infinity is still refused naming the field and the value's index, in a
 // message well past the first (the shared-memory path) as in the first (frames).
 TEST(Transport, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
-  const std::string endpoint = "ipc:///tmp/wurster-test-nan-" + std::to_string(getpid()) + ".sock";
-  auto p = connected(endpoint, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  const std::string endpoint = ipc("nan");
+  auto p = connected(endpoint);
   auto& hub = p.hub;
   auto& node = p.node;
   const double bad[] = {std::nan(""), std::numeric_limits<double>::infinity()};
@@ -532,7 +536,7 @@ namespace {
 
 void shared_round_trips(bool sharing, wt::TransportStats& hub_stats,
                         wt::TransportStats& node_stats) {
-  const std::string ep = "ipc:///tmp/wurster-test-shm-" + std::to_string(getpid()) + ".sock";
+  const std::string ep = ipc("shm");
   auto ho = opts(v1::ROLE_COUPLER, "coupler");
   auto no = opts(v1::ROLE_DEM, "dem-node");
   ho.shared_memory = sharing;
@@ -615,8 +619,8 @@ void expect_forces(const v1::Envelope& got, std::uint32_t n, double tag) {
 // are copied into the field at send. Once the peer maps the segment, the placed array is in
 // it and only the ids are copied there; every message arrives with the same values.
 TEST(SharedArrays, PlacedArraysArriveIntactAndLieInTheSegmentOnceItIsMapped) {
-  const std::string ep = "ipc:///tmp/wurster-test-place-" + std::to_string(getpid()) + ".sock";
-  auto p = connected(ep, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  const std::string ep = ipc("place");
+  auto p = connected(ep);
   auto& hub = p.hub;
   auto& node = p.node;
   const std::uint32_t n = 2000;
@@ -704,8 +708,8 @@ v1::Envelope numbered_state(std::uint32_t n, double tag) {
 // messages sent while the peer has not acknowledged the last go through the socket, and
 // all arrive in the order sent, whichever way each came.
 TEST(SharedArrays, MailboxCarriesLockstepMessagesAndOrderIsKeptAcrossBothPaths) {
-  const std::string ep = "ipc:///tmp/wurster-test-mail-" + std::to_string(getpid()) + ".sock";
-  auto p = connected(ep, opts(v1::ROLE_COUPLER, "coupler"), opts(v1::ROLE_DEM, "dem-node"));
+  const std::string ep = ipc("mail");
+  auto p = connected(ep);
   auto& hub = p.hub;
   auto& node = p.node;
   for (int k = 1; k <= 6; ++k) {

@@ -29,6 +29,7 @@ wurster_py_test(integration.terminal_velocity_fv TIMEOUT 600 ARGS ${_it}/test_te
 wurster_py_test(integration.processes_by_hand ARGS ${_it}/test_protocol.py)
 wurster_py_test(integration.drying_balance ARGS ${_it}/test_drying_balance.py)
 wurster_py_test(integration.drying_gas ARGS ${_it}/test_drying_gas.py)
+wurster_py_test(integration.pellet_energy TIMEOUT 600 ARGS ${_it}/test_pellet_energy.py)
 wurster_py_test(integration.packed_bed_ergun TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
 wurster_py_test(integration.coarse_coupling TIMEOUT 300 ARGS ${_it}/test_coarse_coupling.py)
 wurster_py_test(integration.coupling_schemes TIMEOUT 300 ARGS ${_it}/test_coupling_schemes.py)

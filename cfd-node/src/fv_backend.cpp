@@ -197,7 +197,17 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
   }
   initial_heat_ = solver_->sensible_heat_content();
   initial_vapour_ = solver_->vapour_content();
-  return fields();
+  return ready_fields();
+}
+
+v1::GasFields FvBackend::ready_fields() const {
+  v1::GasFields f = fields();
+  // The solid cells (outside the vessel's walls): the coupler maps no particle share into
+  // them (no gas there to take solid volume, drag, heat or vapour).
+  for (std::size_t c = 0; c < solver_->cell_count(); ++c) {
+    if (!solver_->cell_open(c)) f.add_solid_cell(static_cast<std::uint32_t>(c));
+  }
+  return f;
 }
 
 v1::GasFields FvBackend::fields() const {

@@ -161,7 +161,7 @@ v1::GasFields FvBackend::load_state(const std::string& file) {
     max_mass_residual_ = c[3];
     solve_seconds_ = c[4];
   }
-  return fields();
+  return ready_fields();
 }
 
 }  // namespace wurster::cfd

@@ -1263,6 +1263,19 @@ void FvSolver::set_scalar_exchange(ScalarExchange x) {
       if (!(a >= 0.0)) throw std::invalid_argument("fv: implicit exchange coefficient < 0 or NaN");
     }
   }
+  // A solid cell holds no gas: an exchange coefficient there would be heat or vapour that
+  // a particle gives or takes while the gas books nothing (energy and solvent lost). The
+  // coupler maps no particle share into solid cells (GasFields.solid_cell in Ready).
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    if (v->empty()) continue;
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (!open_[c] && (*v)[c] != 0.0) {
+        throw std::invalid_argument("fv: exchange coefficient " + std::to_string((*v)[c]) +
+                                    " in solid cell " + std::to_string(c) +
+                                    " (no gas there; a particle share was mapped into it)");
+      }
+    }
+  }
   exchange_ = std::move(x);
   if (exch_T_sum_.size() != ncell_) reset_exchange_means();
 }
@@ -1575,7 +1588,13 @@ void FvSolver::exchange(double dt) {
   };
   double q_sum = 0.0, s_sum = 0.0;
   for (std::size_t c = 0; c < ncell_; ++c) {
-    if (!open_[c]) continue;
+    if (!open_[c]) {
+      // No exchange in a solid cell (set_scalar_exchange refuses coefficients there); its
+      // means are its own (constant) values, not 0 K.
+      exch_T_sum_[c] += dt * T_[c];
+      exch_Y_sum_[c] += dt * Y_[c];
+      continue;
+    }
     const double e = eps_sc_[c];
     double t_mean = T_[c], y_mean = Y_[c];
     double q = 0.0, sv = 0.0;

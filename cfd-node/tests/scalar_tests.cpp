@@ -332,6 +332,7 @@ TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
   for (std::size_t c = 0; c < nc; ++c) {
     const auto p = solver.cell_centre(c);
     if (p[2] > 0.08) continue;  // a "bed" in the lower part only
+    if (!solver.cell_open(c)) continue;  // no particle share in a solid cell (refused)
     const double a = 1e6 * (1.0 + 0.5 * std::sin(90.0 * p[0]));  // tau ~ 1 ms
     const double ts = 300.0 + 10.0 * std::cos(70.0 * p[1]);
     x.heat_implicit[c] = a;
@@ -373,4 +374,28 @@ TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
   // enthalpy 5e4 J/kg x dY (<= 0.03) / c_p < 1.5 K.
   EXPECT_GE(tlo, 290.0 - 1e-9);
   EXPECT_LE(thi, 330.0 + 1.5);
+}
+
+TEST(FvScalarExchange, CoefficientsInASolidCellAreRefusedNamingIt) {
+  // A solid cell holds no gas: heat or vapour exchanged there would be lost from the
+  // balance (the quickstart's pellets at the distributor's edge cooled as if in 0 K air).
+  wc::FvSolver solver(vessel_case());
+  const std::size_t nc = solver.cell_count();
+  std::size_t solid = nc;
+  for (std::size_t c = 0; c < nc && solid == nc; ++c) {
+    if (!solver.cell_open(c)) solid = c;
+  }
+  ASSERT_LT(solid, nc) << "the vessel case has solid cells";
+  wc::ScalarExchange x;
+  x.heat_implicit.assign(nc, 0.0);
+  x.heat_explicit.assign(nc, 0.0);
+  x.heat_implicit[solid] = 1.0;
+  x.heat_explicit[solid] = 300.0;
+  try {
+    solver.set_scalar_exchange(x);
+    ADD_FAILURE() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("solid cell " + std::to_string(solid)), std::string::npos)
+        << e.what();
+  }
 }

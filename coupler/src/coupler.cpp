@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "wurster/coupler/balance_check.hpp"
 #include "wurster/coupler/coating.hpp"
 #include "wurster/cfd/fv_backend.hpp"
 #include "wurster/coupler/exchange.hpp"
@@ -518,6 +519,7 @@ struct Coupler::Impl {
       w = map_particles_coarse(*grid, *coarse, pv, mapping, coarsening);
     } else {
       map_particles(*grid, pv, mapping, w);
+      redirect_solid_shares(*grid, open_cells, pv, w);
     }
   }
   ParticleWeights weights_of(const ParticleView& pv) const {
@@ -647,8 +649,16 @@ struct Coupler::Impl {
         throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
       }
       gas = env.ready().gas();
+      // Solid cells as cfd-node reports them: no particle share is mapped into them.
+      open_cells.clear();
+      if (gas.solid_cell_size() > 0) {
+        open_cells.assign(messages::cell_count(gas.grid()), 1);
+        for (const std::uint32_t c : gas.solid_cell()) open_cells[c] = 0;
+      }
+      gas.clear_solid_cell();  // the rest is what every step's GasFields holds
     }
   }
+  std::vector<std::uint8_t> open_cells;  // [cells] 1 = gas; empty = no solid cells
 
   // Running totals of what the drying-node reports, so that the run's solvent balance can
   // be checked from outside: solvent sprayed onto pellets + initial liquid = liquid now +
@@ -736,6 +746,21 @@ struct Coupler::Impl {
               << dry_totals.deposited << ',' << solvent_in << ',' << init << ',' << liquid << ','
               << coating << ',' << dry_totals.vapour << ',' << dry_totals.heat_to_gas << ','
               << residual;
+    // What each balance has seen pass (balance_check.hpp): the magnitudes of its terms.
+    std::vector<Balance> checks;
+    checks.push_back({"solvent (pellets)", "kg", residual,
+                      init + solvent_in + liquid + std::abs(dry_totals.vapour)});
+    if (cfg.get_string("drying.model") == "film") {
+      // The pellets' own energy: initial + spray - heat and vapour enthalpy given = now.
+      const double e_res = drying.initial_enthalpy() + dry_totals.spray_enthalpy -
+                           dry_totals.heat_to_gas - dry_totals.vapour_enthalpy -
+                           drying.pellet_enthalpy();
+      checks.push_back({"energy (pellets)", "J", e_res,
+                        std::abs(drying.initial_enthalpy()) + std::abs(dry_totals.spray_enthalpy) +
+                            std::abs(dry_totals.heat_to_gas) +
+                            std::abs(dry_totals.vapour_enthalpy) +
+                            std::abs(drying.pellet_enthalpy())});
+    }
     if (with_gas_balance) {
       const auto& g = gas.balance();
       const double hr = drying.vapour_reference_enthalpy();
@@ -755,10 +780,32 @@ struct Coupler::Impl {
                 << dry_totals.spray_enthalpy << ',' << dry_totals.vapour_enthalpy << ','
                 << dsens << ',' << hr * dvap << ',' << inlet_h << ',' << outlet_h << ','
                 << g.exchange_heat() << ',' << hr << ',' << e_in - e_now;
+      checks.push_back({"solvent (pellets + gas)", "kg", solvent_residual,
+                        init + solvent_in + inlet_v + liquid + std::abs(dvap) + outlet_v +
+                            std::abs(g.vapour_content())});
+      checks.push_back({"energy (pellets + gas)", "J", e_in - e_now,
+                        std::abs(drying.initial_enthalpy()) + std::abs(dry_totals.spray_enthalpy) +
+                            std::abs(inlet_h) + std::abs(drying.pellet_enthalpy()) +
+                            std::abs(dsens) + std::abs(hr * dvap) + std::abs(outlet_h) +
+                            std::abs(g.heat_content()) + std::abs(g.initial_heat_content())});
     }
     *balances << '\n';
     balances->flush();
+    if (!balance_watch) {
+      balance_watch.emplace(cfg.get_double("run.balance_tolerance"));
+    }
+    std::vector<std::string> failing;
+    for (const auto& m : balance_watch->check(checks, {frames_written, step, time}, &failing)) {
+      std::cerr << "[coupler] warning: " << m << "\n";
+      status("warning message=" + m);
+    }
+    if (!failing.empty() && cfg.get_bool("run.strict_balances")) {
+      balance_failure = failing.front() + " (run.strict_balances)";
+    }
   }
+  std::optional<BalanceWatch> balance_watch;
+  std::string balance_failure;  // set by write_balances in strict mode; thrown after the frame
+  std::uint64_t frames_written = 0;
 
   // Coating per size class (coating.hpp) at every output frame: coating.csv. Growth rate of
   // the mean dry thickness since the first frame and its ratio to the smallest class's.
@@ -888,6 +935,11 @@ struct Coupler::Impl {
     writer->write(f);
     write_gas_frame();
     timings.output += seconds(Clock::now() - t0);
+    ++frames_written;
+    if (!balance_failure.empty()) {
+      // After the frame: the run stops with this frame and its balances.csv row on disk.
+      throw RunFailure{"coupler", step, balance_failure, kFailure};
+    }
   }
 
 

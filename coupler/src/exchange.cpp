@@ -735,6 +735,113 @@ MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,
   return m;
 }
 
+void redirect_solid_shares(
+    const CouplingGrid& grid, std::span<const std::uint8_t> open, const ParticleView& p,
+    ParticleWeights& w,
+    const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& wall_between) {
+  if (open.empty()) return;
+  if (open.size() != grid.size()) {
+    throw std::invalid_argument("solid cells: mask has " + std::to_string(open.size()) +
+                                " cells, the grid " + std::to_string(grid.size()));
+  }
+  const std::size_t n = w.offset.empty() ? 0 : w.offset.size() - 1;
+  std::size_t first = n;  // first particle with a share in a solid cell
+  for (std::size_t i = 0; i < n && first == n; ++i) {
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      if (!open[w.cell[k]]) {
+        first = i;
+        break;
+      }
+    }
+  }
+  if (first == n) return;  // the common case: nothing to move, nothing rewritten
+  const auto& nc = grid.cells();
+  const Eigen::Vector3d& lo = grid.lower();
+  const Eigen::Vector3d& h = grid.spacing();
+  auto centre = [&](std::size_t c) {
+    const std::size_t ijk[3] = {c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])};
+    return Eigen::Vector3d(lo[0] + (static_cast<double>(ijk[0]) + 0.5) * h[0],
+                           lo[1] + (static_cast<double>(ijk[1]) + 0.5) * h[1],
+                           lo[2] + (static_cast<double>(ijk[2]) + 0.5) * h[2]);
+  };
+  // The open cell for a share of the particle at x in solid cell c: nearest centre within
+  // a 5x5x5 block around c (first pass: not across a wall; second: any).
+  auto target = [&](std::size_t c, const Eigen::Vector3d& x, std::size_t particle) {
+    const std::int64_t ci[3] = {static_cast<std::int64_t>(c % nc[0]),
+                                static_cast<std::int64_t>((c / nc[0]) % nc[1]),
+                                static_cast<std::int64_t>(c / (nc[0] * nc[1]))};
+    for (int pass = 0; pass < 2; ++pass) {
+      std::size_t best = grid.size();
+      double best_d = 0.0;
+      for (std::int64_t dk = -2; dk <= 2; ++dk) {
+        for (std::int64_t dj = -2; dj <= 2; ++dj) {
+          for (std::int64_t di = -2; di <= 2; ++di) {
+            const std::int64_t q[3] = {ci[0] + di, ci[1] + dj, ci[2] + dk};
+            bool inside = true;
+            for (int d = 0; d < 3; ++d) {
+              inside &= q[d] >= 0 && q[d] < static_cast<std::int64_t>(nc[d]);
+            }
+            if (!inside) continue;
+            const auto cc = static_cast<std::size_t>(q[0]) +
+                            nc[0] * (static_cast<std::size_t>(q[1]) +
+                                     nc[1] * static_cast<std::size_t>(q[2]));
+            if (!open[cc]) continue;
+            const Eigen::Vector3d y = centre(cc);
+            if (pass == 0 && wall_between && wall_between(x, y)) continue;
+            const double d2 = (y - x).squaredNorm();
+            if (best == grid.size() || d2 < best_d || (d2 == best_d && cc < best)) {
+              best = cc;
+              best_d = d2;
+            }
+          }
+        }
+      }
+      if (best != grid.size()) return best;
+    }
+    throw std::runtime_error("particle " + std::to_string(p.id[particle]) + " at (" +
+                             std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+                             std::to_string(x[2]) +
+                             ") m: no open gas cell within two cells of its solid cell " +
+                             std::to_string(c));
+  };
+  ParticleWeights out;
+  out.offset.assign(w.offset.begin(), w.offset.begin() + static_cast<std::ptrdiff_t>(first) + 1);
+  out.cell.assign(w.cell.begin(), w.cell.begin() + static_cast<std::ptrdiff_t>(w.offset[first]));
+  out.weight.assign(w.weight.begin(),
+                    w.weight.begin() + static_cast<std::ptrdiff_t>(w.offset[first]));
+  out.cell.reserve(w.cell.size());
+  out.weight.reserve(w.weight.size());
+  for (std::size_t i = first; i < n; ++i) {
+    const std::size_t row = out.cell.size();
+    bool solid = false;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) solid |= !open[w.cell[k]];
+    if (!solid) {  // copied as it is
+      out.cell.insert(out.cell.end(), w.cell.begin() + static_cast<std::ptrdiff_t>(w.offset[i]),
+                      w.cell.begin() + static_cast<std::ptrdiff_t>(w.offset[i + 1]));
+      out.weight.insert(out.weight.end(),
+                        w.weight.begin() + static_cast<std::ptrdiff_t>(w.offset[i]),
+                        w.weight.begin() + static_cast<std::ptrdiff_t>(w.offset[i + 1]));
+      out.offset.push_back(out.cell.size());
+      continue;
+    }
+    const Eigen::Vector3d x(p.position[3 * i], p.position[3 * i + 1], p.position[3 * i + 2]);
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      std::size_t c = w.cell[k];
+      if (!open[c]) c = target(c, x, i);
+      std::size_t at = row;
+      while (at < out.cell.size() && out.cell[at] != c) ++at;
+      if (at < out.cell.size()) {
+        out.weight[at] += w.weight[k];
+      } else {
+        out.cell.push_back(c);
+        out.weight.push_back(w.weight[k]);
+      }
+    }
+    out.offset.push_back(out.cell.size());
+  }
+  w = std::move(out);
+}
+
 void map_heat_exchange(const CouplingGrid& grid, const ParticleWeights& w,
                        const ParticleTransfer& t, HeatCellFields& out) {
   const std::size_t n = w.offset.empty() ? 0 : w.offset.size() - 1;

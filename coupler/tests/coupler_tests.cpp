@@ -343,6 +343,75 @@ TEST(HeatExchange, ParticleAmountsSumToTheCellAmounts) {
                std::invalid_argument);
 }
 
+TEST(SolidCells, NoShareStaysInASolidCellAndEachGoesToTheNearestOpenCell) {
+  // grid(): 4 x 5 x 6 cells of 0.25 x 0.4 x 0.5 m. Solid: every cell with i = 0 (a wall
+  // along x = 0) and cell (2, 2, 2). Every mapping: no weight left in a solid cell, weights
+  // still sum to 1, rows without a solid cell bitwise unchanged, and a pcm particle of a
+  // solid cell moves to the open neighbour whose centre is nearest to it.
+  const auto g = grid();
+  const auto& nc = g.cells();
+  std::vector<std::uint8_t> open(g.size(), 1);
+  for (std::size_t c = 0; c < g.size(); ++c) {
+    if (c % nc[0] == 0) open[c] = 0;
+  }
+  const std::size_t mid = 2 + nc[0] * (2 + nc[1] * 2);
+  open[mid] = 0;
+  const Cloud c = cloud();
+  const auto p = c.view();
+  std::size_t moved_rows = 0;
+  for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
+                          MappingOptions::Kind::kGaussian}) {
+    const auto before = wurster::coupler::map_particles(g, p, options(kind));
+    auto w = before;
+    wurster::coupler::redirect_solid_shares(g, open, p, w);
+    ASSERT_EQ(w.offset.size(), before.offset.size());
+    for (std::size_t i = 0; i + 1 < w.offset.size(); ++i) {
+      double sum = 0.0;
+      bool had_solid = false;
+      for (std::size_t k = before.offset[i]; k < before.offset[i + 1]; ++k) {
+        had_solid |= open[before.cell[k]] == 0;
+      }
+      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+        EXPECT_EQ(open[w.cell[k]], 1) << "particle " << i << " kind " << static_cast<int>(kind);
+        sum += w.weight[k];
+      }
+      // ~30 shares of size ~1/30 summed in another order: round-off only.
+      EXPECT_NEAR(sum, 1.0, 1e-13) << i;
+      if (!had_solid) {
+        ASSERT_EQ(w.offset[i + 1] - w.offset[i], before.offset[i + 1] - before.offset[i]);
+        for (std::size_t k = 0; k < w.offset[i + 1] - w.offset[i]; ++k) {
+          EXPECT_EQ(w.cell[w.offset[i] + k], before.cell[before.offset[i] + k]);
+          EXPECT_EQ(w.weight[w.offset[i] + k], before.weight[before.offset[i] + k]);
+        }
+      } else {
+        ++moved_rows;
+      }
+    }
+  }
+  EXPECT_GT(moved_rows, 10U);  // the test exercises the move (40 particles, 1/4 in i = 0)
+  // pcm, one particle in the solid cell (2,2,2) near its +x face: goes to (3,2,2).
+  Cloud one;
+  one.id = {7};
+  one.pos = {0.74, 1.0, 1.25};
+  one.vel = {0, 0, 0};
+  one.dia = {0.01};
+  auto w = wurster::coupler::map_particles(g, one.view(), options(MappingOptions::Kind::kPcm));
+  ASSERT_EQ(w.cell[0], mid);
+  wurster::coupler::redirect_solid_shares(g, open, one.view(), w);
+  ASSERT_EQ(w.cell.size(), 1U);
+  EXPECT_EQ(w.cell[0], mid + 1);
+  EXPECT_EQ(w.weight[0], 1.0);
+  // Nothing open within two cells: refused naming the particle.
+  std::vector<std::uint8_t> closed(g.size(), 0);
+  auto w2 = wurster::coupler::map_particles(g, one.view(), options(MappingOptions::Kind::kPcm));
+  try {
+    wurster::coupler::redirect_solid_shares(g, closed, one.view(), w2);
+    ADD_FAILURE() << "no open cell: expected a refusal";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 7"), std::string::npos) << e.what();
+  }
+}
+
 #include "wurster/coupler/coating.hpp"
 
 TEST(Coating, ThicknessAndClassStatisticsByHand) {
@@ -964,4 +1033,39 @@ TEST(Mapping, WeightsAreBitwiseTheSameForAnyThreadCount) {
     }
   }
   omp_set_num_threads(omp_get_num_procs());
+}
+
+#include "wurster/coupler/balance_check.hpp"
+
+TEST(BalanceCheck, ResidualBeyondTheToleranceOfTheThroughputIsNamedWithItsFrame) {
+  using wurster::coupler::Balance;
+  using wurster::coupler::balance_violation;
+  const wurster::coupler::BalanceFrame f{12, 1200, 1.2};
+  // 1e-7 of the throughput holds at 1e-6; 2e-6 does not.
+  EXPECT_FALSE(balance_violation({"energy (pellets + gas)", "J", 1e-4, 1e3}, f, 1e-6));
+  EXPECT_FALSE(balance_violation({"energy (pellets + gas)", "J", -1e-3, 1e3}, f, 1e-6));
+  const auto m = balance_violation({"energy (pellets + gas)", "J", -2e-3, 1e3}, f, 1e-6);
+  ASSERT_TRUE(m);
+  for (const char* part : {"energy (pellets + gas)", "frame 12", "step 1200", "t = 1.2 s",
+                           "-0.002 J", "2e-06 of the 1e+03 J", "run.balance_tolerance = 1e-06"}) {
+    EXPECT_NE(m->find(part), std::string::npos) << part << " in: " << *m;
+  }
+  // A NaN residual or scale never holds; nothing passed through and no residual holds.
+  EXPECT_TRUE(balance_violation({"solvent", "kg", std::nan(""), 1.0}, f, 1e-6));
+  EXPECT_TRUE(balance_violation({"solvent", "kg", 1e-30, std::nan("")}, f, 1e-6));
+  EXPECT_FALSE(balance_violation({"solvent", "kg", 0.0, 0.0}, f, 1e-6));
+  EXPECT_TRUE(balance_violation({"solvent", "kg", 1e-30, 0.0}, f, 1e-6));
+}
+
+TEST(BalanceCheck, WatchWarnsOncePerBalanceUntilTheResidualGrowsTenfold) {
+  wurster::coupler::BalanceWatch w(1e-6);
+  const auto frame = [](std::uint64_t k) { return wurster::coupler::BalanceFrame{k, 10 * k, 0.01 * static_cast<double>(k)}; };
+  std::vector<std::string> failing;
+  EXPECT_TRUE(w.check({{"solvent", "kg", 1e-12, 1.0}}, frame(1), &failing).empty());
+  EXPECT_TRUE(failing.empty());
+  EXPECT_EQ(w.check({{"solvent", "kg", 1e-5, 1.0}, {"energy", "J", 0.0, 1.0}}, frame(2), &failing).size(), 1U);
+  EXPECT_EQ(failing.size(), 1U);
+  EXPECT_TRUE(w.check({{"solvent", "kg", 5e-5, 1.0}}, frame(3)).empty());   // 5x: no new line
+  EXPECT_EQ(w.check({{"solvent", "kg", 1.1e-4, 1.0}}, frame(4)).size(), 1U);  // 11x: again
+  EXPECT_EQ(w.check({{"energy", "J", 1.0, 1.0}}, frame(5)).size(), 1U);  // another balance
 }

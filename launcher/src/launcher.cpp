@@ -426,6 +426,8 @@ class Run {
     } else if (f["kind"] == "failed") {
       failure_ = f["process"] + " failed at step " + f["step"] + ": " + f["message"];
       failed_process_ = f["process"];
+    } else if (f["kind"] == "warning") {
+      say("warning: " + f["message"]);
     } else if (f["kind"] == "done") {
       done_ = true;
     }

@@ -88,7 +88,10 @@ def tmpdir(prefix):
 
 
 def start_run(cfg, out, *sets, extra=()):
-    args = [exe("wurster"), "run", cfg, "--output", out, "--overwrite", "--no-progress"]
+    # The suite runs with the balances strict (issue 15 item 2): a run with drying whose
+    # solvent or energy balance does not close stops with an error.
+    args = [exe("wurster"), "run", cfg, "--output", out, "--overwrite", "--no-progress",
+            "--set", "run.strict_balances=true"]
     for s in sets:
         args += ["--set", s]
     args += list(extra)

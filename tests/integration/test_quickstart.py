@@ -5,18 +5,32 @@ run directory; wurster-analyze then takes the vessel from the run's resolved con
 writes its report. The full-length run (3 s, a few minutes) is what the README's first
 command does; here CI checks that it starts and that its outputs are complete.
 
-Usage: test_quickstart.py [END_TIME] (default 0.05 s = 50 coupling steps). The pellets are
-still falling then, so the bed surface is given (--set geometry.bed_surface_mm=30, which also
-checks that --set overrides the run's vessel); the automatic one needs a settled bed."""
+Pellet energy (issue 15): over 1 s the spray wets a few hundred pellets; no pellet is ever
+colder than the lowest wet bulb of any gas cell it could have seen so far (the model's wet
+bulb with Nu = Sh, the lowest it gives; running minimum over the frames and the open cells,
+and the initial temperature) minus 0.5 K, nor hotter than the inlet air; the run's balances
+close (run.strict_balances, set by the harness, stops the run otherwise, and the last rows
+are checked here too). Before the fix, pellets whose cells were solid cooled to 213 K.
+A per-pellet bound against the gas of its own cell does not hold for moving pellets: a wet
+pellet carried up the tube in 0.05 s keeps the temperature of the cool bed (thermal time
+constant ~ seconds); tests/integration/test_pellet_energy.py checks that one for pellets
+at rest.
+
+Usage: test_quickstart.py [END_TIME] (default 1 s = 1000 coupling steps). The bed surface
+is given (--set geometry.bed_surface_mm=30, which also checks that --set overrides the run's
+vessel); the automatic one needs a settled bed."""
+import csv
 import os
 import subprocess
 import sys
 
 import h5py
+import numpy as np
 
 import harness as h
+from psychro import wet_bulb
 
-end_time = float(sys.argv[1]) if len(sys.argv) > 1 else 0.05
+end_time = float(sys.argv[1]) if len(sys.argv) > 1 else 1.0
 out = h.tmpdir("quickstart")
 run_dir = os.path.join(out, "run")
 p = h.start_run(h.config("default.yaml"), run_dir, f"run.end_time={end_time}")
@@ -40,6 +54,36 @@ with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as f:
 h.check(count == 2830, f"2830 pellets in the last frame (got {count})")
 h.check(abs(t_last - end_time) < 1e-9, f"last frame at the end time ({t_last} s)")
 h.check(frames == round(end_time / 0.01) + 1, f"one frame per 0.01 s plus the first ({frames})")
+
+T_IN, T_0 = 333.15, 293.15  # cfd.fv.inlet_temperature, drying.initial_temperature
+with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as f, \
+        h5py.File(os.path.join(run_dir, "gas.h5"), "r") as g:
+    off, cnt = f["frames/offset"][:], f["frames/count"][:]
+    tg_all = g["fields/temperature"][:]
+    yg_all = g["fields/vapour_fraction"][:]
+    # Solid cells never change (no gas solved there): leave them out of the wet-bulb minimum.
+    open_cells = np.any(tg_all != tg_all[0], axis=0) | np.any(yg_all != yg_all[0], axis=0)
+    floor = T_0
+    wet_count = 0
+    for k in range(len(off)):
+        wb = wet_bulb(tg_all[k][open_cells], yg_all[k][open_cells])
+        floor = min(floor, float(wb.min()))
+        tp = f["particles/temperature"][off[k]:off[k] + cnt[k]]
+        liq = f["particles/liquid_mass"][off[k]:off[k] + cnt[k]]
+        wet_count = max(wet_count, int(np.sum(liq > 0)))
+        if not (tp.min() >= floor - 0.5 and tp.max() <= T_IN + 1e-9):
+            h.fail(f"frame {k}: pellets from {tp.min():.2f} to {tp.max():.2f} K; allowed "
+                   f"{floor - 0.5:.2f} (lowest wet bulb so far - 0.5 K) to {T_IN} K")
+h.check(wet_count > 100, f"the spray wet {wet_count} pellets (the bound is tested on wet ones)")
+h.check(True, f"every frame: pellets within [{floor - 0.5:.2f}, {T_IN}] K (last frame "
+        f"{tp.min():.2f}-{tp.max():.2f} K)")
+with open(os.path.join(run_dir, "balances.csv")) as f:
+    last = {k: float(v) for k, v in list(csv.DictReader(f))[-1].items()}
+for res, scale in (("global_solvent_residual_kg", "solvent_deposited_kg"),
+                   ("global_energy_residual_J", "inlet_enthalpy_J")):
+    # run.balance_tolerance's default (1e-6 of the throughput): see its doc.
+    h.check(abs(last[res]) <= 1e-6 * abs(last[scale]),
+            f"{res} {last[res]:.3e} within 1e-6 of {scale} {last[scale]:.3e}")
 
 report = os.path.join(out, "report")
 a = subprocess.run([h.exe("wurster-analyze"), "analyze", run_dir, "--out", report,

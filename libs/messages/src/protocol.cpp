@@ -171,6 +171,14 @@ void validate(const v1::GasFields& m, const std::string& path,
   check_len_optional(m.exchange_vapour_fraction(), n, 1, path + ".exchange_vapour_fraction",
                      "cells");
   check_finite(m.velocity(), path + ".velocity", finite);
+  for (int i = 0; i < m.solid_cell_size(); ++i) {
+    const std::uint32_t c = m.solid_cell(i);
+    if (c >= n || (i > 0 && c <= m.solid_cell(i - 1))) {
+      throw ProtocolError(path + ".solid_cell[" + std::to_string(i) + "]",
+                          "cell " + std::to_string(c) + ": must be < " + std::to_string(n) +
+                              " cells and ascending");
+    }
+  }
   if (!(m.density() > 0.0)) {
     throw ProtocolError(path + ".density", "must be > 0");
   }

@@ -32,6 +32,16 @@ void add_run(Schema& s) {
              "Large arrays between processes on one host go through shared memory (the "
              "socket carries headers; falls back to the socket by itself where a peer cannot "
              "map it); false: everything through the socket");
+  s.add_bool("run.strict_balances", false,
+             "With drying: a solvent or energy balance that does not close to "
+             "run.balance_tolerance at an output frame stops the run with an error naming "
+             "the balance and the frame (false: a warning in run.log; the test suite runs "
+             "with true)");
+  s.add_double("run.balance_tolerance", 1.0e-6, "",
+               "Largest residual of a balance, relative to what has passed through it so far "
+               "(the exchange is conservative by construction, so residuals are round-off: "
+               "~1e-10 of the throughput after 1e6 steps; docs/models/balances.md)",
+               1e-15, 1.0);
   s.add_double("run.connect_timeout", 30.0, "s",
                "Time the coupler waits for every enabled node to say hello", 0.1, 3600.0);
   s.add_double("run.checkpoint_interval", 0.0, "s",

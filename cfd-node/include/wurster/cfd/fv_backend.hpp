@@ -41,6 +41,8 @@ class FvBackend final : public Backend {
 
  private:
   v1::GasFields fields() const;
+  /// fields() and the solid cells (GasFields.solid_cell): what Ready carries.
+  v1::GasFields ready_fields() const;
 
   std::unique_ptr<FvSolver> solver_;
   v1::GridDescriptor grid_;

@@ -86,6 +86,20 @@ struct ParticleWeights {
 void map_particles(const CouplingGrid& grid, const ParticleView& p, const MappingOptions& options,
                    ParticleWeights& out);
 
+/// Moves every share of a particle that lies in a solid cell (`open[c] == 0`: vessel wall,
+/// tube, below the distributor, as the gas solver reports it) to the open cell nearest to
+/// the particle centre within two cells of the solid one (ties: the lower index), skipping
+/// cells that `wall_between` (may be empty) separates from the centre while another is
+/// left; merged into the particle's entry for that cell when it has one. Without this a
+/// share in a solid cell is solid volume, drag, heat and vapour that the gas never books
+/// (the quickstart's pellets on the distributor's edge cooled as if in 0 K gas). Weights
+/// still sum to 1; rows without a solid cell are untouched (bitwise). `open` empty: no-op.
+/// Throws std::runtime_error naming the particle when no open cell is that near.
+void redirect_solid_shares(const CouplingGrid& grid, std::span<const std::uint8_t> open,
+                           const ParticleView& p, ParticleWeights& w,
+                           const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>&
+                               wall_between = {});
+
 /// A coupling grid coarser than the fluid grid (the reference study's "particle mesh"):
 /// the fluid grid's cells grouped `factor` per direction. A particle is mapped to the coarse
 /// cells with the configured mapping; each coarse share is then spread over the open fluid

@@ -180,14 +180,21 @@ Analysed analyse(const std::string& input, const std::string& format_in, const s
           "geometry.bed_surface_mm = auto needs a simulation run (solids fraction); give a "
           "height for PEPT data");
     }
-    Track track = read_pept_locations(input, params.pept);
-    notes.push_back(std::to_string(track.lines_read) + " location lines read, " +
-                    std::to_string(track.dropped_error) + " dropped by pept.max_error_mm");
+    std::vector<Track> tracks = read_pept_tracks(input, params.pept);
+    std::size_t dropped = 0;
+    for (const auto& tr : tracks) dropped += tr.dropped_error;
+    notes.push_back(std::to_string(tracks.front().lines_read) + " location lines read, " +
+                    std::to_string(dropped) + " dropped by pept.max_error_mm, " +
+                    std::to_string(tracks.size()) + " tracer(s)");
+    for (const auto& w : check_pept_input(tracks, params.pept, params.geometry, input)) {
+      std::cerr << "wurster-analyze: warning: " << input << ": " << w << "\n";
+      notes.push_back("warning: " + w);
+    }
     if (params.pept.resample > 0.0) {
-      track = resample(track, params.pept.resample, params.detection.max_gap);
+      for (auto& tr : tracks) tr = resample(tr, params.pept.resample, params.detection.max_gap);
     }
     Analyzer analyzer(params, bed);
-    feed_track(track, params.pept.diameter, params.detection.max_gap, analyzer);
+    feed_tracks(tracks, params.pept.diameter, params.detection.max_gap, analyzer);
     a.result = analyzer.finish();
   }
   const double seconds =

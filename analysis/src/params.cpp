@@ -125,6 +125,8 @@ double length_unit(const std::string& key, const std::string& text) {
   throw InputError(key + ": unknown length unit '" + text + "'; valid: m, cm, mm, um");
 }
 
+}  // namespace
+
 std::string time_unit_name(double f) {
   if (f == 1.0) {
     return "s";
@@ -147,6 +149,8 @@ std::string length_unit_name(double f) {
   }
   return "mm";
 }
+
+namespace {
 
 // A length parameter written in mm and stored in m.
 template <typename Group>
@@ -340,6 +344,7 @@ std::vector<ParamSpec> build_specs() {
           c[i] = static_cast<int>(n);
         }
         p.pept.columns = c;
+        p.pept.columns_given = true;
       },
       [](const P& p) {
         std::string out = "[";
@@ -348,6 +353,18 @@ std::vector<ParamSpec> build_specs() {
         }
         return out + "]";
       }});
+  s.push_back(ParamSpec{
+      "pept.label_column", "",
+      "0-based field of the tracer label (several tracers in one file, as the pept library "
+      "writes them); -1: the header's 'label' column if there is one, else one tracer",
+      [](P& p, const std::string& v) {
+        const long long n = parse_int("pept.label_column", v);
+        if (n < -1 || n > 1000) {
+          throw InputError("pept.label_column: '" + v + "' must be -1 or a field index 0-1000");
+        }
+        p.pept.label_column = static_cast<int>(n);
+      },
+      [](const P& p) { return std::to_string(p.pept.label_column); }});
   s.push_back(ParamSpec{
       "pept.time_unit", "", "unit of the time column: s, ms, us",
       [](P& p, const std::string& v) { p.pept.time_unit = time_unit("pept.time_unit", v); },

@@ -367,6 +367,87 @@ TEST(Pept, TrackThroughTheAnalyzerGivesTheCycles) {
   }
 }
 
+namespace {
+// The ideal loop (5.5 s, 5 cycles of 1 s) as a PEPT file: `header` first, then per line
+// the columns in `order` (t, x, y, z, e, label), t in t_unit per ms, lengths in l_unit per mm.
+void write_loop(const Path& loop, const std::filesystem::path& file, const std::string& header,
+                const std::string& order, double t_scale, double l_scale, int label = -1,
+                bool append = false) {
+  std::ofstream out(file, append ? std::ios::app : std::ios::trunc);
+  if (!header.empty()) out << header << "\n";
+  for (int k = 0; k <= 5500; ++k) {
+    const auto x = loop.at(k / 1000.0);
+    const double v[6] = {k * t_scale, 1e3 * x[0] * l_scale, 1e3 * x[1] * l_scale,
+                         1e3 * x[2] * l_scale, 0.5 * l_scale, static_cast<double>(label)};
+    for (std::size_t c = 0; c < order.size(); ++c) {
+      const auto j = std::string("txyzel").find(order[c]);
+      out << (c ? "," : "") << v[j];
+    }
+    out << "\n";
+  }
+}
+
+int analyze(const std::filesystem::path& file, std::ostringstream& out, std::ostringstream& err,
+            std::vector<std::string> extra = {}) {
+  std::vector<std::string> args{"analyze", file.string(), "--out",
+                                (file.parent_path() / (file.stem().string() + "-report")).string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return wa::run_cli(args, out, err);
+}
+}  // namespace
+
+TEST(Pept, HeaderNamesPlaceTheColumnsAndLabelsSeparateTracers) {
+  // Issue 18: header names were ignored and the pept library's label column too (two
+  // tracers became one). Columns in another order under a header, then two tracers (the
+  // same loop, half a cycle apart) in one file with a label column.
+  const auto dir = temp_dir("pept_header");
+  const Path loop = wa::testing::ideal_loop();
+  write_loop(loop, dir / "reordered.csv", "x,error,z,t,y", "xezty", 1.0, 1.0);
+  std::ostringstream out, err;
+  ASSERT_EQ(analyze(dir / "reordered.csv", out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("1 particle(s), 5 cycles"), std::string::npos) << out.str();
+  Path late = loop;
+  late.phi = 0.5;
+  write_loop(loop, dir / "two.csv", "t,x,y,z,error,label", "txyzel", 1.0, 1.0, 3);
+  write_loop(late, dir / "two.csv", "", "txyzel", 1.0, 1.0, 8, true);
+  std::ostringstream out2, err2;
+  ASSERT_EQ(analyze(dir / "two.csv", out2, err2), 0) << err2.str();
+  // Each tracer closes its 5 cycles; as one tracer the jumps between them would not.
+  EXPECT_NE(out2.str().find("2 particle(s), 10 cycles"), std::string::npos) << out2.str();
+  // pept.columns given: the header is not used (here it would be wrong on purpose).
+  std::ostringstream out3, err3;
+  EXPECT_EQ(analyze(dir / "reordered.csv", out3, err3, {"--set", "pept.columns=[3, 0, 4, 2, 1]"}), 0)
+      << err3.str();
+  EXPECT_NE(out3.str().find("5 cycles"), std::string::npos) << out3.str();
+}
+
+TEST(Pept, WrongUnitsAndTooShortFilesAreRefusedNamingTheLikelyUnit) {
+  // Issue 18: a file in s and m gave 0 cycles with exit 0; a one-line file a NaN mean.
+  const auto dir = temp_dir("pept_units");
+  const Path loop = wa::testing::ideal_loop();
+  write_loop(loop, dir / "s_m.csv", "", "txyze", 1e-3, 1e-3);  // seconds and metres
+  std::ostringstream out, err;
+  EXPECT_EQ(analyze(dir / "s_m.csv", out, err), 2);
+  EXPECT_NE(err.str().find("pept.length_unit = m they would reach"), std::string::npos) << err.str();
+  // Lengths right (m), time still read as ms: speeds 1000 x too high, pept.time_unit named.
+  std::ostringstream out2, err2;
+  EXPECT_EQ(analyze(dir / "s_m.csv", out2, err2, {"--set", "pept.length_unit=m"}), 2);
+  EXPECT_NE(err2.str().find("with pept.time_unit = s it would be"), std::string::npos) << err2.str();
+  std::ostringstream out3, err3;
+  EXPECT_EQ(analyze(dir / "s_m.csv", out3, err3,
+                    {"--set", "pept.length_unit=m", "--set", "pept.time_unit=s"}), 0) << err3.str();
+  EXPECT_NE(out3.str().find("5 cycles"), std::string::npos) << out3.str();
+  // Lengths in um read as mm: beyond the vessel.
+  write_loop(loop, dir / "um.csv", "", "txyze", 1.0, 1e3);
+  std::ostringstream out4, err4;
+  EXPECT_EQ(analyze(dir / "um.csv", out4, err4), 2);
+  EXPECT_NE(err4.str().find("pept.length_unit = um"), std::string::npos) << err4.str();
+  write_file(dir / "one.csv", "0,10,5,40,0.5\n");
+  std::ostringstream out5, err5;
+  EXPECT_EQ(analyze(dir / "one.csv", out5, err5), 2);
+  EXPECT_NE(err5.str().find("1 location(s); at least 10"), std::string::npos) << err5.str();
+}
+
 TEST(RunReader, ReadsWhatParticleWriterWrote) {
   const auto dir = temp_dir("run");
   const Path loop = wa::testing::ideal_loop();

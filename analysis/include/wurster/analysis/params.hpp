@@ -48,6 +48,8 @@ struct StatisticsParams {
 struct PeptParams {
   std::string delimiter = "auto";               ///< "auto", ",", ";", "tab" or "space"
   std::array<int, 5> columns{0, 1, 2, 3, 4};    ///< 0-based fields of t, x, y, z, error (-1: none)
+  bool columns_given = false;                   ///< pept.columns set: the header's names are not used
+  int label_column = -1;  ///< 0-based field of the tracer label (-1: from the header, else none)
   double time_unit = 1e-3;                      ///< seconds per file time unit (ms)
   double length_unit = 1e-3;                    ///< metres per file length unit (mm)
   std::array<int, 3> axes{1, 2, 3};             ///< vessel x,y,z = sign*file axis (1=x,2=y,3=z)
@@ -96,6 +98,11 @@ struct AnalysisParams {
   LocatorParams locator;        ///< list-mode locator
   ReportParams report;          ///< what to write
 };
+
+/// The name of a time unit given in seconds per unit (1 -> "s", 1e-3 -> "ms", 1e-6 -> "us").
+std::string time_unit_name(double seconds_per_unit);
+/// The name of a length unit given in metres per unit ("m", "cm", "mm", "um").
+std::string length_unit_name(double metres_per_unit);
 
 /// One parameter: dotted key, unit as the user writes it, doc, and accessors.
 struct ParamSpec {

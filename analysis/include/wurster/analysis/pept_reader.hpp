@@ -24,10 +24,35 @@ struct Track {
   std::vector<double> error;      ///< [n] m (0 when the file has no error column)
   std::size_t lines_read = 0;     ///< data lines in the file
   std::size_t dropped_error = 0;  ///< locations dropped by pept.max_error_mm
+  std::uint64_t label = 0;        ///< tracer label (0 without a label column)
 };
 
-/// Reads a location file, maps it to vessel axes/origin/units and filters by error.
+/// check_pept_input refuses files with fewer locations (no velocities, regions or cycles).
+inline constexpr std::size_t kMinPeptLocations = 10;
+
+/// Reads a location file into one track per tracer label (the label column from
+/// pept.label_column or a header column named label; without one, a single track), maps
+/// it to vessel axes/origin/units and filters by error. Header names t, x, y, z, error,
+/// label (any order, units in brackets ignored) place the columns unless pept.columns is
+/// given. Time must increase within each tracer.
+std::vector<Track> read_pept_tracks(const std::string& path, const PeptParams& params);
+
+/// The same for a file of one tracer (InputError when it holds several labels).
 Track read_pept_locations(const std::string& path, const PeptParams& params);
+
+/// What the analysis may read from: InputError for fewer than kMinPeptLocations locations,
+/// and for units that do not fit the vessel, naming the likely unit: when
+/// every location lies within 1 % of the vessel's size of its origin or beyond 3 times it
+/// (length unit), or when the median speed exceeds 50 m/s (time unit); returns warnings
+/// (a median speed below 1 mm/s).
+std::vector<std::string> check_pept_input(const std::vector<Track>& tracks,
+                                          const PeptParams& params, const GeometryParams& g,
+                                          const std::string& path);
+
+/// Feeds the tracks to the analyser as particles with their labels as ids, in frames of
+/// the tracers located at each time (the resampled tracks share one time grid).
+void feed_tracks(const std::vector<Track>& tracks, double diameter, double max_gap,
+                 Analyzer& analyzer);
 
 /// Resamples to a fixed interval by linear interpolation; never across gaps > max_gap.
 Track resample(const Track& track, double interval, double max_gap);

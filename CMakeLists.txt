@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Installed executables keep the run path to the libraries outside the system folders
+# (Debian's serial HDF5 lives in lib/x86_64-linux-gnu/hdf5/serial).
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH TRUE)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
@@ -50,3 +53,30 @@ add_subdirectory(launcher)
 add_subdirectory(analysis)
 add_subdirectory(bench)
 add_subdirectory(tests)
+
+# Installation (cmake --install build [--prefix DIR]): the executables side by side in
+# bin/ (the launcher starts its siblings from its own folder), the presets and examples
+# in share/wurster/, the Python package into the prefix's site-packages through pip
+# (offline, no build isolation: the Debian python3-setuptools builds it).
+include(GNUInstallDirs)
+install(TARGETS wurster coupler dem-node cfd-node drying-node wurster-analyze wurster-drag
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/wurster/configs)
+install(DIRECTORY dem-node/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/wurster/examples/dem-node)
+install(DIRECTORY cfd-node/examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/wurster/examples/cfd-node)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The Python package as files (no pip: Debian's pip refuses the system prefix under
+# PEP 668): into lib/python3.X/dist-packages (Debian; site-packages elsewhere), which is on
+# sys.path for the prefix /usr/local; for another prefix put that folder on PYTHONPATH.
+find_program(WURSTER_INSTALL_PYTHON_EXE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(WURSTER_INSTALL_PYTHON_EXE)
+  execute_process(COMMAND ${WURSTER_INSTALL_PYTHON_EXE} -c
+    "import os, sys; d = 'dist' if os.path.isdir('/usr/lib/python3/dist-packages') else 'site'; print(f'lib/python{sys.version_info[0]}.{sys.version_info[1]}/{d}-packages')"
+    OUTPUT_VARIABLE _wurster_py_rel OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(WURSTER_PYTHON_INSTALL_DIR "${_wurster_py_rel}" CACHE STRING
+      "where cmake --install puts the Python package, relative to the prefix")
+  install(DIRECTORY python/wurster DESTINATION ${WURSTER_PYTHON_INSTALL_DIR}
+          PATTERN "__pycache__" EXCLUDE)
+  install(PROGRAMS python/bin/wurster-plots DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

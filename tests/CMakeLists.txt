@@ -68,6 +68,7 @@ wurster_py_test(integration.poured_packing TIMEOUT 600 ARGS ${_it}/test_poured_p
 # analysis reads its vessel (cut to 0.05 s; the full run is the README's).
 wurster_py_test(integration.quickstart TIMEOUT 600 ARGS ${_it}/test_quickstart.py)
 wurster_py_test(python.package TIMEOUT 600 ARGS ${CMAKE_SOURCE_DIR}/python/tests/test_package.py)
+wurster_py_test(integration.install TIMEOUT 300 ARGS ${_it}/test_install.py)
 
 # Every shipped config must validate.
 file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)

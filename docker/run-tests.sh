@@ -23,7 +23,8 @@
 #   WURSTER_CONTAINER_CMD  run this (bash -c, in /work/wurster) instead of the test command;
 #                          for debugging, e.g. WURSTER_CONTAINER_CMD=false
 #   WURSTER_JOBS           parallelism for build and ctest (default 2)
-#   WURSTER_DEBIAN_MIRROR  mirror for the base image (default http://deb.debian.org/debian)
+#   WURSTER_DEBIAN_MIRROR  mirror for the base image (default: the one this machine's apt
+#                          uses, read from /etc/apt by docker/apt-mirror.sh)
 # shellcheck disable=SC2317  # functions called via trap and retry
 set -euo pipefail
 
@@ -62,7 +63,14 @@ CONTAINERFILE=$REPO/docker/Containerfile
 [ -f "$CONTAINERFILE" ] || CONTAINERFILE=$SCRIPT_DIR/Containerfile
 
 BASE_IMAGE=local/debian:bookworm
-MIRROR=${WURSTER_DEBIAN_MIRROR:-http://deb.debian.org/debian}
+if [ -n "${WURSTER_DEBIAN_MIRROR:-}" ]; then
+  MIRROR=${WURSTER_DEBIAN_MIRROR%/}
+  SECURITY_MIRROR=${MIRROR%/*}/debian-security
+else
+  # No host name of our own: the mirror the host's apt already trusts.
+  { read -r MIRROR && read -r SECURITY_MIRROR; } < <("$SCRIPT_DIR/apt-mirror.sh") ||
+    die "no Debian mirror in /etc/apt; set WURSTER_DEBIAN_MIRROR"
+fi
 JOBS=${WURSTER_JOBS:-2}
 case "$JOBS" in ''|*[!0-9]*) die "WURSTER_JOBS must be a number" ;; esac
 
@@ -173,7 +181,7 @@ else
     timeout 1200 mmdebstrap --variant=minbase --quiet bookworm "$STATE/base.tar" \
       "deb $MIRROR bookworm main" \
       "deb $MIRROR bookworm-updates main" \
-      "deb ${MIRROR%/debian}/debian-security bookworm-security main"
+      "deb $SECURITY_MIRROR bookworm-security main"
   }
   retry 3 mmdebstrap_base || die "mmdebstrap failed"
   podman import --quiet --change 'CMD ["/bin/bash"]' "$STATE/base.tar" "$BASE_IMAGE" >/dev/null

@@ -1,5 +1,8 @@
 // Config: loading YAML against a Schema, typed access, overrides and to_yaml().
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -145,6 +148,12 @@ std::array<T, 3> read_triple(const YAML::Node& node, const Site& site, const cha
   return out;
 }
 
+std::string hex_byte(const std::string& s, std::size_t at) {
+  static const char* digits = "0123456789abcdef";
+  const auto c = static_cast<unsigned char>(s[at]);
+  return {digits[c >> 4], digits[c & 15]};
+}
+
 // Converts a node to the key's type, or throws a ConfigError saying what was expected.
 Value read_value(const KeySpec& spec, const YAML::Node& node, const Site& site) {
   const int line = site.line_of(node);
@@ -165,6 +174,18 @@ Value read_value(const KeySpec& spec, const YAML::Node& node, const Site& site) 
       if (!node.IsScalar()) {
         const std::string hint = node.IsNull() ? " (write \"\" for an empty string)" : "";
         site.fail_at(line, "expected a string, got " + describe(node) + hint);
+      }
+      if (const auto at = detail::invalid_utf8_at(node.Scalar())) {
+        site.fail_at(line, "the text is not valid UTF-8 (bad byte 0x" +
+                               hex_byte(node.Scalar(), *at) + " at byte " + std::to_string(*at) +
+                               ")");
+      }
+      if (spec.file_name) {
+        if (const auto problem = detail::file_name_problem(node.Scalar())) {
+          site.fail_at(line, "value " + describe(node) + " " + *problem +
+                                 "; it must be a plain file name (one folder name: no '/', "
+                                 "not empty, not '.' or '..')");
+        }
       }
       return node.Scalar();
     case KeyType::kChoice: {
@@ -191,10 +212,17 @@ Value read_value(const KeySpec& spec, const YAML::Node& node, const Site& site) 
   throw std::logic_error("config: unhandled key type");
 }
 
+// "> 0 s", "in [0, 1]": the bounds with the unit.
+std::string range_phrase(const KeySpec& spec) {
+  std::string bound = detail::range_text(spec);
+  if (spec.min && spec.max) bound = "in " + bound;
+  if (!spec.unit.empty()) bound += " " + spec.unit;
+  return bound;
+}
+
 // Throws when a numeric value is outside the key's bounds; each component of a triple
 // is checked on its own.
 void check_range(const KeySpec& spec, const Value& value, const Site& site, int line) {
-  if (!spec.min && !spec.max) return;
   std::vector<double> parts;
   std::visit(
       [&](const auto& x) {
@@ -209,18 +237,22 @@ void check_range(const KeySpec& spec, const Value& value, const Site& site, int 
       value);
   for (std::size_t i = 0; i < parts.size(); ++i) {
     const double x = parts[i];
+    if (!std::isfinite(x) && !spec.allow_infinite) {
+      const std::string where = parts.size() > 1 ? "element " + std::to_string(i) + ": " : "";
+      site.fail_at(line, where + "value " + detail::format_double(x) +
+                             " is not finite; every number must be a finite value" +
+                             (spec.min || spec.max ? " " + range_phrase(spec) : ""));
+    }
     const bool ok = (!spec.min || (spec.min_exclusive ? x > *spec.min : x >= *spec.min)) &&
                     (!spec.max || x <= *spec.max);
     if (ok) continue;
-    std::string bound = detail::range_text(spec);
-    if (spec.min && spec.max) bound = "in " + bound;
-    if (!spec.unit.empty()) bound += " " + spec.unit;
     const std::string where = parts.size() > 1 ? "element " + std::to_string(i) + ": " : "";
     const std::string text = std::holds_alternative<std::int64_t>(value) ||
                                      std::holds_alternative<std::array<std::int64_t, 3>>(value)
                                  ? std::to_string(static_cast<std::int64_t>(x))
                                  : detail::format_double(x);
-    site.fail_at(line, where + "value " + text + " is out of range: must be " + bound);
+    site.fail_at(line, where + "value " + text + " is out of range: must be " + range_phrase(spec) +
+                           (spec.range_reason.empty() ? "" : " (" + spec.range_reason + ")"));
   }
 }
 
@@ -329,26 +361,52 @@ std::vector<YAML::Node> load_documents(const std::string& text, const std::strin
 
 std::string read_text_file(const std::string& path, const std::string& source, int line,
                            const std::string& key) {
-  errno = 0;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"),
-                                                       &std::fclose);
-  auto cannot_read = [&]() {
-    const int err = errno != 0 ? errno : EIO;
-    const std::string why = std::error_code(err, std::generic_category()).message();
+  auto refuse = [&](const std::string& why) {
     if (source.empty()) {
       throw ConfigError("cannot read config file '" + path + "': " + why);
     }
     fail(source, line, key, "cannot read '" + path + "': " + why);
   };
-  if (!file) cannot_read();
+  auto cannot_read = [&](int err) {
+    refuse(std::error_code(err != 0 ? err : EIO, std::generic_category()).message());
+  };
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; it is refused below as not a
+  // regular file, as is a device (/dev/zero would be read until memory runs out).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) cannot_read(errno);
+  const std::unique_ptr<int, void (*)(int*)> closer(new int(fd), [](int* f) {
+    ::close(*f);
+    delete f;
+  });
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) cannot_read(errno);
+  if (S_ISDIR(st.st_mode)) cannot_read(EISDIR);
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISFIFO(st.st_mode)   ? "a FIFO"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a plain file";
+    refuse(std::string("it is ") + kind + "; a config must be a regular file");
+  }
+  auto too_big = [&](std::uintmax_t bytes) {
+    refuse("it is " + std::to_string(bytes) + " bytes; a config file may have at most " +
+           std::to_string(kMaxConfigBytes) + " bytes");
+  };
+  if (static_cast<std::uintmax_t>(st.st_size) > kMaxConfigBytes) {
+    too_big(static_cast<std::uintmax_t>(st.st_size));
+  }
+  // Read at most one byte past the limit: a file that grows while being read is refused too.
   std::string text;
   char buf[1 << 14];
   for (;;) {
-    const std::size_t n = std::fread(buf, 1, sizeof buf, file.get());
-    text.append(buf, n);
-    if (n < sizeof buf) break;
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) cannot_read(errno);
+    if (n == 0) break;
+    text.append(buf, static_cast<std::size_t>(n));
+    if (text.size() > kMaxConfigBytes) too_big(text.size());
   }
-  if (std::ferror(file.get()) != 0) cannot_read();
   return text;
 }
 
@@ -368,15 +426,23 @@ void load_layers(const std::string& text, const std::string& source,
     fail(source, root.Mark().line + 1, "",
          "the top level must be a map of sections and keys, got " + describe(root));
   }
+  int extends_line = 0;
   for (const auto& entry : root) {
     const YAML::Node key = entry.first;
     if (!key.IsScalar() || key.Scalar() != "extends") continue;
     const YAML::Node value = entry.second;
     const int line = key.Mark().is_null() ? 1 : key.Mark().line + 1;
+    if (extends_line != 0) {
+      fail(source, line, "extends",
+           "given twice (first at line " + std::to_string(extends_line) +
+               "); a file extends one file (to build on two, let one extend the other)");
+    }
+    extends_line = line;
     if (!value.IsScalar() || value.Scalar().empty()) {
       fail(source, line, "extends",
            "expected the path of the config file this one builds on (relative to this file), "
-           "got " + describe(value));
+           "got " +
+               describe(value));
     }
     std::filesystem::path base = value.Scalar();
     if (base.is_relative()) base = base_dir / base;
@@ -386,8 +452,8 @@ void load_layers(const std::string& text, const std::string& source,
     if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
       std::string cycle;
       for (const auto& c : chain) cycle += c + " -> ";
-      fail(source, line, "extends", "refused: the files extend each other in a cycle (" + cycle +
-                                        id + ")");
+      fail(source, line, "extends",
+           "refused: the files extend each other in a cycle (" + cycle + id + ")");
     }
     if (chain.size() >= 32) {
       fail(source, line, "extends", "more than 32 files deep; is this intended?");
@@ -522,8 +588,7 @@ Config Config::parse(const std::string& yaml_text, const Schema& schema,
 }
 
 Config Config::parse_layers(const std::string& yaml_text, const Schema& schema,
-                            const std::string& source_name,
-                            const std::filesystem::path& base_dir,
+                            const std::string& source_name, const std::filesystem::path& base_dir,
                             std::vector<std::string>& chain) {
   schema.validate();
   std::vector<Layer> layers;
@@ -569,9 +634,9 @@ Config Config::parse_layers(const std::string& yaml_text, const Schema& schema,
   std::optional<Unmet> worst_unmet;
   for (const auto& entry : origin) {
     const auto unmet = unmet_condition(schema, config.values_, *schema.find(entry.first));
-    if (unmet && (worst == nullptr || entry.second.layer < worst->second.layer ||
-                  (entry.second.layer == worst->second.layer &&
-                   entry.second.line < worst->second.line))) {
+    if (unmet &&
+        (worst == nullptr || entry.second.layer < worst->second.layer ||
+         (entry.second.layer == worst->second.layer && entry.second.line < worst->second.line))) {
       worst = &entry;
       worst_unmet = unmet;
     }

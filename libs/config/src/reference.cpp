@@ -28,6 +28,9 @@ Row make_row(const KeySpec& spec) {
                                               : detail::range_text(spec);
   if (spec.when) row.condition = "when " + detail::when_text(*spec.when);
   row.doc = spec.doc;
+  if (!spec.range_reason.empty()) {
+    row.doc += (row.doc.empty() ? "" : " ") + std::string("(range: ") + spec.range_reason + ")";
+  }
   return row;
 }
 

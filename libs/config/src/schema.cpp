@@ -60,9 +60,19 @@ void check_spec(const KeySpec& spec) {
     schema_bug(spec.path, "bounds given for a non-numeric key");
   }
   if (spec.min_exclusive && !spec.min) schema_bug(spec.path, "min_exclusive without min");
+  if (spec.allow_infinite && spec.type != KeyType::kDouble && spec.type != KeyType::kVec3) {
+    schema_bug(spec.path, "allow_infinite on a key that holds no double");
+  }
+  if (spec.file_name) {
+    if (spec.type != KeyType::kString) schema_bug(spec.path, "file_name on a non-string key");
+    if (detail::file_name_problem(std::get<std::string>(spec.default_value))) {
+      schema_bug(spec.path, "default is not a file name");
+    }
+  }
   if (spec.min && spec.max && *spec.min > *spec.max) schema_bug(spec.path, "min > max");
   for (const double x : numeric_components(spec.default_value)) {
     if (std::isnan(x)) schema_bug(spec.path, "NaN default");
+    if (std::isinf(x) && !spec.allow_infinite) schema_bug(spec.path, "infinite default");
     const bool below = spec.min && (spec.min_exclusive ? x <= *spec.min : x < *spec.min);
     const bool above = spec.max && x > *spec.max;
     if (below || above) schema_bug(spec.path, "default is out of its own range");

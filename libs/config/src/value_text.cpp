@@ -186,4 +186,50 @@ std::string join_names(const std::vector<std::string>& names) {
   return out;
 }
 
+std::optional<std::size_t> invalid_utf8_at(const std::string& s) {
+  // RFC 3629 section 4 (the UTF8-octets grammar): the lead byte fixes the length and the
+  // range of the second byte, which excludes overlong forms, surrogates and > U+10FFFF.
+  const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    std::size_t len = 0;
+    unsigned lo = 0x80, hi = 0xBF;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (i + len > n || b[i + 1] < lo || b[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k) {
+      if (b[i + k] < 0x80 || b[i + k] > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> file_name_problem(const std::string& s) {
+  if (s.empty()) return "is empty";
+  if (s == "." || s == "..") return "is '" + s + "', which names a folder, not a new one";
+  if (s.find('/') != std::string::npos) return "contains '/'";
+  for (const char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return "contains a control character";
+  }
+  // NAME_MAX of Linux file systems.
+  if (s.size() > 255) return "is " + std::to_string(s.size()) + " bytes long (at most 255)";
+  return std::nullopt;
+}
+
 }  // namespace wurster::config::detail

@@ -2,6 +2,7 @@
 // Text forms of values and key properties. The loader's messages, to_yaml() and the
 // reference printer all use these, so a value or a range reads the same everywhere.
 
+#include <optional>
 #include <string>
 
 #include "wurster/config/schema.hpp"
@@ -31,6 +32,14 @@ std::string range_text(const KeySpec& spec);
 
 /// The condition as "cfd.backend = prescribed".
 std::string when_text(const When& when);
+
+/// Where `s` stops being valid UTF-8 (shortest forms, no surrogates, <= U+10FFFF): the
+/// byte offset of the first bad sequence; nothing when it is valid.
+std::optional<std::size_t> invalid_utf8_at(const std::string& s);
+
+/// What keeps `s` from being one file-name component (empty, '/', "." or "..", a control
+/// character, over 255 bytes); nothing when it is one.
+std::optional<std::string> file_name_problem(const std::string& s);
 
 /// The names separated by ", ".
 std::string join_names(const std::vector<std::string>& names);

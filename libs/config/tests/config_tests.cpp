@@ -2,6 +2,7 @@
 // overrides, to_yaml() round trips and the reference printer.
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cmath>
@@ -127,11 +128,87 @@ TEST_F(ConfigTest, IntegerAcceptedForDouble) {
   EXPECT_EQ(c.get_double("run.end_time"), 1.0);
 }
 
+// Infinity is a value only where a key says so (allow_infinite); everywhere else a number
+// must be finite, in a vector's every element too.
+Schema infinite_end_time() {
+  Schema s = make_schema();
+  Schema t;
+  for (KeySpec k : s.keys()) {
+    if (k.path == "run.end_time") k.allow_infinite = true;
+    t.add(std::move(k));
+  }
+  return t;
+}
+
 TEST_F(ConfigTest, InfinityAcceptedAsYamlSpelling) {
-  const Config c = Config::parse("run:\n  end_time: .inf\n", schema_);
+  const Schema schema = infinite_end_time();
+  const Config c = Config::parse("run:\n  end_time: .inf\n", schema);
   EXPECT_TRUE(std::isinf(c.get_double("run.end_time")));
-  EXPECT_CONTAINS(parse_error("run:\n  end_time: inf\n", schema_),
+  EXPECT_CONTAINS(parse_error("run:\n  end_time: inf\n", schema),
                   "expected a number (double), got 'inf'");
+}
+
+TEST_F(ConfigTest, InfinityRefusedUnlessTheKeyAllowsIt) {
+  EXPECT_CONTAINS(parse_error("run:\n  end_time: .inf\n", schema_),
+                  "run.yaml:2: run.end_time: value .inf is not finite; every number must be a "
+                  "finite value > 0 s");
+  EXPECT_CONTAINS(parse_error("dem:\n  floor: {z: -.inf}\n", schema_),
+                  "run.yaml:2: dem.floor.z: value -.inf is not finite");
+  EXPECT_CONTAINS(parse_error("dem:\n  gravity: [0, .inf, 0]\n", schema_),
+                  "dem.gravity: element 1: value .inf is not finite");
+  Config c = Config::parse("", schema_);
+  EXPECT_CONTAINS(override_error(c, "dem.floor.z", ".inf"),
+                  "<override>:1: dem.floor.z: value .inf");
+  // A number beyond the double range is no number either.
+  EXPECT_CONTAINS(parse_error("dem:\n  floor: {z: 1e999}\n", schema_),
+                  "expected a number (double), got '1e999'");
+}
+
+TEST_F(ConfigTest, RangeReasonInTheMessageAndTheReference) {
+  Schema s;
+  s.add_double("a.b", 1.0, "m", "A length", 0.0, 10.0).range_reason = "the vessel is smaller";
+  EXPECT_CONTAINS(parse_error("a: {b: 20}\n", s),
+                  "value 20 is out of range: must be in [0, 10] m (the vessel is smaller)");
+  std::ostringstream os;
+  s.print_reference(os);
+  EXPECT_CONTAINS(os.str(), "A length (range: the vessel is smaller)");
+}
+
+TEST_F(ConfigTest, StringsMustBeUtf8) {
+  // yaml-cpp passes raw bytes of a plain scalar through.
+  EXPECT_CONTAINS(parse_error("run:\n  name: ab\xc3\n", schema_),
+                  "run.yaml:2: run.name: the text is not valid UTF-8 (bad byte 0xc3 at byte 2)");
+  EXPECT_CONTAINS(parse_error("run:\n  name: \xc0\xaf\n", schema_),
+                  "not valid UTF-8");  // overlong '/'
+  EXPECT_CONTAINS(parse_error("run:\n  name: \xed\xa0\x80\n", schema_),
+                  "not valid UTF-8");  // surrogate
+  EXPECT_EQ(
+      Config::parse("run:\n  name: gr\xc3\xbcn-\xe2\x82\xac\n", schema_).get_string("run.name"),
+      "gr\xc3\xbcn-\xe2\x82\xac");
+}
+
+TEST_F(ConfigTest, FileNameKeys) {
+  Schema s;
+  s.add_string("run.name", "x", "Folder name").file_name = true;
+  for (const char* bad : {"\"\"", "\"..\"", ".", "a/b", "../up", "/abs", "\"a\\nb\""}) {
+    EXPECT_CONTAINS(parse_error(std::string("run:\n  name: ") + bad + "\n", s),
+                    "run.yaml:2: run.name: value '");
+    EXPECT_CONTAINS(parse_error(std::string("run:\n  name: ") + bad + "\n", s),
+                    "it must be a plain file name");
+  }
+  EXPECT_CONTAINS(parse_error("run: {name: \"\"}\n", s), "value '' is empty");
+  EXPECT_CONTAINS(parse_error("run: {name: a/b}\n", s), "value 'a/b' contains '/'");
+  EXPECT_CONTAINS(parse_error("run: {name: " + std::string(256, 'a') + "}\n", s), "256 bytes long");
+  EXPECT_EQ(Config::parse("run: {name: ..a.b-c_1}\n", s).get_string("run.name"), "..a.b-c_1");
+  Config c = Config::parse("", s);
+  EXPECT_CONTAINS(override_error(c, "run.name", "../x"), "<override>:1: run.name: value '../x'");
+  EXPECT_THROW(
+      {
+        Schema t;
+        t.add_string("a.b", "x/y", "bad default").file_name = true;
+        t.validate();
+      },
+      std::logic_error);
 }
 
 TEST_F(ConfigTest, NanIsNotANumber) {
@@ -444,14 +521,16 @@ std::string load_error(const std::string& path, const Schema& schema) {
 
 TEST_F(ConfigFileTest, ExtendsMergesKeyByKey) {
   std::filesystem::create_directories(dir_ / "presets");
-  write("base.yaml", "run:\n  name: base\n  end_time: 2\ndem:\n  particles: 7\n  floor: {z: 0.5}\n");
+  write("base.yaml",
+        "run:\n  name: base\n  end_time: 2\ndem:\n  particles: 7\n  floor: {z: 0.5}\n");
   const std::string child =
-      write("presets/child.yaml", "extends: ../base.yaml\nrun: {name: child}\ndem:\n  floor: {restitution: 0.9}\n");
+      write("presets/child.yaml",
+            "extends: ../base.yaml\nrun: {name: child}\ndem:\n  floor: {restitution: 0.9}\n");
   const Config c = Config::load_file(child, schema_);
-  EXPECT_EQ(c.get_string("run.name"), "child");       // overridden
-  EXPECT_EQ(c.get_double("run.end_time"), 2.0);       // inherited
-  EXPECT_EQ(c.get_int("dem.particles"), 7);           // inherited
-  EXPECT_EQ(c.get_double("dem.floor.z"), 0.5);        // sibling of an overridden key kept
+  EXPECT_EQ(c.get_string("run.name"), "child");  // overridden
+  EXPECT_EQ(c.get_double("run.end_time"), 2.0);  // inherited
+  EXPECT_EQ(c.get_int("dem.particles"), 7);      // inherited
+  EXPECT_EQ(c.get_double("dem.floor.z"), 0.5);   // sibling of an overridden key kept
   EXPECT_EQ(c.get_double("dem.floor.restitution"), 0.9);
   EXPECT_TRUE(c.was_set("dem.particles"));
   EXPECT_FALSE(c.was_set("dem.dt"));
@@ -473,7 +552,8 @@ TEST_F(ConfigFileTest, ExtendsErrorNamesTheFileAndLineOfTheBadValue) {
   EXPECT_EQ(msg.rfind(base + ":4: dem.particles: expected an integer", 0), 0U) << msg;
   const std::string child2 = write("child2.yaml", "extends: base2.yaml\n\ndem: {particles: 0}\n");
   write("base2.yaml", "run: {name: y}\n");
-  EXPECT_CONTAINS(load_error(child2, schema_), child2 + ":3: dem.particles: value 0 is out of range");
+  EXPECT_CONTAINS(load_error(child2, schema_),
+                  child2 + ":3: dem.particles: value 0 is out of range");
 }
 
 TEST_F(ConfigFileTest, ExtendsRefusesCycles) {
@@ -495,6 +575,37 @@ TEST_F(ConfigFileTest, ExtendsMissingOrBadBase) {
   EXPECT_CONTAINS(load_error(list, schema_), list + ":1: extends: expected the path");
 }
 
+TEST_F(ConfigFileTest, ExtendsGivenTwiceIsRefused) {
+  write("a.yaml", "dem: {particles: 1}\n");
+  write("b.yaml", "dem: {particles: 2}\n");
+  const std::string c = write("c.yaml", "extends: a.yaml\nrun: {name: c}\nextends: b.yaml\n");
+  EXPECT_CONTAINS(load_error(c, schema_),
+                  c + ":3: extends: given twice (first at line 1); a file extends one file");
+}
+
+TEST_F(ConfigFileTest, OnlyRegularFilesUnderTheSizeLimit) {
+  // A FIFO with no writer: opening it must not wait (the test would hang), and it is refused.
+  const std::string fifo = (dir_ / "fifo.yaml").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string child = write("child.yaml", "extends: fifo.yaml\n");
+  EXPECT_CONTAINS(load_error(child, schema_),
+                  child + ":1: extends: cannot read '" + fifo +
+                      "': it is a FIFO; a config must be a regular file");
+  EXPECT_CONTAINS(load_error(fifo, schema_),
+                  "cannot read config file '" + fifo + "': it is a FIFO");
+  // A device that never ends: refused before a byte is read.
+  const std::string zero = write("zero.yaml", "extends: /dev/zero\n");
+  EXPECT_CONTAINS(load_error(zero, schema_), "cannot read '/dev/zero': it is a character device");
+  // One byte over the limit (a comment, so the text would otherwise parse).
+  const std::string big = write("big.yaml", "#" + std::string(kMaxConfigBytes, 'x') + "\n");
+  const std::string big_child = write("big_child.yaml", "extends: big.yaml\n");
+  EXPECT_CONTAINS(load_error(big_child, schema_),
+                  "': it is " + std::to_string(kMaxConfigBytes + 2) +
+                      " bytes; a config file may have at most " + std::to_string(kMaxConfigBytes));
+  const std::string fits = write("fits.yaml", "#" + std::string(kMaxConfigBytes - 2, 'x') + "\n");
+  EXPECT_NO_THROW((void)Config::load_file(fits, schema_));
+}
+
 TEST_F(ConfigFileTest, ExtendsModelSwitchDropsTheBaseModelKeys) {
   write("base.yaml", "cfd:\n  backend: fv\n  fv: {cells: [2, 2, 2]}\n");
   const std::string child = write("child.yaml", "extends: base.yaml\ncfd: {backend: prescribed}\n");
@@ -502,8 +613,10 @@ TEST_F(ConfigFileTest, ExtendsModelSwitchDropsTheBaseModelKeys) {
   EXPECT_EQ(c.get_string("cfd.backend"), "prescribed");
   EXPECT_FALSE(c.was_set("cfd.fv.cells"));
   // A key the same file sets under a model it does not choose is still an error.
-  const std::string bad = write("bad.yaml", "extends: base.yaml\ncfd:\n  backend: prescribed\n  fv: {cells: [3, 3, 3]}\n");
-  EXPECT_CONTAINS(load_error(bad, schema_), bad + ":4: cfd.fv.cells: key 'cfd.fv.cells' applies only when");
+  const std::string bad = write(
+      "bad.yaml", "extends: base.yaml\ncfd:\n  backend: prescribed\n  fv: {cells: [3, 3, 3]}\n");
+  EXPECT_CONTAINS(load_error(bad, schema_),
+                  bad + ":4: cfd.fv.cells: key 'cfd.fv.cells' applies only when");
 }
 
 // --- to_yaml ----------------------------------------------------------------------------
@@ -605,9 +718,10 @@ TEST_F(ConfigTest, ToYamlRoundTripsRandomDoubles) {
 }
 
 TEST_F(ConfigTest, ToYamlOfInfinity) {
-  const Config c = Config::parse("run: {end_time: .inf}\n", schema_);
+  const Schema schema = infinite_end_time();
+  const Config c = Config::parse("run: {end_time: .inf}\n", schema);
   EXPECT_CONTAINS(c.to_yaml(), "end_time: .inf");
-  EXPECT_TRUE(std::isinf(Config::parse(c.to_yaml(), schema_).get_double("run.end_time")));
+  EXPECT_TRUE(std::isinf(Config::parse(c.to_yaml(), schema).get_double("run.end_time")));
 }
 
 // --- overrides --------------------------------------------------------------------------

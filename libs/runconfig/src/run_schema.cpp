@@ -14,7 +14,10 @@ using config::Schema;
 namespace sections {
 
 void add_run(Schema& s) {
-  s.add_string("run.name", "wurster", "Run name; the default run directory is runs/<name>");
+  s.add_string("run.name", "wurster",
+               "Run name; the default run directory is runs/<name> (so one plain folder name: "
+               "no '/', not empty, not '.' or '..')")
+      .file_name = true;
   s.add_double("run.end_time", 0.1, "s", "Simulated time at which the run ends", 0.0)
       .min_exclusive = true;
   s.add_double("run.coupling_dt", 1e-3, "s", "Coupling time step (one exchange per step)", 0.0)

@@ -7,9 +7,12 @@
 // "prescribed"). Config::load parses a YAML file against the schema and throws
 // ConfigError for anything not in it: unknown keys, wrong types, out-of-range values,
 // unknown choice names. Every message names the key path, the line (1-based) where the
-// value sits in the file, the value given and what is allowed.
+// value sits in the file, the value given and what is allowed. Every number must be finite
+// (unless its key allows infinity) and every string valid UTF-8. A config file, and each
+// file it extends, must be a regular file of at most kMaxConfigBytes.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <iosfwd>
@@ -28,6 +31,9 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The largest config file read (a FIFO or a device is refused before it is read).
+inline constexpr std::size_t kMaxConfigBytes = 1 << 20;
+
 /// The type of one key.
 enum class KeyType { kBool, kInt, kDouble, kString, kChoice, kVec3, kInt3 };
 
@@ -43,16 +49,23 @@ struct When {
 
 /// Full description of one key.
 struct KeySpec {
-  std::string path;                    ///< dotted key path, e.g. "run.end_time"
-  KeyType type = KeyType::kDouble;     ///< value type
-  Value default_value;                 ///< default used when the key is absent
-  std::string unit;                    ///< SI unit ("" for dimensionless or none)
-  std::string doc;                     ///< one-line documentation
-  std::vector<std::string> choices;    ///< valid names for kChoice
-  std::optional<double> min;           ///< inclusive lower bound (numeric, each component)
-  std::optional<double> max;           ///< inclusive upper bound
-  bool min_exclusive = false;          ///< lower bound is exclusive (e.g. "> 0")
-  std::optional<When> when;            ///< key allowed only when this holds
+  std::string path;                  ///< dotted key path, e.g. "run.end_time"
+  KeyType type = KeyType::kDouble;   ///< value type
+  Value default_value;               ///< default used when the key is absent
+  std::string unit;                  ///< SI unit ("" for dimensionless or none)
+  std::string doc;                   ///< one-line documentation
+  std::vector<std::string> choices;  ///< valid names for kChoice
+  std::optional<double> min;         ///< inclusive lower bound (numeric, each component)
+  std::optional<double> max;         ///< inclusive upper bound
+  bool min_exclusive = false;        ///< lower bound is exclusive (e.g. "> 0")
+  /// Why the range is what it is (printed in the reference). Every numeric value must be
+  /// finite unless allow_infinite is set.
+  std::string range_reason;
+  bool allow_infinite = false;  ///< numeric: .inf / -.inf are values of this key
+  /// String: the value is one file-name component (a folder under runs/): not empty, no
+  /// '/', not "." or "..", no control characters, at most 255 bytes.
+  bool file_name = false;
+  std::optional<When> when;  ///< key allowed only when this holds
 };
 
 /// The set of keys a config may contain. Order of addition is the order printed.
@@ -71,8 +84,7 @@ class Schema {
   KeySpec& add_string(std::string path, std::string def, std::string doc);
   KeySpec& add_choice(std::string path, std::string def, std::vector<std::string> choices,
                       std::string doc);
-  KeySpec& add_vec3(std::string path, std::array<double, 3> def, std::string unit,
-                    std::string doc);
+  KeySpec& add_vec3(std::string path, std::array<double, 3> def, std::string unit, std::string doc);
   KeySpec& add_int3(std::string path, std::array<std::int64_t, 3> def, std::string unit,
                     std::string doc, std::optional<double> min = {});
 
@@ -109,7 +121,8 @@ class Config {
   /// reads PATH first (which may itself extend another), then this file's keys replace
   /// its values key by key. A key a base file set under a model (a `when` condition) that
   /// a later file switched to another model no longer applies and keeps its default.
-  /// Errors name the file and line of the offending value; a cycle of files is refused.
+  /// Errors name the file and line of the offending value; a cycle of files is refused,
+  /// and so is a second `extends` in one file.
   static Config load_file(const std::string& path, const Schema& schema);
 
   /// Typed getters; the path must be in the schema with that type (else std::logic_error,
@@ -137,8 +150,7 @@ class Config {
 
  private:
   static Config parse_layers(const std::string& yaml_text, const Schema& schema,
-                             const std::string& source_name,
-                             const std::filesystem::path& base_dir,
+                             const std::string& source_name, const std::filesystem::path& base_dir,
                              std::vector<std::string>& chain);
   const Schema* schema_ = nullptr;
   std::map<std::string, Value> values_;

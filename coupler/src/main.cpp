@@ -12,6 +12,7 @@
 #include <random>
 
 #include "wurster/coupler/coupler.hpp"
+#include "wurster/io/run_dir.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace {
@@ -84,6 +85,9 @@ int main(int argc, char** argv) {
   try {
     const auto cfg = wurster::runconfig::load_run_config(config_path);
     std::filesystem::create_directories(run_dir);
+    // A shared lock on the launcher's marker for as long as this process lives, so nobody
+    // clears write marks or removes the folder under a live coupler (libs/io/run_dir.hpp).
+    const auto run_lock = wurster::io::lock_run_dir(run_dir);
     wurster::transport::ChannelOptions opt;
     opt.role = wurster::v1::ROLE_COUPLER;
     opt.name = "coupler";

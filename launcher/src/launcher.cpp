@@ -8,8 +8,8 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -25,6 +25,7 @@
 #include "sweep.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/io/recovery.hpp"
+#include "wurster/io/run_dir.hpp"
 #include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
@@ -217,10 +218,12 @@ std::map<std::string, std::string> fields_of(const std::string& line) {
 
 class Run {
  public:
-  Run(const RunOptions& o, config::Config cfg, fs::path dir, std::string restart_from = {})
+  Run(const RunOptions& o, config::Config cfg, fs::path dir, std::string run_id,
+      std::string restart_from = {})
       : o_(o),
         cfg_(std::move(cfg)),
         dir_(std::move(dir)),
+        run_id_(std::move(run_id)),
         log_(dir_ / "run.log", std::ios::app),
         restart_from_(std::move(restart_from)) {}
 
@@ -256,10 +259,18 @@ class Run {
     }
     fcntl(pipe_fd[0], F_SETFD, FD_CLOEXEC);
     const std::string bin = o_.bin_dir;
-    const std::string run_id = cfg_.get_string("run.name") + "-" + std::to_string(getpid());
-    std::vector<std::string> coupler_args{
-        bin + "/coupler", "--config", resolved.string(), "--bind",      endpoint,
-        "--run-dir",      dir_.string(), "--run-id", run_id, "--status-fd", std::to_string(pipe_fd[1])};
+    const std::string& run_id = run_id_;
+    std::vector<std::string> coupler_args{bin + "/coupler",
+                                          "--config",
+                                          resolved.string(),
+                                          "--bind",
+                                          endpoint,
+                                          "--run-dir",
+                                          dir_.string(),
+                                          "--run-id",
+                                          run_id,
+                                          "--status-fd",
+                                          std::to_string(pipe_fd[1])};
     if (!restart_from_.empty()) {
       coupler_args.insert(coupler_args.end(), {"--restart-from", restart_from_});
     }
@@ -268,8 +279,8 @@ class Run {
     status_fd_ = pipe_fd[0];
     const std::vector<std::string> hb = {
         "--heartbeat-interval", std::to_string(cfg_.get_double("run.heartbeat_interval")),
-        "--heartbeat-timeout", std::to_string(cfg_.get_double("run.heartbeat_timeout")),
-        "--connect-timeout", std::to_string(cfg_.get_double("run.connect_timeout"))};
+        "--heartbeat-timeout",  std::to_string(cfg_.get_double("run.heartbeat_timeout")),
+        "--connect-timeout",    std::to_string(cfg_.get_double("run.connect_timeout"))};
     auto node_args = [&](const std::string& name) {
       std::vector<std::string> a{bin + "/" + name, "--connect", connect};
       a.insert(a.end(), hb.begin(), hb.end());
@@ -508,8 +519,8 @@ class Run {
         }
         interrupt_at_ = Clock::now();
       }
-      if (interrupted && (g_signals.load() > 1 ||
-                          Clock::now() - interrupt_at_ > std::chrono::seconds(10))) {
+      if (interrupted &&
+          (g_signals.load() > 1 || Clock::now() - interrupt_at_ > std::chrono::seconds(10))) {
         say("stopping all processes now");
         signal_all(SIGKILL);
         stop_all(1.0, false);
@@ -539,8 +550,8 @@ class Run {
         }
       }
       if (ended->name == "coupler" && interrupted) {
-        if (WIFEXITED(ended->status) && (WEXITSTATUS(ended->status) == 0 ||
-                                           WEXITSTATUS(ended->status) == kExitInterrupted)) {
+        if (WIFEXITED(ended->status) &&
+            (WEXITSTATUS(ended->status) == 0 || WEXITSTATUS(ended->status) == kExitInterrupted)) {
           // The coupler sent Shutdown before it exited: let the nodes read it and close
           // their output themselves before anyone is signalled (a SIGTERM that arrives
           // first would make a node report an interruption instead of a clean stop).
@@ -560,8 +571,8 @@ class Run {
         read_status(20);
       }
       read_status(0);
-      std::string why = ended->name + " (pid " + std::to_string(ended->pid) + ") " +
-                        describe_exit(ended->status);
+      std::string why =
+          ended->name + " (pid " + std::to_string(ended->pid) + ") " + describe_exit(ended->status);
       if (!failure_.empty() && (ended->name == "coupler" || !WIFSIGNALED(ended->status))) {
         why = failure_ + "; " + ended->name + " " + describe_exit(ended->status);
       }
@@ -617,6 +628,7 @@ class Run {
   const RunOptions& o_;
   config::Config cfg_;
   fs::path dir_;
+  std::string run_id_;
   std::ofstream log_;
   std::vector<Child> children_;
   int status_fd_ = -1;
@@ -653,10 +665,42 @@ config::Config load_with_overrides(const std::string& path,
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",          "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",          "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout",   "run.shared_memory",       "dem.threads"};
+      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
+      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
+      "run.connect_timeout", "run.shared_memory",       "dem.threads"};
   return keys.count(key) != 0;
+}
+
+// Clears the write marks a killed run left on the .h5 files of `dir` (io::repair_run_dir),
+// saying which; `what` prefixes the messages ("--restart: ").
+int repair(const fs::path& dir, const std::string& what) {
+  try {
+    for (const auto& f : io::repair_run_dir(dir)) {
+      std::cerr << "[wurster] " << what << "cleared the write mark a killed run left on " << f
+                << "; every frame flushed before the crash is readable\n";
+      std::ofstream(dir / "run.log", std::ios::app)
+          << "cleared the write mark a killed run left on " << f << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "wurster: " << what << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+// `wurster repair RUN_DIR`: a run directory whose launcher was killed becomes readable by
+// any HDF5 reader.
+int repair_command(const fs::path& dir) {
+  if (!io::is_run_dir(dir)) {
+    std::cerr << "wurster repair: " << dir.string() << " is not a Wurster run directory (it has no "
+              << io::kRunMarker << "); for an .h5 of another run use h5clear -s FILE\n";
+    return kExitUsage;
+  }
+  const int rc = repair(dir, "");
+  if (rc == kExitOk) {
+    std::cerr << "wurster repair: " << dir.string() << ": every .h5 opens in any reader\n";
+  }
+  return rc;
 }
 
 // --restart: the run directory must hold a run of the same config; finds its latest
@@ -683,6 +727,14 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
                  "heartbeat and endpoint keys and dem.threads may change)\n";
     return kExitUsage;
   }
+  if (io::run_in_use(dir)) {
+    std::cerr << "wurster: --restart: the run in " << dir.string()
+              << " is still going (a process of it holds " << io::kRunMarker << ")\n";
+    return kExitUsage;
+  }
+  if (const int rc = repair(dir, "--restart: "); rc != kExitOk) {
+    return rc;
+  }
   std::vector<std::string> skipped;
   const auto found = node::latest_checkpoint(dir, &skipped);
   std::ofstream log(dir / "run.log", std::ios::app);
@@ -692,8 +744,8 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
   }
   if (found) {
     restart_from = fs::absolute(found->dir).string();
-    std::cerr << "[wurster] restarting from the checkpoint of step " << found->step << " (t = "
-              << found->time << " s) in " << restart_from << "\n";
+    std::cerr << "[wurster] restarting from the checkpoint of step " << found->step
+              << " (t = " << found->time << " s) in " << restart_from << "\n";
     log << "restart from the checkpoint of step " << found->step << " in " << restart_from << "\n";
     return kExitOk;
   }
@@ -723,6 +775,7 @@ void usage(std::ostream& os) {
         "       wurster sweep PRESET... --output DIR [--parallel N] [--set KEY=VALUE]...\n"
         "                     [--vary KEY=V1,V2,...] [--restart] [--no-compare]\n"
         "                     [--analyze-arg ARG]...\n"
+        "       wurster repair RUN_DIR\n"
         "       wurster config-reference [--format text|markdown]\n"
         "       wurster --version\n"
         "\n"
@@ -734,6 +787,9 @@ void usage(std::ostream& os) {
         "sweep             run a family (each PRESET, times each value of the --vary key), N\n"
         "                  at a time, into DIR/<run.name>[-key-value]; then DIR/sweep.csv and\n"
         "                  the comparison report DIR/compare (wurster-analyze compare)\n"
+        "repair            clear the write marks a killed run (launcher included) left on\n"
+        "                  the .h5 files of RUN_DIR, so any HDF5 reader opens them (wurster\n"
+        "                  run --restart does it too)\n"
         "config-reference  print every config key with type, unit, default and doc\n";
 }
 
@@ -741,10 +797,16 @@ void usage(std::ostream& os) {
 
 int run(const RunOptions& options) {
   config::Config cfg = load_with_overrides(options.config_path, options.overrides);
-  const fs::path dir = options.output_dir.empty()
-                           ? fs::path("runs") / cfg.get_string("run.name")
-                           : fs::path(options.output_dir);
+  const fs::path dir = options.output_dir.empty() ? fs::path("runs") / cfg.get_string("run.name")
+                                                  : fs::path(options.output_dir);
   std::string restart_from;
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec)) {
+    std::cerr << "wurster: " << dir.string()
+              << " is a file, not a run directory; nothing was changed (choose another with "
+                 "--output DIR)\n";
+    return kExitUsage;
+  }
   if (options.restart) {
     if (options.overwrite) {
       std::cerr << "wurster: --restart and --overwrite exclude each other\n";
@@ -761,16 +823,33 @@ int run(const RunOptions& options) {
                    "with --overwrite\n";
       return kExitUsage;
     }
+    // Only what wurster run made may go: a folder with the marker it writes.
+    if (!io::is_run_dir(dir)) {
+      std::cerr << "wurster: --overwrite: " << dir.string()
+                << " is not a Wurster run directory (it has no " << io::kRunMarker
+                << ", which wurster run writes into every run directory it creates); nothing "
+                   "was removed (remove it yourself, or choose another with --output DIR)\n";
+      return kExitUsage;
+    }
+    if (io::run_in_use(dir)) {
+      std::cerr << "wurster: --overwrite: the run in " << dir.string()
+                << " is still going (a process of it holds " << io::kRunMarker
+                << "); nothing was removed\n";
+      return kExitUsage;
+    }
     fs::remove_all(dir);
   }
   fs::create_directories(dir);
+  const std::string run_id = cfg.get_string("run.name") + "-" + std::to_string(getpid());
+  // Held until the launcher exits, however it exits: the kernel drops the lock with it.
+  const io::RunLock run_lock = io::mark_run_dir(dir, run_id);
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
-  Run r(options, std::move(cfg), dir, restart_from);
+  Run r(options, std::move(cfg), dir, run_id, restart_from);
   return r.execute();
 }
 
@@ -846,9 +925,16 @@ int main_entry(int argc, char** argv) {
         }
       });
     }
+    if (cmd == "repair") {
+      if (args.size() != 2 || (!args[1].empty() && args[1][0] == '-')) {
+        std::cerr << "usage: wurster repair RUN_DIR\n";
+        return kExitUsage;
+      }
+      return repair_command(args[1]);
+    }
     if (cmd != "run" && cmd != "check") {
       std::cerr << "wurster: unknown command '" << cmd
-                << "'; valid: run, check, sweep, config-reference\n";
+                << "'; valid: run, check, sweep, repair, config-reference\n";
       return kExitUsage;
     }
     RunOptions o;

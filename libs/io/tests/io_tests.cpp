@@ -26,6 +26,7 @@
 #include "wurster/io/grid_writer.hpp"
 #include "wurster/io/particle_writer.hpp"
 #include "wurster/io/recovery.hpp"
+#include "wurster/io/run_dir.hpp"
 
 namespace fs = std::filesystem;
 using wurster::io::ExtraField;
@@ -832,6 +833,67 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
         delay_us, static_cast<unsigned long long>(reported),
         static_cast<unsigned long long>(complete), static_cast<unsigned long long>(stray_rows));
   }
+}
+
+// The marker makes a run directory; its lock says whether a process of the run lives.
+TEST(RunDir, MarkerLockAndRepairOfAKilledWritersFiles) {
+  TempDir dir;
+  EXPECT_FALSE(wurster::io::is_run_dir(dir.path()));
+  EXPECT_FALSE(wurster::io::lock_run_dir(dir.path()).held());  // no marker: nothing to lock
+  const std::string h5 = dir.file("particles.h5");
+  Channel ch;
+  // A child marks the run, writes two frames and is killed with the file open (as the
+  // launcher and coupler of a SIGKILLed run).
+  const pid_t pid = spawn([&] {
+    ch.child_side();
+    const auto lock = wurster::io::mark_run_dir(dir.path(), "test-1");
+    ParticleWriter writer(dir.path(), "particles", {});
+    for (std::uint64_t k = 0; k < 2; ++k) writer.write(make_frame(k, 100, 0).view());
+    send(ch.to_parent[1], 'F');
+    ::pause();
+    return 0;
+  });
+  ASSERT_GT(pid, 0);
+  ch.parent_side();
+  ASSERT_EQ(receive(ch.to_parent[0]), 'F');
+  EXPECT_TRUE(wurster::io::is_run_dir(dir.path()));
+  EXPECT_NE(slurp(dir.file(".wurster-run")).find("run_id: test-1"), std::string::npos);
+  EXPECT_TRUE(wurster::io::run_in_use(dir.path()));
+  EXPECT_TRUE(wurster::io::has_write_flags(h5));
+  EXPECT_THROW((void)wurster::io::repair_run_dir(dir.path()), IoError);  // alive: untouched
+  EXPECT_TRUE(wurster::io::has_write_flags(h5));
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGKILL);
+
+  EXPECT_FALSE(wurster::io::run_in_use(dir.path()));  // the kernel dropped the dead's lock
+  EXPECT_FALSE(H5In(h5, H5F_ACC_RDONLY).ok());
+  EXPECT_EQ(wurster::io::repair_run_dir(dir.path()), std::vector<std::string>{h5});
+  EXPECT_FALSE(wurster::io::has_write_flags(h5));
+  H5In plain(h5, H5F_ACC_RDONLY);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(complete_frames(plain.get(), kParticleFrameSets), 2U);
+  // A second repair finds nothing to clear and leaves the file as it is.
+  const auto mtime = fs::last_write_time(h5);
+  EXPECT_TRUE(wurster::io::repair_run_dir(dir.path()).empty());
+  EXPECT_EQ(fs::last_write_time(h5), mtime);
+  // A file that is no HDF5 file, or too short, carries no marks.
+  std::ofstream(dir.file("other.h5")) << "not hdf5";
+  EXPECT_FALSE(wurster::io::has_write_flags(dir.file("other.h5")));
+  EXPECT_FALSE(wurster::io::has_write_flags(dir.file("absent.h5")));
+}
+
+TEST(RunDir, ALinkOrAFolderWithoutMarkerIsNoRunDirectory) {
+  TempDir dir;
+  fs::create_directories(dir.file("run"));
+  (void)wurster::io::mark_run_dir(dir.file("run"), "x");
+  EXPECT_TRUE(wurster::io::is_run_dir(dir.file("run")));
+  fs::create_directory_symlink(dir.file("run"), dir.file("link"));
+  EXPECT_FALSE(wurster::io::is_run_dir(dir.file("link")));
+  fs::create_directories(dir.file("plain"));
+  fs::create_symlink(dir.file("run/.wurster-run"), dir.file("plain/.wurster-run"));
+  EXPECT_FALSE(wurster::io::is_run_dir(dir.file("plain")));
+  std::ofstream(dir.file("file")) << "x";
+  EXPECT_FALSE(wurster::io::is_run_dir(dir.file("file")));
 }
 
 TEST(ParticleWriter, ClearWriteFlagsOnAMissingFileThrowsIoError) {

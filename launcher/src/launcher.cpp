@@ -658,6 +658,7 @@ config::Config load_with_overrides(const std::string& path,
   }
   runconfig::apply_implied_values(cfg);
   runconfig::check_cross_keys(cfg);
+  runconfig::check_memory(cfg);
   return cfg;
 }
 
@@ -973,6 +974,7 @@ int main_entry(int argc, char** argv) {
     if (cmd == "check") {
       const auto cfg = load_with_overrides(o.config_path, o.overrides);
       std::cout << cfg.to_yaml();
+      std::cerr << "wurster: " << runconfig::estimate_memory(cfg).text() << "\n";
       std::cerr << "wurster: " << o.config_path << " is valid\n";
       return kExitOk;
     }

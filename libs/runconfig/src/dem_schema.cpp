@@ -1,10 +1,10 @@
 // Config keys of the dem section.
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sections.hpp"
 #include "wurster/dem/contact_models.hpp"
@@ -13,14 +13,43 @@ namespace wurster::runconfig::sections {
 
 using config::Schema;
 
+// Comma-separated positive numbers (the mixture and table lists).
+std::vector<double> number_list(const config::Config& cfg, const std::string& key) {
+  std::vector<double> out;
+  std::stringstream ss(cfg.get_string(key));
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    const bool rest_blank = item.find_first_not_of(" \t", used) == std::string::npos;
+    if (used == 0 || !rest_blank || !(v > 0.0) || !std::isfinite(v)) {
+      throw config::ConfigError(key + ": '" + item +
+                                "' is not a positive number (expected a "
+                                "comma-separated list, e.g. \"1.749e-3, 2.665e-3\")");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) {
+    throw config::ConfigError(key + ": empty list");
+  }
+  return out;
+}
+
 namespace {
 
-// dem.insertion.fill.*, dem.insertion.size.*, dem.insertion.bed_file.* (dem-node/src/insertion.cpp).
+// dem.insertion.fill.*, dem.insertion.size.*, dem.insertion.bed_file.*
+// (dem-node/src/insertion.cpp).
 void add_insertion(Schema& s) {
   const config::When fill{"dem.insertion.model", "fill"};
   s.add_int("dem.insertion.seed", 1, "",
             "Seed of the insertion's random numbers (std::mt19937_64): the same seed gives "
-            "bitwise the same bed", 0.0)
+            "bitwise the same bed",
+            0.0)
       .when = fill;
   s.add_choice("dem.insertion.fill.region", "box", {"box", "vessel"},
                "Region filled: box = dem.insertion.fill.box.lower/upper; vessel = the inside of "
@@ -31,7 +60,8 @@ void add_insertion(Schema& s) {
   s.add_vec3("dem.insertion.fill.box.lower", {-0.01, -0.01, 0.0}, "m",
              "Lower corner of the fill box (particles lie wholly inside)")
       .when = box;
-  s.add_vec3("dem.insertion.fill.box.upper", {0.01, 0.01, 0.02}, "m", "Upper corner of the fill box")
+  s.add_vec3("dem.insertion.fill.box.upper", {0.01, 0.01, 0.02}, "m",
+             "Upper corner of the fill box")
       .when = box;
   s.add_double("dem.insertion.fill.vessel.z_min", 0.0, "m",
                "Lowest height of the filled part of the vessel (particles lie wholly above)")
@@ -45,12 +75,13 @@ void add_insertion(Schema& s) {
                "particles")
       .when = fill;
   {
-    auto& k = s.add_double("dem.insertion.fill.mass", 0.01, "kg", "Total particle mass to insert", 0.0);
+    auto& k =
+        s.add_double("dem.insertion.fill.mass", 0.01, "kg", "Total particle mass to insert", 0.0);
     k.min_exclusive = true;
     k.when = config::When{"dem.insertion.fill.target", "mass"};
   }
-  s.add_int("dem.insertion.fill.count", 100, "", "Number of particles to insert", 1.0, 1e9)
-      .when = config::When{"dem.insertion.fill.target", "count"};
+  s.add_int("dem.insertion.fill.count", 100, "", "Number of particles to insert", 1.0, 1e9).when =
+      config::When{"dem.insertion.fill.target", "count"};
   s.add_int("dem.insertion.fill.max_attempts", 20000, "",
             "Random positions tried per particle before the region is declared full", 1.0, 1e9)
       .when = fill;
@@ -95,32 +126,6 @@ void add_insertion(Schema& s) {
       .when = config::When{"dem.insertion.model", "bed_file"};
 }
 
-// Comma-separated positive numbers (the mixture and table lists).
-std::vector<double> number_list(const config::Config& cfg, const std::string& key) {
-  std::vector<double> out;
-  std::stringstream ss(cfg.get_string(key));
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    const bool rest_blank = item.find_first_not_of(" \t", used) == std::string::npos;
-    if (used == 0 || !rest_blank || !(v > 0.0) || !std::isfinite(v)) {
-      throw config::ConfigError(key + ": '" + item + "' is not a positive number (expected a "
-                                "comma-separated list, e.g. \"1.749e-3, 2.665e-3\")");
-    }
-    out.push_back(v);
-  }
-  if (out.empty()) {
-    throw config::ConfigError(key + ": empty list");
-  }
-  return out;
-}
-
 void check_insertion(const config::Config& cfg) {
   if (cfg.get_string("dem.insertion.model") != "fill") {
     return;
@@ -159,15 +164,17 @@ void check_insertion(const config::Config& cfg) {
     for (int a = 0; a < 3; ++a) {
       if (!(bu[a] > bl[a])) {
         std::ostringstream os;
-        os << "dem.insertion.fill.box.upper: " << "xyz"[a] << " = " << bu[a]
-           << " m is not above dem.insertion.fill.box.lower " << bl[a] << " m";
+        os << "dem.insertion.fill.box.upper: "
+           << "xyz"[a] << " = " << bu[a] << " m is not above dem.insertion.fill.box.lower " << bl[a]
+           << " m";
         throw config::ConfigError(os.str());
       }
       // As for the lattice: every particle starts inside the grid, or it has no gas to feel.
       if (bl[a] < gl[a] || bu[a] > gu[a]) {
         std::ostringstream os;
-        os << "dem.insertion.fill.box: spans " << "xyz"[a] << " in [" << bl[a] << ", " << bu[a]
-           << "] m, outside the grid [" << gl[a] << ", " << gu[a] << "] m (grid.lower/grid.upper)";
+        os << "dem.insertion.fill.box: spans "
+           << "xyz"[a] << " in [" << bl[a] << ", " << bu[a] << "] m, outside the grid [" << gl[a]
+           << ", " << gu[a] << "] m (grid.lower/grid.upper)";
         throw config::ConfigError(os.str());
       }
     }
@@ -187,23 +194,24 @@ void check_insertion(const config::Config& cfg) {
 }  // namespace
 
 void add_dem(Schema& s) {
-  s.add_int("dem.substeps", 10, "", "DEM time steps per coupling step (dt_dem = coupling_dt / substeps)",
-            1.0, 1e7);
+  s.add_int("dem.substeps", 10, "",
+            "DEM time steps per coupling step (dt_dem = coupling_dt / substeps)", 1.0, 1e7);
   s.add_choice("dem.insertion.model", "lattice", {"lattice", "fill", "bed_file"},
                "How the initial particles are placed: lattice = a regular block of "
                "dem.particle.diameter; fill = random non-overlapping placement in a region of "
                "a target mass or count, diameters from dem.insertion.size; bed_file = a saved "
                "bed (dem_state.h5, or the last frame of a particles.h5)");
   add_insertion(s);
-  s.add_int3("dem.insertion.lattice.count", {1, 1, 1}, "", "Particles along x, y, z", 1.0)
-      .when = config::When{"dem.insertion.model", "lattice"};
+  s.add_int3("dem.insertion.lattice.count", {1, 1, 1}, "", "Particles along x, y, z", 1.0).when =
+      config::When{"dem.insertion.model", "lattice"};
   s.add_vec3("dem.insertion.lattice.origin", {0.0, 0.0, 0.1}, "m",
              "Centre of the first particle of the lattice")
       .when = config::When{"dem.insertion.model", "lattice"};
   s.add_vec3("dem.insertion.lattice.spacing", {0.005, 0.005, 0.005}, "m",
              "Centre-to-centre spacing along x, y, z")
       .when = config::When{"dem.insertion.model", "lattice"};
-  s.add_vec3("dem.insertion.velocity", {0.0, 0.0, 0.0}, "m/s", "Initial velocity of every particle");
+  s.add_vec3("dem.insertion.velocity", {0.0, 0.0, 0.0}, "m/s",
+             "Initial velocity of every particle");
   s.add_double("dem.particle.diameter", 1.75e-3, "m", "Particle diameter", 0.0).min_exclusive =
       true;
   s.add_double("dem.particle.density", 1500.0, "kg/m3", "Particle (pellet) density", 0.0)
@@ -216,7 +224,8 @@ void add_dem(Schema& s) {
   s.add_double("dem.floor.z", 0.0, "m", "Height of the floor plane");
   s.add_double("dem.floor.restitution", 0.6, "",
                "Alias of dem.contact.particle_wall.restitution (kept for older configs), e in "
-               "(0, 1]", 0.0, 1.0)
+               "(0, 1]",
+               0.0, 1.0)
       .min_exclusive = true;
 
   // Contact law: one named sub-model per slot (dem-node/include/wurster/dem/contact_models.hpp).
@@ -244,7 +253,8 @@ void add_dem(Schema& s) {
   }
   s.add_double("dem.contact.linear.tangential_ratio", 2.0 / 7.0, "",
                "k_t / k_n of the linear model (2/7: equal normal and tangential periods for "
-               "solid spheres)", 0.0)
+               "solid spheres)",
+               0.0)
       .when = config::When{"dem.contact.normal", "linear"};
   // Defaults: the MCC set of physics.md 7 (ACCES granudrum, LIGGGHTS Hertz + history + CDT).
   struct Pair {
@@ -276,8 +286,9 @@ void add_dem(Schema& s) {
   }
   s.add_double("dem.wall.elastic.poisson_ratio", 0.3, "", "Poisson's ratio of the walls", 0.0, 0.5)
       .when = config::When{"dem.wall.model", "elastic"};
-  s.add_bool("dem.box.enabled", false,
-             "Four rigid vertical side walls at x and y = dem.box.lower/upper (a box on the floor)");
+  s.add_bool(
+      "dem.box.enabled", false,
+      "Four rigid vertical side walls at x and y = dem.box.lower/upper (a box on the floor)");
   s.add_vec3("dem.box.lower", {-0.05, -0.05, 0.0}, "m", "Lower corner of the box (z unused)");
   s.add_vec3("dem.box.upper", {0.05, 0.05, 0.0}, "m", "Upper corner of the box (z unused)");
   s.add_double("dem.floor.oscillation.amplitude", 0.0, "m",
@@ -306,12 +317,16 @@ void add_dem(Schema& s) {
             "Reorder the particles by neighbour cell every this many neighbour-list builds "
             "(0 = never): neighbours close in memory, faster for beds inserted or mixed in "
             "random order; changes only the storage order of the output and the summation "
-            "order of the forces", 0.0, 1e9);
-  s.add_int("dem.threads", 0, "", "Threads of the DEM force loop (0 = all cores); results do "
-            "not depend on it", 0.0, 4096.0);
+            "order of the forces",
+            0.0, 1e9);
+  s.add_int("dem.threads", 0, "",
+            "Threads of the DEM force loop (0 = all cores); results do "
+            "not depend on it",
+            0.0, 4096.0);
   s.add_double("dem.max_impact_speed", 5.0, "m/s",
                "Largest relative impact speed expected, for the Hertz contact-time check of the "
-               "DEM step (physics.md 2.7)", 0.0)
+               "DEM step (physics.md 2.7)",
+               0.0)
       .min_exclusive = true;
 }
 
@@ -420,15 +435,15 @@ void check_contact(const config::Config& cfg) {
     throw config::ConfigError(os.str());
   }
   try {
-    (void)dem::resolve_contact_models(cfg.get_string("dem.contact.normal"),
-                                      cfg.get_string("dem.contact.damping"),
-                                      cfg.get_string("dem.contact.tangential"),
-                                      cfg.get_string("dem.contact.rolling"));
+    (void)dem::resolve_contact_models(
+        cfg.get_string("dem.contact.normal"), cfg.get_string("dem.contact.damping"),
+        cfg.get_string("dem.contact.tangential"), cfg.get_string("dem.contact.rolling"));
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(e.what());
   }
   // dem.floor.restitution predates the particle-wall pair and stays as its alias.
-  if (cfg.was_set("dem.floor.restitution") && cfg.was_set("dem.contact.particle_wall.restitution") &&
+  if (cfg.was_set("dem.floor.restitution") &&
+      cfg.was_set("dem.contact.particle_wall.restitution") &&
       cfg.get_double("dem.floor.restitution") !=
           cfg.get_double("dem.contact.particle_wall.restitution")) {
     std::ostringstream os;

@@ -53,8 +53,8 @@ void add_run(Schema& s) {
 void add_gas(Schema& s) {
   s.add_double("gas.density", 1.2041, "kg/m3", "Gas density (air at 20 degC, 1 atm)", 0.0)
       .min_exclusive = true;
-  s.add_double("gas.viscosity", 1.813e-5, "Pa s", "Gas dynamic viscosity (air, Sutherland, 20 degC)",
-               0.0)
+  s.add_double("gas.viscosity", 1.813e-5, "Pa s",
+               "Gas dynamic viscosity (air, Sutherland, 20 degC)", 0.0)
       .min_exclusive = true;
   s.add_double("gas.conductivity", 0.0257, "W/(m K)", "Gas thermal conductivity (air, 20 degC)",
                0.0)
@@ -83,7 +83,12 @@ config::Schema build_run_schema() {
   add_coupling(s);
   add_drying(s);
   add_geometry(s);
-  return s;
+  Schema bounded;
+  for (config::KeySpec k : s.keys()) {
+    bound_physically(k);
+    bounded.add(std::move(k));
+  }
+  return bounded;
 }
 
 const config::Schema& run_schema() {

@@ -3,6 +3,8 @@
 // launcher validates the whole file before anything starts and `wurster config-reference`
 // prints one reference. Each node reads its own section from the same validated Config.
 
+#include <string>
+
 #include "wurster/config/schema.hpp"
 
 namespace wurster::runconfig {
@@ -21,6 +23,21 @@ void check_cross_keys(const config::Config& cfg);
 /// in force (with a vessel, dem.floor.enabled is false unless the file set it). Call after
 /// the --set overrides and before check_cross_keys; load/parse_run_config call it.
 void apply_implied_values(config::Config& cfg);
+
+/// What a run needs in memory, from its counts (libs/runconfig/src/memory.cpp).
+struct MemoryEstimate {
+  double particles = 0;        ///< initial particles (0 when a bed file gives them)
+  std::string particles_from;  ///< the keys the count comes from
+  double cells = 0;            ///< grid.cells, all three multiplied
+  double bytes = 0;            ///< estimated peak of all processes together
+  double machine_bytes = 0;    ///< physical memory of this machine (0: unknown)
+  /// "memory estimate: N particles (...), M cells (grid.cells): about X GB of the Y GB ..."
+  [[nodiscard]] std::string text() const;
+};
+[[nodiscard]] MemoryEstimate estimate_memory(const config::Config& cfg);
+
+/// Throws config::ConfigError when the estimate exceeds this machine's memory.
+void check_memory(const config::Config& cfg);
 
 /// Loads a run config file: schema validation, then check_cross_keys.
 [[nodiscard]] config::Config load_run_config(const std::string& path);

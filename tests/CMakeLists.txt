@@ -53,6 +53,7 @@ wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
 wurster_py_test(integration.run_dir TIMEOUT 180 ARGS ${_it}/test_run_dir.py)
+wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)
 
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)

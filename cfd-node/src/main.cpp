@@ -2,6 +2,7 @@
 // `cfd-node --standalone CONFIG --output DIR` runs the backend alone (no particles: eps = 1,
 // no drag) to run.end_time and writes the gas fields to DIR/gas.h5 + gas.xmf.
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -42,9 +43,9 @@ class CfdNode final : public wurster::node::NodeLogic {
   }
   wurster::v1::Envelope handle(const wurster::v1::Envelope& request) override {
     if (!request.has_cfd_advance()) {
-      throw wurster::node::NodeError("envelope.payload",
-                                     "cfd-node serves cfd_advance only, got " +
-                                         wurster::messages::payload_name(request));
+      throw wurster::node::NodeError(
+          "envelope.payload",
+          "cfd-node serves cfd_advance only, got " + wurster::messages::payload_name(request));
     }
     const auto& g = request.cfd_advance().grid();
     for (int d = 0; d < 3; ++d) {
@@ -69,7 +70,8 @@ class CfdNode final : public wurster::node::NodeLogic {
   wurster::v1::Ready restore(const std::string& dir) override {
     wurster::v1::Ready ready;
     try {
-      *ready.mutable_gas() = backend_->load_state((std::filesystem::path(dir) / "cfd.state").string());
+      *ready.mutable_gas() =
+          backend_->load_state((std::filesystem::path(dir) / "cfd.state").string());
     } catch (const std::logic_error& e) {
       throw wurster::node::NodeError("welcome.restart_directory", e.what());
     }
@@ -83,13 +85,15 @@ class CfdNode final : public wurster::node::NodeLogic {
 
 void write_frame(wurster::io::GridWriter& w, const wurster::v1::GasFields& f, double t,
                  std::uint64_t step) {
-  w.write(t, step,
-          {std::span<const double>(f.velocity().data(), static_cast<std::size_t>(f.velocity_size())),
-           std::span<const double>(f.pressure_gradient().data(),
-                                   static_cast<std::size_t>(f.pressure_gradient_size())),
-           std::span<const double>(f.temperature().data(), static_cast<std::size_t>(f.temperature_size())),
-           std::span<const double>(f.vapour_fraction().data(),
-                                   static_cast<std::size_t>(f.vapour_fraction_size()))});
+  w.write(
+      t, step,
+      {std::span<const double>(f.velocity().data(), static_cast<std::size_t>(f.velocity_size())),
+       std::span<const double>(f.pressure_gradient().data(),
+                               static_cast<std::size_t>(f.pressure_gradient_size())),
+       std::span<const double>(f.temperature().data(),
+                               static_cast<std::size_t>(f.temperature_size())),
+       std::span<const double>(f.vapour_fraction().data(),
+                               static_cast<std::size_t>(f.vapour_fraction_size()))});
 }
 
 int run_standalone(const std::string& config_path, const std::string& out_dir) {
@@ -161,6 +165,10 @@ int run_standalone(const std::string& config_path, const std::string& out_dir) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--standalone") == 0) {
       std::string config;

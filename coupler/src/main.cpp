@@ -30,6 +30,10 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   std::string config_path, bind, run_dir = ".", run_id, restart_from;
   int status_fd = -1;
   for (int i = 1; i < argc; ++i) {
@@ -73,7 +77,6 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::signal(SIGPIPE, SIG_IGN);
 
   FILE* status_file = status_fd >= 0 ? fdopen(status_fd, "w") : nullptr;
   auto status = [&](const std::string& line) {

@@ -2,6 +2,7 @@
 // CONFIG --output DIR` runs a pure DEM case without a coupler.
 #include <malloc.h>
 
+#include <csignal>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -10,6 +11,10 @@
 #include "wurster/dem/standalone.hpp"
 
 int main(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   // Keep freed large blocks in the heap for reuse (as every process that opens a channel
   // does, libs/transport): glibc otherwise serves blocks over 128 kB with mmap and returns
   // them on free, so each neighbour-list build (~9 MB of arrays at 48k pellets) faulted

@@ -7,6 +7,7 @@
 // cfd.prescribed (temperature, vapour fraction, velocity = slip velocity), with the spray
 // cone applied to their positions, and writes a CSV of the pellet states.
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -88,8 +89,8 @@ class DryingNode final : public wurster::node::NodeLogic {
                                  cfg.get_double("cfd.fv.inlet_vapour_fraction"), 1.0, 0.0};
         vapour_reference_temperature_ = dry::wet_bulb_temperature(
             film_->parameters(), cfg.get_double("dem.particle.diameter"), inlet);
-        std::cerr << "[drying-node] vapour in the gas counted at h_v(" << vapour_reference_temperature_
-                  << " K), the wet bulb of the inlet air\n";
+        std::cerr << "[drying-node] vapour in the gas counted at h_v("
+                  << vapour_reference_temperature_ << " K), the wet bulb of the inlet air\n";
       }
     } else {
       wurster::drying::GasProperties gas;
@@ -207,10 +208,9 @@ class DryingNode final : public wurster::node::NodeLogic {
         s->add_vapour_enthalpy(coef[i].vapour_enthalpy - h_ref);
       }
     } else {
-      film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n},
-                     {a.density().data(), n}, {a.gas_temperature().data(), n},
-                     field(a.vapour_fraction(), zeros), field(a.gas_fraction(), ones),
-                     {a.reynolds().data(), n}, spray,
+      film_->advance(a.dt(), {a.id().data(), n}, {a.diameter().data(), n}, {a.density().data(), n},
+                     {a.gas_temperature().data(), n}, field(a.vapour_fraction(), zeros),
+                     field(a.gas_fraction(), ones), {a.reynolds().data(), n}, spray,
                      {s->mutable_heat_to_gas()->mutable_data(), n},
                      {s->mutable_vapour_to_gas()->mutable_data(), n},
                      {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n});
@@ -234,7 +234,7 @@ class DryingNode final : public wurster::node::NodeLogic {
   std::unique_ptr<dry::LumpedHeat> lumped_;
   std::unique_ptr<dry::FilmDrying> film_;
   std::unique_ptr<dry::SprayModel> spray_;
-  double spray_rate_ = 0.0;  // kg/s of solution
+  double spray_rate_ = 0.0;                                           // kg/s of solution
   double vapour_reference_temperature_ = dry::kReferenceTemperature;  // K
 };
 
@@ -371,6 +371,10 @@ int standalone(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   if (argc >= 2 && std::strcmp(argv[1], "--standalone") == 0) return standalone(argc, argv);
   DryingNode node;
   return wurster::node::run_node(argc, argv, node, "drying-node");

@@ -849,12 +849,15 @@ int run(const RunOptions& options) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::signal(SIGPIPE, SIG_IGN);
   Run r(options, std::move(cfg), dir, run_id, restart_from);
   return r.execute();
 }
 
 int main_entry(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h") {
     usage(args.empty() ? std::cerr : std::cout);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <sstream>
 
 namespace wurster::messages {
@@ -101,6 +102,23 @@ void check_finite(const Repeated& field, const std::string& path,
   }
 }
 
+// A particle property that must be a finite positive number (diameter, density): one
+// compare per value, a NaN fails it too; the message names the particle and the value.
+template <typename Repeated>
+void check_positive(const Repeated& field, const std::string& path, const char* what,
+                    const char* unit) {
+  const double* v = field.data();
+  const int n = field.size();
+  for (int i = 0; i < n; ++i) {
+    if (!(v[i] > 0.0 && v[i] <= std::numeric_limits<double>::max())) {
+      std::ostringstream os;
+      os << "particle " << i << " has " << what << " " << v[i] << " " << unit
+         << " (must be finite and > 0)";
+      throw ProtocolError(path, os.str());
+    }
+  }
+}
+
 }  // namespace
 
 void validate(const v1::ParticleState& m, const std::string& path,
@@ -121,12 +139,8 @@ void validate(const v1::ParticleState& m, const std::string& path,
   check_len_optional(m.angular_velocity(), m.count(), 3, path + ".angular_velocity", "count");
   check_finite(m.position(), path + ".position", finite);
   check_finite(m.velocity(), path + ".velocity", finite);
-  for (int i = 0; i < m.diameter_size(); ++i) {
-    if (!(m.diameter(i) > 0.0)) {
-      throw ProtocolError(path + ".diameter",
-                          "particle " + std::to_string(i) + " has non-positive diameter");
-    }
-  }
+  check_positive(m.diameter(), path + ".diameter", "diameter", "m");
+  check_positive(m.density(), path + ".density", "density", "kg/m3");
 }
 
 void validate(const v1::GridDescriptor& m, const std::string& path) {

@@ -135,8 +135,7 @@ TEST(Protocol, GasFieldsChecksAgainstGridCells) {
   }
   EXPECT_NO_THROW(wm::validate(g));
   g.add_temperature(1);
-  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.temperature |"),
-            std::string::npos);
+  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.temperature |"), std::string::npos);
 }
 
 TEST(Protocol, BadGridIsRefused) {
@@ -196,8 +195,9 @@ TEST(Protocol, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
           << msg;
       auto v = make_state(n);
       v.set_velocity(at, value);
-      EXPECT_NE(field_of([&] { wm::validate(v); })
-                    .find("velocity: value " + std::to_string(at) + " is not finite"),
+      EXPECT_NE(field_of([&] {
+                  wm::validate(v);
+                }).find("velocity: value " + std::to_string(at) + " is not finite"),
                 std::string::npos);
     }
   }
@@ -215,4 +215,36 @@ TEST(Protocol, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
   a.set_force(1000, std::nan(""));
   EXPECT_NE(field_of([&] { wm::validate(a); }).find("force: value 1000 is not finite"),
             std::string::npos);
+}
+
+// A NaN density passed the coupler and was blamed on drying-node, the first to divide by it.
+TEST(Protocol, ParticlePropertiesMustBeFiniteAndPositive) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double bad : {std::nan(""), inf, -inf, 0.0, -1500.0}) {
+    auto s = make_state(8);
+    s.set_density(6, bad);
+    std::string msg = field_of([&] { wm::validate(s); });
+    EXPECT_NE(msg.find("particle_state.density | particle_state.density: particle 6 has density "),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("kg/m3 (must be finite and > 0)"), std::string::npos) << msg;
+    auto d = make_state(8);
+    d.set_diameter(3, bad);
+    msg = field_of([&] { wm::validate(d); });
+    EXPECT_NE(msg.find("particle_state.diameter | particle_state.diameter: particle 3 has "
+                       "diameter "),
+              std::string::npos)
+        << msg;
+    // In the dem-node's Ready too.
+    v1::Envelope env;
+    env.set_protocol_version(wm::kProtocolVersion);
+    env.set_sender_role(v1::ROLE_DEM);
+    *env.mutable_ready()->mutable_particles() = s;
+    EXPECT_NE(field_of([&] { wm::validate(env); }).find("ready.particles.density"),
+              std::string::npos);
+  }
+  auto s = make_state(4);
+  s.set_density(0, std::numeric_limits<double>::max());
+  s.set_diameter(1, std::numeric_limits<double>::denorm_min());
+  EXPECT_NO_THROW(wm::validate(s));
 }

@@ -54,6 +54,9 @@ wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
 wurster_py_test(integration.run_dir TIMEOUT 180 ARGS ${_it}/test_run_dir.py)
 wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)
+# A real full disk: a small tmpfs, mounted when the tests run as root; skipped (77) otherwise.
+wurster_py_test(integration.disk_full TIMEOUT 120 ARGS ${_it}/test_disk_full.py)
+set_tests_properties(integration.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)

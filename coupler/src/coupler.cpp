@@ -1,9 +1,16 @@
 #include "wurster/coupler/coupler.hpp"
 
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <sys/sysmacros.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <numbers>
 #include <iostream>
 #include <map>
@@ -40,6 +47,47 @@ struct RunFailure {
 struct Interrupted {};
 
 double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// The file system `dir` lies on, as "SOURCE (mounted on POINT)", from /proc/self/mountinfo
+// (proc(5): field 3 is major:minor, field 5 the mount point, the source follows " - TYPE").
+std::string device_of(const std::string& dir) {
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0) return "the disk of " + dir;
+  const std::string id = std::to_string(major(st.st_dev)) + ":" + std::to_string(minor(st.st_dev));
+  std::ifstream in("/proc/self/mountinfo");
+  std::string found;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream f(line);
+    std::string mount_id, parent, dev, root, point;
+    f >> mount_id >> parent >> dev >> root >> point;
+    const auto dash = line.find(" - ");
+    if (dev != id || dash == std::string::npos) continue;
+    std::istringstream tail(line.substr(dash + 3));
+    std::string type, source;
+    tail >> type >> source;
+    found = source + " (" + type + ", mounted on " + point + ")";  // the last mount wins
+  }
+  return found.empty() ? "the disk of " + dir : found;
+}
+
+// The message of a failed output write: the disk, the file, the frame and the step.
+std::string output_failure(const std::string& run_dir, const char* file, std::uint64_t frame,
+                           double time, std::uint64_t step, const std::string& what) {
+  struct statvfs vfs {};
+  const bool no_space = what.find(std::strerror(ENOSPC)) != std::string::npos ||
+                        (::statvfs(run_dir.c_str(), &vfs) == 0 && vfs.f_bavail == 0);
+  std::ostringstream os;
+  os << "frame " << frame << " (t = " << time << " s) to " << file;
+  const std::string frame_text = os.str();
+  os.str("");
+  if (no_space) {
+    os << "no space left on " << device_of(run_dir) << " while writing " << frame_text
+       << " at step " << step << "; the " << frame << " frames before it are readable";
+  } else {
+    os << "cannot write " << frame_text << " at step " << step << ": " << what;
+  }
+  return os.str();
+}
 
 drag::Params drag_params(const config::Config& cfg, const drag::DragRegistry& reg,
                          const std::string& model) {
@@ -848,10 +896,37 @@ struct Coupler::Impl {
     exchange_csv->flush();
   }
 
+  // One output frame, every file of it; a file that cannot be written stops the run with a
+  // message naming the file, the frame and the step (the disk's name when it is full), not
+  // an HDF5 error stack. Frames written before stay readable: each was flushed, the .xmf
+  // lists only those, and the launcher clears the .h5 write marks after the run stops.
   void write_frame() {
-    write_balances();
-    write_coating();
-    write_exchange();
+    const char* file = "balances.csv";
+    try {
+      // An ofstream only sets its failbit; errno still holds the write's error.
+      auto check = [&](const std::ofstream* csv) {
+        if (csv != nullptr && !*csv) {
+          throw std::runtime_error(std::string("cannot write ") + file + ": " +
+                                   std::strerror(errno));
+        }
+      };
+      write_balances();
+      check(balances.get());
+      file = "coating.csv";
+      write_coating();
+      check(coating_csv.get());
+      file = "exchange.csv";
+      write_exchange();
+      check(exchange_csv.get());
+      write_frame_files(file);
+    } catch (const std::exception& e) {
+      throw RunFailure{"coupler", step, output_failure(run_dir, file, frames, time, step, e.what()),
+                       kFailure};
+    }
+  }
+
+  void write_frame_files(const char*& file) {
+    file = "particles.h5";
     const auto t0 = Clock::now();
     io::ParticleFrame f;
     f.time = time;
@@ -886,8 +961,26 @@ struct Coupler::Impl {
       }
     }
     writer->write(f);
+    file = "gas.h5";
     write_gas_frame();
     timings.output += seconds(Clock::now() - t0);
+  }
+
+  // After a failure: close what can be closed; a close that fails too (the disk is still
+  // full) is reported, not thrown over the failure that matters.
+  void close_output_quietly() {
+    for (const auto& close : {std::function<void()>([&] {
+                                if (writer) writer->close();
+                              }),
+                              std::function<void()>([&] {
+                                if (gas_writer) gas_writer->close();
+                              })}) {
+      try {
+        close();
+      } catch (const std::exception& e) {
+        std::cerr << "[coupler] closing the output after the failure: " << e.what() << "\n";
+      }
+    }
   }
 
 
@@ -1355,24 +1448,14 @@ struct Coupler::Impl {
       status("failed process=" + f.process + " step=" + std::to_string(f.step) +
              " message=" + f.message);
       broadcast_stop("run stopped: " + os.str(), true);
-      if (writer) {
-        writer->close();
-      }
-      if (gas_writer) {
-        gas_writer->close();
-      }
+      close_output_quietly();
       timings.total = seconds(Clock::now() - run_start) + total_before_;
       return f.code;
     } catch (const Interrupted&) {
       std::cerr << "[coupler] interrupted at step " << step << " (t = " << time
                 << " s); shutting down\n";
       broadcast_stop("interrupted", false);
-      if (writer) {
-        writer->close();
-      }
-      if (gas_writer) {
-        gas_writer->close();
-      }
+      close_output_quietly();
       status("interrupted step=" + std::to_string(step));
       timings.total = seconds(Clock::now() - run_start) + total_before_;
       return kInterrupted;

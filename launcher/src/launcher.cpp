@@ -475,24 +475,22 @@ class Run {
     }
   }
 
-  // A coupler killed while its HDF5 files were open leaves their "open for write" mark set;
-  // clear it so that any reader (ParaView, h5py) opens what was flushed before the crash.
+  // A coupler killed while its HDF5 files were open leaves their "open for write" mark set,
+  // as does one whose close failed (a full disk); every process has stopped when this runs,
+  // so clear the marks and any reader (ParaView, h5py) opens what was flushed before.
   void recover_output() {
-    for (const auto& c : children_) {
-      if (c.name != "coupler" || exited_ok(c.status) || !WIFSIGNALED(c.status)) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir_, ec)) {
+      const std::string path = entry.path().string();
+      if (entry.path().extension() != ".h5" || !io::has_write_flags(path)) {
         continue;
       }
-      for (const auto& entry : fs::directory_iterator(dir_)) {
-        if (entry.path().extension() != ".h5") {
-          continue;
-        }
-        try {
-          io::clear_write_flags(entry.path().string());
-          say("cleared the write mark the killed coupler left on " + entry.path().string() +
-              "; every frame flushed before the crash is readable");
-        } catch (const std::exception& e) {
-          say("could not recover " + entry.path().string() + ": " + e.what());
-        }
+      try {
+        io::clear_write_flags(path);
+        say("cleared the write mark the stopped coupler left on " + path +
+            "; every frame flushed before the failure is readable");
+      } catch (const std::exception& e) {
+        say("could not recover " + path + ": " + e.what());
       }
     }
   }

@@ -14,6 +14,7 @@
 #include "wurster/analysis/pept_reader.hpp"
 #include "wurster/analysis/report.hpp"
 #include "wurster/analysis/run_reader.hpp"
+#include "wurster/io/run_dir.hpp"
 
 namespace wurster::analysis {
 namespace {
@@ -142,6 +143,19 @@ Analysed analyse(const std::string& input, const std::string& format_in, const s
   std::vector<std::string> notes = notes_in;
   double bed = params.geometry.bed_surface;
   if (format == "run") {
+    // A run whose launcher was killed left its .h5 marked open for write; with no process
+    // of it left (io/run_dir.hpp), clear the marks so any reader opens them after this.
+    const fs::path dir = fs::is_directory(input) ? fs::path(input) : fs::path(input).parent_path();
+    if (io::is_run_dir(dir) && !io::run_in_use(dir)) {
+      try {
+        for (const auto& f : io::repair_run_dir(dir)) {
+          notes.push_back("cleared the write mark a killed run left on " + f);
+        }
+      } catch (const std::exception& e) {
+        notes.push_back(std::string("could not clear the write marks (read with SWMR): ") +
+                        e.what());
+      }
+    }
     if (params.geometry.bed_surface_auto) {
       // Pre-pass over about 50 frames spread over the run.
       BedSurfaceEstimator est(params.geometry);

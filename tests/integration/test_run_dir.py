@@ -6,6 +6,7 @@ them; `wurster repair RUN_DIR` (and `wurster run --restart`) clear them, and eve
 written before the kill reads back."""
 import os
 import re
+import shutil
 import signal
 import subprocess
 
@@ -88,6 +89,18 @@ for f in files:
     h.check(isinstance(r, str), f"before: a plain reader refuses {os.path.basename(f)} ({r})")
 with h5py.File(files[0], "r", swmr=True) as f:
     frames = len(f["frames/time"])
+# wurster-analyze, the other command that touches a run, clears them too (on a copy).
+copy = os.path.join(base, "killed-copy")
+shutil.copytree(killed, copy)
+a = subprocess.run([h.exe("wurster-analyze"), "analyze", copy, "--out", os.path.join(base, "rep")],
+                   capture_output=True, text=True, timeout=120)
+print(a.stdout[-500:], a.stderr[-500:])
+with open(os.path.join(base, "rep", "summary.json")) as f:
+    summary = f.read()
+h.check(a.returncode == 0 and "cleared the write mark a killed run left on" in summary,
+        "wurster-analyze clears the marks and says so in its report")
+h.check(plain_open(os.path.join(copy, "particles.h5")) == frames,
+        "after analyze the copy's particles.h5 opens plainly")
 p = wurster("repair", killed)
 h.check(p.returncode == 0 and all(f in p.stderr for f in files), "wurster repair names both files")
 for f in files:

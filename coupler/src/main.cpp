@@ -12,6 +12,7 @@
 #include <random>
 
 #include "wurster/coupler/coupler.hpp"
+#include "wurster/io/run_dir.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 namespace {
@@ -29,6 +30,10 @@ void usage(std::ostream& os) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
+  // program that quit) must fail with EPIPE, which is reported, and not kill the process
+  // with SIGPIPE before it can say anything.
+  std::signal(SIGPIPE, SIG_IGN);
   std::string config_path, bind, run_dir = ".", run_id, restart_from;
   int status_fd = -1;
   for (int i = 1; i < argc; ++i) {
@@ -72,7 +77,6 @@ int main(int argc, char** argv) {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  std::signal(SIGPIPE, SIG_IGN);
 
   FILE* status_file = status_fd >= 0 ? fdopen(status_fd, "w") : nullptr;
   auto status = [&](const std::string& line) {
@@ -84,6 +88,9 @@ int main(int argc, char** argv) {
   try {
     const auto cfg = wurster::runconfig::load_run_config(config_path);
     std::filesystem::create_directories(run_dir);
+    // A shared lock on the launcher's marker for as long as this process lives, so nobody
+    // clears write marks or removes the folder under a live coupler (libs/io/run_dir.hpp).
+    const auto run_lock = wurster::io::lock_run_dir(run_dir);
     wurster::transport::ChannelOptions opt;
     opt.role = wurster::v1::ROLE_COUPLER;
     opt.name = "coupler";

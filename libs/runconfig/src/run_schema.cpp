@@ -14,7 +14,10 @@ using config::Schema;
 namespace sections {
 
 void add_run(Schema& s) {
-  s.add_string("run.name", "wurster", "Run name; the default run directory is runs/<name>");
+  s.add_string("run.name", "wurster",
+               "Run name; the default run directory is runs/<name> (so one plain folder name: "
+               "no '/', not empty, not '.' or '..')")
+      .file_name = true;
   s.add_double("run.end_time", 0.1, "s", "Simulated time at which the run ends", 0.0)
       .min_exclusive = true;
   s.add_double("run.coupling_dt", 1e-3, "s", "Coupling time step (one exchange per step)", 0.0)
@@ -60,8 +63,8 @@ void add_run(Schema& s) {
 void add_gas(Schema& s) {
   s.add_double("gas.density", 1.2041, "kg/m3", "Gas density (air at 20 degC, 1 atm)", 0.0)
       .min_exclusive = true;
-  s.add_double("gas.viscosity", 1.813e-5, "Pa s", "Gas dynamic viscosity (air, Sutherland, 20 degC)",
-               0.0)
+  s.add_double("gas.viscosity", 1.813e-5, "Pa s",
+               "Gas dynamic viscosity (air, Sutherland, 20 degC)", 0.0)
       .min_exclusive = true;
   s.add_double("gas.conductivity", 0.0257, "W/(m K)", "Gas thermal conductivity (air, 20 degC)",
                0.0)
@@ -90,7 +93,12 @@ config::Schema build_run_schema() {
   add_coupling(s);
   add_drying(s);
   add_geometry(s);
-  return s;
+  Schema bounded;
+  for (config::KeySpec k : s.keys()) {
+    bound_physically(k);
+    bounded.add(std::move(k));
+  }
+  return bounded;
 }
 
 const config::Schema& run_schema() {

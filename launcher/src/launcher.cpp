@@ -668,7 +668,8 @@ bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
       "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
       "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout", "run.shared_memory",       "dem.threads"};
+      "run.connect_timeout", "run.shared_memory",       "dem.threads",
+      "run.strict_balances", "run.balance_tolerance"};  // checks, not physics
   return keys.count(key) != 0;
 }
 
@@ -725,7 +726,8 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
     std::cerr << "wurster: --restart: the config differs from the one of the run in "
               << dir.string() << " (" << resolved.string() << ") in:" << diffs
               << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys and dem.threads may change)\n";
+                 "heartbeat and endpoint keys, dem.threads and the balance checks may "
+                 "change)\n";
     return kExitUsage;
   }
   if (io::run_in_use(dir)) {

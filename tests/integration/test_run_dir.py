@@ -130,7 +130,7 @@ h.check(isinstance(plain_open(os.path.join(killed2, "particles.h5")), str),
         "the second killed run's particles.h5 is marked")
 p = wurster("run", CFG, "--output", killed2, "--restart", "--set", f"run.end_time={t_last + 0.01}",
             *sum((["--set", s] for s in RESTART), []), "--no-progress")
-h.check("cleared the write mark a killed run left on" in p.stderr, "--restart clears the marks")
+h.check("cleared the write mark a killed run left on" in p.stderr, "--restart clears the marks\n" + p.stderr[-1500:])
 h.check(p.returncode == 0, "the restarted run finishes")
 h.check(isinstance(plain_open(os.path.join(killed2, "particles.h5")), int),
         "its particles.h5 opens plainly")

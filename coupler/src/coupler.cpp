@@ -64,7 +64,12 @@ struct Coupler::Impl {
   Timings timings;
 
   std::map<v1::Role, std::string> peers;  // role -> routing id
-  std::map<std::string, std::string> names;
+  std::map<std::string, std::string> names;  // routing id -> name (printable), once accepted
+  bool handshake_done = false;               // every enabled role has said hello and is ready
+  struct Strangers {                         // messages dropped from peers not (yet) accepted
+    std::uint64_t dropped = 0;
+    Clock::time_point last_log{};
+  } strangers;
   std::uint64_t step = 0;
   double time = 0.0;
 
@@ -154,41 +159,96 @@ struct Coupler::Impl {
     }
   }
 
+  // A peer has completed the handshake: the coupler accepted its hello for a role.
+  [[nodiscard]] bool accepted(const std::string& peer) const { return names.count(peer) != 0; }
+
+  // A message of a peer that has not completed the handshake (a stranger, or a node that
+  // was refused): dropped, the peer forgotten, counted; never fatal, so nobody who can
+  // reach the endpoint can stop the run. Logged in full for the first few, then at most one
+  // line per 10 s, so a flood cannot fill the log.
+  void drop_stranger(const std::string& peer, const std::string& what) {
+    ++strangers.dropped;
+    hub.forget(peer);
+    const auto now = Clock::now();
+    if (strangers.dropped <= 5 || now - strangers.last_log >= 10s) {
+      std::cerr << "[coupler] dropped a message from a peer that has not completed the "
+                   "handshake: "
+                << what << " (" << strangers.dropped << " dropped so far)\n";
+      strangers.last_log = now;
+    }
+  }
+
+  // Tells a peer why it was refused (a node started with the wrong build or key learns it);
+  // it may be gone already.
+  void tell_refused(const std::string& peer, v1::Error::Code code, const std::string& message,
+                    const std::string& field = {}) {
+    v1::Envelope env = header();
+    env.mutable_error()->set_code(code);
+    env.mutable_error()->set_message(message);
+    env.mutable_error()->set_field(field);
+    try {
+      hub.send(peer, std::move(env));
+    } catch (...) {
+      // Already gone.
+    }
+  }
+
   // Receives one message; translates transport and protocol failures into RunFailure.
+  // Whatever comes from a peer that has not completed the handshake is dropped (see
+  // drop_stranger), except a hello during the handshake, which handshake() judges.
   std::optional<transport::Incoming> recv_checked(const std::atomic<bool>& stop) {
     if (stop.load()) {
       throw Interrupted{};
     }
     try {
       auto in = hub.recv(100ms);
-      if (in && in->env.has_error()) {
-        const std::string who =
-            in->env.sender_name().empty() ? name_of(in->peer) : in->env.sender_name();
-        throw RunFailure{who, in->env.step(), in->env.error().message(), kFailure};
+      if (!in) {
+        return in;
+      }
+      if (!accepted(in->peer)) {
+        if (in->env.has_hello() && !handshake_done) {
+          return in;
+        }
+        std::string what = "sent " + messages::payload_name(in->env);
+        if (in->env.has_hello()) {
+          what += " for " + messages::role_name(in->env.hello().role()) +
+                  " after every node of the run had connected";
+          tell_refused(in->peer, v1::Error::CODE_ROLE_REFUSED,
+                       "coupler refused the hello: every node of the run has connected");
+        } else {
+          what += " before a hello";
+          if (in->env.has_error()) {
+            what += ": " + messages::printable(in->env.error().message());
+          }
+        }
+        drop_stranger(in->peer, what);
+        return std::nullopt;
+      }
+      if (in->env.has_error()) {
+        throw RunFailure{name_of(in->peer), in->env.step(),
+                         messages::printable(in->env.error().message()), kFailure};
       }
       return in;
     } catch (const transport::PeerLost& e) {
-      throw RunFailure{e.peer_name().empty() ? name_of(e.peer_id()) : e.peer_name(),
-                       e.last_step(), e.what(), kPeerLost};
+      if (!accepted(e.peer_id())) {
+        hub.forget(e.peer_id());  // a stranger that went quiet: nothing to stop
+        return std::nullopt;
+      }
+      throw RunFailure{name_of(e.peer_id()), e.last_step(), e.what(), kPeerLost};
     } catch (const messages::ProtocolError& e) {
       const std::string bad = hub.last_bad_peer();
-      // A node refused during its hello has no name yet; say what it was doing.
-      const std::string who = names.count(bad) != 0 ? names.at(bad) : "a connecting node";
-      if (!bad.empty()) {
-        v1::Envelope env = header();
-        env.mutable_error()->set_code(e.field() == "envelope.protocol_version"
-                                          ? v1::Error::CODE_VERSION_MISMATCH
-                                          : v1::Error::CODE_BAD_MESSAGE);
-        env.mutable_error()->set_message(std::string("coupler refused the message: ") +
-                                         e.what());
-        env.mutable_error()->set_field(e.field());
-        try {
-          hub.send(bad, std::move(env));
-        } catch (...) {
-          // Already gone.
+      const auto code = e.field() == "envelope.protocol_version" ? v1::Error::CODE_VERSION_MISMATCH
+                                                                 : v1::Error::CODE_BAD_MESSAGE;
+      const std::string refused = std::string("coupler refused the message: ") + e.what();
+      if (!accepted(bad)) {
+        if (!bad.empty()) {
+          tell_refused(bad, code, refused, e.field());
         }
+        drop_stranger(bad, std::string("refused: ") + e.what());
+        return std::nullopt;
       }
-      throw RunFailure{who, step, std::string("message refused: ") + e.what(), kFailure};
+      tell_refused(bad, code, refused, e.field());
+      throw RunFailure{names.at(bad), step, std::string("message refused: ") + e.what(), kFailure};
     }
   }
 
@@ -252,37 +312,47 @@ struct Coupler::Impl {
       if (in->env.has_ready()) {
         const auto it = std::find_if(peers.begin(), peers.end(),
                                      [&](const auto& kv) { return kv.second == in->peer; });
-        if (it == peers.end()) {
-          throw RunFailure{in->env.sender_name(), 0, "sent ready before hello", kFailure};
+        if (it == peers.end()) {  // (recv_checked passes nothing else of peers not accepted)
+          throw RunFailure{name_of(in->peer), 0, "sent ready before hello", kFailure};
         }
         accept_ready(it->first, in->env);
         ready.insert(it->first);
         continue;
       }
       if (!in->env.has_hello()) {
-        throw RunFailure{in->env.sender_name(), 0,
+        throw RunFailure{name_of(in->peer), 0,
                          "sent " + messages::payload_name(in->env) + " during the handshake",
                          kFailure};
+      }
+      if (accepted(in->peer)) {
+        throw RunFailure{name_of(in->peer), 0, "said hello twice", kFailure};
       }
       const v1::Role role = in->env.hello().role();
       const std::string name = messages::role_name(role);
       v1::Envelope reply = header();
-      if (expected.count(role) == 0 || peers.count(role) != 0) {
-        const std::string why = expected.count(role) == 0
-                                    ? name + " is not enabled in this run"
-                                    : "a " + name + " is already connected";
-        reply.mutable_error()->set_code(v1::Error::CODE_ROLE_REFUSED);
-        reply.mutable_error()->set_message("coupler refused " + name + ": " + why);
-        hub.send(in->peer, std::move(reply));
-        hub.forget(in->peer);
-        std::cerr << "[coupler] refused " << name << " (pid " << in->env.hello().pid()
-                  << "): " << why << "\n";
+      // A role is taken by the first hello for it; with keys (tcp), only by the peer whose
+      // key is bound to it. A hello for a taken role is refused, never a take-over.
+      std::string why;
+      if (expected.count(role) == 0) {
+        why = name + " is not enabled in this run";
+      } else if (peers.count(role) != 0) {
+        why = "a " + name + " is already connected";
+      } else if (in->key_role != v1::ROLE_UNSPECIFIED && in->key_role != role) {
+        why = "its key is the key of " + messages::role_name(in->key_role);
+      }
+      if (!why.empty()) {
+        tell_refused(in->peer, v1::Error::CODE_ROLE_REFUSED,
+                     "coupler refused " + name + ": " + why);
+        drop_stranger(in->peer, "hello for " + name + " (pid " +
+                                    std::to_string(in->env.hello().pid()) + ") refused: " + why);
         continue;
       }
       peers[role] = in->peer;
-      names[in->peer] = in->env.sender_name().empty() ? name : in->env.sender_name();
+      names[in->peer] =
+          in->env.sender_name().empty() ? name : messages::printable(in->env.sender_name(), 64);
       std::cerr << "[coupler] " << names[in->peer] << " connected (pid " << in->env.hello().pid()
-                << " on " << in->env.hello().host() << ")\n";
+                << " on " << messages::printable(in->env.hello().host(), 256)
+                << (in->key_role != v1::ROLE_UNSPECIFIED ? ", with its key" : "") << ")\n";
       auto* w = reply.mutable_welcome();
       w->set_config_yaml(cfg.to_yaml());
       w->set_heartbeat_interval(cfg.get_double("run.heartbeat_interval"));
@@ -292,6 +362,7 @@ struct Coupler::Impl {
       }
       hub.send(in->peer, std::move(reply));
     }
+    handshake_done = true;
     const auto& g = gas.grid();
     grid = std::make_unique<CouplingGrid>(Eigen::Vector3d(g.lower(0), g.lower(1), g.lower(2)),
                                           Eigen::Vector3d(g.upper(0), g.upper(1), g.upper(2)),
@@ -1473,5 +1544,7 @@ int Coupler::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
 void Coupler::set_restart(std::string dir) { impl_->restart_dir = std::move(dir); }
 
 const Timings& Coupler::timings() const { return impl_->timings; }
+
+std::uint64_t Coupler::dropped_messages() const { return impl_->strangers.dropped; }
 
 }  // namespace wurster::coupler

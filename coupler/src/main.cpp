@@ -1,6 +1,7 @@
 // coupler: owns the run clock and the exchange. Started by `wurster run`, or by hand:
-//   coupler --config run.yaml --bind tcp://*:5555 --run-dir runs/x
-// then start each node with --connect tcp://HOST:5555.
+//   wurster keys keys/            (once: a key file per process)
+//   coupler --config run.yaml --bind tcp://*:5555 --key keys/coupler.key --run-dir runs/x
+// then start each node with --connect tcp://HOST:5555 --key keys/<node>.key.
 #include <unistd.h>
 
 #include <atomic>
@@ -13,6 +14,7 @@
 
 #include "wurster/coupler/coupler.hpp"
 #include "wurster/runconfig/run_schema.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace {
 
@@ -21,16 +23,19 @@ void on_signal(int /*sig*/) { g_stop.store(true); }
 
 void usage(std::ostream& os) {
   os << "usage: coupler --config FILE --bind ENDPOINT [--run-dir DIR] [--run-id ID]\n"
-        "               [--status-fd FD] [--restart-from CHECKPOINT_DIR]\n"
+        "               [--status-fd FD] [--restart-from CHECKPOINT_DIR] [--key FILE]\n"
         "Binds ENDPOINT (tcp://*:5555, tcp://127.0.0.1:0, ipc:///tmp/w.sock), waits for the\n"
-        "nodes the config enables, runs to run.end_time, writes DIR/particles.h5 + .xmf.\n";
+        "nodes the config enables, runs to run.end_time, writes DIR/particles.h5 + .xmf.\n"
+        "--key FILE: the coupler's key file (`wurster keys DIR` writes DIR/coupler.key):\n"
+        "only nodes with a key of the same run may connect, each for the role of its key.\n"
+        "A tcp ENDPOINT needs it unless the config sets run.insecure_tcp: true.\n";
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string config_path, bind, run_dir = ".", run_id, restart_from;
-  int status_fd = -1;
+  std::string config_path, bind, run_dir = ".", run_id, restart_from, key_file;
+  int status_fd = -1, key_fd = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
@@ -54,6 +59,10 @@ int main(int argc, char** argv) {
       restart_from = argv[++i];
     } else if (a == "--status-fd") {
       status_fd = std::atoi(argv[++i]);
+    } else if (a == "--key") {
+      key_file = argv[++i];
+    } else if (a == "--key-fd") {  // (the launcher's: the key file's text on a descriptor)
+      key_fd = std::atoi(argv[++i]);
     } else {
       std::cerr << "coupler: unknown option '" << a << "' (see --help)\n";
       return 2;
@@ -90,8 +99,16 @@ int main(int argc, char** argv) {
     opt.heartbeat_interval_s = cfg.get_double("run.heartbeat_interval");
     opt.heartbeat_timeout_s = cfg.get_double("run.heartbeat_timeout");
     opt.shared_memory = cfg.get_bool("run.shared_memory");
+    opt.insecure_tcp = cfg.get_bool("run.insecure_tcp");
+    opt.max_frame_bytes = static_cast<std::uint64_t>(cfg.get_double("run.max_message_size") * 1e6);
+    if (key_fd >= 0) {
+      opt.security = wurster::transport::read_key_fd(key_fd, wurster::v1::ROLE_COUPLER);
+    } else if (!key_file.empty()) {
+      opt.security = wurster::transport::read_key_file(key_file, wurster::v1::ROLE_COUPLER);
+    }
     auto hub = wurster::transport::bind_hub(bind, opt);
-    std::cerr << "[coupler] run " << run_id << " listening on " << hub->endpoint() << "\n";
+    std::cerr << "[coupler] run " << run_id << " listening on " << hub->endpoint()
+              << (opt.security.enabled() ? " (CURVE: only the run's keys)" : "") << "\n";
     wurster::coupler::Coupler coupler(cfg, *hub, run_dir, run_id, status);
     if (!restart_from.empty()) {
       coupler.set_restart(restart_from);
@@ -112,10 +129,19 @@ int main(int argc, char** argv) {
               << " MB through the socket; messages sent: " << ts.messages_shared
               << " through shared memory (mailbox), " << ts.messages_socket
               << " through the socket\n";
+    const auto refused = hub->refusals();
+    std::cerr << "[coupler] strangers: " << coupler.dropped_messages()
+              << " message(s) dropped from peers that had not completed the handshake; "
+              << refused.handshakes_failed << " connection(s) failed the handshake ("
+              << refused.keys_refused << " with a key not of this run)\n";
     std::cerr << "[coupler] wall time: total " << t.total << " s (dem " << t.dem << ", cfd "
               << t.cfd << ", drying " << t.drying << ", exchange " << t.exchange << ", output "
               << t.output << ")\n";
     return rc;
+  } catch (const wurster::transport::KeyError& e) {
+    std::cerr << "[coupler] key error: " << e.what() << "\n";
+    status(std::string("failed process=coupler step=0 message=key error: ") + e.what());
+    return 2;
   } catch (const wurster::config::ConfigError& e) {
     std::cerr << "[coupler] config error: " << e.what() << "\n";
     status(std::string("failed process=coupler step=0 message=config error: ") + e.what());

@@ -7,9 +7,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -18,6 +19,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -27,6 +29,7 @@
 #include "wurster/io/recovery.hpp"
 #include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace fs = std::filesystem;
 
@@ -128,7 +131,8 @@ void write_atomically(const fs::path& path, const std::string& text) {
 
 // Starts one process in its own process group (so the terminal's Ctrl-C reaches only the
 // launcher, which then stops the run in order), dying with the launcher (PDEATHSIG).
-pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int keep_fd) {
+pid_t spawn(const std::vector<std::string>& argv, const fs::path& log,
+            const std::vector<int>& keep) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -151,9 +155,9 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log, int keep_
       dup2(devnull, STDIN_FILENO);
       close(devnull);
     }
-    // Close everything except stdio and the status pipe.
+    // Close everything except stdio, the status pipe and the key descriptor.
     for (int f = 3; f < 1024; ++f) {
-      if (f != keep_fd) {
+      if (std::find(keep.begin(), keep.end(), f) == keep.end()) {
         close(f);
       }
     }
@@ -250,6 +254,17 @@ class Run {
     } else if (endpoint.rfind("tcp://*:", 0) == 0 || endpoint.rfind("tcp://0.0.0.0:", 0) == 0) {
       connect = "tcp://127.0.0.1:" + endpoint.substr(endpoint.rfind(':') + 1);
     }
+    // Over tcp every process gets a CURVE key made for this run alone, on a descriptor it
+    // inherits (never written to disk): the coupler accepts only these keys, each for its
+    // role. run.insecure_tcp: true goes without.
+    const bool drying = cfg_.get_bool("drying.enabled");
+    if (transport::is_tcp(endpoint) && !cfg_.get_bool("run.insecure_tcp")) {
+      std::vector<v1::Role> roles{v1::ROLE_DEM, v1::ROLE_CFD};
+      if (drying) {
+        roles.push_back(v1::ROLE_DRYING);
+      }
+      keys_ = transport::generate_run_keys(roles);
+    }
     int pipe_fd[2];
     if (pipe(pipe_fd) != 0) {
       throw std::runtime_error("cannot create status pipe");
@@ -263,7 +278,7 @@ class Run {
     if (!restart_from_.empty()) {
       coupler_args.insert(coupler_args.end(), {"--restart-from", restart_from_});
     }
-    start("coupler", coupler_args, logs, pipe_fd[1]);
+    start("coupler", coupler_args, logs, pipe_fd[1], v1::ROLE_COUPLER);
     close(pipe_fd[1]);
     status_fd_ = pipe_fd[0];
     const std::vector<std::string> hb = {
@@ -278,10 +293,10 @@ class Run {
       }
       return a;
     };
-    start("dem-node", node_args("dem-node"), logs, -1);
-    start("cfd-node", node_args("cfd-node"), logs, -1);
-    if (cfg_.get_bool("drying.enabled")) {
-      start("drying-node", node_args("drying-node"), logs, -1);
+    start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
+    start("cfd-node", node_args("cfd-node"), logs, -1, v1::ROLE_CFD);
+    if (drying) {
+      start("drying-node", node_args("drying-node"), logs, -1, v1::ROLE_DRYING);
     }
     std::string names;
     for (const auto& c : children_) {
@@ -296,12 +311,24 @@ class Run {
   }
 
  private:
-  void start(const std::string& name, const std::vector<std::string>& argv, const fs::path& logs,
-             int keep_fd) {
+  // Starts a process; with run keys, its key file's text goes on a descriptor it inherits
+  // (--key-fd), closed here once it is started.
+  void start(const std::string& name, std::vector<std::string> argv, const fs::path& logs,
+             int keep_fd, v1::Role role) {
     Child c;
     c.name = name;
     c.log = logs / (name + ".log");
-    c.pid = spawn(argv, c.log, keep_fd);
+    std::vector<int> keep{keep_fd};
+    int key = -1;
+    if (keys_) {
+      key = transport::key_fd(transport::key_file_text(*keys_, role));
+      argv.insert(argv.end(), {"--key-fd", std::to_string(key)});
+      keep.push_back(key);
+    }
+    c.pid = spawn(argv, c.log, keep);
+    if (key >= 0) {
+      close(key);
+    }
     c.running = true;
     children_.push_back(c);
   }
@@ -624,6 +651,7 @@ class Run {
   int status_fd_ = -1;
   std::string pending_;
   std::string ipc_path_;
+  std::optional<transport::RunKeys> keys_;  // over tcp: the run's keys
   std::uint64_t step_ = 0;
   double time_ = 0, end_ = 0;
   bool done_ = false;
@@ -655,9 +683,10 @@ config::Config load_with_overrides(const std::string& path,
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",          "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",          "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout",   "run.shared_memory",       "dem.threads"};
+      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
+      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
+      "run.connect_timeout", "run.shared_memory",       "dem.threads",
+      "run.insecure_tcp",    "run.max_message_size"};
   return keys.count(key) != 0;
 }
 
@@ -726,6 +755,7 @@ void usage(std::ostream& os) {
         "                     [--vary KEY=V1,V2,...] [--restart] [--no-compare]\n"
         "                     [--analyze-arg ARG]...\n"
         "       wurster config-reference [--format text|markdown]\n"
+        "       wurster keys DIR\n"
         "       wurster --version\n"
         "\n"
         "run               start the coupler and the nodes the config enables, show progress,\n"
@@ -736,7 +766,45 @@ void usage(std::ostream& os) {
         "sweep             run a family (each PRESET, times each value of the --vary key), N\n"
         "                  at a time, into DIR/<run.name>[-key-value]; then DIR/sweep.csv and\n"
         "                  the comparison report DIR/compare (wurster-analyze compare)\n"
-        "config-reference  print every config key with type, unit, default and doc\n";
+        "config-reference  print every config key with type, unit, default and doc\n"
+        "keys              write the keys of a run started by hand over tcp: DIR/coupler.key\n"
+        "                  (coupler --key) and DIR/<node>.key for dem-node, cfd-node and\n"
+        "                  drying-node (--key), each mode 0600; copy each node's to its host\n";
+}
+
+// `wurster keys DIR`: a key file per process of a run started by hand.
+int write_run_keys(const fs::path& dir) {
+  const std::vector<v1::Role> nodes{v1::ROLE_DEM, v1::ROLE_CFD, v1::ROLE_DRYING};
+  std::vector<v1::Role> all{v1::ROLE_COUPLER};
+  all.insert(all.end(), nodes.begin(), nodes.end());
+  auto path_of = [&](v1::Role r) {
+    static const std::map<v1::Role, std::string> names{{v1::ROLE_COUPLER, "coupler"},
+                                                       {v1::ROLE_DEM, "dem-node"},
+                                                       {v1::ROLE_CFD, "cfd-node"},
+                                                       {v1::ROLE_DRYING, "drying-node"}};
+    return dir / (names.at(r) + ".key");
+  };
+  for (const auto r : all) {
+    if (fs::exists(fs::symlink_status(path_of(r)))) {
+      std::cerr << "wurster: " << path_of(r).string()
+                << " exists: key files are never replaced (remove them, or choose another "
+                   "folder)\n";
+      return kExitUsage;
+    }
+  }
+  if (!fs::exists(dir)) {
+    fs::create_directories(dir);
+    fs::permissions(dir, fs::perms::owner_all);
+  }
+  const auto keys = transport::generate_run_keys(nodes);
+  for (const auto r : all) {
+    transport::write_key_file(path_of(r).string(), transport::key_file_text(keys, r));
+  }
+  std::cout << "wrote " << path_of(v1::ROLE_COUPLER).string() << " and the key files of "
+            << "dem-node, cfd-node and drying-node in " << dir.string() << " (mode 0600).\n"
+            << "Start the coupler with --key " << path_of(v1::ROLE_COUPLER).string()
+            << ", copy each node's file to its host and start the node with --key FILE.\n";
+  return kExitOk;
 }
 
 }  // namespace
@@ -848,9 +916,17 @@ int main_entry(int argc, char** argv) {
         }
       });
     }
+    if (cmd == "keys") {
+      if (args.size() != 2 || args[1].empty() || args[1][0] == '-') {
+        throw std::invalid_argument(
+            "keys needs one argument, the folder to write the key "
+            "files into (see wurster --help)");
+      }
+      return write_run_keys(args[1]);
+    }
     if (cmd != "run" && cmd != "check") {
       std::cerr << "wurster: unknown command '" << cmd
-                << "'; valid: run, check, sweep, config-reference\n";
+                << "'; valid: run, check, sweep, keys, config-reference\n";
       return kExitUsage;
     }
     RunOptions o;
@@ -896,6 +972,9 @@ int main_entry(int argc, char** argv) {
   } catch (const config::ConfigError& e) {
     std::cerr << "wurster: config error: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const transport::KeyError& e) {
+    std::cerr << "wurster: " << e.what() << "\n";
+    return kExitFailure;
   } catch (const std::invalid_argument& e) {
     std::cerr << "wurster: " << e.what() << "\n";
     return kExitUsage;

@@ -1,6 +1,6 @@
 # Channels between coupler and nodes: ZeroMQ (private) and in-process implementations.
 add_library(wurster_transport STATIC src/zmq_channel.cpp src/frames.cpp src/shared_segment.cpp
-  src/inproc_channel.cpp)
+  src/inproc_channel.cpp src/keys.cpp)
 target_include_directories(wurster_transport PUBLIC include)
 target_link_libraries(wurster_transport
   PUBLIC wurster_proto

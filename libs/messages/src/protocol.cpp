@@ -11,6 +11,77 @@ namespace wurster::messages {
 ProtocolError::ProtocolError(const std::string& field, const std::string& message)
     : std::runtime_error(field + ": " + message), field_(field) {}
 
+namespace {
+
+// Length of the valid UTF-8 sequence at s[i] (no overlong forms, no surrogates, at most
+// U+10FFFF, no C1 control), or 0.
+std::size_t utf8_length(std::string_view s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+  const unsigned char c = b(0);
+  std::size_t n = 0;
+  unsigned lo = 0x80, hi = 0xbf;  // allowed range of the second byte
+  if (c >= 0xc2 && c <= 0xdf) {
+    n = 2;
+    lo = c == 0xc2 ? 0xa0 : 0x80;  // U+0080-U+009F are control characters (C1): escaped
+  } else if (c >= 0xe0 && c <= 0xef) {
+    n = 3;
+    lo = c == 0xe0 ? 0xa0 : 0x80;
+    hi = c == 0xed ? 0x9f : 0xbf;
+  } else if (c >= 0xf0 && c <= 0xf4) {
+    n = 4;
+    lo = c == 0xf0 ? 0x90 : 0x80;
+    hi = c == 0xf4 ? 0x8f : 0xbf;
+  } else {
+    return 0;
+  }
+  if (i + n > s.size() || b(1) < lo || b(1) > hi) {
+    return 0;
+  }
+  for (std::size_t k = 2; k < n; ++k) {
+    if (b(k) < 0x80 || b(k) > 0xbf) {
+      return 0;
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
+std::string printable(std::string_view text, std::size_t max) {
+  static const char* hex = "0123456789abcdef";
+  const std::string_view kept = text.substr(0, max);
+  std::string out;
+  out.reserve(kept.size());
+  for (std::size_t i = 0; i < kept.size();) {
+    const auto c = static_cast<unsigned char>(kept[i]);
+    if (c >= 0x20 && c < 0x7f && c != '\\') {
+      out += static_cast<char>(c);
+      ++i;
+    } else if (c == '\n') {
+      out += "\\n";
+      ++i;
+    } else if (c == '\t') {
+      out += "\\t";
+      ++i;
+    } else if (c == '\\') {
+      out += "\\\\";
+      ++i;
+    } else if (const std::size_t n = c >= 0x80 ? utf8_length(kept, i) : 0; n > 0) {
+      out.append(kept.substr(i, n));
+      i += n;
+    } else {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+      ++i;
+    }
+  }
+  if (text.size() > max) {
+    out += "...(" + std::to_string(text.size()) + " bytes)";
+  }
+  return out;
+}
+
 std::string role_name(v1::Role role) {
   switch (role) {
     case v1::ROLE_COUPLER:
@@ -37,7 +108,8 @@ std::string payload_name(const v1::Envelope& env) {
 void check_version(const v1::Envelope& env) {
   if (env.protocol_version() != kProtocolVersion) {
     std::ostringstream os;
-    os << "protocol version mismatch: " << (env.sender_name().empty() ? "peer" : env.sender_name())
+    os << "protocol version mismatch: "
+       << (env.sender_name().empty() ? "peer" : printable(env.sender_name()))
        << " speaks wurster.v1 protocol version " << env.protocol_version()
        << ", this build speaks version " << kProtocolVersion
        << "; rebuild both sides from the same release";

@@ -216,3 +216,36 @@ TEST(Protocol, ValueThatIsNotFiniteIsRefusedNamingFieldAndIndex) {
   EXPECT_NE(field_of([&] { wm::validate(a); }).find("force: value 1000 is not finite"),
             std::string::npos);
 }
+
+TEST(Printable, PeerTextCannotStartALogLineOrCarryControlBytes) {
+  // An Error text with a newline forged a run.log line before it was escaped.
+  EXPECT_EQ(wm::printable("oops\n[wurster] run finished"), "oops\\n[wurster] run finished");
+  EXPECT_EQ(wm::printable("a\rb\tc\x1b[2Jd\\"), "a\\x0db\\tc\\x1b[2Jd\\\\");
+  EXPECT_EQ(wm::printable(std::string("nul\0x", 5)), "nul\\x00x");
+  // Valid UTF-8 stays (degree sign, a CJK character, an emoji); broken UTF-8, overlong
+  // forms, surrogates and C1 controls are escaped byte by byte.
+  EXPECT_EQ(wm::printable("40 \xc2\xb0"
+                          "C \xe6\xb0\x94 \xf0\x9f\x98\x80"),
+            "40 \xc2\xb0"
+            "C \xe6\xb0\x94 \xf0\x9f\x98\x80");
+  EXPECT_EQ(wm::printable("\xff\xfe"), "\\xff\\xfe");
+  EXPECT_EQ(wm::printable("\xc0\xaf"), "\\xc0\\xaf");           // overlong '/'
+  EXPECT_EQ(wm::printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
+  EXPECT_EQ(wm::printable("\xc2\x9b"), "\\xc2\\x9b");           // C1 CSI
+  EXPECT_EQ(wm::printable("\xe6\xb0"), "\\xe6\\xb0");           // cut short
+  // Long text is cut, with its length.
+  EXPECT_EQ(wm::printable(std::string(1000, 'a'), 10), "aaaaaaaaaa...(1000 bytes)");
+}
+
+TEST(Printable, VersionRefusalEscapesTheSendersName) {
+  v1::Envelope env;
+  env.set_protocol_version(wm::kProtocolVersion + 7);
+  env.set_sender_name("x\n[coupler] forged");
+  try {
+    wm::check_version(env);
+    FAIL() << "accepted";
+  } catch (const wm::ProtocolError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("x\\n[coupler] forged"), std::string::npos);
+  }
+}

@@ -10,6 +10,7 @@
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace wurster::node {
 namespace {
@@ -214,7 +215,8 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
   transport::ChannelOptions opt;
   opt.role = logic.role();
   opt.name = default_name;
-  std::string endpoint;
+  std::string endpoint, key_file;
+  int key_fd = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* what) -> std::string {
@@ -232,6 +234,11 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
         opt.heartbeat_interval_s = std::stod(value("seconds"));
       } else if (a == "--heartbeat-timeout") {
         opt.heartbeat_timeout_s = std::stod(value("seconds"));
+      } else if (a == "--key") {
+        key_file = value("a key file (written by `wurster keys DIR`)");
+      } else if (a == "--key-fd") {
+        // Hidden: the launcher's key file text on an inherited descriptor.
+        key_fd = std::stoi(value("a descriptor"));
       } else if (a == "--no-shared-memory") {
         opt.shared_memory = false;
       } else if (a == "--connect-timeout") {
@@ -241,10 +248,14 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
         opt.protocol_version = static_cast<std::uint32_t>(std::stoul(value("a number")));
       } else if (a == "--help" || a == "-h") {
         std::cout << "usage: " << default_name
-                  << " --connect ENDPOINT [--name NAME] [--heartbeat-interval S]\n"
+                  << " --connect ENDPOINT [--key FILE] [--name NAME] [--heartbeat-interval S]\n"
                      "       [--heartbeat-timeout S] [--connect-timeout S] [--no-shared-memory]\n"
                      "Connects to a Wurster coupler (started by `wurster run`, or by hand with\n"
-                     "`coupler --config FILE --bind ENDPOINT`) and serves it until shutdown.\n";
+                     "`coupler --config FILE --bind ENDPOINT`) and serves it until shutdown.\n"
+                     "--key FILE: this node's key file of the run (`wurster keys DIR` writes\n"
+                     "DIR/"
+                  << messages::role_name(logic.role())
+                  << ".key); a coupler on tcp accepts only nodes with one.\n";
         return kExitOk;
       } else {
         throw std::invalid_argument("unknown option '" + a + "' (see --help)");
@@ -266,6 +277,16 @@ int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  try {
+    if (key_fd >= 0) {
+      opt.security = transport::read_key_fd(key_fd, logic.role());
+    } else if (!key_file.empty()) {
+      opt.security = transport::read_key_file(key_file, logic.role());
+    }
+  } catch (const transport::KeyError& e) {
+    std::cerr << "[" << opt.name << "] key error: " << e.what() << "\n";
+    return kExitUsage;
+  }
   try {
     auto channel = transport::connect_node(endpoint, opt);
     return serve(*channel, logic, opt.name, g_stop, opt.connect_timeout_s);

@@ -24,6 +24,17 @@ void add_run(Schema& s) {
   s.add_string("run.endpoint", "auto",
                "Coupler endpoint nodes connect to: auto (a private ipc socket), "
                "tcp://HOST:PORT or ipc://PATH");
+  s.add_bool("run.insecure_tcp", false,
+             "Allow a tcp:// run.endpoint without keys: no authentication and no encryption, "
+             "anyone who reaches the port can join or stop the run. false: over tcp every "
+             "process holds a CURVE key of the run (`wurster run` makes them itself; for "
+             "processes started by hand `wurster keys DIR` writes them)");
+  s.add_double("run.max_message_size", 256.0, "MB",
+               "Largest message part (one array) the coupler accepts from a peer; a peer "
+               "that sends a larger one is disconnected before its bytes are stored. The "
+               "largest array is 3 values of 8 bytes per particle or cell: 256 MB holds "
+               "10.6 million particles (the upper limit is the protocol's 1e8 particles)",
+               1.0, 2400.0);
   s.add_double("run.heartbeat_interval", 0.2, "s", "Interval between heartbeats of each process",
                1e-3, 10.0);
   s.add_double("run.heartbeat_timeout", 2.0, "s",

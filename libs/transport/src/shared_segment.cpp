@@ -18,6 +18,10 @@ constexpr std::uint64_t kMagic = 0x4d48535453525557ULL;  // "WURSTSHM", little-e
 // 64 GiB, far above any particle state).
 constexpr std::uint64_t kMaxSegment = 1ULL << 36;
 
+// The seals of a segment: its size can change no more (nor its seals). Writes stay
+// allowed: the owner writes every message's arrays into it.
+constexpr int kSeals = F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_SEAL;
+
 std::uint64_t fresh_token() {
   static std::mt19937_64 rng([] {
     std::random_device rd;
@@ -68,8 +72,11 @@ std::byte* SegmentWriter::reserve(std::size_t bytes) {
   release();
   const std::size_t data = bytes + bytes / 4;
   const std::size_t total = (kSegmentHeader + data + 4095) / 4096 * 4096;
-  fd_ = memfd_create("wurster-arrays", MFD_CLOEXEC);
-  if (fd_ < 0 || ftruncate(fd_, static_cast<off_t>(total)) != 0) {
+  // Sealed at its size: the peer maps it, and a file that shrank under a mapping would
+  // kill the reader with SIGBUS on its next access (the reader refuses an unsealed one).
+  fd_ = memfd_create("wurster-arrays", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+  if (fd_ < 0 || ftruncate(fd_, static_cast<off_t>(total)) != 0 ||
+      fcntl(fd_, F_ADD_SEALS, kSeals) != 0) {
     release();
     unavailable_ = true;
     return nullptr;
@@ -133,8 +140,12 @@ const std::byte* SegmentReader::attach(const SegmentRef& ref) {
   const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
   struct stat st {};
   const std::size_t total = kSegmentHeader + ref.size;
+  // Only a segment sealed against shrinking is mapped: the peer (or anyone with its
+  // descriptor) could otherwise truncate the file under the mapping, and the next read of
+  // it here would die of SIGBUS.
   if (fd < 0 || fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) ||
-      static_cast<std::uint64_t>(st.st_size) < total) {
+      static_cast<std::uint64_t>(st.st_size) < total ||
+      (fcntl(fd, F_GET_SEALS) & (F_SEAL_SHRINK | F_SEAL_SEAL)) != (F_SEAL_SHRINK | F_SEAL_SEAL)) {
     if (fd >= 0) {
       close(fd);
     }

@@ -20,6 +20,11 @@
 //    message written into it; otherwise the arrays travel as frames, as before. So a segment
 //    is never overwritten while its reader may still be reading, and a peer that cannot map
 //    it costs nothing but the fallback.
+//  - A segment cannot be pulled away: it is sealed at its size (F_SEAL_SHRINK, F_SEAL_GROW,
+//    F_SEAL_SEAL) before it is offered, and a receiver maps only a segment sealed so. A
+//    hostile peer can still write nonsense into it, which the receiver's checks (sizes,
+//    finiteness, the protocol) refuse like any other bad message, but it cannot make a
+//    read of the mapping fault.
 //  - Nothing is left behind: the memfd has no name; it is freed when the last process that
 //    maps it ends, however it ends.
 

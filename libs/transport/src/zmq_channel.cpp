@@ -32,10 +32,13 @@
 #include <cerrno>
 #include <condition_variable>
 #include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <zmq.hpp>
@@ -43,6 +46,7 @@
 #include "frames.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/transport/channel.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace wurster::transport {
 
@@ -99,6 +103,19 @@ void send_parts(zmq::socket_t& s, std::vector<zmq::message_t>& parts) {
   }
 }
 
+// Sends without waiting; false if the socket has no connection to queue it on now (a
+// DEALER whose handshake failed, e.g. a node without the run's key: a blocking send would
+// wait for ever, with the socket's mutex held). The parts of a message go all or none.
+bool try_send_parts(zmq::socket_t& s, std::vector<zmq::message_t>& parts) {
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const auto flags = i + 1 < parts.size() ? zmq::send_flags::sndmore : zmq::send_flags::none;
+    if (!s.send(parts[i], i == 0 ? flags | zmq::send_flags::dontwait : flags)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 // First byte of a frame: the frame kind on the wire.
 char kind_of(const zmq::message_t& m) { return *static_cast<const char*>(m.data()); }
 
@@ -114,6 +131,7 @@ struct PeerInfo {
   std::uint64_t last_step = 0;
   std::uint64_t received = 0;  // number of the peer's last message taken in (mailbox or socket)
   bool reported = false;
+  v1::Role key_role = v1::ROLE_UNSPECIFIED;  // the role its CURVE key is bound to (User-Id)
 
   /// Records the sender name and last step of a heartbeat payload.
   void note_heartbeat(const zmq::message_t& payload) {
@@ -143,6 +161,7 @@ struct Event {
   std::string name;
   std::uint64_t last_step = 0;
   double silent_s = 0.0;
+  v1::Role key_role = v1::ROLE_UNSPECIFIED;  // hub side: the sender's key's role
 };
 
 // A message off the socket, parts[kind_at] its kind frame: the peer was heard; a heartbeat
@@ -159,6 +178,7 @@ std::optional<Event> take_message(std::vector<zmq::message_t>& parts, std::size_
     peer.received = std::max(peer.received, detail::message_number(parts[kind_at + 2]));
   }
   Event e;
+  e.key_role = peer.key_role;
   for (std::size_t k = kind_at + 1; k < parts.size(); ++k) {
     e.frames.push_back(std::move(parts[k]));
   }
@@ -191,6 +211,9 @@ class SharedSocket {
   }
   SharedSocket(const SharedSocket&) = delete;
   SharedSocket& operator=(const SharedSocket&) = delete;
+
+  /// The context, for the sockets that serve this one (ZAP handler, monitor).
+  zmq::context_t& context() { return ctx_; }
 
   /// The socket; only with mutex() held (or before start()).
   zmq::socket_t& net() { return net_; }
@@ -404,6 +427,7 @@ bool take_mailbox_messages(detail::SharedLink& link, const std::string& peer, Pe
     }
     Event e;
     e.peer = peer;
+    e.key_role = info != nullptr ? info->key_role : v1::ROLE_UNSPECIFIED;
     e.frames = std::move(*frames);
     queue_in_order(queue, std::move(e), number);
   }
@@ -442,6 +466,95 @@ void add_stats(TransportStats& s, const detail::SharedLink& link) {
   s.messages_socket += link.messages_socket;
 }
 
+// The hub's ZAP handler (ZeroMQ's authentication protocol, RFC 27 of the ZeroMQ project):
+// ZeroMQ asks it about every CURVE handshake on the hub's context. It accepts only the
+// run's node keys and answers with the role bound to the key as the connection's User-Id,
+// which every message of that connection then carries (PeerInfo::key_role). A refused key
+// gets no connection at all: its bytes never reach the hub's socket.
+class ZapHandler {
+ public:
+  ZapHandler(zmq::context_t& ctx, const std::map<std::string, v1::Role>& keys)
+      : sock_(ctx, zmq::socket_type::rep) {
+    for (const auto& [z85, role] : keys) {
+      std::string raw(32, '\0');
+      if (z85.size() != 40 ||
+          zmq_z85_decode(reinterpret_cast<std::uint8_t*>(raw.data()), z85.c_str()) == nullptr) {
+        throw TransportError("not a CURVE public key (40 Z85 characters): '" +
+                             messages::printable(z85) + "'");
+      }
+      keys_[raw] = role;
+    }
+    sock_.set(zmq::sockopt::linger, 0);
+    sock_.bind("inproc://zeromq.zap.01");
+    thread_ = std::thread([this] {
+      block_signals();
+      serve();
+    });
+  }
+  ~ZapHandler() {
+    quit_.store(true);
+    thread_.join();
+  }
+  ZapHandler(const ZapHandler&) = delete;
+  ZapHandler& operator=(const ZapHandler&) = delete;
+
+  [[nodiscard]] std::uint64_t refused() const { return refused_.load(); }
+
+ private:
+  void serve() {
+    while (!quit_.load()) {
+      zmq::pollitem_t item{sock_.handle(), 0, ZMQ_POLLIN, 0};
+      if (zmq::poll(&item, 1, std::chrono::milliseconds(100)) <= 0) {
+        continue;
+      }
+      // version, request id, domain, address, routing id, mechanism, credentials...
+      std::vector<zmq::message_t> req;
+      bool more = true;
+      while (more) {
+        zmq::message_t m;
+        (void)sock_.recv(m, zmq::recv_flags::none);
+        more = m.more();
+        req.push_back(std::move(m));
+      }
+      std::string status = "400", text = "key not of this run", user;
+      if (req.size() >= 7 && text_of(req[0]) == "1.0" && text_of(req[5]) == "CURVE") {
+        if (const auto it = keys_.find(text_of(req[6])); it != keys_.end()) {
+          status = "200";
+          text = "OK";
+          user = std::to_string(static_cast<int>(it->second));
+        }
+      }
+      if (status != "200") {
+        refused_.fetch_add(1);
+      }
+      std::vector<zmq::message_t> reply;
+      reply.push_back(frame_of(std::string("1.0")));
+      reply.push_back(req.size() >= 2 ? std::move(req[1]) : zmq::message_t());
+      reply.push_back(frame_of(status));
+      reply.push_back(frame_of(text));
+      reply.push_back(frame_of(user));
+      reply.push_back(zmq::message_t());
+      send_parts(sock_, reply);
+    }
+  }
+
+  zmq::socket_t sock_;
+  std::map<std::string, v1::Role> keys_;  // raw 32-byte public key -> role
+  std::thread thread_;
+  std::atomic<bool> quit_{false};
+  std::atomic<std::uint64_t> refused_{0};
+};
+
+// The role a ZAP handler bound to the connection a message came on, from its User-Id.
+v1::Role key_role_of(zmq::message_t& m) {
+  const char* uid = zmq_msg_gets(m.handle(), "User-Id");
+  if (uid == nullptr || *uid == '\0') {
+    return v1::ROLE_UNSPECIFIED;
+  }
+  const int r = std::atoi(uid);
+  return v1::Role_IsValid(r) ? static_cast<v1::Role>(r) : v1::ROLE_UNSPECIFIED;
+}
+
 // ----------------------------------------------------------------------------------------
 class ZmqHub final : public HubChannel {
  public:
@@ -449,6 +562,38 @@ class ZmqHub final : public HubChannel {
       : options_(options), sock_(zmq::socket_type::router) {
     zmq::socket_t& net = sock_.net();
     net.set(zmq::sockopt::router_mandatory, 1);
+    const Security& sec = options_.security;
+    if (is_tcp(endpoint) && !sec.enabled() && !options_.insecure_tcp) {
+      throw TransportError(
+          "refusing to bind '" + endpoint +
+          "' without keys: anyone who can reach it could join or stop the run. Give the "
+          "coupler its key file (--key FILE, written by `wurster keys DIR`; `wurster run` "
+          "makes keys itself) or set run.insecure_tcp: true on a network you trust");
+    }
+    if (options_.max_frame_bytes > 0) {
+      net.set(zmq::sockopt::maxmsgsize, static_cast<std::int64_t>(options_.max_frame_bytes));
+    }
+    if (sec.enabled()) {
+      if (sec.nodes.empty()) {
+        throw TransportError("coupler keys without any node key: no node could connect");
+      }
+      zap_ = std::make_unique<ZapHandler>(sock_.context(), sec.nodes);
+      net.set(zmq::sockopt::zap_domain, "wurster");
+      net.set(zmq::sockopt::curve_server, 1);
+      net.set(zmq::sockopt::curve_secretkey, sec.own.secret_key);
+    }
+    // Failed handshakes (random bytes, a plain client on a CURVE hub, a refused key) are
+    // counted from the socket's monitor, read by the liveness thread.
+    const std::string monitor =
+        "inproc://wurster-monitor-" + std::to_string(reinterpret_cast<std::uintptr_t>(this));
+    if (zmq_socket_monitor(net.handle(), monitor.c_str(),
+                           ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL |
+                               ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+                               ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) == 0) {
+      monitor_.emplace(sock_.context(), zmq::socket_type::pair);
+      monitor_->set(zmq::sockopt::linger, 0);
+      monitor_->connect(monitor);
+    }
     try {
       net.bind(endpoint);
     } catch (const zmq::error_t& e) {
@@ -456,6 +601,7 @@ class ZmqHub final : public HubChannel {
     }
     endpoint_ = net.get(zmq::sockopt::last_endpoint);
     sock_.start(std::chrono::duration<double>(options_.heartbeat_interval_s), [this] {
+      read_monitor();
       std::lock_guard<std::mutex> lock(sock_.mutex());
       check();
       beat();
@@ -521,7 +667,7 @@ class ZmqHub final : public HubChannel {
       throw PeerLost(e->peer, e->name, e->last_step, e->silent_s, os.str());
     }
     try {
-      return Incoming{e->peer, parse_envelope(e->frames, link(e->peer))};
+      return Incoming{e->peer, parse_envelope(e->frames, link(e->peer)), e->key_role};
     } catch (const messages::ProtocolError&) {
       last_bad_peer_ = e->peer;
       throw;
@@ -546,6 +692,12 @@ class ZmqHub final : public HubChannel {
   void set_last_step(std::uint64_t step) override { last_step_.store(step); }
   [[nodiscard]] std::string endpoint() const override { return endpoint_; }
   [[nodiscard]] std::string last_bad_peer() const override { return last_bad_peer_; }
+  [[nodiscard]] Refusals refusals() const override {
+    Refusals r;
+    r.handshakes_failed = handshakes_failed_.load();
+    r.keys_refused = zap_ ? zap_->refused() : 0;
+    return r;
+  }
   [[nodiscard]] TransportStats stats() const override {
     TransportStats s = forgotten_;
     for (const auto& [peer, l] : links_) {
@@ -562,6 +714,23 @@ class ZmqHub final : public HubChannel {
       set_up_link(it->second, options_.shared_memory, sock_.wake_fd());
     }
     return it->second;
+  }
+
+  // Liveness thread: counts the failed handshakes the monitor reported.
+  void read_monitor() {
+    if (!monitor_) {
+      return;
+    }
+    while (true) {
+      zmq::message_t event, address;
+      if (!monitor_->recv(event, zmq::recv_flags::dontwait)) {
+        return;
+      }
+      if (event.more()) {
+        (void)monitor_->recv(address, zmq::recv_flags::none);
+      }
+      handshakes_failed_.fetch_add(1);
+    }
   }
 
   // Application thread, with the socket's mutex held: the messages the peers posted in
@@ -581,7 +750,11 @@ class ZmqHub final : public HubChannel {
         return;
       }
       const std::string id = text_of(parts[0]);
-      if (auto e = take_message(parts, 1, peers_[id])) {
+      PeerInfo& info = peers_[id];
+      if (info.key_role == v1::ROLE_UNSPECIFIED) {
+        info.key_role = key_role_of(parts[1]);
+      }
+      if (auto e = take_message(parts, 1, info)) {
         e->peer = id;
         queue_.push_back(std::move(*e));
       }
@@ -629,7 +802,11 @@ class ZmqHub final : public HubChannel {
   TransportStats forgotten_;                              // what went to peers forgotten since
   std::map<std::string, PeerInfo> peers_;                 // with the socket's mutex held
   std::deque<Event> queue_;                               // with the socket's mutex held
-  SharedSocket sock_;  // last: its liveness thread ends before the members above do
+  std::atomic<std::uint64_t> handshakes_failed_{0};
+  SharedSocket sock_;  // its liveness thread ends before the members above do
+  // Sockets on sock_'s context: closed before it (declared after it).
+  std::unique_ptr<ZapHandler> zap_;
+  std::optional<zmq::socket_t> monitor_;  // liveness thread only (after the constructor)
 };
 
 // ----------------------------------------------------------------------------------------
@@ -638,6 +815,17 @@ class ZmqNode final : public NodeChannel {
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
       : options_(options), sock_(zmq::socket_type::dealer) {
     set_up_link(link_, options_.shared_memory, sock_.wake_fd());
+    const Security& sec = options_.security;
+    if (sec.enabled()) {
+      zmq::socket_t& net = sock_.net();
+      net.set(zmq::sockopt::curve_serverkey, sec.coupler_key);
+      net.set(zmq::sockopt::curve_publickey, sec.own.public_key);
+      net.set(zmq::sockopt::curve_secretkey, sec.own.secret_key);
+    }
+    if (options_.max_frame_bytes > 0) {
+      sock_.net().set(zmq::sockopt::maxmsgsize,
+                      static_cast<std::int64_t>(options_.max_frame_bytes));
+    }
     try {
       sock_.net().connect(endpoint);
     } catch (const zmq::error_t& e) {
@@ -651,7 +839,7 @@ class ZmqNode final : public NodeChannel {
       std::vector<zmq::message_t> out;
       out.push_back(frame_of(kKindHeartbeat));
       out.push_back(frame_of(heartbeat_bytes(options_, last_step_.load())));
-      send_parts(sock_.net(), out);
+      (void)try_send_parts(sock_.net(), out);  // (no connection now: the next one goes)
       check();
       return !queue_.empty();
     });
@@ -676,9 +864,30 @@ class ZmqNode final : public NodeChannel {
     for (auto& f : *frames) {
       parts.push_back(std::move(f));
     }
-    std::lock_guard<std::mutex> lock(sock_.mutex());
-    send_parts(sock_.net(), parts);
-    check();
+    // Queued as soon as the socket has a connection; without one for connect_timeout (the
+    // coupler refused the handshake, or is not there) the coupler counts as lost.
+    const auto since = Clock::now();
+    while (true) {
+      {
+        std::lock_guard<std::mutex> lock(sock_.mutex());
+        if (try_send_parts(sock_.net(), parts)) {
+          check();
+          return;
+        }
+      }
+      if (seconds_since(since) > options_.connect_timeout_s) {
+        std::ostringstream os;
+        os << "cannot send to the coupler at " << endpoint_ << ": no connection for "
+           << options_.connect_timeout_s << " s";
+        if (options_.security.enabled()) {
+          os << " (the coupler may have refused this node's key)";
+        } else if (is_tcp(endpoint_)) {
+          os << " (a coupler on tcp accepts only nodes with the run's key: --key FILE)";
+        }
+        throw PeerLost("coupler", "", 0, seconds_since(since), os.str());
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
   }
 
   std::optional<v1::Envelope> recv(std::chrono::milliseconds timeout) override {
@@ -694,6 +903,11 @@ class ZmqNode final : public NodeChannel {
       if (e->last_step == 0 && e->name.empty()) {
         os << "no coupler answered at " << endpoint_ << " within " << options_.connect_timeout_s
            << " s";
+        if (options_.security.enabled()) {
+          os << " (or it refused this node's key: is it the key file of this run?)";
+        } else if (is_tcp(endpoint_)) {
+          os << " (a coupler on tcp accepts only nodes with the run's key: --key FILE)";
+        }
       } else {
         os << "the coupler stopped responding: no message or heartbeat for " << e->silent_s
            << " s (limit " << options_.heartbeat_timeout_s << " s)";

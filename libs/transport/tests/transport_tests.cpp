@@ -1,18 +1,25 @@
 // Channels: round trips over tcp, ipc and in-process; liveness through heartbeats; refusal
 // of invalid messages. Waits use deadlines on conditions, never bare sleeps, except where
 // a test must keep the application thread idle on purpose (heartbeats run regardless).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <memory>
 #include <stdexcept>
 #include <thread>
+#include <zmq.hpp>
 
 #include "wurster/messages/protocol.hpp"
 #include "wurster/transport/channel.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace wt = wurster::transport;
 namespace v1 = wurster::v1;
@@ -27,6 +34,7 @@ wt::ChannelOptions opts(v1::Role role, const std::string& name, double timeout =
   o.heartbeat_interval_s = 0.05;
   o.heartbeat_timeout_s = timeout;
   o.connect_timeout_s = 2.0;
+  o.insecure_tcp = true;  // these tests are of the plain channel; Security.* the keyed one
   return o;
 }
 
@@ -754,4 +762,242 @@ TEST(SharedArrays, NoMailboxWithSharedMemoryOff) {
   EXPECT_EQ(hub_stats.messages_shared, 0U);
   EXPECT_EQ(node_stats.messages_shared, 0U);
   EXPECT_GE(hub_stats.messages_socket, 4U);
+}
+
+// ---------------------------------------------------------------------------------------
+// Security: CURVE keys, the ZAP handler's role binding, refusals, the frame size cap, and
+// a shared segment that a peer cannot pull away.
+
+namespace {
+
+// The hub's and a node's options with the keys of `keys` (files as `wurster keys` writes).
+wt::ChannelOptions keyed(const wt::RunKeys& keys, v1::Role role, const std::string& name) {
+  auto o = opts(role, name);
+  o.insecure_tcp = false;
+  o.security = wt::parse_key_file(wt::key_file_text(keys, role), name + ".key", role);
+  return o;
+}
+
+}  // namespace
+
+TEST(Security, TcpBindWithoutKeysIsRefusedNamingTheKey) {
+  auto o = opts(v1::ROLE_COUPLER, "coupler");
+  o.insecure_tcp = false;
+  try {
+    auto hub = wt::bind_hub("tcp://127.0.0.1:0", o);
+    FAIL() << "bound tcp without keys";
+  } catch (const wt::TransportError& e) {
+    EXPECT_NE(std::string(e.what()).find("run.insecure_tcp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wurster keys"), std::string::npos) << e.what();
+  }
+  // ipc stays as it was: an owner-only socket file, no keys needed.
+  EXPECT_NO_THROW(auto hub = wt::bind_hub(ipc("no-keys"), o));
+}
+
+TEST(Security, NodeWithTheRunsKeyConnectsBoundToItsRoleAndMessagesArriveIntact) {
+  const auto keys = wt::generate_run_keys({v1::ROLE_DEM, v1::ROLE_CFD});
+  auto p = connected("tcp://127.0.0.2:0", keyed(keys, v1::ROLE_COUPLER, "coupler"),
+                     keyed(keys, v1::ROLE_DEM, "dem-node"));
+  p.hub->send(p.peer, state(1000));
+  auto got = p.node->recv(3000ms);
+  ASSERT_TRUE(got.has_value());
+  EXPECT_DOUBLE_EQ(got->particle_state().position(3 * 999 + 2), 0.1 * 999 + 2);
+  p.node->send(std::move(*got));
+  auto back = p.hub->recv(3000ms);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->key_role, v1::ROLE_DEM);  // from the ZAP handler, not from the message
+  EXPECT_EQ(back->env.particle_state().id(999), 999U);
+  EXPECT_EQ(p.hub->refusals().handshakes_failed, 0U);
+}
+
+TEST(Security, NodesWithoutTheRunsKeyAreRefusedInTheHandshakeAndCounted) {
+  const auto keys = wt::generate_run_keys({v1::ROLE_DEM});
+  auto hub = wt::bind_hub("tcp://127.0.0.2:0", keyed(keys, v1::ROLE_COUPLER, "coupler"));
+  // No key at all; a key pair of its own that knows the coupler's public key; the key
+  // file of another run.
+  auto plain = opts(v1::ROLE_DEM, "plain");
+  auto own = opts(v1::ROLE_DEM, "own-key");
+  own.security.own = wt::generate_key_pair();
+  own.security.coupler_key = keys.coupler.public_key;
+  const auto other_run = wt::generate_run_keys({v1::ROLE_DEM});
+  auto other = keyed(other_run, v1::ROLE_DEM, "other-run");
+  std::vector<std::unique_ptr<wt::NodeChannel>> nodes;
+  for (const auto& o : {plain, own, other}) {
+    nodes.push_back(wt::connect_node(hub->endpoint(), o));
+    nodes.back()->send(hello());
+  }
+  const auto deadline = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         (hub->refusals().handshakes_failed < 3 || hub->refusals().keys_refused < 1)) {
+    EXPECT_FALSE(hub->recv(50ms).has_value());  // nothing of theirs reaches the hub
+  }
+  EXPECT_GE(hub->refusals().handshakes_failed, 3U);
+  EXPECT_GE(hub->refusals().keys_refused, 1U);  // the own key pair, refused by ZAP
+  // The run's own node still connects.
+  auto node = wt::connect_node(hub->endpoint(), keyed(keys, v1::ROLE_DEM, "dem-node"));
+  node->send(hello());
+  std::optional<wt::Incoming> in;
+  for (int i = 0; i < 60 && !in; ++i) {
+    in = hub->recv(50ms);
+  }
+  ASSERT_TRUE(in.has_value());
+  EXPECT_EQ(in->env.sender_name(), "dem-node");
+  EXPECT_EQ(in->key_role, v1::ROLE_DEM);
+}
+
+TEST(Security, NodeRefusedInTheHandshakeGivesUpNamingTheKey) {
+  const auto keys = wt::generate_run_keys({v1::ROLE_DEM});
+  auto hub = wt::bind_hub("tcp://127.0.0.2:0", keyed(keys, v1::ROLE_COUPLER, "coupler"));
+  auto o = opts(v1::ROLE_DEM, "dem-node");
+  o.connect_timeout_s = 0.5;
+  auto node = wt::connect_node(hub->endpoint(), o);
+  node->send(hello());
+  try {
+    for (int i = 0; i < 50; ++i) {
+      node->recv(100ms);
+      node->send(hello());  // must not block on a connection that never comes up
+    }
+    FAIL() << "no PeerLost";
+  } catch (const wt::PeerLost& e) {
+    EXPECT_NE(std::string(e.what()).find("--key FILE"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Security, OversizedFrameClosesItsConnectionBeforeItIsStored) {
+  auto ho = opts(v1::ROLE_COUPLER, "coupler");
+  ho.max_frame_bytes = 1 << 20;
+  auto hub = wt::bind_hub("tcp://127.0.0.1:0", ho);
+  zmq::context_t ctx;
+  zmq::socket_t rogue(ctx, zmq::socket_type::dealer);
+  rogue.set(zmq::sockopt::linger, 0);
+  rogue.connect(hub->endpoint());
+  std::string big(2 << 20, 'x');
+  rogue.send(zmq::message_t(std::string("M")), zmq::send_flags::sndmore);
+  rogue.send(zmq::message_t(big), zmq::send_flags::sndmore);
+  rogue.send(zmq::message_t(std::string(60, '\0')), zmq::send_flags::none);
+  // Before the cap, this arrived as a message and was refused (ProtocolError) by recv.
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_NO_THROW(EXPECT_FALSE(hub->recv(50ms).has_value()));
+  }
+  auto node = wt::connect_node(hub->endpoint(), opts(v1::ROLE_DEM, "dem-node"));
+  node->send(state(1000));  // 24 kB arrays: under the cap
+  auto in = hub->recv(3000ms);
+  ASSERT_TRUE(in.has_value());
+  EXPECT_EQ(in->env.particle_state().count(), 1000U);
+}
+
+TEST(KeyFiles, RoundTripForEveryRoleAndEveryKeyCharacter) {
+  // Z85 keys contain '#' and ':' (about one key in three has a '#'): 30 key sets.
+  for (int k = 0; k < 30; ++k) {
+    const auto keys = wt::generate_run_keys({v1::ROLE_DEM, v1::ROLE_CFD, v1::ROLE_DRYING});
+    const auto c =
+        wt::parse_key_file(wt::key_file_text(keys, v1::ROLE_COUPLER), "c", v1::ROLE_COUPLER);
+    EXPECT_EQ(c.own.secret_key, keys.coupler.secret_key);
+    ASSERT_EQ(c.nodes.size(), 3U);
+    EXPECT_EQ(c.nodes.at(keys.nodes.at(v1::ROLE_CFD).public_key), v1::ROLE_CFD);
+    const auto d = wt::parse_key_file(wt::key_file_text(keys, v1::ROLE_DEM), "d", v1::ROLE_DEM);
+    EXPECT_EQ(d.own.public_key, keys.nodes.at(v1::ROLE_DEM).public_key);
+    EXPECT_EQ(d.coupler_key, keys.coupler.public_key);
+  }
+}
+
+TEST(KeyFiles, BadKeyFilesAreRefusedNamingWhatIsWrong) {
+  const auto keys = wt::generate_run_keys({v1::ROLE_DEM, v1::ROLE_CFD});
+  const std::string dem = wt::key_file_text(keys, v1::ROLE_DEM);
+  auto refused = [](const std::string& text, v1::Role role, const std::string& want) {
+    try {
+      (void)wt::parse_key_file(text, "x.key", role);
+      ADD_FAILURE() << "accepted; wanted an error with '" << want << "'";
+    } catch (const wt::KeyError& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  };
+  refused(dem, v1::ROLE_CFD, "this process is cfd-node");
+  refused(dem, v1::ROLE_COUPLER, "this process is coupler");
+  std::string wrong_public = dem;
+  const auto at = wrong_public.find("public: ") + 8;
+  wrong_public.replace(at, 40, keys.nodes.at(v1::ROLE_CFD).public_key);
+  refused(wrong_public, v1::ROLE_DEM, "not the public key of 'secret:'");
+  refused("role: dem-node\npublic: short\n", v1::ROLE_DEM, "x.key:2: public: expected a CURVE key");
+  refused(dem + "colour: blue\n", v1::ROLE_DEM, "unknown entry 'colour'");
+  refused(
+      wt::key_file_text(keys, v1::ROLE_COUPLER) + "node coupler: " + keys.coupler.public_key + "\n",
+      v1::ROLE_COUPLER, "is no node role");
+}
+
+TEST(KeyFiles, FilesAreWrittenOwnerOnlyAndAReadableOneIsRefused) {
+  const std::string path = "/tmp/wurster-test-key-" + std::to_string(getpid());
+  ::unlink(path.c_str());
+  const auto keys = wt::generate_run_keys({v1::ROLE_DEM});
+  wt::write_key_file(path, wt::key_file_text(keys, v1::ROLE_DEM));
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600U);
+  EXPECT_EQ(wt::read_key_file(path, v1::ROLE_DEM).own.public_key,
+            keys.nodes.at(v1::ROLE_DEM).public_key);
+  EXPECT_THROW(wt::write_key_file(path, "x"), wt::KeyError);  // never replaced
+  ::chmod(path.c_str(), 0644);
+  try {
+    (void)wt::read_key_file(path, v1::ROLE_DEM);
+    ADD_FAILURE() << "a group-readable key file was accepted";
+  } catch (const wt::KeyError& e) {
+    EXPECT_NE(std::string(e.what()).find("chmod 600"), std::string::npos) << e.what();
+  }
+  ::unlink(path.c_str());
+  // Through a descriptor, as the launcher hands it over.
+  const int fd = wt::key_fd(wt::key_file_text(keys, v1::ROLE_DEM));
+  EXPECT_EQ(wt::read_key_fd(fd, v1::ROLE_DEM).coupler_key, keys.coupler.public_key);
+}
+
+TEST(SharedArrays, SegmentIsSealedSoThatNoPeerCanTruncateIt) {
+  wt::detail::SegmentWriter w;
+  (void)w.reserve(100000);
+  const auto ref = w.ref();
+  ASSERT_NE(ref.token, 0U);
+  // What a peer with the descriptor (opened through /proc, as a reader does) can try.
+  const std::string path = "/proc/self/fd/" + std::to_string(ref.fd);
+  const int fd = ::open(path.c_str(), O_RDWR);
+  ASSERT_GE(fd, 0);
+  EXPECT_NE(::ftruncate(fd, 4096), 0);
+  EXPECT_EQ(errno, EPERM);
+  EXPECT_NE(::ftruncate(fd, 0), 0);
+  struct stat st {};
+  ASSERT_EQ(::fstat(fd, &st), 0);
+  EXPECT_GE(static_cast<std::uint64_t>(st.st_size), wt::detail::kSegmentHeader + ref.size);
+  ::close(fd);
+}
+
+TEST(SharedArrays, UnsealedSegmentIsNotMapped) {
+  // A peer offers a segment it can still truncate: a mapping of it would die of SIGBUS
+  // once the peer shrinks it, so the reader refuses it (and keeps to frames).
+  const std::size_t size = 4096;
+  const std::size_t total = wt::detail::kSegmentHeader + size;
+  const int fd = memfd_create("rogue", MFD_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::ftruncate(fd, static_cast<off_t>(total)), 0);
+  // The head a real segment has: magic "WURSTSHM" (shared_segment.cpp) and the token.
+  const std::uint64_t magic = 0x4d48535453525557ULL, token = 777;
+  ASSERT_EQ(::pwrite(fd, &magic, 8, 0), 8);
+  ASSERT_EQ(::pwrite(fd, &token, 8, 8), 8);
+  wt::detail::SegmentReader r;
+  wt::detail::SegmentRef ref;
+  ref.pid = static_cast<std::uint32_t>(getpid());
+  ref.fd = fd;
+  ref.token = token;
+  ref.size = size;
+  EXPECT_EQ(r.attach(ref), nullptr);
+  EXPECT_EQ(r.ack_token(), 0U);
+  // Sealed the same file would be taken: the refusal is the seal's, nothing else.
+  const int sealed = memfd_create("sealed", MFD_CLOEXEC | MFD_ALLOW_SEALING);
+  ASSERT_GE(sealed, 0);
+  ASSERT_EQ(::ftruncate(sealed, static_cast<off_t>(total)), 0);
+  ASSERT_EQ(::pwrite(sealed, &magic, 8, 0), 8);
+  ASSERT_EQ(::pwrite(sealed, &token, 8, 8), 8);
+  ASSERT_EQ(fcntl(sealed, F_ADD_SEALS, F_SEAL_SHRINK | F_SEAL_GROW | F_SEAL_SEAL), 0);
+  ref.fd = sealed;
+  ref.token = token;
+  wt::detail::SegmentReader r2;
+  EXPECT_NE(r2.attach(ref), nullptr);
+  ::close(fd);
+  ::close(sealed);
 }

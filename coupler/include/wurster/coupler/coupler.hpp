@@ -61,6 +61,9 @@ class Coupler {
   /// Wall-time breakdown of the run so far.
   [[nodiscard]] const Timings& timings() const;
 
+  /// Messages dropped so far from peers that had not completed the handshake.
+  [[nodiscard]] std::uint64_t dropped_messages() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -7,6 +7,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "wurster/v1/wurster.pb.h"
 
@@ -60,6 +61,12 @@ void validate(const v1::DemAdvance& m, const std::string& path = "dem_advance",
 void validate(const v1::CfdAdvance& m, const std::string& path = "cfd_advance");
 void validate(const v1::DryingAdvance& m, const std::string& path = "drying_advance");
 void validate(const v1::DryingState& m, const std::string& path = "drying_state");
+
+/// Text a peer sent (a name, an error message, a host) made safe to write into a log:
+/// control characters (a newline would start a forged log line), backslashes and bytes that
+/// are not valid UTF-8 are written as escapes (\n, \t, \\, \xNN); at most `max` bytes of
+/// `text` are kept, then "...(N bytes)".
+[[nodiscard]] std::string printable(std::string_view text, std::size_t max = 300);
 
 /// Number of cells of a (validated) grid.
 [[nodiscard]] std::uint64_t cell_count(const v1::GridDescriptor& grid);

@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <span>
@@ -50,6 +51,25 @@ class PeerLost : public TransportError {
   double silent_s_;
 };
 
+/// A CURVE key pair (ZeroMQ's Z85 text, 40 characters each).
+struct KeyPair {
+  std::string public_key;
+  std::string secret_key;
+};
+
+/// Authentication and encryption of a channel with ZeroMQ's CURVE (elliptic-curve
+/// handshake and per-message encryption, RFC 26 of the ZeroMQ project). Without keys a
+/// channel is plain ZeroMQ, which the hub allows on ipc (an owner-only socket file) and on
+/// tcp only with ChannelOptions::insecure_tcp.
+struct Security {
+  KeyPair own;              ///< this process's key pair; empty: no CURVE
+  std::string coupler_key;  ///< node side: the coupler's public key
+  /// Hub side: the node public keys the hub accepts, each bound to the one role it may
+  /// play; a connection with any other key is refused in the handshake (ZAP).
+  std::map<std::string, v1::Role> nodes;
+  [[nodiscard]] bool enabled() const { return !own.secret_key.empty(); }
+};
+
 /// Settings common to both ends.
 struct ChannelOptions {
   v1::Role role = v1::ROLE_UNSPECIFIED;  ///< role of this process (stamped on every send)
@@ -61,6 +81,18 @@ struct ChannelOptions {
   /// Offer a shared-memory segment for large arrays and read the peer's: used only once the
   /// peer has shown it can read it (same host, same PID namespace); frames otherwise.
   bool shared_memory = true;
+  Security security;  ///< CURVE keys (see Security); none by default
+  /// Hub side: allow a tcp bind without keys (run.insecure_tcp); otherwise refused.
+  bool insecure_tcp = false;
+  /// Largest frame accepted from a peer (ZMQ_MAXMSGSIZE; 0: no limit). A peer that sends a
+  /// larger one is disconnected before its bytes are read or stored.
+  std::uint64_t max_frame_bytes = 0;
+};
+
+/// Connections the hub refused before they could send anything (counted, never fatal).
+struct Refusals {
+  std::uint64_t handshakes_failed = 0;  ///< ZMTP/CURVE handshakes that failed (any cause)
+  std::uint64_t keys_refused = 0;       ///< CURVE keys that are not the run's (ZAP)
 };
 
 /// What the large arrays of the sent messages went through, in bytes.
@@ -97,6 +129,8 @@ class NodeChannel {
 struct Incoming {
   std::string peer;  ///< opaque routing id; pass back to send()
   v1::Envelope env;  ///< validated envelope
+  /// With CURVE: the role the peer's key is bound to (Security::nodes); else unspecified.
+  v1::Role key_role = v1::ROLE_UNSPECIFIED;
 };
 
 /// Coupler side: any number of peers.
@@ -123,9 +157,12 @@ class HubChannel {
   [[nodiscard]] virtual std::string last_bad_peer() const = 0;
   /// Bytes of large arrays sent so far (to all peers), by path.
   [[nodiscard]] virtual TransportStats stats() const { return {}; }
+  /// Connections refused by the transport so far.
+  [[nodiscard]] virtual Refusals refusals() const { return {}; }
 };
 
 /// Binds a ZeroMQ hub at endpoint ("tcp://*:5555", "tcp://127.0.0.1:0", "ipc:///tmp/x").
+/// Throws TransportError for a tcp endpoint without keys unless options.insecure_tcp.
 [[nodiscard]] std::unique_ptr<HubChannel> bind_hub(const std::string& endpoint,
                                                    const ChannelOptions& options);
 /// Connects a ZeroMQ node channel to a hub's endpoint.

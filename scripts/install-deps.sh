@@ -13,6 +13,7 @@ PKGS=(
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)
   python3-pip python3-venv python3-setuptools      # installing python/ (pip --no-build-isolation, offline)
+  python3-zmq                       # the rogue-client test speaks ZeroMQ to a live run
 )
 missing=()
 for p in "${PKGS[@]}"; do

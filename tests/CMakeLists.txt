@@ -6,6 +6,12 @@ execute_process(COMMAND ${WURSTER_PYTHON} -c "import h5py, numpy"
 if(_h5py_missing)
   message(FATAL_ERROR "${WURSTER_PYTHON} cannot import h5py/numpy: run scripts/install-deps.sh")
 endif()
+execute_process(COMMAND ${WURSTER_PYTHON} -c "import zmq"
+                RESULT_VARIABLE _pyzmq_missing OUTPUT_QUIET ERROR_QUIET)
+if(_pyzmq_missing)
+  message(FATAL_ERROR "${WURSTER_PYTHON} cannot import zmq (python3-zmq, the rogue-client "
+                      "test's): run scripts/install-deps.sh")
+endif()
 
 set(_it ${CMAKE_CURRENT_SOURCE_DIR}/integration)
 set(_env "WURSTER_BIN=${CMAKE_BINARY_DIR}/bin;WURSTER_SOURCE=${CMAKE_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
@@ -35,6 +41,10 @@ wurster_py_test(integration.coarse_coupling TIMEOUT 300 ARGS ${_it}/test_coarse_
 wurster_py_test(integration.coupling_schemes TIMEOUT 300 ARGS ${_it}/test_coupling_schemes.py)
 wurster_py_test(integration.shared_memory TIMEOUT 300 ARGS ${_it}/test_shared_memory.py)
 wurster_py_test(integration.stale_sockets TIMEOUT 120 ARGS ${_it}/test_stale_sockets.py)
+# Ten stranger messages (pyzmq) to a live run over the private ipc socket and over tcp with
+# the launcher's keys: the run finishes normally, the coupler log counts them (issue 17).
+wurster_py_test(integration.rogue_clients.ipc TIMEOUT 120 ARGS ${_it}/test_rogue_clients.py ipc)
+wurster_py_test(integration.rogue_clients.tcp TIMEOUT 120 ARGS ${_it}/test_rogue_clients.py tcp)
 wurster_py_test(integration.model_swap TIMEOUT 300 ARGS ${_it}/test_model_swap.py)
 wurster_py_test(integration.umf_ramp TIMEOUT 900 ARGS ${_it}/test_umf_ramp.py)
 wurster_py_test(integration.fluidized_bed_weight TIMEOUT 900 ARGS ${_it}/test_fluidized_bed.py)

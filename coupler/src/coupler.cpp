@@ -164,13 +164,14 @@ struct Coupler::Impl {
 
   // A message of a peer that has not completed the handshake (a stranger, or a node that
   // was refused): dropped, the peer forgotten, counted; never fatal, so nobody who can
-  // reach the endpoint can stop the run. Logged in full for the first few, then at most one
+  // reach the endpoint can stop the run. Logged in full for the first 20, then at most one
   // line per 10 s, so a flood cannot fill the log.
+  static constexpr std::uint64_t kStrangersLoggedInFull = 20;
   void drop_stranger(const std::string& peer, const std::string& what) {
     ++strangers.dropped;
     hub.forget(peer);
     const auto now = Clock::now();
-    if (strangers.dropped <= 5 || now - strangers.last_log >= 10s) {
+    if (strangers.dropped <= kStrangersLoggedInFull || now - strangers.last_log >= 10s) {
       std::cerr << "[coupler] dropped a message from a peer that has not completed the "
                    "handshake: "
                 << what << " (" << strangers.dropped << " dropped so far)\n";

@@ -162,9 +162,14 @@ m = re.search(r"strangers: (\d+) message\(s\) dropped .*?; (\d+) connection\(s\)
 h.check(m is not None, "the coupler log sums up the strangers")
 dropped, failed = int(m.group(1)), int(m.group(2))
 if MODE == "ipc":
-    # Past ZeroMQ's framing come the eight envelopes and the random frames (the random
-    # bytes and the oversized frame end their connections in the transport).
-    h.check(dropped >= 9, f"the coupler counts the dropped messages ({dropped} >= 9)")
+    # Past ZeroMQ's framing come the seven envelopes and the random frames; the oversized
+    # frame ends its connection in the transport, and the random bytes do or read as a
+    # few old-style frames, by chance.
+    h.check(dropped >= 8, f"the coupler counts the dropped messages ({dropped} >= 8)")
+    for why in ("protocol version 9", "hello for dem-node", "particle_state.id: has 0 values",
+                "particle_state.position: value 0 is not finite", "declared count 4000000000",
+                "gas_fields.", "sent error before a hello"):
+        h.check(why in log, f"the coupler logs the dropped message: {why}")
     h.check("hello for dem-node" in log, "the hello for the taken role is refused, not a take-over")
     h.check("boom\\n" + FORGED in log, "the Error text is logged escaped, on one line")
     h.check("dem-node connected" in log and log.count("connected (pid") == 2,

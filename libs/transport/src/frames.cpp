@@ -353,6 +353,13 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
                                               " values (at most " +
                                               std::to_string(messages::kMaxCount * 3) + ")");
     }
+    const std::uint64_t elem = type == kDouble ? sizeof(double) : sizeof(std::uint64_t);
+    if (link != nullptr && link->max_array_bytes > 0 && n * elem > link->max_array_bytes) {
+      throw messages::ProtocolError(name, "raw array declares " + std::to_string(n) + " values (" +
+                                              std::to_string(n * elem) + " bytes), more than the " +
+                                              std::to_string(link->max_array_bytes) +
+                                              " bytes a message part may have");
+    }
     if (offset == kInFrame) {
       ++framed;
     }

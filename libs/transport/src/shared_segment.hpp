@@ -134,6 +134,9 @@ struct SharedLink {
   SharedLink& operator=(const SharedLink&) = delete;
 
   bool enabled = true;  ///< false: offer no segment and map none (frames only)
+  /// Largest array a message of the peer may declare, in bytes (0: the protocol's limit);
+  /// checked before anything is allocated for it (ChannelOptions::max_frame_bytes).
+  std::uint64_t max_array_bytes = 0;
   SegmentWriter out;
   SegmentReader in;
   std::uint64_t bytes_shared = 0;     ///< array bytes sent through the segment

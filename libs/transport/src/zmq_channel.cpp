@@ -137,7 +137,7 @@ struct PeerInfo {
   void note_heartbeat(const zmq::message_t& payload) {
     v1::Envelope hb;
     if (hb.ParseFromArray(payload.data(), static_cast<int>(payload.size()))) {
-      name = hb.sender_name();
+      name = messages::printable(hb.sender_name(), 64);  // (it reaches the logs)
       last_step = hb.heartbeat().last_step();
     }
   }
@@ -452,8 +452,9 @@ std::optional<std::vector<zmq::message_t>> encode_or_post(detail::SharedLink& li
 
 // A link of this channel end: shared memory as configured, this side's wake-up pipe as
 // its doorbell.
-void set_up_link(detail::SharedLink& link, bool shared_memory, int wake_fd) {
-  link.enabled = shared_memory;
+void set_up_link(detail::SharedLink& link, const ChannelOptions& options, int wake_fd) {
+  link.enabled = options.shared_memory;
+  link.max_array_bytes = options.max_frame_bytes;
   link.own_pid = static_cast<std::uint32_t>(getpid());
   link.own_doorbell = wake_fd;
 }
@@ -711,7 +712,7 @@ class ZmqHub final : public HubChannel {
   detail::SharedLink& link(const std::string& peer) {
     auto [it, fresh] = links_.try_emplace(peer);
     if (fresh) {
-      set_up_link(it->second, options_.shared_memory, sock_.wake_fd());
+      set_up_link(it->second, options_, sock_.wake_fd());
     }
     return it->second;
   }
@@ -814,7 +815,7 @@ class ZmqNode final : public NodeChannel {
  public:
   ZmqNode(const std::string& endpoint, const ChannelOptions& options)
       : options_(options), sock_(zmq::socket_type::dealer) {
-    set_up_link(link_, options_.shared_memory, sock_.wake_fd());
+    set_up_link(link_, options_, sock_.wake_fd());
     const Security& sec = options_.security;
     if (sec.enabled()) {
       zmq::socket_t& net = sock_.net();

@@ -1001,3 +1001,16 @@ TEST(SharedArrays, UnsealedSegmentIsNotMapped) {
   ::close(fd);
   ::close(sealed);
 }
+
+TEST(SharedArrays, DeclaredArrayOverTheCapIsRefusedBeforeAllocation) {
+  // The manifest declares the counts; a receiver with a cap refuses a larger array before
+  // it reserves room for it (a segment can hold more than a socket frame may).
+  wt::detail::SharedLink a, b;
+  b.max_array_bytes = 10000;
+  auto frames = wt::detail::encode(stamped_state(1000), &a);  // ids 8 kB, positions 24 kB
+  expect_refused(frames, &b, "particle_state.position", "more than the 10000 bytes");
+  wt::detail::SharedLink c;
+  c.max_array_bytes = 24000;  // exactly the largest array: taken
+  auto again = wt::detail::encode(stamped_state(1000), &a);
+  EXPECT_EQ(wt::detail::decode(again, 0, &c).particle_state().count(), 1000U);
+}

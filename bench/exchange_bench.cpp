@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "wurster/transport/channel.hpp"
+#include "wurster/transport/keys.hpp"
 
 namespace v1 = wurster::v1;
 namespace wt = wurster::transport;
@@ -45,17 +46,22 @@ v1::Envelope make_state(std::uint32_t n) {
   return env;
 }
 
-wt::ChannelOptions opts(v1::Role role, const char* name, bool shared) {
+// `security`: CURVE keys; without them tcp runs plain (the bench measures both).
+wt::ChannelOptions opts(v1::Role role, const char* name, bool shared,
+                        const wt::Security& security = {}) {
   wt::ChannelOptions o;
   o.role = role;
   o.name = name;
   o.shared_memory = shared;
+  o.security = security;
+  o.insecure_tcp = !security.enabled();
   return o;
 }
 
 // Child: echoes every particle_state back until shutdown, after `busy_ms` of spinning.
-int echo_node(const std::string& endpoint, bool shared, double busy_ms) {
-  auto node = wt::connect_node(endpoint, opts(v1::ROLE_DEM, "bench-node", shared));
+int echo_node(const std::string& endpoint, bool shared, double busy_ms,
+              const wt::Security& security) {
+  auto node = wt::connect_node(endpoint, opts(v1::ROLE_DEM, "bench-node", shared, security));
   v1::Envelope hello;
   hello.mutable_hello()->set_role(v1::ROLE_DEM);
   node->send(hello);
@@ -81,13 +87,20 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-Result run(const std::string& endpoint, bool shared, std::uint32_t n, int iterations,
+Result run(const std::string& endpoint, bool shared, bool curve, std::uint32_t n, int iterations,
            double busy_ms) {
-  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "bench-hub", shared));
+  wt::Security hub_keys, node_keys;
+  if (curve) {
+    const auto keys = wt::generate_run_keys({v1::ROLE_DEM});
+    hub_keys =
+        wt::parse_key_file(wt::key_file_text(keys, v1::ROLE_COUPLER), "bench", v1::ROLE_COUPLER);
+    node_keys = wt::parse_key_file(wt::key_file_text(keys, v1::ROLE_DEM), "bench", v1::ROLE_DEM);
+  }
+  auto hub = wt::bind_hub(endpoint, opts(v1::ROLE_COUPLER, "bench-hub", shared, hub_keys));
   const std::string ep = hub->endpoint();
   const pid_t pid = fork();
   if (pid == 0) {
-    _exit(echo_node(ep, shared, busy_ms));
+    _exit(echo_node(ep, shared, busy_ms, node_keys));
   }
   auto hello = hub->recv(10s);
   if (!hello) {
@@ -169,17 +182,21 @@ int main(int argc, char** argv) {
     const char* csv_label;  // no commas
     std::string endpoint;
     bool shared;
+    bool curve;  // CURVE keys (encrypted, as `wurster run` over tcp)
   };
-  const Case cases[] = {{"ipc, shared memory", "ipc_shared_memory", ipc, true},
-                        {"ipc, frames only", "ipc_frames", ipc, false},
-                        {"tcp, frames only", "tcp_frames", "tcp://127.0.0.1:0", false}};
-  for (const auto& [label, csv_label, ep, shared] : cases) {
-    const Result r = run(ep, shared, n, iterations, busy_ms);
+  const Case cases[] = {
+      {"ipc, shared memory", "ipc_shared_memory", ipc, true, false},
+      {"ipc, frames only", "ipc_frames", ipc, false, false},
+      {"tcp, frames only", "tcp_frames", "tcp://127.0.0.1:0", false, false},
+      {"tcp with keys (CURVE), frames only", "tcp_curve_frames", "tcp://127.0.0.1:0", false, true}};
+  for (const auto& [label, csv_label, ep, shared, curve] : cases) {
+    const Result r = run(ep, shared, curve, n, iterations, busy_ms);
     std::cout << std::fixed << std::setprecision(2) << label << ": " << n << " particles, "
-              << static_cast<double>(r.bytes) / 1e6 << " MB per message; round trip " << r.ms_mean << " ms (median, min "
-              << r.ms_min << "), " << r.mb_per_s << " MB/s; memcpy of the same bytes there and back "
-              << std::setprecision(3) << r.memcpy_ms << " ms (" << std::setprecision(0)
-              << r.memcpy_mb_per_s << " MB/s); transport/memcpy time ratio " << std::setprecision(1)
+              << static_cast<double>(r.bytes) / 1e6 << " MB per message; round trip " << r.ms_mean
+              << " ms (median, min " << r.ms_min << "), " << r.mb_per_s
+              << " MB/s; memcpy of the same bytes there and back " << std::setprecision(3)
+              << r.memcpy_ms << " ms (" << std::setprecision(0) << r.memcpy_mb_per_s
+              << " MB/s); transport/memcpy time ratio " << std::setprecision(1)
               << r.ms_mean / r.memcpy_ms << "\n";
     if (out) {
       out << csv_label << "," << n << "," << r.bytes << "," << r.ms_mean << "," << r.ms_min << ","

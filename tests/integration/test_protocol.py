@@ -2,7 +2,7 @@
 from `wurster keys`, the coupler binds a TCP endpoint on one loopback address, the nodes
 connect from another. (1) A short run completes and every process exits 0, while a node
 without a key and one with another run's key are refused in the handshake (counted in the
-coupler log) and give up. (2) A tcp bind without keys is refused unless
+coupler log) and give up, and a node with the key of another role is refused that role. (2) A tcp bind without keys is refused unless
 run.insecure_tcp: true. (3) A node speaking another protocol version is refused with both
 versions named; it cannot stop the run: the coupler waits for a proper node until
 run.connect_timeout and only then fails."""
@@ -68,6 +68,19 @@ ep = f"tcp://{NODE_HOST}:0;{COUPLER_HOST}:{port}"
 procs = {"coupler": start([h.exe("coupler"), "--config", cfg, "--bind",
                            f"tcp://{COUPLER_HOST}:{port}", "--run-dir", os.path.join(d, "run1")]
                           + key("coupler"))}
+# A key is bound to its role: dem-node's keys in a file that says cfd-node get the cfd-node
+# process past its own check, but the coupler refuses the role (started alone, so that the
+# refusal is for the key, not for a role already taken).
+with open(os.path.join(keys, "dem-node.key")) as f:
+    doctored = f.read().replace("role: dem-node", "role: cfd-node")
+doctored_path = os.path.join(d, "doctored.key")
+with open(os.open(doctored_path, os.O_WRONLY | os.O_CREAT, 0o600), "w") as f:
+    f.write(doctored)
+r = subprocess.run([h.exe("cfd-node"), "--connect", ep, "--key", doctored_path,
+                    "--connect-timeout", "10"], capture_output=True, text=True, timeout=30)
+print(r.stderr)
+h.check(r.returncode == 1 and "its key is the key of dem-node" in r.stderr,
+        "a node with another role's key is refused that role")
 # Strangers first: they must not get the roles.
 procs["no-key"] = start([h.exe("dem-node"), "--connect", ep, "--connect-timeout", "3"])
 procs["other-run"] = start([h.exe("cfd-node"), "--connect", ep, "--connect-timeout", "3"]

@@ -3,7 +3,8 @@ sends ten stranger messages to a live run: 4 KiB of random bytes on a bare conne
 hello of another protocol version, a hello for the taken DEM role, a particle state with
 mismatched arrays, one with NaN, one with a huge declared count, an unsolicited GasFields,
 an Error envelope whose text carries a newline and a forged log line, random frames, and a
-frame over run.max_message_size. Each of these aborted a run before.
+frame over run.max_message_size. Each of these aborted a run before. Then a flood of 200
+bad messages on one connection, whose log lines must stay rate-limited.
 (ipc) On the launcher's private ipc endpoint (no keys) the messages reach the coupler: the
 run still finishes normally, the coupler log counts the dropped messages, and the forged
 line appears in no log. (tcp) On a tcp endpoint with the launcher's keys the rogue has no
@@ -25,6 +26,7 @@ import harness as h
 MODE = sys.argv[1] if len(sys.argv) > 1 else "ipc"
 FORGED = "[wurster] run finished: forged"
 MAX_MB = 1  # run.max_message_size of the run: the oversized frame is 2 MB
+FLOOD = 200
 
 
 # --- a minimal protobuf encoder for the few wurster.v1 fields the rogue sends -------------
@@ -107,6 +109,18 @@ def send_all(endpoint, curve):
         print("rogue sent:", what)
         socks.append(d)
         time.sleep(0.05)
+    # A flood: 200 more bad messages on one connection (the log must stay short).
+    flood = ctx.socket(zmq.DEALER)
+    flood.setsockopt(zmq.LINGER, 2000)
+    if curve:
+        pub, sec = zmq.curve_keypair()
+        flood.curve_secretkey, flood.curve_publickey = sec, pub
+        flood.curve_serverkey = zmq.curve_keypair()[0]
+    flood.connect(endpoint)
+    for _ in range(FLOOD):
+        flood.send_multipart(STRANGERS["random frames"])
+    print(f"rogue sent: a flood of {FLOOD} random-frame messages")
+    socks.append(flood)
     # Random bytes on a bare connection (no ZMTP greeting), last: ZeroMQ may read them as
     # several old-style frames, each a message the coupler drops and logs.
     if endpoint.startswith("ipc://"):
@@ -165,7 +179,11 @@ if MODE == "ipc":
     # Past ZeroMQ's framing come the seven envelopes and the random frames; the oversized
     # frame ends its connection in the transport, and the random bytes do or read as a
     # few old-style frames, by chance.
-    h.check(dropped >= 8, f"the coupler counts the dropped messages ({dropped} >= 8)")
+    h.check(dropped >= 8 + FLOOD, f"the coupler counts the dropped messages ({dropped} >= "
+            f"{8 + FLOOD})")
+    lines = log.count("dropped a message from a peer")
+    # The first 20 in full, then one line per 10 s: the run lasts well under 20 s.
+    h.check(lines <= 22, f"the log of the dropped messages is rate-limited ({lines} lines)")
     for why in ("protocol version 9", "hello for dem-node", "particle_state.id: has 0 values",
                 "particle_state.position: value 0 is not finite", "declared count 4000000000",
                 "gas_fields.", "sent error before a hello"):
@@ -176,6 +194,9 @@ if MODE == "ipc":
             "only the launcher's two nodes hold roles")
 else:
     h.check(dropped == 0, f"nothing of the rogue's gets past the CURVE handshake ({dropped})")
+    h.check(not [f for f in os.listdir(out) if f.endswith(".key")] and
+            not [f for f in os.listdir(os.path.join(out, "logs")) if f.endswith(".key")],
+            "the launcher's keys went on descriptors: no key file in the run directory")
     h.check(failed >= 10, f"the coupler counts the failed handshakes ({failed} >= 10)")
 for name in ("run.log", os.path.join("logs", "coupler.log")):
     with open(os.path.join(out, name), errors="replace") as f:

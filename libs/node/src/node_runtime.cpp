@@ -89,7 +89,9 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
       welcome = channel.recv(100ms);
     }
     if (welcome->has_error()) {
-      std::cerr << tag << "refused by the coupler: " << messages::printable(welcome->error().message()) << "\n";
+      std::cerr << tag
+                << "refused by the coupler: " << messages::printable(welcome->error().message())
+                << "\n";
       return kExitFailure;
     }
     if (!welcome->has_welcome()) {
@@ -147,7 +149,9 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
         return kExitOk;
       }
       if (req->has_error()) {
-        std::cerr << tag << "the coupler stopped the run: " << messages::printable(req->error().message()) << "\n";
+        std::cerr << tag
+                  << "the coupler stopped the run: " << messages::printable(req->error().message())
+                  << "\n";
         return kExitFailure;
       }
       if (req->has_checkpoint()) {

@@ -106,6 +106,10 @@ const std::map<std::string, Range>& by_unit() {
       {"N/m",
        {0.0, 1e12, "a contact stiffer than diamond's would need a step far below any DEM step"}},
       {"Hz", {0.0, 1e5, "a DEM step is 1e-6 s or longer: a faster oscillation is not resolved"}},
+      {"MB",
+       {1.0, 2400.0,
+        "a message part (one array) of the protocol's largest state, 1e8 particles x 3 "
+        "values x 8 bytes, is 2400 MB"}},
   };
   return m;
 }

@@ -197,7 +197,15 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
   }
   initial_heat_ = solver_->sensible_heat_content();
   initial_vapour_ = solver_->vapour_content();
-  return fields();
+  v1::GasFields f = fields();
+  // The solid cells, once: the coupler marks them in the gas output.
+  const std::size_t ncell = static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
+                            static_cast<std::size_t>(n[2]);
+  f.mutable_blocked()->Reserve(static_cast<int>(ncell));
+  for (std::size_t c = 0; c < ncell; ++c) {
+    f.add_blocked(!solver_->cell_open(c));
+  }
+  return f;
 }
 
 v1::GasFields FvBackend::fields() const {

@@ -114,7 +114,8 @@ int run_standalone(const std::string& config_path, const std::string& out_dir) {
         {{"velocity", "m/s", "interstitial gas velocity", 3},
          {"pressure_gradient", "Pa/m", "gas pressure gradient (hydrostatic included)", 3},
          {"temperature", "K", "gas temperature", 1},
-         {"vapour_fraction", "", "vapour mass fraction", 1}});
+         {"vapour_fraction", "", "vapour mass fraction", 1}},
+        std::vector<std::uint8_t>(fields.blocked().begin(), fields.blocked().end()));
     const double end = cfg.get_double("run.end_time");
     const double dt = cfg.get_double("run.coupling_dt");
     const double out_dt = cfg.get_double("run.output_interval");

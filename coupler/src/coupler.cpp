@@ -1152,11 +1152,13 @@ struct Coupler::Impl {
           {"gas_fraction", "", "gas volume fraction mapped from the particles (coupler)", 1},
           {"temperature", "K", "gas temperature (cfd-node)", 1},
           {"vapour_fraction", "", "vapour mass fraction of the gas (cfd-node)", 1}};
+      // cfd-node's solid cells (its Ready fields), marked in the gas output.
+      const std::vector<std::uint8_t> blocked(gas.blocked().begin(), gas.blocked().end());
       gas_writer = resume ? std::make_unique<io::GridWriter>(
                                 run_dir, "gas", gas_cells, gas_lower, gas_h, std::move(gas_fields),
                                 io::GridWriter::Resume{saved.gas_frames})
                           : std::make_unique<io::GridWriter>(run_dir, "gas", gas_cells, gas_lower,
-                                                             gas_h, std::move(gas_fields));
+                                                             gas_h, std::move(gas_fields), blocked);
 
       const double dt = cfg.get_double("run.coupling_dt");
       const double end = cfg.get_double("run.end_time");

@@ -21,6 +21,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "sweep.hpp"
 #include "wurster/config/schema.hpp"
@@ -471,16 +472,23 @@ class Run {
       if (c.name != "coupler" || exited_ok(c.status) || !WIFSIGNALED(c.status)) {
         continue;
       }
+      // The run files, listed before the index files are written beside them; a reader
+      // index (*.xdmf.h5) is not a run file (and the killed writer left none).
+      std::vector<fs::path> runs;
       for (const auto& entry : fs::directory_iterator(dir_)) {
-        if (entry.path().extension() != ".h5") {
-          continue;
+        const std::string name = entry.path().filename().string();
+        if (entry.path().extension() == ".h5" && !name.ends_with(".xdmf.h5")) {
+          runs.push_back(entry.path());
         }
+      }
+      for (const fs::path& h5 : runs) {
         try {
-          io::clear_write_flags(entry.path().string());
-          say("cleared the write mark the killed coupler left on " + entry.path().string() +
-              "; every frame flushed before the crash is readable");
+          io::clear_write_flags(h5.string());
+          io::rebuild_reader_index(h5.string());
+          say("cleared the write mark the killed coupler left on " + h5.string() +
+              " and wrote its reader index; every frame flushed before the crash is readable");
         } catch (const std::exception& e) {
-          say("could not recover " + entry.path().string() + ": " + e.what());
+          say("could not recover " + h5.string() + ": " + e.what());
         }
       }
     }

@@ -5,6 +5,7 @@ add_library(wurster_io STATIC
   src/h5_util.cpp
   src/particle_writer.cpp
   src/recovery.cpp
+  src/xdmf.cpp
 )
 target_include_directories(wurster_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

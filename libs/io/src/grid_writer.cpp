@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "h5_util.hpp"
+#include "xdmf.hpp"
 
 namespace wurster::io {
 namespace {
@@ -103,105 +104,58 @@ void validate(const std::string& stem, const std::array<std::size_t, 3>& cells,
 }  // namespace
 
 struct GridWriter::Impl {
+  std::string dir;
   std::string h5_path;
   std::string xmf_path;
-  std::string h5_name;  // file name only: the .xmf refers to it relative to itself
-  std::array<std::size_t, 3> cells{};
-  std::array<double, 3> lower{};
-  std::array<double, 3> spacing{};
   std::size_t cell_count = 0;
   std::vector<GridField> fields;
   detail::Handle file;
   AppendableDataset time;
   AppendableDataset step;
   std::vector<AppendableDataset> columns;
-  std::vector<double> times;
+  // Grid, fields and frame times as the .xmf shows them.
+  detail::GridLayout layout;
   bool closed = false;
   bool failed = false;
 
-  void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
-  [[nodiscard]] std::string xmf_text() const;
-};
-
-std::string GridWriter::Impl::xmf_text() const {
-  const std::string nx = std::to_string(cells[0]);
-  const std::string ny = std::to_string(cells[1]);
-  const std::string nz = std::to_string(cells[2]);
-  const std::string frames_text = std::to_string(times.size());
-  // XDMF lists CoRectMesh dimensions, origin and spacing slowest axis first: z y x.
-  const std::string topology = "        <Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" +
-                               std::to_string(cells[2] + 1) + " " + std::to_string(cells[1] + 1) +
-                               " " + std::to_string(cells[0] + 1) + "\"/>\n";
-  const std::string geometry =
-      "        <Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n"
-      "          <DataItem Name=\"Origin\" Dimensions=\"3\" NumberType=\"Float\" "
-      "Precision=\"8\" Format=\"XML\">" +
-      detail::format_double(lower[2]) + " " + detail::format_double(lower[1]) + " " +
-      detail::format_double(lower[0]) +
-      "</DataItem>\n"
-      "          <DataItem Name=\"Spacing\" Dimensions=\"3\" NumberType=\"Float\" "
-      "Precision=\"8\" Format=\"XML\">" +
-      detail::format_double(spacing[2]) + " " + detail::format_double(spacing[1]) + " " +
-      detail::format_double(spacing[0]) +
-      "</DataItem>\n"
-      "        </Geometry>\n";
-  const std::string zyx = nz + " " + ny + " " + nx;
-
-  std::string out;
-  out.reserve(512 + times.size() * (topology.size() + geometry.size() + 200 + fields.size() * 600));
-  out +=
-      "<?xml version=\"1.0\" ?>\n"
-      "<Xdmf Version=\"3.0\">\n"
-      "  <Domain>\n"
-      "    <Grid Name=\"gas\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (std::size_t t = 0; t < times.size(); ++t) {
-    const std::string frame = std::to_string(t);
-    detail::append(out, "      <Grid Name=\"frame_", frame, "\" GridType=\"Uniform\">\n",
-                   "        <Time Value=\"", detail::format_double(times[t]), "\"/>\n", topology,
-                   geometry);
+  void set_up(const std::string& d, const std::string& stem, std::array<std::size_t, 3> cells,
+              std::array<double, 3> lower, std::array<double, 3> spacing,
+              std::vector<GridField> grid_fields) {
+    dir = d;
+    h5_path = detail::join_path(dir, stem + ".h5");
+    xmf_path = detail::join_path(dir, stem + ".xmf");
+    cell_count = cells[0] * cells[1] * cells[2];
+    fields = std::move(grid_fields);
+    layout.stem = stem;
+    layout.cells = cells;
+    layout.lower = lower;
+    layout.spacing = spacing;
     for (const GridField& f : fields) {
-      const bool vector = f.components == 3;
-      const char* tail = vector ? " 3" : "";
-      detail::append(out, "        <Attribute Name=\"", f.name, "\" AttributeType=\"",
-                     vector ? "Vector" : "Scalar", "\" Center=\"Cell\">\n",
-                     "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"", zyx, tail,
-                     "\" Type=\"HyperSlab\">\n");
-      // start / stride / count over [T, nz, ny, nx(, 3)]: frame t, everything in it.
-      if (vector) {
-        detail::append(out, "            <DataItem Dimensions=\"3 5\" Format=\"XML\">", frame,
-                       " 0 0 0 0 1 1 1 1 1 1 ", zyx, " 3</DataItem>\n");
-      } else {
-        detail::append(out, "            <DataItem Dimensions=\"3 4\" Format=\"XML\">", frame,
-                       " 0 0 0 1 1 1 1 1 ", zyx, "</DataItem>\n");
-      }
-      detail::append(out, "            <DataItem Dimensions=\"", frames_text, " ", zyx, tail,
-                     "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">", h5_name,
-                     ":/fields/", f.name, "</DataItem>\n", "          </DataItem>\n",
-                     "        </Attribute>\n");
+      layout.fields.push_back({f.name, f.components, false, 8});
     }
-    out += "      </Grid>\n";
+    // An index of an earlier run here would not match the frames about to be written.
+    detail::remove_index(dir, stem);
   }
-  out +=
-      "    </Grid>\n"
-      "  </Domain>\n"
-      "</Xdmf>\n";
-  return out;
-}
+  void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
+  [[nodiscard]] std::string xmf_text() const { return detail::grid_xmf(layout); }
+};
 
 GridWriter::GridWriter(const std::string& dir, const std::string& stem,
                        std::array<std::size_t, 3> cells, std::array<double, 3> lower,
-                       std::array<double, 3> spacing, std::vector<GridField> fields)
+                       std::array<double, 3> spacing, std::vector<GridField> fields,
+                       std::vector<std::uint8_t> blocked)
     : impl_(std::make_unique<Impl>()) {
   validate(stem, cells, lower, spacing, fields);
   Impl& m = *impl_;
-  m.h5_name = stem + ".h5";
-  m.h5_path = detail::join_path(dir, m.h5_name);
-  m.xmf_path = detail::join_path(dir, stem + ".xmf");
-  m.cells = cells;
-  m.lower = lower;
-  m.spacing = spacing;
-  m.cell_count = cells[0] * cells[1] * cells[2];
-  m.fields = std::move(fields);
+  m.set_up(dir, stem, cells, lower, spacing, std::move(fields));
+  if (blocked.empty()) {
+    blocked.assign(m.cell_count, 0);
+  } else if (blocked.size() != m.cell_count) {
+    throw std::invalid_argument("GridWriter: blocked has " + std::to_string(blocked.size()) +
+                                " values, expected one per cell = " + std::to_string(m.cell_count) +
+                                " (or none)");
+  }
+  m.layout.has_blocked = true;
 
   const detail::QuietErrors quiet;
   m.file = detail::create_file(m.h5_path);
@@ -215,6 +169,26 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
                                 p);
   check_status(detail::create_group(f, "frames", p).close(), "cannot create group frames in", p);
   check_status(detail::create_group(f, "fields", p).close(), "cannot create group fields in", p);
+  {
+    // Static, so written whole now, before SWMR mode forbids new datasets.
+    const std::array<hsize_t, 3> dims{cells[2], cells[1], cells[0]};
+    const std::string what = "cannot write dataset /blocked in";
+    detail::Handle space(detail::check_id(H5Screate_simple(3, dims.data(), nullptr), what, p),
+                         H5Sclose);
+    detail::Handle ds(detail::check_id(H5Dcreate2(f, "/blocked", H5T_STD_U8LE, space.get(),
+                                                  H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                       what, p),
+                      H5Dclose);
+    check_status(
+        H5Dwrite(ds.get(), H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, blocked.data()), what,
+        p);
+    detail::write_string_attribute(ds.get(), "unit", "", p);
+    detail::write_string_attribute(ds.get(), "doc",
+                                   "1 where the cell is solid (no gas flows: outside the vessel "
+                                   "or inside a wall), 0 where gas flows",
+                                   p);
+    check_status(ds.close(), what, p);
+  }
 
   const std::vector<hsize_t> frame_chunk{kFramesPerChunk};
   m.time = AppendableDataset(f, "/frames/time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, frame_chunk,
@@ -248,14 +222,7 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
     : impl_(std::make_unique<Impl>()) {
   validate(stem, cells, lower, spacing, fields);
   Impl& m = *impl_;
-  m.h5_name = stem + ".h5";
-  m.h5_path = detail::join_path(dir, m.h5_name);
-  m.xmf_path = detail::join_path(dir, stem + ".xmf");
-  m.cells = cells;
-  m.lower = lower;
-  m.spacing = spacing;
-  m.cell_count = cells[0] * cells[1] * cells[2];
-  m.fields = std::move(fields);
+  m.set_up(dir, stem, cells, lower, spacing, std::move(fields));
   const detail::QuietErrors quiet;
   m.file = detail::open_file_for_resume(m.h5_path);
   const hid_t f = m.file.get();
@@ -265,8 +232,9 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
                                             kFrameCacheBytes, k, p);
   m.step = AppendableDataset::open_existing(f, "/frames/step", H5T_NATIVE_UINT64, {},
                                             kFrameCacheBytes, k, p);
-  m.times.resize(k);
-  m.time.read(0, k, m.times.data(), p);
+  m.layout.times.resize(k);
+  m.time.read(0, k, m.layout.times.data(), p);
+  m.layout.has_blocked = H5Lexists(f, "/blocked", H5P_DEFAULT) > 0;
   for (const GridField& field : m.fields) {
     std::vector<hsize_t> tail{cells[2], cells[1], cells[0]};
     if (field.components == 3) {
@@ -277,10 +245,9 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
     for (const hsize_t c : chunk) {
       chunk_bytes *= c;
     }
-    m.columns.push_back(AppendableDataset::open_existing(f, "/fields/" + field.name,
-                                                         H5T_NATIVE_DOUBLE, std::move(tail),
-                                                         std::max(chunk_bytes, kTargetChunkBytes),
-                                                         k, p));
+    m.columns.push_back(AppendableDataset::open_existing(
+        f, "/fields/" + field.name, H5T_NATIVE_DOUBLE, std::move(tail),
+        std::max(chunk_bytes, kTargetChunkBytes), k, p));
   }
   m.flush();
   check_status(H5Fstart_swmr_write(f), "cannot start SWMR writing of", p);
@@ -331,7 +298,7 @@ void GridWriter::write(double time, std::uint64_t step, std::vector<std::span<co
     // listing it is staged before and renamed into place right after /frames is flushed,
     // as in ParticleWriter::write.
     m.flush();
-    m.times.push_back(time);
+    m.layout.times.push_back(time);
     listed = true;
     detail::stage_file(m.xmf_path, m.xmf_text());
     m.time.append(&time, 1, p);
@@ -343,7 +310,7 @@ void GridWriter::write(double time, std::uint64_t step, std::vector<std::span<co
     // The datasets may now disagree with each other; appending more would hide that.
     detail::discard_file(m.xmf_path);
     if (listed && !counted) {
-      m.times.pop_back();  // frames() counts what /frames holds
+      m.layout.times.pop_back();  // frames() counts what /frames holds
     }
     m.failed = true;
     throw;
@@ -365,9 +332,13 @@ void GridWriter::close() {
   }
   // Closing writes the final metadata and clears the SWMR "open for write" marks.
   check_status(m.file.close(), "cannot close", p);
+  // Only now can the readers' index be made (see xdmf.hpp); not after a failed write.
+  if (!m.failed) {
+    detail::write_grid_index(m.dir, m.layout);
+  }
 }
 
-std::uint64_t GridWriter::frames() const { return impl_->times.size(); }
+std::uint64_t GridWriter::frames() const { return impl_->layout.times.size(); }
 
 std::size_t GridWriter::cells() const { return impl_->cell_count; }
 

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "h5_util.hpp"
+#include "xdmf.hpp"
 
 namespace wurster::io {
 namespace {
@@ -63,16 +64,9 @@ void check_size(std::size_t got, std::size_t expected, const std::string& member
 }  // namespace
 
 struct ParticleWriter::Impl {
-  /// What the .xmf needs to know about one written frame.
-  struct FrameRecord {
-    double time = 0.0;
-    std::uint64_t offset = 0;
-    std::uint64_t count = 0;
-  };
-
+  std::string dir;
   std::string h5_path;
   std::string xmf_path;
-  std::string h5_name;  // file name only: the .xmf refers to it relative to itself
   std::vector<ExtraField> extras;
   detail::Handle file;
   AppendableDataset time;
@@ -84,10 +78,26 @@ struct ParticleWriter::Impl {
   AppendableDataset velocity;
   AppendableDataset diameter;
   std::vector<AppendableDataset> extra_columns;
-  std::vector<FrameRecord> records;
+  // The frames written (time, offset, count) and the arrays, as the .xmf shows them.
+  detail::ParticleLayout layout;
   bool closed = false;
   bool failed = false;
 
+  void set_paths(const std::string& d, const std::string& stem) {
+    dir = d;
+    h5_path = detail::join_path(dir, stem + ".h5");
+    xmf_path = detail::join_path(dir, stem + ".xmf");
+    layout.stem = stem;
+    layout.arrays = {{"id", 1, true, 8},
+                     {"position", 3, false, 8},
+                     {"velocity", 3, false, 8},
+                     {"diameter", 1, false, 8}};
+    for (const ExtraField& e : extras) {
+      layout.arrays.push_back({e.name, 1, false, 8});
+    }
+    // An index of an earlier run here would not match the frames about to be written.
+    detail::remove_index(dir, stem);
+  }
   void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
   // After reopening for a restart: the cut reaches the file, SWMR writing starts, the
   // .xmf lists the kept frames.
@@ -96,94 +106,16 @@ struct ParticleWriter::Impl {
     check_status(H5Fstart_swmr_write(file.get()), "cannot start SWMR writing of", h5_path);
     detail::write_file_atomically(xmf_path, xmf_text());
   }
-  void append_slab(std::string& out, const std::string& indent, const char* dataset, bool vector,
-                   const char* number_type, const std::string& offset_text,
-                   const std::string& count_text, const std::string& rows_text) const;
-  void append_attribute(std::string& out, const char* dataset, const char* kind, bool vector,
-                        const char* number_type, const std::string& offset_text,
-                        const std::string& count_text, const std::string& rows_text) const;
-  [[nodiscard]] std::string xmf_text() const;
+  [[nodiscard]] std::string xmf_text() const { return detail::particle_xmf(layout); }
 };
-
-void ParticleWriter::Impl::append_slab(std::string& out, const std::string& indent,
-                                       const char* dataset, bool vector, const char* number_type,
-                                       const std::string& offset_text,
-                                       const std::string& count_text,
-                                       const std::string& rows_text) const {
-  // HyperSlab: the first child holds start / stride / count per dimension, the second is
-  // the whole dataset. Dimensions of the whole dataset are its extent when the .xmf is
-  // written; a reader selects only the slab.
-  const char* suffix = vector ? " 3" : "";
-  detail::append(out, indent, "<DataItem ItemType=\"HyperSlab\" Dimensions=\"", count_text, suffix,
-                 "\" Type=\"HyperSlab\">\n");
-  if (vector) {
-    detail::append(out, indent, "  <DataItem Dimensions=\"3 2\" Format=\"XML\">", offset_text,
-                   " 0 1 1 ", count_text, " 3</DataItem>\n");
-  } else {
-    detail::append(out, indent, "  <DataItem Dimensions=\"3 1\" Format=\"XML\">", offset_text,
-                   " 1 ", count_text, "</DataItem>\n");
-  }
-  detail::append(out, indent, "  <DataItem Dimensions=\"", rows_text, suffix, "\" NumberType=\"",
-                 number_type, "\" Precision=\"8\" Format=\"HDF\">", h5_name, ":/particles/",
-                 dataset, "</DataItem>\n", indent, "</DataItem>\n");
-}
-
-void ParticleWriter::Impl::append_attribute(std::string& out, const char* dataset, const char* kind,
-                                            bool vector, const char* number_type,
-                                            const std::string& offset_text,
-                                            const std::string& count_text,
-                                            const std::string& rows_text) const {
-  detail::append(out, "        <Attribute Name=\"", dataset, "\" AttributeType=\"", kind,
-                 "\" Center=\"Node\">\n");
-  append_slab(out, "          ", dataset, vector, number_type, offset_text, count_text, rows_text);
-  out += "        </Attribute>\n";
-}
-
-std::string ParticleWriter::Impl::xmf_text() const {
-  const std::string rows_text = std::to_string(id.rows());
-  std::string out;
-  out.reserve(512 + records.size() * (2200 + 400 * extras.size()));
-  out +=
-      "<?xml version=\"1.0\" ?>\n"
-      "<Xdmf Version=\"3.0\">\n"
-      "  <Domain>\n"
-      "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    const FrameRecord& r = records[i];
-    const std::string offset_text = std::to_string(r.offset);
-    const std::string count_text = std::to_string(r.count);
-    detail::append(out, "      <Grid Name=\"frame_", std::to_string(i),
-                   "\" GridType=\"Uniform\">\n", "        <Time Value=\"",
-                   detail::format_double(r.time), "\"/>\n",
-                   "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"", count_text,
-                   "\" NodesPerElement=\"1\"/>\n", "        <Geometry GeometryType=\"XYZ\">\n");
-    append_slab(out, "          ", "position", true, "Float", offset_text, count_text, rows_text);
-    out += "        </Geometry>\n";
-    append_attribute(out, "id", "Scalar", false, "UInt", offset_text, count_text, rows_text);
-    append_attribute(out, "velocity", "Vector", true, "Float", offset_text, count_text, rows_text);
-    append_attribute(out, "diameter", "Scalar", false, "Float", offset_text, count_text, rows_text);
-    for (const ExtraField& e : extras) {
-      append_attribute(out, e.name.c_str(), "Scalar", false, "Float", offset_text, count_text,
-                       rows_text);
-    }
-    out += "      </Grid>\n";
-  }
-  out +=
-      "    </Grid>\n"
-      "  </Domain>\n"
-      "</Xdmf>\n";
-  return out;
-}
 
 ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
                                std::vector<ExtraField> extras)
     : impl_(std::make_unique<Impl>()) {
   validate_names(stem, extras);
   Impl& m = *impl_;
-  m.h5_name = stem + ".h5";
-  m.h5_path = detail::join_path(dir, m.h5_name);
-  m.xmf_path = detail::join_path(dir, stem + ".xmf");
   m.extras = std::move(extras);
+  m.set_paths(dir, stem);
 
   const detail::QuietErrors quiet;
   m.file = detail::create_file(m.h5_path);
@@ -234,10 +166,8 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
     : impl_(std::make_unique<Impl>()) {
   validate_names(stem, extras);
   Impl& m = *impl_;
-  m.h5_name = stem + ".h5";
-  m.h5_path = detail::join_path(dir, m.h5_name);
-  m.xmf_path = detail::join_path(dir, stem + ".xmf");
   m.extras = std::move(extras);
+  m.set_paths(dir, stem);
   const detail::QuietErrors quiet;
   m.file = detail::open_file_for_resume(m.h5_path);
   const hid_t f = m.file.get();
@@ -259,9 +189,9 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   m.offset.read(0, k, offsets.data(), p);
   m.count.read(0, k, counts.data(), p);
   const hsize_t rows = k == 0 ? 0 : offsets[k - 1] + counts[k - 1];
-  for (hsize_t i = 0; i < k; ++i) {
-    m.records.push_back({times[i], offsets[i], counts[i]});
-  }
+  m.layout.times = std::move(times);
+  m.layout.offset = std::move(offsets);
+  m.layout.count = std::move(counts);
   m.id = AppendableDataset::open_existing(f, "/particles/id", H5T_NATIVE_UINT64, {}, scalar_cache,
                                           rows, p);
   m.position = AppendableDataset::open_existing(f, "/particles/position", H5T_NATIVE_DOUBLE, {3},
@@ -305,7 +235,7 @@ void ParticleWriter::write(const ParticleFrame& frame) {
   }
 
   const detail::QuietErrors quiet;
-  bool listed = false, counted = false;  // the frame is in records / in /frames on disk
+  bool listed = false, counted = false;  // the frame is in layout / in /frames on disk
   try {
     const std::string& p = m.h5_path;
     const std::uint64_t first_row = m.id.rows();
@@ -322,7 +252,9 @@ void ParticleWriter::write(const ParticleFrame& frame) {
     // the two files disagree) hits a window of one system call, not of an fsync.
     m.flush();
     const std::uint64_t count = n;
-    m.records.push_back({frame.time, first_row, count});
+    m.layout.times.push_back(frame.time);
+    m.layout.offset.push_back(first_row);
+    m.layout.count.push_back(count);
     listed = true;
     detail::stage_file(m.xmf_path, m.xmf_text());
     m.time.append(&frame.time, 1, p);
@@ -335,8 +267,10 @@ void ParticleWriter::write(const ParticleFrame& frame) {
   } catch (...) {
     // The datasets may now disagree with each other; appending more would hide that.
     detail::discard_file(m.xmf_path);
-    if (listed && !counted) {
-      m.records.pop_back();  // frames() counts what /frames holds
+    if (listed && !counted) {  // frames() counts what /frames holds
+      m.layout.times.pop_back();
+      m.layout.offset.pop_back();
+      m.layout.count.pop_back();
     }
     m.failed = true;
     throw;
@@ -360,9 +294,15 @@ void ParticleWriter::close() {
   }
   // Closing writes the final metadata and clears the SWMR "open for write" marks.
   check_status(m.file.close(), "cannot close", p);
+  // Only now can the readers' index be made (see xdmf.hpp); not after a failed write,
+  // whose datasets may disagree.
+  if (!m.failed) {
+    m.layout.rows = m.id.rows();
+    detail::write_particle_index(m.dir, m.layout);
+  }
 }
 
-std::uint64_t ParticleWriter::frames() const { return impl_->records.size(); }
+std::uint64_t ParticleWriter::frames() const { return impl_->layout.times.size(); }
 
 const std::string& ParticleWriter::h5_path() const { return impl_->h5_path; }
 

@@ -276,6 +276,13 @@ class H5In {
   H5In& operator=(const H5In&) = delete;
   [[nodiscard]] bool ok() const { return id_ >= 0; }
   [[nodiscard]] hid_t get() const { return id_; }
+  /// Closes the file now (HDF5 refuses a second open with other flags while it is open).
+  void close() {
+    if (id_ >= 0) {
+      H5Fclose(id_);
+    }
+    id_ = H5I_INVALID_HID;
+  }
 
  private:
   hid_t id_ = H5I_INVALID_HID;
@@ -405,29 +412,49 @@ void expect_frame(hid_t file, std::uint64_t k, const Frame& expected,
 // ---------------------------------------------------------------------------------------
 // XDMF parsing (plain text: the format is ours, a regex per element is enough)
 
-struct XmfSlab {
-  std::uint64_t offset = 0;
-  std::uint64_t count = 0;
-};
-
-// Per grid, the position hyperslab (the first vector slab of each grid).
-std::vector<XmfSlab> particle_grids(const std::string& xmf) {
-  std::vector<XmfSlab> out;
+// Per grid of a particle .xmf, its NumberOfElements; ~0 for a grid whose geometry is not
+// the index's dataset of its own frame (<stem>.xdmf.h5:/frame_<g>/position).
+std::vector<std::uint64_t> particle_grids(const std::string& xmf, const std::string& stem = "run") {
+  std::vector<std::uint64_t> out;
   const std::string marker = "<Grid Name=\"frame_";
-  const std::regex slab(
-      R"(<DataItem Dimensions="3 2" Format="XML">(\d+) 0 1 1 (\d+) 3</DataItem>)");
+  const std::regex elements(R"re(TopologyType="Polyvertex" NumberOfElements="(\d+)")re");
   for (std::size_t pos = xmf.find(marker); pos != std::string::npos;) {
     const std::size_t next = xmf.find(marker, pos + 1);
     const std::string grid = xmf.substr(pos, next == std::string::npos ? next : next - pos);
+    const std::string geometry =
+        ">" + stem + ".xdmf.h5:/frame_" + std::to_string(out.size()) + "/position<";
     std::smatch m;
-    if (std::regex_search(grid, m, slab)) {
-      out.push_back({std::stoull(m[1].str()), std::stoull(m[2].str())});
+    if (std::regex_search(grid, m, elements) && grid.find(geometry) != std::string::npos) {
+      out.push_back(std::stoull(m[1].str()));
     } else {
-      out.push_back({~std::uint64_t{0}, ~std::uint64_t{0}});
+      out.push_back(~std::uint64_t{0});
     }
     pos = next;
   }
   return out;
+}
+
+// Frame `k` as the reader index shows it: whole datasets /frame_<k>/*, which are virtual
+// datasets mapping the run file's rows; checked exactly against `expected`.
+void expect_index_frame(hid_t index, std::uint64_t k, const Frame& expected,
+                        const std::vector<std::string>& extra_names) {
+  SCOPED_TRACE("index frame " + std::to_string(k));
+  const std::string g = "/frame_" + std::to_string(k) + "/";
+  const std::size_t n = expected.id.size();
+  std::vector<std::uint64_t> ramp(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ramp[i] = i;
+  }
+  EXPECT_EQ(extent(index, g + "vertices"), std::vector<hsize_t>{n});
+  EXPECT_EQ(read_u64(index, g + "vertices"), ramp);
+  EXPECT_EQ(extent(index, g + "position"), (std::vector<hsize_t>{n, 3}));
+  EXPECT_EQ(read_u64(index, g + "id"), expected.id);
+  EXPECT_EQ(read_doubles(index, g + "position"), expected.position);
+  EXPECT_EQ(read_doubles(index, g + "velocity"), expected.velocity);
+  EXPECT_EQ(read_doubles(index, g + "diameter"), expected.diameter);
+  for (std::size_t e = 0; e < extra_names.size(); ++e) {
+    EXPECT_EQ(read_doubles(index, g + extra_names[e]), expected.extras.at(e)) << extra_names[e];
+  }
 }
 
 std::size_t count_of(const std::string& text, const std::string& what) {
@@ -519,6 +546,31 @@ TEST(ParticleWriter, WritesFramesAndReadsBackExactly) {
   }
   EXPECT_EQ(read_string_attribute(f, "/particles/liquid_mass", "doc"),
             "coating liquid held on the surface");
+
+  // close() wrote the reader index, whose per-frame datasets are these frames.
+  EXPECT_FALSE(fs::exists(dir.file("run.xdmf.h5.tmp")));
+  H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    expect_index_frame(index.get(), k, frames[k], {"temperature", "liquid_mass"});
+  }
+  EXPECT_EQ(extent(index.get(), "/frame_5/id"), std::vector<hsize_t>{}) << "only 5 frames";
+}
+
+TEST(ParticleWriter, ANewWriterRemovesAStaleIndex) {
+  TempDir dir;
+  {
+    ParticleWriter writer(dir.path(), "run");
+    writer.write(make_frame(0, 3, 0).view());
+  }
+  ASSERT_TRUE(fs::exists(dir.file("run.xdmf.h5")));
+  ParticleWriter again(dir.path(), "run");
+  EXPECT_FALSE(fs::exists(dir.file("run.xdmf.h5")));
+  again.write(make_frame(0, 4, 0).view());
+  again.close();
+  H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  expect_index_frame(index.get(), 0, make_frame(0, 4, 0), {});
 }
 
 // The crash-safety measures of particle_writer.hpp, checked on the file itself so a
@@ -574,36 +626,34 @@ TEST(ParticleWriter, XdmfListsExactlyTheFramesWritten) {
   expect_well_formed_xml(xmf_path);
 
   const std::vector<std::size_t> sizes{4, 9, 0, 2};
-  std::vector<XmfSlab> expected;
-  std::uint64_t offset = 0;
+  std::vector<std::uint64_t> expected;
   for (std::size_t k = 0; k < sizes.size(); ++k) {
     writer.write(make_frame(k, sizes[k], 2).view());
-    expected.push_back({offset, sizes[k]});
-    offset += sizes[k];
+    expected.push_back(sizes[k]);
     xmf = slurp(xmf_path);
     SCOPED_TRACE("after frame " + std::to_string(k));
-    const auto grids = particle_grids(xmf);
-    ASSERT_EQ(grids.size(), k + 1);
-    for (std::size_t g = 0; g < grids.size(); ++g) {
-      EXPECT_EQ(grids[g].offset, expected[g].offset) << "grid " << g;
-      EXPECT_EQ(grids[g].count, expected[g].count) << "grid " << g;
-    }
+    EXPECT_EQ(particle_grids(xmf), expected);
     const std::size_t n = k + 1;
     EXPECT_EQ(count_of(xmf, "TopologyType=\"Polyvertex\""), n);
     EXPECT_EQ(count_of(xmf, "<Geometry GeometryType=\"XYZ\">"), n);
     EXPECT_EQ(count_of(xmf, "<Time Value="), n);
-    // id, velocity (a Vector), diameter and both extras in every grid.
-    EXPECT_EQ(count_of(xmf, "<Attribute "), 5 * n);
+    // id, position (again, for meshio), velocity, diameter and both extras in every grid.
+    EXPECT_EQ(count_of(xmf, "<Attribute "), 6 * n);
     EXPECT_EQ(count_of(xmf, "<Attribute Name=\"velocity\" AttributeType=\"Vector\""), n);
+    EXPECT_EQ(count_of(xmf, "<Attribute Name=\"position\" AttributeType=\"Vector\""), n);
     EXPECT_EQ(count_of(xmf, "<Attribute Name=\"liquid_mass\""), n);
-    // Heavy data referenced by bare file name, and sized to the rows written so far.
-    EXPECT_EQ(count_of(xmf, ">run.h5:/particles/position<"), n);
-    // position, id, velocity, diameter and two extras.
-    EXPECT_EQ(count_of(xmf, "Format=\"HDF\">run.h5:/particles/"), 6 * n);
+    // Whole datasets of the index only, by bare file name: no hyperslabs, no run file.
+    EXPECT_EQ(count_of(xmf, "HyperSlab"), 0U);
+    EXPECT_EQ(count_of(xmf, "run.h5"), 0U);
+    // vertices, position twice, id, velocity, diameter and two extras.
+    EXPECT_EQ(count_of(xmf, "Format=\"HDF\">run.xdmf.h5:/frame_"), 8 * n);
+    EXPECT_EQ(count_of(xmf, "Format=\"HDF\">"), 8 * n);
     EXPECT_EQ(count_of(xmf, dir.path()), 0U) << "absolute path in the XDMF";
-    EXPECT_EQ(count_of(xmf, "<DataItem Dimensions=\"" + std::to_string(offset) +
-                                " 3\" NumberType=\"Float\""),
-              2 * n);
+    EXPECT_EQ(count_of(xmf, "<DataItem Dimensions=\"" + std::to_string(sizes[k]) +
+                                " 3\" NumberType=\"Float\" Precision=\"8\" "
+                                "Format=\"HDF\">run.xdmf.h5:/frame_" +
+                                std::to_string(k) + "/"),
+              3U);  // geometry, position, velocity
     EXPECT_FALSE(fs::exists(xmf_path + ".tmp"));
     expect_well_formed_xml(xmf_path);
   }
@@ -805,17 +855,16 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
       EXPECT_GE(dims[0], rows);
       stray_rows = dims[0] - rows;
     }
-    // The XDMF lists only complete frames, with the right slabs.
+    // The XDMF lists only complete frames, with the right counts.
     const auto grids = particle_grids(slurp(dir.file("run.xmf")));
     EXPECT_GE(grids.size(), reported);
     EXPECT_LE(grids.size(), complete);
-    std::uint64_t offset = 0;
     for (std::uint64_t g = 0; g < grids.size(); ++g) {
-      EXPECT_EQ(grids[g].offset, offset);
-      EXPECT_EQ(grids[g].count, kill_test_size(g));
-      offset += kill_test_size(g);
+      EXPECT_EQ(grids[g], kill_test_size(g));
     }
     expect_well_formed_xml(dir.file("run.xmf"));
+    // The killed writer never wrote the index.
+    EXPECT_FALSE(fs::exists(dir.file("run.xdmf.h5")));
 
     // After clear_write_flags any reader opens it and sees the same frames.
     wurster::io::clear_write_flags(h5);
@@ -825,6 +874,18 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
     if (complete > 0) {
       expect_frame(plain.get(), complete - 1,
                    make_frame(complete - 1, kill_test_size(complete - 1), 1), {"temperature"});
+    }
+    // rebuild_reader_index writes the index and an .xmf of exactly the complete frames.
+    wurster::io::rebuild_reader_index(h5);
+    const auto rebuilt = particle_grids(slurp(dir.file("run.xmf")));
+    ASSERT_EQ(rebuilt.size(), complete);
+    for (std::uint64_t g = 0; g < rebuilt.size(); ++g) {
+      EXPECT_EQ(rebuilt[g], kill_test_size(g));
+    }
+    H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+    ASSERT_TRUE(index.ok());
+    for (const std::uint64_t k : {std::uint64_t{0}, std::uint64_t{complete - 1}}) {
+      expect_index_frame(index.get(), k, make_frame(k, kill_test_size(k), 1), {"temperature"});
     }
     std::printf(
         "[ info ] kill after %5d us: %llu frames reported, %llu complete in file, "
@@ -837,6 +898,19 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
 TEST(ParticleWriter, ClearWriteFlagsOnAMissingFileThrowsIoError) {
   TempDir dir;
   EXPECT_THROW(wurster::io::clear_write_flags(dir.file("absent.h5")), IoError);
+}
+
+TEST(ParticleWriter, RebuildReaderIndexRefusesOtherFiles) {
+  TempDir dir;
+  EXPECT_THROW(wurster::io::rebuild_reader_index(dir.file("absent.h5")), IoError);
+  const std::string other = dir.file("other.h5");
+  H5Fclose(H5Fcreate(other.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  try {
+    wurster::io::rebuild_reader_index(other);
+    ADD_FAILURE() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("neither /particles"), std::string::npos) << e.what();
+  }
 }
 
 // Informational timing: 100,000 particles per frame, with and without two extras.
@@ -956,16 +1030,21 @@ TEST(GridWriter, WritesFramesAndReadsBackExactly) {
             (std::vector<double>{0.01, 0.02, 0.03}));
 }
 
-TEST(GridWriter, XdmfDescribesACoRectMeshPerFrame) {
+// A blocked mask for kCells: cell c solid when c % 7 == 3.
+std::vector<std::uint8_t> some_blocked() {
+  std::vector<std::uint8_t> b(kCells[0] * kCells[1] * kCells[2]);
+  for (std::size_t c = 0; c < b.size(); ++c) {
+    b[c] = c % 7 == 3 ? 1 : 0;
+  }
+  return b;
+}
+
+TEST(GridWriter, XdmfDescribesHexahedraWithCellDataPerFrame) {
   TempDir dir;
-  GridWriter writer(dir.path(), "gas", kCells, kLower, kSpacing, gas_fields());
+  GridWriter writer(dir.path(), "gas", kCells, kLower, kSpacing, gas_fields(), some_blocked());
   const std::string path = dir.file("gas.xmf");
   EXPECT_EQ(count_of(slurp(path), "<Grid Name=\"frame_"), 0U);
   expect_well_formed_xml(path);
-  const std::regex scalar_slab(
-      R"(<DataItem Dimensions="3 4" Format="XML">(\d+) 0 0 0 1 1 1 1 1 3 4 5</DataItem>)");
-  const std::regex vector_slab(
-      R"(<DataItem Dimensions="3 5" Format="XML">(\d+) 0 0 0 0 1 1 1 1 1 1 3 4 5 3</DataItem>)");
   for (std::size_t t = 0; t < 3; ++t) {
     const auto data = grid_frame(t);
     writer.write(0.5 * static_cast<double>(t), t, spans(data));
@@ -974,39 +1053,72 @@ TEST(GridWriter, XdmfDescribesACoRectMeshPerFrame) {
     const std::size_t n = t + 1;
     EXPECT_NE(xmf.find("<Xdmf Version=\"3.0\">"), std::string::npos);
     EXPECT_EQ(count_of(xmf, "<Grid Name=\"frame_"), n);
-    // Node counts z y x.
-    EXPECT_EQ(count_of(xmf, "TopologyType=\"3DCoRectMesh\" Dimensions=\"4 5 6\""), n);
-    EXPECT_EQ(count_of(xmf, "GeometryType=\"ORIGIN_DXDYDZ\""), n);
-    EXPECT_EQ(count_of(xmf, "Format=\"XML\">0.3 0.2 -0.1</DataItem>"), n);    // origin z y x
-    EXPECT_EQ(count_of(xmf, "Format=\"XML\">0.03 0.02 0.01</DataItem>"), n);  // dz dy dx
-    EXPECT_EQ(count_of(xmf, "Center=\"Cell\""), 3 * n);
-    EXPECT_EQ(count_of(xmf, "<Attribute Name=\"velocity\" AttributeType=\"Vector\""), n);
-    EXPECT_EQ(count_of(xmf, "Dimensions=\"" + std::to_string(n) +
-                                " 3 4 5\" NumberType=\"Float\" Precision=\"8\" "
-                                "Format=\"HDF\">gas.h5:/fields/pressure<"),
+    EXPECT_EQ(
+        count_of(xmf, "<Time Value=\"" + std::to_string(t / 2) + (t % 2 == 1 ? ".5" : "") + "\"/>"),
+        1U);
+    // 60 cells, 6 x 5 x 4 = 120 corners.
+    EXPECT_EQ(count_of(xmf, "TopologyType=\"Hexahedron\" NumberOfElements=\"60\""), n);
+    EXPECT_EQ(count_of(xmf,
+                       "Dimensions=\"60 8\" NumberType=\"UInt\" Precision=\"8\" "
+                       "Format=\"HDF\">gas.xdmf.h5:/mesh/hexahedra<"),
               n);
+    EXPECT_EQ(count_of(xmf,
+                       "Dimensions=\"120 3\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">gas.xdmf.h5:/mesh/points<"),
+              n);
+    // blocked and the three fields, cell data.
+    EXPECT_EQ(count_of(xmf, "Center=\"Cell\""), 4 * n);
+    EXPECT_EQ(count_of(xmf,
+                       "Dimensions=\"60\" NumberType=\"UInt\" Precision=\"1\" "
+                       "Format=\"HDF\">gas.xdmf.h5:/mesh/blocked<"),
+              n);
+    EXPECT_EQ(count_of(xmf, "<Attribute Name=\"velocity\" AttributeType=\"Vector\""), n);
+    EXPECT_EQ(count_of(xmf,
+                       "Dimensions=\"60 3\" NumberType=\"Float\" Precision=\"8\" "
+                       "Format=\"HDF\">gas.xdmf.h5:/frame_" +
+                           std::to_string(t) + "/velocity<"),
+              1U);
+    EXPECT_EQ(count_of(xmf, "HyperSlab"), 0U);
     EXPECT_EQ(count_of(xmf, dir.path()), 0U) << "absolute path in the XDMF";
-    // Each grid's slabs start at its own frame.
-    std::vector<std::size_t> scalar_starts;
-    for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), scalar_slab);
-         it != std::sregex_iterator(); ++it) {
-      scalar_starts.push_back(std::stoul((*it)[1].str()));
-    }
-    std::vector<std::size_t> vector_starts;
-    for (auto it = std::sregex_iterator(xmf.begin(), xmf.end(), vector_slab);
-         it != std::sregex_iterator(); ++it) {
-      vector_starts.push_back(std::stoul((*it)[1].str()));
-    }
-    std::vector<std::size_t> want_scalar;
-    std::vector<std::size_t> want_vector;
-    for (std::size_t g = 0; g < n; ++g) {
-      want_scalar.insert(want_scalar.end(), {g, g});
-      want_vector.push_back(g);
-    }
-    EXPECT_EQ(scalar_starts, want_scalar);
-    EXPECT_EQ(vector_starts, want_vector);
     expect_well_formed_xml(path);
   }
+  writer.close();
+
+  H5In index(dir.file("gas.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  const hid_t x = index.get();
+  // Corner (i, j, k) is point i + 6 (j + 5 k), at lower + (i, j, k) * spacing.
+  const auto points = read_doubles(x, "/mesh/points");
+  ASSERT_EQ(points.size(), 360U);
+  const std::size_t p = 2 + 6 * (3 + 5 * 1);
+  EXPECT_DOUBLE_EQ(points[3 * p + 0], -0.1 + 2 * 0.01);
+  EXPECT_DOUBLE_EQ(points[3 * p + 1], 0.2 + 3 * 0.02);
+  EXPECT_DOUBLE_EQ(points[3 * p + 2], 0.3 + 1 * 0.03);
+  // Cell (4, 1, 2) = 4 + 5 (1 + 4 * 2) = 49: its lower face counter-clockwise from above,
+  // then the upper face.
+  const auto hexahedra = read_u64(x, "/mesh/hexahedra");
+  ASSERT_EQ(hexahedra.size(), 480U);
+  const auto corner = [](std::uint64_t i, std::uint64_t j, std::uint64_t k) {
+    return i + 6 * (j + 5 * k);
+  };
+  EXPECT_EQ(std::vector<std::uint64_t>(hexahedra.begin() + 8 * 49, hexahedra.begin() + 8 * 50),
+            (std::vector<std::uint64_t>{corner(4, 1, 2), corner(5, 1, 2), corner(5, 2, 2),
+                                        corner(4, 2, 2), corner(4, 1, 3), corner(5, 1, 3),
+                                        corner(5, 2, 3), corner(4, 2, 3)}));
+  EXPECT_EQ(read_rows<std::uint8_t>(x, "/mesh/blocked", H5T_NATIVE_UINT8), some_blocked());
+  const auto fields = gas_fields();
+  for (std::uint64_t t = 0; t < 3; ++t) {
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string name = "/frame_" + std::to_string(t) + "/" + fields[i].name;
+      EXPECT_EQ(read_doubles(x, name), grid_data(t, i, fields[i].components)) << name;
+      EXPECT_EQ(extent(x, name).size(), fields[i].components == 3 ? 2U : 1U) << name;
+    }
+  }
+  // The run file holds the mask too.
+  H5In run(dir.file("gas.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(run.ok());
+  EXPECT_EQ(extent(run.get(), "/blocked"), (std::vector<hsize_t>{3, 4, 5}));
+  EXPECT_EQ(read_rows<std::uint8_t>(run.get(), "/blocked", H5T_NATIVE_UINT8), some_blocked());
 }
 
 TEST(GridWriter, WrongSizesThrowNamingTheField) {
@@ -1044,6 +1156,15 @@ TEST(GridWriter, RejectsBadGrids) {
   EXPECT_THROW(make(kCells, kSpacing, {{"v", "", "", 2}}), std::invalid_argument);
   EXPECT_THROW(make(kCells, kSpacing, {{"p", "", "", 1}, {"p", "", "", 1}}), std::invalid_argument);
   EXPECT_THROW(make(kCells, kSpacing, {{"a/b", "", "", 1}}), std::invalid_argument);
+  try {
+    GridWriter w(dir.path(), "gas", kCells, kLower, kSpacing, gas_fields(),
+                 std::vector<std::uint8_t>(59, 0));
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("blocked has 59 values, expected one per cell = 60"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(GridWriter, UnwritableDirectoryThrowsIoErrorNamingThePath) {
@@ -1101,6 +1222,20 @@ TEST(GridWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
   const std::string xmf = slurp(dir.file("gas.xmf"));
   EXPECT_GE(count_of(xmf, "<Grid Name=\"frame_"), reported);
   EXPECT_LE(count_of(xmf, "<Grid Name=\"frame_"), complete);
+  EXPECT_FALSE(fs::exists(dir.file("gas.xdmf.h5")));
+
+  // Recovered: the index and an .xmf of exactly the complete frames.
+  in.close();
+  wurster::io::clear_write_flags(h5);
+  wurster::io::rebuild_reader_index(h5);
+  EXPECT_EQ(count_of(slurp(dir.file("gas.xmf")), "<Grid Name=\"frame_"), complete);
+  H5In index(dir.file("gas.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  EXPECT_EQ(read_rows<std::uint8_t>(index.get(), "/mesh/blocked", H5T_NATIVE_UINT8),
+            std::vector<std::uint8_t>(60, 0))
+      << "no mask given: no cell blocked";
+  const std::string last = "/frame_" + std::to_string(complete - 1) + "/velocity";
+  EXPECT_EQ(read_doubles(index.get(), last), grid_data(complete - 1, 1, 3));
 }
 
 }  // namespace

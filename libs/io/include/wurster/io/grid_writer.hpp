@@ -12,10 +12,14 @@
 // dataset has attributes "unit" and "doc". In memory a field is indexed
 // i + nx * (j + ny * k), x fastest, which is the row-major order of [nz][ny][nx] on disk.
 //
-// <stem>.xmf is a temporal collection of 3DCoRectMesh grids (Geometry ORIGIN_DXDYDZ,
-// which XDMF orders z y x; topology Dimensions are node counts nz+1 ny+1 nx+1) whose
-// Center="Cell" attributes are hyperslabs of /fields/<name>. The .h5 path in it is just
-// the file name, so the run folder can be moved.
+//   /blocked                uint8 [nz x ny x nx]        1 where the cell is solid (no gas)
+//
+// <stem>.xmf is a temporal collection of Hexahedron grids (the cells as explicit
+// hexahedra, so meshio reads them too) with "blocked" and every field as cell data. Its
+// items are whole datasets of the reader index <stem>.xdmf.h5 (per frame, one HDF5
+// virtual dataset per field mapping that frame of /fields/<name>; plus /mesh/points,
+// /mesh/hexahedra and /mesh/blocked), which close() writes; see libs/io/src/xdmf.hpp for
+// why. The .h5 paths in it are just file names, so the run folder can be moved.
 //
 // Flushing, atomic .xmf rewrite, SWMR mode, paged file space and what a killed writer
 // leaves are as for ParticleWriter (particle_writer.hpp): per frame the /fields are
@@ -49,12 +53,14 @@ struct GridField {
 class GridWriter {
  public:
   /// Creates (truncates) the files for a grid of cells[0] x cells[1] x cells[2] cells whose
-  /// lower corner is `lower` (m) and cell size `spacing` (m). Throws std::invalid_argument
-  /// for a zero cell count, non-positive or non-finite spacing, a non-finite corner, a
-  /// bad name or components other than 1 and 3; IoError naming the path on I/O failure.
+  /// lower corner is `lower` (m) and cell size `spacing` (m). `blocked` holds 1 for each
+  /// solid cell (index i + nx * (j + ny * k)); empty means no cell is solid. Throws
+  /// std::invalid_argument for a zero cell count, non-positive or non-finite spacing, a
+  /// non-finite corner, a bad name, components other than 1 and 3 or a `blocked` of
+  /// another size; IoError naming the path on I/O failure.
   GridWriter(const std::string& dir, const std::string& stem, std::array<std::size_t, 3> cells,
              std::array<double, 3> lower, std::array<double, 3> spacing,
-             std::vector<GridField> fields);
+             std::vector<GridField> fields, std::vector<std::uint8_t> blocked = {});
   /// Restart of a run: reopen what an earlier writer wrote and keep its first
   /// `keep_frames` frames.
   struct Resume {
@@ -75,7 +81,8 @@ class GridWriter {
   /// the writer refuses further frames), std::logic_error after close(). Flushes the .h5
   /// and rewrites the .xmf.
   void write(double time, std::uint64_t step, std::vector<std::span<const double>> data);
-  /// Flushes and closes (also done by the destructor). Idempotent.
+  /// Flushes and closes the .h5, then writes the reader index (also done by the
+  /// destructor). Idempotent.
   void close();
   /// Frames written so far.
   [[nodiscard]] std::uint64_t frames() const;

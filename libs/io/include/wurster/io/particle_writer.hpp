@@ -16,8 +16,14 @@
 // Each dataset has attributes "unit" and "doc". After every frame the file is flushed and
 // <stem>.xmf is rewritten atomically (temp file + rename), so both files describe exactly
 // the frames that are complete (but for the one rename after the flush that completes a
-// frame), and a run stopped at any point leaves them readable. The XDMF is a temporal collection of Polyvertex grids referencing
-// hyperslabs of the .h5 datasets.
+// frame), and a run stopped at any point leaves them readable. The XDMF is a temporal
+// collection of Polyvertex grids, one per frame, with id, position, velocity, diameter
+// and the extras as point data. Its items are whole datasets of the reader index
+// <stem>.xdmf.h5: per frame, one HDF5 virtual dataset per array that maps the frame's rows
+// of /particles/<name> (no data stored twice), written by close() once the .h5 is closed,
+// or by rebuild_reader_index() (recovery.hpp) for a killed writer's file. Readers that
+// cannot split a dataset into frames (ParaView's default Xdmf3 readers, meshio) read
+// these; libs/io/src/xdmf.hpp gives the details.
 //
 // Crash safety (the writing process killed, SIGKILL included). HDF5 1.10 promises
 // nothing for a file whose writer dies; two measures keep every flushed frame readable:
@@ -47,10 +53,10 @@
 //     (<stem>.xmf.tmp written and fsynced), /frames entries, flush, the staged .xmf renamed
 //     over <stem>.xmf. So rows of a frame are on disk before /frames or the .xmf point at
 //     them, and the two disagree only during that rename (a writer killed after the flush
-//     and before the rename leaves the previous .xmf, one frame short of /frames). A writer killed in
-//     the middle of a frame can leave extra /particles rows and, if killed between the
-//     /frames datasets, /frames datasets of unequal length: the complete frames are the
-//     first min(extent of /frames/*) ones, and the .xmf lists no more than that.
+//     and before the rename leaves the previous .xmf, one frame short of /frames). A writer killed
+//     in the middle of a frame can leave extra /particles rows and, if killed between the /frames
+//     datasets, /frames datasets of unequal length: the complete frames are the first min(extent of
+//     /frames/*) ones, and the .xmf lists no more than that.
 //
 // Names. stem and extra names may use letters, digits and "_-.+", must not start with
 // "." and extras must not repeat or be one of id/position/velocity/diameter; otherwise
@@ -111,7 +117,8 @@ class ParticleWriter {
   /// After an IoError the writer refuses further frames (IoError); after close() write
   /// throws std::logic_error.
   void write(const ParticleFrame& frame);
-  /// Flushes and closes (also done by the destructor). Idempotent.
+  /// Flushes and closes the .h5, then writes the reader index (also done by the
+  /// destructor). Idempotent.
   void close();
   /// Frames written so far.
   [[nodiscard]] std::uint64_t frames() const;

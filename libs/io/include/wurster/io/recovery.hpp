@@ -18,3 +18,14 @@ namespace wurster::io {
 void clear_write_flags(const std::string& h5_path);
 
 }  // namespace wurster::io
+
+namespace wurster::io {
+
+/// Writes the reader index <stem>.xdmf.h5 beside the run file `h5_path` (<stem>.h5, as
+/// ParticleWriter or GridWriter wrote it) and rewrites <stem>.xmf to list exactly its
+/// complete frames: what close() does, for a file whose writer was killed. Call it after
+/// clear_write_flags() and only when no process writes the file. Throws IoError naming
+/// the path if the file cannot be read or is neither a particle nor a gas-field file.
+void rebuild_reader_index(const std::string& h5_path);
+
+}  // namespace wurster::io

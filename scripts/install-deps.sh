@@ -11,6 +11,9 @@ PKGS=(
   libyaml-cpp-dev                   # config files (line numbers in errors)
   libgtest-dev                      # tests
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
+  # integration.readers opens the run's .xmf files in the readers users have: ParaView's
+  # pvpython (offscreen, no display) and meshio's XDMF reader
+  paraview python3-paraview python3-meshio
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -66,6 +66,9 @@ wurster_py_test(integration.poured_packing TIMEOUT 600 ARGS ${_it}/test_poured_p
 # The quickstart (configs/default.yaml) starts, writes a complete run directory, and the
 # analysis reads its vessel (cut to 0.05 s; the full run is the README's).
 wurster_py_test(integration.quickstart TIMEOUT 600 ARGS ${_it}/test_quickstart.py)
+# ParaView (pvpython: its own Xdmf3 choice and the legacy reader) and meshio open a short
+# quickstart's particles.xmf and gas.xmf and see the run files' frames, counts and arrays.
+wurster_py_test(integration.readers TIMEOUT 300 ARGS ${_it}/test_readers.py)
 
 # Every shipped config must validate.
 file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)

@@ -10,7 +10,8 @@ target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
 add_library(wurster_coupler STATIC src/coupler.cpp)
 target_link_libraries(wurster_coupler
   PUBLIC wurster_exchange wurster_transport wurster_config
-  PRIVATE wurster_messages wurster_io wurster_checkpoint wurster_cfd wurster_warnings)
+  PRIVATE wurster_messages wurster_io wurster_checkpoint wurster_cfd wurster_runconfig
+          wurster_warnings)
 
 add_executable(coupler src/main.cpp)
 target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_warnings)

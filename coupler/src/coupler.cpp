@@ -4,21 +4,22 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <numbers>
 #include <iostream>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
 
-#include "wurster/coupler/coating.hpp"
 #include "wurster/cfd/fv_backend.hpp"
+#include "wurster/coupler/coating.hpp"
 #include "wurster/coupler/exchange.hpp"
 #include "wurster/drag/drag_law.hpp"
 #include "wurster/io/grid_writer.hpp"
 #include "wurster/io/particle_writer.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/checkpoint.hpp"
+#include "wurster/runconfig/run_schema.hpp"
 
 namespace wurster::coupler {
 
@@ -74,6 +75,8 @@ struct Coupler::Impl {
   std::unique_ptr<drag::DragLaw> drag_law;
   std::unique_ptr<io::ParticleWriter> writer;
   std::unique_ptr<io::GridWriter> gas_writer;
+  // Indices of the declared particle extras and gas fields that run.output.fields keeps.
+  std::vector<std::size_t> extras_kept, gas_kept;
   std::vector<double> last_gas_fraction;  // of the most recent mapping, for output
   std::vector<double> drag_only;          // drag part of the forces of the last exchange
   // The sequential scheme maps the particles after the DEM step (remap_cells); the next
@@ -809,6 +812,35 @@ struct Coupler::Impl {
 
   // Gas fields on the coupling grid, as the cfd-node reported them, plus the gas fraction
   // the coupler mapped: gas.h5 + gas.xmf beside the particles.
+  // run.output.fields: indices of the declared arrays ("<prefix><name>") it selects. A
+  // declared name that runconfig does not list is a programming error.
+  template <class T, class Name>
+  std::vector<std::size_t> kept_outputs(const std::string& prefix, const std::vector<T>& declared,
+                                        Name name) const {
+    const auto& known = runconfig::optional_output_arrays();
+    const std::set<std::string> chosen = runconfig::output_selection(cfg);
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < declared.size(); ++i) {
+      const std::string full = prefix + name(declared[i]);
+      if (std::find(known.begin(), known.end(), full) == known.end()) {
+        throw std::logic_error("coupler: output array " + full +
+                               " is missing from runconfig::optional_output_arrays");
+      }
+      if (chosen.count(full) != 0) {
+        kept.push_back(i);
+      }
+    }
+    return kept;
+  }
+  template <class T>
+  static std::vector<T> select(const std::vector<T>& all, const std::vector<std::size_t>& kept) {
+    std::vector<T> out;
+    for (const std::size_t i : kept) {
+      out.push_back(all[i]);
+    }
+    return out;
+  }
+
   void write_gas_frame() {
     if (last_gas_fraction.empty()) {
       const auto n = static_cast<std::size_t>(particles.count());
@@ -824,10 +856,11 @@ struct Coupler::Impl {
     auto span_of = [](const google::protobuf::RepeatedField<double>& f) {
       return std::span<const double>(f.data(), static_cast<std::size_t>(f.size()));
     };
-    gas_writer->write(time, step,
-                      {span_of(gas.velocity()), span_of(gas.pressure_gradient()),
-                       std::span<const double>(last_gas_fraction), span_of(gas.temperature()),
-                       span_of(gas.vapour_fraction())});
+    const std::vector<std::span<const double>> all{
+        span_of(gas.velocity()), span_of(gas.pressure_gradient()),
+        std::span<const double>(last_gas_fraction), span_of(gas.temperature()),
+        span_of(gas.vapour_fraction())};
+    gas_writer->write(time, step, select(all, gas_kept));
   }
 
   // Newton's third law, per output frame: drag on the particles against the momentum the
@@ -881,8 +914,8 @@ struct Coupler::Impl {
           columns[c][i] = have ? src[c]->Get(it->second) : (c == 0 ? t_init : 0.0);
         }
       }
-      for (const auto& col : columns) {
-        f.extras.emplace_back(col);
+      for (const std::size_t c : extras_kept) {
+        f.extras.emplace_back(columns[c]);
       }
     }
     writer->write(f);
@@ -1133,15 +1166,20 @@ struct Coupler::Impl {
         extras.push_back({"coating_mass", "kg", "deposited polymer, the coating (drying-node)"});
         extras.push_back({"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
       }
+      extras_kept =
+          kept_outputs("particles.", extras, [](const io::ExtraField& e) { return e.name; });
+      extras = select(extras, extras_kept);
       const bool resume = !restart_dir.empty();
       if (resume) {
         check_restored_state();
         cut_csv_files();
       }
+      const io::OutputOptions storage{cfg.get_string("run.output.precision") == "single",
+                                      static_cast<int>(cfg.get_int("run.output.compression"))};
       writer = resume ? std::make_unique<io::ParticleWriter>(
                             run_dir, "particles", extras,
                             io::ParticleWriter::Resume{saved.particle_frames})
-                      : std::make_unique<io::ParticleWriter>(run_dir, "particles", extras);
+                      : std::make_unique<io::ParticleWriter>(run_dir, "particles", extras, storage);
       const auto& n3 = grid->cells();
       const std::array<std::size_t, 3> gas_cells{n3[0], n3[1], n3[2]};
       const std::array<double, 3> gas_lower{grid->lower()[0], grid->lower()[1], grid->lower()[2]};
@@ -1152,13 +1190,16 @@ struct Coupler::Impl {
           {"gas_fraction", "", "gas volume fraction mapped from the particles (coupler)", 1},
           {"temperature", "K", "gas temperature (cfd-node)", 1},
           {"vapour_fraction", "", "vapour mass fraction of the gas (cfd-node)", 1}};
+      gas_kept = kept_outputs("gas.", gas_fields, [](const io::GridField& g) { return g.name; });
+      gas_fields = select(gas_fields, gas_kept);
       // cfd-node's solid cells (its Ready fields), marked in the gas output.
       const std::vector<std::uint8_t> blocked(gas.blocked().begin(), gas.blocked().end());
-      gas_writer = resume ? std::make_unique<io::GridWriter>(
-                                run_dir, "gas", gas_cells, gas_lower, gas_h, std::move(gas_fields),
-                                io::GridWriter::Resume{saved.gas_frames})
-                          : std::make_unique<io::GridWriter>(run_dir, "gas", gas_cells, gas_lower,
-                                                             gas_h, std::move(gas_fields), blocked);
+      gas_writer =
+          resume ? std::make_unique<io::GridWriter>(run_dir, "gas", gas_cells, gas_lower, gas_h,
+                                                    std::move(gas_fields),
+                                                    io::GridWriter::Resume{saved.gas_frames})
+                 : std::make_unique<io::GridWriter>(run_dir, "gas", gas_cells, gas_lower, gas_h,
+                                                    std::move(gas_fields), blocked, storage);
 
       const double dt = cfg.get_double("run.coupling_dt");
       const double end = cfg.get_double("run.end_time");

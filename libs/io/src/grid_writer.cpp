@@ -136,6 +136,12 @@ struct GridWriter::Impl {
     // An index of an earlier run here would not match the frames about to be written.
     detail::remove_index(dir, stem);
   }
+  // Bytes per value of the fields, for the .xmf.
+  void set_precision(int bytes) {
+    for (detail::XdmfArray& a : layout.fields) {
+      a.precision = bytes;
+    }
+  }
   void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
   [[nodiscard]] std::string xmf_text() const { return detail::grid_xmf(layout); }
 };
@@ -143,11 +149,13 @@ struct GridWriter::Impl {
 GridWriter::GridWriter(const std::string& dir, const std::string& stem,
                        std::array<std::size_t, 3> cells, std::array<double, 3> lower,
                        std::array<double, 3> spacing, std::vector<GridField> fields,
-                       std::vector<std::uint8_t> blocked)
+                       std::vector<std::uint8_t> blocked, OutputOptions options)
     : impl_(std::make_unique<Impl>()) {
   validate(stem, cells, lower, spacing, fields);
+  detail::validate_options(options, "GridWriter");
   Impl& m = *impl_;
   m.set_up(dir, stem, cells, lower, spacing, std::move(fields));
+  m.set_precision(options.single_precision ? 4 : 8);
   if (blocked.empty()) {
     blocked.assign(m.cell_count, 0);
   } else if (blocked.size() != m.cell_count) {
@@ -207,9 +215,10 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
     }
     // Frames are written whole, so one chunk of cache is enough; HDF5 bypasses the cache
     // for fully written chunks anyway.
-    m.columns.emplace_back(f, "/fields/" + field.name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
-                           std::move(tail), chunk, std::max(chunk_bytes, kTargetChunkBytes),
-                           field.unit, field.doc, p);
+    m.columns.emplace_back(
+        f, "/fields/" + field.name, options.single_precision ? H5T_IEEE_F32LE : H5T_IEEE_F64LE,
+        H5T_NATIVE_DOUBLE, std::move(tail), chunk, std::max(chunk_bytes, kTargetChunkBytes),
+        field.unit, field.doc, p, options.compression);
   }
   // Every object exists now; SWMR mode forbids creating more (see particle_writer.hpp).
   check_status(H5Fstart_swmr_write(f), "cannot start SWMR writing of", p);
@@ -235,6 +244,9 @@ GridWriter::GridWriter(const std::string& dir, const std::string& stem,
   m.layout.times.resize(k);
   m.time.read(0, k, m.layout.times.data(), p);
   m.layout.has_blocked = H5Lexists(f, "/blocked", H5P_DEFAULT) > 0;
+  if (!m.fields.empty()) {
+    m.set_precision(detail::stored_precision(f, ("/fields/" + m.fields[0].name).c_str(), p));
+  }
   for (const GridField& field : m.fields) {
     std::vector<hsize_t> tail{cells[2], cells[1], cells[0]};
     if (field.components == 3) {

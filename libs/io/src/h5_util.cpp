@@ -164,7 +164,7 @@ AppendableDataset::AppendableDataset(hid_t loc, const std::string& name, hid_t f
                                      hid_t mem_type, std::vector<hsize_t> tail,
                                      const std::vector<hsize_t>& chunk, std::size_t cache_bytes,
                                      const std::string& unit, const std::string& doc,
-                                     const std::string& path)
+                                     const std::string& path, int compression)
     : mem_type_(mem_type), tail_(std::move(tail)), name_(name) {
   const std::string what = "cannot create dataset " + name_ + " in";
   const int rank = static_cast<int>(tail_.size() + 1);
@@ -176,6 +176,11 @@ AppendableDataset::AppendableDataset(hid_t loc, const std::string& name, hid_t f
                H5Sclose);
   Handle dcpl(check_id(H5Pcreate(H5P_DATASET_CREATE), what, path), H5Pclose);
   check_status(H5Pset_chunk(dcpl.get(), rank, chunk.data()), what, path);
+  if (compression > 0) {
+    // Shuffle puts the bytes of equal significance together, which deflate packs better.
+    check_status(H5Pset_shuffle(dcpl.get()), what, path);
+    check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(compression)), what, path);
+  }
   Handle dapl(check_id(H5Pcreate(H5P_DATASET_ACCESS), what, path), H5Pclose);
   // A frame rarely starts on a chunk boundary, so its first and last chunks are written
   // in two parts. The default 1 MiB cache cannot hold a 1.5 MiB position chunk, which
@@ -227,7 +232,8 @@ AppendableDataset AppendableDataset::open_existing(hid_t loc, const std::string&
   return d;
 }
 
-void AppendableDataset::read(hsize_t start, hsize_t rows, void* out, const std::string& path) const {
+void AppendableDataset::read(hsize_t start, hsize_t rows, void* out,
+                             const std::string& path) const {
   if (rows == 0) {
     return;
   }
@@ -240,11 +246,12 @@ void AppendableDataset::read(hsize_t start, hsize_t rows, void* out, const std::
   check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, first.data(), nullptr,
                                    count.data(), nullptr),
                what, path);
-  Handle mem_space(check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
-                            what, path),
-                   H5Sclose);
-  check_status(H5Dread(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, out),
-               what, path);
+  Handle mem_space(
+      check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), what, path),
+      H5Sclose);
+  check_status(
+      H5Dread(dataset_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT, out), what,
+      path);
 }
 
 void AppendableDataset::append(const void* data, hsize_t rows, const std::string& path) {

@@ -105,11 +105,12 @@ class AppendableDataset {
  public:
   AppendableDataset() = default;
   /// Creates `name` in `loc` with shape [0, tail...] (first dimension unlimited), chunks
-  /// of `chunk` (same rank), a chunk cache of `cache_bytes`, and "unit"/"doc" attributes.
+  /// of `chunk` (same rank), a chunk cache of `cache_bytes`, and "unit"/"doc" attributes;
+  /// `compression` 1-9: shuffle + deflate at that level (0: no filter).
   AppendableDataset(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type,
                     std::vector<hsize_t> tail, const std::vector<hsize_t>& chunk,
                     std::size_t cache_bytes, const std::string& unit, const std::string& doc,
-                    const std::string& path);
+                    const std::string& path, int compression = 0);
 
   /// Opens the existing dataset `name` in `loc` and cuts it to its first `keep_rows`
   /// rows (IoError if it has fewer); appends then continue after them.

@@ -20,6 +20,13 @@ using detail::check_status;
 // stays small over thousands of frames; small enough that reading one frame back (e.g.
 // ParaView showing one time step) reads little beyond that frame.
 constexpr hsize_t kRowsPerChunk = 65536;
+// With compression a chunk that a frame fills only in part is compressed and written again
+// at a new place when the next frame completes it (its compressed size changes), and in
+// SWMR mode HDF5 does not reuse the space it leaves. With 65536 rows and the quickstart's
+// 2830 particles per frame that rewrote each chunk 23 times and made particles.h5 3.6
+// times larger than without compression; 4096 rows bound the waste to about a chunk per
+// frame and column.
+constexpr hsize_t kCompressedRowsPerChunk = 4096;
 // Cache room for this many chunks per column, so a frame's partially written first and
 // last chunks stay in memory until the next frame completes them.
 constexpr std::size_t kCachedChunks = 4;
@@ -98,6 +105,14 @@ struct ParticleWriter::Impl {
     // An index of an earlier run here would not match the frames about to be written.
     detail::remove_index(dir, stem);
   }
+  // Bytes per value of the float arrays (every array but id), for the .xmf.
+  void set_float_precision(int bytes) {
+    for (detail::XdmfArray& a : layout.arrays) {
+      if (!a.unsigned_integer) {
+        a.precision = bytes;
+      }
+    }
+  }
   void flush() { check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush", h5_path); }
   // After reopening for a restart: the cut reaches the file, SWMR writing starts, the
   // .xmf lists the kept frames.
@@ -110,12 +125,14 @@ struct ParticleWriter::Impl {
 };
 
 ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
-                               std::vector<ExtraField> extras)
+                               std::vector<ExtraField> extras, OutputOptions options)
     : impl_(std::make_unique<Impl>()) {
   validate_names(stem, extras);
+  detail::validate_options(options, "ParticleWriter");
   Impl& m = *impl_;
   m.extras = std::move(extras);
   m.set_paths(dir, stem);
+  m.set_float_precision(options.single_precision ? 4 : 8);
 
   const detail::QuietErrors quiet;
   m.file = detail::create_file(m.h5_path);
@@ -126,12 +143,15 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
                p);
 
   const hid_t f64 = H5T_IEEE_F64LE;
+  const hid_t ff = options.single_precision ? H5T_IEEE_F32LE : H5T_IEEE_F64LE;  // float arrays
+  const int z = options.compression;
   const hid_t u64 = H5T_STD_U64LE;
   const hid_t mf64 = H5T_NATIVE_DOUBLE;
   const hid_t mu64 = H5T_NATIVE_UINT64;
   const std::vector<hsize_t> frame_chunk{kFramesPerChunk};
-  const std::vector<hsize_t> scalar_chunk{kRowsPerChunk};
-  const std::vector<hsize_t> vector_chunk{kRowsPerChunk, 3};
+  const hsize_t rows_per_chunk = z > 0 ? kCompressedRowsPerChunk : kRowsPerChunk;
+  const std::vector<hsize_t> scalar_chunk{rows_per_chunk};
+  const std::vector<hsize_t> vector_chunk{rows_per_chunk, 3};
   const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
   const std::size_t vector_cache = 3 * scalar_cache;
 
@@ -144,16 +164,16 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   m.count = AppendableDataset(f, "/frames/count", u64, mu64, {}, frame_chunk, kFrameCacheBytes, "",
                               "rows (particles) of each frame in /particles/*", p);
   m.id = AppendableDataset(f, "/particles/id", u64, mu64, {}, scalar_chunk, scalar_cache, "",
-                           "particle id, stable across frames", p);
-  m.position = AppendableDataset(f, "/particles/position", f64, mf64, {3}, vector_chunk,
-                                 vector_cache, "m", "particle centre x y z", p);
-  m.velocity = AppendableDataset(f, "/particles/velocity", f64, mf64, {3}, vector_chunk,
-                                 vector_cache, "m/s", "particle velocity x y z", p);
-  m.diameter = AppendableDataset(f, "/particles/diameter", f64, mf64, {}, scalar_chunk,
-                                 scalar_cache, "m", "particle diameter", p);
+                           "particle id, stable across frames", p, z);
+  m.position = AppendableDataset(f, "/particles/position", ff, mf64, {3}, vector_chunk,
+                                 vector_cache, "m", "particle centre x y z", p, z);
+  m.velocity = AppendableDataset(f, "/particles/velocity", ff, mf64, {3}, vector_chunk,
+                                 vector_cache, "m/s", "particle velocity x y z", p, z);
+  m.diameter = AppendableDataset(f, "/particles/diameter", ff, mf64, {}, scalar_chunk, scalar_cache,
+                                 "m", "particle diameter", p, z);
   for (const ExtraField& e : m.extras) {
-    m.extra_columns.emplace_back(f, "/particles/" + e.name, f64, mf64, std::vector<hsize_t>{},
-                                 scalar_chunk, scalar_cache, e.unit, e.doc, p);
+    m.extra_columns.emplace_back(f, "/particles/" + e.name, ff, mf64, std::vector<hsize_t>{},
+                                 scalar_chunk, scalar_cache, e.unit, e.doc, p, z);
   }
   // Every object exists now; SWMR mode forbids creating more. See the crash-safety note in
   // the header for why the file runs in SWMR mode.
@@ -172,6 +192,7 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   m.file = detail::open_file_for_resume(m.h5_path);
   const hid_t f = m.file.get();
   const std::string& p = m.h5_path;
+  m.set_float_precision(detail::stored_precision(f, "/particles/position", p));
   const hsize_t k = resume.keep_frames;
   const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
   const std::size_t vector_cache = 3 * scalar_cache;

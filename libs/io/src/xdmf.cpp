@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <numeric>
+#include <stdexcept>
 #include <system_error>
 
 #include "h5_util.hpp"
@@ -429,6 +430,21 @@ GridLayout read_grid_layout(hid_t file, const std::string& stem, const std::stri
   }
   layout.has_blocked = H5Lexists(file, "/blocked", H5P_DEFAULT) > 0;
   return layout;
+}
+
+int stored_precision(hid_t file, const char* name, const std::string& path) {
+  const std::string what = std::string("cannot inspect dataset ") + name + " in";
+  Handle ds(check_id(H5Dopen2(file, name, H5P_DEFAULT), what, path), H5Dclose);
+  Handle type(check_id(H5Dget_type(ds.get()), what, path), H5Tclose);
+  return static_cast<int>(H5Tget_size(type.get()));
+}
+
+void validate_options(const OutputOptions& options, const char* who) {
+  if (options.compression < 0 || options.compression > 9) {
+    throw std::invalid_argument(std::string(who) + ": compression level " +
+                                std::to_string(options.compression) +
+                                " must be 0 (none) to 9 (gzip levels 1-9)");
+  }
 }
 
 void remove_index(const std::string& dir, const std::string& stem) {

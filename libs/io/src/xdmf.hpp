@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "wurster/io/output_options.hpp"
+
 namespace wurster::io::detail {
 
 /// One array the .xmf shows per frame.
@@ -74,6 +76,12 @@ void write_grid_index(const std::string& dir, const GridLayout& layout);
 /// writer's output). The frames are the first min(extent of /frames/*). Throws IoError.
 ParticleLayout read_particle_layout(hid_t file, const std::string& stem, const std::string& path);
 GridLayout read_grid_layout(hid_t file, const std::string& stem, const std::string& path);
+
+/// Bytes per value (4 or 8) of dataset `name` in `file`, for a writer continuing a file.
+int stored_precision(hid_t file, const char* name, const std::string& path);
+
+/// Throws std::invalid_argument ("<who>: ...") for options the writers cannot apply.
+void validate_options(const OutputOptions& options, const char* who);
 
 /// Removes a stale index (a new or resumed writer: its frames are about to change).
 void remove_index(const std::string& dir, const std::string& stem);

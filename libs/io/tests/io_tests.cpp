@@ -573,6 +573,80 @@ TEST(ParticleWriter, ANewWriterRemovesAStaleIndex) {
   expect_index_frame(index.get(), 0, make_frame(0, 4, 0), {});
 }
 
+// Number of values `v` rounded to float, as single precision stores them.
+std::vector<double> as_float(const std::vector<double>& v) {
+  std::vector<double> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    out[i] = static_cast<double>(static_cast<float>(v[i]));
+  }
+  return out;
+}
+
+// Bytes per value and filter ids of a dataset.
+std::pair<std::size_t, std::vector<H5Z_filter_t>> storage_of(hid_t file, const std::string& name) {
+  const hid_t ds = H5Dopen2(file, name.c_str(), H5P_DEFAULT);
+  if (ds < 0) {
+    return {0, {}};
+  }
+  const hid_t type = H5Dget_type(ds);
+  const std::size_t size = H5Tget_size(type);
+  H5Tclose(type);
+  const hid_t dcpl = H5Dget_create_plist(ds);
+  std::vector<H5Z_filter_t> filters;
+  for (int i = 0; i < H5Pget_nfilters(dcpl); ++i) {
+    unsigned flags = 0;
+    std::size_t n = 0;
+    filters.push_back(
+        H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &n, nullptr, 0, nullptr, nullptr));
+  }
+  H5Pclose(dcpl);
+  H5Dclose(ds);
+  return {size, filters};
+}
+
+TEST(ParticleWriter, SinglePrecisionAndCompressionOptions) {
+  TempDir dir;
+  const std::vector<std::size_t> sizes{70000, 3};
+  std::vector<Frame> frames;
+  {
+    ParticleWriter writer(dir.path(), "run", two_extras(), {true, 4});
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      frames.push_back(make_frame(k, sizes[k], 2));
+      writer.write(frames.back().view());
+    }
+  }
+  H5In in(dir.file("run.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(in.ok());
+  const std::vector<H5Z_filter_t> shuffle_deflate{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE};
+  for (const char* name : {"/particles/position", "/particles/velocity", "/particles/diameter",
+                           "/particles/temperature", "/particles/liquid_mass"}) {
+    EXPECT_EQ(storage_of(in.get(), name), std::make_pair(std::size_t{4}, shuffle_deflate)) << name;
+  }
+  // Ids stay exact integers, times stay double; ids are compressed too.
+  EXPECT_EQ(storage_of(in.get(), "/particles/id"), std::make_pair(std::size_t{8}, shuffle_deflate));
+  EXPECT_EQ(storage_of(in.get(), "/frames/time").first, 8U);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const std::uint64_t offset = k == 0 ? 0 : sizes[0];
+    EXPECT_EQ(read_u64(in.get(), "/particles/id", offset, sizes[k]), frames[k].id);
+    EXPECT_EQ(read_doubles(in.get(), "/particles/position", offset, sizes[k]),
+              as_float(frames[k].position));
+    EXPECT_EQ(read_doubles(in.get(), "/particles/liquid_mass", offset, sizes[k]),
+              as_float(frames[k].extras[1]));
+  }
+  // The .xmf and the index follow the stored types.
+  const std::string xmf = slurp(dir.file("run.xmf"));
+  // geometry, position, velocity, diameter and the two extras, per frame.
+  EXPECT_EQ(count_of(xmf, "NumberType=\"Float\" Precision=\"4\""), 2U * 6U);
+  EXPECT_EQ(count_of(xmf, "NumberType=\"Float\" Precision=\"8\""), 0U);
+  EXPECT_EQ(count_of(xmf, "NumberType=\"UInt\" Precision=\"8\""), 2U * 2U);
+  H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  EXPECT_EQ(storage_of(index.get(), "/frame_1/velocity").first, 4U);
+  EXPECT_EQ(read_doubles(index.get(), "/frame_1/velocity"), as_float(frames[1].velocity));
+  EXPECT_THROW(ParticleWriter(dir.path(), "bad", {}, {false, 10}), std::invalid_argument);
+  EXPECT_THROW(ParticleWriter(dir.path(), "bad", {}, {false, -1}), std::invalid_argument);
+}
+
 // The crash-safety measures of particle_writer.hpp, checked on the file itself so a
 // change of create_file() cannot drop them silently.
 TEST(ParticleWriter, FileUsesPagedFileSpaceOfOneOsPage) {
@@ -806,8 +880,9 @@ TEST(ParticleWriter, FileIsReadableWhileTheWriterIsOpen) {
 // Frame sizes of the SIGKILL test: around 20k particles, changing every frame.
 std::size_t kill_test_size(std::uint64_t k) { return 20000 + 1733 * (k % 7); }
 
-TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
-  // Kill at several moments after the third frame, so some kills land inside a write.
+// Kills a writer at several moments after its third frame, so some kills land inside a
+// write, and checks every flushed frame, the .xmf and the recovery.
+void kill_writer_and_recover(const wurster::io::OutputOptions& options) {
   for (const int delay_us : {0, 300, 1000, 2500, 5000, 10000, 20000, 40000}) {
     SCOPED_TRACE("kill " + std::to_string(delay_us) + " us after frame 3");
     TempDir dir;
@@ -815,7 +890,8 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
     Channel ch;
     const pid_t pid = spawn([&] {
       ch.child_side();
-      ParticleWriter writer(dir.path(), "run", {{"temperature", "K", "particle temperature"}});
+      ParticleWriter writer(dir.path(), "run", {{"temperature", "K", "particle temperature"}},
+                            options);
       for (std::uint64_t k = 0; k < 10000; ++k) {
         writer.write(make_frame(k, kill_test_size(k), 1).view());
         send(ch.to_parent[1], 'F');  // frame k is flushed and listed in the .xmf
@@ -895,6 +971,15 @@ TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) {
   }
 }
 
+TEST(ParticleWriter, SigkillLeavesAFileWithEveryFlushedFrame) { kill_writer_and_recover({}); }
+
+// Compressed chunks change size when a frame completes a partly written chunk, so HDF5
+// moves them in the file; SWMR orders those index updates too. These 8 kills check it;
+// the 1300-kill argument of particle_writer.hpp was made for uncompressed files only.
+TEST(ParticleWriter, SigkillLeavesACompressedFileWithEveryFlushedFrame) {
+  kill_writer_and_recover({false, 4});
+}
+
 TEST(ParticleWriter, ClearWriteFlagsOnAMissingFileThrowsIoError) {
   TempDir dir;
   EXPECT_THROW(wurster::io::clear_write_flags(dir.file("absent.h5")), IoError);
@@ -944,6 +1029,28 @@ TEST(ParticleWriterTiming, HundredThousandParticlesPerFrame) {
         fs::file_size(dir.file("run.h5")) >= static_cast<std::uintmax_t>(bytes_per_frame * kFrames),
         true);
   }
+}
+
+// Informational timing: close() of a 300-frame run (about the 3 s quickstart), which writes the
+// reader index (one virtual dataset per array and frame); the index file must open and hold every
+// frame.
+TEST(ParticleWriterTiming, IndexOfThreeHundredFrames) {
+  TempDir dir;
+  ParticleWriter writer(dir.path(), "run", two_extras());
+  const Frame frame = make_frame(0, 10, 2);
+  for (int k = 0; k < 300; ++k) {
+    writer.write(frame.view());
+  }
+  const auto start = std::chrono::steady_clock::now();
+  writer.close();
+  const double ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto bytes = fs::file_size(dir.file("run.xdmf.h5"));
+  std::printf("[ info ] close() with the index of 300 frames x 7 arrays: %.0f ms, %.2f MB\n", ms,
+              static_cast<double>(bytes) / 1e6);
+  H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  EXPECT_EQ(read_doubles(index.get(), "/frame_299/liquid_mass"), frame.extras[1]);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1119,6 +1226,34 @@ TEST(GridWriter, XdmfDescribesHexahedraWithCellDataPerFrame) {
   ASSERT_TRUE(run.ok());
   EXPECT_EQ(extent(run.get(), "/blocked"), (std::vector<hsize_t>{3, 4, 5}));
   EXPECT_EQ(read_rows<std::uint8_t>(run.get(), "/blocked", H5T_NATIVE_UINT8), some_blocked());
+}
+
+TEST(GridWriter, SinglePrecisionAndCompressionOptions) {
+  TempDir dir;
+  {
+    GridWriter writer(dir.path(), "gas", kCells, kLower, kSpacing, gas_fields(), {}, {true, 1});
+    for (std::uint64_t t = 0; t < 2; ++t) {
+      const auto data = grid_frame(t);
+      writer.write(0.5 * static_cast<double>(t), t, spans(data));
+    }
+  }
+  H5In in(dir.file("gas.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(in.ok());
+  const std::vector<H5Z_filter_t> shuffle_deflate{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE};
+  const auto fields = gas_fields();
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::string name = "/fields/" + fields[i].name;
+    EXPECT_EQ(storage_of(in.get(), name), std::make_pair(std::size_t{4}, shuffle_deflate)) << name;
+    EXPECT_EQ(read_doubles(in.get(), name, 1, 1), as_float(grid_data(1, i, fields[i].components)))
+        << name;
+  }
+  EXPECT_EQ(count_of(slurp(dir.file("gas.xmf")), "NumberType=\"Float\" Precision=\"4\""), 2U * 3U);
+  H5In index(dir.file("gas.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  EXPECT_EQ(read_doubles(index.get(), "/frame_1/velocity"), as_float(grid_data(1, 1, 3)));
+  EXPECT_THROW(
+      GridWriter(dir.path(), "bad", kCells, kLower, kSpacing, gas_fields(), {}, {true, 12}),
+      std::invalid_argument);
 }
 
 TEST(GridWriter, WrongSizesThrowNamingTheField) {

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "sections.hpp"
 
@@ -42,6 +45,25 @@ void add_run(Schema& s) {
             "Complete checkpoints kept in <run dir>/checkpoints (older ones are removed)", 1.0);
   s.add_string("run.description", "",
                "Free text: what the run is, e.g. the source row of a preset");
+  std::string names;
+  for (const std::string& n : optional_output_arrays()) {
+    names += (names.empty() ? "" : ", ") + n;
+  }
+  s.add_string("run.output.fields", "all",
+               "Optional arrays written to particles.h5 and gas.h5: all, or a comma-separated "
+               "list of " +
+                   names +
+                   " (particles.* exist with drying on). Particle id, position, velocity, "
+                   "diameter, the frame tables and gas.h5's blocked mask are always written. "
+                   "The run.output keys apply to coupled runs (wurster run), not to the "
+                   "nodes' --standalone modes");
+  s.add_choice("run.output.precision", "double", {"double", "single"},
+               "Float arrays of particles.h5 and gas.h5 (not the frame times): double = "
+               "64-bit, exact; single = 32-bit IEEE, about 7 significant digits, half the size");
+  s.add_int("run.output.compression", 0, "",
+            "gzip (deflate, after byte shuffle) level of the per-particle and field datasets: "
+            "1 fastest to 9 smallest; 0: none. Lossless; costs output time per frame",
+            0.0, 9.0);
   s.add_choice("run.scheme", "sequential", {"sequential", "parallel"},
                "Coupling scheme: sequential = DEM, then CFD on the new particles, then drying; "
                "parallel = DEM and CFD at the same time on the previous step's exchange");
@@ -68,6 +90,47 @@ void add_grid(Schema& s) {
 }
 
 }  // namespace sections
+
+const std::vector<std::string>& optional_output_arrays() {
+  // The coupler's extras (with drying) and gas fields; coupler.cpp declares each of these
+  // and refuses to start if it declares one that is not listed here.
+  static const std::vector<std::string> names{
+      "particles.temperature",    "particles.liquid_mass", "particles.coating_mass",
+      "particles.film_thickness", "gas.velocity",          "gas.pressure_gradient",
+      "gas.gas_fraction",         "gas.temperature",       "gas.vapour_fraction"};
+  return names;
+}
+
+std::set<std::string> output_selection(const config::Config& cfg) {
+  const auto& known = optional_output_arrays();
+  const std::string text = cfg.get_string("run.output.fields");
+  std::set<std::string> chosen;
+  std::string trimmed_all;
+  for (const char c : text) {
+    if (c != ' ') {
+      trimmed_all += c;
+    }
+  }
+  if (trimmed_all == "all") {
+    return {known.begin(), known.end()};
+  }
+  std::string allowed = "all, or a comma-separated list of:";
+  for (const std::string& n : known) {
+    allowed += " " + n;
+  }
+  std::size_t start = 0;
+  while (start <= trimmed_all.size()) {
+    const std::size_t comma = std::min(trimmed_all.find(',', start), trimmed_all.size());
+    const std::string name = trimmed_all.substr(start, comma - start);
+    if (std::find(known.begin(), known.end(), name) == known.end()) {
+      throw config::ConfigError("run.output.fields: '" + name + "' in '" + text +
+                                "' is not an optional output array (allowed: " + allowed + ")");
+    }
+    chosen.insert(name);
+    start = comma + 1;
+  }
+  return chosen;
+}
 
 config::Schema build_run_schema() {
   using namespace sections;
@@ -100,6 +163,7 @@ void check_cross_keys(const config::Config& cfg) {
       throw config::ConfigError(os.str());
     }
   }
+  (void)output_selection(cfg);  // refuses names that are not output arrays
   const double dt_c = cfg.get_double("run.coupling_dt");
   if (dt_c > cfg.get_double("run.end_time")) {
     throw config::ConfigError("run.coupling_dt: " + std::to_string(dt_c) +

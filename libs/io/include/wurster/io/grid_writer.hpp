@@ -7,12 +7,12 @@
 //   /frames/step            uint64 [T]                   coupling step of each frame
 //   /fields/<name>          double [T x nz x ny x nx]    scalar field, cell-centred
 //   /fields/<name>          double [T x nz x ny x nx x 3] vector field, xyz last
+//   /blocked                uint8 [nz x ny x nx]        1 where the cell is solid (no gas)
 // The root group carries attributes "cells" (uint64 [3], nx ny nz), "lower" (double [3],
 // x y z of the lower corner, m) and "spacing" (double [3], cell size in x y z, m). Each
-// dataset has attributes "unit" and "doc". In memory a field is indexed
+// dataset has attributes "unit" and "doc". OutputOptions (output_options.hpp) can make the
+// fields float (32-bit) and gzipped. In memory a field is indexed
 // i + nx * (j + ny * k), x fastest, which is the row-major order of [nz][ny][nx] on disk.
-//
-//   /blocked                uint8 [nz x ny x nx]        1 where the cell is solid (no gas)
 //
 // <stem>.xmf is a temporal collection of Hexahedron grids (the cells as explicit
 // hexahedra, so meshio reads them too) with "blocked" and every field as cell data. Its
@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "wurster/io/io_error.hpp"
+#include "wurster/io/output_options.hpp"
 
 namespace wurster::io {
 
@@ -56,11 +57,13 @@ class GridWriter {
   /// lower corner is `lower` (m) and cell size `spacing` (m). `blocked` holds 1 for each
   /// solid cell (index i + nx * (j + ny * k)); empty means no cell is solid. Throws
   /// std::invalid_argument for a zero cell count, non-positive or non-finite spacing, a
-  /// non-finite corner, a bad name, components other than 1 and 3 or a `blocked` of
-  /// another size; IoError naming the path on I/O failure.
+  /// non-finite corner, a bad name, components other than 1 and 3, a `blocked` of
+  /// another size or a compression level outside 0-9; IoError naming the path on I/O
+  /// failure. `options` says how the fields are stored.
   GridWriter(const std::string& dir, const std::string& stem, std::array<std::size_t, 3> cells,
              std::array<double, 3> lower, std::array<double, 3> spacing,
-             std::vector<GridField> fields, std::vector<std::uint8_t> blocked = {});
+             std::vector<GridField> fields, std::vector<std::uint8_t> blocked = {},
+             OutputOptions options = {});
   /// Restart of a run: reopen what an earlier writer wrote and keep its first
   /// `keep_frames` frames.
   struct Resume {

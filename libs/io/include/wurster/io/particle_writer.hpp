@@ -13,9 +13,11 @@
 //   /particles/<extra>      double [R]            optional per-particle scalars (e.g.
 //                                                 "temperature", "liquid_mass"), declared
 //                                                 at open
-// Each dataset has attributes "unit" and "doc". After every frame the file is flushed and
-// <stem>.xmf is rewritten atomically (temp file + rename), so both files describe exactly
-// the frames that are complete (but for the one rename after the flush that completes a
+// Each dataset has attributes "unit" and "doc". With OutputOptions::single_precision the
+// double columns of /particles are float (32-bit) instead; with compression every
+// /particles dataset is shuffled and gzipped (output_options.hpp). After every frame the file is
+// flushed and <stem>.xmf is rewritten atomically (temp file + rename), so both files describe
+// exactly the frames that are complete (but for the one rename after the flush that completes a
 // frame), and a run stopped at any point leaves them readable. The XDMF is a temporal
 // collection of Polyvertex grids, one per frame, with id, position, velocity, diameter
 // and the extras as point data. Its items are whole datasets of the reader index
@@ -70,6 +72,7 @@
 #include <vector>
 
 #include "wurster/io/io_error.hpp"
+#include "wurster/io/output_options.hpp"
 
 namespace wurster::io {
 
@@ -95,16 +98,19 @@ struct ExtraField {
 /// thread-safe: use one writer from one thread at a time.
 class ParticleWriter {
  public:
-  /// Creates (truncates) the files. Throws IoError naming the path on failure.
+  /// Creates (truncates) the files, storing float arrays as `options` says. Throws
+  /// IoError naming the path on failure, std::invalid_argument for a compression level
+  /// outside 0-9.
   ParticleWriter(const std::string& dir, const std::string& stem,
-                 std::vector<ExtraField> extras = {});
+                 std::vector<ExtraField> extras = {}, OutputOptions options = {});
   /// Restart of a run: reopen what an earlier writer wrote and keep its first
   /// `keep_frames` frames (later ones, and rows of a frame cut short, are cut off).
   struct Resume {
     std::uint64_t keep_frames = 0;
   };
   /// Reopens <dir>/<stem>.h5 (clearing a killed writer's mark) with the same extras and
-  /// continues after the kept frames; rewrites the .xmf. IoError if the file has fewer
+  /// continues after the kept frames, in the types and filters the file has; rewrites the
+  /// .xmf. IoError if the file has fewer
   /// frames or lacks a dataset.
   ParticleWriter(const std::string& dir, const std::string& stem, std::vector<ExtraField> extras,
                  Resume resume);

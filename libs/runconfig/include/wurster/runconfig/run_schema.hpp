@@ -3,6 +3,10 @@
 // launcher validates the whole file before anything starts and `wurster config-reference`
 // prints one reference. Each node reads its own section from the same validated Config.
 
+#include <set>
+#include <string>
+#include <vector>
+
 #include "wurster/config/schema.hpp"
 
 namespace wurster::runconfig {
@@ -21,6 +25,14 @@ void check_cross_keys(const config::Config& cfg);
 /// in force (with a vessel, dem.floor.enabled is false unless the file set it). Call after
 /// the --set overrides and before check_cross_keys; load/parse_run_config call it.
 void apply_implied_values(config::Config& cfg);
+
+/// Names run.output.fields may list: the optional arrays of particles.h5 ("particles.<extra>")
+/// and gas.h5 ("gas.<field>").
+[[nodiscard]] const std::vector<std::string>& optional_output_arrays();
+
+/// The optional arrays run.output.fields selects (all of them for "all"); throws
+/// config::ConfigError naming the key, the bad name and the allowed names.
+[[nodiscard]] std::set<std::string> output_selection(const config::Config& cfg);
 
 /// Loads a run config file: schema validation, then check_cross_keys.
 [[nodiscard]] config::Config load_run_config(const std::string& path);

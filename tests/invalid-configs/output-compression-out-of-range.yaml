@@ -1,0 +1,4 @@
+# expect: run.output.compression: value 10 is out of range: must be in [0, 9]
+run:
+  output:
+    compression: 10

@@ -708,8 +708,9 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
   std::cerr << "[wurster] no complete checkpoint in " << dir.string()
             << ": starting the run from the beginning\n";
   log << "restart: no complete checkpoint; the run starts from the beginning\n";
-  for (const char* name : {"particles.h5", "particles.xmf", "gas.h5", "gas.xmf", "exchange.csv",
-                           "balances.csv", "timings.csv"}) {
+  for (const char* name :
+       {"particles.h5", "particles.xmf", "particles.xdmf.h5", "gas.h5", "gas.xmf", "gas.xdmf.h5",
+        "exchange.csv", "balances.csv", "timings.csv"}) {
     std::error_code ec;
     fs::remove(dir / name, ec);
   }

@@ -57,9 +57,16 @@ def kill(name):
             f"message names {name} and SIGKILL")
     h.check("last completed coupling step" in log, "message gives the last step")
     # Output written before the crash stays readable.
-    times, *_ = h.read_h5(out)
+    times, counts, *_ = h.read_h5(out)
     h.check(len(times) >= 1 and h.xmf_frames(out) == len(times),
             f"particles.h5 readable after the crash ({len(times)} frames, XDMF agrees)")
+    # The readers' index the .xmf points into: written by the coupler's close() or, when the
+    # coupler itself was killed, by the launcher's recovery.
+    import h5py  # Debian's python3-h5py
+    last = len(times) - 1
+    with h5py.File(os.path.join(out, "particles.xdmf.h5"), "r") as f:
+        h.check(f[f"frame_{last}/position"].shape == (counts[last], 3),
+                f"particles.xdmf.h5 has frame {last} with its {counts[last]} particles")
 
 
 def hang(name):

@@ -23,7 +23,8 @@ p = h.start_run(h.config("default.yaml"), run_dir, f"run.end_time={end_time}")
 log, _ = p.communicate(timeout=600)
 print(log[-2000:])
 h.check(p.returncode == 0, "the quickstart run exited 0")
-for name in ("particles.h5", "particles.xmf", "gas.h5", "gas.xmf", "coating.csv",
+for name in ("particles.h5", "particles.xmf", "particles.xdmf.h5", "gas.h5", "gas.xmf",
+             "gas.xdmf.h5", "coating.csv",
              "balances.csv", "timings.csv", "config.resolved.yaml"):
     h.check(os.path.exists(os.path.join(run_dir, name)), f"run directory has {name}")
 with open(os.path.join(run_dir, "config.resolved.yaml")) as f:

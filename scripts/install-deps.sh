@@ -14,6 +14,9 @@ PKGS=(
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)
   python3-pip python3-venv python3-setuptools      # installing python/ (pip --no-build-isolation, offline)
   python3-zmq                       # the rogue-client test speaks ZeroMQ to a live run
+  # integration.readers opens the run's .xmf files in the readers users have: ParaView's
+  # pvpython (offscreen, no display) and meshio's XDMF reader
+  paraview python3-paraview python3-meshio
 )
 missing=()
 for p in "${PKGS[@]}"; do

@@ -118,7 +118,12 @@ int run_standalone(const std::string& config_path, const std::string& out_dir) {
         {{"velocity", "m/s", "interstitial gas velocity", 3},
          {"pressure_gradient", "Pa/m", "gas pressure gradient (hydrostatic included)", 3},
          {"temperature", "K", "gas temperature", 1},
-         {"vapour_fraction", "", "vapour mass fraction", 1}});
+         {"vapour_fraction", "", "vapour mass fraction", 1}},
+        [&] {  // the solid cells the backend reported, as the gas output's /blocked mask
+          std::vector<std::uint8_t> b(fields.solid_cell_size() > 0 ? ncell : 0, 0);
+          for (const std::uint32_t c : fields.solid_cell()) b[c] = 1;
+          return b;
+        }());
     const double end = cfg.get_double("run.end_time");
     const double dt = cfg.get_double("run.coupling_dt");
     const double out_dt = cfg.get_double("run.output_interval");

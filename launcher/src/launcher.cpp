@@ -23,6 +23,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "sweep.hpp"
 #include "wurster/config/schema.hpp"
@@ -508,18 +509,25 @@ class Run {
   // as does one whose close failed (a full disk); every process has stopped when this runs,
   // so clear the marks and any reader (ParaView, h5py) opens what was flushed before.
   void recover_output() {
+    // The run files with a mark, listed before the reader indexes are written beside them
+    // (a *.xdmf.h5 index is not a run file, and a killed writer left none).
+    std::vector<fs::path> marked;
     std::error_code ec;
     for (const auto& entry : fs::directory_iterator(dir_, ec)) {
       const std::string path = entry.path().string();
-      if (entry.path().extension() != ".h5" || !io::has_write_flags(path)) {
-        continue;
+      if (entry.path().extension() == ".h5" &&
+          !entry.path().filename().string().ends_with(".xdmf.h5") && io::has_write_flags(path)) {
+        marked.push_back(entry.path());
       }
+    }
+    for (const fs::path& h5 : marked) {
       try {
-        io::clear_write_flags(path);
-        say("cleared the write mark the stopped coupler left on " + path +
-            "; every frame flushed before the failure is readable");
+        io::clear_write_flags(h5.string());
+        io::rebuild_reader_index(h5.string());
+        say("cleared the write mark the stopped coupler left on " + h5.string() +
+            " and wrote its reader index; every frame flushed before the failure is readable");
       } catch (const std::exception& e) {
-        say("could not recover " + path + ": " + e.what());
+        say("could not recover " + h5.string() + ": " + e.what());
       }
     }
   }
@@ -784,8 +792,9 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
   std::cerr << "[wurster] no complete checkpoint in " << dir.string()
             << ": starting the run from the beginning\n";
   log << "restart: no complete checkpoint; the run starts from the beginning\n";
-  for (const char* name : {"particles.h5", "particles.xmf", "gas.h5", "gas.xmf", "exchange.csv",
-                           "balances.csv", "timings.csv"}) {
+  for (const char* name :
+       {"particles.h5", "particles.xmf", "particles.xdmf.h5", "gas.h5", "gas.xmf", "gas.xdmf.h5",
+        "exchange.csv", "balances.csv", "timings.csv"}) {
     std::error_code ec;
     fs::remove(dir / name, ec);
   }

@@ -107,14 +107,19 @@ std::vector<std::string> repair_run_dir(const fs::path& dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string p = entry.path().string();
-    if (entry.path().extension() != ".h5" || !entry.is_regular_file(ec) || !has_write_flags(p)) {
+    if (entry.path().extension() != ".h5" || entry.path().filename().string().ends_with(".xdmf.h5") ||
+        !entry.is_regular_file(ec) || !has_write_flags(p)) {
       continue;
     }
-    clear_write_flags(p);
     cleared.push_back(p);
   }
   if (ec) throw IoError("cannot list " + dir.string() + ": " + ec.message());
   std::sort(cleared.begin(), cleared.end());
+  // Listed first: the reader index (*.xdmf.h5) each rebuild writes is not a run file.
+  for (const auto& p : cleared) {
+    clear_write_flags(p);
+    rebuild_reader_index(p);  // the killed writer left no index for ParaView and meshio
+  }
   return cleared;
 }
 

@@ -13,11 +13,19 @@
 //   /particles/<extra>      double [R]            optional per-particle scalars (e.g.
 //                                                 "temperature", "liquid_mass"), declared
 //                                                 at open
-// Each dataset has attributes "unit" and "doc". After every frame the file is flushed and
-// <stem>.xmf is rewritten atomically (temp file + rename), so both files describe exactly
-// the frames that are complete (but for the one rename after the flush that completes a
-// frame), and a run stopped at any point leaves them readable. The XDMF is a temporal collection of Polyvertex grids referencing
-// hyperslabs of the .h5 datasets.
+// Each dataset has attributes "unit" and "doc". With OutputOptions::single_precision the
+// double columns of /particles are float (32-bit) instead; with compression every
+// /particles dataset is shuffled and gzipped (output_options.hpp). After every frame the file is
+// flushed and <stem>.xmf is rewritten atomically (temp file + rename), so both files describe
+// exactly the frames that are complete (but for the one rename after the flush that completes a
+// frame), and a run stopped at any point leaves them readable. The XDMF is a temporal
+// collection of Polyvertex grids, one per frame, with id, position, velocity, diameter
+// and the extras as point data. Its items are whole datasets of the reader index
+// <stem>.xdmf.h5: per frame, one HDF5 virtual dataset per array that maps the frame's rows
+// of /particles/<name> (no data stored twice), written by close() once the .h5 is closed,
+// or by rebuild_reader_index() (recovery.hpp) for a killed writer's file. Readers that
+// cannot split a dataset into frames (ParaView's default Xdmf3 readers, meshio) read
+// these; libs/io/src/xdmf.hpp gives the details.
 //
 // Crash safety (the writing process killed, SIGKILL included). HDF5 1.10 promises
 // nothing for a file whose writer dies; two measures keep every flushed frame readable:
@@ -47,10 +55,10 @@
 //     (<stem>.xmf.tmp written and fsynced), /frames entries, flush, the staged .xmf renamed
 //     over <stem>.xmf. So rows of a frame are on disk before /frames or the .xmf point at
 //     them, and the two disagree only during that rename (a writer killed after the flush
-//     and before the rename leaves the previous .xmf, one frame short of /frames). A writer killed in
-//     the middle of a frame can leave extra /particles rows and, if killed between the
-//     /frames datasets, /frames datasets of unequal length: the complete frames are the
-//     first min(extent of /frames/*) ones, and the .xmf lists no more than that.
+//     and before the rename leaves the previous .xmf, one frame short of /frames). A writer killed
+//     in the middle of a frame can leave extra /particles rows and, if killed between the /frames
+//     datasets, /frames datasets of unequal length: the complete frames are the first min(extent of
+//     /frames/*) ones, and the .xmf lists no more than that.
 //
 // Names. stem and extra names may use letters, digits and "_-.+", must not start with
 // "." and extras must not repeat or be one of id/position/velocity/diameter; otherwise
@@ -64,6 +72,7 @@
 #include <vector>
 
 #include "wurster/io/io_error.hpp"
+#include "wurster/io/output_options.hpp"
 
 namespace wurster::io {
 
@@ -89,16 +98,19 @@ struct ExtraField {
 /// thread-safe: use one writer from one thread at a time.
 class ParticleWriter {
  public:
-  /// Creates (truncates) the files. Throws IoError naming the path on failure.
+  /// Creates (truncates) the files, storing float arrays as `options` says. Throws
+  /// IoError naming the path on failure, std::invalid_argument for a compression level
+  /// outside 0-9.
   ParticleWriter(const std::string& dir, const std::string& stem,
-                 std::vector<ExtraField> extras = {});
+                 std::vector<ExtraField> extras = {}, OutputOptions options = {});
   /// Restart of a run: reopen what an earlier writer wrote and keep its first
   /// `keep_frames` frames (later ones, and rows of a frame cut short, are cut off).
   struct Resume {
     std::uint64_t keep_frames = 0;
   };
   /// Reopens <dir>/<stem>.h5 (clearing a killed writer's mark) with the same extras and
-  /// continues after the kept frames; rewrites the .xmf. IoError if the file has fewer
+  /// continues after the kept frames, in the types and filters the file has; rewrites the
+  /// .xmf. IoError if the file has fewer
   /// frames or lacks a dataset.
   ParticleWriter(const std::string& dir, const std::string& stem, std::vector<ExtraField> extras,
                  Resume resume);
@@ -111,7 +123,8 @@ class ParticleWriter {
   /// After an IoError the writer refuses further frames (IoError); after close() write
   /// throws std::logic_error.
   void write(const ParticleFrame& frame);
-  /// Flushes and closes (also done by the destructor). Idempotent.
+  /// Flushes and closes the .h5, then writes the reader index (also done by the
+  /// destructor). Idempotent.
   void close();
   /// Frames written so far.
   [[nodiscard]] std::uint64_t frames() const;

@@ -3,7 +3,9 @@
 // launcher validates the whole file before anything starts and `wurster config-reference`
 // prints one reference. Each node reads its own section from the same validated Config.
 
+#include <set>
 #include <string>
+#include <vector>
 
 #include "wurster/config/schema.hpp"
 
@@ -38,6 +40,14 @@ struct MemoryEstimate {
 
 /// Throws config::ConfigError when the estimate exceeds this machine's memory.
 void check_memory(const config::Config& cfg);
+
+/// Names run.output.fields may list: the optional arrays of particles.h5 ("particles.<extra>")
+/// and gas.h5 ("gas.<field>").
+[[nodiscard]] const std::vector<std::string>& optional_output_arrays();
+
+/// The optional arrays run.output.fields selects (all of them for "all"); throws
+/// config::ConfigError naming the key, the bad name and the allowed names.
+[[nodiscard]] std::set<std::string> output_selection(const config::Config& cfg);
 
 /// Loads a run config file: schema validation, then check_cross_keys.
 [[nodiscard]] config::Config load_run_config(const std::string& path);

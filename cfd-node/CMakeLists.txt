@@ -2,11 +2,11 @@
 # (protobuf side), and the executable.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_multigrid.cpp src/blocking.cpp
-  src/porous_screen.cpp)
+  src/porous_screen.cpp src/distributor_plenum.cpp src/distributor_split.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)
 
-add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/geometry_blocking.cpp
+add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/fv_distributor.cpp src/geometry_blocking.cpp
   src/fv_checkpoint.cpp)
 target_include_directories(wurster_cfd PUBLIC include)
 target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_config wurster_proto
@@ -16,7 +16,8 @@ add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
   wurster_runconfig wurster_io wurster_warnings)
 
-add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp)
+add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp
+  tests/distributor_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
 # Passive OpenMP waits: with spinning threads a 2-thread test next to another test on a
 # 2-core machine ran 8x slower (33 s instead of 4 s at load 15).

@@ -61,9 +61,20 @@ DistributorInlets distributor_inlets(const config::Config& cfg, const geometry::
   ring.inner_radius = r_b;
   ring.outer_radius = 0.5 * vp.d_c;
   ring.z_max = (bowl ? vp.h_d : 0.0) + 0.5 * hz;
+  // A computed split (docs/models/distributor.md) may move any share to either part: both
+  // take their faces, starting from the imposed share.
+  const bool computed = cfg.get_string("cfd.fv.distributor.split") == "computed";
   if (q_at > 0.0) out.inlets.push_back(noz);
-  if (base.flow_rate > 0.0) out.inlets.push_back(base);
-  if (ring.flow_rate > 0.0) out.inlets.push_back(ring);
+  if (base.flow_rate > 0.0 || computed) {
+    out.base_inlet = static_cast<int>(out.inlets.size());
+    out.inlets.push_back(base);
+  }
+  if (ring.flow_rate > 0.0 || computed) {
+    out.ring_inlet = static_cast<int>(out.inlets.size());
+    out.inlets.push_back(ring);
+  }
+  const double r_i = 0.5 * vp.d_i;
+  out.base_area = kPi * (r_b * r_b - r_i * r_i);
   // True (not staircase) area of the ring: the frustum's lateral area for the bowl.
   const double r_c = 0.5 * vp.d_c;
   out.ring_area = bowl ? kPi * (r_b + r_c) * std::hypot(r_c - r_b, vp.h_d) : kPi * (r_c * r_c - r_b * r_b);
@@ -166,7 +177,14 @@ v1::GasFields FvBackend::init(const config::Config& cfg) {
                                 std::to_string(plate_open_area_));
     }
   }
-  if (cfg.get_bool("cfd.fv.screen.enabled")) {
+  if (distributor_) {
+    split_ = distributor_split_from_config(cfg, dist_);
+    // Start from the imposed share (the first update moves it toward the plenum's).
+    if (split_) split_->set_flows(*solver_, {dist_.base_flow, dist_.ring_flow});
+  }
+  screen_model_ = screen_model(cfg.get_string("cfd.fv.screen.model"));
+  if (cfg.get_bool("cfd.fv.screen.enabled") &&
+      cfg.get_string("cfd.fv.screen.placement") == "grid") {
     screen_alpha_ = cfg.get_double("cfd.fv.screen.open_area_fraction");
     screen_aperture_ = cfg.get_double("cfd.fv.screen.aperture");
     for (int k = 0; k < solver_->cells(2); ++k) {
@@ -291,10 +309,11 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   for (auto& e : eps) e = std::clamp(e, 0.05, 1.0);
   std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
   if (!screen_cells_.empty()) {
-    // Screen as a porous zone one cell high (physics.md 6): sink (K/dz) 1/2 rho |U| U on
-    // the superficial velocity U = eps u, i.e. an implicit coefficient
-    // beta = (K/dz) 1/2 rho |U| eps on u, with |U| and K(Re) from the current field
-    // (lagged by one coupling step; constant over its substeps).
+    // Screen as a porous zone one cell high (docs/models/distributor.md): sink
+    // (K/dz) 1/2 rho |U| U on the superficial velocity U = eps u, i.e. an implicit
+    // coefficient beta = (dp(U) / U) eps / dz on u (screen_resistance: (K/2) rho |U|), with
+    // |U| and K(Re) from the current field (lagged by one coupling step; constant over its
+    // substeps).
     if (beta.empty()) beta.assign(nc, 0.0);
     const auto u = solver_->cell_velocity();
     const auto& e = solver_->gas_fraction();
@@ -302,8 +321,9 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
     const double dz = solver_->spacing(2);
     for (const auto c : screen_cells_) {
       const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] + u[3 * c + 2] * u[3 * c + 2]);
-      const double K = screen_loss_coefficient(U, screen_alpha_, screen_aperture_, st.density, st.viscosity);
-      beta[c] += K / dz * 0.5 * st.density * U * e[c];
+      beta[c] += screen_resistance(screen_model_, U, screen_alpha_, screen_aperture_, st.density,
+                                   st.viscosity) /
+                 dz * e[c];
     }
   }
   const std::vector<double> fx(request.drag_explicit().begin(), request.drag_explicit().end());
@@ -316,6 +336,8 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
     initial_vapour_ = solver_->vapour_content();
   }
   first_advance_ = false;
+  // Computed distributor split: the plenum against the pressure above each part now.
+  if (split_) split_->update(*solver_, request.dt());
   const auto t0 = std::chrono::steady_clock::now();
   const FvStats st = solver_->advance(request.dt(), eps, beta, fx);
   solve_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -324,6 +346,30 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   max_cg_iterations_ = std::max(max_cg_iterations_, st.max_pressure_iterations);
   max_mass_residual_ = std::max(max_mass_residual_, st.mass_residual);
   return fields();
+}
+
+std::string FvBackend::split_summary() const {
+  std::ostringstream os;
+  const auto& q = split_->flows();
+  const auto& t = split_->target();
+  const auto& pa = split_->p_above();
+  const auto& s = solver_->setup();
+  const double tot = split_->total_flow();
+  const auto mean = split_->mean_fraction();
+  const char* name[] = {"central base", "orifice ring"};
+  os << "fv: distributor split computed (plenum, docs/models/distributor.md): central fraction "
+     << (tot > 0.0 ? q[0] / tot : 0.0) << " (plenum solution " << (tot > 0.0 ? t[0] / tot : 0.0)
+     << ", time mean " << mean[0] << " over " << split_->updates() << " steps), plenum pressure "
+     << split_->plenum_pressure() << " Pa\n";
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const auto& b = split_->parts()[k].branch;
+    os << "fv:   " << name[k] << ": " << q[k] * 3600.0 << " m3/h over " << b.area * 1e6
+       << " mm2 (U " << q[k] / b.area << " m/s), K " << b.loss_coefficient
+       << (b.screen ? " + screen" : "") << ", loss "
+       << branch_pressure_loss(b, q[k], s.density, s.viscosity) << " Pa, gas pressure above "
+       << pa[k] << " Pa\n";
+  }
+  return os.str();
 }
 
 std::string FvBackend::summary() const {
@@ -364,9 +410,11 @@ std::string FvBackend::summary() const {
   if (distributor_) {
     const double rho = s.density;
     const double K_plate = perforated_plate_loss_coefficient(plate_open_area_);
-    const double U_ring = dist_.ring_flow / dist_.ring_area;
-    os << "fv: distributor: central base " << dist_.base_flow * 3600.0 << " m3/h, orifice ring "
-       << dist_.ring_flow * 3600.0 << " m3/h (true area " << dist_.ring_area * 1e6 << " mm2, approach "
+    const double q_base = split_ ? split_->flows()[0] : dist_.base_flow;
+    const double q_ring = split_ ? split_->flows()[1] : dist_.ring_flow;
+    const double U_ring = q_ring / dist_.ring_area;
+    os << "fv: distributor: central base " << q_base * 3600.0 << " m3/h, orifice ring "
+       << q_ring * 3600.0 << " m3/h (true area " << dist_.ring_area * 1e6 << " mm2, approach "
        << U_ring << " m/s); nozzle faces within r = " << dist_.nozzle_radius * 1e3 << " mm\n";
     os << "fv: inlet faces (area, mm2):";
     for (std::size_t i = 0; i < s.inlets.size(); ++i) {
@@ -375,9 +423,12 @@ std::string FvBackend::summary() const {
          << (in.on_solid_surface ? "surface " : "bottom ") << solver_->inlet_area(i) * 1e6;
     }
     os << "\n";
-    os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area " << plate_open_area_
-       << ", K = " << K_plate << "): " << K_plate * 0.5 * rho * U_ring * U_ring
-       << " Pa, to add below the ring (the orifices are not resolved)\n";
+    if (split_) os << split_summary();
+    os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area "
+       << plate_open_area_ << ", K = " << K_plate << "): " << K_plate * 0.5 * rho * U_ring * U_ring
+       << " Pa"
+       << (split_ ? " (in the plenum's loss above)\n"
+                  : ", to add below the ring (the orifices are not resolved)\n");
   }
   if (!screen_cells_.empty()) {
     // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
@@ -398,7 +449,8 @@ std::string FvBackend::summary() const {
       }
     }
     const double Um = usum / static_cast<double>(screen_cells_.size());
-    const double K = screen_loss_coefficient(Um, screen_alpha_, screen_aperture_, s.density, s.viscosity);
+    const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
+                                             s.density, s.viscosity);
     os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
        << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um << " Pa; mean p(screen cell) - p(above) "
        << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";

@@ -134,6 +134,7 @@ void FvBackend::save_state(const std::string& file) const {
                                         static_cast<double>(cg_iterations_),
                                         static_cast<double>(max_cg_iterations_),
                                         max_mass_residual_, solve_seconds_});
+  if (split_) w.add("distributor_split", split_->flows());
   w.commit(file);
 }
 
@@ -152,6 +153,11 @@ v1::GasFields FvBackend::load_state(const std::string& file) {
       initial_heat_ = c0[0];
       initial_vapour_ = c0[1];
     }
+  }
+  if (split_) {
+    // The flows of a computed split are state (the plenum relaxes toward its solution); a
+    // checkpoint from an imposed-split run starts from the imposed share, as a new run does.
+    if (r.has("distributor_split")) split_->set_flows(*solver_, r.f64("distributor_split"));
   }
   const auto c = r.f64("counters");
   if (c.size() == 5) {

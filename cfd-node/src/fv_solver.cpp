@@ -275,6 +275,7 @@ void FvSolver::build_inlets() {
       area += h_[e1] * h_[e2];
     }
     inlet_area_.push_back(area);
+    inlet_faces_.push_back(faces);
     if (faces.empty()) {
       if (in.flow_rate != 0.0) {
         throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
@@ -290,6 +291,25 @@ void FvSolver::build_inlets() {
         throw std::logic_error("fv: inlet face is not a fixed face");  // cannot happen
       }
     }
+  }
+}
+
+void FvSolver::set_inlet_flow_rate(std::size_t i, double flow_rate) {
+  if (i >= inlet_faces_.size()) throw std::invalid_argument("fv: no inlet " + std::to_string(i));
+  if (!std::isfinite(flow_rate))
+    throw std::invalid_argument("fv: inlet " + std::to_string(i) + ": flow not finite");
+  if (inlet_faces_[i].empty()) {
+    if (flow_rate != 0.0)
+      throw std::invalid_argument("fv: inlet " + std::to_string(i) + " has no face");
+    return;
+  }
+  const auto& in = setup_.inlets[i];
+  const int d = in.side / 2;
+  const double sign = (in.side % 2 == 0) ? 1.0 : -1.0;
+  for (const auto q : inlet_faces_[i]) {
+    inlet_U_[d][q] = sign * flow_rate / inlet_area_[i];
+    // A face whose inlet velocity is 0 is a wall (apply_inlets_faces skips it).
+    if (flow_rate == 0.0) u_[d][q] = 0.0;
   }
 }
 

@@ -1,16 +1,17 @@
 // The libs/geometry vessel behind the fv kernel's BlockingGeometry (GeometryBlocking).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <string>
-#include <algorithm>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "wurster/cfd/fv_backend.hpp"
 #include "wurster/cfd/fv_solver.hpp"
 #include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/cfd/porous_screen.hpp"
 #include "wurster/geometry/vessel.hpp"
 #include "wurster/geometry/vessel_config.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -192,6 +193,58 @@ cfd:
   std::printf("%s", sum.c_str());
   EXPECT_NE(sum.find("fv: screen: "), std::string::npos);
   EXPECT_NE(sum.find("orifice ring 29.32"), std::string::npos);  // 0.4 x 73.3 m3/h
+}
+
+TEST(CfdFvBackend, ComputedDistributorSplitThroughTheBackend) {
+  // split: computed with the screen in the plenum: both parts take faces, the flows start at
+  // the imposed share and move toward the plenum's solution; the total stays 73.3 m3/h.
+  const auto cfg = wurster::runconfig::parse_run_config(R"(
+geometry: {vessel: strea1, strea1: {distributor: bowl, closed_top: false}}
+grid: {lower: [-0.125, -0.125, 0.0], upper: [0.125, 0.125, 0.40], cells: [32, 32, 51]}
+cfd:
+  backend: fv
+  fv:
+    transport_scalars: false
+    distributor: {enabled: true, split: computed, central_fraction: 0.5, relaxation_time: 0.0}
+    screen: {enabled: true, placement: plenum}
+)",
+                                                        "<test>");
+  const auto vp = wurster::geometry::vessel_params(cfg);
+  const auto d = wc::distributor_inlets(cfg, *vp);
+  EXPECT_EQ(d.base_inlet, 1);
+  EXPECT_EQ(d.ring_inlet, 2);
+  // True base area pi/4 (52^2 - 12^2) mm2.
+  EXPECT_NEAR(d.base_area * 1e6, 3.14159265358979 / 4.0 * (52.0 * 52.0 - 12.0 * 12.0), 1e-9);
+  const auto split = wc::distributor_split_from_config(cfg, d);
+  ASSERT_TRUE(split);
+  EXPECT_TRUE(split->parts()[0].branch.screen);
+  EXPECT_NEAR(split->parts()[1].branch.loss_coefficient,
+              wc::perforated_plate_loss_coefficient(0.04), 1e-9);
+  wc::FvBackend backend;
+  backend.init(cfg);
+  wurster::v1::CfdAdvance req;
+  req.set_dt(1e-3);
+  backend.advance(req);
+  const auto sum = backend.summary();
+  std::printf("%s", sum.c_str());
+  EXPECT_NE(sum.find("fv: distributor split computed"), std::string::npos);
+  EXPECT_EQ(sum.find("fv: screen: "), std::string::npos);  // no porous layer in the grid
+  // relaxation_time 0: the first step takes the plenum's split whole, for the gas at rest:
+  // hydrostatic, so the pressure referred to z = 0 is the same above both parts and the
+  // split is the plenum's alone (0.7785, DistributorPlenum.ScreenedBranchesAndTheStrea1...).
+  const auto at = sum.find("central fraction ");
+  ASSERT_NE(at, std::string::npos);
+  const double got = std::stod(sum.substr(at + 17));
+  std::vector<wc::PlenumBranch> b{split->parts()[0].branch, split->parts()[1].branch};
+  const auto want = wc::solve_plenum(b, {0.0, 0.0}, 73.3 / 3600.0, 1.2041, 1.813e-5);
+  EXPECT_NEAR(got, want.flow[0] / (73.3 / 3600.0), 1e-5);  // 1e-5: the 6 digits printed
+  // The screen correlations are the schema's choices, and nothing else.
+  const auto& schema = wurster::runconfig::run_schema();
+  const auto* key = schema.find("cfd.fv.screen.model");
+  ASSERT_NE(key, nullptr);
+  std::vector<std::string> names;
+  for (const auto& m : wc::screen_models()) names.emplace_back(m.name);
+  EXPECT_EQ(key->choices, names);
 }
 
 TEST(CfdFvBackend, DistributorNeedsAVesselAndNoManualInlets) {

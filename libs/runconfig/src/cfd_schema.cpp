@@ -104,6 +104,40 @@ void add_cfd_fv(Schema& s) {
                "uniform superficial velocity)",
                0.0, 1.0)
       .when = fv;
+  s.add_choice("cfd.fv.distributor.split", "imposed", {"imposed", "computed"},
+               "How the fluidization air divides between the central base and the orifice ring: "
+               "imposed = central_fraction; computed = from a common plenum under both, each "
+               "part's loss (ring_loss, central_loss_coefficient, the screen with placement "
+               "plenum) solved every coupling step against the gas pressure above it "
+               "(docs/models/distributor.md)")
+      .when = fv;
+  s.add_choice("cfd.fv.distributor.ring_loss", "perforated_plate", {"perforated_plate", "orifice"},
+               "Loss of the orifice ring in the computed split, per approach velocity over the "
+               "ring's true area: perforated_plate = Blevins (1984) thick plate K = [0.5 (1 - a) "
+               "+ (1 - a^2)] / a^2; orifice = Kunii & Levenspiel (1991) ch. 3, K = 1 / (C_d^2 a^2) "
+               "(a = open_area_fraction)")
+      .when = fv;
+  {
+    auto& cd = s.add_double("cfd.fv.distributor.discharge_coefficient", 0.6, "",
+                            "Discharge coefficient C_d of the ring's orifices (ring_loss orifice; "
+                            "about 0.6 for a thin plate, toward 0.8 for a plate thicker than the "
+                            "orifice diameter, Kunii & Levenspiel 1991 ch. 3)",
+                            0.0, 1.0);
+    cd.min_exclusive = true;
+    cd.when = fv;
+  }
+  s.add_double("cfd.fv.distributor.central_loss_coefficient", 0.0, "",
+               "Loss coefficient of the open central base itself per its approach velocity "
+               "(computed split; 0 = fully open, the screen's loss comes on top with "
+               "cfd.fv.screen.placement plenum)",
+               0.0)
+      .when = fv;
+  s.add_double("cfd.fv.distributor.relaxation_time", 0.01, "s",
+               "Computed split: the inlet flows follow the plenum's solution with the weight "
+               "min(1, coupling_dt / relaxation_time) per step (0: the solution whole each step); "
+               "damps the feedback of the gas's inertia on the sampled pressures",
+               0.0)
+      .when = fv;
   s.add_bool("cfd.fv.screen.enabled", false,
              "Wire-mesh screen over the distributor as a porous zone: the first open cell layer "
              "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U (physics.md 6)")
@@ -112,6 +146,17 @@ void add_cfd_fv(Schema& s) {
                0.05, 0.8)
       .when = fv;
   s.add_double("cfd.fv.screen.aperture", 0.25e-3, "m", "Aperture width of the screen (Re length)", 0.0)
+      .when = fv;
+  s.add_choice(
+       "cfd.fv.screen.model", "blevins", {"blevins", "perry"},
+       "Screen loss K(a, Re), Re = aperture U rho / (a mu): blevins = Blevins (1984) round-wire "
+       "screens, K = beta(Re) (1 - a^2) / a^2; perry = Perry's orifice form K = (1 - a^2) / "
+       "(C^2 a^2) with the reference study's C = 0.1 sqrt(Re) (docs/models/distributor.md)")
+      .when = fv;
+  s.add_choice("cfd.fv.screen.placement", "grid", {"grid", "plenum"},
+               "Where the screen's loss acts: grid = a porous zone in the first open cell layer "
+               "above the distributor; plenum = in each part's loss of the computed split "
+               "(cfd.fv.distributor.split computed), 1D through the screen over that part")
       .when = fv;
   s.add_double("cfd.fv.ramp.up_time", 0.0, "s",
                "Inlet ramp: every inlet's flow rises linearly from start_fraction to its "
@@ -191,6 +236,27 @@ void check_cfd(const config::Config& cfg) {
                                   "distributor defines the inlets)");
       }
     }
+  }
+  if (cfg.get_bool("cfd.fv.distributor.enabled") &&
+      cfg.get_string("cfd.fv.distributor.split") == "computed") {
+    const bool screen_in_plenum = cfg.get_bool("cfd.fv.screen.enabled") &&
+                                  cfg.get_string("cfd.fv.screen.placement") == "plenum";
+    if (cfg.get_double("cfd.fv.distributor.central_loss_coefficient") == 0.0 && !screen_in_plenum) {
+      throw config::ConfigError(
+          "cfd.fv.distributor.split: computed needs a loss on the open central base (else it would "
+          "take any flow): set cfd.fv.screen.enabled true with cfd.fv.screen.placement plenum, or "
+          "cfd.fv.distributor.central_loss_coefficient > 0");
+    }
+  }
+  if (cfg.get_bool("cfd.fv.screen.enabled") &&
+      cfg.get_string("cfd.fv.screen.placement") == "plenum" &&
+      !(cfg.get_bool("cfd.fv.distributor.enabled") &&
+        cfg.get_string("cfd.fv.distributor.split") == "computed")) {
+    throw config::ConfigError(
+        "cfd.fv.screen.placement: plenum needs cfd.fv.distributor.split computed (with an imposed "
+        "split "
+        "the plenum's losses are not solved, so the screen would act nowhere); got split '" +
+        cfg.get_string("cfd.fv.distributor.split") + "'");
   }
   if (cfg.get_bool("cfd.fv.screen.enabled") && !cfg.get_bool("cfd.fv.distributor.enabled")) {
     throw config::ConfigError("cfd.fv.screen.enabled: needs cfd.fv.distributor.enabled (the screen lies on it)");

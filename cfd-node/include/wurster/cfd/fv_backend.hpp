@@ -7,6 +7,7 @@
 #include <string>
 
 #include "wurster/cfd/backend.hpp"
+#include "wurster/cfd/distributor_split.hpp"
 #include "wurster/cfd/fv_solver.hpp"
 #include "wurster/geometry/vessel.hpp"
 
@@ -20,10 +21,19 @@ struct DistributorInlets {
   double ring_flow = 0.0;          ///< m3/s through the ring
   double base_flow = 0.0;          ///< m3/s through the central base
   double screen_radius = 0.0;      ///< m, the screen covers the distributor inside this radius
+  double base_area = 0.0;          ///< m2, true area of the open central base (D_i .. D_b)
+  int base_inlet = -1;             ///< index in `inlets` of the central base (-1: none)
+  int ring_inlet = -1;             ///< index in `inlets` of the orifice ring (-1: none)
 };
 /// Inlets of the vessel's distributor for the grid of `cfg` (grid.*, cfd.fv.distributor.*).
 [[nodiscard]] DistributorInlets distributor_inlets(const config::Config& cfg,
                                                    const geometry::VesselParams& vp);
+
+/// The computed split of cfd.fv.distributor (split: computed): the central base and the
+/// orifice ring as plenum branches on the inlets of `d` (fv_distributor.cpp,
+/// docs/models/distributor.md); null for split: imposed.
+[[nodiscard]] std::unique_ptr<DistributorSplit> distributor_split_from_config(
+    const config::Config& cfg, const DistributorInlets& d);
 
 /// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*).
 [[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg);
@@ -41,6 +51,7 @@ class FvBackend final : public Backend {
 
  private:
   v1::GasFields fields() const;
+  std::string split_summary() const;
 
   std::unique_ptr<FvSolver> solver_;
   v1::GridDescriptor grid_;
@@ -59,6 +70,8 @@ class FvBackend final : public Backend {
   bool distributor_ = false;
   DistributorInlets dist_;
   double plate_open_area_ = 0.0;
+  std::unique_ptr<DistributorSplit> split_;  // split: computed (else null)
+  ScreenModel screen_model_ = ScreenModel::kBlevins;
   std::vector<std::size_t> screen_cells_;  // first open cell layer above the distributor
   double screen_alpha_ = 0.0;
   double screen_aperture_ = 0.0;

@@ -300,6 +300,15 @@ class FvSolver {
   [[nodiscard]] double inlet_area(std::size_t i) const {
     return i < inlet_area_.size() ? inlet_area_[i] : 0.0;
   }
+  /// Faces (of direction inlet_direction(i)) that inlet i took, in index order.
+  [[nodiscard]] const std::vector<std::size_t>& inlet_faces(std::size_t i) const {
+    return inlet_faces_.at(i);
+  }
+  [[nodiscard]] int inlet_direction(std::size_t i) const { return setup_.inlets.at(i).side / 2; }
+  /// Sets inlet i's flow rate (m3/s, > 0 inwards; before the ramp's scale), spread uniformly
+  /// over its faces as at construction; the next advance applies it. A distributor whose
+  /// split follows its plenum (docs/models/distributor.md) changes it every coupling step.
+  void set_inlet_flow_rate(std::size_t i, double flow_rate);
   /// The setup in force.
   [[nodiscard]] const FvSetup& setup() const { return setup_; }
 
@@ -360,6 +369,7 @@ class FvSolver {
   std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
   std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
   std::vector<double> inlet_area_;              // area taken by each inlet, m2
+  std::vector<std::vector<std::size_t>> inlet_faces_;  // faces taken by each inlet
   double inlet_scale_ = 1.0;                    // setup_.inlet_ramp at the current step
   std::vector<double> p_;
   std::vector<double> eps_, eps_old_;

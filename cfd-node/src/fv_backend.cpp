@@ -423,12 +423,14 @@ std::string FvBackend::summary() const {
          << (in.on_solid_surface ? "surface " : "bottom ") << solver_->inlet_area(i) * 1e6;
     }
     os << "\n";
-    if (split_) os << split_summary();
-    os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area "
-       << plate_open_area_ << ", K = " << K_plate << "): " << K_plate * 0.5 * rho * U_ring * U_ring
-       << " Pa"
-       << (split_ ? " (in the plenum's loss above)\n"
-                  : ", to add below the ring (the orifices are not resolved)\n");
+    if (split_) {
+      os << split_summary();  // the ring's loss is part of the plenum's solve
+    } else {
+      os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area "
+         << plate_open_area_ << ", K = " << K_plate
+         << "): " << K_plate * 0.5 * rho * U_ring * U_ring
+         << " Pa, to add below the ring (the orifices are not resolved)\n";
+    }
   }
   if (!screen_cells_.empty()) {
     // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a

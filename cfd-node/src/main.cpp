@@ -27,6 +27,19 @@ std::unique_ptr<wurster::cfd::Backend> make_backend(const wurster::config::Confi
   }
 }
 
+// The summary's lines of a computed distributor split and the tube flow, prefixed with t.
+void report_split(std::ostream& os, const wurster::cfd::Backend& backend, double t) {
+  const std::string sum = backend.summary();
+  if (sum.find("fv: distributor split computed") == std::string::npos) return;
+  std::istringstream in(sum);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("fv: distributor split") == 0 || line.find("fv:   ") == 0 ||
+        line.find("fv: at z") == 0) {
+      os << "  t = " << t << " s " << line << "\n";
+    }
+  }
+}
+
 class CfdNode final : public wurster::node::NodeLogic {
  public:
   [[nodiscard]] wurster::v1::Role role() const override { return wurster::v1::ROLE_CFD; }
@@ -35,6 +48,7 @@ class CfdNode final : public wurster::node::NodeLogic {
   }
   wurster::v1::Ready init(const wurster::config::Config& cfg) override {
     backend_ = make_backend(cfg);
+    report_interval_ = cfg.get_double("run.output_interval");
     wurster::v1::Ready ready;
     *ready.mutable_gas() = backend_->init(cfg);
     grid_ = ready.gas().grid();
@@ -60,6 +74,12 @@ class CfdNode final : public wurster::node::NodeLogic {
     } catch (const std::invalid_argument& e) {
       throw wurster::node::NodeError("cfd_advance", e.what());
     }
+    // A computed distributor split is logged at every output time (the node's log).
+    time_ += request.cfd_advance().dt();
+    if (time_ >= next_report_ - 1e-9) {
+      next_report_ += report_interval_;
+      report_split(std::cerr, *backend_, time_);
+    }
     return reply;
   }
   std::vector<std::string> checkpoint(const std::string& dir) override {
@@ -79,6 +99,7 @@ class CfdNode final : public wurster::node::NodeLogic {
  private:
   std::unique_ptr<wurster::cfd::Backend> backend_;
   wurster::v1::GridDescriptor grid_;
+  double report_interval_ = 0.0, time_ = 0.0, next_report_ = 0.0;
 };
 
 void write_frame(wurster::io::GridWriter& w, const wurster::v1::GasFields& f, double t,
@@ -139,7 +160,8 @@ int run_standalone(const std::string& config_path, const std::string& out_dir) {
         std::istringstream sum(backend->summary());
         for (std::string line; std::getline(sum, line);) {
           if (line.find("fv: at z") == 0 || line.find("pressure drop") != std::string::npos ||
-              line.find("fv: screen") == 0) {
+              line.find("fv: screen") == 0 || line.find("fv: distributor split") == 0 ||
+              line.find("fv:   ") == 0) {
             std::cerr << "  t = " << t << " s " << line << "\n";
           }
         }

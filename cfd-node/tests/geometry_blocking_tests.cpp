@@ -247,6 +247,43 @@ cfd:
   EXPECT_EQ(key->choices, names);
 }
 
+TEST(CfdFvBackend, ComputedSplitIsKeptInTheCheckpoint) {
+  // The flows of a computed split relax toward the plenum's solution, so they are state: a
+  // backend restored from a checkpoint has the flows of the saved one, not the start's.
+  const char* text = R"(
+geometry: {vessel: strea1, strea1: {distributor: bowl, closed_top: false}}
+grid: {lower: [-0.125, -0.125, 0.0], upper: [0.125, 0.125, 0.40], cells: [16, 16, 26]}
+cfd:
+  backend: fv
+  fv:
+    transport_scalars: false
+    distributor: {enabled: true, split: computed, central_fraction: 0.5, relaxation_time: 0.01}
+    screen: {enabled: true, placement: plenum}
+)";
+  const auto cfg = wurster::runconfig::parse_run_config(text, "<test>");
+  auto fraction = [](const std::string& sum) {
+    const auto at = sum.find("central fraction ");
+    return at == std::string::npos ? -1.0 : std::stod(sum.substr(at + 17));
+  };
+  wc::FvBackend a;
+  a.init(cfg);
+  wurster::v1::CfdAdvance req;
+  req.set_dt(1e-3);
+  for (int n = 0; n < 3; ++n) a.advance(req);
+  const double fa = fraction(a.summary());
+  // Three steps at weight 0.1 from 0.5 toward ~0.78: 0.5 + 0.28 (1 - 0.9^3) = 0.58.
+  EXPECT_GT(fa, 0.55);
+  EXPECT_LT(fa, 0.65);
+  const std::string file = ::testing::TempDir() + "/computed_split.state";
+  a.save_state(file);
+  wc::FvBackend b;
+  b.init(cfg);
+  EXPECT_NEAR(fraction(b.summary()), 0.5, 1e-12);  // a fresh backend starts at the imposed share
+  b.load_state(file);
+  EXPECT_EQ(fraction(b.summary()), fa);
+  std::remove(file.c_str());
+}
+
 TEST(CfdFvBackend, DistributorNeedsAVesselAndNoManualInlets) {
   auto bad = [](const char* text) {
     return [text] { (void)wurster::runconfig::parse_run_config(text, "<test>"); };

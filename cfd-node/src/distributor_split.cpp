@@ -71,7 +71,9 @@ void DistributorSplit::update(FvSolver& solver, double dt) {
     set_flows(solver, next);
   }
   ++updates_;
-  for (std::size_t k = 0; k < parts_.size(); ++k) fraction_sum_[k] += dt * flows_[k] / total_;
+  if (total_ > 0.0) {
+    for (std::size_t k = 0; k < parts_.size(); ++k) fraction_sum_[k] += dt * flows_[k] / total_;
+  }
   time_sum_ += dt;
 }
 

@@ -52,6 +52,9 @@ wurster_py_test(integration.restart.tube_spray TIMEOUT 300 ARGS ${_it}/test_rest
 wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 
+# The computed distributor split through the real processes (docs/models/distributor.md).
+wurster_py_test(integration.distributor_split TIMEOUT 300 ARGS ${_it}/test_distributor_split.py)
+
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)
 foreach(f ${_invalid})

@@ -357,10 +357,11 @@ std::string FvBackend::split_summary() const {
   const double tot = split_->total_flow();
   const auto mean = split_->mean_fraction();
   const char* name[] = {"central base", "orifice ring"};
-  os << "fv: distributor split computed (plenum, docs/models/distributor.md): central fraction "
-     << (tot > 0.0 ? q[0] / tot : 0.0) << " (plenum solution " << (tot > 0.0 ? t[0] / tot : 0.0)
-     << ", time mean " << mean[0] << " over " << split_->updates() << " steps), plenum pressure "
-     << split_->plenum_pressure() << " Pa\n";
+  os << "fv: distributor split computed (plenum, docs/models/distributor.md) at t = "
+     << solver_->time() << " s: central fraction " << (tot > 0.0 ? q[0] / tot : 0.0)
+     << " (plenum solution " << (tot > 0.0 ? t[0] / tot : 0.0) << ", time mean " << mean[0]
+     << " over " << split_->updates() << " steps), plenum pressure " << split_->plenum_pressure()
+     << " Pa\n";
   for (std::size_t k = 0; k < q.size(); ++k) {
     const auto& b = split_->parts()[k].branch;
     os << "fv:   " << name[k] << ": " << q[k] * 3600.0 << " m3/h over " << b.area * 1e6

@@ -27,15 +27,16 @@ std::unique_ptr<wurster::cfd::Backend> make_backend(const wurster::config::Confi
   }
 }
 
-// The summary's lines of a computed distributor split and the tube flow, prefixed with t.
-void report_split(std::ostream& os, const wurster::cfd::Backend& backend, double t) {
+// The summary's lines of a computed distributor split (its first line carries the gas time)
+// and the tube flow.
+void report_split(std::ostream& os, const wurster::cfd::Backend& backend) {
   const std::string sum = backend.summary();
   if (sum.find("fv: distributor split computed") == std::string::npos) return;
   std::istringstream in(sum);
   for (std::string line; std::getline(in, line);) {
     if (line.find("fv: distributor split") == 0 || line.find("fv:   ") == 0 ||
         line.find("fv: at z") == 0) {
-      os << "  t = " << t << " s " << line << "\n";
+      os << line << "\n";
     }
   }
 }
@@ -74,11 +75,11 @@ class CfdNode final : public wurster::node::NodeLogic {
     } catch (const std::invalid_argument& e) {
       throw wurster::node::NodeError("cfd_advance", e.what());
     }
-    // A computed distributor split is logged at every output time (the node's log).
-    time_ += request.cfd_advance().dt();
-    if (time_ >= next_report_ - 1e-9) {
-      next_report_ += report_interval_;
-      report_split(std::cerr, *backend_, time_);
+    // A computed distributor split is logged every output interval (the node's log).
+    since_report_ += request.cfd_advance().dt();
+    if (since_report_ >= report_interval_ - 1e-9 * request.cfd_advance().dt()) {
+      since_report_ = 0.0;
+      report_split(std::cerr, *backend_);
     }
     return reply;
   }
@@ -99,7 +100,7 @@ class CfdNode final : public wurster::node::NodeLogic {
  private:
   std::unique_ptr<wurster::cfd::Backend> backend_;
   wurster::v1::GridDescriptor grid_;
-  double report_interval_ = 0.0, time_ = 0.0, next_report_ = 0.0;
+  double report_interval_ = 0.0, since_report_ = 0.0;
 };
 
 void write_frame(wurster::io::GridWriter& w, const wurster::v1::GasFields& f, double t,

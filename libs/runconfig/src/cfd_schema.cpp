@@ -91,7 +91,8 @@ void add_cfd_fv(Schema& s) {
       .when = fv;
   s.add_double("cfd.fv.distributor.central_fraction", 0.582, "",
                "Fraction of the fluidization air entering through the open central base "
-               "(single-phase estimate 0.529-0.635, wurster-cases.md section 1)",
+               "(single-phase estimate 0.529-0.635, wurster-cases.md section 1); with split "
+               "computed, the share the run starts from",
                0.0, 1.0)
       .when = fv;
   s.add_double("cfd.fv.distributor.atomization_flow", 3.50, "m3/h",
@@ -99,9 +100,9 @@ void add_cfd_fv(Schema& s) {
                0.0)
       .when = fv;
   s.add_double("cfd.fv.distributor.open_area_fraction", 0.04, "",
-               "Open-area fraction of the orifice ring (~4 %): its perforated-plate loss is "
-               "reported (the orifices are far below the cell size, so the ring enters as a "
-               "uniform superficial velocity)",
+               "Open-area fraction of the orifice ring (~4 %): its loss (ring_loss) sets the "
+               "computed split and is reported with an imposed one (the orifices are far below "
+               "the cell size, so the ring enters as a uniform superficial velocity)",
                0.0, 1.0)
       .when = fv;
   s.add_choice("cfd.fv.distributor.split", "imposed", {"imposed", "computed"},
@@ -132,11 +133,15 @@ void add_cfd_fv(Schema& s) {
                "cfd.fv.screen.placement plenum)",
                0.0)
       .when = fv;
-  s.add_double("cfd.fv.distributor.relaxation_time", 0.01, "s",
-               "Computed split: the inlet flows follow the plenum's solution with the weight "
-               "min(1, coupling_dt / relaxation_time) per step (0: the solution whole each step); "
-               "damps the feedback of the gas's inertia on the sampled pressures",
-               0.0)
+  s.add_double(
+       "cfd.fv.distributor.relaxation_time", 0.01, "s",
+       "Computed split: the inlet flows follow the plenum's solution with the weight "
+       "min(1, coupling_dt / relaxation_time) per step (0: the solution whole each step, "
+       "which oscillated in the fv tests); damps the feedback of the gas's inertia on "
+       "the sampled pressures (0.01 s converged in the STREA-1 runs; estimated stable above "
+       "about 4 ms there, "
+       "docs/models/distributor.md)",
+       0.0)
       .when = fv;
   s.add_bool("cfd.fv.screen.enabled", false,
              "Wire-mesh screen over the distributor as a porous zone: the first open cell layer "

@@ -69,6 +69,9 @@ wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)
 wurster_py_test(integration.disk_full TIMEOUT 120 ARGS ${_it}/test_disk_full.py)
 set_tests_properties(integration.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 
+# The computed distributor split through the real processes (docs/models/distributor.md).
+wurster_py_test(integration.distributor_split TIMEOUT 300 ARGS ${_it}/test_distributor_split.py)
+
 # One test per invalid config, matching its `# expect:` lines.
 file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs/*.yaml)
 foreach(f ${_invalid})

@@ -10,6 +10,7 @@ import os
 import re
 import socket
 import subprocess
+import time
 
 import harness as h
 
@@ -85,6 +86,11 @@ h.check(r.returncode == 1 and "its key is the key of dem-node" in r.stderr,
 procs["no-key"] = start([h.exe("dem-node"), "--connect", ep, "--connect-timeout", "3"])
 procs["other-run"] = start([h.exe("cfd-node"), "--connect", ep, "--connect-timeout", "3"]
                            + key("cfd-node", other_keys))
+# The run lasts ~0.1 s once its nodes are in: give the strangers' handshakes (refused by
+# the coupler's ZAP handler within milliseconds of each connection attempt, retried by
+# ZeroMQ) time to happen while the coupler still counts them (CI failed with 0 counted
+# when all four started at once on an idle machine).
+time.sleep(1.5)
 procs["dem-node"] = start([h.exe("dem-node"), "--connect", ep] + key("dem-node"))
 procs["cfd-node"] = start([h.exe("cfd-node"), "--connect", ep] + key("cfd-node"))
 res = collect(procs)

@@ -147,7 +147,13 @@ def coupler_log(out):
 
 
 out = h.tmpdir("rogue")
-sets = [f"run.max_message_size={MAX_MB}"]  # end time 4 s: 2000 coupling steps
+# End time 20 s (10000 coupling steps, ~17 s on an idle 2-core machine): the run must still
+# be live when the rogue has sent everything (~3.5 s); 4 s was not enough on an idle machine.
+END = 20.0
+# The pellet falls ~8 m/s: a floor 79 m down (inside the grid) catches it after ~10 s.
+sets = [f"run.max_message_size={MAX_MB}", f"run.end_time={END}", "dem.floor.enabled=true",
+        "dem.substeps=120",  # the floor contact needs >= 109 (dem-node time-step check)
+        "dem.floor.z=-79"]
 if MODE == "tcp":
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -165,13 +171,13 @@ t0 = time.monotonic()
 send_all(endpoint, curve=(MODE == "tcp"))
 h.check(p.poll() is None, f"the run is still live after the rogue's ten messages "
         f"({time.monotonic() - t0:.1f} s)")
-text, _ = p.communicate(timeout=120)
+text, _ = p.communicate(timeout=600)
 print(text)
 log = coupler_log(out)
 print(log)
 h.check(p.returncode == 0, f"the run finishes normally (exit {p.returncode})")
 times, *_ = h.read_h5(out)
-h.check(abs(times[-1] - 4.0) < 1e-9, f"particles.h5 reaches the end time ({times[-1]} s)")
+h.check(abs(times[-1] - END) < 1e-9, f"particles.h5 reaches the end time ({times[-1]} s)")
 m = re.search(r"strangers: (\d+) message\(s\) dropped .*?; (\d+) connection\(s\) failed", log)
 h.check(m is not None, "the coupler log sums up the strangers")
 dropped, failed = int(m.group(1)), int(m.group(2))
@@ -182,7 +188,7 @@ if MODE == "ipc":
     h.check(dropped >= 8 + FLOOD, f"the coupler counts the dropped messages ({dropped} >= "
             f"{8 + FLOOD})")
     lines = log.count("dropped a message from a peer")
-    # The first 20 in full, then one line per 10 s: the run lasts well under 20 s.
+    # The first 20 in full, then one line per 10 s while the rogue sends (~3.5 s).
     h.check(lines <= 22, f"the log of the dropped messages is rate-limited ({lines} lines)")
     for why in ("protocol version 9", "hello for dem-node", "particle_state.id: has 0 values",
                 "particle_state.position: value 0 is not finite", "declared count 4000000000",

@@ -19,6 +19,19 @@ if(WURSTER_WERROR)
   target_compile_options(wurster_warnings INTERFACE -Werror)
 endif()
 
+# Fuzzing build (preset "fuzz", fuzz/README.md): clang's libFuzzer with address and
+# undefined-behaviour sanitizers on every library; the GCC build is untouched.
+option(WURSTER_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(WURSTER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WURSTER_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Any sanitizer report aborts the run (no recovery), so the fuzzer records it as a crash.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(cppzmq REQUIRED)
@@ -50,3 +63,6 @@ add_subdirectory(launcher)
 add_subdirectory(analysis)
 add_subdirectory(bench)
 add_subdirectory(tests)
+if(WURSTER_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages Wurster needs to build and test. Idempotent; run as root
 # (or with sudo). Network steps are retried because mirrors are sometimes slow.
+#
+#   scripts/install-deps.sh          what the build (GCC) and the test suite need
+#   scripts/install-deps.sh --fuzz   also clang and libFuzzer, for scripts/fuzz.sh
 set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build pkg-config
@@ -12,6 +15,17 @@ PKGS=(
   libgtest-dev                      # tests
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  PKGS+=(
+    clang-14           # the fuzzing build (CMake preset "fuzz", fuzz/README.md)
+    libclang-rt-14-dev # libFuzzer and the address/undefined sanitizer runtimes (only Recommended by clang-14)
+    libomp-14-dev      # OpenMP for clang (dem-node's kernel); GCC's libgomp does not serve it
+    llvm-14            # llvm-symbolizer: sanitizer reports with file:line
+  )
+elif [ $# -gt 0 ]; then
+  echo "install-deps: unknown argument $1 (only --fuzz)" >&2
+  exit 2
+fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

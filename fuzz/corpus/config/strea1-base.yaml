@@ -1,0 +1,85 @@
+# STREA-1 particle-motion runs: the shared base of configs/strea1/run-NN.yaml. On its own
+# it is run 2, the base case (wurster-cases.md section 3): 200 g of 1749 um MCC pellets,
+# partition gap H_p = 15 mm, Wurster tube H_t = 150 mm, fluidization air 73.3 m3/h,
+# atomization air 3.50 m3/h, Gidaspow drag, ambient dry air (20 degC; no heating and no
+# liquid in the PEPT runs, so drying is off). Each run-NN.yaml extends this file and
+# overrides only what its row changes (gap, batch, tube, sizes, air flows).
+#
+# Vessel: geometry.vessel strea1 (libs/geometry, dimensions of wurster-cases.md section 1)
+# with its bowl distributor; the top is the outlet filter (a wall for the pellets, the
+# outlet for the gas: from a settled bed, the start-up burst throws pellets 0.4 m high). The air enters through the
+# distributor of the vessel (cfd.fv.distributor, as configs/strea1/air-only.yaml): the
+# atomization air through the nozzle, 58.2 % of the fluidization air through the flat
+# central base under the tube (D_i..D_b; the middle of the 52.9-63.5 % single-phase
+# estimate of section 1) and the rest through the bowl's sloped orifice ring (D_b..D_c),
+# with the wire-mesh screen over it as a porous layer. For another split, change
+# cfd.fv.distributor.central_fraction; the runs change the two flows.
+# Pellets: inserted by fill (random, no overlaps, seeded) in the vessel above the bed
+# region and poured into the bowl by gravity at the start of the run; material as the
+# STREA-1 settle preset (physics.md section 7, MCC: e 0.85 / 0.6, mu_s 0.38 / 0.6, mu_r
+# 0.45, Hertz + Tsuji + history + CDT) with E reduced to 1e7 Pa, rho 1500 kg/m3
+# (wurster-cases.md section 2 default). DEM step 1e-5 s = 1e-3 s / 100 substeps (0.17 of
+# the Rayleigh time of a 1749 um pellet).
+# Run it: build/bin/wurster run configs/strea1/run-02.yaml (checkpoints every 0.1 s;
+# continue a stopped run with --restart).
+run:
+  name: strea1-run-02
+  description: "STREA-1 run 2 (base): gap 15 mm, 200 g of 1749 um, tube 150 mm, 73.3 / 3.50 m3/h"
+  end_time: 10.0
+  coupling_dt: 1.0e-3
+  output_interval: 0.01
+  checkpoint_interval: 0.1
+gas:
+  density: 1.2041      # air, 20 degC (physics.md 4.6)
+  viscosity: 1.813e-5
+geometry:
+  vessel: strea1
+  strea1:
+    distributor: bowl
+    closed_top: true   # the outlet filter keeps the pellets in (the gas leaves through it)
+    h_p: 0.015
+    h_t: 0.150
+grid:
+  lower: [-0.125, -0.125, 0.0]
+  upper: [0.125, 0.125, 0.40]
+  cells: [32, 32, 51]
+dem:
+  substeps: 100
+  neighbor: {skin: 5.0e-4}   # pellets reach several m/s in the tube: a wider skin than the default rebuilds less often
+  insertion:
+    model: fill
+    seed: 2015
+    fill:
+      region: vessel
+      vessel: {z_min: 0.045, z_max: 0.110}
+      target: mass
+      mass: 0.200
+    size: {model: monodisperse}
+  particle: {diameter: 1.749e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  contact:
+    normal: hertz
+    damping: tsuji
+    tangential: history
+    rolling: cdt
+    particle_particle: {restitution: 0.85, friction: 0.38, rolling_friction: 0.45}
+    particle_wall: {restitution: 0.6, friction: 0.6, rolling_friction: 0.45}
+cfd:
+  backend: fv
+  fv:
+    courant: 0.5
+    convection: limited
+    transport_scalars: false   # ambient air, no heating, no liquid
+    distributor:
+      enabled: true
+      fluidization_flow: 73.3
+      central_fraction: 0.582
+      atomization_flow: 3.50
+      open_area_fraction: 0.04
+    screen:
+      enabled: true
+      open_area_fraction: 0.36
+      aperture: 2.5e-4
+coupling:
+  drag: {model: gidaspow}
+drying:
+  enabled: false

@@ -1,0 +1,14 @@
+# Source: wurster-cases.md section 3, row 9: gap 15 mm, batch 200 g, tube 150 mm,
+#   1749 um 150 g, 2665 um 50 g, tracer 1749 um, fluidization 80.3 m3/h, atomization 4.32 m3/h.
+extends: base.yaml
+run:
+  name: strea1-run-09
+  description: "STREA-1 run 9: gap 15 mm, 150 g of 1749 um + 50 g of 2665 um, tube 150 mm, 80.3 / 4.32 m3/h"
+dem:
+  insertion:
+    size:
+      model: mixture
+      mixture: {diameters: "1.749e-3, 2.665e-3", mass_fractions: "0.75, 0.25"}
+cfd:
+  fv:
+    distributor: {fluidization_flow: 80.3, atomization_flow: 4.32}

@@ -1,5 +1,6 @@
 // Config: loading YAML against a Schema, typed access, overrides and to_yaml().
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -310,19 +311,66 @@ struct Layer {
   std::map<std::string, int> lines;
 };
 
-std::vector<YAML::Node> load_documents(const std::string& text, const std::string& source) {
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    const int line = e.mark.is_null() ? 1 : e.mark.line + 1;
-    const std::string column =
-        e.mark.is_null() ? "" : " (column " + std::to_string(e.mark.column + 1) + ")";
-    fail(source, line, "", "YAML syntax error: " + e.msg + column);
+// Records where each document and its root node start (for load_documents); ignores the
+// content.
+struct DocumentStarts final : YAML::EventHandler {
+  std::vector<YAML::Mark> starts, roots;
+  void root(const YAML::Mark& mark) {
+    if (roots.size() < starts.size()) roots.push_back(mark);
   }
-  if (docs.size() > 1) {
-    fail(source, docs[1].Mark().is_null() ? 1 : docs[1].Mark().line + 1, "",
-         "expected one YAML document, found " + std::to_string(docs.size()));
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { root(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { root(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    root(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    root(mark);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    root(mark);
+  }
+  void OnMapEnd() override {}
+};
+
+// The first document of `text`, refusing a second. Not YAML::LoadAll: yaml-cpp 0.7's
+// loops for ever, without reading on, on a stray flow token after a block node ("- 1\n,\n"
+// gives one empty document after another at the ','; found by fuzz/fuzz_config.cpp). Here a
+// document that starts where the one before it started is that token: a syntax error.
+std::vector<YAML::Node> load_documents(const std::string& text, const std::string& source) {
+  auto syntax_error = [&](const YAML::Mark& mark, const std::string& what) {
+    const int line = mark.is_null() ? 1 : mark.line + 1;
+    const std::string column =
+        mark.is_null() ? "" : " (column " + std::to_string(mark.column + 1) + ")";
+    fail(source, line, "", "YAML syntax error: " + what + column);
+  };
+  std::vector<YAML::Node> docs;
+  DocumentStarts documents;
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    while (parser.HandleNextDocument(documents)) {
+      const auto n = documents.starts.size();
+      if (n >= 2 && documents.starts[n - 1].pos <= documents.starts[n - 2].pos) {
+        const auto at = static_cast<std::size_t>(documents.starts[n - 1].pos);
+        syntax_error(documents.starts[n - 1], at < text.size()
+                                                  ? std::string("unexpected '") + text[at] + "'"
+                                                  : std::string("unexpected end"));
+      }
+    }
+    if (!documents.starts.empty()) docs.push_back(YAML::Load(text));
+  } catch (const YAML::Exception& e) {
+    syntax_error(e.mark, e.msg);
+  }
+  if (documents.starts.size() > 1) {
+    const YAML::Mark second = documents.roots.size() > 1 ? documents.roots[1] : documents.starts[1];
+    fail(source, second.is_null() ? 1 : second.line + 1, "",
+         "expected one YAML document, found " + std::to_string(documents.starts.size()));
   }
   return docs;
 }

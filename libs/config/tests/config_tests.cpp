@@ -337,6 +337,17 @@ TEST_F(ConfigTest, YamlSyntaxError) {
                   "run.yaml:3: YAML syntax error: illegal map value");
 }
 
+// yaml-cpp 0.7's YAML::LoadAll never returns on a stray ',' after a block node (an empty
+// document after another, at the ','): found by fuzz/fuzz_config.cpp, seed
+// fuzz/corpus/config/crash-stray-flow-entry.yaml. The parse must end in a syntax error.
+TEST_F(ConfigTest, StrayFlowEntryIsASyntaxErrorNotAHang) {
+  EXPECT_CONTAINS(parse_error("- 1\n,\n", schema_),
+                  "run.yaml:2: YAML syntax error: unexpected ',' (column 1)");
+  // The fuzzer's input itself.
+  EXPECT_CONTAINS(parse_error(std::string("- 1z\n,\0 2\n", 10), schema_),
+                  "run.yaml:2: YAML syntax error: unexpected ','");
+}
+
 TEST_F(ConfigTest, ValueWhereSectionExpected) {
   EXPECT_CONTAINS(parse_error("run: {}\ndem: 3\n", schema_),
                   "run.yaml:2: dem: expected a section (a map of keys: dt, floor, gravity, "

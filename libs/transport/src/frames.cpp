@@ -307,6 +307,7 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
   }
   struct Target {
     std::string name;
+    std::vector<const gp::FieldDescriptor*> path;
     gp::Message* msg;
     const gp::FieldDescriptor* field;
     ElementType type;
@@ -323,6 +324,7 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
     gp::Message* msg = &env;
     std::string name;
     const gp::FieldDescriptor* f = nullptr;
+    std::vector<const gp::FieldDescriptor*> fields;
     for (std::uint32_t level = 0; level < depth; ++level) {
       const auto number = take<std::int32_t>(p, end, "path");
       f = msg->GetDescriptor()->FindFieldByNumber(number);
@@ -332,6 +334,7 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
                                                                    msg->GetDescriptor()->name());
       }
       name += (name.empty() ? "" : ".") + f->name();
+      fields.push_back(f);
       if (level + 1 < depth) {
         if (f->cpp_type() != gp::FieldDescriptor::CPPTYPE_MESSAGE || f->is_repeated()) {
           throw messages::ProtocolError(name, "is not a sub-message");
@@ -356,7 +359,25 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
     if (offset == kInFrame) {
       ++framed;
     }
-    targets.push_back({name, msg, f, static_cast<ElementType>(type), n, offset});
+    targets.push_back({name, std::move(fields), msg, f, static_cast<ElementType>(type), n, offset});
+  }
+  // An entry whose path goes through another member of a oneof (the payload, Ready's
+  // initial state) than an earlier entry's has switched it, deleting the message the
+  // earlier entry points into (found by fuzz/fuzz_frames.cpp: a use after free). So every
+  // path must still be set now, and each entry's message is looked up again.
+  for (auto& t : targets) {
+    gp::Message* msg = &env;
+    for (std::size_t level = 0; level + 1 < t.path.size(); ++level) {
+      const gp::FieldDescriptor* f = t.path[level];
+      const gp::OneofDescriptor* oneof = f->containing_oneof();
+      if (oneof != nullptr && !msg->GetReflection()->HasField(*msg, f)) {
+        throw messages::ProtocolError(t.name, "raw array in '" + f->name() +
+                                                  "', but another member of the oneof '" +
+                                                  oneof->name() + "' holds the other arrays");
+      }
+      msg = msg->GetReflection()->MutableMessage(msg, f);
+    }
+    t.msg = msg;
   }
   SegmentRef ref;
   ref.pid = take<std::uint32_t>(p, end, "segment pid");
@@ -418,6 +439,13 @@ v1::Envelope decode(std::vector<zmq::message_t>& frames, std::size_t first, Shar
     }
     const gp::Reflection* r = t.msg->GetReflection();
     const int n = static_cast<int>(t.n);
+    // The copy below fills a field that is empty: a field the header (or an earlier entry)
+    // already filled would be written past the room reserved for it.
+    if (r->FieldSize(*t.msg, t.field) != 0) {
+      throw messages::ProtocolError(t.name,
+                                    "raw array for a field that already has values "
+                                    "(in the header or an earlier raw array)");
+    }
     if (t.type == kDouble) {
       auto* rf = r->MutableRepeatedField<double>(t.msg, t.field);
       rf->Reserve(n);

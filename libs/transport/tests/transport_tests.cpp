@@ -386,6 +386,42 @@ TEST(Frames, MissingRawFrameIsRefused) {
   EXPECT_THROW((void)wt::detail::decode(frames, 0), wurster::messages::ProtocolError);
 }
 
+namespace {
+
+// Overwrites the 4 bytes at `at` of a frame.
+void patch_i32(zmq::message_t& frame, std::size_t at, std::int32_t v) {
+  std::string bytes(static_cast<const char*>(frame.data()), frame.size());
+  std::memcpy(bytes.data() + at, &v, sizeof v);
+  frame = zmq::message_t(bytes.data(), bytes.size());
+}
+
+}  // namespace
+
+// Found by fuzz/fuzz_frames.cpp (use after free): a manifest whose entries lie in two members
+// of the payload oneof. Manifest layout (frames.cpp): message number u64, entry count u32,
+// then per entry depth u32, path i32 x depth, type u32, count u64, offset u64 (32 bytes at
+// depth 2). Entry 1 (particle_state.position, [21, 3]) is made dem_advance.force ([20, 5]):
+// setting dem_advance deleted the particle_state that entry 0 (id) was to be copied into.
+TEST(Frames, RawArraysInTwoMembersOfTheOneofAreRefused) {
+  auto frames = wt::detail::encode(state(1000));
+  constexpr std::size_t kEntry1Path = 8 + 4 + 32 + 4;
+  patch_i32(frames[1], kEntry1Path, 20);
+  patch_i32(frames[1], kEntry1Path + 4, 5);
+  expect_refused(frames, nullptr, "dem_advance.force", "another member of the oneof 'payload'");
+}
+
+// Found while fixing the above: a raw array for a field that the header already fills was
+// appended after the header's values into room reserved for the raw array alone.
+TEST(Frames, RawArrayForAFieldTheHeaderFillsIsRefused) {
+  auto frames = wt::detail::encode(state(1000));
+  v1::Envelope header;
+  ASSERT_TRUE(header.ParseFromArray(frames[0].data(), static_cast<int>(frames[0].size())));
+  header.mutable_particle_state()->add_position(1.0);
+  const std::string bytes = header.SerializeAsString();
+  frames[0] = zmq::message_t(bytes.data(), bytes.size());
+  expect_refused(frames, nullptr, "particle_state.position", "already has values");
+}
+
 // ---- Same-host shared-memory path (shared_segment.hpp) --------------------------------
 
 namespace {

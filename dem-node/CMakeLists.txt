@@ -36,6 +36,7 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurste
 
 add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp
                          tests/wall_motion_tests.cpp)
+# HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
-  wurster_io GTest::gtest_main wurster_warnings)
+  wurster_io HDF5::HDF5 GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

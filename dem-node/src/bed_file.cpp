@@ -31,6 +31,18 @@ struct Handle {
   throw BedFileError("dem.insertion.bed_file.path: " + path + ": " + what);
 }
 
+// True if `rows` rows of `row_bytes` bytes fit in the file that holds `obj`. A file can declare
+// any extent (HDF5 reads chunks never written as fill values), so this is checked before
+// allocating for the rows: else a few bytes of file end in bad_alloc or the OOM killer
+// instead of an error naming the dataset (found by fuzz/fuzz_bed.cpp). Our writers do not
+// compress, so every value of a real bed file is stored in it.
+bool fits_in_file(hid_t obj, hsize_t rows, std::size_t row_bytes) {
+  Handle file(H5Iget_file_id(obj), H5Fclose);
+  hsize_t size = 0;
+  if (file.id < 0 || H5Fget_filesize(file.id, &size) < 0) return false;
+  return rows <= size / row_bytes;
+}
+
 // Extent of dimension 0 and the rank of a dataset.
 std::array<hsize_t, 2> extent(const std::string& path, hid_t ds, const std::string& name, int rank) {
   Handle space(H5Dget_space(ds), H5Sclose);
@@ -51,11 +63,14 @@ std::vector<T> read_rows(const std::string& path, hid_t file, const std::string&
   if (ds.id < 0) fail(path, "no dataset " + name);
   const auto dims = extent(path, ds.id, name, rank);
   if (rank == 2 && dims[1] != 3) fail(path, name + ": expected 3 columns");
-  if (first + count > dims[0]) {
-    fail(path, name + ": has " + std::to_string(dims[0]) + " rows, the frame needs rows up to " +
-                   std::to_string(first + count));
+  if (first > dims[0] || count > dims[0] - first) {
+    fail(path, name + ": has " + std::to_string(dims[0]) + " rows, the frame needs " +
+                   std::to_string(count) + " rows from row " + std::to_string(first));
   }
   const hsize_t width = rank == 2 ? 3 : 1;
+  if (!fits_in_file(file, count, width * sizeof(T))) {
+    fail(path, name + ": " + std::to_string(count) + " rows do not fit in the file");
+  }
   std::vector<T> out(static_cast<std::size_t>(count * width));
   if (count == 0) return out;
   Handle space(H5Dget_space(ds.id), H5Sclose);
@@ -168,6 +183,13 @@ std::string read_string_attribute(const std::string& path, hid_t obj, const char
   Handle a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
   if (a.id < 0) state_fail(path, std::string("no attribute ") + name);
   Handle type(H5Aget_type(a.id), H5Tclose);
+  Handle space(H5Aget_space(a.id), H5Sclose);
+  // One fixed-length string: H5Aread writes every element, so a list of strings would
+  // overrun the buffer sized for one (found by fuzz/fuzz_bed.cpp).
+  if (H5Tget_class(type.id) != H5T_STRING || H5Tis_variable_str(type.id) != 0 ||
+      H5Sget_simple_extent_npoints(space.id) != 1) {
+    state_fail(path, std::string("attribute ") + name + " is not one fixed-length string");
+  }
   const std::size_t size = H5Tget_size(type.id);
   std::string buf(size, '\0');
   Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -189,6 +211,9 @@ std::vector<T> read_dataset(const std::string& path, hid_t group, const std::str
   if (rank != (width == 1 ? 1 : 2) || (width > 1 && dims[1] != width) || dims[0] != rows) {
     state_fail(path, name + ": expected " + std::to_string(rows) + " x " + std::to_string(width) +
                          " values");
+  }
+  if (!fits_in_file(ds.id, rows, width * sizeof(T))) {
+    state_fail(path, name + ": " + std::to_string(rows) + " rows do not fit in the file");
   }
   std::vector<T> out(rows * width);
   if (rows > 0 && H5Dread(ds.id, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
@@ -366,6 +391,13 @@ DemState read_state_file(const std::string& path) {
   }
   const int walls = read_attribute<int>(path, g.id, "wall_count", H5T_NATIVE_INT, 1)[0];
   const std::string names = read_string_attribute(path, g.id, "wall_names");
+  // wall_names holds wall_count names, '\n'-separated (none: ""). A count that the names do
+  // not back made the loop below push up to 2^31 names (found by fuzz/fuzz_bed.cpp).
+  const auto given = static_cast<long long>(std::count(names.begin(), names.end(), '\n')) + 1;
+  if (walls < 0 || (walls > 0 && walls != given) || (walls == 0 && !names.empty())) {
+    state_fail(path, "wall_count " + std::to_string(walls) + " does not match wall_names ('" +
+                         names.substr(0, 80) + "', " + std::to_string(given) + " name(s))");
+  }
   std::size_t start = 0;
   for (int k = 0; k < walls; ++k) {
     const std::size_t end = names.find('\n', start);

@@ -3,8 +3,10 @@
 // and solvers that do not fit are refused with messages naming the cause.
 #include <gtest/gtest.h>
 
+#include <hdf5.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -177,8 +179,9 @@ TEST(DemState, MismatchesAndBadFilesAreRefusedWithTheCause) {
   dem.advance(2e-6, 10);
   (void)wurster::dem::load_bed_file(path, dem);
   EXPECT_EQ(dem.positions(), wurster::dem::read_state_file(path).position);
-  EXPECT_NE(message([] { (void)wurster::dem::read_state_file("/nonexistent/state.h5"); })
-                .find("DEM state file /nonexistent/state.h5: cannot open"),
+  EXPECT_NE(message([] {
+              (void)wurster::dem::read_state_file("/nonexistent/state.h5");
+            }).find("DEM state file /nonexistent/state.h5: cannot open"),
             std::string::npos);
   std::filesystem::remove(path);
 }
@@ -189,7 +192,8 @@ TEST(DemState, BedFileInsertionRestoresSpinAndSprings) {
   const auto cfg_text = [](const std::string& insertion) {
     return "dem: {floor: {enabled: true}, box: {enabled: true, lower: [-0.0115, -0.0115, 0.0],"
            " upper: [0.0115, 0.0115, 0.0]}, contact: {rolling: epsd},\n"
-           " insertion: " + insertion + "}\n";
+           " insertion: " +
+           insertion + "}\n";
   };
   auto parse = [](const std::string& yaml) {
     auto cfg = wurster::runconfig::parse_run_config(yaml, "test.yaml");
@@ -202,8 +206,8 @@ TEST(DemState, BedFileInsertionRestoresSpinAndSprings) {
   src->advance(2e-6, 5000);
   const auto path = temp_path("dem_state_bed");
   wurster::dem::save_bed_file(path, *src, 0);
-  const auto bed = wurster::dem::make_solver(parse(cfg_text(
-      "{model: bed_file, bed_file: {path: \"" + path + "\"}}")));
+  const auto bed = wurster::dem::make_solver(
+      parse(cfg_text("{model: bed_file, bed_file: {path: \"" + path + "\"}}")));
   EXPECT_EQ(bed->time(), 0.0);
   ASSERT_EQ(bed->size(), src->size());
   EXPECT_EQ(bed->angular_velocities(), src->angular_velocities());
@@ -260,4 +264,147 @@ TEST(DemNodeProtocol, StateLeavesOutUnchangedPropertiesAndForcesFollowItsOrder) 
     EXPECT_NE(std::string(e.what()).find("last state this node sent had 4"), std::string::npos)
         << e.what();
   }
+}
+
+// ---- Damaged and hostile bed files (found by fuzz/fuzz_bed.cpp) ------------------------
+
+namespace {
+
+// A small valid state file: two particles, one wall.
+std::string small_state_file(const std::string& name) {
+  DemState st;
+  st.id = {1, 2};
+  st.position = {Vector3d(0, 0, 1e-3), Vector3d(2e-3, 0, 1e-3)};
+  st.velocity = {Vector3d::Zero(), Vector3d::Zero()};
+  st.angular_velocity = st.velocity;
+  st.diameter = {1.75e-3, 1.75e-3};
+  st.density = {1500.0, 1500.0};
+  st.wall_names = {"floor"};
+  const auto path = temp_path(name);
+  wurster::dem::write_state_file(path, st);
+  return path;
+}
+
+// Replaces attribute `name` of /dem_state by `n` values of `type` from `data`.
+void replace_attribute(const std::string& path, const char* name, hid_t type, hsize_t n,
+                       const void* data) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t g = H5Gopen2(file, "/dem_state", H5P_DEFAULT);
+  H5Adelete(g, name);
+  const hid_t space = H5Screate_simple(1, &n, nullptr);
+  const hid_t a = H5Acreate2(g, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(H5Awrite(a, type, data), 0);
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Gclose(g);
+  H5Fclose(file);
+}
+
+std::string state_error(const std::string& path) {
+  try {
+    (void)wurster::dem::read_state_file(path);
+  } catch (const wurster::dem::BedFileError& e) {
+    return e.what();
+  }
+  return "(read without an error)";
+}
+
+}  // namespace
+
+// H5Aread writes every element: a list of strings overran the buffer sized for one.
+TEST(DemState, StringAttributeThatIsAListIsRefused) {
+  const auto path = small_state_file("dem_state_string_list");
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, 17);
+  const char two[] = "wurster-dem-statewurster-dem-state";
+  replace_attribute(path, "format", type, 2, two);
+  H5Tclose(type);
+  EXPECT_NE(state_error(path).find("attribute format is not one fixed-length string"),
+            std::string::npos)
+      << state_error(path);
+  std::filesystem::remove(path);
+}
+
+// A wall_count that the names do not back made the reader push up to 2^31 names.
+TEST(DemState, WallCountThatTheNamesDoNotBackIsRefused) {
+  const auto path = small_state_file("dem_state_wall_count");
+  const int count = 1'000'000;
+  replace_attribute(path, "wall_count", H5T_NATIVE_INT, 1, &count);
+  EXPECT_NE(
+      state_error(path).find("wall_count 1000000 does not match wall_names ('floor', 1 name(s))"),
+      std::string::npos)
+      << state_error(path);
+  const int negative = -1;
+  replace_attribute(path, "wall_count", H5T_NATIVE_INT, 1, &negative);
+  EXPECT_NE(state_error(path).find("wall_count -1 does not match"), std::string::npos);
+  std::filesystem::remove(path);
+}
+
+namespace {
+
+// A particles.h5 layout (particle_writer.hpp) with one frame of `count` particles from row
+// `offset`, and particle datasets that declare 2^41 rows, chunked and never written: a file
+// of a few kB that claims 2^41 particles.
+std::string claimed_particles_file(const std::string& name, std::uint64_t offset,
+                                   std::uint64_t count) {
+  const auto path = temp_path(name);
+  const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  auto dataset = [&](const char* ds_name, hid_t type, int rank, const void* value) {
+    const hsize_t rows = value != nullptr ? 1 : hsize_t{1} << 41;
+    const std::array<hsize_t, 2> dims{rows, 3}, chunk{64, 3};
+    const hid_t space = H5Screate_simple(rank, dims.data(), nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (value == nullptr) H5Pset_chunk(dcpl, rank, chunk.data());
+    const hid_t ds = H5Dcreate2(file, ds_name, type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (value != nullptr) H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, value);
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+  };
+  H5Gclose(H5Gcreate2(file, "/frames", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  H5Gclose(H5Gcreate2(file, "/particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+  const double time = 0.0;
+  const std::uint64_t step = 0;
+  dataset("/frames/time", H5T_NATIVE_DOUBLE, 1, &time);
+  dataset("/frames/step", H5T_NATIVE_UINT64, 1, &step);
+  dataset("/frames/offset", H5T_NATIVE_UINT64, 1, &offset);
+  dataset("/frames/count", H5T_NATIVE_UINT64, 1, &count);
+  dataset("/particles/id", H5T_NATIVE_UINT64, 1, nullptr);
+  dataset("/particles/position", H5T_NATIVE_DOUBLE, 2, nullptr);
+  dataset("/particles/velocity", H5T_NATIVE_DOUBLE, 2, nullptr);
+  dataset("/particles/diameter", H5T_NATIVE_DOUBLE, 1, nullptr);
+  H5Fclose(file);
+  return path;
+}
+
+std::string bed_error(const std::string& path) {
+  try {
+    (void)wurster::dem::read_last_frame(path);
+  } catch (const wurster::dem::BedFileError& e) {
+    return e.what();
+  }
+  return "(read without an error)";
+}
+
+}  // namespace
+
+// The rows were allocated before being read: 2^40 claimed particles ended in bad_alloc
+// (or the OOM killer), not in an error naming the dataset.
+TEST(BedFile, FrameLargerThanTheFileIsRefusedBeforeAllocating) {
+  const auto path = claimed_particles_file("bed_claimed", 0, std::uint64_t{1} << 40);
+  EXPECT_NE(bed_error(path).find("/particles/id: 1099511627776 rows do not fit in the file"),
+            std::string::npos)
+      << bed_error(path);
+  std::filesystem::remove(path);
+}
+
+// offset + count wrapped around 2^64 and passed the extent check.
+TEST(BedFile, FrameOffsetPastTheEndIsRefusedWithoutWrappingAround) {
+  const auto path = claimed_particles_file("bed_offset", ~std::uint64_t{0}, 2);
+  EXPECT_NE(bed_error(path).find("/particles/id: has 2199023255552 rows, the frame needs 2 rows "
+                                 "from row 18446744073709551615"),
+            std::string::npos)
+      << bed_error(path);
+  std::filesystem::remove(path);
 }

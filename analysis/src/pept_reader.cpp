@@ -199,6 +199,14 @@ Track resample(const Track& in, double interval, double max_gap) {
     // Segment [seg_begin, i): samples on the grid k * interval inside it.
     const double t0 = in.time[seg_begin];
     const double t1 = in.time[i - 1];
+    // Grid indices k are doubles: from 2^53 on, k + 1 == k and the loop below never ends
+    // (times of 1e90 ms: found by fuzz/fuzz_pept.cpp). No tracer is followed that long.
+    constexpr double kExactIndices = 9007199254740992.0;  // 2^53
+    if (std::max(std::abs(t0), std::abs(t1)) / interval >= kExactIndices) {
+      throw InputError("PEPT time " + std::to_string(std::abs(t0) > std::abs(t1) ? t0 : t1) +
+                       " s is too far from 0 to resample at " + std::to_string(interval) +
+                       " s (pept.resample): more than 2^53 intervals");
+    }
     std::size_t j = seg_begin;
     for (double k = std::ceil(t0 / interval); k * interval <= t1; k += 1.0) {
       const double t = k * interval;

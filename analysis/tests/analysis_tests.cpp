@@ -345,6 +345,27 @@ TEST(Pept, AxesOriginUnitsErrorFilterAndResampling) {
   EXPECT_NEAR(rs.position[3 * 4 + 0], 0.02 + 0.02 * 10.0 / 20.0, 1e-12);  // t = 20 ms
 }
 
+// Found by fuzz/fuzz_pept.cpp (fuzz/corpus/pept/crash-huge-time.txt): a location at 6.7e92
+// ms made resample loop for ever, growing its output, since k + 1 == k for grid indices
+// k >= 2^53.
+TEST(Pept, TimeTooFarFromZeroToResampleIsRefusedNotAHang) {
+  wa::Track track;
+  track.time = {0.002, 6.7e89};
+  track.position = {0, 0, 0, 0, 0, 0};
+  track.error = {0, 0};
+  try {
+    (void)wa::resample(track, 0.002, 0.1);
+    FAIL() << "resampled a time of 6.7e89 s";
+  } catch (const wa::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("is too far from 0 to resample at 0.002000 s"),
+              std::string::npos)
+        << e.what();
+  }
+  // Below 2^53 intervals (4e15 here) the grid indices are exact and the loop ends.
+  track.time = {0.0, 0.002 * 4.0e15};
+  EXPECT_NO_THROW((void)wa::resample(track, 0.002, 0.1));
+}
+
 TEST(Pept, TrackThroughTheAnalyzerGivesTheCycles) {
   const auto dir = temp_dir("pept_loop");
   std::ofstream out(dir / "loop.csv");

@@ -30,6 +30,7 @@ struct Track {
 Track read_pept_locations(const std::string& path, const PeptParams& params);
 
 /// Resamples to a fixed interval by linear interpolation; never across gaps > max_gap.
+/// Throws InputError for a time 2^53 or more intervals from 0.
 Track resample(const Track& track, double interval, double max_gap);
 
 /// Feeds a track to the analyser as frames of one particle (id 0); velocity by central

@@ -58,10 +58,12 @@ for t in "${TARGETS[@]}"; do
   # An empty working folder: the config target's `extends:` paths are relative to it.
   cwd=$(mktemp -d "${TMPDIR:-/tmp}/wurster-fuzz-$t.XXXXXX")
   log=$PWD/build-fuzz/fuzz-$t.log
+  dict=()
+  [ -f "$PWD/fuzz/$t.dict" ] && dict=(-dict="$PWD/fuzz/$t.dict")
   echo "== fuzz_$t: ${TIME} s from $(find "$seeds" -type f | wc -l) seeds"
   set +e
   (cd "$cwd" && "$exe" -max_total_time="$TIME" -timeout="$TIMEOUT" -rss_limit_mb="$RSS_MB" \
-      -max_len=65536 -print_final_stats=1 -artifact_prefix="$ART/$t/" "$work" "$seeds") >"$log" 2>&1
+      -max_len=65536 "${dict[@]}" -print_final_stats=1 -artifact_prefix="$ART/$t/" "$work" "$seeds") >"$log" 2>&1
   rc=$?
   set -e
   rm -rf "$cwd"

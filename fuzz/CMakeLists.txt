@@ -21,12 +21,13 @@ wurster_fuzz_target(fuzz_pept wurster_analysis)
 wurster_fuzz_target(fuzz_stl wurster_geometry)
 wurster_fuzz_target(fuzz_bed wurster_dem_node HDF5::HDF5)
 
-# Writes the generated seeds (encoded frames, HDF5 bed files) of fuzz/corpus/: run once
-# after a format change, `build-fuzz/bin/fuzz_make_seeds fuzz/corpus`.
+# Writes the generated seeds (encoded frames, HDF5 bed files) of fuzz/corpus/ and
+# fuzz/config.dict: run after a format or schema change,
+# `build-fuzz/bin/fuzz_make_seeds fuzz/corpus`.
 add_executable(fuzz_make_seeds make_seeds.cpp)
 target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR}/libs/transport/src)
 target_link_libraries(fuzz_make_seeds PRIVATE wurster_transport wurster_messages wurster_dem_node
-  HDF5::HDF5 cppzmq wurster_warnings)
+  wurster_runconfig HDF5::HDF5 cppzmq wurster_warnings)
 
 get_property(_targets GLOBAL PROPERTY WURSTER_FUZZ_TARGETS)
 add_custom_target(fuzz_all DEPENDS ${_targets})

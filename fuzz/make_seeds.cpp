@@ -1,6 +1,7 @@
 // Writes the generated part of the seed corpus (fuzz/README.md): messages encoded by the
 // transport's own encoder (fuzz/corpus/frames/) and bed files written by the project's own
-// writers (fuzz/corpus/bed/), so the seeds are what real peers and runs produce.
+// writers (fuzz/corpus/bed/), so the seeds are what real peers and runs produce; and
+// fuzz/config.dict, fuzz_config's dictionary, from the run schema.
 //
 //   build-fuzz/bin/fuzz_make_seeds fuzz/corpus
 
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "frames.hpp"
 #include "wurster/dem/bed_file.hpp"
 #include "wurster/messages/protocol.hpp"
+#include "wurster/runconfig/run_schema.hpp"
 
 namespace fs = std::filesystem;
 namespace v1 = wurster::v1;
@@ -210,6 +213,50 @@ void bed_seeds(const fs::path& dir) {
   fs::remove_all(tmp);
 }
 
+// libFuzzer dictionary entries: every key segment as "name: ", every choice name, every
+// range bound, and some YAML syntax.
+void config_dict(const fs::path& path) {
+  std::set<std::string> tokens;
+  for (const auto& key : wurster::runconfig::run_schema().keys()) {
+    std::size_t start = 0;
+    while (start <= key.path.size()) {
+      const auto dot = key.path.find('.', start);
+      const auto end = dot == std::string::npos ? key.path.size() : dot;
+      tokens.insert(key.path.substr(start, end - start) + ": ");
+      start = end + 1;
+    }
+    for (const auto& c : key.choices) tokens.insert(c);
+    for (const auto& bound : {key.min, key.max}) {
+      if (bound) {
+        char text[32];
+        std::snprintf(text, sizeof text, "%.17g", *bound);
+        tokens.insert(text);
+      }
+    }
+  }
+  for (const char* t : {"extends: ", "{",   "}",    "[",        "]",     ", ",   "\n",    "  ",
+                        "- ",        "&a ", "*a",   "!!float ", "~",     ".inf", "-.inf", ".nan",
+                        "1e308",     "-1",  "0x10", "true",     "false", "null"}) {
+    tokens.insert(t);
+  }
+  std::string out =
+      "# fuzz_config's dictionary (libFuzzer -dict), written by fuzz_make_seeds from the run\n"
+      "# schema: key segments, choice names, range bounds, some YAML.\n";
+  for (const auto& t : tokens) {
+    out += '"';
+    for (const char ch : t) {
+      if (ch == '\n') {
+        out += "\\x0a";
+      } else {
+        if (ch == '"' || ch == '\\') out += '\\';
+        out += ch;
+      }
+    }
+    out += "\"\n";
+  }
+  write_file(path, out);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -220,5 +267,6 @@ int main(int argc, char** argv) {
   const fs::path root = argv[1];
   frames_seeds(root / "frames");
   bed_seeds(root / "bed");
+  config_dict(root.parent_path() / "config.dict");
   return 0;
 }

@@ -22,6 +22,19 @@ if(WURSTER_WERROR)
   target_compile_options(wurster_warnings INTERFACE -Werror)
 endif()
 
+# Fuzzing build (preset "fuzz", fuzz/README.md): clang's libFuzzer with address and
+# undefined-behaviour sanitizers on every library; the GCC build is untouched.
+option(WURSTER_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(WURSTER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WURSTER_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Any sanitizer report aborts the run (no recovery), so the fuzzer records it as a crash.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(cppzmq REQUIRED)
@@ -79,4 +92,7 @@ if(WURSTER_INSTALL_PYTHON_EXE)
   install(DIRECTORY python/wurster DESTINATION ${WURSTER_PYTHON_INSTALL_DIR}
           PATTERN "__pycache__" EXCLUDE)
   install(PROGRAMS python/bin/wurster-plots DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+if(WURSTER_FUZZ)
+  add_subdirectory(fuzz)
 endif()

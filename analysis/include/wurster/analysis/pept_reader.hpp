@@ -55,6 +55,7 @@ void feed_tracks(const std::vector<Track>& tracks, double diameter, double max_g
                  Analyzer& analyzer);
 
 /// Resamples to a fixed interval by linear interpolation; never across gaps > max_gap.
+/// Throws InputError for a time 2^53 or more intervals from 0.
 Track resample(const Track& track, double interval, double max_gap);
 
 /// Feeds a track to the analyser as frames of one particle (id 0); velocity by central

@@ -16,7 +16,8 @@ add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
   wurster_runconfig wurster_io wurster_warnings)
 
-add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp)
+add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp
+  tests/fv_jet_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
 # Passive OpenMP waits: with spinning threads a 2-thread test next to another test on a
 # 2-core machine ran 8x slower (33 s instead of 4 s at load 15).

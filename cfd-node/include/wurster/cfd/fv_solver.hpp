@@ -91,6 +91,36 @@ struct InletRamp {
   }
 };
 
+/// Sub-grid round jet from a nozzle on the bottom wall (docs/models/atomization-jet.md):
+/// the nozzle's inlet patch (FvSetup::inlets[inlet], side 4, flat bottom) carries the true
+/// volume flow Q; a momentum source on the z-faces just above its faces tops the momentum
+/// entering there up to rho Q U_J, U_J = Q / (pi d^2 / 4), whatever the faces' area; and
+/// the turbulent spreading of the jet is a uniform eddy viscosity nu_T (the round jet's
+/// self-similar, uniform-viscosity solution: Schlichting 1933, ZAMM 13:260-263, with nu
+/// replaced by nu_T as in Pope 2000, Turbulent Flows, section 5.4.3) added to the stress in
+/// the cells of the jet's cone only, from the height where the true jet has grown to the
+/// grid-scale jet's volume flux. Nothing of it is checkpointed: the region is rebuilt from
+/// FvSetup and the source recomputed from the fields every substep.
+struct SubgridJet {
+  std::size_t inlet = 0;          ///< index in FvSetup::inlets of the nozzle's patch
+  double diameter = 0.0;          ///< nozzle orifice d, m
+  double spreading_rate = 0.094;  ///< S = d r_1/2 / dx (Hussein, Capp & George 1994)
+  /// Radius of the eddy-viscosity region in half-widths r_1/2 = S (x - x0) (x above the
+  /// exit); never less than the radius of the columns above the nozzle's faces.
+  double region_half_widths = 2.5;
+  double length = 0.0;  ///< m, height of the region above the exit (0: whole box)
+  /// Virtual origin x0 of the far-field jet above the exit, m (Hussein et al. 1994: 4 d).
+  /// The eddy viscosity starts where the true jet's volume flux 8 pi nu_T (x - x0) reaches
+  /// the flux (Q U_J A)^(1/2) of the grid-scale jet leaving the nozzle's faces (area A).
+  double virtual_origin = 0.0;
+};
+
+/// nu_T of a round jet with exit velocity U_J (m/s) and diameter d (m) whose
+/// uniform-viscosity solution spreads at S: nu_T = S (3/64)^(1/2) U_J d / xi_1/2,
+/// xi_1/2 = (4 (2^(1/2) - 1))^(1/2) (docs/models/atomization-jet.md, eq. 4); m2/s.
+[[nodiscard]] double subgrid_jet_eddy_viscosity(double exit_velocity, double diameter,
+                                                double spreading_rate);
+
 /// Everything that defines a solver instance.
 struct FvSetup {
   std::array<int, 3> cells{8, 8, 8};           ///< cells in x, y, z
@@ -99,6 +129,7 @@ struct FvSetup {
   std::array<SideType, 6> sides{SideType::kWall, SideType::kWall, SideType::kWall,
                                 SideType::kWall, SideType::kWall, SideType::kOutlet};
   std::vector<InletPatch> inlets;                ///< velocity inlets on wall sides
+  std::vector<SubgridJet> jets;                  ///< sub-grid jets on some of those inlets
   InletRamp inlet_ramp;                          ///< time-dependent scale of every inlet
   std::shared_ptr<const BlockingGeometry> blocking;  ///< solids inside the box (may be null)
   double density = 1.2041;                       ///< kg/m3
@@ -302,6 +333,12 @@ class FvSolver {
   }
   /// The setup in force.
   [[nodiscard]] const FvSetup& setup() const { return setup_; }
+  /// Eddy viscosity of the sub-grid jets per cell, Pa s (empty: no jet).
+  [[nodiscard]] const std::vector<double>& eddy_viscosity() const { return mu_t_; }
+  /// Momentum source of the sub-grid jets of the last step per z-face, N/m3 (empty: no jet).
+  [[nodiscard]] const std::vector<double>& jet_force() const { return jet_force_; }
+  /// Exit velocity U_J = Q / (pi d^2 / 4) of jet i at full flow, m/s.
+  [[nodiscard]] double jet_exit_velocity(std::size_t i) const;
 
  private:
   friend struct FvStateAccess;  // checkpoint save/restore (cfd-node/src/fv_checkpoint.cpp)
@@ -310,6 +347,8 @@ class FvSolver {
   void build_topology();
   void build_regular();
   void build_inlets();
+  void build_jets();
+  void update_jet_force();
   void reset_history();
   void sync_periodic_faces();
   void apply_inlets(const std::vector<double>& eps);
@@ -360,6 +399,18 @@ class FvSolver {
   std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
   std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
   std::vector<double> inlet_area_;              // area taken by each inlet, m2
+  std::vector<std::vector<std::size_t>> inlet_faces_;  // faces of each inlet
+  std::vector<double> mu_t_;                           // jets' eddy viscosity per cell, Pa s
+  std::vector<double> jet_force_;                      // jets' momentum source per z-face, N/m3
+  struct JetData {
+    std::vector<std::size_t> inlet_faces;  // the nozzle's z-faces at the bottom
+    std::vector<std::size_t> faces;        // the solved z-face above each
+    std::vector<std::size_t> zone;         // bottom-layer cells whose momentum inflow is balanced
+    std::vector<std::size_t> ambient;      // bottom-layer cells giving the ambient pressure
+    double exit_velocity = 0.0;            // U_J at full flow, m/s
+    double flow_rate = 0.0;                // Q at full flow, m3/s
+  };
+  std::vector<JetData> jet_data_;
   double inlet_scale_ = 1.0;                    // setup_.inlet_ramp at the current step
   std::vector<double> p_;
   std::vector<double> eps_, eps_old_;

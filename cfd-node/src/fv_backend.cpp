@@ -114,6 +114,17 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
     if (!vp) throw config::ConfigError("cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc");
     const auto d = distributor_inlets(cfg, *vp);
     s.inlets = d.inlets;
+    if (cfg.get_string("cfd.fv.nozzle.model") == "subgrid_jet") {
+      // docs/models/atomization-jet.md: the nozzle patch is the first inlet when it has flow.
+      SubgridJet jet;
+      jet.inlet = 0;
+      jet.diameter = vp->d_n;
+      jet.spreading_rate = cfg.get_double("cfd.fv.nozzle.spreading_rate");
+      jet.virtual_origin = cfg.get_double("cfd.fv.nozzle.virtual_origin") * vp->d_n;
+      jet.region_half_widths = cfg.get_double("cfd.fv.nozzle.region_half_widths");
+      jet.length = cfg.get_double("cfd.fv.nozzle.jet_length");
+      s.jets.push_back(jet);
+    }
   }
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";

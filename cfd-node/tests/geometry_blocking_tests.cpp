@@ -194,6 +194,62 @@ cfd:
   EXPECT_NE(sum.find("orifice ring 29.32"), std::string::npos);  // 0.4 x 73.3 m3/h
 }
 
+TEST(CfdFvBackend, NozzleAsSubgridJetOnTheBowlDistributor) {
+  // configs/strea1: the nozzle's 3.5 m3/h as a sub-grid jet (docs/models/atomization-jet.md)
+  // on the four faces around the axis; its eddy viscosity only inside the cone above them,
+  // its momentum source only on the faces above the nozzle, pushing up.
+  const auto cfg = wurster::runconfig::parse_run_config(R"(
+geometry: {vessel: strea1, strea1: {distributor: bowl, closed_top: false}}
+grid: {lower: [-0.125, -0.125, 0.0], upper: [0.125, 0.125, 0.40], cells: [32, 32, 51]}
+cfd:
+  backend: fv
+  fv:
+    transport_scalars: false
+    distributor: {enabled: true, fluidization_flow: 73.3, central_fraction: 0.6, atomization_flow: 3.5}
+    nozzle: {model: subgrid_jet}
+)",
+                                                        "<test>");
+  wc::FvSolver solver(wc::fv_setup_from_config(cfg));
+  ASSERT_EQ(solver.setup().jets.size(), 1u);
+  EXPECT_NEAR(solver.jet_exit_velocity(0), 3.5 / 3600.0 / (0.25 * 3.14159265358979 * 0.005 * 0.005),
+              1e-9);
+  EXPECT_NEAR(solver.inflow() * 3600.0, 76.8, 1e-9);  // the mass flows are those of the inlets
+  const double nu_t = wc::subgrid_jet_eddy_viscosity(solver.jet_exit_velocity(0), 0.005, 0.094);
+  int cells = 0;
+  for (std::size_t c = 0; c < solver.cell_count(); ++c) {
+    const double mt = solver.eddy_viscosity()[c];
+    if (mt == 0.0) continue;
+    ++cells;
+    EXPECT_NEAR(mt, solver.setup().density * nu_t, 1e-12);
+    const auto x = solver.cell_centre(c);
+    // Cone r <= 2.5 S (z - x0), x0 = 4 d, or the nozzle's columns (5.5 mm from the axis).
+    EXPECT_LE(std::hypot(x[0], x[1]), std::max(2.5 * 0.094 * (x[2] - 0.02), 0.0056));
+  }
+  for (int s = 0; s < 3; ++s) solver.advance(1e-3, {}, {}, {});
+  int forced = 0;
+  for (std::size_t q = 0; q < solver.jet_force().size(); ++q) {
+    if (solver.jet_force()[q] == 0.0) continue;
+    ++forced;
+    EXPECT_GT(solver.jet_force()[q], 0.0);
+    const auto x = solver.face_centre(2, q);
+    EXPECT_NEAR(x[2], solver.spacing(2), 1e-12);
+    EXPECT_LT(std::hypot(x[0], x[1]), 0.0056);
+  }
+  std::printf(
+      "STREA-1 nozzle as a sub-grid jet: U_J %.2f m/s, nu_T %.3e m2/s in %d cells, source on %d "
+      "faces\n",
+      solver.jet_exit_velocity(0), nu_t, cells, forced);
+  EXPECT_GT(cells, 4);
+  EXPECT_EQ(forced, 4);
+  auto bad = [](const char* text) { (void)wurster::runconfig::parse_run_config(text, "<test>"); };
+  EXPECT_THROW(bad("cfd: {backend: fv, fv: {nozzle: {model: subgrid_jet}}}\n"),
+               wurster::config::ConfigError);
+  EXPECT_THROW(
+      bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {distributor: {enabled: true, "
+          "atomization_flow: 0.0}, nozzle: {model: subgrid_jet}}}\n"),
+      wurster::config::ConfigError);
+}
+
 TEST(CfdFvBackend, DistributorNeedsAVesselAndNoManualInlets) {
   auto bad = [](const char* text) {
     return [text] { (void)wurster::runconfig::parse_run_config(text, "<test>"); };

@@ -104,6 +104,35 @@ void add_cfd_fv(Schema& s) {
                "uniform superficial velocity)",
                0.0, 1.0)
       .when = fv;
+  // The nozzle's atomization air (docs/models/atomization-jet.md).
+  s.add_choice("cfd.fv.nozzle.model", "inlet", {"inlet", "subgrid_jet"},
+               "Atomization air of the distributor's nozzle: inlet = a plain velocity inlet over "
+               "the nozzle's bottom faces (true mass flow; on cells larger than D_n far too little "
+               "momentum), subgrid_jet = the same faces plus a momentum source making the "
+               "momentum flux rho Q U_J (U_J = Q / (pi D_n^2 / 4)) and the round jet's eddy "
+               "viscosity in its cone (needs cfd.fv.distributor.enabled)")
+      .when = fv;
+  s.add_double("cfd.fv.nozzle.spreading_rate", 0.094, "",
+               "subgrid_jet: spreading rate S = d r_1/2 / dx of the round jet, which sets its "
+               "eddy viscosity nu_T = 0.1682 S U_J D_n (Hussein, Capp & George 1994: 0.094)",
+               0.05, 0.2)
+      .when = fv;
+  s.add_double("cfd.fv.nozzle.virtual_origin", 4.0, "",
+               "subgrid_jet: virtual origin x0 of the far-field jet above the nozzle exit, in "
+               "nozzle diameters (Hussein, Capp & George 1994: 4); the eddy viscosity starts "
+               "where S (x - x0) reaches the radius of the nozzle's faces",
+               -20.0, 20.0)
+      .when = fv;
+  s.add_double("cfd.fv.nozzle.region_half_widths", 2.5, "",
+               "subgrid_jet: radius of the eddy-viscosity region in jet half-widths r_1/2 = "
+               "S (x - x0) (at 2.5 the self-similar profile is down to 8 % of the centreline)",
+               1.0, 5.0)
+      .when = fv;
+  s.add_double("cfd.fv.nozzle.jet_length", 0.0, "m",
+               "subgrid_jet: height of the eddy-viscosity region above the nozzle exit (0: up to "
+               "the top of the grid)",
+               0.0)
+      .when = fv;
   s.add_bool("cfd.fv.screen.enabled", false,
              "Wire-mesh screen over the distributor as a porous zone: the first open cell layer "
              "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U (physics.md 6)")
@@ -190,6 +219,18 @@ void check_cfd(const config::Config& cfg) {
         throw config::ConfigError(key + ": must be 0 with cfd.fv.distributor.enabled (the "
                                   "distributor defines the inlets)");
       }
+    }
+  }
+  if (cfg.get_string("cfd.fv.nozzle.model") == "subgrid_jet") {
+    if (!cfg.get_bool("cfd.fv.distributor.enabled")) {
+      throw config::ConfigError(
+          "cfd.fv.nozzle.model: 'subgrid_jet' needs cfd.fv.distributor.enabled "
+          "(the jet is the distributor's nozzle; use 'inlet' with inlet_1..3)");
+    }
+    if (!(cfg.get_double("cfd.fv.distributor.atomization_flow") > 0.0)) {
+      throw config::ConfigError(
+          "cfd.fv.nozzle.model: 'subgrid_jet' needs "
+          "cfd.fv.distributor.atomization_flow > 0, got 0");
     }
   }
   if (cfg.get_bool("cfd.fv.screen.enabled") && !cfg.get_bool("cfd.fv.distributor.enabled")) {

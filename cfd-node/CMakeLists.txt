@@ -34,3 +34,7 @@ gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
 # Cost per cell-step on a lid-driven cavity (the case of bench/run-openfoam-comparison.sh).
 add_executable(fv_cavity_bench bench/fv_cavity_bench.cpp)
 target_link_libraries(fv_cavity_bench PRIVATE wurster_cfd_kernel wurster_warnings)
+
+# Free round jet of the sub-grid jet model at 10-40 nozzle diameters (run-jet-bench.sh).
+add_executable(fv_jet_bench bench/fv_jet_bench.cpp)
+target_link_libraries(fv_jet_bench PRIVATE wurster_cfd_kernel wurster_warnings)

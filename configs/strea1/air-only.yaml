@@ -55,6 +55,10 @@ cfd:
       central_fraction: 0.582
       atomization_flow: 3.50
       open_area_fraction: 0.04
+    # The atomization air as a sub-grid round jet: true mass and momentum flux (U_J = 49.5
+    # m/s through D_n = 5 mm) and the jet's eddy viscosity (docs/models/atomization-jet.md);
+    # 'inlet' gives it the nozzle faces' 4 m/s, a twelfth of its momentum.
+    nozzle: {model: subgrid_jet}
     screen:
       enabled: true
       open_area_fraction: 0.36

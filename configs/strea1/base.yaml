@@ -12,7 +12,8 @@
 # atomization air through the nozzle, 58.2 % of the fluidization air through the flat
 # central base under the tube (D_i..D_b; the middle of the 52.9-63.5 % single-phase
 # estimate of section 1) and the rest through the bowl's sloped orifice ring (D_b..D_c),
-# with the wire-mesh screen over it as a porous layer. For another split, change
+# with the wire-mesh screen over it as a porous layer. The atomization air is a sub-grid
+# jet with its true momentum (cfd.fv.nozzle.model, docs/models/atomization-jet.md). For another split, change
 # cfd.fv.distributor.central_fraction; the runs change the two flows.
 # Pellets: inserted by fill (random, no overlaps, seeded) in the vessel above the bed
 # region and poured into the bowl by gravity at the start of the run; material as the
@@ -75,6 +76,10 @@ cfd:
       central_fraction: 0.582
       atomization_flow: 3.50
       open_area_fraction: 0.04
+    # The atomization air as a sub-grid round jet: true mass and momentum flux (U_J = 49.5
+    # m/s through D_n = 5 mm) and the jet's eddy viscosity (docs/models/atomization-jet.md);
+    # 'inlet' gives it the nozzle faces' 4 m/s, a twelfth of its momentum.
+    nozzle: {model: subgrid_jet}
     screen:
       enabled: true
       open_area_fraction: 0.36

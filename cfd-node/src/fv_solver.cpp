@@ -298,8 +298,9 @@ void FvSolver::build_inlets() {
 constexpr double kPiJet = 3.14159265358979323846;
 // Radius of a jet's bottom-layer zone beyond its nozzle's columns, in cells: the grid-scale
 // jet draws 2.5 Q sideways through the bottom layer on 7.8 mm cells and the pressure
-// deficit of that inflow pulls on the wall; balancing it within 2.5 cells brought 97.2 %
-// of rho Q U_J to the far jet, within 4.5 cells 99.3-99.6 % (docs/models/atomization-jet.md).
+// deficit of that inflow pulls on the wall. Balancing it over the nozzle's columns only
+// brought 0.922 of rho Q U_J to the jet 3 cells up, within 2.5 cells 0.972, within 4.5
+// cells 0.988 (free jet, eddy viscosity from the exit; docs/models/atomization-jet.md).
 constexpr double kJetZoneCells = 4.5;
 
 double subgrid_jet_eddy_viscosity(double exit_velocity, double diameter, double spreading_rate) {

@@ -434,7 +434,42 @@ std::string FvBackend::summary() const {
     os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube " << q_tube * 3600.0
        << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
     if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
-    os << "\n";
+    // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
+    double r_min = 1e300, w_sum = 0.0;
+    int w_n = 0;
+    const auto& w = solver_->face_velocity(2);
+    for (int pass = 0; pass < 2; ++pass) {
+      for (int j = 0; j < solver_->cells(1); ++j) {
+        for (int i = 0; i < solver_->cells(0); ++i) {
+          const std::size_t q = solver_->face(2, i, j, k);
+          const auto x = solver_->face_centre(2, q);
+          const double r = std::hypot(x[0], x[1]);
+          if (pass == 0) r_min = std::min(r_min, r);
+          if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
+            w_sum += w[q];
+            ++w_n;
+          }
+        }
+      }
+    }
+    os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+  }
+  if (!s.jets.empty()) {
+    // The sub-grid jet (docs/models/atomization-jet.md): its momentum source now against
+    // rho Q U_J, and where its eddy viscosity starts.
+    const double u_j = solver_->jet_exit_velocity(0);
+    const double q = s.inlets[s.jets[0].inlet].flow_rate;
+    double force = 0.0, z_start = 1e300;
+    const double vol = solver_->spacing(0) * solver_->spacing(1) * solver_->spacing(2);
+    for (const double f : solver_->jet_force()) force += f * vol;
+    for (std::size_t c = 0; c < solver_->cell_count(); ++c) {
+      if (solver_->eddy_viscosity()[c] > 0.0)
+        z_start = std::min(z_start, solver_->cell_centre(c)[2]);
+    }
+    os << "fv: nozzle jet: U_J " << u_j << " m/s, rho Q U_J " << s.density * q * u_j
+       << " N (source now " << force << " N), nu_T "
+       << subgrid_jet_eddy_viscosity(u_j, s.jets[0].diameter, s.jets[0].spreading_rate)
+       << " m2/s from z = " << z_start << " m\n";
   }
   return os.str();
 }

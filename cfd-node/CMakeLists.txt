@@ -17,7 +17,8 @@ target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
   wurster_runconfig wurster_io wurster_warnings)
 
 add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp
-  tests/distributor_tests.cpp)
+  tests/distributor_tests.cpp
+  tests/fv_jet_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
 # Passive OpenMP waits: with spinning threads a 2-thread test next to another test on a
 # 2-core machine ran 8x slower (33 s instead of 4 s at load 15).
@@ -34,3 +35,7 @@ gtest_discover_tests(cfd_geometry_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
 # Cost per cell-step on a lid-driven cavity (the case of bench/run-openfoam-comparison.sh).
 add_executable(fv_cavity_bench bench/fv_cavity_bench.cpp)
 target_link_libraries(fv_cavity_bench PRIVATE wurster_cfd_kernel wurster_warnings)
+
+# Free round jet of the sub-grid jet model at 10-40 nozzle diameters (run-jet-bench.sh).
+add_executable(fv_jet_bench bench/fv_jet_bench.cpp)
+target_link_libraries(fv_jet_bench PRIVATE wurster_cfd_kernel wurster_warnings)

@@ -12,6 +12,7 @@
    exported file as PEPT input.
 5. wurster-plots writes the six figures, each a real PNG of a few kB or more."""
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -27,8 +28,12 @@ r = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", "--w
                    capture_output=True, text=True)
 h.check(r.returncode == 0, f"venv created\n{r.stderr}")
 py = os.path.join(venv, "bin", "python")
+# From a copy: pip builds in the source folder (build/, *.egg-info), which must stay clean.
+pkg = os.path.join(tmp, "python-src")
+shutil.copytree(os.path.join(src, "python"), pkg,
+                ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
 r = subprocess.run([py, "-m", "pip", "install", "--no-build-isolation", "--no-deps", "--no-index",
-                    os.path.join(src, "python")], capture_output=True, text=True, cwd=tmp)
+                    pkg], capture_output=True, text=True, cwd=tmp)
 print(r.stdout[-800:], r.stderr[-800:])
 h.check(r.returncode == 0, "pip install ./python into the venv")
 

@@ -1218,7 +1218,8 @@ struct Coupler::Impl {
                                            seconds(Clock::now() - run_start_) + total_before_,
                                            timings.mapping, timings.drag, timings.dem_busy,
                                            timings.cfd_busy, timings.drying_busy,
-                                           static_cast<double>(timings.steps)});
+                                           static_cast<double>(timings.steps),
+                                           timings.side_by_side});
       w.add_bytes("particles", particles.SerializeAsString());
       w.add_bytes("gas", gas.SerializeAsString());
       w.add_bytes("drying", drying.SerializeAsString());
@@ -1273,7 +1274,10 @@ struct Coupler::Impl {
         }
       }
       const auto t = r.f64("timings");
-      if (t.size() == 13) {
+      if (t.size() == 13 || t.size() == 14) {
+        // (14: with side_by_side; a checkpoint of 13 predates it and its dem_busy held the
+        // side-by-side time of the parallel scheme.)
+        timings.side_by_side = t.size() == 14 ? t[13] : 0.0;
         timings.mapping = t[7];
         timings.drag = t[8];
         timings.dem_busy = t[9];
@@ -1285,7 +1289,7 @@ struct Coupler::Impl {
         timings.drying = t[2];
         timings.exchange = t[3];
       }
-      if (t.size() == 7 || t.size() == 13) {
+      if (t.size() == 7 || t.size() == 13 || t.size() == 14) {
         // (A checkpoint of 7 values predates the breakdown's parts: the round trips then
         // count from the restart, like the breakdown; output, checkpoints and the total
         // span the whole run.)
@@ -1532,8 +1536,11 @@ struct Coupler::Impl {
           dem_reply = std::move(both[v1::ROLE_DEM]);
           cfd_reply = std::move(both[v1::ROLE_CFD]);
           timings.dem += seconds(Clock::now() - t0);
-          // Both computed at once: the round trip covers the slower of the two.
-          timings.dem_busy += std::max(dem_reply.busy_seconds(), cfd_reply.busy_seconds());
+          // Both computed at once: the round trip covers the slower of the two; each side's
+          // own busy time is kept too (the breakdown shows both and their overlap).
+          timings.dem_busy += dem_reply.busy_seconds();
+          timings.cfd_busy += cfd_reply.busy_seconds();
+          timings.side_by_side += std::max(dem_reply.busy_seconds(), cfd_reply.busy_seconds());
         } else {
           dem_reply = await(v1::ROLE_DEM, v1::Envelope::kParticleState, stop);
           timings.dem += seconds(Clock::now() - t0);
@@ -1638,8 +1645,11 @@ void log_breakdown(const Timings& t, std::ostream& os) {
   if (step <= 0.0 || t.steps == 0) {
     return;
   }
+  const bool parallel = t.side_by_side > 0.0;
+  // Parallel scheme: `dem` is the round trip of both solvers, covering their side-by-side time.
   const double transport =
-      std::max(0.0, t.dem - t.dem_busy) + std::max(0.0, t.cfd - t.cfd_busy) +
+      (parallel ? std::max(0.0, t.dem - t.side_by_side)
+                : std::max(0.0, t.dem - t.dem_busy) + std::max(0.0, t.cfd - t.cfd_busy)) +
       std::max(0.0, t.drying - t.drying_busy);
   const double packing = std::max(0.0, t.exchange - t.mapping - t.drag);
   const double coupler = t.exchange + transport;
@@ -1651,7 +1661,13 @@ void log_breakdown(const Timings& t, std::ostream& os) {
   };
   os << "[coupler] breakdown of " << t.steps << " coupling steps, " << step << " s ("
      << 1e3 * step / static_cast<double>(t.steps) << " ms/step): " << part("DEM", t.dem_busy)
-     << ", " << part("CFD", t.cfd_busy) << ", " << part("drying", t.drying_busy) << ", "
+     << ", " << part("CFD", t.cfd_busy);
+  if (parallel) {
+    // The two overlap: what the step waited for is the longer of them each step.
+    os << " (side by side: " << part("DEM and CFD together", t.side_by_side) << ", overlap "
+       << std::max(0.0, t.dem_busy + t.cfd_busy - t.side_by_side) << " s)";
+  }
+  os << ", " << part("drying", t.drying_busy) << ", "
      << part("mapping", t.mapping) << ", " << part("drag", t.drag) << ", "
      << part("message packing", packing) << ", " << part("transport", transport)
      << "; output " << t.output << " s and checkpoints " << t.checkpoint

@@ -128,7 +128,8 @@ int main(int argc, char** argv) {
         << t.exchange << "\noutput," << t.output << "\ncheckpoint," << t.checkpoint << "\ntotal,"
         << t.total << "\n"
         << "mapping," << t.mapping << "\ndrag," << t.drag << "\ndem_busy," << t.dem_busy
-        << "\ncfd_busy," << t.cfd_busy << "\ndrying_busy," << t.drying_busy << "\n";
+        << "\ncfd_busy," << t.cfd_busy << "\ndrying_busy," << t.drying_busy << "\n"
+        << "dem_cfd_side_by_side," << t.side_by_side << "\n";  // parallel scheme (else 0)
     wurster::coupler::log_breakdown(t, std::cerr);
     const auto ts = hub->stats();
     std::cerr << "[coupler] large arrays sent: " << 1e-6 * static_cast<double>(ts.bytes_shared)

@@ -45,6 +45,14 @@ def mean_vz(dt, scheme, interp):
         t = f["frames/time"][-1]
         v = f["particles/velocity"][o:o + c, 2].mean()
     h.check(abs(t - 0.05) < 1e-9, "the run reached 0.05 s")
+    # The step breakdown shows each solver's own busy time; in the parallel scheme also the
+    # side-by-side time and the overlap (it used to report CFD as 0 s there).
+    with open(os.path.join(out, "logs", "coupler.log")) as f:
+        line = [x for x in f.read().splitlines() if "] breakdown of " in x][-1]
+    cfd_s = float(line.split("CFD ", 1)[1].split(" s", 1)[0])
+    h.check(cfd_s > 0, f"{scheme}: the breakdown shows the CFD's own busy time ({cfd_s} s)")
+    h.check(("side by side" in line) == (scheme == "parallel") and "transport -" not in line,
+            f"{scheme}: side-by-side time and overlap in the parallel scheme only: {line[:200]}")
     return v
 
 

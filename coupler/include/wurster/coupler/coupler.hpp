@@ -32,6 +32,11 @@ struct Timings {
   // *_busy as their own computing (Envelope.busy_seconds); the remainder is transport.
   double mapping = 0, drag = 0;
   double dem_busy = 0, cfd_busy = 0, drying_busy = 0;
+  /// Parallel scheme: the DEM and the gas compute at the same time and `dem` holds the round
+  /// trip covering both; per step the longer of the two busy times (dem_busy and cfd_busy
+  /// are each side's own), so transport = dem - side_by_side and the overlap is
+  /// dem_busy + cfd_busy - side_by_side. 0 in the sequential scheme.
+  double side_by_side = 0;
   std::uint64_t steps = 0;  ///< coupling steps timed
 };
 

@@ -18,6 +18,9 @@
 # Options:
 #   --shell     interactive shell in the toolchain image (source copied to /work/wurster)
 #   --rebuild   rebuild the toolchain image even if its tag exists
+#   --runtime   instead of the test run: build the runtime image wurster:latest
+#               (docker/Containerfile.runtime: the installed programs on Debian's run-time
+#               libraries) and run a 20 ms quickstart and the Python package in it
 #   REPO        tree to test (default: the repository this script lives in)
 # Environment:
 #   WURSTER_CONTAINER_CMD  run this (bash -c, in /work/wurster) instead of the test command;
@@ -35,11 +38,13 @@ usage() { sed -n '2,/^# shellcheck/{/^# shellcheck/d;s/^# \{0,1\}//;p}' "${BASH_
 
 SHELL_MODE=0
 REBUILD=0
+RUNTIME=0
 REPO_ARG=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --shell) SHELL_MODE=1 ;;
     --rebuild) REBUILD=1 ;;
+    --runtime) RUNTIME=1 ;;
     -h|--help) usage; exit 0 ;;
     -*) die "unknown option $1 (see --help)" ;;
     *) [ -z "$REPO_ARG" ] || die "more than one repo path given"; REPO_ARG=$1 ;;
@@ -208,6 +213,27 @@ else
   phase_end "(built $IMAGE, $(podman image inspect --format '{{.Size}}' "$IMAGE" | awk '{printf "%.0f MB", $1/1e6}'))"
 fi
 flock -u 9; exec 9>&-
+
+# ---------------------------------------------------------------- 5'. runtime image
+if [ "$RUNTIME" -eq 1 ]; then
+  phase_begin "runtime image"
+  # Context: the source tree without host build trees and run output (as the test run copies).
+  mkdir -p "$STATE/runtime"
+  excl=(--exclude=./runs --exclude=./.git)
+  for d in "$REPO"/build*/; do [ -d "$d" ] && excl+=("--exclude=./$(basename "$d")"); done
+  tar -C "$REPO" --anchored "${excl[@]}" -cf - . | tar -C "$STATE/runtime" -xf -
+  timeout 3600 podman build --network=host "${ULIMITS[@]}" --build-arg "TOOLCHAIN=$IMAGE" \
+    --build-arg "BASE=$BASE_IMAGE" -f "$REPO/docker/Containerfile.runtime" -t wurster:latest \
+    "$STATE/runtime" || die "runtime image build failed"
+  phase_end "(built wurster:latest, $(podman image inspect --format '{{.Size}}' wurster:latest | awk '{printf "%.0f MB", $1/1e6}'))"
+  phase_begin "runtime smoke test"
+  podman run --rm --network=none "${ULIMITS[@]}" --entrypoint bash wurster:latest -c \
+    'wurster run /opt/wurster/share/wurster/configs/default.yaml --output /runs/q --no-progress \
+       --set run.end_time=0.02 && python3 -c "import wurster; r = wurster.load_run(\"/runs/q\"); print(r); assert r.n_frames == 3"' \
+    || die "the runtime image does not run the quickstart"
+  phase_end
+  exit 0
+fi
 
 # ---------------------------------------------------------------- 5. test run
 # Runs as PID 1 in the container. Copies /src (read-only) to /work/wurster, leaving out host

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The STREA-1 base case (wurster-cases.md section 3, run 2; configs/strea1/run-02.yaml)
+# The STREA-1 base case (docs/cases.md, STREA-1 particle-motion runs, run 2; configs/strea1/run-02.yaml)
 # coupled end to end from a settled bed, restartable, with the figures issue 8 asks for:
 # wall time per simulated second, where it goes (timings.csv: dem / cfd / exchange / output /
 # checkpoint), the velocity-field plot and the analysis report (CTD, RTD per region).

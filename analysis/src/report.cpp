@@ -712,8 +712,8 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
             << "</td></tr>\n";
       }
     }
-    out << "</table>\n<h2>Coating growth (wurster-cases.md section "
-           "6)</h2>\n<table><tr><th>class</th>"
+    out << "</table>\n<h2>Coating growth (docs/cases.md, the growth "
+           "model)</h2>\n<table><tr><th>class</th>"
            "<th>t_s / cycle (s)</th><th>t_c (s)</th><th>r_e (mm)</th><th>ratio, model</th>"
            "<th>ratio, pass-weighted</th><th>ratio, measured</th></tr>\n";
     for (std::size_t k = 0; k < rep.growth.classes.size(); ++k) {

@@ -1,5 +1,5 @@
 # STREA-1 coater, air only (no particles), with the vessel from libs/geometry
-# (geometry.vessel: strea1; wurster-cases.md sections 1 and 3, run 2 base case). Run:
+# (geometry.vessel: strea1; docs/cases.md, Geometry and STREA-1 particle-motion runs, run 2 base case). Run:
 #   build/bin/cfd-node --standalone cfd-node/examples/strea1-air-vessel.yaml --output runs/strea1-vessel
 # Represented: the cone (D_c = 114 mm at H_0 = 20 mm up to the 250 mm chamber), the
 # expansion chamber, and the Wurster tube (D_t = 50 mm, from the partition gap H_p = 15 mm
@@ -11,9 +11,9 @@
 #   inlet_1: the nozzle, atomization air 3.50 m3/h (the 5 mm orifice opens the four cells
 #            around the axis, r < 6 mm).
 #   inlet_2: central base D_i = 12 .. D_b = 52 mm, 58.2 % of the 73.3 m3/h fluidization air
-#            (middle of the 52.9-63.5 % single-phase estimate, wurster-cases.md section 1).
+#            (middle of the 52.9-63.5 % single-phase estimate, docs/cases.md, Geometry).
 #   inlet_3: the orifice annulus D_b .. D_c = 114 mm, the remaining 41.8 %.
-# No turbulence model (physics.md 0); 7.8 mm cells (the tube is 6.4 cells across), so the
+# No turbulence model (docs/models/gas.md); 7.8 mm cells (the tube is 6.4 cells across), so the
 # split and pressure drop are coarse-grid estimates.
 run:
   name: strea1-air-vessel
@@ -21,7 +21,7 @@ run:
   coupling_dt: 1.0e-3
   output_interval: 0.05
 gas:
-  density: 1.2041      # air, 20 degC (physics.md 4.6)
+  density: 1.2041      # air, 20 degC (docs/models/drying.md, air properties)
   viscosity: 1.813e-5
 geometry:
   vessel: strea1

@@ -1,5 +1,5 @@
 # STREA-1 coater, air only (no particles), as far as the fv backend's minimal blocking goes
-# (wurster-cases.md sections 1 and 3, run 2 base case). Run standalone:
+# (docs/cases.md, Geometry and STREA-1 particle-motion runs, run 2 base case). Run standalone:
 #   build/bin/cfd-node --standalone cfd-node/examples/strea1-air.yaml --output runs/strea1-air
 # Represented: the vessel as a cylinder of the distributor diameter D_c = 114 mm (the cone
 # and the expansion chamber are not: cells outside r = 57 mm are solid), the Wurster tube
@@ -11,14 +11,14 @@
 #            fluidization air (middle of the 52.9-63.5 % single-phase estimate).
 #   inlet_3: the orifice annulus outside D_b, the remaining 41.8 %.
 # The flow at these Reynolds numbers (~2e4 in the tube) is turbulent; there is no turbulence
-# model here (physics.md 0), and the TVD convection supplies the only dissipation.
+# model here (docs/models/gas.md), and the TVD convection supplies the only dissipation.
 run:
   name: strea1-air
   end_time: 0.1
   coupling_dt: 1.0e-3
   output_interval: 0.01
 gas:
-  density: 1.2041      # air, 20 degC (physics.md 4.6)
+  density: 1.2041      # air, 20 degC (docs/models/drying.md, air properties)
   viscosity: 1.813e-5
 grid:
   lower: [-0.06, -0.06, 0.0]

@@ -598,7 +598,8 @@ double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
 
 double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, double* wall_implicit) const {
   // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
-  // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T) (physics.md 0).
+  // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
+  // (docs/models/gas.md).
   const double rho = setup_.density;
   const double mu = setup_.viscosity;
   const bool limited = setup_.convection == ConvectionScheme::kLimited;

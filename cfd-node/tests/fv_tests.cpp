@@ -1,4 +1,4 @@
-// Verification of the finite-volume gas kernel (physics.md section 0). Coarse, fast grids;
+// Verification of the finite-volume gas kernel (docs/models/gas.md). Coarse, fast grids;
 // the larger-resolution studies are in cfd-node/bench/. Each test prints what it measured.
 #include <gtest/gtest.h>
 
@@ -194,8 +194,9 @@ TEST(FvGasFraction, TimeVaryingUniformEps) {
 }
 
 // ---------------------------------------------------------------------------------------
-// (4) Fixed packed bed: eps = 0.4 with the Ergun drag coefficient (physics.md 1.2) gives the
-// Ergun pressure drop (physics.md 5.3) through -grad p = beta U / eps^2 (physics.md 1.0).
+// (4) Fixed packed bed: eps = 0.4 with the Ergun drag coefficient (docs/models/drag.md, Ergun)
+// gives the Ergun pressure drop (docs/models/gas.md, Ergun pressure drop) through
+// -grad p = beta U / eps^2 (docs/models/drag.md, conventions).
 TEST(FvPackedBed, ErgunPressureDrop) {
   const double rho = 1.2041, mu = 1.813e-5, d = 1.75e-3, eps = 0.4, U = 0.5;
   const double phi = 1.0 - eps;
@@ -485,7 +486,8 @@ TEST(FvSolverInternals, PlaneCouetteFlowFromAMovingWall) {
 }
 
 TEST(FvScreen, BlevinsCoefficientsAndTheLayerPressureDrop) {
-  // physics.md 6: beta(Re) table, linear in between, constant outside; K = beta (1-a^2)/a^2.
+  // docs/models/distributor.md, wire-mesh screen: beta(Re) table, linear in between, constant
+  // outside; K = beta (1-a^2)/a^2.
   EXPECT_DOUBLE_EQ(wc::screen_beta(10.0), 1.30);
   EXPECT_DOUBLE_EQ(wc::screen_beta(20.0), 1.30);
   EXPECT_NEAR(wc::screen_beta(25.0), 1.20, 1e-12);

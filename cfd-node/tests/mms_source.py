@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Generates the momentum source of the manufactured solution in fv_mms_tests.cpp.
 
-Volume-averaged equations (physics.md section 0, fv_solver.hpp):
+Volume-averaged equations (docs/models/gas.md, fv_solver.hpp):
   d(eps)/dt + div(eps u) = 0
   rho [d(eps u)/dt + div(eps u u)] = -eps grad p + div(eps tau) - beta u + f,
   tau = mu (grad u + grad u^T)

@@ -1,6 +1,6 @@
 // Verification of the gas-side scalar transport of the finite-volume kernel (temperature T
-// and vapour mass fraction Y; physics.md section 0, "gas-side transport with the exchange
-// terms"). Each test prints what it measured.
+// and vapour mass fraction Y; docs/models/gas.md, scalar transport (with the exchange
+// terms). Each test prints what it measured.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 2, uncoated mixtures for the coating experiments
+# Source: docs/cases.md, LAB CC coating runs, uncoated mixtures for the coating experiments
 # (LAB CC, section 4), row "50 %": 90 g small (VMD 1768 um) + 90 g large (VMD 2694 um).
 extends: base.yaml
 run:

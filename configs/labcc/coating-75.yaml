@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 2, uncoated mixtures for the coating experiments
+# Source: docs/cases.md, LAB CC coating runs, uncoated mixtures for the coating experiments
 # (LAB CC, section 4), row "75 %": 45 g small (VMD 1780 um) + 135 g large (VMD 2675 um).
 extends: base.yaml
 run:

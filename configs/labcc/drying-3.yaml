@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 5, LAB CC drying runs, row "3": 175 g of 1.8 mm, 50 m3/h, 75 degC, 18 g/min 6 % HPMC.
+# Source: docs/cases.md, LAB CC drying runs, row "3": 175 g of 1.8 mm, 50 m3/h, 75 degC, 18 g/min 6 % HPMC.
 # The base (run 2) with the row's values; shared assumptions in drying-base.yaml.
 extends: drying-base.yaml
 run:

@@ -1,5 +1,5 @@
 # STREA-1 coater, air only (no particles): the single-phase flow study of
-# wurster-cases.md sections 1 and 3 (run 2, base case). Run:
+# docs/cases.md, Geometry and STREA-1 particle-motion runs (run 2, base case). Run:
 #   build/bin/cfd-node --standalone configs/strea1/air-only.yaml --output runs/strea1-air-only
 # and read the last lines: the fluidization air up the Wurster tube vs the annulus at
 # mid-tube height, and the pressure drop.
@@ -12,15 +12,15 @@
 # the tube wall are blocked (cfd-node/README.md).
 #
 # Inlets (cfd.fv.distributor): 73.3 m3/h fluidization air, 58.2 % through the open
-# central base (middle of the 52.9-63.5 % single-phase estimate, wurster-cases.md 1),
+# central base (middle of the 52.9-63.5 % single-phase estimate, docs/cases.md, Geometry),
 # 41.8 % through the orifice ring; 3.50 m3/h atomization air through the nozzle (5 mm
 # orifice; on 7.8 mm cells the four faces around the axis). The sloped ring enters through
 # the upward faces of the blocked-cell staircase under the bowl surface (their horizontal
 # area); the orifices (~4 % open) are not resolved: uniform superficial velocity, and the
 # perforated-plate loss is reported separately. Screen (cfd.fv.screen): the wire mesh
 # (porosity 0.36, aperture 0.25 mm) as a porous zone in the first cell layer above the
-# distributor (physics.md 6, Blevins K(Re)).
-# No turbulence model (physics.md 0). 7.8 mm cells: the tube is 6.4 cells across, the
+# distributor (docs/models/distributor.md, wire-mesh screen, Blevins K(Re)).
+# No turbulence model (docs/models/gas.md). 7.8 mm cells: the tube is 6.4 cells across, the
 # bowl's slope 2-3 cells high; the split and the pressure drop are coarse-grid figures.
 run:
   name: strea1-air-only
@@ -28,7 +28,7 @@ run:
   coupling_dt: 1.0e-3
   output_interval: 0.1
 gas:
-  density: 1.2041      # air, 20 degC (physics.md 4.6)
+  density: 1.2041      # air, 20 degC (docs/models/drying.md, air properties)
   viscosity: 1.813e-5
 geometry:
   vessel: strea1

@@ -1,4 +1,4 @@
-# (Not named run-NN.yaml: tests/CMakeLists.txt runs those as presets of wurster-cases.md rows; this
+# (Not named run-NN.yaml: tests/CMakeLists.txt runs those as presets of docs/cases.md rows; this
 # is run 2 with another distributor model, validated only.)
 # STREA-1 run 2 (configs/strea1/run-02.yaml) with the fluidization air's split computed from
 # the distributor (docs/models/distributor.md) instead of the imposed 58.2 %: one plenum

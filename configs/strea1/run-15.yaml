@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 3, row 15: gap 15 mm, batch 200 g, tube 150 mm,
+# Source: docs/cases.md, STREA-1 particle-motion runs, row 15: gap 15 mm, batch 200 g, tube 150 mm,
 #   1749 um 200 g, 2665 um - g, tracer 1749 um, fluidization 65.8 m3/h, atomization 3.5 m3/h.
 extends: base.yaml
 run:

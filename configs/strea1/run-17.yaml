@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 3, row 17: gap 15 mm, batch 200 g, tube 150 mm,
+# Source: docs/cases.md, STREA-1 particle-motion runs, row 17: gap 15 mm, batch 200 g, tube 150 mm,
 #   1749 um 200 g, 2665 um - g, tracer 1749 um, fluidization 73.3 m3/h, atomization 2.49 m3/h.
 extends: base.yaml
 run:

@@ -1,11 +1,10 @@
 # STREA-1 initial bed, step 2 of 2: the bed of settle-200g.yaml (its dem_state.h5: positions,
-# spin, contact springs) relaxed for 0.05 s with the real MCC coefficients (physics.md
-# section 7: e 0.85 pp / 0.6 pw; EPSD rolling as in step 1), so the saved bed is at rest
+# spin, contact springs) relaxed for 0.05 s with the real MCC coefficients (docs/models/contact.md,
+# material data: e 0.85 pp / 0.6 pw; EPSD rolling as in step 1), so the saved bed is at rest
 # under the law the coupled runs use (a coupled run with CDT rolling will jitter from the
-# first step whatever the bed, physics.md 2.5). Its dem_state.h5 is the bed for coupled runs:
+# first step whatever the bed, docs/models/contact.md, rolling resistance). Its dem_state.h5 is the bed for coupled runs:
 #   build/bin/dem-node --standalone configs/strea1/settle-200g-final.yaml --output runs/strea1-bed-200g
 #   dem: {insertion: {model: bed_file, bed_file: {path: runs/strea1-bed-200g/dem_state.h5}}}
-# A settled copy is kept at /work/beds/strea1-200g-15mm.h5 (outside the repository).
 # Everything else as settle-200g.yaml.
 run:
   name: strea1-bed-200g

@@ -1,16 +1,16 @@
 # STREA-1 initial bed, step 1 of 2: pour and settle 200 g of 1.75 mm pellets (run 2 of
-# /work/shared/spec/wurster-cases.md section 3: 150 mm Wurster tube at a 15 mm partition gap).
+# docs/cases.md, STREA-1 particle-motion runs: 150 mm Wurster tube at a 15 mm partition gap).
 #   build/bin/dem-node --standalone configs/strea1/settle-200g.yaml --output runs/strea1-settle-200g
 # then step 2 (configs/strea1/settle-200g-final.yaml) relaxes the bed with the real pellet
 # coefficients and writes the bed for coupled runs (its dem_state.h5).
 #
 # 200 g / (1500 kg/m3 x pi/6 (1.75 mm)^3) = 47,515 pellets, inserted at random without
 # overlaps in the vessel between z = 45 and 110 mm (inside and outside the tube), at rest.
-# Material: the MCC set of physics.md section 7 (Hertz + history; mu_s 0.38 pp / 0.6 pw,
+# Material: the MCC set of docs/models/contact.md, material data (Hertz + history; mu_s 0.38 pp / 0.6 pw,
 # mu_r 0.45, nu 0.3) with E reduced to 1e7 Pa, rho 1500 kg/m3, and rolling resistance by
 # EPSD (Ai et al. 2011) instead of the set's CDT: both limit the rolling torque to
 # mu_r R* F_n, but CDT's constant torque flips sign every step on a pellet at rest and makes
-# a resting bed jitter (physics.md 2.5); EPSD's spring does not.
+# a resting bed jitter (docs/models/contact.md, rolling resistance); EPSD's spring does not.
 # SETTLING TRICKS (not the physics of the final bed; step 2 runs the real coefficients on
 # the resting bed):
 # - restitution 0.3 pellet-pellet and pellet-wall instead of 0.85 / 0.6, so the pour stops

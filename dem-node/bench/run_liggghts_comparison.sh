@@ -232,7 +232,7 @@ lattice_l() {
 }
 
 # ---- cylinder case ------------------------------------------------------------------------
-R=0.057          # STREA-1 bottom diameter 114 mm (shared/spec/wurster-cases.md)
+R=0.057          # STREA-1 bottom diameter 114 mm (docs/cases.md, Geometry)
 count_of() { case "$1" in 12k) echo 12000;; 48k) echo 48000;; 192k) echo 192000;; *) echo "$1";; esac; }
 
 # Common dem-node keys of the cylinder case (material, walls, law); $1 = extra dem keys.

@@ -1,4 +1,4 @@
-# Standalone DEM example: 4,000 MCC pellets (1.75 mm, physics.md 7 set, E lowered to 1e7 Pa)
+# Standalone DEM example: 4,000 MCC pellets (1.75 mm, docs/models/contact.md, material data set, E lowered to 1e7 Pa)
 # released from a lattice into a 40 mm x 40 mm box and settled on the floor under gravity.
 #   build/bin/dem-node --standalone dem-node/examples/settle-box.yaml --output runs/settle-box
 # Time step: dt = 2e-3 / 200 = 1e-5 s, 0.17 of the Rayleigh time (5.87e-5 s) and ~9 steps per

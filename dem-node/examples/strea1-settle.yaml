@@ -1,17 +1,17 @@
-# Standalone DEM preset: the initial bed of the STREA-1 base case (wurster-cases.md sections
-# 1-3, run 2): 200 g of 1.75 mm MCC pellets (about 47,600 at 1500 kg/m3) inserted at random
+# Standalone DEM preset: the initial bed of the STREA-1 base case (docs/cases.md,
+# Geometry, Pellets and STREA-1 particle-motion runs, run 2): 200 g of 1.75 mm MCC pellets (about 47,600 at 1500 kg/m3) inserted at random
 # without overlaps in the vessel above the bed region, poured and settled under gravity into
 # the bowl around the 150 mm Wurster tube at a 15 mm partition gap.
 #   build/bin/dem-node --standalone dem-node/examples/strea1-settle.yaml --output runs/strea1-settle
 # The last frame of runs/strea1-settle/particles.h5 is the settled bed for coupled runs:
 #   dem: {insertion: {model: bed_file, bed_file: {path: runs/strea1-settle/particles.h5}}}
-# Material: the MCC set of physics.md section 7 (ACCES granudrum: e_pp 0.85, e_pw 0.6,
+# Material: the MCC set of docs/models/contact.md, material data (ACCES granudrum: e_pp 0.85, e_pw 0.6,
 # mu_s 0.38 / 0.6, mu_r 0.45, nu 0.3; Hertz + history + CDT) with E reduced to 1e7 Pa and
-# rho = 1500 kg/m3 (wurster-cases.md section 2 default).
+# rho = 1500 kg/m3 (docs/cases.md, Pellets default).
 # Time step: dt = 2e-3 / 200 = 1e-5 s, 0.17 of the Rayleigh time (5.87e-5 s). Free fall from
 # at most 110 mm gives impacts below 1.5 m/s, where a wall contact lasts about 1.2e-4 s = 12
 # steps (the check warns, as for settle-box); the contacts of the dense bed are far slower.
-# Overlap check (physics.md 7): Hertz, a 1.75 mm pellet under the weight of a ~40 mm column
+# Overlap check (docs/models/contact.md, material data): Hertz, a 1.75 mm pellet under the weight of a ~40 mm column
 # at solids fraction 0.6 has a mean overlap of about 0.1 % of d.
 run:
   name: strea1-settle

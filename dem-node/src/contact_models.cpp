@@ -59,11 +59,14 @@ std::optional<SubModelInfo> ContactModelRegistry::find(SubModelKind kind,
 
 void register_builtin_contact_models(ContactModelRegistry& r) {
   using K = SubModelKind;
-  r.add(K::kNormal, {"hertz", "Hertz F = 4/3 E* sqrt(R*) delta^3/2 (physics.md 2.2)",
-                     static_cast<int>(NormalModel::kHertz)});
+  r.add(K::kNormal,
+        {"hertz", "Hertz F = 4/3 E* sqrt(R*) delta^3/2 (docs/models/contact.md, normal models)",
+         static_cast<int>(NormalModel::kHertz)});
   r.add(K::kNormal, {"linear", "Linear spring F = k_n delta (Cundall & Strack 1979), k_n given",
                      static_cast<int>(NormalModel::kLinear)});
-  r.add(K::kDamping, {"tsuji", "Tsuji et al. 1992, eta = alpha(e) sqrt(m* K) delta^1/4 (physics.md 2.3); hertz only",
+  r.add(K::kDamping, {"tsuji",
+                      "Tsuji et al. 1992, eta = alpha(e) sqrt(m* K) delta^1/4 "
+                      "(docs/models/contact.md, damping); hertz only",
                       static_cast<int>(DampingModel::kTsuji)});
   r.add(K::kDamping, {"linear_viscous",
                       "Constant eta = 2 |ln e| sqrt(m* k_n) / sqrt(ln^2 e + pi^2), exact e for a "
@@ -73,11 +76,13 @@ void register_builtin_contact_models(ContactModelRegistry& r) {
                       static_cast<int>(DampingModel::kNone)});
   r.add(K::kTangential, {"history",
                          "Tangential spring with history, tangent-plane projection and Coulomb "
-                         "limit (physics.md 2.4)",
+                         "limit (docs/models/contact.md, tangential model)",
                          static_cast<int>(TangentialModel::kHistory)});
   r.add(K::kTangential, {"none", "Frictionless contacts", static_cast<int>(TangentialModel::kNone)});
   r.add(K::kRolling, {"none", "No rolling resistance", static_cast<int>(RollingModel::kNone)});
-  r.add(K::kRolling, {"cdt", "Constant directional torque mu_r R* |F_n| (physics.md 2.5, model A)",
+  r.add(K::kRolling, {"cdt",
+                      "Constant directional torque mu_r R* |F_n| (docs/models/contact.md, rolling "
+                      "resistance, model A)",
                       static_cast<int>(RollingModel::kCdt)});
   r.add(K::kRolling, {"epsd",
                       "Elastic-plastic spring-dashpot (Ai et al. 2011, Powder Technol. 206:269, "

@@ -213,8 +213,8 @@ MaterialPair make_material_pair(const Material& a, const Material& b, const Pair
   if (!(c.friction >= 0.0) || !(c.rolling_friction >= 0.0)) {
     throw std::invalid_argument("friction coefficients must be >= 0");
   }
-  // physics.md 2.1: 1/E* = sum (1 - nu^2)/E, 1/G* = sum 2 (2 - nu)(1 + nu)/E; a rigid body
-  // contributes nothing.
+  // docs/models/contact.md, effective properties: 1/E* = sum (1 - nu^2)/E, 1/G* = sum 2 (2 - nu)(1
+  // + nu)/E; a rigid body contributes nothing.
   auto inv_e = [](const Material& m) {
     return m.rigid ? 0.0 : (1.0 - m.poisson_ratio * m.poisson_ratio) / m.youngs_modulus;
   };
@@ -919,8 +919,8 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       n_apart += touching ? 0 : 1;
     }
     for (std::uint32_t k = 0; k < n_apart; ++k) {
-      // Not touching: the contact (if any) ended, its springs reset (physics.md 2.4
-      // step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+      // Not touching: the contact (if any) ended, its springs reset (docs/models/contact.md,
+      // tangential model step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
       const std::uint32_t p = apart[k];
       pair_shear_[p].setZero();
       if (epsd) {
@@ -1433,7 +1433,8 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
     for (std::size_t i = 0; i < id_.size(); ++i) {
       const double r = 0.5 * d_[i];
       if (s_.law.models.normal == NormalModel::kHertz) {
-        // Particle-particle with an identical partner (physics.md 2.6) and particle-wall.
+        // Particle-particle with an identical partner (docs/models/contact.md, elastic head-on
+        // impact) and particle-wall.
         c.hertz = std::min(c.hertz, hertz_contact_time(0.5 * m_[i], 0.5 * r, pp_.e_eff, impact_speed));
         if (!walls_.empty()) {
           c.hertz = std::min(c.hertz, hertz_contact_time(m_[i], r, pw_.e_eff, impact_speed));
@@ -1453,8 +1454,8 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
     os << " and resolves the shortest contact (" << c.hertz << " s at " << impact_speed
        << " m/s) with " << steps << " steps";
   }
-  // physics.md 2.7: common practice is 0.1-0.2 of the Rayleigh time and 20-50 steps per
-  // contact; beyond half the Rayleigh time or under 5 steps per contact the overlap
+  // docs/models/contact.md, time step: common practice is 0.1-0.2 of the Rayleigh time and 20-50
+  // steps per contact; beyond half the Rayleigh time or under 5 steps per contact the overlap
   // overshoots by a large fraction and energy is not conserved.
   c.refuse = dt > 0.5 * c.rayleigh || (contacts && steps < 5.0);
   c.warn = dt > 0.2 * c.rayleigh || (contacts && steps < 20.0);

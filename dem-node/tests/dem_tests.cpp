@@ -1,6 +1,6 @@
 // DEM kernel against analytic and published results: free flight, the Chung & Ooi (2011)
-// verification suite (tests 1-7, values of physics.md section 3), restitution of every
-// damping model, energy conservation, rolling resistance, neighbour search against brute
+// verification suite (tests 1-7, values of docs/models/contact.md, Chung & Ooi), restitution of
+// every damping model, energy conservation, rolling resistance, neighbour search against brute
 // force, and bitwise-identical results for 1 and N threads.
 #include <gtest/gtest.h>
 
@@ -130,7 +130,7 @@ Collision pair_impact(DemSettings s, double rho, double radius, double v, const 
 // Formulas and registry
 
 TEST(Dem, TsujiAlphaMatchesTable) {
-  // physics.md 2.3 table, printed to 4 decimals: tolerance is half the last digit.
+  // docs/models/contact.md, damping table, printed to 4 decimals: tolerance is half the last digit.
   EXPECT_NEAR(wurster::dem::tsuji_alpha(0.1), 1.3219, 5e-5);
   EXPECT_NEAR(wurster::dem::tsuji_alpha(0.5), 0.4818, 5e-5);
   EXPECT_NEAR(wurster::dem::tsuji_alpha(0.9), 0.0749, 5e-5);
@@ -140,8 +140,8 @@ TEST(Dem, TsujiAlphaMatchesTable) {
 }
 
 TEST(Dem, ClippedRestitutionMatchesTableAndCalibrationInvertsIt) {
-  // physics.md 2.3: without clipping alpha(e) gives e to 4 decimals; clipping the tensile
-  // force raises e to the last row (3 decimals, tolerance half a digit).
+  // docs/models/contact.md, damping: without clipping alpha(e) gives e to 4 decimals; clipping the
+  // tensile force raises e to the last row (3 decimals, tolerance half a digit).
   using wurster::dem::NormalModel;
   for (double e : {0.3, 0.5, 0.7, 0.9}) {
     EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz, wurster::dem::tsuji_alpha(e), false), e, 5e-5);
@@ -163,7 +163,8 @@ TEST(Dem, ClippedRestitutionMatchesTableAndCalibrationInvertsIt) {
 }
 
 TEST(Dem, RayleighTimeMatchesTable) {
-  // physics.md 2.7: E = 1e7 Pa, 1.75 mm, 1500 kg/m3, nu 0.3 -> 5.87e-5 s (3 digits).
+  // docs/models/contact.md, time step: E = 1e7 Pa, 1.75 mm, 1500 kg/m3, nu 0.3 -> 5.87e-5 s (3
+  // digits).
   EXPECT_NEAR(wurster::dem::rayleigh_time(0.875e-3, 1500, 1e7, 0.3), 5.87e-5, 0.005e-5);
 }
 
@@ -240,7 +241,7 @@ TEST(Dem, UnknownIdIsRefused) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Chung & Ooi (2011) tests 1-7 (physics.md section 3)
+// Chung & Ooi (2011) tests 1-7 (docs/models/contact.md, Chung & Ooi)
 
 TEST(ChungOoi, Test1TwoSpheresNormalElastic) {
   // R = 0.01 m at +-10 m/s. [computed] glass: F_max 10.70 kN, delta_max 274.1 um,
@@ -310,11 +311,12 @@ TEST(ChungOoi, Test3RestitutionOnWall) {
 
 TEST(ChungOoi, RestitutionParticleParticle) {
   // Issue 3: restitution recovered within 1 % for e in [0.1, 0.95], particle-particle
-  // (Tsuji alpha, physics.md 2.3: e is independent of impact speed).
+  // (Tsuji alpha, docs/models/contact.md, damping: e is independent of impact speed).
   for (double e : {0.1, 0.3, 0.5, 0.7, 0.9, 0.95}) {
     auto s = material(1e7, 0.3);
     s.particle_particle.restitution = e;
-    const double tc = 1.2e-4;  // ~t_c of 1.75 mm pellets at 2 m/s, physics.md 2.7
+    const double tc =
+        1.2e-4;  // ~t_c of 1.75 mm pellets at 2 m/s, docs/models/contact.md, time step
     const auto r = pair_impact(s, 1500, 0.875e-3, 1.0, Vector3d::Zero(), Vector3d::Zero(), tc / 500);
     const double measured = (r.v[1].x() - r.v[0].x()) / 2.0;
     EXPECT_NEAR(measured, e, 0.01 * e) << "e = " << e;
@@ -399,12 +401,12 @@ TEST(ChungOoi, Test7TwoSpheresEqualContactPointVelocity) {
 
 TEST(ChungOoi, Test8UnequalSpheresSlidingBranch) {
   // Sphere 1 (R1 = 0.1 m) at 0.2 m/s with spin w_z hits sphere 2 at rest (R2 = 0.5 m, rho2 =
-  // 1000 rho1, PySPH's set-up), e = 0.5, mu = 0.4; Al alloy and nylon (physics.md 3, test
-  // 8). With the contact-point speed v_ct = R1 w and x = 3.5 mu (1+e) v_n / v_ct, the
-  // impulse slides throughout for x <= 1 and beta_t = -v_ct'/v_ct = x - 1, whatever the
-  // masses (3.5 = 1 + 5/2 (m*/m1 + m*/m2) for any two solid spheres). Cases A and B of the
-  // paper differ only beyond the sliding branch (x > 1, digitised curves), not tested here.
-  // Tolerance: 1 % of the incoming contact-point speed, as test 6.
+  // 1000 rho1, PySPH's set-up), e = 0.5, mu = 0.4; Al alloy and nylon (docs/models/contact.md,
+  // Chung & Ooi, test 8). With the contact-point speed v_ct = R1 w and x = 3.5 mu (1+e) v_n / v_ct,
+  // the impulse slides throughout for x <= 1 and beta_t = -v_ct'/v_ct = x - 1, whatever the masses
+  // (3.5 = 1 + 5/2 (m*/m1 + m*/m2) for any two solid spheres). Cases A and B of the paper differ
+  // only beyond the sliding branch (x > 1, digitised curves), not tested here. Tolerance: 1 % of
+  // the incoming contact-point speed, as test 6.
   struct Material {
     double e_mod, nu, rho, t_c;  // t_c: Hertz contact time at 0.2 m/s, for the step
   };
@@ -716,8 +718,8 @@ TEST(Dem, EnergyIsConservedOverThousandElasticCollisions) {
 // Time step
 
 TEST(Dem, TimeStepCheckWarnsAndRefusesWithNumbers) {
-  // 1.75 mm pellets, E = 1e7 Pa: Rayleigh time 5.87e-5 s (physics.md 2.7); wall contact at
-  // 5 m/s lasts 2.86827 (m^2/(R E*^2 v))^0.2.
+  // 1.75 mm pellets, E = 1e7 Pa: Rayleigh time 5.87e-5 s (docs/models/contact.md, time step); wall
+  // contact at 5 m/s lasts 2.86827 (m^2/(R E*^2 v))^0.2.
   DemSettings s;
   s.floor = {true, 0.0};
   DemSolver dem(s);

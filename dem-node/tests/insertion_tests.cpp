@@ -59,7 +59,8 @@ TEST(DemVessel, WallsComeFromTheGeometryConfig) {
 
 // Two pellets released just above the STREA-1 bowl: one over the flat base under the
 // tube, one over the sloped bowl wall (28.7 deg). Rolling resistance cdt (the MCC set,
-// mu_r = 0.45, physics.md 7) so that a rolling sphere stops. Both must come to rest inside the vessel, on the wall and not through it.
+// mu_r = 0.45, docs/models/contact.md, material data) so that a rolling sphere stops. Both must
+// come to rest inside the vessel, on the wall and not through it.
 TEST(DemVessel, PelletsDroppedIntoTheBowlRestInsideTheVessel) {
   const auto cfg = parse(
       "geometry: {vessel: strea1}\n"
@@ -201,7 +202,7 @@ TEST(DemInsertion, MonodisperseIsExactAndMassIsWithinOneParticle) {
   Rng rng(1);
   const double rho = 1500.0, target = 0.2;
   const auto d = wurster::dem::draw_diameters_for_mass(dist, rho, target, rng);
-  // 200 g of 1.75 mm pellets at 1500 kg/m3: ceil(0.2 / m) = 47,515 (wurster-cases.md 2:
+  // 200 g of 1.75 mm pellets at 1500 kg/m3: ceil(0.2 / m) = 47,515 (docs/cases.md, Pellets:
   // "about 47,600" for 1.749 mm).
   const double m = mass_of(1.75e-3, rho);
   EXPECT_EQ(d.size(), static_cast<std::size_t>(std::ceil(target / m)));

@@ -94,7 +94,7 @@ PelletState trial(const FilmParameters& p, const PelletState& s, const GasSeen& 
 double Isotherm::critical_moisture() const { return equilibrium_moisture(critical_activity); }
 
 double Isotherm::activity(double moisture) const {
-  // f = 1 - exp(-k X^N) (physics.md 0, stage 2).
+  // f = 1 - exp(-k X^N) (docs/models/drying.md, stage 2).
   return moisture <= 0.0 ? 0.0 : -std::expm1(-k * std::pow(moisture, n));
 }
 
@@ -112,7 +112,8 @@ double Isotherm::equilibrium_moisture(double a) const {
 
 Coefficients transfer_coefficients(const FilmParameters& p, double diameter, double temperature,
                                    const GasSeen& g) {
-  const double tf = 0.5 * (temperature + g.temperature);  // film temperature (physics.md 4.7)
+  const double tf =
+      0.5 * (temperature + g.temperature);  // film temperature (docs/models/drying.md, wet bulb)
   const double rho = air_density(tf, p.pressure);
   const double mu = air_viscosity(tf);
   const double k = air_conductivity(tf);

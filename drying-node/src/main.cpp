@@ -82,8 +82,8 @@ class DryingNode final : public wurster::node::NodeLogic {
       // Vapour in the gas is counted at h_v(T_r) per kg (coupler balance; the fv gas has a
       // fixed mass and c_p, so the vapour adds no mass that would carry sensible heat). Its
       // error in the gas temperature is c_p,v (T_gas - T_r) per kg of vapour added; T_r =
-      // the wet-bulb temperature of the inlet air (Nu = Sh = 2, physics.md 4.7), where wet
-      // pellets and the gas leaving them tend, makes it small where the evaporation is.
+      // the wet-bulb temperature of the inlet air (Nu = Sh = 2, docs/models/drying.md, wet bulb),
+      // where wet pellets and the gas leaving them tend, makes it small where the evaporation is.
       {
         const dry::GasSeen inlet{cfg.get_double("cfd.fv.inlet_temperature"),
                                  cfg.get_double("cfd.fv.inlet_vapour_fraction"), 1.0, 0.0};

@@ -7,7 +7,7 @@
 namespace wurster::drying {
 
 double antoine_pressure(const Antoine& k, double temperature) {
-  // physics.md 4.3: log10(p/Pa) = A - B/(T/K + C).
+  // docs/models/drying.md, Antoine: log10(p/Pa) = A - B/(T/K + C).
   return std::pow(10.0, k.a - k.b / (temperature + k.c));
 }
 
@@ -21,13 +21,14 @@ double water_vapour_pressure(double temperature) {
 }
 
 double water_latent_heat(double temperature) {
-  // physics.md 4.4 (sea-mat vapor.m): polynomial in t = T - 273.15 degC, 0-100 degC.
+  // docs/models/drying.md, latent heat (sea-mat vapor.m): polynomial in t = T - 273.15 degC, 0-100
+  // degC.
   const double t = temperature - kZeroCelsius;
   return 2.50039e6 + t * (-2368.3 + t * (0.431 - 0.01131 * t));
 }
 
 double water_diffusivity_in_air(double temperature, double pressure) {
-  // physics.md 4.5, Marrero & Mason (1972): D = 1.87e-10 T^2.072 / p[atm] m2/s.
+  // docs/models/drying.md, diffusivity, Marrero & Mason (1972): D = 1.87e-10 T^2.072 / p[atm] m2/s.
   return 1.87e-10 * std::pow(temperature, 2.072) / (pressure / kAtmosphere);
 }
 
@@ -36,7 +37,8 @@ double ethanol_vapour_pressure(double temperature) {
 }
 
 double ethanol_latent_heat(double temperature) {
-  // physics.md 4.4: Watson scaling from the normal boiling point (SVNA Table B.2).
+  // docs/models/drying.md, latent heat: Watson scaling from the normal boiling point (SVNA Table
+  // B.2).
   constexpr double kMolar = 46.06844e-3;             // kg/mol
   constexpr double kBoilingHeat = 38.56e3 / kMolar;  // J/kg at T_b (837.0 kJ/kg)
   constexpr double kBoiling = 351.44;                // K
@@ -46,7 +48,7 @@ double ethanol_latent_heat(double temperature) {
 }
 
 double ethanol_diffusivity_in_air(double temperature, double pressure) {
-  // physics.md 4.5: 0.102 cm2/s at 0 degC and 1 atm (Perry's), T^1.75 (Fuller).
+  // docs/models/drying.md, diffusivity: 0.102 cm2/s at 0 degC and 1 atm (Perry's), T^1.75 (Fuller).
   return 0.102e-4 * std::pow(temperature / kZeroCelsius, 1.75) / (pressure / kAtmosphere);
 }
 
@@ -69,7 +71,7 @@ Solvent::Solvent(Kind kind) : kind_(kind) {
   switch (kind) {
     case Kind::kWater:
       // M: IUPAC atomic weights. rho and c_p of the liquid at 20-25 degC, textbook values
-      // (not in physics.md; 998 kg/m3, 4182 J/(kg K)); they only enter the film thickness and
+      // (not from a correlation; 998 kg/m3, 4182 J/(kg K)); they only enter the film thickness and
       // the pellet's heat capacity.
       name_ = "water";
       molar_mass_ = 18.01528e-3;

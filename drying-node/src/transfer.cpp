@@ -7,12 +7,12 @@
 namespace wurster::drying {
 
 double nusselt_ranz_marshall(double reynolds, double prandtl, double coefficient) {
-  // physics.md 4.2.
+  // docs/models/drying.md, Ranz-Marshall.
   return 2.0 + coefficient * std::sqrt(std::max(reynolds, 0.0)) * std::cbrt(prandtl);
 }
 
 double nusselt_gunn(double gas_fraction, double reynolds, double prandtl) {
-  // physics.md 4.1 (Gunn 1978, eq. as in CFDEM heatTransferGunn.C / MFiX calc_gama.f).
+  // docs/models/drying.md, Gunn (Gunn 1978, eq. as in CFDEM heatTransferGunn.C / MFiX calc_gama.f).
   const double e = std::clamp(gas_fraction, 0.35, 1.0);
   const double re = std::max(reynolds, 0.0);
   const double pr3 = std::cbrt(prandtl);

@@ -48,8 +48,9 @@ TEST(Drying, MismatchedArraysAreRefused) {
 }
 
 // ===========================================================================================
-// Property sets (physics.md 4.3-4.6): each against the cross-check values quoted there. The
-// tolerance is the rounding of the quoted value (half a unit of its last digit) unless said.
+// Property sets (docs/models/drying.md, properties): each against the cross-check values quoted
+// there. The tolerance is the rounding of the quoted value (half a unit of its last digit) unless
+// said.
 // ===========================================================================================
 #include <algorithm>
 #include <array>
@@ -96,7 +97,7 @@ TEST(DryingProperties, DiffusivityCrossChecks) {
   EXPECT_NEAR(dry::water_diffusivity_in_air(60 + kC, atm) * 1e4, 0.3153, 5e-5);
   EXPECT_NEAR(dry::water_diffusivity_in_air(293.0, atm) * 1e4, 0.242, 5e-4);  // CRC
   // The CRC value at 373 K is quoted to 3 digits (+-0.125 %); the fit gives 0.3985, 0.13 %
-  // low, which physics.md counts as reproducing it: 0.2 %.
+  // low, which counts as reproducing it: 0.2 %.
   EXPECT_NEAR(dry::water_diffusivity_in_air(373.0, atm) * 1e4, 0.399, 2e-3 * 0.399);
   EXPECT_NEAR(dry::water_diffusivity_in_air(60 + kC, 0.5 * atm),
               2.0 * dry::water_diffusivity_in_air(60 + kC, atm), 1e-18);  // 1/p
@@ -115,7 +116,8 @@ TEST(DryingProperties, AirCrossChecks) {
     EXPECT_NEAR(dry::air_viscosity(t[i]), mu[i], 5e-9) << t[i];
     EXPECT_NEAR(dry::air_conductivity(t[i]), k[i], 5e-5) << t[i];
   }
-  // Derived numbers at 20 degC (physics.md 4.6): Pr 0.711, Sc(H2O-air) 0.623.
+  // Derived numbers at 20 degC (docs/models/drying.md, air properties): Pr 0.711, Sc(H2O-air)
+  // 0.623.
   const double t20 = 20 + kC;
   EXPECT_NEAR(dry::air_heat_capacity(t20) * dry::air_viscosity(t20) / dry::air_conductivity(t20),
               0.711, 5e-4);
@@ -125,7 +127,8 @@ TEST(DryingProperties, AirCrossChecks) {
 }
 
 TEST(DryingProperties, PartialPressureFromMassFraction) {
-  // physics.md 4.7: p_v = Y P / (0.62198 + Y), Y humidity, w = Y/(1 + Y) the mass fraction.
+  // docs/models/drying.md, wet bulb: p_v = Y P / (0.62198 + Y), Y humidity, w = Y/(1 + Y) the mass
+  // fraction.
   for (double y : {0.0, 0.005, 0.01, 0.1}) {
     const double w = y / (1.0 + y);
     // 0.62198 is M_w/M_air = 0.621974 rounded up by 6e-6: 1e-5 relative in p_v; 2e-5.
@@ -137,11 +140,11 @@ TEST(DryingProperties, PartialPressureFromMassFraction) {
 }
 
 // ===========================================================================================
-// Transfer correlations (physics.md 4.1, 4.2)
+// Transfer correlations (docs/models/drying.md, Gunn and Ranz-Marshall)
 // ===========================================================================================
 TEST(DryingTransfer, GunnValues) {
   EXPECT_DOUBLE_EQ(dry::nusselt_gunn(1.0, 0.0, 0.71), 2.0);  // conduction limit
-  // physics.md 4.1 evaluated independently (Python, double precision).
+  // docs/models/drying.md, Gunn evaluated independently (Python, double precision).
   EXPECT_NEAR(dry::nusselt_gunn(0.5, 100.0, 0.7), 17.914314645076452, 1e-12);
   EXPECT_NEAR(dry::nusselt_gunn(0.8, 500.0, 0.623), 18.539731201282315, 1e-12);
   // Outside 0.35 <= eps <= 1 the correlation is evaluated at the bound.
@@ -164,8 +167,8 @@ constexpr double kRho = 1500.0;
 
 double core_mass() { return kRho * std::numbers::pi * kD * kD * kD / 6.0; }
 
-// The model's own steady-state balance for a saturated pellet (physics.md 4.7), solved by
-// bisection: h (T_g - T) = L(T) k_m (M/R) (p_sat(T)/T - p_v/T_g), with h and k_m from the
+// The model's own steady-state balance for a saturated pellet (docs/models/drying.md, wet bulb),
+// solved by bisection: h (T_g - T) = L(T) k_m (M/R) (p_sat(T)/T - p_v/T_g), with h and k_m from the
 // model's transfer_coefficients at the film temperature.
 double model_wet_bulb(const dry::FilmParameters& p, const dry::GasSeen& g) {
   auto residual = [&](double t) {
@@ -217,8 +220,8 @@ PelletRun run_pellet(const dry::FilmParameters& p, const dry::GasSeen& g, double
 struct WetBulbRow {
   double t_gas_c;
   double humidity;  // kg/kg dry air
-  double t_nu2_c;   // physics.md 4.7, Nu = Sh = 2
-  double t_rm_c;    // physics.md 4.7, Ranz-Marshall high-Re
+  double t_nu2_c;   // docs/models/drying.md, wet bulb, Nu = Sh = 2
+  double t_rm_c;    // docs/models/drying.md, wet bulb, Ranz-Marshall high-Re
 };
 constexpr std::array<WetBulbRow, 4> kWetBulbTable{{
     {40, 0.0, 13.03, 13.48},

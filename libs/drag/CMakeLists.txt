@@ -1,4 +1,4 @@
-# Drag closures (physics.md section 1): stateless kernels, a name registry and the
+# Drag closures (docs/models/drag.md): stateless kernels, a name registry and the
 # wurster-drag explorer. Standard library only.
 add_library(wurster_drag STATIC
   src/kernels.cpp

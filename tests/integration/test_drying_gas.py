@@ -54,12 +54,12 @@ CELL = 0.007                 # m, coupling cell
 C_CORE, C_LIQ, C_POL = 1250.0, 4186.0, 1500.0  # J/(kg K): drying.heat_capacity, water, polymer
 
 
-def latent(t):  # physics.md 4.4, J/kg
+def latent(t):  # docs/models/drying.md, latent heat, J/kg
     c = t - 273.15
     return 2.50039e6 - 2368.3 * c + 0.431 * c * c - 0.01131 * c ** 3
 
 
-def saturated_mass_fraction(t):  # Antoine (physics.md 4.3) at 1 atm, as a mass fraction
+def saturated_mass_fraction(t):  # Antoine (docs/models/drying.md, Antoine) at 1 atm, as a mass fraction
     p = 10 ** (10.19621 - 1730.63 / (t - 39.724))
     x = p / 101325.0
     return x * 18.015 / (x * 18.015 + (1 - x) * 28.9647)

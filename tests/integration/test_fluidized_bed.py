@@ -1,6 +1,6 @@
 """A bed fluidized above minimum fluidization, through the real processes with the fv gas
 solver (issue 5): the pressure drop across the domain, less the gas's own hydrostatic
-head, must equal the buoyant weight of the bed over the cross-section (physics.md 5.3).
+head, must equal the buoyant weight of the bed over the cross-section (docs/models/gas.md, bed weight).
 
 Usage: test_fluidized_bed.py [END_TIME] [TOLERANCE]. The CI version runs 0.3 s and
 averages over 0.1-0.3 s: the bubbling bed's pressure drop fluctuates with a standard

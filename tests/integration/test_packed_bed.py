@@ -1,8 +1,8 @@
 """Packed bed through the real processes with the fv backend (issue 5 coupled verification):
-the gas pressure drop across a fixed bed must match the Ergun equation (physics.md 5.3)
+the gas pressure drop across a fixed bed must match the Ergun equation (docs/models/gas.md, Ergun pressure drop)
 within 2 % at three superficial velocities. With Gidaspow drag below eps = 0.8 the coupler
 hands the fv solver beta_Ergun as the implicit drag, and at steady state
--dp/dz = beta U / eps^2 (physics.md 1.0), which is Ergun's dp/L; what is tested is the whole
+-dp/dz = beta U / eps^2 (docs/models/drag.md, conventions), which is Ergun's dp/L; what is tested is the whole
 chain: lattice -> PCM gas fraction -> drag law -> implicit coupling -> pressure solve ->
 gas.h5. The 2 % allows for the no-slip duct walls (the drag, beta ~ 1e4 kg/m3/s, dwarfs the
 wall shear mu/h^2 ~ 0.4, so the profile is flat) and the developing flow at the bed ends,

@@ -1,5 +1,5 @@
 """Presets of configs/ (issue 8 item 1): a preset validates, names its source row of
-wurster-cases.md, and runs for a few coupling steps through the real processes with its
+docs/cases.md, and runs for a few coupling steps through the real processes with its
 own geometry and its own particles (the insertion of the whole batch, the vessel walls, the
 fv grid with the vessel blocked), so that a preset that cannot start is caught in CI.
 
@@ -24,7 +24,7 @@ path = preset if os.path.isabs(preset) else os.path.join(h.SOURCE, "configs", pr
 with open(path) as f:
     text = f.read()
 h.check(re.search(r"Source: wurster-cases\.md section \d", text) is not None,
-        f"{preset} names its source row of wurster-cases.md")
+        f"{preset} names its source row of docs/cases.md")
 
 chk = subprocess.run([h.exe("wurster"), "check", path], capture_output=True, text=True)
 h.check(chk.returncode == 0, f"wurster check {preset}: valid\n{chk.stderr[-1500:]}")

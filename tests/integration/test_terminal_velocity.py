@@ -1,6 +1,6 @@
 """A 1.75 mm pellet in still air and in an upward flow, through the three real processes
 (coupler, dem-node, cfd-node with the prescribed backend): the settled velocity must match
-the terminal velocity of physics.md 5.2 within 0.5 %.
+the terminal velocity of docs/models/gas.md (terminal velocity) within 0.5 %.
 
 The reference is computed here independently of the C++ code: force balance
 (rho_p - rho) V g = K_p w with K_p from Schiller-Naumann (C_D = 24/Re (1 + 0.15 Re^0.687)),
@@ -25,8 +25,8 @@ def terminal_velocity(d, rho_p, rho, mu, g=9.81):
 
 d, rho_p, rho, mu = 1.75e-3, 1500.0, 1.2041, 1.813e-5
 vt = terminal_velocity(d, rho_p, rho, mu)
-# physics.md 5.2 table gives 7.95 m/s (3 digits) for these values: cross-check the reference.
-h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.4f} m/s matches physics.md 7.95")
+# docs/models/gas.md, terminal velocity table gives 7.95 m/s (3 digits) for these values: cross-check the reference.
+h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.4f} m/s matches docs/models/gas.md's 7.95")
 
 runs = {}
 for label, gas_w, extra in (("still air", 0.0, []), ("upward flow 5 m/s", 5.0, []),

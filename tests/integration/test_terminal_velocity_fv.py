@@ -1,6 +1,6 @@
 """One 1.75 mm pellet through the real processes with the fv gas solver (issue 5): settling
 in still air, and held in an upflow at its terminal velocity, within 1 % of the terminal
-velocity of Schiller-Naumann drag (physics.md 5.2, reference computed here by bisection).
+velocity of Schiller-Naumann drag (docs/models/gas.md, terminal velocity, reference computed here by bisection).
 
 The self-induced gas velocity. The pellet's drag goes back into the gas of its own cell, so
 the gas velocity the coupler interpolates at the pellet is not the undisturbed one. A
@@ -48,7 +48,7 @@ def terminal_velocity(d, rho_p, rho, mu, g=9.81):
 
 d, rho_p, rho, mu, g = 1.75e-3, 1500.0, 1.2041, 1.813e-5, 9.81
 vt = terminal_velocity(d, rho_p, rho, mu)
-h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.5f} m/s matches physics.md 7.95")
+h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.5f} m/s matches docs/models/gas.md's 7.95")
 cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "terminal-velocity-fv.yaml")
 
 

@@ -1,6 +1,6 @@
 """Minimum fluidization velocity from a velocity ramp up and down (issue 5): the pressure
 drop across the bed against the superficial velocity, through the real processes with fv
-(configs/umf-ramp.yaml), must give U_mf within 15 % of Wen-Yu (physics.md 5.1, computed
+(configs/umf-ramp.yaml), must give U_mf within 15 % of Wen-Yu (docs/models/gas.md, Wen-Yu U_mf, computed
 here) for 1.75 mm and 2.65 mm pellets.
 
 The pellets start as a random fill and settle at the low flow of the ramp's start; the bed
@@ -65,7 +65,7 @@ def wen_yu(d):
 
 
 def ergun_umf(d, eps, weight, bed_height):
-    """U where Ergun's pressure drop over the bed (physics.md 5.3) reaches the weight."""
+    """U where Ergun's pressure drop over the bed (docs/models/gas.md, Ergun pressure drop) reaches the weight."""
     lo, hi = 0.0, 20.0
     for _ in range(100):
         u = 0.5 * (lo + hi)

@@ -3,7 +3,7 @@
 # cores. It ends with the analysis report (cycle-time and residence-time distributions per
 # region, spray-zone statistics, coating growth) and a ParaView-ready run directory.
 #
-# Vessel: the STREA-1 of wurster-cases.md section 1 at half scale (every diameter and height
+# Vessel: the STREA-1 of docs/cases.md, Geometry at half scale (every diameter and height
 # halved: D_c 57 mm, D_e 125 mm, tube D_t 25 mm x H_t 75 mm, H_c 110 mm, H_0 10 mm), except
 # the partition gap H_p = 15 mm (5 pellet diameters; at half scale, 7.5 mm is 2.5 diameters
 # and the bed barely feeds the tube) and a flat distributor. Closed top (the outlet filter).
@@ -29,7 +29,7 @@ run:
   output_interval: 0.01
   checkpoint_interval: 0.5
   scheme: parallel
-gas: {density: 1.0595, viscosity: 1.999e-5, conductivity: 0.0288}   # air, 60 degC (physics.md 4.6)
+gas: {density: 1.0595, viscosity: 1.999e-5, conductivity: 0.0288}   # air, 60 degC (docs/models/drying.md, air properties)
 geometry:
   vessel: strea1
   strea1:

@@ -1,17 +1,17 @@
-# LAB CC drying runs (wurster-cases.md section 5): the shared base of
+# LAB CC drying runs (docs/cases.md, LAB CC drying runs): the shared base of
 # configs/labcc/drying-N.yaml, with the values of run 2 (175 g of 1.8 mm pellets,
 # fluidization 60 m3/h, atomization 2.5 m3/h, air 75 degC, 18 g/min of 6 % HPMC in water).
-# Source: wurster-cases.md section 5, row "2" (the other rows change only what differs).
+# Source: docs/cases.md, LAB CC drying runs, row "2" (the other rows change only what differs).
 # Builds on base.yaml (the LAB CC coater: vessel lab_cc, grid, contact law, the STREA-1 air
 # split 58.2 % under the tube, atomization air through the nozzle hole; see its comments).
 # Assumptions, the same for all eight runs and adjustable here:
 #  - inlet air dry ("dry fluidization and atomization air"); gas properties of dry air at
-#    the inlet temperature and 1 atm (physics.md 4.6: ideal gas, Sutherland, White);
+#    the inlet temperature and 1 atm (docs/models/drying.md, air properties: ideal gas, Sutherland, White);
 #  - pellets start at 20 degC and dry; the solution arrives at 20 degC;
 #  - the source sprays ~40 min then dries 2 min, far beyond a coupled simulation:
 #    end_time (base.yaml, 10 s) is a short window, set run.end_time for longer;
-#  - sorption isotherm of HPMC: the placeholder k = 11.6, N = 1 (physics.md and
-#    wurster-cases.md give no isotherm data to fit).
+#  - sorption isotherm of HPMC: the placeholder k = 11.6, N = 1 (the drying study in
+#    docs/cases.md gives no isotherm data to fit).
 extends: base.yaml
 run:
   name: labcc-drying-2

@@ -1,11 +1,11 @@
 # STREA-1 particle-motion runs: the shared base of configs/strea1/run-NN.yaml. On its own
-# it is run 2, the base case (wurster-cases.md section 3): 200 g of 1749 um MCC pellets,
+# it is run 2, the base case (docs/cases.md, STREA-1 particle-motion runs): 200 g of 1749 um MCC pellets,
 # partition gap H_p = 15 mm, Wurster tube H_t = 150 mm, fluidization air 73.3 m3/h,
 # atomization air 3.50 m3/h, Gidaspow drag, ambient dry air (20 degC; no heating and no
 # liquid in the PEPT runs, so drying is off). Each run-NN.yaml extends this file and
 # overrides only what its row changes (gap, batch, tube, sizes, air flows).
 #
-# Vessel: geometry.vessel strea1 (libs/geometry, dimensions of wurster-cases.md section 1)
+# Vessel: geometry.vessel strea1 (libs/geometry, dimensions of docs/cases.md, Geometry)
 # with its bowl distributor; the top is the outlet filter (a wall for the pellets, the
 # outlet for the gas: from a settled bed, the start-up burst throws pellets 0.4 m high). The air enters through the
 # distributor of the vessel (cfd.fv.distributor, as configs/strea1/air-only.yaml): the
@@ -16,9 +16,9 @@
 # cfd.fv.distributor.central_fraction; the runs change the two flows.
 # Pellets: inserted by fill (random, no overlaps, seeded) in the vessel above the bed
 # region and poured into the bowl by gravity at the start of the run; material as the
-# STREA-1 settle preset (physics.md section 7, MCC: e 0.85 / 0.6, mu_s 0.38 / 0.6, mu_r
+# STREA-1 settle preset (docs/models/contact.md, material data, MCC: e 0.85 / 0.6, mu_s 0.38 / 0.6, mu_r
 # 0.45, Hertz + Tsuji + history + CDT) with E reduced to 1e7 Pa, rho 1500 kg/m3
-# (wurster-cases.md section 2 default). DEM step 1e-5 s = 1e-3 s / 100 substeps (0.17 of
+# (docs/cases.md, Pellets default). DEM step 1e-5 s = 1e-3 s / 100 substeps (0.17 of
 # the Rayleigh time of a 1749 um pellet).
 # Run it: build/bin/wurster run configs/strea1/run-02.yaml (checkpoints every 0.1 s;
 # continue a stopped run with --restart).
@@ -30,7 +30,7 @@ run:
   output_interval: 0.01
   checkpoint_interval: 0.1
 gas:
-  density: 1.2041      # air, 20 degC (physics.md 4.6)
+  density: 1.2041      # air, 20 degC (docs/models/drying.md, air properties)
   viscosity: 1.813e-5
 geometry:
   vessel: strea1

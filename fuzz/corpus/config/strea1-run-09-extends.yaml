@@ -1,4 +1,4 @@
-# Source: wurster-cases.md section 3, row 9: gap 15 mm, batch 200 g, tube 150 mm,
+# Source: docs/cases.md, STREA-1 particle-motion runs, row 9: gap 15 mm, batch 200 g, tube 150 mm,
 #   1749 um 150 g, 2665 um 50 g, tracer 1749 um, fluidization 80.3 m3/h, atomization 4.32 m3/h.
 extends: base.yaml
 run:

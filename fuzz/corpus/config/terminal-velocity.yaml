@@ -1,5 +1,5 @@
 # One 1.75 mm MCC pellet released in still air: it must reach the terminal velocity of
-# physics.md 5.2 (7.95 m/s at 20 degC, 1500 kg/m3, Schiller-Naumann drag).
+# docs/models/gas.md, terminal velocity (7.95 m/s at 20 degC, 1500 kg/m3, Schiller-Naumann drag).
 run:
   name: terminal-velocity
   end_time: 4.0

@@ -164,16 +164,21 @@ class Tang final : public KernelLaw<Tang> {
 };
 
 ParamSpec sphericity_spec(const std::string& where) {
-  return {"sphericity", 1.0, "",
-          "sphericity psi; d -> psi d in " + where + " ([CFDEM] GidaspowDrag 'phi', physics.md 5.1)",
-          0.1, 1.0};
+  return {"sphericity",
+          1.0,
+          "",
+          "sphericity psi; d -> psi d in " + where +
+              " ([CFDEM] GidaspowDrag 'phi', docs/models/gas.md, Wen-Yu U_mf)",
+          0.1,
+          1.0};
 }
 
 }  // namespace
 
 void register_builtin_drag_laws(DragRegistry& registry) {
   registry.add({"schiller_naumann",
-                "Schiller & Naumann (1933) single sphere, physics.md 1.1: K_p = 3 pi mu d "
+                "Schiller & Naumann (1933) single sphere, docs/models/drag.md, single-sphere drag "
+                "coefficients: K_p = 3 pi mu d "
                 "(C_D Re/24), C_D = 24/Re (1 + 0.15 Re^0.687), 0.44 above Re = 1000; no "
                 "voidage correction; beta = K_p phi / V_p",
                 "Re_i = rho d w / mu (interstitial slip, no eps)",
@@ -181,58 +186,57 @@ void register_builtin_drag_laws(DragRegistry& registry) {
                 [](const Params&) -> std::unique_ptr<DragLaw> {
                   return std::make_unique<SchillerNaumann>();
                 }});
-  registry.add({"ergun",
-                "Ergun (1952), physics.md 1.2: beta = 150 phi^2 mu / (eps d^2) + 1.75 phi rho "
-                "w / d",
-                "none (no Re; inertial term 1.75 rho w / d, w interstitial)",
-                {sphericity_spec("both terms")},
-                [](const Params& p) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<Ergun>(p.at("sphericity"));
-                }});
-  registry.add({"wen_yu",
-                "Wen & Yu (1966), physics.md 1.3: beta = 3/4 C_D(Re_s) phi eps rho w "
-                "eps^-2.65 / d, C_D Schiller-Naumann",
-                "Re_s = eps rho d w / mu (superficial)",
-                {},
-                [](const Params&) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<WenYu>();
-                }});
+  registry.add(
+      {"ergun",
+       "Ergun (1952), docs/models/drag.md, Ergun: beta = 150 phi^2 mu / (eps d^2) + 1.75 phi rho "
+       "w / d",
+       "none (no Re; inertial term 1.75 rho w / d, w interstitial)",
+       {sphericity_spec("both terms")},
+       [](const Params& p) -> std::unique_ptr<DragLaw> {
+         return std::make_unique<Ergun>(p.at("sphericity"));
+       }});
+  registry.add(
+      {"wen_yu",
+       "Wen & Yu (1966), docs/models/drag.md, Wen-Yu: beta = 3/4 C_D(Re_s) phi eps rho w "
+       "eps^-2.65 / d, C_D Schiller-Naumann",
+       "Re_s = eps rho d w / mu (superficial)",
+       {},
+       [](const Params&) -> std::unique_ptr<DragLaw> { return std::make_unique<WenYu>(); }});
   registry.add(
       {"gidaspow",
-       "Gidaspow (1994), physics.md 1.4: Ergun (1.2) for eps <= switch, Wen-Yu (1.3) above; "
+       "Gidaspow (1994), docs/models/drag.md, Gidaspow: Ergun for eps <= switch, Wen-Yu above; "
        "optional MFiX arctan blend psi = arctan(262.5 (eps - switch))/pi + 0.5",
        "Ergun branch: none; Wen-Yu branch: Re_s = eps rho d w / mu",
        {{"switch_gas_fraction", 0.8, "",
-         "gas fraction at which Ergun hands over to Wen-Yu (MFiX/OF/CFDEM default 0.8)", 0.4,
-         1.0},
-        {"blend", 0.0, "", "0: sharp switch; 1: MFiX DRAG_GIDASPOW_BLEND arctan blend", 0.0,
-         1.0},
+         "gas fraction at which Ergun hands over to Wen-Yu (MFiX/OF/CFDEM default 0.8)", 0.4, 1.0},
+        {"blend", 0.0, "", "0: sharp switch; 1: MFiX DRAG_GIDASPOW_BLEND arctan blend", 0.0, 1.0},
         sphericity_spec("the Ergun branch only")},
        [](const Params& p) -> std::unique_ptr<DragLaw> {
          return std::make_unique<Gidaspow>(p.at("switch_gas_fraction"),
                                            flag(p, "gidaspow", "blend"), p.at("sphericity"));
        }});
   registry.add({"min",
-                "Min of the reference study, physics.md 1.5: beta = min(beta_Ergun (1.2), "
-                "beta_WenYu (1.3)); unconfirmed elsewhere",
+                "Min of the reference study, docs/models/drag.md, Min: beta = min(beta_Ergun, "
+                "beta_WenYu); unconfirmed elsewhere",
                 "Ergun: none; Wen-Yu: Re_s = eps rho d w / mu",
                 {},
                 [](const Params&) -> std::unique_ptr<DragLaw> {
                   return std::make_unique<MinErgunWenYu>();
                 }});
-  registry.add(
-      {"syamlal_obrien",
-       "Syamlal & O'Brien, physics.md 1.6 (MFiX DRAG_SYAM_OBRIEN, OF SyamlalOBrien): beta = 3/4 "
-       "phi eps rho w / (V_r^2 d) (0.63 + 4.8 sqrt(V_r / Re_i))^2",
-       "Re_i = rho d w / mu (interstitial)",
-       {{"c1", 0.8, "", "B = c1 eps^1.28 for eps <= 0.85 (MFiX drag_c1)", 0.01, 5.0},
-        {"d1", 2.65, "", "B = eps^d1 for eps > 0.85 (MFiX drag_d1)", 0.1, 20.0}},
-       [](const Params& p) -> std::unique_ptr<DragLaw> {
-         return std::make_unique<SyamlalOBrien>(p.at("c1"), p.at("d1"));
-       }});
+  registry.add({"syamlal_obrien",
+                "Syamlal & O'Brien, docs/models/drag.md, Syamlal-O'Brien (MFiX DRAG_SYAM_OBRIEN, "
+                "OF SyamlalOBrien): beta = 3/4 "
+                "phi eps rho w / (V_r^2 d) (0.63 + 4.8 sqrt(V_r / Re_i))^2",
+                "Re_i = rho d w / mu (interstitial)",
+                {{"c1", 0.8, "", "B = c1 eps^1.28 for eps <= 0.85 (MFiX drag_c1)", 0.01, 5.0},
+                 {"d1", 2.65, "", "B = eps^d1 for eps > 0.85 (MFiX drag_d1)", 0.1, 20.0}},
+                [](const Params& p) -> std::unique_ptr<DragLaw> {
+                  return std::make_unique<SyamlalOBrien>(p.at("c1"), p.at("d1"));
+                }});
   registry.add(
       {"di_felice",
-       "Di Felice (1994), physics.md 1.7: beta = 3/4 C_D phi rho w eps^(2 - chi) / d, chi = 3.7 "
+       "Di Felice (1994), docs/models/drag.md, Di Felice: beta = 3/4 C_D phi rho w eps^(2 - chi) / "
+       "d, chi = 3.7 "
        "- 0.65 exp(-(1.5 - log10 Re_s)^2 / 2), C_D Dallavalle ([CFDEM])",
        "Re_s = eps rho d w / mu (superficial)",
        {{"cd_schiller_naumann", 0.0, "",
@@ -244,39 +248,36 @@ void register_builtin_drag_laws(DragRegistry& registry) {
                                                ? SingleSphereCd::schiller_naumann
                                                : SingleSphereCd::dallavalle);
        }});
-  registry.add({"koch_hill",
-                "Koch & Hill (2001, Annu. Rev. Fluid Mech. 33:619), physics.md 1.8: beta = 18 mu "
-                "eps^2 phi (F0 + F3 Re_s / 2) / d^2 ([CFDEM] KochHillDrag)",
-                "Re_s = eps rho d w / mu (the 1/2 converts Koch-Hill's radius-based Re)",
-                {},
-                [](const Params&) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<KochHill>();
-                }});
-  registry.add({"hill_koch_ladd",
-                "Hill-Koch-Ladd, piecewise form of Benyahia et al. (2006, Powder Technol. "
-                "162:166), physics.md 1.9: beta = 18 mu eps^2 phi F / d^2 ([MFiX] "
-                "DRAG_KOCH_HILL)",
-                "Re = eps rho d w / (2 mu) (radius-based superficial)",
-                {},
-                [](const Params&) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<HillKochLadd>();
-                }});
-  registry.add({"beetstra",
-                "Beetstra, van der Hoef & Kuipers (2007, AIChE J 53:489) monodisperse, "
-                "physics.md 1.10: beta = 18 mu eps phi F / d^2",
-                "Re_s = eps rho d w / mu (superficial)",
-                {},
-                [](const Params&) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<Beetstra>();
-                }});
-  registry.add({"tang",
-                "Tang et al. (2015, AIChE J 61:688), physics.md 1.12: beta = 18 mu eps phi F / "
-                "d^2 (static arrays)",
-                "Re_s = eps rho d w / mu (superficial)",
-                {},
-                [](const Params&) -> std::unique_ptr<DragLaw> {
-                  return std::make_unique<Tang>();
-                }});
+  registry.add(
+      {"koch_hill",
+       "Koch & Hill (2001, Annu. Rev. Fluid Mech. 33:619), docs/models/drag.md, Koch-Hill: beta = "
+       "18 mu "
+       "eps^2 phi (F0 + F3 Re_s / 2) / d^2 ([CFDEM] KochHillDrag)",
+       "Re_s = eps rho d w / mu (the 1/2 converts Koch-Hill's radius-based Re)",
+       {},
+       [](const Params&) -> std::unique_ptr<DragLaw> { return std::make_unique<KochHill>(); }});
+  registry.add(
+      {"hill_koch_ladd",
+       "Hill-Koch-Ladd, piecewise form of Benyahia et al. (2006, Powder Technol. "
+       "162:166), docs/models/drag.md, Hill-Koch-Ladd: beta = 18 mu eps^2 phi F / d^2 ([MFiX] "
+       "DRAG_KOCH_HILL)",
+       "Re = eps rho d w / (2 mu) (radius-based superficial)",
+       {},
+       [](const Params&) -> std::unique_ptr<DragLaw> { return std::make_unique<HillKochLadd>(); }});
+  registry.add(
+      {"beetstra",
+       "Beetstra, van der Hoef & Kuipers (2007, AIChE J 53:489) monodisperse, "
+       "docs/models/drag.md, Beetstra: beta = 18 mu eps phi F / d^2",
+       "Re_s = eps rho d w / mu (superficial)",
+       {},
+       [](const Params&) -> std::unique_ptr<DragLaw> { return std::make_unique<Beetstra>(); }});
+  registry.add(
+      {"tang",
+       "Tang et al. (2015, AIChE J 61:688), docs/models/drag.md, Tang: beta = 18 mu eps phi F / "
+       "d^2 (static arrays)",
+       "Re_s = eps rho d w / mu (superficial)",
+       {},
+       [](const Params&) -> std::unique_ptr<DragLaw> { return std::make_unique<Tang>(); }});
 }
 
 }  // namespace wurster::drag

@@ -1,4 +1,4 @@
-// Drag kernels of physics.md section 1, each as k = K_p / V_p = beta / phi.
+// Drag kernels of docs/models/drag.md, each as k = K_p / V_p = beta / phi.
 #include "wurster/drag/kernels.hpp"
 
 #include <algorithm>
@@ -81,12 +81,14 @@ double cd_schiller_naumann(double re) {
 
 namespace kernel {
 
-// physics.md 1.1, Schiller-Naumann: C_D = 24/Re (1 + 0.15 Re^0.687), Re <= 1000; 0.44 above.
+// docs/models/drag.md, single-sphere drag coefficients, Schiller-Naumann: C_D = 24/Re (1 + 0.15
+// Re^0.687), Re <= 1000; 0.44 above.
 double schiller_naumann_cd_re_over_24(double re) {
   return re <= 1000.0 ? 1.0 + 0.15 * std::pow(re, 0.687) : 0.44 * re / 24.0;
 }
 
-// physics.md 1.1, Dallavalle: C_D Re = (0.63 sqrt(Re) + 4.8)^2.
+// docs/models/drag.md, single-sphere drag coefficients, Dallavalle: C_D Re = (0.63 sqrt(Re)
+// + 4.8)^2.
 double dallavalle_cd_re(double re) { return sq(0.63 * std::sqrt(re) + 4.8); }
 
 double cd_re(SingleSphereCd law, double re) {
@@ -94,13 +96,15 @@ double cd_re(SingleSphereCd law, double re) {
                                            : 24.0 * schiller_naumann_cd_re_over_24(re);
 }
 
-// physics.md 1.1: K_p = 3 pi mu d (C_D Re_i / 24), so K_p / V_p = 18 mu / d^2 (C_D Re_i / 24).
+// docs/models/drag.md, single-sphere drag coefficients: K_p = 3 pi mu d (C_D Re_i / 24), so K_p /
+// V_p = 18 mu / d^2 (C_D Re_i / 24).
 double schiller_naumann(const DragInput& in) {
   return 18.0 * in.gas_viscosity / sq(in.diameter) *
          schiller_naumann_cd_re_over_24(reynolds_interstitial(in));
 }
 
-// physics.md 1.2 (Ergun 1952): K_p / V_p = 150 phi mu / (eps d^2) + 1.75 rho w / d, d -> psi d.
+// docs/models/drag.md, Ergun (Ergun 1952): K_p / V_p = 150 phi mu / (eps d^2) + 1.75 rho w / d, d
+// -> psi d.
 double ergun(const DragInput& in, double sphericity) {
   const double eps = in.gas_fraction;
   const double phi = 1.0 - eps;
@@ -108,20 +112,23 @@ double ergun(const DragInput& in, double sphericity) {
   return 150.0 * phi * in.gas_viscosity / (eps * d * d) + 1.75 * in.gas_density * in.slip_speed / d;
 }
 
-// physics.md 1.3 (Wen & Yu 1966): beta = 3/4 C_D(Re_s) phi eps rho w eps^-2.65 / d. With
-// C_D w = 24 mu (C_D Re_s / 24) / (eps rho d): beta / phi = 18 mu / d^2 (C_D Re_s / 24) eps^-2.65.
+// docs/models/drag.md, Wen-Yu (Wen & Yu 1966): beta = 3/4 C_D(Re_s) phi eps rho w eps^-2.65 / d.
+// With C_D w = 24 mu (C_D Re_s / 24) / (eps rho d): beta / phi = 18 mu / d^2 (C_D Re_s / 24)
+// eps^-2.65.
 double wen_yu(const DragInput& in) {
   return 18.0 * in.gas_viscosity / sq(in.diameter) *
          schiller_naumann_cd_re_over_24(reynolds_superficial(in)) *
          std::pow(in.gas_fraction, -2.65);
 }
 
-// physics.md 1.4, MFiX DRAG_GIDASPOW_BLEND: psi = arctan(262.5 (eps - 0.8)) / pi + 0.5.
+// docs/models/drag.md, Gidaspow, MFiX DRAG_GIDASPOW_BLEND: psi = arctan(262.5 (eps - 0.8)) / pi +
+// 0.5.
 double gidaspow_blend_weight(double gas_fraction, double switch_gas_fraction) {
   return std::atan(262.5 * (gas_fraction - switch_gas_fraction)) / std::numbers::pi + 0.5;
 }
 
-// physics.md 1.4 (Gidaspow 1994): Ergun if eps <= eps_sw, Wen-Yu otherwise, or the blend.
+// docs/models/drag.md, Gidaspow (Gidaspow 1994): Ergun if eps <= eps_sw, Wen-Yu otherwise, or the
+// blend.
 double gidaspow(const DragInput& in, double switch_gas_fraction, bool blend, double sphericity) {
   if (blend) {
     const double psi = gidaspow_blend_weight(in.gas_fraction, switch_gas_fraction);
@@ -130,12 +137,13 @@ double gidaspow(const DragInput& in, double switch_gas_fraction, bool blend, dou
   return in.gas_fraction <= switch_gas_fraction ? ergun(in, sphericity) : wen_yu(in);
 }
 
-// physics.md 1.5: beta = min(beta_Er, beta_WY); both carry the same phi, so min of beta / phi.
+// docs/models/drag.md, Min: beta = min(beta_Er, beta_WY); both carry the same phi, so min of beta /
+// phi.
 double min_ergun_wen_yu(const DragInput& in) { return std::min(ergun(in), wen_yu(in)); }
 
-// physics.md 1.6: V_r = [A - 0.06 Re + sqrt((0.06 Re)^2 + 0.12 Re (2B - A) + A^2)] / 2.
-// With x = 0.06 Re the radicand is (x - A)^2 + 4 x B; for x > A the difference A - x + S is
-// rationalised to 4 x B / (S + x - A), which avoids cancellation at large Re.
+// docs/models/drag.md, Syamlal-O'Brien: V_r = [A - 0.06 Re + sqrt((0.06 Re)^2 + 0.12 Re (2B - A) +
+// A^2)] / 2. With x = 0.06 Re the radicand is (x - A)^2 + 4 x B; for x > A the difference A - x + S
+// is rationalised to 4 x B / (S + x - A), which avoids cancellation at large Re.
 double syamlal_obrien_vr(double gas_fraction, double re_i, double c1, double d1) {
   const double eps = gas_fraction;
   const double a = std::pow(eps, 4.14);
@@ -148,9 +156,9 @@ double syamlal_obrien_vr(double gas_fraction, double re_i, double c1, double d1)
   return 2.0 * x * b / (s + x - a);
 }
 
-// physics.md 1.6 (Syamlal & O'Brien): beta = 3/4 phi eps rho w / (V_r^2 d) (0.63 + 4.8
-// sqrt(V_r / Re_i))^2. Using rho w / d = Re_i mu / d^2 and multiplying the square by Re_i:
-// beta / phi = 3/4 eps mu / (V_r^2 d^2) (0.63 sqrt(Re_i) + 4.8 sqrt(V_r))^2, finite at w = 0.
+// docs/models/drag.md, Syamlal-O'Brien (Syamlal & O'Brien): beta = 3/4 phi eps rho w / (V_r^2 d)
+// (0.63 + 4.8 sqrt(V_r / Re_i))^2. Using rho w / d = Re_i mu / d^2 and multiplying the square by
+// Re_i: beta / phi = 3/4 eps mu / (V_r^2 d^2) (0.63 sqrt(Re_i) + 4.8 sqrt(V_r))^2, finite at w = 0.
 double syamlal_obrien(const DragInput& in, double c1, double d1) {
   const double re_i = reynolds_interstitial(in);
   const double vr = syamlal_obrien_vr(in.gas_fraction, re_i, c1, d1);
@@ -158,7 +166,7 @@ double syamlal_obrien(const DragInput& in, double c1, double d1) {
          sq(0.63 * std::sqrt(re_i) + 4.8 * std::sqrt(vr));
 }
 
-// physics.md 1.7 (Di Felice 1994): chi = 3.7 - 0.65 exp[-(1.5 - log10 Re_s)^2 / 2].
+// docs/models/drag.md, Di Felice (Di Felice 1994): chi = 3.7 - 0.65 exp[-(1.5 - log10 Re_s)^2 / 2].
 double di_felice_chi(double re_s) {
   if (!(re_s > 0.0)) {
     return 3.7;  // limit Re_s -> 0: log10 -> -inf, the exponential -> 0
@@ -166,7 +174,8 @@ double di_felice_chi(double re_s) {
   return 3.7 - 0.65 * std::exp(-0.5 * sq(1.5 - std::log10(re_s)));
 }
 
-// physics.md 1.7: beta / phi = 3/4 C_D rho w eps^(2 - chi) / d = 3/4 (C_D Re_s) mu eps^(1-chi) / d^2.
+// docs/models/drag.md, Di Felice: beta / phi = 3/4 C_D rho w eps^(2 - chi) / d = 3/4 (C_D Re_s) mu
+// eps^(1-chi) / d^2.
 double di_felice_with_chi(const DragInput& in, double chi, SingleSphereCd cd) {
   return 0.75 * cd_re(cd, reynolds_superficial(in)) * in.gas_viscosity *
          std::pow(in.gas_fraction, 1.0 - chi) / sq(in.diameter);
@@ -176,7 +185,7 @@ double di_felice(const DragInput& in, SingleSphereCd cd) {
   return di_felice_with_chi(in, di_felice_chi(reynolds_superficial(in)), cd);
 }
 
-// physics.md 1.8 (Koch & Hill 2001, CFDEM KochHillDrag): F = F0 + F3 Re_s / 2.
+// docs/models/drag.md, Koch-Hill (Koch & Hill 2001, CFDEM KochHillDrag): F = F0 + F3 Re_s / 2.
 double koch_hill_f(double phi, double re_s) {
   const double eps = 1.0 - phi;
   double f0 = 0.0;
@@ -190,14 +199,15 @@ double koch_hill_f(double phi, double re_s) {
   return f0 + 0.5 * f3 * re_s;
 }
 
-// physics.md 1.8: beta = 18 mu eps^2 phi F / d^2.
+// docs/models/drag.md, Koch-Hill: beta = 18 mu eps^2 phi F / d^2.
 double koch_hill(const DragInput& in) {
   const double eps = in.gas_fraction;
   return 18.0 * in.gas_viscosity * eps * eps / sq(in.diameter) *
          koch_hill_f(1.0 - eps, reynolds_superficial(in));
 }
 
-// physics.md 1.9 (Benyahia et al. 2006, MFiX DRAG_KOCH_HILL), piecewise in phi and Re.
+// docs/models/drag.md, Hill-Koch-Ladd (Benyahia et al. 2006, MFiX DRAG_KOCH_HILL), piecewise in phi
+// and Re.
 double hill_koch_ladd_f(double phi, double re_radius) {
   const double eps = 1.0 - phi;
   const double re = re_radius;
@@ -227,14 +237,14 @@ double hill_koch_ladd_f(double phi, double re_radius) {
   return re <= re_t2 ? f0 + f1 * re * re : f2 + f3 * re;
 }
 
-// physics.md 1.9: beta = 18 mu eps^2 phi F / d^2, Re = eps rho d w / (2 mu).
+// docs/models/drag.md, Hill-Koch-Ladd: beta = 18 mu eps^2 phi F / d^2, Re = eps rho d w / (2 mu).
 double hill_koch_ladd(const DragInput& in) {
   const double eps = in.gas_fraction;
   return 18.0 * in.gas_viscosity * eps * eps / sq(in.diameter) *
          hill_koch_ladd_f(1.0 - eps, 0.5 * reynolds_superficial(in));
 }
 
-// physics.md 1.10 (Beetstra, van der Hoef & Kuipers 2007):
+// docs/models/drag.md, Beetstra (Beetstra, van der Hoef & Kuipers 2007):
 // F = 10 phi / eps^2 + eps^2 (1 + 1.5 sqrt(phi))
 //     + 0.413 Re / (24 eps^2) (1/eps + 3 eps phi + 8.4 Re^-0.343) / (1 + 10^(3 phi) Re^-a),
 // a = (1 + 4 phi) / 2. Numerator and denominator of the last term are multiplied by Re^a so
@@ -251,14 +261,14 @@ double beetstra_f(double phi, double re_s) {
   return stokes + inertial;
 }
 
-// physics.md 1.10: beta = 18 mu eps phi F / d^2.
+// docs/models/drag.md, Beetstra: beta = 18 mu eps phi F / d^2.
 double beetstra(const DragInput& in) {
   const double eps = in.gas_fraction;
   return 18.0 * in.gas_viscosity * eps / sq(in.diameter) *
          beetstra_f(1.0 - eps, reynolds_superficial(in));
 }
 
-// physics.md 1.12 (Tang et al. 2015): F = 10 phi / eps^2 + eps^2 (1 + 1.5 sqrt(phi))
+// docs/models/drag.md, Tang (Tang et al. 2015): F = 10 phi / eps^2 + eps^2 (1 + 1.5 sqrt(phi))
 //   + Re [0.11 phi (1 + phi) - 0.00456 / eps^4 + (0.169 eps + 0.0644 / eps^4) Re^-0.343],
 // with Re Re^-0.343 written as Re^0.657 (exact at Re = 0).
 double tang_f(double phi, double re_s) {
@@ -269,7 +279,7 @@ double tang_f(double phi, double re_s) {
          (0.169 * eps + 0.0644 / eps4) * std::pow(re_s, 0.657);
 }
 
-// physics.md 1.12: beta = 18 mu eps phi F / d^2.
+// docs/models/drag.md, Tang: beta = 18 mu eps phi F / d^2.
 double tang(const DragInput& in) {
   const double eps = in.gas_fraction;
   return 18.0 * in.gas_viscosity * eps / sq(in.diameter) *

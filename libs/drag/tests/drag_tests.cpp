@@ -1,4 +1,5 @@
-// Drag closures against analytic limits and the values of physics.md (sections 1, 5.2, 5.3).
+// Drag closures against analytic limits and the values of docs/models/drag.md and
+// docs/models/gas.md (terminal velocity, Ergun pressure drop).
 // Each tolerance says why it is what it is. "Round-off" tolerances (1e-12 .. 1e-13 relative)
 // are used where the library evaluates an algebraically identical rearrangement.
 #include <gtest/gtest.h>
@@ -24,7 +25,7 @@ namespace kn = wurster::drag::kernel;
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// Pellet case of physics.md 5.2: d = 1.75 mm, air at 20 C.
+// Pellet case of docs/models/gas.md, terminal velocity: d = 1.75 mm, air at 20 C.
 constexpr double kD = 1.75e-3;
 constexpr double kRho = 1.2041;
 constexpr double kMu = 1.813e-5;
@@ -75,7 +76,7 @@ std::string message_of(const std::function<void()>& f) {
   return "<no std::invalid_argument thrown>";
 }
 
-// ---- independent reference formulas, written straight from physics.md ------------------
+// ---- independent reference formulas, written straight from docs/models/drag.md --------
 // They use the published (un-rearranged) forms, valid for w > 0 and 0 < phi < 1, and return
 // beta. The library rearranges them (k = beta / phi, Re powers multiplied out), so agreement
 // checks the algebra as well as the coefficients.
@@ -219,7 +220,8 @@ TEST(Registry, EveryModelMatchesItsReferenceFormula) {
   }
 }
 
-// The per-particle coefficient follows model A, K_p = beta V_p / phi (physics.md 1.0).
+// The per-particle coefficient follows model A, K_p = beta V_p / phi (docs/models/drag.md,
+// conventions).
 TEST(Registry, BetaAndKpAreModelAConsistent) {
   for (const auto& entry : registry().entries()) {
     const auto law = registry().create(entry.name);
@@ -238,7 +240,8 @@ TEST(Registry, BetaAndKpAreModelAConsistent) {
 // value, in units of Stokes drag 3 pi mu d, is: 1 for laws built on Schiller-Naumann (C_D Re/24
 // -> 1) or on Stokes-limit resolved simulations (BVK, Tang, Koch-Hill, HKL: F -> 1); 0.96 =
 // 4.8^2/24 for the Dallavalle-based laws (Di Felice, Syamlal-O'Brien at V_r = 1); 0 for Ergun
-// and Min, whose only term left at phi = 0 is 1.75 rho w / d (the caveat of physics.md 1.5).
+// and Min, whose only term left at phi = 0 is 1.75 rho w / d (the caveat of docs/models/drag.md,
+// Min).
 TEST(Registry, SingleParticleLimitAtGasFractionOne) {
   const std::map<std::string, double> expected = {
       {"schiller_naumann", 1.0}, {"ergun", 0.0},     {"wen_yu", 1.0},
@@ -414,7 +417,7 @@ TEST(Registry, ListsModelsInOrderWithDocsAndSaneParameterBlocks) {
   for (std::size_t i = 0; i < expected.size(); ++i) {
     const auto& e = registry().entries()[i];
     EXPECT_EQ(e.name, expected[i]);
-    EXPECT_NE(e.doc.find("physics.md"), std::string::npos) << e.name;
+    EXPECT_NE(e.doc.find("docs/models/drag.md"), std::string::npos) << e.name;
     EXPECT_FALSE(e.reynolds.empty()) << e.name;
     EXPECT_EQ(registry().create(e.name)->name(), e.name);
     for (const auto& p : e.params) {
@@ -479,7 +482,7 @@ TEST(Registry, ParametersReachTheKernel) {
 
 // ============================ Schiller-Naumann =============================================
 
-// physics.md 1.1: C_D(1) = 24 (1 + 0.15) = 27.6. Round-off.
+// docs/models/drag.md, single-sphere drag coefficients: C_D(1) = 24 (1 + 0.15) = 27.6. Round-off.
 TEST(SchillerNaumann, CdAtReOne) { EXPECT_NEAR(wd::cd_schiller_naumann(1.0), 27.6, 1e-12 * 27.6); }
 
 // Stokes limit C_D Re -> 24 and the high-Re plateau 0.44.
@@ -500,9 +503,9 @@ TEST(SchillerNaumann, LimitsAndTheJumpAtReThousand) {
                std::invalid_argument);
 }
 
-// physics.md 5.2: v_t = 7.95 m/s for d = 1.75 mm, rho_p = 1500, air 20 C. Solved here as the
-// force balance K_p(v) v = V_p (rho_p - rho) g with the library's K_p (eps = 1, single
-// sphere). Tolerance 0.005 m/s: the table gives three significant figures (the result with
+// docs/models/gas.md, terminal velocity: v_t = 7.95 m/s for d = 1.75 mm, rho_p = 1500, air 20 C.
+// Solved here as the force balance K_p(v) v = V_p (rho_p - rho) g with the library's K_p (eps = 1,
+// single sphere). Tolerance 0.005 m/s: the table gives three significant figures (the result with
 // g = 9.81 is 7.9518, with g = 9.80665 it is 7.9501; both round to 7.95).
 TEST(SchillerNaumann, TerminalVelocityOfThePellet) {
   const auto law = registry().create("schiller_naumann");
@@ -525,8 +528,8 @@ TEST(SchillerNaumann, NoVoidageCorrection) {
 
 // ============================ Ergun ========================================================
 
-// physics.md 1.0 and 5.3: in a fixed bed -grad p = beta U / eps^2 (w = U / eps), which must
-// give the Ergun equation exactly. Round-off tolerance.
+// docs/models/drag.md, conventions; docs/models/gas.md, Ergun pressure drop: in a fixed bed -grad p
+// = beta U / eps^2 (w = U / eps), which must give the Ergun equation exactly. Round-off tolerance.
 TEST(Ergun, ReproducesErgunPressureDrop) {
   const auto law = registry().create("ergun");
   for (double eps : {0.36, 0.4, 0.45, 0.55, 0.7}) {
@@ -540,9 +543,10 @@ TEST(Ergun, ReproducesErgunPressureDrop) {
   }
 }
 
-// physics.md 5.2 table: U_mf from Ergun at eps_mf = 0.40 is 0.690 m/s for the 1.75 mm pellet
-// at 20 C (and Ar = 2.89e5). U_mf is where the bed weight per volume balances the Ergun
-// pressure gradient: beta U / eps^2 = phi (rho_p - rho) g. Tolerance: 3 significant figures.
+// docs/models/gas.md, terminal velocity table: U_mf from Ergun at eps_mf = 0.40 is 0.690 m/s for
+// the 1.75 mm pellet at 20 C (and Ar = 2.89e5). U_mf is where the bed weight per volume balances
+// the Ergun pressure gradient: beta U / eps^2 = phi (rho_p - rho) g. Tolerance: 3 significant
+// figures.
 TEST(Ergun, MinimumFluidizationVelocityOfThePellet) {
   const auto law = registry().create("ergun");
   const double eps = 0.4;
@@ -557,7 +561,7 @@ TEST(Ergun, MinimumFluidizationVelocityOfThePellet) {
   EXPECT_NEAR(ar, 2.89e5, 0.005e5);
 }
 
-// Sphericity: physics.md 5.1 gives the general Ergun balance
+// Sphericity: docs/models/gas.md, Wen-Yu U_mf gives the general Ergun balance
 //   1.75 Re^2 / (psi eps^3) + 150 (1 - eps) Re / (psi^2 eps^3) = Ar, Re = rho d U / mu;
 // the U_mf found with the library's Ergun at psi = 0.8 must satisfy it (root accuracy).
 TEST(Ergun, SphericityFollowsTheGeneralErgunForm) {
@@ -579,8 +583,8 @@ TEST(Ergun, SphericityFollowsTheGeneralErgunForm) {
 
 // ============================ Wen-Yu, Di Felice, Gidaspow, Min =============================
 
-// physics.md 1.7: Wen-Yu is Di Felice with chi = 3.65 (and the Schiller-Naumann C_D that
-// Wen-Yu uses). Constructed two ways:
+// docs/models/drag.md, Di Felice: Wen-Yu is Di Felice with chi = 3.65 (and the Schiller-Naumann C_D
+// that Wen-Yu uses). Constructed two ways:
 //  (a) the Di Felice kernel with chi fixed at 3.65: identical algebra, round-off;
 //  (b) the registered di_felice (cd_schiller_naumann = 1) at the two Re_s where its own chi
 //      equals 3.65: (1.5 - log10 Re_s)^2 = 2 ln 13, i.e. Re_s = 10^(1.5 -+ sqrt(2 ln 13)).
@@ -615,7 +619,8 @@ TEST(WenYu, SingleParticleIsSchillerNaumann) {
   }
 }
 
-// physics.md 1.7: chi has its minimum 3.05 at log10 Re_s = 1.5 and tends to 3.7 at both ends.
+// docs/models/drag.md, Di Felice: chi has its minimum 3.05 at log10 Re_s = 1.5 and tends to 3.7 at
+// both ends.
 TEST(DiFelice, ExponentAndSingleSphereLimit) {
   EXPECT_NEAR(kn::di_felice_chi(std::pow(10.0, 1.5)), 3.05, 1e-14);
   EXPECT_EQ(kn::di_felice_chi(0.0), 3.7);
@@ -634,8 +639,8 @@ TEST(DiFelice, ExponentAndSingleSphereLimit) {
   }
 }
 
-// physics.md 1.4: Ergun for eps <= 0.8 (MFiX "EPg <= 0.8"), Wen-Yu above. Exact equality:
-// the same kernel is called.
+// docs/models/drag.md, Gidaspow: Ergun for eps <= 0.8 (MFiX "EPg <= 0.8"), Wen-Yu above. Exact
+// equality: the same kernel is called.
 TEST(Gidaspow, IsErgunBelowTheSwitchAndWenYuAbove) {
   for (double w : {0.0, 0.5, 3.0}) {
     for (double eps : {0.4, 0.6, 0.8}) {
@@ -678,7 +683,7 @@ TEST(Gidaspow, BlendIsContinuousAndReturnsTheBranches) {
   EXPECT_NEAR(kn::gidaspow_blend_weight(0.8, 0.8), 0.5, 1e-15);
 }
 
-// physics.md 1.5: Min is never above either branch and equals one of them.
+// docs/models/drag.md, Min: Min is never above either branch and equals one of them.
 TEST(Min, IsTheSmallerOfErgunAndWenYu) {
   for (double eps = 0.36; eps <= 1.0; eps += 0.02) {
     for (double w : {0.0, 0.05, 0.5, 2.0, 10.0}) {
@@ -692,7 +697,7 @@ TEST(Min, IsTheSmallerOfErgunAndWenYu) {
   }
 }
 
-// physics.md 1.5 caveat [computed]: at eps = 0.95, w = 0.05 m/s Min gives 5.3 against 9.1
+// docs/models/drag.md, Min caveat [computed]: at eps = 0.95, w = 0.05 m/s Min gives 5.3 against 9.1
 // for Wen-Yu (the pellet in air). Tolerance: the two significant figures given.
 TEST(Min, ReproducesTheDiluteCaveat) {
   EXPECT_NEAR(eval("min", 0.95, 0.05).beta, 5.3, 0.05);
@@ -701,7 +706,7 @@ TEST(Min, ReproducesTheDiluteCaveat) {
 
 // ============================ Syamlal-O'Brien ==============================================
 
-// physics.md 1.6, limits that follow from the V_r formula:
+// docs/models/drag.md, Syamlal-O'Brien, limits that follow from the V_r formula:
 //   eps = 1: A = B = 1 and V_r = [1 - x + (1 + x)] / 2 = 1 for every Re (single sphere);
 //   Re = 0: V_r = A = eps^4.14 (the Richardson-Zaki exponent of the law);
 //   Re -> inf: V_r -> B (next term O(1/Re)).
@@ -728,7 +733,7 @@ TEST(SyamlalOBrien, TerminalVelocityRatioLimits) {
 
 // ============================ resolved-simulation laws =====================================
 
-// physics.md 1.12 "Check": BVK F = 1.016 at phi = 1e-4 and Re -> 0 (three decimals given,
+// docs/models/drag.md, Tang "Check": BVK F = 1.016 at phi = 1e-4 and Re -> 0 (three decimals given,
 // so +-5e-4), and F -> 1 as phi -> 0.
 TEST(Beetstra, PublishedLowConcentrationValues) {
   EXPECT_NEAR(kn::beetstra_f(1e-4, 0.0), 1.016, 5e-4);
@@ -760,9 +765,9 @@ TEST(Tang, SharesTheBeetstraStokesTerm) {
   }
 }
 
-// physics.md 1.9: the Reynolds thresholds Re_T1, Re_T2 are where the low- and high-Re pieces
-// meet, so F is continuous across them (to the relative step 1e-9 times the slope); the
-// quadratic for Re_T2 must have a real root on the whole phi range; omega = 1 at phi = 0.4
+// docs/models/drag.md, Hill-Koch-Ladd: the Reynolds thresholds Re_T1, Re_T2 are where the low- and
+// high-Re pieces meet, so F is continuous across them (to the relative step 1e-9 times the slope);
+// the quadratic for Re_T2 must have a real root on the whole phi range; omega = 1 at phi = 0.4
 // makes F0, F2 continuous there; F3's two pieces meet at phi = 0.0953 to 4 digits.
 // Noted, not asserted: F jumps from 1 to ~1.28 at phi = 0.01 (the phi <= 0.01 branch has no
 // F0 term), as in Benyahia et al.'s piecewise form.
@@ -796,15 +801,15 @@ TEST(HillKochLadd, ContinuousAcrossItsReynoldsThresholds) {
               5e-5);
 }
 
-// physics.md 1.8: Koch-Hill's F0 pieces meet at phi = 0.4 only to ~1 % (18.33 vs 18.52): a
-// property of the published fit, noted here so a change in either piece shows.
+// docs/models/drag.md, Koch-Hill: Koch-Hill's F0 pieces meet at phi = 0.4 only to ~1 % (18.33
+// vs 18.52): a property of the published fit, noted here so a change in either piece shows.
 TEST(KochHill, DenseBranchAndTheJumpAtPointFour) {
   const double below = kn::koch_hill_f(0.4 - 1e-12, 0.0);
   const double above = kn::koch_hill_f(0.4, 0.0);
   EXPECT_NEAR(above, 10 * 0.4 / std::pow(0.6, 3), 1e-12);
   EXPECT_NEAR(below, 18.33, 0.01);
   EXPECT_LT(std::abs(above - below) / above, 0.015);
-  // The 1/2 of physics.md 1.8: d F / d Re_s = F3 / 2.
+  // The 1/2 of docs/models/drag.md, Koch-Hill: d F / d Re_s = F3 / 2.
   const double f3 = 0.0673 + 0.212 * 0.2 + 0.0232 / std::pow(0.8, 5);
   EXPECT_NEAR(kn::koch_hill_f(0.2, 10.0) - kn::koch_hill_f(0.2, 0.0), 5.0 * f3, 1e-12);
 }

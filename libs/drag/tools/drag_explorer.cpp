@@ -7,7 +7,8 @@
 // Writes DIR/drag_table.csv and DIR/drag_comparison.svg (hand-written SVG, one panel per slip
 // velocity, beta on a log axis). CSV columns: model, slip_m_per_s, gas_fraction,
 // beta [kg m^-3 s^-1], k_p [kg/s], F = K_p / (3 pi mu d eps) [-] (the BVK/Tang normalisation
-// of physics.md 1.0). Bad options: message on stderr, exit status 2; failure to write, 1.
+// of docs/models/drag.md, conventions). Bad options: message on stderr, exit status 2; failure to
+// write, 1.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// Residence-time regions (wurster-cases.md section 1).
+// Residence-time regions (docs/cases.md, Regions and cycles).
 #include <cmath>
 
 #include "wurster/geometry/regions.hpp"

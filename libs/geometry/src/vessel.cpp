@@ -1,4 +1,4 @@
-// The Wurster vessels of wurster-cases.md section 1; the interpretation of the bowl
+// The Wurster vessels of docs/cases.md, Geometry; the interpretation of the bowl
 // distributor is stated in vessel.hpp and README.md.
 #include "wurster/geometry/vessel.hpp"
 

@@ -80,7 +80,7 @@ void add_cfd_fv(Schema& s) {
   s.add_double("cfd.fv.tube.z0", 0.015, "m", "Lower edge of the tube (partition gap above z = 0)")
       .when = fv;
   s.add_double("cfd.fv.tube.z1", 0.165, "m", "Upper edge of the tube").when = fv;
-  // The distributor of geometry.vessel as inlets (wurster-cases.md section 1).
+  // The distributor of geometry.vessel as inlets (docs/cases.md, Geometry).
   s.add_bool("cfd.fv.distributor.enabled", false,
              "Inlets from the vessel's distributor (geometry.vessel strea1 / lab_cc): nozzle, "
              "open central base D_i..D_b, orifice ring D_b..D_c (on the sloped bowl: the tops "
@@ -91,7 +91,7 @@ void add_cfd_fv(Schema& s) {
       .when = fv;
   s.add_double("cfd.fv.distributor.central_fraction", 0.582, "",
                "Fraction of the fluidization air entering through the open central base "
-               "(single-phase estimate 0.529-0.635, wurster-cases.md section 1); with split "
+               "(single-phase estimate 0.529-0.635, docs/cases.md, Geometry); with split "
                "computed, the share the run starts from",
                0.0, 1.0)
       .when = fv;
@@ -174,7 +174,8 @@ void add_cfd_fv(Schema& s) {
       .when = fv;
   s.add_bool("cfd.fv.screen.enabled", false,
              "Wire-mesh screen over the distributor as a porous zone: the first open cell layer "
-             "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U (physics.md 6)")
+             "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U "
+             "(docs/models/distributor.md, wire-mesh screen)")
       .when = fv;
   s.add_double("cfd.fv.screen.open_area_fraction", 0.36, "", "Open-area fraction (porosity) of the screen",
                0.05, 0.8)

@@ -256,7 +256,8 @@ void add_dem(Schema& s) {
                "solid spheres)",
                0.0)
       .when = config::When{"dem.contact.normal", "linear"};
-  // Defaults: the MCC set of physics.md 7 (ACCES granudrum, LIGGGHTS Hertz + history + CDT).
+  // Defaults: the MCC set of docs/models/contact.md, material data (ACCES granudrum, LIGGGHTS Hertz
+  // + history + CDT).
   struct Pair {
     const char* key;
     const char* what;
@@ -325,7 +326,7 @@ void add_dem(Schema& s) {
             0.0, 4096.0);
   s.add_double("dem.max_impact_speed", 5.0, "m/s",
                "Largest relative impact speed expected, for the Hertz contact-time check of the "
-               "DEM step (physics.md 2.7)",
+               "DEM step (docs/models/contact.md, time step)",
                0.0)
       .min_exclusive = true;
 }

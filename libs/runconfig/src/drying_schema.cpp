@@ -13,12 +13,12 @@ void add_drying(Schema& s) {
   s.add_choice("drying.model", "lumped_heat", {"lumped_heat", "film"},
                "Per-particle model: lumped_heat = pellet temperature from convective heat "
                "transfer (Ranz-Marshall), no liquid; film = spray wetting, two-stage film "
-               "drying and coating growth (physics.md 0 and 4)");
+               "drying and coating growth (docs/models/drying.md)");
   s.add_double("drying.initial_temperature", 293.15, "K", "Initial pellet temperature", 0.0);
   s.add_double("drying.heat_capacity", 1250.0, "J/(kg K)",
                "Pellet specific heat capacity (MCC, order of magnitude; not confirmed)", 0.0);
 
-  // --- film model (physics.md 0 "Drying of a pellet", 4.1-4.6) ---
+  // --- film model (docs/models/drying.md) ---
   const config::When film{"drying.model", "film"};
   auto positive = [&film](config::KeySpec& k) {
     k.min_exclusive = true;
@@ -26,11 +26,11 @@ void add_drying(Schema& s) {
   };
   s.add_choice("drying.film.solvent", "water", {"water", "ethanol"},
                "Solvent of the sprayed solution and of the pellet film (property set of "
-               "physics.md 4.3-4.5)")
+               "docs/models/drying.md, properties)")
       .when = film;
   s.add_choice("drying.film.transfer", "gunn", {"gunn", "ranz_marshall"},
                "Nusselt and Sherwood correlation: gunn = Gunn (1978), uses the gas fraction "
-               "(physics.md 4.1); ranz_marshall = Ranz-Marshall (1952) (4.2)")
+               "(docs/models/drying.md, Gunn); ranz_marshall = Ranz-Marshall (1952)")
       .when = film;
   s.add_double("drying.film.ranz_marshall.coefficient", 0.6, "",
                "Coefficient c of Nu = 2 + c Re^1/2 Pr^1/3 (0.6 classic; CFDEM allows up to 1.8)",
@@ -66,7 +66,7 @@ void add_drying(Schema& s) {
                "Specific heat of the film polymer (order of magnitude; not confirmed)", 0.0)
       .when = film;
 
-  // --- spray zone (wurster-cases.md 1, 5, 6) ---
+  // --- spray zone (docs/cases.md, Geometry and LAB CC drying runs and The growth model) ---
   s.add_double("drying.spray.rate", 0.0, "g/min",
                "Spray rate of solution (0: no spray); the LAB CC runs use 10-18 g/min", 0.0)
       .when = film;
@@ -82,9 +82,9 @@ void add_drying(Schema& s) {
   s.add_vec3("drying.spray.axis", {0.0, 0.0, 1.0}, "", "Spray direction (normalised on use)").when =
       film;
   positive(s.add_double("drying.spray.cone_height", 0.045, "m",
-                        "Height of the spray cone along its axis (wurster-cases.md 1)", 0.0));
+                        "Height of the spray cone along its axis (docs/cases.md, Geometry)", 0.0));
   positive(s.add_double("drying.spray.cone_half_angle", 30.0, "deg",
-                        "Half-angle of the spray cone (wurster-cases.md 1)", 0.0, 80.0));
+                        "Half-angle of the spray cone (docs/cases.md, Geometry)", 0.0, 80.0));
   s.add_bool("drying.spray.shielding", true,
              "Pellets nearer the nozzle on the same ray intercept first (angular-bin ray "
              "casting); false: each pellet gets flux x projected area")
@@ -94,7 +94,8 @@ void add_drying(Schema& s) {
       .when = film;
   s.add_double("drying.coating.size_threshold", 0.0, "m",
                "Size classes of coating.csv: 0 = one class per distinct pellet diameter; > 0 = "
-               "two classes, smaller / not smaller than this diameter (wurster-cases.md 4: the "
+               "two classes, smaller / not smaller than this diameter (docs/cases.md, LAB CC "
+               "coating runs: the "
                "small/large threshold of the LAB CC mixtures lies between 2.0 and 2.5 mm)",
                0.0)
       .when = film;

@@ -1,6 +1,6 @@
 // Config keys of the geometry section: one description of the vessel for dem-node (walls),
 // cfd-node (blocked faces, inlets) and analysis (regions). The dimensions are the symbols
-// of wurster-cases.md section 1 with the table's values as defaults; libs/geometry builds
+// of docs/cases.md, Geometry with the table's values as defaults; libs/geometry builds
 // the vessel from them (wurster_geometry_config: build_vessel).
 #include <cmath>
 #include <sstream>
@@ -46,7 +46,7 @@ constexpr const char* kCases[] = {"strea1", "lab_cc"};
 void add_geometry(Schema& s) {
   s.add_choice("geometry.vessel", "none", {"none", "strea1", "lab_cc", "stl"},
                "Vessel walls: none (only dem.floor), strea1 / lab_cc (the coaters of "
-               "wurster-cases.md, z = 0 at the distributor top), stl (a triangle mesh)");
+               "docs/cases.md, z = 0 at the distributor top), stl (a triangle mesh)");
   for (const char* c : kCases) {
     const bool strea1 = std::string(c) == "strea1";
     const std::string pre = std::string("geometry.") + c + ".";

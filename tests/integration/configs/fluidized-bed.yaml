@@ -1,8 +1,8 @@
 # A bed of 5,120 pellets (1.75 mm, 1500 kg/m3, about 21.6 g) in a 28 mm square duct,
-# fluidized with air at 1.2 m/s superficial (U_mf of Wen-Yu: 0.69 m/s, physics.md 5.2),
+# fluidized with air at 1.2 m/s superficial (U_mf of Wen-Yu: 0.69 m/s, docs/models/gas.md, terminal velocity),
 # through the real processes with the fv gas solver (issue 5, coupled verification).
 # Once fluidized the pressure drop across the bed must equal its buoyant weight over the
-# cross-section (physics.md 5.3): M g (1 - rho/rho_p) / A = 269.5 Pa.
+# cross-section (docs/models/gas.md, bed weight): M g (1 - rho/rho_p) / A = 269.5 Pa.
 run:
   name: fluidized-bed
   end_time: 0.3

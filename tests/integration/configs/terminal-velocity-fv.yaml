@@ -1,6 +1,6 @@
 # One 1.75 mm MCC pellet (1500 kg/m3) in air through the real processes with the fv gas
 # solver (issue 5, coupled verification): settling in still air, or held in an upflow at
-# its terminal velocity (Schiller-Naumann, physics.md 5.2: 7.95 m/s). The default is the
+# its terminal velocity (Schiller-Naumann, docs/models/gas.md, terminal velocity: 7.95 m/s). The default is the
 # still-air case: a 45 m column of one 0.1 m x 0.1 m cell per layer (cell/d = 57), closed at
 # the bottom, outlet at the top; the pellet starts at rest at the top and falls ~35 m in
 # 5 s. test_terminal_velocity_fv.py explains the grid (the self-induced gas velocity).

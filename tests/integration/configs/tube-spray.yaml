@@ -13,7 +13,7 @@ run:
   output_interval: 0.01
   checkpoint_interval: 0.1   # a stopped run continues with: wurster run ... --restart
 gas:
-  density: 1.0595       # air at 60 degC (physics.md 4.6)
+  density: 1.0595       # air at 60 degC (docs/models/drying.md, air properties)
   viscosity: 1.999e-5
   conductivity: 0.0288
 grid:

@@ -1,7 +1,7 @@
 # Minimum fluidization velocity from a pressure-drop curve (issue 5, coupled verification):
 # a bed of 2,560 pellets (1.75 mm, 1500 kg/m3) in a 28 mm square duct, through the real
 # processes with fv; the inlet flow ramps from 0 up to 1.2 m/s superficial (Wen-Yu U_mf:
-# 0.688 m/s, physics.md 5.1), holds, and ramps back down to 0 (cfd.fv.ramp). The pellets
+# 0.688 m/s, docs/models/gas.md, Wen-Yu U_mf), holds, and ramps back down to 0 (cfd.fv.ramp). The pellets
 # start as a random fill (not a lattice: a cubic lattice exactly as wide as the duct, with
 # its layers in step with the 7 mm cells, rose as one crystal piston until a layer crossed
 # a cell face, then hovered there for the whole hold, never fluidized, and left a

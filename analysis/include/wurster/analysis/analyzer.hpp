@@ -13,7 +13,7 @@
 //   * Spray passes: the same rule for inside/outside the spray cone. A pass belongs to the
 //     cycle that is open when it ends; its entrance distance is the nozzle distance of the
 //     (interpolated) point where the centre crossed into the cone.
-//   * Cycles (wurster-cases.md section 1): a cycle starts when the particle enters the
+//   * Cycles (docs/cases.md, Regions and cycles): a cycle starts when the particle enters the
 //     tube from below (horizontal transport -> tube, through the bottom edge) and ends at
 //     the next such entry after a visit to the downbed. An entry from below with no
 //     downbed visit since the cycle started is a recirculation; it is "under the edge"

@@ -1,5 +1,5 @@
 #pragma once
-// Coating-growth model of wurster-cases.md section 6.
+// Coating-growth model of docs/cases.md, The growth model.
 //
 //   dm/dt = K(r_e) mdot (t_s / t_c) (pi d^2 / 4) / r_e^2,  K = K0 / r_e
 //   dl/dt = (dm/dt) / (rho_film pi d^2) = [K0 mdot / (4 rho_film)] (t_s / t_c) / r_e^3

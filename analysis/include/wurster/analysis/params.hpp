@@ -12,7 +12,7 @@
 
 namespace wurster::analysis {
 
-/// Region geometry (wurster-cases.md section 1), STREA-1 base case by default.
+/// Region geometry (docs/cases.md, Geometry; Regions and cycles), STREA-1 base case by default.
 struct GeometryParams {
   double tube_diameter = 0.050;                  ///< D_t, m
   double gap = 0.015;                            ///< H_p, distributor to tube bottom edge, m

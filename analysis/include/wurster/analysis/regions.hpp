@@ -1,5 +1,5 @@
 #pragma once
-// The regions of wurster-cases.md section 1, as point tests on particle centres.
+// The regions of docs/cases.md, Regions and cycles, as point tests on particle centres.
 //
 // The four base regions partition the vessel (every point is in exactly one):
 //   tube:                 r < D_t/2 and H_p < z <= H_p + H_t

@@ -1,6 +1,6 @@
 #pragma once
 // Finite-volume solver of the volume-averaged incompressible gas equations
-// (physics.md section 0, "model A" of section 1.0):
+// (docs/models/gas.md; "model A": docs/models/drag.md, conventions):
 //
 //   d(eps)/dt + div(eps u) = 0
 //   rho [d(eps u)/dt + div(eps u u)] = -eps grad p + div(eps tau) + eps rho g
@@ -168,7 +168,7 @@ struct FvSetup {
   bool flux_consistent_drag = true;
   double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
   int pressure_max_iterations = 2000;            ///< CG iteration cap
-  // Scalar transport (physics.md section 0, "gas-side transport"): gas temperature T and
+  // Scalar transport (docs/models/gas.md, scalar transport): gas temperature T and
   // vapour mass fraction Y,
   //   d(eps rho c_p T)/dt + div(eps rho c_p u T) = div(eps lambda grad T) + Q      [W/m3]
   //   d(eps rho Y)/dt     + div(eps rho u Y)     = div(eps rho D_AB grad Y) + S    [kg/m3/s]

@@ -8,7 +8,7 @@
 // Per class: count, mean coating mass, mean, standard deviation (population, 1/n) and
 // coefficient of variation (std/mean) of l; the growth rate of the mean thickness between
 // two frames, and its ratio to the growth rate of the first (smallest) class: the
-// quantity to compare with the growth model of wurster-cases.md section 6,
+// quantity to compare with the growth model of docs/cases.md, The growth model,
 // (dl/dt)_large / (dl/dt)_small.
 #include <cstdint>
 #include <span>

@@ -1,6 +1,6 @@
 #pragma once
 // Per-step exchange kernels: gas fields -> per-particle forces, and particles -> per-cell
-// coupling fields. Model A of physics.md 1.0: F_i = K_p (u - v_i) - V_p grad p.
+// coupling fields. Model A of docs/models/drag.md, conventions: F_i = K_p (u - v_i) - V_p grad p.
 //
 // Particle-to-grid mapping is chosen by name (coupling.mapping):
 //   pcm      - the whole particle volume goes to the cell holding its centre;

@@ -32,8 +32,8 @@ struct PairCoefficients {
 
 /// Everything the contact law needs for one pair of materials, precomputed.
 struct MaterialPair {
-  double e_eff = 0.0;         ///< E*, Pa (physics.md 2.1)
-  double g_eff = 0.0;         ///< G*, Pa (physics.md 2.1)
+  double e_eff = 0.0;          ///< E*, Pa (docs/models/contact.md, effective properties)
+  double g_eff = 0.0;          ///< G*, Pa (docs/models/contact.md, effective properties)
   double damping_coeff = 0.0;  ///< alpha (tsuji) or 2|ln e|/sqrt(ln^2 e + pi^2) (linear_viscous)
   double friction = 0.0;      ///< mu_s
   double rolling_friction = 0.0;  ///< mu_r
@@ -57,7 +57,8 @@ struct ContactLawSettings {
 /// Restitution coefficient of an isolated contact of normal model `normal` with damping
 /// coefficient c (alpha of Tsuji, 2 zeta of the linear dashpot), the total force clipped at
 /// zero when `clipped`: integrates the dimensionless y'' = -y^p - c y^q y' (hertz: p = 3/2,
-/// q = 1/4, physics.md 2.3; linear: p = 1, q = 0) with RK4 from y = 0, y' = 1 to y = 0.
+/// q = 1/4, docs/models/contact.md, damping; linear: p = 1, q = 0) with RK4 from y = 0, y' = 1 to y
+/// = 0.
 [[nodiscard]] double restitution_of_damping(NormalModel normal, double c, bool clipped);
 
 /// Damping coefficient that gives restitution e (in (0, 1]) for the clipped law of
@@ -72,7 +73,8 @@ struct ContactLawSettings {
 
 /// State carried by one contact from step to step (zero when the contact is new).
 struct ContactHistory {
-  Eigen::Vector3d shear = Eigen::Vector3d::Zero();    ///< tangential spring xi, m (physics.md 2.4)
+  Eigen::Vector3d shear = Eigen::Vector3d::Zero();  ///< tangential spring xi, m
+                                                    ///< (docs/models/contact.md, tangential model)
   Eigen::Vector3d rolling = Eigen::Vector3d::Zero();  ///< epsd spring torque M_r, N m
 };
 
@@ -112,13 +114,14 @@ template <NormalModel N>
                                                        const MaterialPair& p, bool damped) {
   NormalTerms t;
   if constexpr (N == NormalModel::kHertz) {
-    // physics.md 2.2 (Hertz; LIGGGHTS normal_model_hertz.h): with s = sqrt(R* delta),
-    // k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
+    // docs/models/contact.md, normal models (Hertz; LIGGGHTS normal_model_hertz.h): with s =
+    // sqrt(R* delta), k_n = 4/3 E* s, S_n = 2 E* s, k_t = 8 G* s, F_el = k_n delta.
     const double s = std::sqrt(r_eff * overlap);
     t.k_n = p.hertz_kn * s;
     t.k_t = p.hertz_kt * s;
     t.f_el = t.k_n * overlap;
-    // Tsuji et al. 1992 (physics.md 2.3): eta = alpha sqrt(m* K) delta^1/4 = alpha sqrt(m* k_n).
+    // Tsuji et al. 1992 (docs/models/contact.md, damping): eta = alpha sqrt(m* K) delta^1/4 = alpha
+    // sqrt(m* k_n).
     if (damped) {
       t.eta_n = p.damping_coeff * std::sqrt(m_eff * t.k_n);
     }
@@ -159,20 +162,22 @@ template <NormalModel N, RollingModel R>
   out.overlap = c.overlap;
   out.force = f_n * n;
   if (tangential) {
-    // physics.md 2.4 steps 1-4 (LIGGGHTS tangential_model_history.h), except that the
-    // Coulomb test uses the trial force with its damping term (as LAMMPS gran/*/history):
-    // testing the spring alone lets -gamma_t v_t exceed mu |F_n| early in a contact, where
-    // the Tsuji normal damping dominates F_n, which overshoots Chung & Ooi test 6 by 12 %.
+    // docs/models/contact.md, tangential model steps 1-4 (LIGGGHTS tangential_model_history.h),
+    // except that the Coulomb test uses the trial force with its damping term (as LAMMPS
+    // gran/*/history): testing the spring alone lets -gamma_t v_t exceed mu |F_n| early in a
+    // contact, where the Tsuji normal damping dominates F_n, which overshoots Chung & Ooi test 6 by
+    // 12 %.
     shear += v_t * dt;
     shear -= shear.dot(n) * n;
     const double limit = p.friction * f_n;  // f_n >= 0
-    // Tangential damping of LIGGGHTS, gamma_t = gamma_n sqrt(S_t / S_n) (physics.md 2.3).
+    // Tangential damping of LIGGGHTS, gamma_t = gamma_n sqrt(S_t / S_n) (docs/models/contact.md,
+    // damping).
     const double gamma_t = eta_n * p.tangential_damping_ratio;
     Eigen::Vector3d f_t = -k_t * shear - gamma_t * v_t;
     const double trial2 = f_t.squaredNorm();
     if (trial2 > limit * limit) {
       // Sliding: Coulomb force along the trial force; the spring keeps the matching
-      // displacement xi = -F_t / k_t (physics.md 2.4 step 4), no damping.
+      // displacement xi = -F_t / k_t (docs/models/contact.md, tangential model step 4), no damping.
       f_t *= limit / std::sqrt(trial2);
       shear = f_t * (-1.0 / k_t);
     }
@@ -188,7 +193,8 @@ template <NormalModel N, RollingModel R>
     const Eigen::Vector3d w_t = c.w_rel - c.w_rel.dot(n) * n;
     Eigen::Vector3d m_r = Eigen::Vector3d::Zero();
     if constexpr (R == RollingModel::kCdt) {
-      // physics.md 2.5 (LIGGGHTS rolling_model_cdt.h): M = -mu_r R* F_el w/|w|, tangential w.
+      // docs/models/contact.md, rolling resistance (LIGGGHTS rolling_model_cdt.h): M = -mu_r R*
+      // F_el w/|w|, tangential w.
       const double w2 = w_t.squaredNorm();
       // Below 1e-12 rad/s the direction is round-off: no torque rather than a random one.
       if (w2 > 1e-24) {

@@ -33,20 +33,20 @@
 namespace wurster::dem {
 
 /// Tsuji damping coefficient alpha for a restitution coefficient e in (0, 1]
-/// (physics.md 2.3: alpha = sqrt(5) |ln e| / sqrt(ln^2 e + pi^2), the algebraic identity
-/// of Tsuji et al. 1992 with the Hertz-Mindlin damping of LIGGGHTS).
+/// (docs/models/contact.md, damping: alpha = sqrt(5) |ln e| / sqrt(ln^2 e + pi^2), the algebraic
+/// identity of Tsuji et al. 1992 with the Hertz-Mindlin damping of LIGGGHTS).
 [[nodiscard]] double tsuji_alpha(double restitution);
 
 /// Damping ratio zeta = |ln e| / sqrt(ln^2 e + pi^2) of a linear spring-dashpot with
 /// restitution e (exact solution of the damped oscillator); eta = 2 zeta sqrt(m k).
 [[nodiscard]] double linear_damping_ratio(double restitution);
 
-/// Rayleigh time step of a sphere of radius r (physics.md 2.7).
+/// Rayleigh time step of a sphere of radius r (docs/models/contact.md, time step).
 [[nodiscard]] double rayleigh_time(double radius, double density, double youngs_modulus,
                                    double poisson_ratio);
 
-/// Hertz contact duration of an elastic impact at relative speed v (physics.md 2.6):
-/// t_c = 2.86827 (m*^2 / (R* E*^2 v))^(1/5).
+/// Hertz contact duration of an elastic impact at relative speed v (docs/models/contact.md, elastic
+/// head-on impact): t_c = 2.86827 (m*^2 / (R* E*^2 v))^(1/5).
 [[nodiscard]] double hertz_contact_time(double m_eff, double r_eff, double e_eff, double v);
 
 /// A horizontal rigid plane z = height, particles above it. With amplitude A > 0 it
@@ -94,7 +94,8 @@ struct DemSettings {
   int threads = 1;                           ///< OpenMP threads; 0 = all cores
 };
 
-/// Result of the time-step check against the Rayleigh and Hertz times (physics.md 2.7).
+/// Result of the time-step check against the Rayleigh and Hertz times (docs/models/contact.md, time
+/// step).
 struct TimeStepCheck {
   double dt = 0.0;              ///< the step checked, s
   double rayleigh = 0.0;        ///< smallest Rayleigh time, s
@@ -151,7 +152,8 @@ class DemSolver {
   [[nodiscard]] const std::vector<double>& masses() const { return m_; }
   /// Simulated time advanced so far, s.
   [[nodiscard]] double time() const { return time_; }
-  /// Largest stable-ish DEM step: 0.2 of the smallest Rayleigh time (physics.md 2.7 practice).
+  /// Largest stable-ish DEM step: 0.2 of the smallest Rayleigh time (docs/models/contact.md, time
+  /// step practice).
   [[nodiscard]] double recommended_dt() const;
   /// Checks dt against the Rayleigh time and the Hertz time at `impact_speed` (m/s).
   [[nodiscard]] TimeStepCheck check_time_step(double dt, double impact_speed) const;

@@ -1,5 +1,5 @@
 #pragma once
-// Film drying model of a coated pellet (physics.md section 0, "Drying of a pellet"), per
+// Film drying model of a coated pellet (docs/models/drying.md, pellet state and equations), per
 // particle keyed by id.
 //
 // State of a pellet: solvent mass m_s, deposited polymer (coating) mass m_c, temperature T;
@@ -10,9 +10,10 @@
 //   energy       C dT/dt = h A_p (T_g - T) - L(T) mdot,   C = m_0 c_0 + m_c c_c + m_s c_l
 //   solvent      dm_s/dt = -mdot
 // with A_p = pi d^2 (the DEM diameter: the film is thin), h = Nu k/d, k_m = Sh D/d; Nu and Sh
-// from Gunn (physics.md 4.1, default) or Ranz-Marshall (4.2) with Pr = c_p mu/k and
+// from Gunn (docs/models/drying.md, Gunn, default) or Ranz-Marshall with Pr = c_p mu/k and
 // Sc = mu/(rho D); air properties (4.6) and D (4.5) at the film temperature (T + T_g)/2 and
-// the pressure P, as in physics.md 4.7's table. Dilute vapour: no Stefan-flow correction.
+// the pressure P, as for the wet-bulb values of docs/models/drying.md. Dilute vapour: no
+// Stefan-flow correction.
 //
 // Surface activity a (the stage of drying), with the moisture of the film X = m_s/m_c:
 //   stage 1 (saturated surface): a = 1 when m_c = 0 (a liquid film on a bare core) or
@@ -204,7 +205,7 @@ struct ExchangeCoefficients {
                                                          double dt);
 
 /// Wet-bulb temperature of a saturated pellet of diameter d in gas g, K: the root of the
-/// model's own balance h (T_g - T) = L(T) mdot(T) (physics.md 4.7), by bisection.
+/// model's own balance h (T_g - T) = L(T) mdot(T) (docs/models/drying.md, wet bulb), by bisection.
 [[nodiscard]] double wet_bulb_temperature(const FilmParameters& p, double diameter,
                                           const GasSeen& g);
 

@@ -2,11 +2,11 @@
 // Per-particle thermal state, first slice of the drying-node: each pellet is a lumped heat
 // capacity exchanging heat with the gas it sees by convection,
 //     m c_p dT_p/dt = h A_p (T_g - T_p),  h = Nu k / d,
-// with the Ranz-Marshall (1952) correlation Nu = 2 + 0.6 Re^(1/2) Pr^(1/3) (physics.md 4.2).
-// Over one coupling step T_g and h are held fixed and the ODE is integrated exactly (an
-// exponential), which is unconditionally stable however small the pellet. The heat given to
-// the gas is exactly the enthalpy the pellets lose, so the exchange conserves energy.
-// Liquid, spray and coating come with the full drying model; their state is carried (zero).
+// with the Ranz-Marshall (1952) correlation Nu = 2 + 0.6 Re^(1/2) Pr^(1/3) (docs/models/drying.md,
+// Ranz-Marshall). Over one coupling step T_g and h are held fixed and the ODE is integrated exactly
+// (an exponential), which is unconditionally stable however small the pellet. The heat given to the
+// gas is exactly the enthalpy the pellets lose, so the exchange conserves energy. Liquid, spray and
+// coating come with the full drying model; their state is carried (zero).
 
 #include <cstdint>
 #include <span>

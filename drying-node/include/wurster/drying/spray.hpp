@@ -1,15 +1,15 @@
 #pragma once
-// Spray deposition in the spray zone (issue 6; wurster-cases.md sections 1 and 6).
+// Spray deposition in the spray zone (issue 6; docs/cases.md, Geometry and The growth model).
 //
 // Model. The nozzle at the cone apex emits droplets uniformly per unit solid angle into a
 // solid cone of half-angle theta (a solid-cone spray), so the droplet mass flux at distance
 // r is q = mdot / (Omega_c r^2), Omega_c = 2 pi (1 - cos theta): it falls with the square of
-// the distance (wurster-cases.md 6). Droplets fly straight (no drag, no gravity over the
-// 45 mm of the zone) and stick to the first pellet they meet. Receivers are the pellets
-// whose centre is inside the cone (the spray zone of wurster-cases.md 1: along the axis
-// 0 < z <= height, angle to the axis <= theta); pellets outside it neither receive nor
-// shield. What meets no receiver is overspray (it goes on to the fountain or the tube wall,
-// which this model does not follow), so sprayed = deposited + overspray exactly.
+// the distance (docs/cases.md, The growth model). Droplets fly straight (no drag, no gravity over
+// the 45 mm of the zone) and stick to the first pellet they meet. Receivers are the pellets whose
+// centre is inside the cone (the spray zone of docs/cases.md, Geometry: along the axis 0 < z <=
+// height, angle to the axis <= theta); pellets outside it neither receive nor shield. What meets no
+// receiver is overspray (it goes on to the fountain or the tube wall, which this model does not
+// follow), so sprayed = deposited + overspray exactly.
 //
 //  - Shielding::kNone: pellet i gets mdot omega_i / Omega_c, with omega_i = 2 pi (1 -
 //    sqrt(1 - (R_i/r_i)^2)) the solid angle it subtends (= flux x projected area

@@ -1,7 +1,7 @@
 #pragma once
-// Heat and mass transfer correlations for a sphere in a gas (physics.md 4.1 and 4.2). The
-// Sherwood number is the Nusselt correlation with the Schmidt number in place of the Prandtl
-// number (heat and mass transfer analogy), so each correlation is one function of
+// Heat and mass transfer correlations for a sphere in a gas (docs/models/drying.md, Gunn and
+// Ranz-Marshall). The Sherwood number is the Nusselt correlation with the Schmidt number in place
+// of the Prandtl number (heat and mass transfer analogy), so each correlation is one function of
 // (Re, Pr or Sc[, eps]).
 
 #include <string>
@@ -9,12 +9,13 @@
 
 namespace wurster::drying {
 
-/// Ranz-Marshall (1952): Nu = 2 + c Re^(1/2) Pr^(1/3), c = 0.6 (physics.md 4.2; CFDEM allows
-/// 0.6-1.8). Re is whatever the caller passes (the coupler sends Re_s).
+/// Ranz-Marshall (1952): Nu = 2 + c Re^(1/2) Pr^(1/3), c = 0.6 (docs/models/drying.md,
+/// Ranz-Marshall; CFDEM allows 0.6-1.8). Re is whatever the caller passes (the coupler sends Re_s).
 [[nodiscard]] double nusselt_ranz_marshall(double reynolds, double prandtl,
                                            double coefficient = 0.6);
 
-/// Gunn (1978, Int. J. Heat Mass Transfer 21:467), physics.md 4.1, with Re_s = eps rho d w/mu:
+/// Gunn (1978, Int. J. Heat Mass Transfer 21:467), docs/models/drying.md, Gunn, with Re_s = eps rho
+/// d w/mu:
 ///   Nu = (7 - 10 eps + 5 eps^2)(1 + 0.7 Re^0.2 Pr^(1/3)) + (1.33 - 2.4 eps + 1.2 eps^2) Re^0.7
 ///   Pr^(1/3)
 /// Valid for 0.35 <= eps <= 1; eps is clamped to that range (a denser cell means the

@@ -1,7 +1,7 @@
 #pragma once
 // Gas-particle drag closures, chosen by name. Depends on the standard library only.
 //
-// Convention (physics.md section 1.0, "model A"): the gas momentum equation carries
+// Convention (docs/models/drag.md, conventions, "model A"): the gas momentum equation carries
 // -eps grad p, and each particle i feels
 //     F_i = -V_p grad p + K_p (u - v_i),   K_p = beta V_p / phi,   phi = 1 - eps,
 // where beta [kg m^-3 s^-1] is the interphase momentum-exchange coefficient per unit
@@ -93,8 +93,8 @@ class DragRegistry {
 /// Registers every built-in law (schiller_naumann first).
 void register_builtin_drag_laws(DragRegistry& registry);
 
-/// Schiller-Naumann single-sphere drag coefficient (physics.md 1.1):
-/// C_D = 24/Re (1 + 0.15 Re^0.687) for Re <= 1000, 0.44 above. Re > 0.
+/// Schiller-Naumann single-sphere drag coefficient (docs/models/drag.md, single-sphere drag
+/// coefficients): C_D = 24/Re (1 + 0.15 Re^0.687) for Re <= 1000, 0.44 above. Re > 0.
 [[nodiscard]] double cd_schiller_naumann(double re);
 
 }  // namespace wurster::drag

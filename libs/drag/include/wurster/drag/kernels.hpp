@@ -1,8 +1,8 @@
 #pragma once
-// Stateless drag kernels behind the registered laws (physics.md section 1).
+// Stateless drag kernels behind the registered laws (docs/models/drag.md).
 //
 // Every law kernel returns k = K_p / V_p = beta / phi  [kg m^-3 s^-1], the drag per unit
-// particle volume and unit slip. From it, under model A (physics.md 1.0),
+// particle volume and unit slip. From it, under model A (docs/models/drag.md, conventions),
 //     beta = phi k,    K_p = V_p k.
 // Working with k instead of beta avoids the 0/0 of K_p = beta V_p / phi at phi -> 0: every
 // law below has beta proportional to phi, so k stays finite and tends to the single-particle
@@ -12,12 +12,12 @@
 //
 // Kernels taking a DragInput assume it has passed validate(); they do not check it.
 //
-// Not provided: the BVK polydisperse correction (physics.md 1.11). The three implementations
-// read there apply P_i = eps y_i + phi y_i^2 + 0.064 eps y_i^3 differently; two of them, as
-// physics.md states them, do not reduce to the monodisperse law at y_i = 1 (factors
-// 1 + 0.064 eps and 1.064), and the paper and its erratum could not be read. The cell-force check of 1.11 (forces sum to -grad p V_cell) holds for
-// any per-particle form under model A once beta_cell = sum K_p / V_cell, so it cannot pick
-// one. Batches here are monodisperse: use beetstra (1.10).
+// Not provided: the BVK polydisperse correction (docs/models/drag.md, Beetstra). The three
+// implementations we know of apply P_i = eps y_i + phi y_i^2 + 0.064 eps y_i^3 differently; two of
+// them, as they are usually written, do not reduce to the monodisperse law at y_i = 1 (factors 1 +
+// 0.064 eps and 1.064), and the paper and its erratum could not be read. The cell-force check
+// (forces sum to -grad p V_cell) holds for any per-particle form under model A once beta_cell = sum
+// K_p / V_cell, so it cannot pick one. Batches here are monodisperse: use beetstra.
 
 #include <numbers>
 #include <span>
@@ -55,71 +55,78 @@ void validate(std::span<const DragInput> in);
 
 /// Single-sphere C_D used inside a voidage law.
 enum class SingleSphereCd {
-  dallavalle,        ///< (0.63 + 4.8 / sqrt(Re))^2, physics.md 1.1
-  schiller_naumann,  ///< 24/Re (1 + 0.15 Re^0.687), 0.44 above Re = 1000, physics.md 1.1
+  dallavalle,  ///< (0.63 + 4.8 / sqrt(Re))^2, docs/models/drag.md, single-sphere drag coefficients
+  schiller_naumann,  ///< 24/Re (1 + 0.15 Re^0.687), 0.44 above Re = 1000, docs/models/drag.md,
+                     ///< single-sphere drag coefficients
 };
 
 namespace kernel {
 
 // ---- single-sphere coefficients, written as C_D Re (finite at Re = 0) ----------------
 
-/// Schiller & Naumann (1933), physics.md 1.1: C_D Re / 24 = 1 + 0.15 Re^0.687 for
-/// Re <= 1000, 0.44 Re / 24 above. Re >= 0.
+/// Schiller & Naumann (1933), docs/models/drag.md, single-sphere drag coefficients: C_D Re / 24 = 1
+/// + 0.15 Re^0.687 for Re <= 1000, 0.44 Re / 24 above. Re >= 0.
 [[nodiscard]] double schiller_naumann_cd_re_over_24(double re);
-/// Dallavalle (1948), physics.md 1.1: C_D Re = (0.63 sqrt(Re) + 4.8)^2. Re >= 0.
+/// Dallavalle (1948), docs/models/drag.md, single-sphere drag coefficients: C_D Re = (0.63 sqrt(Re)
+/// + 4.8)^2. Re >= 0.
 [[nodiscard]] double dallavalle_cd_re(double re);
 /// C_D Re for the chosen single-sphere law.
 [[nodiscard]] double cd_re(SingleSphereCd law, double re);
 
 // ---- laws: each returns k = K_p / V_p = beta / phi -------------------------------------
 
-/// Single sphere, no voidage (physics.md 1.1): k = 18 mu / d^2 (C_D Re_i / 24).
+/// Single sphere, no voidage (docs/models/drag.md, single-sphere drag coefficients): k = 18 mu /
+/// d^2 (C_D Re_i / 24).
 [[nodiscard]] double schiller_naumann(const DragInput& in);
-/// Ergun (1952), physics.md 1.2: k = 150 phi mu / (eps (psi d)^2) + 1.75 rho w / (psi d).
-/// psi = sphericity (1 for spheres; d -> psi d as in [CFDEM] GidaspowDrag and physics.md 5.1).
+/// Ergun (1952), docs/models/drag.md, Ergun: k = 150 phi mu / (eps (psi d)^2) + 1.75 rho w / (psi
+/// d). psi = sphericity (1 for spheres; d -> psi d as in [CFDEM] GidaspowDrag and
+/// docs/models/gas.md, Wen-Yu U_mf).
 [[nodiscard]] double ergun(const DragInput& in, double sphericity = 1.0);
-/// Wen & Yu (1966), physics.md 1.3: k = 18 mu / d^2 (C_D Re_s / 24) eps^-2.65.
+/// Wen & Yu (1966), docs/models/drag.md, Wen-Yu: k = 18 mu / d^2 (C_D Re_s / 24) eps^-2.65.
 [[nodiscard]] double wen_yu(const DragInput& in);
-/// MFiX arctan blend weight of physics.md 1.4: psi = arctan(262.5 (eps - eps_sw)) / pi + 0.5.
+/// MFiX arctan blend weight of docs/models/drag.md, Gidaspow: psi = arctan(262.5 (eps - eps_sw)) /
+/// pi + 0.5.
 [[nodiscard]] double gidaspow_blend_weight(double gas_fraction, double switch_gas_fraction);
-/// Gidaspow (1994), physics.md 1.4: Ergun for eps <= eps_sw, Wen-Yu above; with blend,
-/// (1 - psi) Ergun + psi Wen-Yu. The sphericity enters the Ergun branch only ([CFDEM]).
+/// Gidaspow (1994), docs/models/drag.md, Gidaspow: Ergun for eps <= eps_sw, Wen-Yu above; with
+/// blend, (1 - psi) Ergun + psi Wen-Yu. The sphericity enters the Ergun branch only ([CFDEM]).
 [[nodiscard]] double gidaspow(const DragInput& in, double switch_gas_fraction, bool blend,
                               double sphericity = 1.0);
-/// "Min" of the reference study, physics.md 1.5: min(Ergun, Wen-Yu).
+/// "Min" of the reference study, docs/models/drag.md, Min: min(Ergun, Wen-Yu).
 [[nodiscard]] double min_ergun_wen_yu(const DragInput& in);
-/// Syamlal & O'Brien terminal-velocity ratio V_r (physics.md 1.6), Re_i >= 0:
+/// Syamlal & O'Brien terminal-velocity ratio V_r (docs/models/drag.md, Syamlal-O'Brien), Re_i >= 0:
 /// A = eps^4.14, B = c1 eps^1.28 (eps <= 0.85) or eps^d1 (eps > 0.85).
 [[nodiscard]] double syamlal_obrien_vr(double gas_fraction, double re_i, double c1 = 0.8,
                                        double d1 = 2.65);
-/// Syamlal & O'Brien (1987/88), physics.md 1.6, rewritten as
+/// Syamlal & O'Brien (1987/88), docs/models/drag.md, Syamlal-O'Brien, rewritten as
 /// k = (3/4) eps mu / (V_r^2 d^2) (0.63 sqrt(Re_i) + 4.8 sqrt(V_r))^2.
 [[nodiscard]] double syamlal_obrien(const DragInput& in, double c1 = 0.8, double d1 = 2.65);
-/// Di Felice (1994) exponent, physics.md 1.7: chi = 3.7 - 0.65 exp(-(1.5 - log10 Re_s)^2 / 2);
-/// chi(0) = 3.7 (the limit).
+/// Di Felice (1994) exponent, docs/models/drag.md, Di Felice: chi = 3.7 - 0.65 exp(-(1.5 - log10
+/// Re_s)^2 / 2); chi(0) = 3.7 (the limit).
 [[nodiscard]] double di_felice_chi(double re_s);
-/// Di Felice force law with a given exponent, physics.md 1.7:
+/// Di Felice force law with a given exponent, docs/models/drag.md, Di Felice:
 /// k = (3/4) (C_D Re_s) mu eps^(1 - chi) / d^2.
 [[nodiscard]] double di_felice_with_chi(const DragInput& in, double chi, SingleSphereCd cd);
-/// Di Felice (1994), physics.md 1.7, chi from di_felice_chi(Re_s).
+/// Di Felice (1994), docs/models/drag.md, Di Felice, chi from di_felice_chi(Re_s).
 [[nodiscard]] double di_felice(const DragInput& in,
                                SingleSphereCd cd = SingleSphereCd::dallavalle);
-/// Koch & Hill (2001) normalised force F0 + F3 Re_s / 2 (physics.md 1.8), f = 3 pi mu d eps^2 F w.
+/// Koch & Hill (2001) normalised force F0 + F3 Re_s / 2 (docs/models/drag.md, Koch-Hill), f = 3 pi
+/// mu d eps^2 F w.
 [[nodiscard]] double koch_hill_f(double phi, double re_s);
-/// Koch & Hill (2001), physics.md 1.8: k = 18 mu eps^2 F / d^2.
+/// Koch & Hill (2001), docs/models/drag.md, Koch-Hill: k = 18 mu eps^2 F / d^2.
 [[nodiscard]] double koch_hill(const DragInput& in);
-/// Hill-Koch-Ladd piecewise F of Benyahia et al. (2006), physics.md 1.9, with the
-/// radius-based Re = eps rho d w / (2 mu); f = 3 pi mu d eps^2 F w.
+/// Hill-Koch-Ladd piecewise F of Benyahia et al. (2006), docs/models/drag.md, Hill-Koch-Ladd, with
+/// the radius-based Re = eps rho d w / (2 mu); f = 3 pi mu d eps^2 F w.
 [[nodiscard]] double hill_koch_ladd_f(double phi, double re_radius);
-/// Hill-Koch-Ladd (Benyahia 2006), physics.md 1.9: k = 18 mu eps^2 F / d^2.
+/// Hill-Koch-Ladd (Benyahia 2006), docs/models/drag.md, Hill-Koch-Ladd: k = 18 mu eps^2 F / d^2.
 [[nodiscard]] double hill_koch_ladd(const DragInput& in);
-/// Beetstra, van der Hoef & Kuipers (2007) monodisperse F (physics.md 1.10), f = 3 pi mu d eps F w.
+/// Beetstra, van der Hoef & Kuipers (2007) monodisperse F (docs/models/drag.md, Beetstra), f = 3 pi
+/// mu d eps F w.
 [[nodiscard]] double beetstra_f(double phi, double re_s);
-/// BVK (2007), physics.md 1.10: k = 18 mu eps F / d^2.
+/// BVK (2007), docs/models/drag.md, Beetstra: k = 18 mu eps F / d^2.
 [[nodiscard]] double beetstra(const DragInput& in);
-/// Tang et al. (2015) F (physics.md 1.12), f = 3 pi mu d eps F w.
+/// Tang et al. (2015) F (docs/models/drag.md, Tang), f = 3 pi mu d eps F w.
 [[nodiscard]] double tang_f(double phi, double re_s);
-/// Tang et al. (2015), physics.md 1.12: k = 18 mu eps F / d^2.
+/// Tang et al. (2015), docs/models/drag.md, Tang: k = 18 mu eps F / d^2.
 [[nodiscard]] double tang(const DragInput& in);
 
 }  // namespace kernel

@@ -1,5 +1,5 @@
 #pragma once
-// Residence-time regions of a Wurster coater (wurster-cases.md section 1), for analysis.
+// Residence-time regions of a Wurster coater (docs/cases.md, Regions and cycles), for analysis.
 // Pure functions of a position; the vessel builders fill them from the same dimensions
 // as the walls, so the analysis and the DEM agree on where the tube is.
 

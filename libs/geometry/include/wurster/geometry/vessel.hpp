@@ -1,5 +1,5 @@
 #pragma once
-// The Wurster coaters of wurster-cases.md section 1 (STREA-1, LAB CC), built from a plain
+// The Wurster coaters of docs/cases.md, Geometry (STREA-1, LAB CC), built from a plain
 // parameter struct whose defaults are the table's. SI units (m) throughout.
 //
 // Coordinates: z = 0 at the top of the distributor plate (the flat central base of the
@@ -37,7 +37,7 @@ namespace wurster::geometry {
 /// Distributor shape.
 enum class Distributor { kFlat, kBowl };
 
-/// Dimensions of a Wurster coater, m (symbols of wurster-cases.md section 1).
+/// Dimensions of a Wurster coater, m (symbols of docs/cases.md, Geometry).
 struct VesselParams {
   double d_e = 0.0;   ///< D_e: diameter of the expansion chamber (top)
   double d_t = 0.0;   ///< D_t: external diameter of the Wurster tube

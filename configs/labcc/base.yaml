@@ -1,5 +1,5 @@
-# LAB CC coater: the shared base of configs/labcc/coating-*.yaml (docs/cases.md
-# sections 1, 2 and 4). Vessel geometry.vessel lab_cc (flat distributor D_c = 100 mm,
+# LAB CC coater: the shared base of configs/labcc/coating-*.yaml (docs/cases.md,
+# Geometry, Pellets, LAB CC coating runs). Vessel geometry.vessel lab_cc (flat distributor D_c = 100 mm,
 # tube D_t = 50 mm, H_t = 60 mm, partition gap H_p = 20 mm, cone 330 mm and expansion
 # chamber 730 mm to 1.06 m, top open for the gas).
 # Not in the source for the coating runs, so taken from the LAB CC drying runs of

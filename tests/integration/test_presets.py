@@ -23,7 +23,7 @@ steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3
 path = preset if os.path.isabs(preset) else os.path.join(h.SOURCE, "configs", preset)
 with open(path) as f:
     text = f.read()
-h.check(re.search(r"Source: wurster-cases\.md section \d", text) is not None,
+h.check(re.search(r"Source: docs/cases\.md, (STREA-1 particle-motion|LAB CC coating|LAB CC drying) runs", text) is not None,
         f"{preset} names its source row of docs/cases.md")
 
 chk = subprocess.run([h.exe("wurster"), "check", path], capture_output=True, text=True)

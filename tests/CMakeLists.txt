@@ -92,6 +92,12 @@ wurster_py_test(integration.install TIMEOUT 300 ARGS ${_it}/test_install.py)
 # quickstart's particles.xmf and gas.xmf and see the run files' frames, counts and arrays.
 wurster_py_test(integration.readers TIMEOUT 300 ARGS ${_it}/test_readers.py)
 
+# Every file a comment, config or doc cites is in the repository, and no doc or comment
+# names a path that exists only on a developer's machine (issue 18).
+add_test(NAME docs.citations COMMAND ${WURSTER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_citations.py
+                                     ${CMAKE_SOURCE_DIR})
+set_tests_properties(docs.citations PROPERTIES TIMEOUT 60 LABELS docs)
+
 # Every shipped config must validate.
 file(GLOB _presets CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*.yaml)
 foreach(f ${_presets})

@@ -1,5 +1,5 @@
 """Presets of configs/ (issue 8 item 1): a preset validates, names its source row of
-wurster-cases.md, and runs for a few coupling steps through the real processes with its
+docs/cases.md, and runs for a few coupling steps through the real processes with its
 own geometry and its own particles (the insertion of the whole batch, the vessel walls, the
 fv grid with the vessel blocked), so that a preset that cannot start is caught in CI.
 
@@ -23,8 +23,8 @@ steps = int(sys.argv[2]) if len(sys.argv) > 2 else 3
 path = preset if os.path.isabs(preset) else os.path.join(h.SOURCE, "configs", preset)
 with open(path) as f:
     text = f.read()
-h.check(re.search(r"Source: wurster-cases\.md section \d", text) is not None,
-        f"{preset} names its source row of wurster-cases.md")
+h.check(re.search(r"Source: docs/cases\.md, (STREA-1 particle-motion|LAB CC coating|LAB CC drying) runs", text) is not None,
+        f"{preset} names its source row of docs/cases.md")
 
 chk = subprocess.run([h.exe("wurster"), "check", path], capture_output=True, text=True)
 h.check(chk.returncode == 0, f"wurster check {preset}: valid\n{chk.stderr[-1500:]}")

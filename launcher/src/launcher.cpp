@@ -509,25 +509,22 @@ class Run {
   // as does one whose close failed (a full disk); every process has stopped when this runs,
   // so clear the marks and any reader (ParaView, h5py) opens what was flushed before.
   void recover_output() {
-    // The run files with a mark, listed before the reader indexes are written beside them
-    // (a *.xdmf.h5 index is not a run file, and a killed writer left none).
-    std::vector<fs::path> marked;
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(dir_, ec)) {
-      const std::string path = entry.path().string();
-      if (entry.path().extension() == ".h5" &&
-          !entry.path().filename().string().ends_with(".xdmf.h5") && io::has_write_flags(path)) {
-        marked.push_back(entry.path());
-      }
+    // (Not io::repair_run_dir: this launcher still holds the run's lock, and a file that
+    // cannot be recovered must not keep the others from it.)
+    std::vector<std::string> marked;
+    try {
+      marked = io::marked_run_files(dir_);
+    } catch (const std::exception& e) {
+      say(std::string("could not recover the output: ") + e.what());
     }
-    for (const fs::path& h5 : marked) {
+    for (const auto& h5 : marked) {
       try {
-        io::clear_write_flags(h5.string());
-        io::rebuild_reader_index(h5.string());
-        say("cleared the write mark the stopped coupler left on " + h5.string() +
+        io::clear_write_flags(h5);
+        io::rebuild_reader_index(h5);
+        say("cleared the write mark the stopped coupler left on " + h5 +
             " and wrote its reader index; every frame flushed before the failure is readable");
       } catch (const std::exception& e) {
-        say("could not recover " + h5.string() + ": " + e.what());
+        say("could not recover " + h5 + ": " + e.what());
       }
     }
   }

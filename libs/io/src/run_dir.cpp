@@ -98,12 +98,8 @@ bool has_write_flags(const std::string& path) {
   return head[8] >= 2 && head[11] != 0;
 }
 
-std::vector<std::string> repair_run_dir(const fs::path& dir) {
-  if (run_in_use(dir)) {
-    throw IoError("the run in " + dir.string() +
-                  " is still going (a process holds its .wurster-run); nothing was changed");
-  }
-  std::vector<std::string> cleared;
+std::vector<std::string> marked_run_files(const fs::path& dir) {
+  std::vector<std::string> marked;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string p = entry.path().string();
@@ -111,11 +107,20 @@ std::vector<std::string> repair_run_dir(const fs::path& dir) {
         !entry.is_regular_file(ec) || !has_write_flags(p)) {
       continue;
     }
-    cleared.push_back(p);
+    marked.push_back(p);
   }
   if (ec) throw IoError("cannot list " + dir.string() + ": " + ec.message());
-  std::sort(cleared.begin(), cleared.end());
+  std::sort(marked.begin(), marked.end());
+  return marked;
+}
+
+std::vector<std::string> repair_run_dir(const fs::path& dir) {
+  if (run_in_use(dir)) {
+    throw IoError("the run in " + dir.string() +
+                  " is still going (a process holds its .wurster-run); nothing was changed");
+  }
   // Listed first: the reader index (*.xdmf.h5) each rebuild writes is not a run file.
+  const auto cleared = marked_run_files(dir);
   for (const auto& p : cleared) {
     clear_write_flags(p);
     rebuild_reader_index(p);  // the killed writer left no index for ParaView and meshio

@@ -52,6 +52,10 @@ class RunLock {
 /// has it open, or died with it open). False for a file that is no HDF5 1.10 file.
 [[nodiscard]] bool has_write_flags(const std::string& path);
 
+/// The run's .h5 files directly in `dir` that carry write marks (has_write_flags), sorted;
+/// reader indexes (*.xdmf.h5) are not run files. Throws IoError when `dir` cannot be listed.
+[[nodiscard]] std::vector<std::string> marked_run_files(const std::filesystem::path& dir);
+
 /// Clears the write marks of every marked .h5 directly in `dir` (clear_write_flags) and
 /// returns their paths. Throws IoError when the run is alive (run_in_use) or a file cannot
 /// be cleared. Without a marker (a coupler started by hand) the caller vouches that no

@@ -298,7 +298,6 @@ std::vector<std::string> check_pept_input(const std::vector<Track>& tracks,
   }
   const std::string lu = length_unit_name(params.length_unit);
   const std::string tu = time_unit_name(params.time_unit);
-  auto unit_for = [](double metres_per_unit) { return length_unit_name(metres_per_unit); };
   // Positions: a tracer in the vessel reaches a good part of its size; all of them within
   // 1 % of it, or beyond 3 times it, is a length unit off by a factor of 10 or more.
   if (reach < 0.01 * size || reach > 3.0 * size) {
@@ -306,7 +305,7 @@ std::vector<std::string> check_pept_input(const std::vector<Track>& tracks,
     for (const double u : {1.0, 1e-2, 1e-3, 1e-6}) {
       const double r = reach / params.length_unit * u;
       if (u != params.length_unit && r >= 0.05 * size && r <= 1.5 * size) {
-        likely = "; with pept.length_unit = " + unit_for(u) + " they would reach " +
+        likely = "; with pept.length_unit = " + length_unit_name(u) + " they would reach " +
                  num(1e3 * r) + " mm";
         break;
       }
@@ -395,31 +394,6 @@ Track resample(const Track& in, double interval, double max_gap) {
     seg_begin = i;
   }
   return out;
-}
-
-void feed_track(const Track& track, double diameter, double max_gap, Analyzer& analyzer) {
-  const std::size_t n = track.time.size();
-  const std::uint64_t id = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool has_prev = i > 0 && track.time[i] - track.time[i - 1] <= max_gap;
-    const bool has_next = i + 1 < n && track.time[i + 1] - track.time[i] <= max_gap;
-    const std::size_t a = has_prev ? i - 1 : i;
-    const std::size_t b = has_next ? i + 1 : i;
-    std::array<double, 3> v{0.0, 0.0, 0.0};
-    const double dt = track.time[b] - track.time[a];
-    if (dt > 0.0) {
-      for (std::size_t c = 0; c < 3; ++c) {
-        v[c] = (track.position[3 * b + c] - track.position[3 * a + c]) / dt;
-      }
-    }
-    FrameView f;
-    f.time = track.time[i];
-    f.id = std::span<const std::uint64_t>(&id, 1);
-    f.position = std::span<const double>(track.position).subspan(3 * i, 3);
-    f.velocity = std::span<const double>(v);
-    f.diameter = std::span<const double>(&diameter, 1);
-    analyzer.add_frame(f);
-  }
 }
 
 void feed_tracks(const std::vector<Track>& tracks, double diameter, double max_gap,

@@ -380,7 +380,7 @@ TEST(Pept, TrackThroughTheAnalyzerGivesTheCycles) {
   const auto track =
       wa::resample(wa::read_pept_locations((dir / "loop.csv").string(), p.pept), 0.002, 0.1);
   wa::Analyzer a(p, p.geometry.bed_surface);
-  wa::feed_track(track, 1.75e-3, 0.1, a);
+  wa::feed_tracks({track}, 1.75e-3, 0.1, a);
   const auto r = a.finish();
   ASSERT_EQ(r.cycles.size(), 5u);
   for (const auto& c : r.cycles) {

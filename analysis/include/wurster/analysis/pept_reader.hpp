@@ -58,10 +58,6 @@ void feed_tracks(const std::vector<Track>& tracks, double diameter, double max_g
 /// Throws InputError for a time 2^53 or more intervals from 0.
 Track resample(const Track& track, double interval, double max_gap);
 
-/// Feeds a track to the analyser as frames of one particle (id 0); velocity by central
-/// differences within each gap-free segment.
-void feed_track(const Track& track, double diameter, double max_gap, Analyzer& analyzer);
-
 /// A line of response.
 struct Lor {
   double t = 0.0;             ///< s

@@ -756,14 +756,6 @@ void redirect_solid_shares(
   }
   if (first == n) return;  // the common case: nothing to move, nothing rewritten
   const auto& nc = grid.cells();
-  const Eigen::Vector3d& lo = grid.lower();
-  const Eigen::Vector3d& h = grid.spacing();
-  auto centre = [&](std::size_t c) {
-    const std::size_t ijk[3] = {c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])};
-    return Eigen::Vector3d(lo[0] + (static_cast<double>(ijk[0]) + 0.5) * h[0],
-                           lo[1] + (static_cast<double>(ijk[1]) + 0.5) * h[1],
-                           lo[2] + (static_cast<double>(ijk[2]) + 0.5) * h[2]);
-  };
   // The open cell for a share of the particle at x in solid cell c: nearest centre within
   // a 5x5x5 block around c (first pass: not across a wall; second: any).
   auto target = [&](std::size_t c, const Eigen::Vector3d& x, std::size_t particle) {
@@ -786,7 +778,7 @@ void redirect_solid_shares(
                             nc[0] * (static_cast<std::size_t>(q[1]) +
                                      nc[1] * static_cast<std::size_t>(q[2]));
             if (!open[cc]) continue;
-            const Eigen::Vector3d y = centre(cc);
+            const Eigen::Vector3d y = cell_centre(grid, cc);
             if (pass == 0 && wall_between && wall_between(x, y)) continue;
             const double d2 = (y - x).squaredNorm();
             if (best == grid.size() || d2 < best_d || (d2 == best_d && cc < best)) {

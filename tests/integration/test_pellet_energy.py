@@ -72,16 +72,14 @@ def cells_of(pos):
     return idx[:, 0], idx[:, 1], idx[:, 2]
 
 
-def exchange_cells(pos, touched):
+def exchange_cells(pos, is_open):
     """The gas cell each pellet exchanges with (pcm): its own cell, or for a pellet in a
     solid cell the open cell with the centre nearest to it within two cells (the coupler's
-    redirect_solid_shares). Open cells are told from gas.h5 as those whose temperature
-    changed (`touched`): a solid cell's never does, and a pellet's own cell always does
-    (it exchanges with it)."""
+    redirect_solid_shares). `is_open`: gas.h5's /blocked == 0."""
     i, j, k = cells_of(pos)
     out = []
     for n in range(len(pos)):
-        if touched[k[n], j[n], i[n]]:
+        if is_open[k[n], j[n], i[n]]:
             out.append((i[n], j[n], k[n]))
             continue
         best = None
@@ -91,7 +89,7 @@ def exchange_cells(pos, touched):
                     c = (i[n] + di, j[n] + dj, k[n] + dk)
                     if min(c) < 0 or c[0] >= 15 or c[1] >= 15 or c[2] >= 22:
                         continue
-                    if not touched[c[2], c[1], c[0]]:
+                    if not is_open[c[2], c[1], c[0]]:
                         continue
                     centre = LO + (np.array(c) + 0.5) * H
                     d2 = float(np.sum((centre - pos[n]) ** 2))
@@ -127,12 +125,13 @@ def run(scheme, end, t0, liquid):
     with h5py.File(os.path.join(out, "gas.h5"), "r") as f:
         tg = f["fields/temperature"][:]
         yg = f["fields/vapour_fraction"][:]
+        is_open = f["blocked"][:] == 0
     for k in range(len(t)):
         order = np.argsort(ids[k])
         ids[k], pos[k], temp[k], liq[k] = ids[k][order], pos[k][order], temp[k][order], liq[k][order]
     with open(os.path.join(out, "balances.csv")) as f:
         last = list(csv.DictReader(f))[-1]
-    return t, pos, temp, liq, tg, yg, last
+    return t, pos, temp, liq, tg, yg, is_open, last
 
 
 def check_balance(last, what):
@@ -147,16 +146,14 @@ def check_balance(last, what):
 
 def dry(scheme):
     t0 = 293.15
-    t, pos, temp, _, tg, _, last = run(scheme, 1.0, t0, 0.0)
+    t, pos, temp, _, tg, _, is_open, last = run(scheme, 1.0, t0, 0.0)
     n = len(temp[0])
     h.check(n == 9, f"9 pellets ({n})")
     m = RHO_P * math.pi * D ** 3 / 6
     cap = m * C_CORE
     area = math.pi * D * D
-    touched = np.any(tg != tg[0], axis=0)
-    h.check(not np.all(touched), "some cells (the solid ones) never change temperature")
-    cells = [exchange_cells(pos[k], touched) for k in range(len(t))]
-    solid_start = sum(1 for n in range(9) if not touched[tuple(np.array(cells_of(pos[0][n:n + 1]))[::-1, 0])])
+    cells = [exchange_cells(pos[k], is_open) for k in range(len(t))]
+    solid_start = sum(1 for n in range(9) if not is_open[tuple(np.array(cells_of(pos[0][n:n + 1]))[::-1, 0])])
     h.check(solid_start == 4, f"4 pellets start in solid cells ({solid_start})")
     worst = 0.0
     for i in range(n):
@@ -186,11 +183,10 @@ def dry(scheme):
 def wet(scheme):
     wb0 = wet_bulb(333.15, 0.0)
     t0 = round(wb0 + 0.6, 2)
-    t, pos, temp, liq, tg, yg, last = run(scheme, 0.6, t0, 0.01)
+    t, pos, temp, liq, tg, yg, is_open, last = run(scheme, 0.6, t0, 0.01)
     worst = 1e9
-    touched = np.any(tg != tg[0], axis=0)
     for k in range(len(t)):
-        cells = exchange_cells(pos[k], touched)
+        cells = exchange_cells(pos[k], is_open)
         for i in range(len(temp[k])):
             if liq[k][i] <= 0:
                 continue

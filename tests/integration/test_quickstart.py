@@ -62,8 +62,8 @@ with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as f, \
     off, cnt = f["frames/offset"][:], f["frames/count"][:]
     tg_all = g["fields/temperature"][:]
     yg_all = g["fields/vapour_fraction"][:]
-    # Solid cells never change (no gas solved there): leave them out of the wet-bulb minimum.
-    open_cells = np.any(tg_all != tg_all[0], axis=0) | np.any(yg_all != yg_all[0], axis=0)
+    # Solid cells hold no gas: leave them out of the wet-bulb minimum.
+    open_cells = g["blocked"][:] == 0
     floor = T_0
     wet_count = 0
     for k in range(len(off)):

@@ -13,6 +13,7 @@ PKGS=(
   libhdf5-dev                       # run output
   libyaml-cpp-dev                   # config files (line numbers in errors)
   libgtest-dev                      # tests
+  clang-format-14                   # test style.clang_format (scripts/check-format.sh)
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)
   python3-pip python3-venv python3-setuptools      # installing python/ (pip --no-build-isolation, offline)

@@ -43,8 +43,8 @@ struct Options {
   std::string out;
   std::string format = "auto";
   std::string label;
-  AnalysisParams params;               // defaults, then --config files, then --set
-  std::vector<std::string> configs;    // kept to rebuild the parameters per run directory
+  AnalysisParams params;             // defaults, then --config files, then --set
+  std::vector<std::string> configs;  // kept to rebuild the parameters per run directory
   std::vector<std::string> sets;
 };
 

@@ -641,7 +641,8 @@ std::string apply_run_geometry(AnalysisParams& params, const std::string& path) 
   if (vessel != "strea1" && vessel != "lab_cc") return "";
   const YAML::Node v = geometry[vessel];
   if (!v || !v.IsMap()) {
-    throw InputError(path + ": geometry." + vessel + ": missing (a resolved configuration lists every key)");
+    throw InputError(path + ": geometry." + vessel +
+                     ": missing (a resolved configuration lists every key)");
   }
   auto length = [&](const char* key) {
     const YAML::Node n = v[key];
@@ -675,8 +676,8 @@ std::string apply_run_geometry(AnalysisParams& params, const std::string& path) 
     for (std::size_t i = 0; i < 3; ++i) g.nozzle[i] = drying["spray"]["nozzle"][i].as<double>();
   }
   std::ostringstream note;
-  note << "vessel from " << path << ": " << vessel << ", tube " << 1e3 * g.tube_diameter
-       << " mm x " << 1e3 * g.tube_length << " mm at a " << 1e3 * g.gap << " mm gap, spray cone "
+  note << "vessel from " << path << ": " << vessel << ", tube " << 1e3 * g.tube_diameter << " mm x "
+       << 1e3 * g.tube_length << " mm at a " << 1e3 * g.gap << " mm gap, spray cone "
        << 1e3 * g.spray_height << " mm";
   return note.str();
 }

@@ -51,8 +51,8 @@ char detect_delimiter(const std::string& setting, const std::string& first_data_
 // header line (non-numeric, before the first data line), split like the data, goes to
 // on_header first (empty when there is none).
 template <typename H, typename F>
-void for_each_data_line(const std::string& path, const std::string& delimiter_setting,
-                        H on_header, F on_line) {
+void for_each_data_line(const std::string& path, const std::string& delimiter_setting, H on_header,
+                        F on_line) {
   std::ifstream in(path);
   if (!in) {
     throw InputError(path + ": cannot open");
@@ -84,7 +84,8 @@ void for_each_data_line(const std::string& path, const std::string& delimiter_se
 
 template <typename F>
 void for_each_data_line(const std::string& path, const std::string& delimiter_setting, F on_line) {
-  for_each_data_line(path, delimiter_setting, [](const std::vector<std::string>&) {}, on_line);
+  for_each_data_line(
+      path, delimiter_setting, [](const std::vector<std::string>&) {}, on_line);
 }
 
 std::string num(double v) {
@@ -204,9 +205,9 @@ std::vector<Track> read_pept_tracks(const std::string& path, const PeptParams& p
     if (label_column >= 0) {
       const double l = field_value(path, fields, line, label_column, "label");
       if (!(l >= 0.0) || l != std::floor(l) || l > 9.007199254740992e15) {
-        throw ParseError(path, line, static_cast<std::size_t>(label_column) + 1, "label",
-                         "'" + fields[static_cast<std::size_t>(label_column)] +
-                             "' is not a whole number >= 0");
+        throw ParseError(
+            path, line, static_cast<std::size_t>(label_column) + 1, "label",
+            "'" + fields[static_cast<std::size_t>(label_column)] + "' is not a whole number >= 0");
       }
       label = static_cast<std::uint64_t>(l);
     }
@@ -223,8 +224,7 @@ std::vector<Track> read_pept_tracks(const std::string& path, const PeptParams& p
                        "time " + fields[static_cast<std::size_t>(columns[0])] +
                            " does not increase (previous data line " +
                            std::to_string(last_line[k]) +
-                           (label_column >= 0 ? " of tracer " + std::to_string(label) : "") +
-                           ")");
+                           (label_column >= 0 ? " of tracer " + std::to_string(label) : "") + ")");
     }
     const double error = v[4] * params.length_unit;
     if (params.max_error > 0.0 && error > params.max_error) {
@@ -330,8 +330,8 @@ std::vector<std::string> check_pept_input(const std::vector<Track>& tracks,
     for (const double u : {1.0, 1e-3, 1e-6}) {
       const double f = u / params.time_unit;  // speeds scale by 1/f
       if (u != params.time_unit && median / f >= factor_lo && median / f <= factor_hi) {
-        return "; with pept.time_unit = " + time_unit_name(u) + " it would be " +
-               num(median / f) + " m/s";
+        return "; with pept.time_unit = " + time_unit_name(u) + " it would be " + num(median / f) +
+               " m/s";
       }
     }
     return std::string();
@@ -344,8 +344,7 @@ std::vector<std::string> check_pept_input(const std::vector<Track>& tracks,
   }
   if (median < 1e-3) {
     warnings.push_back("with pept.time_unit = " + tu + " the tracer's median speed is only " +
-                       num(median) + " m/s" + time_hint(1e-3, 20.0) +
-                       ": check pept.time_unit");
+                       num(median) + " m/s" + time_hint(1e-3, 20.0) + ": check pept.time_unit");
   }
   return warnings;
 }

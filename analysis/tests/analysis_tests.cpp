@@ -2,11 +2,10 @@
 // with known crossings, jitter, PEPT text input and its errors, HDF5 run input, the
 // locator, statistics, growth model and parameters.
 #include <gtest/gtest.h>
-
-#include <cstdlib>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -398,8 +397,8 @@ void write_loop(const Path& loop, const std::filesystem::path& file, const std::
   if (!header.empty()) out << header << "\n";
   for (int k = 0; k <= 5500; ++k) {
     const auto x = loop.at(k / 1000.0);
-    const double v[6] = {k * t_scale, 1e3 * x[0] * l_scale, 1e3 * x[1] * l_scale,
-                         1e3 * x[2] * l_scale, 0.5 * l_scale, static_cast<double>(label)};
+    const double v[6] = {k * t_scale,          1e3 * x[0] * l_scale, 1e3 * x[1] * l_scale,
+                         1e3 * x[2] * l_scale, 0.5 * l_scale,        static_cast<double>(label)};
     for (std::size_t c = 0; c < order.size(); ++c) {
       const auto j = std::string("txyzel").find(order[c]);
       out << (c ? "," : "") << v[j];
@@ -437,7 +436,8 @@ TEST(Pept, HeaderNamesPlaceTheColumnsAndLabelsSeparateTracers) {
   EXPECT_NE(out2.str().find("2 particle(s), 10 cycles"), std::string::npos) << out2.str();
   // pept.columns given: the header is not used (here it would be wrong on purpose).
   std::ostringstream out3, err3;
-  EXPECT_EQ(analyze(dir / "reordered.csv", out3, err3, {"--set", "pept.columns=[3, 0, 4, 2, 1]"}), 0)
+  EXPECT_EQ(analyze(dir / "reordered.csv", out3, err3, {"--set", "pept.columns=[3, 0, 4, 2, 1]"}),
+            0)
       << err3.str();
   EXPECT_NE(out3.str().find("5 cycles"), std::string::npos) << out3.str();
 }
@@ -449,14 +449,18 @@ TEST(Pept, WrongUnitsAndTooShortFilesAreRefusedNamingTheLikelyUnit) {
   write_loop(loop, dir / "s_m.csv", "", "txyze", 1e-3, 1e-3);  // seconds and metres
   std::ostringstream out, err;
   EXPECT_EQ(analyze(dir / "s_m.csv", out, err), 2);
-  EXPECT_NE(err.str().find("pept.length_unit = m they would reach"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("pept.length_unit = m they would reach"), std::string::npos)
+      << err.str();
   // Lengths right (m), time still read as ms: speeds 1000 x too high, pept.time_unit named.
   std::ostringstream out2, err2;
   EXPECT_EQ(analyze(dir / "s_m.csv", out2, err2, {"--set", "pept.length_unit=m"}), 2);
-  EXPECT_NE(err2.str().find("with pept.time_unit = s it would be"), std::string::npos) << err2.str();
+  EXPECT_NE(err2.str().find("with pept.time_unit = s it would be"), std::string::npos)
+      << err2.str();
   std::ostringstream out3, err3;
   EXPECT_EQ(analyze(dir / "s_m.csv", out3, err3,
-                    {"--set", "pept.length_unit=m", "--set", "pept.time_unit=s"}), 0) << err3.str();
+                    {"--set", "pept.length_unit=m", "--set", "pept.time_unit=s"}),
+            0)
+      << err3.str();
   EXPECT_NE(out3.str().find("5 cycles"), std::string::npos) << out3.str();
   // Lengths in um read as mm: beyond the vessel.
   write_loop(loop, dir / "um.csv", "", "txyze", 1.0, 1e3);

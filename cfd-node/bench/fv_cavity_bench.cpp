@@ -92,9 +92,10 @@ int main(int argc, char** argv) {
   }
   const double h = 1.0 / n;
   const double dt = courant * h / 1.0;
-  std::printf("cavity: %d^3 cells, dt %.6g s (Courant %.3g on the lid speed), nu %.3g, "
-              "nu dt / h^2 %.4f, threads %d, pressure %s tol %.1e\n",
-              n, dt, courant, nu, nu * dt / (h * h), threads, precond.c_str(), tol);
+  std::printf(
+      "cavity: %d^3 cells, dt %.6g s (Courant %.3g on the lid speed), nu %.3g, "
+      "nu dt / h^2 %.4f, threads %d, pressure %s tol %.1e\n",
+      n, dt, courant, nu, nu * dt / (h * h), threads, precond.c_str(), tol);
   wc::FvSolver solver(s);
   const double cells = static_cast<double>(solver.cell_count());
   double wall_sum = 0.0;
@@ -105,9 +106,11 @@ int main(int argc, char** argv) {
     const double c0 = cpu_seconds();
     const auto stats = solver.step(dt, {}, {}, {});
     const double cpu = cpu_seconds() - c0;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    std::printf("step %d: wall %.4f s, cpu %.4f s, CG %ld, rel. residual %.2e, continuity %.2e m3/s\n", st,
-                wall, cpu, stats.pressure_iterations, stats.pressure_error, stats.mass_residual);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    std::printf(
+        "step %d: wall %.4f s, cpu %.4f s, CG %ld, rel. residual %.2e, continuity %.2e m3/s\n", st,
+        wall, cpu, stats.pressure_iterations, stats.pressure_error, stats.mass_residual);
     std::fflush(stdout);
     if (st > 1) {
       wall_sum += wall;
@@ -119,12 +122,14 @@ int main(int argc, char** argv) {
   // u_x on the vertical centre line (cells nearest x = y = 0.5), for a look against OpenFOAM.
   const auto& ux = solver.face_velocity(0);
   std::printf("u_x(z) at x = 0.5, y = %.4f:", (n / 2 + 0.5) * h);
-  for (int k = n / 8; k < n; k += n / 8) std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
+  for (int k = n / 8; k < n; k += n / 8)
+    std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
   std::printf("\n");
-  std::printf("summary: code fv cells %d threads %d steps %d wall_per_step %.5f cpu_per_step %.5f "
-              "wall_per_step_per_Mcell %.5f cpu_per_step_per_Mcell %.5f cell_steps_per_s %.0f "
-              "cg_per_step %.1f\n",
-              n, threads, steps - 1, wall_sum / m, cpu_sum / m, wall_sum / m / (cells * 1e-6),
-              cpu_sum / m / (cells * 1e-6), cells * m / wall_sum, static_cast<double>(cg_sum) / m);
+  std::printf(
+      "summary: code fv cells %d threads %d steps %d wall_per_step %.5f cpu_per_step %.5f "
+      "wall_per_step_per_Mcell %.5f cpu_per_step_per_Mcell %.5f cell_steps_per_s %.0f "
+      "cg_per_step %.1f\n",
+      n, threads, steps - 1, wall_sum / m, cpu_sum / m, wall_sum / m / (cells * 1e-6),
+      cpu_sum / m / (cells * 1e-6), cells * m / wall_sum, static_cast<double>(cg_sum) / m);
   return 0;
 }

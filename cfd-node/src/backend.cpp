@@ -1,8 +1,8 @@
 #include "wurster/cfd/backend.hpp"
 
-#include "wurster/cfd/fv_backend.hpp"
-
 #include <stdexcept>
+
+#include "wurster/cfd/fv_backend.hpp"
 
 namespace wurster::cfd {
 

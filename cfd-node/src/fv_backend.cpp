@@ -1,13 +1,13 @@
 #include "wurster/cfd/fv_backend.hpp"
 
-#include "wurster/cfd/geometry_blocking.hpp"
-#include "wurster/cfd/porous_screen.hpp"
-#include "wurster/geometry/vessel_config.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+
+#include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/cfd/porous_screen.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 
 namespace wurster::cfd {
 
@@ -54,7 +54,7 @@ DistributorInlets distributor_inlets(const config::Config& cfg, const geometry::
   const double r_b = 0.5 * (bowl ? vp.d_b : vp.d_b > 0.0 ? vp.d_b : vp.d_t);
   base.outer_radius = r_b;
   base.z_max = 0.5 * hz;  // the base is the flat plate at z = 0
-  InletPatch ring;  // the orifice ring D_b .. D_c: the bowl's sloped wall or the flat annulus
+  InletPatch ring;        // the orifice ring D_b .. D_c: the bowl's sloped wall or the flat annulus
   ring.side = 4;
   ring.on_solid_surface = true;
   ring.flow_rate = (1.0 - f_c) * q_fl;
@@ -77,7 +77,8 @@ DistributorInlets distributor_inlets(const config::Config& cfg, const geometry::
   out.base_area = kPi * (r_b * r_b - r_i * r_i);
   // True (not staircase) area of the ring: the frustum's lateral area for the bowl.
   const double r_c = 0.5 * vp.d_c;
-  out.ring_area = bowl ? kPi * (r_b + r_c) * std::hypot(r_c - r_b, vp.h_d) : kPi * (r_c * r_c - r_b * r_b);
+  out.ring_area =
+      bowl ? kPi * (r_b + r_c) * std::hypot(r_c - r_b, vp.h_d) : kPi * (r_c * r_c - r_b * r_b);
   out.ring_flow = ring.flow_rate;
   out.base_flow = base.flow_rate;
   out.screen_radius = r_c;
@@ -122,7 +123,9 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   s.inlet_vapour_fraction = cfg.get_double("cfd.fv.inlet_vapour_fraction");
   if (cfg.get_bool("cfd.fv.distributor.enabled")) {
     const auto vp = geometry::vessel_params(cfg);
-    if (!vp) throw config::ConfigError("cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc");
+    if (!vp)
+      throw config::ConfigError(
+          "cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc");
     const auto d = distributor_inlets(cfg, *vp);
     s.inlets = d.inlets;
     if (cfg.get_string("cfd.fv.nozzle.model") == "subgrid_jet") {
@@ -155,7 +158,8 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   const double vessel = cfg.get_double("cfd.fv.vessel_radius");
   std::vector<TubeShell> tubes;
   const double rt = cfg.get_double("cfd.fv.tube.radius");
-  if (rt > 0.0) tubes.push_back({rt, cfg.get_double("cfd.fv.tube.z0"), cfg.get_double("cfd.fv.tube.z1")});
+  if (rt > 0.0)
+    tubes.push_back({rt, cfg.get_double("cfd.fv.tube.z0"), cfg.get_double("cfd.fv.tube.z1")});
   if (vessel > 0.0 || !tubes.empty()) {
     s.blocking = std::make_shared<CylinderBlocking>(vessel, std::move(tubes));
   }
@@ -341,7 +345,8 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
     const auto& st = solver_->setup();
     const double dz = solver_->spacing(2);
     for (const auto c : screen_cells_) {
-      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] + u[3 * c + 2] * u[3 * c + 2]);
+      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
+                                        u[3 * c + 2] * u[3 * c + 2]);
       beta[c] += screen_resistance(screen_model_, U, screen_alpha_, screen_aperture_, st.density,
                                    st.viscosity) /
                  dz * e[c];
@@ -401,7 +406,9 @@ std::string FvBackend::summary() const {
   os << "fv: t = " << solver_->time() << " s, " << substeps_ << " substeps, "
      << solver_->cell_count() << " cells";
   if (substeps_ > 0 && solve_seconds_ > 0.0) {
-    os << ", " << static_cast<double>(substeps_) * static_cast<double>(solver_->cell_count()) / solve_seconds_
+    os << ", "
+       << static_cast<double>(substeps_) * static_cast<double>(solver_->cell_count()) /
+              solve_seconds_
        << " cell-steps/s, " << static_cast<double>(cg_iterations_) / static_cast<double>(substeps_)
        << " CG iterations/substep (max " << max_cg_iterations_ << ")";
   }
@@ -428,7 +435,8 @@ std::string FvBackend::summary() const {
       ++cnt;
     }
   }
-  if (cnt > 0) os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
+  if (cnt > 0)
+    os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
   if (distributor_) {
     const double rho = s.density;
     const double K_plate = perforated_plate_loss_coefficient(plate_open_area_);
@@ -464,7 +472,8 @@ std::string FvBackend::summary() const {
     int cnt2 = 0;
     const int nx = solver_->cells(0), ny = solver_->cells(1);
     for (const auto c : screen_cells_) {
-      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] + u[3 * c + 2] * u[3 * c + 2]);
+      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
+                                        u[3 * c + 2] * u[3 * c + 2]);
       usum += U;
       const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
       if (above < solver_->cell_count() && solver_->cell_open(above)) {
@@ -476,14 +485,15 @@ std::string FvBackend::summary() const {
     const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
                                              s.density, s.viscosity);
     os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
-       << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um << " Pa; mean p(screen cell) - p(above) "
+       << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
+       << " Pa; mean p(screen cell) - p(above) "
        << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
   }
   if (tube_radius_ > 0.0) {
     // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
     const double zm = 0.5 * (tube_z0_ + tube_z1_);
-    const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))), 0,
-                             solver_->cells(2));
+    const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
+                             0, solver_->cells(2));
     const auto W = solver_->superficial_velocity(2);
     const double area = solver_->spacing(0) * solver_->spacing(1);
     double q_tube = 0.0, q_out = 0.0;
@@ -496,8 +506,8 @@ std::string FvBackend::summary() const {
       }
     }
     const double tot = q_tube + q_out;
-    os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube " << q_tube * 3600.0
-       << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
+    os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
+       << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
     if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
     // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
     double r_min = 1e300, w_sum = 0.0;

@@ -33,13 +33,13 @@ struct FvStateAccess {
     w.add("heat_src", s.heat_src_);
     w.add("vap_src", s.vap_src_);
     const auto& b = s.balance_;
-    w.add("balance", std::vector<double>{b.heat_source, b.heat_outflow, b.vapour_source,
-                                         b.vapour_outflow});
+    w.add("balance",
+          std::vector<double>{b.heat_source, b.heat_outflow, b.vapour_source, b.vapour_outflow});
     w.add_u64("scalar_substeps", static_cast<std::uint64_t>(b.scalar_substeps));
     // Boundary/exchange terms of the balance and the exchange's time means (drying).
-    w.add("balance_exchange", std::vector<double>{b.inlet_heat, b.outlet_heat, b.inlet_vapour,
-                                                  b.outlet_vapour, b.exchange_heat,
-                                                  b.exchange_vapour, s.exch_time_});
+    w.add("balance_exchange",
+          std::vector<double>{b.inlet_heat, b.outlet_heat, b.inlet_vapour, b.outlet_vapour,
+                              b.exchange_heat, b.exchange_vapour, s.exch_time_});
     w.add("exchange_T_sum", s.exch_T_sum_);
     w.add("exchange_Y_sum", s.exch_Y_sum_);
   }
@@ -117,8 +117,8 @@ void PrescribedBackend::save_state(const std::string& file) const {
 v1::GasFields PrescribedBackend::load_state(const std::string& file) {
   const node::StateReader r(file);
   if (r.bytes("backend") != "prescribed") {
-    throw node::CheckpointError("'" + file + "' holds the state of backend '" +
-                                r.bytes("backend") + "', not 'prescribed'");
+    throw node::CheckpointError("'" + file + "' holds the state of backend '" + r.bytes("backend") +
+                                "', not 'prescribed'");
   }
   return fields_;
 }
@@ -130,10 +130,10 @@ void FvBackend::save_state(const std::string& file) const {
   w.add_u64("first_advance", first_advance_ ? 1 : 0);
   w.add_u64("exchange_on", exchange_on_ ? 1 : 0);
   w.add("initial_contents", std::vector<double>{initial_heat_, initial_vapour_});
-  w.add("counters", std::vector<double>{static_cast<double>(substeps_),
-                                        static_cast<double>(cg_iterations_),
-                                        static_cast<double>(max_cg_iterations_),
-                                        max_mass_residual_, solve_seconds_});
+  w.add("counters",
+        std::vector<double>{static_cast<double>(substeps_), static_cast<double>(cg_iterations_),
+                            static_cast<double>(max_cg_iterations_), max_mass_residual_,
+                            solve_seconds_});
   if (split_) w.add("distributor_split", split_->flows());
   w.commit(file);
 }
@@ -141,8 +141,8 @@ void FvBackend::save_state(const std::string& file) const {
 v1::GasFields FvBackend::load_state(const std::string& file) {
   const node::StateReader r(file);
   if (r.bytes("backend") != "fv") {
-    throw node::CheckpointError("'" + file + "' holds the state of backend '" +
-                                r.bytes("backend") + "', not 'fv'");
+    throw node::CheckpointError("'" + file + "' holds the state of backend '" + r.bytes("backend") +
+                                "', not 'fv'");
   }
   FvStateAccess::load(*solver_, r);
   first_advance_ = r.scalar_u64("first_advance") != 0;

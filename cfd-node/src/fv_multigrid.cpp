@@ -14,7 +14,8 @@ constexpr int kDotBlocks = 64;                  // fixed blocks: sums independen
 std::size_t face_index(const std::array<int, 3>& n, int d, int i, int j, int k) {
   const std::size_t nx = static_cast<std::size_t>(n[0] + (d == 0 ? 1 : 0));
   const std::size_t ny = static_cast<std::size_t>(n[1] + (d == 1 ? 1 : 0));
-  return static_cast<std::size_t>(i) + nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
+  return static_cast<std::size_t>(i) +
+         nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
 }
 
 // The couplings of one row of cells (fixed j, k) in y and z: weight row and neighbour row
@@ -128,8 +129,9 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
           y[static_cast<std::size_t>(c)] = x[static_cast<std::size_t>(c)];
           continue;
         }
-        y[static_cast<std::size_t>(c)] = L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
-                                         neighbour_sum(L, rc, wx, x.data(), c, i);
+        y[static_cast<std::size_t>(c)] =
+            L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
+            neighbour_sum(L, rc, wx, x.data(), c, i);
       }
     }
   }
@@ -151,7 +153,8 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   for (int sw = 0; sw < sweeps; ++sw) {
     for (int half = 0; half < 2; ++half) {
       const int colour = reverse ? 1 - half : half;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
+#pragma omp parallel for schedule(static) \
+    num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
       for (int kk = 0; kk < nz; ++kk) {
         const int k = reverse ? nz - 1 - kk : kk;
         for (int jj = 0; jj < ny; ++jj) {
@@ -193,9 +196,10 @@ void MultigridPcg::build_coarse(const MgLevel& f, MgLevel& c) const {
   for (int k = 0; k < f.n[2]; ++k) {
     for (int j = 0; j < f.n[1]; ++j) {
       for (int i = 0; i < f.n[0]; ++i) {
-        const std::size_t fc = static_cast<std::size_t>(i) +
-                               static_cast<std::size_t>(f.n[0]) *
-                                   (static_cast<std::size_t>(j) + static_cast<std::size_t>(f.n[1]) * k);
+        const std::size_t fc =
+            static_cast<std::size_t>(i) +
+            static_cast<std::size_t>(f.n[0]) *
+                (static_cast<std::size_t>(j) + static_cast<std::size_t>(f.n[1]) * k);
         if (!f.active[fc]) continue;
         const std::size_t cc = static_cast<std::size_t>(i / f.coarsen[0]) +
                                static_cast<std::size_t>(c.n[0]) *
@@ -246,7 +250,8 @@ void MultigridPcg::build_coarse(const MgLevel& f, MgLevel& c) const {
 
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
                          std::array<std::vector<double>, 3> w, std::vector<double> extra,
-                         std::vector<std::uint8_t> active, int threads, std::size_t parallel_min_cells) {
+                         std::vector<std::uint8_t> active, int threads,
+                         std::size_t parallel_min_cells) {
   threads_ = std::max(1, threads);
   par_min_ = parallel_min_cells;
   levels_.clear();
@@ -336,7 +341,8 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
       e[c] = 0.0;
       for (std::size_t r = 0; r < C.cells(); ++r) {
         if (coarse_row_[r] >= 0 && y[r] != 0.0) {
-          a[static_cast<std::size_t>(coarse_row_[r]) * m + static_cast<std::size_t>(coarse_row_[c])] = y[r];
+          a[static_cast<std::size_t>(coarse_row_[r]) * m +
+            static_cast<std::size_t>(coarse_row_[c])] = y[r];
         }
       }
     }
@@ -398,8 +404,8 @@ void MultigridPcg::vcycle(std::size_t l) {
   // Restriction (sum over the aggregate, P^T) of the residual of the active cells.
   for (int k = 0; k < L.n[2]; ++k) {
     for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) +
-                                                             static_cast<std::size_t>(ny) * k);
+      const std::size_t c0 = static_cast<std::size_t>(nx) *
+                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
       const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
                               (static_cast<std::size_t>(j / L.coarsen[1]) +
                                static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
@@ -415,8 +421,8 @@ void MultigridPcg::vcycle(std::size_t l) {
 #pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
   for (int k = 0; k < L.n[2]; ++k) {
     for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) +
-                                                             static_cast<std::size_t>(ny) * k);
+      const std::size_t c0 = static_cast<std::size_t>(nx) *
+                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
       const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
                               (static_cast<std::size_t>(j / L.coarsen[1]) +
                                static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
@@ -479,7 +485,8 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     rz = rz_new;
 #pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
     for (long c = 0; c < static_cast<long>(n); ++c) {
-      p_[static_cast<std::size_t>(c)] = z_[static_cast<std::size_t>(c)] + beta * p_[static_cast<std::size_t>(c)];
+      p_[static_cast<std::size_t>(c)] =
+          z_[static_cast<std::size_t>(c)] + beta * p_[static_cast<std::size_t>(c)];
     }
   }
   st.iterations = it;

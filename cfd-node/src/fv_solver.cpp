@@ -62,20 +62,23 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   }
   ncell_ = static_cast<std::size_t>(n_[0]) * n_[1] * n_[2];
   threads_ = setup_.threads > 0 ? setup_.threads : omp_get_num_procs();
-  parallel_ = threads_ > 1 && ncell_ >= static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells));
+  parallel_ =
+      threads_ > 1 && ncell_ >= static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells));
   for (int sd = 0; sd < 6; ++sd) {
     const auto& w = setup_.wall_velocity[static_cast<std::size_t>(sd)];
     const bool moving = w[0] != 0.0 || w[1] != 0.0 || w[2] != 0.0;
     if (!moving) continue;
     if (setup_.sides[static_cast<std::size_t>(sd)] != SideType::kWall) {
-      throw std::invalid_argument("fv: wall velocity on side " + std::to_string(sd) + " which is not a wall");
+      throw std::invalid_argument("fv: wall velocity on side " + std::to_string(sd) +
+                                  " which is not a wall");
     }
     if (w[static_cast<std::size_t>(sd / 2)] != 0.0) {
       throw std::invalid_argument("fv: wall velocity of side " + std::to_string(sd) +
                                   " must be tangential (normal component 0)");
     }
     for (const auto& in : setup_.inlets) {
-      if (in.side == sd) throw std::invalid_argument("fv: a moving wall side cannot carry an inlet");
+      if (in.side == sd)
+        throw std::invalid_argument("fv: a moving wall side cannot carry an inlet");
     }
   }
   for (int e = 0; e < 3; ++e) {
@@ -106,9 +109,8 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   reset_history();
   build_regular();
   pcache_ = std::make_shared<PressureCache>();
-  if (setup_.transport_scalars &&
-      (!(setup_.heat_capacity > 0.0) || !(setup_.conductivity >= 0.0) ||
-       !(setup_.vapour_diffusivity >= 0.0))) {
+  if (setup_.transport_scalars && (!(setup_.heat_capacity > 0.0) || !(setup_.conductivity >= 0.0) ||
+                                   !(setup_.vapour_diffusivity >= 0.0))) {
     throw std::invalid_argument("fv: heat capacity must be > 0, conductivity and D_AB >= 0");
   }
   T_.assign(ncell_, setup_.initial_temperature);
@@ -117,9 +119,9 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
 }
 
 std::size_t FvSolver::cell(int i, int j, int k) const {
-  return static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) *
-                                           (static_cast<std::size_t>(j) +
-                                            static_cast<std::size_t>(n_[1]) * k);
+  return static_cast<std::size_t>(i) +
+         static_cast<std::size_t>(n_[0]) *
+             (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * k);
 }
 
 std::size_t FvSolver::face(int d, int i, int j, int k) const {
@@ -230,8 +232,7 @@ void FvSolver::build_inlets() {
   for (std::size_t ip = 0; ip < setup_.inlets.size(); ++ip) {
     const auto& in = setup_.inlets[ip];
     if (in.side < 0 || in.side > 5 || setup_.sides[in.side] != SideType::kWall) {
-      throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
-                                  " must lie on a wall side");
+      throw std::invalid_argument("fv: inlet " + std::to_string(ip) + " must lie on a wall side");
     }
     const int d = in.side / 2;
     const int e1 = (d + 1) % 3;
@@ -430,7 +431,9 @@ void FvSolver::build_jets() {
       if (jet.length > 0.0 && zeta > jet.length) continue;
       if (zeta < x_start) continue;
       const double r = std::hypot(x[0] - in.centre[0], x[1] - in.centre[1]);
-      if (r > std::max(jet.region_half_widths * jet.spreading_rate * (zeta - jet.virtual_origin), r_cols)) continue;
+      if (r > std::max(jet.region_half_widths * jet.spreading_rate * (zeta - jet.virtual_origin),
+                       r_cols))
+        continue;
       mu_t_[c] = std::max(mu_t_[c], mu_t);
     }
   }
@@ -500,7 +503,8 @@ double FvSolver::inflow() const {
   return q;
 }
 
-void FvSolver::face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const {
+void FvSolver::face_eps(const std::vector<double>& eps,
+                        std::array<std::vector<double>, 3>& out) const {
   for (int d = 0; d < 3; ++d) {
     std::array<int, 3> fn = n_;
     fn[d] += 1;
@@ -596,7 +600,8 @@ double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
   return u_[d][face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2]))];
 }
 
-double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, double* wall_implicit) const {
+double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
+                                       double* wall_implicit) const {
   // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
   // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
   // (docs/models/gas.md).
@@ -615,20 +620,23 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, doubl
     double conv = 0.0;
     double visc = 0.0;
     if (in_cells(d, c[d])) {
-      std::array<long, 3> fa = c;   // lower d-face of that cell
+      std::array<long, 3> fa = c;  // lower d-face of that cell
       std::array<long, 3> fb = c;
-      fb[d] += 1;                   // upper d-face
+      fb[d] += 1;  // upper d-face
       bool va = false;
       bool vb = false;
       const double ua = velocity_at(d, fa, va);
       const double ub = velocity_at(d, fb, vb);
       std::array<long, 3> cw = c;
       cw[d] = wrap(d, c[d]);
-      const std::size_t ic = cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
-      const std::size_t qa = face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      const std::size_t ic =
+          cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      const std::size_t qa =
+          face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
       std::array<long, 3> cwb = cw;
       cwb[d] += 1;
-      const std::size_t qb = face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2]));
+      const std::size_t qb =
+          face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2]));
       const double Uc = 0.5 * (epsf_[d][qa] * ua + epsf_[d][qb] * ub);
       double uc = 0.5 * (ua + ub);
       if (limited) {
@@ -680,7 +688,8 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, doubl
         for (int a = 0; a < 3; ++a) {
           if (periodic_[a]) gw[a] = wrap(a, gw[a]);
         }
-        const std::size_t qe = face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
+        const std::size_t qe =
+            face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
         if (face_type_[e][qe] == kFaceFixed) wall = true;
         ue_c[t] = ue;
         ue_v[t] = true;
@@ -694,7 +703,8 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f, doubl
           for (int a = 0; a < 3; ++a) {
             if (periodic_[a]) cc[a] = wrap(a, cc[a]);
           }
-          const std::size_t ic = cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
+          const std::size_t ic =
+              cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
           if (!open_[ic]) continue;
           eps_sum += eps_[ic];
           if (!mu_t_.empty()) mut_sum += mu_t_[ic];
@@ -884,7 +894,8 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
     const long se = fstride_[d][e];  // d-face stride along e
     const auto& es = fstride_[e];    // e-face strides
     const long ce = cstride_[e];
-    const auto qe_lo = static_cast<long>(face(e, cl[0], cl[1], cl[2]));  // e-face index f[e] of the lower cell
+    const auto qe_lo =
+        static_cast<long>(face(e, cl[0], cl[1], cl[2]));  // e-face index f[e] of the lower cell
     for (int s = -1; s <= 1; s += 2) {
       // The two e-faces transporting across the edge (cells f[d]-1 and f[d] along d).
       const long qe0 = qe_lo + (s > 0 ? es[e] : 0);
@@ -984,7 +995,8 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
     const FvStats st = step(sub, *e, beta, f_explicit);
     total.substeps += 1;
     total.pressure_iterations += st.pressure_iterations;
-    total.max_pressure_iterations = std::max(total.max_pressure_iterations, st.max_pressure_iterations);
+    total.max_pressure_iterations =
+        std::max(total.max_pressure_iterations, st.max_pressure_iterations);
     total.pressure_error = std::max(total.pressure_error, st.pressure_error);
     total.mass_residual = std::max(total.mass_residual, st.mass_residual);
     total.dt = sub;
@@ -992,10 +1004,11 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
   return total;
 }
 
-FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
-                       const std::vector<double>& f_explicit) {
+FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
+                       const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
-  if (!eps_new.empty() && eps_new.size() != ncell_) throw std::invalid_argument("fv: gas fraction size != cells");
+  if (!eps_new.empty() && eps_new.size() != ncell_)
+    throw std::invalid_argument("fv: gas fraction size != cells");
   if (!beta.empty() && beta.size() != ncell_) throw std::invalid_argument("fv: beta size != cells");
   if (!f_explicit.empty() && f_explicit.size() != 3 * ncell_) {
     throw std::invalid_argument("fv: explicit drag size != 3 x cells");
@@ -1070,7 +1083,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new, const std:
               if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
             }
             grad_p = has_m ? (pout - p_[ic]) / (0.5 * h_[d]) : (p_[ic] - pout) / (0.5 * h_[d]);
-            if (!beta.empty()) b = setup_.flux_consistent_drag ? ef1[d][q] * beta[ic] / eps1[ic] : beta[ic];
+            if (!beta.empty())
+              b = setup_.flux_consistent_drag ? ef1[d][q] * beta[ic] / eps1[ic] : beta[ic];
             if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
           }
           if (d == 2 && !jet_force_.empty()) fx += jet_force_[q];
@@ -1179,7 +1193,8 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
   double worst = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max : worst) if (parallel_)
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max \
+                                                                          : worst) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1200,8 +1215,9 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   return worst;
 }
 
-void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
-                              std::vector<double>& phi, FvStats& stats) {
+void FvSolver::solve_pressure(const std::vector<double>& rhs,
+                              const std::array<std::vector<double>, 3>& k, std::vector<double>& phi,
+                              FvStats& stats) {
   auto& pc = *pcache_;
   std::vector<double> kflat;
   kflat.reserve(k[0].size() + k[1].size() + k[2].size());
@@ -1215,11 +1231,13 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<s
         for (std::size_t c = 0; c < ncell_; ++c) {
           if (!open_[c]) continue;
           double dsum = 0.0;
-          const std::size_t idx[3] = {c % static_cast<std::size_t>(n_[0]),
-                                      (c / static_cast<std::size_t>(n_[0])) % static_cast<std::size_t>(n_[1]),
-                                      c / (static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]))};
+          const std::size_t idx[3] = {
+              c % static_cast<std::size_t>(n_[0]),
+              (c / static_cast<std::size_t>(n_[0])) % static_cast<std::size_t>(n_[1]),
+              c / (static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]))};
           for (int d = 0; d < 3; ++d) {
-            std::array<int, 3> f{static_cast<int>(idx[0]), static_cast<int>(idx[1]), static_cast<int>(idx[2])};
+            std::array<int, 3> f{static_cast<int>(idx[0]), static_cast<int>(idx[1]),
+                                 static_cast<int>(idx[2])};
             dsum += k[d][face(d, f[0], f[1], f[2])];
             f[d] += 1;
             if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
@@ -1261,11 +1279,12 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<s
       double scale = 0.0;
       for (int d = 0; d < 3; ++d) {
         const double area = h_[0] * h_[1] * h_[2] / h_[d];
-        for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
+        for (std::size_t q = 0; q < u_[d].size(); ++q)
+          scale += (area * u_[d][q]) * (area * u_[d][q]);
       }
       scale = std::sqrt(scale);
-      const double tol = std::min(0.1, std::max(setup_.pressure_tolerance,
-                                                setup_.pressure_tolerance * scale / bn));
+      const double tol = std::min(
+          0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
       const auto st = pc.mg.solve(b, x, tol, setup_.pressure_max_iterations);
       stats.pressure_iterations = st.iterations;
       stats.pressure_error = st.relative_residual;
@@ -1352,8 +1371,8 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs, const std::array<s
       for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
     }
     scale = std::sqrt(scale);
-    const double tol = std::min(0.1, std::max(setup_.pressure_tolerance,
-                                              setup_.pressure_tolerance * scale / bn));
+    const double tol =
+        std::min(0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
     if (ic) {
       pc.cg_ic.setTolerance(tol);
       pc.cg_ic.setMaxIterations(setup_.pressure_max_iterations);
@@ -1390,9 +1409,10 @@ std::vector<double> FvSolver::cell_velocity() const {
           const std::size_t qa = face(d, f[0], f[1], f[2]);
           f[d] += 1;
           const std::size_t qb = face(d, f[0], f[1], f[2]);
-          out[3 * c + d] = setup_.flux_consistent_drag
-                               ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
-                               : 0.5 * (u_[d][qa] + u_[d][qb]);
+          out[3 * c + d] =
+              setup_.flux_consistent_drag
+                  ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
+                  : 0.5 * (u_[d][qa] + u_[d][qb]);
         }
       }
     }
@@ -1449,7 +1469,8 @@ std::vector<double> FvSolver::cell_pressure_gradient() const {
 namespace wurster::cfd {
 
 void FvSolver::set_scalar_sources(std::vector<double> heat, std::vector<double> vapour) {
-  if (!heat.empty() && heat.size() != ncell_) throw std::invalid_argument("fv: heat source size != cells");
+  if (!heat.empty() && heat.size() != ncell_)
+    throw std::invalid_argument("fv: heat source size != cells");
   if (!vapour.empty() && vapour.size() != ncell_) {
     throw std::invalid_argument("fv: vapour source size != cells");
   }
@@ -1462,7 +1483,8 @@ void FvSolver::set_scalar_exchange(ScalarExchange x) {
                         &x.enthalpy_implicit, &x.enthalpy_explicit}) {
     if (!v->empty() && v->size() != ncell_) {
       throw std::invalid_argument("fv: exchange coefficients: " + std::to_string(v->size()) +
-                                  " values, expected one per cell (" + std::to_string(ncell_) + ")");
+                                  " values, expected one per cell (" + std::to_string(ncell_) +
+                                  ")");
     }
   }
   if (x.heat_implicit.empty() != x.heat_explicit.empty() ||
@@ -1532,7 +1554,8 @@ double FvSolver::gas_mass() const {
   return sum * vol * setup_.density;
 }
 
-void FvSolver::set_scalars(const std::vector<double>& temperature, const std::vector<double>& vapour) {
+void FvSolver::set_scalars(const std::vector<double>& temperature,
+                           const std::vector<double>& vapour) {
   if (!temperature.empty()) {
     if (temperature.size() != ncell_) throw std::invalid_argument("fv: temperature size != cells");
     T_ = temperature;
@@ -1683,7 +1706,8 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
 void FvSolver::transport(double dt) {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
-  const double kmax = std::max(setup_.conductivity / (rho * setup_.heat_capacity), setup_.vapour_diffusivity);
+  const double kmax =
+      std::max(setup_.conductivity / (rho * setup_.heat_capacity), setup_.vapour_diffusivity);
   std::array<std::vector<double>, 3> F;
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];

@@ -45,8 +45,205 @@ void mms_source(double x, double y, double t, double& fx_out, double& fy_out) {
   using std::cos;
   using std::pow;
   using std::sin;
-  const double fx = (3.0/20.0)*mu*(2*(cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/10.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y) - mu*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*(2*(-sin(x)*cos((1.0/2.0)*t)*cos(y) + (3.0/80.0)*sin(x)*cos(t)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/10.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/5.0)*(cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (9.0/100.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*pow((1.0/2.0)*sin(t) + 1, 2)*pow(sin(x), 2)*pow(cos(y), 2)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3)) - mu*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*((-sin(x)*cos((1.0/2.0)*t)*cos(y) + (3.0/80.0)*sin(x)*cos(t)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(x)*cos((1.0/2.0)*t)*cos(y) + (3.0/80.0)*sin(x)*cos(t)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/10.0)*(-sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) - 3.0/20.0*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(x)*sin(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(-cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (9.0/200.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*pow((1.0/2.0)*sin(t) + 1, 2)*pow(sin(y), 2)*pow(cos(x), 2)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3) + (9.0/200.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*pow((1.0/2.0)*sin(t) + 1, 2)*sin(x)*sin(y)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3)) + (3.0/20.0)*mu*((1.0/2.0)*sin(t) + 1)*((-sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/20.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2))*sin(y)*cos(x) + rho*(-1.0/2.0*sin((1.0/2.0)*t)*sin(x)*cos(y) + (3.0/80.0)*sin(t)*sin(x)*cos(y) + (-sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*(-cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*(2*cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/40.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/20.0)*pow(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y), 2)*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2)) + (3.0/10.0)*(t + 1)*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*cos(x)*cos(y) + (-15.0/2.0*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 15)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0);
-  const double fy = (3.0/20.0)*mu*(2*(-cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/10.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x) - mu*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*(2*(sin(y)*cos((1.0/2.0)*t)*cos(x) + (3.0/80.0)*sin(y)*cos(t)*cos(x))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/10.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/5.0)*(-cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (9.0/100.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*pow((1.0/2.0)*sin(t) + 1, 2)*pow(sin(y), 2)*pow(cos(x), 2)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3)) - mu*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*((-sin(y)*cos((1.0/2.0)*t)*cos(x) + (3.0/80.0)*sin(y)*cos(t)*cos(x))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(y)*cos((1.0/2.0)*t)*cos(x) + (3.0/80.0)*sin(y)*cos(t)*cos(x))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/20.0)*(-sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/10.0)*(sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) - 3.0/20.0*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(x)*sin(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (9.0/200.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*pow((1.0/2.0)*sin(t) + 1, 2)*sin(x)*sin(y)*cos(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3) + (9.0/200.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*pow((1.0/2.0)*sin(t) + 1, 2)*pow(sin(x), 2)*pow(cos(y), 2)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 3)) + (3.0/20.0)*mu*((1.0/2.0)*sin(t) + 1)*((-sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/20.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2))*sin(x)*cos(y) + rho*((1.0/2.0)*sin((1.0/2.0)*t)*sin(y)*cos(x) + (3.0/80.0)*sin(t)*sin(y)*cos(x) + (sin(x)*sin(y)*cos((1.0/2.0)*t) + (3.0/80.0)*sin(x)*sin(y)*cos(t))*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*(-2*cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/40.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*(cos((1.0/2.0)*t)*cos(x)*cos(y) - 3.0/80.0*cos(t)*cos(x)*cos(y))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0) + (3.0/20.0)*(sin(x)*cos((1.0/2.0)*t)*cos(y) - 3.0/80.0*sin(x)*cos(t)*cos(y))*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))*((1.0/2.0)*sin(t) + 1)*sin(x)*cos(y)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2) + (3.0/20.0)*pow(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x), 2)*((1.0/2.0)*sin(t) + 1)*sin(y)*cos(x)/pow((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0, 2)) - 3.0/10.0*(t + 1)*((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0)*sin(x)*sin(y) + (-15.0/2.0*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 15)*(-sin(y)*cos((1.0/2.0)*t)*cos(x) - 3.0/80.0*sin(y)*cos(t)*cos(x))/((3.0/20.0)*((1.0/2.0)*sin(t) + 1)*cos(x)*cos(y) + 7.0/10.0);
+  const double fx =
+      (3.0 / 20.0) * mu *
+          (2 * (cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 10.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) *
+          ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) -
+      mu * ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) *
+          (2 * (-sin(x) * cos((1.0 / 2.0) * t) * cos(y) + (3.0 / 80.0) * sin(x) * cos(t) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 10.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 5.0) *
+               (cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (9.0 / 100.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * pow(sin(x), 2) * pow(cos(y), 2) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3)) -
+      mu * ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) *
+          ((-sin(x) * cos((1.0 / 2.0) * t) * cos(y) + (3.0 / 80.0) * sin(x) * cos(t) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (sin(x) * cos((1.0 / 2.0) * t) * cos(y) + (3.0 / 80.0) * sin(x) * cos(t) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 10.0) *
+               (-sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) -
+           3.0 / 20.0 *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * sin(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (-cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (9.0 / 200.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * pow(sin(y), 2) * pow(cos(x), 2) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3) +
+           (9.0 / 200.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * sin(x) * sin(y) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3)) +
+      (3.0 / 20.0) * mu * ((1.0 / 2.0) * sin(t) + 1) *
+          ((-sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 20.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) *
+          sin(y) * cos(x) +
+      rho * (-1.0 / 2.0 * sin((1.0 / 2.0) * t) * sin(x) * cos(y) +
+             (3.0 / 80.0) * sin(t) * sin(x) * cos(y) +
+             (-sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+                 (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) /
+                 ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+             (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+                 (-cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) /
+                 ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+             (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+                 (2 * cos((1.0 / 2.0) * t) * cos(x) * cos(y) -
+                  3.0 / 40.0 * cos(t) * cos(x) * cos(y)) /
+                 ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+             (3.0 / 20.0) *
+                 pow(sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y),
+                     2) *
+                 ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+                 pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+             (3.0 / 20.0) *
+                 (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+                 (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+                 ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+                 pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) +
+      (3.0 / 10.0) * (t + 1) *
+          ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) * cos(x) *
+          cos(y) +
+      (-15.0 / 2.0 * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 15) *
+          (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) /
+          ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0);
+  const double fy =
+      (3.0 / 20.0) * mu *
+          (2 * (-cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 10.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) *
+          ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) -
+      mu * ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) *
+          (2 * (sin(y) * cos((1.0 / 2.0) * t) * cos(x) + (3.0 / 80.0) * sin(y) * cos(t) * cos(x)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 10.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 5.0) *
+               (-cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (9.0 / 100.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * pow(sin(y), 2) * pow(cos(x), 2) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3)) -
+      mu * ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) *
+          ((-sin(y) * cos((1.0 / 2.0) * t) * cos(x) + (3.0 / 80.0) * sin(y) * cos(t) * cos(x)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (sin(y) * cos((1.0 / 2.0) * t) * cos(x) + (3.0 / 80.0) * sin(y) * cos(t) * cos(x)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 20.0) *
+               (-sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 10.0) *
+               (sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) -
+           3.0 / 20.0 *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * sin(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (9.0 / 200.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * sin(x) * sin(y) * cos(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3) +
+           (9.0 / 200.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               pow((1.0 / 2.0) * sin(t) + 1, 2) * pow(sin(x), 2) * pow(cos(y), 2) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 3)) +
+      (3.0 / 20.0) * mu * ((1.0 / 2.0) * sin(t) + 1) *
+          ((-sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 20.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) *
+          sin(x) * cos(y) +
+      rho *
+          ((1.0 / 2.0) * sin((1.0 / 2.0) * t) * sin(y) * cos(x) +
+           (3.0 / 80.0) * sin(t) * sin(y) * cos(x) +
+           (sin(x) * sin(y) * cos((1.0 / 2.0) * t) + (3.0 / 80.0) * sin(x) * sin(y) * cos(t)) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               (-2 * cos((1.0 / 2.0) * t) * cos(x) * cos(y) -
+                3.0 / 40.0 * cos(t) * cos(x) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               (cos((1.0 / 2.0) * t) * cos(x) * cos(y) - 3.0 / 80.0 * cos(t) * cos(x) * cos(y)) /
+               ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) +
+           (3.0 / 20.0) *
+               (sin(x) * cos((1.0 / 2.0) * t) * cos(y) - 3.0 / 80.0 * sin(x) * cos(t) * cos(y)) *
+               (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(x) * cos(y) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2) +
+           (3.0 / 20.0) *
+               pow(-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x),
+                   2) *
+               ((1.0 / 2.0) * sin(t) + 1) * sin(y) * cos(x) /
+               pow((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0, 2)) -
+      3.0 / 10.0 * (t + 1) *
+          ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0) * sin(x) *
+          sin(y) +
+      (-15.0 / 2.0 * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 15) *
+          (-sin(y) * cos((1.0 / 2.0) * t) * cos(x) - 3.0 / 80.0 * sin(y) * cos(t) * cos(x)) /
+          ((3.0 / 20.0) * ((1.0 / 2.0) * sin(t) + 1) * cos(x) * cos(y) + 7.0 / 10.0);
   fx_out = fx;
   fy_out = fy;
 }
@@ -81,7 +278,8 @@ MmsResult run_mms(int n, double dt, double t_end) {
   };
   fill(0.0);
   solver.set_gas_fraction(eps);
-  solver.set_velocity([](const wc::Point3& x, int d) { return d < 2 ? mms_u(d, x[0], x[1], 0.0) : 0.0; });
+  solver.set_velocity(
+      [](const wc::Point3& x, int d) { return d < 2 ? mms_u(d, x[0], x[1], 0.0) : 0.0; });
   const int steps = static_cast<int>(std::lround(t_end / dt));
   for (int k = 1; k <= steps; ++k) {
     fill(k * dt);  // eps, beta and f at the new time level (BDF2 is implicit in them)
@@ -118,9 +316,10 @@ TEST(FvManufactured, VariableGasFractionSecondOrderInSpace) {
   }
   const double p1 = std::log2(e[0] / e[1]);
   const double p2 = std::log2(e[1] / e[2]);
-  std::printf("manufactured eps(x, t), drag, source: rel. L2 error N=12 %.3e N=24 %.3e N=48 %.3e; "
-              "order in space %.3f %.3f\n",
-              e[0], e[1], e[2], p1, p2);
+  std::printf(
+      "manufactured eps(x, t), drag, source: rel. L2 error N=12 %.3e N=24 %.3e N=48 %.3e; "
+      "order in space %.3f %.3f\n",
+      e[0], e[1], e[2], p1, p2);
   EXPECT_GE(p2, 1.9);  // issue 4 item 7
   EXPECT_GE(p1, 1.8);  // coarsest pair: 12 cells per period, not yet asymptotic
 }
@@ -145,9 +344,10 @@ TEST(FvManufactured, VariableGasFractionSecondOrderInTime) {
   }
   const double p1 = std::log2(diff[0] / diff[1]);
   const double p2 = std::log2(diff[1] / diff[2]);
-  std::printf("manufactured eps(x, t), time self-convergence (dt 0.08 .. 0.01): rms |du| %.3e %.3e %.3e; "
-              "order in time %.3f %.3f (errors vs exact %.3e .. %.3e)\n",
-              diff[0], diff[1], diff[2], p1, p2, r[0].error, r[3].error);
+  std::printf(
+      "manufactured eps(x, t), time self-convergence (dt 0.08 .. 0.01): rms |du| %.3e %.3e %.3e; "
+      "order in time %.3f %.3f (errors vs exact %.3e .. %.3e)\n",
+      diff[0], diff[1], diff[2], p1, p2, r[0].error, r[3].error);
   EXPECT_GE(p2, 1.9);  // issue 4 item 7 (BDF2, first step BDF1 with an O(dt^2) local error)
   EXPECT_GE(p1, 1.8);
 }
@@ -169,8 +369,8 @@ PipeResult run_pipe(int n) {
   s.cells = {n, n, 1};
   s.lower = {-0.5, -0.5, 0.0};
   s.upper = {0.5, 0.5, 1.0 / n};
-  s.sides = {wc::SideType::kWall,     wc::SideType::kWall,     wc::SideType::kWall,
-             wc::SideType::kWall,     wc::SideType::kPeriodic, wc::SideType::kPeriodic};
+  s.sides = {wc::SideType::kWall, wc::SideType::kWall,     wc::SideType::kWall,
+             wc::SideType::kWall, wc::SideType::kPeriodic, wc::SideType::kPeriodic};
   s.blocking = std::make_shared<wc::CylinderBlocking>(R, std::vector<wc::TubeShell>{});
   s.density = 1.0;
   s.viscosity = nu;
@@ -178,7 +378,9 @@ PipeResult run_pipe(int n) {
   s.convection = wc::ConvectionScheme::kCentral;
   s.threads = 1;
   wc::FvSolver solver(s);
-  auto exact = [&](const wc::Point3& x) { return G * (R * R - x[0] * x[0] - x[1] * x[1]) / (4.0 * nu); };
+  auto exact = [&](const wc::Point3& x) {
+    return G * (R * R - x[0] * x[0] - x[1] * x[1]) / (4.0 * nu);
+  };
   // Start from the exact profile: what remains to decay is the discretisation error, whose
   // slowest mode (rate 5.78 nu / R^2 = 23 1/s) falls below 1e-6 of it by t = 0.6 s.
   solver.set_velocity([&](const wc::Point3& x, int d) { return d == 2 ? exact(x) : 0.0; });
@@ -216,9 +418,10 @@ TEST(FvPoiseuille, PipeThroughBlockedCells) {
   PipeResult r[2];
   for (int g = 0; g < 2; ++g) {
     r[g] = run_pipe(grids[g]);
-    std::printf("pipe Poiseuille (staircase + wall distance), %2d cells across: max |u - exact| / u_max "
-                "%.3e, flow rate error %+.3e, open area error %+.3e\n",
-                grids[g], r[g].max_error, r[g].flow_error, r[g].area_error);
+    std::printf(
+        "pipe Poiseuille (staircase + wall distance), %2d cells across: max |u - exact| / u_max "
+        "%.3e, flow rate error %+.3e, open area error %+.3e\n",
+        grids[g], r[g].max_error, r[g].flow_error, r[g].area_error);
   }
   const double order = std::log2(r[0].max_error / r[1].max_error);
   std::printf("pipe Poiseuille: observed order %.2f\n", order);
@@ -230,8 +433,10 @@ TEST(FvPoiseuille, DISABLED_PipeResolutionStudy) {
   // Slow (64 cells: ~10 min): --gtest_also_run_disabled_tests --gtest_filter='*PipeResolution*'.
   for (const int n : {16, 32, 64}) {
     const auto r = run_pipe(n);
-    std::printf("pipe Poiseuille (staircase + wall distance), %2d cells across: max |u - exact| / u_max %.3e, flow rate "
-                "error %+.3e, open area error %+.3e\n",
-                n, r.max_error, r.flow_error, r.area_error);
+    std::printf(
+        "pipe Poiseuille (staircase + wall distance), %2d cells across: max |u - exact| / u_max "
+        "%.3e, flow rate "
+        "error %+.3e, open area error %+.3e\n",
+        n, r.max_error, r.flow_error, r.area_error);
   }
 }

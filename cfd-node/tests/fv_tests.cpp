@@ -54,8 +54,9 @@ TEST(FvPoiseuille, PlaneChannelSecondOrder) {
   for (int g = 0; g < 3; ++g) e[g] = poiseuille_error(grids[g]);
   const double p1 = std::log2(e[0] / e[1]);
   const double p2 = std::log2(e[1] / e[2]);
-  std::printf("plane Poiseuille, max error / u_max: N=6 %.3e  N=12 %.3e  N=24 %.3e; order %.3f %.3f\n",
-              e[0], e[1], e[2], p1, p2);
+  std::printf(
+      "plane Poiseuille, max error / u_max: N=6 %.3e  N=12 %.3e  N=24 %.3e; order %.3f %.3f\n",
+      e[0], e[1], e[2], p1, p2);
   // Second-order scheme: observed order within 0.15 of 2 (the ghost-cell wall closure has
   // an O(h^2) error with a grid-independent constant, so the ratio is close to 4).
   EXPECT_NEAR(p2, 2.0, 0.15);
@@ -119,8 +120,8 @@ TEST(FvTaylorGreen, SpaceOrder) {
   for (int g = 0; g < 3; ++g) {
     const auto r = run_tgv(grids[g], dt, t_end, nu);
     e[g] = r.error;
-    std::printf("Taylor-Green N=%d: relative L2 error %.3e, decay rate %.6f (exact %.6f)\n", grids[g],
-                r.error, r.decay, 2.0 * nu);
+    std::printf("Taylor-Green N=%d: relative L2 error %.3e, decay rate %.6f (exact %.6f)\n",
+                grids[g], r.error, r.decay, 2.0 * nu);
   }
   const double p1 = std::log2(e[0] / e[1]);
   const double p2 = std::log2(e[1] / e[2]);
@@ -185,8 +186,8 @@ TEST(FvGasFraction, TimeVaryingUniformEps) {
         worst = std::max(worst, std::abs(flux - (-z * rate)));
       }
     }
-    std::printf("eps(t) column (%dx%d): max |U - (-z deps/dt)| = %.3e m/s (U_top = %.3f)\n",
-                n_side, n_side, worst, 0.16 * 0.5);
+    std::printf("eps(t) column (%dx%d): max |U - (-z deps/dt)| = %.3e m/s (U_top = %.3f)\n", n_side,
+                n_side, worst, 0.16 * 0.5);
     // BDF2 is exact for eps linear in t, so only the pressure-solver tolerance (1e-12
     // relative) remains: 1e-9 m/s against U_top = 0.08 m/s.
     EXPECT_LT(worst, 1e-9);
@@ -262,7 +263,8 @@ double bed_surface_run(bool flux, std::vector<double>& uc, double& gas_drag, dou
   eps[7] = 0.7;
   for (int k = 2; k <= 7; ++k) {
     const double phi = 1.0 - eps[k];
-    beta[k] = 150.0 * phi * phi * mu / (eps[k] * d * d) + 1.75 * phi * rho * (U / eps[k]) / d;  // 1.2
+    beta[k] =
+        150.0 * phi * phi * mu / (eps[k] * d * d) + 1.75 * phi * rho * (U / eps[k]) / d;  // 1.2
   }
   solver.set_gas_fraction(eps);
   for (int i = 0; i < 100; ++i) solver.advance(1e-3, {}, beta, {});
@@ -301,19 +303,21 @@ TEST(FvPackedBed, BedSurfaceInterstitialVelocityAndThirdLaw) {
   const double exact = bed_surface_run(true, uc, gas, part, dp);
   double worst = 0.0;
   for (int k = 0; k < 16; ++k) worst = std::max(worst, std::abs(uc[k] * eps[k] / U - 1.0));
-  std::printf("flux-consistent: worst |u_c eps_c / U - 1| = %.2e (cell 6 under the surface: %.6f "
-              "m/s, U/eps %.6f); gas drag %.9e N, particles %.9e N; bed dp %.3f Pa, exact 1D %.3f Pa "
-              "(%+.1f %%)\n",
-              worst, uc[6], U / 0.4, gas, part, dp, exact, 100 * (dp / exact - 1));
+  std::printf(
+      "flux-consistent: worst |u_c eps_c / U - 1| = %.2e (cell 6 under the surface: %.6f "
+      "m/s, U/eps %.6f); gas drag %.9e N, particles %.9e N; bed dp %.3f Pa, exact 1D %.3f Pa "
+      "(%+.1f %%)\n",
+      worst, uc[6], U / 0.4, gas, part, dp, exact, 100 * (dp / exact - 1));
   // Steady state reached to ~1e-12 (relaxation time rho eps / beta ~ 1e-5 s << 0.1 s run).
   EXPECT_LT(worst, 1e-9);
   EXPECT_LT(std::abs(gas / part - 1.0), 1e-9);
   std::vector<double> uc_a;
   double gas_a = 0.0, part_a = 0.0, dp_a = 0.0;
   bed_surface_run(false, uc_a, gas_a, part_a, dp_a);
-  std::printf("arithmetic: cell 6 %.6f m/s (%.1f %% of U/eps); gas drag %.9e N, particles %.9e N; "
-              "bed dp %.3f Pa (%+.1f %% of exact)\n",
-              uc_a[6], 100 * uc_a[6] * 0.4 / U, gas_a, part_a, dp_a, 100 * (dp_a / exact - 1));
+  std::printf(
+      "arithmetic: cell 6 %.6f m/s (%.1f %% of U/eps); gas drag %.9e N, particles %.9e N; "
+      "bed dp %.3f Pa (%+.1f %% of exact)\n",
+      uc_a[6], 100 * uc_a[6] * 0.4 / U, gas_a, part_a, dp_a, 100 * (dp_a / exact - 1));
   // The old weighting: also conservative, but the packed cell under the surface sees less
   // slip than U / eps (what this test exists to catch), and the bed's pressure drop is
   // further from the exact 1D value than with the flux-consistent weighting.
@@ -356,8 +360,10 @@ TEST(FvMassConservation, EveryStepToSolverTolerance) {
     steps += st.substeps;
   }
   const double q = solver.inflow();
-  std::printf("mass conservation: %d substeps, max cell residual %.3e m3/s (inflow %.3e m3/s), %.1f CG its/step\n",
-              steps, worst, q, static_cast<double>(iters) / steps);
+  std::printf(
+      "mass conservation: %d substeps, max cell residual %.3e m3/s (inflow %.3e m3/s), %.1f CG "
+      "its/step\n",
+      steps, worst, q, static_cast<double>(iters) / steps);
   EXPECT_NEAR(q, q_tube + q_annulus, 1e-12 * q);
   // The pressure solve stops at 1e-12 of the flux norm; the continuity residual of each
   // cell must then be below ~1e-10 of the inflow (factor 100 for the norm's size).
@@ -450,9 +456,10 @@ TEST(FvSolverInternals, MultigridAgreesWithJacobiAndThreadsAreBitwiseEqual) {
     EXPECT_EQ(mg1.u[d], gen.u[d]) << "direction " << d;
   }
   EXPECT_EQ(mg1.p, mg2.p);
-  std::printf("vessel, 3 steps: CG iterations multigrid %ld, Jacobi %ld; max |u_mg - u_jacobi| = %.2e m/s "
-              "of max |u| %.2f m/s\n",
-              mg1.cg, jac.cg, du, umax);
+  std::printf(
+      "vessel, 3 steps: CG iterations multigrid %ld, Jacobi %ld; max |u_mg - u_jacobi| = %.2e m/s "
+      "of max |u| %.2f m/s\n",
+      mg1.cg, jac.cg, du, umax);
   // Both solve to 1e-12 of the flux norm: they may differ by a few solver tolerances.
   EXPECT_LT(du, 1e-8 * umax);
   EXPECT_LT(mg1.cg * 4, jac.cg);  // the point of the multigrid: far fewer iterations
@@ -474,7 +481,8 @@ TEST(FvSolverInternals, PlaneCouetteFlowFromAMovingWall) {
   while (solver.time() < 1.5) solver.advance(0.05, {}, {}, {});
   double err = 0.0;
   for (int k = 0; k < 6; ++k) {
-    err = std::max(err, std::abs(solver.face_velocity(0)[solver.face(0, 0, 0, k)] - 2.0 * (k + 0.5) / 6.0));
+    err = std::max(
+        err, std::abs(solver.face_velocity(0)[solver.face(0, 0, 0, k)] - 2.0 * (k + 0.5) / 6.0));
   }
   std::printf("plane Couette: max |u - U z/H| = %.2e m/s (U = 2)\n", err);
   // The linear profile is exact on the grid; what remains is the start-up transient, whose
@@ -499,7 +507,8 @@ TEST(FvScreen, BlevinsCoefficientsAndTheLayerPressureDrop) {
   const double beta = 0.95 + (re - 40.0) / 20.0 * (0.83 - 0.95);
   EXPECT_NEAR(wc::screen_loss_coefficient(1.0, 0.36, 0.25e-3, 1.2041, 1.813e-5),
               beta * (1.0 - 0.36 * 0.36) / (0.36 * 0.36), 1e-12);
-  EXPECT_NEAR(wc::perforated_plate_loss_coefficient(0.04), (0.5 * 0.96 + (1.0 - 0.0016)) / 0.0016, 1e-9);
+  EXPECT_NEAR(wc::perforated_plate_loss_coefficient(0.04), (0.5 * 0.96 + (1.0 - 0.0016)) / 0.0016,
+              1e-9);
   EXPECT_THROW((void)wc::screen_loss_coefficient(1.0, 1.0, 1e-3, 1.0, 1e-5), std::invalid_argument);
   // The zone as the backend applies it (beta = K/dz 1/2 rho |U| in one cell layer) in a
   // column with uniform inflow U: the steady pressure drop across it is K 1/2 rho U^2.

@@ -24,7 +24,8 @@ namespace {
 std::shared_ptr<const wc::GeometryBlocking> strea1_flat() {
   wg::Strea1Params p;
   p.distributor = wg::Distributor::kFlat;
-  return std::make_shared<wc::GeometryBlocking>(std::make_shared<const wg::Vessel>(wg::build_strea1(p)));
+  return std::make_shared<wc::GeometryBlocking>(
+      std::make_shared<const wg::Vessel>(wg::build_strea1(p)));
 }
 
 TEST(CfdGeometryBlocking, Strea1CellsAndTubeFaces) {
@@ -40,7 +41,7 @@ TEST(CfdGeometryBlocking, Strea1CellsAndTubeFaces) {
   EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.005}, {0.03, 0.0, 0.005}));  // partition gap
   EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.20}, {0.03, 0.0, 0.20}));    // above the tube
   EXPECT_FALSE(b->blocks_segment({0.01, 0.0, 0.08}, {0.015, 0.0, 0.08}));
-  EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.08}, {0.02, 0.0, 0.09}));    // along the wall
+  EXPECT_FALSE(b->blocks_segment({0.02, 0.0, 0.08}, {0.02, 0.0, 0.09}));  // along the wall
 }
 
 TEST(CfdGeometryBlocking, Strea1FlowConservesMassAndBlocksTube) {
@@ -69,10 +70,12 @@ TEST(CfdGeometryBlocking, Strea1FlowConservesMassAndBlocksTube) {
     }
   }
   double worst = 0.0;
-  for (int n = 0; n < 10; ++n) worst = std::max(worst, solver.advance(2e-3, {}, {}, {}).mass_residual);
-  std::printf("strea1 (flat) blocking: %zu solid cells of %zu, %zu tube faces blocked; max continuity "
-              "residual %.2e m3/s\n",
-              solid, solver.cell_count(), tube_faces, worst);
+  for (int n = 0; n < 10; ++n)
+    worst = std::max(worst, solver.advance(2e-3, {}, {}, {}).mass_residual);
+  std::printf(
+      "strea1 (flat) blocking: %zu solid cells of %zu, %zu tube faces blocked; max continuity "
+      "residual %.2e m3/s\n",
+      solid, solver.cell_count(), tube_faces, worst);
   EXPECT_GT(solid, 0u);
   EXPECT_GT(tube_faces, 0u);
   // Same bound as the cylinder case (pressure solve to 1e-12 of the flux norm).
@@ -80,8 +83,8 @@ TEST(CfdGeometryBlocking, Strea1FlowConservesMassAndBlocksTube) {
   for (int d = 0; d < 3; ++d) {
     const auto& u = solver.face_velocity(d);
     for (std::size_t f = 0; f < u.size(); ++f) {
-      if (solver.face_fixed(d, f) && std::hypot(solver.face_centre(d, f)[0], solver.face_centre(d, f)[1]) < 0.04 &&
-          d < 2) {
+      if (solver.face_fixed(d, f) &&
+          std::hypot(solver.face_centre(d, f)[0], solver.face_centre(d, f)[1]) < 0.04 && d < 2) {
         EXPECT_EQ(u[f], 0.0);
       }
     }
@@ -105,7 +108,8 @@ cfd:
     inlet_temperature: 300.0
     inlet_1: {flow_rate: 40.0, inner_radius: 0.0, outer_radius: 0.026}
     inlet_2: {flow_rate: 30.0, inner_radius: 0.026, outer_radius: 0.057}
-)", "<test>");
+)",
+                                                        "<test>");
   wc::FvBackend backend;
   const auto f0 = backend.init(cfg);
   const int nc = f0.temperature_size();
@@ -129,8 +133,9 @@ cfd:
   }
   std::printf("fv backend, strea1 vessel: T in [%.4f, %.4f] K after 1 ms of 1 MW/m3, Y max %.3e\n",
               tmin, tmax, ymax);
-  const double dT = 1e6 * 1e-3 / (cfg.get_double("gas.density") * cfg.get_double("gas.heat_capacity"));
-  EXPECT_GE(tmin, 300.0 - 1e-9);           // bounded below by the initial and inlet 300 K
+  const double dT =
+      1e6 * 1e-3 / (cfg.get_double("gas.density") * cfg.get_double("gas.heat_capacity"));
+  EXPECT_GE(tmin, 300.0 - 1e-9);             // bounded below by the initial and inlet 300 K
   EXPECT_NEAR(tmax, 300.0 + dT, 1e-6 * dT);  // at rest (solid-wall corners): the full rate
   EXPECT_NEAR(ymax, 1e-3 / cfg.get_double("gas.density"), 1e-9);
   EXPECT_NE(backend.summary().find("tube fraction"), std::string::npos);  // tube from the vessel
@@ -149,7 +154,8 @@ cfd:
     transport_scalars: false
     distributor: {enabled: true, fluidization_flow: 73.3, central_fraction: 0.6, atomization_flow: 3.5}
     screen: {enabled: true}
-)", "<test>");
+)",
+                                                        "<test>");
   const auto vp = wurster::geometry::vessel_params(cfg);
   ASSERT_TRUE(vp.has_value());
   const auto d = wc::distributor_inlets(cfg, *vp);
@@ -172,11 +178,13 @@ cfd:
     EXPECT_LE(x[2], 0.017 + 0.5 * h);
     if (x[2] > 0.0) ++raised;
   }
-  std::printf("bowl distributor, 7.8 mm cells: %d ring faces (%d above z = 0), staircase area %.0f mm2 "
-              "(true sloped area %.0f mm2, horizontal projection %.0f mm2), base %.0f mm2, nozzle %.0f mm2\n",
-              ring_faces, raised, solver.inlet_area(2) * 1e6, d.ring_area * 1e6,
-              3.14159265358979 * (0.057 * 0.057 - 0.026 * 0.026) * 1e6, solver.inlet_area(1) * 1e6,
-              solver.inlet_area(0) * 1e6);
+  std::printf(
+      "bowl distributor, 7.8 mm cells: %d ring faces (%d above z = 0), staircase area %.0f mm2 "
+      "(true sloped area %.0f mm2, horizontal projection %.0f mm2), base %.0f mm2, nozzle %.0f "
+      "mm2\n",
+      ring_faces, raised, solver.inlet_area(2) * 1e6, d.ring_area * 1e6,
+      3.14159265358979 * (0.057 * 0.057 - 0.026 * 0.026) * 1e6, solver.inlet_area(1) * 1e6,
+      solver.inlet_area(0) * 1e6);
   EXPECT_GT(raised, 0);
   // The staircase's upward faces cover the ring's horizontal projection to within the
   // cells cut by its two circles (one cell ring of 7.8 mm each side: < 50 %).
@@ -344,12 +352,15 @@ TEST(CfdFvBackend, DistributorNeedsAVesselAndNoManualInlets) {
   auto bad = [](const char* text) {
     return [text] { (void)wurster::runconfig::parse_run_config(text, "<test>"); };
   };
-  EXPECT_THROW(bad("cfd: {backend: fv, fv: {distributor: {enabled: true}}}\n")(), wurster::config::ConfigError);
-  EXPECT_THROW(bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {distributor: {enabled: true}, "
-                   "inlet_1: {flow_rate: 1.0}}}\n")(),
+  EXPECT_THROW(bad("cfd: {backend: fv, fv: {distributor: {enabled: true}}}\n")(),
                wurster::config::ConfigError);
-  EXPECT_THROW(bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {screen: {enabled: true}}}\n")(),
-               wurster::config::ConfigError);
+  EXPECT_THROW(
+      bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {distributor: {enabled: true}, "
+          "inlet_1: {flow_rate: 1.0}}}\n")(),
+      wurster::config::ConfigError);
+  EXPECT_THROW(
+      bad("geometry: {vessel: strea1}\ncfd: {backend: fv, fv: {screen: {enabled: true}}}\n")(),
+      wurster::config::ConfigError);
 }
 
 }  // namespace

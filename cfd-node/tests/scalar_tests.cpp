@@ -17,7 +17,6 @@ namespace wc = wurster::cfd;
 
 namespace {
 
-
 // 1D periodic advection-diffusion of a Gaussian, u uniform, diffusivity k:
 //   phi = phi0 + A sigma / s exp(-(x - x0 - u t)^2 / (2 s^2)),  s^2 = sigma^2 + 2 k t,
 // summed over the periodic images (exact solution of phi_t + u phi_x = k phi_xx).
@@ -129,8 +128,8 @@ wc::FvSetup vessel_case() {
   return s;
 }
 
-void vessel_eps(const wc::FvSolver& solver, double t, std::vector<double>& eps, std::vector<double>& beta,
-                std::vector<double>& fx) {
+void vessel_eps(const wc::FvSolver& solver, double t, std::vector<double>& eps,
+                std::vector<double>& beta, std::vector<double>& fx) {
   for (std::size_t c = 0; c < solver.cell_count(); ++c) {
     const auto x = solver.cell_centre(c);
     eps[c] = 0.7 + 0.2 * std::sin(60.0 * x[0] + 40.0 * x[2] + 200.0 * t) * std::cos(50.0 * x[1]);
@@ -163,9 +162,10 @@ TEST(FvScalar, BoundedInVesselWithVaryingGasFraction) {
       yhi = std::max(yhi, solver.vapour_fraction()[c]);
     }
   }
-  std::printf("bounded transport in vessel, eps(x, t): T in [%.12f, %.12f] (bounds 300, 350), "
-              "Y in [%.3e, %.3e] (bounds 0, 0.01); %ld sub-cycles\n",
-              tlo, thi, ylo, yhi, solver.scalar_balance().scalar_substeps);
+  std::printf(
+      "bounded transport in vessel, eps(x, t): T in [%.12f, %.12f] (bounds 300, 350), "
+      "Y in [%.3e, %.3e] (bounds 0, 0.01); %ld sub-cycles\n",
+      tlo, thi, ylo, yhi, solver.scalar_balance().scalar_substeps);
   // Convex-combination update: bounds hold to round-off (1e-12 relative, a few ulps of 350 K
   // accumulated over ~100 sub-cycles).
   EXPECT_GE(tlo, 300.0 - 1e-12 * 350.0);
@@ -193,16 +193,20 @@ TEST(FvScalar, ContentChangesBySourcesMinusOutflow) {
     vessel_eps(solver, n * 2e-3, eps, beta, fx);
     solver.advance(2e-3, eps, beta, fx);
     const auto& b = solver.scalar_balance();
-    worst_h = std::max(worst_h, std::abs(solver.heat_content() - h0 - (b.heat_source - b.heat_outflow)));
-    worst_m = std::max(worst_m, std::abs(solver.vapour_content() - m0 - (b.vapour_source - b.vapour_outflow)));
+    worst_h =
+        std::max(worst_h, std::abs(solver.heat_content() - h0 - (b.heat_source - b.heat_outflow)));
+    worst_m = std::max(
+        worst_m, std::abs(solver.vapour_content() - m0 - (b.vapour_source - b.vapour_outflow)));
   }
   const auto& b = solver.scalar_balance();
-  std::printf("scalar balance over 0.03 s: heat content %.6e J, source %.6e J, outflow %.6e J, "
-              "max imbalance %.3e J\n",
-              solver.heat_content(), b.heat_source, b.heat_outflow, worst_h);
-  std::printf("                             vapour content %.6e kg, source %.6e kg, outflow %.6e kg, "
-              "max imbalance %.3e kg\n",
-              solver.vapour_content(), b.vapour_source, b.vapour_outflow, worst_m);
+  std::printf(
+      "scalar balance over 0.03 s: heat content %.6e J, source %.6e J, outflow %.6e J, "
+      "max imbalance %.3e J\n",
+      solver.heat_content(), b.heat_source, b.heat_outflow, worst_h);
+  std::printf(
+      "                             vapour content %.6e kg, source %.6e kg, outflow %.6e kg, "
+      "max imbalance %.3e kg\n",
+      solver.vapour_content(), b.vapour_source, b.vapour_outflow, worst_m);
   EXPECT_GT(std::abs(b.heat_source), 1.0);
   EXPECT_GT(std::abs(b.heat_outflow), 1.0);
   // Conservative update: the only error is round-off in summing ~1,400 cells x ~100
@@ -234,9 +238,10 @@ TEST(FvScalar, UniformSourceHeatsClosedBox) {
       eT = std::max(eT, std::abs(solver.temperature()[c] - s.initial_temperature - dT));
       eY = std::max(eY, std::abs(solver.vapour_fraction()[c] - dY));
     }
-    std::printf("closed box, eps = %.1f: dT = %.6f K (exact Q t/(eps rho c_p) = %.6f), max error %.2e K; "
-                "dY max error %.2e\n",
-                e, got, dT, eT, eY);
+    std::printf(
+        "closed box, eps = %.1f: dT = %.6f K (exact Q t/(eps rho c_p) = %.6f), max error %.2e K; "
+        "dY max error %.2e\n",
+        e, got, dT, eT, eY);
     // At rest the update is a sum of equal increments: round-off of 293 K over the
     // sub-cycles, 1e-11 K.
     EXPECT_LT(eT, 1e-11);
@@ -286,8 +291,8 @@ TEST(FvScalarExchange, StiffRelaxationIsExactInAClosedBox) {
     const double y_exact = ys + (s.initial_vapour_fraction - ys) * std::exp(-r);
     const double y_mean = ys + (s.initial_vapour_fraction - ys) * (-std::expm1(-r) / r);
     // Heat: exponential to T_s, plus the vapour's enthalpy aY e (ys - Y-bar) dt / cap.
-    const double t_exact = ts + (s.initial_temperature - ts) * std::exp(-r) +
-                           aY * e_sens * (ys - y_mean) * dt / cap;
+    const double t_exact =
+        ts + (s.initial_temperature - ts) * std::exp(-r) + aY * e_sens * (ys - y_mean) * dt / cap;
     const double t_mean = ts + (s.initial_temperature - ts) * (-std::expm1(-r) / r);
     double et = 0.0, ey = 0.0, emt = 0.0;
     const auto tm = solver.exchange_temperature();
@@ -298,10 +303,11 @@ TEST(FvScalarExchange, StiffRelaxationIsExactInAClosedBox) {
     }
     const auto& b = solver.scalar_balance();
     const double dh = solver.sensible_heat_content() - h0, dm = solver.vapour_content() - m0;
-    std::printf("exchange, tau = %.0e s, dt = 2 ms: T %.9f K (exact %.9f), Y %.9f (exact %.9f); "
-                "heat %.6e J vs exchanged %.6e J, vapour %.6e vs %.6e kg\n",
-                tau, solver.temperature()[0], t_exact, solver.vapour_fraction()[0], y_exact, dh,
-                b.exchange_heat, dm, b.exchange_vapour);
+    std::printf(
+        "exchange, tau = %.0e s, dt = 2 ms: T %.9f K (exact %.9f), Y %.9f (exact %.9f); "
+        "heat %.6e J vs exchanged %.6e J, vapour %.6e vs %.6e kg\n",
+        tau, solver.temperature()[0], t_exact, solver.vapour_fraction()[0], y_exact, dh,
+        b.exchange_heat, dm, b.exchange_vapour);
     // Exact formula evaluated twice in different order: round-off of ~350 K (1e-12 K).
     EXPECT_LT(et, 1e-9);
     EXPECT_LT(ey, 1e-14);
@@ -331,7 +337,7 @@ TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
   }
   for (std::size_t c = 0; c < nc; ++c) {
     const auto p = solver.cell_centre(c);
-    if (p[2] > 0.08) continue;  // a "bed" in the lower part only
+    if (p[2] > 0.08) continue;           // a "bed" in the lower part only
     if (!solver.cell_open(c)) continue;  // no particle share in a solid cell (refused)
     const double a = 1e6 * (1.0 + 0.5 * std::sin(90.0 * p[0]));  // tau ~ 1 ms
     const double ts = 300.0 + 10.0 * std::cos(70.0 * p[1]);
@@ -360,11 +366,12 @@ TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
     }
   }
   const auto& b = solver.scalar_balance();
-  std::printf("exchange in the vessel over 0.03 s: sensible content %.6e J, inlet %.6e J, outlet "
-              "%.6e J, exchanged %.6e J, max imbalance %.3e J; vapour exchanged %.6e kg, max "
-              "imbalance %.3e kg; T in [%.4f, %.4f] K\n",
-              solver.sensible_heat_content(), b.inlet_heat, b.outlet_heat, b.exchange_heat, worst_h,
-              b.exchange_vapour, worst_m, tlo, thi);
+  std::printf(
+      "exchange in the vessel over 0.03 s: sensible content %.6e J, inlet %.6e J, outlet "
+      "%.6e J, exchanged %.6e J, max imbalance %.3e J; vapour exchanged %.6e kg, max "
+      "imbalance %.3e kg; T in [%.4f, %.4f] K\n",
+      solver.sensible_heat_content(), b.inlet_heat, b.outlet_heat, b.exchange_heat, worst_h,
+      b.exchange_vapour, worst_m, tlo, thi);
   EXPECT_GT(std::abs(b.exchange_heat), 1.0);  // a real exchange (~1e2 J), either sign
   EXPECT_GT(b.exchange_vapour, 1e-7);
   // Round-off of sums over ~1,400 cells x ~100 sub-cycles, as in ContentChangesBy...

@@ -13,7 +13,8 @@ double coating_thickness(double diameter, double coating_mass, double polymer_de
   const double v = coating_mass / polymer_density;
   // (d/2) ((1 + x)^(1/3) - 1), x = 6 V / (pi d^3), without cancellation for thin films.
   return 0.5 * diameter *
-         std::expm1(std::log1p(6.0 * v / (std::numbers::pi * diameter * diameter * diameter)) / 3.0);
+         std::expm1(std::log1p(6.0 * v / (std::numbers::pi * diameter * diameter * diameter)) /
+                    3.0);
 }
 
 std::vector<CoatingClass> coating_classes(std::span<const double> diameter,
@@ -37,7 +38,8 @@ std::vector<CoatingClass> coating_classes(std::span<const double> diameter,
   }
   auto class_of = [&](double d) -> std::size_t {
     if (!edges.empty()) {
-      return static_cast<std::size_t>(std::upper_bound(edges.begin(), edges.end(), d) - edges.begin());
+      return static_cast<std::size_t>(std::upper_bound(edges.begin(), edges.end(), d) -
+                                      edges.begin());
     }
     const auto it = std::upper_bound(distinct.begin(), distinct.end(), d * (1.0 + 1e-9));
     return static_cast<std::size_t>(it - distinct.begin()) - 1;

@@ -18,8 +18,8 @@
 #include <set>
 #include <sstream>
 
-#include "wurster/coupler/balance_check.hpp"
 #include "wurster/cfd/fv_backend.hpp"
+#include "wurster/coupler/balance_check.hpp"
 #include "wurster/coupler/coating.hpp"
 #include "wurster/coupler/exchange.hpp"
 #include "wurster/drag/drag_law.hpp"
@@ -112,7 +112,7 @@ struct Coupler::Impl {
   StatusSink status;
   Timings timings;
 
-  std::map<v1::Role, std::string> peers;  // role -> routing id
+  std::map<v1::Role, std::string> peers;     // role -> routing id
   std::map<std::string, std::string> names;  // routing id -> name (printable), once accepted
   bool handshake_done = false;               // every enabled role has said hello and is ready
   struct Strangers {                         // messages dropped from peers not (yet) accepted
@@ -144,11 +144,11 @@ struct Coupler::Impl {
   std::vector<double> step_kp, step_re, step_tg;  // per-particle results of a step
   // complete_state moved the unchanged properties of `particles` into the step's new state.
   bool carried_properties = false;
-  MomentumExchange last_exchange;         // third-law sums of the last exchange
+  MomentumExchange last_exchange;  // third-law sums of the last exchange
   std::unique_ptr<std::ofstream> exchange_csv;
   MappingOptions mapping;
-  Coarsening coarsening;                  // coupling.coarsening: coarse coupling grid
-  std::unique_ptr<CouplingGrid> coarse;   // null when the coupling grid is the fluid grid
+  Coarsening coarsening;                 // coupling.coarsening: coarse coupling grid
+  std::unique_ptr<CouplingGrid> coarse;  // null when the coupling grid is the fluid grid
   bool parallel = false;
   // Implicit heat/vapour exchange (drying film model with the fv gas; exchange.hpp): the
   // particles and weights of the last mapping sent to cfd-node, their conductances from the
@@ -416,10 +416,10 @@ struct Coupler::Impl {
     }
     handshake_done = true;
     const auto& g = gas.grid();
-    grid = std::make_unique<CouplingGrid>(Eigen::Vector3d(g.lower(0), g.lower(1), g.lower(2)),
-                                          Eigen::Vector3d(g.upper(0), g.upper(1), g.upper(2)),
-                                          std::array<std::uint32_t, 3>{g.cells(0), g.cells(1),
-                                                                       g.cells(2)});
+    grid = std::make_unique<CouplingGrid>(
+        Eigen::Vector3d(g.lower(0), g.lower(1), g.lower(2)),
+        Eigen::Vector3d(g.upper(0), g.upper(1), g.upper(2)),
+        std::array<std::uint32_t, 3>{g.cells(0), g.cells(1), g.cells(2)});
   }
 
   // Particles -> weights -> gas fraction and drag terms per cell, forces per particle.
@@ -518,12 +518,12 @@ struct Coupler::Impl {
     const std::size_t n = heat_ids.size();
     std::vector<double> q(n), m(n);
     try {
-      distribute_heat_exchange(
-          heat_weights, {heat_ha, heat_ts, heat_g, heat_ys, heat_e},
-          {g.exchange_temperature().data(), static_cast<std::size_t>(g.exchange_temperature_size())},
-          {g.exchange_vapour_fraction().data(),
-           static_cast<std::size_t>(g.exchange_vapour_fraction_size())},
-          q, m);
+      distribute_heat_exchange(heat_weights, {heat_ha, heat_ts, heat_g, heat_ys, heat_e},
+                               {g.exchange_temperature().data(),
+                                static_cast<std::size_t>(g.exchange_temperature_size())},
+                               {g.exchange_vapour_fraction().data(),
+                                static_cast<std::size_t>(g.exchange_vapour_fraction_size())},
+                               q, m);
     } catch (const std::exception& e) {
       throw RunFailure{"cfd-node", step, e.what(), kFailure};
     }
@@ -890,19 +890,17 @@ struct Coupler::Impl {
       const double dvap = g.vapour_content() - g.initial_vapour_content();
       const double inlet_v = g.inlet_vapour();
       const double outlet_v = g.outlet_vapour();
-      const double solvent_residual =
-          (init + solvent_in + inlet_v) - (liquid + dvap + outlet_v);
+      const double solvent_residual = (init + solvent_in + inlet_v) - (liquid + dvap + outlet_v);
       const double dsens = g.heat_content() - g.initial_heat_content();
       const double inlet_h = g.inlet_heat() + hr * inlet_v;
       const double outlet_h = g.outlet_heat() + hr * outlet_v;
       const double e_in = drying.initial_enthalpy() + dry_totals.spray_enthalpy + inlet_h;
       const double e_now = drying.pellet_enthalpy() + dsens + hr * dvap + outlet_h;
-      *balances << ',' << dvap << ',' << inlet_v << ',' << outlet_v << ','
-                << g.exchange_vapour() << ',' << solvent_residual << ','
-                << drying.initial_enthalpy() << ',' << drying.pellet_enthalpy() << ','
-                << dry_totals.spray_enthalpy << ',' << dry_totals.vapour_enthalpy << ','
-                << dsens << ',' << hr * dvap << ',' << inlet_h << ',' << outlet_h << ','
-                << g.exchange_heat() << ',' << hr << ',' << e_in - e_now;
+      *balances << ',' << dvap << ',' << inlet_v << ',' << outlet_v << ',' << g.exchange_vapour()
+                << ',' << solvent_residual << ',' << drying.initial_enthalpy() << ','
+                << drying.pellet_enthalpy() << ',' << dry_totals.spray_enthalpy << ','
+                << dry_totals.vapour_enthalpy << ',' << dsens << ',' << hr * dvap << ',' << inlet_h
+                << ',' << outlet_h << ',' << g.exchange_heat() << ',' << hr << ',' << e_in - e_now;
       checks.push_back({"solvent (pellets + gas)", "kg", solvent_residual,
                         init + solvent_in + inlet_v + liquid + std::abs(dvap) + outlet_v +
                             std::abs(g.vapour_content())});
@@ -1016,8 +1014,8 @@ struct Coupler::Impl {
                             {particles.velocity().data(), 3 * n},
                             {particles.diameter().data(), n}};
       CellFields cells;
-      map_gas_fraction(*grid, pv, weights_of(pv),
-                       cfg.get_double("coupling.min_gas_fraction"), cells);
+      map_gas_fraction(*grid, pv, weights_of(pv), cfg.get_double("coupling.min_gas_fraction"),
+                       cells);
       last_gas_fraction = cells.gas_fraction;
     }
     auto span_of = [](const google::protobuf::RepeatedField<double>& f) {
@@ -1140,7 +1138,6 @@ struct Coupler::Impl {
     }
   }
 
-
   // --- checkpoints (node/checkpoint.hpp) ------------------------------------------------
 
   // Coupling steps between checkpoints (0: none), from run.checkpoint_interval.
@@ -1212,14 +1209,12 @@ struct Coupler::Impl {
                                               d.heat_to_gas, d.initial_liquid});
       // The totals, then the breakdown's parts and the step count they cover, so a
       // restarted run's breakdown spans all its segments consistently.
-      w.add("timings", std::vector<double>{timings.dem, timings.cfd, timings.drying,
-                                           timings.exchange, timings.output,
-                                           timings.checkpoint + seconds(Clock::now() - t0),
-                                           seconds(Clock::now() - run_start_) + total_before_,
-                                           timings.mapping, timings.drag, timings.dem_busy,
-                                           timings.cfd_busy, timings.drying_busy,
-                                           static_cast<double>(timings.steps),
-                                           timings.side_by_side});
+      w.add("timings", std::vector<double>{
+                           timings.dem, timings.cfd, timings.drying, timings.exchange,
+                           timings.output, timings.checkpoint + seconds(Clock::now() - t0),
+                           seconds(Clock::now() - run_start_) + total_before_, timings.mapping,
+                           timings.drag, timings.dem_busy, timings.cfd_busy, timings.drying_busy,
+                           static_cast<double>(timings.steps), timings.side_by_side});
       w.add_bytes("particles", particles.SerializeAsString());
       w.add_bytes("gas", gas.SerializeAsString());
       w.add_bytes("drying", drying.SerializeAsString());
@@ -1303,8 +1298,8 @@ struct Coupler::Impl {
         throw node::CheckpointError("coupler.state: drying state does not parse");
       }
       hub.set_last_step(step);
-      std::cerr << "[coupler] restarting from " << restart_dir << " (step " << step << ", t = "
-                << time << " s)\n";
+      std::cerr << "[coupler] restarting from " << restart_dir << " (step " << step
+                << ", t = " << time << " s)\n";
     } catch (const node::CheckpointError& e) {
       throw RunFailure{"coupler", step, std::string("cannot restart: ") + e.what(), kFailure};
     }
@@ -1337,9 +1332,10 @@ struct Coupler::Impl {
         return;
       }
       if (file_bytes(p) < bytes) {
-        throw RunFailure{"coupler", step,
-                         std::string("cannot restart: ") + p.string() + " is shorter than at the checkpoint",
-                         kFailure};
+        throw RunFailure{
+            "coupler", step,
+            std::string("cannot restart: ") + p.string() + " is shorter than at the checkpoint",
+            kFailure};
       }
       fs::resize_file(p, bytes);
       out = std::make_unique<std::ofstream>(p, std::ios::app);
@@ -1372,10 +1368,9 @@ struct Coupler::Impl {
       mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
       parallel = cfg.get_string("run.scheme") == "parallel";
       set_gas_balance_columns();
-      implicit_exchange = cfg.get_bool("drying.enabled") &&
-                          cfg.get_string("drying.model") == "film" &&
-                          cfg.get_string("cfd.backend") == "fv" &&
-                          cfg.get_bool("cfd.fv.transport_scalars");
+      implicit_exchange =
+          cfg.get_bool("drying.enabled") && cfg.get_string("drying.model") == "film" &&
+          cfg.get_string("cfd.backend") == "fv" && cfg.get_bool("cfd.fv.transport_scalars");
       one_way = cfg.get_string("coupling.feedback") == "one_way";
       drag_time_interpolation = cfg.get_bool("coupling.drag_time_interpolation");
       setup_coarsening();
@@ -1385,7 +1380,8 @@ struct Coupler::Impl {
         extras.push_back({"temperature", "K", "pellet temperature (drying-node)"});
         extras.push_back({"liquid_mass", "kg", "solvent on the pellet (drying-node)"});
         extras.push_back({"coating_mass", "kg", "deposited polymer, the coating (drying-node)"});
-        extras.push_back({"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
+        extras.push_back(
+            {"film_thickness", "m", "film (solvent + polymer) thickness (drying-node)"});
       }
       extras_kept =
           kept_outputs("particles.", extras, [](const io::ExtraField& e) { return e.name; });
@@ -1468,7 +1464,8 @@ struct Coupler::Impl {
         // channel's shared segment on one host): sending them copies nothing.
         v1::Envelope dem_req = header();
         auto* da = dem_req.mutable_dem_advance();
-        const std::span<double> force = hub.place(peers.at(v1::ROLE_DEM), "dem_advance.force", 3 * n);
+        const std::span<double> force =
+            hub.place(peers.at(v1::ROLE_DEM), "dem_advance.force", 3 * n);
         // Reused from step to step (every entry is written by the exchange).
         auto& kp = step_kp;
         auto& re = step_re;
@@ -1667,11 +1664,10 @@ void log_breakdown(const Timings& t, std::ostream& os) {
     os << " (side by side: " << part("DEM and CFD together", t.side_by_side) << ", overlap "
        << std::max(0.0, t.dem_busy + t.cfd_busy - t.side_by_side) << " s)";
   }
-  os << ", " << part("drying", t.drying_busy) << ", "
-     << part("mapping", t.mapping) << ", " << part("drag", t.drag) << ", "
-     << part("message packing", packing) << ", " << part("transport", transport)
-     << "; output " << t.output << " s and checkpoints " << t.checkpoint
-     << " s outside the steps\n";
+  os << ", " << part("drying", t.drying_busy) << ", " << part("mapping", t.mapping) << ", "
+     << part("drag", t.drag) << ", " << part("message packing", packing) << ", "
+     << part("transport", transport) << "; output " << t.output << " s and checkpoints "
+     << t.checkpoint << " s outside the steps\n";
   os << "[coupler] coupler work + exchanges (mapping, drag, packing, transport): "
      << 100.0 * coupler / step << " % of the coupling steps' wall time\n";
 }

@@ -447,8 +447,9 @@ void restrict_to_coarse(const CouplingGrid& fine, const CouplingGrid& coarse, co
   for (std::size_t f = 0; f < fine.size(); ++f) {
     if (!is_open(c, f)) continue;
     const std::size_t i = f % n[0], j = (f / n[0]) % n[1], k = f / (n[0] * n[1]);
-    const std::size_t cc = i / c.factor[0] +
-                           coarse.cells()[0] * (j / c.factor[1] + coarse.cells()[1] * (k / c.factor[2]));
+    const std::size_t cc =
+        i / c.factor[0] +
+        coarse.cells()[0] * (j / c.factor[1] + coarse.cells()[1] * (k / c.factor[2]));
     for (std::size_t m = 0; m < nc; ++m) out[nc * cc + m] += fine_field[nc * f + m];
     count[cc] += 1.0;
   }
@@ -511,8 +512,8 @@ namespace {
 // particle order (serial: the sums are bitwise the same however K_p was computed). As in
 // map_gas_fraction, a run of entries in one cell is summed in registers (the same additions
 // in the same order).
-void add_drag_to_cells(const ParticleView& p, const ParticleWeights& w,
-                       std::span<const double> k_p, double vc, CellFields& cells) {
+void add_drag_to_cells(const ParticleView& p, const ParticleWeights& w, std::span<const double> k_p,
+                       double vc, CellFields& cells) {
   std::size_t run = SIZE_MAX;
   double a = 0.0, e0 = 0.0, e1 = 0.0, e2 = 0.0;
   auto store = [&] {
@@ -774,9 +775,9 @@ void redirect_solid_shares(
               inside &= q[d] >= 0 && q[d] < static_cast<std::int64_t>(nc[d]);
             }
             if (!inside) continue;
-            const auto cc = static_cast<std::size_t>(q[0]) +
-                            nc[0] * (static_cast<std::size_t>(q[1]) +
-                                     nc[1] * static_cast<std::size_t>(q[2]));
+            const auto cc =
+                static_cast<std::size_t>(q[0]) +
+                nc[0] * (static_cast<std::size_t>(q[1]) + nc[1] * static_cast<std::size_t>(q[2]));
             if (!open[cc]) continue;
             const Eigen::Vector3d y = cell_centre(grid, cc);
             if (pass == 0 && wall_between && wall_between(x, y)) continue;
@@ -790,11 +791,10 @@ void redirect_solid_shares(
       }
       if (best != grid.size()) return best;
     }
-    throw std::runtime_error("particle " + std::to_string(p.id[particle]) + " at (" +
-                             std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
-                             std::to_string(x[2]) +
-                             ") m: no open gas cell within two cells of its solid cell " +
-                             std::to_string(c));
+    throw std::runtime_error(
+        "particle " + std::to_string(p.id[particle]) + " at (" + std::to_string(x[0]) + ", " +
+        std::to_string(x[1]) + ", " + std::to_string(x[2]) +
+        ") m: no open gas cell within two cells of its solid cell " + std::to_string(c));
   };
   ParticleWeights out;
   out.offset.assign(w.offset.begin(), w.offset.begin() + static_cast<std::ptrdiff_t>(first) + 1);
@@ -840,8 +840,8 @@ void map_heat_exchange(const CouplingGrid& grid, const ParticleWeights& w,
   auto need = [n](std::size_t size, const char* name, bool optional) {
     if (size != n && !(optional && size == 0)) {
       throw std::invalid_argument(std::string("heat exchange: ") + name + " has " +
-                                  std::to_string(size) + " values, expected " +
-                                  std::to_string(n) + " (one per particle)");
+                                  std::to_string(size) + " values, expected " + std::to_string(n) +
+                                  " (one per particle)");
     }
   };
   need(t.heat_conductance.size(), "heat_conductance", false);

@@ -214,7 +214,8 @@ TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
       fp += f[3 * i + j];
     }
     for (std::size_t k = 0; k < g.size(); ++k) {
-      fc += g.cell_volume() * (cells.drag_implicit[k] * u[3 * k + j] - cells.drag_explicit[3 * k + j]);
+      fc += g.cell_volume() *
+            (cells.drag_implicit[k] * u[3 * k + j] - cells.drag_explicit[3 * k + j]);
     }
     EXPECT_NEAR(fp, fc, 1e-12 * (std::abs(fp) + 1e-12)) << "component " << j;
   }
@@ -428,8 +429,8 @@ TEST(Coating, ThicknessAndClassStatisticsByHand) {
   };
   const double l = 1e-5;
   const std::vector<double> dia{1.8e-3, 2.6e-3, 1.8e-3, 2.6e-3};
-  const std::vector<double> mc{mass_for(1.8e-3, l), mass_for(2.6e-3, 2 * l), mass_for(1.8e-3, 3 * l),
-                               mass_for(2.6e-3, 2 * l)};
+  const std::vector<double> mc{mass_for(1.8e-3, l), mass_for(2.6e-3, 2 * l),
+                               mass_for(1.8e-3, 3 * l), mass_for(2.6e-3, 2 * l)};
   const auto cls = wurster::coupler::coating_classes(dia, mc, rho, {});
   ASSERT_EQ(cls.size(), 2U);
   EXPECT_EQ(cls[0].count, 2U);
@@ -464,7 +465,7 @@ CouplingGrid fluid() { return CouplingGrid({-1.2, -1.2, 0}, {1.2, 1.2, 1.2}, {24
 bool tube_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   // Either point at the tube's height and the two on opposite sides of r = kTube (a
   // segment that passes over the edge counts too: conservative, only inside cut cells).
-  const bool za = a.z() > 0.3 && a.z() < 0.9, zb = b.z() > 0.3 && b.z() < 0.9;
+  const bool za = a.z() > 0.3 && a.z()<0.9, zb = b.z()> 0.3 && b.z() < 0.9;
   return (za || zb) && ((std::hypot(a.x(), a.y()) < kTube) != (std::hypot(b.x(), b.y()) < kTube));
 }
 
@@ -488,12 +489,13 @@ Cloud coater_cloud() {
   Cloud c;
   for (int i = 0; i < 120; ++i) {
     const double t = 0.618033988749895 * (i + 1);
-    const double r = i % 3 == 0 ? kTube + (std::fmod(3.1 * t, 1.0) - 0.5) * 0.08  // at the tube
+    const double r = i % 3 == 0   ? kTube + (std::fmod(3.1 * t, 1.0) - 0.5) * 0.08   // at the tube
                      : i % 3 == 1 ? kVessel - 0.02 - 0.05 * std::fmod(1.3 * t, 1.0)  // at the wall
                                   : 1.05 * std::fmod(1.7 * t, 1.0);
     const double a = 2 * std::numbers::pi * std::fmod(t, 1.0);
     c.id.push_back(static_cast<std::uint64_t>(i));
-    c.pos.insert(c.pos.end(), {r * std::cos(a), r * std::sin(a), 0.05 + 1.1 * std::fmod(2.3 * t, 1.0)});
+    c.pos.insert(c.pos.end(),
+                 {r * std::cos(a), r * std::sin(a), 0.05 + 1.1 * std::fmod(2.3 * t, 1.0)});
     c.vel.insert(c.vel.end(), {0.1 * std::sin(a), -0.2, 0.5 - 0.01 * i});
     c.dia.push_back(0.03 + 0.0002 * i);
   }
@@ -536,7 +538,8 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
       if (xc.z() > 0.3 && xc.z() < 0.9 && x.z() > 0.3 && x.z() < 0.9) {
         // Nothing crosses the tube wall between particle centre and cell centre.
         EXPECT_EQ(std::hypot(xc.x(), xc.y()) < kTube, inside)
-            << "particle " << i << " at r = " << std::hypot(x.x(), x.y()) << " reached a cell across the tube";
+            << "particle " << i << " at r = " << std::hypot(x.x(), x.y())
+            << " reached a cell across the tube";
         tube_cell = true;
       }
     }
@@ -564,7 +567,8 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
   }
   GasView gas{u, gp, {}, 1.2, 1.8e-5};
   const auto law = builtin_law("gidaspow");
-  std::vector<double> fo(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()), drag(3 * p.size());
+  std::vector<double> fo(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()),
+      drag(3 * p.size());
   wurster::coupler::compute_forces(f, p, w, gas, *law, cells, fo, kp, re, tg, true, drag);
   const auto m = wurster::coupler::momentum_exchange(f, gas, cells, drag);
   for (int j = 0; j < 3; ++j) {
@@ -575,12 +579,13 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
 
 INSTANTIATE_TEST_SUITE_P(
     AllMappingsAndWeightings, CoarseConservation,
-    ::testing::Values(CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kUniform},
-                      CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kLengthScale},
-                      CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kUniform},
-                      CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kLengthScale},
-                      CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kUniform},
-                      CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kLengthScale}));
+    ::testing::Values(
+        CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kUniform},
+        CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kLengthScale},
+        CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kUniform},
+        CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kLengthScale},
+        CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kUniform},
+        CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kLengthScale}));
 
 TEST(Coarse, UniformWeightingGivesEveryOpenFluidCellTheCoarseSolidFraction) {
   // One particle in the middle of a coarse cell of 2 x 2 x 2 fluid cells, one of them solid:
@@ -604,7 +609,7 @@ TEST(Coarse, UniformWeightingGivesEveryOpenFluidCellTheCoarseSolidFraction) {
   const auto w2 = wurster::coupler::map_particles_coarse(f, coarse, {id, pos2, vel, dia}, {}, c);
   double near = 0, far = 0;
   for (std::size_t k = 0; k < w2.cell.size(); ++k) {
-    if (w2.cell[k] == 1) near = w2.weight[k];            // centre (1.5, 0.5, 0.5)
+    if (w2.cell[k] == 1) near = w2.weight[k];                   // centre (1.5, 0.5, 0.5)
     if (w2.cell[k] == 0 + 4 * (1 + 4 * 1)) far = w2.weight[k];  // centre (0.5, 1.5, 1.5)
   }
   // Hat weights prod (1 - |dx| / 2): near (0.8 0.8 0.8), far (0.3 0.3 0.3).
@@ -1059,13 +1064,17 @@ TEST(BalanceCheck, ResidualBeyondTheToleranceOfTheThroughputIsNamedWithItsFrame)
 
 TEST(BalanceCheck, WatchWarnsOncePerBalanceUntilTheResidualGrowsTenfold) {
   wurster::coupler::BalanceWatch w(1e-6);
-  const auto frame = [](std::uint64_t k) { return wurster::coupler::BalanceFrame{k, 10 * k, 0.01 * static_cast<double>(k)}; };
+  const auto frame = [](std::uint64_t k) {
+    return wurster::coupler::BalanceFrame{k, 10 * k, 0.01 * static_cast<double>(k)};
+  };
   std::vector<std::string> failing;
   EXPECT_TRUE(w.check({{"solvent", "kg", 1e-12, 1.0}}, frame(1), &failing).empty());
   EXPECT_TRUE(failing.empty());
-  EXPECT_EQ(w.check({{"solvent", "kg", 1e-5, 1.0}, {"energy", "J", 0.0, 1.0}}, frame(2), &failing).size(), 1U);
+  EXPECT_EQ(
+      w.check({{"solvent", "kg", 1e-5, 1.0}, {"energy", "J", 0.0, 1.0}}, frame(2), &failing).size(),
+      1U);
   EXPECT_EQ(failing.size(), 1U);
-  EXPECT_TRUE(w.check({{"solvent", "kg", 5e-5, 1.0}}, frame(3)).empty());   // 5x: no new line
+  EXPECT_TRUE(w.check({{"solvent", "kg", 5e-5, 1.0}}, frame(3)).empty());     // 5x: no new line
   EXPECT_EQ(w.check({{"solvent", "kg", 1.1e-4, 1.0}}, frame(4)).size(), 1U);  // 11x: again
-  EXPECT_EQ(w.check({{"energy", "J", 1.0, 1.0}}, frame(5)).size(), 1U);  // another balance
+  EXPECT_EQ(w.check({{"energy", "J", 1.0, 1.0}}, frame(5)).size(), 1U);       // another balance
 }

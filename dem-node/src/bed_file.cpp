@@ -44,7 +44,8 @@ bool fits_in_file(hid_t obj, hsize_t rows, std::size_t row_bytes) {
 }
 
 // Extent of dimension 0 and the rank of a dataset.
-std::array<hsize_t, 2> extent(const std::string& path, hid_t ds, const std::string& name, int rank) {
+std::array<hsize_t, 2> extent(const std::string& path, hid_t ds, const std::string& name,
+                              int rank) {
   Handle space(H5Dget_space(ds), H5Sclose);
   if (space.id < 0) fail(path, name + ": no dataspace");
   if (H5Sget_simple_extent_ndims(space.id) != rank) {
@@ -103,15 +104,20 @@ Bed read_last_frame(const std::string& path) {
   const hsize_t last = frames - 1;
   Bed bed;
   bed.time = read_rows<double>(path, file.id, "/frames/time", H5T_NATIVE_DOUBLE, 1, last, 1)[0];
-  bed.step = read_rows<std::uint64_t>(path, file.id, "/frames/step", H5T_NATIVE_UINT64, 1, last, 1)[0];
+  bed.step =
+      read_rows<std::uint64_t>(path, file.id, "/frames/step", H5T_NATIVE_UINT64, 1, last, 1)[0];
   const auto offset =
       read_rows<std::uint64_t>(path, file.id, "/frames/offset", H5T_NATIVE_UINT64, 1, last, 1)[0];
   const auto count =
       read_rows<std::uint64_t>(path, file.id, "/frames/count", H5T_NATIVE_UINT64, 1, last, 1)[0];
-  bed.id = read_rows<std::uint64_t>(path, file.id, "/particles/id", H5T_NATIVE_UINT64, 1, offset, count);
-  bed.position = read_rows<double>(path, file.id, "/particles/position", H5T_NATIVE_DOUBLE, 2, offset, count);
-  bed.velocity = read_rows<double>(path, file.id, "/particles/velocity", H5T_NATIVE_DOUBLE, 2, offset, count);
-  bed.diameter = read_rows<double>(path, file.id, "/particles/diameter", H5T_NATIVE_DOUBLE, 1, offset, count);
+  bed.id =
+      read_rows<std::uint64_t>(path, file.id, "/particles/id", H5T_NATIVE_UINT64, 1, offset, count);
+  bed.position =
+      read_rows<double>(path, file.id, "/particles/position", H5T_NATIVE_DOUBLE, 2, offset, count);
+  bed.velocity =
+      read_rows<double>(path, file.id, "/particles/velocity", H5T_NATIVE_DOUBLE, 2, offset, count);
+  bed.diameter =
+      read_rows<double>(path, file.id, "/particles/diameter", H5T_NATIVE_DOUBLE, 1, offset, count);
   return bed;
 }
 
@@ -242,7 +248,8 @@ std::size_t rows_of(const std::string& path, hid_t group, const char* name) {
 void fsync_path(const std::string& path, bool directory) {
   const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
   if (fd < 0) {
-    throw BedFileError("DEM state file " + path + ": cannot open for fsync: " + std::strerror(errno));
+    throw BedFileError("DEM state file " + path +
+                       ": cannot open for fsync: " + std::strerror(errno));
   }
   const int rc = ::fsync(fd);
   ::close(fd);
@@ -295,11 +302,12 @@ void write_state_file(const std::string& path, const DemState& st) {
       write_attribute<double>(path, g.id, "wall_material", H5T_NATIVE_DOUBLE, mat(st.wall));
       write_attribute<double>(path, g.id, "particle_particle", H5T_NATIVE_DOUBLE,
                               coef(st.particle_particle));
-      write_attribute<double>(path, g.id, "particle_wall", H5T_NATIVE_DOUBLE, coef(st.particle_wall));
-      write_attribute<int>(path, g.id, "models", H5T_NATIVE_INT,
-                           {static_cast<int>(st.models.normal), static_cast<int>(st.models.damping),
-                            static_cast<int>(st.models.tangential),
-                            static_cast<int>(st.models.rolling)});
+      write_attribute<double>(path, g.id, "particle_wall", H5T_NATIVE_DOUBLE,
+                              coef(st.particle_wall));
+      write_attribute<int>(
+          path, g.id, "models", H5T_NATIVE_INT,
+          {static_cast<int>(st.models.normal), static_cast<int>(st.models.damping),
+           static_cast<int>(st.models.tangential), static_cast<int>(st.models.rolling)});
       Handle gp(H5Gcreate2(g.id, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
       write_dataset(path, gp.id, "id", H5T_NATIVE_UINT64, n, 1, st.id.data());
       write_dataset(path, gp.id, "position", H5T_NATIVE_DOUBLE, n, 3, st.position.data());
@@ -369,8 +377,9 @@ DemState read_state_file(const std::string& path) {
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file.id < 0) state_fail(path, "cannot open as HDF5 (missing or damaged)");
   if (H5Lexists(file.id, "/dem_state", H5P_DEFAULT) <= 0) {
-    state_fail(path, "no /dem_state group (a particles.h5 holds positions and velocities "
-                     "only: read it with read_last_frame)");
+    state_fail(path,
+               "no /dem_state group (a particles.h5 holds positions and velocities "
+               "only: read it with read_last_frame)");
   }
   Handle g(H5Gopen2(file.id, "/dem_state", H5P_DEFAULT), H5Gclose);
   if (read_string_attribute(path, g.id, "format") != kStateFormat) {
@@ -435,15 +444,17 @@ DemState read_state_file(const std::string& path) {
   if (nf != 0 && nf != n) state_fail(path, "force: expected 0 or " + std::to_string(n) + " rows");
   st.force = to_vectors(read_dataset<double>(path, gp.id, "force", H5T_NATIVE_DOUBLE, 3, nf));
   st.torque = to_vectors(read_dataset<double>(path, gp.id, "torque", H5T_NATIVE_DOUBLE, 3, nf));
-  st.wall_force = to_vectors(read_dataset<double>(path, gp.id, "wall_force", H5T_NATIVE_DOUBLE, 3, nf));
-  const std::size_t nb =
-      H5Lexists(gp.id, "position_at_build", H5P_DEFAULT) > 0 ? rows_of(path, gp.id, "position_at_build") : 0;
+  st.wall_force =
+      to_vectors(read_dataset<double>(path, gp.id, "wall_force", H5T_NATIVE_DOUBLE, 3, nf));
+  const std::size_t nb = H5Lexists(gp.id, "position_at_build", H5P_DEFAULT) > 0
+                             ? rows_of(path, gp.id, "position_at_build")
+                             : 0;
   if (nb != 0 && nb != n) {
     state_fail(path, "position_at_build: expected 0 or " + std::to_string(n) + " rows");
   }
   if (nb > 0) {
-    st.position_at_build =
-        to_vectors(read_dataset<double>(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE, 3, nb));
+    st.position_at_build = to_vectors(
+        read_dataset<double>(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE, 3, nb));
   }
   Handle gc(H5Gopen2(g.id, "pair_contacts", H5P_DEFAULT), H5Gclose);
   if (gc.id < 0) state_fail(path, "no group /dem_state/pair_contacts");
@@ -462,7 +473,8 @@ DemState read_state_file(const std::string& path) {
   const auto wall = read_dataset<int>(path, gw.id, "wall", H5T_NATIVE_INT, 1, kw);
   const auto part = read_dataset<int>(path, gw.id, "part", H5T_NATIVE_INT, 1, kw);
   const auto ws = to_vectors(read_dataset<double>(path, gw.id, "shear", H5T_NATIVE_DOUBLE, 3, kw));
-  const auto wr = to_vectors(read_dataset<double>(path, gw.id, "rolling", H5T_NATIVE_DOUBLE, 3, kw));
+  const auto wr =
+      to_vectors(read_dataset<double>(path, gw.id, "rolling", H5T_NATIVE_DOUBLE, 3, kw));
   st.walls.resize(kw);
   for (std::size_t k = 0; k < kw; ++k) {
     if (wall[k] < 0 || wall[k] >= walls) {

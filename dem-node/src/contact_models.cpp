@@ -78,16 +78,18 @@ void register_builtin_contact_models(ContactModelRegistry& r) {
                          "Tangential spring with history, tangent-plane projection and Coulomb "
                          "limit (docs/models/contact.md, tangential model)",
                          static_cast<int>(TangentialModel::kHistory)});
-  r.add(K::kTangential, {"none", "Frictionless contacts", static_cast<int>(TangentialModel::kNone)});
+  r.add(K::kTangential,
+        {"none", "Frictionless contacts", static_cast<int>(TangentialModel::kNone)});
   r.add(K::kRolling, {"none", "No rolling resistance", static_cast<int>(RollingModel::kNone)});
   r.add(K::kRolling, {"cdt",
                       "Constant directional torque mu_r R* |F_n| (docs/models/contact.md, rolling "
                       "resistance, model A)",
                       static_cast<int>(RollingModel::kCdt)});
-  r.add(K::kRolling, {"epsd",
-                      "Elastic-plastic spring-dashpot (Ai et al. 2011, Powder Technol. 206:269, "
-                      "model C without the viscous term): k_r = 2.25 k_n (mu_r R*)^2, |M| <= mu_r R* |F_n|",
-                      static_cast<int>(RollingModel::kEpsd)});
+  r.add(K::kRolling,
+        {"epsd",
+         "Elastic-plastic spring-dashpot (Ai et al. 2011, Powder Technol. 206:269, "
+         "model C without the viscous term): k_r = 2.25 k_n (mu_r R*)^2, |M| <= mu_r R* |F_n|",
+         static_cast<int>(RollingModel::kEpsd)});
 }
 
 const ContactModelRegistry& builtin_contact_models() {
@@ -101,10 +103,14 @@ const ContactModelRegistry& builtin_contact_models() {
 
 const char* contact_model_key(SubModelKind kind) {
   switch (kind) {
-    case SubModelKind::kNormal: return "dem.contact.normal";
-    case SubModelKind::kDamping: return "dem.contact.damping";
-    case SubModelKind::kTangential: return "dem.contact.tangential";
-    case SubModelKind::kRolling: return "dem.contact.rolling";
+    case SubModelKind::kNormal:
+      return "dem.contact.normal";
+    case SubModelKind::kDamping:
+      return "dem.contact.damping";
+    case SubModelKind::kTangential:
+      return "dem.contact.tangential";
+    case SubModelKind::kRolling:
+      return "dem.contact.rolling";
   }
   return "dem.contact";
 }
@@ -119,13 +125,15 @@ ContactModels resolve_contact_models(const std::string& normal, const std::strin
   // Tsuji's delta^1/4 scaling makes e independent of impact speed only for the Hertz spring;
   // the constant-eta dashpot does that only for the linear spring.
   if (m.damping == DampingModel::kTsuji && m.normal != NormalModel::kHertz) {
-    throw std::invalid_argument("dem.contact.damping: 'tsuji' does not apply to dem.contact.normal '" +
-                                normal + "'; valid with '" + normal + "': linear_viscous, none");
+    throw std::invalid_argument(
+        "dem.contact.damping: 'tsuji' does not apply to dem.contact.normal '" + normal +
+        "'; valid with '" + normal + "': linear_viscous, none");
   }
   if (m.damping == DampingModel::kLinearViscous && m.normal != NormalModel::kLinear) {
-    throw std::invalid_argument("dem.contact.damping: 'linear_viscous' does not apply to "
-                                "dem.contact.normal '" + normal + "'; valid with '" + normal +
-                                "': tsuji, none");
+    throw std::invalid_argument(
+        "dem.contact.damping: 'linear_viscous' does not apply to "
+        "dem.contact.normal '" +
+        normal + "'; valid with '" + normal + "': tsuji, none");
   }
   // Without a tangential force nothing makes a sphere roll, so a rolling torque would only
   // spin frictionless spheres down: refuse rather than produce that.

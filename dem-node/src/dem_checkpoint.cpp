@@ -136,10 +136,9 @@ void load_dem_state(DemSolver& solver, const std::filesystem::path& file) {
   const auto ws = vec3(r.f64("wall_shear"), kw, "wall_shear", path);
   const auto wr = vec3(r.f64("wall_rolling"), kw, "wall_rolling", path);
   for (std::size_t k = 0; k < kw; ++k) {
-    st.walls.push_back(WallSpring{keys[3 * k],
-                                  static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 1])),
-                                  static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 2])),
-                                  ws[k], wr[k]});
+    st.walls.push_back(WallSpring{
+        keys[3 * k], static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 1])),
+        static_cast<std::int32_t>(static_cast<std::int64_t>(keys[3 * k + 2])), ws[k], wr[k]});
   }
   const std::string names = r.bytes("wall_names");
   std::size_t start = 0;

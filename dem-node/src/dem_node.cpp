@@ -23,14 +23,16 @@ DemSettings make_settings(const config::Config& cfg) {
     s.wall = Material{0.0, 0.0, true};
   }
   auto pair = [&](const std::string& base) {
-    return PairCoefficients{cfg.get_double(base + ".restitution"), cfg.get_double(base + ".friction"),
+    return PairCoefficients{cfg.get_double(base + ".restitution"),
+                            cfg.get_double(base + ".friction"),
                             cfg.get_double(base + ".rolling_friction")};
   };
   s.particle_particle = pair("dem.contact.particle_particle");
   s.particle_wall = pair("dem.contact.particle_wall");
   // dem.floor.restitution is the older name of the particle-wall restitution (check_dem
   // refuses the two set to different values).
-  if (cfg.was_set("dem.floor.restitution") && !cfg.was_set("dem.contact.particle_wall.restitution")) {
+  if (cfg.was_set("dem.floor.restitution") &&
+      !cfg.was_set("dem.contact.particle_wall.restitution")) {
     s.particle_wall.restitution = cfg.get_double("dem.floor.restitution");
   }
   try {
@@ -102,8 +104,9 @@ void add_lattice(DemSolver& solver, const config::Config& cfg) {
   for (int d_ax = 0; d_ax < 3; ++d_ax) {
     if (n[d_ax] > 1 && sp[d_ax] < d) {
       std::ostringstream os;
-      os << "dem.insertion.lattice.spacing: " << "xyz"[d_ax] << " spacing " << sp[d_ax]
-         << " m is smaller than the particle diameter " << d << " m (particles would overlap)";
+      os << "dem.insertion.lattice.spacing: "
+         << "xyz"[d_ax] << " spacing " << sp[d_ax] << " m is smaller than the particle diameter "
+         << d << " m (particles would overlap)";
       throw config::ConfigError(os.str());
     }
   }
@@ -150,9 +153,10 @@ void add_bed_file(DemSolver& solver, const config::Config& cfg) {
         (st.wall.rigid || (st.wall.youngs_modulus == s.wall.youngs_modulus &&
                            st.wall.poisson_ratio == s.wall.poisson_ratio)) &&
         same_pair(st.particle_particle, s.particle_particle) &&
-        same_pair(st.particle_wall, s.particle_wall) &&
-        st.models.normal == s.law.models.normal && st.models.damping == s.law.models.damping &&
-        st.models.tangential == s.law.models.tangential && st.models.rolling == s.law.models.rolling;
+        same_pair(st.particle_wall, s.particle_wall) && st.models.normal == s.law.models.normal &&
+        st.models.damping == s.law.models.damping &&
+        st.models.tangential == s.law.models.tangential &&
+        st.models.rolling == s.law.models.rolling;
     if (!same_law) {
       // Springs carry over; the forces are evaluated again with this run's law.
       std::cerr << "[dem-node] note: " << path << " was written with other contact settings "
@@ -222,7 +226,8 @@ SizeDistribution size_distribution(const config::Config& cfg) {
   return dist;
 }
 
-FillRegion fill_region(const config::Config& cfg, const std::shared_ptr<const geometry::Vessel>& vessel) {
+FillRegion fill_region(const config::Config& cfg,
+                       const std::shared_ptr<const geometry::Vessel>& vessel) {
   if (cfg.get_string("dem.insertion.fill.region") == "box") {
     const auto l = cfg.get_vec3("dem.insertion.fill.box.lower");
     const auto u = cfg.get_vec3("dem.insertion.fill.box.upper");
@@ -289,7 +294,8 @@ FillRegion fill_region(const config::Config& cfg, const std::shared_ptr<const ge
   for (int iz = 0; iz < k; ++iz) {
     for (int iy = 0; iy < k; ++iy) {
       for (int ix = 0; ix < k; ++ix) {
-        const Eigen::Vector3d x = r.lower + Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5).cwiseProduct(h);
+        const Eigen::Vector3d x =
+            r.lower + Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5).cwiseProduct(h);
         inside += vessel->contains(x) ? 1 : 0;
       }
     }
@@ -322,9 +328,10 @@ void add_fill(DemSolver& solver, const config::Config& cfg,
     const std::vector<double> d =
         cfg.get_string("dem.insertion.fill.target") == "mass"
             ? draw_diameters_for_mass(dist, rho, cfg.get_double("dem.insertion.fill.mass"), rng)
-            : draw_diameters(dist, static_cast<std::size_t>(cfg.get_int("dem.insertion.fill.count")), rng);
-    const Placement p = place_random(d, region, rng,
-                                     static_cast<std::uint64_t>(cfg.get_int("dem.insertion.fill.max_attempts")));
+            : draw_diameters(
+                  dist, static_cast<std::size_t>(cfg.get_int("dem.insertion.fill.count")), rng);
+    const Placement p = place_random(
+        d, region, rng, static_cast<std::uint64_t>(cfg.get_int("dem.insertion.fill.max_attempts")));
     const auto v = cfg.get_vec3("dem.insertion.velocity");
     for (std::size_t i = 0; i < p.position.size(); ++i) {
       solver.add_particle(i, p.position[i], Eigen::Vector3d(v[0], v[1], v[2]), p.diameter[i], rho);
@@ -390,12 +397,11 @@ void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool pla
   const auto& ids = solver_->ids();
   const auto& d = solver_->diameters();
   const auto& rho = solver_->densities();
-  const bool unchanged = !always_full && !sent_ids_.empty() &&
-                         std::equal(ids.begin(), ids.end(), sent_ids_.begin(), sent_ids_.end()) &&
-                         std::equal(d.begin(), d.end(), sent_diameter_.begin(),
-                                    sent_diameter_.end()) &&
-                         std::equal(rho.begin(), rho.end(), sent_density_.begin(),
-                                    sent_density_.end());
+  const bool unchanged =
+      !always_full && !sent_ids_.empty() &&
+      std::equal(ids.begin(), ids.end(), sent_ids_.begin(), sent_ids_.end()) &&
+      std::equal(d.begin(), d.end(), sent_diameter_.begin(), sent_diameter_.end()) &&
+      std::equal(rho.begin(), rho.end(), sent_density_.begin(), sent_density_.end());
   fill_state(*solver_, out, !unchanged, placing ? reply_channel : nullptr);
   if (!unchanged) {
     sent_ids_.assign(ids.begin(), ids.end());
@@ -423,9 +429,18 @@ double check_time_step(const DemSolver& solver, const config::Config& cfg) {
 }
 
 std::vector<std::string> DemNode::capabilities() const {
-  return {"wall:plane", "wall:surface", "contact:hertz", "contact:linear", "damping:tsuji",
-          "damping:linear_viscous", "tangential:history", "rolling:cdt", "rolling:epsd",
-          "integrator:velocity-verlet", "force:time-interpolation", "threads:deterministic"};
+  return {"wall:plane",
+          "wall:surface",
+          "contact:hertz",
+          "contact:linear",
+          "damping:tsuji",
+          "damping:linear_viscous",
+          "tangential:history",
+          "rolling:cdt",
+          "rolling:epsd",
+          "integrator:velocity-verlet",
+          "force:time-interpolation",
+          "threads:deterministic"};
 }
 
 v1::Ready DemNode::init(const config::Config& cfg) {
@@ -456,9 +471,9 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
     ids = sent_ids_;
   }
   try {
-    solver_->set_external_forces(ids,
-                                 {a.force().data(), static_cast<std::size_t>(a.force_size())},
-                                 {a.force_end().data(), static_cast<std::size_t>(a.force_end_size())});
+    solver_->set_external_forces(
+        ids, {a.force().data(), static_cast<std::size_t>(a.force_size())},
+        {a.force_end().data(), static_cast<std::size_t>(a.force_end_size())});
   } catch (const std::invalid_argument& e) {
     throw node::NodeError("dem_advance.id", e.what());
   }

@@ -6,9 +6,9 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <optional>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -26,8 +26,8 @@ class HalfSpace final : public geometry::Surface {
   HalfSpace(std::string name, const Eigen::Vector3d& point, const Eigen::Vector3d& normal)
       : p_(point), n_(normal.normalized()), name_(std::move(name)) {}
   [[nodiscard]] const std::string& name() const override { return name_; }
-  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(const Eigen::Vector3d& x,
-                                                                double max_distance) const override {
+  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(
+      const Eigen::Vector3d& x, double max_distance) const override {
     const double d = (x - p_).dot(n_);
     if (d > max_distance) {
       return std::nullopt;
@@ -55,8 +55,8 @@ class InnerCylinder final : public geometry::Surface {
   InnerCylinder(std::string name, const Eigen::Vector3d& center, double radius)
       : cx_(center.x()), cy_(center.y()), r_(radius), name_(std::move(name)) {}
   [[nodiscard]] const std::string& name() const override { return name_; }
-  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(const Eigen::Vector3d& x,
-                                                                double max_distance) const override {
+  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(
+      const Eigen::Vector3d& x, double max_distance) const override {
     const double dx = x.x() - cx_, dy = x.y() - cy_;
     const double rho = std::sqrt(dx * dx + dy * dy);
     const double d = r_ - rho;
@@ -93,8 +93,8 @@ class OscillatingFloor final : public geometry::Surface {
     z_ = z0_ + a_ * std::sin(w_ * t);
     vz_ = a_ * w_ * std::cos(w_ * t);
   }
-  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(const Eigen::Vector3d& x,
-                                                                double max_distance) const override {
+  [[nodiscard]] std::optional<geometry::SurfaceContact> nearest(
+      const Eigen::Vector3d& x, double max_distance) const override {
     const double d = x.z() - z_;
     if (d > max_distance) {
       return std::nullopt;
@@ -136,8 +136,7 @@ double linear_damping_ratio(double restitution) {
 
 double rayleigh_time(double radius, double density, double youngs_modulus, double poisson_ratio) {
   const double shear = youngs_modulus / (2.0 * (1.0 + poisson_ratio));
-  return std::numbers::pi * radius * std::sqrt(density / shear) /
-         (0.1631 * poisson_ratio + 0.8766);
+  return std::numbers::pi * radius * std::sqrt(density / shear) / (0.1631 * poisson_ratio + 0.8766);
 }
 
 double hertz_contact_time(double m_eff, double r_eff, double e_eff, double v) {
@@ -257,15 +256,16 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
   }
   threads_ = s_.threads > 0 ? s_.threads : omp_get_num_procs();
   if (!(s_.floor.amplitude >= 0.0) || (s_.floor.amplitude > 0.0 && !(s_.floor.frequency > 0.0))) {
-    throw std::invalid_argument("floor oscillation: amplitude must be >= 0 and, when > 0, "
-                                "the frequency > 0");
+    throw std::invalid_argument(
+        "floor oscillation: amplitude must be >= 0 and, when > 0, "
+        "the frequency > 0");
   }
   if (s_.cylinder.enabled && !(s_.cylinder.radius > 0.0)) {
     throw std::invalid_argument("cylinder wall: radius must be > 0");
   }
   if (s_.floor.enabled && s_.floor.amplitude > 0.0) {
-    auto f = std::make_shared<OscillatingFloor>(s_.floor.height, s_.floor.amplitude,
-                                                s_.floor.frequency);
+    auto f =
+        std::make_shared<OscillatingFloor>(s_.floor.height, s_.floor.amplitude, s_.floor.frequency);
     f->set_time(0.0);
     floor_ = f.get();
     // It moves, but only within [z0 - A, z0 + A]: a candidate test with a margin of 2 A.
@@ -481,7 +481,8 @@ void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
       for (std::uint32_t k = b; k < e; ++k) {
         perm[k - b] = k;
       }
-      std::sort(perm.begin(), perm.end(), [&](std::uint32_t x, std::uint32_t y) { return j_new[x] < j_new[y]; });
+      std::sort(perm.begin(), perm.end(),
+                [&](std::uint32_t x, std::uint32_t y) { return j_new[x] < j_new[y]; });
       std::vector<std::uint32_t> tj(perm.size());
       std::vector<Eigen::Vector3d> ts(perm.size()), tr(rolling ? perm.size() : 0);
       for (std::size_t k = 0; k < perm.size(); ++k) {
@@ -565,7 +566,8 @@ void DemSolver::build_neighbours() {
     double total = 1.0;
     for (int a = 0; a < 3; ++a) {
       const double k = std::floor((hi[a] - lo[a]) / cell);
-      nc[static_cast<std::size_t>(a)] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(k, 1e6)));
+      nc[static_cast<std::size_t>(a)] =
+          std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(k, 1e6)));
       total *= static_cast<double>(nc[static_cast<std::size_t>(a)]);
     }
     if (total <= max_cells) {
@@ -598,7 +600,8 @@ void DemSolver::build_neighbours() {
   };
   std::vector<std::uint32_t> cell_start(ncell + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    cell_of[i] = static_cast<std::uint32_t>((coord(i, ax[2]) * ny + coord(i, ax[1])) * nx + coord(i, ax[0]));
+    cell_of[i] =
+        static_cast<std::uint32_t>((coord(i, ax[2]) * ny + coord(i, ax[1])) * nx + coord(i, ax[0]));
     ++cell_start[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < ncell; ++c) {
@@ -712,9 +715,8 @@ void DemSolver::build_neighbours() {
   // within 1 % this way (touching and apart pairs cost about the same: the loads of j's
   // state dominate); 7 % apart with equal rows. Any block boundaries give the same result
   // (see dem_solver.hpp), so this changes the speed only.
-  block_start_ = split_by_work(n, nb, [&](std::size_t i) {
-    return static_cast<double>(row_start_[i + 1] - row_start_[i]);
-  });
+  block_start_ = split_by_work(
+      n, nb, [&](std::size_t i) { return static_cast<double>(row_start_[i + 1] - row_start_[i]); });
   std::vector<std::uint32_t> block_lo(n);  // first row of each particle's block
   for (std::size_t b = 0; b < nb; ++b) {
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i) {
@@ -843,7 +845,8 @@ class SpinBarrier {
 #if defined(__x86_64__) || defined(__i386__)
       __builtin_ia32_pause();
 #endif
-      if ((k & 127u) == 0 && std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(kSpinNs)) {
+      if ((k & 127u) == 0 &&
+          std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(kSpinNs)) {
         break;
       }
     }
@@ -871,9 +874,9 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
   // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
   constexpr std::uint32_t kBatch = 16;
-  alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch],
-      brj[kBatch], breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch],
-      bkn[kBatch], bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
+  alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch], brj[kBatch],
+      breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch], bkn[kBatch],
+      bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
   std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
   std::uint32_t apart[kBatch];
   // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
@@ -961,9 +964,9 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       c.r_i = ri;
       c.r_j = rj;
       const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
-      const ContactResult o = contact_response<N, R>(
-          c, terms, pp_, tangential, dt_history, pair_shear_[p],
-          epsd ? pair_rolling_[p] : no_rolling);
+      const ContactResult o =
+          contact_response<N, R>(c, terms, pp_, tangential, dt_history, pair_shear_[p],
+                                 epsd ? pair_rolling_[p] : no_rolling);
       fc_[i] += o.force;
       tc_[i] += o.torque_i;
       const std::uint32_t slot = pair_slot_[p];
@@ -1162,15 +1165,29 @@ std::uint32_t DemSolver::steps(double dt, std::uint32_t k, std::uint32_t substep
   std::uint32_t next = k;
   if (m.normal == NormalModel::kHertz) {
     switch (m.rolling) {
-      case RollingModel::kNone: next = steps_impl<NormalModel::kHertz, RollingModel::kNone>(dt, k, substeps, evaluate_only); break;
-      case RollingModel::kCdt: next = steps_impl<NormalModel::kHertz, RollingModel::kCdt>(dt, k, substeps, evaluate_only); break;
-      case RollingModel::kEpsd: next = steps_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kNone:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kNone>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kCdt:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kEpsd:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
+        break;
     }
   } else {
     switch (m.rolling) {
-      case RollingModel::kNone: next = steps_impl<NormalModel::kLinear, RollingModel::kNone>(dt, k, substeps, evaluate_only); break;
-      case RollingModel::kCdt: next = steps_impl<NormalModel::kLinear, RollingModel::kCdt>(dt, k, substeps, evaluate_only); break;
-      case RollingModel::kEpsd: next = steps_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt, k, substeps, evaluate_only); break;
+      case RollingModel::kNone:
+        next =
+            steps_impl<NormalModel::kLinear, RollingModel::kNone>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kCdt:
+        next = steps_impl<NormalModel::kLinear, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kEpsd:
+        next =
+            steps_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
+        break;
     }
   }
   forces_valid_ = true;
@@ -1199,7 +1216,8 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   // half-step velocities. The opening half kick and drift of the first step are done here,
   // those of later steps together with the closing half kick of the step before.
   int moved = 0;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_) reduction(max : moved)
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_) reduction(max \
+                                                                                         : moved)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
     Eigen::Vector3d fi = fc_[i];
@@ -1262,8 +1280,8 @@ DemState DemSolver::state() const {
       for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
         for (const auto& slot : wall_cand_[q].slot) {
           if (slot.used) {
-            st.walls.push_back(WallSpring{id_[i], wall_cand_[q].wall, slot.part,
-                                          slot.history.shear, slot.history.rolling});
+            st.walls.push_back(WallSpring{id_[i], wall_cand_[q].wall, slot.part, slot.history.shear,
+                                          slot.history.rolling});
           }
         }
       }
@@ -1331,8 +1349,8 @@ void DemSolver::restore(const DemState& st) {
   for (auto* v : {&d_, &rho_, &m_, &inertia_}) {
     v->clear();
   }
-  for (auto* v : {&id_table_, &row_start_, &pair_i_, &pair_j_, &pair_slot_, &out_start_, &block_start_, &part_start_,
-                  &wall_start_}) {
+  for (auto* v : {&id_table_, &row_start_, &pair_i_, &pair_j_, &pair_slot_, &out_start_,
+                  &block_start_, &part_start_, &wall_start_}) {
     v->clear();
   }
   id_.clear();
@@ -1368,8 +1386,9 @@ void DemSolver::restore(const DemState& st) {
   for (const auto& ps : st.pairs) {
     const std::size_t a = find_index(ps.id_a), b = find_index(ps.id_b);
     if (a == static_cast<std::size_t>(-1) || b == static_cast<std::size_t>(-1)) {
-      throw std::invalid_argument("DEM state: a contact names unknown particle id " +
-                                  std::to_string(a == static_cast<std::size_t>(-1) ? ps.id_a : ps.id_b));
+      throw std::invalid_argument(
+          "DEM state: a contact names unknown particle id " +
+          std::to_string(a == static_cast<std::size_t>(-1) ? ps.id_a : ps.id_b));
     }
     const std::size_t i = std::min(a, b), j = std::max(a, b);
     const double sign = a < b ? 1.0 : -1.0;
@@ -1435,7 +1454,8 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
       if (s_.law.models.normal == NormalModel::kHertz) {
         // Particle-particle with an identical partner (docs/models/contact.md, elastic head-on
         // impact) and particle-wall.
-        c.hertz = std::min(c.hertz, hertz_contact_time(0.5 * m_[i], 0.5 * r, pp_.e_eff, impact_speed));
+        c.hertz =
+            std::min(c.hertz, hertz_contact_time(0.5 * m_[i], 0.5 * r, pp_.e_eff, impact_speed));
         if (!walls_.empty()) {
           c.hertz = std::min(c.hertz, hertz_contact_time(m_[i], r, pw_.e_eff, impact_speed));
         }
@@ -1448,8 +1468,8 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
   }
   const double steps = c.hertz / dt;
   std::ostringstream os;
-  os << "DEM step " << dt << " s is " << dt / c.rayleigh << " of the Rayleigh time "
-     << c.rayleigh << " s";
+  os << "DEM step " << dt << " s is " << dt / c.rayleigh << " of the Rayleigh time " << c.rayleigh
+     << " s";
   if (contacts) {
     os << " and resolves the shortest contact (" << c.hertz << " s at " << impact_speed
        << " m/s) with " << steps << " steps";
@@ -1460,7 +1480,8 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
   c.refuse = dt > 0.5 * c.rayleigh || (contacts && steps < 5.0);
   c.warn = dt > 0.2 * c.rayleigh || (contacts && steps < 20.0);
   os << (c.refuse ? " (limits: <= 0.5 Rayleigh time, >= 5 steps per contact)"
-                  : c.warn ? " (recommended: <= 0.2 Rayleigh time, >= 20 steps per contact)" : "");
+         : c.warn ? " (recommended: <= 0.2 Rayleigh time, >= 20 steps per contact)"
+                  : "");
   c.message = os.str();
   return c;
 }

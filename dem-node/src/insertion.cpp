@@ -88,8 +88,9 @@ double draw_diameter(const SizeDistribution& dist, Rng& rng) {
                                                           : std::exp(mu + std::sqrt(s2) * z);
         if (d >= dist.min && d <= dist.max) return d;
       }
-      throw InsertionError("dem.insertion.size: truncation [min, max] keeps almost nothing "
-                           "of the distribution (10^6 draws rejected)");
+      throw InsertionError(
+          "dem.insertion.size: truncation [min, max] keeps almost nothing "
+          "of the distribution (10^6 draws rejected)");
     }
   }
   return dist.diameter;
@@ -141,8 +142,8 @@ Placement place_random(std::vector<double> diameters, const FillRegion& region, 
     std::ostringstream os;
     os << "dem.insertion.fill: the " << region.name << " region (" << region.volume * 1e6
        << " cm3) cannot hold " << n << " particles of " << vol * 1e6
-       << " cm3 solid: that is a solids fraction of " << vol / region.volume
-       << ", above the " << kRsaLimit
+       << " cm3 solid: that is a solids fraction of " << vol / region.volume << ", above the "
+       << kRsaLimit
        << " that random placement without overlaps reaches; enlarge the region or lower "
           "the mass";
     throw InsertionError(os.str());
@@ -158,7 +159,8 @@ Placement place_random(std::vector<double> diameters, const FillRegion& region, 
   for (;;) {
     double total = 1.0;
     for (int a = 0; a < 3; ++a) {
-      nc[static_cast<std::size_t>(a)] = std::max<std::int64_t>(1, static_cast<std::int64_t>(ext[a] / cell));
+      nc[static_cast<std::size_t>(a)] =
+          std::max<std::int64_t>(1, static_cast<std::int64_t>(ext[a] / cell));
       total *= static_cast<double>(nc[static_cast<std::size_t>(a)]);
     }
     if (total <= 4.0 * static_cast<double>(n) + 1e5) break;
@@ -182,9 +184,12 @@ Placement place_random(std::vector<double> diameters, const FillRegion& region, 
       if (!region.fits(x, r)) continue;
       const std::int64_t cx = coord(x, 0), cy = coord(x, 1), cz = coord(x, 2);
       bool free = true;
-      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); free && z <= std::min(cz + 1, nz - 1); ++z) {
-        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); free && y <= std::min(cy + 1, ny - 1); ++y) {
-          for (std::int64_t xx = std::max<std::int64_t>(cx - 1, 0); free && xx <= std::min(cx + 1, nx - 1); ++xx) {
+      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0);
+           free && z <= std::min(cz + 1, nz - 1); ++z) {
+        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0);
+             free && y <= std::min(cy + 1, ny - 1); ++y) {
+          for (std::int64_t xx = std::max<std::int64_t>(cx - 1, 0);
+               free && xx <= std::min(cx + 1, nx - 1); ++xx) {
             for (const auto j : cells[static_cast<std::size_t>((z * ny + y) * nx + xx)]) {
               const double reach = r + 0.5 * out.diameter[j];
               if ((out.position[j] - x).squaredNorm() < reach * reach) {
@@ -196,7 +201,8 @@ Placement place_random(std::vector<double> diameters, const FillRegion& region, 
         }
       }
       if (!free) continue;
-      cells[static_cast<std::size_t>((cz * ny + cy) * nx + cx)].push_back(static_cast<std::uint32_t>(i));
+      cells[static_cast<std::size_t>((cz * ny + cy) * nx + cx)].push_back(
+          static_cast<std::uint32_t>(i));
       out.position.push_back(x);
       out.diameter.push_back(diameters[i]);
       placed = true;
@@ -228,7 +234,8 @@ std::vector<double> parse_number_list(const std::string& text, const std::string
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos || !std::isfinite(v)) {
+    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos ||
+        !std::isfinite(v)) {
       throw InsertionError(what + ": '" + item + "' is not a number");
     }
     out.push_back(v);

@@ -65,7 +65,8 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
     const double interval = cfg.get_double("run.output_interval");
     const auto steps = static_cast<std::uint64_t>(std::llround(end / coupling_dt));
     // Output every k-th coupling step (interval 0: every one).
-    const auto every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(interval / coupling_dt)));
+    const auto every = std::max<std::uint64_t>(
+        1, static_cast<std::uint64_t>(std::llround(interval / coupling_dt)));
     std::cout << "[dem-node] standalone: " << solver->size() << " particles, dt " << dt << " s, "
               << steps * substeps << " steps, " << solver->threads() << " threads\n";
     write_frame(writer, *solver, 0);
@@ -77,8 +78,8 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
       if (k % every == 0 || k == steps) {
         const auto now = std::chrono::steady_clock::now();
         const double wall = std::chrono::duration<double>(now - t_last).count();
-        const double rate = static_cast<double>((k - done_last) * substeps * solver->size()) /
-                            std::max(wall, 1e-9);
+        const double rate =
+            static_cast<double>((k - done_last) * substeps * solver->size()) / std::max(wall, 1e-9);
         double vmax = 0.0, ke = 0.0;
         for (std::size_t i = 0; i < solver->size(); ++i) {
           const double v2 = solver->velocities()[i].squaredNorm();
@@ -95,10 +96,11 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
         t_last = std::chrono::steady_clock::now();
       }
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double total = static_cast<double>(steps * substeps * solver->size());
-    std::cout << "[dem-node] done: " << wall << " s wall, " << total / wall
-              << " particle-steps/s, " << solver->neighbour_builds() << " neighbour builds\n";
+    std::cout << "[dem-node] done: " << wall << " s wall, " << total / wall << " particle-steps/s, "
+              << solver->neighbour_builds() << " neighbour builds\n";
     writer.close();
     // The complete final state, for beds that continue without a jolt and restarts.
     if (cfg.get_bool("dem.write_state")) {

@@ -14,12 +14,12 @@
 #include "wurster/dem/dem_solver.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
+using Eigen::Vector3d;
+using wurster::dem::DampingModel;
 using wurster::dem::DemSettings;
 using wurster::dem::DemSolver;
-using wurster::dem::DampingModel;
 using wurster::dem::RollingModel;
 using wurster::dem::TangentialModel;
-using Eigen::Vector3d;
 
 namespace {
 
@@ -144,15 +144,24 @@ TEST(Dem, ClippedRestitutionMatchesTableAndCalibrationInvertsIt) {
   // tensile force raises e to the last row (3 decimals, tolerance half a digit).
   using wurster::dem::NormalModel;
   for (double e : {0.3, 0.5, 0.7, 0.9}) {
-    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz, wurster::dem::tsuji_alpha(e), false), e, 5e-5);
+    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz,
+                                                     wurster::dem::tsuji_alpha(e), false),
+                e, 5e-5);
   }
-  struct Row { double e, clipped; };
-  for (const Row& r : {Row{0.3, 0.397}, Row{0.5, 0.550}, Row{0.6, 0.632}, Row{0.8, 0.808}, Row{0.95, 0.951}}) {
-    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz, wurster::dem::tsuji_alpha(r.e), true),
-                r.clipped, 5e-4) << "e = " << r.e;
+  struct Row {
+    double e, clipped;
+  };
+  for (const Row& r :
+       {Row{0.3, 0.397}, Row{0.5, 0.550}, Row{0.6, 0.632}, Row{0.8, 0.808}, Row{0.95, 0.951}}) {
+    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz,
+                                                     wurster::dem::tsuji_alpha(r.e), true),
+                r.clipped, 5e-4)
+        << "e = " << r.e;
   }
   // Linear dashpot, unclipped: e = exp(-pi zeta / sqrt(1 - zeta^2)) exactly (1e-6: RK4).
-  EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kLinear, 2 * wurster::dem::linear_damping_ratio(0.4), false), 0.4, 1e-6);
+  EXPECT_NEAR(wurster::dem::restitution_of_damping(
+                  NormalModel::kLinear, 2 * wurster::dem::linear_damping_ratio(0.4), false),
+              0.4, 1e-6);
   // The calibration inverts the clipped law (bisection to 1e-9 relative in c).
   for (auto model : {NormalModel::kHertz, NormalModel::kLinear}) {
     for (double e : {0.1, 0.5, 0.9}) {
@@ -173,7 +182,8 @@ TEST(Dem, ContactModelNamesAndBadCombinations) {
   using K = wurster::dem::SubModelKind;
   EXPECT_EQ(reg.names(K::kNormal), (std::vector<std::string>{"hertz", "linear"}));
   EXPECT_EQ(reg.names(K::kRolling), (std::vector<std::string>{"none", "cdt", "epsd"}));
-  const auto m = wurster::dem::resolve_contact_models("linear", "linear_viscous", "history", "epsd");
+  const auto m =
+      wurster::dem::resolve_contact_models("linear", "linear_viscous", "history", "epsd");
   EXPECT_EQ(m.normal, wurster::dem::NormalModel::kLinear);
   EXPECT_EQ(m.rolling, RollingModel::kEpsd);
   auto message = [](auto&& f) {
@@ -184,16 +194,22 @@ TEST(Dem, ContactModelNamesAndBadCombinations) {
     }
     return std::string("(no error)");
   };
-  EXPECT_EQ(message([] { (void)wurster::dem::resolve_contact_models("linear", "tsuji", "history", "none"); }),
+  EXPECT_EQ(message([] {
+              (void)wurster::dem::resolve_contact_models("linear", "tsuji", "history", "none");
+            }),
             "dem.contact.damping: 'tsuji' does not apply to dem.contact.normal 'linear'; valid "
             "with 'linear': linear_viscous, none");
-  EXPECT_NE(message([] { (void)wurster::dem::resolve_contact_models("hertz", "linear_viscous", "none", "none"); })
-                .find("dem.contact.damping: 'linear_viscous'"),
+  EXPECT_NE(message([] {
+              (void)wurster::dem::resolve_contact_models("hertz", "linear_viscous", "none", "none");
+            }).find("dem.contact.damping: 'linear_viscous'"),
             std::string::npos);
-  EXPECT_NE(message([] { (void)wurster::dem::resolve_contact_models("hertz", "tsuji", "none", "cdt"); })
-                .find("dem.contact.rolling: 'cdt' needs a tangential force"),
+  EXPECT_NE(message([] {
+              (void)wurster::dem::resolve_contact_models("hertz", "tsuji", "none", "cdt");
+            }).find("dem.contact.rolling: 'cdt' needs a tangential force"),
             std::string::npos);
-  EXPECT_EQ(message([] { (void)wurster::dem::resolve_contact_models("hertzz", "tsuji", "history", "none"); }),
+  EXPECT_EQ(message([] {
+              (void)wurster::dem::resolve_contact_models("hertzz", "tsuji", "history", "none");
+            }),
             "dem.contact.normal: unknown model 'hertzz'; valid: hertz, linear");
 }
 
@@ -254,7 +270,8 @@ TEST(ChungOoi, Test1TwoSpheresNormalElastic) {
                         Case{2.0e10, 0.25, 2500, 7.108e3, 368.3e-6, 54.20e-6}}) {
     auto s = material(c.e_mod, c.nu);
     s.law.models.damping = DampingModel::kNone;
-    const auto r = pair_impact(s, c.rho, 0.01, 10.0, Vector3d::Zero(), Vector3d::Zero(), c.tc / 2000);
+    const auto r =
+        pair_impact(s, c.rho, 0.01, 10.0, Vector3d::Zero(), Vector3d::Zero(), c.tc / 2000);
     const double f_tol = c.f > 1e4 ? 0.005e3 : 0.0005e3;
     EXPECT_NEAR(r.max_force, c.f, f_tol) << "E = " << c.e_mod;
     EXPECT_NEAR(r.max_overlap, c.delta, 0.05e-6) << "E = " << c.e_mod;
@@ -317,7 +334,8 @@ TEST(ChungOoi, RestitutionParticleParticle) {
     s.particle_particle.restitution = e;
     const double tc =
         1.2e-4;  // ~t_c of 1.75 mm pellets at 2 m/s, docs/models/contact.md, time step
-    const auto r = pair_impact(s, 1500, 0.875e-3, 1.0, Vector3d::Zero(), Vector3d::Zero(), tc / 500);
+    const auto r =
+        pair_impact(s, 1500, 0.875e-3, 1.0, Vector3d::Zero(), Vector3d::Zero(), tc / 500);
     const double measured = (r.v[1].x() - r.v[0].x()) / 2.0;
     EXPECT_NEAR(measured, e, 0.01 * e) << "e = " << e;
   }
@@ -359,8 +377,8 @@ TEST(ChungOoi, Test5ObliqueImpactTangentialVelocity) {
     const double vct_ref = vt - 3.5 * mu * 2 * vn;
     EXPECT_NEAR(vct, vct_ref, 0.01 * vct_ref) << "v_t = " << vt;
     EXPECT_NEAR(radius * r.w[0].y() / (mu * vn), 5.0, 0.05) << "v_t = " << vt;
-    std::printf("[ChungOoi5] v_t=%4.1f: v_ct' %.4f (formula %.4f), R w'/(mu v_n) %.4f\n", vt,
-                vct, vct_ref, radius * r.w[0].y() / (mu * vn));
+    std::printf("[ChungOoi5] v_t=%4.1f: v_ct' %.4f (formula %.4f), R w'/(mu v_n) %.4f\n", vt, vct,
+                vct_ref, radius * r.w[0].y() / (mu * vn));
   }
 }
 
@@ -374,7 +392,8 @@ TEST(ChungOoi, Test6SpinningSphereOnWall) {
     auto s = material(7.0e10, 0.30);
     s.particle_wall = {e, mu, 0.0};
     const double vct = 3.5 * mu * (1 + e) * vn / x;
-    const auto r = wall_impact(s, 2699, radius, {0, 0, -vn}, {0, -vct / radius, 0}, 731.7e-6 / 1000);
+    const auto r =
+        wall_impact(s, 2699, radius, {0, 0, -vn}, {0, -vct / radius, 0}, 731.7e-6 / 1000);
     const double beta = -(r.v[0].x() - radius * r.w[0].y()) / vct;
     EXPECT_NEAR(beta, x - 1, 0.01) << "x = " << x;
     std::printf("[ChungOoi6] x=%.3f: beta_t %.4f (formula %.4f)\n", x, beta, x - 1);
@@ -411,7 +430,8 @@ TEST(ChungOoi, Test8UnequalSpheresSlidingBranch) {
     double e_mod, nu, rho, t_c;  // t_c: Hertz contact time at 0.2 m/s, for the step
   };
   const double mu = 0.4, e = 0.5, vn = 0.2, r1 = 0.1, r2 = 0.5;
-  for (const Material mat : {Material{7.0e10, 0.30, 2699, 1.0e-3}, Material{2.5e9, 0.40, 1000, 3.0e-3}}) {
+  for (const Material mat :
+       {Material{7.0e10, 0.30, 2699, 1.0e-3}, Material{2.5e9, 0.40, 1000, 3.0e-3}}) {
     for (double x : {0.187, 0.5, 0.8}) {
       auto s = material(mat.e_mod, mat.nu);
       s.particle_particle = {e, mu, 0.0};
@@ -423,7 +443,9 @@ TEST(ChungOoi, Test8UnequalSpheresSlidingBranch) {
       dem.add_particle(1, {r1 + r2 + gap, 0, 0}, {0, 0, 0}, 2 * r2, 1000 * mat.rho, {0, 0, 0});
       const auto r = run_collision(
           dem, dt,
-          [&](const DemSolver& d) { return r1 + r2 - (d.positions()[1] - d.positions()[0]).norm(); },
+          [&](const DemSolver& d) {
+            return r1 + r2 - (d.positions()[1] - d.positions()[0]).norm();
+          },
           [](const DemSolver& d) { return d.velocities()[0].x() - d.velocities()[1].x(); },
           [](const DemSolver& d) { return d.contact_force(1).norm(); });
       // Contact-point velocity along y: sphere 1's point at +R1 x, sphere 2's at -R2 x.
@@ -445,7 +467,8 @@ TEST(Dem, LinearSpringDashpotRestitutionAndDuration) {
   // interpolation of the touch instants).
   for (double e : {0.3, 0.7, 1.0}) {
     auto s = material(1e7, 0.3);
-    s.law.models = wurster::dem::resolve_contact_models("linear", "linear_viscous", "history", "none");
+    s.law.models =
+        wurster::dem::resolve_contact_models("linear", "linear_viscous", "history", "none");
     s.law.linear_stiffness = 500.0;
     s.particle_particle.restitution = e;
     const double radius = 1e-3, rho = 1500;
@@ -768,17 +791,21 @@ TEST(DemConfig, BadCombinationsAreRefusedNamingKeyValueAndOptions) {
             std::string::npos);
   EXPECT_NE(config_error("dem: {contact: {rolling: cdtt}}\n").find("dem.contact.rolling"),
             std::string::npos);
-  EXPECT_NE(config_error("dem: {floor: {restitution: 0.5}, contact: {particle_wall: {restitution: 0.7}}}\n")
-                .find("dem.floor.restitution: 0.5 contradicts dem.contact.particle_wall.restitution 0.7"),
-            std::string::npos);
-  EXPECT_EQ(config_error("dem: {contact: {normal: linear, damping: linear_viscous, rolling: cdt}}\n"),
-            "(accepted)");
+  EXPECT_NE(
+      config_error(
+          "dem: {floor: {restitution: 0.5}, contact: {particle_wall: {restitution: 0.7}}}\n")
+          .find("dem.floor.restitution: 0.5 contradicts dem.contact.particle_wall.restitution 0.7"),
+      std::string::npos);
+  EXPECT_EQ(
+      config_error("dem: {contact: {normal: linear, damping: linear_viscous, rolling: cdt}}\n"),
+      "(accepted)");
 }
 
 TEST(DemConfig, KeysReachTheSolver) {
   const auto cfg = wurster::runconfig::parse_run_config(
       "dem: {threads: 2, neighbor: {skin: 1.0e-4}, floor: {restitution: 0.5},\n"
-      "      contact: {rolling: epsd, particle_particle: {friction: 0.25, rolling_friction: 0.1}},\n"
+      "      contact: {rolling: epsd, particle_particle: {friction: 0.25, rolling_friction: "
+      "0.1}},\n"
       "      wall: {model: elastic, elastic: {youngs_modulus: 2.0e7}}}\n",
       "test.yaml");
   const auto s = wurster::dem::make_settings(cfg);

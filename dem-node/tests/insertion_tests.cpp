@@ -3,7 +3,6 @@
 // normal tail of 6e-5; the seed is fixed, so each test is deterministic and the margin
 // only guards against a seed that happens to be unlucky).
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -49,7 +48,7 @@ TEST(DemVessel, WallsComeFromTheGeometryConfig) {
   const auto cfg = parse("geometry: {vessel: strea1}\n");
   const auto vessel = wurster::dem::make_vessel(cfg);
   ASSERT_TRUE(vessel);
-  EXPECT_EQ(vessel->surfaces().size(), 2u);  // vessel_wall and wurster_tube
+  EXPECT_EQ(vessel->surfaces().size(), 2u);                      // vessel_wall and wurster_tube
   EXPECT_FALSE(wurster::dem::make_settings(cfg).floor.enabled);  // the base is the floor
   EXPECT_EQ(wurster::dem::make_vessel(parse("run: {name: x}\n")), nullptr);
   EXPECT_NE(error_of("geometry: {vessel: strea1}\ndem: {floor: {enabled: true}}\n")
@@ -86,12 +85,14 @@ TEST(DemVessel, PelletsDroppedIntoTheBowlRestInsideTheVessel) {
     // 1 % of R bounds it with room, and the sphere's centre is at least 0.99 R from
     // every wall.
     EXPECT_TRUE(wurster::dem::clear_of_walls(*vessel, x, 0.99 * r)) << i;
-    EXPECT_FALSE(wurster::dem::clear_of_walls(*vessel, x, 1.01 * r)) << i << " is not resting on a wall";
+    EXPECT_FALSE(wurster::dem::clear_of_walls(*vessel, x, 1.01 * r))
+        << i << " is not resting on a wall";
     EXPECT_GT(x.z(), 0.99 * r);
     EXPECT_LT(x.z(), 0.017);  // in the bowl
   }
   // The first one rests on the flat base under the tube (z = R up to the overlap).
-  EXPECT_NEAR(solver->positions()[0].z(), 0.5 * solver->diameters()[0], 0.01 * solver->diameters()[0]);
+  EXPECT_NEAR(solver->positions()[0].z(), 0.5 * solver->diameters()[0],
+              0.01 * solver->diameters()[0]);
 }
 
 TEST(DemInsertion, MixtureMassFractionsMatchWithinStatisticalTolerance) {
@@ -133,7 +134,8 @@ TEST(DemInsertion, TableClassesMatchWithinStatisticalTolerance) {
   Rng rng(11);
   const auto d = wurster::dem::draw_diameters(dist, 40000, rng);
   double total = 0.0;
-  for (std::size_t k = 0; k < 3; ++k) total += dist.mass_fractions[k] / std::pow(dist.diameters[k], 3);
+  for (std::size_t k = 0; k < 3; ++k)
+    total += dist.mass_fractions[k] / std::pow(dist.diameters[k], 3);
   for (std::size_t k = 0; k < 3; ++k) {
     const double p = dist.mass_fractions[k] / std::pow(dist.diameters[k], 3) / total;
     const double count = static_cast<double>(std::count(d.begin(), d.end(), dist.diameters[k]));
@@ -149,7 +151,8 @@ TEST(DemInsertion, NormalAndLognormalMomentsMatchWithinStatisticalTolerance) {
     dist.model = SizeModel::kNormal;
     dist.mean = 1.75e-3;
     dist.std = 1.0e-4;
-    dist.min = 1.25e-3;  // +-5 std: the truncation removes 6e-7 of the mass, far below the tolerance
+    dist.min =
+        1.25e-3;  // +-5 std: the truncation removes 6e-7 of the mass, far below the tolerance
     dist.max = 2.25e-3;
     Rng rng(3);
     const auto d = wurster::dem::draw_diameters(dist, n, rng);
@@ -217,7 +220,8 @@ TEST(DemInsertion, FillIsWithoutOverlapsInsideTheBoxAndBitwiseReproducible) {
       "dem: {insertion: {model: fill, seed: 42,\n"
       "  fill: {region: box, box: {lower: [-0.01, -0.01, 0.0], upper: [0.01, 0.01, 0.02]},\n"
       "         target: mass, mass: 0.002},\n"
-      "  size: {model: mixture, mixture: {diameters: \"1.749e-3, 2.665e-3\", mass_fractions: \"0.5, 0.5\"}}}}\n";
+      "  size: {model: mixture, mixture: {diameters: \"1.749e-3, 2.665e-3\", mass_fractions: "
+      "\"0.5, 0.5\"}}}}\n";
   const auto a = wurster::dem::make_solver(parse(yaml));
   const auto b = wurster::dem::make_solver(parse(yaml));
   ASSERT_GT(a->size(), 250u);
@@ -243,18 +247,20 @@ TEST(DemInsertion, FillIsWithoutOverlapsInsideTheBoxAndBitwiseReproducible) {
   }
   EXPECT_GE(total, 0.002);
   EXPECT_LT(total - 0.002, m_max);
-  const auto c = wurster::dem::make_solver(parse(
-      "dem: {insertion: {model: fill, seed: 43,\n"
-      "  fill: {region: box, box: {lower: [-0.01, -0.01, 0.0], upper: [0.01, 0.01, 0.02]},\n"
-      "         target: mass, mass: 0.002},\n"
-      "  size: {model: mixture, mixture: {diameters: \"1.749e-3, 2.665e-3\", mass_fractions: \"0.5, 0.5\"}}}}\n"));
+  const auto c = wurster::dem::make_solver(
+      parse("dem: {insertion: {model: fill, seed: 43,\n"
+            "  fill: {region: box, box: {lower: [-0.01, -0.01, 0.0], upper: [0.01, 0.01, 0.02]},\n"
+            "         target: mass, mass: 0.002},\n"
+            "  size: {model: mixture, mixture: {diameters: \"1.749e-3, 2.665e-3\", mass_fractions: "
+            "\"0.5, 0.5\"}}}}\n"));
   EXPECT_NE(c->positions()[0], a->positions()[0]);
 }
 
 TEST(DemInsertion, FillInTheVesselClearsTheWallsAndTube) {
   const auto cfg = parse(
       "geometry: {vessel: strea1}\n"
-      "dem: {insertion: {model: fill, seed: 9, fill: {region: vessel, vessel: {z_min: 0.0, z_max: 0.03},\n"
+      "dem: {insertion: {model: fill, seed: 9, fill: {region: vessel, vessel: {z_min: 0.0, z_max: "
+      "0.03},\n"
       "  target: count, count: 2000}}}\n");
   const auto s = wurster::dem::make_solver(cfg);
   const auto vessel = wurster::dem::make_vessel(cfg);
@@ -282,19 +288,22 @@ TEST(DemInsertion, RegionThatCannotHoldTheMassIsRefused) {
                      "  mixture: {diameters: \"1e-3, 2e-3\", mass_fractions: \"1\"}}}}\n")
                 .find("1 fractions for 2 diameters"),
             std::string::npos);
-  EXPECT_NE(error_of("dem: {insertion: {model: fill, fill: {region: vessel}}}\n").find("needs a geometry.vessel"),
+  EXPECT_NE(error_of("dem: {insertion: {model: fill, fill: {region: vessel}}}\n")
+                .find("needs a geometry.vessel"),
             std::string::npos);
 }
 
 TEST(DemBedFile, LastFrameRoundTripsIntoTheSolver) {
-  const auto dir = std::filesystem::temp_directory_path() / ("dem_bed_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("dem_bed_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
-  const auto src = wurster::dem::make_solver(parse(
-      "dem: {insertion: {model: fill, seed: 5, velocity: [0.1, 0.0, -0.2],\n"
-      "  fill: {region: box, box: {lower: [-0.01, -0.01, 0.0], upper: [0.01, 0.01, 0.02]},\n"
-      "         target: count, count: 500},\n"
-      "  size: {model: normal, normal: {mean: 1.75e-3, std: 1.0e-4, min: 1.5e-3, max: 2.0e-3}}}}\n"));
+  const auto src = wurster::dem::make_solver(
+      parse("dem: {insertion: {model: fill, seed: 5, velocity: [0.1, 0.0, -0.2],\n"
+            "  fill: {region: box, box: {lower: [-0.01, -0.01, 0.0], upper: [0.01, 0.01, 0.02]},\n"
+            "         target: count, count: 500},\n"
+            "  size: {model: normal, normal: {mean: 1.75e-3, std: 1.0e-4, min: 1.5e-3, max: "
+            "2.0e-3}}}}\n"));
   const std::size_t n = src->size();
   std::vector<double> x(3 * n), v(3 * n), zero(3 * n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -332,8 +341,9 @@ TEST(DemBedFile, LastFrameRoundTripsIntoTheSolver) {
   EXPECT_EQ(bed.position, x);
   EXPECT_EQ(bed.velocity, v);
   EXPECT_EQ(bed.diameter, src->diameters());
-  const auto s = wurster::dem::make_solver(parse(
-      "dem: {particle: {density: 1200.0}, insertion: {model: bed_file, bed_file: {path: \"" + path + "\"}}}\n"));
+  const auto s = wurster::dem::make_solver(
+      parse("dem: {particle: {density: 1200.0}, insertion: {model: bed_file, bed_file: {path: \"" +
+            path + "\"}}}\n"));
   ASSERT_EQ(s->size(), n);
   for (std::size_t i = 0; i < n; ++i) {
     EXPECT_EQ(s->ids()[i], src->ids()[i]);

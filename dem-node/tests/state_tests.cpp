@@ -2,7 +2,6 @@
 // not stopped; without the springs it would not (so the comparison can fail); bad files
 // and solvers that do not fit are refused with messages naming the cause.
 #include <gtest/gtest.h>
-
 #include <hdf5.h>
 #include <unistd.h>
 
@@ -25,7 +24,8 @@ using wurster::dem::RollingModel;
 namespace {
 
 // A box of floor and side walls with a jittered 10 x 10 x 10 lattice (2.1 mm) of 1.75-2.05 mm
-// spheres with random velocities up to ~1 m/s: many particle and wall contacts, sliding and rolling (epsd).
+// spheres with random velocities up to ~1 m/s: many particle and wall contacts, sliding and rolling
+// (epsd).
 DemSettings box_settings(int threads) {
   DemSettings s;
   s.particle = {1e7, 0.3, false};
@@ -85,7 +85,8 @@ TEST(DemState, SavedAndRestoredRunContinuesBitwise) {
   const auto path = temp_path("dem_state");
   wurster::dem::save_bed_file(path, first, 42);
   const DemState saved = first.state();
-  std::printf("[State] %zu pair springs, %zu wall springs\n", saved.pairs.size(), saved.walls.size());
+  std::printf("[State] %zu pair springs, %zu wall springs\n", saved.pairs.size(),
+              saved.walls.size());
   // The state is worth testing: springs of particle and wall contacts (a granular gas, so
   // some 10 % of the pellets touch at one moment; the control below shows they matter).
   EXPECT_GT(saved.pairs.size(), 50u);
@@ -146,7 +147,8 @@ TEST(DemState, FileRoundTripKeepsEveryField) {
   EXPECT_EQ(b.models.rolling, RollingModel::kEpsd);
   // No temporary file is left next to it.
   std::size_t others = 0;
-  for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(std::filesystem::path(path).parent_path())) {
     others += e.path().string().rfind(path + ".tmp", 0) == 0;
   }
   EXPECT_EQ(others, 0u);

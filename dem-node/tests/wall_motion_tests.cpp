@@ -79,11 +79,13 @@ TEST(WallMotion, SphereLeavesVibratingFloorAtTheLiftOffPhase) {
     const double a = gamma * kG / (w * w);
     const LiftOff r = ride(gamma, f, 1.0, 1e-6);
     const double phase = std::asin(1.0 / gamma);
-    std::printf("[WallMotion] Gamma %.1f: lift-off at w t = %.4f rad (analytic %.4f), v %.5f m/s "
-                "(floor %.5f)\n",
-                gamma, r.phase, phase, r.speed, a * w * std::cos(phase));
+    std::printf(
+        "[WallMotion] Gamma %.1f: lift-off at w t = %.4f rad (analytic %.4f), v %.5f m/s "
+        "(floor %.5f)\n",
+        gamma, r.phase, phase, r.speed, a * w * std::cos(phase));
     EXPECT_NEAR(r.phase, phase, 0.03) << "Gamma " << gamma;
-    EXPECT_NEAR(r.speed, a * w * std::cos(phase), 0.01 * a * w * std::cos(phase)) << "Gamma " << gamma;
+    EXPECT_NEAR(r.speed, a * w * std::cos(phase), 0.01 * a * w * std::cos(phase))
+        << "Gamma " << gamma;
   }
   // Gamma = 0.5: the floor never pulls away faster than g, so the sphere rides it through
   // two periods (the contact stays loaded).
@@ -107,7 +109,8 @@ TEST(WallMotion, SphereReboundsFromCylinderWallWithRestitution) {
     dem.add_particle(0, s.cylinder.center + Vector3d(0, 0, 0.01), dir, kD, kRho);
     dem.advance(1e-6, 40000);  // 0.04 s: out to the wall (18 mm) and back past the axis
     const Vector3d v = dem.velocities()[0];
-    std::printf("[WallMotion] cylinder e %.2f: v_out = (%.6f, %.6f, %.6f)\n", e, v.x(), v.y(), v.z());
+    std::printf("[WallMotion] cylinder e %.2f: v_out = (%.6f, %.6f, %.6f)\n", e, v.x(), v.y(),
+                v.z());
     EXPECT_NEAR(v.dot(dir), -e, 1e-3) << "e " << e;
     EXPECT_NEAR((v - v.dot(dir) * dir).norm(), 0.0, 1e-9) << "e " << e;
     EXPECT_EQ(dem.wall_force(0), Vector3d::Zero());  // left the wall
@@ -130,7 +133,8 @@ TEST(WallMotion, RestoredRunOnVibratingFloorContinuesBitwise) {
     for (int k = 0; k < 4; ++k) {
       for (int j = 0; j < 4; ++j) {
         for (int i = 0; i < 4; ++i) {
-          dem.add_particle(id++, Vector3d(1.8e-3 * (i - 1.5), 1.8e-3 * (j - 1.5), 1e-3 + 1.8e-3 * k),
+          dem.add_particle(id++,
+                           Vector3d(1.8e-3 * (i - 1.5), 1.8e-3 * (j - 1.5), 1e-3 + 1.8e-3 * k),
                            Vector3d::Zero(), kD, kRho);
         }
       }
@@ -190,9 +194,10 @@ TEST(WallMotion, ConfigKeysReachTheSolverAndBadOnesAreRefused) {
   EXPECT_NE(config_error("dem: {floor: {oscillation: {frequency: 0.0}}}\n")
                 .find("dem.floor.oscillation.frequency"),
             std::string::npos);
-  EXPECT_NE(config_error("dem: {cylinder: {enabled: true, radius: 0.0035},\n"
-                         "      insertion: {lattice: {count: [3, 3, 1], spacing: [0.002, 0.002, 0.002],\n"
-                         "                            origin: [-0.002, -0.002, 0.01]}}}\n")
-                .find("is not inside the cylinder wall of radius 0.0035 m (dem.cylinder)"),
-            std::string::npos);
+  EXPECT_NE(
+      config_error("dem: {cylinder: {enabled: true, radius: 0.0035},\n"
+                   "      insertion: {lattice: {count: [3, 3, 1], spacing: [0.002, 0.002, 0.002],\n"
+                   "                            origin: [-0.002, -0.002, 0.01]}}}\n")
+          .find("is not inside the cylinder wall of radius 0.0035 m (dem.cylinder)"),
+      std::string::npos);
 }

@@ -31,7 +31,8 @@ struct DryingStateAccess {
     w.add_u64("capped_steps", t.capped_steps);
     // Implicit exchange: the vapour enthalpy each pellet handed out with its coefficients.
     std::vector<double> hv(ids.size());
-    for (std::size_t i = 0; i < ids.size(); ++i) hv[i] = m.states_.at(ids[i]).exchange_vapour_enthalpy;
+    for (std::size_t i = 0; i < ids.size(); ++i)
+      hv[i] = m.states_.at(ids[i]).exchange_vapour_enthalpy;
     w.add("exchange_vapour_enthalpy", hv);
     w.add("clamped_solvent", std::vector<double>{t.clamped_solvent});
   }
@@ -76,7 +77,8 @@ struct DryingStateAccess {
         throw node::CheckpointError("drying state '" + r.path() +
                                     "': exchange arrays of wrong length");
       }
-      for (std::size_t i = 0; i < ids.size(); ++i) m.states_.at(ids[i]).exchange_vapour_enthalpy = hv[i];
+      for (std::size_t i = 0; i < ids.size(); ++i)
+        m.states_.at(ids[i]).exchange_vapour_enthalpy = hv[i];
       tt.clamped_solvent = cl[0];
     }
   }

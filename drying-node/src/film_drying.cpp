@@ -262,8 +262,8 @@ double wet_bulb_temperature(const FilmParameters& p, double diameter, const GasS
   auto residual = [&](double t) {
     s.temperature = t;
     const Coefficients c = transfer_coefficients(p, diameter, t, g);
-    return c.h * (g.temperature - t) - p.solvent.latent_heat(t) * evaporation_rate(p, s, g) /
-                                           (kPi * diameter * diameter);
+    return c.h * (g.temperature - t) -
+           p.solvent.latent_heat(t) * evaporation_rate(p, s, g) / (kPi * diameter * diameter);
   };
   double lo = 150.0, hi = g.temperature;
   // residual > 0 below the wet bulb (convection wins), <= 0 at the gas temperature.
@@ -278,8 +278,8 @@ double wet_bulb_temperature(const FilmParameters& p, double diameter, const GasS
   return 0.5 * (lo + hi);
 }
 
-double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat,
-                              double vapour, double dt) {
+double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat, double vapour,
+                              double dt) {
   const double e_old = pellet_enthalpy(p, s);
   const double taken = vapour * dt;
   double clamped = 0.0;
@@ -410,17 +410,13 @@ void FilmDrying::advance(double dt, std::span<const std::uint64_t> ids,
   }
 }
 
-void FilmDrying::advance_imposed(double dt, std::span<const std::uint64_t> ids,
-                                 std::span<const double> diameter, std::span<const double> density,
-                                 std::span<const double> gas_temperature,
-                                 std::span<const double> vapour_fraction,
-                                 std::span<const double> gas_fraction,
-                                 std::span<const double> reynolds,
-                                 std::span<const double> spray_flux,
-                                 std::span<const double> heat_exchanged,
-                                 std::span<const double> vapour_exchanged,
-                                 std::span<double> vapour_enthalpy_to_gas,
-                                 std::span<ExchangeCoefficients> coefficients) {
+void FilmDrying::advance_imposed(
+    double dt, std::span<const std::uint64_t> ids, std::span<const double> diameter,
+    std::span<const double> density, std::span<const double> gas_temperature,
+    std::span<const double> vapour_fraction, std::span<const double> gas_fraction,
+    std::span<const double> reynolds, std::span<const double> spray_flux,
+    std::span<const double> heat_exchanged, std::span<const double> vapour_exchanged,
+    std::span<double> vapour_enthalpy_to_gas, std::span<ExchangeCoefficients> coefficients) {
   const std::size_t n = ids.size();
   auto check = [n](std::size_t size, const char* name, bool optional) {
     check_array_length(size, n, name, optional);
@@ -440,7 +436,8 @@ void FilmDrying::advance_imposed(double dt, std::span<const std::uint64_t> ids,
   for (std::size_t i = 0; i < n; ++i) {
     PelletState& s = pellet(ids[i], diameter[i], density[i]);
     const double hv = vapour_exchanged[i] * s.exchange_vapour_enthalpy;
-    totals_.clamped_solvent += apply_imposed_exchange(p_, s, heat_exchanged[i], vapour_exchanged[i], dt);
+    totals_.clamped_solvent +=
+        apply_imposed_exchange(p_, s, heat_exchanged[i], vapour_exchanged[i], dt);
     totals_.vapour += vapour_exchanged[i] * dt;
     totals_.vapour_enthalpy += hv * dt;
     totals_.heat_to_gas += heat_exchanged[i] * dt;

@@ -418,8 +418,8 @@ ImposedRun run_imposed(const dry::FilmParameters& p, const dry::GasSeen& g, doub
     double hv = 0.0;
     const double sp = k == 0 ? spray : 0.0;
     model.advance_imposed(dt, {&id, 1}, {&d, 1}, {&rho, 1}, {&g.temperature, 1},
-                          {&g.vapour_fraction, 1}, {&g.gas_fraction, 1}, {&g.reynolds, 1},
-                          {&sp, 1}, {&q, 1}, {&m, 1}, {&hv, 1}, {&c, 1});
+                          {&g.vapour_fraction, 1}, {&g.gas_fraction, 1}, {&g.reynolds, 1}, {&sp, 1},
+                          {&q, 1}, {&m, 1}, {&hv, 1}, {&c, 1});
     r.vapour_total += m * dt;
     r.heat_total += q * dt;
     r.vapour_h_total += hv * dt;

@@ -699,11 +699,11 @@ config::Config load_with_overrides(const std::string& path,
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout", "run.shared_memory",       "dem.threads",
-      "run.insecure_tcp",    "run.max_message_size",
-      "run.strict_balances", "run.balance_tolerance"};  // the last two: checks, not physics
+      "run.end_time",         "run.checkpoint_interval", "run.checkpoint_keep",
+      "run.endpoint",         "run.heartbeat_interval",  "run.heartbeat_timeout",
+      "run.connect_timeout",  "run.shared_memory",       "dem.threads",
+      "run.insecure_tcp",     "run.max_message_size",    "run.strict_balances",
+      "run.balance_tolerance"};  // the last two: checks, not physics
   return keys.count(key) != 0;
 }
 

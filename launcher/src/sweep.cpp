@@ -1,6 +1,8 @@
 // `wurster sweep`: a family of runs (presets, and/or one key over a list of values), one
 // after another or N side by side, each a whole `wurster run` in its own folder, then one
 // comparison report across them (`wurster-analyze compare`).
+#include "sweep.hpp"
+
 #include <fcntl.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -18,7 +20,6 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "sweep.hpp"
 #include "wurster/config/schema.hpp"
 
 namespace fs = std::filesystem;
@@ -32,9 +33,9 @@ volatile std::sig_atomic_t g_interrupted = 0;
 void on_signal(int /*sig*/) { g_interrupted = 1; }
 
 struct Member {
-  std::string label;                  // folder name under the sweep's output
-  std::string preset;                 // config file
-  std::vector<std::string> overrides; // the sweep's --set plus this member's --vary value
+  std::string label;                   // folder name under the sweep's output
+  std::string preset;                  // config file
+  std::vector<std::string> overrides;  // the sweep's --set plus this member's --vary value
   pid_t pid = -1;
   int status = -1;
   double wall = 0;
@@ -94,7 +95,8 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
 
 std::string describe(int status) {
   if (WIFEXITED(status)) {
-    return WEXITSTATUS(status) == 0 ? "finished" : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
+    return WEXITSTATUS(status) == 0 ? "finished"
+                                    : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
   }
   if (WIFSIGNALED(status)) {
     return std::string("killed by signal ") + std::to_string(WTERMSIG(status));
@@ -203,22 +205,28 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
            next < members.size()) {
       Member& m = members[next++];
       const fs::path dir = out / m.label;
-      std::vector<std::string> argv{o.self_exe, "run", m.preset, "--output", dir.string(),
-                                    "--no-progress"};
+      std::vector<std::string> argv{o.self_exe, "run",        m.preset,
+                                    "--output", dir.string(), "--no-progress"};
       // --restart continues members that have a run folder (from their latest checkpoint)
       // and starts the others afresh.
-      argv.push_back(o.restart && fs::exists(dir / "config.resolved.yaml") ? "--restart" : "--overwrite");
+      argv.push_back(o.restart && fs::exists(dir / "config.resolved.yaml") ? "--restart"
+                                                                           : "--overwrite");
       for (const auto& kv : m.overrides) {
         argv.insert(argv.end(), {"--set", kv});
       }
       m.started = Clock::now();
       m.pid = start_child(argv, out / (m.label + ".log"));
       ++running;
-      say("started " + m.label + " (" + m.preset + (m.overrides.empty() ? "" : ", " + [&] {
-            std::string s;
-            for (const auto& kv : m.overrides) s += (s.empty() ? "" : " ") + kv;
-            return s;
-          }()) + ")");
+      say("started " + m.label + " (" + m.preset +
+          (m.overrides.empty() ? ""
+                               : ", " +
+                                     [&] {
+                                       std::string s;
+                                       for (const auto& kv : m.overrides)
+                                         s += (s.empty() ? "" : " ") + kv;
+                                       return s;
+                                     }()) +
+          ")");
     }
     int st = 0;
     const pid_t pid = waitpid(-1, &st, 0);
@@ -249,8 +257,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
     std::string ov;
     for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
     csv << m.label << "," << m.preset << ",\"" << ov << "\","
-        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << ","
-        << m.wall << "," << (out / m.label).string() << "\n";
+        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << "," << m.wall << ","
+        << (out / m.label).string() << "\n";
     if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
       ok.push_back(m.label);
     }
@@ -284,8 +292,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
     say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
     return 1;
   }
-  say("comparison report: " + (out / "compare" / "index.html").string() + "; table: " +
-      (out / "sweep.csv").string());
+  say("comparison report: " + (out / "compare" / "index.html").string() +
+      "; table: " + (out / "sweep.csv").string());
   return rc;
 }
 

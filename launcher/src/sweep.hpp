@@ -10,15 +10,15 @@
 namespace wurster::launcher {
 
 struct SweepOptions {
-  std::vector<std::string> presets;      ///< config files, one run each (times --vary values)
-  std::string output_dir;                ///< one folder per run below it, plus compare/
-  int parallel = 1;                      ///< runs side by side
-  std::vector<std::string> overrides;    ///< --set KEY=VALUE for every run
-  std::string vary;                      ///< KEY=V1,V2,...: one run per value ("" = none)
-  bool restart = false;                  ///< continue members from their checkpoints
-  bool compare = true;                   ///< run wurster-analyze compare at the end
-  std::vector<std::string> analyze_args; ///< extra arguments of wurster-analyze compare
-  std::string self_exe;                  ///< path of the wurster executable
+  std::vector<std::string> presets;       ///< config files, one run each (times --vary values)
+  std::string output_dir;                 ///< one folder per run below it, plus compare/
+  int parallel = 1;                       ///< runs side by side
+  std::vector<std::string> overrides;     ///< --set KEY=VALUE for every run
+  std::string vary;                       ///< KEY=V1,V2,...: one run per value ("" = none)
+  bool restart = false;                   ///< continue members from their checkpoints
+  bool compare = true;                    ///< run wurster-analyze compare at the end
+  std::vector<std::string> analyze_args;  ///< extra arguments of wurster-analyze compare
+  std::string self_exe;                   ///< path of the wurster executable
 };
 
 /// Loads one member's config (preset + overrides), throwing ConfigError when invalid.

@@ -16,8 +16,7 @@ namespace {
 
 [[noreturn]] void throw_domain(const char* input, double value, const char* domain) {
   throw std::invalid_argument(std::string("drag input ") + input + " = " +
-                              detail::format_double(value) + " is outside its domain " +
-                              domain);
+                              detail::format_double(value) + " is outside its domain " + domain);
 }
 
 double sq(double x) { return x * x; }
@@ -212,8 +211,8 @@ double hill_koch_ladd_f(double phi, double re_radius) {
   const double eps = 1.0 - phi;
   const double re = re_radius;
   const double dense = 10.0 * phi / (eps * eps * eps);
-  const double f3 = phi < 0.0953 ? 0.9351 * phi + 0.03667
-                                 : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
+  const double f3 =
+      phi < 0.0953 ? 0.9351 * phi + 0.03667 : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
   double f0 = dense;
   double f2 = dense;
   if (phi < 0.4) {

@@ -71,8 +71,7 @@ std::string DragRegistry::names() const {
   return out;
 }
 
-std::unique_ptr<DragLaw> DragRegistry::create(const std::string& name,
-                                              const Params& params) const {
+std::unique_ptr<DragLaw> DragRegistry::create(const std::string& name, const Params& params) const {
   const Entry* entry = find(name);
   if (entry == nullptr) {
     throw std::invalid_argument("unknown drag law '" + name + "'; valid names: " + names());
@@ -93,11 +92,10 @@ std::unique_ptr<DragLaw> DragRegistry::create(const std::string& name,
                                   "'; valid parameters: " + param_names(*entry));
     }
     if (!(value >= spec->min && value <= spec->max)) {  // NaN fails too
-      throw std::invalid_argument("drag law '" + name + "' parameter '" + key + "' = " +
-                                  detail::format_double(value) + " is outside its range [" +
-                                  detail::format_double(spec->min) + ", " +
-                                  detail::format_double(spec->max) + "]" +
-                                  (spec->unit.empty() ? "" : " " + spec->unit));
+      throw std::invalid_argument(
+          "drag law '" + name + "' parameter '" + key + "' = " + detail::format_double(value) +
+          " is outside its range [" + detail::format_double(spec->min) + ", " +
+          detail::format_double(spec->max) + "]" + (spec->unit.empty() ? "" : " " + spec->unit));
     }
     full[key] = value;
   }

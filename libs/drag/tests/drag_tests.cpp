@@ -81,7 +81,9 @@ std::string message_of(const std::function<void()>& f) {
 // beta. The library rearranges them (k = beta / phi, Re powers multiplied out), so agreement
 // checks the algebra as well as the coefficients.
 
-double cd_sn(double re) { return re <= 1000.0 ? 24.0 / re * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44; }
+double cd_sn(double re) {
+  return re <= 1000.0 ? 24.0 / re * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44;
+}
 double cd_dv(double re) { return std::pow(0.63 + 4.8 / std::sqrt(re), 2); }
 
 double ref_schiller_naumann(double eps, double w) {  // 1.1: K_p = F / w, F = C_D A rho w^2 / 2
@@ -107,9 +109,10 @@ double ref_syamlal_obrien(double eps, double w) {  // 1.6
   const double re = kRho * kD * w / kMu;
   const double a = std::pow(eps, 4.14);
   const double b = eps <= 0.85 ? 0.8 * std::pow(eps, 1.28) : std::pow(eps, 2.65);
-  const double vr = 0.5 * (a - 0.06 * re +
-                           std::sqrt(std::pow(0.06 * re, 2) + 0.12 * re * (2 * b - a) + a * a));
-  return 0.75 * phi * eps * kRho * w / (vr * vr * kD) * std::pow(0.63 + 4.8 * std::sqrt(vr / re), 2);
+  const double vr =
+      0.5 * (a - 0.06 * re + std::sqrt(std::pow(0.06 * re, 2) + 0.12 * re * (2 * b - a) + a * a));
+  return 0.75 * phi * eps * kRho * w / (vr * vr * kD) *
+         std::pow(0.63 + 4.8 * std::sqrt(vr / re), 2);
 }
 double ref_di_felice(double eps, double w) {  // 1.7
   const double phi = 1.0 - eps;
@@ -131,16 +134,19 @@ double ref_hkl_f(double phi, double re) {  // 1.9, F(phi, radius-based Re)
   const double eps = 1.0 - phi;
   const double w = std::exp(-10 * (0.4 - phi) / phi);
   const double s = 1 + 3 * std::sqrt(phi / 2) + 135.0 / 64 * phi * std::log(phi);
-  const double f0 = phi < 0.4 ? (1 - w) * (s + 17.14 * phi) /
-                                        (1 + 0.681 * phi - 8.48 * phi * phi + 8.16 * std::pow(phi, 3)) +
-                                    w * 10 * phi / std::pow(eps, 3)
-                              : 10 * phi / std::pow(eps, 3);
+  const double f0 = phi < 0.4
+                        ? (1 - w) * (s + 17.14 * phi) /
+                                  (1 + 0.681 * phi - 8.48 * phi * phi + 8.16 * std::pow(phi, 3)) +
+                              w * 10 * phi / std::pow(eps, 3)
+                        : 10 * phi / std::pow(eps, 3);
   const double f1 = phi <= 0.1 ? std::sqrt(2 / phi) / 40 : 0.11 + 5.1e-4 * std::exp(11.6 * phi);
-  const double f2 = phi < 0.4 ? (1 - w) * (s + 17.89 * phi) /
-                                        (1 + 0.681 * phi - 11.03 * phi * phi + 15.41 * std::pow(phi, 3)) +
-                                    w * 10 * phi / std::pow(eps, 3)
-                              : 10 * phi / std::pow(eps, 3);
-  const double f3 = phi < 0.0953 ? 0.9351 * phi + 0.03667 : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
+  const double f2 = phi < 0.4
+                        ? (1 - w) * (s + 17.89 * phi) /
+                                  (1 + 0.681 * phi - 11.03 * phi * phi + 15.41 * std::pow(phi, 3)) +
+                              w * 10 * phi / std::pow(eps, 3)
+                        : 10 * phi / std::pow(eps, 3);
+  const double f3 =
+      phi < 0.0953 ? 0.9351 * phi + 0.03667 : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
   if (phi <= 0.01) {
     const double re_t1 = (f2 - 1) / (3.0 / 8 - f3);
     return re <= re_t1 ? 1 + 3.0 / 8 * re : f2 + f3 * re;
@@ -213,8 +219,7 @@ TEST(Registry, EveryModelMatchesItsReferenceFormula) {
         const double got = law->evaluate(air(eps, w)).beta;
         // 1e-10 relative: the library uses rearranged but identical algebra (round-off ~1e-15
         // amplified by pow/exp); any coefficient change shows up at >= 1e-4.
-        EXPECT_NEAR(got, expected, 1e-10 * expected)
-            << entry.name << " eps=" << eps << " w=" << w;
+        EXPECT_NEAR(got, expected, 1e-10 * expected) << entry.name << " eps=" << eps << " w=" << w;
       }
     }
   }
@@ -448,8 +453,9 @@ TEST(Registry, UnknownParameterListsValidParameters) {
 }
 
 TEST(Registry, OutOfRangeParameterNamesRange) {
-  std::string msg =
-      message_of([] { (void)registry().create("gidaspow", {{"switch_gas_fraction", 1.5}}); });
+  std::string msg = message_of([] {
+    (void)registry().create("gidaspow", {{"switch_gas_fraction", 1.5}});
+  });
   EXPECT_NE(msg.find("switch_gas_fraction"), std::string::npos) << msg;
   EXPECT_NE(msg.find("1.5"), std::string::npos) << msg;
   EXPECT_NE(msg.find("[0.4, 1]"), std::string::npos) << msg;
@@ -510,8 +516,8 @@ TEST(SchillerNaumann, LimitsAndTheJumpAtReThousand) {
 TEST(SchillerNaumann, TerminalVelocityOfThePellet) {
   const auto law = registry().create("schiller_naumann");
   const double weight = vp() * (kRhoP - kRho) * kG;
-  const double vt = bisect(
-      [&](double v) { return law->evaluate(air(1.0, v)).k_p * v - weight; }, 0.0, 100.0);
+  const double vt =
+      bisect([&](double v) { return law->evaluate(air(1.0, v)).k_p * v - weight; }, 0.0, 100.0);
   EXPECT_NEAR(vt, 7.95, 0.005);
   // Re_t = 924 < 1000: the answer lies on the correlation branch, not the 0.44 plateau.
   EXPECT_LT(kRho * kD * vt / kMu, 1000.0);
@@ -576,8 +582,8 @@ TEST(Ergun, SphericityFollowsTheGeneralErgunForm) {
       0.0, 10.0);
   const double re = kRho * kD * umf / kMu;
   const double ar = std::pow(kD, 3) * kRho * (kRhoP - kRho) * kG / (kMu * kMu);
-  const double lhs = 1.75 * re * re / (psi * std::pow(eps, 3)) +
-                     150 * phi * re / (psi * psi * std::pow(eps, 3));
+  const double lhs =
+      1.75 * re * re / (psi * std::pow(eps, 3)) + 150 * phi * re / (psi * psi * std::pow(eps, 3));
   EXPECT_NEAR(lhs, ar, 1e-9 * ar);
 }
 
@@ -721,8 +727,9 @@ TEST(SyamlalOBrien, TerminalVelocityRatioLimits) {
     // The library's cancellation-free form agrees with the direct formula at moderate Re.
     for (double re : {0.5, 20.0, 500.0}) {
       const double a = std::pow(eps, 4.14);
-      const double direct = 0.5 * (a - 0.06 * re +
-                                   std::sqrt(std::pow(0.06 * re, 2) + 0.12 * re * (2 * b - a) + a * a));
+      const double direct =
+          0.5 *
+          (a - 0.06 * re + std::sqrt(std::pow(0.06 * re, 2) + 0.12 * re * (2 * b - a) + a * a));
       EXPECT_NEAR(kn::syamlal_obrien_vr(eps, re), direct, 1e-12 * direct);
     }
   }
@@ -774,8 +781,8 @@ TEST(Tang, SharesTheBeetstraStokesTerm) {
 TEST(HillKochLadd, ContinuousAcrossItsReynoldsThresholds) {
   for (double phi : {0.002, 0.005, 0.01, 0.02, 0.05, 0.1, 0.15, 0.25, 0.35, 0.399, 0.45, 0.6}) {
     const double eps = 1.0 - phi;
-    const double f3 = phi < 0.0953 ? 0.9351 * phi + 0.03667
-                                   : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
+    const double f3 =
+        phi < 0.0953 ? 0.9351 * phi + 0.03667 : 0.0673 + 0.212 * phi + 0.0232 / std::pow(eps, 5);
     // Threshold from the reference pieces (F0 = F(Re = 0), F2 = F(Re) - F3 Re at large Re);
     // the library is then evaluated just below and just above it.
     double re_t = 0.0;

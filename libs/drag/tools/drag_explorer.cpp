@@ -111,7 +111,7 @@ Options parse(int argc, char** argv, const wd::DragRegistry& registry) {
       std::exit(0);
     }
     static const std::vector<std::string> known = {
-        "--models",  "--slip",    "--eps-min",   "--eps-max", "--points",
+        "--models",   "--slip",    "--eps-min",   "--eps-max", "--points",
         "--diameter", "--density", "--viscosity", "--param",   "--out"};
     if (std::find(known.begin(), known.end(), arg) == known.end()) {
       throw UsageError("unknown option '" + arg + "'");
@@ -230,11 +230,20 @@ std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -253,9 +262,9 @@ double nice_step(double span, int target) {
 }
 
 void write_svg(const std::filesystem::path& path, const Options& o, const std::vector<Row>& rows) {
-  static const std::vector<std::string> colours = {
-      "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
-      "#e377c2", "#7f7f7f", "#bcbd22", "#17becf", "#000000", "#aec7e8"};
+  static const std::vector<std::string> colours = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                                   "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                                                   "#bcbd22", "#17becf", "#000000", "#aec7e8"};
   static const std::vector<std::string> dashes = {"", "6,3", "2,2", "8,3,2,3"};
   const double pw = 460;  // panel plot area
   const double ph = 340;
@@ -271,9 +280,8 @@ void write_svg(const std::filesystem::path& path, const Options& o, const std::v
   const double cell_h = mt + ph + mb;
   const double title_h = 40;
   const double width = static_cast<double>(cols) * cell_w + legend_w;
-  const double height =
-      title_h + std::max(static_cast<double>(panel_rows) * cell_h,
-                         30.0 + 22.0 * static_cast<double>(o.models.size()));
+  const double height = title_h + std::max(static_cast<double>(panel_rows) * cell_h,
+                                           30.0 + 22.0 * static_cast<double>(o.models.size()));
 
   std::ofstream svg(path);
   if (!svg) {
@@ -286,9 +294,9 @@ void write_svg(const std::filesystem::path& path, const Options& o, const std::v
       << "<rect x=\"0\" y=\"0\" width=\"" << num(width) << "\" height=\"" << num(height)
       << "\" fill=\"white\"/>\n";
   svg << "<text x=\"" << num(width / 2) << "\" y=\"26\" text-anchor=\"middle\" font-size=\"16\">"
-      << xml_escape("Interphase drag coefficient \u03b2 vs gas fraction (d = " + num(o.diameter, 4) +
-                    " m, \u03c1 = " + num(o.density, 5) + " kg/m\u00b3, \u03bc = " +
-                    num(o.viscosity, 4) + " Pa s)")
+      << xml_escape("Interphase drag coefficient \u03b2 vs gas fraction (d = " +
+                    num(o.diameter, 4) + " m, \u03c1 = " + num(o.density, 5) +
+                    " kg/m\u00b3, \u03bc = " + num(o.viscosity, 4) + " Pa s)")
       << "</text>\n";
 
   const double xlo = o.eps_min;
@@ -350,12 +358,11 @@ void write_svg(const std::filesystem::path& path, const Options& o, const std::v
     // One polyline per model; points with beta <= 0 (eps = 1) cannot be drawn on a log axis
     // and break the line.
     for (std::size_t m = 0; m < o.models.size(); ++m) {
-      const std::string style = "fill=\"none\" stroke=\"" + colours[m % colours.size()] +
-                                "\" stroke-width=\"1.6\"" +
-                                (dashes[(m / colours.size()) % dashes.size()].empty()
-                                     ? std::string()
-                                     : " stroke-dasharray=\"" +
-                                           dashes[(m / colours.size()) % dashes.size()] + "\"");
+      const std::string style =
+          "fill=\"none\" stroke=\"" + colours[m % colours.size()] + "\" stroke-width=\"1.6\"" +
+          (dashes[(m / colours.size()) % dashes.size()].empty()
+               ? std::string()
+               : " stroke-dasharray=\"" + dashes[(m / colours.size()) % dashes.size()] + "\"");
       std::vector<std::string> segment;
       auto flush = [&] {
         if (segment.size() >= 2) {
@@ -432,8 +439,8 @@ int run(const Options& o, const wd::DragRegistry& registry) {
   }
   csv << "model,slip_m_per_s,gas_fraction,beta,k_p,F\n";
   for (const auto& r : rows) {
-    csv << r.model << ',' << num(r.slip, 12) << ',' << num(r.eps, 12) << ','
-        << num(r.r.beta, 12) << ',' << num(r.r.k_p, 12) << ',' << num(r.f_norm, 12) << '\n';
+    csv << r.model << ',' << num(r.slip, 12) << ',' << num(r.eps, 12) << ',' << num(r.r.beta, 12)
+        << ',' << num(r.r.k_p, 12) << ',' << num(r.f_norm, 12) << '\n';
   }
   csv.close();
   if (!csv) {

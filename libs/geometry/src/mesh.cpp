@@ -1,13 +1,13 @@
 // Triangle-mesh walls: welding, topology, AABB tree, exact closest points with the
 // feature they lie on, and the dedup rule of mesh.hpp.
+#include "wurster/geometry/mesh.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <numeric>
 #include <unordered_map>
-
-#include "wurster/geometry/mesh.hpp"
 
 namespace wurster::geometry {
 
@@ -62,8 +62,8 @@ TriangleMesh::TriangleMesh(std::string name, const std::vector<Triangle>& triang
   for (const auto& t : triangles) {
     const std::array<int, 3> f{vertex_id(t[0]), vertex_id(t[1]), vertex_id(t[2])};
     const Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
-    const double longest2 = std::max({(t[1] - t[0]).squaredNorm(), (t[2] - t[1]).squaredNorm(),
-                                      (t[0] - t[2]).squaredNorm()});
+    const double longest2 = std::max(
+        {(t[1] - t[0]).squaredNorm(), (t[2] - t[1]).squaredNorm(), (t[0] - t[2]).squaredNorm()});
     // Zero area (relative to the longest edge squared, 1e-14 ~ 100 ulps): the closest-point
     // algorithm would divide by ~0. Its edges are covered by the neighbours.
     if (f[0] == f[1] || f[1] == f[2] || f[2] == f[0] || n.norm() <= 1e-14 * longest2) {
@@ -87,7 +87,8 @@ TriangleMesh::TriangleMesh(std::string name, const std::vector<Triangle>& triang
       const int a = f[k];
       const int b = f[(k + 1) % 3];
       const auto key = std::minmax(a, b);
-      auto [it, fresh] = edge_index.try_emplace({key.first, key.second}, static_cast<int>(edge_faces_.size()));
+      auto [it, fresh] =
+          edge_index.try_emplace({key.first, key.second}, static_cast<int>(edge_faces_.size()));
       if (fresh) edge_faces_.emplace_back();
       edge_faces_[static_cast<std::size_t>(it->second)].push_back(static_cast<int>(fi));
       face_edges_[fi][k] = it->second;
@@ -122,9 +123,12 @@ int TriangleMesh::build(int first, int count) {
   Vector3d clo = lo;
   Vector3d chi = hi;
   auto corner = [&](int f, int k) -> const Vector3d& {
-    return vertices_[static_cast<std::size_t>(faces_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)])];
+    return vertices_[static_cast<std::size_t>(
+        faces_[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)])];
   };
-  auto centroid = [&](int f) -> Vector3d { return (corner(f, 0) + corner(f, 1) + corner(f, 2)) / 3.0; };
+  auto centroid = [&](int f) -> Vector3d {
+    return (corner(f, 0) + corner(f, 1) + corner(f, 2)) / 3.0;
+  };
   for (int i = first; i < first + count; ++i) {
     const int f = order_[static_cast<std::size_t>(i)];
     for (int k = 0; k < 3; ++k) {
@@ -203,13 +207,15 @@ TriangleMesh::Hit TriangleMesh::face_hit(int f, const Vector3d& p) const {
   const double d4 = ac.dot(bp);
   if (d3 >= 0.0 && d4 <= d3) return done(b, Feature::kVertex, fv[1]);
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return done(a + (d1 / (d1 - d3)) * ab, Feature::kEdge, fe[0]);
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0)
+    return done(a + (d1 / (d1 - d3)) * ab, Feature::kEdge, fe[0]);
   const Vector3d cp = p - c;
   const double d5 = ab.dot(cp);
   const double d6 = ac.dot(cp);
   if (d6 >= 0.0 && d5 <= d6) return done(c, Feature::kVertex, fv[2]);
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return done(a + (d2 / (d2 - d6)) * ac, Feature::kEdge, fe[2]);
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0)
+    return done(a + (d2 / (d2 - d6)) * ac, Feature::kEdge, fe[2]);
   const double va = d3 * d6 - d5 * d4;
   if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {
     return done(b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b), Feature::kEdge, fe[1]);
@@ -229,7 +235,8 @@ SurfaceContact TriangleMesh::to_contact(const Hit& h, const Vector3d& x) const {
   return c;
 }
 
-std::optional<SurfaceContact> TriangleMesh::local_nearest(const Vector3d& x, double max_distance) const {
+std::optional<SurfaceContact> TriangleMesh::local_nearest(const Vector3d& x,
+                                                          double max_distance) const {
   // Branch and bound: the nearer child first, boxes beyond the best so far skipped.
   double best2 = max_distance * max_distance;
   Hit best{};
@@ -290,8 +297,9 @@ std::size_t TriangleMesh::local_contacts(const Vector3d& x, double max_distance,
   std::vector<Hit> kept;
   for (const Hit& h : hits) {
     if (h.feature != Feature::kFace) {
-      const auto& sharing = h.feature == Feature::kEdge ? edge_faces_[static_cast<std::size_t>(h.id)]
-                                                        : vertex_faces_[static_cast<std::size_t>(h.id)];
+      const auto& sharing = h.feature == Feature::kEdge
+                                ? edge_faces_[static_cast<std::size_t>(h.id)]
+                                : vertex_faces_[static_cast<std::size_t>(h.id)];
       const bool local_min = std::all_of(sharing.begin(), sharing.end(), [&](int g) {
         return (point_of(g) - h.point).squaredNorm() <= tol2;
       });
@@ -319,7 +327,8 @@ std::size_t TriangleMesh::local_contacts(const Vector3d& x, double max_distance,
   return added;
 }
 
-bool TriangleMesh::segment_hits_face(int f, const Vector3d& a, const Vector3d& d, double tmax) const {
+bool TriangleMesh::segment_hits_face(int f, const Vector3d& a, const Vector3d& d,
+                                     double tmax) const {
   // Moller-Trumbore: solve a + t d = v0 + u e1 + v e2; hit for t in [0, tmax], u, v >= 0,
   // u + v <= 1. Edges and vertices count as hits.
   const auto& fv = faces_[static_cast<std::size_t>(f)];

@@ -18,7 +18,8 @@ Eigen::Isometry3d frame(const Vector3d& origin, const Vector3d& axis) {
     throw GeometryError("geometry: an axis must be a finite non-zero vector");
   }
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.linear() = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis / n).toRotationMatrix();
+  pose.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis / n).toRotationMatrix();
   pose.translation() = origin;
   return pose;
 }
@@ -109,7 +110,9 @@ bool Plane::local_crosses(const Vector3d& a, const Vector3d& b) const {
 
 RevolvedProfile::RevolvedProfile(std::string name, const Eigen::Isometry3d& pose,
                                  std::vector<Vector2d> points, bool closed, bool solid)
-    : RigidSurface(std::move(name), pose), points_(std::move(points)), closed_(closed),
+    : RigidSurface(std::move(name), pose),
+      points_(std::move(points)),
+      closed_(closed),
       solid_(closed && solid) {
   if (points_.size() < 2) {
     throw GeometryError("geometry: wall '" + this->name() + "': a profile needs at least 2 points");
@@ -117,8 +120,9 @@ RevolvedProfile::RevolvedProfile(std::string name, const Eigen::Isometry3d& pose
   for (std::size_t i = 0; i < points_.size(); ++i) {
     if (!(points_[i].x() >= 0.0) || !points_[i].allFinite()) {
       std::ostringstream os;
-      os << "geometry: wall '" << this->name() << "': profile point " << i << " (rho = "
-         << points_[i].x() << ", z = " << points_[i].y() << ") must be finite with rho >= 0";
+      os << "geometry: wall '" << this->name() << "': profile point " << i
+         << " (rho = " << points_[i].x() << ", z = " << points_[i].y()
+         << ") must be finite with rho >= 0";
       throw GeometryError(os.str());
     }
   }
@@ -192,8 +196,8 @@ SurfaceContact RevolvedProfile::lift(const Hit2& h, const Vector3d& x, const Vec
   if (h.vertex < 0) {
     c.feature = Feature::kFace;
   } else {
-    c.feature = points_[static_cast<std::size_t>(h.vertex)].x() > 0.0 ? Feature::kEdge
-                                                                       : Feature::kVertex;
+    c.feature =
+        points_[static_cast<std::size_t>(h.vertex)].x() > 0.0 ? Feature::kEdge : Feature::kVertex;
   }
   return c;
 }
@@ -355,7 +359,8 @@ std::vector<Vector2d> tube_profile(const std::string& name, double ri, double w,
 
 Annulus::Annulus(std::string name, const Vector3d& center, const Vector3d& axis,
                  double inner_radius, double outer_radius)
-    : RevolvedProfile(name, frame(center, axis), annulus_profile(name, inner_radius, outer_radius)) {}
+    : RevolvedProfile(name, frame(center, axis),
+                      annulus_profile(name, inner_radius, outer_radius)) {}
 
 Cylinder::Cylinder(std::string name, const Vector3d& base_center, const Vector3d& axis,
                    double radius, double height, bool bottom_cap, bool top_cap)
@@ -366,8 +371,8 @@ ConeFrustum::ConeFrustum(std::string name, const Vector3d& base_center, const Ve
                          double r0, double r1, double height)
     : RevolvedProfile(name, frame(base_center, axis), cone_profile(name, r0, r1, height)) {}
 
-Tube::Tube(std::string name, const Vector3d& base_center, const Vector3d& axis,
-           double inner_radius, double thickness, double height)
+Tube::Tube(std::string name, const Vector3d& base_center, const Vector3d& axis, double inner_radius,
+           double thickness, double height)
     : RevolvedProfile(name, frame(base_center, axis),
                       tube_profile(name, inner_radius, thickness, height), true, true) {}
 

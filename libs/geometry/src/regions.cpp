@@ -1,7 +1,7 @@
 // Residence-time regions (docs/cases.md, Regions and cycles).
-#include <cmath>
-
 #include "wurster/geometry/regions.hpp"
+
+#include <cmath>
 
 namespace wurster::geometry {
 

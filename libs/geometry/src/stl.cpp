@@ -34,7 +34,9 @@ void put_u32(std::string& out, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFFU));
 }
 
-void put_f32(std::string& out, double v) { put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v))); }
+void put_f32(std::string& out, double v) {
+  put_u32(out, std::bit_cast<std::uint32_t>(static_cast<float>(v)));
+}
 
 // True if the bytes look like text: binary files that happen to start with "solid" have
 // control bytes (zeros in the count and the attributes, at least).
@@ -50,9 +52,11 @@ bool starts_with_solid(const std::string& b) {
   while (i < b.size() && std::isspace(static_cast<unsigned char>(b[i]))) ++i;
   if (b.size() - i < 5) return false;
   std::string word = b.substr(i, 5);
-  std::transform(word.begin(), word.end(), word.begin(),
-                 [](char ch) { return static_cast<char>(std::tolower(static_cast<unsigned char>(ch))); });
-  return word == "solid" && (i + 5 == b.size() || std::isspace(static_cast<unsigned char>(b[i + 5])));
+  std::transform(word.begin(), word.end(), word.begin(), [](char ch) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  });
+  return word == "solid" &&
+         (i + 5 == b.size() || std::isspace(static_cast<unsigned char>(b[i + 5])));
 }
 
 std::vector<Triangle> parse_binary(const std::string& b, const std::string& src, double scale) {
@@ -64,8 +68,8 @@ std::vector<Triangle> parse_binary(const std::string& b, const std::string& src,
   const std::size_t expected = kHeader + kRecord * n;
   if (b.size() != expected) {
     std::ostringstream os;
-    os << src << ": binary STL: header (byte offset 80) declares " << n << " triangles = "
-       << expected << " bytes, but the file has " << b.size() << " bytes";
+    os << src << ": binary STL: header (byte offset 80) declares " << n
+       << " triangles = " << expected << " bytes, but the file has " << b.size() << " bytes";
     if (b.size() < expected) {
       const std::size_t k = (b.size() - kHeader) / kRecord;
       os << "; triangle " << k << " at byte offset " << kHeader + kRecord * k << " is truncated";
@@ -84,9 +88,9 @@ std::vector<Triangle> parse_binary(const std::string& b, const std::string& src,
         const float f = le_f32(b, off);
         if (!std::isfinite(f)) {
           std::ostringstream os;
-          os << src << ": binary STL: triangle " << k << " (byte offset " << at << "): vertex "
-             << v << " coordinate " << "xyz"[d] << " at byte offset " << off
-             << " is not a finite number";
+          os << src << ": binary STL: triangle " << k << " (byte offset " << at << "): vertex " << v
+             << " coordinate "
+             << "xyz"[d] << " at byte offset " << off << " is not a finite number";
           throw GeometryError(os.str());
         }
         tris[k][v][static_cast<Eigen::Index>(d)] = static_cast<double>(f) * scale;
@@ -105,8 +109,9 @@ std::vector<std::string> split_words(const std::string& line) {
 }
 
 std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](char ch) { return static_cast<char>(std::tolower(static_cast<unsigned char>(ch))); });
+  std::transform(s.begin(), s.end(), s.begin(), [](char ch) {
+    return static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  });
   return s;
 }
 
@@ -130,7 +135,8 @@ std::vector<Triangle> parse_ascii(const std::string& b, const std::string& src, 
     if (first != last && *first == '+') ++first;  // from_chars rejects a leading '+'
     double v = 0.0;
     const auto r = std::from_chars(first, last, v);
-    if (r.ec != std::errc() || r.ptr != last) fail(std::string(what) + " '" + word + "' is not a number");
+    if (r.ec != std::errc() || r.ptr != last)
+      fail(std::string(what) + " '" + word + "' is not a number");
     if (!std::isfinite(v)) fail(std::string(what) + " '" + word + "' is not finite");
     return v;
   };
@@ -139,7 +145,8 @@ std::vector<Triangle> parse_ascii(const std::string& b, const std::string& src, 
     const auto w = split_words(line);
     if (w.empty()) continue;
     const std::string key = lower(w[0]);
-    const std::string found = "found '" + line.substr(0, std::min<std::size_t>(line.size(), 60)) + "'";
+    const std::string found =
+        "found '" + line.substr(0, std::min<std::size_t>(line.size(), 60)) + "'";
     switch (st) {
       case State::kTop:
         if (key != "solid") fail("expected 'solid [name]', " + found);
@@ -150,7 +157,8 @@ std::vector<Triangle> parse_ascii(const std::string& b, const std::string& src, 
         if (key == "endsolid") {
           st = State::kTop;
         } else if (key == "facet") {
-          if (w.size() != 5 || lower(w[1]) != "normal") fail("expected 'facet normal nx ny nz', " + found);
+          if (w.size() != 5 || lower(w[1]) != "normal")
+            fail("expected 'facet normal nx ny nz', " + found);
           for (std::size_t i = 2; i < 5; ++i) (void)number(w[i], "facet normal component");
           st = State::kFacet;
           facet_line = line_no;
@@ -159,7 +167,8 @@ std::vector<Triangle> parse_ascii(const std::string& b, const std::string& src, 
         }
         break;
       case State::kFacet:
-        if (w.size() != 2 || key != "outer" || lower(w[1]) != "loop") fail("expected 'outer loop', " + found);
+        if (w.size() != 2 || key != "outer" || lower(w[1]) != "loop")
+          fail("expected 'outer loop', " + found);
         st = State::kLoop;
         nvert = 0;
         break;
@@ -195,10 +204,10 @@ std::vector<Triangle> parse_ascii(const std::string& b, const std::string& src, 
     }
   }
   if (st != State::kTop) {
-    const std::string where = st == State::kSolid
-                                  ? "solid started at line " + std::to_string(solid_line) +
-                                        " (missing 'endsolid')"
-                                  : "facet started at line " + std::to_string(facet_line);
+    const std::string where =
+        st == State::kSolid
+            ? "solid started at line " + std::to_string(solid_line) + " (missing 'endsolid')"
+            : "facet started at line " + std::to_string(facet_line);
     fail("unexpected end of file inside the " + where);
   }
   if (tris.empty()) throw GeometryError(src + ": ASCII STL: no facets");

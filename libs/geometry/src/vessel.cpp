@@ -33,7 +33,7 @@ LabCcParams::LabCcParams() {
   d_e = 0.250;
   d_t = 0.050;
   d_c = 0.100;
-  d_b = 0.0;    // no bowl
+  d_b = 0.0;  // no bowl
   d_i = 0.016;
   d_n = 0.005;  // assumed: the source has a real two-fluid nozzle, no orifice size
   h_e = 0.730;
@@ -136,7 +136,8 @@ void validate(const VesselParams& p) {
   if (!(p.h_p + p.h_t < top)) {
     bad("tube top H_p + H_t = " + mm(p.h_p + p.h_t) + " must be below the vessel top " + mm(top));
   }
-  if (!(p.spray_height > 0.0) || !(p.spray_half_angle > 0.0 && p.spray_half_angle < 1.5707963267948966)) {
+  if (!(p.spray_height > 0.0) ||
+      !(p.spray_half_angle > 0.0 && p.spray_half_angle < 1.5707963267948966)) {
     bad("spray cone needs height > 0 and 0 < half-angle < 90 deg");
   }
   // The tube must stand free of the outer wall over its whole length; the wall radius
@@ -169,15 +170,15 @@ Vessel build_wurster_vessel(const VesselParams& p) {
   const double h_lo = p.h_p;
   const double h_hi = p.h_p + p.h_t;
   // The region test keeps its own copy of the profile (no allocation per query).
-  v.set_region([pts = wall_profile(p), closed = p.closed_top, ri, ro, h_lo, h_hi,
-                top](const Vector3d& x) {
-    const double rho = std::hypot(x.x(), x.y());
-    const double z = x.z();
-    if (!(z > 0.0 && z < top)) return false;
-    if (!(rho < radius_on_profile(pts, closed, z))) return false;
-    const bool in_wall = rho >= ri && rho <= ro && z >= h_lo && z <= h_hi;
-    return !in_wall;
-  });
+  v.set_region(
+      [pts = wall_profile(p), closed = p.closed_top, ri, ro, h_lo, h_hi, top](const Vector3d& x) {
+        const double rho = std::hypot(x.x(), x.y());
+        const double z = x.z();
+        if (!(z > 0.0 && z < top)) return false;
+        if (!(rho < radius_on_profile(pts, closed, z))) return false;
+        const bool in_wall = rho >= ri && rho <= ro && z >= h_lo && z <= h_hi;
+        return !in_wall;
+      });
   WursterRegions r;
   r.tube_radius = ro;
   r.tube_bottom = p.h_p;

@@ -207,7 +207,7 @@ TEST(Cylinder, Crosses) {
   EXPECT_TRUE(cyl.crosses(Vector3d(0, 0, 0.1), Vector3d(0.1, 0, 0.1)));
   EXPECT_FALSE(cyl.crosses(Vector3d(0, 0, 0.1), Vector3d(0.04, 0, 0.1)));
   EXPECT_FALSE(cyl.crosses(Vector3d(0.01, 0, -0.1), Vector3d(0.01, 0, 0.3)));  // axial, inside
-  EXPECT_FALSE(cyl.crosses(Vector3d(0, 0, 0.3), Vector3d(0.1, 0, 0.3)));      // above the top
+  EXPECT_FALSE(cyl.crosses(Vector3d(0, 0, 0.3), Vector3d(0.1, 0, 0.3)));       // above the top
   // A chord through the cylinder, both ends outside: crosses twice.
   EXPECT_TRUE(cyl.crosses(Vector3d(-0.1, 0.01, 0.1), Vector3d(0.1, 0.01, 0.1)));
   const wg::Cylinder can("can", Vector3d(0, 0, 0), Vector3d(0, 0, 1), 0.05, 0.2, true, false);
@@ -251,7 +251,7 @@ TEST(ConeFrustum, SlantFromOutsideAndInside) {
 
 TEST(ConeFrustum, Crosses) {
   const wg::ConeFrustum cone("cone", Vector3d(0, 0, 0), Vector3d(0, 0, 1), 1.0, 2.0, 1.0);
-  EXPECT_TRUE(cone.crosses(Vector3d(0, 0, 0.5), Vector3d(3, 0, 0.5)));   // out through rho = 1.5
+  EXPECT_TRUE(cone.crosses(Vector3d(0, 0, 0.5), Vector3d(3, 0, 0.5)));  // out through rho = 1.5
   EXPECT_FALSE(cone.crosses(Vector3d(0, 0, 0.5), Vector3d(1.4, 0, 0.5)));
   EXPECT_TRUE(cone.crosses(Vector3d(1.2, 0, -1), Vector3d(1.2, 0, 2)));  // vertical, at z = 0.2
   EXPECT_FALSE(cone.crosses(Vector3d(0.5, 0, -1), Vector3d(0.5, 0, 2)));
@@ -325,9 +325,9 @@ TEST_F(TubeTest, InsideTheWall) {
 
 TEST_F(TubeTest, Crosses) {
   EXPECT_TRUE(tube_.crosses(Vector3d(0, 0, 0.1), Vector3d(0.03, 0, 0.1)));
-  EXPECT_FALSE(tube_.crosses(Vector3d(0, 0, 0.010), Vector3d(0.03, 0, 0.010)));  // in the gap
-  EXPECT_FALSE(tube_.crosses(Vector3d(0.01, 0, 0.0), Vector3d(0.01, 0, 0.3)));   // up the inside
-  EXPECT_TRUE(tube_.crosses(Vector3d(0.0245, 0, 0.0), Vector3d(0.0245, 0, 0.1))); // into the rim
+  EXPECT_FALSE(tube_.crosses(Vector3d(0, 0, 0.010), Vector3d(0.03, 0, 0.010)));    // in the gap
+  EXPECT_FALSE(tube_.crosses(Vector3d(0.01, 0, 0.0), Vector3d(0.01, 0, 0.3)));     // up the inside
+  EXPECT_TRUE(tube_.crosses(Vector3d(0.0245, 0, 0.0), Vector3d(0.0245, 0, 0.1)));  // into the rim
 }
 
 // ------------------------------------------------------------------ motion
@@ -397,7 +397,8 @@ TEST(Stl, BinaryAndAsciiRoundTrip) {
   const auto tris = wg::read_stl((dir / "cube.stl").string());
   ASSERT_EQ(tris.size(), 12U);
   for (std::size_t i = 0; i < tris.size(); ++i) {
-    for (int v = 0; v < 3; ++v) expect_vec(tris[i][static_cast<std::size_t>(v)], cube()[i][static_cast<std::size_t>(v)], 0.0);
+    for (int v = 0; v < 3; ++v)
+      expect_vec(tris[i][static_cast<std::size_t>(v)], cube()[i][static_cast<std::size_t>(v)], 0.0);
   }
   const auto mesh = wg::TriangleMesh::from_stl("cube", (dir / "cube.stl").string());
   EXPECT_EQ(mesh->triangle_count(), 12U);
@@ -428,7 +429,8 @@ TEST(Stl, AsciiByHandWithUpperCaseAndBlankLines) {
 TEST(Stl, MalformedAsciiNamesFileAndLine) {
   const auto dir = temp_dir();
   const std::string good_facet =
-      "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n";
+      "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 "
+      "0\nendloop\nendfacet\n";
   struct Case {
     std::string text;
     std::string want;
@@ -442,8 +444,11 @@ TEST(Stl, MalformedAsciiNamesFileAndLine) {
        ":6: ASCII STL: facet started at line 2 has 2 vertices, a triangle needs 3"},
       {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n",
        ":4: ASCII STL: 'vertex' needs 3 coordinates, 2 given"},
-      {"solid x\n" + good_facet, ":8: ASCII STL: unexpected end of file inside the solid started at line 1 (missing 'endsolid')"},
-      {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\n", ":4: ASCII STL: vertex coordinate 'nan' is not finite"},
+      {"solid x\n" + good_facet,
+       ":8: ASCII STL: unexpected end of file inside the solid started at line 1 (missing "
+       "'endsolid')"},
+      {"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\n",
+       ":4: ASCII STL: vertex coordinate 'nan' is not finite"},
       {"solid x\nendsolid x\n", ": ASCII STL: no facets"},
   };
   int i = 0;
@@ -451,7 +456,8 @@ TEST(Stl, MalformedAsciiNamesFileAndLine) {
     const auto path = (dir / ("bad" + std::to_string(i++) + ".stl")).string();
     write_text(path, c.text);
     const std::string msg = error_of([&] { (void)wg::read_stl(path); });
-    EXPECT_NE(msg.find(path + c.want), std::string::npos) << "message: " << msg << "\nwanted: " << c.want;
+    EXPECT_NE(msg.find(path + c.want), std::string::npos)
+        << "message: " << msg << "\nwanted: " << c.want;
   }
 }
 
@@ -464,9 +470,10 @@ TEST(Stl, MalformedBinaryNamesTriangleAndOffset) {
   const auto cut = (dir / "cut.stl").string();
   write_text(cut, bytes.substr(0, bytes.size() - 20));
   std::string msg = error_of([&] { (void)wg::read_stl(cut); });
-  EXPECT_NE(msg.find(cut + ": binary STL: header (byte offset 80) declares 12 triangles = 684 bytes, "
-                           "but the file has 664 bytes; triangle 11 at byte offset 634 is truncated"),
-            std::string::npos)
+  EXPECT_NE(
+      msg.find(cut + ": binary STL: header (byte offset 80) declares 12 triangles = 684 bytes, "
+                     "but the file has 664 bytes; triangle 11 at byte offset 634 is truncated"),
+      std::string::npos)
       << msg;
   // A NaN in triangle 3 (offset 234), vertex 1, y: 234 + 12 + 12 + 4 = 262.
   std::string nan = bytes;
@@ -613,8 +620,10 @@ TEST(MeshTree, NearestAgreesWithExhaustiveSearch) {
   auto h = [](double x, double y) { return 0.1 * std::sin(6 * x) * std::cos(5 * y); };
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      const double x0 = i / double(n), x1 = (i + 1) / double(n), y0 = j / double(n), y1 = (j + 1) / double(n);
-      const Vector3d a(x0, y0, h(x0, y0)), b(x1, y0, h(x1, y0)), c(x1, y1, h(x1, y1)), d(x0, y1, h(x0, y1));
+      const double x0 = i / double(n), x1 = (i + 1) / double(n), y0 = j / double(n),
+                   y1 = (j + 1) / double(n);
+      const Vector3d a(x0, y0, h(x0, y0)), b(x1, y0, h(x1, y0)), c(x1, y1, h(x1, y1)),
+          d(x0, y1, h(x0, y1));
       tris.push_back({a, b, c});
       tris.push_back({a, c, d});
     }
@@ -702,12 +711,12 @@ TEST(Strea1, ContainsAtKnownPoints) {
   EXPECT_FALSE(v.contains(Vector3d(0, 0, -0.001)));     // below the distributor
   // At z = 0.1 the cone wall is at r = 57 + 68 * 80/220 = 81.7 mm.
   EXPECT_TRUE(v.contains(Vector3d(0, 0.080, 0.1)));
-  EXPECT_FALSE(v.contains(Vector3d(0, 0.085, 0.1)));    // outside the cone
+  EXPECT_FALSE(v.contains(Vector3d(0, 0.085, 0.1)));  // outside the cone
   // In the bowl at z = 5 mm the wall is at r = 26 + 31 * 5/17 = 35.1 mm.
   EXPECT_TRUE(v.contains(Vector3d(0.034, 0, 0.005)));
   EXPECT_FALSE(v.contains(Vector3d(0.0355, 0, 0.005)));
-  EXPECT_TRUE(v.contains(Vector3d(0.12, 0, 0.39)));     // expansion chamber
-  EXPECT_FALSE(v.contains(Vector3d(0, 0, 0.401)));      // above the top
+  EXPECT_TRUE(v.contains(Vector3d(0.12, 0, 0.39)));  // expansion chamber
+  EXPECT_FALSE(v.contains(Vector3d(0, 0, 0.401)));   // above the top
 }
 
 TEST(Strea1, RegionsOfTheStudy) {
@@ -772,15 +781,20 @@ TEST(Strea1, ParametersAndValidation) {
   EXPECT_DOUBLE_EQ(v.regions()->tube_top, 0.220);
   wg::Strea1Params wide;
   wide.d_t = 0.12;
-  EXPECT_NE(error_of([&] { (void)wg::build_strea1(wide); }).find("tube (D_t = 120 mm) touches the outer wall"),
+  EXPECT_NE(error_of([&] {
+              (void)wg::build_strea1(wide);
+            }).find("tube (D_t = 120 mm) touches the outer wall"),
             std::string::npos);
   wg::Strea1Params tall_bowl;
   tall_bowl.h_d = 0.030;
-  EXPECT_NE(error_of([&] { (void)wg::build_strea1(tall_bowl); }).find("bowl height H_d = 30 mm must not exceed H_0 = 20 mm"),
+  EXPECT_NE(error_of([&] {
+              (void)wg::build_strea1(tall_bowl);
+            }).find("bowl height H_d = 30 mm must not exceed H_0 = 20 mm"),
             std::string::npos);
   wg::Strea1Params nozzle;
   nozzle.d_n = 0.02;
-  EXPECT_NE(error_of([&] { (void)wg::build_strea1(nozzle); }).find("nozzle D_n = 20 mm"), std::string::npos);
+  EXPECT_NE(error_of([&] { (void)wg::build_strea1(nozzle); }).find("nozzle D_n = 20 mm"),
+            std::string::npos);
 }
 
 TEST(LabCc, FlatDistributorVessel) {
@@ -788,7 +802,7 @@ TEST(LabCc, FlatDistributorVessel) {
   EXPECT_EQ(p.distributor, wg::Distributor::kFlat);
   EXPECT_NEAR(wg::vessel_height(p), 1.060, kTol);  // the stated total height
   const auto v = wg::build_lab_cc();
-  EXPECT_TRUE(v.contains(Vector3d(0.049, 0, 0.001)));   // flat plate of D_c = 100 mm
+  EXPECT_TRUE(v.contains(Vector3d(0.049, 0, 0.001)));  // flat plate of D_c = 100 mm
   EXPECT_FALSE(v.contains(Vector3d(0.051, 0, 0.001)));
   EXPECT_TRUE(v.contains(Vector3d(0.124, 0, 1.0)));     // chamber of D_e = 250 mm
   EXPECT_FALSE(v.contains(Vector3d(0.0245, 0, 0.05)));  // tube wall, 20 .. 80 mm

@@ -54,7 +54,8 @@ TEST(GeometryConfig, Strea1FromKeysWithOverrides) {
 }
 
 TEST(GeometryConfig, LabCcDefaults) {
-  const auto cfg = wurster::runconfig::parse_run_config("geometry: {vessel: lab_cc}\n", "test.yaml");
+  const auto cfg =
+      wurster::runconfig::parse_run_config("geometry: {vessel: lab_cc}\n", "test.yaml");
   const auto p = wg::vessel_params(cfg);
   ASSERT_TRUE(p);
   EXPECT_EQ(p->distributor, wg::Distributor::kFlat);
@@ -68,17 +69,21 @@ TEST(GeometryConfig, ErrorsNameTheKey) {
   // Dimensions of a vessel that is not chosen are refused.
   EXPECT_NE(config_error("geometry: {strea1: {h_p: 0.01}}\n").find("geometry.strea1.h_p"),
             std::string::npos);
-  EXPECT_NE(config_error("geometry: {vessel: strea1, strea1: {h_d: 0.03}}\n")
-                .find("geometry.strea1.h_d: bowl height 0.03 m must be > 0 and not exceed h_0 = 0.02 m"),
-            std::string::npos);
-  EXPECT_NE(config_error("geometry: {vessel: strea1, strea1: {d_t: 0.2}}\n").find("geometry.strea1.d_t"),
-            std::string::npos);
+  EXPECT_NE(
+      config_error("geometry: {vessel: strea1, strea1: {h_d: 0.03}}\n")
+          .find("geometry.strea1.h_d: bowl height 0.03 m must be > 0 and not exceed h_0 = 0.02 m"),
+      std::string::npos);
+  EXPECT_NE(
+      config_error("geometry: {vessel: strea1, strea1: {d_t: 0.2}}\n").find("geometry.strea1.d_t"),
+      std::string::npos);
   EXPECT_NE(config_error("geometry: {vessel: lab_cc, lab_cc: {tube_wall: 0.03}}\n")
                 .find("geometry.lab_cc.tube_wall"),
             std::string::npos);
-  EXPECT_NE(config_error("geometry: {vessel: stl}\n").find("geometry.stl.file: must name an STL file"),
+  EXPECT_NE(
+      config_error("geometry: {vessel: stl}\n").find("geometry.stl.file: must name an STL file"),
+      std::string::npos);
+  EXPECT_NE(config_error("geometry: {vessel: strea2}\n").find("geometry.vessel"),
             std::string::npos);
-  EXPECT_NE(config_error("geometry: {vessel: strea2}\n").find("geometry.vessel"), std::string::npos);
 }
 
 TEST(GeometryConfig, StlVesselFromFile) {
@@ -102,7 +107,8 @@ TEST(GeometryConfig, StlVesselFromFile) {
     (void)wg::build_vessel(bad);
     ADD_FAILURE() << "no error";
   } catch (const wg::GeometryError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.stl: cannot open STL file"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.stl: cannot open STL file"),
+              std::string::npos);
   }
 }
 
@@ -110,7 +116,8 @@ TEST(GeometryConfig, StlVesselFromFile) {
 // vessel config must survive that round trip (the plane floor is off because the file did
 // not ask for it), while a file that does set the floor with a vessel is still refused.
 TEST(GeometryConfig, VesselConfigSurvivesResolvedRoundTrip) {
-  const auto cfg = wurster::runconfig::parse_run_config("geometry: {vessel: strea1}\n", "test.yaml");
+  const auto cfg =
+      wurster::runconfig::parse_run_config("geometry: {vessel: strea1}\n", "test.yaml");
   EXPECT_FALSE(cfg.get_bool("dem.floor.enabled"));
   const auto again = wurster::runconfig::parse_run_config(cfg.to_yaml(), "<welcome>");
   EXPECT_FALSE(again.get_bool("dem.floor.enabled"));

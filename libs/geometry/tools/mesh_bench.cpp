@@ -54,7 +54,8 @@ int main() {
   const int n = 200000;
   std::vector<Eigen::Vector3d> near(n), far(n);
   for (int i = 0; i < n; ++i) {
-    near[static_cast<std::size_t>(i)] = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * shell(rng);
+    near[static_cast<std::size_t>(i)] =
+        Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized() * shell(rng);
     far[static_cast<std::size_t>(i)] = Eigen::Vector3d(box(rng), box(rng), box(rng));
   }
   std::size_t hits = 0;

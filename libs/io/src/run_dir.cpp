@@ -103,8 +103,9 @@ std::vector<std::string> marked_run_files(const fs::path& dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string p = entry.path().string();
-    if (entry.path().extension() != ".h5" || entry.path().filename().string().ends_with(".xdmf.h5") ||
-        !entry.is_regular_file(ec) || !has_write_flags(p)) {
+    if (entry.path().extension() != ".h5" ||
+        entry.path().filename().string().ends_with(".xdmf.h5") || !entry.is_regular_file(ec) ||
+        !has_write_flags(p)) {
       continue;
     }
     marked.push_back(p);

@@ -1,8 +1,5 @@
 // State files and checkpoint manifests (libs/node/checkpoint.hpp).
-#include "wurster/node/checkpoint.hpp"
-
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,6 +7,8 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+
+#include "wurster/node/checkpoint.hpp"
 
 namespace fs = std::filesystem;
 using namespace wurster::node;
@@ -67,7 +66,7 @@ TEST_F(CheckpointTest, StateFileRoundTripIsBitExact) {
   EXPECT_EQ(r.scalar_u64("step"), 42U);
   EXPECT_EQ(r.bytes("blob"), std::string("a\0b", 3));
   EXPECT_TRUE(r.f64("empty").empty());
-  EXPECT_THROW((void)r.f64("ids"), CheckpointError);     // wrong type
+  EXPECT_THROW((void)r.f64("ids"), CheckpointError);      // wrong type
   EXPECT_THROW((void)r.f64("missing"), CheckpointError);  // absent
 }
 

@@ -10,8 +10,9 @@ namespace {
 // cfd.fv.*: the finite-volume backend (cfd-node/include/wurster/cfd/fv_solver.hpp).
 void add_cfd_fv(Schema& s) {
   const config::When fv{"cfd.backend", "fv"};
-  auto& courant = s.add_double("cfd.fv.courant", 0.5, "",
-                               "Courant limit of a substep, sum over x y z of |u| dt / h", 0.0, 1.0);
+  auto& courant =
+      s.add_double("cfd.fv.courant", 0.5, "",
+                   "Courant limit of a substep, sum over x y z of |u| dt / h", 0.0, 1.0);
   courant.min_exclusive = true;
   courant.when = fv;
   auto& diff = s.add_double("cfd.fv.diffusion_number", 0.05, "",
@@ -24,7 +25,8 @@ void add_cfd_fv(Schema& s) {
                "Momentum convection: limited = upwind-biased van Leer TVD, central = 2nd-order "
                "central (for resolved laminar flow)")
       .when = fv;
-  s.add_choice("cfd.fv.pressure_preconditioner", "multigrid", {"multigrid", "jacobi", "incomplete_cholesky"},
+  s.add_choice("cfd.fv.pressure_preconditioner", "multigrid",
+               {"multigrid", "jacobi", "incomplete_cholesky"},
                "Preconditioner of the conjugate-gradient pressure solver: multigrid = one "
                "geometric V-cycle (blocked faces kept on every level), jacobi / "
                "incomplete_cholesky = Eigen's (slower: cfd-node/README.md)")
@@ -58,8 +60,8 @@ void add_cfd_fv(Schema& s) {
              "Transport gas temperature and vapour fraction (convection, diffusion, the "
              "heat_source / vapour_source of the coupler); false: held at their initial values")
       .when = fv;
-  s.add_double("cfd.fv.inlet_temperature", 293.15, "K", "Temperature of the gas entering at every inlet",
-               0.0)
+  s.add_double("cfd.fv.inlet_temperature", 293.15, "K",
+               "Temperature of the gas entering at every inlet", 0.0)
       .when = fv;
   s.add_double("cfd.fv.inlet_vapour_fraction", 0.0, "",
                "Vapour mass fraction of the gas entering at every inlet (humidity)", 0.0, 1.0)
@@ -177,10 +179,11 @@ void add_cfd_fv(Schema& s) {
              "above the distributor surface, momentum sink (K/dz) 1/2 rho |U| U "
              "(docs/models/distributor.md, wire-mesh screen)")
       .when = fv;
-  s.add_double("cfd.fv.screen.open_area_fraction", 0.36, "", "Open-area fraction (porosity) of the screen",
-               0.05, 0.8)
+  s.add_double("cfd.fv.screen.open_area_fraction", 0.36, "",
+               "Open-area fraction (porosity) of the screen", 0.05, 0.8)
       .when = fv;
-  s.add_double("cfd.fv.screen.aperture", 0.25e-3, "m", "Aperture width of the screen (Re length)", 0.0)
+  s.add_double("cfd.fv.screen.aperture", 0.25e-3, "m", "Aperture width of the screen (Re length)",
+               0.0)
       .when = fv;
   s.add_choice(
        "cfd.fv.screen.model", "blevins", {"blevins", "perry"},
@@ -198,11 +201,11 @@ void add_cfd_fv(Schema& s) {
                "flow_rate over this time (0: no ramp, constant flow)",
                0.0)
       .when = fv;
-  s.add_double("cfd.fv.ramp.hold_time", 0.0, "s", "Inlet ramp: time held at full flow", 0.0)
-      .when = fv;
-  s.add_double("cfd.fv.ramp.down_time", 0.0, "s",
-               "Inlet ramp: time to fall back to start_fraction after the hold (0: stay at full flow)",
-               0.0)
+  s.add_double("cfd.fv.ramp.hold_time", 0.0, "s", "Inlet ramp: time held at full flow", 0.0).when =
+      fv;
+  s.add_double(
+       "cfd.fv.ramp.down_time", 0.0, "s",
+       "Inlet ramp: time to fall back to start_fraction after the hold (0: stay at full flow)", 0.0)
       .when = fv;
   s.add_double("cfd.fv.ramp.start_fraction", 0.0, "",
                "Inlet ramp: flow at the start and after the ramp down, as a fraction of flow_rate",
@@ -235,13 +238,14 @@ void add_cfd(Schema& s) {
   s.add_choice("cfd.prescribed.profile", "uniform", {"uniform", "pipe_poiseuille"},
                "Prescribed velocity: uniform, or laminar pipe flow along z around x = y = 0")
       .when = prescribed;
-  s.add_vec3("cfd.prescribed.velocity", {0.0, 0.0, 0.0}, "m/s", "Gas velocity of the uniform profile")
+  s.add_vec3("cfd.prescribed.velocity", {0.0, 0.0, 0.0}, "m/s",
+             "Gas velocity of the uniform profile")
       .when = prescribed;
   s.add_double("cfd.prescribed.mean_velocity", 1.0, "m/s",
                "Mean axial velocity of the pipe_poiseuille profile (centre: twice this)")
       .when = prescribed;
-  s.add_double("cfd.prescribed.pipe_radius", 0.025, "m", "Pipe radius of the pipe_poiseuille profile",
-               0.0)
+  s.add_double("cfd.prescribed.pipe_radius", 0.025, "m",
+               "Pipe radius of the pipe_poiseuille profile", 0.0)
       .when = prescribed;
   s.add_double("cfd.prescribed.temperature", 293.15, "K", "Gas temperature", 0.0).when = prescribed;
   s.add_double("cfd.prescribed.vapour_fraction", 0.0, "", "Vapour mass fraction of the gas", 0.0,
@@ -261,13 +265,14 @@ void check_cfd(const config::Config& cfg) {
   if (cfg.get_bool("cfd.fv.distributor.enabled")) {
     const std::string v = cfg.get_string("geometry.vessel");
     if (v != "strea1" && v != "lab_cc") {
-      throw config::ConfigError("cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc, got '" +
-                                v + "'");
+      throw config::ConfigError(
+          "cfd.fv.distributor.enabled: needs geometry.vessel strea1 or lab_cc, got '" + v + "'");
     }
     for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
       const std::string key = std::string("cfd.fv.") + name + ".flow_rate";
       if (cfg.get_double(key) != 0.0) {
-        throw config::ConfigError(key + ": must be 0 with cfd.fv.distributor.enabled (the "
+        throw config::ConfigError(key +
+                                  ": must be 0 with cfd.fv.distributor.enabled (the "
                                   "distributor defines the inlets)");
       }
     }
@@ -306,7 +311,8 @@ void check_cfd(const config::Config& cfg) {
     }
   }
   if (cfg.get_bool("cfd.fv.screen.enabled") && !cfg.get_bool("cfd.fv.distributor.enabled")) {
-    throw config::ConfigError("cfd.fv.screen.enabled: needs cfd.fv.distributor.enabled (the screen lies on it)");
+    throw config::ConfigError(
+        "cfd.fv.screen.enabled: needs cfd.fv.distributor.enabled (the screen lies on it)");
   }
   if (cfg.get_double("cfd.fv.tube.radius") > 0.0 &&
       cfg.get_double("cfd.fv.tube.z1") <= cfg.get_double("cfd.fv.tube.z0")) {

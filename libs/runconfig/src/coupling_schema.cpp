@@ -31,7 +31,8 @@ void add_coupling(Schema& s) {
             2.0, 20.0)
       .when = config::When{"coupling.mapping", "divided"};
   s.add_double("coupling.gaussian.sigma", 3.5e-3, "m",
-               "Standard deviation of the Gaussian mapping kernel (about 2 particle diameters)", 0.0)
+               "Standard deviation of the Gaussian mapping kernel (about 2 particle diameters)",
+               0.0)
       .when = config::When{"coupling.mapping", "gaussian"};
   s.add_choice("coupling.interpolation", "trilinear", {"trilinear", "mapping"},
                "Grid-to-particle interpolation of gas velocity and pressure gradient: trilinear "

@@ -27,14 +27,20 @@ struct Dimension {
 constexpr Dimension kDimensions[] = {
     {"d_e", "D_e: diameter of the expansion chamber (top)", 0.250, 0.250, true},
     {"d_t", "D_t: external diameter of the Wurster tube", 0.050, 0.050, true},
-    {"d_c", "D_c: upper diameter of the distributor plate (bottom of the cone)", 0.114, 0.100, true},
-    {"d_b", "D_b: external diameter of the flat base of the bowl distributor (bowl only)", 0.052, 0.0, false},
-    {"d_i", "D_i: internal diameter of the base (central hole holding the nozzle)", 0.012, 0.016, false},
-    {"d_n", "D_n: nozzle orifice diameter (LAB CC: not in the source, 5 mm assumed)", 0.005, 0.005, false},
-    {"h_e", "H_e: height of the expansion chamber (cylinder on top of the cone)", 0.160, 0.730, true},
+    {"d_c", "D_c: upper diameter of the distributor plate (bottom of the cone)", 0.114, 0.100,
+     true},
+    {"d_b", "D_b: external diameter of the flat base of the bowl distributor (bowl only)", 0.052,
+     0.0, false},
+    {"d_i", "D_i: internal diameter of the base (central hole holding the nozzle)", 0.012, 0.016,
+     false},
+    {"d_n", "D_n: nozzle orifice diameter (LAB CC: not in the source, 5 mm assumed)", 0.005, 0.005,
+     false},
+    {"h_e", "H_e: height of the expansion chamber (cylinder on top of the cone)", 0.160, 0.730,
+     true},
     {"h_c", "H_c: height of the truncated cone", 0.220, 0.330, true},
     {"h_t", "H_t: Wurster tube length", 0.150, 0.060, true},
-    {"h_0", "H_0: height from the distributor base to the bottom of the cone (connection)", 0.020, 0.0, false},
+    {"h_0", "H_0: height from the distributor base to the bottom of the cone (connection)", 0.020,
+     0.0, false},
     {"h_d", "H_d: height of the bowl distributor (its rim, at D_c; bowl only)", 0.017, 0.0, false},
     {"h_p", "H_p: partition gap, distributor to the tube's lower edge", 0.015, 0.020, true},
 };
@@ -63,9 +69,9 @@ void add_geometry(Schema& s) {
     s.add_double(pre + "tube_wall", 1e-3, "m",
                  "Wurster tube wall thickness (not in the source: 1 mm assumed)", 0.0)
         .when = when;
-    s.add_double(pre + "spray_height", 0.045, "m",
-                 "L: height of the solid spray cone (apex at the nozzle), for the spray-zone region",
-                 0.0)
+    s.add_double(
+         pre + "spray_height", 0.045, "m",
+         "L: height of the solid spray cone (apex at the nozzle), for the spray-zone region", 0.0)
         .when = when;
     s.add_double(pre + "spray_half_angle", 30.0, "deg", "theta: half-angle of the spray cone", 0.0,
                  90.0)
@@ -113,28 +119,38 @@ void check_geometry(const config::Config& cfg) {
   const double h_t = get("h_t"), wall = get("tube_wall"), d_e = get("d_e");
   const double top = h_0 + get("h_c") + get("h_e");
   if (!(wall > 0.0 && wall < 0.5 * d_t)) {
-    fail(pre + "tube_wall: " + metres(wall) + " must be > 0 and thinner than d_t/2 = " + metres(0.5 * d_t));
+    fail(pre + "tube_wall: " + metres(wall) +
+         " must be > 0 and thinner than d_t/2 = " + metres(0.5 * d_t));
   }
-  if (d_n > d_i) fail(pre + "d_n: nozzle " + metres(d_n) + " must fit in the central hole d_i = " + metres(d_i));
+  if (d_n > d_i)
+    fail(pre + "d_n: nozzle " + metres(d_n) + " must fit in the central hole d_i = " + metres(d_i));
   const bool bowl = cfg.get_string(pre + "distributor") == "bowl";
   if (bowl) {
-    if (!(d_b > d_i)) fail(pre + "d_b: " + metres(d_b) + " must exceed d_i = " + metres(d_i) + " (bowl distributor)");
-    if (!(d_b < d_c)) fail(pre + "d_b: " + metres(d_b) + " must be less than d_c = " + metres(d_c) + " (bowl distributor)");
+    if (!(d_b > d_i))
+      fail(pre + "d_b: " + metres(d_b) + " must exceed d_i = " + metres(d_i) +
+           " (bowl distributor)");
+    if (!(d_b < d_c))
+      fail(pre + "d_b: " + metres(d_b) + " must be less than d_c = " + metres(d_c) +
+           " (bowl distributor)");
     if (!(h_d > 0.0 && h_d <= h_0)) {
-      fail(pre + "h_d: bowl height " + metres(h_d) + " must be > 0 and not exceed h_0 = " + metres(h_0) +
-           " (both from the base; the cone starts at h_0)");
+      fail(pre + "h_d: bowl height " + metres(h_d) + " must be > 0 and not exceed h_0 = " +
+           metres(h_0) + " (both from the base; the cone starts at h_0)");
     }
   } else if (!(d_i < d_c)) {
     fail(pre + "d_i: " + metres(d_i) + " must be less than d_c = " + metres(d_c));
   }
   if (!(h_p + h_t < top)) {
-    fail(pre + "h_t: tube top h_p + h_t = " + metres(h_p + h_t) + " must be below the vessel top h_0 + h_c + h_e = " + metres(top));
+    fail(pre + "h_t: tube top h_p + h_t = " + metres(h_p + h_t) +
+         " must be below the vessel top h_0 + h_c + h_e = " + metres(top));
   }
   // The tube must stand free of the wall: the narrowest place it spans is its lower edge
   // (the wall widens upwards from the base) unless the cone narrows.
-  const double r_low = bowl ? (h_p >= h_d ? 0.5 * d_c : 0.5 * (d_b + (d_c - d_b) * h_p / h_d)) : 0.5 * d_c;
+  const double r_low =
+      bowl ? (h_p >= h_d ? 0.5 * d_c : 0.5 * (d_b + (d_c - d_b) * h_p / h_d)) : 0.5 * d_c;
   if (!(0.5 * d_t < r_low) || !(d_t < d_e)) {
-    fail(pre + "d_t: tube diameter " + metres(d_t) + " does not fit in the vessel at its lower edge (wall diameter " + metres(2.0 * r_low) + ")");
+    fail(pre + "d_t: tube diameter " + metres(d_t) +
+         " does not fit in the vessel at its lower edge (wall diameter " + metres(2.0 * r_low) +
+         ")");
   }
 }
 

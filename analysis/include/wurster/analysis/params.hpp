@@ -46,11 +46,11 @@ struct StatisticsParams {
 
 /// PEPT location-file reading (delimited text).
 struct PeptParams {
-  std::string delimiter = "auto";               ///< "auto", ",", ";", "tab" or "space"
-  std::array<int, 5> columns{0, 1, 2, 3, 4};    ///< 0-based fields of t, x, y, z, error (-1: none)
-  bool columns_given = false;                   ///< pept.columns set: the header's names are not used
-  int label_column = -1;  ///< 0-based field of the tracer label (-1: from the header, else none)
-  double time_unit = 1e-3;                      ///< seconds per file time unit (ms)
+  std::string delimiter = "auto";             ///< "auto", ",", ";", "tab" or "space"
+  std::array<int, 5> columns{0, 1, 2, 3, 4};  ///< 0-based fields of t, x, y, z, error (-1: none)
+  bool columns_given = false;                 ///< pept.columns set: the header's names are not used
+  int label_column = -1;    ///< 0-based field of the tracer label (-1: from the header, else none)
+  double time_unit = 1e-3;  ///< seconds per file time unit (ms)
   double length_unit = 1e-3;                    ///< metres per file length unit (mm)
   std::array<int, 3> axes{1, 2, 3};             ///< vessel x,y,z = sign*file axis (1=x,2=y,3=z)
   std::array<double, 3> origin{0.0, 0.0, 0.0};  ///< vessel origin in file coordinates, file units

@@ -62,7 +62,9 @@ class FvBackend final : public Backend {
   double tube_z1_ = 0.0;
   bool first_advance_ = true;
   bool exchange_on_ = false;
-  double initial_heat_ = 0.0, initial_vapour_ = 0.0;  // contents the balance starts from  // the last request carried implicit exchange coefficients
+  double initial_heat_ = 0.0,
+         initial_vapour_ = 0.0;  // contents the balance starts from  // the last request carried
+                                 // implicit exchange coefficients
   long substeps_ = 0;
   long cg_iterations_ = 0;
   int max_cg_iterations_ = 0;

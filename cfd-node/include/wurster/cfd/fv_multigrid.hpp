@@ -34,23 +34,24 @@ namespace wurster::cfd {
 
 /// One level of the hierarchy (grid and operator).
 struct MgLevel {
-  std::array<int, 3> n{};             ///< cells
-  std::array<bool, 3> periodic{};     ///< periodic directions
+  std::array<int, 3> n{};                ///< cells
+  std::array<bool, 3> periodic{};        ///< periodic directions
   std::array<std::vector<double>, 3> w;  ///< face weights, (n_d + 1) x n_e x n_f, x fastest
-  std::vector<double> extra;          ///< extra diagonal per cell
-  std::vector<std::uint8_t> active;   ///< 1: unknown, 0: decoupled (x = 0)
-  std::vector<double> diag;           ///< diagonal (derived)
-  std::array<int, 3> coarsen{1, 1, 1};///< factor to the next level (1 or 2 per direction)
-  bool red_black = true;              ///< red-black colouring is valid on this level
-  std::vector<double> x, b, r;        ///< work vectors
+  std::vector<double> extra;             ///< extra diagonal per cell
+  std::vector<std::uint8_t> active;      ///< 1: unknown, 0: decoupled (x = 0)
+  std::vector<double> diag;              ///< diagonal (derived)
+  std::array<int, 3> coarsen{1, 1, 1};   ///< factor to the next level (1 or 2 per direction)
+  bool red_black = true;                 ///< red-black colouring is valid on this level
+  std::vector<double> x, b, r;           ///< work vectors
   [[nodiscard]] std::size_t cells() const {
-    return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) * static_cast<std::size_t>(n[2]);
+    return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
+           static_cast<std::size_t>(n[2]);
   }
 };
 
 /// Result of one solve.
 struct MgSolveStats {
-  int iterations = 0;          ///< CG iterations
+  int iterations = 0;              ///< CG iterations
   double relative_residual = 0.0;  ///< |b - A x| / |b| at the end
 };
 
@@ -87,7 +88,7 @@ class MultigridPcg {
   std::vector<long> coarse_row_;    // row of each coarsest cell (-1: inactive)
   int coarse_rows_ = 0;
   int threads_ = 1;
-  std::size_t par_min_ = 32768;  // loops over fewer cells run on one thread
+  std::size_t par_min_ = 32768;        // loops over fewer cells run on one thread
   std::vector<double> r_, z_, p_, q_;  // CG work vectors
 };
 

@@ -56,10 +56,10 @@ enum class PressurePreconditioner {
 /// A velocity inlet on part of a side: the faces of `side` whose centre lies at a distance
 /// in [inner_radius, outer_radius) from the axis through `centre` (along the side normal).
 struct InletPatch {
-  int side = 4;               ///< 0..5 = x-, x+, y-, y+, z-, z+
-  double flow_rate = 0.0;     ///< volumetric gas flow into the box, m3/s (> 0 inwards)
-  double inner_radius = 0.0;  ///< m
-  double outer_radius = 1e300;///< m
+  int side = 4;                            ///< 0..5 = x-, x+, y-, y+, z-, z+
+  double flow_rate = 0.0;                  ///< volumetric gas flow into the box, m3/s (> 0 inwards)
+  double inner_radius = 0.0;               ///< m
+  double outer_radius = 1e300;             ///< m
   std::array<double, 2> centre{0.0, 0.0};  ///< axis position in the two tangential coords
   /// side 4 only: instead of the grid's bottom face, every upward-facing z-face whose lower
   /// neighbour is solid or outside the box and whose upper cell is open (the top of a
@@ -128,15 +128,15 @@ struct FvSetup {
   std::array<double, 3> upper{1.0, 1.0, 1.0};  ///< upper corner, m
   std::array<SideType, 6> sides{SideType::kWall, SideType::kWall, SideType::kWall,
                                 SideType::kWall, SideType::kWall, SideType::kOutlet};
-  std::vector<InletPatch> inlets;                ///< velocity inlets on wall sides
-  std::vector<SubgridJet> jets;                  ///< sub-grid jets on some of those inlets
-  InletRamp inlet_ramp;                          ///< time-dependent scale of every inlet
+  std::vector<InletPatch> inlets;                    ///< velocity inlets on wall sides
+  std::vector<SubgridJet> jets;                      ///< sub-grid jets on some of those inlets
+  InletRamp inlet_ramp;                              ///< time-dependent scale of every inlet
   std::shared_ptr<const BlockingGeometry> blocking;  ///< solids inside the box (may be null)
-  double density = 1.2041;                       ///< kg/m3
-  double viscosity = 1.813e-5;                   ///< Pa s
-  std::array<double, 3> gravity{0.0, 0.0, -9.81};///< body acceleration, m/s2
-  double courant = 0.5;                          ///< max sum_d |u_d| dt / h_d per substep
-  double diffusion_number = 0.05;                ///< max nu dt / h_min^2 (explicit stress)
+  double density = 1.2041;                           ///< kg/m3
+  double viscosity = 1.813e-5;                       ///< Pa s
+  std::array<double, 3> gravity{0.0, 0.0, -9.81};    ///< body acceleration, m/s2
+  double courant = 0.5;                              ///< max sum_d |u_d| dt / h_d per substep
+  double diffusion_number = 0.05;                    ///< max nu dt / h_min^2 (explicit stress)
   ConvectionScheme convection = ConvectionScheme::kLimited;  ///< momentum convection
   PressurePreconditioner preconditioner = PressurePreconditioner::kMultigrid;
   /// Tangential velocity of each wall side (0..5 = x-, x+, y-, y+, z-, z+), m/s: a moving
@@ -166,22 +166,22 @@ struct FvSetup {
   /// ("arithmetic"): u_c = (u_f- + u_f+) / 2 and b_f = (beta_a + beta_b) / 2. Both are the
   /// same where eps is uniform.
   bool flux_consistent_drag = true;
-  double pressure_tolerance = 1e-10;             ///< relative residual of the pressure CG
-  int pressure_max_iterations = 2000;            ///< CG iteration cap
+  double pressure_tolerance = 1e-10;   ///< relative residual of the pressure CG
+  int pressure_max_iterations = 2000;  ///< CG iteration cap
   // Scalar transport (docs/models/gas.md, scalar transport): gas temperature T and
   // vapour mass fraction Y,
   //   d(eps rho c_p T)/dt + div(eps rho c_p u T) = div(eps lambda grad T) + Q      [W/m3]
   //   d(eps rho Y)/dt     + div(eps rho u Y)     = div(eps rho D_AB grad Y) + S    [kg/m3/s]
   // conservative, van Leer-limited convection, SSP-RK2 (Heun) sub-cycled so each stage
   // is bounded; inlets carry the inlet values, outlets zero gradient, walls adiabatic.
-  bool transport_scalars = false;                ///< false: T and Y stay at their initial values
-  double heat_capacity = 1007.0;                 ///< gas c_p, J/(kg K)
-  double conductivity = 0.0257;                  ///< gas lambda, W/(m K)
-  double vapour_diffusivity = 2.6e-5;            ///< D_AB, m2/s
-  double initial_temperature = 293.15;           ///< K
-  double initial_vapour_fraction = 0.0;          ///< kg/kg
-  double inlet_temperature = 293.15;             ///< K, carried in by every inlet
-  double inlet_vapour_fraction = 0.0;            ///< kg/kg, carried in by every inlet
+  bool transport_scalars = false;        ///< false: T and Y stay at their initial values
+  double heat_capacity = 1007.0;         ///< gas c_p, J/(kg K)
+  double conductivity = 0.0257;          ///< gas lambda, W/(m K)
+  double vapour_diffusivity = 2.6e-5;    ///< D_AB, m2/s
+  double initial_temperature = 293.15;   ///< K
+  double initial_vapour_fraction = 0.0;  ///< kg/kg
+  double inlet_temperature = 293.15;     ///< K, carried in by every inlet
+  double inlet_vapour_fraction = 0.0;    ///< kg/kg, carried in by every inlet
   /// T_ref of the sensible enthalpies in ScalarBalance's boundary terms and
   /// sensible_heat_content(), K (0 degC, the drying model's reference).
   double enthalpy_reference_temperature = 273.15;
@@ -193,18 +193,18 @@ struct FvSetup {
 ///   sensible enthalpy the vapour brings  e = enthalpy_explicit - enthalpy_implicit Y
 /// Each vector is empty (no exchange) or one value per cell. See FvSolver::exchange.
 struct ScalarExchange {
-  std::vector<double> heat_implicit, heat_explicit;      // W m-3 K-1, W m-3
-  std::vector<double> vapour_implicit, vapour_explicit;  // kg m-3 s-1 (per unit Y), kg m-3 s-1
+  std::vector<double> heat_implicit, heat_explicit;          // W m-3 K-1, W m-3
+  std::vector<double> vapour_implicit, vapour_explicit;      // kg m-3 s-1 (per unit Y), kg m-3 s-1
   std::vector<double> enthalpy_implicit, enthalpy_explicit;  // W m-3 (per unit Y), W m-3
 };
 
 /// Running totals of the scalar balances since construction (or reset_scalar_balance()).
 struct ScalarBalance {
-  double heat_source = 0.0;      ///< integral of Q dV dt, J
-  double heat_outflow = 0.0;     ///< net enthalpy rho c_p T U.n A dt leaving through the boundary, J
-  double vapour_source = 0.0;    ///< integral of S dV dt, kg
-  double vapour_outflow = 0.0;   ///< net vapour leaving through the boundary, kg
-  long scalar_substeps = 0;      ///< SSP-RK2 sub-cycles taken
+  double heat_source = 0.0;     ///< integral of Q dV dt, J
+  double heat_outflow = 0.0;    ///< net enthalpy rho c_p T U.n A dt leaving through the boundary, J
+  double vapour_source = 0.0;   ///< integral of S dV dt, kg
+  double vapour_outflow = 0.0;  ///< net vapour leaving through the boundary, kg
+  long scalar_substeps = 0;     ///< SSP-RK2 sub-cycles taken
   // Boundary terms split by kind, sensible enthalpy rho c_p (T - T_ref) (T_ref of FvSetup):
   double inlet_heat = 0.0;       ///< J in through inlet faces (net)
   double outlet_heat = 0.0;      ///< J out through outlet faces (net; backflow counts negative)
@@ -235,8 +235,8 @@ class FvSolver {
   /// is the gas fraction at the end (cells; empty: unchanged), linearly interpolated in
   /// time over the substeps; `beta` (cells, kg m-3 s-1) and `f_explicit` (3 per cell,
   /// N/m3) are held over dt (empty: zero).
-  FvStats advance(double dt, const std::vector<double>& eps_end,
-                  const std::vector<double>& beta, const std::vector<double>& f_explicit);
+  FvStats advance(double dt, const std::vector<double>& eps_end, const std::vector<double>& beta,
+                  const std::vector<double>& f_explicit);
   /// One step of exactly dt with the gas fraction eps_new at its end (same conventions).
   FvStats step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
                const std::vector<double>& f_explicit);
@@ -351,7 +351,12 @@ class FvSolver {
 
  private:
   friend struct FvStateAccess;  // checkpoint save/restore (cfd-node/src/fv_checkpoint.cpp)
-  enum FaceType : std::uint8_t { kFaceUnknown = 0, kFaceFixed = 1, kFaceOutlet = 2, kFaceAlias = 3 };
+  enum FaceType : std::uint8_t {
+    kFaceUnknown = 0,
+    kFaceFixed = 1,
+    kFaceOutlet = 2,
+    kFaceAlias = 3
+  };
 
   void build_topology();
   void build_regular();
@@ -365,7 +370,8 @@ class FvSolver {
   void face_eps(const std::vector<double>& eps, std::array<std::vector<double>, 3>& out) const;
   void explicit_terms(std::array<std::vector<double>, 3>& out,
                       std::array<std::vector<double>, 3>* wall_implicit = nullptr) const;
-  double momentum_flux_balance(int d, const std::array<int, 3>& f, double* wall_implicit = nullptr) const;
+  double momentum_flux_balance(int d, const std::array<int, 3>& f,
+                               double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
   [[nodiscard]] long wrap(int d, long i) const;
   [[nodiscard]] bool in_cells(int d, long i) const;
@@ -377,9 +383,9 @@ class FvSolver {
   void exchange(double dt);
   /// Boundary fluxes of one evaluation of scalar_rates (phi m3/s; heat relative to T_ref).
   struct BoundaryFlux {
-    double out_T = 0.0, out_Y = 0.0;                 // net, all boundary faces, absolute T
-    double inlet_T = 0.0, inlet_Y = 0.0;             // into the domain through inlet faces
-    double outlet_T = 0.0, outlet_Y = 0.0;           // out through the other boundary faces
+    double out_T = 0.0, out_Y = 0.0;        // net, all boundary faces, absolute T
+    double inlet_T = 0.0, inlet_Y = 0.0;    // into the domain through inlet faces
+    double outlet_T = 0.0, outlet_Y = 0.0;  // out through the other boundary faces
   };
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
@@ -402,12 +408,12 @@ class FvSolver {
   // Wall distance / (h_e) at the tangential edges of faces next to a curved solid wall,
   // key 4 q + 2 (rank of e among the tangential directions) + (s > 0); absent: 0.5.
   std::array<std::unordered_map<std::size_t, double>, 3> wall_frac_;
-  std::array<std::vector<double>, 3> u_;        // interstitial, current
-  std::array<std::vector<double>, 3> epsf_;     // face gas fraction, current
-  std::array<std::vector<double>, 3> U_old_;    // superficial eps_f u at n-1
-  std::array<std::vector<double>, 3> N_old_;    // explicit terms at n-1
-  std::array<std::vector<double>, 3> inlet_U_;  // superficial inlet velocity (inward sign)
-  std::vector<double> inlet_area_;              // area taken by each inlet, m2
+  std::array<std::vector<double>, 3> u_;               // interstitial, current
+  std::array<std::vector<double>, 3> epsf_;            // face gas fraction, current
+  std::array<std::vector<double>, 3> U_old_;           // superficial eps_f u at n-1
+  std::array<std::vector<double>, 3> N_old_;           // explicit terms at n-1
+  std::array<std::vector<double>, 3> inlet_U_;         // superficial inlet velocity (inward sign)
+  std::vector<double> inlet_area_;                     // area taken by each inlet, m2
   std::vector<std::vector<std::size_t>> inlet_faces_;  // faces of each inlet
   std::vector<double> mu_t_;                           // jets' eddy viscosity per cell, Pa s
   std::vector<double> jet_force_;                      // jets' momentum source per z-face, N/m3
@@ -420,7 +426,7 @@ class FvSolver {
     double flow_rate = 0.0;                // Q at full flow, m3/s
   };
   std::vector<JetData> jet_data_;
-  double inlet_scale_ = 1.0;                    // setup_.inlet_ramp at the current step
+  double inlet_scale_ = 1.0;  // setup_.inlet_ramp at the current step
   std::vector<double> p_;
   std::vector<double> eps_, eps_old_;
   double dt_old_ = 0.0;
@@ -429,12 +435,12 @@ class FvSolver {
   Point3 outlet_ref_{};
   bool has_outlet_ = false;
 
-  std::vector<double> T_, Y_;        // cell temperature and vapour fraction
-  std::vector<double> eps_sc_;       // gas fraction of the scalar transport (see heat_content)
+  std::vector<double> T_, Y_;   // cell temperature and vapour fraction
+  std::vector<double> eps_sc_;  // gas fraction of the scalar transport (see heat_content)
   std::vector<double> heat_src_, vap_src_;
   ScalarExchange exchange_;
   std::vector<double> exch_T_sum_, exch_Y_sum_;  // sum over exchange steps of dt T-bar, dt Y-bar
-  double exch_time_ = 0.0;                         // sum of those dt
+  double exch_time_ = 0.0;                       // sum of those dt
   ScalarBalance balance_;
 
   struct PressureCache;

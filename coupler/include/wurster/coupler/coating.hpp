@@ -17,7 +17,8 @@
 namespace wurster::coupler {
 
 /// Dry coating thickness of one pellet, m (formula above; 0 for m_c <= 0).
-[[nodiscard]] double coating_thickness(double diameter, double coating_mass, double polymer_density);
+[[nodiscard]] double coating_thickness(double diameter, double coating_mass,
+                                       double polymer_density);
 
 /// Size classes: pellets with diameter < edges[0] are class 0, [edges[0], edges[1]) class 1,
 /// and so on; empty edges: one class per distinct diameter (diameters within 1e-9 relative

@@ -99,7 +99,8 @@ class CouplingGrid {
     double w[3];
     for (int d = 0; d < 3; ++d) {
       // Position in units of cells, measured from the first cell centre.
-      const double s = (x[d] - lo_[d]) * inv_h_[d] - 0.5;  // (a product: 3 divisions were 7 % of compute_forces)
+      const double s =
+          (x[d] - lo_[d]) * inv_h_[d] - 0.5;  // (a product: 3 divisions were 7 % of compute_forces)
       const double sc = std::clamp(s, 0.0, smax_[d]);
       const auto base = static_cast<std::int64_t>(sc);  // sc >= 0: truncation is floor
       i0[d] = std::min(static_cast<std::size_t>(base), n_[d] - 1);

@@ -57,9 +57,9 @@ void place_worker_threads();
 /// Which particle-to-grid mapping, and its parameters.
 struct MappingOptions {
   enum class Kind { kPcm, kDivided, kGaussian };
-  Kind kind = Kind::kPcm;   ///< method
-  int divided_k = 5;        ///< sub-cubes per direction for `divided` (k^3 candidates)
-  double sigma = 0.0;       ///< Gaussian standard deviation, m (`gaussian`)
+  Kind kind = Kind::kPcm;  ///< method
+  int divided_k = 5;       ///< sub-cubes per direction for `divided` (k^3 candidates)
+  double sigma = 0.0;      ///< Gaussian standard deviation, m (`gaussian`)
   /// Gas velocity and pressure gradient at a particle: false = trilinear between cell
   /// centres; true = the particle's mapping weights (the transpose of the particle-to-grid
   /// map, which makes the exchange exactly momentum-conserving).
@@ -95,10 +95,10 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
 /// (the quickstart's pellets on the distributor's edge cooled as if in 0 K gas). Weights
 /// still sum to 1; rows without a solid cell are untouched (bitwise). `open` empty: no-op.
 /// Throws std::runtime_error naming the particle when no open cell is that near.
-void redirect_solid_shares(const CouplingGrid& grid, std::span<const std::uint8_t> open,
-                           const ParticleView& p, ParticleWeights& w,
-                           const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>&
-                               wall_between = {});
+void redirect_solid_shares(
+    const CouplingGrid& grid, std::span<const std::uint8_t> open, const ParticleView& p,
+    ParticleWeights& w,
+    const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& wall_between = {});
 
 /// A coupling grid coarser than the fluid grid (the reference study's "particle mesh"):
 /// the fluid grid's cells grouped `factor` per direction. A particle is mapped to the coarse
@@ -129,19 +129,23 @@ struct Coarsening {
 
 /// The coarse grid of `fine` (same box); std::invalid_argument unless every factor >= 1
 /// divides the fluid cell count of its direction (the message names both).
-[[nodiscard]] CouplingGrid coarsen(const CouplingGrid& fine, const std::array<std::uint32_t, 3>& factor);
+[[nodiscard]] CouplingGrid coarsen(const CouplingGrid& fine,
+                                   const std::array<std::uint32_t, 3>& factor);
 
 /// Fluid-grid weights of every particle: the mapping on `coarse`, spread as described at
 /// Coarsening. `coarse` must be coarsen(fine, c.factor).
-[[nodiscard]] ParticleWeights map_particles_coarse(const CouplingGrid& fine, const CouplingGrid& coarse,
-                                                   const ParticleView& p, const MappingOptions& options,
+[[nodiscard]] ParticleWeights map_particles_coarse(const CouplingGrid& fine,
+                                                   const CouplingGrid& coarse,
+                                                   const ParticleView& p,
+                                                   const MappingOptions& options,
                                                    const Coarsening& c);
 
 /// A fluid-grid field averaged over the open fluid cells of each coarse cell (a coarse cell
 /// with none gets 0), `components` values per cell, for the trilinear interpolation of the
 /// gas at the particles on the coarse grid.
 void restrict_to_coarse(const CouplingGrid& fine, const CouplingGrid& coarse, const Coarsening& c,
-                        std::span<const double> fine_field, int components, std::vector<double>& out);
+                        std::span<const double> fine_field, int components,
+                        std::vector<double>& out);
 
 /// Cell fields built from the particles (what cfd-node needs).
 struct CellFields {
@@ -202,7 +206,8 @@ struct MomentumExchange {
 // gas reference). With the drag's mapping weights w_ic the cell coefficients are
 //   heat_implicit_c = sum_i w_ic hA_i / V,      heat_explicit_c = sum_i w_ic hA_i T_s,i / V
 //   vapour_implicit_c = sum_i w_ic G_i / V,     vapour_explicit_c = sum_i w_ic G_i Y_s,i / V
-//   enthalpy_implicit_c = sum_i w_ic G_i e_i / V, enthalpy_explicit_c = sum_i w_ic G_i Y_s,i e_i / V
+//   enthalpy_implicit_c = sum_i w_ic G_i e_i / V, enthalpy_explicit_c = sum_i w_ic G_i Y_s,i e_i /
+//   V
 // cfd-node solves its cells exactly with them (FvSolver::exchange) and returns the time
 // means T-bar_c, Y-bar_c it used; each particle then gave the gas
 //   Q_i = sum_c w_ic hA_i (T_s,i - T-bar_c),   M_i = sum_c w_ic G_i (Y_s,i - Y-bar_c)

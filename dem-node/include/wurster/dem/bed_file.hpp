@@ -22,12 +22,12 @@ class BedFileError : public std::runtime_error {
 
 /// One frame of particles.
 struct Bed {
-  double time = 0.0;                ///< simulation time of the frame, s
-  std::uint64_t step = 0;           ///< its coupling step
-  std::vector<std::uint64_t> id;    ///< [n]
-  std::vector<double> position;     ///< [3n], m
-  std::vector<double> velocity;     ///< [3n], m/s
-  std::vector<double> diameter;     ///< [n], m
+  double time = 0.0;              ///< simulation time of the frame, s
+  std::uint64_t step = 0;         ///< its coupling step
+  std::vector<std::uint64_t> id;  ///< [n]
+  std::vector<double> position;   ///< [3n], m
+  std::vector<double> velocity;   ///< [3n], m/s
+  std::vector<double> diameter;   ///< [n], m
 };
 
 /// The last complete frame of `path` (the first min(extent of /frames/*) frames are

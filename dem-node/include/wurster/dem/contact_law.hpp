@@ -25,23 +25,23 @@ struct Material {
 
 /// Interaction coefficients of a pair of materials.
 struct PairCoefficients {
-  double restitution = 0.6;      ///< normal coefficient of restitution e in (0, 1]
-  double friction = 0.3;         ///< sliding friction mu_s >= 0
+  double restitution = 0.6;       ///< normal coefficient of restitution e in (0, 1]
+  double friction = 0.3;          ///< sliding friction mu_s >= 0
   double rolling_friction = 0.0;  ///< rolling friction mu_r >= 0 (cdt, epsd)
 };
 
 /// Everything the contact law needs for one pair of materials, precomputed.
 struct MaterialPair {
-  double e_eff = 0.0;          ///< E*, Pa (docs/models/contact.md, effective properties)
-  double g_eff = 0.0;          ///< G*, Pa (docs/models/contact.md, effective properties)
-  double damping_coeff = 0.0;  ///< alpha (tsuji) or 2|ln e|/sqrt(ln^2 e + pi^2) (linear_viscous)
-  double friction = 0.0;      ///< mu_s
+  double e_eff = 0.0;             ///< E*, Pa (docs/models/contact.md, effective properties)
+  double g_eff = 0.0;             ///< G*, Pa (docs/models/contact.md, effective properties)
+  double damping_coeff = 0.0;     ///< alpha (tsuji) or 2|ln e|/sqrt(ln^2 e + pi^2) (linear_viscous)
+  double friction = 0.0;          ///< mu_s
   double rolling_friction = 0.0;  ///< mu_r
-  double linear_kn = 0.0;     ///< k_n of the linear model, N/m
-  double linear_kt_ratio = 0.0;  ///< k_t / k_n of the linear model
+  double linear_kn = 0.0;         ///< k_n of the linear model, N/m
+  double linear_kt_ratio = 0.0;   ///< k_t / k_n of the linear model
   // Derived once (make_material_pair) so the contact loop has no constant sqrt/pow:
-  double hertz_kn = 0.0;      ///< 4/3 E*: Hertz k_n = hertz_kn sqrt(R* delta), Pa
-  double hertz_kt = 0.0;      ///< 8 G*: Mindlin k_t = hertz_kt sqrt(R* delta), Pa
+  double hertz_kn = 0.0;  ///< 4/3 E*: Hertz k_n = hertz_kn sqrt(R* delta), Pa
+  double hertz_kt = 0.0;  ///< 8 G*: Mindlin k_t = hertz_kt sqrt(R* delta), Pa
   /// sqrt(k_t / S_n), S_n the tangent normal stiffness: sqrt(4 G*/E*) (hertz, both
   /// stiffnesses scale with sqrt(R* delta)) or sqrt(k_t/k_n) (linear); gamma_t = gamma_n x this.
   double tangential_damping_ratio = 0.0;
@@ -49,8 +49,8 @@ struct MaterialPair {
 
 /// Sub-models and the parameters of the linear spring.
 struct ContactLawSettings {
-  ContactModels models;                 ///< the four sub-models
-  double linear_stiffness = 1e3;        ///< linear: k_n, N/m
+  ContactModels models;                        ///< the four sub-models
+  double linear_stiffness = 1e3;               ///< linear: k_n, N/m
   double linear_tangential_ratio = 2.0 / 7.0;  ///< linear: k_t / k_n
 };
 
@@ -80,14 +80,14 @@ struct ContactHistory {
 
 /// Geometry and kinematics of one contact.
 struct ContactKinematics {
-  Eigen::Vector3d n;       ///< unit normal from j to i
-  double overlap = 0.0;    ///< delta > 0, m
-  Eigen::Vector3d v_rel;   ///< contact-point velocity of i relative to j, m/s
-  Eigen::Vector3d w_rel;   ///< w_i - w_j, rad/s (rolling)
-  double r_eff = 0.0;      ///< R*, m
-  double m_eff = 0.0;      ///< m*, kg
-  double r_i = 0.0;        ///< lever arm of i (its radius), m
-  double r_j = 0.0;        ///< lever arm of j (its radius; 0 for a wall), m
+  Eigen::Vector3d n;      ///< unit normal from j to i
+  double overlap = 0.0;   ///< delta > 0, m
+  Eigen::Vector3d v_rel;  ///< contact-point velocity of i relative to j, m/s
+  Eigen::Vector3d w_rel;  ///< w_i - w_j, rad/s (rolling)
+  double r_eff = 0.0;     ///< R*, m
+  double m_eff = 0.0;     ///< m*, kg
+  double r_i = 0.0;       ///< lever arm of i (its radius), m
+  double r_j = 0.0;       ///< lever arm of j (its radius; 0 for a wall), m
 };
 
 /// Force on i and torques on i and j of one contact.
@@ -95,7 +95,7 @@ struct ContactResult {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();     ///< on i, N (j gets -force)
   Eigen::Vector3d torque_i = Eigen::Vector3d::Zero();  ///< on i, N m
   Eigen::Vector3d torque_j = Eigen::Vector3d::Zero();  ///< on j, N m
-  double overlap = 0.0;                                ///< delta of the contact (0: not touching), m
+  double overlap = 0.0;  ///< delta of the contact (0: not touching), m
 };
 
 /// The normal stiffnesses and damping of one contact, which depend on the overlap and the
@@ -142,9 +142,8 @@ template <NormalModel N>
 template <NormalModel N, RollingModel R>
 [[gnu::always_inline]] inline ContactResult contact_response(const ContactKinematics& c,
                                                              const NormalTerms& terms,
-                                                             const MaterialPair& p,
-                                                             bool tangential, double dt,
-                                                             Eigen::Vector3d& shear,
+                                                             const MaterialPair& p, bool tangential,
+                                                             double dt, Eigen::Vector3d& shear,
                                                              Eigen::Vector3d& rolling) {
   ContactResult out;
   const Eigen::Vector3d& n = c.n;
@@ -202,7 +201,8 @@ template <NormalModel N, RollingModel R>
       }
     } else {
       // Ai et al. 2011 eq. 13-15: M += -k_r w_t dt, k_r = 2.25 k_n (mu_r R*)^2, |M| <= M_max.
-      const double k_r = 2.25 * k_n * (p.rolling_friction * c.r_eff) * (p.rolling_friction * c.r_eff);
+      const double k_r =
+          2.25 * k_n * (p.rolling_friction * c.r_eff) * (p.rolling_friction * c.r_eff);
       rolling -= rolling.dot(n) * n;
       rolling -= (k_r * dt) * w_t;
       const double mag2 = rolling.squaredNorm();

@@ -21,10 +21,10 @@ enum class RollingModel { kNone, kCdt, kEpsd };
 
 /// The four sub-models of a contact law.
 struct ContactModels {
-  NormalModel normal = NormalModel::kHertz;               ///< elastic normal force
-  DampingModel damping = DampingModel::kTsuji;            ///< dissipation
+  NormalModel normal = NormalModel::kHertz;                ///< elastic normal force
+  DampingModel damping = DampingModel::kTsuji;             ///< dissipation
   TangentialModel tangential = TangentialModel::kHistory;  ///< friction
-  RollingModel rolling = RollingModel::kNone;             ///< rolling resistance
+  RollingModel rolling = RollingModel::kNone;              ///< rolling resistance
 };
 
 /// One registered sub-model: its config name, a one-line doc and its enum value.

@@ -62,48 +62,48 @@ struct Floor {
 /// A vertical rigid cylinder wall of radius `radius` about the vertical axis through
 /// (center.x, center.y), particles inside it (LIGGGHTS' zcylinder primitive).
 struct Cylinder {
-  bool enabled = false;                             ///< no cylinder wall when false
-  double radius = 0.057;                            ///< m
+  bool enabled = false;                              ///< no cylinder wall when false
+  double radius = 0.057;                             ///< m
   Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< m (z unused)
 };
 
 /// Four vertical side walls x = lower.x, upper.x and y = lower.y, upper.y (a box with the
 /// floor as its bottom).
 struct Box {
-  bool enabled = false;                                ///< no side walls when false
-  Eigen::Vector3d lower = Eigen::Vector3d::Zero();     ///< m (z unused)
-  Eigen::Vector3d upper = Eigen::Vector3d::Ones();     ///< m (z unused)
+  bool enabled = false;                             ///< no side walls when false
+  Eigen::Vector3d lower = Eigen::Vector3d::Zero();  ///< m (z unused)
+  Eigen::Vector3d upper = Eigen::Vector3d::Ones();  ///< m (z unused)
 };
 
 /// Material, contact-law, field and numerical settings.
 struct DemSettings {
-  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  ///< m/s2
-  Material particle{1e7, 0.3, false};        ///< pellet material
-  Material wall{0.0, 0.3, true};             ///< wall material (rigid by default)
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};             ///< m/s2
+  Material particle{1e7, 0.3, false};                   ///< pellet material
+  Material wall{0.0, 0.3, true};                        ///< wall material (rigid by default)
   PairCoefficients particle_particle{0.85, 0.38, 0.0};  ///< e, mu_s, mu_r between particles
   PairCoefficients particle_wall{0.6, 0.6, 0.0};        ///< e, mu_s, mu_r particle-wall
-  ContactLawSettings law;                    ///< sub-models and linear-spring parameters
-  Floor floor;                               ///< optional floor plane (a wall)
-  Box box;                                   ///< optional side walls
-  Cylinder cylinder;                         ///< optional vertical cylinder wall
-  double skin = 2.5e-4;                      ///< Verlet skin, m (>= 0)
+  ContactLawSettings law;                               ///< sub-models and linear-spring parameters
+  Floor floor;                                          ///< optional floor plane (a wall)
+  Box box;                                              ///< optional side walls
+  Cylinder cylinder;                                    ///< optional vertical cylinder wall
+  double skin = 2.5e-4;                                 ///< Verlet skin, m (>= 0)
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.
   int sort_interval = 0;  // (the run config, dem.neighbor.sort_interval, defaults to 20)
-  int threads = 1;                           ///< OpenMP threads; 0 = all cores
+  int threads = 1;        ///< OpenMP threads; 0 = all cores
 };
 
 /// Result of the time-step check against the Rayleigh and Hertz times (docs/models/contact.md, time
 /// step).
 struct TimeStepCheck {
-  double dt = 0.0;              ///< the step checked, s
-  double rayleigh = 0.0;        ///< smallest Rayleigh time, s
-  double hertz = 0.0;           ///< shortest Hertz contact time at the given speed, s
-  double impact_speed = 0.0;    ///< relative impact speed used for the Hertz time, m/s
-  bool refuse = false;          ///< dt > 0.5 Rayleigh or fewer than 5 steps per contact
-  bool warn = false;            ///< dt > 0.2 Rayleigh or fewer than 20 steps per contact
-  std::string message;          ///< the numbers, for a warning or an error
+  double dt = 0.0;            ///< the step checked, s
+  double rayleigh = 0.0;      ///< smallest Rayleigh time, s
+  double hertz = 0.0;         ///< shortest Hertz contact time at the given speed, s
+  double impact_speed = 0.0;  ///< relative impact speed used for the Hertz time, m/s
+  bool refuse = false;        ///< dt > 0.5 Rayleigh or fewer than 5 steps per contact
+  bool warn = false;          ///< dt > 0.2 Rayleigh or fewer than 20 steps per contact
+  std::string message;        ///< the numbers, for a warning or an error
 };
 
 class OscillatingFloor;  // dem_solver.cpp
@@ -181,9 +181,9 @@ class DemSolver {
   [[nodiscard]] DemState state() const;
   /// Restores a state into a solver that has its walls (the same, by name, if the state
   /// has wall contacts), replacing its particles: the run then continues as if it had not
-  /// stopped, bitwise (the list is rebuilt from the positions at the saved last build). The law and materials are this solver's; a
-  /// state without forces gets them evaluated at the first advance. Throws
-  /// std::invalid_argument naming what does not fit.
+  /// stopped, bitwise (the list is rebuilt from the positions at the saved last build). The law and
+  /// materials are this solver's; a state without forces gets them evaluated at the first advance.
+  /// Throws std::invalid_argument naming what does not fit.
   void restore(const DemState& state);
 
  private:
@@ -250,10 +250,10 @@ class DemSolver {
   std::vector<std::uint32_t> pair_i_;  // first particle of each pair (row of the CSR)
   std::vector<std::uint32_t> pair_j_;
   std::vector<Eigen::Vector3d> pair_shear_, pair_rolling_;
-  std::vector<std::uint32_t> pair_slot_;   // kDirect or index in out_
-  std::vector<std::uint32_t> out_start_;   // per particle: its stored entries in out_
+  std::vector<std::uint32_t> pair_slot_;  // kDirect or index in out_
+  std::vector<std::uint32_t> out_start_;  // per particle: its stored entries in out_
   std::vector<PairOut> out_;
-  std::vector<Eigen::Vector3d> gf_, gt_;   // per particle: sum of what it gets as j
+  std::vector<Eigen::Vector3d> gf_, gt_;    // per particle: sum of what it gets as j
   std::vector<std::uint32_t> block_start_;  // row blocks of the pair pass, one per thread
   std::vector<std::uint32_t> part_start_;   // particle ranges of the particle pass, one per thread
   // Walls each particle may touch until the next build: static walls within R + skin at

@@ -23,8 +23,8 @@ struct PairSpring {
 
 /// Springs of one particle-wall contact.
 struct WallSpring {
-  std::uint64_t id = 0;   ///< particle id
-  std::int32_t wall = 0;  ///< index of the wall in the solver (order of add_wall)
+  std::uint64_t id = 0;    ///< particle id
+  std::int32_t wall = 0;   ///< index of the wall in the solver (order of add_wall)
   std::int32_t part = -1;  ///< SurfaceContact::part (triangle or profile segment)
   Eigen::Vector3d shear = Eigen::Vector3d::Zero();
   Eigen::Vector3d rolling = Eigen::Vector3d::Zero();
@@ -36,7 +36,7 @@ struct DemState {
   std::uint64_t step = 0;  ///< caller's step counter (coupling steps); the solver ignores it
   std::vector<std::uint64_t> id;
   std::vector<Eigen::Vector3d> position, velocity, angular_velocity;  ///< m, m/s, rad/s
-  std::vector<double> diameter, density;                             ///< m, kg/m3
+  std::vector<double> diameter, density;                              ///< m, kg/m3
   /// Contact force, contact torque and wall force of the last evaluation (N, N m, N): the
   /// first half kick after a restore uses them, as an uninterrupted run would.
   std::vector<Eigen::Vector3d> force, torque, wall_force;
@@ -45,8 +45,8 @@ struct DemState {
   /// saved one would have, so a restart is bitwise exact.
   std::vector<Eigen::Vector3d> position_at_build;
   std::uint64_t builds = 0;
-  std::vector<PairSpring> pairs;   ///< contacts with a non-zero spring
-  std::vector<WallSpring> walls;   ///< wall contacts of the last evaluation
+  std::vector<PairSpring> pairs;        ///< contacts with a non-zero spring
+  std::vector<WallSpring> walls;        ///< wall contacts of the last evaluation
   std::vector<std::string> wall_names;  ///< names of the solver's walls, in order
   // Materials and sub-models of the run that wrote the state (for messages on load).
   Material particle, wall;

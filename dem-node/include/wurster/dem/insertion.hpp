@@ -49,11 +49,11 @@ enum class SizeModel { kMonodisperse, kMixture, kNormal, kLognormal, kTable };
 /// rejection (the mean and std are those of the untruncated distribution).
 struct SizeDistribution {
   SizeModel model = SizeModel::kMonodisperse;
-  double diameter = 1.75e-3;          ///< monodisperse, m
-  std::vector<double> diameters;      ///< mixture / table, m
-  std::vector<double> mass_fractions; ///< mixture / table
-  double mean = 1.75e-3, std = 0.0;   ///< normal / lognormal, m
-  double min = 0.0, max = 1.0;        ///< truncation, m
+  double diameter = 1.75e-3;           ///< monodisperse, m
+  std::vector<double> diameters;       ///< mixture / table, m
+  std::vector<double> mass_fractions;  ///< mixture / table
+  double mean = 1.75e-3, std = 0.0;    ///< normal / lognormal, m
+  double min = 0.0, max = 1.0;         ///< truncation, m
   /// Throws InsertionError naming the problem.
   void validate() const;
 };
@@ -100,6 +100,7 @@ struct Placement {
                                      Rng& rng, std::uint64_t max_attempts);
 
 /// Parses a comma-separated list of positive numbers (throws InsertionError naming `what`).
-[[nodiscard]] std::vector<double> parse_number_list(const std::string& text, const std::string& what);
+[[nodiscard]] std::vector<double> parse_number_list(const std::string& text,
+                                                    const std::string& what);
 
 }  // namespace wurster::dem

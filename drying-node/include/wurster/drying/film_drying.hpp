@@ -212,8 +212,8 @@ struct ExchangeCoefficients {
 /// Applies an imposed exchange over dt: heat W and vapour kg/s into the gas, the vapour
 /// carrying s.exchange_vapour_enthalpy; returns the solvent that round-off would have taken
 /// below zero (kg, clamped, >= 0; counted in the totals).
-double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat,
-                              double vapour, double dt);
+double apply_imposed_exchange(const FilmParameters& p, PelletState& s, double heat, double vapour,
+                              double dt);
 
 /// Running totals over all pellets and steps (J, kg), for balances.
 struct FilmTotals {
@@ -276,7 +276,8 @@ class FilmDrying {
   [[nodiscard]] const FilmParameters& parameters() const { return p_; }
 
  private:
-  friend struct DryingStateAccess;  // checkpoint save/restore (drying-node/src/drying_checkpoint.cpp)
+  friend struct DryingStateAccess;  // checkpoint save/restore
+                                    // (drying-node/src/drying_checkpoint.cpp)
   PelletState& pellet(std::uint64_t id, double diameter, double density);
 
   FilmParameters p_;

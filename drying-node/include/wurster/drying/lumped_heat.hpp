@@ -40,7 +40,8 @@ class LumpedHeat {
   [[nodiscard]] double temperature(std::uint64_t id) const;
 
  private:
-  friend struct DryingStateAccess;  // checkpoint save/restore (drying-node/src/drying_checkpoint.cpp)
+  friend struct DryingStateAccess;  // checkpoint save/restore
+                                    // (drying-node/src/drying_checkpoint.cpp)
   GasProperties gas_;
   double cp_;
   double t0_;

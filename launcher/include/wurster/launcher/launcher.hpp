@@ -9,14 +9,14 @@ namespace wurster::launcher {
 
 /// Options of `wurster run`.
 struct RunOptions {
-  std::string config_path;              ///< the run config file
-  std::string output_dir;               ///< run directory ("" = runs/<run.name>)
-  bool overwrite = false;               ///< replace an existing run directory
-  std::vector<std::string> overrides;   ///< "key=value" applied after the file
-  std::string bin_dir;                  ///< where coupler and node executables live
-  int progress = -1;                    ///< 1 on, 0 off, -1 auto (on when stderr is a tty)
-  bool restart = false;                 ///< continue the run in output_dir from its latest
-                                        ///< complete checkpoint (from the start if none)
+  std::string config_path;             ///< the run config file
+  std::string output_dir;              ///< run directory ("" = runs/<run.name>)
+  bool overwrite = false;              ///< replace an existing run directory
+  std::vector<std::string> overrides;  ///< "key=value" applied after the file
+  std::string bin_dir;                 ///< where coupler and node executables live
+  int progress = -1;                   ///< 1 on, 0 off, -1 auto (on when stderr is a tty)
+  bool restart = false;                ///< continue the run in output_dir from its latest
+                                       ///< complete checkpoint (from the start if none)
 };
 
 /// Runs a whole coupled simulation; returns the process exit code (0 only when every

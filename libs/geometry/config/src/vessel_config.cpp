@@ -24,7 +24,8 @@ std::optional<VesselParams> vessel_params(const config::Config& cfg) {
   p.h_d = get("h_d");
   p.h_p = get("h_p");
   p.tube_wall = get("tube_wall");
-  p.distributor = cfg.get_string(pre + "distributor") == "bowl" ? Distributor::kBowl : Distributor::kFlat;
+  p.distributor =
+      cfg.get_string(pre + "distributor") == "bowl" ? Distributor::kBowl : Distributor::kFlat;
   p.spray_height = get("spray_height");
   p.spray_half_angle = get("spray_half_angle") * std::numbers::pi / 180.0;
   p.closed_top = cfg.get_bool(pre + "closed_top");
@@ -34,7 +35,8 @@ std::optional<VesselParams> vessel_params(const config::Config& cfg) {
 Vessel build_vessel(const config::Config& cfg) {
   const std::string& kind = cfg.get_string("geometry.vessel");
   if (kind == "stl") {
-    return build_stl_vessel(cfg.get_string("geometry.stl.file"), cfg.get_double("geometry.stl.scale"));
+    return build_stl_vessel(cfg.get_string("geometry.stl.file"),
+                            cfg.get_double("geometry.stl.scale"));
   }
   if (auto p = vessel_params(cfg)) return build_wurster_vessel(*p);
   return Vessel{};

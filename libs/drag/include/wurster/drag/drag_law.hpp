@@ -19,11 +19,11 @@ namespace wurster::drag {
 
 /// Local state at one particle. All SI.
 struct DragInput {
-  double gas_fraction = 1.0;    ///< eps, in (0, 1]
-  double slip_speed = 0.0;      ///< w = |u - v|, m/s, interstitial gas velocity u
-  double diameter = 0.0;        ///< particle diameter d, m
-  double gas_density = 0.0;     ///< rho, kg/m3
-  double gas_viscosity = 0.0;   ///< mu, Pa s
+  double gas_fraction = 1.0;   ///< eps, in (0, 1]
+  double slip_speed = 0.0;     ///< w = |u - v|, m/s, interstitial gas velocity u
+  double diameter = 0.0;       ///< particle diameter d, m
+  double gas_density = 0.0;    ///< rho, kg/m3
+  double gas_viscosity = 0.0;  ///< mu, Pa s
 };
 
 /// Drag coefficients at one state.
@@ -67,11 +67,11 @@ class DragRegistry {
   using Factory = std::unique_ptr<DragLaw> (*)(const Params&);
   /// Entry for one model.
   struct Entry {
-    std::string name;                ///< registered name
-    std::string doc;                 ///< one line, with the paper and equation
-    std::string reynolds;            ///< the Reynolds-number convention it uses
-    std::vector<ParamSpec> params;   ///< its parameter block
-    Factory factory = nullptr;       ///< builds an instance
+    std::string name;               ///< registered name
+    std::string doc;                ///< one line, with the paper and equation
+    std::string reynolds;           ///< the Reynolds-number convention it uses
+    std::vector<ParamSpec> params;  ///< its parameter block
+    Factory factory = nullptr;      ///< builds an instance
   };
   /// Adds a model; a duplicate name is a bug (std::logic_error).
   void add(Entry entry);

@@ -107,8 +107,7 @@ namespace kernel {
 /// k = (3/4) (C_D Re_s) mu eps^(1 - chi) / d^2.
 [[nodiscard]] double di_felice_with_chi(const DragInput& in, double chi, SingleSphereCd cd);
 /// Di Felice (1994), docs/models/drag.md, Di Felice, chi from di_felice_chi(Re_s).
-[[nodiscard]] double di_felice(const DragInput& in,
-                               SingleSphereCd cd = SingleSphereCd::dallavalle);
+[[nodiscard]] double di_felice(const DragInput& in, SingleSphereCd cd = SingleSphereCd::dallavalle);
 /// Koch & Hill (2001) normalised force F0 + F3 Re_s / 2 (docs/models/drag.md, Koch-Hill), f = 3 pi
 /// mu d eps^2 F w.
 [[nodiscard]] double koch_hill_f(double phi, double re_s);

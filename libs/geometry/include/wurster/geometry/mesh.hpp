@@ -77,7 +77,8 @@ class TriangleMesh final : public RigidSurface {
                                                             double max_distance) const override;
   std::size_t local_contacts(const Eigen::Vector3d& x, double max_distance,
                              std::vector<SurfaceContact>& out) const override;
-  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b) const override;
 
  private:
   // Closest point of one triangle: the point, squared distance and feature key.
@@ -91,8 +92,8 @@ class TriangleMesh final : public RigidSurface {
   // AABB tree node: a box, and either two children or a range of faces_ order.
   struct Node {
     Eigen::Vector3d lo, hi;
-    int left = -1, right = -1;      // children (internal node)
-    int first = 0, count = 0;       // range in order_ (leaf)
+    int left = -1, right = -1;  // children (internal node)
+    int first = 0, count = 0;   // range in order_ (leaf)
   };
   [[nodiscard]] Hit face_hit(int f, const Eigen::Vector3d& x) const;
   [[nodiscard]] SurfaceContact to_contact(const Hit& h, const Eigen::Vector3d& x) const;
@@ -104,11 +105,11 @@ class TriangleMesh final : public RigidSurface {
 
   std::vector<Eigen::Vector3d> vertices_;
   std::vector<std::array<int, 3>> faces_;
-  std::vector<std::array<int, 3>> face_edges_;   // edge k joins corner k and k+1
+  std::vector<std::array<int, 3>> face_edges_;  // edge k joins corner k and k+1
   std::vector<std::vector<int>> edge_faces_;
   std::vector<std::vector<int>> vertex_faces_;
   std::vector<Eigen::Vector3d> face_normals_;
-  std::vector<int> order_;                       // face indices in tree-leaf order
+  std::vector<int> order_;  // face indices in tree-leaf order
   std::vector<Node> nodes_;
   Eigen::Vector3d lower_, upper_;
   double merge_tolerance_ = 0.0;

@@ -69,7 +69,8 @@ class Plane final : public RigidSurface {
  protected:
   [[nodiscard]] std::optional<SurfaceContact> local_nearest(const Eigen::Vector3d& x,
                                                             double max_distance) const override;
-  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b) const override;
 };
 
 /// A polyline in the meridian half-plane (x = rho >= 0, y = z) revolved about local z.
@@ -100,7 +101,8 @@ class RevolvedProfile : public RigidSurface {
                                                             double max_distance) const override;
   std::size_t local_contacts(const Eigen::Vector3d& x, double max_distance,
                              std::vector<SurfaceContact>& out) const override;
-  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  [[nodiscard]] bool local_crosses(const Eigen::Vector3d& a,
+                                   const Eigen::Vector3d& b) const override;
 
  private:
   // One segment's closest point in 2D.
@@ -113,7 +115,8 @@ class RevolvedProfile : public RigidSurface {
   [[nodiscard]] Hit2 segment_hit(int s, const Eigen::Vector2d& q) const;
   [[nodiscard]] SurfaceContact lift(const Hit2& h, const Eigen::Vector3d& x,
                                     const Eigen::Vector2d& q, bool inside) const;
-  [[nodiscard]] bool segment_crosses(int s, const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  [[nodiscard]] bool segment_crosses(int s, const Eigen::Vector3d& a,
+                                     const Eigen::Vector3d& b) const;
 
   std::vector<Eigen::Vector2d> points_;
   std::size_t segments_ = 0;

@@ -31,9 +31,9 @@ enum class Feature { kFace, kEdge, kVertex };
 
 /// Closest point of a surface to a query point.
 struct SurfaceContact {
-  Eigen::Vector3d point;     ///< closest point on the surface, m
-  Eigen::Vector3d normal;    ///< unit normal at `point`, pointing from the surface to the query point
-  double distance = 0.0;     ///< |query - point| >= 0, m
+  Eigen::Vector3d point;   ///< closest point on the surface, m
+  Eigen::Vector3d normal;  ///< unit normal at `point`, pointing from the surface to the query point
+  double distance = 0.0;   ///< |query - point| >= 0, m
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< surface velocity at `point`, m/s
   /// True when the query lies inside a solid wall (only the thin tube has one): then
   /// `normal` points out of the solid, from the query towards `point`'s outside, and the
@@ -51,7 +51,7 @@ struct SurfaceContact {
 struct Motion {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          ///< translation, m/s
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  ///< rad/s, right-handed
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();            ///< point on the rotation axis at t = 0, m
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< point on the rotation axis at t = 0, m
 };
 
 /// One wall: a plane, disk/annulus, cylinder, cone frustum, thin tube, or a triangle mesh.
@@ -96,7 +96,9 @@ class Vessel {
   /// not inside a solid wall). Without a region set: inside [lower, upper].
   [[nodiscard]] bool contains(const Eigen::Vector3d& x) const;
   /// Sets the gas/particle region test (builders do this).
-  void set_region(std::function<bool(const Eigen::Vector3d&)> inside) { inside_ = std::move(inside); }
+  void set_region(std::function<bool(const Eigen::Vector3d&)> inside) {
+    inside_ = std::move(inside);
+  }
   /// Analysis regions of a Wurster coater (tube, spray zone, ...); absent for plain vessels.
   [[nodiscard]] const std::optional<WursterRegions>& regions() const { return regions_; }
   /// Sets the analysis regions (builders do this).

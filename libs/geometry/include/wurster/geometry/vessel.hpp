@@ -39,18 +39,18 @@ enum class Distributor { kFlat, kBowl };
 
 /// Dimensions of a Wurster coater, m (symbols of docs/cases.md, Geometry).
 struct VesselParams {
-  double d_e = 0.0;   ///< D_e: diameter of the expansion chamber (top)
-  double d_t = 0.0;   ///< D_t: external diameter of the Wurster tube
-  double d_c = 0.0;   ///< D_c: upper diameter of the distributor plate (bottom of the cone)
-  double d_b = 0.0;   ///< D_b: external diameter of the base of the bowl distributor (bowl only)
-  double d_i = 0.0;   ///< D_i: internal diameter of the base (central hole for the nozzle)
-  double d_n = 0.0;   ///< D_n: nozzle orifice diameter
-  double h_e = 0.0;   ///< H_e: height of the expansion chamber
-  double h_c = 0.0;   ///< H_c: height of the truncated cone
-  double h_t = 0.0;   ///< H_t: Wurster tube length
-  double h_0 = 0.0;   ///< H_0: height of the connection between distributor and cone (from z = 0)
-  double h_d = 0.0;   ///< H_d: height of the bowl distributor (bowl only)
-  double h_p = 0.0;   ///< H_p: partition gap, distributor to the tube's lower edge
+  double d_e = 0.0;  ///< D_e: diameter of the expansion chamber (top)
+  double d_t = 0.0;  ///< D_t: external diameter of the Wurster tube
+  double d_c = 0.0;  ///< D_c: upper diameter of the distributor plate (bottom of the cone)
+  double d_b = 0.0;  ///< D_b: external diameter of the base of the bowl distributor (bowl only)
+  double d_i = 0.0;  ///< D_i: internal diameter of the base (central hole for the nozzle)
+  double d_n = 0.0;  ///< D_n: nozzle orifice diameter
+  double h_e = 0.0;  ///< H_e: height of the expansion chamber
+  double h_c = 0.0;  ///< H_c: height of the truncated cone
+  double h_t = 0.0;  ///< H_t: Wurster tube length
+  double h_0 = 0.0;  ///< H_0: height of the connection between distributor and cone (from z = 0)
+  double h_d = 0.0;  ///< H_d: height of the bowl distributor (bowl only)
+  double h_p = 0.0;  ///< H_p: partition gap, distributor to the tube's lower edge
   double tube_wall = 1e-3;  ///< tube wall thickness (assumed 1 mm; not in the source)
   Distributor distributor = Distributor::kFlat;  ///< bowl (STREA-1) or flat (LAB CC)
   double spray_height = 0.045;                   ///< L: spray-cone height

@@ -39,8 +39,7 @@ class CheckpointError : public std::runtime_error {
 };
 
 /// FNV-1a 64-bit hash of bytes, continuing from `h`.
-[[nodiscard]] std::uint64_t fnv1a(std::string_view bytes,
-                                  std::uint64_t h = 0xcbf29ce484222325ULL);
+[[nodiscard]] std::uint64_t fnv1a(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ULL);
 
 /// Writes `bytes` to `path` atomically (temp file, fsync, rename, fsync of the folder).
 void write_file_atomically(const std::filesystem::path& path, std::string_view bytes);
@@ -104,7 +103,8 @@ struct ManifestEntry {
                                                    std::uint64_t step);
 
 /// Size and checksum of a file (CheckpointError if unreadable).
-[[nodiscard]] ManifestEntry describe_file(const std::filesystem::path& dir, const std::string& file);
+[[nodiscard]] ManifestEntry describe_file(const std::filesystem::path& dir,
+                                          const std::string& file);
 
 /// Writes MANIFEST into `dir` (atomically): the step, the time and the files.
 void write_manifest(const std::filesystem::path& dir, std::uint64_t step, double time,

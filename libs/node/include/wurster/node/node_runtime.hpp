@@ -16,11 +16,11 @@ namespace wurster::node {
 
 /// Exit codes shared by all Wurster processes.
 enum ExitCode : int {
-  kExitOk = 0,           ///< finished (Shutdown received / end time reached)
-  kExitFailure = 1,      ///< the work failed (error message printed)
-  kExitUsage = 2,        ///< bad command line or config
-  kExitPeerLost = 3,     ///< another process crashed or hung
-  kExitInterrupted = 130 ///< stopped by SIGINT/SIGTERM
+  kExitOk = 0,            ///< finished (Shutdown received / end time reached)
+  kExitFailure = 1,       ///< the work failed (error message printed)
+  kExitUsage = 2,         ///< bad command line or config
+  kExitPeerLost = 3,      ///< another process crashed or hung
+  kExitInterrupted = 130  ///< stopped by SIGINT/SIGTERM
 };
 
 /// A request the node cannot serve (bad ids, inconsistent sizes); sent back as Error.

@@ -129,3 +129,8 @@ foreach(f ${_runs})
   string(REPLACE "/" "." name ${name})
   wurster_py_test(integration.preset.${name} TIMEOUT 900 ARGS ${_it}/test_presets.py ${rel})
 endforeach()
+
+# The README's quoted figures (its quickstart table) are what the README's first command
+# gives with the current code: scripts/readme-figures.py runs the 3 s quickstart and
+# compares (fix with scripts/readme-figures.py --write).
+wurster_py_test(docs.readme_figures TIMEOUT 1200 ARGS ${CMAKE_SOURCE_DIR}/scripts/readme-figures.py --check)

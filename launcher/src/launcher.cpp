@@ -25,6 +25,7 @@
 #include <sstream>
 #include <vector>
 
+#include "study.hpp"
 #include "sweep.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/io/recovery.hpp"
@@ -1005,6 +1006,8 @@ int main_entry(int argc, char** argv) {
         }
       });
     }
+    if (cmd == "study")
+      return study_command({args.begin() + 1, args.end()}, self_dir(), load_with_overrides);
     if (cmd == "repair") {
       if (args.size() != 2 || (!args[1].empty() && args[1][0] == '-')) {
         std::cerr << "usage: wurster repair RUN_DIR\n";

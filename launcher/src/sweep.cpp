@@ -64,7 +64,10 @@ std::vector<std::string> split_values(const std::string& text) {
   return out;
 }
 
-pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
+}  // namespace
+
+pid_t start_child(const std::vector<std::string>& argv, const fs::path& log, const fs::path& cwd,
+                  bool append) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -75,11 +78,15 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
     if (getppid() != parent) {
       _exit(127);
     }
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
       close(fd);
+    }
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) {
+      std::fprintf(stderr, "cannot enter %s: %s\n", cwd.c_str(), std::strerror(errno));
+      _exit(127);
     }
     std::vector<char*> args;
     for (const auto& a : argv) {
@@ -93,7 +100,7 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
   return pid;
 }
 
-std::string describe(int status) {
+std::string describe_child_exit(int status) {
   if (WIFEXITED(status)) {
     return WEXITSTATUS(status) == 0 ? "finished"
                                     : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
@@ -103,8 +110,6 @@ std::string describe(int status) {
   }
   return "unknown";
 }
-
-}  // namespace
 
 int sweep(const SweepOptions& o, const LoadConfig& load) {
   if (o.presets.empty()) {
@@ -243,8 +248,9 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
         --running;
         ++done;
         std::ostringstream os;
-        os << m.label << " " << describe(st) << " after " << std::fixed << std::setprecision(1)
-           << m.wall << " s (log: " << (out / (m.label + ".log")).string() << ")";
+        os << m.label << " " << describe_child_exit(st) << " after " << std::fixed
+           << std::setprecision(1) << m.wall << " s (log: " << (out / (m.label + ".log")).string()
+           << ")";
         say(os.str());
       }
     }
@@ -257,8 +263,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
     std::string ov;
     for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
     csv << m.label << "," << m.preset << ",\"" << ov << "\","
-        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << "," << m.wall << ","
-        << (out / m.label).string() << "\n";
+        << (m.pid < 0 ? std::string("not started") : describe_child_exit(m.status)) << "," << m.wall
+        << "," << (out / m.label).string() << "\n";
     if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
       ok.push_back(m.label);
     }
@@ -289,7 +295,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
   int st = 0;
   waitpid(pid, &st, 0);
   if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
-    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    say("comparison failed: " + describe_child_exit(st) +
+        " (log: " + (out / "compare.log").string() + ")");
     return 1;
   }
   say("comparison report: " + (out / "compare" / "index.html").string() +

@@ -1,6 +1,9 @@
 #pragma once
 // `wurster sweep` (sweep.cpp): runs a family of presets and writes a comparison report.
 
+#include <sys/types.h>
+
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -27,5 +30,14 @@ using LoadConfig =
 
 /// Runs the sweep; 0 when every run and the comparison succeeded, 1 otherwise, 2 usage.
 int sweep(const SweepOptions& options, const LoadConfig& load);
+
+/// Starts `argv` (argv[0] a path) as a child that dies with this process, stdout and stderr
+/// into `log` (truncated, or appended to with `append`), in the folder `cwd` ("" = this
+/// process's). Used by `wurster sweep` and `wurster study` for their members.
+pid_t start_child(const std::vector<std::string>& argv, const std::filesystem::path& log,
+                  const std::filesystem::path& cwd = {}, bool append = false);
+
+/// How a child ended, in words ("finished", "failed (exit 1)", "killed by signal 9").
+std::string describe_child_exit(int status);
 
 }  // namespace wurster::launcher

@@ -1378,8 +1378,8 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
       runner.say(plot_note);
     } else {
       const std::string pp = "PYTHONPATH=" + py->path;
-      std::vector<std::string> argv{"/usr/bin/env",  pp,          py->exe, "-m",
-                                    "wurster.study", out.string()};
+      std::vector<std::string> argv{"/usr/bin/env",  pp,           py->exe,   "-m",
+                                    "wurster.study", out.string(), "--title", "study " + s.name};
       const pid_t pid = start_child(argv, out / "plots.log");
       int st = 0;
       waitpid(pid, &st, 0);

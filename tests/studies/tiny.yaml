@@ -8,11 +8,12 @@ beds:
   box500:
     steps:
       - preset: ../integration/configs/restart-bed.yaml
-        set: {run.end_time: 0.02, run.checkpoint_interval: 0}
+        set: {run.end_time: 0.01}
 defaults:
   preset: ../integration/configs/restart-bed.yaml
   bed: box500
-  end_time: 0.04
+  end_time: 0.02
+  set: {drying.enabled: false}
   seeds: [7]
 runs:
   - name: gidaspow

@@ -1,0 +1,25 @@
+# Study: the STREA-1 base case (run 2 of docs/cases.md, STREA-1 particle-motion runs) with
+# two seeds, i.e. two independently poured beds: the spread between them shows how much of
+# a difference between runs is the bed's randomness.
+#   wurster study configs/studies/base-case.yaml            (output: runs/base-case)
+# End time 15 s: the settled bed starts circulating within the first seconds, which leaves
+# at least 10 s of steady circulation (the analysis finds where it is steady); raise
+# end_time and run the study again to extend both runs from their checkpoints.
+name: base-case
+description: "STREA-1 run 2 (base case: 200 g of 1749 um, gap 15 mm, tube 150 mm, Gidaspow drag), two seeds"
+parallel: 1
+beds:
+  # configs/strea1/settle-200g.yaml (poured with settling tricks), then
+  # settle-200g-final.yaml (relaxed with the real coefficients), with run 2's pellet size.
+  bed-200g:
+    steps:
+      - preset: ../strea1/settle-200g.yaml
+        set: {dem.particle.diameter: 1.749e-3}
+      - preset: ../strea1/settle-200g-final.yaml
+        set: {dem.particle.diameter: 1.749e-3}
+runs:
+  - name: run-02
+    preset: ../strea1/run-02.yaml
+    bed: bed-200g
+    seeds: [2015, 2016]
+    end_time: 15.0

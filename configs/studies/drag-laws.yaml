@@ -1,0 +1,29 @@
+# Study: the drag law on the STREA-1 base case (run 2 of docs/cases.md), the five laws of
+# libs/drag's registry named in docs/cases.md: Gidaspow (the presets' choice), Min,
+# Hill-Koch-Ladd, Beetstra and Tang, all from one settled bed (seed 2015).
+#   wurster study configs/studies/drag-laws.yaml            (output: runs/drag-laws)
+name: drag-laws
+description: "STREA-1 run 2 with five drag laws: gidaspow, min, hill_koch_ladd, beetstra, tang"
+parallel: 1
+beds:
+  bed-200g:
+    steps:
+      - preset: ../strea1/settle-200g.yaml
+        set: {dem.particle.diameter: 1.749e-3}
+      - preset: ../strea1/settle-200g-final.yaml
+        set: {dem.particle.diameter: 1.749e-3}
+defaults:
+  preset: ../strea1/run-02.yaml
+  bed: bed-200g
+  seeds: [2015]
+runs:
+  - name: gidaspow
+    set: {coupling.drag.model: gidaspow}
+  - name: min
+    set: {coupling.drag.model: min}
+  - name: hill-koch-ladd
+    set: {coupling.drag.model: hill_koch_ladd}
+  - name: beetstra
+    set: {coupling.drag.model: beetstra}
+  - name: tang
+    set: {coupling.drag.model: tang}

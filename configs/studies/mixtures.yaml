@@ -1,0 +1,43 @@
+# Study: binary mixtures of 1749 and 2665 um pellets, 25, 50 and 75 % large by mass, the
+# STREA-1 rows 9, 11 and 13 (docs/cases.md, STREA-1 particle-motion runs; 200 g, fluidization
+# 80.3 m3/h, atomization 4.32 m3/h). The table has a row per size class: cycle time,
+# spray-zone residence and entrance distance of the small and of the large pellets. Each
+# mixture has its own settled bed, poured with its size distribution.
+#   wurster study configs/studies/mixtures.yaml             (output: runs/mixtures)
+name: mixtures
+description: "STREA-1 runs 9, 11, 13: 25, 50 and 75 % (mass) of 2665 um pellets among 1749 um"
+parallel: 1
+beds:
+  large-25:
+    steps:
+      - preset: ../strea1/settle-200g.yaml
+        set: {dem.insertion.size.model: mixture,
+              dem.insertion.size.mixture.diameters: "1.749e-3, 2.665e-3",
+              dem.insertion.size.mixture.mass_fractions: "0.75, 0.25"}
+      - preset: ../strea1/settle-200g-final.yaml
+  large-50:
+    steps:
+      - preset: ../strea1/settle-200g.yaml
+        set: {dem.insertion.size.model: mixture,
+              dem.insertion.size.mixture.diameters: "1.749e-3, 2.665e-3",
+              dem.insertion.size.mixture.mass_fractions: "0.5, 0.5"}
+      - preset: ../strea1/settle-200g-final.yaml
+  large-75:
+    steps:
+      - preset: ../strea1/settle-200g.yaml
+        set: {dem.insertion.size.model: mixture,
+              dem.insertion.size.mixture.diameters: "1.749e-3, 2.665e-3",
+              dem.insertion.size.mixture.mass_fractions: "0.25, 0.75"}
+      - preset: ../strea1/settle-200g-final.yaml
+defaults:
+  seeds: [2015]
+runs:
+  - name: run-09-large-25
+    preset: ../strea1/run-09.yaml
+    bed: large-25
+  - name: run-11-large-50
+    preset: ../strea1/run-11.yaml
+    bed: large-50
+  - name: run-13-large-75
+    preset: ../strea1/run-13.yaml
+    bed: large-75

@@ -62,6 +62,8 @@ wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py 
 wurster_py_test(integration.restart.tube_spray TIMEOUT 300 ARGS ${_it}/test_restart.py tube-spray 3 3)
 wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
+# wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
+wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
 wurster_py_test(integration.run_dir TIMEOUT 180 ARGS ${_it}/test_run_dir.py)
 wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)
@@ -77,6 +79,13 @@ file(GLOB _invalid CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-configs
 foreach(f ${_invalid})
   get_filename_component(stem ${f} NAME_WE)
   wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
+endforeach()
+
+# One test per invalid study file (wurster study), matching its `# expect:` lines.
+file(GLOB _invalid_studies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-studies/*.yaml)
+foreach(f ${_invalid_studies})
+  get_filename_component(stem ${f} NAME_WE)
+  wurster_py_test(invalid_study.${stem} ARGS ${_it}/check_invalid_study.py ${f})
 endforeach()
 
 # A poured monodisperse bed settles to a solids fraction of 0.58-0.64 (issue 3, dem-node
@@ -108,9 +117,20 @@ endforeach()
 file(GLOB _nested CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/*/*.yaml)
 foreach(f ${_nested})
   file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/configs ${f})
+  if(rel MATCHES "^studies/")
+    continue()  # study files, not run configs: study.<stem>.validates below
+  endif()
   string(REGEX REPLACE "\\.yaml$" "" rel ${rel})
   string(REPLACE "/" "." name ${rel})
   add_test(NAME config.${name}.validates COMMAND wurster check ${f})
+endforeach()
+# Every shipped study file parses and every run (and bed step) of it passes the checks of
+# wurster check (wurster study --check), and so does the tests' tiny study.
+file(GLOB _studies CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/configs/studies/*.yaml
+     ${CMAKE_CURRENT_SOURCE_DIR}/studies/*.yaml)
+foreach(f ${_studies})
+  get_filename_component(stem ${f} NAME_WE)
+  add_test(NAME study.${stem}.validates COMMAND wurster study ${f} --check)
 endforeach()
 # Each STREA-1 run and LAB CC coating preset runs a few coupling steps with its own
 # particles and geometry (test_presets.py). Runs 10, 12 and 14 are the simulations of runs

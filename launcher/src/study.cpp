@@ -2,7 +2,7 @@
 // makes (once per distinct recipe and seed, cached in the output folder), N at a time,
 // resumable (a run with its done marker is skipped, a stopped one continues with
 // `wurster run --restart`, a changed definition is refused), then wurster-analyze per run
-// and the comparison: comparison.csv, summary.md and plots (python/wurster/study.py).
+// and the comparison: comparison.csv, the summary README.md and plots (python/wurster/study.py).
 // Schema and layout of the output folder: docs/studies.md.
 #include "study.hpp"
 
@@ -254,8 +254,9 @@ class Parser {
     }
     if (v < lo || v > hi) {
       fail(line(n), key,
-           "value " + t + " is out of range: must be " + std::to_string(lo) + " to " +
-               std::to_string(hi));
+           "value " + t + " is out of range: must be " +
+               (hi == INT64_MAX ? ">= " + std::to_string(lo)
+                                : std::to_string(lo) + " to " + std::to_string(hi)));
     }
     return v;
   }
@@ -621,7 +622,7 @@ class Runner {
 
 bool ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 
-// The revision of the checkout the study file is in ("unknown" outside a git checkout).
+// `git describe --dirty` of a checkout ("unknown" outside one).
 std::string revision_of(const fs::path& dir) {
   int fd[2];
   if (pipe(fd) != 0) return "unknown";
@@ -838,7 +839,7 @@ void usage(std::ostream& os) {
         "each from its settled bed (made once per recipe and seed in DIR/beds), N at a time;\n"
         "a finished run is skipped, a stopped one continues from its checkpoint, a changed\n"
         "run is refused. Then wurster-analyze per run and the comparison: DIR/comparison.csv,\n"
-        "DIR/summary.md, DIR/plots/*.png.\n"
+        "its summary README.md, DIR/plots/*.png.\n"
         "  --check   validate the study file and every run's config; start nothing\n"
         "  --report  only the analysis and the comparison of what DIR holds (finished and\n"
         "            partial runs)\n";
@@ -1124,7 +1125,11 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
               << " (it holds " << (out / ".study-lock").string() << ")\n";
     return kUsage;
   }
-  const std::string revision = revision_of(s.file.parent_path());
+  // The code revision: of the source tree this wurster was built from (at the time of the
+  // run; "-dirty": with uncommitted changes), else of the checkout holding the study file.
+  std::string revision = std::string(WURSTER_SOURCE_DIR).empty() ? std::string("unknown")
+                                                                 : revision_of(WURSTER_SOURCE_DIR);
+  if (revision == "unknown") revision = revision_of(s.file.parent_path());
   int rc = kOk;
 
   if (!o.report) {
@@ -1209,6 +1214,9 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
                 "runs/" + r.id,
                 "--no-progress"};
       if (r.state == RunInstance::State::kResume) {
+        // A finished run continued to a new end time is not done until it gets there.
+        std::error_code ec;
+        fs::remove(done_file(out, r.id), ec);
         j.argv.emplace_back("--restart");
         runner.say(r.id + ": " + r.note);
       }
@@ -1238,6 +1246,8 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
            << "\nrevision: " << join_lines(a.revisions, "+") << "\n";
         write_atomically(done_file(out, r->id), os.str());
         r->state = RunInstance::State::kDone;
+      } else if (g_interrupted != 0) {
+        runner.say(r->id + " stopped; run the study again to continue it");
       } else {
         rc = kFailure;
         runner.say("error: run " + r->id + " " + describe_child_exit(j.status) +
@@ -1476,10 +1486,10 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
     md << "\n## Plots\n\n";
     for (const auto& p : plots) md << "![" << p << "](plots/" << p << ")\n\n";
     if (!plot_note.empty()) md << plot_note << "\n";
-    write_atomically(out / "summary.md", md.str());
+    write_atomically(out / "README.md", md.str());
   }
   runner.say("comparison: " + (out / "comparison.csv").string() + ", summary " +
-             (out / "summary.md").string() +
+             (out / "README.md").string() +
              (plots.empty() ? std::string() : ", plots in " + (out / "plots").string()));
   if (!o.report) {
     for (const auto& r : reports) {

@@ -10,7 +10,8 @@ short coupled runs of a 500-pellet box on one settled bed):
 3. a changed run definition is refused naming the run and the key, nothing started;
 4. an interrupted study (Ctrl-C once a checkpoint exists) exits 130, and the next
    invocation continues the run from its checkpoint (wurster run --restart) to the end;
-5. --report on a folder whose run was stopped reports it as partial."""
+5. --report on a folder whose run was stopped reports it as partial;
+6. a longer end time continues the finished run to it."""
 import csv
 import os
 import signal
@@ -44,8 +45,11 @@ first_wall = time.monotonic() - t0
 h.check(p.returncode == 0, "wurster study exited 0")
 beds = os.listdir(os.path.join(out, "beds"))
 h.check(beds == ["box500-seed-7"], f"one bed, for the recipe and seed 7 ({beds})")
-h.check(p.stderr.count("started bed box500-seed-7 step-1") == 1, "the bed was made once")
-bed_state = "beds/box500-seed-7/step-1/dem_state.h5"
+h.check(p.stderr.count("started bed box500-seed-7 step-1") == 1 and
+        p.stderr.count("started bed box500-seed-7 step-2") == 1, "the bed was made once, in two steps")
+with open(os.path.join(out, "beds", "box500-seed-7", "step-2", "config.resolved.yaml")) as f:
+    h.check("beds/box500-seed-7/step-1/dem_state.h5" in f.read(), "step 2 started from step 1's state")
+bed_state = "beds/box500-seed-7/step-2/dem_state.h5"
 h.check(os.path.exists(os.path.join(out, bed_state)), "the bed's dem_state.h5 exists")
 for run, law in (("gidaspow", "gidaspow"), ("wen-yu", "wen_yu")):
     with open(os.path.join(out, "runs", run, "config.resolved.yaml")) as f:
@@ -145,3 +149,13 @@ r = rows_of(out2)[0]
 h.check(r["status"] == "done" and abs(float(r["simulated_s"]) - 0.08) < 1e-9, "the resumed run is done at 0.08 s")
 h.check(len(open(os.path.join(out2, "runs", "one.attempts")).read().splitlines()) == 2,
         "two attempts recorded (stopped, finished); the wall time is their sum")
+
+# 6. A longer end time extends the finished run from its checkpoint (not a new definition).
+with open(long_study) as f:
+    text = f.read()
+with open(long_study, "w") as f:
+    f.write(text.replace("end_time: 0.08", "end_time: 0.1"))
+p = study(long_study, out2, "--no-plots")
+h.check(p.returncode == 0 and "run.end_time changed" in p.stderr, "the finished run continued to the new end time")
+r = rows_of(out2)[0]
+h.check(r["status"] == "done" and abs(float(r["simulated_s"]) - 0.1) < 1e-9, "the extended run is done at 0.1 s")

@@ -377,7 +377,8 @@ struct BedInstance {
   std::string id;  // folder under beds/
   const BedSpec* spec = nullptr;
   std::optional<std::int64_t> seed;
-  std::vector<std::string> step_yaml;  // resolved config of each step
+  std::vector<std::string> step_yaml;  // resolved config of each step (its definition)
+  std::vector<std::string> step_file;  // the config file dem-node reads for it
   bool needed = false;
   std::vector<std::string> users;  // run ids
 };
@@ -388,6 +389,7 @@ struct RunInstance {
   std::optional<std::int64_t> seed;
   std::string bed_id;       // "" = the preset's own insertion
   std::string yaml;         // resolved config (the run's definition)
+  std::string file;         // the config file wurster run reads
   std::int64_t seed_shown;  // the seed in force (the bed's or the run's insertion)
   bool dem_threads_set = false;
   enum class State { kFresh, kResume, kDone } state = State::kFresh;
@@ -444,28 +446,103 @@ std::string join_lines(const std::vector<std::string>& v, const std::string& sep
 
 // Loads a config: an extends-file (the preset, and a bed's dem_state.h5 for insertion)
 // written in `scratch`, then the overrides. Errors name the study file's line and key.
+// Nested keys of a config file, in the order given (a key given again keeps its place and
+// takes the new value).
+struct Tree {
+  std::vector<std::pair<std::string, Tree>> kids;
+  std::string value;  // YAML text of a leaf
+
+  void put(const std::vector<std::string>& path, const std::string& v, std::size_t i = 0) {
+    if (i == path.size()) {
+      value = v;
+      return;
+    }
+    for (auto& [k, t] : kids) {
+      if (k == path[i]) {
+        t.put(path, v, i + 1);
+        return;
+      }
+    }
+    kids.emplace_back(path[i], Tree{});
+    kids.back().second.put(path, v, i + 1);
+  }
+
+  void emit(std::string& out, int indent) const {
+    for (const auto& [k, t] : kids) {
+      out += std::string(static_cast<std::size_t>(indent), ' ') + k + ":";
+      if (t.kids.empty()) {
+        out += " " + t.value + "\n";
+      } else {
+        out += "\n";
+        t.emit(out, indent + 2);
+      }
+    }
+  }
+};
+
+// An override's text as a YAML value: a list ("[a, b]") and plain words as they are, any
+// other text double-quoted.
+std::string yaml_value(const std::string& v) {
+  if (!v.empty() && v.front() == '[' && v.back() == ']') return v;
+  const bool plain = !v.empty() && v.find(": ") == std::string::npos &&
+                     v.find(" #") == std::string::npos && v.back() != ':' &&
+                     std::string("\"'{}&*!|>%@`#-?,[]").find(v.front()) == std::string::npos &&
+                     v.front() != ' ' && v.back() != ' ';
+  const bool number_sign = !v.empty() && v.front() == '-' && v.size() > 1 &&
+                           (std::isdigit(static_cast<unsigned char>(v[1])) || v[1] == '.');
+  return plain || number_sign ? v : quoted(v);
+}
+
 class Resolver {
  public:
   Resolver(const Study& s, const LoadConfig& load, fs::path scratch)
       : s_(s), load_(load), scratch_(std::move(scratch)) {}
 
-  config::Config resolve(const std::string& what, int line, const fs::path& preset,
-                         const std::vector<Override>& set, const std::vector<Override>& extra,
-                         const std::string& bed_state) {
-    std::string text = "# wurster study: " + what + "\nextends: " + quoted(preset.string()) + "\n";
+  struct Resolved {
+    config::Config cfg;  // the config in force
+    std::string file;    // a config file that loads to it: the preset, the bed, the overrides
+  };
+
+  Resolved resolve(const std::string& what, int line, const fs::path& preset,
+                   const std::vector<Override>& set, const std::vector<Override>& extra,
+                   const std::string& bed_state) {
+    // The file the child reads: `extends:` the preset, then the bed and the overrides as
+    // nested keys (dem-node --standalone takes no --set, and a resolved config, every key
+    // set, would trip checks that look at which keys a file sets).
+    Tree root;
     if (!bed_state.empty()) {
       // A base file's fill keys no longer apply once the model is bed_file (extends), which
       // a --set could not do.
-      text += "dem: {insertion: {model: bed_file, bed_file: {path: " + quoted(bed_state) + "}}}\n";
+      root.put({"dem", "insertion", "model"}, "bed_file");
+      root.put({"dem", "insertion", "bed_file", "path"}, quoted(bed_state));
     }
-    const fs::path f = scratch_ / ("config-" + std::to_string(counter_++) + ".yaml");
-    write_atomically(f, text);
     std::vector<std::string> sets;
     for (const auto* list : {&set, &extra}) {
-      for (const auto& o : *list) sets.push_back(o.key + "=" + o.value);
+      for (const auto& o : *list) {
+        sets.push_back(o.key + "=" + o.value);
+        std::vector<std::string> parts;
+        std::stringstream ks(o.key);
+        for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
+        root.put(parts, yaml_value(o.value));
+      }
     }
+    Resolved r;
+    r.file = "# wurster study: " + what + " (" + s_.file.string() +
+             ")\nextends: " + quoted(preset.string()) + "\n";
+    root.emit(r.file, 0);
+    const fs::path base = scratch_ / ("base-" + std::to_string(counter_) + ".yaml");
+    const fs::path full = scratch_ / ("full-" + std::to_string(counter_++) + ".yaml");
+    {
+      std::string text = "extends: " + quoted(preset.string()) + "\n";
+      if (!bed_state.empty()) {
+        text +=
+            "dem: {insertion: {model: bed_file, bed_file: {path: " + quoted(bed_state) + "}}}\n";
+      }
+      write_atomically(base, text);
+    }
+    write_atomically(full, r.file);
     try {
-      return load_(f.string(), sets);
+      r.cfg = load_(base.string(), sets);
     } catch (const config::ConfigError& e) {
       std::string msg = e.what();
       const std::string ov = "<override>:1: ";
@@ -481,9 +558,24 @@ class Resolver {
         }
         throw StudyError(head + std::to_string(at) + ": " + what + ": set." + rest);
       }
-      if (msg.rfind(f.string(), 0) == 0) msg = preset.string() + msg.substr(f.string().size());
+      if (msg.rfind(base.string(), 0) == 0)
+        msg = preset.string() + msg.substr(base.string().size());
       throw StudyError(head + std::to_string(line) + ": " + what + ": " + msg);
     }
+    // The file must load to the same config (else the study would run something else than
+    // it checked).
+    std::vector<std::string> diffs;
+    try {
+      diffs = differing_keys(load_(full.string(), {}).to_yaml(), r.cfg.to_yaml(), {});
+    } catch (const config::ConfigError& e) {
+      diffs.emplace_back(e.what());
+    }
+    if (!diffs.empty()) {
+      throw StudyError(s_.file.string() + ":" + std::to_string(line) + ": " + what +
+                       ": the overrides written as a config file give another config (" +
+                       join_lines(diffs, ", ") + "); give them in the order a file could");
+    }
+    return r;
   }
 
  private:
@@ -657,7 +749,8 @@ std::string utc_now() {
   return buf;
 }
 
-// A run's records beside its folder: runs/<id>.yaml (its definition: the resolved config),
+// A run's records beside its folder: runs/<id>.yaml (its definition: the resolved config;
+// runs/<id>.config.yaml is the file wurster run reads: the preset, the bed, the overrides),
 // runs/<id>.attempts (one line per start: UTC, revision, wall s, outcome), runs/<id>.done
 // (written last, after the run ended well).
 fs::path definition_file(const fs::path& out, const std::string& id) {
@@ -1008,9 +1101,11 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
               if (k == 0 && seed) extra.push_back({"dem.insertion.seed", std::to_string(*seed), 0});
               const std::string prev =
                   k == 0 ? "" : "beds/" + bid + "/step-" + std::to_string(k) + "/dem_state.h5";
-              const auto cfg =
+              const auto res =
                   resolver.resolve("beds." + b.name + ".steps[" + std::to_string(k) + "]", st.line,
                                    st.preset, st.set, extra, prev);
+              const config::Config& cfg = res.cfg;
+              bi.step_file.push_back(res.file);
               if (!cfg.get_bool("dem.write_state")) {
                 throw StudyError(s.file.string() + ":" + std::to_string(st.line) + ": beds." +
                                  b.name + ".steps[" + std::to_string(k) +
@@ -1039,7 +1134,9 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
         }
         if (seed && r.bed.empty())
           extra.push_back({"dem.insertion.seed", std::to_string(*seed), 0});
-        const auto cfg = resolver.resolve(where, r.line, r.preset, r.set, extra, state);
+        const auto res = resolver.resolve(where, r.line, r.preset, r.set, extra, state);
+        const config::Config& cfg = res.cfg;
+        ri.file = res.file;
         if (r.bed.empty()) {
           ri.seed_shown = cfg.get_string("dem.insertion.model") == "fill"
                               ? cfg.get_int("dem.insertion.seed")
@@ -1081,7 +1178,7 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
     for (const auto& b : beds) {
       const fs::path dir = out / "beds" / b.id;
       for (std::size_t k = 0; k < b.step_yaml.size(); ++k) {
-        const fs::path f = dir / ("step-" + std::to_string(k + 1) + ".yaml");
+        const fs::path f = dir / ("step-" + std::to_string(k + 1) + ".resolved.yaml");
         if (!fs::exists(f)) continue;
         const auto diffs = differing_keys(read_text(f), b.step_yaml[k], {"dem.threads"});
         if (!diffs.empty()) {
@@ -1161,7 +1258,8 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
         }
         std::error_code ec;
         fs::remove_all(dir / step, ec);
-        write_atomically(dir / (step + ".yaml"), b.step_yaml[k]);
+        write_atomically(dir / (step + ".resolved.yaml"), b.step_yaml[k]);
+        write_atomically(dir / (step + ".yaml"), b.step_file[k]);
         Job j;
         j.label = "bed " + b.id + " " + step + " of " + std::to_string(b.step_yaml.size());
         j.argv = {(fs::path(bin_dir) / "dem-node").string(), "--standalone",
@@ -1205,11 +1303,13 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
         if (!fs::is_empty(out / "runs" / r.id, ec)) fs::remove_all(out / "runs" / r.id, ec);
       }
       write_atomically(definition_file(out, r.id), r.yaml);
+      const fs::path input = out / "runs" / (r.id + ".config.yaml");
+      write_atomically(input, r.file);
       Job j;
       j.label = r.id;
       j.argv = {(fs::path(bin_dir) / "wurster").string(),
                 "run",
-                definition_file(out, r.id).string(),
+                input.string(),
                 "--output",
                 "runs/" + r.id,
                 "--no-progress"};

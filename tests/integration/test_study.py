@@ -96,6 +96,24 @@ for r in markers:
 h.check("started" not in p.stderr, "nothing was started")
 print(f"first invocation {first_wall:.1f} s, second {second_wall:.1f} s")
 
+# 2b. The table takes the estimators' rows of summary.csv when the analysis writes them
+# (cycle_time_km, cycle_time_little, residence_<region>_little): here a row added by hand to
+# one run's summary.csv, which --report reuses (it is newer than the run's particles.h5).
+summ = os.path.join(out, "analysis", "gidaspow", "summary.csv")
+with open(summ, "a") as f:
+    f.write("all,cycle_time_km,all,s,40,40,1.5,0.5,0.333,1.4,0.5,3,1.25,1.75,0.4,0.6,0.3,0.4\n")
+    f.write("all,residence_tube_little,all,s,12,12,0.25,nan,nan,nan,nan,nan,0.2,0.3,nan,nan,nan,nan\n")
+p = study(tiny, out, "--report", "--no-plots")
+rows = {r["run"]: r for r in rows_of(out)}
+g = rows["gidaspow"]
+h.check(p.returncode == 0 and (g["cycle_time_km_s"], g["cycle_time_km_lo_s"], g["cycle_time_km_hi_s"]) ==
+        ("1.5", "1.25", "1.75"), "the Kaplan-Meier row of summary.csv is in the table with its interval")
+h.check((g["residence_tube_little_s"], g["residence_tube_little_lo_s"]) == ("0.25", "0.2"),
+        "the Little's-law residence row is in the table")
+h.check(rows["wen-yu"]["cycle_time_km_s"] == "", "a run without the row has an empty cell")
+with open(os.path.join(out, "README.md")) as f:
+    h.check("1.5 [1.25, 1.75]" in f.read(), "the summary shows the estimate with its interval")
+
 # 3. A changed definition is refused.
 changed = os.path.join(h.tmpdir("study-changed"), "tiny.yaml")
 with open(tiny) as f:

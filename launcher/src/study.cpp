@@ -387,10 +387,10 @@ struct RunInstance {
   std::string id;  // folder under runs/
   const RunSpec* spec = nullptr;
   std::optional<std::int64_t> seed;
-  std::string bed_id;       // "" = the preset's own insertion
-  std::string yaml;         // resolved config (the run's definition)
-  std::string file;         // the config file wurster run reads
-  std::int64_t seed_shown;  // the seed in force (the bed's or the run's insertion)
+  std::string bed_id;            // "" = the preset's own insertion
+  std::string yaml;              // resolved config (the run's definition)
+  std::string file;              // the config file wurster run reads
+  std::int64_t seed_shown = -1;  // the seed in force (the bed's or the run's insertion)
   bool dem_threads_set = false;
   enum class State { kFresh, kResume, kDone } state = State::kFresh;
   std::string note;  // why it resumes

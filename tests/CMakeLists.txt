@@ -154,3 +154,7 @@ endforeach()
 # gives with the current code: scripts/readme-figures.py runs the 3 s quickstart and
 # compares (fix with scripts/readme-figures.py --write).
 wurster_py_test(docs.readme_figures TIMEOUT 1200 ARGS ${CMAKE_SOURCE_DIR}/scripts/readme-figures.py --check)
+
+# Style: every C++ file formatted as .clang-format says (issue 19; scripts/check-format.sh --fix).
+add_test(NAME style.clang_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-format.sh)
+set_tests_properties(style.clang_format PROPERTIES TIMEOUT 120 LABELS style)

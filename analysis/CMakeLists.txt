@@ -1,9 +1,13 @@
 # wurster_analysis: cycle and residence-time analysis of Wurster runs and PEPT data
 # (issue 7). Standard library + Eigen (locator) + yaml-cpp (parameter files); HDF5 is
 # used by src/run_reader.cpp only and linked PRIVATE, so no public header needs it.
+# Boost.Math (header-only, libboost-dev) gives the Student t and normal quantiles of
+# the estimators' intervals (src/estimators.cpp).
+find_package(Boost 1.74 REQUIRED)
 add_library(wurster_analysis STATIC
   src/analyzer.cpp
   src/cli.cpp
+  src/estimators.cpp
   src/errors.cpp
   src/growth.cpp
   src/liggghts_reader.cpp
@@ -18,7 +22,8 @@ add_library(wurster_analysis STATIC
 target_include_directories(wurster_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(wurster_analysis PUBLIC cxx_std_20)
-target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen wurster_io wurster_warnings)
+target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen Boost::headers wurster_io
+                                               wurster_warnings)
 
 add_executable(wurster-analyze tools/wurster_analyze.cpp)
 target_link_libraries(wurster-analyze PRIVATE wurster_analysis wurster_warnings)
@@ -30,7 +35,7 @@ target_link_libraries(analysis_make_inputs PRIVATE wurster_analysis wurster_io w
 add_executable(analysis_bench tests/bench.cpp)
 target_link_libraries(analysis_bench PRIVATE wurster_analysis wurster_warnings)
 
-add_executable(analysis_tests tests/analysis_tests.cpp)
+add_executable(analysis_tests tests/analysis_tests.cpp tests/estimators_tests.cpp)
 target_link_libraries(analysis_tests PRIVATE wurster_analysis wurster_io GTest::gtest_main wurster_warnings)
 gtest_discover_tests(analysis_tests TEST_PREFIX "analysis." DISCOVERY_TIMEOUT 30 PROPERTIES LABELS analysis)
 
@@ -41,7 +46,7 @@ set_tests_properties(analysis.e2e.make_inputs PROPERTIES FIXTURES_SETUP analysis
 add_test(NAME analysis.e2e.run
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:wurster-analyze> -DOUT=${_in}/report_run
           "-DARGS=analyze;${_in}/run;--set;statistics.bootstrap_samples=200"
-          -DEXPECT_FILES=index.html;summary.json;summary.csv;cycles.csv;ctd.svg;rtd.svg;entrance_distance.svg;velocity_field.svg;growth.csv
+          -DEXPECT_FILES=index.html;summary.json;summary.csv;ctd_km.csv;ctd_km.svg;cycles.csv;ctd.svg;rtd.svg;entrance_distance.svg;velocity_field.svg;growth.csv
           -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/run_and_check.cmake)
 add_test(NAME analysis.e2e.pept
   COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:wurster-analyze> -DOUT=${_in}/report_pept

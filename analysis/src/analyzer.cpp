@@ -22,6 +22,8 @@ struct Analyzer::State {
   double t_last = 0.0;
   std::array<double, 3> p_last{};
   bool active = false;
+  double segment_start = 0.0;  // first sample of the current gap-free stretch
+  Region segment_first = Region::kHorizontal;
   // Base region.
   Region region = Region::kHorizontal;
   Region nominal_last = Region::kHorizontal;
@@ -89,6 +91,8 @@ void Analyzer::restart(State& s, std::uint32_t index, double t, const double* p)
   s.t_last = t;
   s.p_last = {p[0], p[1], p[2]};
   s.region = regions_.classify(p[0], p[1], p[2]);
+  s.segment_start = t;
+  s.segment_first = s.region;
   s.nominal_last = s.region;
   s.region_start_known = false;
   s.pending = false;
@@ -102,9 +106,16 @@ void Analyzer::restart(State& s, std::uint32_t index, double t, const double* p)
 }
 
 void Analyzer::drop_cycle(State& s, std::uint32_t index) {
-  (void)index;
+  TrackSegment seg;
+  seg.t_start = s.segment_start;
+  seg.t_end = s.t_last;
+  seg.particle = index;
+  seg.first = s.segment_first;
+  seg.last = s.region;
+  result_.segments.push_back(seg);
   if (s.cycle_open) {
     ++result_.open_cycles_dropped;
+    result_.open_cycles.push_back(OpenCycle{s.cycle.t_start, s.t_last, index});
   }
   s.cycle_open = false;
   s.visits.clear();
@@ -158,9 +169,18 @@ void Analyzer::commit_region(State& s, std::uint32_t index, Region to) {
   if (to == Region::kHorizontal) {
     s.outside_footprint = false;
   }
+  Transition tr;
+  tr.t = t;
+  tr.particle = index;
+  tr.from = from;
+  tr.to = to;
   if (from_below) {
+    tr.flags |= Transition::kFromBelow;
     if (s.cycle_open && s.visited_downbed) {
       close_cycle(s, index, t);
+      tr.flags |= Transition::kCycleClosed;
+    } else if (!s.cycle_open) {
+      tr.flags |= Transition::kCycleOpened;
     }
     if (s.cycle_open) {
       ++s.cycle.recirculations;
@@ -179,6 +199,7 @@ void Analyzer::commit_region(State& s, std::uint32_t index, Region to) {
   if (to == Region::kDownbed) {
     s.visited_downbed = true;
   }
+  result_.transitions.push_back(tr);
 }
 
 void Analyzer::commit_spray(State& s, std::uint32_t index, bool inside) {

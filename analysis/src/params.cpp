@@ -318,6 +318,35 @@ std::vector<ParamSpec> build_specs() {
         return out + "]";
       }});
   s.push_back(ParamSpec{
+      "steady.start_s", "s",
+      "start of the steady window (cycles, residence, Little, Kaplan-Meier): auto (MSER-5 on "
+      "the tube entry rate) or a time",
+      [](P& p, const std::string& v) {
+        if (trim(v) == "auto") {
+          p.steady.start_auto = true;
+          return;
+        }
+        p.steady.start = non_negative("steady.start_s", parse_double("steady.start_s", v));
+        p.steady.start_auto = false;
+      },
+      [](const P& p) { return p.steady.start_auto ? std::string("auto") : fmt(p.steady.start); }});
+  s.push_back(ParamSpec{"steady.bin_s", "s",
+                        "bin of the tube-entry-rate series the steady-state test reads",
+                        [](P& p, const std::string& v) {
+                          p.steady.bin = positive("steady.bin_s", parse_double("steady.bin_s", v));
+                        },
+                        [](const P& p) { return fmt(p.steady.bin); }});
+  s.push_back(ParamSpec{"steady.batches", "",
+                        "batches of the batch-means intervals (Little's law), 2 to 1000",
+                        [](P& p, const std::string& v) {
+                          const long long n = parse_int("steady.batches", v);
+                          if (n < 2 || n > 1000) {
+                            throw InputError("steady.batches: must be in [2, 1000], got " + v);
+                          }
+                          p.steady.batches = static_cast<int>(n);
+                        },
+                        [](const P& p) { return std::to_string(p.steady.batches); }});
+  s.push_back(ParamSpec{
       "pept.delimiter", "", "field separator: auto, ',', ';', tab or space (runs of blanks)",
       [](P& p, const std::string& v) {
         const std::string t = v == " " ? "space" : (v == "\t" ? "tab" : trim(v));

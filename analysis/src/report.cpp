@@ -81,7 +81,9 @@ struct Gathered {
   std::vector<bool> has_ideal;
 };
 
-Gathered gather(const AnalysisResult& r, const SizeClasses& sc, int cls) {
+// Cycles starting before t0 (the steady window's start), their visits, and passes entered
+// before t0 are left out.
+Gathered gather(const AnalysisResult& r, const SizeClasses& sc, int cls, double t0) {
   Gathered g;
   auto add_quantity = [&](const std::string& name, const std::string& unit, bool ideal) {
     g.names.push_back(name);
@@ -104,7 +106,7 @@ Gathered gather(const AnalysisResult& r, const SizeClasses& sc, int cls) {
   auto in_class = [&](std::uint32_t p) { return cls < 0 || sc.of_particle[p] == cls; };
   for (std::size_t i = 0; i < r.cycles.size(); ++i) {
     const Cycle& c = r.cycles[i];
-    if (!in_class(c.particle)) {
+    if (!in_class(c.particle) || c.t_start < t0) {
       continue;
     }
     const std::uint32_t cl = clustered ? c.particle : static_cast<std::uint32_t>(i);
@@ -119,7 +121,7 @@ Gathered gather(const AnalysisResult& r, const SizeClasses& sc, int cls) {
     }
   }
   for (const Visit& v : r.visits) {
-    if (!in_class(v.particle)) {
+    if (!in_class(v.particle) || r.cycles[v.cycle].t_start < t0) {
       continue;
     }
     const std::size_t k = 5 + static_cast<std::size_t>(v.region);
@@ -131,7 +133,8 @@ Gathered gather(const AnalysisResult& r, const SizeClasses& sc, int cls) {
   }
   for (std::size_t i = 0; i < r.passes.size(); ++i) {
     const SprayPass& p = r.passes[i];
-    if (!in_class(p.particle)) {
+    if (!in_class(p.particle) || p.t_in < t0 ||
+        (p.cycle >= 0 && r.cycles[static_cast<std::size_t>(p.cycle)].t_start < t0)) {
       continue;
     }
     const std::uint32_t cl = clustered
@@ -328,6 +331,136 @@ SizeClasses assign_size_classes(const std::vector<ParticleInfo>& particles,
   return sc;
 }
 
+void find_steady_start(const AnalysisResult& r, const SteadyParams& params, Report& rep) {
+  rep.steady_detected = false;
+  rep.steady_batches = 0;
+  rep.steady_truncated = 0;
+  rep.steady_start = r.t_first;
+  if (!params.start_auto) {
+    if (params.start > r.t_last) {
+      throw InputError("steady.start_s: " + num(params.start) +
+                       " s is after the end of the data (" + num(r.t_last) +
+                       " s); give a time inside it or 'auto'");
+    }
+    rep.steady_start = std::max(params.start, r.t_first);
+    return;
+  }
+  const auto bins = static_cast<std::size_t>(std::floor((r.t_last - r.t_first) / params.bin));
+  if (bins / 5 < kMinSteadyBatches) {
+    return;  // too short for the test: the whole data set
+  }
+  std::vector<double> edges(bins + 1);
+  for (std::size_t j = 0; j <= bins; ++j) {
+    edges[j] = r.t_first + static_cast<double>(j) * params.bin;
+  }
+  const FlowSeries f = flow_series(r, std::move(edges));
+  rep.steady_batches = bins / 5;
+  rep.steady_truncated = mser_truncation(f.tube_entries_below, 5);
+  rep.steady_start = r.t_first + static_cast<double>(5 * rep.steady_truncated) * params.bin;
+  rep.steady_detected = true;
+}
+
+namespace {
+
+QuantityStats estimate_row(const std::string& quantity, const std::string& unit) {
+  QuantityStats q;
+  q.quantity = quantity;
+  q.set = "all";
+  q.unit = unit;
+  Summary& s = q.summary;
+  s.mean = s.std = s.rsd = s.median = s.min = s.max = kNan;
+  s.mean_lo = s.mean_hi = s.std_lo = s.std_hi = s.rsd_lo = s.rsd_hi = kNan;
+  return q;
+}
+
+QuantityStats little_row(const std::string& quantity, const RatioEstimate& e) {
+  QuantityStats q = estimate_row(quantity, "s");
+  q.summary.n = static_cast<std::size_t>(e.events);
+  q.summary.clusters = e.batches;
+  q.summary.mean = e.value;
+  q.summary.mean_lo = e.lo;
+  q.summary.mean_hi = e.hi;
+  return q;
+}
+
+// Little's law over the steady window in steady.batches equal batches, and Kaplan-Meier
+// over the cycles that start in it (closed: events; open at a gap or the end: censored).
+void add_flow_estimates(const AnalysisResult& r, const SizeClasses& sc, int cls,
+                        const AnalysisParams& params, const Report& rep, ClassReport& cr) {
+  auto in_class = [&](std::uint32_t p) { return cls < 0 || sc.of_particle[p] == cls; };
+  const double t0 = rep.steady_start;
+  const double t1 = r.t_last;
+  const auto b = static_cast<std::size_t>(params.steady.batches);
+  const double length = (t1 - t0) / static_cast<double>(b);
+  std::array<RatioEstimate, kRegionCount> residence{};
+  RatioEstimate cycle;
+  if (length > 0.0) {
+    std::vector<double> edges(b + 1);
+    for (std::size_t j = 0; j <= b; ++j) {
+      edges[j] = t0 + static_cast<double>(j) * length;
+    }
+    edges[b] = t1;
+    const FlowSeries f = flow_series(r, std::move(edges), in_class);
+    for (std::size_t k = 0; k < kRegionCount; ++k) {
+      residence[k] = little_ratio(f.holdup[k], f.entries[k], length, params.statistics.confidence);
+    }
+    cycle = little_ratio(f.present, f.cycle_starts, length, params.statistics.confidence);
+  } else {
+    cycle = little_ratio({}, {}, 0.0, params.statistics.confidence);
+    residence.fill(cycle);
+  }
+
+  std::vector<double> time;
+  std::vector<std::uint8_t> event;
+  std::vector<char> seen(r.particles.size(), 0);
+  std::size_t particles = 0;
+  auto add = [&](double t, bool closed, std::uint32_t p) {
+    time.push_back(t);
+    event.push_back(closed ? 1 : 0);
+    if (!seen[p]) {
+      seen[p] = 1;
+      ++particles;
+    }
+  };
+  for (const Cycle& c : r.cycles) {
+    if (in_class(c.particle) && c.t_start >= t0) {
+      add(c.duration(), true, c.particle);
+    }
+  }
+  for (const OpenCycle& c : r.open_cycles) {
+    if (in_class(c.particle) && c.t_start >= t0) {
+      add(c.t_censor - c.t_start, false, c.particle);
+    }
+  }
+  cr.km = kaplan_meier(time, event, params.statistics.confidence);
+  QuantityStats km = estimate_row("cycle_time_km", "s");
+  km.summary.n = cr.km.n;
+  km.summary.clusters = particles;
+  km.summary.mean = cr.km.mean;
+  km.summary.mean_lo = cr.km.mean_lo;
+  km.summary.mean_hi = cr.km.mean_hi;
+  km.summary.median = cr.km.median;
+  if (!time.empty()) {
+    km.summary.min = *std::min_element(time.begin(), time.end());
+    km.summary.max = cr.km.tau;
+  }
+  cr.stats.push_back(std::move(km));
+  cr.stats.push_back(little_row("cycle_time_little", cycle));
+  for (std::size_t k = 0; k < kRegionCount; ++k) {
+    cr.stats.push_back(little_row(
+        "residence_" + std::string(region_name(static_cast<Region>(k))) + "_little", residence[k]));
+  }
+  if (cls < 0) {
+    QuantityStats st = estimate_row("steady_start", "s");
+    st.summary.n = rep.steady_batches;
+    st.summary.clusters = rep.steady_truncated;
+    st.summary.mean = rep.steady_start;
+    cr.stats.push_back(std::move(st));
+  }
+}
+
+}  // namespace
+
 Report build_report(const AnalysisResult& r, const AnalysisParams& params, const std::string& label,
                     const std::string& input, const std::string& kind) {
   Report rep;
@@ -343,6 +476,8 @@ Report build_report(const AnalysisResult& r, const AnalysisParams& params, const
   rep.open_cycles_dropped = r.open_cycles_dropped;
   const SizeClasses sc = assign_size_classes(r.particles, params.statistics.size_class_edges);
   const int bins = params.statistics.histogram_bins;
+  find_steady_start(r, params.steady, rep);
+  const double t0 = rep.steady_start;
 
   std::vector<int> sets{-1};
   if (sc.classes.size() > 1) {
@@ -352,7 +487,7 @@ Report build_report(const AnalysisResult& r, const AnalysisParams& params, const
   }
   std::vector<double> hist_hi;
   for (int cls : sets) {
-    const Gathered g = gather(r, sc, cls);
+    const Gathered g = gather(r, sc, cls, t0);
     if (cls < 0) {
       for (const auto& v : g.all) {
         hist_hi.push_back(max_of(v.v));
@@ -395,6 +530,7 @@ Report build_report(const AnalysisResult& r, const AnalysisParams& params, const
         cr.stats.push_back(std::move(qs));
       }
     }
+    add_flow_estimates(r, sc, cls, params, rep, cr);
     rep.classes.push_back(std::move(cr));
   }
 
@@ -413,7 +549,7 @@ Report build_report(const AnalysisResult& r, const AnalysisParams& params, const
     std::size_t re_n = 0;
     for (const auto& p : r.passes) {
       if (p.cycle < 0 || (cls >= 0 && sc.of_particle[p.particle] != cls) ||
-          p.entrance_distance <= 0.0) {
+          p.entrance_distance <= 0.0 || r.cycles[static_cast<std::size_t>(p.cycle)].t_start < t0) {
         continue;
       }
       re_sum += p.entrance_distance;
@@ -422,7 +558,7 @@ Report build_report(const AnalysisResult& r, const AnalysisParams& params, const
     }
     double tc_sum = 0.0;
     for (const auto& c : r.cycles) {
-      if (cls < 0 || sc.of_particle[c.particle] == cls) {
+      if ((cls < 0 || sc.of_particle[c.particle] == cls) && c.t_start >= t0) {
         tc_sum += c.duration();
       }
     }
@@ -492,6 +628,22 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
               << num(h.lo + static_cast<double>(i + 1) * h.width(), 10) << ',' << h.counts[i]
               << '\n';
         }
+      }
+    }
+  }
+  {
+    // Kaplan-Meier curve per class, from S(0) = 1; lo/hi: the pointwise Greenwood band.
+    auto out = open_out(path("ctd_km.csv"));
+    out << "class,t_s,survival,lo,hi,at_risk,events,censored\n";
+    for (const auto& cr : rep.classes) {
+      if (cr.km.n == 0) {
+        continue;
+      }
+      out << cr.name << ",0,1,1,1," << cr.km.n << ",0,0\n";
+      for (const auto& p : cr.km.curve) {
+        out << cr.name << ',' << num(p.t, 10) << ',' << num(p.survival, 10) << ',' << num(p.lo, 10)
+            << ',' << num(p.hi, 10) << ',' << p.at_risk << ',' << p.events << ',' << p.censored
+            << '\n';
       }
     }
   }
@@ -579,6 +731,54 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
     plot_histograms(c, {70, 40, 620, 340}, series, 1.0, "cycle time (s)",
                     "Cycle time distribution: " + rep.label);
     c.save(path("ctd.svg"));
+  }
+  {
+    svg::Canvas c(720, 440);
+    svg::Axes ax{70, 40, 620, 340, 0.0, 1.0, 0.0, 1.05};
+    double xmax = 0.0;
+    for (std::size_t k = first; k < rep.classes.size(); ++k) {
+      xmax = std::max(xmax, rep.classes[k].km.tau);
+    }
+    ax.xmax = xmax > 0.0 ? xmax : 1.0;
+    ax.draw(c, "cycle time (s)", "fraction of cycles still open, S(t)",
+            "Cycle time, Kaplan-Meier (open cycles censored): " + rep.label);
+    double ly = ax.top + 14;
+    for (std::size_t k = first; k < rep.classes.size(); ++k) {
+      const auto& km = rep.classes[k].km;
+      if (km.n == 0) {
+        continue;
+      }
+      std::vector<double> s_pts{ax.px(0.0), ax.py(1.0)};
+      std::vector<double> lo_pts{ax.px(0.0), ax.py(1.0)};
+      std::vector<double> hi_pts{ax.px(0.0), ax.py(1.0)};
+      double s_prev = 1.0;
+      double lo_prev = 1.0;
+      double hi_prev = 1.0;
+      for (const auto& p : km.curve) {
+        s_pts.insert(s_pts.end(), {ax.px(p.t), ax.py(s_prev), ax.px(p.t), ax.py(p.survival)});
+        lo_pts.insert(lo_pts.end(), {ax.px(p.t), ax.py(lo_prev), ax.px(p.t), ax.py(p.lo)});
+        hi_pts.insert(hi_pts.end(), {ax.px(p.t), ax.py(hi_prev), ax.px(p.t), ax.py(p.hi)});
+        s_prev = p.survival;
+        lo_prev = p.lo;
+        hi_prev = p.hi;
+      }
+      s_pts.insert(s_pts.end(), {ax.px(km.tau), ax.py(s_prev)});
+      lo_pts.insert(lo_pts.end(), {ax.px(km.tau), ax.py(lo_prev)});
+      hi_pts.insert(hi_pts.end(), {ax.px(km.tau), ax.py(hi_prev)});
+      const char* colour = svg::colour(k - first);
+      c.polyline(s_pts, colour, 1.8);
+      c.polyline(lo_pts, colour, 0.8, "3,3");
+      c.polyline(hi_pts, colour, 0.8, "3,3");
+      c.line(ax.left + ax.width - 300, ly - 4, ax.left + ax.width - 280, ly - 4, colour, 2.0);
+      c.text(ax.left + ax.width - 275, ly,
+             rep.classes[k].name + ": mean " + num(km.mean, 3) + " s" +
+                 (km.last_censored ? " (restricted)" : "") + ", " + std::to_string(km.censored) +
+                 " of " + std::to_string(km.n) + " open",
+             10);
+      ly += 14;
+    }
+    c.text(ax.left + ax.width - 275, ly, "dashed: pointwise 95 % band (Greenwood)", 10);
+    c.save(path("ctd_km.svg"));
   }
   {
     svg::Canvas c(1080, 700);
@@ -683,6 +883,17 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
     for (const auto& n : rep.notes) {
       out << "<p>" << svg::escape(n) << "</p>\n";
     }
+    out << "<p>Steady window from " << num(rep.steady_start, 5) << " s to " << num(r.t_last, 5)
+        << " s: "
+        << (rep.steady_detected
+                ? "MSER-5 on the rate of tube entries from below (" +
+                      std::to_string(rep.steady_truncated) + " of " +
+                      std::to_string(rep.steady_batches) + " batches of " +
+                      num(5 * params.steady.bin, 3) + " s dropped)"
+                : (params.steady.start_auto ? std::string("the data are too short for the "
+                                                          "steady-state test (all of it is used)")
+                                            : std::string("steady.start_s")))
+        << ". Cycles, visits and passes before it are left out of every statistic.</p>\n";
     out << "<h2>Cycles</h2>\n<table><tr><th>class</th><th>d (mm)</th><th>cycles</th><th>ideal</th>"
            "<th>CTD mean (s)</th><th>95% CI</th><th>std (s)</th><th>RSD</th><th>tube fraction</th>"
            "<th>recirculations / cycle</th><th>spray residence / pass (s)</th><th>entrance "
@@ -698,9 +909,35 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
           << num(cr.find("spray_residence", "all")->summary.mean, 4) << "</td><td>"
           << num(1e3 * cr.find("entrance_distance", "all")->summary.mean, 4) << "</td></tr>\n";
     }
-    out << "</table>\n<h2>Residence time per visit "
+    out << "</table>\n<h3>Mean cycle time without waiting for closed cycles</h3>\n"
+           "<table><tr><th>class</th><th>closed cycles: mean (s)</th><th>95% CI</th>"
+           "<th>Kaplan-Meier: cycles</th><th>open (censored)</th><th>mean (s)</th><th>95% "
+           "CI</th><th>median (s)</th><th>95% CI</th><th>Little's law: mean (s)</th><th>95% "
+           "CI</th></tr>\n";
+    for (const auto& cr : rep.classes) {
+      const auto& ct = cr.find("cycle_time", "all")->summary;
+      const auto& li = cr.find("cycle_time_little", "all")->summary;
+      const auto& km = cr.km;
+      out << "<tr><td>" << svg::escape(cr.name) << "</td><td>" << num(ct.mean, 4) << "</td><td>"
+          << num(ct.mean_lo, 4) << " - " << num(ct.mean_hi, 4) << "</td><td>" << km.n << "</td><td>"
+          << km.censored << "</td><td>" << num(km.mean, 4) << (km.last_censored ? "*" : "")
+          << "</td><td>" << num(km.mean_lo, 4) << " - " << num(km.mean_hi, 4) << "</td><td>"
+          << num(km.median, 4) << "</td><td>" << num(km.median_lo, 4) << " - "
+          << num(km.median_hi, 4) << "</td><td>" << num(li.mean, 4) << "</td><td>"
+          << num(li.mean_lo, 4) << " - " << num(li.mean_hi, 4) << "</td></tr>\n";
+    }
+    out << "</table>\n<p>Kaplan-Meier: closed cycles and the cycles still open at the end "
+           "(or at a gap) as right-censored, over the cycles that start in the steady window; "
+           "* the largest observation is censored, so the mean is restricted to it and "
+           "underestimates. Little's law: pellets in a cycle (time-averaged) over cycle starts "
+           "per second, interval from "
+        << params.steady.batches
+        << " batch means. Definitions: docs/models/analysis.md.</p>\n"
+           "<img src=\"ctd_km.svg\" alt=\"Kaplan-Meier cycle time\"><br>\n";
+    out << "<h2>Residence time per visit "
            "(s)</h2>\n<table><tr><th>class</th><th>region</th>"
-           "<th>all: n</th><th>mean</th><th>95% CI</th><th>ideal: n</th><th>mean</th></tr>\n";
+           "<th>all: n</th><th>mean</th><th>95% CI</th><th>ideal: n</th><th>mean</th>"
+           "<th>Little's law: entries</th><th>mean</th><th>95% CI</th></tr>\n";
     for (const auto& cr : rep.classes) {
       for (const char* q : {"residence_tube", "residence_fountain", "residence_downbed",
                             "residence_horizontal_transport", "spray_residence"}) {
@@ -708,8 +945,15 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
         const auto& i = cr.find(q, "ideal")->summary;
         out << "<tr><td>" << svg::escape(cr.name) << "</td><td>" << q << "</td><td>" << a.n
             << "</td><td>" << num(a.mean, 4) << "</td><td>" << num(a.mean_lo, 4) << " - "
-            << num(a.mean_hi, 4) << "</td><td>" << i.n << "</td><td>" << num(i.mean, 4)
-            << "</td></tr>\n";
+            << num(a.mean_hi, 4) << "</td><td>" << i.n << "</td><td>" << num(i.mean, 4);
+        const auto* l = cr.find(std::string(q) + "_little", "all");
+        if (l != nullptr) {
+          out << "</td><td>" << l->summary.n << "</td><td>" << num(l->summary.mean, 4)
+              << "</td><td>" << num(l->summary.mean_lo, 4) << " - " << num(l->summary.mean_hi, 4);
+        } else {
+          out << "</td><td></td><td></td><td>";
+        }
+        out << "</td></tr>\n";
       }
     }
     out << "</table>\n<h2>Coating growth (docs/cases.md, the growth "

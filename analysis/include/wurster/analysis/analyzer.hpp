@@ -79,6 +79,37 @@ struct Cycle {
   [[nodiscard]] bool ideal() const { return recirculations == 0; }
 };
 
+/// A change of base region (every one, inside cycles or not), for the flow estimators
+/// (Little's law, estimators.hpp). Recorded at the visit boundary time.
+struct Transition {
+  /// Flags: the entry into the tube from below; the entry opened a cycle (none was open);
+  /// the entry closed a cycle (and opened the next).
+  enum : std::uint8_t { kFromBelow = 1, kCycleOpened = 2, kCycleClosed = 4 };
+  double t = 0.0;                     ///< boundary time, s
+  std::uint32_t particle = 0;         ///< index into AnalysisResult::particles
+  Region from = Region::kHorizontal;  ///< region left
+  Region to = Region::kHorizontal;    ///< region entered
+  std::uint8_t flags = 0;             ///< kFromBelow | kCycleOpened | kCycleClosed
+};
+
+/// A stretch of one particle's data without a gap (from its first sample, or the first
+/// after a gap, to its last sample before a gap or the end).
+struct TrackSegment {
+  double t_start = 0.0;                ///< first sample, s
+  double t_end = 0.0;                  ///< last sample, s
+  std::uint32_t particle = 0;          ///< index into particles
+  Region first = Region::kHorizontal;  ///< region at t_start
+  Region last = Region::kHorizontal;   ///< region at t_end
+};
+
+/// A cycle still open when its particle's data ends (at a gap or at the end of the data):
+/// its duration is right-censored at t_censor - t_start.
+struct OpenCycle {
+  double t_start = 0.0;        ///< tube entry from below, s
+  double t_censor = 0.0;       ///< last sample of the particle before the gap or end, s
+  std::uint32_t particle = 0;  ///< index into particles
+};
+
 /// What is known of one particle.
 struct ParticleInfo {
   std::uint64_t id = 0;        ///< id in the input
@@ -106,6 +137,9 @@ struct AnalysisResult {
   std::vector<Cycle> cycles;              ///< complete cycles
   std::vector<Visit> visits;              ///< visits inside complete cycles
   std::vector<SprayPass> passes;          ///< all complete spray passes
+  std::vector<Transition> transitions;    ///< every region change (not in time order)
+  std::vector<TrackSegment> segments;     ///< gap-free stretches of each particle
+  std::vector<OpenCycle> open_cycles;     ///< cycles open at a gap or at the end (censored)
   VelocityField field;                    ///< velocity map
   std::uint64_t samples = 0;              ///< particle samples read
   std::uint64_t frames = 0;               ///< frames read

@@ -44,6 +44,15 @@ struct StatisticsParams {
   std::vector<double> size_class_edges;  ///< diameter edges between classes, m (empty: auto)
 };
 
+/// The steady window of the flow and cycle estimators (docs/models/analysis.md): it starts
+/// where the tube entry rate is steady (MSER-5 on the rate binned at `bin`), or at `start`.
+struct SteadyParams {
+  bool start_auto = true;  ///< detect the start (MSER-5); false: use `start`
+  double start = 0.0;      ///< window start when not automatic, s (data time)
+  double bin = 0.05;       ///< bin of the tube-entry-rate series, s
+  int batches = 20;        ///< batches of the batch-means intervals (Schmeiser 1982: 10-30)
+};
+
 /// PEPT location-file reading (delimited text).
 struct PeptParams {
   std::string delimiter = "auto";             ///< "auto", ",", ";", "tab" or "space"
@@ -92,6 +101,7 @@ struct AnalysisParams {
   GeometryParams geometry;      ///< regions
   DetectionParams detection;    ///< hysteresis and dwell
   StatisticsParams statistics;  ///< bootstrap, histograms, size classes
+  SteadyParams steady;          ///< steady window, batch means
   PeptParams pept;              ///< PEPT text input
   LiggghtsParams liggghts;      ///< LIGGGHTS dump input
   FieldParams field;            ///< velocity map

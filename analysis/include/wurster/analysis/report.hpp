@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "wurster/analysis/analyzer.hpp"
+#include "wurster/analysis/estimators.hpp"
 #include "wurster/analysis/growth.hpp"
 #include "wurster/analysis/params.hpp"
 #include "wurster/analysis/statistics.hpp"
@@ -49,6 +50,7 @@ struct ClassReport {
   std::size_t cycles = 0;            ///< complete cycles
   std::size_t ideal_cycles = 0;      ///< cycles without recirculation
   std::vector<QuantityStats> stats;  ///< in a fixed order
+  KaplanMeier km;                    ///< cycle-time distribution with open cycles censored
   /// The statistic named, or nullptr.
   [[nodiscard]] const QuantityStats* find(const std::string& quantity,
                                           const std::string& set) const;
@@ -66,10 +68,24 @@ struct Report {
   double bed_surface = 0.0;               ///< m
   std::uint64_t restarts = 0;             ///< tracks broken by gaps
   std::uint64_t open_cycles_dropped = 0;  ///< incomplete cycles
+  double steady_start = 0.0;              ///< start of the steady window, s (data time)
+  bool steady_detected = false;           ///< found by MSER-5 (false: given, or data too short)
+  std::size_t steady_batches = 0;         ///< MSER-5 batches of the rate series (0: not run)
+  std::size_t steady_truncated = 0;       ///< of which dropped
   std::vector<ClassReport> classes;       ///< "all" first, then each size class if > 1
   GrowthResult growth;                    ///< section 6 model per size class
   std::vector<std::string> notes;         ///< input notes (e.g. PEPT lines dropped)
 };
+
+/// The start of the steady window (params.steady): MSER-5 on the rate of tube entries from
+/// below in bins of steady.bin_s from the first frame (at least kMinSteadyBatches batches
+/// of 5 bins, else the first frame), or steady.start_s (InputError when after the data).
+/// Sets the steady_* members of `report`.
+void find_steady_start(const AnalysisResult& result, const SteadyParams& params, Report& report);
+
+/// MSER-5 needs this many batches of 5 bins; a shorter series starts the window at the
+/// first frame.
+inline constexpr std::size_t kMinSteadyBatches = 8;
 
 /// Computes the statistics of a result.
 Report build_report(const AnalysisResult& result, const AnalysisParams& params,

@@ -218,6 +218,11 @@ KaplanMeier kaplan_meier(std::span<const double> time, std::span<const std::uint
     }
     km.events += d;
     km.censored += c;
+    KmPoint p;
+    p.t = t;
+    p.at_risk = at_risk;
+    p.events = d;
+    p.censored = c;
     if (d > 0) {
       const auto y = static_cast<double>(at_risk);
       const auto dd = static_cast<double>(d);
@@ -225,22 +230,17 @@ KaplanMeier kaplan_meier(std::span<const double> time, std::span<const std::uint
       if (at_risk > d) {
         greenwood += dd / (y * (y - dd));
       }
-      KmPoint p;
-      p.t = t;
-      p.survival = s;
-      p.at_risk = at_risk;
-      p.events = d;
-      p.censored = c;
-      if (s > 0.0 && s < 1.0 && at_risk > d) {
-        // log(-log S) band: S^exp(+-z sigma), sigma = sqrt(greenwood) / |log S|.
-        const double sigma = std::sqrt(greenwood) / std::abs(std::log(s));
-        p.lo = std::pow(s, std::exp(z * sigma));
-        p.hi = std::pow(s, std::exp(-z * sigma));
-      } else {
-        p.lo = p.hi = s;
-      }
-      km.curve.push_back(p);
     }
+    p.survival = s;
+    if (s > 0.0 && s < 1.0) {
+      // log(-log) band: S^exp(+-z sigma), sigma = sqrt(greenwood) / |log S|.
+      const double sigma = std::sqrt(greenwood) / std::abs(std::log(s));
+      p.lo = std::pow(s, std::exp(z * sigma));
+      p.hi = std::pow(s, std::exp(-z * sigma));
+    } else {
+      p.lo = p.hi = s;
+    }
+    km.curve.push_back(p);
     at_risk -= j - i;
     i = j;
   }

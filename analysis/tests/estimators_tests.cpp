@@ -237,12 +237,15 @@ TEST(Estimators, KaplanMeierMatchesTheHandWorkedExample) {
   const std::vector<double> t{1, 2, 3, 3, 4, 5};
   const std::vector<std::uint8_t> e{1, 0, 1, 1, 0, 1};
   const auto km = wa::kaplan_meier(t, e, 0.95);
-  ASSERT_EQ(km.curve.size(), 3u);
+  // One point per observed time, censorings too (S unchanged there).
+  ASSERT_EQ(km.curve.size(), 5u);
   EXPECT_DOUBLE_EQ(km.curve[0].survival, 5.0 / 6.0);
-  EXPECT_DOUBLE_EQ(km.curve[1].survival, 5.0 / 12.0);
-  EXPECT_EQ(km.curve[1].at_risk, 4u);
-  EXPECT_EQ(km.curve[1].events, 2u);
-  EXPECT_DOUBLE_EQ(km.curve[2].survival, 0.0);
+  EXPECT_DOUBLE_EQ(km.curve[1].survival, 5.0 / 6.0);
+  EXPECT_EQ(km.curve[1].censored, 1u);
+  EXPECT_DOUBLE_EQ(km.curve[2].survival, 5.0 / 12.0);
+  EXPECT_EQ(km.curve[2].at_risk, 4u);
+  EXPECT_EQ(km.curve[2].events, 2u);
+  EXPECT_DOUBLE_EQ(km.curve[4].survival, 0.0);
   EXPECT_EQ(km.events, 4u);
   EXPECT_EQ(km.censored, 2u);
   EXPECT_FALSE(km.last_censored);
@@ -252,10 +255,10 @@ TEST(Estimators, KaplanMeierMatchesTheHandWorkedExample) {
   // The log(-log) band at t = 3: S^exp(+-1.959964 sqrt(0.2833333) / |log S|).
   const double s = 5.0 / 12.0;
   const double sigma = std::sqrt(1.0 / 30.0 + 0.25) / std::abs(std::log(s));
-  EXPECT_NEAR(km.curve[1].lo, std::pow(s, std::exp(1.959963985 * sigma)), 1e-8);
-  EXPECT_NEAR(km.curve[1].hi, std::pow(s, std::exp(-1.959963985 * sigma)), 1e-8);
-  EXPECT_LT(km.curve[1].lo, s);
-  EXPECT_GT(km.curve[1].hi, s);
+  EXPECT_NEAR(km.curve[2].lo, std::pow(s, std::exp(1.959963985 * sigma)), 1e-8);
+  EXPECT_NEAR(km.curve[2].hi, std::pow(s, std::exp(-1.959963985 * sigma)), 1e-8);
+  EXPECT_LT(km.curve[2].lo, s);
+  EXPECT_GT(km.curve[2].hi, s);
   // A censoring tied with an event counts as at risk at that time.
   const auto tie =
       wa::kaplan_meier(std::vector<double>{2, 2, 3}, std::vector<std::uint8_t>{1, 0, 1}, 0.95);

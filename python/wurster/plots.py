@@ -5,8 +5,9 @@
 writes ctd.png, residence.png, spray.png, coating.png, pellets.png and gas.png (those whose
 inputs exist) into DIR (default RUN_DIR/plots). Every function takes a matplotlib Axes or
 Figure-less call and returns the Figure, so they can be used from a notebook too. The
-report CSVs: summary.csv (per class and quantity: n, mean, std, bootstrap intervals) and
-histograms.csv (per class, quantity and set: bins and counts), written by wurster-analyze."""
+report CSVs: summary.csv (per class and quantity: n, mean, std, bootstrap intervals),
+histograms.csv (per class, quantity and set: bins and counts) and ctd_km.csv (per class: the
+Kaplan-Meier cycle-time survival with its band), written by wurster-analyze."""
 import argparse
 import math
 import os
@@ -48,13 +49,20 @@ def _class_label(c):
 
 
 def plot_ctd(report):
-    """Cycle-time distribution per size class (all closed cycles), as a density, with the
-    mean and its bootstrap interval; the censoring-aware estimate too when the report has
-    ctd_km.csv (t_s, survival)."""
+    """Cycle-time distribution per size class. Left: the closed cycles as a density, with
+    their mean (dashed) and its bootstrap interval (band). Right, when the report has
+    ctd_km.csv: the Kaplan-Meier survival S(t) (the fraction of cycles still open after t,
+    open cycles censored) with its pointwise 95 % Greenwood band, and the mean cycle time
+    of the three estimators (closed cycles, Kaplan-Meier, Little's law) with intervals."""
     plt = _plt()
     hist = _read_csv(os.path.join(report, "histograms.csv"))
     summ = _read_csv(os.path.join(report, "summary.csv"))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
+    km = _read_csv(os.path.join(report, "ctd_km.csv"))
+    if km:
+        fig, (ax, axk) = plt.subplots(1, 2, figsize=(10.4, 4.0), constrained_layout=True)
+    else:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)
+    colours = {}
     for c in _classes(hist):
         h = _rows(hist, quantity="cycle_time", set="all")
         h = _rows(h, **{"class": c})
@@ -65,21 +73,39 @@ def plot_ctd(report):
         dens = h["count"] / (total * w) if total > 0 else h["count"]
         edges = np.append(h["bin_lo"], h["bin_hi"][-1])
         line = ax.stairs(dens, edges, label=f"{_class_label(c)} (n = {int(total)})")
+        colours[c] = line.get_edgecolor()
         s = _rows(_rows(summ, quantity="cycle_time", set="all"), **{"class": c})
         if len(s["mean"]):
-            ax.axvline(s["mean"][0], color=line.get_edgecolor(), ls="--", lw=1)
-            ax.axvspan(s["mean_ci_lo"][0], s["mean_ci_hi"][0], color=line.get_edgecolor(), alpha=0.12)
-    km = _read_csv(os.path.join(report, "ctd_km.csv"))
-    if km:
-        ax2 = ax.twinx()
-        ax2.step(km["t_s"], km["survival"], where="post", color="k", lw=1, label="Kaplan-Meier S(t)")
-        ax2.set_ylabel("survival (censoring-aware)")
-        ax2.set_ylim(0, 1.02)
+            ax.axvline(s["mean"][0], color=colours[c], ls="--", lw=1)
+            ax.axvspan(s["mean_ci_lo"][0], s["mean_ci_hi"][0], color=colours[c], alpha=0.12)
     ax.set_xlabel("cycle time [s]")
     ax.set_ylabel("probability density [1/s]")
-    ax.set_title("Cycle-time distribution (dashed: mean, band: 95 % interval)")
+    ax.set_title("Closed cycles (dashed: mean, band: 95 % interval)", fontsize=10)
     ax.legend(loc="upper right", fontsize=8)
     ax.set_ylim(bottom=0)
+    if km:
+        for c in _classes(km):
+            k = _rows(km, **{"class": c})
+            col = colours.get(c)
+            line, = axk.step(k["t_s"], k["survival"], where="post", color=col, lw=1.5)
+            col = line.get_color()
+            axk.fill_between(k["t_s"], k["lo"], k["hi"], step="post", color=col, alpha=0.2, lw=0)
+            parts = []
+            for q, name in (("cycle_time", "closed"), ("cycle_time_km", "KM"),
+                            ("cycle_time_little", "Little")):
+                r = _rows(_rows(summ, quantity=q, set="all"), **{"class": c})
+                if len(r["mean"]) and np.isfinite(r["mean"][0]):
+                    parts.append(f"{name} {r['mean'][0]:.3g} [{r['mean_ci_lo'][0]:.3g}, "
+                                 f"{r['mean_ci_hi'][0]:.3g}]")
+            open_n = int(k["censored"].sum())
+            line.set_label(f"{_class_label(c)}: {open_n} of {int(k['at_risk'][0])} open; "
+                           "mean (s)\n" + "\n".join(parts))
+        axk.set_xlabel("cycle time [s]")
+        axk.set_ylabel("S(t): fraction of cycles longer than t")
+        axk.set_ylim(0, 1.02)
+        axk.set_xlim(left=0)
+        axk.set_title("Kaplan-Meier, open cycles censored (band: pointwise 95 %)", fontsize=10)
+        axk.legend(loc="best", fontsize=7)
     return fig
 
 

@@ -226,7 +226,7 @@ KaplanMeier kaplan_meier(std::span<const double> time, std::span<const std::uint
     if (d > 0) {
       const auto y = static_cast<double>(at_risk);
       const auto dd = static_cast<double>(d);
-      s *= 1.0 - dd / y;  // Kaplan & Meier (1958) eq. 2.2: product of (1 - d_i / Y_i)
+      s *= 1.0 - dd / y;  // Kaplan & Meier (1958): product of (1 - d_i / Y_i)
       if (at_risk > d) {
         greenwood += dd / (y * (y - dd));
       }

@@ -9,14 +9,15 @@
 //     some cycle) over the rate at which cycles start. Interval from non-overlapping batch means
 //     over the steady window (Schmeiser, Oper. Res. 30 (1982) 556: 10 to 30 batches) and the
 //     variance of a ratio estimator (delta method, Cochran, Sampling Techniques, 3rd ed. 1977,
-//     eq. 6.9), with the Student t quantile on B - 1 degrees of freedom.
+//     ch. 6) with a lag-1 autocovariance term, and the Student t quantile on B - 1 degrees
+//     of freedom.
 //   * Kaplan-Meier product-limit estimator of the cycle-time distribution with closed
 //     cycles as events and open ones as right-censored (Kaplan & Meier, J. Am. Stat.
-//     Assoc. 53 (1958) 457, eq. 2.2), Greenwood's variance (Greenwood, Rep. Public Health
+//     Assoc. 53 (1958) 457), Greenwood's variance (Greenwood, Rep. Public Health
 //     Med. Subj. 33 (1926)) for a pointwise band on the log(-log S) scale (Kalbfleisch &
-//     Prentice, The Statistical Analysis of Failure Time Data, 1980, sec. 1.3), the
+//     Prentice, The Statistical Analysis of Failure Time Data, 1980), the
 //     restricted mean up to the largest observation with its variance (Kaplan & Meier
-//     1958, sec. 6; Klein & Moeschberger, Survival Analysis, 2003, eq. 4.5.2) and the
+//     1958; Klein & Moeschberger, Survival Analysis, 2003, eq. 4.5.2) and the
 //     median with the Brookmeyer & Crowley interval (Biometrics 38 (1982) 29).
 //   * Steady-state detection: MSER-5 (White, Simulation 69 (1997) 323; White, Cobb &
 //     Spratt, Proc. Winter Simulation Conf. 2000, 755) on the binned rate of tube entries

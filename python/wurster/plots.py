@@ -105,7 +105,11 @@ def plot_ctd(report):
         axk.set_ylim(0, 1.02)
         axk.set_xlim(left=0)
         axk.set_title("Kaplan-Meier, open cycles censored (band: pointwise 95 %)", fontsize=10)
-        axk.legend(loc="best", fontsize=7)
+        if len(km["t_s"]):
+            axk.legend(loc="best", fontsize=7)
+        else:
+            axk.text(0.5, 0.5, "no cycle started in the steady window", ha="center",
+                     transform=axk.transAxes)
     return fig
 
 

@@ -821,6 +821,8 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
         << ",\n  \"samples\": " << rep.samples << ",\n  \"particles\": " << rep.particles
         << ",\n  \"duration_s\": " << json_num(rep.duration)
         << ",\n  \"bed_surface_m\": " << json_num(rep.bed_surface)
+        << ",\n  \"steady_start_s\": " << json_num(rep.steady_start)
+        << ",\n  \"steady_detected\": " << (rep.steady_detected ? "true" : "false")
         << ",\n  \"restarts\": " << rep.restarts
         << ",\n  \"open_cycles_dropped\": " << rep.open_cycles_dropped << ",\n  \"notes\": [";
     for (std::size_t i = 0; i < rep.notes.size(); ++i) {

@@ -410,7 +410,14 @@ TEST(Estimators, LittlesLawAndKaplanMeierThroughTheAnalyzer) {
   EXPECT_LT(fixed.classes.front().find("cycle_time", "all")->summary.n,
             all.find("cycle_time", "all")->summary.n);
   wa::apply_setting(params, "steady.start_s=17");
-  EXPECT_THROW(wa::build_report(r, params, "little", "synthetic", "run"), wa::InputError);
+  try {
+    (void)wa::build_report(r, params, "little", "synthetic", "run");
+    ADD_FAILURE() << "steady.start_s after the data was accepted";
+  } catch (const wa::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("steady.start_s: 17 s is after the end of the data"),
+              std::string::npos)
+        << e.what();
+  }
 
   // The report files: the rows by name in summary.csv, and ctd_km.csv.
   params.steady.start_auto = true;

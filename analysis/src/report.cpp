@@ -931,7 +931,7 @@ std::vector<std::string> write_report(const Report& rep, const AnalysisResult& r
     out << "</table>\n<p>Kaplan-Meier: closed cycles and the cycles still open at the end "
            "(or at a gap) as right-censored, over the cycles that start in the steady window; "
            "* the largest observation is censored, so the mean is restricted to it and "
-           "underestimates. Little's law: pellets in a cycle (time-averaged) over cycle starts "
+           "underestimates. Little's law: pellets present (time-averaged) over cycle starts "
            "per second, interval from "
         << params.steady.batches
         << " batch means. Definitions: docs/models/analysis.md.</p>\n"

@@ -99,10 +99,18 @@ print(f"first invocation {first_wall:.1f} s, second {second_wall:.1f} s")
 # 2b. The table takes the estimators' rows of summary.csv when the analysis writes them
 # (cycle_time_km, cycle_time_little, residence_<region>_little): here a row added by hand to
 # one run's summary.csv, which --report reuses (it is newer than the run's particles.h5).
+# The analysis writes these rows itself now; they are replaced by known values (or added
+# where the tiny run has none) so the test sees that the table takes exactly them.
 summ = os.path.join(out, "analysis", "gidaspow", "summary.csv")
-with open(summ, "a") as f:
-    f.write("all,cycle_time_km,all,s,40,40,1.5,0.5,0.333,1.4,0.5,3,1.25,1.75,0.4,0.6,0.3,0.4\n")
-    f.write("all,residence_tube_little,all,s,12,12,0.25,nan,nan,nan,nan,nan,0.2,0.3,nan,nan,nan,nan\n")
+hand = {("all", "cycle_time_km", "all"):
+        "all,cycle_time_km,all,s,40,40,1.5,0.5,0.333,1.4,0.5,3,1.25,1.75,0.4,0.6,0.3,0.4\n",
+        ("all", "residence_tube_little", "all"):
+        "all,residence_tube_little,all,s,12,12,0.25,nan,nan,nan,nan,nan,0.2,0.3,nan,nan,nan,nan\n"}
+with open(summ) as f:
+    lines = f.readlines()
+kept = [ln for ln in lines if tuple(ln.split(",")[:3]) not in hand]
+with open(summ, "w") as f:
+    f.writelines(kept + list(hand.values()))
 p = study(tiny, out, "--report", "--no-plots")
 rows = {r["run"]: r for r in rows_of(out)}
 g = rows["gidaspow"]

@@ -17,6 +17,7 @@ target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
   wurster_runconfig wurster_io wurster_warnings)
 
 add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp
+  tests/fv_multigrid_tests.cpp
   tests/distributor_tests.cpp
   tests/fv_jet_tests.cpp)
 target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wurster_warnings)
@@ -39,3 +40,9 @@ target_link_libraries(fv_cavity_bench PRIVATE wurster_cfd_kernel wurster_warning
 # Free round jet of the sub-grid jet model at 10-40 nozzle diameters (run-jet-bench.sh).
 add_executable(fv_jet_bench bench/fv_jet_bench.cpp)
 target_link_libraries(fv_jet_bench PRIVATE wurster_cfd_kernel wurster_warnings)
+
+# The fv solver in the coater (STREA-1 base case through the backend, a circulating bed made
+# in the bench): cell-steps/s and the phases per coupling step (run-coater-bench.sh).
+add_executable(fv_coater_bench bench/fv_coater_bench.cpp)
+target_link_libraries(fv_coater_bench PRIVATE wurster_cfd wurster_runconfig wurster_drag
+  wurster_geometry_config wurster_warnings)

@@ -185,67 +185,213 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   }
 }
 
-void MultigridPcg::build_coarse(const MgLevel& f, MgLevel& c) const {
-  for (int d = 0; d < 3; ++d) {
-    c.n[d] = f.coarsen[d] == 2 ? (f.n[d] + 1) / 2 : f.n[d];
-    c.periodic[d] = f.periodic[d];
+namespace {
+
+// Block factor of a level with `nb` blocks per direction: 2 where the direction has at least
+// 4 blocks and is not periodic with an odd count (the wrap would join two blocks of one
+// aggregate), else 1.
+std::array<int, 3> block_factors(const std::array<int, 3>& nb,
+                                 const std::array<bool, 3>& periodic) {
+  std::array<int, 3> c{1, 1, 1};
+  for (int d = 0; d < 3; ++d) c[d] = (nb[d] >= 4 && !(periodic[d] && nb[d] % 2 != 0)) ? 2 : 1;
+  return c;
+}
+
+int parent_block(const std::array<int, 3>& nb, const std::array<int, 3>& nbc,
+                 const std::array<int, 3>& c, int b) {
+  const int i = b % nb[0];
+  const int j = (b / nb[0]) % nb[1];
+  const int k = b / (nb[0] * nb[1]);
+  return i / c[0] + nbc[0] * (j / c[1] + nbc[1] * (k / c[2]));
+}
+
+// Aggregates of a graph (CSR row/col, weights > 0) whose nodes carry blocks `block` on the
+// grid nb, for block factors c: the connected pieces of each parent block's nodes, numbered
+// by parent block, then by their lowest node. Returns the aggregate of each node and fills
+// the coarse level's blocks.
+std::vector<int> aggregate(const std::vector<int>& block, const std::vector<int>& row,
+                           const std::vector<int>& col, const std::array<int, 3>& nb,
+                           const std::array<int, 3>& c, MgCoarseLevel& out) {
+  const std::size_t n = block.size();
+  for (int d = 0; d < 3; ++d) out.nb[d] = c[d] == 2 ? (nb[d] + 1) / 2 : nb[d];
+  const int nbc = out.nb[0] * out.nb[1] * out.nb[2];
+  std::vector<int> pb(n);
+  std::vector<int> count(static_cast<std::size_t>(nbc) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    pb[i] = parent_block(nb, out.nb, c, block[i]);
+    ++count[static_cast<std::size_t>(pb[i]) + 1];
   }
-  const std::size_t nc = c.cells();
-  c.extra.assign(nc, 0.0);
-  c.active.assign(nc, 0);
-  for (int k = 0; k < f.n[2]; ++k) {
-    for (int j = 0; j < f.n[1]; ++j) {
-      for (int i = 0; i < f.n[0]; ++i) {
-        const std::size_t fc =
-            static_cast<std::size_t>(i) +
-            static_cast<std::size_t>(f.n[0]) *
-                (static_cast<std::size_t>(j) + static_cast<std::size_t>(f.n[1]) * k);
-        if (!f.active[fc]) continue;
-        const std::size_t cc = static_cast<std::size_t>(i / f.coarsen[0]) +
-                               static_cast<std::size_t>(c.n[0]) *
-                                   (static_cast<std::size_t>(j / f.coarsen[1]) +
-                                    static_cast<std::size_t>(c.n[1]) * (k / f.coarsen[2]));
-        c.active[cc] = 1;
-        c.extra[cc] += f.extra[fc];
-      }
-    }
+  for (int b = 0; b < nbc; ++b) count[b + 1] += count[b];
+  std::vector<int> order(n);
+  {
+    std::vector<int> pos(count.begin(), count.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[pos[pb[i]]++] = static_cast<int>(i);
   }
-  for (int d = 0; d < 3; ++d) {
-    std::array<int, 3> fnc = c.n;
-    fnc[d] += 1;
-    c.w[d].assign(static_cast<std::size_t>(fnc[0]) * fnc[1] * fnc[2], 0.0);
-    const double scale = 1.0 / f.coarsen[d];
-    std::array<int, 3> fnf = f.n;
-    fnf[d] += 1;
-    for (int k = 0; k < fnf[2]; ++k) {
-      for (int j = 0; j < fnf[1]; ++j) {
-        for (int i = 0; i < fnf[0]; ++i) {
-          const std::array<int, 3> q{i, j, k};
-          const double wf = f.w[d][face_index(f.n, d, i, j, k)];
-          if (wf == 0.0) continue;
-          std::array<int, 3> cq{};
-          bool keep = true;
-          for (int e = 0; e < 3; ++e) {
-            if (e == d) {
-              if (f.coarsen[d] == 1) {
-                cq[e] = q[e];
-              } else if (q[e] == f.n[d]) {
-                cq[e] = c.n[d];  // upper boundary face (odd counts included)
-              } else if (q[e] % 2 == 0) {
-                cq[e] = q[e] / 2;
-              } else {
-                keep = false;  // inside an aggregate
-              }
-            } else {
-              cq[e] = q[e] / f.coarsen[e];
-            }
+  std::vector<int> agg(n, -1);
+  std::vector<int> stack;
+  out.block.clear();
+  for (int b = 0; b < nbc; ++b) {
+    for (int o = count[b]; o < count[b + 1]; ++o) {
+      const int seed = order[o];
+      if (agg[seed] >= 0) continue;
+      const int id = static_cast<int>(out.block.size());
+      out.block.push_back(b);
+      agg[seed] = id;
+      stack.assign(1, seed);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int e = row[v]; e < row[v + 1]; ++e) {
+          const int u = col[e];
+          if (agg[u] < 0 && pb[u] == b) {
+            agg[u] = id;
+            stack.push_back(u);
           }
-          if (!keep) continue;
-          c.w[d][face_index(c.n, d, cq[0], cq[1], cq[2])] += scale * wf;
         }
       }
     }
   }
+  return agg;
+}
+
+// Couplings, boundary and extra terms of the coarse level `out` (blocks set) from a fine
+// graph and its aggregates: weights summed over the fine couplings between two aggregates
+// (in the order of the fine nodes and their couplings: deterministic) times 1/c_d.
+void assemble(const std::vector<int>& agg, const std::vector<int>& row, const std::vector<int>& col,
+              const std::vector<double>& val, const std::vector<std::uint8_t>& dir,
+              const std::array<std::vector<double>, 3>& boundary, const std::vector<double>& extra,
+              const std::array<int, 3>& c, MgCoarseLevel& out) {
+  const std::size_t nc = out.nodes();
+  const std::size_t n = agg.size();
+  std::vector<int> mstart(nc + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++mstart[static_cast<std::size_t>(agg[i]) + 1];
+  for (std::size_t a = 0; a < nc; ++a) mstart[a + 1] += mstart[a];
+  std::vector<int> members(n);
+  {
+    std::vector<int> pos(mstart.begin(), mstart.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[pos[agg[i]]++] = static_cast<int>(i);
+  }
+  for (int d = 0; d < 3; ++d) out.boundary[d].assign(nc, 0.0);
+  out.extra.assign(nc, 0.0);
+  out.row.assign(nc + 1, 0);
+  out.col.clear();
+  out.val.clear();
+  out.dir.clear();
+  for (std::size_t a = 0; a < nc; ++a) {
+    const std::size_t first = out.col.size();
+    for (int m = mstart[a]; m < mstart[a + 1]; ++m) {
+      const int i = members[m];
+      for (int d = 0; d < 3; ++d) out.boundary[d][a] += boundary[d][i] / c[d];
+      out.extra[a] += extra[i];
+      for (int e = row[i]; e < row[i + 1]; ++e) {
+        const int b = agg[col[e]];
+        if (b == static_cast<int>(a)) continue;
+        const double w = val[e] / c[dir[e]];
+        std::size_t s = first;
+        while (s < out.col.size() && out.col[s] != b) ++s;
+        if (s == out.col.size()) {
+          out.col.push_back(b);
+          out.val.push_back(w);
+          out.dir.push_back(dir[e]);
+        } else {
+          out.val[s] += w;
+        }
+      }
+    }
+    out.row[a + 1] = static_cast<int>(out.col.size());
+  }
+  out.diag.assign(nc, 0.0);
+  for (std::size_t a = 0; a < nc; ++a) {
+    double s = out.extra[a] + out.boundary[0][a] + out.boundary[1][a] + out.boundary[2][a];
+    for (int e = out.row[a]; e < out.row[a + 1]; ++e) s += out.val[e];
+    out.diag[a] = s > 0.0 ? s : 1.0;
+  }
+  out.x.assign(nc, 0.0);
+  out.b.assign(nc, 0.0);
+}
+
+}  // namespace
+
+// Coarse level 1 from the fine grid: its active cells as a graph (couplings of nonzero
+// weight, periodic wraps included; box-side weights as boundary terms), aggregated.
+void MultigridPcg::build_first_coarse() {
+  const MgLevel& F = levels_.front();
+  const auto& n = F.n;
+  const std::size_t nf = F.cells();
+  std::vector<int> node(nf, -1);
+  std::vector<int> block;
+  for (std::size_t c = 0; c < nf; ++c) {
+    if (!F.active[c]) continue;
+    node[c] = static_cast<int>(block.size());
+    block.push_back(static_cast<int>(c));
+  }
+  const std::size_t m = block.size();
+  std::vector<int> row(m + 1, 0), col;
+  std::vector<double> val;
+  std::vector<std::uint8_t> dir;
+  std::array<std::vector<double>, 3> boundary;
+  for (auto& b : boundary) b.assign(m, 0.0);
+  std::vector<double> extra(m, 0.0);
+  col.reserve(6 * m);
+  val.reserve(6 * m);
+  dir.reserve(6 * m);
+  for (std::size_t v = 0; v < m; ++v) {
+    const auto c = static_cast<std::size_t>(block[v]);
+    extra[v] = F.extra[c];
+    const int idx[3] = {
+        static_cast<int>(c % static_cast<std::size_t>(n[0])),
+        static_cast<int>((c / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1])),
+        static_cast<int>(c / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])))};
+    for (int d = 0; d < 3; ++d) {
+      for (int s = 0; s < 2; ++s) {
+        std::array<int, 3> f{idx[0], idx[1], idx[2]};
+        f[d] += s;  // the face on side s
+        std::array<int, 3> nb{idx[0], idx[1], idx[2]};
+        nb[d] += s == 0 ? -1 : 1;
+        bool boundary_face = false;
+        if (nb[d] < 0 || nb[d] >= n[d]) {
+          if (!F.periodic[d]) {
+            boundary_face = true;
+          } else if (n[d] > 1) {
+            nb[d] = (nb[d] + n[d]) % n[d];
+            if (f[d] == n[d]) f[d] = 0;
+          } else {
+            continue;  // one periodic cell: no coupling
+          }
+        }
+        const double w = F.w[d][face_index(n, d, f[0], f[1], f[2])];
+        if (w == 0.0) continue;
+        if (boundary_face) {
+          boundary[d][v] += w;
+          continue;
+        }
+        const std::size_t cn =
+            static_cast<std::size_t>(nb[0]) +
+            static_cast<std::size_t>(n[0]) *
+                (static_cast<std::size_t>(nb[1]) + static_cast<std::size_t>(n[1]) * nb[2]);
+        if (node[cn] < 0) continue;
+        col.push_back(node[cn]);
+        val.push_back(w);
+        dir.push_back(static_cast<std::uint8_t>(d));
+      }
+    }
+    row[v + 1] = static_cast<int>(col.size());
+  }
+  const auto c =
+      F.cells() <= kMaxCoarsestCells ? std::array<int, 3>{1, 1, 1} : block_factors(n, F.periodic);
+  MgCoarseLevel L;
+  L.periodic = F.periodic;
+  const auto agg = aggregate(block, row, col, n, c, L);
+  assemble(agg, row, col, val, dir, boundary, extra, c, L);
+  fine_agg_.assign(nf, -1);
+  for (std::size_t v = 0; v < m; ++v) fine_agg_[static_cast<std::size_t>(block[v])] = agg[v];
+  coarse_.push_back(std::move(L));
+}
+
+void MultigridPcg::build_coarse(MgCoarseLevel& f, MgCoarseLevel& c) {
+  c.periodic = f.periodic;
+  f.agg = aggregate(f.block, f.row, f.col, f.nb, f.coarsen, c);
+  assemble(f.agg, f.row, f.col, f.val, f.dir, f.boundary, f.extra, f.coarsen, c);
 }
 
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
@@ -255,6 +401,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
   threads_ = std::max(1, threads);
   par_min_ = parallel_min_cells;
   levels_.clear();
+  coarse_.clear();
   MgLevel fine;
   fine.n = n;
   fine.periodic = periodic;
@@ -272,24 +419,9 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     throw std::invalid_argument("multigrid: cell array of wrong size");
   }
   levels_.push_back(std::move(fine));
-  for (;;) {
-    MgLevel& L = levels_.back();
-    bool any = false;
-    for (int d = 0; d < 3; ++d) {
-      const bool can = L.n[d] >= 4 && !(L.periodic[d] && (L.n[d] % 2 != 0));
-      L.coarsen[d] = can ? 2 : 1;
-      any = any || can;
-    }
-    if (L.cells() <= kMaxCoarsestCells || !any) {
-      L.coarsen = {1, 1, 1};
-      break;
-    }
-    MgLevel c;
-    build_coarse(L, c);
-    levels_.push_back(std::move(c));
-  }
-  // Diagonals, colouring, work vectors.
-  for (auto& L : levels_) {
+  // Fine diagonal and colouring, work vectors.
+  {
+    MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
     for (int k = 0; k < L.n[2]; ++k) {
@@ -323,32 +455,48 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     L.b.assign(nc, 0.0);
     L.r.assign(nc, 0.0);
   }
-  // Coarsest: dense Cholesky of the active rows.
-  const MgLevel& C = levels_.back();
-  coarse_row_.assign(C.cells(), -1);
-  coarse_rows_ = 0;
-  for (std::size_t c = 0; c < C.cells(); ++c) {
-    if (C.active[c]) coarse_row_[c] = coarse_rows_++;
+  // Coarse levels: aggregate until the coarsest is small enough for the dense solve, or no
+  // direction can coarsen, or a level no longer shrinks (an aggregate per block already).
+  build_first_coarse();
+  for (;;) {
+    MgCoarseLevel& L = coarse_.back();
+    L.coarsen = block_factors(L.nb, L.periodic);
+    const bool any = L.coarsen[0] * L.coarsen[1] * L.coarsen[2] > 1;
+    if (L.nodes() <= kMaxCoarsestCells || !any) {
+      L.coarsen = {1, 1, 1};
+      break;
+    }
+    MgCoarseLevel c;
+    build_coarse(L, c);
+    if (c.nodes() == L.nodes()) {
+      L.coarsen = {1, 1, 1};
+      L.agg.clear();
+      break;
+    }
+    coarse_.push_back(std::move(c));
   }
+  factor_coarsest();
+  const std::size_t nf = levels_.front().cells();
+  r_.assign(nf, 0.0);
+  z_.assign(nf, 0.0);
+  p_.assign(nf, 0.0);
+  q_.assign(nf, 0.0);
+}
+
+// Dense Cholesky of the coarsest level (lower, row major); a singular block (a pocket with
+// no outlet and no pin) gets a relative regularisation of its pivot so the preconditioner
+// stays defined.
+void MultigridPcg::factor_coarsest() {
+  const MgCoarseLevel& C = coarse_.back();
+  coarse_rows_ = static_cast<int>(C.nodes());
   const auto m = static_cast<std::size_t>(coarse_rows_);
   std::vector<double> a(m * m, 0.0);
-  {
-    std::vector<double> e(C.cells(), 0.0), y;
-    for (std::size_t c = 0; c < C.cells(); ++c) {
-      if (coarse_row_[c] < 0) continue;
-      e[c] = 1.0;
-      apply_level(C, e, y);
-      e[c] = 0.0;
-      for (std::size_t r = 0; r < C.cells(); ++r) {
-        if (coarse_row_[r] >= 0 && y[r] != 0.0) {
-          a[static_cast<std::size_t>(coarse_row_[r]) * m +
-            static_cast<std::size_t>(coarse_row_[c])] = y[r];
-        }
-      }
+  for (std::size_t r = 0; r < m; ++r) {
+    a[r * m + r] = C.diag[r];
+    for (int e = C.row[r]; e < C.row[r + 1]; ++e) {
+      a[r * m + static_cast<std::size_t>(C.col[e])] -= C.val[e];
     }
   }
-  // In-place Cholesky (lower); a singular block (a pocket with no outlet and no pin) gets
-  // a relative regularisation of its pivot so the preconditioner stays defined.
   for (std::size_t j = 0; j < m; ++j) {
     double s = a[j * m + j];
     for (std::size_t q = 0; q < j; ++q) s -= a[j * m + q] * a[j * m + q];
@@ -363,22 +511,16 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     }
   }
   coarse_llt_ = std::move(a);
-  const std::size_t nf = levels_.front().cells();
-  r_.assign(nf, 0.0);
-  z_.assign(nf, 0.0);
-  p_.assign(nf, 0.0);
-  q_.assign(nf, 0.0);
 }
 
-// V-cycle on level l for L.b with zero initial guess; result in L.x.
-void MultigridPcg::vcycle(std::size_t l) {
-  MgLevel& L = levels_[l];
-  if (l + 1 == levels_.size()) {
+// V-cycle on coarse level l (0-based in coarse_) for L.b with zero initial guess; result in L.x.
+void MultigridPcg::vcycle_coarse(std::size_t l) {
+  MgCoarseLevel& L = coarse_[l];
+  const std::size_t n = L.nodes();
+  if (l + 1 == coarse_.size()) {
     const auto m = static_cast<std::size_t>(coarse_rows_);
-    std::vector<double> y(m);
-    for (std::size_t c = 0; c < L.cells(); ++c) {
-      if (coarse_row_[c] >= 0) y[static_cast<std::size_t>(coarse_row_[c])] = L.b[c];
-    }
+    std::vector<double>& y = L.x;
+    y = L.b;
     for (std::size_t i = 0; i < m; ++i) {
       double t = y[i];
       for (std::size_t q = 0; q < i; ++q) t -= coarse_llt_[i * m + q] * y[q];
@@ -389,48 +531,50 @@ void MultigridPcg::vcycle(std::size_t l) {
       for (std::size_t q = ii + 1; q < m; ++q) t -= coarse_llt_[q * m + ii] * y[q];
       y[ii] = t / coarse_llt_[ii * m + ii];
     }
-    for (std::size_t c = 0; c < L.cells(); ++c) {
-      L.x[c] = coarse_row_[c] >= 0 ? y[static_cast<std::size_t>(coarse_row_[c])] : 0.0;
-    }
     return;
   }
+  double* x = L.x.data();
+  const double* b = L.b.data();
+  auto relax = [&](std::size_t i) {
+    double s = b[i];
+    for (int e = L.row[i]; e < L.row[i + 1]; ++e) s += L.val[e] * x[L.col[e]];
+    x[i] = s / L.diag[i];
+  };
+  std::fill(L.x.begin(), L.x.end(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) relax(i);  // forward Gauss-Seidel
+  MgCoarseLevel& C = coarse_[l + 1];
+  std::fill(C.b.begin(), C.b.end(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) {  // restriction of the residual (P^T)
+    double s = b[i] - L.diag[i] * x[i];
+    for (int e = L.row[i]; e < L.row[i + 1]; ++e) s += L.val[e] * x[L.col[e]];
+    C.b[static_cast<std::size_t>(L.agg[i])] += s;
+  }
+  vcycle_coarse(l + 1);
+  for (std::size_t i = 0; i < n; ++i) x[i] += C.x[static_cast<std::size_t>(L.agg[i])];
+  for (std::size_t i = n; i-- > 0;) relax(i);  // backward Gauss-Seidel
+}
+
+// V-cycle on the fine level for F.b with zero initial guess; result in F.x.
+void MultigridPcg::vcycle_fine() {
+  MgLevel& L = levels_.front();
   std::fill(L.x.begin(), L.x.end(), 0.0);
   smooth(L, 0, 1);
   apply_level(L, L.x, L.r);
-  MgLevel& C = levels_[l + 1];
+  MgCoarseLevel& C = coarse_.front();
   std::fill(C.b.begin(), C.b.end(), 0.0);
-  const int nx = L.n[0];
-  const int ny = L.n[1];
-  // Restriction (sum over the aggregate, P^T) of the residual of the active cells.
-  for (int k = 0; k < L.n[2]; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) *
-                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
-      const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
-                              (static_cast<std::size_t>(j / L.coarsen[1]) +
-                               static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t c = c0 + static_cast<std::size_t>(i);
-        if (!L.active[c]) continue;
-        C.b[cc0 + static_cast<std::size_t>(i / L.coarsen[0])] += L.b[c] - L.r[c];
-      }
-    }
+  const std::size_t nf = L.cells();
+  // Restriction (sum over the aggregate, P^T) of the residual of the active cells, in cell
+  // order (one thread: the sums do not depend on the thread count).
+  for (std::size_t c = 0; c < nf; ++c) {
+    if (fine_agg_[c] >= 0) C.b[static_cast<std::size_t>(fine_agg_[c])] += L.b[c] - L.r[c];
   }
-  vcycle(l + 1);
+  vcycle_coarse(0);
   // Prolongation (piecewise constant, P) to the active cells.
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
-  for (int k = 0; k < L.n[2]; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) *
-                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
-      const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
-                              (static_cast<std::size_t>(j / L.coarsen[1]) +
-                               static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t c = c0 + static_cast<std::size_t>(i);
-        if (L.active[c]) L.x[c] += C.x[cc0 + static_cast<std::size_t>(i / L.coarsen[0])];
-      }
-    }
+  const long n = static_cast<long>(nf);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
+  for (long c = 0; c < n; ++c) {
+    const int a = fine_agg_[static_cast<std::size_t>(c)];
+    if (a >= 0) L.x[static_cast<std::size_t>(c)] += C.x[static_cast<std::size_t>(a)];
   }
   smooth(L, 1, 1);
 }
@@ -455,7 +599,7 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   double rn = std::sqrt(dot(r_, r_));
   auto precondition = [&]() {
     F.b = r_;
-    vcycle(0);
+    vcycle_fine();
     z_ = F.x;
   };
   if (rn <= tol * bn) {

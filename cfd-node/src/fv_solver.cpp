@@ -5,6 +5,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,6 +20,12 @@ namespace {
 /// van Leer-limited correction to the upwind value (van Leer 1974, J. Comput. Phys. 14:361):
 /// phi_f = phi_U + 0.5 psi(r) (phi_D - phi_U), psi = (r + |r|)/(1 + |r|),
 /// r = (phi_U - phi_UU)/(phi_D - phi_U); written as the harmonic mean of the two slopes.
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 double van_leer_face(double uu, double u, double d) {
   const double a = u - uu;
   const double b = d - u;
@@ -978,6 +985,8 @@ double FvSolver::max_stable_dt() const {
 FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
                           const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: advance needs dt > 0");
+  const auto t_start = Clock::now();
+  const double in_steps0 = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3];
   const double dt_max = max_stable_dt();
   const auto n = static_cast<long>(std::max(1.0, std::ceil(dt / dt_max * (1.0 - 1e-12))));
   const double sub = dt / static_cast<double>(n);
@@ -1001,12 +1010,23 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
     total.mass_residual = std::max(total.mass_residual, st.mass_residual);
     total.dt = sub;
   }
+  // What advance() itself spent around its steps (substep choice, eps interpolation).
+  const double in_steps = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3] - in_steps0;
+  phase_s_[3] += std::max(0.0, seconds_since(t_start) - in_steps);
   return total;
+}
+
+std::vector<std::pair<std::string, double>> FvSolver::phase_seconds() const {
+  return {{"momentum", phase_s_[0]},
+          {"pressure", phase_s_[1]},
+          {"scalars", phase_s_[2]},
+          {"other", phase_s_[3]}};
 }
 
 FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
                        const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
+  const auto t_start = Clock::now();
   if (!eps_new.empty() && eps_new.size() != ncell_)
     throw std::invalid_argument("fv: gas fraction size != cells");
   if (!beta.empty() && beta.size() != ncell_) throw std::invalid_argument("fv: beta size != cells");
@@ -1099,6 +1119,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     }
   }
   sync_periodic_faces();
+  const auto t_momentum = Clock::now();
+  phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
   // Pressure equation (projection): sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
   const double vol = h_[0] * h_[1] * h_[2];
   std::vector<double> deps(ncell_);
@@ -1171,6 +1193,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   }
   sync_periodic_faces();
   for (std::size_t c = 0; c < ncell_; ++c) p_[c] += phi[c];
+  const auto t_pressure = Clock::now();
+  phase_s_[1] += std::chrono::duration<double>(t_pressure - t_momentum).count();
   // History.
   for (int d = 0; d < 3; ++d) {
     U_old_[d] = std::move(U_n[d]);
@@ -1185,7 +1209,19 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   stats.substeps = 1;
   stats.dt = dt;
   stats.mass_residual = continuity_residual(deps);
-  if (setup_.transport_scalars) transport(dt);
+  cumulative_.substeps += 1;
+  cumulative_.pressure_iterations += stats.pressure_iterations;
+  cumulative_.max_pressure_iterations =
+      std::max(cumulative_.max_pressure_iterations, stats.max_pressure_iterations);
+  cumulative_.pressure_error = std::max(cumulative_.pressure_error, stats.pressure_error);
+  cumulative_.mass_residual = std::max(cumulative_.mass_residual, stats.mass_residual);
+  cumulative_.dt = dt;
+  phase_s_[3] += seconds_since(t_pressure);
+  if (setup_.transport_scalars) {
+    const auto t_scalars = Clock::now();
+    transport(dt);
+    phase_s_[2] += seconds_since(t_scalars);
+  }
   return stats;
 }
 

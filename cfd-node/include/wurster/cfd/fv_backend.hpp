@@ -48,6 +48,8 @@ class FvBackend final : public Backend {
   [[nodiscard]] std::string summary() const override;
   void save_state(const std::string& file) const override;
   v1::GasFields load_state(const std::string& file) override;
+  /// The kernel (after init()): its phase timings and statistics for benches.
+  [[nodiscard]] const FvSolver& solver() const { return *solver_; }
 
  private:
   v1::GasFields fields() const;

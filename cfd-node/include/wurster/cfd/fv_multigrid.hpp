@@ -8,20 +8,30 @@
 // the Dirichlet coupling phi = 0 outside on outlet faces) and a diagonal extra term (the
 // pin of a pure-Neumann problem). Cells marked inactive (solid) are decoupled rows x = 0.
 //
-// Hierarchy: cells are agglomerated 2 x 2 x 2 (a direction is left uncoarsened when it
-// has fewer than 4 cells, or an odd count and is periodic); a coarse face's weight is the
-// sum of the fine weights across it times 1/c_d (c_d = coarsening factor normal to it),
-// which is the re-discretised 7-point operator on the coarse grid for uniform weights
-// (Galerkin P^T A P with piecewise-constant P is c_d times too stiff) and keeps blocked
-// faces blocked: a thin wall stays a zero weight on every level. The pin is carried with
-// weight 1 (exact Galerkin for the constant mode). Smoother: red-black Gauss-Seidel
-// (symmetric: red-black before, black-red after the coarse correction), weighted Jacobi on
-// levels whose periodic wrap would join two cells of one colour; coarsest level (at most
-// 512 cells) solved exactly by a dense Cholesky factorisation. The V-cycle is a fixed
-// symmetric positive-definite linear operator, so it is a valid CG preconditioner.
+// Hierarchy: the fine grid is kept as it is (structured loops, threaded); every coarser
+// level is a graph of aggregates. A coarse aggregate is a connected piece of the active
+// cells (or aggregates) of one 2 x 2 x 2 block of the level below (a direction is left
+// uncoarsened when it has fewer than 4 blocks, or an odd count and is periodic): a block
+// that a thin wall (zero weights: the Wurster tube's blocked faces) or a solid cuts in two
+// gives two aggregates, so the coarse levels see the wall as the fine one does (an
+// aggregate across the wall would tie the pressure on both sides of it to one value, and
+// the V-cycle could not correct the jump across the tube: 20 CG iterations per substep in
+// the STREA-1 coater against 9 without the tube's faces). A coarse coupling's weight is
+// the sum of the fine weights between the two aggregates times 1/c_d (c_d = coarsening
+// factor along the direction d of those faces), which is the re-discretised 7-point
+// operator on the coarse grid for uniform weights (Galerkin P^T A P with piecewise-constant
+// P is c_d times too stiff); boundary (outlet) weights likewise, the pin of a pure-Neumann
+// problem with weight 1 (exact Galerkin for the constant mode). Smoother: red-black
+// Gauss-Seidel on the fine level (symmetric: red-black before, black-red after the coarse
+// correction), weighted Jacobi where its periodic wrap would join two cells of one colour;
+// Gauss-Seidel in aggregate order (forward before, backward after) on the coarse levels;
+// the coarsest (at most 256 aggregates unless the grid cannot coarsen) solved exactly by a
+// dense Cholesky factorisation. The V-cycle is a fixed symmetric positive-definite linear
+// operator, so it is a valid CG preconditioner.
 //
-// Determinism: every loop writes disjoint cells and every dot product is summed in a
-// fixed number of fixed blocks, so results are bitwise the same for any thread count.
+// Determinism: every loop writes disjoint cells, every dot product is summed in a fixed
+// number of fixed blocks and the coarse levels run on one thread, so results are bitwise
+// the same for any thread count.
 // Eigen and std only (OpenMP when compiled with it).
 
 #include <array>
@@ -49,6 +59,24 @@ struct MgLevel {
   }
 };
 
+/// One coarse level: aggregates of the level below and their couplings (symmetric, CSR).
+struct MgCoarseLevel {
+  std::array<int, 3> nb{};              ///< block grid of this level (cells / 2^l per direction)
+  std::array<bool, 3> periodic{};       ///< periodic directions
+  std::array<int, 3> coarsen{1, 1, 1};  ///< block factor to the next level
+  std::vector<int> block;               ///< block (linear, x fastest) of each aggregate
+  std::vector<int> row;                 ///< CSR row starts (size nodes + 1)
+  std::vector<int> col;                 ///< neighbour aggregate
+  std::vector<double> val;              ///< coupling weight (> 0)
+  std::vector<std::uint8_t> dir;        ///< direction of the faces behind the coupling
+  std::array<std::vector<double>, 3> boundary;  ///< boundary weight per direction
+  std::vector<double> extra;                    ///< extra diagonal
+  std::vector<double> diag;                     ///< diagonal (derived)
+  std::vector<int> agg;                         ///< aggregate on the next level (-1: none)
+  std::vector<double> x, b;                     ///< work vectors
+  [[nodiscard]] std::size_t nodes() const { return block.size(); }
+};
+
 /// Result of one solve.
 struct MgSolveStats {
   int iterations = 0;              ///< CG iterations
@@ -67,25 +95,31 @@ class MultigridPcg {
   /// Solves A x = b to |r| <= tol |b| (x: initial guess in, solution out).
   MgSolveStats solve(const std::vector<double>& b, std::vector<double>& x, double tol,
                      int max_iterations);
-  /// Levels in the hierarchy (1 = no coarsening).
-  [[nodiscard]] std::size_t levels() const { return levels_.size(); }
-  /// Cells of the coarsest level.
+  /// Levels in the hierarchy: the fine grid and the coarse levels.
+  [[nodiscard]] std::size_t levels() const { return levels_.size() + coarse_.size(); }
+  /// Unknowns (aggregates) of the coarsest level.
   [[nodiscard]] std::size_t coarsest_cells() const {
-    return levels_.empty() ? 0 : levels_.back().cells();
+    return coarse_.empty() ? 0 : coarse_.back().nodes();
   }
+  /// Aggregates of coarse level l (1 = the first below the fine grid).
+  [[nodiscard]] std::size_t level_nodes(std::size_t l) const { return coarse_.at(l - 1).nodes(); }
   /// y = A x on the fine level.
   void apply(const std::vector<double>& x, std::vector<double>& y) const;
 
  private:
   void apply_level(const MgLevel& L, const std::vector<double>& x, std::vector<double>& y) const;
   void smooth(MgLevel& L, int colour_first, int sweeps) const;
-  void vcycle(std::size_t l);
-  void build_coarse(const MgLevel& f, MgLevel& c) const;
+  void vcycle_fine();
+  void vcycle_coarse(std::size_t l);
+  void build_first_coarse();
+  static void build_coarse(MgCoarseLevel& f, MgCoarseLevel& c);
+  void factor_coarsest();
   double dot(const std::vector<double>& a, const std::vector<double>& b) const;
 
-  std::vector<MgLevel> levels_;
-  std::vector<double> coarse_llt_;  // dense Cholesky factor of the coarsest level (row major)
-  std::vector<long> coarse_row_;    // row of each coarsest cell (-1: inactive)
+  std::vector<MgLevel> levels_;        // the fine level
+  std::vector<MgCoarseLevel> coarse_;  // coarse levels, finest first
+  std::vector<int> fine_agg_;          // aggregate of each fine cell on coarse level 1 (-1)
+  std::vector<double> coarse_llt_;     // dense Cholesky factor of the coarsest level (row major)
   int coarse_rows_ = 0;
   int threads_ = 1;
   std::size_t par_min_ = 32768;        // loops over fewer cells run on one thread

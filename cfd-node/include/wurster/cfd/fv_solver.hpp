@@ -27,6 +27,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
@@ -271,6 +272,15 @@ class FvSolver {
   [[nodiscard]] const ScalarBalance& scalar_balance() const { return balance_; }
   /// Largest stable substep for the current velocity.
   [[nodiscard]] double max_stable_dt() const;
+  /// Cumulative wall seconds since construction spent in advance() and step(), by phase:
+  /// "momentum" (explicit terms, jet source, predictor), "pressure" (projection: pressure
+  /// equation, its solve, correction), "scalars" (T and Y transport and exchange) and
+  /// "other" (the rest: substep choice, eps interpolation, history, continuity check), in
+  /// that order. Their sum is the time spent in advance() and step().
+  [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const;
+  /// Sums (substeps, pressure iterations) and maxima (the others) of every step since
+  /// construction; dt is the last substep.
+  [[nodiscard]] const FvStats& cumulative_stats() const { return cumulative_; }
 
   /// Sets the gas fraction now (no d(eps)/dt contribution: history reset to it).
   void set_gas_fraction(const std::vector<double>& eps);
@@ -445,6 +455,11 @@ class FvSolver {
 
   struct PressureCache;
   std::shared_ptr<PressureCache> pcache_;
+
+  // Wall seconds by phase (phase_seconds(): momentum, pressure, scalars, other) and the
+  // running statistics of every step (cumulative_stats()).
+  std::array<double, 4> phase_s_{};
+  FvStats cumulative_;
 };
 
 }  // namespace wurster::cfd

@@ -789,7 +789,7 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
 // blocked face among the tangential faces that transport across its edges: there every
 // branch of momentum_flux_balance takes its interior case, and momentum_flux_regular
 // evaluates the same expressions in the same order from precomputed strides (bitwise the
-// same result, several times faster).
+// same result, several times faster), the jets' eddy viscosity included.
 void FvSolver::build_regular() {
   for (int d = 0; d < 3; ++d) {
     regular_[d].assign(u_[d].size(), 0);
@@ -811,22 +811,6 @@ void FvSolver::build_regular() {
                 g[d] = f[d] - 1 + t;
                 g[e] = f[e] + s;
                 ok = face_type_[e][face(e, g[0], g[1], g[2])] != kFaceFixed;
-              }
-            }
-          }
-          if (ok && !mu_t_.empty()) {
-            // The fast path has the molecular viscosity only: faces whose stencil (the two
-            // cells along d and their neighbours along e) meets a jet's eddy viscosity take
-            // the general routine.
-            for (int t = -1; t <= 0 && ok; ++t) {
-              for (int b = -1; b <= 1 && ok; ++b) {
-                for (int a = -1; a <= 1 && ok; ++a) {
-                  std::array<int, 3> c = f;
-                  c[d] += t;
-                  c[(d + 1) % 3] += a;
-                  c[(d + 2) % 3] += b;
-                  ok = mu_t_[cell(c[0], c[1], c[2])] == 0.0;
-                }
               }
             }
           }
@@ -891,7 +875,8 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       uc = Uc >= 0.0 ? van_leer_face(u[qa - sd], ua, ub) : van_leer_face(u[qb + sd], ub, ua);
     }
     const double conv = rho * Uc * uc;
-    const double visc = 2.0 * mu * eps_[ic] * (ub - ua) / h_[d];
+    const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[ic];  // + the jets' eddy viscosity
+    const double visc = 2.0 * mu_c * eps_[ic] * (ub - ua) / h_[d];
     net += s * (conv - visc) / h_[d];
   }
   for (int e = 0; e < 3; ++e) {
@@ -920,6 +905,16 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d])];
       eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
       const double eps_e = eps_sum / 4;
+      double mu_e = mu;
+      if (!mu_t_.empty()) {
+        // The jets' eddy viscosity: the mean over the same four cells, in the same order.
+        double mut_sum = 0.0;
+        mut_sum += mu_t_[static_cast<std::size_t>(c0)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + ce)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d])];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
+        mu_e = mu + mut_sum / 4;
+      }
       const double dued = (ue1 - ue0) / h_[d];
       const double un = u[qi + s * se];
       double uedge = 0.5 * (uf + un);
@@ -929,7 +924,7 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       }
       const double conv = rho * Ue * uedge;
       const double grad = s * (un - uf) / h_[e];
-      const double tau = mu * eps_e * (grad + dued);
+      const double tau = mu_e * eps_e * (grad + dued);
       net += s * (conv - tau) / h_[e];
     }
   }

@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "free_jet_case.hpp"
@@ -152,6 +154,38 @@ TEST(FvJet, RefusesAJetWithoutABottomInlet) {
   s = fj::setup(c);
   s.inlets[0].flow_rate = 0.0;
   EXPECT_THROW(wc::FvSolver{s}, std::invalid_argument);
+}
+
+// The interior momentum kernel carries the jets' eddy viscosity with the same arithmetic as
+// the general routine (momentum_flux_regular), and the threads change nothing: bitwise.
+TEST(FvJet, EddyViscosityInTheFastKernelIsBitwiseTheGeneralRoutine) {
+  auto run = [](bool fast, int threads) {
+    fj::Case c;
+    c.height = 12 * c.h;
+    c.threads = threads;
+    auto s = fj::setup(c);
+    s.momentum_fast_path = fast;
+    s.parallel_min_cells = 1;  // thread every loop, the multigrid's included
+    wc::FvSolver f(s);
+    for (int i = 0; i < 3; ++i) f.advance(1e-3, {}, {}, {});
+    std::array<std::vector<double>, 3> u;
+    for (int d = 0; d < 3; ++d) u[d] = f.face_velocity(d);
+    return std::make_pair(u, f.pressure());
+  };
+  const auto fast = run(true, 1);
+  const auto general = run(false, 1);
+  const auto fast2 = run(true, 2);
+  double umax = 0.0;
+  for (const double v : fast.first[2]) umax = std::max(umax, std::abs(v));
+  std::printf("free jet, 3 steps of 1 ms: max |w| %.2f m/s; fast/general/2 threads compared\n",
+              umax);
+  EXPECT_GT(umax, 5.0);  // the jet is there
+  for (int d = 0; d < 3; ++d) {
+    EXPECT_EQ(fast.first[d], general.first[d]) << "direction " << d;
+    EXPECT_EQ(fast.first[d], fast2.first[d]) << "direction " << d;
+  }
+  EXPECT_EQ(fast.second, general.second);
+  EXPECT_EQ(fast.second, fast2.second);
 }
 
 }  // namespace

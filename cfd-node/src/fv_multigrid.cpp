@@ -117,7 +117,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   const int ny = L.n[1];
   const int nz = L.n[2];
   y.resize(L.cells());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (L.cells() >= par_min_)
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
@@ -153,7 +153,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   for (int sw = 0; sw < sweeps; ++sw) {
     for (int half = 0; half < 2; ++half) {
       const int colour = reverse ? 1 - half : half;
-#pragma omp parallel for schedule(static) \
+#pragma omp parallel for schedule(dynamic, 1) \
     num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
       for (int kk = 0; kk < nz; ++kk) {
         const int k = reverse ? nz - 1 - kk : kk;
@@ -254,6 +254,40 @@ std::vector<int> aggregate(const std::vector<int>& block, const std::vector<int>
   return agg;
 }
 
+// Values of the coarse level `out` (structure from assemble) from the fine graph's values:
+// weights summed over the fine couplings between two aggregates, in the order of the fine
+// nodes and their couplings (deterministic, and the same whether the structure is new or
+// reused), times 1/c_d; boundary terms likewise, the extra diagonal with weight 1.
+void reassemble(const std::vector<double>& val, const std::vector<std::uint8_t>& dir,
+                const std::array<std::vector<double>, 3>& boundary,
+                const std::vector<double>& extra, const std::array<int, 3>& c, MgCoarseLevel& out) {
+  const std::size_t nc = out.nodes();
+  for (int d = 0; d < 3; ++d) out.boundary[d].assign(nc, 0.0);
+  out.extra.assign(nc, 0.0);
+  for (std::size_t a = 0; a < nc; ++a) {
+    for (int m = out.mstart[a]; m < out.mstart[a + 1]; ++m) {
+      const auto i = static_cast<std::size_t>(out.members[m]);
+      for (int d = 0; d < 3; ++d) out.boundary[d][a] += boundary[d][i] / c[d];
+      out.extra[a] += extra[i];
+    }
+  }
+  out.val.assign(out.col.size(), 0.0);
+  for (std::size_t s = 0; s < out.col.size(); ++s) {
+    double v = 0.0;
+    for (int q = out.src_row[s]; q < out.src_row[s + 1]; ++q) {
+      const int e = out.src[q];
+      v += val[e] / c[dir[e]];
+    }
+    out.val[s] = v;
+  }
+  out.diag.assign(nc, 0.0);
+  for (std::size_t a = 0; a < nc; ++a) {
+    double s = out.extra[a] + out.boundary[0][a] + out.boundary[1][a] + out.boundary[2][a];
+    for (int e = out.row[a]; e < out.row[a + 1]; ++e) s += out.val[e];
+    out.diag[a] = s > 0.0 ? s : 1.0;
+  }
+}
+
 // Couplings, boundary and extra terms of the coarse level `out` (blocks set) from a fine
 // graph and its aggregates: weights summed over the fine couplings between two aggregates
 // (in the order of the fine nodes and their couplings: deterministic) times 1/c_d.
@@ -271,73 +305,66 @@ void assemble(const std::vector<int>& agg, const std::vector<int>& row, const st
     std::vector<int> pos(mstart.begin(), mstart.end() - 1);
     for (std::size_t i = 0; i < n; ++i) members[pos[agg[i]]++] = static_cast<int>(i);
   }
-  for (int d = 0; d < 3; ++d) out.boundary[d].assign(nc, 0.0);
-  out.extra.assign(nc, 0.0);
   out.row.assign(nc + 1, 0);
   out.col.clear();
-  out.val.clear();
   out.dir.clear();
+  // The fine couplings behind each coarse one, in the order they are summed (reassemble).
+  std::vector<std::vector<int>> src;
   for (std::size_t a = 0; a < nc; ++a) {
     const std::size_t first = out.col.size();
     for (int m = mstart[a]; m < mstart[a + 1]; ++m) {
       const int i = members[m];
-      for (int d = 0; d < 3; ++d) out.boundary[d][a] += boundary[d][i] / c[d];
-      out.extra[a] += extra[i];
       for (int e = row[i]; e < row[i + 1]; ++e) {
         const int b = agg[col[e]];
         if (b == static_cast<int>(a)) continue;
-        const double w = val[e] / c[dir[e]];
         std::size_t s = first;
         while (s < out.col.size() && out.col[s] != b) ++s;
         if (s == out.col.size()) {
           out.col.push_back(b);
-          out.val.push_back(w);
           out.dir.push_back(dir[e]);
-        } else {
-          out.val[s] += w;
+          src.emplace_back();
         }
+        src[s].push_back(e);
       }
     }
     out.row[a + 1] = static_cast<int>(out.col.size());
   }
-  out.diag.assign(nc, 0.0);
-  for (std::size_t a = 0; a < nc; ++a) {
-    double s = out.extra[a] + out.boundary[0][a] + out.boundary[1][a] + out.boundary[2][a];
-    for (int e = out.row[a]; e < out.row[a + 1]; ++e) s += out.val[e];
-    out.diag[a] = s > 0.0 ? s : 1.0;
+  out.src_row.assign(src.size() + 1, 0);
+  out.src.clear();
+  for (std::size_t s = 0; s < src.size(); ++s) {
+    out.src.insert(out.src.end(), src[s].begin(), src[s].end());
+    out.src_row[s + 1] = static_cast<int>(out.src.size());
   }
+  out.mstart = std::move(mstart);
+  out.members = std::move(members);
   out.x.assign(nc, 0.0);
   out.b.assign(nc, 0.0);
+  reassemble(val, dir, boundary, extra, c, out);
 }
 
 }  // namespace
 
-// Coarse level 1 from the fine grid: its active cells as a graph (couplings of nonzero
-// weight, periodic wraps included; box-side weights as boundary terms), aggregated.
-void MultigridPcg::build_first_coarse() {
+// The fine grid's active cells as a graph: couplings of nonzero weight (periodic wraps
+// included), box-side weights as boundary terms; the face behind each, for refresh_fine_graph.
+void MultigridPcg::build_fine_graph() {
   const MgLevel& F = levels_.front();
   const auto& n = F.n;
   const std::size_t nf = F.cells();
   std::vector<int> node(nf, -1);
-  std::vector<int> block;
+  g0_cell_.clear();
   for (std::size_t c = 0; c < nf; ++c) {
     if (!F.active[c]) continue;
-    node[c] = static_cast<int>(block.size());
-    block.push_back(static_cast<int>(c));
+    node[c] = static_cast<int>(g0_cell_.size());
+    g0_cell_.push_back(static_cast<int>(c));
   }
-  const std::size_t m = block.size();
-  std::vector<int> row(m + 1, 0), col;
-  std::vector<double> val;
-  std::vector<std::uint8_t> dir;
-  std::array<std::vector<double>, 3> boundary;
-  for (auto& b : boundary) b.assign(m, 0.0);
-  std::vector<double> extra(m, 0.0);
-  col.reserve(6 * m);
-  val.reserve(6 * m);
-  dir.reserve(6 * m);
+  const std::size_t m = g0_cell_.size();
+  g0_row_.assign(m + 1, 0);
+  g0_col_.clear();
+  g0_dir_.clear();
+  g0_face_.clear();
+  g0_bnd_.clear();
   for (std::size_t v = 0; v < m; ++v) {
-    const auto c = static_cast<std::size_t>(block[v]);
-    extra[v] = F.extra[c];
+    const auto c = static_cast<std::size_t>(g0_cell_[v]);
     const int idx[3] = {
         static_cast<int>(c % static_cast<std::size_t>(n[0])),
         static_cast<int>((c / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1])),
@@ -359,10 +386,10 @@ void MultigridPcg::build_first_coarse() {
             continue;  // one periodic cell: no coupling
           }
         }
-        const double w = F.w[d][face_index(n, d, f[0], f[1], f[2])];
-        if (w == 0.0) continue;
+        const std::size_t q = face_index(n, d, f[0], f[1], f[2]);
+        if (F.w[d][q] == 0.0) continue;
         if (boundary_face) {
-          boundary[d][v] += w;
+          g0_bnd_.push_back({static_cast<int>(v), d, static_cast<long>(q)});
           continue;
         }
         const std::size_t cn =
@@ -370,21 +397,47 @@ void MultigridPcg::build_first_coarse() {
             static_cast<std::size_t>(n[0]) *
                 (static_cast<std::size_t>(nb[1]) + static_cast<std::size_t>(n[1]) * nb[2]);
         if (node[cn] < 0) continue;
-        col.push_back(node[cn]);
-        val.push_back(w);
-        dir.push_back(static_cast<std::uint8_t>(d));
+        g0_col_.push_back(node[cn]);
+        g0_dir_.push_back(static_cast<std::uint8_t>(d));
+        g0_face_.push_back(static_cast<long>(q));
       }
     }
-    row[v + 1] = static_cast<int>(col.size());
+    g0_row_[v + 1] = static_cast<int>(g0_col_.size());
   }
-  const auto c =
-      F.cells() <= kMaxCoarsestCells ? std::array<int, 3>{1, 1, 1} : block_factors(n, F.periodic);
+  refresh_fine_graph();
+}
+
+// The fine graph's values from the fine level's weights (structure unchanged).
+void MultigridPcg::refresh_fine_graph() {
+  const MgLevel& F = levels_.front();
+  const std::size_t m = g0_cell_.size();
+  g0_val_.resize(g0_col_.size());
+  for (std::size_t e = 0; e < g0_col_.size(); ++e) {
+    g0_val_[e] = F.w[g0_dir_[e]][static_cast<std::size_t>(g0_face_[e])];
+  }
+  for (auto& b : g0_boundary_) b.assign(m, 0.0);
+  for (const auto& b : g0_bnd_) {
+    g0_boundary_[b.dir][static_cast<std::size_t>(b.node)] +=
+        F.w[b.dir][static_cast<std::size_t>(b.face)];
+  }
+  g0_extra_.resize(m);
+  for (std::size_t v = 0; v < m; ++v) g0_extra_[v] = F.extra[static_cast<std::size_t>(g0_cell_[v])];
+}
+
+// Coarse level 1: the fine graph aggregated.
+void MultigridPcg::build_first_coarse() {
+  const MgLevel& F = levels_.front();
+  build_fine_graph();
+  first_c_ =
+      F.cells() <= kMaxCoarsestCells ? std::array<int, 3>{1, 1, 1} : block_factors(F.n, F.periodic);
   MgCoarseLevel L;
   L.periodic = F.periodic;
-  const auto agg = aggregate(block, row, col, n, c, L);
-  assemble(agg, row, col, val, dir, boundary, extra, c, L);
-  fine_agg_.assign(nf, -1);
-  for (std::size_t v = 0; v < m; ++v) fine_agg_[static_cast<std::size_t>(block[v])] = agg[v];
+  const auto agg = aggregate(g0_cell_, g0_row_, g0_col_, F.n, first_c_, L);
+  assemble(agg, g0_row_, g0_col_, g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, L);
+  fine_agg_.assign(F.cells(), -1);
+  for (std::size_t v = 0; v < g0_cell_.size(); ++v) {
+    fine_agg_[static_cast<std::size_t>(g0_cell_[v])] = agg[v];
+  }
   coarse_.push_back(std::move(L));
 }
 
@@ -401,7 +454,6 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
   threads_ = std::max(1, threads);
   par_min_ = parallel_min_cells;
   levels_.clear();
-  coarse_.clear();
   MgLevel fine;
   fine.n = n;
   fine.periodic = periodic;
@@ -454,7 +506,32 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     L.x.assign(nc, 0.0);
     L.b.assign(nc, 0.0);
     L.r.assign(nc, 0.0);
+    r_.assign(nc, 0.0);
+    z_.assign(nc, 0.0);
+    p_.assign(nc, 0.0);
+    q_.assign(nc, 0.0);
   }
+  // The aggregates depend only on which weights are zero (the blocked faces, the solid
+  // cells): with the pattern of the last setup the hierarchy is kept and only its values
+  // are summed again, in the same order (bitwise what a new hierarchy would hold).
+  std::vector<std::uint8_t> pattern(levels_.front().active);
+  for (int d = 0; d < 3; ++d) {
+    for (const double v : levels_.front().w[d]) pattern.push_back(v != 0.0 ? 1 : 0);
+  }
+  if (!coarse_.empty() && pattern == pattern_ && n == pattern_n_ && periodic == pattern_periodic_) {
+    refresh_fine_graph();
+    reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front());
+    for (std::size_t l = 1; l < coarse_.size(); ++l) {
+      const MgCoarseLevel& f = coarse_[l - 1];
+      reassemble(f.val, f.dir, f.boundary, f.extra, f.coarsen, coarse_[l]);
+    }
+    factor_coarsest();
+    return;
+  }
+  pattern_ = std::move(pattern);
+  pattern_n_ = n;
+  pattern_periodic_ = periodic;
+  coarse_.clear();
   // Coarse levels: aggregate until the coarsest is small enough for the dense solve, or no
   // direction can coarsen, or a level no longer shrinks (an aggregate per block already).
   build_first_coarse();
@@ -476,11 +553,6 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     coarse_.push_back(std::move(c));
   }
   factor_coarsest();
-  const std::size_t nf = levels_.front().cells();
-  r_.assign(nf, 0.0);
-  z_.assign(nf, 0.0);
-  p_.assign(nf, 0.0);
-  q_.assign(nf, 0.0);
 }
 
 // Dense Cholesky of the coarsest level (lower, row major); a singular block (a pocket with

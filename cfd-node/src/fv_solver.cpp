@@ -516,7 +516,7 @@ void FvSolver::face_eps(const std::vector<double>& eps,
     std::array<int, 3> fn = n_;
     fn[d] += 1;
     out[d].assign(u_[d].size(), 1.0);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -942,7 +942,7 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
     }
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -1064,7 +1064,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     coef[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -1136,7 +1136,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   std::vector<double> rhs(ncell_, 0.0);
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < n_[2]; ++k) {
       for (int j = 0; j < n_[1]; ++j) {
         for (int i = 0; i < n_[0]; ++i) {
@@ -1160,7 +1160,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   for (int d = 0; d < 3; ++d) {
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -1224,8 +1224,9 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
   double worst = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max \
-                                                                          : worst) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) \
+    reduction(max                                                   \
+              : worst) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {

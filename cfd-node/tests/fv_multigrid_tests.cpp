@@ -160,3 +160,30 @@ TEST(FvMultigrid, ThinWallAcrossCoarseBlocksKeepsTheConvergence) {
   EXPECT_EQ(st.x, st2.x);  // bitwise the same on 2 threads
   EXPECT_EQ(st.st.iterations, st2.st.iterations);
 }
+
+TEST(FvMultigrid, KeptHierarchyGivesBitwiseTheNewOne) {
+  // A second setup with other weights but the same zero pattern keeps the aggregates and
+  // sums the coarse weights again: the solution must be bitwise that of a new solver.
+  const Problem first = make(true);
+  Problem second = make(true);
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < second.w[d].size(); ++q) {
+      second.w[d][q] *= 1.0 + 0.5 * std::sin(0.37 * static_cast<double>(q + 7 * d));
+    }
+  }
+  const std::size_t n = first.active.size();
+  wc::MultigridPcg kept;
+  kept.setup({kN, kN, kN}, {false, false, false}, first.w, std::vector<double>(n, 0.0),
+             first.active, 1, 1);
+  kept.setup({kN, kN, kN}, {false, false, false}, second.w, std::vector<double>(n, 0.0),
+             second.active, 1, 1);
+  wc::MultigridPcg fresh;
+  fresh.setup({kN, kN, kN}, {false, false, false}, second.w, std::vector<double>(n, 0.0),
+              second.active, 1, 1);
+  std::vector<double> xk(n, 0.0), xf(n, 0.0);
+  const auto sk = kept.solve(second.b, xk, 1e-10, 500);
+  const auto sf = fresh.solve(second.b, xf, 1e-10, 500);
+  std::printf("kept hierarchy: %d iterations, new: %d\n", sk.iterations, sf.iterations);
+  EXPECT_EQ(sk.iterations, sf.iterations);
+  EXPECT_EQ(xk, xf);
+}

@@ -73,6 +73,8 @@ struct MgCoarseLevel {
   std::vector<double> extra;                    ///< extra diagonal
   std::vector<double> diag;                     ///< diagonal (derived)
   std::vector<int> agg;                         ///< aggregate on the next level (-1: none)
+  std::vector<int> mstart, members;             ///< the finer level's nodes of each aggregate (CSR)
+  std::vector<int> src_row, src;                ///< the finer couplings behind each coupling (CSR)
   std::vector<double> x, b;                     ///< work vectors
   [[nodiscard]] std::size_t nodes() const { return block.size(); }
 };
@@ -111,6 +113,8 @@ class MultigridPcg {
   void smooth(MgLevel& L, int colour_first, int sweeps) const;
   void vcycle_fine();
   void vcycle_coarse(std::size_t l);
+  void build_fine_graph();
+  void refresh_fine_graph();
   void build_first_coarse();
   static void build_coarse(MgCoarseLevel& f, MgCoarseLevel& c);
   void factor_coarsest();
@@ -119,7 +123,24 @@ class MultigridPcg {
   std::vector<MgLevel> levels_;        // the fine level
   std::vector<MgCoarseLevel> coarse_;  // coarse levels, finest first
   std::vector<int> fine_agg_;          // aggregate of each fine cell on coarse level 1 (-1)
-  std::vector<double> coarse_llt_;     // dense Cholesky factor of the coarsest level (row major)
+  // The fine level's active cells as a graph (CSR), the face behind each coupling and each
+  // boundary term, and what the hierarchy was built for (kept while the pattern holds).
+  struct BoundaryTerm {
+    int node = 0;
+    int dir = 0;
+    long face = 0;
+  };
+  std::vector<int> g0_cell_, g0_row_, g0_col_;
+  std::vector<double> g0_val_, g0_extra_;
+  std::vector<std::uint8_t> g0_dir_;
+  std::vector<long> g0_face_;
+  std::vector<BoundaryTerm> g0_bnd_;
+  std::array<std::vector<double>, 3> g0_boundary_;
+  std::array<int, 3> first_c_{1, 1, 1};
+  std::vector<std::uint8_t> pattern_;
+  std::array<int, 3> pattern_n_{};
+  std::array<bool, 3> pattern_periodic_{};
+  std::vector<double> coarse_llt_;  // dense Cholesky factor of the coarsest level (row major)
   int coarse_rows_ = 0;
   int threads_ = 1;
   std::size_t par_min_ = 32768;        // loops over fewer cells run on one thread

@@ -1623,19 +1623,25 @@ double FvSolver::vapour_content() const {
 // cells only (walls, blocked faces, inlets and outlets adiabatic / zero gradient).
 void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                             const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                            std::vector<double>& rY, BoundaryFlux& out) const {
+                            std::vector<double>& rY, BoundaryFlux& out,
+                            ScalarScratch& scratch) const {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
   const double kT = setup_.conductivity / (rho * setup_.heat_capacity);  // thermal diffusivity
   const double kY = setup_.vapour_diffusivity;
   const double t_ref = setup_.enthalpy_reference_temperature;
-  rT.assign(ncell_, 0.0);
-  rY.assign(ncell_, 0.0);
+  rT.resize(ncell_);
+  rY.resize(ncell_);
   out = BoundaryFlux{};
+  // Face fluxes of T and Y along +d (interior faces: threaded, each face its own entry).
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
     std::array<int, 3> fn = n_;
     fn[d] += 1;
+    auto& fT_d = scratch.fT[d];
+    auto& fY_d = scratch.fY[d];
+    fT_d.resize(u_[d].size());
+    fY_d.resize(u_[d].size());
     // True when the d-face with index m along d (other indices from f) joins two open cells.
     auto interior = [&](std::array<int, 3> f, int m) {
       if (periodic_[d]) {
@@ -1650,79 +1656,124 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
       f[d] = periodic_[d] ? static_cast<int>(wrap(d, m)) : m;
       return cell(f[0], f[1], f[2]);
     };
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
           const std::array<int, 3> f{i, j, k};
           const int m = f[d];
           const std::size_t q = face(d, i, j, k);
-          const auto t = face_type_[d][q];
-          if (t == kFaceAlias) continue;  // the same face as m = 0
+          if (face_type_[d][q] != kFaceUnknown) continue;
           const double flux = F[d][q];
           double fT = 0.0, fY = 0.0;  // total flux of phi along +d
-          if (t == kFaceUnknown) {
-            const std::size_t cm = cell_at(f, m - 1);
-            const std::size_t cp = cell_at(f, m);
-            if (flux >= 0.0) {
-              if (interior(f, m - 1)) {
-                const std::size_t uu = cell_at(f, m - 2);
-                fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
-                fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
-              } else {
-                fT = flux * T[cm];
-                fY = flux * Y[cm];
-              }
+          const std::size_t cm = cell_at(f, m - 1);
+          const std::size_t cp = cell_at(f, m);
+          if (flux >= 0.0) {
+            if (interior(f, m - 1)) {
+              const std::size_t uu = cell_at(f, m - 2);
+              fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
+              fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
             } else {
-              if (interior(f, m + 1)) {
-                const std::size_t uu = cell_at(f, m + 1);
-                fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
-                fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
-              } else {
-                fT = flux * T[cp];
-                fY = flux * Y[cp];
-              }
+              fT = flux * T[cm];
+              fY = flux * Y[cm];
             }
-            const double g = epsf_[d][q] * area / h_[d];
-            fT -= g * kT * (T[cp] - T[cm]);
-            fY -= g * kY * (Y[cp] - Y[cm]);
-            rT[cm] -= fT;
-            rY[cm] -= fY;
-            rT[cp] += fT;
-            rY[cp] += fY;
-            continue;
-          }
-          if (flux == 0.0) continue;
-          // Boundary face (outlet or inlet): one open cell inside.
-          const bool upper = (m == n_[d]);
-          const std::size_t ci = cell_at(f, upper ? m - 1 : m);
-          const bool inflow = upper ? flux < 0.0 : flux > 0.0;
-          const bool inlet = inlet_U_[d][q] != 0.0;
-          const double Tf = (inflow && inlet) ? setup_.inlet_temperature : T[ci];
-          const double Yf = (inflow && inlet) ? setup_.inlet_vapour_fraction : Y[ci];
-          fT = flux * Tf;
-          fY = flux * Yf;
-          const double sgn = upper ? 1.0 : -1.0;  // outward
-          rT[ci] -= sgn * fT;
-          rY[ci] -= sgn * fY;
-          out.out_T += sgn * fT;
-          out.out_Y += sgn * fY;
-          if (inlet) {
-            out.inlet_T -= sgn * flux * (Tf - t_ref);
-            out.inlet_Y -= sgn * fY;
           } else {
-            out.outlet_T += sgn * flux * (Tf - t_ref);
-            out.outlet_Y += sgn * fY;
+            if (interior(f, m + 1)) {
+              const std::size_t uu = cell_at(f, m + 1);
+              fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
+              fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
+            } else {
+              fT = flux * T[cp];
+              fY = flux * Y[cp];
+            }
           }
+          const double g = epsf_[d][q] * area / h_[d];
+          fT -= g * kT * (T[cp] - T[cm]);
+          fY -= g * kY * (Y[cp] - Y[cm]);
+          fT_d[q] = fT;
+          fY_d[q] = fY;
         }
       }
     }
   }
+  // Boundary faces with flow (outlet or inlet, one open cell inside), in face order: their
+  // fluxes and the boundary sums (one thread: the sums do not depend on the thread count).
+  for (const auto& [d, q] : scratch.boundary) {
+    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    std::array<int, 3> f{static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
+                         static_cast<int>(q / (nx * ny))};
+    const double flux = F[d][q];
+    const int m = f[d];
+    const bool upper = (m == n_[d]);
+    f[d] = upper ? m - 1 : m;
+    const std::size_t ci = cell(f[0], f[1], f[2]);
+    const bool inflow = upper ? flux < 0.0 : flux > 0.0;
+    const bool inlet = inlet_U_[d][q] != 0.0;
+    const double Tf = (inflow && inlet) ? setup_.inlet_temperature : T[ci];
+    const double Yf = (inflow && inlet) ? setup_.inlet_vapour_fraction : Y[ci];
+    const double fT = flux * Tf;
+    const double fY = flux * Yf;
+    scratch.fT[d][q] = fT;
+    scratch.fY[d][q] = fY;
+    const double sgn = upper ? 1.0 : -1.0;  // outward
+    out.out_T += sgn * fT;
+    out.out_Y += sgn * fY;
+    if (inlet) {
+      out.inlet_T -= sgn * flux * (Tf - t_ref);
+      out.inlet_Y -= sgn * fY;
+    } else {
+      out.outlet_T += sgn * flux * (Tf - t_ref);
+      out.outlet_Y += sgn * fY;
+    }
+  }
+  // Per cell: what its faces bring (+ lower - upper, direction by direction, in the order the
+  // single face loop summed them: bitwise that sum), then the sources.
   const double cT = vol / (rho * setup_.heat_capacity);
   const double cY = vol / rho;
-  for (std::size_t c = 0; c < ncell_; ++c) {
-    if (!open_[c]) continue;
-    if (!heat_src_.empty()) rT[c] += heat_src_[c] * cT;
-    if (!vap_src_.empty()) rY[c] += vap_src_[c] * cY;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) {  // no gas: nothing flows (an inlet face on it feeds the cell above)
+          rT[c] = 0.0;
+          rY[c] = 0.0;
+          continue;
+        }
+        double a = 0.0, b = 0.0;
+        for (int d = 0; d < 3; ++d) {
+          std::array<int, 3> f{i, j, k};
+          const std::size_t ql = face(d, f[0], f[1], f[2]);
+          const bool wrap_hi = periodic_[d] && f[d] + 1 == n_[d];
+          f[d] = wrap_hi ? 0 : f[d] + 1;
+          const std::size_t qh = face(d, f[0], f[1], f[2]);
+          auto has = [&](std::size_t q) {
+            const auto t = face_type_[d][q];
+            return t == kFaceUnknown || (t != kFaceAlias && F[d][q] != 0.0);
+          };
+          const bool hl = has(ql);
+          const bool hh = has(qh);
+          // The wrapped upper face (index 0) came first in the face loop.
+          if (wrap_hi && hh) {
+            a -= scratch.fT[d][qh];
+            b -= scratch.fY[d][qh];
+          }
+          if (hl) {
+            a += scratch.fT[d][ql];
+            b += scratch.fY[d][ql];
+          }
+          if (!wrap_hi && hh) {
+            a -= scratch.fT[d][qh];
+            b -= scratch.fY[d][qh];
+          }
+        }
+        if (!heat_src_.empty()) a += heat_src_[c] * cT;
+        if (!vap_src_.empty()) b += vap_src_[c] * cY;
+        rT[c] = a;
+        rY[c] = b;
+      }
+    }
   }
 }
 
@@ -1748,6 +1799,11 @@ void FvSolver::transport(double dt) {
   }
   std::vector<double> div(ncell_, 0.0);
   double mneed = 1.0;
+  bool emptied = false;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_) \
+    reduction(max                                                                  \
+              : mneed) reduction(||                                                \
+                                 : emptied)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1770,9 +1826,22 @@ void FvSolver::transport(double dt) {
         const double e0 = eps_sc_[c];
         const double e1 = e0 - dt * div[c] / vol;
         const double emin = std::min(e0, e1);
-        if (!(emin > 0.0)) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+        if (!(emin > 0.0)) {
+          emptied = true;  // thrown below (not from inside the parallel loop)
+          continue;
+        }
         mneed = std::max(mneed, (dt * sabs / vol + std::abs(e1 - e0)) / emin);
       }
+    }
+  }
+  if (emptied) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  // Boundary faces with flow (inlets, outlets), in face order, for scalar_rates.
+  ScalarScratch scratch;
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      const auto t = face_type_[d][q];
+      if (t != kFaceUnknown && t != kFaceAlias && F[d][q] != 0.0)
+        scratch.boundary.emplace_back(d, q);
     }
   }
   const int m = static_cast<int>(std::min(1e6, std::ceil(mneed * (1.0 + 1e-12))));
@@ -1786,9 +1855,13 @@ void FvSolver::transport(double dt) {
     if (!heat_src_.empty()) src_heat += heat_src_[c];
     if (!vap_src_.empty()) src_vap += vap_src_[c];
   }
+  std::vector<double> rT1, rY1;
+  const long nc = static_cast<long>(ncell_);
   for (int s = 0; s < m; ++s) {
-    scalar_rates(T_, Y_, F, rT, rY, b0);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    scalar_rates(T_, Y_, F, rT, rY, b0, scratch);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+    for (long cl = 0; cl < nc; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
       if (!open_[c]) {
         T1[c] = T_[c];
         Y1[c] = Y_[c];
@@ -1800,9 +1873,10 @@ void FvSolver::transport(double dt) {
       Y1[c] = (eps_sc_[c] * Y_[c] + ds * rY[c] / vol) / e1[c];
     }
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
-    std::vector<double> rT1, rY1;
-    scalar_rates(T1, Y1, F, rT1, rY1, b1);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+    for (long cl = 0; cl < nc; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
       if (!open_[c]) continue;
       T_[c] = 0.5 * (eps_sc_[c] * T_[c] + e1[c] * T1[c] + ds * rT1[c] / vol) / e1[c];
       Y_[c] = 0.5 * (eps_sc_[c] * Y_[c] + e1[c] * Y1[c] + ds * rY1[c] / vol) / e1[c];

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <tuple>
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
@@ -172,6 +173,43 @@ TEST(FvScalar, BoundedInVesselWithVaryingGasFraction) {
   EXPECT_LE(thi, 350.0 + 1e-12 * 350.0);
   EXPECT_GE(ylo, -1e-14);
   EXPECT_LE(yhi, 0.01 + 1e-14);
+}
+
+// The scalar transport is threaded (face fluxes, then a per-cell sum in the order of one
+// face loop): T, Y and every balance term bitwise the same on 1 and 2 threads.
+TEST(FvScalar, ThreadsGiveBitwiseTheSameScalars) {
+  auto run = [](int threads) {
+    auto s = vessel_case();
+    s.threads = threads;
+    s.parallel_min_cells = 0;  // every loop threaded, however small
+    wc::FvSolver solver(s);
+    const std::size_t nc = solver.cell_count();
+    std::vector<double> eps(nc), beta(nc), fx(3 * nc, 0.0), Q(nc, 0.0);
+    vessel_eps(solver, 0.0, eps, beta, fx);
+    solver.set_gas_fraction(eps);
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (solver.cell_open(c)) Q[c] = 1e5 * std::sin(90.0 * solver.cell_centre(c)[0]);
+    }
+    solver.set_scalar_sources(Q, {});
+    for (int n = 1; n <= 4; ++n) {
+      vessel_eps(solver, n * 2e-3, eps, beta, fx);
+      solver.advance(2e-3, eps, beta, fx);
+    }
+    const auto& b = solver.scalar_balance();
+    return std::make_tuple(solver.temperature(), solver.vapour_fraction(),
+                           std::vector<double>{b.heat_outflow, b.vapour_outflow, b.inlet_heat,
+                                               b.outlet_heat, b.inlet_vapour, b.outlet_vapour},
+                           b.scalar_substeps);
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  std::printf("scalars on 1 and 2 threads: %ld sub-cycles, T[0..] compared bitwise\n",
+              std::get<3>(one));
+  EXPECT_GT(std::get<3>(one), 4);
+  EXPECT_EQ(std::get<0>(one), std::get<0>(two));
+  EXPECT_EQ(std::get<1>(one), std::get<1>(two));
+  EXPECT_EQ(std::get<2>(one), std::get<2>(two));
+  EXPECT_EQ(std::get<3>(one), std::get<3>(two));
 }
 
 TEST(FvScalar, ContentChangesBySourcesMinusOutflow) {

@@ -397,9 +397,14 @@ class FvSolver {
     double inlet_T = 0.0, inlet_Y = 0.0;    // into the domain through inlet faces
     double outlet_T = 0.0, outlet_Y = 0.0;  // out through the other boundary faces
   };
+  /// Work arrays of scalar_rates: face fluxes of T and Y, the boundary faces with flow.
+  struct ScalarScratch {
+    std::array<std::vector<double>, 3> fT, fY;
+    std::vector<std::pair<int, std::size_t>> boundary;
+  };
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                    std::vector<double>& rY, BoundaryFlux& out) const;
+                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};

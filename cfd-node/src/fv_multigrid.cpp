@@ -260,31 +260,37 @@ std::vector<int> aggregate(const std::vector<int>& block, const std::vector<int>
 // reused), times 1/c_d; boundary terms likewise, the extra diagonal with weight 1.
 void reassemble(const std::vector<double>& val, const std::vector<std::uint8_t>& dir,
                 const std::array<std::vector<double>, 3>& boundary,
-                const std::vector<double>& extra, const std::array<int, 3>& c, MgCoarseLevel& out) {
-  const std::size_t nc = out.nodes();
-  for (int d = 0; d < 3; ++d) out.boundary[d].assign(nc, 0.0);
-  out.extra.assign(nc, 0.0);
-  for (std::size_t a = 0; a < nc; ++a) {
+                const std::vector<double>& extra, const std::array<int, 3>& c, MgCoarseLevel& out,
+                int threads = 1, bool parallel = false) {
+  const long nc = static_cast<long>(out.nodes());
+  for (int d = 0; d < 3; ++d) out.boundary[d].resize(out.nodes());
+  out.extra.resize(out.nodes());
+  out.val.resize(out.col.size());
+  out.diag.resize(out.nodes());
+  // Each aggregate and each coupling its own entries (threads change nothing).
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
+  for (long la = 0; la < nc; ++la) {
+    const auto a = static_cast<std::size_t>(la);
+    std::array<double, 3> bsum{0.0, 0.0, 0.0};
+    double esum = 0.0;
     for (int m = out.mstart[a]; m < out.mstart[a + 1]; ++m) {
       const auto i = static_cast<std::size_t>(out.members[m]);
-      for (int d = 0; d < 3; ++d) out.boundary[d][a] += boundary[d][i] / c[d];
-      out.extra[a] += extra[i];
+      for (int d = 0; d < 3; ++d) bsum[d] += boundary[d][i] / c[d];
+      esum += extra[i];
     }
-  }
-  out.val.assign(out.col.size(), 0.0);
-  for (std::size_t s = 0; s < out.col.size(); ++s) {
-    double v = 0.0;
-    for (int q = out.src_row[s]; q < out.src_row[s + 1]; ++q) {
-      const int e = out.src[q];
-      v += val[e] / c[dir[e]];
+    for (int d = 0; d < 3; ++d) out.boundary[d][a] = bsum[d];
+    out.extra[a] = esum;
+    double sd = esum + bsum[0] + bsum[1] + bsum[2];
+    for (int s = out.row[a]; s < out.row[a + 1]; ++s) {
+      double v = 0.0;
+      for (int q = out.src_row[s]; q < out.src_row[s + 1]; ++q) {
+        const int e = out.src[q];
+        v += val[e] / c[dir[e]];
+      }
+      out.val[s] = v;
     }
-    out.val[s] = v;
-  }
-  out.diag.assign(nc, 0.0);
-  for (std::size_t a = 0; a < nc; ++a) {
-    double s = out.extra[a] + out.boundary[0][a] + out.boundary[1][a] + out.boundary[2][a];
-    for (int e = out.row[a]; e < out.row[a + 1]; ++e) s += out.val[e];
-    out.diag[a] = s > 0.0 ? s : 1.0;
+    for (int s = out.row[a]; s < out.row[a + 1]; ++s) sd += out.val[s];
+    out.diag[a] = sd > 0.0 ? sd : 1.0;
   }
 }
 
@@ -412,8 +418,11 @@ void MultigridPcg::refresh_fine_graph() {
   const MgLevel& F = levels_.front();
   const std::size_t m = g0_cell_.size();
   g0_val_.resize(g0_col_.size());
-  for (std::size_t e = 0; e < g0_col_.size(); ++e) {
-    g0_val_[e] = F.w[g0_dir_[e]][static_cast<std::size_t>(g0_face_[e])];
+  const long ne = static_cast<long>(g0_col_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (F.cells() >= par_min_)
+  for (long e = 0; e < ne; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    g0_val_[ue] = F.w[g0_dir_[ue]][static_cast<std::size_t>(g0_face_[ue])];
   }
   for (auto& b : g0_boundary_) b.assign(m, 0.0);
   for (const auto& b : g0_bnd_) {
@@ -476,6 +485,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (nc >= par_min_)
     for (int k = 0; k < L.n[2]; ++k) {
       for (int j = 0; j < L.n[1]; ++j) {
         const RowCoupling rc = row_coupling(L, j, k);
@@ -520,7 +530,8 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
   }
   if (!coarse_.empty() && pattern == pattern_ && n == pattern_n_ && periodic == pattern_periodic_) {
     refresh_fine_graph();
-    reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front());
+    reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front(), threads_,
+               levels_.front().cells() >= par_min_);
     for (std::size_t l = 1; l < coarse_.size(); ++l) {
       const MgCoarseLevel& f = coarse_[l - 1];
       reassemble(f.val, f.dir, f.boundary, f.extra, f.coarsen, coarse_[l]);
@@ -633,12 +644,19 @@ void MultigridPcg::vcycle_fine() {
   smooth(L, 0, 1);
   apply_level(L, L.x, L.r);
   MgCoarseLevel& C = coarse_.front();
-  std::fill(C.b.begin(), C.b.end(), 0.0);
   const std::size_t nf = L.cells();
-  // Restriction (sum over the aggregate, P^T) of the residual of the active cells, in cell
-  // order (one thread: the sums do not depend on the thread count).
-  for (std::size_t c = 0; c < nf; ++c) {
-    if (fine_agg_[c] >= 0) C.b[static_cast<std::size_t>(fine_agg_[c])] += L.b[c] - L.r[c];
+  // Restriction (sum over the aggregate, P^T) of the residual of the active cells: each
+  // aggregate sums its cells in cell order (whatever the thread count).
+  const long na = static_cast<long>(C.nodes());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
+  for (long a = 0; a < na; ++a) {
+    double s = 0.0;
+    for (int m = C.mstart[static_cast<std::size_t>(a)];
+         m < C.mstart[static_cast<std::size_t>(a) + 1]; ++m) {
+      const auto c = static_cast<std::size_t>(g0_cell_[static_cast<std::size_t>(C.members[m])]);
+      s += L.b[c] - L.r[c];
+    }
+    C.b[static_cast<std::size_t>(a)] = s;
   }
   vcycle_coarse(0);
   // Prolongation (piecewise constant, P) to the active cells.

@@ -26,6 +26,15 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// f(i) for i in [0, n), on `threads` threads when `parallel`: for element-wise loops (each
+// i writes its own entries, so the result does not depend on the thread count).
+template <class F>
+void for_each_index(std::size_t n, int threads, bool parallel, F&& f) {
+  const long m = static_cast<long>(n);
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
+  for (long i = 0; i < m; ++i) f(static_cast<std::size_t>(i));
+}
+
 double van_leer_face(double uu, double u, double d) {
   const double a = u - uu;
   const double b = d - u;
@@ -994,7 +1003,8 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
       e = &eps_end;
     } else {
       const double w = static_cast<double>(s) / static_cast<double>(n);
-      for (std::size_t c = 0; c < ncell_; ++c) eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]);
+      for_each_index(ncell_, threads_, parallel_,
+                     [&](std::size_t c) { eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]); });
     }
     const FvStats st = step(sub, *e, beta, f_explicit);
     total.substeps += 1;
@@ -1031,9 +1041,9 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   FvStats stats;
   const double rho = setup_.density;
   std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (!open_[c]) eps1[c] = 1.0;
-  }
+  });
   // Variable-step BDF2: d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt, w = dt/dt_old;
   // explicit terms extrapolated as (1 + w) N^n - w N^{n-1}. First step: BDF1.
   double a0 = 1.0, a1 = -1.0, a2 = 0.0, x0 = 1.0, x1 = 0.0;
@@ -1053,7 +1063,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   std::array<std::vector<double>, 3> U_n;
   for (int d = 0; d < 3; ++d) {
     U_n[d].resize(u_[d].size());
-    for (std::size_t q = 0; q < u_[d].size(); ++q) U_n[d][q] = epsf_[d][q] * u_[d][q];
+    for_each_index(u_[d].size(), threads_, parallel_,
+                   [&](std::size_t q) { U_n[d][q] = epsf_[d][q] * u_[d][q]; });
   }
   inlet_scale_ = setup_.inlet_ramp.scale(time_ + dt);
   update_jet_force();  // on the fields explicit_terms saw, before the inlets are renewed
@@ -1119,18 +1130,18 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   // Pressure equation (projection): sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
   const double vol = h_[0] * h_[1] * h_[2];
   std::vector<double> deps(ncell_);
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     deps[c] = (a0 * eps1[c] + a1 * eps_[c] + a2 * eps_old_[c]) / dt;
-  }
+  });
   std::array<std::vector<double>, 3> kf;
   for (int d = 0; d < 3; ++d) {
     kf[d].assign(u_[d].size(), 0.0);
     const double fac = vol / (h_[d] * h_[d]);
-    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+    for_each_index(u_[d].size(), threads_, parallel_, [&](std::size_t q) {
       const auto t = face_type_[d][q];
       if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
       if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
-    }
+    });
   }
   // Right-hand side: minus the continuity residual of the predicted velocity.
   std::vector<double> rhs(ncell_, 0.0);
@@ -1151,9 +1162,9 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
       }
     }
   }
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (open_[c]) rhs[c] -= vol * deps[c];
-  }
+  });
   std::vector<double> phi(ncell_, 0.0);
   solve_pressure(rhs, kf, phi, stats);
   // Correction.
@@ -1187,7 +1198,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     }
   }
   sync_periodic_faces();
-  for (std::size_t c = 0; c < ncell_; ++c) p_[c] += phi[c];
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { p_[c] += phi[c]; });
   const auto t_pressure = Clock::now();
   phase_s_[1] += std::chrono::duration<double>(t_pressure - t_momentum).count();
   // History.
@@ -1285,12 +1296,13 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
       pc.ready = true;
     }
     auto& b = pc.mg_b;
-    b.assign(ncell_, 0.0);
+    b.resize(ncell_);
+    for_each_index(ncell_, threads_, parallel_,
+                   [&](std::size_t c) { b[c] = open_[c] ? rhs[c] : 0.0; });
     double mean = 0.0;
     std::size_t nopen = 0;
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
       if (!open_[c]) continue;
-      b[c] = rhs[c];
       mean += rhs[c];
       ++nopen;
     }
@@ -1322,9 +1334,9 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
       stats.pressure_error = st.relative_residual;
     }
     stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (open_[c]) phi[c] = x[c];
-    }
+    });
     return;
   }
   if (!pc.ready || kflat != pc.k) {

@@ -287,6 +287,8 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   const double max_res = solver.cumulative_stats().pressure_error;
+  const double sub_cycles = static_cast<double>(solver.scalar_balance().scalar_substeps) /
+                            static_cast<double>(std::max(1, solver.cumulative_stats().substeps));
   double sc = 0, sw = 0, sm = 0, sp = 0, ss = 0, so = 0;
   long ns = 0, ncg = 0;
   for (std::size_t i = 0; i < wall.size(); ++i) {
@@ -306,10 +308,11 @@ int main(int argc, char** argv) {
       "cg_per_substep %.2f max_rel_residual %.2e wall_per_step %.5f cpu_per_step %.5f "
       "cell_steps_per_s %.0f "
       "us_per_cell_step %.4f cpu_us_per_cell_step %.4f "
-      "momentum %.4f pressure %.4f scalars %.4f other %.4f\n",
+      "momentum %.4f pressure %.4f scalars %.4f other %.4f scalar_cycles_per_substep %.2f\n",
       nc, threads, scalars, steps, static_cast<double>(ns) / m,
       static_cast<double>(ncg) / static_cast<double>(ns), max_res, sw / m, sc / m, cs / sw,
-      1e6 * sw / cs, 1e6 * sc / cs, 1e6 * sm / cs, 1e6 * sp / cs, 1e6 * ss / cs, 1e6 * so / cs);
+      1e6 * sw / cs, 1e6 * sc / cs, 1e6 * sm / cs, 1e6 * sp / cs, 1e6 * ss / cs, 1e6 * so / cs,
+      sub_cycles);
   // What limits the substep (FvSolver::max_stable_dt: sum over d of max |u_d| / h_d): the
   // fastest face of each direction, and how many faces are within 80 % of it.
   for (int d = 0; d < 3; ++d) {

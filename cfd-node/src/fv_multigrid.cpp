@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace wurster::cfd {
 
@@ -688,9 +689,10 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   for (std::size_t c = 0; c < n; ++c) r_[c] = F.active[c] ? b[c] - q_[c] : 0.0;
   double rn = std::sqrt(dot(r_, r_));
   auto precondition = [&]() {
-    F.b = r_;
+    std::swap(F.b, r_);  // the V-cycle reads the residual as its rhs (no copies)
     vcycle_fine();
-    z_ = F.x;
+    std::swap(F.b, r_);
+    std::swap(z_, F.x);  // F.x is cleared by the next V-cycle
   };
   if (rn <= tol * bn) {
     st.relative_residual = rn / bn;

@@ -1443,6 +1443,7 @@ std::vector<double> FvSolver::superficial_velocity(int d) const {
 
 std::vector<double> FvSolver::cell_velocity() const {
   std::vector<double> out(3 * ncell_, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1467,6 +1468,7 @@ std::vector<double> FvSolver::cell_velocity() const {
 std::vector<double> FvSolver::cell_pressure_gradient() const {
   std::vector<double> out(3 * ncell_, 0.0);
   const double rho = setup_.density;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {

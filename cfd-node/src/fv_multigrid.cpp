@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace wurster::cfd {
 
@@ -117,7 +118,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   const int ny = L.n[1];
   const int nz = L.n[2];
   y.resize(L.cells());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (L.cells() >= par_min_)
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
@@ -153,7 +154,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   for (int sw = 0; sw < sweeps; ++sw) {
     for (int half = 0; half < 2; ++half) {
       const int colour = reverse ? 1 - half : half;
-#pragma omp parallel for schedule(static) \
+#pragma omp parallel for schedule(dynamic, 1) \
     num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
       for (int kk = 0; kk < nz; ++kk) {
         const int k = reverse ? nz - 1 - kk : kk;
@@ -185,67 +186,275 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   }
 }
 
-void MultigridPcg::build_coarse(const MgLevel& f, MgLevel& c) const {
-  for (int d = 0; d < 3; ++d) {
-    c.n[d] = f.coarsen[d] == 2 ? (f.n[d] + 1) / 2 : f.n[d];
-    c.periodic[d] = f.periodic[d];
+namespace {
+
+// Block factor of a level with `nb` blocks per direction: 2 where the direction has at least
+// 4 blocks and is not periodic with an odd count (the wrap would join two blocks of one
+// aggregate), else 1.
+std::array<int, 3> block_factors(const std::array<int, 3>& nb,
+                                 const std::array<bool, 3>& periodic) {
+  std::array<int, 3> c{1, 1, 1};
+  for (int d = 0; d < 3; ++d) c[d] = (nb[d] >= 4 && !(periodic[d] && nb[d] % 2 != 0)) ? 2 : 1;
+  return c;
+}
+
+int parent_block(const std::array<int, 3>& nb, const std::array<int, 3>& nbc,
+                 const std::array<int, 3>& c, int b) {
+  const int i = b % nb[0];
+  const int j = (b / nb[0]) % nb[1];
+  const int k = b / (nb[0] * nb[1]);
+  return i / c[0] + nbc[0] * (j / c[1] + nbc[1] * (k / c[2]));
+}
+
+// Aggregates of a graph (CSR row/col, weights > 0) whose nodes carry blocks `block` on the
+// grid nb, for block factors c: the connected pieces of each parent block's nodes, numbered
+// by parent block, then by their lowest node. Returns the aggregate of each node and fills
+// the coarse level's blocks.
+std::vector<int> aggregate(const std::vector<int>& block, const std::vector<int>& row,
+                           const std::vector<int>& col, const std::array<int, 3>& nb,
+                           const std::array<int, 3>& c, MgCoarseLevel& out) {
+  const std::size_t n = block.size();
+  for (int d = 0; d < 3; ++d) out.nb[d] = c[d] == 2 ? (nb[d] + 1) / 2 : nb[d];
+  const int nbc = out.nb[0] * out.nb[1] * out.nb[2];
+  std::vector<int> pb(n);
+  std::vector<int> count(static_cast<std::size_t>(nbc) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    pb[i] = parent_block(nb, out.nb, c, block[i]);
+    ++count[static_cast<std::size_t>(pb[i]) + 1];
   }
-  const std::size_t nc = c.cells();
-  c.extra.assign(nc, 0.0);
-  c.active.assign(nc, 0);
-  for (int k = 0; k < f.n[2]; ++k) {
-    for (int j = 0; j < f.n[1]; ++j) {
-      for (int i = 0; i < f.n[0]; ++i) {
-        const std::size_t fc =
-            static_cast<std::size_t>(i) +
-            static_cast<std::size_t>(f.n[0]) *
-                (static_cast<std::size_t>(j) + static_cast<std::size_t>(f.n[1]) * k);
-        if (!f.active[fc]) continue;
-        const std::size_t cc = static_cast<std::size_t>(i / f.coarsen[0]) +
-                               static_cast<std::size_t>(c.n[0]) *
-                                   (static_cast<std::size_t>(j / f.coarsen[1]) +
-                                    static_cast<std::size_t>(c.n[1]) * (k / f.coarsen[2]));
-        c.active[cc] = 1;
-        c.extra[cc] += f.extra[fc];
-      }
-    }
+  for (int b = 0; b < nbc; ++b) count[b + 1] += count[b];
+  std::vector<int> order(n);
+  {
+    std::vector<int> pos(count.begin(), count.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[pos[pb[i]]++] = static_cast<int>(i);
   }
-  for (int d = 0; d < 3; ++d) {
-    std::array<int, 3> fnc = c.n;
-    fnc[d] += 1;
-    c.w[d].assign(static_cast<std::size_t>(fnc[0]) * fnc[1] * fnc[2], 0.0);
-    const double scale = 1.0 / f.coarsen[d];
-    std::array<int, 3> fnf = f.n;
-    fnf[d] += 1;
-    for (int k = 0; k < fnf[2]; ++k) {
-      for (int j = 0; j < fnf[1]; ++j) {
-        for (int i = 0; i < fnf[0]; ++i) {
-          const std::array<int, 3> q{i, j, k};
-          const double wf = f.w[d][face_index(f.n, d, i, j, k)];
-          if (wf == 0.0) continue;
-          std::array<int, 3> cq{};
-          bool keep = true;
-          for (int e = 0; e < 3; ++e) {
-            if (e == d) {
-              if (f.coarsen[d] == 1) {
-                cq[e] = q[e];
-              } else if (q[e] == f.n[d]) {
-                cq[e] = c.n[d];  // upper boundary face (odd counts included)
-              } else if (q[e] % 2 == 0) {
-                cq[e] = q[e] / 2;
-              } else {
-                keep = false;  // inside an aggregate
-              }
-            } else {
-              cq[e] = q[e] / f.coarsen[e];
-            }
+  std::vector<int> agg(n, -1);
+  std::vector<int> stack;
+  out.block.clear();
+  for (int b = 0; b < nbc; ++b) {
+    for (int o = count[b]; o < count[b + 1]; ++o) {
+      const int seed = order[o];
+      if (agg[seed] >= 0) continue;
+      const int id = static_cast<int>(out.block.size());
+      out.block.push_back(b);
+      agg[seed] = id;
+      stack.assign(1, seed);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int e = row[v]; e < row[v + 1]; ++e) {
+          const int u = col[e];
+          if (agg[u] < 0 && pb[u] == b) {
+            agg[u] = id;
+            stack.push_back(u);
           }
-          if (!keep) continue;
-          c.w[d][face_index(c.n, d, cq[0], cq[1], cq[2])] += scale * wf;
         }
       }
     }
   }
+  return agg;
+}
+
+// Values of the coarse level `out` (structure from assemble) from the fine graph's values:
+// weights summed over the fine couplings between two aggregates, in the order of the fine
+// nodes and their couplings (deterministic, and the same whether the structure is new or
+// reused), times 1/c_d; boundary terms likewise, the extra diagonal with weight 1.
+void reassemble(const std::vector<double>& val, const std::vector<std::uint8_t>& dir,
+                const std::array<std::vector<double>, 3>& boundary,
+                const std::vector<double>& extra, const std::array<int, 3>& c, MgCoarseLevel& out,
+                int threads = 1, bool parallel = false) {
+  const long nc = static_cast<long>(out.nodes());
+  for (int d = 0; d < 3; ++d) out.boundary[d].resize(out.nodes());
+  out.extra.resize(out.nodes());
+  out.val.resize(out.col.size());
+  out.diag.resize(out.nodes());
+  // Each aggregate and each coupling its own entries (threads change nothing).
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
+  for (long la = 0; la < nc; ++la) {
+    const auto a = static_cast<std::size_t>(la);
+    std::array<double, 3> bsum{0.0, 0.0, 0.0};
+    double esum = 0.0;
+    for (int m = out.mstart[a]; m < out.mstart[a + 1]; ++m) {
+      const auto i = static_cast<std::size_t>(out.members[m]);
+      for (int d = 0; d < 3; ++d) bsum[d] += boundary[d][i] / c[d];
+      esum += extra[i];
+    }
+    for (int d = 0; d < 3; ++d) out.boundary[d][a] = bsum[d];
+    out.extra[a] = esum;
+    double sd = esum + bsum[0] + bsum[1] + bsum[2];
+    for (int s = out.row[a]; s < out.row[a + 1]; ++s) {
+      double v = 0.0;
+      for (int q = out.src_row[s]; q < out.src_row[s + 1]; ++q) {
+        const int e = out.src[q];
+        v += val[e] / c[dir[e]];
+      }
+      out.val[s] = v;
+    }
+    for (int s = out.row[a]; s < out.row[a + 1]; ++s) sd += out.val[s];
+    out.diag[a] = sd > 0.0 ? sd : 1.0;
+  }
+}
+
+// Couplings, boundary and extra terms of the coarse level `out` (blocks set) from a fine
+// graph and its aggregates: weights summed over the fine couplings between two aggregates
+// (in the order of the fine nodes and their couplings: deterministic) times 1/c_d.
+void assemble(const std::vector<int>& agg, const std::vector<int>& row, const std::vector<int>& col,
+              const std::vector<double>& val, const std::vector<std::uint8_t>& dir,
+              const std::array<std::vector<double>, 3>& boundary, const std::vector<double>& extra,
+              const std::array<int, 3>& c, MgCoarseLevel& out) {
+  const std::size_t nc = out.nodes();
+  const std::size_t n = agg.size();
+  std::vector<int> mstart(nc + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++mstart[static_cast<std::size_t>(agg[i]) + 1];
+  for (std::size_t a = 0; a < nc; ++a) mstart[a + 1] += mstart[a];
+  std::vector<int> members(n);
+  {
+    std::vector<int> pos(mstart.begin(), mstart.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[pos[agg[i]]++] = static_cast<int>(i);
+  }
+  out.row.assign(nc + 1, 0);
+  out.col.clear();
+  out.dir.clear();
+  // The fine couplings behind each coarse one, in the order they are summed (reassemble).
+  std::vector<std::vector<int>> src;
+  for (std::size_t a = 0; a < nc; ++a) {
+    const std::size_t first = out.col.size();
+    for (int m = mstart[a]; m < mstart[a + 1]; ++m) {
+      const int i = members[m];
+      for (int e = row[i]; e < row[i + 1]; ++e) {
+        const int b = agg[col[e]];
+        if (b == static_cast<int>(a)) continue;
+        std::size_t s = first;
+        while (s < out.col.size() && out.col[s] != b) ++s;
+        if (s == out.col.size()) {
+          out.col.push_back(b);
+          out.dir.push_back(dir[e]);
+          src.emplace_back();
+        }
+        src[s].push_back(e);
+      }
+    }
+    out.row[a + 1] = static_cast<int>(out.col.size());
+  }
+  out.src_row.assign(src.size() + 1, 0);
+  out.src.clear();
+  for (std::size_t s = 0; s < src.size(); ++s) {
+    out.src.insert(out.src.end(), src[s].begin(), src[s].end());
+    out.src_row[s + 1] = static_cast<int>(out.src.size());
+  }
+  out.mstart = std::move(mstart);
+  out.members = std::move(members);
+  out.x.assign(nc, 0.0);
+  out.b.assign(nc, 0.0);
+  reassemble(val, dir, boundary, extra, c, out);
+}
+
+}  // namespace
+
+// The fine grid's active cells as a graph: couplings of nonzero weight (periodic wraps
+// included), box-side weights as boundary terms; the face behind each, for refresh_fine_graph.
+void MultigridPcg::build_fine_graph() {
+  const MgLevel& F = levels_.front();
+  const auto& n = F.n;
+  const std::size_t nf = F.cells();
+  std::vector<int> node(nf, -1);
+  g0_cell_.clear();
+  for (std::size_t c = 0; c < nf; ++c) {
+    if (!F.active[c]) continue;
+    node[c] = static_cast<int>(g0_cell_.size());
+    g0_cell_.push_back(static_cast<int>(c));
+  }
+  const std::size_t m = g0_cell_.size();
+  g0_row_.assign(m + 1, 0);
+  g0_col_.clear();
+  g0_dir_.clear();
+  g0_face_.clear();
+  g0_bnd_.clear();
+  for (std::size_t v = 0; v < m; ++v) {
+    const auto c = static_cast<std::size_t>(g0_cell_[v]);
+    const int idx[3] = {
+        static_cast<int>(c % static_cast<std::size_t>(n[0])),
+        static_cast<int>((c / static_cast<std::size_t>(n[0])) % static_cast<std::size_t>(n[1])),
+        static_cast<int>(c / (static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1])))};
+    for (int d = 0; d < 3; ++d) {
+      for (int s = 0; s < 2; ++s) {
+        std::array<int, 3> f{idx[0], idx[1], idx[2]};
+        f[d] += s;  // the face on side s
+        std::array<int, 3> nb{idx[0], idx[1], idx[2]};
+        nb[d] += s == 0 ? -1 : 1;
+        bool boundary_face = false;
+        if (nb[d] < 0 || nb[d] >= n[d]) {
+          if (!F.periodic[d]) {
+            boundary_face = true;
+          } else if (n[d] > 1) {
+            nb[d] = (nb[d] + n[d]) % n[d];
+            if (f[d] == n[d]) f[d] = 0;
+          } else {
+            continue;  // one periodic cell: no coupling
+          }
+        }
+        const std::size_t q = face_index(n, d, f[0], f[1], f[2]);
+        if (F.w[d][q] == 0.0) continue;
+        if (boundary_face) {
+          g0_bnd_.push_back({static_cast<int>(v), d, static_cast<long>(q)});
+          continue;
+        }
+        const std::size_t cn =
+            static_cast<std::size_t>(nb[0]) +
+            static_cast<std::size_t>(n[0]) *
+                (static_cast<std::size_t>(nb[1]) + static_cast<std::size_t>(n[1]) * nb[2]);
+        if (node[cn] < 0) continue;
+        g0_col_.push_back(node[cn]);
+        g0_dir_.push_back(static_cast<std::uint8_t>(d));
+        g0_face_.push_back(static_cast<long>(q));
+      }
+    }
+    g0_row_[v + 1] = static_cast<int>(g0_col_.size());
+  }
+  refresh_fine_graph();
+}
+
+// The fine graph's values from the fine level's weights (structure unchanged).
+void MultigridPcg::refresh_fine_graph() {
+  const MgLevel& F = levels_.front();
+  const std::size_t m = g0_cell_.size();
+  g0_val_.resize(g0_col_.size());
+  const long ne = static_cast<long>(g0_col_.size());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (F.cells() >= par_min_)
+  for (long e = 0; e < ne; ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    g0_val_[ue] = F.w[g0_dir_[ue]][static_cast<std::size_t>(g0_face_[ue])];
+  }
+  for (auto& b : g0_boundary_) b.assign(m, 0.0);
+  for (const auto& b : g0_bnd_) {
+    g0_boundary_[b.dir][static_cast<std::size_t>(b.node)] +=
+        F.w[b.dir][static_cast<std::size_t>(b.face)];
+  }
+  g0_extra_.resize(m);
+  for (std::size_t v = 0; v < m; ++v) g0_extra_[v] = F.extra[static_cast<std::size_t>(g0_cell_[v])];
+}
+
+// Coarse level 1: the fine graph aggregated.
+void MultigridPcg::build_first_coarse() {
+  const MgLevel& F = levels_.front();
+  build_fine_graph();
+  first_c_ =
+      F.cells() <= kMaxCoarsestCells ? std::array<int, 3>{1, 1, 1} : block_factors(F.n, F.periodic);
+  MgCoarseLevel L;
+  L.periodic = F.periodic;
+  const auto agg = aggregate(g0_cell_, g0_row_, g0_col_, F.n, first_c_, L);
+  assemble(agg, g0_row_, g0_col_, g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, L);
+  fine_agg_.assign(F.cells(), -1);
+  for (std::size_t v = 0; v < g0_cell_.size(); ++v) {
+    fine_agg_[static_cast<std::size_t>(g0_cell_[v])] = agg[v];
+  }
+  coarse_.push_back(std::move(L));
+}
+
+void MultigridPcg::build_coarse(MgCoarseLevel& f, MgCoarseLevel& c) {
+  c.periodic = f.periodic;
+  f.agg = aggregate(f.block, f.row, f.col, f.nb, f.coarsen, c);
+  assemble(f.agg, f.row, f.col, f.val, f.dir, f.boundary, f.extra, f.coarsen, c);
 }
 
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
@@ -272,26 +481,12 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     throw std::invalid_argument("multigrid: cell array of wrong size");
   }
   levels_.push_back(std::move(fine));
-  for (;;) {
-    MgLevel& L = levels_.back();
-    bool any = false;
-    for (int d = 0; d < 3; ++d) {
-      const bool can = L.n[d] >= 4 && !(L.periodic[d] && (L.n[d] % 2 != 0));
-      L.coarsen[d] = can ? 2 : 1;
-      any = any || can;
-    }
-    if (L.cells() <= kMaxCoarsestCells || !any) {
-      L.coarsen = {1, 1, 1};
-      break;
-    }
-    MgLevel c;
-    build_coarse(L, c);
-    levels_.push_back(std::move(c));
-  }
-  // Diagonals, colouring, work vectors.
-  for (auto& L : levels_) {
+  // Fine diagonal and colouring, work vectors.
+  {
+    MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (nc >= par_min_)
     for (int k = 0; k < L.n[2]; ++k) {
       for (int j = 0; j < L.n[1]; ++j) {
         const RowCoupling rc = row_coupling(L, j, k);
@@ -322,33 +517,70 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     L.x.assign(nc, 0.0);
     L.b.assign(nc, 0.0);
     L.r.assign(nc, 0.0);
+    r_.assign(nc, 0.0);
+    z_.assign(nc, 0.0);
+    p_.assign(nc, 0.0);
+    q_.assign(nc, 0.0);
   }
-  // Coarsest: dense Cholesky of the active rows.
-  const MgLevel& C = levels_.back();
-  coarse_row_.assign(C.cells(), -1);
-  coarse_rows_ = 0;
-  for (std::size_t c = 0; c < C.cells(); ++c) {
-    if (C.active[c]) coarse_row_[c] = coarse_rows_++;
+  // The aggregates depend only on which weights are zero (the blocked faces, the solid
+  // cells): with the pattern of the last setup the hierarchy is kept and only its values
+  // are summed again, in the same order (bitwise what a new hierarchy would hold).
+  std::vector<std::uint8_t> pattern(levels_.front().active);
+  for (int d = 0; d < 3; ++d) {
+    for (const double v : levels_.front().w[d]) pattern.push_back(v != 0.0 ? 1 : 0);
   }
+  if (!coarse_.empty() && pattern == pattern_ && n == pattern_n_ && periodic == pattern_periodic_) {
+    refresh_fine_graph();
+    reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front(), threads_,
+               levels_.front().cells() >= par_min_);
+    for (std::size_t l = 1; l < coarse_.size(); ++l) {
+      const MgCoarseLevel& f = coarse_[l - 1];
+      reassemble(f.val, f.dir, f.boundary, f.extra, f.coarsen, coarse_[l]);
+    }
+    factor_coarsest();
+    return;
+  }
+  pattern_ = std::move(pattern);
+  pattern_n_ = n;
+  pattern_periodic_ = periodic;
+  coarse_.clear();
+  // Coarse levels: aggregate until the coarsest is small enough for the dense solve, or no
+  // direction can coarsen, or a level no longer shrinks (an aggregate per block already).
+  build_first_coarse();
+  for (;;) {
+    MgCoarseLevel& L = coarse_.back();
+    L.coarsen = block_factors(L.nb, L.periodic);
+    const bool any = L.coarsen[0] * L.coarsen[1] * L.coarsen[2] > 1;
+    if (L.nodes() <= kMaxCoarsestCells || !any) {
+      L.coarsen = {1, 1, 1};
+      break;
+    }
+    MgCoarseLevel c;
+    build_coarse(L, c);
+    if (c.nodes() == L.nodes()) {
+      L.coarsen = {1, 1, 1};
+      L.agg.clear();
+      break;
+    }
+    coarse_.push_back(std::move(c));
+  }
+  factor_coarsest();
+}
+
+// Dense Cholesky of the coarsest level (lower, row major); a singular block (a pocket with
+// no outlet and no pin) gets a relative regularisation of its pivot so the preconditioner
+// stays defined.
+void MultigridPcg::factor_coarsest() {
+  const MgCoarseLevel& C = coarse_.back();
+  coarse_rows_ = static_cast<int>(C.nodes());
   const auto m = static_cast<std::size_t>(coarse_rows_);
   std::vector<double> a(m * m, 0.0);
-  {
-    std::vector<double> e(C.cells(), 0.0), y;
-    for (std::size_t c = 0; c < C.cells(); ++c) {
-      if (coarse_row_[c] < 0) continue;
-      e[c] = 1.0;
-      apply_level(C, e, y);
-      e[c] = 0.0;
-      for (std::size_t r = 0; r < C.cells(); ++r) {
-        if (coarse_row_[r] >= 0 && y[r] != 0.0) {
-          a[static_cast<std::size_t>(coarse_row_[r]) * m +
-            static_cast<std::size_t>(coarse_row_[c])] = y[r];
-        }
-      }
+  for (std::size_t r = 0; r < m; ++r) {
+    a[r * m + r] = C.diag[r];
+    for (int e = C.row[r]; e < C.row[r + 1]; ++e) {
+      a[r * m + static_cast<std::size_t>(C.col[e])] -= C.val[e];
     }
   }
-  // In-place Cholesky (lower); a singular block (a pocket with no outlet and no pin) gets
-  // a relative regularisation of its pivot so the preconditioner stays defined.
   for (std::size_t j = 0; j < m; ++j) {
     double s = a[j * m + j];
     for (std::size_t q = 0; q < j; ++q) s -= a[j * m + q] * a[j * m + q];
@@ -363,22 +595,16 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     }
   }
   coarse_llt_ = std::move(a);
-  const std::size_t nf = levels_.front().cells();
-  r_.assign(nf, 0.0);
-  z_.assign(nf, 0.0);
-  p_.assign(nf, 0.0);
-  q_.assign(nf, 0.0);
 }
 
-// V-cycle on level l for L.b with zero initial guess; result in L.x.
-void MultigridPcg::vcycle(std::size_t l) {
-  MgLevel& L = levels_[l];
-  if (l + 1 == levels_.size()) {
+// V-cycle on coarse level l (0-based in coarse_) for L.b with zero initial guess; result in L.x.
+void MultigridPcg::vcycle_coarse(std::size_t l) {
+  MgCoarseLevel& L = coarse_[l];
+  const std::size_t n = L.nodes();
+  if (l + 1 == coarse_.size()) {
     const auto m = static_cast<std::size_t>(coarse_rows_);
-    std::vector<double> y(m);
-    for (std::size_t c = 0; c < L.cells(); ++c) {
-      if (coarse_row_[c] >= 0) y[static_cast<std::size_t>(coarse_row_[c])] = L.b[c];
-    }
+    std::vector<double>& y = L.x;
+    y = L.b;
     for (std::size_t i = 0; i < m; ++i) {
       double t = y[i];
       for (std::size_t q = 0; q < i; ++q) t -= coarse_llt_[i * m + q] * y[q];
@@ -389,48 +615,57 @@ void MultigridPcg::vcycle(std::size_t l) {
       for (std::size_t q = ii + 1; q < m; ++q) t -= coarse_llt_[q * m + ii] * y[q];
       y[ii] = t / coarse_llt_[ii * m + ii];
     }
-    for (std::size_t c = 0; c < L.cells(); ++c) {
-      L.x[c] = coarse_row_[c] >= 0 ? y[static_cast<std::size_t>(coarse_row_[c])] : 0.0;
-    }
     return;
   }
+  double* x = L.x.data();
+  const double* b = L.b.data();
+  auto relax = [&](std::size_t i) {
+    double s = b[i];
+    for (int e = L.row[i]; e < L.row[i + 1]; ++e) s += L.val[e] * x[L.col[e]];
+    x[i] = s / L.diag[i];
+  };
+  std::fill(L.x.begin(), L.x.end(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) relax(i);  // forward Gauss-Seidel
+  MgCoarseLevel& C = coarse_[l + 1];
+  std::fill(C.b.begin(), C.b.end(), 0.0);
+  for (std::size_t i = 0; i < n; ++i) {  // restriction of the residual (P^T)
+    double s = b[i] - L.diag[i] * x[i];
+    for (int e = L.row[i]; e < L.row[i + 1]; ++e) s += L.val[e] * x[L.col[e]];
+    C.b[static_cast<std::size_t>(L.agg[i])] += s;
+  }
+  vcycle_coarse(l + 1);
+  for (std::size_t i = 0; i < n; ++i) x[i] += C.x[static_cast<std::size_t>(L.agg[i])];
+  for (std::size_t i = n; i-- > 0;) relax(i);  // backward Gauss-Seidel
+}
+
+// V-cycle on the fine level for F.b with zero initial guess; result in F.x.
+void MultigridPcg::vcycle_fine() {
+  MgLevel& L = levels_.front();
   std::fill(L.x.begin(), L.x.end(), 0.0);
   smooth(L, 0, 1);
   apply_level(L, L.x, L.r);
-  MgLevel& C = levels_[l + 1];
-  std::fill(C.b.begin(), C.b.end(), 0.0);
-  const int nx = L.n[0];
-  const int ny = L.n[1];
-  // Restriction (sum over the aggregate, P^T) of the residual of the active cells.
-  for (int k = 0; k < L.n[2]; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) *
-                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
-      const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
-                              (static_cast<std::size_t>(j / L.coarsen[1]) +
-                               static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t c = c0 + static_cast<std::size_t>(i);
-        if (!L.active[c]) continue;
-        C.b[cc0 + static_cast<std::size_t>(i / L.coarsen[0])] += L.b[c] - L.r[c];
-      }
+  MgCoarseLevel& C = coarse_.front();
+  const std::size_t nf = L.cells();
+  // Restriction (sum over the aggregate, P^T) of the residual of the active cells: each
+  // aggregate sums its cells in cell order (whatever the thread count).
+  const long na = static_cast<long>(C.nodes());
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
+  for (long a = 0; a < na; ++a) {
+    double s = 0.0;
+    for (int m = C.mstart[static_cast<std::size_t>(a)];
+         m < C.mstart[static_cast<std::size_t>(a) + 1]; ++m) {
+      const auto c = static_cast<std::size_t>(g0_cell_[static_cast<std::size_t>(C.members[m])]);
+      s += L.b[c] - L.r[c];
     }
+    C.b[static_cast<std::size_t>(a)] = s;
   }
-  vcycle(l + 1);
+  vcycle_coarse(0);
   // Prolongation (piecewise constant, P) to the active cells.
-#pragma omp parallel for schedule(static) num_threads(threads_) if (L.cells() >= par_min_)
-  for (int k = 0; k < L.n[2]; ++k) {
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t c0 = static_cast<std::size_t>(nx) *
-                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k);
-      const std::size_t cc0 = static_cast<std::size_t>(C.n[0]) *
-                              (static_cast<std::size_t>(j / L.coarsen[1]) +
-                               static_cast<std::size_t>(C.n[1]) * (k / L.coarsen[2]));
-      for (int i = 0; i < nx; ++i) {
-        const std::size_t c = c0 + static_cast<std::size_t>(i);
-        if (L.active[c]) L.x[c] += C.x[cc0 + static_cast<std::size_t>(i / L.coarsen[0])];
-      }
-    }
+  const long n = static_cast<long>(nf);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
+  for (long c = 0; c < n; ++c) {
+    const int a = fine_agg_[static_cast<std::size_t>(c)];
+    if (a >= 0) L.x[static_cast<std::size_t>(c)] += C.x[static_cast<std::size_t>(a)];
   }
   smooth(L, 1, 1);
 }
@@ -454,9 +689,10 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   for (std::size_t c = 0; c < n; ++c) r_[c] = F.active[c] ? b[c] - q_[c] : 0.0;
   double rn = std::sqrt(dot(r_, r_));
   auto precondition = [&]() {
-    F.b = r_;
-    vcycle(0);
-    z_ = F.x;
+    std::swap(F.b, r_);  // the V-cycle reads the residual as its rhs (no copies)
+    vcycle_fine();
+    std::swap(F.b, r_);
+    std::swap(z_, F.x);  // F.x is cleared by the next V-cycle
   };
   if (rn <= tol * bn) {
     st.relative_residual = rn / bn;

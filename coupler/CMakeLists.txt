@@ -8,11 +8,16 @@ target_include_directories(wurster_exchange PUBLIC include)
 target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
-add_library(wurster_coupler STATIC src/coupler.cpp)
+# The run loop and its parts, each in its own file (coupler.cpp drives them): the run
+# session, the exchange step, the drying link, the run output and balances, the
+# checkpoint, the timings, and the coupling schemes (registered by name).
+add_library(wurster_coupler STATIC src/coupler.cpp src/session.cpp src/exchange_step.cpp
+  src/drying_link.cpp src/run_output.cpp src/run_balances.cpp src/coupler_checkpoint.cpp
+  src/timings.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp
+  src/gas_walls.cpp)
 target_link_libraries(wurster_coupler
-  PUBLIC wurster_exchange wurster_transport wurster_config
-  PRIVATE wurster_messages wurster_io wurster_checkpoint wurster_cfd wurster_runconfig
-          wurster_warnings)
+  PUBLIC wurster_exchange wurster_transport wurster_config wurster_messages wurster_io
+  PRIVATE wurster_checkpoint wurster_cfd wurster_runconfig wurster_warnings)
 
 add_executable(coupler src/main.cpp)
 target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_io wurster_warnings)

@@ -1,7 +1,7 @@
 #pragma once
 // The coupler: owns the clock, runs the handshake with every enabled node, advances them
-// in the sequential scheme (DEM, then CFD, then drying, each coupling step), computes the
-// exchange terms, and writes the particle output. Any node that fails, refuses a message
+// in the coupling scheme of run.scheme (coupling_scheme.hpp), computes the exchange terms,
+// and writes the output. Any node that fails, refuses a message
 // or goes silent stops the run with a message naming it and its last step.
 
 #include <atomic>
@@ -13,6 +13,7 @@
 #include <string>
 
 #include "wurster/config/schema.hpp"
+#include "wurster/coupler/timings.hpp"
 #include "wurster/transport/channel.hpp"
 
 namespace wurster::coupler {
@@ -21,29 +22,6 @@ namespace wurster::coupler {
 /// these from a pipe). Lines: "progress step=N time=T end=E", "failed process=NAME step=N
 /// message=TEXT", "done step=N time=T".
 using StatusSink = std::function<void(const std::string& line)>;
-
-/// Wall time spent per part of the step, s.
-struct Timings {
-  double dem = 0, cfd = 0, drying = 0, exchange = 0, output = 0, total = 0;
-  double checkpoint = 0;  ///< writing checkpoints (all processes), s
-  // Parts of the above (the performance breakdown of issue 5): `exchange` holds mapping
-  // (particles to cells, gas fraction) and drag (forces and cell terms), the rest of it is
-  // packing messages; dem/cfd/drying hold the round trips, of which the nodes report
-  // *_busy as their own computing (Envelope.busy_seconds); the remainder is transport.
-  double mapping = 0, drag = 0;
-  double dem_busy = 0, cfd_busy = 0, drying_busy = 0;
-  /// Parallel scheme: the DEM and the gas compute at the same time and `dem` holds the round
-  /// trip covering both; per step the longer of the two busy times (dem_busy and cfd_busy
-  /// are each side's own), so transport = dem - side_by_side and the overlap is
-  /// dem_busy + cfd_busy - side_by_side. 0 in the sequential scheme.
-  double side_by_side = 0;
-  std::uint64_t steps = 0;  ///< coupling steps timed
-};
-
-/// Writes the performance breakdown of the coupling steps (DEM, CFD, drying computing in
-/// the nodes; mapping, drag and message packing in the coupler; transport = round trips
-/// less the nodes' computing) and the share of coupler work + exchanges, one line each.
-void log_breakdown(const Timings& t, std::ostream& os);
 
 /// One run of the coupler.
 class Coupler {

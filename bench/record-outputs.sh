@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Records the outputs of short coupled runs (the quickstart and the coupled verification
+# configs, both schemes), to compare two builds bitwise with bench/compare-outputs.py:
+#   bench/record-outputs.sh BUILD_A /tmp/a && bench/record-outputs.sh BUILD_B /tmp/b
+#   bench/compare-outputs.py /tmp/a /tmp/b
+# Usage: bench/record-outputs.sh BUILD OUT [CASE...]   (default: every case below)
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+build=$(cd "$1" && pwd)
+out=$2
+shift 2
+export WURSTER_SOURCE="$here/.."
+ti="$here/../tests/integration/configs"
+# name | config | --set overrides (short end times: seconds of wall time each)
+cases=(
+  "quickstart|$here/../configs/default.yaml|run.end_time=0.03"
+  "quickstart_seq|$here/../configs/default.yaml|run.end_time=0.02 run.scheme=sequential"
+  "coarse|$ti/coarse-coupling.yaml|run.end_time=0.01"
+  "dilute_seq|$ti/dilute-cloud.yaml|run.end_time=0.01 run.scheme=sequential"
+  "dilute_par|$ti/dilute-cloud.yaml|run.end_time=0.01 run.scheme=parallel"
+  "packed|$ti/packed-bed.yaml|run.end_time=0.01"
+  "fluidized|$ti/fluidized-bed.yaml|run.end_time=0.01"
+  "restart_bed|$ti/restart-bed.yaml|run.end_time=0.02"
+  "tube_spray|$ti/tube-spray.yaml|run.end_time=0.05"
+)
+want=("$@")
+mkdir -p "$out"
+for c in "${cases[@]}"; do
+  IFS='|' read -r name cfg sets <<<"$c"
+  if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " =~ " $name " ]]; then continue; fi
+  args=()
+  for s in $sets; do args+=(--set "$s"); done
+  echo "== $name"
+  "$build/bin/wurster" run "$cfg" --output "$out/$name" --overwrite --no-progress \
+    --set run.strict_balances=true "${args[@]}" >"$out/$name.log" 2>&1 ||
+    { echo "$name failed:"; tail -5 "$out/$name.log"; }
+done

@@ -1,0 +1,91 @@
+#pragma once
+// The run session: the peers of the run (the handshake, who is who), the clock stamped on
+// every message, and receiving with the protocol's rules (strangers dropped, a node's
+// error or silence turned into a RunFailure naming it).
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <set>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "wurster/config/schema.hpp"
+#include "wurster/coupler/run_failure.hpp"
+#include "wurster/transport/channel.hpp"
+
+namespace wurster::coupler {
+
+/// What the nodes said in their Ready messages.
+struct ReadyData {
+  v1::ParticleState particles;  ///< dem-node's initial particles
+  v1::GasFields gas;            ///< cfd-node's initial gas (solid_cell moved to open_cells)
+  /// [cells] 1 = gas, 0 = solid, as cfd-node reports them; empty = no solid cells.
+  std::vector<std::uint8_t> open_cells;
+};
+
+/// One reply awaited: from a role, with a payload.
+using Awaited = std::pair<v1::Role, v1::Envelope::PayloadCase>;
+
+class RunSession {
+ public:
+  RunSession(const config::Config& cfg, transport::HubChannel& hub, std::string run_id);
+
+  /// Hello and ready of every enabled node (dem, cfd, drying when drying.enabled), in any
+  /// interleaving; `restart_dir` ("" = fresh run) goes into every Welcome.
+  ReadyData handshake(const std::atomic<bool>& stop, const std::string& restart_dir);
+
+  /// The clock: the step and time stamped on every message and reported in heartbeats.
+  void set_clock(std::uint64_t step, double time);
+  [[nodiscard]] std::uint64_t step() const { return step_; }
+  [[nodiscard]] double time() const { return time_; }
+
+  /// An envelope with the run id, step and time filled in.
+  [[nodiscard]] v1::Envelope header() const;
+  void send(v1::Role role, v1::Envelope env);
+  /// HubChannel::place for the next message to `role`.
+  std::span<double> place(v1::Role role, const std::string& field, std::size_t count);
+  /// Waits for one reply from each listed role, in whatever order they come; anything else
+  /// is a RunFailure naming its sender.
+  std::map<v1::Role, v1::Envelope> await_all(const std::vector<Awaited>& want,
+                                             const std::atomic<bool>& stop);
+  v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
+                     const std::atomic<bool>& stop);
+  /// Tells every connected node to stop now (error) or to finish (shutdown).
+  void broadcast_stop(const std::string& reason, bool error) noexcept;
+
+  /// Roles connected, in order.
+  [[nodiscard]] std::vector<v1::Role> roles() const;
+  /// Messages dropped so far from peers that had not completed the handshake.
+  [[nodiscard]] std::uint64_t dropped() const { return strangers_.dropped; }
+
+ private:
+  [[nodiscard]] std::string name_of(const std::string& peer) const;
+  [[nodiscard]] bool accepted(const std::string& peer) const { return names_.count(peer) != 0; }
+  void drop_stranger(const std::string& peer, const std::string& what);
+  void tell_refused(const std::string& peer, v1::Error::Code code, const std::string& message,
+                    const std::string& field = {});
+  std::optional<transport::Incoming> recv_checked(const std::atomic<bool>& stop);
+  // A hello during the handshake: accepted (Welcome sent) or refused (dropped).
+  void judge_hello(const transport::Incoming& in, const std::set<v1::Role>& expected,
+                   const std::string& restart_dir);
+  static void accept_ready(v1::Role role, const v1::Envelope& env, ReadyData& out);
+
+  const config::Config& cfg_;
+  transport::HubChannel& hub_;
+  std::string run_id_;
+  std::map<v1::Role, std::string> peers_;     // role -> routing id
+  std::map<std::string, std::string> names_;  // routing id -> name (printable), once accepted
+  bool handshake_done_ = false;               // every enabled role has said hello and is ready
+  struct Strangers {                          // messages dropped from peers not (yet) accepted
+    std::uint64_t dropped = 0;
+    Clock::time_point last_log{};
+  } strangers_;
+  std::uint64_t step_ = 0;
+  double time_ = 0.0;
+};
+
+}  // namespace wurster::coupler

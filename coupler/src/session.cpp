@@ -1,0 +1,302 @@
+#include "wurster/coupler/session.hpp"
+
+#include <algorithm>
+#include <iostream>
+
+#include "wurster/messages/protocol.hpp"
+
+namespace wurster::coupler {
+
+using namespace std::chrono_literals;
+
+RunSession::RunSession(const config::Config& cfg, transport::HubChannel& hub, std::string run_id)
+    : cfg_(cfg), hub_(hub), run_id_(std::move(run_id)) {}
+
+void RunSession::set_clock(std::uint64_t step, double time) {
+  step_ = step;
+  time_ = time;
+  hub_.set_last_step(step);
+}
+
+std::string RunSession::name_of(const std::string& peer) const {
+  const auto it = names_.find(peer);
+  return it == names_.end() ? "unknown process" : it->second;
+}
+
+v1::Envelope RunSession::header() const {
+  v1::Envelope env;
+  env.set_run_id(run_id_);
+  env.set_step(step_);
+  env.set_time(time_);
+  return env;
+}
+
+void RunSession::send(v1::Role role, v1::Envelope env) {
+  hub_.send(peers_.at(role), std::move(env));
+}
+
+std::span<double> RunSession::place(v1::Role role, const std::string& field, std::size_t count) {
+  return hub_.place(peers_.at(role), field, count);
+}
+
+std::vector<v1::Role> RunSession::roles() const {
+  std::vector<v1::Role> out;
+  for (const auto& [role, peer] : peers_) out.push_back(role);
+  return out;
+}
+
+void RunSession::broadcast_stop(const std::string& reason, bool error) noexcept {
+  for (const auto& [role, peer] : peers_) {
+    try {
+      v1::Envelope env = header();
+      if (error) {
+        env.mutable_error()->set_code(v1::Error::CODE_PEER_LOST);
+        env.mutable_error()->set_message(reason);
+      } else {
+        env.mutable_shutdown()->set_reason(reason);
+      }
+      hub_.send(peer, std::move(env));
+    } catch (...) {
+      // A peer that is gone cannot be told; its heartbeat loss is already reported.
+    }
+  }
+}
+
+// A message of a peer that has not completed the handshake (a stranger, or a node that
+// was refused): dropped, the peer forgotten, counted; never fatal, so nobody who can
+// reach the endpoint can stop the run. Logged in full for the first 20, then at most one
+// line per 10 s, so a flood cannot fill the log.
+void RunSession::drop_stranger(const std::string& peer, const std::string& what) {
+  constexpr std::uint64_t kStrangersLoggedInFull = 20;
+  ++strangers_.dropped;
+  hub_.forget(peer);
+  const auto now = Clock::now();
+  if (strangers_.dropped <= kStrangersLoggedInFull || now - strangers_.last_log >= 10s) {
+    std::cerr << "[coupler] dropped a message from a peer that has not completed the "
+                 "handshake: "
+              << what << " (" << strangers_.dropped << " dropped so far)\n";
+    strangers_.last_log = now;
+  }
+}
+
+// Tells a peer why it was refused (a node started with the wrong build or key learns it);
+// it may be gone already.
+void RunSession::tell_refused(const std::string& peer, v1::Error::Code code,
+                              const std::string& message, const std::string& field) {
+  v1::Envelope env = header();
+  env.mutable_error()->set_code(code);
+  env.mutable_error()->set_message(message);
+  env.mutable_error()->set_field(field);
+  try {
+    hub_.send(peer, std::move(env));
+  } catch (...) {
+    // Already gone.
+  }
+}
+
+// Receives one message; translates transport and protocol failures into RunFailure.
+// Whatever comes from a peer that has not completed the handshake is dropped (see
+// drop_stranger), except a hello during the handshake, which handshake() judges.
+std::optional<transport::Incoming> RunSession::recv_checked(const std::atomic<bool>& stop) {
+  if (stop.load()) {
+    throw Interrupted{};
+  }
+  try {
+    auto in = hub_.recv(100ms);
+    if (!in) {
+      return in;
+    }
+    if (!accepted(in->peer)) {
+      if (in->env.has_hello() && !handshake_done_) {
+        return in;
+      }
+      std::string what = "sent " + messages::payload_name(in->env);
+      if (in->env.has_hello()) {
+        what += " for " + messages::role_name(in->env.hello().role()) +
+                " after every node of the run had connected";
+        tell_refused(in->peer, v1::Error::CODE_ROLE_REFUSED,
+                     "coupler refused the hello: every node of the run has connected");
+      } else {
+        what += " before a hello";
+        if (in->env.has_error()) {
+          what += ": " + messages::printable(in->env.error().message());
+        }
+      }
+      drop_stranger(in->peer, what);
+      return std::nullopt;
+    }
+    if (in->env.has_error()) {
+      throw RunFailure{name_of(in->peer), in->env.step(),
+                       messages::printable(in->env.error().message()), kFailure};
+    }
+    return in;
+  } catch (const transport::PeerLost& e) {
+    if (!accepted(e.peer_id())) {
+      hub_.forget(e.peer_id());  // a stranger that went quiet: nothing to stop
+      return std::nullopt;
+    }
+    throw RunFailure{name_of(e.peer_id()), e.last_step(), e.what(), kPeerLost};
+  } catch (const messages::ProtocolError& e) {
+    const std::string bad = hub_.last_bad_peer();
+    const auto code = e.field() == "envelope.protocol_version" ? v1::Error::CODE_VERSION_MISMATCH
+                                                               : v1::Error::CODE_BAD_MESSAGE;
+    const std::string refused = std::string("coupler refused the message: ") + e.what();
+    if (!accepted(bad)) {
+      if (!bad.empty()) {
+        tell_refused(bad, code, refused, e.field());
+      }
+      drop_stranger(bad, std::string("refused: ") + e.what());
+      return std::nullopt;
+    }
+    tell_refused(bad, code, refused, e.field());
+    throw RunFailure{names_.at(bad), step_, std::string("message refused: ") + e.what(), kFailure};
+  }
+}
+
+v1::Envelope RunSession::await(v1::Role role, v1::Envelope::PayloadCase expected,
+                               const std::atomic<bool>& stop) {
+  return std::move(await_all({{role, expected}}, stop)[role]);
+}
+
+std::map<v1::Role, v1::Envelope> RunSession::await_all(const std::vector<Awaited>& want,
+                                                       const std::atomic<bool>& stop) {
+  std::map<v1::Role, v1::Envelope> got;
+  while (got.size() < want.size()) {
+    auto in = recv_checked(stop);
+    if (!in) {
+      continue;
+    }
+    bool matched = false;
+    for (const auto& [role, payload] : want) {
+      if (peers_.at(role) == in->peer && in->env.payload_case() == payload &&
+          got.count(role) == 0) {
+        got[role] = std::move(in->env);
+        matched = true;
+        break;
+      }
+    }
+    if (!matched) {
+      std::string waiting;
+      for (const auto& [role, payload] : want) {
+        waiting += (waiting.empty() ? "" : " and ") + messages::role_name(role);
+      }
+      throw RunFailure{
+          name_of(in->peer), in->env.step(),
+          "unexpected " + messages::payload_name(in->env) + " message while waiting for " + waiting,
+          kFailure};
+    }
+  }
+  return got;
+}
+
+ReadyData RunSession::handshake(const std::atomic<bool>& stop, const std::string& restart_dir) {
+  std::set<v1::Role> expected{v1::ROLE_DEM, v1::ROLE_CFD};
+  if (cfg_.get_bool("drying.enabled")) {
+    expected.insert(v1::ROLE_DRYING);
+  }
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(cfg_.get_double("run.connect_timeout")));
+  ReadyData out;
+  // Hellos and readies interleave: a fast node may be ready before a slow one says hello.
+  std::set<v1::Role> ready;
+  while (ready.size() < expected.size()) {
+    if (Clock::now() > deadline) {
+      std::string missing;
+      for (auto r : expected) {
+        if (ready.count(r) == 0) {
+          missing += (missing.empty() ? "" : ", ") + messages::role_name(r);
+        }
+      }
+      throw RunFailure{missing, 0,
+                       "did not connect and get ready within run.connect_timeout = " +
+                           std::to_string(cfg_.get_double("run.connect_timeout")) + " s",
+                       kPeerLost};
+    }
+    auto in = recv_checked(stop);
+    if (!in) {
+      continue;
+    }
+    if (in->env.has_ready()) {
+      const auto it = std::find_if(peers_.begin(), peers_.end(),
+                                   [&](const auto& kv) { return kv.second == in->peer; });
+      if (it == peers_.end()) {  // (recv_checked passes nothing else of peers not accepted)
+        throw RunFailure{name_of(in->peer), 0, "sent ready before hello", kFailure};
+      }
+      accept_ready(it->first, in->env, out);
+      ready.insert(it->first);
+      continue;
+    }
+    if (!in->env.has_hello()) {
+      throw RunFailure{name_of(in->peer), 0,
+                       "sent " + messages::payload_name(in->env) + " during the handshake",
+                       kFailure};
+    }
+    if (accepted(in->peer)) {
+      throw RunFailure{name_of(in->peer), 0, "said hello twice", kFailure};
+    }
+    judge_hello(*in, expected, restart_dir);
+  }
+  handshake_done_ = true;
+  return out;
+}
+
+void RunSession::judge_hello(const transport::Incoming& in, const std::set<v1::Role>& expected,
+                             const std::string& restart_dir) {
+  const v1::Role role = in.env.hello().role();
+  const std::string name = messages::role_name(role);
+  v1::Envelope reply = header();
+  // A role is taken by the first hello for it; with keys (tcp), only by the peer whose
+  // key is bound to it. A hello for a taken role is refused, never a take-over.
+  std::string why;
+  if (expected.count(role) == 0) {
+    why = name + " is not enabled in this run";
+  } else if (peers_.count(role) != 0) {
+    why = "a " + name + " is already connected";
+  } else if (in.key_role != v1::ROLE_UNSPECIFIED && in.key_role != role) {
+    why = "its key is the key of " + messages::role_name(in.key_role);
+  }
+  if (!why.empty()) {
+    tell_refused(in.peer, v1::Error::CODE_ROLE_REFUSED, "coupler refused " + name + ": " + why);
+    drop_stranger(in.peer, "hello for " + name + " (pid " + std::to_string(in.env.hello().pid()) +
+                               ") refused: " + why);
+    return;
+  }
+  peers_[role] = in.peer;
+  names_[in.peer] =
+      in.env.sender_name().empty() ? name : messages::printable(in.env.sender_name(), 64);
+  std::cerr << "[coupler] " << names_[in.peer] << " connected (pid " << in.env.hello().pid()
+            << " on " << messages::printable(in.env.hello().host(), 256)
+            << (in.key_role != v1::ROLE_UNSPECIFIED ? ", with its key" : "") << ")\n";
+  auto* w = reply.mutable_welcome();
+  w->set_config_yaml(cfg_.to_yaml());
+  w->set_heartbeat_interval(cfg_.get_double("run.heartbeat_interval"));
+  w->set_heartbeat_timeout(cfg_.get_double("run.heartbeat_timeout"));
+  if (!restart_dir.empty()) {
+    w->set_restart_directory(restart_dir);
+  }
+  hub_.send(in.peer, std::move(reply));
+}
+
+void RunSession::accept_ready(v1::Role role, const v1::Envelope& env, ReadyData& out) {
+  if (role == v1::ROLE_DEM) {
+    if (!env.ready().has_particles()) {
+      throw RunFailure{"dem-node", 0, "ready without initial particles", kFailure};
+    }
+    out.particles = env.ready().particles();
+  } else if (role == v1::ROLE_CFD) {
+    if (!env.ready().has_gas()) {
+      throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
+    }
+    out.gas = env.ready().gas();
+    // Solid cells as cfd-node reports them: no particle share is mapped into them.
+    out.open_cells.clear();
+    if (out.gas.solid_cell_size() > 0) {
+      out.open_cells.assign(messages::cell_count(out.gas.grid()), 1);
+      for (const std::uint32_t c : out.gas.solid_cell()) out.open_cells[c] = 0;
+    }
+    out.gas.clear_solid_cell();  // the rest is what every step's GasFields holds
+  }
+}
+
+}  // namespace wurster::coupler

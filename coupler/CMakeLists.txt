@@ -25,3 +25,9 @@ target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_
 add_executable(coupler_tests tests/coupler_tests.cpp)
 target_link_libraries(coupler_tests PRIVATE wurster_exchange OpenMP::OpenMP_CXX GTest::gtest_main wurster_warnings)
 gtest_discover_tests(coupler_tests)
+
+# The run loop through the in-process channel with fake nodes (node::serve in threads).
+add_executable(coupler_run_loop_tests tests/run_loop_tests.cpp)
+target_link_libraries(coupler_run_loop_tests PRIVATE wurster_coupler wurster_node wurster_runconfig
+  wurster_checkpoint GTest::gtest_main wurster_warnings)
+gtest_discover_tests(coupler_run_loop_tests TEST_PREFIX "coupler.")

@@ -22,6 +22,9 @@ cases=(
   "fluidized|$ti/fluidized-bed.yaml|run.end_time=0.01"
   "restart_bed|$ti/restart-bed.yaml|run.end_time=0.02"
   "tube_spray|$ti/tube-spray.yaml|run.end_time=0.05"
+  "packed_divided|$ti/packed-bed.yaml|run.end_time=0.01 coupling.mapping=divided"
+  "fluidized_gaussian|$ti/fluidized-bed.yaml|run.end_time=0.01 coupling.mapping=gaussian run.scheme=parallel"
+  "coarse_divided|$ti/coarse-coupling.yaml|run.end_time=0.01 coupling.mapping=divided"
 )
 want=("$@")
 mkdir -p "$out"

@@ -2,7 +2,8 @@
 # OpenMP: the per-particle part of the force evaluation runs on all cores (the nodes wait
 # for the coupler then); the cell sums stay serial, so results do not depend on threads.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/coating.cpp
+add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/mapping.cpp
+  src/coating.cpp
   src/balance_check.cpp)
 target_include_directories(wurster_exchange PUBLIC include)
 target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag

@@ -3,8 +3,7 @@
 # for the coupler then); the cell sums stay serial, so results do not depend on threads.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/mapping.cpp
-  src/coating.cpp
-  src/balance_check.cpp)
+  src/gas_walls.cpp src/coating.cpp src/balance_check.cpp)
 target_include_directories(wurster_exchange PUBLIC include)
 target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
@@ -14,11 +13,10 @@ target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
 # checkpoint, the timings, and the coupling schemes (registered by name).
 add_library(wurster_coupler STATIC src/coupler.cpp src/session.cpp src/exchange_step.cpp
   src/drying_link.cpp src/run_output.cpp src/run_balances.cpp src/coupler_checkpoint.cpp
-  src/timings.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp
-  src/gas_walls.cpp)
+  src/timings.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp)
 target_link_libraries(wurster_coupler
   PUBLIC wurster_exchange wurster_transport wurster_config wurster_messages wurster_io
-  PRIVATE wurster_checkpoint wurster_cfd wurster_runconfig wurster_warnings)
+  PRIVATE wurster_checkpoint wurster_runconfig wurster_warnings)
 
 add_executable(coupler src/main.cpp)
 target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_io wurster_warnings)
@@ -32,3 +30,10 @@ add_executable(coupler_run_loop_tests tests/run_loop_tests.cpp)
 target_link_libraries(coupler_run_loop_tests PRIVATE wurster_coupler wurster_node wurster_runconfig
   wurster_checkpoint GTest::gtest_main wurster_warnings)
 gtest_discover_tests(coupler_run_loop_tests TEST_PREFIX "coupler.")
+
+# The coupler links no solver library (cfd-node, dem-node, drying-node): the solvers tell
+# it what it needs in their messages (issue 19). Reads the link line of the build.
+find_program(WURSTER_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME coupler.links_no_solver_library
+         COMMAND ${WURSTER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_links.py
+                 ${CMAKE_BINARY_DIR} coupler)

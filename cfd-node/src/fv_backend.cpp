@@ -240,6 +240,28 @@ v1::GasFields FvBackend::ready_fields() const {
   for (std::size_t c = 0; c < solver_->cell_count(); ++c) {
     if (!solver_->cell_open(c)) f.add_solid_cell(static_cast<std::uint32_t>(c));
   }
+  // The faces between two gas cells that a wall blocks (the tube): the coupler's coarse
+  // mapping puts no share across them. Ascending as 3 c + d (c the cell below the face).
+  const int n[3] = {solver_->cells(0), solver_->cells(1), solver_->cells(2)};
+  for (int k = 0; k < n[2]; ++k) {
+    for (int j = 0; j < n[1]; ++j) {
+      for (int i = 0; i < n[0]; ++i) {
+        const std::size_t c = solver_->cell(i, j, k);
+        const int at[3] = {i, j, k};
+        for (int d = 0; d < 3; ++d) {
+          if (at[d] + 1 >= n[d]) continue;
+          int up[3] = {i, j, k};
+          ++up[d];
+          const std::size_t c2 = solver_->cell(up[0], up[1], up[2]);
+          if (!solver_->cell_open(c) || !solver_->cell_open(c2)) continue;
+          if (solver_->face_fixed(d, solver_->face(d, up[0], up[1], up[2]))) {
+            f.add_wall_face(static_cast<std::uint32_t>(3 * c + static_cast<std::size_t>(d)));
+          }
+        }
+      }
+    }
+  }
+  f.set_transports_scalars(solver_->setup().transport_scalars);
   return f;
 }
 

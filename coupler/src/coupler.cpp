@@ -11,7 +11,6 @@
 #include "wurster/coupler/coupling_scheme.hpp"
 #include "wurster/coupler/drying_link.hpp"
 #include "wurster/coupler/exchange_step.hpp"
-#include "wurster/coupler/gas_walls.hpp"
 #include "wurster/coupler/run_failure.hpp"
 #include "wurster/coupler/run_output.hpp"
 #include "wurster/coupler/session.hpp"
@@ -128,15 +127,14 @@ struct Coupler::Impl {
     gas = std::move(ready.gas);
     scheme = scheme_of(cfg);
     read_options();
-    const GasCapabilities caps = gas_capabilities(cfg);
-    implicit_exchange = drying_on && cfg.get_string("drying.model") == "film" && caps.scalars;
-    const auto options = ExchangeOptions::from_config(cfg);
-    GasGridReport report;
-    if (options.coarsening.active()) report = gas_walls(cfg, gas.grid());
-    report.open_cells = ready.open_cells;
-    exchange =
-        std::make_unique<ExchangeStep>(gas.grid(), options, std::move(report), drag_law_of(cfg));
-    output = std::make_unique<RunOutput>(cfg, run_dir, caps.scalars, status);
+    // What cfd-node reported: whether it transports heat and vapour, its solid cells and
+    // the faces its walls block.
+    const bool scalars = ready.transports_scalars;
+    implicit_exchange = drying_on && cfg.get_string("drying.model") == "film" && scalars;
+    exchange = std::make_unique<ExchangeStep>(
+        gas.grid(), ExchangeOptions::from_config(cfg),
+        GasGridReport{std::move(ready.open_cells), std::move(ready.wall_faces)}, drag_law_of(cfg));
+    output = std::make_unique<RunOutput>(cfg, run_dir, scalars, status);
     if (saved) {
       // The nodes restored their own state; it must be the one the coupler saved with it.
       if (particles.SerializeAsString() != saved->particles) {

@@ -63,9 +63,17 @@ ExchangeStep::ExchangeStep(const v1::GridDescriptor& g, ExchangeOptions options,
   }
   // The fluid cells and walls as the gas solver reports them: no share lands in a solid
   // cell or across a wall.
-  if (report.wall_between) {
-    c.open = std::move(report.wall_open);
-    c.wall_between = std::move(report.wall_between);
+  try {
+    auto walls = std::make_shared<const GasWalls>(*grid_, open_cells_, report.wall_faces);
+    if (walls->any()) {
+      c.open = walls->open();
+      c.wall_between = [walls](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+        return walls->between(a, b);
+      };
+      walls_ = std::move(walls);
+    }
+  } catch (const std::invalid_argument& e) {
+    throw RunFailure{"cfd-node", 0, e.what(), kFailure};
   }
   std::cerr << "[coupler] coupling grid " << coarse_->cells()[0] << " x " << coarse_->cells()[1]
             << " x " << coarse_->cells()[2] << " cells (fluid grid coarsened by " << c.factor[0]

@@ -295,7 +295,12 @@ void RunSession::accept_ready(v1::Role role, const v1::Envelope& env, ReadyData&
       out.open_cells.assign(messages::cell_count(out.gas.grid()), 1);
       for (const std::uint32_t c : out.gas.solid_cell()) out.open_cells[c] = 0;
     }
-    out.gas.clear_solid_cell();  // the rest is what every step's GasFields holds
+    out.wall_faces.assign(out.gas.wall_face().begin(), out.gas.wall_face().end());
+    out.transports_scalars = out.gas.transports_scalars();
+    // The rest is what every step's GasFields holds.
+    out.gas.clear_solid_cell();
+    out.gas.clear_wall_face();
+    out.gas.clear_transports_scalars();
   }
 }
 

@@ -12,12 +12,14 @@
 #include <limits>
 #include <memory>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "wurster/coupler/exchange.hpp"
+#include "wurster/coupler/gas_walls.hpp"
 
 using wurster::coupler::CellFields;
 using wurster::coupler::CouplingGrid;
@@ -1077,4 +1079,56 @@ TEST(BalanceCheck, WatchWarnsOncePerBalanceUntilTheResidualGrowsTenfold) {
   EXPECT_TRUE(w.check({{"solvent", "kg", 5e-5, 1.0}}, frame(3)).empty());     // 5x: no new line
   EXPECT_EQ(w.check({{"solvent", "kg", 1.1e-4, 1.0}}, frame(4)).size(), 1U);  // 11x: again
   EXPECT_EQ(w.check({{"energy", "J", 1.0, 1.0}}, frame(5)).size(), 1U);       // another balance
+}
+
+// The walls cfd-node reports (blocked faces, solid cells) as the coarse mapping's wall
+// test: on a 3 x 3 x 1 grid of unit cells the faces between columns 0 and 1 of rows 0 and 1
+// are blocked, i.e. the wall is the plane x = 1 for y < 2. A segment is blocked exactly
+// when it crosses that plane below y = 2 (an independent definition, checked on random
+// segments; points keep 1e-6 off the cell faces so no segment passes a cell corner).
+TEST(GasWalls, ASegmentIsBlockedExactlyWhenItCrossesAReportedWall) {
+  const CouplingGrid grid(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 3, 1), {3, 3, 1});
+  const std::vector<std::uint32_t> faces{3 * 0 + 0, 3 * 3 + 0};  // cells 0 and 3, axis x
+  const wurster::coupler::GasWalls walls(grid, {}, faces);
+  ASSERT_TRUE(walls.any());
+  EXPECT_TRUE(walls.between({0.5, 0.5, 0.5}, {1.5, 2.5, 0.5}));   // x = 1 at y = 1.5
+  EXPECT_FALSE(walls.between({0.5, 1.9, 0.5}, {1.5, 2.9, 0.5}));  // x = 1 at y = 2.4
+  EXPECT_FALSE(walls.between({0.5, 0.5, 0.5}, {0.5, 2.5, 0.5}));  // along the wall
+  EXPECT_TRUE(walls.between({2.5, 0.5, 0.5}, {0.2, 0.5, 0.5}));   // either direction
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 3.0);
+  int blocked = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d a(u(rng), u(rng), 0.5), b(u(rng), u(rng), 0.5);
+    bool near_face = false;
+    for (const auto* p : {&a, &b}) {
+      for (int d = 0; d < 2; ++d) {
+        near_face |= std::abs((*p)[d] - std::round((*p)[d])) < 1e-6;
+      }
+    }
+    if (near_face) continue;
+    bool expect = false;
+    if ((a.x() - 1.0) * (b.x() - 1.0) < 0.0) {
+      const double y = a.y() + (b.y() - a.y()) * (1.0 - a.x()) / (b.x() - a.x());
+      expect = y < 2.0;
+    }
+    blocked += expect ? 1 : 0;
+    EXPECT_EQ(walls.between(a, b), expect) << a.transpose() << " -> " << b.transpose();
+  }
+  EXPECT_GT(blocked, 300);  // both outcomes are well sampled
+}
+
+TEST(GasWalls, ASolidCellOnTheWayBlocksAndABadFaceIsNamed) {
+  const CouplingGrid grid(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(4, 1, 1), {4, 1, 1});
+  const wurster::coupler::GasWalls walls(grid, {1, 1, 0, 1}, {});
+  EXPECT_TRUE(walls.between({0.5, 0.5, 0.5}, {3.5, 0.5, 0.5}));
+  EXPECT_FALSE(walls.between({0.5, 0.5, 0.5}, {1.5, 0.5, 0.5}));
+  EXPECT_FALSE(wurster::coupler::GasWalls(grid, {}, {}).any());
+  try {
+    // Cell 3 has no neighbour along x.
+    (void)wurster::coupler::GasWalls(grid, {}, std::vector<std::uint32_t>{3 * 3 + 0});
+    FAIL() << "a face outside the grid was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("wall face 9"), std::string::npos) << e.what();
+  }
 }

@@ -265,6 +265,20 @@ void validate(const v1::GasFields& m, const std::string& path,
                               " cells and ascending");
     }
   }
+  for (int i = 0; i < m.wall_face_size(); ++i) {
+    const std::uint32_t f = m.wall_face(i);
+    const std::uint64_t c = f / 3;
+    const int d = static_cast<int>(f % 3);
+    const std::uint64_t nx = m.grid().cells(0), ny = m.grid().cells(1);
+    const std::uint64_t along = d == 0 ? c % nx : d == 1 ? (c / nx) % ny : c / (nx * ny);
+    if (c >= n || along + 1 >= m.grid().cells(d) || (i > 0 && f <= m.wall_face(i - 1))) {
+      throw ProtocolError(path + ".wall_face[" + std::to_string(i) + "]",
+                          "face " + std::to_string(f) + " (cell " + std::to_string(c) + ", axis " +
+                              std::to_string(d) +
+                              "): must be 3 c + d of a cell c with a neighbour along d "
+                              "inside the grid, ascending");
+    }
+  }
   if (!(m.density() > 0.0)) {
     throw ProtocolError(path + ".density", "must be > 0");
   }

@@ -138,6 +138,40 @@ TEST(Protocol, GasFieldsChecksAgainstGridCells) {
   EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.temperature |"), std::string::npos);
 }
 
+// Ready's wall faces (GasFields.wall_face, 3 c + d): a face needs a neighbour cell along d
+// inside the grid, and the list is ascending; the refusal names the entry.
+TEST(Protocol, WallFaceOutsideTheGridIsRefusedNamingTheEntry) {
+  v1::GasFields g;
+  auto* grid = g.mutable_grid();
+  for (int d = 0; d < 3; ++d) {
+    grid->add_lower(0.0);
+    grid->add_upper(1.0);
+    grid->add_cells(2);
+  }
+  g.set_density(1.2);
+  g.set_viscosity(1.8e-5);
+  for (int i = 0; i < 8; ++i) {
+    g.add_temperature(293);
+    g.add_vapour_fraction(0);
+    for (int d = 0; d < 3; ++d) {
+      g.add_velocity(0);
+      g.add_pressure_gradient(0);
+    }
+  }
+  g.add_wall_face(3 * 0 + 0);  // cell 0 | cell 1
+  g.add_wall_face(3 * 0 + 2);  // cell 0 | cell 4
+  EXPECT_NO_THROW(wm::validate(g));
+  g.add_wall_face(3 * 1 + 0);  // cell 1 is the last along x: no neighbour
+  EXPECT_NE(
+      field_of([&] { wm::validate(g); }).find("gas_fields.wall_face[2]: face 3 (cell 1, axis 0)"),
+      std::string::npos)
+      << field_of([&] { wm::validate(g); });
+  g.mutable_wall_face()->RemoveLast();
+  g.add_wall_face(1);  // not ascending
+  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.wall_face[2] |"),
+            std::string::npos);
+}
+
 TEST(Protocol, BadGridIsRefused) {
   v1::GridDescriptor grid;
   grid.add_lower(0);

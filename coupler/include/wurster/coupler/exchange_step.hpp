@@ -14,6 +14,7 @@
 
 #include "wurster/config/schema.hpp"
 #include "wurster/coupler/exchange.hpp"
+#include "wurster/coupler/gas_walls.hpp"
 #include "wurster/messages/protocol.hpp"
 
 namespace wurster::coupler {
@@ -65,13 +66,10 @@ struct ExchangeOptions {
   static ExchangeOptions from_config(const config::Config& cfg);
 };
 
-/// What the gas solver reports of its grid beyond its shape, used by the mapping.
+/// What the gas solver reports of its grid beyond its shape (its Ready message).
 struct GasGridReport {
-  std::vector<std::uint8_t> open_cells;  ///< [cells] 1 = gas; empty = no solid cells
-  /// The coarse mapping's walls (coupling.coarsening), when the gas box has any: the open
-  /// fluid cells and whether a wall lies between two points. Empty = no walls.
-  std::vector<std::uint8_t> wall_open;
-  std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)> wall_between;
+  std::vector<std::uint8_t> open_cells;   ///< [cells] 1 = gas; empty = no solid cells
+  std::vector<std::uint32_t> wall_faces;  ///< faces a wall blocks (GasFields.wall_face)
 };
 
 class ExchangeStep {
@@ -135,7 +133,8 @@ class ExchangeStep {
   void warn_clamp(const CellFields& cells, std::uint64_t step);
 
   std::unique_ptr<CouplingGrid> grid_;
-  std::unique_ptr<CouplingGrid> coarse_;  // null when the coupling grid is the fluid grid
+  std::unique_ptr<CouplingGrid> coarse_;   // null when the coupling grid is the fluid grid
+  std::shared_ptr<const GasWalls> walls_;  // the coarse mapping's walls (null: none)
   ExchangeOptions options_;
   std::vector<std::uint8_t> open_cells_;
   std::unique_ptr<drag::DragLaw> law_;

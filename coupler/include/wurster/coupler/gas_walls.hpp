@@ -1,22 +1,41 @@
 #pragma once
-// What the coupler needs to know of the gas solver beyond its Ready message: whether it
-// transports heat and vapour (the implicit exchange and the global balances), and the
-// walls inside the gas box for the coarse mapping (coupling.coarsening).
+// The walls inside the gas box as the gas solver reports them (its Ready message: the solid
+// cells and the faces a wall blocks), for the coarse mapping (coupling.coarsening): whether
+// the straight segment between two points crosses a blocked face or a solid cell. The
+// coupler knows no solver's geometry; it sees exactly the walls the gas sees. std + Eigen.
 
-#include "wurster/config/schema.hpp"
-#include "wurster/coupler/exchange_step.hpp"
-#include "wurster/messages/protocol.hpp"
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "wurster/coupler/coupling_grid.hpp"
 
 namespace wurster::coupler {
 
-struct GasCapabilities {
-  bool scalars = false;  ///< heat and vapour transported (cfd-node reports a GasBalance)
+class GasWalls {
+ public:
+  /// `open`: [cells] 1 = gas (empty: all gas); `wall_faces`: 3 c + d for the face between
+  /// cell c and its neighbour along axis d (as GasFields.wall_face). Throws
+  /// std::invalid_argument naming a face outside the grid.
+  GasWalls(const CouplingGrid& grid, std::vector<std::uint8_t> open,
+           std::span<const std::uint32_t> wall_faces);
+
+  /// Whether the segment from a to b (both inside the grid) crosses a blocked face or
+  /// passes through a solid cell: the cells it passes are walked face by face in order
+  /// along the segment (Amanatides and Woo 1987, "A fast voxel traversal algorithm for ray
+  /// tracing", Eurographics '87, 3-10).
+  [[nodiscard]] bool between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+
+  /// Whether the gas box has any wall (solid cells or blocked faces).
+  [[nodiscard]] bool any() const { return any_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& open() const { return open_; }
+
+ private:
+  const CouplingGrid& grid_;
+  std::vector<std::uint8_t> open_;  // [cells]
+  std::vector<std::uint8_t> wall_;  // [3 cells] 1 = the face 3 c + d is blocked
+  bool any_ = false;
 };
-
-[[nodiscard]] GasCapabilities gas_capabilities(const config::Config& cfg);
-
-/// The walls of the gas box on `grid` (the open fluid cells and the wall test between two
-/// points), for the coarse mapping; empty when the gas box has none.
-[[nodiscard]] GasGridReport gas_walls(const config::Config& cfg, const v1::GridDescriptor& grid);
 
 }  // namespace wurster::coupler

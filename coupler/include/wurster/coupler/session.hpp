@@ -25,6 +25,10 @@ struct ReadyData {
   v1::GasFields gas;            ///< cfd-node's initial gas (solid_cell moved to open_cells)
   /// [cells] 1 = gas, 0 = solid, as cfd-node reports them; empty = no solid cells.
   std::vector<std::uint8_t> open_cells;
+  /// The faces between gas cells that a wall blocks (GasFields.wall_face), ascending.
+  std::vector<std::uint32_t> wall_faces;
+  /// The gas solver transports heat and vapour (GasFields.transports_scalars).
+  bool transports_scalars = false;
 };
 
 /// One reply awaited: from a role, with a payload.

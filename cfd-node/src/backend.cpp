@@ -81,7 +81,10 @@ v1::GasFields PrescribedBackend::init(const config::Config& cfg) {
       }
     }
   }
-  return fields_;
+  v1::GasFields ready = fields_;
+  ready.set_inlet_temperature(temperature);  // the prescribed gas is the air let in
+  ready.set_inlet_vapour_fraction(vapour);
+  return ready;
 }
 
 v1::GasFields PrescribedBackend::advance(const v1::CfdAdvance& /*request*/) {

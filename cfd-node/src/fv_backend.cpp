@@ -262,6 +262,8 @@ v1::GasFields FvBackend::ready_fields() const {
     }
   }
   f.set_transports_scalars(solver_->setup().transport_scalars);
+  f.set_inlet_temperature(solver_->setup().inlet_temperature);
+  f.set_inlet_vapour_fraction(solver_->setup().inlet_vapour_fraction);
   return f;
 }
 

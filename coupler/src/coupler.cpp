@@ -72,6 +72,7 @@ struct Coupler::Impl {
   std::unique_ptr<ExchangeStep> exchange;
   std::unique_ptr<RunOutput> output;
   HeatExchange heat;
+  InletAir inlet;  // the gas solver's (its Ready), passed on to the drying-node
 
   // The state exchanged at the end of the last step.
   v1::ParticleState particles;
@@ -130,6 +131,7 @@ struct Coupler::Impl {
     // What cfd-node reported: whether it transports heat and vapour, its solid cells and
     // the faces its walls block.
     const bool scalars = ready.transports_scalars;
+    inlet = {ready.inlet_temperature, ready.inlet_vapour_fraction};
     implicit_exchange = drying_on && cfg.get_string("drying.model") == "film" && scalars;
     exchange = std::make_unique<ExchangeStep>(
         gas.grid(), ExchangeOptions::from_config(cfg),
@@ -219,7 +221,7 @@ struct Coupler::Impl {
     v1::Envelope dry_req = session.header();
     if (drying_on) {
       *dry_req.mutable_drying_advance() =
-          drying_request(dt, particles, terms, gas, exchange->grid(), start);
+          drying_request(dt, particles, terms, gas, exchange->grid(), start, inlet);
     }
     da->set_dt_dem(dt / substeps);
     da->set_substeps(substeps);

@@ -6,10 +6,13 @@ namespace wurster::coupler {
 
 v1::DryingAdvance drying_request(double dt, const v1::ParticleState& particles,
                                  const ParticleTerms& terms, const v1::GasFields& gas,
-                                 const CouplingGrid& grid, const Mapped& mapping) {
+                                 const CouplingGrid& grid, const Mapped& mapping,
+                                 const InletAir& inlet) {
   const auto n = static_cast<std::size_t>(particles.count());
   v1::DryingAdvance a;
   a.set_dt(dt);
+  a.set_inlet_temperature(inlet.temperature);
+  a.set_inlet_vapour_fraction(inlet.vapour_fraction);
   a.set_count(static_cast<std::uint32_t>(n));
   a.mutable_id()->CopyFrom(particles.id());
   a.mutable_diameter()->CopyFrom(particles.diameter());

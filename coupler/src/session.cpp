@@ -297,10 +297,14 @@ void RunSession::accept_ready(v1::Role role, const v1::Envelope& env, ReadyData&
     }
     out.wall_faces.assign(out.gas.wall_face().begin(), out.gas.wall_face().end());
     out.transports_scalars = out.gas.transports_scalars();
+    out.inlet_temperature = out.gas.inlet_temperature();
+    out.inlet_vapour_fraction = out.gas.inlet_vapour_fraction();
     // The rest is what every step's GasFields holds.
     out.gas.clear_solid_cell();
     out.gas.clear_wall_face();
     out.gas.clear_transports_scalars();
+    out.gas.clear_inlet_temperature();
+    out.gas.clear_inlet_vapour_fraction();
   }
 }
 

@@ -6,6 +6,7 @@
 // integrates the pellets of the config's lattice, fixed in place, in the prescribed gas of
 // cfd.prescribed (temperature, vapour fraction, velocity = slip velocity), with the spray
 // cone applied to their positions, and writes a CSV of the pellet states.
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -13,6 +14,7 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -79,19 +81,8 @@ class DryingNode final : public wurster::node::NodeLogic {
       film_ = std::make_unique<dry::FilmDrying>(film_parameters(cfg));
       spray_ = std::make_unique<dry::SprayModel>(spray_model(cfg));
       spray_rate_ = spray_rate(cfg);
-      // Vapour in the gas is counted at h_v(T_r) per kg (coupler balance; the fv gas has a
-      // fixed mass and c_p, so the vapour adds no mass that would carry sensible heat). Its
-      // error in the gas temperature is c_p,v (T_gas - T_r) per kg of vapour added; T_r =
-      // the wet-bulb temperature of the inlet air (Nu = Sh = 2, docs/models/drying.md, wet bulb),
-      // where wet pellets and the gas leaving them tend, makes it small where the evaporation is.
-      {
-        const dry::GasSeen inlet{cfg.get_double("cfd.fv.inlet_temperature"),
-                                 cfg.get_double("cfd.fv.inlet_vapour_fraction"), 1.0, 0.0};
-        vapour_reference_temperature_ = dry::wet_bulb_temperature(
-            film_->parameters(), cfg.get_double("dem.particle.diameter"), inlet);
-        std::cerr << "[drying-node] vapour in the gas counted at h_v("
-                  << vapour_reference_temperature_ << " K), the wet bulb of the inlet air\n";
-      }
+      // Vapour in the gas is counted at h_v(T_r), T_r the wet bulb of the gas solver's inlet
+      // air: set by the first advance with pellets (reference_temperature()).
     } else {
       wurster::drying::GasProperties gas;
       gas.conductivity = cfg.get_double("gas.conductivity");
@@ -195,7 +186,7 @@ class DryingNode final : public wurster::node::NodeLogic {
                              {a.reynolds().data(), n}, spray, field(a.heat_exchanged(), zeros),
                              field(a.vapour_exchanged(), zeros),
                              {s->mutable_vapour_enthalpy_to_gas()->mutable_data(), n}, coef);
-      const double h_ref = dry::vapour_enthalpy(film_->parameters(), vapour_reference_temperature_);
+      const double h_ref = dry::vapour_enthalpy(film_->parameters(), reference_temperature(a));
       s->set_vapour_reference_enthalpy(h_ref);
       for (std::size_t i = 0; i < n; ++i) {
         const int k = static_cast<int>(i);
@@ -234,8 +225,38 @@ class DryingNode final : public wurster::node::NodeLogic {
   std::unique_ptr<dry::LumpedHeat> lumped_;
   std::unique_ptr<dry::FilmDrying> film_;
   std::unique_ptr<dry::SprayModel> spray_;
-  double spray_rate_ = 0.0;                                           // kg/s of solution
-  double vapour_reference_temperature_ = dry::kReferenceTemperature;  // K
+  double spray_rate_ = 0.0;  // kg/s of solution
+  // Vapour in the gas is counted at h_v(T_r) per kg (coupler balance; the fv gas has a
+  // fixed mass and c_p, so the vapour adds no mass that would carry sensible heat). Its
+  // error in the gas temperature is c_p,v (T_gas - T_r) per kg of vapour added; T_r = the
+  // wet-bulb temperature of the inlet air (Nu = Sh = 2, docs/models/drying.md, wet bulb),
+  // where wet pellets and the gas leaving them tend, makes it small where the evaporation
+  // is. The inlet air comes with every advance (the gas solver's, through the coupler); with
+  // Nu = Sh = 2 both conductances scale as 1/d, so the wet bulb does not depend on the
+  // diameter: the smallest pellet's is used. Fixed at the first advance with pellets.
+  double reference_temperature(const v1::DryingAdvance& a) {
+    if (vapour_reference_temperature_ || a.count() == 0) {
+      return vapour_reference_temperature_.value_or(dry::kReferenceTemperature);
+    }
+    if (!(a.inlet_temperature() > 0.0)) {
+      throw wurster::node::NodeError(
+          "drying_advance.inlet_temperature",
+          "must be > 0 K (the gas solver's inlet air, from its Ready), got " +
+              std::to_string(a.inlet_temperature()));
+    }
+    if (!(a.inlet_vapour_fraction() >= 0.0 && a.inlet_vapour_fraction() < 1.0)) {
+      throw wurster::node::NodeError(
+          "drying_advance.inlet_vapour_fraction",
+          "must be in [0, 1), got " + std::to_string(a.inlet_vapour_fraction()));
+    }
+    const dry::GasSeen inlet{a.inlet_temperature(), a.inlet_vapour_fraction(), 1.0, 0.0};
+    const double d = *std::min_element(a.diameter().begin(), a.diameter().end());
+    vapour_reference_temperature_ = dry::wet_bulb_temperature(film_->parameters(), d, inlet);
+    std::cerr << "[drying-node] vapour in the gas counted at h_v(" << *vapour_reference_temperature_
+              << " K), the wet bulb of the inlet air\n";
+    return *vapour_reference_temperature_;
+  }
+  std::optional<double> vapour_reference_temperature_;  // K, once set
 };
 
 constexpr const char* kStandaloneHelp =

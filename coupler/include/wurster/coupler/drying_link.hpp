@@ -15,13 +15,19 @@
 
 namespace wurster::coupler {
 
+/// The air the gas solver lets in (its Ready message), K and kg vapour / kg gas.
+struct InletAir {
+  double temperature = 0, vapour_fraction = 0;
+};
+
 /// The DryingAdvance of one coupling step: the particles at the start of the step, the gas
 /// temperature and Reynolds number each saw (the drag evaluation's), the vapour fraction
 /// interpolated like the temperature, and the gas fraction as the drag law saw it (the
-/// weighted cell average of the mapping).
+/// weighted cell average of the mapping), and the gas solver's inlet air.
 [[nodiscard]] v1::DryingAdvance drying_request(double dt, const v1::ParticleState& particles,
                                                const ParticleTerms& terms, const v1::GasFields& gas,
-                                               const CouplingGrid& grid, const Mapped& mapping);
+                                               const CouplingGrid& grid, const Mapped& mapping,
+                                               const InletAir& inlet);
 
 /// Implicit heat/vapour exchange: the particles and weights of the mapping sent to
 /// cfd-node, their conductances from the last DryingState, and what each particle gave the

@@ -29,6 +29,8 @@ struct ReadyData {
   std::vector<std::uint32_t> wall_faces;
   /// The gas solver transports heat and vapour (GasFields.transports_scalars).
   bool transports_scalars = false;
+  /// The air the gas solver lets in (GasFields.inlet_temperature, .inlet_vapour_fraction).
+  double inlet_temperature = 0, inlet_vapour_fraction = 0;
 };
 
 /// One reply awaited: from a role, with a payload.

@@ -403,4 +403,39 @@ TEST(SchemeRegistry, EveryChoiceOfRunSchemeIsRegisteredWithItsDoc) {
   EXPECT_THROW(reg.add(wc::sequential_scheme()), std::logic_error);
 }
 
+// timings.csv's rows: the parts in their fixed order, then the named phases by name; the
+// checkpoint's 14 values restore every part and return the wall time before the restart.
+TEST(Timings, RowsInOrderWithNamedPhasesAndTheCheckpointRoundTrip) {
+  wc::Timings t;
+  t.dem = 1;
+  t.cfd = 2;
+  t.drying = 3;
+  t.exchange = 4;
+  t.output = 5;
+  t.checkpoint = 6;
+  t.total = 7;
+  t.mapping = 8;
+  t.drag = 9;
+  t.dem_busy = 10;
+  t.cfd_busy = 11;
+  t.drying_busy = 12;
+  t.side_by_side = 13;
+  t.steps = 14;
+  t.phases["dem.contacts"] = 0.5;
+  const auto rows = wc::timing_rows(t);
+  ASSERT_EQ(rows.size(), 14U);
+  EXPECT_EQ(rows[0], (std::pair<std::string, double>{"dem", 1}));
+  EXPECT_EQ(rows[12], (std::pair<std::string, double>{"dem_cfd_side_by_side", 13}));
+  EXPECT_EQ(rows[13], (std::pair<std::string, double>{"dem.contacts", 0.5}));
+  const auto saved = wc::timings_state(t, 60, 70);
+  ASSERT_EQ(saved.size(), 14U);
+  wc::Timings back;
+  EXPECT_EQ(wc::restore_timings(back, saved), 70);
+  EXPECT_EQ(back.checkpoint, 60);
+  EXPECT_EQ(back.side_by_side, 13);
+  EXPECT_EQ(back.steps, 14U);
+  EXPECT_EQ(back.drying_busy, 12);
+  EXPECT_EQ(back.dem, 1);
+}
+
 }  // namespace

@@ -1,8 +1,9 @@
 # The `wurster` launcher.
-add_library(wurster_launcher STATIC src/launcher.cpp src/sweep.cpp src/study.cpp)
+add_library(wurster_launcher STATIC src/launcher.cpp src/sweep.cpp src/study.cpp
+  src/geometry_export.cpp)
 target_include_directories(wurster_launcher PUBLIC include)
 target_link_libraries(wurster_launcher PRIVATE wurster_runconfig wurster_config wurster_io
-  wurster_checkpoint wurster_transport wurster_warnings yaml-cpp)
+  wurster_checkpoint wurster_transport wurster_geometry_config wurster_warnings yaml-cpp)
 # wurster study finds the plotting module (python/wurster/study.py) of this source tree when
 # it is not installed.
 set_source_files_properties(src/study.cpp PROPERTIES COMPILE_DEFINITIONS

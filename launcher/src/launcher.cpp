@@ -25,6 +25,7 @@
 #include <sstream>
 #include <vector>
 
+#include "geometry_export.hpp"
 #include "study.hpp"
 #include "sweep.hpp"
 #include "wurster/config/schema.hpp"
@@ -814,6 +815,7 @@ void usage(std::ostream& os) {
         "       wurster sweep PRESET... --output DIR [--parallel N] [--set KEY=VALUE]...\n"
         "                     [--vary KEY=V1,V2,...] [--restart] [--no-compare]\n"
         "                     [--analyze-arg ARG]...\n"
+        "       wurster geometry export CONFIG [--set KEY=VALUE]... --output DIR [...]\n"
         "       wurster repair RUN_DIR\n"
         "       wurster config-reference [--format text|markdown]\n"
         "       wurster keys DIR\n"
@@ -827,6 +829,8 @@ void usage(std::ostream& os) {
         "sweep             run a family (each PRESET, times each value of the --vary key), N\n"
         "                  at a time, into DIR/<run.name>[-key-value]; then DIR/sweep.csv and\n"
         "                  the comparison report DIR/compare (wurster-analyze compare)\n"
+        "geometry export   write the configured vessel as STL, one file per wall part\n"
+        "                  (wurster geometry --help)\n"
         "repair            clear the write marks a killed run (launcher included) left on\n"
         "                  the .h5 files of RUN_DIR, so any HDF5 reader opens them (wurster\n"
         "                  run --restart does it too)\n"
@@ -1008,6 +1012,8 @@ int main_entry(int argc, char** argv) {
     }
     if (cmd == "study")
       return study_command({args.begin() + 1, args.end()}, self_dir(), load_with_overrides);
+    if (cmd == "geometry")
+      return geometry_command({args.begin() + 1, args.end()}, load_with_overrides);
     if (cmd == "repair") {
       if (args.size() != 2 || (!args[1].empty() && args[1][0] == '-')) {
         std::cerr << "usage: wurster repair RUN_DIR\n";
@@ -1025,7 +1031,7 @@ int main_entry(int argc, char** argv) {
     }
     if (cmd != "run" && cmd != "check") {
       std::cerr << "wurster: unknown command '" << cmd
-                << "'; valid: run, check, sweep, repair, keys, config-reference\n";
+                << "'; valid: run, check, sweep, geometry, repair, keys, config-reference\n";
       return kExitUsage;
     }
     RunOptions o;

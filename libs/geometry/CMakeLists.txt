@@ -7,7 +7,8 @@ add_library(wurster_geometry STATIC
   src/stl.cpp
   src/surface.cpp
   src/regions.cpp
-  src/vessel.cpp)
+  src/vessel.cpp
+  src/tessellate.cpp)
 target_include_directories(wurster_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(wurster_geometry PUBLIC cxx_std_20)
 target_link_libraries(wurster_geometry PUBLIC Eigen3::Eigen PRIVATE wurster_warnings)
@@ -18,7 +19,8 @@ target_include_directories(wurster_geometry_config PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(wurster_geometry_config PUBLIC wurster_geometry wurster_config
   PRIVATE wurster_warnings)
 
-add_executable(geometry_tests tests/geometry_tests.cpp tests/vessel_config_tests.cpp)
+add_executable(geometry_tests tests/geometry_tests.cpp tests/vessel_config_tests.cpp
+  tests/tessellate_tests.cpp)
 target_link_libraries(geometry_tests PRIVATE wurster_geometry wurster_geometry_config
   wurster_runconfig GTest::gtest_main wurster_warnings)
 # The prefix lets `ctest -R geometry` select these tests.

@@ -93,6 +93,8 @@ class RevolvedProfile : public RigidSurface {
   [[nodiscard]] const std::vector<Eigen::Vector2d>& points() const { return points_; }
   /// Number of segments.
   [[nodiscard]] std::size_t segment_count() const { return segments_; }
+  /// True if the last point joins the first (a closed profile, e.g. the tube).
+  [[nodiscard]] bool closed() const { return closed_; }
   /// True if (rho, z) lies inside the closed profile (even-odd rule); false if open.
   [[nodiscard]] bool encloses(double rho, double z) const;
 

@@ -64,6 +64,8 @@ wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 # wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
 wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
+# `wurster geometry export`: the STREA-1 vessel as STL, read back (issue 14).
+wurster_py_test(integration.geometry_export TIMEOUT 60 ARGS ${_it}/test_geometry_export.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
 wurster_py_test(integration.run_dir TIMEOUT 180 ARGS ${_it}/test_run_dir.py)
 wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)

@@ -55,7 +55,7 @@
 #                        overlaps in the bed, ~1e-4 m)
 #   MESH_EDGES [0 5e-3]  LIGGGHTS meshes tried (--max-edge; 0: one row of triangles per wall
 #                        part); LIGGGHTS_MESH_EDGE set: use it, skip the scan
-#   SKINS [2.5e-4 5e-4 1e-3]  LIGGGHTS_SKIN set: use it, skip the scan
+#   SKINS [5e-4 1e-3 2e-3]  LIGGGHTS_SKIN set: use it, skip the scan
 #   WURSTER_SKIN [5e-4]  OUT [dem-node/bench/results]  PY [/usr/bin/python3]
 # Output: OUT/coater_liggghts-STAMP.csv (every run), ...-summary.csv, OUT/work-STAMP/ (inputs,
 # logs, the physics table).
@@ -87,7 +87,7 @@ POUR_SEED="${POUR_SEED:-2015}"
 POUR_PRE="${POUR_PRE:-0.05}"
 STL_TOL="${STL_TOL:-2e-5}"
 MESH_EDGES="${MESH_EDGES:-0 5e-3}"
-SKINS="${SKINS:-2.5e-4 5e-4 1e-3}"
+SKINS="${SKINS:-5e-4 1e-3 2e-3}"
 WURSTER_SKIN="${WURSTER_SKIN:-5e-4}"
 OUT="${OUT:-$here/results}"
 PY="${PY:-/usr/bin/python3}"

@@ -43,6 +43,9 @@
 #   mass height, bed top (98th percentile of z + r), mean speed, pellets in the tube, and
 #   contacts per pellet as each code counts them.
 # Memory: peak RSS (/usr/bin/time -v; for mpirun -np 2 the largest rank) / N.
+# CPU: user + system seconds of the whole process (all threads / ranks) and particle-steps
+#   per CPU second over it (start-up and untimed steps included; a column "ratio_cpu"):
+#   on a loaded machine the wall-time rates follow the scheduler more than the code.
 #
 # Environment knobs (defaults in brackets):
 #   WINDOWS [settled pour]  CORES [1 2]  REPEATS [2] (interleaved; best kept)
@@ -105,11 +108,18 @@ stamp="$(date -u +%Y%m%dT%H%M%SZ)"
 work="$OUT/work-$stamp"
 mkdir -p "$work" "$CACHE"
 csv="$OUT/coater_liggghts-$stamp.csv"
-echo "window,code,particles,cores,repeat,skin_m,mesh_edge_m,warm_steps,timed_steps,timed_wall_s,particle_steps_per_s,contacts_pp,peak_rss_kB,rss_per_particle_B,load1" > "$csv"
+echo "window,code,particles,cores,repeat,skin_m,mesh_edge_m,warm_steps,timed_steps,timed_wall_s,particle_steps_per_s,contacts_pp,peak_rss_kB,rss_per_particle_B,load1,cpu_s_whole_run,particle_steps_per_cpu_s_whole_run" > "$csv"
 phys="$work/physics.txt"
 
 load1() { cut -d' ' -f1 /proc/loadavg; }
 rss_of() { awk -F': ' '/Maximum resident set size/{print $2}' "$1"; }
+# User + system CPU seconds of the whole process (start-up, untimed and timed steps; all
+# threads, or all ranks under mpirun) and particle-steps per CPU second over it: far less
+# disturbed by other users of a loaded machine than the wall time.
+cpu_cols() {
+  awk -F': ' -v n="$2" -v steps="$3" '/User time/{u=$2} /System time/{s=$2}
+    END{printf "%.2f,%.0f", u+s, n*steps/(u+s)}' "$1"
+}
 
 # The dem-node keys of the case (configs/strea1/base.yaml's dem.* without the gas); the
 # insertion and the run block are added per use.
@@ -259,6 +269,7 @@ run_wurster() {
       sub(",", "", c); wall += n*warm / r; last_c = c }
     END { printf "%s,wurster,%d,%d,%d,%s,analytic,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, n, cores, rep, skin,
       warm, timed, wall, n*timed/wall, last_c/n, rss, rss*1024/n, l }' "$log")
+  row="$row,$(cpu_cols "$log.time" "$np" "$((WARM + TIMED))")"
   echo "$row" >> "$csv"
   physics "$win wurster c$cores r$rep" h5 "$dir/particles.h5" "$(cut -d, -f12 <<<"$row")" >> "$phys"
   rm -rf "$dir"
@@ -283,6 +294,7 @@ run_liggghts() {
     $1 ~ /^[0-9]+$/ && NF == 4 { c = $4 }
     END { printf "%s,liggghts,%d,%d,%d,%s,%s,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, atoms, cores, rep, skin, e,
       warm, timed, t, atoms*steps/t, c/atoms, rss, rss*1024/atoms, l }' "$log")
+  row="$row,$(cpu_cols "$log.time" "$(cut -d, -f3 <<<"$row")" "$((WARM + TIMED))")"
   echo "$row" >> "$csv"
   physics "$win liggghts c$cores r$rep" dump "$final" "$(cut -d, -f12 <<<"$row")" >> "$phys"
   rm -f "$final"
@@ -332,17 +344,22 @@ for r in rows:
         best[k] = r
 out = sys.argv[1].replace(".csv", "-summary.csv")
 with open(out, "w") as f:
-    f.write("window,particles,cores,wurster_psps,liggghts_psps,ratio,wurster_rss_B_per_particle,liggghts_rss_B_per_particle,wurster_contacts_pp,liggghts_contacts_pp,load1_wurster,load1_liggghts\n")
-    print(f"{'window':>8} {'N':>6} {'cores':>5} {'wurster p-s/s':>14} {'liggghts p-s/s':>15} {'ratio':>6} {'W B/part':>9} {'L B/part':>9} {'W cont/p':>8} {'L cont/p':>8} {'load':>11}")
+    f.write("window,particles,cores,wurster_psps,liggghts_psps,ratio,wurster_rss_B_per_particle,liggghts_rss_B_per_particle,wurster_contacts_pp,liggghts_contacts_pp,load1_wurster,load1_liggghts,wurster_psps_per_cpu_s,liggghts_psps_per_cpu_s,ratio_cpu\n")
+    print(f"{'window':>8} {'N':>6} {'cores':>5} {'wurster p-s/s':>14} {'liggghts p-s/s':>15} {'ratio':>6} {'W B/part':>9} {'L B/part':>9} {'W cont/p':>8} {'L cont/p':>8} {'load':>11} {'W p-s/cpu-s':>12} {'L p-s/cpu-s':>12} {'ratio':>6}")
     for w in dict.fromkeys(k[0] for k in best):
         for c in sorted({k[2] for k in best if k[0] == w}):
             a, b = best.get((w, "wurster", c)), best.get((w, "liggghts", c))
             if not a or not b:
                 continue
             ra, rb = float(a["particle_steps_per_s"]), float(b["particle_steps_per_s"])
+            # CPU rates: best of the repeats, each code on its own (whole runs).
+            ca, cb = (max(float(r["particle_steps_per_cpu_s_whole_run"]) for r in rows
+                          if r["window"] == w and r["code"] == code and int(r["cores"]) == c)
+                      for code in ("wurster", "liggghts"))
             print(f"{w:>8} {a['particles']:>6} {c:>5} {ra:>14.3e} {rb:>15.3e} {ra/rb:>6.2f} {float(a['rss_per_particle_B']):>9.0f} "
-                  f"{float(b['rss_per_particle_B']):>9.0f} {a['contacts_pp']:>8} {b['contacts_pp']:>8} {a['load1']:>5}/{b['load1']:<5}")
+                  f"{float(b['rss_per_particle_B']):>9.0f} {a['contacts_pp']:>8} {b['contacts_pp']:>8} {a['load1']:>5}/{b['load1']:<5} "
+                  f"{ca:>12.3e} {cb:>12.3e} {ca/cb:>6.2f}")
             f.write(f"{w},{a['particles']},{c},{ra:.0f},{rb:.0f},{ra/rb:.3f},{a['rss_per_particle_B']},{b['rss_per_particle_B']},"
-                    f"{a['contacts_pp']},{b['contacts_pp']},{a['load1']},{b['load1']}\n")
+                    f"{a['contacts_pp']},{b['contacts_pp']},{a['load1']},{b['load1']},{ca:.0f},{cb:.0f},{ca/cb:.3f}\n")
 print(f"LIGGGHTS: skin {sys.argv[2]} m, mesh max edge {sys.argv[3]} m; rows: {sys.argv[1]}; summary: {out}")
 PY

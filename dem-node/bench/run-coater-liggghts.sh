@@ -54,10 +54,16 @@
 #   SETTLE_TIME [0.6]    end time of the settle run made when BED is missing (the preset's)
 #   CACHE [${XDG_CACHE_HOME:-~/.cache}/wurster/coater-liggghts]   beds, outside git
 #   POUR_ZMIN [0.003] POUR_ZMAX [0.108] POUR_SPEED [1.0] POUR_SEED [2015] POUR_PRE [0.05]
-#   STL_TOL [2e-5]       chordal tolerance of the exported meshes, m (~1/10 of the pellets'
-#                        overlaps in the bed, ~1e-4 m)
-#   MESH_EDGES [0 5e-3]  LIGGGHTS meshes tried (--max-edge; 0: one row of triangles per wall
-#                        part); LIGGGHTS_MESH_EDGE set: use it, skip the scan
+#   STL_TOL [2e-6]       chordal tolerance of the exported meshes, m. The mesh lies inside
+#                        the curved walls by up to this much, and the bed's wall overlaps
+#                        are ~1e-4 m: with 2e-5 m LIGGGHTS' bed (settled against the exact
+#                        walls) was squeezed and its mean speed after 600 steps 20 % above
+#                        dem-node's; with 2e-6 m the two agree to ~1 % (README)
+#   MESH_EDGES [4e-2 2e-2]  LIGGGHTS meshes tried (--max-edge, m); LIGGGHTS_MESH_EDGE set:
+#                        use it, skip the scan. At STL_TOL 2e-6, single tries on the settled
+#                        window (1 core, loaded machine, CPU s of 600 steps): 8 cm 21.3 s,
+#                        4 cm 11.6 s, 2 cm 13.3 s; 0 (one row of triangles per wall part)
+#                        aborts LIGGGHTS: 230 mm long slivers on the cone
 #   SKINS [5e-4 1e-3 2e-3]  LIGGGHTS_SKIN set: use it, skip the scan
 #   WURSTER_SKIN [5e-4]  OUT [dem-node/bench/results]  PY [/usr/bin/python3]
 # Output: OUT/coater_liggghts-STAMP.csv (every run), ...-summary.csv, OUT/work-STAMP/ (inputs,
@@ -88,8 +94,8 @@ POUR_ZMAX="${POUR_ZMAX:-0.108}"
 POUR_SPEED="${POUR_SPEED:-1.0}"
 POUR_SEED="${POUR_SEED:-2015}"
 POUR_PRE="${POUR_PRE:-0.05}"
-STL_TOL="${STL_TOL:-2e-5}"
-MESH_EDGES="${MESH_EDGES:-0 5e-3}"
+STL_TOL="${STL_TOL:-2e-6}"
+MESH_EDGES="${MESH_EDGES:-4e-2 2e-2}"
 SKINS="${SKINS:-5e-4 1e-3 2e-3}"
 WURSTER_SKIN="${WURSTER_SKIN:-5e-4}"
 OUT="${OUT:-$here/results}"

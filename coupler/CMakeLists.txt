@@ -8,7 +8,7 @@ target_include_directories(wurster_exchange PUBLIC include)
 target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
-add_library(wurster_coupler STATIC src/coupler.cpp)
+add_library(wurster_coupler STATIC src/coupler.cpp src/timings.cpp)
 target_link_libraries(wurster_coupler
   PUBLIC wurster_exchange wurster_transport wurster_config
   PRIVATE wurster_messages wurster_io wurster_checkpoint wurster_cfd wurster_runconfig
@@ -20,3 +20,9 @@ target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_
 add_executable(coupler_tests tests/coupler_tests.cpp)
 target_link_libraries(coupler_tests PRIVATE wurster_exchange OpenMP::OpenMP_CXX GTest::gtest_main wurster_warnings)
 gtest_discover_tests(coupler_tests)
+
+# The timings plumbing: the nodes' phase seconds into the coupler's totals, checkpoints and
+# timings.csv (coupler/src/timings.cpp, libs/node add_phase_seconds).
+add_executable(coupler_timings_tests tests/timings_tests.cpp)
+target_link_libraries(coupler_timings_tests PRIVATE wurster_coupler wurster_node GTest::gtest_main wurster_warnings)
+gtest_discover_tests(coupler_timings_tests TEST_PREFIX "coupler_timings.")

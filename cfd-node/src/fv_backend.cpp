@@ -283,6 +283,10 @@ v1::GasFields FvBackend::fields() const {
   return f;
 }
 
+std::vector<std::pair<std::string, double>> FvBackend::phase_seconds() const {
+  return solver_ ? solver_->phase_seconds() : std::vector<std::pair<std::string, double>>{};
+}
+
 v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   const std::size_t nc = solver_->cell_count();
   auto check = [](const char* name, int size, std::size_t want) {

@@ -5,6 +5,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -978,6 +979,13 @@ double FvSolver::max_stable_dt() const {
 FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
                           const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: advance needs dt > 0");
+  const struct AdvanceTimer {  // phase_seconds(): every return of advance() adds its time
+    double& total;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    ~AdvanceTimer() {
+      total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+  } advance_timer{advance_seconds_};
   const double dt_max = max_stable_dt();
   const auto n = static_cast<long>(std::max(1.0, std::ceil(dt / dt_max * (1.0 - 1e-12))));
   const double sub = dt / static_cast<double>(n);

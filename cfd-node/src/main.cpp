@@ -30,14 +30,24 @@ std::unique_ptr<wurster::cfd::Backend> make_backend(const wurster::config::Confi
 
 // The summary's lines of a computed distributor split (its first line carries the gas time)
 // and the tube flow.
-void report_split(std::ostream& os, const wurster::cfd::Backend& backend) {
-  const std::string sum = backend.summary();
+void report_split(std::ostream& os, const std::string& sum) {
   if (sum.find("fv: distributor split computed") == std::string::npos) return;
   std::istringstream in(sum);
   for (std::string line; std::getline(in, line);) {
     if (line.find("fv: distributor split") == 0 || line.find("fv:   ") == 0 ||
         line.find("fv: at z") == 0) {
       os << line << "\n";
+    }
+  }
+}
+
+// The summary's pressure-drop line with the time it holds at, "cfd-node: t = T s: fv:
+// pressure drop ... P Pa" (bench/run-schemes.sh averages it over its window).
+void report_pressure_drop(std::ostream& os, const std::string& sum, double t) {
+  std::istringstream in(sum);
+  for (std::string line; std::getline(in, line);) {
+    if (line.find("fv: pressure drop") == 0) {
+      os << "cfd-node: t = " << t << " s: " << line << "\n";
     }
   }
 }
@@ -71,16 +81,20 @@ class CfdNode final : public wurster::node::NodeLogic {
       }
     }
     wurster::v1::Envelope reply;
+    const auto phases_before = backend_->phase_seconds();
     try {
       *reply.mutable_gas_fields() = backend_->advance(request.cfd_advance());
     } catch (const std::invalid_argument& e) {
       throw wurster::node::NodeError("cfd_advance", e.what());
     }
+    wurster::node::add_phase_seconds(reply, phases_before, backend_->phase_seconds());
     // A computed distributor split is logged every output interval (the node's log).
     since_report_ += request.cfd_advance().dt();
     if (since_report_ >= report_interval_ - 1e-9 * request.cfd_advance().dt()) {
       since_report_ = 0.0;
-      report_split(std::cerr, *backend_);
+      const std::string sum = backend_->summary();
+      report_split(std::cerr, sum);
+      report_pressure_drop(std::cerr, sum, request.time() + request.cfd_advance().dt());
     }
     return reply;
   }

@@ -111,6 +111,7 @@ struct Coupler::Impl {
   std::string run_id;
   StatusSink status;
   Timings timings;
+  Timings timings_at_start;  // as restored from the checkpoint (zero on a fresh run)
 
   std::map<v1::Role, std::string> peers;     // role -> routing id
   std::map<std::string, std::string> names;  // routing id -> name (printable), once accepted
@@ -1215,6 +1216,7 @@ struct Coupler::Impl {
                            seconds(Clock::now() - run_start_) + total_before_, timings.mapping,
                            timings.drag, timings.dem_busy, timings.cfd_busy, timings.drying_busy,
                            static_cast<double>(timings.steps), timings.side_by_side});
+      w.add_bytes("phases", encode_phases(timings.phases));
       w.add_bytes("particles", particles.SerializeAsString());
       w.add_bytes("gas", gas.SerializeAsString());
       w.add_bytes("drying", drying.SerializeAsString());
@@ -1292,6 +1294,11 @@ struct Coupler::Impl {
         timings.checkpoint = t[5];
         total_before_ = t[6];
       }
+      if (r.has("phases")) {
+        timings.phases = decode_phases(r.bytes("phases"));
+      }
+      timings_at_start = timings;
+      timings_at_start.total = total_before_;
       saved.particles = r.bytes("particles");
       saved.gas = r.bytes("gas");
       if (!drying.ParseFromString(r.bytes("drying"))) {
@@ -1579,10 +1586,13 @@ struct Coupler::Impl {
           drying = std::move(*dry_reply.mutable_drying_state());
           timings.drying += seconds(Clock::now() - t0);
           timings.drying_busy += dry_reply.busy_seconds();
+          add_phases(timings, "drying", dry_reply.phase_seconds());
           account_drying(dt);
         }
 
         ++timings.steps;
+        add_phases(timings, "dem", dem_reply.phase_seconds());
+        add_phases(timings, "cfd", cfd_reply.phase_seconds());
         particles = std::move(*dem_reply.mutable_particle_state());
         if (drag_time_interpolation) {
           prev_velocity.assign(gas.velocity().begin(), gas.velocity().end());
@@ -1684,6 +1694,8 @@ int Coupler::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
 void Coupler::set_restart(std::string dir) { impl_->restart_dir = std::move(dir); }
 
 const Timings& Coupler::timings() const { return impl_->timings; }
+
+const Timings& Coupler::timings_at_start() const { return impl_->timings_at_start; }
 
 std::uint64_t Coupler::dropped_messages() const { return impl_->strangers.dropped; }
 

@@ -122,14 +122,10 @@ int main(int argc, char** argv) {
     }
     const int rc = coupler.run(g_stop);
     const auto& t = coupler.timings();
-    std::ofstream csv(std::filesystem::path(run_dir) / "timings.csv");
-    csv << "part,wall_s\n"
-        << "dem," << t.dem << "\ncfd," << t.cfd << "\ndrying," << t.drying << "\nexchange,"
-        << t.exchange << "\noutput," << t.output << "\ncheckpoint," << t.checkpoint << "\ntotal,"
-        << t.total << "\n"
-        << "mapping," << t.mapping << "\ndrag," << t.drag << "\ndem_busy," << t.dem_busy
-        << "\ncfd_busy," << t.cfd_busy << "\ndrying_busy," << t.drying_busy << "\n"
-        << "dem_cfd_side_by_side," << t.side_by_side << "\n";  // parallel scheme (else 0)
+    {
+      std::ofstream csv(std::filesystem::path(run_dir) / "timings.csv");
+      wurster::coupler::write_timings_csv(t, coupler.timings_at_start(), csv);
+    }
     wurster::coupler::log_breakdown(t, std::cerr);
     const auto ts = hub->stats();
     std::cerr << "[coupler] large arrays sent: " << 1e-6 * static_cast<double>(ts.bytes_shared)

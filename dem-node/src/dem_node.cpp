@@ -477,8 +477,10 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
   } catch (const std::invalid_argument& e) {
     throw node::NodeError("dem_advance.id", e.what());
   }
+  const auto phases_before = solver_->phase_seconds();
   solver_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
+  node::add_phase_seconds(reply, phases_before, solver_->phase_seconds());
   fill_sent_state(*reply.mutable_particle_state(), false, /*placing=*/true);
   return reply;
 }

@@ -1198,6 +1198,13 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   if (substeps == 0) {
     return;
   }
+  const struct AdvanceTimer {  // phase_seconds(): every return of advance() adds its time
+    double& total;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    ~AdvanceTimer() {
+      total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+  } advance_timer{advance_seconds_};
   if (floor_ != nullptr) {
     floor_->set_time(time_);
   }

@@ -86,6 +86,26 @@ for res, scale in (("global_solvent_residual_kg", "solvent_deposited_kg"),
     h.check(abs(last[res]) <= 1e-6 * abs(last[scale]),
             f"{res} {last[res]:.3e} within 1e-6 of {scale} {last[scale]:.3e}")
 
+# The solver phase timings (issue 14): dem-node and cfd-node report each step's phase
+# seconds beside its busy time, the coupler sums them into timings.csv as ROLE.PHASE rows.
+# A phase is timed inside the node's handling of the request, which busy_seconds covers,
+# so per role the phases sum to at most the busy time; 1e-6 s allows the CSV's 6
+# significant digits (totals of order 10 s). A run without a restart has one segment.
+with open(os.path.join(run_dir, "timings.csv")) as f:
+    rows = list(csv.DictReader(f))
+h.check(rows and set(rows[0]) == {"part", "wall_s", "segment_s"},
+        "timings.csv has the columns part, wall_s, segment_s")
+parts = {r["part"]: float(r["wall_s"]) for r in rows}
+h.check(all(float(r["wall_s"]) == float(r["segment_s"]) for r in rows),
+        "without a restart the segment is the whole run")
+for role in ("dem", "cfd"):
+    phases = {k: v for k, v in parts.items() if k.startswith(role + ".")}
+    busy = parts[role + "_busy"]
+    h.check(phases and all(v >= 0 for v in phases.values()) and sum(phases.values()) > 0,
+            f"{role}-node's phases arrived: {phases}")
+    h.check(sum(phases.values()) <= busy + 1e-6,
+            f"{role}: phases sum {sum(phases.values()):.4f} s <= busy {busy:.4f} s")
+
 report = os.path.join(out, "report")
 a = subprocess.run([h.exe("wurster-analyze"), "analyze", run_dir, "--out", report,
                     "--set", "geometry.bed_surface_mm=30"],

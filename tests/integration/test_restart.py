@@ -17,6 +17,7 @@ The kill moments are drawn from random.Random(SEED) as fractions of the uninterr
 run's wall time, so they fall before, between and during checkpoints; every process of
 the run (the launcher and its four children, each in its own process group) gets
 SIGKILL at once."""
+import csv
 import os
 import random
 import signal
@@ -191,6 +192,16 @@ n_run = steps(ref, "particles")[-1]
 h.check(bool(lines) and f"breakdown of {n_run} coupling steps" in lines[-1],
         f"the final breakdown covers all {n_run} steps: {lines[-1][:90] if lines else 'none'}")
 h.check(bool(lines) and "transport -" not in lines[-1], "the breakdown's transport is not negative")
+# The solver phases come back with the checkpoint too (coupler.state "phases"): over the
+# whole run (wall_s) each is at least its last segment's share (segment_s), and the DEM's
+# phases sum to at most its busy time (1e-6 s: the CSV's 6 significant digits).
+with open(os.path.join(out, "timings.csv")) as f:
+    rows = {r["part"]: (float(r["wall_s"]), float(r["segment_s"])) for r in csv.DictReader(f)}
+dem_phases = {k: v for k, v in rows.items() if k.startswith("dem.")}
+h.check(bool(dem_phases) and all(w >= s >= 0 for w, s in dem_phases.values()),
+        f"dem phases over the run >= over the last segment: {dem_phases}")
+h.check(sum(w for w, _ in dem_phases.values()) <= rows["dem_busy"][0] + 1e-6,
+        "dem phases sum to at most dem_busy over the run")
 # Complete checkpoints beyond run.checkpoint_keep are pruned; a folder whose removal a
 # kill cut short has lost its MANIFEST first, so it does not count (the next prune removes it).
 ck = sorted(c for c in os.listdir(os.path.join(out, "checkpoints"))

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -212,6 +213,20 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
     }
     std::cerr << tag << "error: " << e.what() << "\n";
     return kExitFailure;
+  }
+}
+
+void add_phase_seconds(v1::Envelope& reply, const PhaseSeconds& before, const PhaseSeconds& after) {
+  auto& out = *reply.mutable_phase_seconds();
+  for (const auto& [name, seconds] : after) {
+    double start = 0.0;
+    for (const auto& [n0, s0] : before) {
+      if (n0 == name) {
+        start = s0;
+        break;
+      }
+    }
+    out[name] += std::max(0.0, seconds - start);
   }
 }
 

@@ -14,6 +14,8 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "wurster/config/schema.hpp"
 #include "wurster/v1/wurster.pb.h"
@@ -31,6 +33,11 @@ class Backend {
   /// Human-readable diagnostics of the current state (flow split, pressure drop, solver
   /// cost); empty when the backend has none.
   [[nodiscard]] virtual std::string summary() const { return {}; }
+  /// Wall seconds spent since init() per phase of the solver (name, s), e.g. "pressure";
+  /// empty when the backend does not time its phases.
+  [[nodiscard]] virtual std::vector<std::pair<std::string, double>> phase_seconds() const {
+    return {};
+  }
   /// Writes the whole state to `file` atomically, for a checkpoint (fv_checkpoint.cpp).
   /// Default: std::logic_error (the backend cannot checkpoint).
   virtual void save_state(const std::string& file) const;

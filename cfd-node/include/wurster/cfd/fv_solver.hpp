@@ -27,6 +27,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
@@ -348,9 +349,16 @@ class FvSolver {
   [[nodiscard]] const std::vector<double>& jet_force() const { return jet_force_; }
   /// Exit velocity U_J = Q / (pi d^2 / 4) of jet i at full flow, m/s.
   [[nodiscard]] double jet_exit_velocity(std::size_t i) const;
+  /// Wall seconds spent in advance() since construction, per phase (name, s). Placeholder
+  /// until the phases are timed apart (momentum, pressure, scalars, other): all of
+  /// advance() counts as "other".
+  [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const {
+    return {{"other", advance_seconds_}};
+  }
 
  private:
-  friend struct FvStateAccess;  // checkpoint save/restore (cfd-node/src/fv_checkpoint.cpp)
+  friend struct FvStateAccess;    // checkpoint save/restore (cfd-node/src/fv_checkpoint.cpp)
+  double advance_seconds_ = 0.0;  // phase_seconds(): wall time inside advance(), s
   enum FaceType : std::uint8_t {
     kFaceUnknown = 0,
     kFaceFixed = 1,

@@ -9,11 +9,13 @@
 #include <cstdint>
 #include <functional>
 #include <iosfwd>
+#include <map>
 #include <memory>
 #include <string>
 
 #include "wurster/config/schema.hpp"
 #include "wurster/transport/channel.hpp"
+#include "wurster/v1/wurster.pb.h"
 
 namespace wurster::coupler {
 
@@ -38,7 +40,26 @@ struct Timings {
   /// dem_busy + cfd_busy - side_by_side. 0 in the sequential scheme.
   double side_by_side = 0;
   std::uint64_t steps = 0;  ///< coupling steps timed
+  /// The nodes' solver phases (Envelope.phase_seconds summed over the steps), keyed
+  /// "ROLE.PHASE" with ROLE dem, cfd or drying and PHASE the solver's own name, s. Each
+  /// role's phases are parts of its *_busy.
+  std::map<std::string, double> phases;
 };
+
+/// Adds one reply's phase seconds to t.phases under "role.NAME".
+void add_phases(Timings& t, const std::string& role,
+                const google::protobuf::Map<std::string, double>& phase_seconds);
+/// t.phases as text for the checkpoint ("NAME<TAB>SECONDS" lines, full precision), and back.
+std::string encode_phases(const std::map<std::string, double>& phases);
+std::map<std::string, double> decode_phases(const std::string& text);
+
+/// Writes timings.csv: columns part, wall_s (the whole run, over all its segments),
+/// segment_s (this process's segment: since the start, or since the restart whose
+/// checkpoint held `at_start`). Rows: dem, cfd, drying, exchange, output, checkpoint,
+/// total, mapping, drag, dem_busy, cfd_busy, drying_busy, dem_cfd_side_by_side, then one
+/// row per solver phase ("dem.pairs", "cfd.pressure", ...; docs in the README's run-folder
+/// table).
+void write_timings_csv(const Timings& t, const Timings& at_start, std::ostream& os);
 
 /// Writes the performance breakdown of the coupling steps (DEM, CFD, drying computing in
 /// the nodes; mapping, drag and message packing in the coupler; transport = round trips
@@ -65,6 +86,9 @@ class Coupler {
 
   /// Wall-time breakdown of the run so far.
   [[nodiscard]] const Timings& timings() const;
+  /// The breakdown as the restart's checkpoint held it (all zero without a restart):
+  /// timings() less this is the breakdown of this process's segment.
+  [[nodiscard]] const Timings& timings_at_start() const;
 
   /// Messages dropped so far from peers that had not completed the handshake.
   [[nodiscard]] std::uint64_t dropped_messages() const;

@@ -24,6 +24,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wurster/dem/contact_law.hpp"
@@ -175,6 +176,12 @@ class DemSolver {
   [[nodiscard]] int threads() const { return threads_; }
   /// Settings in force.
   [[nodiscard]] const DemSettings& settings() const { return s_; }
+  /// Wall seconds spent in advance() since construction, per phase (name, s). Placeholder
+  /// until the phases are timed apart (neighbor, pairs, walls, integrate, other): all of
+  /// advance() counts as "other".
+  [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const {
+    return {{"other", advance_seconds_}};
+  }
 
   /// The complete state (dem_state.hpp): particles, forces of the last evaluation, springs
   /// of every contact. Its `step` is 0 (the caller's counter; save_bed_file sets it).
@@ -188,6 +195,7 @@ class DemSolver {
 
  private:
   void build_neighbours();
+  double advance_seconds_ = 0.0;  // phase_seconds(): wall time inside advance(), s
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wurster/config/schema.hpp"
@@ -34,6 +35,15 @@ class NodeError : public std::runtime_error {
  private:
   std::string field_;
 };
+
+/// A solver's phase timings: (phase name, seconds spent in it since the solver was built),
+/// as the solvers' phase_seconds() return them (DemSolver, FvSolver).
+using PhaseSeconds = std::vector<std::pair<std::string, double>>;
+
+/// Adds `after - before`, per phase name, to reply.phase_seconds: the step's own share of
+/// each phase (the coupler sums them beside busy_seconds). A phase missing from `before`
+/// counts from 0; negative differences (a solver that reset its counters) count as 0.
+void add_phase_seconds(v1::Envelope& reply, const PhaseSeconds& before, const PhaseSeconds& after);
 
 /// The part of a node that differs between roles.
 class NodeLogic {

@@ -5,6 +5,16 @@
 # checkpoint), the velocity-field plot and the analysis report (CTD, RTD per region).
 #
 #   bench/run-base-case.sh [END_TIME_S] [RUN_DIR]        (defaults: 10 s, runs/base-case)
+#   bench/run-base-case.sh --window [WINDOW_S] [--scheme sequential|parallel] [...]
+#
+# Window mode (issue 14): from a cached circulating state of run 2 (settled bed, then coupled
+# time until the tube flux is steady; made when missing, in
+# ${WURSTER_BENCH_CACHE:-$HOME/.cache/wurster-bench}), a window of WINDOW_S simulated
+# seconds (default 0.2) restarted from it, and one table: wall time per simulated second
+# and where it goes (DEM and CFD by their solvers' phases, coupler, transport, output,
+# checkpoint; in the parallel scheme each side's busy time and their overlap). The run
+# directory and the table go to bench/results/window-SCHEME (git-ignored). Every option of
+# bench/coater_bench.py window applies (--help); BED=... gives the settled bed.
 #
 # 1. The settled bed: BED (env) if given, else the last frame of runs/strea1-settle, made by
 #    the standalone settle preset when missing (SETTLE_CONFIG, default
@@ -16,6 +26,15 @@
 #    (RUN_DIR/report), and a summary of the timings.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [[ "${1:-}" == "--window" ]]; then
+  shift
+  args=()
+  if [[ $# -gt 0 && "$1" != -* ]]; then
+    args+=(--window "$1")
+    shift
+  fi
+  exec /usr/bin/python3 bench/coater_bench.py window "${args[@]}" "$@"
+fi
 END_TIME="${1:-10.0}"
 RUN_DIR="${2:-runs/base-case}"
 BIN="${BIN:-build/bin}"

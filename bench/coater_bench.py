@@ -223,9 +223,7 @@ def state(args, seed):
     log = os.path.join(key_dir, "warmup.log")
     t = last_checkpoint_time(run_dir) or 0.0
     while True:
-        t_next = round(t + args.block, 9)
-        if t < args.block / 2:
-            t_next = max(args.block, round(args.warmup_min - args.block, 9))
+        t_next = round(t + args.block, 9)  # one block per run: each run stays short
         restart = os.path.isdir(os.path.join(run_dir, "checkpoints"))
         say(f"warm-up (seed {seed}) to t = {t_next} s in {run_dir}")
         # One coupling step past t_next: the coupler writes no checkpoint at the end time.
@@ -235,6 +233,8 @@ def state(args, seed):
         t = last_checkpoint_time(run_dir)
         if t is None or abs(t - t_next) > 1e-6:
             sys.exit(f"coater-bench: the warm-up has no checkpoint at t = {t_next} s; see {log}")
+        if t < args.warmup_min - 1e-9:
+            continue
         rows = holdup(run_dir)
         blocks = block_means(rows, "tube_flux_kg_s", 0.0, t, args.block)
         m1, m2 = (blocks[-2], blocks[-1]) if len(blocks) >= 2 else (math.nan, math.nan)
@@ -357,6 +357,9 @@ def cmd_window(args):
         lab = ("&nbsp;&nbsp;" * indent) + label
         lines.append(f"| {lab} | {v:.1f} | {v / sim:.0f} | {100 * v / t['total']:.1f} |")
     lines.append(f"| **total** | {t['total']:.1f} | {t['total'] / sim:.0f} | 100.0 |")
+    if t.get("dem_cfd_side_by_side", 0.0) > 0.0:
+        lines.append("\n(parallel scheme: DEM and CFD compute at the same time; the steps wait "
+                     "for 'side by side', so the rows above DEM, CFD and side by side overlap)")
     text = "\n".join(lines)
     print(text)
     open(os.path.join(out, "table.md"), "w").write(text + "\n")
@@ -499,6 +502,9 @@ def main():
     ap.add_argument("--rerun", action="store_true", help="run windows again even if done")
     args = ap.parse_args()
     args.load0 = uptime()
+    if not (0 < args.block and 0 < args.warmup_min <= args.warmup_max and args.steady_tol > 0):
+        sys.exit("coater-bench: need --block > 0, 0 < --warmup-min <= --warmup-max and "
+                 "--steady-tol > 0")
     for exe in ("wurster", "dem-node", "region_holdup"):
         if not os.access(os.path.join(BIN, exe), os.X_OK):
             sys.exit(f"coater-bench: {BIN}/{exe} missing: build first "

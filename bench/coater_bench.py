@@ -16,10 +16,11 @@ The circulating state, step by step (each step is skipped when its result is cac
    that of another seed.
 2. The warm-up: run 2 from that bed (dem.insertion bed_file), checkpointed every
    --block s (default 0.1), extended block by block until the tube flux is steady: the
-   means of the tube's solids mass flux (bench/region_holdup.cpp) over the last two blocks
-   are both positive and differ by at most --steady-tol (default 0.2) of their mean, and at
-   least --warmup-min s (default 0.5) have passed; at most --warmup-max s (default 2.0;
-   then the state is used and the table says that it is not steady).
+   means of the tube's solids mass flux (bench/region_holdup.cpp) over the last
+   --steady-blocks blocks (default 3) are all positive and within --steady-tol (default
+   0.2) of their mean, and at least --warmup-min s (default 0.5) have passed; at most
+   --warmup-max s (default 2.0; then the state is used and the table says that it is not
+   steady).
 Cache: ${WURSTER_BENCH_CACHE:-$HOME/.cache/wurster-bench}/state-KEY, KEY a hash of the
 resolved warm-up config, the bed file's bytes, the steadiness settings and the code
 revision of the sources that compute it (git tree ids of coupler, dem-node, cfd-node,
@@ -203,8 +204,8 @@ def state_key(args, seed):
     resolved = resolve(tmp_yaml)
     os.remove(tmp_yaml)
     dt = float(re.search(r"^\s*coupling_dt:\s*([0-9.eE+-]+)", resolved, re.M).group(1))
-    key = sha(resolved, file_hash(bed), args.block, args.steady_tol, args.warmup_min,
-              args.warmup_max, code_revision())
+    key = sha(resolved, file_hash(bed), args.block, args.steady_tol, args.steady_blocks,
+              args.warmup_min, args.warmup_max, code_revision())
     return os.path.join(CACHE, f"state-{key}"), yaml, dt
 
 
@@ -237,18 +238,18 @@ def state(args, seed):
             continue
         rows = holdup(run_dir)
         blocks = block_means(rows, "tube_flux_kg_s", 0.0, t, args.block)
-        m1, m2 = (blocks[-2], blocks[-1]) if len(blocks) >= 2 else (math.nan, math.nan)
-        steady = (m1 > 0 and m2 > 0 and abs(m1 - m2) <= args.steady_tol * 0.5 * (m1 + m2)
-                  and t >= args.warmup_min - 1e-9)
-        say(f"tube flux over the last two {args.block} s blocks: {m1:.4g}, {m2:.4g} kg/s"
-            f" ({'steady' if steady else 'not steady yet'})")
+        last = blocks[-args.steady_blocks:] if len(blocks) >= args.steady_blocks else []
+        m = sum(last) / len(last) if last else math.nan
+        steady = bool(last) and all(b > 0 and abs(b - m) <= args.steady_tol * m for b in last)
+        say(f"tube flux over the last {args.steady_blocks} blocks of {args.block} s: "
+            + ", ".join(f"{b:.4g}" for b in last) + f" kg/s ({'steady' if steady else 'not steady yet'})")
         if steady or t >= args.warmup_max - 1e-9:
             break
     info = {"t0": t, "seed": seed, "bed": bed_for(seed), "steady": steady,
             "block_flux_kg_s": blocks,
-            "criterion": f"last two {args.block} s blocks' mean tube flux > 0 and within "
-                         f"{args.steady_tol:g} of their mean, t >= {args.warmup_min} s "
-                         f"(at most {args.warmup_max} s)"}
+            "criterion": f"the last {args.steady_blocks} {args.block} s blocks' mean tube "
+                         f"flux > 0 and within {args.steady_tol:g} of their mean, t >= "
+                         f"{args.warmup_min} s (at most {args.warmup_max} s)"}
     json.dump(info, open(info_path, "w"), indent=1)
     return run_dir, cfg, t, info
 
@@ -497,14 +498,16 @@ def main():
                     help="schemes, stiffness: s at the window's start left out of the means")
     ap.add_argument("--block", type=float, default=0.1, help="warm-up block and checkpoint, s")
     ap.add_argument("--steady-tol", type=float, default=0.2)
+    ap.add_argument("--steady-blocks", type=int, default=3)
     ap.add_argument("--warmup-min", type=float, default=0.5)
     ap.add_argument("--warmup-max", type=float, default=2.0)
     ap.add_argument("--rerun", action="store_true", help="run windows again even if done")
     args = ap.parse_args()
     args.load0 = uptime()
-    if not (0 < args.block and 0 < args.warmup_min <= args.warmup_max and args.steady_tol > 0):
-        sys.exit("coater-bench: need --block > 0, 0 < --warmup-min <= --warmup-max and "
-                 "--steady-tol > 0")
+    if not (0 < args.block and 0 < args.warmup_min <= args.warmup_max and args.steady_tol > 0
+            and args.steady_blocks >= 2):
+        sys.exit("coater-bench: need --block > 0, 0 < --warmup-min <= --warmup-max, "
+                 "--steady-tol > 0 and --steady-blocks >= 2")
     for exe in ("wurster", "dem-node", "region_holdup"):
         if not os.access(os.path.join(BIN, exe), os.X_OK):
             sys.exit(f"coater-bench: {BIN}/{exe} missing: build first "

@@ -37,3 +37,9 @@ find_program(WURSTER_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRE
 add_test(NAME coupler.links_no_solver_library
          COMMAND ${WURSTER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_links.py
                  ${CMAKE_BINARY_DIR} coupler)
+
+# The timings plumbing: the nodes' phase seconds into the coupler's totals, checkpoints and
+# timings.csv (coupler/src/timings.cpp, libs/node add_phase_seconds).
+add_executable(coupler_timings_tests tests/timings_tests.cpp)
+target_link_libraries(coupler_timings_tests PRIVATE wurster_coupler wurster_node GTest::gtest_main wurster_warnings)
+gtest_discover_tests(coupler_timings_tests TEST_PREFIX "coupler_timings.")

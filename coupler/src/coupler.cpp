@@ -57,6 +57,7 @@ struct Coupler::Impl {
   std::string run_dir;
   StatusSink status;
   Timings timings;
+  Timings timings_at_start;  // as the restart's checkpoint held it (zero without a restart)
   RunSession session;
   std::string restart_dir;  // checkpoint folder to continue from ("" = fresh run)
 
@@ -115,6 +116,9 @@ struct Coupler::Impl {
     auto s = read_coupler_state(restart_dir);
     session.set_clock(s.step, s.time);
     total_before = restore_timings(timings, s.timings);
+    timings.phases = s.phases;
+    timings_at_start = timings;
+    timings_at_start.total = total_before;
     drying = s.drying;
     std::cerr << "[coupler] restarting from " << restart_dir << " (step " << s.step
               << ", t = " << s.time << " s)\n";
@@ -178,6 +182,7 @@ struct Coupler::Impl {
     s.particles = particles.SerializeAsString();
     s.gas = gas.SerializeAsString();
     s.drying = drying;
+    s.phases = timings.phases;
     s.timings = timings_state(timings, timings.checkpoint + seconds(Clock::now() - t0),
                               seconds(Clock::now() - run_start) + total_before);
     const std::string dir = coupler::write_checkpoint(cfg, run_dir, session, s, stop);
@@ -261,6 +266,7 @@ struct Coupler::Impl {
       drying = std::move(*dry_reply.mutable_drying_state());
       timings.drying += seconds(Clock::now() - t0);
       timings.drying_busy += dry_reply.busy_seconds();
+      add_phases(timings, "drying", dry_reply.phase_seconds());
       output->balances().account(dt, particles, drying);
     }
 
@@ -339,6 +345,7 @@ int Coupler::run(const std::atomic<bool>& stop) { return impl_->run(stop); }
 void Coupler::set_restart(std::string dir) { impl_->restart_dir = std::move(dir); }
 
 const Timings& Coupler::timings() const { return impl_->timings; }
+const Timings& Coupler::timings_at_start() const { return impl_->timings_at_start; }
 
 std::uint64_t Coupler::dropped_messages() const { return impl_->session.dropped(); }
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <stdexcept>
 
+#include "wurster/coupler/timings.hpp"
 #include "wurster/node/checkpoint.hpp"
 
 namespace wurster::coupler {
@@ -41,6 +43,7 @@ void write_state(const std::filesystem::path& file, const CouplerState& s) {
   // The totals, then the breakdown's parts and the step count they cover, so a
   // restarted run's breakdown spans all its segments consistently.
   w.add("timings", s.timings);
+  w.add_bytes("phases", encode_phases(s.phases));
   w.add_bytes("particles", s.particles);
   w.add_bytes("gas", s.gas);
   w.add_bytes("drying", s.drying.SerializeAsString());
@@ -128,6 +131,13 @@ CouplerState read_coupler_state(const std::string& dir) {
       }
     }
     s.timings = r.f64("timings");
+    if (r.has("phases")) {
+      try {
+        s.phases = decode_phases(r.bytes("phases"));
+      } catch (const std::invalid_argument& e) {
+        throw node::CheckpointError(e.what());
+      }
+    }
     s.particles = r.bytes("particles");
     s.gas = r.bytes("gas");
     if (!s.drying.ParseFromString(r.bytes("drying"))) {

@@ -28,6 +28,8 @@ class Parallel final : public CouplingScheme {
     // busy time is kept too (the breakdown shows both and their overlap).
     io.timings.dem_busy += r.dem.busy_seconds();
     io.timings.cfd_busy += r.cfd.busy_seconds();
+    add_phases(io.timings, "dem", r.dem.phase_seconds());
+    add_phases(io.timings, "cfd", r.cfd.phase_seconds());
     io.timings.side_by_side += std::max(r.dem.busy_seconds(), r.cfd.busy_seconds());
     r.sent = std::move(start);
     return r;

@@ -20,6 +20,7 @@ class Sequential final : public CouplingScheme {
     const bool carried = take_particle_state(io, r.dem);
     io.timings.dem += seconds(Clock::now() - t0);
     io.timings.dem_busy += r.dem.busy_seconds();
+    add_phases(io.timings, "dem", r.dem.phase_seconds());
     // CFD sees the particles after this step's DEM advance.
     t0 = Clock::now();
     const auto& np = r.dem.particle_state();
@@ -50,6 +51,7 @@ class Sequential final : public CouplingScheme {
     r.cfd = io.session.await(v1::ROLE_CFD, v1::Envelope::kGasFields, io.stop);
     io.timings.cfd += seconds(Clock::now() - t0);
     io.timings.cfd_busy += r.cfd.busy_seconds();
+    add_phases(io.timings, "cfd", r.cfd.phase_seconds());
     return r;
   }
 };

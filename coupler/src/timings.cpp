@@ -1,8 +1,11 @@
 #include "wurster/coupler/timings.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cstdio>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace wurster::coupler {
 
@@ -104,6 +107,52 @@ double restore_timings(Timings& t, std::span<const double> s) {
     return s[6];
   }
   return 0.0;
+}
+
+void add_phases(Timings& t, const std::string& role,
+                const google::protobuf::Map<std::string, double>& phase_seconds) {
+  for (const auto& [name, seconds] : phase_seconds) {
+    t.phases[role + "." + name] += seconds;
+  }
+}
+
+std::string encode_phases(const std::map<std::string, double>& phases) {
+  std::string out;
+  char buf[32];
+  for (const auto& [name, seconds] : phases) {
+    std::snprintf(buf, sizeof buf, "%.17g", seconds);
+    out += name + "\t" + buf + "\n";
+  }
+  return out;
+}
+
+std::map<std::string, double> decode_phases(const std::string& text) {
+  std::map<std::string, double> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto tab = line.find('\t');
+    double v = 0.0;
+    const char* first = tab == std::string::npos ? nullptr : line.data() + tab + 1;
+    const char* last = line.data() + line.size();
+    if (first == nullptr || std::from_chars(first, last, v).ptr != last) {
+      throw std::invalid_argument("coupler.state: phases: line '" + line +
+                                  "' is not NAME<TAB>SECONDS");
+    }
+    out[line.substr(0, tab)] = v;
+  }
+  return out;
+}
+
+void write_timings_csv(const Timings& t, const Timings& at_start, std::ostream& os) {
+  os << "part,wall_s,segment_s\n";
+  const auto before = timing_rows(at_start);
+  for (const auto& [name, whole] : timing_rows(t)) {
+    double b = 0.0;
+    for (const auto& [n, v] : before) {
+      if (n == name) b = v;
+    }
+    os << name << ',' << whole << ',' << whole - b << '\n';
+  }
 }
 
 }  // namespace wurster::coupler

@@ -43,6 +43,9 @@ class Coupler {
 
   /// Wall-time breakdown of the run so far.
   [[nodiscard]] const Timings& timings() const;
+  /// The breakdown as the restart's checkpoint held it (all zero without a restart):
+  /// timings() less this is the breakdown of this process's segment.
+  [[nodiscard]] const Timings& timings_at_start() const;
 
   /// Messages dropped so far from peers that had not completed the handshake.
   [[nodiscard]] std::uint64_t dropped_messages() const;

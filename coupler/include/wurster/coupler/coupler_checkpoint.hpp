@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,8 @@ struct CouplerState {
   OutputMarks output;
   std::size_t warned_clamp = 0;
   DryingTotals totals;
-  std::vector<double> timings;  ///< timings_state()
+  std::vector<double> timings;           ///< timings_state()
+  std::map<std::string, double> phases;  ///< Timings::phases ("ROLE.PHASE", s)
   /// The last exchanged particles and gas, serialized (what the nodes must restore).
   std::string particles, gas;
   v1::DryingState drying;

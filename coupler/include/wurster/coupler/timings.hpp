@@ -2,6 +2,8 @@
 // Wall time of a run by part of the coupling step, its breakdown line, and its place in the
 // coupler's checkpoint (a restarted run's breakdown spans all its segments).
 
+#include <google/protobuf/map.h>
+
 #include <cstdint>
 #include <iosfwd>
 #include <map>
@@ -27,14 +29,27 @@ struct Timings {
   /// dem_busy + cfd_busy - side_by_side. 0 in the sequential scheme.
   double side_by_side = 0;
   std::uint64_t steps = 0;  ///< coupling steps timed
-  /// Further named phases, s, summed over the run (for instance what the nodes report of
-  /// their own phases): one row each in timings.csv after the parts above, by name.
+  /// The nodes' solver phases (Envelope.phase_seconds summed over the steps), keyed
+  /// "ROLE.PHASE" with ROLE dem, cfd or drying and PHASE the solver's own name, s. Each
+  /// role's phases are parts of its *_busy. One row each in timings.csv after the parts above.
   std::map<std::string, double> phases;
 };
 
 /// Every row of timings.csv (part name, wall seconds) in order: the parts above, then the
 /// named phases.
 [[nodiscard]] std::vector<std::pair<std::string, double>> timing_rows(const Timings& t);
+
+/// Adds one reply's phase seconds to t.phases under "role.NAME".
+void add_phases(Timings& t, const std::string& role,
+                const google::protobuf::Map<std::string, double>& phase_seconds);
+/// t.phases as text for the checkpoint ("NAME<TAB>SECONDS" lines, full precision), and back.
+[[nodiscard]] std::string encode_phases(const std::map<std::string, double>& phases);
+[[nodiscard]] std::map<std::string, double> decode_phases(const std::string& text);
+
+/// Writes timings.csv: columns part, wall_s (the whole run, over all its segments),
+/// segment_s (this process's segment: since the start, or since the restart whose
+/// checkpoint held `at_start`); the rows of timing_rows() (docs/output.md, timings.csv).
+void write_timings_csv(const Timings& t, const Timings& at_start, std::ostream& os);
 
 /// Writes the performance breakdown of the coupling steps (DEM, CFD, drying computing in
 /// the nodes; mapping, drag and message packing in the coupler; transport = round trips

@@ -7,12 +7,15 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+
+#include "wurster/geometry/primitives.hpp"
 
 namespace wurster::dem {
 
@@ -371,6 +374,9 @@ void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
 }
 
 void DemSolver::add_wall(std::shared_ptr<geometry::Surface> wall, bool is_static) {
+  // An analytic surface of revolution (by its most derived type, once here) gets the
+  // direct contact path; any other surface the virtual one.
+  wall_profile_.push_back(dynamic_cast<const geometry::RevolvedProfile*>(wall.get()));
   walls_.push_back(std::move(wall));
   wall_static_.push_back(is_static ? 1 : 0);
   wall_margin_.push_back(0.0);
@@ -655,47 +661,70 @@ void DemSolver::build_neighbours() {
   // The stored results of the old list are recomputed at the next evaluation: free them.
   out_ = {};
   pair_slot_ = {};
+  // One visit per particle: each thread lists the rows of its one contiguous block of
+  // particles (a static schedule) into a buffer of its own, rows sorted by j; after the
+  // row counts are summed the buffers are copied into the list in block order, so the
+  // layout does not depend on the thread count.
   std::vector<std::uint32_t> row_start(n + 1, 0);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-  for (std::int64_t si = 0; si < sn; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    std::uint32_t count = 0;
-    visit(i, [&](std::uint32_t) { ++count; });
-    row_start[i + 1] = count;
-  }
-  std::size_t total = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    total += row_start[i + 1];
-    if (total >= std::size_t{0xffffffffu}) {
-      throw std::runtime_error("more than 2^32 - 1 neighbour pairs");
-    }
-    row_start[i + 1] = static_cast<std::uint32_t>(total);
-  }
-  std::vector<std::uint32_t> pair_j(total);
-  std::vector<Eigen::Vector3d> shear(total, Eigen::Vector3d::Zero());
-  std::vector<Eigen::Vector3d> roll(rolling ? total : 0, Eigen::Vector3d::Zero());
+  std::vector<std::uint32_t> pair_j;
+  std::vector<Eigen::Vector3d> shear, roll;
   const bool carry = row_start_.size() == n + 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-  for (std::int64_t si = 0; si < sn; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    std::uint32_t p = row_start[i];
-    visit(i, [&](std::uint32_t j) { pair_j[p++] = j; });
-    std::sort(pair_j.begin() + row_start[i], pair_j.begin() + row_start[i + 1]);
-    // Carry the springs of pairs that were already listed (both rows sorted by j).
-    if (carry) {
-      std::uint32_t q = row_start_[i];
-      for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
-        while (q < row_start_[i + 1] && pair_j_[q] < pair_j[k]) {
-          ++q;
-        }
-        if (q < row_start_[i + 1] && pair_j_[q] == pair_j[k]) {
-          shear[k] = pair_shear_[q];
-          if (rolling) {
-            roll[k] = pair_rolling_[q];
+  bool too_many = false;
+  const int teams = parallel_ ? threads_ : 1;
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(teams));
+#pragma omp parallel num_threads(threads_) if (parallel_)
+  {
+    auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    std::int64_t first = -1, last = -1;
+#pragma omp for schedule(static)
+    for (std::int64_t si = 0; si < sn; ++si) {
+      const auto i = static_cast<std::size_t>(si);
+      if (first < 0) {
+        first = si;
+      }
+      last = si;
+      const std::size_t begin = mine.size();
+      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(begin), mine.end());
+      row_start[i + 1] = static_cast<std::uint32_t>(mine.size() - begin);
+    }
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        total += row_start[i + 1];
+        too_many = too_many || total >= std::size_t{0xffffffffu};
+        row_start[i + 1] = static_cast<std::uint32_t>(total);
+      }
+      if (!too_many) {
+        pair_j.resize(total);
+        shear.assign(total, Eigen::Vector3d::Zero());
+        roll.assign(rolling ? total : 0, Eigen::Vector3d::Zero());
+      }
+    }
+    if (!too_many && first >= 0) {
+      std::copy(mine.begin(), mine.end(),
+                pair_j.begin() + row_start[static_cast<std::size_t>(first)]);
+      // Carry the springs of pairs that were already listed (both rows sorted by j).
+      for (std::int64_t si = first; carry && si <= last; ++si) {
+        const auto i = static_cast<std::size_t>(si);
+        std::uint32_t q = row_start_[i];
+        for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+          while (q < row_start_[i + 1] && pair_j_[q] < pair_j[k]) {
+            ++q;
+          }
+          if (q < row_start_[i + 1] && pair_j_[q] == pair_j[k]) {
+            shear[k] = pair_shear_[q];
+            if (rolling) {
+              roll[k] = pair_rolling_[q];
+            }
           }
         }
       }
     }
+  }
+  if (too_many) {
+    throw std::runtime_error("more than 2^32 - 1 neighbour pairs");
   }
   row_start_ = std::move(row_start);
   pair_j_ = std::move(pair_j);
@@ -752,19 +781,40 @@ void DemSolver::build_neighbours() {
   out_.resize(out_start_[n]);
   gf_.assign(n, Eigen::Vector3d::Zero());
   gt_.assign(n, Eigen::Vector3d::Zero());
-  // Wall candidates, same two passes; slots of walls that stay candidates carry over.
+  // Wall candidates, same two passes; slots of walls that stay candidates carry over. A
+  // surface of revolution lists the segments within reach (a mask, 0: not a candidate),
+  // found once in the first pass and kept for the second.
   const std::size_t nw = walls_.size();
   std::vector<std::uint32_t> wall_start(n + 1, 0);
-  auto near_wall = [&](std::size_t i, std::size_t w) {
-    return wall_static_[w] == 0 ||
-           walls_[w]->nearest(x_[i], 0.5 * d_[i] + s_.skin + wall_margin_[w]).has_value();
+  std::vector<std::uint64_t> near(n * nw);
+  std::vector<double> gap(n * nw);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Mask (0: no candidate) and gap (WallCandidate) of particle i and wall w.
+  auto near_wall = [&](std::size_t i, std::size_t w, double& g) -> std::uint64_t {
+    g = -kInf;
+    if (wall_static_[w] == 0) {
+      return geometry::RevolvedProfile::kAllSegments;
+    }
+    const double r = 0.5 * d_[i];
+    const double reach = r + s_.skin + wall_margin_[w];
+    double closest = -kInf;
+    std::uint64_t mask = 0;
+    if (wall_profile_[w] != nullptr) {
+      mask = wall_profile_[w]->segments_near(x_[i], reach, &closest);
+    } else if (const auto c = walls_[w]->nearest(x_[i], reach)) {
+      mask = 1;
+      closest = c->inside_solid ? -kInf : c->distance;
+    }
+    g = closest - r - wall_margin_[w];
+    return mask;
   };
 #pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
     std::uint32_t count = 0;
     for (std::size_t w = 0; w < nw; ++w) {
-      count += near_wall(i, w) ? 1 : 0;
+      near[i * nw + w] = near_wall(i, w, gap[i * nw + w]);
+      count += near[i * nw + w] != 0 ? 1 : 0;
     }
     wall_start[i + 1] = count;
   }
@@ -780,7 +830,7 @@ void DemSolver::build_neighbours() {
     std::uint32_t q = carry_walls ? wall_start_[i] : 0;
     const std::uint32_t q_end = carry_walls ? wall_start_[i + 1] : 0;
     for (std::size_t w = 0; w < nw; ++w) {
-      if (!near_wall(i, w)) {
+      if (near[i * nw + w] == 0) {
         continue;
       }
       const auto wi = static_cast<std::int32_t>(w);
@@ -793,6 +843,8 @@ void DemSolver::build_neighbours() {
         cand[p] = WallCandidate{};
         cand[p].wall = wi;
       }
+      cand[p].segments = near[i * nw + w];
+      cand[p].gap = gap[i * nw + w];
       ++p;
     }
   }
@@ -980,34 +1032,56 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   }
 }
 
+// Inlined: called once per particle and step from two sweeps.
+[[gnu::always_inline]] inline void DemSolver::pair_sums(std::uint32_t i, Eigen::Vector3d& f,
+                                                        Eigen::Vector3d& t) {
+  Eigen::Vector3d gf = gf_[i], gt = gt_[i];
+  if (out_start_[i + 1] > out_start_[i]) {
+    for (std::uint32_t k = out_start_[i]; k < out_start_[i + 1]; ++k) {
+      gf -= out_[k].force;
+      gt += out_[k].torque_j;
+    }
+  }
+  gf_[i].setZero();
+  gt_[i].setZero();
+  f = fc_[i] + gf;
+  t = tc_[i] + gt;
+}
+
 template <NormalModel N, RollingModel R>
-void DemSolver::particle_pass(std::size_t part, double dt_history, double kick, bool drift,
-                              double fraction, std::vector<geometry::SurfaceContact>& hits,
-                              int& moved) {
+void DemSolver::wall_pass(std::size_t part, double dt_history,
+                          std::vector<geometry::SurfaceContact>& hits) {
   const bool damped = s_.law.models.damping != DampingModel::kNone;
   const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
-  const bool external = !f_ext_.empty();
-  const double half_skin2 = 0.25 * s_.skin * s_.skin;
-  // Each particle adds what it gets as j (in pair order) and its walls; then, when asked,
-  // the closing half kick of this step and the opening half kick and drift of the next
-  // (velocity Verlet), so the particles are swept once per step.
+  // Each particle with wall candidates adds what it gets as j (in pair order) and then its
+  // walls; fc_, tc_ and fw_ then hold its totals (integrate_pass skips its sums).
   for (std::uint32_t i = part_start_[part]; i < part_start_[part + 1]; ++i) {
-    Eigen::Vector3d gf = gf_[i], gt = gt_[i];
-    if (out_start_[i + 1] > out_start_[i]) {
-      for (std::uint32_t k = out_start_[i]; k < out_start_[i + 1]; ++k) {
-        gf -= out_[k].force;
-        gt += out_[k].torque_j;
-      }
+    if (wall_start_[i + 1] == wall_start_[i]) {
+      continue;
     }
-    gf_[i].setZero();
-    gt_[i].setZero();
-    Eigen::Vector3d f = fc_[i] + gf, t = tc_[i] + gt;
+    Eigen::Vector3d f, t;
+    pair_sums(i, f, t);
     Eigen::Vector3d fw = Eigen::Vector3d::Zero();
     const double ri = 0.5 * d_[i];
+    // How far i moved since the build (for the gap test of each candidate).
+    const double moved2 = (x_[i] - x_built_[i]).squaredNorm();
     for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
       WallCandidate& cand = wall_cand_[q];
       hits.clear();
-      walls_[static_cast<std::size_t>(cand.wall)]->contacts(x_[i], ri, hits);
+      // Farther than R at the build by more than i has moved since: no contact (the query
+      // would return none). kGapTol covers the rounding of the distances (a few ulps of
+      // coordinates below 1e3 m, < 1e-12 m).
+      constexpr double kGapTol = 1e-9;
+      const double clear = cand.gap - kGapTol;
+      const bool apart = clear > 0.0 && moved2 < clear * clear;
+      const auto w = static_cast<std::size_t>(cand.wall);
+      if (apart) {
+        // hits stays empty
+      } else if (wall_profile_[w] != nullptr) {
+        wall_profile_[w]->contacts_of(x_[i], ri, cand.segments, hits);
+      } else {
+        walls_[w]->contacts(x_[i], ri, hits);
+      }
       if (hits.empty()) {
         // Not touching (most candidates): only springs in use are reset.
         for (auto& slot : cand.slot) {
@@ -1057,6 +1131,25 @@ void DemSolver::particle_pass(std::size_t part, double dt_history, double kick, 
     fw_[i] = fw;
     fc_[i] = f + fw;
     tc_[i] = t;
+  }
+}
+
+void DemSolver::integrate_pass(std::size_t part, double kick, bool drift, double fraction,
+                               int& moved) {
+  const bool external = !f_ext_.empty();
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  // The particles without walls add what they get as j; then, when asked, the closing
+  // half kick of this step and the opening half kick and drift of the next (velocity
+  // Verlet), so the particles are swept once per step.
+  for (std::uint32_t i = part_start_[part]; i < part_start_[part + 1]; ++i) {
+    if (wall_start_[i + 1] == wall_start_[i]) {
+      Eigen::Vector3d f, t;
+      pair_sums(i, f, t);
+      const Eigen::Vector3d fw = Eigen::Vector3d::Zero();
+      fw_[i] = fw;
+      fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
+      tc_[i] = t;
+    }
     if (kick > 0.0) {
       Eigen::Vector3d fi = fc_[i];
       if (external) {
@@ -1116,6 +1209,14 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
     const auto tid = static_cast<std::size_t>(omp_get_thread_num());
     const auto nth = static_cast<std::size_t>(omp_get_num_threads());
     std::vector<geometry::SurfaceContact> hits;
+    // Phase clock of the first thread: one reading per phase and step.
+    using Clock = std::chrono::steady_clock;
+    const bool timer = tid == 0;
+    Clock::time_point c0, c1, c2;
+    double t_pairs = 0.0, t_walls = 0.0, t_integrate = 0.0;
+    if (timer) {
+      c0 = Clock::now();
+    }
     for (std::uint32_t s = k;; ++s) {
       const bool last = evaluate_only || s + 1 == substeps;
       std::size_t contacts = 0;
@@ -1124,12 +1225,28 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
         pair_pass<N, R>(blk, dt_history, contacts);
       }
       barrier.wait();
+      if (timer) {
+        c1 = Clock::now();
+      }
       const double fraction = evaluate_only ? 0.0 : static_cast<double>(s + 1) / substeps;
       for (std::size_t part = tid; part < nb; part += nth) {
-        particle_pass<N, R>(part, dt_history, kick, !last, fraction, hits, moved);
+        wall_pass<N, R>(part, dt_history, hits);
+      }
+      if (timer) {
+        c2 = Clock::now();
+      }
+      for (std::size_t part = tid; part < nb; part += nth) {
+        integrate_pass(part, kick, !last, fraction, moved);
       }
       tally[tid] = Tally{contacts, moved};
       barrier.wait();
+      if (timer) {
+        const Clock::time_point c3 = Clock::now();
+        t_pairs += std::chrono::duration<double>(c1 - c0).count();
+        t_walls += std::chrono::duration<double>(c2 - c1).count();
+        t_integrate += std::chrono::duration<double>(c3 - c2).count();
+        c0 = c3;
+      }
       // Every thread reads the same tallies, so all leave at the same step.
       bool any_moved = false;
       for (std::size_t t = 0; t < nth; ++t) {
@@ -1154,6 +1271,11 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       if (last || any_moved) {
         break;
       }
+    }
+    if (timer) {
+      phase_[kPairs] += t_pairs;
+      phase_[kWalls] += t_walls;
+      phase_[kIntegrate] += t_integrate;
     }
   }
   return next;
@@ -1198,12 +1320,19 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   if (substeps == 0) {
     return;
   }
+  const auto clock0 = std::chrono::steady_clock::now();
+  auto timed_build = [&] {
+    const auto b0 = std::chrono::steady_clock::now();
+    build_neighbours();
+    phase_[kNeighbor] +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+  };
   if (floor_ != nullptr) {
     floor_->set_time(time_);
   }
   if (!forces_valid_ || rebuild_needed_) {
     if (rebuild_needed_) {
-      build_neighbours();
+      timed_build();
     }
     // Forces of the current state without advancing the springs (no time has passed).
     steps(0.0, 0, 1, true);
@@ -1224,7 +1353,7 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     if (external) {
       fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
     }
-    v_[i] += h * (s_.gravity + fi * (1.0 / m_[i]));  // as in particle_pass
+    v_[i] += h * (s_.gravity + fi * (1.0 / m_[i]));  // as in integrate_pass
     w_[i] += h * (tc_[i] * (1.0 / inertia_[i]));
     x_[i] += dt * v_[i];
     if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
@@ -1235,10 +1364,22 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   advance_walls(dt);
   for (std::uint32_t k = 0; k < substeps;) {
     if (moved_) {
-      build_neighbours();
+      timed_build();
     }
     k = steps(dt, k, substeps, false);
   }
+  phase_[kAdvance] +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+}
+
+std::vector<std::pair<std::string, double>> DemSolver::phase_seconds() const {
+  // Only what advance() does counts (not the build of a restore): the phases add up to it.
+  const double named = phase_[kNeighbor] + phase_[kPairs] + phase_[kWalls] + phase_[kIntegrate];
+  return {{"neighbor", phase_[kNeighbor]},
+          {"pairs", phase_[kPairs]},
+          {"walls", phase_[kWalls]},
+          {"integrate", phase_[kIntegrate]},
+          {"other", std::max(phase_[kAdvance] - named, 0.0)}};
 }
 
 DemState DemSolver::state() const {

@@ -4,6 +4,7 @@
 // force, and bitwise-identical results for 1 and N threads.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -12,6 +13,7 @@
 #include "wurster/dem/contact_models.hpp"
 #include "wurster/dem/dem_node.hpp"
 #include "wurster/dem/dem_solver.hpp"
+#include "wurster/geometry/vessel.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 using Eigen::Vector3d;
@@ -675,6 +677,138 @@ TEST(Dem, ResultsAreBitwiseIdenticalForOneAndManyThreads) {
     // Dense: on the 2.3 mm lattice of up to 2.67 mm spheres most neighbours still touch.
     EXPECT_GT(one->particle_contacts(), 500u);
   }
+}
+
+namespace {
+
+/// A wall that forwards to another surface through the plain Surface interface: the
+/// solver cannot see that it is a surface of revolution, so it takes the generic path.
+class Forward final : public wurster::geometry::Surface {
+ public:
+  explicit Forward(std::shared_ptr<wurster::geometry::Surface> s) : s_(std::move(s)) {}
+  [[nodiscard]] const std::string& name() const override { return s_->name(); }
+  [[nodiscard]] std::optional<wurster::geometry::SurfaceContact> nearest(
+      const Vector3d& x, double max_distance) const override {
+    return s_->nearest(x, max_distance);
+  }
+  [[nodiscard]] bool crosses(const Vector3d& a, const Vector3d& b) const override {
+    return s_->crosses(a, b);
+  }
+  std::size_t contacts(const Vector3d& x, double max_distance,
+                       std::vector<wurster::geometry::SurfaceContact>& out) const override {
+    return s_->contacts(x, max_distance, out);
+  }
+
+ private:
+  std::shared_ptr<wurster::geometry::Surface> s_;
+};
+
+/// About 1,800 pellets of 1.75 mm thrown at the base, the bowl and the tube's lower rim of
+/// the STREA-1 vessel (configs/strea1/base.yaml's material and law), 800 steps of 1e-5 s.
+/// `reference`: the vessel walls behind Forward and added as moving walls, so every
+/// particle queries every wall every step through the virtual interface (the path before
+/// segment masks and gaps).
+/// `touching`: wall contacts summed over the 8 force evaluations at every 100th step.
+std::unique_ptr<DemSolver> vessel_pour(int threads, bool reference, std::size_t& touching) {
+  DemSettings s;
+  s.particle = {1e7, 0.3, false};
+  s.law.models.rolling = RollingModel::kCdt;
+  s.particle_particle = {0.85, 0.38, 0.45};
+  s.particle_wall = {0.6, 0.6, 0.45};
+  s.threads = threads;
+  s.skin = 5e-4;
+  s.sort_interval = 5;
+  auto dem = std::make_unique<DemSolver>(s);
+  auto vessel = std::make_shared<wurster::geometry::Vessel>(wurster::geometry::build_strea1());
+  for (const auto& w : vessel->surfaces()) {
+    std::shared_ptr<wurster::geometry::Surface> wall(vessel, w.get());
+    if (reference) {
+      dem->add_wall(std::make_shared<Forward>(wall), false);
+    } else {
+      dem->add_wall(wall, true);
+    }
+  }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double d = 1.75e-3;
+  std::uint64_t id = 0;
+  std::vector<wurster::geometry::SurfaceContact> hits;
+  for (double z = 1.5e-3; z < 0.012; z += 2.2e-3) {
+    for (double y = -0.045; y < 0.045; y += 2.2e-3) {
+      for (double x = -0.045; x < 0.045; x += 2.2e-3) {
+        const Vector3d p(x + 1e-4 * u(rng), y + 1e-4 * u(rng), z);
+        hits.clear();
+        // Half the sites, clear of every wall (a dilute, falling cloud).
+        if (u(rng) < 0.0 || !vessel->contains(p) || vessel->contacts(p, 0.5 * d, hits) > 0) {
+          continue;
+        }
+        dem->add_particle(id++, p, Vector3d(0.5 * u(rng), 0.5 * u(rng), -1.0 + 0.3 * u(rng)), d,
+                          1500.0, Vector3d(50 * u(rng), 50 * u(rng), 50 * u(rng)));
+      }
+    }
+  }
+  touching = 0;
+  for (int k = 0; k < 8; ++k) {
+    dem->advance(1e-5, 100);
+    for (std::size_t i = 0; i < dem->size(); ++i) {
+      touching += dem->wall_force(i) != Vector3d::Zero() ? 1 : 0;
+    }
+  }
+  return dem;
+}
+
+}  // namespace
+
+TEST(Dem, VesselWallsGiveTheResultsOfTheVirtualPathForAnyThreadCount) {
+  // The contacts with the analytic vessel walls (segment masks and gaps listed at each
+  // build, no virtual call) change nothing: bitwise the results of querying every wall
+  // for every particle and step through Surface::contacts, on 1 and 2 threads.
+  std::size_t touching = 0, fast_touching = 0;
+  const auto ref = vessel_pour(1, true, touching);
+  ASSERT_GT(ref->size(), 1000u);
+  EXPECT_GT(touching, 100u);  // the walls were hit (240 contacts in 8 samples)
+  for (int threads : {1, 2}) {
+    const auto fast = vessel_pour(threads, false, fast_touching);
+    EXPECT_EQ(fast_touching, touching);
+    EXPECT_GT(fast->neighbour_builds(), 3u);
+    ASSERT_EQ(fast->ids(), ref->ids());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < ref->size(); ++i) {
+      differ += fast->positions()[i] != ref->positions()[i] ||
+                fast->velocities()[i] != ref->velocities()[i] ||
+                fast->angular_velocities()[i] != ref->angular_velocities()[i] ||
+                fast->wall_force(i) != ref->wall_force(i);
+    }
+    EXPECT_EQ(differ, 0u) << threads << " threads";
+  }
+}
+
+TEST(Dem, PhaseSecondsAddUpToTheTimeInAdvance) {
+  auto dem = std::make_unique<DemSolver>(bed_settings(1, RollingModel::kCdt));
+  fill_box(*dem, 8, 2.3e-3, 1.75e-3, 2.0e-3, 0.5, 5);
+  const auto zero = dem->phase_seconds();
+  const std::vector<std::string> names{"neighbor", "pairs", "walls", "integrate", "other"};
+  ASSERT_EQ(zero.size(), names.size());
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    EXPECT_EQ(zero[k].first, names[k]);
+    EXPECT_EQ(zero[k].second, 0.0);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  dem->advance(2e-6, 500);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double sum = 0.0;
+  for (const auto& [name, sec] : dem->phase_seconds()) {
+    EXPECT_GE(sec, 0.0) << name;
+    sum += sec;
+  }
+  // The phases split the time inside advance(): their sum is that time, at most the time
+  // measured around the call (1e-12 s: the rounding of a sum of ~2,000 readings).
+  EXPECT_LE(sum, wall + 1e-12);
+  EXPECT_GT(sum, 0.5 * wall);  // and most of it: the call does little besides advance()
+  const auto p = dem->phase_seconds();
+  EXPECT_GT(p[0].second, 0.0);  // a build happened
+  EXPECT_GT(p[1].second, 0.0);  // 512 particles with contacts
+  EXPECT_GT(p[3].second, 0.0);
 }
 
 TEST(Dem, EnergyIsConservedOverThousandElasticCollisions) {

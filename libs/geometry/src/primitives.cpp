@@ -219,14 +219,65 @@ std::optional<SurfaceContact> RevolvedProfile::local_nearest(const Vector3d& x,
 
 std::size_t RevolvedProfile::local_contacts(const Vector3d& x, double max_distance,
                                             std::vector<SurfaceContact>& out) const {
+  return local_contacts_of(x, max_distance, kAllSegments, out);
+}
+
+std::uint64_t RevolvedProfile::segments_near(const Vector3d& world, double distance,
+                                             double* closest) const {
+  const Vector3d x = to_local(world);
+  const Vector2d q(std::hypot(x.x(), x.y()), x.z());
+  if (solid_ && encloses(q.x(), q.y())) {
+    if (closest != nullptr) *closest = -std::numeric_limits<double>::infinity();
+    return kAllSegments;
+  }
+  std::uint64_t mask = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t s = 0; s < segments_; ++s) {
+    const double d = segment_hit(static_cast<int>(s), q).distance;
+    best = std::min(best, d);
+    if (d <= distance && s < kMaskSegments) mask |= std::uint64_t{1} << s;
+  }
+  if (closest != nullptr) *closest = best;
+  if (segments_ > kMaskSegments) return best <= distance ? kAllSegments : 0;
+  return mask;
+}
+
+std::size_t RevolvedProfile::contacts_of(const Vector3d& x, double max_distance, std::uint64_t mask,
+                                         std::vector<SurfaceContact>& out) const {
+  const std::size_t first = out.size();
+  local_contacts_of(to_local(x), max_distance, mask, out);
+  for (std::size_t i = first; i < out.size(); ++i) to_world(out[i]);
+  return out.size() - first;
+}
+
+std::size_t RevolvedProfile::local_contacts_of(const Vector3d& x, double max_distance,
+                                               std::uint64_t mask,
+                                               std::vector<SurfaceContact>& out) const {
   const Vector2d q(std::hypot(x.x(), x.y()), x.z());
   if (solid_ && encloses(q.x(), q.y())) {
     out.push_back(*local_nearest(x, max_distance));
     return 1;
   }
-  // Every segment's hit, in range or not, so the dedup rule can ask each neighbour.
-  std::vector<Hit2> hits(segments_);
-  for (std::size_t s = 0; s < segments_; ++s) hits[s] = segment_hit(static_cast<int>(s), q);
+  // Every listed segment's hit, in range or not, so the dedup rule can ask each neighbour;
+  // a segment left out is farther than max_distance (the caller's promise), so its closest
+  // point is not at an end point in range: vertex -2 matches none.
+  constexpr std::size_t kStack = 16;
+  Hit2 stack[kStack];
+  std::vector<Hit2> heap;
+  Hit2* hits = stack;
+  if (segments_ > kStack) {
+    heap.resize(segments_);
+    hits = heap.data();
+  }
+  const bool all = mask == kAllSegments || segments_ > kMaskSegments;
+  for (std::size_t s = 0; s < segments_; ++s) {
+    if (all || ((mask >> s) & 1u) != 0) {
+      hits[s] = segment_hit(static_cast<int>(s), q);
+    } else {
+      hits[s].distance = std::numeric_limits<double>::infinity();
+      hits[s].vertex = -2;
+    }
+  }
   const std::size_t n = points_.size();
   std::size_t added = 0;
   for (std::size_t s = 0; s < segments_; ++s) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -819,4 +820,53 @@ TEST(StlVessel, ClosedMeshGivesTheRegion) {
   EXPECT_TRUE(v.contains(Vector3d(0.05, 0.05, 0.05)));
   EXPECT_FALSE(v.contains(Vector3d(0.15, 0.05, 0.05)));
   expect_vec(v.upper, Vector3d(0.1, 0.1, 0.1), 1e-17);  // 0.1 x 1.0 in double
+}
+
+TEST(RevolvedProfile, SegmentMasksGiveTheContactsOfEverySegment) {
+  // A point's segments within R + skin, listed once, give exactly the contacts of the whole
+  // profile at any point within skin/2 of it (the DEM's use between two list builds), on
+  // the STREA-1 outer wall (bowl, cone, closed top) and the solid tube.
+  const auto v = wg::build_strea1();
+  const double r = 0.875e-3, skin = 5e-4;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t touching = 0, compared = 0;
+  for (const auto& s : v.surfaces()) {
+    const auto* p = dynamic_cast<const wg::RevolvedProfile*>(s.get());
+    ASSERT_NE(p, nullptr) << s->name();
+    for (int k = 0; k < 200000; ++k) {
+      // Points near the bottom of the vessel, where the walls and the tube's rim are.
+      const Vector3d x0(0.06 * u(rng), 0.06 * u(rng), 0.02 + 0.02 * u(rng));
+      double closest = 0.0;
+      const std::uint64_t mask = p->segments_near(x0, r + skin, &closest);
+      const auto near = s->nearest(x0, 1.0);
+      ASSERT_TRUE(near.has_value());
+      if (near->inside_solid) {
+        EXPECT_EQ(closest, -std::numeric_limits<double>::infinity());
+      } else {
+        EXPECT_EQ(closest, near->distance);
+      }
+      EXPECT_EQ(mask != 0, s->nearest(x0, r + skin).has_value());
+      if (mask == 0) continue;
+      Vector3d step(u(rng), u(rng), u(rng));
+      const Vector3d x = x0 + 0.5 * skin * std::abs(u(rng)) * step / step.norm();
+      std::vector<wg::SurfaceContact> all, some;
+      s->contacts(x, r, all);
+      p->contacts_of(x, r, mask, some);
+      ++compared;
+      touching += all.empty() ? 0 : 1;
+      ASSERT_EQ(all.size(), some.size());
+      for (std::size_t i = 0; i < all.size(); ++i) {
+        EXPECT_EQ(all[i].point, some[i].point);
+        EXPECT_EQ(all[i].normal, some[i].normal);
+        EXPECT_EQ(all[i].distance, some[i].distance);
+        EXPECT_EQ(all[i].velocity, some[i].velocity);
+        EXPECT_EQ(all[i].inside_solid, some[i].inside_solid);
+        EXPECT_EQ(all[i].feature, some[i].feature);
+        EXPECT_EQ(all[i].part, some[i].part);
+      }
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+  EXPECT_GT(touching, 500u);
 }

@@ -24,11 +24,16 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "wurster/dem/contact_law.hpp"
 #include "wurster/dem/dem_state.hpp"
 #include "wurster/geometry/surface.hpp"
+
+namespace wurster::geometry {
+class RevolvedProfile;
+}  // namespace wurster::geometry
 
 namespace wurster::dem {
 
@@ -175,6 +180,14 @@ class DemSolver {
   [[nodiscard]] int threads() const { return threads_; }
   /// Settings in force.
   [[nodiscard]] const DemSettings& settings() const { return s_; }
+  /// Cumulative wall-clock seconds of advance() since construction, by phase, in this
+  /// order: "neighbor" (list builds), "pairs" (particle-particle contacts), "walls"
+  /// (particle-wall contacts, with the sums of what each particle gets as j), "integrate"
+  /// (the kicks and drifts), "other" (the rest of advance(): the first half kick, moving the
+  /// walls, thread start-up). The phases add up to the time spent in advance(). Measured on
+  /// the first thread with one clock reading per phase and step; a phase that ends at a
+  /// barrier includes the wait for the slower thread.
+  [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const;
 
   /// The complete state (dem_state.hpp): particles, forces of the last evaluation, springs
   /// of every contact. Its `step` is 0 (the caller's counter; save_bed_file sets it).
@@ -194,13 +207,18 @@ class DemSolver {
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <NormalModel N, RollingModel R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
-  // The pair pass of row block `blk`, and the particle pass (pair sums as j, walls,
-  // integration) of particle range `part`, of one step.
+  // The pair pass of row block `blk`, and the particle pass of particle range `part` in
+  // two sweeps: the particles with wall candidates (what they get as j, then their walls),
+  // then every particle (the others' sums as j, integration). Each particle's operations
+  // are those of one loop over it, in the same order.
   template <NormalModel N, RollingModel R>
   void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
   template <NormalModel N, RollingModel R>
-  void particle_pass(std::size_t part, double dt_history, double kick, bool drift, double fraction,
-                     std::vector<geometry::SurfaceContact>& hits, int& moved);
+  void wall_pass(std::size_t part, double dt_history, std::vector<geometry::SurfaceContact>& hits);
+  void integrate_pass(std::size_t part, double kick, bool drift, double fraction, int& moved);
+  // What particle i gets as j added to its own sums of the pair pass, into f and t (its
+  // accumulators reset for the next step).
+  void pair_sums(std::uint32_t i, Eigen::Vector3d& f, Eigen::Vector3d& t);
   // Moves the walls by dt and sets the vibrating floor to the time of the next evaluation.
   void advance_walls(double dt);
   [[nodiscard]] std::size_t find_index(std::uint64_t id) const;  // npos if unknown
@@ -219,6 +237,14 @@ class DemSolver {
   // within R + skin + margin of where it is at the build.
   std::vector<double> wall_margin_;
   OscillatingFloor* floor_ = nullptr;  // the vibrating floor (owned by walls_), if any
+  // Per wall: the wall as an analytic surface of revolution (the vessel walls, the tube), or
+  // nullptr. Their contacts are evaluated directly (no virtual call) on the profile
+  // segments each candidate had within reach at the build (WallCandidate::segments).
+  std::vector<const geometry::RevolvedProfile*> wall_profile_;
+  // Cumulative seconds of the phases of phase_seconds(): neighbor, pairs, walls, integrate,
+  // and the whole of advance().
+  enum Phase { kNeighbor, kPairs, kWalls, kIntegrate, kAdvance, kPhases };
+  double phase_[kPhases] = {};
   // Per particle. External forces are allocated by the first set_external_forces.
   std::vector<std::uint64_t> id_;
   std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;
@@ -268,6 +294,14 @@ class DemSolver {
   static constexpr std::size_t kWallSlots = 4;
   struct WallCandidate {
     std::int32_t wall = -1;  // index in walls_
+    // For a RevolvedProfile wall: its segments within R + skin (+ margin) at the build; a
+    // segment left out stays farther than R until the next build (moves < skin/2).
+    std::uint64_t segments = 0;
+    // Distance the particle was from touching the wall at the build (surface distance - R -
+    // the wall's margin; -inf for a moving wall or a centre inside a solid): while it has
+    // moved less than that since, it cannot touch the wall (triangle inequality) and the
+    // contact query is skipped.
+    double gap = 0.0;
     WallSlot slot[kWallSlots];
   };
   std::vector<std::uint32_t> wall_start_;

@@ -7,6 +7,7 @@
 // closest-point query is an exact 2D segment problem.
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,11 +50,12 @@ class RigidSurface : public Surface {
   /// Segment test in the local frame.
   [[nodiscard]] virtual bool local_crosses(const Eigen::Vector3d& a,
                                            const Eigen::Vector3d& b) const = 0;
-
- private:
-  // Maps a local contact to the world and fills in the wall velocity.
+  /// A world point in the local frame.
+  [[nodiscard]] Eigen::Vector3d to_local(const Eigen::Vector3d& x) const { return inverse_ * x; }
+  /// Maps a local contact to the world and fills in the wall velocity.
   void to_world(SurfaceContact& c) const;
 
+ private:
   std::string name_;
   Eigen::Isometry3d pose_;
   Eigen::Isometry3d inverse_;
@@ -96,6 +98,24 @@ class RevolvedProfile : public RigidSurface {
   /// True if (rho, z) lies inside the closed profile (even-odd rule); false if open.
   [[nodiscard]] bool encloses(double rho, double z) const;
 
+  /// Segment masks: bit s stands for segment s. Profiles of more than kMaskSegments
+  /// segments have no masks (every call gets kAllSegments).
+  static constexpr std::size_t kMaskSegments = 64;
+  static constexpr std::uint64_t kAllSegments = ~std::uint64_t{0};
+  /// The segments within `distance` of the world point x (0: none), for a caller that
+  /// lists candidates once and then asks contacts_of() while x moves less than the margin
+  /// it added to `distance`. Every segment (kAllSegments) when x is inside the solid or
+  /// the profile has more than kMaskSegments segments. `closest`, if given, gets the
+  /// distance of the nearest segment (-infinity inside the solid).
+  [[nodiscard]] std::uint64_t segments_near(const Eigen::Vector3d& x, double distance,
+                                            double* closest = nullptr) const;
+  /// contacts(x, max_distance, out) evaluated on the segments of `mask` only, the others
+  /// taken as farther than max_distance: the same contacts, bit for bit, whenever they are
+  /// (a segment left out can then neither touch nor share a touching end point). Not
+  /// virtual, for the contact loop of the DEM.
+  std::size_t contacts_of(const Eigen::Vector3d& x, double max_distance, std::uint64_t mask,
+                          std::vector<SurfaceContact>& out) const;
+
  protected:
   [[nodiscard]] std::optional<SurfaceContact> local_nearest(const Eigen::Vector3d& x,
                                                             double max_distance) const override;
@@ -117,6 +137,9 @@ class RevolvedProfile : public RigidSurface {
                                     const Eigen::Vector2d& q, bool inside) const;
   [[nodiscard]] bool segment_crosses(int s, const Eigen::Vector3d& a,
                                      const Eigen::Vector3d& b) const;
+  // local_contacts on the segments of `mask` (kAllSegments: all).
+  std::size_t local_contacts_of(const Eigen::Vector3d& x, double max_distance, std::uint64_t mask,
+                                std::vector<SurfaceContact>& out) const;
 
   std::vector<Eigen::Vector2d> points_;
   std::size_t segments_ = 0;

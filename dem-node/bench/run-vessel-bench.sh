@@ -17,7 +17,10 @@
 #                   cylinder bench (README.md: radius 57 mm on a floor), settled there.
 # Rates: particles x timed steps / wall time of the timed output intervals (frame writing
 # excluded), on each of THREADS; ratio = window rate / cylinder-dense rate at the same
-# thread count. Memory: peak RSS (/usr/bin/time -v) / particles.
+# thread count. p-steps/cpu-s: particles x all steps / CPU seconds (user + system) of the
+# whole run (a loaded machine disturbs it less). Memory: peak RSS (/usr/bin/time -v) /
+# particles. The CSV also has DemSolver::phase_seconds of each run (neighbor, pairs,
+# walls, integrate, other).
 #
 # Beds (rebuilt when missing, cached outside git in CACHE):
 #   vessel: configs/strea1/settle-200g.yaml (bowl, closed top) for SETTLE_TIME s;
@@ -30,6 +33,9 @@
 #   CACHE [${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench]
 #   OUT [dem-node/bench/results]  (git-ignored: vessel-bench-STAMP.csv and work-vessel-STAMP/)
 #   PERF [0]  (1: also `perf record` each window on 1 thread, report in the work folder)
+#   BASELINE [unset]  another build folder (e.g. of main): each run is preceded by the same
+#             run of its dem-node (interleaved, same load), rows "base:WINDOW", and the
+#             table gets the ratios of this build to it
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -52,6 +58,13 @@ CYL_SETTLE_TIME="${CYL_SETTLE_TIME:-0.25}"
 CACHE="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench}"
 OUT="${OUT:-$here/results}"
 PERF="${PERF:-0}"
+BASELINE="${BASELINE:-}"
+bins="cur"
+if [[ -n $BASELINE ]]; then
+  base_dem="$(cd "$BASELINE" && pwd)/bin/dem-node"
+  [[ -x "$base_dem" ]] || { echo "no dem-node at $base_dem" >&2; exit 2; }
+  bins="base cur"
+fi
 stamp="$(date -u +%Y%m%dT%H%M%SZ)"
 work="$OUT/work-vessel-$stamp"
 csv="$OUT/vessel-bench-$stamp.csv"
@@ -116,6 +129,7 @@ cylinder_yaml() {
 extends: $base
 run: {name: $1, end_time: $2, output_interval: $3}
 geometry: {vessel: none}
+cfd: {fv: {distributor: {enabled: false}, screen: {enabled: false}, nozzle: {model: inlet}}}   # they need a vessel
 dem:
   write_state: false
   floor: {enabled: true, z: 0.0}
@@ -165,28 +179,39 @@ done
 
 echo "== machine: $(nproc) cores, $(uptime)"
 echo "== dem-node: $dem (commit $(git -C "$repo" rev-parse --short HEAD 2>/dev/null || echo '?')); work files in $work"
-echo "window,particles,threads,repeat,timed_steps,wall_s,particle_steps_per_s,neighbour_builds,peak_rss_kb,bytes_per_particle,load1" > "$csv"
+echo "window,particles,threads,repeat,timed_steps,wall_s,particle_steps_per_s,neighbour_builds,peak_rss_kb,bytes_per_particle,load1,cpu_s,particle_steps_per_cpu_s,neighbor_s,pairs_s,walls_s,integrate_s,other_s" > "$csv"
 for w in $WINDOWS; do
   for th in $THREADS; do
     cfg=$(window_yaml "$w" "$th")
     for rep in $(seq 1 "$REPEATS"); do
-      log="$work/$w-t$th-r$rep.log"
+     for bin in $bins; do
+      exe=$dem name=$w
+      [[ $bin == base ]] && exe=$base_dem name=base:$w
+      log="$work/$w-$bin-t$th-r$rep.log"
       l=$(load1)
       OMP_NUM_THREADS=$th OMP_WAIT_POLICY=passive /usr/bin/time -v -o "$log.time" \
-        "$dem" --standalone "$cfg" --output "$work/$w-t$th-r$rep" > "$log" 2>&1 ||
+        "$exe" --standalone "$cfg" --output "$work/$w-t$th-r$rep" > "$log" 2>&1 ||
         { echo "dem-node failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
       rss=$(awk -F: '/Maximum resident set size/ {gsub(/ /, "", $2); print $2}' "$log.time")
+      cpu=$(awk -F: '/User time|System time/ {c += $2} END {printf "%.2f", c}' "$log.time")
       # Each "t = ..." line: the rate of its interval; the timed wall is the sum of the
       # intervals after the first (steps x particles / rate).
-      awk -v w="$w" -v th="$th" -v rep="$rep" -v rss="$rss" -v l="$l" '
+      # CPU: user + system seconds of the whole process (start, untimed and timed steps),
+      # less disturbed by a loaded machine than wall time. Phases: DemSolver::phase_seconds
+      # over the whole run (dem-node's last line; empty for a build without it).
+      awk -v w="$name" -v th="$th" -v rep="$rep" -v rss="$rss" -v l="$l" -v cpu="$cpu" '
         /standalone:/ { n = $3 }
         /\[dem-node\] t = / { k++; for (i = 1; i <= NF; i++) if ($i == "particle-steps/s,") r = $(i - 1);
                               t = $4; if (k > 1) { steps = (t - tl) / 1e-5; ts += steps; wall += steps * n / r } tl = t }
         /neighbour builds/ { for (i = 1; i <= NF; i++) if ($(i + 1) == "neighbour") b = $i }
-        END { printf "%s,%d,%d,%d,%.0f,%.3f,%.4g,%d,%d,%.0f,%s\n", w, n, th, rep, ts, wall, n * ts / wall, b, rss, rss * 1024 / n, l }' \
+        /\[dem-node\] standalone:/ { for (i = 1; i <= NF; i++) if ($(i + 1) == "steps,") all = $i }
+        /\[dem-node\] phases:/ { ph = $4 "," $7 "," $10 "," $13 "," $16 }
+        END { if (ph == "") ph = ",,,,";
+              printf "%s,%d,%d,%d,%.0f,%.3f,%.4g,%d,%d,%.0f,%s,%s,%.4g,%s\n", w, n, th, rep, ts, wall, n * ts / wall, b, rss, rss * 1024 / n, l, cpu, n * all / cpu, ph }' \
         "$log" >> "$csv"
       rm -rf "$work/$w-t$th-r$rep"   # its particles.h5: not needed
       tail -1 "$csv"
+     done
     done
     if [[ $PERF == 1 && $th == 1 ]] && command -v perf > /dev/null; then
       OMP_NUM_THREADS=1 perf record -g -o "$work/$w.perf.data" "$dem" --standalone "$cfg" \
@@ -199,14 +224,21 @@ for w in $WINDOWS; do
 done
 
 echo
-echo "== best of $REPEATS; ratio = rate / cylinder-dense rate at the same thread count (load: 1-min average at the start of each run)"
+echo "== best of $REPEATS; ratio = rate / cylinder-dense rate of the same build and thread count; vs base = rate / the baseline's (load: 1-min average at the start of each run)"
 awk -F, 'NR > 1 { key = $1 "," $3; if (!(key in best) || $7 > best[key]) { best[key] = $7; row[key] = $0 } }
   END {
-    for (k in row) { split(row[k], f, ","); if (f[1] == "cylinder-dense") cyl[f[3]] = f[7] }
-    printf "%-16s %9s %7s %14s %8s %9s %10s %6s\n", "window", "particles", "threads", "p-steps/s", "ratio", "builds", "B/particle", "load"
+    for (k in row) { split(row[k], f, ",")
+      if (f[1] == "cylinder-dense") { cyl[f[3]] = f[7]; cylc[f[3]] = f[13] }
+      if (f[1] == "base:cylinder-dense") { bcyl[f[3]] = f[7]; bcylc[f[3]] = f[13] } }
+    printf "%-21s %9s %7s %12s %6s %13s %6s %7s %10s %6s %8s %8s\n", "window", "particles", "threads", "p-steps/s", "ratio", "p-steps/cpu-s", "ratio", "builds", "B/particle", "load", "vs base", "(cpu)"
     n = split("vessel-settled vessel-pour cylinder-dense", ws, " ")
-    for (i = 1; i <= n; i++) for (th = 1; th <= 64; th++) { k = ws[i] "," th; if (!(k in row)) continue
-      split(row[k], f, ","); ratio = (th in cyl) ? sprintf("%.2f", f[7] / cyl[th]) : "-"
-      printf "%-16s %9d %7d %14.3e %8s %9d %10.0f %6s\n", f[1], f[2], f[3], f[7], ratio, f[8], f[10], f[11] }
+    for (pass = 1; pass <= 2; pass++) for (i = 1; i <= n; i++) for (th = 1; th <= 64; th++) {
+      k = (pass == 1 ? "base:" : "") ws[i] "," th; if (!(k in row)) continue
+      split(row[k], f, ",")
+      c = (pass == 1) ? bcyl[th] : cyl[th]; cc = (pass == 1) ? bcylc[th] : cylc[th]
+      ratio = c ? sprintf("%.2f", f[7] / c) : "-"; ratioc = cc ? sprintf("%.2f", f[13] / cc) : "-"
+      vs = "-"; vsc = "-"; bk = "base:" k
+      if (pass == 2 && (bk in row)) { split(row[bk], g, ","); vs = sprintf("%.2f", f[7] / g[7]); vsc = sprintf("%.2f", f[13] / g[13]) }
+      printf "%-21s %9d %7d %12.3e %6s %13.3e %6s %7d %10.0f %6s %8s %8s\n", f[1], f[2], f[3], f[7], ratio, f[13], ratioc, f[8], f[10], f[11], vs, vsc }
   }' "$csv"
 echo "== rows: $csv"

@@ -101,6 +101,11 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
     const double total = static_cast<double>(steps * substeps * solver->size());
     std::cout << "[dem-node] done: " << wall << " s wall, " << total / wall << " particle-steps/s, "
               << solver->neighbour_builds() << " neighbour builds\n";
+    std::cout << "[dem-node] phases:";
+    for (const auto& [name, sec] : solver->phase_seconds()) {
+      std::cout << " " << name << " " << sec << " s";
+    }
+    std::cout << "\n";
     writer.close();
     // The complete final state, for beds that continue without a jolt and restarts.
     if (cfg.get_bool("dem.write_state")) {

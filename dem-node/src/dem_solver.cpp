@@ -1049,13 +1049,13 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
 }
 
 template <NormalModel N, RollingModel R>
-void DemSolver::wall_pass(std::size_t part, double dt_history,
+void DemSolver::wall_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
                           std::vector<geometry::SurfaceContact>& hits) {
   const bool damped = s_.law.models.damping != DampingModel::kNone;
   const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
   // Each particle with wall candidates adds what it gets as j (in pair order) and then its
   // walls; fc_, tc_ and fw_ then hold its totals (integrate_pass skips its sums).
-  for (std::uint32_t i = part_start_[part]; i < part_start_[part + 1]; ++i) {
+  for (std::uint32_t i = begin; i < end; ++i) {
     if (wall_start_[i + 1] == wall_start_[i]) {
       continue;
     }
@@ -1134,14 +1134,14 @@ void DemSolver::wall_pass(std::size_t part, double dt_history,
   }
 }
 
-void DemSolver::integrate_pass(std::size_t part, double kick, bool drift, double fraction,
-                               int& moved) {
+void DemSolver::integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
+                               double fraction, int& moved) {
   const bool external = !f_ext_.empty();
   const double half_skin2 = 0.25 * s_.skin * s_.skin;
   // The particles without walls add what they get as j; then, when asked, the closing
   // half kick of this step and the opening half kick and drift of the next (velocity
   // Verlet), so the particles are swept once per step.
-  for (std::uint32_t i = part_start_[part]; i < part_start_[part + 1]; ++i) {
+  for (std::uint32_t i = begin; i < end; ++i) {
     if (wall_start_[i + 1] == wall_start_[i]) {
       Eigen::Vector3d f, t;
       pair_sums(i, f, t);
@@ -1227,24 +1227,34 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       barrier.wait();
       if (timer) {
         c1 = Clock::now();
+        t_pairs += std::chrono::duration<double>(c1 - c0).count();
       }
       const double fraction = evaluate_only ? 0.0 : static_cast<double>(s + 1) / substeps;
+      // The particle range in chunks small enough to stay in cache between the two
+      // sweeps (a chunk is ~1,000 particles x ~300 B); the first thread reads the clock
+      // between them (two readings per chunk, ~0.2 % of a step).
+      constexpr std::uint32_t kChunk = 1024;
       for (std::size_t part = tid; part < nb; part += nth) {
-        wall_pass<N, R>(part, dt_history, hits);
-      }
-      if (timer) {
-        c2 = Clock::now();
-      }
-      for (std::size_t part = tid; part < nb; part += nth) {
-        integrate_pass(part, kick, !last, fraction, moved);
+        for (std::uint32_t b = part_start_[part]; b < part_start_[part + 1]; b += kChunk) {
+          const std::uint32_t e = std::min(b + kChunk, part_start_[part + 1]);
+          wall_pass<N, R>(b, e, dt_history, hits);
+          if (timer) {
+            c2 = Clock::now();
+            t_walls += std::chrono::duration<double>(c2 - c1).count();
+          }
+          integrate_pass(b, e, kick, !last, fraction, moved);
+          if (timer) {
+            c1 = Clock::now();
+            t_integrate += std::chrono::duration<double>(c1 - c2).count();
+          }
+        }
       }
       tally[tid] = Tally{contacts, moved};
       barrier.wait();
       if (timer) {
+        // The wait at the barrier counts to the integration.
         const Clock::time_point c3 = Clock::now();
-        t_pairs += std::chrono::duration<double>(c1 - c0).count();
-        t_walls += std::chrono::duration<double>(c2 - c1).count();
-        t_integrate += std::chrono::duration<double>(c3 - c2).count();
+        t_integrate += std::chrono::duration<double>(c3 - c1).count();
         c0 = c3;
       }
       // Every thread reads the same tallies, so all leave at the same step.

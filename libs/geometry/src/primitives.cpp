@@ -133,6 +133,12 @@ RevolvedProfile::RevolvedProfile(std::string name, const Eigen::Isometry3d& pose
     }
   }
   segments_ = closed_ ? points_.size() : points_.size() - 1;
+  for (std::size_t i = 0; i < segments_; ++i) {
+    const Vector2d& a = points_[i];
+    const Vector2d& b = points_[(i + 1) % points_.size()];
+    box_lo_.push_back(a.cwiseMin(b));
+    box_hi_.push_back(a.cwiseMax(b));
+  }
 }
 
 RevolvedProfile::Hit2 RevolvedProfile::segment_hit(int s, const Vector2d& q) const {
@@ -225,6 +231,22 @@ std::size_t RevolvedProfile::local_contacts(const Vector3d& x, double max_distan
 std::uint64_t RevolvedProfile::segments_near(const Vector3d& world, double distance,
                                              double* closest) const {
   const Vector3d x = to_local(world);
+  {
+    // Outside the solid and far from every segment's bounding box (nearer than the segment):
+    // none. rho by a plain root here; 1e-9 m covers its difference from hypot's (an ulp or
+    // two), and a point that only one of them puts inside the solid is on its boundary.
+    const double rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+    const double reach = distance + 1e-9;
+    bool any = solid_ && encloses(rho, x.z());
+    for (std::size_t s = 0; s < segments_ && !any; ++s) {
+      any = rho > box_lo_[s].x() - reach && rho < box_hi_[s].x() + reach &&
+            x.z() > box_lo_[s].y() - reach && x.z() < box_hi_[s].y() + reach;
+    }
+    if (!any) {
+      if (closest != nullptr) *closest = std::numeric_limits<double>::infinity();
+      return 0;
+    }
+  }
   const Vector2d q(std::hypot(x.x(), x.y()), x.z());
   if (solid_ && encloses(q.x(), q.y())) {
     if (closest != nullptr) *closest = -std::numeric_limits<double>::infinity();

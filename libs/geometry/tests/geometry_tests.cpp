@@ -843,6 +843,9 @@ TEST(RevolvedProfile, SegmentMasksGiveTheContactsOfEverySegment) {
       ASSERT_TRUE(near.has_value());
       if (near->inside_solid) {
         EXPECT_EQ(closest, -std::numeric_limits<double>::infinity());
+      } else if (mask == 0) {
+        EXPECT_GT(closest, r + skin);
+        EXPECT_GT(near->distance, r + skin);
       } else {
         EXPECT_EQ(closest, near->distance);
       }

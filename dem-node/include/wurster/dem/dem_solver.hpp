@@ -207,15 +207,17 @@ class DemSolver {
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <NormalModel N, RollingModel R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
-  // The pair pass of row block `blk`, and the particle pass of particle range `part` in
+  // The pair pass of row block `blk`, and the particle pass of particles [begin, end) in
   // two sweeps: the particles with wall candidates (what they get as j, then their walls),
   // then every particle (the others' sums as j, integration). Each particle's operations
   // are those of one loop over it, in the same order.
   template <NormalModel N, RollingModel R>
   void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
   template <NormalModel N, RollingModel R>
-  void wall_pass(std::size_t part, double dt_history, std::vector<geometry::SurfaceContact>& hits);
-  void integrate_pass(std::size_t part, double kick, bool drift, double fraction, int& moved);
+  void wall_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
+                 std::vector<geometry::SurfaceContact>& hits);
+  void integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
+                      double fraction, int& moved);
   // What particle i gets as j added to its own sums of the pair pass, into f and t (its
   // accumulators reset for the next step).
   void pair_sums(std::uint32_t i, Eigen::Vector3d& f, Eigen::Vector3d& t);

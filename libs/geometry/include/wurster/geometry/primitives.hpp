@@ -106,7 +106,8 @@ class RevolvedProfile : public RigidSurface {
   /// lists candidates once and then asks contacts_of() while x moves less than the margin
   /// it added to `distance`. Every segment (kAllSegments) when x is inside the solid or
   /// the profile has more than kMaskSegments segments. `closest`, if given, gets the
-  /// distance of the nearest segment (-infinity inside the solid).
+  /// distance of the nearest segment (-infinity inside the solid) when the mask is not 0,
+  /// else a value > `distance` (a quick test may stop before the exact distances).
   [[nodiscard]] std::uint64_t segments_near(const Eigen::Vector3d& x, double distance,
                                             double* closest = nullptr) const;
   /// contacts(x, max_distance, out) evaluated on the segments of `mask` only, the others
@@ -143,6 +144,8 @@ class RevolvedProfile : public RigidSurface {
 
   std::vector<Eigen::Vector2d> points_;
   std::size_t segments_ = 0;
+  // Per segment: its bounding box in (rho, z), lower and upper corners (a quick far test).
+  std::vector<Eigen::Vector2d> box_lo_, box_hi_;
   bool closed_ = false;
   bool solid_ = false;
 };

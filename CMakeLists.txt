@@ -50,6 +50,7 @@ include(GoogleTest)
 #   proto -> messages -> transport -> nodes/coupler/launcher
 #   config, io (HDF5), drag (Eigen + std only) are leaves.
 add_subdirectory(proto)
+add_subdirectory(libs/cli)
 add_subdirectory(libs/config)
 add_subdirectory(libs/messages)
 add_subdirectory(libs/transport)

@@ -12,9 +12,26 @@ target_include_directories(wurster_cfd PUBLIC include)
 target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_config wurster_proto
   wurster_geometry_config PRIVATE wurster_checkpoint wurster_warnings)
 
+# Protocol side (CfdNode) and the standalone driver, which writes the gas fields itself
+# (HDF5 output, wurster_io, linked here only).
+add_library(wurster_cfd_node STATIC src/cfd_node.cpp)
+target_link_libraries(wurster_cfd_node PUBLIC wurster_cfd wurster_node
+  PRIVATE wurster_messages wurster_warnings)
+add_library(wurster_cfd_standalone STATIC src/standalone.cpp)
+target_link_libraries(wurster_cfd_standalone PUBLIC wurster_cfd_node
+  PRIVATE wurster_runconfig wurster_io wurster_warnings)
+
+# main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(cfd-node src/main.cpp)
-target_link_libraries(cfd-node PRIVATE wurster_cfd wurster_node wurster_messages
-  wurster_runconfig wurster_io wurster_warnings)
+target_link_libraries(cfd-node PRIVATE wurster_cfd_node wurster_cfd_standalone wurster_cli
+  wurster_warnings)
+
+# CfdNode and the standalone driver.
+add_executable(cfd_node_tests tests/cfd_node_tests.cpp)
+target_link_libraries(cfd_node_tests PRIVATE wurster_cfd_node wurster_cfd_standalone
+  wurster_runconfig wurster_io GTest::gtest_main wurster_warnings)
+gtest_discover_tests(cfd_node_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
+  PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 
 add_executable(cfd_tests tests/fv_tests.cpp tests/scalar_tests.cpp tests/fv_mms_tests.cpp
   tests/distributor_tests.cpp

@@ -29,14 +29,21 @@ add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_f
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 
-# Standalone mode writes particles itself: HDF5 output (wurster_io) is linked here only.
-add_executable(dem-node src/main.cpp src/standalone.cpp)
-target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_runconfig wurster_io
+# The standalone driver writes particles itself: HDF5 output (wurster_io) is linked here
+# only, not to the protocol side.
+add_library(wurster_dem_standalone STATIC src/standalone.cpp)
+target_link_libraries(wurster_dem_standalone PUBLIC wurster_dem_node
+  PRIVATE wurster_runconfig wurster_io wurster_warnings)
+
+# main.cpp parses (libs/cli), builds, runs, catches.
+add_executable(dem-node src/main.cpp)
+target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_cli
   wurster_warnings)
 
 add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp
-                         tests/wall_motion_tests.cpp)
+                         tests/wall_motion_tests.cpp tests/standalone_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
-target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_runconfig
+target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
+  wurster_runconfig
   wurster_io HDF5::HDF5 GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

@@ -5,7 +5,7 @@ target_include_directories(wurster_drying PUBLIC include)
 target_link_libraries(wurster_drying PRIVATE wurster_warnings)
 
 add_executable(drying-node src/main.cpp src/drying_checkpoint.cpp)
-target_link_libraries(drying-node PRIVATE wurster_drying wurster_node wurster_messages wurster_runconfig
+target_link_libraries(drying-node PRIVATE wurster_drying wurster_node wurster_messages wurster_runconfig wurster_cli
   wurster_warnings)
 
 add_executable(drying_tests tests/drying_tests.cpp)

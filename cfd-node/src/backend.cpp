@@ -1,10 +1,21 @@
 #include "wurster/cfd/backend.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "wurster/cfd/fv_backend.hpp"
 
 namespace wurster::cfd {
+
+std::string Backend::summary(std::initializer_list<Diagnostic::Topic> topics) const {
+  std::string text;
+  for (const auto& d : diagnostics()) {
+    if (topics.size() == 0 || std::find(topics.begin(), topics.end(), d.topic) != topics.end()) {
+      text += d.text;
+    }
+  }
+  return text;
+}
 
 void BackendRegistry::add(const std::string& name, Factory factory) {
   if (!factories_.emplace(name, std::move(factory)).second) {

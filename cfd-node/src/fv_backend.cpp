@@ -399,8 +399,14 @@ std::string FvBackend::split_summary() const {
   return os.str();
 }
 
-std::string FvBackend::summary() const {
+std::vector<Diagnostic> FvBackend::diagnostics() const {
+  std::vector<Diagnostic> out;
   std::ostringstream os;
+  // Ends the section written so far as one Diagnostic of `topic` (none when it is empty).
+  auto cut = [&](Diagnostic::Topic topic) {
+    if (!os.str().empty()) out.push_back({topic, os.str()});
+    os.str("");
+  };
   const auto& s = solver_->setup();
   const double q_in = solver_->inflow();
   os << "fv: t = " << solver_->time() << " s, " << substeps_ << " substeps, "
@@ -414,12 +420,14 @@ std::string FvBackend::summary() const {
   }
   os << "\nfv: inflow " << q_in * 3600.0 << " m3/h, max continuity residual " << max_mass_residual_
      << " m3/s\n";
+  cut(Diagnostic::Topic::kSolver);
   if (s.transport_scalars) {
     const auto& b = solver_->scalar_balance();
     os << "fv: scalars: heat content " << solver_->heat_content() << " J, sources " << b.heat_source
        << " J, outflow " << b.heat_outflow << " J; vapour content " << solver_->vapour_content()
        << " kg, sources " << b.vapour_source << " kg, outflow " << b.vapour_outflow << " kg\n";
   }
+  cut(Diagnostic::Topic::kScalars);
   // Pressure drop: mean pressure of the lowest open cells minus the outlet pressure, less
   // the hydrostatic head, rho g (z_out - z).
   const auto& p = solver_->pressure();
@@ -437,6 +445,7 @@ std::string FvBackend::summary() const {
   }
   if (cnt > 0)
     os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
+  cut(Diagnostic::Topic::kPressureDrop);
   if (distributor_) {
     const double rho = s.density;
     const double K_plate = perforated_plate_loss_coefficient(plate_open_area_);
@@ -454,12 +463,15 @@ std::string FvBackend::summary() const {
     }
     os << "\n";
     if (split_) {
+      cut(Diagnostic::Topic::kDistributor);
       os << split_summary();  // the ring's loss is part of the plenum's solve
+      cut(Diagnostic::Topic::kDistributorSplit);
     } else {
       os << "fv: orifice-plate loss of the ring (Blevins perforated plate, open area "
          << plate_open_area_ << ", K = " << K_plate
          << "): " << K_plate * 0.5 * rho * U_ring * U_ring
          << " Pa, to add below the ring (the orifices are not resolved)\n";
+      cut(Diagnostic::Topic::kDistributor);
     }
   }
   if (!screen_cells_.empty()) {
@@ -488,6 +500,7 @@ std::string FvBackend::summary() const {
        << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
        << " Pa; mean p(screen cell) - p(above) "
        << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+    cut(Diagnostic::Topic::kScreen);
   }
   if (tube_radius_ > 0.0) {
     // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
@@ -528,6 +541,7 @@ std::string FvBackend::summary() const {
       }
     }
     os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+    cut(Diagnostic::Topic::kTubeFlow);
   }
   if (!s.jets.empty()) {
     // The sub-grid jet (docs/models/atomization-jet.md): its momentum source now against
@@ -545,8 +559,9 @@ std::string FvBackend::summary() const {
        << " N (source now " << force << " N), nu_T "
        << subgrid_jet_eddy_viscosity(u_j, s.jets[0].diameter, s.jets[0].spreading_rate)
        << " m2/s from z = " << z_start << " m\n";
+    cut(Diagnostic::Topic::kJet);
   }
-  return os.str();
+  return out;
 }
 
 }  // namespace wurster::cfd

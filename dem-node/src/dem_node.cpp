@@ -410,22 +410,31 @@ void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool pla
   }
 }
 
-double check_time_step(const DemSolver& solver, const config::Config& cfg) {
+TimeStep check_time_step(const DemSolver& solver, const config::Config& cfg) {
   const double coupling_dt = cfg.get_double("run.coupling_dt");
-  const double dt = coupling_dt / static_cast<double>(cfg.get_int("dem.substeps"));
-  const auto c = solver.check_time_step(dt, cfg.get_double("dem.max_impact_speed"));
+  const std::int64_t substeps = cfg.get_int("dem.substeps");
+  TimeStep t;
+  t.dt = coupling_dt / static_cast<double>(substeps);
+  const auto c = solver.check_time_step(t.dt, cfg.get_double("dem.max_impact_speed"));
   if (c.refuse) {
     // Smallest substep count that meets both limits (0.5 Rayleigh, 5 steps per contact).
     const double limit = std::min(0.5 * c.rayleigh, c.hertz / 5.0);
     std::ostringstream os;
-    os << "dem.substeps: " << c.message << " (run.coupling_dt / dem.substeps); raise "
-       << "dem.substeps to at least " << static_cast<long long>(std::ceil(coupling_dt / limit));
+    os << "dem.substeps: value " << substeps << " (with run.coupling_dt = " << coupling_dt
+       << " s) is too few: " << c.message << "; raise dem.substeps to at least "
+       << static_cast<long long>(std::ceil(coupling_dt / limit)) << " (a DEM step of at most "
+       << limit << " s)";
     throw config::ConfigError(os.str());
   }
   if (c.warn) {
-    std::cerr << "[dem-node] warning: " << c.message << "\n";
+    t.warning = c.message;
   }
-  return dt;
+  return t;
+}
+
+TimeStep check_time_step(const config::Config& cfg) {
+  const auto solver = make_solver(cfg);
+  return check_time_step(*solver, cfg);
 }
 
 std::vector<std::string> DemNode::capabilities() const {
@@ -445,8 +454,11 @@ std::vector<std::string> DemNode::capabilities() const {
 
 v1::Ready DemNode::init(const config::Config& cfg) {
   solver_ = make_solver(cfg);
-  dt_ = cfg.get_double("run.coupling_dt") / static_cast<double>(cfg.get_int("dem.substeps"));
-  check_time_step(*solver_, cfg);
+  const TimeStep step = check_time_step(*solver_, cfg);
+  dt_ = step.dt;
+  if (!step.warning.empty()) {
+    std::cerr << "[dem-node] warning: " << step.warning << "\n";
+  }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
   return ready;

@@ -1,12 +1,14 @@
-// dem-node: the particle solver process. See `dem-node --help`; `dem-node --standalone
-// CONFIG --output DIR` runs a pure DEM case without a coupler.
+// dem-node: the particle solver process. Coupled: `dem-node --connect ENDPOINT` (started by
+// `wurster run`); alone: `dem-node --standalone CONFIG --output DIR [--set KEY=VALUE]...`
+// runs a pure DEM case without a coupler. See `dem-node --help`.
 #include <malloc.h>
 
 #include <csignal>
-#include <cstring>
 #include <iostream>
 #include <string>
+#include <vector>
 
+#include "wurster/cli/cli.hpp"
 #include "wurster/dem/dem_node.hpp"
 #include "wurster/dem/standalone.hpp"
 
@@ -22,28 +24,36 @@ int main(int argc, char** argv) {
   // settled-bed run, serial (the faults do not get faster with threads).
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
-  for (int i = 1; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--standalone") == 0) {
-      std::string config, output;
-      for (int k = 1; k < argc; ++k) {
-        const std::string a = argv[k];
-        if (a == "--standalone" && k + 1 < argc) {
-          config = argv[++k];
-        } else if (a == "--output" && k + 1 < argc) {
-          output = argv[++k];
-        } else {
-          std::cerr << "dem-node: unexpected argument '" << a
-                    << "'; usage: dem-node --standalone CONFIG --output DIR\n";
-          return 2;
-        }
-      }
-      if (config.empty() || output.empty()) {
-        std::cerr << "dem-node: usage: dem-node --standalone CONFIG --output DIR\n";
-        return 2;
-      }
-      return wurster::dem::run_standalone(config, output);
+
+  CLI::App app{
+      "dem-node: the DEM particle solver. Serves a coupler (--connect, as `wurster run` "
+      "starts it) or runs the DEM case of a run config alone (--standalone: gravity, "
+      "walls, contacts, no gas) and writes DIR/particles.h5 + .xmf.",
+      "dem-node"};
+  wurster::cli::init(app);
+  wurster::node::NodeOptions node_options;
+  node_options.channel.name = "dem-node";
+  auto* connect = wurster::node::add_node_options(app, node_options);
+  std::string config, output;
+  std::vector<std::string> sets;
+  auto* standalone =
+      app.add_option("--standalone", config, "Run the DEM case of CONFIG without a coupler")
+          ->type_name("CONFIG")
+          ->excludes(connect);
+  app.add_option("--output", output, "Output folder of --standalone (created)")
+      ->type_name("DIR")
+      ->needs(standalone);
+  wurster::cli::add_set(app, sets)->needs(standalone);
+  if (const auto rc = wurster::cli::parse(app, argc, argv)) {
+    return *rc;
+  }
+  if (*standalone) {
+    if (output.empty()) {
+      std::cerr << "dem-node: --standalone needs --output DIR (see 'dem-node --help')\n";
+      return wurster::cli::kExitUsage;
     }
+    return wurster::dem::run_standalone(config, output, sets);
   }
   wurster::dem::DemNode node;
-  return wurster::node::run_node(argc, argv, node, "dem-node");
+  return wurster::node::run_node(node_options, node);
 }

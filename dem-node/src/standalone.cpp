@@ -42,14 +42,19 @@ void write_frame(io::ParticleWriter& w, const DemSolver& s, std::uint64_t step) 
 
 }  // namespace
 
-int run_standalone(const std::string& config_path, const std::string& output_dir) {
+int run_standalone(const std::string& config_path, const std::string& output_dir,
+                   const std::vector<std::string>& overrides) {
   std::unique_ptr<DemSolver> solver;
   config::Config cfg;
   double dt = 0.0;
   try {
-    cfg = runconfig::load_run_config(config_path);
+    cfg = runconfig::load_run_config(config_path, overrides);
     solver = make_solver(cfg);
-    dt = check_time_step(*solver, cfg);
+    const TimeStep step = check_time_step(*solver, cfg);
+    dt = step.dt;
+    if (!step.warning.empty()) {
+      std::cerr << "[dem-node] warning: " << step.warning << "\n";
+    }
   } catch (const config::ConfigError& e) {
     std::cerr << "[dem-node] " << e.what() << "\n";
     return 2;

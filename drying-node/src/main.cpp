@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/drying/drying_checkpoint.hpp"
 #include "wurster/drying/film_drying.hpp"
@@ -238,46 +239,15 @@ class DryingNode final : public wurster::node::NodeLogic {
   double vapour_reference_temperature_ = dry::kReferenceTemperature;  // K
 };
 
-constexpr const char* kStandaloneHelp =
-    "usage: drying-node --standalone CONFIG [--out FILE.csv] [--set key=value]...\n"
-    "Drying only: the pellets of dem.insertion.lattice, fixed in place, in the gas of\n"
-    "cfd.prescribed (temperature, vapour_fraction; the gas velocity is the slip velocity),\n"
-    "sprayed by the cone of drying.spray, with drying.model film, for run.end_time in steps\n"
-    "of run.coupling_dt. Writes one CSV row per pellet every run.output_interval (default\n"
-    "file: drying.csv) and prints the solvent and energy balances.\n";
-
-int standalone(int argc, char** argv) {
-  std::string config_path, out_path = "drying.csv";
-  std::vector<std::string> sets;
-  for (int i = 2; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kStandaloneHelp;
-      return 0;
-    }
-    if ((arg == "--out" || arg == "--set") && i + 1 < argc) {
-      (arg == "--out" ? out_path : sets.emplace_back()) = argv[++i];
-    } else if (config_path.empty() && arg.rfind("--", 0) != 0) {
-      config_path = arg;
-    } else {
-      std::cerr << "drying-node: unexpected argument '" << arg << "'\n" << kStandaloneHelp;
-      return wurster::node::kExitUsage;
-    }
-  }
-  if (config_path.empty()) {
-    std::cerr << kStandaloneHelp;
-    return wurster::node::kExitUsage;
-  }
+// Drying only: the pellets of dem.insertion.lattice, fixed in place, in the gas of
+// cfd.prescribed (temperature, vapour_fraction; the gas velocity is the slip velocity),
+// sprayed by the cone of drying.spray, with drying.model film, for run.end_time in steps of
+// run.coupling_dt. Writes one CSV row per pellet every run.output_interval and prints the
+// solvent and energy balances.
+int standalone(const std::string& config_path, const std::string& out_path,
+               const std::vector<std::string>& sets) {
   try {
-    auto cfg = wurster::runconfig::load_run_config(config_path);
-    for (const auto& kv : sets) {
-      const auto eq = kv.find('=');
-      if (eq == std::string::npos)
-        throw wurster::config::ConfigError("--set " + kv + ": want key=value");
-      cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
-    }
-    wurster::runconfig::apply_implied_values(cfg);
-    wurster::runconfig::check_cross_keys(cfg);
+    auto cfg = wurster::runconfig::load_run_config(config_path, sets);
     if (cfg.get_string("drying.model") != "film") {
       throw wurster::config::ConfigError("drying.model: standalone mode needs 'film'");
     }
@@ -375,7 +345,29 @@ int main(int argc, char** argv) {
   // program that quit) must fail with EPIPE, which is reported, and not kill the process
   // with SIGPIPE before it can say anything.
   std::signal(SIGPIPE, SIG_IGN);
-  if (argc >= 2 && std::strcmp(argv[1], "--standalone") == 0) return standalone(argc, argv);
+  CLI::App app{
+      "drying-node: pellet drying and coating (drying.model). Serves a coupler "
+      "(--connect, as `wurster run` starts it) or runs drying alone (--standalone: the "
+      "pellets of dem.insertion.lattice fixed in the gas of cfd.prescribed, sprayed by "
+      "drying.spray, drying.model film), writing one CSV row per pellet every "
+      "run.output_interval and printing the solvent and energy balances.",
+      "drying-node"};
+  wurster::cli::init(app);
+  wurster::node::NodeOptions node_options;
+  node_options.channel.name = "drying-node";
+  auto* connect = wurster::node::add_node_options(app, node_options);
+  std::string config, out_path = "drying.csv";
+  std::vector<std::string> sets;
+  auto* alone = app.add_option("--standalone", config, "Run the drying of CONFIG without a coupler")
+                    ->type_name("CONFIG")
+                    ->excludes(connect);
+  app.add_option("--out", out_path, "CSV file of --standalone")
+      ->type_name("FILE")
+      ->capture_default_str()
+      ->needs(alone);
+  wurster::cli::add_set(app, sets)->needs(alone);
+  if (const auto rc = wurster::cli::parse(app, argc, argv)) return *rc;
+  if (*alone) return standalone(config, out_path, sets);
   DryingNode node;
-  return wurster::node::run_node(argc, argv, node, "drying-node");
+  return wurster::node::run_node(node_options, node);
 }

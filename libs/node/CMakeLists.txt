@@ -10,7 +10,7 @@ add_library(wurster_node STATIC src/node_runtime.cpp)
 target_include_directories(wurster_node PUBLIC include)
 target_link_libraries(wurster_node
   PUBLIC wurster_transport wurster_config wurster_proto wurster_checkpoint
-  PRIVATE wurster_messages wurster_runconfig wurster_warnings)
+  PRIVATE wurster_messages wurster_runconfig wurster_cli wurster_warnings)
 
 add_executable(checkpoint_tests tests/checkpoint_tests.cpp)
 target_link_libraries(checkpoint_tests PRIVATE wurster_checkpoint GTest::gtest_main wurster_warnings)

@@ -61,6 +61,7 @@ CLI::Option* add_set(CLI::App& app, std::vector<std::string>& sets) {
                   "run.end_time=0.1 (repeatable; later ones win; `wurster config-reference` "
                   "lists the keys)")
       ->type_name("KEY=VALUE")
+      ->expected(1)
       ->take_all()
       ->allow_extra_args(false)
       ->check(CLI::Validator(
@@ -69,7 +70,7 @@ CLI::Option* add_set(CLI::App& app, std::vector<std::string>& sets) {
             return eq == std::string::npos || eq == 0 ? "'" + kv + "' is not KEY=VALUE"
                                                       : std::string();
           },
-          "KEY=VALUE"));
+          ""));
 }
 
 std::optional<int> parse(CLI::App& app, int argc, const char* const* argv) {

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <iostream>
 
+#include "wurster/cli/cli.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/checkpoint.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -215,67 +216,53 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
   }
 }
 
-int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default_name) {
-  transport::ChannelOptions opt;
-  opt.role = logic.role();
-  opt.name = default_name;
-  std::string endpoint, key_file;
-  int key_fd = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> std::string {
-      if (i + 1 >= argc) {
-        throw std::invalid_argument(a + " needs " + what);
-      }
-      return argv[++i];
-    };
-    try {
-      if (a == "--connect") {
-        endpoint = value("an endpoint, e.g. tcp://host:5555");
-      } else if (a == "--name") {
-        opt.name = value("a name");
-      } else if (a == "--heartbeat-interval") {
-        opt.heartbeat_interval_s = std::stod(value("seconds"));
-      } else if (a == "--heartbeat-timeout") {
-        opt.heartbeat_timeout_s = std::stod(value("seconds"));
-      } else if (a == "--key") {
-        key_file = value("a key file (written by `wurster keys DIR`)");
-      } else if (a == "--key-fd") {
-        // Hidden: the launcher's key file text on an inherited descriptor.
-        key_fd = std::stoi(value("a descriptor"));
-      } else if (a == "--no-shared-memory") {
-        opt.shared_memory = false;
-      } else if (a == "--connect-timeout") {
-        opt.connect_timeout_s = std::stod(value("seconds"));
-      } else if (a == "--protocol-version") {
-        // Hidden: pretend to be another protocol version (tests of the refusal).
-        opt.protocol_version = static_cast<std::uint32_t>(std::stoul(value("a number")));
-      } else if (a == "--help" || a == "-h") {
-        std::cout << "usage: " << default_name
-                  << " --connect ENDPOINT [--key FILE] [--name NAME] [--heartbeat-interval S]\n"
-                     "       [--heartbeat-timeout S] [--connect-timeout S] [--no-shared-memory]\n"
-                     "Connects to a Wurster coupler (started by `wurster run`, or by hand with\n"
-                     "`coupler --config FILE --bind ENDPOINT`) and serves it until shutdown.\n"
-                     "--key FILE: this node's key file of the run (`wurster keys DIR` writes\n"
-                     "DIR/"
-                  << messages::role_name(logic.role())
-                  << ".key); a coupler on tcp accepts only nodes with one.\n";
-        return kExitOk;
-      } else {
-        throw std::invalid_argument("unknown option '" + a + "' (see --help)");
-      }
-    } catch (const std::invalid_argument& e) {
-      std::cerr << default_name << ": " << e.what() << "\n";
-      return kExitUsage;
-    } catch (const std::out_of_range& e) {
-      std::cerr << default_name << ": value of " << a << " out of range\n";
-      return kExitUsage;
-    }
-  }
-  if (endpoint.empty()) {
-    std::cerr << default_name << ": --connect ENDPOINT is required (see --help)\n";
+CLI::Option* add_node_options(CLI::App& app, NodeOptions& o) {
+  auto* connect = app.add_option("--connect", o.endpoint,
+                                 "Coupler endpoint to connect to, e.g. tcp://host:5555 or "
+                                 "ipc:///tmp/w.sock (started by `wurster run`, or by hand with "
+                                 "`coupler --config FILE --bind ENDPOINT`)")
+                      ->type_name("ENDPOINT");
+  app.add_option("--key", o.key_file,
+                 "This node's key file of the run (`wurster keys DIR` writes DIR/<node>.key); "
+                 "a coupler on tcp accepts only nodes with one")
+      ->type_name("FILE");
+  app.add_option("--name", o.channel.name, "Process name in messages and logs")
+      ->type_name("NAME")
+      ->capture_default_str();
+  app.add_option("--heartbeat-interval", o.channel.heartbeat_interval_s,
+                 "Seconds between heartbeats")
+      ->type_name("S")
+      ->capture_default_str();
+  app.add_option("--heartbeat-timeout", o.channel.heartbeat_timeout_s,
+                 "Silence after which the coupler counts as lost, s")
+      ->type_name("S")
+      ->capture_default_str();
+  app.add_option("--connect-timeout", o.channel.connect_timeout_s,
+                 "The coupler's first reply must come within this, s")
+      ->type_name("S")
+      ->capture_default_str();
+  app.add_flag(
+      "--no-shared-memory", [&o](std::int64_t) { o.channel.shared_memory = false; },
+      "Send large arrays through the socket only, never through a shared-memory "
+      "segment");
+  // Hidden (group ""): the launcher's key file text on an inherited descriptor, and a
+  // pretended protocol version for the tests of the refusal.
+  app.add_option("--key-fd", o.key_fd, "")->group("");
+  app.add_option("--protocol-version", o.channel.protocol_version, "")->group("");
+  return connect;
+}
+
+int run_node(NodeOptions o, NodeLogic& logic) {
+  o.channel.role = logic.role();
+  if (o.endpoint.empty()) {
+    std::cerr << o.channel.name << ": --connect ENDPOINT is required (see '" << o.channel.name
+              << " --help')\n";
     return kExitUsage;
   }
+  transport::ChannelOptions& opt = o.channel;
+  const std::string& endpoint = o.endpoint;
+  const std::string& key_file = o.key_file;
+  const int key_fd = o.key_fd;
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);

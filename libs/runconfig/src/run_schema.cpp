@@ -223,8 +223,15 @@ void apply_implied_values(config::Config& cfg) {
   }
 }
 
-config::Config load_run_config(const std::string& path) {
+config::Config load_run_config(const std::string& path, const std::vector<std::string>& overrides) {
   auto cfg = config::Config::load_file(path, run_schema());
+  for (const auto& kv : overrides) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) {
+      throw config::ConfigError("--set " + kv + ": expected KEY=VALUE");
+    }
+    cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
+  }
   apply_implied_values(cfg);
   check_cross_keys(cfg);
   return cfg;

@@ -11,14 +11,33 @@
 //     to the cfd.backend choices in libs/runconfig.
 
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "wurster/config/schema.hpp"
 #include "wurster/v1/wurster.pb.h"
 
 namespace wurster::cfd {
+
+/// One section of a backend's diagnostics, tagged so that a caller selects what it reports
+/// by topic, never by the wording of the text.
+struct Diagnostic {
+  enum class Topic {
+    kSolver,            ///< time, substeps, cells, solver cost, inflow, continuity residual
+    kScalars,           ///< heat and vapour contents, sources, outflow
+    kPressureDrop,      ///< pressure drop bottom-to-outlet
+    kDistributor,       ///< the distributor's flows and inlet faces (and an imposed split's loss)
+    kDistributorSplit,  ///< a computed distributor split (its first line carries the gas time)
+    kScreen,            ///< the screen layer's loss
+    kTubeFlow,          ///< the flow up the tube and the annulus at mid-tube height
+    kJet,               ///< the sub-grid nozzle jet
+  };
+  Topic topic;
+  std::string text;  ///< one or more lines, each ending in '\n'
+};
 
 /// One gas solver.
 class Backend {
@@ -28,9 +47,11 @@ class Backend {
   virtual v1::GasFields init(const config::Config& cfg) = 0;
   /// Advances one coupling step.
   virtual v1::GasFields advance(const v1::CfdAdvance& request) = 0;
-  /// Human-readable diagnostics of the current state (flow split, pressure drop, solver
-  /// cost); empty when the backend has none.
-  [[nodiscard]] virtual std::string summary() const { return {}; }
+  /// Diagnostics of the current state (flow split, pressure drop, solver cost), by topic;
+  /// empty when the backend has none.
+  [[nodiscard]] virtual std::vector<Diagnostic> diagnostics() const { return {}; }
+  /// The texts of diagnostics() of the topics given (all when `topics` is empty), in order.
+  [[nodiscard]] std::string summary(std::initializer_list<Diagnostic::Topic> topics = {}) const;
   /// Writes the whole state to `file` atomically, for a checkpoint (fv_checkpoint.cpp).
   /// Default: std::logic_error (the backend cannot checkpoint).
   virtual void save_state(const std::string& file) const;

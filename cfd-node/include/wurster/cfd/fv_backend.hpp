@@ -45,7 +45,7 @@ class FvBackend final : public Backend {
  public:
   v1::GasFields init(const config::Config& cfg) override;
   v1::GasFields advance(const v1::CfdAdvance& request) override;
-  [[nodiscard]] std::string summary() const override;
+  [[nodiscard]] std::vector<Diagnostic> diagnostics() const override;
   void save_state(const std::string& file) const override;
   v1::GasFields load_state(const std::string& file) override;
 

@@ -14,9 +14,23 @@ namespace wurster::dem {
 /// Solver settings from a validated run config (ConfigError for a bad model combination).
 [[nodiscard]] DemSettings make_settings(const config::Config& cfg);
 
-/// Checks run.coupling_dt / dem.substeps against the Rayleigh and Hertz times: throws
-/// ConfigError with the numbers when refused, prints a warning when marginal; returns dt.
-double check_time_step(const DemSolver& solver, const config::Config& cfg);
+/// The DEM step of a run config that passed check_time_step.
+struct TimeStep {
+  double dt = 0.0;      ///< run.coupling_dt / dem.substeps, s
+  std::string warning;  ///< the numbers when the step is marginal (DemSolver::check_time_step); ""
+                        ///< when fine
+};
+
+/// Checks run.coupling_dt / dem.substeps against the Rayleigh and Hertz times of the
+/// solver's particles and walls (DemSolver::check_time_step): throws ConfigError naming
+/// dem.substeps, its value, the limits and the smallest substep count that meets them when
+/// refused. The one implementation of this check: dem-node (coupled and standalone) and
+/// `wurster check` / `wurster run` (before anything starts) all call it.
+[[nodiscard]] TimeStep check_time_step(const DemSolver& solver, const config::Config& cfg);
+
+/// The same for a run config alone: builds its solver (make_solver: walls and particles,
+/// as the run does) and checks it.
+[[nodiscard]] TimeStep check_time_step(const config::Config& cfg);
 
 /// The vessel of geometry.* (build_vessel), or nullptr for geometry.vessel = none;
 /// ConfigError for impossible dimensions or a bad STL.

@@ -3,12 +3,15 @@
 // no gas) from t = 0 to run.end_time and writes the particles with io::ParticleWriter.
 
 #include <string>
+#include <vector>
 
 namespace wurster::dem {
 
-/// Runs CONFIG standalone into output_dir (created; particles.h5/.xmf, config.resolved.yaml).
+/// Runs CONFIG standalone into output_dir (created; particles.h5/.xmf, config.resolved.yaml),
+/// with `overrides` ("KEY=VALUE", the command line's --set) applied after the file.
 /// Returns a process exit code (0 done, 1 failure, 2 config error); messages go to stderr,
 /// progress and the final particle-steps per second to stdout.
-int run_standalone(const std::string& config_path, const std::string& output_dir);
+int run_standalone(const std::string& config_path, const std::string& output_dir,
+                   const std::vector<std::string>& overrides = {});
 
 }  // namespace wurster::dem

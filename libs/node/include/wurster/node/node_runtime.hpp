@@ -1,7 +1,8 @@
 #pragma once
 // What every node process shares: command line, handshake, request loop, heartbeats,
-// clean stop on SIGINT/SIGTERM, exit codes. A node implements NodeLogic; its main() is
-// one call to run_node().
+// clean stop on SIGINT/SIGTERM, exit codes. A node implements NodeLogic; its main() declares
+// the node options (add_node_options) on its command line (libs/cli), parses, and calls
+// run_node().
 
 #include <atomic>
 #include <stdexcept>
@@ -11,6 +12,11 @@
 #include "wurster/config/schema.hpp"
 #include "wurster/transport/channel.hpp"
 #include "wurster/v1/wurster.pb.h"
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
 
 namespace wurster::node {
 
@@ -67,9 +73,23 @@ class NodeLogic {
 int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& name,
           const std::atomic<bool>& stop, double connect_timeout_s = 30.0);
 
-/// Full main(): parses `--connect ENDPOINT` (required), `--name`, `--heartbeat-interval S`,
-/// `--heartbeat-timeout S`, `--connect-timeout S`, `--help`; installs SIGINT/SIGTERM
-/// handlers; connects and serves.
-int run_node(int argc, char** argv, NodeLogic& logic, const std::string& default_name);
+/// The command line of a node that connects to a coupler (add_node_options).
+struct NodeOptions {
+  std::string endpoint;  ///< --connect (required to serve)
+  std::string key_file;  ///< --key FILE
+  int key_fd = -1;       ///< --key-fd FD (hidden: the launcher's)
+  transport::ChannelOptions
+      channel;  ///< --name, heartbeats, --no-shared-memory; role set by run_node
+};
+
+/// Declares the node options on `app` (libs/cli): --connect ENDPOINT, --key FILE, --name,
+/// --heartbeat-interval S, --heartbeat-timeout S, --connect-timeout S, --no-shared-memory
+/// (and the hidden --key-fd, --protocol-version). Returns the --connect option.
+CLI::Option* add_node_options(CLI::App& app, NodeOptions& options);
+
+/// A node's main after parsing: installs SIGINT/SIGTERM handlers, reads the key, connects
+/// to options.endpoint and serves (exit code as serve(); kExitUsage without --connect or
+/// for a bad key).
+int run_node(NodeOptions options, NodeLogic& logic);
 
 }  // namespace wurster::node

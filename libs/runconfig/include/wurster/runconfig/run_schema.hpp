@@ -49,8 +49,11 @@ void check_memory(const config::Config& cfg);
 /// config::ConfigError naming the key, the bad name and the allowed names.
 [[nodiscard]] std::set<std::string> output_selection(const config::Config& cfg);
 
-/// Loads a run config file: schema validation, then check_cross_keys.
-[[nodiscard]] config::Config load_run_config(const std::string& path);
+/// Loads a run config file: schema validation, then each override ("KEY=VALUE", the
+/// command line's --set, later ones win; errors name the key as libs/config does), then
+/// apply_implied_values and check_cross_keys.
+[[nodiscard]] config::Config load_run_config(const std::string& path,
+                                             const std::vector<std::string>& overrides = {});
 
 /// Parses resolved YAML (as sent in Welcome) against the run schema.
 [[nodiscard]] config::Config parse_run_config(const std::string& yaml,

@@ -15,7 +15,8 @@ target_link_libraries(wurster_coupler
           wurster_warnings)
 
 add_executable(coupler src/main.cpp)
-target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_io wurster_warnings)
+target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_io wurster_cli
+  wurster_warnings)
 
 add_executable(coupler_tests tests/coupler_tests.cpp)
 target_link_libraries(coupler_tests PRIVATE wurster_exchange OpenMP::OpenMP_CXX GTest::gtest_main wurster_warnings)

@@ -1,8 +1,11 @@
 # The `wurster` launcher.
 add_library(wurster_launcher STATIC src/launcher.cpp src/sweep.cpp)
 target_include_directories(wurster_launcher PUBLIC include)
-target_link_libraries(wurster_launcher PRIVATE wurster_runconfig wurster_config wurster_io
-  wurster_checkpoint wurster_transport wurster_warnings)
+# wurster_cli: the command line (PUBLIC: commands.hpp is CLI11's). wurster_dem_node: the
+# DEM time-step check that wurster check and wurster run make before anything starts
+# (dem::check_time_step, the one dem-node applies).
+target_link_libraries(wurster_launcher PUBLIC wurster_cli wurster_config PRIVATE wurster_runconfig
+  wurster_io wurster_checkpoint wurster_transport wurster_dem_node wurster_warnings)
 
 add_executable(wurster src/main.cpp)
 target_link_libraries(wurster PRIVATE wurster_launcher wurster_warnings)

@@ -11,7 +11,10 @@
 #include <fstream>
 #include <iostream>
 #include <random>
+#include <string>
+#include <vector>
 
+#include "wurster/cli/cli.hpp"
 #include "wurster/coupler/coupler.hpp"
 #include "wurster/io/run_dir.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -22,16 +25,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int /*sig*/) { g_stop.store(true); }
 
-void usage(std::ostream& os) {
-  os << "usage: coupler --config FILE --bind ENDPOINT [--run-dir DIR] [--run-id ID]\n"
-        "               [--status-fd FD] [--restart-from CHECKPOINT_DIR] [--key FILE]\n"
-        "Binds ENDPOINT (tcp://*:5555, tcp://127.0.0.1:0, ipc:///tmp/w.sock), waits for the\n"
-        "nodes the config enables, runs to run.end_time, writes DIR/particles.h5 + .xmf.\n"
-        "--key FILE: the coupler's key file (`wurster keys DIR` writes DIR/coupler.key):\n"
-        "only nodes with a key of the same run may connect, each for the role of its key.\n"
-        "A tcp ENDPOINT needs it unless the config sets run.insecure_tcp: true.\n";
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,42 +33,35 @@ int main(int argc, char** argv) {
   // with SIGPIPE before it can say anything.
   std::signal(SIGPIPE, SIG_IGN);
   std::string config_path, bind, run_dir = ".", run_id, restart_from, key_file;
+  std::vector<std::string> sets;
   int status_fd = -1, key_fd = -1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--help" || a == "-h") {
-      usage(std::cout);
-      return 0;
-    }
-    if (!has_value) {
-      std::cerr << "coupler: " << a << " needs a value (see --help)\n";
-      return 2;
-    }
-    if (a == "--config") {
-      config_path = argv[++i];
-    } else if (a == "--bind") {
-      bind = argv[++i];
-    } else if (a == "--run-dir") {
-      run_dir = argv[++i];
-    } else if (a == "--run-id") {
-      run_id = argv[++i];
-    } else if (a == "--restart-from") {
-      restart_from = argv[++i];
-    } else if (a == "--status-fd") {
-      status_fd = std::atoi(argv[++i]);
-    } else if (a == "--key") {
-      key_file = argv[++i];
-    } else if (a == "--key-fd") {  // (the launcher's: the key file's text on a descriptor)
-      key_fd = std::atoi(argv[++i]);
-    } else {
-      std::cerr << "coupler: unknown option '" << a << "' (see --help)\n";
-      return 2;
-    }
-  }
-  if (config_path.empty() || bind.empty()) {
-    std::cerr << "coupler: --config and --bind are required (see --help)\n";
-    return 2;
+  CLI::App app{
+      "coupler: owns the run clock and the exchange. Binds ENDPOINT (tcp://*:5555, "
+      "tcp://127.0.0.1:0, ipc:///tmp/w.sock), waits for the nodes the config enables, "
+      "runs to run.end_time and writes the run output into the run directory. "
+      "`wurster run` starts it; by hand, start each node with --connect.",
+      "coupler"};
+  wurster::cli::init(app);
+  app.add_option("--config", config_path, "The run config file")->type_name("FILE")->required();
+  wurster::cli::add_set(app, sets);
+  app.add_option("--bind", bind, "Endpoint to bind")->type_name("ENDPOINT")->required();
+  app.add_option("--run-dir", run_dir, "Run directory (created)")
+      ->type_name("DIR")
+      ->capture_default_str();
+  app.add_option("--run-id", run_id, "Run id in messages (default: run-<random>)")->type_name("ID");
+  app.add_option("--status-fd", status_fd, "Descriptor for the launcher's status lines")
+      ->type_name("FD");
+  app.add_option("--restart-from", restart_from, "Continue from this checkpoint folder")
+      ->type_name("CHECKPOINT_DIR");
+  app.add_option("--key", key_file,
+                 "The coupler's key file (`wurster keys DIR` writes DIR/coupler.key): only nodes "
+                 "with a key of the same run may connect, each for the role of its key. A tcp "
+                 "ENDPOINT needs it unless the config sets run.insecure_tcp: true")
+      ->type_name("FILE");
+  // Hidden (group ""): the launcher's key file text on an inherited descriptor.
+  app.add_option("--key-fd", key_fd, "")->group("");
+  if (const auto rc = wurster::cli::parse(app, argc, argv)) {
+    return *rc;
   }
   if (run_id.empty()) {
     std::random_device rd;
@@ -95,7 +81,7 @@ int main(int argc, char** argv) {
     }
   };
   try {
-    const auto cfg = wurster::runconfig::load_run_config(config_path);
+    const auto cfg = wurster::runconfig::load_run_config(config_path, sets);
     std::filesystem::create_directories(run_dir);
     // A shared lock on the launcher's marker for as long as this process lives, so nobody
     // clears write marks or removes the folder under a live coupler (libs/io/run_dir.hpp).

@@ -25,8 +25,11 @@
 #include <sstream>
 #include <vector>
 
+#include "commands.hpp"
 #include "sweep.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
+#include "wurster/dem/dem_node.hpp"
 #include "wurster/io/recovery.hpp"
 #include "wurster/io/run_dir.hpp"
 #include "wurster/node/checkpoint.hpp"
@@ -679,21 +682,24 @@ class Run {
   Clock::time_point started_ = Clock::now(), last_progress_{}, interrupt_at_{};
 };
 
+}  // namespace
+
 config::Config load_with_overrides(const std::string& path,
-                                   const std::vector<std::string>& overrides) {
-  auto cfg = config::Config::load_file(path, runconfig::run_schema());
-  for (const auto& kv : overrides) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos) {
-      throw config::ConfigError("--set " + kv + ": expected KEY=VALUE");
-    }
-    cfg.set_from_string(kv.substr(0, eq), kv.substr(eq + 1));
-  }
-  runconfig::apply_implied_values(cfg);
-  runconfig::check_cross_keys(cfg);
+                                   const std::vector<std::string>& overrides,
+                                   std::vector<std::string>* warnings) {
+  auto cfg = runconfig::load_run_config(path, overrides);
   runconfig::check_memory(cfg);
+  // The DEM step against the Rayleigh time and the contact duration, as dem-node checks it
+  // at step 0 (the same function: it builds the solver's walls and particles as the run
+  // does, a fraction of a second for 48k pellets).
+  const auto step = dem::check_time_step(cfg);
+  if (warnings != nullptr && !step.warning.empty()) {
+    warnings->push_back(step.warning);
+  }
   return cfg;
 }
+
+namespace {
 
 // Keys that may differ between a run and its restart: they change nothing that is
 // computed (the end time only extends or shortens the run).
@@ -806,35 +812,6 @@ std::string self_dir() {
   return ec ? "." : exe.parent_path().string();
 }
 
-void usage(std::ostream& os) {
-  os << "usage: wurster run CONFIG [--output DIR] [--overwrite | --restart] [--set KEY=VALUE]...\n"
-        "                   [--progress | --no-progress]\n"
-        "       wurster check CONFIG [--set KEY=VALUE]...\n"
-        "       wurster sweep PRESET... --output DIR [--parallel N] [--set KEY=VALUE]...\n"
-        "                     [--vary KEY=V1,V2,...] [--restart] [--no-compare]\n"
-        "                     [--analyze-arg ARG]...\n"
-        "       wurster repair RUN_DIR\n"
-        "       wurster config-reference [--format text|markdown]\n"
-        "       wurster keys DIR\n"
-        "       wurster --version\n"
-        "\n"
-        "run               start the coupler and the nodes the config enables, show progress,\n"
-        "                  write the run directory (default runs/<run.name>); --restart\n"
-        "                  continues a stopped run there from its latest complete checkpoint\n"
-        "                  (run.checkpoint_interval)\n"
-        "check             validate a config and print it resolved (every key)\n"
-        "sweep             run a family (each PRESET, times each value of the --vary key), N\n"
-        "                  at a time, into DIR/<run.name>[-key-value]; then DIR/sweep.csv and\n"
-        "                  the comparison report DIR/compare (wurster-analyze compare)\n"
-        "repair            clear the write marks a killed run (launcher included) left on\n"
-        "                  the .h5 files of RUN_DIR, so any HDF5 reader opens them (wurster\n"
-        "                  run --restart does it too)\n"
-        "config-reference  print every config key with type, unit, default and doc\n"
-        "keys              write the keys of a run started by hand over tcp: DIR/coupler.key\n"
-        "                  (coupler --key) and DIR/<node>.key for dem-node, cfd-node and\n"
-        "                  drying-node (--key), each mode 0600; copy each node's to its host\n";
-}
-
 // `wurster keys DIR`: a key file per process of a run started by hand.
 int write_run_keys(const fs::path& dir) {
   const std::vector<v1::Role> nodes{v1::ROLE_DEM, v1::ROLE_CFD, v1::ROLE_DRYING};
@@ -873,7 +850,11 @@ int write_run_keys(const fs::path& dir) {
 }  // namespace
 
 int run(const RunOptions& options) {
-  config::Config cfg = load_with_overrides(options.config_path, options.overrides);
+  std::vector<std::string> warnings;
+  config::Config cfg = load_with_overrides(options.config_path, options.overrides, &warnings);
+  for (const auto& w : warnings) {
+    std::cerr << "[wurster] warning: " << w << "\n";
+  }
   const fs::path dir = options.output_dir.empty() ? fs::path("runs") / cfg.get_string("run.name")
                                                   : fs::path(options.output_dir);
   std::string restart_from;
@@ -929,143 +910,124 @@ int run(const RunOptions& options) {
   return r.execute();
 }
 
+Command add_run_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "run",
+      "Start the coupler and the nodes the config enables, show progress, write the run "
+      "directory (default runs/<run.name>)");
+  auto o = std::make_shared<RunOptions>();
+  sub->add_option("CONFIG", o->config_path, "The run config file")->required();
+  sub->add_option("--output", o->output_dir, "Run directory (default runs/<run.name>)")
+      ->type_name("DIR");
+  auto* overwrite = sub->add_flag("--overwrite", o->overwrite,
+                                  "Replace an existing run directory (only one wurster run made)");
+  sub->add_flag("--restart", o->restart,
+                "Continue the stopped run in the run directory from its latest complete "
+                "checkpoint (run.checkpoint_interval); from the start when it has none")
+      ->excludes(overwrite);
+  cli::add_set(*sub, o->overrides);
+  auto* progress = sub->add_flag_callback(
+      "--progress", [o] { o->progress = 1; },
+      "Show a progress line (default: when stderr is a terminal)");
+  sub->add_flag_callback(
+         "--no-progress", [o] { o->progress = 0; }, "Print progress as log lines, every 5 s")
+      ->excludes(progress);
+  return {sub, [o] {
+            o->bin_dir = self_dir();
+            return run(*o);
+          }};
+}
+
+Command add_check_command(CLI::App& wurster) {
+  struct Options {
+    std::string config;
+    std::vector<std::string> sets;
+  };
+  auto* sub = wurster.add_subcommand(
+      "check",
+      "Make every check a run makes before it starts (schema and ranges, cross-key checks, "
+      "memory estimate, DEM time step against the Rayleigh time and the contact duration) "
+      "and print the config resolved (every key)");
+  auto o = std::make_shared<Options>();
+  sub->add_option("CONFIG", o->config, "The run config file")->required();
+  cli::add_set(*sub, o->sets);
+  return {sub, [o] {
+            std::vector<std::string> warnings;
+            const auto cfg = load_with_overrides(o->config, o->sets, &warnings);
+            std::cout << cfg.to_yaml();
+            std::cerr << "wurster: " << runconfig::estimate_memory(cfg).text() << "\n";
+            for (const auto& w : warnings) {
+              std::cerr << "wurster: warning: " << w << "\n";
+            }
+            std::cerr << "wurster: " << o->config << " is valid\n";
+            return kExitOk;
+          }};
+}
+
+Command add_repair_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "repair",
+      "Clear the write marks a killed run (launcher included) left on the .h5 files of "
+      "RUN_DIR, so any HDF5 reader opens them (wurster run --restart does it too)");
+  auto dir = std::make_shared<std::string>();
+  sub->add_option("RUN_DIR", *dir, "The run directory")->required();
+  return {sub, [dir] { return repair_command(*dir); }};
+}
+
+Command add_config_reference_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "config-reference", "Print every config key with type, unit, default, range and doc");
+  auto format = std::make_shared<std::string>("text");
+  sub->add_option("--format", *format, "Output format")
+      ->check(CLI::IsMember({"text", "markdown"}))
+      ->capture_default_str();
+  return {sub, [format] {
+            runconfig::run_schema().print_reference(std::cout, *format);
+            return kExitOk;
+          }};
+}
+
+Command add_keys_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "keys",
+      "Write the keys of a run started by hand over tcp: DIR/coupler.key (coupler --key) and "
+      "DIR/<node>.key for dem-node, cfd-node and drying-node (--key), each mode 0600; copy "
+      "each node's to its host");
+  auto dir = std::make_shared<std::string>();
+  sub->add_option("DIR", *dir, "The folder to write the key files into")->required();
+  return {sub, [dir] { return write_run_keys(*dir); }};
+}
+
 int main_entry(int argc, char** argv) {
   // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
   // program that quit) must fail with EPIPE, which is reported, and not kill the process
   // with SIGPIPE before it can say anything.
   std::signal(SIGPIPE, SIG_IGN);
-  std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    usage(args.empty() ? std::cerr : std::cout);
-    return args.empty() ? kExitUsage : kExitOk;
+  CLI::App app{
+      "wurster: one command for a whole Wurster-coater DEM-CFD run. "
+      "`wurster COMMAND --help` lists the options of a command.",
+      "wurster"};
+  cli::init(app);
+  app.require_subcommand(1);
+  // One line per subcommand (commands.hpp: how to add one).
+  const std::vector<Command> commands{
+      add_run_command(app),
+      add_check_command(app),
+      add_sweep_command(app),
+      add_repair_command(app),
+      add_config_reference_command(app),
+      add_keys_command(app),
+  };
+  if (const auto rc = cli::parse(app, argc, argv)) {
+    return *rc;
   }
-  if (args[0] == "--version") {
-    std::cout << "wurster 0.1.0 (protocol wurster.v1)\n";
-    return kExitOk;
-  }
-  const std::string cmd = args[0];
   try {
-    if (cmd == "config-reference") {
-      std::string format = "text";
-      for (std::size_t i = 1; i < args.size(); ++i) {
-        if (args[i] == "--format" && i + 1 < args.size()) {
-          format = args[++i];
-        } else {
-          std::cerr << "wurster config-reference: unknown option '" << args[i] << "'\n";
-          return kExitUsage;
-        }
-      }
-      runconfig::run_schema().print_reference(std::cout, format);
-      return kExitOk;
-    }
-    if (cmd == "sweep") {
-      SweepOptions so;
-      so.self_exe = self_dir() + "/wurster";
-      for (std::size_t i = 1; i < args.size(); ++i) {
-        const std::string& a = args[i];
-        auto value = [&]() -> std::string {
-          if (i + 1 >= args.size()) {
-            throw std::invalid_argument(a + " needs a value");
-          }
-          return args[++i];
-        };
-        if (a == "--output") {
-          so.output_dir = value();
-        } else if (a == "--parallel") {
-          const std::string v = value();
-          try {
-            so.parallel = std::stoi(v);
-          } catch (const std::exception&) {
-            throw std::invalid_argument("--parallel " + v + ": expected a whole number >= 1");
-          }
-        } else if (a == "--set") {
-          so.overrides.push_back(value());
-        } else if (a == "--vary") {
-          if (!so.vary.empty()) {
-            throw std::invalid_argument("--vary may be given once");
-          }
-          so.vary = value();
-        } else if (a == "--restart") {
-          so.restart = true;
-        } else if (a == "--no-compare") {
-          so.compare = false;
-        } else if (a == "--analyze-arg") {
-          so.analyze_args.push_back(value());
-        } else if (!a.empty() && a[0] == '-') {
-          throw std::invalid_argument("unknown option '" + a + "' (see wurster --help)");
-        } else {
-          so.presets.push_back(a);
-        }
-      }
-      return sweep(so, [](const std::string& path, const std::vector<std::string>& sets) {
-        try {
-          return load_with_overrides(path, sets);
-        } catch (const config::ConfigError& e) {
-          throw config::ConfigError(path + ": " + e.what());
-        }
-      });
-    }
-    if (cmd == "repair") {
-      if (args.size() != 2 || (!args[1].empty() && args[1][0] == '-')) {
-        std::cerr << "usage: wurster repair RUN_DIR\n";
-        return kExitUsage;
-      }
-      return repair_command(args[1]);
-    }
-    if (cmd == "keys") {
-      if (args.size() != 2 || args[1].empty() || args[1][0] == '-') {
-        throw std::invalid_argument(
-            "keys needs one argument, the folder to write the key "
-            "files into (see wurster --help)");
-      }
-      return write_run_keys(args[1]);
-    }
-    if (cmd != "run" && cmd != "check") {
-      std::cerr << "wurster: unknown command '" << cmd
-                << "'; valid: run, check, sweep, repair, keys, config-reference\n";
-      return kExitUsage;
-    }
-    RunOptions o;
-    o.bin_dir = self_dir();
-    for (std::size_t i = 1; i < args.size(); ++i) {
-      const std::string& a = args[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= args.size()) {
-          throw std::invalid_argument(a + " needs a value");
-        }
-        return args[++i];
-      };
-      if (a == "--output") {
-        o.output_dir = value();
-      } else if (a == "--overwrite") {
-        o.overwrite = true;
-      } else if (a == "--restart") {
-        o.restart = true;
-      } else if (a == "--set") {
-        o.overrides.push_back(value());
-      } else if (a == "--progress") {
-        o.progress = 1;
-      } else if (a == "--no-progress") {
-        o.progress = 0;
-      } else if (!a.empty() && a[0] == '-') {
-        throw std::invalid_argument("unknown option '" + a + "' (see wurster --help)");
-      } else if (o.config_path.empty()) {
-        o.config_path = a;
-      } else {
-        throw std::invalid_argument("unexpected argument '" + a + "'");
+    for (const auto& c : commands) {
+      if (c.app->parsed()) {
+        return c.run();
       }
     }
-    if (o.config_path.empty()) {
-      throw std::invalid_argument(cmd + " needs a CONFIG file");
-    }
-    if (cmd == "check") {
-      const auto cfg = load_with_overrides(o.config_path, o.overrides);
-      std::cout << cfg.to_yaml();
-      std::cerr << "wurster: " << runconfig::estimate_memory(cfg).text() << "\n";
-      std::cerr << "wurster: " << o.config_path << " is valid\n";
-      return kExitOk;
-    }
-    return run(o);
+    return kExitUsage;  // (require_subcommand: not reached)
   } catch (const config::ConfigError& e) {
     std::cerr << "wurster: config error: " << e.what() << "\n";
     return kExitUsage;

@@ -20,7 +20,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "commands.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
+#include "wurster/launcher/launcher.hpp"
 
 namespace fs = std::filesystem;
 
@@ -295,6 +298,49 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
   say("comparison report: " + (out / "compare" / "index.html").string() +
       "; table: " + (out / "sweep.csv").string());
   return rc;
+}
+
+Command add_sweep_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "sweep",
+      "Run a family (each PRESET, times each value of the --vary key), N at a time, into "
+      "DIR/<run.name>[-key-value]; then DIR/sweep.csv and the comparison report DIR/compare "
+      "(wurster-analyze compare)");
+  auto o = std::make_shared<SweepOptions>();
+  sub->add_option("PRESET", o->presets, "Run config files, one run each (times the --vary values)")
+      ->required();
+  sub->add_option("--output", o->output_dir, "Folder of the family: one run directory per member")
+      ->type_name("DIR")
+      ->required();
+  sub->add_option("--parallel", o->parallel, "Runs side by side")
+      ->type_name("N")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cli::add_set(*sub, o->overrides);
+  sub->add_option("--vary", o->vary, "One run per value of KEY")->type_name("KEY=V1,V2,...");
+  sub->add_flag("--restart", o->restart,
+                "Continue members from their checkpoints (and start those never started)");
+  sub->add_flag_callback(
+      "--no-compare", [o] { o->compare = false; }, "Do not run the comparison");
+  sub->add_option("--analyze-arg", o->analyze_args,
+                  "Extra argument of wurster-analyze compare (repeatable; write "
+                  "--analyze-arg=--set for one that starts with -)")
+      ->type_name("ARG")
+      ->expected(1)
+      ->take_all()
+      ->allow_extra_args(false);
+  return {sub, [o] {
+            std::error_code ec;
+            const auto exe = fs::read_symlink("/proc/self/exe", ec);
+            o->self_exe = ((ec ? fs::path(".") : exe.parent_path()) / "wurster").string();
+            return sweep(*o, [](const std::string& path, const std::vector<std::string>& sets) {
+              try {
+                return load_with_overrides(path, sets);
+              } catch (const config::ConfigError& e) {
+                throw config::ConfigError(path + ": " + e.what());
+              }
+            });
+          }};
 }
 
 }  // namespace wurster::launcher

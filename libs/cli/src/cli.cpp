@@ -25,14 +25,11 @@ std::string command_path(const CLI::App& app) {
 std::optional<int> answer(const CLI::App& app, const CLI::ParseError& e, std::ostream& out,
                           std::ostream& err) {
   if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
-    // --help, --help-all or --version: CLI11 carries the text in the exception.
+    // --help or --help-all (the text comes from the app), --version (from the exception).
     if (dynamic_cast<const CLI::CallForHelp*>(&e) != nullptr ||
         dynamic_cast<const CLI::CallForAllHelp*>(&e) != nullptr) {
-      const CLI::App* at = &app;
-      while (!at->get_subcommands().empty()) {
-        at = at->get_subcommands().back();
-      }
-      out << at->help("", dynamic_cast<const CLI::CallForAllHelp*>(&e) != nullptr
+      // help() descends into the subcommands that were parsed ("Usage: wurster run ...").
+      out << app.help("", dynamic_cast<const CLI::CallForAllHelp*>(&e) != nullptr
                               ? CLI::AppFormatMode::All
                               : CLI::AppFormatMode::Normal);
     } else {

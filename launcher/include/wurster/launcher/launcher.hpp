@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "wurster/config/schema.hpp"
+
 namespace wurster::launcher {
 
 /// Options of `wurster run`.
@@ -23,7 +25,17 @@ struct RunOptions {
 /// process exited 0; 1 a process failed; 2 config or usage error; 130 interrupted).
 int run(const RunOptions& options);
 
-/// `wurster` main with sub-commands run, check, config-reference.
+/// Reads a run config with every check a run makes before it starts: the schema and its
+/// ranges (libs/config), the overrides ("KEY=VALUE", --set), the cross-key checks, the
+/// memory estimate against this machine and the DEM time step against the Rayleigh time and
+/// the contact duration (dem::check_time_step, the one dem-node applies). Throws
+/// config::ConfigError naming the key; `warnings` (when given) receives what is accepted
+/// but marginal.
+config::Config load_with_overrides(const std::string& path,
+                                   const std::vector<std::string>& overrides,
+                                   std::vector<std::string>* warnings = nullptr);
+
+/// `wurster` main with the subcommands of commands.hpp.
 int main_entry(int argc, char** argv);
 
 }  // namespace wurster::launcher

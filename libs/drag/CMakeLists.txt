@@ -10,7 +10,7 @@ target_link_libraries(wurster_drag PRIVATE wurster_warnings)
 
 # Drag explorer: table (CSV) and comparison plot (SVG) of the registered laws.
 add_executable(wurster-drag tools/drag_explorer.cpp)
-target_link_libraries(wurster-drag PRIVATE wurster_drag wurster_warnings)
+target_link_libraries(wurster-drag PRIVATE wurster_drag wurster_cli wurster_warnings)
 
 add_executable(drag_tests tests/drag_tests.cpp)
 target_link_libraries(drag_tests PRIVATE wurster_drag GTest::gtest_main wurster_warnings)

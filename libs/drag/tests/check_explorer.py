@@ -89,7 +89,8 @@ def main():
     check_good_run(exe, os.path.join(out, "two"), "gidaspow,beetstra", [0.5, 2.0, 8.0], 13,
                    ["--param", "gidaspow.blend=1"])
     bad = os.path.join(out, "bad")
-    check_bad(exe, bad, ["--modles", "all"], "unknown option '--modles'")
+    check_bad(exe, bad, ["--modles", "all"], "not expected: all --modles")  # CLI11's words
+    check_bad(exe, bad, ["--modles", "all"], "see 'wurster-drag --help'")
     check_bad(exe, bad, ["--models", "gidaspow,nope"], "unknown drag law 'nope'")
     check_bad(exe, bad, ["--slip", "1,x"], "'x' is not a number")
     check_bad(exe, bad, ["--slip", "-1"], "negative")
@@ -97,7 +98,13 @@ def main():
     check_bad(exe, bad, ["--eps-min", "0.9", "--eps-max", "0.5"], "gas-fraction range")
     check_bad(exe, bad, ["--eps-max", "1.2"], "gas-fraction range")
     check_bad(exe, bad, ["--diameter", "0"], "--diameter")
-    check_bad(exe, bad, ["--points"], "needs a value")
+    r = run(exe, ["--points"])  # (check_bad's --out DIR would be taken as the value)
+    if r.returncode != 2 or "--points: 1 required" not in r.stderr:
+        fail("--points without a value: exit %d, stderr:\n%s" % (r.returncode, r.stderr))
+    r = run(exe, ["--list"])
+    listed = [l.split(":")[0] for l in r.stdout.splitlines() if l and not l.startswith(" ")]
+    if r.returncode != 0 or sorted(listed) != sorted(names):
+        fail("--list: exit %d, laws %s, expected %s" % (r.returncode, listed, names))
     check_bad(exe, bad, ["--models", "gidaspow", "--param", "gidaspow.swich=1"],
               "valid parameters")
     check_bad(exe, bad, ["--models", "gidaspow", "--param", "gidaspow.switch_gas_fraction=3"],

@@ -3,6 +3,7 @@
 //   wurster-drag --models gidaspow,beetstra|all --slip 1,5 --eps-min 0.4 --eps-max 1.0
 //                --points 61 --diameter 1.75e-3 --density 1.2041 --viscosity 1.813e-5
 //                [--param gidaspow.blend=1 ...] --out DIR
+//   wurster-drag --list          (the registered laws and their parameters)
 //
 // Writes DIR/drag_table.csv and DIR/drag_comparison.svg (hand-written SVG, one panel per slip
 // velocity, beta on a log axis). CSV columns: model, slip_m_per_s, gas_fraction,
@@ -25,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "wurster/cli/cli.hpp"
 #include "wurster/drag/drag_law.hpp"
 #include "wurster/drag/kernels.hpp"
 
@@ -50,22 +52,6 @@ struct Options {
   std::map<std::string, wd::Params> params;  // per model
   std::filesystem::path out = ".";
 };
-
-constexpr const char* kUsage =
-    "usage: wurster-drag [--models NAME,NAME,...|all] [--slip W,W,...] [--eps-min E]\n"
-    "                    [--eps-max E] [--points N] [--diameter D] [--density RHO]\n"
-    "                    [--viscosity MU] [--param MODEL.NAME=VALUE]... [--out DIR]\n"
-    "  --models     drag laws to tabulate (default all)\n"
-    "  --slip       slip speeds |u - v| in m/s (default 1,5); one plot panel each\n"
-    "  --eps-min    smallest gas fraction, > 0 (default 0.4)\n"
-    "  --eps-max    largest gas fraction, <= 1 (default 1.0)\n"
-    "  --points     gas-fraction points, >= 2 (default 61)\n"
-    "  --diameter   particle diameter in m (default 1.75e-3)\n"
-    "  --density    gas density in kg/m3 (default 1.2041, air 20 C)\n"
-    "  --viscosity  gas viscosity in Pa s (default 1.813e-5, air 20 C)\n"
-    "  --param      model parameter, e.g. gidaspow.blend=1 (repeatable)\n"
-    "  --out        output folder, created if missing (default .)\n"
-    "writes OUT/drag_table.csv and OUT/drag_comparison.svg\n";
 
 double parse_number(const std::string& option, const std::string& text) {
   std::size_t used = 0;
@@ -94,80 +80,98 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return parts;
 }
 
-Options parse(int argc, char** argv, const wd::DragRegistry& registry) {
-  Options o;
-  std::string models_text = "all";
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::string value;
-    bool has_value = false;
-    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      has_value = true;
-    }
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage;
-      std::exit(0);
-    }
-    static const std::vector<std::string> known = {
-        "--models",   "--slip",    "--eps-min",   "--eps-max", "--points",
-        "--diameter", "--density", "--viscosity", "--param",   "--out"};
-    if (std::find(known.begin(), known.end(), arg) == known.end()) {
-      throw UsageError("unknown option '" + arg + "'");
-    }
-    if (!has_value) {
-      // A following "--option" is not a value (negative numbers have a single dash).
-      if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0) {
-        throw UsageError(arg + " needs a value");
-      }
-      value = argv[++i];
-    }
-    if (arg == "--models") {
-      models_text = value;
-    } else if (arg == "--slip") {
-      o.slips.clear();
-      for (const auto& s : split(value, ',')) {
-        const double w = parse_number(arg, s);
-        if (w < 0.0) {
-          throw UsageError("--slip: " + s + " is negative; slip speeds are >= 0 m/s");
-        }
-        o.slips.push_back(w);
-      }
-      if (o.slips.empty()) {
-        throw UsageError("--slip needs at least one value");
-      }
-    } else if (arg == "--eps-min") {
-      o.eps_min = parse_number(arg, value);
-    } else if (arg == "--eps-max") {
-      o.eps_max = parse_number(arg, value);
-    } else if (arg == "--points") {
-      const double n = parse_number(arg, value);
-      if (n != std::floor(n) || n < 2 || n > 100000) {
-        throw UsageError("--points: '" + value + "' must be an integer in [2, 100000]");
-      }
-      o.points = static_cast<int>(n);
-    } else if (arg == "--diameter") {
-      o.diameter = parse_number(arg, value);
-    } else if (arg == "--density") {
-      o.density = parse_number(arg, value);
-    } else if (arg == "--viscosity") {
-      o.viscosity = parse_number(arg, value);
-    } else if (arg == "--param") {
-      const auto dot = value.find('.');
-      const auto eq = value.find('=');
-      if (dot == std::string::npos || eq == std::string::npos || eq < dot) {
-        throw UsageError("--param: '" + value + "' is not MODEL.NAME=VALUE");
-      }
-      o.params[value.substr(0, dot)][value.substr(dot + 1, eq - dot - 1)] =
-          parse_number(arg, value.substr(eq + 1));
-    } else if (arg == "--out") {
-      if (value.empty()) {
-        throw UsageError("--out needs a folder");
-      }
-      o.out = value;
+// The command line as given (CLI11 through libs/cli); build_options checks the values.
+struct RawOptions {
+  std::string models = "all";
+  std::string slip, eps_min, eps_max, points, diameter, density, viscosity;
+  std::vector<std::string> params;
+  std::string out = ".";
+  bool list = false;
+};
+
+void declare(CLI::App& app, RawOptions& r) {
+  app.add_option("--models", r.models, "Drag laws to tabulate, or all (--list names them)")
+      ->type_name("NAME,NAME,...")
+      ->capture_default_str();
+  app.add_option("--slip", r.slip, "Slip speeds |u - v| in m/s (default 1,5); one plot panel each")
+      ->type_name("W,W,...");
+  app.add_option("--eps-min", r.eps_min, "Smallest gas fraction, > 0 (default 0.4)")
+      ->type_name("E");
+  app.add_option("--eps-max", r.eps_max, "Largest gas fraction, <= 1 (default 1.0)")
+      ->type_name("E");
+  app.add_option("--points", r.points, "Gas-fraction points, >= 2 (default 61)")->type_name("N");
+  app.add_option("--diameter", r.diameter, "Particle diameter in m (default 1.75e-3)")
+      ->type_name("D");
+  app.add_option("--density", r.density, "Gas density in kg/m3 (default 1.2041, air 20 C)")
+      ->type_name("RHO");
+  app.add_option("--viscosity", r.viscosity, "Gas viscosity in Pa s (default 1.813e-5, air 20 C)")
+      ->type_name("MU");
+  app.add_option("--param", r.params, "Model parameter, e.g. gidaspow.blend=1 (repeatable)")
+      ->type_name("MODEL.NAME=VALUE")
+      ->expected(1)
+      ->take_all()
+      ->allow_extra_args(false);
+  app.add_option("--out", r.out, "Output folder, created if missing")
+      ->type_name("DIR")
+      ->capture_default_str();
+  app.add_flag("--list", r.list,
+               "List the registered drag laws (name, source, Reynolds number, parameters with "
+               "unit, default and range; the names coupling.drag.model takes) and exit");
+}
+
+// --list: every registered law, as coupling.drag.model and coupling.drag.<model>.* take them.
+void print_list(const wd::DragRegistry& registry, std::ostream& os) {
+  for (const auto& e : registry.entries()) {
+    os << e.name << ": " << e.doc << "\n  Reynolds number: " << e.reynolds << "\n";
+    for (const auto& p : e.params) {
+      os << "  " << e.name << "." << p.name << " = " << p.default_value
+         << (p.unit.empty() ? "" : " " + p.unit) << " in [" << p.min << ", " << p.max
+         << "]: " << p.doc << "\n";
     }
   }
+}
+
+Options build_options(const RawOptions& r, const wd::DragRegistry& registry) {
+  Options o;
+  const std::string& models_text = r.models;
+  if (!r.slip.empty()) {
+    o.slips.clear();
+    for (const auto& s : split(r.slip, ',')) {
+      const double w = parse_number("--slip", s);
+      if (w < 0.0) {
+        throw UsageError("--slip: " + s + " is negative; slip speeds are >= 0 m/s");
+      }
+      o.slips.push_back(w);
+    }
+    if (o.slips.empty()) {
+      throw UsageError("--slip needs at least one value");
+    }
+  }
+  if (!r.eps_min.empty()) o.eps_min = parse_number("--eps-min", r.eps_min);
+  if (!r.eps_max.empty()) o.eps_max = parse_number("--eps-max", r.eps_max);
+  if (!r.points.empty()) {
+    const double n = parse_number("--points", r.points);
+    if (n != std::floor(n) || n < 2 || n > 100000) {
+      throw UsageError("--points: '" + r.points + "' must be an integer in [2, 100000]");
+    }
+    o.points = static_cast<int>(n);
+  }
+  if (!r.diameter.empty()) o.diameter = parse_number("--diameter", r.diameter);
+  if (!r.density.empty()) o.density = parse_number("--density", r.density);
+  if (!r.viscosity.empty()) o.viscosity = parse_number("--viscosity", r.viscosity);
+  for (const auto& value : r.params) {
+    const auto dot = value.find('.');
+    const auto eq = value.find('=');
+    if (dot == std::string::npos || eq == std::string::npos || eq < dot) {
+      throw UsageError("--param: '" + value + "' is not MODEL.NAME=VALUE");
+    }
+    o.params[value.substr(0, dot)][value.substr(dot + 1, eq - dot - 1)] =
+        parse_number("--param", value.substr(eq + 1));
+  }
+  if (r.out.empty()) {
+    throw UsageError("--out needs a folder");
+  }
+  o.out = r.out;
   if (models_text == "all") {
     for (const auto& e : registry.entries()) {
       o.models.push_back(e.name);
@@ -458,11 +462,25 @@ int run(const Options& o, const wd::DragRegistry& registry) {
 int main(int argc, char** argv) {
   wd::DragRegistry registry;
   wd::register_builtin_drag_laws(registry);
+  CLI::App app{
+      "wurster-drag: tabulates the registered drag laws over a gas-fraction range and "
+      "draws them: OUT/drag_table.csv and OUT/drag_comparison.svg.",
+      "wurster-drag"};
+  wurster::cli::init(app);
+  RawOptions raw;
+  declare(app, raw);
+  if (const auto rc = wurster::cli::parse(app, argc, argv)) {
+    return *rc;
+  }
+  if (raw.list) {
+    print_list(registry, std::cout);
+    return 0;
+  }
   Options options;
   try {
-    options = parse(argc, argv, registry);
+    options = build_options(raw, registry);
   } catch (const UsageError& e) {
-    std::cerr << "wurster-drag: " << e.what() << '\n' << kUsage;
+    std::cerr << "wurster-drag: " << e.what() << "\nsee 'wurster-drag --help' for the options\n";
     return 2;
   }
   try {

@@ -14,7 +14,8 @@ void add_coupling(Schema& s) {
     names.push_back(e.name);
   }
   s.add_choice("coupling.drag.model", "schiller_naumann", names,
-               "Drag law (see `wurster-drag --list`); parameters in coupling.drag.<model>.*");
+               "Drag law (`wurster-drag --list` lists them with their parameters); parameters in "
+               "coupling.drag.<model>.*");
   for (const auto& e : registry.entries()) {
     for (const auto& p : e.params) {
       s.add_double("coupling.drag." + e.name + "." + p.name, p.default_value, p.unit, p.doc, p.min,

@@ -18,7 +18,8 @@ add_library(wurster_analysis STATIC
 target_include_directories(wurster_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(wurster_analysis PUBLIC cxx_std_20)
-target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen wurster_io wurster_warnings)
+target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen wurster_io wurster_cli
+  wurster_warnings)
 
 add_executable(wurster-analyze tools/wurster_analyze.cpp)
 target_link_libraries(wurster-analyze PRIVATE wurster_analysis wurster_warnings)

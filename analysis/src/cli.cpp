@@ -14,23 +14,11 @@
 #include "wurster/analysis/pept_reader.hpp"
 #include "wurster/analysis/report.hpp"
 #include "wurster/analysis/run_reader.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/io/run_dir.hpp"
 
 namespace wurster::analysis {
 namespace {
-
-constexpr const char* kUsage =
-    "usage:\n"
-    "  wurster-analyze analyze INPUT --out DIR [--format auto|run|pept|liggghts] [--label NAME]\n"
-    "                  [--config FILE.yaml] [--set key=value]...\n"
-    "  wurster-analyze compare --out DIR [--config FILE.yaml] [--set key=value]... "
-    "[LABEL=]INPUT...\n"
-    "  wurster-analyze locate LOR_FILE --out LOCATIONS.csv [--config FILE.yaml] [--set "
-    "key=value]...\n"
-    "  wurster-analyze params\n"
-    "INPUT: a Wurster run directory (or its particles.h5), a PEPT location file, or LIGGGHTS\n"
-    "dump file(s) (a file, or a directory of them).\n"
-    "Exit codes: 0 done, 1 failure, 2 usage, parameter or input error.\n";
 
 class UsageError : public InputError {
  public:
@@ -67,52 +55,63 @@ AnalysisParams params_for(const Options& o, const std::string& input, std::strin
   return p;
 }
 
-Options parse(const std::vector<std::string>& args) {
+// The subcommands and their options (CLI11 through libs/cli); the commands check the
+// number of inputs themselves.
+struct Parser {
+  CLI::App app{
+      "wurster-analyze: cycle and residence times, spray statistics, growth model, "
+      "PEPT. INPUT: a Wurster run directory (or its particles.h5), a PEPT location "
+      "file, or LIGGGHTS dump file(s) (a file, or a directory of them). Exit codes: 0 "
+      "done, 1 failure, 2 usage, parameter or input error.",
+      "wurster-analyze"};
   Options o;
-  if (args.empty()) {
-    throw UsageError("no command given");
+
+  Parser() {
+    cli::init(app);
+    app.require_subcommand(1);
+    auto* analyze =
+        app.add_subcommand("analyze", "Analyse one input into a report (DIR/index.html)");
+    analyze->add_option("INPUT", o.positional, "The input")->required();
+    common(*analyze, "Report folder");
+    auto* compare = app.add_subcommand(
+        "compare", "Analyse two or more inputs and compare them (DIR/index.html)");
+    compare->add_option("INPUT", o.positional, "[LABEL=]INPUT, two or more")->required();
+    common(*compare, "Report folder");
+    auto* locate = app.add_subcommand(
+        "locate", "Locate a PEPT tracer from lines of response (LOR_FILE) into LOCATIONS.csv");
+    locate->add_option("LOR_FILE", o.positional, "The lines of response")->required();
+    common(*locate, "Locations file (CSV)");
+    app.add_subcommand("params", "Print the parameter reference (Markdown)");
   }
-  o.command = args[0];
-  std::vector<std::string> sets;
-  std::vector<std::string> configs;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) {
-        throw UsageError(a + ": needs a value");
-      }
-      return args[++i];
-    };
-    if (a == "--out") {
-      o.out = value();
-    } else if (a == "--format") {
-      o.format = value();
-      if (o.format != "auto" && o.format != "run" && o.format != "pept" && o.format != "liggghts") {
-        throw UsageError("--format: '" + o.format + "' is not one of auto, run, pept, liggghts");
-      }
-    } else if (a == "--label") {
-      o.label = value();
-    } else if (a == "--config") {
-      configs.push_back(value());
-    } else if (a == "--set") {
-      sets.push_back(value());
-    } else if (a.starts_with("--")) {
-      throw UsageError("unknown option '" + a + "'");
-    } else {
-      o.positional.push_back(a);
-    }
+
+  void common(CLI::App& sub, const std::string& out_doc) {
+    sub.add_option("--out", o.out, out_doc)->type_name("DIR")->required();
+    sub.add_option("--format", o.format, "Input format")
+        ->check(CLI::IsMember({"auto", "run", "pept", "liggghts"}))
+        ->capture_default_str();
+    sub.add_option("--label", o.label, "Name of the input in the report")->type_name("NAME");
+    sub.add_option("--config", o.configs, "Parameter file (YAML; repeatable, in order)")
+        ->type_name("FILE.yaml")
+        ->expected(1)
+        ->take_all()
+        ->allow_extra_args(false);
+    cli::add_set(sub, o.sets)
+        ->description(
+            "Override one parameter after the --config files, e.g. --set "
+            "geometry.bed_surface_mm=30 (repeatable; `wurster-analyze params` lists "
+            "them)");
   }
-  // Files first, then --set, so the command line wins.
-  for (const auto& c : configs) {
+};
+
+// The parameters: defaults, then the --config files, then --set, so the command line wins.
+void apply_parameters(Options& o) {
+  for (const auto& c : o.configs) {
     apply_yaml_file(o.params, c);
   }
-  for (const auto& s : sets) {
+  for (const auto& s : o.sets) {
     apply_setting(o.params, s);
   }
   validate(o.params);
-  o.configs = configs;
-  o.sets = sets;
-  return o;
 }
 
 struct Analysed {
@@ -301,13 +300,19 @@ int command_locate(const Options& o, std::ostream& out) {
 
 }  // namespace
 
-int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+int run_cli(const std::vector<std::string>& args_in, std::ostream& out, std::ostream& err) {
+  std::vector<std::string> args = args_in;
+  if (!args.empty() && args[0] == "help") {
+    args[0] = "--help";  // (the old spelling)
+  }
+  Parser parser;
+  if (const auto rc = cli::parse(parser.app, args, out, err)) {
+    return *rc;
+  }
+  Options& o = parser.o;
+  o.command = parser.app.get_subcommands().front()->get_name();
   try {
-    if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
-      out << kUsage;
-      return 0;
-    }
-    const Options o = parse(args);
+    apply_parameters(o);
     if (o.command == "analyze") {
       return command_analyze(o, out);
     }
@@ -317,13 +322,11 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     if (o.command == "locate") {
       return command_locate(o, out);
     }
-    if (o.command == "params") {
-      write_param_reference(out);
-      return 0;
-    }
-    throw UsageError("unknown command '" + o.command + "'");
+    write_param_reference(out);  // params
+    return 0;
   } catch (const UsageError& e) {
-    err << "wurster-analyze: " << e.what() << "\n" << kUsage;
+    err << "wurster-analyze: " << e.what() << "\nsee 'wurster-analyze " << o.command
+        << " --help' for the options\n";
     return 2;
   } catch (const InputError& e) {
     err << "wurster-analyze: " << e.what() << "\n";

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -105,6 +106,112 @@ std::string describe(int status) {
     return std::string("killed by signal ") + std::to_string(WTERMSIG(status));
   }
   return "unknown";
+}
+
+// A CSV field, quoted (with doubled quotes) when it holds a comma or a quote.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"") == std::string::npos) {
+    return text;
+  }
+  std::string q = "\"";
+  for (const char c : text) {
+    q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return q + "\"";
+}
+
+int wait_for(pid_t pid) {
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return st;
+}
+
+// The last line of `log` that starts with "wurster-analyze: " (its error), without the prefix.
+std::string analysis_error(const fs::path& log) {
+  std::ifstream in(log);
+  const std::string prefix = "wurster-analyze: ";
+  std::string last;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(prefix, 0) == 0) {
+      last = line.substr(prefix.size());
+    }
+  }
+  return last.empty() ? "see " + log.string() : last;
+}
+
+using Say = std::function<void(const std::string&)>;
+
+// Runs wurster-analyze compare over the finished members. When the analysis refuses an input
+// (exit 2: a run too short for the bed surface to be found, say), each member is analysed on
+// its own to find which ones it can use, those are compared, and the others are listed in
+// `not_compared` with the analysis's reason. Returns 1 when the analysis itself failed (exit
+// 1, a signal), else 0: a comparison that the data do not allow is a result, not a failure.
+int compare_members(const SweepOptions& o, const fs::path& out, const std::vector<std::string>& ok,
+                    std::map<std::string, std::string>& not_compared, const Say& say) {
+  if (ok.size() < 2) {
+    say(ok.empty() ? std::string("no run finished: nothing to compare")
+                   : "one run finished: nothing to compare it with");
+    return 0;
+  }
+  const fs::path analyze = fs::path(o.self_exe).parent_path() / "wurster-analyze";
+  auto compare = [&](const std::vector<std::string>& labels) {
+    std::vector<std::string> argv{analyze.string(), "compare", "--out", (out / "compare").string()};
+    argv.insert(argv.end(), o.analyze_args.begin(), o.analyze_args.end());
+    for (const auto& label : labels) {
+      argv.push_back(label + "=" + (out / label).string());
+    }
+    return wait_for(start_child(argv, out / "compare.log"));
+  };
+  int st = compare(ok);
+  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+    say("comparison report: " + (out / "compare" / "index.html").string());
+    return 0;
+  }
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 2)) {
+    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    return 1;
+  }
+  say("the analysis refused an input (" + analysis_error(out / "compare.log") +
+      "); analysing each run on its own");
+  std::vector<std::string> usable;
+  for (const auto& label : ok) {
+    std::vector<std::string> argv{analyze.string(), "analyze", (out / label).string(), "--out",
+                                  (out / "analysis" / label).string()};
+    argv.insert(argv.end(), o.analyze_args.begin(), o.analyze_args.end());
+    const fs::path log = out / "analysis" / (label + ".log");
+    fs::create_directories(log.parent_path());
+    st = wait_for(start_child(argv, log));
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+      usable.push_back(label);
+    } else if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
+      not_compared[label] = analysis_error(log);
+      say("not compared: " + label + ": " + not_compared[label]);
+    } else {
+      say("analysis of " + label + " failed: " + describe(st) + " (log: " + log.string() + ")");
+      return 1;
+    }
+  }
+  if (not_compared.size() == ok.size()) {
+    say("no run could be analysed, so there is no comparison report; where the bed surface "
+        "is not found (runs too short for a bed to form), give its height: "
+        "--analyze-arg=--set --analyze-arg=geometry.bed_surface_mm=H");
+    return 0;
+  }
+  if (usable.size() < 2) {
+    say("only " + usable.front() + " could be analysed: its report is " +
+        (out / "analysis" / usable.front() / "index.html").string() +
+        "; nothing to compare it with");
+    return 0;
+  }
+  st = compare(usable);
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
+    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    return 1;
+  }
+  say("comparison report of the " + std::to_string(usable.size()) +
+      " runs the analysis could use: " + (out / "compare" / "index.html").string());
+  return 0;
 }
 
 }  // namespace
@@ -252,52 +359,47 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
       }
     }
   }
-  // Summary table.
-  std::ofstream csv(out / "sweep.csv");
-  csv << "label,preset,overrides,outcome,wall_s,run_dir\n";
   std::vector<std::string> ok;
   for (const Member& m : members) {
-    std::string ov;
-    for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
-    csv << m.label << "," << m.preset << ",\"" << ov << "\","
-        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << "," << m.wall << ","
-        << (out / m.label).string() << "\n";
     if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
       ok.push_back(m.label);
     }
   }
+  // The comparison, of what can be compared: per member, "" (compared), or why not.
+  std::map<std::string, std::string> not_compared;
+  const int rc = ok.size() == members.size() ? 0 : 1;
+  int compare_rc = 0;
+  if (g_interrupted == 0 && o.compare) {
+    compare_rc = compare_members(o, out, ok, not_compared, say);
+  }
+  // Summary table.
+  std::ofstream csv(out / "sweep.csv");
+  csv << "label,preset,overrides,outcome,wall_s,run_dir,compared\n";
+  for (const Member& m : members) {
+    std::string ov;
+    for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
+    const bool finished = std::find(ok.begin(), ok.end(), m.label) != ok.end();
+    std::string compared;
+    if (g_interrupted == 0 && o.compare) {
+      const auto why = not_compared.find(m.label);
+      compared = !finished                   ? "no: the run did not finish"
+                 : why != not_compared.end() ? "no: " + why->second
+                                             : "yes";
+    }
+    csv << m.label << "," << m.preset << "," << csv_field(ov) << ","
+        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << "," << m.wall << ","
+        << (out / m.label).string() << "," << csv_field(compared) << "\n";
+  }
   csv.close();
-  int rc = ok.size() == members.size() ? 0 : 1;
   if (g_interrupted != 0) {
     say("sweep interrupted after " + std::to_string(ok.size()) + " of " +
         std::to_string(members.size()) + " runs; table: " + (out / "sweep.csv").string());
     return 130;
   }
-  if (!o.compare) {
-    return rc;
-  }
-  if (ok.size() < 2) {
-    say("fewer than two runs finished: no comparison report");
-    return 1;
-  }
-  const fs::path analyze = fs::path(o.self_exe).parent_path() / "wurster-analyze";
-  std::vector<std::string> argv{analyze.string(), "compare", "--out", (out / "compare").string()};
-  for (const auto& a : o.analyze_args) {
-    argv.push_back(a);
-  }
-  for (const auto& label : ok) {
-    argv.push_back(label + "=" + (out / label).string());
-  }
-  const pid_t pid = start_child(argv, out / "compare.log");
-  int st = 0;
-  waitpid(pid, &st, 0);
-  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
-    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
-    return 1;
-  }
-  say("comparison report: " + (out / "compare" / "index.html").string() +
-      "; table: " + (out / "sweep.csv").string());
-  return rc;
+  say("table: " + (out / "sweep.csv").string());
+  // A comparison that could not be made for lack of data is said above and in the table; the
+  // sweep fails only for runs that failed or an analysis that broke (exit 1).
+  return rc != 0 ? rc : compare_rc;
 }
 
 Command add_sweep_command(CLI::App& wurster) {

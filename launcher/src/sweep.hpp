@@ -25,7 +25,10 @@ struct SweepOptions {
 using LoadConfig =
     std::function<config::Config(const std::string&, const std::vector<std::string>&)>;
 
-/// Runs the sweep; 0 when every run and the comparison succeeded, 1 otherwise, 2 usage.
+/// Runs the sweep; 0 when every run succeeded (what the analysis can compare is compared;
+/// a run it cannot use, e.g. too short for a bed surface, is named with the reason, on
+/// stderr and in DIR/sweep.csv's `compared` column), 1 when a run or the analysis failed,
+/// 2 usage, 130 interrupted.
 int sweep(const SweepOptions& options, const LoadConfig& load);
 
 }  // namespace wurster::launcher

@@ -63,6 +63,7 @@ wurster_py_test(integration.restart.tube_spray TIMEOUT 300 ARGS ${_it}/test_rest
 wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
 wurster_py_test(integration.sweep_short TIMEOUT 300 ARGS ${_it}/test_sweep_short.py)
+wurster_py_test(integration.cli ARGS ${_it}/test_cli.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
 wurster_py_test(integration.run_dir TIMEOUT 180 ARGS ${_it}/test_run_dir.py)
 wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)

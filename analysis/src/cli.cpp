@@ -68,7 +68,7 @@ struct Parser {
 
   Parser() {
     cli::init(app);
-    app.require_subcommand(1);
+    app.require_subcommand(0, 1);  // none is answered by run_cli
     auto* analyze =
         app.add_subcommand("analyze", "Analyse one input into a report (DIR/index.html)");
     analyze->add_option("INPUT", o.positional, "The input")->required();
@@ -310,6 +310,11 @@ int run_cli(const std::vector<std::string>& args_in, std::ostream& out, std::ost
     return *rc;
   }
   Options& o = parser.o;
+  if (parser.app.get_subcommands().empty()) {
+    err << "wurster-analyze: a command is required (analyze, compare, locate, params)\nsee "
+           "'wurster-analyze --help' for the commands\n";
+    return 2;
+  }
   o.command = parser.app.get_subcommands().front()->get_name();
   try {
     apply_parameters(o);

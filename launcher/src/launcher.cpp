@@ -1008,7 +1008,9 @@ int main_entry(int argc, char** argv) {
       "`wurster COMMAND --help` lists the options of a command.",
       "wurster"};
   cli::init(app);
-  app.require_subcommand(1);
+  // At most one (not "exactly one": CLI11 would then report a missing command before an
+  // unknown option); none is answered below.
+  app.require_subcommand(0, 1);
   // One line per subcommand (commands.hpp: how to add one).
   const std::vector<Command> commands{
       add_run_command(app),
@@ -1027,7 +1029,9 @@ int main_entry(int argc, char** argv) {
         return c.run();
       }
     }
-    return kExitUsage;  // (require_subcommand: not reached)
+    std::cerr << "wurster: a command is required (run, check, sweep, ...)\nsee 'wurster --help' "
+                 "for the commands\n";
+    return kExitUsage;
   } catch (const config::ConfigError& e) {
     std::cerr << "wurster: config error: " << e.what() << "\n";
     return kExitUsage;

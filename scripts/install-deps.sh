@@ -12,6 +12,7 @@ PKGS=(
   libeigen3-dev                     # physics kernels
   libhdf5-dev                       # run output
   libyaml-cpp-dev                   # config files (line numbers in errors)
+  libcli11-dev                      # command line of every executable (libs/cli; header only)
   libgtest-dev                      # tests
   clang-format-14                   # test style.clang_format (scripts/check-format.sh)
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would

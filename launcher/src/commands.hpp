@@ -34,5 +34,6 @@ Command add_sweep_command(CLI::App& wurster);             ///< wurster sweep (sw
 Command add_repair_command(CLI::App& wurster);            ///< wurster repair (launcher.cpp)
 Command add_config_reference_command(CLI::App& wurster);  ///< (launcher.cpp)
 Command add_keys_command(CLI::App& wurster);              ///< wurster keys (launcher.cpp)
+Command add_study_command(CLI::App& wurster);             ///< wurster study (study.cpp)
 
 }  // namespace wurster::launcher

@@ -686,15 +686,17 @@ class Run {
 
 config::Config load_with_overrides(const std::string& path,
                                    const std::vector<std::string>& overrides,
-                                   std::vector<std::string>* warnings) {
+                                   std::vector<std::string>* warnings, bool time_step) {
   auto cfg = runconfig::load_run_config(path, overrides);
   runconfig::check_memory(cfg);
-  // The DEM step against the Rayleigh time and the contact duration, as dem-node checks it
-  // at step 0 (the same function: it builds the solver's walls and particles as the run
-  // does, a fraction of a second for 48k pellets).
-  const auto step = dem::check_time_step(cfg);
-  if (warnings != nullptr && !step.warning.empty()) {
-    warnings->push_back(step.warning);
+  if (time_step) {
+    // The DEM step against the Rayleigh time and the contact duration, as dem-node checks it
+    // at step 0 (the same function: it builds the solver's walls and particles as the run
+    // does, a fraction of a second for 48k pellets).
+    const auto step = dem::check_time_step(cfg);
+    if (warnings != nullptr && !step.warning.empty()) {
+      warnings->push_back(step.warning);
+    }
   }
   return cfg;
 }
@@ -1019,6 +1021,7 @@ int main_entry(int argc, char** argv) {
       add_repair_command(app),
       add_config_reference_command(app),
       add_keys_command(app),
+      add_study_command(app),
   };
   if (const auto rc = cli::parse(app, argc, argv)) {
     return *rc;

@@ -68,7 +68,10 @@ std::vector<std::string> split_values(const std::string& text) {
   return out;
 }
 
-pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
+}  // namespace
+
+pid_t start_child(const std::vector<std::string>& argv, const fs::path& log, const fs::path& cwd,
+                  bool append) {
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
@@ -79,11 +82,15 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
     if (getppid() != parent) {
       _exit(127);
     }
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
       dup2(fd, STDERR_FILENO);
       close(fd);
+    }
+    if (!cwd.empty() && chdir(cwd.c_str()) != 0) {
+      std::fprintf(stderr, "cannot enter %s: %s\n", cwd.c_str(), std::strerror(errno));
+      _exit(127);
     }
     std::vector<char*> args;
     for (const auto& a : argv) {
@@ -97,7 +104,7 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log) {
   return pid;
 }
 
-std::string describe(int status) {
+std::string describe_child_exit(int status) {
   if (WIFEXITED(status)) {
     return WEXITSTATUS(status) == 0 ? "finished"
                                     : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
@@ -107,6 +114,8 @@ std::string describe(int status) {
   }
   return "unknown";
 }
+
+namespace {
 
 // A CSV field, quoted (with doubled quotes) when it holds a comma or a quote.
 std::string csv_field(const std::string& text) {
@@ -169,7 +178,8 @@ int compare_members(const SweepOptions& o, const fs::path& out, const std::vecto
     return 0;
   }
   if (!(WIFEXITED(st) && WEXITSTATUS(st) == 2)) {
-    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    say("comparison failed: " + describe_child_exit(st) +
+        " (log: " + (out / "compare.log").string() + ")");
     return 1;
   }
   say("the analysis refused an input (" + analysis_error(out / "compare.log") +
@@ -188,7 +198,8 @@ int compare_members(const SweepOptions& o, const fs::path& out, const std::vecto
       not_compared[label] = analysis_error(log);
       say("not compared: " + label + ": " + not_compared[label]);
     } else {
-      say("analysis of " + label + " failed: " + describe(st) + " (log: " + log.string() + ")");
+      say("analysis of " + label + " failed: " + describe_child_exit(st) +
+          " (log: " + log.string() + ")");
       return 1;
     }
   }
@@ -206,7 +217,8 @@ int compare_members(const SweepOptions& o, const fs::path& out, const std::vecto
   }
   st = compare(usable);
   if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
-    say("comparison failed: " + describe(st) + " (log: " + (out / "compare.log").string() + ")");
+    say("comparison failed: " + describe_child_exit(st) +
+        " (log: " + (out / "compare.log").string() + ")");
     return 1;
   }
   say("comparison report of the " + std::to_string(usable.size()) +
@@ -353,8 +365,9 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
         --running;
         ++done;
         std::ostringstream os;
-        os << m.label << " " << describe(st) << " after " << std::fixed << std::setprecision(1)
-           << m.wall << " s (log: " << (out / (m.label + ".log")).string() << ")";
+        os << m.label << " " << describe_child_exit(st) << " after " << std::fixed
+           << std::setprecision(1) << m.wall << " s (log: " << (out / (m.label + ".log")).string()
+           << ")";
         say(os.str());
       }
     }
@@ -387,8 +400,8 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
                                              : "yes";
     }
     csv << m.label << "," << m.preset << "," << csv_field(ov) << ","
-        << (m.pid < 0 ? std::string("not started") : describe(m.status)) << "," << m.wall << ","
-        << (out / m.label).string() << "," << csv_field(compared) << "\n";
+        << (m.pid < 0 ? std::string("not started") : describe_child_exit(m.status)) << "," << m.wall
+        << "," << (out / m.label).string() << "," << csv_field(compared) << "\n";
   }
   csv.close();
   if (g_interrupted != 0) {

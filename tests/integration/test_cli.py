@@ -16,12 +16,14 @@ def run(args, **kw):
 
 # (command line, options its --help must name)
 programs = {
-    "wurster": ([], ["run", "check", "sweep", "repair", "config-reference", "keys"]),
+    "wurster": ([], ["run", "check", "sweep", "study", "repair", "config-reference", "keys"]),
     "wurster run": (["run"], ["CONFIG", "--output", "--overwrite", "--restart", "--set",
                               "--progress", "--no-progress"]),
     "wurster check": (["check"], ["CONFIG", "--set"]),
     "wurster sweep": (["sweep"], ["PRESET", "--output", "--parallel", "--set", "--vary",
                                   "--restart", "--no-compare", "--analyze-arg"]),
+    "wurster study": (["study"], ["STUDY", "--output", "--parallel", "--progress-interval",
+                                  "--check", "--report", "--no-plots"]),
     "wurster repair": (["repair"], ["RUN_DIR"]),
     "wurster config-reference": (["config-reference"], ["--format"]),
     "wurster keys": (["keys"], ["DIR"]),
@@ -40,7 +42,7 @@ programs = {
                           "--list"]),
 }
 required = {"wurster run": ["x.yaml"], "wurster check": ["x.yaml"],
-            "wurster sweep": ["x.yaml", "--output", "x"], "wurster repair": ["x"],
+            "wurster sweep": ["x.yaml", "--output", "x"], "wurster repair": ["x"], "wurster study": ["x.yaml"],
             "wurster keys": ["x"], "coupler": ["--config", "x.yaml", "--bind", "ipc://x"],
             "wurster-analyze analyze": ["x", "--out", "x"]}
 versions = set()

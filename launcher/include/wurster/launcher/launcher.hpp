@@ -30,10 +30,13 @@ int run(const RunOptions& options);
 /// memory estimate against this machine and the DEM time step against the Rayleigh time and
 /// the contact duration (dem::check_time_step, the one dem-node applies). Throws
 /// config::ConfigError naming the key; `warnings` (when given) receives what is accepted
-/// but marginal.
+/// but marginal. time_step false leaves the DEM time-step check out, for a config whose
+/// particles do not exist yet (a study run's bed file, made by an earlier step); the run
+/// makes the check when it starts.
 config::Config load_with_overrides(const std::string& path,
                                    const std::vector<std::string>& overrides,
-                                   std::vector<std::string>* warnings = nullptr);
+                                   std::vector<std::string>* warnings = nullptr,
+                                   bool time_step = true);
 
 /// `wurster` main with the subcommands of commands.hpp.
 int main_entry(int argc, char** argv);

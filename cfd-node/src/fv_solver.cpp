@@ -5,6 +5,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -19,6 +20,21 @@ namespace {
 /// van Leer-limited correction to the upwind value (van Leer 1974, J. Comput. Phys. 14:361):
 /// phi_f = phi_U + 0.5 psi(r) (phi_D - phi_U), psi = (r + |r|)/(1 + |r|),
 /// r = (phi_U - phi_UU)/(phi_D - phi_U); written as the harmonic mean of the two slopes.
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// f(i) for i in [0, n), on `threads` threads when `parallel`: for element-wise loops (each
+// i writes its own entries, so the result does not depend on the thread count).
+template <class F>
+void for_each_index(std::size_t n, int threads, bool parallel, F&& f) {
+  const long m = static_cast<long>(n);
+#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
+  for (long i = 0; i < m; ++i) f(static_cast<std::size_t>(i));
+}
+
 double van_leer_face(double uu, double u, double d) {
   const double a = u - uu;
   const double b = d - u;
@@ -509,7 +525,7 @@ void FvSolver::face_eps(const std::vector<double>& eps,
     std::array<int, 3> fn = n_;
     fn[d] += 1;
     out[d].assign(u_[d].size(), 1.0);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -782,7 +798,7 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
 // blocked face among the tangential faces that transport across its edges: there every
 // branch of momentum_flux_balance takes its interior case, and momentum_flux_regular
 // evaluates the same expressions in the same order from precomputed strides (bitwise the
-// same result, several times faster).
+// same result, several times faster), the jets' eddy viscosity included.
 void FvSolver::build_regular() {
   for (int d = 0; d < 3; ++d) {
     regular_[d].assign(u_[d].size(), 0);
@@ -804,22 +820,6 @@ void FvSolver::build_regular() {
                 g[d] = f[d] - 1 + t;
                 g[e] = f[e] + s;
                 ok = face_type_[e][face(e, g[0], g[1], g[2])] != kFaceFixed;
-              }
-            }
-          }
-          if (ok && !mu_t_.empty()) {
-            // The fast path has the molecular viscosity only: faces whose stencil (the two
-            // cells along d and their neighbours along e) meets a jet's eddy viscosity take
-            // the general routine.
-            for (int t = -1; t <= 0 && ok; ++t) {
-              for (int b = -1; b <= 1 && ok; ++b) {
-                for (int a = -1; a <= 1 && ok; ++a) {
-                  std::array<int, 3> c = f;
-                  c[d] += t;
-                  c[(d + 1) % 3] += a;
-                  c[(d + 2) % 3] += b;
-                  ok = mu_t_[cell(c[0], c[1], c[2])] == 0.0;
-                }
               }
             }
           }
@@ -884,7 +884,8 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       uc = Uc >= 0.0 ? van_leer_face(u[qa - sd], ua, ub) : van_leer_face(u[qb + sd], ub, ua);
     }
     const double conv = rho * Uc * uc;
-    const double visc = 2.0 * mu * eps_[ic] * (ub - ua) / h_[d];
+    const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[ic];  // + the jets' eddy viscosity
+    const double visc = 2.0 * mu_c * eps_[ic] * (ub - ua) / h_[d];
     net += s * (conv - visc) / h_[d];
   }
   for (int e = 0; e < 3; ++e) {
@@ -913,6 +914,16 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d])];
       eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
       const double eps_e = eps_sum / 4;
+      double mu_e = mu;
+      if (!mu_t_.empty()) {
+        // The jets' eddy viscosity: the mean over the same four cells, in the same order.
+        double mut_sum = 0.0;
+        mut_sum += mu_t_[static_cast<std::size_t>(c0)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + ce)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d])];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
+        mu_e = mu + mut_sum / 4;
+      }
       const double dued = (ue1 - ue0) / h_[d];
       const double un = u[qi + s * se];
       double uedge = 0.5 * (uf + un);
@@ -922,7 +933,7 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       }
       const double conv = rho * Ue * uedge;
       const double grad = s * (un - uf) / h_[e];
-      const double tau = mu * eps_e * (grad + dued);
+      const double tau = mu_e * eps_e * (grad + dued);
       net += s * (conv - tau) / h_[e];
     }
   }
@@ -940,7 +951,7 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
     }
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -978,6 +989,8 @@ double FvSolver::max_stable_dt() const {
 FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
                           const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: advance needs dt > 0");
+  const auto t_start = Clock::now();
+  const double in_steps0 = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3];
   const double dt_max = max_stable_dt();
   const auto n = static_cast<long>(std::max(1.0, std::ceil(dt / dt_max * (1.0 - 1e-12))));
   const double sub = dt / static_cast<double>(n);
@@ -990,7 +1003,8 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
       e = &eps_end;
     } else {
       const double w = static_cast<double>(s) / static_cast<double>(n);
-      for (std::size_t c = 0; c < ncell_; ++c) eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]);
+      for_each_index(ncell_, threads_, parallel_,
+                     [&](std::size_t c) { eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]); });
     }
     const FvStats st = step(sub, *e, beta, f_explicit);
     total.substeps += 1;
@@ -1001,12 +1015,23 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
     total.mass_residual = std::max(total.mass_residual, st.mass_residual);
     total.dt = sub;
   }
+  // What advance() itself spent around its steps (substep choice, eps interpolation).
+  const double in_steps = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3] - in_steps0;
+  phase_s_[3] += std::max(0.0, seconds_since(t_start) - in_steps);
   return total;
+}
+
+std::vector<std::pair<std::string, double>> FvSolver::phase_seconds() const {
+  return {{"momentum", phase_s_[0]},
+          {"pressure", phase_s_[1]},
+          {"scalars", phase_s_[2]},
+          {"other", phase_s_[3]}};
 }
 
 FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
                        const std::vector<double>& beta, const std::vector<double>& f_explicit) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
+  const auto t_start = Clock::now();
   if (!eps_new.empty() && eps_new.size() != ncell_)
     throw std::invalid_argument("fv: gas fraction size != cells");
   if (!beta.empty() && beta.size() != ncell_) throw std::invalid_argument("fv: beta size != cells");
@@ -1016,9 +1041,9 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   FvStats stats;
   const double rho = setup_.density;
   std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (!open_[c]) eps1[c] = 1.0;
-  }
+  });
   // Variable-step BDF2: d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt, w = dt/dt_old;
   // explicit terms extrapolated as (1 + w) N^n - w N^{n-1}. First step: BDF1.
   double a0 = 1.0, a1 = -1.0, a2 = 0.0, x0 = 1.0, x1 = 0.0;
@@ -1038,7 +1063,8 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   std::array<std::vector<double>, 3> U_n;
   for (int d = 0; d < 3; ++d) {
     U_n[d].resize(u_[d].size());
-    for (std::size_t q = 0; q < u_[d].size(); ++q) U_n[d][q] = epsf_[d][q] * u_[d][q];
+    for_each_index(u_[d].size(), threads_, parallel_,
+                   [&](std::size_t q) { U_n[d][q] = epsf_[d][q] * u_[d][q]; });
   }
   inlet_scale_ = setup_.inlet_ramp.scale(time_ + dt);
   update_jet_force();  // on the fields explicit_terms saw, before the inlets are renewed
@@ -1049,7 +1075,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     coef[d].assign(u_[d].size(), 0.0);
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -1099,27 +1125,29 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     }
   }
   sync_periodic_faces();
+  const auto t_momentum = Clock::now();
+  phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
   // Pressure equation (projection): sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
   const double vol = h_[0] * h_[1] * h_[2];
   std::vector<double> deps(ncell_);
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     deps[c] = (a0 * eps1[c] + a1 * eps_[c] + a2 * eps_old_[c]) / dt;
-  }
+  });
   std::array<std::vector<double>, 3> kf;
   for (int d = 0; d < 3; ++d) {
     kf[d].assign(u_[d].size(), 0.0);
     const double fac = vol / (h_[d] * h_[d]);
-    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+    for_each_index(u_[d].size(), threads_, parallel_, [&](std::size_t q) {
       const auto t = face_type_[d][q];
       if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
       if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
-    }
+    });
   }
   // Right-hand side: minus the continuity residual of the predicted velocity.
   std::vector<double> rhs(ncell_, 0.0);
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < n_[2]; ++k) {
       for (int j = 0; j < n_[1]; ++j) {
         for (int i = 0; i < n_[0]; ++i) {
@@ -1134,16 +1162,16 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
       }
     }
   }
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (open_[c]) rhs[c] -= vol * deps[c];
-  }
+  });
   std::vector<double> phi(ncell_, 0.0);
   solve_pressure(rhs, kf, phi, stats);
   // Correction.
   for (int d = 0; d < 3; ++d) {
     std::array<int, 3> fn = n_;
     fn[d] += 1;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
@@ -1170,7 +1198,9 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     }
   }
   sync_periodic_faces();
-  for (std::size_t c = 0; c < ncell_; ++c) p_[c] += phi[c];
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { p_[c] += phi[c]; });
+  const auto t_pressure = Clock::now();
+  phase_s_[1] += std::chrono::duration<double>(t_pressure - t_momentum).count();
   // History.
   for (int d = 0; d < 3; ++d) {
     U_old_[d] = std::move(U_n[d]);
@@ -1185,7 +1215,19 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   stats.substeps = 1;
   stats.dt = dt;
   stats.mass_residual = continuity_residual(deps);
-  if (setup_.transport_scalars) transport(dt);
+  cumulative_.substeps += 1;
+  cumulative_.pressure_iterations += stats.pressure_iterations;
+  cumulative_.max_pressure_iterations =
+      std::max(cumulative_.max_pressure_iterations, stats.max_pressure_iterations);
+  cumulative_.pressure_error = std::max(cumulative_.pressure_error, stats.pressure_error);
+  cumulative_.mass_residual = std::max(cumulative_.mass_residual, stats.mass_residual);
+  cumulative_.dt = dt;
+  phase_s_[3] += seconds_since(t_pressure);
+  if (setup_.transport_scalars) {
+    const auto t_scalars = Clock::now();
+    transport(dt);
+    phase_s_[2] += seconds_since(t_scalars);
+  }
   return stats;
 }
 
@@ -1193,8 +1235,9 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
   double worst = 0.0;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(max \
-                                                                          : worst) if (parallel_)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) \
+    reduction(max                                                   \
+              : worst) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1253,12 +1296,13 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
       pc.ready = true;
     }
     auto& b = pc.mg_b;
-    b.assign(ncell_, 0.0);
+    b.resize(ncell_);
+    for_each_index(ncell_, threads_, parallel_,
+                   [&](std::size_t c) { b[c] = open_[c] ? rhs[c] : 0.0; });
     double mean = 0.0;
     std::size_t nopen = 0;
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
       if (!open_[c]) continue;
-      b[c] = rhs[c];
       mean += rhs[c];
       ++nopen;
     }
@@ -1290,9 +1334,9 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
       stats.pressure_error = st.relative_residual;
     }
     stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (open_[c]) phi[c] = x[c];
-    }
+    });
     return;
   }
   if (!pc.ready || kflat != pc.k) {
@@ -1399,6 +1443,7 @@ std::vector<double> FvSolver::superficial_velocity(int d) const {
 
 std::vector<double> FvSolver::cell_velocity() const {
   std::vector<double> out(3 * ncell_, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1423,6 +1468,7 @@ std::vector<double> FvSolver::cell_velocity() const {
 std::vector<double> FvSolver::cell_pressure_gradient() const {
   std::vector<double> out(3 * ncell_, 0.0);
   const double rho = setup_.density;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1591,19 +1637,25 @@ double FvSolver::vapour_content() const {
 // cells only (walls, blocked faces, inlets and outlets adiabatic / zero gradient).
 void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                             const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                            std::vector<double>& rY, BoundaryFlux& out) const {
+                            std::vector<double>& rY, BoundaryFlux& out,
+                            ScalarScratch& scratch) const {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
   const double kT = setup_.conductivity / (rho * setup_.heat_capacity);  // thermal diffusivity
   const double kY = setup_.vapour_diffusivity;
   const double t_ref = setup_.enthalpy_reference_temperature;
-  rT.assign(ncell_, 0.0);
-  rY.assign(ncell_, 0.0);
+  rT.resize(ncell_);
+  rY.resize(ncell_);
   out = BoundaryFlux{};
+  // Face fluxes of T and Y along +d (interior faces: threaded, each face its own entry).
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
     std::array<int, 3> fn = n_;
     fn[d] += 1;
+    auto& fT_d = scratch.fT[d];
+    auto& fY_d = scratch.fY[d];
+    fT_d.resize(u_[d].size());
+    fY_d.resize(u_[d].size());
     // True when the d-face with index m along d (other indices from f) joins two open cells.
     auto interior = [&](std::array<int, 3> f, int m) {
       if (periodic_[d]) {
@@ -1618,79 +1670,124 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
       f[d] = periodic_[d] ? static_cast<int>(wrap(d, m)) : m;
       return cell(f[0], f[1], f[2]);
     };
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
     for (int k = 0; k < fn[2]; ++k) {
       for (int j = 0; j < fn[1]; ++j) {
         for (int i = 0; i < fn[0]; ++i) {
           const std::array<int, 3> f{i, j, k};
           const int m = f[d];
           const std::size_t q = face(d, i, j, k);
-          const auto t = face_type_[d][q];
-          if (t == kFaceAlias) continue;  // the same face as m = 0
+          if (face_type_[d][q] != kFaceUnknown) continue;
           const double flux = F[d][q];
           double fT = 0.0, fY = 0.0;  // total flux of phi along +d
-          if (t == kFaceUnknown) {
-            const std::size_t cm = cell_at(f, m - 1);
-            const std::size_t cp = cell_at(f, m);
-            if (flux >= 0.0) {
-              if (interior(f, m - 1)) {
-                const std::size_t uu = cell_at(f, m - 2);
-                fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
-                fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
-              } else {
-                fT = flux * T[cm];
-                fY = flux * Y[cm];
-              }
+          const std::size_t cm = cell_at(f, m - 1);
+          const std::size_t cp = cell_at(f, m);
+          if (flux >= 0.0) {
+            if (interior(f, m - 1)) {
+              const std::size_t uu = cell_at(f, m - 2);
+              fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
+              fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
             } else {
-              if (interior(f, m + 1)) {
-                const std::size_t uu = cell_at(f, m + 1);
-                fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
-                fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
-              } else {
-                fT = flux * T[cp];
-                fY = flux * Y[cp];
-              }
+              fT = flux * T[cm];
+              fY = flux * Y[cm];
             }
-            const double g = epsf_[d][q] * area / h_[d];
-            fT -= g * kT * (T[cp] - T[cm]);
-            fY -= g * kY * (Y[cp] - Y[cm]);
-            rT[cm] -= fT;
-            rY[cm] -= fY;
-            rT[cp] += fT;
-            rY[cp] += fY;
-            continue;
-          }
-          if (flux == 0.0) continue;
-          // Boundary face (outlet or inlet): one open cell inside.
-          const bool upper = (m == n_[d]);
-          const std::size_t ci = cell_at(f, upper ? m - 1 : m);
-          const bool inflow = upper ? flux < 0.0 : flux > 0.0;
-          const bool inlet = inlet_U_[d][q] != 0.0;
-          const double Tf = (inflow && inlet) ? setup_.inlet_temperature : T[ci];
-          const double Yf = (inflow && inlet) ? setup_.inlet_vapour_fraction : Y[ci];
-          fT = flux * Tf;
-          fY = flux * Yf;
-          const double sgn = upper ? 1.0 : -1.0;  // outward
-          rT[ci] -= sgn * fT;
-          rY[ci] -= sgn * fY;
-          out.out_T += sgn * fT;
-          out.out_Y += sgn * fY;
-          if (inlet) {
-            out.inlet_T -= sgn * flux * (Tf - t_ref);
-            out.inlet_Y -= sgn * fY;
           } else {
-            out.outlet_T += sgn * flux * (Tf - t_ref);
-            out.outlet_Y += sgn * fY;
+            if (interior(f, m + 1)) {
+              const std::size_t uu = cell_at(f, m + 1);
+              fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
+              fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
+            } else {
+              fT = flux * T[cp];
+              fY = flux * Y[cp];
+            }
           }
+          const double g = epsf_[d][q] * area / h_[d];
+          fT -= g * kT * (T[cp] - T[cm]);
+          fY -= g * kY * (Y[cp] - Y[cm]);
+          fT_d[q] = fT;
+          fY_d[q] = fY;
         }
       }
     }
   }
+  // Boundary faces with flow (outlet or inlet, one open cell inside), in face order: their
+  // fluxes and the boundary sums (one thread: the sums do not depend on the thread count).
+  for (const auto& [d, q] : scratch.boundary) {
+    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    std::array<int, 3> f{static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
+                         static_cast<int>(q / (nx * ny))};
+    const double flux = F[d][q];
+    const int m = f[d];
+    const bool upper = (m == n_[d]);
+    f[d] = upper ? m - 1 : m;
+    const std::size_t ci = cell(f[0], f[1], f[2]);
+    const bool inflow = upper ? flux < 0.0 : flux > 0.0;
+    const bool inlet = inlet_U_[d][q] != 0.0;
+    const double Tf = (inflow && inlet) ? setup_.inlet_temperature : T[ci];
+    const double Yf = (inflow && inlet) ? setup_.inlet_vapour_fraction : Y[ci];
+    const double fT = flux * Tf;
+    const double fY = flux * Yf;
+    scratch.fT[d][q] = fT;
+    scratch.fY[d][q] = fY;
+    const double sgn = upper ? 1.0 : -1.0;  // outward
+    out.out_T += sgn * fT;
+    out.out_Y += sgn * fY;
+    if (inlet) {
+      out.inlet_T -= sgn * flux * (Tf - t_ref);
+      out.inlet_Y -= sgn * fY;
+    } else {
+      out.outlet_T += sgn * flux * (Tf - t_ref);
+      out.outlet_Y += sgn * fY;
+    }
+  }
+  // Per cell: what its faces bring (+ lower - upper, direction by direction, in the order the
+  // single face loop summed them: bitwise that sum), then the sources.
   const double cT = vol / (rho * setup_.heat_capacity);
   const double cY = vol / rho;
-  for (std::size_t c = 0; c < ncell_; ++c) {
-    if (!open_[c]) continue;
-    if (!heat_src_.empty()) rT[c] += heat_src_[c] * cT;
-    if (!vap_src_.empty()) rY[c] += vap_src_[c] * cY;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) {  // no gas: nothing flows (an inlet face on it feeds the cell above)
+          rT[c] = 0.0;
+          rY[c] = 0.0;
+          continue;
+        }
+        double a = 0.0, b = 0.0;
+        for (int d = 0; d < 3; ++d) {
+          std::array<int, 3> f{i, j, k};
+          const std::size_t ql = face(d, f[0], f[1], f[2]);
+          const bool wrap_hi = periodic_[d] && f[d] + 1 == n_[d];
+          f[d] = wrap_hi ? 0 : f[d] + 1;
+          const std::size_t qh = face(d, f[0], f[1], f[2]);
+          auto has = [&](std::size_t q) {
+            const auto t = face_type_[d][q];
+            return t == kFaceUnknown || (t != kFaceAlias && F[d][q] != 0.0);
+          };
+          const bool hl = has(ql);
+          const bool hh = has(qh);
+          // The wrapped upper face (index 0) came first in the face loop.
+          if (wrap_hi && hh) {
+            a -= scratch.fT[d][qh];
+            b -= scratch.fY[d][qh];
+          }
+          if (hl) {
+            a += scratch.fT[d][ql];
+            b += scratch.fY[d][ql];
+          }
+          if (!wrap_hi && hh) {
+            a -= scratch.fT[d][qh];
+            b -= scratch.fY[d][qh];
+          }
+        }
+        if (!heat_src_.empty()) a += heat_src_[c] * cT;
+        if (!vap_src_.empty()) b += vap_src_[c] * cY;
+        rT[c] = a;
+        rY[c] = b;
+      }
+    }
   }
 }
 
@@ -1716,6 +1813,11 @@ void FvSolver::transport(double dt) {
   }
   std::vector<double> div(ncell_, 0.0);
   double mneed = 1.0;
+  bool emptied = false;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_) \
+    reduction(max                                                                  \
+              : mneed) reduction(||                                                \
+                                 : emptied)
   for (int k = 0; k < n_[2]; ++k) {
     for (int j = 0; j < n_[1]; ++j) {
       for (int i = 0; i < n_[0]; ++i) {
@@ -1738,9 +1840,22 @@ void FvSolver::transport(double dt) {
         const double e0 = eps_sc_[c];
         const double e1 = e0 - dt * div[c] / vol;
         const double emin = std::min(e0, e1);
-        if (!(emin > 0.0)) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+        if (!(emin > 0.0)) {
+          emptied = true;  // thrown below (not from inside the parallel loop)
+          continue;
+        }
         mneed = std::max(mneed, (dt * sabs / vol + std::abs(e1 - e0)) / emin);
       }
+    }
+  }
+  if (emptied) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  // Boundary faces with flow (inlets, outlets), in face order, for scalar_rates.
+  ScalarScratch scratch;
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      const auto t = face_type_[d][q];
+      if (t != kFaceUnknown && t != kFaceAlias && F[d][q] != 0.0)
+        scratch.boundary.emplace_back(d, q);
     }
   }
   const int m = static_cast<int>(std::min(1e6, std::ceil(mneed * (1.0 + 1e-12))));
@@ -1754,9 +1869,13 @@ void FvSolver::transport(double dt) {
     if (!heat_src_.empty()) src_heat += heat_src_[c];
     if (!vap_src_.empty()) src_vap += vap_src_[c];
   }
+  std::vector<double> rT1, rY1;
+  const long nc = static_cast<long>(ncell_);
   for (int s = 0; s < m; ++s) {
-    scalar_rates(T_, Y_, F, rT, rY, b0);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    scalar_rates(T_, Y_, F, rT, rY, b0, scratch);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+    for (long cl = 0; cl < nc; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
       if (!open_[c]) {
         T1[c] = T_[c];
         Y1[c] = Y_[c];
@@ -1768,9 +1887,10 @@ void FvSolver::transport(double dt) {
       Y1[c] = (eps_sc_[c] * Y_[c] + ds * rY[c] / vol) / e1[c];
     }
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
-    std::vector<double> rT1, rY1;
-    scalar_rates(T1, Y1, F, rT1, rY1, b1);
-    for (std::size_t c = 0; c < ncell_; ++c) {
+    scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+    for (long cl = 0; cl < nc; ++cl) {
+      const auto c = static_cast<std::size_t>(cl);
       if (!open_[c]) continue;
       T_[c] = 0.5 * (eps_sc_[c] * T_[c] + e1[c] * T1[c] + ds * rT1[c] / vol) / e1[c];
       Y_[c] = 0.5 * (eps_sc_[c] * Y_[c] + e1[c] * Y1[c] + ds * rY1[c] / vol) / e1[c];

@@ -27,6 +27,7 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
@@ -271,6 +272,15 @@ class FvSolver {
   [[nodiscard]] const ScalarBalance& scalar_balance() const { return balance_; }
   /// Largest stable substep for the current velocity.
   [[nodiscard]] double max_stable_dt() const;
+  /// Cumulative wall seconds since construction spent in advance() and step(), by phase:
+  /// "momentum" (explicit terms, jet source, predictor), "pressure" (projection: pressure
+  /// equation, its solve, correction), "scalars" (T and Y transport and exchange) and
+  /// "other" (the rest: substep choice, eps interpolation, history, continuity check), in
+  /// that order. Their sum is the time spent in advance() and step().
+  [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const;
+  /// Sums (substeps, pressure iterations) and maxima (the others) of every step since
+  /// construction; dt is the last substep.
+  [[nodiscard]] const FvStats& cumulative_stats() const { return cumulative_; }
 
   /// Sets the gas fraction now (no d(eps)/dt contribution: history reset to it).
   void set_gas_fraction(const std::vector<double>& eps);
@@ -387,9 +397,14 @@ class FvSolver {
     double inlet_T = 0.0, inlet_Y = 0.0;    // into the domain through inlet faces
     double outlet_T = 0.0, outlet_Y = 0.0;  // out through the other boundary faces
   };
+  /// Work arrays of scalar_rates: face fluxes of T and Y, the boundary faces with flow.
+  struct ScalarScratch {
+    std::array<std::vector<double>, 3> fT, fY;
+    std::vector<std::pair<int, std::size_t>> boundary;
+  };
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                    std::vector<double>& rY, BoundaryFlux& out) const;
+                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};
@@ -445,6 +460,11 @@ class FvSolver {
 
   struct PressureCache;
   std::shared_ptr<PressureCache> pcache_;
+
+  // Wall seconds by phase (phase_seconds(): momentum, pressure, scalars, other) and the
+  // running statistics of every step (cumulative_stats()).
+  std::array<double, 4> phase_s_{};
+  FvStats cumulative_;
 };
 
 }  // namespace wurster::cfd

@@ -40,6 +40,10 @@ grid:
   upper: [0.125, 0.125, 0.40]
   cells: [32, 32, 51]
 dem:
+  # One pellet (the config needs one); 100 substeps give it a DEM step that passes the
+  # time-step check (docs/config.md), so `wurster check` and `wurster run` accept the preset
+  # too. cfd-node --standalone ignores the DEM keys.
+  substeps: 100
   insertion:
     model: lattice
     lattice: {count: [1, 1, 1], origin: [0.0, 0.0, 0.2], spacing: [0.005, 0.005, 0.005]}

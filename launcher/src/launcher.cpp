@@ -689,6 +689,18 @@ config::Config load_with_overrides(const std::string& path,
                                    std::vector<std::string>* warnings, bool time_step) {
   auto cfg = runconfig::load_run_config(path, overrides);
   runconfig::check_memory(cfg);
+  const std::string bed = cfg.get_string("dem.insertion.model") == "bed_file"
+                              ? cfg.get_string("dem.insertion.bed_file.path")
+                              : std::string();
+  if (time_step && !bed.empty() && !fs::exists(bed)) {
+    // A bed another run makes (a settle preset's): its particles are not known yet. The run
+    // (dem-node) refuses a missing file, and checks the step once it exists.
+    time_step = false;
+    if (warnings != nullptr) {
+      warnings->push_back("the DEM time step is not checked: dem.insertion.bed_file.path " + bed +
+                          " does not exist yet (the run needs it)");
+    }
+  }
   if (time_step) {
     // The DEM step against the Rayleigh time and the contact duration, as dem-node checks it
     // at step 0 (the same function: it builds the solver's walls and particles as the run

@@ -35,5 +35,8 @@ Command add_repair_command(CLI::App& wurster);            ///< wurster repair (l
 Command add_config_reference_command(CLI::App& wurster);  ///< (launcher.cpp)
 Command add_keys_command(CLI::App& wurster);              ///< wurster keys (launcher.cpp)
 Command add_study_command(CLI::App& wurster);             ///< wurster study (study.cpp)
+/// wurster geometry export (geometry_export.cpp): a subcommand with its own subcommand;
+/// the Command's app is the leaf ("export").
+Command add_geometry_command(CLI::App& wurster);
 
 }  // namespace wurster::launcher

@@ -1034,6 +1034,7 @@ int main_entry(int argc, char** argv) {
       add_config_reference_command(app),
       add_keys_command(app),
       add_study_command(app),
+      add_geometry_command(app),
   };
   if (const auto rc = cli::parse(app, argc, argv)) {
     return *rc;

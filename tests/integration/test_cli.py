@@ -16,7 +16,8 @@ def run(args, **kw):
 
 # (command line, options its --help must name)
 programs = {
-    "wurster": ([], ["run", "check", "sweep", "study", "repair", "config-reference", "keys"]),
+    "wurster": ([], ["run", "check", "sweep", "study", "geometry", "repair",
+                     "config-reference", "keys"]),
     "wurster run": (["run"], ["CONFIG", "--output", "--overwrite", "--restart", "--set",
                               "--progress", "--no-progress"]),
     "wurster check": (["check"], ["CONFIG", "--set"]),
@@ -24,6 +25,8 @@ programs = {
                                   "--restart", "--no-compare", "--analyze-arg"]),
     "wurster study": (["study"], ["STUDY", "--output", "--parallel", "--progress-interval",
                                   "--check", "--report", "--no-plots"]),
+    "wurster geometry export": (["geometry", "export"], ["CONFIG", "--set", "--output",
+                                                         "--format", "--tolerance", "--max-edge"]),
     "wurster repair": (["repair"], ["RUN_DIR"]),
     "wurster config-reference": (["config-reference"], ["--format"]),
     "wurster keys": (["keys"], ["DIR"]),
@@ -43,6 +46,7 @@ programs = {
 }
 required = {"wurster run": ["x.yaml"], "wurster check": ["x.yaml"],
             "wurster sweep": ["x.yaml", "--output", "x"], "wurster repair": ["x"], "wurster study": ["x.yaml"],
+            "wurster geometry export": ["x.yaml", "--output", "x"],
             "wurster keys": ["x"], "coupler": ["--config", "x.yaml", "--bind", "ipc://x"],
             "wurster-analyze analyze": ["x", "--out", "x"]}
 versions = set()

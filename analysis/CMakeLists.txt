@@ -23,7 +23,7 @@ target_include_directories(wurster_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(wurster_analysis PUBLIC cxx_std_20)
 target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen Boost::headers wurster_io
-                                               wurster_warnings)
+                                               wurster_cli wurster_warnings)
 
 add_executable(wurster-analyze tools/wurster_analyze.cpp)
 target_link_libraries(wurster-analyze PRIVATE wurster_analysis wurster_warnings)

@@ -62,6 +62,8 @@ wurster_py_test(integration.restart.bed TIMEOUT 300 ARGS ${_it}/test_restart.py 
 wurster_py_test(integration.restart.tube_spray TIMEOUT 300 ARGS ${_it}/test_restart.py tube-spray 3 3)
 wurster_py_test(integration.restart.vessel TIMEOUT 300 ARGS ${_it}/test_restart.py vessel 1 4)
 wurster_py_test(integration.sweep TIMEOUT 300 ARGS ${_it}/test_sweep.py)
+wurster_py_test(integration.sweep_short TIMEOUT 300 ARGS ${_it}/test_sweep_short.py)
+wurster_py_test(integration.cli ARGS ${_it}/test_cli.py)
 # wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
 wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
 # `wurster geometry export`: the STREA-1 vessel as STL, read back (issue 14).

@@ -9,9 +9,12 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "commands.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/geometry/mesh.hpp"
 #include "wurster/geometry/tessellate.hpp"
 #include "wurster/geometry/vessel_config.hpp"
+#include "wurster/launcher/launcher.hpp"
 
 namespace wurster::launcher {
 
@@ -19,17 +22,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: wurster geometry export CONFIG [--set KEY=VALUE]... --output DIR\n"
-    "                               [--format ascii|binary] [--tolerance M] [--max-edge M]\n"
-    "\n"
-    "Writes the vessel of geometry.* as STL, one file per wall part, in m: for strea1 and\n"
-    "lab_cc each segment of the outer wall (STREA-1: base, bowl, connection, cone, chamber,\n"
-    "top; LAB CC: plate, [connection,] cone, chamber, top) and wurster_tube (closed solid);\n"
-    "for stl the mesh itself (stl_wall). Normals point into the gas/pellet side.\n"
-    "  --format     ascii (default; what LIGGGHTS' fix mesh/surface reads) or binary\n"
-    "  --tolerance  largest distance of the mesh from the analytic surface, m (default 1e-5)\n"
-    "  --max-edge   largest triangle edge, m (default 0: one row of triangles per segment)\n";
+// The command line of `wurster geometry export` (add_geometry_command).
+struct ExportOptions {
+  std::string config, output, format = "ascii", tolerance, max_edge;
+  std::vector<std::string> overrides;
+};
 
 double length_option(const std::string& name, const std::string& v) {
   char* end = nullptr;
@@ -42,51 +39,19 @@ double length_option(const std::string& name, const std::string& v) {
 
 }  // namespace
 
-int geometry_command(const std::vector<std::string>& args,
-                     const std::function<config::Config(const std::string&,
-                                                        const std::vector<std::string>&)>& load) {
-  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
-    (args.empty() ? std::cerr : std::cout) << kUsage;
-    return args.empty() ? 2 : 0;
+// The export after parsing.
+int export_geometry(const ExportOptions& o) {
+  const std::string& config_path = o.config;
+  const std::string& output = o.output;
+  const std::string& format = o.format;
+  const std::vector<std::string>& overrides = o.overrides;
+  if (format != "ascii" && format != "binary") {
+    throw std::invalid_argument("geometry export: --format " + format +
+                                ": expected ascii or binary");
   }
-  if (args[0] != "export") {
-    throw std::invalid_argument("geometry: unknown subcommand '" + args[0] + "'; valid: export");
-  }
-  std::string config_path, output, format = "ascii";
-  std::vector<std::string> overrides;
   geometry::TessellationOptions opt;
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size())
-        throw std::invalid_argument("geometry export: " + a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
-    } else if (a == "--output") {
-      output = value();
-    } else if (a == "--set") {
-      overrides.push_back(value());
-    } else if (a == "--format") {
-      format = value();
-      if (format != "ascii" && format != "binary") {
-        throw std::invalid_argument("geometry export: --format " + format +
-                                    ": expected ascii or binary");
-      }
-    } else if (a == "--tolerance") {
-      opt.chordal_tolerance = length_option(a, value());
-    } else if (a == "--max-edge") {
-      opt.max_edge = length_option(a, value());
-    } else if (!a.empty() && a[0] == '-') {
-      throw std::invalid_argument("geometry export: unknown option '" + a + "'\n" + kUsage);
-    } else if (config_path.empty()) {
-      config_path = a;
-    } else {
-      throw std::invalid_argument("geometry export: unexpected argument '" + a + "'");
-    }
-  }
+  if (!o.tolerance.empty()) opt.chordal_tolerance = length_option("--tolerance", o.tolerance);
+  if (!o.max_edge.empty()) opt.max_edge = length_option("--max-edge", o.max_edge);
   if (config_path.empty()) throw std::invalid_argument("geometry export needs a CONFIG file");
   if (output.empty()) throw std::invalid_argument("geometry export needs --output DIR");
   // Checked before any file is written (the vessel case reads them in tessellate_vessel).
@@ -97,7 +62,7 @@ int geometry_command(const std::vector<std::string>& args,
                                 e.what());
   }
 
-  const config::Config cfg = load(config_path, overrides);
+  const config::Config cfg = load_with_overrides(config_path, overrides, nullptr, false);
   const std::string vessel = cfg.get_string("geometry.vessel");
   std::vector<geometry::MeshPart> parts;
   if (const auto p = geometry::vessel_params(cfg)) {
@@ -124,6 +89,34 @@ int geometry_command(const std::vector<std::string>& args,
             << " (m, " << format << ", chordal tolerance " << opt.chordal_tolerance
             << " m, max edge " << opt.max_edge << " m)\n";
   return 0;
+}
+
+Command add_geometry_command(CLI::App& wurster) {
+  auto* geometry =
+      wurster.add_subcommand("geometry", "The configured vessel as files other codes read");
+  geometry->require_subcommand(1);
+  auto* sub = geometry->add_subcommand(
+      "export",
+      "Write the vessel of geometry.* as STL, one file per wall part, in m: for strea1 and "
+      "lab_cc each segment of the outer wall (STREA-1: base, bowl, connection, cone, "
+      "chamber, top; LAB CC: plate, [connection,] cone, chamber, top) and wurster_tube "
+      "(closed solid); for stl the mesh itself (stl_wall). Normals point into the "
+      "gas/pellet side");
+  auto o = std::make_shared<ExportOptions>();
+  sub->add_option("CONFIG", o->config, "The run config file")->required();
+  cli::add_set(*sub, o->overrides);
+  sub->add_option("--output", o->output, "Folder of the STL files (created)")
+      ->type_name("DIR")
+      ->required();
+  sub->add_option("--format", o->format, "ascii (what LIGGGHTS' fix mesh/surface reads) or binary")
+      ->capture_default_str();
+  sub->add_option("--tolerance", o->tolerance,
+                  "Largest distance of the mesh from the analytic surface, m (default 1e-5)")
+      ->type_name("M");
+  sub->add_option("--max-edge", o->max_edge,
+                  "Largest triangle edge, m (default 0: one row of triangles per segment)")
+      ->type_name("M");
+  return {sub, [o] { return export_geometry(*o); }};
 }
 
 }  // namespace wurster::launcher

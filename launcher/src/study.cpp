@@ -30,7 +30,10 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "commands.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
+#include "wurster/launcher/launcher.hpp"
 #include "wurster/runconfig/run_schema.hpp"
 
 #ifndef WURSTER_SOURCE_DIR
@@ -924,65 +927,6 @@ struct Options {
   double progress_interval = 60;
 };
 
-void usage(std::ostream& os) {
-  os << "usage: wurster study STUDY.yaml [--output DIR] [--parallel N] [--check | --report]\n"
-        "                     [--no-plots] [--progress-interval S]\n"
-        "\n"
-        "Runs every run of a study file (docs/studies.md) into DIR (default runs/<name>),\n"
-        "each from its settled bed (made once per recipe and seed in DIR/beds), N at a time;\n"
-        "a finished run is skipped, a stopped one continues from its checkpoint, a changed\n"
-        "run is refused. Then wurster-analyze per run and the comparison: DIR/comparison.csv,\n"
-        "its summary README.md, DIR/plots/*.png.\n"
-        "  --check   validate the study file and every run's config; start nothing\n"
-        "  --report  only the analysis and the comparison of what DIR holds (finished and\n"
-        "            partial runs)\n";
-}
-
-Options parse_options(const std::vector<std::string>& args) {
-  Options o;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
-      return args[++i];
-    };
-    if (a == "--output") {
-      o.output = value();
-    } else if (a == "--parallel") {
-      const std::string v = value();
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || n < 1 || n > 64) {
-        throw std::invalid_argument("--parallel " + v + ": expected a whole number 1 to 64");
-      }
-      o.parallel = static_cast<int>(n);
-    } else if (a == "--progress-interval") {
-      const std::string v = value();
-      char* end = nullptr;
-      o.progress_interval = std::strtod(v.c_str(), &end);
-      if (v.empty() || *end != '\0' || !(o.progress_interval > 0)) {
-        throw std::invalid_argument("--progress-interval " + v + ": expected seconds > 0");
-      }
-    } else if (a == "--check") {
-      o.check = true;
-    } else if (a == "--report") {
-      o.report = true;
-    } else if (a == "--no-plots") {
-      o.plots = false;
-    } else if (!a.empty() && a[0] == '-') {
-      throw std::invalid_argument("study: unknown option '" + a + "' (see wurster study --help)");
-    } else if (o.file.empty()) {
-      o.file = a;
-    } else {
-      throw std::invalid_argument("study: unexpected argument '" + a + "'");
-    }
-  }
-  if (o.file.empty()) throw std::invalid_argument("study needs a STUDY.yaml file");
-  if (o.check && o.report)
-    throw std::invalid_argument("study: --check and --report exclude each other");
-  return o;
-}
-
 // The Python interpreter that can draw the plots: $WURSTER_PYTHON, python3 on PATH or
 // Debian's /usr/bin/python3, the first that imports matplotlib and the wurster package.
 // PYTHONPATH gets the package's folder: an installed prefix's, or this source tree's.
@@ -1038,19 +982,8 @@ std::optional<Python> find_python(const std::string& bin_dir) {
 
 }  // namespace
 
-int study_command(const std::vector<std::string>& args, const std::string& bin_dir,
-                  const LoadConfig& load) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
-    usage(std::cout);
-    return kOk;
-  }
-  Options o;
-  try {
-    o = parse_options(args);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "wurster: " << e.what() << "\n";
-    return kUsage;
-  }
+// The command after parsing (add_study_command).
+int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& load) {
   Study s;
   const fs::path scratch = fs::temp_directory_path() /
                            ("wurster-study-" + std::to_string(getpid()) + "-" +
@@ -1597,6 +1530,45 @@ int study_command(const std::vector<std::string>& args, const std::string& bin_d
     }
   }
   return rc;
+}
+
+Command add_study_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "study",
+      "Run every run of a study file (docs/studies.md) into DIR (default runs/<name>), each "
+      "from its settled bed (made once per recipe and seed in DIR/beds), N at a time; a "
+      "finished run is skipped, a stopped one continues from its checkpoint, a changed run "
+      "is refused. Then wurster-analyze per run and the comparison: DIR/comparison.csv, its "
+      "summary README.md, DIR/plots/*.png");
+  auto o = std::make_shared<Options>();
+  sub->add_option("STUDY", o->file, "The study file (YAML)")->type_name("STUDY.yaml")->required();
+  sub->add_option("--output", o->output, "Folder of the study (default runs/<name>)")
+      ->type_name("DIR");
+  sub->add_option("--parallel", o->parallel, "Runs side by side (default: the study file's)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 64));
+  sub->add_option("--progress-interval", o->progress_interval, "Seconds between progress lines")
+      ->type_name("S")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  auto* check = sub->add_flag("--check", o->check,
+                              "Validate the study file and every run's config; start nothing");
+  sub->add_flag("--report", o->report,
+                "Only the analysis and the comparison of what DIR holds (finished and partial "
+                "runs)")
+      ->excludes(check);
+  sub->add_flag_callback(
+      "--no-plots", [o] { o->plots = false; }, "Leave out the plots");
+  return {sub, [o] {
+            std::error_code ec;
+            const auto exe = fs::read_symlink("/proc/self/exe", ec);
+            return run_study(*o, (ec ? fs::path(".") : exe.parent_path()).string(),
+                             [](const std::string& path, const std::vector<std::string>& sets) {
+                               // (without the DEM time-step check: a run's bed file is made
+                               // by an earlier step; `wurster run` and dem-node check it)
+                               return load_with_overrides(path, sets, nullptr, false);
+                             });
+          }};
 }
 
 }  // namespace wurster::launcher

@@ -11,12 +11,9 @@
 
 namespace wurster::launcher {
 
-/// The whole `wurster study` command: `args` are the words after "study", `bin_dir` the
-/// folder of the wurster executable and its siblings (dem-node, wurster-analyze), `load`
-/// loads one run config (file + --set overrides, every check of `wurster check`). Returns
-/// 0 when every run (and the report) succeeded, 1 when one failed, 2 for a usage or study
-/// file error (nothing started), 130 when interrupted.
-int study_command(const std::vector<std::string>& args, const std::string& bin_dir,
-                  const LoadConfig& load);
+// The command is add_study_command (commands.hpp): it returns 0 when every run (and the
+// report) succeeded, 1 when one failed, 2 for a usage or study file error (nothing
+// started), 130 when interrupted. Each run config is read with load_with_overrides (every
+// check of `wurster check`).
 
 }  // namespace wurster::launcher

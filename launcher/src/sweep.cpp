@@ -14,13 +14,17 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "commands.hpp"
+#include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
+#include "wurster/launcher/launcher.hpp"
 
 namespace fs = std::filesystem;
 
@@ -110,6 +114,119 @@ std::string describe_child_exit(int status) {
   }
   return "unknown";
 }
+
+namespace {
+
+// A CSV field, quoted (with doubled quotes) when it holds a comma or a quote.
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"") == std::string::npos) {
+    return text;
+  }
+  std::string q = "\"";
+  for (const char c : text) {
+    q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return q + "\"";
+}
+
+int wait_for(pid_t pid) {
+  int st = 0;
+  while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+  }
+  return st;
+}
+
+// The last line of `log` that starts with "wurster-analyze: " (its error), without the prefix.
+std::string analysis_error(const fs::path& log) {
+  std::ifstream in(log);
+  const std::string prefix = "wurster-analyze: ";
+  std::string last;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(prefix, 0) == 0) {
+      last = line.substr(prefix.size());
+    }
+  }
+  return last.empty() ? "see " + log.string() : last;
+}
+
+using Say = std::function<void(const std::string&)>;
+
+// Runs wurster-analyze compare over the finished members. When the analysis refuses an input
+// (exit 2: a run too short for the bed surface to be found, say), each member is analysed on
+// its own to find which ones it can use, those are compared, and the others are listed in
+// `not_compared` with the analysis's reason. Returns 1 when the analysis itself failed (exit
+// 1, a signal), else 0: a comparison that the data do not allow is a result, not a failure.
+int compare_members(const SweepOptions& o, const fs::path& out, const std::vector<std::string>& ok,
+                    std::map<std::string, std::string>& not_compared, const Say& say) {
+  if (ok.size() < 2) {
+    say(ok.empty() ? std::string("no run finished: nothing to compare")
+                   : "one run finished: nothing to compare it with");
+    return 0;
+  }
+  const fs::path analyze = fs::path(o.self_exe).parent_path() / "wurster-analyze";
+  auto compare = [&](const std::vector<std::string>& labels) {
+    std::vector<std::string> argv{analyze.string(), "compare", "--out", (out / "compare").string()};
+    argv.insert(argv.end(), o.analyze_args.begin(), o.analyze_args.end());
+    for (const auto& label : labels) {
+      argv.push_back(label + "=" + (out / label).string());
+    }
+    return wait_for(start_child(argv, out / "compare.log"));
+  };
+  int st = compare(ok);
+  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+    say("comparison report: " + (out / "compare" / "index.html").string());
+    return 0;
+  }
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 2)) {
+    say("comparison failed: " + describe_child_exit(st) +
+        " (log: " + (out / "compare.log").string() + ")");
+    return 1;
+  }
+  say("the analysis refused an input (" + analysis_error(out / "compare.log") +
+      "); analysing each run on its own");
+  std::vector<std::string> usable;
+  for (const auto& label : ok) {
+    std::vector<std::string> argv{analyze.string(), "analyze", (out / label).string(), "--out",
+                                  (out / "analysis" / label).string()};
+    argv.insert(argv.end(), o.analyze_args.begin(), o.analyze_args.end());
+    const fs::path log = out / "analysis" / (label + ".log");
+    fs::create_directories(log.parent_path());
+    st = wait_for(start_child(argv, log));
+    if (WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+      usable.push_back(label);
+    } else if (WIFEXITED(st) && WEXITSTATUS(st) == 2) {
+      not_compared[label] = analysis_error(log);
+      say("not compared: " + label + ": " + not_compared[label]);
+    } else {
+      say("analysis of " + label + " failed: " + describe_child_exit(st) +
+          " (log: " + log.string() + ")");
+      return 1;
+    }
+  }
+  if (not_compared.size() == ok.size()) {
+    say("no run could be analysed, so there is no comparison report; where the bed surface "
+        "is not found (runs too short for a bed to form), give its height: "
+        "--analyze-arg=--set --analyze-arg=geometry.bed_surface_mm=H");
+    return 0;
+  }
+  if (usable.size() < 2) {
+    say("only " + usable.front() + " could be analysed: its report is " +
+        (out / "analysis" / usable.front() / "index.html").string() +
+        "; nothing to compare it with");
+    return 0;
+  }
+  st = compare(usable);
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
+    say("comparison failed: " + describe_child_exit(st) +
+        " (log: " + (out / "compare.log").string() + ")");
+    return 1;
+  }
+  say("comparison report of the " + std::to_string(usable.size()) +
+      " runs the analysis could use: " + (out / "compare" / "index.html").string());
+  return 0;
+}
+
+}  // namespace
 
 int sweep(const SweepOptions& o, const LoadConfig& load) {
   if (o.presets.empty()) {
@@ -255,53 +372,90 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
       }
     }
   }
-  // Summary table.
-  std::ofstream csv(out / "sweep.csv");
-  csv << "label,preset,overrides,outcome,wall_s,run_dir\n";
   std::vector<std::string> ok;
   for (const Member& m : members) {
-    std::string ov;
-    for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
-    csv << m.label << "," << m.preset << ",\"" << ov << "\","
-        << (m.pid < 0 ? std::string("not started") : describe_child_exit(m.status)) << "," << m.wall
-        << "," << (out / m.label).string() << "\n";
     if (WIFEXITED(m.status) && WEXITSTATUS(m.status) == 0) {
       ok.push_back(m.label);
     }
   }
+  // The comparison, of what can be compared: per member, "" (compared), or why not.
+  std::map<std::string, std::string> not_compared;
+  const int rc = ok.size() == members.size() ? 0 : 1;
+  int compare_rc = 0;
+  if (g_interrupted == 0 && o.compare) {
+    compare_rc = compare_members(o, out, ok, not_compared, say);
+  }
+  // Summary table.
+  std::ofstream csv(out / "sweep.csv");
+  csv << "label,preset,overrides,outcome,wall_s,run_dir,compared\n";
+  for (const Member& m : members) {
+    std::string ov;
+    for (const auto& kv : m.overrides) ov += (ov.empty() ? "" : " ") + kv;
+    const bool finished = std::find(ok.begin(), ok.end(), m.label) != ok.end();
+    std::string compared;
+    if (g_interrupted == 0 && o.compare) {
+      const auto why = not_compared.find(m.label);
+      compared = !finished                   ? "no: the run did not finish"
+                 : why != not_compared.end() ? "no: " + why->second
+                                             : "yes";
+    }
+    csv << m.label << "," << m.preset << "," << csv_field(ov) << ","
+        << (m.pid < 0 ? std::string("not started") : describe_child_exit(m.status)) << "," << m.wall
+        << "," << (out / m.label).string() << "," << csv_field(compared) << "\n";
+  }
   csv.close();
-  int rc = ok.size() == members.size() ? 0 : 1;
   if (g_interrupted != 0) {
     say("sweep interrupted after " + std::to_string(ok.size()) + " of " +
         std::to_string(members.size()) + " runs; table: " + (out / "sweep.csv").string());
     return 130;
   }
-  if (!o.compare) {
-    return rc;
-  }
-  if (ok.size() < 2) {
-    say("fewer than two runs finished: no comparison report");
-    return 1;
-  }
-  const fs::path analyze = fs::path(o.self_exe).parent_path() / "wurster-analyze";
-  std::vector<std::string> argv{analyze.string(), "compare", "--out", (out / "compare").string()};
-  for (const auto& a : o.analyze_args) {
-    argv.push_back(a);
-  }
-  for (const auto& label : ok) {
-    argv.push_back(label + "=" + (out / label).string());
-  }
-  const pid_t pid = start_child(argv, out / "compare.log");
-  int st = 0;
-  waitpid(pid, &st, 0);
-  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0)) {
-    say("comparison failed: " + describe_child_exit(st) +
-        " (log: " + (out / "compare.log").string() + ")");
-    return 1;
-  }
-  say("comparison report: " + (out / "compare" / "index.html").string() +
-      "; table: " + (out / "sweep.csv").string());
-  return rc;
+  say("table: " + (out / "sweep.csv").string());
+  // A comparison that could not be made for lack of data is said above and in the table; the
+  // sweep fails only for runs that failed or an analysis that broke (exit 1).
+  return rc != 0 ? rc : compare_rc;
+}
+
+Command add_sweep_command(CLI::App& wurster) {
+  auto* sub = wurster.add_subcommand(
+      "sweep",
+      "Run a family (each PRESET, times each value of the --vary key), N at a time, into "
+      "DIR/<run.name>[-key-value]; then DIR/sweep.csv and the comparison report DIR/compare "
+      "(wurster-analyze compare)");
+  auto o = std::make_shared<SweepOptions>();
+  sub->add_option("PRESET", o->presets, "Run config files, one run each (times the --vary values)")
+      ->required();
+  sub->add_option("--output", o->output_dir, "Folder of the family: one run directory per member")
+      ->type_name("DIR")
+      ->required();
+  sub->add_option("--parallel", o->parallel, "Runs side by side")
+      ->type_name("N")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cli::add_set(*sub, o->overrides);
+  sub->add_option("--vary", o->vary, "One run per value of KEY")->type_name("KEY=V1,V2,...");
+  sub->add_flag("--restart", o->restart,
+                "Continue members from their checkpoints (and start those never started)");
+  sub->add_flag_callback(
+      "--no-compare", [o] { o->compare = false; }, "Do not run the comparison");
+  sub->add_option("--analyze-arg", o->analyze_args,
+                  "Extra argument of wurster-analyze compare (repeatable; write "
+                  "--analyze-arg=--set for one that starts with -)")
+      ->type_name("ARG")
+      ->expected(1)
+      ->take_all()
+      ->allow_extra_args(false);
+  return {sub, [o] {
+            std::error_code ec;
+            const auto exe = fs::read_symlink("/proc/self/exe", ec);
+            o->self_exe = ((ec ? fs::path(".") : exe.parent_path()) / "wurster").string();
+            return sweep(*o, [](const std::string& path, const std::vector<std::string>& sets) {
+              try {
+                return load_with_overrides(path, sets);
+              } catch (const config::ConfigError& e) {
+                throw config::ConfigError(path + ": " + e.what());
+              }
+            });
+          }};
 }
 
 }  // namespace wurster::launcher

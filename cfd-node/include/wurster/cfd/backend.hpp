@@ -11,6 +11,7 @@
 //     to the cfd.backend choices in libs/runconfig.
 
 #include <functional>
+#include <initializer_list>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +23,23 @@
 
 namespace wurster::cfd {
 
+/// One section of a backend's diagnostics, tagged so that a caller selects what it reports
+/// by topic, never by the wording of the text.
+struct Diagnostic {
+  enum class Topic {
+    kSolver,            ///< time, substeps, cells, solver cost, inflow, continuity residual
+    kScalars,           ///< heat and vapour contents, sources, outflow
+    kPressureDrop,      ///< pressure drop bottom-to-outlet
+    kDistributor,       ///< the distributor's flows and inlet faces (and an imposed split's loss)
+    kDistributorSplit,  ///< a computed distributor split (its first line carries the gas time)
+    kScreen,            ///< the screen layer's loss
+    kTubeFlow,          ///< the flow up the tube and the annulus at mid-tube height
+    kJet,               ///< the sub-grid nozzle jet
+  };
+  Topic topic;
+  std::string text;  ///< one or more lines, each ending in '\n'
+};
+
 /// One gas solver.
 class Backend {
  public:
@@ -30,9 +48,11 @@ class Backend {
   virtual v1::GasFields init(const config::Config& cfg) = 0;
   /// Advances one coupling step.
   virtual v1::GasFields advance(const v1::CfdAdvance& request) = 0;
-  /// Human-readable diagnostics of the current state (flow split, pressure drop, solver
-  /// cost); empty when the backend has none.
-  [[nodiscard]] virtual std::string summary() const { return {}; }
+  /// Diagnostics of the current state (flow split, pressure drop, solver cost), by topic;
+  /// empty when the backend has none.
+  [[nodiscard]] virtual std::vector<Diagnostic> diagnostics() const { return {}; }
+  /// The texts of diagnostics() of the topics given (all when `topics` is empty), in order.
+  [[nodiscard]] std::string summary(std::initializer_list<Diagnostic::Topic> topics = {}) const;
   /// Wall seconds spent since init() per phase of the solver (name, s), e.g. "pressure";
   /// empty when the backend does not time its phases.
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> phase_seconds() const {

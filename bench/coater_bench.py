@@ -363,7 +363,7 @@ def cmd_window(args):
                      "for 'side by side', so the rows above DEM, CFD and side by side overlap)")
     text = "\n".join(lines)
     print(text)
-    open(os.path.join(out, "table.md"), "w").write(text + "\n")
+    open(os.path.join(out, "table.markdown"), "w").write(text + "\n")
     say(f"run directory and table: {out}")
 
 
@@ -445,7 +445,7 @@ def cmd_schemes(args):
     text = "\n".join(lines)
     print(text)
     os.makedirs(RESULTS, exist_ok=True)
-    open(os.path.join(RESULTS, "schemes-table.md"), "w").write(text + "\n")
+    open(os.path.join(RESULTS, "schemes-table.markdown"), "w").write(text + "\n")
 
 
 def cmd_stiffness(args):
@@ -481,7 +481,7 @@ def cmd_stiffness(args):
     text = "\n".join(lines)
     print(text)
     os.makedirs(RESULTS, exist_ok=True)
-    open(os.path.join(RESULTS, "stiffness-table.md"), "w").write(text + "\n")
+    open(os.path.join(RESULTS, "stiffness-table.markdown"), "w").write(text + "\n")
 
 
 def main():

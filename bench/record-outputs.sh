@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Records the outputs of short coupled runs (the quickstart and the coupled verification
 # configs, both schemes), to compare two builds bitwise with bench/compare-outputs.py:
-#   bench/record-outputs.sh BUILD_A /tmp/a && bench/record-outputs.sh BUILD_B /tmp/b
-#   bench/compare-outputs.py /tmp/a /tmp/b
+#   bench/record-outputs.sh BUILD_A OUT_A && bench/record-outputs.sh BUILD_B OUT_B
+#   bench/compare-outputs.py OUT_A OUT_B
 # Usage: bench/record-outputs.sh BUILD OUT [CASE...]   (default: every case below)
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)

@@ -5,7 +5,7 @@
 # the tube's solids mass flux, the solids in the tube and the pressure drop (means over the
 # window less its first 0.05 s), the schemes' difference, the seed-to-seed spread, and the
 # wall time per simulated second of each. States cached as bench/coater_bench.py says;
-# windows and the table (schemes-table.md) under bench/results/ (git-ignored). Rerunnable:
+# windows and the table (schemes-table.markdown) under bench/results/ (git-ignored). Rerunnable:
 # finished windows are reused (--rerun runs them again).
 #
 #   bench/run-schemes.sh [WINDOW_S] [--seeds 2015,2016] [--discard S] [...]

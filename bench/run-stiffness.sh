@@ -4,7 +4,7 @@
 # DEM step stays at the same fraction of the Rayleigh time (dt ~ E^-1/2); one table of the
 # tube's solids mass flux and the solids hold-up per region (tube, fountain, downbed,
 # horizontal transport; the analysis library's regions) and the pressure drop, means over
-# the window less its first 0.05 s. Windows and the table (stiffness-table.md) under
+# the window less its first 0.05 s. Windows and the table (stiffness-table.markdown) under
 # bench/results/ (git-ignored); rerunnable as bench/run-schemes.sh.
 #
 #   bench/run-stiffness.sh [WINDOW_S] [--moduli 5e6,1e7,2e7] [--discard S] [...]

@@ -31,6 +31,15 @@ namespace fs = std::filesystem;
 namespace wurster::launcher {
 namespace {
 
+// True when `dir` holds a complete checkpoint (a checkpoints/*/MANIFEST, written last).
+bool has_checkpoint(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir / "checkpoints", ec)) {
+    if (fs::exists(e.path() / "MANIFEST", ec)) return true;
+  }
+  return false;
+}
+
 using Clock = std::chrono::steady_clock;
 
 volatile std::sig_atomic_t g_interrupted = 0;
@@ -329,10 +338,9 @@ int sweep(const SweepOptions& o, const LoadConfig& load) {
       const fs::path dir = out / m.label;
       std::vector<std::string> argv{o.self_exe, "run",        m.preset,
                                     "--output", dir.string(), "--no-progress"};
-      // --restart continues members that have a run folder (from their latest checkpoint)
-      // and starts the others afresh.
-      argv.push_back(o.restart && fs::exists(dir / "config.resolved.yaml") ? "--restart"
-                                                                           : "--overwrite");
+      // --restart continues members that have a checkpoint (from their latest one) and
+      // starts the others afresh, also one stopped before its first checkpoint.
+      argv.push_back(o.restart && has_checkpoint(dir) ? "--restart" : "--overwrite");
       for (const auto& kv : m.overrides) {
         argv.insert(argv.end(), {"--set", kv});
       }

@@ -34,25 +34,17 @@ int main(int argc, char** argv) {
   wurster::node::NodeOptions node_options;
   node_options.channel.name = "dem-node";
   auto* connect = wurster::node::add_node_options(app, node_options);
-  std::string config, output;
-  std::vector<std::string> sets;
-  auto* standalone =
-      app.add_option("--standalone", config, "Run the DEM case of CONFIG without a coupler")
-          ->type_name("CONFIG")
-          ->excludes(connect);
-  app.add_option("--output", output, "Output folder of --standalone (created)")
-      ->type_name("DIR")
-      ->needs(standalone);
-  wurster::cli::add_set(app, sets)->needs(standalone);
+  wurster::node::StandaloneOptions alone;
+  wurster::node::add_standalone_options(app, alone, connect,
+                                        "Run the DEM case of CONFIG without a coupler");
   if (const auto rc = wurster::cli::parse(app, argc, argv)) {
     return *rc;
   }
-  if (*standalone) {
-    if (output.empty()) {
-      std::cerr << "dem-node: --standalone needs --output DIR (see 'dem-node --help')\n";
+  if (*alone.flag) {
+    if (wurster::node::standalone_lacks_output(alone, "dem-node")) {
       return wurster::cli::kExitUsage;
     }
-    return wurster::dem::run_standalone(config, output, sets);
+    return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
   }
   wurster::dem::DemNode node;
   return wurster::node::run_node(node_options, node);

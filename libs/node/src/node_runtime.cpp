@@ -267,6 +267,21 @@ CLI::Option* add_node_options(CLI::App& app, NodeOptions& o) {
   return connect;
 }
 
+void add_standalone_options(CLI::App& app, StandaloneOptions& o, CLI::Option* connect,
+                            const std::string& doc) {
+  o.flag = app.add_option("--standalone", o.config, doc)->type_name("CONFIG")->excludes(connect);
+  app.add_option("--output", o.output, "Output folder of --standalone (created)")
+      ->type_name("DIR")
+      ->needs(o.flag);
+  cli::add_set(app, o.sets)->needs(o.flag);
+}
+
+bool standalone_lacks_output(const StandaloneOptions& o, const std::string& program) {
+  if (!o.output.empty()) return false;
+  std::cerr << program << ": --standalone needs --output DIR (see '" << program << " --help')\n";
+  return true;
+}
+
 int run_node(NodeOptions o, NodeLogic& logic) {
   o.channel.role = logic.role();
   if (o.endpoint.empty()) {

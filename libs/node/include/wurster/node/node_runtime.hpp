@@ -97,6 +97,23 @@ struct NodeOptions {
 /// (and the hidden --key-fd, --protocol-version). Returns the --connect option.
 CLI::Option* add_node_options(CLI::App& app, NodeOptions& options);
 
+/// The standalone mode of a node's command line (add_standalone_options).
+struct StandaloneOptions {
+  std::string config;             ///< --standalone CONFIG
+  std::string output;             ///< --output DIR
+  std::vector<std::string> sets;  ///< --set KEY=VALUE, in order
+  CLI::Option* flag = nullptr;    ///< the --standalone option (true when given)
+};
+
+/// Declares --standalone CONFIG (help text `doc`; excludes `connect`), --output DIR and
+/// --set (both need --standalone) on `app`.
+void add_standalone_options(CLI::App& app, StandaloneOptions& options, CLI::Option* connect,
+                            const std::string& doc);
+
+/// After parsing: true when --standalone was given without --output (then it has said so
+/// on stderr, naming `program`; the caller exits with kExitUsage).
+bool standalone_lacks_output(const StandaloneOptions& options, const std::string& program);
+
 /// A node's main after parsing: installs SIGINT/SIGTERM handlers, reads the key, connects
 /// to options.endpoint and serves (exit code as serve(); kExitUsage without --connect or
 /// for a bad key).

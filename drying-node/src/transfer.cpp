@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "wurster/drying/drying_models.hpp"
+
 namespace wurster::drying {
 
 double nusselt_ranz_marshall(double reynolds, double prandtl, double coefficient) {
@@ -21,10 +23,11 @@ double nusselt_gunn(double gas_fraction, double reynolds, double prandtl) {
 }
 
 TransferCorrelation transfer_correlation_by_name(std::string_view name) {
+  // The names registered in drying_models.hpp (transfer_correlation_infos()), in its order.
   if (name == "gunn") return TransferCorrelation::kGunn;
   if (name == "ranz_marshall") return TransferCorrelation::kRanzMarshall;
   throw std::invalid_argument("unknown transfer correlation '" + std::string(name) +
-                              "'; valid: gunn, ranz_marshall");
+                              "'; valid: " + model_names(transfer_correlation_infos()));
 }
 
 double transfer_number(TransferCorrelation c, double gas_fraction, double reynolds,

@@ -36,7 +36,7 @@ programs = {
                       "--heartbeat-timeout", "--connect-timeout", "--no-shared-memory",
                       "--standalone", "--output", "--set"]),
     "cfd-node": ([], ["--connect", "--key", "--standalone", "--output", "--set"]),
-    "drying-node": ([], ["--connect", "--key", "--standalone", "--out", "--set"]),
+    "drying-node": ([], ["--connect", "--key", "--standalone", "--output", "--set"]),
     "wurster-analyze": ([], ["analyze", "compare", "locate", "params"]),
     "wurster-analyze analyze": (["analyze"], ["INPUT", "--out", "--format", "--label",
                                               "--config", "--set"]),
@@ -126,8 +126,8 @@ h.check(p.returncode == 0 and p.stderr.count("cfd-node: t = ") == 2,
         f"cfd-node --standalone --set overrides the end time: {p.stderr!r}")
 
 # drying-node --standalone: rows at 0, 0.005 and 0.01 s instead of every 0.01 s to 0.5 s.
-csv_path = os.path.join(work, "drying.csv")
-p = run([h.exe("drying-node"), "--standalone", cfg, "--out", csv_path,
+csv_path = os.path.join(work, "drying", "drying.csv")
+p = run([h.exe("drying-node"), "--standalone", cfg, "--output", os.path.join(work, "drying"),
          "--set", "run.end_time=0.01", "--set", "run.output_interval=0.005"])
 with open(csv_path) as f:
     times = sorted({float(l.split(",")[0]) for l in list(f)[1:]})

@@ -3,17 +3,53 @@
 #include <string>
 
 #include "sections.hpp"
+#include "wurster/drying/drying_models.hpp"
 
 namespace wurster::runconfig::sections {
 
 using config::Schema;
 
+namespace {
+
+std::vector<std::string> names_of(const std::vector<drying::ModelInfo>& infos) {
+  std::vector<std::string> names;
+  for (const auto& i : infos) {
+    names.push_back(i.name);
+  }
+  return names;
+}
+
+// "a = doc of a; b = doc of b".
+std::string choice_docs(const std::vector<drying::ModelInfo>& infos) {
+  std::string out;
+  for (const auto& i : infos) {
+    out += (out.empty() ? "" : "; ") + i.name + " = " + i.doc;
+  }
+  return out;
+}
+
+// PREFIX.<name>.<param> for every parameter of every entry, active when CHOICE_KEY is <name>.
+void add_param_blocks(Schema& s, const std::string& prefix, const std::string& choice_key,
+                      const std::vector<drying::ModelInfo>& infos) {
+  for (const auto& i : infos) {
+    for (const auto& p : i.params) {
+      s.add_double(prefix + "." + i.name + "." + p.name, p.default_value, p.unit, p.doc, p.min,
+                   p.max)
+          .when = config::When{choice_key, i.name};
+    }
+  }
+}
+
+}  // namespace
+
 void add_drying(Schema& s) {
   s.add_bool("drying.enabled", false, "Start the drying-node and exchange heat with the particles");
-  s.add_choice("drying.model", "lumped_heat", {"lumped_heat", "film"},
-               "Per-particle model: lumped_heat = pellet temperature from convective heat "
-               "transfer (Ranz-Marshall), no liquid; film = spray wetting, two-stage film "
-               "drying and coating growth (docs/models/drying.md)");
+  // The models and their parameter blocks (drying.<model>.<param>) come from the drying
+  // node's registration (drying-node/include/wurster/drying/drying_models.hpp).
+  const auto& models = drying::drying_model_infos();
+  s.add_choice("drying.model", models.front().name, names_of(models),
+               "Per-particle model: " + choice_docs(models));
+  add_param_blocks(s, "drying", "drying.model", models);
   s.add_double("drying.initial_temperature", 293.15, "K", "Initial pellet temperature", 0.0);
   s.add_double("drying.heat_capacity", 1250.0, "J/(kg K)",
                "Pellet specific heat capacity (MCC, order of magnitude; not confirmed)", 0.0);
@@ -28,14 +64,12 @@ void add_drying(Schema& s) {
                "Solvent of the sprayed solution and of the pellet film (property set of "
                "docs/models/drying.md, properties)")
       .when = film;
-  s.add_choice("drying.film.transfer", "gunn", {"gunn", "ranz_marshall"},
-               "Nusselt and Sherwood correlation: gunn = Gunn (1978), uses the gas fraction "
-               "(docs/models/drying.md, Gunn); ranz_marshall = Ranz-Marshall (1952)")
+  const auto& correlations = drying::transfer_correlation_infos();
+  s.add_choice(
+       "drying.film.transfer", correlations.front().name, names_of(correlations),
+       "Nusselt and Sherwood correlation (Sh: Sc in place of Pr): " + choice_docs(correlations))
       .when = film;
-  s.add_double("drying.film.ranz_marshall.coefficient", 0.6, "",
-               "Coefficient c of Nu = 2 + c Re^1/2 Pr^1/3 (0.6 classic; CFDEM allows up to 1.8)",
-               0.0, 1.8)
-      .when = config::When{"drying.film.transfer", "ranz_marshall"};
+  add_param_blocks(s, "drying.film", "drying.film.transfer", correlations);
   positive(s.add_double("drying.film.pressure", 101325.0, "Pa",
                         "Gas pressure for air density, vapour partial pressure and diffusivity",
                         0.0));

@@ -1,6 +1,12 @@
 # cfd-node: the finite-volume gas kernel (Eigen + std only), gas backends chosen by name
 # (protobuf side), and the executable.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# The registration of the backends (backend_table.hpp) is header-only and
+# standard-library-only: the config schema (libs/runconfig) reads the names and what each
+# backend supports through this interface target, linking no cfd-node library.
+add_library(wurster_cfd_backends INTERFACE)
+target_include_directories(wurster_cfd_backends INTERFACE include)
 add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_multigrid.cpp src/blocking.cpp
   src/porous_screen.cpp src/distributor_plenum.cpp src/distributor_split.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
@@ -26,8 +32,8 @@ add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd_node wurster_cfd_standalone wurster_cli
   wurster_warnings)
 
-# CfdNode and the standalone driver.
-add_executable(cfd_node_tests tests/cfd_node_tests.cpp)
+# CfdNode and the standalone driver; the backend registry (a regression entry per backend).
+add_executable(cfd_node_tests tests/cfd_node_tests.cpp tests/backend_registry_tests.cpp)
 target_link_libraries(cfd_node_tests PRIVATE wurster_cfd_node wurster_cfd_standalone
   wurster_runconfig wurster_io GTest::gtest_main wurster_warnings)
 gtest_discover_tests(cfd_node_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30

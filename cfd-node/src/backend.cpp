@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "wurster/cfd/fv_backend.hpp"
-
 namespace wurster::cfd {
 
 std::string Backend::summary(std::initializer_list<Diagnostic::Topic> topics) const {
@@ -17,31 +15,49 @@ std::string Backend::summary(std::initializer_list<Diagnostic::Topic> topics) co
   return text;
 }
 
-void BackendRegistry::add(const std::string& name, Factory factory) {
-  if (!factories_.emplace(name, std::move(factory)).second) {
-    throw std::logic_error("cfd backend '" + name + "' registered twice");
+void BackendRegistry::add(Entry entry) {
+  if (entry.info.name.empty() || !entry.factory) {
+    throw std::logic_error("cfd backend registry: entry needs a name and a factory");
   }
+  if (find(entry.info.name) != nullptr) {
+    throw std::logic_error("cfd backend '" + entry.info.name + "' registered twice");
+  }
+  entries_.push_back(std::move(entry));
+}
+
+const BackendRegistry::Entry* BackendRegistry::find(const std::string& name) const {
+  for (const auto& e : entries_) {
+    if (e.info.name == name) {
+      return &e;
+    }
+  }
+  return nullptr;
 }
 
 std::unique_ptr<Backend> BackendRegistry::create(const std::string& name) const {
-  const auto it = factories_.find(name);
-  if (it == factories_.end()) {
+  const Entry* entry = find(name);
+  if (entry == nullptr) {
     throw std::invalid_argument("unknown cfd backend '" + name + "'; valid: " + names());
   }
-  return it->second();
+  return entry->factory();
 }
 
 std::string BackendRegistry::names() const {
   std::string out;
-  for (const auto& [name, f] : factories_) {
-    out += (out.empty() ? "" : ", ") + name;
+  for (const auto& e : entries_) {
+    out += (out.empty() ? "" : ", ") + e.info.name;
   }
   return out;
 }
 
 void register_builtin_backends(BackendRegistry& registry) {
-  registry.add("prescribed", [] { return std::make_unique<PrescribedBackend>(); });
-  registry.add("fv", [] { return std::make_unique<FvBackend>(); });
+  visit_backends([&registry](const BackendInfo& info, const auto* tag) {
+    registry.add({info, [tag] { return create_backend(tag); }});
+  });
+}
+
+std::unique_ptr<Backend> create_backend(const PrescribedBackend* /*tag*/) {
+  return std::make_unique<PrescribedBackend>();
 }
 
 v1::GasFields PrescribedBackend::init(const config::Config& cfg) {

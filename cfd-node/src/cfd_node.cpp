@@ -21,7 +21,12 @@ std::unique_ptr<Backend> make_backend(const config::Config& cfg) {
 CfdNode::CfdNode(std::ostream& log) : log_(log) {}
 
 std::vector<std::string> CfdNode::capabilities() const {
-  return {"backend:prescribed", "backend:fv", "grid:uniform-cartesian"};
+  std::vector<std::string> out;
+  for (const auto& info : backend_infos()) {
+    out.push_back("backend:" + info.name);
+  }
+  out.push_back("grid:uniform-cartesian");
+  return out;
 }
 
 v1::Ready CfdNode::init(const config::Config& cfg) {

@@ -592,4 +592,8 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
   return out;
 }
 
+std::unique_ptr<Backend> create_backend(const FvBackend* /*tag*/) {
+  return std::make_unique<FvBackend>();
+}
+
 }  // namespace wurster::cfd

@@ -1,5 +1,8 @@
 // Config keys of the cfd section.
+#include <stdexcept>
+
 #include "sections.hpp"
+#include "wurster/cfd/backend_table.hpp"
 
 namespace wurster::runconfig::sections {
 
@@ -8,8 +11,7 @@ using config::Schema;
 namespace {
 
 // cfd.fv.*: the finite-volume backend (cfd-node/include/wurster/cfd/fv_solver.hpp).
-void add_cfd_fv(Schema& s) {
-  const config::When fv{"cfd.backend", "fv"};
+void add_cfd_fv(Schema& s, const config::When& fv) {
   auto& courant =
       s.add_double("cfd.fv.courant", 0.5, "",
                    "Courant limit of a substep, sum over x y z of |u| dt / h", 0.0, 1.0);
@@ -228,13 +230,8 @@ void add_cfd_fv(Schema& s) {
   }
 }
 
-}  // namespace
-
-void add_cfd(Schema& s) {
-  s.add_choice("cfd.backend", "prescribed", {"prescribed", "fv"},
-               "Gas solver backend: prescribed = analytic gas field (no solve), fv = "
-               "finite-volume solver of the volume-averaged gas equations");
-  const config::When prescribed{"cfd.backend", "prescribed"};
+// cfd.prescribed.*: the analytic gas field (cfd-node/include/wurster/cfd/backend.hpp).
+void add_cfd_prescribed(Schema& s, const config::When& prescribed) {
   s.add_choice("cfd.prescribed.profile", "uniform", {"uniform", "pipe_poiseuille"},
                "Prescribed velocity: uniform, or laminar pipe flow along z around x = y = 0")
       .when = prescribed;
@@ -251,11 +248,10 @@ void add_cfd(Schema& s) {
   s.add_double("cfd.prescribed.vapour_fraction", 0.0, "", "Vapour mass fraction of the gas", 0.0,
                1.0)
       .when = prescribed;
-  add_cfd_fv(s);
 }
 
-void check_cfd(const config::Config& cfg) {
-  if (cfg.get_string("cfd.backend") != "fv") return;
+// The cross-key checks of the fv keys.
+void check_cfd_fv(const config::Config& cfg) {
   for (const char* name : {"inlet_1", "inlet_2", "inlet_3"}) {
     const std::string base = std::string("cfd.fv.") + name + ".";
     if (cfg.get_double(base + "outer_radius") <= cfg.get_double(base + "inner_radius")) {
@@ -317,6 +313,52 @@ void check_cfd(const config::Config& cfg) {
   if (cfg.get_double("cfd.fv.tube.radius") > 0.0 &&
       cfg.get_double("cfd.fv.tube.z1") <= cfg.get_double("cfd.fv.tube.z0")) {
     throw config::ConfigError("cfd.fv.tube.z1 must exceed cfd.fv.tube.z0");
+  }
+}
+
+// The parameter block of each backend, found by the prefix its registration names
+// (BackendInfo::keys, cfd-node/include/wurster/cfd/backend_table.hpp), with its cross-key
+// checks (none: nullptr).
+struct KeyBlock {
+  const char* keys;
+  void (*add)(Schema&, const config::When&);
+  void (*check)(const config::Config&);
+};
+constexpr KeyBlock kKeyBlocks[] = {
+    {"cfd.prescribed", add_cfd_prescribed, nullptr},
+    {"cfd.fv", add_cfd_fv, check_cfd_fv},
+};
+
+const KeyBlock& key_block(const cfd::BackendInfo& info) {
+  for (const auto& b : kKeyBlocks) {
+    if (info.keys == b.keys) {
+      return b;
+    }
+  }
+  throw std::logic_error("cfd backend '" + info.name + "' names the parameter block '" + info.keys +
+                         ".*', which libs/runconfig/src/cfd_schema.cpp does not declare");
+}
+
+}  // namespace
+
+void add_cfd(Schema& s) {
+  const auto& backends = cfd::backend_infos();
+  std::vector<std::string> names;
+  std::string doc = "Gas solver backend:";
+  for (const auto& b : backends) {
+    names.push_back(b.name);
+    doc += (names.size() == 1 ? " " : "; ") + b.name + " = " + b.doc;
+  }
+  s.add_choice("cfd.backend", backends.front().name, names, doc);
+  for (const auto& b : backends) {
+    key_block(b).add(s, config::When{"cfd.backend", b.name});
+  }
+}
+
+void check_cfd(const config::Config& cfg) {
+  const cfd::BackendInfo* info = cfd::find_backend_info(cfg.get_string("cfd.backend"));
+  if (info != nullptr && key_block(*info).check != nullptr) {
+    key_block(*info).check(cfg);
   }
 }
 

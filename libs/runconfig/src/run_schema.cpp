@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "sections.hpp"
+#include "wurster/cfd/backend_table.hpp"
 
 namespace wurster::runconfig {
 
@@ -208,18 +209,20 @@ void check_cross_keys(const config::Config& cfg) {
 // Values that follow from others, made explicit so the resolved config (which every node
 // parses, with every key "set") says what is in force: with a vessel its base is the floor,
 // so the plane floor is off unless the file set it (check_dem refuses that combination).
-// With the parallel scheme the DEM and the fv solver run at the same time, so each gets half
-// of the cores unless the file says otherwise (0 = all cores would put two threads on every
-// core; results do not depend on either thread count).
+// With the parallel scheme the DEM and a threaded gas backend (one whose registration names
+// its threads key, cfd-node/include/wurster/cfd/backend_table.hpp) run at the same time, so
+// each gets half of the cores unless the file says otherwise (0 = all cores would put two
+// threads on every core; results do not depend on either thread count).
 void apply_implied_values(config::Config& cfg) {
   if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {
     cfg.set_from_string("dem.floor.enabled", "false");
   }
-  if (cfg.get_string("run.scheme") == "parallel" && cfg.get_string("cfd.backend") == "fv" &&
-      !cfg.was_set("dem.threads") && !cfg.was_set("cfd.fv.threads")) {
+  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
+  if (cfg.get_string("run.scheme") == "parallel" && gas != nullptr && !gas->threads_key.empty() &&
+      !cfg.was_set("dem.threads") && !cfg.was_set(gas->threads_key)) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
     cfg.set_from_string("dem.threads", std::to_string(std::max(1L, cores / 2)));
-    cfg.set_from_string("cfd.fv.threads", std::to_string(std::max(1L, cores - cores / 2)));
+    cfg.set_from_string(gas->threads_key, std::to_string(std::max(1L, cores - cores / 2)));
   }
 }
 

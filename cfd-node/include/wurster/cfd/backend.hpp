@@ -2,22 +2,23 @@
 // Gas-solver backends, chosen by name (cfd.backend). A backend owns the gas on the
 // coupling grid: it takes the particle-side fields of CfdAdvance and returns GasFields.
 //
-// What a new backend must implement (see README "Adding a backend"):
+// What a new backend must implement (docs/architecture.md, "Adding a gas backend"):
 //   * init(cfg): build from the run config, return the initial GasFields on the coupling
 //     grid given by grid.lower/upper/cells (cell-centred, x fastest).
 //   * advance(request): advance request.dt with the gas fraction and the implicit/explicit
 //     drag terms (and heat/vapour sources if present) and return the new GasFields.
-//   * register a factory in register_builtin_backends() under its name, and add the name
-//     to the cfd.backend choices in libs/runconfig.
+//   * its create_backend and its entry in visit_backends() (backend_table.hpp): name, doc,
+//     parameter block and what it supports; register_builtin_backends() and the cfd.backend
+//     choices of the schema both come from there.
 
 #include <functional>
 #include <initializer_list>
-#include <map>
 #include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "wurster/cfd/backend_table.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/v1/wurster.pb.h"
 
@@ -66,22 +67,32 @@ class Backend {
   virtual v1::GasFields load_state(const std::string& file);
 };
 
-/// Name-to-factory registry of backends.
+/// Name-to-factory registry of backends, filled by register_builtin_backends().
 class BackendRegistry {
  public:
   using Factory = std::function<std::unique_ptr<Backend>()>;
-  /// Adds a backend; a duplicate name is a bug (std::logic_error).
-  void add(const std::string& name, Factory factory);
+  /// Entry for one backend.
+  struct Entry {
+    BackendInfo info;  ///< name, doc, parameter block, what it supports
+    Factory factory;   ///< builds an instance
+  };
+  /// Adds a backend; an empty name, no factory or a duplicate name is a bug
+  /// (std::logic_error).
+  void add(Entry entry);
   /// Builds a backend; an unknown name throws std::invalid_argument listing the valid ones.
   [[nodiscard]] std::unique_ptr<Backend> create(const std::string& name) const;
-  /// Comma-separated names.
+  /// All entries in order of registration.
+  [[nodiscard]] const std::vector<Entry>& entries() const { return entries_; }
+  /// Entry by name, or nullptr.
+  [[nodiscard]] const Entry* find(const std::string& name) const;
+  /// Comma-separated names, in order of registration.
   [[nodiscard]] std::string names() const;
 
  private:
-  std::map<std::string, Factory> factories_;
+  std::vector<Entry> entries_;
 };
 
-/// Registers "prescribed" and "fv".
+/// Registers every backend of visit_backends() (backend_table.hpp), in its order.
 void register_builtin_backends(BackendRegistry& registry);
 
 /// Analytic gas fields (no solve): uniform velocity, or laminar Poiseuille flow in a pipe

@@ -11,10 +11,11 @@ target_link_libraries(wurster_drying PRIVATE wurster_warnings)
 add_library(wurster_drying_models INTERFACE)
 target_include_directories(wurster_drying_models INTERFACE include)
 
-# Protocol side: DryingNode and the drying models (one file each, registered in
-# drying_models.hpp) with their checkpoints.
+# Protocol side: DryingNode and the drying models with their checkpoints. Each model is one
+# file in src/models/ (registered in drying_models.hpp), picked up here without a new line.
+file(GLOB WURSTER_DRYING_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/models/*.cpp)
 add_library(wurster_drying_node STATIC src/drying_node.cpp src/drying_model.cpp
-  src/lumped_heat_model.cpp src/film_model.cpp src/drying_checkpoint.cpp)
+  src/drying_checkpoint.cpp ${WURSTER_DRYING_MODELS})
 target_link_libraries(wurster_drying_node PUBLIC wurster_drying wurster_node wurster_config
   wurster_proto PRIVATE wurster_messages wurster_warnings)
 add_library(wurster_drying_standalone STATIC src/standalone.cpp)

@@ -1,9 +1,10 @@
 // drying.model lumped_heat: LumpedHeat (lumped_heat.hpp) behind the DryingModel interface.
+#include "wurster/drying/lumped_heat.hpp"
+
 #include <memory>
 
 #include "wurster/drying/drying_checkpoint.hpp"
 #include "wurster/drying/drying_model.hpp"
-#include "wurster/drying/lumped_heat.hpp"
 
 namespace wurster::drying {
 

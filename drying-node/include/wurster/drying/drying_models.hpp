@@ -8,7 +8,7 @@
 // A model's parameters become the config keys drying.<model>.<param> (a correlation's
 // drying.film.<correlation>.<param>), with the default, unit, doc and range declared here,
 // active only when that model is chosen. Adding a drying model (README, "Adding a drying
-// model"): its own file drying-node/src/NAME_model.cpp (a DryingModel, drying_model.hpp,
+// model"): its own file drying-node/src/models/NAME.cpp (a DryingModel, drying_model.hpp,
 // and its make_model), its entry in visit_drying_models() below, and its regression entry
 // in drying-node/tests/drying_node_tests.cpp.
 
@@ -40,8 +40,8 @@ struct ModelInfo {
 };
 
 class DryingModel;      // drying_model.hpp
-class LumpedHeatModel;  // drying-node/src/lumped_heat_model.cpp
-class FilmModel;        // drying-node/src/film_model.cpp
+class LumpedHeatModel;  // drying-node/src/models/lumped_heat.cpp
+class FilmModel;        // drying-node/src/models/film.cpp
 
 /// Factories, one per model, chosen by the type of the (null) tag: defined in the model's
 /// own file, called only by drying-node's make_drying_model (drying_model.hpp).

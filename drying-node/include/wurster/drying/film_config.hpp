@@ -1,6 +1,6 @@
 #pragma once
 // The film model's kernels built from the run config (drying.film.*, drying.spray.*),
-// shared by the coupled model (film_model.cpp) and the standalone driver.
+// shared by the coupled model (src/models/film.cpp) and the standalone driver.
 
 #include "wurster/config/schema.hpp"
 #include "wurster/drying/film_drying.hpp"

@@ -110,10 +110,10 @@ int main(int argc, char** argv) {
   for (auto& v : ggp) v = -9000.0 + 100.0 * uv(rng);
   wc::ParticleView pv{id, pos, vel, dia};
   wc::GasView gv{gu, ggp, gt, 1.2041, 1.813e-5};
-  wc::MappingOptions opt;
-  opt.kind = wc::mapping_kind(mapping);
-  opt.divided_k = 5;
-  opt.sigma = 2e-3;
+  const wc::MappingOptions opt =
+      wc::mapping_options(mapping, mapping == "divided"    ? wc::MappingParams{{"resolution", 5}}
+                                   : mapping == "gaussian" ? wc::MappingParams{{"sigma", 2e-3}}
+                                                           : wc::MappingParams{});
   wurster::drag::DragRegistry reg;
   wurster::drag::register_builtin_drag_laws(reg);
   const auto law = reg.create("gidaspow");

@@ -31,9 +31,18 @@ std::optional<Mapped> MappingCache::take(std::uint64_t step, std::size_t particl
 
 ExchangeOptions ExchangeOptions::from_config(const config::Config& cfg) {
   ExchangeOptions o;
-  o.mapping.kind = mapping_kind(cfg.get_string("coupling.mapping"));
-  o.mapping.divided_k = static_cast<int>(cfg.get_int("coupling.divided.resolution"));
-  o.mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
+  // The method's parameter block: coupling.<method>.<parameter> (the schema's keys of the
+  // same table, libs/runconfig).
+  const std::string name = cfg.get_string("coupling.mapping");
+  MappingParams params;
+  if (const MappingMethod* method = builtin_mappings().find(name)) {
+    for (const auto& spec : method->params) {
+      const std::string key = "coupling." + name + "." + spec.name;
+      params[spec.name] =
+          spec.integer ? static_cast<double>(cfg.get_int(key)) : cfg.get_double(key);
+    }
+  }
+  o.mapping = mapping_options(name, params);  // an unknown name: the error lists the valid
   o.mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
   const auto f = cfg.get_int3("coupling.coarsening");
   o.coarsening.factor = {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),

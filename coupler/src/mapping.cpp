@@ -1,6 +1,7 @@
 // The mapping of particles to cells (exchange.hpp): the weights of each particle's cells
-// on the coupling grid (pcm, divided, gaussian), the coarse coupling grid
-// (coupling.coarsening) and the shares moved out of solid cells.
+// on the coupling grid (the registered methods of mappings/, driven here in parallel
+// chunks), the coarse coupling grid (coupling.coarsening) and the shares moved out of solid
+// cells.
 #include <omp.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "mapping_rows.hpp"
 #include "particle_centre.hpp"
 #include "wurster/coupler/exchange.hpp"
 
@@ -29,99 +31,26 @@ namespace {
   throw std::runtime_error(os.str());
 }
 
-// divided: the sub-cube centres of particle i inside its sphere, one entry per point.
-void divided_points(const CouplingGrid& grid, const ParticleView& p, std::size_t i,
-                    const Eigen::Vector3d& x, const MappingOptions& options,
-                    std::vector<std::pair<std::size_t, double>>& scratch,
-                    std::vector<double>& axis_off, std::vector<std::size_t>& axis_index) {
-  // Sub-cube centres inside the sphere, equal weights; points past the grid faces
-  // are held at the face (their volume stays in the boundary cell). Each point adds
-  // 1 to its cell's entry (counts are exact in a double, so the sums and weights
-  // are those of one entry per point, without sorting ~k^3/2 entries).
-  // A point's coordinate along an axis depends on its index along that axis only, so
-  // the k offsets and cell indices of each axis are found once (3k divisions, not
-  // 3 per point); the same values as cell_of(x + off held inside the box).
-  const int k = options.divided_k;
-  const double r = 0.5 * p.diameter[i];
-  const double h = 2.0 * r / k;
-  const auto uk = static_cast<std::size_t>(k);
-  axis_off.resize(3 * uk);
-  axis_index.resize(3 * uk);
-  for (int d = 0; d < 3; ++d) {
-    for (int a = 0; a < k; ++a) {
-      const double o = -r + (a + 0.5) * h;
-      const double xc = std::clamp(x[d] + o, grid.lower()[d], grid.upper()[d]);
-      axis_off[uk * d + a] = o;
-      axis_index[uk * d + a] = grid.index_along(d, xc);
-    }
-  }
-  const std::size_t nx = grid.cells()[0], ny = grid.cells()[1];
-  for (std::size_t a = 0; a < uk; ++a) {
-    for (std::size_t b = 0; b < uk; ++b) {
-      for (std::size_t c = 0; c < uk; ++c) {
-        const Eigen::Vector3d off(axis_off[a], axis_off[uk + b], axis_off[2 * uk + c]);
-        if (off.squaredNorm() <= r * r) {
-          const std::size_t cell =
-              axis_index[a] + nx * (axis_index[uk + b] + ny * axis_index[2 * uk + c]);
-          auto e = scratch.rbegin();
-          while (e != scratch.rend() && e->first != cell) ++e;
-          if (e != scratch.rend()) {
-            e->second += 1.0;
-          } else {
-            scratch.emplace_back(cell, 1.0);
-          }
-        }
-      }
-    }
-  }
-}
-
-// gaussian: the cells within 3 sigma of particle i's centre, weighted by the kernel.
-void gaussian_points(const CouplingGrid& grid, const Eigen::Vector3d& x, std::size_t home,
-                     const MappingOptions& options,
-                     std::vector<std::pair<std::size_t, double>>& scratch) {
-  const double s = options.sigma;
-  const auto& hcell = grid.spacing();
-  const auto& nc = grid.cells();
-  std::size_t lo[3], hi[3];
-  for (int d = 0; d < 3; ++d) {
-    const double a = (x[d] - 3 * s - grid.lower()[d]) / hcell[d];
-    const double b = (x[d] + 3 * s - grid.lower()[d]) / hcell[d];
-    lo[d] = static_cast<std::size_t>(std::clamp(std::floor(a), 0.0, double(nc[d] - 1)));
-    hi[d] = static_cast<std::size_t>(std::clamp(std::floor(b), 0.0, double(nc[d] - 1)));
-  }
-  for (std::size_t kz = lo[2]; kz <= hi[2]; ++kz) {
-    for (std::size_t ky = lo[1]; ky <= hi[1]; ++ky) {
-      for (std::size_t kx = lo[0]; kx <= hi[0]; ++kx) {
-        const Eigen::Vector3d c(grid.lower()[0] + (double(kx) + 0.5) * hcell[0],
-                                grid.lower()[1] + (double(ky) + 0.5) * hcell[1],
-                                grid.lower()[2] + (double(kz) + 0.5) * hcell[2]);
-        const double q = (c - x).squaredNorm() / (2 * s * s);
-        if (q <= 4.5) {  // within 3 sigma
-          scratch.emplace_back(kx + nc[0] * (ky + nc[1] * kz), std::exp(-q));
-        }
-      }
-    }
-  }
-  if (scratch.empty()) {
-    scratch.emplace_back(home,
-                         1.0);  // kernel narrower than a cell: all in the home cell
-  }
-}
-
 }  // namespace
 
-MappingOptions::Kind mapping_kind(const std::string& name) {
-  if (name == "pcm") {
-    return MappingOptions::Kind::kPcm;
+void detail::append_row(Shares& shares, MappingRows& out) {
+  double total = 0;
+  for (const auto& e : shares) {
+    total += e.second;
   }
-  if (name == "divided") {
-    return MappingOptions::Kind::kDivided;
+  // Merge repeated cells so each particle lists a cell once.
+  const std::size_t row_start = out.cell.size();
+  std::sort(shares.begin(), shares.end());
+  for (std::size_t k = 0; k < shares.size();) {
+    const std::size_t cell = shares[k].first;
+    double sum = 0;
+    for (; k < shares.size() && shares[k].first == cell; ++k) {
+      sum += shares[k].second;
+    }
+    out.cell.push_back(cell);
+    out.weight.push_back(sum / total);
   }
-  if (name == "gaussian") {
-    return MappingOptions::Kind::kGaussian;
-  }
-  throw std::invalid_argument("unknown mapping '" + name + "'; valid: pcm, divided, gaussian");
+  out.length.push_back(out.cell.size() - row_start);
 }
 
 ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
@@ -134,7 +63,7 @@ ParticleWeights map_particles(const CouplingGrid& grid, const ParticleView& p,
 void map_particles(const CouplingGrid& grid, const ParticleView& p, const MappingOptions& options,
                    ParticleWeights& out) {
   const std::size_t n = p.size();
-  if (options.kind == MappingOptions::Kind::kPcm) {
+  if (options.method->home_cell_only) {
     // One cell per particle: rows of length 1, filled in parallel (every entry is written,
     // so storage of the right size is reused as it is).
     out.offset.resize(n + 1);
@@ -165,62 +94,22 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
   // Other mappings: a particle's row depends on it alone, so the rows are computed in
   // parallel over contiguous chunks of particles, each into its own buffer, and joined in
   // chunk order: the same rows as one loop over the particles, for any thread count.
-  struct Chunk {
-    std::vector<std::size_t> length, cell;
-    std::vector<double> weight;
-  };
   const auto sn = static_cast<std::int64_t>(n);
   const std::int64_t chunks = std::min<std::int64_t>(sn, 8 * omp_get_max_threads());
-  std::vector<Chunk> parts(static_cast<std::size_t>(std::max<std::int64_t>(chunks, 0)));
+  std::vector<MappingRows> parts(static_cast<std::size_t>(std::max<std::int64_t>(chunks, 0)));
   std::int64_t first_outside = sn;
+  const MappingMethod& method = *options.method;
   place_worker_threads();
-#pragma omp parallel
-  {
-    std::vector<std::pair<std::size_t, double>> scratch;
-    std::vector<double> axis_off;         // divided: offsets along x, y, z
-    std::vector<std::size_t> axis_index;  // divided: their cell indices per axis
-#pragma omp for schedule(dynamic, 1) reduction(min : first_outside)
-    for (std::int64_t ch = 0; ch < chunks; ++ch) {
-      Chunk& part = parts[static_cast<std::size_t>(ch)];
-      const auto begin = static_cast<std::size_t>(ch * sn / chunks);
-      const auto end = static_cast<std::size_t>((ch + 1) * sn / chunks);
-      for (std::size_t i = begin; i < end; ++i) {
-        const Eigen::Vector3d x = centre(p, i);
-        const auto home = grid.cell_of(x);
-        if (!home) {
-          first_outside = std::min(first_outside, static_cast<std::int64_t>(i));
-          break;  // the chunk's first; earlier chunks report theirs
-        }
-        scratch.clear();
-        switch (options.kind) {
-          case MappingOptions::Kind::kPcm:
-            scratch.emplace_back(*home, 1.0);
-            break;
-          case MappingOptions::Kind::kDivided:
-            divided_points(grid, p, i, x, options, scratch, axis_off, axis_index);
-            break;
-          case MappingOptions::Kind::kGaussian:
-            gaussian_points(grid, x, *home, options, scratch);
-            break;
-        }
-        double total = 0;
-        for (const auto& e : scratch) {
-          total += e.second;
-        }
-        // Merge repeated cells so each particle lists a cell once.
-        const std::size_t row_start = part.cell.size();
-        std::sort(scratch.begin(), scratch.end());
-        for (std::size_t k = 0; k < scratch.size();) {
-          const std::size_t cell = scratch[k].first;
-          double sum = 0;
-          for (; k < scratch.size() && scratch[k].first == cell; ++k) {
-            sum += scratch[k].second;
-          }
-          part.cell.push_back(cell);
-          part.weight.push_back(sum / total);
-        }
-        part.length.push_back(part.cell.size() - row_start);
-      }
+  // One call of the method per chunk (its per-particle code is inlined there).
+#pragma omp parallel for schedule(dynamic, 1) reduction(min : first_outside)
+  for (std::int64_t ch = 0; ch < chunks; ++ch) {
+    const auto begin = static_cast<std::size_t>(ch * sn / chunks);
+    const auto end = static_cast<std::size_t>((ch + 1) * sn / chunks);
+    const std::size_t stop =
+        method.map_range(grid, p, options.params, begin, end, parts[static_cast<std::size_t>(ch)]);
+    if (stop < end) {
+      // The chunk's first; earlier chunks report theirs.
+      first_outside = std::min(first_outside, static_cast<std::int64_t>(stop));
     }
   }
   if (first_outside < sn) {

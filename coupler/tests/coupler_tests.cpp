@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -169,16 +170,27 @@ Cloud cloud() {
   return c;
 }
 
-MappingOptions options(MappingOptions::Kind k) {
-  MappingOptions o;
-  o.kind = k;
-  o.sigma = 0.1;
-  return o;
+// The options of mapping `name`: the parameters below where it declares them, its
+// defaults for the rest.
+MappingOptions options(const std::string& name, double sigma = 0.1, int k = 5) {
+  const std::map<std::string, double> known{{"sigma", sigma}, {"resolution", k}};
+  wurster::coupler::MappingParams params;
+  for (const auto& spec : wurster::coupler::builtin_mappings().find(name)->params) {
+    if (known.count(spec.name) != 0) params[spec.name] = known.at(spec.name);
+  }
+  return wurster::coupler::mapping_options(name, params);
+}
+
+// Every registered mapping method (the tests over all of them cover a new one too).
+std::vector<std::string> all_mappings() {
+  std::vector<std::string> names;
+  for (const auto& m : wurster::coupler::builtin_mappings().entries()) names.push_back(m.name);
+  return names;
 }
 
 }  // namespace
 
-class MappingConservation : public ::testing::TestWithParam<MappingOptions::Kind> {};
+class MappingConservation : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
   const auto g = grid();
@@ -223,18 +235,15 @@ TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllMappings, MappingConservation,
-                         ::testing::Values(MappingOptions::Kind::kPcm,
-                                           MappingOptions::Kind::kDivided,
-                                           MappingOptions::Kind::kGaussian));
+INSTANTIATE_TEST_SUITE_P(AllMappings, MappingConservation, ::testing::ValuesIn(all_mappings()),
+                         [](const auto& param_info) { return param_info.param; });
 
 TEST(Mapping, DividedSplitsAParticleOnACellFaceInHalves) {
   const CouplingGrid g({0, 0, 0}, {2, 1, 1}, {2, 1, 1});
   std::vector<std::uint64_t> id{0};
   std::vector<double> pos{1.0, 0.5, 0.5}, vel{0, 0, 0}, dia{0.4};
-  MappingOptions o;
-  o.kind = MappingOptions::Kind::kDivided;
-  o.divided_k = 6;  // even: no satellite point lies on the face itself
+  // 6 (even): no satellite point lies on the face itself.
+  const MappingOptions o = options("divided", 0.1, 6);
   const auto w = wurster::coupler::map_particles(g, {id, pos, vel, dia}, o);
   ASSERT_EQ(w.cell.size(), 2U);
   // Symmetric satellite set about the face: exactly half each (round-off).
@@ -246,9 +255,7 @@ TEST(Mapping, GaussianWeightsAreSymmetricAboutACellCentre) {
   const CouplingGrid g({0, 0, 0}, {5, 5, 5}, {5, 5, 5});
   std::vector<std::uint64_t> id{0};
   std::vector<double> pos{2.5, 2.5, 2.5}, vel{0, 0, 0}, dia{0.1};
-  MappingOptions o;
-  o.kind = MappingOptions::Kind::kGaussian;
-  o.sigma = 0.8;
+  const MappingOptions o = options("gaussian", 0.8);
   const auto w = wurster::coupler::map_particles(g, {id, pos, vel, dia}, o);
   double west = 0, east = 0, centre = 0;
   for (std::size_t k = 0; k < w.cell.size(); ++k) {
@@ -277,7 +284,7 @@ TEST(Exchange, ThirdLawHoldsExactlyWithMappingInterpolation) {
   GasView gas{u, gp, {}, 1.2, 1.8e-5};
   double gap[2] = {0, 0};
   for (int mode = 0; mode < 2; ++mode) {
-    const auto w = wurster::coupler::map_particles(g, p, options(MappingOptions::Kind::kDivided));
+    const auto w = wurster::coupler::map_particles(g, p, options("divided"));
     CellFields cells;
     wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
     std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()),
@@ -311,8 +318,7 @@ TEST(HeatExchange, ParticleAmountsSumToTheCellAmounts) {
     tbar[k] = 320.0 + std::sin(static_cast<double>(k));
     ybar[k] = 0.01 + 0.005 * std::cos(static_cast<double>(k));
   }
-  for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
-                          MappingOptions::Kind::kGaussian}) {
+  for (const auto& kind : all_mappings()) {
     const auto w = wurster::coupler::map_particles(g, p, options(kind));
     const wurster::coupler::ParticleTransfer t{ha, ts, gm, ys, e};
     wurster::coupler::HeatCellFields cells;
@@ -333,14 +339,14 @@ TEST(HeatExchange, ParticleAmountsSumToTheCellAmounts) {
       q_abs += ha[i] * 320.0;
     }
     // Sums of ~100 terms of size hA T ~ 0.3 W whose total is ~1e-2 W: round-off of 1e-14 q_abs.
-    EXPECT_NEAR(q_part, q_cells, 1e-14 * q_abs) << static_cast<int>(kind);
-    EXPECT_NEAR(m_part, m_cells, 1e-14 * 5e-7 * 40 * 0.03) << static_cast<int>(kind);
-    EXPECT_NEAR(e_part, e_cells, 1e-14 * 5e-7 * 40 * 0.03 * 2e4) << static_cast<int>(kind);
+    EXPECT_NEAR(q_part, q_cells, 1e-14 * q_abs) << kind;
+    EXPECT_NEAR(m_part, m_cells, 1e-14 * 5e-7 * 40 * 0.03) << kind;
+    EXPECT_NEAR(e_part, e_cells, 1e-14 * 5e-7 * 40 * 0.03 * 2e4) << kind;
     EXPECT_GT(std::abs(q_part), 1e-3);
   }
   // A negative conductance is refused, naming the particle.
   ha[3] = -1.0;
-  const auto w = wurster::coupler::map_particles(g, p, options(MappingOptions::Kind::kPcm));
+  const auto w = wurster::coupler::map_particles(g, p, options("pcm"));
   wurster::coupler::HeatCellFields cells;
   EXPECT_THROW(wurster::coupler::map_heat_exchange(g, w, {ha, ts, gm, ys, e}, cells),
                std::invalid_argument);
@@ -362,8 +368,7 @@ TEST(SolidCells, NoShareStaysInASolidCellAndEachGoesToTheNearestOpenCell) {
   const Cloud c = cloud();
   const auto p = c.view();
   std::size_t moved_rows = 0;
-  for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
-                          MappingOptions::Kind::kGaussian}) {
+  for (const auto& kind : all_mappings()) {
     const auto before = wurster::coupler::map_particles(g, p, options(kind));
     auto w = before;
     wurster::coupler::redirect_solid_shares(g, open, p, w);
@@ -375,7 +380,7 @@ TEST(SolidCells, NoShareStaysInASolidCellAndEachGoesToTheNearestOpenCell) {
         had_solid |= open[before.cell[k]] == 0;
       }
       for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-        EXPECT_EQ(open[w.cell[k]], 1) << "particle " << i << " kind " << static_cast<int>(kind);
+        EXPECT_EQ(open[w.cell[k]], 1) << "particle " << i << " kind " << kind;
         sum += w.weight[k];
       }
       // ~30 shares of size ~1/30 summed in another order: round-off only.
@@ -398,7 +403,7 @@ TEST(SolidCells, NoShareStaysInASolidCellAndEachGoesToTheNearestOpenCell) {
   one.pos = {0.74, 1.0, 1.25};
   one.vel = {0, 0, 0};
   one.dia = {0.01};
-  auto w = wurster::coupler::map_particles(g, one.view(), options(MappingOptions::Kind::kPcm));
+  auto w = wurster::coupler::map_particles(g, one.view(), options("pcm"));
   ASSERT_EQ(w.cell[0], mid);
   wurster::coupler::redirect_solid_shares(g, open, one.view(), w);
   ASSERT_EQ(w.cell.size(), 1U);
@@ -406,7 +411,7 @@ TEST(SolidCells, NoShareStaysInASolidCellAndEachGoesToTheNearestOpenCell) {
   EXPECT_EQ(w.weight[0], 1.0);
   // Nothing open within two cells: refused naming the particle.
   std::vector<std::uint8_t> closed(g.size(), 0);
-  auto w2 = wurster::coupler::map_particles(g, one.view(), options(MappingOptions::Kind::kPcm));
+  auto w2 = wurster::coupler::map_particles(g, one.view(), options("pcm"));
   try {
     wurster::coupler::redirect_solid_shares(g, closed, one.view(), w2);
     ADD_FAILURE() << "no open cell: expected a refusal";
@@ -505,9 +510,13 @@ Cloud coater_cloud() {
 }
 
 struct CoarseCase {
-  MappingOptions::Kind kind;
+  std::string kind;
   Coarsening::Weighting weighting;
 };
+
+void PrintTo(const CoarseCase& c, std::ostream* os) {
+  *os << c.kind << (c.weighting == Coarsening::Weighting::kUniform ? " uniform" : " length_scale");
+}
 
 }  // namespace
 
@@ -520,8 +529,7 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
   ASSERT_EQ(coarse.cells()[0], 8U);
   const Cloud cl = coater_cloud();
   const auto p = cl.view();
-  auto o = options(GetParam().kind);
-  o.sigma = 0.2;
+  auto o = options(GetParam().kind, 0.2);
   o.interpolate_with_weights = true;
   const auto w = wurster::coupler::map_particles_coarse(f, coarse, p, o, c);
   std::size_t straddling = 0;
@@ -579,15 +587,24 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllMappingsAndWeightings, CoarseConservation,
-    ::testing::Values(
-        CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kUniform},
-        CoarseCase{MappingOptions::Kind::kPcm, Coarsening::Weighting::kLengthScale},
-        CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kUniform},
-        CoarseCase{MappingOptions::Kind::kDivided, Coarsening::Weighting::kLengthScale},
-        CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kUniform},
-        CoarseCase{MappingOptions::Kind::kGaussian, Coarsening::Weighting::kLengthScale}));
+std::vector<CoarseCase> coarse_cases() {
+  std::vector<CoarseCase> cases;
+  for (const auto& name : all_mappings()) {
+    for (const auto wt : {Coarsening::Weighting::kUniform, Coarsening::Weighting::kLengthScale}) {
+      cases.push_back({name, wt});
+    }
+  }
+  return cases;
+}
+
+// Named by method and weighting (e.g. pcm_uniform): stable across runs, as ctest needs.
+INSTANTIATE_TEST_SUITE_P(AllMappingsAndWeightings, CoarseConservation,
+                         ::testing::ValuesIn(coarse_cases()), [](const auto& param_info) {
+                           return param_info.param.kind +
+                                  (param_info.param.weighting == Coarsening::Weighting::kUniform
+                                       ? "_uniform"
+                                       : "_length_scale");
+                         });
 
 TEST(Coarse, UniformWeightingGivesEveryOpenFluidCellTheCoarseSolidFraction) {
   // One particle in the middle of a coarse cell of 2 x 2 x 2 fluid cells, one of them solid:
@@ -772,10 +789,8 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
   for (const bool sorted : {false, true}) {
     const Cloud cl = random_bed(g, n, sorted ? 77 : 78, sorted);
     const auto p = cl.view();
-    for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kGaussian}) {
-      MappingOptions o;
-      o.kind = kind;
-      o.sigma = 4e-3;
+    for (const std::string kind : {"pcm", "gaussian"}) {
+      const MappingOptions o = options(kind, 4e-3);
       const auto w = wurster::coupler::map_particles(g, p, o);
       CellFields cells;
       wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
@@ -833,11 +848,10 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
               CellFields c2 = cells;
               wurster::coupler::compute_forces(g, p, w, gv, *law, c2, f, kp, re, t, by_weights,
                                                drag);
-              const std::string where =
-                  std::string(name) + (sorted ? " sorted" : " random") +
-                  (with_t ? " with T" : " no T") + (by_weights ? " weights" : " trilinear") +
-                  (kind == MappingOptions::Kind::kPcm ? " pcm" : " gaussian") + ", " +
-                  std::to_string(threads) + " threads";
+              const std::string where = std::string(name) + (sorted ? " sorted" : " random") +
+                                        (with_t ? " with T" : " no T") +
+                                        (by_weights ? " weights" : " trilinear") + " " + kind +
+                                        ", " + std::to_string(threads) + " threads";
               EXPECT_TRUE(same_bits(f, f0)) << where;
               EXPECT_TRUE(same_bits(kp, kp0)) << where;
               EXPECT_TRUE(same_bits(re, re0)) << where;
@@ -935,12 +949,8 @@ TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
   for (const bool sorted : {true, false}) {
     const Cloud cl = random_bed(g, 2500, 31, sorted);
     const auto p = cl.view();
-    for (const auto kind : {MappingOptions::Kind::kPcm, MappingOptions::Kind::kDivided,
-                            MappingOptions::Kind::kGaussian}) {
-      MappingOptions o;
-      o.kind = kind;
-      o.divided_k = 3;
-      o.sigma = 4e-3;
+    for (const auto& kind : all_mappings()) {
+      const MappingOptions o = options(kind, 4e-3, 3);
       const auto w = wurster::coupler::map_particles(g, p, o);
       const double vc = g.cell_volume();
       std::vector<double> solid(g.size(), 0.0);
@@ -954,8 +964,7 @@ TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
       for (std::size_t c = 0; c < g.size(); ++c) eps[c] = 1.0 - solid[c] / vc;
       CellFields cells;
       wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
-      const std::string where = std::string(sorted ? "sorted" : "random") + " mapping " +
-                                std::to_string(static_cast<int>(kind));
+      const std::string where = std::string(sorted ? "sorted" : "random") + " mapping " + kind;
       EXPECT_TRUE(same_bits(cells.gas_fraction, eps)) << where;
       std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), t(p.size());
       wurster::coupler::compute_forces(g, p, w, gas.view(false), *law, cells, f, kp, re, t);
@@ -991,12 +1000,8 @@ TEST(Mapping, WeightsIntoReusedStorageEqualFreshOnes) {
   wurster::coupler::ParticleWeights reused;
   for (const std::size_t n : {700, 700, 300, 900}) {
     const Cloud cl = random_bed(g, n, n, true);
-    for (const auto kind : {MappingOptions::Kind::kGaussian, MappingOptions::Kind::kPcm,
-                            MappingOptions::Kind::kDivided, MappingOptions::Kind::kPcm}) {
-      MappingOptions o;
-      o.kind = kind;
-      o.divided_k = 3;
-      o.sigma = 4e-3;
+    for (const std::string kind : {"gaussian", "pcm", "divided", "pcm"}) {
+      const MappingOptions o = options(kind, 4e-3, 3);
       const auto fresh = wurster::coupler::map_particles(g, cl.view(), o);
       wurster::coupler::map_particles(g, cl.view(), o, reused);
       EXPECT_EQ(reused.offset, fresh.offset) << n;
@@ -1011,11 +1016,8 @@ TEST(Mapping, WeightsIntoReusedStorageEqualFreshOnes) {
 TEST(Mapping, WeightsAreBitwiseTheSameForAnyThreadCount) {
   const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
   Cloud cl = random_bed(g, 1999, 11, false);
-  for (const auto kind : {MappingOptions::Kind::kDivided, MappingOptions::Kind::kGaussian}) {
-    MappingOptions o;
-    o.kind = kind;
-    o.divided_k = 4;
-    o.sigma = 5e-3;
+  for (const std::string kind : {"divided", "gaussian"}) {
+    const MappingOptions o = options(kind, 5e-3, 4);
     omp_set_num_threads(1);
     const auto one = wurster::coupler::map_particles(g, cl.view(), o);
     ASSERT_GT(one.cell.size(), one.offset.size());  // several cells per particle

@@ -3,12 +3,13 @@ add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/c
   src/coupling_schema.cpp src/drying_schema.cpp src/geometry_schema.cpp src/ranges.cpp src/memory.cpp)
 target_include_directories(wurster_runconfig PUBLIC include)
 # wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer;
+# wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer;
 # wurster_cfd_backends and wurster_drying_models (header-only, no library on the link line)
 # the gas backends of cfd.backend and the drying models and transfer correlations of the
-# drying.* keys.
+# drying.* keys; wurster_exchange (coupler) the mapping methods of coupling.mapping.
 target_link_libraries(wurster_runconfig PUBLIC wurster_config
   PRIVATE wurster_drag wurster_dem_models wurster_cfd_backends wurster_drying_models
-  wurster_warnings)
+  wurster_exchange wurster_warnings)
 
 add_executable(runconfig_tests tests/runconfig_tests.cpp)
 target_link_libraries(runconfig_tests PRIVATE wurster_runconfig GTest::gtest_main wurster_warnings)

@@ -1,5 +1,10 @@
 // Config keys of the coupling section.
+#include <cmath>
+#include <cstdint>
+#include <optional>
+
 #include "sections.hpp"
+#include "wurster/coupler/mapping_registry.hpp"
 #include "wurster/drag/drag_law.hpp"
 
 namespace wurster::runconfig::sections {
@@ -23,18 +28,26 @@ void add_coupling(Schema& s) {
           .when = config::When{"coupling.drag.model", e.name};
     }
   }
-  s.add_choice("coupling.mapping", "pcm", {"pcm", "divided", "gaussian"},
-               "Particle-to-grid mapping of solids volume and drag: pcm = particle centre cell, "
-               "divided = satellite points inside the sphere, gaussian = smoothing kernel");
-  s.add_int("coupling.divided.resolution", 5, "",
-            "Sub-cubes per direction of the divided mapping (satellite points: those of k^3 "
-            "inside the sphere)",
-            2.0, 20.0)
-      .when = config::When{"coupling.mapping", "divided"};
-  s.add_double("coupling.gaussian.sigma", 3.5e-3, "m",
-               "Standard deviation of the Gaussian mapping kernel (about 2 particle diameters)",
-               0.0)
-      .when = config::When{"coupling.mapping", "gaussian"};
+  // The mapping methods, their docs and parameter blocks: the coupler's table.
+  const auto& mappings = coupler::builtin_mappings();
+  std::vector<std::string> mapping_names;
+  std::string mapping_doc = "Particle-to-grid mapping of solids volume and drag: ";
+  for (const auto& m : mappings.entries()) {
+    mapping_doc += (mapping_names.empty() ? "" : "; ") + m.name + " = " + m.doc;
+    mapping_names.push_back(m.name);
+  }
+  s.add_choice("coupling.mapping", "pcm", mapping_names, mapping_doc);
+  for (const auto& m : mappings.entries()) {
+    for (const auto& p : m.params) {
+      const std::string key = "coupling." + m.name + "." + p.name;
+      const std::optional<double> max =
+          std::isinf(p.max) ? std::nullopt : std::optional<double>(p.max);
+      auto& spec = p.integer ? s.add_int(key, static_cast<std::int64_t>(p.default_value), p.unit,
+                                         p.doc, p.min, max)
+                             : s.add_double(key, p.default_value, p.unit, p.doc, p.min, max);
+      spec.when = config::When{"coupling.mapping", m.name};
+    }
+  }
   s.add_choice("coupling.interpolation", "trilinear", {"trilinear", "mapping"},
                "Grid-to-particle interpolation of gas velocity and pressure gradient: trilinear "
                "between cell centres, or mapping = the particle's own mapping weights (then the "

@@ -2,13 +2,8 @@
 // Per-step exchange kernels: gas fields -> per-particle forces, and particles -> per-cell
 // coupling fields. Model A of docs/models/drag.md, conventions: F_i = K_p (u - v_i) - V_p grad p.
 //
-// Particle-to-grid mapping is chosen by name (coupling.mapping):
-//   pcm      - the whole particle volume goes to the cell holding its centre;
-//   divided  - the sphere is cut into k^3 sub-cubes of its bounding cube, those whose
-//              centres lie inside it kept as equal-volume satellite points, each mapped to
-//              its own cell (the "divided" or satellite-point method);
-//   gaussian - a Gaussian kernel of standard deviation sigma over the cells within 3 sigma,
-//              weights normalised over the cells inside the grid.
+// Particle-to-grid mapping is chosen by name (coupling.mapping) from the registered methods
+// (mapping_registry.hpp; each method's doc is in its entry, coupler/src/mappings/).
 // Weights of a particle always sum to exactly 1 (up to round-off), so solid volume and drag
 // momentum are conserved by construction, near the grid boundary too. The gas fraction a
 // particle sees is the same weighted average of its cells, and its drag terms go back to
@@ -22,6 +17,7 @@
 #include <vector>
 
 #include "wurster/coupler/coupling_grid.hpp"
+#include "wurster/coupler/mapping_registry.hpp"
 #include "wurster/drag/drag_law.hpp"
 
 namespace wurster::coupler {
@@ -56,18 +52,21 @@ void place_worker_threads();
 
 /// Which particle-to-grid mapping, and its parameters.
 struct MappingOptions {
-  enum class Kind { kPcm, kDivided, kGaussian };
-  Kind kind = Kind::kPcm;  ///< method
-  int divided_k = 5;       ///< sub-cubes per direction for `divided` (k^3 candidates)
-  double sigma = 0.0;      ///< Gaussian standard deviation, m (`gaussian`)
+  /// The method (a registry entry; never null): pcm unless mapping_options() chose another.
+  const MappingMethod* method = builtin_mappings().find("pcm");
+  MappingParams params;  ///< every parameter the method declares (mapping_options fills them)
   /// Gas velocity and pressure gradient at a particle: false = trilinear between cell
   /// centres; true = the particle's mapping weights (the transpose of the particle-to-grid
   /// map, which makes the exchange exactly momentum-conserving).
   bool interpolate_with_weights = false;
 };
 
-/// Parses a mapping name ("pcm", "divided", "gaussian"); std::invalid_argument lists them.
-[[nodiscard]] MappingOptions::Kind mapping_kind(const std::string& name);
+/// The options of the built-in method `name` with `params` (missing ones take their
+/// defaults). An unknown name, an unknown parameter, a value out of its range or a
+/// non-integer value of an integer parameter: std::invalid_argument naming it and what is
+/// allowed.
+[[nodiscard]] MappingOptions mapping_options(const std::string& name,
+                                             const MappingParams& params = {});
 
 /// Cell weights of every particle, in compressed rows: particle i owns entries
 /// [offset[i], offset[i+1]) of cell/weight.

@@ -62,32 +62,76 @@ void place_worker_threads() {
   placed_for = here;
 }
 
-void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
-                      double min_gas_fraction, CellFields& out) {
-  const std::size_t nc = grid.size();
-  out.gas_fraction.assign(nc, 0.0);
-  out.drag_implicit.assign(nc, 0.0);
-  out.drag_explicit.assign(3 * nc, 0.0);
-  out.clamped_cells = 0;
-  // In particle order, as `gas_fraction[cell] += share`; while consecutive entries hit the
-  // same cell (the particles come sorted by position) its sum stays in a register: the same
-  // additions in the same order, without a store and reload between them.
+namespace {
+
+// The particle volume (and with kDrag the drag terms sum(K_p)/V and sum(K_p v_p)/V) of every
+// cell, in particle order, as `cell += share`; while consecutive entries hit the same cell
+// (the particles come sorted by position) its sums stay in registers: the same additions in
+// the same order, without a store and reload between them. The drag sums are those of
+// add_drag_to_cells, added in the same order, so one pass gives what the two did.
+template <bool kDrag>
+void sum_into_cells(const ParticleView& p, const ParticleWeights& w, std::span<const double> k_p,
+                    double vc, CellFields& out) {
   std::size_t run = SIZE_MAX;
-  double sum = 0.0;
+  double sum = 0.0, a = 0.0, e0 = 0.0, e1 = 0.0, e2 = 0.0;
+  auto store = [&] {
+    if (run == SIZE_MAX) return;
+    out.gas_fraction[run] = sum;
+    if constexpr (kDrag) {
+      out.drag_implicit[run] = a;
+      out.drag_explicit[3 * run] = e0;
+      out.drag_explicit[3 * run + 1] = e1;
+      out.drag_explicit[3 * run + 2] = e2;
+    }
+  };
   for (std::size_t i = 0; i < p.size(); ++i) {
     const double d = p.diameter[i];
     const double vp = std::numbers::pi * d * d * d / 6.0;
     for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
       const std::size_t c = w.cell[k];
       if (c != run) {
-        if (run != SIZE_MAX) out.gas_fraction[run] = sum;
+        store();
         run = c;
         sum = out.gas_fraction[c];
+        if constexpr (kDrag) {
+          a = out.drag_implicit[c];
+          e0 = out.drag_explicit[3 * c];
+          e1 = out.drag_explicit[3 * c + 1];
+          e2 = out.drag_explicit[3 * c + 2];
+        }
       }
       sum += w.weight[k] * vp;
+      if constexpr (kDrag) {
+        const double share = w.weight[k] * k_p[i] / vc;
+        a += share;
+        e0 += share * p.velocity[3 * i];
+        e1 += share * p.velocity[3 * i + 1];
+        e2 += share * p.velocity[3 * i + 2];
+      }
     }
   }
-  if (run != SIZE_MAX) out.gas_fraction[run] = sum;
+  store();
+}
+
+}  // namespace
+
+void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                      double min_gas_fraction, CellFields& out, std::span<const double> k_p) {
+  const std::size_t nc = grid.size();
+  out.gas_fraction.assign(nc, 0.0);
+  out.drag_implicit.assign(nc, 0.0);
+  out.drag_explicit.assign(3 * nc, 0.0);
+  out.clamped_cells = 0;
+  if (k_p.empty()) {
+    sum_into_cells<false>(p, w, k_p, grid.cell_volume(), out);
+  } else {
+    if (k_p.size() != p.size()) {
+      throw std::invalid_argument("map_gas_fraction: " + std::to_string(k_p.size()) +
+                                  " drag coefficients for " + std::to_string(p.size()) +
+                                  " particles");
+    }
+    sum_into_cells<true>(p, w, k_p, grid.cell_volume(), out);
+  }
   const double vc = grid.cell_volume();
   out.min_gas_fraction = 1.0;
   for (std::size_t c = 0; c < nc; ++c) {
@@ -294,9 +338,17 @@ void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const Parti
                     std::span<const double> k_p, const GasView& gas, CellFields& cells,
                     bool interpolate_with_weights, std::span<double> drag_force,
                     const CouplingGrid* interp_grid, const GasView* interp_gas) {
+  add_drag_to_cells(p, w, k_p, grid.cell_volume(), cells);
+  drag_at_particles(grid, p, w, k_p, gas, interpolate_with_weights, drag_force, interp_grid,
+                    interp_gas);
+}
+
+void drag_at_particles(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                       std::span<const double> k_p, const GasView& gas,
+                       bool interpolate_with_weights, std::span<double> drag_force,
+                       const CouplingGrid* interp_grid, const GasView* interp_gas) {
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
-  add_drag_to_cells(p, w, k_p, grid.cell_volume(), cells);
   if (drag_force.empty()) {
     return;
   }

@@ -175,15 +175,15 @@ Mapped ExchangeStep::cell_terms_after(const ParticleView& pv, const GasView& gv,
   try {
     cache_.clear();
     weights_into(pv, m.weights);
-    map_gas_fraction(*grid_, pv, m.weights, options_.min_gas_fraction, m.cells);
     t_drag = Clock::now();
+    // The gas fraction and the drag terms in one pass over the weights (timed as drag).
+    map_gas_fraction(*grid_, pv, m.weights, options_.min_gas_fraction, m.cells, kp);
     // The third-law sums (drag_only: the gas interpolated at every particle) are only
     // written with an output frame (exchange.csv): computed when one follows this step.
     drag_only.resize(third_law_due ? 3 * pv.size() : 0);
     const auto cg = third_law_due ? on_coarse(gv, false, false) : std::nullopt;
-    add_cell_terms(*grid_, pv, m.weights, kp, gv, m.cells,
-                   options_.mapping.interpolate_with_weights, drag_only,
-                   cg ? coarse_.get() : nullptr, cg ? &cg->view : nullptr);
+    drag_at_particles(*grid_, pv, m.weights, kp, gv, options_.mapping.interpolate_with_weights,
+                      drag_only, cg ? coarse_.get() : nullptr, cg ? &cg->view : nullptr);
   } catch (const std::exception& e) {
     throw RunFailure{"coupler", step, e.what(), kFailure};
   }

@@ -995,6 +995,33 @@ TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
 
 // map_particles into reused storage gives what a fresh call gives, for every mapping, also
 // after a different mapping or particle count left the storage in another shape.
+// The sequential scheme's cells after the DEM step in one pass (map_gas_fraction with the
+// K_p): bitwise what map_gas_fraction and then add_cell_terms give, for every method and for
+// sorted and random particle orders (runs of one cell and scattered cells).
+TEST(Exchange, GasFractionWithDragInOnePassEqualsTheTwoPasses) {
+  const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
+  for (const bool sorted : {true, false}) {
+    const Cloud cl = random_bed(g, 1500, 5, sorted);
+    const auto p = cl.view();
+    std::vector<double> kp(p.size());
+    for (std::size_t i = 0; i < kp.size(); ++i) kp[i] = 1e-4 * (1.0 + std::sin(double(i)));
+    for (const auto& kind : all_mappings()) {
+      const auto w = wurster::coupler::map_particles(g, p, options(kind, 4e-3, 3));
+      CellFields two, one;
+      wurster::coupler::map_gas_fraction(g, p, w, 0.0, two);
+      const std::vector<double> u(3 * g.size(), 0.5), gp(3 * g.size(), 0.0);
+      const GasView gv{u, gp, {}, 1.2, 1.8e-5};
+      wurster::coupler::add_cell_terms(g, p, w, kp, gv, two, false, {});
+      wurster::coupler::map_gas_fraction(g, p, w, 0.0, one, kp);
+      const std::string where = kind + (sorted ? " sorted" : " random");
+      EXPECT_TRUE(same_bits(one.gas_fraction, two.gas_fraction)) << where;
+      EXPECT_TRUE(same_bits(one.drag_implicit, two.drag_implicit)) << where;
+      EXPECT_TRUE(same_bits(one.drag_explicit, two.drag_explicit)) << where;
+      EXPECT_GT(*std::max_element(one.drag_implicit.begin(), one.drag_implicit.end()), 0.0);
+    }
+  }
+}
+
 TEST(Mapping, WeightsIntoReusedStorageEqualFreshOnes) {
   const CouplingGrid g({0, 0, 0}, {0.05, 0.05, 0.1}, {5, 5, 10});
   wurster::coupler::ParticleWeights reused;

@@ -157,9 +157,12 @@ struct CellFields {
 
 /// Gas fraction per cell from the weights. If min_gas_fraction == 0 a cell whose gas
 /// fraction is <= 0 is an error (std::runtime_error naming the cell); with
-/// min_gas_fraction > 0 such cells are raised to it and counted in clamped_cells.
+/// min_gas_fraction > 0 such cells are raised to it and counted in clamped_cells. With
+/// `k_p` [n] (the sequential scheme's cells after the DEM step) the same pass over the
+/// weights also sets the drag terms that add_cell_terms adds (bitwise the same values);
+/// without, they are zero.
 void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
-                      double min_gas_fraction, CellFields& out);
+                      double min_gas_fraction, CellFields& out, std::span<const double> k_p = {});
 
 /// Per-particle gas-to-particle force: writes force [3n], k_p [n], the slip Reynolds number
 /// eps rho d w / mu [n] and the gas temperature at the particle [n] (if the gas has one),
@@ -185,6 +188,13 @@ void add_cell_terms(const CouplingGrid& grid, const ParticleView& p, const Parti
                     std::span<const double> k_p, const GasView& gas, CellFields& cells,
                     bool interpolate_with_weights, std::span<double> drag_force,
                     const CouplingGrid* interp_grid = nullptr, const GasView* interp_gas = nullptr);
+
+/// add_cell_terms's `drag_force` alone (the cell terms left as they are).
+void drag_at_particles(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
+                       std::span<const double> k_p, const GasView& gas,
+                       bool interpolate_with_weights, std::span<double> drag_force,
+                       const CouplingGrid* interp_grid = nullptr,
+                       const GasView* interp_gas = nullptr);
 
 /// Newton's third law check of one exchange: the drag the particles receive,
 /// sum_i K_p,i (u(x_i) - v_i), and the momentum the gas gives up through the cell terms,

@@ -3,7 +3,6 @@ add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/c
   src/coupling_schema.cpp src/drying_schema.cpp src/geometry_schema.cpp src/ranges.cpp src/memory.cpp)
 target_include_directories(wurster_runconfig PUBLIC include)
 # wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer;
-# wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer;
 # wurster_cfd_backends and wurster_drying_models (header-only, no library on the link line)
 # the gas backends of cfd.backend and the drying models and transfer correlations of the
 # drying.* keys; wurster_exchange (coupler) the mapping methods of coupling.mapping.

@@ -31,9 +31,18 @@ std::optional<Mapped> MappingCache::take(std::uint64_t step, std::size_t particl
 
 ExchangeOptions ExchangeOptions::from_config(const config::Config& cfg) {
   ExchangeOptions o;
-  o.mapping.kind = mapping_kind(cfg.get_string("coupling.mapping"));
-  o.mapping.divided_k = static_cast<int>(cfg.get_int("coupling.divided.resolution"));
-  o.mapping.sigma = cfg.get_double("coupling.gaussian.sigma");
+  // The method's parameter block: coupling.<method>.<parameter> (the schema's keys of the
+  // same table, libs/runconfig).
+  const std::string name = cfg.get_string("coupling.mapping");
+  MappingParams params;
+  if (const MappingMethod* method = builtin_mappings().find(name)) {
+    for (const auto& spec : method->params) {
+      const std::string key = "coupling." + name + "." + spec.name;
+      params[spec.name] =
+          spec.integer ? static_cast<double>(cfg.get_int(key)) : cfg.get_double(key);
+    }
+  }
+  o.mapping = mapping_options(name, params);  // an unknown name: the error lists the valid
   o.mapping.interpolate_with_weights = cfg.get_string("coupling.interpolation") == "mapping";
   const auto f = cfg.get_int3("coupling.coarsening");
   o.coarsening.factor = {static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
@@ -166,15 +175,15 @@ Mapped ExchangeStep::cell_terms_after(const ParticleView& pv, const GasView& gv,
   try {
     cache_.clear();
     weights_into(pv, m.weights);
-    map_gas_fraction(*grid_, pv, m.weights, options_.min_gas_fraction, m.cells);
     t_drag = Clock::now();
+    // The gas fraction and the drag terms in one pass over the weights (timed as drag).
+    map_gas_fraction(*grid_, pv, m.weights, options_.min_gas_fraction, m.cells, kp);
     // The third-law sums (drag_only: the gas interpolated at every particle) are only
     // written with an output frame (exchange.csv): computed when one follows this step.
     drag_only.resize(third_law_due ? 3 * pv.size() : 0);
     const auto cg = third_law_due ? on_coarse(gv, false, false) : std::nullopt;
-    add_cell_terms(*grid_, pv, m.weights, kp, gv, m.cells,
-                   options_.mapping.interpolate_with_weights, drag_only,
-                   cg ? coarse_.get() : nullptr, cg ? &cg->view : nullptr);
+    drag_at_particles(*grid_, pv, m.weights, kp, gv, options_.mapping.interpolate_with_weights,
+                      drag_only, cg ? coarse_.get() : nullptr, cg ? &cg->view : nullptr);
   } catch (const std::exception& e) {
     throw RunFailure{"coupler", step, e.what(), kFailure};
   }

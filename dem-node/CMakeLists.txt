@@ -8,7 +8,10 @@ target_include_directories(wurster_dem_models PUBLIC include)
 target_link_libraries(wurster_dem_models PRIVATE wurster_warnings)
 
 # The kernel needs only the geometry contract header (geometry::Surface), not its library.
-add_library(wurster_dem_kernel STATIC src/dem_solver.cpp)
+# One file per concern (src/solver_parts.hpp lists them).
+add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp
+  src/neighbour_list.cpp src/pair_contacts.cpp src/walls.cpp src/integrator.cpp
+  src/state_io.cpp)
 target_include_directories(wurster_dem_kernel PUBLIC include
   ${PROJECT_SOURCE_DIR}/libs/geometry/include)
 target_compile_definitions(wurster_dem_kernel PUBLIC EIGEN_DONT_PARALLELIZE)

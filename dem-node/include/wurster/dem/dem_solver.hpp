@@ -111,7 +111,7 @@ struct TimeStepCheck {
   std::string message;        ///< the numbers, for a warning or an error
 };
 
-class OscillatingFloor;  // dem_solver.cpp
+class OscillatingFloor;  // src/solver_parts.hpp
 
 /// Particle arrays (structure of arrays), walls, contacts and the integrator.
 class DemSolver {
@@ -200,6 +200,7 @@ class DemSolver {
   void restore(const DemState& state);
 
  private:
+  void add_settings_walls();  // the floor, box and cylinder of the settings
   void build_neighbours();
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.

@@ -1,0 +1,319 @@
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "solver_parts.hpp"
+#include "wurster/dem/dem_solver.hpp"
+
+namespace wurster::dem {
+
+namespace {
+
+/// A barrier for the threads of one OpenMP team that spins for a short while before it
+/// sleeps. OpenMP's own barrier under OMP_WAIT_POLICY=passive (which the launcher sets, so
+/// that spinning threads do not starve other processes on a loaded machine) sleeps at
+/// once: measured on the 2-core VM with 2 threads and nothing else running, ~5 us per
+/// empty barrier (a futex wake-up each time) against ~0.3 us for this one, and a step has
+/// two. A thread that arrives early polls for up to kSpinNs (longer than the usual
+/// imbalance of a step), then waits on the futex (std::atomic::wait), so a thread whose
+/// partner was preempted wastes at most kSpinNs per barrier.
+class SpinBarrier {
+ public:
+  void reset(int threads) {
+    n_ = static_cast<unsigned>(threads);
+    arrived_.store(0, std::memory_order_relaxed);
+  }
+  void wait() {
+    if (n_ <= 1) {
+      return;
+    }
+    const unsigned phase = phase_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) + 1 == n_) {
+      // The last one in: reset the count before the others can leave and arrive again.
+      arrived_.store(0, std::memory_order_relaxed);
+      phase_.store(phase + 1, std::memory_order_release);
+      phase_.notify_all();
+      return;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    for (unsigned k = 1;; ++k) {
+      if (phase_.load(std::memory_order_acquire) != phase) {
+        return;
+      }
+#if defined(__x86_64__) || defined(__i386__)
+      __builtin_ia32_pause();
+#endif
+      if ((k & 127u) == 0 &&
+          std::chrono::steady_clock::now() - t0 > std::chrono::nanoseconds(kSpinNs)) {
+        break;
+      }
+    }
+    for (unsigned p = phase; p == phase; p = phase_.load(std::memory_order_acquire)) {
+      phase_.wait(phase, std::memory_order_acquire);
+    }
+  }
+
+ private:
+  static constexpr long kSpinNs = 100'000;
+  unsigned n_ = 1;
+  alignas(64) std::atomic<unsigned> arrived_{0};
+  alignas(64) std::atomic<unsigned> phase_{0};
+};
+
+}  // namespace
+
+void DemSolver::integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
+                               double fraction, int& moved) {
+  const bool external = !f_ext_.empty();
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  // The particles without walls add what they get as j; then, when asked, the closing
+  // half kick of this step and the opening half kick and drift of the next (velocity
+  // Verlet), so the particles are swept once per step.
+  for (std::uint32_t i = begin; i < end; ++i) {
+    if (wall_start_[i + 1] == wall_start_[i]) {
+      Eigen::Vector3d f, t;
+      pair_sums(i, f, t);
+      const Eigen::Vector3d fw = Eigen::Vector3d::Zero();
+      fw_[i] = fw;
+      fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
+      tc_[i] = t;
+    }
+    if (kick > 0.0) {
+      Eigen::Vector3d fi = fc_[i];
+      if (external) {
+        fi = f_ext_[i] + fc_[i];
+        if (interpolate_) {
+          fi += fraction * (f_ext_end_[i] - f_ext_[i]);
+        }
+      }
+      // One division each for 1/m and 1/I, then products (a vector divided by a scalar
+      // is a division per component).
+      const Eigen::Vector3d a = s_.gravity + fi * (1.0 / m_[i]);
+      const Eigen::Vector3d alpha = tc_[i] * (1.0 / inertia_[i]);
+      v_[i] += kick * a;
+      w_[i] += kick * alpha;
+      if (drift) {
+        v_[i] += kick * a;
+        w_[i] += kick * alpha;
+        x_[i] += (2.0 * kick) * v_[i];
+        if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+          moved = 1;
+        }
+      }
+    }
+  }
+}
+
+template <NormalModel N, RollingModel R>
+std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t substeps,
+                                    bool evaluate_only) {
+  // One parallel region for all the steps until the next list build: per step a barrier
+  // between the pair pass and the particle pass, and one after it, instead of a region
+  // (fork and join) per step. Step s: forces at the current positions, the closing half
+  // kick, and unless s is the last, the opening half kick and drift of step s + 1.
+  const double dt_history = evaluate_only ? 0.0 : dt;
+  const double kick = evaluate_only ? 0.0 : 0.5 * dt;
+  const std::size_t nb = block_start_.size() - 1;
+  struct alignas(64) Tally {
+    std::size_t contacts = 0;
+    int moved = 0;
+  };
+  std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
+  SpinBarrier barrier;
+  std::uint32_t next = k;
+#pragma omp parallel num_threads(threads_) if (parallel_)
+  {
+#pragma omp single
+    barrier.reset(omp_get_num_threads());
+    const auto tid = static_cast<std::size_t>(omp_get_thread_num());
+    const auto nth = static_cast<std::size_t>(omp_get_num_threads());
+    std::vector<geometry::SurfaceContact> hits;
+    // Phase clock of the first thread: one reading per phase and step.
+    using Clock = std::chrono::steady_clock;
+    const bool timer = tid == 0;
+    Clock::time_point c0, c1, c2;
+    double t_pairs = 0.0, t_walls = 0.0, t_integrate = 0.0;
+    if (timer) {
+      c0 = Clock::now();
+    }
+    for (std::uint32_t s = k;; ++s) {
+      const bool last = evaluate_only || s + 1 == substeps;
+      std::size_t contacts = 0;
+      int moved = 0;
+      for (std::size_t blk = tid; blk < nb; blk += nth) {
+        pair_pass<N, R>(blk, dt_history, contacts);
+      }
+      barrier.wait();
+      if (timer) {
+        c1 = Clock::now();
+        t_pairs += std::chrono::duration<double>(c1 - c0).count();
+      }
+      const double fraction = evaluate_only ? 0.0 : static_cast<double>(s + 1) / substeps;
+      // The particle range in chunks small enough to stay in cache between the two
+      // sweeps (a chunk is ~1,000 particles x ~300 B); the first thread reads the clock
+      // between them (two readings per chunk, ~0.2 % of a step).
+      constexpr std::uint32_t kChunk = 1024;
+      for (std::size_t part = tid; part < nb; part += nth) {
+        for (std::uint32_t b = part_start_[part]; b < part_start_[part + 1]; b += kChunk) {
+          const std::uint32_t e = std::min(b + kChunk, part_start_[part + 1]);
+          wall_pass<N, R>(b, e, dt_history, hits);
+          if (timer) {
+            c2 = Clock::now();
+            t_walls += std::chrono::duration<double>(c2 - c1).count();
+          }
+          integrate_pass(b, e, kick, !last, fraction, moved);
+          if (timer) {
+            c1 = Clock::now();
+            t_integrate += std::chrono::duration<double>(c1 - c2).count();
+          }
+        }
+      }
+      tally[tid] = Tally{contacts, moved};
+      barrier.wait();
+      if (timer) {
+        // The wait at the barrier counts to the integration.
+        const Clock::time_point c3 = Clock::now();
+        t_integrate += std::chrono::duration<double>(c3 - c1).count();
+        c0 = c3;
+      }
+      // Every thread reads the same tallies, so all leave at the same step.
+      bool any_moved = false;
+      for (std::size_t t = 0; t < nth; ++t) {
+        any_moved = any_moved || tally[t].moved != 0;
+      }
+      if (tid == 0) {
+        std::size_t total = 0;
+        for (std::size_t t = 0; t < nth; ++t) {
+          total += tally[t].contacts;
+        }
+        contacts_ = total;
+        moved_ = any_moved;
+        if (!evaluate_only) {
+          time_ += dt;
+          if (!last) {
+            // The walls of step s + 1 (read by the particle pass, after the next barrier).
+            advance_walls(dt);
+          }
+        }
+        next = s + 1;
+      }
+      if (last || any_moved) {
+        break;
+      }
+    }
+    if (timer) {
+      phase_[kPairs] += t_pairs;
+      phase_[kWalls] += t_walls;
+      phase_[kIntegrate] += t_integrate;
+    }
+  }
+  return next;
+}
+
+std::uint32_t DemSolver::steps(double dt, std::uint32_t k, std::uint32_t substeps,
+                               bool evaluate_only) {
+  const auto& m = s_.law.models;
+  std::uint32_t next = k;
+  if (m.normal == NormalModel::kHertz) {
+    switch (m.rolling) {
+      case RollingModel::kNone:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kNone>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kCdt:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kEpsd:
+        next = steps_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
+        break;
+    }
+  } else {
+    switch (m.rolling) {
+      case RollingModel::kNone:
+        next =
+            steps_impl<NormalModel::kLinear, RollingModel::kNone>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kCdt:
+        next = steps_impl<NormalModel::kLinear, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
+        break;
+      case RollingModel::kEpsd:
+        next =
+            steps_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
+        break;
+    }
+  }
+  forces_valid_ = true;
+  return next;
+}
+
+void DemSolver::advance(double dt, std::uint32_t substeps) {
+  if (substeps == 0) {
+    return;
+  }
+  const auto clock0 = std::chrono::steady_clock::now();
+  auto timed_build = [&] {
+    const auto b0 = std::chrono::steady_clock::now();
+    build_neighbours();
+    phase_[kNeighbor] +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+  };
+  if (floor_ != nullptr) {
+    floor_->set_time(time_);
+  }
+  if (!forces_valid_ || rebuild_needed_) {
+    if (rebuild_needed_) {
+      timed_build();
+    }
+    // Forces of the current state without advancing the springs (no time has passed).
+    steps(0.0, 0, 1, true);
+  }
+  const auto sn = static_cast<std::int64_t>(id_.size());
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  const double h = 0.5 * dt;
+  const bool external = !f_ext_.empty();
+  // Velocity Verlet: half kick, drift; damping and the tangential springs then see the
+  // half-step velocities. The opening half kick and drift of the first step are done here,
+  // those of later steps together with the closing half kick of the step before.
+  int moved = 0;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_) reduction(max \
+                                                                                         : moved)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    Eigen::Vector3d fi = fc_[i];
+    if (external) {
+      fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
+    }
+    v_[i] += h * (s_.gravity + fi * (1.0 / m_[i]));  // as in integrate_pass
+    w_[i] += h * (tc_[i] * (1.0 / inertia_[i]));
+    x_[i] += dt * v_[i];
+    if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+      moved = 1;
+    }
+  }
+  moved_ = moved != 0;
+  advance_walls(dt);
+  for (std::uint32_t k = 0; k < substeps;) {
+    if (moved_) {
+      timed_build();
+    }
+    k = steps(dt, k, substeps, false);
+  }
+  phase_[kAdvance] +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+}
+
+std::vector<std::pair<std::string, double>> DemSolver::phase_seconds() const {
+  // Only what advance() does counts (not the build of a restore): the phases add up to it.
+  const double named = phase_[kNeighbor] + phase_[kPairs] + phase_[kWalls] + phase_[kIntegrate];
+  return {{"neighbor", phase_[kNeighbor]},
+          {"pairs", phase_[kPairs]},
+          {"walls", phase_[kWalls]},
+          {"integrate", phase_[kIntegrate]},
+          {"other", std::max(phase_[kAdvance] - named, 0.0)}};
+}
+
+}  // namespace wurster::dem

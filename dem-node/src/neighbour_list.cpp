@@ -1,0 +1,462 @@
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+#include "wurster/dem/dem_solver.hpp"
+#include "wurster/geometry/primitives.hpp"
+
+namespace wurster::dem {
+
+void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
+  // order[new] = old. Per-particle arrays are gathered; the pairs and wall candidates of
+  // the old list are renumbered (a pair whose ends swap order gets its springs negated:
+  // they are kept from the first particle's side) so their histories carry over.
+  const std::size_t n = order.size();
+  std::vector<std::uint32_t> inv(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    inv[order[k]] = static_cast<std::uint32_t>(k);
+  }
+  auto gather = [&](auto& arr) {
+    if (arr.empty()) {
+      return;
+    }
+    std::remove_reference_t<decltype(arr)> out(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      out[k] = arr[order[k]];
+    }
+    arr.swap(out);
+  };
+  gather(id_);
+  gather(x_);
+  gather(v_);
+  gather(w_);
+  gather(fc_);
+  gather(tc_);
+  gather(fw_);
+  gather(f_ext_);
+  gather(f_ext_end_);
+  gather(x_built_);
+  gather(d_);
+  gather(rho_);
+  gather(m_);
+  gather(inertia_);
+  id_table_.clear();
+  for (std::size_t k = 0; k < n; ++k) {
+    insert_index(id_[k], k);
+  }
+  const bool rolling = !pair_rolling_.empty();
+  if (!row_start_.empty()) {
+    // Old pairs in new numbering, each with the smaller index first.
+    const std::size_t np = pair_j_.size();
+    std::vector<std::uint32_t> count(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        ++count[std::min(inv[i], inv[pair_j_[p]]) + 1];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      count[i + 1] += count[i];
+    }
+    std::vector<std::uint32_t> j_new(np);
+    std::vector<Eigen::Vector3d> shear_new(np), rolling_new(rolling ? np : 0);
+    std::vector<std::uint32_t> fill(count.begin(), count.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        const std::uint32_t a = inv[i], b = inv[pair_j_[p]];
+        const double sign = a < b ? 1.0 : -1.0;
+        const std::uint32_t q = fill[std::min(a, b)]++;
+        j_new[q] = std::max(a, b);
+        shear_new[q] = sign * pair_shear_[p];
+        if (rolling) {
+          rolling_new[q] = sign * pair_rolling_[p];
+        }
+      }
+    }
+    // Rows sorted by j (the carry-over in build_neighbours merges sorted rows).
+    std::vector<std::uint32_t> perm;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint32_t b = count[i], e = count[i + 1];
+      perm.resize(e - b);
+      for (std::uint32_t k = b; k < e; ++k) {
+        perm[k - b] = k;
+      }
+      std::sort(perm.begin(), perm.end(),
+                [&](std::uint32_t x, std::uint32_t y) { return j_new[x] < j_new[y]; });
+      std::vector<std::uint32_t> tj(perm.size());
+      std::vector<Eigen::Vector3d> ts(perm.size()), tr(rolling ? perm.size() : 0);
+      for (std::size_t k = 0; k < perm.size(); ++k) {
+        tj[k] = j_new[perm[k]];
+        ts[k] = shear_new[perm[k]];
+        if (rolling) {
+          tr[k] = rolling_new[perm[k]];
+        }
+      }
+      std::copy(tj.begin(), tj.end(), j_new.begin() + b);
+      std::copy(ts.begin(), ts.end(), shear_new.begin() + b);
+      if (rolling) {
+        std::copy(tr.begin(), tr.end(), rolling_new.begin() + b);
+      }
+    }
+    row_start_ = std::move(count);
+    pair_j_ = std::move(j_new);
+    pair_shear_ = std::move(shear_new);
+    pair_rolling_ = std::move(rolling_new);
+  }
+  if (!wall_start_.empty()) {
+    std::vector<std::uint32_t> start(n + 1, 0);
+    std::vector<WallCandidate> cand(wall_cand_.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t o = order[k];
+      start[k + 1] = start[k] + (wall_start_[o + 1] - wall_start_[o]);
+      std::copy(wall_cand_.begin() + wall_start_[o], wall_cand_.begin() + wall_start_[o + 1],
+                cand.begin() + start[k]);
+    }
+    wall_start_ = std::move(start);
+    wall_cand_ = std::move(cand);
+  }
+}
+
+namespace {
+/// Boundaries (nb + 1 of them, from 0 to n) of nb consecutive ranges of [0, n) with about
+/// equal sums of weight(i) >= 0: range b starts at the first i whose preceding sum reaches
+/// b/nb of the total.
+template <class Weight>
+std::vector<std::uint32_t> split_by_work(std::size_t n, std::size_t nb, Weight weight) {
+  std::vector<std::uint32_t> start(nb + 1, static_cast<std::uint32_t>(n));
+  start[0] = 0;
+  if (nb > 1) {
+    double total = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      total += weight(i);
+    }
+    double sum = 0.0;
+    std::size_t b = 1;
+    for (std::size_t i = 0; i < n && b < nb; ++i) {
+      while (b < nb && sum >= total * static_cast<double>(b) / static_cast<double>(nb)) {
+        start[b++] = static_cast<std::uint32_t>(i);
+      }
+      sum += weight(i);
+    }
+  }
+  return start;
+}
+}  // namespace
+
+void DemSolver::build_neighbours() {
+  const std::size_t n = id_.size();
+  // Below ~1000 particles a step takes microseconds and thread start-up would dominate.
+  parallel_ = threads_ > 1 && n >= 1000;
+  const double cutoff_max = max_diameter_ + s_.skin;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = lo.cwiseMin(x_[i]);
+    hi = hi.cwiseMax(x_[i]);
+  }
+  if (n == 0) {
+    lo.setZero();
+    hi.setZero();
+  }
+  // Cells no smaller than the largest cutoff, so every neighbour is in the 27 cells around;
+  // cells grow when the particles are spread so thin that the grid would dwarf the list.
+  double cell = std::max(cutoff_max, 1e-12);
+  std::array<std::int64_t, 3> nc{};
+  const double max_cells = 2.0 * static_cast<double>(n) + 64.0;
+  for (;;) {
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      const double k = std::floor((hi[a] - lo[a]) / cell);
+      nc[static_cast<std::size_t>(a)] =
+          std::max<std::int64_t>(1, static_cast<std::int64_t>(std::min(k, 1e6)));
+      total *= static_cast<double>(nc[static_cast<std::size_t>(a)]);
+    }
+    if (total <= max_cells) {
+      break;
+    }
+    cell *= 1.25;
+  }
+  Eigen::Vector3d inv;
+  for (int a = 0; a < 3; ++a) {
+    const double size = (hi[a] - lo[a]) / static_cast<double>(nc[static_cast<std::size_t>(a)]);
+    inv[a] = size > 0.0 ? 1.0 / size : 0.0;
+  }
+  // Axes of the cell index from the fastest to the slowest varying: the one with the most
+  // cells slowest (ties in x, y, z order). Sorted particles then lie in slabs across the
+  // longest extent, and so do the row blocks of the threads, with the smallest faces
+  // between them (a shallow bed is cut vertically, not into layers): fewer pairs across a
+  // block boundary, whose data moves between the cores every step.
+  std::array<int, 3> ax{0, 1, 2};
+  std::stable_sort(ax.begin(), ax.end(), [&](int a, int b) {
+    return nc[static_cast<std::size_t>(a)] < nc[static_cast<std::size_t>(b)];
+  });
+  const std::int64_t nx = nc[static_cast<std::size_t>(ax[0])];
+  const std::int64_t ny = nc[static_cast<std::size_t>(ax[1])];
+  const std::int64_t nz = nc[static_cast<std::size_t>(ax[2])];
+  const auto ncell = static_cast<std::size_t>(nx * ny * nz);
+  std::vector<std::uint32_t> cell_of(n);
+  auto coord = [&](std::size_t i, int a) {
+    const auto c = static_cast<std::int64_t>((x_[i][a] - lo[a]) * inv[a]);
+    return std::clamp<std::int64_t>(c, 0, nc[static_cast<std::size_t>(a)] - 1);
+  };
+  std::vector<std::uint32_t> cell_start(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    cell_of[i] =
+        static_cast<std::uint32_t>((coord(i, ax[2]) * ny + coord(i, ax[1])) * nx + coord(i, ax[0]));
+    ++cell_start[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) {
+    cell_start[c + 1] += cell_start[c];
+  }
+  std::vector<std::uint32_t> cell_items(n);
+  {
+    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    }
+  }
+  if (s_.sort_interval > 0 && builds_ % static_cast<std::uint64_t>(s_.sort_interval) == 0) {
+    // Particles in cell order (stable within a cell): the cell lists become 0..n-1.
+    reorder(cell_items);
+    std::vector<std::uint32_t> c2(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      c2[k] = cell_of[cell_items[k]];
+      cell_items[k] = static_cast<std::uint32_t>(k);
+    }
+    cell_of.swap(c2);
+  }
+  // Visits every j > i within R_i + R_j + skin of i; two passes (count, fill) keep the CSR
+  // layout independent of the thread count.
+  auto visit = [&](std::size_t i, auto&& emit) {
+    const std::int64_t ci = cell_of[i];
+    const std::int64_t cx = ci % nx, cy = (ci / nx) % ny, cz = ci / (nx * ny);
+    const double ri = 0.5 * d_[i];
+    const Eigen::Vector3d xi = x_[i];
+    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z) {
+      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
+        const auto row = (z * ny + y) * nx;
+        const std::size_t x0 = static_cast<std::size_t>(row + std::max<std::int64_t>(cx - 1, 0));
+        const std::size_t x1 = static_cast<std::size_t>(row + std::min(cx + 1, nx - 1));
+        // Cells x0..x1 of one row are contiguous in cell_items.
+        for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
+          const std::uint32_t j = cell_items[k];
+          if (j <= i) {
+            continue;
+          }
+          const double reach = ri + 0.5 * d_[j] + s_.skin;
+          if ((x_[j] - xi).squaredNorm() < reach * reach) {
+            emit(j);
+          }
+        }
+      }
+    }
+  };
+  const bool rolling = s_.law.models.rolling == RollingModel::kEpsd;
+  const auto sn = static_cast<std::int64_t>(n);
+  // The stored results of the old list are recomputed at the next evaluation: free them.
+  out_ = {};
+  pair_slot_ = {};
+  // One visit per particle: each thread lists the rows of its one contiguous block of
+  // particles (a static schedule) into a buffer of its own, rows sorted by j; after the
+  // row counts are summed the buffers are copied into the list in block order, so the
+  // layout does not depend on the thread count.
+  std::vector<std::uint32_t> row_start(n + 1, 0);
+  std::vector<std::uint32_t> pair_j;
+  std::vector<Eigen::Vector3d> shear, roll;
+  const bool carry = row_start_.size() == n + 1;
+  bool too_many = false;
+  const int teams = parallel_ ? threads_ : 1;
+  std::vector<std::vector<std::uint32_t>> found(static_cast<std::size_t>(teams));
+#pragma omp parallel num_threads(threads_) if (parallel_)
+  {
+    auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    std::int64_t first = -1, last = -1;
+#pragma omp for schedule(static)
+    for (std::int64_t si = 0; si < sn; ++si) {
+      const auto i = static_cast<std::size_t>(si);
+      if (first < 0) {
+        first = si;
+      }
+      last = si;
+      const std::size_t begin = mine.size();
+      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
+      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(begin), mine.end());
+      row_start[i + 1] = static_cast<std::uint32_t>(mine.size() - begin);
+    }
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        total += row_start[i + 1];
+        too_many = too_many || total >= std::size_t{0xffffffffu};
+        row_start[i + 1] = static_cast<std::uint32_t>(total);
+      }
+      if (!too_many) {
+        pair_j.resize(total);
+        shear.assign(total, Eigen::Vector3d::Zero());
+        roll.assign(rolling ? total : 0, Eigen::Vector3d::Zero());
+      }
+    }
+    if (!too_many && first >= 0) {
+      std::copy(mine.begin(), mine.end(),
+                pair_j.begin() + row_start[static_cast<std::size_t>(first)]);
+      // Carry the springs of pairs that were already listed (both rows sorted by j).
+      for (std::int64_t si = first; carry && si <= last; ++si) {
+        const auto i = static_cast<std::size_t>(si);
+        std::uint32_t q = row_start_[i];
+        for (std::uint32_t k = row_start[i]; k < row_start[i + 1]; ++k) {
+          while (q < row_start_[i + 1] && pair_j_[q] < pair_j[k]) {
+            ++q;
+          }
+          if (q < row_start_[i + 1] && pair_j_[q] == pair_j[k]) {
+            shear[k] = pair_shear_[q];
+            if (rolling) {
+              roll[k] = pair_rolling_[q];
+            }
+          }
+        }
+      }
+    }
+  }
+  if (too_many) {
+    throw std::runtime_error("more than 2^32 - 1 neighbour pairs");
+  }
+  row_start_ = std::move(row_start);
+  pair_j_ = std::move(pair_j);
+  // The first particle of each pair (the pair loop runs over pairs, not rows).
+  pair_i_.resize(pair_j_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::fill(pair_i_.begin() + row_start_[i], pair_i_.begin() + row_start_[i + 1],
+              static_cast<std::uint32_t>(i));
+  }
+  pair_shear_ = std::move(shear);
+  pair_rolling_ = std::move(roll);
+  // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
+  const std::size_t nb = parallel_ ? static_cast<std::size_t>(threads_) : 1;
+  // Blocks of about equal numbers of listed pairs rather than of rows: in a bed the rows
+  // differ (the floor layer is dense, the surface sparse) and the slowest block sets the
+  // step. Per-thread CPU times of the pair pass on the settled 48k cylinder bed were equal
+  // within 1 % this way (touching and apart pairs cost about the same: the loads of j's
+  // state dominate); 7 % apart with equal rows. Any block boundaries give the same result
+  // (see dem_solver.hpp), so this changes the speed only.
+  block_start_ = split_by_work(
+      n, nb, [&](std::size_t i) { return static_cast<double>(row_start_[i + 1] - row_start_[i]); });
+  std::vector<std::uint32_t> block_lo(n);  // first row of each particle's block
+  for (std::size_t b = 0; b < nb; ++b) {
+    for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i) {
+      block_lo[i] = block_start_[b];
+    }
+  }
+  out_start_.assign(n + 1, 0);
+  std::vector<char> mixed(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      if (i < block_lo[pair_j_[p]]) {
+        mixed[pair_j_[p]] = 1;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      out_start_[pair_j_[p] + 1] += mixed[pair_j_[p]];
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out_start_[i + 1] += out_start_[i];
+  }
+  pair_slot_.assign(pair_j_.size(), kDirect);
+  {
+    std::vector<std::uint32_t> fill(out_start_.begin(), out_start_.end() - 1);
+    for (std::uint32_t p = 0; p < pair_j_.size(); ++p) {
+      if (mixed[pair_j_[p]] != 0) {
+        pair_slot_[p] = fill[pair_j_[p]]++;
+      }
+    }
+  }
+  out_.resize(out_start_[n]);
+  gf_.assign(n, Eigen::Vector3d::Zero());
+  gt_.assign(n, Eigen::Vector3d::Zero());
+  // Wall candidates, same two passes; slots of walls that stay candidates carry over. A
+  // surface of revolution lists the segments within reach (a mask, 0: not a candidate),
+  // found once in the first pass and kept for the second.
+  const std::size_t nw = walls_.size();
+  std::vector<std::uint32_t> wall_start(n + 1, 0);
+  std::vector<std::uint64_t> near(n * nw);
+  std::vector<double> gap(n * nw);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Mask (0: no candidate) and gap (WallCandidate) of particle i and wall w.
+  auto near_wall = [&](std::size_t i, std::size_t w, double& g) -> std::uint64_t {
+    g = -kInf;
+    if (wall_static_[w] == 0) {
+      return geometry::RevolvedProfile::kAllSegments;
+    }
+    const double r = 0.5 * d_[i];
+    const double reach = r + s_.skin + wall_margin_[w];
+    double closest = -kInf;
+    std::uint64_t mask = 0;
+    if (wall_profile_[w] != nullptr) {
+      mask = wall_profile_[w]->segments_near(x_[i], reach, &closest);
+    } else if (const auto c = walls_[w]->nearest(x_[i], reach)) {
+      mask = 1;
+      closest = c->inside_solid ? -kInf : c->distance;
+    }
+    g = closest - r - wall_margin_[w];
+    return mask;
+  };
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t count = 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      near[i * nw + w] = near_wall(i, w, gap[i * nw + w]);
+      count += near[i * nw + w] != 0 ? 1 : 0;
+    }
+    wall_start[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    wall_start[i + 1] += wall_start[i];
+  }
+  std::vector<WallCandidate> cand(wall_start[n]);
+  const bool carry_walls = wall_start_.size() == n + 1;
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t p = wall_start[i];
+    std::uint32_t q = carry_walls ? wall_start_[i] : 0;
+    const std::uint32_t q_end = carry_walls ? wall_start_[i + 1] : 0;
+    for (std::size_t w = 0; w < nw; ++w) {
+      if (near[i * nw + w] == 0) {
+        continue;
+      }
+      const auto wi = static_cast<std::int32_t>(w);
+      while (q < q_end && wall_cand_[q].wall < wi) {
+        ++q;
+      }
+      if (q < q_end && wall_cand_[q].wall == wi) {
+        cand[p] = wall_cand_[q];
+      } else {
+        cand[p] = WallCandidate{};
+        cand[p].wall = wi;
+      }
+      cand[p].segments = near[i * nw + w];
+      cand[p].gap = gap[i * nw + w];
+      ++p;
+    }
+  }
+  wall_start_ = std::move(wall_start);
+  wall_cand_ = std::move(cand);
+  // Particle-pass ranges: equal numbers of particles (this pass is bound by the particle
+  // arrays; a floor or cylinder wall candidate added no measurable time per particle).
+  part_start_.assign(nb + 1, 0);
+  for (std::size_t b = 0; b <= nb; ++b) {
+    part_start_[b] = static_cast<std::uint32_t>(n * b / nb);
+  }
+  x_built_ = x_;
+  rebuild_needed_ = false;
+  ++builds_;
+}
+
+}  // namespace wurster::dem

@@ -1,0 +1,138 @@
+#include <algorithm>
+#include <cmath>
+
+#include "wurster/dem/dem_solver.hpp"
+
+namespace wurster::dem {
+
+template <NormalModel N, RollingModel R>
+void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& contacts) {
+  const bool damped = s_.law.models.damping != DampingModel::kNone;
+  const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
+  const bool epsd = R == RollingModel::kEpsd;
+  // Each pair once, by the thread that owns the block of its first particle; i sums its
+  // own row at once, what j gets goes to j's accumulator or to out_.
+  Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
+  // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
+  constexpr std::uint32_t kBatch = 16;
+  alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch], brj[kBatch],
+      breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch], bkn[kBatch],
+      bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
+  std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
+  std::uint32_t apart[kBatch];
+  // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
+  // pairs across row ends (loops of a fixed length, no branch per row), in phases.
+  // A1: the distances; the touching pairs are packed into the batch arrays in order.
+  // A2: their square roots and normal terms, without branches (vectorised, and the
+  // roots of different pairs overlap in the pipeline). B: the velocity-dependent rest of
+  // the law. Each pair's operations are those of evaluate_contact, and what i gets is
+  // added to fc_[i] (zeroed first) in pair order, the sum a loop over i's row gives:
+  // the result is bitwise that of one loop over the pairs.
+  for (std::uint32_t i = block_start_[blk]; i < block_start_[blk + 1]; ++i) {
+    fc_[i].setZero();
+    tc_[i].setZero();
+  }
+  const std::uint32_t pend = row_start_[block_start_[blk + 1]];
+  for (std::uint32_t p0 = row_start_[block_start_[blk]]; p0 < pend; p0 += kBatch) {
+    const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, pend);
+    std::uint32_t n_touch = 0, n_apart = 0;
+    for (std::uint32_t p = p0; p < p1; ++p) {
+      const std::uint32_t i = pair_i_[p], j = pair_j_[p];
+      const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
+      const Eigen::Vector3d dx = x_[i] - x_[j];
+      const double dist2 = dx.squaredNorm();
+      const double reach = ri + rj;
+      const bool touching = dist2 < reach * reach;
+      const std::uint32_t k = n_touch;
+      bx[k] = dx.x();
+      by[k] = dx.y();
+      bz[k] = dx.z();
+      bd2[k] = dist2;
+      breach[k] = reach;
+      bri[k] = ri;
+      brj[k] = rj;
+      // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+      breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
+      const double mi = m_[i], mj = m_[j];
+      bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
+      bp[k] = p;
+      bi[k] = i;
+      bj[k] = j;
+      apart[n_apart] = p;
+      n_touch += touching ? 1 : 0;
+      n_apart += touching ? 0 : 1;
+    }
+    for (std::uint32_t k = 0; k < n_apart; ++k) {
+      // Not touching: the contact (if any) ended, its springs reset (docs/models/contact.md,
+      // tangential model step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+      const std::uint32_t p = apart[k];
+      pair_shear_[p].setZero();
+      if (epsd) {
+        pair_rolling_[p].setZero();
+      }
+      const std::uint32_t slot = pair_slot_[p];
+      if (slot != kDirect) {
+        out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+      }
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const double dist = std::sqrt(bd2[k]);
+      bdist[k] = dist;
+      binv[k] = 1.0 / dist;
+      // A touching pair by the squared test has reach - dist >= 0 but for round-off.
+      bov[k] = std::max(breach[k] - dist, 0.0);
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const NormalTerms nt = normal_terms<N>(bov[k], breff[k], bmeff[k], pp_, damped);
+      bkn[k] = nt.k_n;
+      bkt[k] = nt.k_t;
+      bfel[k] = nt.f_el;
+      beta[k] = nt.eta_n;
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const std::uint32_t p = bp[k], i = bi[k], j = bj[k];
+      const double ri = bri[k], rj = brj[k];
+      ContactKinematics c;
+      // Coincident centres have no normal: pick +z rather than divide by zero.
+      c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
+                           : Eigen::Vector3d::UnitZ();
+      c.overlap = bov[k];
+      contacts += c.overlap > 0.0 ? 1 : 0;
+      c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
+      c.w_rel = w_[i] - w_[j];
+      c.r_eff = breff[k];
+      c.m_eff = bmeff[k];
+      c.r_i = ri;
+      c.r_j = rj;
+      const NormalTerms terms{bkn[k], bkt[k], bfel[k], beta[k]};
+      const ContactResult o =
+          contact_response<N, R>(c, terms, pp_, tangential, dt_history, pair_shear_[p],
+                                 epsd ? pair_rolling_[p] : no_rolling);
+      fc_[i] += o.force;
+      tc_[i] += o.torque_i;
+      const std::uint32_t slot = pair_slot_[p];
+      if (slot == kDirect) {
+        gf_[j] -= o.force;
+        gt_[j] += o.torque_j;
+      } else {
+        out_[slot] = PairOut{o.force, o.torque_j};
+      }
+    }
+  }
+}
+
+// The (normal, rolling) combinations of the dispatch in DemSolver::steps (integrator.cpp).
+template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kNone>(std::size_t, double,
+                                                                             std::size_t&);
+template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kCdt>(std::size_t, double,
+                                                                            std::size_t&);
+template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kEpsd>(std::size_t, double,
+                                                                             std::size_t&);
+template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kNone>(std::size_t, double,
+                                                                              std::size_t&);
+template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kCdt>(std::size_t, double,
+                                                                             std::size_t&);
+template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kEpsd>(std::size_t, double,
+                                                                              std::size_t&);
+
+}  // namespace wurster::dem

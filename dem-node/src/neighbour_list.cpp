@@ -147,10 +147,17 @@ std::vector<std::uint32_t> split_by_work(std::size_t n, std::size_t nb, Weight w
 }
 }  // namespace
 
-void DemSolver::build_neighbours() {
+/// The particles binned into a grid of cells (CSR: the particles of cell c are
+/// cell_items[cell_start[c] .. cell_start[c + 1])), the cell index running fastest along
+/// the axis with the fewest cells.
+struct DemSolver::CellLists {
+  std::int64_t nx = 1, ny = 1, nz = 1;  // cells along the fastest, middle, slowest axis
+  std::vector<std::uint32_t> cell_of;   // per particle: its cell
+  std::vector<std::uint32_t> cell_start, cell_items;
+};
+
+DemSolver::CellLists DemSolver::bin_particles() const {
   const std::size_t n = id_.size();
-  // Below ~1000 particles a step takes microseconds and thread start-up would dominate.
-  parallel_ = threads_ > 1 && n >= 1000;
   const double cutoff_max = max_diameter_ + s_.skin;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
   for (std::size_t i = 0; i < n; ++i) {
@@ -197,7 +204,12 @@ void DemSolver::build_neighbours() {
   const std::int64_t ny = nc[static_cast<std::size_t>(ax[1])];
   const std::int64_t nz = nc[static_cast<std::size_t>(ax[2])];
   const auto ncell = static_cast<std::size_t>(nx * ny * nz);
-  std::vector<std::uint32_t> cell_of(n);
+  CellLists cells;
+  cells.nx = nx;
+  cells.ny = ny;
+  cells.nz = nz;
+  std::vector<std::uint32_t>& cell_of = cells.cell_of;
+  cell_of.resize(n);
   auto coord = [&](std::size_t i, int a) {
     const auto c = static_cast<std::int64_t>((x_[i][a] - lo[a]) * inv[a]);
     return std::clamp<std::int64_t>(c, 0, nc[static_cast<std::size_t>(a)] - 1);
@@ -211,13 +223,25 @@ void DemSolver::build_neighbours() {
   for (std::size_t c = 0; c < ncell; ++c) {
     cell_start[c + 1] += cell_start[c];
   }
-  std::vector<std::uint32_t> cell_items(n);
+  std::vector<std::uint32_t>& cell_items = cells.cell_items;
+  cell_items.resize(n);
   {
     std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) {
       cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
     }
   }
+  cells.cell_start = std::move(cell_start);
+  return cells;
+}
+
+void DemSolver::build_neighbours() {
+  const std::size_t n = id_.size();
+  // Below ~1000 particles a step takes microseconds and thread start-up would dominate.
+  parallel_ = threads_ > 1 && n >= 1000;
+  CellLists cells = bin_particles();
+  std::vector<std::uint32_t>& cell_of = cells.cell_of;
+  std::vector<std::uint32_t>& cell_items = cells.cell_items;
   if (s_.sort_interval > 0 && builds_ % static_cast<std::uint64_t>(s_.sort_interval) == 0) {
     // Particles in cell order (stable within a cell): the cell lists become 0..n-1.
     reorder(cell_items);
@@ -228,6 +252,27 @@ void DemSolver::build_neighbours() {
     }
     cell_of.swap(c2);
   }
+  list_pairs(cells);
+  assign_pair_blocks();
+  list_wall_candidates();
+  const std::size_t nb = block_start_.size() - 1;
+  // Particle-pass ranges: equal numbers of particles (this pass is bound by the particle
+  // arrays; a floor or cylinder wall candidate added no measurable time per particle).
+  part_start_.assign(nb + 1, 0);
+  for (std::size_t b = 0; b <= nb; ++b) {
+    part_start_[b] = static_cast<std::uint32_t>(n * b / nb);
+  }
+  x_built_ = x_;
+  rebuild_needed_ = false;
+  ++builds_;
+}
+
+void DemSolver::list_pairs(const CellLists& cells) {
+  const std::size_t n = id_.size();
+  const std::int64_t nx = cells.nx, ny = cells.ny, nz = cells.nz;
+  const std::vector<std::uint32_t>& cell_of = cells.cell_of;
+  const std::vector<std::uint32_t>& cell_start = cells.cell_start;
+  const std::vector<std::uint32_t>& cell_items = cells.cell_items;
   // Visits every j > i within R_i + R_j + skin of i; two passes (count, fill) keep the CSR
   // layout independent of the thread count.
   auto visit = [&](std::size_t i, auto&& emit) {
@@ -334,6 +379,10 @@ void DemSolver::build_neighbours() {
   }
   pair_shear_ = std::move(shear);
   pair_rolling_ = std::move(roll);
+}
+
+void DemSolver::assign_pair_blocks() {
+  const std::size_t n = id_.size();
   // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
   const std::size_t nb = parallel_ ? static_cast<std::size_t>(threads_) : 1;
   // Blocks of about equal numbers of listed pairs rather than of rows: in a bed the rows
@@ -379,6 +428,11 @@ void DemSolver::build_neighbours() {
   out_.resize(out_start_[n]);
   gf_.assign(n, Eigen::Vector3d::Zero());
   gt_.assign(n, Eigen::Vector3d::Zero());
+}
+
+void DemSolver::list_wall_candidates() {
+  const std::size_t n = id_.size();
+  const auto sn = static_cast<std::int64_t>(n);
   // Wall candidates, same two passes; slots of walls that stay candidates carry over. A
   // surface of revolution lists the segments within reach (a mask, 0: not a candidate),
   // found once in the first pass and kept for the second.
@@ -448,15 +502,6 @@ void DemSolver::build_neighbours() {
   }
   wall_start_ = std::move(wall_start);
   wall_cand_ = std::move(cand);
-  // Particle-pass ranges: equal numbers of particles (this pass is bound by the particle
-  // arrays; a floor or cylinder wall candidate added no measurable time per particle).
-  part_start_.assign(nb + 1, 0);
-  for (std::size_t b = 0; b <= nb; ++b) {
-    part_start_[b] = static_cast<std::uint32_t>(n * b / nb);
-  }
-  x_built_ = x_;
-  rebuild_needed_ = false;
-  ++builds_;
 }
 
 }  // namespace wurster::dem

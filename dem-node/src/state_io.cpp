@@ -65,7 +65,7 @@ DemState DemSolver::state() const {
   return st;
 }
 
-void DemSolver::restore(const DemState& st) {
+void DemSolver::check_restorable(const DemState& st) const {
   const std::size_t n = st.id.size();
   auto check = [&](std::size_t size, std::size_t want, const char* what) {
     if (size != want) {
@@ -79,8 +79,7 @@ void DemSolver::restore(const DemState& st) {
   check(st.angular_velocity.size(), n, "angular_velocity");
   check(st.diameter.size(), n, "diameter");
   check(st.density.size(), n, "density");
-  const bool forces = !st.force.empty();
-  if (forces) {
+  if (!st.force.empty()) {
     check(st.force.size(), n, "force");
     check(st.torque.size(), n, "torque");
     check(st.wall_force.size(), n, "wall_force");
@@ -103,10 +102,16 @@ void DemSolver::restore(const DemState& st) {
                                   " (the wall contact springs would attach to other walls)");
     }
   }
-  const bool at_build = !st.position_at_build.empty();
-  if (at_build) {
+  if (!st.position_at_build.empty()) {
     check(st.position_at_build.size(), n, "position_at_build");
   }
+}
+
+void DemSolver::restore(const DemState& st) {
+  check_restorable(st);
+  const std::size_t n = st.id.size();
+  const bool forces = !st.force.empty();
+  const bool at_build = !st.position_at_build.empty();
   // Whatever the solver held is replaced (a solver built from a config has its inserted
   // particles already).
   for (auto* v : {&x_, &v_, &w_, &fc_, &tc_, &fw_, &f_ext_, &f_ext_end_, &x_built_, &gf_, &gt_,
@@ -149,6 +154,16 @@ void DemSolver::restore(const DemState& st) {
     x_built_ = st.position_at_build;
   }
   builds_ = at_build ? st.builds : st.builds + 1;
+  restore_springs(st);
+  if (forces) {
+    fc_ = st.force;
+    tc_ = st.torque;
+    fw_ = st.wall_force;
+    forces_valid_ = true;
+  }
+}
+
+void DemSolver::restore_springs(const DemState& st) {
   const bool rolling = !pair_rolling_.empty();
   for (const auto& ps : st.pairs) {
     const std::size_t a = find_index(ps.id_a), b = find_index(ps.id_b);
@@ -189,12 +204,6 @@ void DemSolver::restore(const DemState& st) {
         }
       }
     }
-  }
-  if (forces) {
-    fc_ = st.force;
-    tc_ = st.torque;
-    fw_ = st.wall_force;
-    forces_valid_ = true;
   }
 }
 

@@ -201,7 +201,14 @@ class DemSolver {
 
  private:
   void add_settings_walls();  // the floor, box and cylinder of the settings
+  // The neighbour list (neighbour_list.cpp): cells, pairs with their springs carried over,
+  // the threads' row blocks and the pairs' out_ slots, the wall candidates.
+  struct CellLists;
   void build_neighbours();
+  [[nodiscard]] CellLists bin_particles() const;
+  void list_pairs(const CellLists& cells);
+  void assign_pair_blocks();
+  void list_wall_candidates();
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).
@@ -227,6 +234,10 @@ class DemSolver {
   [[nodiscard]] std::size_t find_index(std::uint64_t id) const;  // npos if unknown
   void insert_index(std::uint64_t id, std::size_t index);
   void reorder(const std::vector<std::uint32_t>& order);
+  // restore() in parts (state_io.cpp): the state's sizes and walls against this solver
+  // (throws std::invalid_argument), and its springs into the rebuilt list.
+  void check_restorable(const DemState& state) const;
+  void restore_springs(const DemState& state);
 
   DemSettings s_;
   MaterialPair pp_, pw_;

@@ -126,7 +126,18 @@ int main(int argc, char** argv) {
     const auto w = wc::map_particles(grid, pv, opt);
     wc::map_gas_fraction(grid, pv, w, 0.0, cells);
     auto t1 = Clock::now();
-    wc::compute_forces(grid, pv, w, gv, *law, cells, force, kp, re, tg, false, drag_only);
+    wc::compute_forces({.grid = grid,
+                        .particles = pv,
+                        .weights = w,
+                        .gas = gv,
+                        .law = *law,
+                        .cells = cells,
+                        .force = force,
+                        .k_p = kp,
+                        .reynolds = re,
+                        .gas_temperature = tg,
+                        .interpolate_with_weights = false,
+                        .drag_force = drag_only});
     auto t2 = Clock::now();
     wc::CellFields cells2 = cells;
     wc::add_cell_terms(grid, pv, w, kp, gv, cells2, false, drag_only);

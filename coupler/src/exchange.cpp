@@ -173,12 +173,18 @@ std::vector<double> packed_gas(const CouplingGrid& ig, const GasView& igas, bool
 
 }  // namespace
 
-void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
-                    const GasView& gas, const drag::DragLaw& law, CellFields& cells,
-                    std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
-                    std::span<double> gas_temperature, bool interpolate_with_weights,
-                    std::span<double> drag_force, const CouplingGrid* interp_grid,
-                    const GasView* interp_gas, bool cell_terms) {
+void compute_forces(const ForceExchange& args) {
+  const CouplingGrid& grid = args.grid;
+  const ParticleView& p = args.particles;
+  const ParticleWeights& w = args.weights;
+  const GasView& gas = args.gas;
+  const drag::DragLaw& law = args.law;
+  CellFields& cells = args.cells;
+  const std::span<double> force = args.force, k_p = args.k_p, reynolds = args.reynolds,
+                          gas_temperature = args.gas_temperature, drag_force = args.drag_force;
+  const bool interpolate_with_weights = args.interpolate_with_weights, cell_terms = args.cell_terms;
+  const CouplingGrid* interp_grid = args.interp_grid;
+  const GasView* interp_gas = args.interp_gas;
   const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
   const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
   const double vc = grid.cell_volume();

@@ -139,9 +139,21 @@ Mapped ExchangeStep::forces(const ParticleView& pv, const GasView& gv, std::uint
     t_drag = Clock::now();
     drag_only.resize(cell_terms ? force.size() : 0);
     const auto cg = on_coarse(gv, true, true);
-    compute_forces(*grid_, pv, m.weights, gv, *law_, m.cells, force, terms.kp, terms.reynolds,
-                   terms.gas_temperature, options_.mapping.interpolate_with_weights, drag_only,
-                   cg ? coarse_.get() : nullptr, cg ? &cg->view : nullptr, cell_terms);
+    compute_forces({.grid = *grid_,
+                    .particles = pv,
+                    .weights = m.weights,
+                    .gas = gv,
+                    .law = *law_,
+                    .cells = m.cells,
+                    .force = force,
+                    .k_p = terms.kp,
+                    .reynolds = terms.reynolds,
+                    .gas_temperature = terms.gas_temperature,
+                    .interpolate_with_weights = options_.mapping.interpolate_with_weights,
+                    .drag_force = drag_only,
+                    .interp_grid = cg ? coarse_.get() : nullptr,
+                    .interp_gas = cg ? &cg->view : nullptr,
+                    .cell_terms = cell_terms});
   } catch (const std::exception& e) {
     throw RunFailure{"coupler", step, e.what(), kFailure};
   }
@@ -210,9 +222,19 @@ std::vector<double> ExchangeStep::force_at_end(const ParticleView& pv, const Gas
   const std::size_t n = pv.size();
   std::vector<double> f(3 * n), kp(n), re(n), tg(n);
   const auto cg = on_coarse(ext, true, false);
-  compute_forces(*grid_, pv, now.weights, ext, *law_, scratch, f, kp, re, tg,
-                 options_.mapping.interpolate_with_weights, {}, cg ? coarse_.get() : nullptr,
-                 cg ? &cg->view : nullptr);
+  compute_forces({.grid = *grid_,
+                  .particles = pv,
+                  .weights = now.weights,
+                  .gas = ext,
+                  .law = *law_,
+                  .cells = scratch,
+                  .force = f,
+                  .k_p = kp,
+                  .reynolds = re,
+                  .gas_temperature = tg,
+                  .interpolate_with_weights = options_.mapping.interpolate_with_weights,
+                  .interp_grid = cg ? coarse_.get() : nullptr,
+                  .interp_gas = cg ? &cg->view : nullptr});
   return f;
 }
 

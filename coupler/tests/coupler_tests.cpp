@@ -130,7 +130,16 @@ TEST(Exchange, DragSumsMatchParticleForces) {
   const auto w = wurster::coupler::map_particles(g, p, {});
   wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
   std::vector<double> f(9), kp(3), re(3), tg(3);
-  wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
+  wurster::coupler::compute_forces({.grid = g,
+                                    .particles = p,
+                                    .weights = w,
+                                    .gas = gas,
+                                    .law = *law,
+                                    .cells = cells,
+                                    .force = f,
+                                    .k_p = kp,
+                                    .reynolds = re,
+                                    .gas_temperature = tg});
   // Momentum given by the gas = sum over cells of V_cell (A u - B); with uniform u this is
   // sum_i K_p (u - v_i), which equals the sum of the drag forces (no pressure gradient).
   double fz = 0, cell_z = 0;
@@ -209,7 +218,16 @@ TEST_P(MappingConservation, SolidVolumeAndDragMomentumAreConserved) {
   }
   GasView gas{u, gp, {}, 1.2, 1.8e-5};
   std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size());
-  wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
+  wurster::coupler::compute_forces({.grid = g,
+                                    .particles = p,
+                                    .weights = w,
+                                    .gas = gas,
+                                    .law = *law,
+                                    .cells = cells,
+                                    .force = f,
+                                    .k_p = kp,
+                                    .reynolds = re,
+                                    .gas_temperature = tg});
   for (int j = 0; j < 3; ++j) {
     double fp = 0, fc = 0;
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -282,7 +300,18 @@ TEST(Exchange, ThirdLawHoldsExactlyWithMappingInterpolation) {
     wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
     std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()),
         drag(3 * p.size());
-    wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg, mode == 1, drag);
+    wurster::coupler::compute_forces({.grid = g,
+                                      .particles = p,
+                                      .weights = w,
+                                      .gas = gas,
+                                      .law = *law,
+                                      .cells = cells,
+                                      .force = f,
+                                      .k_p = kp,
+                                      .reynolds = re,
+                                      .gas_temperature = tg,
+                                      .interpolate_with_weights = mode == 1,
+                                      .drag_force = drag});
     const auto m = wurster::coupler::momentum_exchange(g, gas, cells, drag);
     gap[mode] = std::abs(m.on_particles[2] - m.from_gas[2]) / std::abs(m.on_particles[2]);
   }
@@ -571,7 +600,18 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
   const auto law = builtin_law("gidaspow");
   std::vector<double> fo(3 * p.size()), kp(p.size()), re(p.size()), tg(p.size()),
       drag(3 * p.size());
-  wurster::coupler::compute_forces(f, p, w, gas, *law, cells, fo, kp, re, tg, true, drag);
+  wurster::coupler::compute_forces({.grid = f,
+                                    .particles = p,
+                                    .weights = w,
+                                    .gas = gas,
+                                    .law = *law,
+                                    .cells = cells,
+                                    .force = fo,
+                                    .k_p = kp,
+                                    .reynolds = re,
+                                    .gas_temperature = tg,
+                                    .interpolate_with_weights = true,
+                                    .drag_force = drag});
   const auto m = wurster::coupler::momentum_exchange(f, gas, cells, drag);
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(m.on_particles[j], m.from_gas[j], 1e-12 * std::abs(m.on_particles[j]))
@@ -680,7 +720,16 @@ TEST(Exchange, ForcesAreBitwiseTheSameForAnyThreadCount) {
     CellFields cells;
     wurster::coupler::map_gas_fraction(g, p, w, 0.0, cells);
     std::vector<double> f(3 * n), kp(n), re(n), tg(n);
-    wurster::coupler::compute_forces(g, p, w, gas, *law, cells, f, kp, re, tg);
+    wurster::coupler::compute_forces({.grid = g,
+                                      .particles = p,
+                                      .weights = w,
+                                      .gas = gas,
+                                      .law = *law,
+                                      .cells = cells,
+                                      .force = f,
+                                      .k_p = kp,
+                                      .reynolds = re,
+                                      .gas_temperature = tg});
     return std::make_tuple(f, kp, cells.drag_implicit, cells.drag_explicit);
   };
   const auto one = run(1);
@@ -831,8 +880,18 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
               omp_set_num_threads(threads);
               std::vector<double> f(3 * n), kp(n), re(n), t(n, -1.0), drag(3 * n);
               CellFields c2 = cells;
-              wurster::coupler::compute_forces(g, p, w, gv, *law, c2, f, kp, re, t, by_weights,
-                                               drag);
+              wurster::coupler::compute_forces({.grid = g,
+                                                .particles = p,
+                                                .weights = w,
+                                                .gas = gv,
+                                                .law = *law,
+                                                .cells = c2,
+                                                .force = f,
+                                                .k_p = kp,
+                                                .reynolds = re,
+                                                .gas_temperature = t,
+                                                .interpolate_with_weights = by_weights,
+                                                .drag_force = drag});
               const std::string where =
                   std::string(name) + (sorted ? " sorted" : " random") +
                   (with_t ? " with T" : " no T") + (by_weights ? " weights" : " trilinear") +
@@ -870,7 +929,16 @@ TEST(Exchange, RefusedDragInputNamesTheParticle) {
     omp_set_num_threads(threads);
     std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), t(p.size());
     try {
-      wurster::coupler::compute_forces(g, p, w, gas.view(true), *law, cells, f, kp, re, t);
+      wurster::coupler::compute_forces({.grid = g,
+                                        .particles = p,
+                                        .weights = w,
+                                        .gas = gas.view(true),
+                                        .law = *law,
+                                        .cells = cells,
+                                        .force = f,
+                                        .k_p = kp,
+                                        .reynolds = re,
+                                        .gas_temperature = t});
       ADD_FAILURE() << "no exception, " << threads << " threads";
     } catch (const std::invalid_argument& e) {
       const std::string msg = e.what();
@@ -958,7 +1026,16 @@ TEST(Exchange, CellSumsAreBitwiseThePlainScatter) {
                                 std::to_string(static_cast<int>(kind));
       EXPECT_TRUE(same_bits(cells.gas_fraction, eps)) << where;
       std::vector<double> f(3 * p.size()), kp(p.size()), re(p.size()), t(p.size());
-      wurster::coupler::compute_forces(g, p, w, gas.view(false), *law, cells, f, kp, re, t);
+      wurster::coupler::compute_forces({.grid = g,
+                                        .particles = p,
+                                        .weights = w,
+                                        .gas = gas.view(false),
+                                        .law = *law,
+                                        .cells = cells,
+                                        .force = f,
+                                        .k_p = kp,
+                                        .reynolds = re,
+                                        .gas_temperature = t});
       // The definition of the drag terms, from start values a0, e0.
       auto scatter = [&](std::vector<double> a, std::vector<double> e) {
         for (std::size_t i = 0; i < p.size(); ++i) {

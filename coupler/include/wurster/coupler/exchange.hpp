@@ -162,6 +162,27 @@ struct CellFields {
 void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
                       double min_gas_fraction, CellFields& out);
 
+/// The inputs and outputs of compute_forces, by name (designated initializers; the last five
+/// have defaults).
+struct ForceExchange {
+  const CouplingGrid& grid;           ///< the coupling grid: weights and cell terms are on it
+  const ParticleView& particles;      ///< the particles
+  const ParticleWeights& weights;     ///< their mapping weights on `grid`
+  const GasView& gas;                 ///< the gas on `grid`
+  const drag::DragLaw& law;           ///< the drag law
+  CellFields& cells;                  ///< gas_fraction read; drag terms added (cell_terms)
+  std::span<double> force;            ///< out: gas-to-particle force [3n], N
+  std::span<double> k_p;              ///< out: K_p [n], kg/s
+  std::span<double> reynolds;         ///< out: slip Reynolds number eps rho d w / mu [n]
+  std::span<double> gas_temperature;  ///< out: gas temperature at the particle [n], K
+  /// Gas at the particles from their mapping weights instead of trilinear (MappingOptions).
+  bool interpolate_with_weights = false;
+  std::span<double> drag_force = {};          ///< out if not empty: drag part K_p (u - v) [3n], N
+  const CouplingGrid* interp_grid = nullptr;  ///< coarse grid of the trilinear interpolation
+  const GasView* interp_gas = nullptr;        ///< the gas restricted to `interp_grid`
+  bool cell_terms = true;                     ///< false: forces only, `cells` left alone
+};
+
 /// Per-particle gas-to-particle force: writes force [3n], k_p [n], the slip Reynolds number
 /// eps rho d w / mu [n] and the gas temperature at the particle [n] (if the gas has one),
 /// then adds the drag terms of every particle into `cells` (drag_implicit / drag_explicit)
@@ -170,12 +191,7 @@ void map_gas_fraction(const CouplingGrid& grid, const ParticleView& p, const Par
 /// (a coarse coupling grid and the gas restricted to it) the trilinear interpolation of the
 /// gas at the particles runs on them; the weights and cell terms stay on `grid`. With
 /// cell_terms false the cells' drag terms are left alone (forces only).
-void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
-                    const GasView& gas, const drag::DragLaw& law, CellFields& cells,
-                    std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
-                    std::span<double> gas_temperature, bool interpolate_with_weights = false,
-                    std::span<double> drag_force = {}, const CouplingGrid* interp_grid = nullptr,
-                    const GasView* interp_gas = nullptr, bool cell_terms = true);
+void compute_forces(const ForceExchange& args);
 
 /// The cell terms of particles whose K_p is already known (the sequential scheme maps the
 /// particles again after the DEM step, with the K_p they felt during it): adds

@@ -1,12 +1,6 @@
 # dem-node: DEM kernel (Eigen + OpenMP + std only), its protocol side, and the executable.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# Contact sub-model names and the combination rule (std only): the config schema links it
-# to list and check the same names as the kernel.
-add_library(wurster_dem_models STATIC src/contact_models.cpp)
-target_include_directories(wurster_dem_models PUBLIC include)
-target_link_libraries(wurster_dem_models PRIVATE wurster_warnings)
-
 # The kernel needs only the geometry contract header (geometry::Surface), not its library.
 # One file per concern (src/solver_parts.hpp lists them).
 add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp
@@ -22,7 +16,7 @@ target_compile_options(wurster_dem_kernel PRIVATE $<$<CONFIG:RelWithDebInfo,Rele
 # std::sqrt without the errno branch (the kernel never reads errno): one sqrtsd, and the
 # batched square roots of the pair loop can be vectorised (sqrtpd). No change in results.
 target_compile_options(wurster_dem_kernel PRIVATE -fno-math-errno)
-target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_dem_models
+target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_contact_models
   PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
 
 # Protocol side, insertion (fill, bed files) and the vessel from the config: the geometry

@@ -2,11 +2,8 @@
 """The coupler links no solver library (issue 19: solvers tell, the coupler does not look
 inside): reads the coupler executable's link line from the build tree (build.ninja, or
 link.txt with Makefiles) and fails naming each library of cfd-node, dem-node or
-drying-node on it.
-
-One exception, named here so that it cannot grow unseen: wurster_dem_models, which
-libs/runconfig links for the names of the contact sub-models its dem.* keys offer (the
-schema, not the solver); it goes when the schema stops reaching into dem-node.
+drying-node on it, with no exception (the contact sub-model names libs/runconfig needs
+are in libs/contact_models, not in dem-node).
 
 Usage: check_links.py BUILD_DIR [TARGET]   (TARGET default: coupler)"""
 import os
@@ -16,7 +13,6 @@ import sys
 build = sys.argv[1]
 target = sys.argv[2] if len(sys.argv) > 2 else "coupler"
 SOLVER_DIRS = ("cfd-node", "dem-node", "drying-node")
-ALLOWED = {"libwurster_dem_models.a": "libs/runconfig's contact sub-model names"}
 
 
 def ninja_link_line():
@@ -49,10 +45,6 @@ bad = []
 for lib in libs:
     parts = lib.replace("\\", "/").split("/")
     if any(d in parts for d in SOLVER_DIRS) or re.search(r"wurster_(cfd|dem|drying)", lib):
-        name = parts[-1]
-        if name in ALLOWED:
-            print(f"allowed: {lib} ({ALLOWED[name]})")
-            continue
         bad.append(lib)
 for lib in bad:
     print(f"FAIL: {target} links {lib}, a solver's library")

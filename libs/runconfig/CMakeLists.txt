@@ -2,9 +2,10 @@
 add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/cfd_schema.cpp
   src/coupling_schema.cpp src/drying_schema.cpp src/geometry_schema.cpp src/ranges.cpp src/memory.cpp)
 target_include_directories(wurster_runconfig PUBLIC include)
-# wurster_dem_models (dem-node) names the contact sub-models the dem.* keys offer.
+# wurster_contact_models (libs/contact_models) names the contact sub-models the dem.* keys
+# offer: the same table the DEM kernel uses, without linking it.
 target_link_libraries(wurster_runconfig PUBLIC wurster_config
-  PRIVATE wurster_drag wurster_dem_models wurster_warnings)
+  PRIVATE wurster_drag wurster_contact_models wurster_warnings)
 
 add_executable(runconfig_tests tests/runconfig_tests.cpp)
 target_link_libraries(runconfig_tests PRIVATE wurster_runconfig GTest::gtest_main wurster_warnings)

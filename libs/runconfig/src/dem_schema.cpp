@@ -228,7 +228,8 @@ void add_dem(Schema& s) {
                0.0, 1.0)
       .min_exclusive = true;
 
-  // Contact law: one named sub-model per slot (dem-node/include/wurster/dem/contact_models.hpp).
+  // Contact law: one named sub-model per slot
+  // (libs/contact_models/include/wurster/dem/contact_models.hpp).
   const auto& reg = dem::builtin_contact_models();
   auto docs = [&](dem::SubModelKind kind, const char* what) {
     std::string d = what;

@@ -1,7 +1,8 @@
 #pragma once
 // Names of the contact sub-models (normal, damping, tangential, rolling) and the rule for
-// which combinations are valid. Standard library only, so that the config schema
-// (libs/runconfig) lists and checks the same names as the kernel without linking it.
+// which combinations are valid. Standard library only and in libs/, so that the config
+// schema (libs/runconfig) lists and checks the same names as the DEM kernel without
+// linking any dem-node library (coupler.links_no_solver_library checks that).
 // The physics of each sub-model is in contact_law.hpp.
 
 #include <optional>

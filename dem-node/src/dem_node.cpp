@@ -4,8 +4,12 @@
 #include <cmath>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "wurster/dem/bed_file.hpp"
+#include "wurster/dem/contact_models.hpp"
 #include "wurster/geometry/vessel_config.hpp"
 
 namespace wurster::dem {
@@ -438,18 +442,24 @@ TimeStep check_time_step(const config::Config& cfg) {
 }
 
 std::vector<std::string> DemNode::capabilities() const {
-  return {"wall:plane",
-          "wall:surface",
-          "contact:hertz",
-          "contact:linear",
-          "damping:tsuji",
-          "damping:linear_viscous",
-          "tangential:history",
-          "rolling:cdt",
-          "rolling:epsd",
-          "integrator:velocity-verlet",
-          "force:time-interpolation",
-          "threads:deterministic"};
+  std::vector<std::string> c = {"wall:plane", "wall:surface"};
+  // Every registered contact sub-model but the "none" of a slot, e.g. "rolling:cdt".
+  const std::pair<SubModelKind, const char*> slots[] = {{SubModelKind::kNormal, "contact"},
+                                                        {SubModelKind::kDamping, "damping"},
+                                                        {SubModelKind::kTangential, "tangential"},
+                                                        {SubModelKind::kRolling, "rolling"}};
+  for (const auto& [kind, prefix] : slots) {
+    for (const auto& m : builtin_contact_models().models(kind)) {
+      if (m.name != "none") {
+        c.push_back(std::string(prefix) + ":" + m.name);
+      }
+    }
+  }
+  for (const char* more :
+       {"integrator:velocity-verlet", "force:time-interpolation", "threads:deterministic"}) {
+    c.emplace_back(more);
+  }
+  return c;
 }
 
 v1::Ready DemNode::init(const config::Config& cfg) {

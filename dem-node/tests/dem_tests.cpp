@@ -4,6 +4,7 @@
 // force, and bitwise-identical results for 1 and N threads.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -213,6 +214,30 @@ TEST(Dem, ContactModelNamesAndBadCombinations) {
               (void)wurster::dem::resolve_contact_models("hertzz", "tsuji", "history", "none");
             }),
             "dem.contact.normal: unknown model 'hertzz'; valid: hertz, linear");
+}
+
+// dem-node's capabilities (its Ready message) name every registered contact sub-model but
+// the "none" of a slot, as SLOT:NAME; the built-in ones as they were listed by hand before.
+TEST(Dem, CapabilitiesNameEveryRegisteredContactSubModel) {
+  const auto caps = wurster::dem::DemNode{}.capabilities();
+  auto has = [&](const std::string& c) {
+    return std::find(caps.begin(), caps.end(), c) != caps.end();
+  };
+  for (const char* c : {"contact:hertz", "contact:linear", "damping:tsuji",
+                        "damping:linear_viscous", "tangential:history", "rolling:cdt",
+                        "rolling:epsd", "wall:plane", "threads:deterministic"}) {
+    EXPECT_TRUE(has(c)) << c;
+  }
+  using K = wurster::dem::SubModelKind;
+  const std::pair<K, std::string> slots[] = {{K::kNormal, "contact"},
+                                             {K::kDamping, "damping"},
+                                             {K::kTangential, "tangential"},
+                                             {K::kRolling, "rolling"}};
+  for (const auto& [kind, prefix] : slots) {
+    for (const auto& m : wurster::dem::builtin_contact_models().models(kind)) {
+      EXPECT_EQ(has(prefix + ":" + m.name), m.name != "none") << prefix << ":" << m.name;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------

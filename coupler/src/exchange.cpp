@@ -178,15 +178,12 @@ void compute_forces(const ForceExchange& args) {
   const ParticleView& p = args.particles;
   const ParticleWeights& w = args.weights;
   const GasView& gas = args.gas;
-  const drag::DragLaw& law = args.law;
   CellFields& cells = args.cells;
   const std::span<double> force = args.force, k_p = args.k_p, reynolds = args.reynolds,
                           gas_temperature = args.gas_temperature, drag_force = args.drag_force;
   const bool interpolate_with_weights = args.interpolate_with_weights, cell_terms = args.cell_terms;
-  const CouplingGrid* interp_grid = args.interp_grid;
-  const GasView* interp_gas = args.interp_gas;
-  const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
-  const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
+  const CouplingGrid& ig = args.interp_grid != nullptr ? *args.interp_grid : grid;
+  const GasView& igas = args.interp_gas != nullptr ? *args.interp_gas : gas;
   const double vc = grid.cell_volume();
   const bool has_t = !igas.temperature.empty();
   const std::vector<double> packed =
@@ -245,14 +242,14 @@ void compute_forces(const ForceExchange& args) {
         if (has_t) gas_temperature[i] = g[6];
       }
       try {
-        law.evaluate_batch({in.data(), m}, {out.data(), m});
+        args.law.evaluate_batch({in.data(), m}, {out.data(), m});
       } catch (const std::exception& e) {
         // The first refused particle of the block, named (evaluate throws the same message).
         std::size_t j = 0;
         std::string what = e.what();
         for (; j < m; ++j) {
           try {
-            (void)law.evaluate(in[j]);
+            (void)args.law.evaluate(in[j]);
           } catch (const std::exception& ej) {
             what = ej.what();
             break;
@@ -262,7 +259,7 @@ void compute_forces(const ForceExchange& args) {
 #pragma omp critical(wurster_compute_forces_failure)
         if (b < failed_block) {
           failed_block = b;
-          failure = "drag law '" + std::string(law.name()) + "' at particle " +
+          failure = "drag law '" + std::string(args.law.name()) + "' at particle " +
                     std::to_string(p.id[i]) + ": " + what;
         }
         continue;

@@ -217,14 +217,17 @@ std::vector<double> packed_gas(const CouplingGrid& ig, const GasView& igas, bool
 
 }  // namespace
 
-void compute_forces(const CouplingGrid& grid, const ParticleView& p, const ParticleWeights& w,
-                    const GasView& gas, const drag::DragLaw& law, CellFields& cells,
-                    std::span<double> force, std::span<double> k_p, std::span<double> reynolds,
-                    std::span<double> gas_temperature, bool interpolate_with_weights,
-                    std::span<double> drag_force, const CouplingGrid* interp_grid,
-                    const GasView* interp_gas, bool cell_terms) {
-  const CouplingGrid& ig = interp_grid != nullptr ? *interp_grid : grid;
-  const GasView& igas = interp_gas != nullptr ? *interp_gas : gas;
+void compute_forces(const ForceExchange& args) {
+  const CouplingGrid& grid = args.grid;
+  const ParticleView& p = args.particles;
+  const ParticleWeights& w = args.weights;
+  const GasView& gas = args.gas;
+  CellFields& cells = args.cells;
+  const std::span<double> force = args.force, k_p = args.k_p, reynolds = args.reynolds,
+                          gas_temperature = args.gas_temperature, drag_force = args.drag_force;
+  const bool interpolate_with_weights = args.interpolate_with_weights, cell_terms = args.cell_terms;
+  const CouplingGrid& ig = args.interp_grid != nullptr ? *args.interp_grid : grid;
+  const GasView& igas = args.interp_gas != nullptr ? *args.interp_gas : gas;
   const double vc = grid.cell_volume();
   const bool has_t = !igas.temperature.empty();
   const std::vector<double> packed =
@@ -283,14 +286,14 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
         if (has_t) gas_temperature[i] = g[6];
       }
       try {
-        law.evaluate_batch({in.data(), m}, {out.data(), m});
+        args.law.evaluate_batch({in.data(), m}, {out.data(), m});
       } catch (const std::exception& e) {
         // The first refused particle of the block, named (evaluate throws the same message).
         std::size_t j = 0;
         std::string what = e.what();
         for (; j < m; ++j) {
           try {
-            (void)law.evaluate(in[j]);
+            (void)args.law.evaluate(in[j]);
           } catch (const std::exception& ej) {
             what = ej.what();
             break;
@@ -300,7 +303,7 @@ void compute_forces(const CouplingGrid& grid, const ParticleView& p, const Parti
 #pragma omp critical(wurster_compute_forces_failure)
         if (b < failed_block) {
           failed_block = b;
-          failure = "drag law '" + std::string(law.name()) + "' at particle " +
+          failure = "drag law '" + std::string(args.law.name()) + "' at particle " +
                     std::to_string(p.id[i]) + ": " + what;
         }
         continue;

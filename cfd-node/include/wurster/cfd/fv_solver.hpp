@@ -303,9 +303,17 @@ class FvSolver {
   /// Number of faces normal to d.
   [[nodiscard]] std::size_t face_count(int d) const { return u_[d].size(); }
   /// Cell index of (i, j, k).
-  [[nodiscard]] std::size_t cell(int i, int j, int k) const;
+  [[nodiscard]] std::size_t cell(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n_[0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * k);
+  }
   /// Face index of the d-face at (i, j, k) (index along d from 0 to n_d).
-  [[nodiscard]] std::size_t face(int d, int i, int j, int k) const;
+  [[nodiscard]] std::size_t face(int d, int i, int j, int k) const {
+    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    return static_cast<std::size_t>(i) + nx * (static_cast<std::size_t>(j) + ny * k);
+  }
   /// Centre of cell c, m.
   [[nodiscard]] Point3 cell_centre(std::size_t c) const;
   /// Centre of d-face q, m.
@@ -383,8 +391,12 @@ class FvSolver {
   double momentum_flux_balance(int d, const std::array<int, 3>& f,
                                double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
-  [[nodiscard]] long wrap(int d, long i) const;
-  [[nodiscard]] bool in_cells(int d, long i) const;
+  // Inline: the loops of every part call them (fv_*.cpp).
+  [[nodiscard]] long wrap(int d, long i) const {
+    const long n = n_[d];
+    return ((i % n) + n) % n;
+  }
+  [[nodiscard]] bool in_cells(int d, long i) const { return periodic_[d] || (i >= 0 && i < n_[d]); }
   [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
   void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
                       std::vector<double>& phi, FvStats& stats);

@@ -1,0 +1,213 @@
+// FvSolver, exchange with the particles: the cell-centred fields they see (velocity,
+// pressure gradient) and the implicit heat and vapour exchange with its time means.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "fv_internal.hpp"
+#include "wurster/cfd/fv_solver.hpp"
+
+namespace wurster::cfd {
+
+using namespace fv_detail;
+
+std::vector<double> FvSolver::superficial_velocity(int d) const {
+  std::vector<double> out(u_[d].size());
+  for (std::size_t q = 0; q < out.size(); ++q) out[q] = epsf_[d][q] * u_[d][q];
+  return out;
+}
+
+std::vector<double> FvSolver::cell_velocity() const {
+  std::vector<double> out(3 * ncell_, 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) continue;
+        for (int d = 0; d < 3; ++d) {
+          std::array<int, 3> f{i, j, k};
+          const std::size_t qa = face(d, f[0], f[1], f[2]);
+          f[d] += 1;
+          const std::size_t qb = face(d, f[0], f[1], f[2]);
+          out[3 * c + d] =
+              setup_.flux_consistent_drag
+                  ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
+                  : 0.5 * (u_[d][qa] + u_[d][qb]);
+        }
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<double> FvSolver::cell_pressure_gradient() const {
+  std::vector<double> out(3 * ncell_, 0.0);
+  const double rho = setup_.density;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
+  for (int k = 0; k < n_[2]; ++k) {
+    for (int j = 0; j < n_[1]; ++j) {
+      for (int i = 0; i < n_[0]; ++i) {
+        const std::size_t c = cell(i, j, k);
+        if (!open_[c]) continue;
+        for (int d = 0; d < 3; ++d) {
+          double sum = 0.0;
+          int cnt = 0;
+          for (int s = 0; s < 2; ++s) {
+            std::array<int, 3> f{i, j, k};
+            f[d] += s;
+            const std::size_t q = face(d, f[0], f[1], f[2]);
+            const auto t = face_type_[d][q];
+            if (t == kFaceFixed) continue;
+            std::array<int, 3> cm = f;
+            cm[d] -= 1;
+            if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
+            std::array<int, 3> cp = f;
+            if (periodic_[d]) cp[d] = static_cast<int>(wrap(d, cp[d]));
+            const bool has_m = cm[d] >= 0;
+            const bool has_p = cp[d] < n_[d];
+            if (has_m && has_p) {
+              sum += (p_[cell(cp[0], cp[1], cp[2])] - p_[cell(cm[0], cm[1], cm[2])]) / h_[d];
+            } else {
+              const auto x = face_centre(d, q);
+              double pout = 0.0;
+              for (int e = 0; e < 3; ++e) {
+                if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
+              }
+              sum += has_m ? (pout - p_[c]) / (0.5 * h_[d]) : (p_[c] - pout) / (0.5 * h_[d]);
+            }
+            ++cnt;
+          }
+          out[3 * c + d] = cnt > 0 ? sum / cnt : 0.0;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+void FvSolver::set_scalar_exchange(ScalarExchange x) {
+  for (const auto* v : {&x.heat_implicit, &x.heat_explicit, &x.vapour_implicit, &x.vapour_explicit,
+                        &x.enthalpy_implicit, &x.enthalpy_explicit}) {
+    if (!v->empty() && v->size() != ncell_) {
+      throw std::invalid_argument("fv: exchange coefficients: " + std::to_string(v->size()) +
+                                  " values, expected one per cell (" + std::to_string(ncell_) +
+                                  ")");
+    }
+  }
+  if (x.heat_implicit.empty() != x.heat_explicit.empty() ||
+      x.vapour_implicit.empty() != x.vapour_explicit.empty() ||
+      x.enthalpy_implicit.empty() != x.enthalpy_explicit.empty()) {
+    throw std::invalid_argument("fv: exchange coefficients come in implicit/explicit pairs");
+  }
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    for (const double a : *v) {
+      if (!(a >= 0.0)) throw std::invalid_argument("fv: implicit exchange coefficient < 0 or NaN");
+    }
+  }
+  // A solid cell holds no gas: an exchange coefficient there would be heat or vapour that
+  // a particle gives or takes while the gas books nothing (energy and solvent lost). The
+  // coupler maps no particle share into solid cells (GasFields.solid_cell in Ready).
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    if (v->empty()) continue;
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (!open_[c] && (*v)[c] != 0.0) {
+        throw std::invalid_argument("fv: exchange coefficient " + std::to_string((*v)[c]) +
+                                    " in solid cell " + std::to_string(c) +
+                                    " (no gas there; a particle share was mapped into it)");
+      }
+    }
+  }
+  exchange_ = std::move(x);
+  if (exch_T_sum_.size() != ncell_) reset_exchange_means();
+}
+
+void FvSolver::reset_exchange_means() {
+  exch_T_sum_.assign(ncell_, 0.0);
+  exch_Y_sum_.assign(ncell_, 0.0);
+  exch_time_ = 0.0;
+}
+
+std::vector<double> FvSolver::exchange_temperature() const {
+  std::vector<double> out(T_);
+  if (exch_time_ > 0.0) {
+    for (std::size_t c = 0; c < ncell_; ++c) out[c] = exch_T_sum_[c] / exch_time_;
+  }
+  return out;
+}
+
+std::vector<double> FvSolver::exchange_vapour_fraction() const {
+  std::vector<double> out(Y_);
+  if (exch_time_ > 0.0) {
+    for (std::size_t c = 0; c < ncell_; ++c) out[c] = exch_Y_sum_[c] / exch_time_;
+  }
+  return out;
+}
+
+// Implicit gas-particle exchange over dt, split from the transport (Lie splitting: the
+// transport of this substep first, then the exchange with the face fluxes off). Per open
+// cell, with C = eps rho c_p (J m-3 K-1) and a, b the ScalarExchange coefficients,
+//   C dT/dt = b - a T   has the exact solution   T(t) = T* + (T0 - T*) exp(-a t / C),
+// T* = b/a. Its time mean over dt is  T-bar = T* + (T0 - T*) phi(x),  x = a dt / C,
+// phi(x) = (1 - e^-x)/x (phi(0) = 1), and the heat the gas takes is exactly
+//   Q = V dt (b - a T-bar),   T1 = T0 + Q / (C V),
+// which is the exact solution for any a dt / C (no stability limit: a dense wet bed relaxes
+// the gas in ~1 ms against a 2 ms coupling step, and T1 lands between T0 and T* whatever x).
+// The same for the vapour with eps rho in place of C. The sensible enthalpy the vapour
+// brings, e = e_b - e_a Y, is then added with the same Y-bar: E = V dt (e_b - e_a Y-bar).
+// Every per-particle amount the coupler hands back is w hA (T_s - T-bar) dt (and likewise),
+// so the particles' totals equal Q, the vapour and E to round-off.
+void FvSolver::exchange(double dt) {
+  const ScalarExchange& x = exchange_;
+  const bool heat = !x.heat_implicit.empty();
+  const bool vap = !x.vapour_implicit.empty();
+  if (!heat && !vap) return;
+  const double vol = h_[0] * h_[1] * h_[2];
+  const double rho = setup_.density;
+  const double cp = setup_.heat_capacity;
+  auto relax = [dt](double y0, double a, double b, double cap, double& mean) {
+    // Returns b - a mean (the source, per m3) and sets the time mean.
+    if (!(a > 0.0)) {
+      mean = y0;
+      return b;
+    }
+    const double r = a * dt / cap;
+    const double phi = r > 1e-12 ? -std::expm1(-r) / r : 1.0 - 0.5 * r;
+    const double star = b / a;
+    mean = star + (y0 - star) * phi;
+    return b - a * mean;
+  };
+  double q_sum = 0.0, s_sum = 0.0;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (!open_[c]) {
+      // No exchange in a solid cell (set_scalar_exchange refuses coefficients there); its
+      // means are its own (constant) values, not 0 K.
+      exch_T_sum_[c] += dt * T_[c];
+      exch_Y_sum_[c] += dt * Y_[c];
+      continue;
+    }
+    const double e = eps_sc_[c];
+    double t_mean = T_[c], y_mean = Y_[c];
+    double q = 0.0, sv = 0.0;
+    if (vap) {
+      sv = relax(Y_[c], x.vapour_implicit[c], x.vapour_explicit[c], e * rho, y_mean);
+      Y_[c] += dt * sv / (e * rho);
+    }
+    if (heat) {
+      q = relax(T_[c], x.heat_implicit[c], x.heat_explicit[c], e * rho * cp, t_mean);
+    }
+    if (vap && !x.enthalpy_implicit.empty()) {
+      q += x.enthalpy_explicit[c] - x.enthalpy_implicit[c] * y_mean;
+    }
+    T_[c] += dt * q / (e * rho * cp);
+    exch_T_sum_[c] += dt * t_mean;
+    exch_Y_sum_[c] += dt * y_mean;
+    q_sum += q;
+    s_sum += sv;
+  }
+  exch_time_ += dt;
+  balance_.exchange_heat += dt * q_sum * vol;
+  balance_.exchange_vapour += dt * s_sum * vol;
+}
+
+}  // namespace wurster::cfd

@@ -1,0 +1,316 @@
+// FvSolver, momentum: the explicit convective and viscous terms of every face (the general
+// routine and the fast interior stencil).
+#include <array>
+
+#include "fv_internal.hpp"
+#include "wurster/cfd/fv_solver.hpp"
+
+namespace wurster::cfd {
+
+using namespace fv_detail;
+
+double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
+  for (int e = 0; e < 3; ++e) {
+    if (periodic_[e]) {
+      f[e] = wrap(e, f[e]);
+    } else {
+      const long hi = (e == d) ? n_[e] : n_[e] - 1;
+      if (f[e] < 0 || f[e] > hi) {
+        valid = false;
+        return 0.0;
+      }
+    }
+  }
+  valid = true;
+  return u_[d][face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2]))];
+}
+
+double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
+                                       double* wall_implicit) const {
+  // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
+  // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
+  // (docs/models/gas.md).
+  const double rho = setup_.density;
+  const double mu = setup_.viscosity;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
+  const std::array<long, 3> fl{f[0], f[1], f[2]};
+  bool ok = false;
+  const double uf = velocity_at(d, fl, ok);
+  const double ef = epsf_[d][face(d, f[0], f[1], f[2])];
+  double net = 0.0;  // outflow of momentum per unit volume (convective - viscous)
+  // Normal direction: fluxes at the centres of the two cells either side.
+  for (int s = -1; s <= 1; s += 2) {
+    std::array<long, 3> c = fl;
+    c[d] = (s < 0) ? fl[d] - 1 : fl[d];
+    double conv = 0.0;
+    double visc = 0.0;
+    if (in_cells(d, c[d])) {
+      std::array<long, 3> fa = c;  // lower d-face of that cell
+      std::array<long, 3> fb = c;
+      fb[d] += 1;  // upper d-face
+      bool va = false;
+      bool vb = false;
+      const double ua = velocity_at(d, fa, va);
+      const double ub = velocity_at(d, fb, vb);
+      std::array<long, 3> cw = c;
+      cw[d] = wrap(d, c[d]);
+      const std::size_t ic =
+          cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      const std::size_t qa =
+          face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
+      std::array<long, 3> cwb = cw;
+      cwb[d] += 1;
+      const std::size_t qb =
+          face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2]));
+      const double Uc = 0.5 * (epsf_[d][qa] * ua + epsf_[d][qb] * ub);
+      double uc = 0.5 * (ua + ub);
+      if (limited) {
+        bool vf = false;
+        if (Uc >= 0.0) {
+          std::array<long, 3> g = fa;
+          g[d] -= 1;
+          const double uu = velocity_at(d, g, vf);
+          uc = vf ? van_leer_face(uu, ua, ub) : ua;
+        } else {
+          std::array<long, 3> g = fb;
+          g[d] += 1;
+          const double uu = velocity_at(d, g, vf);
+          uc = vf ? van_leer_face(uu, ub, ua) : ub;
+        }
+      }
+      conv = rho * Uc * uc;
+      const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[ic];  // + the jets' eddy viscosity
+      visc = 2.0 * mu_c * eps_[ic] * (ub - ua) / h_[d];
+    } else {
+      // Outside the box (outlet face): zero normal gradient.
+      conv = rho * ef * uf * uf;
+    }
+    net += s * (conv - visc) / h_[d];
+  }
+  // Tangential directions: fluxes at the edges between this face and its neighbours.
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    for (int s = -1; s <= 1; s += 2) {
+      // The two e-faces that transport across this edge: cells fl[d]-1 and fl[d] along d,
+      // e-face index fl[e] + (s > 0).
+      double Ue = 0.0;
+      int nU = 0;
+      bool wall = false;
+      double ue_c[2] = {0.0, 0.0};
+      bool ue_v[2] = {false, false};
+      double eps_sum = 0.0;
+      double mut_sum = 0.0;
+      int eps_n = 0;
+      for (int t = 0; t < 2; ++t) {
+        std::array<long, 3> g = fl;
+        g[d] = fl[d] - 1 + t;
+        g[e] = fl[e] + (s > 0 ? 1 : 0);
+        if (!in_cells(d, g[d])) continue;
+        bool v = false;
+        const double ue = velocity_at(e, g, v);
+        if (!v) continue;
+        std::array<long, 3> gw = g;
+        for (int a = 0; a < 3; ++a) {
+          if (periodic_[a]) gw[a] = wrap(a, gw[a]);
+        }
+        const std::size_t qe =
+            face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
+        if (face_type_[e][qe] == kFaceFixed) wall = true;
+        ue_c[t] = ue;
+        ue_v[t] = true;
+        Ue += epsf_[e][qe] * ue;
+        ++nU;
+        // cells around the edge for eps
+        for (int r = 0; r < 2; ++r) {
+          std::array<long, 3> cc = g;
+          cc[e] = g[e] - 1 + r;
+          if (!in_cells(e, cc[e])) continue;
+          for (int a = 0; a < 3; ++a) {
+            if (periodic_[a]) cc[a] = wrap(a, cc[a]);
+          }
+          const std::size_t ic =
+              cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
+          if (!open_[ic]) continue;
+          eps_sum += eps_[ic];
+          if (!mu_t_.empty()) mut_sum += mu_t_[ic];
+          ++eps_n;
+        }
+      }
+      if (nU > 0) Ue /= nU;
+      const double eps_e = eps_n > 0 ? eps_sum / eps_n : 1.0;
+      const double mu_e = eps_n > 0 ? mu + mut_sum / eps_n : mu;  // molecular + jets' eddy
+      const double dued = (ue_v[0] && ue_v[1]) ? (ue_c[1] - ue_c[0]) / h_[d] : 0.0;
+      std::array<long, 3> nb = fl;
+      nb[e] += s;
+      bool vn = false;
+      const double un = velocity_at(d, nb, vn);
+      double conv = 0.0;
+      double grad = 0.0;  // d u_d / d x_e at the edge
+      if (wall) {
+        // No slip: u_d = the wall's velocity on the edge, half a cell away (zero except on
+        // a moving side of the box, FvSetup::wall_velocity).
+        double uw = 0.0;
+        const long ge = fl[e] + (s > 0 ? 1 : 0);
+        if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
+          uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
+                                   [static_cast<std::size_t>(d)];
+        }
+        double dist = 0.5 * h_[e];
+        if (!wall_frac_[d].empty()) {
+          const int rank = (e < d ? e : e - 1);
+          const auto it = wall_frac_[d].find(4 * face(d, f[0], f[1], f[2]) +
+                                             static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
+          if (it != wall_frac_[d].end()) {
+            dist = it->second * h_[e];
+            if (wall_implicit != nullptr) {
+              // -mu eps_e u_d / (dist h_e), the face's own velocity, goes to the implicit
+              // side (FvSolver::step); only the wall's velocity stays explicit.
+              *wall_implicit += mu_e * eps_e / (dist * h_[e]);
+              grad = s * uw / dist;
+              const double tau = mu_e * eps_e * (grad + dued);
+              net += s * (conv - tau) / h_[e];
+              continue;
+            }
+          }
+        }
+        grad = s * (uw - uf) / dist;
+      } else if (!vn) {
+        // Beyond an outlet side: zero gradient.
+        conv = rho * Ue * uf;
+      } else {
+        double uedge = 0.5 * (uf + un);
+        if (limited) {
+          bool vf = false;
+          if (Ue * s >= 0.0) {
+            std::array<long, 3> g = fl;
+            g[e] -= s;
+            const double uu = velocity_at(d, g, vf);
+            uedge = vf ? van_leer_face(uu, uf, un) : uf;
+          } else {
+            std::array<long, 3> g = fl;
+            g[e] += 2 * s;
+            const double uu = velocity_at(d, g, vf);
+            uedge = vf ? van_leer_face(uu, un, uf) : un;
+          }
+        }
+        conv = rho * Ue * uedge;
+        grad = s * (un - uf) / h_[e];
+      }
+      const double tau = mu_e * eps_e * (grad + dued);
+      net += s * (conv - tau) / h_[e];
+    }
+  }
+  return -net;
+}
+
+double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const {
+  const double rho = setup_.density;
+  const double mu = setup_.viscosity;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
+  const double* u = u_[d].data();
+  const double* ef = epsf_[d].data();
+  const long sd = fstride_[d][d];
+  std::array<int, 3> cl = f;  // the cell below the face along d
+  cl[d] -= 1;
+  const std::size_t c_lo = cell(cl[0], cl[1], cl[2]);
+  const auto qi = static_cast<long>(face(d, f[0], f[1], f[2]));
+  const double uf = u[qi];
+  double net = 0.0;
+  for (int s = -1; s <= 1; s += 2) {
+    const long qa = s < 0 ? qi - sd : qi;
+    const long qb = qa + sd;
+    const std::size_t ic = s < 0 ? c_lo : c_lo + static_cast<std::size_t>(cstride_[d]);
+    const double ua = u[qa];
+    const double ub = u[qb];
+    const double Uc = 0.5 * (ef[qa] * ua + ef[qb] * ub);
+    double uc = 0.5 * (ua + ub);
+    if (limited) {
+      uc = Uc >= 0.0 ? van_leer_face(u[qa - sd], ua, ub) : van_leer_face(u[qb + sd], ub, ua);
+    }
+    const double conv = rho * Uc * uc;
+    const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[ic];  // + the jets' eddy viscosity
+    const double visc = 2.0 * mu_c * eps_[ic] * (ub - ua) / h_[d];
+    net += s * (conv - visc) / h_[d];
+  }
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    const double* ue = u_[e].data();
+    const double* efe = epsf_[e].data();
+    const long se = fstride_[d][e];  // d-face stride along e
+    const auto& es = fstride_[e];    // e-face strides
+    const long ce = cstride_[e];
+    const auto qe_lo =
+        static_cast<long>(face(e, cl[0], cl[1], cl[2]));  // e-face index f[e] of the lower cell
+    for (int s = -1; s <= 1; s += 2) {
+      // The two e-faces transporting across the edge (cells f[d]-1 and f[d] along d).
+      const long qe0 = qe_lo + (s > 0 ? es[e] : 0);
+      const long qe1 = qe0 + es[d];
+      const double ue0 = ue[qe0];
+      const double ue1 = ue[qe1];
+      double Ue = efe[qe0] * ue0;
+      Ue += efe[qe1] * ue1;
+      Ue /= 2;
+      // The four cells around the edge, in the order of momentum_flux_balance.
+      const long c0 = static_cast<long>(c_lo) + (s > 0 ? 0 : -ce);
+      double eps_sum = 0.0;
+      eps_sum += eps_[static_cast<std::size_t>(c0)];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + ce)];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d])];
+      eps_sum += eps_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
+      const double eps_e = eps_sum / 4;
+      double mu_e = mu;
+      if (!mu_t_.empty()) {
+        // The jets' eddy viscosity: the mean over the same four cells, in the same order.
+        double mut_sum = 0.0;
+        mut_sum += mu_t_[static_cast<std::size_t>(c0)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + ce)];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d])];
+        mut_sum += mu_t_[static_cast<std::size_t>(c0 + cstride_[d] + ce)];
+        mu_e = mu + mut_sum / 4;
+      }
+      const double dued = (ue1 - ue0) / h_[d];
+      const double un = u[qi + s * se];
+      double uedge = 0.5 * (uf + un);
+      if (limited) {
+        uedge = Ue * s >= 0.0 ? van_leer_face(u[qi - s * se], uf, un)
+                              : van_leer_face(u[qi + 2 * s * se], un, uf);
+      }
+      const double conv = rho * Ue * uedge;
+      const double grad = s * (un - uf) / h_[e];
+      const double tau = mu_e * eps_e * (grad + dued);
+      net += s * (conv - tau) / h_[e];
+    }
+  }
+  return -net;
+}
+
+void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
+                              std::array<std::vector<double>, 3>* wall_implicit) const {
+  for (int d = 0; d < 3; ++d) {
+    out[d].assign(u_[d].size(), 0.0);
+    double* imp = nullptr;
+    if (wall_implicit != nullptr) {
+      (*wall_implicit)[d].assign(wall_frac_[d].empty() ? 0 : u_[d].size(), 0.0);
+      if (!wall_frac_[d].empty()) imp = (*wall_implicit)[d].data();
+    }
+    std::array<int, 3> fn = n_;
+    fn[d] += 1;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
+    for (int k = 0; k < fn[2]; ++k) {
+      for (int j = 0; j < fn[1]; ++j) {
+        for (int i = 0; i < fn[0]; ++i) {
+          const std::size_t q = face(d, i, j, k);
+          const auto t = face_type_[d][q];
+          if (t != kFaceUnknown && t != kFaceOutlet) continue;
+          if (regular_[d][q] && setup_.momentum_fast_path) {
+            out[d][q] = momentum_flux_regular(d, {i, j, k});
+          } else {
+            out[d][q] = momentum_flux_balance(d, {i, j, k}, imp != nullptr ? imp + q : nullptr);
+          }
+        }
+      }
+    }
+  }
+}
+
+}  // namespace wurster::cfd

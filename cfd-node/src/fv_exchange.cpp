@@ -19,70 +19,44 @@ std::vector<double> FvSolver::superficial_velocity(int d) const {
 
 std::vector<double> FvSolver::cell_velocity() const {
   std::vector<double> out(3 * ncell_, 0.0);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
-    for (int j = 0; j < n_[1]; ++j) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = cell(i, j, k);
-        if (!open_[c]) continue;
-        for (int d = 0; d < 3; ++d) {
-          std::array<int, 3> f{i, j, k};
-          const std::size_t qa = face(d, f[0], f[1], f[2]);
-          f[d] += 1;
-          const std::size_t qb = face(d, f[0], f[1], f[2]);
-          out[3 * c + d] =
-              setup_.flux_consistent_drag
-                  ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
-                  : 0.5 * (u_[d][qa] + u_[d][qb]);
-        }
-      }
+  for_each_cell([&](std::size_t c, const std::array<int, 3>& f) {
+    if (!open_[c]) return;
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t qa = face(d, f);
+      const std::size_t qb = qa + static_cast<std::size_t>(fstride_[d][d]);
+      out[3 * c + d] = setup_.flux_consistent_drag
+                           ? 0.5 * (epsf_[d][qa] * u_[d][qa] + epsf_[d][qb] * u_[d][qb]) / eps_[c]
+                           : 0.5 * (u_[d][qa] + u_[d][qb]);
     }
-  }
+  });
   return out;
 }
 
 std::vector<double> FvSolver::cell_pressure_gradient() const {
   std::vector<double> out(3 * ncell_, 0.0);
-  const double rho = setup_.density;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
-    for (int j = 0; j < n_[1]; ++j) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = cell(i, j, k);
-        if (!open_[c]) continue;
-        for (int d = 0; d < 3; ++d) {
-          double sum = 0.0;
-          int cnt = 0;
-          for (int s = 0; s < 2; ++s) {
-            std::array<int, 3> f{i, j, k};
-            f[d] += s;
-            const std::size_t q = face(d, f[0], f[1], f[2]);
-            const auto t = face_type_[d][q];
-            if (t == kFaceFixed) continue;
-            std::array<int, 3> cm = f;
-            cm[d] -= 1;
-            if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
-            std::array<int, 3> cp = f;
-            if (periodic_[d]) cp[d] = static_cast<int>(wrap(d, cp[d]));
-            const bool has_m = cm[d] >= 0;
-            const bool has_p = cp[d] < n_[d];
-            if (has_m && has_p) {
-              sum += (p_[cell(cp[0], cp[1], cp[2])] - p_[cell(cm[0], cm[1], cm[2])]) / h_[d];
-            } else {
-              const auto x = face_centre(d, q);
-              double pout = 0.0;
-              for (int e = 0; e < 3; ++e) {
-                if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
-              }
-              sum += has_m ? (pout - p_[c]) / (0.5 * h_[d]) : (p_[c] - pout) / (0.5 * h_[d]);
-            }
-            ++cnt;
-          }
-          out[3 * c + d] = cnt > 0 ? sum / cnt : 0.0;
+  for_each_cell([&](std::size_t c, const std::array<int, 3>& fc) {
+    if (!open_[c]) return;
+    for (int d = 0; d < 3; ++d) {
+      // The mean of the gradients on the cell's two d-faces that carry flow.
+      double sum = 0.0;
+      int cnt = 0;
+      for (int s = 0; s < 2; ++s) {
+        std::array<int, 3> f = fc;
+        f[d] += s;
+        const std::size_t q = face(d, f);
+        if (face_type_[d][q] == kFaceFixed) continue;
+        const FaceCells nb = face_cells(d, f);
+        if (nb.has_m && nb.has_p) {
+          sum += (p_[nb.p] - p_[nb.m]) / h_[d];
+        } else {
+          const double pout = outlet_pressure(face_centre(d, q));
+          sum += nb.has_m ? (pout - p_[c]) / (0.5 * h_[d]) : (p_[c] - pout) / (0.5 * h_[d]);
         }
+        ++cnt;
       }
+      out[3 * c + d] = cnt > 0 ? sum / cnt : 0.0;
     }
-  }
+  });
   return out;
 }
 

@@ -30,15 +30,27 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
   // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
   // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
   // (docs/models/gas.md).
-  const double rho = setup_.density;
-  const double mu = setup_.viscosity;
-  const bool limited = setup_.convection == ConvectionScheme::kLimited;
   const std::array<long, 3> fl{f[0], f[1], f[2]};
   bool ok = false;
   const double uf = velocity_at(d, fl, ok);
-  const double ef = epsf_[d][face(d, f[0], f[1], f[2])];
+  const double ef = epsf_[d][face(d, f)];
   double net = 0.0;  // outflow of momentum per unit volume (convective - viscous)
-  // Normal direction: fluxes at the centres of the two cells either side.
+  normal_momentum_flux(d, fl, uf, ef, net);
+  // Tangential directions: fluxes at the edges between this face and its neighbours.
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    for (int s = -1; s <= 1; s += 2) edge_momentum_flux(d, e, s, f, uf, wall_implicit, net);
+  }
+  return -net;
+}
+
+// Normal direction of momentum_flux_balance: the fluxes at the centres of the two cells
+// either side of the d-face at fl (velocity uf, gas fraction ef), added to net.
+void FvSolver::normal_momentum_flux(int d, const std::array<long, 3>& fl, double uf, double ef,
+                                    double& net) const {
+  const double rho = setup_.density;
+  const double mu = setup_.viscosity;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
   for (int s = -1; s <= 1; s += 2) {
     std::array<long, 3> c = fl;
     c[d] = (s < 0) ? fl[d] - 1 : fl[d];
@@ -87,120 +99,133 @@ double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
     }
     net += s * (conv - visc) / h_[d];
   }
-  // Tangential directions: fluxes at the edges between this face and its neighbours.
-  for (int e = 0; e < 3; ++e) {
-    if (e == d) continue;
-    for (int s = -1; s <= 1; s += 2) {
-      // The two e-faces that transport across this edge: cells fl[d]-1 and fl[d] along d,
-      // e-face index fl[e] + (s > 0).
-      double Ue = 0.0;
-      int nU = 0;
-      bool wall = false;
-      double ue_c[2] = {0.0, 0.0};
-      bool ue_v[2] = {false, false};
-      double eps_sum = 0.0;
-      double mut_sum = 0.0;
-      int eps_n = 0;
-      for (int t = 0; t < 2; ++t) {
-        std::array<long, 3> g = fl;
-        g[d] = fl[d] - 1 + t;
-        g[e] = fl[e] + (s > 0 ? 1 : 0);
-        if (!in_cells(d, g[d])) continue;
-        bool v = false;
-        const double ue = velocity_at(e, g, v);
-        if (!v) continue;
-        std::array<long, 3> gw = g;
-        for (int a = 0; a < 3; ++a) {
-          if (periodic_[a]) gw[a] = wrap(a, gw[a]);
-        }
-        const std::size_t qe =
-            face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
-        if (face_type_[e][qe] == kFaceFixed) wall = true;
-        ue_c[t] = ue;
-        ue_v[t] = true;
-        Ue += epsf_[e][qe] * ue;
-        ++nU;
-        // cells around the edge for eps
-        for (int r = 0; r < 2; ++r) {
-          std::array<long, 3> cc = g;
-          cc[e] = g[e] - 1 + r;
-          if (!in_cells(e, cc[e])) continue;
-          for (int a = 0; a < 3; ++a) {
-            if (periodic_[a]) cc[a] = wrap(a, cc[a]);
-          }
-          const std::size_t ic =
-              cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
-          if (!open_[ic]) continue;
-          eps_sum += eps_[ic];
-          if (!mu_t_.empty()) mut_sum += mu_t_[ic];
-          ++eps_n;
-        }
+}
+
+// The edge between the d-face at fl and its neighbour along e on side s: the two e-faces
+// that transport across it (cells fl[d]-1 and fl[d] along d, e-face index fl[e] + (s > 0)),
+// their mean superficial velocity, and the gas fraction and viscosity around the edge.
+FvSolver::MomentumEdge FvSolver::momentum_edge(int d, int e, int s,
+                                               const std::array<long, 3>& fl) const {
+  MomentumEdge out;
+  int nU = 0;
+  double eps_sum = 0.0;
+  double mut_sum = 0.0;
+  int eps_n = 0;
+  for (int t = 0; t < 2; ++t) {
+    std::array<long, 3> g = fl;
+    g[d] = fl[d] - 1 + t;
+    g[e] = fl[e] + (s > 0 ? 1 : 0);
+    if (!in_cells(d, g[d])) continue;
+    bool v = false;
+    const double ue = velocity_at(e, g, v);
+    if (!v) continue;
+    std::array<long, 3> gw = g;
+    for (int a = 0; a < 3; ++a) {
+      if (periodic_[a]) gw[a] = wrap(a, gw[a]);
+    }
+    const std::size_t qe =
+        face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
+    if (face_type_[e][qe] == kFaceFixed) out.wall = true;
+    out.ue[t] = ue;
+    out.ue_valid[t] = true;
+    out.Ue += epsf_[e][qe] * ue;
+    ++nU;
+    // cells around the edge for eps
+    for (int r = 0; r < 2; ++r) {
+      std::array<long, 3> cc = g;
+      cc[e] = g[e] - 1 + r;
+      if (!in_cells(e, cc[e])) continue;
+      for (int a = 0; a < 3; ++a) {
+        if (periodic_[a]) cc[a] = wrap(a, cc[a]);
       }
-      if (nU > 0) Ue /= nU;
-      const double eps_e = eps_n > 0 ? eps_sum / eps_n : 1.0;
-      const double mu_e = eps_n > 0 ? mu + mut_sum / eps_n : mu;  // molecular + jets' eddy
-      const double dued = (ue_v[0] && ue_v[1]) ? (ue_c[1] - ue_c[0]) / h_[d] : 0.0;
-      std::array<long, 3> nb = fl;
-      nb[e] += s;
-      bool vn = false;
-      const double un = velocity_at(d, nb, vn);
-      double conv = 0.0;
-      double grad = 0.0;  // d u_d / d x_e at the edge
-      if (wall) {
-        // No slip: u_d = the wall's velocity on the edge, half a cell away (zero except on
-        // a moving side of the box, FvSetup::wall_velocity).
-        double uw = 0.0;
-        const long ge = fl[e] + (s > 0 ? 1 : 0);
-        if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
-          uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
-                                   [static_cast<std::size_t>(d)];
-        }
-        double dist = 0.5 * h_[e];
-        if (!wall_frac_[d].empty()) {
-          const int rank = (e < d ? e : e - 1);
-          const auto it = wall_frac_[d].find(4 * face(d, f[0], f[1], f[2]) +
-                                             static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
-          if (it != wall_frac_[d].end()) {
-            dist = it->second * h_[e];
-            if (wall_implicit != nullptr) {
-              // -mu eps_e u_d / (dist h_e), the face's own velocity, goes to the implicit
-              // side (FvSolver::step); only the wall's velocity stays explicit.
-              *wall_implicit += mu_e * eps_e / (dist * h_[e]);
-              grad = s * uw / dist;
-              const double tau = mu_e * eps_e * (grad + dued);
-              net += s * (conv - tau) / h_[e];
-              continue;
-            }
-          }
-        }
-        grad = s * (uw - uf) / dist;
-      } else if (!vn) {
-        // Beyond an outlet side: zero gradient.
-        conv = rho * Ue * uf;
-      } else {
-        double uedge = 0.5 * (uf + un);
-        if (limited) {
-          bool vf = false;
-          if (Ue * s >= 0.0) {
-            std::array<long, 3> g = fl;
-            g[e] -= s;
-            const double uu = velocity_at(d, g, vf);
-            uedge = vf ? van_leer_face(uu, uf, un) : uf;
-          } else {
-            std::array<long, 3> g = fl;
-            g[e] += 2 * s;
-            const double uu = velocity_at(d, g, vf);
-            uedge = vf ? van_leer_face(uu, un, uf) : un;
-          }
-        }
-        conv = rho * Ue * uedge;
-        grad = s * (un - uf) / h_[e];
-      }
-      const double tau = mu_e * eps_e * (grad + dued);
-      net += s * (conv - tau) / h_[e];
+      const std::size_t ic =
+          cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
+      if (!open_[ic]) continue;
+      eps_sum += eps_[ic];
+      if (!mu_t_.empty()) mut_sum += mu_t_[ic];
+      ++eps_n;
     }
   }
-  return -net;
+  if (nU > 0) out.Ue /= nU;
+  const double mu = setup_.viscosity;
+  out.eps = eps_n > 0 ? eps_sum / eps_n : 1.0;
+  out.mu = eps_n > 0 ? mu + mut_sum / eps_n : mu;  // molecular + jets' eddy
+  return out;
+}
+
+// Tangential direction e, side s of momentum_flux_balance for the d-face at f (velocity uf):
+// the convective and viscous flux across that edge, added to net; with a curved wall there
+// (wall_frac_) and wall_implicit given, the wall term of the face's own velocity goes to
+// *wall_implicit instead.
+void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>& f, double uf,
+                                  double* wall_implicit, double& net) const {
+  const double rho = setup_.density;
+  const bool limited = setup_.convection == ConvectionScheme::kLimited;
+  const std::array<long, 3> fl{f[0], f[1], f[2]};
+  const MomentumEdge edge = momentum_edge(d, e, s, fl);
+  const double Ue = edge.Ue;
+  const double eps_e = edge.eps;
+  const double mu_e = edge.mu;
+  const double dued =
+      (edge.ue_valid[0] && edge.ue_valid[1]) ? (edge.ue[1] - edge.ue[0]) / h_[d] : 0.0;
+  std::array<long, 3> nb = fl;
+  nb[e] += s;
+  bool vn = false;
+  const double un = velocity_at(d, nb, vn);
+  double conv = 0.0;
+  double grad = 0.0;  // d u_d / d x_e at the edge
+  if (edge.wall) {
+    // No slip: u_d = the wall's velocity on the edge, half a cell away (zero except on
+    // a moving side of the box, FvSetup::wall_velocity).
+    double uw = 0.0;
+    const long ge = fl[e] + (s > 0 ? 1 : 0);
+    if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
+      uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
+                               [static_cast<std::size_t>(d)];
+    }
+    double dist = 0.5 * h_[e];
+    if (!wall_frac_[d].empty()) {
+      const int rank = (e < d ? e : e - 1);
+      const auto it =
+          wall_frac_[d].find(4 * face(d, f) + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
+      if (it != wall_frac_[d].end()) {
+        dist = it->second * h_[e];
+        if (wall_implicit != nullptr) {
+          // -mu eps_e u_d / (dist h_e), the face's own velocity, goes to the implicit
+          // side (FvSolver::step); only the wall's velocity stays explicit.
+          *wall_implicit += mu_e * eps_e / (dist * h_[e]);
+          grad = s * uw / dist;
+          const double tau = mu_e * eps_e * (grad + dued);
+          net += s * (conv - tau) / h_[e];
+          return;
+        }
+      }
+    }
+    grad = s * (uw - uf) / dist;
+  } else if (!vn) {
+    // Beyond an outlet side: zero gradient.
+    conv = rho * Ue * uf;
+  } else {
+    double uedge = 0.5 * (uf + un);
+    if (limited) {
+      bool vf = false;
+      if (Ue * s >= 0.0) {
+        std::array<long, 3> g = fl;
+        g[e] -= s;
+        const double uu = velocity_at(d, g, vf);
+        uedge = vf ? van_leer_face(uu, uf, un) : uf;
+      } else {
+        std::array<long, 3> g = fl;
+        g[e] += 2 * s;
+        const double uu = velocity_at(d, g, vf);
+        uedge = vf ? van_leer_face(uu, un, uf) : un;
+      }
+    }
+    conv = rho * Ue * uedge;
+    grad = s * (un - uf) / h_[e];
+  }
+  const double tau = mu_e * eps_e * (grad + dued);
+  net += s * (conv - tau) / h_[e];
 }
 
 double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const {
@@ -293,24 +318,85 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
       (*wall_implicit)[d].assign(wall_frac_[d].empty() ? 0 : u_[d].size(), 0.0);
       if (!wall_frac_[d].empty()) imp = (*wall_implicit)[d].data();
     }
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::size_t q = face(d, i, j, k);
-          const auto t = face_type_[d][q];
-          if (t != kFaceUnknown && t != kFaceOutlet) continue;
-          if (regular_[d][q] && setup_.momentum_fast_path) {
-            out[d][q] = momentum_flux_regular(d, {i, j, k});
-          } else {
-            out[d][q] = momentum_flux_balance(d, {i, j, k}, imp != nullptr ? imp + q : nullptr);
-          }
-        }
+    auto& o = out[d];
+    for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
+      if (!solved(face_type_[d][q])) return;
+      if (regular_[d][q] && setup_.momentum_fast_path) {
+        o[q] = momentum_flux_regular(d, f);
+      } else {
+        o[q] = momentum_flux_balance(d, f, imp != nullptr ? imp + q : nullptr);
       }
-    }
+    });
   }
+}
+
+// The momentum half of FvSolver::step: explicit terms and face gas fractions, the inlets
+// and jets at the new time, then the predicted velocity u* of every solved face (BDF2 with
+// the pressure of the last step, drag point-implicit) and its projection coefficient.
+void FvSolver::predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                                const std::vector<double>& beta,
+                                const std::vector<double>& f_explicit, StepFaces& sf) {
+  explicit_terms(sf.N, &sf.wimp);
+  face_eps(eps1, sf.ef1);
+  for (int d = 0; d < 3; ++d) {
+    sf.U_n[d].resize(u_[d].size());
+    for_each_index(u_[d].size(), threads_, parallel_,
+                   [&](std::size_t q) { sf.U_n[d][q] = epsf_[d][q] * u_[d][q]; });
+  }
+  inlet_scale_ = setup_.inlet_ramp.scale(time_ + dt);
+  update_jet_force();  // on the fields explicit_terms saw, before the inlets are renewed
+  apply_inlets_faces(sf.ef1);
+  const double rho = setup_.density;
+  // Predictor, face by face.
+  for (int d = 0; d < 3; ++d) {
+    sf.coef[d].assign(u_[d].size(), 0.0);
+    const auto& ef1 = sf.ef1[d];
+    const auto& wimp = sf.wimp[d];
+    for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
+      if (!solved(face_type_[d][q])) return;
+      const FaceCells fc = face_cells(d, f);
+      const std::size_t im = fc.m;
+      const std::size_t ip = fc.p;
+      double grad_p = 0.0;
+      double b = 0.0;
+      double fx = 0.0;
+      if (fc.has_m && fc.has_p) {
+        grad_p = (p_[ip] - p_[im]) / h_[d];
+        if (!beta.empty()) {
+          b = setup_.flux_consistent_drag
+                  ? 0.5 * ef1[q] * (beta[im] / eps1[im] + beta[ip] / eps1[ip])
+                  : 0.5 * (beta[im] + beta[ip]);
+        }
+        if (!f_explicit.empty()) fx = 0.5 * (f_explicit[3 * im + d] + f_explicit[3 * ip + d]);
+      } else {
+        const std::size_t ic = fc.has_m ? im : ip;
+        const double pout = outlet_pressure(face_centre(d, q));
+        grad_p = fc.has_m ? (pout - p_[ic]) / (0.5 * h_[d]) : (p_[ic] - pout) / (0.5 * h_[d]);
+        if (!beta.empty())
+          b = setup_.flux_consistent_drag ? ef1[q] * beta[ic] / eps1[ic] : beta[ic];
+        if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
+      }
+      if (d == 2 && !jet_force_.empty()) fx += jet_force_[q];
+      const double e1 = ef1[q];
+      const double a = bdf.a0 * e1 * rho / dt + b + (wimp.empty() ? 0.0 : wimp[q]);
+      const double rhs = -(bdf.a1 * sf.U_n[d][q] + bdf.a2 * U_old_[d][q]) * rho / dt - e1 * grad_p +
+                         e1 * rho * setup_.gravity[d] + fx + bdf.x0 * sf.N[d][q] +
+                         bdf.x1 * N_old_[d][q];
+      u_[d][q] = rhs / a;
+      sf.coef[d][q] = e1 / a;
+    });
+  }
+  sync_periodic_faces();
+}
+
+// The hydrostatic pressure of the outlet at x (rho g . (x - outlet centre), periodic
+// directions left out): the pressure beyond a boundary face.
+double FvSolver::outlet_pressure(const Point3& x) const {
+  double pout = 0.0;
+  for (int e = 0; e < 3; ++e) {
+    if (!periodic_[e]) pout += setup_.density * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
+  }
+  return pout;
 }
 
 }  // namespace wurster::cfd

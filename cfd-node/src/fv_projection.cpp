@@ -32,28 +32,16 @@ struct FvSolver::PressureCache {
 double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
-  double worst = 0.0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) \
-    reduction(max                                                   \
-              : worst) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
-    for (int j = 0; j < n_[1]; ++j) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = cell(i, j, k);
-        if (!open_[c]) continue;
-        double r = vol * deps_dt[c];
-        for (int d = 0; d < 3; ++d) {
-          std::array<int, 3> f{i, j, k};
-          const std::size_t qa = face(d, f[0], f[1], f[2]);
-          f[d] += 1;
-          const std::size_t qb = face(d, f[0], f[1], f[2]);
-          r += vol / h_[d] * (epsf_[d][qb] * u_[d][qb] - epsf_[d][qa] * u_[d][qa]);
-        }
-        worst = std::max(worst, std::abs(r));
-      }
+  return max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
+    if (!open_[c]) return 0.0;
+    double r = vol * deps_dt[c];
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t qa = face(d, f);
+      const std::size_t qb = qa + static_cast<std::size_t>(fstride_[d][d]);
+      r += vol / h_[d] * (epsf_[d][qb] * u_[d][qb] - epsf_[d][qa] * u_[d][qa]);
     }
-  }
-  return worst;
+    return std::abs(r);
+  });
 }
 
 void FvSolver::solve_pressure(const std::vector<double>& rhs,
@@ -65,141 +53,152 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   std::vector<double> kflat;
   kflat.reserve(k[0].size() + k[1].size() + k[2].size());
   for (int d = 0; d < 3; ++d) kflat.insert(kflat.end(), k[d].begin(), k[d].end());
-  const bool ic = setup_.preconditioner == PressurePreconditioner::kIncompleteCholesky;
   if (setup_.preconditioner == PressurePreconditioner::kMultigrid) {
     if (!pc.ready || kflat != pc.k) {
-      std::vector<double> extra(ncell_, 0.0);
-      if (!has_outlet_) {
-        // Pure Neumann/periodic: pin the first open cell with its own diagonal, as below.
-        for (std::size_t c = 0; c < ncell_; ++c) {
-          if (!open_[c]) continue;
-          double dsum = 0.0;
-          const std::size_t idx[3] = {
-              c % static_cast<std::size_t>(n_[0]),
-              (c / static_cast<std::size_t>(n_[0])) % static_cast<std::size_t>(n_[1]),
-              c / (static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]))};
-          for (int d = 0; d < 3; ++d) {
-            std::array<int, 3> f{static_cast<int>(idx[0]), static_cast<int>(idx[1]),
-                                 static_cast<int>(idx[2])};
-            dsum += k[d][face(d, f[0], f[1], f[2])];
-            f[d] += 1;
-            if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
-            dsum += k[d][face(d, f[0], f[1], f[2])];
-          }
-          extra[c] = dsum > 0.0 ? dsum : 1.0;
-          break;
-        }
-      }
-      pc.mg.setup(n_, periodic_, k, std::move(extra), open_, threads_,
+      pc.mg.setup(n_, periodic_, k, pinned_diagonal(k), open_, threads_,
                   static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells)));
       pc.k = std::move(kflat);
       pc.ready = true;
     }
-    auto& b = pc.mg_b;
-    b.resize(ncell_);
-    for_each_index(ncell_, threads_, parallel_,
-                   [&](std::size_t c) { b[c] = open_[c] ? rhs[c] : 0.0; });
-    double mean = 0.0;
-    std::size_t nopen = 0;
-    for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
-      if (!open_[c]) continue;
-      mean += rhs[c];
-      ++nopen;
-    }
-    if (!has_outlet_ && nopen > 0) {
-      mean /= static_cast<double>(nopen);
-      for (std::size_t c = 0; c < ncell_; ++c) {
-        if (open_[c]) b[c] -= mean;
-      }
-    }
-    double bn = 0.0;
-    for (const double v : b) bn += v * v;
-    bn = std::sqrt(bn);
-    auto& x = pc.mg_x;
-    x.assign(ncell_, 0.0);
-    stats.pressure_iterations = 0;
-    stats.pressure_error = 0.0;
-    if (bn > 0.0) {
-      double scale = 0.0;
-      for (int d = 0; d < 3; ++d) {
-        const double area = h_[0] * h_[1] * h_[2] / h_[d];
-        for (std::size_t q = 0; q < u_[d].size(); ++q)
-          scale += (area * u_[d][q]) * (area * u_[d][q]);
-      }
-      scale = std::sqrt(scale);
-      const double tol = std::min(
-          0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
-      const auto st = pc.mg.solve(b, x, tol, setup_.pressure_max_iterations);
-      stats.pressure_iterations = st.iterations;
-      stats.pressure_error = st.relative_residual;
-    }
-    stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
-    for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
-      if (open_[c]) phi[c] = x[c];
-    });
+    solve_pressure_multigrid(pc, rhs, phi, stats);
     return;
   }
   if (!pc.ready || kflat != pc.k) {
-    pc.row_of_cell.assign(ncell_, -1);
-    pc.cell_of_row.clear();
-    for (std::size_t c = 0; c < ncell_; ++c) {
-      if (open_[c]) {
-        pc.row_of_cell[c] = static_cast<long>(pc.cell_of_row.size());
-        pc.cell_of_row.push_back(c);
-      }
-    }
-    const auto nrow = static_cast<Eigen::Index>(pc.cell_of_row.size());
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(static_cast<std::size_t>(nrow) * 7);
-    std::vector<double> diag(pc.cell_of_row.size(), 0.0);
-    for (int d = 0; d < 3; ++d) {
-      std::array<int, 3> fn = n_;
-      fn[d] += 1;
-      for (int kk = 0; kk < fn[2]; ++kk) {
-        for (int j = 0; j < fn[1]; ++j) {
-          for (int i = 0; i < fn[0]; ++i) {
-            const std::size_t q = face(d, i, j, kk);
-            const double kv = k[d][q];
-            if (kv == 0.0) continue;
-            std::array<int, 3> cm{i, j, kk};
-            std::array<int, 3> cp{i, j, kk};
-            cm[d] -= 1;
-            if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
-            const bool has_m = cm[d] >= 0;
-            const bool has_p = cp[d] < n_[d];
-            const long rm = has_m ? pc.row_of_cell[cell(cm[0], cm[1], cm[2])] : -1;
-            const long rp = has_p ? pc.row_of_cell[cell(cp[0], cp[1], cp[2])] : -1;
-            if (rm >= 0 && rp >= 0) {
-              if (rm == rp) continue;  // periodic with one cell: no coupling
-              diag[static_cast<std::size_t>(rm)] += kv;
-              diag[static_cast<std::size_t>(rp)] += kv;
-              trip.emplace_back(rm, rp, -kv);
-              trip.emplace_back(rp, rm, -kv);
-            } else {
-              diag[static_cast<std::size_t>(rm >= 0 ? rm : rp)] += kv;  // outlet: phi = 0 outside
-            }
-          }
-        }
-      }
-    }
-    if (!has_outlet_ && !diag.empty()) {
-      // Pure Neumann/periodic: phi is fixed up to a constant; pinning one cell selects it.
-      diag[0] += diag[0] > 0.0 ? diag[0] : 1.0;
-    }
-    for (std::size_t r = 0; r < diag.size(); ++r) {
-      const double v = diag[r] > 0.0 ? diag[r] : 1.0;  // isolated cell: phi = 0
-      trip.emplace_back(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(r), v);
-    }
-    pc.a.resize(nrow, nrow);
-    pc.a.setFromTriplets(trip.begin(), trip.end());
-    if (ic) {
-      pc.cg_ic.compute(pc.a);
-    } else {
-      pc.cg_jacobi.compute(pc.a);
-    }
+    assemble_pressure_matrix(pc, k);
     pc.k = std::move(kflat);
     pc.ready = true;
   }
+  solve_pressure_eigen(pc, rhs, phi, stats);
+}
+
+// The multigrid's extra diagonal: without an outlet (pure Neumann/periodic) the first open
+// cell is pinned with its own diagonal, as assemble_pressure_matrix does; else none.
+std::vector<double> FvSolver::pinned_diagonal(const std::array<std::vector<double>, 3>& k) const {
+  std::vector<double> extra(ncell_, 0.0);
+  if (has_outlet_) return extra;
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (!open_[c]) continue;
+    double dsum = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      std::array<int, 3> f = cell_ijk(c);
+      dsum += k[d][face(d, f)];
+      f[d] += 1;
+      if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
+      dsum += k[d][face(d, f)];
+    }
+    extra[c] = dsum > 0.0 ? dsum : 1.0;
+    break;
+  }
+  return extra;
+}
+
+// Relative tolerance of the pressure solve for a right-hand side of norm bn, against the
+// flux scale, so that a nearly converged flow (tiny rhs) is not solved to round-off every
+// step: |r| <= tol * (|flux| + |V deps|).
+double FvSolver::pressure_tolerance(double bn) const {
+  double scale = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double area = h_[0] * h_[1] * h_[2] / h_[d];
+    for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
+  }
+  scale = std::sqrt(scale);
+  return std::min(0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
+}
+
+void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<double>& rhs,
+                                        std::vector<double>& phi, FvStats& stats) const {
+  auto& b = pc.mg_b;
+  b.resize(ncell_);
+  for_each_index(ncell_, threads_, parallel_,
+                 [&](std::size_t c) { b[c] = open_[c] ? rhs[c] : 0.0; });
+  double mean = 0.0;
+  std::size_t nopen = 0;
+  for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
+    if (!open_[c]) continue;
+    mean += rhs[c];
+    ++nopen;
+  }
+  if (!has_outlet_ && nopen > 0) {
+    mean /= static_cast<double>(nopen);
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (open_[c]) b[c] -= mean;
+    }
+  }
+  double bn = 0.0;
+  for (const double v : b) bn += v * v;
+  bn = std::sqrt(bn);
+  auto& x = pc.mg_x;
+  x.assign(ncell_, 0.0);
+  stats.pressure_iterations = 0;
+  stats.pressure_error = 0.0;
+  if (bn > 0.0) {
+    const auto st = pc.mg.solve(b, x, pressure_tolerance(bn), setup_.pressure_max_iterations);
+    stats.pressure_iterations = st.iterations;
+    stats.pressure_error = st.relative_residual;
+  }
+  stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
+    if (open_[c]) phi[c] = x[c];
+  });
+}
+
+// The pressure matrix of the open cells for Eigen's CG (7-point, symmetric), and its
+// preconditioner.
+void FvSolver::assemble_pressure_matrix(PressureCache& pc,
+                                        const std::array<std::vector<double>, 3>& k) const {
+  pc.row_of_cell.assign(ncell_, -1);
+  pc.cell_of_row.clear();
+  for (std::size_t c = 0; c < ncell_; ++c) {
+    if (open_[c]) {
+      pc.row_of_cell[c] = static_cast<long>(pc.cell_of_row.size());
+      pc.cell_of_row.push_back(c);
+    }
+  }
+  const auto nrow = static_cast<Eigen::Index>(pc.cell_of_row.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<std::size_t>(nrow) * 7);
+  std::vector<double> diag(pc.cell_of_row.size(), 0.0);
+  for (int d = 0; d < 3; ++d) {
+    for_each_face(
+        d,
+        [&](std::size_t q, const std::array<int, 3>& f) {
+          const double kv = k[d][q];
+          if (kv == 0.0) return;
+          const FaceCells fc = face_cells(d, f);
+          const long rm = fc.has_m ? pc.row_of_cell[fc.m] : -1;
+          const long rp = fc.has_p ? pc.row_of_cell[fc.p] : -1;
+          if (rm >= 0 && rp >= 0) {
+            if (rm == rp) return;  // periodic with one cell: no coupling
+            diag[static_cast<std::size_t>(rm)] += kv;
+            diag[static_cast<std::size_t>(rp)] += kv;
+            trip.emplace_back(rm, rp, -kv);
+            trip.emplace_back(rp, rm, -kv);
+          } else {
+            diag[static_cast<std::size_t>(rm >= 0 ? rm : rp)] += kv;  // outlet: phi = 0 outside
+          }
+        },
+        false);
+  }
+  if (!has_outlet_ && !diag.empty()) {
+    // Pure Neumann/periodic: phi is fixed up to a constant; pinning one cell selects it.
+    diag[0] += diag[0] > 0.0 ? diag[0] : 1.0;
+  }
+  for (std::size_t r = 0; r < diag.size(); ++r) {
+    const double v = diag[r] > 0.0 ? diag[r] : 1.0;  // isolated cell: phi = 0
+    trip.emplace_back(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(r), v);
+  }
+  pc.a.resize(nrow, nrow);
+  pc.a.setFromTriplets(trip.begin(), trip.end());
+  if (setup_.preconditioner == PressurePreconditioner::kIncompleteCholesky) {
+    pc.cg_ic.compute(pc.a);
+  } else {
+    pc.cg_jacobi.compute(pc.a);
+  }
+}
+
+void FvSolver::solve_pressure_eigen(PressureCache& pc, const std::vector<double>& rhs,
+                                    std::vector<double>& phi, FvStats& stats) const {
+  const bool ic = setup_.preconditioner == PressurePreconditioner::kIncompleteCholesky;
   const auto nrow = static_cast<Eigen::Index>(pc.cell_of_row.size());
   Eigen::VectorXd b(nrow);
   for (Eigen::Index r = 0; r < nrow; ++r) b[r] = rhs[pc.cell_of_row[static_cast<std::size_t>(r)]];
@@ -207,16 +206,7 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   const double bn = b.norm();
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nrow);
   if (bn > 0.0) {
-    // Relative tolerance against the flux scale, so that a nearly converged flow (tiny
-    // rhs) is not solved to round-off every step: |r| <= tol * (|flux| + |V deps|).
-    double scale = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      const double area = h_[0] * h_[1] * h_[2] / h_[d];
-      for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
-    }
-    scale = std::sqrt(scale);
-    const double tol =
-        std::min(0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
+    const double tol = pressure_tolerance(bn);
     if (ic) {
       pc.cg_ic.setTolerance(tol);
       pc.cg_ic.setMaxIterations(setup_.pressure_max_iterations);
@@ -233,6 +223,69 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   }
   stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
   for (Eigen::Index r = 0; r < nrow; ++r) phi[pc.cell_of_row[static_cast<std::size_t>(r)]] = x[r];
+}
+
+// The projection of FvSolver::step: the pressure equation
+//   sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
+// solved, the face velocities corrected and the pressure updated. Returns D(eps)/Dt.
+std::vector<double> FvSolver::project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                                      const StepFaces& sf, FvStats& stats) {
+  const double vol = h_[0] * h_[1] * h_[2];
+  const auto& ef1 = sf.ef1;
+  const auto& coef = sf.coef;
+  std::vector<double> deps(ncell_);
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
+    deps[c] = (bdf.a0 * eps1[c] + bdf.a1 * eps_[c] + bdf.a2 * eps_old_[c]) / dt;
+  });
+  std::array<std::vector<double>, 3> kf;
+  for (int d = 0; d < 3; ++d) {
+    kf[d].assign(u_[d].size(), 0.0);
+    const double fac = vol / (h_[d] * h_[d]);
+    for_each_index(u_[d].size(), threads_, parallel_, [&](std::size_t q) {
+      const auto t = face_type_[d][q];
+      if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
+      if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
+    });
+  }
+  // Right-hand side: minus the continuity residual of the predicted velocity.
+  std::vector<double> rhs(ncell_, 0.0);
+  for (int d = 0; d < 3; ++d) {
+    const double area = vol / h_[d];
+    const auto up = static_cast<std::size_t>(fstride_[d][d]);
+    const auto& e = ef1[d];
+    const auto& u = u_[d];
+    for_each_cell([&](std::size_t c, const std::array<int, 3>& f) {
+      if (!open_[c]) return;
+      const std::size_t qa = face(d, f);
+      const std::size_t qb = qa + up;
+      rhs[c] -= area * (e[qb] * u[qb] - e[qa] * u[qa]);
+    });
+  }
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
+    if (open_[c]) rhs[c] -= vol * deps[c];
+  });
+  std::vector<double> phi(ncell_, 0.0);
+  solve_pressure(rhs, kf, phi, stats);
+  // Correction.
+  for (int d = 0; d < 3; ++d) {
+    auto& u = u_[d];
+    for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
+      if (!solved(face_type_[d][q])) return;
+      const FaceCells fc = face_cells(d, f);
+      double g = 0.0;
+      if (fc.has_m && fc.has_p) {
+        g = (phi[fc.p] - phi[fc.m]) / h_[d];
+      } else if (fc.has_m) {
+        g = (0.0 - phi[fc.m]) / (0.5 * h_[d]);
+      } else {
+        g = (phi[fc.p] - 0.0) / (0.5 * h_[d]);
+      }
+      u[q] -= coef[d][q] * g;
+    });
+  }
+  sync_periodic_faces();
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { p_[c] += phi[c]; });
+  return deps;
 }
 
 }  // namespace wurster::cfd

@@ -1,6 +1,7 @@
 // FvSolver, scalars: transport of the gas temperature and vapour fraction (SSP-RK2,
 // van Leer), their sources, contents and balance terms.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
@@ -78,84 +79,83 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
                             const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
                             std::vector<double>& rY, BoundaryFlux& out,
                             ScalarScratch& scratch) const {
-  const double vol = h_[0] * h_[1] * h_[2];
-  const double rho = setup_.density;
-  const double kT = setup_.conductivity / (rho * setup_.heat_capacity);  // thermal diffusivity
-  const double kY = setup_.vapour_diffusivity;
-  const double t_ref = setup_.enthalpy_reference_temperature;
   rT.resize(ncell_);
   rY.resize(ncell_);
   out = BoundaryFlux{};
-  // Face fluxes of T and Y along +d (interior faces: threaded, each face its own entry).
-  for (int d = 0; d < 3; ++d) {
-    const double area = vol / h_[d];
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
-    auto& fT_d = scratch.fT[d];
-    auto& fY_d = scratch.fY[d];
-    fT_d.resize(u_[d].size());
-    fY_d.resize(u_[d].size());
-    // True when the d-face with index m along d (other indices from f) joins two open cells.
-    auto interior = [&](std::array<int, 3> f, int m) {
-      if (periodic_[d]) {
-        f[d] = static_cast<int>(wrap(d, m));
+  for (int d = 0; d < 3; ++d) scalar_face_fluxes(d, T, Y, F, scratch);
+  scalar_boundary_fluxes(T, Y, F, out, scratch);
+  scalar_cell_rates(F, scratch, rT, rY);
+}
+
+// Fluxes of T and Y along +d through the interior d-faces (threaded, each face its own
+// entry), into scratch.fT / fY.
+void FvSolver::scalar_face_fluxes(int d, const std::vector<double>& T, const std::vector<double>& Y,
+                                  const std::array<std::vector<double>, 3>& F,
+                                  ScalarScratch& scratch) const {
+  const double vol = h_[0] * h_[1] * h_[2];
+  const double kT = setup_.conductivity / (setup_.density * setup_.heat_capacity);  // diffusivity
+  const double kY = setup_.vapour_diffusivity;
+  const double area = vol / h_[d];
+  auto& fT_d = scratch.fT[d];
+  auto& fY_d = scratch.fY[d];
+  fT_d.resize(u_[d].size());
+  fY_d.resize(u_[d].size());
+  // True when the d-face with index m along d (other indices from f) joins two open cells.
+  auto interior = [&](std::array<int, 3> f, int m) {
+    if (periodic_[d]) {
+      f[d] = static_cast<int>(wrap(d, m));
+    } else {
+      if (m <= 0 || m >= n_[d]) return false;
+      f[d] = m;
+    }
+    return face_type_[d][face(d, f)] == kFaceUnknown;
+  };
+  auto cell_at = [&](std::array<int, 3> f, int m) {
+    f[d] = periodic_[d] ? static_cast<int>(wrap(d, m)) : m;
+    return cell(f[0], f[1], f[2]);
+  };
+  for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
+    if (face_type_[d][q] != kFaceUnknown) return;
+    const int m = f[d];
+    const double flux = F[d][q];
+    double fT = 0.0, fY = 0.0;  // total flux of phi along +d
+    const std::size_t cm = cell_at(f, m - 1);
+    const std::size_t cp = cell_at(f, m);
+    if (flux >= 0.0) {
+      if (interior(f, m - 1)) {
+        const std::size_t uu = cell_at(f, m - 2);
+        fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
+        fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
       } else {
-        if (m <= 0 || m >= n_[d]) return false;
-        f[d] = m;
+        fT = flux * T[cm];
+        fY = flux * Y[cm];
       }
-      return face_type_[d][face(d, f[0], f[1], f[2])] == kFaceUnknown;
-    };
-    auto cell_at = [&](std::array<int, 3> f, int m) {
-      f[d] = periodic_[d] ? static_cast<int>(wrap(d, m)) : m;
-      return cell(f[0], f[1], f[2]);
-    };
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::array<int, 3> f{i, j, k};
-          const int m = f[d];
-          const std::size_t q = face(d, i, j, k);
-          if (face_type_[d][q] != kFaceUnknown) continue;
-          const double flux = F[d][q];
-          double fT = 0.0, fY = 0.0;  // total flux of phi along +d
-          const std::size_t cm = cell_at(f, m - 1);
-          const std::size_t cp = cell_at(f, m);
-          if (flux >= 0.0) {
-            if (interior(f, m - 1)) {
-              const std::size_t uu = cell_at(f, m - 2);
-              fT = flux * van_leer_face(T[uu], T[cm], T[cp]);
-              fY = flux * van_leer_face(Y[uu], Y[cm], Y[cp]);
-            } else {
-              fT = flux * T[cm];
-              fY = flux * Y[cm];
-            }
-          } else {
-            if (interior(f, m + 1)) {
-              const std::size_t uu = cell_at(f, m + 1);
-              fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
-              fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
-            } else {
-              fT = flux * T[cp];
-              fY = flux * Y[cp];
-            }
-          }
-          const double g = epsf_[d][q] * area / h_[d];
-          fT -= g * kT * (T[cp] - T[cm]);
-          fY -= g * kY * (Y[cp] - Y[cm]);
-          fT_d[q] = fT;
-          fY_d[q] = fY;
-        }
+    } else {
+      if (interior(f, m + 1)) {
+        const std::size_t uu = cell_at(f, m + 1);
+        fT = flux * van_leer_face(T[uu], T[cp], T[cm]);
+        fY = flux * van_leer_face(Y[uu], Y[cp], Y[cm]);
+      } else {
+        fT = flux * T[cp];
+        fY = flux * Y[cp];
       }
     }
-  }
-  // Boundary faces with flow (outlet or inlet, one open cell inside), in face order: their
-  // fluxes and the boundary sums (one thread: the sums do not depend on the thread count).
+    const double g = epsf_[d][q] * area / h_[d];
+    fT -= g * kT * (T[cp] - T[cm]);
+    fY -= g * kY * (Y[cp] - Y[cm]);
+    fT_d[q] = fT;
+    fY_d[q] = fY;
+  });
+}
+
+// Boundary faces with flow (outlet or inlet, one open cell inside), in face order: their
+// fluxes and the boundary sums (one thread: the sums do not depend on the thread count).
+void FvSolver::scalar_boundary_fluxes(const std::vector<double>& T, const std::vector<double>& Y,
+                                      const std::array<std::vector<double>, 3>& F,
+                                      BoundaryFlux& out, ScalarScratch& scratch) const {
+  const double t_ref = setup_.enthalpy_reference_temperature;
   for (const auto& [d, q] : scratch.boundary) {
-    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
-    std::array<int, 3> f{static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
-                         static_cast<int>(q / (nx * ny))};
+    std::array<int, 3> f = face_ijk(d, q);
     const double flux = F[d][q];
     const int m = f[d];
     const bool upper = (m == n_[d]);
@@ -180,54 +180,55 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
       out.outlet_Y += sgn * fY;
     }
   }
-  // Per cell: what its faces bring (+ lower - upper, direction by direction, in the order the
-  // single face loop summed them: bitwise that sum), then the sources.
+}
+
+// Per cell: what its faces bring (+ lower - upper, direction by direction, in the order the
+// single face loop summed them: bitwise that sum), then the sources.
+void FvSolver::scalar_cell_rates(const std::array<std::vector<double>, 3>& F,
+                                 const ScalarScratch& scratch, std::vector<double>& rT,
+                                 std::vector<double>& rY) const {
+  const double vol = h_[0] * h_[1] * h_[2];
+  const double rho = setup_.density;
   const double cT = vol / (rho * setup_.heat_capacity);
   const double cY = vol / rho;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
-    for (int j = 0; j < n_[1]; ++j) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = cell(i, j, k);
-        if (!open_[c]) {  // no gas: nothing flows (an inlet face on it feeds the cell above)
-          rT[c] = 0.0;
-          rY[c] = 0.0;
-          continue;
-        }
-        double a = 0.0, b = 0.0;
-        for (int d = 0; d < 3; ++d) {
-          std::array<int, 3> f{i, j, k};
-          const std::size_t ql = face(d, f[0], f[1], f[2]);
-          const bool wrap_hi = periodic_[d] && f[d] + 1 == n_[d];
-          f[d] = wrap_hi ? 0 : f[d] + 1;
-          const std::size_t qh = face(d, f[0], f[1], f[2]);
-          auto has = [&](std::size_t q) {
-            const auto t = face_type_[d][q];
-            return t == kFaceUnknown || (t != kFaceAlias && F[d][q] != 0.0);
-          };
-          const bool hl = has(ql);
-          const bool hh = has(qh);
-          // The wrapped upper face (index 0) came first in the face loop.
-          if (wrap_hi && hh) {
-            a -= scratch.fT[d][qh];
-            b -= scratch.fY[d][qh];
-          }
-          if (hl) {
-            a += scratch.fT[d][ql];
-            b += scratch.fY[d][ql];
-          }
-          if (!wrap_hi && hh) {
-            a -= scratch.fT[d][qh];
-            b -= scratch.fY[d][qh];
-          }
-        }
-        if (!heat_src_.empty()) a += heat_src_[c] * cT;
-        if (!vap_src_.empty()) b += vap_src_[c] * cY;
-        rT[c] = a;
-        rY[c] = b;
+  for_each_cell([&](std::size_t c, const std::array<int, 3>& fc) {
+    if (!open_[c]) {  // no gas: nothing flows (an inlet face on it feeds the cell above)
+      rT[c] = 0.0;
+      rY[c] = 0.0;
+      return;
+    }
+    double a = 0.0, b = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      std::array<int, 3> f = fc;
+      const std::size_t ql = face(d, f);
+      const bool wrap_hi = periodic_[d] && f[d] + 1 == n_[d];
+      f[d] = wrap_hi ? 0 : f[d] + 1;
+      const std::size_t qh = face(d, f);
+      auto has = [&](std::size_t q) {
+        const auto t = face_type_[d][q];
+        return t == kFaceUnknown || (t != kFaceAlias && F[d][q] != 0.0);
+      };
+      const bool hl = has(ql);
+      const bool hh = has(qh);
+      // The wrapped upper face (index 0) came first in the face loop.
+      if (wrap_hi && hh) {
+        a -= scratch.fT[d][qh];
+        b -= scratch.fY[d][qh];
+      }
+      if (hl) {
+        a += scratch.fT[d][ql];
+        b += scratch.fY[d][ql];
+      }
+      if (!wrap_hi && hh) {
+        a -= scratch.fT[d][qh];
+        b -= scratch.fY[d][qh];
       }
     }
-  }
+    if (!heat_src_.empty()) a += heat_src_[c] * cT;
+    if (!vap_src_.empty()) b += vap_src_[c] * cY;
+    rT[c] = a;
+    rY[c] = b;
+  });
 }
 
 // One fluid substep of the scalars with the new face fluxes eps_f u A, which satisfy the
@@ -242,8 +243,6 @@ void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<doub
 void FvSolver::transport(double dt) {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
-  const double kmax =
-      std::max(setup_.conductivity / (rho * setup_.heat_capacity), setup_.vapour_diffusivity);
   std::array<std::vector<double>, 3> F;
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
@@ -251,43 +250,7 @@ void FvSolver::transport(double dt) {
     for (std::size_t q = 0; q < u_[d].size(); ++q) F[d][q] = epsf_[d][q] * u_[d][q] * area;
   }
   std::vector<double> div(ncell_, 0.0);
-  double mneed = 1.0;
-  bool emptied = false;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_) \
-    reduction(max                                                                  \
-              : mneed) reduction(||                                                \
-                                 : emptied)
-  for (int k = 0; k < n_[2]; ++k) {
-    for (int j = 0; j < n_[1]; ++j) {
-      for (int i = 0; i < n_[0]; ++i) {
-        const std::size_t c = cell(i, j, k);
-        if (!open_[c]) continue;
-        double sabs = 0.0;
-        for (int d = 0; d < 3; ++d) {
-          std::array<int, 3> f{i, j, k};
-          const std::size_t qa = face(d, f[0], f[1], f[2]);
-          f[d] += 1;
-          const std::size_t qb = face(d, f[0], f[1], f[2]);
-          div[c] += F[d][qb] - F[d][qa];
-          sabs += std::abs(F[d][qa]) + std::abs(F[d][qb]);
-          const double g = kmax * vol / (h_[d] * h_[d]);
-          if (face_type_[d][qa] == kFaceUnknown) sabs += g * epsf_[d][qa];
-          if (face_type_[d][qb] == kFaceUnknown || face_type_[d][qb] == kFaceAlias) {
-            sabs += g * epsf_[d][qb];
-          }
-        }
-        const double e0 = eps_sc_[c];
-        const double e1 = e0 - dt * div[c] / vol;
-        const double emin = std::min(e0, e1);
-        if (!(emin > 0.0)) {
-          emptied = true;  // thrown below (not from inside the parallel loop)
-          continue;
-        }
-        mneed = std::max(mneed, (dt * sabs / vol + std::abs(e1 - e0)) / emin);
-      }
-    }
-  }
-  if (emptied) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  const double mneed = scalar_cycles_needed(dt, F, div);
   // Boundary faces with flow (inlets, outlets), in face order, for scalar_rates.
   ScalarScratch scratch;
   for (int d = 0; d < 3; ++d) {
@@ -309,32 +272,27 @@ void FvSolver::transport(double dt) {
     if (!vap_src_.empty()) src_vap += vap_src_[c];
   }
   std::vector<double> rT1, rY1;
-  const long nc = static_cast<long>(ncell_);
   for (int s = 0; s < m; ++s) {
     scalar_rates(T_, Y_, F, rT, rY, b0, scratch);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-    for (long cl = 0; cl < nc; ++cl) {
-      const auto c = static_cast<std::size_t>(cl);
+    for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (!open_[c]) {
         T1[c] = T_[c];
         Y1[c] = Y_[c];
         e1[c] = eps_sc_[c];
-        continue;
+        return;
       }
       e1[c] = eps_sc_[c] - ds * div[c] / vol;
       T1[c] = (eps_sc_[c] * T_[c] + ds * rT[c] / vol) / e1[c];
       Y1[c] = (eps_sc_[c] * Y_[c] + ds * rY[c] / vol) / e1[c];
-    }
+    });
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
     scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
-    for (long cl = 0; cl < nc; ++cl) {
-      const auto c = static_cast<std::size_t>(cl);
-      if (!open_[c]) continue;
+    for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
+      if (!open_[c]) return;
       T_[c] = 0.5 * (eps_sc_[c] * T_[c] + e1[c] * T1[c] + ds * rT1[c] / vol) / e1[c];
       Y_[c] = 0.5 * (eps_sc_[c] * Y_[c] + e1[c] * Y1[c] + ds * rY1[c] / vol) / e1[c];
       eps_sc_[c] = e1[c];
-    }
+    });
     balance_.heat_outflow += 0.5 * ds * (b0.out_T + b1.out_T) * cT;
     balance_.vapour_outflow += 0.5 * ds * (b0.out_Y + b1.out_Y) * rho;
     balance_.inlet_heat += 0.5 * ds * (b0.inlet_T + b1.inlet_T) * cT;
@@ -346,6 +304,42 @@ void FvSolver::transport(double dt) {
     ++balance_.scalar_substeps;
   }
   exchange(dt);
+}
+
+// The sub-cycles transport() needs over dt for bounded stages (at least 1; fractional: the
+// caller rounds up) and div F per cell; throws when a cell's transported gas fraction
+// would reach zero.
+double FvSolver::scalar_cycles_needed(double dt, const std::array<std::vector<double>, 3>& F,
+                                      std::vector<double>& div) const {
+  const double vol = h_[0] * h_[1] * h_[2];
+  const double kmax = std::max(setup_.conductivity / (setup_.density * setup_.heat_capacity),
+                               setup_.vapour_diffusivity);
+  std::atomic<bool> emptied{false};
+  const double worst = max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
+    if (!open_[c]) return 0.0;
+    double sabs = 0.0;
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t qa = face(d, f);
+      const std::size_t qb = qa + static_cast<std::size_t>(fstride_[d][d]);
+      div[c] += F[d][qb] - F[d][qa];
+      sabs += std::abs(F[d][qa]) + std::abs(F[d][qb]);
+      const double g = kmax * vol / (h_[d] * h_[d]);
+      if (face_type_[d][qa] == kFaceUnknown) sabs += g * epsf_[d][qa];
+      if (face_type_[d][qb] == kFaceUnknown || face_type_[d][qb] == kFaceAlias) {
+        sabs += g * epsf_[d][qb];
+      }
+    }
+    const double e0 = eps_sc_[c];
+    const double e1 = e0 - dt * div[c] / vol;
+    const double emin = std::min(e0, e1);
+    if (!(emin > 0.0)) {
+      emptied.store(true, std::memory_order_relaxed);  // thrown below, not from the loop
+      return 0.0;
+    }
+    return (dt * sabs / vol + std::abs(e1 - e0)) / emin;
+  });
+  if (emptied.load()) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  return std::max(1.0, worst);
 }
 
 }  // namespace wurster::cfd

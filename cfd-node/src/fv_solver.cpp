@@ -162,176 +162,36 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     throw std::invalid_argument("fv: explicit drag size != 3 x cells");
   }
   FvStats stats;
-  const double rho = setup_.density;
   std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (!open_[c]) eps1[c] = 1.0;
   });
   // Variable-step BDF2: d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt, w = dt/dt_old;
   // explicit terms extrapolated as (1 + w) N^n - w N^{n-1}. First step: BDF1.
-  double a0 = 1.0, a1 = -1.0, a2 = 0.0, x0 = 1.0, x1 = 0.0;
+  Bdf2 bdf;
   if (have_history_) {
     const double w = dt / dt_old_;
-    a0 = (1.0 + 2.0 * w) / (1.0 + w);
-    a1 = -(1.0 + w);
-    a2 = w * w / (1.0 + w);
-    x0 = 1.0 + w;
-    x1 = -w;
+    bdf.a0 = (1.0 + 2.0 * w) / (1.0 + w);
+    bdf.a1 = -(1.0 + w);
+    bdf.a2 = w * w / (1.0 + w);
+    bdf.x0 = 1.0 + w;
+    bdf.x1 = -w;
   }
-  std::array<std::vector<double>, 3> N;
-  std::array<std::vector<double>, 3> wimp;  // implicit wall-stress coefficients (wall distance)
-  explicit_terms(N, &wimp);
-  std::array<std::vector<double>, 3> ef1;
-  face_eps(eps1, ef1);
-  std::array<std::vector<double>, 3> U_n;
-  for (int d = 0; d < 3; ++d) {
-    U_n[d].resize(u_[d].size());
-    for_each_index(u_[d].size(), threads_, parallel_,
-                   [&](std::size_t q) { U_n[d][q] = epsf_[d][q] * u_[d][q]; });
-  }
-  inlet_scale_ = setup_.inlet_ramp.scale(time_ + dt);
-  update_jet_force();  // on the fields explicit_terms saw, before the inlets are renewed
-  apply_inlets_faces(ef1);
-  // Predictor, face by face.
-  std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
-  for (int d = 0; d < 3; ++d) {
-    coef[d].assign(u_[d].size(), 0.0);
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::size_t q = face(d, i, j, k);
-          const auto t = face_type_[d][q];
-          if (t != kFaceUnknown && t != kFaceOutlet) continue;
-          std::array<int, 3> cm{i, j, k};
-          std::array<int, 3> cp{i, j, k};
-          cm[d] -= 1;
-          if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
-          const bool has_m = cm[d] >= 0;
-          const bool has_p = cp[d] < n_[d];
-          const std::size_t im = has_m ? cell(cm[0], cm[1], cm[2]) : 0;
-          const std::size_t ip = has_p ? cell(cp[0], cp[1], cp[2]) : 0;
-          double grad_p = 0.0;
-          double b = 0.0;
-          double fx = 0.0;
-          if (has_m && has_p) {
-            grad_p = (p_[ip] - p_[im]) / h_[d];
-            if (!beta.empty()) {
-              b = setup_.flux_consistent_drag
-                      ? 0.5 * ef1[d][q] * (beta[im] / eps1[im] + beta[ip] / eps1[ip])
-                      : 0.5 * (beta[im] + beta[ip]);
-            }
-            if (!f_explicit.empty()) fx = 0.5 * (f_explicit[3 * im + d] + f_explicit[3 * ip + d]);
-          } else {
-            const std::size_t ic = has_m ? im : ip;
-            const auto x = face_centre(d, q);
-            double pout = 0.0;
-            for (int e = 0; e < 3; ++e) {
-              if (!periodic_[e]) pout += rho * setup_.gravity[e] * (x[e] - outlet_ref_[e]);
-            }
-            grad_p = has_m ? (pout - p_[ic]) / (0.5 * h_[d]) : (p_[ic] - pout) / (0.5 * h_[d]);
-            if (!beta.empty())
-              b = setup_.flux_consistent_drag ? ef1[d][q] * beta[ic] / eps1[ic] : beta[ic];
-            if (!f_explicit.empty()) fx = f_explicit[3 * ic + d];
-          }
-          if (d == 2 && !jet_force_.empty()) fx += jet_force_[q];
-          const double e1 = ef1[d][q];
-          const double a = a0 * e1 * rho / dt + b + (wimp[d].empty() ? 0.0 : wimp[d][q]);
-          const double rhs = -(a1 * U_n[d][q] + a2 * U_old_[d][q]) * rho / dt - e1 * grad_p +
-                             e1 * rho * setup_.gravity[d] + fx + x0 * N[d][q] + x1 * N_old_[d][q];
-          u_[d][q] = rhs / a;
-          coef[d][q] = e1 / a;
-        }
-      }
-    }
-  }
-  sync_periodic_faces();
+  StepFaces sf;
+  predict_momentum(dt, bdf, eps1, beta, f_explicit, sf);
   const auto t_momentum = Clock::now();
   phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
-  // Pressure equation (projection): sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
-  const double vol = h_[0] * h_[1] * h_[2];
-  std::vector<double> deps(ncell_);
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
-    deps[c] = (a0 * eps1[c] + a1 * eps_[c] + a2 * eps_old_[c]) / dt;
-  });
-  std::array<std::vector<double>, 3> kf;
-  for (int d = 0; d < 3; ++d) {
-    kf[d].assign(u_[d].size(), 0.0);
-    const double fac = vol / (h_[d] * h_[d]);
-    for_each_index(u_[d].size(), threads_, parallel_, [&](std::size_t q) {
-      const auto t = face_type_[d][q];
-      if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
-      if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
-    });
-  }
-  // Right-hand side: minus the continuity residual of the predicted velocity.
-  std::vector<double> rhs(ncell_, 0.0);
-  for (int d = 0; d < 3; ++d) {
-    const double area = vol / h_[d];
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < n_[2]; ++k) {
-      for (int j = 0; j < n_[1]; ++j) {
-        for (int i = 0; i < n_[0]; ++i) {
-          const std::size_t c = cell(i, j, k);
-          if (!open_[c]) continue;
-          std::array<int, 3> f{i, j, k};
-          const std::size_t qa = face(d, f[0], f[1], f[2]);
-          f[d] += 1;
-          const std::size_t qb = face(d, f[0], f[1], f[2]);
-          rhs[c] -= area * (ef1[d][qb] * u_[d][qb] - ef1[d][qa] * u_[d][qa]);
-        }
-      }
-    }
-  }
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
-    if (open_[c]) rhs[c] -= vol * deps[c];
-  });
-  std::vector<double> phi(ncell_, 0.0);
-  solve_pressure(rhs, kf, phi, stats);
-  // Correction.
-  for (int d = 0; d < 3; ++d) {
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::size_t q = face(d, i, j, k);
-          const auto t = face_type_[d][q];
-          if (t != kFaceUnknown && t != kFaceOutlet) continue;
-          std::array<int, 3> cm{i, j, k};
-          std::array<int, 3> cp{i, j, k};
-          cm[d] -= 1;
-          if (periodic_[d]) cm[d] = static_cast<int>(wrap(d, cm[d]));
-          const bool has_m = cm[d] >= 0;
-          const bool has_p = cp[d] < n_[d];
-          double g = 0.0;
-          if (has_m && has_p) {
-            g = (phi[cell(cp[0], cp[1], cp[2])] - phi[cell(cm[0], cm[1], cm[2])]) / h_[d];
-          } else if (has_m) {
-            g = (0.0 - phi[cell(cm[0], cm[1], cm[2])]) / (0.5 * h_[d]);
-          } else {
-            g = (phi[cell(cp[0], cp[1], cp[2])] - 0.0) / (0.5 * h_[d]);
-          }
-          u_[d][q] -= coef[d][q] * g;
-        }
-      }
-    }
-  }
-  sync_periodic_faces();
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { p_[c] += phi[c]; });
+  const std::vector<double> deps = project(dt, bdf, eps1, sf, stats);
   const auto t_pressure = Clock::now();
   phase_s_[1] += std::chrono::duration<double>(t_pressure - t_momentum).count();
   // History.
   for (int d = 0; d < 3; ++d) {
-    U_old_[d] = std::move(U_n[d]);
-    N_old_[d] = std::move(N[d]);
+    U_old_[d] = std::move(sf.U_n[d]);
+    N_old_[d] = std::move(sf.N[d]);
   }
   eps_old_ = eps_;
   eps_ = eps1;
-  epsf_ = ef1;
+  epsf_ = sf.ef1;
   dt_old_ = dt;
   have_history_ = true;
   time_ += dt;

@@ -14,9 +14,7 @@ namespace wurster::cfd {
 using namespace fv_detail;
 
 Point3 FvSolver::cell_centre(std::size_t c) const {
-  const std::size_t nx = static_cast<std::size_t>(n_[0]);
-  const std::size_t ny = static_cast<std::size_t>(n_[1]);
-  const std::size_t idx[3] = {c % nx, (c / nx) % ny, c / (nx * ny)};
+  const auto idx = cell_ijk(c);
   Point3 x{};
   for (int d = 0; d < 3; ++d) {
     x[d] = setup_.lower[d] + (static_cast<double>(idx[d]) + 0.5) * h_[d];
@@ -25,9 +23,7 @@ Point3 FvSolver::cell_centre(std::size_t c) const {
 }
 
 Point3 FvSolver::face_centre(int d, std::size_t q) const {
-  const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-  const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
-  const std::size_t idx[3] = {q % nx, (q / nx) % ny, q / (nx * ny)};
+  const auto idx = face_ijk(d, q);
   Point3 x{};
   for (int e = 0; e < 3; ++e) {
     const double off = (e == d) ? 0.0 : 0.5;
@@ -64,41 +60,33 @@ void FvSolver::build_topology() {
     face_type_[d].assign(nf, kFaceFixed);
     u_[d].assign(nf, 0.0);
     inlet_U_[d].assign(nf, 0.0);
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::array<int, 3> f{i, j, k};
-          const std::size_t q = face(d, i, j, k);
+    auto& type = face_type_[d];
+    // One thread: BlockingGeometry need not be thread-safe.
+    for_each_face(
+        d,
+        [&](std::size_t q, const std::array<int, 3>& f) {
           const int m = f[d];
-          std::array<int, 3> cm = f;
-          std::array<int, 3> cp = f;
-          cm[d] = m - 1;
-          if (periodic_[d]) {
-            if (m == n_[d]) {
-              face_type_[d][q] = kFaceAlias;
-              continue;
-            }
-            cm[d] = static_cast<int>(wrap(d, m - 1));
-          } else if (m == 0 || m == n_[d]) {
+          if (periodic_[d] && m == n_[d]) {
+            type[q] = kFaceAlias;
+            return;
+          }
+          if (!periodic_[d] && (m == 0 || m == n_[d])) {
             const int side = 2 * d + (m == n_[d] ? 1 : 0);
             std::array<int, 3> ci = f;
             ci[d] = (m == 0) ? 0 : n_[d] - 1;
             const bool open = open_[cell(ci[0], ci[1], ci[2])] != 0;
-            face_type_[d][q] =
-                (open && setup_.sides[side] == SideType::kOutlet) ? kFaceOutlet : kFaceFixed;
-            continue;
+            type[q] = (open && setup_.sides[side] == SideType::kOutlet) ? kFaceOutlet : kFaceFixed;
+            return;
           }
-          const std::size_t a = cell(cm[0], cm[1], cm[2]);
-          const std::size_t b = cell(cp[0], cp[1], cp[2]);
-          bool blocked = open_[a] == 0 || open_[b] == 0;
+          const FaceCells fc = face_cells(d, f);
+          bool blocked = open_[fc.m] == 0 || open_[fc.p] == 0;
           const bool wrapped = periodic_[d] && m == 0;
           if (!blocked && setup_.blocking && !wrapped) {
-            blocked = setup_.blocking->blocks_segment(cell_centre(a), cell_centre(b));
+            blocked = setup_.blocking->blocks_segment(cell_centre(fc.m), cell_centre(fc.p));
           }
-          face_type_[d][q] = blocked ? kFaceFixed : kFaceUnknown;
-        }
-      }
-    }
+          type[q] = blocked ? kFaceFixed : kFaceUnknown;
+        },
+        false);
   }
 }
 
@@ -138,13 +126,8 @@ void FvSolver::build_inlets() {
     }
     for (std::size_t q = 0; q < u_[d].size() && !in.on_solid_surface; ++q) {
       const auto x = face_centre(d, q);
-      const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-      const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
-      const long idx[3] = {static_cast<long>(q % nx), static_cast<long>((q / nx) % ny),
-                           static_cast<long>(q / (nx * ny))};
-      if (idx[d] != m || taken[d][q]) continue;
-      std::array<int, 3> ci{static_cast<int>(idx[0]), static_cast<int>(idx[1]),
-                            static_cast<int>(idx[2])};
+      std::array<int, 3> ci = face_ijk(d, q);
+      if (ci[d] != m || taken[d][q]) continue;
       ci[d] = (m == 0) ? 0 : n_[d] - 1;
       if (!open_[cell(ci[0], ci[1], ci[2])]) continue;
       const double r = std::hypot(x[e1] - in.centre[0], x[e2] - in.centre[1]);
@@ -196,13 +179,10 @@ double FvSolver::inflow() const {
   for (int d = 0; d < 3; ++d) {
     const int e1 = (d + 1) % 3;
     const int e2 = (d + 2) % 3;
-    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
     for (std::size_t f = 0; f < u_[d].size(); ++f) {
       if (inlet_U_[d][f] == 0.0) continue;
       // Into the domain: along +d when the cell on the upper side is the open one.
-      std::array<int, 3> up{static_cast<int>(f % nx), static_cast<int>((f / nx) % ny),
-                            static_cast<int>(f / (nx * ny))};
+      const auto up = face_ijk(d, f);
       const bool upper_open = up[d] < n_[d] && open_[cell(up[0], up[1], up[2])] != 0;
       const double sign = upper_open ? 1.0 : -1.0;
       q += sign * inlet_scale_ * inlet_U_[d][f] * h_[e1] * h_[e2];
@@ -214,31 +194,23 @@ double FvSolver::inflow() const {
 void FvSolver::face_eps(const std::vector<double>& eps,
                         std::array<std::vector<double>, 3>& out) const {
   for (int d = 0; d < 3; ++d) {
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
     out[d].assign(u_[d].size(), 1.0);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          std::array<int, 3> cm{i, j, k};
-          std::array<int, 3> cp{i, j, k};
-          cm[d] -= 1;
-          double sum = 0.0;
-          int cnt = 0;
-          for (auto* cc : {&cm, &cp}) {
-            auto& c = *cc;
-            if (periodic_[d]) c[d] = static_cast<int>(wrap(d, c[d]));
-            if (c[d] < 0 || c[d] >= n_[d]) continue;
-            const std::size_t ic = cell(c[0], c[1], c[2]);
-            if (!open_[ic]) continue;
-            sum += eps[ic];
-            ++cnt;
-          }
-          if (cnt > 0) out[d][face(d, i, j, k)] = sum / cnt;
-        }
+    auto& o = out[d];
+    for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
+      // The mean over the open cells either side (1 with none).
+      const FaceCells fc = face_cells(d, f);
+      double sum = 0.0;
+      int cnt = 0;
+      if (fc.has_m && open_[fc.m]) {
+        sum += eps[fc.m];
+        ++cnt;
       }
-    }
+      if (fc.has_p && open_[fc.p]) {
+        sum += eps[fc.p];
+        ++cnt;
+      }
+      if (cnt > 0) o[q] = sum / cnt;
+    });
   }
 }
 
@@ -255,17 +227,15 @@ void FvSolver::reset_history() {
 void FvSolver::sync_periodic_faces() {
   for (int d = 0; d < 3; ++d) {
     if (!periodic_[d]) continue;
-    for (int k = 0; k < n_[2] + (d == 2); ++k) {
-      for (int j = 0; j < n_[1] + (d == 1); ++j) {
-        for (int i = 0; i < n_[0] + (d == 0); ++i) {
-          std::array<int, 3> f{i, j, k};
-          if (f[d] != n_[d]) continue;
-          std::array<int, 3> g = f;
-          g[d] = 0;
-          u_[d][face(d, i, j, k)] = u_[d][face(d, g[0], g[1], g[2])];
-        }
-      }
-    }
+    auto& u = u_[d];
+    for_each_face(
+        d,
+        [&](std::size_t q, std::array<int, 3> f) {
+          if (f[d] != n_[d]) return;
+          f[d] = 0;
+          u[q] = u[face(d, f)];
+        },
+        false);
   }
 }
 
@@ -300,60 +270,69 @@ void FvSolver::apply_inlets_faces(const std::array<std::vector<double>, 3>& ef) 
 void FvSolver::build_regular() {
   for (int d = 0; d < 3; ++d) {
     regular_[d].assign(u_[d].size(), 0);
-    std::array<int, 3> fn = n_;
-    fn[d] += 1;
-    for (int k = 0; k < fn[2]; ++k) {
-      for (int j = 0; j < fn[1]; ++j) {
-        for (int i = 0; i < fn[0]; ++i) {
-          const std::array<int, 3> f{i, j, k};
-          const std::size_t q = face(d, i, j, k);
-          if (face_type_[d][q] != kFaceUnknown) continue;
-          bool ok = f[d] >= 2 && f[d] <= n_[d] - 2;
-          for (int e = 0; e < 3 && ok; ++e) {
-            if (e == d) continue;
-            ok = f[e] >= 2 && f[e] <= n_[e] - 3;
-            for (int s = 0; s < 2 && ok; ++s) {
-              for (int t = 0; t < 2 && ok; ++t) {
-                std::array<int, 3> g = f;
-                g[d] = f[d] - 1 + t;
-                g[e] = f[e] + s;
-                ok = face_type_[e][face(e, g[0], g[1], g[2])] != kFaceFixed;
-              }
-            }
-          }
+    for_each_face(
+        d,
+        [&](std::size_t q, const std::array<int, 3>& f) {
+          if (face_type_[d][q] != kFaceUnknown) return;
+          const bool ok = regular_stencil(d, f);
           regular_[d][q] = ok ? 1 : 0;
-          if (ok || !setup_.wall_distance_correction || !setup_.blocking) continue;
-          // Tangential edges where momentum_flux_balance sees a wall: the true distance.
-          int rank = 0;
-          for (int e = 0; e < 3; ++e) {
-            if (e == d) continue;
-            for (int s = -1; s <= 1; s += 2) {
-              const int ne = f[e] + s;
-              const bool inside = periodic_[e] || (ne >= 0 && ne < n_[e]);
-              bool wall = !inside;  // beyond a box side: its wall, unless a solid comes first
-              for (int t = 0; t < 2 && inside; ++t) {
-                std::array<int, 3> g = f;
-                g[d] = f[d] - 1 + t;
-                g[e] = f[e] + (s > 0 ? 1 : 0);
-                if (g[d] < 0 || g[d] >= n_[d]) continue;
-                if (face_type_[e][face(e, g[0], g[1], g[2])] == kFaceFixed) wall = true;
-              }
-              if (wall && !periodic_[e]) {
-                const Point3 a = face_centre(d, q);
-                Point3 b = a;
-                b[e] += s * h_[e];
-                const double frac = setup_.blocking->wall_fraction(a, b);
-                if (frac != 0.5 && (inside || frac < 0.5)) {
-                  wall_frac_[d][4 * q + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0))] =
-                      std::max(1e-3, frac);  // the wall term is implicit: only / 0 guarded
-                }
-              }
-            }
-            ++rank;
+          if (!ok && setup_.wall_distance_correction && setup_.blocking) {
+            record_wall_fractions(d, q, f);
           }
+        },
+        false);
+  }
+}
+
+// True when the stencil of momentum_flux_regular fits the d-face at f: two faces along d
+// and two along each tangential direction inside the box, and no fixed face among the
+// tangential faces that transport across its four edges.
+bool FvSolver::regular_stencil(int d, const std::array<int, 3>& f) const {
+  bool ok = f[d] >= 2 && f[d] <= n_[d] - 2;
+  for (int e = 0; e < 3 && ok; ++e) {
+    if (e == d) continue;
+    ok = f[e] >= 2 && f[e] <= n_[e] - 3;
+    for (int s = 0; s < 2 && ok; ++s) {
+      for (int t = 0; t < 2 && ok; ++t) {
+        std::array<int, 3> g = f;
+        g[d] = f[d] - 1 + t;
+        g[e] = f[e] + s;
+        ok = face_type_[e][face(e, g)] != kFaceFixed;
+      }
+    }
+  }
+  return ok;
+}
+
+// The tangential edges of d-face q (at f) where momentum_flux_balance sees a wall and the
+// solid's surface is not on the staircase: the true distance, in wall_frac_.
+void FvSolver::record_wall_fractions(int d, std::size_t q, const std::array<int, 3>& f) {
+  int rank = 0;
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    for (int s = -1; s <= 1; s += 2) {
+      const int ne = f[e] + s;
+      const bool inside = periodic_[e] || (ne >= 0 && ne < n_[e]);
+      bool wall = !inside;  // beyond a box side: its wall, unless a solid comes first
+      for (int t = 0; t < 2 && inside; ++t) {
+        std::array<int, 3> g = f;
+        g[d] = f[d] - 1 + t;
+        g[e] = f[e] + (s > 0 ? 1 : 0);
+        if (g[d] < 0 || g[d] >= n_[d]) continue;
+        if (face_type_[e][face(e, g)] == kFaceFixed) wall = true;
+      }
+      if (wall && !periodic_[e]) {
+        const Point3 a = face_centre(d, q);
+        Point3 b = a;
+        b[e] += s * h_[e];
+        const double frac = setup_.blocking->wall_fraction(a, b);
+        if (frac != 0.5 && (inside || frac < 0.5)) {
+          wall_frac_[d][4 * q + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0))] =
+              std::max(1e-3, frac);  // the wall term is implicit: only / 0 guarded
         }
       }
     }
+    ++rank;
   }
 }
 

@@ -376,8 +376,46 @@ class FvSolver {
     kFaceAlias = 3
   };
 
+  // Loops over the d-faces (body(q, f), f = (i, j, k) of face q, f[d] from 0 to n_d) and
+  // over the cells (body(c, f)); threaded over k-planes (cfd-node/src/fv_internal.hpp).
+  template <class Body>
+  void for_each_face(int d, Body&& body, bool threaded = true) const;
+  template <class Body>
+  void for_each_cell(Body&& body) const;
+  template <class Body>
+  [[nodiscard]] double max_over_cells(Body&& body) const;
+  /// The cells either side of a d-face along d (none beyond a box side; wrapped if periodic).
+  struct FaceCells {
+    bool has_m = false, has_p = false;  // a cell below / above the face
+    std::size_t m = 0, p = 0;           // their indices
+  };
+  [[nodiscard]] FaceCells face_cells(int d, std::array<int, 3> f) const;
+  /// A face whose velocity is solved for (not a wall, blocked, inlet or periodic alias).
+  [[nodiscard]] static bool solved(std::uint8_t type) {
+    return type == kFaceUnknown || type == kFaceOutlet;
+  }
+  /// (i, j, k) of d-face q and of cell c.
+  [[nodiscard]] std::array<int, 3> face_ijk(int d, std::size_t q) const {
+    const auto nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const auto ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    return {static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
+            static_cast<int>(q / (nx * ny))};
+  }
+  [[nodiscard]] std::array<int, 3> cell_ijk(std::size_t c) const {
+    const auto nx = static_cast<std::size_t>(n_[0]);
+    const auto ny = static_cast<std::size_t>(n_[1]);
+    return {static_cast<int>(c % nx), static_cast<int>((c / nx) % ny),
+            static_cast<int>(c / (nx * ny))};
+  }
+  /// Index of the d-face at f.
+  [[nodiscard]] std::size_t face(int d, const std::array<int, 3>& f) const {
+    return face(d, f[0], f[1], f[2]);
+  }
+
   void build_topology();
   void build_regular();
+  [[nodiscard]] bool regular_stencil(int d, const std::array<int, 3>& f) const;
+  void record_wall_fractions(int d, std::size_t q, const std::array<int, 3>& f);
   void build_inlets();
   void build_jets();
   void update_jet_force();
@@ -391,6 +429,21 @@ class FvSolver {
   double momentum_flux_balance(int d, const std::array<int, 3>& f,
                                double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
+  void normal_momentum_flux(int d, const std::array<long, 3>& fl, double uf, double ef,
+                            double& net) const;
+  /// The gas at one tangential edge of a face's control volume (momentum_edge).
+  struct MomentumEdge {
+    double Ue = 0.0;                    // mean superficial velocity across the edge
+    double ue[2] = {0.0, 0.0};          // the two e-velocities transporting across it
+    bool ue_valid[2] = {false, false};  // which of them exist
+    bool wall = false;                  // a fixed e-face among them
+    double eps = 1.0;                   // gas fraction at the edge
+    double mu = 0.0;                    // viscosity at the edge (molecular + jets' eddy)
+  };
+  [[nodiscard]] MomentumEdge momentum_edge(int d, int e, int s,
+                                           const std::array<long, 3>& fl) const;
+  void edge_momentum_flux(int d, int e, int s, const std::array<int, 3>& f, double uf,
+                          double* wall_implicit, double& net) const;
   // Inline: the loops of every part call them (fv_*.cpp).
   [[nodiscard]] long wrap(int d, long i) const {
     const long n = n_[d];
@@ -398,8 +451,37 @@ class FvSolver {
   }
   [[nodiscard]] bool in_cells(int d, long i) const { return periodic_[d] || (i >= 0 && i < n_[d]); }
   [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
+  /// Variable-step BDF2 coefficients of a step (FvSolver::step; the defaults: BDF1).
+  struct Bdf2 {
+    double a0 = 1.0, a1 = -1.0, a2 = 0.0;  // d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt
+    double x0 = 1.0, x1 = 0.0;             // explicit terms: x0 N^n + x1 N^{n-1}
+  };
+  /// Face fields of one step, from the predictor to the projection and the history.
+  struct StepFaces {
+    std::array<std::vector<double>, 3> ef1;   // face gas fraction at the new time
+    std::array<std::vector<double>, 3> N;     // explicit terms at n
+    std::array<std::vector<double>, 3> wimp;  // implicit wall-stress coefficients (wall distance)
+    std::array<std::vector<double>, 3> U_n;   // superficial velocity at n
+    std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
+  };
+  void predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                        const std::vector<double>& beta, const std::vector<double>& f_explicit,
+                        StepFaces& sf);
+  std::vector<double> project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                              const StepFaces& sf, FvStats& stats);
+  [[nodiscard]] double outlet_pressure(const Point3& x) const;
   void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
                       std::vector<double>& phi, FvStats& stats);
+  struct PressureCache;
+  [[nodiscard]] std::vector<double> pinned_diagonal(
+      const std::array<std::vector<double>, 3>& k) const;
+  [[nodiscard]] double pressure_tolerance(double bn) const;
+  void solve_pressure_multigrid(PressureCache& pc, const std::vector<double>& rhs,
+                                std::vector<double>& phi, FvStats& stats) const;
+  void assemble_pressure_matrix(PressureCache& pc,
+                                const std::array<std::vector<double>, 3>& k) const;
+  void solve_pressure_eigen(PressureCache& pc, const std::vector<double>& rhs,
+                            std::vector<double>& phi, FvStats& stats) const;
   double continuity_residual(const std::vector<double>& deps_dt) const;
   void transport(double dt);
   void exchange(double dt);
@@ -414,6 +496,16 @@ class FvSolver {
     std::array<std::vector<double>, 3> fT, fY;
     std::vector<std::pair<int, std::size_t>> boundary;
   };
+  void scalar_face_fluxes(int d, const std::vector<double>& T, const std::vector<double>& Y,
+                          const std::array<std::vector<double>, 3>& F,
+                          ScalarScratch& scratch) const;
+  void scalar_boundary_fluxes(const std::vector<double>& T, const std::vector<double>& Y,
+                              const std::array<std::vector<double>, 3>& F, BoundaryFlux& out,
+                              ScalarScratch& scratch) const;
+  void scalar_cell_rates(const std::array<std::vector<double>, 3>& F, const ScalarScratch& scratch,
+                         std::vector<double>& rT, std::vector<double>& rY) const;
+  [[nodiscard]] double scalar_cycles_needed(double dt, const std::array<std::vector<double>, 3>& F,
+                                            std::vector<double>& div) const;
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
                     std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch) const;
@@ -470,7 +562,6 @@ class FvSolver {
   double exch_time_ = 0.0;                       // sum of those dt
   ScalarBalance balance_;
 
-  struct PressureCache;
   std::shared_ptr<PressureCache> pcache_;
 
   // Wall seconds by phase (phase_seconds(): momentum, pressure, scalars, other) and the

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
   for (int st = 1; st <= steps; ++st) {
     const auto w0 = std::chrono::steady_clock::now();
     const double c0 = cpu_seconds();
-    const auto stats = solver.step(dt, {}, {}, {});
+    const auto stats = solver.step(dt);
     const double cpu = cpu_seconds() - c0;
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();

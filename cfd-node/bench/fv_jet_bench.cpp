@@ -68,7 +68,7 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   long substeps = 0;
   while (f.time() < t_end - 1e-12) {
-    substeps += f.advance(dt, {}, {}, {}).substeps;
+    substeps += f.advance(dt).substeps;
     if (f.time() > t_end - t_avg + 1e-12) {
       for (std::size_t i = 0; i < xd.size(); ++i) {
         mean_u[i] += dt * fj::axis_velocity(f, kz[i]);

@@ -330,37 +330,35 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   check("vapour_explicit", request.vapour_explicit_size(), nc);
   check("vapour_enthalpy_implicit", request.vapour_enthalpy_implicit_size(), nc);
   check("vapour_enthalpy_explicit", request.vapour_enthalpy_explicit_size(), nc);
-  {
-    // Implicit exchange (FvSolver::exchange), solved exactly in every substep; the time
-    // means of T and Y it used go back in GasFields.exchange_*.
-    auto vec = [](const google::protobuf::RepeatedField<double>& r) {
-      return std::vector<double>(r.begin(), r.end());
-    };
-    ScalarExchange x;
-    x.heat_implicit = vec(request.heat_implicit());
-    x.heat_explicit = vec(request.heat_explicit());
-    x.vapour_implicit = vec(request.vapour_implicit());
-    x.vapour_explicit = vec(request.vapour_explicit());
-    x.enthalpy_implicit = vec(request.vapour_enthalpy_implicit());
-    x.enthalpy_explicit = vec(request.vapour_enthalpy_explicit());
-    exchange_on_ = !x.heat_implicit.empty() || !x.vapour_implicit.empty();
-    if (exchange_on_ && !solver_->setup().transport_scalars) {
-      throw std::invalid_argument(
-          "cfd_advance: implicit heat/vapour exchange needs cfd.fv.transport_scalars = true");
-    }
-    solver_->set_scalar_exchange(std::move(x));
-    solver_->reset_exchange_means();
+  auto vec = [](const google::protobuf::RepeatedField<double>& r) {
+    return std::vector<double>(r.begin(), r.end());
+  };
+  FvStepInput in;
+  // Implicit exchange (FvSolver::exchange), solved exactly in every substep; the time
+  // means of T and Y it used go back in GasFields.exchange_*.
+  ScalarExchange& x = in.exchange;
+  x.heat_implicit = vec(request.heat_implicit());
+  x.heat_explicit = vec(request.heat_explicit());
+  x.vapour_implicit = vec(request.vapour_implicit());
+  x.vapour_explicit = vec(request.vapour_explicit());
+  x.enthalpy_implicit = vec(request.vapour_enthalpy_implicit());
+  x.enthalpy_explicit = vec(request.vapour_enthalpy_explicit());
+  exchange_on_ = !x.heat_implicit.empty() || !x.vapour_implicit.empty();
+  if (exchange_on_ && !solver_->setup().transport_scalars) {
+    throw std::invalid_argument(
+        "cfd_advance: implicit heat/vapour exchange needs cfd.fv.transport_scalars = true");
   }
   // Sources in W/m3 and kg m-3 s-1 per cell, held over the step; the kernel adds them to
   // the open cells and counts them in its balance (scalar_balance()).
-  solver_->set_scalar_sources(
-      std::vector<double>(request.heat_source().begin(), request.heat_source().end()),
-      std::vector<double>(request.vapour_source().begin(), request.vapour_source().end()));
-  std::vector<double> eps(request.gas_fraction().begin(), request.gas_fraction().end());
+  in.heat_source = vec(request.heat_source());
+  in.vapour_source = vec(request.vapour_source());
+  std::vector<double>& eps = in.gas_fraction;
+  eps = vec(request.gas_fraction());
   // A mapped gas fraction of (near) zero would make the face coefficients singular; the
   // densest random packing has eps ~ 0.36, so the floor only guards against mapping noise.
   for (auto& e : eps) e = std::clamp(e, 0.05, 1.0);
-  std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
+  std::vector<double>& beta = in.drag_implicit;
+  beta = vec(request.drag_implicit());
   if (!screen_cells_.empty()) {
     // Screen as a porous zone one cell high (docs/models/distributor.md): sink
     // (K/dz) 1/2 rho |U| U on the superficial velocity U = eps u, i.e. an implicit
@@ -380,7 +378,7 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
                  dz * e[c];
     }
   }
-  const std::vector<double> fx(request.drag_explicit().begin(), request.drag_explicit().end());
+  in.drag_explicit = vec(request.drag_explicit());
   if (first_advance_ && !eps.empty()) {
     // The first mapped packing is the initial state, not a change of eps over one step.
     solver_->set_gas_fraction(eps);
@@ -393,7 +391,7 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   // Computed distributor split: the plenum against the pressure above each part now.
   if (split_) split_->update(*solver_, request.dt());
   const auto t0 = std::chrono::steady_clock::now();
-  const FvStats st = solver_->advance(request.dt(), eps, beta, fx);
+  const FvStats st = solver_->advance(request.dt(), in);
   solve_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   substeps_ += st.substeps;
   cg_iterations_ += st.pressure_iterations;

@@ -2,9 +2,9 @@
 // from the previous step, bit for bit: face velocities and gas fractions, the BDF2
 // history (superficial velocity and explicit terms at n-1, the previous step and gas
 // fraction), pressure, cell gas fraction, the scalars and their own gas fraction, the
-// sources in force, the balances and the clock. The pressure-matrix cache is not saved:
-// it is a pure function of the face coefficients and is rebuilt identically, and every
-// CG solve starts from zero.
+// balances and the clock (the sources and exchange coefficients are inputs of each step). The
+// pressure-matrix cache is not saved: it is a pure function of the face coefficients and is rebuilt
+// identically, and every CG solve starts from zero.
 #include <stdexcept>
 
 #include "wurster/cfd/fv_backend.hpp"
@@ -30,8 +30,6 @@ struct FvStateAccess {
     w.add("T", s.T_);
     w.add("Y", s.Y_);
     w.add("eps_sc", s.eps_sc_);
-    w.add("heat_src", s.heat_src_);
-    w.add("vap_src", s.vap_src_);
     const auto& b = s.balance_;
     w.add("balance",
           std::vector<double>{b.heat_source, b.heat_outflow, b.vapour_source, b.vapour_outflow});
@@ -69,8 +67,8 @@ struct FvStateAccess {
     s.T_ = r.f64("T");
     s.Y_ = r.f64("Y");
     s.eps_sc_ = r.f64("eps_sc");
-    s.heat_src_ = r.f64("heat_src");
-    s.vap_src_ = r.f64("vap_src");
+    // "heat_src" / "vap_src" of older checkpoints: the sources are inputs of every advance
+    // now (FvStepInput), not state.
     const auto b = r.f64("balance");
     if (b.size() != 4) {
       throw node::CheckpointError("fv state '" + r.path() + "': balance has " +

@@ -60,42 +60,6 @@ std::vector<double> FvSolver::cell_pressure_gradient() const {
   return out;
 }
 
-void FvSolver::set_scalar_exchange(ScalarExchange x) {
-  for (const auto* v : {&x.heat_implicit, &x.heat_explicit, &x.vapour_implicit, &x.vapour_explicit,
-                        &x.enthalpy_implicit, &x.enthalpy_explicit}) {
-    if (!v->empty() && v->size() != ncell_) {
-      throw std::invalid_argument("fv: exchange coefficients: " + std::to_string(v->size()) +
-                                  " values, expected one per cell (" + std::to_string(ncell_) +
-                                  ")");
-    }
-  }
-  if (x.heat_implicit.empty() != x.heat_explicit.empty() ||
-      x.vapour_implicit.empty() != x.vapour_explicit.empty() ||
-      x.enthalpy_implicit.empty() != x.enthalpy_explicit.empty()) {
-    throw std::invalid_argument("fv: exchange coefficients come in implicit/explicit pairs");
-  }
-  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
-    for (const double a : *v) {
-      if (!(a >= 0.0)) throw std::invalid_argument("fv: implicit exchange coefficient < 0 or NaN");
-    }
-  }
-  // A solid cell holds no gas: an exchange coefficient there would be heat or vapour that
-  // a particle gives or takes while the gas books nothing (energy and solvent lost). The
-  // coupler maps no particle share into solid cells (GasFields.solid_cell in Ready).
-  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
-    if (v->empty()) continue;
-    for (std::size_t c = 0; c < ncell_; ++c) {
-      if (!open_[c] && (*v)[c] != 0.0) {
-        throw std::invalid_argument("fv: exchange coefficient " + std::to_string((*v)[c]) +
-                                    " in solid cell " + std::to_string(c) +
-                                    " (no gas there; a particle share was mapped into it)");
-      }
-    }
-  }
-  exchange_ = std::move(x);
-  if (exch_T_sum_.size() != ncell_) reset_exchange_means();
-}
-
 void FvSolver::reset_exchange_means() {
   exch_T_sum_.assign(ncell_, 0.0);
   exch_Y_sum_.assign(ncell_, 0.0);
@@ -131,8 +95,7 @@ std::vector<double> FvSolver::exchange_vapour_fraction() const {
 // brings, e = e_b - e_a Y, is then added with the same Y-bar: E = V dt (e_b - e_a Y-bar).
 // Every per-particle amount the coupler hands back is w hA (T_s - T-bar) dt (and likewise),
 // so the particles' totals equal Q, the vapour and E to round-off.
-void FvSolver::exchange(double dt) {
-  const ScalarExchange& x = exchange_;
+void FvSolver::exchange(double dt, const ScalarExchange& x) {
   const bool heat = !x.heat_implicit.empty();
   const bool vap = !x.vapour_implicit.empty();
   if (!heat && !vap) return;
@@ -154,7 +117,7 @@ void FvSolver::exchange(double dt) {
   double q_sum = 0.0, s_sum = 0.0;
   for (std::size_t c = 0; c < ncell_; ++c) {
     if (!open_[c]) {
-      // No exchange in a solid cell (set_scalar_exchange refuses coefficients there); its
+      // No exchange in a solid cell (check_step_input refuses coefficients there); its
       // means are its own (constant) values, not 0 K.
       exch_T_sum_[c] += dt * T_[c];
       exch_Y_sum_[c] += dt * Y_[c];

@@ -334,8 +334,9 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
 // and jets at the new time, then the predicted velocity u* of every solved face (BDF2 with
 // the pressure of the last step, drag point-implicit) and its projection coefficient.
 void FvSolver::predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
-                                const std::vector<double>& beta,
-                                const std::vector<double>& f_explicit, StepFaces& sf) {
+                                const FvStepInput& in, StepFaces& sf) {
+  const std::vector<double>& beta = in.drag_implicit;
+  const std::vector<double>& f_explicit = in.drag_explicit;
   explicit_terms(sf.N, &sf.wimp);
   face_eps(eps1, sf.ef1);
   for (int d = 0; d < 3; ++d) {

@@ -12,16 +12,6 @@ namespace wurster::cfd {
 
 using namespace fv_detail;
 
-void FvSolver::set_scalar_sources(std::vector<double> heat, std::vector<double> vapour) {
-  if (!heat.empty() && heat.size() != ncell_)
-    throw std::invalid_argument("fv: heat source size != cells");
-  if (!vapour.empty() && vapour.size() != ncell_) {
-    throw std::invalid_argument("fv: vapour source size != cells");
-  }
-  heat_src_ = std::move(heat);
-  vap_src_ = std::move(vapour);
-}
-
 double FvSolver::sensible_heat_content() const {
   const double vol = h_[0] * h_[1] * h_[2];
   double sum = 0.0;
@@ -77,14 +67,14 @@ double FvSolver::vapour_content() const {
 // cells only (walls, blocked faces, inlets and outlets adiabatic / zero gradient).
 void FvSolver::scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                             const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                            std::vector<double>& rY, BoundaryFlux& out,
-                            ScalarScratch& scratch) const {
+                            std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch,
+                            const FvStepInput& in) const {
   rT.resize(ncell_);
   rY.resize(ncell_);
   out = BoundaryFlux{};
   for (int d = 0; d < 3; ++d) scalar_face_fluxes(d, T, Y, F, scratch);
   scalar_boundary_fluxes(T, Y, F, out, scratch);
-  scalar_cell_rates(F, scratch, rT, rY);
+  scalar_cell_rates(F, scratch, in, rT, rY);
 }
 
 // Fluxes of T and Y along +d through the interior d-faces (threaded, each face its own
@@ -185,8 +175,8 @@ void FvSolver::scalar_boundary_fluxes(const std::vector<double>& T, const std::v
 // Per cell: what its faces bring (+ lower - upper, direction by direction, in the order the
 // single face loop summed them: bitwise that sum), then the sources.
 void FvSolver::scalar_cell_rates(const std::array<std::vector<double>, 3>& F,
-                                 const ScalarScratch& scratch, std::vector<double>& rT,
-                                 std::vector<double>& rY) const {
+                                 const ScalarScratch& scratch, const FvStepInput& in,
+                                 std::vector<double>& rT, std::vector<double>& rY) const {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
   const double cT = vol / (rho * setup_.heat_capacity);
@@ -224,8 +214,8 @@ void FvSolver::scalar_cell_rates(const std::array<std::vector<double>, 3>& F,
         b -= scratch.fY[d][qh];
       }
     }
-    if (!heat_src_.empty()) a += heat_src_[c] * cT;
-    if (!vap_src_.empty()) b += vap_src_[c] * cY;
+    if (!in.heat_source.empty()) a += in.heat_source[c] * cT;
+    if (!in.vapour_source.empty()) b += in.vapour_source[c] * cY;
     rT[c] = a;
     rY[c] = b;
   });
@@ -240,7 +230,7 @@ void FvSolver::scalar_cell_rates(const std::array<std::vector<double>, 3>& F,
 // dt_s sum_f (|F_f| + D_f) / V <= min(eps) - |d eps_sc| over the sub-cycle (the van Leer
 // correction keeps every neighbour coefficient within [0, |F_f|]: Sweby 1984, SIAM
 // J. Numer. Anal. 21:995, psi <= 2 and psi/r <= 2), so T and Y stay within their bounds.
-void FvSolver::transport(double dt) {
+void FvSolver::transport(double dt, const FvStepInput& in) {
   const double vol = h_[0] * h_[1] * h_[2];
   const double rho = setup_.density;
   std::array<std::vector<double>, 3> F;
@@ -268,12 +258,12 @@ void FvSolver::transport(double dt) {
   double src_heat = 0.0, src_vap = 0.0;
   for (std::size_t c = 0; c < ncell_; ++c) {
     if (!open_[c]) continue;
-    if (!heat_src_.empty()) src_heat += heat_src_[c];
-    if (!vap_src_.empty()) src_vap += vap_src_[c];
+    if (!in.heat_source.empty()) src_heat += in.heat_source[c];
+    if (!in.vapour_source.empty()) src_vap += in.vapour_source[c];
   }
   std::vector<double> rT1, rY1;
   for (int s = 0; s < m; ++s) {
-    scalar_rates(T_, Y_, F, rT, rY, b0, scratch);
+    scalar_rates(T_, Y_, F, rT, rY, b0, scratch, in);
     for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (!open_[c]) {
         T1[c] = T_[c];
@@ -286,7 +276,7 @@ void FvSolver::transport(double dt) {
       Y1[c] = (eps_sc_[c] * Y_[c] + ds * rY[c] / vol) / e1[c];
     });
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
-    scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch);
+    scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch, in);
     for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (!open_[c]) return;
       T_[c] = 0.5 * (eps_sc_[c] * T_[c] + e1[c] * T1[c] + ds * rT1[c] / vol) / e1[c];
@@ -303,7 +293,7 @@ void FvSolver::transport(double dt) {
     balance_.vapour_source += ds * src_vap * vol;
     ++balance_.scalar_substeps;
   }
-  exchange(dt);
+  exchange(dt, in.exchange);
 }
 
 // The sub-cycles transport() needs over dt for bounded stages (at least 1; fractional: the

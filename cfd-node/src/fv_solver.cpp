@@ -109,14 +109,16 @@ double FvSolver::max_stable_dt() const {
   return dt;
 }
 
-FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
-                          const std::vector<double>& beta, const std::vector<double>& f_explicit) {
+FvStats FvSolver::advance(double dt, const FvStepInput& in) {
   if (!(dt > 0.0)) throw std::invalid_argument("fv: advance needs dt > 0");
   const auto t_start = Clock::now();
+  check_step_input(in);
   const double in_steps0 = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3];
+  if (setup_.transport_scalars) reset_exchange_means();
   const double dt_max = max_stable_dt();
   const auto n = static_cast<long>(std::max(1.0, std::ceil(dt / dt_max * (1.0 - 1e-12))));
   const double sub = dt / static_cast<double>(n);
+  const std::vector<double>& eps_end = in.gas_fraction;
   const std::vector<double> eps0 = eps_;
   std::vector<double> eps_s(ncell_);
   FvStats total;
@@ -129,7 +131,7 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
       for_each_index(ncell_, threads_, parallel_,
                      [&](std::size_t c) { eps_s[c] = eps0[c] + w * (eps_end[c] - eps0[c]); });
     }
-    const FvStats st = step(sub, *e, beta, f_explicit);
+    const FvStats st = step_once(sub, *e, in);
     total.substeps += 1;
     total.pressure_iterations += st.pressure_iterations;
     total.max_pressure_iterations =
@@ -138,10 +140,64 @@ FvStats FvSolver::advance(double dt, const std::vector<double>& eps_end,
     total.mass_residual = std::max(total.mass_residual, st.mass_residual);
     total.dt = sub;
   }
-  // What advance() itself spent around its steps (substep choice, eps interpolation).
+  // What advance() itself spent around its steps (input checks, substep choice, eps
+  // interpolation).
   const double in_steps = phase_s_[0] + phase_s_[1] + phase_s_[2] + phase_s_[3] - in_steps0;
   phase_s_[3] += std::max(0.0, seconds_since(t_start) - in_steps);
   return total;
+}
+
+FvStats FvSolver::step(double dt, const FvStepInput& in) {
+  if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
+  const auto t_start = Clock::now();
+  check_step_input(in);
+  if (setup_.transport_scalars) reset_exchange_means();
+  phase_s_[3] += seconds_since(t_start);
+  return step_once(dt, in.gas_fraction, in);
+}
+
+// Sizes of every input, and the exchange coefficients: in pairs, >= 0, none in a solid cell.
+void FvSolver::check_step_input(const FvStepInput& in) const {
+  auto size = [&](const std::vector<double>& v, std::size_t per_cell, const char* what) {
+    if (!v.empty() && v.size() != per_cell * ncell_) {
+      throw std::invalid_argument("fv: " + std::string(what) + ": " + std::to_string(v.size()) +
+                                  " values, expected " + std::to_string(per_cell * ncell_) +
+                                  (per_cell == 1 ? " (one per cell)" : " (3 per cell)"));
+    }
+  };
+  size(in.gas_fraction, 1, "gas fraction");
+  size(in.drag_implicit, 1, "implicit drag (beta)");
+  size(in.drag_explicit, 3, "explicit drag");
+  size(in.heat_source, 1, "heat source");
+  size(in.vapour_source, 1, "vapour source");
+  const ScalarExchange& x = in.exchange;
+  for (const auto* v : {&x.heat_implicit, &x.heat_explicit, &x.vapour_implicit, &x.vapour_explicit,
+                        &x.enthalpy_implicit, &x.enthalpy_explicit}) {
+    size(*v, 1, "exchange coefficients");
+  }
+  if (x.heat_implicit.empty() != x.heat_explicit.empty() ||
+      x.vapour_implicit.empty() != x.vapour_explicit.empty() ||
+      x.enthalpy_implicit.empty() != x.enthalpy_explicit.empty()) {
+    throw std::invalid_argument("fv: exchange coefficients come in implicit/explicit pairs");
+  }
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    for (const double a : *v) {
+      if (!(a >= 0.0)) throw std::invalid_argument("fv: implicit exchange coefficient < 0 or NaN");
+    }
+  }
+  // A solid cell holds no gas: an exchange coefficient there would be heat or vapour that
+  // a particle gives or takes while the gas books nothing (energy and solvent lost). The
+  // coupler maps no particle share into solid cells (GasFields.solid_cell in Ready).
+  for (const auto* v : {&x.heat_implicit, &x.vapour_implicit}) {
+    if (v->empty()) continue;
+    for (std::size_t c = 0; c < ncell_; ++c) {
+      if (!open_[c] && (*v)[c] != 0.0) {
+        throw std::invalid_argument("fv: exchange coefficient " + std::to_string((*v)[c]) +
+                                    " in solid cell " + std::to_string(c) +
+                                    " (no gas there; a particle share was mapped into it)");
+      }
+    }
+  }
 }
 
 std::vector<std::pair<std::string, double>> FvSolver::phase_seconds() const {
@@ -151,16 +207,9 @@ std::vector<std::pair<std::string, double>> FvSolver::phase_seconds() const {
           {"other", phase_s_[3]}};
 }
 
-FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
-                       const std::vector<double>& beta, const std::vector<double>& f_explicit) {
-  if (!(dt > 0.0)) throw std::invalid_argument("fv: step needs dt > 0");
+// One step of dt to the gas fraction eps_new (empty: unchanged), inputs checked.
+FvStats FvSolver::step_once(double dt, const std::vector<double>& eps_new, const FvStepInput& in) {
   const auto t_start = Clock::now();
-  if (!eps_new.empty() && eps_new.size() != ncell_)
-    throw std::invalid_argument("fv: gas fraction size != cells");
-  if (!beta.empty() && beta.size() != ncell_) throw std::invalid_argument("fv: beta size != cells");
-  if (!f_explicit.empty() && f_explicit.size() != 3 * ncell_) {
-    throw std::invalid_argument("fv: explicit drag size != 3 x cells");
-  }
   FvStats stats;
   std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
@@ -178,7 +227,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
     bdf.x1 = -w;
   }
   StepFaces sf;
-  predict_momentum(dt, bdf, eps1, beta, f_explicit, sf);
+  predict_momentum(dt, bdf, eps1, in, sf);
   const auto t_momentum = Clock::now();
   phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
   const std::vector<double> deps = project(dt, bdf, eps1, sf, stats);
@@ -208,7 +257,7 @@ FvStats FvSolver::step(double dt, const std::vector<double>& eps_new,
   phase_s_[3] += seconds_since(t_pressure);
   if (setup_.transport_scalars) {
     const auto t_scalars = Clock::now();
-    transport(dt);
+    transport(dt, in);
     phase_s_[2] += seconds_since(t_scalars);
   }
   return stats;

@@ -246,7 +246,7 @@ TEST(DistributorSplitFv, ComputedSplitAnswersThePressureAbove) {
     Column c = column(beta);
     for (int n = 0; n < 400; ++n) {
       c.split->update(*c.solver, 2e-3);
-      c.solver->advance(2e-3, {}, c.beta, {});
+      c.solver->advance(2e-3, {.drag_implicit = c.beta});
     }
     const auto& q = c.split->flows();
     const auto& b = c.split->parts();

@@ -85,7 +85,7 @@ TEST(FvJet, MomentumFluxAtTheNozzleExit) {
   double sum = 0.0, lo = 1e300, hi = -1e300;
   int n = 0;
   while (f.time() < 0.08 - 1e-12) {
-    f.advance(1e-3, {}, {}, {});
+    f.advance(1e-3);
     if (f.time() < 0.04 + 1e-12) continue;
     const double m = fj::momentum_flux(f, 3);
     sum += m;
@@ -121,7 +121,7 @@ TEST(FvJet, FreeJetCentrelineDecayOnTheCoaterGrid) {
   std::vector<double> mean(xd.size(), 0.0);
   double t_in = 0.0;
   while (f.time() < 0.1 - 1e-12) {
-    f.advance(1e-3, {}, {}, {});
+    f.advance(1e-3);
     if (f.time() <= 0.08 + 1e-12) continue;
     for (std::size_t i = 0; i < xd.size(); ++i) {
       mean[i] +=
@@ -167,7 +167,7 @@ TEST(FvJet, EddyViscosityInTheFastKernelIsBitwiseTheGeneralRoutine) {
     s.momentum_fast_path = fast;
     s.parallel_min_cells = 1;  // thread every loop, the multigrid's included
     wc::FvSolver f(s);
-    for (int i = 0; i < 3; ++i) f.advance(1e-3, {}, {}, {});
+    for (int i = 0; i < 3; ++i) f.advance(1e-3);
     std::array<std::vector<double>, 3> u;
     for (int d = 0; d < 3; ++d) u[d] = f.face_velocity(d);
     return std::make_pair(u, f.pressure());

@@ -283,7 +283,7 @@ MmsResult run_mms(int n, double dt, double t_end) {
   const int steps = static_cast<int>(std::lround(t_end / dt));
   for (int k = 1; k <= steps; ++k) {
     fill(k * dt);  // eps, beta and f at the new time level (BDF2 is implicit in them)
-    solver.step(dt, eps, beta, f);
+    solver.step(dt, {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = f});
   }
   MmsResult r;
   double num = 0.0, den = 0.0;
@@ -384,7 +384,7 @@ PipeResult run_pipe(int n) {
   // Start from the exact profile: what remains to decay is the discretisation error, whose
   // slowest mode (rate 5.78 nu / R^2 = 23 1/s) falls below 1e-6 of it by t = 0.6 s.
   solver.set_velocity([&](const wc::Point3& x, int d) { return d == 2 ? exact(x) : 0.0; });
-  while (solver.time() < 0.6) solver.advance(0.05, {}, {}, {});
+  while (solver.time() < 0.6) solver.advance(0.05);
   PipeResult r;
   const auto& w = solver.face_velocity(2);
   const double h = 1.0 / n;

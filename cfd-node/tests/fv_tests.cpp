@@ -37,7 +37,7 @@ double poiseuille_error(int n) {
   // 1.5 H^2/nu: the slowest transient, exp(-pi^2 nu t / H^2), has decayed to 4e-7 of u_max,
   // far below the discretisation error on these grids (> 1e-4).
   const double t_end = 1.5;
-  while (solver.time() < t_end) solver.advance(0.05, {}, {}, {});
+  while (solver.time() < t_end) solver.advance(0.05);
   double err = 0.0;
   const auto& u = solver.face_velocity(0);
   for (int k = 0; k < n; ++k) {
@@ -92,7 +92,7 @@ TgvRun run_tgv(int n, double dt, double t_end, double nu) {
     return 0.0;
   });
   const long steps = std::lround(t_end / dt);
-  for (long i = 0; i < steps; ++i) solver.step(dt, {}, {}, {});
+  for (long i = 0; i < steps; ++i) solver.step(dt);
   TgvRun r;
   r.u = solver.face_velocity(0);
   const double f = std::exp(-2.0 * nu * t_end);
@@ -174,7 +174,7 @@ TEST(FvGasFraction, TimeVaryingUniformEps) {
     for (int step = 1; step <= 40; ++step) {
       const double dt = 0.01;
       for (auto& e : eps) e = 1.0 + rate * step * dt;
-      solver.step(dt, eps, {}, {});
+      solver.step(dt, {.gas_fraction = eps});
       const auto U = solver.superficial_velocity(2);
       for (int k = 0; k <= 16; ++k) {
         const double z = 0.01 * k;
@@ -218,7 +218,7 @@ TEST(FvPackedBed, ErgunPressureDrop) {
   wc::FvSolver solver(s);
   solver.set_gas_fraction(std::vector<double>(solver.cell_count(), eps));
   const std::vector<double> b(solver.cell_count(), beta);
-  for (int i = 0; i < 50; ++i) solver.advance(1e-3, {}, b, {});
+  for (int i = 0; i < 50; ++i) solver.advance(1e-3, {.drag_implicit = b});
   const auto& p = solver.pressure();
   const double dz = 0.1 / 20;
   const double dpdz = (p[17] - p[2]) / (15 * dz);
@@ -267,7 +267,7 @@ double bed_surface_run(bool flux, std::vector<double>& uc, double& gas_drag, dou
         150.0 * phi * phi * mu / (eps[k] * d * d) + 1.75 * phi * rho * (U / eps[k]) / d;  // 1.2
   }
   solver.set_gas_fraction(eps);
-  for (int i = 0; i < 100; ++i) solver.advance(1e-3, {}, beta, {});
+  for (int i = 0; i < 100; ++i) solver.advance(1e-3, {.drag_implicit = beta});
   const auto u = solver.cell_velocity();
   uc.assign(16, 0.0);
   const double vol = area * h;
@@ -354,7 +354,8 @@ TEST(FvMassConservation, EveryStepToSolverTolerance) {
       beta[c] = 2000.0 * (1.0 - eps[c]);
       fx[3 * c + 2] = 0.1 * beta[c];
     }
-    const auto st = solver.advance(2e-3, eps, beta, fx);
+    const auto st =
+        solver.advance(2e-3, {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = fx});
     worst = std::max(worst, st.mass_residual);
     iters += st.pressure_iterations;
     steps += st.substeps;
@@ -430,7 +431,8 @@ VesselRun run_vessel(wc::PressurePreconditioner pc, int threads, bool fast) {
       beta[c] = 2000.0 * (1.0 - eps[c]);
       fx[3 * c + 2] = 0.1 * beta[c];
     }
-    r.cg += solver.advance(1e-3, eps, beta, fx).pressure_iterations;
+    r.cg += solver.advance(1e-3, {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = fx})
+                .pressure_iterations;
   }
   for (int d = 0; d < 3; ++d) r.u[d] = solver.face_velocity(d);
   r.p = solver.pressure();
@@ -478,7 +480,7 @@ TEST(FvSolverInternals, PlaneCouetteFlowFromAMovingWall) {
   s.viscosity = 1.0;
   s.gravity = {0.0, 0.0, 0.0};
   wc::FvSolver solver(s);
-  while (solver.time() < 1.5) solver.advance(0.05, {}, {}, {});
+  while (solver.time() < 1.5) solver.advance(0.05);
   double err = 0.0;
   for (int k = 0; k < 6; ++k) {
     err = std::max(
@@ -524,7 +526,7 @@ TEST(FvScreen, BlevinsCoefficientsAndTheLayerPressureDrop) {
   const double K = wc::screen_loss_coefficient(U, 0.36, 0.25e-3, s.density, s.viscosity);
   std::vector<double> beta_cells(solver.cell_count(), 0.0);
   beta_cells[5] = K / solver.spacing(2) * 0.5 * s.density * U;
-  for (int n = 0; n < 20; ++n) solver.advance(1e-3, {}, beta_cells, {});
+  for (int n = 0; n < 20; ++n) solver.advance(1e-3, {.drag_implicit = beta_cells});
   const double dp = solver.pressure()[4] - solver.pressure()[6];
   std::printf("screen layer: dp = %.6f Pa, K 1/2 rho U^2 = %.6f Pa (K = %.4f)\n", dp,
               K * 0.5 * s.density * U * U, K);

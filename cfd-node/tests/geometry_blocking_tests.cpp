@@ -70,8 +70,7 @@ TEST(CfdGeometryBlocking, Strea1FlowConservesMassAndBlocksTube) {
     }
   }
   double worst = 0.0;
-  for (int n = 0; n < 10; ++n)
-    worst = std::max(worst, solver.advance(2e-3, {}, {}, {}).mass_residual);
+  for (int n = 0; n < 10; ++n) worst = std::max(worst, solver.advance(2e-3).mass_residual);
   std::printf(
       "strea1 (flat) blocking: %zu solid cells of %zu, %zu tube faces blocked; max continuity "
       "residual %.2e m3/s\n",
@@ -323,7 +322,7 @@ cfd:
     // Cone r <= 2.5 S (z - x0), x0 = 4 d, or the nozzle's columns (5.5 mm from the axis).
     EXPECT_LE(std::hypot(x[0], x[1]), std::max(2.5 * 0.094 * (x[2] - 0.02), 0.0056));
   }
-  for (int s = 0; s < 3; ++s) solver.advance(1e-3, {}, {}, {});
+  for (int s = 0; s < 3; ++s) solver.advance(1e-3);
   int forced = 0;
   for (std::size_t q = 0; q < solver.jet_force().size(); ++q) {
     if (solver.jet_force()[q] == 0.0) continue;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 #include <numbers>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -58,7 +59,7 @@ double gaussian_error(int n, double k) {
   std::vector<double> T0(solver.cell_count());
   for (std::size_t c = 0; c < T0.size(); ++c) T0[c] = gaussian(solver.cell_centre(c)[0], 0.0, u, k);
   solver.set_scalars(T0, {});
-  solver.advance(t_end, {}, {}, {});
+  solver.advance(t_end);
   double err = 0.0;
   for (std::size_t c = 0; c < T0.size(); ++c) {
     err += std::abs(solver.temperature()[c] - gaussian(solver.cell_centre(c)[0], t_end, u, k));
@@ -99,7 +100,7 @@ TEST(FvScalar, StepStaysBounded1D) {
   solver.set_scalars({}, Y);
   double lo = 1.0, hi = 0.0;
   for (int n = 0; n < 50; ++n) {
-    solver.advance(0.02, {}, {}, {});
+    solver.advance(0.02);
     for (const double y : solver.vapour_fraction()) {
       lo = std::min(lo, y);
       hi = std::max(hi, y);
@@ -154,7 +155,7 @@ TEST(FvScalar, BoundedInVesselWithVaryingGasFraction) {
   double tlo = 1e9, thi = 0.0, ylo = 1.0, yhi = 0.0;
   for (int n = 1; n <= 15; ++n) {
     vessel_eps(solver, n * 2e-3, eps, beta, fx);
-    solver.advance(2e-3, eps, beta, fx);
+    solver.advance(2e-3, {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = fx});
     for (std::size_t c = 0; c < nc; ++c) {
       if (!solver.cell_open(c)) continue;
       tlo = std::min(tlo, solver.temperature()[c]);
@@ -190,10 +191,11 @@ TEST(FvScalar, ThreadsGiveBitwiseTheSameScalars) {
     for (std::size_t c = 0; c < nc; ++c) {
       if (solver.cell_open(c)) Q[c] = 1e5 * std::sin(90.0 * solver.cell_centre(c)[0]);
     }
-    solver.set_scalar_sources(Q, {});
     for (int n = 1; n <= 4; ++n) {
       vessel_eps(solver, n * 2e-3, eps, beta, fx);
-      solver.advance(2e-3, eps, beta, fx);
+      solver.advance(
+          2e-3,
+          {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = fx, .heat_source = Q});
     }
     const auto& b = solver.scalar_balance();
     return std::make_tuple(solver.temperature(), solver.vapour_fraction(),
@@ -224,12 +226,15 @@ TEST(FvScalar, ContentChangesBySourcesMinusOutflow) {
     Q[c] = 2e5 * std::sin(80.0 * x[0]) * std::cos(30.0 * x[2]) + 5e4;
     S[c] = 0.5 * std::cos(70.0 * x[1]) * std::sin(40.0 * x[2]) + 0.1;
   }
-  solver.set_scalar_sources(Q, S);
   const double h0 = solver.heat_content(), m0 = solver.vapour_content();
   double worst_h = 0.0, worst_m = 0.0;
   for (int n = 1; n <= 15; ++n) {
     vessel_eps(solver, n * 2e-3, eps, beta, fx);
-    solver.advance(2e-3, eps, beta, fx);
+    solver.advance(2e-3, {.gas_fraction = eps,
+                          .drag_implicit = beta,
+                          .drag_explicit = fx,
+                          .heat_source = Q,
+                          .vapour_source = S});
     const auto& b = solver.scalar_balance();
     worst_h =
         std::max(worst_h, std::abs(solver.heat_content() - h0 - (b.heat_source - b.heat_outflow)));
@@ -266,8 +271,8 @@ TEST(FvScalar, UniformSourceHeatsClosedBox) {
     const std::size_t nc = solver.cell_count();
     solver.set_gas_fraction(std::vector<double>(nc, e));
     const double Q = 1000.0, S = 0.01;
-    solver.set_scalar_sources(std::vector<double>(nc, Q), std::vector<double>(nc, S));
-    solver.advance(1.0, {}, {}, {});
+    solver.advance(1.0, {.heat_source = std::vector<double>(nc, Q),
+                         .vapour_source = std::vector<double>(nc, S)});
     const double dT = Q * 1.0 / (e * s.density * s.heat_capacity);
     const double dY = S * 1.0 / (e * s.density);
     double eT = 0.0, eY = 0.0;
@@ -321,10 +326,8 @@ TEST(FvScalarExchange, StiffRelaxationIsExactInAClosedBox) {
     x.vapour_explicit.assign(nc, aY * ys);
     x.enthalpy_implicit.assign(nc, aY * e_sens);
     x.enthalpy_explicit.assign(nc, aY * ys * e_sens);
-    solver.set_scalar_exchange(x);
-    solver.reset_exchange_means();
     const double h0 = solver.sensible_heat_content(), m0 = solver.vapour_content();
-    solver.advance(dt, {}, {}, {});
+    solver.advance(dt, {.exchange = x});
     const double r = dt / tau;
     const double y_exact = ys + (s.initial_vapour_fraction - ys) * std::exp(-r);
     const double y_mean = ys + (s.initial_vapour_fraction - ys) * (-std::expm1(-r) / r);
@@ -386,12 +389,12 @@ TEST(FvScalarExchange, BalanceClosesWithFlowInletsAndOutlet) {
     x.enthalpy_implicit[c] = a / 1000.0 * 5e4;
     x.enthalpy_explicit[c] = a / 1000.0 * 0.03 * 5e4;
   }
-  solver.set_scalar_exchange(x);
   const double h0 = solver.sensible_heat_content(), m0 = solver.vapour_content();
   double worst_h = 0.0, worst_m = 0.0, tlo = 1e9, thi = 0.0;
   for (int n = 1; n <= 15; ++n) {
     vessel_eps(solver, n * 2e-3, eps, beta, fx);
-    solver.advance(2e-3, eps, beta, fx);
+    solver.advance(
+        2e-3, {.gas_fraction = eps, .drag_implicit = beta, .drag_explicit = fx, .exchange = x});
     const auto& b = solver.scalar_balance();
     worst_h = std::max(worst_h, std::abs(solver.sensible_heat_content() - h0 -
                                          (b.inlet_heat - b.outlet_heat + b.exchange_heat)));
@@ -437,10 +440,67 @@ TEST(FvScalarExchange, CoefficientsInASolidCellAreRefusedNamingIt) {
   x.heat_implicit[solid] = 1.0;
   x.heat_explicit[solid] = 300.0;
   try {
-    solver.set_scalar_exchange(x);
+    solver.advance(1e-3, {.exchange = x});
     ADD_FAILURE() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("solid cell " + std::to_string(solid)), std::string::npos)
         << e.what();
   }
+}
+
+// --- the inputs of a step (FvStepInput) ---------------------------------------------------
+
+TEST(FvStepInput, SourcesAndExchangeActForOneAdvanceOnly) {
+  // Nothing of an advance's inputs stays behind for the next one: a closed box at rest
+  // heated by a source and an exchange in one advance, then an advance with no inputs.
+  wc::FvSetup s;
+  s.cells = {4, 4, 4};
+  s.lower = {0.0, 0.0, 0.0};
+  s.upper = {0.04, 0.04, 0.04};
+  s.sides.fill(wc::SideType::kWall);
+  s.gravity = {0.0, 0.0, 0.0};
+  s.transport_scalars = true;
+  wc::FvSolver solver(s);
+  const std::size_t nc = solver.cell_count();
+  wc::ScalarExchange x;
+  x.heat_implicit.assign(nc, 1e3);
+  x.heat_explicit.assign(nc, 1e3 * 320.0);
+  solver.advance(1e-2, {.heat_source = std::vector<double>(nc, 1e3), .exchange = x});
+  const auto& b = solver.scalar_balance();
+  const double src = b.heat_source, exch = b.exchange_heat, h1 = solver.heat_content();
+  const auto t1 = solver.temperature();
+  EXPECT_GT(src, 0.0);
+  EXPECT_GT(exch, 0.0);
+  EXPECT_NE(solver.exchange_temperature(), t1);  // the mean over the advance, not the end
+  solver.advance(1e-2);
+  EXPECT_EQ(b.heat_source, src);  // no source any more: not one more joule booked
+  EXPECT_EQ(b.exchange_heat, exch);
+  // At rest with uniform T nothing moves; T1 = (eps T + 0) / eps may round by an ulp.
+  EXPECT_NEAR(solver.heat_content(), h1, 1e-12 * h1);
+  for (std::size_t c = 0; c < nc; ++c) EXPECT_NEAR(solver.temperature()[c], t1[c], 1e-12 * t1[c]);
+  // No exchange in this advance: its "mean" is the cell value itself.
+  EXPECT_EQ(solver.exchange_temperature(), solver.temperature());
+}
+
+TEST(FvStepInput, AnInputOfTheWrongSizeIsRefusedNamingIt) {
+  wc::FvSetup s;
+  s.cells = {3, 3, 3};
+  wc::FvSolver solver(s);
+  const std::size_t nc = solver.cell_count();
+  auto refused = [&](const wc::FvStepInput& in, const std::string& want) {
+    try {
+      solver.advance(1e-3, in);
+      ADD_FAILURE() << "expected a refusal naming " << want;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  };
+  refused({.drag_explicit = std::vector<double>(nc, 0.0)},
+          "explicit drag: " + std::to_string(nc) + " values, expected " + std::to_string(3 * nc));
+  refused({.gas_fraction = std::vector<double>(nc + 1, 1.0)}, "gas fraction");
+  refused({.heat_source = std::vector<double>(2, 0.0)}, "heat source");
+  wc::ScalarExchange x;
+  x.heat_implicit.assign(nc, 1.0);  // without its explicit half
+  refused({.exchange = x}, "implicit/explicit pairs");
+  EXPECT_EQ(solver.time(), 0.0);  // refused before anything moved
 }

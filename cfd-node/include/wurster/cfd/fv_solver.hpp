@@ -199,6 +199,20 @@ struct ScalarExchange {
   std::vector<double> enthalpy_implicit, enthalpy_explicit;  // W m-3 (per unit Y), W m-3
 };
 
+/// What one FvSolver::advance() or step() takes from the particles, held over its dt.
+/// Every vector is empty (zero; for the gas fraction: unchanged) or one value per cell (three
+/// per cell, x fastest, for the explicit drag).
+struct FvStepInput {
+  /// Gas fraction at the end of the step; advance() reaches it linearly over its substeps.
+  std::vector<double> gas_fraction{};
+  std::vector<double> drag_implicit{};  ///< beta = sum K_p / V_cell, kg m-3 s-1
+  std::vector<double> drag_explicit{};  ///< f_exp = sum K_p v_p / V_cell, N/m3, 3 per cell
+  // Only with FvSetup::transport_scalars (ignored otherwise):
+  std::vector<double> heat_source{};    ///< Q, W/m3
+  std::vector<double> vapour_source{};  ///< S, kg m-3 s-1
+  ScalarExchange exchange{};            ///< implicit heat and vapour exchange (FvSolver::exchange)
+};
+
 /// Running totals of the scalar balances since construction (or reset_scalar_balance()).
 struct ScalarBalance {
   double heat_source = 0.0;     ///< integral of Q dV dt, J
@@ -232,25 +246,15 @@ class FvSolver {
   /// hydrostatic pressure. Throws std::invalid_argument for an inconsistent setup.
   explicit FvSolver(FvSetup setup);
 
-  /// Advances by `dt` in substeps limited by the Courant and diffusion numbers. `eps_end`
-  /// is the gas fraction at the end (cells; empty: unchanged), linearly interpolated in
-  /// time over the substeps; `beta` (cells, kg m-3 s-1) and `f_explicit` (3 per cell,
-  /// N/m3) are held over dt (empty: zero).
-  FvStats advance(double dt, const std::vector<double>& eps_end, const std::vector<double>& beta,
-                  const std::vector<double>& f_explicit);
-  /// One step of exactly dt with the gas fraction eps_new at its end (same conventions).
-  FvStats step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
-               const std::vector<double>& f_explicit);
-  /// Per-cell heat source Q (W/m3) and vapour source S (kg m-3 s-1) held until the next
-  /// call (empty: zero). Used only with transport_scalars.
-  void set_scalar_sources(std::vector<double> heat, std::vector<double> vapour);
-  /// Coefficients of the implicit exchange (ScalarExchange), held until the next call; only
-  /// with transport_scalars. Throws std::invalid_argument for a vector of the wrong size.
-  void set_scalar_exchange(ScalarExchange exchange);
-  /// Restarts the time means of exchange_temperature() / exchange_vapour_fraction().
-  void reset_exchange_means();
-  /// Per cell, the time mean since reset_exchange_means() of the T (K) and Y the exchange
-  /// used (T-bar, Y-bar of FvSolver::exchange); the cell value where no time has passed.
+  /// Advances by `dt` in substeps limited by the Courant and diffusion numbers, with the
+  /// inputs `in` (FvStepInput) held over dt. Throws std::invalid_argument for an input of
+  /// the wrong size, or exchange coefficients that are negative or in a solid cell.
+  FvStats advance(double dt, const FvStepInput& in = {});
+  /// One step of exactly dt, in.gas_fraction at its end (same inputs as advance()).
+  FvStats step(double dt, const FvStepInput& in = {});
+  /// Per cell, the time mean over the last advance() or step() of the T (K) and Y the
+  /// exchange used (T-bar, Y-bar of FvSolver::exchange); the cell value where no time has
+  /// passed or there was no exchange.
   [[nodiscard]] std::vector<double> exchange_temperature() const;
   [[nodiscard]] std::vector<double> exchange_vapour_fraction() const;
   /// Sensible enthalpy sum eps rho c_p (T - T_ref) V over the open cells, J.
@@ -465,8 +469,7 @@ class FvSolver {
     std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
   };
   void predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
-                        const std::vector<double>& beta, const std::vector<double>& f_explicit,
-                        StepFaces& sf);
+                        const FvStepInput& in, StepFaces& sf);
   std::vector<double> project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
                               const StepFaces& sf, FvStats& stats);
   [[nodiscard]] double outlet_pressure(const Point3& x) const;
@@ -483,8 +486,11 @@ class FvSolver {
   void solve_pressure_eigen(PressureCache& pc, const std::vector<double>& rhs,
                             std::vector<double>& phi, FvStats& stats) const;
   double continuity_residual(const std::vector<double>& deps_dt) const;
-  void transport(double dt);
-  void exchange(double dt);
+  void check_step_input(const FvStepInput& in) const;
+  FvStats step_once(double dt, const std::vector<double>& eps_new, const FvStepInput& in);
+  void reset_exchange_means();
+  void transport(double dt, const FvStepInput& in);
+  void exchange(double dt, const ScalarExchange& x);
   /// Boundary fluxes of one evaluation of scalar_rates (phi m3/s; heat relative to T_ref).
   struct BoundaryFlux {
     double out_T = 0.0, out_Y = 0.0;        // net, all boundary faces, absolute T
@@ -503,12 +509,14 @@ class FvSolver {
                               const std::array<std::vector<double>, 3>& F, BoundaryFlux& out,
                               ScalarScratch& scratch) const;
   void scalar_cell_rates(const std::array<std::vector<double>, 3>& F, const ScalarScratch& scratch,
-                         std::vector<double>& rT, std::vector<double>& rY) const;
+                         const FvStepInput& in, std::vector<double>& rT,
+                         std::vector<double>& rY) const;
   [[nodiscard]] double scalar_cycles_needed(double dt, const std::array<std::vector<double>, 3>& F,
                                             std::vector<double>& div) const;
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch) const;
+                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch,
+                    const FvStepInput& in) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};
@@ -556,8 +564,6 @@ class FvSolver {
 
   std::vector<double> T_, Y_;   // cell temperature and vapour fraction
   std::vector<double> eps_sc_;  // gas fraction of the scalar transport (see heat_content)
-  std::vector<double> heat_src_, vap_src_;
-  ScalarExchange exchange_;
   std::vector<double> exch_T_sum_, exch_Y_sum_;  // sum over exchange steps of dt T-bar, dt Y-bar
   double exch_time_ = 0.0;                       // sum of those dt
   ScalarBalance balance_;

@@ -501,72 +501,11 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
     }
   }
   if (!screen_cells_.empty()) {
-    // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
-    // boundary, so report K 1/2 rho U^2 at the layer's mean superficial speed, and the
-    // measured mean dp between the screen cells and the cells just above them.
-    const auto u = solver_->cell_velocity();
-    const auto& e = solver_->gas_fraction();
-    double usum = 0.0, dpsum = 0.0;
-    int cnt2 = 0;
-    const int nx = solver_->cells(0), ny = solver_->cells(1);
-    for (const auto c : screen_cells_) {
-      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
-                                        u[3 * c + 2] * u[3 * c + 2]);
-      usum += U;
-      const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-      if (above < solver_->cell_count() && solver_->cell_open(above)) {
-        dpsum += p[c] - p[above] + s.density * s.gravity[2] * solver_->spacing(2);
-        ++cnt2;
-      }
-    }
-    const double Um = usum / static_cast<double>(screen_cells_.size());
-    const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
-                                             s.density, s.viscosity);
-    os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
-       << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
-       << " Pa; mean p(screen cell) - p(above) "
-       << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+    os << screen_summary();
     cut(Diagnostic::Topic::kScreen);
   }
   if (tube_radius_ > 0.0) {
-    // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
-    const double zm = 0.5 * (tube_z0_ + tube_z1_);
-    const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
-                             0, solver_->cells(2));
-    const auto W = solver_->superficial_velocity(2);
-    const double area = solver_->spacing(0) * solver_->spacing(1);
-    double q_tube = 0.0, q_out = 0.0;
-    for (int j = 0; j < solver_->cells(1); ++j) {
-      for (int i = 0; i < solver_->cells(0); ++i) {
-        const std::size_t q = solver_->face(2, i, j, k);
-        const auto x = solver_->face_centre(2, q);
-        const double flow = W[q] * area;
-        (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
-      }
-    }
-    const double tot = q_tube + q_out;
-    os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
-       << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
-    if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
-    // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
-    double r_min = 1e300, w_sum = 0.0;
-    int w_n = 0;
-    const auto& w = solver_->face_velocity(2);
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int j = 0; j < solver_->cells(1); ++j) {
-        for (int i = 0; i < solver_->cells(0); ++i) {
-          const std::size_t q = solver_->face(2, i, j, k);
-          const auto x = solver_->face_centre(2, q);
-          const double r = std::hypot(x[0], x[1]);
-          if (pass == 0) r_min = std::min(r_min, r);
-          if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
-            w_sum += w[q];
-            ++w_n;
-          }
-        }
-      }
-    }
-    os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+    os << tube_flow_summary();
     cut(Diagnostic::Topic::kTubeFlow);
   }
   if (!s.jets.empty()) {
@@ -588,6 +527,84 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
     cut(Diagnostic::Topic::kJet);
   }
   return out;
+}
+
+// The screen layer (docs/models/distributor.md): its loss and the pressure change across it.
+std::string FvBackend::screen_summary() const {
+  std::ostringstream os;
+  const auto& s = solver_->setup();
+  const auto& p = solver_->pressure();
+  // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
+  // boundary, so report K 1/2 rho U^2 at the layer's mean superficial speed, and the
+  // measured mean dp between the screen cells and the cells just above them.
+  const auto u = solver_->cell_velocity();
+  const auto& e = solver_->gas_fraction();
+  double usum = 0.0, dpsum = 0.0;
+  int cnt2 = 0;
+  const int nx = solver_->cells(0), ny = solver_->cells(1);
+  for (const auto c : screen_cells_) {
+    const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
+                                      u[3 * c + 2] * u[3 * c + 2]);
+    usum += U;
+    const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+    if (above < solver_->cell_count() && solver_->cell_open(above)) {
+      dpsum += p[c] - p[above] + s.density * s.gravity[2] * solver_->spacing(2);
+      ++cnt2;
+    }
+  }
+  const double Um = usum / static_cast<double>(screen_cells_.size());
+  const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
+                                           s.density, s.viscosity);
+  os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
+     << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
+     << " Pa; mean p(screen cell) - p(above) "
+     << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+  return os.str();
+}
+
+// The gas up the tube and through the annulus at mid-tube height, and on the axis there.
+std::string FvBackend::tube_flow_summary() const {
+  std::ostringstream os;
+  const auto& s = solver_->setup();
+  // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
+  const double zm = 0.5 * (tube_z0_ + tube_z1_);
+  const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
+                           0, solver_->cells(2));
+  const auto W = solver_->superficial_velocity(2);
+  const double area = solver_->spacing(0) * solver_->spacing(1);
+  double q_tube = 0.0, q_out = 0.0;
+  for (int j = 0; j < solver_->cells(1); ++j) {
+    for (int i = 0; i < solver_->cells(0); ++i) {
+      const std::size_t q = solver_->face(2, i, j, k);
+      const auto x = solver_->face_centre(2, q);
+      const double flow = W[q] * area;
+      (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
+    }
+  }
+  const double tot = q_tube + q_out;
+  os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
+     << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
+  if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
+  // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
+  double r_min = 1e300, w_sum = 0.0;
+  int w_n = 0;
+  const auto& w = solver_->face_velocity(2);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < solver_->cells(1); ++j) {
+      for (int i = 0; i < solver_->cells(0); ++i) {
+        const std::size_t q = solver_->face(2, i, j, k);
+        const auto x = solver_->face_centre(2, q);
+        const double r = std::hypot(x[0], x[1]);
+        if (pass == 0) r_min = std::min(r_min, r);
+        if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
+          w_sum += w[q];
+          ++w_n;
+        }
+      }
+    }
+  }
+  os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+  return os.str();
 }
 
 }  // namespace wurster::cfd

@@ -57,6 +57,8 @@ class FvBackend final : public Backend {
   /// fields() and the solid cells (GasFields.solid_cell): what Ready carries.
   v1::GasFields ready_fields() const;
   std::string split_summary() const;
+  std::string screen_summary() const;
+  std::string tube_flow_summary() const;
 
   std::unique_ptr<FvSolver> solver_;
   v1::GridDescriptor grid_;

@@ -7,26 +7,18 @@
 // Prints one line per step (wall s, CPU s of the process, CG iterations) and a summary
 // line "summary: ..." with the mean wall and CPU time per step (steps 2..S, the first
 // step's projection from rest excluded as OpenFOAM's start-up is) per million cells.
-#include <time.h>
-
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 
+#include "bench_timing.hpp"
 #include "wurster/cfd/fv_solver.hpp"
 
 namespace wc = wurster::cfd;
 
 namespace {
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 [[noreturn]] void usage() {
   std::fprintf(stderr,
@@ -102,12 +94,8 @@ int main(int argc, char** argv) {
   double cpu_sum = 0.0;
   long cg_sum = 0;
   for (int st = 1; st <= steps; ++st) {
-    const auto w0 = std::chrono::steady_clock::now();
-    const double c0 = cpu_seconds();
-    const auto stats = solver.step(dt);
-    const double cpu = cpu_seconds() - c0;
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    wc::FvStats stats;
+    const auto [wall, cpu] = wurster::cfd::bench::time_call([&] { stats = solver.step(dt); });
     std::printf(
         "step %d: wall %.4f s, cpu %.4f s, CG %ld, rel. residual %.2e, continuity %.2e m3/s\n", st,
         wall, cpu, stats.pressure_iterations, stats.pressure_error, stats.mass_residual);
@@ -125,11 +113,17 @@ int main(int argc, char** argv) {
   for (int k = n / 8; k < n; k += n / 8)
     std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
   std::printf("\n");
-  std::printf(
-      "summary: code fv cells %d threads %d steps %d wall_per_step %.5f cpu_per_step %.5f "
-      "wall_per_step_per_Mcell %.5f cpu_per_step_per_Mcell %.5f cell_steps_per_s %.0f "
-      "cg_per_step %.1f\n",
-      n, threads, steps - 1, wall_sum / m, cpu_sum / m, wall_sum / m / (cells * 1e-6),
-      cpu_sum / m / (cells * 1e-6), cells * m / wall_sum, static_cast<double>(cg_sum) / m);
+  wurster::cfd::bench::Summary sum;
+  sum.add("code", std::string("fv"));
+  sum.add("cells", static_cast<long>(n));
+  sum.add("threads", static_cast<long>(threads));
+  sum.add("steps", static_cast<long>(steps - 1));
+  sum.add("wall_per_step", wall_sum / m, "%.5f");
+  sum.add("cpu_per_step", cpu_sum / m, "%.5f");
+  sum.add("wall_per_step_per_Mcell", wall_sum / m / (cells * 1e-6), "%.5f");
+  sum.add("cpu_per_step_per_Mcell", cpu_sum / m / (cells * 1e-6), "%.5f");
+  sum.add("cell_steps_per_s", cells * m / wall_sum, "%.0f");
+  sum.add("cg_per_step", static_cast<double>(cg_sum) / m, "%.1f");
+  sum.print();
   return 0;
 }

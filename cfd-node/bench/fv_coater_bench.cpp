@@ -21,17 +21,15 @@
 // (--bed 0: gas only, no particles: eps 1, no drag.)
 // Runs N coupling steps to let the gas settle on the bed, then times M; prints one line
 // per timed step and a line "summary: ..." (means over the M steps).
-#include <time.h>
-
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
+#include "bench_timing.hpp"
 #include "wurster/cfd/fv_backend.hpp"
 #include "wurster/drag/drag_law.hpp"
 #include "wurster/geometry/vessel_config.hpp"
@@ -40,12 +38,6 @@
 namespace wc = wurster::cfd;
 
 namespace {
-
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 [[noreturn]] void usage() {
   std::fprintf(stderr,
@@ -256,11 +248,7 @@ int main(int argc, char** argv) {
     }
     const auto p0 = phases();
     const auto s0 = solver.cumulative_stats();
-    const auto w0 = std::chrono::steady_clock::now();
-    const double c0 = cpu_seconds();
-    fields = backend.advance(req);
-    const double cp = cpu_seconds() - c0;
-    const double w = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    const auto [w, cp] = wurster::cfd::bench::time_call([&] { fields = backend.advance(req); });
     const auto p1 = phases();
     const auto s1 = solver.cumulative_stats();
     if (st <= warmup) continue;
@@ -303,16 +291,26 @@ int main(int argc, char** argv) {
   }
   const double m = static_cast<double>(wall.size());
   const double cs = static_cast<double>(ns) * static_cast<double>(nc);
-  std::printf(
-      "summary: code fv-coater cells %zu threads %d scalars %d steps %d substeps_per_step %.2f "
-      "cg_per_substep %.2f max_rel_residual %.2e wall_per_step %.5f cpu_per_step %.5f "
-      "cell_steps_per_s %.0f "
-      "us_per_cell_step %.4f cpu_us_per_cell_step %.4f "
-      "momentum %.4f pressure %.4f scalars %.4f other %.4f scalar_cycles_per_substep %.2f\n",
-      nc, threads, scalars, steps, static_cast<double>(ns) / m,
-      static_cast<double>(ncg) / static_cast<double>(ns), max_res, sw / m, sc / m, cs / sw,
-      1e6 * sw / cs, 1e6 * sc / cs, 1e6 * sm / cs, 1e6 * sp / cs, 1e6 * ss / cs, 1e6 * so / cs,
-      sub_cycles);
+  wurster::cfd::bench::Summary sum;
+  sum.add("code", std::string("fv-coater"));
+  sum.add("cells", static_cast<long>(nc));
+  sum.add("threads", static_cast<long>(threads));
+  sum.add("scalars", static_cast<long>(scalars));
+  sum.add("steps", static_cast<long>(steps));
+  sum.add("substeps_per_step", static_cast<double>(ns) / m, "%.2f");
+  sum.add("cg_per_substep", static_cast<double>(ncg) / static_cast<double>(ns), "%.2f");
+  sum.add("max_rel_residual", max_res, "%.2e");
+  sum.add("wall_per_step", sw / m, "%.5f");
+  sum.add("cpu_per_step", sc / m, "%.5f");
+  sum.add("cell_steps_per_s", cs / sw, "%.0f");
+  sum.add("us_per_cell_step", 1e6 * sw / cs, "%.4f");
+  sum.add("cpu_us_per_cell_step", 1e6 * sc / cs, "%.4f");
+  sum.add("momentum", 1e6 * sm / cs, "%.4f");
+  sum.add("pressure", 1e6 * sp / cs, "%.4f");
+  sum.add("scalars", 1e6 * ss / cs, "%.4f");
+  sum.add("other", 1e6 * so / cs, "%.4f");
+  sum.add("scalar_cycles_per_substep", sub_cycles, "%.2f");
+  sum.print();
   // What limits the substep (FvSolver::max_stable_dt: sum over d of max |u_d| / h_d): the
   // fastest face of each direction, and how many faces are within 80 % of it.
   for (int d = 0; d < 3; ++d) {

@@ -312,15 +312,19 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
 void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
                               std::array<std::vector<double>, 3>* wall_implicit) const {
   for (int d = 0; d < 3; ++d) {
-    out[d].assign(u_[d].size(), 0.0);
+    out[d].resize(u_[d].size());  // every face written below (0 where not solved)
     double* imp = nullptr;
     if (wall_implicit != nullptr) {
-      (*wall_implicit)[d].assign(wall_frac_[d].empty() ? 0 : u_[d].size(), 0.0);
+      (*wall_implicit)[d].resize(wall_frac_[d].empty() ? 0 : u_[d].size());
       if (!wall_frac_[d].empty()) imp = (*wall_implicit)[d].data();
     }
     auto& o = out[d];
     for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
-      if (!solved(face_type_[d][q])) return;
+      if (imp != nullptr) imp[q] = 0.0;  // summed into by momentum_flux_balance
+      if (!solved(face_type_[d][q])) {
+        o[q] = 0.0;
+        return;
+      }
       if (regular_[d][q] && setup_.momentum_fast_path) {
         o[q] = momentum_flux_regular(d, f);
       } else {
@@ -350,11 +354,14 @@ void FvSolver::predict_momentum(double dt, const Bdf2& bdf, const std::vector<do
   const double rho = setup_.density;
   // Predictor, face by face.
   for (int d = 0; d < 3; ++d) {
-    sf.coef[d].assign(u_[d].size(), 0.0);
+    sf.coef[d].resize(u_[d].size());  // every face written below (0 where not solved)
     const auto& ef1 = sf.ef1[d];
     const auto& wimp = sf.wimp[d];
     for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
-      if (!solved(face_type_[d][q])) return;
+      if (!solved(face_type_[d][q])) {
+        sf.coef[d][q] = 0.0;
+        return;
+      }
       const FaceCells fc = face_cells(d, f);
       const std::size_t im = fc.m;
       const std::size_t ip = fc.p;

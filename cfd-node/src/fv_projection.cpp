@@ -50,25 +50,30 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   // Made on first use (its type is complete in this file only).
   if (!pcache_) pcache_ = std::make_shared<PressureCache>();
   auto& pc = *pcache_;
-  std::vector<double> kflat;
-  kflat.reserve(k[0].size() + k[1].size() + k[2].size());
-  for (int d = 0; d < 3; ++d) kflat.insert(kflat.end(), k[d].begin(), k[d].end());
-  if (setup_.preconditioner == PressurePreconditioner::kMultigrid) {
-    if (!pc.ready || kflat != pc.k) {
+  // The matrix (or hierarchy) is rebuilt only when the coefficients changed: compared in
+  // place with those it was built from, copied only then.
+  const std::size_t nk = k[0].size() + k[1].size() + k[2].size();
+  bool same = pc.ready && pc.k.size() == nk;
+  for (std::size_t d = 0, off = 0; d < 3 && same; off += k[d].size(), ++d) {
+    same = std::equal(k[d].begin(), k[d].end(), pc.k.begin() + static_cast<long>(off));
+  }
+  const bool multigrid = setup_.preconditioner == PressurePreconditioner::kMultigrid;
+  if (!same) {
+    if (multigrid) {
       pc.mg.setup(n_, periodic_, k, pinned_diagonal(k), open_, threads_,
                   static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells)));
-      pc.k = std::move(kflat);
-      pc.ready = true;
+    } else {
+      assemble_pressure_matrix(pc, k);
     }
-    solve_pressure_multigrid(pc, rhs, phi, stats);
-    return;
-  }
-  if (!pc.ready || kflat != pc.k) {
-    assemble_pressure_matrix(pc, k);
-    pc.k = std::move(kflat);
+    pc.k.clear();
+    for (int d = 0; d < 3; ++d) pc.k.insert(pc.k.end(), k[d].begin(), k[d].end());
     pc.ready = true;
   }
-  solve_pressure_eigen(pc, rhs, phi, stats);
+  if (multigrid) {
+    solve_pressure_multigrid(pc, rhs, phi, stats);
+  } else {
+    solve_pressure_eigen(pc, rhs, phi, stats);
+  }
 }
 
 // The multigrid's extra diagonal: without an outlet (pure Neumann/periodic) the first open
@@ -228,33 +233,39 @@ void FvSolver::solve_pressure_eigen(PressureCache& pc, const std::vector<double>
 // The projection of FvSolver::step: the pressure equation
 //   sum_f k_f (phi_P - phi_N) = -(V D(eps)/Dt + sum_f A eps_f u*.n)
 // solved, the face velocities corrected and the pressure updated. Returns D(eps)/Dt.
-std::vector<double> FvSolver::project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
-                                      const StepFaces& sf, FvStats& stats) {
+const std::vector<double>& FvSolver::project(double dt, const Bdf2& bdf,
+                                             const std::vector<double>& eps1, const StepFaces& sf,
+                                             FvStats& stats) {
   const double vol = h_[0] * h_[1] * h_[2];
   const auto& ef1 = sf.ef1;
   const auto& coef = sf.coef;
-  std::vector<double> deps(ncell_);
+  std::vector<double>& deps = deps_;
+  deps.resize(ncell_);
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     deps[c] = (bdf.a0 * eps1[c] + bdf.a1 * eps_[c] + bdf.a2 * eps_old_[c]) / dt;
   });
-  std::array<std::vector<double>, 3> kf;
+  auto& kf = kf_;
   for (int d = 0; d < 3; ++d) {
-    kf[d].assign(u_[d].size(), 0.0);
+    kf[d].resize(u_[d].size());
     const double fac = vol / (h_[d] * h_[d]);
     for_each_index(u_[d].size(), threads_, parallel_, [&](std::size_t q) {
       const auto t = face_type_[d][q];
-      if (t == kFaceUnknown) kf[d][q] = fac * ef1[d][q] * coef[d][q];
-      if (t == kFaceOutlet) kf[d][q] = 2.0 * fac * ef1[d][q] * coef[d][q];
+      double k = 0.0;
+      if (t == kFaceUnknown) k = fac * ef1[d][q] * coef[d][q];
+      if (t == kFaceOutlet) k = 2.0 * fac * ef1[d][q] * coef[d][q];
+      kf[d][q] = k;
     });
   }
   // Right-hand side: minus the continuity residual of the predicted velocity.
-  std::vector<double> rhs(ncell_, 0.0);
+  std::vector<double>& rhs = rhs_;
+  rhs.resize(ncell_);
   for (int d = 0; d < 3; ++d) {
     const double area = vol / h_[d];
     const auto up = static_cast<std::size_t>(fstride_[d][d]);
     const auto& e = ef1[d];
     const auto& u = u_[d];
     for_each_cell([&](std::size_t c, const std::array<int, 3>& f) {
+      if (d == 0) rhs[c] = 0.0;
       if (!open_[c]) return;
       const std::size_t qa = face(d, f);
       const std::size_t qb = qa + up;
@@ -264,7 +275,9 @@ std::vector<double> FvSolver::project(double dt, const Bdf2& bdf, const std::vec
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     if (open_[c]) rhs[c] -= vol * deps[c];
   });
-  std::vector<double> phi(ncell_, 0.0);
+  std::vector<double>& phi = phi_;
+  phi.resize(ncell_);
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { phi[c] = 0.0; });
   solve_pressure(rhs, kf, phi, stats);
   // Correction.
   for (int d = 0; d < 3; ++d) {

@@ -211,10 +211,13 @@ std::vector<std::pair<std::string, double>> FvSolver::phase_seconds() const {
 FvStats FvSolver::step_once(double dt, const std::vector<double>& eps_new, const FvStepInput& in) {
   const auto t_start = Clock::now();
   FvStats stats;
-  std::vector<double> eps1 = eps_new.empty() ? eps_ : eps_new;
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
-    if (!open_[c]) eps1[c] = 1.0;
-  });
+  // The work arrays of a step are members (scratch_, eps1_, ...): reused, not allocated and
+  // zeroed on one thread every substep.
+  std::vector<double>& eps1 = eps1_;
+  eps1.resize(ncell_);
+  const std::vector<double>& eps_src = eps_new.empty() ? eps_ : eps_new;
+  for_each_index(ncell_, threads_, parallel_,
+                 [&](std::size_t c) { eps1[c] = open_[c] ? eps_src[c] : 1.0; });
   // Variable-step BDF2: d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt, w = dt/dt_old;
   // explicit terms extrapolated as (1 + w) N^n - w N^{n-1}. First step: BDF1.
   Bdf2 bdf;
@@ -226,21 +229,21 @@ FvStats FvSolver::step_once(double dt, const std::vector<double>& eps_new, const
     bdf.x0 = 1.0 + w;
     bdf.x1 = -w;
   }
-  StepFaces sf;
+  StepFaces& sf = scratch_;
   predict_momentum(dt, bdf, eps1, in, sf);
   const auto t_momentum = Clock::now();
   phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
-  const std::vector<double> deps = project(dt, bdf, eps1, sf, stats);
+  const std::vector<double>& deps = project(dt, bdf, eps1, sf, stats);
   const auto t_pressure = Clock::now();
   phase_s_[1] += std::chrono::duration<double>(t_pressure - t_momentum).count();
-  // History.
+  // History (swaps: the old arrays become the next step's work arrays).
   for (int d = 0; d < 3; ++d) {
-    U_old_[d] = std::move(sf.U_n[d]);
-    N_old_[d] = std::move(sf.N[d]);
+    std::swap(U_old_[d], sf.U_n[d]);
+    std::swap(N_old_[d], sf.N[d]);
+    std::swap(epsf_[d], sf.ef1[d]);
   }
-  eps_old_ = eps_;
-  eps_ = eps1;
-  epsf_ = sf.ef1;
+  std::swap(eps_old_, eps_);  // eps_old_ = eps^n
+  std::swap(eps_, eps1);      // eps_ = eps^{n+1}
   dt_old_ = dt;
   have_history_ = true;
   time_ += dt;

@@ -194,7 +194,7 @@ double FvSolver::inflow() const {
 void FvSolver::face_eps(const std::vector<double>& eps,
                         std::array<std::vector<double>, 3>& out) const {
   for (int d = 0; d < 3; ++d) {
-    out[d].assign(u_[d].size(), 1.0);
+    out[d].resize(u_[d].size());  // every face written below
     auto& o = out[d];
     for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
       // The mean over the open cells either side (1 with none).
@@ -209,7 +209,7 @@ void FvSolver::face_eps(const std::vector<double>& eps,
         sum += eps[fc.p];
         ++cnt;
       }
-      if (cnt > 0) o[q] = sum / cnt;
+      o[q] = cnt > 0 ? sum / cnt : 1.0;
     });
   }
 }

@@ -470,8 +470,8 @@ class FvSolver {
   };
   void predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
                         const FvStepInput& in, StepFaces& sf);
-  std::vector<double> project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
-                              const StepFaces& sf, FvStats& stats);
+  const std::vector<double>& project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                                     const StepFaces& sf, FvStats& stats);
   [[nodiscard]] double outlet_pressure(const Point3& x) const;
   void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
                       std::vector<double>& phi, FvStats& stats);
@@ -569,6 +569,10 @@ class FvSolver {
   ScalarBalance balance_;
 
   std::shared_ptr<PressureCache> pcache_;
+  // Work arrays of step_once (no state: their values do not outlive a step).
+  StepFaces scratch_;
+  std::vector<double> eps1_, deps_, rhs_, phi_;
+  std::array<std::vector<double>, 3> kf_;
 
   // Wall seconds by phase (phase_seconds(): momentum, pressure, scalars, other) and the
   // running statistics of every step (cumulative_stats()).

@@ -330,37 +330,35 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   check("vapour_explicit", request.vapour_explicit_size(), nc);
   check("vapour_enthalpy_implicit", request.vapour_enthalpy_implicit_size(), nc);
   check("vapour_enthalpy_explicit", request.vapour_enthalpy_explicit_size(), nc);
-  {
-    // Implicit exchange (FvSolver::exchange), solved exactly in every substep; the time
-    // means of T and Y it used go back in GasFields.exchange_*.
-    auto vec = [](const google::protobuf::RepeatedField<double>& r) {
-      return std::vector<double>(r.begin(), r.end());
-    };
-    ScalarExchange x;
-    x.heat_implicit = vec(request.heat_implicit());
-    x.heat_explicit = vec(request.heat_explicit());
-    x.vapour_implicit = vec(request.vapour_implicit());
-    x.vapour_explicit = vec(request.vapour_explicit());
-    x.enthalpy_implicit = vec(request.vapour_enthalpy_implicit());
-    x.enthalpy_explicit = vec(request.vapour_enthalpy_explicit());
-    exchange_on_ = !x.heat_implicit.empty() || !x.vapour_implicit.empty();
-    if (exchange_on_ && !solver_->setup().transport_scalars) {
-      throw std::invalid_argument(
-          "cfd_advance: implicit heat/vapour exchange needs cfd.fv.transport_scalars = true");
-    }
-    solver_->set_scalar_exchange(std::move(x));
-    solver_->reset_exchange_means();
+  auto vec = [](const google::protobuf::RepeatedField<double>& r) {
+    return std::vector<double>(r.begin(), r.end());
+  };
+  FvStepInput in;
+  // Implicit exchange (FvSolver::exchange), solved exactly in every substep; the time
+  // means of T and Y it used go back in GasFields.exchange_*.
+  ScalarExchange& x = in.exchange;
+  x.heat_implicit = vec(request.heat_implicit());
+  x.heat_explicit = vec(request.heat_explicit());
+  x.vapour_implicit = vec(request.vapour_implicit());
+  x.vapour_explicit = vec(request.vapour_explicit());
+  x.enthalpy_implicit = vec(request.vapour_enthalpy_implicit());
+  x.enthalpy_explicit = vec(request.vapour_enthalpy_explicit());
+  exchange_on_ = !x.heat_implicit.empty() || !x.vapour_implicit.empty();
+  if (exchange_on_ && !solver_->setup().transport_scalars) {
+    throw std::invalid_argument(
+        "cfd_advance: implicit heat/vapour exchange needs cfd.fv.transport_scalars = true");
   }
   // Sources in W/m3 and kg m-3 s-1 per cell, held over the step; the kernel adds them to
   // the open cells and counts them in its balance (scalar_balance()).
-  solver_->set_scalar_sources(
-      std::vector<double>(request.heat_source().begin(), request.heat_source().end()),
-      std::vector<double>(request.vapour_source().begin(), request.vapour_source().end()));
-  std::vector<double> eps(request.gas_fraction().begin(), request.gas_fraction().end());
+  in.heat_source = vec(request.heat_source());
+  in.vapour_source = vec(request.vapour_source());
+  std::vector<double>& eps = in.gas_fraction;
+  eps = vec(request.gas_fraction());
   // A mapped gas fraction of (near) zero would make the face coefficients singular; the
   // densest random packing has eps ~ 0.36, so the floor only guards against mapping noise.
   for (auto& e : eps) e = std::clamp(e, 0.05, 1.0);
-  std::vector<double> beta(request.drag_implicit().begin(), request.drag_implicit().end());
+  std::vector<double>& beta = in.drag_implicit;
+  beta = vec(request.drag_implicit());
   if (!screen_cells_.empty()) {
     // Screen as a porous zone one cell high (docs/models/distributor.md): sink
     // (K/dz) 1/2 rho |U| U on the superficial velocity U = eps u, i.e. an implicit
@@ -380,7 +378,7 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
                  dz * e[c];
     }
   }
-  const std::vector<double> fx(request.drag_explicit().begin(), request.drag_explicit().end());
+  in.drag_explicit = vec(request.drag_explicit());
   if (first_advance_ && !eps.empty()) {
     // The first mapped packing is the initial state, not a change of eps over one step.
     solver_->set_gas_fraction(eps);
@@ -393,7 +391,7 @@ v1::GasFields FvBackend::advance(const v1::CfdAdvance& request) {
   // Computed distributor split: the plenum against the pressure above each part now.
   if (split_) split_->update(*solver_, request.dt());
   const auto t0 = std::chrono::steady_clock::now();
-  const FvStats st = solver_->advance(request.dt(), eps, beta, fx);
+  const FvStats st = solver_->advance(request.dt(), in);
   solve_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   substeps_ += st.substeps;
   cg_iterations_ += st.pressure_iterations;
@@ -503,72 +501,11 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
     }
   }
   if (!screen_cells_.empty()) {
-    // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
-    // boundary, so report K 1/2 rho U^2 at the layer's mean superficial speed, and the
-    // measured mean dp between the screen cells and the cells just above them.
-    const auto u = solver_->cell_velocity();
-    const auto& e = solver_->gas_fraction();
-    double usum = 0.0, dpsum = 0.0;
-    int cnt2 = 0;
-    const int nx = solver_->cells(0), ny = solver_->cells(1);
-    for (const auto c : screen_cells_) {
-      const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
-                                        u[3 * c + 2] * u[3 * c + 2]);
-      usum += U;
-      const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-      if (above < solver_->cell_count() && solver_->cell_open(above)) {
-        dpsum += p[c] - p[above] + s.density * s.gravity[2] * solver_->spacing(2);
-        ++cnt2;
-      }
-    }
-    const double Um = usum / static_cast<double>(screen_cells_.size());
-    const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
-                                             s.density, s.viscosity);
-    os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
-       << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
-       << " Pa; mean p(screen cell) - p(above) "
-       << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+    os << screen_summary();
     cut(Diagnostic::Topic::kScreen);
   }
   if (tube_radius_ > 0.0) {
-    // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
-    const double zm = 0.5 * (tube_z0_ + tube_z1_);
-    const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
-                             0, solver_->cells(2));
-    const auto W = solver_->superficial_velocity(2);
-    const double area = solver_->spacing(0) * solver_->spacing(1);
-    double q_tube = 0.0, q_out = 0.0;
-    for (int j = 0; j < solver_->cells(1); ++j) {
-      for (int i = 0; i < solver_->cells(0); ++i) {
-        const std::size_t q = solver_->face(2, i, j, k);
-        const auto x = solver_->face_centre(2, q);
-        const double flow = W[q] * area;
-        (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
-      }
-    }
-    const double tot = q_tube + q_out;
-    os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
-       << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
-    if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
-    // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
-    double r_min = 1e300, w_sum = 0.0;
-    int w_n = 0;
-    const auto& w = solver_->face_velocity(2);
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int j = 0; j < solver_->cells(1); ++j) {
-        for (int i = 0; i < solver_->cells(0); ++i) {
-          const std::size_t q = solver_->face(2, i, j, k);
-          const auto x = solver_->face_centre(2, q);
-          const double r = std::hypot(x[0], x[1]);
-          if (pass == 0) r_min = std::min(r_min, r);
-          if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
-            w_sum += w[q];
-            ++w_n;
-          }
-        }
-      }
-    }
-    os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+    os << tube_flow_summary();
     cut(Diagnostic::Topic::kTubeFlow);
   }
   if (!s.jets.empty()) {
@@ -590,6 +527,84 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
     cut(Diagnostic::Topic::kJet);
   }
   return out;
+}
+
+// The screen layer (docs/models/distributor.md): its loss and the pressure change across it.
+std::string FvBackend::screen_summary() const {
+  std::ostringstream os;
+  const auto& s = solver_->setup();
+  const auto& p = solver_->pressure();
+  // Mean pressure change across the screen layer: cell below-layer (the inlet face) is a
+  // boundary, so report K 1/2 rho U^2 at the layer's mean superficial speed, and the
+  // measured mean dp between the screen cells and the cells just above them.
+  const auto u = solver_->cell_velocity();
+  const auto& e = solver_->gas_fraction();
+  double usum = 0.0, dpsum = 0.0;
+  int cnt2 = 0;
+  const int nx = solver_->cells(0), ny = solver_->cells(1);
+  for (const auto c : screen_cells_) {
+    const double U = e[c] * std::sqrt(u[3 * c] * u[3 * c] + u[3 * c + 1] * u[3 * c + 1] +
+                                      u[3 * c + 2] * u[3 * c + 2]);
+    usum += U;
+    const std::size_t above = c + static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+    if (above < solver_->cell_count() && solver_->cell_open(above)) {
+      dpsum += p[c] - p[above] + s.density * s.gravity[2] * solver_->spacing(2);
+      ++cnt2;
+    }
+  }
+  const double Um = usum / static_cast<double>(screen_cells_.size());
+  const double K = screen_loss_coefficient(screen_model_, Um, screen_alpha_, screen_aperture_,
+                                           s.density, s.viscosity);
+  os << "fv: screen: " << screen_cells_.size() << " cells, mean |U| " << Um << " m/s, K(Re) " << K
+     << ", K 1/2 rho U^2 = " << K * 0.5 * s.density * Um * Um
+     << " Pa; mean p(screen cell) - p(above) "
+     << "(hydrostatic removed) " << (cnt2 > 0 ? dpsum / cnt2 : 0.0) << " Pa\n";
+  return os.str();
+}
+
+// The gas up the tube and through the annulus at mid-tube height, and on the axis there.
+std::string FvBackend::tube_flow_summary() const {
+  std::ostringstream os;
+  const auto& s = solver_->setup();
+  // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
+  const double zm = 0.5 * (tube_z0_ + tube_z1_);
+  const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
+                           0, solver_->cells(2));
+  const auto W = solver_->superficial_velocity(2);
+  const double area = solver_->spacing(0) * solver_->spacing(1);
+  double q_tube = 0.0, q_out = 0.0;
+  for (int j = 0; j < solver_->cells(1); ++j) {
+    for (int i = 0; i < solver_->cells(0); ++i) {
+      const std::size_t q = solver_->face(2, i, j, k);
+      const auto x = solver_->face_centre(2, q);
+      const double flow = W[q] * area;
+      (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
+    }
+  }
+  const double tot = q_tube + q_out;
+  os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
+     << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
+  if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
+  // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
+  double r_min = 1e300, w_sum = 0.0;
+  int w_n = 0;
+  const auto& w = solver_->face_velocity(2);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (int j = 0; j < solver_->cells(1); ++j) {
+      for (int i = 0; i < solver_->cells(0); ++i) {
+        const std::size_t q = solver_->face(2, i, j, k);
+        const auto x = solver_->face_centre(2, q);
+        const double r = std::hypot(x[0], x[1]);
+        if (pass == 0) r_min = std::min(r_min, r);
+        if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
+          w_sum += w[q];
+          ++w_n;
+        }
+      }
+    }
+  }
+  os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+  return os.str();
 }
 
 std::unique_ptr<Backend> create_backend(const FvBackend* /*tag*/) {

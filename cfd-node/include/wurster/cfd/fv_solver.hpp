@@ -199,6 +199,20 @@ struct ScalarExchange {
   std::vector<double> enthalpy_implicit, enthalpy_explicit;  // W m-3 (per unit Y), W m-3
 };
 
+/// What one FvSolver::advance() or step() takes from the particles, held over its dt.
+/// Every vector is empty (zero; for the gas fraction: unchanged) or one value per cell (three
+/// per cell, x fastest, for the explicit drag).
+struct FvStepInput {
+  /// Gas fraction at the end of the step; advance() reaches it linearly over its substeps.
+  std::vector<double> gas_fraction{};
+  std::vector<double> drag_implicit{};  ///< beta = sum K_p / V_cell, kg m-3 s-1
+  std::vector<double> drag_explicit{};  ///< f_exp = sum K_p v_p / V_cell, N/m3, 3 per cell
+  // Only with FvSetup::transport_scalars (ignored otherwise):
+  std::vector<double> heat_source{};    ///< Q, W/m3
+  std::vector<double> vapour_source{};  ///< S, kg m-3 s-1
+  ScalarExchange exchange{};            ///< implicit heat and vapour exchange (FvSolver::exchange)
+};
+
 /// Running totals of the scalar balances since construction (or reset_scalar_balance()).
 struct ScalarBalance {
   double heat_source = 0.0;     ///< integral of Q dV dt, J
@@ -232,25 +246,15 @@ class FvSolver {
   /// hydrostatic pressure. Throws std::invalid_argument for an inconsistent setup.
   explicit FvSolver(FvSetup setup);
 
-  /// Advances by `dt` in substeps limited by the Courant and diffusion numbers. `eps_end`
-  /// is the gas fraction at the end (cells; empty: unchanged), linearly interpolated in
-  /// time over the substeps; `beta` (cells, kg m-3 s-1) and `f_explicit` (3 per cell,
-  /// N/m3) are held over dt (empty: zero).
-  FvStats advance(double dt, const std::vector<double>& eps_end, const std::vector<double>& beta,
-                  const std::vector<double>& f_explicit);
-  /// One step of exactly dt with the gas fraction eps_new at its end (same conventions).
-  FvStats step(double dt, const std::vector<double>& eps_new, const std::vector<double>& beta,
-               const std::vector<double>& f_explicit);
-  /// Per-cell heat source Q (W/m3) and vapour source S (kg m-3 s-1) held until the next
-  /// call (empty: zero). Used only with transport_scalars.
-  void set_scalar_sources(std::vector<double> heat, std::vector<double> vapour);
-  /// Coefficients of the implicit exchange (ScalarExchange), held until the next call; only
-  /// with transport_scalars. Throws std::invalid_argument for a vector of the wrong size.
-  void set_scalar_exchange(ScalarExchange exchange);
-  /// Restarts the time means of exchange_temperature() / exchange_vapour_fraction().
-  void reset_exchange_means();
-  /// Per cell, the time mean since reset_exchange_means() of the T (K) and Y the exchange
-  /// used (T-bar, Y-bar of FvSolver::exchange); the cell value where no time has passed.
+  /// Advances by `dt` in substeps limited by the Courant and diffusion numbers, with the
+  /// inputs `in` (FvStepInput) held over dt. Throws std::invalid_argument for an input of
+  /// the wrong size, or exchange coefficients that are negative or in a solid cell.
+  FvStats advance(double dt, const FvStepInput& in = {});
+  /// One step of exactly dt, in.gas_fraction at its end (same inputs as advance()).
+  FvStats step(double dt, const FvStepInput& in = {});
+  /// Per cell, the time mean over the last advance() or step() of the T (K) and Y the
+  /// exchange used (T-bar, Y-bar of FvSolver::exchange); the cell value where no time has
+  /// passed or there was no exchange.
   [[nodiscard]] std::vector<double> exchange_temperature() const;
   [[nodiscard]] std::vector<double> exchange_vapour_fraction() const;
   /// Sensible enthalpy sum eps rho c_p (T - T_ref) V over the open cells, J.
@@ -303,9 +307,17 @@ class FvSolver {
   /// Number of faces normal to d.
   [[nodiscard]] std::size_t face_count(int d) const { return u_[d].size(); }
   /// Cell index of (i, j, k).
-  [[nodiscard]] std::size_t cell(int i, int j, int k) const;
+  [[nodiscard]] std::size_t cell(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(n_[0]) *
+               (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * k);
+  }
   /// Face index of the d-face at (i, j, k) (index along d from 0 to n_d).
-  [[nodiscard]] std::size_t face(int d, int i, int j, int k) const;
+  [[nodiscard]] std::size_t face(int d, int i, int j, int k) const {
+    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    return static_cast<std::size_t>(i) + nx * (static_cast<std::size_t>(j) + ny * k);
+  }
   /// Centre of cell c, m.
   [[nodiscard]] Point3 cell_centre(std::size_t c) const;
   /// Centre of d-face q, m.
@@ -368,8 +380,46 @@ class FvSolver {
     kFaceAlias = 3
   };
 
+  // Loops over the d-faces (body(q, f), f = (i, j, k) of face q, f[d] from 0 to n_d) and
+  // over the cells (body(c, f)); threaded over k-planes (cfd-node/src/fv_internal.hpp).
+  template <class Body>
+  void for_each_face(int d, Body&& body, bool threaded = true) const;
+  template <class Body>
+  void for_each_cell(Body&& body) const;
+  template <class Body>
+  [[nodiscard]] double max_over_cells(Body&& body) const;
+  /// The cells either side of a d-face along d (none beyond a box side; wrapped if periodic).
+  struct FaceCells {
+    bool has_m = false, has_p = false;  // a cell below / above the face
+    std::size_t m = 0, p = 0;           // their indices
+  };
+  [[nodiscard]] FaceCells face_cells(int d, std::array<int, 3> f) const;
+  /// A face whose velocity is solved for (not a wall, blocked, inlet or periodic alias).
+  [[nodiscard]] static bool solved(std::uint8_t type) {
+    return type == kFaceUnknown || type == kFaceOutlet;
+  }
+  /// (i, j, k) of d-face q and of cell c.
+  [[nodiscard]] std::array<int, 3> face_ijk(int d, std::size_t q) const {
+    const auto nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
+    const auto ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    return {static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
+            static_cast<int>(q / (nx * ny))};
+  }
+  [[nodiscard]] std::array<int, 3> cell_ijk(std::size_t c) const {
+    const auto nx = static_cast<std::size_t>(n_[0]);
+    const auto ny = static_cast<std::size_t>(n_[1]);
+    return {static_cast<int>(c % nx), static_cast<int>((c / nx) % ny),
+            static_cast<int>(c / (nx * ny))};
+  }
+  /// Index of the d-face at f.
+  [[nodiscard]] std::size_t face(int d, const std::array<int, 3>& f) const {
+    return face(d, f[0], f[1], f[2]);
+  }
+
   void build_topology();
   void build_regular();
+  [[nodiscard]] bool regular_stencil(int d, const std::array<int, 3>& f) const;
+  void record_wall_fractions(int d, std::size_t q, const std::array<int, 3>& f);
   void build_inlets();
   void build_jets();
   void update_jet_force();
@@ -383,14 +433,64 @@ class FvSolver {
   double momentum_flux_balance(int d, const std::array<int, 3>& f,
                                double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
-  [[nodiscard]] long wrap(int d, long i) const;
-  [[nodiscard]] bool in_cells(int d, long i) const;
+  void normal_momentum_flux(int d, const std::array<long, 3>& fl, double uf, double ef,
+                            double& net) const;
+  /// The gas at one tangential edge of a face's control volume (momentum_edge).
+  struct MomentumEdge {
+    double Ue = 0.0;                    // mean superficial velocity across the edge
+    double ue[2] = {0.0, 0.0};          // the two e-velocities transporting across it
+    bool ue_valid[2] = {false, false};  // which of them exist
+    bool wall = false;                  // a fixed e-face among them
+    double eps = 1.0;                   // gas fraction at the edge
+    double mu = 0.0;                    // viscosity at the edge (molecular + jets' eddy)
+  };
+  [[nodiscard]] MomentumEdge momentum_edge(int d, int e, int s,
+                                           const std::array<long, 3>& fl) const;
+  void edge_momentum_flux(int d, int e, int s, const std::array<int, 3>& f, double uf,
+                          double* wall_implicit, double& net) const;
+  // Inline: the loops of every part call them (fv_*.cpp).
+  [[nodiscard]] long wrap(int d, long i) const {
+    const long n = n_[d];
+    return ((i % n) + n) % n;
+  }
+  [[nodiscard]] bool in_cells(int d, long i) const { return periodic_[d] || (i >= 0 && i < n_[d]); }
   [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
+  /// Variable-step BDF2 coefficients of a step (FvSolver::step; the defaults: BDF1).
+  struct Bdf2 {
+    double a0 = 1.0, a1 = -1.0, a2 = 0.0;  // d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt
+    double x0 = 1.0, x1 = 0.0;             // explicit terms: x0 N^n + x1 N^{n-1}
+  };
+  /// Face fields of one step, from the predictor to the projection and the history.
+  struct StepFaces {
+    std::array<std::vector<double>, 3> ef1;   // face gas fraction at the new time
+    std::array<std::vector<double>, 3> N;     // explicit terms at n
+    std::array<std::vector<double>, 3> wimp;  // implicit wall-stress coefficients (wall distance)
+    std::array<std::vector<double>, 3> U_n;   // superficial velocity at n
+    std::array<std::vector<double>, 3> coef;  // eps_f / a_f: u = u* - coef grad(phi)
+  };
+  void predict_momentum(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                        const FvStepInput& in, StepFaces& sf);
+  const std::vector<double>& project(double dt, const Bdf2& bdf, const std::vector<double>& eps1,
+                                     const StepFaces& sf, FvStats& stats);
+  [[nodiscard]] double outlet_pressure(const Point3& x) const;
   void solve_pressure(const std::vector<double>& rhs, const std::array<std::vector<double>, 3>& k,
                       std::vector<double>& phi, FvStats& stats);
+  struct PressureCache;
+  [[nodiscard]] std::vector<double> pinned_diagonal(
+      const std::array<std::vector<double>, 3>& k) const;
+  [[nodiscard]] double pressure_tolerance(double bn) const;
+  void solve_pressure_multigrid(PressureCache& pc, const std::vector<double>& rhs,
+                                std::vector<double>& phi, FvStats& stats) const;
+  void assemble_pressure_matrix(PressureCache& pc,
+                                const std::array<std::vector<double>, 3>& k) const;
+  void solve_pressure_eigen(PressureCache& pc, const std::vector<double>& rhs,
+                            std::vector<double>& phi, FvStats& stats) const;
   double continuity_residual(const std::vector<double>& deps_dt) const;
-  void transport(double dt);
-  void exchange(double dt);
+  void check_step_input(const FvStepInput& in) const;
+  FvStats step_once(double dt, const std::vector<double>& eps_new, const FvStepInput& in);
+  void reset_exchange_means();
+  void transport(double dt, const FvStepInput& in);
+  void exchange(double dt, const ScalarExchange& x);
   /// Boundary fluxes of one evaluation of scalar_rates (phi m3/s; heat relative to T_ref).
   struct BoundaryFlux {
     double out_T = 0.0, out_Y = 0.0;        // net, all boundary faces, absolute T
@@ -402,9 +502,21 @@ class FvSolver {
     std::array<std::vector<double>, 3> fT, fY;
     std::vector<std::pair<int, std::size_t>> boundary;
   };
+  void scalar_face_fluxes(int d, const std::vector<double>& T, const std::vector<double>& Y,
+                          const std::array<std::vector<double>, 3>& F,
+                          ScalarScratch& scratch) const;
+  void scalar_boundary_fluxes(const std::vector<double>& T, const std::vector<double>& Y,
+                              const std::array<std::vector<double>, 3>& F, BoundaryFlux& out,
+                              ScalarScratch& scratch) const;
+  void scalar_cell_rates(const std::array<std::vector<double>, 3>& F, const ScalarScratch& scratch,
+                         const FvStepInput& in, std::vector<double>& rT,
+                         std::vector<double>& rY) const;
+  [[nodiscard]] double scalar_cycles_needed(double dt, const std::array<std::vector<double>, 3>& F,
+                                            std::vector<double>& div) const;
   void scalar_rates(const std::vector<double>& T, const std::vector<double>& Y,
                     const std::array<std::vector<double>, 3>& F, std::vector<double>& rT,
-                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch) const;
+                    std::vector<double>& rY, BoundaryFlux& out, ScalarScratch& scratch,
+                    const FvStepInput& in) const;
 
   FvSetup setup_;
   std::array<int, 3> n_{};
@@ -452,14 +564,15 @@ class FvSolver {
 
   std::vector<double> T_, Y_;   // cell temperature and vapour fraction
   std::vector<double> eps_sc_;  // gas fraction of the scalar transport (see heat_content)
-  std::vector<double> heat_src_, vap_src_;
-  ScalarExchange exchange_;
   std::vector<double> exch_T_sum_, exch_Y_sum_;  // sum over exchange steps of dt T-bar, dt Y-bar
   double exch_time_ = 0.0;                       // sum of those dt
   ScalarBalance balance_;
 
-  struct PressureCache;
   std::shared_ptr<PressureCache> pcache_;
+  // Work arrays of step_once (no state: their values do not outlive a step).
+  StepFaces scratch_;
+  std::vector<double> eps1_, deps_, rhs_, phi_;
+  std::array<std::vector<double>, 3> kf_;
 
   // Wall seconds by phase (phase_seconds(): momentum, pressure, scalars, other) and the
   // running statistics of every step (cumulative_stats()).

@@ -209,8 +209,26 @@ def state_key(args, seed):
     return os.path.join(CACHE, f"state-{key}"), yaml, dt
 
 
+def given_state(state_dir):
+    """A circulating state made before (--state DIR: a state-KEY folder of the cache, kept
+    across code changes so that two builds run the same window): (run dir, warm-up YAML,
+    t0, info dict). Its warm-up YAML is written again against this tree's run 2 config."""
+    info_path = os.path.join(state_dir, "state.json")
+    if not os.path.isfile(info_path):
+        sys.exit(f"coater-bench: --state {state_dir} has no state.json (not a finished state)")
+    info = json.load(open(info_path))
+    old = open(os.path.join(state_dir, "warmup.yaml")).read()
+    cfg = os.path.join(RESULTS, f"warmup-{os.path.basename(os.path.normpath(state_dir))}.yaml")
+    os.makedirs(RESULTS, exist_ok=True)
+    open(cfg, "w").write(re.sub(r"^extends: .*$", f"extends: {RUN_CONFIG}", old, flags=re.M))
+    say(f"circulating state given: {state_dir} (t0 = {info['t0']} s)")
+    return os.path.join(state_dir, "run"), cfg, info["t0"], info
+
+
 def state(args, seed):
     """The circulating state of `seed`: (run dir, warm-up YAML, t0, info dict)."""
+    if getattr(args, "state", None):
+        return given_state(args.state)
     key_dir, yaml, dt = state_key(args, seed)
     run_dir = os.path.join(key_dir, "run")
     cfg = os.path.join(key_dir, "warmup.yaml")
@@ -337,7 +355,7 @@ def breakdown_rows(t, sim):
 
 
 def cmd_window(args):
-    name = f"window-{args.scheme}"
+    name = args.name or f"window-{args.scheme}"
     out, t0, info = window(args, name, settle_seed(), [f"run.scheme={args.scheme}"], args.window)
     t = timings(out)
     sim = args.window
@@ -502,6 +520,10 @@ def main():
     ap.add_argument("--warmup-min", type=float, default=0.5)
     ap.add_argument("--warmup-max", type=float, default=2.0)
     ap.add_argument("--rerun", action="store_true", help="run windows again even if done")
+    ap.add_argument("--state", default=None, help="window: a cached state-KEY folder to start "
+                    "from, whatever the code revision (A/B runs of two builds: BIN=...)")
+    ap.add_argument("--name", default=None, help="window: result folder under bench/results "
+                    "(default window-SCHEME)")
     args = ap.parse_args()
     args.load0 = uptime()
     if not (0 < args.block and 0 < args.warmup_min <= args.warmup_max and args.steady_tol > 0

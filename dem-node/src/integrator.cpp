@@ -67,44 +67,74 @@ class SpinBarrier {
 
 }  // namespace
 
-void DemSolver::integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
-                               double fraction, int& moved) {
-  const bool external = !f_ext_.empty();
-  const double half_skin2 = 0.25 * s_.skin * s_.skin;
-  // The particles without walls add what they get as j; then, when asked, the closing
-  // half kick of this step and the opening half kick and drift of the next (velocity
-  // Verlet), so the particles are swept once per step.
-  for (std::uint32_t i = begin; i < end; ++i) {
-    if (wall_start_[i + 1] == wall_start_[i]) {
-      Eigen::Vector3d f, t;
-      pair_sums(i, f, t);
-      const Eigen::Vector3d fw = Eigen::Vector3d::Zero();
-      fw_[i] = fw;
-      fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
-      tc_[i] = t;
-    }
-    if (kick > 0.0) {
-      Eigen::Vector3d fi = fc_[i];
-      if (external) {
-        fi = f_ext_[i] + fc_[i];
-        if (interpolate_) {
-          fi += fraction * (f_ext_end_[i] - f_ext_[i]);
-        }
+[[gnu::always_inline]] inline void DemSolver::integrate_one(std::uint32_t i, double kick,
+                                                            bool drift, double fraction,
+                                                            double half_skin2, int& moved) {
+  // A particle without walls adds what it gets as j (wall_pass did it for the others);
+  // then, when asked, the closing half kick of this step and the opening half kick and
+  // drift of the next (velocity Verlet), so the particles are swept once per step.
+  if (wall_start_[i + 1] == wall_start_[i]) {
+    Eigen::Vector3d f, t;
+    pair_sums(i, f, t);
+    const Eigen::Vector3d fw = Eigen::Vector3d::Zero();
+    fw_[i] = fw;
+    fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
+    tc_[i] = t;
+  }
+  if (kick > 0.0) {
+    Eigen::Vector3d fi = fc_[i];
+    if (!f_ext_.empty()) {
+      fi = f_ext_[i] + fc_[i];
+      if (interpolate_) {
+        fi += fraction * (f_ext_end_[i] - f_ext_[i]);
       }
-      // One division each for 1/m and 1/I, then products (a vector divided by a scalar
-      // is a division per component).
-      const Eigen::Vector3d a = s_.gravity + fi * (1.0 / m_[i]);
-      const Eigen::Vector3d alpha = tc_[i] * (1.0 / inertia_[i]);
+    }
+    // One division each for 1/m and 1/I, then products (a vector divided by a scalar
+    // is a division per component).
+    const Eigen::Vector3d a = s_.gravity + fi * (1.0 / m_[i]);
+    const Eigen::Vector3d alpha = tc_[i] * (1.0 / inertia_[i]);
+    v_[i] += kick * a;
+    w_[i] += kick * alpha;
+    if (drift) {
       v_[i] += kick * a;
       w_[i] += kick * alpha;
-      if (drift) {
-        v_[i] += kick * a;
-        w_[i] += kick * alpha;
-        x_[i] += (2.0 * kick) * v_[i];
-        if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
-          moved = 1;
-        }
+      x_[i] += (2.0 * kick) * v_[i];
+      if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+        moved = 1;
       }
+    }
+  }
+}
+
+void DemSolver::integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
+                               double fraction, int& moved) {
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  for (std::uint32_t i = begin; i < end; ++i) {
+    integrate_one(i, kick, drift, fraction, half_skin2, moved);
+  }
+}
+
+template <NormalModel N, RollingModel R>
+void DemSolver::particle_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
+                              double kick, bool drift, double fraction, int& moved,
+                              std::vector<geometry::SurfaceContact>& hits) {
+  // One sweep: each run of consecutive particles with wall candidates gets its walls, then
+  // the particles up to the next such run are integrated, so a particle's data is in cache
+  // for both (no second sweep over the range, no clock reading between them).
+  const double half_skin2 = 0.25 * s_.skin * s_.skin;
+  for (std::uint32_t i = begin; i < end;) {
+    std::uint32_t j = i;
+    while (j < end && wall_start_[j + 1] != wall_start_[j]) {
+      ++j;
+    }
+    if (j > i) {
+      wall_pass<N, R>(i, j, dt_history, hits);
+    }
+    while (j < end && wall_start_[j + 1] == wall_start_[j]) {
+      ++j;
+    }
+    for (; i < j; ++i) {
+      integrate_one(i, kick, drift, fraction, half_skin2, moved);
     }
   }
 }
@@ -137,7 +167,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
     using Clock = std::chrono::steady_clock;
     const bool timer = tid == 0;
     Clock::time_point c0, c1, c2;
-    double t_pairs = 0.0, t_walls = 0.0, t_integrate = 0.0;
+    double t_pairs = 0.0, t_walls = 0.0, t_integrate = 0.0, t_fused = 0.0, t_wait = 0.0;
     if (timer) {
       c0 = Clock::now();
     }
@@ -154,31 +184,40 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
         t_pairs += std::chrono::duration<double>(c1 - c0).count();
       }
       const double fraction = evaluate_only ? 0.0 : static_cast<double>(s + 1) / substeps;
-      // The particle range in chunks small enough to stay in cache between the two
-      // sweeps (a chunk is ~1,000 particles x ~300 B); the first thread reads the clock
-      // between them (two readings per chunk, ~0.2 % of a step).
+      // The particle pass in one sweep (particle_pass), but on the first thread every
+      // kSampleEvery-th step in two (all walls of a chunk, then its integration) with the
+      // clock read between them: that sample splits the sweep's time into walls and
+      // integration (phase_seconds). Either way each particle's operations are the same.
       constexpr std::uint32_t kChunk = 1024;
+      constexpr std::uint32_t kSampleEvery = 16;
+      const bool sample = timer && s % kSampleEvery == 0;
       for (std::size_t part = tid; part < nb; part += nth) {
-        for (std::uint32_t b = part_start_[part]; b < part_start_[part + 1]; b += kChunk) {
-          const std::uint32_t e = std::min(b + kChunk, part_start_[part + 1]);
-          wall_pass<N, R>(b, e, dt_history, hits);
-          if (timer) {
-            c2 = Clock::now();
-            t_walls += std::chrono::duration<double>(c2 - c1).count();
-          }
-          integrate_pass(b, e, kick, !last, fraction, moved);
-          if (timer) {
-            c1 = Clock::now();
-            t_integrate += std::chrono::duration<double>(c1 - c2).count();
-          }
+        const std::uint32_t b0 = part_start_[part], e0 = part_start_[part + 1];
+        if (!sample) {
+          particle_pass<N, R>(b0, e0, dt_history, kick, !last, fraction, moved, hits);
+          continue;
         }
+        for (std::uint32_t b = b0; b < e0; b += kChunk) {
+          const std::uint32_t e = std::min(b + kChunk, e0);
+          wall_pass<N, R>(b, e, dt_history, hits);
+          c2 = Clock::now();
+          t_walls += std::chrono::duration<double>(c2 - c1).count();
+          integrate_pass(b, e, kick, !last, fraction, moved);
+          c1 = Clock::now();
+          t_integrate += std::chrono::duration<double>(c1 - c2).count();
+        }
+      }
+      if (timer && !sample) {
+        c2 = Clock::now();
+        t_fused += std::chrono::duration<double>(c2 - c1).count();
+        c1 = c2;
       }
       tally[tid] = Tally{contacts, moved};
       barrier.wait();
       if (timer) {
         // The wait at the barrier counts to the integration.
         const Clock::time_point c3 = Clock::now();
-        t_integrate += std::chrono::duration<double>(c3 - c1).count();
+        t_wait += std::chrono::duration<double>(c3 - c1).count();
         c0 = c3;
       }
       // Every thread reads the same tallies, so all leave at the same step.
@@ -209,7 +248,9 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
     if (timer) {
       phase_[kPairs] += t_pairs;
       phase_[kWalls] += t_walls;
-      phase_[kIntegrate] += t_integrate;
+      phase_[kIntegrate] += t_integrate + t_wait;
+      phase_[kSampledIntegrate] += t_integrate;
+      phase_[kFused] += t_fused;
     }
   }
   return next;
@@ -308,11 +349,17 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
 
 std::vector<std::pair<std::string, double>> DemSolver::phase_seconds() const {
   // Only what advance() does counts (not the build of a restore): the phases add up to it.
-  const double named = phase_[kNeighbor] + phase_[kPairs] + phase_[kWalls] + phase_[kIntegrate];
+  // The one-sweep particle passes are split into walls and integration as the sampled
+  // two-sweep passes were (integrate_pass's time there, without the barrier waits).
+  const double sampled = phase_[kWalls] + phase_[kSampledIntegrate];
+  const double wall_share = sampled > 0.0 ? phase_[kWalls] / sampled : 0.0;
+  const double walls = phase_[kWalls] + wall_share * phase_[kFused];
+  const double integrate = phase_[kIntegrate] + (1.0 - wall_share) * phase_[kFused];
+  const double named = phase_[kNeighbor] + phase_[kPairs] + walls + integrate;
   return {{"neighbor", phase_[kNeighbor]},
           {"pairs", phase_[kPairs]},
-          {"walls", phase_[kWalls]},
-          {"integrate", phase_[kIntegrate]},
+          {"walls", walls},
+          {"integrate", integrate},
           {"other", std::max(phase_[kAdvance] - named, 0.0)}};
 }
 

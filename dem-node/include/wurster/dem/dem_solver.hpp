@@ -219,6 +219,13 @@ class DemSolver {
                  std::vector<geometry::SurfaceContact>& hits);
   void integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
                       double fraction, int& moved);
+  void integrate_one(std::uint32_t i, double kick, bool drift, double fraction, double half_skin2,
+                     int& moved);
+  // The particle pass of [begin, end) in one sweep: walls and integration run by run.
+  template <NormalModel N, RollingModel R>
+  void particle_pass(std::uint32_t begin, std::uint32_t end, double dt_history, double kick,
+                     bool drift, double fraction, int& moved,
+                     std::vector<geometry::SurfaceContact>& hits);
   // What particle i gets as j added to its own sums of the pair pass, into f and t (its
   // accumulators reset for the next step).
   void pair_sums(std::uint32_t i, Eigen::Vector3d& f, Eigen::Vector3d& t);
@@ -246,7 +253,18 @@ class DemSolver {
   std::vector<const geometry::RevolvedProfile*> wall_profile_;
   // Cumulative seconds of the phases of phase_seconds(): neighbor, pairs, walls, integrate,
   // and the whole of advance().
-  enum Phase { kNeighbor, kPairs, kWalls, kIntegrate, kAdvance, kPhases };
+  // kWalls and kSampledIntegrate: the sampled two-sweep particle passes (kIntegrate also
+  // has every barrier wait after a particle pass); kFused: the one-sweep passes.
+  enum Phase {
+    kNeighbor,
+    kPairs,
+    kWalls,
+    kIntegrate,
+    kSampledIntegrate,
+    kFused,
+    kAdvance,
+    kPhases
+  };
   double phase_[kPhases] = {};
   // Per particle. External forces are allocated by the first set_external_forces.
   std::vector<std::uint64_t> id_;

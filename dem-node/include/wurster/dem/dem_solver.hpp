@@ -185,8 +185,10 @@ class DemSolver {
   /// (particle-wall contacts, with the sums of what each particle gets as j), "integrate"
   /// (the kicks and drifts), "other" (the rest of advance(): the first half kick, moving the
   /// walls, thread start-up). The phases add up to the time spent in advance(). Measured on
-  /// the first thread with one clock reading per phase and step; a phase that ends at a
-  /// barrier includes the wait for the slower thread.
+  /// the first thread with one clock reading per phase and step; the particle pass is one
+  /// sweep, split into "walls" and "integrate" in the proportion of every 16th step, which
+  /// that thread runs as two sweeps with the clock read between them. A phase that ends at
+  /// a barrier includes the wait for the slower thread.
   [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const;
 
   /// The complete state (dem_state.hpp): particles, forces of the last evaluation, springs
@@ -215,10 +217,11 @@ class DemSolver {
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <NormalModel N, RollingModel R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
-  // The pair pass of row block `blk`, and the particle pass of particles [begin, end) in
-  // two sweeps: the particles with wall candidates (what they get as j, then their walls),
-  // then every particle (the others' sums as j, integration). Each particle's operations
-  // are those of one loop over it, in the same order.
+  // The pair pass of row block `blk`, and the particle pass of particles [begin, end):
+  // wall_pass (the particles with wall candidates: what they get as j, then their walls)
+  // and integrate_pass (the others' sums as j, integration of all), either as two sweeps
+  // or run by run in one (particle_pass). Each particle's operations are those of one loop
+  // over it, in the same order.
   template <NormalModel N, RollingModel R>
   void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
   template <NormalModel N, RollingModel R>

@@ -22,6 +22,8 @@ add_library(wurster_analysis STATIC
 target_include_directories(wurster_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_features(wurster_analysis PUBLIC cxx_std_20)
+# libs/geometry: the spray cone (one definition with the drying node).
+target_link_libraries(wurster_analysis PUBLIC wurster_geometry)
 target_link_libraries(wurster_analysis PRIVATE HDF5::HDF5 yaml-cpp Eigen3::Eigen Boost::headers wurster_io
                                                wurster_cli wurster_warnings)
 
@@ -70,3 +72,9 @@ add_test(NAME analysis.e2e.malformed_pept
 set_tests_properties(analysis.e2e.run analysis.e2e.pept analysis.e2e.compare analysis.e2e.locate
                      analysis.e2e.malformed_pept
                      PROPERTIES FIXTURES_REQUIRED analysis_inputs LABELS analysis)
+
+# The drying node's and the analysis's spray zone from one config (docs/models/spray-cone.md).
+add_executable(spray_agreement_tests tests/spray_agreement_tests.cpp)
+target_link_libraries(spray_agreement_tests PRIVATE wurster_analysis wurster_drying
+  wurster_geometry_config wurster_runconfig GTest::gtest_main wurster_warnings)
+gtest_discover_tests(spray_agreement_tests TEST_PREFIX "analysis." PROPERTIES LABELS analysis)

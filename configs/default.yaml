@@ -45,7 +45,7 @@ geometry:
     h_0: 0.010
     h_t: 0.075
     h_p: 0.015
-    spray_height: 0.025
+  spray_cone: {height: 0.025}   # the spray zone: the drying node wets it, the analysis counts it
 grid:
   lower: [-0.0625, -0.0625, 0.0]
   upper: [0.0625, 0.0625, 0.1833]
@@ -87,4 +87,4 @@ drying:
   model: film
   initial_temperature: 293.15
   film: {solvent: water}
-  spray: {rate: 6.0, polymer_fraction: 0.06, cone_height: 0.025}
+  spray: {rate: 6.0, polymer_fraction: 0.06}

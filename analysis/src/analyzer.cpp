@@ -278,16 +278,10 @@ void Analyzer::step(State& s, std::uint32_t index, double t, const double* p) {
   const bool sn = regions_.in_spray(x, y, z, 0.0);
   bool spray_commit = false;
   if (s.spray_nominal_last == s.spray && sn != s.spray) {
-    double lo = 0.0;
-    double hi = 1.0;
-    for (int i = 0; i < kBisectionSteps; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      if (regions_.in_spray(at(mid, 0), at(mid, 1), at(mid, 2), 0.0) == s.spray) {
-        lo = mid;
-      } else {
-        hi = mid;
-      }
-    }
+    // The last sample is on the committed side (spray_nominal_last == spray), so the cone's
+    // crossing() bisects from that side.
+    const double hi = regions_.spray_cone().crossing(Eigen::Vector3d(a[0], a[1], a[2]),
+                                                     Eigen::Vector3d(x, y, z), kBisectionSteps);
     s.spray_cross_time = s.t_last + hi * dt;
     s.spray_cross_p = {at(hi, 0), at(hi, 1), at(hi, 2)};
   }

@@ -46,8 +46,19 @@ AnalysisParams params_for(const Options& o, const std::string& input, std::strin
   AnalysisParams p;
   *note = apply_run_geometry(p, resolved.string());
   if (note->empty()) return o.params;
+  const GeometryParams run = p.geometry;
   for (const auto& c : o.configs) apply_yaml_file(p, c);
   for (const auto& s : o.sets) apply_setting(p, s);
+  // One spray cone: the run's (the one its drying node sprayed), not a second one here.
+  const auto& g = p.geometry;
+  if (g.spray_height != run.spray_height || g.spray_half_angle != run.spray_half_angle ||
+      g.nozzle != run.nozzle || g.spray_axis != run.spray_axis) {
+    throw InputError(input +
+                     ": the run's config.resolved.yaml defines the spray cone "
+                     "(geometry.spray_cone.*); the parameters geometry.spray_height_mm, "
+                     "spray_half_angle_deg, nozzle_mm and spray_axis apply to PEPT and LIGGGHTS "
+                     "inputs only");
+  }
   validate(p);
   *note += p.geometry.bed_surface_auto
                ? std::string("; bed surface from the solids fraction")

@@ -213,6 +213,24 @@ std::vector<ParamSpec> build_specs() {
                                  fmt(1e3 * p.geometry.nozzle[2]) + "]";
                         }});
   s.push_back(ParamSpec{
+      "geometry.spray_axis", "", "spray cone axis x, y, z (normalised on use; not zero)",
+      [](P& p, const std::string& v) {
+        const auto items = split_list(v);
+        if (items.size() != 3) {
+          throw InputError("geometry.spray_axis: needs 3 values, got '" + v + "'");
+        }
+        std::array<double, 3> a{};
+        for (std::size_t i = 0; i < 3; ++i) a[i] = parse_double("geometry.spray_axis", items[i]);
+        if (!(std::hypot(a[0], a[1], a[2]) > 0.0)) {
+          throw InputError("geometry.spray_axis: must not be the zero vector, got '" + v + "'");
+        }
+        p.geometry.spray_axis = a;
+      },
+      [](const P& p) {
+        const auto& a = p.geometry.spray_axis;
+        return "[" + fmt(a[0]) + ", " + fmt(a[1]) + ", " + fmt(a[2]) + "]";
+      }});
+  s.push_back(ParamSpec{
       "geometry.bed_surface_mm", "mm",
       "bed-surface height (downbed above, horizontal transport below), or 'auto' (solids fraction)",
       [](P& p, const std::string& v) {
@@ -662,6 +680,101 @@ void apply_yaml_file(AnalysisParams& params, const std::string& path) {
   apply_node(params, root, "", path);
 }
 
+namespace {
+
+// A number of the resolved configuration at `node`; `key` names it in errors.
+double run_number(const YAML::Node& node, const std::string& path, const std::string& key) {
+  try {
+    const double x = node.as<double>();
+    if (!std::isfinite(x)) throw YAML::Exception(node.Mark(), "not finite");
+    return x;
+  } catch (const YAML::Exception&) {
+    throw InputError(path + ": " + key + ": '" + node.Scalar() + "' is not a number");
+  }
+}
+
+std::array<double, 3> run_triple(const YAML::Node& node, const std::string& path,
+                                 const std::string& key) {
+  if (!node.IsSequence() || node.size() != 3) {
+    throw InputError(path + ": " + key + ": expected 3 numbers [x, y, z]");
+  }
+  std::array<double, 3> v{};
+  for (std::size_t i = 0; i < 3; ++i) v[i] = run_number(node[i], path, key);
+  return v;
+}
+
+// The spray cone of a run: geometry.spray_cone.* (the one set of keys, read by the drying
+// node too). Run folders written before those keys existed had two cones: the drying
+// node's (drying.spray.nozzle, axis, cone_height, cone_half_angle; listed only when the
+// film model ran) and the regions' (geometry.VESSEL.spray_height, spray_half_angle, nozzle
+// taken from drying.spray.nozzle). The drying node's is where the spray went, so it is
+// used when present, and the note says where the two differed. Returns that note ("" when
+// nothing to say).
+std::string run_spray_cone(GeometryParams& g, const YAML::Node& root, const std::string& path,
+                           const std::string& vessel) {
+  const YAML::Node cone = root["geometry"]["spray_cone"];
+  if (cone && cone.IsMap()) {
+    auto need = [&](const char* key) {
+      const YAML::Node n = cone[key];
+      if (!n) {
+        throw InputError(path + ": geometry.spray_cone." + key +
+                         ": missing (a resolved configuration lists every key)");
+      }
+      return n;
+    };
+    g.nozzle = run_triple(need("nozzle"), path, "geometry.spray_cone.nozzle");
+    g.spray_axis = run_triple(need("axis"), path, "geometry.spray_cone.axis");
+    g.spray_height = run_number(need("height"), path, "geometry.spray_cone.height");
+    g.spray_half_angle = run_number(need("half_angle"), path, "geometry.spray_cone.half_angle") *
+                         std::numbers::pi / 180.0;
+    return "";
+  }
+  // An older run folder.
+  const std::string pre = "geometry." + vessel + ".";
+  const YAML::Node v = root["geometry"][vessel];
+  for (const char* key : {"spray_height", "spray_half_angle"}) {
+    if (!v[key]) {
+      throw InputError(path + ": neither geometry.spray_cone nor " + pre + key +
+                       " (older runs) is listed: not a resolved configuration of `wurster run`");
+    }
+  }
+  g.spray_height = run_number(v["spray_height"], path, pre + "spray_height");
+  g.spray_half_angle =
+      run_number(v["spray_half_angle"], path, pre + "spray_half_angle") * std::numbers::pi / 180.0;
+  const YAML::Node drying = root["drying"];
+  const YAML::Node spray = drying ? drying["spray"] : YAML::Node();
+  if (!drying || !drying["enabled"] || drying["enabled"].as<std::string>() != "true" || !spray ||
+      !spray.IsMap() || !spray["nozzle"]) {
+    return "";
+  }
+  g.nozzle = run_triple(spray["nozzle"], path, "drying.spray.nozzle");
+  std::string differs;
+  // key: the drying node's; to_si: its unit to m or rad; shown: the unit of the note.
+  auto take = [&](const char* key, double* field, double to_si, double shown, const char* unit,
+                  const std::string& old_key) {
+    if (!spray[key]) return;
+    const double x = run_number(spray[key], path, std::string("drying.spray.") + key) * to_si;
+    if (x != *field) {
+      differs += ", " + old_key + " " + fmt(*field * shown) + " -> " + fmt(x * shown) + " " + unit;
+    }
+    *field = x;
+  };
+  take("cone_height", &g.spray_height, 1.0, 1e3, "mm", pre + "spray_height");
+  take("cone_half_angle", &g.spray_half_angle, std::numbers::pi / 180.0, 180.0 / std::numbers::pi,
+       "deg", pre + "spray_half_angle");
+  if (spray["axis"]) {
+    const auto axis = run_triple(spray["axis"], path, "drying.spray.axis");
+    if (axis != g.spray_axis) differs += ", axis from drying.spray.axis";
+    g.spray_axis = axis;
+  }
+  if (differs.empty()) return "";
+  return " (an older run: the spray cone is the drying node's, drying.spray.*; the regions' "
+         "keys differed" +
+         differs + ")";
+}
+
+}  // namespace
+
 std::string apply_run_geometry(AnalysisParams& params, const std::string& path) {
   const YAML::Node root = load_yaml(path, "the run's resolved configuration");
   const YAML::Node geometry = root["geometry"];
@@ -692,22 +805,15 @@ std::string apply_run_geometry(AnalysisParams& params, const std::string& path) 
   g.tube_diameter = length("d_t");
   g.gap = length("h_p");
   g.tube_length = length("h_t");
-  g.spray_height = length("spray_height");
-  g.spray_half_angle = length("spray_half_angle") * std::numbers::pi / 180.0;
   g.vessel_bottom_diameter = length("d_c");
   g.vessel_top_diameter = length("d_e");
   g.cone_height = length("h_c");
   g.bed_surface_auto = true;
-  const YAML::Node drying = root["drying"];
-  if (drying && drying["enabled"] && drying["enabled"].as<std::string>() == "true" &&
-      drying["spray"] && drying["spray"]["nozzle"] && drying["spray"]["nozzle"].IsSequence() &&
-      drying["spray"]["nozzle"].size() == 3) {
-    for (std::size_t i = 0; i < 3; ++i) g.nozzle[i] = drying["spray"]["nozzle"][i].as<double>();
-  }
+  const std::string cone_note = run_spray_cone(g, root, path, vessel);
   std::ostringstream note;
   note << "vessel from " << path << ": " << vessel << ", tube " << 1e3 * g.tube_diameter << " mm x "
        << 1e3 * g.tube_length << " mm at a " << 1e3 * g.gap << " mm gap, spray cone "
-       << 1e3 * g.spray_height << " mm";
+       << 1e3 * g.spray_height << " mm" << cone_note;
   return note.str();
 }
 

@@ -734,6 +734,42 @@ TEST(Params, RunGeometryFromTheResolvedConfig) {
   EXPECT_DOUBLE_EQ(p.geometry.cone_height, 0.11);
   EXPECT_DOUBLE_EQ(p.geometry.nozzle[2], 0.002);
   EXPECT_TRUE(p.geometry.bed_surface_auto);
+  // A run written since the one set of keys: the cone is geometry.spray_cone.*.
+  write_file(
+      dir / "new.yaml",
+      "geometry:\n  vessel: lab_cc\n  lab_cc: {d_e: 0.25, d_t: 0.05, d_c: 0.1, h_c: 0.33,"
+      " h_t: 0.06, h_p: 0.02}\n"
+      "  spray_cone: {nozzle: [0, 0, 0.001], axis: [0, 1, 1], height: 0.03, half_angle: 25}\n");
+  wa::AnalysisParams n;
+  EXPECT_NE(wa::apply_run_geometry(n, (dir / "new.yaml").string()).find("spray cone 30 mm"),
+            std::string::npos);
+  EXPECT_DOUBLE_EQ(n.geometry.spray_height, 0.03);
+  EXPECT_DOUBLE_EQ(n.geometry.nozzle[2], 0.001);
+  EXPECT_DOUBLE_EQ(n.geometry.spray_axis[1], 1.0);
+  EXPECT_DOUBLE_EQ(n.geometry.spray_half_angle, 25.0 * std::numbers::pi / 180.0);
+  // An older run where the drying node's cone (drying.spray.*) and the regions' keys
+  // differed: the drying node's is taken, and the note names the difference.
+  write_file(
+      dir / "old.yaml",
+      "geometry:\n  vessel: strea1\n  strea1: {d_e: 0.125, d_t: 0.025, d_c: 0.057,"
+      " h_c: 0.11, h_t: 0.075, h_p: 0.015, spray_height: 0.025, spray_half_angle: 30}\n"
+      "drying:\n  enabled: true\n  model: film\n  spray: {nozzle: [0, 0, 0], axis: [0, 0, 1],"
+      " cone_height: 0.045, cone_half_angle: 30}\n");
+  wa::AnalysisParams o;
+  const std::string old_note = wa::apply_run_geometry(o, (dir / "old.yaml").string());
+  EXPECT_DOUBLE_EQ(o.geometry.spray_height, 0.045);
+  EXPECT_NE(old_note.find("geometry.strea1.spray_height 25 -> 45 mm"), std::string::npos)
+      << old_note;
+  write_file(dir / "neither.yaml",
+             "geometry:\n  vessel: strea1\n  strea1: {d_e: 0.125, d_t: 0.025, d_c: 0.057,"
+             " h_c: 0.11, h_t: 0.075, h_p: 0.015}\n");
+  try {
+    (void)wa::apply_run_geometry(o, (dir / "neither.yaml").string());
+    FAIL();
+  } catch (const wa::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("neither geometry.spray_cone nor"), std::string::npos)
+        << e.what();
+  }
   write_file(dir / "none.yaml", "geometry: {vessel: none}\n");
   wa::AnalysisParams q;
   EXPECT_EQ(wa::apply_run_geometry(q, (dir / "none.yaml").string()), "");

@@ -24,6 +24,7 @@
 #include "wurster/drying/film_drying.hpp"
 #include "wurster/drying/lumped_heat.hpp"
 #include "wurster/drying/spray.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 #include "wurster/messages/protocol.hpp"
 #include "wurster/node/node_runtime.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -54,13 +55,8 @@ dry::FilmParameters film_parameters(const wurster::config::Config& cfg) {
 }
 
 dry::SprayModel spray_model(const wurster::config::Config& cfg) {
-  dry::SprayCone cone;
-  cone.apex = cfg.get_vec3("drying.spray.nozzle");
-  cone.axis = cfg.get_vec3("drying.spray.axis");
-  cone.height = cfg.get_double("drying.spray.cone_height");
-  cone.half_angle = cfg.get_double("drying.spray.cone_half_angle") * std::numbers::pi / 180.0;
   return dry::SprayModel(
-      cone,
+      wurster::geometry::spray_cone(cfg),
       cfg.get_bool("drying.spray.shielding") ? dry::Shielding::kRayCast : dry::Shielding::kNone,
       static_cast<int>(cfg.get_int("drying.spray.resolution")));
 }

@@ -6,70 +6,22 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace wurster::drying {
 
 namespace {
 
-using Vec = std::array<double, 3>;
-
-double dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
-Vec normalised(const Vec& a) {
-  const double n = std::sqrt(dot(a, a));
-  if (!(n > 0.0)) throw std::invalid_argument("spray cone axis must not be zero");
-  return {a[0] / n, a[1] / n, a[2] / n};
-}
-
-Vec cross(const Vec& a, const Vec& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-
-// Coordinates of x relative to the apex in the frame (e1, e2, axis).
-Vec local_coordinates(const SprayCone& cone, const Vec& e1, const Vec& e2, const Vec& axis,
-                      const double* x) {
-  const Vec q{x[0] - cone.apex[0], x[1] - cone.apex[1], x[2] - cone.apex[2]};
-  return {dot(q, e1), dot(q, e2), dot(q, axis)};
-}
-
-bool inside(const Vec& q, double height, double tan_theta) {
-  return q[2] > 0.0 && q[2] <= height && std::hypot(q[0], q[1]) <= q[2] * tan_theta;
+double dot(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 }  // namespace
 
-double cone_solid_angle(double half_angle) {
-  return 2.0 * std::numbers::pi * (1.0 - std::cos(half_angle));
-}
-
-double sphere_solid_angle(double radius, double distance) {
-  if (distance <= radius) return 2.0 * std::numbers::pi;
-  const double s = radius / distance;
-  // 2 pi (1 - cos alpha), sin alpha = R/r; written as 2 pi s^2/(1 + cos alpha) to keep digits.
-  return 2.0 * std::numbers::pi * s * s / (1.0 + std::sqrt(1.0 - s * s));
-}
-
-bool in_spray_cone(const SprayCone& cone, const std::array<double, 3>& x) {
-  const Vec axis = normalised(cone.axis);
-  const Vec q{x[0] - cone.apex[0], x[1] - cone.apex[1], x[2] - cone.apex[2]};
-  const double z = dot(q, axis);
-  const double r2 = std::max(dot(q, q) - z * z, 0.0);
-  return z > 0.0 && z <= cone.height && std::sqrt(r2) <= z * std::tan(cone.half_angle);
-}
-
-SprayModel::SprayModel(SprayCone cone, Shielding shielding, int resolution)
-    : cone_(cone), shielding_(shielding), n_(resolution) {
-  if (!(cone_.height > 0.0) || !(cone_.half_angle > 0.0) ||
-      !(cone_.half_angle < 0.5 * std::numbers::pi)) {
-    throw std::invalid_argument("spray cone: height must be > 0 and 0 < half-angle < 90 deg");
-  }
+SprayModel::SprayModel(geometry::SprayCone cone, Shielding shielding, int resolution)
+    : cone_(std::move(cone)), shielding_(shielding), n_(resolution) {
   if (n_ < 2) throw std::invalid_argument("spray ray-casting resolution must be >= 2");
-  axis_ = normalised(cone_.axis);
-  // Any vector not parallel to the axis gives the transverse frame.
-  const Vec helper = std::abs(axis_[0]) < 0.9 ? Vec{1.0, 0.0, 0.0} : Vec{0.0, 1.0, 0.0};
-  e1_ = normalised(cross(helper, axis_));
-  e2_ = cross(axis_, e1_);
-  tan_theta_ = std::tan(cone_.half_angle);
+  tan_theta_ = cone_.tan_half_angle();
   if (shielding_ != Shielding::kRayCast) return;
   cell_ = 2.0 * tan_theta_ / n_;
   const auto n = static_cast<std::size_t>(n_);
@@ -102,10 +54,11 @@ SprayDeposit SprayModel::distribute(double spray_rate, std::span<const double> p
   SprayDeposit out;
   out.rate.assign(count, 0.0);
   std::vector<std::size_t> receivers;
-  std::vector<Vec> local;
+  std::vector<Eigen::Vector3d> local;
   for (std::size_t i = 0; i < count; ++i) {
-    const Vec q = local_coordinates(cone_, e1_, e2_, axis_, &positions[3 * i]);
-    if (inside(q, cone_.height, tan_theta_)) {
+    const Eigen::Vector3d q =
+        cone_.local({positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]});
+    if (cone_.contains_local(q)) {
       receivers.push_back(i);
       local.push_back(q);
     }
@@ -113,11 +66,11 @@ SprayDeposit SprayModel::distribute(double spray_rate, std::span<const double> p
   out.receivers = receivers.size();
 
   if (shielding_ == Shielding::kNone) {
-    const double omega_c = cone_solid_angle(cone_.half_angle);
+    const double omega_c = cone_.solid_angle();
     double sum = 0.0;
     for (std::size_t k = 0; k < receivers.size(); ++k) {
       const double r = std::sqrt(dot(local[k], local[k]));
-      const double share = sphere_solid_angle(0.5 * diameters[receivers[k]], r) / omega_c;
+      const double share = geometry::sphere_solid_angle(0.5 * diameters[receivers[k]], r) / omega_c;
       out.rate[receivers[k]] = share;
       sum += share;
     }
@@ -138,7 +91,7 @@ SprayDeposit SprayModel::distribute(double spray_rate, std::span<const double> p
   std::vector<std::size_t> owner(n * n, kNobody);
   const double max_angle = 0.4999 * std::numbers::pi;
   for (std::size_t k = 0; k < receivers.size(); ++k) {
-    const Vec& q = local[k];
+    const Eigen::Vector3d& q = local[k];
     const double radius = 0.5 * diameters[receivers[k]];
     const double dist = std::sqrt(dot(q, q));
     std::size_t x0 = 0, x1 = n - 1, y0 = 0, y1 = n - 1;

@@ -588,7 +588,7 @@ double dist(const std::array<double, 3>& a) {
 }  // namespace
 
 TEST(DryingSpray, WithoutShieldingSharesAreFluxTimesArea) {
-  const dry::SprayCone cone;  // apex 0, +z, 45 mm, 30 deg
+  const wurster::geometry::SprayCone cone;  // apex 0, +z, 45 mm, 30 deg
   const dry::SprayModel model(cone, dry::Shielding::kNone);
   const std::vector<std::array<double, 3>> x{{0.0, 0.0, 0.010},
                                              {0.004, 0.0, 0.020},
@@ -602,7 +602,7 @@ TEST(DryingSpray, WithoutShieldingSharesAreFluxTimesArea) {
   const double rate = 18e-3 / 60.0;  // 18 g/min
   const auto dep = model.distribute(rate, pos, d);
   EXPECT_EQ(dep.receivers, 4u);
-  const double omega_c = dry::cone_solid_angle(cone.half_angle);
+  const double omega_c = cone.solid_angle();
   for (std::size_t i = 0; i < 4; ++i) {
     const double r = dist(x[i]);
     // Droplet flux mdot/(Omega_c r^2) times projected area pi d^2/4.
@@ -620,7 +620,7 @@ TEST(DryingSpray, WithoutShieldingSharesAreFluxTimesArea) {
 }
 
 TEST(DryingSpray, RayCastingMatchesAnalyticSharesForSeparatedPellets) {
-  const dry::SprayCone cone;
+  const wurster::geometry::SprayCone cone;
   const dry::SprayModel none(cone, dry::Shielding::kNone);
   const dry::SprayModel rays(cone, dry::Shielding::kRayCast, 1200);
   // Pellets on different rays (no shadowing).
@@ -637,7 +637,7 @@ TEST(DryingSpray, RayCastingMatchesAnalyticSharesForSeparatedPellets) {
 }
 
 TEST(DryingSpray, ShieldedPelletGetsLess) {
-  const dry::SprayCone cone;
+  const wurster::geometry::SprayCone cone;
   const dry::SprayModel none(cone, dry::Shielding::kNone);
   const dry::SprayModel rays(cone, dry::Shielding::kRayCast, 800);
   const std::vector<double> d{1.75e-3, 1.75e-3};
@@ -663,7 +663,7 @@ TEST(DryingSpray, ShieldedPelletGetsLess) {
 TEST(DryingSpray, NothingVanishesInADenseCone) {
   // 600 pellets on a lattice filling the cone region, overlapping in angle: every bin's mass
   // goes to exactly one pellet or to overspray.
-  const dry::SprayCone cone;
+  const wurster::geometry::SprayCone cone;
   std::vector<double> pos, d;
   for (int i = -10; i <= 10; ++i)
     for (int j = -10; j <= 10; ++j)
@@ -716,8 +716,8 @@ TEST(DryingConfig, FilmKeys) {
       "drying:\n  enabled: true\n  model: film\n"
       "  film: {solvent: ethanol, transfer: ranz_marshall, ranz_marshall: {coefficient: 1.2},\n"
       "         isotherm_k: 8.0, isotherm_n: 0.7, initial_liquid: 0.01}\n"
-      "  spray: {rate: 18, polymer_fraction: 0.06, cone_height: 0.045, cone_half_angle: 30,\n"
-      "          shielding: false}\n",
+      "  spray: {rate: 18, polymer_fraction: 0.06, shielding: false}\n"
+      "geometry:\n  spray_cone: {height: 0.045, half_angle: 30}\n",
       "t.yaml");
   EXPECT_EQ(cfg.get_string("drying.film.solvent"), "ethanol");
   EXPECT_DOUBLE_EQ(cfg.get_double("drying.film.ranz_marshall.coefficient"), 1.2);
@@ -731,11 +731,15 @@ TEST(DryingConfig, MistakesAreNamed) {
             std::string::npos);
   EXPECT_NE(config_error("drying:\n  model: film\n  film: {solvent: acetone}\n").find("ethanol"),
             std::string::npos);
-  EXPECT_NE(config_error("drying:\n  model: film\n  spray: {axis: [0, 0, 0]}\n")
-                .find("drying.spray.axis"),
+  EXPECT_NE(
+      config_error("geometry:\n  spray_cone: {axis: [0, 0, 0]}\n").find("geometry.spray_cone.axis"),
+      std::string::npos);
+  EXPECT_NE(config_error("geometry:\n  spray_cone: {half_angle: 0}\n")
+                .find("geometry.spray_cone.half_angle"),
             std::string::npos);
-  EXPECT_NE(config_error("drying:\n  model: film\n  spray: {cone_half_angle: 0}\n")
-                .find("drying.spray.cone_half_angle"),
+  // The cone's former drying keys are gone (one set of keys: geometry.spray_cone.*).
+  EXPECT_NE(config_error("drying:\n  model: film\n  spray: {cone_height: 0.03}\n")
+                .find("drying.spray.cone_height"),
             std::string::npos);
   EXPECT_NE(config_error("drying:\n  model: film\n  film: {critical_activity: 1.0}\n")
                 .find("critical_activity"),

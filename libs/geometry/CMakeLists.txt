@@ -7,6 +7,7 @@ add_library(wurster_geometry STATIC
   src/stl.cpp
   src/surface.cpp
   src/regions.cpp
+  src/spray_cone.cpp
   src/vessel.cpp
   src/tessellate.cpp)
 target_include_directories(wurster_geometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -20,6 +21,7 @@ target_link_libraries(wurster_geometry_config PUBLIC wurster_geometry wurster_co
   PRIVATE wurster_warnings)
 
 add_executable(geometry_tests tests/geometry_tests.cpp tests/vessel_config_tests.cpp
+  tests/spray_cone_tests.cpp
   tests/tessellate_tests.cpp)
 target_link_libraries(geometry_tests PRIVATE wurster_geometry wurster_geometry_config
   wurster_runconfig GTest::gtest_main wurster_warnings)

@@ -45,7 +45,7 @@ drying:
   model: film
   initial_temperature: 292.30
   film: {solvent: water, initial_liquid: 0.02}
-  spray: {rate: 0.5, polymer_fraction: 0.06, nozzle: [0.0, 0.0, 0.0], cone_height: 0.045}
+  spray: {rate: 0.5, polymer_fraction: 0.06}
 """
 T_IN = 333.15                # K, cfd.fv.inlet_temperature
 CP, RHO = 1007.0, 1.0595     # gas.heat_capacity, gas.density

@@ -37,7 +37,8 @@ geometry:
   vessel: strea1
   strea1: {{distributor: flat, closed_top: true, d_e: 0.125, d_t: 0.025, d_c: 0.057,
             d_i: 0.006, d_n: 0.003, h_e: 0.0633, h_c: 0.110, h_0: 0.010, h_t: 0.075,
-            h_p: 0.015, spray_height: 0.025}}
+            h_p: 0.015}}
+  spray_cone: {{height: 0.025}}
 grid: {{lower: [-0.0625, -0.0625, 0.0], upper: [0.0625, 0.0625, 0.1833], cells: [15, 15, 22]}}
 dem:
   substeps: 30

@@ -9,21 +9,11 @@ bool WursterRegions::in_tube(const Eigen::Vector3d& x) const {
   return std::hypot(x.x(), x.y()) < tube_radius && x.z() > tube_bottom && x.z() < tube_top;
 }
 
-bool WursterRegions::in_spray_zone(const Eigen::Vector3d& x) const {
-  const Eigen::Vector3d d = x - nozzle;
-  if (d.z() < 0.0 || d.z() > spray_height) return false;
-  return std::hypot(d.x(), d.y()) <= d.z() * std::tan(spray_half_angle);
-}
-
 bool WursterRegions::in_gap(const Eigen::Vector3d& x) const {
   return std::hypot(x.x(), x.y()) < tube_radius && x.z() >= 0.0 && x.z() <= tube_bottom;
 }
 
 bool WursterRegions::in_fountain(const Eigen::Vector3d& x) const { return x.z() > tube_top; }
-
-double WursterRegions::distance_from_nozzle(const Eigen::Vector3d& x) const {
-  return (x - nozzle).norm();
-}
 
 Region WursterRegions::classify(const Eigen::Vector3d& x, double bed_surface_z) const {
   if (x.z() < 0.0) return Region::kOutside;

@@ -136,10 +136,6 @@ void validate(const VesselParams& p) {
   if (!(p.h_p + p.h_t < top)) {
     bad("tube top H_p + H_t = " + mm(p.h_p + p.h_t) + " must be below the vessel top " + mm(top));
   }
-  if (!(p.spray_height > 0.0) ||
-      !(p.spray_half_angle > 0.0 && p.spray_half_angle < 1.5707963267948966)) {
-    bad("spray cone needs height > 0 and 0 < half-angle < 90 deg");
-  }
   // The tube must stand free of the outer wall over its whole length; the wall radius
   // is piecewise linear, so its minimum over the tube is at an end or a profile point.
   std::vector<double> zs{p.h_p, p.h_p + p.h_t};
@@ -183,9 +179,7 @@ Vessel build_wurster_vessel(const VesselParams& p) {
   r.tube_radius = ro;
   r.tube_bottom = p.h_p;
   r.tube_top = p.h_p + p.h_t;
-  r.nozzle = Vector3d::Zero();
-  r.spray_height = p.spray_height;
-  r.spray_half_angle = p.spray_half_angle;
+  r.spray = p.spray_cone;
   v.set_regions(r);
   return v;
 }

@@ -734,7 +734,7 @@ TEST(Strea1, RegionsOfTheStudy) {
   EXPECT_TRUE(r.in_spray_zone(Vector3d(0.017, 0, 0.03)));
   EXPECT_FALSE(r.in_spray_zone(Vector3d(0.0175, 0, 0.03)));
   EXPECT_FALSE(r.in_spray_zone(Vector3d(0, 0, 0.046)));
-  EXPECT_NEAR(r.distance_from_nozzle(Vector3d(0.03, 0, 0.04)), 0.05, kTol);
+  EXPECT_NEAR(r.spray.distance_from_apex(Vector3d(0.03, 0, 0.04)), 0.05, kTol);
   const double bed = 0.05;
   EXPECT_EQ(r.classify(Vector3d(0, 0, 0.01), bed), wg::Region::kSprayZone);
   EXPECT_EQ(r.classify(Vector3d(0.02, 0, 0.005), bed), wg::Region::kHorizontalTransport);

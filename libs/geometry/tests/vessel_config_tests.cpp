@@ -37,7 +37,8 @@ TEST(GeometryConfig, DefaultIsNoVessel) {
 
 TEST(GeometryConfig, Strea1FromKeysWithOverrides) {
   const auto cfg = wurster::runconfig::parse_run_config(
-      "geometry:\n  vessel: strea1\n  strea1: {h_p: 0.010, h_t: 0.100, spray_half_angle: 45}\n",
+      "geometry:\n  vessel: strea1\n  strea1: {h_p: 0.010, h_t: 0.100}\n"
+      "  spray_cone: {half_angle: 45, nozzle: [0, 0, 0.002]}\n",
       "test.yaml");
   const auto p = wg::vessel_params(cfg);
   ASSERT_TRUE(p);
@@ -45,7 +46,11 @@ TEST(GeometryConfig, Strea1FromKeysWithOverrides) {
   EXPECT_DOUBLE_EQ(p->d_c, 0.114);  // table default
   EXPECT_EQ(p->distributor, wg::Distributor::kBowl);
   // 45 deg in rad; the conversion is one multiplication and one division.
-  EXPECT_NEAR(p->spray_half_angle, 0.7853981633974483, 1e-15);
+  EXPECT_NEAR(p->spray_cone.half_angle(), 0.7853981633974483, 1e-15);
+  EXPECT_DOUBLE_EQ(p->spray_cone.apex().z(), 0.002);
+  EXPECT_DOUBLE_EQ(p->spray_cone.height(), 0.045);  // default
+  // The same cone for the drying node (wg::spray_cone) and the vessel's regions.
+  EXPECT_EQ(wg::spray_cone(cfg).half_angle(), p->spray_cone.half_angle());
   const auto v = wg::build_vessel(cfg);
   ASSERT_TRUE(v.regions());
   EXPECT_DOUBLE_EQ(v.regions()->tube_bottom, 0.010);

@@ -76,15 +76,7 @@ void add_drying(Schema& s) {
   s.add_double("drying.spray.temperature", 293.15, "K",
                "Temperature of the solution arriving on a pellet", 0.0)
       .when = film;
-  s.add_vec3("drying.spray.nozzle", {0.0, 0.0, 0.0}, "m",
-             "Nozzle position, the apex of the spray cone (centre of the distributor)")
-      .when = film;
-  s.add_vec3("drying.spray.axis", {0.0, 0.0, 1.0}, "", "Spray direction (normalised on use)").when =
-      film;
-  positive(s.add_double("drying.spray.cone_height", 0.045, "m",
-                        "Height of the spray cone along its axis (docs/cases.md, Geometry)", 0.0));
-  positive(s.add_double("drying.spray.cone_half_angle", 30.0, "deg",
-                        "Half-angle of the spray cone (docs/cases.md, Geometry)", 0.0, 80.0));
+  // The cone itself is geometry.spray_cone.* (docs/models/spray-cone.md).
   s.add_bool("drying.spray.shielding", true,
              "Pellets nearer the nozzle on the same ray intercept first (angular-bin ray "
              "casting); false: each pellet gets flux x projected area")
@@ -103,10 +95,6 @@ void add_drying(Schema& s) {
 
 void check_drying(const config::Config& cfg) {
   if (cfg.get_string("drying.model") != "film") return;
-  const auto axis = cfg.get_vec3("drying.spray.axis");
-  if (!(std::hypot(axis[0], axis[1], axis[2]) > 0.0)) {
-    throw config::ConfigError("drying.spray.axis: must not be the zero vector");
-  }
   const double a_c = cfg.get_double("drying.film.critical_activity");
   if (!(a_c > 0.0 && a_c < 1.0)) {
     throw config::ConfigError("drying.film.critical_activity: " + std::to_string(a_c) +

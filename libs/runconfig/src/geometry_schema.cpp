@@ -69,18 +69,23 @@ void add_geometry(Schema& s) {
     s.add_double(pre + "tube_wall", 1e-3, "m",
                  "Wurster tube wall thickness (not in the source: 1 mm assumed)", 0.0)
         .when = when;
-    s.add_double(
-         pre + "spray_height", 0.045, "m",
-         "L: height of the solid spray cone (apex at the nozzle), for the spray-zone region", 0.0)
-        .when = when;
-    s.add_double(pre + "spray_half_angle", 30.0, "deg", "theta: half-angle of the spray cone", 0.0,
-                 90.0)
-        .when = when;
     s.add_bool(pre + "closed_top", true,
                "Close the top of the expansion chamber with a wall (the outlet filter keeps the "
                "pellets in; for the gas it is the outlet)")
         .when = when;
   }
+  // The spray cone (docs/models/spray-cone.md), for every vessel kind: the pellets the
+  // drying node wets and the spray zone of the analysis regions.
+  s.add_vec3("geometry.spray_cone.nozzle", {0.0, 0.0, 0.0}, "m",
+             "Nozzle position, the apex of the spray cone (centre of the distributor)");
+  s.add_vec3("geometry.spray_cone.axis", {0.0, 0.0, 1.0}, "",
+             "Spray direction (normalised on use; must not be zero)");
+  s.add_double("geometry.spray_cone.height", 0.045, "m",
+               "L: height of the solid spray cone along its axis (docs/cases.md, Geometry)", 0.0)
+      .min_exclusive = true;
+  s.add_double("geometry.spray_cone.half_angle", 30.0, "deg",
+               "theta: half-angle of the spray cone (docs/cases.md, Geometry)", 0.0, 80.0)
+      .min_exclusive = true;
   s.add_string("geometry.stl.file", "",
                "STL file (binary or ASCII) of the vessel walls; relative to the working directory")
       .when = config::When{"geometry.vessel", "stl"};
@@ -104,6 +109,10 @@ std::string metres(double v) {
 // The same checks as wurster::geometry::validate, phrased with the config keys (this
 // library does not link the geometry kernel).
 void check_geometry(const config::Config& cfg) {
+  const auto axis = cfg.get_vec3("geometry.spray_cone.axis");
+  if (!(std::hypot(axis[0], axis[1], axis[2]) > 0.0)) {
+    fail("geometry.spray_cone.axis: must not be the zero vector");
+  }
   const std::string& vessel = cfg.get_string("geometry.vessel");
   if (vessel == "stl") {
     if (cfg.get_string("geometry.stl.file").empty()) {

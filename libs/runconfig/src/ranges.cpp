@@ -52,11 +52,9 @@ const std::map<std::string, Range>& by_path() {
     r["drying.film.pressure"] = {1e3, 1e7,
                                  "from vacuum drying (10 mbar) to 100 bar; the gas is taken as "
                                  "ideal"};
-    r["drying.spray.cone_half_angle"] = {0.0, 80.0,
-                                         "a cone opens forward; near 90 deg it is a plane and "
-                                         "its height no longer bounds it"};
-    r["geometry.strea1.spray_half_angle"] = {0.0, 90.0, "a cone opens forward: 90 deg is a plane"};
-    r["geometry.lab_cc.spray_half_angle"] = r["geometry.strea1.spray_half_angle"];
+    r["geometry.spray_cone.half_angle"] = {0.0, 80.0,
+                                           "a cone opens forward; near 90 deg it is a plane and "
+                                           "its height no longer bounds it"};
     r["drying.film.initial_liquid"] = {0.0, 1.0,
                                        "kg liquid per kg pellet: a film heavier than its pellet "
                                        "would drip off"};

@@ -45,4 +45,4 @@ drying:
   enabled: true
   model: film
   film: {solvent: water}
-  spray: {rate: 18.0, polymer_fraction: 0.06, nozzle: [0.0, 0.0, 0.0]}
+  spray: {rate: 18.0, polymer_fraction: 0.06}   # the cone: geometry.spray_cone (defaults)

@@ -14,12 +14,13 @@ namespace wurster::analysis {
 
 /// Region geometry (docs/cases.md, Geometry; Regions and cycles), STREA-1 base case by default.
 struct GeometryParams {
-  double tube_diameter = 0.050;                  ///< D_t, m
-  double gap = 0.015;                            ///< H_p, distributor to tube bottom edge, m
-  double tube_length = 0.150;                    ///< H_t, m
-  double spray_height = 0.045;                   ///< spray cone height L, m
-  double spray_half_angle = 0.5235987755982988;  ///< cone half-angle theta, rad (30 deg)
-  std::array<double, 3> nozzle{0.0, 0.0, 0.0};   ///< cone apex (nozzle), m
+  double tube_diameter = 0.050;                     ///< D_t, m
+  double gap = 0.015;                               ///< H_p, distributor to tube bottom edge, m
+  double tube_length = 0.150;                       ///< H_t, m
+  double spray_height = 0.045;                      ///< spray cone height L, m
+  double spray_half_angle = 0.5235987755982988;     ///< cone half-angle theta, rad (30 deg)
+  std::array<double, 3> nozzle{0.0, 0.0, 0.0};      ///< cone apex (nozzle), m
+  std::array<double, 3> spray_axis{0.0, 0.0, 1.0};  ///< spray direction (normalised on use)
   double bed_surface = 0.060;             ///< downbed / horizontal-transport boundary height, m
   bool bed_surface_auto = false;          ///< derive bed_surface from the solids fraction
   double bed_solids_fraction = 0.30;      ///< solids fraction that marks the bed surface (auto)

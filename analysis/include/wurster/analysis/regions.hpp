@@ -7,14 +7,16 @@
 //   downbed:              r >= D_t/2 and bed_surface <= z <= H_p + H_t
 //   horizontal transport: the annular bed r >= D_t/2, z < bed_surface, and the partition
 //                         gap r < D_t/2, z <= H_p
-// The spray zone (a solid cone, apex at the nozzle, axis vertical) overlaps the gap and
-// the lower tube; it is tracked separately, so base-region residence includes the time
-// spent in the spray zone. r is measured from the vessel axis (x = y = 0).
+// The spray zone (libs/geometry's SprayCone, the cone the drying node sprays: apex at the
+// nozzle, docs/models/spray-cone.md) overlaps the gap and the lower tube; it is tracked
+// separately, so base-region residence includes the time spent in the spray zone. r is
+// measured from the vessel axis (x = y = 0).
 
 #include <cstdint>
 #include <string_view>
 
 #include "wurster/analysis/params.hpp"
+#include "wurster/geometry/spray_cone.hpp"
 
 namespace wurster::analysis {
 
@@ -26,6 +28,9 @@ inline constexpr int kRegionCount = 4;
 
 /// Short name of a region ("tube", "fountain", "downbed", "horizontal_transport").
 std::string_view region_name(Region region);
+
+/// The spray cone of the analysis parameters; throws InputError naming the bad parameter.
+[[nodiscard]] geometry::SprayCone spray_cone(const GeometryParams& geometry);
 
 /// Point tests for the regions of one geometry.
 class RegionMap {
@@ -45,10 +50,17 @@ class RegionMap {
   [[nodiscard]] bool contains(Region region, double x, double y, double z, double margin) const;
 
   /// True if the point lies in the spray cone grown by `margin` (m; 0: the cone itself).
-  [[nodiscard]] bool in_spray(double x, double y, double z, double margin) const;
+  [[nodiscard]] bool in_spray(double x, double y, double z, double margin) const {
+    return spray_.contains(Eigen::Vector3d(x, y, z), margin);
+  }
 
   /// Distance from the nozzle, m.
-  [[nodiscard]] double nozzle_distance(double x, double y, double z) const;
+  [[nodiscard]] double nozzle_distance(double x, double y, double z) const {
+    return spray_.distance_from_apex(Eigen::Vector3d(x, y, z));
+  }
+
+  /// The spray cone.
+  [[nodiscard]] const geometry::SprayCone& spray_cone() const { return spray_; }
 
   /// Tube radius, m.
   [[nodiscard]] double tube_radius() const { return radius_; }
@@ -65,10 +77,7 @@ class RegionMap {
   double gap_;
   double top_;
   double bed_;
-  double nx_, ny_, nz_;
-  double spray_height_;
-  double tan_theta_;
-  double inv_cos_theta_;
+  geometry::SprayCone spray_;
 };
 
 }  // namespace wurster::analysis

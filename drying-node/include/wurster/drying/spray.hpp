@@ -6,8 +6,9 @@
 // r is q = mdot / (Omega_c r^2), Omega_c = 2 pi (1 - cos theta): it falls with the square of
 // the distance (docs/cases.md, The growth model). Droplets fly straight (no drag, no gravity over
 // the 45 mm of the zone) and stick to the first pellet they meet. Receivers are the pellets whose
-// centre is inside the cone (the spray zone of docs/cases.md, Geometry: along the axis 0 < z <=
-// height, angle to the axis <= theta); pellets outside it neither receive nor shield. What meets no
+// centre is inside the cone (geometry::SprayCone::contains, the one spray zone of the drying
+// node and the analysis: docs/models/spray-cone.md); pellets outside it neither receive nor
+// shield. What meets no
 // receiver is overspray (it goes on to the fountain or the tube wall, which this model does not
 // follow), so sprayed = deposited + overspray exactly.
 //
@@ -25,19 +26,13 @@
 //    front one. Discretisation error per pellet ~ (cell / pellet image) ~ a few % at the
 //    default resolution; totals are exact.
 
-#include <array>
 #include <cstddef>
 #include <span>
 #include <vector>
 
-namespace wurster::drying {
+#include "wurster/geometry/spray_cone.hpp"
 
-struct SprayCone {
-  std::array<double, 3> apex{0.0, 0.0, 0.0};  ///< nozzle position, m
-  std::array<double, 3> axis{0.0, 0.0, 1.0};  ///< spray direction (normalised on use)
-  double height = 0.045;                      ///< m, along the axis
-  double half_angle = 0.5235987755982988;     ///< rad (30 deg)
-};
+namespace wurster::drying {
 
 enum class Shielding { kNone, kRayCast };
 
@@ -49,32 +44,24 @@ struct SprayDeposit {
   std::size_t receivers = 0;  ///< particles with their centre in the cone
 };
 
-/// Solid angle of the cone, sr.
-[[nodiscard]] double cone_solid_angle(double half_angle);
-/// Solid angle a sphere of radius R subtends at distance r from its centre, sr (2 pi if r <= R).
-[[nodiscard]] double sphere_solid_angle(double radius, double distance);
-/// Is the point inside the spray cone?
-[[nodiscard]] bool in_spray_cone(const SprayCone& cone, const std::array<double, 3>& x);
-
 /// Distributes a spray rate over particles; keeps the bin geometry between calls.
 class SprayModel {
  public:
   /// resolution: bins across the cone's diameter on the tangent plane (ray casting only).
-  SprayModel(SprayCone cone, Shielding shielding, int resolution = 400);
+  SprayModel(geometry::SprayCone cone, Shielding shielding, int resolution = 400);
 
   /// positions: 3 per particle (x, y, z), m; diameters: m. spray_rate kg/s of solution.
   [[nodiscard]] SprayDeposit distribute(double spray_rate, std::span<const double> positions,
                                         std::span<const double> diameters) const;
 
-  [[nodiscard]] const SprayCone& cone() const { return cone_; }
+  [[nodiscard]] const geometry::SprayCone& cone() const { return cone_; }
   [[nodiscard]] Shielding shielding() const { return shielding_; }
   [[nodiscard]] int resolution() const { return n_; }
 
  private:
-  SprayCone cone_;
+  geometry::SprayCone cone_;
   Shielding shielding_;
   int n_;
-  std::array<double, 3> e1_{}, e2_{}, axis_{};
   double tan_theta_ = 0.0;
   double cell_ = 0.0;
   std::vector<double> weight_;  // [n*n] normalised mass fraction of each bin (0 outside)

@@ -5,6 +5,14 @@
 
 namespace wurster::geometry {
 
+SprayCone spray_cone(const config::Config& cfg) {
+  const auto n = cfg.get_vec3("geometry.spray_cone.nozzle");
+  const auto a = cfg.get_vec3("geometry.spray_cone.axis");
+  return SprayCone(Eigen::Vector3d(n[0], n[1], n[2]), Eigen::Vector3d(a[0], a[1], a[2]),
+                   cfg.get_double("geometry.spray_cone.height"),
+                   cfg.get_double("geometry.spray_cone.half_angle") * std::numbers::pi / 180.0);
+}
+
 std::optional<VesselParams> vessel_params(const config::Config& cfg) {
   const std::string& kind = cfg.get_string("geometry.vessel");
   if (kind != "strea1" && kind != "lab_cc") return std::nullopt;
@@ -26,8 +34,7 @@ std::optional<VesselParams> vessel_params(const config::Config& cfg) {
   p.tube_wall = get("tube_wall");
   p.distributor =
       cfg.get_string(pre + "distributor") == "bowl" ? Distributor::kBowl : Distributor::kFlat;
-  p.spray_height = get("spray_height");
-  p.spray_half_angle = get("spray_half_angle") * std::numbers::pi / 180.0;
+  p.spray_cone = spray_cone(cfg);
   p.closed_top = cfg.get_bool(pre + "closed_top");
   return p;
 }

@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 
+#include "wurster/geometry/spray_cone.hpp"
+
 namespace wurster::geometry {
 
 /// The regions of the study's schematic, numbered as there (0: not in the vessel).
@@ -17,26 +19,21 @@ enum class Region {
   kHorizontalTransport = 5
 };
 
-/// Tube and spray-cone dimensions, m; z = 0 at the top of the distributor plate, axis = z.
+/// Tube dimensions and the spray cone, m; z = 0 at the top of the distributor plate, axis = z.
 struct WursterRegions {
   double tube_radius = 0.025;  ///< D_t / 2 (external radius, as the study's region 2)
   double tube_bottom = 0.015;  ///< H_p: lower edge of the tube
   double tube_top = 0.165;     ///< H_p + H_t: upper edge of the tube
-  Eigen::Vector3d nozzle = Eigen::Vector3d::Zero();  ///< spray-cone apex (nozzle orifice centre)
-  double spray_height = 0.045;                       ///< L: height of the solid spray cone
-  double spray_half_angle = 0.5235987755982988;  ///< theta: half-angle of the cone, rad (30 deg)
+  SprayCone spray;             ///< region 1: the spray cone (geometry.spray_cone.*)
 
   /// Region 2 test: r < D_t/2 and H_p < z < H_p + H_t.
   [[nodiscard]] bool in_tube(const Eigen::Vector3d& x) const;
-  /// Region 1 test: centre inside the solid cone (apex at the nozzle, pointing up).
-  [[nodiscard]] bool in_spray_zone(const Eigen::Vector3d& x) const;
+  /// Region 1 test: centre inside the spray cone (SprayCone::contains).
+  [[nodiscard]] bool in_spray_zone(const Eigen::Vector3d& x) const { return spray.contains(x); }
   /// Under the tube: r < D_t/2 and 0 <= z <= H_p (part of region 5 unless in the spray).
   [[nodiscard]] bool in_gap(const Eigen::Vector3d& x) const;
   /// Region 3 test: above the tube top.
   [[nodiscard]] bool in_fountain(const Eigen::Vector3d& x) const;
-  /// Distance from the nozzle to x, m (the entrance distance when x is where a centre enters the
-  /// cone).
-  [[nodiscard]] double distance_from_nozzle(const Eigen::Vector3d& x) const;
   /// Region of a point known to be in the vessel, given the bed-surface height (the
   /// downbed/horizontal-transport boundary, a case parameter). Spray zone wins over tube.
   [[nodiscard]] Region classify(const Eigen::Vector3d& x, double bed_surface_z) const;

@@ -31,6 +31,7 @@
 #include <string>
 
 #include "wurster/geometry/primitives.hpp"
+#include "wurster/geometry/spray_cone.hpp"
 
 namespace wurster::geometry {
 
@@ -53,9 +54,8 @@ struct VesselParams {
   double h_p = 0.0;  ///< H_p: partition gap, distributor to the tube's lower edge
   double tube_wall = 1e-3;  ///< tube wall thickness (assumed 1 mm; not in the source)
   Distributor distributor = Distributor::kFlat;  ///< bowl (STREA-1) or flat (LAB CC)
-  double spray_height = 0.045;                   ///< L: spray-cone height
-  double spray_half_angle = 0.5235987755982988;  ///< theta: spray-cone half-angle, rad (30 deg)
-  bool closed_top = true;                        ///< close the top with a wall (outlet filter)
+  SprayCone spray_cone;    ///< the spray zone of the regions (geometry.spray_cone.*)
+  bool closed_top = true;  ///< close the top with a wall (outlet filter)
 };
 
 /// STREA-1 (table defaults: base case, H_t = 150 mm, H_p = 15 mm, bowl distributor).

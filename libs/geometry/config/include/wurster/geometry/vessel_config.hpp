@@ -9,8 +9,12 @@
 
 namespace wurster::geometry {
 
-/// The dimensions of geometry.vessel = strea1 or lab_cc (m, angles in rad); nullopt for
-/// none and stl.
+/// The spray cone of geometry.spray_cone.* (nozzle, axis, height, half_angle in deg): the one
+/// cone of the drying node's spray and of the analysis regions, for every vessel kind.
+[[nodiscard]] SprayCone spray_cone(const config::Config& cfg);
+
+/// The dimensions of geometry.vessel = strea1 or lab_cc (m, angles in rad) and the spray cone;
+/// nullopt for none and stl.
 [[nodiscard]] std::optional<VesselParams> vessel_params(const config::Config& cfg);
 
 /// Builds the configured vessel: none gives an empty Vessel (no walls, contains() is

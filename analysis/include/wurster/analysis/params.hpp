@@ -141,12 +141,14 @@ void validate(const AnalysisParams& params);
 
 /// Takes the vessel of a simulation run from its resolved configuration (the
 /// config.resolved.yaml that `wurster run` writes): for geometry.vessel strea1 or lab_cc the
-/// tube diameter d_t, gap h_p, tube length h_t, spray cone (spray_height, spray_half_angle,
-/// nozzle at drying.spray.nozzle when the film model sprays) and, for the automatic bed
-/// surface, d_c, d_e, h_c; the bed surface becomes `auto` (from the solids fraction), since
-/// a fixed height only fits the vessel it was chosen for. Returns a one-line note of what
-/// was taken, or "" when the file has no such vessel (then nothing changes). Applied before
-/// --config files and --set, which override it.
+/// tube diameter d_t, gap h_p, tube length h_t, the spray cone (geometry.spray_cone.*; for
+/// older run folders the drying node's drying.spray.* cone when listed, else
+/// geometry.VESSEL.spray_height and spray_half_angle: docs/models/spray-cone.md) and, for
+/// the automatic bed surface, d_c, d_e, h_c; the bed surface becomes `auto` (from the solids
+/// fraction), since a fixed height only fits the vessel it was chosen for. Returns a one-line
+/// note of what was taken, or "" when the file has no such vessel (then nothing changes).
+/// Applied before --config files and --set, which override it, except the spray cone: the
+/// CLI refuses parameters that change a run's cone.
 std::string apply_run_geometry(AnalysisParams& params, const std::string& resolved_yaml_path);
 
 }  // namespace wurster::analysis

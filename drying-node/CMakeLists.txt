@@ -3,7 +3,8 @@
 add_library(wurster_drying STATIC src/lumped_heat.cpp src/properties.cpp src/transfer.cpp
   src/film_drying.cpp src/spray.cpp)
 target_include_directories(wurster_drying PUBLIC include)
-target_link_libraries(wurster_drying PRIVATE wurster_warnings)
+# The spray cone is libs/geometry's (one definition with the analysis regions).
+target_link_libraries(wurster_drying PUBLIC wurster_geometry PRIVATE wurster_warnings)
 
 # The registration of the drying models and transfer correlations (drying_models.hpp) is
 # header-only and standard-library-only: the config schema (libs/runconfig) reads it through
@@ -17,7 +18,7 @@ file(GLOB WURSTER_DRYING_MODELS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_library(wurster_drying_node STATIC src/drying_node.cpp src/drying_model.cpp
   src/drying_checkpoint.cpp ${WURSTER_DRYING_MODELS})
 target_link_libraries(wurster_drying_node PUBLIC wurster_drying wurster_node wurster_config
-  wurster_proto PRIVATE wurster_messages wurster_warnings)
+  wurster_proto PRIVATE wurster_geometry_config wurster_messages wurster_warnings)
 add_library(wurster_drying_standalone STATIC src/standalone.cpp)
 target_link_libraries(wurster_drying_standalone PUBLIC wurster_drying_node
   PRIVATE wurster_runconfig wurster_warnings)

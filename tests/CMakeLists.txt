@@ -162,3 +162,10 @@ wurster_py_test(docs.readme_figures TIMEOUT 1200 ARGS ${CMAKE_SOURCE_DIR}/script
 # Style: every C++ file formatted as .clang-format says (issue 19; scripts/check-format.sh --fix).
 add_test(NAME style.clang_format COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-format.sh)
 set_tests_properties(style.clang_format PROPERTIES TIMEOUT 120 LABELS style)
+
+# Sizes (issue 19): no file over 800 lines and no function over 120 lines in coupler/,
+# cfd-node/, dem-node/, drying-node/ except those listed with a reason in
+# scripts/size-exceptions.txt; the self-test shows the check catches each kind of breach.
+add_test(NAME style.sizes COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-sizes.py)
+add_test(NAME style.sizes_selftest COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-sizes.py --self-test)
+set_tests_properties(style.sizes style.sizes_selftest PROPERTIES TIMEOUT 60 LABELS style)

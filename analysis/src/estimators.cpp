@@ -80,6 +80,7 @@ FlowSeries flow_series(const AnalysisResult& r, std::vector<double> edges,
   const std::size_t n = f.size();
   auto kept = [&](std::uint32_t p) { return !keep || keep(p); };
   std::vector<StepIntegral> occupancy;
+  occupancy.reserve(kRegionCount);
   for (int k = 0; k < kRegionCount; ++k) {
     occupancy.emplace_back(f.edges);
   }

@@ -99,6 +99,7 @@ wa::AnalysisResult run_pellets(int pellets, double ramp, double t_end, std::uint
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<Track> tracks;
+  tracks.reserve(static_cast<std::size_t>(pellets));
   for (int i = 0; i < pellets; ++i) tracks.push_back(make_track(ramp * u(rng), t_end, rng));
   wa::Analyzer analyzer(params, params.geometry.bed_surface);
   std::vector<std::uint64_t> ids(static_cast<std::size_t>(pellets));

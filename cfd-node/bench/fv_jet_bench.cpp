@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
       wc::subgrid_jet_eddy_viscosity(u_j, d, c.spreading_rate), m_j);
   const std::vector<double> xd{10.0, 20.0, 30.0, 40.0};
   std::vector<int> kz;
+  kz.reserve(xd.size());
   for (const double x : xd) kz.push_back(static_cast<int>(std::lround(x * d / c.h)));
   std::vector<double> mean_u(xd.size(), 0.0);
   std::vector<double> mean_m(xd.size(), 0.0);

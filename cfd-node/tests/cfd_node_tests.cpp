@@ -40,7 +40,7 @@ wurster::v1::CfdAdvance advance_on(const wurster::v1::GridDescriptor& grid) {
 }
 
 fs::path case_file(const std::string& name, const std::string& yaml) {
-  const fs::path dir =
+  fs::path dir =
       fs::temp_directory_path() / ("cfd_node_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

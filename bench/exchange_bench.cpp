@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -147,9 +148,7 @@ Result run(const std::string& endpoint, bool shared, bool curve, std::uint32_t n
   return r;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   std::uint32_t n = 100'000;
   int iterations = 30;
   double busy_ms = 0.0;
@@ -205,4 +204,15 @@ int main(int argc, char** argv) {
     }
   }
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a bad number on the command line, a failed socket
+    std::cerr << "exchange_bench: " << e.what() << "\n";
+    return 1;
+  }
 }

@@ -4,6 +4,7 @@
 #include <malloc.h>
 
 #include <csignal>
+#include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -25,27 +26,33 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 512 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
 
-  CLI::App app{
-      "dem-node: the DEM particle solver. Serves a coupler (--connect, as `wurster run` "
-      "starts it) or runs the DEM case of a run config alone (--standalone: gravity, "
-      "walls, contacts, no gas) and writes DIR/particles.h5 + .xmf.",
-      "dem-node"};
-  wurster::cli::init(app);
-  wurster::node::NodeOptions node_options;
-  node_options.channel.name = "dem-node";
-  auto* connect = wurster::node::add_node_options(app, node_options);
-  wurster::node::StandaloneOptions alone;
-  wurster::node::add_standalone_options(app, alone, connect,
-                                        "Run the DEM case of CONFIG without a coupler");
-  if (const auto rc = wurster::cli::parse(app, argc, argv)) {
-    return *rc;
-  }
-  if (*alone.flag) {
-    if (wurster::node::standalone_lacks_output(alone, "dem-node")) {
-      return wurster::cli::kExitUsage;
+  try {
+    CLI::App app{
+        "dem-node: the DEM particle solver. Serves a coupler (--connect, as `wurster run` "
+        "starts it) or runs the DEM case of a run config alone (--standalone: gravity, "
+        "walls, contacts, no gas) and writes DIR/particles.h5 + .xmf.",
+        "dem-node"};
+    wurster::cli::init(app);
+    wurster::node::NodeOptions node_options;
+    node_options.channel.name = "dem-node";
+    auto* connect = wurster::node::add_node_options(app, node_options);
+    wurster::node::StandaloneOptions alone;
+    wurster::node::add_standalone_options(app, alone, connect,
+                                          "Run the DEM case of CONFIG without a coupler");
+    if (const auto rc = wurster::cli::parse(app, argc, argv)) {
+      return *rc;
     }
-    return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
+    if (*alone.flag) {
+      if (wurster::node::standalone_lacks_output(alone, "dem-node")) {
+        return wurster::cli::kExitUsage;
+      }
+      return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
+    }
+    wurster::dem::DemNode node;
+    return wurster::node::run_node(node_options, node);
+  } catch (const std::exception& e) {
+    // What the node's run loop does not report itself (e.g. out of memory while setting up).
+    std::cerr << "[dem-node] error: " << e.what() << "\n";
+    return wurster::node::kExitFailure;
   }
-  wurster::dem::DemNode node;
-  return wurster::node::run_node(node_options, node);
 }

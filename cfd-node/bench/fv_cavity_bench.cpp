@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
   const double m = steps - 1;
   // u_x on the vertical centre line (cells nearest x = y = 0.5), for a look against OpenFOAM.
   const auto& ux = solver.face_velocity(0);
-  std::printf("u_x(z) at x = 0.5, y = %.4f:", (n / 2 + 0.5) * h);
+  std::printf("u_x(z) at x = 0.5, y = %.4f:", (static_cast<double>(n / 2) + 0.5) * h);
   for (int k = n / 8; k < n; k += n / 8)
     std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
   std::printf("\n");

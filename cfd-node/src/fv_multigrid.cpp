@@ -13,8 +13,8 @@ constexpr std::size_t kMaxCoarsestCells = 256;  // dense Cholesky below this (se
 constexpr int kDotBlocks = 64;                  // fixed blocks: sums independent of threads
 
 std::size_t face_index(const std::array<int, 3>& n, int d, int i, int j, int k) {
-  const std::size_t nx = static_cast<std::size_t>(n[0] + (d == 0 ? 1 : 0));
-  const std::size_t ny = static_cast<std::size_t>(n[1] + (d == 1 ? 1 : 0));
+  const std::size_t nx = static_cast<std::size_t>(n[0]) + (d == 0 ? 1U : 0U);
+  const std::size_t ny = static_cast<std::size_t>(n[1]) + (d == 1 ? 1U : 0U);
   return static_cast<std::size_t>(i) +
          nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
 }

@@ -62,9 +62,10 @@ Problem make(bool wall) {
   }
   p.active.assign(static_cast<std::size_t>(kN) * kN * kN, 1);
   p.b.assign(p.active.size(), 0.0);
-  for (int k = 8; k < 16; ++k) {
-    p.b[static_cast<std::size_t>(12 + kN * (12 + kN * k))] = 1.0;
-    p.b[static_cast<std::size_t>(3 + kN * (3 + kN * k))] = -1.0;
+  const std::size_t n = kN;
+  for (std::size_t k = 8; k < 16; ++k) {
+    p.b[12 + n * (12 + n * k)] = 1.0;
+    p.b[3 + n * (3 + n * k)] = -1.0;
   }
   return p;
 }
@@ -168,7 +169,8 @@ TEST(FvMultigrid, KeptHierarchyGivesBitwiseTheNewOne) {
   Problem second = make(true);
   for (int d = 0; d < 3; ++d) {
     for (std::size_t q = 0; q < second.w[d].size(); ++q) {
-      second.w[d][q] *= 1.0 + 0.5 * std::sin(0.37 * static_cast<double>(q + 7 * d));
+      second.w[d][q] *=
+          1.0 + 0.5 * std::sin(0.37 * static_cast<double>(q + 7 * static_cast<std::size_t>(d)));
     }
   }
   const std::size_t n = first.active.size();

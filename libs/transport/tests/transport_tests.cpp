@@ -640,7 +640,7 @@ void send_placed_forces(wt::HubChannel& hub, const std::string& peer, std::uint3
   a->set_substeps(10);
   a->set_count(n);
   for (std::uint32_t i = 0; i < n; ++i) a->add_id(i);
-  const auto f = hub.place(peer, "dem_advance.force", 3 * n);
+  const auto f = hub.place(peer, "dem_advance.force", 3 * std::size_t{n});
   ASSERT_EQ(f.size(), 3U * n);
   for (std::size_t k = 0; k < f.size(); ++k) f[k] = tag + 1e-3 * static_cast<double>(k);
   hub.send(peer, std::move(env));

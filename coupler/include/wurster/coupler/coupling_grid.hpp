@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -73,17 +74,17 @@ class CouplingGrid {
     for (int k = 0; k < P; ++k) acc[k] = Pair{0.0, 0.0};
 #pragma GCC unroll 8
     for (int corner = 0; corner < 8; ++corner) {
-      const double* f = field + 2 * P * cell[corner];
+      const double* f = field + static_cast<std::size_t>(2 * P) * cell[corner];
       const Pair wc = {wt[corner], wt[corner]};
 #pragma GCC unroll 4
-      for (int k = 0; k < P; ++k) {
+      for (std::ptrdiff_t k = 0; k < P; ++k) {
         Pair v;
         __builtin_memcpy(&v, f + 2 * k, sizeof v);
         acc[k] += wc * v;
       }
     }
 #pragma GCC unroll 4
-    for (int k = 0; k < P; ++k) {
+    for (std::ptrdiff_t k = 0; k < P; ++k) {
       out[2 * k] = acc[k][0];
       out[2 * k + 1] = acc[k][1];
     }

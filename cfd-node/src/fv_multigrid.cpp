@@ -498,9 +498,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
           double s = L.extra[c];
           // x: lower face i, upper face i + 1 (periodic wrap: face 0); self-coupling skipped
           if (i > 0 || !L.periodic[0] || L.n[0] > 1) s += wx[i];
-          if (i < L.n[0] - 1) {
-            s += wx[i + 1];
-          } else if (L.periodic[0]) {
+          if (i == L.n[0] - 1 && L.periodic[0]) {
             if (L.n[0] > 1) s += wx[0];
           } else {
             s += wx[i + 1];

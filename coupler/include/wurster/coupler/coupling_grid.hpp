@@ -35,6 +35,8 @@ class CouplingGrid {
     // Inline (the pcm mapping calls it per particle). Written as !(lo <= x <= hi): NaN is
     // outside, and so is +-inf (the box is finite).
     bool inside = true;
+    // Bitwise & on purpose: no branch per comparison in the per-particle loop.
+    // NOLINTNEXTLINE(clang-diagnostic-bitwise-instead-of-logical)
     for (int d = 0; d < 3; ++d) inside &= (x[d] >= lo_[d]) & (x[d] <= hi_[d]);
     if (!inside) return std::nullopt;
     return index_along(0, x[0]) + n_[0] * (index_along(1, x[1]) + n_[1] * index_along(2, x[2]));

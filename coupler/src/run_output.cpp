@@ -66,6 +66,7 @@ std::vector<std::size_t> kept_outputs(const config::Config& cfg, const std::stri
 template <class T>
 std::vector<T> select(const std::vector<T>& all, const std::vector<std::size_t>& kept) {
   std::vector<T> out;
+  out.reserve(kept.size());
   for (const std::size_t i : kept) {
     out.push_back(all[i]);
   }

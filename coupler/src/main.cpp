@@ -7,6 +7,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -25,9 +26,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int /*sig*/) { g_stop.store(true); }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   // A write to a pipe or socket whose reader is gone (a peer process died; output piped into a
   // program that quit) must fail with EPIPE, which is reported, and not kill the process
   // with SIGPIPE before it can say anything.
@@ -139,6 +138,17 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::cerr << "[coupler] error: " << e.what() << "\n";
     status(std::string("failed process=coupler step=0 message=") + e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // setting up the command line (the run reports its own)
+    std::cerr << "[coupler] error: " << e.what() << "\n";
     return 1;
   }
 }

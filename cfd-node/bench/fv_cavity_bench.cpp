@@ -121,9 +121,10 @@ int main(int argc, char** argv) {
   const double m = steps - 1;
   // u_x on the vertical centre line (cells nearest x = y = 0.5), for a look against OpenFOAM.
   const auto& ux = solver.face_velocity(0);
-  std::printf("u_x(z) at x = 0.5, y = %.4f:", (static_cast<double>(n / 2) + 0.5) * h);
+  const int mid = n / 2;  // the cell with its centre nearest 0.5 (n even: half a cell above)
+  std::printf("u_x(z) at x = 0.5, y = %.4f:", (mid + 0.5) * h);
   for (int k = n / 8; k < n; k += n / 8)
-    std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, n / 2, n / 2, k)]);
+    std::printf(" z=%.3f %.5f", (k + 0.5) * h, ux[solver.face(0, mid, mid, k)]);
   std::printf("\n");
   std::printf(
       "summary: code fv cells %d threads %d steps %d wall_per_step %.5f cpu_per_step %.5f "

@@ -248,6 +248,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
     if (timer) {
       phase_[kPairs] += t_pairs;
       phase_[kWalls] += t_walls;
+      phase_[kSampledWalls] += t_walls;
       phase_[kIntegrate] += t_integrate + t_wait;
       phase_[kSampledIntegrate] += t_integrate;
       phase_[kFused] += t_fused;
@@ -296,6 +297,7 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     return;
   }
   const auto clock0 = std::chrono::steady_clock::now();
+  phase_[kFused] = 0.0;  // not advance()'s: a force evaluation since the last one
   auto timed_build = [&] {
     const auto b0 = std::chrono::steady_clock::now();
     build_neighbours();
@@ -343,18 +345,27 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     }
     k = steps(dt, k, substeps, false);
   }
+  fold_fused_phases();
   phase_[kAdvance] +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
 }
 
-std::vector<std::pair<std::string, double>> DemSolver::phase_seconds() const {
-  // Only what advance() does counts (not the build of a restore): the phases add up to it.
+void DemSolver::fold_fused_phases() {
   // The one-sweep particle passes are split into walls and integration as the sampled
   // two-sweep passes were (integrate_pass's time there, without the barrier waits).
-  const double sampled = phase_[kWalls] + phase_[kSampledIntegrate];
-  const double wall_share = sampled > 0.0 ? phase_[kWalls] / sampled : 0.0;
-  const double walls = phase_[kWalls] + wall_share * phase_[kFused];
-  const double integrate = phase_[kIntegrate] + (1.0 - wall_share) * phase_[kFused];
+  const double sampled = phase_[kSampledWalls] + phase_[kSampledIntegrate];
+  const double wall_share = sampled > 0.0 ? phase_[kSampledWalls] / sampled : 0.0;
+  phase_[kWalls] += wall_share * phase_[kFused];
+  phase_[kIntegrate] += (1.0 - wall_share) * phase_[kFused];
+  phase_[kFused] = 0.0;
+}
+
+std::vector<std::pair<std::string, double>> DemSolver::phase_seconds() const {
+  // Only what advance() does counts (not the build of a restore): the phases add up to it.
+  // Every advance() has split its one-sweep passes already (fold_fused_phases); what kFused
+  // holds now was timed outside advance() and is left out.
+  const double walls = phase_[kWalls];
+  const double integrate = phase_[kIntegrate];
   const double named = phase_[kNeighbor] + phase_[kPairs] + walls + integrate;
   return {{"neighbor", phase_[kNeighbor]},
           {"pairs", phase_[kPairs]},

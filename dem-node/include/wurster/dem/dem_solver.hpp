@@ -267,19 +267,25 @@ class DemSolver {
   std::vector<const geometry::RevolvedProfile*> wall_profile_;
   // Cumulative seconds of the phases of phase_seconds(): neighbor, pairs, walls, integrate,
   // and the whole of advance().
-  // kWalls and kSampledIntegrate: the sampled two-sweep particle passes (kIntegrate also
-  // has every barrier wait after a particle pass); kFused: the one-sweep passes.
+  // kSampledWalls and kSampledIntegrate: the sampled two-sweep particle passes; kFused: the
+  // one-sweep passes not yet split. kWalls and kIntegrate (which also has every barrier wait
+  // after a particle pass) are what phase_seconds reports; the end of each advance() adds
+  // kFused to them in the sampled proportion (fold_fused_phases), so both only grow and a
+  // node's per-step differences are never negative.
   enum Phase {
     kNeighbor,
     kPairs,
     kWalls,
     kIntegrate,
+    kSampledWalls,
     kSampledIntegrate,
     kFused,
     kAdvance,
     kPhases
   };
   double phase_[kPhases] = {};
+  // Splits kFused into kWalls and kIntegrate as the sampled passes were split.
+  void fold_fused_phases();
   // Per particle. External forces are allocated by the first set_external_forces.
   std::vector<std::uint64_t> id_;
   std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;

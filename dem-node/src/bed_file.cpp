@@ -430,6 +430,13 @@ DemState read_state_file(const std::string& path) {
   st.models.damping = static_cast<DampingModel>(models[1]);
   st.models.tangential = static_cast<TangentialModel>(models[2]);
   st.models.rolling = static_cast<RollingModel>(models[3]);
+  if (!are_registered(st.models)) {
+    state_fail(path, "attribute models = {" + std::to_string(models[0]) + ", " +
+                         std::to_string(models[1]) + ", " + std::to_string(models[2]) + ", " +
+                         std::to_string(models[3]) +
+                         "} holds a contact sub-model id this build does not register "
+                         "(libs/contact_models/include/wurster/dem/contact_model_list.hpp)");
+  }
   Handle gp(H5Gopen2(g.id, "particles", H5P_DEFAULT), H5Gclose);
   if (gp.id < 0) state_fail(path, "no group /dem_state/particles");
   const std::size_t n = rows_of(path, gp.id, "id");

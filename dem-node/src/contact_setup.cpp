@@ -32,15 +32,18 @@ double rayleigh_time(double radius, double density, double youngs_modulus, doubl
 }
 
 double hertz_contact_time(double m_eff, double r_eff, double e_eff, double v) {
-  return 2.86827 * std::pow(m_eff * m_eff / (r_eff * e_eff * e_eff * v), 0.2);
+  return HertzNormal::contact_time(m_eff, r_eff, e_eff, v);
 }
 
-double restitution_of_damping(NormalModel normal, double c, bool clipped) {
-  const bool hertz = normal == NormalModel::kHertz;
+namespace {
+
+// restitution_of_damping for the normal model type N (its ode_elastic and ode_damping).
+template <class N>
+double restitution_of_law(double c, bool clipped) {
   auto acc = [&](double y, double v) {
     const double yy = std::max(y, 0.0);
-    const double el = hertz ? yy * std::sqrt(yy) : yy;
-    const double damp = c * (hertz ? std::sqrt(std::sqrt(yy)) : 1.0) * v;
+    const double el = N::ode_elastic(yy);
+    const double damp = c * N::ode_damping(yy) * v;
     const double f = el + damp;
     return -(clipped ? std::max(f, 0.0) : f);
   };
@@ -72,6 +75,22 @@ double restitution_of_damping(NormalModel normal, double c, bool clipped) {
     }
   }
   return 0.0;
+}
+
+}  // namespace
+
+double restitution_of_damping(NormalModel normal, double c, bool clipped) {
+  double e = -1.0;
+  for_each_type(NormalModels{}, [&]<class N>() {
+    if (normal == N::kId) {
+      e = restitution_of_law<N>(c, clipped);
+    }
+  });
+  if (e < 0.0) {
+    throw std::invalid_argument("normal contact model id " +
+                                std::to_string(static_cast<int>(normal)) + " is not registered");
+  }
+  return e;
 }
 
 double damping_for_restitution(NormalModel normal, double e) {
@@ -122,18 +141,20 @@ MaterialPair make_material_pair(const Material& a, const Material& b, const Pair
   p.linear_kt_ratio = law.linear_tangential_ratio;
   p.hertz_kn = 4.0 / 3.0 * p.e_eff;
   p.hertz_kt = 8.0 * p.g_eff;
-  p.tangential_damping_ratio = law.models.normal == NormalModel::kHertz
-                                   ? std::sqrt(p.hertz_kt / (2.0 * p.e_eff))
-                                   : std::sqrt(p.linear_kt_ratio);
+  for_each_type(NormalModels{}, [&]<class N>() {
+    if (law.models.normal == N::kId) {
+      p.tangential_damping_ratio = N::tangential_damping_ratio(p);
+    }
+  });
   if (!(c.restitution > 0.0 && c.restitution <= 1.0)) {
     throw std::invalid_argument("restitution " + std::to_string(c.restitution) +
                                 " is outside (0, 1]");
   }
   // tsuji (hertz) and linear_viscous (linear) differ only in the normal model the
-  // coefficient multiplies (contact_law.hpp); both are calibrated for the clipped force.
-  p.damping_coeff = law.models.damping == DampingModel::kNone
-                        ? 0.0
-                        : damping_for_restitution(law.models.normal, c.restitution);
+  // coefficient multiplies (its terms()); both are calibrated for the clipped force.
+  p.damping_coeff = is_damped(law.models.damping)
+                        ? damping_for_restitution(law.models.normal, c.restitution)
+                        : 0.0;
   return p;
 }
 

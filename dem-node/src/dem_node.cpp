@@ -46,7 +46,7 @@ DemSettings make_settings(const config::Config& cfg) {
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(e.what());
   }
-  if (s.law.models.normal == NormalModel::kLinear) {
+  if (s.law.models.normal == LinearNormal::kId) {
     s.law.linear_stiffness = cfg.get_double("dem.contact.linear.stiffness");
     s.law.linear_tangential_ratio = cfg.get_double("dem.contact.linear.tangential_ratio");
   }

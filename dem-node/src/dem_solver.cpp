@@ -161,19 +161,15 @@ TimeStepCheck DemSolver::check_time_step(double dt, double impact_speed) const {
   if (contacts) {
     for (std::size_t i = 0; i < id_.size(); ++i) {
       const double r = 0.5 * d_[i];
-      if (s_.law.models.normal == NormalModel::kHertz) {
-        // Particle-particle with an identical partner (docs/models/contact.md, elastic head-on
-        // impact) and particle-wall.
-        c.hertz =
-            std::min(c.hertz, hertz_contact_time(0.5 * m_[i], 0.5 * r, pp_.e_eff, impact_speed));
-        if (!walls_.empty()) {
-          c.hertz = std::min(c.hertz, hertz_contact_time(m_[i], r, pw_.e_eff, impact_speed));
+      // The normal model's shortest contact: with an identical partner and, if there are
+      // walls, with a wall (e.g. docs/models/contact.md, elastic head-on impact).
+      for_each_type(NormalModels{}, [&]<class N>() {
+        if (s_.law.models.normal == N::kId) {
+          c.hertz =
+              std::min(c.hertz, N::shortest_contact_time(
+                                    m_[i], r, pp_, walls_.empty() ? nullptr : &pw_, impact_speed));
         }
-      } else {
-        // Undamped linear oscillator: t_c = pi sqrt(m*/k_n), shortest for the wall (m* = m).
-        const double m_eff = walls_.empty() ? 0.5 * m_[i] : m_[i];
-        c.hertz = std::min(c.hertz, std::numbers::pi * std::sqrt(m_eff / s_.law.linear_stiffness));
-      }
+      });
     }
   }
   const double steps = c.hertz / dt;

@@ -114,7 +114,7 @@ void DemSolver::integrate_pass(std::uint32_t begin, std::uint32_t end, double ki
   }
 }
 
-template <NormalModel N, RollingModel R>
+template <class N, class R>
 void DemSolver::particle_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
                               double kick, bool drift, double fraction, int& moved,
                               std::vector<geometry::SurfaceContact>& hits) {
@@ -139,7 +139,7 @@ void DemSolver::particle_pass(std::uint32_t begin, std::uint32_t end, double dt_
   }
 }
 
-template <NormalModel N, RollingModel R>
+template <class N, class R>
 std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t substeps,
                                     bool evaluate_only) {
   // One parallel region for all the steps until the next list build: per step a barrier
@@ -258,35 +258,12 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
 
 std::uint32_t DemSolver::steps(double dt, std::uint32_t k, std::uint32_t substeps,
                                bool evaluate_only) {
-  const auto& m = s_.law.models;
+  // The pass instantiation of the configured (normal, rolling) sub-models, chosen once per
+  // block of steps from the type lists (contact_model_list.hpp).
   std::uint32_t next = k;
-  if (m.normal == NormalModel::kHertz) {
-    switch (m.rolling) {
-      case RollingModel::kNone:
-        next = steps_impl<NormalModel::kHertz, RollingModel::kNone>(dt, k, substeps, evaluate_only);
-        break;
-      case RollingModel::kCdt:
-        next = steps_impl<NormalModel::kHertz, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
-        break;
-      case RollingModel::kEpsd:
-        next = steps_impl<NormalModel::kHertz, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
-        break;
-    }
-  } else {
-    switch (m.rolling) {
-      case RollingModel::kNone:
-        next =
-            steps_impl<NormalModel::kLinear, RollingModel::kNone>(dt, k, substeps, evaluate_only);
-        break;
-      case RollingModel::kCdt:
-        next = steps_impl<NormalModel::kLinear, RollingModel::kCdt>(dt, k, substeps, evaluate_only);
-        break;
-      case RollingModel::kEpsd:
-        next =
-            steps_impl<NormalModel::kLinear, RollingModel::kEpsd>(dt, k, substeps, evaluate_only);
-        break;
-    }
-  }
+  dispatch_normal_rolling(s_.law.models.normal, s_.law.models.rolling, [&]<class N, class R>() {
+    next = steps_impl<N, R>(dt, k, substeps, evaluate_only);
+  });
   forces_valid_ = true;
   return next;
 }

@@ -299,7 +299,7 @@ void DemSolver::list_pairs(const CellLists& cells) {
       }
     }
   };
-  const bool rolling = s_.law.models.rolling == RollingModel::kEpsd;
+  const bool rolling = has_rolling_spring(s_.law.models.rolling);
   const auto sn = static_cast<std::int64_t>(n);
   // The stored results of the old list are recomputed at the next evaluation: free them.
   out_ = {};

@@ -5,11 +5,11 @@
 
 namespace wurster::dem {
 
-template <NormalModel N, RollingModel R>
+template <class N, class R>
 void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& contacts) {
-  const bool damped = s_.law.models.damping != DampingModel::kNone;
-  const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
-  const bool epsd = R == RollingModel::kEpsd;
+  const bool damped = is_damped(s_.law.models.damping);
+  const bool tangential = is_tangential(s_.law.models.tangential);
+  const bool epsd = R::kSpring;
   // Each pair once, by the thread that owns the block of its first particle; i sums its
   // own row at once, what j gets goes to j's accumulator or to out_.
   Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
@@ -121,18 +121,12 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   }
 }
 
-// The (normal, rolling) combinations of the dispatch in DemSolver::steps (integrator.cpp).
-template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kNone>(std::size_t, double,
-                                                                             std::size_t&);
-template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kCdt>(std::size_t, double,
-                                                                            std::size_t&);
-template void DemSolver::pair_pass<NormalModel::kHertz, RollingModel::kEpsd>(std::size_t, double,
-                                                                             std::size_t&);
-template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kNone>(std::size_t, double,
-                                                                              std::size_t&);
-template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kCdt>(std::size_t, double,
-                                                                             std::size_t&);
-template void DemSolver::pair_pass<NormalModel::kLinear, RollingModel::kEpsd>(std::size_t, double,
-                                                                              std::size_t&);
+// pair_pass for every (normal, rolling) pair of the type lists (contact_model_list.hpp),
+// which DemSolver::steps (integrator.cpp) dispatches to: taking the addresses instantiates
+// them here, in this emitted function.
+std::size_t DemSolver::instantiate_pair_passes(std::vector<PairPassFn>& out) {
+  for_each_normal_rolling([&]<class N, class R>() { out.push_back(&DemSolver::pair_pass<N, R>); });
+  return out.size();
+}
 
 }  // namespace wurster::dem

@@ -115,11 +115,11 @@ void DemSolver::add_wall(std::shared_ptr<geometry::Surface> wall, bool is_static
   rebuild_needed_ = true;  // the wall candidates of every particle change
 }
 
-template <NormalModel N, RollingModel R>
+template <class N, class R>
 void DemSolver::wall_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
                           std::vector<geometry::SurfaceContact>& hits) {
-  const bool damped = s_.law.models.damping != DampingModel::kNone;
-  const bool tangential = s_.law.models.tangential != TangentialModel::kNone;
+  const bool damped = is_damped(s_.law.models.damping);
+  const bool tangential = is_tangential(s_.law.models.tangential);
   // Each particle with wall candidates adds what it gets as j (in pair order) and then its
   // walls; fc_, tc_ and fw_ then hold its totals (integrate_pass skips its sums).
   for (std::uint32_t i = begin; i < end; ++i) {
@@ -210,18 +210,12 @@ void DemSolver::advance_walls(double dt) {
   }
 }
 
-// The (normal, rolling) combinations of the dispatch in DemSolver::steps (integrator.cpp).
-template void DemSolver::wall_pass<NormalModel::kHertz, RollingModel::kNone>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
-template void DemSolver::wall_pass<NormalModel::kHertz, RollingModel::kCdt>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
-template void DemSolver::wall_pass<NormalModel::kHertz, RollingModel::kEpsd>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
-template void DemSolver::wall_pass<NormalModel::kLinear, RollingModel::kNone>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
-template void DemSolver::wall_pass<NormalModel::kLinear, RollingModel::kCdt>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
-template void DemSolver::wall_pass<NormalModel::kLinear, RollingModel::kEpsd>(
-    std::uint32_t, std::uint32_t, double, std::vector<geometry::SurfaceContact>&);
+// wall_pass for every (normal, rolling) pair of the type lists (contact_model_list.hpp),
+// which DemSolver::steps (integrator.cpp) dispatches to: taking the addresses instantiates
+// them here, in this emitted function.
+std::size_t DemSolver::instantiate_wall_passes(std::vector<WallPassFn>& out) {
+  for_each_normal_rolling([&]<class N, class R>() { out.push_back(&DemSolver::wall_pass<N, R>); });
+  return out.size();
+}
 
 }  // namespace wurster::dem

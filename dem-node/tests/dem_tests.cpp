@@ -147,7 +147,7 @@ TEST(Dem, ClippedRestitutionMatchesTableAndCalibrationInvertsIt) {
   // tensile force raises e to the last row (3 decimals, tolerance half a digit).
   using wurster::dem::NormalModel;
   for (double e : {0.3, 0.5, 0.7, 0.9}) {
-    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz,
+    EXPECT_NEAR(wurster::dem::restitution_of_damping(wurster::dem::HertzNormal::kId,
                                                      wurster::dem::tsuji_alpha(e), false),
                 e, 5e-5);
   }
@@ -156,17 +156,18 @@ TEST(Dem, ClippedRestitutionMatchesTableAndCalibrationInvertsIt) {
   };
   for (const Row& r :
        {Row{0.3, 0.397}, Row{0.5, 0.550}, Row{0.6, 0.632}, Row{0.8, 0.808}, Row{0.95, 0.951}}) {
-    EXPECT_NEAR(wurster::dem::restitution_of_damping(NormalModel::kHertz,
+    EXPECT_NEAR(wurster::dem::restitution_of_damping(wurster::dem::HertzNormal::kId,
                                                      wurster::dem::tsuji_alpha(r.e), true),
                 r.clipped, 5e-4)
         << "e = " << r.e;
   }
   // Linear dashpot, unclipped: e = exp(-pi zeta / sqrt(1 - zeta^2)) exactly (1e-6: RK4).
-  EXPECT_NEAR(wurster::dem::restitution_of_damping(
-                  NormalModel::kLinear, 2 * wurster::dem::linear_damping_ratio(0.4), false),
-              0.4, 1e-6);
+  EXPECT_NEAR(
+      wurster::dem::restitution_of_damping(wurster::dem::LinearNormal::kId,
+                                           2 * wurster::dem::linear_damping_ratio(0.4), false),
+      0.4, 1e-6);
   // The calibration inverts the clipped law (bisection to 1e-9 relative in c).
-  for (auto model : {NormalModel::kHertz, NormalModel::kLinear}) {
+  for (auto model : {wurster::dem::HertzNormal::kId, wurster::dem::LinearNormal::kId}) {
     for (double e : {0.1, 0.5, 0.9}) {
       const double c = wurster::dem::damping_for_restitution(model, e);
       EXPECT_NEAR(wurster::dem::restitution_of_damping(model, c, true), e, 1e-6);
@@ -187,8 +188,8 @@ TEST(Dem, ContactModelNamesAndBadCombinations) {
   EXPECT_EQ(reg.names(K::kRolling), (std::vector<std::string>{"none", "cdt", "epsd"}));
   const auto m =
       wurster::dem::resolve_contact_models("linear", "linear_viscous", "history", "epsd");
-  EXPECT_EQ(m.normal, wurster::dem::NormalModel::kLinear);
-  EXPECT_EQ(m.rolling, RollingModel::kEpsd);
+  EXPECT_EQ(m.normal, wurster::dem::LinearNormal::kId);
+  EXPECT_EQ(m.rolling, wurster::dem::EpsdRolling::kId);
   auto message = [](auto&& f) {
     try {
       f();
@@ -296,7 +297,7 @@ TEST(ChungOoi, Test1TwoSpheresNormalElastic) {
   for (const Case& c : {Case{4.8e10, 0.20, 2800, 10.70e3, 274.1e-6, 40.34e-6},
                         Case{2.0e10, 0.25, 2500, 7.108e3, 368.3e-6, 54.20e-6}}) {
     auto s = material(c.e_mod, c.nu);
-    s.law.models.damping = DampingModel::kNone;
+    s.law.models.damping = wurster::dem::NoDamping::kId;
     const auto r =
         pair_impact(s, c.rho, 0.01, 10.0, Vector3d::Zero(), Vector3d::Zero(), c.tc / 2000);
     const double f_tol = c.f > 1e4 ? 0.005e3 : 0.0005e3;
@@ -321,7 +322,7 @@ TEST(ChungOoi, Test2SphereOnWallElastic) {
   for (const Case& c : {Case{7.0e10, 0.30, 2699, 11.37e3, 0.005e3, 49.72e-6, 731.7e-6},
                         Case{4.0e10, 0.35, 1800, 7.233e3, 0.0005e3, 52.12e-6, 767.1e-6}}) {
     auto s = material(c.e_mod, c.nu);
-    s.law.models.damping = DampingModel::kNone;
+    s.law.models.damping = wurster::dem::NoDamping::kId;
     const auto r = wall_impact(s, c.rho, 0.1, {0, 0, -0.2}, Vector3d::Zero(), c.tc / 2000);
     EXPECT_NEAR(r.max_force, c.f, c.f_tol) << "E = " << c.e_mod;
     EXPECT_NEAR(r.max_overlap, c.delta, 0.005e-6) << "E = " << c.e_mod;
@@ -516,7 +517,7 @@ TEST(Dem, RollingSphereDeceleratesAtFiveSeventhsMuRG) {
   // CDT: from the start; EPSD: once its spring saturated (within a rotation of
   // delta/(2.25 mu_r R), microradians here). Tolerance 1 %: the resting overlap oscillates
   // a little around equilibrium, which modulates F_n.
-  for (auto model : {RollingModel::kCdt, RollingModel::kEpsd}) {
+  for (auto model : {wurster::dem::CdtRolling::kId, wurster::dem::EpsdRolling::kId}) {
     DemSettings s;
     s.threads = 1;
     s.particle = {1e7, 0.3, false};
@@ -573,7 +574,7 @@ TEST(Dem, EpsdHoldsSphereOnInclineWithoutCreep) {
   s.threads = 1;
   s.gravity = 9.81 * Vector3d(std::sin(th), 0, -std::cos(th));
   s.particle = {1e7, 0.3, false};
-  s.law.models.rolling = RollingModel::kEpsd;
+  s.law.models.rolling = wurster::dem::EpsdRolling::kId;
   s.particle_wall = {0.5, 0.6, 0.45};
   s.floor = {true, 0.0};
   DemSolver dem(s);
@@ -632,7 +633,7 @@ DemSettings bed_settings(int threads, RollingModel rolling) {
 TEST(Dem, NeighbourSearchFindsEveryContactOfAPolydisperseBed) {
   // Binary-range sizes 1.75-2.67 mm (the mixture) on a lattice closer than the
   // largest diameter: the solver's overlapping pairs must equal a brute-force count.
-  DemSolver dem(bed_settings(1, RollingModel::kNone));
+  DemSolver dem(bed_settings(1, wurster::dem::NoRolling::kId));
   fill_box(dem, 12, 2.3e-3, 1.75e-3, 2.67e-3, 0.2, 1);
   dem.advance(1e-6, 1);
   std::size_t brute = 0;
@@ -654,7 +655,7 @@ TEST(Dem, ContactHistorySurvivesNeighbourRebuilds) {
   // extra listed pairs add exact zeros and histories are carried across rebuilds, so the
   // trajectories are bitwise identical. A lost history would change them at once.
   auto run = [](double skin) {
-    auto s = bed_settings(1, RollingModel::kEpsd);
+    auto s = bed_settings(1, wurster::dem::EpsdRolling::kId);
     s.skin = skin;
     auto dem = std::make_unique<DemSolver>(s);
     fill_box(*dem, 8, 2.3e-3, 1.75e-3, 2.67e-3, 0.3, 2);
@@ -678,7 +679,7 @@ TEST(Dem, ResultsAreBitwiseIdenticalForOneAndManyThreads) {
   // Exact equality: each particle sums its contacts in a fixed order whatever the threads.
   for (int sort : {0, 2}) {
     auto run = [sort](int threads) {
-      auto s = bed_settings(threads, RollingModel::kEpsd);
+      auto s = bed_settings(threads, wurster::dem::EpsdRolling::kId);
       s.sort_interval = sort;
       auto dem = std::make_unique<DemSolver>(s);
       fill_box(*dem, 10, 2.3e-3, 1.75e-3, 2.67e-3, 0.5, 3);
@@ -737,7 +738,7 @@ class Forward final : public wurster::geometry::Surface {
 std::unique_ptr<DemSolver> vessel_pour(int threads, bool reference, std::size_t& touching) {
   DemSettings s;
   s.particle = {1e7, 0.3, false};
-  s.law.models.rolling = RollingModel::kCdt;
+  s.law.models.rolling = wurster::dem::CdtRolling::kId;
   s.particle_particle = {0.85, 0.38, 0.45};
   s.particle_wall = {0.6, 0.6, 0.45};
   s.threads = threads;
@@ -809,7 +810,7 @@ TEST(Dem, VesselWallsGiveTheResultsOfTheVirtualPathForAnyThreadCount) {
 }
 
 TEST(Dem, PhaseSecondsAddUpToTheTimeInAdvance) {
-  auto dem = std::make_unique<DemSolver>(bed_settings(1, RollingModel::kCdt));
+  auto dem = std::make_unique<DemSolver>(bed_settings(1, wurster::dem::CdtRolling::kId));
   fill_box(*dem, 8, 2.3e-3, 1.75e-3, 2.0e-3, 0.5, 5);
   const auto zero = dem->phase_seconds();
   const std::vector<std::string> names{"neighbor", "pairs", "walls", "integrate", "other"};
@@ -842,8 +843,8 @@ TEST(Dem, EnergyIsConservedOverThousandElasticCollisions) {
   // over more than 1000 collisions. Velocity Verlet conserves a shadow energy: the error
   // is bounded, O(dt^2) per contact (dt = t_c/60).
   DemSettings s = material(1e7, 0.3);
-  s.law.models.damping = DampingModel::kNone;
-  s.law.models.tangential = TangentialModel::kNone;
+  s.law.models.damping = wurster::dem::NoDamping::kId;
+  s.law.models.tangential = wurster::dem::NoTangential::kId;
   DemSolver dem(s);
   const int n = 4;
   const double spacing = 5e-3, d = 2e-3;
@@ -973,7 +974,7 @@ TEST(DemConfig, KeysReachTheSolver) {
   EXPECT_EQ(s.particle_wall.restitution, 0.5);  // the older key still works
   EXPECT_EQ(s.particle_particle.friction, 0.25);
   EXPECT_EQ(s.particle_particle.rolling_friction, 0.1);
-  EXPECT_EQ(s.law.models.rolling, RollingModel::kEpsd);
+  EXPECT_EQ(s.law.models.rolling, wurster::dem::EpsdRolling::kId);
   EXPECT_FALSE(s.wall.rigid);
   EXPECT_EQ(s.wall.youngs_modulus, 2.0e7);
 }

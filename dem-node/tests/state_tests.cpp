@@ -29,7 +29,7 @@ namespace {
 DemSettings box_settings(int threads) {
   DemSettings s;
   s.particle = {1e7, 0.3, false};
-  s.law.models.rolling = RollingModel::kEpsd;
+  s.law.models.rolling = wurster::dem::EpsdRolling::kId;
   s.particle_particle = {0.85, 0.38, 0.2};
   s.particle_wall = {0.6, 0.6, 0.2};
   s.floor = {true, 0.0};
@@ -144,7 +144,7 @@ TEST(DemState, FileRoundTripKeepsEveryField) {
     EXPECT_EQ(b.walls[k].shear, a.walls[k].shear);
   }
   EXPECT_EQ(b.particle_particle.restitution, 0.85);
-  EXPECT_EQ(b.models.rolling, RollingModel::kEpsd);
+  EXPECT_EQ(b.models.rolling, wurster::dem::EpsdRolling::kId);
   // No temporary file is left next to it.
   std::size_t others = 0;
   for (const auto& e :

@@ -1,6 +1,7 @@
 #include "wurster/dem/contact_models.hpp"
 
 #include <stdexcept>
+#include <type_traits>
 
 namespace wurster::dem {
 
@@ -57,39 +58,55 @@ std::optional<SubModelInfo> ContactModelRegistry::find(SubModelKind kind,
   return std::nullopt;
 }
 
+namespace {
+
+template <class List>
+void add_all(ContactModelRegistry& r, SubModelKind kind, List list) {
+  for_each_type(list, [&]<class M>() {
+    r.add(kind, {M::kName, M::kDoc, static_cast<int>(M::kId)});
+  });
+}
+
+/// Whether any model of the list has that id and satisfies pred.
+template <class List, class Id, class Pred>
+bool any_of_id(List list, Id id, Pred pred) {
+  bool found = false;
+  for_each_type(list, [&]<class M>() {
+    if (M::kId == id && pred.template operator()<M>()) {
+      found = true;
+    }
+  });
+  return found;
+}
+
+/// Whether damping model D applies to the normal model of id `normal`.
+template <class D>
+bool damping_applies(NormalModel normal) {
+  if constexpr (std::is_void_v<typename D::AppliesTo>) {
+    return true;
+  } else {
+    return D::AppliesTo::kId == normal;
+  }
+}
+
+template <class List>
+std::string names_where(List list, auto pred) {
+  std::vector<std::string> names;
+  for_each_type(list, [&]<class M>() {
+    if (pred.template operator()<M>()) {
+      names.emplace_back(M::kName);
+    }
+  });
+  return join(names);
+}
+
+}  // namespace
+
 void register_builtin_contact_models(ContactModelRegistry& r) {
-  using K = SubModelKind;
-  r.add(K::kNormal,
-        {"hertz", "Hertz F = 4/3 E* sqrt(R*) delta^3/2 (docs/models/contact.md, normal models)",
-         static_cast<int>(NormalModel::kHertz)});
-  r.add(K::kNormal, {"linear", "Linear spring F = k_n delta (Cundall & Strack 1979), k_n given",
-                     static_cast<int>(NormalModel::kLinear)});
-  r.add(K::kDamping, {"tsuji",
-                      "Tsuji et al. 1992, eta = alpha(e) sqrt(m* K) delta^1/4 "
-                      "(docs/models/contact.md, damping); hertz only",
-                      static_cast<int>(DampingModel::kTsuji)});
-  r.add(K::kDamping, {"linear_viscous",
-                      "Constant eta = 2 |ln e| sqrt(m* k_n) / sqrt(ln^2 e + pi^2), exact e for a "
-                      "linear spring-dashpot; linear only",
-                      static_cast<int>(DampingModel::kLinearViscous)});
-  r.add(K::kDamping, {"none", "No dissipation (elastic contacts, e = 1)",
-                      static_cast<int>(DampingModel::kNone)});
-  r.add(K::kTangential, {"history",
-                         "Tangential spring with history, tangent-plane projection and Coulomb "
-                         "limit (docs/models/contact.md, tangential model)",
-                         static_cast<int>(TangentialModel::kHistory)});
-  r.add(K::kTangential,
-        {"none", "Frictionless contacts", static_cast<int>(TangentialModel::kNone)});
-  r.add(K::kRolling, {"none", "No rolling resistance", static_cast<int>(RollingModel::kNone)});
-  r.add(K::kRolling, {"cdt",
-                      "Constant directional torque mu_r R* |F_n| (docs/models/contact.md, rolling "
-                      "resistance, model A)",
-                      static_cast<int>(RollingModel::kCdt)});
-  r.add(K::kRolling,
-        {"epsd",
-         "Elastic-plastic spring-dashpot (Ai et al. 2011, Powder Technol. 206:269, "
-         "model C without the viscous term): k_r = 2.25 k_n (mu_r R*)^2, |M| <= mu_r R* |F_n|",
-         static_cast<int>(RollingModel::kEpsd)});
+  add_all(r, SubModelKind::kNormal, NormalModels{});
+  add_all(r, SubModelKind::kDamping, DampingModels{});
+  add_all(r, SubModelKind::kTangential, TangentialModels{});
+  add_all(r, SubModelKind::kRolling, RollingModels{});
 }
 
 const ContactModelRegistry& builtin_contact_models() {
@@ -122,27 +139,51 @@ ContactModels resolve_contact_models(const std::string& normal, const std::strin
   m.damping = static_cast<DampingModel>(lookup(SubModelKind::kDamping, damping));
   m.tangential = static_cast<TangentialModel>(lookup(SubModelKind::kTangential, tangential));
   m.rolling = static_cast<RollingModel>(lookup(SubModelKind::kRolling, rolling));
-  // Tsuji's delta^1/4 scaling makes e independent of impact speed only for the Hertz spring;
-  // the constant-eta dashpot does that only for the linear spring.
-  if (m.damping == DampingModel::kTsuji && m.normal != NormalModel::kHertz) {
+  // Each damping model names the normal model it applies to (AppliesTo; void: all), e.g.
+  // Tsuji's delta^1/4 scaling makes e independent of impact speed only for the Hertz
+  // spring, the constant-eta dashpot only for the linear spring.
+  const NormalModel nm = m.normal;
+  if (!any_of_id(DampingModels{}, m.damping, [&]<class D>() { return damping_applies<D>(nm); })) {
     throw std::invalid_argument(
-        "dem.contact.damping: 'tsuji' does not apply to dem.contact.normal '" + normal +
-        "'; valid with '" + normal + "': linear_viscous, none");
-  }
-  if (m.damping == DampingModel::kLinearViscous && m.normal != NormalModel::kLinear) {
-    throw std::invalid_argument(
-        "dem.contact.damping: 'linear_viscous' does not apply to "
-        "dem.contact.normal '" +
-        normal + "'; valid with '" + normal + "': tsuji, none");
+        "dem.contact.damping: '" + damping + "' does not apply to dem.contact.normal '" + normal +
+        "'; valid with '" + normal +
+        "': " + names_where(DampingModels{}, [&]<class D>() { return damping_applies<D>(nm); }));
   }
   // Without a tangential force nothing makes a sphere roll, so a rolling torque would only
   // spin frictionless spheres down: refuse rather than produce that.
-  if (m.rolling != RollingModel::kNone && m.tangential == TangentialModel::kNone) {
-    throw std::invalid_argument("dem.contact.rolling: '" + rolling +
-                                "' needs a tangential force but dem.contact.tangential is 'none'; "
-                                "valid with tangential 'none': none (or set tangential: history)");
+  if (is_active_rolling(m.rolling) && !is_tangential(m.tangential)) {
+    throw std::invalid_argument(
+        "dem.contact.rolling: '" + rolling + "' needs a tangential force but " +
+        "dem.contact.tangential is '" + tangential + "'; valid with tangential '" + tangential +
+        "': " + names_where(RollingModels{}, []<class R>() { return !R::kActive; }) +
+        " (or set tangential: " +
+        names_where(TangentialModels{}, []<class T>() { return T::kActive; }) + ")");
   }
   return m;
+}
+
+bool is_damped(DampingModel damping) {
+  return any_of_id(DampingModels{}, damping, []<class D>() { return D::kDamped; });
+}
+
+bool is_tangential(TangentialModel tangential) {
+  return any_of_id(TangentialModels{}, tangential, []<class T>() { return T::kActive; });
+}
+
+bool has_rolling_spring(RollingModel rolling) {
+  return any_of_id(RollingModels{}, rolling, []<class R>() { return R::kSpring; });
+}
+
+bool is_active_rolling(RollingModel rolling) {
+  return any_of_id(RollingModels{}, rolling, []<class R>() { return R::kActive; });
+}
+
+bool are_registered(const ContactModels& m) {
+  auto known = []<class M>() { return true; };
+  return any_of_id(NormalModels{}, m.normal, known) &&
+         any_of_id(DampingModels{}, m.damping, known) &&
+         any_of_id(TangentialModels{}, m.tangential, known) &&
+         any_of_id(RollingModels{}, m.rolling, known);
 }
 
 }  // namespace wurster::dem

@@ -215,24 +215,32 @@ class DemSolver {
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
-  template <NormalModel N, RollingModel R>
+  template <class N, class R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   // The pair pass of row block `blk`, and the particle pass of particles [begin, end):
   // wall_pass (the particles with wall candidates: what they get as j, then their walls)
   // and integrate_pass (the others' sums as j, integration of all), either as two sweeps
   // or run by run in one (particle_pass). Each particle's operations are those of one loop
   // over it, in the same order.
-  template <NormalModel N, RollingModel R>
+  // N, R: the normal and rolling sub-model types (contact_model_list.hpp).
+  template <class N, class R>
   void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
-  template <NormalModel N, RollingModel R>
+  template <class N, class R>
   void wall_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
                  std::vector<geometry::SurfaceContact>& hits);
+  // Instantiate the two passes for every (normal, rolling) of the type lists, in the files
+  // that define them (pair_contacts.cpp, walls.cpp); return how many.
+  using PairPassFn = void (DemSolver::*)(std::size_t, double, std::size_t&);
+  using WallPassFn = void (DemSolver::*)(std::uint32_t, std::uint32_t, double,
+                                         std::vector<geometry::SurfaceContact>&);
+  static std::size_t instantiate_pair_passes(std::vector<PairPassFn>& out);
+  static std::size_t instantiate_wall_passes(std::vector<WallPassFn>& out);
   void integrate_pass(std::uint32_t begin, std::uint32_t end, double kick, bool drift,
                       double fraction, int& moved);
   void integrate_one(std::uint32_t i, double kick, bool drift, double fraction, double half_skin2,
                      int& moved);
   // The particle pass of [begin, end) in one sweep: walls and integration run by run.
-  template <NormalModel N, RollingModel R>
+  template <class N, class R>
   void particle_pass(std::uint32_t begin, std::uint32_t end, double dt_history, double kick,
                      bool drift, double fraction, int& moved,
                      std::vector<geometry::SurfaceContact>& hits);

@@ -1,38 +1,33 @@
 #pragma once
-// Names of the contact sub-models (normal, damping, tangential, rolling) and the rule for
-// which combinations are valid. Standard library only and in libs/, so that the config
-// schema (libs/runconfig) lists and checks the same names as the DEM kernel without
-// linking any dem-node library (coupler.links_no_solver_library checks that).
-// The physics of each sub-model is in contact_law.hpp.
+// The registry of the contact sub-models (normal, damping, tangential, rolling): names,
+// docs and the rule for which combinations are valid, generated from the type lists of
+// contact_model_list.hpp. Std and Eigen only and in libs/, so that the config schema
+// (libs/runconfig) lists and checks the same names as the DEM kernel without linking any
+// dem-node library (coupler.links_no_solver_library checks that).
+// Each sub-model's physics is in its own header (sub_models/*.hpp); contact_law.hpp in
+// dem-node composes them.
 
 #include <optional>
 #include <string>
 #include <vector>
 
-namespace wurster::dem {
+#include "wurster/dem/contact_model_list.hpp"
 
-/// Normal elastic force.
-enum class NormalModel { kHertz, kLinear };
-/// Normal (and tangential) dissipation.
-enum class DampingModel { kNone, kTsuji, kLinearViscous };
-/// Tangential force.
-enum class TangentialModel { kNone, kHistory };
-/// Rolling resistance torque.
-enum class RollingModel { kNone, kCdt, kEpsd };
+namespace wurster::dem {
 
 /// The four sub-models of a contact law.
 struct ContactModels {
-  NormalModel normal = NormalModel::kHertz;                ///< elastic normal force
-  DampingModel damping = DampingModel::kTsuji;             ///< dissipation
-  TangentialModel tangential = TangentialModel::kHistory;  ///< friction
-  RollingModel rolling = RollingModel::kNone;              ///< rolling resistance
+  NormalModel normal = HertzNormal::kId;                ///< elastic normal force
+  DampingModel damping = TsujiDamping::kId;             ///< dissipation
+  TangentialModel tangential = HistoryTangential::kId;  ///< friction
+  RollingModel rolling = NoRolling::kId;                ///< rolling resistance
 };
 
 /// One registered sub-model: its config name, a one-line doc and its enum value.
 struct SubModelInfo {
   std::string name;  ///< name used in the config
   std::string doc;   ///< one-line description with its source
-  int value = 0;     ///< the enum value (cast of NormalModel, DampingModel, ...)
+  int value = 0;     ///< its stored id (kId of its header, cast to int)
 };
 
 /// Which of the four slots a sub-model fills.
@@ -54,7 +49,7 @@ class ContactModelRegistry {
   std::vector<SubModelInfo> models_[4];
 };
 
-/// Fills a registry with the built-in sub-models.
+/// Fills a registry with the sub-models of the type lists (contact_model_list.hpp).
 void register_builtin_contact_models(ContactModelRegistry& registry);
 
 /// The built-in registry (built once, thread-safe static).
@@ -70,5 +65,16 @@ void register_builtin_contact_models(ContactModelRegistry& registry);
                                                    const std::string& damping,
                                                    const std::string& tangential,
                                                    const std::string& rolling);
+
+/// Whether the damping model of that id has a coefficient calibrated to e (false if unknown).
+[[nodiscard]] bool is_damped(DampingModel damping);
+/// Whether the tangential model of that id exerts a force (false if unknown).
+[[nodiscard]] bool is_tangential(TangentialModel tangential);
+/// Whether the rolling model of that id exerts a torque (false if unknown).
+[[nodiscard]] bool is_active_rolling(RollingModel rolling);
+/// Whether the rolling model of that id stores a spring per contact (false if unknown).
+[[nodiscard]] bool has_rolling_spring(RollingModel rolling);
+/// Whether all four ids are registered (a bed file of a newer build may hold others).
+[[nodiscard]] bool are_registered(const ContactModels& models);
 
 }  // namespace wurster::dem

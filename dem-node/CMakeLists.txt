@@ -37,7 +37,8 @@ add_executable(dem-node src/main.cpp)
 target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_cli
   wurster_warnings)
 
-add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp
+add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
+                         tests/state_tests.cpp
                          tests/wall_motion_tests.cpp tests/standalone_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone

@@ -102,8 +102,8 @@ struct Regression {
 // leaves room for the linear interpolation of the crossing.
 constexpr double kDt = 1e-8;
 
-const std::vector<Regression>& regressions() {
-  static const std::vector<Regression> table = {
+std::vector<Regression> normal_entries() {
+  return {
       {SubModelKind::kNormal, "hertz",
        [] {
          // Elastic Hertz impact (docs/models/contact.md, elastic head-on impact):
@@ -129,6 +129,11 @@ const std::vector<Regression>& regressions() {
          EXPECT_NEAR(im.contact_time * w / kPi, 1.0, 1e-4);
          EXPECT_NEAR(im.rebound_speed / v, 1.0, 1e-6);
        }},
+  };
+}
+
+std::vector<Regression> damping_entries() {
+  return {
       {SubModelKind::kDamping, "tsuji",
        [] {
          // Unclipped, alpha(e) of Tsuji et al. 1992 gives e (their table, 4 decimals); the
@@ -159,6 +164,11 @@ const std::vector<Regression>& regressions() {
          EXPECT_FALSE(wd::is_damped(wd::NoDamping::kId));
          EXPECT_NEAR(collide<wd::HertzNormal>(p, true, 0.5, kDt).rebound_speed / 0.5, 1.0, 1e-6);
        }},
+  };
+}
+
+std::vector<Regression> tangential_entries() {
+  return {
       {SubModelKind::kTangential, "history",
        [] {
          const auto p = pair_of(models(wd::HertzNormal::kId, wd::NoDamping::kId));
@@ -189,6 +199,11 @@ const std::vector<Regression>& regressions() {
          EXPECT_EQ(r.force.x(), 0.0);
          EXPECT_EQ(r.torque_i.norm(), 0.0);
        }},
+  };
+}
+
+std::vector<Regression> rolling_entries() {
+  return {
       {SubModelKind::kRolling, "none",
        [] {
          // No torque from a relative spin.
@@ -231,6 +246,18 @@ const std::vector<Regression>& regressions() {
          EXPECT_NEAR(r.torque_i.norm() / (p.rolling_friction * kReff * f_el), 1.0, 1e-12);
        }},
   };
+}
+
+/// One entry per registered sub-model, by slot.
+const std::vector<Regression>& regressions() {
+  static const std::vector<Regression> table = [] {
+    std::vector<Regression> t;
+    for (auto part :
+         {normal_entries(), damping_entries(), tangential_entries(), rolling_entries()}) {
+      t.insert(t.end(), part.begin(), part.end());
+    }
+    return t;
+  }();
   return table;
 }
 

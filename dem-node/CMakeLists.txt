@@ -38,7 +38,8 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone w
   wurster_warnings)
 
 add_executable(dem_tests tests/dem_tests.cpp tests/insertion_tests.cpp tests/state_tests.cpp
-                         tests/wall_motion_tests.cpp tests/standalone_tests.cpp)
+                         tests/wall_motion_tests.cpp tests/standalone_tests.cpp
+                         tests/skin_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
   wurster_runconfig

@@ -322,6 +322,8 @@ void write_state_file(const std::string& path, const DemState& st) {
       write_dataset(path, gp.id, "wall_force", H5T_NATIVE_DOUBLE, nf, 3, st.wall_force.data());
       write_dataset(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE,
                     st.position_at_build.size(), 3, st.position_at_build.data());
+      write_dataset(path, gp.id, "half_skin", H5T_NATIVE_DOUBLE, st.half_skin.size(), 1,
+                    st.half_skin.data());
       const std::size_t m = st.pairs.size();
       std::vector<std::uint64_t> pid(2 * m);
       std::vector<double> ps(3 * m), pr(3 * m);
@@ -455,6 +457,15 @@ DemState read_state_file(const std::string& path) {
   if (nb > 0) {
     st.position_at_build = to_vectors(
         read_dataset<double>(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE, 3, nb));
+  }
+  // half_skin (per-particle skins of the last build) came later still; empty: uniform.
+  const std::size_t nh =
+      H5Lexists(gp.id, "half_skin", H5P_DEFAULT) > 0 ? rows_of(path, gp.id, "half_skin") : 0;
+  if (nh != 0 && nh != n) {
+    state_fail(path, "half_skin: expected 0 or " + std::to_string(n) + " rows");
+  }
+  if (nh > 0) {
+    st.half_skin = read_dataset<double>(path, gp.id, "half_skin", H5T_NATIVE_DOUBLE, 1, nh);
   }
   Handle gc(H5Gopen2(g.id, "pair_contacts", H5P_DEFAULT), H5Gclose);
   if (gc.id < 0) state_fail(path, "no group /dem_state/pair_contacts");

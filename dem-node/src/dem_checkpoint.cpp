@@ -72,6 +72,7 @@ void save_dem_state(const DemSolver& solver, const std::filesystem::path& file) 
   w.add("contact_torque", flat(st.torque));
   w.add("wall_force", flat(st.wall_force));
   w.add("position_at_build", flat(st.position_at_build));
+  w.add("half_skin", std::span<const double>(st.half_skin));
   std::vector<std::uint64_t> pair_ids(2 * st.pairs.size());
   for (std::size_t k = 0; k < st.pairs.size(); ++k) {
     pair_ids[2 * k] = st.pairs[k].id_a;
@@ -124,6 +125,9 @@ void load_dem_state(DemSolver& solver, const std::filesystem::path& file) {
   st.torque = optional3("contact_torque");
   st.wall_force = optional3("wall_force");
   st.position_at_build = optional3("position_at_build");
+  if (r.has("half_skin")) {  // checkpoints before the per-particle skins have none
+    st.half_skin = r.f64("half_skin");
+  }
   const auto pair_ids = r.u64("pair_ids");
   const std::size_t m = pair_ids.size() / 2;
   const auto ps = vec3(r.f64("pair_shear"), m, "pair_shear", path);

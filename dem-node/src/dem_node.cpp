@@ -68,6 +68,11 @@ DemSettings make_settings(const config::Config& cfg) {
   s.cylinder.center = Eigen::Vector3d(cc[0], cc[1], cc[2]);
   s.skin = cfg.get_double("dem.neighbor.skin");
   s.sort_interval = static_cast<int>(cfg.get_int("dem.neighbor.sort_interval"));
+  s.skin_model = cfg.get_string("dem.neighbor.skin_model") == "per_particle"
+                     ? dem::SkinModel::kPerParticle
+                     : dem::SkinModel::kUniform;
+  s.skin_steps = cfg.get_double("dem.neighbor.per_particle.steps");
+  s.skin_max_half = cfg.get_double("dem.neighbor.per_particle.max_half_skin");
   s.threads = static_cast<int>(cfg.get_int("dem.threads"));
   return s;
 }

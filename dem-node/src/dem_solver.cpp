@@ -17,6 +17,13 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
   if (!(s_.skin >= 0.0)) {
     throw std::invalid_argument("neighbour skin must be >= 0");
   }
+  if (s_.skin_model == SkinModel::kPerParticle &&
+      (!(s_.skin_steps > 0.0) || !(s_.skin_max_half >= 0.5 * s_.skin))) {
+    throw std::invalid_argument(
+        "per-particle skins: skin_steps must be > 0 (got " + std::to_string(s_.skin_steps) +
+        ") and skin_max_half (dem.neighbor.per_particle.max_half_skin) >= skin/2 (got " +
+        std::to_string(s_.skin_max_half) + " m, skin " + std::to_string(s_.skin) + " m)");
+  }
   if (s_.sort_interval < 0) {
     throw std::invalid_argument("sort interval must be >= 0");
   }
@@ -100,6 +107,9 @@ void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
     f_ext_end_.push_back(zero);
   }
   x_built_.push_back(position);
+  if (s_.skin_model == SkinModel::kPerParticle) {
+    half_skin_.push_back(0.5 * s_.skin);  // chosen at the next build
+  }
   d_.push_back(diameter);
   rho_.push_back(density);
   const double m = density * std::numbers::pi * diameter * diameter * diameter / 6.0;

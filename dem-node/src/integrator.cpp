@@ -99,7 +99,9 @@ class SpinBarrier {
       v_[i] += kick * a;
       w_[i] += kick * alpha;
       x_[i] += (2.0 * kick) * v_[i];
-      if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+      // Per-particle skins: its own h_i (list rebuild trigger).
+      const double h2 = half_skin_.empty() ? half_skin2 : half_skin_[i] * half_skin_[i];
+      if ((x_[i] - x_built_[i]).squaredNorm() > h2) {
         moved = 1;
       }
     }
@@ -296,6 +298,7 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     return;
   }
   const auto clock0 = std::chrono::steady_clock::now();
+  skin_dt_ = dt;  // for the per-particle skins of the builds below
   auto timed_build = [&] {
     const auto b0 = std::chrono::steady_clock::now();
     build_neighbours();
@@ -331,7 +334,8 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     v_[i] += h * (s_.gravity + fi * (1.0 / m_[i]));  // as in integrate_pass
     w_[i] += h * (tc_[i] * (1.0 / inertia_[i]));
     x_[i] += dt * v_[i];
-    if ((x_[i] - x_built_[i]).squaredNorm() > half_skin2) {
+    const double h2 = half_skin_.empty() ? half_skin2 : half_skin_[i] * half_skin_[i];
+    if ((x_[i] - x_built_[i]).squaredNorm() > h2) {
       moved = 1;
     }
   }

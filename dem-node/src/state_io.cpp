@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -29,6 +30,7 @@ DemState DemSolver::state() const {
   }
   if (row_start_.size() == n + 1) {
     st.position_at_build = x_built_;
+    st.half_skin = half_skin_;  // empty for the uniform skin
   }
   st.builds = builds_;
   const bool rolling = !pair_rolling_.empty();
@@ -105,6 +107,15 @@ void DemSolver::check_restorable(const DemState& st) const {
   if (!st.position_at_build.empty()) {
     check(st.position_at_build.size(), n, "position_at_build");
   }
+  if (!st.half_skin.empty()) {
+    check(st.half_skin.size(), n, "half_skin");
+    for (const double h : st.half_skin) {
+      if (!(h > 0.0) || !std::isfinite(h)) {
+        throw std::invalid_argument("DEM state: half_skin holds " + std::to_string(h) +
+                                    " m, expected a finite value > 0");
+      }
+    }
+  }
 }
 
 void DemSolver::restore(const DemState& st) {
@@ -147,7 +158,15 @@ void DemSolver::restore(const DemState& st) {
   }
   const int sort = s_.sort_interval;
   s_.sort_interval = 0;
+  // Per-particle skins: those of the saved build (from the velocities then, not now), so
+  // the list and the next rebuild are the saved solver's. Without them (a state of a
+  // uniform run, or of none built yet) they are chosen from the velocities now.
+  keep_skins_ = s_.skin_model == SkinModel::kPerParticle && at_build && !st.half_skin.empty();
+  if (keep_skins_) {
+    half_skin_ = st.half_skin;
+  }
   build_neighbours();
+  keep_skins_ = false;
   s_.sort_interval = sort;
   if (at_build) {
     x_ = st.position;

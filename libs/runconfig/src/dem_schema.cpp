@@ -312,6 +312,22 @@ void add_dem(Schema& s) {
                "Verlet skin: pairs closer than R_i + R_j + skin are listed; the list is rebuilt "
                "when a particle moved more than skin/2",
                0.0);
+  s.add_choice("dem.neighbor.skin_model", "uniform", {"uniform", "per_particle"},
+               "Verlet skin: 'uniform' (every particle half skin dem.neighbor.skin/2) or "
+               "'per_particle' (at each list build particle i gets the half skin h_i = "
+               "clamp(|v_i| steps dt, skin/2, max_half_skin); pairs closer than R_i + R_j + h_i "
+               "+ h_j are listed and the list is rebuilt when a particle moved more than its "
+               "h_i: fewer builds when a few particles are fast; the same contacts and forces, "
+               "docs/performance.md)");
+  s.add_double("dem.neighbor.per_particle.steps", 50.0, "",
+               "per_particle skins: DEM steps a particle at its build speed keeps the list "
+               "(T in h_i = |v_i| T dt)",
+               0.0, 1e9)
+      .min_exclusive = true;
+  s.add_double("dem.neighbor.per_particle.max_half_skin", 1.375e-3, "m",
+               "per_particle skins: the largest half skin h_i (at least dem.neighbor.skin/2); "
+               "a fast particle searches its neighbours within R + h_i + R_max + h_max",
+               0.0);
   s.add_bool("dem.write_state", true,
              "dem-node --standalone: write the complete final state (dem_state.h5: spin, forces, "
              "contact springs) next to particles.h5, for beds and restarts");

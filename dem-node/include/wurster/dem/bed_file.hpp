@@ -46,7 +46,8 @@ struct Bed {
 //   /dem_state/particles/      id [n] u64, position velocity angular_velocity [n x 3],
 //                              diameter density [n], force torque wall_force [n x 3] (or
 //                              [0 x 3]: none evaluated yet), position_at_build [n x 3]
-//                              (or [0 x 3]: no list built yet)
+//                              (or [0 x 3]: no list built yet), half_skin [n] (per-particle
+//                              skins of that build; [0] or absent: the uniform skin)
 //   /dem_state/pair_contacts/  id [m x 2] u64 (a, b), shear rolling [m x 3] (a's side)
 //   /dem_state/wall_contacts/  id [k] u64, wall part [k] i32, shear rolling [k x 3]
 

@@ -8,7 +8,10 @@
 // separate particle-particle and particle-wall material pairs.
 // Neighbour search: linked cells of size (largest diameter + skin) with a Verlet list of
 // pairs closer than R_i + R_j + skin, rebuilt when a particle moved more than skin/2, so
-// polydisperse beds are handled exactly.
+// polydisperse beds are handled exactly. Optionally (SkinModel::kPerParticle) each
+// particle gets its own half skin h_i at a build, from its speed: pairs closer than
+// R_i + R_j + h_i + h_j are listed and the list is rebuilt when any particle moved more
+// than its own h_i (docs/performance.md, neighbour lists in the coupled coater).
 // Per-contact state (tangential spring, rolling spring) lives with the pair in the list
 // and is carried over to the new list at each rebuild.
 // Threads (OpenMP): each pair is computed once by the thread owning its first particle and
@@ -80,6 +83,12 @@ struct Box {
   Eigen::Vector3d upper = Eigen::Vector3d::Ones();  ///< m (z unused)
 };
 
+/// How the Verlet skin is chosen (DemSettings::skin_model).
+enum class SkinModel {
+  kUniform,     ///< every particle: half skin skin/2
+  kPerParticle  ///< particle i: half skin clamp(|v_i| skin_steps dt, skin/2, skin_max_half)
+};
+
 /// Material, contact-law, field and numerical settings.
 struct DemSettings {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};             ///< m/s2
@@ -92,6 +101,14 @@ struct DemSettings {
   Box box;                                              ///< optional side walls
   Cylinder cylinder;                                    ///< optional vertical cylinder wall
   double skin = 2.5e-4;                                 ///< Verlet skin, m (>= 0)
+  /// Per-particle skins: at each list build particle i gets the half skin
+  /// h_i = clamp(|v_i| skin_steps dt, skin/2, skin_max_half) (its speed then lets it keep
+  /// the list for about skin_steps steps); pairs closer than R_i + R_j + h_i + h_j are
+  /// listed and the list is rebuilt when a particle moved more than its h_i. The contacts
+  /// and forces are those of the uniform list (a pair that can touch is in both lists).
+  SkinModel skin_model = SkinModel::kUniform;
+  double skin_steps = 50.0;         ///< T, steps (> 0; kPerParticle only)
+  double skin_max_half = 1.375e-3;  ///< largest h_i, m (>= skin/2; kPerParticle only)
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.
@@ -211,6 +228,8 @@ class DemSolver {
   void list_pairs(const CellLists& cells);
   void assign_pair_blocks();
   void list_wall_candidates();
+  // Per-particle skins: h_i from the velocities at this build (half_skin_).
+  void choose_skins();
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).
@@ -295,6 +314,11 @@ class DemSolver {
   std::uint64_t builds_ = 0;
   std::size_t contacts_ = 0;  // touching pairs at the last force evaluation
   bool moved_ = false;        // a particle moved more than skin/2 since the last build
+  // SkinModel::kPerParticle: per particle its half skin h_i of the last build (empty for
+  // kUniform); the rebuild trigger (integrator.cpp) compares the displacement with it.
+  std::vector<double> half_skin_;
+  double skin_dt_ = 0.0;     // dt of the current advance(), for h_i (0: none yet, h_i = skin/2)
+  bool keep_skins_ = false;  // restore(): build with the saved half_skin_
   // Verlet list of pairs (i, j > i), rows by i sorted by j (CSR), with the springs of each
   // pair (rolling only for epsd). Threads own fixed blocks of rows (block_start_). What a
   // pair gives j is added at once to j's accumulator (gf_, gt_) when j is in the same block

@@ -45,6 +45,9 @@ struct DemState {
   /// saved one would have, so a restart is bitwise exact.
   std::vector<Eigen::Vector3d> position_at_build;
   std::uint64_t builds = 0;
+  /// Per-particle half skins of the last build (SkinModel::kPerParticle), m; empty for the
+  /// uniform skin. Restored with position_at_build, so the rebuilt list is the saved one.
+  std::vector<double> half_skin;
   std::vector<PairSpring> pairs;        ///< contacts with a non-zero spring
   std::vector<WallSpring> walls;        ///< wall contacts of the last evaluation
   std::vector<std::string> wall_names;  ///< names of the solver's walls, in order

@@ -505,11 +505,25 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
     throw node::NodeError("dem_advance.id", e.what());
   }
   const auto phases_before = solver_->phase_seconds();
+  if (advances_++ == 0) {
+    builds_at_0_ = solver_->neighbour_builds();
+  }
   solver_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
   node::add_phase_seconds(reply, phases_before, solver_->phase_seconds());
   fill_sent_state(*reply.mutable_particle_state(), false, /*placing=*/true);
   return reply;
+}
+
+std::string DemNode::summary() const {
+  if (!solver_ || advances_ == 0) {
+    return "no advance served";
+  }
+  const std::uint64_t builds = solver_->neighbour_builds() - builds_at_0_;
+  return std::to_string(builds) + " neighbour builds in " + std::to_string(advances_) +
+         " advances (" +
+         std::to_string(static_cast<double>(builds) / static_cast<double>(advances_)) +
+         " per coupling step), " + std::to_string(solver_->neighbour_pairs()) + " listed pairs";
 }
 
 }  // namespace wurster::dem

@@ -47,5 +47,7 @@ int main(int argc, char** argv) {
     return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
   }
   wurster::dem::DemNode node;
-  return wurster::node::run_node(node_options, node);
+  const int rc = wurster::node::run_node(node_options, node);
+  std::cerr << "[dem-node] " << node.summary() << "\n";
+  return rc;
 }

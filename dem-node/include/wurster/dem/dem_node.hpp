@@ -2,7 +2,9 @@
 // dem-node's protocol side: builds a DemSolver from the run config and serves
 // DemAdvance requests with ParticleState replies.
 
+#include <cstdint>
 #include <memory>
+#include <string>
 
 #include "wurster/dem/dem_solver.hpp"
 #include "wurster/dem/insertion.hpp"
@@ -72,6 +74,9 @@ class DemNode final : public node::NodeLogic {
   /// dem.state in the checkpoint folder (dem_checkpoint.cpp).
   std::vector<std::string> checkpoint(const std::string& dir) override;
   v1::Ready restore(const std::string& dir) override;
+  /// One line for the log at exit: neighbour-list builds and advance calls (coupling
+  /// steps) served, e.g. to compare skin models (dem.neighbor.skin_model) in a coupled run.
+  [[nodiscard]] std::string summary() const;
 
  private:
   /// The state to send: without id, diameter and density when they equal those of the
@@ -80,6 +85,8 @@ class DemNode final : public node::NodeLogic {
   void fill_sent_state(v1::ParticleState& out, bool always_full, bool placing = false);
 
   std::unique_ptr<DemSolver> solver_;
+  std::uint64_t advances_ = 0;     // dem_advance requests served
+  std::uint64_t builds_at_0_ = 0;  // the solver's builds before the first of them
   double dt_ = 0.0;
   // id, diameter and density of the last state sent to the coupler.
   std::vector<std::uint64_t> sent_ids_;

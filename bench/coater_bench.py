@@ -356,7 +356,8 @@ def breakdown_rows(t, sim):
 
 def cmd_window(args):
     name = args.name or f"window-{args.scheme}"
-    out, t0, info = window(args, name, settle_seed(), [f"run.scheme={args.scheme}"], args.window)
+    out, t0, info = window(args, name, settle_seed(), [f"run.scheme={args.scheme}"] + args.set,
+                           args.window)
     t = timings(out)
     sim = args.window
     load = uptime()
@@ -524,6 +525,9 @@ def main():
                     "from, whatever the code revision (A/B runs of two builds: BIN=...)")
     ap.add_argument("--name", default=None, help="window: result folder under bench/results "
                     "(default window-SCHEME)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="window: a config change of the window (repeatable), e.g. "
+                    "dem.neighbor.skin_model=per_particle")
     args = ap.parse_args()
     args.load0 = uptime()
     if not (0 < args.block and 0 < args.warmup_min <= args.warmup_max and args.steady_tol > 0

@@ -10,16 +10,21 @@
 # is bench/coater_bench.py window --state STATE_DIR --name ab-SIDE-REPEAT (results and
 # tables under bench/results/, git-ignored); at the end one line per window: wall time per
 # simulated second, DEM and CFD busy time and the DEM phases per simulated second, the load.
+# SETS_A, SETS_B (env, space-separated KEY=VALUE): config changes of each side's windows, so
+# one build can be compared with itself under two settings (BIN_A = BIN_B), e.g.
+#   SETS_B=dem.neighbor.skin_model=per_particle bench/run-window-ab.sh STATE build/bin build/bin
 set -euo pipefail
 cd "$(dirname "$0")/.."
-[[ $# -ge 3 ]] || { sed -n 2,12p "$0" >&2; exit 2; }
+[[ $# -ge 3 ]] || { sed -n 2,16p "$0" >&2; exit 2; }
 state=$1 bin_a=$2 bin_b=$3 win=${4:-0.05} repeats=${5:-2}
 for r in $(seq 1 "$repeats"); do
   for side in a b; do
-    bin=$bin_a
-    [[ $side == b ]] && bin=$bin_b
+    bin=$bin_a sets=${SETS_A:-}
+    [[ $side == b ]] && bin=$bin_b sets=${SETS_B:-}
+    set_args=()
+    for kv in $sets; do set_args+=(--set "$kv"); done
     BIN=$bin /usr/bin/python3 bench/coater_bench.py window --window "$win" --state "$state" \
-      --name "ab-$side-$r" --rerun > "bench/results/ab-$side-$r.out" 2>&1 ||
+      --name "ab-$side-$r" --rerun "${set_args[@]}" > "bench/results/ab-$side-$r.out" 2>&1 ||
       { echo "window $side $r failed: bench/results/ab-$side-$r.out" >&2; exit 1; }
     echo "$side $r $(cut -d' ' -f1-3 /proc/loadavg)" >> bench/results/ab-load.txt
   done

@@ -17,12 +17,19 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
   if (!(s_.skin >= 0.0)) {
     throw std::invalid_argument("neighbour skin must be >= 0");
   }
-  if (s_.skin_model == SkinModel::kPerParticle &&
-      (!(s_.skin_steps > 0.0) || !(s_.skin_max_half >= 0.5 * s_.skin))) {
-    throw std::invalid_argument(
-        "per-particle skins: skin_steps must be > 0 (got " + std::to_string(s_.skin_steps) +
-        ") and skin_max_half (dem.neighbor.per_particle.max_half_skin) >= skin/2 (got " +
-        std::to_string(s_.skin_max_half) + " m, skin " + std::to_string(s_.skin) + " m)");
+  if (s_.skin_model == SkinModel::kPerParticle) {
+    if (!(s_.skin_steps > 0.0)) {
+      throw std::invalid_argument(
+          "per-particle skins: skin_steps (dem.neighbor.per_particle.steps) must be > 0, got " +
+          std::to_string(s_.skin_steps));
+    }
+    if (!(s_.skin_max_half >= 0.5 * s_.skin)) {
+      throw std::invalid_argument(
+          "per-particle skins: skin_max_half (dem.neighbor.per_particle.max_half_skin) must be "
+          ">= skin/2 = " +
+          std::to_string(0.5 * s_.skin) + " m (dem.neighbor.skin " + std::to_string(s_.skin) +
+          " m), got " + std::to_string(s_.skin_max_half) + " m");
+    }
   }
   if (s_.sort_interval < 0) {
     throw std::invalid_argument("sort interval must be >= 0");

@@ -1,0 +1,4 @@
+# expect: dem.neighbor.skin_model
+# expect: per_particle
+dem:
+  neighbor: {skin_model: per_pellet}

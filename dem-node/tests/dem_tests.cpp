@@ -734,15 +734,18 @@ class Forward final : public wurster::geometry::Surface {
 /// particle queries every wall every step through the virtual interface (the path before
 /// segment masks and gaps).
 /// `touching`: wall contacts summed over the 8 force evaluations at every 100th step.
-std::unique_ptr<DemSolver> vessel_pour(int threads, bool reference, std::size_t& touching) {
+std::unique_ptr<DemSolver> vessel_pour(
+    int threads, bool reference, std::size_t& touching,
+    wurster::dem::SkinModel skin_model = wurster::dem::SkinModel::kUniform, int sort_interval = 5) {
   DemSettings s;
+  s.skin_model = skin_model;
   s.particle = {1e7, 0.3, false};
   s.law.models.rolling = RollingModel::kCdt;
   s.particle_particle = {0.85, 0.38, 0.45};
   s.particle_wall = {0.6, 0.6, 0.45};
   s.threads = threads;
   s.skin = 5e-4;
-  s.sort_interval = 5;
+  s.sort_interval = sort_interval;
   auto dem = std::make_unique<DemSolver>(s);
   auto vessel = std::make_shared<wurster::geometry::Vessel>(wurster::geometry::build_strea1());
   for (const auto& w : vessel->surfaces()) {
@@ -806,6 +809,34 @@ TEST(Dem, VesselWallsGiveTheResultsOfTheVirtualPathForAnyThreadCount) {
     }
     EXPECT_EQ(differ, 0u) << threads << " threads";
   }
+}
+
+TEST(Dem, PerParticleSkinsGiveTheUniformResultsInTheVessel) {
+  // The pour into the STREA-1 vessel (cone, bowl, tube: segment masks and gaps of the
+  // analytic walls) with per-pellet skins: the pellets fall at ~1 m/s, so most get
+  // h_i = |v| 50 dt > skin/2 and wider wall candidate reaches. Without reordering, every
+  // position, velocity, spin and wall force equals the uniform list's (values compared
+  // with ==, see PerParticleSkins in skin_tests.cpp), on 2 threads.
+  using wurster::dem::SkinModel;
+  std::size_t touching = 0, touching_pp = 0;
+  const auto uniform = vessel_pour(2, false, touching, SkinModel::kUniform, 0);
+  const auto per = vessel_pour(2, false, touching_pp, SkinModel::kPerParticle, 0);
+  EXPECT_GT(touching, 100u);
+  EXPECT_EQ(touching_pp, touching);
+  EXPECT_LT(per->neighbour_builds(), uniform->neighbour_builds());
+  ASSERT_EQ(per->ids(), uniform->ids());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < uniform->size(); ++i) {
+    differ += per->positions()[i] != uniform->positions()[i] ||
+              per->velocities()[i] != uniform->velocities()[i] ||
+              per->angular_velocities()[i] != uniform->angular_velocities()[i] ||
+              per->wall_force(i) != uniform->wall_force(i);
+  }
+  std::printf("[Skins vessel] builds %llu uniform, %llu per-particle; pairs %zu vs %zu\n",
+              static_cast<unsigned long long>(uniform->neighbour_builds()),
+              static_cast<unsigned long long>(per->neighbour_builds()), uniform->neighbour_pairs(),
+              per->neighbour_pairs());
+  EXPECT_EQ(differ, 0u);
 }
 
 TEST(Dem, PhaseSecondsAddUpToTheTimeInAdvance) {

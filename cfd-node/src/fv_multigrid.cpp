@@ -13,8 +13,8 @@ constexpr std::size_t kMaxCoarsestCells = 256;  // dense Cholesky below this (se
 constexpr int kDotBlocks = 64;                  // fixed blocks: sums independent of threads
 
 std::size_t face_index(const std::array<int, 3>& n, int d, int i, int j, int k) {
-  const std::size_t nx = static_cast<std::size_t>(n[0] + (d == 0 ? 1 : 0));
-  const std::size_t ny = static_cast<std::size_t>(n[1] + (d == 1 ? 1 : 0));
+  const std::size_t nx = static_cast<std::size_t>(n[0]) + (d == 0 ? 1U : 0U);
+  const std::size_t ny = static_cast<std::size_t>(n[1]) + (d == 1 ? 1U : 0U);
   return static_cast<std::size_t>(i) +
          nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
 }
@@ -498,9 +498,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
           double s = L.extra[c];
           // x: lower face i, upper face i + 1 (periodic wrap: face 0); self-coupling skipped
           if (i > 0 || !L.periodic[0] || L.n[0] > 1) s += wx[i];
-          if (i < L.n[0] - 1) {
-            s += wx[i + 1];
-          } else if (L.periodic[0]) {
+          if (i == L.n[0] - 1 && L.periodic[0]) {
             if (L.n[0] > 1) s += wx[0];
           } else {
             s += wx[i + 1];

@@ -12,6 +12,7 @@
 #include "wurster/drying/drying_checkpoint.hpp"
 #include "wurster/drying/drying_model.hpp"
 #include "wurster/drying/film_config.hpp"
+#include "wurster/geometry/vessel_config.hpp"
 #include "wurster/node/node_runtime.hpp"
 
 namespace wurster::drying {
@@ -37,12 +38,8 @@ FilmParameters film_parameters(const config::Config& cfg) {
 }
 
 SprayModel spray_model(const config::Config& cfg) {
-  SprayCone cone;
-  cone.apex = cfg.get_vec3("drying.spray.nozzle");
-  cone.axis = cfg.get_vec3("drying.spray.axis");
-  cone.height = cfg.get_double("drying.spray.cone_height");
-  cone.half_angle = cfg.get_double("drying.spray.cone_half_angle") * std::numbers::pi / 180.0;
-  return SprayModel(cone,
+  // The cone is geometry.spray_cone.* (docs/models/spray-cone.md), read as the analysis does.
+  return SprayModel(geometry::spray_cone(cfg),
                     cfg.get_bool("drying.spray.shielding") ? Shielding::kRayCast : Shielding::kNone,
                     static_cast<int>(cfg.get_int("drying.spray.resolution")));
 }

@@ -374,6 +374,21 @@ void write_state_file(const std::string& path, const DemState& st) {
   }
 }
 
+namespace {
+// half_skin (per-particle skins of the last build) came after version 1's other datasets:
+// absent or [0] for a uniform skin, else [n].
+std::vector<double> read_half_skin(const std::string& path, hid_t particles, std::size_t n) {
+  const std::size_t nh = H5Lexists(particles, "half_skin", H5P_DEFAULT) > 0
+                             ? rows_of(path, particles, "half_skin")
+                             : 0;
+  if (nh != 0 && nh != n) {
+    state_fail(path, "half_skin: expected 0 or " + std::to_string(n) + " rows");
+  }
+  return nh > 0 ? read_dataset<double>(path, particles, "half_skin", H5T_NATIVE_DOUBLE, 1, nh)
+                : std::vector<double>{};
+}
+}  // namespace
+
 DemState read_state_file(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
@@ -458,15 +473,7 @@ DemState read_state_file(const std::string& path) {
     st.position_at_build = to_vectors(
         read_dataset<double>(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE, 3, nb));
   }
-  // half_skin (per-particle skins of the last build) came later still; empty: uniform.
-  const std::size_t nh =
-      H5Lexists(gp.id, "half_skin", H5P_DEFAULT) > 0 ? rows_of(path, gp.id, "half_skin") : 0;
-  if (nh != 0 && nh != n) {
-    state_fail(path, "half_skin: expected 0 or " + std::to_string(n) + " rows");
-  }
-  if (nh > 0) {
-    st.half_skin = read_dataset<double>(path, gp.id, "half_skin", H5T_NATIVE_DOUBLE, 1, nh);
-  }
+  st.half_skin = read_half_skin(path, gp.id, n);
   Handle gc(H5Gopen2(g.id, "pair_contacts", H5P_DEFAULT), H5Gclose);
   if (gc.id < 0) state_fail(path, "no group /dem_state/pair_contacts");
   const std::size_t m = rows_of(path, gc.id, "id");

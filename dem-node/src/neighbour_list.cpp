@@ -290,14 +290,110 @@ void DemSolver::choose_skins() {
   }
 }
 
+void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
+                                std::vector<std::uint32_t>& extra_start,
+                                std::vector<std::uint32_t>& extra_j) const {
+  // Per-particle skins. The cells fit the pairs of two particles at the smallest half skin
+  // skin/2 (R_i + R_j + skin <= largest diameter + skin), so "slow" particles (h_i = skin/2)
+  // find each other in the 27 cells around; every pair with a "fast" particle (h_i > skin/2)
+  // is found from the fast one, which scans the cells within R_f + h_f + R_max + h_max of
+  // it (extra_*: pairs (a < b) in CSR by a, sorted). The slow rows skip fast partners, so
+  // the two sets are disjoint and each row is their union.
+  // Uniform skin: no fast particles, no extra pairs (extra_start all 0).
+  const std::size_t n = id_.size();
+  extra_start.assign(n + 1, 0);
+  extra_j.clear();
+  fast.clear();
+  if (s_.skin_model != SkinModel::kPerParticle) {
+    return;
+  }
+  const std::int64_t nx = cells.nx, ny = cells.ny, nz = cells.nz;
+  const std::vector<std::uint32_t>& cell_of = cells.cell_of;
+  const std::vector<std::uint32_t>& cell_start = cells.cell_start;
+  const std::vector<std::uint32_t>& cell_items = cells.cell_items;
+  const double h_min = 0.5 * s_.skin;
+  fast.assign(n, 0);
+  std::vector<std::uint32_t> fast_list;
+  double h_max = h_min;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (half_skin_[i] > h_min) {
+      fast[i] = 1;
+      fast_list.push_back(static_cast<std::uint32_t>(i));
+      h_max = std::max(h_max, half_skin_[i]);
+    }
+  }
+  const double far = 0.5 * max_diameter_ + h_max;
+  const auto nf = static_cast<std::int64_t>(fast_list.size());
+  std::vector<std::vector<std::uint64_t>> per_thread(
+      static_cast<std::size_t>(parallel_ ? threads_ : 1));
+#pragma omp parallel num_threads(threads_) if (parallel_)
+  {
+    auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::int64_t sf = 0; sf < nf; ++sf) {
+      const std::uint32_t f = fast_list[static_cast<std::size_t>(sf)];
+      const double rf = 0.5 * d_[f], hf = half_skin_[f];
+      const Eigen::Vector3d xf = x_[f];
+      const double look = rf + hf + far;
+      const std::int64_t ci = cell_of[f];
+      const std::int64_t c[3] = {ci % nx, (ci / nx) % ny, ci / (nx * ny)};
+      const std::int64_t nca[3] = {nx, ny, nz};
+      std::int64_t lo_c[3], hi_c[3];
+      for (int a = 0; a < 3; ++a) {
+        const std::int64_t k =
+            cells.size[a] > 0.0 ? static_cast<std::int64_t>(std::ceil(look / cells.size[a])) : 0;
+        lo_c[a] = std::max<std::int64_t>(c[a] - k, 0);
+        hi_c[a] = std::min(c[a] + k, nca[a] - 1);
+      }
+      for (std::int64_t z = lo_c[2]; z <= hi_c[2]; ++z) {
+        for (std::int64_t y = lo_c[1]; y <= hi_c[1]; ++y) {
+          const auto row = (z * ny + y) * nx;
+          const auto x0 = static_cast<std::size_t>(row + lo_c[0]);
+          const auto x1 = static_cast<std::size_t>(row + hi_c[0]);
+          for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
+            const std::uint32_t j = cell_items[k];
+            // A pair of two fast particles is taken from the smaller index only.
+            if (j == f || (fast[j] != 0 && j < f)) {
+              continue;
+            }
+            const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
+            if ((x_[j] - xf).squaredNorm() < reach * reach) {
+              const std::uint32_t a = std::min(f, j), b = std::max(f, j);
+              mine.push_back((std::uint64_t{a} << 32) | b);
+            }
+          }
+        }
+      }
+    }
+  }
+  std::vector<std::uint64_t> all;
+  for (const auto& v : per_thread) {
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  std::sort(all.begin(), all.end());
+  extra_start.assign(n + 1, 0);
+  extra_j.resize(all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    ++extra_start[(all[k] >> 32) + 1];
+    extra_j[k] = static_cast<std::uint32_t>(all[k] & 0xffffffffu);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    extra_start[i + 1] += extra_start[i];
+  }
+}
+
 void DemSolver::list_pairs(const CellLists& cells) {
   const std::size_t n = id_.size();
   const std::int64_t nx = cells.nx, ny = cells.ny, nz = cells.nz;
   const std::vector<std::uint32_t>& cell_of = cells.cell_of;
   const std::vector<std::uint32_t>& cell_start = cells.cell_start;
   const std::vector<std::uint32_t>& cell_items = cells.cell_items;
-  // Visits every j > i within R_i + R_j + skin of i; two passes (count, fill) keep the CSR
-  // layout independent of the thread count.
+  std::vector<char> fast;
+  std::vector<std::uint32_t> extra_start, extra_j;
+  list_fast_pairs(cells, fast, extra_start, extra_j);
+  const bool per_particle = !fast.empty();
+  // Visits every j > i within R_i + R_j + skin of i (per-particle skins: both slow, h = skin/2),
+  // then i's pairs with fast ones; two passes (count, fill) keep the layout thread-independent.
   auto visit = [&](std::size_t i, auto&& emit) {
     const std::int64_t ci = cell_of[i];
     const std::int64_t cx = ci % nx, cy = (ci / nx) % ny, cz = ci / (nx * ny);
@@ -311,120 +407,12 @@ void DemSolver::list_pairs(const CellLists& cells) {
         // Cells x0..x1 of one row are contiguous in cell_items.
         for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
           const std::uint32_t j = cell_items[k];
-          if (j <= i) {
+          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0)) {
             continue;
           }
           const double reach = ri + 0.5 * d_[j] + s_.skin;
           if ((x_[j] - xi).squaredNorm() < reach * reach) {
             emit(j);
-          }
-        }
-      }
-    }
-  };
-  // Per-particle skins. The cells fit the pairs of two particles at the smallest half skin
-  // skin/2 (R_i + R_j + skin <= largest diameter + skin), so "slow" particles (h_i = skin/2)
-  // find each other in the 27 cells around; every pair with a "fast" particle (h_i > skin/2)
-  // is found from the fast one, which scans the cells within R_f + h_f + R_max + h_max of
-  // it (extra_*: pairs (a < b) in CSR by a, sorted). The slow rows skip fast partners, so
-  // the two sets are disjoint and each row is their union.
-  const bool per_particle = s_.skin_model == SkinModel::kPerParticle;
-  std::vector<char> fast;
-  std::vector<std::uint32_t> extra_start, extra_j;
-  if (per_particle) {
-    const double h_min = 0.5 * s_.skin;
-    fast.assign(n, 0);
-    std::vector<std::uint32_t> fast_list;
-    double h_max = h_min;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (half_skin_[i] > h_min) {
-        fast[i] = 1;
-        fast_list.push_back(static_cast<std::uint32_t>(i));
-        h_max = std::max(h_max, half_skin_[i]);
-      }
-    }
-    const double far = 0.5 * max_diameter_ + h_max;
-    const auto nf = static_cast<std::int64_t>(fast_list.size());
-    std::vector<std::vector<std::uint64_t>> per_thread(
-        static_cast<std::size_t>(parallel_ ? threads_ : 1));
-#pragma omp parallel num_threads(threads_) if (parallel_)
-    {
-      auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
-#pragma omp for schedule(static)
-      for (std::int64_t sf = 0; sf < nf; ++sf) {
-        const std::uint32_t f = fast_list[static_cast<std::size_t>(sf)];
-        const double rf = 0.5 * d_[f], hf = half_skin_[f];
-        const Eigen::Vector3d xf = x_[f];
-        const double look = rf + hf + far;
-        const std::int64_t ci = cell_of[f];
-        const std::int64_t c[3] = {ci % nx, (ci / nx) % ny, ci / (nx * ny)};
-        const std::int64_t nca[3] = {nx, ny, nz};
-        std::int64_t lo_c[3], hi_c[3];
-        for (int a = 0; a < 3; ++a) {
-          const std::int64_t k =
-              cells.size[a] > 0.0 ? static_cast<std::int64_t>(std::ceil(look / cells.size[a])) : 0;
-          lo_c[a] = std::max<std::int64_t>(c[a] - k, 0);
-          hi_c[a] = std::min(c[a] + k, nca[a] - 1);
-        }
-        for (std::int64_t z = lo_c[2]; z <= hi_c[2]; ++z) {
-          for (std::int64_t y = lo_c[1]; y <= hi_c[1]; ++y) {
-            const auto row = (z * ny + y) * nx;
-            const auto x0 = static_cast<std::size_t>(row + lo_c[0]);
-            const auto x1 = static_cast<std::size_t>(row + hi_c[0]);
-            for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
-              const std::uint32_t j = cell_items[k];
-              // A pair of two fast particles is taken from the smaller index only.
-              if (j == f || (fast[j] != 0 && j < f)) {
-                continue;
-              }
-              const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
-              if ((x_[j] - xf).squaredNorm() < reach * reach) {
-                const std::uint32_t a = std::min(f, j), b = std::max(f, j);
-                mine.push_back((std::uint64_t{a} << 32) | b);
-              }
-            }
-          }
-        }
-      }
-    }
-    std::vector<std::uint64_t> all;
-    for (const auto& v : per_thread) {
-      all.insert(all.end(), v.begin(), v.end());
-    }
-    std::sort(all.begin(), all.end());
-    extra_start.assign(n + 1, 0);
-    extra_j.resize(all.size());
-    for (std::size_t k = 0; k < all.size(); ++k) {
-      ++extra_start[(all[k] >> 32) + 1];
-      extra_j[k] = static_cast<std::uint32_t>(all[k] & 0xffffffffu);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      extra_start[i + 1] += extra_start[i];
-    }
-  }
-  // Row i of a per-particle list: slow partners of a slow i from the 27 cells, then the
-  // pairs found from fast particles.
-  auto visit_per_particle = [&](std::size_t i, auto&& emit) {
-    if (fast[i] == 0) {
-      const std::int64_t ci = cell_of[i];
-      const std::int64_t cx = ci % nx, cy = (ci / nx) % ny, cz = ci / (nx * ny);
-      const double ri = 0.5 * d_[i], hi = half_skin_[i];
-      const Eigen::Vector3d xi = x_[i];
-      for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z) {
-        for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1);
-             ++y) {
-          const auto row = (z * ny + y) * nx;
-          const std::size_t x0 = static_cast<std::size_t>(row + std::max<std::int64_t>(cx - 1, 0));
-          const std::size_t x1 = static_cast<std::size_t>(row + std::min(cx + 1, nx - 1));
-          for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
-            const std::uint32_t j = cell_items[k];
-            if (j <= i || fast[j] != 0) {
-              continue;
-            }
-            const double reach = ri + 0.5 * d_[j] + hi + half_skin_[j];
-            if ((x_[j] - xi).squaredNorm() < reach * reach) {
-              emit(j);
-            }
           }
         }
       }
@@ -461,11 +449,7 @@ void DemSolver::list_pairs(const CellLists& cells) {
       }
       last = si;
       const std::size_t begin = mine.size();
-      if (per_particle) {
-        visit_per_particle(i, [&](std::uint32_t j) { mine.push_back(j); });
-      } else {
-        visit(i, [&](std::uint32_t j) { mine.push_back(j); });
-      }
+      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
       std::sort(mine.begin() + static_cast<std::ptrdiff_t>(begin), mine.end());
       row_start[i + 1] = static_cast<std::uint32_t>(mine.size() - begin);
     }

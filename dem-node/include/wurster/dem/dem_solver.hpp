@@ -226,6 +226,11 @@ class DemSolver {
   void build_neighbours();
   [[nodiscard]] CellLists bin_particles() const;
   void list_pairs(const CellLists& cells);
+  // Per-particle skins: which particles are fast (h_i > skin/2) and every pair with one
+  // of them (CSR by the smaller index, rows sorted); nothing for the uniform skin.
+  void list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
+                       std::vector<std::uint32_t>& extra_start,
+                       std::vector<std::uint32_t>& extra_j) const;
   void assign_pair_blocks();
   void list_wall_candidates();
   // Per-particle skins: h_i from the velocities at this build (half_skin_).

@@ -322,6 +322,8 @@ void write_state_file(const std::string& path, const DemState& st) {
       write_dataset(path, gp.id, "wall_force", H5T_NATIVE_DOUBLE, nf, 3, st.wall_force.data());
       write_dataset(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE,
                     st.position_at_build.size(), 3, st.position_at_build.data());
+      write_dataset(path, gp.id, "half_skin", H5T_NATIVE_DOUBLE, st.half_skin.size(), 1,
+                    st.half_skin.data());
       const std::size_t m = st.pairs.size();
       std::vector<std::uint64_t> pid(2 * m);
       std::vector<double> ps(3 * m), pr(3 * m);
@@ -371,6 +373,21 @@ void write_state_file(const std::string& path, const DemState& st) {
     throw;
   }
 }
+
+namespace {
+// half_skin (per-particle skins of the last build) came after version 1's other datasets:
+// absent or [0] for a uniform skin, else [n].
+std::vector<double> read_half_skin(const std::string& path, hid_t particles, std::size_t n) {
+  const std::size_t nh = H5Lexists(particles, "half_skin", H5P_DEFAULT) > 0
+                             ? rows_of(path, particles, "half_skin")
+                             : 0;
+  if (nh != 0 && nh != n) {
+    state_fail(path, "half_skin: expected 0 or " + std::to_string(n) + " rows");
+  }
+  return nh > 0 ? read_dataset<double>(path, particles, "half_skin", H5T_NATIVE_DOUBLE, 1, nh)
+                : std::vector<double>{};
+}
+}  // namespace
 
 DemState read_state_file(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
@@ -463,6 +480,7 @@ DemState read_state_file(const std::string& path) {
     st.position_at_build = to_vectors(
         read_dataset<double>(path, gp.id, "position_at_build", H5T_NATIVE_DOUBLE, 3, nb));
   }
+  st.half_skin = read_half_skin(path, gp.id, n);
   Handle gc(H5Gopen2(g.id, "pair_contacts", H5P_DEFAULT), H5Gclose);
   if (gc.id < 0) state_fail(path, "no group /dem_state/pair_contacts");
   const std::size_t m = rows_of(path, gc.id, "id");

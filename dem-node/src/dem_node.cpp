@@ -68,6 +68,11 @@ DemSettings make_settings(const config::Config& cfg) {
   s.cylinder.center = Eigen::Vector3d(cc[0], cc[1], cc[2]);
   s.skin = cfg.get_double("dem.neighbor.skin");
   s.sort_interval = static_cast<int>(cfg.get_int("dem.neighbor.sort_interval"));
+  s.skin_model = cfg.get_string("dem.neighbor.skin_model") == "per_particle"
+                     ? dem::SkinModel::kPerParticle
+                     : dem::SkinModel::kUniform;
+  s.skin_steps = cfg.get_double("dem.neighbor.per_particle.steps");
+  s.skin_max_half = cfg.get_double("dem.neighbor.per_particle.max_half_skin");
   s.threads = static_cast<int>(cfg.get_int("dem.threads"));
   return s;
 }
@@ -500,11 +505,25 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
     throw node::NodeError("dem_advance.id", e.what());
   }
   const auto phases_before = solver_->phase_seconds();
+  if (advances_++ == 0) {
+    builds_at_0_ = solver_->neighbour_builds();
+  }
   solver_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
   node::add_phase_seconds(reply, phases_before, solver_->phase_seconds());
   fill_sent_state(*reply.mutable_particle_state(), false, /*placing=*/true);
   return reply;
+}
+
+std::string DemNode::summary() const {
+  if (!solver_ || advances_ == 0) {
+    return "no advance served";
+  }
+  const std::uint64_t builds = solver_->neighbour_builds() - builds_at_0_;
+  return std::to_string(builds) + " neighbour builds in " + std::to_string(advances_) +
+         " advances (" +
+         std::to_string(static_cast<double>(builds) / static_cast<double>(advances_)) +
+         " per coupling step), " + std::to_string(solver_->neighbour_pairs()) + " listed pairs";
 }
 
 }  // namespace wurster::dem

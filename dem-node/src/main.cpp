@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
       return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
     }
     wurster::dem::DemNode node;
-    return wurster::node::run_node(node_options, node);
+    const int rc = wurster::node::run_node(node_options, node);
+    std::cerr << "[dem-node] " << node.summary() << "\n";
+    return rc;
   } catch (const std::exception& e) {
     // What the node's run loop does not report itself (e.g. out of memory while setting up).
     std::cerr << "[dem-node] error: " << e.what() << "\n";

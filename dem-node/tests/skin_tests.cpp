@@ -12,6 +12,7 @@
 #include "wurster/dem/bed_file.hpp"
 #include "wurster/dem/dem_checkpoint.hpp"
 #include "wurster/dem/dem_solver.hpp"
+#include "wurster/dem/sub_models/epsd.hpp"
 
 using Eigen::Vector3d;
 using wurster::dem::DemSettings;
@@ -30,7 +31,7 @@ constexpr double kDt = 2e-6;
 DemSettings box_settings(SkinModel model, int threads, int sort_interval) {
   DemSettings s;
   s.particle = {1e7, 0.3, false};
-  s.law.models.rolling = RollingModel::kEpsd;
+  s.law.models.rolling = wurster::dem::EpsdRolling::kId;
   s.particle_particle = {0.85, 0.38, 0.2};
   s.particle_wall = {0.6, 0.6, 0.2};
   s.floor = {true, 0.0};

@@ -387,6 +387,25 @@ std::vector<double> read_half_skin(const std::string& path, hid_t particles, std
   return nh > 0 ? read_dataset<double>(path, particles, "half_skin", H5T_NATIVE_DOUBLE, 1, nh)
                 : std::vector<double>{};
 }
+
+// The four contact sub-models of a state file, checked to be registered in this build.
+ContactModels read_models(const std::string& path, hid_t group) {
+  ContactModels m;
+  const auto models = read_attribute<int>(path, group, "models", H5T_NATIVE_INT, 4);
+  m.normal = static_cast<NormalModel>(models[0]);
+  m.damping = static_cast<DampingModel>(models[1]);
+  m.tangential = static_cast<TangentialModel>(models[2]);
+  m.rolling = static_cast<RollingModel>(models[3]);
+  if (!are_registered(m)) {
+    state_fail(path, "attribute models = {" + std::to_string(models[0]) + ", " +
+                         std::to_string(models[1]) + ", " + std::to_string(models[2]) + ", " +
+                         std::to_string(models[3]) +
+                         "} holds a contact sub-model id this build does not register "
+                         "(libs/contact_models/include/wurster/dem/contact_model_list.hpp)");
+  }
+  return m;
+}
+
 }  // namespace
 
 DemState read_state_file(const std::string& path) {
@@ -442,18 +461,7 @@ DemState read_state_file(const std::string& path) {
   st.wall = mat("wall_material");
   st.particle_particle = coef("particle_particle");
   st.particle_wall = coef("particle_wall");
-  const auto models = read_attribute<int>(path, g.id, "models", H5T_NATIVE_INT, 4);
-  st.models.normal = static_cast<NormalModel>(models[0]);
-  st.models.damping = static_cast<DampingModel>(models[1]);
-  st.models.tangential = static_cast<TangentialModel>(models[2]);
-  st.models.rolling = static_cast<RollingModel>(models[3]);
-  if (!are_registered(st.models)) {
-    state_fail(path, "attribute models = {" + std::to_string(models[0]) + ", " +
-                         std::to_string(models[1]) + ", " + std::to_string(models[2]) + ", " +
-                         std::to_string(models[3]) +
-                         "} holds a contact sub-model id this build does not register "
-                         "(libs/contact_models/include/wurster/dem/contact_model_list.hpp)");
-  }
+  st.models = read_models(path, g.id);
   Handle gp(H5Gopen2(g.id, "particles", H5P_DEFAULT), H5Gclose);
   if (gp.id < 0) state_fail(path, "no group /dem_state/particles");
   const std::size_t n = rows_of(path, gp.id, "id");

@@ -16,7 +16,7 @@ PKGS=(
   libboost-dev                      # Boost.Math headers: t and normal quantiles of the analysis estimators
   libgtest-dev                      # tests
   clang-format-14                   # test style.clang_format (scripts/check-format.sh)
-  clang-tidy-14                     # CI step clang-tidy (scripts/check-tidy.sh, .clang-tidy)
+  clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy; not yet a CI step)
   universal-ctags                   # test style.sizes: function extents (scripts/check-sizes.py)
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)

@@ -231,6 +231,33 @@ void add_phase_seconds(v1::Envelope& reply, const PhaseSeconds& before, const Ph
   }
 }
 
+int node_main(int argc, char** argv, const NodeMain& node) {
+  std::signal(SIGPIPE, SIG_IGN);
+  try {
+    CLI::App app{node.description, node.name};
+    cli::init(app);
+    NodeOptions options;
+    options.channel.name = node.name;
+    auto* connect = add_node_options(app, options);
+    StandaloneOptions alone;
+    add_standalone_options(app, alone, connect, node.standalone_doc);
+    if (const auto rc = cli::parse(app, argc, argv)) {
+      return *rc;
+    }
+    if (*alone.flag) {
+      if (standalone_lacks_output(alone, node.name)) {
+        return cli::kExitUsage;
+      }
+      return node.standalone(alone);
+    }
+    return node.serve(options);
+  } catch (const std::exception& e) {
+    // What the node's run loop does not report itself (e.g. out of memory while setting up).
+    std::cerr << "[" << node.name << "] error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
 CLI::Option* add_node_options(CLI::App& app, NodeOptions& o) {
   auto* connect = app.add_option("--connect", o.endpoint,
                                  "Coupler endpoint to connect to, e.g. tcp://host:5555 or "

@@ -5,6 +5,7 @@
 // run_node().
 
 #include <atomic>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -118,5 +119,23 @@ bool standalone_lacks_output(const StandaloneOptions& options, const std::string
 /// to options.endpoint and serves (exit code as serve(); kExitUsage without --connect or
 /// for a bad key).
 int run_node(NodeOptions options, NodeLogic& logic);
+
+/// What a node's executable is: its name ("dem-node"), --help text, the doc of its
+/// --standalone option, and what it runs alone and served.
+struct NodeMain {
+  std::string name;            ///< program name, also the channel's name
+  std::string description;     ///< --help text
+  std::string standalone_doc;  ///< doc of --standalone
+  /// --standalone CONFIG --output DIR [--set ...]: the exit code.
+  std::function<int(const StandaloneOptions&)> standalone;
+  /// --connect ENDPOINT: builds the node and serves it (usually through run_node).
+  std::function<int(const NodeOptions&)> serve;
+};
+
+/// The whole main of a node: ignores SIGPIPE (a write to a gone reader fails with EPIPE and
+/// is reported instead of killing the process), parses the command line (node options and
+/// standalone mode), runs one of the two, and reports what escapes them as
+/// "[NAME] error: WHAT" with kExitFailure.
+int node_main(int argc, char** argv, const NodeMain& node);
 
 }  // namespace wurster::node

@@ -227,8 +227,13 @@ def given_state(state_dir):
 
 def state(args, seed):
     """The circulating state of `seed`: (run dir, warm-up YAML, t0, info dict)."""
-    if getattr(args, "state", None):
-        return given_state(args.state)
+    given = getattr(args, "state", None)
+    if given and "=" not in given:
+        return given_state(given)
+    for entry in (given.split(",") if given else []):
+        s, _, d = entry.partition("=")
+        if s.strip() == str(seed):
+            return given_state(d)
     key_dir, yaml, dt = state_key(args, seed)
     run_dir = os.path.join(key_dir, "run")
     cfg = os.path.join(key_dir, "warmup.yaml")
@@ -521,8 +526,9 @@ def main():
     ap.add_argument("--warmup-min", type=float, default=0.5)
     ap.add_argument("--warmup-max", type=float, default=2.0)
     ap.add_argument("--rerun", action="store_true", help="run windows again even if done")
-    ap.add_argument("--state", default=None, help="window: a cached state-KEY folder to start "
-                    "from, whatever the code revision (A/B runs of two builds: BIN=...)")
+    ap.add_argument("--state", default=None, help="window, stiffness: a cached state-KEY folder "
+                    "to start from, whatever the code revision (A/B runs of two builds: BIN=...); "
+                    "schemes: SEED=DIR[,SEED=DIR] for the seeds given, the others cached by key")
     ap.add_argument("--name", default=None, help="window: result folder under bench/results "
                     "(default window-SCHEME)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -1,10 +1,11 @@
 # coupler: grid, exchange kernels (Eigen + drag), the run loop, and the executable.
-# OpenMP: the per-particle part of the force evaluation runs on all cores (the nodes wait
-# for the coupler then); the cell sums stay serial, so results do not depend on threads.
+# Threads: the per-particle parts of the mapping and the force evaluation run in blocks on
+# all cores (src/block_team.cpp; the nodes wait for the coupler then; OpenMP's thread count
+# sets how many); the cell sums stay serial, so results do not depend on threads.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The mapping methods: one file each in src/mappings/ (registered in src/mapping_registry.cpp).
 file(GLOB WURSTER_MAPPING_METHODS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/mappings/*.cpp)
-add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/mapping.cpp
+add_library(wurster_exchange STATIC src/block_team.cpp src/coupling_grid.cpp src/exchange.cpp src/mapping.cpp
   src/mapping_registry.cpp ${WURSTER_MAPPING_METHODS} src/gas_walls.cpp src/coating.cpp
   src/balance_check.cpp)
 target_include_directories(wurster_exchange PUBLIC include)
@@ -53,3 +54,8 @@ add_test(NAME coupler.links_no_solver_library
 add_executable(coupler_timings_tests tests/timings_tests.cpp)
 target_link_libraries(coupler_timings_tests PRIVATE wurster_coupler wurster_node GTest::gtest_main wurster_warnings)
 gtest_discover_tests(coupler_timings_tests TEST_PREFIX "coupler_timings.")
+
+# The block team of the kernels: every block once, the caller not held up by late helpers.
+add_executable(coupler_block_team_tests tests/block_team_tests.cpp)
+target_link_libraries(coupler_block_team_tests PRIVATE wurster_exchange GTest::gtest_main wurster_warnings)
+gtest_discover_tests(coupler_block_team_tests TEST_PREFIX "coupler.")

@@ -1,9 +1,5 @@
 #include "wurster/coupler/exchange.hpp"
 
-#include <omp.h>
-#include <pthread.h>
-#include <sched.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -15,52 +11,11 @@
 #include <utility>
 
 #include "particle_centre.hpp"
+#include "wurster/coupler/block_team.hpp"
 
 namespace wurster::coupler {
 
 using detail::centre;
-
-void place_worker_threads() {
-  if (omp_in_parallel() != 0) return;
-  const int team = omp_get_max_threads();
-  if (team < 2) return;
-  static std::mutex mutex;
-  static std::vector<int> cpus;           // the process's CPUs, in order
-  static std::vector<pthread_t> workers;  // OpenMP threads 1 .. team - 1
-  static int placed_for = -1;             // the master's CPU they were placed for
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (cpus.empty()) {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    if (sched_getaffinity(0, sizeof set, &set) != 0) return;
-    for (int c = 0; c < CPU_SETSIZE; ++c) {
-      if (CPU_ISSET(c, &set)) cpus.push_back(c);
-    }
-  }
-  if (cpus.size() < static_cast<std::size_t>(team)) return;
-  if (workers.size() != static_cast<std::size_t>(team - 1)) {
-    // libgomp keeps its pool threads, in thread-number order, from one region to the next.
-    workers.assign(static_cast<std::size_t>(team - 1), pthread_t{});
-#pragma omp parallel num_threads(team)
-    {
-      const int t = omp_get_thread_num();
-      if (t > 0) workers[static_cast<std::size_t>(t - 1)] = pthread_self();
-    }
-    placed_for = -1;
-  }
-  const int here = sched_getcpu();
-  if (here < 0 || here == placed_for) return;
-  std::size_t k = 0;
-  for (const pthread_t worker : workers) {
-    if (cpus[k] == here) ++k;
-    cpu_set_t one;
-    CPU_ZERO(&one);
-    CPU_SET(cpus[k], &one);
-    ++k;
-    (void)pthread_setaffinity_np(worker, sizeof one, &one);  // a refusal only costs speed
-  }
-  placed_for = here;
-}
 
 namespace {
 
@@ -217,123 +172,150 @@ std::vector<double> packed_gas(const CouplingGrid& ig, const GasView& igas, bool
 
 }  // namespace
 
+namespace {
+
+// What every block of compute_forces reads: its arguments, resolved once.
+struct ForceContext {
+  const ForceExchange& args;
+  const CouplingGrid& ig;  // the grid and gas the trilinear interpolation runs on
+  const GasView& igas;
+  bool has_t;
+  const double* packed;  // packed_gas() (null with interpolation by the weights)
+};
+
+// A block's drag-law inputs and results, and the slip and pressure gradient they need.
+struct ForceScratch {
+  std::array<drag::DragInput, kForceBlock> in;
+  std::array<drag::DragResult, kForceBlock> out;
+  std::array<Eigen::Vector3d, kForceBlock> slip, grad_p;
+};
+
+// Particles [first, first + m) of compute_forces (m <= kForceBlock): interpolation, the drag
+// law on the whole block, forces. Each writes only its own entries. Returns false, with
+// the message naming the first refused particle of the block, if the drag law refuses one
+// of its inputs (the block's outputs are then not written).
+bool force_block(const ForceContext& c, ForceScratch& s, std::size_t first, std::size_t m,
+                 std::string& failure) {
+  const ForceExchange& a = c.args;
+  const ParticleView& p = a.particles;
+  const ParticleWeights& w = a.weights;
+  const GasView& gas = a.gas;
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t i = first + j;
+    const Eigen::Vector3d x = centre(p, i);
+    const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
+    double g[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // u, grad p, T, pad
+    if (a.interpolate_with_weights) {
+      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+        for (std::size_t d = 0; d < 3; ++d) {
+          g[d] += w.weight[k] * gas.velocity[3 * w.cell[k] + d];
+          g[3 + d] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + d];
+        }
+      }
+      if (c.has_t) c.ig.interpolate(c.igas.temperature, 1, x, {&g[6], 1});
+    } else if (c.has_t) {
+      c.ig.interpolate_pairs<4>(x, c.packed, g);
+    } else {
+      c.ig.interpolate_pairs<3>(x, c.packed, g);
+    }
+    double eps = 0.0;
+    for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+      eps += w.weight[k] * a.cells.gas_fraction[w.cell[k]];
+    }
+    s.slip[j] = Eigen::Vector3d(g[0], g[1], g[2]) - v;
+    s.grad_p[j] = Eigen::Vector3d(g[3], g[4], g[5]);
+    drag::DragInput& d = s.in[j];
+    d.gas_fraction = std::min(eps, 1.0);  // round-off of a weighted mean of values <= 1
+    d.slip_speed = s.slip[j].norm();
+    d.diameter = p.diameter[i];
+    d.gas_density = gas.density;
+    d.gas_viscosity = gas.viscosity;
+    if (c.has_t) a.gas_temperature[i] = g[6];
+  }
+  try {
+    a.law.evaluate_batch({s.in.data(), m}, {s.out.data(), m});
+  } catch (const std::exception& e) {
+    // The first refused particle of the block, named (evaluate throws the same message).
+    std::size_t j = 0;
+    std::string what = e.what();
+    for (; j < m; ++j) {
+      try {
+        (void)a.law.evaluate(s.in[j]);
+      } catch (const std::exception& ej) {
+        what = ej.what();
+        break;
+      }
+    }
+    failure = "drag law '" + std::string(a.law.name()) + "' at particle " +
+              std::to_string(p.id[first + std::min(j, m - 1)]) + ": " + what;
+    return false;
+  }
+  double d_last = -1.0, vp = 0.0;  // V_p of the last diameter (beds are monodisperse)
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t i = first + j;
+    const double d = p.diameter[i];
+    if (d != d_last) {
+      vp = std::numbers::pi * d * d * d / 6.0;
+      d_last = d;
+    }
+    const double kp = s.out[j].k_p;
+    const Eigen::Vector3d f = kp * s.slip[j] - vp * s.grad_p[j];
+    for (int k = 0; k < 3; ++k) {
+      a.force[3 * i + k] = f[k];
+      if (!a.drag_force.empty()) {
+        a.drag_force[3 * i + k] = kp * s.slip[j][k];
+      }
+    }
+    a.k_p[i] = kp;
+    a.reynolds[i] = s.in[j].gas_fraction * gas.density * d * s.in[j].slip_speed / gas.viscosity;
+  }
+  return true;
+}
+
+// Force blocks per claim of the block team (256 particles: the claims' cost stays small).
+constexpr std::int64_t kBlocksPerClaim = 4;
+
+}  // namespace
+
 void compute_forces(const ForceExchange& args) {
-  const CouplingGrid& grid = args.grid;
-  const ParticleView& p = args.particles;
-  const ParticleWeights& w = args.weights;
-  const GasView& gas = args.gas;
-  CellFields& cells = args.cells;
-  const std::span<double> force = args.force, k_p = args.k_p, reynolds = args.reynolds,
-                          gas_temperature = args.gas_temperature, drag_force = args.drag_force;
-  const bool interpolate_with_weights = args.interpolate_with_weights, cell_terms = args.cell_terms;
-  const CouplingGrid& ig = args.interp_grid != nullptr ? *args.interp_grid : grid;
-  const GasView& igas = args.interp_gas != nullptr ? *args.interp_gas : gas;
-  const double vc = grid.cell_volume();
+  const CouplingGrid& ig = args.interp_grid != nullptr ? *args.interp_grid : args.grid;
+  const GasView& igas = args.interp_gas != nullptr ? *args.interp_gas : args.gas;
   const bool has_t = !igas.temperature.empty();
   const std::vector<double> packed =
-      interpolate_with_weights ? std::vector<double>{} : packed_gas(ig, igas, has_t);
-  // Pass 1, per block of particles and in parallel (each writes only its own entries):
-  // interpolation, the drag law on the whole block, forces. Pass 2, serial in particle
-  // order: the cell sums, so that they and every result are bitwise the same for any
-  // thread count. An input the drag law refuses is reported for the lowest such block,
-  // after the parallel loop (an exception may not leave an OpenMP region).
-  const auto n = static_cast<std::int64_t>(p.size());
+      args.interpolate_with_weights ? std::vector<double>{} : packed_gas(ig, igas, has_t);
+  const ForceContext ctx{args, ig, igas, has_t, packed.data()};
+  // Pass 1, per block of particles on the block team (each block writes only its own
+  // entries): interpolation, the drag law on the whole block, forces. Pass 2, serial in
+  // particle order: the cell sums, so that they and every result are bitwise the same for
+  // any thread count. An input the drag law refuses is reported for the lowest such block,
+  // after the blocks (a block may not throw).
+  const auto n = static_cast<std::int64_t>(args.particles.size());
   const std::int64_t blocks = (n + kForceBlock - 1) / kForceBlock;
   std::int64_t failed_block = blocks;
   std::string failure;
-  place_worker_threads();
-#pragma omp parallel
-  {
-    std::array<drag::DragInput, kForceBlock> in;
-    std::array<drag::DragResult, kForceBlock> out;
-    std::array<Eigen::Vector3d, kForceBlock> slip, grad_p;
-    // Dynamic: a worker that starts late takes fewer blocks (results do not depend on who
-    // computes a block).
-#pragma omp for schedule(dynamic, 4)
-    for (std::int64_t b = 0; b < blocks; ++b) {
-      const std::int64_t first = b * kForceBlock;
-      const auto m = static_cast<std::size_t>(std::min(kForceBlock, n - first));
-      for (std::size_t j = 0; j < m; ++j) {
-        const auto i = static_cast<std::size_t>(first) + j;
-        const Eigen::Vector3d x = centre(p, i);
-        const Eigen::Vector3d v(p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]);
-        double g[8] = {0, 0, 0, 0, 0, 0, 0, 0};  // u, grad p, T, pad
-        if (interpolate_with_weights) {
-          for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-            for (std::size_t c = 0; c < 3; ++c) {
-              g[c] += w.weight[k] * gas.velocity[3 * w.cell[k] + c];
-              g[3 + c] += w.weight[k] * gas.pressure_gradient[3 * w.cell[k] + c];
+  std::mutex failure_mutex;
+  BlockTeam::shared().run(
+      (blocks + kBlocksPerClaim - 1) / kBlocksPerClaim, BlockTeam::threads(), [&](std::int64_t c) {
+        ForceScratch s;
+        const std::int64_t end = std::min(blocks, (c + 1) * kBlocksPerClaim);
+        for (std::int64_t b = c * kBlocksPerClaim; b < end; ++b) {
+          const std::int64_t first = b * kForceBlock;
+          std::string what;
+          if (!force_block(ctx, s, static_cast<std::size_t>(first),
+                           static_cast<std::size_t>(std::min(kForceBlock, n - first)), what)) {
+            const std::lock_guard<std::mutex> lock(failure_mutex);
+            if (b < failed_block) {
+              failed_block = b;
+              failure = std::move(what);
             }
           }
-          if (has_t) ig.interpolate(igas.temperature, 1, x, {&g[6], 1});
-        } else if (has_t) {
-          ig.interpolate_pairs<4>(x, packed.data(), g);
-        } else {
-          ig.interpolate_pairs<3>(x, packed.data(), g);
         }
-        double eps = 0.0;
-        for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-          eps += w.weight[k] * cells.gas_fraction[w.cell[k]];
-        }
-        slip[j] = Eigen::Vector3d(g[0], g[1], g[2]) - v;
-        grad_p[j] = Eigen::Vector3d(g[3], g[4], g[5]);
-        drag::DragInput& d = in[j];
-        d.gas_fraction = std::min(eps, 1.0);  // round-off of a weighted mean of values <= 1
-        d.slip_speed = slip[j].norm();
-        d.diameter = p.diameter[i];
-        d.gas_density = gas.density;
-        d.gas_viscosity = gas.viscosity;
-        if (has_t) gas_temperature[i] = g[6];
-      }
-      try {
-        args.law.evaluate_batch({in.data(), m}, {out.data(), m});
-      } catch (const std::exception& e) {
-        // The first refused particle of the block, named (evaluate throws the same message).
-        std::size_t j = 0;
-        std::string what = e.what();
-        for (; j < m; ++j) {
-          try {
-            (void)args.law.evaluate(in[j]);
-          } catch (const std::exception& ej) {
-            what = ej.what();
-            break;
-          }
-        }
-        const std::size_t i = static_cast<std::size_t>(first) + std::min(j, m - 1);
-#pragma omp critical(wurster_compute_forces_failure)
-        if (b < failed_block) {
-          failed_block = b;
-          failure = "drag law '" + std::string(args.law.name()) + "' at particle " +
-                    std::to_string(p.id[i]) + ": " + what;
-        }
-        continue;
-      }
-      double d_last = -1.0, vp = 0.0;  // V_p of the last diameter (beds are monodisperse)
-      for (std::size_t j = 0; j < m; ++j) {
-        const auto i = static_cast<std::size_t>(first) + j;
-        const double d = p.diameter[i];
-        if (d != d_last) {
-          vp = std::numbers::pi * d * d * d / 6.0;
-          d_last = d;
-        }
-        const double kp = out[j].k_p;
-        const Eigen::Vector3d f = kp * slip[j] - vp * grad_p[j];
-        for (int c = 0; c < 3; ++c) {
-          force[3 * i + c] = f[c];
-          if (!drag_force.empty()) {
-            drag_force[3 * i + c] = kp * slip[j][c];
-          }
-        }
-        k_p[i] = kp;
-        reynolds[i] = in[j].gas_fraction * gas.density * d * in[j].slip_speed / gas.viscosity;
-      }
-    }
-  }
+      });
   if (failed_block < blocks) {
     throw std::invalid_argument(failure);
   }
-  if (cell_terms) {
-    add_drag_to_cells(p, w, k_p, vc, cells);
+  if (args.cell_terms) {
+    add_drag_to_cells(args.particles, args.weights, args.k_p, args.grid.cell_volume(), args.cells);
   }
 }
 
@@ -355,27 +337,30 @@ void drag_at_particles(const CouplingGrid& grid, const ParticleView& p, const Pa
   if (drag_force.empty()) {
     return;
   }
-  // Per particle and in parallel (each writes only its own entries).
-  const auto n = static_cast<std::int64_t>(p.size());
-  place_worker_threads();
-#pragma omp parallel for schedule(static)
-  for (std::int64_t si = 0; si < n; ++si) {
-    const auto i = static_cast<std::size_t>(si);
-    const double v[3] = {p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]};
-    double u[3] = {0, 0, 0};
-    if (interpolate_with_weights) {
-      for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
-        for (int j = 0; j < 3; ++j) {
-          u[j] += w.weight[k] * gas.velocity[3 * w.cell[k] + j];
+  // Per particle, in blocks on the block team (each writes only its own entries).
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t n = p.size();
+  BlockTeam::shared().run(
+      static_cast<std::int64_t>((n + kBlock - 1) / kBlock), BlockTeam::threads(),
+      [&](std::int64_t b) {
+        const std::size_t end = std::min(n, (static_cast<std::size_t>(b) + 1) * kBlock);
+        for (std::size_t i = static_cast<std::size_t>(b) * kBlock; i < end; ++i) {
+          const double v[3] = {p.velocity[3 * i], p.velocity[3 * i + 1], p.velocity[3 * i + 2]};
+          double u[3] = {0, 0, 0};
+          if (interpolate_with_weights) {
+            for (std::size_t k = w.offset[i]; k < w.offset[i + 1]; ++k) {
+              for (int j = 0; j < 3; ++j) {
+                u[j] += w.weight[k] * gas.velocity[3 * w.cell[k] + j];
+              }
+            }
+          } else {
+            ig.interpolate(igas.velocity, 3, centre(p, i), u);
+          }
+          for (int j = 0; j < 3; ++j) {
+            drag_force[3 * i + j] = k_p[i] * (u[j] - v[j]);
+          }
         }
-      }
-    } else {
-      ig.interpolate(igas.velocity, 3, centre(p, i), u);
-    }
-    for (int j = 0; j < 3; ++j) {
-      drag_force[3 * i + j] = k_p[i] * (u[j] - v[j]);
-    }
-  }
+      });
 }
 
 MomentumExchange momentum_exchange(const CouplingGrid& grid, const GasView& gas,

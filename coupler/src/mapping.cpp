@@ -2,18 +2,18 @@
 // on the coupling grid (the registered methods of mappings/, driven here in parallel
 // chunks), the coarse coupling grid (coupling.coarsening) and the shares moved out of solid
 // cells.
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
 
 #include "mapping_rows.hpp"
 #include "particle_centre.hpp"
+#include "wurster/coupler/block_team.hpp"
 #include "wurster/coupler/exchange.hpp"
 
 namespace wurster::coupler {
@@ -70,24 +70,30 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
     out.cell.resize(n);
     out.weight.resize(n);
     out.offset[0] = 0;
-    const auto sn = static_cast<std::int64_t>(n);
-    std::int64_t first_outside = sn;
-    place_worker_threads();
-    // Dynamic chunks: a worker that wakes late (tens of microseconds on this VM) takes fewer
-    // (every entry is its own particle's, whoever computes it).
-#pragma omp parallel for schedule(dynamic, 2048) reduction(min : first_outside)
-    for (std::int64_t si = 0; si < sn; ++si) {
-      const auto i = static_cast<std::size_t>(si);
-      const auto home = grid.cell_of(centre(p, i));
-      out.offset[i + 1] = i + 1;
-      out.cell[i] = home.value_or(0);
-      out.weight[i] = 1.0;
-      if (!home) {
-        first_outside = std::min(first_outside, si);
-      }
-    }
-    if (first_outside < sn) {
-      outside(grid, p, static_cast<std::size_t>(first_outside));
+    // In chunks on the block team: a helper that wakes late takes fewer (every entry is
+    // its own particle's, whoever computes it).
+    constexpr std::size_t kChunk = 2048;
+    std::size_t first_outside = n;
+    std::mutex outside_mutex;
+    BlockTeam::shared().run(static_cast<std::int64_t>((n + kChunk - 1) / kChunk),
+                            BlockTeam::threads(), [&](std::int64_t ch) {
+                              const std::size_t begin = static_cast<std::size_t>(ch) * kChunk;
+                              const std::size_t end = std::min(n, begin + kChunk);
+                              std::size_t first = end;
+                              for (std::size_t i = begin; i < end; ++i) {
+                                const auto home = grid.cell_of(centre(p, i));
+                                out.offset[i + 1] = i + 1;
+                                out.cell[i] = home.value_or(0);
+                                out.weight[i] = 1.0;
+                                if (!home) first = std::min(first, i);
+                              }
+                              if (first < end) {
+                                const std::lock_guard<std::mutex> lock(outside_mutex);
+                                first_outside = std::min(first_outside, first);
+                              }
+                            });
+    if (first_outside < n) {
+      outside(grid, p, first_outside);
     }
     return;
   }
@@ -95,23 +101,25 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
   // parallel over contiguous chunks of particles, each into its own buffer, and joined in
   // chunk order: the same rows as one loop over the particles, for any thread count.
   const auto sn = static_cast<std::int64_t>(n);
-  const std::int64_t chunks = std::min<std::int64_t>(sn, 8 * omp_get_max_threads());
+  const int threads = BlockTeam::threads();
+  const std::int64_t chunks = std::min<std::int64_t>(sn, 8 * std::int64_t{threads});
   std::vector<MappingRows> parts(static_cast<std::size_t>(std::max<std::int64_t>(chunks, 0)));
   std::int64_t first_outside = sn;
+  std::mutex outside_mutex;
   const MappingMethod& method = *options.method;
-  place_worker_threads();
-  // One call of the method per chunk (its per-particle code is inlined there).
-#pragma omp parallel for schedule(dynamic, 1) reduction(min : first_outside)
-  for (std::int64_t ch = 0; ch < chunks; ++ch) {
+  // One call of the method per chunk (its per-particle code is inlined there), on the
+  // block team.
+  BlockTeam::shared().run(chunks, threads, [&](std::int64_t ch) {
     const auto begin = static_cast<std::size_t>(ch * sn / chunks);
     const auto end = static_cast<std::size_t>((ch + 1) * sn / chunks);
     const std::size_t stop =
         method.map_range(grid, p, options.params, begin, end, parts[static_cast<std::size_t>(ch)]);
     if (stop < end) {
       // The chunk's first; earlier chunks report theirs.
+      const std::lock_guard<std::mutex> lock(outside_mutex);
       first_outside = std::min(first_outside, static_cast<std::int64_t>(stop));
     }
-  }
+  });
   if (first_outside < sn) {
     outside(grid, p, static_cast<std::size_t>(first_outside));
   }

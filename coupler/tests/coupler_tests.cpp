@@ -2,8 +2,6 @@
 // and drag across cells, and the refusal of particles outside the grid.
 #include <gtest/gtest.h>
 #include <omp.h>
-#include <pthread.h>
-#include <sched.h>
 
 #include <algorithm>
 #include <array>
@@ -960,49 +958,6 @@ TEST(Exchange, RefusedDragInputNamesTheParticle) {
       EXPECT_NE(msg.find("slip_speed = nan"), std::string::npos) << msg;
     }
   }
-  omp_set_num_threads(omp_get_num_procs());
-}
-
-// The OpenMP workers of the kernels are bound, each to its own CPU other than the one the
-// master is on when the kernels are called (see place_worker_threads).
-TEST(Threads, WorkersAreKeptOffTheMastersCpu) {
-  cpu_set_t all;
-  CPU_ZERO(&all);
-  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
-  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "one CPU: nothing to place";
-  // Where threads may not be bound at all (a sandbox refusing sched_setaffinity), the
-  // placement is a no-op by design; this checks that binding works here first.
-  if (pthread_setaffinity_np(pthread_self(), sizeof all, &all) != 0) {
-    GTEST_SKIP() << "this process may not bind threads";
-  }
-  omp_set_num_threads(2);
-  int master = -1;
-  for (int attempt = 0; attempt < 20; ++attempt) {  // the master may move during the call
-    const int before = sched_getcpu();
-    wurster::coupler::place_worker_threads();
-    if (sched_getcpu() == before) {
-      master = before;
-      break;
-    }
-  }
-  ASSERT_GE(master, 0);
-  int worker_cpus = -1, worker_cpu = -1;
-#pragma omp parallel num_threads(2)
-  {
-    if (omp_get_thread_num() == 1) {
-      cpu_set_t mine;
-      CPU_ZERO(&mine);
-      if (pthread_getaffinity_np(pthread_self(), sizeof mine, &mine) == 0) {
-        worker_cpus = CPU_COUNT(&mine);
-        for (int c = 0; c < CPU_SETSIZE; ++c) {
-          if (CPU_ISSET(c, &mine)) worker_cpu = c;
-        }
-      }
-    }
-  }
-  EXPECT_EQ(worker_cpus, 1);
-  EXPECT_NE(worker_cpu, master);
-  EXPECT_TRUE(CPU_ISSET(worker_cpu, &all));
   omp_set_num_threads(omp_get_num_procs());
 }
 

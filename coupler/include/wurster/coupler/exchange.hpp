@@ -40,16 +40,6 @@ struct GasView {
   double viscosity = 0;                       ///< Pa s
 };
 
-/// Keeps the OpenMP worker threads of the kernels below off the CPU the calling thread (the
-/// team's master) is on: worker t is bound to the t-th other CPU of the process's affinity
-/// mask, re-bound only when the master has moved. Called by the kernels before their parallel
-/// loops; does nothing with one thread, inside a parallel region, or with fewer CPUs than
-/// threads. Why: this machine's scheduler wakes a sleeping worker on the waker's CPU and
-/// leaves it queued there while the other CPU idles (measured in the bubbling-48k run: the
-/// worker of compute_forces waited 0.94 ms behind the master, the whole parallel half), and
-/// binding the master too (OMP_PROC_BIND) would bind every thread it creates later.
-void place_worker_threads();
-
 /// Which particle-to-grid mapping, and its parameters.
 struct MappingOptions {
   /// The method (a registry entry; never null): pcm unless mapping_options() chose another.

@@ -1,6 +1,8 @@
 #include "wurster/coupler/block_team.hpp"
 
 #include <omp.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
 
@@ -22,6 +24,7 @@ BlockTeam::~BlockTeam() {
 
 void BlockTeam::start_helpers(int count) {
   const std::uint32_t now = posted_.load(std::memory_order_acquire);
+  if (static_cast<int>(helpers_.size()) < count) placed_for_ = -1;  // place the new ones too
   while (static_cast<int>(helpers_.size()) < count) {
     const int index = static_cast<int>(helpers_.size());
     helpers_.emplace_back([this, index, now] {
@@ -34,6 +37,46 @@ void BlockTeam::start_helpers(int count) {
       }
     });
   }
+}
+
+void BlockTeam::place_helpers() {
+  const int here = sched_getcpu();
+  if (here < 0 || here == placed_for_) return;
+  placed_for_ = here;
+  if (cpus_.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) != 0) return;
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &set)) cpus_.push_back(c);
+    }
+  }
+  if (cpus_.size() < helpers_.size() + 1) return;
+  std::size_t k = 0;
+  for (auto& h : helpers_) {
+    if (cpus_[k] == here) ++k;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpus_[k], &one);
+    ++k;
+    (void)pthread_setaffinity_np(h.native_handle(), sizeof one, &one);  // a refusal costs speed
+  }
+}
+
+std::vector<int> BlockTeam::helper_cpus() {
+  std::vector<int> out;
+  for (auto& h : helpers_) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    int cpu = -1;
+    if (pthread_getaffinity_np(h.native_handle(), sizeof set, &set) == 0 && CPU_COUNT(&set) == 1) {
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (CPU_ISSET(c, &set)) cpu = c;
+      }
+    }
+    out.push_back(cpu);
+  }
+  return out;
 }
 
 void BlockTeam::work(bool helper) {
@@ -62,6 +105,7 @@ void BlockTeam::run(std::int64_t blocks, int threads,
   const std::lock_guard<std::mutex> lock(job_mutex_);
   threads = std::min(threads, kMaxThreads);
   start_helpers(threads - 1);
+  place_helpers();
   block_ = &block;
   finished_.store(0, std::memory_order_relaxed);
   job_helpers_.store(threads - 1, std::memory_order_relaxed);

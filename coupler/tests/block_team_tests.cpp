@@ -1,6 +1,8 @@
 // The block team of the exchange kernels (block_team.hpp): every block runs exactly once
 // for any thread count, and the caller never waits for a helper that has not started.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <atomic>
 #include <chrono>
@@ -59,4 +61,25 @@ TEST(BlockTeam, TheCallerDoesNotWaitForHelpersThatHaveNotStarted) {
     helped = other.load();
   }
   EXPECT_TRUE(helped) << "no helper took a block in 100 jobs";
+}
+
+// Each helper is bound to one CPU of the process, not the one the caller was on when it
+// placed them (see place_helpers).
+TEST(BlockTeam, HelpersAreKeptOffTheCallersCpu) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  if (CPU_COUNT(&all) < 2) GTEST_SKIP() << "one CPU: nothing to place";
+  // Where threads may not be bound at all (a sandbox refusing sched_setaffinity), the
+  // placement is a no-op by design; this checks that binding works here first.
+  if (pthread_setaffinity_np(pthread_self(), sizeof all, &all) != 0) {
+    GTEST_SKIP() << "this process may not bind threads";
+  }
+  BlockTeam team;
+  team.run(8, 2, [](std::int64_t) {});
+  const std::vector<int> cpus = team.helper_cpus();
+  ASSERT_EQ(cpus.size(), 1U);
+  EXPECT_GE(cpus[0], 0) << "the helper is not bound to one CPU";
+  EXPECT_NE(cpus[0], team.placed_for());
+  EXPECT_TRUE(CPU_ISSET(cpus[0], &all));
 }

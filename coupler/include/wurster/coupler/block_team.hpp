@@ -48,8 +48,19 @@ class BlockTeam {
   /// finish every job on the calling thread.
   void hold_helpers(bool hold) { held_.store(hold, std::memory_order_release); }
 
+  /// Tests: the CPU each helper is bound to (-1: not bound to one), and the caller's CPU at
+  /// the last placement.
+  std::vector<int> helper_cpus();
+  [[nodiscard]] int placed_for() const { return placed_for_; }
+
  private:
   void start_helpers(int count);
+  // Binds helper h to the h-th CPU of the process's mask other than the caller's, again
+  // whenever the caller has moved. This machine's scheduler wakes a sleeping thread on the
+  // waker's CPU and can leave it queued there while the other CPU idles (0.94 ms seen in
+  // the bubbling-48k run); bound elsewhere, it starts at once on an idle machine, and on a
+  // busy one a helper that does not get its CPU holds up nothing (it takes no block).
+  void place_helpers();
   void helper_loop(int index);
   // Claims and runs blocks of the current job until none is left (a helper: or until held).
   void work(bool helper);
@@ -65,7 +76,9 @@ class BlockTeam {
   std::atomic<bool> stop_{false}, held_{false};
   const std::function<void(std::int64_t)>* block_ = nullptr;  // the job (set before ticket_)
   std::uint64_t generation_ = 0;
-  std::mutex job_mutex_;  // one job at a time
+  std::mutex job_mutex_;   // one job at a time
+  std::vector<int> cpus_;  // the process's CPUs, in order (place_helpers)
+  int placed_for_ = -1;    // the caller's CPU the helpers were placed for
   std::vector<std::thread> helpers_;
 };
 

@@ -11,8 +11,9 @@ copies of the exchanged arrays (a node's busy time outside its solver's ROLE.PHA
 applying the forces, filling the particle state or the gas fields). "coupler + exchanges"
 is the coupler's work plus the transport, the figure of the coupler's breakdown line
 (logs/coupler.log) and of docs/performance.md; "+ node copies" adds the nodes' part.
-The load average is printed with every run: measured while other work runs, the shares
-are noisy; compare builds within one invocation.
+Each run also prints the DEM's and the gas solver's busy ms per step (a share can also fall
+because the nodes got slower). The load average is printed with every run: measured while
+other work runs, the shares are noisy; compare builds within one invocation.
 
 Usage: bench/coupler_share.py [--steps N] [--repeats R] [--dem-steps K]
                               [--set KEY=VALUE ...] BUILD [BUILD ...]
@@ -87,7 +88,7 @@ def main():
           f"--set {' '.join(sets)}")
     cols = ["mapping", "drag", "packing", "transport", "coupler + exchanges", "node copies",
             "+ node copies"]
-    print(f"{'build':<10} {'round':>5} {'ms/step':>8} " +
+    print(f"{'build':<10} {'round':>5} {'ms/step':>8} {'DEM ms':>7} {'CFD ms':>7} " +
           " ".join(f"{c:>20}" for c in cols) + "  load")
     results = {b: [] for b in builds}
     env = dict(os.environ, WURSTER_SOURCE=os.path.join(here, ".."))
@@ -104,9 +105,14 @@ def main():
                 p = subprocess.run(cmd, env=env, capture_output=True, text=True)
                 if p.returncode != 0:
                     sys.exit(f"{' '.join(cmd)} failed:\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
-                step, parts = shares(read_timings(out))
+                t = read_timings(out)
+                step, parts = shares(t)
                 results[b].append((step, parts))
+                # The nodes' busy time per step beside the shares: a share can also fall
+                # because the nodes got slower.
+                busy = [1e3 * t[role + "_busy"] / a.steps for role in ("dem", "cfd")]
                 print(f"{chr(65 + k):<10} {r + 1:>5} {1e3 * step / a.steps:>8.2f} " +
+                      f"{busy[0]:>7.1f} {busy[1]:>7.1f} " +
                       " ".join(f"{100 * parts[c] / step:>19.2f}%" for c in cols) +
                       f"  {before} -> {load()}", flush=True)
     print("medians over the rounds (shares of the coupling steps' wall time):")

@@ -9,9 +9,10 @@
 // Why not an OpenMP team: a parallel region ends at a barrier that every thread of the team
 // must reach, so a late worker holds up the whole region. On this 2-core machine under the
 // other agents' load that wait was most of the coupler's time (bench/coupler_share.py,
-// bubbling-48k at load 15: the mapping and drag 4.2 % of a coupling step with two OpenMP
-// threads, 2.0 % with one). Results do not depend on which thread runs a block: each
-// block writes only its own outputs.
+// bubbling-48k at load 12-15, medians of three: the mapping and drag 4.3 % of a coupling
+// step with two OpenMP threads, 1.6 % with the coupler on one; docs/performance.md).
+// Results do not depend on which thread runs a block: each block writes only its own
+// outputs.
 
 #include <atomic>
 #include <cstdint>

@@ -18,9 +18,13 @@
 # Pellets: inserted by fill (random, no overlaps, seeded) in the vessel above the bed
 # region and poured into the bowl by gravity at the start of the run; material as the
 # STREA-1 settle preset (docs/models/contact.md, material data, MCC: e 0.85 / 0.6, mu_s 0.38 / 0.6, mu_r
-# 0.45, Hertz + Tsuji + history + CDT) with E reduced to 1e7 Pa, rho 1500 kg/m3
-# (docs/cases.md, Pellets default). DEM step 1e-5 s = 1e-3 s / 100 substeps (0.17 of
-# the Rayleigh time of a 1749 um pellet).
+# 0.45, Hertz + Tsuji + history + CDT) with E reduced to 5e6 Pa, rho 1500 kg/m3
+# (docs/cases.md, Pellets default). DEM step 1.41e-5 s = 1e-3 s / 71 substeps (0.17 of
+# the Rayleigh time of a 1749 um pellet at 5e6 Pa). E = 5e6 rather than 1e7 or 2e7 (the
+# same Rayleigh fraction each): over 0.4 s of run 2 the tube's solids flux and the solids
+# in each region changed by at most 1.4 % and 2 % between the three, inside the flux's
+# own block-to-block scatter, while 5e6 takes 29 % fewer DEM steps (docs/performance.md,
+# "The DEM time step"). The ACCES MCC calibration scripts use 5e6-5e7 Pa.
 # Run it: build/bin/wurster run configs/strea1/run-02.yaml (checkpoints every 0.1 s;
 # continue a stopped run with --restart).
 run:
@@ -45,7 +49,7 @@ grid:
   upper: [0.125, 0.125, 0.40]
   cells: [32, 32, 51]
 dem:
-  substeps: 100
+  substeps: 71   # 1e-3 s / 71 = 1.41e-5 s, 0.17 of the Rayleigh time at E = 5e6 Pa
   neighbor: {skin: 5.0e-4}   # pellets reach several m/s in the tube: a wider skin than the default rebuilds less often
   insertion:
     model: fill
@@ -56,7 +60,7 @@ dem:
       target: mass
       mass: 0.200
     size: {model: monodisperse}
-  particle: {diameter: 1.749e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  particle: {diameter: 1.749e-3, density: 1500.0, youngs_modulus: 5.0e6, poisson_ratio: 0.3}
   contact:
     normal: hertz
     damping: tsuji

@@ -18,14 +18,14 @@ geometry:
   vessel: strea1
   strea1: {h_t: 0.150, h_p: 0.015}
 dem:
-  substeps: 200
+  substeps: 141   # 2e-3 s / 141 = 1.42e-5 s, as settle-200g.yaml
   threads: 0
   max_impact_speed: 1.5
   neighbor: {skin: 2.5e-4, sort_interval: 20}
   insertion:
     model: bed_file
     bed_file: {path: runs/strea1-settle-200g/dem_state.h5}
-  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 5.0e6, poisson_ratio: 0.3}
   contact:
     normal: hertz
     damping: tsuji

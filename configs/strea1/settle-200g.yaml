@@ -22,9 +22,10 @@
 #   ~1,800 pellets stuck on the cone wall 8-25 mm above the bed surface after 0.6 s, creeping
 #   down by ~20 per 0.1 s. A real bed is loaded by pouring onto the bed, not by spawning
 #   pellets at the wall; with 0.1 they slide onto the bed surface.
-# Time step: coupling_dt / substeps = 1e-5 s, 0.17 of the Rayleigh time (5.87e-5 s); a free
-# fall from at most 110 mm gives impacts below 1.5 m/s, a wall contact of ~1.2e-4 s = 12
-# steps (the check warns); the contacts of the dense bed are far slower.
+# Time step: coupling_dt / substeps = 1.42e-5 s, 0.17 of the Rayleigh time (8.30e-5 s at
+# E = 5e6 Pa, the modulus of the coupled runs, configs/strea1/base.yaml); a free fall from at
+# most 110 mm gives impacts below 1.5 m/s, a wall contact of ~1.6e-4 s = 11 steps (the check
+# warns); the contacts of the dense bed are far slower.
 # dem.neighbor.sort_interval: the pellets are inserted in random order; reordering them by
 # cell every 20 neighbour-list builds keeps neighbours close in memory (speed only).
 run:
@@ -39,7 +40,7 @@ geometry:
   vessel: strea1
   strea1: {h_t: 0.150, h_p: 0.015}
 dem:
-  substeps: 200
+  substeps: 141   # 2e-3 s / 141 = 1.42e-5 s
   threads: 0
   max_impact_speed: 1.5
   neighbor: {skin: 2.5e-4, sort_interval: 20}
@@ -53,7 +54,7 @@ dem:
       mass: 0.200
     size: {model: monodisperse}
     velocity: [0.0, 0.0, 0.0]
-  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 5.0e6, poisson_ratio: 0.3}
   contact:
     normal: hertz
     damping: tsuji

@@ -6,13 +6,13 @@
 # The last frame of runs/strea1-settle/particles.h5 is the settled bed for coupled runs:
 #   dem: {insertion: {model: bed_file, bed_file: {path: runs/strea1-settle/particles.h5}}}
 # Material: the MCC set of docs/models/contact.md, material data (ACCES granudrum: e_pp 0.85, e_pw 0.6,
-# mu_s 0.38 / 0.6, mu_r 0.45, nu 0.3; Hertz + history + CDT) with E reduced to 1e7 Pa and
-# rho = 1500 kg/m3 (docs/cases.md, Pellets default).
-# Time step: dt = 2e-3 / 200 = 1e-5 s, 0.17 of the Rayleigh time (5.87e-5 s). Free fall from
-# at most 110 mm gives impacts below 1.5 m/s, where a wall contact lasts about 1.2e-4 s = 12
-# steps (the check warns, as for settle-box); the contacts of the dense bed are far slower.
+# mu_s 0.38 / 0.6, mu_r 0.45, nu 0.3; Hertz + history + CDT) with E reduced to 5e6 Pa (as the
+# coupled runs, configs/strea1/base.yaml) and rho = 1500 kg/m3 (docs/cases.md, Pellets default).
+# Time step: dt = 2e-3 / 141 = 1.42e-5 s, 0.17 of the Rayleigh time (8.30e-5 s). Free fall
+# from at most 110 mm gives impacts below 1.5 m/s, where a wall contact lasts about 1.6e-4 s =
+# 11 steps (the check warns, as for settle-box); the contacts of the dense bed are far slower.
 # Overlap check (docs/models/contact.md, material data): Hertz, a 1.75 mm pellet under the weight of a ~40 mm column
-# at solids fraction 0.6 has a mean overlap of about 0.1 % of d.
+# at solids fraction 0.6 has a mean overlap of about 0.16 % of d (0.1 % at 1e7 Pa; overlap ~ E^-2/3).
 run:
   name: strea1-settle
   end_time: 0.6
@@ -25,7 +25,7 @@ geometry:
   vessel: strea1
   strea1: {h_t: 0.150, h_p: 0.015}
 dem:
-  substeps: 200
+  substeps: 141
   threads: 1
   max_impact_speed: 1.5
   insertion:
@@ -38,7 +38,7 @@ dem:
       mass: 0.200
     size: {model: monodisperse}
     velocity: [0.0, 0.0, 0.0]
-  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 1.0e7, poisson_ratio: 0.3}
+  particle: {diameter: 1.75e-3, density: 1500.0, youngs_modulus: 5.0e6, poisson_ratio: 0.3}
   contact:
     normal: hertz
     damping: tsuji

@@ -46,3 +46,9 @@ target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurs
   wurster_runconfig
   wurster_io HDF5::HDF5 GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)
+
+# Benchmark (not a test): the cost of a neighbour-list build on a saved state
+# (dem-node/bench/run-build-bench.sh).
+add_executable(neighbour_build_bench bench/neighbour_build_bench.cpp)
+target_link_libraries(neighbour_build_bench PRIVATE wurster_dem_node wurster_runconfig
+  wurster_warnings)

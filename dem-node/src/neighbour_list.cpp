@@ -276,6 +276,19 @@ void DemSolver::build_neighbours() {
   ++builds_;
 }
 
+void DemSolver::rebuild_neighbours() { build_neighbours(); }
+
+std::vector<std::pair<std::uint64_t, std::uint64_t>> DemSolver::listed_pairs() const {
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> out;
+  out.reserve(pair_j_.size());
+  for (std::size_t i = 0; i + 1 < row_start_.size(); ++i) {
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      out.emplace_back(id_[i], id_[pair_j_[p]]);
+    }
+  }
+  return out;
+}
+
 void DemSolver::choose_skins() {
   // h_i = clamp(|v_i| T dt, skin/2, h_max): a particle at constant speed keeps the list for
   // T steps; the slow ones get the uniform half skin (docs/performance.md, neighbour lists

@@ -193,6 +193,15 @@ class DemSolver {
   [[nodiscard]] std::size_t neighbour_pairs() const { return pair_j_.size(); }
   /// Neighbour-list builds so far.
   [[nodiscard]] std::uint64_t neighbour_builds() const { return builds_; }
+  /// Builds the neighbour list and the wall candidates now, from the present positions, as
+  /// advance() does when a particle has moved too far (springs carried over). For the
+  /// build benchmark (dem-node/bench/neighbour_build_bench.cpp) and tests: the contacts and
+  /// forces of later steps do not change (every pair and wall that can touch is listed
+  /// either way), except through the reordering of a build that sort_interval selects.
+  void rebuild_neighbours();
+  /// The Verlet list as (id of i, id of j) in list order: rows by storage index i, each
+  /// sorted by the storage index j > i.
+  [[nodiscard]] std::vector<std::pair<std::uint64_t, std::uint64_t>> listed_pairs() const;
   /// Threads used by the force loop.
   [[nodiscard]] int threads() const { return threads_; }
   /// Settings in force.

@@ -3,7 +3,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The kernel needs only the geometry contract header (geometry::Surface), not its library.
 # One file per concern (src/solver_parts.hpp lists them).
-add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp
+add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp src/cell_grid.cpp
   src/neighbour_list.cpp src/pair_contacts.cpp src/walls.cpp src/integrator.cpp
   src/state_io.cpp)
 target_include_directories(wurster_dem_kernel PUBLIC include
@@ -40,7 +40,7 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone w
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
                          tests/state_tests.cpp
                          tests/wall_motion_tests.cpp tests/standalone_tests.cpp
-                         tests/skin_tests.cpp)
+                         tests/skin_tests.cpp tests/neighbour_list_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
   wurster_runconfig

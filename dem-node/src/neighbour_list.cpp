@@ -148,17 +148,12 @@ std::vector<std::uint32_t> split_by_work(std::size_t n, std::size_t nb, Weight w
 }
 }  // namespace
 
-/// The particles binned into a grid of cells (CSR: the particles of cell c are
-/// cell_items[cell_start[c] .. cell_start[c + 1])), the cell index running fastest along
-/// the axis with the fewest cells.
-struct DemSolver::CellLists {
-  std::int64_t nx = 1, ny = 1, nz = 1;  // cells along the fastest, middle, slowest axis
-  double size[3] = {0.0, 0.0, 0.0};     // cell edge along the same axes, m (>= the cutoff)
-  std::vector<std::uint32_t> cell_of;   // per particle: its cell
-  std::vector<std::uint32_t> cell_start, cell_items;
-};
-
-DemSolver::CellLists DemSolver::bin_particles() const {
+/// The storage order of the particles sorted by cell (stable within a cell) on the grid of
+/// the list builds before the search cells (CellGrid): cells of edge >= the largest cutoff
+/// that grow 1.25x while the bounding box would need more than 2 n + 64 of them, the cell
+/// index running fastest along the axis with the fewest cells. Kept for the reordering
+/// only, so that it and every result stay those of that grid.
+std::vector<std::uint32_t> DemSolver::sort_order() const {
   const std::size_t n = id_.size();
   const double cutoff_max = max_diameter_ + s_.skin;
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
@@ -206,16 +201,7 @@ DemSolver::CellLists DemSolver::bin_particles() const {
   const std::int64_t ny = nc[static_cast<std::size_t>(ax[1])];
   const std::int64_t nz = nc[static_cast<std::size_t>(ax[2])];
   const auto ncell = static_cast<std::size_t>(nx * ny * nz);
-  CellLists cells;
-  cells.nx = nx;
-  cells.ny = ny;
-  cells.nz = nz;
-  for (int a = 0; a < 3; ++a) {
-    const auto na = static_cast<double>(nc[static_cast<std::size_t>(ax[a])]);
-    cells.size[a] = (hi[ax[a]] - lo[ax[a]]) / na;
-  }
-  std::vector<std::uint32_t>& cell_of = cells.cell_of;
-  cell_of.resize(n);
+  std::vector<std::uint32_t> cell_of(n);
   auto coord = [&](std::size_t i, int a) {
     const auto c = static_cast<std::int64_t>((x_[i][a] - lo[a]) * inv[a]);
     return std::clamp<std::int64_t>(c, 0, nc[static_cast<std::size_t>(a)] - 1);
@@ -229,39 +215,28 @@ DemSolver::CellLists DemSolver::bin_particles() const {
   for (std::size_t c = 0; c < ncell; ++c) {
     cell_start[c + 1] += cell_start[c];
   }
-  std::vector<std::uint32_t>& cell_items = cells.cell_items;
-  cell_items.resize(n);
-  {
-    std::vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) {
-      cell_items[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
-    }
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    order[cell_start[cell_of[i]]++] = static_cast<std::uint32_t>(i);
   }
-  cells.cell_start = std::move(cell_start);
-  return cells;
+  return order;
 }
 
 void DemSolver::build_neighbours() {
   const std::size_t n = id_.size();
   // Below ~1000 particles a step takes microseconds and thread start-up would dominate.
   parallel_ = threads_ > 1 && n >= 1000;
-  CellLists cells = bin_particles();
-  std::vector<std::uint32_t>& cell_of = cells.cell_of;
-  std::vector<std::uint32_t>& cell_items = cells.cell_items;
   if (s_.sort_interval > 0 && builds_ % static_cast<std::uint64_t>(s_.sort_interval) == 0) {
-    // Particles in cell order (stable within a cell): the cell lists become 0..n-1.
-    reorder(cell_items);
-    std::vector<std::uint32_t> c2(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      c2[k] = cell_of[cell_items[k]];
-      cell_items[k] = static_cast<std::uint32_t>(k);
-    }
-    cell_of.swap(c2);
+    // Particles in the order of the sort cells (stable within a cell).
+    reorder(sort_order());
   }
+  // The search cells: edge the largest cutoff; at most ~4 stored cells per particle (a
+  // grid that would be larger gets bigger cells).
+  grid_.build(x_, d_, max_diameter_ + s_.skin, 4.0 * static_cast<double>(n) + 4096.0);
   if (s_.skin_model == SkinModel::kPerParticle && !keep_skins_) {
     choose_skins();
   }
-  list_pairs(cells);
+  list_pairs();
   assign_pair_blocks();
   list_wall_candidates();
   const std::size_t nb = block_start_.size() - 1;
@@ -303,8 +278,7 @@ void DemSolver::choose_skins() {
   }
 }
 
-void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
-                                std::vector<std::uint32_t>& extra_start,
+void DemSolver::list_fast_pairs(std::vector<char>& fast, std::vector<std::uint32_t>& extra_start,
                                 std::vector<std::uint32_t>& extra_j) const {
   // Per-particle skins. The cells fit the pairs of two particles at the smallest half skin
   // skin/2 (R_i + R_j + skin <= largest diameter + skin), so "slow" particles (h_i = skin/2)
@@ -320,10 +294,6 @@ void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
   if (s_.skin_model != SkinModel::kPerParticle) {
     return;
   }
-  const std::int64_t nx = cells.nx, ny = cells.ny, nz = cells.nz;
-  const std::vector<std::uint32_t>& cell_of = cells.cell_of;
-  const std::vector<std::uint32_t>& cell_start = cells.cell_start;
-  const std::vector<std::uint32_t>& cell_items = cells.cell_items;
   const double h_min = 0.5 * s_.skin;
   fast.assign(n, 0);
   std::vector<std::uint32_t> fast_list;
@@ -335,10 +305,19 @@ void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
       h_max = std::max(h_max, half_skin_[i]);
     }
   }
+  if (fast_list.empty()) {
+    // No fast particle (e.g. a settled bed): the list of the uniform skin, found as fast.
+    fast.clear();
+    return;
+  }
   const double far = 0.5 * max_diameter_ + h_max;
   const auto nf = static_cast<std::int64_t>(fast_list.size());
   std::vector<std::vector<std::uint64_t>> per_thread(
       static_cast<std::size_t>(parallel_ ? threads_ : 1));
+  const std::vector<std::uint32_t>& item = grid_.item();
+  const double* gx = grid_.xs().data();
+  const double* gy = grid_.ys().data();
+  const double* gz = grid_.zs().data();
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
     auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
@@ -347,36 +326,25 @@ void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
       const std::uint32_t f = fast_list[static_cast<std::size_t>(sf)];
       const double rf = 0.5 * d_[f], hf = half_skin_[f];
       const Eigen::Vector3d xf = x_[f];
-      const double look = rf + hf + far;
-      const std::int64_t ci = cell_of[f];
-      const std::int64_t c[3] = {ci % nx, (ci / nx) % ny, ci / (nx * ny)};
-      const std::int64_t nca[3] = {nx, ny, nz};
-      std::int64_t lo_c[3], hi_c[3];
+      // One reach for the three axes, the largest: more cells than needed along the
+      // others, which the distance test sorts out.
+      std::int64_t k_cells = 0;
       for (int a = 0; a < 3; ++a) {
-        const std::int64_t k =
-            cells.size[a] > 0.0 ? static_cast<std::int64_t>(std::ceil(look / cells.size[a])) : 0;
-        lo_c[a] = std::max<std::int64_t>(c[a] - k, 0);
-        hi_c[a] = std::min(c[a] + k, nca[a] - 1);
+        k_cells = std::max(k_cells, grid_.cells_within(a, rf + hf + far));
       }
-      for (std::int64_t z = lo_c[2]; z <= hi_c[2]; ++z) {
-        for (std::int64_t y = lo_c[1]; y <= hi_c[1]; ++y) {
-          const auto row = (z * ny + y) * nx;
-          const auto x0 = static_cast<std::size_t>(row + lo_c[0]);
-          const auto x1 = static_cast<std::size_t>(row + hi_c[0]);
-          for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
-            const std::uint32_t j = cell_items[k];
-            // A pair of two fast particles is taken from the smaller index only.
-            if (j == f || (fast[j] != 0 && j < f)) {
-              continue;
-            }
-            const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
-            if ((x_[j] - xf).squaredNorm() < reach * reach) {
-              const std::uint32_t a = std::min(f, j), b = std::max(f, j);
-              mine.push_back((std::uint64_t{a} << 32) | b);
-            }
-          }
+      grid_.for_each_near(f, k_cells, [&](std::uint32_t k) {
+        const std::uint32_t j = item[k];
+        // A pair of two fast particles is taken from the smaller index only.
+        if (j == f || (fast[j] != 0 && j < f)) {
+          return;
         }
-      }
+        const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
+        const Eigen::Vector3d dx(gx[k] - xf.x(), gy[k] - xf.y(), gz[k] - xf.z());
+        if (dx.squaredNorm() < reach * reach) {
+          const std::uint32_t a = std::min(f, j), b = std::max(f, j);
+          mine.push_back((std::uint64_t{a} << 32) | b);
+        }
+      });
     }
   }
   std::vector<std::uint64_t> all;
@@ -395,45 +363,61 @@ void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
   }
 }
 
-void DemSolver::list_pairs(const CellLists& cells) {
+std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
+                                  const std::vector<std::uint32_t>& extra_start,
+                                  const std::vector<std::uint32_t>& extra_j,
+                                  std::vector<std::uint32_t>& row) const {
+  // Every j > i within R_i + R_j + skin of i (per-particle skins: both slow, h = skin/2),
+  // then i's pairs with fast ones. The distance is that of Eigen's squaredNorm ((dx^2 +
+  // dy^2) + dz^2), so the list is the same as from the positions' vectors.
+  // Branch-free: every slot is written to the row buffer and kept (the count advances) only
+  // when it is a pair; about half the slots fail j > i at random, which a branch would
+  // mispredict.
+  const bool per_particle = !fast.empty();
+  const std::uint32_t* item = grid_.item().data();
+  const double* gx = grid_.xs().data();
+  const double* gy = grid_.ys().data();
+  const double* gz = grid_.zs().data();
+  const double* gr = grid_.rs().data();
+  const double skin = s_.skin;
+  const double ri = 0.5 * d_[i];
+  const double xi = x_[i].x(), yi = x_[i].y(), zi = x_[i].z();
+  const auto ui = static_cast<std::uint32_t>(i);
+  const bool fast_i = per_particle && fast[i] != 0;
+  std::size_t count = 0;
+  grid_.for_each_run(ui, 1, [&](std::uint32_t first, std::uint32_t last) {
+    if (row.size() < count + (last - first)) {
+      row.resize(2 * (count + (last - first)));
+    }
+    std::uint32_t* out = row.data() + count;
+    std::size_t kept = 0;
+    for (std::uint32_t k = first; k < last; ++k) {
+      const std::uint32_t j = item[k];
+      const double reach = ri + gr[k] + skin;
+      const double dx = gx[k] - xi, dy = gy[k] - yi, dz = gz[k] - zi;
+      bool keep = (j > ui) & (dx * dx + dy * dy + dz * dz < reach * reach);
+      if (per_particle) {
+        keep = keep & !fast_i & (fast[j] == 0);
+      }
+      out[kept] = j;
+      kept += keep ? 1 : 0;
+    }
+    count += kept;
+  });
+  for (std::uint32_t k = extra_start[i]; k < extra_start[i + 1]; ++k) {
+    if (row.size() <= count) {
+      row.resize(2 * count + 8);
+    }
+    row[count++] = extra_j[k];
+  }
+  return count;
+}
+
+void DemSolver::list_pairs() {
   const std::size_t n = id_.size();
-  const std::int64_t nx = cells.nx, ny = cells.ny, nz = cells.nz;
-  const std::vector<std::uint32_t>& cell_of = cells.cell_of;
-  const std::vector<std::uint32_t>& cell_start = cells.cell_start;
-  const std::vector<std::uint32_t>& cell_items = cells.cell_items;
   std::vector<char> fast;
   std::vector<std::uint32_t> extra_start, extra_j;
-  list_fast_pairs(cells, fast, extra_start, extra_j);
-  const bool per_particle = !fast.empty();
-  // Visits every j > i within R_i + R_j + skin of i (per-particle skins: both slow, h = skin/2),
-  // then i's pairs with fast ones; two passes (count, fill) keep the layout thread-independent.
-  auto visit = [&](std::size_t i, auto&& emit) {
-    const std::int64_t ci = cell_of[i];
-    const std::int64_t cx = ci % nx, cy = (ci / nx) % ny, cz = ci / (nx * ny);
-    const double ri = 0.5 * d_[i];
-    const Eigen::Vector3d xi = x_[i];
-    for (std::int64_t z = std::max<std::int64_t>(cz - 1, 0); z <= std::min(cz + 1, nz - 1); ++z) {
-      for (std::int64_t y = std::max<std::int64_t>(cy - 1, 0); y <= std::min(cy + 1, ny - 1); ++y) {
-        const auto row = (z * ny + y) * nx;
-        const std::size_t x0 = static_cast<std::size_t>(row + std::max<std::int64_t>(cx - 1, 0));
-        const std::size_t x1 = static_cast<std::size_t>(row + std::min(cx + 1, nx - 1));
-        // Cells x0..x1 of one row are contiguous in cell_items.
-        for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
-          const std::uint32_t j = cell_items[k];
-          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0)) {
-            continue;
-          }
-          const double reach = ri + 0.5 * d_[j] + s_.skin;
-          if ((x_[j] - xi).squaredNorm() < reach * reach) {
-            emit(j);
-          }
-        }
-      }
-    }
-    for (std::uint32_t k = extra_start[i]; k < extra_start[i + 1]; ++k) {
-      emit(extra_j[k]);
-    }
-  };
+  list_fast_pairs(fast, extra_start, extra_j);
   const bool rolling = has_rolling_spring(s_.law.models.rolling);
   const auto sn = static_cast<std::int64_t>(n);
   // The stored results of the old list are recomputed at the next evaluation: free them.
@@ -453,6 +437,7 @@ void DemSolver::list_pairs(const CellLists& cells) {
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<std::uint32_t> row(64);  // one row's candidates (visit)
     std::int64_t first = -1, last = -1;
 #pragma omp for schedule(static)
     for (std::int64_t si = 0; si < sn; ++si) {
@@ -461,10 +446,10 @@ void DemSolver::list_pairs(const CellLists& cells) {
         first = si;
       }
       last = si;
-      const std::size_t begin = mine.size();
-      visit(i, [&](std::uint32_t j) { mine.push_back(j); });
-      std::sort(mine.begin() + static_cast<std::ptrdiff_t>(begin), mine.end());
-      row_start[i + 1] = static_cast<std::uint32_t>(mine.size() - begin);
+      const std::size_t count = search_row(i, fast, extra_start, extra_j, row);
+      std::sort(row.begin(), row.begin() + static_cast<std::ptrdiff_t>(count));
+      mine.insert(mine.end(), row.begin(), row.begin() + static_cast<std::ptrdiff_t>(count));
+      row_start[i + 1] = static_cast<std::uint32_t>(count);
     }
 #pragma omp single
     {

@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "wurster/dem/cell_grid.hpp"
 #include "wurster/dem/contact_law.hpp"
 #include "wurster/dem/dem_state.hpp"
 #include "wurster/geometry/surface.hpp"
@@ -231,14 +232,18 @@ class DemSolver {
   void add_settings_walls();  // the floor, box and cylinder of the settings
   // The neighbour list (neighbour_list.cpp): cells, pairs with their springs carried over,
   // the threads' row blocks and the pairs' out_ slots, the wall candidates.
-  struct CellLists;
   void build_neighbours();
-  [[nodiscard]] CellLists bin_particles() const;
-  void list_pairs(const CellLists& cells);
+  // The storage order sorted by cell (the reordering of sort_interval).
+  [[nodiscard]] std::vector<std::uint32_t> sort_order() const;
+  void list_pairs();
+  // The row of particle i (list_pairs): its j > i within the cutoff, unsorted, in row[0, count).
+  std::size_t search_row(std::size_t i, const std::vector<char>& fast,
+                         const std::vector<std::uint32_t>& extra_start,
+                         const std::vector<std::uint32_t>& extra_j,
+                         std::vector<std::uint32_t>& row) const;
   // Per-particle skins: which particles are fast (h_i > skin/2) and every pair with one
   // of them (CSR by the smaller index, rows sorted); nothing for the uniform skin.
-  void list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
-                       std::vector<std::uint32_t>& extra_start,
+  void list_fast_pairs(std::vector<char>& fast, std::vector<std::uint32_t>& extra_start,
                        std::vector<std::uint32_t>& extra_j) const;
   void assign_pair_blocks();
   void list_wall_candidates();
@@ -393,6 +398,7 @@ class DemSolver {
   };
   std::vector<std::uint32_t> wall_start_;
   std::vector<WallCandidate> wall_cand_;
+  CellGrid grid_;  // the search cells of the last build (buffers reused)
 };
 
 }  // namespace wurster::dem

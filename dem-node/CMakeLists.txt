@@ -3,7 +3,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The kernel needs only the geometry contract header (geometry::Surface), not its library.
 # One file per concern (src/solver_parts.hpp lists them).
-add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp
+add_library(wurster_dem_kernel STATIC src/dem_solver.cpp src/contact_setup.cpp src/cell_grid.cpp
   src/neighbour_list.cpp src/pair_contacts.cpp src/walls.cpp src/integrator.cpp
   src/state_io.cpp)
 target_include_directories(wurster_dem_kernel PUBLIC include
@@ -40,9 +40,15 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone w
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
                          tests/state_tests.cpp
                          tests/wall_motion_tests.cpp tests/standalone_tests.cpp
-                         tests/skin_tests.cpp)
+                         tests/skin_tests.cpp tests/neighbour_list_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
   wurster_runconfig
   wurster_io HDF5::HDF5 GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)
+
+# Benchmark (not a test): the cost of a neighbour-list build on a saved state
+# (dem-node/bench/run-build-bench.sh).
+add_executable(neighbour_build_bench bench/neighbour_build_bench.cpp)
+target_link_libraries(neighbour_build_bench PRIVATE wurster_dem_node wurster_runconfig
+  wurster_warnings)

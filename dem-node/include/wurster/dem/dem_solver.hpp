@@ -30,6 +30,7 @@
 #include <utility>
 #include <vector>
 
+#include "wurster/dem/cell_grid.hpp"
 #include "wurster/dem/contact_law.hpp"
 #include "wurster/dem/dem_state.hpp"
 #include "wurster/geometry/surface.hpp"
@@ -193,6 +194,15 @@ class DemSolver {
   [[nodiscard]] std::size_t neighbour_pairs() const { return pair_j_.size(); }
   /// Neighbour-list builds so far.
   [[nodiscard]] std::uint64_t neighbour_builds() const { return builds_; }
+  /// Builds the neighbour list and the wall candidates now, from the present positions, as
+  /// advance() does when a particle has moved too far (springs carried over). For the
+  /// build benchmark (dem-node/bench/neighbour_build_bench.cpp) and tests: the contacts and
+  /// forces of later steps do not change (every pair and wall that can touch is listed
+  /// either way), except through the reordering of a build that sort_interval selects.
+  void rebuild_neighbours();
+  /// The Verlet list as (id of i, id of j) in list order: rows by storage index i, each
+  /// sorted by the storage index j > i.
+  [[nodiscard]] std::vector<std::pair<std::uint64_t, std::uint64_t>> listed_pairs() const;
   /// Threads used by the force loop.
   [[nodiscard]] int threads() const { return threads_; }
   /// Settings in force.
@@ -222,14 +232,18 @@ class DemSolver {
   void add_settings_walls();  // the floor, box and cylinder of the settings
   // The neighbour list (neighbour_list.cpp): cells, pairs with their springs carried over,
   // the threads' row blocks and the pairs' out_ slots, the wall candidates.
-  struct CellLists;
   void build_neighbours();
-  [[nodiscard]] CellLists bin_particles() const;
-  void list_pairs(const CellLists& cells);
+  // The storage order sorted by cell (the reordering of sort_interval).
+  [[nodiscard]] std::vector<std::uint32_t> sort_order() const;
+  void list_pairs();
+  // The row of particle i (list_pairs): its j > i within the cutoff, unsorted, in row[0, count).
+  std::size_t search_row(std::size_t i, const std::vector<char>& fast,
+                         const std::vector<std::uint32_t>& extra_start,
+                         const std::vector<std::uint32_t>& extra_j,
+                         std::vector<std::uint32_t>& row) const;
   // Per-particle skins: which particles are fast (h_i > skin/2) and every pair with one
   // of them (CSR by the smaller index, rows sorted); nothing for the uniform skin.
-  void list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
-                       std::vector<std::uint32_t>& extra_start,
+  void list_fast_pairs(std::vector<char>& fast, std::vector<std::uint32_t>& extra_start,
                        std::vector<std::uint32_t>& extra_j) const;
   void assign_pair_blocks();
   void list_wall_candidates();
@@ -384,6 +398,7 @@ class DemSolver {
   };
   std::vector<std::uint32_t> wall_start_;
   std::vector<WallCandidate> wall_cand_;
+  CellGrid grid_;  // the search cells of the last build (buffers reused)
 };
 
 }  // namespace wurster::dem

@@ -48,6 +48,16 @@ add_test(NAME coupler.links_no_solver_library
          COMMAND ${WURSTER_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/check_links.py
                  ${CMAKE_BINARY_DIR} coupler)
 
+# The coupler reads no key of a solver's inside (cfd.*, dem.*, drying.* but drying.enabled and
+# dem.substeps) and names no gas backend or drying model: the solvers tell it in their Ready
+# (issue 19). A script over the sources; the self-test shows it catches each kind of read.
+add_test(NAME coupler.reads_no_solver_keys
+         COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-solver-keys.py)
+add_test(NAME coupler.reads_no_solver_keys_selftest
+         COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-solver-keys.py --self-test)
+set_tests_properties(coupler.reads_no_solver_keys coupler.reads_no_solver_keys_selftest
+                     PROPERTIES TIMEOUT 60 LABELS style)
+
 # The timings plumbing: the nodes' phase seconds into the coupler's totals, checkpoints and
 # timings.csv (coupler/src/timings.cpp, libs/node add_phase_seconds).
 add_executable(coupler_timings_tests tests/timings_tests.cpp)

@@ -136,11 +136,12 @@ struct Coupler::Impl {
     // the faces its walls block.
     const bool scalars = ready.transports_scalars;
     inlet = {ready.inlet_temperature, ready.inlet_vapour_fraction};
-    implicit_exchange = drying_on && cfg.get_string("drying.model") == "film" && scalars;
+    // What drying-node reported: whether its model takes part in the implicit exchange.
+    implicit_exchange = drying_on && ready.drying.implicit_exchange() && scalars;
     exchange = std::make_unique<ExchangeStep>(
         gas.grid(), ExchangeOptions::from_config(cfg),
         GasGridReport{std::move(ready.open_cells), std::move(ready.wall_faces)}, drag_law_of(cfg));
-    output = std::make_unique<RunOutput>(cfg, run_dir, scalars, status);
+    output = std::make_unique<RunOutput>(cfg, run_dir, scalars, ready.drying, status);
     if (saved) {
       // The nodes restored their own state; it must be the one the coupler saved with it.
       if (particles.SerializeAsString() != saved->particles) {

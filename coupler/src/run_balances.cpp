@@ -9,12 +9,12 @@
 
 namespace wurster::coupler {
 
-BalanceOptions BalanceOptions::from_config(const config::Config& cfg) {
+BalanceOptions BalanceOptions::from(const config::Config& cfg, const v1::DryingReport& drying) {
   BalanceOptions o;
   o.enabled = cfg.get_bool("drying.enabled");
-  o.film = cfg.get_string("drying.model") == "film";
-  o.initial_liquid = o.film ? cfg.get_double("drying.film.initial_liquid") : 0.0;
-  o.polymer_fraction = o.film ? cfg.get_double("drying.spray.polymer_fraction") : 0.0;
+  o.pellet_enthalpy = drying.pellet_enthalpy();
+  o.initial_liquid = drying.initial_liquid();
+  o.solids_fraction = drying.spray_solids_fraction();
   o.tolerance = cfg.get_double("run.balance_tolerance");
   o.strict = cfg.get_bool("run.strict_balances");
   return o;
@@ -92,7 +92,7 @@ std::vector<std::string> RunBalances::write(double time, std::uint64_t step, std
     liquid += drying.liquid_mass(i);
     coating += drying.coating_mass(i);
   }
-  const double solvent_in = t.deposited * (1 - options_.polymer_fraction);
+  const double solvent_in = t.deposited * (1 - options_.solids_fraction);
   const double init = std::max(t.initial_liquid, 0.0);
   const double residual = (init + solvent_in) - (liquid + t.vapour);
   out << time << ',' << t.sprayed << ',' << t.overspray << ',' << t.deposited << ',' << solvent_in
@@ -103,7 +103,7 @@ std::vector<std::string> RunBalances::write(double time, std::uint64_t step, std
   checks.push_back(
       {"solvent (pellets)", "kg", residual, init + solvent_in + liquid + std::abs(t.vapour)});
   const double e0 = drying.initial_enthalpy(), e1 = drying.pellet_enthalpy();
-  if (options_.film) {
+  if (options_.pellet_enthalpy) {
     // The pellets' own energy: initial + spray - heat and vapour enthalpy given = now.
     const double e_res = e0 + t.spray_enthalpy - t.heat_to_gas - t.vapour_enthalpy - e1;
     checks.push_back({"energy (pellets)", "J", e_res,

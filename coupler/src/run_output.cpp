@@ -98,11 +98,13 @@ std::string output_failure(const std::string& run_dir, const char* file, std::ui
 }
 
 RunOutput::RunOutput(const config::Config& cfg, std::string run_dir, bool gas_balance,
-                     std::function<void(const std::string&)> status)
+                     v1::DryingReport drying, std::function<void(const std::string&)> status)
     : cfg_(cfg),
       run_dir_(std::move(run_dir)),
       status_(std::move(status)),
-      balances_(BalanceOptions::from_config(cfg), gas_balance, in_run(run_dir_, "balances.csv")) {}
+      drying_(std::move(drying)),
+      balances_(BalanceOptions::from(cfg, drying_), gas_balance, in_run(run_dir_, "balances.csv")) {
+}
 
 RunOutput::~RunOutput() = default;
 
@@ -224,7 +226,7 @@ void RunOutput::write_files(const FrameState& s, const char*& file) {
     for (int i = 0; i < d.id_size(); ++i) {
       row_of[d.id(i)] = i;
     }
-    const double t_init = cfg_.get_double("drying.initial_temperature");
+    const double t_init = drying_.initial_temperature();
     const google::protobuf::RepeatedField<double>* src[] = {&d.temperature(), &d.liquid_mass(),
                                                             &d.coating_mass(), &d.film_thickness()};
     columns.assign(4, std::vector<double>(n, 0.0));
@@ -276,7 +278,8 @@ void RunOutput::write_exchange(const FrameState& s) {
 // Coating per size class (coating.hpp) at every output frame: coating.csv. Growth rate of
 // the mean dry thickness since the first frame and its ratio to the smallest class's.
 void RunOutput::write_coating(const FrameState& s) {
-  if (!cfg_.get_bool("drying.enabled") || cfg_.get_string("drying.model") != "film") return;
+  // Only a model that grows a coating reports its density (DryingReport.coating_density).
+  if (!cfg_.get_bool("drying.enabled") || !(drying_.coating_density() > 0.0)) return;
   if (!coating_csv_) {
     coating_csv_ = std::make_unique<std::ofstream>(in_run(run_dir_, "coating.csv"));
     *coating_csv_ << "time_s,class,diameter_min_m,diameter_max_m,count,coating_mass_mean_kg,"
@@ -298,10 +301,9 @@ void RunOutput::write_coating(const FrameState& s) {
     if (it != by_id.end()) mc[i] = it->second;
   }
   if (n == 0 || drying.id_size() == 0) return;  // no drying state before the first step
-  const double threshold = cfg_.get_double("drying.coating.size_threshold");
-  std::vector<double> edges;
-  if (threshold > 0.0) edges.push_back(threshold);
-  const auto cls = coating_classes(d, mc, cfg_.get_double("drying.film.polymer_density"), edges);
+  const auto& edges = drying_.coating_class_edge();
+  const auto cls = coating_classes(d, mc, drying_.coating_density(),
+                                   {edges.data(), static_cast<std::size_t>(edges.size())});
   std::vector<double> rate(cls.size(), 0.0);
   const double time = s.time;
   for (std::size_t k = 0; k < cls.size(); ++k) {

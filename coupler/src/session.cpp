@@ -305,6 +305,15 @@ void RunSession::accept_ready(v1::Role role, const v1::Envelope& env, ReadyData&
     out.gas.clear_transports_scalars();
     out.gas.clear_inlet_temperature();
     out.gas.clear_inlet_vapour_fraction();
+  } else if (role == v1::ROLE_DRYING) {
+    // The coupler reads none of the drying model's keys: the node tells what it carries.
+    if (!env.ready().has_drying() || !env.ready().drying().has_report()) {
+      throw RunFailure{"drying-node", 0,
+                       "ready without drying_state.report (what its drying model carries; a "
+                       "drying-node of an older build?)",
+                       kFailure};
+    }
+    out.drying = env.ready().drying().report();
   }
 }
 

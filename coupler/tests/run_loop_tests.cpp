@@ -1,7 +1,8 @@
 // The run loop through the in-process channel with fake nodes (node::serve over
 // transport::make_inproc_network, one thread per node): the order of the messages in each
 // coupling scheme and which particles the gas sees, a node's error stopping the run with
-// its message, a restart from a checkpoint, and the scheme registry.
+// its message, a restart from a checkpoint, what drying-node's Ready tells (DryingReport),
+// and the scheme registry.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -188,14 +190,17 @@ class FakeCfd final : public wurster::node::NodeLogic {
   v1::GasFields gas_;
 };
 
+// `report`: what its Ready tells of its model (DryingState.report); none: a Ready without.
 class FakeDrying final : public wurster::node::NodeLogic {
  public:
-  explicit FakeDrying(Log& log) : log_(log) {}
+  explicit FakeDrying(Log& log, std::optional<v1::DryingReport> report = v1::DryingReport())
+      : log_(log), report_(std::move(report)) {}
   [[nodiscard]] v1::Role role() const override { return v1::ROLE_DRYING; }
   [[nodiscard]] std::vector<std::string> capabilities() const override { return {}; }
   v1::Ready init(const wurster::config::Config&) override {
     v1::Ready r;
     r.mutable_drying()->set_count(0);
+    if (report_) *r.mutable_drying()->mutable_report() = *report_;
     return r;
   }
   v1::Envelope handle(const v1::Envelope& req) override {
@@ -222,6 +227,7 @@ class FakeDrying final : public wurster::node::NodeLogic {
 
  private:
   Log& log_;
+  std::optional<v1::DryingReport> report_;
 };
 
 wurster::transport::ChannelOptions options(v1::Role role, const std::string& name) {
@@ -341,6 +347,41 @@ TEST(RunLoop, ANodeErrorStopsTheRunWithItsMessageInBothSchemes) {
         << scheme;
     EXPECT_FALSE(log.has("dem 3")) << scheme << ": the run went on after the error";
   }
+}
+
+// The coupler takes what the drying model carries from drying-node's Ready, not from the
+// config (whose drying.model is lumped_heat here, the default, which grows no coating).
+TEST(RunLoop, TheDryingNodesReadyDecidesTheCoatingReport) {
+  for (const double density : {0.0, 1100.0}) {
+    Log log;
+    FakeDem dem(log, false);
+    FakeCfd cfd(log, false);
+    v1::DryingReport report;
+    report.set_coating_density(density);
+    FakeDrying drying(log, report);
+    std::vector<std::string> status;
+    const std::string dir = fresh_dir("coating_" + std::to_string(density > 0));
+    ASSERT_EQ(
+        run_with(config_yaml("sequential", 3 * kDt, 0.0, true), dir, {&dem, &cfd, &drying}, status),
+        0)
+        << status.back();
+    EXPECT_EQ(fs::exists(fs::path(dir) / "coating.csv"), density > 0.0) << density;
+  }
+}
+
+TEST(RunLoop, ADryingReadyWithoutItsReportStopsTheRunNamingIt) {
+  Log log;
+  FakeDem dem(log, false);
+  FakeCfd cfd(log, false);
+  FakeDrying drying(log, std::nullopt);
+  std::vector<std::string> status;
+  const int rc = run_with(config_yaml("sequential", 3 * kDt, 0.0, true), fresh_dir("no_report"),
+                          {&dem, &cfd, &drying}, status);
+  EXPECT_EQ(rc, wurster::node::kExitFailure);
+  ASSERT_FALSE(status.empty());
+  EXPECT_NE(status.back().find("process=drying-node"), std::string::npos) << status.back();
+  EXPECT_NE(status.back().find("drying_state.report"), std::string::npos) << status.back();
+  EXPECT_FALSE(log.has("drying 0"));
 }
 
 TEST(RunLoop, RestartFromACheckpointEndsAsTheUninterruptedRunInBothSchemes) {

@@ -16,9 +16,7 @@ std::vector<std::string> DryingNode::capabilities() const {
 
 v1::Ready DryingNode::init(const config::Config& cfg) {
   model_ = make_drying_model(cfg);
-  v1::Ready ready;
-  ready.mutable_drying()->set_count(0);
-  return ready;
+  return ready_message();
 }
 
 v1::Envelope DryingNode::handle(const v1::Envelope& request) {
@@ -49,8 +47,13 @@ std::vector<std::string> DryingNode::checkpoint(const std::string& dir) {
 
 v1::Ready DryingNode::restore(const std::string& dir) {
   model_->load_state(dir + "/drying.state");
+  return ready_message();
+}
+
+v1::Ready DryingNode::ready_message() const {
   v1::Ready ready;
   ready.mutable_drying()->set_count(0);
+  *ready.mutable_drying()->mutable_report() = model_->report();
   return ready;
 }
 

@@ -243,6 +243,66 @@ TEST(DryingNode, ABadAdvanceIsANodeErrorNamingIt) {
   }
 }
 
+// The Ready tells the coupler what the model carries (DryingReport), from the model's own
+// keys, after a restore too; and each claim holds for what the model then does.
+TEST(DryingNode, ReadyReportsWhatTheModelCarries) {
+  const auto film_cfg = config(
+      "  model: film\n  initial_temperature: 300.0\n  film: {initial_liquid: 0.01, "
+      "polymer_density: 1100.0}\n  spray: {polymer_fraction: 0.1}\n"
+      "  coating: {size_threshold: 2.2e-3}\n");
+  dry::DryingNode film;
+  const v1::DryingReport r = film.init(film_cfg).drying().report();
+  EXPECT_TRUE(r.implicit_exchange());
+  EXPECT_TRUE(r.pellet_enthalpy());
+  EXPECT_EQ(r.initial_temperature(), 300.0);
+  EXPECT_EQ(r.initial_liquid(), 0.01);
+  EXPECT_EQ(r.spray_solids_fraction(), 0.1);
+  EXPECT_EQ(r.coating_density(), 1100.0);
+  EXPECT_EQ(std::vector<double>(r.coating_class_edge().begin(), r.coating_class_edge().end()),
+            std::vector<double>{2.2e-3});
+  const fs::path dir = case_dir("report_restore");
+  (void)film.checkpoint(dir.string());
+  dry::DryingNode restored;
+  (void)restored.init(film_cfg);
+  EXPECT_EQ(restored.restore(dir.string()).drying().report().SerializeAsString(),
+            r.SerializeAsString());
+  fs::remove_all(dir);
+
+  dry::DryingNode lumped;
+  const v1::DryingReport l =
+      lumped.init(config("  model: lumped_heat\n  initial_temperature: 310.0\n")).drying().report();
+  EXPECT_FALSE(l.implicit_exchange());
+  EXPECT_FALSE(l.pellet_enthalpy());
+  EXPECT_EQ(l.initial_temperature(), 310.0);
+  EXPECT_EQ(l.initial_liquid(), 0.0);
+  EXPECT_EQ(l.spray_solids_fraction(), 0.0);
+  EXPECT_EQ(l.coating_density(), 0.0);
+  EXPECT_EQ(l.coating_class_edge_size(), 0);
+
+  // What each model then does: a sprayed pellet (id 4, 2 mm, 1500 kg/m3) over a tiny step
+  // starts from the reported temperature and liquid, gains coating only where a coating
+  // density is reported, and hands out conductances only where it takes part in the
+  // implicit exchange.
+  for (auto* node : {&film, &lumped}) {
+    const v1::DryingReport& rep = node == &film ? r : l;
+    v1::Envelope e = advance_one(1e-9, rep.initial_temperature());
+    auto* a = e.mutable_drying_advance();
+    a->add_spray_flux(1e-6);  // kg/s of solution
+    a->set_exchange_imposed(true);
+    a->add_heat_exchanged(0.0);
+    a->add_vapour_exchanged(0.0);
+    a->set_inlet_temperature(333.15);
+    const auto s = node->handle(e).drying_state();
+    const double m = 1500.0 * std::numbers::pi * 8e-9 / 6.0;
+    // 1e-9 s: the temperature moves by < 1e-6 K, the liquid by < 1e-12 kg/kg of evaporation
+    // and by the 1e-15 kg of spray.
+    EXPECT_NEAR(s.temperature(0), rep.initial_temperature(), 1e-6);
+    EXPECT_NEAR(s.liquid_mass(0), rep.initial_liquid() * m, 1e-14);
+    EXPECT_EQ(s.coating_mass(0) > 0.0, rep.coating_density() > 0.0);
+    EXPECT_EQ(s.heat_conductance_size() > 0, rep.implicit_exchange());
+  }
+}
+
 TEST(DryingNode, RestoredNodeContinuesBitwise) {
   for (const std::string model : {"lumped_heat", "film"}) {
     const auto cfg = config("  model: " + model + "\n" +

@@ -53,7 +53,10 @@ double spray_rate(const config::Config& cfg) {
 class FilmModel final : public DryingModel {
  public:
   explicit FilmModel(const config::Config& cfg)
-      : film_(film_parameters(cfg)), spray_(spray_model(cfg)), spray_rate_(spray_rate(cfg)) {}
+      : film_(film_parameters(cfg)),
+        spray_(spray_model(cfg)),
+        spray_rate_(spray_rate(cfg)),
+        coating_size_threshold_(cfg.get_double("drying.coating.size_threshold")) {}
   // Vapour in the gas is counted at h_v(T_r), T_r the wet bulb of the gas solver's inlet
   // air: set by the first advance with pellets (reference_temperature()).
 
@@ -132,6 +135,19 @@ class FilmModel final : public DryingModel {
     s->set_overspray(overspray);
   }
 
+  // Implicit exchange (advance_imposed), enthalpy bookkeeping, a liquid film and a coating.
+  [[nodiscard]] v1::DryingReport report() const override {
+    const FilmParameters& p = film_.parameters();
+    v1::DryingReport r;
+    r.set_implicit_exchange(true);
+    r.set_pellet_enthalpy(true);
+    r.set_initial_temperature(p.initial_temperature);
+    r.set_initial_liquid(p.initial_liquid);
+    r.set_spray_solids_fraction(p.polymer_fraction);
+    r.set_coating_density(p.polymer_density);
+    if (coating_size_threshold_ > 0.0) r.add_coating_class_edge(coating_size_threshold_);
+    return r;
+  }
   void save_state(const std::string& file) const override { save_film_state(film_, file); }
   void load_state(const std::string& file) override { load_film_state(film_, file); }
 
@@ -139,6 +155,9 @@ class FilmModel final : public DryingModel {
   FilmDrying film_;
   SprayModel spray_;
   double spray_rate_ = 0.0;  // kg/s of solution
+  // m, drying.coating.size_threshold: the coating is reported in classes below and above it
+  // (0: one class).
+  double coating_size_threshold_ = 0.0;
   // Vapour in the gas is counted at h_v(T_r) per kg (coupler balance; the fv gas has a
   // fixed mass and c_p, so the vapour adds no mass that would carry sensible heat). Its
   // error in the gas temperature is c_p,v (T_gas - T_r) per kg of vapour added; T_r = the

@@ -13,7 +13,8 @@ class LumpedHeatModel final : public DryingModel {
  public:
   explicit LumpedHeatModel(const config::Config& cfg)
       : model_(gas_properties(cfg), cfg.get_double("drying.heat_capacity"),
-               cfg.get_double("drying.initial_temperature")) {}
+               cfg.get_double("drying.initial_temperature")),
+        initial_temperature_(cfg.get_double("drying.initial_temperature")) {}
 
   void advance(const v1::DryingAdvance& a, v1::DryingState& s) override {
     const auto n = static_cast<std::size_t>(a.count());
@@ -25,6 +26,12 @@ class LumpedHeatModel final : public DryingModel {
       s.add_liquid_mass(0.0);
       s.add_coating_mass(0.0);
     }
+  }
+  // No liquid, no coating, no enthalpy bookkeeping, no implicit exchange: only the start.
+  [[nodiscard]] v1::DryingReport report() const override {
+    v1::DryingReport r;
+    r.set_initial_temperature(initial_temperature_);
+    return r;
   }
   void save_state(const std::string& file) const override { save_lumped_state(model_, file); }
   void load_state(const std::string& file) override { load_lumped_state(model_, file); }
@@ -38,6 +45,7 @@ class LumpedHeatModel final : public DryingModel {
     return gas;
   }
   LumpedHeat model_;
+  double initial_temperature_;  // K
 };
 
 std::unique_ptr<DryingModel> make_model(const LumpedHeatModel* /*tag*/, const config::Config& cfg) {

@@ -26,15 +26,16 @@ struct DryingTotals {
   double initial_liquid = -1;  ///< < 0 until computed from the first particles
 };
 
-/// What the balances read of the drying model's config.
+/// What the balances need: the run's tolerance, and what drying-node reported of its model.
 struct BalanceOptions {
-  bool enabled = false;         ///< drying.enabled
-  bool film = false;            ///< drying.model = film
-  double initial_liquid = 0;    ///< drying.film.initial_liquid (film), kg/kg
-  double polymer_fraction = 0;  ///< drying.spray.polymer_fraction (film)
-  double tolerance = 0;         ///< run.balance_tolerance
-  bool strict = false;          ///< run.strict_balances
-  static BalanceOptions from_config(const config::Config& cfg);
+  bool enabled = false;          ///< drying.enabled
+  bool pellet_enthalpy = false;  ///< DryingReport.pellet_enthalpy: check the pellets' energy
+  double initial_liquid = 0;     ///< DryingReport.initial_liquid, kg/kg
+  double solids_fraction = 0;    ///< DryingReport.spray_solids_fraction
+  double tolerance = 0;          ///< run.balance_tolerance
+  bool strict = false;           ///< run.strict_balances
+  /// `drying`: the drying-node's DryingReport (empty when drying is off).
+  static BalanceOptions from(const config::Config& cfg, const v1::DryingReport& drying);
 };
 
 class RunBalances {

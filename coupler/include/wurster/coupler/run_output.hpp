@@ -44,9 +44,11 @@ struct OutputMarks {
 
 class RunOutput {
  public:
-  /// `status` receives the balance warnings ("warning message=...").
+  /// `drying`: the drying-node's DryingReport (the initial pellet temperature, the coating
+  /// and the balances' terms; empty when drying is off). `status` receives the balance
+  /// warnings ("warning message=...").
   RunOutput(const config::Config& cfg, std::string run_dir, bool gas_balance,
-            std::function<void(const std::string&)> status);
+            v1::DryingReport drying, std::function<void(const std::string&)> status);
   ~RunOutput();
 
   /// Opens the writers on the gas grid (cfd-node's solid cells marked in gas.h5); with
@@ -75,6 +77,7 @@ class RunOutput {
   const config::Config& cfg_;
   std::string run_dir_;
   std::function<void(const std::string&)> status_;
+  v1::DryingReport drying_;
   RunBalances balances_;
   std::unique_ptr<io::ParticleWriter> particles_;
   std::unique_ptr<io::GridWriter> gas_;

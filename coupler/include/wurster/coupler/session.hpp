@@ -31,6 +31,8 @@ struct ReadyData {
   bool transports_scalars = false;
   /// The air the gas solver lets in (GasFields.inlet_temperature, .inlet_vapour_fraction).
   double inlet_temperature = 0, inlet_vapour_fraction = 0;
+  /// What drying-node's model carries (DryingState.report; empty when drying is off).
+  v1::DryingReport drying;
 };
 
 /// One reply awaited: from a role, with a payload.

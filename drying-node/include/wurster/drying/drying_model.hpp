@@ -20,6 +20,11 @@ class DryingModel {
   /// vapour_to_gas are set by the caller (the latter two sized n, zero). A bad input
   /// throws std::invalid_argument (the node reports it as a NodeError).
   virtual void advance(const v1::DryingAdvance& a, v1::DryingState& s) = 0;
+  /// What the model carries, for the coupler (DryingReport in the node's Ready): whether it
+  /// takes part in the implicit exchange and keeps the pellets' enthalpy, the pellets'
+  /// initial temperature and liquid, the solids fraction of the spray, the coating's density
+  /// and size classes. The coupler reads none of the model's keys.
+  [[nodiscard]] virtual v1::DryingReport report() const = 0;
   /// Writes the whole state to `file` atomically (drying_checkpoint.hpp).
   virtual void save_state(const std::string& file) const = 0;
   /// Replaces the state by the one save_state wrote (node::CheckpointError if damaged).

@@ -17,6 +17,7 @@ class DryingNode final : public node::NodeLogic {
   [[nodiscard]] v1::Role role() const override { return v1::ROLE_DRYING; }
   /// "model:NAME" for every registered drying model.
   [[nodiscard]] std::vector<std::string> capabilities() const override;
+  /// Builds the model of drying.model; its Ready carries the model's DryingReport.
   v1::Ready init(const config::Config& cfg) override;
   /// DryingAdvance -> DryingState; any other payload, or a bad input the model refuses, is
   /// a node::NodeError naming it.
@@ -26,6 +27,8 @@ class DryingNode final : public node::NodeLogic {
   v1::Ready restore(const std::string& dir) override;
 
  private:
+  /// Ready: no pellets yet, and the model's DryingReport.
+  [[nodiscard]] v1::Ready ready_message() const;
   std::unique_ptr<DryingModel> model_;
 };
 

@@ -2,11 +2,7 @@
 # (protobuf side), and the executable.
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-# The registration of the backends (backend_table.hpp) is header-only and
-# standard-library-only: the config schema (libs/runconfig) reads the names and what each
-# backend supports through this interface target, linking no cfd-node library.
-add_library(wurster_cfd_backends INTERFACE)
-target_include_directories(wurster_cfd_backends INTERFACE include)
+# The registration of the backends (backend_table.hpp) is libs/cfd_backends'.
 add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_topology.cpp src/fv_jet.cpp
   src/fv_momentum.cpp src/fv_projection.cpp src/fv_scalars.cpp src/fv_exchange.cpp
   src/fv_multigrid.cpp src/blocking.cpp
@@ -17,8 +13,8 @@ target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
 add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/fv_distributor.cpp src/geometry_blocking.cpp
   src/fv_checkpoint.cpp)
 target_include_directories(wurster_cfd PUBLIC include)
-target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_config wurster_proto
-  wurster_geometry_config PRIVATE wurster_checkpoint wurster_warnings)
+target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_cfd_backends wurster_config
+  wurster_proto wurster_geometry_config PRIVATE wurster_checkpoint wurster_warnings)
 
 # Protocol side (CfdNode) and the standalone driver, which writes the gas fields itself
 # (HDF5 output, wurster_io, linked here only).

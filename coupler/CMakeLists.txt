@@ -1,22 +1,11 @@
-# coupler: grid, exchange kernels (Eigen + drag), the run loop, and the executable.
-# OpenMP: the per-particle part of the force evaluation runs on all cores (the nodes wait
-# for the coupler then); the cell sums stay serial, so results do not depend on threads.
-find_package(OpenMP REQUIRED COMPONENTS CXX)
-# The mapping methods: one file each in src/mappings/ (registered in src/mapping_registry.cpp).
-file(GLOB WURSTER_MAPPING_METHODS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/mappings/*.cpp)
-add_library(wurster_exchange STATIC src/coupling_grid.cpp src/exchange.cpp src/mapping.cpp
-  src/mapping_registry.cpp ${WURSTER_MAPPING_METHODS} src/gas_walls.cpp src/coating.cpp
-  src/balance_check.cpp)
-target_include_directories(wurster_exchange PUBLIC include)
-target_link_libraries(wurster_exchange PUBLIC Eigen3::Eigen wurster_drag
-  PRIVATE OpenMP::OpenMP_CXX wurster_warnings)
-
+# coupler: the run loop and the executable, on the exchange kernels of libs/exchange.
 # The run loop and its parts, each in its own file (coupler.cpp drives them): the run
 # session, the exchange step, the drying link, the run output and balances, the
 # checkpoint, the timings, and the coupling schemes (registered by name).
 add_library(wurster_coupler STATIC src/coupler.cpp src/session.cpp src/exchange_step.cpp
   src/drying_link.cpp src/run_output.cpp src/run_balances.cpp src/coupler_checkpoint.cpp
   src/timings.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp)
+target_include_directories(wurster_coupler PUBLIC include)
 target_link_libraries(wurster_coupler
   PUBLIC wurster_exchange wurster_transport wurster_config wurster_messages wurster_io
   PRIVATE wurster_checkpoint wurster_runconfig wurster_warnings)
@@ -24,16 +13,6 @@ target_link_libraries(wurster_coupler
 add_executable(coupler src/main.cpp)
 target_link_libraries(coupler PRIVATE wurster_coupler wurster_runconfig wurster_io wurster_cli
   wurster_warnings)
-
-add_executable(coupler_tests tests/coupler_tests.cpp)
-target_link_libraries(coupler_tests PRIVATE wurster_exchange OpenMP::OpenMP_CXX GTest::gtest_main wurster_warnings)
-gtest_discover_tests(coupler_tests)
-
-# The mapping methods against their references, and the schema built from their table.
-add_executable(coupler_mapping_tests tests/mapping_tests.cpp)
-target_link_libraries(coupler_mapping_tests PRIVATE wurster_exchange wurster_runconfig
-  GTest::gtest_main wurster_warnings)
-gtest_discover_tests(coupler_mapping_tests TEST_PREFIX "coupler.")
 
 # The run loop through the in-process channel with fake nodes (node::serve in threads).
 add_executable(coupler_run_loop_tests tests/run_loop_tests.cpp)

@@ -4,13 +4,10 @@ add_library(wurster_drying STATIC src/lumped_heat.cpp src/properties.cpp src/tra
   src/film_drying.cpp src/spray.cpp)
 target_include_directories(wurster_drying PUBLIC include)
 # The spray cone is libs/geometry's (one definition with the analysis regions).
-target_link_libraries(wurster_drying PUBLIC wurster_geometry PRIVATE wurster_warnings)
-
 # The registration of the drying models and transfer correlations (drying_models.hpp) is
-# header-only and standard-library-only: the config schema (libs/runconfig) reads it through
-# this interface target without linking any drying-node library.
-add_library(wurster_drying_models INTERFACE)
-target_include_directories(wurster_drying_models INTERFACE include)
+# libs/drying_models' (header-only; the config schema reads it too).
+target_link_libraries(wurster_drying PUBLIC wurster_geometry wurster_drying_models
+  PRIVATE wurster_warnings)
 
 # Protocol side: DryingNode and the drying models with their checkpoints. Each model is one
 # file in src/models/ (registered in drying_models.hpp), picked up here without a new line.

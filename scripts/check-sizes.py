@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The size check (test style.sizes; issue 19's size rules).
 
-In coupler/, cfd-node/, dem-node/ and drying-node/ (their tests/ and bench/ folders aside;
+In coupler/, cfd-node/, dem-node/, drying-node/ and libs/exchange/ (the coupler's kernels,
+moved out of coupler/; their tests/ and bench/ folders aside;
 generated code lives in the build tree, not there) no C++ source or header is over
 800 lines and no function is over 120 lines. A function's length is counted from the first
 line of its definition (the line that names it) to its closing brace, both included; a
@@ -33,7 +34,9 @@ import subprocess
 import sys
 import tempfile
 
-DIRS = ("coupler", "cfd-node", "dem-node", "drying-node")
+# libs/exchange: the coupler's exchange kernels, moved out of coupler/ (the rules moved with
+# them).
+DIRS = ("coupler", "cfd-node", "dem-node", "drying-node", os.path.join("libs", "exchange"))
 SKIP = ("tests", "bench")  # folders inside DIRS the rules leave aside
 EXTENSIONS = (".cpp", ".cc", ".hpp", ".h")
 MAX_FILE_LINES = 800

@@ -5,7 +5,7 @@
 Scans the C++ sources of coupler/ and libs/exchange/ (tests/ aside) for string literals
 that are config keys of a solver's section, cfd.*, dem.* or drying.*, and for literals that
 name a gas backend or a drying model (the names are read from their registration tables,
-cfd-node's backend_table.hpp and drying-node's drying_models.hpp, so a new backend or model
+libs/cfd_backends' backend_table.hpp and libs/drying_models' drying_models.hpp, so a new backend or model
 is covered without editing this script). Each solver tells the coupler what it needs in its
 Ready message instead (GasFields for cfd-node, DryingState.report for drying-node).
 
@@ -32,8 +32,10 @@ SKIP = ("tests",)
 EXTENSIONS = (".cpp", ".cc", ".hpp", ".h")
 ALLOWED = {"drying.enabled", "dem.substeps"}
 TABLES = (
-    (os.path.join("cfd-node", "include", "wurster", "cfd", "backend_table.hpp"), "BackendInfo"),
-    (os.path.join("drying-node", "include", "wurster", "drying", "drying_models.hpp"), "ModelInfo"),
+    (os.path.join("libs", "cfd_backends", "include", "wurster", "cfd", "backend_table.hpp"),
+     "BackendInfo"),
+    (os.path.join("libs", "drying_models", "include", "wurster", "drying", "drying_models.hpp"),
+     "ModelInfo"),
 )
 KEY = re.compile(r'"((?:cfd|dem|drying)\.[A-Za-z0-9_.]*)"')
 LITERAL = re.compile(r'"([A-Za-z0-9_]+)"')

@@ -169,3 +169,13 @@ set_tests_properties(style.clang_format PROPERTIES TIMEOUT 120 LABELS style)
 add_test(NAME style.sizes COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-sizes.py)
 add_test(NAME style.sizes_selftest COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-sizes.py --self-test)
 set_tests_properties(style.sizes style.sizes_selftest PROPERTIES TIMEOUT 60 LABELS style)
+
+# Layering (issue 19): no target in libs/ links a target of coupler/, cfd-node/, dem-node/ or
+# drying-node/; read from the link graph the top-level CMakeLists.txt writes at configure
+# time. The self-test shows the check catches such a link.
+add_test(NAME libs.link_no_node_target
+         COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py ${CMAKE_BINARY_DIR})
+add_test(NAME libs.link_no_node_target_selftest
+         COMMAND ${WURSTER_PYTHON} ${CMAKE_SOURCE_DIR}/scripts/check-layering.py --self-test)
+set_tests_properties(libs.link_no_node_target libs.link_no_node_target_selftest
+                     PROPERTIES TIMEOUT 60 LABELS style)

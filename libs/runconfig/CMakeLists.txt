@@ -4,9 +4,9 @@ add_library(wurster_runconfig STATIC src/run_schema.cpp src/dem_schema.cpp src/c
 target_include_directories(wurster_runconfig PUBLIC include)
 # wurster_contact_models (libs/contact_models) names the contact sub-models the dem.* keys
 # offer: the same table the DEM kernel uses, without linking it. wurster_cfd_backends and
-# wurster_drying_models (header-only, no library on the link line) the gas backends of
-# cfd.backend and the drying models and transfer correlations of the drying.* keys;
-# wurster_exchange (coupler) the mapping methods of coupling.mapping.
+# wurster_drying_models (libs/, header-only, no library on the link line) the gas backends
+# of cfd.backend and the drying models and transfer correlations of the drying.* keys;
+# wurster_exchange (libs/exchange) the mapping methods of coupling.mapping.
 target_link_libraries(wurster_runconfig PUBLIC wurster_config
   PRIVATE wurster_drag wurster_contact_models wurster_cfd_backends wurster_drying_models
   wurster_exchange wurster_warnings)

@@ -317,7 +317,7 @@ void check_cfd_fv(const config::Config& cfg) {
 }
 
 // The parameter block of each backend, found by the prefix its registration names
-// (BackendInfo::keys, cfd-node/include/wurster/cfd/backend_table.hpp), with its cross-key
+// (BackendInfo::keys, libs/cfd_backends/include/wurster/cfd/backend_table.hpp), with its cross-key
 // checks (none: nullptr).
 struct KeyBlock {
   const char* keys;

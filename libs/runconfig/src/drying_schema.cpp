@@ -45,7 +45,7 @@ void add_param_blocks(Schema& s, const std::string& prefix, const std::string& c
 void add_drying(Schema& s) {
   s.add_bool("drying.enabled", false, "Start the drying-node and exchange heat with the particles");
   // The models and their parameter blocks (drying.<model>.<param>) come from the drying
-  // node's registration (drying-node/include/wurster/drying/drying_models.hpp).
+  // node's registration (libs/drying_models/include/wurster/drying/drying_models.hpp).
   const auto& models = drying::drying_model_infos();
   s.add_choice("drying.model", models.front().name, names_of(models),
                "Per-particle model: " + choice_docs(models));

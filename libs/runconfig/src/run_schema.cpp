@@ -210,8 +210,8 @@ void check_cross_keys(const config::Config& cfg) {
 // parses, with every key "set") says what is in force: with a vessel its base is the floor,
 // so the plane floor is off unless the file set it (check_dem refuses that combination).
 // With the parallel scheme the DEM and a threaded gas backend (one whose registration names
-// its threads key, cfd-node/include/wurster/cfd/backend_table.hpp) run at the same time, so
-// each gets half of the cores unless the file says otherwise (0 = all cores would put two
+// its threads key, libs/cfd_backends/include/wurster/cfd/backend_table.hpp) run at the same time,
+// so each gets half of the cores unless the file says otherwise (0 = all cores would put two
 // threads on every core; results do not depend on either thread count).
 void apply_implied_values(config::Config& cfg) {
   if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {

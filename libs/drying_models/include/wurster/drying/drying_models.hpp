@@ -3,7 +3,7 @@
 // correlations (drying.film.transfer): name, one-line doc with the paper and equation, and
 // parameter block of each. Standard library only and header-only, so that the config schema
 // (libs/runconfig) offers the same names and parameter keys as drying-node without linking
-// it (compare dem-node's contact_models.hpp).
+// it (like libs/contact_models).
 //
 // A model's parameters become the config keys drying.<model>.<param> (a correlation's
 // drying.film.<correlation>.<param>), with the default, unit, doc and range declared here,

@@ -3,7 +3,7 @@
 // coupling fields. Model A of docs/models/drag.md, conventions: F_i = K_p (u - v_i) - V_p grad p.
 //
 // Particle-to-grid mapping is chosen by name (coupling.mapping) from the registered methods
-// (mapping_registry.hpp; each method's doc is in its entry, coupler/src/mappings/).
+// (mapping_registry.hpp; each method's doc is in its entry, libs/exchange/src/mappings/).
 // Weights of a particle always sum to exactly 1 (up to round-off), so solid volume and drag
 // momentum are conserved by construction, near the grid boundary too. The gas fraction a
 // particle sees is the same weighted average of its cells, and its drag terms go back to

@@ -2,7 +2,7 @@
 // The registration of the gas-solver backends (cfd.backend): name, one-line doc, parameter
 // block and what each supports. Standard library only and header-only, so that the config
 // schema (libs/runconfig) offers the same names, and reads what a backend supports, without
-// linking cfd-node (compare dem-node's contact_models.hpp). The factories are called only
+// linking cfd-node (like libs/contact_models). The factories are called only
 // by cfd-node (register_builtin_backends, backend.hpp).
 //
 // Adding a gas backend (docs/architecture.md, "Adding a gas backend"): its own files (a

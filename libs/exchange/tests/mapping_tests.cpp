@@ -1,7 +1,7 @@
 // The mapping-method registry (mapping_registry.hpp): every registered method against its
 // own reference (written here from the method's definition, by brute force and without
 // the library's shortcuts), the parameter checks, and the config schema built from the
-// same table. Adding a method: its file in coupler/src/mappings/, its line in
+// same table. Adding a method: its file in libs/exchange/src/mappings/, its line in
 // register_builtin_mappings, and its entry in reference_table() below.
 #include <gtest/gtest.h>
 

@@ -10,7 +10,7 @@
 
 namespace wurster::coupler {
 
-// Each built-in method's entry, defined in its file coupler/src/mappings/<name>.cpp.
+// Each built-in method's entry, defined in its file libs/exchange/src/mappings/<name>.cpp.
 MappingMethod pcm_mapping();
 MappingMethod divided_mapping();
 MappingMethod gaussian_mapping();

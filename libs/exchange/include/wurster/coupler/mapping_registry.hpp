@@ -1,13 +1,13 @@
 #pragma once
 // Particle-to-grid mapping methods, registered by name (coupling.mapping) like the drag laws:
-// each method is one file in coupler/src/mappings/ that returns its entry (name, doc,
+// each method is one file in libs/exchange/src/mappings/ that returns its entry (name, doc,
 // parameter block, the function that maps a range of particles), listed in
-// register_builtin_mappings (coupler/src/mapping_registry.cpp), with its regression entry
-// in coupler/tests/mapping_tests.cpp. The config schema (libs/runconfig) builds the
+// register_builtin_mappings (libs/exchange/src/mapping_registry.cpp), with its regression entry
+// in libs/exchange/tests/mapping_tests.cpp. The config schema (libs/runconfig) builds the
 // coupling.mapping choices and the coupling.<method>.<parameter> keys from this table.
 //
 // A method gives each particle a list of (cell, weight) shares, repeats allowed and not
-// normalised; the common driver (coupler/src/mapping_rows.hpp) merges repeated cells and
+// normalised; the common driver (libs/exchange/src/mapping_rows.hpp) merges repeated cells and
 // normalises the weights to sum to 1, so solid volume and drag momentum are conserved by
 // every method. The driver is a template over the method: its per-particle function is
 // inlined into the loop, and the registry's function pointer is called once per chunk of

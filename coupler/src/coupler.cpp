@@ -157,6 +157,10 @@ struct Coupler::Impl {
       }
       exchange->set_warned_clamp(saved->warned_clamp);
       output->balances().totals() = saved->totals;
+    } else {
+      // The first particles, whole: after a step the scheme has moved their diameters and
+      // densities into the DEM's reply (complete_state, properties_unchanged).
+      output->balances().set_start(particles);
     }
     output->open(exchange->grid(), exchange->open_cells(), saved ? &saved->output : nullptr,
                  session.step());
@@ -268,7 +272,7 @@ struct Coupler::Impl {
       timings.drying += seconds(Clock::now() - t0);
       timings.drying_busy += dry_reply.busy_seconds();
       add_phases(timings, "drying", dry_reply.phase_seconds());
-      output->balances().account(dt, particles, drying);
+      output->balances().account(dt, drying);
     }
 
     ++timings.steps;

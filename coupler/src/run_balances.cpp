@@ -23,16 +23,19 @@ BalanceOptions BalanceOptions::from(const config::Config& cfg, const v1::DryingR
 RunBalances::RunBalances(BalanceOptions options, bool gas_balance, std::string path)
     : options_(options), gas_balance_(gas_balance), path_(std::move(path)) {}
 
-void RunBalances::account(double dt, const v1::ParticleState& particles,
-                          const v1::DryingState& drying) {
+void RunBalances::set_start(const v1::ParticleState& particles) {
+  start_liquid_ = 0;
+  for (int i = 0; i < particles.diameter_size(); ++i) {
+    const double d = particles.diameter(i);
+    start_liquid_ +=
+        options_.initial_liquid * particles.density(i) * std::numbers::pi * d * d * d / 6;
+  }
+}
+
+void RunBalances::account(double dt, const v1::DryingState& drying) {
   auto& t = totals_;
   if (t.initial_liquid < 0) {
-    t.initial_liquid = 0;
-    for (int i = 0; i < particles.diameter_size(); ++i) {
-      const double d = particles.diameter(i);
-      t.initial_liquid +=
-          options_.initial_liquid * particles.density(i) * std::numbers::pi * d * d * d / 6;
-    }
+    t.initial_liquid = start_liquid_;
   }
   for (int i = 0; i < drying.spray_received_size(); ++i) {
     t.deposited += drying.spray_received(i) * dt;

@@ -43,9 +43,11 @@ class RunBalances {
   /// `gas_balance`: cfd-node reports a GasBalance (the global columns are written).
   RunBalances(BalanceOptions options, bool gas_balance, std::string path);
 
-  /// Adds a drying step of `dt` to the totals (the particles of the step for the initial
-  /// liquid, the first time).
-  void account(double dt, const v1::ParticleState& particles, const v1::DryingState& drying);
+  /// The liquid on `particles` (the run's first, with their diameters and densities) at the
+  /// start, counted from the first drying step on (DryingTotals::initial_liquid).
+  void set_start(const v1::ParticleState& particles);
+  /// Adds a drying step of `dt` to the totals.
+  void account(double dt, const v1::DryingState& drying);
 
   /// Writes one row and checks it; returns the messages to warn with, and sets `failure`
   /// (strict mode) when a balance does not close. Nothing without drying.
@@ -66,6 +68,7 @@ class RunBalances {
   bool gas_balance_;
   std::string path_;
   DryingTotals totals_;
+  double start_liquid_ = 0;  // kg, set_start's
   std::unique_ptr<std::ofstream> csv_;
   std::optional<BalanceWatch> watch_;
 };

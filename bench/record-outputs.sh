@@ -25,9 +25,19 @@ cases=(
   "packed_divided|$ti/packed-bed.yaml|run.end_time=0.01 coupling.mapping=divided"
   "fluidized_gaussian|$ti/fluidized-bed.yaml|run.end_time=0.01 coupling.mapping=gaussian run.scheme=parallel"
   "coarse_divided|$ti/coarse-coupling.yaml|run.end_time=0.01 coupling.mapping=divided"
+  # What drying-node tells the coupler in its Ready (initial liquid, coating density, size
+  # classes; a model without film, with and without the gas's scalars).
+  "tube_spray_wet|$ti/tube-spray.yaml|run.end_time=0.03 drying.film.initial_liquid=0.02 drying.film.polymer_density=1100 drying.coating.size_threshold=1.7e-3"
+  "tube_lumped|$out/configs/lumped-tube-spray.yaml|run.end_time=0.03"
+  "quickstart_lumped|$out/configs/lumped-default.yaml|run.end_time=0.01"
 )
 want=("$@")
-mkdir -p "$out"
+mkdir -p "$out/configs"
+# The lumped_heat cases: the film cases with the film model's keys taken out.
+for f in "$ti/tube-spray.yaml" "$here/../configs/default.yaml"; do
+  sed -e 's/^  model: film$/  model: lumped_heat/' -e '/^  film: /d' -e '/^  spray: /d' "$f" \
+    >"$out/configs/lumped-$(basename "$f")"
+done
 for c in "${cases[@]}"; do
   IFS='|' read -r name cfg sets <<<"$c"
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " =~ " $name " ]]; then continue; fi

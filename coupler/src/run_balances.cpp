@@ -9,12 +9,12 @@
 
 namespace wurster::coupler {
 
-BalanceOptions BalanceOptions::from_config(const config::Config& cfg) {
+BalanceOptions BalanceOptions::from(const config::Config& cfg, const v1::DryingReport& drying) {
   BalanceOptions o;
   o.enabled = cfg.get_bool("drying.enabled");
-  o.film = cfg.get_string("drying.model") == "film";
-  o.initial_liquid = o.film ? cfg.get_double("drying.film.initial_liquid") : 0.0;
-  o.polymer_fraction = o.film ? cfg.get_double("drying.spray.polymer_fraction") : 0.0;
+  o.pellet_enthalpy = drying.pellet_enthalpy();
+  o.initial_liquid = drying.initial_liquid();
+  o.solids_fraction = drying.spray_solids_fraction();
   o.tolerance = cfg.get_double("run.balance_tolerance");
   o.strict = cfg.get_bool("run.strict_balances");
   return o;
@@ -23,16 +23,19 @@ BalanceOptions BalanceOptions::from_config(const config::Config& cfg) {
 RunBalances::RunBalances(BalanceOptions options, bool gas_balance, std::string path)
     : options_(options), gas_balance_(gas_balance), path_(std::move(path)) {}
 
-void RunBalances::account(double dt, const v1::ParticleState& particles,
-                          const v1::DryingState& drying) {
+void RunBalances::set_start(const v1::ParticleState& particles) {
+  start_liquid_ = 0;
+  for (int i = 0; i < particles.diameter_size(); ++i) {
+    const double d = particles.diameter(i);
+    start_liquid_ +=
+        options_.initial_liquid * particles.density(i) * std::numbers::pi * d * d * d / 6;
+  }
+}
+
+void RunBalances::account(double dt, const v1::DryingState& drying) {
   auto& t = totals_;
   if (t.initial_liquid < 0) {
-    t.initial_liquid = 0;
-    for (int i = 0; i < particles.diameter_size(); ++i) {
-      const double d = particles.diameter(i);
-      t.initial_liquid +=
-          options_.initial_liquid * particles.density(i) * std::numbers::pi * d * d * d / 6;
-    }
+    t.initial_liquid = start_liquid_;
   }
   for (int i = 0; i < drying.spray_received_size(); ++i) {
     t.deposited += drying.spray_received(i) * dt;
@@ -92,7 +95,7 @@ std::vector<std::string> RunBalances::write(double time, std::uint64_t step, std
     liquid += drying.liquid_mass(i);
     coating += drying.coating_mass(i);
   }
-  const double solvent_in = t.deposited * (1 - options_.polymer_fraction);
+  const double solvent_in = t.deposited * (1 - options_.solids_fraction);
   const double init = std::max(t.initial_liquid, 0.0);
   const double residual = (init + solvent_in) - (liquid + t.vapour);
   out << time << ',' << t.sprayed << ',' << t.overspray << ',' << t.deposited << ',' << solvent_in
@@ -103,7 +106,7 @@ std::vector<std::string> RunBalances::write(double time, std::uint64_t step, std
   checks.push_back(
       {"solvent (pellets)", "kg", residual, init + solvent_in + liquid + std::abs(t.vapour)});
   const double e0 = drying.initial_enthalpy(), e1 = drying.pellet_enthalpy();
-  if (options_.film) {
+  if (options_.pellet_enthalpy) {
     // The pellets' own energy: initial + spray - heat and vapour enthalpy given = now.
     const double e_res = e0 + t.spray_enthalpy - t.heat_to_gas - t.vapour_enthalpy - e1;
     checks.push_back({"energy (pellets)", "J", e_res,

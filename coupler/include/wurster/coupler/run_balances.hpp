@@ -26,15 +26,16 @@ struct DryingTotals {
   double initial_liquid = -1;  ///< < 0 until computed from the first particles
 };
 
-/// What the balances read of the drying model's config.
+/// What the balances need: the run's tolerance, and what drying-node reported of its model.
 struct BalanceOptions {
-  bool enabled = false;         ///< drying.enabled
-  bool film = false;            ///< drying.model = film
-  double initial_liquid = 0;    ///< drying.film.initial_liquid (film), kg/kg
-  double polymer_fraction = 0;  ///< drying.spray.polymer_fraction (film)
-  double tolerance = 0;         ///< run.balance_tolerance
-  bool strict = false;          ///< run.strict_balances
-  static BalanceOptions from_config(const config::Config& cfg);
+  bool enabled = false;          ///< drying.enabled
+  bool pellet_enthalpy = false;  ///< DryingReport.pellet_enthalpy: check the pellets' energy
+  double initial_liquid = 0;     ///< DryingReport.initial_liquid, kg/kg
+  double solids_fraction = 0;    ///< DryingReport.spray_solids_fraction
+  double tolerance = 0;          ///< run.balance_tolerance
+  bool strict = false;           ///< run.strict_balances
+  /// `drying`: the drying-node's DryingReport (empty when drying is off).
+  static BalanceOptions from(const config::Config& cfg, const v1::DryingReport& drying);
 };
 
 class RunBalances {
@@ -42,9 +43,11 @@ class RunBalances {
   /// `gas_balance`: cfd-node reports a GasBalance (the global columns are written).
   RunBalances(BalanceOptions options, bool gas_balance, std::string path);
 
-  /// Adds a drying step of `dt` to the totals (the particles of the step for the initial
-  /// liquid, the first time).
-  void account(double dt, const v1::ParticleState& particles, const v1::DryingState& drying);
+  /// The liquid on `particles` (the run's first, with their diameters and densities) at the
+  /// start, counted from the first drying step on (DryingTotals::initial_liquid).
+  void set_start(const v1::ParticleState& particles);
+  /// Adds a drying step of `dt` to the totals.
+  void account(double dt, const v1::DryingState& drying);
 
   /// Writes one row and checks it; returns the messages to warn with, and sets `failure`
   /// (strict mode) when a balance does not close. Nothing without drying.
@@ -65,6 +68,7 @@ class RunBalances {
   bool gas_balance_;
   std::string path_;
   DryingTotals totals_;
+  double start_liquid_ = 0;  // kg, set_start's
   std::unique_ptr<std::ofstream> csv_;
   std::optional<BalanceWatch> watch_;
 };

@@ -452,36 +452,48 @@ std::string join_lines(const std::vector<std::string>& v, const std::string& sep
 // Nested keys of a config file, in the order given (a key given again keeps its place and
 // takes the new value).
 struct Tree {
-  std::vector<std::pair<std::string, Tree>> kids;
+  // A child: its key and its subtree. Declared here and defined below, where Tree is
+  // complete: a std::pair<std::string, Tree> member type would need Tree complete already,
+  // which GCC's library lets pass and clang rejects.
+  struct Kid;
+  std::vector<Kid> kids;
   std::string value;  // YAML text of a leaf
 
-  void put(const std::vector<std::string>& path, const std::string& v, std::size_t i = 0) {
-    if (i == path.size()) {
-      value = v;
+  void put(const std::vector<std::string>& path, const std::string& v, std::size_t i = 0);
+  void emit(std::string& out, int indent) const;
+};
+
+struct Tree::Kid {
+  std::string key;
+  Tree tree;
+};
+
+void Tree::put(const std::vector<std::string>& path, const std::string& v, std::size_t i) {
+  if (i == path.size()) {
+    value = v;
+    return;
+  }
+  for (auto& [k, t] : kids) {
+    if (k == path[i]) {
+      t.put(path, v, i + 1);
       return;
     }
-    for (auto& [k, t] : kids) {
-      if (k == path[i]) {
-        t.put(path, v, i + 1);
-        return;
-      }
-    }
-    kids.emplace_back(path[i], Tree{});
-    kids.back().second.put(path, v, i + 1);
   }
+  kids.push_back(Kid{path[i], Tree{}});
+  kids.back().tree.put(path, v, i + 1);
+}
 
-  void emit(std::string& out, int indent) const {
-    for (const auto& [k, t] : kids) {
-      out += std::string(static_cast<std::size_t>(indent), ' ') + k + ":";
-      if (t.kids.empty()) {
-        out += " " + t.value + "\n";
-      } else {
-        out += "\n";
-        t.emit(out, indent + 2);
-      }
+void Tree::emit(std::string& out, int indent) const {
+  for (const auto& [k, t] : kids) {
+    out += std::string(static_cast<std::size_t>(indent), ' ') + k + ":";
+    if (t.kids.empty()) {
+      out += " " + t.value + "\n";
+    } else {
+      out += "\n";
+      t.emit(out, indent + 2);
     }
   }
-};
+}
 
 // An override's text as a YAML value: a list ("[a, b]") and plain words as they are, any
 // other text double-quoted.

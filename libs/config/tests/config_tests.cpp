@@ -62,7 +62,7 @@ std::string override_error(Config& config, const std::string& path, const std::s
 
 #define EXPECT_CONTAINS(haystack, needle)                                                          \
   do {                                                                                             \
-    const std::string h_ = (haystack);                                                             \
+    const std::string& h_ = (haystack);                                                            \
     EXPECT_NE(h_.find(needle), std::string::npos) << "missing: " << (needle) << "\n   in: " << h_; \
   } while (false)
 

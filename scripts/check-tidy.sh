@@ -8,12 +8,21 @@
 #                                            root or absolute; each must be in the build)
 #   scripts/check-tidy.sh -j N               N clang-tidy processes at once (default 2)
 #   scripts/check-tidy.sh -p DIR             the build tree (default: build)
+#   scripts/check-tidy.sh --no-cache         run clang-tidy on every unit, cached or not
 #
 # "The project's" translation units: every entry of compile_commands.json whose source lies
 # in this repository outside the build trees (so generated code, build/proto/gen and
 # build/libs/cli/version.cpp, is left out). Warnings in the project's own headers are
 # reported once, at the header. Output: one line per warning, FILE:LINE:COL: CHECK: MESSAGE,
-# then a count per check. Exit status: 0 clean, 1 warnings (or clang-tidy failed on a
+# then a count per check.
+#
+# Cache (DIR/tidy-cache): a unit's clang-tidy output is kept under a key that hashes
+# everything the output depends on: the clang-tidy version, .clang-tidy, the header filter,
+# the unit's compile command and the unit as clang preprocesses it (its source and every
+# header it includes, with their line markers). A unit whose key is cached is not run
+# again; its stored output, warnings included, is reported as if it had been. Only units
+# that clang-tidy processed without a compiler error are stored. A unit that clang cannot
+# preprocess (or no clang++ beside clang-tidy) is simply run every time. Exit status: 0 clean, 1 warnings (or clang-tidy failed on a
 # file), 2 usage or set-up error.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +34,7 @@ die() { echo "check-tidy: $*" >&2; exit 2; }
 JOBS=2
 BUILD=build
 FILES=()
+USE_CACHE=1
 while [[ $# -gt 0 ]]; do
   case "$1" in
     -j) [[ $# -ge 2 ]] || die "-j needs a number"; JOBS=$2; shift ;;
@@ -36,6 +46,7 @@ while [[ $# -gt 0 ]]; do
       FILES=("$@")
       break
       ;;
+    --no-cache) USE_CACHE=0 ;;
     -h | --help) usage; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
@@ -88,21 +99,92 @@ HEADER_FILTER="^$ROOT/(analysis|bench|coupler|cfd-node|dem-node|drying-node|laun
 
 LOG=$(mktemp -d /tmp/check-tidy.XXXXXX)
 trap 'rm -rf "$LOG"' EXIT
+mkdir "$LOG/hits"
+
+# The cache key of a unit (see the header): printed on stdout, or nothing when clang cannot
+# preprocess the unit.
+CACHE=""
+CLANGXX=""
+if [[ "$USE_CACHE" -eq 1 ]]; then
+  CLANGXX=$(dirname "$(command -v "$CT")")/$(basename "$CT" | sed 's/^clang-tidy/clang++/')
+  if [[ -x "$CLANGXX" ]]; then
+    CACHE="$BUILD/tidy-cache"
+    mkdir -p "$CACHE"
+  else
+    echo "check-tidy: no $CLANGXX beside $CT; running without the cache" >&2
+  fi
+fi
+KEY_SALT=$({
+  "$CT" --version
+  cat .clang-tidy
+  echo "$HEADER_FILTER"
+} | sha256sum | cut -c1-64)
+read -r -d '' KEY_PY <<'EOF' || true
+import hashlib, json, os, re, shlex, subprocess, sys
+db, unit, clangxx, salt = sys.argv[1:5]
+for entry in json.load(open(db)):
+    if os.path.realpath(os.path.join(entry["directory"], entry["file"])) == unit:
+        break
+else:
+    sys.exit(0)
+args = entry.get("arguments") or shlex.split(entry["command"])
+pre, skip = [clangxx], False
+for a in args[1:]:
+    if skip:
+        skip = False
+    elif a in ("-o", "-MF", "-MT", "-MQ"):
+        skip = True
+    elif a not in ("-c", "-MD", "-MMD"):
+        pre.append(a)
+pre += ["-E", "-o", "-"]
+res = subprocess.run(pre, cwd=entry["directory"], capture_output=True)
+if res.returncode != 0:
+    sys.exit(0)
+h = hashlib.sha256()
+for part in (salt, json.dumps(args), entry["directory"]):
+    h.update(part.encode() + b"\0")
+h.update(res.stdout)
+# The preprocessed text has no comments (NOLINT) and not every column as written: the raw
+# bytes of every file it came from, named by its line markers, go into the key as well.
+marker = re.compile(rb'^# [0-9]+ "(.*)"( [0-9])*$')
+files = set()
+for line in res.stdout.splitlines():
+    m = marker.match(line)
+    if m and not m.group(1).startswith(b"<"):
+        files.add(os.path.realpath(os.path.join(entry["directory"], m.group(1).decode())))
+for name in sorted(files):
+    with open(name, "rb") as fh:
+        h.update(name.encode() + b"\0" + hashlib.sha256(fh.read()).digest())
+print(h.hexdigest())
+EOF
+
 t0=$SECONDS
-echo "check-tidy: $CT on ${#units[@]} translation units, $JOBS at a time" >&2
-export CT BUILD HEADER_FILTER LOG
+echo "check-tidy: $CT on ${#units[@]} translation units, $JOBS at a time${CACHE:+, cache $CACHE}" >&2
+export CT BUILD HEADER_FILTER LOG CACHE CLANGXX KEY_SALT KEY_PY DB
 status=0
 # -Wno-error: the build's -Werror would turn clang's warnings (clang-diagnostic-*) into
 # errors, which NOLINT cannot silence; here they stay warnings, and any warning fails.
 printf '%s\0' "${units[@]}" | xargs -0 -n1 -P"$JOBS" bash -c '
   f=$1
-  out="$LOG/$(echo "$f" | tr / _).out"
+  name=$(echo "$f" | tr / _)
+  out="$LOG/$name.out"
+  key=""
+  if [[ -n "$CACHE" ]]; then
+    key=$(python3 -c "$KEY_PY" "$DB" "$f" "$CLANGXX" "$KEY_SALT") || key=""
+    if [[ -n "$key" && -f "$CACHE/$key" ]]; then
+      cp "$CACHE/$key" "$out"
+      touch "$LOG/hits/$name"
+      exit 0
+    fi
+  fi
   if ! "$CT" -p "$BUILD" --quiet --header-filter="$HEADER_FILTER" --extra-arg=-Wno-error \
     "$f" >"$out" 2>"$out.err"; then
     # clang-tidy exits nonzero on a compiler error in the unit (not on warnings).
     echo "check-tidy: clang-tidy failed on $f:" >&2
     cat "$out.err" "$out" >&2
     touch "$LOG/failed"
+  elif [[ -n "$key" ]]; then
+    cp "$out" "$CACHE/$key.$$" && mv "$CACHE/$key.$$" "$CACHE/$key"
   fi
 ' _ || status=1
 [[ -e "$LOG/failed" ]] && status=1
@@ -118,5 +200,6 @@ if [[ "$n" -gt 0 ]]; then
   awk -F': ' '{print $2}' "$LOG/warnings" | sort | uniq -c | sort -rn | sed 's/^/  /' >&2
   status=1
 fi
-echo "check-tidy: ${#units[@]} units in $((SECONDS - t0)) s, $n warnings" >&2
+hits=$(find "$LOG/hits" -type f | wc -l)
+echo "check-tidy: ${#units[@]} units ($hits from the cache) in $((SECONDS - t0)) s, $n warnings" >&2
 exit "$status"

@@ -180,7 +180,7 @@ void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>&
     double uw = 0.0;
     const long ge = fl[e] + (s > 0 ? 1 : 0);
     if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
-      uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
+      uw = setup_.wall_velocity[2 * static_cast<std::size_t>(e) + (ge == 0 ? 0U : 1U)]
                                [static_cast<std::size_t>(d)];
     }
     double dist = 0.5 * h_[e];

@@ -314,8 +314,8 @@ class FvSolver {
   }
   /// Face index of the d-face at (i, j, k) (index along d from 0 to n_d).
   [[nodiscard]] std::size_t face(int d, int i, int j, int k) const {
-    const std::size_t nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-    const std::size_t ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    const std::size_t nx = static_cast<std::size_t>(n_[0]) + (d == 0 ? 1U : 0U);
+    const std::size_t ny = static_cast<std::size_t>(n_[1]) + (d == 1 ? 1U : 0U);
     return static_cast<std::size_t>(i) + nx * (static_cast<std::size_t>(j) + ny * k);
   }
   /// Centre of cell c, m.
@@ -400,8 +400,8 @@ class FvSolver {
   }
   /// (i, j, k) of d-face q and of cell c.
   [[nodiscard]] std::array<int, 3> face_ijk(int d, std::size_t q) const {
-    const auto nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-    const auto ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    const auto nx = static_cast<std::size_t>(n_[0]) + (d == 0 ? 1U : 0U);
+    const auto ny = static_cast<std::size_t>(n_[1]) + (d == 1 ? 1U : 0U);
     return {static_cast<int>(q % nx), static_cast<int>((q / nx) % ny),
             static_cast<int>(q / (nx * ny))};
   }

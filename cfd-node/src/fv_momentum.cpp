@@ -216,7 +216,7 @@ void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>&
         uedge = vf ? van_leer_face(uu, uf, un) : uf;
       } else {
         std::array<long, 3> g = fl;
-        g[e] += 2 * s;
+        g[e] += 2L * s;
         const double uu = velocity_at(d, g, vf);
         uedge = vf ? van_leer_face(uu, un, uf) : un;
       }
@@ -298,7 +298,7 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       double uedge = 0.5 * (uf + un);
       if (limited) {
         uedge = Ue * s >= 0.0 ? van_leer_face(u[qi - s * se], uf, un)
-                              : van_leer_face(u[qi + 2 * s * se], un, uf);
+                              : van_leer_face(u[qi + 2L * s * se], un, uf);
       }
       const double conv = rho * Ue * uedge;
       const double grad = s * (un - uf) / h_[e];

@@ -27,8 +27,8 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
       throw std::invalid_argument("fv: upper corner must exceed the lower corner");
     }
     h_[d] = (setup_.upper[d] - setup_.lower[d]) / static_cast<double>(n_[d]);
-    const bool lo = setup_.sides[2 * d] == SideType::kPeriodic;
-    const bool hi = setup_.sides[2 * d + 1] == SideType::kPeriodic;
+    const bool lo = setup_.sides[2 * static_cast<std::size_t>(d)] == SideType::kPeriodic;
+    const bool hi = setup_.sides[2 * static_cast<std::size_t>(d) + 1] == SideType::kPeriodic;
     if (lo != hi) throw std::invalid_argument("fv: a periodic side needs a periodic opposite side");
     periodic_[d] = lo;
   }

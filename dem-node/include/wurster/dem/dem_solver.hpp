@@ -23,6 +23,7 @@
 // Depends on Eigen, OpenMP and the standard library only.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -380,7 +381,9 @@ class DemSolver {
     // moved less than that since, it cannot touch the wall (triangle inequality) and the
     // contact query is skipped.
     double gap = 0.0;
-    WallSlot slot[kWallSlots];
+    // A std::array, not a C array: for a C array member clang writes the implicit copy as
+    // a loop over a variable named __i0, which bugprone-reserved-identifier reports.
+    std::array<WallSlot, kWallSlots> slot;
   };
   std::vector<std::uint32_t> wall_start_;
   std::vector<WallCandidate> wall_cand_;

@@ -95,7 +95,7 @@ void map_particles(const CouplingGrid& grid, const ParticleView& p, const Mappin
   // parallel over contiguous chunks of particles, each into its own buffer, and joined in
   // chunk order: the same rows as one loop over the particles, for any thread count.
   const auto sn = static_cast<std::int64_t>(n);
-  const std::int64_t chunks = std::min<std::int64_t>(sn, 8 * omp_get_max_threads());
+  const std::int64_t chunks = std::min<std::int64_t>(sn, std::int64_t{8} * omp_get_max_threads());
   std::vector<MappingRows> parts(static_cast<std::size_t>(std::max<std::int64_t>(chunks, 0)));
   std::int64_t first_outside = sn;
   const MappingMethod& method = *options.method;

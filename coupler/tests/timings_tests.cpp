@@ -47,8 +47,8 @@ TEST(PhaseSeconds, CheckpointTextRoundTripsBitwise) {
       {"dem.neighbor", 0.1}, {"cfd.pressure", 1.0 / 3.0}, {"cfd.other", 1e-300}};
   EXPECT_EQ(wc::decode_phases(wc::encode_phases(phases)), phases);
   EXPECT_TRUE(wc::decode_phases("").empty());
-  EXPECT_THROW(wc::decode_phases("dem.pairs 1.0\n"), std::invalid_argument);
-  EXPECT_THROW(wc::decode_phases("dem.pairs\t1.0x\n"), std::invalid_argument);
+  EXPECT_THROW((void)wc::decode_phases("dem.pairs 1.0\n"), std::invalid_argument);
+  EXPECT_THROW((void)wc::decode_phases("dem.pairs\t1.0x\n"), std::invalid_argument);
 }
 
 TEST(TimingsCsv, SegmentColumnIsTheRunLessTheRestartedState) {

@@ -50,11 +50,12 @@ TEST(CouplingGrid, CellOfAndBounds) {
 TEST(CouplingGrid, TrilinearIsExactForLinearFields) {
   const auto g = grid();
   std::vector<double> f(g.size());
+  std::size_t q = 0;  // i + 4 * (j + 5 * k): i runs fastest
   for (int k = 0; k < 6; ++k) {
     for (int j = 0; j < 5; ++j) {
       for (int i = 0; i < 4; ++i) {
         const double x = (i + 0.5) * 0.25, y = (j + 0.5) * 0.4, z = (k + 0.5) * 0.5;
-        f[static_cast<std::size_t>(i + 4 * (j + 5 * k))] = 1 + 2 * x - 3 * y + 0.5 * z;
+        f[q++] = 1 + 2 * x - 3 * y + 0.5 * z;
       }
     }
   }

@@ -81,7 +81,7 @@ class FakeDem final : public wurster::node::NodeLogic {
   v1::Ready init(const wurster::config::Config&) override {
     state_.set_count(2);
     for (int i = 0; i < 2; ++i) {
-      state_.add_id(static_cast<std::uint64_t>(i + 1));
+      state_.add_id(static_cast<std::uint64_t>(i) + 1);
       for (const double x : {0.01, 0.005 + 0.01 * i, 0.01}) state_.add_position(x);
       for (const double v : {kSpeed, 0.0, 0.0}) state_.add_velocity(v);
       state_.add_diameter(2e-3);

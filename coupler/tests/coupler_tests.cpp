@@ -572,9 +572,10 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
       sum += w.weight[k];
       EXPECT_EQ(c.open[w.cell[k]], 1) << "particle " << i << " put volume into a solid cell";
       const std::size_t cell = w.cell[k];
+      const std::size_t layer = cell / 576;  // the cell's k on the 24 x 24 x n grid
       const Eigen::Vector3d xc(-1.2 + (double(cell % 24) + 0.5) * 0.1,
                                -1.2 + (double((cell / 24) % 24) + 0.5) * 0.1,
-                               (double(cell / 576) + 0.5) * 0.1);
+                               (double(layer) + 0.5) * 0.1);
       if (xc.z() > 0.3 && xc.z() < 0.9 && x.z() > 0.3 && x.z() < 0.9) {
         // Nothing crosses the tube wall between particle centre and cell centre.
         EXPECT_EQ(std::hypot(xc.x(), xc.y()) < kTube, inside)

@@ -886,8 +886,9 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
               const Eigen::Vector3d fi = k * slip - std::numbers::pi * d * d * d / 6.0 *
                                                         Eigen::Vector3d(gp[0], gp[1], gp[2]);
               for (std::size_t j = 0; j < 3; ++j) {
-                f0[3 * i + j] = fi[j];
-                d0[3 * i + j] = k * slip[j];
+                const auto e = static_cast<Eigen::Index>(j);
+                f0[3 * i + j] = fi[e];
+                d0[3 * i + j] = k * slip[e];
               }
               kp0[i] = k;
               re0[i] = in.gas_fraction * gv.density * d * in.slip_speed / gv.viscosity;

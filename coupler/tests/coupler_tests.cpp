@@ -1136,7 +1136,8 @@ TEST(Mapping, WeightsAreBitwiseTheSameForAnyThreadCount) {
       EXPECT_TRUE(same_bits(many.weight, one.weight)) << threads;
     }
     Cloud out = cl;
-    out.pos[3 * 1500] = 0.07;  // two particles outside the grid: the lower one is named
+    // Two particles outside the grid: the lower one is named.
+    out.pos[std::size_t{3} * 1500] = 0.07;
     out.pos[3 * 400 + 2] = -0.01;
     for (const int threads : {1, 3}) {
       omp_set_num_threads(threads);

@@ -31,7 +31,7 @@ constexpr double kPi = std::numbers::pi;
 /// A one-sided plane wall for the tests: particles on the side `normal` points to.
 class TestPlane final : public wurster::geometry::Surface {
  public:
-  TestPlane(Vector3d point, Vector3d normal) : p_(point), n_(normal.normalized()) {}
+  TestPlane(const Vector3d& point, const Vector3d& normal) : p_(point), n_(normal.normalized()) {}
   [[nodiscard]] const std::string& name() const override { return name_; }
   [[nodiscard]] std::optional<wurster::geometry::SurfaceContact> nearest(
       const Vector3d& x, double max_distance) const override {
@@ -112,7 +112,7 @@ Collision wall_impact(DemSettings s, double rho, double radius, const Vector3d& 
 }
 
 /// Two identical spheres along x approaching at +-v (spins w1, w2).
-Collision pair_impact(DemSettings s, double rho, double radius, double v, const Vector3d& w1,
+Collision pair_impact(const DemSettings& s, double rho, double radius, double v, const Vector3d& w1,
                       const Vector3d& w2, double dt) {
   DemSolver dem(s);
   const double gap = 2 * v * dt;

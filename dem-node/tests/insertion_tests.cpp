@@ -181,7 +181,7 @@ TEST(DemInsertion, NormalAndLognormalMomentsMatchWithinStatisticalTolerance) {
     // ln d is normal with sigma^2 = ln(1 + s^2/m^2), mu = ln m - sigma^2/2.
     const double sigma = std::sqrt(std::log1p(0.04 / (1.75 * 1.75)));
     const double mu = std::log(1.75e-3) - 0.5 * sigma * sigma;
-    double s = 0.0, s2 = 0.0, sd_lin = 0.0, mean_lin = 0.0;
+    double s = 0.0, s2 = 0.0, mean_lin = 0.0;
     for (const double x : d) {
       s += std::log(x);
       mean_lin += x;
@@ -190,7 +190,6 @@ TEST(DemInsertion, NormalAndLognormalMomentsMatchWithinStatisticalTolerance) {
     mean_lin /= nn;
     for (const double x : d) {
       s2 += (std::log(x) - mean) * (std::log(x) - mean);
-      sd_lin += (x - mean_lin) * (x - mean_lin);
     }
     EXPECT_NEAR(mean, mu, 4.0 * sigma / std::sqrt(nn));
     EXPECT_NEAR(std::sqrt(s2 / (nn - 1.0)), sigma, 4.0 * sigma / std::sqrt(2.0 * (nn - 1.0)));

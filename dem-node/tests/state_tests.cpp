@@ -282,7 +282,7 @@ std::string small_state_file(const std::string& name) {
   st.diameter = {1.75e-3, 1.75e-3};
   st.density = {1500.0, 1500.0};
   st.wall_names = {"floor"};
-  const auto path = temp_path(name);
+  auto path = temp_path(name);
   wurster::dem::write_state_file(path, st);
   return path;
 }
@@ -350,7 +350,7 @@ namespace {
 // of a few kB that claims 2^41 particles.
 std::string claimed_particles_file(const std::string& name, std::uint64_t offset,
                                    std::uint64_t count) {
-  const auto path = temp_path(name);
+  auto path = temp_path(name);
   const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   auto dataset = [&](const char* ds_name, hid_t type, int rank, const void* value) {
     const hsize_t rows = value != nullptr ? 1 : hsize_t{1} << 41;

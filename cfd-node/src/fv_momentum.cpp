@@ -180,7 +180,7 @@ void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>&
     double uw = 0.0;
     const long ge = fl[e] + (s > 0 ? 1 : 0);
     if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
-      uw = setup_.wall_velocity[static_cast<std::size_t>(2 * e + (ge == 0 ? 0 : 1))]
+      uw = setup_.wall_velocity[2 * static_cast<std::size_t>(e) + (ge == 0 ? 0U : 1U)]
                                [static_cast<std::size_t>(d)];
     }
     double dist = 0.5 * h_[e];
@@ -216,7 +216,7 @@ void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>&
         uedge = vf ? van_leer_face(uu, uf, un) : uf;
       } else {
         std::array<long, 3> g = fl;
-        g[e] += 2 * s;
+        g[e] += 2L * s;
         const double uu = velocity_at(d, g, vf);
         uedge = vf ? van_leer_face(uu, un, uf) : un;
       }
@@ -298,7 +298,7 @@ double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const
       double uedge = 0.5 * (uf + un);
       if (limited) {
         uedge = Ue * s >= 0.0 ? van_leer_face(u[qi - s * se], uf, un)
-                              : van_leer_face(u[qi + 2 * s * se], un, uf);
+                              : van_leer_face(u[qi + 2L * s * se], un, uf);
       }
       const double conv = rho * Ue * uedge;
       const double grad = s * (un - uf) / h_[e];

@@ -48,11 +48,12 @@ TEST(CouplingGrid, CellOfAndBounds) {
 TEST(CouplingGrid, TrilinearIsExactForLinearFields) {
   const auto g = grid();
   std::vector<double> f(g.size());
+  std::size_t q = 0;  // i + 4 * (j + 5 * k): i runs fastest
   for (int k = 0; k < 6; ++k) {
     for (int j = 0; j < 5; ++j) {
       for (int i = 0; i < 4; ++i) {
         const double x = (i + 0.5) * 0.25, y = (j + 0.5) * 0.4, z = (k + 0.5) * 0.5;
-        f[static_cast<std::size_t>(i + 4 * (j + 5 * k))] = 1 + 2 * x - 3 * y + 0.5 * z;
+        f[q++] = 1 + 2 * x - 3 * y + 0.5 * z;
       }
     }
   }
@@ -569,9 +570,10 @@ TEST_P(CoarseConservation, SolidVolumeAndMomentumExchangeNearWallsAndAcrossTheTu
       sum += w.weight[k];
       EXPECT_EQ(c.open[w.cell[k]], 1) << "particle " << i << " put volume into a solid cell";
       const std::size_t cell = w.cell[k];
+      const std::size_t layer = cell / 576;  // the cell's k on the 24 x 24 x n grid
       const Eigen::Vector3d xc(-1.2 + (double(cell % 24) + 0.5) * 0.1,
                                -1.2 + (double((cell / 24) % 24) + 0.5) * 0.1,
-                               (double(cell / 576) + 0.5) * 0.1);
+                               (double(layer) + 0.5) * 0.1);
       if (xc.z() > 0.3 && xc.z() < 0.9 && x.z() > 0.3 && x.z() < 0.9) {
         // Nothing crosses the tube wall between particle centre and cell centre.
         EXPECT_EQ(std::hypot(xc.x(), xc.y()) < kTube, inside)
@@ -882,8 +884,9 @@ TEST(Exchange, ForcesAreBitwiseThePerParticleDefinition) {
               const Eigen::Vector3d fi = k * slip - std::numbers::pi * d * d * d / 6.0 *
                                                         Eigen::Vector3d(gp[0], gp[1], gp[2]);
               for (std::size_t j = 0; j < 3; ++j) {
-                f0[3 * i + j] = fi[j];
-                d0[3 * i + j] = k * slip[j];
+                const auto e = static_cast<Eigen::Index>(j);
+                f0[3 * i + j] = fi[e];
+                d0[3 * i + j] = k * slip[e];
               }
               kp0[i] = k;
               re0[i] = in.gas_fraction * gv.density * d * in.slip_speed / gv.viscosity;
@@ -1088,7 +1091,8 @@ TEST(Mapping, WeightsAreBitwiseTheSameForAnyThreadCount) {
       EXPECT_TRUE(same_bits(many.weight, one.weight)) << threads;
     }
     Cloud out = cl;
-    out.pos[3 * 1500] = 0.07;  // two particles outside the grid: the lower one is named
+    // Two particles outside the grid: the lower one is named.
+    out.pos[std::size_t{3} * 1500] = 0.07;
     out.pos[3 * 400 + 2] = -0.01;
     for (const int threads : {1, 3}) {
       omp_set_num_threads(threads);

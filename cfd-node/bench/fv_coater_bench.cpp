@@ -24,8 +24,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -327,6 +329,21 @@ int main(int argc, char** argv) {
   }
   std::printf("max_stable_dt %.4g s (courant %.2f)\n", solver.max_stable_dt(),
               solver.setup().courant);
+  // Bits of the final state (FNV-1a over the face velocities, pressure, T and Y): equal
+  // lines mean bitwise equal results (thread counts, builds).
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&](const std::vector<double>& v) {
+    for (const double x : v) {
+      std::uint64_t b = 0;
+      std::memcpy(&b, &x, sizeof b);
+      for (int i = 0; i < 8; ++i) h = (h ^ ((b >> (8 * i)) & 0xffU)) * 1099511628211ULL;
+    }
+  };
+  for (int d = 0; d < 3; ++d) mix(solver.face_velocity(d));
+  mix(solver.pressure());
+  mix(solver.temperature());
+  mix(solver.vapour_fraction());
+  std::printf("state fingerprint %016llx\n", static_cast<unsigned long long>(h));
   std::printf("%s", backend.summary().c_str());
   return 0;
 }

@@ -5,111 +5,39 @@
 #include <stdexcept>
 #include <utility>
 
+#include "fv_multigrid_rows.hpp"
+
 namespace wurster::cfd {
+
+using namespace mg_detail;
 
 namespace {
 
 constexpr std::size_t kMaxCoarsestCells = 256;  // dense Cholesky below this (setup ~ 1 ms)
 constexpr int kDotBlocks = 64;                  // fixed blocks: sums independent of threads
 
-std::size_t face_index(const std::array<int, 3>& n, int d, int i, int j, int k) {
-  const std::size_t nx = static_cast<std::size_t>(n[0]) + (d == 0 ? 1U : 0U);
-  const std::size_t ny = static_cast<std::size_t>(n[1]) + (d == 1 ? 1U : 0U);
-  return static_cast<std::size_t>(i) +
-         nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
-}
-
-// The couplings of one row of cells (fixed j, k) in y and z: weight row and neighbour row
-// (nullptr for a boundary side, whose weight then enters the diagonal only).
-struct RowCoupling {
-  const double* w[4] = {nullptr, nullptr, nullptr, nullptr};  // y-, y+, z-, z+ weights (index i)
-  long off[4] = {0, 0, 0, 0};  // cell-index offset to the neighbour row
-  bool has[4] = {false, false, false, false};
-};
-
-RowCoupling row_coupling(const MgLevel& L, int j, int k) {
-  RowCoupling rc;
-  const long nx = L.n[0];
-  const long plane = nx * L.n[1];
-  auto side = [&](int slot, int dir, int idx, int nd, long stride, bool upper) {
-    const int other = dir == 1 ? k : j;
-    auto fidx = [&](int m) {
-      return dir == 1 ? face_index(L.n, 1, 0, m, other) : face_index(L.n, 2, 0, other, m);
-    };
-    if (!upper) {
-      if (idx > 0) {
-        rc.w[slot] = &L.w[dir][fidx(idx)];
-        rc.off[slot] = -stride;
-        rc.has[slot] = true;
-      } else if (L.periodic[dir]) {
-        if (nd > 1) {
-          rc.w[slot] = &L.w[dir][fidx(0)];
-          rc.off[slot] = static_cast<long>(nd - 1) * stride;
-          rc.has[slot] = true;
-        }
-      } else {
-        rc.w[slot] = &L.w[dir][fidx(0)];  // boundary: diagonal only
-      }
-    } else {
-      if (idx < nd - 1) {
-        rc.w[slot] = &L.w[dir][fidx(idx + 1)];
-        rc.off[slot] = stride;
-        rc.has[slot] = true;
-      } else if (L.periodic[dir]) {
-        if (nd > 1) {
-          rc.w[slot] = &L.w[dir][fidx(0)];
-          rc.off[slot] = -static_cast<long>(nd - 1) * stride;
-          rc.has[slot] = true;
-        }
-      } else {
-        rc.w[slot] = &L.w[dir][fidx(nd)];
-      }
-    }
-  };
-  side(0, 1, j, L.n[1], nx, false);
-  side(1, 1, j, L.n[1], nx, true);
-  side(2, 2, k, L.n[2], plane, false);
-  side(3, 2, k, L.n[2], plane, true);
-  return rc;
-}
-
-// Sum over the couplings of cell (i, row) of w * x_neighbour (x direction included).
-inline double neighbour_sum(const MgLevel& L, const RowCoupling& rc, const double* wx,
-                            const double* x, long c, int i) {
-  const int nx = L.n[0];
-  double s = 0.0;
-  if (i > 0) {
-    s += wx[i] * x[c - 1];
-  } else if (L.periodic[0] && nx > 1) {
-    s += wx[0] * x[c + nx - 1];
-  }
-  if (i < nx - 1) {
-    s += wx[i + 1] * x[c + 1];
-  } else if (L.periodic[0] && nx > 1) {
-    s += wx[0] * x[c - (nx - 1)];
-  }
-  for (int q = 0; q < 4; ++q) {
-    if (rc.has[q]) s += rc.w[q][i] * x[c + rc.off[q]];
-  }
-  return s;
-}
-
 }  // namespace
 
-double MultigridPcg::dot(const std::vector<double>& a, const std::vector<double>& b) const {
-  const std::size_t n = a.size();
-  double part[kDotBlocks];
+template <class Part>
+double MultigridPcg::block_sum(std::size_t n, Part&& part) const {
+  double sums[kDotBlocks];
 #pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
   for (int blk = 0; blk < kDotBlocks; ++blk) {
     const std::size_t lo = n * static_cast<std::size_t>(blk) / kDotBlocks;
     const std::size_t hi = n * static_cast<std::size_t>(blk + 1) / kDotBlocks;
-    double s = 0.0;
-    for (std::size_t q = lo; q < hi; ++q) s += a[q] * b[q];
-    part[blk] = s;
+    sums[blk] = part(lo, hi);
   }
   double s = 0.0;
-  for (int blk = 0; blk < kDotBlocks; ++blk) s += part[blk];
+  for (int blk = 0; blk < kDotBlocks; ++blk) s += sums[blk];
   return s;
+}
+
+double MultigridPcg::dot(const std::vector<double>& a, const std::vector<double>& b) const {
+  return block_sum(a.size(), [&](std::size_t lo, std::size_t hi) {
+    double s = 0.0;
+    for (std::size_t q = lo; q < hi; ++q) s += a[q] * b[q];
+    return s;
+  });
 }
 
 void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
@@ -457,6 +385,39 @@ void MultigridPcg::build_coarse(MgCoarseLevel& f, MgCoarseLevel& c) {
   assemble(f.agg, f.row, f.col, f.val, f.dir, f.boundary, f.extra, f.coarsen, c);
 }
 
+// The fine level's diagonal from its weights and extra term (the latter copied from
+// `extra` first when given), threaded by planes.
+void MultigridPcg::fine_diagonal(const std::vector<double>* extra) {
+  MgLevel& L = levels_.front();
+  const std::size_t nc = L.cells();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (nc >= par_min_)
+  for (int k = 0; k < L.n[2]; ++k) {
+    for (int j = 0; j < L.n[1]; ++j) {
+      const RowCoupling rc = row_coupling(L, j, k);
+      const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
+      const std::size_t c0 = static_cast<std::size_t>(L.n[0]) *
+                             (static_cast<std::size_t>(j) + static_cast<std::size_t>(L.n[1]) * k);
+      for (int i = 0; i < L.n[0]; ++i) {
+        const std::size_t c = c0 + static_cast<std::size_t>(i);
+        if (extra != nullptr) L.extra[c] = (*extra)[c];
+        double s = L.extra[c];
+        // x: lower face i, upper face i + 1 (periodic wrap: face 0); self-coupling skipped
+        if (i > 0 || !L.periodic[0] || L.n[0] > 1) s += wx[i];
+        if (i == L.n[0] - 1 && L.periodic[0]) {
+          if (L.n[0] > 1) s += wx[0];
+        } else {
+          s += wx[i + 1];
+        }
+        for (int q = 0; q < 4; ++q) {
+          if (rc.w[q] != nullptr) s += rc.w[q][i];
+        }
+        if (!L.active[c] || !(s > 0.0)) s = 1.0;
+        L.diag[c] = s;
+      }
+    }
+  }
+}
+
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
                          std::array<std::vector<double>, 3> w, std::vector<double> extra,
                          std::vector<std::uint8_t> active, int threads,
@@ -486,31 +447,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (nc >= par_min_)
-    for (int k = 0; k < L.n[2]; ++k) {
-      for (int j = 0; j < L.n[1]; ++j) {
-        const RowCoupling rc = row_coupling(L, j, k);
-        const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
-        const std::size_t c0 = static_cast<std::size_t>(L.n[0]) *
-                               (static_cast<std::size_t>(j) + static_cast<std::size_t>(L.n[1]) * k);
-        for (int i = 0; i < L.n[0]; ++i) {
-          const std::size_t c = c0 + static_cast<std::size_t>(i);
-          double s = L.extra[c];
-          // x: lower face i, upper face i + 1 (periodic wrap: face 0); self-coupling skipped
-          if (i > 0 || !L.periodic[0] || L.n[0] > 1) s += wx[i];
-          if (i == L.n[0] - 1 && L.periodic[0]) {
-            if (L.n[0] > 1) s += wx[0];
-          } else {
-            s += wx[i + 1];
-          }
-          for (int q = 0; q < 4; ++q) {
-            if (rc.w[q] != nullptr) s += rc.w[q][i];
-          }
-          if (!L.active[c] || !(s > 0.0)) s = 1.0;
-          L.diag[c] = s;
-        }
-      }
-    }
+    fine_diagonal(nullptr);
     L.red_black = !(L.periodic[2] && L.n[2] > 1 && L.n[2] % 2 != 0);
     L.x.assign(nc, 0.0);
     L.b.assign(nc, 0.0);
@@ -528,14 +465,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     for (const double v : levels_.front().w[d]) pattern.push_back(v != 0.0 ? 1 : 0);
   }
   if (!coarse_.empty() && pattern == pattern_ && n == pattern_n_ && periodic == pattern_periodic_) {
-    refresh_fine_graph();
-    reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front(), threads_,
-               levels_.front().cells() >= par_min_);
-    for (std::size_t l = 1; l < coarse_.size(); ++l) {
-      const MgCoarseLevel& f = coarse_[l - 1];
-      reassemble(f.val, f.dir, f.boundary, f.extra, f.coarsen, coarse_[l]);
-    }
-    factor_coarsest();
+    refresh_hierarchy();
     return;
   }
   pattern_ = std::move(pattern);
@@ -563,6 +493,55 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     coarse_.push_back(std::move(c));
   }
   factor_coarsest();
+}
+
+// The coarse levels' values summed again from the fine level's (structure kept).
+void MultigridPcg::refresh_hierarchy() {
+  refresh_fine_graph();
+  reassemble(g0_val_, g0_dir_, g0_boundary_, g0_extra_, first_c_, coarse_.front(), threads_,
+             levels_.front().cells() >= par_min_);
+  for (std::size_t l = 1; l < coarse_.size(); ++l) {
+    const MgCoarseLevel& f = coarse_[l - 1];
+    reassemble(f.val, f.dir, f.boundary, f.extra, f.coarsen, coarse_[l]);
+  }
+  factor_coarsest();
+}
+
+void MultigridPcg::update(const std::array<std::vector<double>, 3>& w,
+                          const std::vector<double>& extra) {
+  if (levels_.empty()) throw std::logic_error("multigrid: update before setup");
+  MgLevel& F = levels_.front();
+  bool sizes = extra.size() == F.cells();
+  for (int d = 0; d < 3; ++d) sizes = sizes && w[d].size() == F.w[d].size();
+  if (!sizes) throw std::invalid_argument("multigrid: update with arrays of wrong size");
+  // The weights copied in, and compared with the zero pattern of the hierarchy (pattern_:
+  // the active cells, then the faces of d = 0, 1, 2) in the same threaded pass.
+  bool differ = coarse_.empty();
+  std::size_t off = F.cells();
+  for (int d = 0; d < 3; ++d) {
+    const long nf = static_cast<long>(w[d].size());
+    const std::uint8_t* pat = pattern_.data() + off;
+    const double* src = w[d].data();
+    double* dst = F.w[d].data();
+#pragma omp parallel for schedule(static) num_threads(threads_) \
+    reduction(||                                                \
+              : differ) if (F.cells() >= par_min_)
+    for (long q = 0; q < nf; ++q) {
+      dst[q] = src[q];
+      differ = differ || (src[q] != 0.0 ? 1 : 0) != pat[q];
+    }
+    off += static_cast<std::size_t>(nf);
+  }
+  if (differ) {
+    // Another zero pattern: a new hierarchy (setup takes its arrays by value).
+    const std::array<int, 3> n = F.n;
+    const std::array<bool, 3> periodic = F.periodic;
+    std::vector<std::uint8_t> active = F.active;
+    setup(n, periodic, w, extra, std::move(active), threads_, par_min_);
+    return;
+  }
+  fine_diagonal(&extra);
+  refresh_hierarchy();
 }
 
 // Dense Cholesky of the coarsest level (lower, row major); a singular block (a pocket with
@@ -636,10 +615,10 @@ void MultigridPcg::vcycle_coarse(std::size_t l) {
   for (std::size_t i = n; i-- > 0;) relax(i);  // backward Gauss-Seidel
 }
 
-// V-cycle on the fine level for F.b with zero initial guess; result in F.x.
+// V-cycle on the fine level for F.b with zero initial guess (F.x zero on entry); result in
+// F.x.
 void MultigridPcg::vcycle_fine() {
-  MgLevel& L = levels_.front();
-  std::fill(L.x.begin(), L.x.end(), 0.0);
+  MgLevel& L = levels_.front();  // L.x is zero on entry (solve keeps it so)
   smooth(L, 0, 1);
   apply_level(L, L.x, L.r);
   MgCoarseLevel& C = coarse_.front();
@@ -675,8 +654,15 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   const std::size_t n = F.cells();
   if (b.size() != n) throw std::invalid_argument("multigrid: rhs of wrong size");
   x.resize(n, 0.0);
-  for (std::size_t c = 0; c < n; ++c) {
+  const long nl = static_cast<long>(n);
+  const bool par = n >= par_min_;
+  // Every loop below writes its own cells; F.x is zero whenever a V-cycle starts (here, and
+  // in the loops after each V-cycle: vcycle_fine does not clear it).
+#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
+  for (long lc = 0; lc < nl; ++lc) {
+    const auto c = static_cast<std::size_t>(lc);
     if (!F.active[c]) x[c] = 0.0;
+    F.x[c] = 0.0;
   }
   const double bn = std::sqrt(dot(b, b));
   if (!(bn > 0.0)) {
@@ -684,20 +670,33 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     return st;
   }
   apply_level(F, x, q_);
-  for (std::size_t c = 0; c < n; ++c) r_[c] = F.active[c] ? b[c] - q_[c] : 0.0;
-  double rn = std::sqrt(dot(r_, r_));
+  // r = b - A x on the active cells, and |r|^2 summed as dot() sums it.
+  double rn = std::sqrt(block_sum(n, [&](std::size_t lo, std::size_t hi) {
+    double s = 0.0;
+    for (std::size_t c = lo; c < hi; ++c) {
+      r_[c] = F.active[c] ? b[c] - q_[c] : 0.0;
+      s += r_[c] * r_[c];
+    }
+    return s;
+  }));
   auto precondition = [&]() {
     std::swap(F.b, r_);  // the V-cycle reads the residual as its rhs (no copies)
     vcycle_fine();
     std::swap(F.b, r_);
-    std::swap(z_, F.x);  // F.x is cleared by the next V-cycle
+    std::swap(z_, F.x);  // F.x (the last z) is cleared in the next loop over the cells
   };
   if (rn <= tol * bn) {
     st.relative_residual = rn / bn;
     return st;
   }
   precondition();
-  p_ = z_;
+  p_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
+  for (long lc = 0; lc < nl; ++lc) {
+    const auto c = static_cast<std::size_t>(lc);
+    p_[c] = z_[c];
+    F.x[c] = 0.0;
+  }
   double rz = dot(r_, z_);
   int it = 0;
   while (it < max_iterations) {
@@ -705,22 +704,27 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     const double pq = dot(p_, q_);
     if (!(pq > 0.0)) break;
     const double alpha = rz / pq;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
-    for (long c = 0; c < static_cast<long>(n); ++c) {
-      x[static_cast<std::size_t>(c)] += alpha * p_[static_cast<std::size_t>(c)];
-      r_[static_cast<std::size_t>(c)] -= alpha * q_[static_cast<std::size_t>(c)];
-    }
+    // x += alpha p, r -= alpha q, and |r|^2 as dot() sums it, in one pass.
+    rn = std::sqrt(block_sum(n, [&](std::size_t lo, std::size_t hi) {
+      double s = 0.0;
+      for (std::size_t c = lo; c < hi; ++c) {
+        x[c] += alpha * p_[c];
+        r_[c] -= alpha * q_[c];
+        s += r_[c] * r_[c];
+      }
+      return s;
+    }));
     ++it;
-    rn = std::sqrt(dot(r_, r_));
     if (rn <= tol * bn) break;
     precondition();
     const double rz_new = dot(r_, z_);
     const double beta = rz_new / rz;
     rz = rz_new;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
-    for (long c = 0; c < static_cast<long>(n); ++c) {
-      p_[static_cast<std::size_t>(c)] =
-          z_[static_cast<std::size_t>(c)] + beta * p_[static_cast<std::size_t>(c)];
+#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
+    for (long lc = 0; lc < nl; ++lc) {
+      const auto c = static_cast<std::size_t>(lc);
+      p_[c] = z_[c] + beta * p_[c];
+      F.x[c] = 0.0;
     }
   }
   st.iterations = it;

@@ -50,23 +50,36 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   // Made on first use (its type is complete in this file only).
   if (!pcache_) pcache_ = std::make_shared<PressureCache>();
   auto& pc = *pcache_;
-  // The matrix (or hierarchy) is rebuilt only when the coefficients changed: compared in
-  // place with those it was built from, copied only then.
+  // The matrix (or hierarchy) is rebuilt only when the coefficients changed: compared with
+  // those it was built from and copied over them in one threaded pass (exact: any thread
+  // count finds the same).
   const std::size_t nk = k[0].size() + k[1].size() + k[2].size();
-  bool same = pc.ready && pc.k.size() == nk;
-  for (std::size_t d = 0, off = 0; d < 3 && same; off += k[d].size(), ++d) {
-    same = std::equal(k[d].begin(), k[d].end(), pc.k.begin() + static_cast<long>(off));
+  bool changed = !pc.ready || pc.k.size() != nk;
+  pc.k.resize(nk);
+  const std::size_t n0 = k[0].size();
+  const std::size_t n01 = n0 + k[1].size();
+  const long nkl = static_cast<long>(nk);
+  double* kept = pc.k.data();
+  bool differ = false;
+#pragma omp parallel for schedule(static) num_threads(threads_) reduction(|| \
+                                                                          : differ) if (parallel_)
+  for (long lq = 0; lq < nkl; ++lq) {
+    const auto q = static_cast<std::size_t>(lq);
+    const double v = q < n0 ? k[0][q] : (q < n01 ? k[1][q - n0] : k[2][q - n01]);
+    differ = differ || kept[q] != v;
+    kept[q] = v;
   }
+  changed = changed || differ;
   const bool multigrid = setup_.preconditioner == PressurePreconditioner::kMultigrid;
-  if (!same) {
-    if (multigrid) {
+  if (changed) {
+    if (multigrid && pc.ready) {
+      pc.mg.update(k, pinned_diagonal(k));  // same grid and solid cells: only the values
+    } else if (multigrid) {
       pc.mg.setup(n_, periodic_, k, pinned_diagonal(k), open_, threads_,
                   static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells)));
     } else {
       assemble_pressure_matrix(pc, k);
     }
-    pc.k.clear();
-    for (int d = 0; d < 3; ++d) pc.k.insert(pc.k.end(), k[d].begin(), k[d].end());
     pc.ready = true;
   }
   if (multigrid) {
@@ -113,9 +126,13 @@ double FvSolver::pressure_tolerance(double bn) const {
 void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<double>& rhs,
                                         std::vector<double>& phi, FvStats& stats) const {
   auto& b = pc.mg_b;
+  auto& x = pc.mg_x;
   b.resize(ncell_);
-  for_each_index(ncell_, threads_, parallel_,
-                 [&](std::size_t c) { b[c] = open_[c] ? rhs[c] : 0.0; });
+  x.resize(ncell_);
+  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
+    b[c] = open_[c] ? rhs[c] : 0.0;
+    x[c] = 0.0;
+  });
   double mean = 0.0;
   std::size_t nopen = 0;
   for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
@@ -132,8 +149,6 @@ void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<dou
   double bn = 0.0;
   for (const double v : b) bn += v * v;
   bn = std::sqrt(bn);
-  auto& x = pc.mg_x;
-  x.assign(ncell_, 0.0);
   stats.pressure_iterations = 0;
   stats.pressure_error = 0.0;
   if (bn > 0.0) {
@@ -241,8 +256,11 @@ const std::vector<double>& FvSolver::project(double dt, const Bdf2& bdf,
   const auto& coef = sf.coef;
   std::vector<double>& deps = deps_;
   deps.resize(ncell_);
+  std::vector<double>& phi = phi_;
+  phi.resize(ncell_);
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
     deps[c] = (bdf.a0 * eps1[c] + bdf.a1 * eps_[c] + bdf.a2 * eps_old_[c]) / dt;
+    phi[c] = 0.0;
   });
   auto& kf = kf_;
   for (int d = 0; d < 3; ++d) {
@@ -256,28 +274,20 @@ const std::vector<double>& FvSolver::project(double dt, const Bdf2& bdf,
       kf[d][q] = k;
     });
   }
-  // Right-hand side: minus the continuity residual of the predicted velocity.
+  // Right-hand side: minus the continuity residual of the predicted velocity (per cell the
+  // x, y and z fluxes, then the change of eps, in this order).
   std::vector<double>& rhs = rhs_;
   rhs.resize(ncell_);
-  for (int d = 0; d < 3; ++d) {
-    const double area = vol / h_[d];
-    const auto up = static_cast<std::size_t>(fstride_[d][d]);
-    const auto& e = ef1[d];
-    const auto& u = u_[d];
-    for_each_cell([&](std::size_t c, const std::array<int, 3>& f) {
-      if (d == 0) rhs[c] = 0.0;
-      if (!open_[c]) return;
+  for_each_cell([&](std::size_t c, const std::array<int, 3>& f) {
+    rhs[c] = 0.0;
+    if (!open_[c]) return;
+    for (int d = 0; d < 3; ++d) {
       const std::size_t qa = face(d, f);
-      const std::size_t qb = qa + up;
-      rhs[c] -= area * (e[qb] * u[qb] - e[qa] * u[qa]);
-    });
-  }
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
-    if (open_[c]) rhs[c] -= vol * deps[c];
+      const std::size_t qb = qa + static_cast<std::size_t>(fstride_[d][d]);
+      rhs[c] -= vol / h_[d] * (ef1[d][qb] * u_[d][qb] - ef1[d][qa] * u_[d][qa]);
+    }
+    rhs[c] -= vol * deps[c];
   });
-  std::vector<double>& phi = phi_;
-  phi.resize(ncell_);
-  for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { phi[c] = 0.0; });
   solve_pressure(rhs, kf, phi, stats);
   // Correction.
   for (int d = 0; d < 3; ++d) {

@@ -255,8 +255,10 @@ void FvSolver::apply_inlets(const std::vector<double>& eps) {
 }
 
 void FvSolver::apply_inlets_faces(const std::array<std::vector<double>, 3>& ef) {
-  for (int d = 0; d < 3; ++d) {
-    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+  // The inlets' own faces only (no face is in two inlets; inlet_U_ is 0 on every other).
+  for (std::size_t i = 0; i < inlet_faces_.size(); ++i) {
+    const auto d = static_cast<std::size_t>(setup_.inlets[i].side / 2);
+    for (const auto q : inlet_faces_[i]) {
       if (inlet_U_[d][q] != 0.0) u_[d][q] = inlet_scale_ * inlet_U_[d][q] / ef[d][q];
     }
   }

@@ -189,3 +189,35 @@ TEST(FvMultigrid, KeptHierarchyGivesBitwiseTheNewOne) {
   EXPECT_EQ(sk.iterations, sf.iterations);
   EXPECT_EQ(xk, xf);
 }
+
+TEST(FvMultigrid, UpdateGivesBitwiseANewSetup) {
+  // update() with new weights (threaded copy, compare and refresh, on 2 threads) must give
+  // bitwise the solution of a new solver set up with them on one thread: with the same
+  // zero pattern (hierarchy kept) and with another one (the tube's faces opened: set up
+  // anew).
+  const Problem tube = make(true);
+  const Problem open = make(false);
+  Problem scaled = make(true);
+  for (int d = 0; d < 3; ++d) {
+    for (std::size_t q = 0; q < scaled.w[d].size(); ++q) {
+      scaled.w[d][q] *=
+          1.0 + 0.5 * std::sin(0.37 * static_cast<double>(q + 7 * static_cast<std::size_t>(d)));
+    }
+  }
+  const std::size_t n = tube.active.size();
+  const std::vector<double> extra(n, 0.0);
+  wc::MultigridPcg updated;
+  updated.setup({kN, kN, kN}, {false, false, false}, tube.w, extra, tube.active, 2, 1);
+  for (const Problem* next : std::array<const Problem*, 2>{&scaled, &open}) {
+    updated.update(next->w, extra);
+    wc::MultigridPcg fresh;
+    fresh.setup({kN, kN, kN}, {false, false, false}, next->w, extra, next->active, 1, 1);
+    std::vector<double> xu(n, 0.0), xf(n, 0.0);
+    const auto su = updated.solve(next->b, xu, 1e-10, 500);
+    const auto sf = fresh.solve(next->b, xf, 1e-10, 500);
+    EXPECT_EQ(updated.level_nodes(1), fresh.level_nodes(1));
+    EXPECT_EQ(su.iterations, sf.iterations);
+    EXPECT_EQ(xu, xf);
+  }
+  EXPECT_THROW(updated.update(tube.w, std::vector<double>(n + 1, 0.0)), std::invalid_argument);
+}

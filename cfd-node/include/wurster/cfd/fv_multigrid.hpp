@@ -94,6 +94,11 @@ class MultigridPcg {
   void setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
              std::array<std::vector<double>, 3> w, std::vector<double> extra,
              std::vector<std::uint8_t> active, int threads, std::size_t parallel_min_cells = 32768);
+  /// New face weights and extra diagonal on the grid, periodicity, active cells and threads
+  /// of the last setup (sizes as there): the hierarchy is kept while the zero pattern holds
+  /// and its values are summed again, bitwise what setup() gives (else it is set up anew).
+  /// On the kept path every pass is threaded and nothing is allocated.
+  void update(const std::array<std::vector<double>, 3>& w, const std::vector<double>& extra);
   /// Solves A x = b to |r| <= tol |b| (x: initial guess in, solution out).
   MgSolveStats solve(const std::vector<double>& b, std::vector<double>& x, double tol,
                      int max_iterations);
@@ -118,7 +123,13 @@ class MultigridPcg {
   void build_first_coarse();
   static void build_coarse(MgCoarseLevel& f, MgCoarseLevel& c);
   void factor_coarsest();
+  void fine_diagonal(const std::vector<double>* extra);
+  void refresh_hierarchy();
   double dot(const std::vector<double>& a, const std::vector<double>& b) const;
+  // part(lo, hi) (the sum over [lo, hi) in order) over kDotBlocks fixed blocks of [0, n),
+  // threaded, the blocks summed in order: the same for any thread count.
+  template <class Part>
+  double block_sum(std::size_t n, Part&& part) const;
 
   std::vector<MgLevel> levels_;        // the fine level
   std::vector<MgCoarseLevel> coarse_;  // coarse levels, finest first

@@ -9,7 +9,7 @@ add_library(wurster_cfd_backends INTERFACE)
 target_include_directories(wurster_cfd_backends INTERFACE include)
 add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_topology.cpp src/fv_jet.cpp
   src/fv_momentum.cpp src/fv_projection.cpp src/fv_scalars.cpp src/fv_exchange.cpp
-  src/fv_multigrid.cpp src/blocking.cpp
+  src/fv_multigrid.cpp src/fv_team.cpp src/blocking.cpp
   src/porous_screen.cpp src/distributor_plenum.cpp src/distributor_split.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)

@@ -110,6 +110,7 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
                      : pc == "incomplete_cholesky" ? PressurePreconditioner::kIncompleteCholesky
                                                    : PressurePreconditioner::kMultigrid;
   s.threads = static_cast<int>(cfg.get_int("cfd.fv.threads"));
+  s.thread_poll_ns = static_cast<long>(1e9 * cfg.get_double("cfd.fv.thread_poll"));
   s.flux_consistent_drag = cfg.get_string("cfd.fv.drag_face_weighting") == "flux";
   s.pressure_tolerance = cfg.get_double("cfd.fv.pressure_tolerance");
   s.pressure_max_iterations = static_cast<int>(cfg.get_int("cfd.fv.pressure_max_iterations"));

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstddef>
 
+#include "fv_team.hpp"
 #include "wurster/cfd/fv_solver.hpp"
 
 namespace wurster::cfd::fv_detail {
@@ -15,15 +16,6 @@ using Clock = std::chrono::steady_clock;
 
 inline double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// f(i) for i in [0, n), on `threads` threads when `parallel`: for element-wise loops (each
-// i writes its own entries, so the result does not depend on the thread count).
-template <class F>
-void for_each_index(std::size_t n, int threads, bool parallel, F&& f) {
-  const long m = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
-  for (long i = 0; i < m; ++i) f(static_cast<std::size_t>(i));
 }
 
 /// van Leer-limited correction to the upwind value (van Leer 1974, J. Comput. Phys. 14:361):
@@ -51,28 +43,26 @@ void FvSolver::for_each_face(int d, Body&& body, bool threaded) const {
   fn[d] += 1;
   const auto nx = static_cast<std::size_t>(fn[0]);
   const auto ny = static_cast<std::size_t>(fn[1]);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_ && threaded)
-  for (int k = 0; k < fn[2]; ++k) {
+  fv_detail::for_each_dynamic(fn[2], threads_, parallel_ && threaded, [&](int k) {
     for (int j = 0; j < fn[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
       for (int i = 0; i < fn[0]; ++i)
         body(row + static_cast<std::size_t>(i), std::array<int, 3>{i, j, k});
     }
-  }
+  });
 }
 
 template <class Body>
 void FvSolver::for_each_cell(Body&& body) const {
   const auto nx = static_cast<std::size_t>(n_[0]);
   const auto ny = static_cast<std::size_t>(n_[1]);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
+  fv_detail::for_each_dynamic(n_[2], threads_, parallel_, [&](int k) {
     for (int j = 0; j < n_[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
       for (int i = 0; i < n_[0]; ++i)
         body(row + static_cast<std::size_t>(i), std::array<int, 3>{i, j, k});
     }
-  }
+  });
 }
 
 // The largest body(c, f) over the cells (0 when none is larger), threaded as
@@ -81,11 +71,8 @@ template <class Body>
 double FvSolver::max_over_cells(Body&& body) const {
   const auto nx = static_cast<std::size_t>(n_[0]);
   const auto ny = static_cast<std::size_t>(n_[1]);
-  double worst = 0.0;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) \
-    reduction(max                                                   \
-              : worst) if (parallel_)
-  for (int k = 0; k < n_[2]; ++k) {
+  return fv_detail::for_each_dynamic(n_[2], threads_, parallel_, [&](int k) {
+    double worst = 0.0;
     for (int j = 0; j < n_[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
       for (int i = 0; i < n_[0]; ++i) {
@@ -93,8 +80,8 @@ double FvSolver::max_over_cells(Body&& body) const {
             std::max(worst, body(row + static_cast<std::size_t>(i), std::array<int, 3>{i, j, k}));
       }
     }
-  }
-  return worst;
+    return worst;
+  });
 }
 
 // The cells either side of the d-face at f, wrapped where d is periodic (the alias face

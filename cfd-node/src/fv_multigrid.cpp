@@ -6,10 +6,14 @@
 #include <utility>
 
 #include "fv_multigrid_rows.hpp"
+#include "fv_team.hpp"
 
 namespace wurster::cfd {
 
 using namespace mg_detail;
+using fv_detail::any_index;
+using fv_detail::for_each_dynamic;
+using fv_detail::for_each_index;
 
 namespace {
 
@@ -21,12 +25,11 @@ constexpr int kDotBlocks = 64;                  // fixed blocks: sums independen
 template <class Part>
 double MultigridPcg::block_sum(std::size_t n, Part&& part) const {
   double sums[kDotBlocks];
-#pragma omp parallel for schedule(static) num_threads(threads_) if (n >= par_min_)
-  for (int blk = 0; blk < kDotBlocks; ++blk) {
-    const std::size_t lo = n * static_cast<std::size_t>(blk) / kDotBlocks;
-    const std::size_t hi = n * static_cast<std::size_t>(blk + 1) / kDotBlocks;
+  for_each_index(kDotBlocks, threads_, n >= par_min_, [&](std::size_t blk) {
+    const std::size_t lo = n * blk / kDotBlocks;
+    const std::size_t hi = n * (blk + 1) / kDotBlocks;
     sums[blk] = part(lo, hi);
-  }
+  });
   double s = 0.0;
   for (int blk = 0; blk < kDotBlocks; ++blk) s += sums[blk];
   return s;
@@ -46,8 +49,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   const int ny = L.n[1];
   const int nz = L.n[2];
   y.resize(L.cells());
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (L.cells() >= par_min_)
-  for (int k = 0; k < nz; ++k) {
+  for_each_dynamic(nz, threads_, L.cells() >= par_min_, [&](int k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
       const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
@@ -63,7 +65,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
             neighbour_sum(L, rc, wx, x.data(), c, i);
       }
     }
-  }
+  });
 }
 
 void MultigridPcg::apply(const std::vector<double>& x, std::vector<double>& y) const {
@@ -82,9 +84,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
   for (int sw = 0; sw < sweeps; ++sw) {
     for (int half = 0; half < 2; ++half) {
       const int colour = reverse ? 1 - half : half;
-#pragma omp parallel for schedule(dynamic, 1) \
-    num_threads(threads_) if (L.red_black && L.cells() >= par_min_)
-      for (int kk = 0; kk < nz; ++kk) {
+      for_each_dynamic(nz, threads_, L.red_black && L.cells() >= par_min_, [&](int kk) {
         const int k = reverse ? nz - 1 - kk : kk;
         for (int jj = 0; jj < ny; ++jj) {
           const int j = reverse ? ny - 1 - jj : jj;
@@ -109,7 +109,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
             }
           }
         }
-      }
+      });
     }
   }
 }
@@ -197,9 +197,7 @@ void reassemble(const std::vector<double>& val, const std::vector<std::uint8_t>&
   out.val.resize(out.col.size());
   out.diag.resize(out.nodes());
   // Each aggregate and each coupling its own entries (threads change nothing).
-#pragma omp parallel for schedule(static) num_threads(threads) if (parallel)
-  for (long la = 0; la < nc; ++la) {
-    const auto a = static_cast<std::size_t>(la);
+  for_each_index(static_cast<std::size_t>(nc), threads, parallel, [&](std::size_t a) {
     std::array<double, 3> bsum{0.0, 0.0, 0.0};
     double esum = 0.0;
     for (int m = out.mstart[a]; m < out.mstart[a + 1]; ++m) {
@@ -220,7 +218,7 @@ void reassemble(const std::vector<double>& val, const std::vector<std::uint8_t>&
     }
     for (int s = out.row[a]; s < out.row[a + 1]; ++s) sd += out.val[s];
     out.diag[a] = sd > 0.0 ? sd : 1.0;
-  }
+  });
 }
 
 // Couplings, boundary and extra terms of the coarse level `out` (blocks set) from a fine
@@ -347,12 +345,9 @@ void MultigridPcg::refresh_fine_graph() {
   const MgLevel& F = levels_.front();
   const std::size_t m = g0_cell_.size();
   g0_val_.resize(g0_col_.size());
-  const long ne = static_cast<long>(g0_col_.size());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (F.cells() >= par_min_)
-  for (long e = 0; e < ne; ++e) {
-    const auto ue = static_cast<std::size_t>(e);
+  for_each_index(g0_col_.size(), threads_, F.cells() >= par_min_, [&](std::size_t ue) {
     g0_val_[ue] = F.w[g0_dir_[ue]][static_cast<std::size_t>(g0_face_[ue])];
-  }
+  });
   for (auto& b : g0_boundary_) b.assign(m, 0.0);
   for (const auto& b : g0_bnd_) {
     g0_boundary_[b.dir][static_cast<std::size_t>(b.node)] +=
@@ -390,8 +385,7 @@ void MultigridPcg::build_coarse(MgCoarseLevel& f, MgCoarseLevel& c) {
 void MultigridPcg::fine_diagonal(const std::vector<double>* extra) {
   MgLevel& L = levels_.front();
   const std::size_t nc = L.cells();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (nc >= par_min_)
-  for (int k = 0; k < L.n[2]; ++k) {
+  for_each_dynamic(L.n[2], threads_, nc >= par_min_, [&](int k) {
     for (int j = 0; j < L.n[1]; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
       const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
@@ -415,7 +409,7 @@ void MultigridPcg::fine_diagonal(const std::vector<double>* extra) {
         L.diag[c] = s;
       }
     }
-  }
+  });
 }
 
 void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
@@ -523,13 +517,12 @@ void MultigridPcg::update(const std::array<std::vector<double>, 3>& w,
     const std::uint8_t* pat = pattern_.data() + off;
     const double* src = w[d].data();
     double* dst = F.w[d].data();
-#pragma omp parallel for schedule(static) num_threads(threads_) \
-    reduction(||                                                \
-              : differ) if (F.cells() >= par_min_)
-    for (long q = 0; q < nf; ++q) {
-      dst[q] = src[q];
-      differ = differ || (src[q] != 0.0 ? 1 : 0) != pat[q];
-    }
+    differ = any_index(static_cast<std::size_t>(nf), threads_, F.cells() >= par_min_,
+                       [&](std::size_t q) {
+                         dst[q] = src[q];
+                         return (src[q] != 0.0 ? 1 : 0) != pat[q];
+                       }) ||
+             differ;
     off += static_cast<std::size_t>(nf);
   }
   if (differ) {
@@ -625,25 +618,20 @@ void MultigridPcg::vcycle_fine() {
   const std::size_t nf = L.cells();
   // Restriction (sum over the aggregate, P^T) of the residual of the active cells: each
   // aggregate sums its cells in cell order (whatever the thread count).
-  const long na = static_cast<long>(C.nodes());
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
-  for (long a = 0; a < na; ++a) {
+  for_each_index(C.nodes(), threads_, nf >= par_min_, [&](std::size_t a) {
     double s = 0.0;
-    for (int m = C.mstart[static_cast<std::size_t>(a)];
-         m < C.mstart[static_cast<std::size_t>(a) + 1]; ++m) {
+    for (int m = C.mstart[a]; m < C.mstart[a + 1]; ++m) {
       const auto c = static_cast<std::size_t>(g0_cell_[static_cast<std::size_t>(C.members[m])]);
       s += L.b[c] - L.r[c];
     }
-    C.b[static_cast<std::size_t>(a)] = s;
-  }
+    C.b[a] = s;
+  });
   vcycle_coarse(0);
   // Prolongation (piecewise constant, P) to the active cells.
-  const long n = static_cast<long>(nf);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (nf >= par_min_)
-  for (long c = 0; c < n; ++c) {
-    const int a = fine_agg_[static_cast<std::size_t>(c)];
-    if (a >= 0) L.x[static_cast<std::size_t>(c)] += C.x[static_cast<std::size_t>(a)];
-  }
+  for_each_index(nf, threads_, nf >= par_min_, [&](std::size_t c) {
+    const int a = fine_agg_[c];
+    if (a >= 0) L.x[c] += C.x[static_cast<std::size_t>(a)];
+  });
   smooth(L, 1, 1);
 }
 
@@ -654,16 +642,13 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   const std::size_t n = F.cells();
   if (b.size() != n) throw std::invalid_argument("multigrid: rhs of wrong size");
   x.resize(n, 0.0);
-  const long nl = static_cast<long>(n);
   const bool par = n >= par_min_;
   // Every loop below writes its own cells; F.x is zero whenever a V-cycle starts (here, and
   // in the loops after each V-cycle: vcycle_fine does not clear it).
-#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
-  for (long lc = 0; lc < nl; ++lc) {
-    const auto c = static_cast<std::size_t>(lc);
+  for_each_index(n, threads_, par, [&](std::size_t c) {
     if (!F.active[c]) x[c] = 0.0;
     F.x[c] = 0.0;
-  }
+  });
   const double bn = std::sqrt(dot(b, b));
   if (!(bn > 0.0)) {
     std::fill(x.begin(), x.end(), 0.0);
@@ -691,12 +676,10 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
   }
   precondition();
   p_.resize(n);
-#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
-  for (long lc = 0; lc < nl; ++lc) {
-    const auto c = static_cast<std::size_t>(lc);
+  for_each_index(n, threads_, par, [&](std::size_t c) {
     p_[c] = z_[c];
     F.x[c] = 0.0;
-  }
+  });
   double rz = dot(r_, z_);
   int it = 0;
   while (it < max_iterations) {
@@ -720,12 +703,10 @@ MgSolveStats MultigridPcg::solve(const std::vector<double>& b, std::vector<doubl
     const double rz_new = dot(r_, z_);
     const double beta = rz_new / rz;
     rz = rz_new;
-#pragma omp parallel for schedule(static) num_threads(threads_) if (par)
-    for (long lc = 0; lc < nl; ++lc) {
-      const auto c = static_cast<std::size_t>(lc);
+    for_each_index(n, threads_, par, [&](std::size_t c) {
       p_[c] = z_[c] + beta * p_[c];
       F.x[c] = 0.0;
-    }
+    });
   }
   st.iterations = it;
   st.relative_residual = rn / bn;

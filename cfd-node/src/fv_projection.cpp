@@ -58,17 +58,14 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
   pc.k.resize(nk);
   const std::size_t n0 = k[0].size();
   const std::size_t n01 = n0 + k[1].size();
-  const long nkl = static_cast<long>(nk);
+  const double* src[3] = {k[0].data(), k[1].data(), k[2].data()};
   double* kept = pc.k.data();
-  bool differ = false;
-#pragma omp parallel for schedule(static) num_threads(threads_) reduction(|| \
-                                                                          : differ) if (parallel_)
-  for (long lq = 0; lq < nkl; ++lq) {
-    const auto q = static_cast<std::size_t>(lq);
-    const double v = q < n0 ? k[0][q] : (q < n01 ? k[1][q - n0] : k[2][q - n01]);
-    differ = differ || kept[q] != v;
+  const bool differ = any_index(nk, threads_, parallel_, [&](std::size_t q) {
+    const double v = q < n0 ? src[0][q] : (q < n01 ? src[1][q - n0] : src[2][q - n01]);
+    const bool d = kept[q] != v;
     kept[q] = v;
-  }
+    return d;
+  });
   changed = changed || differ;
   const bool multigrid = setup_.preconditioner == PressurePreconditioner::kMultigrid;
   if (changed) {

@@ -39,6 +39,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   threads_ = setup_.threads > 0 ? setup_.threads : omp_get_num_procs();
   parallel_ =
       threads_ > 1 && ncell_ >= static_cast<std::size_t>(std::max(0, setup_.parallel_min_cells));
+  if (parallel_) fv_detail::Team::shared(threads_).set_poll(setup_.thread_poll_ns);
   for (int sd = 0; sd < 6; ++sd) {
     const auto& w = setup_.wall_velocity[static_cast<std::size_t>(sd)];
     const bool moving = w[0] != 0.0 || w[1] != 0.0 || w[2] != 0.0;

@@ -40,9 +40,15 @@ void add_cfd_fv(Schema& s, const config::When& fv) {
                "plain means of face velocities and cell beta (same where eps is uniform)")
       .when = fv;
   s.add_int("cfd.fv.threads", 0, "",
-            "OpenMP threads of the fv momentum and pressure loops (0 = all cores); results are "
+            "Threads of the fv momentum, pressure and scalar loops (0 = all cores); results are "
             "bitwise the same for any count",
             0.0, 1024.0)
+      .when = fv;
+  s.add_double("cfd.fv.thread_poll", 5e-5, "s",
+               "How long an idle fv thread polls for the next loop before it sleeps (adapts "
+               "down where polling keeps failing, a loaded machine; 0 = sleep at once, as "
+               "OMP_WAIT_POLICY=passive); timing only, results are bitwise the same",
+               0.0, 1e-3)
       .when = fv;
   auto& tol = s.add_double("cfd.fv.pressure_tolerance", 1e-8, "",
                            "Pressure-solver residual relative to the face-flux norm", 0.0, 1e-2);

@@ -144,9 +144,12 @@ struct FvSetup {
   /// wall (lid-driven cavity). The component normal to the side must be zero, and a moving
   /// side may carry no inlet.
   std::array<std::array<double, 3>, 6> wall_velocity{};
-  /// OpenMP threads of the momentum, pressure and scalar loops (0: all cores). Results are
-  /// bitwise the same for any count.
+  /// Threads of the momentum, pressure and scalar loops (0: all cores). Results are bitwise
+  /// the same for any count.
   int threads = 0;
+  /// How long an idle thread of those loops polls for the next one before it sleeps, ns
+  /// (the most; less where polling keeps failing); 0: sleeps at once. Timing only.
+  long thread_poll_ns = 50'000;
   /// Loops over fewer cells than this run on one thread (a fork/join costs more than the
   /// work there, much more on a loaded machine); the multigrid applies it per level.
   int parallel_min_cells = 32768;

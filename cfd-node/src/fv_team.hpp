@@ -9,8 +9,9 @@
 // region costs two futex hand-offs (start and join): measured on the 2-core VM at load 14,
 // 19.5 us per empty 2-thread region (best of 20 batches of 500) against 1.9 us when the
 // threads spin first; at about 26 ms of work per substep on 2 threads, 200 regions x 10-20
-// us are 8-15 % of it. A team here polls for a while before it sleeps (as the DEM's
-// barrier does, dem-node/src/integrator.cpp; cfd.fv.thread_poll, default 50 us (5e-5 s): longer
+// us are 8-15 % of it. A team here can poll for a while before it sleeps (as the DEM's
+// barrier does, dem-node/src/integrator.cpp; cfd.fv.thread_poll, 0 by default: on the
+// loaded shared machine polling lost, docs/performance.md; 5e-5 s on a quiet one: longer
 // than the serial pieces between two loops of a substep, most a few us), so a loop that follows
 // another within that time starts and joins without a system call, and a thread whose
 // partner was preempted wastes at most that per wait; the budget shrinks where polling
@@ -70,8 +71,8 @@ class Team {
   void* ctx_ = nullptr;
   void (*fn_)(void*, int) = nullptr;
   bool stop_ = false;
-  long master_spin_ns_ = 50'000;  // the caller's polling budget (under run_mutex_)
-  std::atomic<long> poll_ns_{50'000};
+  long master_spin_ns_ = 0;  // the caller's polling budget (under run_mutex_)
+  std::atomic<long> poll_ns_{0};
   alignas(64) std::atomic<unsigned> generation_{0};  // bumped per run (and at exit)
   alignas(64) std::atomic<unsigned> pending_{0};     // workers still in the current run
 };

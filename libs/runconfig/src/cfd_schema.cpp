@@ -44,10 +44,11 @@ void add_cfd_fv(Schema& s, const config::When& fv) {
             "bitwise the same for any count",
             0.0, 1024.0)
       .when = fv;
-  s.add_double("cfd.fv.thread_poll", 5e-5, "s",
+  s.add_double("cfd.fv.thread_poll", 0.0, "s",
                "How long an idle fv thread polls for the next loop before it sleeps (adapts "
-               "down where polling keeps failing, a loaded machine; 0 = sleep at once, as "
-               "OMP_WAIT_POLICY=passive); timing only, results are bitwise the same",
+               "down where polling keeps failing; 0 = sleep at once, best on a shared, "
+               "loaded machine; try 5e-5 on a quiet one: docs/performance.md); timing only, "
+               "results are bitwise the same",
                0.0, 1e-3)
       .when = fv;
   auto& tol = s.add_double("cfd.fv.pressure_tolerance", 1e-8, "",

@@ -149,7 +149,7 @@ struct FvSetup {
   int threads = 0;
   /// How long an idle thread of those loops polls for the next one before it sleeps, ns
   /// (the most; less where polling keeps failing); 0: sleeps at once. Timing only.
-  long thread_poll_ns = 50'000;
+  long thread_poll_ns = 0;
   /// Loops over fewer cells than this run on one thread (a fork/join costs more than the
   /// work there, much more on a loaded machine); the multigrid applies it per level.
   int parallel_min_cells = 32768;

@@ -26,16 +26,28 @@ add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_f
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 
+# Decomposition over ranks (docs/parallel-dem.md): the slab halo speaks only to the
+# Communicator interface (include/wurster/dem/parallel/communicator.hpp), so neither it nor
+# the kernel includes mpi.h; the MPI side is its own library, linked to the executable.
+add_library(wurster_dem_parallel STATIC src/parallel/slab_halo.cpp)
+target_link_libraries(wurster_dem_parallel PUBLIC wurster_dem_kernel PRIVATE wurster_warnings)
+find_package(MPI REQUIRED COMPONENTS C)
+add_library(wurster_dem_mpi STATIC src/parallel/mpi_communicator.cpp)
+target_include_directories(wurster_dem_mpi PUBLIC include)
+target_link_libraries(wurster_dem_mpi PRIVATE MPI::MPI_C wurster_warnings)
+# The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
+target_compile_definitions(wurster_dem_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+
 # The standalone driver writes particles itself: HDF5 output (wurster_io) is linked here
 # only, not to the protocol side.
 add_library(wurster_dem_standalone STATIC src/standalone.cpp)
-target_link_libraries(wurster_dem_standalone PUBLIC wurster_dem_node
+target_link_libraries(wurster_dem_standalone PUBLIC wurster_dem_node wurster_dem_parallel
   PRIVATE wurster_runconfig wurster_io wurster_warnings)
 
 # main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(dem-node src/main.cpp)
-target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_cli
-  wurster_warnings)
+target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_dem_mpi
+  wurster_cli wurster_warnings)
 
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
                          tests/state_tests.cpp

@@ -114,6 +114,9 @@ void DemSolver::add_particle(std::uint64_t id, const Eigen::Vector3d& position,
     f_ext_end_.push_back(zero);
   }
   x_built_.push_back(position);
+  if (!ghost_.empty()) {
+    ghost_.push_back(0);
+  }
   if (s_.skin_model == SkinModel::kPerParticle) {
     half_skin_.push_back(0.5 * s_.skin);  // chosen at the next build
   }

@@ -81,7 +81,8 @@ class SpinBarrier {
     fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
     tc_[i] = t;
   }
-  if (kick > 0.0) {
+  // A ghost (decomposed runs) is moved by its owner (Halo::refresh), not here.
+  if (kick > 0.0 && (ghost_.empty() || ghost_[i] == 0)) {
     Eigen::Vector3d fi = fc_[i];
     if (!f_ext_.empty()) {
       fi = f_ext_[i] + fc_[i];
@@ -158,6 +159,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
   std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
   SpinBarrier barrier;
   std::uint32_t next = k;
+  bool halo_moved = false;  // decomposed runs: the rebuild decision of all ranks
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
 #pragma omp single
@@ -227,6 +229,15 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       for (std::size_t t = 0; t < nth; ++t) {
         any_moved = any_moved || tally[t].moved != 0;
       }
+      if (halo_ != nullptr && !last) {
+        // Decomposed: the ghosts move as their owners did, and all ranks rebuild together.
+        if (tid == 0) {
+          halo_->refresh(*this);
+          halo_moved = halo_->any(any_moved);
+        }
+        barrier.wait();
+        any_moved = halo_moved;
+      }
       if (tid == 0) {
         std::size_t total = 0;
         for (std::size_t t = 0; t < nth; ++t) {
@@ -280,6 +291,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   skin_dt_ = dt;         // for the per-particle skins of the builds below
   auto timed_build = [&] {
     const auto b0 = std::chrono::steady_clock::now();
+    if (halo_ != nullptr) {
+      halo_->redistribute(*this);  // migration and new ghosts (adopt)
+    }
     build_neighbours();
     phase_[kNeighbor] +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
@@ -306,6 +320,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
                                                                                          : moved)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
+    if (!ghost_.empty() && ghost_[i] != 0) {
+      continue;  // moved by its owner (Halo::refresh below)
+    }
     Eigen::Vector3d fi = fc_[i];
     if (external) {
       fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
@@ -319,6 +336,10 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     }
   }
   moved_ = moved != 0;
+  if (halo_ != nullptr) {
+    halo_->refresh(*this);
+    moved_ = halo_->any(moved_);
+  }
   advance_walls(dt);
   for (std::uint32_t k = 0; k < substeps;) {
     if (moved_) {

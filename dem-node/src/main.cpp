@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "wurster/dem/dem_node.hpp"
+#include "wurster/dem/parallel/communicator.hpp"
 #include "wurster/dem/standalone.hpp"
 #include "wurster/node/node_runtime.hpp"
 
@@ -28,10 +29,18 @@ int main(int argc, char** argv) {
        .standalone_doc = "Run the DEM case of CONFIG without a coupler",
        .standalone =
            [](const node::StandaloneOptions& alone) {
-             return wurster::dem::run_standalone(alone.config, alone.output, alone.sets);
+             // Under mpirun: one rank of a decomposed run (docs/parallel-dem.md).
+             const auto comm = wurster::dem::parallel::make_communicator();
+             return wurster::dem::run_standalone(alone.config, alone.output, alone.sets,
+                                                 comm.get());
            },
        .serve =
            [](const node::NodeOptions& options) {
+             if (wurster::dem::parallel::launched_as_ranks()) {
+               std::cerr << "[dem-node] error: a coupled dem-node runs as one process for now; "
+                            "only --standalone runs over mpirun ranks (docs/parallel-dem.md)\n";
+               return 2;
+             }
              wurster::dem::DemNode logic;
              const int rc = node::run_node(options, logic);
              std::cerr << "[dem-node] " << logic.summary() << "\n";

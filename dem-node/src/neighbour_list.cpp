@@ -46,6 +46,7 @@ void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
   gather(rho_);
   gather(m_);
   gather(inertia_);
+  gather(ghost_);
   id_table_.clear();
   for (std::size_t k = 0; k < n; ++k) {
     insert_index(id_[k], k);
@@ -274,6 +275,10 @@ void DemSolver::build_neighbours() {
   x_built_ = x_;
   rebuild_needed_ = false;
   ++builds_;
+  if (!pending_.pairs.empty() || !pending_.walls.empty()) {
+    restore_springs(pending_);  // adopt(): the springs that came with the particles
+    pending_ = DemState{};
+  }
 }
 
 void DemSolver::choose_skins() {
@@ -392,6 +397,8 @@ void DemSolver::list_pairs(const CellLists& cells) {
   std::vector<std::uint32_t> extra_start, extra_j;
   list_fast_pairs(cells, fast, extra_start, extra_j);
   const bool per_particle = !fast.empty();
+  // Decomposed runs: no pair of two ghosts (neither side's forces are used here).
+  const char* ghost = ghost_.empty() ? nullptr : ghost_.data();
   // Visits every j > i within R_i + R_j + skin of i (per-particle skins: both slow, h = skin/2),
   // then i's pairs with fast ones; two passes (count, fill) keep the layout thread-independent.
   auto visit = [&](std::size_t i, auto&& emit) {
@@ -407,7 +414,8 @@ void DemSolver::list_pairs(const CellLists& cells) {
         // Cells x0..x1 of one row are contiguous in cell_items.
         for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
           const std::uint32_t j = cell_items[k];
-          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0)) {
+          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0) ||
+              (ghost != nullptr && (ghost[i] & ghost[j]) != 0)) {
             continue;
           }
           const double reach = ri + 0.5 * d_[j] + s_.skin;
@@ -418,7 +426,9 @@ void DemSolver::list_pairs(const CellLists& cells) {
       }
     }
     for (std::uint32_t k = extra_start[i]; k < extra_start[i + 1]; ++k) {
-      emit(extra_j[k]);
+      if (ghost == nullptr || (ghost[i] & ghost[extra_j[k]]) == 0) {
+        emit(extra_j[k]);
+      }
     }
   };
   const bool rolling = has_rolling_spring(s_.law.models.rolling);
@@ -589,7 +599,9 @@ void DemSolver::list_wall_candidates() {
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
     std::uint32_t count = 0;
-    for (std::size_t w = 0; w < nw; ++w) {
+    // A ghost touches no wall here: its owner has its wall contacts.
+    const std::size_t walls_of_i = !ghost_.empty() && ghost_[i] != 0 ? 0 : nw;
+    for (std::size_t w = 0; w < walls_of_i; ++w) {
       near[i * nw + w] = near_wall(i, w, gap[i * nw + w]);
       count += near[i * nw + w] != 0 ? 1 : 0;
     }

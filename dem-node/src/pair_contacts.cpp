@@ -13,6 +13,8 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   // Each pair once, by the thread that owns the block of its first particle; i sums its
   // own row at once, what j gets goes to j's accumulator or to out_.
   Eigen::Vector3d no_rolling = Eigen::Vector3d::Zero();
+  // Decomposed runs: a contact with a ghost is counted where its first particle is owned.
+  const char* ghost = ghost_.empty() ? nullptr : ghost_.data();
   // Batch arrays of the pair loop (one row's pairs, kBatch at a time).
   constexpr std::uint32_t kBatch = 16;
   alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch], brj[kBatch],
@@ -97,7 +99,7 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       c.n = bdist[k] > 0.0 ? Eigen::Vector3d(Eigen::Vector3d(bx[k], by[k], bz[k]) * binv[k])
                            : Eigen::Vector3d::UnitZ();
       c.overlap = bov[k];
-      contacts += c.overlap > 0.0 ? 1 : 0;
+      contacts += c.overlap > 0.0 && (ghost == nullptr || ghost[i] == 0) ? 1 : 0;
       c.v_rel = v_[i] - v_[j] - (ri * w_[i] + rj * w_[j]).cross(c.n);
       c.w_rel = w_[i] - w_[j];
       c.r_eff = breff[k];

@@ -44,7 +44,12 @@ DemState DemSolver::state() const {
       }
     }
   }
-  if (wall_start_.size() == n + 1) {
+  if (row_start_.size() != n + 1) {
+    st.pairs = pending_.pairs;  // adopted, not yet built: the springs it came with
+  }
+  if (wall_start_.size() != n + 1) {
+    st.walls = pending_.walls;
+  } else {
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t q = wall_start_[i]; q < wall_start_[i + 1]; ++q) {
         for (const auto& slot : wall_cand_[q].slot) {
@@ -118,13 +123,7 @@ void DemSolver::check_restorable(const DemState& st) const {
   }
 }
 
-void DemSolver::restore(const DemState& st) {
-  check_restorable(st);
-  const std::size_t n = st.id.size();
-  const bool forces = !st.force.empty();
-  const bool at_build = !st.position_at_build.empty();
-  // Whatever the solver held is replaced (a solver built from a config has its inserted
-  // particles already).
+void DemSolver::clear_particles() {
   for (auto* v : {&x_, &v_, &w_, &fc_, &tc_, &fw_, &f_ext_, &f_ext_end_, &x_built_, &gf_, &gt_,
                   &pair_shear_, &pair_rolling_}) {
     v->clear();
@@ -142,6 +141,41 @@ void DemSolver::restore(const DemState& st) {
   interpolate_ = false;
   max_diameter_ = 0.0;
   contacts_ = 0;
+  ghost_.clear();
+}
+
+void DemSolver::adopt(const DemState& local, std::vector<char> ghost) {
+  check_restorable(local);
+  const std::size_t n = local.id.size();
+  if (ghost.size() != n) {
+    throw std::invalid_argument("DEM adopt: " + std::to_string(ghost.size()) + " ghost flags for " +
+                                std::to_string(n) + " particles");
+  }
+  clear_particles();
+  for (std::size_t i = 0; i < n; ++i) {
+    add_particle(local.id[i], local.position[i], local.velocity[i], local.diameter[i],
+                 local.density[i], local.angular_velocity[i]);
+  }
+  if (!local.force.empty()) {
+    fc_ = local.force;
+    tc_ = local.torque;
+    fw_ = local.wall_force;
+  }
+  ghost_ = std::move(ghost);
+  pending_ = DemState{};
+  pending_.pairs = local.pairs;
+  pending_.walls = local.walls;
+  rebuild_needed_ = true;
+}
+
+void DemSolver::restore(const DemState& st) {
+  check_restorable(st);
+  const std::size_t n = st.id.size();
+  const bool forces = !st.force.empty();
+  const bool at_build = !st.position_at_build.empty();
+  // Whatever the solver held is replaced (a solver built from a config has its inserted
+  // particles already).
+  clear_particles();
   for (std::size_t i = 0; i < n; ++i) {
     add_particle(st.id[i], st.position[i], st.velocity[i], st.diameter[i], st.density[i],
                  st.angular_velocity[i]);

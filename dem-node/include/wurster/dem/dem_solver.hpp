@@ -32,6 +32,7 @@
 
 #include "wurster/dem/contact_law.hpp"
 #include "wurster/dem/dem_state.hpp"
+#include "wurster/dem/halo.hpp"
 #include "wurster/geometry/surface.hpp"
 
 namespace wurster::geometry {
@@ -218,6 +219,27 @@ class DemSolver {
   /// Throws std::invalid_argument naming what does not fit.
   void restore(const DemState& state);
 
+  /// Decomposed runs (docs/parallel-dem.md): the halo that moves particles between the
+  /// ranks before every neighbour build and refreshes the ghosts after every drift; nullptr
+  /// (the default) when this solver holds the whole system. Not owned.
+  void set_halo(Halo* halo) { halo_ = halo; }
+  /// Replaces the particles by those of `local` (its order kept; increasing id gives the
+  /// summation order of an undivided run in id order) with ghost[i] != 0 for the ghosts:
+  /// copies of other ranks' particles that take part in this rank's pairs but are neither
+  /// integrated nor checked against walls, and whose pairs with each other are not listed.
+  /// The forces of `local` (if any) are kept; its springs (pairs, walls) go into the list
+  /// at the next build, which adopt makes due. Throws std::invalid_argument as restore().
+  void adopt(const DemState& local, std::vector<char> ghost);
+  /// Per particle: 1 for a ghost; empty when there are none.
+  [[nodiscard]] const std::vector<char>& ghosts() const { return ghost_; }
+  /// Sets the motion of particle i (a ghost, from its owner).
+  void set_motion(std::size_t i, const Eigen::Vector3d& x, const Eigen::Vector3d& v,
+                  const Eigen::Vector3d& w) {
+    x_[i] = x;
+    v_[i] = v;
+    w_[i] = w;
+  }
+
  private:
   void add_settings_walls();  // the floor, box and cylinder of the settings
   // The neighbour list (neighbour_list.cpp): cells, pairs with their springs carried over,
@@ -280,6 +302,11 @@ class DemSolver {
   // (throws std::invalid_argument), and its springs into the rebuilt list.
   void check_restorable(const DemState& state) const;
   void restore_springs(const DemState& state);
+  void clear_particles();  // every particle, pair and wall candidate gone
+
+  Halo* halo_ = nullptr;
+  std::vector<char> ghost_;  // per particle: 1 for a ghost (empty: none)
+  DemState pending_;         // adopt(): springs for the next build (pairs, walls)
 
   DemSettings s_;
   MaterialPair pp_, pw_;

@@ -1,0 +1,60 @@
+#pragma once
+// The few collective operations a decomposed DEM needs (docs/parallel-dem.md), behind an
+// interface so that neither the kernel nor the halo includes mpi.h: MpiCommunicator
+// (mpi_communicator.cpp, the only file that does) and SerialCommunicator (one rank).
+
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace wurster::dem::parallel {
+
+using Bytes = std::vector<std::byte>;
+
+class Communicator {
+ public:
+  Communicator() = default;
+  Communicator(const Communicator&) = delete;
+  Communicator& operator=(const Communicator&) = delete;
+  virtual ~Communicator() = default;
+  [[nodiscard]] virtual int rank() const = 0;
+  [[nodiscard]] virtual int size() const = 0;
+  /// Every rank gives send[r] (one buffer per rank, size() of them) to rank r and gets
+  /// back what each rank gave it, by source rank.
+  [[nodiscard]] virtual std::vector<Bytes> exchange(const std::vector<Bytes>& send) = 0;
+  /// Rank 0 gets every rank's buffer by rank (the others get an empty vector).
+  [[nodiscard]] virtual std::vector<Bytes> gather(const Bytes& mine) = 0;
+  /// Element-wise sum, minimum and maximum over the ranks, in place.
+  virtual void sum(std::span<double> values) = 0;
+  virtual void min(std::span<double> values) = 0;
+  virtual void max(std::span<double> values) = 0;
+  /// True on every rank when `local` is true on any.
+  [[nodiscard]] virtual bool any(bool local) = 0;
+};
+
+/// One rank: exchange and gather hand the buffers back, reductions keep the values.
+class SerialCommunicator final : public Communicator {
+ public:
+  [[nodiscard]] int rank() const override { return 0; }
+  [[nodiscard]] int size() const override { return 1; }
+  [[nodiscard]] std::vector<Bytes> exchange(const std::vector<Bytes>& send) override {
+    return send;
+  }
+  [[nodiscard]] std::vector<Bytes> gather(const Bytes& mine) override { return {mine}; }
+  void sum(std::span<double> /*values*/) override {}
+  void min(std::span<double> /*values*/) override {}
+  void max(std::span<double> /*values*/) override {}
+  [[nodiscard]] bool any(bool local) override { return local; }
+};
+
+/// True when this process was started by mpirun as one of several ranks (Open MPI's
+/// OMPI_COMM_WORLD_SIZE, or PMI_SIZE of other launchers, above 1): a process started
+/// without mpirun never initialises MPI.
+[[nodiscard]] bool launched_as_ranks();
+
+/// The MPI communicator of MPI_COMM_WORLD (MPI_Init on the first call, MPI_Finalize when the
+/// last one is destroyed); a SerialCommunicator when !launched_as_ranks().
+[[nodiscard]] std::unique_ptr<Communicator> make_communicator();
+
+}  // namespace wurster::dem::parallel

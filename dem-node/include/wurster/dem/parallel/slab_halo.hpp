@@ -1,0 +1,70 @@
+#pragma once
+// Slab decomposition of a DEM across ranks (docs/parallel-dem.md): at every neighbour
+// build the particles are cut into slabs along the longest axis of their bounding box with
+// about equal particle counts, each particle goes to the rank of its slab with its contact
+// springs (migration), and each rank gets as ghosts every particle of another rank within
+// the cutoff of its slab. Between builds the ghosts follow their owners (refresh).
+
+#include <cstdint>
+#include <vector>
+
+#include "wurster/dem/dem_solver.hpp"
+#include "wurster/dem/parallel/communicator.hpp"
+
+namespace wurster::dem::parallel {
+
+/// Counts of the decomposition, summed over the run on this rank.
+struct HaloStats {
+  std::uint64_t redistributions = 0;  ///< neighbour builds with migration
+  std::uint64_t migrated = 0;         ///< particles this rank sent to a new owner
+  std::uint64_t ghosts_sent = 0;      ///< ghost copies this rank sent (all builds)
+  std::uint64_t refreshes = 0;        ///< ghost refreshes (one per step)
+  std::uint64_t refresh_bytes = 0;    ///< bytes this rank sent in them
+  std::uint64_t owned = 0;            ///< particles owned after the last build
+  std::uint64_t ghosts = 0;           ///< ghosts held after the last build
+  std::uint64_t springs_carried = 0;  ///< non-zero pair springs sent with migrants and ghosts
+};
+
+class SlabHalo final : public Halo {
+ public:
+  /// `cutoff`: the widest pair reach of the neighbour list (largest diameter + skin, or
+  /// + 2 x the largest half skin for per-particle skins), m: a particle within it of a slab
+  /// is that slab's ghost.
+  SlabHalo(Communicator& comm, double cutoff);
+  void redistribute(DemSolver& solver) override;
+  void refresh(DemSolver& solver) override;
+  bool any(bool local) override { return comm_.any(local); }
+  [[nodiscard]] const HaloStats& stats() const { return stats_; }
+  /// The axis (0, 1, 2) and the slab boundaries of the last build: rank r holds
+  /// [cuts[r], cuts[r + 1]) (cuts[0] = -inf, cuts[size] = +inf).
+  [[nodiscard]] int axis() const { return axis_; }
+  [[nodiscard]] const std::vector<double>& cuts() const { return cuts_; }
+
+ private:
+  void balance(const DemState& st, const std::vector<char>& ghost);
+  [[nodiscard]] int owner(double coordinate) const;
+
+  Communicator& comm_;
+  double cutoff_;
+  int axis_ = 0;
+  std::vector<double> cuts_;
+  // Refresh: per rank, the local indices of the particles sent to it as ghosts (in the
+  // order sent) and of the ghosts received from it (in the order received).
+  std::vector<std::vector<std::uint32_t>> send_idx_, recv_idx_;
+  HaloStats stats_;
+};
+
+/// Starts a decomposed run: every rank built the whole system (make_solver: the same
+/// particles everywhere); this rank keeps those with id % size == rank (the first build
+/// moves them to their slabs) and `halo` is set on the solver. One rank: nothing changes.
+void decompose(DemSolver& solver, SlabHalo& halo, Communicator& comm);
+
+/// The ghost cutoff of a solver's neighbour list: the largest diameter + the skin, or + 2 x
+/// the largest half skin (SkinModel::kPerParticle), m.
+[[nodiscard]] double ghost_cutoff(const DemSolver& solver);
+
+/// The complete state of a decomposed system on rank 0 (particles in id order, every
+/// spring once); the other ranks get an empty state. One rank: solver.state().
+[[nodiscard]] DemState gather_state(const DemSolver& solver, Communicator& comm);
+
+}  // namespace wurster::dem::parallel

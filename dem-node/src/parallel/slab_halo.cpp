@@ -1,0 +1,512 @@
+#include "wurster/dem/parallel/slab_halo.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+namespace wurster::dem::parallel {
+
+namespace {
+
+// What travels between ranks, as plain records (copied byte by byte).
+struct ParticleRecord {
+  std::uint64_t id;
+  double x[3], v[3], w[3], f[3], t[3], fw[3];
+  double d, rho;
+};
+struct PairRecord {
+  std::uint64_t a, b;  // a < b: the spring is seen from a (dem_state.hpp)
+  double shear[3], rolling[3];
+};
+struct WallRecord {
+  std::uint64_t id;
+  std::int32_t wall, part;
+  double shear[3], rolling[3];
+};
+
+/// Particles with the springs that go with them.
+struct Parcel {
+  std::vector<ParticleRecord> particles;
+  std::vector<PairRecord> pairs;
+  std::vector<WallRecord> walls;
+};
+
+template <class T>
+void put(Bytes& out, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const std::uint64_t n = v.size();
+  const auto* np = reinterpret_cast<const std::byte*>(&n);
+  out.insert(out.end(), np, np + sizeof n);
+  const auto* p = reinterpret_cast<const std::byte*>(v.data());
+  out.insert(out.end(), p, p + n * sizeof(T));
+}
+
+template <class T>
+void take(const Bytes& in, std::size_t& at, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  if (at + sizeof n > in.size()) {
+    throw std::runtime_error("DEM halo: a truncated message");
+  }
+  std::memcpy(&n, in.data() + at, sizeof n);
+  at += sizeof n;
+  if (n > (in.size() - at) / sizeof(T)) {
+    throw std::runtime_error("DEM halo: a truncated message");
+  }
+  const std::size_t old = v.size();
+  v.resize(old + n);
+  std::memcpy(static_cast<void*>(v.data() + old), in.data() + at, n * sizeof(T));
+  at += n * sizeof(T);
+}
+
+Bytes pack(const Parcel& p) {
+  Bytes out;
+  put(out, p.particles);
+  put(out, p.pairs);
+  put(out, p.walls);
+  return out;
+}
+
+void unpack_into(const Bytes& in, Parcel& p) {
+  std::size_t at = 0;
+  take(in, at, p.particles);
+  take(in, at, p.pairs);
+  take(in, at, p.walls);
+}
+
+void copy3(const Eigen::Vector3d& a, double* out) {
+  out[0] = a.x();
+  out[1] = a.y();
+  out[2] = a.z();
+}
+Eigen::Vector3d vec(const double* a) { return Eigen::Vector3d(a[0], a[1], a[2]); }
+
+ParticleRecord record(const DemState& st, std::size_t i) {
+  ParticleRecord r{};
+  r.id = st.id[i];
+  copy3(st.position[i], r.x);
+  copy3(st.velocity[i], r.v);
+  copy3(st.angular_velocity[i], r.w);
+  if (!st.force.empty()) {
+    copy3(st.force[i], r.f);
+    copy3(st.torque[i], r.t);
+    copy3(st.wall_force[i], r.fw);
+  }
+  r.d = st.diameter[i];
+  r.rho = st.density[i];
+  return r;
+}
+
+/// The springs of a pool by particle id: (id, index in the pool), sorted.
+std::vector<std::pair<std::uint64_t, std::uint32_t>> index_by_id(
+    const std::vector<PairRecord>& pool) {
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_id;
+  by_id.reserve(2 * pool.size());
+  for (std::size_t k = 0; k < pool.size(); ++k) {
+    by_id.emplace_back(pool[k].a, static_cast<std::uint32_t>(k));
+    by_id.emplace_back(pool[k].b, static_cast<std::uint32_t>(k));
+  }
+  std::sort(by_id.begin(), by_id.end());
+  return by_id;
+}
+
+/// Appends to `out` the springs of particle `id` in the pool.
+void springs_of(std::uint64_t id, const std::vector<PairRecord>& pool,
+                const std::vector<std::pair<std::uint64_t, std::uint32_t>>& by_id,
+                std::vector<PairRecord>& out) {
+  auto it = std::lower_bound(by_id.begin(), by_id.end(), std::make_pair(id, std::uint32_t{0}));
+  for (; it != by_id.end() && it->first == id; ++it) {
+    out.push_back(pool[it->second]);
+  }
+}
+
+/// The local state of the adopting solver: particles sorted by id, ghost flags, the springs
+/// whose two particles are both here (one copy each).
+DemState local_state(const DemState& old, std::vector<std::pair<ParticleRecord, char>>& all,
+                     std::vector<PairRecord>& pairs, const std::vector<WallRecord>& walls,
+                     std::vector<char>& ghost) {
+  std::sort(all.begin(), all.end(),
+            [](const auto& x, const auto& y) { return x.first.id < y.first.id; });
+  DemState st;
+  st.time = old.time;
+  st.wall_names = old.wall_names;
+  const std::size_t n = all.size();
+  ghost.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ParticleRecord& r = all[i].first;
+    if (i > 0 && all[i - 1].first.id == r.id) {
+      throw std::logic_error("DEM halo: particle id " + std::to_string(r.id) +
+                             " arrived twice (owned and ghost)");
+    }
+    ghost[i] = all[i].second;
+    st.id.push_back(r.id);
+    st.position.push_back(vec(r.x));
+    st.velocity.push_back(vec(r.v));
+    st.angular_velocity.push_back(vec(r.w));
+    st.force.push_back(vec(r.f));
+    st.torque.push_back(vec(r.t));
+    st.wall_force.push_back(vec(r.fw));
+    st.diameter.push_back(r.d);
+    st.density.push_back(r.rho);
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const PairRecord& x, const PairRecord& y) {
+    return x.a != y.a ? x.a < y.a : x.b < y.b;
+  });
+  auto here = [&](std::uint64_t id) { return std::binary_search(st.id.begin(), st.id.end(), id); };
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const PairRecord& p = pairs[k];
+    // Every copy of a spring is the same (both ranks computed the pair alike): keep one.
+    if (k > 0 && pairs[k - 1].a == p.a && pairs[k - 1].b == p.b) {
+      continue;
+    }
+    if (here(p.a) && here(p.b)) {
+      st.pairs.push_back(PairSpring{p.a, p.b, vec(p.shear), vec(p.rolling)});
+    }
+  }
+  for (const WallRecord& w : walls) {
+    st.walls.push_back(WallSpring{w.id, w.wall, w.part, vec(w.shear), vec(w.rolling)});
+  }
+  return st;
+}
+
+std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t id) {
+  return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
+}
+
+}  // namespace
+
+SlabHalo::SlabHalo(Communicator& comm, double cutoff) : comm_(comm), cutoff_(cutoff) {
+  if (!(cutoff > 0.0) || !std::isfinite(cutoff)) {
+    throw std::invalid_argument("DEM halo: the ghost cutoff must be finite and > 0, got " +
+                                std::to_string(cutoff) + " m");
+  }
+  const auto p = static_cast<std::size_t>(comm_.size());
+  cuts_.assign(p + 1, 0.0);
+  cuts_.front() = -std::numeric_limits<double>::infinity();
+  cuts_.back() = std::numeric_limits<double>::infinity();
+  send_idx_.resize(p);
+  recv_idx_.resize(p);
+}
+
+int SlabHalo::owner(double c) const {
+  // Rank r holds [cuts_[r], cuts_[r + 1]): the number of inner cuts at or below c.
+  const auto first = cuts_.begin() + 1, last = cuts_.end() - 1;
+  return static_cast<int>(std::upper_bound(first, last, c) - first);
+}
+
+void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
+  // The bounding box of all particles, its longest axis, and a histogram of the particles
+  // along it (all ranks reduce the same numbers, so all get the same cuts).
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (std::size_t i = 0; i < st.id.size(); ++i) {
+    if (ghost.empty() || ghost[i] == 0) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], st.position[i][a]);
+        hi[a] = std::max(hi[a], st.position[i][a]);
+      }
+    }
+  }
+  comm_.min(lo);
+  comm_.max(hi);
+  axis_ = 0;
+  for (int a = 1; a < 3; ++a) {
+    if (hi[a] - lo[a] > hi[axis_] - lo[axis_]) {
+      axis_ = a;
+    }
+  }
+  constexpr std::size_t kBins = 4096;
+  const double l = lo[axis_], width = (hi[axis_] - l) / static_cast<double>(kBins);
+  std::vector<double> hist(kBins, 0.0);
+  double total = 0.0;
+  for (std::size_t i = 0; i < st.id.size(); ++i) {
+    if ((ghost.empty() || ghost[i] == 0) && width > 0.0) {
+      const double b = std::floor((st.position[i][axis_] - l) / width);
+      hist[static_cast<std::size_t>(std::clamp(b, 0.0, static_cast<double>(kBins - 1)))] += 1.0;
+      total += 1.0;
+    }
+  }
+  comm_.sum(hist);
+  std::vector<double> sums{total};
+  comm_.sum(sums);
+  total = sums[0];
+  // Cut r at the first bin edge with at least r/P of the particles below it.
+  const auto p = static_cast<std::size_t>(comm_.size());
+  double below = 0.0;
+  std::size_t edge = 0;
+  for (std::size_t r = 1; r < p; ++r) {
+    const double target = total * static_cast<double>(r) / static_cast<double>(p);
+    while (edge < kBins && below < target) {
+      below += hist[edge++];
+    }
+    cuts_[r] = l + width * static_cast<double>(edge);
+  }
+}
+
+void SlabHalo::redistribute(DemSolver& solver) {
+  const DemState st = solver.state();
+  const std::vector<char> old_ghost = solver.ghosts();
+  balance(st, old_ghost);
+  const auto p = static_cast<std::size_t>(comm_.size());
+  const auto me = static_cast<std::size_t>(comm_.rank());
+  std::vector<PairRecord> pool;  // every spring this rank holds (pairs with an owned particle)
+  for (const PairSpring& s : st.pairs) {
+    PairRecord r{};
+    r.a = s.id_a;
+    r.b = s.id_b;
+    copy3(s.shear, r.shear);
+    copy3(s.rolling, r.rolling);
+    pool.push_back(r);
+  }
+  auto by_id = index_by_id(pool);
+  // Migration: each owned particle to the rank of its slab, with its springs.
+  std::vector<Parcel> out(p);
+  Parcel kept;
+  std::size_t w = 0;  // st.walls is in storage (id) order
+  for (std::size_t i = 0; i < st.id.size(); ++i) {
+    const bool is_ghost = !old_ghost.empty() && old_ghost[i] != 0;
+    if (is_ghost) {
+      continue;
+    }
+    const auto dest = static_cast<std::size_t>(owner(st.position[i][axis_]));
+    Parcel& to = dest == me ? kept : out[dest];
+    to.particles.push_back(record(st, i));
+    if (dest != me) {
+      const std::size_t before = to.pairs.size();
+      springs_of(st.id[i], pool, by_id, to.pairs);
+      stats_.springs_carried += to.pairs.size() - before;
+      ++stats_.migrated;
+    }
+    while (w < st.walls.size() && st.walls[w].id < st.id[i]) {
+      ++w;
+    }
+    for (; w < st.walls.size() && st.walls[w].id == st.id[i]; ++w) {
+      const WallSpring& s = st.walls[w];
+      WallRecord r{};
+      r.id = s.id;
+      r.wall = s.wall;
+      r.part = s.part;
+      copy3(s.shear, r.shear);
+      copy3(s.rolling, r.rolling);
+      to.walls.push_back(r);
+    }
+  }
+  {
+    std::vector<Bytes> send(p);
+    for (std::size_t r = 0; r < p; ++r) {
+      send[r] = r == me ? Bytes{} : pack(out[r]);
+    }
+    const std::vector<Bytes> got = comm_.exchange(send);
+    Parcel in;
+    for (std::size_t r = 0; r < p; ++r) {
+      if (r != me) {
+        unpack_into(got[r], in);
+      }
+    }
+    kept.particles.insert(kept.particles.end(), in.particles.begin(), in.particles.end());
+    kept.walls.insert(kept.walls.end(), in.walls.begin(), in.walls.end());
+    pool.insert(pool.end(), in.pairs.begin(), in.pairs.end());
+  }
+  by_id = index_by_id(pool);
+  // Ghosts: every owned particle within the cutoff of another rank's slab goes there.
+  std::vector<Parcel> ghosts(p);
+  std::vector<std::vector<std::uint64_t>> sent_ids(p);
+  for (const ParticleRecord& r : kept.particles) {
+    const double c = r.x[axis_];
+    for (std::size_t s = 0; s < p; ++s) {
+      if (s == me) {
+        continue;
+      }
+      const double gap = c < cuts_[s] ? cuts_[s] - c : c >= cuts_[s + 1] ? c - cuts_[s + 1] : 0.0;
+      if (gap <= cutoff_) {
+        ghosts[s].particles.push_back(r);
+        const std::size_t before = ghosts[s].pairs.size();
+        springs_of(r.id, pool, by_id, ghosts[s].pairs);
+        stats_.springs_carried += ghosts[s].pairs.size() - before;
+        sent_ids[s].push_back(r.id);
+      }
+    }
+  }
+  std::vector<std::vector<std::uint64_t>> got_ids(p);
+  std::vector<std::pair<ParticleRecord, char>> all;
+  for (const ParticleRecord& r : kept.particles) {
+    all.emplace_back(r, 0);
+  }
+  {
+    std::vector<Bytes> send(p);
+    for (std::size_t r = 0; r < p; ++r) {
+      send[r] = r == me ? Bytes{} : pack(ghosts[r]);
+      stats_.ghosts_sent += ghosts[r].particles.size();
+    }
+    const std::vector<Bytes> got = comm_.exchange(send);
+    for (std::size_t r = 0; r < p; ++r) {
+      if (r == me) {
+        continue;
+      }
+      Parcel in;
+      unpack_into(got[r], in);
+      for (const ParticleRecord& g : in.particles) {
+        all.emplace_back(g, 1);
+        got_ids[r].push_back(g.id);
+      }
+      pool.insert(pool.end(), in.pairs.begin(), in.pairs.end());
+    }
+  }
+  std::vector<char> ghost;
+  const DemState local = local_state(st, all, pool, kept.walls, ghost);
+  solver.adopt(local, std::move(ghost));
+  for (std::size_t r = 0; r < p; ++r) {
+    send_idx_[r].clear();
+    recv_idx_[r].clear();
+    for (const std::uint64_t id : sent_ids[r]) {
+      send_idx_[r].push_back(local_index(local.id, id));
+    }
+    for (const std::uint64_t id : got_ids[r]) {
+      recv_idx_[r].push_back(local_index(local.id, id));
+    }
+  }
+  ++stats_.redistributions;
+  stats_.owned = kept.particles.size();
+  stats_.ghosts = local.id.size() - kept.particles.size();
+}
+
+void SlabHalo::refresh(DemSolver& solver) {
+  const auto p = static_cast<std::size_t>(comm_.size());
+  std::vector<Bytes> send(p);
+  for (std::size_t r = 0; r < p; ++r) {
+    std::vector<double> v;
+    v.reserve(9 * send_idx_[r].size());
+    for (const std::uint32_t i : send_idx_[r]) {
+      for (const auto* a :
+           {&solver.positions()[i], &solver.velocities()[i], &solver.angular_velocities()[i]}) {
+        v.insert(v.end(), {a->x(), a->y(), a->z()});
+      }
+    }
+    const auto* b = reinterpret_cast<const std::byte*>(v.data());
+    send[r].assign(b, b + v.size() * sizeof(double));
+    stats_.refresh_bytes += send[r].size();
+  }
+  const std::vector<Bytes> got = comm_.exchange(send);
+  for (std::size_t r = 0; r < p; ++r) {
+    if (got[r].size() != 9 * sizeof(double) * recv_idx_[r].size()) {
+      throw std::logic_error("DEM halo: rank " + std::to_string(r) + " refreshed " +
+                             std::to_string(got[r].size() / (9 * sizeof(double))) +
+                             " ghosts, expected " + std::to_string(recv_idx_[r].size()));
+    }
+    std::vector<double> v(9 * recv_idx_[r].size());
+    std::memcpy(v.data(), got[r].data(), got[r].size());
+    for (std::size_t k = 0; k < recv_idx_[r].size(); ++k) {
+      const double* a = v.data() + 9 * k;
+      solver.set_motion(recv_idx_[r][k], vec(a), vec(a + 3), vec(a + 6));
+    }
+  }
+  ++stats_.refreshes;
+}
+
+double ghost_cutoff(const DemSolver& solver) {
+  const DemSettings& s = solver.settings();
+  double d = 0.0;
+  for (const double di : solver.diameters()) {
+    d = std::max(d, di);
+  }
+  const double skin = s.skin_model == SkinModel::kPerParticle
+                          ? 2.0 * std::max(s.skin_max_half, 0.5 * s.skin)
+                          : s.skin;
+  return d + skin;
+}
+
+void decompose(DemSolver& solver, SlabHalo& halo, Communicator& comm) {
+  if (comm.size() == 1) {
+    return;
+  }
+  const DemState all = solver.state();
+  DemState mine;
+  mine.time = all.time;
+  mine.wall_names = all.wall_names;
+  const auto p = static_cast<std::uint64_t>(comm.size());
+  const auto me = static_cast<std::uint64_t>(comm.rank());
+  for (std::size_t i = 0; i < all.id.size(); ++i) {
+    if (all.id[i] % p != me) {
+      continue;
+    }
+    mine.id.push_back(all.id[i]);
+    mine.position.push_back(all.position[i]);
+    mine.velocity.push_back(all.velocity[i]);
+    mine.angular_velocity.push_back(all.angular_velocity[i]);
+    mine.diameter.push_back(all.diameter[i]);
+    mine.density.push_back(all.density[i]);
+  }
+  // The springs of a restored bed: each goes with its first particle (the first build
+  // hands the other particle's rank its copy with the ghosts).
+  for (const PairSpring& s : all.pairs) {
+    if (s.id_a % p == me) {
+      mine.pairs.push_back(s);
+    }
+  }
+  for (const WallSpring& s : all.walls) {
+    if (s.id % p == me) {
+      mine.walls.push_back(s);
+    }
+  }
+  solver.adopt(mine, std::vector<char>(mine.id.size(), 0));
+  solver.set_halo(&halo);
+}
+
+DemState gather_state(const DemSolver& solver, Communicator& comm) {
+  DemState st = solver.state();
+  if (comm.size() == 1) {
+    return st;
+  }
+  const std::vector<char>& ghost = solver.ghosts();
+  Parcel mine;
+  for (std::size_t i = 0; i < st.id.size(); ++i) {
+    if (ghost.empty() || ghost[i] == 0) {
+      mine.particles.push_back(record(st, i));
+    }
+  }
+  for (const PairSpring& s : st.pairs) {
+    PairRecord r{};
+    r.a = s.id_a;
+    r.b = s.id_b;
+    copy3(s.shear, r.shear);
+    copy3(s.rolling, r.rolling);
+    mine.pairs.push_back(r);
+  }
+  for (const WallSpring& s : st.walls) {
+    WallRecord r{};
+    r.id = s.id;
+    r.wall = s.wall;
+    r.part = s.part;
+    copy3(s.shear, r.shear);
+    copy3(s.rolling, r.rolling);
+    mine.walls.push_back(r);
+  }
+  const std::vector<Bytes> got = comm.gather(pack(mine));
+  DemState out;
+  if (comm.rank() != 0) {
+    return out;
+  }
+  Parcel in;
+  for (const Bytes& b : got) {
+    unpack_into(b, in);
+  }
+  std::vector<std::pair<ParticleRecord, char>> all;
+  for (const ParticleRecord& r : in.particles) {
+    all.emplace_back(r, 0);
+  }
+  std::stable_sort(in.walls.begin(), in.walls.end(),
+                   [](const WallRecord& a, const WallRecord& b) { return a.id < b.id; });
+  std::vector<char> flags;
+  out = local_state(st, all, in.pairs, in.walls, flags);
+  out.particle = st.particle;
+  out.wall = st.wall;
+  out.particle_particle = st.particle_particle;
+  out.particle_wall = st.particle_wall;
+  out.models = st.models;
+  return out;
+}
+
+}  // namespace wurster::dem::parallel

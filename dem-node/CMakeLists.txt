@@ -52,9 +52,9 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone w
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
                          tests/state_tests.cpp
                          tests/wall_motion_tests.cpp tests/standalone_tests.cpp
-                         tests/skin_tests.cpp)
+                         tests/skin_tests.cpp tests/parallel_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
-  wurster_runconfig
+  wurster_dem_parallel wurster_runconfig
   wurster_io HDF5::HDF5 GTest::gtest_main wurster_warnings)
 gtest_discover_tests(dem_tests)

@@ -75,6 +75,11 @@ wurster_py_test(integration.sigpipe TIMEOUT 60 ARGS ${_it}/test_sigpipe.py)
 wurster_py_test(integration.disk_full TIMEOUT 120 ARGS ${_it}/test_disk_full.py)
 set_tests_properties(integration.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 
+# The standalone DEM on 1, 2 and 4 MPI ranks bitwise equal to one process
+# (docs/parallel-dem.md); skipped (77) without mpirun.
+wurster_py_test(integration.dem_ranks TIMEOUT 600 ARGS ${_it}/test_dem_ranks.py)
+set_tests_properties(integration.dem_ranks PROPERTIES SKIP_RETURN_CODE 77)
+
 # The computed distributor split through the real processes (docs/models/distributor.md).
 wurster_py_test(integration.distributor_split TIMEOUT 300 ARGS ${_it}/test_distributor_split.py)
 

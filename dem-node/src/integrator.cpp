@@ -12,8 +12,6 @@
 
 namespace wurster::dem {
 
-namespace {
-
 /// A barrier for the threads of one OpenMP team that spins for a short while before it
 /// sleeps. OpenMP's own barrier under OMP_WAIT_POLICY=passive (which the launcher sets, so
 /// that spinning threads do not starve other processes on a loaded machine) sleeps at
@@ -65,7 +63,15 @@ class SpinBarrier {
   alignas(64) std::atomic<unsigned> phase_{0};
 };
 
-}  // namespace
+bool DemSolver::halo_step(bool moved, bool first_thread, SpinBarrier& barrier) {
+  // The first thread refreshes the ghosts and learns the decision of all ranks; the others
+  // wait for it at the barrier (the next pair pass reads the ghosts).
+  if (first_thread) {
+    halo_moved_ = halo_->refresh(*this, moved);
+  }
+  barrier.wait();
+  return halo_moved_;
+}
 
 [[gnu::always_inline]] inline void DemSolver::integrate_one(std::uint32_t i, double kick,
                                                             bool drift, double fraction,
@@ -159,7 +165,6 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
   std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
   SpinBarrier barrier;
   std::uint32_t next = k;
-  bool halo_moved = false;  // decomposed runs: the rebuild decision of all ranks
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
 #pragma omp single
@@ -230,13 +235,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
         any_moved = any_moved || tally[t].moved != 0;
       }
       if (halo_ != nullptr && !last) {
-        // Decomposed: the ghosts move as their owners did, and all ranks rebuild together.
-        if (tid == 0) {
-          halo_->refresh(*this);
-          halo_moved = halo_->any(any_moved);
-        }
-        barrier.wait();
-        any_moved = halo_moved;
+        any_moved = halo_step(any_moved, tid == 0, barrier);  // decomposed: ghosts follow
       }
       if (tid == 0) {
         std::size_t total = 0;
@@ -337,8 +336,7 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   }
   moved_ = moved != 0;
   if (halo_ != nullptr) {
-    halo_->refresh(*this);
-    moved_ = halo_->any(moved_);
+    moved_ = halo_->refresh(*this, moved_);
   }
   advance_walls(dt);
   for (std::uint32_t k = 0; k < substeps;) {

@@ -357,8 +357,9 @@ void DemSolver::list_fast_pairs(const CellLists& cells, std::vector<char>& fast,
           const auto x1 = static_cast<std::size_t>(row + hi_c[0]);
           for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
             const std::uint32_t j = cell_items[k];
-            // A pair of two fast particles is taken from the smaller index only.
-            if (j == f || (fast[j] != 0 && j < f)) {
+            // A pair of two fast particles is taken from the smaller index only; none of
+            // two ghosts (decomposed runs: neither side's forces are used here).
+            if (j == f || (fast[j] != 0 && j < f) || both_ghosts(f, j)) {
               continue;
             }
             const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
@@ -397,8 +398,6 @@ void DemSolver::list_pairs(const CellLists& cells) {
   std::vector<std::uint32_t> extra_start, extra_j;
   list_fast_pairs(cells, fast, extra_start, extra_j);
   const bool per_particle = !fast.empty();
-  // Decomposed runs: no pair of two ghosts (neither side's forces are used here).
-  const char* ghost = ghost_.empty() ? nullptr : ghost_.data();
   // Visits every j > i within R_i + R_j + skin of i (per-particle skins: both slow, h = skin/2),
   // then i's pairs with fast ones; two passes (count, fill) keep the layout thread-independent.
   auto visit = [&](std::size_t i, auto&& emit) {
@@ -414,8 +413,7 @@ void DemSolver::list_pairs(const CellLists& cells) {
         // Cells x0..x1 of one row are contiguous in cell_items.
         for (std::uint32_t k = cell_start[x0]; k < cell_start[x1 + 1]; ++k) {
           const std::uint32_t j = cell_items[k];
-          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0) ||
-              (ghost != nullptr && (ghost[i] & ghost[j]) != 0)) {
+          if (j <= i || (per_particle && (fast[i] | fast[j]) != 0) || both_ghosts(i, j)) {
             continue;
           }
           const double reach = ri + 0.5 * d_[j] + s_.skin;
@@ -426,9 +424,7 @@ void DemSolver::list_pairs(const CellLists& cells) {
       }
     }
     for (std::uint32_t k = extra_start[i]; k < extra_start[i + 1]; ++k) {
-      if (ghost == nullptr || (ghost[i] & ghost[extra_j[k]]) == 0) {
-        emit(extra_j[k]);
-      }
+      emit(extra_j[k]);
     }
   };
   const bool rolling = has_rolling_spring(s_.law.models.rolling);

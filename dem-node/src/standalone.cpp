@@ -131,13 +131,15 @@ Progress progress(const DemSolver& s, parallel::Communicator& comm) {
 /// What the halo did (several ranks), summed over the ranks, for the last log line.
 std::string halo_summary(const parallel::SlabHalo& halo, parallel::Communicator& comm) {
   const parallel::HaloStats& s = halo.stats();
-  double v[6] = {static_cast<double>(s.migrated),        static_cast<double>(s.ghosts_sent),
+  double v[8] = {static_cast<double>(s.migrated),        static_cast<double>(s.ghosts_sent),
                  static_cast<double>(s.springs_carried), static_cast<double>(s.refresh_bytes),
-                 static_cast<double>(s.ghosts),          static_cast<double>(s.owned)};
+                 static_cast<double>(s.ghosts),          static_cast<double>(s.owned),
+                 static_cast<double>(s.crossed),         static_cast<double>(s.springs_crossed)};
   comm.sum(v);
   std::ostringstream os;
   os << "[dem-node] ranks: " << comm.size() << ", " << s.redistributions
-     << " redistributions, migrated " << v[0] << " particles, ghosts sent " << v[1]
+     << " redistributions, migrated " << v[0] << " particles (" << v[6]
+     << " after the first build, with " << v[7] << " springs), ghosts sent " << v[1]
      << ", springs carried " << v[2] << ", refresh "
      << v[3] / static_cast<double>(std::max<std::uint64_t>(1, s.refreshes))
      << " bytes/step (all ranks), at the end " << v[5] << " owned + " << v[4]

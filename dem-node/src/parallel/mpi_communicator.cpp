@@ -78,6 +78,39 @@ class MpiCommunicator final : public Communicator {
     return out;
   }
 
+  [[nodiscard]] std::vector<Bytes> exchange_known(
+      const std::vector<Bytes>& send, const std::vector<std::size_t>& recv_bytes) override {
+    const auto p = static_cast<std::size_t>(size_);
+    if (send.size() != p || recv_bytes.size() != p) {
+      throw std::invalid_argument("exchange_known: " + std::to_string(send.size()) + " and " +
+                                  std::to_string(recv_bytes.size()) + " sizes for " +
+                                  std::to_string(size_) + " ranks");
+    }
+    std::vector<int> scount(p), rcount(p), sdispl(p), rdispl(p);
+    Bytes sbuf;
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < p; ++r) {
+      scount[r] = to_int(send[r].size());
+      sdispl[r] = to_int(sbuf.size());
+      sbuf.insert(sbuf.end(), send[r].begin(), send[r].end());
+      rcount[r] = to_int(recv_bytes[r]);
+      rdispl[r] = to_int(total);
+      total += recv_bytes[r];
+    }
+    Bytes rbuf(total);
+    // A sender's count that differs from the receiver's is MPI_ERR_TRUNCATE (or a short
+    // message, caught by the caller's check of the content).
+    check(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(),
+                        rcount.data(), rdispl.data(), MPI_BYTE, MPI_COMM_WORLD),
+          "MPI_Alltoallv");
+    std::vector<Bytes> out(p);
+    for (std::size_t r = 0; r < p; ++r) {
+      const auto b = rbuf.begin() + rdispl[r];
+      out[r].assign(b, b + rcount[r]);
+    }
+    return out;
+  }
+
   [[nodiscard]] std::vector<Bytes> gather(const Bytes& mine) override {
     const auto p = static_cast<std::size_t>(size_);
     int n = to_int(mine.size());
@@ -105,11 +138,6 @@ class MpiCommunicator final : public Communicator {
   void sum(std::span<double> v) override { reduce(v, MPI_SUM); }
   void min(std::span<double> v) override { reduce(v, MPI_MIN); }
   void max(std::span<double> v) override { reduce(v, MPI_MAX); }
-  [[nodiscard]] bool any(bool local) override {
-    int in = local ? 1 : 0, out = 0;
-    check(MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD), "MPI_Allreduce");
-    return out != 0;
-  }
 
  private:
   static int to_int(std::size_t n) {

@@ -101,6 +101,38 @@ ParticleRecord record(const DemState& st, std::size_t i) {
   return r;
 }
 
+std::vector<PairRecord> pair_records(const std::vector<PairSpring>& springs) {
+  std::vector<PairRecord> out;
+  for (const PairSpring& s : springs) {
+    PairRecord r{};
+    r.a = s.id_a;
+    r.b = s.id_b;
+    copy3(s.shear, r.shear);
+    copy3(s.rolling, r.rolling);
+    out.push_back(r);
+  }
+  return out;
+}
+
+WallRecord wall_record(const WallSpring& s) {
+  WallRecord r{};
+  r.id = s.id;
+  r.wall = s.wall;
+  r.part = s.part;
+  copy3(s.shear, r.shear);
+  copy3(s.rolling, r.rolling);
+  return r;
+}
+
+/// One buffer per rank (none to itself).
+std::vector<Bytes> pack_all(const std::vector<Parcel>& parcels, std::size_t me) {
+  std::vector<Bytes> send(parcels.size());
+  for (std::size_t r = 0; r < parcels.size(); ++r) {
+    send[r] = r == me ? Bytes{} : pack(parcels[r]);
+  }
+  return send;
+}
+
 /// The springs of a pool by particle id: (id, index in the pool), sorted.
 std::vector<std::pair<std::uint64_t, std::uint32_t>> index_by_id(
     const std::vector<PairRecord>& pool) {
@@ -252,15 +284,8 @@ void SlabHalo::redistribute(DemSolver& solver) {
   balance(st, old_ghost);
   const auto p = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());
-  std::vector<PairRecord> pool;  // every spring this rank holds (pairs with an owned particle)
-  for (const PairSpring& s : st.pairs) {
-    PairRecord r{};
-    r.a = s.id_a;
-    r.b = s.id_b;
-    copy3(s.shear, r.shear);
-    copy3(s.rolling, r.rolling);
-    pool.push_back(r);
-  }
+  // Every spring this rank holds (the pairs with a particle it owns).
+  std::vector<PairRecord> pool = pair_records(st.pairs);
   auto by_id = index_by_id(pool);
   // Migration: each owned particle to the rank of its slab, with its springs.
   std::vector<Parcel> out(p);
@@ -279,27 +304,20 @@ void SlabHalo::redistribute(DemSolver& solver) {
       springs_of(st.id[i], pool, by_id, to.pairs);
       stats_.springs_carried += to.pairs.size() - before;
       ++stats_.migrated;
+      if (stats_.redistributions > 0) {
+        ++stats_.crossed;  // it crossed a slab boundary (or the boundary moved past it)
+        stats_.springs_crossed += to.pairs.size() - before;
+      }
     }
     while (w < st.walls.size() && st.walls[w].id < st.id[i]) {
       ++w;
     }
     for (; w < st.walls.size() && st.walls[w].id == st.id[i]; ++w) {
-      const WallSpring& s = st.walls[w];
-      WallRecord r{};
-      r.id = s.id;
-      r.wall = s.wall;
-      r.part = s.part;
-      copy3(s.shear, r.shear);
-      copy3(s.rolling, r.rolling);
-      to.walls.push_back(r);
+      to.walls.push_back(wall_record(st.walls[w]));
     }
   }
   {
-    std::vector<Bytes> send(p);
-    for (std::size_t r = 0; r < p; ++r) {
-      send[r] = r == me ? Bytes{} : pack(out[r]);
-    }
-    const std::vector<Bytes> got = comm_.exchange(send);
+    const std::vector<Bytes> got = comm_.exchange(pack_all(out, me));
     Parcel in;
     for (std::size_t r = 0; r < p; ++r) {
       if (r != me) {
@@ -336,12 +354,10 @@ void SlabHalo::redistribute(DemSolver& solver) {
     all.emplace_back(r, 0);
   }
   {
-    std::vector<Bytes> send(p);
-    for (std::size_t r = 0; r < p; ++r) {
-      send[r] = r == me ? Bytes{} : pack(ghosts[r]);
-      stats_.ghosts_sent += ghosts[r].particles.size();
+    for (const Parcel& g : ghosts) {
+      stats_.ghosts_sent += g.particles.size();
     }
-    const std::vector<Bytes> got = comm_.exchange(send);
+    const std::vector<Bytes> got = comm_.exchange(pack_all(ghosts, me));
     for (std::size_t r = 0; r < p; ++r) {
       if (r == me) {
         continue;
@@ -373,12 +389,17 @@ void SlabHalo::redistribute(DemSolver& solver) {
   stats_.ghosts = local.id.size() - kept.particles.size();
 }
 
-void SlabHalo::refresh(DemSolver& solver) {
+bool SlabHalo::refresh(DemSolver& solver, bool moved) {
+  // One message to every rank (empty ones too): a byte with this rank's rebuild flag, then
+  // position, velocity and angular velocity of each ghost it owns there. Both sides know
+  // the sizes from the last build, so it is one collective a step.
+  constexpr std::size_t kRow = 9 * sizeof(double);
   const auto p = static_cast<std::size_t>(comm_.size());
   std::vector<Bytes> send(p);
+  std::vector<std::size_t> expect(p);
+  std::vector<double> v;
   for (std::size_t r = 0; r < p; ++r) {
-    std::vector<double> v;
-    v.reserve(9 * send_idx_[r].size());
+    v.clear();
     for (const std::uint32_t i : send_idx_[r]) {
       for (const auto* a :
            {&solver.positions()[i], &solver.velocities()[i], &solver.angular_velocities()[i]}) {
@@ -386,24 +407,30 @@ void SlabHalo::refresh(DemSolver& solver) {
       }
     }
     const auto* b = reinterpret_cast<const std::byte*>(v.data());
-    send[r].assign(b, b + v.size() * sizeof(double));
+    send[r].reserve(1 + v.size() * sizeof(double));
+    send[r].push_back(std::byte{moved ? std::uint8_t{1} : std::uint8_t{0}});
+    send[r].insert(send[r].end(), b, b + v.size() * sizeof(double));
     stats_.refresh_bytes += send[r].size();
+    expect[r] = 1 + kRow * recv_idx_[r].size();
   }
-  const std::vector<Bytes> got = comm_.exchange(send);
+  const std::vector<Bytes> got = comm_.exchange_known(send, expect);
+  bool any = false;
   for (std::size_t r = 0; r < p; ++r) {
-    if (got[r].size() != 9 * sizeof(double) * recv_idx_[r].size()) {
-      throw std::logic_error("DEM halo: rank " + std::to_string(r) + " refreshed " +
-                             std::to_string(got[r].size() / (9 * sizeof(double))) +
-                             " ghosts, expected " + std::to_string(recv_idx_[r].size()));
+    if (got[r].size() != expect[r]) {
+      throw std::logic_error("DEM halo: rank " + std::to_string(r) + " sent " +
+                             std::to_string(got[r].size()) + " bytes of ghost motion, expected " +
+                             std::to_string(expect[r]));
     }
-    std::vector<double> v(9 * recv_idx_[r].size());
-    std::memcpy(v.data(), got[r].data(), got[r].size());
+    any = any || got[r][0] != std::byte{0};
+    v.resize(9 * recv_idx_[r].size());
+    std::memcpy(v.data(), got[r].data() + 1, got[r].size() - 1);
     for (std::size_t k = 0; k < recv_idx_[r].size(); ++k) {
       const double* a = v.data() + 9 * k;
       solver.set_motion(recv_idx_[r][k], vec(a), vec(a + 3), vec(a + 6));
     }
   }
   ++stats_.refreshes;
+  return any;
 }
 
 double ghost_cutoff(const DemSolver& solver) {
@@ -467,22 +494,9 @@ DemState gather_state(const DemSolver& solver, Communicator& comm) {
       mine.particles.push_back(record(st, i));
     }
   }
-  for (const PairSpring& s : st.pairs) {
-    PairRecord r{};
-    r.a = s.id_a;
-    r.b = s.id_b;
-    copy3(s.shear, r.shear);
-    copy3(s.rolling, r.rolling);
-    mine.pairs.push_back(r);
-  }
+  mine.pairs = pair_records(st.pairs);
   for (const WallSpring& s : st.walls) {
-    WallRecord r{};
-    r.id = s.id;
-    r.wall = s.wall;
-    r.part = s.part;
-    copy3(s.shear, r.shear);
-    copy3(s.rolling, r.rolling);
-    mine.walls.push_back(r);
+    mine.walls.push_back(wall_record(s));
   }
   const std::vector<Bytes> got = comm.gather(pack(mine));
   DemState out;

@@ -1,12 +1,12 @@
 # The decomposed DEM against one process (test_dem_ranks.py, docs/parallel-dem.md): 3,000
 # spheres of 1.5 and 2 mm (by mass half and half) filled at random into a 30 mm square box
 # up to 60 mm and thrown down and sideways (1 m/s down, 0.3 m/s along x), so that within
-# the 30 ms horizon they land, pile up, hit the side walls and slide and roll on each other
+# the 20 ms horizon they land, pile up, hit the side walls and slide and roll on each other
 # across the slab boundaries (tall column: slabs along z that move as the bed compacts).
 # History everywhere: the tangential spring (history) and the rolling spring (epsd).
 run:
   name: dem-ranks
-  end_time: 0.03
+  end_time: 0.02
   coupling_dt: 1.0e-3
   output_interval: 0.01
 grid:

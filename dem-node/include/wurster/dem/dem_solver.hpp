@@ -130,6 +130,7 @@ struct TimeStepCheck {
 };
 
 class OscillatingFloor;  // src/solver_parts.hpp
+class SpinBarrier;       // src/integrator.cpp
 
 /// Particle arrays (structure of arrays), walls, contacts and the integrator.
 class DemSolver {
@@ -304,7 +305,14 @@ class DemSolver {
   void restore_springs(const DemState& state);
   void clear_particles();  // every particle, pair and wall candidate gone
 
+  // Decomposed runs, in the step loop: ghosts refreshed, the rebuild decision of all ranks.
+  bool halo_step(bool moved, bool first_thread, SpinBarrier& barrier);
+  // Decomposed runs: both particles are ghosts (their pair is not listed).
+  [[nodiscard]] bool both_ghosts(std::size_t i, std::size_t j) const {
+    return !ghost_.empty() && (ghost_[i] & ghost_[j]) != 0;
+  }
   Halo* halo_ = nullptr;
+  bool halo_moved_ = false;  // halo_step's decision, for all threads
   std::vector<char> ghost_;  // per particle: 1 for a ghost (empty: none)
   DemState pending_;         // adopt(): springs for the next build (pairs, walls)
 

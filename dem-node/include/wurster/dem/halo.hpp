@@ -19,11 +19,10 @@ class Halo {
   /// ghosts are chosen anew; the result is given to the solver with DemSolver::adopt.
   virtual void redistribute(DemSolver& solver) = 0;
   /// After each drift, before the next force evaluation: every ghost gets its owner's
-  /// position, velocity and angular velocity (DemSolver::set_motion).
-  virtual void refresh(DemSolver& solver) = 0;
-  /// True on every rank when `local` is true on any: the list rebuild decision, so that
-  /// all ranks rebuild at the same step.
-  virtual bool any(bool local) = 0;
+  /// position, velocity and angular velocity (DemSolver::set_motion). Returns true on every
+  /// rank when `moved` (a particle of this rank moved more than its half skin) is true on
+  /// any: the rebuild decision, so that all ranks rebuild at the same step.
+  virtual bool refresh(DemSolver& solver, bool moved) = 0;
 };
 
 }  // namespace wurster::dem

@@ -23,14 +23,17 @@ class Communicator {
   /// Every rank gives send[r] (one buffer per rank, size() of them) to rank r and gets
   /// back what each rank gave it, by source rank.
   [[nodiscard]] virtual std::vector<Bytes> exchange(const std::vector<Bytes>& send) = 0;
+  /// The same when each rank knows how many bytes it gets from each (recv_bytes[r]): one
+  /// collective instead of two (the halo's refresh every step). A buffer of another size is
+  /// an error (std::runtime_error).
+  [[nodiscard]] virtual std::vector<Bytes> exchange_known(
+      const std::vector<Bytes>& send, const std::vector<std::size_t>& recv_bytes) = 0;
   /// Rank 0 gets every rank's buffer by rank (the others get an empty vector).
   [[nodiscard]] virtual std::vector<Bytes> gather(const Bytes& mine) = 0;
   /// Element-wise sum, minimum and maximum over the ranks, in place.
   virtual void sum(std::span<double> values) = 0;
   virtual void min(std::span<double> values) = 0;
   virtual void max(std::span<double> values) = 0;
-  /// True on every rank when `local` is true on any.
-  [[nodiscard]] virtual bool any(bool local) = 0;
 };
 
 /// One rank: exchange and gather hand the buffers back, reductions keep the values.
@@ -41,11 +44,14 @@ class SerialCommunicator final : public Communicator {
   [[nodiscard]] std::vector<Bytes> exchange(const std::vector<Bytes>& send) override {
     return send;
   }
+  [[nodiscard]] std::vector<Bytes> exchange_known(
+      const std::vector<Bytes>& send, const std::vector<std::size_t>& /*recv_bytes*/) override {
+    return send;
+  }
   [[nodiscard]] std::vector<Bytes> gather(const Bytes& mine) override { return {mine}; }
   void sum(std::span<double> /*values*/) override {}
   void min(std::span<double> /*values*/) override {}
   void max(std::span<double> /*values*/) override {}
-  [[nodiscard]] bool any(bool local) override { return local; }
 };
 
 /// True when this process was started by mpirun as one of several ranks (Open MPI's

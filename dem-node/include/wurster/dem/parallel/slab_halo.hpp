@@ -17,12 +17,14 @@ namespace wurster::dem::parallel {
 struct HaloStats {
   std::uint64_t redistributions = 0;  ///< neighbour builds with migration
   std::uint64_t migrated = 0;         ///< particles this rank sent to a new owner
+  std::uint64_t crossed = 0;          ///< of them, after the first build (not the deal)
   std::uint64_t ghosts_sent = 0;      ///< ghost copies this rank sent (all builds)
   std::uint64_t refreshes = 0;        ///< ghost refreshes (one per step)
   std::uint64_t refresh_bytes = 0;    ///< bytes this rank sent in them
   std::uint64_t owned = 0;            ///< particles owned after the last build
   std::uint64_t ghosts = 0;           ///< ghosts held after the last build
   std::uint64_t springs_carried = 0;  ///< non-zero pair springs sent with migrants and ghosts
+  std::uint64_t springs_crossed = 0;  ///< of them, with migrants after the first build
 };
 
 class SlabHalo final : public Halo {
@@ -32,8 +34,7 @@ class SlabHalo final : public Halo {
   /// is that slab's ghost.
   SlabHalo(Communicator& comm, double cutoff);
   void redistribute(DemSolver& solver) override;
-  void refresh(DemSolver& solver) override;
-  bool any(bool local) override { return comm_.any(local); }
+  bool refresh(DemSolver& solver, bool moved) override;
   [[nodiscard]] const HaloStats& stats() const { return stats_; }
   /// The axis (0, 1, 2) and the slab boundaries of the last build: rank r holds
   /// [cuts[r], cuts[r + 1]) (cuts[0] = -inf, cuts[size] = +inf).

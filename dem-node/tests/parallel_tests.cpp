@@ -1,0 +1,245 @@
+// The decomposed DEM (docs/parallel-dem.md) without MPI: SlabHalo over a Communicator whose
+// ranks are threads of this test. A jittered bed in a box with sliding and rolling
+// springs, thrown about so that particles and their contacts cross the slab boundaries,
+// gives on 2 and 3 ranks bitwise the positions, velocities, spins and springs of one
+// solver with the particles in id order (tolerance 0: each rank sums the same forces in the
+// same order; the claim is bitwise, so is the check).
+#include <gtest/gtest.h>
+
+#include <barrier>
+#include <random>
+#include <thread>
+
+#include "wurster/dem/dem_solver.hpp"
+#include "wurster/dem/parallel/slab_halo.hpp"
+
+using Eigen::Vector3d;
+using wurster::dem::DemSettings;
+using wurster::dem::DemSolver;
+using wurster::dem::DemState;
+namespace par = wurster::dem::parallel;
+
+namespace {
+
+/// What the ranks of one test share: a slot per (from, to) pair and a barrier.
+struct Group {
+  explicit Group(int n)
+      : size(n),
+        barrier(n),
+        slots(static_cast<std::size_t>(n * n)),
+        values(static_cast<std::size_t>(n)) {}
+  int size;
+  std::barrier<> barrier;
+  std::vector<par::Bytes> slots;            // slots[from * size + to]
+  std::vector<std::vector<double>> values;  // per rank, for the reductions
+};
+
+/// One rank of a Group (a thread).
+class ThreadCommunicator final : public par::Communicator {
+ public:
+  ThreadCommunicator(Group& g, int rank) : g_(g), rank_(rank) {}
+  [[nodiscard]] int rank() const override { return rank_; }
+  [[nodiscard]] int size() const override { return g_.size; }
+  [[nodiscard]] std::vector<par::Bytes> exchange(const std::vector<par::Bytes>& send) override {
+    const auto n = static_cast<std::size_t>(g_.size), me = static_cast<std::size_t>(rank_);
+    for (std::size_t r = 0; r < n; ++r) {
+      g_.slots[me * n + r] = send[r];
+    }
+    g_.barrier.arrive_and_wait();
+    std::vector<par::Bytes> out(n);
+    for (std::size_t r = 0; r < n; ++r) {
+      out[r] = g_.slots[r * n + me];
+    }
+    g_.barrier.arrive_and_wait();
+    return out;
+  }
+  [[nodiscard]] std::vector<par::Bytes> exchange_known(
+      const std::vector<par::Bytes>& send, const std::vector<std::size_t>& recv) override {
+    auto out = exchange(send);
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      EXPECT_EQ(out[r].size(), recv[r]) << "rank " << rank_ << " from " << r;
+    }
+    return out;
+  }
+  [[nodiscard]] std::vector<par::Bytes> gather(const par::Bytes& mine) override {
+    std::vector<par::Bytes> send(static_cast<std::size_t>(g_.size));
+    send[0] = mine;
+    auto all = exchange(send);
+    return rank_ == 0 ? all : std::vector<par::Bytes>{};
+  }
+  void sum(std::span<double> v) override {
+    reduce(v, [](double a, double b) { return a + b; });
+  }
+  void min(std::span<double> v) override {
+    reduce(v, [](double a, double b) { return std::min(a, b); });
+  }
+  void max(std::span<double> v) override {
+    reduce(v, [](double a, double b) { return std::max(a, b); });
+  }
+
+ private:
+  template <class Op>
+  void reduce(std::span<double> v, Op op) {
+    g_.values[static_cast<std::size_t>(rank_)].assign(v.begin(), v.end());
+    g_.barrier.arrive_and_wait();
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      double x = g_.values[0][k];  // every rank folds in rank order: the same result
+      for (std::size_t r = 1; r < g_.values.size(); ++r) {
+        x = op(x, g_.values[r][k]);
+      }
+      v[k] = x;
+    }
+    g_.barrier.arrive_and_wait();
+  }
+  Group& g_;
+  int rank_;
+};
+
+// A box with floor and side walls, a jittered 10 x 10 x 10 lattice (2.1 mm) of 1.75-2.05 mm
+// spheres with random velocities up to ~1 m/s (down and sideways): many particle and wall
+// contacts, sliding (history) and rolling (epsd springs).
+DemSettings box_settings() {
+  DemSettings s;
+  s.particle = {1e7, 0.3, false};
+  s.law.models.rolling = wurster::dem::EpsdRolling::kId;
+  s.particle_particle = {0.85, 0.38, 0.2};
+  s.particle_wall = {0.6, 0.6, 0.2};
+  s.floor = {true, 0.0};
+  s.box = {true, Vector3d(-0.0115, -0.0115, 0), Vector3d(0.0115, 0.0115, 0)};
+  s.threads = 1;
+  return s;
+}
+
+void fill(DemSolver& dem) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uint64_t id = 7;
+  for (int k = 0; k < 10; ++k) {
+    for (int j = 0; j < 10; ++j) {
+      for (int i = 0; i < 10; ++i) {
+        const Vector3d x = 2.1e-3 * Vector3d(i - 4.5, j - 4.5, k + 0.6) +
+                           5e-5 * Vector3d(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5);
+        dem.add_particle(id, x, Vector3d(2.0 * u(rng) - 1.0, u(rng) - 0.5, u(rng) - 1.0),
+                         1.75e-3 + 3.0e-4 * u(rng), 1500);
+        id += 2;
+      }
+    }
+  }
+}
+
+constexpr double kDt = 1e-5;
+constexpr std::uint32_t kSteps = 100;  // per advance
+constexpr int kAdvances = 12;          // 12 ms
+
+struct Ranked {
+  DemState state;        // gathered on rank 0
+  par::HaloStats stats;  // summed over the ranks
+};
+
+Ranked run_ranked(int ranks) {
+  Group g(ranks);
+  Ranked out;
+  std::vector<par::HaloStats> stats(static_cast<std::size_t>(ranks));
+  std::vector<std::thread> threads;
+  for (int r = 0; r < ranks; ++r) {
+    threads.emplace_back([&, r] {
+      ThreadCommunicator comm(g, r);
+      DemSolver dem(box_settings());
+      fill(dem);
+      par::SlabHalo halo(comm, par::ghost_cutoff(dem));
+      par::decompose(dem, halo, comm);
+      for (int a = 0; a < kAdvances; ++a) {
+        dem.advance(kDt, kSteps);
+      }
+      DemState st = par::gather_state(dem, comm);
+      if (r == 0) {
+        out.state = std::move(st);
+      }
+      stats[static_cast<std::size_t>(r)] = halo.stats();
+    });
+  }
+  for (auto& t : threads) {
+    t.join();
+  }
+  for (const auto& s : stats) {
+    out.stats.crossed += s.crossed;
+    out.stats.springs_crossed += s.springs_crossed;
+    out.stats.ghosts_sent += s.ghosts_sent;
+    out.stats.redistributions = s.redistributions;
+  }
+  return out;
+}
+
+void expect_bitwise(const DemState& a, const DemState& b) {
+  ASSERT_EQ(a.id, b.id);
+  for (std::size_t i = 0; i < a.id.size(); ++i) {
+    ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.velocity[i], b.velocity[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << "particle " << a.id[i];
+  }
+  ASSERT_EQ(a.pairs.size(), b.pairs.size());
+  for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+    EXPECT_EQ(a.pairs[k].id_a, b.pairs[k].id_a);
+    EXPECT_EQ(a.pairs[k].id_b, b.pairs[k].id_b);
+    EXPECT_EQ(a.pairs[k].shear, b.pairs[k].shear);
+    EXPECT_EQ(a.pairs[k].rolling, b.pairs[k].rolling);
+  }
+  ASSERT_EQ(a.walls.size(), b.walls.size());
+  for (std::size_t k = 0; k < a.walls.size(); ++k) {
+    EXPECT_EQ(a.walls[k].id, b.walls[k].id);
+    EXPECT_EQ(a.walls[k].shear, b.walls[k].shear);
+  }
+}
+
+DemState one_solver() {
+  DemSolver dem(box_settings());
+  fill(dem);
+  for (int a = 0; a < kAdvances; ++a) {
+    dem.advance(kDt, kSteps);
+  }
+  DemState st = dem.state();
+  // In id order with each pair seen from its lower id, as gather_state gives them.
+  std::sort(st.pairs.begin(), st.pairs.end(), [](const auto& x, const auto& y) {
+    return x.id_a != y.id_a ? x.id_a < y.id_a : x.id_b < y.id_b;
+  });
+  return st;
+}
+
+}  // namespace
+
+TEST(SlabHalo, RanksGiveBitwiseTheOneSolverResult) {
+  const DemState one = one_solver();
+  ASSERT_GT(one.pairs.size(), 100u) << "the bed has sliding contacts";
+  for (const int ranks : {2, 3}) {
+    SCOPED_TRACE(std::to_string(ranks) + " ranks");
+    const Ranked r = run_ranked(ranks);
+    expect_bitwise(one, r.state);
+    // Particles with contact springs crossed slab boundaries after the first build.
+    EXPECT_GT(r.stats.crossed, 0u);
+    EXPECT_GT(r.stats.springs_crossed, 0u);
+    EXPECT_GT(r.stats.redistributions, 1u);
+  }
+}
+
+TEST(SlabHalo, OneRankChangesNothing) {
+  par::SerialCommunicator comm;
+  DemSolver dem(box_settings());
+  fill(dem);
+  par::SlabHalo halo(comm, par::ghost_cutoff(dem));
+  par::decompose(dem, halo, comm);  // one rank: no halo set
+  for (int a = 0; a < kAdvances; ++a) {
+    dem.advance(kDt, kSteps);
+  }
+  DemState st = par::gather_state(dem, comm);
+  std::sort(st.pairs.begin(), st.pairs.end(), [](const auto& x, const auto& y) {
+    return x.id_a != y.id_a ? x.id_a < y.id_a : x.id_b < y.id_b;
+  });
+  expect_bitwise(one_solver(), st);
+  EXPECT_EQ(halo.stats().redistributions, 0u);
+}
+
+TEST(SlabHalo, RefusesABadCutoff) {
+  par::SerialCommunicator comm;
+  EXPECT_THROW(par::SlabHalo(comm, 0.0), std::invalid_argument);
+  EXPECT_THROW(par::SlabHalo(comm, std::numeric_limits<double>::infinity()), std::invalid_argument);
+}

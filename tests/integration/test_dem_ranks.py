@@ -1,0 +1,89 @@
+"""The standalone DEM over MPI ranks agrees with one process (issue 20, point 1;
+docs/parallel-dem.md). tests/integration/configs/dem-ranks.yaml: 3,000 spheres of 1.5 and
+2 mm thrown into a box, tangential and rolling springs, 20 ms (2,000 steps). One process
+with dem.neighbor.sort_interval 0 (particles in id order, as every rank keeps them) is the
+reference; mpirun -np 1, 2 and 4 (4 oversubscribed on 2 cores) must give every output
+frame bitwise: tolerance 0, because each rank sums the same forces in the same order as
+the reference (the design's claim, which this checks); a last-bit difference anywhere (a
+spring left behind at a migration, a missing ghost, another summation order) grows through
+the contacts over 2,000 steps far past zero. Also: the particle count and ids conserved in
+every frame, and particles and springs crossed slab boundaries after the first build (the
+halo's counts in the log). Exit 77 (skipped) when mpirun is not installed."""
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+
+import harness as h
+
+mpirun = shutil.which("mpirun")
+if mpirun is None:
+    print("SKIP: mpirun not found (Debian package openmpi-bin)")
+    sys.exit(77)
+
+cfg = h.test_config("dem-ranks.yaml")
+base = h.tmpdir("dem-ranks")
+
+
+def run(name, ranks, *sets):
+    out = os.path.join(base, name)
+    cmd = [h.exe("dem-node"), "--standalone", cfg, "--output", out]
+    for s in sets:
+        cmd += ["--set", s]
+    if ranks:
+        # Oversubscribed ranks yield while they wait; no single-copy (CMA) transfers, which
+        # containers often forbid (ptrace rules).
+        pre = [mpirun, "-np", str(ranks), "--oversubscribe", "--bind-to", "none",
+               "--mca", "mpi_yield_when_idle", "1",
+               "--mca", "btl_vader_single_copy_mechanism", "none"]
+        if os.geteuid() == 0:
+            pre.append("--allow-run-as-root")
+        cmd = pre + cmd
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    print(f"--- {name}:", p.stdout[-1200:], p.stderr[-1200:])
+    h.check(p.returncode == 0, f"{name}: dem-node exited 0 (got {p.returncode})")
+    return out, p.stdout
+
+
+def frames(out):
+    with h5py.File(os.path.join(out, "particles.h5"), "r") as f:
+        result = []
+        for o, c in zip(f["frames/offset"][:], f["frames/count"][:]):
+            ids = f["particles/id"][o:o + c]
+            k = np.argsort(ids, kind="stable")
+            result.append((ids[k], f["particles/position"][o:o + c][k],
+                           f["particles/velocity"][o:o + c][k]))
+        return result
+
+
+ref_out, _ = run("one-process", 0, "dem.neighbor.sort_interval=0")
+ref = frames(ref_out)
+h.check(len(ref) == 3, f"the reference has 3 frames (0, 10, 20 ms), got {len(ref)}")
+n = len(ref[0][0])
+h.check(n == 3000 and len(np.unique(ref[0][0])) == n, f"3000 distinct pellets (got {n})")
+for ranks in (1, 2, 4):
+    out, log = run(f"ranks-{ranks}", ranks)
+    got = frames(out)
+    h.check(len(got) == len(ref), f"{ranks} ranks: {len(got)} frames, the reference {len(ref)}")
+    for k, (a, b) in enumerate(zip(ref, got)):
+        h.check(len(b[0]) == n and np.array_equal(a[0], b[0]),
+                f"{ranks} ranks, frame {k}: the same {n} ids (got {len(b[0])})")
+        dx = float(np.abs(a[1] - b[1]).max())
+        dv = float(np.abs(a[2] - b[2]).max())
+        h.check(dx == 0.0 and dv == 0.0,
+                f"{ranks} ranks, frame {k}: positions and velocities bitwise those of one "
+                f"process (largest differences {dx:.3e} m, {dv:.3e} m/s)")
+    if ranks > 1:
+        m = re.search(r"migrated \S+ particles \((\S+) after the first build, with (\S+) springs\)"
+                      r".*springs carried (\S+),", log)
+        h.check(m is not None, f"{ranks} ranks: the halo's counts are in the log")
+        crossed, springs_crossed, carried = (float(x) for x in m.groups())
+        h.check(crossed > 0 and springs_crossed > 0,
+                f"{ranks} ranks: {crossed:.0f} particles crossed a slab boundary after the "
+                f"first build, with {springs_crossed:.0f} contact springs")
+        h.check(carried > 0, f"{ranks} ranks: {carried:.0f} springs carried in all")
+print("dem ranks: OK")

@@ -6,9 +6,10 @@ reference; mpirun -np 1, 2 and 4 (4 oversubscribed on 2 cores) must give every o
 frame bitwise: tolerance 0, because each rank sums the same forces in the same order as
 the reference (the design's claim, which this checks); a last-bit difference anywhere (a
 spring left behind at a migration, a missing ghost, another summation order) grows through
-the contacts over 2,000 steps far past zero. Also: the particle count and ids conserved in
-every frame, and particles and springs crossed slab boundaries after the first build (the
-halo's counts in the log). Exit 77 (skipped) when mpirun is not installed."""
+the contacts over 2,000 steps far past zero. The default one-process run (cell order)
+agrees to round-off. Also: the particle count and ids conserved in every frame, and
+particles and springs crossed slab boundaries after the first build (the halo's counts in
+the log). Exit 77 (skipped) when mpirun is not installed."""
 import os
 import re
 import shutil
@@ -65,8 +66,24 @@ ref = frames(ref_out)
 h.check(len(ref) == 3, f"the reference has 3 frames (0, 10, 20 ms), got {len(ref)}")
 n = len(ref[0][0])
 h.check(n == 3000 and len(np.unique(ref[0][0])) == n, f"3000 distinct pellets (got {n})")
+# The default one-process run reorders its particles by cell every 20 builds
+# (dem.neighbor.sort_interval 20): the same forces summed in another order, so it agrees
+# with the reference to round-off that the contacts amplify. Measured on this case: 2e-15 m
+# and 7e-12 m/s at 10 ms, 1.2e-11 m and 7.6e-8 m/s at 20 ms (about 1e4-fold per 10 ms).
+# Bounds 1e-9 m and 1e-5 m/s: a hundred times that growth, still 6 orders below the
+# diameters (mm) and 5 below the speeds (1 m/s) of the flow.
+sorted_out, _ = run("one-process-sorted", 0)
+for k, (a, b) in enumerate(zip(ref, frames(sorted_out))):
+    dx = float(np.abs(a[1] - b[1]).max())
+    dv = float(np.abs(a[2] - b[2]).max())
+    h.check(np.array_equal(a[0], b[0]) and dx < 1e-9 and dv < 1e-5,
+            f"frame {k}: one process in cell order agrees to round-off with id order "
+            f"({dx:.2e} m < 1e-9 m, {dv:.2e} m/s < 1e-5 m/s)")
 for ranks in (1, 2, 4):
-    out, log = run(f"ranks-{ranks}", ranks)
+    # One rank is the one-process path: with the reference's settings it must be the
+    # reference; more ranks keep id order themselves (they say so) with the config as is.
+    sets = ("dem.neighbor.sort_interval=0",) if ranks == 1 else ()
+    out, log = run(f"ranks-{ranks}", ranks, *sets)
     got = frames(out)
     h.check(len(got) == len(ref), f"{ranks} ranks: {len(got)} frames, the reference {len(ref)}")
     for k, (a, b) in enumerate(zip(ref, got)):

@@ -9,7 +9,8 @@ spring left behind at a migration, a missing ghost, another summation order) gro
 the contacts over 2,000 steps far past zero. The default one-process run (cell order)
 agrees to round-off. Also: the particle count and ids conserved in every frame, and
 particles and springs crossed slab boundaries after the first build (the halo's counts in
-the log). Exit 77 (skipped) when mpirun is not installed."""
+the log), and the dem_state.h5 gathered from 2 and 4 ranks is the one process's. Exit 77
+(skipped) when mpirun is not installed."""
 import os
 import re
 import shutil
@@ -61,7 +62,15 @@ def frames(out):
         return result
 
 
-ref_out, _ = run("one-process", 0, "dem.neighbor.sort_interval=0")
+def state_datasets(out):
+    found = {}
+    with h5py.File(os.path.join(out, "dem_state.h5"), "r") as f:
+        f.visititems(lambda n, o: found.__setitem__(n, o[()])
+                     if isinstance(o, h5py.Dataset) else None)
+    return found
+
+
+ref_out, _ = run("one-process", 0, "dem.neighbor.sort_interval=0", "dem.write_state=true")
 ref = frames(ref_out)
 h.check(len(ref) == 3, f"the reference has 3 frames (0, 10, 20 ms), got {len(ref)}")
 n = len(ref[0][0])
@@ -82,7 +91,7 @@ for k, (a, b) in enumerate(zip(ref, frames(sorted_out))):
 for ranks in (1, 2, 4):
     # One rank is the one-process path: with the reference's settings it must be the
     # reference; more ranks keep id order themselves (they say so) with the config as is.
-    sets = ("dem.neighbor.sort_interval=0",) if ranks == 1 else ()
+    sets = ("dem.neighbor.sort_interval=0",) if ranks == 1 else ("dem.write_state=true",)
     out, log = run(f"ranks-{ranks}", ranks, *sets)
     got = frames(out)
     h.check(len(got) == len(ref), f"{ranks} ranks: {len(got)} frames, the reference {len(ref)}")
@@ -95,6 +104,17 @@ for ranks in (1, 2, 4):
                 f"{ranks} ranks, frame {k}: positions and velocities bitwise those of one "
                 f"process (largest differences {dx:.3e} m, {dv:.3e} m/s)")
     if ranks > 1:
+        # The state file gathered on rank 0 (particles, forces, the springs of every pair and
+        # wall contact) is the one process's, but for the positions at the last build,
+        # which the ranks do not gather (docs/parallel-dem.md).
+        a, b = state_datasets(ref_out), state_datasets(out)
+        for name in sorted(a):
+            if name.endswith("position_at_build"):
+                continue
+            h.check(name in b and np.shape(a[name]) == np.shape(b[name]) and
+                    np.array_equal(a[name], b[name]),
+                    f"{ranks} ranks: dem_state.h5 {name} {np.shape(a[name])} bitwise the one "
+                    f"process's")
         m = re.search(r"migrated \S+ particles \((\S+) after the first build, with (\S+) springs\)"
                       r".*springs carried (\S+),", log)
         h.check(m is not None, f"{ranks} ranks: the halo's counts are in the log")

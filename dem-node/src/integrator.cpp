@@ -12,8 +12,6 @@
 
 namespace wurster::dem {
 
-namespace {
-
 /// A barrier for the threads of one OpenMP team that spins for a short while before it
 /// sleeps. OpenMP's own barrier under OMP_WAIT_POLICY=passive (which the launcher sets, so
 /// that spinning threads do not starve other processes on a loaded machine) sleeps at
@@ -65,7 +63,15 @@ class SpinBarrier {
   alignas(64) std::atomic<unsigned> phase_{0};
 };
 
-}  // namespace
+bool DemSolver::halo_step(bool moved, bool first_thread, SpinBarrier& barrier) {
+  // The first thread refreshes the ghosts and learns the decision of all ranks; the others
+  // wait for it at the barrier (the next pair pass reads the ghosts).
+  if (first_thread) {
+    halo_moved_ = halo_->refresh(*this, moved);
+  }
+  barrier.wait();
+  return halo_moved_;
+}
 
 [[gnu::always_inline]] inline void DemSolver::integrate_one(std::uint32_t i, double kick,
                                                             bool drift, double fraction,
@@ -81,7 +87,8 @@ class SpinBarrier {
     fc_[i] = f + fw;  // as with walls (+0 turns a -0 component into +0)
     tc_[i] = t;
   }
-  if (kick > 0.0) {
+  // A ghost (decomposed runs) is moved by its owner (Halo::refresh), not here.
+  if (kick > 0.0 && (ghost_.empty() || ghost_[i] == 0)) {
     Eigen::Vector3d fi = fc_[i];
     if (!f_ext_.empty()) {
       fi = f_ext_[i] + fc_[i];
@@ -227,6 +234,9 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       for (std::size_t t = 0; t < nth; ++t) {
         any_moved = any_moved || tally[t].moved != 0;
       }
+      if (halo_ != nullptr && !last) {
+        any_moved = halo_step(any_moved, tid == 0, barrier);  // decomposed: ghosts follow
+      }
       if (tid == 0) {
         std::size_t total = 0;
         for (std::size_t t = 0; t < nth; ++t) {
@@ -280,6 +290,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
   skin_dt_ = dt;         // for the per-particle skins of the builds below
   auto timed_build = [&] {
     const auto b0 = std::chrono::steady_clock::now();
+    if (halo_ != nullptr) {
+      halo_->redistribute(*this);  // migration and new ghosts (adopt)
+    }
     build_neighbours();
     phase_[kNeighbor] +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
@@ -306,6 +319,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
                                                                                          : moved)
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
+    if (!ghost_.empty() && ghost_[i] != 0) {
+      continue;  // moved by its owner (Halo::refresh below)
+    }
     Eigen::Vector3d fi = fc_[i];
     if (external) {
       fi = f_ext_[i] + fc_[i];  // fraction 0: the interpolated force starts at f_ext
@@ -319,6 +335,9 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     }
   }
   moved_ = moved != 0;
+  if (halo_ != nullptr) {
+    moved_ = halo_->refresh(*this, moved_);
+  }
   advance_walls(dt);
   for (std::uint32_t k = 0; k < substeps;) {
     if (moved_) {

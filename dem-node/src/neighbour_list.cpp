@@ -46,6 +46,7 @@ void DemSolver::reorder(const std::vector<std::uint32_t>& order) {
   gather(rho_);
   gather(m_);
   gather(inertia_);
+  gather(ghost_);
   id_table_.clear();
   for (std::size_t k = 0; k < n; ++k) {
     insert_index(id_[k], k);
@@ -249,6 +250,10 @@ void DemSolver::build_neighbours() {
   x_built_ = x_;
   rebuild_needed_ = false;
   ++builds_;
+  if (!pending_.pairs.empty() || !pending_.walls.empty()) {
+    restore_springs(pending_);  // adopt(): the springs that came with the particles
+    pending_ = DemState{};
+  }
 }
 
 void DemSolver::rebuild_neighbours() { build_neighbours(); }
@@ -335,7 +340,8 @@ void DemSolver::list_fast_pairs(std::vector<char>& fast, std::vector<std::uint32
       grid_.for_each_near(f, k_cells, [&](std::uint32_t k) {
         const std::uint32_t j = item[k];
         // A pair of two fast particles is taken from the smaller index only.
-        if (j == f || (fast[j] != 0 && j < f)) {
+        // None of two ghosts (decomposed runs: neither side's forces are used here).
+        if (j == f || (fast[j] != 0 && j < f) || both_ghosts(f, j)) {
           return;
         }
         const double reach = rf + 0.5 * d_[j] + hf + half_skin_[j];
@@ -384,6 +390,9 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
   const double xi = x_[i].x(), yi = x_[i].y(), zi = x_[i].z();
   const auto ui = static_cast<std::uint32_t>(i);
   const bool fast_i = per_particle && fast[i] != 0;
+  // Decomposed runs: no pair of two ghosts (neither side's forces are used here).
+  const char* ghost = ghost_.empty() ? nullptr : ghost_.data();
+  const bool ghost_i = ghost != nullptr && ghost[i] != 0;
   std::size_t count = 0;
   grid_.for_each_run(ui, 1, [&](std::uint32_t first, std::uint32_t last) {
     if (row.size() < count + (last - first)) {
@@ -398,6 +407,9 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
       bool keep = (j > ui) & (dx * dx + dy * dy + dz * dz < reach * reach);
       if (per_particle) {
         keep = keep & !fast_i & (fast[j] == 0);
+      }
+      if (ghost_i) {
+        keep = keep & (ghost[j] == 0);
       }
       out[kept] = j;
       kept += keep ? 1 : 0;
@@ -587,7 +599,9 @@ void DemSolver::list_wall_candidates() {
   for (std::int64_t si = 0; si < sn; ++si) {
     const auto i = static_cast<std::size_t>(si);
     std::uint32_t count = 0;
-    for (std::size_t w = 0; w < nw; ++w) {
+    // A ghost touches no wall here: its owner has its wall contacts.
+    const std::size_t walls_of_i = !ghost_.empty() && ghost_[i] != 0 ? 0 : nw;
+    for (std::size_t w = 0; w < walls_of_i; ++w) {
       near[i * nw + w] = near_wall(i, w, gap[i * nw + w]);
       count += near[i * nw + w] != 0 ? 1 : 0;
     }

@@ -71,6 +71,11 @@ dem:
 cfd:
   backend: fv
   fv:
+    # The gas solver's idle thread polls 5e-5 s for the next loop before it sleeps: on a quiet
+    # 2-core machine the base case's gas step then takes 0.12-0.17 s against 0.20-0.35 s
+    # sleeping at once (docs/performance.md, the gas solver on 2 threads). On a shared,
+    # loaded machine set 0. Timing only: results are bitwise the same.
+    thread_poll: 5.0e-5
     courant: 0.5
     convection: limited
     transport_scalars: false   # ambient air, no heating, no liquid

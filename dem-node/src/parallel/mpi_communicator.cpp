@@ -52,30 +52,18 @@ class MpiCommunicator final : public Communicator {
       throw std::invalid_argument("exchange: " + std::to_string(send.size()) + " buffers for " +
                                   std::to_string(size_) + " ranks");
     }
-    std::vector<int> scount(p), rcount(p), sdispl(p), rdispl(p);
-    Bytes sbuf;
+    // The sizes first (one MPI_Alltoall), then the bytes as exchange_known does.
+    std::vector<int> scount(p), rcount(p);
     for (std::size_t r = 0; r < p; ++r) {
       scount[r] = to_int(send[r].size());
-      sdispl[r] = to_int(sbuf.size());
-      sbuf.insert(sbuf.end(), send[r].begin(), send[r].end());
     }
     check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD),
           "MPI_Alltoall");
-    std::size_t total = 0;
+    std::vector<std::size_t> recv_bytes(p);
     for (std::size_t r = 0; r < p; ++r) {
-      rdispl[r] = to_int(total);
-      total += static_cast<std::size_t>(rcount[r]);
+      recv_bytes[r] = static_cast<std::size_t>(rcount[r]);
     }
-    Bytes rbuf(total);
-    check(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(),
-                        rcount.data(), rdispl.data(), MPI_BYTE, MPI_COMM_WORLD),
-          "MPI_Alltoallv");
-    std::vector<Bytes> out(p);
-    for (std::size_t r = 0; r < p; ++r) {
-      const auto b = rbuf.begin() + rdispl[r];
-      out[r].assign(b, b + rcount[r]);
-    }
-    return out;
+    return exchange_known(send, recv_bytes);
   }
 
   [[nodiscard]] std::vector<Bytes> exchange_known(

@@ -50,7 +50,11 @@ grid:
   cells: [32, 32, 51]
 dem:
   substeps: 71   # 1e-3 s / 71 = 1.41e-5 s, 0.17 of the Rayleigh time at E = 5e6 Pa
-  neighbor: {skin: 5.0e-4}   # pellets reach several m/s in the tube: a wider skin than the default rebuilds less often
+  # Pellets reach several m/s in the tube and fountain: per-particle skins (half skin
+  # |v_i| 50 dt, at least skin/2) keep the bed's lists short and rebuild less often for the
+  # fast few; the same contacts and forces (docs/performance.md, "Per-particle skins in
+  # the base case": 757 -> 707 s per simulated second, list builds 139 -> 66).
+  neighbor: {skin: 5.0e-4, skin_model: per_particle}
   insertion:
     model: fill
     seed: 2015

@@ -150,7 +150,9 @@ void add_bed_file(DemSolver& solver, const config::Config& cfg) {
     } catch (const BedFileError& e) {
       throw config::ConfigError(key + e.what());
     }
-    st.time = 0.0;
+    if (!cfg.get_bool("dem.insertion.bed_file.keep_time")) {
+      st.time = 0.0;  // a new run from the bed; with keep_time a restart at the saved time
+    }
     const DemSettings& s = solver.settings();
     auto same_pair = [](const PairCoefficients& a, const PairCoefficients& b) {
       return a.restitution == b.restitution && a.friction == b.friction &&
@@ -183,6 +185,10 @@ void add_bed_file(DemSolver& solver, const config::Config& cfg) {
       throw config::ConfigError(key + path + ": " + e.what());
     }
     return;
+  }
+  if (cfg.get_bool("dem.insertion.bed_file.keep_time")) {
+    throw config::ConfigError(key + path + " is a particles.h5 (no time, forces or springs); " +
+                              "dem.insertion.bed_file.keep_time: true needs a dem_state.h5");
   }
   Bed bed;
   try {
@@ -468,6 +474,13 @@ std::vector<std::string> DemNode::capabilities() const {
 }
 
 v1::Ready DemNode::init(const config::Config& cfg) {
+  if (cfg.get_string("dem.insertion.model") == "bed_file" &&
+      cfg.get_bool("dem.insertion.bed_file.keep_time")) {
+    // The coupler keeps the time of a coupled run (its checkpoints, wurster run --restart).
+    throw config::ConfigError(
+        "dem.insertion.bed_file.keep_time: true is for dem-node --standalone restarts; a "
+        "coupled run starts from the bed at t = 0 (false) and restarts with wurster run --restart");
+  }
   solver_ = make_solver(cfg);
   const TimeStep step = check_time_step(*solver_, cfg);
   dt_ = step.dt;

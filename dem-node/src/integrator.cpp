@@ -301,11 +301,17 @@ void DemSolver::advance(double dt, std::uint32_t substeps) {
     floor_->set_time(time_);
   }
   if (!forces_valid_ || rebuild_needed_) {
+    // Particles adopted with the forces of their last evaluation (a restored state dealt
+    // to ranks) get their list only: evaluating again would see the closed step's
+    // velocities, not the half-step ones the saved forces were computed with.
+    const bool evaluate = !forces_valid_;
     if (rebuild_needed_) {
       timed_build();
     }
-    // Forces of the current state without advancing the springs (no time has passed).
-    steps(0.0, 0, 1, true);
+    if (evaluate) {
+      // Forces of the current state without advancing the springs (no time has passed).
+      steps(0.0, 0, 1, true);
+    }
   }
   const auto sn = static_cast<std::int64_t>(id_.size());
   const double half_skin2 = 0.25 * s_.skin * s_.skin;

@@ -1,5 +1,7 @@
 #include "wurster/dem/standalone.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -148,6 +150,148 @@ std::string halo_summary(const parallel::SlabHalo& halo, parallel::Communicator&
   return os.str();
 }
 
+/// The coupling steps of a run: from `first` + 1 to `last`, DEM step dt, `substeps` each,
+/// a progress line and an output frame every `every` (and at the last).
+struct Steps {
+  double dt = 0.0;
+  std::uint32_t substeps = 1;
+  std::uint64_t first = 0, last = 0, every = 1;
+};
+
+void step_through(DemSolver& solver, const Steps& run, io::ParticleWriter* writer,
+                  parallel::Communicator& comm) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto t_last = t0;
+  std::uint64_t done_last = run.first;
+  for (std::uint64_t k = run.first + 1; k <= run.last; ++k) {
+    solver.advance(run.dt, run.substeps);
+    if (k % run.every == 0 || k == run.last) {
+      const auto now = std::chrono::steady_clock::now();
+      const double wall = std::chrono::duration<double>(now - t_last).count();
+      const Progress p = progress(solver, comm);
+      const double rate =
+          static_cast<double>(k - done_last) * run.substeps * p.particles / std::max(wall, 1e-9);
+      if (comm.rank() == 0) {
+        std::cout << "[dem-node] t = " << solver.time() << " s, contacts "
+                  << static_cast<std::uint64_t>(p.contacts) << ", max speed " << p.vmax
+                  << " m/s, kinetic energy " << p.ke << " J, " << rate << " particle-steps/s, wall "
+                  << std::chrono::duration<double>(now - t0).count() << " s" << std::endl;
+      }
+      done_last = k;
+      write_frame(writer, solver, k, comm);
+      // The next interval's rate counts its steps only, not this frame's writing.
+      t_last = std::chrono::steady_clock::now();
+    }
+  }
+}
+
+/// User + system CPU seconds of this process (all its threads) so far.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
+constexpr const char* kRanksHeader =
+    "rank,owned,ghosts,builds,steps,step_bytes,step_messages,step_collectives,build_bytes,"
+    "build_messages,build_collectives,step_s,build_s,cpu_s,wall_s,neighbor_s,pairs_s,walls_s,"
+    "integrate_s,other_s";
+
+/// One ranks.csv row of this rank (totals over the stepping loop; docs/output.md).
+std::vector<double> rank_row(const DemSolver& s, const parallel::SlabHalo& halo,
+                             parallel::Communicator& comm, std::uint64_t steps, double cpu,
+                             double wall) {
+  const parallel::HaloStats& h = halo.stats();
+  const bool ranked = comm.size() > 1;
+  const auto u = [](std::uint64_t v) { return static_cast<double>(v); };
+  std::vector<double> row = {static_cast<double>(comm.rank()),
+                             ranked ? u(h.owned) : u(s.size()),
+                             u(h.ghosts),
+                             u(ranked ? h.redistributions : s.neighbour_builds()),
+                             u(steps),
+                             u(h.step_traffic.bytes),
+                             u(h.step_traffic.messages),
+                             u(h.step_traffic.collectives),
+                             u(h.build_traffic.bytes),
+                             u(h.build_traffic.messages),
+                             u(h.build_traffic.collectives),
+                             h.step_seconds,
+                             h.build_seconds,
+                             cpu,
+                             wall};
+  for (const auto& [name, sec] : s.phase_seconds()) {
+    row.push_back(sec);
+  }
+  return row;
+}
+
+/// Writes DIR/ranks.csv (rank 0): every rank's row, gathered.
+void write_ranks_csv(const std::string& dir, const std::vector<double>& mine,
+                     parallel::Communicator& comm) {
+  const auto* b = reinterpret_cast<const std::byte*>(mine.data());
+  const auto got = comm.gather(parallel::Bytes(b, b + mine.size() * sizeof(double)));
+  if (comm.rank() != 0) {
+    return;
+  }
+  std::ofstream out(std::filesystem::path(dir) / "ranks.csv");
+  out << kRanksHeader << "\n";
+  out.precision(10);
+  for (const auto& g : got) {
+    std::vector<double> row(g.size() / sizeof(double));
+    std::memcpy(row.data(), g.data(), g.size());
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      out << (k > 0 ? "," : "") << row[k];
+    }
+    out << "\n";
+  }
+}
+
+/// Traffic per step of this rank (all ranks summed in `line` of the log): refreshes per
+/// step, redistributions per build.
+std::string traffic_summary(const parallel::SlabHalo& halo, parallel::Communicator& comm) {
+  const parallel::HaloStats& h = halo.stats();
+  double v[6] = {static_cast<double>(h.step_traffic.bytes),
+                 static_cast<double>(h.step_traffic.messages),
+                 static_cast<double>(h.build_traffic.bytes),
+                 static_cast<double>(h.build_traffic.messages),
+                 h.step_seconds,
+                 h.build_seconds};
+  comm.sum(v);
+  const double p = comm.size();
+  const double steps = static_cast<double>(std::max<std::uint64_t>(1, h.refreshes));
+  const double builds = static_cast<double>(std::max<std::uint64_t>(1, h.redistributions));
+  std::ostringstream os;
+  os << "[dem-node] traffic per rank (mean of " << comm.size() << "): per step " << v[0] / p / steps
+     << " bytes in " << v[1] / p / steps << " messages (ghost refresh), per "
+     << "build " << v[2] / p / builds << " bytes in " << v[3] / p / builds
+     << " messages (migration, ghosts, balance); " << (v[0] + v[2]) / p / steps
+     << " bytes/step in all; halo " << v[4] / p << " s in refreshes, " << v[5] / p
+     << " s in builds (rows by rank: ranks.csv)";
+  return os.str();
+}
+
+/// The first coupling step of the run: 0, or with dem.insertion.bed_file.keep_time the step
+/// of the restored state's time (a restart). Throws config::ConfigError.
+std::uint64_t first_step(const config::Config& cfg, const DemSolver& solver, std::uint64_t steps) {
+  if (cfg.get_string("dem.insertion.model") != "bed_file" ||
+      !cfg.get_bool("dem.insertion.bed_file.keep_time")) {
+    return 0;
+  }
+  const double coupling_dt = cfg.get_double("run.coupling_dt");
+  const auto k0 = static_cast<std::uint64_t>(std::llround(solver.time() / coupling_dt));
+  if (k0 >= steps) {
+    std::ostringstream os;
+    os << "run.end_time: " << cfg.get_double("run.end_time") << " s is not after the time "
+       << solver.time() << " s of " << cfg.get_string("dem.insertion.bed_file.path")
+       << " (dem.insertion.bed_file.keep_time: true continues to run.end_time)";
+    throw config::ConfigError(os.str());
+  }
+  return k0;
+}
+
 }  // namespace
 
 int run_standalone(const std::string& config_path, const std::string& output_dir,
@@ -159,6 +303,7 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
   std::unique_ptr<DemSolver> solver;
   config::Config cfg;
   double dt = 0.0;
+  std::uint64_t steps = 0, k0 = 0;
   try {
     cfg = runconfig::load_run_config(config_path, overrides);
     if (ranked && cfg.get_int("dem.neighbor.sort_interval") != 0) {
@@ -175,6 +320,9 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
     if (!step.warning.empty() && root) {
       std::cerr << "[dem-node] warning: " << step.warning << "\n";
     }
+    steps = static_cast<std::uint64_t>(
+        std::llround(cfg.get_double("run.end_time") / cfg.get_double("run.coupling_dt")));
+    k0 = first_step(cfg, *solver, steps);
   } catch (const config::ConfigError& e) {
     std::cerr << "[dem-node] " << e.what() << "\n";
     return 2;
@@ -193,48 +341,30 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
           std::vector<io::ExtraField>{
               {"angular_speed", "rad/s", "magnitude of the angular velocity"}});
     }
-    const double end = cfg.get_double("run.end_time");
     const double coupling_dt = cfg.get_double("run.coupling_dt");
     const auto substeps = static_cast<std::uint32_t>(cfg.get_int("dem.substeps"));
     const double interval = cfg.get_double("run.output_interval");
-    const auto steps = static_cast<std::uint64_t>(std::llround(end / coupling_dt));
     // Output every k-th coupling step (interval 0: every one).
     const auto every = std::max<std::uint64_t>(
         1, static_cast<std::uint64_t>(std::llround(interval / coupling_dt)));
     if (root) {
       std::cout << "[dem-node] standalone: " << total_particles << " particles, dt " << dt << " s, "
-                << steps * substeps << " steps, " << threads << " threads"
-                << (ranked ? " per rank, " + std::to_string(comm.size()) + " ranks" : "") << "\n";
+                << (steps - k0) * substeps << " steps, " << threads << " threads"
+                << (ranked ? " per rank, " + std::to_string(comm.size()) + " ranks" : "")
+                << (k0 > 0 ? ", from step " + std::to_string(k0) + " (keep_time)" : "") << "\n";
     }
-    write_frame(writer.get(), *solver, 0, comm);
+    write_frame(writer.get(), *solver, k0, comm);
     const auto t0 = std::chrono::steady_clock::now();
-    auto t_last = t0;
-    std::uint64_t done_last = 0;
-    for (std::uint64_t k = 1; k <= steps; ++k) {
-      solver->advance(dt, substeps);
-      if (k % every == 0 || k == steps) {
-        const auto now = std::chrono::steady_clock::now();
-        const double wall = std::chrono::duration<double>(now - t_last).count();
-        const Progress p = progress(*solver, comm);
-        const double rate =
-            static_cast<double>(k - done_last) * substeps * p.particles / std::max(wall, 1e-9);
-        if (root) {
-          std::cout << "[dem-node] t = " << solver->time() << " s, contacts "
-                    << static_cast<std::uint64_t>(p.contacts) << ", max speed " << p.vmax
-                    << " m/s, kinetic energy " << p.ke << " J, " << rate
-                    << " particle-steps/s, wall " << std::chrono::duration<double>(now - t0).count()
-                    << " s" << std::endl;
-        }
-        done_last = k;
-        write_frame(writer.get(), *solver, k, comm);
-        // The next interval's rate counts its steps only, not this frame's writing.
-        t_last = std::chrono::steady_clock::now();
-      }
-    }
+    const double cpu0 = cpu_seconds();
+    step_through(*solver, Steps{dt, substeps, k0, steps, every}, writer.get(), comm);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double total = static_cast<double>(steps * substeps * total_particles);
+    const double cpu = cpu_seconds() - cpu0;
+    const double total = static_cast<double>((steps - k0) * substeps * total_particles);
     const std::string halo_line = ranked ? halo_summary(halo, comm) : "";
+    const std::string traffic_line = ranked ? traffic_summary(halo, comm) : "";
+    write_ranks_csv(output_dir, rank_row(*solver, halo, comm, (steps - k0) * substeps, cpu, wall),
+                    comm);
     if (root) {
       std::cout << "[dem-node] done: " << wall << " s wall, " << total / wall
                 << " particle-steps/s, " << solver->neighbour_builds() << " neighbour builds\n";
@@ -244,7 +374,7 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
       }
       std::cout << "\n";
       if (ranked) {
-        std::cout << halo_line << "\n";
+        std::cout << halo_line << "\n" << traffic_line << "\n";
       }
       writer->close();
     }

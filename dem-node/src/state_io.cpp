@@ -156,10 +156,14 @@ void DemSolver::adopt(const DemState& local, std::vector<char> ghost) {
     add_particle(local.id[i], local.position[i], local.velocity[i], local.diameter[i],
                  local.density[i], local.angular_velocity[i]);
   }
+  // With forces (those of the last evaluation: a restored state dealt to the ranks, or
+  // the particles of a running decomposition) the next advance builds the list and does
+  // not evaluate again; without (add_particle made them invalid) it evaluates.
   if (!local.force.empty()) {
     fc_ = local.force;
     tc_ = local.torque;
     fw_ = local.wall_force;
+    forces_valid_ = true;
   }
   ghost_ = std::move(ghost);
   pending_ = DemState{};

@@ -136,7 +136,9 @@ struct Ranked {
   par::HaloStats stats;  // summed over the ranks
 };
 
-Ranked run_ranked(int ranks) {
+/// `advances` x kSteps on `ranks` thread ranks, from the box fill or from `from` (a
+/// restart: every rank restores the whole state, decompose deals it out).
+Ranked run_ranked(int ranks, int advances = kAdvances, const DemState* from = nullptr) {
   Group g(ranks);
   Ranked out;
   std::vector<par::HaloStats> stats(static_cast<std::size_t>(ranks));
@@ -145,10 +147,14 @@ Ranked run_ranked(int ranks) {
     threads.emplace_back([&, r] {
       ThreadCommunicator comm(g, r);
       DemSolver dem(box_settings());
-      fill(dem);
+      if (from != nullptr) {
+        dem.restore(*from);
+      } else {
+        fill(dem);
+      }
       par::SlabHalo halo(comm, par::ghost_cutoff(dem));
       par::decompose(dem, halo, comm);
-      for (int a = 0; a < kAdvances; ++a) {
+      for (int a = 0; a < advances; ++a) {
         dem.advance(kDt, kSteps);
       }
       DemState st = par::gather_state(dem, comm);
@@ -191,10 +197,14 @@ void expect_bitwise(const DemState& a, const DemState& b) {
   }
 }
 
-DemState one_solver() {
+DemState one_solver(int advances = kAdvances, const DemState* from = nullptr) {
   DemSolver dem(box_settings());
-  fill(dem);
-  for (int a = 0; a < kAdvances; ++a) {
+  if (from != nullptr) {
+    dem.restore(*from);
+  } else {
+    fill(dem);
+  }
+  for (int a = 0; a < advances; ++a) {
     dem.advance(kDt, kSteps);
   }
   DemState st = dem.state();
@@ -242,4 +252,31 @@ TEST(SlabHalo, RefusesABadCutoff) {
   par::SerialCommunicator comm;
   EXPECT_THROW(par::SlabHalo(comm, 0.0), std::invalid_argument);
   EXPECT_THROW(par::SlabHalo(comm, std::numeric_limits<double>::infinity()), std::invalid_argument);
+}
+
+// A restart on another rank count (docs/parallel-dem.md): the state after 6 ms, of one
+// solver or gathered from ranks, continued 6 ms on another number of ranks, gives bitwise
+// the uninterrupted one-solver result (positions, velocities, spins, every spring): the
+// state carries the forces of the last evaluation, which the ranks keep (not evaluated
+// again from the closed step's velocities), and each spring reaches the rank that computes
+// its pair. Tolerance 0 as above: a spring lost or a force re-evaluated changes last bits,
+// which 600 steps of contacts grow far past zero.
+TEST(SlabHalo, RestartOnAnotherRankCountContinuesBitwise) {
+  const DemState whole = one_solver();
+  const DemState half_one = one_solver(kAdvances / 2);
+  ASSERT_GT(half_one.pairs.size(), 100u) << "the restart has springs to carry";
+  ASSERT_GT(half_one.walls.size(), 10u);
+  {
+    SCOPED_TRACE("1 -> 3 ranks");
+    expect_bitwise(whole, run_ranked(3, kAdvances / 2, &half_one).state);
+  }
+  const DemState half_two = run_ranked(2, kAdvances / 2).state;
+  {
+    SCOPED_TRACE("2 -> 1 rank");
+    expect_bitwise(whole, one_solver(kAdvances / 2, &half_two));
+  }
+  {
+    SCOPED_TRACE("2 -> 3 ranks");
+    expect_bitwise(whole, run_ranked(3, kAdvances / 2, &half_two).state);
+  }
 }

@@ -59,6 +59,7 @@ class MpiCommunicator final : public Communicator {
     }
     check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD),
           "MPI_Alltoall");
+    count(sizeof(int) * (p - 1), p - 1);
     std::vector<std::size_t> recv_bytes(p);
     for (std::size_t r = 0; r < p; ++r) {
       recv_bytes[r] = static_cast<std::size_t>(rcount[r]);
@@ -76,8 +77,9 @@ class MpiCommunicator final : public Communicator {
     }
     std::vector<int> scount(p), rcount(p), sdispl(p), rdispl(p);
     Bytes sbuf;
-    std::size_t total = 0;
+    std::size_t total = 0, to_others = 0;
     for (std::size_t r = 0; r < p; ++r) {
+      to_others += r == static_cast<std::size_t>(rank_) ? 0 : send[r].size();
       scount[r] = to_int(send[r].size());
       sdispl[r] = to_int(sbuf.size());
       sbuf.insert(sbuf.end(), send[r].begin(), send[r].end());
@@ -91,6 +93,7 @@ class MpiCommunicator final : public Communicator {
     check(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(),
                         rcount.data(), rdispl.data(), MPI_BYTE, MPI_COMM_WORLD),
           "MPI_Alltoallv");
+    count(to_others, p - 1);
     std::vector<Bytes> out(p);
     for (std::size_t r = 0; r < p; ++r) {
       const auto b = rbuf.begin() + rdispl[r];
@@ -113,6 +116,8 @@ class MpiCommunicator final : public Communicator {
     check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displ.data(), MPI_BYTE,
                       0, MPI_COMM_WORLD),
           "MPI_Gatherv");
+    // Counted as one collective: the size and the bytes of a rank other than 0.
+    count(rank_ == 0 ? 0 : sizeof(int) + mine.size(), rank_ == 0 ? 0 : 2);
     std::vector<Bytes> out;
     if (rank_ == 0) {
       out.resize(p);
@@ -137,6 +142,7 @@ class MpiCommunicator final : public Communicator {
   void reduce(std::span<double> v, MPI_Op op) {
     check(MPI_Allreduce(MPI_IN_PLACE, v.data(), to_int(v.size()), MPI_DOUBLE, op, MPI_COMM_WORLD),
           "MPI_Allreduce");
+    count(sizeof(double) * v.size(), 1);
   }
   int rank_ = 0, size_ = 1;
 };

@@ -1,6 +1,7 @@
 #include "wurster/dem/parallel/slab_halo.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -209,6 +210,29 @@ std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t i
   return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
 
+/// Adds to `into` what the communicator sent and the time that passed since it was made.
+class Metered {
+ public:
+  Metered(const Communicator& comm, Traffic& into, double& seconds)
+      : comm_(comm), before_(comm.traffic()), into_(into), seconds_(seconds) {}
+  Metered(const Metered&) = delete;
+  Metered& operator=(const Metered&) = delete;
+  ~Metered() {
+    const Traffic& now = comm_.traffic();
+    into_.bytes += now.bytes - before_.bytes;
+    into_.messages += now.messages - before_.messages;
+    into_.collectives += now.collectives - before_.collectives;
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  const Communicator& comm_;
+  Traffic before_;
+  Traffic& into_;
+  double& seconds_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
 }  // namespace
 
 SlabHalo::SlabHalo(Communicator& comm, double cutoff) : comm_(comm), cutoff_(cutoff) {
@@ -279,6 +303,7 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
 }
 
 void SlabHalo::redistribute(DemSolver& solver) {
+  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds);
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
   balance(st, old_ghost);
@@ -393,6 +418,7 @@ bool SlabHalo::refresh(DemSolver& solver, bool moved) {
   // One message to every rank (empty ones too): a byte with this rank's rebuild flag, then
   // position, velocity and angular velocity of each ghost it owns there. Both sides know
   // the sizes from the last build, so it is one collective a step.
+  const Metered meter(comm_, stats_.step_traffic, stats_.step_seconds);
   constexpr std::size_t kRow = 9 * sizeof(double);
   const auto p = static_cast<std::size_t>(comm_.size());
   std::vector<Bytes> send(p);
@@ -465,6 +491,12 @@ void decompose(DemSolver& solver, SlabHalo& halo, Communicator& comm) {
     mine.angular_velocity.push_back(all.angular_velocity[i]);
     mine.diameter.push_back(all.diameter[i]);
     mine.density.push_back(all.density[i]);
+    if (!all.force.empty()) {
+      // A restored state: the forces of its last evaluation continue the run (adopt).
+      mine.force.push_back(all.force[i]);
+      mine.torque.push_back(all.torque[i]);
+      mine.wall_force.push_back(all.wall_force[i]);
+    }
   }
   // The springs of a restored bed: each goes with its first particle (the first build
   // hands the other particle's rank its copy with the ghosts).
@@ -520,6 +552,7 @@ DemState gather_state(const DemSolver& solver, Communicator& comm) {
   out.particle_particle = st.particle_particle;
   out.particle_wall = st.particle_wall;
   out.models = st.models;
+  out.builds = st.builds;  // the same on every rank (all rebuild at the same steps)
   return out;
 }
 

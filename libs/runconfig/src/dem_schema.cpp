@@ -124,6 +124,13 @@ void add_insertion(Schema& s) {
                "last frame gives id, position, velocity, diameter (density from "
                "dem.particle.density, no spin, relaxed springs)")
       .when = config::When{"dem.insertion.model", "bed_file"};
+  s.add_bool("dem.insertion.bed_file.keep_time", false,
+             "dem-node --standalone restart: true starts at the time and step of the "
+             "dem_state.h5 (run.end_time is then the end of the whole run, the output continues "
+             "its step numbers, moving walls their phase), on any number of MPI ranks; false "
+             "starts a new run at t = 0 from it. Needs a state file; a coupled run refuses it "
+             "(wurster run --restart continues a coupled run)")
+      .when = config::When{"dem.insertion.model", "bed_file"};
 }
 
 void check_insertion(const config::Config& cfg) {

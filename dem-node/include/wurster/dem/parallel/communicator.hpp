@@ -4,6 +4,7 @@
 // (mpi_communicator.cpp, the only file that does) and SerialCommunicator (one rank).
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <vector>
@@ -11,6 +12,18 @@
 namespace wurster::dem::parallel {
 
 using Bytes = std::vector<std::byte>;
+
+/// What one rank handed to the communicator for the other ranks since it was made, as the
+/// implementation counts it (MpiCommunicator; one rank sends nothing): the payload of every
+/// buffer for another rank, the 4-byte sizes an exchange() or gather() sends first, and the
+/// values a rank contributes to a reduction (once: the library's algorithm forwards them
+/// about log2(P) times). Messages: one per other rank and all-to-all (empty ones too), one
+/// per reduction, two per gather to rank 0 from another rank (size and data).
+struct Traffic {
+  std::uint64_t bytes = 0;
+  std::uint64_t messages = 0;
+  std::uint64_t collectives = 0;  ///< calls that every rank makes together (synchronising)
+};
 
 class Communicator {
  public:
@@ -34,6 +47,18 @@ class Communicator {
   virtual void sum(std::span<double> values) = 0;
   virtual void min(std::span<double> values) = 0;
   virtual void max(std::span<double> values) = 0;
+  [[nodiscard]] const Traffic& traffic() const { return traffic_; }
+
+ protected:
+  /// Implementations: one collective that sent `bytes` in `messages` to other ranks.
+  void count(std::uint64_t bytes, std::uint64_t messages) {
+    traffic_.bytes += bytes;
+    traffic_.messages += messages;
+    ++traffic_.collectives;
+  }
+
+ private:
+  Traffic traffic_;
 };
 
 /// One rank: exchange and gather hand the buffers back, reductions keep the values.

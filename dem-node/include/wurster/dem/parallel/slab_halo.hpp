@@ -25,6 +25,12 @@ struct HaloStats {
   std::uint64_t ghosts = 0;           ///< ghosts held after the last build
   std::uint64_t springs_carried = 0;  ///< non-zero pair springs sent with migrants and ghosts
   std::uint64_t springs_crossed = 0;  ///< of them, with migrants after the first build
+  /// What this rank sent (Communicator::traffic) in the redistributions (migration, ghosts,
+  /// the reductions of the balance) and in the refreshes (ghost motion and rebuild flag).
+  Traffic build_traffic, step_traffic;
+  /// Wall seconds in redistribute() and refresh(): packing, the exchanges and the wait for
+  /// the slowest rank in them (load imbalance shows here), unpacking.
+  double build_seconds = 0.0, step_seconds = 0.0;
 };
 
 class SlabHalo final : public Halo {

@@ -28,14 +28,18 @@
 # disturbs least); ghosts per owned pellet; per step and rank the bytes and messages of the
 # ghost refresh, per build and rank the bytes of migration + ghosts + balance, all of it
 # per step; halo % = share of the wall in the halo (refresh and redistribution: packing,
-# the exchange and the wait for the slower rank). load = 1-minute load average at the start.
+# the exchange and the wait for the slower rank); halo cpu % = share of all CPU seconds
+# spent there (the rest of the halo's wall is waiting with the CPU given away). load =
+# 1-minute load average at the start of each run.
 #
 # Environment knobs [defaults]:
 #   SIZES [48k 192k]  RANKS [1 2]  THREADS [1]  REPEATS [1] (ranks interleaved per repeat)
-#   WARM_48k [300] TIMED_48k [900]  WARM_192k [200] TIMED_192k [600]  (steps, multiples of
-#             100 with TIMED a multiple of WARM)
+#   WARM_48k [200] TIMED_48k [400]  WARM_192k [100] TIMED_192k [200]  (steps, multiples of
+#             100 with TIMED a multiple of WARM; short for the loaded 2-core machine, raise
+#             them on a quiet one)
 #   SKIN_MODEL [per_particle] (dem.neighbor.skin_model; base.yaml's)
-#   CYL_SETTLE_TIME [0.25]  STACK_SETTLE_TIME [0.04]
+#   CYL_SETTLE_TIME [0.25]  STACK_SETTLE_TIME [0.012] (the drop closes the gaps in ~10 ms;
+#             more settles the stack further, at 2e8 particle-steps per 10 ms)
 #   CACHE [${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench]  (beds, outside git)
 #   OUT [dem-node/bench/results]  (git-ignored: rank-scaling-STAMP.csv, work-ranks-STAMP/)
 #   MPI_ARGS [--oversubscribe --bind-to none --mca mpi_yield_when_idle 1
@@ -65,7 +69,7 @@ THREADS="${THREADS:-1}"
 REPEATS="${REPEATS:-1}"
 SKIN_MODEL="${SKIN_MODEL:-per_particle}"
 CYL_SETTLE_TIME="${CYL_SETTLE_TIME:-0.25}"
-STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.04}"
+STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.012}"
 CACHE="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench}"
 OUT="${OUT:-$here/results}"
 read -r -a mpi_args <<< "${MPI_ARGS:---oversubscribe --bind-to none --mca mpi_yield_when_idle 1 --mca btl_vader_single_copy_mechanism none}"
@@ -194,11 +198,12 @@ YAML
 
 echo "== machine: $(nproc) cores, $(uptime)"
 echo "== dem-node: $dem (commit $(git -C "$repo" rev-parse --short HEAD 2>/dev/null || echo '?')); work files in $work"
-echo "size,particles,ranks,threads,repeat,load1,timed_steps,timed_wall_s,ms_per_step,cpu_s,cpu_us_per_particle_step,ghosts_per_owned,step_bytes_per_rank,step_messages_per_rank,build_bytes_per_rank,builds,bytes_per_step_per_rank,halo_share,max_rank_owned,min_rank_owned" > "$csv"
+echo "size,particles,ranks,threads,repeat,load1,timed_steps,timed_wall_s,ms_per_step,cpu_s,cpu_us_per_particle_step,ghosts_per_owned,step_bytes_per_rank,step_messages_per_rank,build_bytes_per_rank,builds,bytes_per_step_per_rank,halo_share,halo_cpu_share,max_rank_owned,min_rank_owned" > "$csv"
 for size in $SIZES; do
   bed=$(bed_for "$size")
   wv="WARM_$size"; tv="TIMED_$size"
-  warm=${!wv:-300}; timed=${!tv:-900}
+  dw=200 dt=400; [[ $size == 192k ]] && dw=100 dt=200
+  warm=${!wv:-$dw}; timed=${!tv:-$dt}
   (( warm % 100 == 0 && timed % warm == 0 )) || { echo "WARM_$size must be a multiple of 100 and TIMED_$size of it" >&2; exit 2; }
   for th in $THREADS; do
     cfg="$work/$size-t$th.yaml"
@@ -244,10 +249,12 @@ step_m = per_rank("step_messages") / steps
 build_b = per_rank("build_bytes") / max(builds, 1)
 all_b = (per_rank("step_bytes") + per_rank("build_bytes")) / steps
 halo = per_rank("step_s") + per_rank("build_s")
+halo_cpu = sum(f("step_cpu_s")) + sum(f("build_cpu_s"))
 loop_wall = max(f("wall_s"))
 print(f"{size},{n},{np_},{th},{rep},{load},{timed},{wall:.3f},{1e3 * wall / timed:.3f},{cpu:.2f},"
       f"{1e6 * cpu / (n * steps):.4f},{sum(ghosts) / sum(owned):.4f},{step_b:.0f},{step_m:.2f},"
-      f"{build_b:.0f},{builds:.0f},{all_b:.0f},{halo / loop_wall:.4f},{max(owned):.0f},{min(owned):.0f}")
+      f"{build_b:.0f},{builds:.0f},{all_b:.0f},{halo / loop_wall:.4f},{halo_cpu / cpu:.4f},"
+      f"{max(owned):.0f},{min(owned):.0f}")
 PY
         rm -rf "$dir/particles.h5" "$dir/particles.xdmf.h5"
         tail -1 "$csv"
@@ -263,7 +270,8 @@ import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 one = {(r["size"], r["threads"], r["repeat"]): float(r["ms_per_step"]) for r in rows if r["ranks"] == "1"}
 hdr = ("size", "pellets", "ranks", "thr", "rep", "load", "ms/step", "speed-up", "cpu us/p-step",
-       "ghosts/own", "step B/rank", "msgs/step", "build kB/rank", "builds", "B/step/rank", "halo %")
+       "ghosts/own", "step B/rank", "msgs/step", "build kB/rank", "builds", "B/step/rank", "halo %",
+       "halo cpu %")
 print("| " + " | ".join(hdr) + " |")
 print("|" + "---|" * len(hdr))
 for r in rows:
@@ -273,6 +281,6 @@ for r in rows:
           f"{float(r['ms_per_step']):.1f}", sp, f"{float(r['cpu_us_per_particle_step']):.3f}",
           f"{float(r['ghosts_per_owned']):.3f}", r["step_bytes_per_rank"], r["step_messages_per_rank"],
           f"{float(r['build_bytes_per_rank']) / 1e3:.0f}", r["builds"], r["bytes_per_step_per_rank"],
-          f"{100 * float(r['halo_share']):.1f}"]) + " |")
+          f"{100 * float(r['halo_share']):.1f}", f"{100 * float(r['halo_cpu_share']):.1f}"]) + " |")
 PY
 echo "== rows: $csv"

@@ -197,8 +197,8 @@ double cpu_seconds() {
 
 constexpr const char* kRanksHeader =
     "rank,owned,ghosts,builds,steps,step_bytes,step_messages,step_collectives,build_bytes,"
-    "build_messages,build_collectives,step_s,build_s,cpu_s,wall_s,neighbor_s,pairs_s,walls_s,"
-    "integrate_s,other_s";
+    "build_messages,build_collectives,step_s,build_s,step_cpu_s,build_cpu_s,cpu_s,wall_s,"
+    "neighbor_s,pairs_s,walls_s,integrate_s,other_s";
 
 /// One ranks.csv row of this rank (totals over the stepping loop; docs/output.md).
 std::vector<double> rank_row(const DemSolver& s, const parallel::SlabHalo& halo,
@@ -220,6 +220,8 @@ std::vector<double> rank_row(const DemSolver& s, const parallel::SlabHalo& halo,
                              u(h.build_traffic.collectives),
                              h.step_seconds,
                              h.build_seconds,
+                             h.step_cpu,
+                             h.build_cpu,
                              cpu,
                              wall};
   for (const auto& [name, sec] : s.phase_seconds()) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -210,11 +211,19 @@ std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t i
   return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
 
-/// Adds to `into` what the communicator sent and the time that passed since it was made.
+/// CPU seconds of the calling thread (the one that advances; the halo runs on it).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Adds to `into` what the communicator sent, and the wall and CPU time that passed, since
+/// it was made.
 class Metered {
  public:
-  Metered(const Communicator& comm, Traffic& into, double& seconds)
-      : comm_(comm), before_(comm.traffic()), into_(into), seconds_(seconds) {}
+  Metered(const Communicator& comm, Traffic& into, double& seconds, double& cpu)
+      : comm_(comm), before_(comm.traffic()), into_(into), seconds_(seconds), cpu_(cpu) {}
   Metered(const Metered&) = delete;
   Metered& operator=(const Metered&) = delete;
   ~Metered() {
@@ -223,6 +232,7 @@ class Metered {
     into_.messages += now.messages - before_.messages;
     into_.collectives += now.collectives - before_.collectives;
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    cpu_ += thread_cpu_seconds() - cpu0_;
   }
 
  private:
@@ -230,7 +240,9 @@ class Metered {
   Traffic before_;
   Traffic& into_;
   double& seconds_;
+  double& cpu_;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double cpu0_ = thread_cpu_seconds();
 };
 
 }  // namespace
@@ -303,7 +315,7 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
 }
 
 void SlabHalo::redistribute(DemSolver& solver) {
-  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds);
+  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
   balance(st, old_ghost);
@@ -418,7 +430,7 @@ bool SlabHalo::refresh(DemSolver& solver, bool moved) {
   // One message to every rank (empty ones too): a byte with this rank's rebuild flag, then
   // position, velocity and angular velocity of each ghost it owns there. Both sides know
   // the sizes from the last build, so it is one collective a step.
-  const Metered meter(comm_, stats_.step_traffic, stats_.step_seconds);
+  const Metered meter(comm_, stats_.step_traffic, stats_.step_seconds, stats_.step_cpu);
   constexpr std::size_t kRow = 9 * sizeof(double);
   const auto p = static_cast<std::size_t>(comm_.size());
   std::vector<Bytes> send(p);

@@ -31,6 +31,9 @@ struct HaloStats {
   /// Wall seconds in redistribute() and refresh(): packing, the exchanges and the wait for
   /// the slowest rank in them (load imbalance shows here), unpacking.
   double build_seconds = 0.0, step_seconds = 0.0;
+  /// CPU seconds of the advancing thread in them (the rest of the wall above is waiting
+  /// with the CPU given away: MPI yields when idle, or the machine ran something else).
+  double build_cpu = 0.0, step_cpu = 0.0;
 };
 
 class SlabHalo final : public Halo {

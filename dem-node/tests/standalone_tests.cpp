@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "wurster/dem/bed_file.hpp"
 #include "wurster/dem/dem_node.hpp"
 #include "wurster/dem/standalone.hpp"
 #include "wurster/runconfig/run_schema.hpp"
@@ -102,5 +103,52 @@ TEST(DemTimeStep, TooLargeAStepIsRefusedNamingKeyValueAndLimit) {
       wurster::runconfig::load_run_config((dir / "case.yaml").string()));
   EXPECT_DOUBLE_EQ(good.dt, 5e-6);
   EXPECT_TRUE(good.warning.empty()) << good.warning;
+  fs::remove_all(dir);
+}
+
+// dem.insertion.bed_file.keep_time: a standalone run continued from its dem_state.h5 at the
+// state's time ends where the uninterrupted run ends, bitwise (the state carries everything
+// the next step reads: DemSolver::restore); a particles.h5 (no time, no forces) and an end
+// time not after the state's are refused, naming the key.
+TEST(DemStandalone, KeepTimeContinuesTheSavedRun) {
+  const fs::path dir = case_dir("keep_time");
+  const std::string cfg = (dir / "case.yaml").string();
+  ASSERT_EQ(wurster::dem::run_standalone(cfg, (dir / "whole").string(), {}), 0);
+  ASSERT_EQ(wurster::dem::run_standalone(cfg, (dir / "first").string(), {"run.end_time=0.002"}), 0);
+  std::string text = kCase;
+  const auto from = text.find("  insertion:"), to = text.find("  particle:");
+  auto restart = [&](const fs::path& bed, bool keep) {
+    const fs::path file = dir / (keep ? "restart.yaml" : "restart-new.yaml");
+    std::ofstream(file) << text.substr(0, from) << "  insertion:\n    model: bed_file\n"
+                        << "    bed_file: {path: " << bed.string()
+                        << ", keep_time: " << (keep ? "true" : "false") << "}\n"
+                        << text.substr(to);
+    return file.string();
+  };
+  const std::string again = restart(dir / "first" / "dem_state.h5", true);
+  ASSERT_EQ(wurster::dem::run_standalone(again, (dir / "second").string(), {}), 0);
+  const wurster::dem::Bed a =
+      wurster::dem::read_last_frame((dir / "whole" / "particles.h5").string());
+  const wurster::dem::Bed b =
+      wurster::dem::read_last_frame((dir / "second" / "particles.h5").string());
+  EXPECT_EQ(b.step, 4u);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.id, b.id);
+  EXPECT_EQ(a.position, b.position);  // bitwise: the claim is exact
+  EXPECT_EQ(a.velocity, b.velocity);
+
+  testing::internal::CaptureStderr();
+  const int early =
+      wurster::dem::run_standalone(again, (dir / "early").string(), {"run.end_time=0.002"});
+  const std::string err_early = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(early, 2);
+  EXPECT_NE(err_early.find("run.end_time"), std::string::npos) << err_early;
+
+  testing::internal::CaptureStderr();
+  const int frame = wurster::dem::run_standalone(restart(dir / "first" / "particles.h5", true),
+                                                 (dir / "frame").string(), {});
+  const std::string err_frame = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(frame, 2);
+  EXPECT_NE(err_frame.find("keep_time"), std::string::npos) << err_frame;
   fs::remove_all(dir);
 }

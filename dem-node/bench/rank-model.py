@@ -8,9 +8,10 @@ are in docs/scaling.md; this script only evaluates them.
   dem-node/bench/rank-model.py RANK_SCALING_CSV [--kappa K] [--c-us C]
 
 From the CSV: c = CPU seconds per particle-step on 1 rank (per size; --c-us overrides it),
-the ghost fraction at 2 ranks (checks the geometric formula below), and the bytes per
-ghost per step. kappa (default 0.5): the extra cost of a ghost relative to an owned
-pellet's step (assumed: docs/scaling.md says why, and why this machine cannot measure it).
+the ghost fraction at 2 ranks (checks the geometric formula below), the bytes per ghost
+per step, and kappa, the extra CPU of a ghost relative to an owned pellet's step: the
+2-rank CPU outside the halo less the 1-rank CPU, per ghost-step, averaged over the sizes
+(--kappa overrides it; on a loaded machine it is noisy, docs/scaling.md).
 """
 import argparse
 import csv
@@ -26,6 +27,12 @@ W = {"per_particle": D + 2 * 1.375e-3,   # ghost cutoff: d + 2 h_max (base.yaml'
 ROW, FLAG = 72, 1              # bytes per ghost per step (x, v, w), flag byte per message
 REC = 168                      # bytes per particle record at a build (migrant or ghost)
 HIST = 4096 * 8                # the balance's histogram, reduced at every build
+# The halo's own CPU (packing, unpacking, the records' sorting and the solver's adopt),
+# measured in the 192k 2-rank run of docs/scaling.md (ranks.csv: step_cpu_s / (steps x
+# ghosts), build_cpu_s / (builds x (owned + ghosts)); a loaded machine, and MPI's polling
+# while waiting is in them, so upper bounds): per ghost per step, per particle per build.
+SIGMA_REFRESH = 156e-9
+SIGMA_BUILD = 1.34e-6
 NETS = {  # MPI latency per message (s), bandwidth (B/s): assumed typical figures
     "shared memory (one node)": (0.5e-6, 5e9),
     "InfiniBand HDR": (1.5e-6, 20e9),
@@ -72,23 +79,25 @@ def step_time(n_rank, g, p, c, kappa, net, neighbours, builds_per_step):
     alpha, beta = net
     compute = c * n_rank * (1 + kappa * g)
     msgs = (p - 1) if neighbours is None else min(p - 1, neighbours)
-    refresh = msgs * alpha + (ROW * g * n_rank + FLAG * msgs) / beta
+    refresh = msgs * alpha + (ROW * g * n_rank + FLAG * msgs) / beta + SIGMA_REFRESH * g * n_rank
     build = (4 * msgs + 4 * math.ceil(math.log2(max(p, 2)))) * alpha + \
-        (REC * g * n_rank + HIST * math.log2(max(p, 2))) / beta
+        (REC * g * n_rank + HIST * math.log2(max(p, 2))) / beta + \
+        SIGMA_BUILD * n_rank * (1 + g)
     return compute + (refresh + builds_per_step * build if p > 1 else 0.0)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("csv")
-    ap.add_argument("--kappa", type=float, default=0.5)
+    ap.add_argument("--kappa", type=float, default=None)
     ap.add_argument("--c-us", type=float, default=None)
     ap.add_argument("--skin", choices=sorted(W), default="per_particle")
-    ap.add_argument("--builds-per-step", type=float, default=0.1,
-                    help="neighbour builds per step (0.1: a circulating bed; ~0 settled)")
+    ap.add_argument("--builds-per-step", type=float, default=0.05,
+                    help="neighbour builds per step (0.05: the base case's 3.45 per coupling "
+                    "step of 71, docs/performance.md; ~0 in a settled bed)")
     a = ap.parse_args()
     rows = list(csv.DictReader(open(a.csv)))
-    c_of = {}
+    c_of, kappas = {}, []
     for size in BEDS:
         one = [float(r["cpu_us_per_particle_step"]) for r in rows
                if r["size"] == size and r["ranks"] == "1"]
@@ -96,9 +105,17 @@ def main():
             c_of[size] = min(one) * 1e-6
         two = [r for r in rows if r["size"] == size and r["ranks"] == "2"]
         for r in two:
+            if one:
+                cpu2 = float(r["cpu_us_per_particle_step"]) * (1 - float(r["halo_cpu_share"]))
+                k = (cpu2 - min(one)) / (min(one) * float(r["ghosts_per_owned"]))
+                kappas.append(k)
+                print(f"{size}, 2 ranks: kappa measured {k:.2f} (CPU per particle-step outside "
+                      f"the halo {cpu2:.3f} us against {min(one):.3f} us on 1 rank)")
             print(f"{size}, 2 ranks: ghosts/owned measured {float(r['ghosts_per_owned']):.4f}, "
                   f"model {slab_ghosts(BEDS[size], 2, W[a.skin]):.4f}; refresh bytes/step/rank "
                   f"{r['step_bytes_per_rank']} = {ROW} x ghosts sent + {FLAG}")
+    if a.kappa is None:
+        a.kappa = round(sum(kappas) / len(kappas), 2) if kappas else 0.5
     if a.c_us is not None:
         c_of = {s: a.c_us * 1e-6 for s in BEDS}
     w = W[a.skin]
@@ -111,8 +128,9 @@ def main():
             if size not in c_of:
                 continue
             c = c_of[size]
-            print(f"\n{mode} scaling, {size if mode == 'strong' else '48k per rank'}: "
-                  ("efficiency T1 / (P TP)" if mode == "strong" else "efficiency T1 / TP") + " (ghosts per owned pellet)")
+            what = "T1 / (P TP)" if mode == "strong" else "T1 / TP"
+            bed = size if mode == "strong" else "48k per rank"
+            print(f"\n{mode} scaling, {bed}: efficiency {what} (ghosts per owned pellet)")
             print("| decomposition | network | " + " | ".join(f"P={p}" for p in ps) + " |")
             print("|---|---|" + "---|" * len(ps))
             for dec in ("slabs, all-to-all", "bisection, neighbours"):

@@ -22,8 +22,8 @@
 # it the memory locality that cell sorting gives one process; every run here uses
 # sort_interval 0, one process too, so all do the same work in the same order.
 # Each run: WARM untimed coupling steps (1 ms of base.yaml's DEM steps each), then TIMED
-# timed ones (the output intervals after the first); 1 rank is one plain process, N ranks are mpirun -np N (THREADS OpenMP threads per
-# rank). Columns: ms/step (wall of the timed steps / steps), speed-up against 1 rank of the
+# timed ones (the output intervals after the first); 1 rank is one plain process, N ranks
+# are mpirun -np N (THREADS OpenMP threads per rank). Columns: ms/step (wall of the timed steps / steps), speed-up against 1 rank of the
 # same size, thread count and repeat; CPU us per particle-step (user + system seconds of all
 # ranks over all steps, from ranks.csv, / particles / steps: what the machine's load
 # disturbs least); ghosts per owned pellet; per step and rank the bytes and messages of the
@@ -39,8 +39,9 @@
 #             TIMED a multiple of WARM; short for the loaded 2-core machine, raise them on a
 #             quiet one)
 #   SKIN_MODEL [per_particle] (dem.neighbor.skin_model; base.yaml's)
-#   CYL_SETTLE_TIME [0.25]  STACK_SETTLE_TIME [0.012] (the drop closes the gaps in ~10 ms;
-#             more settles the stack further, at 2e8 particle-steps per 10 ms)
+#   CYL_SETTLE_TIME [0.25]  STACK_SETTLE_TIME [0.05] (the drop closes the gaps in ~10 ms,
+#             then the stack rings down; each 10 ms costs 1.4e8 particle-steps, so on the
+#             loaded machine docs/scaling.md's table used 0.012)
 #   CACHE [${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench]  (beds, outside git)
 #   OUT [dem-node/bench/results]  (git-ignored: rank-scaling-STAMP.csv, work-ranks-STAMP/)
 #   MPI_ARGS [--oversubscribe --bind-to none --mca mpi_yield_when_idle 1
@@ -70,7 +71,7 @@ THREADS="${THREADS:-1}"
 REPEATS="${REPEATS:-1}"
 SKIN_MODEL="${SKIN_MODEL:-per_particle}"
 CYL_SETTLE_TIME="${CYL_SETTLE_TIME:-0.25}"
-STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.012}"
+STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.05}"
 CACHE="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench}"
 OUT="${OUT:-$here/results}"
 read -r -a mpi_args <<< "${MPI_ARGS:---oversubscribe --bind-to none --mca mpi_yield_when_idle 1 --mca btl_vader_single_copy_mechanism none}"

@@ -9,223 +9,226 @@ namespace wurster::cfd {
 
 using namespace fv_detail;
 
-double FvSolver::velocity_at(int d, std::array<long, 3> f, bool& valid) const {
+long FvSolver::face_at(int d, std::array<long, 3> f) const {
   for (int e = 0; e < 3; ++e) {
     if (periodic_[e]) {
       f[e] = wrap(e, f[e]);
     } else {
       const long hi = (e == d) ? n_[e] : n_[e] - 1;
-      if (f[e] < 0 || f[e] > hi) {
-        valid = false;
-        return 0.0;
-      }
+      if (f[e] < 0 || f[e] > hi) return -1;
     }
   }
-  valid = true;
-  return u_[d][face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2]))];
+  return static_cast<long>(
+      face(d, static_cast<int>(f[0]), static_cast<int>(f[1]), static_cast<int>(f[2])));
 }
 
 double FvSolver::momentum_flux_balance(int d, const std::array<int, 3>& f,
                                        double* wall_implicit) const {
-  // Net of convective and viscous fluxes over the control volume of the d-face f, per unit
-  // volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
-  // (docs/models/gas.md).
-  const std::array<long, 3> fl{f[0], f[1], f[2]};
-  bool ok = false;
-  const double uf = velocity_at(d, fl, ok);
-  const double ef = epsf_[d][face(d, f)];
-  double net = 0.0;  // outflow of momentum per unit volume (convective - viscous)
-  normal_momentum_flux(d, fl, uf, ef, net);
-  // Tangential directions: fluxes at the edges between this face and its neighbours.
-  for (int e = 0; e < 3; ++e) {
-    if (e == d) continue;
-    for (int s = -1; s <= 1; s += 2) edge_momentum_flux(d, e, s, f, uf, wall_implicit, net);
-  }
-  return -net;
+  return stencil_flux_balance(d, momentum_stencil(d, f), wall_implicit);
 }
 
-// Normal direction of momentum_flux_balance: the fluxes at the centres of the two cells
-// either side of the d-face at fl (velocity uf, gas fraction ef), added to net.
-void FvSolver::normal_momentum_flux(int d, const std::array<long, 3>& fl, double uf, double ef,
-                                    double& net) const {
+// The stencil of the d-face at f (a solved face): which faces and cells the fluxes of
+// stencil_flux_balance read. Normal direction: the cells either side along d, their two
+// d-faces and the faces beyond (upwind); tangential e, side s: the two e-faces that
+// transport across the edge (cells f[d]-1 and f[d] along d, e-face index f[e] + (s > 0)),
+// the open cells around the edge, the neighbouring d-face along e and the faces beyond.
+FvSolver::MomentumStencil FvSolver::momentum_stencil(int d, const std::array<int, 3>& f) const {
+  MomentumStencil st;
+  const std::array<long, 3> fl{f[0], f[1], f[2]};
+  st.q = static_cast<std::int32_t>(face(d, f));
+  auto i32 = [](auto v) { return static_cast<std::int32_t>(v); };
+  for (int k = 0; k < 2; ++k) {
+    StencilSide& sd = st.side[k];
+    std::array<long, 3> c = fl;
+    c[d] = k == 0 ? fl[d] - 1 : fl[d];
+    if (!in_cells(d, c[d])) continue;  // outside the box (outlet face): ua stays -1
+    std::array<long, 3> fa = c;        // lower d-face of that cell
+    std::array<long, 3> fb = c;
+    fb[d] += 1;  // upper d-face
+    sd.ua = i32(face_at(d, fa));
+    sd.ub = i32(face_at(d, fb));
+    std::array<long, 3> cw = c;
+    cw[d] = wrap(d, c[d]);
+    sd.ic = i32(cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2])));
+    sd.qa = i32(face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2])));
+    std::array<long, 3> cwb = cw;
+    cwb[d] += 1;
+    sd.qb =
+        i32(face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2])));
+    std::array<long, 3> g = fa;
+    g[d] -= 1;
+    sd.uu_a = i32(face_at(d, g));
+    g = fb;
+    g[d] += 1;
+    sd.uu_b = i32(face_at(d, g));
+  }
+  int slot = 0;
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    for (int k = 0; k < 2; ++k, ++slot) {
+      const int s = 2 * k - 1;
+      StencilEdge& ed = st.edge[slot];
+      bool wall = false;
+      for (int t = 0; t < 2; ++t) {
+        std::array<long, 3> g = fl;
+        g[d] = fl[d] - 1 + t;
+        g[e] = fl[e] + (s > 0 ? 1 : 0);
+        if (!in_cells(d, g[d])) continue;
+        const long qe = face_at(e, g);
+        if (qe < 0) continue;
+        if (face_type_[e][static_cast<std::size_t>(qe)] == kFaceFixed) wall = true;
+        ed.qe[t] = i32(qe);
+        for (int r = 0; r < 2; ++r) {
+          std::array<long, 3> cc = g;
+          cc[e] = g[e] - 1 + r;
+          if (!in_cells(e, cc[e])) continue;
+          for (int a = 0; a < 3; ++a) {
+            if (periodic_[a]) cc[a] = wrap(a, cc[a]);
+          }
+          const std::size_t ic =
+              cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
+          if (open_[ic]) ed.cell[ed.ncell++] = i32(ic);
+        }
+      }
+      std::array<long, 3> nb = fl;
+      nb[e] += s;
+      ed.un = i32(face_at(d, nb));
+      std::array<long, 3> g = fl;
+      g[e] -= s;
+      ed.up = i32(face_at(d, g));
+      g = fl;
+      g[e] += 2L * s;
+      ed.down = i32(face_at(d, g));
+      if (wall) {
+        // No slip: u_d = the wall's velocity on the edge (zero except on a moving side of
+        // the box, FvSetup::wall_velocity), half a cell away or at the curved wall's true
+        // distance (wall_frac_), whose term in the face's own velocity is then implicit.
+        ed.kind = kEdgeWall;
+        const long ge = fl[e] + (s > 0 ? 1 : 0);
+        if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
+          ed.uw = setup_.wall_velocity[2 * static_cast<std::size_t>(e) + (ge == 0 ? 0U : 1U)]
+                                      [static_cast<std::size_t>(d)];
+        }
+        ed.dist = 0.5 * h_[e];
+        if (!wall_frac_[d].empty()) {
+          const int rank = (e < d ? e : e - 1);
+          const auto it = wall_frac_[d].find(4 * face(d, f) +
+                                             static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
+          if (it != wall_frac_[d].end()) {
+            ed.dist = it->second * h_[e];
+            ed.implicit = true;
+          }
+        }
+      } else if (ed.un < 0) {
+        ed.kind = kEdgeOutlet;
+      }
+    }
+  }
+  return st;
+}
+
+// Net of convective and viscous fluxes over the control volume of the d-face of stencil
+// st, per unit volume: N = -div(rho U u_d) + div(eps tau_d.), tau = mu (grad u + grad u^T)
+// (docs/models/gas.md). With a curved wall at an edge (StencilEdge::implicit) and
+// wall_implicit given, the wall term of the face's own velocity goes to *wall_implicit.
+double FvSolver::stencil_flux_balance(int d, const MomentumStencil& st,
+                                      double* wall_implicit) const {
   const double rho = setup_.density;
   const double mu = setup_.viscosity;
   const bool limited = setup_.convection == ConvectionScheme::kLimited;
-  for (int s = -1; s <= 1; s += 2) {
-    std::array<long, 3> c = fl;
-    c[d] = (s < 0) ? fl[d] - 1 : fl[d];
+  const double* u = u_[d].data();
+  const double* ef = epsf_[d].data();
+  const double uf = u[st.q];
+  double net = 0.0;  // outflow of momentum per unit volume (convective - viscous)
+  // Normal direction: the fluxes at the centres of the two cells either side of the face.
+  for (int k = 0; k < 2; ++k) {
+    const int s = 2 * k - 1;
+    const StencilSide& sd = st.side[k];
     double conv = 0.0;
     double visc = 0.0;
-    if (in_cells(d, c[d])) {
-      std::array<long, 3> fa = c;  // lower d-face of that cell
-      std::array<long, 3> fb = c;
-      fb[d] += 1;  // upper d-face
-      bool va = false;
-      bool vb = false;
-      const double ua = velocity_at(d, fa, va);
-      const double ub = velocity_at(d, fb, vb);
-      std::array<long, 3> cw = c;
-      cw[d] = wrap(d, c[d]);
-      const std::size_t ic =
-          cell(static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
-      const std::size_t qa =
-          face(d, static_cast<int>(cw[0]), static_cast<int>(cw[1]), static_cast<int>(cw[2]));
-      std::array<long, 3> cwb = cw;
-      cwb[d] += 1;
-      const std::size_t qb =
-          face(d, static_cast<int>(cwb[0]), static_cast<int>(cwb[1]), static_cast<int>(cwb[2]));
-      const double Uc = 0.5 * (epsf_[d][qa] * ua + epsf_[d][qb] * ub);
+    if (sd.ua >= 0) {
+      const double ua = u[sd.ua];
+      const double ub = u[sd.ub];
+      const double Uc = 0.5 * (ef[sd.qa] * ua + ef[sd.qb] * ub);
       double uc = 0.5 * (ua + ub);
       if (limited) {
-        bool vf = false;
         if (Uc >= 0.0) {
-          std::array<long, 3> g = fa;
-          g[d] -= 1;
-          const double uu = velocity_at(d, g, vf);
-          uc = vf ? van_leer_face(uu, ua, ub) : ua;
+          uc = sd.uu_a >= 0 ? van_leer_face(u[sd.uu_a], ua, ub) : ua;
         } else {
-          std::array<long, 3> g = fb;
-          g[d] += 1;
-          const double uu = velocity_at(d, g, vf);
-          uc = vf ? van_leer_face(uu, ub, ua) : ub;
+          uc = sd.uu_b >= 0 ? van_leer_face(u[sd.uu_b], ub, ua) : ub;
         }
       }
       conv = rho * Uc * uc;
-      const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[ic];  // + the jets' eddy viscosity
-      visc = 2.0 * mu_c * eps_[ic] * (ub - ua) / h_[d];
+      const double mu_c = mu_t_.empty() ? mu : mu + mu_t_[sd.ic];  // + the jets' eddy viscosity
+      visc = 2.0 * mu_c * eps_[sd.ic] * (ub - ua) / h_[d];
     } else {
       // Outside the box (outlet face): zero normal gradient.
-      conv = rho * ef * uf * uf;
+      conv = rho * ef[st.q] * uf * uf;
     }
     net += s * (conv - visc) / h_[d];
   }
-}
-
-// The edge between the d-face at fl and its neighbour along e on side s: the two e-faces
-// that transport across it (cells fl[d]-1 and fl[d] along d, e-face index fl[e] + (s > 0)),
-// their mean superficial velocity, and the gas fraction and viscosity around the edge.
-FvSolver::MomentumEdge FvSolver::momentum_edge(int d, int e, int s,
-                                               const std::array<long, 3>& fl) const {
-  MomentumEdge out;
-  int nU = 0;
-  double eps_sum = 0.0;
-  double mut_sum = 0.0;
-  int eps_n = 0;
-  for (int t = 0; t < 2; ++t) {
-    std::array<long, 3> g = fl;
-    g[d] = fl[d] - 1 + t;
-    g[e] = fl[e] + (s > 0 ? 1 : 0);
-    if (!in_cells(d, g[d])) continue;
-    bool v = false;
-    const double ue = velocity_at(e, g, v);
-    if (!v) continue;
-    std::array<long, 3> gw = g;
-    for (int a = 0; a < 3; ++a) {
-      if (periodic_[a]) gw[a] = wrap(a, gw[a]);
-    }
-    const std::size_t qe =
-        face(e, static_cast<int>(gw[0]), static_cast<int>(gw[1]), static_cast<int>(gw[2]));
-    if (face_type_[e][qe] == kFaceFixed) out.wall = true;
-    out.ue[t] = ue;
-    out.ue_valid[t] = true;
-    out.Ue += epsf_[e][qe] * ue;
-    ++nU;
-    // cells around the edge for eps
-    for (int r = 0; r < 2; ++r) {
-      std::array<long, 3> cc = g;
-      cc[e] = g[e] - 1 + r;
-      if (!in_cells(e, cc[e])) continue;
-      for (int a = 0; a < 3; ++a) {
-        if (periodic_[a]) cc[a] = wrap(a, cc[a]);
+  // Tangential directions: fluxes at the edges between this face and its neighbours.
+  int slot = 0;
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) continue;
+    const double* ue = u_[e].data();
+    const double* efe = epsf_[e].data();
+    for (int k = 0; k < 2; ++k, ++slot) {
+      const int s = 2 * k - 1;
+      const StencilEdge& ed = st.edge[slot];
+      // Mean superficial velocity across the edge, gas fraction and viscosity around it.
+      double Ue = 0.0;
+      double uev[2] = {0.0, 0.0};
+      int nU = 0;
+      for (int t = 0; t < 2; ++t) {
+        if (ed.qe[t] < 0) continue;
+        uev[t] = ue[ed.qe[t]];
+        Ue += efe[ed.qe[t]] * uev[t];
+        ++nU;
       }
-      const std::size_t ic =
-          cell(static_cast<int>(cc[0]), static_cast<int>(cc[1]), static_cast<int>(cc[2]));
-      if (!open_[ic]) continue;
-      eps_sum += eps_[ic];
-      if (!mu_t_.empty()) mut_sum += mu_t_[ic];
-      ++eps_n;
-    }
-  }
-  if (nU > 0) out.Ue /= nU;
-  const double mu = setup_.viscosity;
-  out.eps = eps_n > 0 ? eps_sum / eps_n : 1.0;
-  out.mu = eps_n > 0 ? mu + mut_sum / eps_n : mu;  // molecular + jets' eddy
-  return out;
-}
-
-// Tangential direction e, side s of momentum_flux_balance for the d-face at f (velocity uf):
-// the convective and viscous flux across that edge, added to net; with a curved wall there
-// (wall_frac_) and wall_implicit given, the wall term of the face's own velocity goes to
-// *wall_implicit instead.
-void FvSolver::edge_momentum_flux(int d, int e, int s, const std::array<int, 3>& f, double uf,
-                                  double* wall_implicit, double& net) const {
-  const double rho = setup_.density;
-  const bool limited = setup_.convection == ConvectionScheme::kLimited;
-  const std::array<long, 3> fl{f[0], f[1], f[2]};
-  const MomentumEdge edge = momentum_edge(d, e, s, fl);
-  const double Ue = edge.Ue;
-  const double eps_e = edge.eps;
-  const double mu_e = edge.mu;
-  const double dued =
-      (edge.ue_valid[0] && edge.ue_valid[1]) ? (edge.ue[1] - edge.ue[0]) / h_[d] : 0.0;
-  std::array<long, 3> nb = fl;
-  nb[e] += s;
-  bool vn = false;
-  const double un = velocity_at(d, nb, vn);
-  double conv = 0.0;
-  double grad = 0.0;  // d u_d / d x_e at the edge
-  if (edge.wall) {
-    // No slip: u_d = the wall's velocity on the edge, half a cell away (zero except on
-    // a moving side of the box, FvSetup::wall_velocity).
-    double uw = 0.0;
-    const long ge = fl[e] + (s > 0 ? 1 : 0);
-    if (!periodic_[e] && (ge == 0 || ge == n_[e])) {
-      uw = setup_.wall_velocity[2 * static_cast<std::size_t>(e) + (ge == 0 ? 0U : 1U)]
-                               [static_cast<std::size_t>(d)];
-    }
-    double dist = 0.5 * h_[e];
-    if (!wall_frac_[d].empty()) {
-      const int rank = (e < d ? e : e - 1);
-      const auto it =
-          wall_frac_[d].find(4 * face(d, f) + static_cast<std::size_t>(2 * rank + (s > 0 ? 1 : 0)));
-      if (it != wall_frac_[d].end()) {
-        dist = it->second * h_[e];
-        if (wall_implicit != nullptr) {
+      if (nU > 0) Ue /= nU;
+      double eps_sum = 0.0;
+      double mut_sum = 0.0;
+      for (int r = 0; r < ed.ncell; ++r) {
+        eps_sum += eps_[static_cast<std::size_t>(ed.cell[r])];
+        if (!mu_t_.empty()) mut_sum += mu_t_[static_cast<std::size_t>(ed.cell[r])];
+      }
+      const int ncell = ed.ncell;
+      const double eps_e = ncell > 0 ? eps_sum / ncell : 1.0;
+      const double mu_e = ncell > 0 ? mu + mut_sum / ncell : mu;  // molecular + jets' eddy
+      const double dued = (ed.qe[0] >= 0 && ed.qe[1] >= 0) ? (uev[1] - uev[0]) / h_[d] : 0.0;
+      double conv = 0.0;
+      double grad = 0.0;  // d u_d / d x_e at the edge
+      if (ed.kind == kEdgeWall) {
+        if (ed.implicit && wall_implicit != nullptr) {
           // -mu eps_e u_d / (dist h_e), the face's own velocity, goes to the implicit
           // side (FvSolver::step); only the wall's velocity stays explicit.
-          *wall_implicit += mu_e * eps_e / (dist * h_[e]);
-          grad = s * uw / dist;
-          const double tau = mu_e * eps_e * (grad + dued);
-          net += s * (conv - tau) / h_[e];
-          return;
+          *wall_implicit += mu_e * eps_e / (ed.dist * h_[e]);
+          grad = s * ed.uw / ed.dist;
+        } else {
+          grad = s * (ed.uw - uf) / ed.dist;
         }
-      }
-    }
-    grad = s * (uw - uf) / dist;
-  } else if (!vn) {
-    // Beyond an outlet side: zero gradient.
-    conv = rho * Ue * uf;
-  } else {
-    double uedge = 0.5 * (uf + un);
-    if (limited) {
-      bool vf = false;
-      if (Ue * s >= 0.0) {
-        std::array<long, 3> g = fl;
-        g[e] -= s;
-        const double uu = velocity_at(d, g, vf);
-        uedge = vf ? van_leer_face(uu, uf, un) : uf;
+      } else if (ed.kind == kEdgeOutlet) {
+        // Beyond an outlet side: zero gradient.
+        conv = rho * Ue * uf;
       } else {
-        std::array<long, 3> g = fl;
-        g[e] += 2L * s;
-        const double uu = velocity_at(d, g, vf);
-        uedge = vf ? van_leer_face(uu, un, uf) : un;
+        const double un = u[ed.un];
+        double uedge = 0.5 * (uf + un);
+        if (limited) {
+          if (Ue * s >= 0.0) {
+            uedge = ed.up >= 0 ? van_leer_face(u[ed.up], uf, un) : uf;
+          } else {
+            uedge = ed.down >= 0 ? van_leer_face(u[ed.down], un, uf) : un;
+          }
+        }
+        conv = rho * Ue * uedge;
+        grad = s * (un - uf) / h_[e];
       }
+      const double tau = mu_e * eps_e * (grad + dued);
+      net += s * (conv - tau) / h_[e];
     }
-    conv = rho * Ue * uedge;
-    grad = s * (un - uf) / h_[e];
   }
-  const double tau = mu_e * eps_e * (grad + dued);
-  net += s * (conv - tau) / h_[e];
+  return -net;
 }
 
 double FvSolver::momentum_flux_regular(int d, const std::array<int, 3>& f) const {
@@ -325,10 +328,14 @@ void FvSolver::explicit_terms(std::array<std::vector<double>, 3>& out,
         o[q] = 0.0;
         return;
       }
-      if (regular_[d][q] && setup_.momentum_fast_path) {
+      double* wq = imp != nullptr ? imp + q : nullptr;
+      if (!setup_.momentum_fast_path) {
+        o[q] = momentum_flux_balance(d, f, wq);
+      } else if (regular_[d][q]) {
         o[q] = momentum_flux_regular(d, f);
       } else {
-        o[q] = momentum_flux_balance(d, f, imp != nullptr ? imp + q : nullptr);
+        o[q] =
+            stencil_flux_balance(d, stencils_[d][static_cast<std::size_t>(stencil_of_[d][q])], wq);
       }
     });
   }

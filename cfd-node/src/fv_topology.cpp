@@ -269,18 +269,26 @@ void FvSolver::apply_inlets_faces(const std::array<std::vector<double>, 3>& ef) 
 // branch of momentum_flux_balance takes its interior case, and momentum_flux_regular
 // evaluates the same expressions in the same order from precomputed strides (bitwise the
 // same result, several times faster), the jets' eddy viscosity included.
+// The other solved faces (walls, blocked cells, box sides, outlets near) keep their resolved
+// stencil (momentum_stencil), evaluated by the same arithmetic as the general routine.
 void FvSolver::build_regular() {
   for (int d = 0; d < 3; ++d) {
     regular_[d].assign(u_[d].size(), 0);
+    stencil_of_[d].assign(u_[d].size(), -1);
+    stencils_[d].clear();
     for_each_face(
         d,
         [&](std::size_t q, const std::array<int, 3>& f) {
-          if (face_type_[d][q] != kFaceUnknown) return;
-          const bool ok = regular_stencil(d, f);
+          if (!solved(face_type_[d][q])) return;
+          const bool ok = face_type_[d][q] == kFaceUnknown && regular_stencil(d, f);
           regular_[d][q] = ok ? 1 : 0;
-          if (!ok && setup_.wall_distance_correction && setup_.blocking) {
+          if (ok) return;
+          if (face_type_[d][q] == kFaceUnknown && setup_.wall_distance_correction &&
+              setup_.blocking) {
             record_wall_fractions(d, q, f);
           }
+          stencil_of_[d][q] = static_cast<std::int32_t>(stencils_[d].size());
+          stencils_[d].push_back(momentum_stencil(d, f));
         },
         false);
   }

@@ -436,28 +436,43 @@ class FvSolver {
   double momentum_flux_balance(int d, const std::array<int, 3>& f,
                                double* wall_implicit = nullptr) const;
   double momentum_flux_regular(int d, const std::array<int, 3>& f) const;
-  void normal_momentum_flux(int d, const std::array<long, 3>& fl, double uf, double ef,
-                            double& net) const;
-  /// The gas at one tangential edge of a face's control volume (momentum_edge).
-  struct MomentumEdge {
-    double Ue = 0.0;                    // mean superficial velocity across the edge
-    double ue[2] = {0.0, 0.0};          // the two e-velocities transporting across it
-    bool ue_valid[2] = {false, false};  // which of them exist
-    bool wall = false;                  // a fixed e-face among them
-    double eps = 1.0;                   // gas fraction at the edge
-    double mu = 0.0;                    // viscosity at the edge (molecular + jets' eddy)
+  /// The momentum stencil of one face of momentum_flux_balance, its indices resolved once
+  /// (wrapped where periodic; -1: absent): built by momentum_stencil from the grid's
+  /// topology, evaluated by stencil_flux_balance on the current fields. Faces off the
+  /// interior kernel keep theirs (stencils_), so a step looks nothing up.
+  struct StencilSide {                  // normal direction, the cell on one side of the face
+    std::int32_t ua = -1, ub = -1;      // the cell's lower / upper d-face velocity (-1: no cell)
+    std::int32_t qa = -1, qb = -1;      // their face gas fractions (qb unwrapped: an alias face)
+    std::int32_t uu_a = -1, uu_b = -1;  // the d-faces beyond ua / ub (upwind values)
+    std::int32_t ic = -1;               // the cell
   };
-  [[nodiscard]] MomentumEdge momentum_edge(int d, int e, int s,
-                                           const std::array<long, 3>& fl) const;
-  void edge_momentum_flux(int d, int e, int s, const std::array<int, 3>& f, double uf,
-                          double* wall_implicit, double& net) const;
+  enum EdgeKind : std::uint8_t { kEdgeInterior = 0, kEdgeWall = 1, kEdgeOutlet = 2 };
+  struct StencilEdge {                        // one tangential edge (direction e, side s)
+    std::int32_t qe[2] = {-1, -1};            // the e-faces transporting across it
+    std::int32_t cell[4] = {-1, -1, -1, -1};  // the open cells around it, in summation order
+    std::int32_t un = -1;                     // the neighbouring d-face along e
+    std::int32_t up = -1, down = -1;          // the d-faces beyond the face / beyond un along e
+    std::uint8_t ncell = 0;
+    std::uint8_t kind = kEdgeInterior;  // a fixed e-face among qe / no neighbour (outlet)
+    bool implicit = false;              // wall term of the face's own velocity implicit
+    double uw = 0.0;                    // wall velocity (kEdgeWall)
+    double dist = 0.0;                  // distance to the wall, m (kEdgeWall)
+  };
+  struct MomentumStencil {
+    std::int32_t q = 0;   // the face
+    StencilSide side[2];  // s = -1, +1
+    StencilEdge edge[4];  // tangential e in order, s = -1, +1 each
+  };
+  [[nodiscard]] MomentumStencil momentum_stencil(int d, const std::array<int, 3>& f) const;
+  double stencil_flux_balance(int d, const MomentumStencil& st, double* wall_implicit) const;
   // Inline: the loops of every part call them (fv_*.cpp).
   [[nodiscard]] long wrap(int d, long i) const {
     const long n = n_[d];
     return ((i % n) + n) % n;
   }
   [[nodiscard]] bool in_cells(int d, long i) const { return periodic_[d] || (i >= 0 && i < n_[d]); }
-  [[nodiscard]] double velocity_at(int d, std::array<long, 3> f, bool& valid) const;
+  /// Index of the d-face at f, wrapped where periodic; -1 outside the box.
+  [[nodiscard]] long face_at(int d, std::array<long, 3> f) const;
   /// Variable-step BDF2 coefficients of a step (FvSolver::step; the defaults: BDF1).
   struct Bdf2 {
     double a0 = 1.0, a1 = -1.0, a2 = 0.0;  // d y/dt ~ (a0 y^{n+1} + a1 y^n + a2 y^{n-1}) / dt
@@ -531,6 +546,9 @@ class FvSolver {
   // 1 where the momentum stencil of a face lies inside the box, away from walls and
   // blocked faces (momentum_flux_regular: same arithmetic as the general routine).
   std::array<std::vector<std::uint8_t>, 3> regular_;
+  // The other solved faces' stencils (momentum_stencil), and each face's entry (-1: none).
+  std::array<std::vector<MomentumStencil>, 3> stencils_;
+  std::array<std::vector<std::int32_t>, 3> stencil_of_;
   std::array<std::array<long, 3>, 3> fstride_{};  // face-array stride along e of d-faces
   std::array<long, 3> cstride_{};                 // cell-array stride along e
   int threads_ = 1;

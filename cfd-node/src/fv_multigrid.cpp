@@ -52,9 +52,13 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   for_each_dynamic(nz, threads_, L.cells() >= par_min_, [&](int k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
+      const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
       const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
       const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
-      for (int i = 0; i < nx; ++i) {
+      // Inactive cells (all before row.lo and from row.hi on): y = x.
+      for (int i = 0; i < row.lo; ++i)
+        y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
+      for (int i = row.lo; i < row.hi; ++i) {
         const long c = c0 + i;
         if (!L.active[static_cast<std::size_t>(c)]) {
           y[static_cast<std::size_t>(c)] = x[static_cast<std::size_t>(c)];
@@ -64,6 +68,8 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
             L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
             neighbour_sum(L, rc, wx, x.data(), c, i);
       }
+      for (int i = row.hi; i < nx; ++i)
+        y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
     }
   });
 }
@@ -88,19 +94,23 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
         const int k = reverse ? nz - 1 - kk : kk;
         for (int jj = 0; jj < ny; ++jj) {
           const int j = reverse ? ny - 1 - jj : jj;
+          const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
+          if (row.hi == 0) continue;  // no active cell
           const RowCoupling rc = row_coupling(L, j, k);
           const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
           const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
-          const int start = (j + k + colour) & 1;
+          const int first = (j + k + colour) & 1;  // the colour's first cell of the row
+          // Its cells from row.lo to row.hi (the others are inactive: not updated).
+          const int start = row.lo <= first ? first : row.lo + ((row.lo - first) & 1);
           if (!reverse) {
-            for (int i = start; i < nx; i += 2) {
+            for (int i = start; i < row.hi; i += 2) {
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
               if (!L.active[cu]) continue;
               x[cu] = (b[cu] + neighbour_sum(L, rc, wx, x, c, i)) / L.diag[cu];
             }
-          } else if (start < nx) {
-            const int last = start + ((nx - 1 - start) / 2) * 2;
+          } else if (start < row.hi) {
+            const int last = start + ((row.hi - 1 - start) / 2) * 2;
             for (int i = last; i >= start; i -= 2) {
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
@@ -441,6 +451,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
+    build_rows(L);
     fine_diagonal(nullptr);
     L.red_black = !(L.periodic[2] && L.n[2] > 1 && L.n[2] % 2 != 0);
     L.x.assign(nc, 0.0);

@@ -2,6 +2,7 @@
 // The fine multigrid level's row loops (fv_multigrid.cpp): face indices and the couplings of
 // one row of cells; not installed.
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 
@@ -24,42 +25,44 @@ struct RowCoupling {
   bool has[4] = {false, false, false, false};
 };
 
-inline RowCoupling row_coupling(const MgLevel& L, int j, int k) {
-  RowCoupling rc;
+// The couplings of row (j, k) from the weights (MgLevel::Row, made once by build_rows).
+inline MgLevel::Row make_row(const MgLevel& L, int j, int k) {
+  MgLevel::Row r;
   const long nx = L.n[0];
   const long plane = nx * L.n[1];
   auto side = [&](int slot, int dir, int idx, int nd, long stride, bool upper) {
     const int other = dir == 1 ? k : j;
     auto fidx = [&](int m) {
-      return dir == 1 ? face_index(L.n, 1, 0, m, other) : face_index(L.n, 2, 0, other, m);
+      return static_cast<long>(dir == 1 ? face_index(L.n, 1, 0, m, other)
+                                        : face_index(L.n, 2, 0, other, m));
     };
     if (!upper) {
       if (idx > 0) {
-        rc.w[slot] = &L.w[dir][fidx(idx)];
-        rc.off[slot] = -stride;
-        rc.has[slot] = true;
+        r.w[slot] = fidx(idx);
+        r.off[slot] = -stride;
+        r.has[slot] = true;
       } else if (L.periodic[dir]) {
         if (nd > 1) {
-          rc.w[slot] = &L.w[dir][fidx(0)];
-          rc.off[slot] = static_cast<long>(nd - 1) * stride;
-          rc.has[slot] = true;
+          r.w[slot] = fidx(0);
+          r.off[slot] = static_cast<long>(nd - 1) * stride;
+          r.has[slot] = true;
         }
       } else {
-        rc.w[slot] = &L.w[dir][fidx(0)];  // boundary: diagonal only
+        r.w[slot] = fidx(0);  // boundary: diagonal only
       }
     } else {
       if (idx < nd - 1) {
-        rc.w[slot] = &L.w[dir][fidx(idx + 1)];
-        rc.off[slot] = stride;
-        rc.has[slot] = true;
+        r.w[slot] = fidx(idx + 1);
+        r.off[slot] = stride;
+        r.has[slot] = true;
       } else if (L.periodic[dir]) {
         if (nd > 1) {
-          rc.w[slot] = &L.w[dir][fidx(0)];
-          rc.off[slot] = -static_cast<long>(nd - 1) * stride;
-          rc.has[slot] = true;
+          r.w[slot] = fidx(0);
+          r.off[slot] = -static_cast<long>(nd - 1) * stride;
+          r.has[slot] = true;
         }
       } else {
-        rc.w[slot] = &L.w[dir][fidx(nd)];
+        r.w[slot] = fidx(nd);
       }
     }
   };
@@ -67,6 +70,37 @@ inline RowCoupling row_coupling(const MgLevel& L, int j, int k) {
   side(1, 1, j, L.n[1], nx, true);
   side(2, 2, k, L.n[2], plane, false);
   side(3, 2, k, L.n[2], plane, true);
+  const long c0 = nx * (j + static_cast<long>(L.n[1]) * k);
+  r.lo = L.n[0];
+  r.hi = 0;
+  for (int i = 0; i < L.n[0]; ++i) {
+    if (!L.active[static_cast<std::size_t>(c0 + i)]) continue;
+    r.lo = std::min(r.lo, i);
+    r.hi = i + 1;
+  }
+  if (r.hi == 0) r.lo = 0;
+  return r;
+}
+
+inline void build_rows(MgLevel& L) {
+  L.rows.resize(static_cast<std::size_t>(L.n[1]) * static_cast<std::size_t>(L.n[2]));
+  for (int k = 0; k < L.n[2]; ++k) {
+    for (int j = 0; j < L.n[1]; ++j) {
+      L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(L.n[1]) * k] =
+          make_row(L, j, k);
+    }
+  }
+}
+
+inline RowCoupling row_coupling(const MgLevel& L, int j, int k) {
+  const MgLevel::Row& r =
+      L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(L.n[1]) * k];
+  RowCoupling rc;
+  for (int q = 0; q < 4; ++q) {
+    rc.w[q] = r.w[q] >= 0 ? L.w[q < 2 ? 1 : 2].data() + r.w[q] : nullptr;
+    rc.off[q] = r.off[q];
+    rc.has[q] = r.has[q];
+  }
   return rc;
 }
 

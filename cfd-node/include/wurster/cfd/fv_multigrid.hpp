@@ -53,6 +53,17 @@ struct MgLevel {
   std::array<int, 3> coarsen{1, 1, 1};   ///< factor to the next level (1 or 2 per direction)
   bool red_black = true;                 ///< red-black colouring is valid on this level
   std::vector<double> x, b, r;           ///< work vectors
+  /// One row of cells (fixed j, k; index j + n1 k): its y-, y+, z-, z+ couplings as face
+  /// offsets into w[1], w[1], w[2], w[2] (-1: none), whether each joins a neighbour row (a
+  /// box side's weight enters the diagonal only), the cell offset to it, and the first and
+  /// one past the last active cell of the row (lo = hi: none). Derived in setup.
+  struct Row {
+    long w[4] = {-1, -1, -1, -1};
+    long off[4] = {0, 0, 0, 0};
+    bool has[4] = {false, false, false, false};
+    int lo = 0, hi = 0;
+  };
+  std::vector<Row> rows;
   [[nodiscard]] std::size_t cells() const {
     return static_cast<std::size_t>(n[0]) * static_cast<std::size_t>(n[1]) *
            static_cast<std::size_t>(n[2]);

@@ -3,7 +3,8 @@
 // 1e-3, Re = 1000), started from rest, fixed step dt = courant h / U_lid. The same case as
 // the OpenFOAM half of run-openfoam-comparison.sh (icoFoam, same grid, dt, nu).
 //   fv_cavity_bench --cells N --steps S [--threads T] [--courant C] [--nu NU]
-//                   [--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky]
+//                   [--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky] [--poll S]
+// (--poll: FvSetup::thread_poll_ns in seconds, as cfd.fv.thread_poll; default 0.)
 // Prints one line per step (wall s, CPU s of the process, CG iterations) and a summary
 // line "summary: ..." with the mean wall and CPU time per step (steps 2..S, the first
 // step's projection from rest excluded as OpenFOAM's start-up is) per million cells.
@@ -23,7 +24,7 @@ namespace {
 [[noreturn]] void usage() {
   std::fprintf(stderr,
                "usage: fv_cavity_bench --cells N --steps S [--threads T] [--courant C] [--nu NU] "
-               "[--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky]\n");
+               "[--tol TOL] [--precond multigrid|jacobi|incomplete_cholesky] [--poll S]\n");
   std::exit(2);
 }
 
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   double courant = 0.5;
   double nu = 1e-3;
   double tol = 1e-6;
+  double poll = 0.0;
   std::string precond = "multigrid";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -53,13 +55,17 @@ int main(int argc, char** argv) {
       nu = std::atof(v);
     } else if (a == "--tol") {
       tol = std::atof(v);
+    } else if (a == "--poll") {
+      poll = std::atof(v);
     } else if (a == "--precond") {
       precond = v;
     } else {
       usage();
     }
   }
-  if (n < 4 || steps < 2 || threads < 1 || !(courant > 0.0) || !(nu > 0.0)) usage();
+  if (n < 4 || steps < 2 || threads < 1 || !(courant > 0.0) || !(nu > 0.0) || !(poll >= 0.0)) {
+    usage();
+  }
   wc::FvSetup s;
   s.cells = {n, n, n};
   s.lower = {0.0, 0.0, 0.0};
@@ -73,6 +79,7 @@ int main(int argc, char** argv) {
   s.pressure_tolerance = tol;
   s.pressure_max_iterations = 5000;
   s.threads = threads;
+  s.thread_poll_ns = static_cast<long>(1e9 * poll);
   if (precond == "multigrid") {
     s.preconditioner = wc::PressurePreconditioner::kMultigrid;
   } else if (precond == "jacobi") {

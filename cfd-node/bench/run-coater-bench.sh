@@ -11,6 +11,8 @@
 # Usage: cfd-node/bench/run-coater-bench.sh [BUILD_DIR] (default build)
 #   WARMUP=40 STEPS=20 (coupling steps of the coater before / in the timing)
 #   CAVITY_CELLS=64 CAVITY_STEPS=12 REPEATS=3 SCALARS="0 1"
+#   POLL=5e-5 (s: cfd.fv.thread_poll of both benches; the STREA-1 base preset's value, so the
+#   coater runs as users run it and the cavity alike; 0 = sleep at once, for a loaded machine)
 set -euo pipefail
 src="$(cd "$(dirname "$0")/../.." && pwd)"
 build="${1:-$src/build}"
@@ -20,6 +22,7 @@ cav_n="${CAVITY_CELLS:-64}"
 cav_steps="${CAVITY_STEPS:-12}"
 repeats="${REPEATS:-3}"
 scalars="${SCALARS:-0 1}"
+poll="${POLL:-5e-5}"
 out="$src/bench/results/fv-coater/$(date -u +%Y%m%dT%H%M%SZ)"
 mkdir -p "$out"
 export OMP_WAIT_POLICY=passive
@@ -27,18 +30,19 @@ cd "$src"
 {
   echo "# $(date -u), $(nproc) cores, $(uname -m)"
   echo "# load before: $(uptime)"
+  echo "# thread poll: $poll s"
 } > "$out/table.txt"
 for r in $(seq "$repeats"); do
   for t in 1 2; do
     f="$out/cavity-t$t-r$r.txt"
     echo "# load $(cut -d' ' -f1-3 /proc/loadavg)" > "$f"
     "$build/bin/fv_cavity_bench" --cells "$cav_n" --steps "$cav_steps" --courant 0.25 \
-      --threads "$t" >> "$f"
+      --threads "$t" --poll "$poll" >> "$f"
     for sc in $scalars; do
       f="$out/coater-s$sc-t$t-r$r.txt"
       echo "# load $(cut -d' ' -f1-3 /proc/loadavg)" > "$f"
       "$build/bin/fv_coater_bench" --threads "$t" --scalars "$sc" --warmup "$warmup" \
-        --steps "$steps" >> "$f"
+        --steps "$steps" --set "cfd.fv.thread_poll=$poll" >> "$f"
     done
   done
 done

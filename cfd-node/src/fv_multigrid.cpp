@@ -80,7 +80,10 @@ void MultigridPcg::apply(const std::vector<double>& x, std::vector<double>& y) c
 
 // One Gauss-Seidel half-sweep per colour, colours in the order given; `reverse` runs every
 // loop backwards (the adjoint sweep, so pre- and post-smoothing together are symmetric).
-void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
+// x_zero: L.x is +0 everywhere on entry, so the first half-sweep's neighbour sums are +0
+// (products of finite weights and +0, added to 0.0) and it computes (b + 0.0) / diag
+// without reading them: the same bits.
+void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero) const {
   const int nx = L.n[0];
   const int ny = L.n[1];
   const int nz = L.n[2];
@@ -102,7 +105,12 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
           const int first = (j + k + colour) & 1;  // the colour's first cell of the row
           // Its cells from row.lo to row.hi (the others are inactive: not updated).
           const int start = row.lo <= first ? first : row.lo + ((row.lo - first) & 1);
-          if (!reverse) {
+          if (x_zero && sw == 0 && half == 0) {
+            for (int i = start; i < row.hi; i += 2) {
+              const auto cu = static_cast<std::size_t>(c0 + i);
+              if (L.active[cu]) x[cu] = (b[cu] + 0.0) / L.diag[cu];
+            }
+          } else if (!reverse) {
             for (int i = start; i < row.hi; i += 2) {
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
@@ -623,7 +631,7 @@ void MultigridPcg::vcycle_coarse(std::size_t l) {
 // F.x.
 void MultigridPcg::vcycle_fine() {
   MgLevel& L = levels_.front();  // L.x is zero on entry (solve keeps it so)
-  smooth(L, 0, 1);
+  smooth(L, 0, 1, true);
   apply_level(L, L.x, L.r);
   MgCoarseLevel& C = coarse_.front();
   const std::size_t nf = L.cells();

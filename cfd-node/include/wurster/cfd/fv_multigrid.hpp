@@ -126,7 +126,7 @@ class MultigridPcg {
 
  private:
   void apply_level(const MgLevel& L, const std::vector<double>& x, std::vector<double>& y) const;
-  void smooth(MgLevel& L, int colour_first, int sweeps) const;
+  void smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero = false) const;
   void vcycle_fine();
   void vcycle_coarse(std::size_t l);
   void build_fine_graph();

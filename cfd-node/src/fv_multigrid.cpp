@@ -52,6 +52,7 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   for_each_dynamic(nz, threads_, L.cells() >= par_min_, [&](int k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
+      const bool inner = inner_row(rc);
       const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
       const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
       const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
@@ -66,7 +67,8 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
         }
         y[static_cast<std::size_t>(c)] =
             L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
-            neighbour_sum(L, rc, wx, x.data(), c, i);
+            (inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x.data(), c, i)
+                                      : neighbour_sum(L, rc, wx, x.data(), c, i));
       }
       for (int i = row.hi; i < nx; ++i)
         y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
@@ -100,6 +102,7 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero)
           const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
           if (row.hi == 0) continue;  // no active cell
           const RowCoupling rc = row_coupling(L, j, k);
+          const bool inner = inner_row(rc);
           const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
           const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
           const int first = (j + k + colour) & 1;  // the colour's first cell of the row
@@ -115,7 +118,9 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero)
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
               if (!L.active[cu]) continue;
-              x[cu] = (b[cu] + neighbour_sum(L, rc, wx, x, c, i)) / L.diag[cu];
+              const double s = inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x, c, i)
+                                                        : neighbour_sum(L, rc, wx, x, c, i);
+              x[cu] = (b[cu] + s) / L.diag[cu];
             }
           } else if (start < row.hi) {
             const int last = start + ((row.hi - 1 - start) / 2) * 2;
@@ -123,7 +128,9 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero)
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
               if (!L.active[cu]) continue;
-              x[cu] = (b[cu] + neighbour_sum(L, rc, wx, x, c, i)) / L.diag[cu];
+              const double s = inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x, c, i)
+                                                        : neighbour_sum(L, rc, wx, x, c, i);
+              x[cu] = (b[cu] + s) / L.diag[cu];
             }
           }
         }

@@ -125,4 +125,27 @@ inline double neighbour_sum(const MgLevel& L, const RowCoupling& rc, const doubl
   return s;
 }
 
+// neighbour_sum for a cell with both x-neighbours (0 < i < nx - 1) in a row whose four y/z
+// neighbour rows exist (inner_row): the same terms in the same order, without the tests.
+inline bool inner_row(const RowCoupling& rc) {
+  return rc.has[0] && rc.has[1] && rc.has[2] && rc.has[3];
+}
+
+inline double neighbour_sum_inner(const RowCoupling& rc, const double* wx, const double* x, long c,
+                                  int i) {
+  double s = 0.0;
+  s += wx[i] * x[c - 1];
+  s += wx[i + 1] * x[c + 1];
+  s += rc.w[0][i] * x[c + rc.off[0]];
+  s += rc.w[1][i] * x[c + rc.off[1]];
+  s += rc.w[2][i] * x[c + rc.off[2]];
+  s += rc.w[3][i] * x[c + rc.off[3]];
+  return s;
+}
+
+// Whether cell i of an inner_row (inner) takes neighbour_sum_inner.
+inline bool inner_cell(bool inner, int i, int nx) {
+  return inner && static_cast<unsigned>(i - 1) < static_cast<unsigned>(nx - 2);
+}
+
 }  // namespace wurster::cfd::mg_detail

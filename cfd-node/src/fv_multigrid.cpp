@@ -59,17 +59,49 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
       // Inactive cells (all before row.lo and from row.hi on): y = x.
       for (int i = 0; i < row.lo; ++i)
         y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
-      for (int i = row.lo; i < row.hi; ++i) {
+      auto one = [&](int i) {
         const long c = c0 + i;
         if (!L.active[static_cast<std::size_t>(c)]) {
           y[static_cast<std::size_t>(c)] = x[static_cast<std::size_t>(c)];
-          continue;
+          return;
         }
         y[static_cast<std::size_t>(c)] =
             L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
             (inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x.data(), c, i)
                                       : neighbour_sum(L, rc, wx, x.data(), c, i));
+      };
+      // An inner row's cells away from its ends in one loop without tests, vectorised (each
+      // y its own expression, in the same order: the same bits; inactive cells select x).
+      const int a = inner ? std::min(std::max(row.lo, 1), row.hi) : row.hi;
+      const int e = inner ? std::max(a, std::min(row.hi, nx - 1)) : row.hi;
+      for (int i = row.lo; i < a; ++i) one(i);
+      {
+        const double* xp = x.data() + c0;
+        double* yp = y.data() + c0;
+        const std::uint8_t* act = L.active.data() + c0;
+        const double* dg = L.diag.data() + c0;
+        const double* w0 = rc.w[0];
+        const double* w1 = rc.w[1];
+        const double* w2 = rc.w[2];
+        const double* w3 = rc.w[3];
+        const long o0 = rc.off[0];
+        const long o1 = rc.off[1];
+        const long o2 = rc.off[2];
+        const long o3 = rc.off[3];
+#pragma omp simd
+        for (int i = a; i < e; ++i) {
+          double sum = 0.0;
+          sum += wx[i] * xp[i - 1];
+          sum += wx[i + 1] * xp[i + 1];
+          sum += w0[i] * xp[i + o0];
+          sum += w1[i] * xp[i + o1];
+          sum += w2[i] * xp[i + o2];
+          sum += w3[i] * xp[i + o3];
+          const double v = dg[i] * xp[i] - sum;
+          yp[i] = act[i] != 0 ? v : xp[i];
+        }
       }
+      for (int i = e; i < row.hi; ++i) one(i);
       for (int i = row.hi; i < nx; ++i)
         y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
     }

@@ -52,18 +52,58 @@ void MultigridPcg::apply_level(const MgLevel& L, const std::vector<double>& x,
   for_each_dynamic(nz, threads_, L.cells() >= par_min_, [&](int k) {
     for (int j = 0; j < ny; ++j) {
       const RowCoupling rc = row_coupling(L, j, k);
+      const bool inner = inner_row(rc);
+      const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
       const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
       const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
-      for (int i = 0; i < nx; ++i) {
+      // Inactive cells (all before row.lo and from row.hi on): y = x.
+      for (int i = 0; i < row.lo; ++i)
+        y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
+      auto one = [&](int i) {
         const long c = c0 + i;
         if (!L.active[static_cast<std::size_t>(c)]) {
           y[static_cast<std::size_t>(c)] = x[static_cast<std::size_t>(c)];
-          continue;
+          return;
         }
         y[static_cast<std::size_t>(c)] =
             L.diag[static_cast<std::size_t>(c)] * x[static_cast<std::size_t>(c)] -
-            neighbour_sum(L, rc, wx, x.data(), c, i);
+            (inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x.data(), c, i)
+                                      : neighbour_sum(L, rc, wx, x.data(), c, i));
+      };
+      // An inner row's cells away from its ends in one loop without tests, vectorised (each
+      // y its own expression, in the same order: the same bits; inactive cells select x).
+      const int a = inner ? std::min(std::max(row.lo, 1), row.hi) : row.hi;
+      const int e = inner ? std::max(a, std::min(row.hi, nx - 1)) : row.hi;
+      for (int i = row.lo; i < a; ++i) one(i);
+      {
+        const double* xp = x.data() + c0;
+        double* yp = y.data() + c0;
+        const std::uint8_t* act = L.active.data() + c0;
+        const double* dg = L.diag.data() + c0;
+        const double* w0 = rc.w[0];
+        const double* w1 = rc.w[1];
+        const double* w2 = rc.w[2];
+        const double* w3 = rc.w[3];
+        const long o0 = rc.off[0];
+        const long o1 = rc.off[1];
+        const long o2 = rc.off[2];
+        const long o3 = rc.off[3];
+#pragma omp simd
+        for (int i = a; i < e; ++i) {
+          double sum = 0.0;
+          sum += wx[i] * xp[i - 1];
+          sum += wx[i + 1] * xp[i + 1];
+          sum += w0[i] * xp[i + o0];
+          sum += w1[i] * xp[i + o1];
+          sum += w2[i] * xp[i + o2];
+          sum += w3[i] * xp[i + o3];
+          const double v = dg[i] * xp[i] - sum;
+          yp[i] = act[i] != 0 ? v : xp[i];
+        }
       }
+      for (int i = e; i < row.hi; ++i) one(i);
+      for (int i = row.hi; i < nx; ++i)
+        y[static_cast<std::size_t>(c0 + i)] = x[static_cast<std::size_t>(c0 + i)];
     }
   });
 }
@@ -74,7 +114,10 @@ void MultigridPcg::apply(const std::vector<double>& x, std::vector<double>& y) c
 
 // One Gauss-Seidel half-sweep per colour, colours in the order given; `reverse` runs every
 // loop backwards (the adjoint sweep, so pre- and post-smoothing together are symmetric).
-void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
+// x_zero: L.x is +0 everywhere on entry, so the first half-sweep's neighbour sums are +0
+// (products of finite weights and +0, added to 0.0) and it computes (b + 0.0) / diag
+// without reading them: the same bits.
+void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps, bool x_zero) const {
   const int nx = L.n[0];
   const int ny = L.n[1];
   const int nz = L.n[2];
@@ -88,24 +131,38 @@ void MultigridPcg::smooth(MgLevel& L, int colour_first, int sweeps) const {
         const int k = reverse ? nz - 1 - kk : kk;
         for (int jj = 0; jj < ny; ++jj) {
           const int j = reverse ? ny - 1 - jj : jj;
+          const auto& row = L.rows[static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * k];
+          if (row.hi == 0) continue;  // no active cell
           const RowCoupling rc = row_coupling(L, j, k);
+          const bool inner = inner_row(rc);
           const double* wx = &L.w[0][face_index(L.n, 0, 0, j, k)];
           const long c0 = static_cast<long>(nx) * (j + static_cast<long>(ny) * k);
-          const int start = (j + k + colour) & 1;
-          if (!reverse) {
-            for (int i = start; i < nx; i += 2) {
+          const int first = (j + k + colour) & 1;  // the colour's first cell of the row
+          // Its cells from row.lo to row.hi (the others are inactive: not updated).
+          const int start = row.lo <= first ? first : row.lo + ((row.lo - first) & 1);
+          if (x_zero && sw == 0 && half == 0) {
+            for (int i = start; i < row.hi; i += 2) {
+              const auto cu = static_cast<std::size_t>(c0 + i);
+              if (L.active[cu]) x[cu] = (b[cu] + 0.0) / L.diag[cu];
+            }
+          } else if (!reverse) {
+            for (int i = start; i < row.hi; i += 2) {
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
               if (!L.active[cu]) continue;
-              x[cu] = (b[cu] + neighbour_sum(L, rc, wx, x, c, i)) / L.diag[cu];
+              const double s = inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x, c, i)
+                                                        : neighbour_sum(L, rc, wx, x, c, i);
+              x[cu] = (b[cu] + s) / L.diag[cu];
             }
-          } else if (start < nx) {
-            const int last = start + ((nx - 1 - start) / 2) * 2;
+          } else if (start < row.hi) {
+            const int last = start + ((row.hi - 1 - start) / 2) * 2;
             for (int i = last; i >= start; i -= 2) {
               const long c = c0 + i;
               const auto cu = static_cast<std::size_t>(c);
               if (!L.active[cu]) continue;
-              x[cu] = (b[cu] + neighbour_sum(L, rc, wx, x, c, i)) / L.diag[cu];
+              const double s = inner_cell(inner, i, nx) ? neighbour_sum_inner(rc, wx, x, c, i)
+                                                        : neighbour_sum(L, rc, wx, x, c, i);
+              x[cu] = (b[cu] + s) / L.diag[cu];
             }
           }
         }
@@ -441,6 +498,7 @@ void MultigridPcg::setup(const std::array<int, 3>& n, const std::array<bool, 3>&
     MgLevel& L = levels_.front();
     const std::size_t nc = L.cells();
     L.diag.assign(nc, 0.0);
+    build_rows(L);
     fine_diagonal(nullptr);
     L.red_black = !(L.periodic[2] && L.n[2] > 1 && L.n[2] % 2 != 0);
     L.x.assign(nc, 0.0);
@@ -612,7 +670,7 @@ void MultigridPcg::vcycle_coarse(std::size_t l) {
 // F.x.
 void MultigridPcg::vcycle_fine() {
   MgLevel& L = levels_.front();  // L.x is zero on entry (solve keeps it so)
-  smooth(L, 0, 1);
+  smooth(L, 0, 1, true);
   apply_level(L, L.x, L.r);
   MgCoarseLevel& C = coarse_.front();
   const std::size_t nf = L.cells();

@@ -21,17 +21,44 @@ target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_contact_mo
 
 # Protocol side, insertion (fill, bed files) and the vessel from the config: the geometry
 # library (config part) and HDF5 (bed files, private) are linked here, not to the kernel.
+# dem_backend.cpp: the engines of dem.backend; liggghts_input.cpp: our keys as LIGGGHTS
+# commands and the refusals (no LIGGGHTS header: built and tested without libliggghts).
 add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp
-  src/dem_checkpoint.cpp)
+  src/dem_checkpoint.cpp src/dem_backend.cpp src/liggghts_input.cpp)
 target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
+
+# The LIGGGHTS backend (docs/dem-backends.md): LIGGGHTS 3.8 as a library, Debian
+# libliggghts-dev (scripts/install-deps.sh). Without it dem.backend = liggghts is refused
+# with a message saying so, and its integration tests are skipped.
+option(WURSTER_WITH_LIGGGHTS "Build the LIGGGHTS DEM backend when libliggghts-dev is found" ON)
+find_path(LIGGGHTS_INCLUDE_DIR lammps.h PATH_SUFFIXES liggghts)
+find_library(LIGGGHTS_LIBRARY liggghts)
+find_package(MPI REQUIRED COMPONENTS C)
+if(WURSTER_WITH_LIGGGHTS AND LIGGGHTS_INCLUDE_DIR AND LIGGGHTS_LIBRARY)
+  message(STATUS "LIGGGHTS backend: found ${LIGGGHTS_LIBRARY} (dem.backend: liggghts)")
+  set(WURSTER_HAVE_LIGGGHTS ON CACHE INTERNAL "LIGGGHTS backend built")
+  # The only code that includes LIGGGHTS headers; SYSTEM: their warnings are not ours.
+  add_library(wurster_dem_liggghts STATIC src/liggghts/liggghts_backend.cpp)
+  target_include_directories(wurster_dem_liggghts SYSTEM PRIVATE ${LIGGGHTS_INCLUDE_DIR})
+  target_compile_definitions(wurster_dem_liggghts PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  # A cycle of static libraries (the backend uses make_solver; the registry makes the
+  # backend): CMake repeats them on the link line.
+  target_link_libraries(wurster_dem_liggghts PUBLIC wurster_dem_node
+    PRIVATE ${LIGGGHTS_LIBRARY} MPI::MPI_C wurster_warnings)
+  target_compile_definitions(wurster_dem_node PRIVATE WURSTER_HAVE_LIGGGHTS)
+  target_link_libraries(wurster_dem_node PUBLIC wurster_dem_liggghts)
+else()
+  message(STATUS "LIGGGHTS backend: libliggghts-dev not found (or WURSTER_WITH_LIGGGHTS off): "
+                 "dem.backend = liggghts is refused and its tests are skipped")
+  set(WURSTER_HAVE_LIGGGHTS OFF CACHE INTERNAL "LIGGGHTS backend built")
+endif()
 
 # Decomposition over ranks (docs/parallel-dem.md): the slab halo speaks only to the
 # Communicator interface (include/wurster/dem/parallel/communicator.hpp), so neither it nor
 # the kernel includes mpi.h; the MPI side is its own library, linked to the executable.
 add_library(wurster_dem_parallel STATIC src/parallel/slab_halo.cpp)
 target_link_libraries(wurster_dem_parallel PUBLIC wurster_dem_kernel PRIVATE wurster_warnings)
-find_package(MPI REQUIRED COMPONENTS C)
 add_library(wurster_dem_mpi STATIC src/parallel/mpi_communicator.cpp)
 target_include_directories(wurster_dem_mpi PUBLIC include)
 target_link_libraries(wurster_dem_mpi PRIVATE MPI::MPI_C wurster_warnings)
@@ -52,7 +79,8 @@ target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone w
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp
                          tests/state_tests.cpp
                          tests/wall_motion_tests.cpp tests/standalone_tests.cpp
-                         tests/skin_tests.cpp tests/neighbour_list_tests.cpp tests/parallel_tests.cpp)
+                         tests/skin_tests.cpp tests/neighbour_list_tests.cpp tests/parallel_tests.cpp
+                         tests/backend_tests.cpp)
 # HDF5: state_tests.cpp writes damaged bed files itself.
 target_link_libraries(dem_tests PRIVATE wurster_dem_kernel wurster_dem_node wurster_dem_standalone
   wurster_dem_parallel wurster_runconfig
@@ -64,3 +92,8 @@ gtest_discover_tests(dem_tests)
 add_executable(neighbour_build_bench bench/neighbour_build_bench.cpp)
 target_link_libraries(neighbour_build_bench PRIVATE wurster_dem_node wurster_runconfig
   wurster_warnings)
+
+# Benchmark tool (not a test): the LIGGGHTS commands of a config (liggghts_commands), for
+# dem-node/bench/run-coater-liggghts.sh's LIGGGHTS input.
+add_executable(liggghts_input bench/liggghts_input_main.cpp)
+target_link_libraries(liggghts_input PRIVATE wurster_dem_node wurster_runconfig wurster_warnings)

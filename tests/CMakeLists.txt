@@ -47,6 +47,17 @@ wurster_py_test(integration.rogue_clients.ipc TIMEOUT 120 ARGS ${_it}/test_rogue
 wurster_py_test(integration.rogue_clients.tcp TIMEOUT 120 ARGS ${_it}/test_rogue_clients.py tcp)
 wurster_py_test(integration.model_swap TIMEOUT 300 ARGS ${_it}/test_model_swap.py)
 wurster_py_test(integration.umf_ramp TIMEOUT 900 ARGS ${_it}/test_umf_ramp.py)
+# The same coupled verification through the LIGGGHTS DEM backend (docs/dem-backends.md):
+# terminal velocity and packed bed vs Ergun within their own tolerances; skipped (77) when
+# the build has no LIGGGHTS (dem-node/CMakeLists.txt: libliggghts-dev not found).
+foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py)
+  string(REPLACE ":" ";" _t ${_t})
+  list(GET _t 0 _name)
+  list(GET _t 1 _script)
+  wurster_py_test(integration.${_name}.liggghts TIMEOUT 300 ARGS ${_it}/${_script} liggghts)
+  set_tests_properties(integration.${_name}.liggghts PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "${_env};WURSTER_HAVE_LIGGGHTS=${WURSTER_HAVE_LIGGGHTS}")
+endforeach()
 wurster_py_test(integration.fluidized_bed_weight TIMEOUT 900 ARGS ${_it}/test_fluidized_bed.py)
 foreach(proc coupler dem-node cfd-node drying-node)
   wurster_py_test(integration.sigkill.${proc} SERIAL ARGS ${_it}/test_faults.py kill ${proc})

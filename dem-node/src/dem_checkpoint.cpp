@@ -164,12 +164,11 @@ void load_dem_state(DemSolver& solver, const std::filesystem::path& file) {
 namespace wurster::dem {
 
 std::vector<std::string> DemNode::checkpoint(const std::string& dir) {
-  save_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
-  return {"dem.state"};
+  return dem_->checkpoint(std::filesystem::path(dir));
 }
 
 v1::Ready DemNode::restore(const std::string& dir) {
-  load_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
+  dem_->restore(std::filesystem::path(dir));
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
   return ready;

@@ -368,7 +368,7 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
   return solver;
 }
 
-void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
+void fill_state(const DemBackend& solver, v1::ParticleState& out, bool with_properties,
                 transport::NodeChannel* channel) {
   const auto n = solver.size();
   out.set_count(static_cast<std::uint32_t>(n));
@@ -403,15 +403,15 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_prope
 }
 
 void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool placing) {
-  const auto& ids = solver_->ids();
-  const auto& d = solver_->diameters();
-  const auto& rho = solver_->densities();
+  const auto& ids = dem_->ids();
+  const auto& d = dem_->diameters();
+  const auto& rho = dem_->densities();
   const bool unchanged =
       !always_full && !sent_ids_.empty() &&
       std::equal(ids.begin(), ids.end(), sent_ids_.begin(), sent_ids_.end()) &&
       std::equal(d.begin(), d.end(), sent_diameter_.begin(), sent_diameter_.end()) &&
       std::equal(rho.begin(), rho.end(), sent_density_.begin(), sent_density_.end());
-  fill_state(*solver_, out, !unchanged, placing ? reply_channel : nullptr);
+  fill_state(*dem_, out, !unchanged, placing ? reply_channel : nullptr);
   if (!unchanged) {
     sent_ids_.assign(ids.begin(), ids.end());
     sent_diameter_.assign(d.begin(), d.end());
@@ -468,11 +468,17 @@ std::vector<std::string> DemNode::capabilities() const {
 }
 
 v1::Ready DemNode::init(const config::Config& cfg) {
-  solver_ = make_solver(cfg);
-  const TimeStep step = check_time_step(*solver_, cfg);
-  dt_ = step.dt;
-  if (!step.warning.empty()) {
-    std::cerr << "[dem-node] warning: " << step.warning << "\n";
+  if (cfg.get_string("dem.backend") == "native") {
+    auto solver = make_solver(cfg);
+    const TimeStep step = check_time_step(*solver, cfg);
+    dt_ = step.dt;
+    if (!step.warning.empty()) {
+      std::cerr << "[dem-node] warning: " << step.warning << "\n";
+    }
+    dem_ = std::make_unique<NativeBackend>(std::move(solver));
+  } else {
+    // Another engine checks the step (check_time_step) on the particles it is given.
+    dem_ = make_backend(cfg);
   }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
@@ -498,32 +504,27 @@ v1::Envelope DemNode::handle(const v1::Envelope& request) {
     ids = sent_ids_;
   }
   try {
-    solver_->set_external_forces(
-        ids, {a.force().data(), static_cast<std::size_t>(a.force_size())},
-        {a.force_end().data(), static_cast<std::size_t>(a.force_end_size())});
+    dem_->set_external_forces(ids, {a.force().data(), static_cast<std::size_t>(a.force_size())},
+                              {a.force_end().data(), static_cast<std::size_t>(a.force_end_size())});
   } catch (const std::invalid_argument& e) {
     throw node::NodeError("dem_advance.id", e.what());
   }
-  const auto phases_before = solver_->phase_seconds();
+  const auto phases_before = dem_->phase_seconds();
   if (advances_++ == 0) {
-    builds_at_0_ = solver_->neighbour_builds();
+    dem_->start_counting();
   }
-  solver_->advance(a.dt_dem(), a.substeps());
+  dem_->advance(a.dt_dem(), a.substeps());
   v1::Envelope reply;
-  node::add_phase_seconds(reply, phases_before, solver_->phase_seconds());
+  node::add_phase_seconds(reply, phases_before, dem_->phase_seconds());
   fill_sent_state(*reply.mutable_particle_state(), false, /*placing=*/true);
   return reply;
 }
 
 std::string DemNode::summary() const {
-  if (!solver_ || advances_ == 0) {
+  if (!dem_ || advances_ == 0) {
     return "no advance served";
   }
-  const std::uint64_t builds = solver_->neighbour_builds() - builds_at_0_;
-  return std::to_string(builds) + " neighbour builds in " + std::to_string(advances_) +
-         " advances (" +
-         std::to_string(static_cast<double>(builds) / static_cast<double>(advances_)) +
-         " per coupling step), " + std::to_string(solver_->neighbour_pairs()) + " listed pairs";
+  return dem_->summary(advances_);
 }
 
 }  // namespace wurster::dem

@@ -148,6 +148,17 @@ std::string halo_summary(const parallel::SlabHalo& halo, parallel::Communicator&
   return os.str();
 }
 
+// The run config of a standalone run: the native DEM only.
+config::Config load_native_config(const std::string& path, const std::vector<std::string>& sets) {
+  auto cfg = runconfig::load_run_config(path, sets);
+  if (cfg.get_string("dem.backend") != "native") {
+    throw config::ConfigError("dem.backend: '" + cfg.get_string("dem.backend") +
+                              "': --standalone runs the native DEM only; the other backends "
+                              "serve coupled runs (docs/dem-backends.md)");
+  }
+  return cfg;
+}
+
 }  // namespace
 
 int run_standalone(const std::string& config_path, const std::string& output_dir,
@@ -160,7 +171,7 @@ int run_standalone(const std::string& config_path, const std::string& output_dir
   config::Config cfg;
   double dt = 0.0;
   try {
-    cfg = runconfig::load_run_config(config_path, overrides);
+    cfg = load_native_config(config_path, overrides);
     if (ranked && cfg.get_int("dem.neighbor.sort_interval") != 0) {
       // Each rank keeps its particles in id order (the sums of an undivided run in id order).
       cfg.set_from_string("dem.neighbor.sort_interval", "0");

@@ -701,6 +701,8 @@ config::Config load_with_overrides(const std::string& path,
                           " does not exist yet (the run needs it)");
     }
   }
+  // What the DEM engine of dem.backend refuses (the LIGGGHTS backend's missing models).
+  dem::check_backend(cfg);
   if (time_step) {
     // The DEM step against the Rayleigh time and the contact duration, as dem-node checks it
     // at step 0 (the same function: it builds the solver's walls and particles as the run

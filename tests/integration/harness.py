@@ -98,6 +98,17 @@ def start_run(cfg, out, *sets, extra=()):
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
 
 
+def dem_backend(name="native"):
+    """The run overrides for dem.backend = name (native, the default: none). Exits 77
+    (ctest: skipped) for liggghts when the build has no LIGGGHTS backend
+    (tests/CMakeLists.txt passes WURSTER_HAVE_LIGGGHTS)."""
+    if name == "liggghts" and os.environ.get("WURSTER_HAVE_LIGGGHTS") != "ON":
+        print("skipped: this build has no LIGGGHTS backend (libliggghts-dev was not found "
+              "at build time)")
+        sys.exit(77)
+    return [] if name == "native" else [f"dem.backend={name}"]
+
+
 def started_pids(out):
     """Process ids the launcher wrote to run.log: {name: pid}."""
     try:

@@ -2,7 +2,7 @@
 solver (issue 5): the pressure drop across the domain, less the gas's own hydrostatic
 head, must equal the buoyant weight of the bed over the cross-section (docs/models/gas.md, bed weight).
 
-Usage: test_fluidized_bed.py [END_TIME] [TOLERANCE]. The CI version runs 0.3 s and
+Usage: test_fluidized_bed.py [END_TIME] [TOLERANCE] [DEM_BACKEND]. The CI version runs 0.3 s and
 averages over 0.1-0.3 s: the bubbling bed's pressure drop fluctuates with a standard
 deviation of about 20 % of its mean and a period of ~0.05 s, so ~4 independent periods
 give a standard error near 10 %, and the CI tolerance is 15 % (1.5 standard errors: a
@@ -18,7 +18,9 @@ end = float(sys.argv[1]) if len(sys.argv) > 1 else 0.3
 tol = float(sys.argv[2]) if len(sys.argv) > 2 else 0.15
 cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "fluidized-bed.yaml")
 out = h.tmpdir("fluid")
-p = h.start_run(cfg, out, f"run.end_time={end}", "run.output_interval=0.002")
+# Third argument: a dem.backend name (liggghts: through LIGGGHTS).
+p = h.start_run(cfg, out, f"run.end_time={end}", "run.output_interval=0.002",
+                *h.dem_backend(*sys.argv[3:4]))
 log, _ = p.communicate(timeout=3600)
 print(log[-2000:])
 h.check(p.returncode == 0, "fluidized-bed run exited 0")

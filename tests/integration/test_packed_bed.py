@@ -6,9 +6,12 @@ hands the fv solver beta_Ergun as the implicit drag, and at steady state
 chain: lattice -> PCM gas fraction -> drag law -> implicit coupling -> pressure solve ->
 gas.h5. The 2 % allows for the no-slip duct walls (the drag, beta ~ 1e4 kg/m3/s, dwarfs the
 wall shear mu/h^2 ~ 0.4, so the profile is flat) and the developing flow at the bed ends,
-which the measurement excludes by using the cells fully inside the bed."""
+which the measurement excludes by using the cells fully inside the bed.
+
+Optional argument: a dem.backend name (liggghts: the same runs through LIGGGHTS)."""
 import math
 import os
+import sys
 
 import harness as h
 
@@ -19,7 +22,8 @@ cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "packe
 for u_sup, interp in ((0.1, "trilinear"), (0.3, "mapping"), (0.6, "trilinear")):
     q = u_sup * area * 3600  # m3/h
     out = h.tmpdir("bed")
-    p = h.start_run(cfg, out, f"cfd.fv.inlet_1.flow_rate={q}", f"coupling.interpolation={interp}")
+    p = h.start_run(cfg, out, f"cfd.fv.inlet_1.flow_rate={q}", f"coupling.interpolation={interp}",
+                    *h.dem_backend(*sys.argv[1:2]))
     log, _ = p.communicate(timeout=300)
     if p.returncode != 0:
         print(log)

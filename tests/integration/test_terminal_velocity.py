@@ -4,7 +4,9 @@ the terminal velocity of docs/models/gas.md (terminal velocity) within 0.5 %.
 
 The reference is computed here independently of the C++ code: force balance
 (rho_p - rho) V g = K_p w with K_p from Schiller-Naumann (C_D = 24/Re (1 + 0.15 Re^0.687)),
-solved by bisection."""
+solved by bisection.
+
+Optional argument: a dem.backend name (liggghts: the same runs through LIGGGHTS)."""
 import math
 import sys
 
@@ -28,13 +30,14 @@ vt = terminal_velocity(d, rho_p, rho, mu)
 # docs/models/gas.md, terminal velocity table gives 7.95 m/s (3 digits) for these values: cross-check the reference.
 h.check(abs(vt - 7.95) < 0.005, f"reference terminal velocity {vt:.4f} m/s matches docs/models/gas.md's 7.95")
 
+backend = h.dem_backend(*sys.argv[1:2])
 runs = {}
 for label, gas_w, extra in (("still air", 0.0, []), ("upward flow 5 m/s", 5.0, []),
                             ("upward flow 5 m/s, parallel scheme, divided mapping", 5.0,
                              ["run.scheme=parallel", "coupling.mapping=divided"])):
     out = h.tmpdir("tv")
     p = h.start_run(h.config("terminal-velocity.yaml"), out, "run.end_time=6.0",
-                    f"cfd.prescribed.velocity=[0, 0, {gas_w}]", *extra)
+                    f"cfd.prescribed.velocity=[0, 0, {gas_w}]", *extra, *backend)
     log, _ = p.communicate(timeout=300)
     print(log)
     h.check(p.returncode == 0, f"{label}: run exited 0")

@@ -346,6 +346,28 @@ void add_dem(Schema& s) {
                "DEM step (docs/models/contact.md, time step)",
                0.0)
       .min_exclusive = true;
+  // The engine behind dem-node (dem-node/include/wurster/dem/dem_backend.hpp registers the
+  // same names; dem_tests checks that the two lists agree).
+  s.add_choice("dem.backend", "native", {"native", "liggghts"},
+               "DEM engine of the dem role: native = Wurster's own DEM (every dem.* key); "
+               "liggghts = LIGGGHTS 3.8 as a library (Debian libliggghts-dev) behind the same "
+               "protocol, the same keys where the models coincide and a refusal naming the key "
+               "where LIGGGHTS has no equivalent (docs/dem-backends.md)");
+  const config::When liggghts{"dem.backend", "liggghts"};
+  auto& tol = s.add_double(
+      "dem.liggghts.mesh_tolerance", 2e-6, "m",
+      "liggghts: largest distance of the vessel's STL mesh (fix mesh/surface) from the "
+      "analytic walls; with 2e-5 m a settled bed was squeezed by the mesh lying inside the "
+      "curved walls (dem-node/bench/run-coater-liggghts.sh, STL_TOL)",
+      0.0, 1e-3);
+  tol.when = liggghts;
+  tol.min_exclusive = true;
+  s.add_double("dem.liggghts.mesh_max_edge", 0.04, "m",
+               "liggghts: largest triangle edge of the vessel's STL mesh (0: one row of "
+               "triangles per wall part, which LIGGGHTS refuses for the STREA-1 cone); 4 cm "
+               "was the fastest of 2, 4 and 8 cm in the coater benchmark",
+               0.0, 10.0)
+      .when = liggghts;
 }
 
 void check_lattice(const config::Config& cfg);

@@ -1,11 +1,13 @@
 #pragma once
-// dem-node's protocol side: builds a DemSolver from the run config and serves
-// DemAdvance requests with ParticleState replies.
+// dem-node's protocol side: builds the DEM backend of dem.backend (dem_backend.hpp: our
+// DemSolver or LIGGGHTS) from the run config and serves DemAdvance requests with
+// ParticleState replies.
 
 #include <cstdint>
 #include <memory>
 #include <string>
 
+#include "wurster/dem/dem_backend.hpp"
 #include "wurster/dem/dem_solver.hpp"
 #include "wurster/dem/insertion.hpp"
 #include "wurster/geometry/surface.hpp"
@@ -57,11 +59,11 @@ void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::V
 /// config. ConfigError when the insertion cannot be done (the message says why).
 [[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
 
-/// Fills a ParticleState message from the solver; without properties, id, diameter and
+/// Fills a ParticleState message from the backend; without properties, id, diameter and
 /// density are left empty and properties_unchanged is set.
 /// With `channel`, position and velocity go into its place() room for the next message
 /// (left out of `out`).
-void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties = true,
+void fill_state(const DemBackend& dem, v1::ParticleState& out, bool with_properties = true,
                 transport::NodeChannel* channel = nullptr);
 
 /// NodeLogic of the dem-node.
@@ -71,7 +73,7 @@ class DemNode final : public node::NodeLogic {
   [[nodiscard]] std::vector<std::string> capabilities() const override;
   v1::Ready init(const config::Config& cfg) override;
   v1::Envelope handle(const v1::Envelope& request) override;
-  /// dem.state in the checkpoint folder (dem_checkpoint.cpp).
+  /// The backend's state in the checkpoint folder (native: dem.state, dem_checkpoint.cpp).
   std::vector<std::string> checkpoint(const std::string& dir) override;
   v1::Ready restore(const std::string& dir) override;
   /// One line for the log at exit: neighbour-list builds and advance calls (coupling
@@ -84,9 +86,8 @@ class DemNode final : public node::NodeLogic {
   /// placing: a step's reply, whose arrays go into reply_channel's room when there is one.
   void fill_sent_state(v1::ParticleState& out, bool always_full, bool placing = false);
 
-  std::unique_ptr<DemSolver> solver_;
-  std::uint64_t advances_ = 0;     // dem_advance requests served
-  std::uint64_t builds_at_0_ = 0;  // the solver's builds before the first of them
+  std::unique_ptr<DemBackend> dem_;
+  std::uint64_t advances_ = 0;  // dem_advance requests served
   double dt_ = 0.0;
   // id, diameter and density of the last state sent to the coupler.
   std::vector<std::uint64_t> sent_ids_;

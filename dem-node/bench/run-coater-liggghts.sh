@@ -15,7 +15,8 @@
 # directional torque: LIGGGHTS' rolling_friction cdt), Hertz + history + Tsuji damping,
 # dt 1e-5 s, gravity 9.81 m/s2, in the STREA-1 vessel (run 2: H_t 150 mm, H_p 15 mm; cone,
 # bowl distributor, Wurster tube, closed top). Walls of the pellet material (elastic, E 1e7,
-# nu 0.3) in both codes (the base case's dem.wall is rigid, which LIGGGHTS cannot express).
+# nu 0.3) in both codes (the base case's dem.wall is rigid, which LIGGGHTS can only
+# approach with a very stiff wall; docs/dem-backends.md).
 #  - dem-node: its exact analytic walls (geometry.vessel: strea1).
 #  - LIGGGHTS: `fix mesh/surface` of the STL files `wurster geometry export` writes from the
 #    same analytic surfaces (one per wall part; within STL_TOL of them), all in one
@@ -34,7 +35,10 @@
 # dem-node: dem.threads = OMP_NUM_THREADS = cores, OMP_WAIT_POLICY=passive, skin WURSTER_SKIN
 #   (base.yaml's 5e-4 m), dem.neighbor.sort_interval 20; rate = N x TIMED / wall time of the
 #   output intervals after the first.
-# LIGGGHTS: liggghts/coater.in, `mpirun -np 1|2 --bind-to none --mca mpi_yield_when_idle 1`,
+# LIGGGHTS: the commands `liggghts_input` (BUILD_DIR/bin) writes from the dem-node config
+#   below, the LIGGGHTS backend's mapping (docs/dem-backends.md: the restitution handed over
+#   is the one that gives LIGGGHTS our calibrated damping), with `processors * * 1`, then
+#   liggghts/coater-run.in (the measured runs), `mpirun -np 1|2 --bind-to none --mca mpi_yield_when_idle 1`,
 #   `neigh_modify delay 0` (a list check every step, rebuilt only when a pellet moved half the
 #   skin), atom sorting at its default (every 1000 steps, spatial bins); skins SKINS and mesh
 #   max edges MESH_EDGES scanned on the first window on 1 core, best kept; rate = N x TIMED /
@@ -77,7 +81,8 @@ build="$(cd "$build" && pwd)"
 dem="$build/bin/dem-node"
 wurster="$build/bin/wurster"
 liggghts="${LIGGGHTS:-$(command -v liggghts || true)}"
-[[ -x "$dem" && -x "$wurster" ]] || { echo "no dem-node/wurster in $build/bin (cmake --build $build --target dem-node wurster)" >&2; exit 2; }
+lig_input="$build/bin/liggghts_input"
+[[ -x "$dem" && -x "$wurster" && -x "$lig_input" ]] || { echo "no dem-node/wurster/liggghts_input in $build/bin (cmake --build $build --target dem-node wurster liggghts_input)" >&2; exit 2; }
 [[ -n "$liggghts" ]] || { echo "liggghts not found (Debian: apt-get install -y liggghts openmpi-bin)" >&2; exit 2; }
 [[ -x /usr/bin/time ]] || { echo "/usr/bin/time missing (apt-get install -y time)" >&2; exit 2; }
 
@@ -289,9 +294,14 @@ run_liggghts() {
   local l=$(load1)
   local cmd=("$liggghts")
   [[ ${#mpirun_cmd[@]} -gt 0 ]] && cmd=("${mpirun_cmd[@]}" -np "$cores" "$liggghts")
-  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${cmd[@]}" -in "$here/liggghts/coater.in" \
-     -log none -nocite -var skin "$skin" -var data "$win.data" -var stl "$(stl_dir "$e")" \
-     -var warm "$WARM" -var timed "$TIMED" -var final "$final" > "$log" 2>&1) ||
+  # The case from the dem-node config (the backend's mapping), slabs in x-y, the runs.
+  local input="$work/coater-$win-s$skin-e$e.in"
+  { "$lig_input" "$work/export.yaml" "$win.data" "$(stl_dir "$e")" --set "dem.neighbor.skin=$skin" |
+      awk '{ print } /^units si$/ { print "processors * * 1" }'
+    cat "$here/liggghts/coater-run.in"; } > "$input" ||
+    { echo "liggghts_input failed for $input" >&2; exit 1; }
+  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${cmd[@]}" -in "$input" \
+     -log none -nocite -var warm "$WARM" -var timed "$TIMED" -var final "$final" > "$log" 2>&1) ||
     { echo "LIGGGHTS failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
   local row
   row=$(awk -v win="$win" -v rss="$(rss_of "$log.time")" -v l="$l" -v cores="$cores" -v rep="$rep" -v skin="$skin" \

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -39,6 +40,13 @@ int main(int argc, char** argv) {
     wurster::dem::LiggghtsFiles files;
     files.data = pos[1];
     files.external_forces = false;  // no caller to set fix external's callback
+    std::ifstream data(pos[1]);     // "N atoms" in the header
+    for (std::string line; std::getline(data, line);) {
+      if (line.find(" atoms") != std::string::npos) {
+        files.particles = std::stoul(line);
+        break;
+      }
+    }
     if (pos[2] != "-") {
       files.stl_dir = pos[2];
       for (const auto& e : std::filesystem::directory_iterator(pos[2])) {

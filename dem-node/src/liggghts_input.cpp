@@ -32,6 +32,9 @@ std::string num(double v) {
 // `soft_particles yes` (its error message, global_properties.cpp; a guard, not a model).
 constexpr double kLiggghtsSoftModulus = 5e6;
 
+// Particle counts up to which the neighbour list is built all with all (nsq), not binned.
+constexpr std::size_t kNsqParticles = 100;
+
 // A rigid wall (ours: it drops out of E* and G*) as a LIGGGHTS material: its modulus this
 // many times the particles', so (1 - nu^2)/E_wall is 1e-16 of the particles' term, below
 // the round-off of the sum (docs/dem-backends.md, walls).
@@ -103,14 +106,17 @@ double liggghts_restitution(double e, bool damped, const std::string& key) {
 std::vector<std::string> liggghts_commands(const config::Config& cfg, const LiggghtsFiles& files,
                                            double dt) {
   check_liggghts_config(cfg);
+  // The box is shrink-wrapped with the data file's box as the least (m): no particle is
+  // lost at a face. LIGGGHTS sweeps every neighbour bin (half the cutoff wide) at each
+  // build, so a few particles that travel far (a falling one: the box grows 45 m, the list
+  // is rebuilt every step) cost 1 ms a build binned; up to kNsqParticles they are paired
+  // all with all (nsq, at most ~5000 distance tests a build) instead.
+  const std::string style = files.particles <= kNsqParticles ? " nsq" : " bin";
   std::vector<std::string> c = {
-      "atom_style granular", "atom_modify map array",
-      // Shrink-wrapped with the data file's box as the least: no particle is lost, and the
-      // neighbour bins cover only where particles are.
-      "boundary m m m", "newton off", "communicate single vel yes", "units si",
-      "read_data " + files.data,
+      "atom_style granular", "atom_modify map array", "boundary m m m", "newton off",
+      "communicate single vel yes", "units si", "read_data " + files.data,
       // A list check every step, rebuilt when a particle moved half the skin (as ours).
-      "neighbor " + num(cfg.get_double("dem.neighbor.skin")) + " bin", "neigh_modify delay 0"};
+      "neighbor " + num(cfg.get_double("dem.neighbor.skin")) + style, "neigh_modify delay 0"};
   const double e_p = cfg.get_double("dem.particle.youngs_modulus");
   const double nu_p = cfg.get_double("dem.particle.poisson_ratio");
   const bool rigid = rigid_wall(cfg);

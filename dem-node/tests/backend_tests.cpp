@@ -95,7 +95,9 @@ TEST(LiggghtsInput, BoxBedCommands) {
   const auto c = commands(kBoxBed);
   EXPECT_EQ(c.front(), "atom_style granular");
   EXPECT_TRUE(has(c, "read_data p.data"));
-  EXPECT_TRUE(has(c, "neighbor 0.00025000000000000001 bin"));  // dem.neighbor.skin default
+  EXPECT_TRUE(has(c, "boundary m m m"));
+  // dem.neighbor.skin's default; all with all for a few particles, else binned.
+  EXPECT_TRUE(has(c, "neighbor 0.00025000000000000001 nsq"));
   EXPECT_TRUE(has(c, "pair_style gran model hertz tangential history limitForce on"));
   EXPECT_TRUE(has(c, "timestep 1.0000000000000001e-05"));
   EXPECT_TRUE(has(c, "fix gravity all gravity 9.8100000000000005 vector 0 0 -1"));
@@ -137,6 +139,13 @@ TEST(LiggghtsInput, BoxBedCommands) {
   ASSERT_EQ(std::sscanf(it->c_str() + e.size(), "%lf %lf", &pp, &pw), 2);
   EXPECT_EQ(pp, wd::liggghts_restitution(0.85, true, "k"));
   EXPECT_EQ(pw, wd::liggghts_restitution(0.6, true, "k"));
+}
+
+TEST(LiggghtsInput, ManyParticlesAreBinned) {
+  wd::LiggghtsFiles files;
+  files.data = "p.data";
+  files.particles = 101;
+  EXPECT_TRUE(has(commands(kBoxBed, files), "neighbor 0.00025000000000000001 bin"));
 }
 
 TEST(LiggghtsInput, RollingElasticWallsAndVessel) {

@@ -112,6 +112,7 @@ class LiggghtsBackend final : public DemBackend {
     files.data = (dir_ / "particles.data").string();
     files.stl_dir = dir_.string();
     files.stl_parts = write_vessel_stl(cfg, dir_);
+    files.particles = ids_.size();
     write_data(cfg, *native, files.data);
     const auto commands = liggghts_commands(cfg, files, step.dt);
     dt_ = step.dt;

@@ -20,6 +20,7 @@ struct LiggghtsFiles {
   std::string data;                    ///< read_data file (write_liggghts_data)
   std::string stl_dir;                 ///< folder of the vessel's STL parts ("" without vessel)
   std::vector<std::string> stl_parts;  ///< part names, each stl_dir/NAME.stl
+  std::size_t particles = 0;           ///< atoms in the data file (sets the neighbour style)
   /// The fix of the coupler's forces (fix external, whose callback a library caller sets);
   /// false for an input run by LIGGGHTS' own binary, which has no caller to set it.
   bool external_forces = true;

@@ -29,7 +29,7 @@ std::string num(double v) {
 }
 
 // LIGGGHTS refuses a Young's modulus below 5e6 Pa in SI units unless told
-// `soft_particles yes` (its error message, global_properties.cpp; a guard, not a model).
+// `soft_particles yes` (its error message says so: a guard, not a model).
 constexpr double kLiggghtsSoftModulus = 5e6;
 
 // Particle counts up to which the neighbour list is built all with all (nsq), not binned.

@@ -6,9 +6,7 @@ The reference is computed here independently of the C++ code: force balance
 (rho_p - rho) V g = K_p w with K_p from Schiller-Naumann (C_D = 24/Re (1 + 0.15 Re^0.687)),
 solved by bisection.
 
-Optional argument: a dem.backend name. liggghts: the still-air run only, through LIGGGHTS
-(its ~40 us per step of fixed cost makes each 6 s run take a minute or more on a loaded
-2-core machine; the schemes' equality is a coupler property, checked by the native runs)."""
+Optional argument: a dem.backend name (liggghts: the same runs through LIGGGHTS)."""
 import math
 import sys
 
@@ -37,7 +35,7 @@ runs = {}
 cases = (("still air", 0.0, []), ("upward flow 5 m/s", 5.0, []),
          ("upward flow 5 m/s, parallel scheme, divided mapping", 5.0,
           ["run.scheme=parallel", "coupling.mapping=divided"]))
-for label, gas_w, extra in cases[:1] if backend else cases:
+for label, gas_w, extra in cases:
     out = h.tmpdir("tv")
     p = h.start_run(h.config("terminal-velocity.yaml"), out, "run.end_time=6.0",
                     f"cfd.prescribed.velocity=[0, 0, {gas_w}]", *extra, *backend)
@@ -62,7 +60,5 @@ for label, gas_w, extra in cases[:1] if backend else cases:
 # With a prescribed (one-way) gas the schemes differ only in which particle data the CFD
 # receives, which it ignores; a single particle is alone in its cell with any mapping. So
 # the trajectories must agree exactly: a check that the parallel path loses nothing.
-if backend:
-    sys.exit(0)
 a, b = runs["upward flow 5 m/s"], runs["upward flow 5 m/s, parallel scheme, divided mapping"]
 h.check(a.shape == b.shape and (a == b).all(), "parallel scheme reproduces the sequential trajectory")

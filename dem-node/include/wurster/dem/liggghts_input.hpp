@@ -1,9 +1,9 @@
 #pragma once
 // The mapping of our config keys to LIGGGHTS 3.8 input commands (docs/dem-backends.md, the
 // key table): the one place it is written. The LIGGGHTS backend (liggghts_backend.cpp) runs
-// these commands; dem-node/bench/run-coater-liggghts.sh prints them with
-// `dem-node --liggghts-input` for the speed comparison. No LIGGGHTS header here: the mapping
-// and its refusals build and are tested without libliggghts.
+// these commands; dem-node/bench/run-coater-liggghts.sh writes them with the liggghts_input
+// tool (dem-node/bench/liggghts_input_main.cpp) for the speed comparison. No LIGGGHTS header here:
+// the mapping and its refusals build and are tested without libliggghts.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -31,6 +31,8 @@ std::string num(double v) {
 // LIGGGHTS refuses a Young's modulus below 5e6 Pa in SI units unless told
 // `soft_particles yes` (its error message says so: a guard, not a model).
 constexpr double kLiggghtsSoftModulus = 5e6;
+// ... and above 1e9 Pa unless `hard_particles yes` (its error message too): our rigid wall.
+constexpr double kLiggghtsHardModulus = 1e9;
 
 // Particle counts up to which the neighbour list is built all with all (nsq), not binned.
 constexpr std::size_t kNsqParticles = 100;
@@ -122,8 +124,11 @@ std::vector<std::string> liggghts_commands(const config::Config& cfg, const Ligg
   const bool rigid = rigid_wall(cfg);
   const double e_w =
       rigid ? kRigidWallFactor * e_p : cfg.get_double("dem.wall.elastic.youngs_modulus");
+  if (std::max(e_p, e_w) > kLiggghtsHardModulus) {
+    c.insert(c.begin() + 6, "hard_particles yes");  // after units si
+  }
   if (std::min(e_p, e_w) < kLiggghtsSoftModulus) {
-    c.insert(c.begin() + 6, "soft_particles yes");  // after units si
+    c.insert(c.begin() + 6, "soft_particles yes");
   }
   const double nu_w = rigid ? nu_p : cfg.get_double("dem.wall.elastic.poisson_ratio");
   const bool damped = cfg.get_string("dem.contact.damping") != "none";

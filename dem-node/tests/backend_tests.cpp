@@ -183,14 +183,21 @@ TEST(LiggghtsInput, RollingElasticWallsAndVessel) {
   }));
 }
 
-TEST(LiggghtsInput, SoftParticlesOnlyBelowLiggghtsGuard) {
-  // LIGGGHTS stops below 5e6 Pa unless `soft_particles yes`; at 5e6 (the base case) it runs.
-  const auto at = commands("dem: {particle: {youngs_modulus: 5.0e6}}\n");
+TEST(LiggghtsInput, SoftAndHardOnlyBeyondLiggghtsGuards) {
+  // LIGGGHTS stops below 5e6 Pa unless `soft_particles yes` (at 5e6, the base case, it
+  // runs) and above 1e9 Pa unless `hard_particles yes` (our rigid wall, 1e16 E_p).
+  const std::string elastic = "  wall: {model: elastic}\n";
+  const auto at = commands(
+      "dem:\n  particle: {youngs_modulus: 5.0e6}\n"
+      "  wall: {model: elastic, elastic: {youngs_modulus: 1.0e9}}\n");
   EXPECT_FALSE(has(at, "soft_particles yes"));
-  const auto below = commands("dem: {particle: {youngs_modulus: 1.0e6}}\n");
-  ASSERT_GT(below.size(), 7u);
-  EXPECT_EQ(below[5], "units si");
-  EXPECT_EQ(below[6], "soft_particles yes");
+  EXPECT_FALSE(has(at, "hard_particles yes"));
+  const auto soft = commands("dem:\n  particle: {youngs_modulus: 1.0e6}\n" + elastic);
+  ASSERT_GT(soft.size(), 7u);
+  EXPECT_EQ(soft[5], "units si");
+  EXPECT_EQ(soft[6], "soft_particles yes");
+  EXPECT_FALSE(has(soft, "hard_particles yes"));
+  EXPECT_TRUE(has(commands(kBoxBed), "hard_particles yes"));  // rigid walls
 }
 
 TEST(LiggghtsInput, FrictionlessAndUndamped) {

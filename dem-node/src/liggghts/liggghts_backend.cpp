@@ -250,6 +250,7 @@ class LiggghtsBackend final : public DemBackend {
     const std::string log = (dir_ / "log.liggghts").string();
     std::vector<std::string> args = {"liggghts", "-log", log, "-screen", "none", "-nocite"};
     std::vector<char*> argv;
+    argv.reserve(args.size());
     for (auto& a : args) {
       argv.push_back(a.data());
     }

@@ -16,6 +16,7 @@ PKGS=(
   libboost-dev                      # Boost.Math headers: t and normal quantiles of the analysis estimators
   libgtest-dev                      # tests
   libopenmpi-dev openmpi-bin        # dem-node over MPI ranks (mpi.h for dem-node/src/parallel; mpirun for integration.dem_ranks)
+  libhypre-dev                      # cfd-node's pressure solve over MPI ranks (hypre Struct PCG + PFMG; Debian's is built on Open MPI)
   clang-format-14                   # test style.clang_format (scripts/check-format.sh)
   clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy; not yet a CI step)
   universal-ctags                   # test style.sizes: function extents (scripts/check-sizes.py)

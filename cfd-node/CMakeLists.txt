@@ -10,11 +10,23 @@ add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_topology.cpp src/
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)
 
+# The pressure solve through hypre over MPI ranks (docs/parallel-cfd.md): hypre_pressure.cpp
+# is the one file that includes mpi.h and hypre's headers (Debian's libhypre-dev, built on
+# Open MPI; it ships no CMake package, so found by header and library).
+find_package(MPI REQUIRED COMPONENTS C)
+find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
+find_library(HYPRE_LIBRARY HYPRE REQUIRED)
+add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp)
+target_include_directories(wurster_cfd_hypre PUBLIC include PRIVATE ${HYPRE_INCLUDE_DIR})
+target_link_libraries(wurster_cfd_hypre PRIVATE ${HYPRE_LIBRARY} MPI::MPI_C wurster_warnings)
+# The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
+target_compile_definitions(wurster_cfd_hypre PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+
 add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/fv_distributor.cpp src/geometry_blocking.cpp
   src/fv_checkpoint.cpp)
 target_include_directories(wurster_cfd PUBLIC include)
 target_link_libraries(wurster_cfd PUBLIC wurster_cfd_kernel wurster_cfd_backends wurster_config
-  wurster_proto wurster_geometry_config PRIVATE wurster_checkpoint wurster_warnings)
+  wurster_proto wurster_geometry_config PRIVATE wurster_cfd_hypre wurster_checkpoint wurster_warnings)
 
 # Protocol side (CfdNode) and the standalone driver, which writes the gas fields itself
 # (HDF5 output, wurster_io, linked here only).
@@ -23,12 +35,12 @@ target_link_libraries(wurster_cfd_node PUBLIC wurster_cfd wurster_node
   PRIVATE wurster_messages wurster_warnings)
 add_library(wurster_cfd_standalone STATIC src/standalone.cpp)
 target_link_libraries(wurster_cfd_standalone PUBLIC wurster_cfd_node
-  PRIVATE wurster_runconfig wurster_io wurster_warnings)
+  PRIVATE wurster_runconfig wurster_io wurster_cfd_hypre wurster_warnings)
 
 # main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd_node wurster_cfd_standalone wurster_cli
-  wurster_warnings)
+  wurster_cfd_hypre wurster_warnings)
 
 # CfdNode and the standalone driver; the backend registry (a regression entry per backend).
 add_executable(cfd_node_tests tests/cfd_node_tests.cpp tests/backend_registry_tests.cpp)
@@ -46,6 +58,11 @@ target_link_libraries(cfd_tests PRIVATE wurster_cfd_kernel GTest::gtest_main wur
 # 2-core machine ran 8x slower (33 s instead of 4 s at load 15).
 gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
   PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
+# The kernel with hypre's pressure solve under mpirun -np 1, 2, 4 against its own CG
+# (tests/integration/test_cfd_ranks.py runs it; not a GoogleTest: MPI ranks).
+add_executable(fv_ranks_check tests/fv_ranks_check.cpp)
+target_link_libraries(fv_ranks_check PRIVATE wurster_cfd_kernel wurster_cfd_hypre wurster_warnings)
 
 # GeometryBlocking (backend layer: libs/geometry behind the kernel's BlockingGeometry).
 add_executable(cfd_geometry_tests tests/geometry_blocking_tests.cpp)

@@ -80,6 +80,11 @@ set_tests_properties(integration.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 wurster_py_test(integration.dem_ranks TIMEOUT 600 ARGS ${_it}/test_dem_ranks.py)
 set_tests_properties(integration.dem_ranks PROPERTIES SKIP_RETURN_CODE 77)
 
+# The gas solver with hypre's pressure solve on 1, 2 and 4 MPI ranks against one process
+# (docs/parallel-cfd.md); skipped (77) without mpirun.
+wurster_py_test(integration.cfd_ranks TIMEOUT 600 ARGS ${_it}/test_cfd_ranks.py)
+set_tests_properties(integration.cfd_ranks PROPERTIES SKIP_RETURN_CODE 77)
+
 # The computed distributor split through the real processes (docs/models/distributor.md).
 wurster_py_test(integration.distributor_split TIMEOUT 300 ARGS ${_it}/test_distributor_split.py)
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "wurster/cfd/geometry_blocking.hpp"
+#include "wurster/cfd/hypre_pressure.hpp"
 #include "wurster/cfd/porous_screen.hpp"
 #include "wurster/geometry/vessel_config.hpp"
 
@@ -109,6 +110,10 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
   s.preconditioner = pc == "jacobi"                ? PressurePreconditioner::kJacobi
                      : pc == "incomplete_cholesky" ? PressurePreconditioner::kIncompleteCholesky
                                                    : PressurePreconditioner::kMultigrid;
+  // On several MPI ranks the pressure is always solved by hypre (docs/parallel-cfd.md).
+  if (cfg.get_string("cfd.fv.pressure_solver") == "hypre" || launched_as_ranks()) {
+    s.pressure_solver = make_hypre_pressure_solver();
+  }
   s.threads = static_cast<int>(cfg.get_int("cfd.fv.threads"));
   s.thread_poll_ns = static_cast<long>(1e9 * cfg.get_double("cfd.fv.thread_poll"));
   s.flux_consistent_drag = cfg.get_string("cfd.fv.drag_face_weighting") == "flux";

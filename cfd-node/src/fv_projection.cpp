@@ -67,9 +67,13 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
     return d;
   });
   changed = changed || differ;
-  const bool multigrid = setup_.preconditioner == PressurePreconditioner::kMultigrid;
+  PressureSolver* const outside = setup_.pressure_solver.get();
+  const bool multigrid =
+      outside == nullptr && setup_.preconditioner == PressurePreconditioner::kMultigrid;
   if (changed) {
-    if (multigrid && pc.ready) {
+    if (outside != nullptr) {
+      outside->set_operator(n_, periodic_, k, pinned_diagonal(k), open_);
+    } else if (multigrid && pc.ready) {
       pc.mg.update(k, pinned_diagonal(k));  // same grid and solid cells: only the values
     } else if (multigrid) {
       pc.mg.setup(n_, periodic_, k, pinned_diagonal(k), open_, threads_,
@@ -79,7 +83,7 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
     }
     pc.ready = true;
   }
-  if (multigrid) {
+  if (multigrid || outside != nullptr) {
     solve_pressure_multigrid(pc, rhs, phi, stats);
   } else {
     solve_pressure_eigen(pc, rhs, phi, stats);
@@ -120,6 +124,8 @@ double FvSolver::pressure_tolerance(double bn) const {
   return std::min(0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
 }
 
+// The multigrid's path, also that of an outside solver (FvSetup::pressure_solver): the same
+// right-hand side (closed cells zero, the mean removed without an outlet) and tolerance.
 void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<double>& rhs,
                                         std::vector<double>& phi, FvStats& stats) const {
   auto& b = pc.mg_b;
@@ -149,9 +155,16 @@ void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<dou
   stats.pressure_iterations = 0;
   stats.pressure_error = 0.0;
   if (bn > 0.0) {
-    const auto st = pc.mg.solve(b, x, pressure_tolerance(bn), setup_.pressure_max_iterations);
-    stats.pressure_iterations = st.iterations;
-    stats.pressure_error = st.relative_residual;
+    const double tol = pressure_tolerance(bn);
+    if (setup_.pressure_solver) {
+      const auto st = setup_.pressure_solver->solve(b, x, tol, setup_.pressure_max_iterations);
+      stats.pressure_iterations = st.iterations;
+      stats.pressure_error = st.relative_residual;
+    } else {
+      const auto st = pc.mg.solve(b, x, tol, setup_.pressure_max_iterations);
+      stats.pressure_iterations = st.iterations;
+      stats.pressure_error = st.relative_residual;
+    }
   }
   stats.max_pressure_iterations = static_cast<int>(stats.pressure_iterations);
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "wurster/cfd/cfd_node.hpp"
+#include "wurster/cfd/hypre_pressure.hpp"
 #include "wurster/cfd/standalone.hpp"
 #include "wurster/node/node_runtime.hpp"
 
@@ -24,6 +25,11 @@ int main(int argc, char** argv) {
            },
        .serve =
            [](const node::NodeOptions& options) {
+             if (wurster::cfd::launched_as_ranks()) {
+               std::cerr << "cfd-node: error: a coupled cfd-node runs as one process for now; "
+                            "only --standalone runs over mpirun ranks (docs/parallel-cfd.md)\n";
+               return static_cast<int>(node::kExitUsage);
+             }
              wurster::cfd::CfdNode logic(std::cerr);
              return node::run_node(options, logic);
            }});

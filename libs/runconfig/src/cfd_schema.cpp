@@ -33,6 +33,12 @@ void add_cfd_fv(Schema& s, const config::When& fv) {
                "geometric V-cycle (blocked faces kept on every level), jacobi / "
                "incomplete_cholesky = Eigen's (slower: cfd-node/README.md)")
       .when = fv;
+  s.add_choice("cfd.fv.pressure_solver", "cg", {"cg", "hypre"},
+               "Pressure solver: cg = the fv kernel's conjugate gradients (preconditioner "
+               "cfd.fv.pressure_preconditioner), hypre = hypre's Struct PCG with a PFMG "
+               "V-cycle, the grid cut into z-slabs over the MPI ranks; a run under mpirun on "
+               "several ranks always uses hypre (docs/parallel-cfd.md)")
+      .when = fv;
   s.add_choice("cfd.fv.drag_face_weighting", "flux", {"flux", "arithmetic"},
                "Interphase drag on the staggered grid: flux = a cell's gas velocity is its mean "
                "face flux over its own gas fraction and the faces take beta eps_f / eps_cell "

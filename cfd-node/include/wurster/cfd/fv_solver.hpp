@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "wurster/cfd/blocking.hpp"
+#include "wurster/cfd/pressure_solver.hpp"
 
 namespace wurster::cfd {
 
@@ -140,6 +141,10 @@ struct FvSetup {
   double diffusion_number = 0.05;                    ///< max nu dt / h_min^2 (explicit stress)
   ConvectionScheme convection = ConvectionScheme::kLimited;  ///< momentum convection
   PressurePreconditioner preconditioner = PressurePreconditioner::kMultigrid;
+  /// A pressure solver from outside the kernel (pressure_solver.hpp; hypre over MPI ranks:
+  /// docs/parallel-cfd.md) in place of the CG above, which `preconditioner` then no longer
+  /// picks; null: the kernel's own CG.
+  std::shared_ptr<PressureSolver> pressure_solver;
   /// Tangential velocity of each wall side (0..5 = x-, x+, y-, y+, z-, z+), m/s: a moving
   /// wall (lid-driven cavity). The component normal to the side must be zero, and a moving
   /// side may carry no inlet.

@@ -1,0 +1,33 @@
+#pragma once
+// The fv pressure solve through hypre over MPI ranks (docs/parallel-cfd.md): the only
+// part of cfd-node that sees MPI or hypre (hypre_pressure.cpp includes their headers; this
+// header does not).
+
+#include <memory>
+
+#include "wurster/cfd/pressure_solver.hpp"
+
+namespace wurster::cfd {
+
+/// True when this process was started by mpirun as one of several ranks (Open MPI's
+/// OMPI_COMM_WORLD_SIZE, or PMI_SIZE of other launchers, above 1).
+[[nodiscard]] bool launched_as_ranks();
+
+/// This process among the ranks of MPI_COMM_WORLD. Starts MPI (when nothing else has) and
+/// hypre on the first call; both are finalised when the process exits. A process started
+/// without mpirun is rank 0 of 1 and starts neither.
+struct RankInfo {
+  int rank = 0;
+  int size = 1;
+};
+[[nodiscard]] RankInfo rank_info();
+
+/// hypre's conjugate gradients (Struct PCG) preconditioned by one V-cycle of its PFMG
+/// (semicoarsening multigrid, Galerkin coarse operators, symmetric red-black Gauss-Seidel),
+/// the grid cut into slabs along z over the ranks of MPI_COMM_WORLD (one rank when started
+/// without mpirun). Every rank must call set_operator and solve with the same whole-grid
+/// arrays (collective calls). Throws std::runtime_error when this build has no hypre or a
+/// hypre call fails, std::invalid_argument for a periodic grid or fewer z-cells than ranks.
+[[nodiscard]] std::shared_ptr<PressureSolver> make_hypre_pressure_solver();
+
+}  // namespace wurster::cfd

@@ -72,7 +72,7 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
       outside == nullptr && setup_.preconditioner == PressurePreconditioner::kMultigrid;
   if (changed) {
     if (outside != nullptr) {
-      outside->set_operator(n_, periodic_, k, pinned_diagonal(k), open_);
+      outside->set_operator(n_, h_, periodic_, k, pinned_diagonal(k), open_);
     } else if (multigrid && pc.ready) {
       pc.mg.update(k, pinned_diagonal(k));  // same grid and solid cells: only the values
     } else if (multigrid) {

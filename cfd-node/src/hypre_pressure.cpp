@@ -94,7 +94,8 @@ class HyprePressure final : public PressureSolver {
     }
   }
 
-  void set_operator(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+  void set_operator(const std::array<int, 3>& n, const std::array<double, 3>& spacing,
+                    const std::array<bool, 3>& periodic,
                     const std::array<std::vector<double>, 3>& k, const std::vector<double>& extra,
                     const std::vector<std::uint8_t>& open) override {
     for (int d = 0; d < 3; ++d) {
@@ -120,6 +121,13 @@ class HyprePressure final : public PressureSolver {
     HYPRE_StructPFMGSetRAPType(pfmg_, 0);
     HYPRE_StructPFMGSetNumPreRelax(pfmg_, 1);
     HYPRE_StructPFMGSetNumPostRelax(pfmg_, 1);
+    // The direction PFMG coarsens first is the one of the smallest spacing. Given none it
+    // estimates spacings from the matrix by sums over the ranks, whose round-off then
+    // decides between equal spacings (x and y of the coater), so the preconditioner and the
+    // iterates changed with the rank count (1e-10 apart); the cells' own spacing makes the
+    // choice the same on any number of ranks.
+    std::array<double, 3> dxyz = spacing;
+    HYPRE_StructPFMGSetDxyz(pfmg_, dxyz.data());
     HYPRE_StructPCGSetPrecond(pcg_, HYPRE_StructPFMGSolve, HYPRE_StructPFMGSetup, pfmg_);
     set_slab(b_, std::vector<double>(cells(), 0.0));
     set_slab(x_, std::vector<double>(cells(), 0.0));

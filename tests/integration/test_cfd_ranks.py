@@ -18,14 +18,16 @@ with kappa = (2 n / pi)^2 the condition number of the 7-point Laplacian on n cel
 the longest axis; consecutive errors do not add up in these dissipative flows (each solve
 starts from the current velocities). Bound: 10 kappa tol (10 for the difference of two
 solvers' errors and the pressure gradient's differencing of the pressure), relative to the
-largest value of each field. Measured: 1.1e-10 and 8.8e-11 (bound 1e-7 and 2.3e-7) in step 1;
-velocity 1.5e-8 and pressure gradient 3.6e-7 of the largest value (bound 7e-6) in step 2.
-hypre on 2 and 4 ranks against 1 rank: the same arithmetic but for the order in which the
-dot products are summed over the ranks, so when the iteration counts are the same the
-difference is round-off: bound 1e-10 relative (measured 2.4e-14 and 5e-13; a wrong cut
-gives order-one differences); if a count moved (the last residual within round-off of the
-tolerance), the bound above. Short on purpose: every hypre iteration is tens of messages between the ranks, and
-oversubscribed ranks on a loaded machine wait a time slice for each (here, at load 19, a
+largest value of each field. Measured: 1.8e-11 and 5.4e-11 (bounds 5.8e-8 and 1.3e-7) in
+part 1; velocity 1.5e-8 and pressure gradient 5.3e-7 of the largest value (bound 6.9e-6)
+in part 2. hypre on 2 and 4 ranks against 1 rank: the same arithmetic but for the order in
+which the dot products are summed over the ranks, so when the iteration counts are the
+same the difference is round-off: bound 1e-11 of the largest value (measured 4.7e-16 to
+6.3e-13; a wrong cut gives order-one differences, and PFMG left to pick its coarsening
+direction from sums over the ranks gave 9e-11: hypre_pressure.cpp); if a count moved (the
+last residual within round-off of the tolerance), the bound above.
+Short on purpose: every hypre iteration is tens of messages between
+the ranks, and oversubscribed ranks on a loaded machine wait a time slice for each (here, at load 19, a
 run of 1.3 s CPU took 110 s). Exit 77 (skipped) without mpirun."""
 import math
 import os
@@ -94,7 +96,7 @@ for name in ("cavity", "vessel"):
         h.check(got.shape == one.shape, f"kernel {name}: {ranks} ranks wrote the whole grid")
         scale = float(np.abs(one).max())
         rel = float(np.abs(got - one).max()) / scale
-        limit = 1e-10 if its == its1 else bound
+        limit = 1e-11 if its == its1 else bound
         h.check(rel <= limit, f"kernel {name}: {ranks} ranks against 1 rank {rel:.2e} of the "
                 f"largest value <= {limit:.1e} (hypre iterations {its} and {its1})")
 
@@ -136,7 +138,7 @@ for ranks in (2, 4):
         h.check(rel_ref <= bound, f"standalone {k}: {ranks} ranks against one process (CG) "
                 f"{rel_ref:.2e} <= {bound:.2e}")
         rel = float(np.abs(got[k] - hyp1[k]).max()) / scale
-        limit = 1e-10 if its == its1 else bound
+        limit = 1e-11 if its == its1 else bound
         h.check(rel <= limit, f"standalone {k}: {ranks} ranks against hypre on one process "
                 f"{rel:.2e} <= {limit:.1e} (iterations {its} and {its1})")
 print("cfd ranks: OK")

@@ -32,10 +32,12 @@ class PressureSolver {
     double relative_residual = 0.0;  ///< |b - A x| / |b| at the end (2-norm)
   };
 
-  /// (Re)sets the operator: n cells per direction; k[d] the weights of the d-faces,
-  /// (n_d + 1) x n_e x n_f, x fastest; extra (one per cell) the extra diagonal; open (one
-  /// per cell) 1 for an unknown, 0 for a closed cell. Called again whenever a weight changed.
-  virtual void set_operator(const std::array<int, 3>& n, const std::array<bool, 3>& periodic,
+  /// (Re)sets the operator: n cells per direction of size spacing (m); k[d] the weights of
+  /// the d-faces, (n_d + 1) x n_e x n_f, x fastest; extra (one per cell) the extra diagonal;
+  /// open (one per cell) 1 for an unknown, 0 for a closed cell. Called again whenever a
+  /// weight changed.
+  virtual void set_operator(const std::array<int, 3>& n, const std::array<double, 3>& spacing,
+                            const std::array<bool, 3>& periodic,
                             const std::array<std::vector<double>, 3>& k,
                             const std::vector<double>& extra,
                             const std::vector<std::uint8_t>& open) = 0;

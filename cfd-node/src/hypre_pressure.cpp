@@ -246,7 +246,8 @@ class HyprePressure final : public PressureSolver {
                 e[0] += w;
                 const bool inside = nb[d] >= 0 && nb[d] < n_[d];
                 if (inside && open[cell(nb[0], nb[1], nb[2])] != 0) {
-                  e[static_cast<std::size_t>(1 + 2 * d + side)] = -w;
+                  const int entry = 1 + 2 * d + side;  // stencil entry of nb
+                  e[static_cast<std::size_t>(entry)] = -w;
                 }
               }
             }

@@ -23,7 +23,7 @@ target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_contact_mo
 # library (config part) and HDF5 (bed files, private) are linked here, not to the kernel.
 add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp
   src/dem_checkpoint.cpp)
-target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
+target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_dem_parallel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 
 # Decomposition over ranks (docs/parallel-dem.md): the slab halo speaks only to the

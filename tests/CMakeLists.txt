@@ -79,6 +79,18 @@ set_tests_properties(integration.disk_full PROPERTIES SKIP_RETURN_CODE 77)
 # (docs/parallel-dem.md); skipped (77) without mpirun.
 wurster_py_test(integration.dem_ranks TIMEOUT 600 ARGS ${_it}/test_dem_ranks.py)
 set_tests_properties(integration.dem_ranks PROPERTIES SKIP_RETURN_CODE 77)
+# The coupled DEM over 2 ranks (`wurster run` with dem.ranks 2: each rank exchanges its own
+# particles with the coupler) bitwise equal to one dem-node process (docs/parallel-dem.md).
+wurster_py_test(integration.coupled_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_ranks.py 2)
+set_tests_properties(integration.coupled_ranks PROPERTIES SKIP_RETURN_CODE 77)
+# Coupled verification with the DEM on 2 ranks (WURSTER_DEM_RANKS, harness.py), within the
+# single-rank tests' own tolerances. Only the packed bed is short enough for the suite with
+# ranks (50 DEM steps a run); terminal velocity, the fluidized bed and U_mf take 30,000 to
+# 100,000 DEM steps, each a collective of the ranks: bench/run-coupled-verification.sh
+# runs them with RANKS=2.
+wurster_py_test(integration.packed_bed_ergun.ranks2 TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
+set_tests_properties(integration.packed_bed_ergun.ranks2 PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "${_env};WURSTER_DEM_RANKS=2")
 
 # The computed distributor split through the real processes (docs/models/distributor.md).
 wurster_py_test(integration.distributor_split TIMEOUT 300 ARGS ${_it}/test_distributor_split.py)

@@ -9,6 +9,7 @@
 
 #include "wurster/coupler/coupler_checkpoint.hpp"
 #include "wurster/coupler/coupling_scheme.hpp"
+#include "wurster/coupler/dem_link.hpp"
 #include "wurster/coupler/drying_link.hpp"
 #include "wurster/coupler/exchange_step.hpp"
 #include "wurster/coupler/run_failure.hpp"
@@ -59,6 +60,7 @@ struct Coupler::Impl {
   Timings timings;
   Timings timings_at_start;  // as the restart's checkpoint held it (zero without a restart)
   RunSession session;
+  DemLink dem{session};     // the DEM's ranks (one or several)
   std::string restart_dir;  // checkpoint folder to continue from ("" = fresh run)
 
   // The run's options (from the config; the gas capabilities from cfd-node's report).
@@ -128,7 +130,7 @@ struct Coupler::Impl {
   // The handshake, then the parts built on what the nodes reported.
   void start(const std::atomic<bool>& stop, const std::optional<CouplerState>& saved) {
     ReadyData ready = session.handshake(stop, restart_dir);
-    particles = std::move(ready.particles);
+    particles = dem.start(std::move(ready.dem_ranks));
     gas = std::move(ready.gas);
     scheme = scheme_of(cfg);
     read_options();
@@ -222,7 +224,7 @@ struct Coupler::Impl {
     // channel's shared segment on one host): sending them copies nothing.
     v1::Envelope dem_req = session.header();
     auto* da = dem_req.mutable_dem_advance();
-    const std::span<double> force = session.place(v1::ROLE_DEM, "dem_advance.force", 3 * n);
+    const std::span<double> force = dem.force_room(n);
     terms.resize(n);
     Mapped start = exchange->forces(pv, gv, step, force, terms, scheme->gas_sees_start());
     timings.mapping += start.mapping_s;
@@ -246,6 +248,7 @@ struct Coupler::Impl {
     timings.exchange += seconds(Clock::now() - t0);
 
     StepIo io{session,
+              dem,
               *exchange,
               timings,
               stop,

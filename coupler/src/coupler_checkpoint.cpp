@@ -69,16 +69,21 @@ std::string write_checkpoint(const config::Config& cfg, const std::string& run_d
   }
   std::vector<Awaited> want;
   for (const v1::Role role : session.roles()) {
-    v1::Envelope env = session.header();
-    env.mutable_checkpoint()->set_directory(dir.string());
-    session.send(role, std::move(env));
+    // Every rank of a role (a DEM over ranks writes one file for all of them; each answers).
+    for (std::uint32_t r = 0; r < session.rank_count(role); ++r) {
+      v1::Envelope env = session.header();
+      env.mutable_checkpoint()->set_directory(dir.string());
+      session.send(role, r, std::move(env));
+    }
     want.emplace_back(role, v1::Envelope::kCheckpointDone);
   }
-  auto done = session.await_all(want, stop);
+  auto done = session.await_ranks(want, stop);
   try {
-    for (auto& [role, env] : done) {
-      for (const auto& f : env.checkpoint_done().files()) {
-        files.push_back(node::describe_file(dir, f));
+    for (auto& [role, replies] : done) {
+      for (const auto& env : replies) {
+        for (const auto& f : env.checkpoint_done().files()) {
+          files.push_back(node::describe_file(dir, f));
+        }
       }
     }
     write_state(dir / "coupler.state", state);

@@ -15,8 +15,9 @@ class Sequential final : public CouplingScheme {
     StepReplies r;
     auto t0 = Clock::now();
     const std::size_t n = io.pv.size();
-    io.session.send(v1::ROLE_DEM, std::move(dem_request));
-    r.dem = io.session.await(v1::ROLE_DEM, v1::Envelope::kParticleState, io.stop);
+    io.dem.send(std::move(dem_request));
+    r.dem = io.dem.merge(std::move(io.session.await_ranks(
+        {{v1::ROLE_DEM, v1::Envelope::kParticleState}}, io.stop)[v1::ROLE_DEM]));
     const bool carried = take_particle_state(io, r.dem);
     io.timings.dem += seconds(Clock::now() - t0);
     io.timings.dem_busy += r.dem.busy_seconds();

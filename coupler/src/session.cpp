@@ -32,11 +32,20 @@ v1::Envelope RunSession::header() const {
 }
 
 void RunSession::send(v1::Role role, v1::Envelope env) {
-  hub_.send(peers_.at(role), std::move(env));
+  if (rank_count(role) != 1) {
+    throw std::logic_error("RunSession::send: " + messages::role_name(role) + " has " +
+                           std::to_string(rank_count(role)) + " ranks; send to each");
+  }
+  send(role, 0, std::move(env));
 }
 
-std::span<double> RunSession::place(v1::Role role, const std::string& field, std::size_t count) {
-  return hub_.place(peers_.at(role), field, count);
+void RunSession::send(v1::Role role, std::uint32_t rank, v1::Envelope env) {
+  hub_.send(peers_.at(role).at(rank), std::move(env));
+}
+
+std::span<double> RunSession::place(v1::Role role, std::uint32_t rank, const std::string& field,
+                                    std::size_t count) {
+  return hub_.place(peers_.at(role).at(rank), field, count);
 }
 
 std::vector<v1::Role> RunSession::roles() const {
@@ -45,19 +54,36 @@ std::vector<v1::Role> RunSession::roles() const {
   return out;
 }
 
+std::uint32_t RunSession::rank_count(v1::Role role) const {
+  const auto it = peers_.find(role);
+  return it == peers_.end() ? 0 : static_cast<std::uint32_t>(it->second.size());
+}
+
+std::optional<std::pair<v1::Role, std::uint32_t>> RunSession::who(const std::string& peer) const {
+  for (const auto& [role, ranks] : peers_) {
+    for (std::size_t r = 0; r < ranks.size(); ++r) {
+      if (ranks[r] == peer) return std::make_pair(role, static_cast<std::uint32_t>(r));
+    }
+  }
+  return std::nullopt;
+}
+
 void RunSession::broadcast_stop(const std::string& reason, bool error) noexcept {
-  for (const auto& [role, peer] : peers_) {
-    try {
-      v1::Envelope env = header();
-      if (error) {
-        env.mutable_error()->set_code(v1::Error::CODE_PEER_LOST);
-        env.mutable_error()->set_message(reason);
-      } else {
-        env.mutable_shutdown()->set_reason(reason);
+  for (const auto& [role, ranks] : peers_) {
+    for (const std::string& peer : ranks) {
+      if (peer.empty()) continue;  // a rank that never said hello
+      try {
+        v1::Envelope env = header();
+        if (error) {
+          env.mutable_error()->set_code(v1::Error::CODE_PEER_LOST);
+          env.mutable_error()->set_message(reason);
+        } else {
+          env.mutable_shutdown()->set_reason(reason);
+        }
+        hub_.send(peer, std::move(env));
+      } catch (...) {
+        // A peer that is gone cannot be told; its heartbeat loss is already reported.
       }
-      hub_.send(peer, std::move(env));
-    } catch (...) {
-      // A peer that is gone cannot be told; its heartbeat loss is already reported.
     }
   }
 }
@@ -160,17 +186,37 @@ v1::Envelope RunSession::await(v1::Role role, v1::Envelope::PayloadCase expected
 
 std::map<v1::Role, v1::Envelope> RunSession::await_all(const std::vector<Awaited>& want,
                                                        const std::atomic<bool>& stop) {
-  std::map<v1::Role, v1::Envelope> got;
-  while (got.size() < want.size()) {
+  for (const auto& [role, payload] : want) {
+    if (rank_count(role) != 1) {
+      throw std::logic_error("RunSession::await_all: " + messages::role_name(role) + " has " +
+                             std::to_string(rank_count(role)) + " ranks; use await_ranks");
+    }
+  }
+  std::map<v1::Role, v1::Envelope> out;
+  for (auto& [role, replies] : await_ranks(want, stop)) out[role] = std::move(replies[0]);
+  return out;
+}
+
+std::map<v1::Role, std::vector<v1::Envelope>> RunSession::await_ranks(
+    const std::vector<Awaited>& want, const std::atomic<bool>& stop) {
+  std::map<v1::Role, std::vector<v1::Envelope>> got;
+  std::set<std::pair<v1::Role, std::uint32_t>> have;
+  std::size_t expected = 0;
+  for (const auto& [role, payload] : want) {
+    got[role].resize(rank_count(role));
+    expected += rank_count(role);
+  }
+  while (have.size() < expected) {
     auto in = recv_checked(stop);
     if (!in) {
       continue;
     }
     bool matched = false;
+    const auto from = who(in->peer);
     for (const auto& [role, payload] : want) {
-      if (peers_.at(role) == in->peer && in->env.payload_case() == payload &&
-          got.count(role) == 0) {
-        got[role] = std::move(in->env);
+      if (from && from->first == role && in->env.payload_case() == payload &&
+          have.insert(*from).second) {
+        got[role][from->second] = std::move(in->env);
         matched = true;
         break;
       }
@@ -189,6 +235,17 @@ std::map<v1::Role, v1::Envelope> RunSession::await_all(const std::vector<Awaited
   return got;
 }
 
+bool RunSession::all_ready(const std::set<v1::Role>& expected,
+                           const std::map<v1::Role, std::set<std::uint32_t>>& ready) const {
+  for (const v1::Role r : expected) {
+    const auto it = ready.find(r);
+    if (rank_count(r) == 0 || it == ready.end() || it->second.size() < rank_count(r)) {
+      return false;
+    }
+  }
+  return true;
+}
+
 ReadyData RunSession::handshake(const std::atomic<bool>& stop, const std::string& restart_dir) {
   std::set<v1::Role> expected{v1::ROLE_DEM, v1::ROLE_CFD};
   if (cfg_.get_bool("drying.enabled")) {
@@ -199,12 +256,17 @@ ReadyData RunSession::handshake(const std::atomic<bool>& stop, const std::string
                          std::chrono::duration<double>(cfg_.get_double("run.connect_timeout")));
   ReadyData out;
   // Hellos and readies interleave: a fast node may be ready before a slow one says hello.
-  std::set<v1::Role> ready;
-  while (ready.size() < expected.size()) {
+  std::map<v1::Role, std::set<std::uint32_t>> ready;
+  while (!all_ready(expected, ready)) {
     if (Clock::now() > deadline) {
       std::string missing;
       for (auto r : expected) {
-        if (ready.count(r) == 0) {
+        const std::size_t have = ready.count(r) != 0 ? ready.at(r).size() : 0;
+        if (rank_count(r) > 1 && have < rank_count(r)) {
+          missing += (missing.empty() ? "" : ", ") + messages::role_name(r) + " (" +
+                     std::to_string(have) + " of " + std::to_string(rank_count(r)) +
+                     " ranks ready)";
+        } else if (have == 0) {
           missing += (missing.empty() ? "" : ", ") + messages::role_name(r);
         }
       }
@@ -218,13 +280,14 @@ ReadyData RunSession::handshake(const std::atomic<bool>& stop, const std::string
       continue;
     }
     if (in->env.has_ready()) {
-      const auto it = std::find_if(peers_.begin(), peers_.end(),
-                                   [&](const auto& kv) { return kv.second == in->peer; });
-      if (it == peers_.end()) {  // (recv_checked passes nothing else of peers not accepted)
+      const auto from = who(in->peer);
+      if (!from) {  // (recv_checked passes nothing else of peers not accepted)
         throw RunFailure{name_of(in->peer), 0, "sent ready before hello", kFailure};
       }
-      accept_ready(it->first, in->env, out);
-      ready.insert(it->first);
+      if (!ready[from->first].insert(from->second).second) {
+        throw RunFailure{name_of(in->peer), 0, "said ready twice", kFailure};
+      }
+      accept_ready(from->first, from->second, in->env, out);
       continue;
     }
     if (!in->env.has_hello()) {
@@ -241,32 +304,67 @@ ReadyData RunSession::handshake(const std::atomic<bool>& stop, const std::string
   return out;
 }
 
+std::string RunSession::rank_refusal(v1::Role role, const v1::Hello& hello) const {
+  // A node of an older build sends no rank count (0): one rank.
+  const std::uint32_t count = std::max<std::uint32_t>(hello.rank_count(), 1);
+  const std::string name = messages::role_name(role);
+  if (hello.rank() >= count) {
+    return "its rank " + std::to_string(hello.rank()) + " is not below its rank_count " +
+           std::to_string(count);
+  }
+  if (count > 1 && role != v1::ROLE_DEM) {
+    return "hello.rank_count " + std::to_string(count) +
+           ": only the DEM runs over several ranks (dem.ranks)";
+  }
+  const auto it = peers_.find(role);
+  if (it == peers_.end()) {
+    return "";
+  }
+  if (it->second.size() != count) {
+    return "it says " + std::to_string(count) + " ranks, but the " + name +
+           " that connected first said " + std::to_string(it->second.size());
+  }
+  if (!it->second[hello.rank()].empty()) {
+    return count > 1
+               ? "rank " + std::to_string(hello.rank()) + " of " + name + " is already connected"
+               : "a " + name + " is already connected";
+  }
+  return "";
+}
+
 void RunSession::judge_hello(const transport::Incoming& in, const std::set<v1::Role>& expected,
                              const std::string& restart_dir) {
-  const v1::Role role = in.env.hello().role();
+  const v1::Hello& hello = in.env.hello();
+  const v1::Role role = hello.role();
   const std::string name = messages::role_name(role);
   v1::Envelope reply = header();
-  // A role is taken by the first hello for it; with keys (tcp), only by the peer whose
-  // key is bound to it. A hello for a taken role is refused, never a take-over.
+  // A role (a rank of it) is taken by the first hello for it; with keys (tcp), only by a peer
+  // whose key is bound to the role. A hello for a taken one is refused, never a take-over.
   std::string why;
   if (expected.count(role) == 0) {
     why = name + " is not enabled in this run";
-  } else if (peers_.count(role) != 0) {
-    why = "a " + name + " is already connected";
   } else if (in.key_role != v1::ROLE_UNSPECIFIED && in.key_role != role) {
     why = "its key is the key of " + messages::role_name(in.key_role);
+  } else {
+    why = rank_refusal(role, hello);
   }
   if (!why.empty()) {
     tell_refused(in.peer, v1::Error::CODE_ROLE_REFUSED, "coupler refused " + name + ": " + why);
-    drop_stranger(in.peer, "hello for " + name + " (pid " + std::to_string(in.env.hello().pid()) +
+    drop_stranger(in.peer, "hello for " + name + " (pid " + std::to_string(hello.pid()) +
                                ") refused: " + why);
     return;
   }
-  peers_[role] = in.peer;
+  const std::uint32_t count = std::max<std::uint32_t>(hello.rank_count(), 1);
+  auto& ranks = peers_[role];
+  ranks.resize(count);
+  ranks[hello.rank()] = in.peer;
   names_[in.peer] =
       in.env.sender_name().empty() ? name : messages::printable(in.env.sender_name(), 64);
-  std::cerr << "[coupler] " << names_[in.peer] << " connected (pid " << in.env.hello().pid()
-            << " on " << messages::printable(in.env.hello().host(), 256)
+  std::cerr << "[coupler] " << names_[in.peer] << " connected (pid " << hello.pid() << " on "
+            << messages::printable(hello.host(), 256)
+            << (count > 1
+                    ? ", rank " + std::to_string(hello.rank()) + " of " + std::to_string(count)
+                    : "")
             << (in.key_role != v1::ROLE_UNSPECIFIED ? ", with its key" : "") << ")\n";
   auto* w = reply.mutable_welcome();
   w->set_config_yaml(cfg_.to_yaml());
@@ -278,12 +376,14 @@ void RunSession::judge_hello(const transport::Incoming& in, const std::set<v1::R
   hub_.send(in.peer, std::move(reply));
 }
 
-void RunSession::accept_ready(v1::Role role, const v1::Envelope& env, ReadyData& out) {
+void RunSession::accept_ready(v1::Role role, std::uint32_t rank, const v1::Envelope& env,
+                              ReadyData& out) {
   if (role == v1::ROLE_DEM) {
     if (!env.ready().has_particles()) {
       throw RunFailure{"dem-node", 0, "ready without initial particles", kFailure};
     }
-    out.particles = env.ready().particles();
+    if (out.dem_ranks.size() <= rank) out.dem_ranks.resize(rank + 1);
+    out.dem_ranks[rank] = env.ready().particles();
   } else if (role == v1::ROLE_CFD) {
     if (!env.ready().has_gas()) {
       throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};

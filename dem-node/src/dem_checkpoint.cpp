@@ -57,7 +57,10 @@ constexpr double kFormat = 2.0;
 }  // namespace
 
 void save_dem_state(const DemSolver& solver, const std::filesystem::path& file) {
-  const DemState st = solver.state();
+  save_dem_state(solver.state(), file);
+}
+
+void save_dem_state(const DemState& st, const std::filesystem::path& file) {
   node::StateWriter w;
   w.add("format", kFormat);
   w.add("time", st.time);
@@ -160,16 +163,32 @@ void load_dem_state(DemSolver& solver, const std::filesystem::path& file) {
 }  // namespace wurster::dem
 
 #include "wurster/dem/dem_node.hpp"
+#include "wurster/dem/parallel/slab_halo.hpp"
 
 namespace wurster::dem {
 
 std::vector<std::string> DemNode::checkpoint(const std::string& dir) {
+  if (ranked()) {
+    // The ranks' particles gathered on rank 0, which writes the one file (the same format
+    // as one process's; without the positions at the last build, so a restart rebuilds its
+    // neighbour list at once: the same contacts). The other ranks write nothing.
+    const DemState st = parallel::gather_state(*solver_, *comm_);
+    if (comm_->rank() != 0) {
+      return {};
+    }
+    save_dem_state(st, std::filesystem::path(dir) / "dem.state");
+    return {"dem.state"};
+  }
   save_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
   return {"dem.state"};
 }
 
 v1::Ready DemNode::restore(const std::string& dir) {
   load_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
+  if (ranked()) {
+    // Every rank read the whole state; each keeps its share, as at the start of a run.
+    parallel::decompose(*solver_, *halo_, *comm_);
+  }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
   return ready;

@@ -368,8 +368,65 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
   return solver;
 }
 
+std::vector<std::uint64_t> owned_ids(const DemSolver& solver) {
+  const std::vector<char>& ghost = solver.ghosts();
+  if (ghost.empty()) {
+    return solver.ids();
+  }
+  std::vector<std::uint64_t> out;
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    if (ghost[i] == 0) out.push_back(solver.ids()[i]);
+  }
+  return out;
+}
+
+namespace {
+
+// A rank's own particles (no ghosts) into `out`.
+void fill_owned_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
+                      transport::NodeChannel* channel) {
+  const std::vector<char>& ghost = solver.ghosts();
+  std::vector<std::size_t> own;
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    if (ghost[i] == 0) own.push_back(i);
+  }
+  const std::size_t n = own.size();
+  out.set_count(static_cast<std::uint32_t>(n));
+  if (with_properties) {
+    for (const std::size_t i : own) {
+      out.add_id(solver.ids()[i]);
+      out.add_diameter(solver.diameters()[i]);
+      out.add_density(solver.densities()[i]);
+    }
+  } else {
+    out.set_properties_unchanged(true);
+  }
+  std::span<double> pos, vel;
+  if (channel != nullptr) {
+    pos = channel->place("particle_state.position", 3 * n);
+    vel = channel->place("particle_state.velocity", 3 * n);
+  } else {
+    out.mutable_position()->Resize(static_cast<int>(3 * n), 0.0);
+    out.mutable_velocity()->Resize(static_cast<int>(3 * n), 0.0);
+    pos = {out.mutable_position()->mutable_data(), 3 * n};
+    vel = {out.mutable_velocity()->mutable_data(), 3 * n};
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int d = 0; d < 3; ++d) {
+      pos[3 * k + d] = solver.positions()[own[k]][d];
+      vel[3 * k + d] = solver.velocities()[own[k]][d];
+    }
+  }
+}
+
+}  // namespace
+
 void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
                 transport::NodeChannel* channel) {
+  if (!solver.ghosts().empty()) {
+    fill_owned_state(solver, out, with_properties, channel);
+    return;
+  }
   const auto n = solver.size();
   out.set_count(static_cast<std::uint32_t>(n));
   if (with_properties) {
@@ -403,6 +460,15 @@ void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_prope
 }
 
 void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool placing) {
+  if (ranked()) {
+    // A rank's own particles: the same ids as last time (no migration) means the same
+    // particles with the same properties (a particle's diameter and density never change).
+    const std::vector<std::uint64_t> ids = owned_ids(*solver_);
+    const bool unchanged = !always_full && !sent_ids_.empty() && ids == sent_ids_;
+    fill_state(*solver_, out, !unchanged, placing ? reply_channel : nullptr);
+    sent_ids_ = ids;
+    return;
+  }
   const auto& ids = solver_->ids();
   const auto& d = solver_->diameters();
   const auto& rho = solver_->densities();
@@ -467,12 +533,28 @@ std::vector<std::string> DemNode::capabilities() const {
   return c;
 }
 
-v1::Ready DemNode::init(const config::Config& cfg) {
+v1::Ready DemNode::init(const config::Config& cfg_in) {
+  config::Config cfg = cfg_in;
+  const bool root = !ranked() || comm_->rank() == 0;
+  if (ranked() && cfg.get_int("dem.neighbor.sort_interval") != 0) {
+    // Each rank keeps its particles in id order (the sums of an undivided run in id order).
+    cfg.set_from_string("dem.neighbor.sort_interval", "0");
+    if (root) {
+      std::cerr << "[dem-node] ranks keep their particles in id order: "
+                   "dem.neighbor.sort_interval 0\n";
+    }
+  }
   solver_ = make_solver(cfg);
   const TimeStep step = check_time_step(*solver_, cfg);
   dt_ = step.dt;
-  if (!step.warning.empty()) {
+  if (!step.warning.empty() && root) {
     std::cerr << "[dem-node] warning: " << step.warning << "\n";
+  }
+  if (ranked()) {
+    // Every rank built the whole system; each keeps its share (the first build moves the
+    // particles to their slabs).
+    halo_ = std::make_unique<parallel::SlabHalo>(*comm_, parallel::ghost_cutoff(*solver_));
+    parallel::decompose(*solver_, *halo_, *comm_);
   }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
@@ -520,10 +602,19 @@ std::string DemNode::summary() const {
     return "no advance served";
   }
   const std::uint64_t builds = solver_->neighbour_builds() - builds_at_0_;
-  return std::to_string(builds) + " neighbour builds in " + std::to_string(advances_) +
-         " advances (" +
-         std::to_string(static_cast<double>(builds) / static_cast<double>(advances_)) +
-         " per coupling step), " + std::to_string(solver_->neighbour_pairs()) + " listed pairs";
+  std::string out =
+      std::to_string(builds) + " neighbour builds in " + std::to_string(advances_) + " advances (" +
+      std::to_string(static_cast<double>(builds) / static_cast<double>(advances_)) +
+      " per coupling step), " + std::to_string(solver_->neighbour_pairs()) + " listed pairs";
+  if (halo_) {
+    // This rank's part of the decomposition (the tests read it: particles did change rank).
+    const parallel::HaloStats& h = halo_->stats();
+    out += "; this rank sent " + std::to_string(h.crossed) +
+           " particles to another rank after the first build (" +
+           std::to_string(h.springs_crossed) + " springs with them), owns " +
+           std::to_string(h.owned) + " and holds " + std::to_string(h.ghosts) + " ghosts";
+  }
+  return out;
 }
 
 }  // namespace wurster::dem

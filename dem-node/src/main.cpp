@@ -35,15 +35,16 @@ int main(int argc, char** argv) {
                                                  comm.get());
            },
        .serve =
-           [](const node::NodeOptions& options) {
-             if (wurster::dem::parallel::launched_as_ranks()) {
-               std::cerr << "[dem-node] error: a coupled dem-node runs as one process for now; "
-                            "only --standalone runs over mpirun ranks (docs/parallel-dem.md)\n";
-               return 2;
+           [](node::NodeOptions options) {
+             // Under mpirun: each rank connects to the coupler itself and exchanges its own
+             // particles (docs/parallel-dem.md, coupled).
+             const auto comm = wurster::dem::parallel::make_communicator();
+             if (comm->size() > 1) {
+               options.channel.name += " rank " + std::to_string(comm->rank());
              }
-             wurster::dem::DemNode logic;
+             wurster::dem::DemNode logic(comm.get());
              const int rc = node::run_node(options, logic);
-             std::cerr << "[dem-node] " << logic.summary() << "\n";
+             std::cerr << "[" << options.channel.name << "] " << logic.summary() << "\n";
              return rc;
            }});
 }

@@ -23,6 +23,7 @@
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -224,6 +225,65 @@ std::map<std::string, std::string> fields_of(const std::string& line) {
   return f;
 }
 
+// The executable `name` on PATH ("" when there is none).
+std::string find_on_path(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::istringstream dirs(path != nullptr ? path : "");
+  std::string d;
+  while (std::getline(dirs, d, ':')) {
+    const fs::path p = fs::path(d.empty() ? "." : d) / name;
+    if (access(p.c_str(), X_OK) == 0) {
+      return p.string();
+    }
+  }
+  return "";
+}
+
+// dem.ranks > 1: the mpirun command line that starts the DEM's ranks (prefix of dem-node's
+// own). Refused with the key named when mpirun or the hostfile is missing.
+std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
+  const std::int64_t ranks = cfg.get_int("dem.ranks");
+  const std::string mpirun = find_on_path("mpirun");
+  if (mpirun.empty()) {
+    throw config::ConfigError("dem.ranks: value " + std::to_string(ranks) +
+                              " starts dem-node with mpirun, which is not on PATH (install Open "
+                              "MPI, Debian package openmpi-bin, or set dem.ranks: 1)");
+  }
+  // Each rank runs dem.threads threads: Open MPI's default binding (one core a rank) would
+  // put them all on one core.
+  std::vector<std::string> a{mpirun, "-np", std::to_string(ranks), "--bind-to", "none"};
+  if (geteuid() == 0) {
+    a.emplace_back("--allow-run-as-root");  // Open MPI refuses root without it (containers)
+  }
+  // An MCA parameter of ours unless the environment sets it (OMPI_MCA_NAME wins).
+  auto mca = [&a](const std::string& name, const std::string& value) {
+    if (std::getenv(("OMPI_MCA_" + name).c_str()) == nullptr) {
+      a.insert(a.end(), {"--mca", name, value});
+    }
+  };
+  const std::string hostfile = cfg.get_string("run.hostfile");
+  if (!hostfile.empty()) {
+    if (!fs::is_regular_file(hostfile)) {
+      throw config::ConfigError(
+          "run.hostfile: '" + hostfile +
+          "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
+    }
+    a.insert(a.end(), {"--hostfile", fs::absolute(hostfile).string()});
+  } else {
+    if (ranks > static_cast<std::int64_t>(std::max(1U, std::thread::hardware_concurrency()))) {
+      // More ranks than cores on this host: Open MPI refuses to start them without it.
+      a.emplace_back("--oversubscribe");
+    }
+    // On one host the ranks share the cores with the coupler and the gas solver: a rank
+    // waiting for another yields its core instead of spinning on it (on 2 busy cores a
+    // spinning rank held up the one it waited for), and messages between the ranks go
+    // through shared memory without cross-process copies (CMA), which containers forbid.
+    mca("mpi_yield_when_idle", "1");
+    mca("btl_vader_single_copy_mechanism", "none");
+  }
+  return a;
+}
+
 class Run {
  public:
   Run(const RunOptions& o, config::Config cfg, fs::path dir, std::string run_id,
@@ -272,6 +332,9 @@ class Run {
       }
       keys_ = transport::generate_run_keys(roles);
     }
+    // The DEM over ranks: dem-node under mpirun (checked before anything starts).
+    const std::vector<std::string> mpirun =
+        cfg_.get_int("dem.ranks") > 1 ? mpirun_prefix(cfg_) : std::vector<std::string>{};
     int pipe_fd[2];
     if (pipe(pipe_fd) != 0) {
       throw std::runtime_error("cannot create status pipe");
@@ -308,7 +371,14 @@ class Run {
       }
       return a;
     };
-    start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
+    if (mpirun.empty()) {
+      start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
+    } else {
+      std::vector<std::string> a = mpirun;
+      const auto own = node_args("dem-node");
+      a.insert(a.end(), own.begin(), own.end());
+      start("dem-node", a, logs, -1, v1::ROLE_DEM, true);
+    }
     start("cfd-node", node_args("cfd-node"), logs, -1, v1::ROLE_CFD);
     if (drying) {
       start("drying-node", node_args("drying-node"), logs, -1, v1::ROLE_DRYING);
@@ -322,20 +392,32 @@ class Run {
     if (!ipc_path_.empty()) {
       fs::remove(ipc_path_);
     }
+    for (const auto& f : key_files_) {
+      fs::remove(f);
+    }
     return rc;
   }
 
  private:
   // Starts a process; with run keys, its key file's text goes on a descriptor it inherits
   // (--key-fd), closed here once it is started.
+  // `ranks`: argv is mpirun's, whose ranks do not inherit descriptors: the key goes into a
+  // file of mode 0600 in the run directory (as `wurster keys` writes them for hosts),
+  // removed when the run ends.
   void start(const std::string& name, std::vector<std::string> argv, const fs::path& logs,
-             int keep_fd, v1::Role role) {
+             int keep_fd, v1::Role role, bool ranks = false) {
     Child c;
     c.name = name;
     c.log = logs / (name + ".log");
     std::vector<int> keep{keep_fd};
     int key = -1;
-    if (keys_) {
+    if (keys_ && ranks) {
+      const fs::path file = dir_ / (name + ".key");
+      fs::remove(file);
+      transport::write_key_file(file.string(), transport::key_file_text(*keys_, role));
+      key_files_.push_back(file);
+      argv.insert(argv.end(), {"--key", file.string()});
+    } else if (keys_) {
       key = transport::key_fd(transport::key_file_text(*keys_, role));
       argv.insert(argv.end(), {"--key-fd", std::to_string(key)});
       keep.push_back(key);
@@ -669,6 +751,7 @@ class Run {
   int status_fd_ = -1;
   std::string pending_;
   std::string ipc_path_;
+  std::vector<fs::path> key_files_;         // key files of ranked nodes (removed at the end)
   std::optional<transport::RunKeys> keys_;  // over tcp: the run's keys
   std::uint64_t step_ = 0;
   double time_ = 0, end_ = 0;
@@ -719,11 +802,11 @@ namespace {
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",         "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",         "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout",  "run.shared_memory",       "dem.threads",
-      "run.insecure_tcp",     "run.max_message_size",    "run.strict_balances",
-      "run.balance_tolerance"};  // the last two: checks, not physics
+      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
+      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
+      "run.connect_timeout", "run.shared_memory",       "dem.threads",
+      "run.insecure_tcp",    "run.max_message_size",    "run.strict_balances",
+      "run.hostfile",        "run.balance_tolerance"};  // the last two: checks, not physics
   return keys.count(key) != 0;
 }
 

@@ -87,11 +87,22 @@ def tmpdir(prefix):
     return d
 
 
+# WURSTER_DEM_RANKS=N: every run of the script divides its DEM over N MPI ranks
+# (dem.ranks, docs/parallel-dem.md): the ranked variants of the coupled verification tests
+# (tests/CMakeLists.txt). Without mpirun such a test is skipped (77).
+DEM_RANKS = int(os.environ.get("WURSTER_DEM_RANKS", "1"))
+if DEM_RANKS > 1 and shutil.which("mpirun") is None:
+    print("SKIP: WURSTER_DEM_RANKS set but mpirun not found (Debian package openmpi-bin)")
+    sys.exit(77)
+
+
 def start_run(cfg, out, *sets, extra=()):
     # The suite runs with the balances strict (issue 15 item 2): a run with drying whose
     # solvent or energy balance does not close stops with an error.
     args = [exe("wurster"), "run", cfg, "--output", out, "--overwrite", "--no-progress",
             "--set", "run.strict_balances=true"]
+    if DEM_RANKS > 1:
+        args += ["--set", f"dem.ranks={DEM_RANKS}"]
     for s in sets:
         args += ["--set", s]
     args += list(extra)

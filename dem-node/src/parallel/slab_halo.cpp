@@ -18,6 +18,9 @@ struct ParticleRecord {
   std::uint64_t id;
   double x[3], v[3], w[3], f[3], t[3], fw[3];
   double d, rho;
+  // The external force (a coupler's, DemSolver::set_external_forces) and its value at the
+  // end of the interval: a particle that migrates within a coupling step keeps its force.
+  double fe[3], fe_end[3];
 };
 struct PairRecord {
   std::uint64_t a, b;  // a < b: the spring is seen from a (dem_state.hpp)
@@ -281,6 +284,10 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
 void SlabHalo::redistribute(DemSolver& solver) {
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
+  // Whether this rank has external forces (and their end values) to carry; every rank of a
+  // coupled run has them (each gets its DemAdvance), a standalone run has none.
+  const bool external = !solver.external_forces().empty();
+  const bool external_end = !solver.external_forces_end().empty();
   balance(st, old_ghost);
   const auto p = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());
@@ -299,6 +306,12 @@ void SlabHalo::redistribute(DemSolver& solver) {
     const auto dest = static_cast<std::size_t>(owner(st.position[i][axis_]));
     Parcel& to = dest == me ? kept : out[dest];
     to.particles.push_back(record(st, i));
+    if (external) {
+      copy3(solver.external_forces()[i], to.particles.back().fe);
+      if (!solver.external_forces_end().empty()) {
+        copy3(solver.external_forces_end()[i], to.particles.back().fe_end);
+      }
+    }
     if (dest != me) {
       const std::size_t before = to.pairs.size();
       springs_of(st.id[i], pool, by_id, to.pairs);
@@ -374,6 +387,17 @@ void SlabHalo::redistribute(DemSolver& solver) {
   std::vector<char> ghost;
   const DemState local = local_state(st, all, pool, kept.walls, ghost);
   solver.adopt(local, std::move(ghost));
+  if (external) {
+    // adopt cleared them: each particle's force again, by id (`all` is in local order now).
+    std::vector<double> fe(3 * all.size()), fe_end(external_end ? 3 * all.size() : 0);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      std::copy_n(all[i].first.fe, 3, fe.data() + 3 * i);
+      if (external_end) {
+        std::copy_n(all[i].first.fe_end, 3, fe_end.data() + 3 * i);
+      }
+    }
+    solver.set_external_forces(local.id, fe, fe_end);
+  }
   for (std::size_t r = 0; r < p; ++r) {
     send_idx_[r].clear();
     recv_idx_[r].clear();

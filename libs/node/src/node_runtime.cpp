@@ -70,8 +70,8 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
     }
     h->set_host(host_name());
     h->set_pid(static_cast<std::int32_t>(getpid()));
-    h->set_rank(0);
-    h->set_rank_count(1);
+    h->set_rank(logic.rank());
+    h->set_rank_count(logic.rank_count());
     channel.send(std::move(hello));
 
     // Handshake: Welcome with the config, or an Error refusing us.

@@ -341,6 +341,14 @@ void add_dem(Schema& s) {
             "Threads of the DEM force loop (0 = all cores); results do "
             "not depend on it",
             0.0, 4096.0);
+  s.add_int("dem.ranks", 1, "",
+            "Processes (MPI ranks) the coupled DEM is divided over: `wurster run` starts "
+            "dem-node with `mpirun -np N` when N > 1 (on this host, or on the hosts of "
+            "run.hostfile), each rank owning the particles of one slab and exchanging them "
+            "with the coupler itself (docs/parallel-dem.md). Results equal one rank's with "
+            "dem.neighbor.sort_interval 0, which ranks set. Without dem.threads each rank "
+            "gets the cores divided by N. dem-node --standalone takes mpirun's count instead",
+            1.0, 4096.0);
   s.add_double("dem.max_impact_speed", 5.0, "m/s",
                "Largest relative impact speed expected, for the Hertz contact-time check of the "
                "DEM step (docs/models/contact.md, time step)",

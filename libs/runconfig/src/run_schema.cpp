@@ -31,6 +31,11 @@ void add_run(Schema& s) {
   s.add_string("run.endpoint", "auto",
                "Coupler endpoint nodes connect to: auto (a private ipc socket), "
                "tcp://HOST:PORT or ipc://PATH");
+  s.add_string("run.hostfile", "",
+               "With dem.ranks > 1: an Open MPI hostfile (one host a line, `HOST slots=N`) "
+               "that `wurster run` passes to mpirun (--hostfile), so the DEM ranks run on "
+               "those hosts; the coupler's run.endpoint must then be tcp:// reachable from "
+               "them. Empty: all ranks on this host (README, cluster hosts)");
   s.add_bool("run.insecure_tcp", false,
              "Allow a tcp:// run.endpoint without keys: no authentication and no encryption, "
              "anyone who reaches the port can join or stop the run. false: over tcp every "
@@ -214,6 +219,7 @@ void check_cross_keys(const config::Config& cfg) {
 // so each gets half of the cores unless the file says otherwise (0 = all cores would put two
 // threads on every core; results do not depend on either thread count).
 void apply_implied_values(config::Config& cfg) {
+  const bool dem_threads_given = cfg.was_set("dem.threads");
   if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {
     cfg.set_from_string("dem.floor.enabled", "false");
   }
@@ -223,6 +229,14 @@ void apply_implied_values(config::Config& cfg) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
     cfg.set_from_string("dem.threads", std::to_string(std::max(1L, cores / 2)));
     cfg.set_from_string(gas->threads_key, std::to_string(std::max(1L, cores - cores / 2)));
+  }
+  // DEM ranks on one host share its cores: each gets its part of the DEM's threads unless
+  // the file set them.
+  const std::int64_t ranks = cfg.get_int("dem.ranks");
+  if (ranks > 1 && !dem_threads_given) {
+    const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
+    const std::int64_t dem = cfg.get_int("dem.threads") > 0 ? cfg.get_int("dem.threads") : cores;
+    cfg.set_from_string("dem.threads", std::to_string(std::max<std::int64_t>(1, dem / ranks)));
   }
 }
 

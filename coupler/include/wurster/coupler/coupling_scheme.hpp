@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "wurster/coupler/dem_link.hpp"
 #include "wurster/coupler/exchange_step.hpp"
 #include "wurster/coupler/session.hpp"
 #include "wurster/coupler/timings.hpp"
@@ -21,6 +22,7 @@ namespace wurster::coupler {
 /// What a scheme works with in one coupling step.
 struct StepIo {
   RunSession& session;
+  DemLink& dem;  ///< sends each DEM rank its forces, merges the ranks' replies
   ExchangeStep& exchange;
   Timings& timings;
   const std::atomic<bool>& stop;

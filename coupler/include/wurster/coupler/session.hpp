@@ -21,8 +21,9 @@ namespace wurster::coupler {
 
 /// What the nodes said in their Ready messages.
 struct ReadyData {
-  v1::ParticleState particles;  ///< dem-node's initial particles
-  v1::GasFields gas;            ///< cfd-node's initial gas (solid_cell moved to open_cells)
+  /// dem-node's initial particles, one state per DEM rank (by rank; one without ranks).
+  std::vector<v1::ParticleState> dem_ranks;
+  v1::GasFields gas;  ///< cfd-node's initial gas (solid_cell moved to open_cells)
   /// [cells] 1 = gas, 0 = solid, as cfd-node reports them; empty = no solid cells.
   std::vector<std::uint8_t> open_cells;
   /// The faces between gas cells that a wall blocks (GasFields.wall_face), ascending.
@@ -35,7 +36,7 @@ struct ReadyData {
   v1::DryingReport drying;
 };
 
-/// One reply awaited: from a role, with a payload.
+/// One reply awaited: from every rank of a role, with a payload.
 using Awaited = std::pair<v1::Role, v1::Envelope::PayloadCase>;
 
 class RunSession {
@@ -43,7 +44,9 @@ class RunSession {
   RunSession(const config::Config& cfg, transport::HubChannel& hub, std::string run_id);
 
   /// Hello and ready of every enabled node (dem, cfd, drying when drying.enabled), in any
-  /// interleaving; `restart_dir` ("" = fresh run) goes into every Welcome.
+  /// interleaving; `restart_dir` ("" = fresh run) goes into every Welcome. A role's rank
+  /// count is what its first hello says (Hello.rank_count; only the DEM may have several):
+  /// the handshake ends when every rank of every role is ready.
   ReadyData handshake(const std::atomic<bool>& stop, const std::string& restart_dir);
 
   /// The clock: the step and time stamped on every message and reported in heartbeats.
@@ -53,11 +56,21 @@ class RunSession {
 
   /// An envelope with the run id, step and time filled in.
   [[nodiscard]] v1::Envelope header() const;
+  /// Sends to the one process of a role that has one rank (std::logic_error otherwise).
   void send(v1::Role role, v1::Envelope env);
-  /// HubChannel::place for the next message to `role`.
-  std::span<double> place(v1::Role role, const std::string& field, std::size_t count);
-  /// Waits for one reply from each listed role, in whatever order they come; anything else
-  /// is a RunFailure naming its sender.
+  /// Sends to rank `rank` of a role.
+  void send(v1::Role role, std::uint32_t rank, v1::Envelope env);
+  /// HubChannel::place for the next message to rank `rank` of `role`.
+  std::span<double> place(v1::Role role, std::uint32_t rank, const std::string& field,
+                          std::size_t count);
+  std::span<double> place(v1::Role role, const std::string& field, std::size_t count) {
+    return place(role, 0, field, count);
+  }
+  /// Waits for one reply from every rank of each listed role, in whatever order they come;
+  /// the replies by role, each by rank. Anything else is a RunFailure naming its sender.
+  std::map<v1::Role, std::vector<v1::Envelope>> await_ranks(const std::vector<Awaited>& want,
+                                                            const std::atomic<bool>& stop);
+  /// The same for roles of one rank each: one reply per role.
   std::map<v1::Role, v1::Envelope> await_all(const std::vector<Awaited>& want,
                                              const std::atomic<bool>& stop);
   v1::Envelope await(v1::Role role, v1::Envelope::PayloadCase expected,
@@ -67,6 +80,8 @@ class RunSession {
 
   /// Roles connected, in order.
   [[nodiscard]] std::vector<v1::Role> roles() const;
+  /// Ranks of a connected role (1 but for a DEM over several ranks).
+  [[nodiscard]] std::uint32_t rank_count(v1::Role role) const;
   /// Messages dropped so far from peers that had not completed the handshake.
   [[nodiscard]] std::uint64_t dropped() const { return strangers_.dropped; }
 
@@ -80,12 +95,21 @@ class RunSession {
   // A hello during the handshake: accepted (Welcome sent) or refused (dropped).
   void judge_hello(const transport::Incoming& in, const std::set<v1::Role>& expected,
                    const std::string& restart_dir);
-  static void accept_ready(v1::Role role, const v1::Envelope& env, ReadyData& out);
+  // Why a hello's rank cannot be taken ("" when it can).
+  [[nodiscard]] std::string rank_refusal(v1::Role role, const v1::Hello& hello) const;
+  // The (role, rank) of an accepted peer.
+  [[nodiscard]] std::optional<std::pair<v1::Role, std::uint32_t>> who(
+      const std::string& peer) const;
+  // Every rank of every expected role is ready.
+  [[nodiscard]] bool all_ready(const std::set<v1::Role>& expected,
+                               const std::map<v1::Role, std::set<std::uint32_t>>& ready) const;
+  static void accept_ready(v1::Role role, std::uint32_t rank, const v1::Envelope& env,
+                           ReadyData& out);
 
   const config::Config& cfg_;
   transport::HubChannel& hub_;
   std::string run_id_;
-  std::map<v1::Role, std::string> peers_;     // role -> routing id
+  std::map<v1::Role, std::vector<std::string>> peers_;  // role -> routing id by rank ("": none yet)
   std::map<std::string, std::string> names_;  // routing id -> name (printable), once accepted
   bool handshake_done_ = false;               // every enabled role has said hello and is ready
   struct Strangers {                          // messages dropped from peers not (yet) accepted

@@ -14,6 +14,8 @@ namespace wurster::dem {
 
 /// Writes the solver's state as a state file.
 void save_dem_state(const DemSolver& solver, const std::filesystem::path& file);
+/// Writes a state (e.g. the ranks' state gathered on rank 0) as a state file.
+void save_dem_state(const DemState& state, const std::filesystem::path& file);
 
 /// Replaces the solver's particles and contact state by those of a state file. The walls
 /// and settings stay those the solver was built with (from the same config; the walls are

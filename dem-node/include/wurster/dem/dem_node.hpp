@@ -8,6 +8,7 @@
 
 #include "wurster/dem/dem_solver.hpp"
 #include "wurster/dem/insertion.hpp"
+#include "wurster/dem/parallel/slab_halo.hpp"
 #include "wurster/geometry/surface.hpp"
 #include "wurster/node/node_runtime.hpp"
 
@@ -57,17 +58,30 @@ void add_vessel_walls(DemSolver& solver, const std::shared_ptr<const geometry::V
 /// config. ConfigError when the insertion cannot be done (the message says why).
 [[nodiscard]] std::unique_ptr<DemSolver> make_solver(const config::Config& cfg);
 
-/// Fills a ParticleState message from the solver; without properties, id, diameter and
-/// density are left empty and properties_unchanged is set.
+/// Fills a ParticleState message from the solver (its own particles: a rank's ghosts are
+/// left out); without properties, id, diameter and density are left empty and
+/// properties_unchanged is set.
 /// With `channel`, position and velocity go into its place() room for the next message
 /// (left out of `out`).
 void fill_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties = true,
                 transport::NodeChannel* channel = nullptr);
 
-/// NodeLogic of the dem-node.
+/// The ids of the solver's own particles (all but a rank's ghosts), in storage order.
+[[nodiscard]] std::vector<std::uint64_t> owned_ids(const DemSolver& solver);
+
+/// NodeLogic of the dem-node. With a communicator of several ranks (dem-node under mpirun,
+/// docs/parallel-dem.md) this process is one rank of a decomposed DEM: it says so in its
+/// Hello, and its Ready and replies hold the particles it owns.
 class DemNode final : public node::NodeLogic {
  public:
+  explicit DemNode(parallel::Communicator* comm = nullptr) : comm_(comm) {}
   [[nodiscard]] v1::Role role() const override { return v1::ROLE_DEM; }
+  [[nodiscard]] std::uint32_t rank() const override {
+    return comm_ != nullptr ? static_cast<std::uint32_t>(comm_->rank()) : 0;
+  }
+  [[nodiscard]] std::uint32_t rank_count() const override {
+    return comm_ != nullptr ? static_cast<std::uint32_t>(comm_->size()) : 1;
+  }
   [[nodiscard]] std::vector<std::string> capabilities() const override;
   v1::Ready init(const config::Config& cfg) override;
   v1::Envelope handle(const v1::Envelope& request) override;
@@ -84,6 +98,10 @@ class DemNode final : public node::NodeLogic {
   /// placing: a step's reply, whose arrays go into reply_channel's room when there is one.
   void fill_sent_state(v1::ParticleState& out, bool always_full, bool placing = false);
 
+  [[nodiscard]] bool ranked() const { return comm_ != nullptr && comm_->size() > 1; }
+
+  parallel::Communicator* comm_ = nullptr;    // not owned; null or one rank: undivided
+  std::unique_ptr<parallel::SlabHalo> halo_;  // several ranks: the decomposition
   std::unique_ptr<DemSolver> solver_;
   std::uint64_t advances_ = 0;     // dem_advance requests served
   std::uint64_t builds_at_0_ = 0;  // the solver's builds before the first of them

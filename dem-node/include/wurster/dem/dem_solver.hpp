@@ -157,6 +157,13 @@ class DemSolver {
   void set_external_forces(std::span<const std::uint64_t> ids, std::span<const double> force,
                            std::span<const double> force_end = {});
 
+  /// The external forces of the last set_external_forces, per particle in storage order, N
+  /// (empty: none set); the forces at the end of the interval likewise (empty: held).
+  [[nodiscard]] const std::vector<Eigen::Vector3d>& external_forces() const { return f_ext_; }
+  [[nodiscard]] const std::vector<Eigen::Vector3d>& external_forces_end() const {
+    return f_ext_end_;
+  }
+
   /// Advances `substeps` steps of `dt` each.
   void advance(double dt, std::uint32_t substeps);
 

@@ -5,6 +5,7 @@
 // run_node().
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -60,6 +61,10 @@ class NodeLogic {
   [[nodiscard]] virtual v1::Role role() const = 0;
   /// Capabilities announced in Hello, e.g. "backend:prescribed".
   [[nodiscard]] virtual std::vector<std::string> capabilities() const = 0;
+  /// This process's rank within its role and the role's rank count, announced in Hello
+  /// (a DEM over MPI ranks: each rank is a node of its own); 0 of 1 by default.
+  [[nodiscard]] virtual std::uint32_t rank() const { return 0; }
+  [[nodiscard]] virtual std::uint32_t rank_count() const { return 1; }
   /// Builds the node's state from the run config; returns its initial data.
   virtual v1::Ready init(const config::Config& cfg) = 0;
   /// Serves one advance request; returns the reply (payload only; header filled by caller).

@@ -186,8 +186,12 @@ std::vector<std::string> DemNode::checkpoint(const std::string& dir) {
 v1::Ready DemNode::restore(const std::string& dir) {
   load_dem_state(*solver_, std::filesystem::path(dir) / "dem.state");
   if (ranked()) {
-    // Every rank read the whole state; each keeps its share, as at the start of a run.
+    // Every rank read the whole state; each keeps its share, as at the start of a run, and
+    // takes its slab and ghosts now with the saved forces of the last evaluation (the
+    // first step's half kick uses them, as an uninterrupted run does).
     parallel::decompose(*solver_, *halo_, *comm_);
+    halo_->redistribute(*solver_);
+    solver_->rebuild_neighbours();
   }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);

@@ -160,6 +160,9 @@ void DemSolver::adopt(const DemState& local, std::vector<char> ghost) {
     fc_ = local.force;
     tc_ = local.torque;
     fw_ = local.wall_force;
+    // They are the forces of the last evaluation (a restored rank's share keeps them, as
+    // restore() does); a build that adopt makes due does not evaluate them again.
+    forces_valid_ = true;
   }
   ghost_ = std::move(ghost);
   pending_ = DemState{};

@@ -243,6 +243,16 @@ std::string find_on_path(const std::string& name) {
 // own). Refused with the key named when mpirun or the hostfile is missing.
 std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
   const std::int64_t ranks = cfg.get_int("dem.ranks");
+  const std::string hostfile = cfg.get_string("run.hostfile");
+  if (!hostfile.empty() && !fs::is_regular_file(hostfile)) {
+    throw config::ConfigError("run.hostfile: '" + hostfile +
+                              "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
+  }
+  if (!hostfile.empty() && !transport::is_tcp(cfg.get_string("run.endpoint"))) {
+    throw config::ConfigError("run.hostfile: the DEM ranks on the hosts of " + hostfile +
+                              " need a tcp:// run.endpoint to reach the coupler (got '" +
+                              cfg.get_string("run.endpoint") + "')");
+  }
   const std::string mpirun = find_on_path("mpirun");
   if (mpirun.empty()) {
     throw config::ConfigError("dem.ranks: value " + std::to_string(ranks) +
@@ -261,13 +271,7 @@ std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
       a.insert(a.end(), {"--mca", name, value});
     }
   };
-  const std::string hostfile = cfg.get_string("run.hostfile");
   if (!hostfile.empty()) {
-    if (!fs::is_regular_file(hostfile)) {
-      throw config::ConfigError(
-          "run.hostfile: '" + hostfile +
-          "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
-    }
     a.insert(a.end(), {"--hostfile", fs::absolute(hostfile).string()});
   } else {
     if (ranks > static_cast<std::int64_t>(std::max(1U, std::thread::hardware_concurrency()))) {
@@ -375,7 +379,15 @@ class Run {
       start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
     } else {
       std::vector<std::string> a = mpirun;
-      const auto own = node_args("dem-node");
+      auto own = node_args("dem-node");
+      if (!cfg_.get_string("run.hostfile").empty()) {
+        // Ranks on other hosts reach the coupler by this host's name, not by loopback.
+        if (connect.rfind("tcp://127.0.0.1:", 0) == 0) {
+          char host[256] = {};
+          gethostname(host, sizeof host - 1);
+          own[2] = "tcp://" + std::string(host) + connect.substr(connect.rfind(':'));
+        }
+      }
       a.insert(a.end(), own.begin(), own.end());
       start("dem-node", a, logs, -1, v1::ROLE_DEM, true);
     }
@@ -772,6 +784,9 @@ config::Config load_with_overrides(const std::string& path,
                                    std::vector<std::string>* warnings, bool time_step) {
   auto cfg = runconfig::load_run_config(path, overrides);
   runconfig::check_memory(cfg);
+  if (cfg.get_int("dem.ranks") > 1) {
+    (void)mpirun_prefix(cfg);  // mpirun and run.hostfile, before anything starts
+  }
   const std::string bed = cfg.get_string("dem.insertion.model") == "bed_file"
                               ? cfg.get_string("dem.insertion.bed_file.path")
                               : std::string();

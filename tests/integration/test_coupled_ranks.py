@@ -7,7 +7,8 @@ crossing between the ranks during the run (dem-node's log counts them). Bitwise,
 0, because nothing is summed in another order: the coupler maps and computes on the ranks'
 particles merged in increasing id, which is the one process's order, and the ranks' DEM is
 bitwise the one process's (test integration.dem_ranks); the forces of a particle that
-migrates within a coupling step travel with it.
+migrates within a coupling step travel with it. A restart from the ranked run's checkpoint
+(step 20 of 40) must again give those outputs bitwise.
 
 The default one-process run (sort_interval 20, cell order) sums the same forces in another
 order; it is compared too, at the first frame only (2 ms, 4 coupling steps): the last-bit
@@ -20,6 +21,7 @@ Usage: test_coupled_ranks.py [RANKS...] (default 2). Exit 77 (skipped) without m
 import os
 import re
 import shutil
+import subprocess
 import sys
 
 import numpy as np
@@ -35,9 +37,15 @@ counts = [int(a) for a in sys.argv[1:]] or [2]
 cfg = h.test_config("coupled-ranks.yaml")
 
 
-def run(name, *sets):
-    out = h.tmpdir(f"coupled-ranks-{name}")
-    p = h.start_run(cfg, out, *sets)
+def run(name, *sets, out=None):
+    if out is None:
+        out = h.tmpdir(f"coupled-ranks-{name}")
+        p = h.start_run(cfg, out, *sets)
+    else:  # continue the run in `out` from its last checkpoint
+        args = [h.exe("wurster"), "run", cfg, "--output", out, "--restart", "--no-progress"]
+        for kv in ("run.strict_balances=true",) + sets:
+            args += ["--set", kv]
+        p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     log, _ = p.communicate(timeout=900)
     print(f"--- {name}:", log[-1500:])
     h.check(p.returncode == 0, f"{name}: run exited 0 (got {p.returncode})")
@@ -77,22 +85,27 @@ h.check(np.array_equal(ref[1][0], cell_order[1][0]) and dx < 1e-6 and dv < 1e-3,
         f"2 ms: the one process in cell order agrees with id order ({dx:.2e} m < 1e-6 m, "
         f"{dv:.2e} m/s < 1e-3 m/s)")
 
-for n in counts:
-    out = run(f"{n}-ranks", f"dem.ranks={n}")
+def same_as_reference(out, n, what):
     got = frames(out)
     h.check(len(got) == len(ref), f"{n} ranks: {len(got)} frames, the reference {len(ref)}")
     for k, (a, b) in enumerate(zip(ref, got)):
         dx = float(np.abs(a[1] - b[1]).max()) if len(a[0]) == len(b[0]) else float("inf")
         dv = float(np.abs(a[2] - b[2]).max()) if len(a[0]) == len(b[0]) else float("inf")
         h.check(np.array_equal(a[0], b[0]) and dx == 0.0 and dv == 0.0,
-                f"{n} ranks, frame {k}: the same 600 ids, positions and velocities bitwise "
-                f"those of one process (largest differences {dx:.3e} m, {dv:.3e} m/s)")
+                f"{n} ranks{what}, frame {k}: the same 600 ids, positions and velocities "
+                f"bitwise those of one process (largest differences {dx:.3e} m, {dv:.3e} m/s)")
     gas = datasets(out, "gas")
     for name in sorted(ref_gas):
         h.check(name in gas and np.array_equal(ref_gas[name], gas[name]),
-                f"{n} ranks: gas.h5 {name} bitwise the one process's")
+                f"{n} ranks{what}: gas.h5 {name} bitwise the one process's")
     with open(os.path.join(out, "exchange.csv"), "rb") as f:
-        h.check(f.read() == ref_exchange, f"{n} ranks: exchange.csv byte for byte")
+        h.check(f.read() == ref_exchange, f"{n} ranks{what}: exchange.csv byte for byte")
+
+
+for n in counts:
+    # A checkpoint at 10 ms (step 20): writing it changes nothing computed.
+    out = run(f"{n}-ranks", f"dem.ranks={n}", "run.checkpoint_interval=0.01")
+    same_as_reference(out, n, "")
     with open(os.path.join(out, "logs", "dem-node.log")) as f:
         log = f.read()
     lines = re.findall(r"\[dem-node rank (\d+)\].*this rank sent (\d+) particles to another "
@@ -105,4 +118,10 @@ for n in counts:
         coupler_log = f.read()
     h.check(all(f"rank {r} of {n}" in coupler_log for r in range(n)),
             f"{n} ranks: the coupler connected each rank itself")
+    # Restart from that checkpoint (the ranks' state gathered on rank 0 into one dem.state,
+    # read by every rank and divided anew): steps 20-40 again, bitwise the same.
+    h.check(os.path.isdir(os.path.join(out, "checkpoints", "step-000000000020")),
+            f"{n} ranks: the checkpoint of step 20 was written")
+    run(f"{n}-ranks-restart", f"dem.ranks={n}", "run.checkpoint_interval=0.01", out=out)
+    same_as_reference(out, n, ", restarted at step 20")
 print("coupled ranks: OK")

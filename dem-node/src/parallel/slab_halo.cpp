@@ -489,6 +489,11 @@ void decompose(DemSolver& solver, SlabHalo& halo, Communicator& comm) {
     mine.angular_velocity.push_back(all.angular_velocity[i]);
     mine.diameter.push_back(all.diameter[i]);
     mine.density.push_back(all.density[i]);
+    if (!all.force.empty()) {  // a restored state's forces of the last evaluation
+      mine.force.push_back(all.force[i]);
+      mine.torque.push_back(all.torque[i]);
+      mine.wall_force.push_back(all.wall_force[i]);
+    }
   }
   // The springs of a restored bed: each goes with its first particle (the first build
   // hands the other particle's rank its copy with the ghosts).

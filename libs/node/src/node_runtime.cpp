@@ -160,8 +160,9 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
         try {
           const auto files = logic.checkpoint(req->checkpoint().directory());
           v1::Envelope reply;
+          auto* done = reply.mutable_checkpoint_done();  // set even with no file (a rank > 0)
           for (const auto& f : files) {
-            reply.mutable_checkpoint_done()->add_files(f);
+            done->add_files(f);
           }
           reply.set_step(req->step());
           reply.set_time(req->time());

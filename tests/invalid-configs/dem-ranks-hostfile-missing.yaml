@@ -1,0 +1,5 @@
+# expect: run.hostfile: '/nonexistent/wurster-hosts.txt' is not a file
+run:
+  hostfile: /nonexistent/wurster-hosts.txt
+dem:
+  ranks: 2

@@ -208,6 +208,28 @@ DemState local_state(const DemState& old, std::vector<std::pair<ParticleRecord, 
   return st;
 }
 
+/// The external force of particle i (and its end value) into its record.
+void carry_external(const DemSolver& solver, std::size_t i, ParticleRecord& r) {
+  copy3(solver.external_forces()[i], r.fe);
+  if (!solver.external_forces_end().empty()) {
+    copy3(solver.external_forces_end()[i], r.fe_end);
+  }
+}
+
+/// After adopt (which clears them): each particle's external force again, from its record
+/// (`all` in local order, `ids` its ids).
+void restore_external(DemSolver& solver, const std::vector<std::uint64_t>& ids,
+                      const std::vector<std::pair<ParticleRecord, char>>& all, bool with_end) {
+  std::vector<double> fe(3 * all.size()), fe_end(with_end ? 3 * all.size() : 0);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    std::copy_n(all[i].first.fe, 3, fe.data() + 3 * i);
+    if (with_end) {
+      std::copy_n(all[i].first.fe_end, 3, fe_end.data() + 3 * i);
+    }
+  }
+  solver.set_external_forces(ids, fe, fe_end);
+}
+
 std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t id) {
   return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
@@ -307,10 +329,7 @@ void SlabHalo::redistribute(DemSolver& solver) {
     Parcel& to = dest == me ? kept : out[dest];
     to.particles.push_back(record(st, i));
     if (external) {
-      copy3(solver.external_forces()[i], to.particles.back().fe);
-      if (!solver.external_forces_end().empty()) {
-        copy3(solver.external_forces_end()[i], to.particles.back().fe_end);
-      }
+      carry_external(solver, i, to.particles.back());
     }
     if (dest != me) {
       const std::size_t before = to.pairs.size();
@@ -388,15 +407,7 @@ void SlabHalo::redistribute(DemSolver& solver) {
   const DemState local = local_state(st, all, pool, kept.walls, ghost);
   solver.adopt(local, std::move(ghost));
   if (external) {
-    // adopt cleared them: each particle's force again, by id (`all` is in local order now).
-    std::vector<double> fe(3 * all.size()), fe_end(external_end ? 3 * all.size() : 0);
-    for (std::size_t i = 0; i < all.size(); ++i) {
-      std::copy_n(all[i].first.fe, 3, fe.data() + 3 * i);
-      if (external_end) {
-        std::copy_n(all[i].first.fe_end, 3, fe_end.data() + 3 * i);
-      }
-    }
-    solver.set_external_forces(local.id, fe, fe_end);
+    restore_external(solver, local.id, all, external_end);
   }
   for (std::size_t r = 0; r < p; ++r) {
     send_idx_[r].clear();

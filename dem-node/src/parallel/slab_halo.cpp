@@ -1,8 +1,10 @@
 #include "wurster/dem/parallel/slab_halo.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -234,6 +236,40 @@ std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t i
   return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
 
+/// CPU seconds of the calling thread (the one that advances; the halo runs on it).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+/// Adds to `into` what the communicator sent, and the wall and CPU time that passed, since
+/// it was made.
+class Metered {
+ public:
+  Metered(const Communicator& comm, Traffic& into, double& seconds, double& cpu)
+      : comm_(comm), before_(comm.traffic()), into_(into), seconds_(seconds), cpu_(cpu) {}
+  Metered(const Metered&) = delete;
+  Metered& operator=(const Metered&) = delete;
+  ~Metered() {
+    const Traffic& now = comm_.traffic();
+    into_.bytes += now.bytes - before_.bytes;
+    into_.messages += now.messages - before_.messages;
+    into_.collectives += now.collectives - before_.collectives;
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    cpu_ += thread_cpu_seconds() - cpu0_;
+  }
+
+ private:
+  const Communicator& comm_;
+  Traffic before_;
+  Traffic& into_;
+  double& seconds_;
+  double& cpu_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  double cpu0_ = thread_cpu_seconds();
+};
+
 }  // namespace
 
 SlabHalo::SlabHalo(Communicator& comm, double cutoff) : comm_(comm), cutoff_(cutoff) {
@@ -304,10 +340,10 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
 }
 
 void SlabHalo::redistribute(DemSolver& solver) {
+  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
-  // Whether this rank has external forces (and their end values) to carry; every rank of a
-  // coupled run has them (each gets its DemAdvance), a standalone run has none.
+  // External forces (and end values) to carry: a coupled run's (carry_external).
   const bool external = !solver.external_forces().empty();
   const bool external_end = !solver.external_forces_end().empty();
   balance(st, old_ghost);
@@ -428,6 +464,7 @@ bool SlabHalo::refresh(DemSolver& solver, bool moved) {
   // One message to every rank (empty ones too): a byte with this rank's rebuild flag, then
   // position, velocity and angular velocity of each ghost it owns there. Both sides know
   // the sizes from the last build, so it is one collective a step.
+  const Metered meter(comm_, stats_.step_traffic, stats_.step_seconds, stats_.step_cpu);
   constexpr std::size_t kRow = 9 * sizeof(double);
   const auto p = static_cast<std::size_t>(comm_.size());
   std::vector<Bytes> send(p);
@@ -500,7 +537,8 @@ void decompose(DemSolver& solver, SlabHalo& halo, Communicator& comm) {
     mine.angular_velocity.push_back(all.angular_velocity[i]);
     mine.diameter.push_back(all.diameter[i]);
     mine.density.push_back(all.density[i]);
-    if (!all.force.empty()) {  // a restored state's forces of the last evaluation
+    if (!all.force.empty()) {
+      // A restored state: the forces of its last evaluation continue the run (adopt).
       mine.force.push_back(all.force[i]);
       mine.torque.push_back(all.torque[i]);
       mine.wall_force.push_back(all.wall_force[i]);
@@ -560,6 +598,7 @@ DemState gather_state(const DemSolver& solver, Communicator& comm) {
   out.particle_particle = st.particle_particle;
   out.particle_wall = st.particle_wall;
   out.models = st.models;
+  out.builds = st.builds;  // the same on every rank (all rebuild at the same steps)
   return out;
 }
 

@@ -25,7 +25,7 @@ target_link_libraries(wurster_dem_kernel PUBLIC Eigen3::Eigen wurster_contact_mo
 # commands and the refusals (no LIGGGHTS header: built and tested without libliggghts).
 add_library(wurster_dem_node STATIC src/dem_node.cpp src/insertion.cpp src/bed_file.cpp
   src/dem_checkpoint.cpp src/dem_backend.cpp src/liggghts_input.cpp)
-target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_node
+target_link_libraries(wurster_dem_node PUBLIC wurster_dem_kernel wurster_dem_parallel wurster_node
   wurster_geometry_config PRIVATE HDF5::HDF5 wurster_warnings)
 
 # The LIGGGHTS backend (docs/dem-backends.md): LIGGGHTS 3.8 as a library, Debian

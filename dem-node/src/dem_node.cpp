@@ -374,6 +374,59 @@ std::unique_ptr<DemSolver> make_solver(const config::Config& cfg) {
   return solver;
 }
 
+std::vector<std::uint64_t> owned_ids(const DemSolver& solver) {
+  const std::vector<char>& ghost = solver.ghosts();
+  if (ghost.empty()) {
+    return solver.ids();
+  }
+  std::vector<std::uint64_t> out;
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    if (ghost[i] == 0) out.push_back(solver.ids()[i]);
+  }
+  return out;
+}
+
+namespace {
+
+// A rank's own particles (no ghosts) into `out`.
+void fill_owned_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
+                      transport::NodeChannel* channel) {
+  const std::vector<char>& ghost = solver.ghosts();
+  std::vector<std::size_t> own;
+  for (std::size_t i = 0; i < solver.size(); ++i) {
+    if (ghost[i] == 0) own.push_back(i);
+  }
+  const std::size_t n = own.size();
+  out.set_count(static_cast<std::uint32_t>(n));
+  if (with_properties) {
+    for (const std::size_t i : own) {
+      out.add_id(solver.ids()[i]);
+      out.add_diameter(solver.diameters()[i]);
+      out.add_density(solver.densities()[i]);
+    }
+  } else {
+    out.set_properties_unchanged(true);
+  }
+  std::span<double> pos, vel;
+  if (channel != nullptr) {
+    pos = channel->place("particle_state.position", 3 * n);
+    vel = channel->place("particle_state.velocity", 3 * n);
+  } else {
+    out.mutable_position()->Resize(static_cast<int>(3 * n), 0.0);
+    out.mutable_velocity()->Resize(static_cast<int>(3 * n), 0.0);
+    pos = {out.mutable_position()->mutable_data(), 3 * n};
+    vel = {out.mutable_velocity()->mutable_data(), 3 * n};
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    for (int d = 0; d < 3; ++d) {
+      pos[3 * k + d] = solver.positions()[own[k]][d];
+      vel[3 * k + d] = solver.velocities()[own[k]][d];
+    }
+  }
+}
+
+}  // namespace
+
 void fill_state(const DemBackend& solver, v1::ParticleState& out, bool with_properties,
                 transport::NodeChannel* channel) {
   const auto n = solver.size();
@@ -409,6 +462,15 @@ void fill_state(const DemBackend& solver, v1::ParticleState& out, bool with_prop
 }
 
 void DemNode::fill_sent_state(v1::ParticleState& out, bool always_full, bool placing) {
+  if (ranked()) {
+    // A rank's own particles: the same ids as last time (no migration) means the same
+    // particles with the same properties (a particle's diameter and density never change).
+    const std::vector<std::uint64_t> own = owned_ids(*native_);
+    const bool same = !always_full && !sent_ids_.empty() && own == sent_ids_;
+    fill_owned_state(*native_, out, !same, placing ? reply_channel : nullptr);
+    sent_ids_ = own;
+    return;
+  }
   const auto& ids = dem_->ids();
   const auto& d = dem_->diameters();
   const auto& rho = dem_->densities();
@@ -473,25 +535,49 @@ std::vector<std::string> DemNode::capabilities() const {
   return c;
 }
 
-v1::Ready DemNode::init(const config::Config& cfg) {
-  if (cfg.get_string("dem.insertion.model") == "bed_file" &&
-      cfg.get_bool("dem.insertion.bed_file.keep_time")) {
+v1::Ready DemNode::init(const config::Config& cfg_in) {
+  if (cfg_in.get_string("dem.insertion.model") == "bed_file" &&
+      cfg_in.get_bool("dem.insertion.bed_file.keep_time")) {
     // The coupler keeps the time of a coupled run (its checkpoints, wurster run --restart).
     throw config::ConfigError(
         "dem.insertion.bed_file.keep_time: true is for dem-node --standalone restarts; a "
         "coupled run starts from the bed at t = 0 (false) and restarts with wurster run --restart");
   }
+  config::Config cfg = cfg_in;
+  const bool root = !ranked() || comm_->rank() == 0;
+  if (ranked() && cfg.get_string("dem.backend") != "native") {
+    throw config::ConfigError("dem.backend: '" + cfg.get_string("dem.backend") +
+                              "' under mpirun: only the native DEM runs over ranks "
+                              "(docs/parallel-dem.md, docs/dem-backends.md)");
+  }
+  if (ranked() && cfg.get_int("dem.neighbor.sort_interval") != 0) {
+    // Each rank keeps its particles in id order (the sums of an undivided run in id order).
+    cfg.set_from_string("dem.neighbor.sort_interval", "0");
+    if (root) {
+      std::cerr << "[dem-node] ranks keep their particles in id order: "
+                   "dem.neighbor.sort_interval 0\n";
+    }
+  }
+  native_ = nullptr;
   if (cfg.get_string("dem.backend") == "native") {
     auto solver = make_solver(cfg);
     const TimeStep step = check_time_step(*solver, cfg);
     dt_ = step.dt;
-    if (!step.warning.empty()) {
+    if (!step.warning.empty() && root) {
       std::cerr << "[dem-node] warning: " << step.warning << "\n";
     }
-    dem_ = std::make_unique<NativeBackend>(std::move(solver));
+    auto native = std::make_unique<NativeBackend>(std::move(solver));
+    native_ = &native->solver();
+    dem_ = std::move(native);
   } else {
     // Another engine checks the step (check_time_step) on the particles it is given.
     dem_ = make_backend(cfg);
+  }
+  if (ranked()) {
+    // Every rank built the whole system; each keeps its share (the first build moves the
+    // particles to their slabs).
+    halo_ = std::make_unique<parallel::SlabHalo>(*comm_, parallel::ghost_cutoff(*native_));
+    parallel::decompose(*native_, *halo_, *comm_);
   }
   v1::Ready ready;
   fill_sent_state(*ready.mutable_particles(), true);
@@ -537,7 +623,16 @@ std::string DemNode::summary() const {
   if (!dem_ || advances_ == 0) {
     return "no advance served";
   }
-  return dem_->summary(advances_);
+  std::string out = dem_->summary(advances_);
+  if (halo_) {
+    // This rank's part of the decomposition (the tests read it: particles did change rank).
+    const parallel::HaloStats& h = halo_->stats();
+    out += "; this rank sent " + std::to_string(h.crossed) +
+           " particles to another rank after the first build (" +
+           std::to_string(h.springs_crossed) + " springs with them), owns " +
+           std::to_string(h.owned) + " and holds " + std::to_string(h.ghosts) + " ghosts";
+  }
+  return out;
 }
 
 }  // namespace wurster::dem

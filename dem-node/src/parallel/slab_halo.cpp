@@ -20,6 +20,9 @@ struct ParticleRecord {
   std::uint64_t id;
   double x[3], v[3], w[3], f[3], t[3], fw[3];
   double d, rho;
+  // The external force (a coupler's, DemSolver::set_external_forces) and its value at the
+  // end of the interval: a particle that migrates within a coupling step keeps its force.
+  double fe[3], fe_end[3];
 };
 struct PairRecord {
   std::uint64_t a, b;  // a < b: the spring is seen from a (dem_state.hpp)
@@ -207,6 +210,28 @@ DemState local_state(const DemState& old, std::vector<std::pair<ParticleRecord, 
   return st;
 }
 
+/// The external force of particle i (and its end value) into its record.
+void carry_external(const DemSolver& solver, std::size_t i, ParticleRecord& r) {
+  copy3(solver.external_forces()[i], r.fe);
+  if (!solver.external_forces_end().empty()) {
+    copy3(solver.external_forces_end()[i], r.fe_end);
+  }
+}
+
+/// After adopt (which clears them): each particle's external force again, from its record
+/// (`all` in local order, `ids` its ids).
+void restore_external(DemSolver& solver, const std::vector<std::uint64_t>& ids,
+                      const std::vector<std::pair<ParticleRecord, char>>& all, bool with_end) {
+  std::vector<double> fe(3 * all.size()), fe_end(with_end ? 3 * all.size() : 0);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    std::copy_n(all[i].first.fe, 3, fe.data() + 3 * i);
+    if (with_end) {
+      std::copy_n(all[i].first.fe_end, 3, fe_end.data() + 3 * i);
+    }
+  }
+  solver.set_external_forces(ids, fe, fe_end);
+}
+
 std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t id) {
   return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
 }
@@ -318,6 +343,9 @@ void SlabHalo::redistribute(DemSolver& solver) {
   const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
+  // External forces (and end values) to carry: a coupled run's (carry_external).
+  const bool external = !solver.external_forces().empty();
+  const bool external_end = !solver.external_forces_end().empty();
   balance(st, old_ghost);
   const auto p = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());
@@ -336,6 +364,9 @@ void SlabHalo::redistribute(DemSolver& solver) {
     const auto dest = static_cast<std::size_t>(owner(st.position[i][axis_]));
     Parcel& to = dest == me ? kept : out[dest];
     to.particles.push_back(record(st, i));
+    if (external) {
+      carry_external(solver, i, to.particles.back());
+    }
     if (dest != me) {
       const std::size_t before = to.pairs.size();
       springs_of(st.id[i], pool, by_id, to.pairs);
@@ -411,6 +442,9 @@ void SlabHalo::redistribute(DemSolver& solver) {
   std::vector<char> ghost;
   const DemState local = local_state(st, all, pool, kept.walls, ghost);
   solver.adopt(local, std::move(ghost));
+  if (external) {
+    restore_external(solver, local.id, all, external_end);
+  }
   for (std::size_t r = 0; r < p; ++r) {
     send_idx_[r].clear();
     recv_idx_[r].clear();

@@ -70,8 +70,8 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
     }
     h->set_host(host_name());
     h->set_pid(static_cast<std::int32_t>(getpid()));
-    h->set_rank(0);
-    h->set_rank_count(1);
+    h->set_rank(logic.rank());
+    h->set_rank_count(logic.rank_count());
     channel.send(std::move(hello));
 
     // Handshake: Welcome with the config, or an Error refusing us.
@@ -160,8 +160,9 @@ int serve(transport::NodeChannel& channel, NodeLogic& logic, const std::string& 
         try {
           const auto files = logic.checkpoint(req->checkpoint().directory());
           v1::Envelope reply;
+          auto* done = reply.mutable_checkpoint_done();  // set even with no file (a rank > 0)
           for (const auto& f : files) {
-            reply.mutable_checkpoint_done()->add_files(f);
+            done->add_files(f);
           }
           reply.set_step(req->step());
           reply.set_time(req->time());

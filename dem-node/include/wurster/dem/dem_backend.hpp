@@ -86,6 +86,7 @@ class NativeBackend final : public DemBackend {
   /// Neighbour-list builds per advance and listed pairs (to compare skin models).
   [[nodiscard]] std::string summary(std::uint64_t advances) const override;
   [[nodiscard]] const DemSolver& solver() const { return *solver_; }
+  [[nodiscard]] DemSolver& solver() { return *solver_; }
 
  private:
   std::unique_ptr<DemSolver> solver_;

@@ -64,3 +64,8 @@ gtest_discover_tests(dem_tests)
 add_executable(neighbour_build_bench bench/neighbour_build_bench.cpp)
 target_link_libraries(neighbour_build_bench PRIVATE wurster_dem_node wurster_runconfig
   wurster_warnings)
+
+# Benchmark (not a test): the cost of the DEM steps on a saved state, per phase and per
+# thread of the pair pass (dem-node/bench/run-step-bench.sh).
+add_executable(step_bench bench/step_bench.cpp)
+target_link_libraries(step_bench PRIVATE wurster_dem_node wurster_runconfig wurster_warnings)

@@ -1,4 +1,5 @@
 #include <omp.h>
+#include <time.h>
 
 #include <algorithm>
 #include <atomic>
@@ -62,6 +63,16 @@ class SpinBarrier {
   alignas(64) std::atomic<unsigned> arrived_{0};
   alignas(64) std::atomic<unsigned> phase_{0};
 };
+
+namespace {
+// CPU time of the calling thread, s (not the wall time: time the thread was preempted on a
+// loaded machine does not count).
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 bool DemSolver::halo_step(bool moved, bool first_thread, SpinBarrier& barrier) {
   // The first thread refreshes the ghosts and learns the decision of all ranks; the others
@@ -164,6 +175,9 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
   };
   std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
   SpinBarrier barrier;
+  if (pair_busy_.size() < tally.size()) {
+    pair_busy_.resize(tally.size(), 0.0);
+  }
   std::uint32_t next = k;
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
@@ -177,6 +191,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
     const bool timer = tid == 0;
     Clock::time_point c0, c1, c2;
     double t_pairs = 0.0, t_walls = 0.0, t_integrate = 0.0, t_fused = 0.0, t_wait = 0.0;
+    double t_busy = 0.0;
     if (timer) {
       c0 = Clock::now();
     }
@@ -184,9 +199,12 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       const bool last = evaluate_only || s + 1 == substeps;
       std::size_t contacts = 0;
       int moved = 0;
+      // Every thread's CPU time in the pass (pair_busy_seconds): two readings a step.
+      const double busy0 = thread_cpu_seconds();
       for (std::size_t blk = tid; blk < nb; blk += nth) {
         pair_pass<N, R>(blk, dt_history, contacts);
       }
+      t_busy += thread_cpu_seconds() - busy0;
       barrier.wait();
       if (timer) {
         c1 = Clock::now();
@@ -257,6 +275,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
         break;
       }
     }
+    pair_busy_[tid] += t_busy;
     if (timer) {
       phase_[kPairs] += t_pairs;
       phase_[kWalls] += t_walls;

@@ -220,6 +220,10 @@ class DemSolver {
   /// that thread runs as two sweeps with the clock read between them. A phase that ends at
   /// a barrier includes the wait for the slower thread.
   [[nodiscard]] std::vector<std::pair<std::string, double>> phase_seconds() const;
+  /// Cumulative CPU seconds each thread spent in its pair passes (without the wait at the
+  /// barrier after them), index = OpenMP thread number: their spread is the load imbalance
+  /// of the pair pass (dem-node/bench/step_bench.cpp).
+  [[nodiscard]] const std::vector<double>& pair_busy_seconds() const { return pair_busy_; }
 
   /// The complete state (dem_state.hpp): particles, forces of the last evaluation, springs
   /// of every contact. Its `step` is 0 (the caller's counter; save_bed_file sets it).
@@ -366,6 +370,7 @@ class DemSolver {
     kPhases
   };
   double phase_[kPhases] = {};
+  std::vector<double> pair_busy_;  // pair_busy_seconds()
   // Splits kFused into kWalls and kIntegrate as the sampled passes were split.
   void fold_fused_phases();
   // Per particle. External forces are allocated by the first set_external_forces.

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# DEM steps in the coupled coater (issue 14): the cost of DemSolver steps on the
+# circulating STREA-1 bed (47,515 pellets) of the coater benchmark's cache (bench/
+# coater_bench.py state makes it), by step_bench: phases, per-thread busy time of the pair
+# pass, listed and touching pairs, and a checksum of the final state.
+#
+#   dem-node/bench/run-step-bench.sh [STATE_DIR] [BUILD_DIR ...]
+#
+# STATE_DIR: a state-KEY folder of ${WURSTER_BENCH_CACHE:-$HOME/.cache/wurster-bench}
+# (default: the newest one with a checkpoint). BUILD_DIR: one or more build folders
+# (default: build) whose bin/step_bench runs, interleaved REPEATS times (default 3), THREADS
+# threads (default "1 2"), STEPS coupling steps of dem.substeps each (default 5). Equal
+# checksums: bitwise the same positions, velocities, spins and contact forces. With
+# INSTRUCTIONS=1 each build folder also runs once under perf stat (instructions, cycles,
+# cache misses; counted for all threads). SETS (env, space-separated KEY=VALUE): config
+# changes. The config is this tree's configs/strea1/run-02.yaml with the bed file of the
+# state's warm-up (make_solver needs it; the checkpoint then replaces the particles).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+CACHE="${WURSTER_BENCH_CACHE:-$HOME/.cache/wurster-bench}"
+STATE_DIR="${1:-}"
+if [[ -z "$STATE_DIR" ]]; then
+  STATE_DIR="$(ls -dt "$CACHE"/state-*/ 2>/dev/null | while read -r d; do
+    ls "$d"run/checkpoints/*/dem.state >/dev/null 2>&1 && { echo "${d%/}"; break; }; done || true)"
+fi
+[[ -n "$STATE_DIR" && -d "$STATE_DIR/run/checkpoints" ]] ||
+  { echo "run-step-bench: no circulating state (run bench/coater_bench.py state first)" >&2; exit 2; }
+shift || true
+BUILD_DIRS=("$@")
+[[ ${#BUILD_DIRS[@]} -gt 0 ]] || BUILD_DIRS=(build)
+CHECKPOINT="$(ls -d "$STATE_DIR"/run/checkpoints/*/ | sort | tail -1)dem.state"
+BED="$(sed -n 's/^ *bed_file: *{path: *\(.*\)}$/\1/p' "$STATE_DIR/warmup.yaml")"
+[[ -f "$BED" ]] || { echo "run-step-bench: the state's bed file '$BED' is missing" >&2; exit 2; }
+OUT="bench/results/step-bench"
+mkdir -p "$OUT"
+CFG="$OUT/config.yaml"
+printf 'extends: %s\ndem:\n  insertion:\n    model: bed_file\n    bed_file: {path: %s}\n' \
+  "$PWD/configs/strea1/run-02.yaml" "$BED" >"$CFG"
+set_args=()
+for kv in ${SETS:-}; do set_args+=(--set "$kv"); done
+echo "state: $CHECKPOINT; load: $(uptime | sed 's/.*load/load/')"
+export OMP_WAIT_POLICY=passive
+for rep in $(seq "${REPEATS:-3}"); do
+  for t in ${THREADS:-1 2}; do
+    for b in "${BUILD_DIRS[@]}"; do
+      echo "== $b, $t threads (repeat $rep; load $(cut -d' ' -f1 /proc/loadavg))"
+      "$b/bin/step_bench" "$CFG" "$CHECKPOINT" --steps "${STEPS:-5}" \
+        --set dem.threads="$t" "${set_args[@]}" 2>/dev/null
+    done
+  done
+done
+if [[ "${INSTRUCTIONS:-0}" == 1 ]]; then
+  for t in ${THREADS:-1 2}; do
+    for b in "${BUILD_DIRS[@]}"; do
+      echo "== $b, $t threads: perf stat"
+      perf stat -e instructions,cycles,cache-misses -x, -o "$OUT/perf.txt" \
+        "$b/bin/step_bench" "$CFG" "$CHECKPOINT" --steps "${STEPS:-5}" \
+        --set dem.threads="$t" "${set_args[@]}" 2>/dev/null | tail -1
+      cut -d, -f1,3 "$OUT/perf.txt" | grep -v '^#' | grep .
+    done
+  done
+fi

@@ -513,18 +513,40 @@ void DemSolver::list_pairs() {
   pair_rolling_ = std::move(roll);
 }
 
+std::vector<double> DemSolver::row_work() const {
+  // Per row: its listed pairs plus kTouchWeight for each of them touching now.
+  const std::size_t n = id_.size();
+  std::vector<double> work(n);
+  const auto sn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) num_threads(threads_) if (parallel_)
+  for (std::int64_t si = 0; si < sn; ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    std::uint32_t touching = 0;
+    for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+      const std::uint32_t j = pair_j_[p];
+      const double reach = 0.5 * (d_[i] + d_[j]);
+      touching += (x_[i] - x_[j]).squaredNorm() < reach * reach ? 1 : 0;
+    }
+    work[i] = static_cast<double>(row_start_[i + 1] - row_start_[i]) +
+              kTouchWeight * static_cast<double>(touching);
+  }
+  return work;
+}
+
 void DemSolver::assign_pair_blocks() {
   const std::size_t n = id_.size();
   // Row blocks of the threads, and which pairs go through out_ (see dem_solver.hpp).
   const std::size_t nb = parallel_ ? static_cast<std::size_t>(threads_) : 1;
-  // Blocks of about equal numbers of listed pairs rather than of rows: in a bed the rows
-  // differ (the floor layer is dense, the surface sparse) and the slowest block sets the
-  // step. Per-thread CPU times of the pair pass on the settled 48k cylinder bed were equal
-  // within 1 % this way (touching and apart pairs cost about the same: the loads of j's
-  // state dominate); 7 % apart with equal rows. Any block boundaries give the same result
-  // (see dem_solver.hpp), so this changes the speed only.
-  block_start_ = split_by_work(
-      n, nb, [&](std::size_t i) { return static_cast<double>(row_start_[i + 1] - row_start_[i]); });
+  // Blocks of about equal estimated work rather than equal rows or listed pairs: the work
+  // of a row is its listed pairs plus kTouchWeight for each of them touching at this build
+  // (a touching pair costs the law on top of the distance test). In the coupled coater the
+  // storage order runs up the vessel: with equal listed pairs the first thread got the
+  // dense bed, most of the touching pairs, and about 20 % more CPU time in the pass than the
+  // second (dem-node/bench/step_bench.cpp, docs/performance.md). In a settled bed, where
+  // the rows' touching shares are alike, this is the split by listed pairs. Any block
+  // boundaries give the same result (see dem_solver.hpp), so this changes the speed only.
+  const std::vector<double> work = nb > 1 ? row_work() : std::vector<double>{};
+  block_start_ = split_by_work(n, nb, [&](std::size_t i) { return work[i]; });
   std::vector<std::uint32_t> block_lo(n);  // first row of each particle's block
   for (std::size_t b = 0; b < nb; ++b) {
     for (std::uint32_t i = block_start_[b]; i < block_start_[b + 1]; ++i) {
@@ -558,6 +580,9 @@ void DemSolver::assign_pair_blocks() {
     }
   }
   out_.resize(out_start_[n]);
+  // Every pair of a new list may hold a carried (or restored) spring: the first evaluation
+  // resets those that do not touch.
+  pair_live_.assign(pair_j_.size(), 1);
   gf_.assign(n, Eigen::Vector3d::Zero());
   gt_.assign(n, Eigen::Vector3d::Zero());
 }

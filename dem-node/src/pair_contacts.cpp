@@ -24,12 +24,13 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   std::uint32_t apart[kBatch];
   // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
   // pairs across row ends (loops of a fixed length, no branch per row), in phases.
-  // A1: the distances; the touching pairs are packed into the batch arrays in order.
-  // A2: their square roots and normal terms, without branches (vectorised, and the
-  // roots of different pairs overlap in the pipeline). B: the velocity-dependent rest of
-  // the law. Each pair's operations are those of evaluate_contact, and what i gets is
-  // added to fc_[i] (zeroed first) in pair order, the sum a loop over i's row gives:
-  // the result is bitwise that of one loop over the pairs.
+  // A1: the distances; the touching pairs are packed into the batch arrays in order (most
+  // listed pairs do not touch: only what the test needs is computed for every pair).
+  // A2: the touching pairs' radii and effective masses, square roots and normal terms,
+  // without branches (vectorised, and the roots of different pairs overlap in the
+  // pipeline). B: the velocity-dependent rest of the law. Each pair's operations are those
+  // of evaluate_contact, and what i gets is added to fc_[i] (zeroed first) in pair order,
+  // the sum a loop over i's row gives: the result is bitwise that of one loop over the pairs.
   for (std::uint32_t i = block_start_[blk]; i < block_start_[blk + 1]; ++i) {
     fc_[i].setZero();
     tc_[i].setZero();
@@ -51,15 +52,7 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       bz[k] = dx.z();
       bd2[k] = dist2;
       breach[k] = reach;
-      bri[k] = ri;
-      brj[k] = rj;
-      // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
-      breff[k] = ri == rj ? 0.5 * ri : ri * rj / reach;
-      const double mi = m_[i], mj = m_[j];
-      bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
       bp[k] = p;
-      bi[k] = i;
-      bj[k] = j;
       apart[n_apart] = p;
       n_touch += touching ? 1 : 0;
       n_apart += touching ? 0 : 1;
@@ -67,7 +60,12 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
     for (std::uint32_t k = 0; k < n_apart; ++k) {
       // Not touching: the contact (if any) ended, its springs reset (docs/models/contact.md,
       // tangential model step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
+      // A pair not live has both at zero already (pair_live_).
       const std::uint32_t p = apart[k];
+      if (pair_live_[p] == 0) {
+        continue;
+      }
+      pair_live_[p] = 0;
       pair_shear_[p].setZero();
       if (epsd) {
         pair_rolling_[p].setZero();
@@ -76,6 +74,19 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       if (slot != kDirect) {
         out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       }
+    }
+    for (std::uint32_t k = 0; k < n_touch; ++k) {
+      const std::uint32_t p = bp[k];
+      const std::uint32_t i = pair_i_[p], j = pair_j_[p];
+      const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
+      bi[k] = i;
+      bj[k] = j;
+      bri[k] = ri;
+      brj[k] = rj;
+      // Equal partners (monodisperse beds): R* = R/2 and m* = m/2 without a division.
+      breff[k] = ri == rj ? 0.5 * ri : ri * rj / breach[k];
+      const double mi = m_[i], mj = m_[j];
+      bmeff[k] = mi == mj ? 0.5 * mi : mi * mj / (mi + mj);
     }
     for (std::uint32_t k = 0; k < n_touch; ++k) {
       const double dist = std::sqrt(bd2[k]);
@@ -112,6 +123,7 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
                                  epsd ? pair_rolling_[p] : no_rolling);
       fc_[i] += o.force;
       tc_[i] += o.torque_i;
+      pair_live_[p] = 1;
       const std::uint32_t slot = pair_slot_[p];
       if (slot == kDirect) {
         gf_[j] -= o.force;

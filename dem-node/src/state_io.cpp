@@ -137,6 +137,7 @@ void DemSolver::clear_particles() {
   }
   id_.clear();
   out_.clear();
+  pair_live_.clear();
   wall_cand_.clear();
   interpolate_ = false;
   max_diameter_ = 0.0;

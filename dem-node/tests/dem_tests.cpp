@@ -705,6 +705,54 @@ TEST(Dem, ResultsAreBitwiseIdenticalForOneAndManyThreads) {
   }
 }
 
+TEST(Dem, BlocksWeightedByTouchingPairsGiveTheResultsOfOneThread) {
+  // A block of 12 x 12 x 16 pellets: the lower 8 layers at 0.99 d (face neighbours touch),
+  // the upper 8 at 1.1 d (listed within the skin, apart). In storage order (z slowest) the
+  // rows have about the same listed pairs, but the lower ones all touch: the threads' row
+  // blocks (equal listed pairs plus kTouchWeight per touching pair) give the first thread
+  // fewer rows. Any blocks must give bitwise the result of one thread.
+  constexpr double d = 1.75e-3;
+  auto run = [](int threads) {
+    DemSettings s;
+    s.gravity = Vector3d::Zero();
+    s.particle_particle = {0.85, 0.38, 0.2};
+    s.law.models.rolling = wurster::dem::CdtRolling::kId;
+    s.threads = threads;
+    s.skin = 0.3 * d;
+    auto dem = std::make_unique<DemSolver>(s);
+    std::uint64_t id = 0;
+    double z = 0.0;
+    for (int k = 0; k < 16; ++k) {
+      const double h = k < 8 ? 0.99 * d : 1.1 * d;
+      for (int j = 0; j < 12; ++j) {
+        for (int i = 0; i < 12; ++i) {
+          dem->add_particle(id++, Vector3d(h * i, h * j, z), Vector3d(0.0, 0.0, -0.01 * (k % 3)), d,
+                            1500);
+        }
+      }
+      z += h;
+    }
+    dem->advance(1e-6, 200);
+    return dem;
+  };
+  const auto one = run(1);
+  const auto two = run(2);
+  const auto& blocks = two->pair_blocks();
+  ASSERT_EQ(blocks.size(), 3u);
+  // Equal listed pairs would cut near the middle (row 1152 of 2304); the touching half weighs
+  // 1 + kTouchWeight per pair, so the first block ends well inside it.
+  EXPECT_LT(blocks[1], 1152u * 2 / 3);
+  EXPECT_GT(one->particle_contacts(), 2000u);  // the lower half touches: the test checks something
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < one->size(); ++i) {
+    differ += one->positions()[i] != two->positions()[i] ||
+              one->velocities()[i] != two->velocities()[i] ||
+              one->angular_velocities()[i] != two->angular_velocities()[i] ||
+              one->contact_force(i) != two->contact_force(i);
+  }
+  EXPECT_EQ(differ, 0u);
+}
+
 namespace {
 
 /// A wall that forwards to another surface through the plain Surface interface: the

@@ -206,6 +206,8 @@ class DemSolver {
   /// The Verlet list as (id of i, id of j) in list order: rows by storage index i, each
   /// sorted by the storage index j > i.
   [[nodiscard]] std::vector<std::pair<std::uint64_t, std::uint64_t>> listed_pairs() const;
+  /// First rows of the pair pass's row blocks (one block per thread, then the row count).
+  [[nodiscard]] const std::vector<std::uint32_t>& pair_blocks() const { return block_start_; }
   /// Threads used by the force loop.
   [[nodiscard]] int threads() const { return threads_; }
   /// Settings in force.
@@ -274,6 +276,8 @@ class DemSolver {
   void list_fast_pairs(std::vector<char>& fast, std::vector<std::uint32_t>& extra_start,
                        std::vector<std::uint32_t>& extra_j) const;
   void assign_pair_blocks();
+  // The estimated work of each row in the pair pass (assign_pair_blocks).
+  [[nodiscard]] std::vector<double> row_work() const;
   void list_wall_candidates();
   // Per-particle skins: h_i from the velocities at this build (half_skin_).
   void choose_skins();
@@ -410,11 +414,20 @@ class DemSolver {
   std::vector<std::uint32_t> pair_j_;
   std::vector<Eigen::Vector3d> pair_shear_, pair_rolling_;
   std::vector<std::uint32_t> pair_slot_;  // kDirect or index in out_
+  // Per pair: 0 when its springs and its out_ entry (if any) are zero, as they are for a
+  // pair that did not touch at the last evaluation; 1 (touching then, or listed since the
+  // last build) when they may not be. The pair pass resets only live pairs that do not touch.
+  std::vector<char> pair_live_;
   std::vector<std::uint32_t> out_start_;  // per particle: its stored entries in out_
   std::vector<PairOut> out_;
   std::vector<Eigen::Vector3d> gf_, gt_;    // per particle: sum of what it gets as j
   std::vector<std::uint32_t> block_start_;  // row blocks of the pair pass, one per thread
-  std::vector<std::uint32_t> part_start_;   // particle ranges of the particle pass, one per thread
+  // Work of a touching listed pair in the pair pass, in units of one that does not touch
+  // (assign_pair_blocks). Set so that the two threads' CPU times in the pass are equal on
+  // the circulating coater bed (dem-node/bench/step_bench.cpp: 69.8 and 68.8 ns per
+  // particle-step with 6, 68.6 and 56.2 with 0; docs/performance.md).
+  static constexpr double kTouchWeight = 6.0;
+  std::vector<std::uint32_t> part_start_;  // particle ranges of the particle pass, one per thread
   // Walls each particle may touch until the next build: static walls within R + skin at
   // the build (it moves less than skin/2 in between), every moving wall. Each candidate
   // keeps up to kWallSlots contact histories, keyed by SurfaceContact::part, so a sphere

@@ -35,6 +35,7 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
     throw std::invalid_argument("sort interval must be >= 0");
   }
   threads_ = s_.threads > 0 ? s_.threads : omp_get_num_procs();
+  pair_busy_.assign(static_cast<std::size_t>(std::max(threads_, 1)), 0.0);
   if (!(s_.floor.amplitude >= 0.0) || (s_.floor.amplitude > 0.0 && !(s_.floor.frequency > 0.0))) {
     throw std::invalid_argument(
         "floor oscillation: amplitude must be >= 0 and, when > 0, "

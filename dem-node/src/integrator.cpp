@@ -160,6 +160,17 @@ void DemSolver::particle_pass(std::uint32_t begin, std::uint32_t end, double dt_
 }
 
 template <class N, class R>
+double DemSolver::pair_passes(std::size_t tid, std::size_t nth, double dt_history,
+                              std::size_t& contacts) {
+  // The pair passes of this thread's blocks; its CPU time in them (pair_busy_seconds).
+  const double t0 = thread_cpu_seconds();
+  for (std::size_t blk = tid; blk + 1 < block_start_.size(); blk += nth) {
+    pair_pass<N, R>(blk, dt_history, contacts);
+  }
+  return thread_cpu_seconds() - t0;
+}
+
+template <class N, class R>
 std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t substeps,
                                     bool evaluate_only) {
   // One parallel region for all the steps until the next list build: per step a barrier
@@ -175,9 +186,6 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
   };
   std::vector<Tally> tally(static_cast<std::size_t>(std::max(threads_, 1)));
   SpinBarrier barrier;
-  if (pair_busy_.size() < tally.size()) {
-    pair_busy_.resize(tally.size(), 0.0);
-  }
   std::uint32_t next = k;
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
@@ -199,12 +207,7 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
       const bool last = evaluate_only || s + 1 == substeps;
       std::size_t contacts = 0;
       int moved = 0;
-      // Every thread's CPU time in the pass (pair_busy_seconds): two readings a step.
-      const double busy0 = thread_cpu_seconds();
-      for (std::size_t blk = tid; blk < nb; blk += nth) {
-        pair_pass<N, R>(blk, dt_history, contacts);
-      }
-      t_busy += thread_cpu_seconds() - busy0;
+      t_busy += pair_passes<N, R>(tid, nth, dt_history, contacts);
       barrier.wait();
       if (timer) {
         c1 = Clock::now();

@@ -5,6 +5,28 @@
 
 namespace wurster::dem {
 
+// Pairs listed but not touching: the contact (if any) ended, its springs reset
+// (docs/models/contact.md, tangential model step 5); it adds nothing (a stored zero for a
+// mixed j, an exact no-op). A pair not live has both at zero already (pair_live_).
+[[gnu::always_inline]] inline void DemSolver::end_contacts(const std::uint32_t* apart,
+                                                           std::uint32_t count, bool rolling) {
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const std::uint32_t p = apart[k];
+    if (pair_live_[p] == 0) {
+      continue;
+    }
+    pair_live_[p] = 0;
+    pair_shear_[p].setZero();
+    if (rolling) {
+      pair_rolling_[p].setZero();
+    }
+    const std::uint32_t slot = pair_slot_[p];
+    if (slot != kDirect) {
+      out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    }
+  }
+}
+
 template <class N, class R>
 void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& contacts) {
   const bool damped = is_damped(s_.law.models.damping);
@@ -57,24 +79,7 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
       n_touch += touching ? 1 : 0;
       n_apart += touching ? 0 : 1;
     }
-    for (std::uint32_t k = 0; k < n_apart; ++k) {
-      // Not touching: the contact (if any) ended, its springs reset (docs/models/contact.md,
-      // tangential model step 5); it adds nothing (a stored zero for a mixed j, an exact no-op).
-      // A pair not live has both at zero already (pair_live_).
-      const std::uint32_t p = apart[k];
-      if (pair_live_[p] == 0) {
-        continue;
-      }
-      pair_live_[p] = 0;
-      pair_shear_[p].setZero();
-      if (epsd) {
-        pair_rolling_[p].setZero();
-      }
-      const std::uint32_t slot = pair_slot_[p];
-      if (slot != kDirect) {
-        out_[slot] = PairOut{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-      }
-    }
+    end_contacts(apart, n_apart, epsd);
     for (std::uint32_t k = 0; k < n_touch; ++k) {
       const std::uint32_t p = bp[k];
       const std::uint32_t i = pair_i_[p], j = pair_j_[p];

@@ -295,6 +295,12 @@ class DemSolver {
   // N, R: the normal and rolling sub-model types (contact_model_list.hpp).
   template <class N, class R>
   void pair_pass(std::size_t blk, double dt_history, std::size_t& contacts);
+  // The pair passes of thread tid of nth (blocks tid, tid + nth, ...); returns its CPU
+  // seconds in them.
+  template <class N, class R>
+  double pair_passes(std::size_t tid, std::size_t nth, double dt_history, std::size_t& contacts);
+  // pair_pass: the springs (and out_ entries) of the listed pairs apart[0, count) reset.
+  void end_contacts(const std::uint32_t* apart, std::uint32_t count, bool rolling);
   template <class N, class R>
   void wall_pass(std::uint32_t begin, std::uint32_t end, double dt_history,
                  std::vector<geometry::SurfaceContact>& hits);

@@ -97,3 +97,8 @@ target_link_libraries(neighbour_build_bench PRIVATE wurster_dem_node wurster_run
 # dem-node/bench/run-coater-liggghts.sh's LIGGGHTS input.
 add_executable(liggghts_input bench/liggghts_input_main.cpp)
 target_link_libraries(liggghts_input PRIVATE wurster_dem_node wurster_runconfig wurster_warnings)
+
+# Benchmark (not a test): the cost of the DEM steps on a saved state, per phase and per
+# thread of the pair pass (dem-node/bench/run-step-bench.sh).
+add_executable(step_bench bench/step_bench.cpp)
+target_link_libraries(step_bench PRIVATE wurster_dem_node wurster_runconfig wurster_warnings)

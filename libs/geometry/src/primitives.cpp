@@ -430,22 +430,22 @@ std::vector<Vector2d> tube_profile(const std::string& name, double ri, double w,
 
 }  // namespace
 
-Annulus::Annulus(std::string name, const Vector3d& center, const Vector3d& axis,
+Annulus::Annulus(const std::string& name, const Vector3d& center, const Vector3d& axis,
                  double inner_radius, double outer_radius)
     : RevolvedProfile(name, frame(center, axis),
                       annulus_profile(name, inner_radius, outer_radius)) {}
 
-Cylinder::Cylinder(std::string name, const Vector3d& base_center, const Vector3d& axis,
+Cylinder::Cylinder(const std::string& name, const Vector3d& base_center, const Vector3d& axis,
                    double radius, double height, bool bottom_cap, bool top_cap)
     : RevolvedProfile(name, frame(base_center, axis),
                       cylinder_profile(name, radius, height, bottom_cap, top_cap)) {}
 
-ConeFrustum::ConeFrustum(std::string name, const Vector3d& base_center, const Vector3d& axis,
+ConeFrustum::ConeFrustum(const std::string& name, const Vector3d& base_center, const Vector3d& axis,
                          double r0, double r1, double height)
     : RevolvedProfile(name, frame(base_center, axis), cone_profile(name, r0, r1, height)) {}
 
-Tube::Tube(std::string name, const Vector3d& base_center, const Vector3d& axis, double inner_radius,
-           double thickness, double height)
+Tube::Tube(const std::string& name, const Vector3d& base_center, const Vector3d& axis,
+           double inner_radius, double thickness, double height)
     : RevolvedProfile(name, frame(base_center, axis),
                       tube_profile(name, inner_radius, thickness, height), true, true) {}
 

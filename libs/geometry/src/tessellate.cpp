@@ -67,8 +67,8 @@ std::vector<std::vector<Triangle>> tessellate_segments(const RevolvedProfile& pr
   };
   std::vector<std::vector<Triangle>> out;
   for (std::size_t seg = 0; seg < profile.segment_count(); ++seg) {
-    const Vector2d a = pts[seg];
-    const Vector2d b = pts[(seg + 1) % pts.size()];
+    const Vector2d& a = pts[seg];
+    const Vector2d& b = pts[(seg + 1) % pts.size()];
     const double len = (b - a).norm();
     const int rows =
         o.max_edge > 0.0 ? std::max(1, static_cast<int>(std::ceil(len / o.max_edge))) : 1;
@@ -80,7 +80,7 @@ std::vector<std::vector<Triangle>> tessellate_segments(const RevolvedProfile& pr
       return a + (b - a) * (static_cast<double>(k) / rows);
     };
     std::vector<Triangle> tris;
-    tris.reserve(static_cast<std::size_t>(2 * rows * n));
+    tris.reserve(2 * static_cast<std::size_t>(rows) * static_cast<std::size_t>(n));
     for (int k = 0; k < rows; ++k) {
       const Vector2d p0 = at(k);
       const Vector2d p1 = at(k + 1);

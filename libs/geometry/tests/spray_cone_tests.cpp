@@ -31,7 +31,7 @@ wg::SprayCone upright() {
 
 TEST(SprayCone, PointsOnTheAxis) {
   const auto c = upright();
-  const Vector3d a = c.apex();
+  const Vector3d& a = c.apex();
   EXPECT_TRUE(c.contains(a));  // the apex belongs to the (closed) cone
   EXPECT_TRUE(c.contains(a + Vector3d(0, 0, 0.001)));
   EXPECT_TRUE(c.contains(a + Vector3d(0, 0, 0.045)));  // the base disc
@@ -45,7 +45,7 @@ TEST(SprayCone, PointsOnTheAxis) {
 
 TEST(SprayCone, PointsOnAndBesideTheSurface) {
   const auto c = upright();
-  const Vector3d a = c.apex();
+  const Vector3d& a = c.apex();
   for (const double z : {0.005, 0.02, 0.044}) {
     const double r = z / std::sqrt(3.0);  // z tan 30 deg
     EXPECT_NEAR(c.radius_at(z), r, kTol);
@@ -65,7 +65,7 @@ TEST(SprayCone, PointsOnAndBesideTheSurface) {
 
 TEST(SprayCone, MarginMovesTheSurfaceAlongItsNormal) {
   const auto c = upright();
-  const Vector3d a = c.apex();
+  const Vector3d& a = c.apex();
   const double m = 0.002;
   // At height z the grown surface lies m / cos(theta) further out.
   const double z = 0.03;
@@ -110,7 +110,7 @@ TEST(SprayCone, SolidAngles) {
 
 TEST(SprayCone, EntranceDistance) {
   const auto c = upright();
-  const Vector3d a = c.apex();
+  const Vector3d& a = c.apex();
   // Moving sideways at height 30 mm from 30 mm off the axis to the axis: the centre enters
   // at r = 30 / sqrt(3) mm, at a distance 30 mm / cos(30 deg) = 60 / sqrt(3) mm from the apex.
   const Vector3d from = a + Vector3d(0.03, 0, 0.03);

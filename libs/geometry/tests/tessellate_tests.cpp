@@ -88,6 +88,7 @@ TEST(Tessellate, Strea1PartsNamedAsTheProfile) {
   const wg::Strea1Params p;
   const auto parts = wg::tessellate_vessel(p, {});
   std::vector<std::string> names;
+  names.reserve(parts.size());
   for (const auto& part : parts) names.push_back(part.name);
   EXPECT_EQ(names, (std::vector<std::string>{"base", "bowl", "connection", "cone", "chamber", "top",
                                              "wurster_tube"}));

@@ -157,7 +157,7 @@ class RevolvedProfile : public RigidSurface {
 class Annulus final : public RevolvedProfile {
  public:
   /// Ring (disk if inner_radius = 0), m.
-  Annulus(std::string name, const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
+  Annulus(const std::string& name, const Eigen::Vector3d& center, const Eigen::Vector3d& axis,
           double inner_radius, double outer_radius);
 };
 
@@ -166,7 +166,7 @@ class Annulus final : public RevolvedProfile {
 class Cylinder final : public RevolvedProfile {
  public:
   /// Cylinder of `radius` and `height`, m.
-  Cylinder(std::string name, const Eigen::Vector3d& base_center, const Eigen::Vector3d& axis,
+  Cylinder(const std::string& name, const Eigen::Vector3d& base_center, const Eigen::Vector3d& axis,
            double radius, double height, bool bottom_cap = false, bool top_cap = false);
 };
 
@@ -175,8 +175,8 @@ class Cylinder final : public RevolvedProfile {
 class ConeFrustum final : public RevolvedProfile {
  public:
   /// Frustum from radius r0 (base) to r1 (top), m.
-  ConeFrustum(std::string name, const Eigen::Vector3d& base_center, const Eigen::Vector3d& axis,
-              double r0, double r1, double height);
+  ConeFrustum(const std::string& name, const Eigen::Vector3d& base_center,
+              const Eigen::Vector3d& axis, double r0, double r1, double height);
 };
 
 /// Thin-walled tube: a solid ring wall inner_radius <= r <= inner_radius + thickness,
@@ -185,7 +185,7 @@ class ConeFrustum final : public RevolvedProfile {
 class Tube final : public RevolvedProfile {
  public:
   /// Tube wall, m.
-  Tube(std::string name, const Eigen::Vector3d& base_center, const Eigen::Vector3d& axis,
+  Tube(const std::string& name, const Eigen::Vector3d& base_center, const Eigen::Vector3d& axis,
        double inner_radius, double thickness, double height);
 };
 

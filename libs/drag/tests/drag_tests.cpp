@@ -4,8 +4,9 @@
 // are used where the library evaluates an algebraically identical rearrangement.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <map>
@@ -365,9 +366,9 @@ TEST(Registry, BatchIsBitwiseThePerStateEvaluation) {
     for (std::size_t i = 0; i < in.size(); ++i) {
       const auto one = law->evaluate(in[i]);
       // Bitwise: the same operations on the same values (== would also take -0 for +0).
-      EXPECT_EQ(std::memcmp(&one.beta, &out[i].beta, sizeof(double)), 0)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(one.beta), std::bit_cast<std::uint64_t>(out[i].beta))
           << name << " state " << i << ": " << one.beta << " vs " << out[i].beta;
-      EXPECT_EQ(std::memcmp(&one.k_p, &out[i].k_p, sizeof(double)), 0)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(one.k_p), std::bit_cast<std::uint64_t>(out[i].k_p))
           << name << " state " << i << ": " << one.k_p << " vs " << out[i].k_p;
     }
   }

@@ -307,8 +307,10 @@ void write_svg(const std::filesystem::path& path, const Options& o, const std::v
   const double xhi = o.eps_max;
   for (std::size_t p = 0; p < n_panels; ++p) {
     const double slip = o.slips[p];
-    const double ox = static_cast<double>(p % cols) * cell_w + ml;
-    const double oy = title_h + static_cast<double>(p / cols) * cell_h + mt;
+    const std::size_t col = p % cols;  // panels fill the grid row by row
+    const std::size_t row = p / cols;
+    const double ox = static_cast<double>(col) * cell_w + ml;
+    const double oy = title_h + static_cast<double>(row) * cell_h + mt;
     double bmin = std::numeric_limits<double>::infinity();
     double bmax = 0.0;
     for (const auto& r : rows) {
@@ -457,9 +459,7 @@ int run(const Options& o, const wd::DragRegistry& registry) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int drag_main(int argc, char** argv) {
   wd::DragRegistry registry;
   wd::register_builtin_drag_laws(registry);
   CLI::App app{
@@ -483,9 +483,15 @@ int main(int argc, char** argv) {
     std::cerr << "wurster-drag: " << e.what() << "\nsee 'wurster-drag --help' for the options\n";
     return 2;
   }
+  return run(options, registry);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
   try {
-    return run(options, registry);
-  } catch (const std::exception& e) {
+    return drag_main(argc, argv);
+  } catch (const std::exception& e) {  // setting up the registry or the command line, or the run
     std::cerr << "wurster-drag: " << e.what() << '\n';
     return 1;
   }

@@ -3,8 +3,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 #include <fstream>
 #include <limits>
 
@@ -59,7 +60,7 @@ TEST_F(CheckpointTest, StateFileRoundTripIsBitExact) {
   ASSERT_EQ(y.size(), x.size());
   for (std::size_t i = 0; i < x.size(); ++i) {
     EXPECT_EQ(std::signbit(y[i]), std::signbit(x[i]));
-    EXPECT_EQ(std::memcmp(&y[i], &x[i], sizeof(double)), 0) << i;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(y[i]), std::bit_cast<std::uint64_t>(x[i])) << i;
   }
   EXPECT_EQ(r.u64("ids"), ids);
   EXPECT_EQ(r.scalar("t"), 2.5);

@@ -72,9 +72,9 @@ void fill(DemSolver& dem, int dense, int cloud, double spread) {
 PairList built(int threads, SkinModel model, int dense, int cloud, double spread) {
   DemSolver dem(settings(threads, model));
   fill(dem, dense, cloud, spread);
-  dem.advance(1e-5, 1);      // sets the step for the skins: h_i from |v_i| 100 x 1e-5 s
-  dem.rebuild_neighbours();  // the list of the present positions
-  const PairList list = dem.listed_pairs();
+  dem.advance(1e-5, 1);                // sets the step for the skins: h_i from |v_i| 100 x 1e-5 s
+  dem.rebuild_neighbours();            // the list of the present positions
+  PairList list = dem.listed_pairs();  // not const: returned by move
   EXPECT_EQ(list, brute_force(dem)) << threads << " threads, " << dense << " + " << cloud
                                     << " spheres, spread " << spread << " m";
   return list;

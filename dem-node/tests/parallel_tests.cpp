@@ -141,6 +141,7 @@ Ranked run_ranked(int ranks) {
   Ranked out;
   std::vector<par::HaloStats> stats(static_cast<std::size_t>(ranks));
   std::vector<std::thread> threads;
+  threads.reserve(static_cast<std::size_t>(ranks));
   for (int r = 0; r < ranks; ++r) {
     threads.emplace_back([&, r] {
       ThreadCommunicator comm(g, r);

@@ -131,7 +131,7 @@ const std::map<std::string, std::vector<NuPoint>>& correlation_regressions() {
 }
 
 fs::path case_dir(const std::string& name) {
-  const fs::path dir =
+  fs::path dir =  // not const: returned by move
       fs::temp_directory_path() / ("drying_node_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);

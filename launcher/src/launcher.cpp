@@ -174,6 +174,7 @@ pid_t spawn(const std::vector<std::string>& argv, const fs::path& log,
     // a user's own setting wins.
     setenv("OMP_WAIT_POLICY", "passive", 0);
     std::vector<char*> args;
+    args.reserve(argv.size() + 1);
     for (const auto& a : argv) {
       args.push_back(const_cast<char*>(a.c_str()));
     }

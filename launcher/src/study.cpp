@@ -231,7 +231,7 @@ class Parser {
 
   // A run, bed or study name: one folder name under the output folder.
   std::string file_name(const YAML::Node& n, const std::string& key) const {
-    const std::string v = string(n, key);
+    std::string v = string(n, key);  // not const: returned by move
     const bool ok =
         !v.empty() && v.size() <= 100 && v != "." && v != ".." &&
         std::all_of(v.begin(), v.end(), [](char c) {

@@ -102,6 +102,7 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log, con
       _exit(127);
     }
     std::vector<char*> args;
+    args.reserve(argv.size() + 1);
     for (const auto& a : argv) {
       args.push_back(const_cast<char*>(a.c_str()));
     }

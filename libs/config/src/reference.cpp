@@ -47,6 +47,7 @@ std::string markdown_cell(const std::string& text, bool code) {
 void print_text(std::ostream& os, const std::vector<Row>& rows) {
   const std::vector<std::string> heads = {"KEY", "TYPE", "UNIT", "DEFAULT", "ALLOWED"};
   std::vector<std::size_t> width;
+  width.reserve(heads.size());
   for (const auto& h : heads) width.push_back(h.size());
   auto cells = [](const Row& r) {
     return std::vector<std::string>{r.path, r.type, r.unit.empty() ? "-" : r.unit, r.def,

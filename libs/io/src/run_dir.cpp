@@ -121,7 +121,7 @@ std::vector<std::string> repair_run_dir(const fs::path& dir) {
                   " is still going (a process holds its .wurster-run); nothing was changed");
   }
   // Listed first: the reader index (*.xdmf.h5) each rebuild writes is not a run file.
-  const auto cleared = marked_run_files(dir);
+  auto cleared = marked_run_files(dir);  // not const: returned by move
   for (const auto& p : cleared) {
     clear_write_flags(p);
     rebuild_reader_index(p);  // the killed writer left no index for ParaView and meshio

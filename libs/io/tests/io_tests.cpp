@@ -1270,10 +1270,12 @@ TEST(GridWriter, XdmfDescribesHexahedraWithCellDataPerFrame) {
   const auto corner = [](std::uint64_t i, std::uint64_t j, std::uint64_t k) {
     return i + 6 * (j + 5 * k);
   };
-  EXPECT_EQ(std::vector<std::uint64_t>(hexahedra.begin() + 8 * 49, hexahedra.begin() + 8 * 50),
-            (std::vector<std::uint64_t>{corner(4, 1, 2), corner(5, 1, 2), corner(5, 2, 2),
-                                        corner(4, 2, 2), corner(4, 1, 3), corner(5, 1, 3),
-                                        corner(5, 2, 3), corner(4, 2, 3)}));
+  const std::ptrdiff_t cell = 49;
+  EXPECT_EQ(
+      std::vector<std::uint64_t>(hexahedra.begin() + 8 * cell, hexahedra.begin() + 8 * (cell + 1)),
+      (std::vector<std::uint64_t>{corner(4, 1, 2), corner(5, 1, 2), corner(5, 2, 2),
+                                  corner(4, 2, 2), corner(4, 1, 3), corner(5, 1, 3),
+                                  corner(5, 2, 3), corner(4, 2, 3)}));
   EXPECT_EQ(read_rows<std::uint8_t>(x, "/mesh/blocked", H5T_NATIVE_UINT8), some_blocked());
   const auto fields = gas_fields();
   for (std::uint64_t t = 0; t < 3; ++t) {

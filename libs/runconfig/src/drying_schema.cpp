@@ -13,6 +13,7 @@ namespace {
 
 std::vector<std::string> names_of(const std::vector<drying::ModelInfo>& infos) {
   std::vector<std::string> names;
+  names.reserve(infos.size());
   for (const auto& i : infos) {
     names.push_back(i.name);
   }

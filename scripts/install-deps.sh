@@ -17,7 +17,7 @@ PKGS=(
   libgtest-dev                      # tests
   libopenmpi-dev openmpi-bin        # dem-node over MPI ranks (mpi.h for dem-node/src/parallel; mpirun for integration.dem_ranks)
   clang-format-14                   # test style.clang_format (scripts/check-format.sh)
-  clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy; not yet a CI step)
+  clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy), a step of .ci/run
   universal-ctags                   # test style.sizes: function extents (scripts/check-sizes.py)
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)

@@ -26,7 +26,6 @@ without a reason, and on an entry that is no longer over its limit (remove it th
 Exit status: 0 clean, 1 violations, 2 set-up error (ctags missing, bad exception list).
 """
 
-import argparse
 import json
 import os
 import shutil
@@ -34,29 +33,15 @@ import subprocess
 import sys
 import tempfile
 
+from tree_check import SetupError, main, sources
+
 # libs/exchange: the coupler's exchange kernels, moved out of coupler/ (the rules moved with
 # them).
 DIRS = ("coupler", "cfd-node", "dem-node", "drying-node", os.path.join("libs", "exchange"))
 SKIP = ("tests", "bench")  # folders inside DIRS the rules leave aside
-EXTENSIONS = (".cpp", ".cc", ".hpp", ".h")
 MAX_FILE_LINES = 800
 MAX_FUNCTION_LINES = 120
 EXCEPTIONS = os.path.join("scripts", "size-exceptions.txt")
-
-
-class SetupError(Exception):
-    pass
-
-
-def sources(root):
-    out = []
-    for d in DIRS:
-        for dirpath, dirnames, filenames in os.walk(os.path.join(root, d)):
-            dirnames[:] = sorted(n for n in dirnames if n not in SKIP)
-            for name in sorted(filenames):
-                if name.endswith(EXTENSIONS):
-                    out.append(os.path.relpath(os.path.join(dirpath, name), root))
-    return out
 
 
 def find_ctags():
@@ -114,7 +99,7 @@ def read_exceptions(path):
 
 def check(root, out=sys.stdout):
     ctags = find_ctags()
-    files = sources(root)
+    files = sources(root, DIRS, SKIP)
     exceptions = read_exceptions(os.path.join(root, EXCEPTIONS))
     over = {}  # key -> message
     for path in files:
@@ -198,17 +183,5 @@ def self_test():
     return 0
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    ap.add_argument("--self-test", action="store_true")
-    args = ap.parse_args()
-    try:
-        return self_test() if args.self_test else check(args.root)
-    except SetupError as e:
-        print(f"check-sizes: {e}", file=sys.stderr)
-        return 2
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main("check-sizes", __doc__, check, self_test))

@@ -21,15 +21,15 @@ Allowed, each with its reason:
 Exit status: 0 clean, 1 a forbidden literal found, 2 set-up error (a table not found).
 """
 
-import argparse
 import os
 import re
 import sys
 import tempfile
 
+from tree_check import SetupError, main, sources
+
 SCANNED = ("coupler", os.path.join("libs", "exchange"))
 SKIP = ("tests",)
-EXTENSIONS = (".cpp", ".cc", ".hpp", ".h")
 ALLOWED = {"drying.enabled", "dem.substeps"}
 TABLES = (
     (os.path.join("libs", "cfd_backends", "include", "wurster", "cfd", "backend_table.hpp"),
@@ -39,10 +39,6 @@ TABLES = (
 )
 KEY = re.compile(r'"((?:cfd|dem|drying)\.[A-Za-z0-9_.]*)"')
 LITERAL = re.compile(r'"([A-Za-z0-9_]+)"')
-
-
-class SetupError(Exception):
-    pass
 
 
 def registered_names(root):
@@ -57,15 +53,6 @@ def registered_names(root):
             raise SetupError(f"no {info}{{\"name\", ...}} entry found in {rel}")
         names.update(found)
     return names
-
-
-def sources(root):
-    for d in SCANNED:
-        for dirpath, dirnames, filenames in os.walk(os.path.join(root, d)):
-            dirnames[:] = sorted(n for n in dirnames if n not in SKIP)
-            for name in sorted(filenames):
-                if name.endswith(EXTENSIONS):
-                    yield os.path.join(dirpath, name)
 
 
 def strip_comments(line, in_block):
@@ -92,11 +79,10 @@ def strip_comments(line, in_block):
 def check(root, out=sys.stdout):
     names = registered_names(root)
     bad = 0
-    files = list(sources(root))
-    for path in files:
-        rel = os.path.relpath(path, root)
+    files = sources(root, SCANNED, SKIP)
+    for rel in files:
         in_block = False
-        for no, raw in enumerate(open(path, encoding="utf-8"), 1):
+        for no, raw in enumerate(open(os.path.join(root, rel), encoding="utf-8"), 1):
             code, in_block = strip_comments(raw, in_block)
             for key in KEY.findall(code):
                 if key not in ALLOWED:
@@ -159,19 +145,5 @@ def self_test():
     return 0
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--root", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    ap.add_argument("--self-test", action="store_true")
-    args = ap.parse_args()
-    if args.self_test:
-        return self_test()
-    try:
-        return check(args.root)
-    except SetupError as e:
-        print(f"check-solver-keys: {e}")
-        return 2
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main("check-solver-keys", __doc__, check, self_test))

@@ -72,14 +72,10 @@ set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 repo="$(cd "$here/../.." && pwd)"
-build="${1:-$here/../../build}"
-build="$(cd "$build" && pwd)"
-dem="$build/bin/dem-node"
+# shellcheck source=liggghts-common.sh
+source "$here/liggghts-common.sh"
+lg_setup "${1:-$here/../../build}" wurster
 wurster="$build/bin/wurster"
-liggghts="${LIGGGHTS:-$(command -v liggghts || true)}"
-[[ -x "$dem" && -x "$wurster" ]] || { echo "no dem-node/wurster in $build/bin (cmake --build $build --target dem-node wurster)" >&2; exit 2; }
-[[ -n "$liggghts" ]] || { echo "liggghts not found (Debian: apt-get install -y liggghts openmpi-bin)" >&2; exit 2; }
-[[ -x /usr/bin/time ]] || { echo "/usr/bin/time missing (apt-get install -y time)" >&2; exit 2; }
 
 WINDOWS="${WINDOWS:-settled pour}"
 CORES="${CORES:-1 2}"
@@ -104,28 +100,10 @@ PY="${PY:-/usr/bin/python3}"
 "$PY" -c "import h5py, numpy" 2>/dev/null || { echo "$PY has no h5py/numpy (set PY)" >&2; exit 2; }
 for w in $WINDOWS; do [[ $w == settled || $w == pour ]] || { echo "unknown window '$w' (WINDOWS: settled pour)" >&2; exit 2; }; done
 
-mpirun_cmd=()
-if command -v mpirun >/dev/null; then
-  mpirun_cmd=(mpirun --oversubscribe --bind-to none --mca mpi_yield_when_idle 1 -x OMP_NUM_THREADS)
-  [[ "$(id -u)" == 0 ]] && mpirun_cmd+=(--allow-run-as-root)
-fi
-
-stamp="$(date -u +%Y%m%dT%H%M%SZ)"
-work="$OUT/work-$stamp"
-mkdir -p "$work" "$CACHE"
-csv="$OUT/coater_liggghts-$stamp.csv"
+lg_workdir "$OUT" coater_liggghts
+mkdir -p "$CACHE"
 echo "window,code,particles,cores,repeat,skin_m,mesh_edge_m,warm_steps,timed_steps,timed_wall_s,particle_steps_per_s,contacts_pp,peak_rss_kB,rss_per_particle_B,load1,cpu_s_whole_run,particle_steps_per_cpu_s_whole_run" > "$csv"
 phys="$work/physics.txt"
-
-load1() { cut -d' ' -f1 /proc/loadavg; }
-rss_of() { awk -F': ' '/Maximum resident set size/{print $2}' "$1"; }
-# User + system CPU seconds of the whole process (start-up, untimed and timed steps; all
-# threads, or all ranks under mpirun) and particle-steps per CPU second over it: far less
-# disturbed by other users of a loaded machine than the wall time.
-cpu_cols() {
-  awk -F': ' -v n="$2" -v steps="$3" '/User time/{u=$2} /System time/{s=$2}
-    END{printf "%.2f,%.0f", u+s, n*steps/(u+s)}' "$1"
-}
 
 # The dem-node keys of the case (configs/strea1/base.yaml's dem.* without the gas); the
 # insertion and the run block are added per use.
@@ -266,15 +244,13 @@ run_wurster() {
     { echo "dem-node failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
   local np
   np=$("$PY" -c "import h5py; print(int(h5py.File('$dir/particles.h5','r')['frames/count'][-1]))")
-  # Interval lines after the first (untimed) one are the timed window ("... R particle-steps/s").
-  local row
+  # The interval lines after the first (untimed) one are the timed window.
+  local row wall last_c
+  read -r wall last_c < <(dem_window "$log" "$np" "$WARM")
   row=$(awk -v win="$win" -v n="$np" -v warm="$WARM" -v timed="$TIMED" -v rss="$(rss_of "$log.time")" -v l="$l" \
-      -v cores="$cores" -v rep="$rep" -v skin="$WURSTER_SKIN" '
-    /particle-steps\/s/ && /t = / { k++; if (k == 1) next;
-      for (f = 1; f <= NF; f++) { if ($f == "contacts") c = $(f+1); if ($f ~ /^particle-steps\/s,?$/) r = $(f-1) }
-      sub(",", "", c); wall += n*warm / r; last_c = c }
-    END { printf "%s,wurster,%d,%d,%d,%s,analytic,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, n, cores, rep, skin,
-      warm, timed, wall, n*timed/wall, last_c/n, rss, rss*1024/n, l }' "$log")
+      -v cores="$cores" -v rep="$rep" -v skin="$WURSTER_SKIN" -v wall="$wall" -v last_c="$last_c" '
+    BEGIN { printf "%s,wurster,%d,%d,%d,%s,analytic,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, n, cores, rep, skin,
+      warm, timed, wall, n*timed/wall, last_c/n, rss, rss*1024/n, l }')
   row="$row,$(cpu_cols "$log.time" "$np" "$((WARM + TIMED))")"
   echo "$row" >> "$csv"
   physics "$win wurster c$cores r$rep" h5 "$dir/particles.h5" "$(cut -d, -f12 <<<"$row")" >> "$phys"
@@ -287,19 +263,17 @@ run_liggghts() {
   local win=$1 cores=$2 rep=$3 skin=$4 e=$5
   local log="$work/coater-$win-liggghts-c$cores-s$skin-e$e-r$rep.log" final="$work/final-$win-c$cores-r$rep.dump"
   local l=$(load1)
-  local cmd=("$liggghts")
-  [[ ${#mpirun_cmd[@]} -gt 0 ]] && cmd=("${mpirun_cmd[@]}" -np "$cores" "$liggghts")
-  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${cmd[@]}" -in "$here/liggghts/coater.in" \
+  liggghts_cmd "$cores"
+  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${LG_CMD[@]}" -in "$here/liggghts/coater.in" \
      -log none -nocite -var skin "$skin" -var data "$win.data" -var stl "$(stl_dir "$e")" \
      -var warm "$WARM" -var timed "$TIMED" -var final "$final" > "$log" 2>&1) ||
     { echo "LIGGGHTS failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
-  local row
+  local row t steps atoms c
+  read -r t steps atoms c < <(liggghts_loop "$log")
   row=$(awk -v win="$win" -v rss="$(rss_of "$log.time")" -v l="$l" -v cores="$cores" -v rep="$rep" -v skin="$skin" \
-      -v e="$e" -v warm="$WARM" -v timed="$TIMED" '
-    /^Loop time of/ { t = $4; steps = $9; atoms = $12 }
-    $1 ~ /^[0-9]+$/ && NF == 4 { c = $4 }
-    END { printf "%s,liggghts,%d,%d,%d,%s,%s,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, atoms, cores, rep, skin, e,
-      warm, timed, t, atoms*steps/t, c/atoms, rss, rss*1024/atoms, l }' "$log")
+      -v e="$e" -v warm="$WARM" -v timed="$TIMED" -v t="$t" -v steps="$steps" -v atoms="$atoms" -v c="$c" '
+    BEGIN { printf "%s,liggghts,%d,%d,%d,%s,%s,%d,%d,%.3f,%.0f,%.3f,%d,%.0f,%s\n", win, atoms, cores, rep, skin, e,
+      warm, timed, t, atoms*steps/t, c/atoms, rss, rss*1024/atoms, l }')
   row="$row,$(cpu_cols "$log.time" "$(cut -d, -f3 <<<"$row")" "$((WARM + TIMED))")"
   echo "$row" >> "$csv"
   physics "$win liggghts c$cores r$rep" dump "$final" "$(cut -d, -f12 <<<"$row")" >> "$phys"

@@ -48,13 +48,9 @@
 set -euo pipefail
 
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-build="${1:-$here/../../build}"
-build="$(cd "$build" && pwd)"
-dem="$build/bin/dem-node"
-liggghts="${LIGGGHTS:-$(command -v liggghts || true)}"
-[[ -x "$dem" ]] || { echo "no dem-node at $dem (build it: cmake --build $build --target dem-node)" >&2; exit 2; }
-[[ -n "$liggghts" ]] || { echo "liggghts not found (apt-get install -y liggghts)" >&2; exit 2; }
-[[ -x /usr/bin/time ]] || { echo "/usr/bin/time missing (apt-get install -y time)" >&2; exit 2; }
+# shellcheck source=liggghts-common.sh
+source "$here/liggghts-common.sh"
+lg_setup "${1:-$here/../../build}"
 
 CASES="${CASES:-cylinder}"
 SIZES="${SIZES:-12k 48k}"
@@ -88,16 +84,7 @@ for c in $CASES; do
   esac
 done
 
-mpirun_cmd=()
-if command -v mpirun >/dev/null; then
-  mpirun_cmd=(mpirun --oversubscribe --bind-to none --mca mpi_yield_when_idle 1 -x OMP_NUM_THREADS)
-  [[ "$(id -u)" == 0 ]] && mpirun_cmd+=(--allow-run-as-root)
-fi
-
-stamp="$(date -u +%Y%m%dT%H%M%SZ)"
-work="$OUT/work-$stamp"
-mkdir -p "$work"
-csv="$OUT/liggghts_comparison-$stamp.csv"
+lg_workdir "$OUT" liggghts_comparison
 echo "case,code,particles,cores,repeat,skin_m,settle_steps,timed_steps,timed_wall_s,particle_steps_per_s,contacts_pp,peak_rss_kB,rss_per_particle_B,load1,cpu_s_whole_run,particle_steps_per_cpu_s_whole_run" > "$csv"
 
 d=1.75e-3; a=1.75e-3; nz=25; gap=1e-8
@@ -166,15 +153,6 @@ dem:
 YAML
 }
 
-load1() { cut -d' ' -f1 /proc/loadavg; }
-rss_of() { awk -F': ' '/Maximum resident set size/{print $2}' "$1"; }
-# user + system CPU seconds of the whole process (untimed + timed steps + start-up), and
-# particle-steps per CPU second over it: less sensitive to other users of a shared machine.
-cpu_cols() {
-  awk -F': ' -v n="$2" -v steps="$3" '/User time/{u=$2} /System time/{s=$2}
-    END{printf "%.2f,%.0f", u+s, n*steps/(u+s)}' "$1"
-}
-
 # run_wurster CASE CONFIG(with "threads: THREADS") N CORES REP UNTIMED TIMED -> a CSV row
 run_wurster() {
   local cs=$1 base=$2 np=$3 cores=$4 rep=$5 untimed=$6 timed=$7
@@ -185,16 +163,14 @@ run_wurster() {
   OMP_NUM_THREADS=$cores OMP_WAIT_POLICY=passive /usr/bin/time -v -o "$log.time" \
     "$dem" --standalone "$cfg" --output "$stem-wurster-c$cores-r$rep" > "$log" 2>&1 ||
     { echo "dem-node failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
-  # Interval lines after the first (untimed) one are the timed window ("... R particle-steps/s,
-  # wall W s").
+  # The interval lines after the first (untimed) one are the timed window.
+  local wall last_c
+  read -r wall last_c < <(dem_window "$log" "$np" "$untimed")
   awk -v cs="$cs" -v n="$np" -v untimed="$untimed" -v rss="$(rss_of "$log.time")" -v l="$l" -v cores="$cores" -v rep="$rep" \
-      -v skin="$WURSTER_SKIN" -v timed="$timed" '
-    /particle-steps\/s/ && /t = / { k++; if (k == 1) next;
-      for (f = 1; f <= NF; f++) { if ($f == "contacts") c = $(f+1); if ($f ~ /^particle-steps\/s,?$/) r = $(f-1) }
-      sub(",", "", c); wall += n*untimed / r; last_c = c }
-    END { rate = n*timed / wall;
+      -v skin="$WURSTER_SKIN" -v timed="$timed" -v wall="$wall" -v last_c="$last_c" '
+    BEGIN { rate = n*timed / wall;
       printf "%s,wurster,%d,%d,%d,%s,%d,%d,%.3f,%.0f,%s,%d,%.0f,%s\n", cs, n, cores, rep, skin, untimed, timed, wall, rate, last_c, rss, rss*1024/n, l }' \
-    "$log" | sed "s/\$/,$(cpu_cols "$log.time" "$np" "$((untimed + timed))")/" >> "$csv"
+    | sed "s/\$/,$(cpu_cols "$log.time" "$np" "$((untimed + timed))")/" >> "$csv"
   rm -rf "$stem-wurster-c$cores-r$rep"   # particles.h5 of the run: not needed, large
   tail -1 "$csv"
 }
@@ -205,20 +181,18 @@ run_liggghts() {
   shift 8
   local log="$work/$cs-$np-liggghts-c$cores-s$skin-r$rep.log"
   local l=$(load1)
-  local cmd=("$liggghts")
-  [[ ${#mpirun_cmd[@]} -gt 0 ]] && cmd=("${mpirun_cmd[@]}" -np "$cores" "$liggghts")
-  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${cmd[@]}" -in "$input" \
+  liggghts_cmd "$cores"
+  (cd "$work" && OMP_NUM_THREADS=1 /usr/bin/time -v -o "$log.time" "${LG_CMD[@]}" -in "$input" \
      -log none -nocite -var skin "$skin" "$@" > "$log" 2>&1) ||
     { echo "LIGGGHTS failed, see $log" >&2; tail -5 "$log" >&2; exit 1; }
-  # Last "Loop time of T on P procs for S steps with N atoms" is the timed window; contacts
-  # from the last thermo line.
+  # The last loop is the timed window; contacts from the last thermo line.
+  local t steps atoms c
+  read -r t steps atoms c < <(liggghts_loop "$log")
   awk -v cs="$cs" -v n="$np" -v rss="$(rss_of "$log.time")" -v l="$l" -v cores="$cores" -v rep="$rep" -v skin="$skin" \
-      -v untimed="$untimed" -v timed="$timed" '
-    /^Loop time of/ { t = $4; steps = $9; atoms = $12 }
-    $1 ~ /^[0-9]+$/ && NF == 4 { c = $4 }
-    END { rate = atoms*steps / t;
+      -v untimed="$untimed" -v timed="$timed" -v t="$t" -v steps="$steps" -v atoms="$atoms" -v c="$c" '
+    BEGIN { rate = atoms*steps / t;
       printf "%s,liggghts,%d,%d,%d,%s,%d,%d,%.3f,%.0f,%s,%d,%.0f,%s\n", cs, atoms, cores, rep, skin, untimed, timed, t, rate, c, rss, rss*1024/n, l }' \
-    "$log" | sed "s/\$/,$(cpu_cols "$log.time" "$np" "$((untimed + timed))")/" >> "$csv"
+    | sed "s/\$/,$(cpu_cols "$log.time" "$np" "$((untimed + timed))")/" >> "$csv"
   tail -1 "$csv"
 }
 

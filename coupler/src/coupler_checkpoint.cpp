@@ -20,6 +20,20 @@ std::uint64_t checkpoint_steps(const config::Config& cfg, double dt) {
 
 namespace {
 
+// The order of the balances' totals in coupler.state: dry_totals, and dry_totals_energy
+// (added later, so a state file without it still restarts).
+constexpr node::DoubleFields<DryingTotals, 6> kDryTotals = {
+    &DryingTotals::sprayed, &DryingTotals::overspray,   &DryingTotals::deposited,
+    &DryingTotals::vapour,  &DryingTotals::heat_to_gas, &DryingTotals::initial_liquid};
+constexpr node::DoubleFields<DryingTotals, 2> kDryTotalsEnergy = {&DryingTotals::vapour_enthalpy,
+                                                                  &DryingTotals::spray_enthalpy};
+
+std::vector<double> packed(const DryingTotals& d, const auto& fields) {
+  std::vector<double> v;
+  node::pack_fields(d, fields, v);
+  return v;
+}
+
 void write_state(const std::filesystem::path& file, const CouplerState& s) {
   node::StateWriter w;
   w.add_u64("step", s.step);
@@ -30,16 +44,14 @@ void write_state(const std::filesystem::path& file, const CouplerState& s) {
   w.add_u64("exchange_bytes", s.output.exchange_bytes);
   w.add_u64("balances_bytes", s.output.balances_bytes);
   w.add_u64("warned_clamp", s.warned_clamp);
-  const auto& d = s.totals;
-  w.add("dry_totals_energy", std::vector<double>{d.vapour_enthalpy, d.spray_enthalpy});
+  w.add("dry_totals_energy", packed(s.totals, kDryTotalsEnergy));
   w.add_u64("coating_bytes", s.output.coating_bytes);
   std::vector<double> cs;
   for (const auto& [k, v] : s.output.coating_start) {
     cs.insert(cs.end(), {static_cast<double>(k), v.first, v.second});
   }
   w.add("coating_start", cs);
-  w.add("dry_totals", std::vector<double>{d.sprayed, d.overspray, d.deposited, d.vapour,
-                                          d.heat_to_gas, d.initial_liquid});
+  w.add("dry_totals", packed(s.totals, kDryTotals));
   // The totals, then the breakdown's parts and the step count they cover, so a
   // restarted run's breakdown spans all its segments consistently.
   w.add("timings", s.timings);
@@ -104,26 +116,10 @@ CouplerState read_coupler_state(const std::string& dir) {
     s.output.exchange_bytes = r.scalar_u64("exchange_bytes");
     s.output.balances_bytes = r.scalar_u64("balances_bytes");
     s.warned_clamp = static_cast<std::size_t>(r.scalar_u64("warned_clamp"));
-    const auto d = r.f64("dry_totals");
-    if (d.size() != 6) {
-      throw node::CheckpointError("coupler.state: dry_totals has " + std::to_string(d.size()) +
-                                  " values, expected 6");
-    }
-    auto& t = s.totals;
-    t.sprayed = d[0];
-    t.overspray = d[1];
-    t.deposited = d[2];
-    t.vapour = d[3];
-    t.heat_to_gas = d[4];
-    t.initial_liquid = d[5];
+    node::unpack_fields(r.f64("dry_totals", kDryTotals.size()), 0, kDryTotals, s.totals);
     if (r.has("dry_totals_energy")) {
-      const auto e = r.f64("dry_totals_energy");
-      if (e.size() != 2) {
-        throw node::CheckpointError("coupler.state: dry_totals_energy has " +
-                                    std::to_string(e.size()) + " values, expected 2");
-      }
-      t.vapour_enthalpy = e[0];
-      t.spray_enthalpy = e[1];
+      node::unpack_fields(r.f64("dry_totals_energy", kDryTotalsEnergy.size()), 0, kDryTotalsEnergy,
+                          s.totals);
       s.output.coating_bytes = r.scalar_u64("coating_bytes");
       const auto cs = r.f64("coating_start");
       for (std::size_t i = 0; i + 2 < cs.size(); i += 3) {

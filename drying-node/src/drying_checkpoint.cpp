@@ -6,6 +6,21 @@
 
 namespace wurster::drying {
 
+namespace {
+
+// The columns of a pellet's row in "pellets" and the order of "totals" in drying.state
+// (exchange_vapour_enthalpy and clamped_solvent, added later, are entries of their own).
+constexpr node::DoubleFields<PelletState, 6> kPelletColumns = {
+    &PelletState::temperature, &PelletState::solvent_mass, &PelletState::polymer_mass,
+    &PelletState::core_mass,   &PelletState::diameter,     &PelletState::substep};
+constexpr node::DoubleFields<FilmTotals, 9> kFilmTotals = {
+    &FilmTotals::sprayed_solvent, &FilmTotals::sprayed_polymer, &FilmTotals::spray_enthalpy,
+    &FilmTotals::vapour,          &FilmTotals::vapour_enthalpy, &FilmTotals::heat_to_gas,
+    &FilmTotals::initial_solvent, &FilmTotals::initial_polymer, &FilmTotals::initial_enthalpy};
+constexpr std::size_t kColumns = kPelletColumns.size();
+
+}  // namespace
+
 struct DryingStateAccess {
   static void save(const FilmDrying& m, node::StateWriter& w) {
     std::vector<std::uint64_t> ids;
@@ -14,20 +29,16 @@ struct DryingStateAccess {
       ids.push_back(kv.first);
     }
     std::sort(ids.begin(), ids.end());
-    std::vector<double> cols(6 * ids.size());
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-      const PelletState& s = m.states_.at(ids[i]);
-      const double v[6] = {s.temperature, s.solvent_mass, s.polymer_mass,
-                           s.core_mass,   s.diameter,     s.substep};
-      std::copy(v, v + 6, cols.begin() + static_cast<std::ptrdiff_t>(6 * i));
-    }
+    std::vector<double> cols;
+    cols.reserve(kColumns * ids.size());
+    for (const auto id : ids) node::pack_fields(m.states_.at(id), kPelletColumns, cols);
     w.add_bytes("model", "film");
     w.add("id", ids);
     w.add("pellets", cols);
     const FilmTotals& t = m.totals_;
-    w.add("totals", std::vector<double>{t.sprayed_solvent, t.sprayed_polymer, t.spray_enthalpy,
-                                        t.vapour, t.vapour_enthalpy, t.heat_to_gas,
-                                        t.initial_solvent, t.initial_polymer, t.initial_enthalpy});
+    std::vector<double> totals;
+    node::pack_fields(t, kFilmTotals, totals);
+    w.add("totals", totals);
     w.add_u64("capped_steps", t.capped_steps);
     // Implicit exchange: the vapour enthalpy each pellet handed out with its coefficients.
     std::vector<double> hv(ids.size());
@@ -43,40 +54,20 @@ struct DryingStateAccess {
                                   "', the config says 'film'");
     }
     const auto ids = r.u64("id");
-    const auto cols = r.f64("pellets");
-    const auto t = r.f64("totals");
-    if (cols.size() != 6 * ids.size() || t.size() != 9) {
-      throw node::CheckpointError("drying state '" + r.path() + "' has arrays of wrong length");
-    }
+    const auto cols = r.f64("pellets", kColumns * ids.size());
+    const auto t = r.f64("totals", kFilmTotals.size());
     m.states_.clear();
     for (std::size_t i = 0; i < ids.size(); ++i) {
       PelletState s;
-      s.temperature = cols[6 * i];
-      s.solvent_mass = cols[6 * i + 1];
-      s.polymer_mass = cols[6 * i + 2];
-      s.core_mass = cols[6 * i + 3];
-      s.diameter = cols[6 * i + 4];
-      s.substep = cols[6 * i + 5];
+      node::unpack_fields(cols, kColumns * i, kPelletColumns, s);
       m.states_.emplace(ids[i], s);
     }
     FilmTotals& tt = m.totals_;
-    tt.sprayed_solvent = t[0];
-    tt.sprayed_polymer = t[1];
-    tt.spray_enthalpy = t[2];
-    tt.vapour = t[3];
-    tt.vapour_enthalpy = t[4];
-    tt.heat_to_gas = t[5];
-    tt.initial_solvent = t[6];
-    tt.initial_polymer = t[7];
-    tt.initial_enthalpy = t[8];
+    node::unpack_fields(t, 0, kFilmTotals, tt);
     tt.capped_steps = r.scalar_u64("capped_steps");
     if (r.has("exchange_vapour_enthalpy")) {
-      const auto hv = r.f64("exchange_vapour_enthalpy");
-      const auto cl = r.f64("clamped_solvent");
-      if (hv.size() != ids.size() || cl.size() != 1) {
-        throw node::CheckpointError("drying state '" + r.path() +
-                                    "': exchange arrays of wrong length");
-      }
+      const auto hv = r.f64("exchange_vapour_enthalpy", ids.size());
+      const auto cl = r.f64("clamped_solvent", 1);
       for (std::size_t i = 0; i < ids.size(); ++i)
         m.states_.at(ids[i]).exchange_vapour_enthalpy = hv[i];
       tt.clamped_solvent = cl[0];
@@ -104,10 +95,7 @@ struct DryingStateAccess {
                                   "', the config says 'lumped_heat'");
     }
     const auto ids = r.u64("id");
-    const auto temp = r.f64("temperature");
-    if (temp.size() != ids.size()) {
-      throw node::CheckpointError("drying state '" + r.path() + "' has arrays of wrong length");
-    }
+    const auto temp = r.f64("temperature", ids.size());
     m.temperature_.clear();
     for (std::size_t i = 0; i < ids.size(); ++i) {
       m.temperature_.emplace(ids[i], temp[i]);

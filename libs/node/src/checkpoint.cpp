@@ -219,6 +219,15 @@ std::vector<double> StateReader::f64(const std::string& name) const {
   return v;
 }
 
+std::vector<double> StateReader::f64(const std::string& name, std::size_t count) const {
+  auto v = f64(name);
+  if (v.size() != count) {
+    throw CheckpointError("state file '" + path_ + "': entry '" + name + "' has " +
+                          std::to_string(v.size()) + " values, expected " + std::to_string(count));
+  }
+  return v;
+}
+
 std::vector<std::uint64_t> StateReader::u64(const std::string& name) const {
   const Entry& e = find(name, kU64);
   std::vector<std::uint64_t> v(e.count);

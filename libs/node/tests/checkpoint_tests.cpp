@@ -71,6 +71,45 @@ TEST_F(CheckpointTest, StateFileRoundTripIsBitExact) {
   EXPECT_THROW((void)r.f64("missing"), CheckpointError);  // absent
 }
 
+namespace {
+struct Three {
+  double a = 0.0;
+  double b = 0.0;
+  double c = 0.0;
+};
+}  // namespace
+
+TEST_F(CheckpointTest, FieldListsRoundTripAndFixedLengthsAreChecked) {
+  // One list names the order for writing and reading; rows of records share one entry.
+  constexpr DoubleFields<Three, 3> kOrder = {&Three::c, &Three::a, &Three::b};
+  const std::vector<Three> rows{{1.0, 2.0, 3.0}, {-0.0, 1.0 / 3.0, 1e-310}};
+  std::vector<double> packed;
+  for (const auto& t : rows) pack_fields(t, kOrder, packed);
+  EXPECT_EQ(packed, (std::vector<double>{3.0, 1.0, 2.0, 1e-310, -0.0, 1.0 / 3.0}));
+  StateWriter w;
+  w.add("rows", packed);
+  w.commit(dir_ / "s.state");
+  const StateReader r(dir_ / "s.state");
+  const auto v = r.f64("rows", 3 * rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    Three t;
+    unpack_fields(v, 3 * i, kOrder, t);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(t.a), std::bit_cast<std::uint64_t>(rows[i].a)) << i;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(t.b), std::bit_cast<std::uint64_t>(rows[i].b)) << i;
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(t.c), std::bit_cast<std::uint64_t>(rows[i].c)) << i;
+  }
+  Three past_end;
+  EXPECT_THROW(unpack_fields(v, 4, kOrder, past_end), std::out_of_range);
+  try {
+    (void)r.f64("rows", 9);
+    FAIL() << "no error";
+  } catch (const CheckpointError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("s.state"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'rows' has 6 values, expected 9"), std::string::npos) << msg;
+  }
+}
+
 TEST_F(CheckpointTest, DamagedOrTruncatedStateFileIsRefused) {
   StateWriter w;
   w.add("x", std::vector<double>(100, 1.0));

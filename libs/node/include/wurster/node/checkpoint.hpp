@@ -20,6 +20,8 @@
 // either absent or complete, never half written.
 // Depends on the standard library only.
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -72,6 +74,9 @@ class StateReader {
   explicit StateReader(const std::filesystem::path& path);
   [[nodiscard]] bool has(const std::string& name) const { return entries_.count(name) != 0; }
   [[nodiscard]] std::vector<double> f64(const std::string& name) const;
+  /// The f64 array `name`, which must hold exactly `count` values (CheckpointError naming
+  /// the file, the entry, its length and `count` otherwise).
+  [[nodiscard]] std::vector<double> f64(const std::string& name, std::size_t count) const;
   [[nodiscard]] std::vector<std::uint64_t> u64(const std::string& name) const;
   [[nodiscard]] double scalar(const std::string& name) const;
   [[nodiscard]] std::uint64_t scalar_u64(const std::string& name) const;
@@ -90,6 +95,25 @@ class StateReader {
   std::string data_;
   std::map<std::string, Entry> entries_;
 };
+
+/// Some double members of a record, in the order one f64 entry of a state file holds them:
+/// the writer (pack_fields) and the reader (unpack_fields) of the entry name the order once.
+template <class T, std::size_t N>
+using DoubleFields = std::array<double T::*, N>;
+
+/// Appends the `fields` of `record` to `out`, in their order.
+template <class T, std::size_t N>
+void pack_fields(const T& record, const DoubleFields<T, N>& fields, std::vector<double>& out) {
+  for (const auto f : fields) out.push_back(record.*f);
+}
+
+/// The `fields` of `record` from values[at], values[at + 1], ... (the caller checks that
+/// they are there, e.g. with StateReader::f64(name, count); std::out_of_range if not).
+template <class T, std::size_t N>
+void unpack_fields(const std::vector<double>& values, std::size_t at,
+                   const DoubleFields<T, N>& fields, T& record) {
+  for (std::size_t k = 0; k < N; ++k) record.*fields[k] = values.at(at + k);
+}
 
 /// One file of a checkpoint as the manifest records it.
 struct ManifestEntry {

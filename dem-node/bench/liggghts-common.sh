@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034  # it sets variables for the scripts that source it
 # Sourced (not run) by the two benchmarks of dem-node against LIGGGHTS 3.8,
 # run_liggghts_comparison.sh and run-coater-liggghts.sh: what both need the same way (the
 # tools, the output folder, how a run is launched, timed and read from its log), so that each

@@ -19,7 +19,7 @@ PKGS=(
   libliggghts-dev                   # dem.backend: liggghts (LIGGGHTS 3.8 as a library, docs/dem-backends.md) and its integration.*.liggghts tests
   libhypre-dev                      # cfd-node's pressure solve over MPI ranks (hypre Struct PCG + PFMG; Debian's is built on Open MPI)
   clang-format-14                   # test style.clang_format (scripts/check-format.sh)
-  clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy; not yet a CI step)
+  clang-tidy-14                     # scripts/check-tidy.sh (.clang-tidy), a step of .ci/run
   universal-ctags                   # test style.sizes: function extents (scripts/check-sizes.py)
   python3 python3-h5py python3-numpy python3-yaml # test helpers that read output like a user would
   python3-matplotlib python3-pandas               # the Python package's plots and tables (python/)

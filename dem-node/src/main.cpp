@@ -3,6 +3,7 @@
 // runs a pure DEM case without a coupler. See `dem-node --help`.
 #include <malloc.h>
 
+#include <cstdio>
 #include <iostream>
 
 #include "wurster/dem/dem_node.hpp"
@@ -41,10 +42,16 @@ int main(int argc, char** argv) {
              const auto comm = wurster::dem::parallel::make_communicator();
              if (comm->size() > 1) {
                options.channel.name += " rank " + std::to_string(comm->rank());
+               // The ranks share one log (mpirun forwards their stderr): whole lines, one
+               // write each, so no rank's line is cut by another's.
+               std::setvbuf(stderr, nullptr, _IOLBF, 1 << 16);
+               std::cerr.unsetf(std::ios_base::unitbuf);
              }
              wurster::dem::DemNode logic(comm.get());
              const int rc = node::run_node(options, logic);
-             std::cerr << "[" << options.channel.name << "] " << logic.summary() << "\n";
+             // One write of the whole line: the ranks share one log (mpirun forwards their
+             // stderr), and pieces written apart interleave with the other ranks' lines.
+             std::cerr << ("[" + options.channel.name + "] " + logic.summary() + "\n");
              return rc;
            }});
 }

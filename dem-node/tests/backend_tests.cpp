@@ -213,7 +213,7 @@ TEST(LiggghtsInput, FrictionlessAndUndamped) {
 
 TEST(LiggghtsInput, RefusalsNameKeyValueAndOffer) {
   EXPECT_EQ(refusal(kBoxBed), "(accepted)");
-  auto expect = [](const std::string& msg, std::vector<std::string> parts) {
+  auto expect = [](const std::string& msg, const std::vector<std::string>& parts) {
     for (const auto& p : parts) {
       EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
     }

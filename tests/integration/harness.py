@@ -87,6 +87,18 @@ def tmpdir(prefix):
     return d
 
 
+def mpirun_prefix(ranks):
+    """The mpirun command line that starts `ranks` ranks of a program on this host, as the
+    rank tests run them: oversubscribed ranks yield while they wait; no single-copy (CMA)
+    transfers, which containers often forbid (ptrace rules); as root, allowed."""
+    pre = [shutil.which("mpirun"), "-np", str(ranks), "--oversubscribe", "--bind-to", "none",
+           "--mca", "mpi_yield_when_idle", "1",
+           "--mca", "btl_vader_single_copy_mechanism", "none"]
+    if os.geteuid() == 0:
+        pre.append("--allow-run-as-root")
+    return pre
+
+
 # WURSTER_DEM_RANKS=N: every run of the script divides its DEM over N MPI ranks
 # (dem.ranks, docs/parallel-dem.md): the ranked variants of the coupled verification tests
 # (tests/CMakeLists.txt). Without mpirun such a test is skipped (77).

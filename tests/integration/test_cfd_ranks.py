@@ -52,14 +52,7 @@ base = h.tmpdir("cfd-ranks")
 
 def launch(ranks, cmd, name):
     if ranks:
-        # Oversubscribed ranks yield while they wait; no single-copy (CMA) transfers, which
-        # containers often forbid (ptrace rules).
-        pre = [mpirun, "-np", str(ranks), "--oversubscribe", "--bind-to", "none",
-               "--mca", "mpi_yield_when_idle", "1",
-               "--mca", "btl_vader_single_copy_mechanism", "none"]
-        if os.geteuid() == 0:
-            pre.append("--allow-run-as-root")
-        cmd = pre + cmd
+        cmd = h.mpirun_prefix(ranks) + cmd  # harness.py: how the rank tests start ranks
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     print(f"--- {name}:", p.stdout[-1500:], p.stderr[-800:])
     h.check(p.returncode == 0, f"{name}: exited 0 (got {p.returncode})")

@@ -62,14 +62,7 @@ def run(name, ranks, *sets, config=cfg):
     for s in sets:
         cmd += ["--set", s]
     if ranks > 1:
-        # As in test_dem_ranks.py: oversubscribed ranks yield while they wait; no
-        # single-copy (CMA) transfers, which containers often forbid.
-        pre = [mpirun, "-np", str(ranks), "--oversubscribe", "--bind-to", "none",
-               "--mca", "mpi_yield_when_idle", "1",
-               "--mca", "btl_vader_single_copy_mechanism", "none"]
-        if os.geteuid() == 0:
-            pre.append("--allow-run-as-root")
-        cmd = pre + cmd
+        cmd = h.mpirun_prefix(ranks) + cmd  # harness.py: how the rank tests start ranks
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     print(f"--- {name}:", p.stdout[-900:], p.stderr[-600:])
     h.check(p.returncode == 0, f"{name}: dem-node exited 0 (got {p.returncode})")

@@ -388,6 +388,23 @@ std::vector<std::uint64_t> owned_ids(const DemSolver& solver) {
 
 namespace {
 
+// Where the 3n positions and velocities of a state go: into the channel's room for the
+// reply's arrays (the coupler copies them from there: no copy at send), or into the message.
+// The caller writes every value.
+std::pair<std::span<double>, std::span<double>> kinematics_room(v1::ParticleState& out,
+                                                                transport::NodeChannel* channel,
+                                                                std::size_t n) {
+  if (channel != nullptr) {
+    return {channel->place("particle_state.position", 3 * n),
+            channel->place("particle_state.velocity", 3 * n)};
+  }
+  const int m = static_cast<int>(3 * n);
+  out.mutable_position()->Reserve(m);
+  out.mutable_velocity()->Reserve(m);
+  return {{out.mutable_position()->AddNAlreadyReserved(m), 3 * n},
+          {out.mutable_velocity()->AddNAlreadyReserved(m), 3 * n}};
+}
+
 // A rank's own particles (no ghosts) into `out`.
 void fill_owned_state(const DemSolver& solver, v1::ParticleState& out, bool with_properties,
                       transport::NodeChannel* channel) {
@@ -407,16 +424,7 @@ void fill_owned_state(const DemSolver& solver, v1::ParticleState& out, bool with
   } else {
     out.set_properties_unchanged(true);
   }
-  std::span<double> pos, vel;
-  if (channel != nullptr) {
-    pos = channel->place("particle_state.position", 3 * n);
-    vel = channel->place("particle_state.velocity", 3 * n);
-  } else {
-    out.mutable_position()->Resize(static_cast<int>(3 * n), 0.0);
-    out.mutable_velocity()->Resize(static_cast<int>(3 * n), 0.0);
-    pos = {out.mutable_position()->mutable_data(), 3 * n};
-    vel = {out.mutable_velocity()->mutable_data(), 3 * n};
-  }
+  const auto [pos, vel] = kinematics_room(out, channel, n);
   for (std::size_t k = 0; k < n; ++k) {
     for (int d = 0; d < 3; ++d) {
       pos[3 * k + d] = solver.positions()[own[k]][d];
@@ -438,19 +446,7 @@ void fill_state(const DemBackend& solver, v1::ParticleState& out, bool with_prop
   } else {
     out.set_properties_unchanged(true);
   }
-  // Into the channel's room for the reply's arrays (the coupler copies them from there:
-  // no copy at send), or into the message.
-  std::span<double> pos, vel;
-  if (channel != nullptr) {
-    pos = channel->place("particle_state.position", 3 * n);
-    vel = channel->place("particle_state.velocity", 3 * n);
-  } else {
-    const int m = static_cast<int>(3 * n);  // every value is written below
-    out.mutable_position()->Reserve(m);
-    out.mutable_velocity()->Reserve(m);
-    pos = {out.mutable_position()->AddNAlreadyReserved(m), 3 * n};
-    vel = {out.mutable_velocity()->AddNAlreadyReserved(m), 3 * n};
-  }
+  const auto [pos, vel] = kinematics_room(out, channel, n);
   const auto& x = solver.positions();
   const auto& v = solver.velocities();
   for (std::size_t i = 0; i < n; ++i) {

@@ -103,8 +103,9 @@ RunOutput::RunOutput(const config::Config& cfg, std::string run_dir, bool gas_ba
       run_dir_(std::move(run_dir)),
       status_(std::move(status)),
       drying_(std::move(drying)),
-      balances_(BalanceOptions::from(cfg, drying_), gas_balance, in_run(run_dir_, "balances.csv")) {
-}
+      balances_(BalanceOptions::from(cfg, drying_), gas_balance, in_run(run_dir_, "balances.csv")),
+      gas_interval_(cfg.get_double("run.output.gas_interval")),
+      gas_slack_(1e-9 * cfg.get_double("run.coupling_dt")) {}
 
 RunOutput::~RunOutput() = default;
 
@@ -242,8 +243,13 @@ void RunOutput::write_files(const FrameState& s, const char*& file) {
     }
   }
   particles_->write(f);
-  file = "gas.h5";
-  write_gas(s);
+  // run.output.gas_interval: a gas frame with the first particle frame at or after each of
+  // its multiples (counted from the frames gas.h5 holds, so a restart keeps the schedule).
+  const double gas_due = static_cast<double>(gas_->frames()) * gas_interval_ - gas_slack_;
+  if (gas_interval_ <= 0.0 || s.time >= gas_due) {
+    file = "gas.h5";
+    write_gas(s);
+  }
 }
 
 // Gas fields on the coupling grid, as the cfd-node reported them, plus the gas fraction

@@ -33,11 +33,12 @@ using namespace std::chrono_literals;
 constexpr double kDt = 1e-3, kSpeed = 20.0;
 
 std::string config_yaml(const std::string& scheme, double end_time, double checkpoint = 0.0,
-                        bool drying = false) {
+                        bool drying = false, double gas_interval = 0.0) {
   std::ostringstream y;
   y << "run:\n  name: loop\n  end_time: " << end_time << "\n  coupling_dt: " << kDt
     << "\n  output_interval: " << kDt << "\n  scheme: " << scheme
-    << "\n  checkpoint_interval: " << checkpoint << "\n"
+    << "\n  checkpoint_interval: " << checkpoint << "\n  output: {gas_interval: " << gas_interval
+    << "}\n"
     << "grid:\n  lower: [0.0, 0.0, 0.0]\n  upper: [0.2, 0.02, 0.02]\n  cells: [10, 1, 1]\n"
     << "dem:\n  insertion:\n    model: lattice\n    lattice:\n      count: [1, 2, 1]\n"
     << "      origin: [0.01, 0.005, 0.01]\n      spacing: [0.01, 0.01, 0.01]\n"
@@ -416,6 +417,51 @@ TEST(RunLoop, RestartFromACheckpointEndsAsTheUninterruptedRunInBothSchemes) {
     EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 6) << rows;  // header + 5 frames
     EXPECT_EQ(read_text(fs::path(again) / "exchange.csv"), rows) << scheme;
   }
+}
+
+// The frame times an .xmf lists (its <Time Value="..."/> lines), in order.
+std::vector<double> xmf_times(const fs::path& xmf) {
+  const std::string text = read_text(xmf);
+  const std::string tag = "<Time Value=\"";
+  std::vector<double> out;
+  for (auto at = text.find(tag); at != std::string::npos; at = text.find(tag, at + 1)) {
+    out.push_back(std::stod(text.substr(at + tag.size())));
+  }
+  return out;
+}
+
+// run.output.gas_interval = 2 output intervals: gas.h5 holds every second frame from the
+// first, particles.h5 every frame; a restart from a checkpoint between two gas frames
+// keeps that schedule (it counts the gas frames the checkpoint kept).
+TEST(RunLoop, GasFramesEveryGasIntervalAlsoAfterARestart) {
+  const std::string yaml = config_yaml("sequential", 6 * kDt, 3 * kDt, false, 2 * kDt);
+  const std::string whole = fresh_dir("gas_interval");
+  Log log1;
+  FakeDem dem1(log1, false);
+  FakeCfd cfd1(log1, false);
+  std::vector<std::string> status1;
+  ASSERT_EQ(run_with(yaml, whole, {&dem1, &cfd1}, status1), 0) << status1.back();
+  const auto particle_times = xmf_times(fs::path(whole) / "particles.xmf");
+  const auto gas_times = xmf_times(fs::path(whole) / "gas.xmf");
+  ASSERT_EQ(particle_times.size(), 7U);  // t = 0, 1, ..., 6 ms
+  ASSERT_EQ(gas_times.size(), 4U);       // t = 0, 2, 4, 6 ms
+  for (std::size_t k = 0; k < gas_times.size(); ++k) {
+    // The times are written with 17 digits: k * 2 ms up to round-off of the step count.
+    EXPECT_NEAR(gas_times[k], static_cast<double>(2 * k) * kDt, 1e-12) << k;
+  }
+  const std::string again = fresh_dir("gas_interval_again");
+  fs::copy(whole, again, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  Log log2;
+  FakeDem dem2(log2, false);
+  FakeCfd cfd2(log2, false);
+  std::vector<std::string> status2;
+  ASSERT_EQ(run_with(yaml, again, {&dem2, &cfd2}, status2,
+                     wurster::node::checkpoint_dir(again, 3).string()),
+            0)
+      << status2.back();
+  EXPECT_NE(std::find(status2.begin(), status2.end(), "restarted step=3"), status2.end());
+  EXPECT_EQ(xmf_times(fs::path(again) / "gas.xmf"), gas_times);
+  EXPECT_EQ(xmf_times(fs::path(again) / "particles.xmf"), particle_times);
 }
 
 // Every run.scheme choice of the schema is registered, with a doc, and nothing else is.

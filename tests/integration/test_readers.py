@@ -10,8 +10,9 @@ solid cells of the vessel (some, not all) in which the gas velocity is zero.
 Missing pvpython (Debian paraview, python3-paraview) or meshio (python3-meshio) fails
 the test: scripts/install-deps.sh installs them.
 
-A second run sets the run.output options (two optional arrays, single precision, gzip):
-its files hold exactly those arrays, as float32 and compressed, and open the same way.
+A second run sets the run.output options (two optional arrays, single precision, gzip,
+gas frames every second particle frame): its files hold exactly those arrays, as float32
+and compressed, gas.h5 the frames at 0, 0.02, ... s only, and they open the same way.
 
 Usage: test_readers.py [END_TIME] (default 0.03 s: 30 coupling steps, 4 output frames)."""
 import json
@@ -51,9 +52,10 @@ def ranges(a):
     return [[float(a[:, c].min()), float(a[:, c].max())] for c in range(a.shape[1])]
 
 
-def check_run(name, sets, pv_readers):
+def check_run(name, sets, pv_readers, gas_every=1):
     """Runs the quickstart with `sets` and opens it with ParaView's `pv_readers` and meshio;
-    returns the run directory."""
+    `gas_every`: gas.h5 holds every gas_every-th particle frame (run.output.gas_interval).
+    Returns the run directory."""
     run_dir = os.path.join(h.tmpdir("readers"), name)
     p = h.start_run(h.config("default.yaml"), run_dir, f"run.end_time={end_time}", *sets)
     log, _ = p.communicate(timeout=300)
@@ -74,12 +76,16 @@ def check_run(name, sets, pv_readers):
         fields = {n: f["fields"][n][:] for n in f["fields"]}
         blocked = f["blocked"][:].reshape(-1)
     frames = len(p_times)
-    h.check(frames == round(end_time / 0.01) + 1 and len(g_times) == frames,
-            f"{name}: {frames} particle and {len(g_times)} gas frames, one per 0.01 s plus the "
-            "first")
+    gas_frames = len(g_times)
+    h.check(frames == round(end_time / 0.01) + 1,
+            f"{name}: {frames} particle frames, one per 0.01 s plus the first")
+    h.check(list(g_times) == list(p_times[::gas_every]),
+            f"{name}: {gas_frames} gas frames at {list(g_times)} s: from the first, every "
+            f"{gas_every} particle frame(s)")
     ncell = nx * ny * nz
     npoint = (nx + 1) * (ny + 1) * (nz + 1)
     first, last = 0, frames - 1
+    gas_last = gas_frames - 1
 
     def particle_frame(k):
         rows = slice(int(offsets[k]), int(offsets[k] + counts[k]))
@@ -94,8 +100,8 @@ def check_run(name, sets, pv_readers):
     h.check(0 < n_blocked < ncell,
             f"{name}: {n_blocked} of {ncell} gas cells are blocked (the vessel's solid)")
 
-    def check_steps(label, seen, truth, points, cells, kind):
-        for step, k in zip(seen["steps"], (first, last)):
+    def check_steps(label, seen, truth, points, cells, kind, end=last):
+        for step, k in zip(seen["steps"], (first, end)):
             want = truth(k)
             h.check(step["points"] == points(k) and step["cells"] == cells(k),
                     f"{label} frame {k}: {step['points']} points, {step['cells']} cells")
@@ -116,8 +122,9 @@ def check_run(name, sets, pv_readers):
                     lambda k: int(counts[k]), "point_arrays")
         seen = paraview(gas_xmf, which)
         label = f"{name}: ParaView {seen['reader']} gas.xmf"
-        h.check(seen["times"] == list(g_times), f"{label}: the {frames} frame times")
-        check_steps(label, seen, gas_frame, lambda k: npoint, lambda k: ncell, "cell_arrays")
+        h.check(seen["times"] == list(g_times), f"{label}: the {gas_frames} frame times")
+        check_steps(label, seen, gas_frame, lambda k: npoint, lambda k: ncell, "cell_arrays",
+                    gas_last)
 
     with meshio.xdmf.TimeSeriesReader(particles_xmf) as r:
         points, cells = r.read_points_cells()
@@ -148,8 +155,8 @@ def check_run(name, sets, pv_readers):
         centre = points[cells[0].data].mean(axis=1)
         h.check(np.allclose(centre[1] - centre[0], [(points[1] - points[0])[0], 0, 0]),
                 f"{label}: cells in the fields' order, x fastest")
-        h.check(r.num_steps == frames, f"{label}: {r.num_steps} steps")
-        for k in (first, last):
+        h.check(r.num_steps == gas_frames, f"{label}: {r.num_steps} steps")
+        for k in (first, gas_last):
             t, point_data, cell_data = r.read_data(k)
             want = gas_frame(k)
             h.check(t == g_times[k] and sorted(cell_data) == sorted(want),
@@ -169,11 +176,12 @@ def check_run(name, sets, pv_readers):
 # The quickstart as it ships, in both of ParaView's XDMF readers and meshio.
 check_run("defaults", [], ("default", "legacy"))
 
-# The run.output options: two optional arrays, single precision, gzip level 4. The files
-# hold what was asked for, and the readers open them the same way.
+# The run.output options: two optional arrays, single precision, gzip level 4, gas every
+# 0.02 s. The files hold what was asked for, and the readers open them the same way.
 run_dir = check_run("options", ["run.output.fields=particles.coating_mass, gas.velocity",
-                                 "run.output.precision=single", "run.output.compression=4"],
-                    ("default",))
+                                 "run.output.precision=single", "run.output.compression=4",
+                                 "run.output.gas_interval=0.02"],
+                    ("default",), gas_every=2)
 with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as f:
     h.check(sorted(f["particles"]) == ["coating_mass", "diameter", "id", "position", "velocity"],
             f"options: particles.h5 holds {sorted(f['particles'])}")

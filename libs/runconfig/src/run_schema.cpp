@@ -94,6 +94,13 @@ void add_run(Schema& s) {
             "gzip (deflate, after byte shuffle) level of the per-particle and field datasets: "
             "1 fastest to 9 smallest; 0: none. Lossless; costs output time per frame",
             0.0, 9.0);
+  s.add_double("run.output.gas_interval", 0.0, "s",
+               "Simulated time between gas.h5 frames: a gas frame is written with the first "
+               "particle frame at or after each multiple of it (so a multiple of "
+               "run.output_interval spaces them evenly); 0: with every particle frame. The "
+               "analysis reads only particles.h5, so a study can keep the gas at a coarser "
+               "interval (docs/output.md, output size). Not shorter than run.output_interval",
+               0.0);
   s.add_choice("run.scheme", "sequential", {"sequential", "parallel"},
                "Coupling scheme: sequential = DEM, then CFD on the new particles, then drying; "
                "parallel = DEM and CFD at the same time on the previous step's exchange");
@@ -199,6 +206,17 @@ void check_cross_keys(const config::Config& cfg) {
     }
   }
   (void)output_selection(cfg);  // refuses names that are not output arrays
+  const double gas_every = cfg.get_double("run.output.gas_interval");
+  const double out_every = cfg.get_double("run.output_interval");
+  if (gas_every > 0.0 && gas_every < out_every) {
+    std::ostringstream os;
+    os << "run.output.gas_interval: " << gas_every << " s is shorter than run.output_interval ("
+       << out_every
+       << " s); gas frames are written only with particle frames: give 0 (with every one) "
+          "or at least "
+       << out_every << " s";
+    throw config::ConfigError(os.str());
+  }
   const double dt_c = cfg.get_double("run.coupling_dt");
   if (dt_c > cfg.get_double("run.end_time")) {
     throw config::ConfigError("run.coupling_dt: " + std::to_string(dt_c) +

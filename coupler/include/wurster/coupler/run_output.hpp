@@ -1,8 +1,9 @@
 #pragma once
 // The run's output: a frame (particles.h5 with the drying columns, gas.h5 with the mapped
 // gas fraction) and a row of each CSV (balances.csv, coating.csv, exchange.csv) per output
-// interval. A file that cannot be written stops the run with a RunFailure naming the file,
-// the frame and the step (the disk when it is full), not an HDF5 error stack.
+// interval; gas.h5 only every run.output.gas_interval when that is set. A file that cannot be
+// written stops the run with a RunFailure naming the file, the frame and the step (the disk when it
+// is full), not an HDF5 error stack.
 
 #include <cstdint>
 #include <fstream>
@@ -88,6 +89,8 @@ class RunOutput {
   std::map<std::size_t, std::pair<double, double>> coating_start_;  // class -> (time, mean l)
   std::uint64_t frames_ = 0;          // in the whole run (kept in checkpoints)
   std::uint64_t frames_written_ = 0;  // by this process (the balance messages' frame)
+  double gas_interval_ = 0.0;         // run.output.gas_interval (0: with every frame)
+  double gas_slack_ = 0.0;            // round-off allowed on a frame time, s
 };
 
 /// The message of a failed output write: the disk, the file, the frame and the step.

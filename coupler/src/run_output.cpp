@@ -130,7 +130,8 @@ void RunOutput::open(const CouplingGrid& grid, std::span<const std::uint8_t> ope
     coating_csv_ = cut_csv(in_run(run_dir_, "coating.csv"), resume->coating_bytes, step, 10);
   }
   const io::OutputOptions storage{cfg_.get_string("run.output.precision") == "single",
-                                  static_cast<int>(cfg_.get_int("run.output.compression"))};
+                                  static_cast<int>(cfg_.get_int("run.output.compression")),
+                                  cfg_.get_bool("run.output.particle_velocity")};
   particles_ =
       resume
           ? std::make_unique<io::ParticleWriter>(

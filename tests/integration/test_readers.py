@@ -10,9 +10,10 @@ solid cells of the vessel (some, not all) in which the gas velocity is zero.
 Missing pvpython (Debian paraview, python3-paraview) or meshio (python3-meshio) fails
 the test: scripts/install-deps.sh installs them.
 
-A second run sets the run.output options (two optional arrays, single precision, gzip,
-gas frames every second particle frame): its files hold exactly those arrays, as float32
-and compressed, gas.h5 the frames at 0, 0.02, ... s only, and they open the same way.
+A second run sets the run.output options (two optional arrays, no particle velocity,
+single precision, gzip, gas frames every second particle frame): its files hold exactly
+those arrays, as float32 and compressed, gas.h5 the frames at 0, 0.02, ... s only, and
+they open the same way.
 
 Usage: test_readers.py [END_TIME] (default 0.03 s: 30 coupling steps, 4 output frames)."""
 import json
@@ -176,17 +177,19 @@ def check_run(name, sets, pv_readers, gas_every=1):
 # The quickstart as it ships, in both of ParaView's XDMF readers and meshio.
 check_run("defaults", [], ("default", "legacy"))
 
-# The run.output options: two optional arrays, single precision, gzip level 4, gas every
-# 0.02 s. The files hold what was asked for, and the readers open them the same way.
+# The run.output options: two optional arrays, no particle velocity, single precision, gzip
+# level 4, gas every 0.02 s. The files hold what was asked for, and the readers open them
+# the same way.
 run_dir = check_run("options", ["run.output.fields=particles.coating_mass, gas.velocity",
+                                 "run.output.particle_velocity=false",
                                  "run.output.precision=single", "run.output.compression=4",
                                  "run.output.gas_interval=0.02"],
                     ("default",), gas_every=2)
 with h5py.File(os.path.join(run_dir, "particles.h5"), "r") as f:
-    h.check(sorted(f["particles"]) == ["coating_mass", "diameter", "id", "position", "velocity"],
+    h.check(sorted(f["particles"]) == ["coating_mass", "diameter", "id", "position"],
             f"options: particles.h5 holds {sorted(f['particles'])}")
     h.check(all(f["particles"][n].dtype == np.float32 for n in
-                ("position", "velocity", "diameter", "coating_mass"))
+                ("position", "diameter", "coating_mass"))
             and f["particles/id"].dtype == np.uint64 and f["frames/time"].dtype == np.float64,
             "options: float32 particle arrays, uint64 ids, float64 times")
     h.check(all(f["particles"][n].compression == "gzip" and f["particles"][n].shuffle

@@ -82,7 +82,8 @@ struct ParticleWriter::Impl {
   AppendableDataset count;
   AppendableDataset id;
   AppendableDataset position;
-  AppendableDataset velocity;
+  AppendableDataset velocity;  // unused without velocity
+  bool with_velocity = true;
   AppendableDataset diameter;
   std::vector<AppendableDataset> extra_columns;
   // The frames written (time, offset, count) and the arrays, as the .xmf shows them.
@@ -95,15 +96,19 @@ struct ParticleWriter::Impl {
     h5_path = detail::join_path(dir, stem + ".h5");
     xmf_path = detail::join_path(dir, stem + ".xmf");
     layout.stem = stem;
-    layout.arrays = {{"id", 1, true, 8},
-                     {"position", 3, false, 8},
-                     {"velocity", 3, false, 8},
-                     {"diameter", 1, false, 8}};
+  }
+  // The arrays the .xmf shows, in the file's order; the index of an earlier run is removed.
+  void set_arrays() {
+    layout.arrays = {{"id", 1, true, 8}, {"position", 3, false, 8}};
+    if (with_velocity) {
+      layout.arrays.push_back({"velocity", 3, false, 8});
+    }
+    layout.arrays.push_back({"diameter", 1, false, 8});
     for (const ExtraField& e : extras) {
       layout.arrays.push_back({e.name, 1, false, 8});
     }
     // An index of an earlier run here would not match the frames about to be written.
-    detail::remove_index(dir, stem);
+    detail::remove_index(dir, layout.stem);
   }
   // Bytes per value of the float arrays (every array but id), for the .xmf.
   void set_float_precision(int bytes) {
@@ -132,6 +137,8 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   Impl& m = *impl_;
   m.extras = std::move(extras);
   m.set_paths(dir, stem);
+  m.with_velocity = options.particle_velocity;
+  m.set_arrays();
   m.set_float_precision(options.single_precision ? 4 : 8);
 
   const detail::QuietErrors quiet;
@@ -167,8 +174,10 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
                            "particle id, stable across frames", p, z);
   m.position = AppendableDataset(f, "/particles/position", ff, mf64, {3}, vector_chunk,
                                  vector_cache, "m", "particle centre x y z", p, z);
-  m.velocity = AppendableDataset(f, "/particles/velocity", ff, mf64, {3}, vector_chunk,
-                                 vector_cache, "m/s", "particle velocity x y z", p, z);
+  if (m.with_velocity) {
+    m.velocity = AppendableDataset(f, "/particles/velocity", ff, mf64, {3}, vector_chunk,
+                                   vector_cache, "m/s", "particle velocity x y z", p, z);
+  }
   m.diameter = AppendableDataset(f, "/particles/diameter", ff, mf64, {}, scalar_chunk, scalar_cache,
                                  "m", "particle diameter", p, z);
   for (const ExtraField& e : m.extras) {
@@ -192,6 +201,8 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
   m.file = detail::open_file_for_resume(m.h5_path);
   const hid_t f = m.file.get();
   const std::string& p = m.h5_path;
+  m.with_velocity = H5Lexists(f, "/particles/velocity", H5P_DEFAULT) > 0;
+  m.set_arrays();
   m.set_float_precision(detail::stored_precision(f, "/particles/position", p));
   const hsize_t k = resume.keep_frames;
   const std::size_t scalar_cache = kCachedChunks * kRowsPerChunk * sizeof(double);
@@ -217,8 +228,10 @@ ParticleWriter::ParticleWriter(const std::string& dir, const std::string& stem,
                                           rows, p);
   m.position = AppendableDataset::open_existing(f, "/particles/position", H5T_NATIVE_DOUBLE, {3},
                                                 vector_cache, rows, p);
-  m.velocity = AppendableDataset::open_existing(f, "/particles/velocity", H5T_NATIVE_DOUBLE, {3},
-                                                vector_cache, rows, p);
+  if (m.with_velocity) {
+    m.velocity = AppendableDataset::open_existing(f, "/particles/velocity", H5T_NATIVE_DOUBLE, {3},
+                                                  vector_cache, rows, p);
+  }
   m.diameter = AppendableDataset::open_existing(f, "/particles/diameter", H5T_NATIVE_DOUBLE, {},
                                                 scalar_cache, rows, p);
   for (const ExtraField& e : m.extras) {
@@ -247,7 +260,9 @@ void ParticleWriter::write(const ParticleFrame& frame) {
   }
   const std::size_t n = frame.id.size();
   check_size(frame.position.size(), 3 * n, "position", "3 * id.size()");
-  check_size(frame.velocity.size(), 3 * n, "velocity", "3 * id.size()");
+  if (m.with_velocity) {
+    check_size(frame.velocity.size(), 3 * n, "velocity", "3 * id.size()");
+  }
   check_size(frame.diameter.size(), n, "diameter", "id.size()");
   check_size(frame.extras.size(), m.extras.size(), "extras", "the number of declared extras");
   for (std::size_t i = 0; i < m.extras.size(); ++i) {
@@ -262,7 +277,9 @@ void ParticleWriter::write(const ParticleFrame& frame) {
     const std::uint64_t first_row = m.id.rows();
     m.id.append(frame.id.data(), n, p);
     m.position.append(frame.position.data(), n, p);
-    m.velocity.append(frame.velocity.data(), n, p);
+    if (m.with_velocity) {
+      m.velocity.append(frame.velocity.data(), n, p);
+    }
     m.diameter.append(frame.diameter.data(), n, p);
     for (std::size_t i = 0; i < m.extras.size(); ++i) {
       m.extra_columns[i].append(frame.extras[i].data(), n, p);
@@ -307,8 +324,11 @@ void ParticleWriter::close() {
   const detail::QuietErrors quiet;
   const std::string& p = m.h5_path;
   for (AppendableDataset* d :
-       {&m.time, &m.step, &m.offset, &m.count, &m.id, &m.position, &m.velocity, &m.diameter}) {
+       {&m.time, &m.step, &m.offset, &m.count, &m.id, &m.position, &m.diameter}) {
     d->close(p);
+  }
+  if (m.with_velocity) {
+    m.velocity.close(p);
   }
   for (AppendableDataset& d : m.extra_columns) {
     d.close(p);

@@ -648,6 +648,45 @@ TEST(ParticleWriter, SinglePrecisionAndCompressionOptions) {
   EXPECT_THROW(ParticleWriter(dir.path(), "bad", {}, {false, -1}), std::invalid_argument);
 }
 
+// OutputOptions::particle_velocity false: no velocity dataset, none in the .xmf or the
+// index, the frames' velocity spans are not read (here empty); a resumed writer follows the
+// file and keeps writing without velocity.
+TEST(ParticleWriter, WithoutVelocityNoFileOrReaderHasOne) {
+  TempDir dir;
+  std::vector<Frame> frames;
+  {
+    ParticleWriter writer(dir.path(), "run", two_extras(), {true, 1, false});
+    for (std::size_t k = 0; k < 2; ++k) {
+      frames.push_back(make_frame(k, 5000, 2));
+      ParticleFrame v = frames.back().view();
+      v.velocity = {};
+      writer.write(v);
+    }
+  }
+  {
+    // Keep the first frame, write a new second one.
+    ParticleWriter writer(dir.path(), "run", two_extras(), ParticleWriter::Resume{1});
+    frames[1] = make_frame(7, 4000, 2);
+    ParticleFrame v = frames[1].view();
+    v.velocity = {};
+    writer.write(v);
+    EXPECT_EQ(writer.frames(), 2U);
+  }
+  H5In in(dir.file("run.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(in.ok());
+  EXPECT_EQ(H5Lexists(in.get(), "/particles/velocity", H5P_DEFAULT), 0);
+  EXPECT_EQ(extent(in.get(), "/particles/position"), (std::vector<hsize_t>{9000, 3}));
+  EXPECT_EQ(read_doubles(in.get(), "/particles/position", 5000, 4000),
+            as_float(frames[1].position));
+  const std::string xmf = slurp(dir.file("run.xmf"));
+  EXPECT_EQ(count_of(xmf, "Name=\"velocity\""), 0U);
+  EXPECT_EQ(count_of(xmf, "Name=\"diameter\""), 2U);
+  H5In index(dir.file("run.xdmf.h5"), H5F_ACC_RDONLY);
+  ASSERT_TRUE(index.ok());
+  EXPECT_EQ(H5Lexists(index.get(), "/frame_1/velocity", H5P_DEFAULT), 0);
+  EXPECT_EQ(read_doubles(index.get(), "/frame_1/position"), as_float(frames[1].position));
+}
+
 // The crash-safety measures of particle_writer.hpp, checked on the file itself so a
 // change of create_file() cannot drop them silently.
 TEST(ParticleWriter, FileUsesPagedFileSpaceOfOneOsPage) {

@@ -83,8 +83,9 @@ void add_run(Schema& s) {
                "Optional arrays written to particles.h5 and gas.h5: all, or a comma-separated "
                "list of " +
                    names +
-                   " (particles.* exist with drying on). Particle id, position, velocity, "
-                   "diameter, the frame tables and gas.h5's blocked mask are always written. "
+                   " (particles.* exist with drying on). Particle id, position, velocity "
+                   "(unless run.output.particle_velocity is false), diameter, the frame "
+                   "tables and gas.h5's blocked mask are always written. "
                    "The run.output keys apply to coupled runs (wurster run), not to the "
                    "nodes' --standalone modes");
   s.add_choice("run.output.precision", "double", {"double", "single"},
@@ -94,6 +95,10 @@ void add_run(Schema& s) {
             "gzip (deflate, after byte shuffle) level of the per-particle and field datasets: "
             "1 fastest to 9 smallest; 0: none. Lossless; costs output time per frame",
             0.0, 9.0);
+  s.add_bool("run.output.particle_velocity", true,
+             "Write the particle velocities to particles.h5 (false: no /particles/velocity; "
+             "wurster-analyze uses them only for its velocity map, so a study that needs no "
+             "map saves about half of particles.h5 in single precision)");
   s.add_double("run.output.gas_interval", 0.0, "s",
                "Simulated time between gas.h5 frames: a gas frame is written with the first "
                "particle frame at or after each multiple of it (so a multiple of "

@@ -13,6 +13,10 @@ struct OutputOptions {
   /// gzip (deflate) level 1-9 for every growing dataset, after the byte-shuffle filter;
   /// 0: none. Lossless; costs CPU time per frame.
   int compression = 0;
+  /// ParticleWriter only: store /particles/velocity. false: the file has no velocity
+  /// dataset, the frames' velocity spans are not read and the .xmf lists no velocity
+  /// (wurster-analyze then draws no velocity map). GridWriter ignores it.
+  bool particle_velocity = true;
 };
 
 }  // namespace wurster::io

@@ -8,7 +8,8 @@
 //   /frames/count           uint64 [T]            rows of each frame
 //   /particles/id           uint64 [R]            all frames' rows stacked (R = sum count)
 //   /particles/position     double [R x 3]        m
-//   /particles/velocity     double [R x 3]        m/s
+//   /particles/velocity     double [R x 3]        m/s (absent with
+//                                                 OutputOptions::particle_velocity false)
 //   /particles/diameter     double [R]            m
 //   /particles/<extra>      double [R]            optional per-particle scalars (e.g.
 //                                                 "temperature", "liquid_mass"), declared
@@ -82,7 +83,7 @@ struct ParticleFrame {
   std::uint64_t step = 0;                       ///< coupling step index
   std::span<const std::uint64_t> id;            ///< [n]
   std::span<const double> position;             ///< [3n], xyz interleaved, m
-  std::span<const double> velocity;             ///< [3n], m/s
+  std::span<const double> velocity;             ///< [3n], m/s (not read without velocity)
   std::span<const double> diameter;             ///< [n], m
   std::vector<std::span<const double>> extras;  ///< one [n] span per declared extra, in order
 };
@@ -109,7 +110,8 @@ class ParticleWriter {
     std::uint64_t keep_frames = 0;
   };
   /// Reopens <dir>/<stem>.h5 (clearing a killed writer's mark) with the same extras and
-  /// continues after the kept frames, in the types and filters the file has; rewrites the
+  /// continues after the kept frames, in the types and filters the file has, with velocity
+  /// when the file has it; rewrites the
   /// .xmf. IoError if the file has fewer
   /// frames or lacks a dataset.
   ParticleWriter(const std::string& dir, const std::string& stem, std::vector<ExtraField> extras,

@@ -77,6 +77,9 @@ wurster_py_test(integration.sweep_short TIMEOUT 300 ARGS ${_it}/test_sweep_short
 wurster_py_test(integration.cli ARGS ${_it}/test_cli.py)
 # wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
 wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
+# The shipped studies' run.output settings give the frames the analysis needs (0.2 s of the
+# packed bed with base-case's and drag-laws's output keys).
+wurster_py_test(integration.study_output TIMEOUT 300 ARGS ${_it}/test_study_output.py)
 # `wurster geometry export`: the STREA-1 vessel as STL, read back (issue 14).
 wurster_py_test(integration.geometry_export TIMEOUT 60 ARGS ${_it}/test_geometry_export.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)

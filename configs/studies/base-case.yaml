@@ -17,6 +17,14 @@ beds:
         set: {dem.particle.diameter: 1.749e-3}
       - preset: ../strea1/settle-200g-final.yaml
         set: {dem.particle.diameter: 1.749e-3}
+# Output (docs/studies.md, "Disk": about 1.9 GB per run of 15 s instead of 10.3 GB):
+# positions every 0.01 s (what the analysis needs: at 0.02 s it misses a sixth of the spray
+# passes) and velocities (for the velocity map of the reference run) as 32-bit floats,
+# gzip level 1; the gas every 0.1 s, velocity and gas fraction only (the analysis reads no
+# gas).
+defaults:
+  set: {run.output.precision: single, run.output.compression: 1, run.output.gas_interval: 0.1,
+        run.output.fields: "gas.velocity, gas.gas_fraction"}
 runs:
   - name: run-02
     preset: ../strea1/run-02.yaml

@@ -39,7 +39,14 @@ beds:
               dem.contact.particle_wall.friction: 0.1}
       - preset: ../labcc/coating-75.yaml
         set: {run.end_time: 0.05, dem.contact.rolling: epsd}
+# Output (docs/studies.md, "Disk"): particles every 0.01 s as 32-bit floats, gzip level 1,
+# with their coating mass (the measured growth), no velocity (only the velocity map reads
+# it) and no other drying column; the gas every 0.1 s, velocity, gas fraction, temperature
+# and vapour (the analysis reads no gas).
 defaults:
+  set: {run.output.precision: single, run.output.compression: 1, run.output.gas_interval: 0.1,
+        run.output.particle_velocity: false,
+        run.output.fields: "particles.coating_mass, gas.velocity, gas.gas_fraction, gas.temperature, gas.vapour_fraction"}
   seeds: [2015]
 runs:
   - name: coating-25

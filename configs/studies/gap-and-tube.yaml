@@ -37,7 +37,15 @@ beds:
         set: {dem.particle.diameter: 1.749e-3, geometry.strea1.h_t: 0.200}
       - preset: ../strea1/settle-200g-final.yaml
         set: {dem.particle.diameter: 1.749e-3, geometry.strea1.h_t: 0.200}
+# Output (docs/studies.md, "Disk": about 0.07 GB per simulated second of run 2 instead of
+# 0.69 GB): positions every 0.01 s (what the analysis needs: at 0.02 s it misses a sixth of
+# the spray passes) as 32-bit floats, gzip level 1, no velocities (only the velocity map
+# reads them); the gas every 0.1 s, velocity and gas fraction only (the analysis reads no
+# gas).
 defaults:
+  set: {run.output.precision: single, run.output.compression: 1, run.output.gas_interval: 0.1,
+        run.output.particle_velocity: false,
+        run.output.fields: "gas.velocity, gas.gas_fraction"}
   seeds: [2015]
 runs:
   - name: run-01-gap-10mm

@@ -1,0 +1,4 @@
+# expect: run.output.particle_velocity: expected true or false, got 'sometimes'
+run:
+  output:
+    particle_velocity: sometimes

@@ -52,9 +52,9 @@ main() {
   # 0.15 GB per bed, rounded up. A study's folder holding part of it needs only the rest.
   need_gb() {
     case $1 in
-      base-case) echo 5 ;;   # 2 runs x 15 s with velocities, 2 beds: 4.1 GB
-      drag-laws) echo 4 ;;   # 5 runs x 10 s, 1 bed: 3.7 GB
-      mixtures) echo 2 ;;    # 3 runs x 10 s of 22-39k pellets (0.64 of run 2's), 3 beds: 1.8 GB
+      base-case) echo 5 ;;   # 2 runs x 15 s with velocities, 2 beds: 4.0 GB
+      drag-laws) echo 4 ;;   # 5 runs x 10 s, 1 bed: 3.8 GB
+      mixtures) echo 2 ;;    # 3 runs x 10 s of 22-39k pellets (0.64 of run 2's), 3 beds: 1.9 GB
       *) echo 3 ;;
     esac
   }
@@ -124,6 +124,28 @@ main() {
   say() { echo "[run-studies $(date -u +%Y-%m-%dT%H:%M:%SZ)] $*"; }
   rev=$(git -C "$src" describe --always --dirty 2>/dev/null || echo unknown)
   say "studies: $studies; in $dir; source $src at $rev"
+  # A finished bed of another study in DIR whose recipe this study has too (same name, and
+  # wurster study --check accepts it: the same steps) is linked in, not made again (the
+  # base case's bed-200g serves drag-laws); a bed --check refuses is taken out again.
+  share_beds() {
+    local s=$1 done_file bed name recipe
+    for done_file in "$dir"/*/beds/*/DONE; do
+      [ -e "$done_file" ] || continue
+      bed=$(dirname "$done_file")
+      name=$(basename "$bed")
+      recipe=${name%-seed-*}
+      [ "$(dirname "$(dirname "$bed")")" = "$dir/$s" ] && continue
+      [ -e "$dir/$s/beds/$name" ] && continue
+      grep -q "^  $recipe:" "$study_files/$s.yaml" || continue
+      mkdir -p "$dir/$s/beds"
+      cp -al "$bed" "$dir/$s/beds/$name"
+      if "$wurster" study "$study_files/$s.yaml" --output "$dir/$s" --check >/dev/null 2>&1; then
+        say "$s: bed $name linked from $bed (same recipe)"
+      else
+        rm -rf "${dir:?}/$s/beds/$name"
+      fi
+    done
+  }
   for s in $studies; do
     out="$dir/$s"
     have_gb=0
@@ -134,6 +156,7 @@ main() {
       say "$s: not started: it still needs about $want_gb GB (and 1 GB to spare), $dir has $free_gb GB free"
       exit 1
     fi
+    share_beds "$s"
     say "$s: starting (output $out, log $dir/$s.log; $free_gb GB free)"
     t0=$(date +%s)
     rc=0

@@ -177,5 +177,4 @@ main() {
   done
   say "all done: $studies"
 }
-main "$@"
-exit
+main "$@"; exit  # one line: bash has read all it runs before main starts

@@ -1,5 +1,6 @@
 # The `wurster` launcher.
-add_library(wurster_launcher STATIC src/launcher.cpp src/sweep.cpp src/study.cpp
+add_library(wurster_launcher STATIC src/launcher.cpp src/role_commands.cpp src/run_setup.cpp
+  src/slurm.cpp src/sweep.cpp src/study.cpp
   src/geometry_export.cpp)
 target_include_directories(wurster_launcher PUBLIC include)
 # wurster_cli: the command line (PUBLIC: commands.hpp is CLI11's). wurster_dem_node: the

@@ -35,6 +35,8 @@ Command add_repair_command(CLI::App& wurster);            ///< wurster repair (l
 Command add_config_reference_command(CLI::App& wurster);  ///< (launcher.cpp)
 Command add_keys_command(CLI::App& wurster);              ///< wurster keys (launcher.cpp)
 Command add_study_command(CLI::App& wurster);             ///< wurster study (study.cpp)
+Command add_slurm_command(CLI::App& wurster);             ///< wurster slurm (slurm.cpp)
+Command add_prepare_command(CLI::App& wurster);           ///< wurster prepare (slurm.cpp)
 /// wurster geometry export (geometry_export.cpp): a subcommand with its own subcommand;
 /// the Command's app is the leaf ("export").
 Command add_geometry_command(CLI::App& wurster);

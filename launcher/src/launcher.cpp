@@ -27,6 +27,8 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "role_commands.hpp"
+#include "run_setup.hpp"
 #include "sweep.hpp"
 #include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
@@ -75,7 +77,6 @@ int remove_stale_sockets(const fs::path& dir) {
 
 using Clock = std::chrono::steady_clock;
 
-constexpr int kExitOk = 0, kExitFailure = 1, kExitUsage = 2, kExitInterrupted = 130;
 // How long processes get to stop after being told to, before SIGKILL. Heartbeat loss (2 s by
 // default) plus this grace keeps every stop under the 5 s the run promises.
 constexpr double kGraceS = 2.0;
@@ -120,19 +121,6 @@ std::string tail_of(const fs::path& file, std::size_t lines) {
     out += "    " + all[i] + "\n";
   }
   return out;
-}
-
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  fs::rename(tmp, path);
 }
 
 // Starts one process in its own process group (so the terminal's Ctrl-C reaches only the
@@ -226,69 +214,6 @@ std::map<std::string, std::string> fields_of(const std::string& line) {
   return f;
 }
 
-// The executable `name` on PATH ("" when there is none).
-std::string find_on_path(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::istringstream dirs(path != nullptr ? path : "");
-  std::string d;
-  while (std::getline(dirs, d, ':')) {
-    const fs::path p = fs::path(d.empty() ? "." : d) / name;
-    if (access(p.c_str(), X_OK) == 0) {
-      return p.string();
-    }
-  }
-  return "";
-}
-
-// dem.ranks > 1: the mpirun command line that starts the DEM's ranks (prefix of dem-node's
-// own). Refused with the key named when mpirun or the hostfile is missing.
-std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
-  const std::int64_t ranks = cfg.get_int("dem.ranks");
-  const std::string hostfile = cfg.get_string("run.hostfile");
-  if (!hostfile.empty() && !fs::is_regular_file(hostfile)) {
-    throw config::ConfigError("run.hostfile: '" + hostfile +
-                              "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
-  }
-  if (!hostfile.empty() && !transport::is_tcp(cfg.get_string("run.endpoint"))) {
-    throw config::ConfigError("run.hostfile: the DEM ranks on the hosts of " + hostfile +
-                              " need a tcp:// run.endpoint to reach the coupler (got '" +
-                              cfg.get_string("run.endpoint") + "')");
-  }
-  const std::string mpirun = find_on_path("mpirun");
-  if (mpirun.empty()) {
-    throw config::ConfigError("dem.ranks: value " + std::to_string(ranks) +
-                              " starts dem-node with mpirun, which is not on PATH (install Open "
-                              "MPI, Debian package openmpi-bin, or set dem.ranks: 1)");
-  }
-  // Each rank runs dem.threads threads: Open MPI's default binding (one core a rank) would
-  // put them all on one core.
-  std::vector<std::string> a{mpirun, "-np", std::to_string(ranks), "--bind-to", "none"};
-  if (geteuid() == 0) {
-    a.emplace_back("--allow-run-as-root");  // Open MPI refuses root without it (containers)
-  }
-  // An MCA parameter of ours unless the environment sets it (OMPI_MCA_NAME wins).
-  auto mca = [&a](const std::string& name, const std::string& value) {
-    if (std::getenv(("OMPI_MCA_" + name).c_str()) == nullptr) {
-      a.insert(a.end(), {"--mca", name, value});
-    }
-  };
-  if (!hostfile.empty()) {
-    a.insert(a.end(), {"--hostfile", fs::absolute(hostfile).string()});
-  } else {
-    if (ranks > static_cast<std::int64_t>(std::max(1U, std::thread::hardware_concurrency()))) {
-      // More ranks than cores on this host: Open MPI refuses to start them without it.
-      a.emplace_back("--oversubscribe");
-    }
-    // On one host the ranks share the cores with the coupler and the gas solver: a rank
-    // waiting for another yields its core instead of spinning on it (on 2 busy cores a
-    // spinning rank held up the one it waited for), and messages between the ranks go
-    // through shared memory without cross-process copies (CMA), which containers forbid.
-    mca("mpi_yield_when_idle", "1");
-    mca("btl_vader_single_copy_mechanism", "none");
-  }
-  return a;
-}
-
 class Run {
  public:
   Run(const RunOptions& o, config::Config cfg, fs::path dir, std::string run_id,
@@ -309,9 +234,7 @@ class Run {
 
   int execute() {
     const fs::path logs = dir_ / "logs";
-    fs::create_directories(logs);
-    const fs::path resolved = dir_ / "config.resolved.yaml";
-    write_atomically(resolved, cfg_.to_yaml());
+    const fs::path resolved = dir_ / "config.resolved.yaml";  // written by prepare_run_dir
     std::string endpoint = cfg_.get_string("run.endpoint");
     std::string connect = endpoint;
     if (endpoint == "auto") {
@@ -329,11 +252,10 @@ class Run {
     // Over tcp every process gets a CURVE key made for this run alone, on a descriptor it
     // inherits (never written to disk): the coupler accepts only these keys, each for its
     // role. run.insecure_tcp: true goes without.
-    const bool drying = cfg_.get_bool("drying.enabled");
     if (transport::is_tcp(endpoint) && !cfg_.get_bool("run.insecure_tcp")) {
-      std::vector<v1::Role> roles{v1::ROLE_DEM, v1::ROLE_CFD};
-      if (drying) {
-        roles.push_back(v1::ROLE_DRYING);
+      std::vector<v1::Role> roles;
+      for (const std::string& name : enabled_nodes(cfg_)) {
+        roles.push_back(node_role(name));
       }
       keys_ = transport::generate_run_keys(roles);
     }
@@ -346,55 +268,29 @@ class Run {
     }
     fcntl(pipe_fd[0], F_SETFD, FD_CLOEXEC);
     const std::string bin = o_.bin_dir;
-    const std::string& run_id = run_id_;
-    std::vector<std::string> coupler_args{bin + "/coupler",
-                                          "--config",
-                                          resolved.string(),
-                                          "--bind",
-                                          endpoint,
-                                          "--run-dir",
-                                          dir_.string(),
-                                          "--run-id",
-                                          run_id,
-                                          "--status-fd",
-                                          std::to_string(pipe_fd[1])};
-    if (!restart_from_.empty()) {
-      coupler_args.insert(coupler_args.end(), {"--restart-from", restart_from_});
-    }
+    std::vector<std::string> coupler_args =
+        coupler_command({bin, resolved.string(), endpoint, dir_.string(), run_id_, restart_from_});
+    coupler_args.insert(coupler_args.end(), {"--status-fd", std::to_string(pipe_fd[1])});
     start("coupler", coupler_args, logs, pipe_fd[1], v1::ROLE_COUPLER);
     close(pipe_fd[1]);
     status_fd_ = pipe_fd[0];
-    const std::vector<std::string> hb = {
-        "--heartbeat-interval", std::to_string(cfg_.get_double("run.heartbeat_interval")),
-        "--heartbeat-timeout",  std::to_string(cfg_.get_double("run.heartbeat_timeout")),
-        "--connect-timeout",    std::to_string(cfg_.get_double("run.connect_timeout"))};
-    auto node_args = [&](const std::string& name) {
-      std::vector<std::string> a{bin + "/" + name, "--connect", connect};
-      a.insert(a.end(), hb.begin(), hb.end());
-      if (!cfg_.get_bool("run.shared_memory")) {
-        a.emplace_back("--no-shared-memory");
+    for (const std::string& name : enabled_nodes(cfg_)) {
+      const v1::Role role = node_role(name);
+      if (name != "dem-node" || mpirun.empty()) {
+        start(name, node_command(cfg_, bin, name, connect), logs, -1, role);
+        continue;
       }
-      return a;
-    };
-    if (mpirun.empty()) {
-      start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
-    } else {
-      std::vector<std::string> a = mpirun;
-      auto own = node_args("dem-node");
-      if (!cfg_.get_string("run.hostfile").empty()) {
+      std::string own_connect = connect;
+      if (!cfg_.get_string("run.hostfile").empty() && connect.rfind("tcp://127.0.0.1:", 0) == 0) {
         // Ranks on other hosts reach the coupler by this host's name, not by loopback.
-        if (connect.rfind("tcp://127.0.0.1:", 0) == 0) {
-          char host[256] = {};
-          gethostname(host, sizeof host - 1);
-          own[2] = "tcp://" + std::string(host) + connect.substr(connect.rfind(':'));
-        }
+        char host[256] = {};
+        gethostname(host, sizeof host - 1);
+        own_connect = "tcp://" + std::string(host) + connect.substr(connect.rfind(':'));
       }
+      std::vector<std::string> a = mpirun;
+      const auto own = node_command(cfg_, bin, name, own_connect);
       a.insert(a.end(), own.begin(), own.end());
-      start("dem-node", a, logs, -1, v1::ROLE_DEM, true);
-    }
-    start("cfd-node", node_args("cfd-node"), logs, -1, v1::ROLE_CFD);
-    if (drying) {
-      start("drying-node", node_args("drying-node"), logs, -1, v1::ROLE_DRYING);
+      start(name, a, logs, -1, role, true);
     }
     std::string names;
     for (const auto& c : children_) {
@@ -778,15 +674,15 @@ class Run {
   Clock::time_point started_ = Clock::now(), last_progress_{}, interrupt_at_{};
 };
 
-}  // namespace
-
-config::Config load_with_overrides(const std::string& path,
-                                   const std::vector<std::string>& overrides,
-                                   std::vector<std::string>* warnings, bool time_step) {
+// load_with_overrides; `this_host` false leaves out the checks against this host.
+config::Config load_checked(const std::string& path, const std::vector<std::string>& overrides,
+                            std::vector<std::string>* warnings, bool time_step, bool this_host) {
   auto cfg = runconfig::load_run_config(path, overrides);
-  runconfig::check_memory(cfg);
-  if (cfg.get_int("dem.ranks") > 1) {
-    (void)mpirun_prefix(cfg);  // mpirun and run.hostfile, before anything starts
+  if (this_host) {
+    runconfig::check_memory(cfg);
+    if (cfg.get_int("dem.ranks") > 1) {
+      (void)mpirun_prefix(cfg);  // mpirun and run.hostfile, before anything starts
+    }
   }
   const std::string bed = cfg.get_string("dem.insertion.model") == "bed_file"
                               ? cfg.get_string("dem.insertion.bed_file.path")
@@ -814,155 +710,18 @@ config::Config load_with_overrides(const std::string& path,
   return cfg;
 }
 
-namespace {
-
-// Keys that may differ between a run and its restart: they change nothing that is
-// computed (the end time only extends or shortens the run).
-bool may_differ_on_restart(const std::string& key) {
-  static const std::set<std::string> keys{
-      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout", "run.shared_memory",       "dem.threads",
-      "run.insecure_tcp",    "run.max_message_size",    "run.strict_balances",
-      "run.hostfile",        "run.balance_tolerance"};  // the last two: checks, not physics
-  return keys.count(key) != 0;
-}
-
-// Clears the write marks a killed run left on the .h5 files of `dir` (io::repair_run_dir),
-// saying which; `what` prefixes the messages ("--restart: ").
-int repair(const fs::path& dir, const std::string& what) {
-  try {
-    for (const auto& f : io::repair_run_dir(dir)) {
-      std::cerr << "[wurster] " << what << "cleared the write mark a killed run left on " << f
-                << "; every frame flushed before the crash is readable\n";
-      std::ofstream(dir / "run.log", std::ios::app)
-          << "cleared the write mark a killed run left on " << f << "\n";
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "wurster: " << what << e.what() << "\n";
-    return kExitFailure;
-  }
-  return kExitOk;
-}
-
-// `wurster repair RUN_DIR`: a run directory whose launcher was killed becomes readable by
-// any HDF5 reader.
-int repair_command(const fs::path& dir) {
-  if (!io::is_run_dir(dir)) {
-    std::cerr << "wurster repair: " << dir.string() << " is not a Wurster run directory (it has no "
-              << io::kRunMarker << "); for an .h5 of another run use h5clear -s FILE\n";
-    return kExitUsage;
-  }
-  const int rc = repair(dir, "");
-  if (rc == kExitOk) {
-    std::cerr << "wurster repair: " << dir.string() << ": every .h5 opens in any reader\n";
-  }
-  return rc;
-}
-
-// --restart: the run directory must hold a run of the same config; finds its latest
-// complete checkpoint (restart_from stays empty without one: the run starts over, its
-// outputs removed, logs kept).
-int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string& restart_from) {
-  const fs::path resolved = dir / "config.resolved.yaml";
-  if (!fs::exists(resolved)) {
-    std::cerr << "wurster: --restart: " << dir.string()
-              << " holds no run (no config.resolved.yaml); start it without --restart\n";
-    return kExitUsage;
-  }
-  const auto before = config::Config::load_file(resolved.string(), runconfig::run_schema());
-  std::string diffs;
-  for (const auto& spec : runconfig::run_schema().keys()) {
-    if (before.value(spec.path) != cfg.value(spec.path) && !may_differ_on_restart(spec.path)) {
-      diffs += "\n  " + spec.path;
-    }
-  }
-  if (!diffs.empty()) {
-    std::cerr << "wurster: --restart: the config differs from the one of the run in "
-              << dir.string() << " (" << resolved.string() << ") in:" << diffs
-              << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys, dem.threads and the balance checks may "
-                 "change)\n";
-    return kExitUsage;
-  }
-  if (io::run_in_use(dir)) {
-    std::cerr << "wurster: --restart: the run in " << dir.string()
-              << " is still going (a process of it holds " << io::kRunMarker << ")\n";
-    return kExitUsage;
-  }
-  if (const int rc = repair(dir, "--restart: "); rc != kExitOk) {
-    return rc;
-  }
-  std::vector<std::string> skipped;
-  const auto found = node::latest_checkpoint(dir, &skipped);
-  std::ofstream log(dir / "run.log", std::ios::app);
-  for (const auto& s : skipped) {
-    std::cerr << "[wurster] skipping incomplete checkpoint " << s << "\n";
-    log << "skipping incomplete checkpoint " << s << "\n";
-  }
-  if (found) {
-    restart_from = fs::absolute(found->dir).string();
-    std::cerr << "[wurster] restarting from the checkpoint of step " << found->step
-              << " (t = " << found->time << " s) in " << restart_from << "\n";
-    log << "restart from the checkpoint of step " << found->step << " in " << restart_from << "\n";
-    return kExitOk;
-  }
-  std::cerr << "[wurster] no complete checkpoint in " << dir.string()
-            << ": starting the run from the beginning\n";
-  log << "restart: no complete checkpoint; the run starts from the beginning\n";
-  for (const char* name :
-       {"particles.h5", "particles.xmf", "particles.xdmf.h5", "gas.h5", "gas.xmf", "gas.xdmf.h5",
-        "exchange.csv", "balances.csv", "timings.csv"}) {
-    std::error_code ec;
-    fs::remove(dir / name, ec);
-  }
-  std::error_code ec;
-  fs::remove_all(dir / "checkpoints", ec);
-  return kExitOk;
-}
-
-std::string self_dir() {
-  std::error_code ec;
-  const auto exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? "." : exe.parent_path().string();
-}
-
-// `wurster keys DIR`: a key file per process of a run started by hand.
-int write_run_keys(const fs::path& dir) {
-  const std::vector<v1::Role> nodes{v1::ROLE_DEM, v1::ROLE_CFD, v1::ROLE_DRYING};
-  std::vector<v1::Role> all{v1::ROLE_COUPLER};
-  all.insert(all.end(), nodes.begin(), nodes.end());
-  auto path_of = [&](v1::Role r) {
-    static const std::map<v1::Role, std::string> names{{v1::ROLE_COUPLER, "coupler"},
-                                                       {v1::ROLE_DEM, "dem-node"},
-                                                       {v1::ROLE_CFD, "cfd-node"},
-                                                       {v1::ROLE_DRYING, "drying-node"}};
-    return dir / (names.at(r) + ".key");
-  };
-  for (const auto r : all) {
-    if (fs::exists(fs::symlink_status(path_of(r)))) {
-      std::cerr << "wurster: " << path_of(r).string()
-                << " exists: key files are never replaced (remove them, or choose another "
-                   "folder)\n";
-      return kExitUsage;
-    }
-  }
-  if (!fs::exists(dir)) {
-    fs::create_directories(dir);
-    fs::permissions(dir, fs::perms::owner_all);
-  }
-  const auto keys = transport::generate_run_keys(nodes);
-  for (const auto r : all) {
-    transport::write_key_file(path_of(r).string(), transport::key_file_text(keys, r));
-  }
-  std::cout << "wrote " << path_of(v1::ROLE_COUPLER).string() << " and the key files of "
-            << "dem-node, cfd-node and drying-node in " << dir.string() << " (mode 0600).\n"
-            << "Start the coupler with --key " << path_of(v1::ROLE_COUPLER).string()
-            << ", copy each node's file to its host and start the node with --key FILE.\n";
-  return kExitOk;
-}
-
 }  // namespace
+
+config::Config load_with_overrides(const std::string& path,
+                                   const std::vector<std::string>& overrides,
+                                   std::vector<std::string>* warnings, bool time_step) {
+  return load_checked(path, overrides, warnings, time_step, true);
+}
+
+config::Config load_for_cluster(const std::string& path, const std::vector<std::string>& overrides,
+                                std::vector<std::string>* warnings) {
+  return load_checked(path, overrides, warnings, true, false);
+}
 
 int run(const RunOptions& options) {
   std::vector<std::string> warnings;
@@ -972,56 +731,19 @@ int run(const RunOptions& options) {
   }
   const fs::path dir = options.output_dir.empty() ? fs::path("runs") / cfg.get_string("run.name")
                                                   : fs::path(options.output_dir);
-  std::string restart_from;
-  std::error_code ec;
-  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec)) {
-    std::cerr << "wurster: " << dir.string()
-              << " is a file, not a run directory; nothing was changed (choose another with "
-                 "--output DIR)\n";
-    return kExitUsage;
-  }
-  if (options.restart) {
-    if (options.overwrite) {
-      std::cerr << "wurster: --restart and --overwrite exclude each other\n";
-      return kExitUsage;
-    }
-    const int rc = prepare_restart(cfg, dir, restart_from);
-    if (rc != kExitOk) {
-      return rc;
-    }
-  } else if (fs::exists(dir) && !fs::is_empty(dir)) {
-    if (!options.overwrite) {
-      std::cerr << "wurster: run directory " << dir.string()
-                << " exists and is not empty; choose another with --output DIR or replace it "
-                   "with --overwrite\n";
-      return kExitUsage;
-    }
-    // Only what wurster run made may go: a folder with the marker it writes.
-    if (!io::is_run_dir(dir)) {
-      std::cerr << "wurster: --overwrite: " << dir.string()
-                << " is not a Wurster run directory (it has no " << io::kRunMarker
-                << ", which wurster run writes into every run directory it creates); nothing "
-                   "was removed (remove it yourself, or choose another with --output DIR)\n";
-      return kExitUsage;
-    }
-    if (io::run_in_use(dir)) {
-      std::cerr << "wurster: --overwrite: the run in " << dir.string()
-                << " is still going (a process of it holds " << io::kRunMarker
-                << "); nothing was removed\n";
-      return kExitUsage;
-    }
-    fs::remove_all(dir);
-  }
-  fs::create_directories(dir);
   const std::string run_id = cfg.get_string("run.name") + "-" + std::to_string(getpid());
-  // Held until the launcher exits, however it exits: the kernel drops the lock with it.
-  const io::RunLock run_lock = io::mark_run_dir(dir, run_id);
+  PreparedRun prepared;
+  if (const int rc =
+          prepare_run_dir(cfg, dir, options.restart, options.overwrite, run_id, prepared);
+      rc != kExitOk) {
+    return rc;
+  }
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
-  Run r(options, std::move(cfg), dir, run_id, restart_from);
+  Run r(options, std::move(cfg), dir, run_id, prepared.restart_from);
   return r.execute();
 }
 
@@ -1110,7 +832,19 @@ Command add_keys_command(CLI::App& wurster) {
       "each node's to its host");
   auto dir = std::make_shared<std::string>();
   sub->add_option("DIR", *dir, "The folder to write the key files into")->required();
-  return {sub, [dir] { return write_run_keys(*dir); }};
+  return {sub, [dir] {
+            const fs::path d(*dir);
+            const int rc = write_key_files(d, {v1::ROLE_DEM, v1::ROLE_CFD, v1::ROLE_DRYING});
+            if (rc == kExitOk) {
+              std::cout << "wrote " << (d / key_file_name(v1::ROLE_COUPLER)).string()
+                        << " and the key files of dem-node, cfd-node and drying-node in "
+                        << d.string() << " (mode 0600).\nStart the coupler with --key "
+                        << (d / key_file_name(v1::ROLE_COUPLER)).string()
+                        << ", copy each node's file to its host and start the node with --key "
+                           "FILE.\n";
+            }
+            return rc;
+          }};
 }
 
 int main_entry(int argc, char** argv) {
@@ -1135,6 +869,8 @@ int main_entry(int argc, char** argv) {
       add_config_reference_command(app),
       add_keys_command(app),
       add_study_command(app),
+      add_slurm_command(app),
+      add_prepare_command(app),
       add_geometry_command(app),
   };
   if (const auto rc = cli::parse(app, argc, argv)) {

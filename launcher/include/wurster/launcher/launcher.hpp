@@ -38,6 +38,12 @@ config::Config load_with_overrides(const std::string& path,
                                    std::vector<std::string>* warnings = nullptr,
                                    bool time_step = true);
 
+/// load_with_overrides without the checks against this host (the memory estimate, mpirun on
+/// PATH, run.hostfile), for a run whose processes start on other hosts (wurster slurm, and
+/// wurster prepare in its batch script).
+config::Config load_for_cluster(const std::string& path, const std::vector<std::string>& overrides,
+                                std::vector<std::string>* warnings = nullptr);
+
 /// `wurster` main with the subcommands of commands.hpp.
 int main_entry(int argc, char** argv);
 

@@ -107,6 +107,10 @@ set_tests_properties(integration.packed_bed_ergun.ranks2 PROPERTIES SKIP_RETURN_
 # bitwise as the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.
 wurster_py_test(integration.dem_restart_ranks TIMEOUT 600 ARGS ${_it}/test_dem_restart_ranks.py)
 set_tests_properties(integration.dem_restart_ranks PROPERTIES SKIP_RETURN_CODE 77)
+# A coupled run (wurster run --restart) continued on another dem.ranks, 1 -> 2 and 2 -> 1,
+# bitwise the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.
+wurster_py_test(integration.coupled_restart_ranks TIMEOUT 300 ARGS ${_it}/test_coupled_restart_ranks.py)
+set_tests_properties(integration.coupled_restart_ranks PROPERTIES SKIP_RETURN_CODE 77)
 
 # The gas solver with hypre's pressure solve on 1, 2 and 4 MPI ranks against one process
 # (docs/parallel-cfd.md); skipped (77) without mpirun.
@@ -123,6 +127,16 @@ foreach(f ${_invalid})
   wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
 endforeach()
 
+# One test per refused `wurster slurm` (config and options), matching its `# expect:` lines.
+file(GLOB _invalid_slurm CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-slurm/*.yaml)
+foreach(f ${_invalid_slurm})
+  get_filename_component(stem ${f} NAME_WE)
+  wurster_py_test(invalid_slurm.${stem} ARGS ${_it}/check_invalid_slurm.py ${f})
+endforeach()
+# The batch script of `wurster slurm`: its content, and two jobs (the second a restart on
+# another dem.ranks) run here through a stand-in srun (fake-slurm/srun), bitwise an
+# uninterrupted run.
+wurster_py_test(integration.slurm TIMEOUT 300 ARGS ${_it}/test_slurm.py)
 # One test per invalid study file (wurster study), matching its `# expect:` lines.
 file(GLOB _invalid_studies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-studies/*.yaml)
 foreach(f ${_invalid_studies})

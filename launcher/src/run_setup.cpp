@@ -78,8 +78,8 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
     std::cerr << "wurster: --restart: the config differs from the one of the run in "
               << dir.string() << " (" << resolved.string() << ") in:" << diffs
               << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys, dem.threads and the balance checks may "
-                 "change)\n";
+                 "heartbeat and endpoint keys, dem.threads, dem.ranks and the balance checks "
+                 "may change)\n";
     return kExitUsage;
   }
   if (io::run_in_use(dir)) {

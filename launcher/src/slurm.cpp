@@ -87,8 +87,8 @@ void check_options(const SlurmOptions& o) {
     check_value("--time", o.time, time,
                 "a Slurm time limit (MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS)");
   }
-  check_value("--mpi", o.mpi, std::regex("[A-Za-z0-9_]*"),
-              "an srun --mpi plugin name (pmix, pmi2, none; empty: the cluster's default)");
+  check_value("--mpi", o.mpi, std::regex("[A-Za-z0-9_]+"),
+              "an srun --mpi plugin name (pmix, pmi2, none) or default (the cluster's)");
   for (const auto& s : o.sbatch) {
     check_value("--sbatch", s, std::regex("--?[A-Za-z][^\\n\\r]*"),
                 "an sbatch option on one line (such as --mem=64G)");
@@ -247,7 +247,8 @@ void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions
       << "#    config.resolved.yaml" << (o.restart ? ", the latest complete checkpoint found" : "")
       << ") and fresh keys of this job\n"
       << "#    in $KEYS (mode 0600; removed when the script ends).\n"
-      << "RESTART_FROM=$(" << shell_line(prepare) << ") || exit $?\n"
+      << (o.restart ? "RESTART_FROM=$(" + shell_line(prepare) + ") || exit $?\n"
+                    : shell_line(prepare) + " > /dev/null || exit $?\n")
       << "trap 'rm -rf \"${KEYS}\"' EXIT\n\n";
   // 2. The processes.
   out << "# 2. The processes; each reads its key from $KEYS, the nodes reach the coupler over "
@@ -265,7 +266,7 @@ void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions
   for (const auto& name : enabled_nodes(cfg)) {
     const std::int64_t n = node_ranks(cfg, name);
     step = {"srun", "--ntasks=" + std::to_string(n), cpus, "--exact"};
-    if (n > 1 && !o.mpi.empty()) {
+    if (n > 1 && o.mpi != "default") {
       step.push_back("--mpi=" + o.mpi);
     }
     argv = node_command(cfg, "${BIN}", name, "tcp://${COUPLER_HOST}:${PORT}");
@@ -382,7 +383,8 @@ Command add_slurm_command(CLI::App& wurster) {
   sub->add_option("--job-name", o->job_name, "Job name (default wurster-<run.name>)");
   sub->add_option("--sbatch", o->sbatch, "One more #SBATCH option, such as --sbatch=--mem=64G")
       ->type_name("OPTION");
-  sub->add_option("--mpi", o->mpi, "srun --mpi of the ranked steps (empty: the cluster's default)")
+  sub->add_option("--mpi", o->mpi,
+                  "srun --mpi of the ranked steps (`default`: none given, the cluster's own)")
       ->capture_default_str();
   sub->add_option("--port", o->port,
                   "The coupler's tcp port (default: run.endpoint's, else 20000 + job id % 40000)");

@@ -21,8 +21,10 @@
 #include "commands.hpp"
 #include "role_commands.hpp"
 #include "run_setup.hpp"
+#include "wurster/cfd/backend_table.hpp"
 #include "wurster/cli/cli.hpp"
 #include "wurster/launcher/launcher.hpp"
+#include "wurster/runconfig/run_schema.hpp"
 
 namespace fs = std::filesystem;
 
@@ -167,18 +169,27 @@ std::string port_of(const config::Config& cfg, const SlurmOptions& o) {
   return "$((20000 + SLURM_JOB_ID % 40000))";
 }
 
-// The overrides the script's `wurster prepare` applies: the user's, then dem.threads (each
-// rank's CPUs) and the coupler's endpoint.
+// The overrides the script's `wurster prepare` applies: the user's, then the threads of
+// each DEM rank and of the gas solver (its backend's threads key) = --cpus-per-task, which
+// Slurm gives every task (0, all cores, would count the node's cores, not the task's).
 std::vector<std::string> job_sets(const SlurmOptions& o) {
-  std::vector<std::string> sets = o.sets;
-  for (const auto& s : o.sets) {
-    if (s.rfind("dem.threads=", 0) == 0 && s != "dem.threads=" + std::to_string(o.cpus_per_task)) {
-      throw std::invalid_argument("--set " + s + ": each DEM rank runs --cpus-per-task (" +
-                                  std::to_string(o.cpus_per_task) +
-                                  ") threads; give the threads with --cpus-per-task");
-    }
+  const auto cfg = runconfig::load_run_config(o.config, o.sets);  // the backend chosen
+  std::vector<std::string> keys{"dem.threads"};
+  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
+  if (gas != nullptr && !gas->threads_key.empty()) {
+    keys.push_back(gas->threads_key);
   }
-  sets.push_back("dem.threads=" + std::to_string(o.cpus_per_task));
+  std::vector<std::string> sets = o.sets;
+  const std::string cpus = std::to_string(o.cpus_per_task);
+  for (const auto& key : keys) {
+    for (const auto& s : o.sets) {
+      if (s.rfind(key + "=", 0) == 0 && s != key + "=" + cpus) {
+        throw std::invalid_argument("--set " + s + ": every task runs --cpus-per-task (" + cpus +
+                                    ") threads; give the threads with --cpus-per-task");
+      }
+    }
+    sets.push_back(key + "=" + cpus);
+  }
   return sets;
 }
 
@@ -209,17 +220,19 @@ void write_header(std::ostream& out, const config::Config& cfg, const SlurmOptio
   for (const auto& s : o.sbatch) {
     out << "#SBATCH " << s << "\n";
   }
-  std::string list;
+  out << "set -uo pipefail\n\n# The processes of the run, one srun step each, tasks of "
+      << o.cpus_per_task << " CPU(s):\n";
   for (const auto& [name, n] : processes(cfg)) {
-    list += std::string(list.empty() ? "" : ",") + " " + name + " " + std::to_string(n) +
-            (name == "coupler" ? " (on the batch host)" : "");
+    out << "#   " << name << std::string(13 - name.size(), ' ') << n
+        << (name == "coupler"    ? " task, on the batch host: the nodes connect to it"
+            : name == "dem-node" ? " task(s): dem.ranks"
+                                 : " task")
+        << "\n";
   }
-  out << "set -uo pipefail\n\n# The processes, one srun step each (tasks = ranks):" << list
-      << ".\n";
 }
 
 void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions& o,
-                const fs::path& dir) {
+                const std::vector<std::string>& sets, const fs::path& dir) {
   const std::string bin = fs::absolute(self_dir()).lexically_normal().string();
   out << "BIN=" << shell_word(bin) << "\n"
       << "CONFIG=" << shell_word(fs::absolute(o.config).lexically_normal().string()) << "\n"
@@ -239,14 +252,15 @@ void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions
   if (o.overwrite) {
     prepare.emplace_back("--overwrite");
   }
-  for (const auto& s : job_sets(o)) {
+  for (const auto& s : sets) {
     prepare.insert(prepare.end(), {"--set", s});
   }
   prepare.insert(prepare.end(), {"--set", "run.endpoint=tcp://*:${PORT}"});
-  out << "# 1. The run directory as `wurster run` prepares it (the config checked and written to\n"
-      << "#    config.resolved.yaml" << (o.restart ? ", the latest complete checkpoint found" : "")
-      << ") and fresh keys of this job\n"
-      << "#    in $KEYS (mode 0600; removed when the script ends).\n"
+  out << "# 1. The run directory as `wurster run` prepares it: the config checked and written to\n"
+      << "#    config.resolved.yaml, "
+      << (o.restart ? "the latest complete checkpoint found (printed), " : "")
+      << "fresh keys of this job in\n"
+      << "#    ${KEYS} (mode 0600, removed when the script ends).\n"
       << (o.restart ? "RESTART_FROM=$(" + shell_line(prepare) + ") || exit $?\n"
                     : shell_line(prepare) + " > /dev/null || exit $?\n")
       << "trap 'rm -rf \"${KEYS}\"' EXIT\n\n";
@@ -290,7 +304,8 @@ void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions
 int write_script(const SlurmOptions& o) {
   check_options(o);
   std::vector<std::string> warnings;
-  const config::Config cfg = load_for_cluster(o.config, job_sets(o), &warnings);
+  const std::vector<std::string> sets = job_sets(o);
+  const config::Config cfg = load_for_cluster(o.config, sets, &warnings);
   for (const auto& w : warnings) {
     std::cerr << "wurster: warning: " << w << "\n";
   }
@@ -301,7 +316,7 @@ int write_script(const SlurmOptions& o) {
           .lexically_normal();
   std::ostringstream text;
   write_header(text, cfg, o, o.script.empty() ? "SCRIPT" : o.script);
-  write_body(text, cfg, o, dir);
+  write_body(text, cfg, o, sets, dir);
   if (o.script.empty()) {
     std::cout << text.str();
     return kExitOk;

@@ -17,7 +17,7 @@ def run(args, **kw):
 # (command line, options its --help must name)
 programs = {
     "wurster": ([], ["run", "check", "sweep", "study", "geometry", "repair",
-                     "config-reference", "keys"]),
+                     "config-reference", "keys", "slurm", "prepare"]),
     "wurster run": (["run"], ["CONFIG", "--output", "--overwrite", "--restart", "--set",
                               "--progress", "--no-progress"]),
     "wurster check": (["check"], ["CONFIG", "--set"]),
@@ -30,6 +30,12 @@ programs = {
     "wurster repair": (["repair"], ["RUN_DIR"]),
     "wurster config-reference": (["config-reference"], ["--format"]),
     "wurster keys": (["keys"], ["DIR"]),
+    "wurster slurm": (["slurm"], ["CONFIG", "--output", "--script", "--restart", "--overwrite",
+                                  "--set", "--nodes", "--ntasks-per-node", "--cpus-per-task",
+                                  "--time", "--partition", "--account", "--job-name",
+                                  "--sbatch", "--mpi", "--port"]),
+    "wurster prepare": (["prepare"], ["CONFIG", "--output", "--run-id", "--restart",
+                                      "--overwrite", "--set"]),
     "coupler": ([], ["--config", "--set", "--bind", "--run-dir", "--run-id", "--status-fd",
                      "--restart-from", "--key"]),
     "dem-node": ([], ["--connect", "--key", "--name", "--heartbeat-interval",
@@ -47,7 +53,8 @@ programs = {
 required = {"wurster run": ["x.yaml"], "wurster check": ["x.yaml"],
             "wurster sweep": ["x.yaml", "--output", "x"], "wurster repair": ["x"], "wurster study": ["x.yaml"],
             "wurster geometry export": ["x.yaml", "--output", "x"],
-            "wurster keys": ["x"], "coupler": ["--config", "x.yaml", "--bind", "ipc://x"],
+            "wurster keys": ["x"], "wurster slurm": ["x.yaml"],
+            "wurster prepare": ["x.yaml", "--output", "x", "--run-id", "x"], "coupler": ["--config", "x.yaml", "--bind", "ipc://x"],
             "wurster-analyze analyze": ["x", "--out", "x"]}
 versions = set()
 for name, (sub, options) in programs.items():

@@ -5,7 +5,7 @@ Content (no Slurm needed): the #SBATCH lines of the options given, the tasks of 
 (the coupler 1, dem-node dem.ranks, cfd-node 1, drying-node 1 when enabled), each process's
 command line as `wurster run` builds it (the resolved config, the tcp endpoint, the run's
 key of each role), the config and run directory as absolute paths, `wurster prepare` with
-the overrides and dem.threads = --cpus-per-task, --restart passed to prepare and the
+the overrides and the DEM's and the gas solver's threads = --cpus-per-task, --restart passed to prepare and the
 coupler; `bash -n` and shellcheck (when installed) on every script. Refusals are data:
 tests/invalid-slurm/ (check_invalid_slurm.py).
 
@@ -82,8 +82,9 @@ h.check(prepare is not None, "the run directory is prepared by wurster prepare")
 prepare = prepare.group(1)
 h.check(prepare.startswith('"${BIN}/wurster" prepare "${CONFIG}" --output "${RUN_DIR}" '
                            '--run-id "${RUN_ID}"') and "--restart" not in prepare and
-        "--set dem.ranks=4 --set dem.threads=2 --set \"run.endpoint=tcp://*:${PORT}\"" in prepare,
-        f"prepare: the config, the overrides, dem.threads = --cpus-per-task: {prepare}")
+        "--set dem.ranks=4 --set dem.threads=2 --set cfd.fv.threads=2 "
+        "--set \"run.endpoint=tcp://*:${PORT}\"" in prepare,
+        f"prepare: the config, the overrides, the threads = --cpus-per-task: {prepare}")
 s = steps(text)
 h.check(sorted(s) == ["cfd-node", "coupler", "dem-node"], f"one srun step a process: {sorted(s)}")
 for name, tasks in (("coupler", 1), ("dem-node", 4), ("cfd-node", 1)):

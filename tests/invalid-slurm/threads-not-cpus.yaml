@@ -1,5 +1,5 @@
 # slurm: --cpus-per-task 2 --set dem.threads=4
-# expect: --set dem.threads=4: each DEM rank runs --cpus-per-task (2) threads
+# expect: --set dem.threads=4: every task runs --cpus-per-task (2) threads
 extends: ../integration/configs/coupled-ranks.yaml
 dem:
   ranks: 2

@@ -159,7 +159,7 @@ std::string port_of(const config::Config& cfg, const SlurmOptions& o) {
     return std::to_string(o.port);
   }
   if (transport::is_tcp(endpoint)) {
-    const std::string port = endpoint.substr(endpoint.rfind(':') + 1);
+    std::string port = endpoint.substr(endpoint.rfind(':') + 1);
     if (!std::regex_match(port, std::regex("[0-9]{1,5}"))) {
       throw config::ConfigError("run.endpoint: '" + endpoint +
                                 "' names no port; a Slurm job's coupler binds tcp://*:PORT");

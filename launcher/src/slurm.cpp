@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <regex>
 #include <sstream>
 
@@ -95,11 +96,18 @@ void check_options(const SlurmOptions& o) {
     check_value("--sbatch", s, std::regex("--?[A-Za-z][^\\n\\r]*"),
                 "an sbatch option on one line (such as --mem=64G)");
   }
-  if (o.nodes < 1 || o.cpus_per_task < 1 || o.ntasks_per_node < 0 || o.port < 0 || o.port > 65535) {
-    throw std::invalid_argument(
-        "--nodes and --cpus-per-task must be at least 1, --ntasks-per-node at least 1 when "
-        "given, --port within 1-65535");
-  }
+  auto within = [](const std::string& option, int value, int low, int high,
+                   const std::string& what) {
+    if (value < low || value > high) {
+      throw std::invalid_argument(option + ": value " + std::to_string(value) + " is not " + what);
+    }
+  };
+  const int most = std::numeric_limits<int>::max();
+  within("--nodes", o.nodes, 1, most, "a node count (at least 1)");
+  within("--cpus-per-task", o.cpus_per_task, 1, most, "a CPU count (at least 1)");
+  within("--ntasks-per-node", o.ntasks_per_node, 0, most,
+         "a task count (at least 1; 0: Slurm decides)");
+  within("--port", o.port, 0, 65535, "a tcp port (1-65535; 0: run.endpoint's or the job's)");
 }
 
 // The processes of the run: {name, tasks}, the coupler first.

@@ -148,6 +148,16 @@ job(2, "--restart", "--set", "dem.ranks=1")
 with open(os.path.join(job_dir, "run.log")) as f:
     h.check("restart from" in f.read().splitlines()[-1], "job 2 restarted from the checkpoint")
 
+# Job 1's script again (no --restart): its wurster prepare refuses the run directory as
+# wurster run does, and nothing starts.
+steps_log = os.path.join(work, "srun-1003.log")  # the stand-in logs each step it starts
+p = subprocess.run(["bash", os.path.join(work, "job1.sh")],
+                   env=dict(env, SLURM_JOB_ID="1003", FAKE_SRUN_LOG=steps_log),
+                   capture_output=True, text=True, timeout=120)
+h.check(p.returncode == 2 and "exists and is not empty" in p.stderr and
+        not os.path.exists(steps_log) and not os.path.exists(os.path.join(job_dir, "keys")),
+        f"a fresh job into a used run directory is refused before any step: {p.stderr[-300:]}")
+
 ref_dir = os.path.join(work, "ref")
 p = h.start_run(cfg, ref_dir, "dem.ranks=1", "dem.neighbor.sort_interval=0")
 out, _ = p.communicate(timeout=300)

@@ -121,7 +121,7 @@ h.check(re.findall(r"^#SBATCH --ntasks=(\d+)$", text, re.M) == ["4"], "4 tasks w
 ranks = 2 if shutil.which("mpirun") else 1
 env = dict(os.environ, PATH=fake + os.pathsep + os.environ["PATH"], SLURMD_NODENAME="localhost")
 same = ["--set", "dem.neighbor.sort_interval=0", "--set", "run.checkpoint_interval=0.01"]
-job_dir = os.path.join(work, "job")
+job_dir = os.path.join(work, "the job's run")  # quoted in the script, as any path
 
 
 def job(n, *args):

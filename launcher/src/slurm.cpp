@@ -39,22 +39,34 @@ struct SlurmOptions {
   int nodes = 1, ntasks_per_node = 0, cpus_per_task = 1, port = 0;
 };
 
-// A word as the shell reads it back unchanged: plain words as they are, words that name the
-// script's own variables (${NAME}) in double quotes, anything else in single quotes.
-std::string shell_word(const std::string& w) {
+// A word from the user (a path, a --set value) as the shell reads it back unchanged and
+// expands nothing in: as it is when plain, else in single quotes.
+std::string shell_literal(const std::string& w) {
   static const std::regex plain("[A-Za-z0-9_./:=+,@%-]+");
   if (!w.empty() && std::regex_match(w, plain)) {
     return w;
-  }
-  if (w.find("${") != std::string::npos) {
-    // Only the script's own variables come here (built below, never from the user).
-    return "\"" + w + "\"";
   }
   std::string q = "'";
   for (const char c : w) {
     q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   }
   return q + "'";
+}
+
+// A word of the script's own (the command lines built below, never the user's text): one
+// that names the script's variables (${NAME}) in double quotes, so they expand.
+std::string shell_word(const std::string& w) {
+  return w.find("${") != std::string::npos ? "\"" + w + "\"" : shell_literal(w);
+}
+
+// Text for a comment line: control characters (a newline would end the comment) as '?'.
+std::string comment_text(std::string s) {
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      c = '?';
+    }
+  }
+  return s;
 }
 
 std::string shell_line(const std::vector<std::string>& words) {
@@ -209,10 +221,14 @@ void write_header(std::ostream& out, const config::Config& cfg, const SlurmOptio
   }
   const std::string run = cfg.get_string("run.name");
   out << "#!/bin/bash\n"
-      << "# The Wurster run '" << run << "' as a Slurm job, written by `wurster slurm`\n"
-      << "# (docs/running.md, \"On a Slurm cluster\"). Submit it with: sbatch " << script_name
-      << "\n";
-  out << "#SBATCH --job-name=" << (o.job_name.empty() ? "wurster-" + run : o.job_name) << "\n"
+      << "# The Wurster run '" << comment_text(run)
+      << "' as a Slurm job, written by `wurster slurm`\n"
+      << "# (docs/running.md, \"On a Slurm cluster\"). Submit it with: sbatch "
+      << comment_text(script_name) << "\n";
+  // The run's name when #SBATCH takes it as it is (else just "wurster").
+  const bool plain = std::regex_match(run, std::regex("[A-Za-z0-9_.+,:-]+"));
+  const std::string job = plain ? "wurster-" + run : std::string("wurster");
+  out << "#SBATCH --job-name=" << (o.job_name.empty() ? job : o.job_name) << "\n"
       << "#SBATCH --nodes=" << o.nodes << "\n"
       << "#SBATCH --ntasks=" << tasks << "\n"
       << "#SBATCH --cpus-per-task=" << o.cpus_per_task << "\n";
@@ -242,11 +258,11 @@ void write_header(std::ostream& out, const config::Config& cfg, const SlurmOptio
 void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions& o,
                 const std::vector<std::string>& sets, const fs::path& dir) {
   const std::string bin = fs::absolute(self_dir()).lexically_normal().string();
-  out << "BIN=" << shell_word(bin) << "\n"
-      << "CONFIG=" << shell_word(fs::absolute(o.config).lexically_normal().string()) << "\n"
-      << "RUN_DIR=" << shell_word(dir.string()) << "\n"
+  out << "BIN=" << shell_literal(bin) << "\n"
+      << "CONFIG=" << shell_literal(fs::absolute(o.config).lexically_normal().string()) << "\n"
+      << "RUN_DIR=" << shell_literal(dir.string()) << "\n"
       << "KEYS=\"${RUN_DIR}/keys\"\n"
-      << "RUN_ID=" << shell_word(cfg.get_string("run.name")) << "-slurm-\"${SLURM_JOB_ID}\"\n"
+      << "RUN_ID=" << shell_literal(cfg.get_string("run.name")) << "-slurm-\"${SLURM_JOB_ID}\"\n"
       << "PORT=" << port_of(cfg, o) << "\n"
       << "COUPLER_HOST=\"${SLURMD_NODENAME:-$(hostname)}\"\n"
       << "# Threads that wait at a barrier sleep (as `wurster run` sets for its processes).\n"
@@ -260,17 +276,18 @@ void write_body(std::ostream& out, const config::Config& cfg, const SlurmOptions
   if (o.overwrite) {
     prepare.emplace_back("--overwrite");
   }
+  std::string line = shell_line(prepare);
   for (const auto& s : sets) {
-    prepare.insert(prepare.end(), {"--set", s});
+    line += " --set " + shell_literal(s);  // the user's text: expanded by nothing
   }
-  prepare.insert(prepare.end(), {"--set", "run.endpoint=tcp://*:${PORT}"});
+  line += " --set " + shell_word("run.endpoint=tcp://*:${PORT}");
   out << "# 1. The run directory as `wurster run` prepares it: the config checked and written to\n"
       << "#    config.resolved.yaml, "
       << (o.restart ? "the latest complete checkpoint found (printed), " : "")
       << "fresh keys of this job in\n"
       << "#    ${KEYS} (mode 0600, removed when the script ends).\n"
-      << (o.restart ? "RESTART_FROM=$(" + shell_line(prepare) + ") || exit $?\n"
-                    : shell_line(prepare) + " > /dev/null || exit $?\n")
+      << (o.restart ? "RESTART_FROM=$(" + line + ") || exit $?\n"
+                    : line + " > /dev/null || exit $?\n")
       << "trap 'rm -rf \"${KEYS}\"' EXIT\n\n";
   // 2. The processes.
   out << "# 2. The processes; each reads its key from $KEYS, the nodes reach the coupler over "

@@ -117,6 +117,21 @@ h.check("\nPORT=6123\n" in text and not any("--mpi" in o for o, _ in s.values())
         "--port and --mpi default (no --mpi) are taken")
 h.check(re.findall(r"^#SBATCH --ntasks=(\d+)$", text, re.M) == ["4"], "4 tasks with drying")
 
+# The user's text reaches the shell as text: a path with $(...), ${...} and a quote, and an
+# override with them, expand to nothing else.
+odd = os.path.join(work, "x $(touch pwned) ${HOME} it's")
+text = slurm(cfg, "--output", odd, "--set", "run.name=a$(touch pwned)b")
+syntax_ok = subprocess.run(["bash", "-n"], input=text, capture_output=True, text=True)
+h.check(syntax_ok.returncode == 0, "the script with odd names parses")
+assign = "\n".join(l for l in text.splitlines() if re.match(r"(BIN|CONFIG|RUN_DIR)=", l))
+p = subprocess.run(["bash", "-c", assign + '\nprintf %s "$RUN_DIR"'], capture_output=True,
+                   text=True, cwd=work)
+h.check(p.stdout == odd and not os.path.exists(os.path.join(work, "pwned")),
+        f"RUN_DIR is the path as given, nothing ran: {p.stdout!r}")
+h.check(" --set 'run.name=a$(touch pwned)b' " in text and
+        "#SBATCH --job-name=wurster\n" in text,
+        "an override in single quotes; a run name #SBATCH cannot take is left out of the job name")
+
 # 2. End to end through the stand-in srun.
 ranks = 2 if shutil.which("mpirun") else 1
 env = dict(os.environ, PATH=fake + os.pathsep + os.environ["PATH"], SLURMD_NODENAME="localhost")

@@ -1,5 +1,8 @@
 #include "wurster/messages/protocol.hpp"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -245,10 +248,61 @@ std::uint64_t cell_count(const v1::GridDescriptor& grid) {
   return static_cast<std::uint64_t>(grid.cells(0)) * grid.cells(1) * grid.cells(2);
 }
 
+std::uint64_t cell_count(const v1::GridDescriptor& grid, const v1::PlaneRange& planes) {
+  return static_cast<std::uint64_t>(grid.cells(0)) * grid.cells(1) * planes.count();
+}
+
+std::vector<CellArray> cell_arrays(google::protobuf::Message& m) {
+  namespace gp = google::protobuf;
+  std::vector<CellArray> out;
+  const gp::Descriptor* d = m.GetDescriptor();
+  const gp::Reflection* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const gp::FieldDescriptor* f = d->field(i);
+    if (f->is_repeated() && f->cpp_type() == gp::FieldDescriptor::CPPTYPE_DOUBLE) {
+      // The aggregate accessor is deprecated in favour of RepeatedFieldRef, which has no
+      // contiguous data(); the arrays are copied in blocks (still supported in 3.21; the
+      // transport's frames.cpp does the same).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+      out.push_back({f->name(), r->MutableRepeatedField<double>(&m, f)});
+#pragma GCC diagnostic pop
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// The cells a message with `has_planes` covers: its planes' (checked to lie in the grid) or
+// the whole grid's. `first`: the whole-grid index of its first cell.
+std::uint64_t covered_cells(const v1::GridDescriptor& grid, bool has_planes,
+                            const v1::PlaneRange& planes, const std::string& path,
+                            std::uint64_t* first = nullptr) {
+  if (!has_planes) {
+    if (first != nullptr) *first = 0;
+    return cell_count(grid);
+  }
+  const std::uint64_t nz = grid.cells(2);
+  if (planes.count() < 1 || std::uint64_t{planes.first()} + planes.count() > nz) {
+    throw ProtocolError(path + ".planes", "z-planes [" + std::to_string(planes.first()) + ", " +
+                                              std::to_string(planes.first() + planes.count()) +
+                                              "): must be at least one plane of the grid's " +
+                                              std::to_string(nz));
+  }
+  if (first != nullptr) {
+    *first = static_cast<std::uint64_t>(grid.cells(0)) * grid.cells(1) * planes.first();
+  }
+  return cell_count(grid, planes);
+}
+
+}  // namespace
+
 void validate(const v1::GasFields& m, const std::string& path,
               std::span<const double* const> finite) {
   validate(m.grid(), path + ".grid");
-  const std::uint64_t n = cell_count(m.grid());
+  std::uint64_t own = 0;  // the first cell of its planes
+  const std::uint64_t n = covered_cells(m.grid(), m.has_planes(), m.planes(), path, &own);
   check_len(m.velocity(), n, 3, path + ".velocity", "cells");
   check_len(m.pressure_gradient(), n, 3, path + ".pressure_gradient", "cells");
   check_len(m.temperature(), n, 1, path + ".temperature", "cells");
@@ -259,10 +313,11 @@ void validate(const v1::GasFields& m, const std::string& path,
   check_finite(m.velocity(), path + ".velocity", finite);
   for (int i = 0; i < m.solid_cell_size(); ++i) {
     const std::uint32_t c = m.solid_cell(i);
-    if (c >= n || (i > 0 && c <= m.solid_cell(i - 1))) {
+    if (c < own || c >= own + n || (i > 0 && c <= m.solid_cell(i - 1))) {
       throw ProtocolError(path + ".solid_cell[" + std::to_string(i) + "]",
-                          "cell " + std::to_string(c) + ": must be < " + std::to_string(n) +
-                              " cells and ascending");
+                          "cell " + std::to_string(c) + ": must be one of the cells [" +
+                              std::to_string(own) + ", " + std::to_string(own + n) +
+                              ") it covers, ascending");
     }
   }
   for (int i = 0; i < m.wall_face_size(); ++i) {
@@ -271,12 +326,13 @@ void validate(const v1::GasFields& m, const std::string& path,
     const int d = static_cast<int>(f % 3);
     const std::uint64_t nx = m.grid().cells(0), ny = m.grid().cells(1);
     const std::uint64_t along = d == 0 ? c % nx : d == 1 ? (c / nx) % ny : c / (nx * ny);
-    if (c >= n || along + 1 >= m.grid().cells(d) || (i > 0 && f <= m.wall_face(i - 1))) {
+    if (c < own || c >= own + n || along + 1 >= m.grid().cells(d) ||
+        (i > 0 && f <= m.wall_face(i - 1))) {
       throw ProtocolError(path + ".wall_face[" + std::to_string(i) + "]",
                           "face " + std::to_string(f) + " (cell " + std::to_string(c) + ", axis " +
                               std::to_string(d) +
-                              "): must be 3 c + d of a cell c with a neighbour along d "
-                              "inside the grid, ascending");
+                              "): must be 3 c + d of a cell c it covers with a neighbour "
+                              "along d inside the grid, ascending");
     }
   }
   if (!(m.density() > 0.0)) {
@@ -311,7 +367,7 @@ void validate(const v1::CfdAdvance& m, const std::string& path) {
     throw ProtocolError(path + ".dt", "must be > 0");
   }
   validate(m.grid(), path + ".grid");
-  const std::uint64_t n = cell_count(m.grid());
+  const std::uint64_t n = covered_cells(m.grid(), m.has_planes(), m.planes(), path);
   check_len(m.gas_fraction(), n, 1, path + ".gas_fraction", "cells");
   check_len(m.drag_implicit(), n, 1, path + ".drag_implicit", "cells");
   check_len(m.drag_explicit(), n, 3, path + ".drag_explicit", "cells");

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "wurster/v1/wurster.pb.h"
 
@@ -70,5 +71,20 @@ void validate(const v1::DryingState& m, const std::string& path = "drying_state"
 
 /// Number of cells of a (validated) grid.
 [[nodiscard]] std::uint64_t cell_count(const v1::GridDescriptor& grid);
+/// A per-cell array of a CfdAdvance or GasFields: its field name and values.
+struct CellArray {
+  std::string name;                                 ///< e.g. "gas_fraction"
+  google::protobuf::RepeatedField<double>* values;  ///< in the message
+};
+
+/// The per-cell arrays of a CfdAdvance or GasFields (every repeated double field of these
+/// two is one: 1 or 3 values per cell), in field order, empty ones included. The one place
+/// that knows which fields travel per cell: the coupler deals them out to the gas ranks and
+/// puts the ranks' replies together, cfd-node's ranks gather and cut them.
+[[nodiscard]] std::vector<CellArray> cell_arrays(google::protobuf::Message& m);
+
+/// Number of cells of whole z-planes `planes` of a (validated) grid (one gas rank's).
+[[nodiscard]] std::uint64_t cell_count(const v1::GridDescriptor& grid,
+                                       const v1::PlaneRange& planes);
 
 }  // namespace wurster::messages

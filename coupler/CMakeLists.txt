@@ -4,7 +4,7 @@
 # checkpoint, the timings, and the coupling schemes (registered by name).
 add_library(wurster_coupler STATIC src/coupler.cpp src/session.cpp src/exchange_step.cpp
   src/drying_link.cpp src/run_output.cpp src/run_balances.cpp src/coupler_checkpoint.cpp
-  src/timings.cpp src/dem_link.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp)
+  src/timings.cpp src/dem_link.cpp src/cfd_link.cpp src/coupling_scheme.cpp src/sequential_scheme.cpp src/parallel_scheme.cpp)
 target_include_directories(wurster_coupler PUBLIC include)
 target_link_libraries(wurster_coupler
   PUBLIC wurster_exchange wurster_transport wurster_config wurster_messages wurster_io

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "wurster/coupler/cfd_link.hpp"
 #include "wurster/coupler/coupler_checkpoint.hpp"
 #include "wurster/coupler/coupling_scheme.hpp"
 #include "wurster/coupler/dem_link.hpp"
@@ -61,6 +62,7 @@ struct Coupler::Impl {
   Timings timings_at_start;  // as the restart's checkpoint held it (zero without a restart)
   RunSession session;
   DemLink dem{session};     // the DEM's ranks (one or several)
+  CfdLink cfd{session};     // the gas solver's ranks (one or several)
   std::string restart_dir;  // checkpoint folder to continue from ("" = fresh run)
 
   // The run's options (from the config; the gas capabilities from cfd-node's report).
@@ -131,6 +133,7 @@ struct Coupler::Impl {
   void start(const std::atomic<bool>& stop, const std::optional<CouplerState>& saved) {
     ReadyData ready = session.handshake(stop, restart_dir);
     particles = dem.start(std::move(ready.dem_ranks));
+    cfd.start(ready);
     gas = std::move(ready.gas);
     scheme = scheme_of(cfg);
     read_options();
@@ -249,6 +252,7 @@ struct Coupler::Impl {
 
     StepIo io{session,
               dem,
+              cfd,
               *exchange,
               timings,
               stop,
@@ -312,6 +316,7 @@ struct Coupler::Impl {
         status(progress_line(step, session.time(), end));
       }
       output->close();
+      std::cerr << cfd.summary();  // the gas ranks' traffic (nothing for one rank)
       session.broadcast_stop("end time reached", false);
       timings.total = seconds(Clock::now() - run_start) + total_before;
       std::ostringstream os;

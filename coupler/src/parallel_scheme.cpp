@@ -16,12 +16,12 @@ class Parallel final : public CouplingScheme {
     StepReplies r;
     const auto t0 = Clock::now();
     io.dem.send(std::move(dem_request));
-    io.session.send(v1::ROLE_CFD, io.gas_request(io.pv, start));
+    io.cfd.send(io.gas_request(io.pv, start));
     auto both = io.session.await_ranks(
         {{v1::ROLE_DEM, v1::Envelope::kParticleState}, {v1::ROLE_CFD, v1::Envelope::kGasFields}},
         io.stop);
     r.dem = io.dem.merge(std::move(both[v1::ROLE_DEM]));
-    r.cfd = std::move(both[v1::ROLE_CFD][0]);
+    r.cfd = io.cfd.merge(std::move(both[v1::ROLE_CFD]));
     take_particle_state(io, r.dem);
     io.timings.dem += seconds(Clock::now() - t0);
     // Both computed at once: the round trip covers the slower of the two; each side's own

@@ -48,8 +48,9 @@ class Sequential final : public CouplingScheme {
     }
     io.timings.exchange += seconds(Clock::now() - t0);
     t0 = Clock::now();
-    io.session.send(v1::ROLE_CFD, std::move(request));
-    r.cfd = io.session.await(v1::ROLE_CFD, v1::Envelope::kGasFields, io.stop);
+    io.cfd.send(std::move(request));
+    r.cfd = io.cfd.merge(std::move(
+        io.session.await_ranks({{v1::ROLE_CFD, v1::Envelope::kGasFields}}, io.stop)[v1::ROLE_CFD]));
     io.timings.cfd += seconds(Clock::now() - t0);
     io.timings.cfd_busy += r.cfd.busy_seconds();
     add_phases(io.timings, "cfd", r.cfd.phase_seconds());

@@ -312,9 +312,9 @@ std::string RunSession::rank_refusal(v1::Role role, const v1::Hello& hello) cons
     return "its rank " + std::to_string(hello.rank()) + " is not below its rank_count " +
            std::to_string(count);
   }
-  if (count > 1 && role != v1::ROLE_DEM) {
+  if (count > 1 && role != v1::ROLE_DEM && role != v1::ROLE_CFD) {
     return "hello.rank_count " + std::to_string(count) +
-           ": only the DEM runs over several ranks (dem.ranks)";
+           ": only the DEM and the gas run over several ranks (dem.ranks, cfd.ranks)";
   }
   const auto it = peers_.find(role);
   if (it == peers_.end()) {
@@ -388,23 +388,9 @@ void RunSession::accept_ready(v1::Role role, std::uint32_t rank, const v1::Envel
     if (!env.ready().has_gas()) {
       throw RunFailure{"cfd-node", 0, "ready without initial gas fields", kFailure};
     }
-    out.gas = env.ready().gas();
-    // Solid cells as cfd-node reports them: no particle share is mapped into them.
-    out.open_cells.clear();
-    if (out.gas.solid_cell_size() > 0) {
-      out.open_cells.assign(messages::cell_count(out.gas.grid()), 1);
-      for (const std::uint32_t c : out.gas.solid_cell()) out.open_cells[c] = 0;
-    }
-    out.wall_faces.assign(out.gas.wall_face().begin(), out.gas.wall_face().end());
-    out.transports_scalars = out.gas.transports_scalars();
-    out.inlet_temperature = out.gas.inlet_temperature();
-    out.inlet_vapour_fraction = out.gas.inlet_vapour_fraction();
-    // The rest is what every step's GasFields holds.
-    out.gas.clear_solid_cell();
-    out.gas.clear_wall_face();
-    out.gas.clear_transports_scalars();
-    out.gas.clear_inlet_temperature();
-    out.gas.clear_inlet_vapour_fraction();
+    // Put together (several ranks) and taken apart by CfdLink::start.
+    if (out.cfd_ranks.size() <= rank) out.cfd_ranks.resize(rank + 1);
+    out.cfd_ranks[rank] = env.ready().gas();
   } else if (role == v1::ROLE_DRYING) {
     // The coupler reads none of the drying model's keys: the node tells what it carries.
     if (!env.ready().has_drying() || !env.ready().drying().has_report()) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "wurster/coupler/cfd_link.hpp"
 #include "wurster/coupler/dem_link.hpp"
 #include "wurster/coupler/exchange_step.hpp"
 #include "wurster/coupler/session.hpp"
@@ -23,6 +24,7 @@ namespace wurster::coupler {
 struct StepIo {
   RunSession& session;
   DemLink& dem;  ///< sends each DEM rank its forces, merges the ranks' replies
+  CfdLink& cfd;  ///< sends each gas rank its cells, puts the ranks' gas together
   ExchangeStep& exchange;
   Timings& timings;
   const std::atomic<bool>& stop;

@@ -23,7 +23,10 @@ namespace wurster::coupler {
 struct ReadyData {
   /// dem-node's initial particles, one state per DEM rank (by rank; one without ranks).
   std::vector<v1::ParticleState> dem_ranks;
-  v1::GasFields gas;  ///< cfd-node's initial gas (solid_cell moved to open_cells)
+  /// cfd-node's Ready gas, one per gas rank (by rank; one without ranks), as sent.
+  std::vector<v1::GasFields> cfd_ranks;
+  /// The initial gas on the whole grid (solid_cell moved to open_cells): CfdLink::start.
+  v1::GasFields gas;
   /// [cells] 1 = gas, 0 = solid, as cfd-node reports them; empty = no solid cells.
   std::vector<std::uint8_t> open_cells;
   /// The faces between gas cells that a wall blocks (GasFields.wall_face), ascending.
@@ -45,7 +48,8 @@ class RunSession {
 
   /// Hello and ready of every enabled node (dem, cfd, drying when drying.enabled), in any
   /// interleaving; `restart_dir` ("" = fresh run) goes into every Welcome. A role's rank
-  /// count is what its first hello says (Hello.rank_count; only the DEM may have several):
+  /// count is what its first hello says (Hello.rank_count; the DEM and the gas may have
+  /// several):
   /// the handshake ends when every rank of every role is ready.
   ReadyData handshake(const std::atomic<bool>& stop, const std::string& restart_dir);
 
@@ -80,7 +84,7 @@ class RunSession {
 
   /// Roles connected, in order.
   [[nodiscard]] std::vector<v1::Role> roles() const;
-  /// Ranks of a connected role (1 but for a DEM over several ranks).
+  /// Ranks of a connected role (1 but for a DEM or a gas over several ranks).
   [[nodiscard]] std::uint32_t rank_count(v1::Role role) const;
   /// Messages dropped so far from peers that had not completed the handshake.
   [[nodiscard]] std::uint64_t dropped() const { return strangers_.dropped; }

@@ -16,7 +16,7 @@ target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
 find_package(MPI REQUIRED COMPONENTS C)
 find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
 find_library(HYPRE_LIBRARY HYPRE REQUIRED)
-add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp)
+add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp src/mpi_cell_ranks.cpp)
 target_include_directories(wurster_cfd_hypre PUBLIC include PRIVATE ${HYPRE_INCLUDE_DIR})
 target_link_libraries(wurster_cfd_hypre PRIVATE ${HYPRE_LIBRARY} MPI::MPI_C wurster_warnings)
 # The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
@@ -43,9 +43,10 @@ target_link_libraries(cfd-node PRIVATE wurster_cfd_node wurster_cfd_standalone w
   wurster_cfd_hypre wurster_warnings)
 
 # CfdNode and the standalone driver; the backend registry (a regression entry per backend).
-add_executable(cfd_node_tests tests/cfd_node_tests.cpp tests/backend_registry_tests.cpp)
+add_executable(cfd_node_tests tests/cfd_node_tests.cpp tests/backend_registry_tests.cpp
+  tests/cfd_ranks_tests.cpp)
 target_link_libraries(cfd_node_tests PRIVATE wurster_cfd_node wurster_cfd_standalone
-  wurster_runconfig wurster_io GTest::gtest_main wurster_warnings)
+  wurster_runconfig wurster_io wurster_messages GTest::gtest_main wurster_warnings)
 gtest_discover_tests(cfd_node_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
   PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 

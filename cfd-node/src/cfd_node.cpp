@@ -1,9 +1,13 @@
 #include "wurster/cfd/cfd_node.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 
+#include "wurster/cfd/slab_decomposition.hpp"
 #include "wurster/messages/protocol.hpp"
 
 namespace wurster::cfd {
@@ -18,7 +22,91 @@ std::unique_ptr<Backend> make_backend(const config::Config& cfg) {
   }
 }
 
-CfdNode::CfdNode(std::ostream& log) : log_(log) {}
+CfdNode::CfdNode(std::ostream& log, CellRanks* ranks) : ranks_(ranks), log_(log) {}
+
+void CfdNode::cut(v1::GasFields& gas) const {
+  if (!ranked()) return;
+  const std::uint64_t plane = std::uint64_t{grid_.cells(0)} * grid_.cells(1);
+  const std::uint64_t cells = plane * grid_.cells(2);
+  const std::uint64_t first = plane * planes_.first();
+  const std::uint64_t count = plane * planes_.count();
+  for (const auto& a : messages::cell_arrays(gas)) {
+    const auto width = static_cast<std::uint64_t>(a.values->size()) / cells;
+    double* v = a.values->mutable_data();
+    std::copy(v + width * first, v + width * (first + count), v);  // to the front
+    a.values->Truncate(static_cast<int>(width * count));
+  }
+  // The Ready's solid cells and wall faces of this rank's cells (a z-face goes with the rank
+  // of its lower cell), still in whole-grid indices.
+  auto keep = [&](auto* list, std::uint64_t per_cell) {
+    int n = 0;
+    for (const auto x : *list) {
+      const std::uint64_t c = x / per_cell;
+      if (c >= first && c < first + count) list->Set(n++, x);
+    }
+    list->Truncate(n);
+  };
+  keep(gas.mutable_solid_cell(), 1);
+  keep(gas.mutable_wall_face(), 3);
+  *gas.mutable_planes() = planes_;
+  if (ranks_->rank() != 0) gas.clear_balance();  // rank 0's is the whole gas's
+}
+
+v1::CfdAdvance CfdNode::whole_request(const v1::CfdAdvance& mine) const {
+  // Stage 1 (docs/parallel-cfd.md): the whole grid on every rank. Stage 2 advances each
+  // rank's own planes (and ghost planes) instead, and this allgather goes.
+  v1::CfdAdvance whole = mine;
+  whole.clear_planes();
+  const std::uint64_t plane = std::uint64_t{grid_.cells(0)} * grid_.cells(1);
+  const std::uint64_t own = plane * planes_.count();
+  const std::vector<messages::CellArray> arrays = messages::cell_arrays(whole);
+  // One block per rank: a mask of the arrays it got, then its values of each of them.
+  double mask = 0.0;
+  std::uint64_t width = 0;
+  for (std::size_t k = 0; k < arrays.size(); ++k) {
+    if (arrays[k].values->empty()) continue;
+    mask += std::ldexp(1.0, static_cast<int>(k));
+    width += static_cast<std::uint64_t>(arrays[k].values->size()) / own;
+  }
+  const int n = ranks_->size();
+  std::vector<int> counts(static_cast<std::size_t>(n));
+  std::vector<std::uint64_t> start(counts.size() + 1, 0);
+  for (int r = 0; r < n; ++r) {
+    const SlabPlanes p = slab_planes(static_cast<int>(grid_.cells(2)), n, r);
+    counts[static_cast<std::size_t>(r)] =
+        static_cast<int>(1 + width * plane * static_cast<std::uint64_t>(p.planes()));
+    start[static_cast<std::size_t>(r) + 1] =
+        start[static_cast<std::size_t>(r)] + static_cast<std::uint64_t>(counts[r]);
+  }
+  std::vector<double> values(start.back());
+  const auto me = static_cast<std::size_t>(ranks_->rank());
+  double* at = values.data() + start[me];
+  *at++ = mask;
+  for (const auto& a : arrays) at = std::copy(a.values->begin(), a.values->end(), at);
+  ranks_->allgather(values, counts);
+  for (int r = 0; r < n; ++r) {
+    if (values[start[static_cast<std::size_t>(r)]] != mask) {
+      throw node::NodeError("cfd_advance", "rank " + std::to_string(r) +
+                                               " got other per-cell arrays than rank " +
+                                               std::to_string(me) + " (every rank needs the same)");
+    }
+  }
+  std::uint64_t before = 0;  // values per cell of the arrays before this one in a block
+  for (const auto& a : arrays) {
+    if (a.values->empty()) continue;
+    const auto w = static_cast<std::uint64_t>(a.values->size()) / own;
+    a.values->Resize(static_cast<int>(w * plane * grid_.cells(2)), 0.0);
+    for (int r = 0; r < n; ++r) {
+      const SlabPlanes p = slab_planes(static_cast<int>(grid_.cells(2)), n, r);
+      const std::uint64_t cells = plane * static_cast<std::uint64_t>(p.planes());
+      const double* from = values.data() + start[static_cast<std::size_t>(r)] + 1 + before * cells;
+      std::copy_n(from, w * cells,
+                  a.values->mutable_data() + w * plane * static_cast<std::uint64_t>(p.z0));
+    }
+    before += w;
+  }
+  return whole;
+}
 
 std::vector<std::string> CfdNode::capabilities() const {
   std::vector<std::string> out;
@@ -30,11 +118,28 @@ std::vector<std::string> CfdNode::capabilities() const {
 }
 
 v1::Ready CfdNode::init(const config::Config& cfg) {
+  if (ranked() && cfg.get_string("cfd.backend") != "fv") {
+    throw config::ConfigError("cfd.backend: '" + cfg.get_string("cfd.backend") +
+                              "' under mpirun: only the fv gas solver runs over ranks "
+                              "(cfd.ranks, docs/parallel-cfd.md)");
+  }
   backend_ = make_backend(cfg);
   report_interval_ = cfg.get_double("run.output_interval");
   v1::Ready ready;
   *ready.mutable_gas() = backend_->init(cfg);
   grid_ = ready.gas().grid();
+  if (ranked()) {
+    SlabPlanes own;
+    try {
+      own = slab_planes(static_cast<int>(grid_.cells(2)), ranks_->size(), ranks_->rank());
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(std::string("cfd.ranks: ") + e.what() +
+                                " (grid.cells z = " + std::to_string(grid_.cells(2)) + ")");
+    }
+    planes_.set_first(static_cast<std::uint32_t>(own.z0));
+    planes_.set_count(static_cast<std::uint32_t>(own.planes()));
+    cut(*ready.mutable_gas());
+  }
   return ready;
 }
 
@@ -43,25 +148,36 @@ v1::Envelope CfdNode::handle(const v1::Envelope& request) {
     throw node::NodeError("envelope.payload", "cfd-node serves cfd_advance only, got " +
                                                   messages::payload_name(request));
   }
-  const auto& g = request.cfd_advance().grid();
+  const v1::CfdAdvance& got = request.cfd_advance();
+  const auto& g = got.grid();
   for (int d = 0; d < 3; ++d) {
     if (g.cells(d) != grid_.cells(d) || g.lower(d) != grid_.lower(d) ||
         g.upper(d) != grid_.upper(d)) {
       throw node::NodeError("cfd_advance.grid", "grid differs from the one cfd-node reported");
     }
   }
+  if (got.has_planes() != ranked() || (ranked() && (got.planes().first() != planes_.first() ||
+                                                    got.planes().count() != planes_.count()))) {
+    throw node::NodeError("cfd_advance.planes",
+                          ranked() ? "not the planes this rank owns (its ready's)"
+                                   : "set, but this cfd-node holds the whole grid");
+  }
   v1::Envelope reply;
   const auto phases_before = backend_->phase_seconds();
   try {
-    *reply.mutable_gas_fields() = backend_->advance(request.cfd_advance());
+    *reply.mutable_gas_fields() = backend_->advance(ranked() ? whole_request(got) : got);
   } catch (const std::invalid_argument& e) {
     throw node::NodeError("cfd_advance", e.what());
   }
+  cut(*reply.mutable_gas_fields());
   node::add_phase_seconds(reply, phases_before, backend_->phase_seconds());
-  // A computed distributor split is logged every output interval, with the tube flow.
-  since_report_ += request.cfd_advance().dt();
-  if (since_report_ >= report_interval_ - 1e-9 * request.cfd_advance().dt()) {
+  ++advances_;
+  // A computed distributor split is logged every output interval, with the tube flow; by
+  // rank 0 alone (every rank has the whole gas in stage 1).
+  since_report_ += got.dt();
+  if (since_report_ >= report_interval_ - 1e-9 * got.dt()) {
     since_report_ = 0.0;
+    if (rank() != 0) return reply;
     const std::string split = backend_->summary({Diagnostic::Topic::kDistributorSplit});
     if (!split.empty()) {
       log_ << backend_->summary(
@@ -71,13 +187,16 @@ v1::Envelope CfdNode::handle(const v1::Envelope& request) {
     // ... P Pa" (bench/run-schemes.sh averages it over its window).
     const std::string dp = backend_->summary({Diagnostic::Topic::kPressureDrop});
     if (!dp.empty()) {
-      log_ << "cfd-node: t = " << request.time() + request.cfd_advance().dt() << " s: " << dp;
+      log_ << "cfd-node: t = " << request.time() + got.dt() << " s: " << dp;
     }
   }
   return reply;
 }
 
 std::vector<std::string> CfdNode::checkpoint(const std::string& dir) {
+  // Several ranks: every rank holds the whole gas (stage 1); rank 0 writes it for all, so
+  // the checkpoint is the one of a single process and restarts on any rank count.
+  if (rank() != 0) return {};
   backend_->save_state((std::filesystem::path(dir) / "cfd.state").string());
   return {"cfd.state"};
 }
@@ -90,7 +209,20 @@ v1::Ready CfdNode::restore(const std::string& dir) {
   } catch (const std::logic_error& e) {
     throw node::NodeError("welcome.restart_directory", e.what());
   }
+  cut(*ready.mutable_gas());
   return ready;
+}
+
+std::string CfdNode::summary() const {
+  if (!ranked()) return "";
+  std::ostringstream os;
+  os << "z-planes " << planes_.first() << " to " << planes_.first() + planes_.count() - 1
+     << "; the allgather of the coupling fields (stage 1) sent the other ranks "
+     << (advances_ > 0
+             ? static_cast<double>(ranks_->bytes_sent()) / static_cast<double>(advances_) / 1024.0
+             : 0.0)
+     << " KiB per coupling step (" << advances_ << " steps)";
+  return os.str();
 }
 
 }  // namespace wurster::cfd

@@ -2,10 +2,12 @@
 // --connect ENDPOINT` (started by `wurster run`); alone: `cfd-node --standalone CONFIG
 // --output DIR [--set KEY=VALUE]...` runs the backend alone (no particles: eps = 1, no
 // drag) to run.end_time and writes DIR/gas.h5 + gas.xmf. See `cfd-node --help`.
+#include <cstdio>
 #include <iostream>
+#include <string>
 
+#include "wurster/cfd/cell_ranks.hpp"
 #include "wurster/cfd/cfd_node.hpp"
-#include "wurster/cfd/hypre_pressure.hpp"
 #include "wurster/cfd/standalone.hpp"
 #include "wurster/node/node_runtime.hpp"
 
@@ -24,13 +26,22 @@ int main(int argc, char** argv) {
              return wurster::cfd::run_standalone(alone.config, alone.output, alone.sets);
            },
        .serve =
-           [](const node::NodeOptions& options) {
-             if (wurster::cfd::launched_as_ranks()) {
-               std::cerr << "cfd-node: error: a coupled cfd-node runs as one process for now; "
-                            "only --standalone runs over mpirun ranks (docs/parallel-cfd.md)\n";
-               return static_cast<int>(node::kExitUsage);
+           [](node::NodeOptions options) {
+             // Under mpirun: each rank connects to the coupler itself and exchanges the cells
+             // of its z-planes (docs/parallel-cfd.md, the coupled side).
+             const auto ranks = wurster::cfd::make_mpi_cell_ranks();
+             if (ranks) {
+               options.channel.name += " rank " + std::to_string(ranks->rank());
+               // The ranks share one log (mpirun forwards their stderr): whole lines.
+               std::setvbuf(stderr, nullptr, _IOLBF, 1 << 16);
+               std::cerr.unsetf(std::ios_base::unitbuf);
              }
-             wurster::cfd::CfdNode logic(std::cerr);
-             return node::run_node(options, logic);
+             wurster::cfd::CfdNode logic(std::cerr, ranks.get());
+             const int rc = node::run_node(options, logic);
+             if (ranks) {
+               // One write of the whole line, so that no other rank's line cuts it.
+               std::cerr << ("[" + options.channel.name + "] " + logic.summary() + "\n");
+             }
+             return rc;
            }});
 }

@@ -1,0 +1,33 @@
+#pragma once
+// The ranks of a coupled cfd-node under mpirun (cfd.ranks, docs/parallel-cfd.md, "The
+// coupled side"): who this process is among them and the one collective the coupled stage
+// 1 needs, the allgather of the coupling fields. std only: the MPI implementation is
+// mpi_cell_ranks.cpp (library wurster_cfd_hypre); tests put ranks on threads.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace wurster::cfd {
+
+class CellRanks {
+ public:
+  CellRanks() = default;
+  CellRanks(const CellRanks&) = delete;
+  CellRanks& operator=(const CellRanks&) = delete;
+  virtual ~CellRanks() = default;
+  [[nodiscard]] virtual int rank() const = 0;
+  [[nodiscard]] virtual int size() const = 0;
+  /// Collective. `values` holds one block per rank in rank order, block r `counts[r]` values
+  /// (the same counts on every rank); on entry this rank's block is filled, on return every
+  /// block is the one its rank filled. Throws std::runtime_error when the exchange fails.
+  virtual void allgather(std::vector<double>& values, const std::vector<int>& counts) = 0;
+  /// Bytes this rank handed to the other ranks in allgather so far (its block once for each).
+  [[nodiscard]] virtual std::uint64_t bytes_sent() const = 0;
+};
+
+/// This process's ranks when mpirun started it as one of several (launched_as_ranks:
+/// starts MPI and hypre, hypre_pressure.hpp), nullptr otherwise.
+[[nodiscard]] std::unique_ptr<CellRanks> make_mpi_cell_ranks();
+
+}  // namespace wurster::cfd

@@ -103,6 +103,22 @@ wurster_py_test(integration.packed_bed_ergun.ranks2 TIMEOUT 300 ARGS ${_it}/test
 set_tests_properties(integration.packed_bed_ergun.ranks2 PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT "${_env};WURSTER_DEM_RANKS=2")
 
+# The coupled gas over 2 ranks (`wurster run` with cfd.ranks 2: each rank exchanges the
+# cells of its z-planes with the coupler), with and without dem.ranks 2, and restarted on 2
+# and 1 ranks, against one process (docs/parallel-cfd.md); the packed bed against Ergun with
+# the gas on 2 ranks, and with the DEM and the gas on 2 ranks each (WURSTER_CFD_RANKS,
+# harness.py), within the test's own 2 %. The other coupled verification cases take 30,000
+# to 100,000 DEM steps (bench/run-coupled-verification.sh).
+wurster_py_test(integration.coupled_cfd_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_cfd_ranks.py)
+set_tests_properties(integration.coupled_cfd_ranks PROPERTIES SKIP_RETURN_CODE 77)
+wurster_py_test(integration.packed_bed_ergun.cfdranks2 TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
+set_tests_properties(integration.packed_bed_ergun.cfdranks2 PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2")
+wurster_py_test(integration.packed_bed_ergun.cfdranks2_demranks2 TIMEOUT 300
+  ARGS ${_it}/test_packed_bed.py)
+set_tests_properties(integration.packed_bed_ergun.cfdranks2_demranks2 PROPERTIES
+  SKIP_RETURN_CODE 77 ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2;WURSTER_DEM_RANKS=2")
+
 # A standalone DEM restarted on another rank count (2->1, 1->2, 2->4, 4->2) continues
 # bitwise as the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.
 wurster_py_test(integration.dem_restart_ranks TIMEOUT 600 ARGS ${_it}/test_dem_restart_ranks.py)

@@ -240,28 +240,31 @@ std::string find_on_path(const std::string& name) {
   return "";
 }
 
-// dem.ranks > 1: the mpirun command line that starts the DEM's ranks (prefix of dem-node's
-// own). Refused with the key named when mpirun or the hostfile is missing.
-std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
-  const std::int64_t ranks = cfg.get_int("dem.ranks");
+// `ranks_key` (dem.ranks, cfd.ranks) > 1: the mpirun command line that starts that role's
+// ranks (prefix of its node's own). Refused with the key named when mpirun or the hostfile
+// is missing.
+std::vector<std::string> mpirun_prefix(const config::Config& cfg, const std::string& ranks_key) {
+  const std::int64_t ranks = cfg.get_int(ranks_key);
   const std::string hostfile = cfg.get_string("run.hostfile");
   if (!hostfile.empty() && !fs::is_regular_file(hostfile)) {
     throw config::ConfigError("run.hostfile: '" + hostfile +
                               "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
   }
   if (!hostfile.empty() && !transport::is_tcp(cfg.get_string("run.endpoint"))) {
-    throw config::ConfigError("run.hostfile: the DEM ranks on the hosts of " + hostfile +
-                              " need a tcp:// run.endpoint to reach the coupler (got '" +
+    throw config::ConfigError("run.hostfile: the " + ranks_key + " ranks on the hosts of " +
+                              hostfile + " need a tcp:// run.endpoint to reach the coupler (got '" +
                               cfg.get_string("run.endpoint") + "')");
   }
   const std::string mpirun = find_on_path("mpirun");
   if (mpirun.empty()) {
-    throw config::ConfigError("dem.ranks: value " + std::to_string(ranks) +
-                              " starts dem-node with mpirun, which is not on PATH (install Open "
-                              "MPI, Debian package openmpi-bin, or set dem.ranks: 1)");
+    const std::string node = ranks_key == "cfd.ranks" ? "cfd-node" : "dem-node";
+    throw config::ConfigError(ranks_key + ": value " + std::to_string(ranks) + " starts " + node +
+                              " with mpirun, which is not on PATH (install Open MPI, Debian "
+                              "package openmpi-bin, or set " +
+                              ranks_key + ": 1)");
   }
-  // Each rank runs dem.threads threads: Open MPI's default binding (one core a rank) would
-  // put them all on one core.
+  // Each rank runs dem.threads (cfd.fv.threads) threads: Open MPI's default binding (one
+  // core a rank) would put them all on one core.
   std::vector<std::string> a{mpirun, "-np", std::to_string(ranks), "--bind-to", "none"};
   if (geteuid() == 0) {
     a.emplace_back("--allow-run-as-root");  // Open MPI refuses root without it (containers)
@@ -337,9 +340,14 @@ class Run {
       }
       keys_ = transport::generate_run_keys(roles);
     }
-    // The DEM over ranks: dem-node under mpirun (checked before anything starts).
-    const std::vector<std::string> mpirun =
-        cfg_.get_int("dem.ranks") > 1 ? mpirun_prefix(cfg_) : std::vector<std::string>{};
+    // The DEM and the gas over ranks: dem-node and cfd-node under mpirun (checked before
+    // anything starts).
+    const std::vector<std::string> mpirun = cfg_.get_int("dem.ranks") > 1
+                                                ? mpirun_prefix(cfg_, "dem.ranks")
+                                                : std::vector<std::string>{};
+    const std::vector<std::string> cfd_mpirun = cfg_.get_int("cfd.ranks") > 1
+                                                    ? mpirun_prefix(cfg_, "cfd.ranks")
+                                                    : std::vector<std::string>{};
     int pipe_fd[2];
     if (pipe(pipe_fd) != 0) {
       throw std::runtime_error("cannot create status pipe");
@@ -376,11 +384,15 @@ class Run {
       }
       return a;
     };
-    if (mpirun.empty()) {
-      start("dem-node", node_args("dem-node"), logs, -1, v1::ROLE_DEM);
-    } else {
-      std::vector<std::string> a = mpirun;
-      auto own = node_args("dem-node");
+    // A node alone, or its ranks under mpirun (`prefix`).
+    auto start_node = [&](const std::string& name, const std::vector<std::string>& prefix,
+                          v1::Role role) {
+      if (prefix.empty()) {
+        start(name, node_args(name), logs, -1, role);
+        return;
+      }
+      std::vector<std::string> a = prefix;
+      auto own = node_args(name);
       if (!cfg_.get_string("run.hostfile").empty()) {
         // Ranks on other hosts reach the coupler by this host's name, not by loopback.
         if (connect.rfind("tcp://127.0.0.1:", 0) == 0) {
@@ -390,9 +402,10 @@ class Run {
         }
       }
       a.insert(a.end(), own.begin(), own.end());
-      start("dem-node", a, logs, -1, v1::ROLE_DEM, true);
-    }
-    start("cfd-node", node_args("cfd-node"), logs, -1, v1::ROLE_CFD);
+      start(name, a, logs, -1, role, true);
+    };
+    start_node("dem-node", mpirun, v1::ROLE_DEM);
+    start_node("cfd-node", cfd_mpirun, v1::ROLE_CFD);
     if (drying) {
       start("drying-node", node_args("drying-node"), logs, -1, v1::ROLE_DRYING);
     }
@@ -785,8 +798,10 @@ config::Config load_with_overrides(const std::string& path,
                                    std::vector<std::string>* warnings, bool time_step) {
   auto cfg = runconfig::load_run_config(path, overrides);
   runconfig::check_memory(cfg);
-  if (cfg.get_int("dem.ranks") > 1) {
-    (void)mpirun_prefix(cfg);  // mpirun and run.hostfile, before anything starts
+  for (const char* key : {"dem.ranks", "cfd.ranks"}) {
+    if (cfg.get_int(key) > 1) {
+      (void)mpirun_prefix(cfg, key);  // mpirun and run.hostfile, before anything starts
+    }
   }
   const std::string bed = cfg.get_string("dem.insertion.model") == "bed_file"
                               ? cfg.get_string("dem.insertion.bed_file.path")
@@ -820,11 +835,13 @@ namespace {
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout", "run.shared_memory",       "dem.threads",
-      "run.insecure_tcp",    "run.max_message_size",    "run.strict_balances",
-      "run.hostfile",        "run.balance_tolerance"};  // the last two: checks, not physics
+      "run.end_time", "run.checkpoint_interval", "run.checkpoint_keep", "run.endpoint",
+      "run.heartbeat_interval", "run.heartbeat_timeout", "run.connect_timeout", "run.shared_memory",
+      "dem.threads", "run.insecure_tcp", "run.max_message_size", "run.strict_balances",
+      "run.hostfile", "run.balance_tolerance",  // the last two: checks, not physics
+      // The gas on another rank count (whole-grid checkpoints: docs/parallel-cfd.md): the
+      // same equations, solved to the pressure tolerance; its threads change no bit.
+      "cfd.ranks", "cfd.fv.threads"};
   return keys.count(key) != 0;
 }
 
@@ -881,8 +898,8 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
     std::cerr << "wurster: --restart: the config differs from the one of the run in "
               << dir.string() << " (" << resolved.string() << ") in:" << diffs
               << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys, dem.threads and the balance checks may "
-                 "change)\n";
+                 "heartbeat and endpoint keys, dem.threads, cfd.ranks, cfd.fv.threads and "
+                 "the balance checks may change)\n";
     return kExitUsage;
   }
   if (io::run_in_use(dir)) {

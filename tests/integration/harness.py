@@ -106,6 +106,12 @@ DEM_RANKS = int(os.environ.get("WURSTER_DEM_RANKS", "1"))
 if DEM_RANKS > 1 and shutil.which("mpirun") is None:
     print("SKIP: WURSTER_DEM_RANKS set but mpirun not found (Debian package openmpi-bin)")
     sys.exit(77)
+# WURSTER_CFD_RANKS=N: the same for the gas solver (cfd.ranks, docs/parallel-cfd.md): every
+# run's cfd-node on N MPI ranks, each exchanging its own z-planes with the coupler.
+CFD_RANKS = int(os.environ.get("WURSTER_CFD_RANKS", "1"))
+if CFD_RANKS > 1 and shutil.which("mpirun") is None:
+    print("SKIP: WURSTER_CFD_RANKS set but mpirun not found (Debian package openmpi-bin)")
+    sys.exit(77)
 
 
 def start_run(cfg, out, *sets, extra=()):
@@ -115,6 +121,8 @@ def start_run(cfg, out, *sets, extra=()):
             "--set", "run.strict_balances=true"]
     if DEM_RANKS > 1:
         args += ["--set", f"dem.ranks={DEM_RANKS}"]
+    if CFD_RANKS > 1:
+        args += ["--set", f"cfd.ranks={CFD_RANKS}"]
     for s in sets:
         args += ["--set", s]
     args += list(extra)

@@ -10,7 +10,7 @@
    and tube blocked on an 8 x 8 x 13 grid, air through the distributor; 10 ms): the default
    one-process run (kernel CG) against cfd.fv.pressure_solver=hypre on one process and
    mpirun -np 2 and 4 (which use hypre), every output frame of gas.h5.
-3. cfd-node --connect under mpirun is refused (the coupled side is not built).
+(The coupled cfd-node over ranks, cfd.ranks: test_coupled_cfd_ranks.py.)
 
 Tolerances. hypre against the kernel's CG: each solve stops at a residual of tol times the
 face-flux norm (FvSolver::pressure_tolerance), which leaves an error of up to about kappa
@@ -136,14 +136,4 @@ for ranks in (2, 4):
         h.check(rel <= limit, f"standalone {k}: {ranks} ranks against hypre on one process "
                 f"{rel:.2e} <= {limit:.1e} (iterations {its} and {its1})")
 
-# 3. A coupled cfd-node is one process for now: under mpirun it refuses, naming the page.
-pre = [mpirun, "-np", "2", "--oversubscribe", "--bind-to", "none"]
-if os.geteuid() == 0:
-    pre.append("--allow-run-as-root")
-p = subprocess.run(pre + [h.exe("cfd-node"), "--connect",
-                          "ipc://" + os.path.join(base, "none.sock")],
-                   capture_output=True, text=True, timeout=300)
-h.check(p.returncode == 2 and "only --standalone runs over mpirun ranks" in p.stderr,
-        f"cfd-node --connect under mpirun refuses with exit 2 (got {p.returncode}: "
-        f"{p.stderr[:200]!r})")
 print("cfd ranks: OK")

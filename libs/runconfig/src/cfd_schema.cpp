@@ -1,5 +1,7 @@
 // Config keys of the cfd section.
+#include <cstdint>
 #include <stdexcept>
+#include <string>
 
 #include "sections.hpp"
 #include "wurster/cfd/backend_table.hpp"
@@ -366,9 +368,35 @@ void add_cfd(Schema& s) {
   for (const auto& b : backends) {
     key_block(b).add(s, config::When{"cfd.backend", b.name});
   }
+  s.add_int("cfd.ranks", 1, "",
+            "Processes (MPI ranks) the coupled gas solver runs on: `wurster run` starts "
+            "cfd-node with `mpirun -np N` when N > 1 (on this host, or on the hosts of "
+            "run.hostfile), each rank owning whole z-planes of the grid (grid.cells z / N, "
+            "the first z mod N ranks one more) and exchanging their cells with the coupler "
+            "itself; the pressure equation is then solved by hypre over the ranks. fv only, "
+            "and at most grid.cells z ranks. Results agree with one rank to the pressure "
+            "tolerance, not bitwise (docs/parallel-cfd.md). Without cfd.fv.threads each rank "
+            "gets its part of the gas solver's cores. cfd-node --standalone takes mpirun's "
+            "count instead",
+            1.0, 4096.0);
 }
 
 void check_cfd(const config::Config& cfg) {
+  const std::int64_t ranks = cfg.get_int("cfd.ranks");
+  if (ranks > 1 && cfg.get_string("cfd.backend") != "fv") {
+    throw config::ConfigError("cfd.ranks: value " + std::to_string(ranks) + " needs cfd.backend " +
+                              "fv (got '" + cfg.get_string("cfd.backend") +
+                              "'): only the fv gas solver runs over MPI ranks "
+                              "(docs/parallel-cfd.md); set cfd.ranks: 1");
+  }
+  const std::int64_t planes = cfg.get_int3("grid.cells")[2];
+  if (ranks > planes) {
+    throw config::ConfigError("cfd.ranks: value " + std::to_string(ranks) + " is more than the " +
+                              std::to_string(planes) +
+                              " z-planes of grid.cells (each rank owns at least one whole "
+                              "z-plane: at most " +
+                              std::to_string(planes) + ")");
+  }
   const cfd::BackendInfo* info = cfd::find_backend_info(cfg.get_string("cfd.backend"));
   if (info != nullptr && key_block(*info).check != nullptr) {
     key_block(*info).check(cfg);

@@ -32,10 +32,11 @@ void add_run(Schema& s) {
                "Coupler endpoint nodes connect to: auto (a private ipc socket), "
                "tcp://HOST:PORT or ipc://PATH");
   s.add_string("run.hostfile", "",
-               "With dem.ranks > 1: an Open MPI hostfile (one host a line, `HOST slots=N`) "
-               "that `wurster run` passes to mpirun (--hostfile), so the DEM ranks run on "
-               "those hosts; the coupler's run.endpoint must then be tcp:// reachable from "
-               "them. Empty: all ranks on this host (README, cluster hosts)");
+               "With dem.ranks or cfd.ranks > 1: an Open MPI hostfile (one host a line, "
+               "`HOST slots=N`) that `wurster run` passes to mpirun (--hostfile), so the DEM's "
+               "or the gas's ranks run on those hosts; the coupler's run.endpoint must then be "
+               "tcp:// reachable from them. Empty: all ranks on this host (README, cluster "
+               "hosts)");
   s.add_bool("run.insecure_tcp", false,
              "Allow a tcp:// run.endpoint without keys: no authentication and no encryption, "
              "anyone who reaches the port can join or stop the run. false: over tcp every "
@@ -220,10 +221,12 @@ void check_cross_keys(const config::Config& cfg) {
 // threads on every core; results do not depend on either thread count).
 void apply_implied_values(config::Config& cfg) {
   const bool dem_threads_given = cfg.was_set("dem.threads");
+  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
+  const bool gas_threads_given =
+      gas != nullptr && !gas->threads_key.empty() && cfg.was_set(gas->threads_key);
   if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {
     cfg.set_from_string("dem.floor.enabled", "false");
   }
-  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
   if (cfg.get_string("run.scheme") == "parallel" && gas != nullptr && !gas->threads_key.empty() &&
       !cfg.was_set("dem.threads") && !cfg.was_set(gas->threads_key)) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
@@ -237,6 +240,14 @@ void apply_implied_values(config::Config& cfg) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
     const std::int64_t dem = cfg.get_int("dem.threads") > 0 ? cfg.get_int("dem.threads") : cores;
     cfg.set_from_string("dem.threads", std::to_string(std::max<std::int64_t>(1, dem / ranks)));
+  }
+  // Likewise the gas ranks (stage 1: every rank runs the whole substep's loops).
+  const std::int64_t gas_ranks = cfg.get_int("cfd.ranks");
+  if (gas_ranks > 1 && gas != nullptr && !gas->threads_key.empty() && !gas_threads_given) {
+    const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
+    const std::int64_t t =
+        cfg.get_int(gas->threads_key) > 0 ? cfg.get_int(gas->threads_key) : cores;
+    cfg.set_from_string(gas->threads_key, std::to_string(std::max<std::int64_t>(1, t / gas_ranks)));
   }
 }
 

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "wurster/messages/protocol.hpp"
 
@@ -170,6 +172,86 @@ TEST(Protocol, WallFaceOutsideTheGridIsRefusedNamingTheEntry) {
   g.add_wall_face(1);  // not ascending
   EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.wall_face[2] |"),
             std::string::npos);
+}
+
+// A gas rank's message (GasFields.planes, CfdAdvance.planes): its arrays hold the cells of
+// its whole z-planes, its solid cells and wall faces are its own (whole-grid indices), and
+// the planes lie in the grid.
+TEST(Protocol, PlanesOfAGasRankSetTheCellsItsArraysHold) {
+  v1::GasFields g;
+  auto* grid = g.mutable_grid();
+  for (int d = 0; d < 3; ++d) {
+    grid->add_lower(0.0);
+    grid->add_upper(1.0);
+    grid->add_cells(d < 2 ? 2 : 3);  // 4 cells a plane, 3 planes
+  }
+  g.set_density(1.2);
+  g.set_viscosity(1.8e-5);
+  g.mutable_planes()->set_first(1);
+  g.mutable_planes()->set_count(2);  // cells 4-11
+  for (int i = 0; i < 8; ++i) {
+    g.add_temperature(293);
+    g.add_vapour_fraction(0);
+    for (int d = 0; d < 3; ++d) {
+      g.add_velocity(0);
+      g.add_pressure_gradient(0);
+    }
+  }
+  g.add_solid_cell(5);
+  g.add_wall_face(3 * 4 + 2);  // cell 4 | cell 8, both its own
+  EXPECT_NO_THROW(wm::validate(g));
+  g.add_solid_cell(2);  // below its planes (and not ascending)
+  EXPECT_NE(field_of([&] { wm::validate(g); })
+                .find("gas_fields.solid_cell[1]: cell 2: must be "
+                      "one of the cells [4, 12)"),
+            std::string::npos)
+      << field_of([&] { wm::validate(g); });
+  g.mutable_solid_cell()->RemoveLast();
+  g.add_wall_face(3 * 8 + 2);  // cell 8 is on the top plane: no neighbour along z
+  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.wall_face[1]"), std::string::npos);
+  g.mutable_wall_face()->RemoveLast();
+  g.mutable_planes()->set_count(3);  // planes 1-3 of 3
+  EXPECT_NE(field_of([&] { wm::validate(g); })
+                .find("gas_fields.planes: z-planes [1, 4): must be at least one plane of the "
+                      "grid's 3"),
+            std::string::npos)
+      << field_of([&] { wm::validate(g); });
+  g.mutable_planes()->set_count(1);  // 4 cells, arrays of 8
+  EXPECT_NE(field_of([&] { wm::validate(g); }).find("gas_fields.velocity |"), std::string::npos);
+
+  v1::CfdAdvance a;
+  a.set_dt(1e-3);
+  *a.mutable_grid() = *grid;
+  a.mutable_planes()->set_first(2);
+  a.mutable_planes()->set_count(1);
+  a.mutable_gas_fraction()->Resize(4, 1.0);
+  a.mutable_drag_implicit()->Resize(4, 0.0);
+  a.mutable_drag_explicit()->Resize(12, 0.0);
+  EXPECT_NO_THROW(wm::validate(a));
+  a.mutable_planes()->set_count(0);
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("cfd_advance.planes |"), std::string::npos);
+  a.clear_planes();  // the whole grid: 12 cells
+  EXPECT_NE(field_of([&] { wm::validate(a); }).find("cfd_advance.gas_fraction |"),
+            std::string::npos);
+}
+
+// The per-cell arrays both sides deal out and put together: every repeated double field.
+TEST(Protocol, CellArraysAreTheRepeatedDoubleFields) {
+  v1::CfdAdvance a;
+  std::vector<std::string> names;
+  for (const auto& c : wm::cell_arrays(a)) names.push_back(c.name);
+  EXPECT_EQ(names, (std::vector<std::string>{
+                       "gas_fraction", "drag_implicit", "drag_explicit", "heat_source",
+                       "vapour_source", "heat_implicit", "heat_explicit", "vapour_implicit",
+                       "vapour_explicit", "vapour_enthalpy_implicit", "vapour_enthalpy_explicit"}));
+  v1::GasFields g;
+  names.clear();
+  for (const auto& c : wm::cell_arrays(g)) names.push_back(c.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"velocity", "pressure_gradient", "temperature",
+                                             "vapour_fraction", "exchange_temperature",
+                                             "exchange_vapour_fraction"}));
+  wm::cell_arrays(g)[2].values->Add(300.0);
+  EXPECT_EQ(g.temperature_size(), 1);  // the message's own field
 }
 
 TEST(Protocol, BadGridIsRefused) {

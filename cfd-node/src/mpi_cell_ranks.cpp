@@ -21,7 +21,8 @@ class MpiCellRanks final : public CellRanks {
     std::vector<int> displ(counts.size(), 0);
     for (std::size_t r = 1; r < counts.size(); ++r) displ[r] = displ[r - 1] + counts[r - 1];
     if (counts.size() != static_cast<std::size_t>(info_.size) ||
-        values.size() != static_cast<std::size_t>(displ.back() + counts.back())) {
+        values.size() !=
+            static_cast<std::size_t>(displ.back()) + static_cast<std::size_t>(counts.back())) {
       throw std::logic_error("CellRanks::allgather: counts do not match the ranks or values");
     }
     const int rc = MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, values.data(), counts.data(),

@@ -89,6 +89,7 @@ class ThreadRanks final : public wc::CellRanks {
 // Runs f(rank) on n threads at once.
 void on_ranks(int n, const std::function<void(int)>& f) {
   std::vector<std::thread> t;
+  t.reserve(static_cast<std::size_t>(n));
   for (int r = 0; r < n; ++r) t.emplace_back(f, r);
   for (auto& x : t) x.join();
 }
@@ -158,8 +159,7 @@ void expect_same(const v1::GasFields& whole, const std::vector<v1::GasFields>& p
     EXPECT_EQ(pieces[r].has_balance(), r == 0 && whole.has_balance()) << what << ", rank " << r;
     solid.insert(solid.end(), pieces[r].solid_cell().begin(), pieces[r].solid_cell().end());
     walls.insert(walls.end(), pieces[r].wall_face().begin(), pieces[r].wall_face().end());
-    v1::GasFields copy = pieces[r];
-    EXPECT_NO_THROW(wurster::messages::validate(copy)) << what << ", rank " << r;
+    EXPECT_NO_THROW(wurster::messages::validate(pieces[r])) << what << ", rank " << r;
   }
   EXPECT_EQ(next, whole.grid().cells(2)) << what;
   EXPECT_EQ(joined(pieces), arrays_of(whole)) << what << ": the arrays differ";

@@ -64,6 +64,7 @@ void CfdLink::start(ReadyData& ready) {
     sent_bytes_.assign(ranks.size(), 0);
     received_bytes_.assign(ranks.size(), 0);
     std::vector<v1::GasFields*> pieces;
+    pieces.reserve(ranks.size());
     for (auto& g : ranks) pieces.push_back(&g);
     join(pieces, 0);
     received_bytes_.assign(ranks.size(), 0);  // the traffic counts the steps only

@@ -30,6 +30,12 @@ Bounds, on gas.h5's velocity and pressure gradient, relative to each field's lar
 - the restart on 2 ranks: bitwise the uninterrupted cfd.ranks 2 run (the checkpoint is the
   whole gas, read back by every rank: the same numbers in the same order).
 - the restart on 1 rank (CG from step 25): the CG bound.
+A second case puts solid cells and wall faces on several ranks: the STREA-1 bowl and tube on
+8 x 8 x 13 cells (tests/integration/configs/restart-vessel.yaml, 400 pellets falling into
+the bowl, 12 coupling steps), cfd.ranks 3 (planes 5, 4, 4) against hypre on one process: the
+gas fraction bitwise (the coupler maps into the open cells the ranks reported, put
+together), the gas and the pellets within the round-off bound 1e-9 (measured 8e-16 to
+5e-14; the pellets fall freely, no contacts amplify the last bits within 12 ms).
 The traffic: the coupler's summary line per rank (each rank's own cells only, no gather
 through rank 0): per step 8 bytes x 5 values (gas fraction, implicit drag, 3 explicit drag)
 x 240 cells to each rank and 8 x 8 values (velocity, pressure gradient, T, Y) x 240 back.
@@ -141,4 +147,28 @@ h.check(worst(two, gas(again)) == 0.0, "restart at step 25 on 2 ranks: gas.h5 bi
 run("restart-on-1", "cfd.ranks=1", out=two_out)
 d = worst(ref, gas(two_out))
 h.check(d <= cg_bound, f"restart at step 25 on 1 rank (CG): {d:.2e} <= {cg_bound:.2e}")
+# Solid cells and the tube's wall faces on 3 ranks of uneven size.
+vessel = h.test_config("restart-vessel.yaml")
+vessel_sets = ["run.end_time=0.012", "run.checkpoint_interval=0", "dem.neighbor.sort_interval=0"]
+
+
+def vessel_run(name, *sets):
+    out = h.tmpdir(f"cfd-ranks-vessel-{name}")
+    p = h.start_run(vessel, out, *vessel_sets, *sets)
+    log, _ = p.communicate(timeout=600)
+    print(f"--- vessel {name}:", log[-800:])
+    h.check(p.returncode == 0, f"vessel {name}: run exited 0 (got {p.returncode})")
+    with h5py.File(os.path.join(out, "gas.h5"), "r") as f:
+        g = {k: f[f"fields/{k}"][()] for k in ("velocity", "pressure_gradient", "gas_fraction")}
+    g["position"] = particles(out)[0]
+    return g
+
+
+one = vessel_run("hypre-one-process", "cfd.fv.pressure_solver=hypre")
+three = vessel_run("cfd-ranks-3", "cfd.ranks=3")
+h.check(np.array_equal(one["gas_fraction"], three["gas_fraction"]),
+        "vessel, cfd.ranks 3: the gas fraction bitwise (the same open cells)")
+for k in ("velocity", "pressure_gradient", "position"):
+    d = float(np.abs(one[k] - three[k]).max()) / float(np.abs(one[k]).max())
+    h.check(d <= 1e-9, f"vessel, cfd.ranks 3: {k} against hypre on one process {d:.1e} <= 1e-9")
 print("coupled cfd ranks: OK")

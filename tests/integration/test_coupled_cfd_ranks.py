@@ -41,8 +41,7 @@ through rank 0): per step 8 bytes x 5 values (gas fraction, implicit drag, 3 exp
 x 240 cells to each rank and 8 x 8 values (velocity, pressure gradient, T, Y) x 240 back.
 
 Short enough for the suite (90-115 s on the shared 2-core machine at load 10, 9 runs).
-Exit 77 (skipped) without
-mpirun."""
+Exit 77 (skipped) without mpirun."""
 import math
 import os
 import re

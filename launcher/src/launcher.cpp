@@ -259,9 +259,6 @@ class Run {
       }
       keys_ = transport::generate_run_keys(roles);
     }
-    // The DEM over ranks: dem-node under mpirun (checked before anything starts).
-    const std::vector<std::string> mpirun =
-        cfg_.get_int("dem.ranks") > 1 ? mpirun_prefix(cfg_) : std::vector<std::string>{};
     int pipe_fd[2];
     if (pipe(pipe_fd) != 0) {
       throw std::runtime_error("cannot create status pipe");
@@ -276,7 +273,13 @@ class Run {
     status_fd_ = pipe_fd[0];
     for (const std::string& name : enabled_nodes(cfg_)) {
       const v1::Role role = node_role(name);
-      if (name != "dem-node" || mpirun.empty()) {
+      // The DEM and the gas over ranks: dem-node and cfd-node under mpirun (load_checked
+      // checked mpirun and the hostfile before anything started).
+      const std::vector<std::string> mpirun =
+          node_ranks(cfg_, name) > 1
+              ? mpirun_prefix(cfg_, name == "dem-node" ? "dem.ranks" : "cfd.ranks")
+              : std::vector<std::string>{};
+      if (mpirun.empty()) {
         start(name, node_command(cfg_, bin, name, connect), logs, -1, role);
         continue;
       }
@@ -680,8 +683,10 @@ config::Config load_checked(const std::string& path, const std::vector<std::stri
   auto cfg = runconfig::load_run_config(path, overrides);
   if (this_host) {
     runconfig::check_memory(cfg);
-    if (cfg.get_int("dem.ranks") > 1) {
-      (void)mpirun_prefix(cfg);  // mpirun and run.hostfile, before anything starts
+    for (const char* key : {"dem.ranks", "cfd.ranks"}) {
+      if (cfg.get_int(key) > 1) {
+        (void)mpirun_prefix(cfg, key);  // mpirun and run.hostfile, before anything starts
+      }
     }
   }
   const std::string bed = cfg.get_string("dem.insertion.model") == "bed_file"

@@ -34,26 +34,28 @@ std::string self_dir() {
   return ec ? "." : exe.parent_path().string();
 }
 
-std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
-  const std::int64_t ranks = cfg.get_int("dem.ranks");
+std::vector<std::string> mpirun_prefix(const config::Config& cfg, const std::string& ranks_key) {
+  const std::int64_t ranks = cfg.get_int(ranks_key);
   const std::string hostfile = cfg.get_string("run.hostfile");
   if (!hostfile.empty() && !fs::is_regular_file(hostfile)) {
     throw config::ConfigError("run.hostfile: '" + hostfile +
                               "' is not a file (an Open MPI hostfile: one `HOST slots=N` a line)");
   }
   if (!hostfile.empty() && !transport::is_tcp(cfg.get_string("run.endpoint"))) {
-    throw config::ConfigError("run.hostfile: the DEM ranks on the hosts of " + hostfile +
-                              " need a tcp:// run.endpoint to reach the coupler (got '" +
+    throw config::ConfigError("run.hostfile: the " + ranks_key + " ranks on the hosts of " +
+                              hostfile + " need a tcp:// run.endpoint to reach the coupler (got '" +
                               cfg.get_string("run.endpoint") + "')");
   }
   const std::string mpirun = find_on_path("mpirun");
   if (mpirun.empty()) {
-    throw config::ConfigError("dem.ranks: value " + std::to_string(ranks) +
-                              " starts dem-node with mpirun, which is not on PATH (install Open "
-                              "MPI, Debian package openmpi-bin, or set dem.ranks: 1)");
+    const std::string node = ranks_key == "cfd.ranks" ? "cfd-node" : "dem-node";
+    throw config::ConfigError(ranks_key + ": value " + std::to_string(ranks) + " starts " + node +
+                              " with mpirun, which is not on PATH (install Open MPI, Debian "
+                              "package openmpi-bin, or set " +
+                              ranks_key + ": 1)");
   }
-  // Each rank runs dem.threads threads: Open MPI's default binding (one core a rank) would
-  // put them all on one core.
+  // Each rank runs dem.threads (cfd.fv.threads) threads: Open MPI's default binding (one
+  // core a rank) would put them all on one core.
   std::vector<std::string> a{mpirun, "-np", std::to_string(ranks), "--bind-to", "none"};
   if (geteuid() == 0) {
     a.emplace_back("--allow-run-as-root");  // Open MPI refuses root without it (containers)
@@ -132,9 +134,9 @@ std::int64_t node_ranks(const config::Config& cfg, const std::string& name) {
   if (name == "dem-node") {
     return cfg.get_int("dem.ranks");
   }
-  // cfd-node over MPI ranks (issue 20, point 2) has no rank-count key in the schema yet;
-  // when it has one (cfd.ranks), it is read here, the one place a node's rank count is read
-  // (`wurster slurm` then gives cfd-node that many tasks).
+  if (name == "cfd-node") {
+    return cfg.get_int("cfd.ranks");  // the gas over ranks (docs/parallel-cfd.md)
+  }
   return 1;
 }
 

@@ -19,10 +19,10 @@ std::string find_on_path(const std::string& name);
 /// The folder of this program's executable (where coupler and the nodes are built too).
 std::string self_dir();
 
-/// dem.ranks > 1 under `wurster run`: the mpirun command line that starts the DEM's ranks
-/// (prefix of dem-node's own). Throws config::ConfigError naming the key when mpirun or
-/// run.hostfile is missing.
-std::vector<std::string> mpirun_prefix(const config::Config& cfg);
+/// `ranks_key` (dem.ranks, cfd.ranks) > 1 under `wurster run`: the mpirun command line that
+/// starts that role's ranks (prefix of its node's own). Throws config::ConfigError naming
+/// the key when mpirun or run.hostfile is missing.
+std::vector<std::string> mpirun_prefix(const config::Config& cfg, const std::string& ranks_key);
 
 /// What the coupler's command line names.
 struct CouplerArgs {

@@ -30,11 +30,13 @@ void write_atomically(const fs::path& path, const std::string& text) {
 // computed (the end time only extends or shortens the run).
 bool may_differ_on_restart(const std::string& key) {
   static const std::set<std::string> keys{
-      "run.end_time",        "run.checkpoint_interval", "run.checkpoint_keep",
-      "run.endpoint",        "run.heartbeat_interval",  "run.heartbeat_timeout",
-      "run.connect_timeout", "run.shared_memory",       "dem.threads",
-      "run.insecure_tcp",    "run.max_message_size",    "run.strict_balances",
-      "run.hostfile",        "run.balance_tolerance",   "dem.ranks"};
+      "run.end_time", "run.checkpoint_interval", "run.checkpoint_keep", "run.endpoint",
+      "run.heartbeat_interval", "run.heartbeat_timeout", "run.connect_timeout", "run.shared_memory",
+      "dem.threads", "run.insecure_tcp", "run.max_message_size", "run.strict_balances",
+      "run.hostfile", "run.balance_tolerance", "dem.ranks",
+      // The gas on another rank count (whole-grid checkpoints: docs/parallel-cfd.md): the
+      // same equations, solved to the pressure tolerance; its threads change no bit.
+      "cfd.ranks", "cfd.fv.threads"};
   return keys.count(key) != 0;
 }
 
@@ -78,8 +80,8 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
     std::cerr << "wurster: --restart: the config differs from the one of the run in "
               << dir.string() << " (" << resolved.string() << ") in:" << diffs
               << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys, dem.threads, dem.ranks and the balance checks "
-                 "may change)\n";
+                 "heartbeat and endpoint keys, dem.threads, dem.ranks, cfd.ranks, cfd.fv.threads "
+                 "and the balance checks may change)\n";
     return kExitUsage;
   }
   if (io::run_in_use(dir)) {

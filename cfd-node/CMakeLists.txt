@@ -18,7 +18,8 @@ find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
 find_library(HYPRE_LIBRARY HYPRE REQUIRED)
 add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp)
 target_include_directories(wurster_cfd_hypre PUBLIC include PRIVATE ${HYPRE_INCLUDE_DIR})
-target_link_libraries(wurster_cfd_hypre PRIVATE ${HYPRE_LIBRARY} MPI::MPI_C wurster_warnings)
+target_link_libraries(wurster_cfd_hypre PUBLIC wurster_parallel_mpi
+  PRIVATE ${HYPRE_LIBRARY} MPI::MPI_C wurster_warnings)
 # The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
 target_compile_definitions(wurster_cfd_hypre PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 

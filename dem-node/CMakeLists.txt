@@ -55,15 +55,11 @@ else()
 endif()
 
 # Decomposition over ranks (docs/parallel-dem.md): the slab halo speaks only to the
-# Communicator interface (include/wurster/dem/parallel/communicator.hpp), so neither it nor
-# the kernel includes mpi.h; the MPI side is its own library, linked to the executable.
+# Communicator interface (libs/parallel, shared with cfd-node), so neither it nor the kernel
+# includes mpi.h; the MPI side (wurster_parallel_mpi) is linked to the executable.
 add_library(wurster_dem_parallel STATIC src/parallel/slab_halo.cpp)
-target_link_libraries(wurster_dem_parallel PUBLIC wurster_dem_kernel PRIVATE wurster_warnings)
-add_library(wurster_dem_mpi STATIC src/parallel/mpi_communicator.cpp)
-target_include_directories(wurster_dem_mpi PUBLIC include)
-target_link_libraries(wurster_dem_mpi PRIVATE MPI::MPI_C wurster_warnings)
-# The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
-target_compile_definitions(wurster_dem_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+target_link_libraries(wurster_dem_parallel PUBLIC wurster_dem_kernel wurster_parallel
+  PRIVATE wurster_warnings)
 
 # The standalone driver writes particles itself: HDF5 output (wurster_io) is linked here
 # only, not to the protocol side.
@@ -73,7 +69,7 @@ target_link_libraries(wurster_dem_standalone PUBLIC wurster_dem_node wurster_dem
 
 # main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(dem-node src/main.cpp)
-target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_dem_mpi
+target_link_libraries(dem-node PRIVATE wurster_dem_node wurster_dem_standalone wurster_parallel_mpi
   wurster_cli wurster_warnings)
 
 add_executable(dem_tests tests/dem_tests.cpp tests/contact_model_tests.cpp tests/insertion_tests.cpp

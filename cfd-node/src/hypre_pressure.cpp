@@ -9,17 +9,14 @@
 #include <mpi.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
+#include "wurster/cfd/slab_decomposition.hpp"
+#include "wurster/parallel/communicator.hpp"
+
 namespace wurster::cfd {
 namespace {
-
-long env_size(const char* name) {
-  const char* v = std::getenv(name);
-  return v != nullptr ? std::strtol(v, nullptr, 10) : 0;
-}
 
 void check_mpi(int rc, const char* what) {
   if (rc != MPI_SUCCESS) {
@@ -39,36 +36,23 @@ void check_hypre(HYPRE_Int rc, const char* what) {
   }
 }
 
-// MPI (unless something else started it) and hypre, started once and finalised at exit.
+// hypre, started once after MPI (libs/parallel's start_mpi, the one MPI start-up of the
+// process) and finalised at exit before MPI is (static objects end in reverse order).
 class Session {
  public:
   Session() {
-    int ready = 0;
-    MPI_Initialized(&ready);
-    if (ready == 0) {
-      // Only the thread that advances the solver calls MPI or hypre.
-      int provided = 0;
-      check_mpi(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided),
-                "MPI_Init_thread");
-      own_mpi_ = true;
-    }
+    parallel::start_mpi();
     MPI_Comm_rank(MPI_COMM_WORLD, &info_.rank);
     MPI_Comm_size(MPI_COMM_WORLD, &info_.size);
     check_hypre(HYPRE_Init(), "HYPRE_Init");
   }
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
-  ~Session() {
-    HYPRE_Finalize();
-    int done = 0;
-    MPI_Finalized(&done);
-    if (own_mpi_ && done == 0) MPI_Finalize();
-  }
+  ~Session() { HYPRE_Finalize(); }
   [[nodiscard]] RankInfo info() const { return info_; }
 
  private:
   RankInfo info_;
-  bool own_mpi_ = false;
 };
 
 Session& session() {
@@ -169,12 +153,10 @@ class HyprePressure final : public PressureSolver {
   [[nodiscard]] std::size_t plane() const {
     return static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]);
   }
-  // The z-planes [z0, z1) of rank r: n_z / size each, the first n_z % size ranks one more.
+  // The z-planes [z0, z1) of rank r (slab_decomposition.hpp).
   [[nodiscard]] std::array<int, 2> slab(int r) const {
-    const int q = n_[2] / info_.size;
-    const int extra = n_[2] % info_.size;
-    const int z0 = r * q + std::min(r, extra);
-    return {z0, z0 + q + (r < extra ? 1 : 0)};
+    const SlabPlanes p = slab_planes(n_[2], info_.size, r);
+    return {p.z0, p.z1};
   }
 
   void make_grid(const std::array<int, 3>& n) {
@@ -310,10 +292,6 @@ class HyprePressure final : public PressureSolver {
 };
 
 }  // namespace
-
-bool launched_as_ranks() {
-  return env_size("OMPI_COMM_WORLD_SIZE") > 1 || env_size("PMI_SIZE") > 1;
-}
 
 RankInfo rank_info() { return launched_as_ranks() ? session().info() : RankInfo{}; }
 

@@ -7,9 +7,9 @@
 #include <iostream>
 
 #include "wurster/dem/dem_node.hpp"
-#include "wurster/dem/parallel/communicator.hpp"
 #include "wurster/dem/standalone.hpp"
 #include "wurster/node/node_runtime.hpp"
+#include "wurster/parallel/communicator.hpp"
 
 int main(int argc, char** argv) {
   // Keep freed large blocks in the heap for reuse (as every process that opens a channel
@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
        .standalone =
            [](const node::StandaloneOptions& alone) {
              // Under mpirun: one rank of a decomposed run (docs/parallel-dem.md).
-             const auto comm = wurster::dem::parallel::make_communicator();
+             const auto comm = wurster::parallel::make_communicator();
              return wurster::dem::run_standalone(alone.config, alone.output, alone.sets,
                                                  comm.get());
            },
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
            [](node::NodeOptions options) {
              // Under mpirun: each rank connects to the coupler itself and exchanges its own
              // particles (docs/parallel-dem.md, coupled).
-             const auto comm = wurster::dem::parallel::make_communicator();
+             const auto comm = wurster::parallel::make_communicator();
              if (comm->size() > 1) {
                options.channel.name += " rank " + std::to_string(comm->rank());
                // The ranks share one log (mpirun forwards their stderr): whole lines, one

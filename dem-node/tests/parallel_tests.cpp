@@ -6,12 +6,12 @@
 // same order; the claim is bitwise, so is the check).
 #include <gtest/gtest.h>
 
-#include <barrier>
 #include <random>
 #include <thread>
 
 #include "wurster/dem/dem_solver.hpp"
 #include "wurster/dem/parallel/slab_halo.hpp"
+#include "wurster/parallel/thread_communicator.hpp"
 
 using Eigen::Vector3d;
 using wurster::dem::DemSettings;
@@ -21,79 +21,9 @@ namespace par = wurster::dem::parallel;
 
 namespace {
 
-/// What the ranks of one test share: a slot per (from, to) pair and a barrier.
-struct Group {
-  explicit Group(int n)
-      : size(n),
-        barrier(n),
-        slots(static_cast<std::size_t>(n * n)),
-        values(static_cast<std::size_t>(n)) {}
-  int size;
-  std::barrier<> barrier;
-  std::vector<par::Bytes> slots;            // slots[from * size + to]
-  std::vector<std::vector<double>> values;  // per rank, for the reductions
-};
-
-/// One rank of a Group (a thread).
-class ThreadCommunicator final : public par::Communicator {
- public:
-  ThreadCommunicator(Group& g, int rank) : g_(g), rank_(rank) {}
-  [[nodiscard]] int rank() const override { return rank_; }
-  [[nodiscard]] int size() const override { return g_.size; }
-  [[nodiscard]] std::vector<par::Bytes> exchange(const std::vector<par::Bytes>& send) override {
-    const auto n = static_cast<std::size_t>(g_.size), me = static_cast<std::size_t>(rank_);
-    for (std::size_t r = 0; r < n; ++r) {
-      g_.slots[me * n + r] = send[r];
-    }
-    g_.barrier.arrive_and_wait();
-    std::vector<par::Bytes> out(n);
-    for (std::size_t r = 0; r < n; ++r) {
-      out[r] = g_.slots[r * n + me];
-    }
-    g_.barrier.arrive_and_wait();
-    return out;
-  }
-  [[nodiscard]] std::vector<par::Bytes> exchange_known(
-      const std::vector<par::Bytes>& send, const std::vector<std::size_t>& recv) override {
-    auto out = exchange(send);
-    for (std::size_t r = 0; r < out.size(); ++r) {
-      EXPECT_EQ(out[r].size(), recv[r]) << "rank " << rank_ << " from " << r;
-    }
-    return out;
-  }
-  [[nodiscard]] std::vector<par::Bytes> gather(const par::Bytes& mine) override {
-    std::vector<par::Bytes> send(static_cast<std::size_t>(g_.size));
-    send[0] = mine;
-    auto all = exchange(send);
-    return rank_ == 0 ? all : std::vector<par::Bytes>{};
-  }
-  void sum(std::span<double> v) override {
-    reduce(v, [](double a, double b) { return a + b; });
-  }
-  void min(std::span<double> v) override {
-    reduce(v, [](double a, double b) { return std::min(a, b); });
-  }
-  void max(std::span<double> v) override {
-    reduce(v, [](double a, double b) { return std::max(a, b); });
-  }
-
- private:
-  template <class Op>
-  void reduce(std::span<double> v, Op op) {
-    g_.values[static_cast<std::size_t>(rank_)].assign(v.begin(), v.end());
-    g_.barrier.arrive_and_wait();
-    for (std::size_t k = 0; k < v.size(); ++k) {
-      double x = g_.values[0][k];  // every rank folds in rank order: the same result
-      for (std::size_t r = 1; r < g_.values.size(); ++r) {
-        x = op(x, g_.values[r][k]);
-      }
-      v[k] = x;
-    }
-    g_.barrier.arrive_and_wait();
-  }
-  Group& g_;
-  int rank_;
-};
+// Ranks as threads (libs/parallel, shared with the gas solver's slab tests).
+using Group = wurster::parallel::ThreadGroup;
+using wurster::parallel::ThreadCommunicator;
 
 // A box with floor and side walls, a jittered 10 x 10 x 10 lattice (2.1 mm) of 1.75-2.05 mm
 // spheres with random velocities up to ~1 m/s (down and sideways): many particle and wall

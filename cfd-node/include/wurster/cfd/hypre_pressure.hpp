@@ -6,14 +6,14 @@
 #include <memory>
 
 #include "wurster/cfd/pressure_solver.hpp"
+#include "wurster/parallel/communicator.hpp"
 
 namespace wurster::cfd {
 
-/// True when this process was started by mpirun as one of several ranks (Open MPI's
-/// OMPI_COMM_WORLD_SIZE, or PMI_SIZE of other launchers, above 1).
-[[nodiscard]] bool launched_as_ranks();
+/// True when this process was started by mpirun as one of several ranks (libs/parallel).
+using wurster::parallel::launched_as_ranks;
 
-/// This process among the ranks of MPI_COMM_WORLD. Starts MPI (when nothing else has) and
+/// This process among the ranks of MPI_COMM_WORLD. Starts MPI (libs/parallel's start_mpi) and
 /// hypre on the first call; both are finalised when the process exits. A process started
 /// without mpirun is rank 0 of 1 and starts neither.
 struct RankInfo {

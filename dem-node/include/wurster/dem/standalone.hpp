@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-namespace wurster::dem {
-
-namespace parallel {
+namespace wurster::parallel {
 class Communicator;
-}  // namespace parallel
+}  // namespace wurster::parallel
+
+namespace wurster::dem {
 
 /// Runs CONFIG standalone into output_dir (created; particles.h5/.xmf, config.resolved.yaml),
 /// with `overrides` ("KEY=VALUE", the command line's --set) applied after the file.
@@ -19,6 +19,6 @@ class Communicator;
 /// into slabs (parallel::SlabHalo); rank 0 gathers and writes the output and the log.
 int run_standalone(const std::string& config_path, const std::string& output_dir,
                    const std::vector<std::string>& overrides = {},
-                   parallel::Communicator* comm = nullptr);
+                   wurster::parallel::Communicator* comm = nullptr);
 
 }  // namespace wurster::dem

@@ -9,9 +9,15 @@
 #include <vector>
 
 #include "wurster/dem/dem_solver.hpp"
-#include "wurster/dem/parallel/communicator.hpp"
+#include "wurster/parallel/communicator.hpp"
 
 namespace wurster::dem::parallel {
+
+// The ranks' communicator is libs/parallel's (one for both nodes).
+using wurster::parallel::Bytes;
+using wurster::parallel::Communicator;
+using wurster::parallel::SerialCommunicator;
+using wurster::parallel::Traffic;
 
 /// Counts of the decomposition, summed over the run on this rank.
 struct HaloStats {

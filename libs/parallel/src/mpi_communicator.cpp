@@ -1,14 +1,14 @@
-// The MPI side of the Communicator (communicator.hpp): the only file of dem-node that
-// includes mpi.h.
+// The MPI side of the Communicator (communicator.hpp): the only file of libs/parallel that
+// includes mpi.h; dem-node's and cfd-node's one MPI start-up (start_mpi).
 #include <mpi.h>
 
 #include <cstdlib>
 #include <stdexcept>
 #include <string>
 
-#include "wurster/dem/parallel/communicator.hpp"
+#include "wurster/parallel/communicator.hpp"
 
-namespace wurster::dem::parallel {
+namespace wurster::parallel {
 
 namespace {
 
@@ -24,24 +24,11 @@ void check(int rc, const char* what) {
 class MpiCommunicator final : public Communicator {
  public:
   MpiCommunicator() {
-    int ready = 0;
-    MPI_Initialized(&ready);
-    if (ready == 0) {
-      // The kernel's OpenMP threads never call MPI: only the thread that advances does.
-      int provided = 0;
-      check(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
-    }
+    start_mpi();
     // Errors come back as codes (check() turns them into exceptions with the text).
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
-  }
-  ~MpiCommunicator() override {
-    int done = 0;
-    MPI_Finalized(&done);
-    if (done == 0) {
-      MPI_Finalize();
-    }
   }
   [[nodiscard]] int rank() const override { return rank_; }
   [[nodiscard]] int size() const override { return size_; }
@@ -147,12 +134,42 @@ class MpiCommunicator final : public Communicator {
   int rank_ = 0, size_ = 1;
 };
 
+// MPI for the life of the process: started by the first start_mpi(), finalised at exit
+// (if this process started it and nothing finalised it since).
+class MpiSession {
+ public:
+  MpiSession() {
+    int ready = 0;
+    MPI_Initialized(&ready);
+    if (ready == 0) {
+      // The kernels' OpenMP threads never call MPI: only the thread that advances does.
+      int provided = 0;
+      check(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+      own_ = true;
+    }
+  }
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+  ~MpiSession() {
+    int done = 0;
+    MPI_Finalized(&done);
+    if (own_ && done == 0) {
+      MPI_Finalize();
+    }
+  }
+
+ private:
+  bool own_ = false;
+};
+
 long env_size(const char* name) {
   const char* v = std::getenv(name);
   return v != nullptr ? std::strtol(v, nullptr, 10) : 0;
 }
 
 }  // namespace
+
+void start_mpi() { static const MpiSession session; }
 
 bool launched_as_ranks() {
   return env_size("OMPI_COMM_WORLD_SIZE") > 1 || env_size("PMI_SIZE") > 1;
@@ -165,4 +182,4 @@ std::unique_ptr<Communicator> make_communicator() {
   return std::make_unique<MpiCommunicator>();
 }
 
-}  // namespace wurster::dem::parallel
+}  // namespace wurster::parallel

@@ -1,7 +1,10 @@
 #pragma once
-// The few collective operations a decomposed DEM needs (docs/parallel-dem.md), behind an
-// interface so that neither the kernel nor the halo includes mpi.h: MpiCommunicator
-// (mpi_communicator.cpp, the only file that does) and SerialCommunicator (one rank).
+// The few collective operations the decomposed nodes need (the DEM's slab halo:
+// docs/parallel-dem.md; the gas solver's slab halo and reductions: docs/parallel-cfd.md),
+// behind an interface so that neither kernel includes mpi.h: MpiCommunicator
+// (libs/parallel/src/mpi_communicator.cpp, the only file of libs/parallel that does),
+// SerialCommunicator (one rank) and ThreadCommunicator (ranks as threads of a test,
+// thread_communicator.hpp).
 
 #include <cstddef>
 #include <cstdint>
@@ -9,7 +12,7 @@
 #include <span>
 #include <vector>
 
-namespace wurster::dem::parallel {
+namespace wurster::parallel {
 
 using Bytes = std::vector<std::byte>;
 
@@ -84,8 +87,14 @@ class SerialCommunicator final : public Communicator {
 /// without mpirun never initialises MPI.
 [[nodiscard]] bool launched_as_ranks();
 
-/// The MPI communicator of MPI_COMM_WORLD (MPI_Init on the first call, MPI_Finalize when the
-/// last one is destroyed); a SerialCommunicator when !launched_as_ranks().
+/// Starts MPI in this process once (MPI_Init_thread, funnelled: only the thread that
+/// advances a node calls MPI) unless something else has, and finalises it when the process
+/// exits (after every user that started after it, hypre included: static destruction runs
+/// in reverse). Every MPI user of a node calls it first: one MPI start-up for both nodes.
+void start_mpi();
+
+/// The MPI communicator of MPI_COMM_WORLD (start_mpi on the first call); a
+/// SerialCommunicator when !launched_as_ranks().
 [[nodiscard]] std::unique_ptr<Communicator> make_communicator();
 
-}  // namespace wurster::dem::parallel
+}  // namespace wurster::parallel

@@ -5,7 +5,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The registration of the backends (backend_table.hpp) is libs/cfd_backends'.
 add_library(wurster_cfd_kernel STATIC src/fv_solver.cpp src/fv_topology.cpp src/fv_jet.cpp
   src/fv_momentum.cpp src/fv_projection.cpp src/fv_scalars.cpp src/fv_exchange.cpp
-  src/fv_multigrid.cpp src/fv_team.cpp src/blocking.cpp
+  src/fv_multigrid.cpp src/fv_team.cpp src/fv_slabs.cpp src/blocking.cpp
   src/porous_screen.cpp src/distributor_plenum.cpp src/distributor_split.cpp)
 target_include_directories(wurster_cfd_kernel PUBLIC include)
 target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE wurster_warnings)
@@ -23,6 +23,12 @@ target_link_libraries(wurster_cfd_hypre PUBLIC wurster_parallel_mpi
 # The C API only: without these mpi.h pulls in the deprecated C++ bindings (libmpi_cxx).
 target_compile_definitions(wurster_cfd_hypre PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 
+# The slab halo of the kernel over libs/parallel's Communicator (docs/parallel-cfd.md,
+# stage 2): the kernel sees only its SlabComm interface (slab_comm.hpp).
+add_library(wurster_cfd_slabs STATIC src/slab_halo.cpp)
+target_include_directories(wurster_cfd_slabs PUBLIC include)
+target_link_libraries(wurster_cfd_slabs PUBLIC wurster_parallel PRIVATE wurster_warnings)
+
 add_library(wurster_cfd STATIC src/backend.cpp src/fv_backend.cpp src/fv_distributor.cpp src/geometry_blocking.cpp
   src/fv_checkpoint.cpp)
 target_include_directories(wurster_cfd PUBLIC include)
@@ -36,7 +42,7 @@ target_link_libraries(wurster_cfd_node PUBLIC wurster_cfd wurster_node
   PRIVATE wurster_messages wurster_warnings)
 add_library(wurster_cfd_standalone STATIC src/standalone.cpp)
 target_link_libraries(wurster_cfd_standalone PUBLIC wurster_cfd_node
-  PRIVATE wurster_runconfig wurster_io wurster_cfd_hypre wurster_warnings)
+  PRIVATE wurster_runconfig wurster_io wurster_cfd_hypre wurster_cfd_slabs wurster_warnings)
 
 # main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(cfd-node src/main.cpp)
@@ -64,6 +70,11 @@ gtest_discover_tests(cfd_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30
 # (tests/integration/test_cfd_ranks.py runs it; not a GoogleTest: MPI ranks).
 add_executable(fv_ranks_check tests/fv_ranks_check.cpp)
 target_link_libraries(fv_ranks_check PRIVATE wurster_cfd_kernel wurster_cfd_hypre wurster_warnings)
+
+# The slab decomposition and halo with ranks as threads (no MPI).
+add_executable(cfd_slab_tests tests/slab_tests.cpp)
+target_link_libraries(cfd_slab_tests PRIVATE wurster_cfd_slabs GTest::gtest_main wurster_warnings)
+gtest_discover_tests(cfd_slab_tests TEST_PREFIX "cfd." DISCOVERY_TIMEOUT 30)
 
 # GeometryBlocking (backend layer: libs/geometry behind the kernel's BlockingGeometry).
 add_executable(cfd_geometry_tests tests/geometry_blocking_tests.cpp)

@@ -86,7 +86,7 @@ DistributorInlets distributor_inlets(const config::Config& cfg, const geometry::
   return out;
 }
 
-FvSetup fv_setup_from_config(const config::Config& cfg) {
+FvSetup fv_setup_from_config(const config::Config& cfg, std::shared_ptr<SlabComm> slabs) {
   FvSetup s;
   const auto lo = cfg.get_vec3("grid.lower");
   const auto hi = cfg.get_vec3("grid.upper");
@@ -111,7 +111,10 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
                      : pc == "incomplete_cholesky" ? PressurePreconditioner::kIncompleteCholesky
                                                    : PressurePreconditioner::kMultigrid;
   // On several MPI ranks the pressure is always solved by hypre (docs/parallel-cfd.md).
-  if (cfg.get_string("cfd.fv.pressure_solver") == "hypre" || launched_as_ranks()) {
+  if (slabs) {
+    s.pressure_solver = make_hypre_pressure_solver(slabs->window());
+    s.slabs = std::move(slabs);
+  } else if (cfg.get_string("cfd.fv.pressure_solver") == "hypre" || launched_as_ranks()) {
     s.pressure_solver = make_hypre_pressure_solver();
   }
   s.threads = static_cast<int>(cfg.get_int("cfd.fv.threads"));
@@ -176,8 +179,29 @@ FvSetup fv_setup_from_config(const config::Config& cfg) {
 }
 
 v1::GasFields FvBackend::init(const config::Config& cfg) {
+  if (slabs_) {
+    // Parts not divided into slabs yet (docs/parallel-cfd.md): they read whole columns or
+    // planes of the grid.
+    auto refuse = [](const std::string& key, const std::string& value) {
+      throw config::ConfigError(key + ": " + value +
+                                " is not divided into slabs over mpirun ranks yet "
+                                "(docs/parallel-cfd.md); run it on one process");
+    };
+    if (cfg.get_bool("cfd.fv.distributor.enabled") &&
+        cfg.get_string("cfd.fv.distributor.split") == "computed") {
+      refuse("cfd.fv.distributor.split", "computed");
+    }
+    if (cfg.get_bool("cfd.fv.screen.enabled") &&
+        cfg.get_string("cfd.fv.screen.placement") == "grid") {
+      refuse("cfd.fv.screen.placement", "grid");
+    }
+    if (cfg.get_bool("cfd.fv.distributor.enabled") &&
+        cfg.get_string("cfd.fv.nozzle.model") == "subgrid_jet") {
+      refuse("cfd.fv.nozzle.model", "subgrid_jet");
+    }
+  }
   try {
-    solver_ = std::make_unique<FvSolver>(fv_setup_from_config(cfg));
+    solver_ = std::make_unique<FvSolver>(fv_setup_from_config(cfg, slabs_));
   } catch (const std::invalid_argument& e) {
     throw config::ConfigError(std::string("cfd.fv: ") + e.what());
   }
@@ -441,13 +465,13 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
   };
   const auto& s = solver_->setup();
   const double q_in = solver_->inflow();
-  os << "fv: t = " << solver_->time() << " s, " << substeps_ << " substeps, "
-     << solver_->cell_count() << " cells";
+  // The whole grid's cells (a slab holds some of them).
+  const double cells =
+      static_cast<double>(solver_->cells(0)) * solver_->cells(1) * solver_->window().n_z;
+  os << "fv: t = " << solver_->time() << " s, " << substeps_ << " substeps, " << cells << " cells";
   if (substeps_ > 0 && solve_seconds_ > 0.0) {
-    os << ", "
-       << static_cast<double>(substeps_) * static_cast<double>(solver_->cell_count()) /
-              solve_seconds_
-       << " cell-steps/s, " << static_cast<double>(cg_iterations_) / static_cast<double>(substeps_)
+    os << ", " << static_cast<double>(substeps_) * cells / solve_seconds_ << " cell-steps/s, "
+       << static_cast<double>(cg_iterations_) / static_cast<double>(substeps_)
        << " CG iterations/substep (max " << max_cg_iterations_ << ")";
   }
   os << "\nfv: inflow " << q_in * 3600.0 << " m3/h, max continuity residual " << max_mass_residual_
@@ -464,16 +488,22 @@ std::vector<Diagnostic> FvBackend::diagnostics() const {
   // the hydrostatic head, rho g (z_out - z).
   const auto& p = solver_->pressure();
   double sum = 0.0;
-  int cnt = 0;
+  double cnt = 0.0;
   const double z_out = s.upper[2];
-  for (int j = 0; j < solver_->cells(1); ++j) {
+  for (int j = 0; j < solver_->cells(1) && solver_->window().lo == 0; ++j) {  // the grid's plane 0
     for (int i = 0; i < solver_->cells(0); ++i) {
       const std::size_t c = solver_->cell(i, j, 0);
       if (!solver_->cell_open(c)) continue;
       const double z = solver_->cell_centre(c)[2];
       sum += p[c] - s.density * s.gravity[2] * (z - z_out);
-      ++cnt;
+      cnt += 1.0;
     }
+  }
+  if (slabs_) {
+    double both[2] = {sum, cnt};
+    solver_->sum_over_ranks(both);
+    sum = both[0];
+    cnt = both[1];
   }
   if (cnt > 0)
     os << "fv: pressure drop bottom-to-outlet (hydrostatic removed) " << sum / cnt << " Pa\n";
@@ -574,12 +604,16 @@ std::string FvBackend::tube_flow_summary() const {
   const auto& s = solver_->setup();
   // Upward flow through a horizontal plane at mid-tube height, inside and outside the tube.
   const double zm = 0.5 * (tube_z0_ + tube_z1_);
-  const int k = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
-                           0, solver_->cells(2));
+  // The grid's face plane kg; on slabs, the rank that owns it sums it (kl: its plane here).
+  const int kg = std::clamp(static_cast<int>(std::lround((zm - s.lower[2]) / solver_->spacing(2))),
+                            0, solver_->window().n_z);
+  const int kl = kg - solver_->window().lo;
+  const bool here = kl >= 0 && kl <= solver_->cells(2) && solver_->owned_face(2, kl);
+  const int k = here ? kl : 0;
   const auto W = solver_->superficial_velocity(2);
   const double area = solver_->spacing(0) * solver_->spacing(1);
   double q_tube = 0.0, q_out = 0.0;
-  for (int j = 0; j < solver_->cells(1); ++j) {
+  for (int j = 0; j < solver_->cells(1) && here; ++j) {
     for (int i = 0; i < solver_->cells(0); ++i) {
       const std::size_t q = solver_->face(2, i, j, k);
       const auto x = solver_->face_centre(2, q);
@@ -587,13 +621,8 @@ std::string FvBackend::tube_flow_summary() const {
       (std::hypot(x[0], x[1]) < tube_radius_ ? q_tube : q_out) += flow;
     }
   }
-  const double tot = q_tube + q_out;
-  os << "fv: at z = " << s.lower[2] + k * solver_->spacing(2) << " m: up the tube "
-     << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
-  if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
-  // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
-  double r_min = 1e300, w_sum = 0.0;
-  int w_n = 0;
+  // The axis speed below: the faces nearest the axis (the same columns on every plane).
+  double r_min = 1e300, w_sum = 0.0, w_n = 0.0;
   const auto& w = solver_->face_velocity(2);
   for (int pass = 0; pass < 2; ++pass) {
     for (int j = 0; j < solver_->cells(1); ++j) {
@@ -602,14 +631,27 @@ std::string FvBackend::tube_flow_summary() const {
         const auto x = solver_->face_centre(2, q);
         const double r = std::hypot(x[0], x[1]);
         if (pass == 0) r_min = std::min(r_min, r);
-        if (pass == 1 && r <= r_min * (1.0 + 1e-9) + 1e-12) {
+        if (pass == 1 && here && r <= r_min * (1.0 + 1e-9) + 1e-12) {
           w_sum += w[q];
-          ++w_n;
+          w_n += 1.0;
         }
       }
     }
   }
-  os << "; axis gas velocity " << w_sum / std::max(1, w_n) << " m/s\n";
+  if (slabs_) {
+    double sums[4] = {q_tube, q_out, w_sum, w_n};
+    solver_->sum_over_ranks(sums);
+    q_tube = sums[0];
+    q_out = sums[1];
+    w_sum = sums[2];
+    w_n = sums[3];
+  }
+  const double tot = q_tube + q_out;
+  os << "fv: at z = " << s.lower[2] + kg * solver_->spacing(2) << " m: up the tube "
+     << q_tube * 3600.0 << " m3/h, annulus " << q_out * 3600.0 << " m3/h";
+  if (tot != 0.0) os << " (tube fraction " << q_tube / tot << ")";
+  // Gas speed on the axis there: the mean z-velocity of the faces nearest it.
+  os << "; axis gas velocity " << w_sum / std::max(1.0, w_n) << " m/s\n";
   return os.str();
 }
 

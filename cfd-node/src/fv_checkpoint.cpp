@@ -122,6 +122,11 @@ v1::GasFields PrescribedBackend::load_state(const std::string& file) {
 }
 
 void FvBackend::save_state(const std::string& file) const {
+  if (slabs_) {
+    throw std::logic_error(
+        "fv: checkpoints of a grid divided into slabs are not built yet "
+        "(docs/parallel-cfd.md)");
+  }
   node::StateWriter w;
   w.add_bytes("backend", "fv");
   FvStateAccess::save(*solver_, w);
@@ -137,6 +142,11 @@ void FvBackend::save_state(const std::string& file) const {
 }
 
 v1::GasFields FvBackend::load_state(const std::string& file) {
+  if (slabs_) {
+    throw std::logic_error(
+        "fv: restarts of a grid divided into slabs are not built yet "
+        "(docs/parallel-cfd.md)");
+  }
   const node::StateReader r(file);
   if (r.bytes("backend") != "fv") {
     throw node::CheckpointError("'" + file + "' holds the state of backend '" + r.bytes("backend") +

@@ -139,12 +139,15 @@ void FvSolver::exchange(double dt, const ScalarExchange& x) {
     T_[c] += dt * q / (e * rho * cp);
     exch_T_sum_[c] += dt * t_mean;
     exch_Y_sum_[c] += dt * y_mean;
+    if (c < owned_begin() || c >= owned_end()) continue;  // a ghost: its owner books it
     q_sum += q;
     s_sum += sv;
   }
   exch_time_ += dt;
-  balance_.exchange_heat += dt * q_sum * vol;
-  balance_.exchange_vapour += dt * s_sum * vol;
+  double sums[2] = {q_sum, s_sum};
+  sum_over_ranks(sums);
+  balance_.exchange_heat += dt * sums[0] * vol;
+  balance_.exchange_vapour += dt * sums[1] * vol;
 }
 
 }  // namespace wurster::cfd

@@ -32,8 +32,8 @@ struct FvSolver::PressureCache {
 double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
   // max over cells of |V D(eps)/Dt + sum_f A eps_f u_f . n|, with the current face eps.
   const double vol = h_[0] * h_[1] * h_[2];
-  return max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
-    if (!open_[c]) return 0.0;
+  double worst = max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
+    if (!open_[c] || !owned_plane(f[2])) return 0.0;
     double r = vol * deps_dt[c];
     for (int d = 0; d < 3; ++d) {
       const std::size_t qa = face(d, f);
@@ -42,6 +42,8 @@ double FvSolver::continuity_residual(const std::vector<double>& deps_dt) const {
     }
     return std::abs(r);
   });
+  max_over_ranks(std::span<double>(&worst, 1));
+  return worst;
 }
 
 void FvSolver::solve_pressure(const std::vector<double>& rhs,
@@ -67,6 +69,11 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
     return d;
   });
   changed = changed || differ;
+  if (setup_.slabs) {  // a rebuild is collective (the outside solver's set_operator)
+    double any = changed ? 1.0 : 0.0;
+    max_over_ranks(std::span<double>(&any, 1));
+    changed = any != 0.0;
+  }
   PressureSolver* const outside = setup_.pressure_solver.get();
   const bool multigrid =
       outside == nullptr && setup_.preconditioner == PressurePreconditioner::kMultigrid;
@@ -95,19 +102,25 @@ void FvSolver::solve_pressure(const std::vector<double>& rhs,
 std::vector<double> FvSolver::pinned_diagonal(const std::array<std::vector<double>, 3>& k) const {
   std::vector<double> extra(ncell_, 0.0);
   if (has_outlet_) return extra;
-  for (std::size_t c = 0; c < ncell_; ++c) {
-    if (!open_[c]) continue;
-    double dsum = 0.0;
-    for (int d = 0; d < 3; ++d) {
-      std::array<int, 3> f = cell_ijk(c);
-      dsum += k[d][face(d, f)];
-      f[d] += 1;
-      if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
-      dsum += k[d][face(d, f)];
-    }
-    extra[c] = dsum > 0.0 ? dsum : 1.0;
-    break;
+  // The grid's first open cell: on slabs, the least over the ranks of each one's first open
+  // cell of its own planes, in grid numbering (exact in a double below 2^53 cells).
+  const std::size_t plane = static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]);
+  const std::size_t end = static_cast<std::size_t>(own_hi_) * plane;
+  std::size_t c = static_cast<std::size_t>(own_lo_) * plane;
+  while (c < end && !open_[c]) ++c;
+  const std::size_t offset = static_cast<std::size_t>(window_.lo) * plane;
+  double pinned = c < end ? static_cast<double>(c + offset) : 1e300;
+  if (setup_.slabs) setup_.slabs->min(std::span<double>(&pinned, 1));
+  if (c == end || static_cast<double>(c + offset) != pinned) return extra;
+  double dsum = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    std::array<int, 3> f = cell_ijk(c);
+    dsum += k[d][face(d, f)];
+    f[d] += 1;
+    if (periodic_[d] && f[d] == n_[d]) f[d] = 0;
+    dsum += k[d][face(d, f)];
   }
+  extra[c] = dsum > 0.0 ? dsum : 1.0;
   return extra;
 }
 
@@ -118,8 +131,13 @@ double FvSolver::pressure_tolerance(double bn) const {
   double scale = 0.0;
   for (int d = 0; d < 3; ++d) {
     const double area = h_[0] * h_[1] * h_[2] / h_[d];
-    for (std::size_t q = 0; q < u_[d].size(); ++q) scale += (area * u_[d][q]) * (area * u_[d][q]);
+    const std::size_t plane = u_[d].size() / static_cast<std::size_t>(n_[2] + (d == 2 ? 1 : 0));
+    for (std::size_t q = 0; q < u_[d].size(); ++q) {
+      if (!owned_face(d, static_cast<int>(q / plane))) continue;  // each face once over the ranks
+      scale += (area * u_[d][q]) * (area * u_[d][q]);
+    }
   }
+  sum_over_ranks(std::span<double>(&scale, 1));
   scale = std::sqrt(scale);
   return std::min(0.1, std::max(setup_.pressure_tolerance, setup_.pressure_tolerance * scale / bn));
 }
@@ -136,21 +154,33 @@ void FvSolver::solve_pressure_multigrid(PressureCache& pc, const std::vector<dou
     b[c] = open_[c] ? rhs[c] : 0.0;
     x[c] = 0.0;
   });
+  // The mean over the open cells and the norm: over the own planes, summed over the ranks
+  // (another order than one process's: round-off).
+  const std::size_t plane = static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]);
+  const std::size_t first = static_cast<std::size_t>(own_lo_) * plane;
+  const std::size_t end = static_cast<std::size_t>(own_hi_) * plane;
   double mean = 0.0;
-  std::size_t nopen = 0;
-  for (std::size_t c = 0; c < ncell_ && !has_outlet_; ++c) {
+  double nopen = 0.0;
+  for (std::size_t c = first; c < end && !has_outlet_; ++c) {
     if (!open_[c]) continue;
     mean += rhs[c];
-    ++nopen;
+    nopen += 1.0;
+  }
+  if (!has_outlet_ && setup_.slabs) {
+    double both[2] = {mean, nopen};
+    sum_over_ranks(both);
+    mean = both[0];
+    nopen = both[1];
   }
   if (!has_outlet_ && nopen > 0) {
-    mean /= static_cast<double>(nopen);
+    mean /= nopen;
     for (std::size_t c = 0; c < ncell_; ++c) {
       if (open_[c]) b[c] -= mean;
     }
   }
   double bn = 0.0;
-  for (const double v : b) bn += v * v;
+  for (std::size_t c = first; c < end; ++c) bn += b[c] * b[c];
+  sum_over_ranks(std::span<double>(&bn, 1));
   bn = std::sqrt(bn);
   stats.pressure_iterations = 0;
   stats.pressure_error = 0.0;
@@ -299,6 +329,7 @@ const std::vector<double>& FvSolver::project(double dt, const Bdf2& bdf,
     rhs[c] -= vol * deps[c];
   });
   solve_pressure(rhs, kf, phi, stats);
+  exchange_cells({&phi});  // the correction of a cut's z-faces reads the cell beyond
   // Correction.
   for (int d = 0; d < 3; ++d) {
     auto& u = u_[d];
@@ -317,6 +348,7 @@ const std::vector<double>& FvSolver::project(double dt, const Bdf2& bdf,
     });
   }
   sync_periodic_faces();
+  exchange_faces(u_);  // the next substep's convection reads two planes across a cut
   for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) { p_[c] += phi[c]; });
   return deps;
 }

@@ -15,18 +15,20 @@ using namespace fv_detail;
 double FvSolver::sensible_heat_content() const {
   const double vol = h_[0] * h_[1] * h_[2];
   double sum = 0.0;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for (std::size_t c = owned_begin(); c < owned_end(); ++c) {
     if (open_[c]) sum += eps_sc_[c] * (T_[c] - setup_.enthalpy_reference_temperature);
   }
+  sum_over_ranks(std::span<double>(&sum, 1));
   return sum * vol * setup_.density * setup_.heat_capacity;
 }
 
 double FvSolver::gas_mass() const {
   const double vol = h_[0] * h_[1] * h_[2];
   double sum = 0.0;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for (std::size_t c = owned_begin(); c < owned_end(); ++c) {
     if (open_[c]) sum += eps_sc_[c];
   }
+  sum_over_ranks(std::span<double>(&sum, 1));
   return sum * vol * setup_.density;
 }
 
@@ -45,18 +47,20 @@ void FvSolver::set_scalars(const std::vector<double>& temperature,
 double FvSolver::heat_content() const {
   const double vol = h_[0] * h_[1] * h_[2];
   double sum = 0.0;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for (std::size_t c = owned_begin(); c < owned_end(); ++c) {
     if (open_[c]) sum += eps_sc_[c] * T_[c];
   }
+  sum_over_ranks(std::span<double>(&sum, 1));
   return sum * vol * setup_.density * setup_.heat_capacity;
 }
 
 double FvSolver::vapour_content() const {
   const double vol = h_[0] * h_[1] * h_[2];
   double sum = 0.0;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  for (std::size_t c = owned_begin(); c < owned_end(); ++c) {
     if (open_[c]) sum += eps_sc_[c] * Y_[c];
   }
+  sum_over_ranks(std::span<double>(&sum, 1));
   return sum * vol * setup_.density;
 }
 
@@ -241,12 +245,15 @@ void FvSolver::transport(double dt, const FvStepInput& in) {
   }
   std::vector<double> div(ncell_, 0.0);
   const double mneed = scalar_cycles_needed(dt, F, div);
-  // Boundary faces with flow (inlets, outlets), in face order, for scalar_rates.
+  // Boundary faces with flow (inlets, outlets), in face order, for scalar_rates: each
+  // slab's own (a cut's edge face is fixed and may carry its owner's flow).
   ScalarScratch scratch;
   for (int d = 0; d < 3; ++d) {
+    const std::size_t plane = u_[d].size() / static_cast<std::size_t>(n_[2] + (d == 2 ? 1 : 0));
     for (std::size_t q = 0; q < u_[d].size(); ++q) {
       const auto t = face_type_[d][q];
-      if (t != kFaceUnknown && t != kFaceAlias && F[d][q] != 0.0)
+      if (t != kFaceUnknown && t != kFaceAlias && F[d][q] != 0.0 &&
+          owned_face(d, static_cast<int>(q / plane)))
         scratch.boundary.emplace_back(d, q);
     }
   }
@@ -255,14 +262,18 @@ void FvSolver::transport(double dt, const FvStepInput& in) {
   const double cT = rho * setup_.heat_capacity;
   std::vector<double> rT, rY, T1(ncell_), Y1(ncell_), e1(ncell_);
   BoundaryFlux b0, b1;
-  double src_heat = 0.0, src_vap = 0.0;
-  for (std::size_t c = 0; c < ncell_; ++c) {
+  double src[2] = {0.0, 0.0};  // heat, vapour
+  for (std::size_t c = owned_begin(); c < owned_end(); ++c) {
     if (!open_[c]) continue;
-    if (!in.heat_source.empty()) src_heat += in.heat_source[c];
-    if (!in.vapour_source.empty()) src_vap += in.vapour_source[c];
+    if (!in.heat_source.empty()) src[0] += in.heat_source[c];
+    if (!in.vapour_source.empty()) src[1] += in.vapour_source[c];
   }
+  sum_over_ranks(src);
+  const double src_heat = src[0], src_vap = src[1];
   std::vector<double> rT1, rY1;
   for (int s = 0; s < m; ++s) {
+    // The ghost planes: the upwind-upwind values of the limited fluxes across a cut.
+    exchange_cells({&T_, &Y_, &eps_sc_});
     scalar_rates(T_, Y_, F, rT, rY, b0, scratch, in);
     for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (!open_[c]) {
@@ -276,6 +287,7 @@ void FvSolver::transport(double dt, const FvStepInput& in) {
       Y1[c] = (eps_sc_[c] * Y_[c] + ds * rY[c] / vol) / e1[c];
     });
     // Second stage: q^{n+1} = (q^n + q^(1) + ds R(phi^(1))) / 2.
+    exchange_cells({&T1, &Y1});
     scalar_rates(T1, Y1, F, rT1, rY1, b1, scratch, in);
     for_each_index(ncell_, threads_, parallel_, [&](std::size_t c) {
       if (!open_[c]) return;
@@ -283,12 +295,16 @@ void FvSolver::transport(double dt, const FvStepInput& in) {
       Y_[c] = 0.5 * (eps_sc_[c] * Y_[c] + e1[c] * Y1[c] + ds * rY1[c] / vol) / e1[c];
       eps_sc_[c] = e1[c];
     });
-    balance_.heat_outflow += 0.5 * ds * (b0.out_T + b1.out_T) * cT;
-    balance_.vapour_outflow += 0.5 * ds * (b0.out_Y + b1.out_Y) * rho;
-    balance_.inlet_heat += 0.5 * ds * (b0.inlet_T + b1.inlet_T) * cT;
-    balance_.outlet_heat += 0.5 * ds * (b0.outlet_T + b1.outlet_T) * cT;
-    balance_.inlet_vapour += 0.5 * ds * (b0.inlet_Y + b1.inlet_Y) * rho;
-    balance_.outlet_vapour += 0.5 * ds * (b0.outlet_Y + b1.outlet_Y) * rho;
+    // Each slab's boundary faces, summed over the ranks.
+    double bf[6] = {b0.out_T + b1.out_T,       b0.out_Y + b1.out_Y,     b0.inlet_T + b1.inlet_T,
+                    b0.outlet_T + b1.outlet_T, b0.inlet_Y + b1.inlet_Y, b0.outlet_Y + b1.outlet_Y};
+    sum_over_ranks(bf);
+    balance_.heat_outflow += 0.5 * ds * bf[0] * cT;
+    balance_.vapour_outflow += 0.5 * ds * bf[1] * rho;
+    balance_.inlet_heat += 0.5 * ds * bf[2] * cT;
+    balance_.outlet_heat += 0.5 * ds * bf[3] * cT;
+    balance_.inlet_vapour += 0.5 * ds * bf[4] * rho;
+    balance_.outlet_vapour += 0.5 * ds * bf[5] * rho;
     balance_.heat_source += ds * src_heat * vol;
     balance_.vapour_source += ds * src_vap * vol;
     ++balance_.scalar_substeps;
@@ -305,8 +321,8 @@ double FvSolver::scalar_cycles_needed(double dt, const std::array<std::vector<do
   const double kmax = std::max(setup_.conductivity / (setup_.density * setup_.heat_capacity),
                                setup_.vapour_diffusivity);
   std::atomic<bool> emptied{false};
-  const double worst = max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
-    if (!open_[c]) return 0.0;
+  double worst = max_over_cells([&](std::size_t c, const std::array<int, 3>& f) {
+    if (!open_[c] || !owned_plane(f[2])) return 0.0;  // each slab its own cells
     double sabs = 0.0;
     for (int d = 0; d < 3; ++d) {
       const std::size_t qa = face(d, f);
@@ -328,7 +344,10 @@ double FvSolver::scalar_cycles_needed(double dt, const std::array<std::vector<do
     }
     return (dt * sabs / vol + std::abs(e1 - e0)) / emin;
   });
-  if (emptied.load()) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  double flags[2] = {worst, emptied.load() ? 1.0 : 0.0};
+  max_over_ranks(flags);  // every rank the same count of cycles (or the same throw)
+  if (flags[1] != 0.0) throw std::runtime_error("fv: scalar transport gas fraction <= 0");
+  worst = flags[0];
   return std::max(1.0, worst);
 }
 

@@ -32,6 +32,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
     if (lo != hi) throw std::invalid_argument("fv: a periodic side needs a periodic opposite side");
     periodic_[d] = lo;
   }
+  set_window();  // the planes held: n_[2] from here on is theirs (the whole grid without slabs)
   if (!(setup_.density > 0.0) || !(setup_.viscosity >= 0.0)) {
     throw std::invalid_argument("fv: density must be > 0 and viscosity >= 0");
   }
@@ -82,6 +83,7 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
   }
   inlet_scale_ = setup_.inlet_ramp.scale(0.0);
   apply_inlets(eps_);
+  exchange_faces(u_);  // the inlet velocities of the ghost planes
   reset_history();
   build_regular();
   if (setup_.transport_scalars && (!(setup_.heat_capacity > 0.0) || !(setup_.conductivity >= 0.0) ||
@@ -94,12 +96,15 @@ FvSolver::FvSolver(FvSetup setup) : setup_(std::move(setup)) {
 }
 
 double FvSolver::max_stable_dt() const {
-  double rate = 0.0;
+  // The largest speed of each direction: over the planes held (ghosts are copies of their
+  // owners' values), then over the ranks; max is exact, so the step is one process's.
+  std::array<double, 3> umax{};
   for (int d = 0; d < 3; ++d) {
-    double umax = 0.0;
-    for (const double v : u_[d]) umax = std::max(umax, std::abs(v));
-    rate += umax / h_[d];
+    for (const double v : u_[d]) umax[d] = std::max(umax[d], std::abs(v));
   }
+  max_over_ranks(umax);
+  double rate = 0.0;
+  for (int d = 0; d < 3; ++d) rate += umax[d] / h_[d];
   const double hmin = std::min({h_[0], h_[1], h_[2]});
   double mu_max = setup_.viscosity;
   for (const double m : mu_t_) mu_max = std::max(mu_max, setup_.viscosity + m);
@@ -232,6 +237,7 @@ FvStats FvSolver::step_once(double dt, const std::vector<double>& eps_new, const
   }
   StepFaces& sf = scratch_;
   predict_momentum(dt, bdf, eps1, in, sf);
+  exchange_faces(u_);  // u* of the ghost planes: the divergence at a cut reads the owner's
   const auto t_momentum = Clock::now();
   phase_s_[0] += std::chrono::duration<double>(t_momentum - t_start).count();
   const std::vector<double>& deps = project(dt, bdf, eps1, sf, stats);

@@ -13,8 +13,10 @@ namespace wurster::cfd {
 
 using namespace fv_detail;
 
+// Positions are the whole grid's: plane k of this solver is plane window_.lo + k.
 Point3 FvSolver::cell_centre(std::size_t c) const {
-  const auto idx = cell_ijk(c);
+  auto idx = cell_ijk(c);
+  idx[2] += window_.lo;
   Point3 x{};
   for (int d = 0; d < 3; ++d) {
     x[d] = setup_.lower[d] + (static_cast<double>(idx[d]) + 0.5) * h_[d];
@@ -23,7 +25,8 @@ Point3 FvSolver::cell_centre(std::size_t c) const {
 }
 
 Point3 FvSolver::face_centre(int d, std::size_t q) const {
-  const auto idx = face_ijk(d, q);
+  auto idx = face_ijk(d, q);
+  idx[2] += window_.lo;
   Point3 x{};
   for (int e = 0; e < 3; ++e) {
     const double off = (e == d) ? 0.0 : 0.5;
@@ -66,6 +69,10 @@ void FvSolver::build_topology() {
         d,
         [&](std::size_t q, const std::array<int, 3>& f) {
           const int m = f[d];
+          if (d == 2 && ((m == 0 && window_.lo > 0) || (m == n_[d] && !top_of_grid_))) {
+            type[q] = kFaceFixed;  // the edge of the planes held at a cut: a ghost face
+            return;
+          }
           if (periodic_[d] && m == n_[d]) {
             type[q] = kFaceAlias;
             return;
@@ -102,14 +109,16 @@ void FvSolver::build_inlets() {
     const int e1 = (d + 1) % 3;
     const int e2 = (d + 2) % 3;
     const int m = (in.side % 2 == 0) ? 0 : n_[d];
+    // Each slab takes the faces of its own planes (owned_face); the area is the count over
+    // the ranks times one face's area, added face by face as one process does (bitwise).
     std::vector<std::size_t> faces;
-    double area = 0.0;
+    const double face_area = in.on_solid_surface ? h_[0] * h_[1] : h_[e1] * h_[e2];
     if (in.on_solid_surface) {
       if (in.side != 4) {
         throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
                                     ": on_solid_surface needs side 4 (upward-facing surfaces)");
       }
-      for (int k = 0; k < n_[2]; ++k) {
+      for (int k = own_lo_; k < own_hi_; ++k) {  // plane 0 of a slab above a cut is a ghost
         for (int j = 0; j < n_[1]; ++j) {
           for (int i = 0; i < n_[0]; ++i) {
             const std::size_t q = face(2, i, j, k);
@@ -119,7 +128,6 @@ void FvSolver::build_inlets() {
             const double r = std::hypot(x[0] - in.centre[0], x[1] - in.centre[1]);
             if (r < in.inner_radius || r >= in.outer_radius || x[2] > in.z_max) continue;
             faces.push_back(q);
-            area += h_[0] * h_[1];
           }
         }
       }
@@ -127,17 +135,20 @@ void FvSolver::build_inlets() {
     for (std::size_t q = 0; q < u_[d].size() && !in.on_solid_surface; ++q) {
       const auto x = face_centre(d, q);
       std::array<int, 3> ci = face_ijk(d, q);
-      if (ci[d] != m || taken[d][q]) continue;
+      if (ci[d] != m || taken[d][q] || !owned_face(d, ci[2])) continue;
       ci[d] = (m == 0) ? 0 : n_[d] - 1;
       if (!open_[cell(ci[0], ci[1], ci[2])]) continue;
       const double r = std::hypot(x[e1] - in.centre[0], x[e2] - in.centre[1]);
       if (r < in.inner_radius || r >= in.outer_radius) continue;
       faces.push_back(q);
-      area += h_[e1] * h_[e2];
     }
+    double count = static_cast<double>(faces.size());
+    sum_over_ranks(std::span<double>(&count, 1));
+    double area = 0.0;
+    for (double f = 0.0; f < count; f += 1.0) area += face_area;
     inlet_area_.push_back(area);
     inlet_faces_.push_back(faces);
-    if (faces.empty()) {
+    if (count == 0.0) {
       if (in.flow_rate != 0.0) {
         throw std::invalid_argument("fv: inlet " + std::to_string(ip) +
                                     " covers no open face of the grid (region too small?)");
@@ -159,7 +170,7 @@ void FvSolver::set_inlet_flow_rate(std::size_t i, double flow_rate) {
   if (i >= inlet_faces_.size()) throw std::invalid_argument("fv: no inlet " + std::to_string(i));
   if (!std::isfinite(flow_rate))
     throw std::invalid_argument("fv: inlet " + std::to_string(i) + ": flow not finite");
-  if (inlet_faces_[i].empty()) {
+  if (inlet_area_[i] == 0.0) {  // no face on any slab
     if (flow_rate != 0.0)
       throw std::invalid_argument("fv: inlet " + std::to_string(i) + " has no face");
     return;
@@ -172,6 +183,8 @@ void FvSolver::set_inlet_flow_rate(std::size_t i, double flow_rate) {
     // A face whose inlet velocity is 0 is a wall (apply_inlets_faces skips it).
     if (flow_rate == 0.0) u_[d][q] = 0.0;
   }
+  // Every rank sets every inlet's flow (collective): the ghost copies of a closed inlet.
+  if (flow_rate == 0.0) exchange_faces(u_);
 }
 
 double FvSolver::inflow() const {
@@ -188,6 +201,7 @@ double FvSolver::inflow() const {
       q += sign * inlet_scale_ * inlet_U_[d][f] * h_[e1] * h_[e2];
     }
   }
+  sum_over_ranks(std::span<double>(&q, 1));  // each slab's own inlet faces
   return q;
 }
 
@@ -245,6 +259,7 @@ void FvSolver::set_gas_fraction(const std::vector<double>& eps) {
   eps_sc_ = eps_;
   face_eps(eps_, epsf_);
   apply_inlets(eps_);
+  exchange_faces(u_);  // the ghost planes' inlet faces
   reset_history();
 }
 

@@ -9,6 +9,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -65,7 +66,10 @@ constexpr int kEntries = 7;
 
 class HyprePressure final : public PressureSolver {
  public:
-  HyprePressure() : info_(session().info()) {}
+  // window: the planes the caller holds on a slab of the grid (stage 2), whose own planes
+  // are this rank's rows; none: the caller holds the whole grid (stage 1).
+  explicit HyprePressure(std::optional<SlabWindow> window)
+      : info_(session().info()), window_(window) {}
   HyprePressure(const HyprePressure&) = delete;
   HyprePressure& operator=(const HyprePressure&) = delete;
   ~HyprePressure() override {
@@ -155,12 +159,19 @@ class HyprePressure final : public PressureSolver {
   }
   // The z-planes [z0, z1) of rank r (slab_decomposition.hpp).
   [[nodiscard]] std::array<int, 2> slab(int r) const {
-    const SlabPlanes p = slab_planes(n_[2], info_.size, r);
+    const SlabPlanes p = slab_planes(n_z(), info_.size, r);
     return {p.z0, p.z1};
   }
+  // The grid's planes, and the grid plane of the callers' arrays' first plane.
+  [[nodiscard]] int n_z() const { return window_ ? window_->n_z : n_[2]; }
+  [[nodiscard]] int lo() const { return window_ ? window_->lo : 0; }
 
   void make_grid(const std::array<int, 3>& n) {
-    if (n[2] < info_.size) {
+    if (window_ && n[2] != window_->planes()) {
+      throw std::invalid_argument("hypre pressure solver: arrays of " + std::to_string(n[2]) +
+                                  " planes for a window of " + std::to_string(window_->planes()));
+    }
+    if (!window_ && n[2] < info_.size) {
       throw std::invalid_argument("hypre pressure solver: " + std::to_string(n[2]) +
                                   " z-cells for " + std::to_string(info_.size) +
                                   " ranks (each rank needs at least one z-plane)");
@@ -199,10 +210,11 @@ class HyprePressure final : public PressureSolver {
     std::vector<double> values;
     values.reserve(static_cast<std::size_t>(kEntries) * plane() *
                    static_cast<std::size_t>(upper_[2] - lower_[2] + 1));
-    auto cell = [&](int i, int j, int z) {
+    const int z_lo = lo();
+    auto cell = [&](int i, int j, int z) {  // z of the grid, into the callers' planes
       return static_cast<std::size_t>(i) +
              static_cast<std::size_t>(nx) *
-                 (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * z);
+                 (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * (z - z_lo));
     };
     for (int z = lower_[2]; z <= upper_[2]; ++z) {
       for (int j = 0; j < ny; ++j) {
@@ -217,6 +229,7 @@ class HyprePressure final : public PressureSolver {
               for (int side = 0; side < 2; ++side) {
                 std::array<int, 3> f = ijk;
                 f[d] += side;
+                f[2] -= z_lo;
                 const std::size_t q =
                     static_cast<std::size_t>(f[0]) +
                     static_cast<std::size_t>(fn[0]) *
@@ -226,7 +239,7 @@ class HyprePressure final : public PressureSolver {
                 std::array<int, 3> nb = ijk;
                 nb[d] += side == 0 ? -1 : 1;
                 e[0] += w;
-                const bool inside = nb[d] >= 0 && nb[d] < n_[d];
+                const bool inside = nb[d] >= 0 && nb[d] < (d == 2 ? n_z() : n_[d]);
                 if (inside && open[cell(nb[0], nb[1], nb[2])] != 0) {
                   const int entry = 1 + 2 * d + side;  // stencil entry of nb
                   e[static_cast<std::size_t>(entry)] = -w;
@@ -248,7 +261,8 @@ class HyprePressure final : public PressureSolver {
   }
 
   void set_slab(HYPRE_StructVector v, const std::vector<double>& whole) {
-    auto* first = const_cast<double*>(whole.data()) + static_cast<std::size_t>(lower_[2]) * plane();
+    auto* first =
+        const_cast<double*>(whole.data()) + static_cast<std::size_t>(lower_[2] - lo()) * plane();
     check_hypre(HYPRE_StructVectorSetBoxValues(v, lower_.data(), upper_.data(), first),
                 "StructVectorSetBoxValues");
     check_hypre(HYPRE_StructVectorAssemble(v), "StructVectorAssemble");
@@ -256,10 +270,10 @@ class HyprePressure final : public PressureSolver {
 
   // This rank's slab of the solution into x, then every rank's (x is whole on every rank).
   void gather(std::vector<double>& x) {
-    double* mine = x.data() + static_cast<std::size_t>(lower_[2]) * plane();
+    double* mine = x.data() + static_cast<std::size_t>(lower_[2] - lo()) * plane();
     check_hypre(HYPRE_StructVectorGetBoxValues(x_, lower_.data(), upper_.data(), mine),
                 "StructVectorGetBoxValues");
-    if (info_.size == 1) return;
+    if (info_.size == 1 || window_) return;  // a slab's caller exchanges its ghost planes
     std::vector<int> counts(static_cast<std::size_t>(info_.size));
     std::vector<int> displ(counts.size());
     for (int r = 0; r < info_.size; ++r) {
@@ -282,6 +296,7 @@ class HyprePressure final : public PressureSolver {
   }
 
   RankInfo info_;
+  std::optional<SlabWindow> window_;
   std::array<int, 3> n_{};
   std::array<HYPRE_Int, 3> lower_{}, upper_{};
   HYPRE_StructGrid grid_ = nullptr;
@@ -296,7 +311,11 @@ class HyprePressure final : public PressureSolver {
 RankInfo rank_info() { return launched_as_ranks() ? session().info() : RankInfo{}; }
 
 std::shared_ptr<PressureSolver> make_hypre_pressure_solver() {
-  return std::make_shared<HyprePressure>();
+  return std::make_shared<HyprePressure>(std::nullopt);
+}
+
+std::shared_ptr<PressureSolver> make_hypre_pressure_solver(const SlabWindow& window) {
+  return std::make_shared<HyprePressure>(window);
 }
 
 }  // namespace wurster::cfd

@@ -1,5 +1,5 @@
-"""The gas solver with its pressure solved by hypre over MPI ranks agrees with one process
-(issue 20, point 2; docs/parallel-cfd.md).
+"""The gas solver over MPI ranks agrees with one process (issue 20, point 2;
+docs/parallel-cfd.md).
 
 1. fv_ranks_check (cfd-node/tests/fv_ranks_check.cpp) under mpirun -np 1, 2 and 4: a
    lid-driven cavity (12^3, Re 100) and a box with a cylinder of solid cells and a
@@ -9,7 +9,14 @@
 2. cfd-node --standalone on tests/integration/configs/restart-vessel.yaml (the STREA-1 bowl
    and tube blocked on an 8 x 8 x 13 grid, air through the distributor; 10 ms): the default
    one-process run (kernel CG) against cfd.fv.pressure_solver=hypre on one process and
-   mpirun -np 2 and 4 (which use hypre), every output frame of gas.h5.
+   mpirun -np 2 and 4, where each rank holds only its z-slab and two ghost planes (stage 2:
+   planes 7+6 and 4+3+3+3, so cuts cross the bowl's blocked cells and the tube's thin
+   walls), every output frame of gas.h5 and its blocked mask; each rank reports the planes
+   it owns (slab_planes' rule). Then the same with the scalars on (hot, humid inlet air:
+   temperature and vapour fraction transported, their ghost planes exchanged every stage)
+   on 6 planes (2+2+1+1 on 4 ranks: every z-face of the grid a cut, the ghost planes of the
+   last rank from two other ranks, the warmed air crossing them), and the heat and vapour
+   contents of the summary (sums over the ranks).
 3. cfd-node --connect under mpirun is refused (the coupled side is not built).
 
 Tolerances. hypre against the kernel's CG: each solve stops at a residual of tol times the
@@ -22,11 +29,16 @@ solvers' errors and the pressure gradient's differencing of the pressure), relat
 largest value of each field. Measured: 1.8e-11 and 5.4e-11 (bounds 5.8e-8 and 1.3e-7) in
 part 1; velocity 1.5e-8 and pressure gradient 5.3e-7 of the largest value (bound 6.9e-6)
 in part 2. hypre on 2 and 4 ranks against 1 rank: the same arithmetic but for the order in
-which the dot products are summed over the ranks, so when the iteration counts are the
-same the difference is round-off: bound 1e-11 of the largest value (measured 4.7e-16 to
-6.3e-13; a wrong cut gives order-one differences, and PFMG left to pick its coarsening
-direction from sums over the ranks gave 9e-11: hypre_pressure.cpp); if a count moved (the
-last residual within round-off of the tolerance), the bound above.
+which sums are taken over the ranks (hypre's dot products; on slabs also the norms of the
+pressure tolerance and the scalar balances), so when the iteration counts are the same the
+difference is round-off: bound 1e-11 of the largest value (measured 4.7e-16 to 6.3e-13 in
+part 1; on slabs in part 2 4.7e-16 velocity, 3.6e-14 to 4.1e-14 pressure gradient; with
+the scalars on 6 planes 1e-14 to 2e-14 velocity, 1.4e-12 to 1.7e-12 pressure gradient,
+1e-15 temperature, 2e-14 to 4e-14 vapour; a wrong cut or a stale ghost plane gives order-one differences,
+and PFMG left to pick its coarsening direction from sums over the ranks gave 9e-11:
+hypre_pressure.cpp); if a count moved (the last residual within round-off of the
+tolerance), the bound above. Contents: sums over the slabs in another order, 1e-12
+relative (printed to 6 digits, so compared only to what is printed: 1e-5).
 Short on purpose: every hypre iteration is tens of messages between
 the ranks, and oversubscribed ranks on a loaded machine wait a time slice for each (here, at load 19, a
 run of 1.3 s CPU took 110 s). Exit 77 (skipped) without mpirun."""
@@ -101,31 +113,49 @@ tol = 1e-8  # cfd.fv.pressure_tolerance's default, which the config keeps
 bound = 10.0 * kappa([8, 8, 13]) * tol
 
 
-def standalone(name, ranks, *extra):
+def slab(n, ranks, r):
+    """slab_planes (cfd-node/include/wurster/cfd/slab_decomposition.hpp)."""
+    q, extra = divmod(n, ranks)
+    z0 = r * q + min(r, extra)
+    return z0, z0 + q + (1 if r < extra else 0)
+
+
+def standalone(name, ranks, *extra, keys=("velocity", "pressure_gradient"), n_z=13):
     out = os.path.join(base, name)
     cmd = [h.exe("cfd-node"), "--standalone", cfg, "--output", out]
     for s in sets + list(extra):
         cmd += ["--set", s]
     p = launch(ranks, cmd, name)
     if ranks > 1:
-        h.check(f"{ranks} ranks, pressure by hypre" in p.stderr, f"{name}: says it uses hypre")
+        h.check(f"{ranks} ranks, pressure by hypre, z-slabs" in p.stderr,
+                f"{name}: says it runs on slabs with hypre")
+        for r in range(ranks):
+            z0, z1 = slab(n_z, ranks, r)
+            h.check(f"rank {r} of {ranks}: planes [{z0}, {z1}) of {n_z}" in p.stderr,
+                    f"{name}: rank {r} owns planes [{z0}, {z1})")
     its = re.search(r"([\d.]+) CG iterations/substep \(max (\d+)\)", p.stdout)
     h.check(its is not None, f"{name}: the iteration counts are in the summary")
     with h5py.File(os.path.join(out, "gas.h5"), "r") as f:
-        fields = {k: f[f"fields/{k}"][()] for k in ("velocity", "pressure_gradient")}
-    return fields, its.groups()
+        fields = {k: f[f"fields/{k}"][()] for k in keys}
+        fields["blocked"] = f["blocked"][()]
+    contents = re.search(r"heat content (\S+) J.*vapour content (\S+) kg", p.stdout)
+    return fields, its.groups(), contents.groups() if contents else None
 
 
-ref, _ = standalone("one-process", 0)
+ref, _, _ = standalone("one-process", 0)
 h.check(ref["velocity"].shape[0] == 3, "three frames (0, 5, 10 ms)")
-hyp1, its1 = standalone("hypre-1", 0, "cfd.fv.pressure_solver=hypre")
+h.check(int(ref.pop("blocked").sum()) > 0, "the vessel blocks cells")
+hyp1, its1, _ = standalone("hypre-1", 0, "cfd.fv.pressure_solver=hypre")
+blocked1 = hyp1.pop("blocked")
 for k in ref:
     scale = float(np.abs(ref[k]).max())
     rel = float(np.abs(hyp1[k] - ref[k]).max()) / scale
     h.check(rel <= bound, f"standalone {k}: hypre on one process against the kernel's CG "
             f"{rel:.2e} of the largest value <= {bound:.2e}")
 for ranks in (2, 4):
-    got, its = standalone(f"hypre-{ranks}", ranks)
+    got, its, _ = standalone(f"hypre-{ranks}", ranks)
+    h.check(np.array_equal(got.pop("blocked"), blocked1),
+            f"standalone: {ranks} ranks block the same cells")
     for k in ref:
         scale = float(np.abs(ref[k]).max())
         rel_ref = float(np.abs(got[k] - ref[k]).max()) / scale
@@ -135,6 +165,31 @@ for ranks in (2, 4):
         limit = 1e-11 if its == its1 else bound
         h.check(rel <= limit, f"standalone {k}: {ranks} ranks against hypre on one process "
                 f"{rel:.2e} <= {limit:.1e} (iterations {its} and {its1})")
+
+# 2b. The scalars on: hot, humid air in (T and Y fronts cross the cuts).
+hot = ["cfd.fv.transport_scalars=true", "cfd.fv.inlet_temperature=333.15",
+       "cfd.fv.inlet_vapour_fraction=0.01", "grid.cells=[8, 8, 6]"]
+scalar_keys = ("velocity", "pressure_gradient", "temperature", "vapour_fraction")
+sc1, sits1, cont1 = standalone("scalars-1", 0, "cfd.fv.pressure_solver=hypre", *hot,
+                               keys=scalar_keys, n_z=6)
+sc1.pop("blocked")
+h.check(cont1 is not None, "scalars: the contents are in the summary")
+h.check(float(np.abs(sc1["temperature"][-1] - 293.15).max()) > 1.0,
+        "scalars: the hot inlet air warms the gas (the case tests the transport)")
+h.check(float(np.abs(sc1["temperature"][-1][1:3] - 293.15).max()) > 1e-6,
+        "scalars: the warmed air reaches planes 1 and 2 (across the cuts)")
+for ranks in (2, 4):
+    got, its, cont = standalone(f"scalars-{ranks}", ranks, *hot, keys=scalar_keys, n_z=6)
+    got.pop("blocked")
+    for k in scalar_keys:
+        scale = float(np.abs(sc1[k]).max())
+        rel = float(np.abs(got[k] - sc1[k]).max()) / scale
+        limit = 1e-11 if its == sits1 else bound
+        h.check(rel <= limit, f"scalars {k}: {ranks} ranks against hypre on one process "
+                f"{rel:.2e} <= {limit:.1e} (iterations {its} and {sits1})")
+    for a, b, what in zip(cont, cont1, ("heat", "vapour")):
+        h.check(abs(float(a) - float(b)) <= 1e-5 * abs(float(b)),
+                f"scalars: {ranks} ranks' {what} content {a} as one process's {b}")
 
 # 3. A coupled cfd-node is one process for now: under mpirun it refuses, naming the page.
 pre = [mpirun, "-np", "2", "--oversubscribe", "--bind-to", "none"]

@@ -35,8 +35,10 @@ struct DistributorInlets {
 [[nodiscard]] std::unique_ptr<DistributorSplit> distributor_split_from_config(
     const config::Config& cfg, const DistributorInlets& d);
 
-/// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*).
-[[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg);
+/// Builds the solver setup from a run config (grid.*, gas.*, gravity, cfd.fv.*); with
+/// `slabs`, of this rank's slab (FvSetup::slabs, hypre's pressure solve for its window).
+[[nodiscard]] FvSetup fv_setup_from_config(const config::Config& cfg,
+                                           std::shared_ptr<SlabComm> slabs = nullptr);
 
 /// Finite-volume gas on the coupling grid; temperature and vapour fraction transported
 /// from cfd.fv.temperature / cfd.fv.vapour_fraction with the CfdAdvance heat and vapour
@@ -51,6 +53,11 @@ class FvBackend final : public Backend {
   v1::GasFields load_state(const std::string& file) override;
   /// The kernel (after init()): its phase timings and statistics for benches.
   [[nodiscard]] const FvSolver& solver() const { return *solver_; }
+  /// Before init(): this rank holds one slab of the grid (docs/parallel-cfd.md, stage 2):
+  /// every per-cell array of GasFields and CfdAdvance is of the planes slabs->window(), and
+  /// every rank must call init, advance, diagnostics and summary alike (collective). The
+  /// computed distributor split, the grid screen and the sub-grid jet are refused there.
+  void divide_into_slabs(std::shared_ptr<SlabComm> slabs) { slabs_ = std::move(slabs); }
 
  private:
   v1::GasFields fields() const;
@@ -61,6 +68,7 @@ class FvBackend final : public Backend {
   std::string tube_flow_summary() const;
 
   std::unique_ptr<FvSolver> solver_;
+  std::shared_ptr<SlabComm> slabs_;  // null: the whole grid
   v1::GridDescriptor grid_;
   double tube_radius_ = 0.0;
   double tube_z0_ = 0.0;

@@ -24,7 +24,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <memory>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <utility>
@@ -32,6 +34,7 @@
 
 #include "wurster/cfd/blocking.hpp"
 #include "wurster/cfd/pressure_solver.hpp"
+#include "wurster/cfd/slab_comm.hpp"
 
 namespace wurster::cfd {
 
@@ -145,6 +148,14 @@ struct FvSetup {
   /// docs/parallel-cfd.md) in place of the CG above, which `preconditioner` then no longer
   /// picks; null: the kernel's own CG.
   std::shared_ptr<PressureSolver> pressure_solver;
+  /// One slab of a grid cut into z-slabs over ranks (docs/parallel-cfd.md, stage 2): the
+  /// solver holds the planes slabs->window() [lo, hi) of the grid of `cells` (its own and
+  /// the ghost planes either side; every per-cell and per-face array, input and result is of
+  /// those planes, k = 0 the plane lo), runs the substep on them, exchanges the ghost planes
+  /// and reduces over the ranks through it. `cells`, `lower` and `upper` stay the whole
+  /// grid's. Needs `pressure_solver` (made for the same window), and no periodic z side and
+  /// no sub-grid jet. Null: the whole grid in one process.
+  std::shared_ptr<SlabComm> slabs;
   /// Tangential velocity of each wall side (0..5 = x-, x+, y-, y+, z-, z+), m/s: a moving
   /// wall (lid-driven cavity). The component normal to the side must be zero, and a moving
   /// side may carry no inlet.
@@ -332,8 +343,21 @@ class FvSolver {
   [[nodiscard]] Point3 face_centre(int d, std::size_t q) const;
   /// Cell size along d, m.
   [[nodiscard]] double spacing(int d) const { return h_[d]; }
-  /// Cells along d.
+  /// Cells along d (along z: the planes this solver holds, FvSetup::slabs).
   [[nodiscard]] int cells(int d) const { return n_[d]; }
+  /// The planes of the grid this solver holds and owns (the whole grid without slabs).
+  [[nodiscard]] const SlabWindow& window() const { return window_; }
+  /// True when plane k of this solver (0: window().lo) is one it owns.
+  [[nodiscard]] bool owned_plane(int k) const { return k >= own_lo_ && k < own_hi_; }
+  /// True when d-faces of plane index k belong to this solver: those of its own planes,
+  /// and the grid's top z-faces on the slab at the top.
+  [[nodiscard]] bool owned_face(int d, int k) const {
+    return owned_plane(k) || (d == 2 && k == n_[2] && top_of_grid_);
+  }
+  /// The sum of `values` over the ranks of the slabs, in place (nothing without slabs).
+  void sum_over_ranks(std::span<double> values) const {
+    if (setup_.slabs) setup_.slabs->sum(values);
+  }
   /// True when cell c holds gas.
   [[nodiscard]] bool cell_open(std::size_t c) const { return open_[c] != 0; }
   /// True when d-face q carries a prescribed velocity (wall, blocked or inlet).
@@ -424,6 +448,21 @@ class FvSolver {
     return face(d, f[0], f[1], f[2]);
   }
 
+  // The slab halo (fv_slabs.cpp): the ghost planes of the face velocities (all three) and
+  // of cell fields from their owners; max and min over the ranks; no-ops without slabs.
+  void exchange_faces(std::array<std::vector<double>, 3>& u) const;
+  void exchange_cells(std::initializer_list<std::vector<double>*> fields) const;
+  void max_over_ranks(std::span<double> values) const;
+  /// The own planes' cells [owned_begin(), owned_end()) (all cells without slabs).
+  [[nodiscard]] std::size_t owned_begin() const {
+    return static_cast<std::size_t>(own_lo_) * static_cast<std::size_t>(n_[0]) *
+           static_cast<std::size_t>(n_[1]);
+  }
+  [[nodiscard]] std::size_t owned_end() const {
+    return static_cast<std::size_t>(own_hi_) * static_cast<std::size_t>(n_[0]) *
+           static_cast<std::size_t>(n_[1]);
+  }
+  void set_window();
   void build_topology();
   void build_regular();
   [[nodiscard]] bool regular_stencil(int d, const std::array<int, 3>& f) const;
@@ -543,6 +582,10 @@ class FvSolver {
 
   FvSetup setup_;
   std::array<int, 3> n_{};
+  SlabWindow window_;  // the planes held (whole grid without slabs)
+  int own_lo_ = 0;     // own planes [own_lo_, own_hi_) in this solver's k
+  int own_hi_ = 0;
+  bool top_of_grid_ = true;  // the planes held reach the grid's top (window_.hi == n_z)
   std::array<double, 3> h_{};
   std::array<bool, 3> periodic_{};
   std::size_t ncell_ = 0;

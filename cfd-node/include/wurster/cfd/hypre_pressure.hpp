@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "wurster/cfd/pressure_solver.hpp"
+#include "wurster/cfd/slab_decomposition.hpp"
 #include "wurster/parallel/communicator.hpp"
 
 namespace wurster::cfd {
@@ -29,5 +30,11 @@ struct RankInfo {
 /// arrays (collective calls). Throws std::runtime_error when this build has no hypre or a
 /// hypre call fails, std::invalid_argument for a periodic grid or fewer z-cells than ranks.
 [[nodiscard]] std::shared_ptr<PressureSolver> make_hypre_pressure_solver();
+
+/// The same for a caller that holds one slab of the grid (FvSetup::slabs, stage 2): the
+/// arrays of set_operator and solve are of the planes of `window` (every rank its own), this
+/// rank's rows are its own planes, and solve returns x on those only (the caller exchanges
+/// its ghost planes).
+[[nodiscard]] std::shared_ptr<PressureSolver> make_hypre_pressure_solver(const SlabWindow& window);
 
 }  // namespace wurster::cfd

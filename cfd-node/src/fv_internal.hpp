@@ -37,13 +37,20 @@ namespace wurster::cfd {
 // plane at a time: blocked cells make the planes' costs uneven), j and i in order within a
 // plane. A body writes only the entries of its own face or cell, or of its own plane
 // (f[2]), so what it computes does not depend on the thread count.
+// On a slab (FvSetup::slabs) the loops run over the own planes: the cells of the own
+// planes, and the faces of those cells (z-faces own_lo_ to own_hi_ inclusive: the one at a
+// cut above is the next rank's, which this rank computes alike and the exchange then
+// overwrites); `held`: every plane held (the topology). Without slabs: the whole grid.
 template <class Body>
-void FvSolver::for_each_face(int d, Body&& body, bool threaded) const {
+void FvSolver::for_each_face(int d, Body&& body, bool threaded, bool held) const {
   std::array<int, 3> fn = n_;
   fn[d] += 1;
   const auto nx = static_cast<std::size_t>(fn[0]);
   const auto ny = static_cast<std::size_t>(fn[1]);
-  fv_detail::for_each_dynamic(fn[2], threads_, parallel_ && threaded, [&](int k) {
+  const int k0 = held ? 0 : own_lo_;
+  const int k1 = held ? fn[2] : own_hi_ + (d == 2 ? 1 : 0);
+  fv_detail::for_each_dynamic(k1 - k0, threads_, parallel_ && threaded, [&](int kk) {
+    const int k = k0 + kk;
     for (int j = 0; j < fn[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
       for (int i = 0; i < fn[0]; ++i)
@@ -56,7 +63,8 @@ template <class Body>
 void FvSolver::for_each_cell(Body&& body) const {
   const auto nx = static_cast<std::size_t>(n_[0]);
   const auto ny = static_cast<std::size_t>(n_[1]);
-  fv_detail::for_each_dynamic(n_[2], threads_, parallel_, [&](int k) {
+  fv_detail::for_each_dynamic(own_hi_ - own_lo_, threads_, parallel_, [&](int kk) {
+    const int k = own_lo_ + kk;
     for (int j = 0; j < n_[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));
       for (int i = 0; i < n_[0]; ++i)
@@ -65,13 +73,14 @@ void FvSolver::for_each_cell(Body&& body) const {
   });
 }
 
-// The largest body(c, f) over the cells (0 when none is larger), threaded as
+// The largest body(c, f) over the (own) cells (0 when none is larger), threaded as
 // for_each_cell (max is exact: the same for any thread count).
 template <class Body>
 double FvSolver::max_over_cells(Body&& body) const {
   const auto nx = static_cast<std::size_t>(n_[0]);
   const auto ny = static_cast<std::size_t>(n_[1]);
-  return fv_detail::for_each_dynamic(n_[2], threads_, parallel_, [&](int k) {
+  return fv_detail::for_each_dynamic(own_hi_ - own_lo_, threads_, parallel_, [&](int kk) {
+    const int k = own_lo_ + kk;
     double worst = 0.0;
     for (int j = 0; j < n_[1]; ++j) {
       const std::size_t row = nx * (static_cast<std::size_t>(j) + ny * static_cast<std::size_t>(k));

@@ -42,8 +42,8 @@ void FvSolver::exchange_faces(std::array<std::vector<double>, 3>& u) const {
   if (!setup_.slabs) return;
   PlaneField f[3];
   for (int d = 0; d < 3; ++d) {
-    const auto nx = static_cast<std::size_t>(n_[0] + (d == 0 ? 1 : 0));
-    const auto ny = static_cast<std::size_t>(n_[1] + (d == 1 ? 1 : 0));
+    const std::size_t nx = static_cast<std::size_t>(n_[0]) + (d == 0 ? 1U : 0U);
+    const std::size_t ny = static_cast<std::size_t>(n_[1]) + (d == 1 ? 1U : 0U);
     f[d] = {u[d].data(), nx * ny};
   }
   setup_.slabs->exchange(f);

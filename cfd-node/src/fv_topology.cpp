@@ -93,7 +93,7 @@ void FvSolver::build_topology() {
           }
           type[q] = blocked ? kFaceFixed : kFaceUnknown;
         },
-        false);
+        false, true);  // every plane held
   }
 }
 
@@ -210,21 +210,24 @@ void FvSolver::face_eps(const std::vector<double>& eps,
   for (int d = 0; d < 3; ++d) {
     out[d].resize(u_[d].size());  // every face written below
     auto& o = out[d];
-    for_each_face(d, [&](std::size_t q, const std::array<int, 3>& f) {
-      // The mean over the open cells either side (1 with none).
-      const FaceCells fc = face_cells(d, f);
-      double sum = 0.0;
-      int cnt = 0;
-      if (fc.has_m && open_[fc.m]) {
-        sum += eps[fc.m];
-        ++cnt;
-      }
-      if (fc.has_p && open_[fc.p]) {
-        sum += eps[fc.p];
-        ++cnt;
-      }
-      o[q] = cnt > 0 ? sum / cnt : 1.0;
-    });
+    for_each_face(
+        d,
+        [&](std::size_t q, const std::array<int, 3>& f) {
+          // The mean over the open cells either side (1 with none).
+          const FaceCells fc = face_cells(d, f);
+          double sum = 0.0;
+          int cnt = 0;
+          if (fc.has_m && open_[fc.m]) {
+            sum += eps[fc.m];
+            ++cnt;
+          }
+          if (fc.has_p && open_[fc.p]) {
+            sum += eps[fc.p];
+            ++cnt;
+          }
+          o[q] = cnt > 0 ? sum / cnt : 1.0;
+        },
+        true, true);  // every plane held: the ghost faces' gas fraction is read at cuts
   }
 }
 
@@ -249,7 +252,7 @@ void FvSolver::sync_periodic_faces() {
           f[d] = 0;
           u[q] = u[face(d, f)];
         },
-        false);
+        false, true);  // every plane held
   }
 }
 
@@ -305,7 +308,7 @@ void FvSolver::build_regular() {
           stencil_of_[d][q] = static_cast<std::int32_t>(stencils_[d].size());
           stencils_[d].push_back(momentum_stencil(d, f));
         },
-        false);
+        false, true);  // every plane held
   }
 }
 

@@ -86,9 +86,10 @@ TEST(SlabDecomposition, WindowAddsGhostsInsideTheGrid) {
 // next rank (one plane per rank: the second ghost plane comes from two ranks away); owned
 // planes and the extra face plane of a z-face field are left alone.
 TEST(SlabHalo, GhostPlanesGetTheirOwnersValues) {
-  for (const auto& [nz, ranks] :
-       {std::pair{4, 4}, std::pair{7, 2}, std::pair{9, 4}, std::pair{5, 3}}) {
-    on_ranks(ranks, [&, nz = nz](wurster::parallel::Communicator& comm, int rank) {
+  for (const auto& grid : {std::pair{4, 4}, std::pair{7, 2}, std::pair{9, 4}, std::pair{5, 3}}) {
+    const int nz = grid.first;
+    const int ranks = grid.second;
+    on_ranks(ranks, [&](wurster::parallel::Communicator& comm, int rank) {
       CommunicatorSlabs slabs(comm, nz);
       const SlabWindow& w = slabs.window();
       EXPECT_EQ(w.own.z0, slab_planes(nz, ranks, rank).z0);
@@ -97,16 +98,20 @@ TEST(SlabHalo, GhostPlanesGetTheirOwnersValues) {
       std::vector<double> a(cells * static_cast<std::size_t>(w.planes()), nan);
       std::vector<double> zf(faces * static_cast<std::size_t>(w.planes() + 1), nan);
       for (int z = w.own.z0; z < w.own.z1; ++z) {
-        for (std::size_t i = 0; i < cells; ++i) a[(z - w.lo) * cells + i] = tag(0, z, i);
-        for (std::size_t i = 0; i < faces; ++i) zf[(z - w.lo) * faces + i] = tag(1, z, i);
+        for (std::size_t i = 0; i < cells; ++i)
+          a[static_cast<std::size_t>(z - w.lo) * cells + i] = tag(0, z, i);
+        for (std::size_t i = 0; i < faces; ++i)
+          zf[static_cast<std::size_t>(z - w.lo) * faces + i] = tag(1, z, i);
       }
       const PlaneField fields[] = {{a.data(), cells}, {zf.data(), faces}};
       slabs.exchange(fields);
       for (int z = w.lo; z < w.hi; ++z) {
         for (std::size_t i = 0; i < cells; ++i)
-          EXPECT_EQ(a[(z - w.lo) * cells + i], tag(0, z, i)) << "rank " << rank << " plane " << z;
+          EXPECT_EQ(a[static_cast<std::size_t>(z - w.lo) * cells + i], tag(0, z, i))
+              << "rank " << rank << " plane " << z;
         for (std::size_t i = 0; i < faces; ++i)
-          EXPECT_EQ(zf[(z - w.lo) * faces + i], tag(1, z, i)) << "rank " << rank << " plane " << z;
+          EXPECT_EQ(zf[static_cast<std::size_t>(z - w.lo) * faces + i], tag(1, z, i))
+              << "rank " << rank << " plane " << z;
       }
       for (std::size_t i = 0; i < faces; ++i)
         EXPECT_TRUE(std::isnan(zf[static_cast<std::size_t>(w.planes()) * faces + i]));
@@ -123,13 +128,15 @@ TEST(SlabHalo, GatherAndReductions) {
     const SlabWindow& w = slabs.window();
     std::vector<double> a(2 * static_cast<std::size_t>(w.planes()), -1.0);
     for (int z = w.own.z0; z < w.own.z1; ++z) {
-      for (std::size_t i = 0; i < 2; ++i) a[(z - w.lo) * 2 + i] = tag(0, z, i);
+      for (std::size_t i = 0; i < 2; ++i)
+        a[static_cast<std::size_t>(z - w.lo) * 2 + i] = tag(0, z, i);
     }
     const auto whole = slabs.gather(a.data(), 2);
     if (rank == 0) {
       ASSERT_EQ(whole.size(), 2U * nz);
       for (int z = 0; z < nz; ++z)
-        for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(whole[2 * z + i], tag(0, z, i));
+        for (std::size_t i = 0; i < 2; ++i)
+          EXPECT_EQ(whole[2 * static_cast<std::size_t>(z) + i], tag(0, z, i));
     } else {
       EXPECT_TRUE(whole.empty());
     }

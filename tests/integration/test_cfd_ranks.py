@@ -14,9 +14,11 @@ docs/parallel-cfd.md).
    walls), every output frame of gas.h5 and its blocked mask; each rank reports the planes
    it owns (slab_planes' rule). Then the same with the scalars on (hot, humid inlet air:
    temperature and vapour fraction transported, their ghost planes exchanged every stage)
-   on 6 planes (2+2+1+1 on 4 ranks: every z-face of the grid a cut, the ghost planes of the
-   last rank from two other ranks, the warmed air crossing them), and the heat and vapour
-   contents of the summary (sums over the ranks).
+   on 6 planes at 10 times the flow (2+2+1+1 on 4 ranks: every z-face of the grid a cut,
+   the ghost planes of the last rank from two other ranks, the warmed air crossing them:
+   without the scalars' ghost exchange the temperature differs by 8e-6, so the check
+   below sees a missing one), and the heat and vapour contents of the summary (sums over
+   the ranks).
 3. cfd-node --connect under mpirun is refused (the coupled side is not built).
 
 Tolerances. hypre against the kernel's CG: each solve stops at a residual of tol times the
@@ -32,9 +34,10 @@ in part 2. hypre on 2 and 4 ranks against 1 rank: the same arithmetic but for th
 which sums are taken over the ranks (hypre's dot products; on slabs also the norms of the
 pressure tolerance and the scalar balances), so when the iteration counts are the same the
 difference is round-off: bound 1e-11 of the largest value (measured 4.7e-16 to 6.3e-13 in
-part 1; on slabs in part 2 4.7e-16 velocity, 3.6e-14 to 4.1e-14 pressure gradient; with
-the scalars on 6 planes 1e-14 to 2e-14 velocity, 1.4e-12 to 1.7e-12 pressure gradient,
-1e-15 temperature, 2e-14 to 4e-14 vapour; a wrong cut or a stale ghost plane gives order-one differences,
+part 1; on slabs in part 2 4.7e-16 velocity, 3.6e-14 to 4.1e-14 pressure gradient; in the
+scalar case 3.4e-14 temperature, 5.2e-13 to 5.4e-13 vapour, 3.5e-13 velocity and 4.4e-11
+to 4.5e-11 pressure gradient, which is why the flow there is held to the solver bound
+(kappa of its 8 x 8 x 6 grid) and the scalars to the round-off bound; a wrong cut or a stale ghost plane gives order-one differences,
 and PFMG left to pick its coarsening direction from sums over the ranks gave 9e-11:
 hypre_pressure.cpp); if a count moved (the last residual within round-off of the
 tolerance), the bound above. Contents: sums over the slabs in another order, 1e-12
@@ -168,23 +171,27 @@ for ranks in (2, 4):
 
 # 2b. The scalars on: hot, humid air in (T and Y fronts cross the cuts).
 hot = ["cfd.fv.transport_scalars=true", "cfd.fv.inlet_temperature=333.15",
-       "cfd.fv.inlet_vapour_fraction=0.01", "grid.cells=[8, 8, 6]"]
+       "cfd.fv.inlet_vapour_fraction=0.01", "grid.cells=[8, 8, 6]", "cfd.fv.inlet_1.flow_rate=200"]
 scalar_keys = ("velocity", "pressure_gradient", "temperature", "vapour_fraction")
+sbound = 10.0 * kappa([8, 8, 6]) * tol  # the solver bound of part 2 on this grid
 sc1, sits1, cont1 = standalone("scalars-1", 0, "cfd.fv.pressure_solver=hypre", *hot,
                                keys=scalar_keys, n_z=6)
 sc1.pop("blocked")
 h.check(cont1 is not None, "scalars: the contents are in the summary")
 h.check(float(np.abs(sc1["temperature"][-1] - 293.15).max()) > 1.0,
         "scalars: the hot inlet air warms the gas (the case tests the transport)")
-h.check(float(np.abs(sc1["temperature"][-1][1:3] - 293.15).max()) > 1e-6,
+h.check(float(np.abs(sc1["temperature"][-1][1:3] - 293.15).max()) > 1.0,
         "scalars: the warmed air reaches planes 1 and 2 (across the cuts)")
 for ranks in (2, 4):
     got, its, cont = standalone(f"scalars-{ranks}", ranks, *hot, keys=scalar_keys, n_z=6)
     got.pop("blocked")
-    for k in scalar_keys:
+    # The scalars first (what this case tests; round-off bound as above), then the flow,
+    # which carries them, within the solver bound: at 10 times the flow of the case above
+    # hypre's round-off over the ranks reached 4.5e-11 in the pressure gradient.
+    for k in ("temperature", "vapour_fraction", "velocity", "pressure_gradient"):
         scale = float(np.abs(sc1[k]).max())
         rel = float(np.abs(got[k] - sc1[k]).max()) / scale
-        limit = 1e-11 if its == sits1 else bound
+        limit = 1e-11 if its == sits1 and k in ("temperature", "vapour_fraction") else sbound
         h.check(rel <= limit, f"scalars {k}: {ranks} ranks against hypre on one process "
                 f"{rel:.2e} <= {limit:.1e} (iterations {its} and {sits1})")
     for a, b, what in zip(cont, cont1, ("heat", "vapour")):

@@ -414,8 +414,9 @@ class FvSolver {
 
   // Loops over the d-faces (body(q, f), f = (i, j, k) of face q, f[d] from 0 to n_d) and
   // over the cells (body(c, f)); threaded over k-planes (cfd-node/src/fv_internal.hpp).
+  // own planes only on a slab (fv_internal.hpp), every plane held with `held`.
   template <class Body>
-  void for_each_face(int d, Body&& body, bool threaded = true) const;
+  void for_each_face(int d, Body&& body, bool threaded = true, bool held = false) const;
   template <class Body>
   void for_each_cell(Body&& body) const;
   template <class Body>

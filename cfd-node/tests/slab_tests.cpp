@@ -27,6 +27,7 @@ namespace {
 void on_ranks(int ranks, const std::function<void(wurster::parallel::Communicator&, int)>& body) {
   ThreadGroup g(ranks);
   std::vector<std::thread> threads;
+  threads.reserve(static_cast<std::size_t>(ranks));
   for (int r = 0; r < ranks; ++r) {
     threads.emplace_back([&, r] {
       ThreadCommunicator comm(g, r);

@@ -20,6 +20,7 @@ docs/parallel-cfd.md).
    below sees a missing one), and the heat and vapour contents of the summary (sums over
    the ranks).
 3. cfd-node --connect under mpirun is refused (the coupled side is not built).
+4. A part not divided into slabs yet (the computed distributor split) is refused by name.
 
 Tolerances. hypre against the kernel's CG: each solve stops at a residual of tol times the
 face-flux norm (FvSolver::pressure_tolerance), which leaves an error of up to about kappa
@@ -208,4 +209,14 @@ p = subprocess.run(pre + [h.exe("cfd-node"), "--connect",
 h.check(p.returncode == 2 and "only --standalone runs over mpirun ranks" in p.stderr,
         f"cfd-node --connect under mpirun refuses with exit 2 (got {p.returncode}: "
         f"{p.stderr[:200]!r})")
+# 4. A part that is not divided into slabs yet is refused by name (exit 2), not run wrong.
+p = subprocess.run(h.mpirun_prefix(2) + [
+    h.exe("cfd-node"), "--standalone", cfg, "--output", os.path.join(base, "refused"),
+    "--set", "run.end_time=0.002", "--set", "cfd.fv.inlet_1.flow_rate=0",
+    "--set", "cfd.fv.distributor.enabled=true", "--set", "cfd.fv.distributor.split=computed",
+    "--set", "cfd.fv.distributor.central_loss_coefficient=1"],
+    capture_output=True, text=True, timeout=300)
+h.check(p.returncode == 2 and "cfd.fv.distributor.split: computed is not divided into slabs"
+        in p.stderr, f"the computed distributor split on slabs is refused with exit 2 (got "
+        f"{p.returncode}: {p.stderr[:200]!r})")
 print("cfd ranks: OK")

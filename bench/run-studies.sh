@@ -169,7 +169,8 @@ main() {
     fi
     dest="$docs/$s"
     mkdir -p "$dest/plots"
-    cp "$out/comparison.csv" "$out/README.md" "$dest/"
+    summary=README.md  # the study's summary page (docs/studies.md)
+    cp "$out/comparison.csv" "$out/$summary" "$dest/"
     if [ -d "$out/plots" ]; then
       find "$out/plots" -maxdepth 1 -name '*.png' -exec cp {} "$dest/plots/" \;
     fi

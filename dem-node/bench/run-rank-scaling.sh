@@ -44,9 +44,10 @@
 #             loaded machine docs/scaling.md's table used 0.012)
 #   CACHE [${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench]  (beds, outside git)
 #   OUT [dem-node/bench/results]  (git-ignored: rank-scaling-STAMP.csv, work-ranks-STAMP/)
-#   MPI_ARGS [--oversubscribe --bind-to none --mca mpi_yield_when_idle 1
-#             --mca btl_vader_single_copy_mechanism none]  (on a quiet machine with a core
-#             per rank, try --bind-to core without yielding)
+#   MPI_ARGS [--oversubscribe --bind-to none --mca mpi_yield_when_idle 0
+#             --mca btl_vader_single_copy_mechanism none]  (dem-node's ranks wait by
+#             sleeping: docs/parallel-dem.md, "Waiting ranks"; on a quiet machine with a
+#             core per rank, try --bind-to core)
 #   BUILD [auto]  (1: cmake --build BUILD_DIR --target dem-node first; auto: when missing)
 set -euo pipefail
 
@@ -74,7 +75,7 @@ CYL_SETTLE_TIME="${CYL_SETTLE_TIME:-0.25}"
 STACK_SETTLE_TIME="${STACK_SETTLE_TIME:-0.05}"
 CACHE="${CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/wurster/vessel-bench}"
 OUT="${OUT:-$here/results}"
-read -r -a mpi_args <<< "${MPI_ARGS:---oversubscribe --bind-to none --mca mpi_yield_when_idle 1 --mca btl_vader_single_copy_mechanism none}"
+read -r -a mpi_args <<< "${MPI_ARGS:---oversubscribe --bind-to none --mca mpi_yield_when_idle 0 --mca btl_vader_single_copy_mechanism none}"
 [[ "$(id -u)" == 0 ]] && mpi_args+=(--allow-run-as-root)
 for r in $RANKS; do
   if (( r > 1 )); then

@@ -280,10 +280,11 @@ std::vector<std::string> mpirun_prefix(const config::Config& cfg) {
       a.emplace_back("--oversubscribe");
     }
     // On one host the ranks share the cores with the coupler and the gas solver: a rank
-    // waiting for another yields its core instead of spinning on it (on 2 busy cores a
-    // spinning rank held up the one it waited for), and messages between the ranks go
-    // through shared memory without cross-process copies (CMA), which containers forbid.
-    mca("mpi_yield_when_idle", "1");
+    // waiting for another sleeps between tests (dem-node's MpiCommunicator; Open MPI's
+    // yield when idle would call sched_yield in each test, which a loaded scheduler answers
+    // with milliseconds), and messages between the ranks go through shared memory without
+    // cross-process copies (CMA), which containers forbid.
+    mca("mpi_yield_when_idle", "0");
     mca("btl_vader_single_copy_mechanism", "none");
   }
   return a;

@@ -87,12 +87,14 @@ def tmpdir(prefix):
     return d
 
 
-def mpirun_prefix(ranks):
+def mpirun_prefix(ranks, yield_when_idle=True):
     """The mpirun command line that starts `ranks` ranks of a program on this host, as the
-    rank tests run them: oversubscribed ranks yield while they wait; no single-copy (CMA)
-    transfers, which containers often forbid (ptrace rules); as root, allowed."""
+    rank tests run them: oversubscribed ranks yield while they wait (yield_when_idle=False
+    for dem-node, whose ranks sleep while they wait, as the launcher starts them); no
+    single-copy (CMA) transfers, which containers often forbid (ptrace rules); as root,
+    allowed."""
     pre = [shutil.which("mpirun"), "-np", str(ranks), "--oversubscribe", "--bind-to", "none",
-           "--mca", "mpi_yield_when_idle", "1",
+           "--mca", "mpi_yield_when_idle", "1" if yield_when_idle else "0",
            "--mca", "btl_vader_single_copy_mechanism", "none"]
     if os.geteuid() == 0:
         pre.append("--allow-run-as-root")

@@ -37,7 +37,8 @@ def run(name, ranks, *sets):
     for s in sets:
         cmd += ["--set", s]
     if ranks:
-        cmd = h.mpirun_prefix(ranks) + cmd  # harness.py: how the rank tests start ranks
+        # harness.py: how the rank tests start ranks (dem-node: sleeping, not yielding)
+        cmd = h.mpirun_prefix(ranks, yield_when_idle=False) + cmd
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     print(f"--- {name}:", p.stdout[-1200:], p.stderr[-1200:])
     h.check(p.returncode == 0, f"{name}: dem-node exited 0 (got {p.returncode})")

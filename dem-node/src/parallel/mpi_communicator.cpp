@@ -1,8 +1,11 @@
 // The MPI side of the Communicator (communicator.hpp): the only file of dem-node that
 // includes mpi.h.
 #include <mpi.h>
+#include <sys/prctl.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <ctime>
 #include <stdexcept>
 #include <string>
 
@@ -21,6 +24,33 @@ void check(int rc, const char* what) {
   }
 }
 
+/// Waits for a nonblocking collective of this rank: MPI_Test (which progresses it) for up to
+/// kSpin, then between tests a sleep of kNap. A rank that waits so gives its core to the rank
+/// it waits for (ranks oversubscribe the cores of one host, with the coupler and the gas
+/// solver beside them) and wakes on time. Open MPI's own wait spins, or with
+/// mpi_yield_when_idle calls sched_yield in the loop, which a loaded Linux scheduler (EEVDF,
+/// 6.6 and later) answers by putting the yielding rank back behind every other task: on the
+/// 2-core machine at load 8-12 a 2-rank Alltoallv of a few bytes took 3-7 ms a call with
+/// yield, 0.8 us or 1.4 ms spinning (whether both ranks had a core or not), 0.04-0.2 ms
+/// with this wait (docs/parallel-dem.md, "Waiting ranks"). Hence dem-node's ranks run
+/// with mpi_yield_when_idle 0 (the launcher sets it): MPI_Test would yield too.
+void wait_for(MPI_Request& request, const char* what) {
+  using Clock = std::chrono::steady_clock;
+  constexpr auto kSpin = std::chrono::microseconds(20);
+  constexpr timespec kNap{0, 20'000};
+  int done = 0;
+  const Clock::time_point t0 = Clock::now();
+  while (true) {
+    check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), what);
+    if (done != 0) {
+      return;
+    }
+    if (Clock::now() - t0 > kSpin) {
+      nanosleep(&kNap, nullptr);
+    }
+  }
+}
+
 class MpiCommunicator final : public Communicator {
  public:
   MpiCommunicator() {
@@ -33,6 +63,9 @@ class MpiCommunicator final : public Communicator {
     }
     // Errors come back as codes (check() turns them into exceptions with the text).
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+    // The waiting thread's sleeps (wait_for) end within a microsecond of their time, not
+    // Linux's default 50 us later (timer slack is per thread: the one that calls MPI).
+    prctl(PR_SET_TIMERSLACK, 1UL);
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
@@ -57,8 +90,10 @@ class MpiCommunicator final : public Communicator {
     for (std::size_t r = 0; r < p; ++r) {
       scount[r] = to_int(send[r].size());
     }
-    check(MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD),
-          "MPI_Alltoall");
+    MPI_Request req = MPI_REQUEST_NULL;
+    check(MPI_Ialltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD, &req),
+          "MPI_Ialltoall");
+    wait_for(req, "MPI_Ialltoall");
     count(sizeof(int) * (p - 1), p - 1);
     std::vector<std::size_t> recv_bytes(p);
     for (std::size_t r = 0; r < p; ++r) {
@@ -90,9 +125,11 @@ class MpiCommunicator final : public Communicator {
     Bytes rbuf(total);
     // A sender's count that differs from the receiver's is MPI_ERR_TRUNCATE (or a short
     // message, caught by the caller's check of the content).
-    check(MPI_Alltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(),
-                        rcount.data(), rdispl.data(), MPI_BYTE, MPI_COMM_WORLD),
-          "MPI_Alltoallv");
+    MPI_Request req = MPI_REQUEST_NULL;
+    check(MPI_Ialltoallv(sbuf.data(), scount.data(), sdispl.data(), MPI_BYTE, rbuf.data(),
+                         rcount.data(), rdispl.data(), MPI_BYTE, MPI_COMM_WORLD, &req),
+          "MPI_Ialltoallv");
+    wait_for(req, "MPI_Ialltoallv");
     count(to_others, p - 1);
     std::vector<Bytes> out(p);
     for (std::size_t r = 0; r < p; ++r) {
@@ -106,16 +143,20 @@ class MpiCommunicator final : public Communicator {
     const auto p = static_cast<std::size_t>(size_);
     int n = to_int(mine.size());
     std::vector<int> counts(p), displ(p);
-    check(MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Gather");
+    MPI_Request req = MPI_REQUEST_NULL;
+    check(MPI_Igather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD, &req),
+          "MPI_Igather");
+    wait_for(req, "MPI_Igather");
     std::size_t total = 0;
     for (std::size_t r = 0; r < p; ++r) {
       displ[r] = to_int(total);
       total += static_cast<std::size_t>(counts[r]);
     }
     Bytes all(rank_ == 0 ? total : 0);
-    check(MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displ.data(), MPI_BYTE,
-                      0, MPI_COMM_WORLD),
-          "MPI_Gatherv");
+    check(MPI_Igatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displ.data(), MPI_BYTE,
+                       0, MPI_COMM_WORLD, &req),
+          "MPI_Igatherv");
+    wait_for(req, "MPI_Igatherv");
     // Counted as one collective: the size and the bytes of a rank other than 0.
     count(rank_ == 0 ? 0 : sizeof(int) + mine.size(), rank_ == 0 ? 0 : 2);
     std::vector<Bytes> out;
@@ -140,8 +181,11 @@ class MpiCommunicator final : public Communicator {
     return static_cast<int>(n);
   }
   void reduce(std::span<double> v, MPI_Op op) {
-    check(MPI_Allreduce(MPI_IN_PLACE, v.data(), to_int(v.size()), MPI_DOUBLE, op, MPI_COMM_WORLD),
-          "MPI_Allreduce");
+    MPI_Request req = MPI_REQUEST_NULL;
+    check(MPI_Iallreduce(MPI_IN_PLACE, v.data(), to_int(v.size()), MPI_DOUBLE, op, MPI_COMM_WORLD,
+                         &req),
+          "MPI_Iallreduce");
+    wait_for(req, "MPI_Iallreduce");
     count(sizeof(double) * v.size(), 1);
   }
   int rank_ = 0, size_ = 1;

@@ -30,6 +30,10 @@ cases=(
   "tube_spray_wet|$ti/tube-spray.yaml|run.end_time=0.03 drying.film.initial_liquid=0.02 drying.film.polymer_density=1100 drying.coating.size_threshold=1.7e-3"
   "tube_lumped|$out/configs/lumped-tube-spray.yaml|run.end_time=0.03"
   "quickstart_lumped|$out/configs/lumped-default.yaml|run.end_time=0.01"
+  # The DEM on 2 MPI ranks (mpirun; docs/parallel-dem.md): a bubbling bed with migration
+  # and ghosts, and one pellet (a neighbour build every few steps).
+  "fluidized_ranks2|$ti/fluidized-bed.yaml|run.end_time=0.02 dem.ranks=2"
+  "terminal_ranks2|$here/../configs/terminal-velocity.yaml|run.end_time=0.1 dem.ranks=2"
 )
 want=("$@")
 mkdir -p "$out/configs"

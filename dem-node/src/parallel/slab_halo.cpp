@@ -76,11 +76,16 @@ Bytes pack(const Parcel& p) {
   return out;
 }
 
-void unpack_into(const Bytes& in, Parcel& p) {
-  std::size_t at = 0;
+/// Appends the parcel that starts at `at` in `in` to `p`; `at` then points past it.
+void unpack_into(const Bytes& in, std::size_t& at, Parcel& p) {
   take(in, at, p.particles);
   take(in, at, p.pairs);
   take(in, at, p.walls);
+}
+
+void unpack_into(const Bytes& in, Parcel& p) {
+  std::size_t at = 0;
+  unpack_into(in, at, p);
 }
 
 void copy3(const Eigen::Vector3d& a, double* out) {
@@ -129,11 +134,16 @@ WallRecord wall_record(const WallSpring& s) {
   return r;
 }
 
-/// One buffer per rank (none to itself).
-std::vector<Bytes> pack_all(const std::vector<Parcel>& parcels, std::size_t me) {
-  std::vector<Bytes> send(parcels.size());
-  for (std::size_t r = 0; r < parcels.size(); ++r) {
-    send[r] = r == me ? Bytes{} : pack(parcels[r]);
+/// One buffer per rank (none to itself): the particles it will own, then its new ghosts.
+std::vector<Bytes> pack_all(const std::vector<Parcel>& owned, const std::vector<Parcel>& ghosts,
+                            std::size_t me) {
+  std::vector<Bytes> send(owned.size());
+  for (std::size_t r = 0; r < owned.size(); ++r) {
+    if (r != me) {
+      send[r] = pack(owned[r]);
+      const Bytes g = pack(ghosts[r]);
+      send[r].insert(send[r].end(), g.begin(), g.end());
+    }
   }
   return send;
 }
@@ -232,10 +242,6 @@ void restore_external(DemSolver& solver, const std::vector<std::uint64_t>& ids,
   solver.set_external_forces(ids, fe, fe_end);
 }
 
-std::uint32_t local_index(const std::vector<std::uint64_t>& ids, std::uint64_t id) {
-  return static_cast<std::uint32_t>(std::lower_bound(ids.begin(), ids.end(), id) - ids.begin());
-}
-
 /// CPU seconds of the calling thread (the one that advances; the halo runs on it).
 double thread_cpu_seconds() {
   timespec t{};
@@ -303,8 +309,13 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
       }
     }
   }
-  comm_.min(lo);
-  comm_.max(hi);
+  // One reduction for both ends of the box: the maximum of -lo is -(the minimum of lo).
+  double box[6] = {-lo[0], -lo[1], -lo[2], hi[0], hi[1], hi[2]};
+  comm_.max(box);
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = -box[a];
+    hi[a] = box[3 + a];
+  }
   axis_ = 0;
   for (int a = 1; a < 3; ++a) {
     if (hi[a] - lo[a] > hi[axis_] - lo[axis_]) {
@@ -313,19 +324,17 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
   }
   constexpr std::size_t kBins = 4096;
   const double l = lo[axis_], width = (hi[axis_] - l) / static_cast<double>(kBins);
-  std::vector<double> hist(kBins, 0.0);
-  double total = 0.0;
+  // The bins and, last, the particle count: one reduction (counts, exact in any order).
+  std::vector<double> hist(kBins + 1, 0.0);
   for (std::size_t i = 0; i < st.id.size(); ++i) {
     if ((ghost.empty() || ghost[i] == 0) && width > 0.0) {
       const double b = std::floor((st.position[i][axis_] - l) / width);
       hist[static_cast<std::size_t>(std::clamp(b, 0.0, static_cast<double>(kBins - 1)))] += 1.0;
-      total += 1.0;
+      hist[kBins] += 1.0;
     }
   }
   comm_.sum(hist);
-  std::vector<double> sums{total};
-  comm_.sum(sums);
-  total = sums[0];
+  const double total = hist[kBins];
   // Cut r at the first bin edge with at least r/P of the particles below it.
   const auto p = static_cast<std::size_t>(comm_.size());
   double below = 0.0;
@@ -339,30 +348,31 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
   }
 }
 
-void SlabHalo::redistribute(DemSolver& solver) {
-  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
-  const DemState st = solver.state();
-  const std::vector<char> old_ghost = solver.ghosts();
-  // External forces (and end values) to carry: a coupled run's (carry_external).
+double SlabHalo::gap(double c, std::size_t s) const {
+  return c < cuts_[s] ? cuts_[s] - c : c >= cuts_[s + 1] ? c - cuts_[s + 1] : 0.0;
+}
+
+struct SlabHalo::Deal {
+  std::vector<Parcel> owned, ghosts;  // by destination rank (this rank's own included)
+};
+
+void SlabHalo::deal(const DemSolver& solver, const DemState& st, const std::vector<char>& old_ghost,
+                    Deal& out) {
+  // Every spring this rank holds (the pairs with a particle it owns): all springs of each
+  // particle it owns, for the one pair pass that computed them here.
+  const std::vector<PairRecord> pool = pair_records(st.pairs);
+  const auto by_id = index_by_id(pool);
   const bool external = !solver.external_forces().empty();
-  const bool external_end = !solver.external_forces_end().empty();
-  balance(st, old_ghost);
   const auto p = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());
-  // Every spring this rank holds (the pairs with a particle it owns).
-  std::vector<PairRecord> pool = pair_records(st.pairs);
-  auto by_id = index_by_id(pool);
-  // Migration: each owned particle to the rank of its slab, with its springs.
-  std::vector<Parcel> out(p);
-  Parcel kept;
   std::size_t w = 0;  // st.walls is in storage (id) order
   for (std::size_t i = 0; i < st.id.size(); ++i) {
-    const bool is_ghost = !old_ghost.empty() && old_ghost[i] != 0;
-    if (is_ghost) {
+    if (!old_ghost.empty() && old_ghost[i] != 0) {
       continue;
     }
-    const auto dest = static_cast<std::size_t>(owner(st.position[i][axis_]));
-    Parcel& to = dest == me ? kept : out[dest];
+    const double c = st.position[i][axis_];
+    const auto dest = static_cast<std::size_t>(owner(c));
+    Parcel& to = out.owned[dest];
     to.particles.push_back(record(st, i));
     if (external) {
       carry_external(solver, i, to.particles.back());
@@ -383,81 +393,100 @@ void SlabHalo::redistribute(DemSolver& solver) {
     for (; w < st.walls.size() && st.walls[w].id == st.id[i]; ++w) {
       to.walls.push_back(wall_record(st.walls[w]));
     }
-  }
-  {
-    const std::vector<Bytes> got = comm_.exchange(pack_all(out, me));
-    Parcel in;
-    for (std::size_t r = 0; r < p; ++r) {
-      if (r != me) {
-        unpack_into(got[r], in);
+    // A ghost on every other rank whose slab is within the cutoff, sent by this rank (the
+    // particle's owner until now) with its springs; one this rank keeps as a ghost has
+    // them here already.
+    for (std::size_t s = 0; s < p; ++s) {
+      if (s == dest || gap(c, s) > cutoff_) {
+        continue;
+      }
+      Parcel& g = out.ghosts[s];
+      g.particles.push_back(to.particles.back());
+      if (s != me) {
+        const std::size_t before = g.pairs.size();
+        springs_of(st.id[i], pool, by_id, g.pairs);
+        stats_.springs_carried += g.pairs.size() - before;
+        ++stats_.ghosts_sent;
       }
     }
+  }
+}
+
+void SlabHalo::redistribute(DemSolver& solver) {
+  // One exchange: each particle goes from its owner until now to its new owner (migration,
+  // with its springs) and as a ghost to every other rank whose slab is within the cutoff.
+  const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
+  const DemState st = solver.state();
+  const std::vector<char> old_ghost = solver.ghosts();
+  balance(st, old_ghost);
+  const auto p = static_cast<std::size_t>(comm_.size());
+  const auto me = static_cast<std::size_t>(comm_.rank());
+  Deal d{std::vector<Parcel>(p), std::vector<Parcel>(p)};
+  deal(solver, st, old_ghost, d);
+  Parcel& kept = d.owned[me];
+  std::vector<PairRecord> pool = pair_records(st.pairs);
+  std::vector<std::pair<ParticleRecord, char>> all;
+  {
+    const std::vector<Bytes> got = comm_.exchange(pack_all(d.owned, d.ghosts, me));
+    Parcel in, in_ghosts;
+    for (std::size_t r = 0; r < p; ++r) {
+      if (r != me) {
+        std::size_t at = 0;
+        unpack_into(got[r], at, in);
+        unpack_into(got[r], at, in_ghosts);
+      }
+    }
+    // Walls: this rank's kept particles' (id order), then the migrants' by source rank.
     kept.particles.insert(kept.particles.end(), in.particles.begin(), in.particles.end());
     kept.walls.insert(kept.walls.end(), in.walls.begin(), in.walls.end());
     pool.insert(pool.end(), in.pairs.begin(), in.pairs.end());
-  }
-  by_id = index_by_id(pool);
-  // Ghosts: every owned particle within the cutoff of another rank's slab goes there.
-  std::vector<Parcel> ghosts(p);
-  std::vector<std::vector<std::uint64_t>> sent_ids(p);
-  for (const ParticleRecord& r : kept.particles) {
-    const double c = r.x[axis_];
-    for (std::size_t s = 0; s < p; ++s) {
-      if (s == me) {
-        continue;
-      }
-      const double gap = c < cuts_[s] ? cuts_[s] - c : c >= cuts_[s + 1] ? c - cuts_[s + 1] : 0.0;
-      if (gap <= cutoff_) {
-        ghosts[s].particles.push_back(r);
-        const std::size_t before = ghosts[s].pairs.size();
-        springs_of(r.id, pool, by_id, ghosts[s].pairs);
-        stats_.springs_carried += ghosts[s].pairs.size() - before;
-        sent_ids[s].push_back(r.id);
+    pool.insert(pool.end(), in_ghosts.pairs.begin(), in_ghosts.pairs.end());
+    for (const ParticleRecord& r : kept.particles) {
+      all.emplace_back(r, 0);
+    }
+    for (const auto* g : {&d.ghosts[me].particles, &in_ghosts.particles}) {
+      for (const ParticleRecord& r : *g) {
+        all.emplace_back(r, 1);
       }
     }
   }
-  std::vector<std::vector<std::uint64_t>> got_ids(p);
-  std::vector<std::pair<ParticleRecord, char>> all;
-  for (const ParticleRecord& r : kept.particles) {
-    all.emplace_back(r, 0);
-  }
-  {
-    for (const Parcel& g : ghosts) {
-      stats_.ghosts_sent += g.particles.size();
-    }
-    const std::vector<Bytes> got = comm_.exchange(pack_all(ghosts, me));
-    for (std::size_t r = 0; r < p; ++r) {
-      if (r == me) {
-        continue;
-      }
-      Parcel in;
-      unpack_into(got[r], in);
-      for (const ParticleRecord& g : in.particles) {
-        all.emplace_back(g, 1);
-        got_ids[r].push_back(g.id);
-      }
-      pool.insert(pool.end(), in.pairs.begin(), in.pairs.end());
-    }
-  }
+  // External forces (and end values) to carry: a coupled run's (carry_external); adopt
+  // clears them.
+  const bool external = !solver.external_forces().empty();
+  const bool external_end = !solver.external_forces_end().empty();
   std::vector<char> ghost;
   const DemState local = local_state(st, all, pool, kept.walls, ghost);
+  index_ghosts(local, ghost);
   solver.adopt(local, std::move(ghost));
   if (external) {
     restore_external(solver, local.id, all, external_end);
   }
-  for (std::size_t r = 0; r < p; ++r) {
-    send_idx_[r].clear();
-    recv_idx_[r].clear();
-    for (const std::uint64_t id : sent_ids[r]) {
-      send_idx_[r].push_back(local_index(local.id, id));
-    }
-    for (const std::uint64_t id : got_ids[r]) {
-      recv_idx_[r].push_back(local_index(local.id, id));
-    }
-  }
   ++stats_.redistributions;
   stats_.owned = kept.particles.size();
   stats_.ghosts = local.id.size() - kept.particles.size();
+}
+
+void SlabHalo::index_ghosts(const DemState& local, const std::vector<char>& ghost) {
+  // Who sends whom which ghost's motion at each refresh, in increasing id on both sides: the
+  // owner every ghost of another rank's slab, the receiver its ghosts by their owner.
+  const auto p = static_cast<std::size_t>(comm_.size());
+  const auto me = static_cast<std::size_t>(comm_.rank());
+  for (std::size_t r = 0; r < p; ++r) {
+    send_idx_[r].clear();
+    recv_idx_[r].clear();
+  }
+  for (std::size_t i = 0; i < local.id.size(); ++i) {
+    const double c = local.position[i][axis_];
+    if (ghost[i] != 0) {
+      recv_idx_[static_cast<std::size_t>(owner(c))].push_back(static_cast<std::uint32_t>(i));
+      continue;
+    }
+    for (std::size_t s = 0; s < p; ++s) {
+      if (s != me && gap(c, s) <= cutoff_) {
+        send_idx_[s].push_back(static_cast<std::uint32_t>(i));
+      }
+    }
+  }
 }
 
 bool SlabHalo::refresh(DemSolver& solver, bool moved) {

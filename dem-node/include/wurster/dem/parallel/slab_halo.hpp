@@ -5,6 +5,7 @@
 // springs (migration), and each rank gets as ghosts every particle of another rank within
 // the cutoff of its slab. Between builds the ghosts follow their owners (refresh).
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -51,15 +52,24 @@ class SlabHalo final : public Halo {
   [[nodiscard]] const std::vector<double>& cuts() const { return cuts_; }
 
  private:
+  struct Deal;  // what goes where at a build (slab_halo.cpp)
   void balance(const DemState& st, const std::vector<char>& ghost);
   [[nodiscard]] int owner(double coordinate) const;
+  /// The distance along the axis from `coordinate` to rank s's slab (0 inside it).
+  [[nodiscard]] double gap(double coordinate, std::size_t s) const;
+  /// Each particle this rank owns to its new owner, and as a ghost to the other ranks
+  /// within the cutoff of it, with the springs that go along.
+  void deal(const DemSolver& solver, const DemState& st, const std::vector<char>& old_ghost,
+            Deal& out);
+  /// send_idx_ and recv_idx_ of the new local state.
+  void index_ghosts(const DemState& local, const std::vector<char>& ghost);
 
   Communicator& comm_;
   double cutoff_;
   int axis_ = 0;
   std::vector<double> cuts_;
-  // Refresh: per rank, the local indices of the particles sent to it as ghosts (in the
-  // order sent) and of the ghosts received from it (in the order received).
+  // Refresh: per rank, the local indices of the particles sent to it as ghosts and of the
+  // ghosts received from it, both in increasing id (local order).
   std::vector<std::vector<std::uint32_t>> send_idx_, recv_idx_;
   HaloStats stats_;
 };

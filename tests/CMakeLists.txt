@@ -50,11 +50,13 @@ wurster_py_test(integration.umf_ramp TIMEOUT 900 ARGS ${_it}/test_umf_ramp.py)
 # The same coupled verification through the LIGGGHTS DEM backend (docs/dem-backends.md):
 # terminal velocity and packed bed vs Ergun within their own tolerances; skipped (77) when
 # the build has no LIGGGHTS (dem-node/CMakeLists.txt: libliggghts-dev not found).
-foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py)
+# The fluidized bed and U_mf with the CI's own end time, tolerance and ramp (the scripts'
+# defaults), the backend as the last argument.
+foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py
+        fluidized_bed_weight:test_fluidized_bed.py:0.3:0.15 umf_ramp:test_umf_ramp.py:0.3:0.2:0.5)
   string(REPLACE ":" ";" _t ${_t})
-  list(GET _t 0 _name)
-  list(GET _t 1 _script)
-  wurster_py_test(integration.${_name}.liggghts TIMEOUT 300 ARGS ${_it}/${_script} liggghts)
+  list(POP_FRONT _t _name _script)
+  wurster_py_test(integration.${_name}.liggghts TIMEOUT 900 ARGS ${_it}/${_script} ${_t} liggghts)
   set_tests_properties(integration.${_name}.liggghts PROPERTIES SKIP_RETURN_CODE 77
     ENVIRONMENT "${_env};WURSTER_HAVE_LIGGGHTS=${WURSTER_HAVE_LIGGGHTS}")
 endforeach()
@@ -94,14 +96,19 @@ set_tests_properties(integration.dem_ranks PROPERTIES SKIP_RETURN_CODE 77)
 # particles with the coupler) bitwise equal to one dem-node process (docs/parallel-dem.md).
 wurster_py_test(integration.coupled_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_ranks.py 2)
 set_tests_properties(integration.coupled_ranks PROPERTIES SKIP_RETURN_CODE 77)
-# Coupled verification with the DEM on 2 ranks (WURSTER_DEM_RANKS, harness.py), within the
-# single-rank tests' own tolerances. Only the packed bed is short enough for the suite with
-# ranks (50 DEM steps a run); terminal velocity, the fluidized bed and U_mf take 30,000 to
-# 100,000 DEM steps, each a collective of the ranks: bench/run-coupled-verification.sh
-# runs them with RANKS=2.
-wurster_py_test(integration.packed_bed_ergun.ranks2 TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
-set_tests_properties(integration.packed_bed_ergun.ranks2 PROPERTIES SKIP_RETURN_CODE 77
-  ENVIRONMENT "${_env};WURSTER_DEM_RANKS=2")
+# Coupled verification with the DEM on 2 ranks (WURSTER_DEM_RANKS, harness.py), the same
+# scripts and tolerances as the single-rank tests; skipped (77) without mpirun. Terminal
+# velocity, the fluidized bed and U_mf take 30,000 to 900,000 DEM steps, each ending in a
+# collective of the ranks: they fit because a waiting rank sleeps instead of yielding
+# (docs/parallel-dem.md, "Waiting ranks") and a neighbour build is one exchange.
+foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py
+        fluidized_bed_weight:test_fluidized_bed.py umf_ramp:test_umf_ramp.py)
+  string(REPLACE ":" ";" _t ${_t})
+  list(POP_FRONT _t _name _script)
+  wurster_py_test(integration.${_name}.ranks2 TIMEOUT 900 ARGS ${_it}/${_script})
+  set_tests_properties(integration.${_name}.ranks2 PROPERTIES SKIP_RETURN_CODE 77
+    ENVIRONMENT "${_env};WURSTER_DEM_RANKS=2")
+endforeach()
 
 # A standalone DEM restarted on another rank count (2->1, 1->2, 2->4, 4->2) continues
 # bitwise as the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.

@@ -80,7 +80,7 @@ def step_time(n_rank, g, p, c, kappa, net, neighbours, builds_per_step):
     compute = c * n_rank * (1 + kappa * g)
     msgs = (p - 1) if neighbours is None else min(p - 1, neighbours)
     refresh = msgs * alpha + (ROW * g * n_rank + FLAG * msgs) / beta + SIGMA_REFRESH * g * n_rank
-    build = (4 * msgs + 4 * math.ceil(math.log2(max(p, 2)))) * alpha + \
+    build = (2 * msgs + 2 * math.ceil(math.log2(max(p, 2)))) * alpha + \
         (REC * g * n_rank + HIST * math.log2(max(p, 2))) / beta + \
         SIGMA_BUILD * n_rank * (1 + g)
     return compute + (refresh + builds_per_step * build if p > 1 else 0.0)

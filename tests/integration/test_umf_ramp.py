@@ -41,8 +41,9 @@ of Wen-Yu but +2.5 % of Ergun for that packing (2.65 mm: +19.2 %); the bench ram
 bed has, and the 15 % of the issue holds for the beds Wen-Yu describes. (Earlier builds:
 the arithmetic drag weighting on the faces, cfd.fv.drag_face_weighting = arithmetic, gave
 +39 % for the MCC bed; 3.5 mm cells in z +22 %, a 42 mm duct +21 %, a 32 mm deep bed +20 %.)
-Usage: test_umf_ramp.py [UP HOLD DOWN] (s; default the short CI ramp 0.3 0.2 0.5;
-bench/run-coupled-verification.sh runs 1.0 0.5 2.0). UMF_ONLY=1.75 (default), 2.65 or all;
+Usage: test_umf_ramp.py [UP HOLD DOWN [DEM_BACKEND]] (s; default the short CI ramp 0.3 0.2 0.5;
+bench/run-coupled-verification.sh runs 1.0 0.5 2.0; DEM_BACKEND a dem.backend name,
+liggghts: through LIGGGHTS). UMF_ONLY=1.75 (default), 2.65 or all;
 UMF_SET="key=value;..." adds --set options."""
 import math
 import os
@@ -54,6 +55,7 @@ import numpy as np
 import harness as h
 
 up, hold, down = (float(a) for a in sys.argv[1:4]) if len(sys.argv) >= 4 else (0.3, 0.2, 0.5)
+backend = h.dem_backend(*sys.argv[4:5])
 cfg = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs", "umf-ramp.yaml")
 mu, rho, rho_p, g = 1.813e-5, 1.2041, 1500.0, 9.81
 height, hz = 0.14, 0.007
@@ -101,7 +103,7 @@ for d, (n, u_top, side) in cases.items():
                     f"cfd.fv.inlet_1.flow_rate={u_top * area * 3600}",
                     f"cfd.fv.ramp.up_time={up}", f"cfd.fv.ramp.hold_time={hold}",
                     f"cfd.fv.ramp.down_time={down}", f"run.end_time={up + hold + down}",
-                    *[x for x in os.environ.get("UMF_SET", "").split(";") if x])
+                    *[x for x in os.environ.get("UMF_SET", "").split(";") if x], *backend)
     log, _ = p.communicate(timeout=3600)
     print(log[-1500:])
     h.check(p.returncode == 0, f"{label}: run exited 0")

@@ -232,6 +232,66 @@ TEST(SlabHalo, RanksGiveBitwiseTheOneSolverResult) {
   }
 }
 
+namespace {
+
+/// The external force (and its end value) of a lone pellet, set on every rank for the
+/// particles it owns (as the coupler does each coupling step: a rank that owns nothing gets
+/// none), then one advance.
+void push_and_advance(DemSolver& dem) {
+  std::vector<std::uint64_t> ids;
+  std::vector<double> f, f_end;
+  for (std::size_t i = 0; i < dem.size(); ++i) {
+    if (dem.ghosts().empty() || dem.ghosts()[i] == 0) {
+      ids.push_back(dem.ids()[i]);
+      f.insert(f.end(), {1e-5, 0.0, 6e-5});
+      f_end.insert(f_end.end(), {2e-5, 0.0, 7e-5});
+    }
+  }
+  dem.set_external_forces(ids, f, f_end);
+  dem.advance(kDt, kSteps);
+}
+
+void lone_pellet(DemSolver& dem) {
+  dem.add_particle(1, Vector3d(0.0, 0.0, 5e-3), Vector3d(0.1, 0.0, -0.2), 1.75e-3, 1500);
+}
+
+}  // namespace
+
+// One pellet under an external force: dealt to rank 1 (id 1), it goes at the first build to
+// rank 0 (a lone point has nothing to divide: rank 0 keeps all), which owned nothing and so
+// held no external forces; the force and its end value go with the pellet, and the
+// trajectory is bitwise one solver's (a lost force of one coupling step was 1.6e-5 m/s of
+// buoyancy in the coupled terminal-velocity case).
+TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
+  DemSolver one(box_settings());
+  lone_pellet(one);
+  for (int a = 0; a < 3; ++a) {
+    push_and_advance(one);
+  }
+  Group g(2);
+  std::vector<DemState> got(2);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < 2; ++r) {
+    threads.emplace_back([&, r] {
+      ThreadCommunicator comm(g, r);
+      DemSolver dem(box_settings());
+      lone_pellet(dem);
+      par::SlabHalo halo(comm, par::ghost_cutoff(dem));
+      par::decompose(dem, halo, comm);
+      for (int a = 0; a < 3; ++a) {
+        push_and_advance(dem);
+      }
+      got[static_cast<std::size_t>(r)] = par::gather_state(dem, comm);
+    });
+  }
+  for (auto& t : threads) {
+    t.join();
+  }
+  ASSERT_EQ(got[0].id, one.state().id);
+  EXPECT_EQ(got[0].position[0], one.positions()[0]);
+  EXPECT_EQ(got[0].velocity[0], one.state().velocity[0]);
+}
+
 TEST(SlabHalo, OneRankChangesNothing) {
   par::SerialCommunicator comm;
   DemSolver dem(box_settings());

@@ -4,10 +4,12 @@
 #include <sys/prctl.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "wurster/dem/parallel/communicator.hpp"
 
@@ -34,14 +36,16 @@ void check(int rc, const char* what) {
 /// yield, 0.8 us or 1.4 ms spinning (whether both ranks had a core or not), 0.04-0.2 ms
 /// with this wait (docs/parallel-dem.md, "Waiting ranks"). Hence dem-node's ranks run
 /// with mpi_yield_when_idle 0 (the launcher sets it): MPI_Test would yield too.
-void wait_for(MPI_Request& request, const char* what) {
+void wait_for_all(std::vector<MPI_Request>& requests, const char* what) {
   using Clock = std::chrono::steady_clock;
   constexpr auto kSpin = std::chrono::microseconds(20);
   constexpr timespec kNap{0, 20'000};
   int done = 0;
   const Clock::time_point t0 = Clock::now();
   while (true) {
-    check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), what);
+    check(
+        MPI_Testall(static_cast<int>(requests.size()), requests.data(), &done, MPI_STATUSES_IGNORE),
+        what);
     if (done != 0) {
       return;
     }
@@ -50,6 +54,15 @@ void wait_for(MPI_Request& request, const char* what) {
     }
   }
 }
+
+void wait_for(MPI_Request& request, const char* what) {
+  std::vector<MPI_Request> one{request};
+  wait_for_all(one, what);
+  request = one[0];
+}
+
+/// The tag of exchange()'s point-to-point messages (nothing else sends any).
+constexpr int kExchangeTag = 7;
 
 class MpiCommunicator final : public Communicator {
  public:
@@ -95,11 +108,36 @@ class MpiCommunicator final : public Communicator {
           "MPI_Ialltoall");
     wait_for(req, "MPI_Ialltoall");
     count(sizeof(int) * (p - 1), p - 1);
-    std::vector<std::size_t> recv_bytes(p);
+    // Then the bytes, point to point and only where there are any: ranks with nothing
+    // for each other (a build that moves nothing across a cut) exchange nothing more.
+    const auto me = static_cast<std::size_t>(rank_);
+    std::vector<Bytes> out(p);
+    std::vector<MPI_Request> reqs;
+    std::uint64_t bytes = 0, messages = 0;
     for (std::size_t r = 0; r < p; ++r) {
-      recv_bytes[r] = static_cast<std::size_t>(rcount[r]);
+      if (r == me) {
+        out[r] = send[r];
+        continue;
+      }
+      out[r].resize(static_cast<std::size_t>(rcount[r]));
+      if (rcount[r] > 0) {
+        reqs.push_back(MPI_REQUEST_NULL);
+        check(MPI_Irecv(out[r].data(), rcount[r], MPI_BYTE, static_cast<int>(r), kExchangeTag,
+                        MPI_COMM_WORLD, &reqs.back()),
+              "MPI_Irecv");
+      }
+      if (scount[r] > 0) {
+        reqs.push_back(MPI_REQUEST_NULL);
+        check(MPI_Isend(send[r].data(), scount[r], MPI_BYTE, static_cast<int>(r), kExchangeTag,
+                        MPI_COMM_WORLD, &reqs.back()),
+              "MPI_Isend");
+        bytes += send[r].size();
+        ++messages;
+      }
     }
-    return exchange_known(send, recv_bytes);
+    wait_for_all(reqs, "exchange");
+    count(bytes, messages);
+    return out;
   }
 
   [[nodiscard]] std::vector<Bytes> exchange_known(

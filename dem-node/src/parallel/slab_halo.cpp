@@ -297,7 +297,7 @@ int SlabHalo::owner(double c) const {
   return static_cast<int>(std::upper_bound(first, last, c) - first);
 }
 
-void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
+void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost, bool (&external)[2]) {
   // The bounding box of all particles, its longest axis, and a histogram of the particles
   // along it (all ranks reduce the same numbers, so all get the same cuts).
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
@@ -310,8 +310,19 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
     }
   }
   // One reduction for both ends of the box: the maximum of -lo is -(the minimum of lo).
-  double box[6] = {-lo[0], -lo[1], -lo[2], hi[0], hi[1], hi[2]};
+  // With them, whether any rank holds external forces (and end values): a rank that owns
+  // nothing has none, but must keep those of the migrants it gets.
+  double box[8] = {-lo[0],
+                   -lo[1],
+                   -lo[2],
+                   hi[0],
+                   hi[1],
+                   hi[2],
+                   external[0] ? 1.0 : 0.0,
+                   external[1] ? 1.0 : 0.0};
   comm_.max(box);
+  external[0] = box[6] > 0.0;
+  external[1] = box[7] > 0.0;
   for (int a = 0; a < 3; ++a) {
     lo[a] = -box[a];
     hi[a] = box[3 + a];
@@ -321,6 +332,14 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
     if (hi[a] - lo[a] > hi[axis_] - lo[axis_]) {
       axis_ = a;
     }
+  }
+  const auto p = static_cast<std::size_t>(comm_.size());
+  if (!(hi[axis_] > lo[axis_])) {
+    // All particles at one point (one particle, or none): nothing to divide. Rank 0 keeps
+    // them and no rank is within reach of another's slab (no ghosts, nothing to refresh);
+    // every rank knows it from the reduced box, so none reduces a histogram.
+    std::fill(cuts_.begin() + 1, cuts_.end(), std::numeric_limits<double>::infinity());
+    return;
   }
   constexpr std::size_t kBins = 4096;
   const double l = lo[axis_], width = (hi[axis_] - l) / static_cast<double>(kBins);
@@ -336,7 +355,6 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost) {
   comm_.sum(hist);
   const double total = hist[kBins];
   // Cut r at the first bin edge with at least r/P of the particles below it.
-  const auto p = static_cast<std::size_t>(comm_.size());
   double below = 0.0;
   std::size_t edge = 0;
   for (std::size_t r = 1; r < p; ++r) {
@@ -418,7 +436,10 @@ void SlabHalo::redistribute(DemSolver& solver) {
   const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
-  balance(st, old_ghost);
+  // External forces (and end values) to carry: a coupled run's (carry_external); adopt
+  // clears them, and they are restored on every rank if any rank has them.
+  bool external[2] = {!solver.external_forces().empty(), !solver.external_forces_end().empty()};
+  balance(st, old_ghost, external);
   const auto p = static_cast<std::size_t>(comm_.size());
   const auto me = static_cast<std::size_t>(comm_.rank());
   Deal d{std::vector<Parcel>(p), std::vector<Parcel>(p)};
@@ -450,16 +471,12 @@ void SlabHalo::redistribute(DemSolver& solver) {
       }
     }
   }
-  // External forces (and end values) to carry: a coupled run's (carry_external); adopt
-  // clears them.
-  const bool external = !solver.external_forces().empty();
-  const bool external_end = !solver.external_forces_end().empty();
   std::vector<char> ghost;
   const DemState local = local_state(st, all, pool, kept.walls, ghost);
   index_ghosts(local, ghost);
   solver.adopt(local, std::move(ghost));
-  if (external) {
-    restore_external(solver, local.id, all, external_end);
+  if (external[0]) {
+    restore_external(solver, local.id, all, external[1]);
   }
   ++stats_.redistributions;
   stats_.owned = kept.particles.size();

@@ -17,8 +17,9 @@ using Bytes = std::vector<std::byte>;
 /// implementation counts it (MpiCommunicator; one rank sends nothing): the payload of every
 /// buffer for another rank, the 4-byte sizes an exchange() or gather() sends first, and the
 /// values a rank contributes to a reduction (once: the library's algorithm forwards them
-/// about log2(P) times). Messages: one per other rank and all-to-all (empty ones too), one
-/// per reduction, two per gather to rank 0 from another rank (size and data).
+/// about log2(P) times). Messages: one per other rank and all-to-all (empty ones too; the
+/// bytes of an exchange(), sent point to point, only to ranks they are for), one per
+/// reduction, two per gather to rank 0 from another rank (size and data).
 struct Traffic {
   std::uint64_t bytes = 0;
   std::uint64_t messages = 0;
@@ -34,7 +35,8 @@ class Communicator {
   [[nodiscard]] virtual int rank() const = 0;
   [[nodiscard]] virtual int size() const = 0;
   /// Every rank gives send[r] (one buffer per rank, size() of them) to rank r and gets
-  /// back what each rank gave it, by source rank.
+  /// back what each rank gave it, by source rank. Two ranks with nothing for each other
+  /// exchange only the sizes.
   [[nodiscard]] virtual std::vector<Bytes> exchange(const std::vector<Bytes>& send) = 0;
   /// The same when each rank knows how many bytes it gets from each (recv_bytes[r]): one
   /// collective instead of two (the halo's refresh every step). A buffer of another size is

@@ -53,7 +53,9 @@ class SlabHalo final : public Halo {
 
  private:
   struct Deal;  // what goes where at a build (slab_halo.cpp)
-  void balance(const DemState& st, const std::vector<char>& ghost);
+  /// The cuts of this build; `external` (this rank holds external forces, and end values)
+  /// comes back as whether any rank does.
+  void balance(const DemState& st, const std::vector<char>& ghost, bool (&external)[2]);
   [[nodiscard]] int owner(double coordinate) const;
   /// The distance along the axis from `coordinate` to rank s's slab (0 inside it).
   [[nodiscard]] double gap(double coordinate, std::size_t s) const;

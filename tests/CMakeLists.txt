@@ -97,10 +97,11 @@ set_tests_properties(integration.dem_ranks PROPERTIES SKIP_RETURN_CODE 77)
 wurster_py_test(integration.coupled_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_ranks.py 2)
 set_tests_properties(integration.coupled_ranks PROPERTIES SKIP_RETURN_CODE 77)
 # Coupled verification with the DEM on 2 ranks (WURSTER_DEM_RANKS, harness.py), the same
-# scripts and tolerances as the single-rank tests; skipped (77) without mpirun. Terminal
-# velocity, the fluidized bed and U_mf take 30,000 to 900,000 DEM steps, each ending in a
-# collective of the ranks: they fit because a waiting rank sleeps instead of yielding
-# (docs/parallel-dem.md, "Waiting ranks") and a neighbour build is one exchange.
+# scripts and tolerances as the single-rank tests; skipped (77) without mpirun. The
+# fluidized bed and U_mf take 30,000 and 100,000 DEM steps, each ending in an exchange of
+# the ranks: they fit because a waiting rank sleeps instead of yielding (docs/parallel-dem.md,
+# "Waiting ranks") and a neighbour build is one exchange; terminal velocity (900,000 steps,
+# one pellet) because ranks with one point to share go solo (no exchange a step).
 foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py
         fluidized_bed_weight:test_fluidized_bed.py umf_ramp:test_umf_ramp.py)
   string(REPLACE ":" ";" _t ${_t})

@@ -261,7 +261,7 @@ void lone_pellet(DemSolver& dem) {
 // rank 0 (a lone point has nothing to divide: rank 0 keeps all), which owned nothing and so
 // held no external forces; the force and its end value go with the pellet, and the
 // trajectory is bitwise one solver's (a lost force of one coupling step was 1.6e-5 m/s of
-// buoyancy in the coupled terminal-velocity case).
+// buoyancy in the coupled terminal-velocity case). From then on the ranks go solo.
 TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
   DemSolver one(box_settings());
   lone_pellet(one);
@@ -270,6 +270,7 @@ TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
   }
   Group g(2);
   std::vector<DemState> got(2);
+  std::vector<std::uint64_t> builds(2);
   std::vector<std::thread> threads;
   for (int r = 0; r < 2; ++r) {
     threads.emplace_back([&, r] {
@@ -282,6 +283,7 @@ TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
         push_and_advance(dem);
       }
       got[static_cast<std::size_t>(r)] = par::gather_state(dem, comm);
+      builds[static_cast<std::size_t>(r)] = halo.stats().redistributions;
     });
   }
   for (auto& t : threads) {
@@ -290,6 +292,11 @@ TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
   ASSERT_EQ(got[0].id, one.state().id);
   EXPECT_EQ(got[0].position[0], one.positions()[0]);
   EXPECT_EQ(got[0].velocity[0], one.state().velocity[0]);
+  // Rank 0 rebuilt at the one solver's steps, alone after the first build (solo); rank 1,
+  // empty since, never again.
+  EXPECT_EQ(got[0].builds, one.state().builds);
+  EXPECT_GT(builds[0], 1u);
+  EXPECT_EQ(builds[1], 1u);
 }
 
 TEST(SlabHalo, OneRankChangesNothing) {

@@ -337,8 +337,10 @@ void SlabHalo::balance(const DemState& st, const std::vector<char>& ghost, bool 
   if (!(hi[axis_] > lo[axis_])) {
     // All particles at one point (one particle, or none): nothing to divide. Rank 0 keeps
     // them and no rank is within reach of another's slab (no ghosts, nothing to refresh);
-    // every rank knows it from the reduced box, so none reduces a histogram.
+    // every rank knows it from the reduced box, so none reduces a histogram, and from now
+    // on the ranks go solo: they exchange nothing at the steps or at the builds.
     std::fill(cuts_.begin() + 1, cuts_.end(), std::numeric_limits<double>::infinity());
+    solo_ = true;
     return;
   }
   constexpr std::size_t kBins = 4096;
@@ -434,6 +436,17 @@ void SlabHalo::redistribute(DemSolver& solver) {
   // One exchange: each particle goes from its owner until now to its new owner (migration,
   // with its springs) and as a ghost to every other rank whose slab is within the cutoff.
   const Metered meter(comm_, stats_.build_traffic, stats_.build_seconds, stats_.build_cpu);
+  if (solo_) {
+    // Rank 0 holds the one point alone (balance): its builds are its own (no insertion
+    // adds a particle during a run, so the point stays one point).
+    for (std::size_t i = 1; i < solver.size(); ++i) {
+      if (solver.positions()[i] != solver.positions()[0]) {
+        throw std::logic_error("DEM halo: particles held alone at one point moved apart");
+      }
+    }
+    ++stats_.redistributions;
+    return;
+  }
   const DemState st = solver.state();
   const std::vector<char> old_ghost = solver.ghosts();
   // External forces (and end values) to carry: a coupled run's (carry_external); adopt
@@ -511,6 +524,12 @@ bool SlabHalo::refresh(DemSolver& solver, bool moved) {
   // position, velocity and angular velocity of each ghost it owns there. Both sides know
   // the sizes from the last build, so it is one collective a step.
   const Metered meter(comm_, stats_.step_traffic, stats_.step_seconds, stats_.step_cpu);
+  if (solo_) {
+    // One rank holds every particle and no rank a ghost: the others never rebuild (they
+    // have nothing to build), so the decision is this rank's alone.
+    ++stats_.refreshes;
+    return moved;
+  }
   constexpr std::size_t kRow = 9 * sizeof(double);
   const auto p = static_cast<std::size_t>(comm_.size());
   std::vector<Bytes> send(p);

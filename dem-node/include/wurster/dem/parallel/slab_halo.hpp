@@ -70,6 +70,9 @@ class SlabHalo final : public Halo {
   double cutoff_;
   int axis_ = 0;
   std::vector<double> cuts_;
+  // Since a build that found every particle at one point (one pellet): rank 0 holds it
+  // alone, and the ranks exchange nothing more (refresh and redistribute stay local).
+  bool solo_ = false;
   // Refresh: per rank, the local indices of the particles sent to it as ghosts and of the
   // ghosts received from it, both in increasing id (local order).
   std::vector<std::vector<std::uint32_t>> send_idx_, recv_idx_;

@@ -272,6 +272,7 @@ TEST(SlabHalo, AMigrantKeepsItsExternalForceOnARankThatHadNone) {
   std::vector<DemState> got(2);
   std::vector<std::uint64_t> builds(2);
   std::vector<std::thread> threads;
+  threads.reserve(2);
   for (int r = 0; r < 2; ++r) {
     threads.emplace_back([&, r] {
       ThreadCommunicator comm(g, r);

@@ -79,6 +79,9 @@ wurster_py_test(integration.sweep_short TIMEOUT 300 ARGS ${_it}/test_sweep_short
 wurster_py_test(integration.cli ARGS ${_it}/test_cli.py)
 # wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
 wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
+# The shipped studies' run.output settings give the frames the analysis needs (0.2 s of the
+# packed bed with base-case's and drag-laws's output keys).
+wurster_py_test(integration.study_output TIMEOUT 300 ARGS ${_it}/test_study_output.py)
 # `wurster geometry export`: the STREA-1 vessel as STL, read back (issue 14).
 wurster_py_test(integration.geometry_export TIMEOUT 60 ARGS ${_it}/test_geometry_export.py)
 wurster_py_test(integration.apt_mirror TIMEOUT 30 ARGS ${_it}/test_apt_mirror.py)
@@ -111,10 +114,30 @@ foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_pac
     ENVIRONMENT "${_env};WURSTER_DEM_RANKS=2")
 endforeach()
 
+# The coupled gas over 2 ranks (`wurster run` with cfd.ranks 2: each rank exchanges the
+# cells of its z-planes with the coupler), with and without dem.ranks 2, and restarted on 2
+# and 1 ranks, against one process (docs/parallel-cfd.md); the packed bed against Ergun with
+# the gas on 2 ranks, and with the DEM and the gas on 2 ranks each (WURSTER_CFD_RANKS,
+# harness.py), within the test's own 2 %. The other coupled verification cases take 30,000
+# to 100,000 DEM steps (bench/run-coupled-verification.sh).
+wurster_py_test(integration.coupled_cfd_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_cfd_ranks.py)
+set_tests_properties(integration.coupled_cfd_ranks PROPERTIES SKIP_RETURN_CODE 77)
+wurster_py_test(integration.packed_bed_ergun.cfdranks2 TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
+set_tests_properties(integration.packed_bed_ergun.cfdranks2 PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2")
+wurster_py_test(integration.packed_bed_ergun.cfdranks2_demranks2 TIMEOUT 300
+  ARGS ${_it}/test_packed_bed.py)
+set_tests_properties(integration.packed_bed_ergun.cfdranks2_demranks2 PROPERTIES
+  SKIP_RETURN_CODE 77 ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2;WURSTER_DEM_RANKS=2")
+
 # A standalone DEM restarted on another rank count (2->1, 1->2, 2->4, 4->2) continues
 # bitwise as the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.
 wurster_py_test(integration.dem_restart_ranks TIMEOUT 600 ARGS ${_it}/test_dem_restart_ranks.py)
 set_tests_properties(integration.dem_restart_ranks PROPERTIES SKIP_RETURN_CODE 77)
+# A coupled run (wurster run --restart) continued on another dem.ranks, 1 -> 2 and 2 -> 1,
+# bitwise the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.
+wurster_py_test(integration.coupled_restart_ranks TIMEOUT 300 ARGS ${_it}/test_coupled_restart_ranks.py)
+set_tests_properties(integration.coupled_restart_ranks PROPERTIES SKIP_RETURN_CODE 77)
 
 # The gas solver with hypre's pressure solve on 1, 2 and 4 MPI ranks against one process
 # (docs/parallel-cfd.md); skipped (77) without mpirun.
@@ -131,6 +154,16 @@ foreach(f ${_invalid})
   wurster_py_test(invalid_config.${stem} ARGS ${_it}/check_invalid_config.py ${f})
 endforeach()
 
+# One test per refused `wurster slurm` (config and options), matching its `# expect:` lines.
+file(GLOB _invalid_slurm CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-slurm/*.yaml)
+foreach(f ${_invalid_slurm})
+  get_filename_component(stem ${f} NAME_WE)
+  wurster_py_test(invalid_slurm.${stem} ARGS ${_it}/check_invalid_slurm.py ${f})
+endforeach()
+# The batch script of `wurster slurm`: its content, and two jobs (the second a restart on
+# another dem.ranks) run here through a stand-in srun (fake-slurm/srun), bitwise an
+# uninterrupted run.
+wurster_py_test(integration.slurm TIMEOUT 300 ARGS ${_it}/test_slurm.py)
 # One test per invalid study file (wurster study), matching its `# expect:` lines.
 file(GLOB _invalid_studies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/invalid-studies/*.yaml)
 foreach(f ${_invalid_studies})

@@ -32,10 +32,11 @@ void add_run(Schema& s) {
                "Coupler endpoint nodes connect to: auto (a private ipc socket), "
                "tcp://HOST:PORT or ipc://PATH");
   s.add_string("run.hostfile", "",
-               "With dem.ranks > 1: an Open MPI hostfile (one host a line, `HOST slots=N`) "
-               "that `wurster run` passes to mpirun (--hostfile), so the DEM ranks run on "
-               "those hosts; the coupler's run.endpoint must then be tcp:// reachable from "
-               "them. Empty: all ranks on this host (README, cluster hosts)");
+               "With dem.ranks or cfd.ranks > 1: an Open MPI hostfile (one host a line, "
+               "`HOST slots=N`) that `wurster run` passes to mpirun (--hostfile), so the DEM's "
+               "or the gas's ranks run on those hosts; the coupler's run.endpoint must then be "
+               "tcp:// reachable from them. Empty: all ranks on this host (README, cluster "
+               "hosts)");
   s.add_bool("run.insecure_tcp", false,
              "Allow a tcp:// run.endpoint without keys: no authentication and no encryption, "
              "anyone who reaches the port can join or stop the run. false: over tcp every "
@@ -83,8 +84,9 @@ void add_run(Schema& s) {
                "Optional arrays written to particles.h5 and gas.h5: all, or a comma-separated "
                "list of " +
                    names +
-                   " (particles.* exist with drying on). Particle id, position, velocity, "
-                   "diameter, the frame tables and gas.h5's blocked mask are always written. "
+                   " (particles.* exist with drying on). Particle id, position, velocity "
+                   "(unless run.output.particle_velocity is false), diameter, the frame "
+                   "tables and gas.h5's blocked mask are always written. "
                    "The run.output keys apply to coupled runs (wurster run), not to the "
                    "nodes' --standalone modes");
   s.add_choice("run.output.precision", "double", {"double", "single"},
@@ -94,6 +96,17 @@ void add_run(Schema& s) {
             "gzip (deflate, after byte shuffle) level of the per-particle and field datasets: "
             "1 fastest to 9 smallest; 0: none. Lossless; costs output time per frame",
             0.0, 9.0);
+  s.add_bool("run.output.particle_velocity", true,
+             "Write the particle velocities to particles.h5 (false: no /particles/velocity; "
+             "wurster-analyze uses them only for its velocity map, so a study that needs no "
+             "map saves about half of particles.h5 in single precision)");
+  s.add_double("run.output.gas_interval", 0.0, "s",
+               "Simulated time between gas.h5 frames: a gas frame is written with the first "
+               "particle frame at or after each multiple of it (so a multiple of "
+               "run.output_interval spaces them evenly); 0: with every particle frame. The "
+               "analysis reads only particles.h5, so a study can keep the gas at a coarser "
+               "interval (docs/output.md, output size). Not shorter than run.output_interval",
+               0.0);
   s.add_choice("run.scheme", "sequential", {"sequential", "parallel"},
                "Coupling scheme: sequential = DEM, then CFD on the new particles, then drying; "
                "parallel = DEM and CFD at the same time on the previous step's exchange");
@@ -199,6 +212,17 @@ void check_cross_keys(const config::Config& cfg) {
     }
   }
   (void)output_selection(cfg);  // refuses names that are not output arrays
+  const double gas_every = cfg.get_double("run.output.gas_interval");
+  const double out_every = cfg.get_double("run.output_interval");
+  if (gas_every > 0.0 && gas_every < out_every) {
+    std::ostringstream os;
+    os << "run.output.gas_interval: " << gas_every << " s is shorter than run.output_interval ("
+       << out_every
+       << " s); gas frames are written only with particle frames: give 0 (with every one) "
+          "or at least "
+       << out_every << " s";
+    throw config::ConfigError(os.str());
+  }
   const double dt_c = cfg.get_double("run.coupling_dt");
   if (dt_c > cfg.get_double("run.end_time")) {
     throw config::ConfigError("run.coupling_dt: " + std::to_string(dt_c) +
@@ -220,10 +244,12 @@ void check_cross_keys(const config::Config& cfg) {
 // threads on every core; results do not depend on either thread count).
 void apply_implied_values(config::Config& cfg) {
   const bool dem_threads_given = cfg.was_set("dem.threads");
+  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
+  const bool gas_threads_given =
+      gas != nullptr && !gas->threads_key.empty() && cfg.was_set(gas->threads_key);
   if (cfg.get_string("geometry.vessel") != "none" && !cfg.was_set("dem.floor.enabled")) {
     cfg.set_from_string("dem.floor.enabled", "false");
   }
-  const cfd::BackendInfo* gas = cfd::find_backend_info(cfg.get_string("cfd.backend"));
   if (cfg.get_string("run.scheme") == "parallel" && gas != nullptr && !gas->threads_key.empty() &&
       !cfg.was_set("dem.threads") && !cfg.was_set(gas->threads_key)) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
@@ -237,6 +263,14 @@ void apply_implied_values(config::Config& cfg) {
     const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
     const std::int64_t dem = cfg.get_int("dem.threads") > 0 ? cfg.get_int("dem.threads") : cores;
     cfg.set_from_string("dem.threads", std::to_string(std::max<std::int64_t>(1, dem / ranks)));
+  }
+  // Likewise the gas ranks (stage 1: every rank runs the whole substep's loops).
+  const std::int64_t gas_ranks = cfg.get_int("cfd.ranks");
+  if (gas_ranks > 1 && gas != nullptr && !gas->threads_key.empty() && !gas_threads_given) {
+    const long cores = std::max(1L, static_cast<long>(std::thread::hardware_concurrency()));
+    const std::int64_t t =
+        cfg.get_int(gas->threads_key) > 0 ? cfg.get_int(gas->threads_key) : cores;
+    cfg.set_from_string(gas->threads_key, std::to_string(std::max<std::int64_t>(1, t / gas_ranks)));
   }
 }
 

@@ -105,6 +105,10 @@ set_tests_properties(integration.coupled_ranks PROPERTIES SKIP_RETURN_CODE 77)
 # the ranks: they fit because a waiting rank sleeps instead of yielding (docs/parallel-dem.md,
 # "Waiting ranks") and a neighbour build is one exchange; terminal velocity (900,000 steps,
 # one pellet) because ranks with one point to share go solo (no exchange a step).
+# Measured 2026-12-25 alone on the 2-core machine at load 9-12 (nice 5): terminal velocity
+# 68 s, fluidized bed 132 s, U_mf 450 s; through LIGGGHTS (above) fluidized bed 206 s, U_mf
+# 392 s. At that load one process was the slowest: U_mf to 0.05 s took 18-32 s on one
+# process, 8-19 s on 2 ranks, 5-13 s through LIGGGHTS (interleaved runs).
 foreach(_t terminal_velocity:test_terminal_velocity.py packed_bed_ergun:test_packed_bed.py
         fluidized_bed_weight:test_fluidized_bed.py umf_ramp:test_umf_ramp.py)
   string(REPLACE ":" ";" _t ${_t})

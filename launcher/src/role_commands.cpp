@@ -74,10 +74,14 @@ std::vector<std::string> mpirun_prefix(const config::Config& cfg, const std::str
       a.emplace_back("--oversubscribe");
     }
     // On one host the ranks share the cores with the coupler and the gas solver: a rank
-    // waiting for another yields its core instead of spinning on it (on 2 busy cores a
+    // waiting for another gives its core away instead of spinning on it (on 2 busy cores a
     // spinning rank held up the one it waited for), and messages between the ranks go
     // through shared memory without cross-process copies (CMA), which containers forbid.
-    mca("mpi_yield_when_idle", "1");
+    // dem-node's ranks wait by sleeping between tests (its MpiCommunicator,
+    // docs/parallel-dem.md "Waiting ranks"): Open MPI's yield would call sched_yield in
+    // each test, which a loaded scheduler answers with milliseconds. cfd-node's ranks wait
+    // inside hypre's MPI calls, which yield.
+    mca("mpi_yield_when_idle", ranks_key == "cfd.ranks" ? "1" : "0");
     mca("btl_vader_single_copy_mechanism", "none");
   }
   return a;

@@ -29,8 +29,10 @@ shift || true
 BUILD_DIRS=("$@")
 [[ ${#BUILD_DIRS[@]} -gt 0 ]] || BUILD_DIRS=(build)
 CHECKPOINT="$(ls -d "$STATE_DIR"/run/checkpoints/*/ | sort | tail -1)dem.state"
-BED="$(sed -n 's/^ *bed_file: *{path: *\(.*\)}$/\1/p' "$STATE_DIR/warmup.yaml")"
-[[ -f "$BED" ]] || { echo "run-step-bench: the state's bed file '$BED' is missing" >&2; exit 2; }
+# BED (env): any bed file of the same vessel and pellets, when the state's own is gone (it
+# only lets make_solver build the solver; the checkpoint then replaces every particle).
+BED="${BED:-$(sed -n 's/^ *bed_file: *{path: *\(.*\)}$/\1/p' "$STATE_DIR/warmup.yaml")}"
+[[ -f "$BED" ]] || { echo "run-step-bench: the state's bed file '$BED' is missing (set BED)" >&2; exit 2; }
 OUT="bench/results/step-bench"
 mkdir -p "$OUT"
 CFG="$OUT/config.yaml"

@@ -30,6 +30,12 @@ DemSolver::DemSolver(DemSettings settings) : s_(std::move(settings)) {
           std::to_string(0.5 * s_.skin) + " m (dem.neighbor.skin " + std::to_string(s_.skin) +
           " m), got " + std::to_string(s_.skin_max_half) + " m");
     }
+    if (!(s_.skin_min_fraction > 0.0 && s_.skin_min_fraction <= 1.0)) {
+      throw std::invalid_argument(
+          "per-particle skins: skin_min_fraction (dem.neighbor.per_particle.min_fraction) "
+          "must be in (0, 1], got " +
+          std::to_string(s_.skin_min_fraction));
+    }
   }
   if (s_.sort_interval < 0) {
     throw std::invalid_argument("sort interval must be >= 0");

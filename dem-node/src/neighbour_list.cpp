@@ -277,7 +277,7 @@ void DemSolver::choose_skins() {
   const std::size_t n = id_.size();
   half_skin_.resize(n);
   const double reach = s_.skin_steps * skin_dt_;
-  const double h_min = 0.5 * s_.skin;
+  const double h_min = s_.skin_min_fraction * (0.5 * s_.skin);
   for (std::size_t i = 0; i < n; ++i) {
     half_skin_[i] = std::clamp(v_[i].norm() * reach, h_min, s_.skin_max_half);
   }
@@ -388,6 +388,11 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
   const double skin = s_.skin;
   const double ri = 0.5 * d_[i];
   const double xi = x_[i].x(), yi = x_[i].y(), zi = x_[i].z();
+  // Slow particles' own half skins (h <= skin/2; per-particle skins with a floor below
+  // skin/2): the pair reach R_i + R_j + (h_i + h_j), which is R_i + R_j + skin when both are
+  // skin/2 (the uniform list's, bitwise).
+  const double* hs = slow_skins_vary() ? half_skin_.data() : nullptr;
+  const double hi = hs != nullptr ? hs[i] : 0.5 * skin;
   const auto ui = static_cast<std::uint32_t>(i);
   const bool fast_i = per_particle && fast[i] != 0;
   // Decomposed runs: no pair of two ghosts (neither side's forces are used here).
@@ -402,7 +407,7 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
     std::size_t kept = 0;
     for (std::uint32_t k = first; k < last; ++k) {
       const std::uint32_t j = item[k];
-      const double reach = ri + gr[k] + skin;
+      const double reach = hs != nullptr ? ri + gr[k] + (hi + hs[j]) : ri + gr[k] + skin;
       const double dx = gx[k] - xi, dy = gy[k] - yi, dz = gz[k] - zi;
       bool keep = (j > ui) & (dx * dx + dy * dy + dz * dz < reach * reach);
       if (per_particle) {

@@ -41,11 +41,12 @@ PairList brute_force(const DemSolver& dem) {
   return out;
 }
 
-DemSettings settings(int threads, SkinModel model) {
+DemSettings settings(int threads, SkinModel model, double min_fraction) {
   DemSettings s;
   s.particle = {1e7, 0.3, false};
   s.skin = 2.5e-4;
   s.skin_model = model;
+  s.skin_min_fraction = min_fraction;
   s.skin_steps = 100.0;
   s.threads = threads;
   s.gravity.setZero();
@@ -69,27 +70,33 @@ void fill(DemSolver& dem, int dense, int cloud, double spread) {
   }
 }
 
-PairList built(int threads, SkinModel model, int dense, int cloud, double spread) {
-  DemSolver dem(settings(threads, model));
+PairList built(int threads, SkinModel model, double min_fraction, int dense, int cloud,
+               double spread) {
+  DemSolver dem(settings(threads, model, min_fraction));
   fill(dem, dense, cloud, spread);
   dem.advance(1e-5, 1);                // sets the step for the skins: h_i from |v_i| 100 x 1e-5 s
   dem.rebuild_neighbours();            // the list of the present positions
   PairList list = dem.listed_pairs();  // not const: returned by move
-  EXPECT_EQ(list, brute_force(dem)) << threads << " threads, " << dense << " + " << cloud
-                                    << " spheres, spread " << spread << " m";
+  EXPECT_EQ(list, brute_force(dem))
+      << threads << " threads, " << dense << " + " << cloud << " spheres, spread " << spread
+      << " m, floor " << min_fraction;
   return list;
 }
 
 }  // namespace
 
 TEST(NeighbourList, PairsAreThoseOfABruteForceSearch) {
-  for (const SkinModel model : {SkinModel::kUniform, SkinModel::kPerParticle}) {
+  // Uniform skins; per-particle skins with the floor skin/2 and with 0.3 skin/2 (the slow
+  // spheres' h_i from their speeds, pairs within R_i + R_j + h_i + h_j).
+  for (const auto& [model, floor] : {std::pair{SkinModel::kUniform, 1.0},
+                                     {SkinModel::kPerParticle, 1.0},
+                                     {SkinModel::kPerParticle, 0.3}}) {
     // A dense box; the box with a cloud up to 0.3 m above (most rows of cells empty); a
     // cloud over 30 m (the grid would need ~1e12 cells of the cutoff: it grows them).
     for (const auto& [cloud, spread] : {std::pair{0, 0.0}, {300, 0.3}, {300, 30.0}}) {
-      const PairList one = built(1, model, 2000, cloud, spread);
+      const PairList one = built(1, model, floor, 2000, cloud, spread);
       EXPECT_GT(one.size(), 4000u);  // dense (solids fraction 0.6): several pairs per sphere
-      EXPECT_EQ(built(2, model, 2000, cloud, spread), one);
+      EXPECT_EQ(built(2, model, floor, 2000, cloud, spread), one);
     }
   }
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -138,6 +139,46 @@ TEST(PerParticleSkins, SameContactsAndForcesAsTheUniformList) {
   EXPECT_GT(differing(uniform, nudged), 100u);
 }
 
+TEST(PerParticleSkins, AFloorBelowHalfTheSkinGivesTheContactsAndForcesOfTheUniformList) {
+  // skin_min_fraction 0.2: the slow pellets get h_i = max(|v_i| T dt, 0.2 skin/2) instead
+  // of at least skin/2, so their pairs are listed within R_i + R_j + h_i + h_j (shorter
+  // rows) and the list is rebuilt when any pellet moved more than its own h_i (more
+  // builds). Any h_i > 0 keeps every pair that can touch before the next build in the list
+  // (a pair left out is farther than R_i + R_j + h_i + h_j, and neither end moves more
+  // than its h_i until then), so, as in SameContactsAndForcesAsTheUniformList, the forces
+  // and trajectories are those of the uniform list after every step.
+  DemSolver uniform(box_settings(SkinModel::kUniform, 2, 0));
+  DemSettings low = box_settings(SkinModel::kPerParticle, 2, 0);
+  low.skin_min_fraction = 0.2;
+  DemSolver per(low);
+  DemSolver per_half(box_settings(SkinModel::kPerParticle, 2, 0));  // floor skin/2
+  fill(uniform);
+  fill(per);
+  fill(per_half);
+  std::size_t max_diff = 0, pairs_low = 0, pairs_half = 0;
+  for (int chunk = 0; chunk < 20; ++chunk) {
+    uniform.advance(kDt, 50);
+    per.advance(kDt, 50);
+    per_half.advance(kDt, 50);
+    max_diff = std::max(max_diff, differing(uniform, per));
+    EXPECT_EQ(uniform.particle_contacts(), per.particle_contacts()) << "chunk " << chunk;
+    pairs_low += per.neighbour_pairs();
+    pairs_half += per_half.neighbour_pairs();
+  }
+  EXPECT_EQ(max_diff, 0u);
+  std::printf("[Skins] floor 0.2: builds %llu (floor skin/2: %llu), pairs %zu vs %zu\n",
+              static_cast<unsigned long long>(per.neighbour_builds()),
+              static_cast<unsigned long long>(per_half.neighbour_builds()), pairs_low / 20,
+              pairs_half / 20);
+  // The floor is in force: shorter lists, and (slow pellets accelerated by their
+  // collisions reach their smaller h_i sooner) more builds.
+  EXPECT_LT(pairs_low, pairs_half);
+  EXPECT_GT(per.neighbour_builds(), per_half.neighbour_builds());
+  const DemState st = per.state();
+  EXPECT_EQ(*std::min_element(st.half_skin.begin(), st.half_skin.end()),
+            0.2 * (0.5 * per.settings().skin));
+}
+
 TEST(PerParticleSkins, ResultDoesNotDependOnTheThreadCount) {
   // With reordering (the run configs' default, every 20 builds): 1 and 2 threads bitwise.
   DemSolver one(box_settings(SkinModel::kPerParticle, 1, 20));
@@ -200,5 +241,15 @@ TEST(PerParticleSkins, BadParametersAreRefused) {
     ADD_FAILURE() << "no error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("max_half_skin"), std::string::npos) << e.what();
+  }
+  for (const double f : {0.0, -0.5, 1.5}) {
+    s = box_settings(SkinModel::kPerParticle, 1, 0);
+    s.skin_min_fraction = f;
+    try {
+      DemSolver bad(s);
+      ADD_FAILURE() << "no error for " << f;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("min_fraction"), std::string::npos) << e.what();
+    }
   }
 }

@@ -335,6 +335,11 @@ void add_dem(Schema& s) {
                "per_particle skins: the largest half skin h_i (at least dem.neighbor.skin/2); "
                "a fast particle searches its neighbours within R + h_i + R_max + h_max",
                0.0);
+  s.add_double("dem.neighbor.per_particle.min_fraction", 1.0, "",
+               "per_particle skins: the smallest half skin h_i as a fraction of "
+               "dem.neighbor.skin/2 (1: skin/2)",
+               0.0, 1.0)
+      .min_exclusive = true;
   s.add_bool("dem.write_state", true,
              "dem-node --standalone: write the complete final state (dem_state.h5: spin, forces, "
              "contact springs) next to particles.h5, for beds and restarts");

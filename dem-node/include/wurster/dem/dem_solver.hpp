@@ -112,6 +112,8 @@ struct DemSettings {
   SkinModel skin_model = SkinModel::kUniform;
   double skin_steps = 50.0;         ///< T, steps (> 0; kPerParticle only)
   double skin_max_half = 1.375e-3;  ///< largest h_i, m (>= skin/2; kPerParticle only)
+  /// Smallest h_i as a fraction of skin/2, in (0, 1] (kPerParticle only; 1: skin/2).
+  double skin_min_fraction = 1.0;
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.
@@ -288,6 +290,12 @@ class DemSolver {
   void list_wall_candidates();
   // Per-particle skins: h_i from the velocities at this build (half_skin_).
   void choose_skins();
+  // Per-particle skins with a floor below skin/2 (skin_min_fraction < 1): the slow
+  // particles' half skins differ, so the slow pairs' reach is R_i + R_j + h_i + h_j.
+  [[nodiscard]] bool slow_skins_vary() const {
+    return s_.skin_model == SkinModel::kPerParticle && s_.skin_min_fraction < 1.0 &&
+           !half_skin_.empty();
+  }
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).

@@ -117,6 +117,9 @@ bool DemSolver::halo_step(bool moved, bool first_thread, SpinBarrier& barrier) {
       v_[i] += kick * a;
       w_[i] += kick * alpha;
       x_[i] += (2.0 * kick) * v_[i];
+      xr_[i].x = x_[i].x();
+      xr_[i].y = x_[i].y();
+      xr_[i].z = x_[i].z();
       // Per-particle skins: its own h_i (list rebuild trigger).
       const double h2 = half_skin_.empty() ? half_skin2 : half_skin_[i] * half_skin_[i];
       if ((x_[i] - x_built_[i]).squaredNorm() > h2) {
@@ -190,7 +193,17 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
 #pragma omp single
-    barrier.reset(omp_get_num_threads());
+    {
+      barrier.reset(omp_get_num_threads());
+      xr_.resize(x_.size());
+    }
+    // The packed centres and radii of the pair pass (DemSolver::xr_), from x_ and d_ as
+    // they are now (the implicit barrier of the loop: complete before the first pair pass).
+#pragma omp for schedule(static)
+    for (std::int64_t si = 0; si < static_cast<std::int64_t>(x_.size()); ++si) {
+      const auto i = static_cast<std::size_t>(si);
+      xr_[i] = Sphere{x_[i].x(), x_[i].y(), x_[i].z(), 0.5 * d_[i]};
+    }
     const auto tid = static_cast<std::size_t>(omp_get_thread_num());
     const auto nth = static_cast<std::size_t>(omp_get_num_threads());
     std::vector<geometry::SurfaceContact> hits;

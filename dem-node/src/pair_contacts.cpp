@@ -42,12 +42,16 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
   alignas(16) double bx[kBatch], by[kBatch], bz[kBatch], bd2[kBatch], breach[kBatch], brj[kBatch],
       breff[kBatch], bmeff[kBatch], bdist[kBatch], binv[kBatch], bov[kBatch], bkn[kBatch],
       bkt[kBatch], bfel[kBatch], beta[kBatch], bri[kBatch];
+  const Sphere* xr = xr_.data();
   std::uint32_t bp[kBatch], bi[kBatch], bj[kBatch];
   std::uint32_t apart[kBatch];
   // The block's rows are consecutive in the pair list: it is swept in batches of kBatch
   // pairs across row ends (loops of a fixed length, no branch per row), in phases.
-  // A1: the distances; the touching pairs are packed into the batch arrays in order (most
-  // listed pairs do not touch: only what the test needs is computed for every pair).
+  // A1: the distances, from the packed centres and radii (xr_: one load of 32 bytes per
+  // partner); the touching pairs' indices are packed into the batch arrays in order (most
+  // listed pairs do not touch: the test computes and stores only what it needs, and the
+  // touching ones get their differences again in A2, the same operations on the same
+  // values).
   // A2: the touching pairs' radii and effective masses, square roots and normal terms,
   // without branches (vectorised, and the roots of different pairs overlap in the
   // pipeline). B: the velocity-dependent rest of the law. Each pair's operations are those
@@ -62,19 +66,14 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
     const std::uint32_t p1 = std::min<std::uint32_t>(p0 + kBatch, pend);
     std::uint32_t n_touch = 0, n_apart = 0;
     for (std::uint32_t p = p0; p < p1; ++p) {
-      const std::uint32_t i = pair_i_[p], j = pair_j_[p];
-      const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
-      const Eigen::Vector3d dx = x_[i] - x_[j];
-      const double dist2 = dx.squaredNorm();
-      const double reach = ri + rj;
+      const Sphere& a = xr[pair_i_[p]];
+      const Sphere& b = xr[pair_j_[p]];
+      // The squared distance as Eigen's squaredNorm of x_[i] - x_[j]: (dx^2 + dy^2) + dz^2.
+      const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+      const double dist2 = (dx * dx + dy * dy) + dz * dz;
+      const double reach = a.r + b.r;
       const bool touching = dist2 < reach * reach;
-      const std::uint32_t k = n_touch;
-      bx[k] = dx.x();
-      by[k] = dx.y();
-      bz[k] = dx.z();
-      bd2[k] = dist2;
-      breach[k] = reach;
-      bp[k] = p;
+      bp[n_touch] = p;
       apart[n_apart] = p;
       n_touch += touching ? 1 : 0;
       n_apart += touching ? 0 : 1;
@@ -83,7 +82,14 @@ void DemSolver::pair_pass(std::size_t blk, double dt_history, std::size_t& conta
     for (std::uint32_t k = 0; k < n_touch; ++k) {
       const std::uint32_t p = bp[k];
       const std::uint32_t i = pair_i_[p], j = pair_j_[p];
-      const double ri = 0.5 * d_[i], rj = 0.5 * d_[j];
+      const Sphere& a = xr[i];
+      const Sphere& b = xr[j];
+      bx[k] = a.x - b.x;
+      by[k] = a.y - b.y;
+      bz[k] = a.z - b.z;
+      bd2[k] = (bx[k] * bx[k] + by[k] * by[k]) + bz[k] * bz[k];
+      const double ri = a.r, rj = b.r;
+      breach[k] = ri + rj;
       bi[k] = i;
       bj[k] = j;
       bri[k] = ri;

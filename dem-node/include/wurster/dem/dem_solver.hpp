@@ -265,6 +265,9 @@ class DemSolver {
     x_[i] = x;
     v_[i] = v;
     w_[i] = w;
+    if (i < xr_.size()) {
+      xr_[i] = Sphere{x.x(), x.y(), x.z(), xr_[i].r};
+    }
   }
 
  private:
@@ -402,6 +405,14 @@ class DemSolver {
   std::vector<std::uint64_t> id_;
   std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;
   std::vector<Eigen::Vector3d> x_built_;  // positions at the last neighbour build
+  // The centres and radii (x_, d_ / 2) in one array, 32 bytes per particle: the pair pass's
+  // distance test reads one cache line per partner instead of two. Copied from x_ at the
+  // start of every block of steps (steps_impl) and kept up to date by every move within it
+  // (the drift, set_motion); read only by the pair pass.
+  struct alignas(32) Sphere {
+    double x, y, z, r;
+  };
+  std::vector<Sphere> xr_;
   std::vector<double> d_, rho_, m_, inertia_;
   // id -> index: open addressing, power-of-two table of indices (kEmpty = free), load <= 1/2.
   static constexpr std::uint32_t kEmpty = 0xffffffffu;

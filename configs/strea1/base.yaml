@@ -53,8 +53,15 @@ dem:
   # Pellets reach several m/s in the tube and fountain: per-particle skins (half skin
   # |v_i| 50 dt, at least skin/2) keep the bed's lists short and rebuild less often for the
   # fast few; the same contacts and forces (docs/performance.md, "Per-particle skins in
-  # the base case": 757 -> 707 s per simulated second, list builds 139 -> 66).
-  neighbor: {skin: 5.0e-4, skin_model: per_particle}
+  # the base case": 757 -> 707 s per simulated second, list builds 139 -> 66). The skin
+  # speed is also the pellet's speed relative to its partners (a slow pellet beside a
+  # fast one is what reached its skin first), so the slow bed can have half the skin:
+  # 21 % fewer listed pairs and 9 builds against 12, 10 % fewer DEM instructions per
+  # particle-step (docs/performance.md, "The DEM per particle-step in the coater").
+  neighbor:
+    skin: 5.0e-4
+    skin_model: per_particle
+    per_particle: {speed: relative, min_fraction: 0.5}
   insertion:
     model: fill
     seed: 2015

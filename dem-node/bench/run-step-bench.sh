@@ -12,7 +12,11 @@
 # threads (default "1 2"), STEPS coupling steps of dem.substeps each (default 5). Equal
 # checksums: bitwise the same positions, velocities, spins and contact forces. With
 # INSTRUCTIONS=1 each build folder also runs once under perf stat (instructions, cycles,
-# cache misses; counted for all threads). SETS (env, space-separated KEY=VALUE): config
+# cache misses; counted for all threads; a VM without hardware counters has none). With
+# CALLGRIND=1 each runs once on 1 thread under valgrind's callgrind, counting advance()
+# only: instructions per particle-step of the DEM and of its parts (pair pass, particle
+# pass, of which the walls, list builds), load-independent (about 40x slower: STEPS=4 takes
+# ~3 min a build). SETS (env, space-separated KEY=VALUE): config
 # changes. The config is this tree's configs/strea1/run-02.yaml with the bed file of the
 # state's warm-up (make_solver needs it; the checkpoint then replaces the particles).
 set -euo pipefail
@@ -60,5 +64,29 @@ if [[ "${INSTRUCTIONS:-0}" == 1 ]]; then
         --set dem.threads="$t" "${set_args[@]}" 2>/dev/null | tail -1
       cut -d, -f1,3 "$OUT/perf.txt" | grep -v '^#' | grep .
     done
+  done
+fi
+if [[ "${CALLGRIND:-0}" == 1 ]]; then
+  k=0
+  for b in "${BUILD_DIRS[@]}"; do
+    k=$((k + 1))
+    cg="$OUT/callgrind.$k"
+    echo "== $b, 1 thread: callgrind (advance() only)"
+    log=$(OMP_WAIT_POLICY=passive valgrind --tool=callgrind --callgrind-out-file="$cg" \
+      --toggle-collect='wurster::dem::DemSolver::advance*' "$b/bin/step_bench" "$CFG" \
+      "$CHECKPOINT" --steps "${STEPS:-5}" --set dem.threads=1 "${set_args[@]}" 2>/dev/null)
+    echo "$log" | grep -E '^pairs|^checksum'
+    # particle-steps: "particles N, threads 1, dt ..., S x K steps"
+    ps=$(echo "$log" | sed -n 's/^particles \([0-9]*\),.* \([0-9]*\) x \([0-9]*\) steps.*/\1 \2 \3/p' |
+      awk '{print $1 * $2 * $3}')
+    callgrind_annotate --inclusive=yes "$cg" 2>/dev/null | grep -v '=>' | awk -v ps="$ps" '
+      function show(name, v) { printf "  %-36s %8.1f instructions per particle-step\n", name, v / ps }
+      { x = $1; gsub(",", "", x) }
+      /PROGRAM TOTALS/ { show("DEM (advance)", x) }
+      /DemSolver::pair_pass</ && /pair_contacts.cpp/ { show("pair pass", x) }
+      /DemSolver::particle_pass</ && /integrator.cpp/ { show("particle pass (walls, integration)", x) }
+      /DemSolver::wall_pass</ && /walls.cpp/ { show("  of which the walls", x) }
+      /DemSolver::build_neighbours\(\) \[/ { show("list builds", x) }'
+    rm -f "$cg"
   done
 fi

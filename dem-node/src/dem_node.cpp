@@ -74,6 +74,9 @@ DemSettings make_settings(const config::Config& cfg) {
   s.skin_steps = cfg.get_double("dem.neighbor.per_particle.steps");
   s.skin_max_half = cfg.get_double("dem.neighbor.per_particle.max_half_skin");
   s.skin_min_fraction = cfg.get_double("dem.neighbor.per_particle.min_fraction");
+  s.skin_speed = cfg.get_string("dem.neighbor.per_particle.speed") == "relative"
+                     ? dem::SkinSpeed::kRelative
+                     : dem::SkinSpeed::kOwn;
   s.threads = static_cast<int>(cfg.get_int("dem.threads"));
   return s;
 }

@@ -270,16 +270,37 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> DemSolver::listed_pairs() c
 }
 
 void DemSolver::choose_skins() {
-  // h_i = clamp(|v_i| T dt, skin/2, h_max): a particle at constant speed keeps the list for
-  // T steps; the slow ones get the uniform half skin (docs/performance.md, neighbour lists
-  // in the coupled coater). Any h_i > 0 gives the same contacts: the choice sets only how
-  // often the list is rebuilt and how many pairs it holds.
+  // h_i = clamp(u_i T dt, f skin/2, h_max), u_i the speed that may carry i in the next T
+  // steps: a particle at constant speed keeps the list for T steps; the slow ones get the
+  // floor (docs/performance.md, neighbour lists in the coupled coater). Any h_i > 0 gives
+  // the same contacts: the choice sets only how often the list is rebuilt and how many
+  // pairs it holds.
   const std::size_t n = id_.size();
   half_skin_.resize(n);
   const double reach = s_.skin_steps * skin_dt_;
   const double h_min = s_.skin_min_fraction * (0.5 * s_.skin);
+  std::vector<double> speed(n);
   for (std::size_t i = 0; i < n; ++i) {
-    half_skin_[i] = std::clamp(v_[i].norm() * reach, h_min, s_.skin_max_half);
+    speed[i] = v_[i].norm();
+  }
+  // SkinSpeed::kRelative: u_i is also at least |v_i - v_j| for each partner j of i in the
+  // list of the last build (renumbered by a reordering), the speed a collision with j may
+  // give i: a slow pellet beside a fast one is what reaches its h_i first otherwise
+  // (docs/performance.md). A maximum, so the order of the pairs does not matter. Not in a
+  // decomposed run (a halo): there a ghost's partners are not all on this rank, and every
+  // rank must give a particle the h_i its owner gives it, which the own speed does.
+  if (s_.skin_speed == SkinSpeed::kRelative && halo_ == nullptr && row_start_.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        const std::uint32_t j = pair_j_[p];
+        const double rel = (v_[i] - v_[j]).norm();
+        speed[i] = std::max(speed[i], rel);
+        speed[j] = std::max(speed[j], rel);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    half_skin_[i] = std::clamp(speed[i] * reach, h_min, s_.skin_max_half);
   }
 }
 

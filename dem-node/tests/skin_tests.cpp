@@ -21,6 +21,7 @@ using wurster::dem::DemSolver;
 using wurster::dem::DemState;
 using wurster::dem::RollingModel;
 using wurster::dem::SkinModel;
+using wurster::dem::SkinSpeed;
 
 namespace {
 
@@ -140,56 +141,77 @@ TEST(PerParticleSkins, SameContactsAndForcesAsTheUniformList) {
 }
 
 TEST(PerParticleSkins, AFloorBelowHalfTheSkinGivesTheContactsAndForcesOfTheUniformList) {
-  // skin_min_fraction 0.2: the slow pellets get h_i = max(|v_i| T dt, 0.2 skin/2) instead
+  // skin_min_fraction 0.2: the slow pellets get h_i = max(u_i T dt, 0.2 skin/2) instead
   // of at least skin/2, so their pairs are listed within R_i + R_j + h_i + h_j (shorter
-  // rows) and the list is rebuilt when any pellet moved more than its own h_i (more
-  // builds). Any h_i > 0 keeps every pair that can touch before the next build in the list
-  // (a pair left out is farther than R_i + R_j + h_i + h_j, and neither end moves more
-  // than its h_i until then), so, as in SameContactsAndForcesAsTheUniformList, the forces
-  // and trajectories are those of the uniform list after every step.
+  // rows) and the list is rebuilt when any pellet moved more than its own h_i. Any h_i > 0
+  // keeps every pair that can touch before the next build in the list (a pair left out is
+  // farther than R_i + R_j + h_i + h_j, and neither end moves more than its h_i until
+  // then), so, as in SameContactsAndForcesAsTheUniformList, the forces and trajectories
+  // are those of the uniform list after every step, with u_i the own speed and with the
+  // relative speed to the partners (SkinSpeed::kRelative).
   DemSolver uniform(box_settings(SkinModel::kUniform, 2, 0));
   DemSettings low = box_settings(SkinModel::kPerParticle, 2, 0);
   low.skin_min_fraction = 0.2;
-  DemSolver per(low);
+  DemSolver own(low);
+  low.skin_speed = SkinSpeed::kRelative;
+  DemSolver relative(low);
   DemSolver per_half(box_settings(SkinModel::kPerParticle, 2, 0));  // floor skin/2
-  fill(uniform);
-  fill(per);
-  fill(per_half);
-  std::size_t max_diff = 0, pairs_low = 0, pairs_half = 0;
+  for (DemSolver* d : {&uniform, &own, &relative, &per_half}) {
+    fill(*d);
+  }
+  std::size_t max_diff = 0, pairs_own = 0, pairs_relative = 0, pairs_half = 0;
   for (int chunk = 0; chunk < 20; ++chunk) {
-    uniform.advance(kDt, 50);
-    per.advance(kDt, 50);
-    per_half.advance(kDt, 50);
-    max_diff = std::max(max_diff, differing(uniform, per));
-    EXPECT_EQ(uniform.particle_contacts(), per.particle_contacts()) << "chunk " << chunk;
-    pairs_low += per.neighbour_pairs();
+    for (DemSolver* d : {&uniform, &own, &relative, &per_half}) {
+      d->advance(kDt, 50);
+    }
+    max_diff = std::max({max_diff, differing(uniform, own), differing(uniform, relative)});
+    EXPECT_EQ(uniform.particle_contacts(), own.particle_contacts()) << "chunk " << chunk;
+    EXPECT_EQ(uniform.particle_contacts(), relative.particle_contacts()) << "chunk " << chunk;
+    pairs_own += own.neighbour_pairs();
+    pairs_relative += relative.neighbour_pairs();
     pairs_half += per_half.neighbour_pairs();
   }
   EXPECT_EQ(max_diff, 0u);
-  std::printf("[Skins] floor 0.2: builds %llu (floor skin/2: %llu), pairs %zu vs %zu\n",
-              static_cast<unsigned long long>(per.neighbour_builds()),
-              static_cast<unsigned long long>(per_half.neighbour_builds()), pairs_low / 20,
-              pairs_half / 20);
-  // The floor is in force: shorter lists, and (slow pellets accelerated by their
-  // collisions reach their smaller h_i sooner) more builds.
-  EXPECT_LT(pairs_low, pairs_half);
-  EXPECT_GT(per.neighbour_builds(), per_half.neighbour_builds());
-  const DemState st = per.state();
+  std::printf(
+      "[Skins] floor 0.2: builds %llu (own speed), %llu (relative), %llu (floor skin/2); "
+      "pairs %zu, %zu, %zu\n",
+      static_cast<unsigned long long>(own.neighbour_builds()),
+      static_cast<unsigned long long>(relative.neighbour_builds()),
+      static_cast<unsigned long long>(per_half.neighbour_builds()), pairs_own / 20,
+      pairs_relative / 20, pairs_half / 20);
+  // The floor is in force: shorter lists and, with the own speed, more builds (slow
+  // pellets set moving by a collision reach their smaller h_i sooner). The relative speed
+  // widens the skins of the neighbours of fast pellets: fewer builds; here, where an
+  // eighth of the pellets fly at 2-8 m/s through the heap, at the price of about twice the
+  // pairs (in the coater's bed, with few fast pellets, the list is shorter:
+  // docs/performance.md).
+  EXPECT_LT(pairs_own, pairs_half);
+  EXPECT_GT(own.neighbour_builds(), per_half.neighbour_builds());
+  EXPECT_LT(relative.neighbour_builds(), own.neighbour_builds());
+  const DemState st = own.state();
   EXPECT_EQ(*std::min_element(st.half_skin.begin(), st.half_skin.end()),
-            0.2 * (0.5 * per.settings().skin));
+            0.2 * (0.5 * own.settings().skin));
 }
 
 TEST(PerParticleSkins, ResultDoesNotDependOnTheThreadCount) {
-  // With reordering (the run configs' default, every 20 builds): 1 and 2 threads bitwise.
-  DemSolver one(box_settings(SkinModel::kPerParticle, 1, 20));
-  DemSolver two(box_settings(SkinModel::kPerParticle, 2, 20));
-  fill(one);
-  fill(two);
-  one.advance(kDt, 2000);
-  two.advance(kDt, 2000);
-  EXPECT_EQ(one.neighbour_builds(), two.neighbour_builds());
-  EXPECT_EQ(differing(one, two), 0u);
-  EXPECT_EQ(one.state().half_skin, two.state().half_skin);
+  // With reordering (the run configs' default, every 20 builds): 1 and 2 threads bitwise,
+  // with the own speed and with the relative speed and a lower floor.
+  for (const SkinSpeed speed : {SkinSpeed::kOwn, SkinSpeed::kRelative}) {
+    DemSettings s1 = box_settings(SkinModel::kPerParticle, 1, 20);
+    s1.skin_speed = speed;
+    s1.skin_min_fraction = speed == SkinSpeed::kOwn ? 1.0 : 0.2;
+    DemSettings s2 = s1;
+    s2.threads = 2;
+    DemSolver one(s1);
+    DemSolver two(s2);
+    fill(one);
+    fill(two);
+    one.advance(kDt, 2000);
+    two.advance(kDt, 2000);
+    EXPECT_EQ(one.neighbour_builds(), two.neighbour_builds());
+    EXPECT_EQ(differing(one, two), 0u);
+    EXPECT_EQ(one.state().half_skin, two.state().half_skin);
+  }
 }
 
 TEST(PerParticleSkins, SavedAndRestoredRunContinuesBitwise) {
@@ -227,6 +249,31 @@ TEST(PerParticleSkins, SavedAndRestoredRunContinuesBitwise) {
   bare.advance(kDt, 1000);
   EXPECT_GT(differing(whole, bare), 10u);
   std::filesystem::remove(bed);
+  std::filesystem::remove(ckpt);
+}
+
+TEST(PerParticleSkins, RelativeSkinsRestoredFromACheckpointContinueBitwise) {
+  // The relative speed reads the partners of the last list: a restored solver rebuilds
+  // that list from the saved positions at the build and skins, so its next build chooses
+  // the skins the saved run chose.
+  DemSettings s = box_settings(SkinModel::kPerParticle, 1, 5);
+  s.skin_speed = SkinSpeed::kRelative;
+  s.skin_min_fraction = 0.2;
+  DemSolver whole(s);
+  fill(whole);
+  whole.advance(kDt, 2000);
+  DemSolver first(s);
+  fill(first);
+  first.advance(kDt, 1000);
+  const std::filesystem::path ckpt = temp_path("relative_skins_ckpt");
+  wurster::dem::save_dem_state(first, ckpt);
+  s.threads = 2;
+  DemSolver from_ckpt(s);
+  wurster::dem::load_dem_state(from_ckpt, ckpt);
+  from_ckpt.advance(kDt, 1000);
+  EXPECT_EQ(from_ckpt.neighbour_builds(), whole.neighbour_builds());
+  EXPECT_EQ(differing(whole, from_ckpt), 0u);
+  EXPECT_EQ(from_ckpt.state().half_skin, whole.state().half_skin);
   std::filesystem::remove(ckpt);
 }
 

@@ -340,6 +340,12 @@ void add_dem(Schema& s) {
                "dem.neighbor.skin/2 (1: skin/2)",
                0.0, 1.0)
       .min_exclusive = true;
+  s.add_choice("dem.neighbor.per_particle.speed", "own", {"own", "relative"},
+               "per_particle skins: the speed u_i of h_i = clamp(u_i steps dt, ...): 'own' "
+               "(|v_i|) or 'relative' (also at least |v_i - v_j| for each partner j of the last "
+               "list: a slow particle beside a fast one, which a collision may set moving, "
+               "gets a wider skin; fewer builds, docs/performance.md). With dem.ranks > 1 "
+               "'relative' acts as 'own'");
   s.add_bool("dem.write_state", true,
              "dem-node --standalone: write the complete final state (dem_state.h5: spin, forces, "
              "contact springs) next to particles.h5, for beds and restarts");

@@ -92,6 +92,12 @@ enum class SkinModel {
   kPerParticle  ///< particle i: half skin clamp(|v_i| skin_steps dt, skin/2, skin_max_half)
 };
 
+/// The speed u_i of a per-particle half skin h_i = clamp(u_i T dt, ...) (DemSettings::skin_speed).
+enum class SkinSpeed {
+  kOwn,      ///< u_i = |v_i|
+  kRelative  ///< u_i = max(|v_i|, |v_i - v_j| over i's partners in the last build's list)
+};
+
 /// Material, contact-law, field and numerical settings.
 struct DemSettings {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};             ///< m/s2
@@ -114,6 +120,8 @@ struct DemSettings {
   double skin_max_half = 1.375e-3;  ///< largest h_i, m (>= skin/2; kPerParticle only)
   /// Smallest h_i as a fraction of skin/2, in (0, 1] (kPerParticle only; 1: skin/2).
   double skin_min_fraction = 1.0;
+  /// The speed of h_i (kPerParticle only; kRelative only without a halo, else kOwn).
+  SkinSpeed skin_speed = SkinSpeed::kOwn;
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.

@@ -173,6 +173,19 @@ double DemSolver::pair_passes(std::size_t tid, std::size_t nth, double dt_histor
   return thread_cpu_seconds() - t0;
 }
 
+void DemSolver::pack_spheres() {
+  // The packed centres and radii of the pair pass (xr_) from x_ and d_ as they are now. Run
+  // by every thread of the step region (orphaned worksharing): the implicit barriers of
+  // the single and of the loop order the resize, the copy and the first pair pass.
+#pragma omp single
+  xr_.resize(x_.size());
+#pragma omp for schedule(static)
+  for (std::int64_t si = 0; si < static_cast<std::int64_t>(x_.size()); ++si) {
+    const auto i = static_cast<std::size_t>(si);
+    xr_[i] = Sphere{x_[i].x(), x_[i].y(), x_[i].z(), 0.5 * d_[i]};
+  }
+}
+
 template <class N, class R>
 std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t substeps,
                                     bool evaluate_only) {
@@ -193,17 +206,8 @@ std::uint32_t DemSolver::steps_impl(double dt, std::uint32_t k, std::uint32_t su
 #pragma omp parallel num_threads(threads_) if (parallel_)
   {
 #pragma omp single
-    {
-      barrier.reset(omp_get_num_threads());
-      xr_.resize(x_.size());
-    }
-    // The packed centres and radii of the pair pass (DemSolver::xr_), from x_ and d_ as
-    // they are now (the implicit barrier of the loop: complete before the first pair pass).
-#pragma omp for schedule(static)
-    for (std::int64_t si = 0; si < static_cast<std::int64_t>(x_.size()); ++si) {
-      const auto i = static_cast<std::size_t>(si);
-      xr_[i] = Sphere{x_[i].x(), x_[i].y(), x_[i].z(), 0.5 * d_[i]};
-    }
+    barrier.reset(omp_get_num_threads());
+    pack_spheres();  // xr_ from x_ and d_, before the first pair pass
     const auto tid = static_cast<std::size_t>(omp_get_thread_num());
     const auto nth = static_cast<std::size_t>(omp_get_num_threads());
     std::vector<geometry::SurfaceContact> hits;

@@ -313,6 +313,8 @@ class DemSolver {
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <class N, class R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
+  // xr_ from x_ and d_ (steps_impl: called by every thread of its parallel region).
+  void pack_spheres();
   // The pair pass of row block `blk`, and the particle pass of particles [begin, end):
   // wall_pass (the particles with wall candidates: what they get as j, then their walls)
   // and integrate_pass (the others' sums as j, integration of all), either as two sweeps

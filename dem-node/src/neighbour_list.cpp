@@ -270,16 +270,37 @@ std::vector<std::pair<std::uint64_t, std::uint64_t>> DemSolver::listed_pairs() c
 }
 
 void DemSolver::choose_skins() {
-  // h_i = clamp(|v_i| T dt, skin/2, h_max): a particle at constant speed keeps the list for
-  // T steps; the slow ones get the uniform half skin (docs/performance.md, neighbour lists
-  // in the coupled coater). Any h_i > 0 gives the same contacts: the choice sets only how
-  // often the list is rebuilt and how many pairs it holds.
+  // h_i = clamp(u_i T dt, f skin/2, h_max), u_i the speed that may carry i in the next T
+  // steps: a particle at constant speed keeps the list for T steps; the slow ones get the
+  // floor (docs/performance.md, neighbour lists in the coupled coater). Any h_i > 0 gives
+  // the same contacts: the choice sets only how often the list is rebuilt and how many
+  // pairs it holds.
   const std::size_t n = id_.size();
   half_skin_.resize(n);
   const double reach = s_.skin_steps * skin_dt_;
-  const double h_min = 0.5 * s_.skin;
+  const double h_min = s_.skin_min_fraction * (0.5 * s_.skin);
+  std::vector<double> speed(n);
   for (std::size_t i = 0; i < n; ++i) {
-    half_skin_[i] = std::clamp(v_[i].norm() * reach, h_min, s_.skin_max_half);
+    speed[i] = v_[i].norm();
+  }
+  // SkinSpeed::kRelative: u_i is also at least |v_i - v_j| for each partner j of i in the
+  // list of the last build (renumbered by a reordering), the speed a collision with j may
+  // give i: a slow pellet beside a fast one is what reaches its h_i first otherwise
+  // (docs/performance.md). A maximum, so the order of the pairs does not matter. Not in a
+  // decomposed run (a halo): there a ghost's partners are not all on this rank, and every
+  // rank must give a particle the h_i its owner gives it, which the own speed does.
+  if (s_.skin_speed == SkinSpeed::kRelative && halo_ == nullptr && row_start_.size() == n + 1) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::uint32_t p = row_start_[i]; p < row_start_[i + 1]; ++p) {
+        const std::uint32_t j = pair_j_[p];
+        const double rel = (v_[i] - v_[j]).norm();
+        speed[i] = std::max(speed[i], rel);
+        speed[j] = std::max(speed[j], rel);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    half_skin_[i] = std::clamp(speed[i] * reach, h_min, s_.skin_max_half);
   }
 }
 
@@ -388,6 +409,11 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
   const double skin = s_.skin;
   const double ri = 0.5 * d_[i];
   const double xi = x_[i].x(), yi = x_[i].y(), zi = x_[i].z();
+  // Slow particles' own half skins (h <= skin/2; per-particle skins with a floor below
+  // skin/2): the pair reach R_i + R_j + (h_i + h_j), which is R_i + R_j + skin when both are
+  // skin/2 (the uniform list's, bitwise).
+  const double* hs = slow_skins_vary() ? half_skin_.data() : nullptr;
+  const double hi = hs != nullptr ? hs[i] : 0.5 * skin;
   const auto ui = static_cast<std::uint32_t>(i);
   const bool fast_i = per_particle && fast[i] != 0;
   // Decomposed runs: no pair of two ghosts (neither side's forces are used here).
@@ -402,7 +428,7 @@ std::size_t DemSolver::search_row(std::size_t i, const std::vector<char>& fast,
     std::size_t kept = 0;
     for (std::uint32_t k = first; k < last; ++k) {
       const std::uint32_t j = item[k];
-      const double reach = ri + gr[k] + skin;
+      const double reach = hs != nullptr ? ri + gr[k] + (hi + hs[j]) : ri + gr[k] + skin;
       const double dx = gx[k] - xi, dy = gy[k] - yi, dz = gz[k] - zi;
       bool keep = (j > ui) & (dx * dx + dy * dy + dz * dz < reach * reach);
       if (per_particle) {

@@ -92,6 +92,12 @@ enum class SkinModel {
   kPerParticle  ///< particle i: half skin clamp(|v_i| skin_steps dt, skin/2, skin_max_half)
 };
 
+/// The speed u_i of a per-particle half skin h_i = clamp(u_i T dt, ...) (DemSettings::skin_speed).
+enum class SkinSpeed {
+  kOwn,      ///< u_i = |v_i|
+  kRelative  ///< u_i = max(|v_i|, |v_i - v_j| over i's partners in the last build's list)
+};
+
 /// Material, contact-law, field and numerical settings.
 struct DemSettings {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};             ///< m/s2
@@ -112,6 +118,10 @@ struct DemSettings {
   SkinModel skin_model = SkinModel::kUniform;
   double skin_steps = 50.0;         ///< T, steps (> 0; kPerParticle only)
   double skin_max_half = 1.375e-3;  ///< largest h_i, m (>= skin/2; kPerParticle only)
+  /// Smallest h_i as a fraction of skin/2, in (0, 1] (kPerParticle only; 1: skin/2).
+  double skin_min_fraction = 1.0;
+  /// The speed of h_i (kPerParticle only; kRelative only without a halo, else kOwn).
+  SkinSpeed skin_speed = SkinSpeed::kOwn;
   /// Reorder the particles by neighbour cell every this many neighbour builds (0: never),
   /// so neighbours lie close in memory. Storage order (ids(), positions(), ...) then changes;
   /// the result differs from an unsorted run only by the summation order of the forces.
@@ -263,6 +273,9 @@ class DemSolver {
     x_[i] = x;
     v_[i] = v;
     w_[i] = w;
+    if (i < xr_.size()) {
+      xr_[i] = Sphere{x.x(), x.y(), x.z(), xr_[i].r};
+    }
   }
 
  private:
@@ -288,12 +301,20 @@ class DemSolver {
   void list_wall_candidates();
   // Per-particle skins: h_i from the velocities at this build (half_skin_).
   void choose_skins();
+  // Per-particle skins with a floor below skin/2 (skin_min_fraction < 1): the slow
+  // particles' half skins differ, so the slow pairs' reach is R_i + R_j + h_i + h_j.
+  [[nodiscard]] bool slow_skins_vary() const {
+    return s_.skin_model == SkinModel::kPerParticle && s_.skin_min_fraction < 1.0 &&
+           !half_skin_.empty();
+  }
   // Steps k, k + 1, ... of an advance() of `substeps` steps of dt, in one parallel region,
   // until a particle moved more than skin/2 or the last step; returns the next k.
   // evaluate_only: one force evaluation without advancing anything (springs included).
   std::uint32_t steps(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
   template <class N, class R>
   std::uint32_t steps_impl(double dt, std::uint32_t k, std::uint32_t substeps, bool evaluate_only);
+  // xr_ from x_ and d_ (steps_impl: called by every thread of its parallel region).
+  void pack_spheres();
   // The pair pass of row block `blk`, and the particle pass of particles [begin, end):
   // wall_pass (the particles with wall candidates: what they get as j, then their walls)
   // and integrate_pass (the others' sums as j, integration of all), either as two sweeps
@@ -394,6 +415,14 @@ class DemSolver {
   std::vector<std::uint64_t> id_;
   std::vector<Eigen::Vector3d> x_, v_, w_, fc_, tc_, fw_, f_ext_, f_ext_end_;
   std::vector<Eigen::Vector3d> x_built_;  // positions at the last neighbour build
+  // The centres and radii (x_, d_ / 2) in one array, 32 bytes per particle: the pair pass's
+  // distance test reads one cache line per partner instead of two. Copied from x_ at the
+  // start of every block of steps (steps_impl) and kept up to date by every move within it
+  // (the drift, set_motion); read only by the pair pass.
+  struct alignas(32) Sphere {
+    double x, y, z, r;
+  };
+  std::vector<Sphere> xr_;
   std::vector<double> d_, rho_, m_, inertia_;
   // id -> index: open addressing, power-of-two table of indices (kEmpty = free), load <= 1/2.
   static constexpr std::uint32_t kEmpty = 0xffffffffu;

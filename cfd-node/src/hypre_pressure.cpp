@@ -9,6 +9,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -100,13 +101,23 @@ class HyprePressure final : public PressureSolver {
     HYPRE_StructPCGSetTwoNorm(pcg_, 1);
     HYPRE_StructPCGSetRelChange(pcg_, 0);
     check_hypre(HYPRE_StructPFMGCreate(MPI_COMM_WORLD, &pfmg_), "StructPFMGCreate");
-    // One V-cycle as the preconditioner: a fixed symmetric operator (symmetric red-black
-    // smoothing, Galerkin coarse grids), as conjugate gradients needs.
+    // One V-cycle as the preconditioner: a fixed symmetric operator, as conjugate gradients
+    // needs: Galerkin coarse grids (RAP type 0) and weighted Jacobi, one sweep before and
+    // one after on every level. Not red-black Gauss-Seidel (relax type 2): the Galerkin
+    // coarse operators of a 7-point one are 19-point (hypre's pfmg3_setup_rap.c), and
+    // hypre's red-black sweep is written for 3-, 5- and 7-point stencils only
+    // (red_black_gs.c), so on the coarse levels it was no Gauss-Seidel; on the quickstart's
+    // coater (configs/default.yaml) the cycle came out indefinite (<b, C b> < 0, 1e13 times
+    // the size of a Jacobi cycle's) and PCG broke down in its first iteration of every
+    // solve (docs/parallel-cfd.md). The non-Galerkin 7-point coarse grids (RAP type 1) break
+    // down there too, with either smoother. Relaxation on every level (skip relax 0, not
+    // hypre's default 1): 16 iterations there instead of 24.
     HYPRE_StructPFMGSetMaxIter(pfmg_, 1);
     HYPRE_StructPFMGSetTol(pfmg_, 0.0);
     HYPRE_StructPFMGSetZeroGuess(pfmg_);
-    HYPRE_StructPFMGSetRelaxType(pfmg_, 2);
+    HYPRE_StructPFMGSetRelaxType(pfmg_, 1);
     HYPRE_StructPFMGSetRAPType(pfmg_, 0);
+    HYPRE_StructPFMGSetSkipRelax(pfmg_, 0);
     HYPRE_StructPFMGSetNumPreRelax(pfmg_, 1);
     HYPRE_StructPFMGSetNumPostRelax(pfmg_, 1);
     // The direction PFMG coarsens first is the one of the smallest spacing. Given none it
@@ -130,8 +141,6 @@ class HyprePressure final : public PressureSolver {
     HYPRE_StructPCGSetTol(pcg_, tolerance);
     HYPRE_StructPCGSetMaxIter(pcg_, max_iterations);
     const HYPRE_Int rc = HYPRE_StructPCGSolve(pcg_, a_, b_, x_);
-    // Not converged within max_iterations is reported through the residual, as the
-    // kernel's own CG does; any other error is thrown.
     if ((rc & ~HYPRE_ERROR_CONV) != 0) check_hypre(rc, "StructPCGSolve");
     if (rc != 0) HYPRE_ClearAllErrors();
     Result out;
@@ -139,6 +148,20 @@ class HyprePressure final : public PressureSolver {
     HYPRE_StructPCGGetNumIterations(pcg_, &it);
     out.iterations = it;
     HYPRE_StructPCGGetFinalRelativeResidualNorm(pcg_, &out.relative_residual);
+    // Not converged within max_iterations is reported through the residual, as the
+    // kernel's own CG does. hypre's PCG returns the same code when it stops early because
+    // a step length is not positive (the operator or the preconditioned one not positive
+    // definite), and then reports a residual of 0: that, or a residual that is not finite,
+    // is an error, never an iterate to go on with.
+    const bool stopped_early = (rc & HYPRE_ERROR_CONV) != 0 && it < max_iterations;
+    if (stopped_early || !std::isfinite(out.relative_residual)) {
+      throw std::runtime_error(
+          "hypre pressure solver: PCG broke down after " + std::to_string(it) + " of at most " +
+          std::to_string(max_iterations) + " iterations (relative residual " +
+          std::to_string(out.relative_residual) +
+          "): the PFMG-preconditioned pressure operator is not positive definite "
+          "(docs/parallel-cfd.md); cfd.fv.pressure_solver: cg solves it in the kernel");
+    }
     x.resize(cells());
     gather(x);
     return out;

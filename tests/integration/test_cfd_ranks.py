@@ -19,6 +19,11 @@ docs/parallel-cfd.md).
    without the scalars' ghost exchange the temperature differs by 8e-6, so the check
    below sees a missing one), and the heat and vapour contents of the summary (sums over
    the ranks).
+   Then the quickstart's coater (configs/default.yaml, 6 ms) with hypre on one process and
+   on 2 ranks against the kernel's CG, within the solver bound below (measured 6.0e-9
+   velocity and 2.4e-8 pressure gradient of the largest value, bound 2.0e-5, on 1 and 2
+   ranks alike):
+   hypre's PCG broke down there while PFMG smoothed with red-black Gauss-Seidel.
 3. A part not divided into slabs yet (the computed distributor split) is refused by name.
 (The coupled cfd-node over ranks, cfd.ranks: test_coupled_cfd_ranks.py.)
 
@@ -198,6 +203,36 @@ for ranks in (2, 4):
     for a, b, what in zip(cont, cont1, ("heat", "vapour")):
         h.check(abs(float(a) - float(b)) <= 1e-5 * abs(float(b)),
                 f"scalars: {ranks} ranks' {what} content {a} as one process's {b}")
+
+# 2c. The quickstart's coater (configs/default.yaml: 15 x 15 x 22 cells, the atomization
+# inlet, the distributor and the tube's thin walls): hypre's PCG broke down in the first
+# iteration of every solve there while PFMG smoothed with red-black Gauss-Seidel
+# (hypre_pressure.cpp), and the gas stopped after 3 ms; a breakdown is now an error, so a
+# run that goes on to the end has converged solves. 6 ms: past the 3 ms, seconds of CPU.
+qcfg = h.config("default.yaml")
+qsets = ["run.end_time=0.006", "run.output_interval=0.003"]
+qbound = 10.0 * kappa([15, 15, 22]) * tol  # the solver bound of part 2 on this grid
+
+
+def quickstart(name, ranks, *extra):
+    out = os.path.join(base, name)
+    cmd = [h.exe("cfd-node"), "--standalone", qcfg, "--output", out]
+    for s in qsets + list(extra):
+        cmd += ["--set", s]
+    launch(ranks, cmd, name)
+    with h5py.File(os.path.join(out, "gas.h5"), "r") as f:
+        return {k: f[f"fields/{k}"][()] for k in ("velocity", "pressure_gradient")}
+
+
+qref = quickstart("quickstart-cg", 0)
+h.check(qref["velocity"].shape[0] == 3, "quickstart: three frames (0, 3, 6 ms)")
+for ranks in (0, 2):
+    got = quickstart(f"quickstart-hypre-{ranks}", ranks, "cfd.fv.pressure_solver=hypre")
+    for k in qref:
+        scale = float(np.abs(qref[k]).max())
+        rel = float(np.abs(got[k] - qref[k]).max()) / scale
+        h.check(rel <= qbound, f"quickstart {k}: hypre on {max(ranks, 1)} rank(s) against the "
+                f"kernel's CG {rel:.2e} of the largest value <= {qbound:.2e}")
 
 # 3. A part that is not divided into slabs yet is refused by name (exit 2), not run wrong.
 p = subprocess.run(h.mpirun_prefix(2) + [

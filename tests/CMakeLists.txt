@@ -131,7 +131,8 @@ set_tests_properties(integration.dem_restart_ranks PROPERTIES SKIP_RETURN_CODE 7
 wurster_py_test(integration.coupled_restart_ranks TIMEOUT 300 ARGS ${_it}/test_coupled_restart_ranks.py)
 set_tests_properties(integration.coupled_restart_ranks PROPERTIES SKIP_RETURN_CODE 77)
 
-# The gas solver with hypre's pressure solve on 1, 2 and 4 MPI ranks against one process
+# The gas solver with hypre's pressure solve on 1, 2 and 4 MPI ranks against one process,
+# the quickstart's coater among the cases
 # (docs/parallel-cfd.md); skipped (77) without mpirun.
 wurster_py_test(integration.cfd_ranks TIMEOUT 600 ARGS ${_it}/test_cfd_ranks.py)
 set_tests_properties(integration.cfd_ranks PROPERTIES SKIP_RETURN_CODE 77)

@@ -47,7 +47,7 @@ target_link_libraries(wurster_cfd_standalone PUBLIC wurster_cfd_node
 # main.cpp parses (libs/cli), builds, runs, catches.
 add_executable(cfd-node src/main.cpp)
 target_link_libraries(cfd-node PRIVATE wurster_cfd_node wurster_cfd_standalone wurster_cli
-  wurster_cfd_hypre wurster_warnings)
+  wurster_cfd_hypre wurster_cfd_slabs wurster_warnings)
 
 # CfdNode and the standalone driver; the backend registry (a regression entry per backend).
 add_executable(cfd_node_tests tests/cfd_node_tests.cpp tests/backend_registry_tests.cpp

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wurster/cfd/fv_backend.hpp"
 #include "wurster/cfd/slab_decomposition.hpp"
 #include "wurster/messages/protocol.hpp"
 
@@ -24,11 +25,16 @@ std::unique_ptr<Backend> make_backend(const config::Config& cfg) {
 
 CfdNode::CfdNode(std::ostream& log, CellRanks* ranks) : ranks_(ranks), log_(log) {}
 
+CfdNode::CfdNode(std::ostream& log, SlabRanks slabs) : slab_ranks_(std::move(slabs)), log_(log) {}
+
 void CfdNode::cut(v1::GasFields& gas) const {
   if (!ranked()) return;
   const std::uint64_t plane = std::uint64_t{grid_.cells(0)} * grid_.cells(1);
-  const std::uint64_t cells = plane * grid_.cells(2);
-  const std::uint64_t first = plane * planes_.first();
+  // The planes held: the slab's window, or the whole grid (stage 1).
+  const std::uint64_t lo = slabs_ ? static_cast<std::uint64_t>(slabs_->window().lo) : 0;
+  const std::uint64_t cells =
+      plane * (slabs_ ? static_cast<std::uint64_t>(slabs_->window().planes()) : grid_.cells(2));
+  const std::uint64_t first = plane * (planes_.first() - lo);
   const std::uint64_t count = plane * planes_.count();
   for (const auto& a : messages::cell_arrays(gas)) {
     const auto width = static_cast<std::uint64_t>(a.values->size()) / cells;
@@ -37,19 +43,55 @@ void CfdNode::cut(v1::GasFields& gas) const {
     a.values->Truncate(static_cast<int>(width * count));
   }
   // The Ready's solid cells and wall faces of this rank's cells (a z-face goes with the rank
-  // of its lower cell), still in whole-grid indices.
+  // of its lower cell), in whole-grid indices.
   auto keep = [&](auto* list, std::uint64_t per_cell) {
     int n = 0;
     for (const auto x : *list) {
       const std::uint64_t c = x / per_cell;
-      if (c >= first && c < first + count) list->Set(n++, x);
+      if (c >= first && c < first + count) {
+        list->Set(n++, static_cast<std::uint32_t>(x + per_cell * plane * lo));
+      }
     }
     list->Truncate(n);
   };
   keep(gas.mutable_solid_cell(), 1);
   keep(gas.mutable_wall_face(), 3);
   *gas.mutable_planes() = planes_;
-  if (ranks_->rank() != 0) gas.clear_balance();  // rank 0's is the whole gas's
+  if (rank_index() != 0) gas.clear_balance();  // rank 0's is the whole gas's
+}
+
+v1::CfdAdvance CfdNode::window_request(const v1::CfdAdvance& mine) const {
+  v1::CfdAdvance held = mine;
+  held.clear_planes();
+  const SlabWindow& w = slabs_->window();
+  const std::uint64_t plane = std::uint64_t{grid_.cells(0)} * grid_.cells(1);
+  const std::uint64_t own = plane * planes_.count();
+  const std::uint64_t at = plane * static_cast<std::uint64_t>(w.own.z0 - w.lo);
+  const std::vector<messages::CellArray> arrays = messages::cell_arrays(held);
+  // Every rank must exchange the same arrays: a mask of those it got, the same on all ranks.
+  double mask = 0.0;
+  for (std::size_t k = 0; k < arrays.size(); ++k) {
+    if (!arrays[k].values->empty()) mask += std::ldexp(1.0, static_cast<int>(k));
+  }
+  double range[2] = {mask, -mask};
+  slabs_->max(range);
+  if (range[0] != mask || -range[1] != mask) {
+    throw node::NodeError("cfd_advance", "rank " + std::to_string(rank_index()) +
+                                             " got other per-cell arrays than another rank "
+                                             "(every rank needs the same)");
+  }
+  std::vector<PlaneField> fields;
+  for (const auto& a : arrays) {
+    if (a.values->empty()) continue;
+    const auto width = static_cast<std::uint64_t>(a.values->size()) / own;
+    std::vector<double> v(width * plane * static_cast<std::uint64_t>(w.planes()), 0.0);
+    std::copy(a.values->begin(), a.values->end(),
+              v.begin() + static_cast<std::ptrdiff_t>(width * at));
+    a.values->Assign(v.begin(), v.end());
+    fields.push_back({a.values->mutable_data(), width * plane});
+  }
+  slabs_->exchange(fields);  // the ghost planes' fields from their owners
+  return held;
 }
 
 v1::CfdAdvance CfdNode::whole_request(const v1::CfdAdvance& mine) const {
@@ -124,6 +166,18 @@ v1::Ready CfdNode::init(const config::Config& cfg) {
                               "(cfd.ranks, docs/parallel-cfd.md)");
   }
   backend_ = make_backend(cfg);
+  if (on_slabs()) {
+    // Each rank holds its slab (docs/parallel-cfd.md, stage 2); the parts not divided into
+    // slabs are refused by FvBackend::init with their keys.
+    const auto n_z = static_cast<int>(cfg.get_int3("grid.cells")[2]);
+    try {
+      slabs_ = slab_ranks_.make(n_z);
+    } catch (const std::invalid_argument& e) {
+      throw config::ConfigError(std::string("cfd.ranks: ") + e.what() +
+                                " (grid.cells z = " + std::to_string(n_z) + ")");
+    }
+    dynamic_cast<FvBackend&>(*backend_).divide_into_slabs(slabs_);
+  }
   report_interval_ = cfg.get_double("run.output_interval");
   v1::Ready ready;
   *ready.mutable_gas() = backend_->init(cfg);
@@ -131,7 +185,7 @@ v1::Ready CfdNode::init(const config::Config& cfg) {
   if (ranked()) {
     SlabPlanes own;
     try {
-      own = slab_planes(static_cast<int>(grid_.cells(2)), ranks_->size(), ranks_->rank());
+      own = slab_planes(static_cast<int>(grid_.cells(2)), rank_total(), rank_index());
     } catch (const std::invalid_argument& e) {
       throw config::ConfigError(std::string("cfd.ranks: ") + e.what() +
                                 " (grid.cells z = " + std::to_string(grid_.cells(2)) + ")");
@@ -165,7 +219,9 @@ v1::Envelope CfdNode::handle(const v1::Envelope& request) {
   v1::Envelope reply;
   const auto phases_before = backend_->phase_seconds();
   try {
-    *reply.mutable_gas_fields() = backend_->advance(ranked() ? whole_request(got) : got);
+    *reply.mutable_gas_fields() = backend_->advance(slabs_     ? window_request(got)
+                                                    : ranked() ? whole_request(got)
+                                                               : got);
   } catch (const std::invalid_argument& e) {
     throw node::NodeError("cfd_advance", e.what());
   }
@@ -173,19 +229,19 @@ v1::Envelope CfdNode::handle(const v1::Envelope& request) {
   node::add_phase_seconds(reply, phases_before, backend_->phase_seconds());
   ++advances_;
   // A computed distributor split is logged every output interval, with the tube flow; by
-  // rank 0 alone (every rank has the whole gas in stage 1).
+  // rank 0 alone (on slabs every rank takes part in the summaries: sums over the ranks).
   since_report_ += got.dt();
   if (since_report_ >= report_interval_ - 1e-9 * got.dt()) {
     since_report_ = 0.0;
-    if (rank() != 0) return reply;
+    if (rank() != 0 && !slabs_) return reply;
     const std::string split = backend_->summary({Diagnostic::Topic::kDistributorSplit});
-    if (!split.empty()) {
-      log_ << backend_->summary(
-          {Diagnostic::Topic::kDistributorSplit, Diagnostic::Topic::kTubeFlow});
-    }
+    const std::string flows =
+        backend_->summary({Diagnostic::Topic::kDistributorSplit, Diagnostic::Topic::kTubeFlow});
     // The pressure drop with the time it holds at, "cfd-node: t = T s: fv: pressure drop
     // ... P Pa" (bench/run-schemes.sh averages it over its window).
     const std::string dp = backend_->summary({Diagnostic::Topic::kPressureDrop});
+    if (rank() != 0) return reply;
+    if (!split.empty()) log_ << flows;
     if (!dp.empty()) {
       log_ << "cfd-node: t = " << request.time() + got.dt() << " s: " << dp;
     }
@@ -194,10 +250,12 @@ v1::Envelope CfdNode::handle(const v1::Envelope& request) {
 }
 
 std::vector<std::string> CfdNode::checkpoint(const std::string& dir) {
-  // Several ranks: every rank holds the whole gas (stage 1); rank 0 writes it for all, so
-  // the checkpoint is the one of a single process and restarts on any rank count.
-  if (rank() != 0) return {};
+  // Several ranks: rank 0 writes the whole grid's cfd.state for all (on slabs gathered from
+  // the ranks, collective; in stage 1 every rank holds it), so the checkpoint is the one of a
+  // single process and restarts on any rank count.
+  if (rank() != 0 && !slabs_) return {};
   backend_->save_state((std::filesystem::path(dir) / "cfd.state").string());
+  if (rank() != 0) return {};
   return {"cfd.state"};
 }
 
@@ -216,12 +274,24 @@ v1::Ready CfdNode::restore(const std::string& dir) {
 std::string CfdNode::summary() const {
   if (!ranked()) return "";
   std::ostringstream os;
-  os << "z-planes " << planes_.first() << " to " << planes_.first() + planes_.count() - 1
-     << "; the allgather of the coupling fields (stage 1) sent the other ranks "
-     << (advances_ > 0
-             ? static_cast<double>(ranks_->bytes_sent()) / static_cast<double>(advances_) / 1024.0
-             : 0.0)
-     << " KiB per coupling step (" << advances_ << " steps)";
+  os << "z-planes " << planes_.first() << " to " << planes_.first() + planes_.count() - 1;
+  const double steps = static_cast<double>(std::max<std::uint64_t>(advances_, 1));
+  if (slabs_) {
+    const SlabWindow& w = slabs_->window();
+    os << ", held " << w.lo << " to " << w.hi - 1;
+    if (slab_ranks_.peak_memory_mib) {
+      os << ", peak resident memory " << slab_ranks_.peak_memory_mib() << " MiB";
+    }
+    if (slab_ranks_.bytes_sent) {
+      os << "; the slab halo and reductions sent the other ranks "
+         << static_cast<double>(slab_ranks_.bytes_sent()) / steps / 1024.0
+         << " KiB per coupling step (" << advances_ << " steps)";
+    }
+    return os.str();
+  }
+  os << "; the allgather of the coupling fields (stage 1) sent the other ranks "
+     << static_cast<double>(ranks_->bytes_sent()) / steps / 1024.0 << " KiB per coupling step ("
+     << advances_ << " steps)";
   return os.str();
 }
 

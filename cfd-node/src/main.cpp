@@ -2,12 +2,16 @@
 // --connect ENDPOINT` (started by `wurster run`); alone: `cfd-node --standalone CONFIG
 // --output DIR [--set KEY=VALUE]...` runs the backend alone (no particles: eps = 1, no
 // drag) to run.end_time and writes DIR/gas.h5 + gas.xmf. See `cfd-node --help`.
+#include <sys/resource.h>
+
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 
-#include "wurster/cfd/cell_ranks.hpp"
 #include "wurster/cfd/cfd_node.hpp"
+#include "wurster/cfd/hypre_pressure.hpp"
+#include "wurster/cfd/slab_halo.hpp"
 #include "wurster/cfd/standalone.hpp"
 #include "wurster/node/node_runtime.hpp"
 
@@ -27,16 +31,31 @@ int main(int argc, char** argv) {
            },
        .serve =
            [](node::NodeOptions options) {
-             // Under mpirun: each rank connects to the coupler itself and exchanges the cells
-             // of its z-planes (docs/parallel-cfd.md, the coupled side).
-             const auto ranks = wurster::cfd::make_mpi_cell_ranks();
-             if (ranks) {
-               options.channel.name += " rank " + std::to_string(ranks->rank());
+             // Under mpirun: each rank connects to the coupler itself, exchanges the cells of
+             // its z-planes and holds its slab (docs/parallel-cfd.md, the coupled side).
+             namespace wc = wurster::cfd;
+             std::unique_ptr<wurster::parallel::Communicator> comm;
+             wc::SlabRanks slabs;
+             if (wc::launched_as_ranks()) {  // starts MPI and hypre
+               comm = wurster::parallel::make_communicator();
+               slabs.rank = comm->rank();
+               slabs.size = comm->size();
+               slabs.make = [&comm](int n_z) {
+                 return std::make_shared<wc::CommunicatorSlabs>(*comm, n_z);
+               };
+               slabs.peak_memory_mib = [] {
+                 rusage ru{};
+                 getrusage(RUSAGE_SELF, &ru);
+                 return static_cast<double>(ru.ru_maxrss) / 1024.0;
+               };
+               slabs.bytes_sent = [&comm] { return comm->traffic().bytes; };
+               options.channel.name += " rank " + std::to_string(slabs.rank);
                // The ranks share one log (mpirun forwards their stderr): whole lines.
                std::setvbuf(stderr, nullptr, _IOLBF, 1 << 16);
                std::cerr.unsetf(std::ios_base::unitbuf);
              }
-             wurster::cfd::CfdNode logic(std::cerr, ranks.get());
+             const bool ranks = comm != nullptr;
+             wc::CfdNode logic(std::cerr, std::move(slabs));
              const int rc = node::run_node(options, logic);
              if (ranks) {
                // One write of the whole line, so that no other rank's line cuts it.

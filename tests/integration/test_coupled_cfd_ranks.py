@@ -28,7 +28,8 @@ Bounds, on gas.h5's velocity and pressure gradient, relative to each field's lar
   ranks is bitwise the one process's with dem.neighbor.sort_interval 0, which every run
   here sets: test_coupled_ranks.py).
 - the restart on 2 ranks: bitwise the uninterrupted cfd.ranks 2 run (the checkpoint is the
-  whole gas, read back by every rank: the same numbers in the same order).
+  whole gas gathered on rank 0, each rank reads its window of planes back: the same numbers
+  in the same order).
 - the restart on 1 rank (CG from step 25): the CG bound.
 A second case puts solid cells and wall faces on several ranks: the STREA-1 bowl and tube on
 8 x 8 x 13 cells (tests/integration/configs/restart-vessel.yaml, 400 pellets falling into
@@ -124,10 +125,12 @@ for r, _, _, cells, sent, got in traffic:
             f"cfd rank {r}: {sent} KiB to it and {got} KiB from it per step, its own cells only")
 with open(os.path.join(two_out, "logs", "cfd-node.log")) as f:
     cfd_log = f.read()
-gathered = re.findall(r"\[cfd-node rank (\d)\] z-planes .* sent the other ranks (\S+) KiB per "
-                      r"coupling step", cfd_log)
-h.check(sorted(r for r, _ in gathered) == ["0", "1"],
-        f"cfd.ranks 2: both ranks report their allgather traffic ({gathered})")
+held = re.findall(r"\[cfd-node rank (\d)\] z-planes (\d+) to (\d+), held (\d+) to (\d+), peak "
+                  r"resident memory (\S+) MiB; the slab halo and reductions sent the other ranks "
+                  r"(\S+) KiB per coupling step", cfd_log)
+# On slabs each rank holds its own planes and two ghost planes across the cut (no more).
+h.check(sorted(t[:5] for t in held) == [("0", "0", "14", "0", "16"), ("1", "15", "29", "13", "29")],
+        f"cfd.ranks 2: each rank holds its slab and two ghost planes ({held})")
 
 both = run("cfd-and-dem-ranks-2", "cfd.ranks=2", "dem.ranks=2")
 d = worst(two, gas(both))

@@ -122,8 +122,11 @@ endforeach()
 # cells of its z-planes with the coupler), with and without dem.ranks 2, and restarted on 2
 # and 1 ranks, against one process (docs/parallel-cfd.md); the packed bed against Ergun with
 # the gas on 2 ranks, and with the DEM and the gas on 2 ranks each (WURSTER_CFD_RANKS,
-# harness.py), within the test's own 2 %. The other coupled verification cases take 30,000
-# to 100,000 DEM steps (bench/run-coupled-verification.sh).
+# harness.py), within the test's own 2 %; and the fluidized bed's pressure drop against the
+# bed weight with the gas on 2 ranks, within its own 15 % (68 s alone on the quiet 2-core
+# machine, 1.55 % error; 3 min 41 s at load 5: hypre's small collectives each wait for a
+# time slice on oversubscribed cores). U_mf's ramp with the gas on ranks is not in the
+# suite (bench/run-coupled-verification.sh); terminal velocity uses the prescribed gas.
 wurster_py_test(integration.coupled_cfd_ranks TIMEOUT 600 ARGS ${_it}/test_coupled_cfd_ranks.py)
 set_tests_properties(integration.coupled_cfd_ranks PROPERTIES SKIP_RETURN_CODE 77)
 wurster_py_test(integration.packed_bed_ergun.cfdranks2 TIMEOUT 300 ARGS ${_it}/test_packed_bed.py)
@@ -133,6 +136,10 @@ wurster_py_test(integration.packed_bed_ergun.cfdranks2_demranks2 TIMEOUT 300
   ARGS ${_it}/test_packed_bed.py)
 set_tests_properties(integration.packed_bed_ergun.cfdranks2_demranks2 PROPERTIES
   SKIP_RETURN_CODE 77 ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2;WURSTER_DEM_RANKS=2")
+wurster_py_test(integration.fluidized_bed_weight.cfdranks2 TIMEOUT 900
+  ARGS ${_it}/test_fluidized_bed.py)
+set_tests_properties(integration.fluidized_bed_weight.cfdranks2 PROPERTIES
+  SKIP_RETURN_CODE 77 ENVIRONMENT "${_env};WURSTER_CFD_RANKS=2")
 
 # A standalone DEM restarted on another rank count (2->1, 1->2, 2->4, 4->2) continues
 # bitwise as the uninterrupted run (docs/parallel-dem.md); skipped (77) without mpirun.

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "wurster/coupler/rank_replies.hpp"
 #include "wurster/coupler/run_failure.hpp"
 #include "wurster/messages/protocol.hpp"
 
@@ -181,22 +182,12 @@ v1::Envelope CfdLink::merge(std::vector<v1::Envelope> replies) {
     return std::move(replies[0]);
   }
   const std::uint64_t step = replies[0].step();
-  v1::Envelope out;
-  out.set_step(step);
-  out.set_time(replies[0].time());
-  out.set_run_id(replies[0].run_id());
-  out.set_sender_role(v1::ROLE_CFD);
-  double busy = 0.0;
-  auto& phases = *out.mutable_phase_seconds();
+  v1::Envelope out = slowest_rank_header(replies, v1::ROLE_CFD);
   std::vector<v1::GasFields*> pieces;
+  pieces.reserve(replies.size());
   for (auto& e : replies) {
-    busy = std::max(busy, e.busy_seconds());
-    for (const auto& [name, sec] : e.phase_seconds()) {
-      phases[name] = std::max(phases[name], sec);
-    }
     pieces.push_back(e.mutable_gas_fields());
   }
-  out.set_busy_seconds(busy);
   if (!pieces[0]->has_planes() || pieces[0]->planes().count() != planes_[0].count()) {
     throw RunFailure{rank_name(0), step, "gas_fields.planes: not the planes of its ready",
                      kFailure};

@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "wurster/coupler/rank_replies.hpp"
 #include "wurster/coupler/run_failure.hpp"
 
 namespace wurster::coupler {
@@ -93,20 +94,7 @@ v1::Envelope DemLink::merge(std::vector<v1::Envelope> replies) {
     }
     motion.push_back(&s);
   }
-  v1::Envelope out;
-  out.set_step(step);
-  out.set_time(replies[0].time());
-  out.set_run_id(replies[0].run_id());
-  out.set_sender_role(v1::ROLE_DEM);
-  double busy = 0.0;
-  auto& phases = *out.mutable_phase_seconds();
-  for (const auto& e : replies) {
-    busy = std::max(busy, e.busy_seconds());
-    for (const auto& [name, sec] : e.phase_seconds()) {
-      phases[name] = std::max(phases[name], sec);
-    }
-  }
-  out.set_busy_seconds(busy);
+  v1::Envelope out = slowest_rank_header(replies, v1::ROLE_DEM);
   *out.mutable_particle_state() = unite(motion, step);
   return out;
 }

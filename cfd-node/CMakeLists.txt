@@ -16,7 +16,7 @@ target_link_libraries(wurster_cfd_kernel PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX
 find_package(MPI REQUIRED COMPONENTS C)
 find_path(HYPRE_INCLUDE_DIR HYPRE_struct_ls.h PATH_SUFFIXES hypre REQUIRED)
 find_library(HYPRE_LIBRARY HYPRE REQUIRED)
-add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp src/mpi_cell_ranks.cpp)
+add_library(wurster_cfd_hypre STATIC src/hypre_pressure.cpp)
 target_include_directories(wurster_cfd_hypre PUBLIC include PRIVATE ${HYPRE_INCLUDE_DIR})
 target_link_libraries(wurster_cfd_hypre PUBLIC wurster_parallel_mpi
   PRIVATE ${HYPRE_LIBRARY} MPI::MPI_C wurster_warnings)

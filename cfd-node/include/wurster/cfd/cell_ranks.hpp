@@ -1,11 +1,10 @@
 #pragma once
-// The ranks of a coupled cfd-node under mpirun (cfd.ranks, docs/parallel-cfd.md, "The
-// coupled side"): who this process is among them and the one collective the coupled stage
-// 1 needs, the allgather of the coupling fields. std only: the MPI implementation is
-// mpi_cell_ranks.cpp (library wurster_cfd_hypre); tests put ranks on threads.
+// Stage 1's ranks of a coupled cfd-node (docs/parallel-cfd.md, "The coupled side"): who
+// this process is among them and the one collective stage 1 needs, the allgather of the
+// coupling fields. std only. No mpirun run takes stage 1 any more (a coupled cfd-node on
+// ranks runs on slabs); only the CfdRanks unit tests, whose ranks are threads, use it.
 
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 namespace wurster::cfd {
@@ -25,9 +24,5 @@ class CellRanks {
   /// Bytes this rank handed to the other ranks in allgather so far (its block once for each).
   [[nodiscard]] virtual std::uint64_t bytes_sent() const = 0;
 };
-
-/// This process's ranks when mpirun started it as one of several (launched_as_ranks:
-/// starts MPI and hypre, hypre_pressure.hpp), nullptr otherwise.
-[[nodiscard]] std::unique_ptr<CellRanks> make_mpi_cell_ranks();
 
 }  // namespace wurster::cfd

@@ -116,10 +116,12 @@ if CFD_RANKS > 1 and shutil.which("mpirun") is None:
     sys.exit(77)
 
 
-def start_run(cfg, out, *sets, extra=()):
+def start_run(cfg, out, *sets, extra=(), restart=False):
     # The suite runs with the balances strict (issue 15 item 2): a run with drying whose
-    # solvent or energy balance does not close stops with an error.
-    args = [exe("wurster"), "run", cfg, "--output", out, "--overwrite", "--no-progress",
+    # solvent or energy balance does not close stops with an error. restart: continue the
+    # run in `out` from its latest checkpoint (--restart) instead of starting it afresh.
+    args = [exe("wurster"), "run", cfg, "--output", out,
+            "--restart" if restart else "--overwrite", "--no-progress",
             "--set", "run.strict_balances=true"]
     if DEM_RANKS > 1:
         args += ["--set", f"dem.ranks={DEM_RANKS}"]

@@ -47,7 +47,6 @@ import math
 import os
 import re
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -69,14 +68,10 @@ base = [flow, "run.checkpoint_interval=0.05", "run.output_interval=0.01",
 
 
 def run(name, *sets, out=None):
+    restart = out is not None  # continue the run in `out` from its last checkpoint
     if out is None:
         out = h.tmpdir(f"cfd-ranks-{name}")
-        p = h.start_run(cfg, out, *base, *sets)
-    else:  # continue the run in `out` from its last checkpoint
-        args = [h.exe("wurster"), "run", cfg, "--output", out, "--restart", "--no-progress"]
-        for kv in ["run.strict_balances=true"] + base + list(sets):
-            args += ["--set", kv]
-        p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = h.start_run(cfg, out, *base, *sets, restart=restart)
     log, _ = p.communicate(timeout=600)
     print(f"--- {name}:", log[-1200:])
     h.check(p.returncode == 0, f"{name}: run exited 0 (got {p.returncode})")

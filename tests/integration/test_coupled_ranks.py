@@ -21,7 +21,6 @@ Usage: test_coupled_ranks.py [RANKS...] (default 2). Exit 77 (skipped) without m
 import os
 import re
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -38,14 +37,10 @@ cfg = h.test_config("coupled-ranks.yaml")
 
 
 def run(name, *sets, out=None):
+    restart = out is not None  # continue the run in `out` from its last checkpoint
     if out is None:
         out = h.tmpdir(f"coupled-ranks-{name}")
-        p = h.start_run(cfg, out, *sets)
-    else:  # continue the run in `out` from its last checkpoint
-        args = [h.exe("wurster"), "run", cfg, "--output", out, "--restart", "--no-progress"]
-        for kv in ("run.strict_balances=true",) + sets:
-            args += ["--set", kv]
-        p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    p = h.start_run(cfg, out, *sets, restart=restart)
     log, _ = p.communicate(timeout=900)
     print(f"--- {name}:", log[-1500:])
     h.check(p.returncode == 0, f"{name}: run exited 0 (got {p.returncode})")

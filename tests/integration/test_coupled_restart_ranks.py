@@ -13,7 +13,6 @@ two-way), 40 coupling steps with the checkpoint at step 20. Exit 77 (skipped) wi
 mpirun."""
 import os
 import shutil
-import subprocess
 import sys
 
 import numpy as np
@@ -30,15 +29,11 @@ SAME = ("dem.neighbor.sort_interval=0", "run.checkpoint_interval=0.01")
 
 
 def run(name, out, *sets, restart=False):
-    args = [h.exe("wurster"), "run", cfg, "--output", out, "--no-progress",
-            "--restart" if restart else "--overwrite", "--set", "run.strict_balances=true"]
-    for kv in SAME + sets:
-        args += ["--set", kv]
-    p = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                       timeout=600)
-    print(f"--- {name}:", p.stdout[-1200:])
+    p = h.start_run(cfg, out, *SAME, *sets, restart=restart)
+    log, _ = p.communicate(timeout=600)
+    print(f"--- {name}:", log[-1200:])
     h.check(p.returncode == 0, f"{name}: run exited 0 (got {p.returncode})")
-    return p.stdout
+    return log
 
 
 def datasets(out, stem):

@@ -37,7 +37,12 @@ bool may_differ_on_restart(const std::string& key) {
       // The gas on another rank count (whole-grid checkpoints: docs/parallel-cfd.md): the
       // same equations, solved to the pressure tolerance; its threads change no bit.
       "cfd.ranks", "cfd.fv.threads"};
-  return keys.count(key) != 0;
+  // How the DEM keeps its contact list: whatever the skins, every pair within contact reach
+  // is listed (the list is rebuilt before any pellet outruns its skin), so the same contacts
+  // are computed, summed in another order; the restart rebuilds the saved list with the
+  // saved skins and the new settings apply from the next build. A study can thus go on with
+  // a faster list setting (docs/studies.md, "Resuming").
+  return keys.count(key) != 0 || key.rfind("dem.neighbor.", 0) == 0;
 }
 
 namespace {

@@ -22,6 +22,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -31,6 +32,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "run_setup.hpp"
 #include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/launcher/launcher.hpp"
@@ -415,26 +417,21 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
+// Keys a run or bed of a study may change between its starts and still be the same run: those
+// a restart accepts (run_setup.cpp) but the end time, which makes another run (or bed).
+bool computes_the_same(const std::string& key) {
+  return key != "run.end_time" && may_differ_on_restart(key);
 }
 
 // The keys in which two resolved configs differ (none for equal ones), but `ignore`.
 std::vector<std::string> differing_keys(const std::string& a, const std::string& b,
-                                        const std::set<std::string>& ignore) {
+                                        const std::function<bool(const std::string&)>& ignore) {
   const auto& schema = runconfig::run_schema();
   const auto ca = config::Config::parse(a, schema, "a");
   const auto cb = config::Config::parse(b, schema, "b");
   std::vector<std::string> out;
   for (const auto& spec : schema.keys()) {
-    if (ignore.count(spec.path) == 0 && ca.value(spec.path) != cb.value(spec.path)) {
+    if (!ignore(spec.path) && ca.value(spec.path) != cb.value(spec.path)) {
       out.push_back(spec.path);
     }
   }
@@ -581,7 +578,8 @@ class Resolver {
     // it checked).
     std::vector<std::string> diffs;
     try {
-      diffs = differing_keys(load_(full.string(), {}).to_yaml(), r.cfg.to_yaml(), {});
+      diffs = differing_keys(load_(full.string(), {}).to_yaml(), r.cfg.to_yaml(),
+                             [](const std::string&) { return false; });
     } catch (const config::ConfigError& e) {
       diffs.emplace_back(e.what());
     }
@@ -1104,14 +1102,14 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       const fs::path def = definition_file(out, ri.id);
       if (!fs::exists(def)) continue;
       const std::string before = read_text(def);
-      const auto diffs = differing_keys(before, ri.yaml, {"dem.threads", "run.end_time"});
+      const auto diffs = differing_keys(before, ri.yaml, may_differ_on_restart);
       if (!diffs.empty()) {
         refused.push_back(
             "run '" + ri.id + "' (" + (out / "runs" / ri.id).string() +
             ") was made with another definition; it differs in: " + join_lines(diffs, ", "));
         continue;
       }
-      const bool end_changed = !differing_keys(before, ri.yaml, {"dem.threads"}).empty();
+      const bool end_changed = !differing_keys(before, ri.yaml, computes_the_same).empty();
       if (fs::exists(done_file(out, ri.id)) && !end_changed) {
         ri.state = RunInstance::State::kDone;
       } else if (fs::exists(out / "runs" / ri.id / "config.resolved.yaml")) {
@@ -1125,7 +1123,7 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       for (std::size_t k = 0; k < b.step_yaml.size(); ++k) {
         const fs::path f = dir / ("step-" + std::to_string(k + 1) + ".resolved.yaml");
         if (!fs::exists(f)) continue;
-        const auto diffs = differing_keys(read_text(f), b.step_yaml[k], {"dem.threads"});
+        const auto diffs = differing_keys(read_text(f), b.step_yaml[k], computes_the_same);
         if (!diffs.empty()) {
           refused.push_back(
               "bed '" + b.id + "' (" + dir.string() + ") step " + std::to_string(k + 1) +

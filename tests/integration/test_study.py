@@ -9,7 +9,8 @@ short coupled runs of a 500-pellet box on one settled bed):
    records are untouched, the bed is not made again);
 3. a changed run definition is refused naming the run and the key, nothing started;
 4. an interrupted study (Ctrl-C once a checkpoint exists) exits 130, and the next
-   invocation continues the run from its checkpoint (wurster run --restart) to the end;
+   invocation continues the run from its checkpoint (wurster run --restart) to the end, with
+   other neighbour-list settings (they compute the same contacts);
 5. --report on a folder whose run was stopped reports it as partial;
 6. a longer end time continues the finished run to it."""
 import csv
@@ -166,8 +167,21 @@ h.check(not os.path.exists(os.path.join(out2, "runs", "one.done")), "the stopped
 # 5. --report on what exists: the stopped run is partial.
 p = study(long_study, out2, "--report", "--no-plots")
 h.check(p.returncode == 0 and rows_of(out2)[0]["status"] == "partial", "--report shows the stopped run as partial")
+# The resume may change how the DEM keeps its contact list (the same contacts: run_setup.cpp,
+# may_differ_on_restart), in the run and in its finished bed: a faster setting for the rest.
+with open(long_study) as f:
+    text = f.read()
+neighbor = "dem.neighbor.skin_model: per_particle, dem.neighbor.sort_interval: 3"
+with open(long_study, "w") as f:
+    f.write(text.replace("run.end_time: 0.01}", "run.end_time: 0.01, " + neighbor + "}")
+            .replace("run.checkpoint_interval: 0.004}", "run.checkpoint_interval: 0.004, " + neighbor + "}"))
+bed_log = os.path.join(out2, "beds", "box", "step-1.log")
+bed_mtime = os.path.getmtime(bed_log)
 p = study(long_study, out2)
-h.check(p.returncode == 0, "the study continued to the end")
+h.check(p.returncode == 0, "the study continued to the end (with other neighbour-list settings)")
+h.check(os.path.getmtime(bed_log) == bed_mtime, "the finished bed was not made again")
+with open(os.path.join(out2, "runs", "one", "config.resolved.yaml")) as f:
+    h.check("sort_interval: 3" in f.read(), "the resumed run took the new settings")
 h.check("continues from its latest checkpoint" in p.stderr, "the study said the run continues")
 with open(os.path.join(out2, "runs", "one", "run.log")) as f:
     h.check("restart from the checkpoint of step" in f.read(), "the run continued from its checkpoint")

@@ -1,6 +1,9 @@
 # Study: the drag law on the STREA-1 base case (run 2 of docs/cases.md), the five laws of
 # libs/drag's registry named in docs/cases.md: Gidaspow (the presets' choice), Min,
-# Hill-Koch-Ladd, Beetstra and Tang, all from one settled bed (seed 2015).
+# Hill-Koch-Ladd, Beetstra and Tang, all from one settled bed. Its seed, 2017, is neither of
+# the base-case study's (2015, 2016): its Gidaspow run is then a third poured bed of the base
+# case, not a repeat of one, and the base case's seed spread says how far apart the laws must
+# be to differ.
 #   wurster study configs/studies/drag-laws.yaml            (output: runs/drag-laws)
 name: drag-laws
 description: "STREA-1 run 2 with five drag laws: gidaspow, min, hill_koch_ladd, beetstra, tang"
@@ -23,7 +26,7 @@ defaults:
         run.output.fields: "gas.velocity, gas.gas_fraction"}
   preset: ../strea1/run-02.yaml
   bed: bed-200g
-  seeds: [2015]
+  seeds: [2017]
 runs:
   - name: gidaspow
     set: {coupling.drag.model: gidaspow}

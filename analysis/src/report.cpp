@@ -445,6 +445,21 @@ void add_flow_estimates(const AnalysisResult& r, const SizeClasses& sc, int cls,
     km.summary.max = cr.km.tau;
   }
   cr.stats.push_back(std::move(km));
+  // S(tau): the estimated share of cycles longer than the longest observation (0 when that
+  // one closed). Above 0 the mean above is restricted to tau and a lower bound of the mean
+  // (docs/models/analysis.md, Kaplan-Meier); the interval is Greenwood's at tau.
+  QuantityStats open = estimate_row("cycle_time_km_open", "1");
+  open.summary.n = cr.km.n;
+  open.summary.clusters = particles;
+  if (!cr.km.curve.empty()) {
+    const KmPoint& last = cr.km.curve.back();
+    open.summary.mean = last.survival;
+    open.summary.mean_lo = last.lo;
+    open.summary.mean_hi = last.hi;
+  } else if (cr.km.n > 0) {
+    open.summary.mean = 1.0;  // no cycle closed: every one is still open
+  }
+  cr.stats.push_back(std::move(open));
   cr.stats.push_back(little_row("cycle_time_little", cycle));
   for (std::size_t k = 0; k < kRegionCount; ++k) {
     cr.stats.push_back(little_row(

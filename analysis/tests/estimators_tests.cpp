@@ -401,6 +401,13 @@ TEST(Estimators, LittlesLawAndKaplanMeierThroughTheAnalyzer) {
   EXPECT_GE(km.mean_hi, kCycleMean) << km.mean;
   EXPECT_EQ(km.n, all.km.n);
   EXPECT_GE(all.km.censored, 140u) << "about one open cycle per pellet";
+  // The share still open past the longest observation: S(tau), above 0 exactly when the
+  // mean is restricted (the longest observation is an open cycle).
+  const auto& open = row(all, "cycle_time_km_open");
+  EXPECT_DOUBLE_EQ(open.mean, all.km.curve.back().survival);
+  EXPECT_EQ(open.mean > 0.0, all.km.last_censored) << open.mean;
+  EXPECT_LE(open.mean_lo, open.mean);
+  EXPECT_GE(open.mean_hi, open.mean);
   EXPECT_NEAR(row(all, "steady_start").mean, rep.steady_start, 0.0);
 
   // The override: steady.start_s.
@@ -438,7 +445,8 @@ TEST(Estimators, LittlesLawAndKaplanMeierThroughTheAnalyzer) {
     if (cls == "all" && set == "all") quantities.insert(quantity);
   }
   for (const char* q :
-       {"cycle_time_km", "cycle_time_little", "residence_tube_little", "residence_fountain_little",
+       {"cycle_time_km", "cycle_time_km_open", "cycle_time_little", "residence_tube_little",
+        "residence_fountain_little",
         "residence_downbed_little", "residence_horizontal_transport_little", "steady_start"}) {
     EXPECT_TRUE(quantities.count(q)) << q;
   }

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -863,6 +864,7 @@ const std::vector<Column>& columns() {
   static const std::vector<Column> c{
       {"cycle_time", "cycle_time_s"},
       {"cycle_time_km", "cycle_time_km_s"},
+      {"cycle_time_km_open", "cycle_time_km_open"},
       {"cycle_time_little", "cycle_time_little_s"},
       {"cycle_time", "ctd_rsd", 1.0, true, "rsd"},
       {"residence_horizontal_transport", "residence_horizontal_transport_s"},
@@ -1482,14 +1484,27 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       if (!lo.empty() && !hi.empty()) t += " [" + fmt(lo) + ", " + fmt(hi) + "]";
       return t;
     };
-    md << "\n## Cycle\n\n| run | class | cycles | cycle time, closed | Kaplan-Meier | Little | "
-          "CTD RSD | tube share | recirculations / cycle "
-          "|\n|---|---|---|---|---|---|---|---|---|\n";
+    md << "\n## Cycle\n\n| run | class | cycles | cycle time, closed | Kaplan-Meier | "
+          "KM: longer than the longest seen | Little | CTD RSD | tube share | "
+          "recirculations / cycle |\n|---|---|---|---|---|---|---|---|---|---|\n";
+    bool restricted = false;
     for (const auto& row : table) {
+      // A share of cycles longer than the longest observation: the Kaplan-Meier mean is then
+      // restricted to it, a lower bound (docs/models/analysis.md, Kaplan-Meier).
+      const std::string open = row.count("cycle_time_km_open") ? row.at("cycle_time_km_open") : "";
+      const bool lower = !open.empty() && std::strtod(open.c_str(), nullptr) > 0.0;
+      restricted = restricted || lower;
       md << "| " << row.at("run") << " | " << row.at("class") << " | " << row.at("cycles") << " | "
-         << iv(row, "cycle_time_s") << " | " << iv(row, "cycle_time_km_s") << " | "
-         << iv(row, "cycle_time_little_s") << " | " << iv(row, "ctd_rsd") << " | "
-         << iv(row, "tube_fraction") << " | " << fmt(row.at("recirculations_per_cycle")) << " |\n";
+         << iv(row, "cycle_time_s") << " | " << iv(row, "cycle_time_km_s") << (lower ? " *" : "")
+         << " | " << iv(row, "cycle_time_km_open") << " | " << iv(row, "cycle_time_little_s")
+         << " | " << iv(row, "ctd_rsd") << " | " << iv(row, "tube_fraction") << " | "
+         << fmt(row.at("recirculations_per_cycle")) << " |\n";
+    }
+    if (restricted) {
+      md << "\n\\* Restricted mean: the Kaplan-Meier estimate says that a share of the cycles "
+            "(the column beside it) lasts longer than the longest cycle seen, so its mean is "
+            "taken up to that one and is a lower bound of the mean cycle time; Little's law "
+            "has no such bound.\n";
     }
     md << "\n## Residence per visit (s)\n\n| run | class | horizontal transport | tube | "
           "fountain | downbed | spray zone per pass | entrance distance (mm) |\n"

@@ -105,6 +105,8 @@ print(f"first invocation {first_wall:.1f} s, second {second_wall:.1f} s")
 summ = os.path.join(out, "analysis", "gidaspow", "summary.csv")
 hand = {("all", "cycle_time_km", "all"):
         "all,cycle_time_km,all,s,40,40,1.5,0.5,0.333,1.4,0.5,3,1.25,1.75,0.4,0.6,0.3,0.4\n",
+        ("all", "cycle_time_km_open", "all"):
+        "all,cycle_time_km_open,all,1,40,40,0.2,nan,nan,nan,nan,nan,0.1,0.3,nan,nan,nan,nan\n",
         ("all", "residence_tube_little", "all"):
         "all,residence_tube_little,all,s,12,12,0.25,nan,nan,nan,nan,nan,0.2,0.3,nan,nan,nan,nan\n"}
 with open(summ) as f:
@@ -120,8 +122,12 @@ h.check(p.returncode == 0 and (g["cycle_time_km_s"], g["cycle_time_km_lo_s"], g[
 h.check((g["residence_tube_little_s"], g["residence_tube_little_lo_s"]) == ("0.25", "0.2"),
         "the Little's-law residence row is in the table")
 h.check(rows["wen-yu"]["cycle_time_km_s"] == "", "a run without the row has an empty cell")
+h.check((g["cycle_time_km_open"], g["cycle_time_km_open_lo"], g["cycle_time_km_open_hi"]) == ("0.2", "0.1", "0.3"),
+        "the share of cycles open past the longest one is in the table with its interval")
 with open(os.path.join(out, "README.md")) as f:
-    h.check("1.5 [1.25, 1.75]" in f.read(), "the summary shows the estimate with its interval")
+    summary_md = f.read()
+h.check("1.5 [1.25, 1.75] *" in summary_md and "Restricted mean" in summary_md,
+        "the summary shows the estimate with its interval, marked as a restricted mean")
 
 # 3. A changed definition is refused.
 changed = os.path.join(h.tmpdir("study-changed"), "tiny.yaml")

@@ -129,6 +129,16 @@ with open(os.path.join(out, "README.md")) as f:
 h.check("1.5 [1.25, 1.75] *" in summary_md and "Restricted mean" in summary_md,
         "the summary shows the estimate with its interval, marked as a restricted mean")
 
+# An analysis by another build is not reused: the report analyses the run again (the hand
+# rows go).
+with open(os.path.join(out, "analysis", "gidaspow", "analyzer-version"), "w") as f:
+    f.write("0.0.1 (git older)\n")
+p = study(tiny, out, "--report", "--no-plots")
+g = {r["run"]: r for r in rows_of(out)}["gidaspow"]
+h.check(p.returncode == 0 and "analysing gidaspow" in p.stderr and "analysing wen-yu" not in p.stderr,
+        "a run analysed by another build is analysed again, the other reused")
+h.check(g["cycle_time_km_s"] != "1.5", "the new analysis replaced the old table row")
+
 # 3. A changed definition is refused.
 changed = os.path.join(h.tmpdir("study-changed"), "tiny.yaml")
 with open(tiny) as f:

@@ -52,9 +52,9 @@ main() {
   # 0.15 GB per bed, rounded up. A study's folder holding part of it needs only the rest.
   need_gb() {
     case $1 in
-      base-case) echo 5 ;;   # 2 runs x 15 s with velocities, 2 beds: 4.0 GB
-      drag-laws) echo 4 ;;   # 5 runs x 10 s, 1 bed: 3.8 GB
-      mixtures) echo 2 ;;    # 3 runs x 10 s of 22-39k pellets (0.64 of run 2's), 3 beds: 1.9 GB
+      base-case) echo 4 ;;   # 2 runs x 12 s with velocities, 2 beds: 3.3 GB
+      drag-laws) echo 3 ;;   # 5 runs x 6 s, 1 bed: 2.5 GB
+      mixtures) echo 2 ;;    # 3 runs x 6 s of 22-39k pellets (0.64 of run 2's), 3 beds: 1.4 GB
       *) echo 3 ;;
     esac
   }

@@ -2,9 +2,10 @@
 # two seeds, i.e. two independently poured beds: the spread between them shows how much of
 # a difference between runs is the bed's randomness.
 #   wurster study configs/studies/base-case.yaml            (output: runs/base-case)
-# End time 15 s: the settled bed starts circulating within the first seconds, which leaves
-# at least 10 s of steady circulation (the analysis finds where it is steady); raise
-# end_time and run the study again to extend both runs from their checkpoints.
+# End time 12 s: the settled bed circulates steadily from about 0.5 s on (the steady start
+# the analysis found in the first 2.8 s of seed 2015), which leaves more than 10 s of steady
+# circulation, about two cycles per pellet at a mean cycle of some 5 s; raise end_time and
+# run the study again to extend both runs from their checkpoints.
 name: base-case
 description: "STREA-1 run 2 (base case: 200 g of 1749 um, gap 15 mm, tube 150 mm, Gidaspow drag), two seeds"
 parallel: 1
@@ -17,7 +18,7 @@ beds:
         set: {dem.particle.diameter: 1.749e-3}
       - preset: ../strea1/settle-200g-final.yaml
         set: {dem.particle.diameter: 1.749e-3}
-# Output (docs/studies.md, "Disk": about 1.9 GB per run of 15 s instead of 10.3 GB):
+# Output (docs/studies.md, "Disk": about 1.5 GB per run of 12 s instead of 8.2 GB):
 # positions every 0.01 s (what the analysis needs: at 0.02 s it misses a sixth of the spray
 # passes) and velocities (for the velocity map of the reference run) as 32-bit floats,
 # gzip level 1; the gas every 0.1 s, velocity and gas fraction only (the analysis reads no
@@ -30,4 +31,4 @@ runs:
     preset: ../strea1/run-02.yaml
     bed: bed-200g
     seeds: [2015, 2016]
-    end_time: 15.0
+    end_time: 12.0

@@ -34,7 +34,15 @@ beds:
 # the spray passes) as 32-bit floats, gzip level 1, no velocities (only the velocity map
 # reads them); the gas every 0.1 s, velocity and gas fraction only (the analysis reads no
 # gas).
+# End time 6 s: 5.5 s of steady circulation (steady from about 0.5 s in the base case), about
+# one cycle per pellet. Enough for what the comparison reads first, the flows between the
+# regions (Little's law: tube entries, hold-ups, and the residence per visit, intervals from
+# batch means over the window) and the spray-zone passes; the closed-cycle and Kaplan-Meier
+# means need longer runs (their cycles of some 5 s are mostly still open at the end: the
+# table says so). Raise end_time and run the study again to extend every run from its
+# checkpoints.
 defaults:
+  end_time: 6.0
   set: {run.output.precision: single, run.output.compression: 1, run.output.gas_interval: 0.1,
         run.output.particle_velocity: false,
         run.output.fields: "gas.velocity, gas.gas_fraction"}

@@ -754,6 +754,14 @@ std::string revision_of(const fs::path& dir) {
   return pid > 0 && ok(st) && !text.empty() ? text : "unknown";
 }
 
+// The git revision in cli::version() ("0.1.0 (git 4e2f838)"), "unknown" without one.
+std::string build_revision() {
+  const std::string v = cli::version();
+  const auto a = v.find("(git ");
+  const auto b = a == std::string::npos ? a : v.find(')', a);
+  return b == std::string::npos ? std::string("unknown") : v.substr(a + 5, b - a - 5);
+}
+
 std::string utc_now() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -1167,10 +1175,10 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
               << " (it holds " << (out / ".study-lock").string() << ")\n";
     return kUsage;
   }
-  // The code revision: of the source tree this wurster was built from (at the time of the
-  // run; "-dirty": with uncommitted changes), else of the checkout holding the study file.
-  std::string revision = std::string(WURSTER_SOURCE_DIR).empty() ? std::string("unknown")
-                                                                 : revision_of(WURSTER_SOURCE_DIR);
+  // The code revision: the one this build was made from (cli::version(), fixed at build
+  // time: what the binaries run, whatever the source tree holds now; "-dirty": built with
+  // uncommitted changes), else that of the checkout holding the study file.
+  std::string revision = build_revision();
   if (revision == "unknown") revision = revision_of(s.file.parent_path());
   int rc = kOk;
 

@@ -66,6 +66,10 @@ for r in rows:
             f"{r['run']}: class all, done, seed 7")
     h.check(abs(float(r["simulated_s"]) - 0.02) < 1e-9, f"{r['run']} reached its end time 0.02 s")
     h.check(float(r["wall_s"]) > 0 and r["revision"] != "", f"{r['run']} has wall time and revision")
+    version = subprocess.run([wurster, "--version"], capture_output=True, text=True).stdout
+    if "(git " in version:
+        h.check(f"(git {r['revision']})" in version,
+                f"{r['run']}: the revision is the build's ({r['revision']!r}; {version.strip()!r})")
     # 20 ms of a settled box: no pellet goes round, so the cycle columns are empty, not 0.
     h.check(r["cycles"] == "0" and r["cycle_time_s"] == "", f"{r['run']}: no cycles, empty cycle time")
 for col in ("cycle_time_km_s", "cycle_time_little_s", "ctd_rsd", "residence_tube_s", "tube_fraction",

@@ -8,6 +8,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -615,7 +616,14 @@ struct Job {
   int status = -1;
   double wall = 0;
   Clock::time_point started{};
+  // When set (relative to the output folder): written as the job starts ("UTC REVISION
+  // EPOCH_S"), removed by the caller when it has recorded the attempt, so one left behind is
+  // an attempt killed together with the study (settle_killed_attempt).
+  fs::path open_record;
+  std::string revision;
 };
+
+std::string utc_now();
 
 std::string last_progress(const fs::path& log) {
   std::ifstream in(log, std::ios::binary);
@@ -681,6 +689,10 @@ class Runner {
              next < jobs.size()) {
         Job& j = jobs[next++];
         j.started = Clock::now();
+        if (!j.open_record.empty()) {
+          write_atomically(out_ / j.open_record, utc_now() + " " + j.revision + " " +
+                                                     std::to_string(std::time(nullptr)) + "\n");
+        }
         j.pid = start_child(j.argv, out_ / j.log, out_, true);
         ++running;
         say("started " + j.label + " (log: " + (out_ / j.log).string() + ")");
@@ -783,6 +795,31 @@ fs::path attempts_file(const fs::path& out, const std::string& id) {
 }
 fs::path done_file(const fs::path& out, const std::string& id) {
   return out / "runs" / (id + ".done");
+}
+fs::path open_attempt_file(const fs::path& out, const std::string& id) {
+  return out / "runs" / (id + ".attempt-open");
+}
+
+// An attempt the study could not record because it was killed with it (SIGKILL, a reboot,
+// the end of a session): its open record is still there. It is recorded now as `killed`,
+// its wall time from its start to the last write to the run's logs (they get a progress
+// line every few seconds), so the table's wall time counts it.
+void settle_killed_attempt(const fs::path& out, const std::string& id) {
+  const fs::path open = open_attempt_file(out, id);
+  std::ifstream in(open);
+  std::string when, rev;
+  long long epoch = 0;
+  if (!(in >> when >> rev >> epoch)) return;
+  in.close();
+  long long last = epoch;
+  for (const fs::path& log : {out / "runs" / (id + ".log"), out / "runs" / id / "run.log"}) {
+    struct stat sb {};
+    if (::stat(log.c_str(), &sb) == 0) last = std::max<long long>(last, sb.st_mtime);
+  }
+  std::ofstream(attempts_file(out, id), std::ios::app)
+      << when << " " << rev << " " << static_cast<double>(last - epoch) << " killed\n";
+  std::error_code ec;
+  fs::remove(open, ec);
 }
 
 struct Attempts {
@@ -1255,6 +1292,7 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
         std::error_code ec;
         if (!fs::is_empty(out / "runs" / r.id, ec)) fs::remove_all(out / "runs" / r.id, ec);
       }
+      settle_killed_attempt(out, r.id);
       write_atomically(definition_file(out, r.id), r.yaml);
       const fs::path input = out / "runs" / (r.id + ".config.yaml");
       write_atomically(input, r.file);
@@ -1280,6 +1318,8 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       }
       j.log = fs::path("runs") / (r.id + ".log");
       j.progress = fs::path("runs") / r.id / "run.log";
+      j.open_record = fs::path("runs") / (r.id + ".attempt-open");
+      j.revision = revision;
       jobs.push_back(std::move(j));
       of_job.push_back(&r);
     }
@@ -1291,6 +1331,8 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       std::ofstream(attempts_file(out, r->id), std::ios::app)
           << utc_now() << " " << revision << " " << j.wall << " "
           << (ok(j.status) ? "finished" : "stopped") << "\n";
+      std::error_code ec;
+      fs::remove(open_attempt_file(out, r->id), ec);
       if (ok(j.status)) {
         const Attempts a = read_attempts(attempts_file(out, r->id));
         std::ostringstream os;

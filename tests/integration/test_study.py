@@ -12,7 +12,9 @@ short coupled runs of a 500-pellet box on one settled bed):
    invocation continues the run from its checkpoint (wurster run --restart) to the end, with
    other neighbour-list settings (they compute the same contacts);
 5. --report on a folder whose run was stopped reports it as partial;
-6. a longer end time continues the finished run to it."""
+6. a longer end time continues the finished run to it;
+7. an attempt killed with the study (SIGKILL) is recorded at the next start, its wall
+   time counted."""
 import csv
 import os
 import signal
@@ -219,3 +221,31 @@ p = study(long_study, out2, "--no-plots")
 h.check(p.returncode == 0 and "run.end_time changed" in p.stderr, "the finished run continued to the new end time")
 r = rows_of(out2)[0]
 h.check(r["status"] == "done" and abs(float(r["simulated_s"]) - 0.1) < 1e-9, "the extended run is done at 0.1 s")
+
+# 7. A study killed with its run (SIGKILL: a reboot, the end of a session) records nothing
+# then; the next start records that attempt as killed, with its wall time up to the last
+# line of the run's logs, and the table's wall time counts it.
+with open(long_study) as f:
+    text = f.read()
+with open(long_study, "w") as f:
+    f.write(text.replace("end_time: 0.1", "end_time: 0.3"))
+wall_before = float(rows_of(out2)[0]["wall_s"])
+proc = subprocess.Popen([wurster, "study", long_study, "--output", out2, "--progress-interval", "2"],
+                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+open_record = os.path.join(out2, "runs", "one.attempt-open")
+h.wait_until(lambda: os.path.exists(open_record), 60, "the open record of the attempt")
+time.sleep(3)
+os.killpg(proc.pid, signal.SIGKILL)
+proc.wait(timeout=30)
+attempts_file = os.path.join(out2, "runs", "one.attempts")
+h.check("killed" not in open(attempts_file).read(), "nothing recorded while the study was killed")
+p = study(long_study, out2, "--no-plots")
+lines = open(attempts_file).read().splitlines()
+killed = [ln for ln in lines if ln.endswith(" killed")]
+h.check(p.returncode == 0 and len(killed) == 1, "the next start recorded the killed attempt")
+h.check(1.0 <= float(killed[0].split()[2]) <= 60.0,
+        f"its wall time is the time it ran before the kill ({killed[0]})")
+h.check(not os.path.exists(open_record), "the open record is gone")
+r = rows_of(out2)[0]
+h.check(r["status"] == "done" and float(r["wall_s"]) >= wall_before + float(killed[0].split()[2]),
+        "the table's wall time counts the killed attempt")

@@ -2,10 +2,10 @@
 # two seeds, i.e. two independently poured beds: the spread between them shows how much of
 # a difference between runs is the bed's randomness.
 #   wurster study configs/studies/base-case.yaml            (output: runs/base-case)
-# End time 12 s: the settled bed circulates steadily from about 0.5 s on (the steady start
-# the analysis found in the first 2.8 s of seed 2015), which leaves more than 10 s of steady
-# circulation, about two cycles per pellet at a mean cycle of some 5 s; raise end_time and
-# run the study again to extend both runs from their checkpoints.
+# End time 12 s: the settled bed circulates steadily from 0.5-1.5 s on (the steady starts
+# the analysis found in the first 2.8 and 6.3 s of seed 2015), which leaves at least 10 s of
+# steady circulation, about two cycles per pellet at a mean cycle of some 5.5 s; raise
+# end_time and run the study again to extend both runs from their checkpoints.
 name: base-case
 description: "STREA-1 run 2 (base case: 200 g of 1749 um, gap 15 mm, tube 150 mm, Gidaspow drag), two seeds"
 parallel: 1

@@ -34,8 +34,8 @@ beds:
 # the spray passes) as 32-bit floats, gzip level 1, no velocities (only the velocity map
 # reads them); the gas every 0.1 s, velocity and gas fraction only (the analysis reads no
 # gas).
-# End time 6 s: 5.5 s of steady circulation (steady from about 0.5 s in the base case), about
-# one cycle per pellet. Enough for what the comparison reads first, the flows between the
+# End time 6 s: 4.5-5.5 s of steady circulation (steady from 0.5-1.5 s in the base case),
+# about one cycle per pellet. Enough for what the comparison reads first, the flows between the
 # regions (Little's law: tube entries, hold-ups, and the residence per visit, intervals from
 # batch means over the window) and the spray-zone passes; the closed-cycle and Kaplan-Meier
 # means need longer runs (their cycles of some 5 s are mostly still open at the end: the

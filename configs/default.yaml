@@ -82,6 +82,10 @@ cfd:
     inlet_3: {flow_rate: 14.0, inner_radius: 0.0125, outer_radius: 0.0285}  # annulus
 coupling:
   drag: {model: gidaspow}
+  # The gas at a pellet from its mapping weights: the momentum the gas gives up is what the
+  # pellets receive (trilinear weights reach into the vessel's solid cells; docs/coupler.md,
+  # "The gas at a pellet").
+  interpolation: mapping
 drying:
   enabled: true
   model: film

@@ -58,6 +58,10 @@ cfd:
     inlet_3: {flow_rate: 25.08, inner_radius: 0.025, outer_radius: 0.050}   # 0.418 x 60
 coupling:
   drag: {model: gidaspow}
+  # The gas at a pellet from its mapping weights: the momentum the gas gives up is what the
+  # pellets receive (trilinear weights reach into the vessel's solid cells; docs/coupler.md,
+  # "The gas at a pellet").
+  interpolation: mapping
 drying:
   enabled: true
   model: film

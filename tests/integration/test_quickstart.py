@@ -86,6 +86,17 @@ for res, scale in (("global_solvent_residual_kg", "solvent_deposited_kg"),
     h.check(abs(last[res]) <= 1e-6 * abs(last[scale]),
             f"{res} {last[res]:.3e} within 1e-6 of {scale} {last[scale]:.3e}")
 
+# Momentum (Newton's third law): with the preset's coupling.interpolation: mapping the drag
+# the pellets receive is the momentum the gas gives up through the cell terms, every frame
+# (exchange.csv; docs/coupler.md, "The gas at a pellet"). 1e-9 of the drag: round-off of
+# sums over 2,830 pellets and the cells (trilinear weights gave 5.7 % on average here).
+with open(os.path.join(run_dir, "exchange.csv")) as f:
+    ex = list(csv.DictReader(f))[1:]
+gap = max(abs(float(r[f"drag_on_particles_{a}_N"]) - float(r[f"from_gas_{a}_N"]))
+          / max(abs(float(r["from_gas_z_N"])), 1e-12) for r in ex for a in "xyz")
+h.check(len(ex) > 10 and gap < 1e-9,
+        f"the pellets' drag is the gas's loss in each of {len(ex)} frames (largest gap {gap:.1e} of the drag)")
+
 # The solver phase timings (issue 14): dem-node and cfd-node report each step's phase
 # seconds beside its busy time, the coupler sums them into timings.csv as ROLE.PHASE rows.
 # A phase is timed inside the node's handling of the request, which busy_seconds covers,

@@ -10,6 +10,7 @@ coupling is tighter, and the checkpoint interval is set to one step so that ever
 writes and the coupler manifests a checkpoint; output every step. The count of pellets in
 particles.h5 must equal the batch mass over the mass of one pellet (monodisperse: to the
 one pellet the fill rounds; a mixture: the sum over its components' masses)."""
+import csv
 import math
 import os
 import re
@@ -63,3 +64,14 @@ h.check(batch is None or 0 <= placed - batch < largest,
 ck = sorted(os.listdir(os.path.join(out, "checkpoints")))
 h.check(len(ck) >= 1 and os.path.exists(os.path.join(out, "checkpoints", ck[-1], "MANIFEST")),
         f"a complete checkpoint was written ({ck[-1]})")
+# Momentum (Newton's third law): every coater preset takes the gas at a pellet from the
+# pellet's mapping weights (coupling.interpolation: mapping; docs/coupler.md, "The gas at a
+# pellet"), so the drag the pellets get is what the gas gives up, frame by frame, to the
+# round-off of the sums (1e-9 of the largest drag of the run, or 1e-12 N).
+h.check("interpolation: mapping" in resolved, "the preset takes the gas at a pellet from its mapping weights")
+with open(os.path.join(out, "exchange.csv")) as f:
+    ex = list(csv.DictReader(f))
+scale = max([abs(float(r[f"from_gas_{a}_N"])) for r in ex for a in "xyz"] + [1e-3])
+gap = max(abs(float(r[f"drag_on_particles_{a}_N"]) - float(r[f"from_gas_{a}_N"])) for r in ex for a in "xyz")
+h.check(len(ex) == steps + 1 and gap <= 1e-9 * scale,
+        f"the pellets' drag is the gas's loss in each of {len(ex)} frames (largest gap {gap:.1e} N, drag up to {scale:.1e} N)")

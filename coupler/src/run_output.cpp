@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -280,6 +281,27 @@ void RunOutput::write_exchange(const FrameState& s) {
                  << m.on_particles[2] << ',' << m.from_gas[0] << ',' << m.from_gas[1] << ','
                  << m.from_gas[2] << '\n';
   exchange_csv_->flush();
+  // Checked in every run, said once: a gap above 1 % of the drag is not round-off (1e-15
+  // with mapping weights) nor the error of interpolating a smooth gas field, but the
+  // trilinear stencil reaching into solid cells (5 % in the coaters: docs/coupler.md, "The
+  // gas at a pellet").
+  double scale = 0.0, gap = 0.0;
+  for (int j = 0; j < 3; ++j) {
+    scale = std::max(scale, std::abs(m.from_gas[j]));
+    gap = std::max(gap, std::abs(m.on_particles[j] - m.from_gas[j]));
+  }
+  if (!third_law_warned_ && scale > 1e-12 && gap > 0.01 * scale) {
+    third_law_warned_ = true;
+    std::ostringstream msg;
+    msg.precision(3);
+    msg << "t = " << s.time << " s: the particles got drag differing by " << 100.0 * gap / scale
+        << " % of it from the momentum the gas gave up (exchange.csv, Newton's third law; "
+           "said once per run); coupling.interpolation is '"
+        << cfg_.get_string("coupling.interpolation")
+        << "': 'mapping' makes the two equal (docs/coupler.md, the gas at a pellet)";
+    std::cerr << "[coupler] warning: " << msg.str() << "\n";
+    status_("warning message=" + msg.str());
+  }
 }
 
 // Coating per size class (coating.hpp) at every output frame: coating.csv. Growth rate of

@@ -96,6 +96,17 @@ gap = max(abs(float(r[f"drag_on_particles_{a}_N"]) - float(r[f"from_gas_{a}_N"])
           / max(abs(float(r["from_gas_z_N"])), 1e-12) for r in ex for a in "xyz")
 h.check(len(ex) > 10 and gap < 1e-9,
         f"the pellets' drag is the gas's loss in each of {len(ex)} frames (largest gap {gap:.1e} of the drag)")
+with open(os.path.join(run_dir, "run.log")) as f:
+    h.check("Newton's third law" not in f.read(), "no third-law warning in run.log")
+# The coupler checks it in every run and says so once: the same coater with trilinear
+# weights (their stencil reaches into the vessel's solid cells) for 0.05 s.
+tri_dir = os.path.join(out, "trilinear")
+p = h.start_run(h.config("default.yaml"), tri_dir, "run.end_time=0.05", "coupling.interpolation=trilinear")
+log, _ = p.communicate(timeout=600)
+with open(os.path.join(tri_dir, "run.log")) as f:
+    warned = [ln for ln in f if "Newton's third law" in ln]
+h.check(p.returncode == 0 and len(warned) == 1 and "'mapping' makes the two equal" in warned[0],
+        f"with trilinear weights run.log has one third-law warning ({warned[:1]})")
 
 # The solver phase timings (issue 14): dem-node and cfd-node report each step's phase
 # seconds beside its busy time, the coupler sums them into timings.csv as ROLE.PHASE rows.

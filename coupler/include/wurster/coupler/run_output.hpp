@@ -86,6 +86,7 @@ class RunOutput {
   // Indices of the declared particle extras and gas fields that run.output.fields keeps.
   std::vector<std::size_t> extras_kept_, gas_kept_;
   std::unique_ptr<std::ofstream> exchange_csv_, coating_csv_;
+  bool third_law_warned_ = false;  // the first frame whose drag sums differ said so
   std::map<std::size_t, std::pair<double, double>> coating_start_;  // class -> (time, mean l)
   std::uint64_t frames_ = 0;          // in the whole run (kept in checkpoints)
   std::uint64_t frames_written_ = 0;  // by this process (the balance messages' frame)

@@ -446,8 +446,8 @@ TEST(Estimators, LittlesLawAndKaplanMeierThroughTheAnalyzer) {
   }
   for (const char* q :
        {"cycle_time_km", "cycle_time_km_open", "cycle_time_little", "residence_tube_little",
-        "residence_fountain_little",
-        "residence_downbed_little", "residence_horizontal_transport_little", "steady_start"}) {
+        "residence_fountain_little", "residence_downbed_little",
+        "residence_horizontal_transport_little", "steady_start"}) {
     EXPECT_TRUE(quantities.count(q)) << q;
   }
   std::ifstream kmcsv(dir / "ctd_km.csv");

@@ -1395,11 +1395,10 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       // Reused only when made from this output by this build's analysis: a study resumed or
       // reported by a newer build analyses its runs again.
       const fs::path stamp = ana / "analyzer-version";
-      const bool fresh =
-          fs::exists(ana / "summary.csv") &&
-          fs::last_write_time(ana / "summary.csv", ec) >=
-              fs::last_write_time(run_dir / "particles.h5", ec) &&
-          fs::exists(stamp) && read_text(stamp) == cli::version() + "\n";
+      const bool fresh = fs::exists(ana / "summary.csv") &&
+                         fs::last_write_time(ana / "summary.csv", ec) >=
+                             fs::last_write_time(run_dir / "particles.h5", ec) &&
+                         fs::exists(stamp) && read_text(stamp) == cli::version() + "\n";
       if (!fresh) {
         std::vector<std::string> argv{(fs::path(bin_dir) / "wurster-analyze").string(),
                                       "analyze",

@@ -22,6 +22,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "run_setup.hpp"
 #include "wurster/cli/cli.hpp"
 #include "wurster/config/schema.hpp"
 #include "wurster/launcher/launcher.hpp"
@@ -116,8 +117,11 @@ pid_t start_child(const std::vector<std::string>& argv, const fs::path& log, con
 
 std::string describe_child_exit(int status) {
   if (WIFEXITED(status)) {
-    return WEXITSTATUS(status) == 0 ? "finished"
-                                    : "failed (exit " + std::to_string(WEXITSTATUS(status)) + ")";
+    const int code = WEXITSTATUS(status);
+    if (code == kExitInterrupted) {
+      return "stopped (interrupted, exit " + std::to_string(code) + ")";  // Ctrl-C: resumable
+    }
+    return code == 0 ? "finished" : "failed (exit " + std::to_string(code) + ")";
   }
   if (WIFSIGNALED(status)) {
     return std::string("killed by signal ") + std::to_string(WTERMSIG(status));

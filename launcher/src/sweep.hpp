@@ -40,7 +40,8 @@ int sweep(const SweepOptions& options, const LoadConfig& load);
 pid_t start_child(const std::vector<std::string>& argv, const std::filesystem::path& log,
                   const std::filesystem::path& cwd = {}, bool append = false);
 
-/// How a child ended, in words ("finished", "failed (exit 1)", "killed by signal 9").
+/// How a child ended, in words ("finished", "failed (exit 1)", "stopped (interrupted, exit
+/// 130)", "killed by signal 9").
 std::string describe_child_exit(int status);
 
 }  // namespace wurster::launcher

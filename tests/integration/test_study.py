@@ -185,6 +185,8 @@ os.killpg(proc.pid, signal.SIGINT)
 log, _ = proc.communicate(timeout=60)
 print(log[-1500:])
 h.check(proc.returncode == 130, "the interrupted study exited 130")
+h.check("one stopped (interrupted, exit 130)" in log and "one failed" not in log,
+        "the interrupted run is said to be stopped, not failed")
 h.check(not os.path.exists(os.path.join(out2, "runs", "one.done")), "the stopped run has no done marker")
 # 5. --report on what exists: the stopped run is partial.
 p = study(long_study, out2, "--report", "--no-plots")

@@ -59,7 +59,7 @@ cfd:
 coupling:
   drag: {model: gidaspow}
   # The gas at a pellet from its mapping weights: the momentum the gas gives up is what the
-  # pellets receive (trilinear weights reach into the vessel's solid cells; docs/coupler.md,
+  # pellets receive (trilinear weights reach across the tube wall and into the vessel's solid cells; docs/coupler.md,
   # "The gas at a pellet").
   interpolation: mapping
 drying:

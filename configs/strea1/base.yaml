@@ -107,7 +107,7 @@ cfd:
 coupling:
   drag: {model: gidaspow}
   # The gas at a pellet from the pellet's own mapping weights, not trilinearly between cell
-  # centres: the trilinear stencil reaches into the tube wall's and the vessel's solid
+  # centres: the trilinear stencil reaches across the tube wall and into the vessel's solid
   # cells, and in this vessel the pellets got 4.7-6.1 % less drag than the gas gave up in
   # every frame of a 0.3 s window; with the mapping's weights the two are equal to
   # round-off (docs/coupler.md, "The gas at a pellet").

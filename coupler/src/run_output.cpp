@@ -283,7 +283,7 @@ void RunOutput::write_exchange(const FrameState& s) {
   exchange_csv_->flush();
   // Checked in every run, said once: a gap above 1 % of the drag is not round-off (1e-15
   // with mapping weights) nor the error of interpolating a smooth gas field, but the
-  // trilinear stencil reaching into solid cells (5 % in the coaters: docs/coupler.md, "The
+  // trilinear stencil reaching across walls (5 % in the coaters: docs/coupler.md, "The
   // gas at a pellet").
   double scale = 0.0, gap = 0.0;
   for (int j = 0; j < 3; ++j) {

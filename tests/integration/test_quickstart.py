@@ -99,7 +99,7 @@ h.check(len(ex) > 10 and gap < 1e-9,
 with open(os.path.join(run_dir, "run.log")) as f:
     h.check("Newton's third law" not in f.read(), "no third-law warning in run.log")
 # The coupler checks it in every run and says so once: the same coater with trilinear
-# weights (their stencil reaches into the vessel's solid cells) for 0.05 s.
+# weights (their stencil reaches across the tube wall and into the vessel's solid cells) for 0.05 s.
 tri_dir = os.path.join(out, "trilinear")
 p = h.start_run(h.config("default.yaml"), tri_dir, "run.end_time=0.05", "coupling.interpolation=trilinear")
 log, _ = p.communicate(timeout=600)

@@ -45,6 +45,17 @@ bool may_differ_on_restart(const std::string& key) {
   return keys.count(key) != 0 || key.rfind("dem.neighbor.", 0) == 0;
 }
 
+std::vector<std::string> differing_keys(const config::Config& a, const config::Config& b,
+                                        const std::function<bool(const std::string&)>& ignore) {
+  std::vector<std::string> out;
+  for (const auto& spec : runconfig::run_schema().keys()) {
+    if (!ignore(spec.path) && a.value(spec.path) != b.value(spec.path)) {
+      out.push_back(spec.path);
+    }
+  }
+  return out;
+}
+
 namespace {
 
 // Clears the write marks a killed run left on the .h5 files of `dir` (io::repair_run_dir),
@@ -76,17 +87,15 @@ int prepare_restart(const config::Config& cfg, const fs::path& dir, std::string&
   }
   const auto before = config::Config::load_file(resolved.string(), runconfig::run_schema());
   std::string diffs;
-  for (const auto& spec : runconfig::run_schema().keys()) {
-    if (before.value(spec.path) != cfg.value(spec.path) && !may_differ_on_restart(spec.path)) {
-      diffs += "\n  " + spec.path;
-    }
+  for (const auto& key : differing_keys(before, cfg, may_differ_on_restart)) {
+    diffs += "\n  " + key;
   }
   if (!diffs.empty()) {
     std::cerr << "wurster: --restart: the config differs from the one of the run in "
               << dir.string() << " (" << resolved.string() << ") in:" << diffs
               << "\nrestart with the same config (only run.end_time, the checkpoint, "
-                 "heartbeat and endpoint keys, dem.threads, dem.ranks, cfd.ranks, cfd.fv.threads "
-                 "and the balance checks may change)\n";
+                 "heartbeat and endpoint keys, dem.threads, dem.ranks, dem.neighbor.*, cfd.ranks, "
+                 "cfd.fv.threads and the balance checks may change)\n";
     return kExitUsage;
   }
   if (io::run_in_use(dir)) {

@@ -6,6 +6,7 @@
 // checkpoint, the marker with its lock, logs/ and config.resolved.yaml.
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,11 @@ int prepare_run_dir(const config::Config& cfg, const std::filesystem::path& dir,
 
 /// Keys that may differ between a run and its restart.
 bool may_differ_on_restart(const std::string& key);
+
+/// The keys of the run schema in which `a` and `b` differ, in schema order, but those for
+/// which `ignore` is true (a restart's check, a study's runs and beds).
+std::vector<std::string> differing_keys(const config::Config& a, const config::Config& b,
+                                        const std::function<bool(const std::string&)>& ignore);
 
 /// `wurster repair RUN_DIR`.
 int repair_command(const std::filesystem::path& dir);

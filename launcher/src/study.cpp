@@ -425,19 +425,13 @@ bool computes_the_same(const std::string& key) {
   return key != "run.end_time" && may_differ_on_restart(key);
 }
 
-// The keys in which two resolved configs differ (none for equal ones), but `ignore`.
-std::vector<std::string> differing_keys(const std::string& a, const std::string& b,
-                                        const std::function<bool(const std::string&)>& ignore) {
+// The keys in which two resolved configs, as text, differ (none for equal ones), but `ignore`.
+std::vector<std::string> text_differing_keys(
+    const std::string& a, const std::string& b,
+    const std::function<bool(const std::string&)>& ignore) {
   const auto& schema = runconfig::run_schema();
-  const auto ca = config::Config::parse(a, schema, "a");
-  const auto cb = config::Config::parse(b, schema, "b");
-  std::vector<std::string> out;
-  for (const auto& spec : schema.keys()) {
-    if (!ignore(spec.path) && ca.value(spec.path) != cb.value(spec.path)) {
-      out.push_back(spec.path);
-    }
-  }
-  return out;
+  return differing_keys(config::Config::parse(a, schema, "a"),
+                        config::Config::parse(b, schema, "b"), ignore);
 }
 
 std::string join_lines(const std::vector<std::string>& v, const std::string& sep) {
@@ -580,8 +574,8 @@ class Resolver {
     // it checked).
     std::vector<std::string> diffs;
     try {
-      diffs = differing_keys(load_(full.string(), {}).to_yaml(), r.cfg.to_yaml(),
-                             [](const std::string&) { return false; });
+      diffs = text_differing_keys(load_(full.string(), {}).to_yaml(), r.cfg.to_yaml(),
+                                  [](const std::string&) { return false; });
     } catch (const config::ConfigError& e) {
       diffs.emplace_back(e.what());
     }
@@ -616,9 +610,9 @@ struct Job {
   int status = -1;
   double wall = 0;
   Clock::time_point started{};
-  // When set (relative to the output folder): written as the job starts ("UTC REVISION
-  // EPOCH_S"), removed by the caller when it has recorded the attempt, so one left behind is
-  // an attempt killed together with the study (settle_killed_attempt).
+  // When set (open_attempt_file): written as the job starts ("UTC REVISION EPOCH_S"),
+  // removed by the caller when it has recorded the attempt, so one left behind is an
+  // attempt killed together with the study (settle_killed_attempt).
   fs::path open_record;
   std::string revision;
 };
@@ -690,8 +684,8 @@ class Runner {
         Job& j = jobs[next++];
         j.started = Clock::now();
         if (!j.open_record.empty()) {
-          write_atomically(out_ / j.open_record, utc_now() + " " + j.revision + " " +
-                                                     std::to_string(std::time(nullptr)) + "\n");
+          write_atomically(j.open_record, utc_now() + " " + j.revision + " " +
+                                              std::to_string(std::time(nullptr)) + "\n");
         }
         j.pid = start_child(j.argv, out_ / j.log, out_, true);
         ++running;
@@ -800,6 +794,13 @@ fs::path open_attempt_file(const fs::path& out, const std::string& id) {
   return out / "runs" / (id + ".attempt-open");
 }
 
+// One line of runs/<id>.attempts (read_attempts reads them): UTC, revision, wall s, outcome.
+void append_attempt(const fs::path& out, const std::string& id, const std::string& when,
+                    const std::string& revision, double wall, const std::string& outcome) {
+  std::ofstream(attempts_file(out, id), std::ios::app)
+      << when << " " << revision << " " << wall << " " << outcome << "\n";
+}
+
 // An attempt the study could not record because it was killed with it (SIGKILL, a reboot,
 // the end of a session): its open record is still there. It is recorded now as `killed`,
 // its wall time from its start to the last write to the run's logs (they get a progress
@@ -816,8 +817,7 @@ void settle_killed_attempt(const fs::path& out, const std::string& id) {
     struct stat sb {};
     if (::stat(log.c_str(), &sb) == 0) last = std::max<long long>(last, sb.st_mtime);
   }
-  std::ofstream(attempts_file(out, id), std::ios::app)
-      << when << " " << rev << " " << static_cast<double>(last - epoch) << " killed\n";
+  append_attempt(out, id, when, rev, static_cast<double>(last - epoch), "killed");
   std::error_code ec;
   fs::remove(open, ec);
 }
@@ -1149,14 +1149,14 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       const fs::path def = definition_file(out, ri.id);
       if (!fs::exists(def)) continue;
       const std::string before = read_text(def);
-      const auto diffs = differing_keys(before, ri.yaml, may_differ_on_restart);
+      const auto diffs = text_differing_keys(before, ri.yaml, may_differ_on_restart);
       if (!diffs.empty()) {
         refused.push_back(
             "run '" + ri.id + "' (" + (out / "runs" / ri.id).string() +
             ") was made with another definition; it differs in: " + join_lines(diffs, ", "));
         continue;
       }
-      const bool end_changed = !differing_keys(before, ri.yaml, computes_the_same).empty();
+      const bool end_changed = !text_differing_keys(before, ri.yaml, computes_the_same).empty();
       if (fs::exists(done_file(out, ri.id)) && !end_changed) {
         ri.state = RunInstance::State::kDone;
       } else if (fs::exists(out / "runs" / ri.id / "config.resolved.yaml")) {
@@ -1170,7 +1170,7 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       for (std::size_t k = 0; k < b.step_yaml.size(); ++k) {
         const fs::path f = dir / ("step-" + std::to_string(k + 1) + ".resolved.yaml");
         if (!fs::exists(f)) continue;
-        const auto diffs = differing_keys(read_text(f), b.step_yaml[k], computes_the_same);
+        const auto diffs = text_differing_keys(read_text(f), b.step_yaml[k], computes_the_same);
         if (!diffs.empty()) {
           refused.push_back(
               "bed '" + b.id + "' (" + dir.string() + ") step " + std::to_string(k + 1) +
@@ -1318,7 +1318,7 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       }
       j.log = fs::path("runs") / (r.id + ".log");
       j.progress = fs::path("runs") / r.id / "run.log";
-      j.open_record = fs::path("runs") / (r.id + ".attempt-open");
+      j.open_record = open_attempt_file(out, r.id);
       j.revision = revision;
       jobs.push_back(std::move(j));
       of_job.push_back(&r);
@@ -1328,9 +1328,8 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       for (std::size_t i = 0; i < jobs.size(); ++i) {
         if (&jobs[i] == &j) r = of_job[i];
       }
-      std::ofstream(attempts_file(out, r->id), std::ios::app)
-          << utc_now() << " " << revision << " " << j.wall << " "
-          << (ok(j.status) ? "finished" : "stopped") << "\n";
+      append_attempt(out, r->id, utc_now(), revision, j.wall,
+                     ok(j.status) ? "finished" : "stopped");
       std::error_code ec;
       fs::remove(open_attempt_file(out, r->id), ec);
       if (ok(j.status)) {

@@ -6,13 +6,20 @@
 # one from its latest checkpoint; docs/studies.md, "Resuming"). When a study has finished,
 # its comparison table and summary (comparison.csv, README.md and the plots it shows, with
 # the revision and wall time of each run in the table) are copied into this checkout's
-# docs/studies/<study>/; the raw runs stay in DIR.
+# docs/studies/<study>/; the raw runs stay in DIR. Each run that finishes leaves its record
+# (definition, attempts, analysis summary: a few kB) in docs/studies/<study>/runs/<run>/
+# (wurster study --records): committed, it lets a fresh clone on another machine go on
+# with the runs still to do (docs/studies.md, "Records").
 #
 #   bench/run-studies.sh [DIR]              start in the background (DIR: $WURSTER_STUDIES or
 #                                           ~/wurster-studies; never inside the source tree)
 #   bench/run-studies.sh --status [DIR]     the last progress line of each study
 #   bench/run-studies.sh --stop [DIR]       stop it (Ctrl-C to the whole group: every run
 #                                           keeps its checkpoints; start again to continue)
+#   bench/run-studies.sh --report [DIR]     now, beside a running study: analyse what DIR
+#                                           holds, record the finished runs and copy each
+#                                           study's table (finished, recorded and partial
+#                                           runs) into docs/studies/<study>/
 #   bench/run-studies.sh --foreground [DIR] the same, in this terminal
 #   STUDIES="base-case" bench/run-studies.sh DIR   another list of configs/studies/ names
 #   (STUDY_FILES: the folder of the study files, default configs/studies; DOCS: where the
@@ -35,9 +42,10 @@ main() {
     --status) mode=status; shift ;;
     --stop) mode=stop; shift ;;
     --foreground) mode=foreground; shift ;;
+    --report) mode=report; shift ;;
     --child) mode=child; shift ;;
     -h | --help) awk 'NR > 1 && /^#/ { print; next } NR > 1 { exit }' "$0"; exit 0 ;;
-    -*) echo "run-studies.sh: unknown option '$1' (allowed: --status, --stop, --foreground)" >&2; exit 2 ;;
+    -*) echo "run-studies.sh: unknown option '$1' (allowed: --status, --stop, --foreground, --report)" >&2; exit 2 ;;
   esac
   dir=${1:-${WURSTER_STUDIES:-$HOME/wurster-studies}}
   studies=${STUDIES:-base-case drag-laws mixtures}
@@ -102,6 +110,27 @@ main() {
     }
   done
 
+  # The table of study $1 (folder $2) into docs/studies/<study>/.
+  copy_table() {
+    local s=$1 out=$2 dest="$docs/$1"
+    mkdir -p "$dest/plots"
+    cp "$out/comparison.csv" "$out/README.md" "$dest/"  # README.md: the study's summary page
+    if [ -d "$out/plots" ]; then
+      find "$out/plots" -maxdepth 1 -name '*.png' -exec cp {} "$dest/plots/" \;
+    fi
+  }
+  if [ "$mode" = report ]; then
+    rc=0
+    for s in $studies; do
+      [ -d "$dir/$s" ] || continue
+      "$wurster" study "$study_files/$s.yaml" --output "$dir/$s" --report \
+        --records "$docs/$s/runs" || rc=$?
+      copy_table "$s" "$dir/$s"
+      echo "run-studies.sh: $s: table copied to $docs/$s (records in $docs/$s/runs)"
+    done
+    exit "$rc"
+  fi
+
   if [ "$mode" = background ]; then
     # Detached from this terminal (a logout does not stop it), at the lowest priority.
     setsid nohup nice -n 19 "$0" --child "$dir" >>"$dir/run-studies.log" 2>&1 </dev/null &
@@ -160,21 +189,15 @@ main() {
     say "$s: starting (output $out, log $dir/$s.log; $free_gb GB free)"
     t0=$(date +%s)
     rc=0
-    "$wurster" study "$study_files/$s.yaml" --output "$out" \
+    "$wurster" study "$study_files/$s.yaml" --output "$out" --records "$docs/$s/runs" \
       --progress-interval "$progress" >>"$dir/$s.log" 2>&1 || rc=$?
     wall=$(($(date +%s) - t0))
     if [ "$rc" -ne 0 ]; then
       say "$s: wurster study exited $rc after $wall s (log $dir/$s.log); run this script again to continue"
       exit "$rc"
     fi
-    dest="$docs/$s"
-    mkdir -p "$dest/plots"
-    summary=README.md  # the study's summary page (docs/studies.md)
-    cp "$out/comparison.csv" "$out/$summary" "$dest/"
-    if [ -d "$out/plots" ]; then
-      find "$out/plots" -maxdepth 1 -name '*.png' -exec cp {} "$dest/plots/" \;
-    fi
-    say "$s: done in $wall s of this invocation; table copied to $dest (comparison.csv has each run's revision and wall time)"
+    copy_table "$s" "$out"
+    say "$s: done in $wall s of this invocation; table copied to $docs/$s (comparison.csv has each run's revision and wall time)"
   done
   say "all done: $studies"
 }

@@ -79,6 +79,8 @@ wurster_py_test(integration.sweep_short TIMEOUT 300 ARGS ${_it}/test_sweep_short
 wurster_py_test(integration.cli ARGS ${_it}/test_cli.py)
 # wurster study on the tests' tiny study: runs, table, skip, refusal, interrupt and resume.
 wurster_py_test(integration.study TIMEOUT 300 ARGS ${_it}/test_study.py)
+# --records: finished runs kept for a fresh clone elsewhere, reused, replaced when changed.
+wurster_py_test(integration.study_records TIMEOUT 300 ARGS ${_it}/test_study_records.py)
 # The shipped studies' run.output settings give the frames the analysis needs (0.2 s of the
 # packed bed with base-case's and drag-laws's output keys).
 wurster_py_test(integration.study_output TIMEOUT 300 ARGS ${_it}/test_study_output.py)

@@ -399,8 +399,11 @@ struct RunInstance {
   std::string file;              // the config file wurster run reads
   std::int64_t seed_shown = -1;  // the seed in force (the bed's or the run's insertion)
   bool dem_threads_set = false;
-  enum class State { kFresh, kResume, kDone } state = State::kFresh;
-  std::string note;  // why it resumes
+  // kRecorded: not done in the output folder, but finished with the same definition
+  // elsewhere and recorded in the records folder (--records): skipped, reported from there.
+  enum class State { kFresh, kResume, kDone, kRecorded } state = State::kFresh;
+  std::string note;         // why it resumes
+  std::string record_note;  // why its record (--records) is not used
 };
 
 std::string quoted(const std::string& s) {
@@ -844,6 +847,65 @@ Attempts read_attempts(const fs::path& file) {
 }
 
 // ---------------------------------------------------------------------------------------
+// Records (--records DIR): what a finished run leaves for a fresh clone on another machine
+// (docs/studies.md, "Records"). DIR/<run>/ holds the run's definition (runs/<run>.yaml as
+// definition.yaml), its attempts and done marker, its analysis summary (summary.csv,
+// growth.csv when the analysis wrote one, analyzer-version) and the simulated time it
+// reached (simulated_s): a few kB to commit, where the run's output (GB) stays on the
+// machine that made it.
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  return s;
+}
+
+// Why the record in `rec` cannot stand for a run of definition `yaml`; empty when it can,
+// "none" when there is no record folder.
+std::string record_mismatch(const fs::path& rec, const std::string& yaml) {
+  std::error_code ec;
+  if (!fs::is_directory(rec, ec)) return "none";
+  for (const char* f : {"definition.yaml", "attempts", "done", "summary.csv", "simulated_s"}) {
+    if (!fs::is_regular_file(rec / f, ec)) return std::string("it has no ") + f;
+  }
+  try {
+    const auto& schema = runconfig::run_schema();
+    const fs::path def = rec / "definition.yaml";
+    const auto diffs =
+        differing_keys(config::Config::parse(read_text(def), schema, def.string()),
+                       config::Config::parse(yaml, schema, "the run"), computes_the_same);
+    if (!diffs.empty()) {
+      return "it was made with another definition; it differs in: " + join_lines(diffs, ", ");
+    }
+  } catch (const config::ConfigError& e) {
+    return std::string("this build cannot read its definition: ") + e.what();
+  }
+  return "";
+}
+
+// The record of a finished and analysed run, written into a new folder beside the old one
+// and renamed over it: a record is whole or absent. Throws fs::filesystem_error.
+void write_record(const fs::path& records, const fs::path& out, const std::string& id,
+                  const fs::path& ana, const std::string& simulated) {
+  const std::string tag = std::to_string(getpid());
+  const fs::path dest = records / id;
+  const fs::path tmp = records / ("." + id + ".new-" + tag);
+  const fs::path old = records / ("." + id + ".old-" + tag);
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp);
+  fs::copy_file(definition_file(out, id), tmp / "definition.yaml");
+  fs::copy_file(attempts_file(out, id), tmp / "attempts");
+  fs::copy_file(done_file(out, id), tmp / "done");
+  for (const char* f : {"summary.csv", "growth.csv", "analyzer-version"}) {
+    if (fs::exists(ana / f)) fs::copy_file(ana / f, tmp / f);
+  }
+  write_atomically(tmp / "simulated_s", simulated + "\n");
+  if (fs::exists(dest)) fs::rename(dest, old);
+  fs::rename(tmp, dest);
+  fs::remove_all(old, ec);
+}
+
+// ---------------------------------------------------------------------------------------
 // The report.
 
 using Row = std::map<std::string, std::string>;
@@ -930,6 +992,7 @@ const std::vector<Column>& columns() {
 
 struct RunReport {
   std::string id, status, revision;
+  bool recorded = false;  // reported from its record (--records)
   std::string seed;
   double wall = 0;
   std::string simulated;  // s reached
@@ -979,7 +1042,8 @@ namespace {
 
 struct Options {
   std::string file, output;
-  int parallel = 0;  // 0: the study file's
+  std::string records;  // --records DIR: finished runs kept across machines (docs/studies.md)
+  int parallel = 0;     // 0: the study file's
   bool check = false, report = false, plots = true;
   double progress_interval = 60;
 };
@@ -1054,7 +1118,7 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
   } cleanup{scratch};
   std::vector<BedInstance> beds;
   std::vector<RunInstance> runs;
-  fs::path out;
+  fs::path out, records;
   try {
     s = Parser(o.file).parse();
     if (o.parallel > 0) s.parallel = o.parallel;
@@ -1184,6 +1248,20 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
                        "\nnothing was started: undo the change, give another --output DIR, or "
                        "remove those folders (and their runs/<run>.* records) to make them again");
     }
+    // A run not done here but recorded, with the same definition, by a study elsewhere.
+    if (!o.records.empty()) {
+      records = fs::absolute(o.records).lexically_normal();
+      for (auto& ri : runs) {
+        if (ri.state == RunInstance::State::kDone) continue;
+        const std::string why = record_mismatch(records / ri.id, ri.yaml);
+        if (why.empty()) {
+          ri.state = RunInstance::State::kRecorded;
+        } else if (why != "none") {
+          ri.record_note = "its record " + (records / ri.id).string() + " is not used (" + why +
+                           "); the run is made here and its record replaced when it has finished";
+        }
+      }
+    }
   } catch (const StudyError& e) {
     std::cerr << "wurster study: " << e.what() << "\n";
     return kUsage;
@@ -1225,17 +1303,26 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, nullptr);
     sigaction(SIGTERM, &sa, nullptr);
-    std::size_t n_done = 0;
-    for (const auto& r : runs) n_done += r.state == RunInstance::State::kDone ? 1 : 0;
+    std::size_t n_done = 0, n_recorded = 0;
+    for (const auto& r : runs) {
+      n_done += r.state == RunInstance::State::kDone ? 1 : 0;
+      n_recorded += r.state == RunInstance::State::kRecorded ? 1 : 0;
+    }
     runner.say("study " + s.name + " (" + o.file + "): " + std::to_string(runs.size()) +
-               " run(s), " + std::to_string(n_done) + " already done, " +
-               std::to_string(s.parallel) + " at a time, in " + out.string() + " (revision " +
-               revision + ")");
+               " run(s), " + std::to_string(n_done + n_recorded) + " already done" +
+               (records.empty() ? std::string()
+                                : " (" + std::to_string(n_recorded) + " recorded in " +
+                                      records.string() + ")") +
+               ", " + std::to_string(s.parallel) + " at a time, in " + out.string() +
+               " (revision " + revision + ")");
     // Beds first: those a run still to do needs, one at a time (each uses every core).
     std::set<std::string> bad_beds;
     for (auto& b : beds) {
       for (const auto& r : runs) {
-        if (r.bed_id == b.id && r.state != RunInstance::State::kDone) b.needed = true;
+        if (r.bed_id == b.id && r.state != RunInstance::State::kDone &&
+            r.state != RunInstance::State::kRecorded) {
+          b.needed = true;
+        }
       }
       const fs::path dir = out / "beds" / b.id;
       if (!b.needed || fs::exists(dir / "DONE")) continue;
@@ -1286,6 +1373,12 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
         runner.say(r.id + ": done (" + done_file(out, r.id).string() + "), skipped");
         continue;
       }
+      if (r.state == RunInstance::State::kRecorded) {
+        runner.say(r.id + ": recorded in " + (records / r.id).string() +
+                   " (finished with the same definition), skipped");
+        continue;
+      }
+      if (!r.record_note.empty()) runner.say(r.id + ": " + r.record_note);
       if (bad_beds.count(r.bed_id) != 0) continue;
       if (r.state == RunInstance::State::kFresh && fs::exists(out / "runs" / r.id)) {
         // A folder without a resolved config: wurster run was stopped before it wrote one.
@@ -1381,15 +1474,24 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
     rep.seed = r.seed_shown >= 0 ? std::to_string(r.seed_shown) : "";
     const fs::path run_dir = out / "runs" / r.id;
     const bool done = fs::exists(done_file(out, r.id)) && r.state == RunInstance::State::kDone;
-    const bool has_output = fs::exists(run_dir / "particles.h5");
-    rep.status = done ? "done" : has_output ? "partial" : "not run";
-    const Attempts a = read_attempts(attempts_file(out, r.id));
+    rep.recorded = r.state == RunInstance::State::kRecorded;
+    const bool has_output = !rep.recorded && fs::exists(run_dir / "particles.h5");
+    rep.status = done || rep.recorded ? "done" : has_output ? "partial" : "not run";
+    const fs::path rec = records / r.id;
+    const Attempts a = read_attempts(rep.recorded ? rec / "attempts" : attempts_file(out, r.id));
     rep.wall = a.wall;
     rep.revision = join_lines(a.revisions, "+");
-    rep.simulated = has_output ? simulated_time(run_dir) : "";
+    rep.simulated = rep.recorded ? trimmed(read_text(rec / "simulated_s"))
+                    : has_output ? simulated_time(run_dir)
+                                 : "";
     const fs::path ana = out / "analysis" / r.id;
     std::vector<Row> summary, growth;
-    if (has_output) {
+    if (rep.recorded) {
+      // Its analysis as the study that ran it made it (the output is not here to analyse again).
+      summary = read_csv(rec / "summary.csv");
+      growth = read_csv(rec / "growth.csv");
+      rep.analysed = !summary.empty();
+    } else if (has_output) {
       std::error_code ec;
       // Reused only when made from this output by this build's analysis: a study resumed or
       // reported by a newer build analyses its runs again.
@@ -1423,6 +1525,15 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
       summary = read_csv(ana / "summary.csv");
       growth = read_csv(ana / "growth.csv");
       rep.analysed = !summary.empty() && rep.analysis_error.empty();
+      if (done && rep.analysed && !records.empty()) {
+        try {
+          write_record(records, out, r.id, ana, rep.simulated);
+          runner.say(r.id + ": recorded in " + (records / r.id).string());
+        } catch (const fs::filesystem_error& e) {
+          runner.say("error: the record of " + r.id + " was not written: " + e.what());
+          rc = kFailure;
+        }
+      }
     }
     // One row per size class ("all" first) that the analysis reports.
     std::vector<std::string> classes;
@@ -1522,9 +1633,9 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
           "|---|---|---|---|---|---|\n";
     for (const auto& r : reports) {
       md << "| " << r.id << " | " << r.status
-         << (r.analysis_error.empty() ? "" : " (analysis failed)") << " | " << r.seed << " | "
-         << r.simulated << " | " << (r.wall > 0 ? format_duration(r.wall) : "") << " | "
-         << r.revision << " |\n";
+         << (r.analysis_error.empty() ? "" : " (analysis failed)")
+         << (r.recorded ? " (from its record)" : "") << " | " << r.seed << " | " << r.simulated
+         << " | " << (r.wall > 0 ? format_duration(r.wall) : "") << " | " << r.revision << " |\n";
     }
     auto iv = [](const Row& row, const std::string& col) {
       const auto u = col.rfind('_');
@@ -1637,6 +1748,11 @@ Command add_study_command(CLI::App& wurster) {
                 "Only the analysis and the comparison of what DIR holds (finished and partial "
                 "runs)")
       ->excludes(check);
+  sub->add_option("--records", o->records,
+                  "Folder of run records to commit (docs/studies.md, \"Records\"): a run recorded "
+                  "there with the same definition is not run again and is reported from its "
+                  "record; every run that finishes here is recorded there")
+      ->type_name("DIR");
   sub->add_flag_callback(
       "--no-plots", [o] { o->plots = false; }, "Leave out the plots");
   return {sub, [o] {

@@ -1274,7 +1274,12 @@ int run_study(const Options& o, const std::string& bin_dir, const LoadConfig& lo
     std::cout << "wurster study: " << o.file << " is valid: " << runs.size() << " run(s), "
               << beds.size() << " bed(s); output " << out.string() << "\n";
     for (const auto& r : runs) {
-      std::cout << "  run " << r.id << (r.bed_id.empty() ? "" : " (bed " + r.bed_id + ")") << "\n";
+      std::cout << "  run " << r.id << (r.bed_id.empty() ? "" : " (bed " + r.bed_id + ")")
+                << (r.state == RunInstance::State::kRecorded
+                        ? ": recorded in " + (records / r.id).string() + ", not run again"
+                        : std::string())
+                << "\n";
+      if (!r.record_note.empty()) std::cout << "    " << r.record_note << "\n";
     }
     return kOk;
   }

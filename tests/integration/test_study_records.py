@@ -81,6 +81,10 @@ for run in ("gidaspow", "wen-yu"):
 h.check(read(os.path.join(fresh, "README.md")).count("done (from its record)") == 2,
         "the summary says both rows come from records")
 
+p = study(tiny, os.path.join(base, "checked"), "--check")
+h.check(p.returncode == 0 and p.stdout.count(", not run again") == 2,
+        "--check lists both runs as recorded, not to be run again")
+
 # 3. A record of another definition (a longer end time) is not used: the run is made.
 longer = os.path.join(h.tmpdir("study-records-longer"), "tiny.yaml")
 with open(longer, "w") as f:

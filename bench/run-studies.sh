@@ -110,6 +110,13 @@ main() {
     }
   done
 
+  # wurster study on study $1 from the source tree, the file named relative to it (the
+  # summary it writes, committed to docs/studies/, names the file as given).
+  study() {
+    local s=$1
+    shift
+    (cd "$src" && exec "$wurster" study "$(realpath --relative-to="$src" "$study_files/$s.yaml")" "$@")
+  }
   # The table of study $1 (folder $2) into docs/studies/<study>/.
   copy_table() {
     local s=$1 out=$2 dest="$docs/$1"
@@ -123,8 +130,7 @@ main() {
     rc=0
     for s in $studies; do
       [ -d "$dir/$s" ] || continue
-      "$wurster" study "$study_files/$s.yaml" --output "$dir/$s" --report \
-        --records "$docs/$s/runs" || rc=$?
+      study "$s" --output "$dir/$s" --report --records "$docs/$s/runs" || rc=$?
       copy_table "$s" "$dir/$s"
       echo "run-studies.sh: $s: table copied to $docs/$s (records in $docs/$s/runs)"
     done
@@ -189,8 +195,8 @@ main() {
     say "$s: starting (output $out, log $dir/$s.log; $free_gb GB free)"
     t0=$(date +%s)
     rc=0
-    "$wurster" study "$study_files/$s.yaml" --output "$out" --records "$docs/$s/runs" \
-      --progress-interval "$progress" >>"$dir/$s.log" 2>&1 || rc=$?
+    study "$s" --output "$out" --records "$docs/$s/runs" --progress-interval "$progress" \
+      >>"$dir/$s.log" 2>&1 || rc=$?
     wall=$(($(date +%s) - t0))
     if [ "$rc" -ne 0 ]; then
       say "$s: wurster study exited $rc after $wall s (log $dir/$s.log); run this script again to continue"

@@ -7,7 +7,7 @@
 # its comparison table and summary (comparison.csv, README.md and the plots it shows, with
 # the revision and wall time of each run in the table) are copied into this checkout's
 # docs/studies/<study>/; the raw runs stay in DIR. Each run that finishes leaves its record
-# (definition, attempts, analysis summary: a few kB) in docs/studies/<study>/runs/<run>/
+# (definition, attempts, analysis summary: about 50 kB) in docs/studies/<study>/runs/<run>/
 # (wurster study --records): committed, it lets a fresh clone on another machine go on
 # with the runs still to do (docs/studies.md, "Records").
 #

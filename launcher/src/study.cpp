@@ -851,7 +851,7 @@ Attempts read_attempts(const fs::path& file) {
 // (docs/studies.md, "Records"). DIR/<run>/ holds the run's definition (runs/<run>.yaml as
 // definition.yaml), its attempts and done marker, its analysis summary (summary.csv,
 // growth.csv when the analysis wrote one, analyzer-version) and the simulated time it
-// reached (simulated_s): a few kB to commit, where the run's output (GB) stays on the
+// reached (simulated_s): about 50 kB to commit, where the run's output (GB) stays on the
 // machine that made it.
 
 std::string trimmed(std::string s) {

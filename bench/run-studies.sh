@@ -119,9 +119,10 @@ main() {
   }
   # The table of study $1 (folder $2) into docs/studies/<study>/.
   copy_table() {
-    local s=$1 out=$2 dest="$docs/$1"
+    local out=$2 dest="$docs/$1"
     mkdir -p "$dest/plots"
-    cp "$out/comparison.csv" "$out/README.md" "$dest/"  # README.md: the study's summary page
+    local summary=README.md  # the study's summary page (docs/studies.md)
+    cp "$out/comparison.csv" "$out/$summary" "$dest/"
     if [ -d "$out/plots" ]; then
       find "$out/plots" -maxdepth 1 -name '*.png' -exec cp {} "$dest/plots/" \;
     fi

@@ -737,6 +737,12 @@ class Runner {
 
 bool ok(int status) { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
 
+// `s` without its trailing white space (a file's last newline).
+std::string trimmed(std::string s) {
+  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+  return s;
+}
+
 // `git describe --dirty` of a checkout ("unknown" outside one).
 std::string revision_of(const fs::path& dir) {
   int fd[2];
@@ -759,7 +765,7 @@ std::string revision_of(const fs::path& dir) {
   close(fd[0]);
   int st = 0;
   if (pid > 0) waitpid(pid, &st, 0);
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  text = trimmed(text);
   return pid > 0 && ok(st) && !text.empty() ? text : "unknown";
 }
 
@@ -853,11 +859,6 @@ Attempts read_attempts(const fs::path& file) {
 // growth.csv when the analysis wrote one, analyzer-version) and the simulated time it
 // reached (simulated_s): about 50 kB to commit, where the run's output (GB) stays on the
 // machine that made it.
-
-std::string trimmed(std::string s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
-  return s;
-}
 
 // Why the record in `rec` cannot stand for a run of definition `yaml`; empty when it can,
 // "none" when there is no record folder.
